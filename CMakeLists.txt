@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(pixels_to_policies VERSION 0.1.0 LANGUAGES CXX)
+
+# Pixels to Policies: a ZeroMQ/protobuf Pong world service (proto/, server/, client/)
+# and a bootstrapping agent that learns from its pixels (agent/). See README.md.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(P2P_WERROR "Treat compiler warnings as errors" ON)
+option(P2P_BUILD_TESTS "Build the tests and benchmarks" ON)
+
+# Warnings apply to our targets only (generated protobuf code gets its own, milder set).
+add_library(p2p_warnings INTERFACE)
+target_compile_options(p2p_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+                       $<$<BOOL:${P2P_WERROR}>:-Werror>)
+add_library(p2p::warnings ALIAS p2p_warnings)
+
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+find_package(cppzmq REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(agent)
+
+if(P2P_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests)
+endif()

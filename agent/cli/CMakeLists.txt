@@ -1,0 +1,1 @@
+# bootstrap cli: see agent/CMakeLists.txt

@@ -1,0 +1,1 @@
+# bootstrap experiment: see agent/CMakeLists.txt

@@ -1,0 +1,1 @@
+# bootstrap learning: see agent/CMakeLists.txt

@@ -1,0 +1,1 @@
+# bootstrap perception: see agent/CMakeLists.txt

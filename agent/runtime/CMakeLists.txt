@@ -1,0 +1,1 @@
+# bootstrap runtime: see agent/CMakeLists.txt

@@ -1,0 +1,61 @@
+#pragma once
+
+// One trial: a fresh bootstrapping agent (or a baseline) plays `episodes` episodes in a fresh
+// world and reports per-episode results. This is the unit of work of `bootstrap-agent train`
+// and of every experiment (agent/experiment), which runs many trials.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "client/client.h"
+#include "common/status.h"
+
+namespace bootstrap::runtime {
+
+// Which agent a trial runs. Names on the command line in brackets.
+enum class AgentKind {
+  kRandom,          // [random] motor babbling, uniform random actions
+  kFull,            // [full] Sarsa(lambda) over all qualitative derived variables (Table II)
+  kLeaveOneIn,      // [loi] full, refined by leave-one-in at the reward threshold
+  kLeaveOneOut,     // [loo] full, refined by leave-one-out at the reward threshold
+  kQualDerived,     // [qual-derived] Sarsa(lambda) over the qualitative y_paddle - y_puck alone
+  kTileDerived,     // [tile-derived] tile coding over y_paddle - y_puck
+  kTileSurface,     // [tile-surface] tile coding over (y_puck, y_paddle)
+  kSingleVariable,  // [single] one qualitative variable alone, named by TrialSpec::variable
+};
+
+struct TrialSpec {
+  AgentKind kind = AgentKind::kFull;
+  int episodes = 30;
+  uint64_t world_seed = 1;  // seeds the world (CreateWorld)
+  uint64_t agent_seed = 1;  // seeds every stochastic part of the agent
+  std::string variable;     // kSingleVariable only: a derived variable's name, e.g. "y_l - y_p"
+  pong::v1::WorldConfig world_overrides;  // unset fields = server defaults
+};
+
+// One learning episode of a trial (episodes spent on refinement evaluation are not counted).
+struct EpisodeRecord {
+  int episode = 0;  // 1-based
+  int hits = 0;
+  int steps = 0;
+  double episode_return = 0;
+  bool reached_cap = false;            // truncated at the step cap
+  std::vector<std::string> variables;  // variables in use during this episode
+};
+
+// Called after each episode, e.g. to print a line; may be empty.
+using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
+
+// Runs one trial on `client` (creating and closing its own world). Errors (server gone, bad
+// variable name) come back as a Status; no partial trial is reported as complete.
+p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
+                                                 const TrialSpec& spec,
+                                                 const EpisodeCallback& on_episode = {});
+
+// Parses a command-line agent name ("random", "full", "loi", ...) to an AgentKind.
+p2p::Result<AgentKind> ParseAgentKind(const std::string& name);
+std::string AgentKindName(AgentKind kind);
+
+}  // namespace bootstrap::runtime

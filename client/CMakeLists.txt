@@ -1,0 +1,1 @@
+# client library: written next (pong::client)

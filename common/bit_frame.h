@@ -1,0 +1,96 @@
+#pragma once
+
+// BitFrame: a binary image stored one bit per pixel, the project's single frame type.
+//
+// Layout (the same as on the wire, see proto/pong/v1/pong.proto): pixels in row-major order,
+// pixel (x, y) has index i = y * width + x, stored in byte i / 8 at bit 7 - i % 8 (most
+// significant bit first, numpy.packbits' default order). The last byte is zero-padded.
+// A 300 x 200 frame is 7,500 bytes.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "common/check.h"
+
+namespace p2p {
+
+class BitFrame {
+ public:
+  BitFrame() = default;
+  // An all-off frame of width x height pixels (both > 0).
+  BitFrame(int width, int height)
+      : width_(width), height_(height), bytes_(PackedSize(width, height), 0) {
+    P2P_CHECK(width > 0 && height > 0);
+  }
+
+  // Bytes needed for a packed frame of width x height pixels.
+  static constexpr size_t PackedSize(int width, int height) {
+    return (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
+  }
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  size_t pixel_count() const { return static_cast<size_t>(width_) * height_; }
+
+  // Pixel (x, y); 0 <= x < width, 0 <= y < height.
+  bool Get(int x, int y) const {
+    const size_t i = Index(x, y);
+    return (bytes_[i >> 3] >> (7 - (i & 7))) & 1;
+  }
+  void Set(int x, int y, bool on) {
+    const size_t i = Index(x, y);
+    const auto mask = static_cast<uint8_t>(0x80u >> (i & 7));
+    if (on) {
+      bytes_[i >> 3] |= mask;
+    } else {
+      bytes_[i >> 3] &= static_cast<uint8_t>(~mask);
+    }
+  }
+  void Flip(size_t index) { bytes_[index >> 3] ^= static_cast<uint8_t>(0x80u >> (index & 7)); }
+
+  // Sets the pixels of row y from column x0 to x1 inclusive (clipped to the frame).
+  void SetRowSpan(int y, int x0, int x1) {
+    if (y < 0 || y >= height_) return;
+    x0 = x0 < 0 ? 0 : x0;
+    x1 = x1 >= width_ ? width_ - 1 : x1;
+    for (int x = x0; x <= x1; ++x) Set(x, y, true);
+  }
+
+  void Clear() { std::fill(bytes_.begin(), bytes_.end(), uint8_t{0}); }
+
+  // Number of on-pixels.
+  size_t CountOn() const {
+    size_t n = 0;
+    for (uint8_t b : bytes_) n += static_cast<size_t>(__builtin_popcount(b));
+    return n;
+  }
+
+  std::span<const uint8_t> bytes() const { return bytes_; }
+  std::span<uint8_t> mutable_bytes() { return bytes_; }
+
+  // Replaces the contents with `packed` (PackedSize(width, height) bytes, checked by callers
+  // that take untrusted input). Reuses the existing allocation when the size matches.
+  void Assign(int width, int height, std::span<const uint8_t> packed) {
+    P2P_CHECK(packed.size() == PackedSize(width, height));
+    width_ = width;
+    height_ = height;
+    bytes_.assign(packed.begin(), packed.end());
+  }
+
+  friend bool operator==(const BitFrame&, const BitFrame&) = default;
+
+ private:
+  size_t Index(int x, int y) const {
+    P2P_CHECK(x >= 0 && x < width_ && y >= 0 && y < height_);
+    return static_cast<size_t>(y) * width_ + x;
+  }
+
+  int width_ = 0;
+  int height_ = 0;
+  std::vector<uint8_t> bytes_;
+};
+
+}  // namespace p2p

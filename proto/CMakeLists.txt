@@ -1,0 +1,21 @@
+# pong.v1 messages: C++ (target pong::protocol) and Python (<build>/python/pong/v1/pong_pb2.py,
+# used by client/python). Generated code lives in the build tree only.
+set(P2P_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/pong/v1/pong.proto)
+set(P2P_PROTO_CPP_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(P2P_PROTO_PY_OUT ${PROJECT_BINARY_DIR}/python)
+file(MAKE_DIRECTORY ${P2P_PROTO_CPP_OUT} ${P2P_PROTO_PY_OUT})
+
+add_custom_command(
+  OUTPUT ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.h
+         ${P2P_PROTO_PY_OUT}/pong/v1/pong_pb2.py
+  COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+          --cpp_out=${P2P_PROTO_CPP_OUT} --python_out=${P2P_PROTO_PY_OUT} ${P2P_PROTO}
+  COMMAND ${CMAKE_COMMAND} -E touch ${P2P_PROTO_PY_OUT}/pong/__init__.py
+          ${P2P_PROTO_PY_OUT}/pong/v1/__init__.py
+  DEPENDS ${P2P_PROTO} protobuf::protoc
+  COMMENT "Generating pong.v1 (C++ and Python)")
+
+add_library(pong_protocol ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc)
+add_library(pong::protocol ALIAS pong_protocol)
+target_include_directories(pong_protocol SYSTEM PUBLIC ${P2P_PROTO_CPP_OUT})
+target_link_libraries(pong_protocol PUBLIC protobuf::libprotobuf)

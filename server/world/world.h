@@ -1,0 +1,90 @@
+#pragma once
+
+// The Pong world (SPEC section 1): pure simulation, no I/O, no transport.
+//
+// A World pairs an immutable WorldConfig with a copyable WorldState (positions, velocities,
+// counters and both RNG streams); cloning a world is a plain copy. The same config, seed and
+// action sequence give the same frames, rewards and ends, bit for bit.
+//
+// Coordinates: x grows rightwards from column 0, y grows downwards from row 0. Positions are
+// the real-valued top-left corners of the objects; a pixel is on where the puck, rounded to the
+// nearest pixel, covers it. Not thread-safe; one World per thread.
+
+#include <cstdint>
+
+#include "common/bit_frame.h"
+#include "common/rng.h"
+#include "common/status.h"
+#include "server/world/world_config.h"
+
+namespace pong::world {
+
+// The three-valued motor signal. Both paddles move together. Up decreases y.
+enum class Action : uint8_t { kUp = 0, kDown = 1, kSteady = 2 };
+inline constexpr int kNumActions = 3;
+
+// Everything that changes as the world runs. Plain value: copy it to clone the world.
+struct WorldState {
+  double puck_x = 0;   // top-left column of the puck, px (real-valued)
+  double puck_y = 0;   // top-left row of the puck, px (real-valued)
+  double puck_vx = 0;  // px per step
+  double puck_vy = 0;  // px per step
+  int paddle_y = 0;    // top row of both paddles (they move together)
+  int step = 0;        // steps taken in the current episode
+  int episode = 0;     // episodes started since creation (the first is 1 after Reset)
+  int hits = 0;        // paddle hits in the current episode
+  bool terminated = false;  // the puck left the field
+  bool truncated = false;   // the episode reached max_steps
+  p2p::Rng dynamics_rng;    // draws the initial puck velocity
+  p2p::Rng noise_rng;       // draws pixel noise (a separate stream: noise never alters play)
+
+  friend bool operator==(const WorldState&, const WorldState&) = default;
+};
+
+// What one step produced.
+struct StepOutcome {
+  double reward = 0;  // +1 per paddle hit, -1 when the puck leaves, else 0
+  bool terminated = false;
+  bool truncated = false;
+};
+
+class World {
+ public:
+  // Validates `config` and builds a world whose RNG streams derive from `seed`. The world
+  // starts un-reset: call Reset() before Step().
+  static p2p::Result<World> Create(const WorldConfig& config, uint64_t seed);
+
+  // Starts a new episode: paddles centred, puck centred with vx = +puck_speed_x (or a random
+  // sign if random_x_direction) and vy uniform in (-puck_vy_max, +puck_vy_max).
+  void Reset();
+  // Reseeds both RNG streams from `seed`, then Reset().
+  void Reset(uint64_t seed);
+
+  // Advances one step. Requires an episode in progress (Reset() called and the episode not yet
+  // terminated or truncated); stepping a finished episode is a bug of the caller (CHECK).
+  StepOutcome Step(Action action);
+
+  // Draws the current frame into `frame` (resized if needed), including pixel noise when
+  // configured. Reuses the frame's allocation.
+  void Render(p2p::BitFrame& frame);
+  // Draws the noiseless scenery only (the walls): the true static background, for tests.
+  void RenderBackground(p2p::BitFrame& frame) const;
+
+  bool episode_over() const { return state_.terminated || state_.truncated; }
+  bool started() const { return state_.episode > 0; }
+
+  const WorldConfig& config() const { return config_; }
+  const WorldState& state() const { return state_; }
+  // Ground-truth access for tests and server tools: overwrite the state (e.g. to set up a hit).
+  WorldState& mutable_state() { return state_; }
+
+ private:
+  World(const WorldConfig& config, uint64_t seed);
+  void DrawObjects(p2p::BitFrame& frame) const;
+  void ApplyNoise(p2p::BitFrame& frame);
+
+  WorldConfig config_;
+  WorldState state_;
+};
+
+}  // namespace pong::world

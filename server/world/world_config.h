@@ -1,0 +1,61 @@
+#pragma once
+
+// WorldConfig: the immutable definition of a Pong world (SPEC section 1). Every field has the
+// SPEC default; Validate() is called once, by World::Create, and names the first bad field.
+
+#include <cstdint>
+#include <string>
+
+#include "common/status.h"
+
+namespace pong::world {
+
+struct WorldConfig {
+  // Frame size in pixels. Range: width 40..4096, height 40..4096.
+  int width = 300;
+  int height = 200;
+  // Thickness of the top and bottom walls in rows. Range: 1..height/4.
+  int wall_thickness = 2;
+
+  // Paddle size in pixels and the gap between each frame end and its paddle's outer side.
+  // Defaults put the left paddle on columns 10-13 and the right one on columns 286-289.
+  int paddle_width = 4;
+  int paddle_height = 30;
+  int paddle_margin = 10;
+  // Paddle speed in pixels per step (both paddles move together). Range: 1..height.
+  int paddle_speed = 2;
+
+  // Puck edge length in pixels (the puck is square). Range: 1..paddle_height.
+  int puck_size = 4;
+  // Puck horizontal speed at every episode start, pixels per step. Range: (0, 3 * puck_size].
+  double puck_speed_x = 3.0;
+  // The vertical speed at episode start is uniform in (-puck_vy_max, +puck_vy_max), px/step.
+  // Range: [0, puck_speed_x].
+  double puck_vy_max = 0.5;
+  // When true the initial x direction is drawn at random; otherwise the puck starts rightwards.
+  bool random_x_direction = false;
+  // "English": on a paddle hit, vy += english * offset, where offset in [-1, 1] is the puck
+  // centre's distance from the paddle centre over half the paddle height. 0 = vy unchanged.
+  // Range: [0, 2].
+  double english = 0.0;
+
+  // Each pixel of each rendered frame is flipped with this probability. Range: [0, 0.5].
+  double pixel_noise = 0.0;
+
+  // An episode is truncated (not terminated) after this many steps. Range: 1..1,000,000.
+  int max_steps = 1000;
+
+  // Checks ranges and geometry (paddles inside the frame, puck fits between the walls).
+  // Returns kInvalidArgument naming the field and its allowed range.
+  p2p::Status Validate() const;
+
+  // Derived geometry, valid after Validate().
+  int left_paddle_x() const { return paddle_margin; }
+  int right_paddle_x() const { return width - paddle_margin - paddle_width; }
+  int field_top() const { return wall_thickness; }                // first row below the wall
+  int field_bottom() const { return height - wall_thickness; }    // first row of the wall
+
+  friend bool operator==(const WorldConfig&, const WorldConfig&) = default;
+};
+
+}  // namespace pong::world
