@@ -1,1 +1,3 @@
-# client library: written next (pong::client)
+add_subdirectory(python)
+add_subdirectory(view)
+add_subdirectory(conformance)

@@ -1,0 +1,38 @@
+#pragma once
+
+// Where a bootstrap-agent command's clients connect: the --server endpoints given on the
+// command line, or, when there are none, a pong-server embedded in this process and reached
+// over inproc:// (so the one-command demo needs no second terminal).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "client/client.h"
+#include "common/status.h"
+
+namespace bootstrap::cli {
+
+class ServerPool {
+ public:
+  // `servers` empty = start an embedded server; otherwise connect to each endpoint on demand.
+  static p2p::Result<ServerPool> Open(const std::vector<std::string>& servers,
+                                      int timeout_ms = 5000);
+  ServerPool(ServerPool&&) noexcept;
+  ServerPool& operator=(ServerPool&&) noexcept;
+  ~ServerPool();  // stops the embedded server, if any
+
+  // Number of servers (1 for the embedded one).
+  size_t size() const;
+  // The endpoint of server i, for messages ("embedded" servers show their inproc address).
+  const std::string& endpoint(size_t i) const;
+  // A new client of server i. Thread-safe: each worker thread connects its own client.
+  p2p::Result<pong::client::Client> Connect(size_t i, const std::string& client_name) const;
+
+ private:
+  struct Impl;
+  explicit ServerPool(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bootstrap::cli

@@ -1,0 +1,39 @@
+#pragma once
+
+// Starts the real pong-server binary as a child process on free loopback ports, for
+// networked tests. The server binds tcp://127.0.0.1:* (ephemeral ports) and reports the
+// ports it got through --ready-file; Start() waits for that file. The destructor sends
+// SIGTERM and waits (SIGKILL after 5 s).
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace pong::testing {
+
+class ServerProcess {
+ public:
+  // `extra_args` are appended to the server's command line (e.g. {"--ground-truth"}).
+  static p2p::Result<ServerProcess> Start(const std::vector<std::string>& extra_args = {});
+  ServerProcess(ServerProcess&& other) noexcept;
+  ServerProcess& operator=(ServerProcess&&) = delete;
+  ~ServerProcess();
+
+  const std::string& endpoint() const { return endpoint_; }         // request socket
+  const std::string& stream_endpoint() const { return stream_; }    // PUB stream
+  pid_t pid() const { return pid_; }
+  // True while the child has not exited.
+  bool Alive() const;
+
+ private:
+  ServerProcess() = default;
+  pid_t pid_ = -1;
+  std::string endpoint_;
+  std::string stream_;
+  std::string ready_file_;
+};
+
+}  // namespace pong::testing
