@@ -22,8 +22,8 @@ class ServerProcess {
   ServerProcess& operator=(ServerProcess&&) = delete;
   ~ServerProcess();
 
-  const std::string& endpoint() const { return endpoint_; }         // request socket
-  const std::string& stream_endpoint() const { return stream_; }    // PUB stream
+  const std::string& endpoint() const { return endpoint_; }       // request socket
+  const std::string& stream_endpoint() const { return stream_; }  // PUB stream
   pid_t pid() const { return pid_; }
   // True while the child has not exited.
   bool Alive() const;

@@ -1,0 +1,102 @@
+// pong-server: hosts Pong worlds over ZeroMQ (pong.v1). See README.md and proto/.
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <zmq.hpp>
+
+#include "server/server.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnSignal(int /*signal*/) { g_stop.store(true); }
+
+// Writes the bound endpoints as JSON, atomically (temp file + rename), for whoever started us.
+bool WriteReadyFile(const std::string& path, const pong::server::Server& server) {
+  const nlohmann::json ready = {{"endpoint", server.endpoint()},
+                                {"stream_endpoint", server.stream_endpoint()},
+                                {"pid", static_cast<long>(getpid())}};
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << ready.dump() << "\n";
+    if (!out) return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  return !ec;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  pong::server::ServerOptions options;
+  std::string ready_file;
+  std::string log_level = "info";
+  double idle_seconds = 600;
+
+  CLI::App app{
+      "pong-server: hosts pixel-level Pong worlds for many clients over ZeroMQ "
+      "(protocol pong.v1, see proto/pong/v1/pong.proto)"};
+  app.add_option("--bind", options.bind,
+                 "Request endpoint (ROUTER). tcp://127.0.0.1:* picks a free port")
+      ->capture_default_str();
+  app.add_option("--stream", options.stream,
+                 "Frame stream endpoint (PUB, topic world/<id>/); empty string disables it")
+      ->capture_default_str();
+  app.add_option("--ready-file", ready_file,
+                 "Once listening, write {\"endpoint\", \"stream_endpoint\", \"pid\"} as JSON "
+                 "to this file (for scripts and tests using wildcard ports)");
+  app.add_flag("--ground-truth", options.service.ground_truth,
+               "Serve GetGroundTruth (object positions, true background): for tests and tools; "
+               "agents never use it");
+  app.add_option("--idle-timeout", idle_seconds,
+                 "Close worlds no request touched for this many seconds (0 = never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e7));
+  app.add_option("--max-worlds", options.service.max_worlds, "Most worlds open at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1u << 20));
+  app.add_option("--max-message-bytes", options.service.max_message_bytes,
+                 "Largest request accepted; larger ones get a TOO_LARGE error")
+      ->capture_default_str()
+      ->check(CLI::Range(1u << 10, 1u << 26));
+  app.add_option("--name", options.service.server_name, "Server name sent in the handshake")
+      ->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  CLI11_PARSE(app, argc, argv);
+
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  options.service.idle_timeout =
+      std::chrono::milliseconds(static_cast<int64_t>(idle_seconds * 1000));
+
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+
+  zmq::context_t context(1);
+  auto server = pong::server::Server::Create(context, options);
+  if (!server.ok()) {
+    spdlog::error("{}", server.status().message());
+    return 1;
+  }
+  if (!ready_file.empty() && !WriteReadyFile(ready_file, **server)) {
+    spdlog::error(
+        "cannot write the ready file '{}'; check the directory exists and is "
+        "writable",
+        ready_file);
+    return 1;
+  }
+  (*server)->Run(g_stop);
+  return 0;
+}

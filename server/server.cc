@@ -1,0 +1,222 @@
+#include "server/server.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <set>
+#include <vector>
+#include <zmq.hpp>
+
+namespace pong::server {
+namespace {
+
+constexpr auto kMaxPoll = std::chrono::milliseconds(100);
+constexpr auto kStatsEvery = std::chrono::seconds(30);
+
+// Publishes on an XPUB socket and tracks which topics have subscribers, so frames are only
+// built for worlds someone watches. XPUB passes a topic's first subscribe and last unsubscribe.
+class XpubSink final : public StreamSink {
+ public:
+  explicit XpubSink(zmq::socket_t* socket) : socket_(socket) {}
+
+  bool Wants(uint64_t world_id) override {
+    if (socket_ == nullptr || topics_.empty()) return false;
+    const std::string topic = fmt::format("world/{}/", world_id);
+    return std::any_of(topics_.begin(), topics_.end(),
+                       [&](const std::string& t) { return topic.compare(0, t.size(), t) == 0; });
+  }
+
+  void Publish(uint64_t world_id, const pong::v1::StreamFrame& frame) override {
+    const std::string topic = fmt::format("world/{}/", world_id);
+    frame.SerializeToString(&buffer_);
+    // Non-blocking: a slow spectator loses frames (PUB semantics), the server never waits.
+    socket_->send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+    socket_->send(zmq::buffer(buffer_), zmq::send_flags::dontwait);
+  }
+
+  // Handles one subscription message from the XPUB socket.
+  void OnSubscription(const zmq::message_t& msg) {
+    if (msg.size() == 0) return;
+    const auto* data = static_cast<const char*>(msg.data());
+    std::string topic(data + 1, msg.size() - 1);
+    if (data[0] == 1) {
+      spdlog::debug("stream subscriber for '{}'", topic);
+      topics_.insert(std::move(topic));
+    } else if (data[0] == 0) {
+      topics_.erase(topic);
+    }
+  }
+
+ private:
+  zmq::socket_t* socket_;
+  std::set<std::string> topics_;
+  std::string buffer_;
+};
+
+std::string LastEndpoint(zmq::socket_t& s) { return s.get(zmq::sockopt::last_endpoint); }
+
+}  // namespace
+
+struct Server::Impl {
+  Impl(zmq::context_t& context, const ServerOptions& opts)
+      : options(opts),
+        router(context, zmq::socket_type::router),
+        xpub(context, zmq::socket_type::xpub),
+        sink(opts.stream.empty() ? nullptr : &xpub),
+        service(opts.service, &sink) {}
+
+  void ServeRequest();
+  void Reply(std::vector<zmq::message_t>& envelope);
+
+  ServerOptions options;
+  zmq::socket_t router;
+  zmq::socket_t xpub;
+  XpubSink sink;
+  WorldService service;
+  std::string endpoint;
+  std::string stream_endpoint;
+  pong::v1::Response response;
+  std::string out;
+  std::vector<zmq::message_t> parts;
+};
+
+Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Server::~Server() = default;
+
+p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
+                                                    const ServerOptions& options) {
+  auto impl = std::make_unique<Impl>(context, options);
+  try {
+    impl->router.set(zmq::sockopt::linger, 0);
+    // A hard cap far above the reply-able limit protects memory; below it, oversized
+    // requests get a TOO_LARGE reply.
+    impl->router.set(zmq::sockopt::maxmsgsize,
+                     static_cast<int64_t>(options.service.max_message_bytes) * 4 + 4096);
+    impl->router.set(zmq::sockopt::router_mandatory, false);
+    impl->router.bind(options.bind);
+    impl->endpoint = LastEndpoint(impl->router);
+  } catch (const zmq::error_t& e) {
+    return p2p::Unavailable(
+        fmt::format("cannot bind the request socket to '{}': {}; pick "
+                    "another --bind endpoint",
+                    options.bind, e.what()));
+  }
+  if (!options.stream.empty()) {
+    try {
+      impl->xpub.set(zmq::sockopt::linger, 0);
+      impl->xpub.set(zmq::sockopt::sndhwm, 1000);
+      impl->xpub.bind(options.stream);
+      impl->stream_endpoint = LastEndpoint(impl->xpub);
+    } catch (const zmq::error_t& e) {
+      return p2p::Unavailable(
+          fmt::format("cannot bind the stream socket to '{}': {}; pick "
+                      "another --stream endpoint",
+                      options.stream, e.what()));
+    }
+  }
+  return std::unique_ptr<Server>(new Server(std::move(impl)));
+}
+
+const std::string& Server::endpoint() const { return impl_->endpoint; }
+const std::string& Server::stream_endpoint() const { return impl_->stream_endpoint; }
+const WorldService& Server::service() const { return impl_->service; }
+
+void Server::Impl::Reply(std::vector<zmq::message_t>& envelope) {
+  response.SerializeToString(&out);
+  for (auto& part : envelope) router.send(part, zmq::send_flags::sndmore);
+  router.send(zmq::buffer(out), zmq::send_flags::dontwait);
+}
+
+void Server::Impl::ServeRequest() {
+  parts.clear();
+  // Drain one whole multipart message: [identity, (empty delimiter)?, payload].
+  while (true) {
+    zmq::message_t part;
+    if (!router.recv(part, zmq::recv_flags::dontwait)) return;
+    const bool more = part.more();
+    parts.push_back(std::move(part));
+    if (!more) break;
+  }
+  const auto now = Clock::now();
+  if (parts.size() < 2) {  // no identity: cannot happen on ROUTER, but never trust it
+    service.CountDropped();
+    return;
+  }
+  const zmq::message_t& payload = parts.back();
+  // Envelope = everything before the payload (identity, and a REQ client's empty delimiter).
+  const bool req_style = parts.size() == 3 && parts[1].size() == 0;
+  if (parts.size() > 2 && !req_style) {
+    // Several payload frames: answer the sender, the request is ambiguous.
+    service.Reject(pong::v1::ERROR_CODE_MALFORMED,
+                   fmt::format("request arrived as {} frames; send one serialized "
+                               "pong.v1.Request per message",
+                               parts.size() - 1),
+                   response);
+    std::vector<zmq::message_t> envelope;
+    envelope.push_back(std::move(parts[0]));
+    Reply(envelope);
+    return;
+  }
+  service.HandleBytes(payload.data(), payload.size(), now, response);
+  parts.pop_back();
+  Reply(parts);
+}
+
+void Server::Run(const std::atomic<bool>& stop) {
+  Impl& s = *impl_;
+  spdlog::info(
+      "{} serving requests on {}{}", s.options.service.server_name, s.endpoint,
+      s.stream_endpoint.empty() ? "" : fmt::format(", streaming frames on {}", s.stream_endpoint));
+  std::vector<zmq::pollitem_t> items = {{s.router.handle(), 0, ZMQ_POLLIN, 0}};
+  if (!s.stream_endpoint.empty()) items.push_back({s.xpub.handle(), 0, ZMQ_POLLIN, 0});
+  auto next_reap = Clock::now() + std::chrono::seconds(1);
+  auto next_stats = Clock::now() + kStatsEvery;
+  uint64_t last_requests = 0;
+  while (!stop.load(std::memory_order_relaxed)) {
+    try {
+      auto now = Clock::now();
+      const auto next_tick = s.service.Tick(now);
+      auto wait = kMaxPoll;
+      if (next_tick != Clock::time_point::max()) {
+        wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
+                          std::chrono::milliseconds(0), kMaxPoll);
+      }
+      zmq::poll(items.data(), items.size(), wait);
+      if (items[0].revents & ZMQ_POLLIN) {
+        // Serve a bounded batch so real-time ticks and subscriptions are never starved.
+        for (int i = 0; i < 256; ++i) {
+          if (!(s.router.get(zmq::sockopt::events) & ZMQ_POLLIN)) break;
+          s.ServeRequest();
+        }
+      }
+      if (items.size() > 1 && (items[1].revents & ZMQ_POLLIN)) {
+        zmq::message_t msg;
+        while (s.xpub.recv(msg, zmq::recv_flags::dontwait)) s.sink.OnSubscription(msg);
+      }
+      now = Clock::now();
+      if (now >= next_reap) {
+        s.service.ReapIdle(now);
+        next_reap = now + std::chrono::seconds(1);
+      }
+      if (now >= next_stats) {
+        const auto& st = s.service.stats();
+        if (st.requests != last_requests) {
+          spdlog::info("{} worlds open; {} requests, {} steps, {} errors, {} dropped so far",
+                       s.service.open_worlds(), st.requests, st.steps, st.errors, st.dropped);
+          last_requests = st.requests;
+        }
+        next_stats = now + kStatsEvery;
+      }
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // a signal: the stop flag decides
+      spdlog::error("transport error, continuing: {}", e.what());
+    } catch (const std::exception& e) {
+      spdlog::error("unexpected error, continuing: {}", e.what());
+    }
+  }
+  spdlog::info("shutting down: {} worlds open, {} requests served, {} steps",
+               s.service.open_worlds(), s.service.stats().requests, s.service.stats().steps);
+}
+
+}  // namespace pong::server

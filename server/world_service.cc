@@ -1,0 +1,406 @@
+#include "server/world_service.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+
+#include "common/bit_frame.h"
+#include "server/codec.h"
+#include "server/world/world.h"
+
+namespace pong::server {
+
+using pong::v1::ErrorCode;
+
+struct WorldService::Hosted {
+  uint64_t id;
+  world::World world;
+  p2p::BitFrame frame;
+  pong::v1::FrameEncoding encoding;
+  double tick_rate_hz;
+  Clock::time_point last_touch;
+  Clock::time_point next_tick;
+  world::Action latest_action = world::Action::kSteady;
+  double last_reward = 0;
+  // The last observation sent, so a real-time world can answer Step at any time.
+  pong::v1::Observation observation;
+};
+
+namespace {
+
+constexpr const char* kWorldHint =
+    "create one with CreateWorld, or ListWorlds to see the open ones";
+
+// Fills an Observation from the hosted world's current state and frame.
+void FillObservation(uint64_t id, const world::World& w, const p2p::BitFrame& frame,
+                     pong::v1::FrameEncoding encoding, double reward, pong::v1::Observation& o) {
+  o.set_world_id(id);
+  EncodeFrame(frame, encoding, *o.mutable_frame());
+  o.set_reward(reward);
+  o.set_terminated(w.state().terminated);
+  o.set_truncated(w.state().truncated);
+  o.set_episode(static_cast<uint32_t>(w.state().episode));
+  o.set_step(static_cast<uint32_t>(w.state().step));
+}
+
+std::string Topic(uint64_t id) { return fmt::format("world/{}/", id); }
+
+}  // namespace
+
+WorldService::WorldService(ServiceOptions options, StreamSink* sink)
+    : options_(std::move(options)), sink_(sink), started_(Clock::now()) {}
+
+WorldService::~WorldService() = default;
+
+size_t WorldService::open_worlds() const { return worlds_.size(); }
+
+void WorldService::SetError(ErrorCode code, const std::string& message,
+                            pong::v1::Response& response) {
+  ++stats_.errors;
+  auto* error = response.mutable_error();
+  error->set_code(code);
+  error->set_message(message);
+}
+
+void WorldService::Reject(ErrorCode code, const std::string& message,
+                          pong::v1::Response& response) {
+  response.Clear();
+  ++stats_.requests;
+  SetError(code, message, response);
+}
+
+void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
+                               pong::v1::Response& response) {
+  response.Clear();
+  ++stats_.requests;
+  if (size > options_.max_message_bytes) {
+    SetError(pong::v1::ERROR_CODE_TOO_LARGE,
+             fmt::format("request of {} bytes is over this server's limit of {} bytes "
+                         "(HandshakeReply.max_message_bytes); send smaller requests",
+                         size, options_.max_message_bytes),
+             response);
+    return;
+  }
+  if (!request_.ParseFromArray(data, static_cast<int>(size))) {
+    SetError(pong::v1::ERROR_CODE_MALFORMED,
+             fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
+                         "message); send a serialized pong.v1.Request as a single frame",
+                         size),
+             response);
+    return;
+  }
+  try {
+    Handle(request_, now, response);
+  } catch (const std::exception& e) {
+    // Nothing in Handle is expected to throw (allocation failure aside); never let it out.
+    response.Clear();
+    response.set_request_id(request_.request_id());
+    SetError(pong::v1::ERROR_CODE_INTERNAL, fmt::format("internal server error: {}", e.what()),
+             response);
+  }
+}
+
+void WorldService::Handle(const pong::v1::Request& request, Clock::time_point now,
+                          pong::v1::Response& response) {
+  response.set_request_id(request.request_id());
+  switch (request.kind_case()) {
+    case pong::v1::Request::kHandshake:
+      return OnHandshake(request.handshake(), response);
+    case pong::v1::Request::kCreateWorld:
+      return OnCreate(request.create_world(), now, response);
+    case pong::v1::Request::kReset:
+      return OnReset(request.reset(), now, response);
+    case pong::v1::Request::kStep:
+      return OnStep(request.step(), now, response);
+    case pong::v1::Request::kCloseWorld:
+      return OnClose(request.close_world(), response);
+    case pong::v1::Request::kListWorlds:
+      return OnList(now, response);
+    case pong::v1::Request::kGetGroundTruth:
+      return OnGroundTruth(request.get_ground_truth(), response);
+    case pong::v1::Request::KIND_NOT_SET:
+      break;
+  }
+  SetError(pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
+           "request has no kind this server knows (Request.kind unset or a newer field "
+           "number); this server speaks pong.v1: handshake, create_world, reset, step, "
+           "close_world, list_worlds, get_ground_truth",
+           response);
+}
+
+void WorldService::OnHandshake(const pong::v1::Handshake& req, pong::v1::Response& response) {
+  if (req.protocol_version() != pong::v1::PROTOCOL_VERSION_1) {
+    SetError(pong::v1::ERROR_CODE_VERSION_MISMATCH,
+             fmt::format("client protocol version {} is not supported: this server speaks "
+                         "version 1 (package pong.v1); use a pong.v1 client",
+                         static_cast<int>(req.protocol_version())),
+             response);
+    return;
+  }
+  if (!req.client_name().empty()) spdlog::debug("handshake from '{}'", req.client_name());
+  auto* reply = response.mutable_handshake();
+  reply->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
+  reply->set_server_name(options_.server_name);
+  for (const char* cap : {"lockstep", "realtime", "stream"}) reply->add_capabilities(cap);
+  if (options_.ground_truth) reply->add_capabilities("ground_truth");
+  reply->add_encodings(pong::v1::FRAME_ENCODING_PACKED_BITS);
+  reply->add_encodings(pong::v1::FRAME_ENCODING_BYTES);
+  reply->set_max_message_bytes(options_.max_message_bytes);
+}
+
+void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
+                            pong::v1::Response& response) {
+  if (worlds_.size() >= options_.max_worlds) {
+    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+             fmt::format("this server already hosts {} worlds (its --max-worlds); close some "
+                         "with CloseWorld",
+                         worlds_.size()),
+             response);
+    return;
+  }
+  auto encoding = req.encoding();
+  if (encoding == pong::v1::FRAME_ENCODING_UNSPECIFIED) {
+    encoding = pong::v1::FRAME_ENCODING_PACKED_BITS;
+  }
+  if (encoding != pong::v1::FRAME_ENCODING_PACKED_BITS &&
+      encoding != pong::v1::FRAME_ENCODING_BYTES) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+             fmt::format("frame encoding {} is not supported; use FRAME_ENCODING_PACKED_BITS "
+                         "(1) or FRAME_ENCODING_BYTES (2)",
+                         static_cast<int>(encoding)),
+             response);
+    return;
+  }
+  const double rate = req.tick_rate_hz();
+  if (!(rate >= 0 && rate <= options_.max_tick_rate_hz)) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+             fmt::format("tick_rate_hz {} is out of range; use 0 (lock-step) or up to {}", rate,
+                         options_.max_tick_rate_hz),
+             response);
+    return;
+  }
+  auto config = ConfigFromProto(req.config());
+  if (!config.ok()) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT, config.status().message(), response);
+    return;
+  }
+  auto created = world::World::Create(*config, req.seed());
+  if (!created.ok()) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT, created.status().message(), response);
+    return;
+  }
+  const uint64_t id = next_world_id_++;
+  auto hosted = std::make_unique<Hosted>(Hosted{id,
+                                                std::move(created).value(),
+                                                p2p::BitFrame(),
+                                                encoding,
+                                                rate,
+                                                now,
+                                                now,
+                                                world::Action::kSteady,
+                                                0,
+                                                {}});
+  if (rate > 0) {
+    // A real-time world runs from creation on: start its first episode now.
+    hosted->world.Reset();
+    hosted->world.Render(hosted->frame);
+    FillObservation(id, hosted->world, hosted->frame, encoding, 0, hosted->observation);
+  }
+  ++stats_.worlds_created;
+  spdlog::debug("world {} created (seed {}, {}), {} open", id, req.seed(),
+                rate > 0 ? fmt::format("real time {} Hz", rate) : "lock-step", worlds_.size() + 1);
+
+  auto* spec = response.mutable_create_world()->mutable_spec();
+  spec->set_world_id(id);
+  *spec->mutable_config() = ConfigToProto(*config);
+  spec->set_width(static_cast<uint32_t>(config->width));
+  spec->set_height(static_cast<uint32_t>(config->height));
+  spec->set_encoding(encoding);
+  for (auto a : {world::Action::kUp, world::Action::kDown, world::Action::kSteady}) {
+    spec->add_actions(ActionToProto(a));
+  }
+  spec->set_reward_min(-1);
+  spec->set_reward_max(1);
+  spec->set_max_steps(static_cast<uint32_t>(config->max_steps));
+  spec->set_tick_rate_hz(rate);
+  spec->set_stream_topic(Topic(id));
+  worlds_.emplace(id, std::move(hosted));
+}
+
+WorldService::Hosted* WorldService::Find(uint64_t world_id, pong::v1::Response& response) {
+  auto it = worlds_.find(world_id);
+  if (it == worlds_.end()) {
+    SetError(pong::v1::ERROR_CODE_NOT_FOUND,
+             fmt::format("world {} is not open on this server (never created, closed, or "
+                         "reaped after the idle timeout); {}",
+                         world_id, kWorldHint),
+             response);
+    return nullptr;
+  }
+  return it->second.get();
+}
+
+void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now,
+                           pong::v1::Response& response) {
+  Hosted* h = Find(req.world_id(), response);
+  if (h == nullptr) return;
+  h->last_touch = now;
+  if (req.has_seed()) {
+    h->world.Reset(req.seed());
+  } else {
+    h->world.Reset();
+  }
+  h->world.Render(h->frame);
+  h->last_reward = 0;
+  if (h->tick_rate_hz > 0) h->next_tick = now;
+  FillObservation(h->id, h->world, h->frame, h->encoding, 0, h->observation);
+  *response.mutable_observation() = h->observation;
+  Publish(*h, pong::v1::ACTION_UNSPECIFIED);
+}
+
+void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now,
+                          pong::v1::Response& response) {
+  Hosted* h = Find(req.world_id(), response);
+  if (h == nullptr) return;
+  h->last_touch = now;
+  auto action = ActionFromProto(req.action());
+  if (!action.ok()) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT, action.status().message(), response);
+    return;
+  }
+  if (h->tick_rate_hz > 0) {
+    // Real time: the clock advances the world; the latest action wins.
+    h->latest_action = *action;
+    *response.mutable_observation() = h->observation;
+    return;
+  }
+  if (!h->world.started()) {
+    SetError(pong::v1::ERROR_CODE_FAILED_PRECONDITION,
+             fmt::format("world {} has no episode in progress; send Reset first", h->id), response);
+    return;
+  }
+  if (h->world.episode_over()) {
+    const auto& s = h->world.state();
+    SetError(pong::v1::ERROR_CODE_FAILED_PRECONDITION,
+             fmt::format("episode {} of world {} is over ({} at step {}); send Reset to start "
+                         "the next episode",
+                         s.episode, h->id, s.terminated ? "terminated" : "truncated", s.step),
+             response);
+    return;
+  }
+  const world::StepOutcome out = h->world.Step(*action);
+  ++stats_.steps;
+  h->world.Render(h->frame);
+  h->last_reward = out.reward;
+  FillObservation(h->id, h->world, h->frame, h->encoding, out.reward,
+                  *response.mutable_observation());
+  if (sink_ != nullptr && sink_->Wants(h->id)) {
+    h->observation = response.observation();
+    Publish(*h, req.action());
+  }
+}
+
+Clock::time_point WorldService::Tick(Clock::time_point now) {
+  auto next = Clock::time_point::max();
+  for (auto& [id, h] : worlds_) {
+    if (h->tick_rate_hz <= 0) continue;
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / h->tick_rate_hz));
+    // Catch up at most a few ticks after a stall, rather than bursting.
+    int budget = 4;
+    while (h->next_tick <= now && budget-- > 0) {
+      if (h->world.episode_over()) h->world.Reset();
+      const world::StepOutcome out = h->world.Step(h->latest_action);
+      ++stats_.steps;
+      h->world.Render(h->frame);
+      FillObservation(id, h->world, h->frame, h->encoding, out.reward, h->observation);
+      Publish(*h, ActionToProto(h->latest_action));
+      h->next_tick += period;
+    }
+    if (h->next_tick <= now) h->next_tick = now + period;
+    next = std::min(next, h->next_tick);
+  }
+  return next;
+}
+
+void WorldService::Publish(Hosted& h, int wire_action) {
+  if (sink_ == nullptr || !sink_->Wants(h.id)) return;
+  *stream_frame_.mutable_observation() = h.observation;
+  stream_frame_.set_action(static_cast<pong::v1::Action>(wire_action));
+  sink_->Publish(h.id, stream_frame_);
+}
+
+void WorldService::OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response) {
+  if (Find(req.world_id(), response) == nullptr) return;
+  worlds_.erase(req.world_id());
+  spdlog::debug("world {} closed, {} open", req.world_id(), worlds_.size());
+  response.mutable_close_world()->set_world_id(req.world_id());
+}
+
+size_t WorldService::ReapIdle(Clock::time_point now) {
+  if (options_.idle_timeout.count() == 0) return 0;
+  size_t reaped = 0;
+  for (auto it = worlds_.begin(); it != worlds_.end();) {
+    if (now - it->second->last_touch > options_.idle_timeout) {
+      spdlog::info("world {} reaped after {} s idle", it->first,
+                   std::chrono::duration<double>(options_.idle_timeout).count());
+      it = worlds_.erase(it);
+      ++reaped;
+    } else {
+      ++it;
+    }
+  }
+  stats_.worlds_reaped += reaped;
+  return reaped;
+}
+
+void WorldService::OnList(Clock::time_point now, pong::v1::Response& response) {
+  auto* reply = response.mutable_list_worlds();
+  for (const auto& [id, h] : worlds_) {
+    auto* w = reply->add_worlds();
+    w->set_world_id(id);
+    w->set_episode(static_cast<uint32_t>(h->world.state().episode));
+    w->set_step(static_cast<uint32_t>(h->world.state().step));
+    w->set_tick_rate_hz(h->tick_rate_hz);
+    w->set_idle_seconds(std::chrono::duration<double>(now - h->last_touch).count());
+  }
+  reply->set_requests(stats_.requests);
+  reply->set_errors(stats_.errors);
+  reply->set_dropped(stats_.dropped);
+  reply->set_steps(stats_.steps);
+  reply->set_worlds_created(stats_.worlds_created);
+  reply->set_worlds_reaped(stats_.worlds_reaped);
+  reply->set_uptime_seconds(std::chrono::duration<double>(now - started_).count());
+}
+
+void WorldService::OnGroundTruth(const pong::v1::GetGroundTruth& req,
+                                 pong::v1::Response& response) {
+  if (!options_.ground_truth) {
+    SetError(pong::v1::ERROR_CODE_PERMISSION_DENIED,
+             "ground truth is off on this server; start pong-server with --ground-truth "
+             "(for tests and tools only)",
+             response);
+    return;
+  }
+  Hosted* h = Find(req.world_id(), response);
+  if (h == nullptr) return;
+  const auto& s = h->world.state();
+  const auto& c = h->world.config();
+  auto* gt = response.mutable_ground_truth();
+  gt->set_world_id(h->id);
+  gt->set_puck_x(s.puck_x);
+  gt->set_puck_y(s.puck_y);
+  gt->set_puck_vx(s.puck_vx);
+  gt->set_puck_vy(s.puck_vy);
+  gt->set_paddle_y(s.paddle_y);
+  gt->set_left_paddle_x(c.left_paddle_x());
+  gt->set_right_paddle_x(c.right_paddle_x());
+  p2p::BitFrame background;
+  h->world.RenderBackground(background);
+  EncodeFrame(background, pong::v1::FRAME_ENCODING_PACKED_BITS, *gt->mutable_background());
+}
+
+}  // namespace pong::server

@@ -1,0 +1,109 @@
+#pragma once
+
+// WorldService: the server's logic with no transport. It owns the hosted worlds, answers one
+// parsed Request at a time with a Response (decode -> call world -> encode), ticks real-time
+// worlds, reaps idle ones and counts what it did. The transport (server.h) owns the sockets.
+// Not thread-safe: one thread drives it.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "pong/v1/pong.pb.h"
+
+namespace pong::server {
+
+using Clock = std::chrono::steady_clock;
+
+struct ServiceOptions {
+  std::string server_name = "pong-server";
+  // Requests larger than this many bytes get ERROR_CODE_TOO_LARGE. Range 1 KiB..64 MiB.
+  uint32_t max_message_bytes = 1 << 20;
+  // Worlds untouched by any request for this long are closed. 0 = never.
+  std::chrono::milliseconds idle_timeout{std::chrono::minutes(10)};
+  // Open worlds at most; CreateWorld beyond it gets RESOURCE_EXHAUSTED.
+  uint32_t max_worlds = 4096;
+  // Serve GetGroundTruth (tests and tools only). Off by default.
+  bool ground_truth = false;
+  // Highest accepted real-time tick rate, steps per second.
+  double max_tick_rate_hz = 1000;
+};
+
+// Where streamed frames go. The transport implements it with a PUB socket.
+class StreamSink {
+ public:
+  virtual ~StreamSink() = default;
+  // Whether anyone listens to world `world_id`; the service builds no StreamFrame otherwise.
+  virtual bool Wants(uint64_t world_id) = 0;
+  virtual void Publish(uint64_t world_id, const pong::v1::StreamFrame& frame) = 0;
+};
+
+// Running totals, reported by ListWorlds.
+struct ServiceStats {
+  uint64_t requests = 0;
+  uint64_t errors = 0;
+  uint64_t dropped = 0;
+  uint64_t steps = 0;
+  uint64_t worlds_created = 0;
+  uint64_t worlds_reaped = 0;
+};
+
+class WorldService {
+ public:
+  // `sink` (borrowed, may be null) receives streamed frames; it must outlive the service.
+  WorldService(ServiceOptions options, StreamSink* sink);
+  ~WorldService();
+  WorldService(const WorldService&) = delete;
+  WorldService& operator=(const WorldService&) = delete;
+
+  // Parses `bytes` as a Request and answers into `response` (cleared first). Never throws:
+  // malformed, oversized or unknown requests become Error responses.
+  void HandleBytes(const void* data, size_t size, Clock::time_point now,
+                   pong::v1::Response& response);
+  // Answers one parsed request.
+  void Handle(const pong::v1::Request& request, Clock::time_point now,
+              pong::v1::Response& response);
+
+  // Advances every real-time world whose tick is due; returns the time of the next tick
+  // (Clock::time_point::max() when there are no real-time worlds).
+  Clock::time_point Tick(Clock::time_point now);
+  // Closes worlds idle for longer than the idle timeout; returns how many.
+  size_t ReapIdle(Clock::time_point now);
+  // Answers a message the transport could not hand over as one request (e.g. several
+  // payload frames) with an error, counting it.
+  void Reject(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
+  // Counts a message that got no reply (e.g. a bad envelope).
+  void CountDropped() { ++stats_.dropped; }
+
+  const ServiceOptions& options() const { return options_; }
+  const ServiceStats& stats() const { return stats_; }
+  size_t open_worlds() const;
+
+ private:
+  struct Hosted;
+  void SetError(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
+  Hosted* Find(uint64_t world_id, pong::v1::Response& response);
+  void OnHandshake(const pong::v1::Handshake& req, pong::v1::Response& response);
+  void OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
+                pong::v1::Response& response);
+  void OnReset(const pong::v1::Reset& req, Clock::time_point now, pong::v1::Response& response);
+  void OnStep(const pong::v1::Step& req, Clock::time_point now, pong::v1::Response& response);
+  void OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response);
+  void OnList(Clock::time_point now, pong::v1::Response& response);
+  void OnGroundTruth(const pong::v1::GetGroundTruth& req, pong::v1::Response& response);
+  void Publish(Hosted& hosted, int wire_action);
+
+  ServiceOptions options_;
+  StreamSink* sink_;
+  ServiceStats stats_;
+  Clock::time_point started_;
+  uint64_t next_world_id_ = 1;
+  // Ordered by id so listings and ticks are deterministic.
+  std::map<uint64_t, std::unique_ptr<Hosted>> worlds_;
+  pong::v1::Request request_;  // reused parse buffer
+  pong::v1::StreamFrame stream_frame_;
+};
+
+}  // namespace pong::server

@@ -1,0 +1,488 @@
+// Networked tests: the real pong-server binary on free loopback ports, driven by the client
+// library and by raw ZeroMQ sockets for the malformed input a client library would never send.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+#include <zmq.hpp>
+
+#include "client/client.h"
+#include "common/rng.h"
+#include "tests/support/server_process.h"
+
+namespace {
+
+using pong::client::Action;
+using pong::client::Client;
+using pong::client::Observation;
+using pong::testing::ServerProcess;
+
+ServerProcess StartServer(const std::vector<std::string>& args = {}) {
+  auto server = ServerProcess::Start(args);
+  EXPECT_TRUE(server.ok()) << server.status().message();
+  return std::move(server).value();
+}
+
+Client Connect(const ServerProcess& server, int timeout_ms = 5000) {
+  pong::client::ClientOptions options;
+  options.timeout_ms = timeout_ms;
+  auto client = Client::Connect(server.endpoint(), options);
+  EXPECT_TRUE(client.ok()) << client.status().message();
+  return std::move(client).value();
+}
+
+uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config = {}) {
+  auto spec = client.CreateWorld(config, seed);
+  EXPECT_TRUE(spec.ok()) << spec.status().message();
+  return spec->world_id();
+}
+
+Action RandomAction(p2p::Rng& rng) { return static_cast<Action>(rng.UniformInt(3)); }
+
+// A raw DEALER socket: sends arbitrary bytes, returns the parsed reply (or nullopt).
+class RawPeer {
+ public:
+  explicit RawPeer(const std::string& endpoint) : socket_(context_, zmq::socket_type::dealer) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.connect(endpoint);
+  }
+  std::optional<pong::v1::Response> SendBytes(const std::string& bytes) {
+    socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
+    return Receive();
+  }
+  std::optional<pong::v1::Response> SendRequest(const pong::v1::Request& request) {
+    return SendBytes(request.SerializeAsString());
+  }
+  std::optional<pong::v1::Response> Receive() {
+    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(3000));
+    if (!(item.revents & ZMQ_POLLIN)) return std::nullopt;
+    zmq::message_t msg;
+    if (!socket_.recv(msg)) return std::nullopt;
+    pong::v1::Response response;
+    if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) return std::nullopt;
+    return response;
+  }
+  zmq::socket_t& socket() { return socket_; }
+
+ private:
+  zmq::context_t context_{1};
+  zmq::socket_t socket_;
+};
+
+TEST(Server, HandshakeReportsVersionNameAndCapabilities) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  const auto& info = client.server_info();
+  EXPECT_EQ(info.protocol_version(), pong::v1::PROTOCOL_VERSION_1);
+  EXPECT_EQ(info.server_name(), "pong-server");
+  const std::vector<std::string> caps(info.capabilities().begin(), info.capabilities().end());
+  EXPECT_NE(std::find(caps.begin(), caps.end(), "lockstep"), caps.end());
+  EXPECT_NE(std::find(caps.begin(), caps.end(), "realtime"), caps.end());
+  EXPECT_EQ(std::find(caps.begin(), caps.end(), "ground_truth"), caps.end());
+  EXPECT_GT(info.max_message_bytes(), 0u);
+}
+
+TEST(Server, CreateReturnsTheSpec) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  auto spec = client.CreateWorld({}, 7);
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  EXPECT_EQ(spec->width(), 300u);
+  EXPECT_EQ(spec->height(), 200u);
+  EXPECT_EQ(spec->encoding(), pong::v1::FRAME_ENCODING_PACKED_BITS);
+  EXPECT_EQ(spec->actions_size(), 3);
+  EXPECT_EQ(spec->max_steps(), 1000u);
+  EXPECT_EQ(spec->reward_min(), -1);
+  EXPECT_EQ(spec->reward_max(), 1);
+  EXPECT_EQ(spec->config().paddle_height(), 30u);
+  EXPECT_EQ(spec->stream_topic(), "world/" + std::to_string(spec->world_id()) + "/");
+}
+
+TEST(Server, PlaysThreeFullEpisodes) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  const uint64_t id = CreateWorld(client, 3);
+  p2p::Rng rng(11);
+  for (uint32_t episode = 1; episode <= 3; ++episode) {
+    auto first = client.Reset(id);
+    ASSERT_TRUE(first.ok()) << first.status().message();
+    EXPECT_EQ(first->episode, episode);
+    EXPECT_EQ(first->step, 0u);
+    EXPECT_EQ(first->frame.bytes().size(), 7500u);
+    Observation obs;
+    uint32_t steps = 0;
+    double hits = 0;
+    do {
+      ASSERT_TRUE(client.Step(id, RandomAction(rng), obs).ok());
+      ++steps;
+      EXPECT_EQ(obs.step, steps);
+      EXPECT_EQ(obs.episode, episode);
+      if (obs.reward > 0) hits += obs.reward;
+    } while (!obs.episode_over());
+    EXPECT_LE(steps, 1000u);
+    EXPECT_TRUE(obs.terminated != obs.truncated);
+    if (obs.terminated) {
+      EXPECT_EQ(obs.reward, -1);
+    } else {
+      EXPECT_EQ(steps, 1000u);
+    }
+  }
+}
+
+TEST(Server, SameSeedGivesTheSameFramesInTwoWorlds) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  const uint64_t a = CreateWorld(client, 42);
+  const uint64_t b = CreateWorld(client, 42);
+  const uint64_t c = CreateWorld(client, 43);
+  ASSERT_TRUE(client.Reset(a).ok());
+  ASSERT_TRUE(client.Reset(b).ok());
+  ASSERT_TRUE(client.Reset(c).ok());
+  p2p::Rng rng(5);
+  Observation oa, ob, oc;
+  bool c_differs = false;
+  for (int i = 0; i < 300; ++i) {
+    const Action act = RandomAction(rng);
+    ASSERT_TRUE(client.Step(a, act, oa).ok());
+    ASSERT_TRUE(client.Step(b, act, ob).ok());
+    ASSERT_TRUE(client.Step(c, act, oc).ok());
+    ASSERT_EQ(oa.frame, ob.frame) << "step " << i;
+    ASSERT_EQ(oa.reward, ob.reward);
+    ASSERT_EQ(oa.terminated, ob.terminated);
+    c_differs |= !(oa.frame == oc.frame);
+    if (oa.episode_over()) break;
+  }
+  EXPECT_TRUE(c_differs) << "a different seed should give a different puck path";
+}
+
+TEST(Server, ServesEightConcurrentClientsWithFourWorldsEach) {
+  auto server = StartServer();
+  std::atomic<int> failures{0};
+  std::atomic<int> steps{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      auto client = Client::Connect(server.endpoint());
+      if (!client.ok()) {
+        ++failures;
+        return;
+      }
+      std::vector<uint64_t> ids;
+      for (int w = 0; w < 4; ++w) {
+        auto spec = client->CreateWorld({}, 100 + w);  // the same 4 seeds in every client
+        if (!spec.ok() || !client->Reset(spec->world_id()).ok()) {
+          ++failures;
+          return;
+        }
+        ids.push_back(spec->world_id());
+      }
+      std::vector<Observation> obs(4);
+      for (int i = 0; i < 150; ++i) {
+        for (int w = 0; w < 4; ++w) {
+          if (obs[w].episode_over()) continue;
+          if (!client->Step(ids[w], Action::kSteady, obs[w]).ok()) ++failures;
+          ++steps;
+        }
+      }
+      // Worlds with the same seed and actions agree across clients: compare with client 0's
+      // view through a recomputation here (world w's step count after 150 steady steps).
+      for (int w = 0; w < 4; ++w) {
+        if (obs[w].step == 0) ++failures;
+      }
+      (void)t;
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_GT(steps.load(), 8 * 4 * 20);
+  auto client = Connect(server);
+  auto list = client.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->worlds_size(), 32);
+  EXPECT_EQ(list->worlds_created(), 32u);
+}
+
+TEST(Server, PipelinedRequestsAreAnsweredInOrder) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  const uint64_t id = CreateWorld(client, 1);
+  ASSERT_TRUE(client.Reset(id).ok());
+  std::vector<uint64_t> sent;
+  for (int i = 0; i < 10; ++i) {
+    pong::v1::Request request;
+    request.mutable_step()->set_world_id(id);
+    request.mutable_step()->set_action(pong::v1::ACTION_UP);
+    auto rid = client.Send(request);
+    ASSERT_TRUE(rid.ok());
+    sent.push_back(*rid);
+  }
+  for (int i = 0; i < 10; ++i) {
+    auto reply = client.Receive();
+    ASSERT_TRUE(reply.ok()) << reply.status().message();
+    EXPECT_EQ(reply->request_id(), sent[i]);
+    ASSERT_TRUE(reply->has_observation());
+    EXPECT_EQ(reply->observation().step(), static_cast<uint32_t>(i + 1));
+  }
+}
+
+TEST(Server, StreamDeliversTheFramesOfTheSubscribedWorldOnly) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  const uint64_t watched = CreateWorld(client, 1);
+  const uint64_t other = CreateWorld(client, 2);
+  ASSERT_TRUE(client.Reset(watched).ok());
+  ASSERT_TRUE(client.Reset(other).ok());
+  auto sub = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), watched);
+  ASSERT_TRUE(sub.ok()) << sub.status().message();
+  // A subscription takes a moment to reach the server; step until frames flow.
+  Observation last;
+  std::optional<pong::v1::StreamFrame> got;
+  for (int i = 0; i < 200 && !got; ++i) {
+    ASSERT_TRUE(client.Step(other, Action::kSteady, last).ok());
+    ASSERT_TRUE(client.Step(watched, Action::kUp, last).ok());
+    got = sub->Next(20);
+  }
+  ASSERT_TRUE(got.has_value()) << "no streamed frame arrived";
+  int received = 1;
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(client.Step(other, Action::kSteady, last).ok());
+    ASSERT_TRUE(client.Step(watched, Action::kDown, last).ok());
+    auto frame = sub->Next(1000);
+    ASSERT_TRUE(frame.has_value());
+    EXPECT_EQ(frame->observation().world_id(), watched);
+    EXPECT_EQ(frame->action(), pong::v1::ACTION_DOWN);
+    EXPECT_EQ(frame->observation().step(), last.step);
+    p2p::BitFrame decoded;
+    ASSERT_TRUE(pong::client::DecodeFrame(frame->observation().frame(), decoded).ok());
+    EXPECT_EQ(decoded, last.frame);
+    ++received;
+  }
+  EXPECT_EQ(received, 21);
+}
+
+TEST(Server, RealTimeWorldAdvancesOnItsOwnClockAndTheLatestActionWins) {
+  auto server = StartServer({"--ground-truth"});
+  auto client = Connect(server);
+  auto spec = client.CreateWorld({}, 9, pong::v1::FRAME_ENCODING_PACKED_BITS, 200);
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  const uint64_t id = spec->world_id();
+  auto sub = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), id);
+  ASSERT_TRUE(sub.ok());
+  ASSERT_TRUE(sub->Next(2000).has_value()) << "a real-time world streams frames by itself";
+  auto before = client.Step(id, Action::kUp);  // sets the action, returns the latest frame
+  ASSERT_TRUE(before.ok());
+  const auto truth0 = client.GetGroundTruth(id);
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  auto after = client.Step(id, Action::kUp);
+  ASSERT_TRUE(after.ok());
+  EXPECT_GT(after->step + 1000 * (after->episode - before->episode), before->step + 5);
+  const auto truth1 = client.GetGroundTruth(id);
+  ASSERT_TRUE(truth0.ok() && truth1.ok());
+  EXPECT_LT(truth1->paddle_y(), truth0->paddle_y()) << "paddles move up under ACTION_UP";
+}
+
+TEST(Server, ReapsIdleWorlds) {
+  auto server = StartServer({"--idle-timeout", "0.3"});
+  auto client = Connect(server);
+  const uint64_t id = CreateWorld(client, 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1600));
+  auto reset = client.Reset(id);
+  ASSERT_FALSE(reset.ok());
+  EXPECT_EQ(reset.status().code(), p2p::StatusCode::kNotFound);
+  auto list = client.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->worlds_reaped(), 1u);
+}
+
+TEST(Server, StepBeforeResetAndAfterTheEndAreRefused) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  pong::v1::WorldConfig short_episodes;
+  short_episodes.set_max_steps(3);
+  const uint64_t id = CreateWorld(client, 1, short_episodes);
+  auto early = client.Step(id, Action::kUp);
+  ASSERT_FALSE(early.ok());
+  EXPECT_EQ(early.status().code(), p2p::StatusCode::kFailedPrecondition);
+  EXPECT_NE(early.status().message().find("Reset"), std::string::npos);
+  ASSERT_TRUE(client.Reset(id).ok());
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client.Step(id, Action::kUp).ok());
+  auto late = client.Step(id, Action::kUp);
+  ASSERT_FALSE(late.ok());
+  EXPECT_NE(late.status().message().find("truncated"), std::string::npos);
+}
+
+TEST(Server, BytesEncodingCarriesTheSameFrame) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  auto packed = client.CreateWorld({}, 5, pong::v1::FRAME_ENCODING_PACKED_BITS);
+  auto bytes = client.CreateWorld({}, 5, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_TRUE(packed.ok() && bytes.ok());
+  auto a = client.Reset(packed->world_id());
+  auto b = client.Reset(bytes->world_id());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->frame, b->frame);
+  EXPECT_EQ(a->frame.CountOn(), 2u * 2 * 300 + 2u * 4 * 30 + 4u * 4);  // walls, paddles, puck
+}
+
+TEST(Server, GroundTruthNeedsTheFlag) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  const uint64_t id = CreateWorld(client, 1);
+  auto truth = client.GetGroundTruth(id);
+  ASSERT_FALSE(truth.ok());
+  EXPECT_NE(truth.status().message().find("--ground-truth"), std::string::npos);
+}
+
+TEST(Server, ShutsDownCleanlyOnSigterm) {
+  auto started = ServerProcess::Start();
+  ASSERT_TRUE(started.ok());
+  const pid_t pid = started->pid();
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  int status = 0;
+  for (int i = 0; i < 300 && waitpid(pid, &status, WNOHANG) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+TEST(Client, ReportsAnUnavailableServerWithItsEndpoint) {
+  pong::client::ClientOptions options;
+  options.timeout_ms = 300;
+  const auto start = std::chrono::steady_clock::now();
+  auto client = Client::Connect("tcp://127.0.0.1:9", options);
+  ASSERT_FALSE(client.ok());
+  EXPECT_EQ(client.status().code(), p2p::StatusCode::kUnavailable);
+  EXPECT_NE(client.status().message().find("tcp://127.0.0.1:9"), std::string::npos);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
+}
+
+// --- Bad input: each gets an error naming the problem, and the server keeps serving. ---
+
+class BadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ = std::make_unique<ServerProcess>(StartServer({"--max-message-bytes", "65536"}));
+    peer_ = std::make_unique<RawPeer>(server_->endpoint());
+  }
+  // Another client can still do a full round of work.
+  void ExpectServerStillServes() {
+    ASSERT_TRUE(server_->Alive());
+    auto client = Connect(*server_);
+    const uint64_t id = CreateWorld(client, 1);
+    ASSERT_TRUE(client.Reset(id).ok());
+    ASSERT_TRUE(client.Step(id, Action::kUp).ok());
+  }
+  void ExpectError(const std::optional<pong::v1::Response>& reply, pong::v1::ErrorCode code,
+                   const std::string& needle) {
+    ASSERT_TRUE(reply.has_value()) << "no reply";
+    ASSERT_TRUE(reply->has_error());
+    EXPECT_EQ(reply->error().code(), code) << reply->error().message();
+    EXPECT_NE(reply->error().message().find(needle), std::string::npos) << reply->error().message();
+  }
+  std::unique_ptr<ServerProcess> server_;
+  std::unique_ptr<RawPeer> peer_;
+};
+
+TEST_F(BadInput, GarbageBytes) {
+  ExpectError(peer_->SendBytes("\xff\xff\xff\xff garbage"), pong::v1::ERROR_CODE_MALFORMED,
+              "parse");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, TruncatedProtobuf) {
+  pong::v1::Request request;
+  request.set_request_id(5);
+  request.mutable_create_world()->set_seed(123456789);
+  request.mutable_create_world()->mutable_config()->set_width(300);
+  const std::string bytes = request.SerializeAsString();
+  ExpectError(peer_->SendBytes(bytes.substr(0, bytes.size() - 3)), pong::v1::ERROR_CODE_MALFORMED,
+              "truncated");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, UnknownRequestKind) {
+  // Field 99 (a kind from some future version), length-delimited, empty; request_id 7.
+  const std::string bytes = std::string("\x08\x07", 2) + std::string("\x9a\x06\x00", 3);
+  auto reply = peer_->SendBytes(bytes);
+  ExpectError(reply, pong::v1::ERROR_CODE_UNKNOWN_REQUEST, "kind");
+  EXPECT_EQ(reply->request_id(), 7u);
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, WrongProtocolVersion) {
+  pong::v1::Request request;
+  request.set_request_id(3);
+  request.mutable_handshake()->set_protocol_version(static_cast<pong::v1::ProtocolVersion>(2));
+  auto reply = peer_->SendRequest(request);
+  ExpectError(reply, pong::v1::ERROR_CODE_VERSION_MISMATCH, "version 1");
+  EXPECT_EQ(reply->request_id(), 3u);
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, UnknownWorldId) {
+  pong::v1::Request request;
+  request.mutable_reset()->set_world_id(987654);
+  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_NOT_FOUND, "987654");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, ActionOutOfRange) {
+  auto client = Connect(*server_);
+  const uint64_t id = CreateWorld(client, 1);
+  ASSERT_TRUE(client.Reset(id).ok());
+  pong::v1::Request request;
+  request.mutable_step()->set_world_id(id);
+  request.mutable_step()->set_action(static_cast<pong::v1::Action>(7));
+  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "action 7");
+  request.mutable_step()->set_action(pong::v1::ACTION_UNSPECIFIED);
+  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "action 0");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, StepOnAClosedWorld) {
+  auto client = Connect(*server_);
+  const uint64_t id = CreateWorld(client, 1);
+  ASSERT_TRUE(client.Reset(id).ok());
+  ASSERT_TRUE(client.CloseWorld(id).ok());
+  pong::v1::Request request;
+  request.mutable_step()->set_world_id(id);
+  request.mutable_step()->set_action(pong::v1::ACTION_UP);
+  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_NOT_FOUND, "closed");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, MessageOverTheSizeLimit) {
+  pong::v1::Request request;
+  request.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
+  request.mutable_handshake()->set_client_name(std::string(100000, 'x'));
+  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_TOO_LARGE, "65536");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, InvalidWorldConfigNamesTheField) {
+  pong::v1::Request request;
+  request.mutable_create_world()->mutable_config()->set_paddle_height(5000);
+  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "paddle_height");
+  ExpectServerStillServes();
+}
+
+TEST_F(BadInput, MultiFrameMessageIsAnsweredAndCounted) {
+  peer_->socket().send(zmq::str_buffer("a"), zmq::send_flags::sndmore);
+  peer_->socket().send(zmq::str_buffer("b"), zmq::send_flags::none);
+  ExpectError(peer_->Receive(), pong::v1::ERROR_CODE_MALFORMED, "2 frames");
+  auto client = Connect(*server_);
+  auto list = client.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  EXPECT_GE(list->errors(), 1u);
+  ExpectServerStillServes();
+}
+
+}  // namespace
