@@ -1,1 +1,21 @@
-# client/python
+# client/python: the pong_client Python package (no compiled code). The build copies it next
+# to the generated pong.v1 messages in <build>/python, so PYTHONPATH=<build>/python makes
+# `import pong_client` work. Runs on Debian's /usr/bin/python3 (python3-zmq, python3-protobuf,
+# python3-numpy).
+set(P2P_PYTHON_SOURCES __init__.py client.py env.py errors.py frames.py server_process.py
+                       spaces.py)
+set(P2P_PYTHON_OUT ${PROJECT_BINARY_DIR}/python/pong_client)
+set(P2P_PYTHON_COPIES)
+foreach(source IN LISTS P2P_PYTHON_SOURCES)
+  add_custom_command(
+    OUTPUT ${P2P_PYTHON_OUT}/${source}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/pong_client/${source}
+            ${P2P_PYTHON_OUT}/${source}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pong_client/${source}
+    COMMENT "Copying pong_client/${source}")
+  list(APPEND P2P_PYTHON_COPIES ${P2P_PYTHON_OUT}/${source})
+endforeach()
+
+add_custom_target(pong_client_python ALL DEPENDS ${P2P_PYTHON_COPIES})
+# pong_pb2.py is generated with the C++ protocol sources (proto/CMakeLists.txt).
+add_dependencies(pong_client_python pong_protocol)

@@ -1,0 +1,19 @@
+"""pong_client: a Python client for the Pong world service (pong.v1 over ZeroMQ).
+
+PongEnv is the Gymnasium-style environment; Client is the low-level connection;
+StreamSubscriber reads a server's frame stream. Build the project and put <build>/python on
+PYTHONPATH (it holds this package and the generated pong.v1 messages).
+"""
+
+from .client import (DEFAULT_ENDPOINT, DEFAULT_STREAM_ENDPOINT, Client, StreamSubscriber,
+                     make_config)
+from .env import ACTION_NAMES, DOWN, STEADY, UP, PongEnv
+from .errors import PongError, PongTimeout
+from .frames import decode_frame
+from .spaces import Box, Discrete
+
+__all__ = [
+    "ACTION_NAMES", "Box", "Client", "DEFAULT_ENDPOINT", "DEFAULT_STREAM_ENDPOINT", "DOWN",
+    "Discrete", "PongEnv", "PongError", "PongTimeout", "STEADY", "StreamSubscriber", "UP",
+    "decode_frame", "make_config",
+]

@@ -1,0 +1,260 @@
+"""The low-level pong.v1 client: one ZeroMQ DEALER connection to one pong-server.
+
+Shares no code with the C++ client (client/client.h): it speaks the wire protocol of
+proto/pong/v1/pong.proto directly with pyzmq and the generated pong_pb2 messages.
+
+Every receive waits at most `timeout_ms` (zmq poll) and then raises PongTimeout naming the
+endpoint; after a timeout the socket is replaced, so a late reply can never be mistaken for
+the answer to a later request. Requests are not retried (a Step is not idempotent). A Client
+is not thread-safe: use one per thread.
+"""
+
+import zmq
+
+from pong.v1 import pong_pb2
+
+from .errors import PongError, PongTimeout
+
+DEFAULT_ENDPOINT = "tcp://127.0.0.1:5555"
+DEFAULT_STREAM_ENDPOINT = "tcp://127.0.0.1:5556"
+
+
+def make_config(config):
+    """A pong.v1.WorldConfig from None, a WorldConfig, or a dict of field overrides.
+
+    Dict keys are WorldConfig field names (e.g. {"max_steps": 50, "pixel_noise": 0.001});
+    an unknown name raises PongError listing the valid ones.
+    """
+    if config is None:
+        return pong_pb2.WorldConfig()
+    if isinstance(config, pong_pb2.WorldConfig):
+        return config
+    message = pong_pb2.WorldConfig()
+    fields = pong_pb2.WorldConfig.DESCRIPTOR.fields_by_name
+    for name, value in dict(config).items():
+        if name not in fields:
+            raise PongError("unknown WorldConfig field %r; valid fields: %s"
+                            % (name, ", ".join(sorted(fields))))
+        setattr(message, name, value)
+    return message
+
+
+class Client:
+    """A connection to a pong-server's request socket, handshaken on construction.
+
+    Args:
+        endpoint: the server's request endpoint, e.g. "tcp://127.0.0.1:5555".
+        timeout_ms: the longest any call waits for its reply, milliseconds (> 0).
+        client_name: sent in the handshake, shown in the server's log.
+        context: a zmq.Context to share; None = the client owns a private one.
+
+    Raises PongTimeout when nothing answers the handshake, PongError when the server refuses
+    it (e.g. ERROR_CODE_VERSION_MISMATCH).
+    """
+
+    def __init__(self, endpoint=DEFAULT_ENDPOINT, timeout_ms=5000, client_name="pong_client",
+                 context=None):
+        if timeout_ms <= 0:
+            raise ValueError("timeout_ms must be > 0, got %r" % (timeout_ms,))
+        self.endpoint = endpoint
+        self.timeout_ms = int(timeout_ms)
+        self._own_context = context is None
+        self._context = zmq.Context() if context is None else context
+        self._socket = None
+        self._next_id = 1
+        self._pending = []  # request ids sent and not yet received, oldest first
+        self._step = pong_pb2.Request()  # reused for every Step: no per-step allocation
+        self._open_socket()
+        request = pong_pb2.Request()
+        request.handshake.protocol_version = pong_pb2.PROTOCOL_VERSION_1
+        request.handshake.client_name = client_name
+        try:
+            self.server_info = self.call(request).handshake
+        except BaseException:
+            self.close()
+            raise
+
+    # -- connection -----------------------------------------------------------------------
+
+    def _open_socket(self):
+        self._socket = self._context.socket(zmq.DEALER)
+        self._socket.setsockopt(zmq.LINGER, 0)
+        self._socket.connect(self.endpoint)
+        self._pending.clear()
+
+    def close(self):
+        """Closes the socket (and the private context). Idempotent."""
+        if self._socket is not None:
+            self._socket.close(linger=0)
+            self._socket = None
+        if self._own_context and self._context is not None:
+            self._context.term()
+            self._context = None
+
+    @property
+    def closed(self):
+        return self._socket is None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- requests -------------------------------------------------------------------------
+
+    def send(self, request):
+        """Sends `request` without waiting, assigning and returning its request_id.
+
+        Several requests may be sent before their replies are received (pipelining).
+        """
+        if self._socket is None:
+            raise PongError("client for %s is closed" % self.endpoint, endpoint=self.endpoint)
+        request.request_id = self._next_id
+        self._next_id += 1
+        try:
+            self._socket.send(request.SerializeToString(), zmq.NOBLOCK)
+        except zmq.Again:
+            raise PongTimeout("server unavailable at %s: send queue full" % self.endpoint,
+                              endpoint=self.endpoint) from None
+        self._pending.append(request.request_id)
+        return request.request_id
+
+    def receive(self, what="reply"):
+        """The next reply (a pong_pb2.Response), waiting at most timeout_ms.
+
+        Raises PongTimeout (and replaces the socket, dropping every pending request) when
+        none arrives in time. Error replies are returned, not raised; see call().
+        """
+        if self._socket is None:
+            raise PongError("client for %s is closed" % self.endpoint, endpoint=self.endpoint)
+        if not self._socket.poll(self.timeout_ms, zmq.POLLIN):
+            self._socket.close(linger=0)
+            self._open_socket()
+            raise PongTimeout("server unavailable at %s: no %s within %d ms"
+                              % (self.endpoint, what, self.timeout_ms), endpoint=self.endpoint)
+        response = pong_pb2.Response.FromString(self._socket.recv())
+        if self._pending:
+            self._pending.pop(0)
+        return response
+
+    def call(self, request):
+        """Sends `request` and returns its reply; raises PongError for an error reply.
+
+        The reply must echo the request's id (a server that could not parse the request
+        answers with id 0 and an error, which is raised as that error).
+        """
+        kind = request.WhichOneof("kind") or "request"
+        request_id = self.send(request)
+        response = self.receive(what="reply to %s" % kind)
+        if response.WhichOneof("result") == "error":
+            raise PongError.from_wire(response.error, self.endpoint, kind)
+        if response.request_id != request_id:
+            raise PongError("protocol error from %s: reply to %s has request_id %d, expected %d"
+                            % (self.endpoint, kind, response.request_id, request_id),
+                            endpoint=self.endpoint)
+        return response
+
+    def _expect(self, response, field, kind):
+        if response.WhichOneof("result") != field:
+            raise PongError("protocol error from %s: %s answered with %r, expected %r"
+                            % (self.endpoint, kind, response.WhichOneof("result"), field),
+                            endpoint=self.endpoint)
+        return getattr(response, field)
+
+    # -- the protocol's operations --------------------------------------------------------
+
+    def create_world(self, config=None, seed=0, encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS,
+                     tick_rate_hz=0.0):
+        """Creates a world; returns its pong_pb2.WorldSpec.
+
+        config: None, a WorldConfig or a dict of overrides (see make_config); seed: the
+        world's RNG seed (uint64); tick_rate_hz: 0 = lock-step, > 0 = real time.
+        """
+        request = pong_pb2.Request()
+        create = request.create_world
+        create.config.CopyFrom(make_config(config))
+        create.seed = seed
+        create.encoding = encoding
+        create.tick_rate_hz = tick_rate_hz
+        return self._expect(self.call(request), "create_world", "create_world").spec
+
+    def reset(self, world_id, seed=None):
+        """Starts a new episode (reseeding first when seed is not None); returns the
+        pong_pb2.Observation holding its first frame."""
+        request = pong_pb2.Request()
+        request.reset.world_id = world_id
+        if seed is not None:
+            request.reset.seed = seed
+        return self._expect(self.call(request), "observation", "reset")
+
+    def step(self, world_id, action):
+        """Takes one step with `action`, a wire pong_pb2.Action value (ACTION_UP = 1, ...);
+        returns the pong_pb2.Observation."""
+        request = self._step
+        request.step.world_id = world_id
+        request.step.action = action
+        return self._expect(self.call(request), "observation", "step")
+
+    def close_world(self, world_id):
+        """Closes a world; its id becomes unknown to the server."""
+        request = pong_pb2.Request()
+        request.close_world.world_id = world_id
+        self._expect(self.call(request), "close_world", "close_world")
+
+    def list_worlds(self):
+        """The server's open worlds and statistics (pong_pb2.ListWorldsReply)."""
+        request = pong_pb2.Request()
+        request.list_worlds.SetInParent()
+        return self._expect(self.call(request), "list_worlds", "list_worlds")
+
+    def get_ground_truth(self, world_id):
+        """The world's true state (pong_pb2.GroundTruth), for tests and tools only; needs a
+        server started with --ground-truth (else PongError PERMISSION_DENIED)."""
+        request = pong_pb2.Request()
+        request.get_ground_truth.world_id = world_id
+        return self._expect(self.call(request), "ground_truth", "get_ground_truth")
+
+
+class StreamSubscriber:
+    """Subscribes to a server's frame stream (PUB) for one world, or every world when
+    world_id is None. next() waits at most timeout_ms and returns None when nothing came.
+
+    ZeroMQ subscriptions take effect asynchronously: frames published right after
+    construction may be missed.
+    """
+
+    def __init__(self, stream_endpoint=DEFAULT_STREAM_ENDPOINT, world_id=None, context=None):
+        self.endpoint = stream_endpoint
+        self._own_context = context is None
+        self._context = zmq.Context() if context is None else context
+        self._socket = self._context.socket(zmq.SUB)
+        self._socket.setsockopt(zmq.LINGER, 0)
+        topic = "world/" if world_id is None else "world/%d/" % world_id
+        self._socket.setsockopt(zmq.SUBSCRIBE, topic.encode())
+        self._socket.connect(stream_endpoint)
+
+    def next(self, timeout_ms):
+        """(topic str, pong_pb2.StreamFrame) of the next streamed frame, or None on timeout."""
+        if not self._socket.poll(timeout_ms, zmq.POLLIN):
+            return None
+        parts = self._socket.recv_multipart()
+        if len(parts) != 2:
+            raise PongError("stream protocol error from %s: %d-part message, expected 2"
+                            % (self.endpoint, len(parts)), endpoint=self.endpoint)
+        return parts[0].decode(), pong_pb2.StreamFrame.FromString(parts[1])
+
+    def close(self):
+        """Closes the socket (and the private context). Idempotent."""
+        if self._socket is not None:
+            self._socket.close(linger=0)
+            self._socket = None
+        if self._own_context and self._context is not None:
+            self._context.term()
+            self._context = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

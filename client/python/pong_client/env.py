@@ -1,0 +1,141 @@
+"""PongEnv: a Gymnasium-style environment over one world of a pong-server.
+
+    with pong_client.PongEnv("tcp://127.0.0.1:5555", seed=1) as env:
+        obs, info = env.reset()
+        obs, reward, terminated, truncated, info = env.step(pong_client.UP)
+
+Gymnasium is not required: the spaces are pong_client.spaces.Discrete/Box, which carry the
+same attributes.
+"""
+
+import numpy as np
+
+from pong.v1 import pong_pb2
+
+from .client import DEFAULT_ENDPOINT, Client
+from .errors import PongError
+from .frames import decode_frame
+from .spaces import Box, Discrete
+
+# The actions, by index. Both paddles move together; up decreases y (row 0 is the top).
+# On the wire each is its index + 1 (pong.v1.Action: ACTION_UP = 1, ...).
+UP = 0
+DOWN = 1
+STEADY = 2
+ACTION_NAMES = ("UP", "DOWN", "STEADY")
+_WIRE_ACTIONS = (pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY)
+
+
+class PongEnv:
+    """One lock-step Pong world on a server, created on construction, closed by close().
+
+    Args:
+        endpoint: the server's request endpoint.
+        seed: the world's RNG seed (uint64); also seeds action_space.sample().
+        config: None, a pong_pb2.WorldConfig or a dict of overrides, e.g. {"max_steps": 200}.
+        encoding: the wire frame encoding (pong_pb2.FRAME_ENCODING_PACKED_BITS or _BYTES);
+            observations are the same array either way.
+        timeout_ms: the longest any call waits for the server.
+        client: a pong_client.Client to use instead of opening one (not closed by close()).
+
+    Attributes:
+        action_space: Discrete(3): UP = 0, DOWN = 1, STEADY = 2.
+        observation_space: Box(0, 1, (height, width), uint8); row 0 is the top.
+        reward_range: (reward_min, reward_max) from the world's spec, (-1.0, 1.0).
+        spec_proto: the world's pong_pb2.WorldSpec; world_id: its id.
+
+    Observations are new uint8 arrays of shape (height, width) holding 0/1 (default
+    (200, 300)). step() raises ValueError for an action outside 0..2 and PongError (or
+    PongTimeout) when the server reports an error or does not answer, e.g. a step before
+    reset() or after the episode ended is ERROR_CODE_FAILED_PRECONDITION.
+    """
+
+    metadata = {"render_modes": []}
+    render_mode = None
+
+    def __init__(self, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
+                 encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None):
+        self._own_client = client is None
+        self._client = Client(endpoint, timeout_ms=timeout_ms,
+                              client_name="pong_client.PongEnv") if client is None else client
+        self.world_id = None
+        try:
+            self.spec_proto = self._client.create_world(config=config, seed=seed,
+                                                        encoding=encoding)
+        except BaseException:
+            self.close()
+            raise
+        self.world_id = self.spec_proto.world_id
+        spec = self.spec_proto
+        self.action_space = Discrete(len(spec.actions) or 3, seed=seed)
+        self.observation_space = Box(0, 1, (spec.height, spec.width), np.uint8)
+        self.reward_range = (spec.reward_min, spec.reward_max)
+
+    @property
+    def client(self):
+        """The underlying pong_client.Client."""
+        return self._client
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def reset(self, seed=None, options=None):
+        """Starts a new episode, reseeding the world first when `seed` is not None.
+
+        Returns (obs, info) with info = {"world_id", "episode", "step"}. `options` is
+        accepted for Gymnasium compatibility and must be None or empty.
+        """
+        if options:
+            raise ValueError("PongEnv.reset takes no options, got %r" % (options,))
+        if seed is not None:
+            self.action_space.seed(seed)
+        observation = self._live().reset(self.world_id, seed)
+        return decode_frame(observation.frame), _info(observation)
+
+    def step(self, action):
+        """Takes one step; returns (obs, reward, terminated, truncated, info).
+
+        terminated: the puck left (reward -1); truncated: the step cap was reached.
+        """
+        if (isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer))
+                or not 0 <= action < 3):
+            raise ValueError("action must be UP (0), DOWN (1) or STEADY (2), got %r"
+                             % (action,))
+        observation = self._live().step(self.world_id, _WIRE_ACTIONS[action])
+        return (decode_frame(observation.frame), observation.reward, observation.terminated,
+                observation.truncated, _info(observation))
+
+    def close(self):
+        """Closes the world and, if owned, the connection. Idempotent. A server that is
+        already gone is not an error here."""
+        if self._client is None:
+            return
+        if self.world_id is not None and not self._client.closed:
+            try:
+                self._client.close_world(self.world_id)
+            except PongError:
+                pass
+        if self._own_client:
+            self._client.close()
+        self._client = None
+
+    def _live(self):
+        if self._client is None:
+            raise PongError("PongEnv is closed")
+        return self._client
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self):
+        return "PongEnv(world_id=%s, endpoint=%s)" % (
+            self.world_id, self._client.endpoint if self._client else "closed")
+
+
+def _info(observation):
+    return {"world_id": observation.world_id, "episode": observation.episode,
+            "step": observation.step}

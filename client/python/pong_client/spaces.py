@@ -1,0 +1,72 @@
+"""Minimal Gymnasium-style space descriptions, so PongEnv does not require Gymnasium.
+
+They carry the attributes RL code reads (n, shape, dtype, low, high), test membership with
+contains(), and sample() from their own numpy Generator (PCG64), seeded explicitly: the same
+seed gives the same samples on every machine. There is no global random state.
+"""
+
+import numpy as np
+
+
+class Discrete:
+    """The integers start, start + 1, ..., start + n - 1 (like gymnasium.spaces.Discrete)."""
+
+    def __init__(self, n, start=0, seed=None):
+        self.n = int(n)
+        self.start = int(start)
+        self.shape = ()
+        self.dtype = np.dtype(np.int64)
+        self._rng = np.random.default_rng(seed)
+
+    def seed(self, seed):
+        """Reseeds the generator used by sample()."""
+        self._rng = np.random.default_rng(seed)
+
+    def sample(self):
+        """A uniformly drawn member, as a Python int."""
+        return self.start + int(self._rng.integers(self.n))
+
+    def contains(self, x):
+        """True when x is an integer (Python or numpy) in range."""
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+            return False
+        return self.start <= int(x) < self.start + self.n
+
+    def __contains__(self, x):
+        return self.contains(x)
+
+    def __repr__(self):
+        return "Discrete(%d)" % self.n if self.start == 0 else "Discrete(%d, start=%d)" % (
+            self.n, self.start)
+
+
+class Box:
+    """Arrays of a fixed shape and dtype with every element in [low, high]."""
+
+    def __init__(self, low, high, shape, dtype, seed=None):
+        self.low = low
+        self.high = high
+        self.shape = tuple(shape)
+        self.dtype = np.dtype(dtype)
+        self._rng = np.random.default_rng(seed)
+
+    def seed(self, seed):
+        """Reseeds the generator used by sample()."""
+        self._rng = np.random.default_rng(seed)
+
+    def sample(self):
+        """An array of uniformly drawn integers in [low, high] (integer dtypes only)."""
+        return self._rng.integers(self.low, self.high, size=self.shape, endpoint=True,
+                                  dtype=self.dtype)
+
+    def contains(self, x):
+        """True when x is an array of this shape and dtype with every value in range."""
+        x = np.asarray(x)
+        return (x.shape == self.shape and x.dtype == self.dtype
+                and bool(np.all(x >= self.low)) and bool(np.all(x <= self.high)))
+
+    def __contains__(self, x):
+        return self.contains(x)
+
+    def __repr__(self):
+        return "Box(%s, %s, %s, %s)" % (self.low, self.high, self.shape, self.dtype.name)

@@ -1,0 +1,227 @@
+"""PongEnv and Client against the real pong-server: episodes, actions, errors, timeouts."""
+
+import time
+
+import numpy as np
+import pytest
+
+import pong_client
+from pong.v1 import pong_pb2
+from pong_client.server_process import ServerProcess
+
+from conftest import binary
+
+HEIGHT, WIDTH = 200, 300
+# Default world: walls (2 rows top and bottom), two 4 x 30 paddles, a 4 x 4 puck.
+DEFAULT_ON_PIXELS = 2 * 2 * WIDTH + 2 * 4 * 30 + 4 * 4
+
+
+def paddle_top(obs, column=10):
+    """The top row of the paddle in `column`, below the top wall."""
+    rows = np.flatnonzero(obs[2:HEIGHT - 2, column]) + 2
+    return int(rows[0])
+
+
+def test_random_episode_runs_to_its_end(server):
+    with pong_client.PongEnv(server.endpoint, seed=1) as env:
+        assert env.action_space.n == 3
+        assert env.observation_space.shape == (HEIGHT, WIDTH)
+        assert env.observation_space.dtype == np.uint8
+        assert env.reward_range == (-1.0, 1.0)
+        obs, info = env.reset()
+        assert env.observation_space.contains(obs)
+        assert info["episode"] == 1 and info["step"] == 0
+        assert obs[0:2].all() and obs[HEIGHT - 2:].all(), "walls are on"
+        assert int(obs.sum()) == DEFAULT_ON_PIXELS
+        rewards = []
+        terminated = truncated = False
+        while not (terminated or truncated):
+            obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+            assert obs.shape == (HEIGHT, WIDTH) and obs.dtype == np.uint8
+            assert set(np.unique(obs)) <= {0, 1}
+            assert info["step"] == len(rewards) + 1
+            rewards.append(reward)
+        assert set(rewards) <= {-1.0, 0.0, 1.0}
+        assert len(rewards) <= env.spec_proto.max_steps == 1000
+        if terminated:
+            assert rewards[-1] == -1.0 and not truncated
+        else:
+            assert len(rewards) == 1000
+        # The next episode starts cleanly.
+        obs, info = env.reset()
+        assert info["episode"] == 2 and info["step"] == 0
+
+
+def test_action_constants_move_both_paddles(server):
+    assert (pong_client.UP, pong_client.DOWN, pong_client.STEADY) == (0, 1, 2)
+    with pong_client.PongEnv(server.endpoint, seed=3) as env:
+        obs, _ = env.reset()
+        start = paddle_top(obs)
+        obs, *_ = env.step(pong_client.UP)
+        assert paddle_top(obs) == start - 2 == paddle_top(obs, column=286)
+        obs, *_ = env.step(pong_client.DOWN)
+        obs, *_ = env.step(pong_client.DOWN)
+        assert paddle_top(obs) == start + 2
+        obs, *_ = env.step(pong_client.STEADY)
+        assert paddle_top(obs) == start + 2
+
+
+def test_same_seed_and_actions_give_the_same_frames(server):
+    actions = np.random.default_rng(7).integers(3, size=120)
+    runs = []
+    for _ in range(2):
+        with pong_client.PongEnv(server.endpoint, seed=42) as env:
+            obs, _ = env.reset()
+            frames, rewards = [obs], []
+            for a in actions:
+                obs, reward, terminated, truncated, _ = env.step(int(a))
+                frames.append(obs)
+                rewards.append(reward)
+                if terminated or truncated:
+                    obs, _ = env.reset()
+                    frames.append(obs)
+            runs.append((np.stack(frames), rewards))
+    assert np.array_equal(runs[0][0], runs[1][0])
+    assert runs[0][1] == runs[1][1]
+    # reset(seed) replays the episode on the same world; another seed plays differently.
+    def play(env, seed=None):
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for _ in range(150):
+            obs, _, terminated, truncated, _ = env.step(pong_client.STEADY)
+            out.append(obs)
+            if terminated or truncated:
+                break
+        return np.stack(out)
+
+    with pong_client.PongEnv(server.endpoint, seed=42) as env:
+        fresh = play(env)
+    with pong_client.PongEnv(server.endpoint, seed=5) as env:
+        reseeded = play(env, seed=42)
+        assert np.array_equal(reseeded, fresh)
+        assert np.array_equal(play(env, seed=42), fresh)
+        assert not np.array_equal(play(env, seed=43), fresh)
+
+
+def test_bytes_encoding_gives_the_same_observations(server):
+    envs = [pong_client.PongEnv(server.endpoint, seed=9, encoding=e)
+            for e in (pong_pb2.FRAME_ENCODING_PACKED_BITS, pong_pb2.FRAME_ENCODING_BYTES)]
+    try:
+        assert envs[1].spec_proto.encoding == pong_pb2.FRAME_ENCODING_BYTES
+        a, b = (env.reset()[0] for env in envs)
+        assert np.array_equal(a, b)
+        for action in [0, 0, 1, 2, 2, 1] * 5:
+            a, b = (env.step(action)[0] for env in envs)
+            assert np.array_equal(a, b)
+    finally:
+        for env in envs:
+            env.close()
+
+
+def test_config_overrides_reach_the_world(server):
+    with pong_client.PongEnv(server.endpoint, seed=2, config={"max_steps": 25}) as env:
+        assert env.spec_proto.max_steps == 25
+        env.reset()
+        truncated = False
+        for step in range(1, 26):
+            _, _, terminated, truncated, info = env.step(pong_client.STEADY)
+            assert not terminated
+            assert truncated == (step == 25)
+        assert truncated
+
+
+def test_server_errors_are_clear_exceptions(server):
+    with pong_client.PongEnv(server.endpoint, seed=1, config={"max_steps": 3}) as env:
+        with pytest.raises(pong_client.PongError) as error:
+            env.step(pong_client.UP)  # before the first reset
+        assert error.value.code == pong_pb2.ERROR_CODE_FAILED_PRECONDITION
+        assert error.value.code_name == "ERROR_CODE_FAILED_PRECONDITION"
+        assert error.value.server_message
+        assert "FAILED_PRECONDITION" in str(error.value) and server.endpoint in str(error.value)
+        env.reset()
+        for _ in range(3):
+            env.step(pong_client.STEADY)
+        with pytest.raises(pong_client.PongError) as error:
+            env.step(pong_client.STEADY)  # after truncation
+        assert error.value.code == pong_pb2.ERROR_CODE_FAILED_PRECONDITION
+        # A local mistake is a ValueError before anything is sent.
+        for bad in (3, -1, 1.0, "UP", True):
+            with pytest.raises(ValueError):
+                env.step(bad)
+        # The connection is still good after the errors.
+        env.reset()
+        env.step(np.int64(pong_client.DOWN))
+        client = env.client
+        with pytest.raises(pong_client.PongError) as error:
+            client.step(env.world_id + 1000, pong_pb2.ACTION_UP)
+        assert error.value.code == pong_pb2.ERROR_CODE_NOT_FOUND
+        with pytest.raises(pong_client.PongError) as error:
+            client.step(env.world_id, pong_pb2.ACTION_UNSPECIFIED)
+        assert error.value.code == pong_pb2.ERROR_CODE_INVALID_ARGUMENT
+        with pytest.raises(pong_client.PongError) as error:
+            client.get_ground_truth(env.world_id)  # server started without --ground-truth
+        assert error.value.code == pong_pb2.ERROR_CODE_PERMISSION_DENIED
+    with pytest.raises(pong_client.PongError) as error:
+        pong_client.PongEnv(server.endpoint, config={"paddle_height": 500})
+    assert error.value.code == pong_pb2.ERROR_CODE_INVALID_ARGUMENT
+    with pytest.raises(pong_client.PongError, match="unknown WorldConfig field 'paddle_size'"):
+        pong_client.PongEnv(server.endpoint, config={"paddle_size": 5})
+
+
+def test_dead_endpoint_times_out_instead_of_hanging(dead_endpoint):
+    start = time.monotonic()
+    with pytest.raises(pong_client.PongTimeout) as error:
+        pong_client.PongEnv(dead_endpoint, timeout_ms=300)
+    elapsed = time.monotonic() - start
+    assert 0.25 < elapsed < 3.0
+    assert isinstance(error.value, TimeoutError)
+    assert "server unavailable at %s" % dead_endpoint in str(error.value)
+
+
+def test_server_dying_mid_episode_gives_a_timeout():
+    with ServerProcess(binary("PONG_SERVER")) as process:
+        env = pong_client.PongEnv(process.endpoint, seed=1, timeout_ms=400)
+        env.reset()
+        env.step(pong_client.UP)
+        process.stop()
+        start = time.monotonic()
+        with pytest.raises(pong_client.PongTimeout):
+            env.step(pong_client.UP)
+        assert time.monotonic() - start < 3.0
+        env.close()  # a server that is gone is not an error when closing
+
+
+def test_close_and_context_manager_close_the_world(server):
+    with pong_client.Client(server.endpoint) as client:
+        assert client.server_info.protocol_version == pong_pb2.PROTOCOL_VERSION_1
+        with pong_client.PongEnv(client=client, seed=1) as env:
+            world_id = env.world_id
+            assert world_id in [w.world_id for w in client.list_worlds().worlds]
+        assert world_id not in [w.world_id for w in client.list_worlds().worlds]
+        assert not client.closed  # a borrowed client stays open
+        with pytest.raises(pong_client.PongError):
+            env.reset()
+        env.close()  # idempotent
+
+
+def test_stream_carries_the_stepped_frames(server):
+    with pong_client.PongEnv(server.endpoint, seed=4) as env, \
+            pong_client.StreamSubscriber(server.stream_endpoint, env.world_id) as stream:
+        env.reset()
+        # Subscriptions start asynchronously: step until the stream delivers, then compare.
+        deadline = time.monotonic() + 5
+        while stream.next(50) is None:
+            assert time.monotonic() < deadline, "no streamed frame within 5 s"
+            _, _, terminated, truncated, _ = env.step(pong_client.STEADY)
+            if terminated or truncated:
+                env.reset()
+        while stream.next(50) is not None:
+            pass
+        obs, reward, _, _, info = env.step(pong_client.DOWN)
+        message = stream.next(2000)
+        assert message is not None
+        topic, frame = message
+        assert topic == "world/%d/" % env.world_id == env.spec_proto.stream_topic
+        assert frame.action == pong_pb2.ACTION_DOWN
+        assert frame.observation.step == info["step"]
+        assert np.array_equal(pong_client.decode_frame(frame.observation.frame), obs)
