@@ -1,1 +1,14 @@
-# bootstrap cli: see agent/CMakeLists.txt
+# bootstrap-agent: one source file per command. The server pool links pong::server only for
+# the embedded server; the agent's own libraries never link the world.
+add_library(bootstrap_server_pool server_pool.cc)
+add_library(bootstrap::server_pool ALIAS bootstrap_server_pool)
+target_link_libraries(bootstrap_server_pool
+  PUBLIC pong::client
+  PRIVATE pong::server cppzmq PkgConfig::ZMQ fmt::fmt spdlog::spdlog p2p::warnings)
+
+add_executable(bootstrap-agent
+  main.cc
+  random_command.cc
+)
+target_link_libraries(bootstrap-agent PRIVATE bootstrap::server_pool CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json spdlog::spdlog p2p::warnings)

@@ -1,0 +1,24 @@
+// bootstrap-agent: a bootstrapping agent that learns Pong from pixels over pong.v1.
+// `bootstrap-agent <command> --help` documents each command.
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "agent/cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"bootstrap-agent: from pixels to policies. Connects to a pong-server (--server) "
+               "or starts one embedded in this process"};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Log what the embedded server and the agent do");
+  app.parse_complete_callback(
+      [&verbose] { spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn); });
+  bootstrap::cli::AddRandomCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return 0;
+}

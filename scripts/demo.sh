@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Fresh Debian 12 machine -> packages, build, then the main job: a pong-server and a
+# bootstrapping agent that connects to it over TCP and learns from pixels.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+scripts/build.sh
+PORT="${PONG_PORT:-5555}"
+build/server/pong-server --bind "tcp://127.0.0.1:${PORT}" --stream "tcp://127.0.0.1:$((PORT + 1))" &
+SERVER_PID=$!
+trap 'kill "$SERVER_PID" 2>/dev/null || true; wait "$SERVER_PID" 2>/dev/null || true' EXIT
+build/agent/cli/bootstrap-agent random --server "tcp://127.0.0.1:${PORT}" --episodes 5 "$@"

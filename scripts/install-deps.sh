@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages the project builds, tests and plots with.
+set -euo pipefail
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  build-essential cmake pkg-config clang-format \
+  libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
+  nlohmann-json3-dev \
+  python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
+  gnuplot-nox >/dev/null
