@@ -1,1 +1,17 @@
-# bootstrap learning: see agent/CMakeLists.txt
+# bootstrap::learning - discovery (DERIV/DIFF), qualitative state, Sarsa(lambda), tile coding,
+# representation refinement and the agents built from them. Knows nothing of frames, the wire
+# or the world: it consumes surface variables through learning::Environment.
+add_library(bootstrap_learning
+  derived_variables.cc
+  episode.cc
+  feature_set.cc
+  index_hash_table.cc
+  qualitative.cc
+  qualitative_agent.cc
+  random_agent.cc
+  refinement.cc
+  sarsa_lambda.cc
+  tile_coder.cc
+  tile_coding_agent.cc)
+add_library(bootstrap::learning ALIAS bootstrap_learning)
+target_link_libraries(bootstrap_learning PUBLIC p2p::common PRIVATE p2p::warnings)

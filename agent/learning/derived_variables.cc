@@ -1,0 +1,50 @@
+#include "agent/learning/derived_variables.h"
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "common/check.h"
+
+namespace bootstrap::learning {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+DerivedVariables::DerivedVariables(std::vector<std::string> surface_names)
+    : surface_names_(std::move(surface_names)) {
+  const size_t n = surface_names_.size();
+  for (const auto& s : surface_names_) names_.push_back("d(" + s + ")");
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 1; j < n; ++j) {
+      names_.push_back(surface_names_[i] + " - " + surface_names_[j]);
+    }
+  }
+  previous_.assign(n, kNaN);
+  values_.assign(names_.size(), kNaN);
+}
+
+std::optional<int> DerivedVariables::Find(std::string_view name) const {
+  for (size_t i = 0; i < names_.size(); ++i) {
+    if (names_[i] == name) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
+void DerivedVariables::BeginEpisode() {
+  for (double& p : previous_) p = kNaN;
+}
+
+void DerivedVariables::Update(std::span<const double> surface) {
+  const size_t n = surface_names_.size();
+  P2P_CHECK(surface.size() == n);
+  size_t k = 0;
+  // NaN propagates through the subtraction, so an untracked operand gives NaN by itself.
+  for (size_t i = 0; i < n; ++i) values_[k++] = surface[i] - previous_[i];
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 1; j < n; ++j) values_[k++] = surface[i] - surface[j];
+  }
+  for (size_t i = 0; i < n; ++i) previous_[i] = surface[i];
+}
+
+}  // namespace bootstrap::learning

@@ -1,0 +1,83 @@
+#pragma once
+
+// Representation refinement (paper section II.E, Fig. 4): once a learning episode reaches the
+// reward threshold, the agent halts training, measures each enabled variable's effective
+// policy contribution with greedy evaluation episodes (no learning), removes variables, and
+// training continues on the refined set. Refinement happens at most once per trial.
+//
+// Performance is measured, as the threshold is, in hits per episode (mean over
+// RefinementConfig::evaluation_episodes greedy episodes). The exact rules:
+//
+// - Leave-one-in: for each enabled variable f, independently, enable f alone;
+//   contribution(f) = mean hits. f is kept iff contribution(f) >= threshold ("the enabled
+//   weights encode a good policy": the policy with f alone still reaches the threshold that
+//   triggered refinement), otherwise removed. Fig. 4 writes "remove if contribution <=
+//   threshold"; we follow the text's "remains the same", so reaching the threshold exactly
+//   keeps f.
+// - Leave-one-out: for each enabled variable f in variable order, disable f together with
+//   the variables already removed; contribution(f) = mean hits without them. If the policy
+//   still reaches the threshold (contribution(f) >= threshold: "remains the same") f is
+//   removed, otherwise it is kept (re-enabled). Evaluating against the already-refined set,
+//   as Fig. 4's loop that removes from F as it goes, keeps one of two redundant variables
+//   (y_l - y_p and y_r - y_p, equal since the paddles move together) instead of removing
+//   both.
+// - If a method would remove every variable, none is removed (the refined set would be
+//   empty, i.e. a constant policy); RefinementReport::kept_all_fallback records this.
+//
+// Weights are never changed by refinement; only the enabled set is. The evaluation episodes
+// are not learning episodes (they are not counted in per-episode results).
+
+#include <string>
+#include <vector>
+
+#include "agent/learning/environment.h"
+#include "agent/learning/qualitative_agent.h"
+#include "common/status.h"
+
+namespace bootstrap::learning {
+
+enum class RefinementMethod { kLeaveOneIn, kLeaveOneOut };
+
+struct RefinementConfig {
+  // Hits in one learning episode that trigger refinement, and the bar a contribution must
+  // reach (paper: 5), >= 1.
+  int threshold_hits = 5;
+  // Greedy evaluation episodes per variable evaluated, >= 1. Each can last up to the step
+  // cap, so this multiplies refinement's cost (10 variables x 3 x up to 1000 steps).
+  int evaluation_episodes = 3;
+
+  p2p::Status Validate() const;
+};
+
+// One evaluated variable.
+struct VariableContribution {
+  std::string variable;
+  // Mean hits per evaluation episode: with the variable alone (leave-one-in) or without it
+  // and the variables removed before it (leave-one-out).
+  double mean_hits = 0;
+  bool kept = false;
+};
+
+struct RefinementReport {
+  RefinementMethod method = RefinementMethod::kLeaveOneIn;
+  std::vector<VariableContribution> contributions;  // the enabled variables, in order
+  std::vector<std::string> kept;                    // the refined set, in order
+  int evaluation_episodes = 0;                      // episodes spent evaluating
+  bool kept_all_fallback = false;                   // every variable would have been removed
+};
+
+// Whether a learning episode with `episode_hits` hits triggers refinement.
+inline bool ShouldRefine(int episode_hits, bool already_refined, const RefinementConfig& config) {
+  return !already_refined && episode_hits >= config.threshold_hits;
+}
+
+// Refines `agent`'s enabled variables by `method` (rules above), running its evaluation
+// episodes in `env`. On return the agent's enabled set is the refined set and learning is as
+// it was. Environment errors abort refinement (the agent's enabled set is then restored).
+p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
+                                     RefinementMethod method, const RefinementConfig& config);
+
+// "loi" or "loo".
+std::string RefinementMethodName(RefinementMethod method);
+
+}  // namespace bootstrap::learning

@@ -1,0 +1,74 @@
+#pragma once
+
+// TileCodingAgent: the tile-coding baseline of paper Fig. 6 right. Sarsa(lambda) (the same
+// learner as the qualitative agent, sarsa_lambda.h) over the tiles of a TileCoder
+// (tile_coder.h) laid over chosen input variables, each a surface variable or a derived one
+// by name: {"y_p", "y_l"} for the surface space (y_paddle = y_l: both paddles move together)
+// or {"y_l - y_p"} for the discovered space. The step size is alpha / num_tilings.
+//
+// A state where any input is NaN (an object not tracked) has no active tiles: all its action
+// values are 0. Allocation-free per step except when the tile table stores a new tile (it
+// never allocates; see index_hash_table.h). Not thread-safe.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agent/learning/agent.h"
+#include "agent/learning/derived_variables.h"
+#include "agent/learning/sarsa_lambda.h"
+#include "agent/learning/tile_coder.h"
+#include "common/rng.h"
+#include "common/status.h"
+
+namespace bootstrap::learning {
+
+struct TileCodingAgentConfig {
+  SarsaConfig sarsa;       // its alpha is divided by num_tilings
+  int num_tilings = 8;     // tilings, >= 1
+  double tile_width = 20;  // pixels, every input: 10 tiles across a 200 px field, > 0
+  int memory_size = 4096;  // tile table size (ample: (y_p, y_l) visits under 8 * 11 * 11)
+};
+
+class TileCodingAgent final : public Agent {
+ public:
+  // `inputs` name surface variables (searched first) or derived variables of
+  // `surface_names`. kNotFound when one is neither, kInvalidArgument for a bad config.
+  static p2p::Result<std::unique_ptr<TileCodingAgent>> Create(
+      std::vector<std::string> surface_names, std::vector<std::string> inputs, uint64_t seed,
+      const TileCodingAgentConfig& config = {});
+
+  Action BeginEpisode(std::span<const double> surface) override;
+  std::optional<Action> Step(double reward, std::span<const double> surface,
+                             EpisodeEnd end) override;
+  void set_learning(bool learning) override { learning_ = learning; }
+  bool learning() const override { return learning_; }
+  // The input names.
+  std::vector<std::string> VariablesInUse() const override { return inputs_; }
+
+  const TileCoder& coder() const { return coder_; }
+  const SarsaLambda& learner() const { return sarsa_; }
+
+ private:
+  // Where an input's value comes from.
+  struct Source {
+    bool derived = false;
+    int index = 0;
+  };
+  TileCodingAgent(std::vector<std::string> surface_names, std::vector<std::string> inputs,
+                  std::vector<Source> sources, uint64_t seed, const TileCodingAgentConfig& config);
+  void Observe(std::span<const double> surface);
+
+  std::vector<std::string> inputs_;
+  std::vector<Source> sources_;
+  DerivedVariables derived_;
+  TileCoder coder_;
+  SarsaLambda sarsa_;
+  std::vector<double> input_values_;
+  ActiveFeatures active_;
+  p2p::Rng rng_;
+  bool learning_ = true;
+};
+
+}  // namespace bootstrap::learning
