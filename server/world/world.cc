@@ -1,23 +1,78 @@
 #include "server/world/world.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 
 namespace pong::world {
 namespace {
 
-// Rounds a non-negative-or-negative pixel coordinate to the nearest pixel, halves upwards.
+// Pixels skipped per lookup of the noise table. Larger tables need fewer RNG draws at small
+// noise levels (at p = 0.001 about 1.6 draws per flipped pixel) but cost memory per world.
+// A power of two, for the branch-free search in ApplyNoise.
+constexpr size_t kNoiseTableSize = 1024;
+static_assert(std::has_single_bit(kNoiseTableSize));
+
+// Rounds a pixel coordinate to the nearest pixel, halves upwards.
 int RoundPx(double v) { return static_cast<int>(std::floor(v + 0.5)); }
 
+// Sets the bits first..last (inclusive, first <= last) of an MSB-first packed bit buffer.
+void SetBits(uint8_t* bytes, size_t first, size_t last) {
+  const size_t b0 = first >> 3;
+  const size_t b1 = last >> 3;
+  const auto head = static_cast<uint8_t>(0xffu >> (first & 7));
+  const auto tail = static_cast<uint8_t>(0xffu << (7 - (last & 7)));
+  if (b0 == b1) {
+    bytes[b0] |= static_cast<uint8_t>(head & tail);
+    return;
+  }
+  bytes[b0] |= head;
+  std::memset(bytes + b0 + 1, 0xff, b1 - b0 - 1);
+  bytes[b1] |= tail;
+}
+
+// Turns on the w x h rectangle with top-left pixel (x, y), clipped to the frame.
 void FillRect(p2p::BitFrame& frame, int x, int y, int w, int h) {
-  for (int row = y; row < y + h; ++row) frame.SetRowSpan(row, x, x + w - 1);
+  const int x0 = std::max(x, 0);
+  const int x1 = std::min(x + w, frame.width());  // exclusive
+  const int y0 = std::max(y, 0);
+  const int y1 = std::min(y + h, frame.height());  // exclusive
+  if (x0 >= x1 || y0 >= y1) return;
+  uint8_t* bytes = frame.mutable_bytes().data();
+  const auto width = static_cast<size_t>(frame.width());
+  for (int row = y0; row < y1; ++row) {
+    const size_t start = static_cast<size_t>(row) * width;
+    SetBits(bytes, start + static_cast<size_t>(x0), start + static_cast<size_t>(x1 - 1));
+  }
+}
+
+// The geometric-skip table for flip probability p > 0: entry k is (1 - p)^(k + 1) scaled to
+// 2^64. Built with IEEE multiplications only (no libm), so it is the same on every machine.
+std::vector<uint64_t> NoiseSurvivalTable(double p) {
+  std::vector<uint64_t> table(kNoiseTableSize);
+  double survive = 1.0;
+  for (auto& entry : table) {
+    survive *= 1.0 - p;
+    const double scaled = std::ldexp(survive, 64);
+    entry = scaled >= 0x1p64 ? UINT64_MAX : static_cast<uint64_t>(scaled);
+  }
+  return table;
+}
+
+void SeedStreams(WorldState& state, uint64_t seed) {
+  state.dynamics_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/dynamics"));
+  state.noise_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/noise"));
 }
 
 }  // namespace
 
-World::World(const WorldConfig& config, uint64_t seed) : config_(config) {
-  state_.dynamics_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/dynamics"));
-  state_.noise_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/noise"));
+World::World(const WorldConfig& config, uint64_t seed)
+    : config_(config), background_(config.width, config.height) {
+  SeedStreams(state_, seed);
+  FillRect(background_, 0, 0, config_.width, config_.wall_thickness);
+  FillRect(background_, 0, config_.field_bottom(), config_.width, config_.wall_thickness);
+  if (config_.pixel_noise > 0) noise_survival_ = NoiseSurvivalTable(config_.pixel_noise);
 }
 
 p2p::Result<World> World::Create(const WorldConfig& config, uint64_t seed) {
@@ -26,8 +81,7 @@ p2p::Result<World> World::Create(const WorldConfig& config, uint64_t seed) {
 }
 
 void World::Reset(uint64_t seed) {
-  state_.dynamics_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/dynamics"));
-  state_.noise_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/noise"));
+  SeedStreams(state_, seed);
   Reset();
 }
 
@@ -38,12 +92,14 @@ void World::Reset() {
   state_.puck_y = (c.height - c.puck_size) / 2.0;
   state_.puck_vx = c.puck_speed_x;
   if (c.random_x_direction && state_.dynamics_rng.Bernoulli(0.5)) state_.puck_vx = -c.puck_speed_x;
-  // Uniform on the open interval (-vmax, +vmax): redraw the one excluded end point.
-  double vy = -c.puck_vy_max;
-  while (c.puck_vy_max > 0 && vy == -c.puck_vy_max) {
-    vy = state_.dynamics_rng.Uniform(-c.puck_vy_max, c.puck_vy_max);
+  // Uniform on the open interval (-vmax, +vmax): redraw the excluded end points.
+  double vy = 0.0;
+  if (c.puck_vy_max > 0) {
+    do {
+      vy = state_.dynamics_rng.Uniform(-c.puck_vy_max, c.puck_vy_max);
+    } while (vy <= -c.puck_vy_max || vy >= c.puck_vy_max);
   }
-  state_.puck_vy = c.puck_vy_max > 0 ? vy : 0.0;
+  state_.puck_vy = vy;
   state_.step = 0;
   state_.hits = 0;
   state_.terminated = false;
@@ -77,7 +133,8 @@ StepOutcome World::Step(Action action) {
     s.puck_vy = -s.puck_vy;
   }
 
-  // A paddle hit: the puck crossed a paddle face this step while their rows overlap.
+  // A paddle hit: the puck crossed a paddle face this step while their rows overlap (in
+  // rendered pixels, so a hit is what the frame shows).
   const int puck_row = RoundPx(s.puck_y);
   const bool rows_overlap =
       puck_row < s.paddle_y + c.paddle_height && puck_row + c.puck_size > s.paddle_y;
@@ -93,15 +150,19 @@ StepOutcome World::Step(Action action) {
   }
   if (hit) {
     s.puck_vx = -s.puck_vx;
-    const double half = c.paddle_height / 2.0;
-    const double offset = (s.puck_y + c.puck_size / 2.0 - (s.paddle_y + half)) / half;
-    s.puck_vy += c.english * std::clamp(offset, -1.0, 1.0);
+    if (c.english > 0) {
+      const double half = c.paddle_height / 2.0;
+      const double offset = (s.puck_y + c.puck_size / 2.0 - (s.paddle_y + half)) / half;
+      s.puck_vy = std::clamp(s.puck_vy + c.english * std::clamp(offset, -1.0, 1.0), -c.puck_speed_x,
+                             c.puck_speed_x);
+    }
     ++s.hits;
     out.reward = 1.0;
   }
 
-  // The puck has left once it is wholly off either end of the frame.
-  if (s.puck_x + c.puck_size <= 0 || s.puck_x >= c.width) {
+  // The puck has left once no pixel of it is in the frame any more.
+  const int puck_col = RoundPx(s.puck_x);
+  if (puck_col + c.puck_size <= 0 || puck_col >= c.width) {
     s.terminated = true;
     out.reward = -1.0;
   }
@@ -113,14 +174,8 @@ StepOutcome World::Step(Action action) {
 }
 
 void World::RenderBackground(p2p::BitFrame& frame) const {
-  const WorldConfig& c = config_;
-  if (frame.width() != c.width || frame.height() != c.height) {
-    frame = p2p::BitFrame(c.width, c.height);
-  } else {
-    frame.Clear();
-  }
-  FillRect(frame, 0, 0, c.width, c.wall_thickness);
-  FillRect(frame, 0, c.field_bottom(), c.width, c.wall_thickness);
+  // Copy-assignment reuses the frame's buffer when the sizes already match.
+  frame = background_;
 }
 
 void World::DrawObjects(p2p::BitFrame& frame) const {
@@ -131,14 +186,25 @@ void World::DrawObjects(p2p::BitFrame& frame) const {
 }
 
 void World::ApplyNoise(p2p::BitFrame& frame) {
-  // Two pixels per 64-bit draw, each compared with a 32-bit threshold: exact integer
-  // arithmetic, so the noise is the same on every machine.
-  const auto threshold = static_cast<uint64_t>(std::ldexp(config_.pixel_noise, 32));
+  // Geometric skipping: one draw picks the gap to the next flipped pixel by looking up a
+  // 64-bit uniform in the survival table (exact integer comparisons, so the same noise on
+  // every machine). A draw beyond the table skips kNoiseTableSize clean pixels and draws
+  // again, which is exact because the geometric distribution is memoryless.
   const size_t n = frame.pixel_count();
-  for (size_t i = 0; i < n; i += 2) {
+  const uint64_t* table = noise_survival_.data();
+  size_t pos = 0;
+  while (true) {
     const uint64_t r = state_.noise_rng.Next();
-    if ((r & 0xffffffffULL) < threshold) frame.Flip(i);
-    if (i + 1 < n && (r >> 32) < threshold) frame.Flip(i + 1);
+    // Branch-free binary search (random r defeats branch prediction) for the gap: the number
+    // of leading entries above r, i.e. how many pixels survive before one flips.
+    const uint64_t* base = table;
+    for (size_t half = kNoiseTableSize / 2; half > 0; half /= 2) {
+      base = base[half - 1] > r ? base + half : base;
+    }
+    const size_t gap = static_cast<size_t>(base - table) + (*base > r ? 1 : 0);
+    pos += gap;
+    if (pos >= n) break;
+    if (gap != kNoiseTableSize) frame.Flip(pos++);
   }
 }
 

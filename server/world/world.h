@@ -11,6 +11,7 @@
 // nearest pixel, covers it. Not thread-safe; one World per thread.
 
 #include <cstdint>
+#include <vector>
 
 #include "common/bit_frame.h"
 #include "common/rng.h"
@@ -25,14 +26,14 @@ inline constexpr int kNumActions = 3;
 
 // Everything that changes as the world runs. Plain value: copy it to clone the world.
 struct WorldState {
-  double puck_x = 0;   // top-left column of the puck, px (real-valued)
-  double puck_y = 0;   // top-left row of the puck, px (real-valued)
-  double puck_vx = 0;  // px per step
-  double puck_vy = 0;  // px per step
-  int paddle_y = 0;    // top row of both paddles (they move together)
-  int step = 0;        // steps taken in the current episode
-  int episode = 0;     // episodes started since creation (the first is 1 after Reset)
-  int hits = 0;        // paddle hits in the current episode
+  double puck_x = 0;        // top-left column of the puck, px (real-valued)
+  double puck_y = 0;        // top-left row of the puck, px (real-valued)
+  double puck_vx = 0;       // px per step
+  double puck_vy = 0;       // px per step
+  int paddle_y = 0;         // top row of both paddles (they move together)
+  int step = 0;             // steps taken in the current episode
+  int episode = 0;          // episodes started since creation (the first is 1 after Reset)
+  int hits = 0;             // paddle hits in the current episode
   bool terminated = false;  // the puck left the field
   bool truncated = false;   // the episode reached max_steps
   p2p::Rng dynamics_rng;    // draws the initial puck velocity
@@ -62,12 +63,20 @@ class World {
 
   // Advances one step. Requires an episode in progress (Reset() called and the episode not yet
   // terminated or truncated); stepping a finished episode is a bug of the caller (CHECK).
+  // Order within a step: the paddles move (and stop at the walls), the puck moves, bounces
+  // off a wall (vy = -vy, reflected about the wall surface), then off a paddle face it
+  // crossed this step while their rendered rows overlap (vx = -vx, reflected about the face,
+  // reward +1). The episode terminates (reward -1) once no pixel of the rounded puck is in
+  // the frame, and is truncated (not terminated) when `step` reaches max_steps.
   StepOutcome Step(Action action);
 
   // Draws the current frame into `frame` (resized if needed), including pixel noise when
-  // configured. Reuses the frame's allocation.
+  // configured. Reuses the frame's allocation: no heap allocation once `frame` has the
+  // world's size. Noise comes from its own RNG stream (see WorldState::noise_rng), so it
+  // never changes the dynamics; each pixel flips independently with probability pixel_noise.
   void Render(p2p::BitFrame& frame);
   // Draws the noiseless scenery only (the walls): the true static background, for tests.
+  // Same allocation behaviour as Render().
   void RenderBackground(p2p::BitFrame& frame) const;
 
   bool episode_over() const { return state_.terminated || state_.truncated; }
@@ -85,6 +94,12 @@ class World {
 
   WorldConfig config_;
   WorldState state_;
+  // Derived from config_ once, at construction (never part of the state):
+  // the walls, copied into every rendered frame;
+  p2p::BitFrame background_;
+  // noise_survival_[k] = (1 - pixel_noise)^(k + 1) in units of 2^-64 (empty without noise):
+  // the chance that the next k + 1 pixels all stay unflipped, for geometric skipping.
+  std::vector<uint64_t> noise_survival_;
 };
 
 }  // namespace pong::world

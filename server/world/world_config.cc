@@ -8,9 +8,8 @@ namespace {
 template <typename T>
 p2p::Status CheckRange(const char* field, T value, T lo, T hi) {
   if (value >= lo && value <= hi) return p2p::Status::Ok();
-  return p2p::InvalidArgument(
-      fmt::format("world config field '{}' = {} is out of range; allowed [{}, {}]", field,
-                  value, lo, hi));
+  return p2p::InvalidArgument(fmt::format(
+      "world config field '{}' = {} is out of range; allowed [{}, {}]", field, value, lo, hi));
 }
 
 }  // namespace
@@ -35,16 +34,16 @@ p2p::Status WorldConfig::Validate() const {
     if (!s.ok()) return s;
   }
   if (puck_size > height - 2 * wall_thickness) {
-    return p2p::InvalidArgument(fmt::format(
-        "world config: puck_size {} does not fit between the walls (height {} - 2 x "
-        "wall_thickness {}); use a smaller puck or a taller frame",
-        puck_size, height, wall_thickness));
+    return p2p::InvalidArgument(
+        fmt::format("world config: puck_size {} does not fit between the walls (height {} - 2 x "
+                    "wall_thickness {}); use a smaller puck or a taller frame",
+                    puck_size, height, wall_thickness));
   }
   if (right_paddle_x() - (left_paddle_x() + paddle_width) < 4 * puck_size) {
-    return p2p::InvalidArgument(fmt::format(
-        "world config: paddles leave no room for the puck (width {}, paddle_margin {}, "
-        "paddle_width {}, puck_size {}); use a wider frame or smaller margins",
-        width, paddle_margin, paddle_width, puck_size));
+    return p2p::InvalidArgument(
+        fmt::format("world config: paddles leave no room for the puck (width {}, paddle_margin {}, "
+                    "paddle_width {}, puck_size {}); use a wider frame or smaller margins",
+                    width, paddle_margin, paddle_width, puck_size));
   }
   return p2p::Status::Ok();
 }

@@ -35,11 +35,13 @@ struct WorldConfig {
   // When true the initial x direction is drawn at random; otherwise the puck starts rightwards.
   bool random_x_direction = false;
   // "English": on a paddle hit, vy += english * offset, where offset in [-1, 1] is the puck
-  // centre's distance from the paddle centre over half the paddle height. 0 = vy unchanged.
-  // Range: [0, 2].
+  // centre's distance from the paddle centre over half the paddle height, and vy is then
+  // limited to [-puck_speed_x, +puck_speed_x] so repeated hits cannot make the puck
+  // arbitrarily steep. 0 = vy unchanged. Range: [0, 2].
   double english = 0.0;
 
-  // Each pixel of each rendered frame is flipped with this probability. Range: [0, 0.5].
+  // Each pixel of each rendered frame is flipped with this probability, independently.
+  // Range: [0, 0.5]; values below about 1e-16 act as 0 (double precision).
   double pixel_noise = 0.0;
 
   // An episode is truncated (not terminated) after this many steps. Range: 1..1,000,000.
@@ -52,8 +54,8 @@ struct WorldConfig {
   // Derived geometry, valid after Validate().
   int left_paddle_x() const { return paddle_margin; }
   int right_paddle_x() const { return width - paddle_margin - paddle_width; }
-  int field_top() const { return wall_thickness; }                // first row below the wall
-  int field_bottom() const { return height - wall_thickness; }    // first row of the wall
+  int field_top() const { return wall_thickness; }              // first row below the wall
+  int field_bottom() const { return height - wall_thickness; }  // first row of the wall
 
   friend bool operator==(const WorldConfig&, const WorldConfig&) = default;
 };
