@@ -28,7 +28,8 @@ void SetBits(uint8_t* bytes, size_t first, size_t last) {
     return;
   }
   bytes[b0] |= head;
-  std::memset(bytes + b0 + 1, 0xff, b1 - b0 - 1);
+  // Objects are a few pixels wide: skip the call for spans of at most two bytes.
+  if (b1 - b0 > 1) std::memset(bytes + b0 + 1, 0xff, b1 - b0 - 1);
   bytes[b1] |= tail;
 }
 
