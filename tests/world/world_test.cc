@@ -513,8 +513,19 @@ TEST(WorldNoise, OneInAThousandFlipsAboutSixtyPixelsPerFrame) {
   // On-pixels flip too: 1200 wall pixels x 0.001 x 1000 frames = 1200 expected (sd 35).
   EXPECT_GT(counts.on_walls, 1000);
   EXPECT_LT(counts.on_walls, 1400);
-  // Frames differ from each other: the noise is redrawn every frame.
-  EXPECT_NE(counts.per_frame[0], 0);
+}
+
+TEST(WorldNoise, NoiseIsRedrawnForEveryFrame) {
+  WorldConfig c;
+  c.pixel_noise = 0.001;
+  World world = MakeResetWorld(c);
+  p2p::BitFrame first;
+  p2p::BitFrame second;
+  world.Render(first);
+  world.Render(second);  // same state, fresh noise
+  EXPECT_NE(first, second);
+  EXPECT_GT(CountMismatches(c, world.state(), first), 20);
+  EXPECT_GT(CountMismatches(c, world.state(), second), 20);
 }
 
 TEST(WorldNoise, FlipRateMatchesTheConfiguredProbability) {
