@@ -1,0 +1,47 @@
+// pong-conformance: runs the pong.v1 conformance suite against a server and prints one line
+// per check, then "N passed, N failed"; exits 1 when a check failed.
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "client/conformance/conformance_suite.h"
+
+int main(int argc, char** argv) {
+  pong::conformance::ConformanceOptions options;
+  std::string stream;
+  CLI::App app{
+      "pong-conformance: checks that a server at ENDPOINT speaks pong.v1 "
+      "(handshake, worlds, steps, errors, determinism, stream)"};
+  app.add_option("--server", options.endpoint, "The server's request endpoint")
+      ->capture_default_str();
+  app.add_option("--stream", stream,
+                 "The server's frame stream endpoint (omit to skip the "
+                 "stream checks)");
+  app.add_option("--timeout-ms", options.timeout_ms, "Longest wait for any reply")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 600000));
+  CLI11_PARSE(app, argc, argv);
+  if (!stream.empty()) options.stream_endpoint = stream;
+
+  int passed = 0;
+  int failed = 0;
+  int skipped = 0;
+  pong::conformance::RunConformance(options, [&](const pong::conformance::CheckResult& r) {
+    if (r.skipped) {
+      ++skipped;
+      fmt::print("SKIP {} ({})\n", r.name, r.detail);
+    } else if (r.passed) {
+      ++passed;
+      fmt::print("PASS {}\n", r.name);
+    } else {
+      ++failed;
+      fmt::print("FAIL {}: {}\n", r.name, r.detail);
+    }
+    std::fflush(stdout);
+  });
+  fmt::print("{} passed, {} failed{}\n", passed, failed,
+             skipped > 0 ? fmt::format(", {} skipped", skipped) : "");
+  return failed == 0 ? 0 : 1;
+}

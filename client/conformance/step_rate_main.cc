@@ -1,0 +1,74 @@
+// pong-step-rate: measures how many lock-step Step round trips per second the C++ client
+// (pong::client) makes against a server, decoding every frame. The Python counterpart is
+// client/python/bench/step_rate.py, which runs this tool side by side.
+//
+// Output: "cpp_client steps=N seconds=T steps_per_second=R".
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <string>
+
+#include "client/client.h"
+#include "common/rng.h"
+
+int main(int argc, char** argv) {
+  std::string endpoint = "tcp://127.0.0.1:5555";
+  int steps = 20000;
+  int warmup = 500;
+  uint64_t seed = 1;
+  CLI::App app{"pong-step-rate: Step round trips per second of the C++ client"};
+  app.add_option("--server", endpoint, "The server's request endpoint")->capture_default_str();
+  app.add_option("--steps", steps, "Timed steps")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--warmup", warmup, "Untimed steps first")->capture_default_str();
+  app.add_option("--seed", seed, "World seed; also seeds the random actions")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  auto client = pong::client::Client::Connect(endpoint, {.client_name = "pong-step-rate"});
+  if (!client.ok()) {
+    fmt::print(stderr, "pong-step-rate: {}\n", client.status().message());
+    return 1;
+  }
+  const auto spec = client->CreateWorld({}, seed);
+  if (!spec.ok()) {
+    fmt::print(stderr, "pong-step-rate: {}\n", spec.status().message());
+    return 1;
+  }
+  const uint64_t world = spec->world_id();
+  auto first = client->Reset(world);
+  if (!first.ok()) {
+    fmt::print(stderr, "pong-step-rate: {}\n", first.status().message());
+    return 1;
+  }
+  pong::client::Observation obs = std::move(*first);
+  p2p::Rng rng(p2p::DeriveSeed(seed, "pong-step-rate/actions"));
+  // Runs n steps (random actions, resetting at episode ends); false on an error.
+  auto run = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      if (obs.episode_over()) {
+        auto reset = client->Reset(world);
+        if (!reset.ok()) return false;
+        obs = std::move(*reset);
+      }
+      const auto action = static_cast<pong::client::Action>(rng.UniformInt(3));
+      if (auto status = client->Step(world, action, obs); !status.ok()) {
+        fmt::print(stderr, "pong-step-rate: {}\n", status.message());
+        return false;
+      }
+    }
+    return true;
+  };
+  if (!run(warmup)) return 1;
+  const auto start = std::chrono::steady_clock::now();
+  if (!run(steps)) return 1;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  fmt::print("cpp_client steps={} seconds={:.3f} steps_per_second={:.0f}\n", steps, seconds,
+             steps / seconds);
+  (void)client->CloseWorld(world);
+  return 0;
+}

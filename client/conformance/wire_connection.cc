@@ -1,0 +1,49 @@
+#include "client/conformance/wire_connection.h"
+
+#include <utility>
+
+namespace pong::conformance {
+
+WireConnection::WireConnection(zmq::context_t& context, std::string endpoint, zmq::socket_type type,
+                               int timeout_ms)
+    : context_(&context), endpoint_(std::move(endpoint)), type_(type), timeout_ms_(timeout_ms) {
+  Open();
+}
+
+void WireConnection::Open() {
+  socket_ = zmq::socket_t(*context_, type_);
+  socket_.set(zmq::sockopt::linger, 0);
+  socket_.connect(endpoint_);
+}
+
+void WireConnection::SendBytes(std::string_view bytes) {
+  socket_.send(zmq::buffer(bytes.data(), bytes.size()), zmq::send_flags::none);
+}
+
+uint64_t WireConnection::Send(pong::v1::Request& request) {
+  request.set_request_id(next_id_++);
+  SendBytes(request.SerializeAsString());
+  return request.request_id();
+}
+
+std::optional<pong::v1::Response> WireConnection::Receive() {
+  zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+  if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms_)) == 0) {
+    Open();  // a REQ socket waiting for a reply cannot send again; a DEALER could get it late
+    return std::nullopt;
+  }
+  zmq::message_t message;
+  if (!socket_.recv(message, zmq::recv_flags::none)) return std::nullopt;
+  pong::v1::Response response;
+  if (!response.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+    return std::nullopt;
+  }
+  return response;
+}
+
+std::optional<pong::v1::Response> WireConnection::Call(pong::v1::Request& request) {
+  Send(request);
+  return Receive();
+}
+
+}  // namespace pong::conformance

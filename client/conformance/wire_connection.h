@@ -1,0 +1,51 @@
+#pragma once
+
+// WireConnection: a raw pong.v1 request connection (ZeroMQ DEALER or REQ) for the
+// conformance suite. It deliberately shares no code with the C++ client (client/client.h):
+// the suite checks what a server does on the wire, including bytes no client would send.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <zmq.hpp>
+
+#include "pong/v1/pong.pb.h"
+
+namespace pong::conformance {
+
+class WireConnection {
+ public:
+  // Connects a socket of `type` (zmq::socket_type::dealer or ::req) to `endpoint` on
+  // `context` (borrowed; must outlive the connection). Every receive waits at most
+  // `timeout_ms`.
+  WireConnection(zmq::context_t& context, std::string endpoint, zmq::socket_type type,
+                 int timeout_ms);
+  WireConnection(WireConnection&&) = default;
+  WireConnection& operator=(WireConnection&&) = default;
+
+  // Sends `bytes` as one message (a REQ socket adds its empty delimiter frame itself).
+  void SendBytes(std::string_view bytes);
+  // Assigns `request` the next request id, serializes and sends it; returns the id.
+  uint64_t Send(pong::v1::Request& request);
+  // The next reply, or nullopt when none arrives within the timeout (the socket is then
+  // replaced, so a late reply cannot be taken for a later one) or it does not parse.
+  std::optional<pong::v1::Response> Receive();
+  // Send + Receive.
+  std::optional<pong::v1::Response> Call(pong::v1::Request& request);
+
+  const std::string& endpoint() const { return endpoint_; }
+
+ private:
+  void Open();
+
+  zmq::context_t* context_;
+  std::string endpoint_;
+  zmq::socket_type type_;
+  int timeout_ms_;
+  uint64_t next_id_ = 1;
+  zmq::socket_t socket_;
+};
+
+}  // namespace pong::conformance
