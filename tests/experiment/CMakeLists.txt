@@ -1,1 +1,9 @@
-# tests/experiment
+# tests/experiment: statistics, persistence, resumption, sharding and plots of
+# bootstrap::experiment, over deterministic fake trial functions.
+add_executable(experiment_test
+  statistics_test.cc
+  trial_table_test.cc
+  experiment_runner_test.cc)
+target_link_libraries(experiment_test PRIVATE bootstrap::experiment GTest::gtest_main
+                      p2p::warnings)
+gtest_discover_tests(experiment_test)

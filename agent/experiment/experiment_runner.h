@@ -1,0 +1,79 @@
+#pragma once
+
+// Running an experiment: schedules its (trial, agent) units over worker threads, persists each
+// finished unit atomically, resumes a killed run, and writes trials.csv, summary.json and the
+// plots. Merging shards run on several machines into one result.
+//
+// Output directory layout (DIR = --out):
+//   DIR/experiment.json   the manifest: ManifestJson(config) + "shard"; a restart with other
+//                         arguments is refused
+//   DIR/units/trial-<k>-agent-<a>.csv
+//                         one finished unit (trial k of agent index a), written atomically
+//                         (temp + fsync + rename): present = complete
+//   DIR/trials.csv        all units' rows, by trial then agent order
+//   DIR/summary.json      BuildSummary of those rows
+//   DIR/*.png, DIR/plots/ the figures (plots.h)
+// Because the final files are always rebuilt from the unit files, a killed and restarted run
+// ends with exactly the summary.json of an uninterrupted one, whatever --jobs.
+//
+// The trial runner is injected: the CLI wires runtime::RunTrial over a client per worker;
+// tests inject deterministic fakes.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "agent/experiment/experiment_config.h"
+#include "agent/runtime/trial.h"
+#include "common/status.h"
+
+namespace bootstrap::experiment {
+
+// Runs one trial (the signature of runtime::RunTrial without the client). Must be a pure
+// function of the spec for the results to be reproducible.
+using TrialFunction = std::function<p2p::Result<std::vector<runtime::EpisodeRecord>>(
+    const runtime::TrialSpec& spec, const runtime::EpisodeCallback& on_episode)>;
+
+// Builds worker `worker`'s trial function (0 <= worker < jobs), e.g. around its own client.
+// Called once per worker, on that worker's thread.
+using WorkerFactory = std::function<p2p::Result<TrialFunction>(int worker)>;
+
+struct RunOptions {
+  int jobs = 1;          // trials run at once, >= 1
+  bool progress = true;  // the progress bar on stderr
+  bool plots = true;     // draw the PNGs with gnuplot at the end
+};
+
+// What a run did.
+struct RunReport {
+  int units_total = 0;    // (trial, agent) units of this shard
+  int units_skipped = 0;  // already finished by an earlier run
+  int units_run = 0;      // run now
+  int64_t steps = 0;      // world steps taken now
+  double seconds = 0;     // wall time of the units run now
+  nlohmann::json summary;
+  std::vector<std::filesystem::path> plots;  // PNGs written
+};
+
+// Runs (or resumes) `config` into `out_dir`. Errors: a bad config or jobs (kInvalidArgument);
+// `out_dir` holding a different experiment (kFailedPrecondition, naming the differing
+// arguments); a unit file that is not a complete result of its unit (kDataLoss, naming it); a
+// failed trial (its status, after the running trials finish; finished units are kept, so the
+// same command resumes). A failing gnuplot is not an error: it is reported on stderr and
+// RunReport::plots stays empty.
+p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config,
+                                     const std::filesystem::path& out_dir,
+                                     const WorkerFactory& make_worker, const RunOptions& options);
+
+// Combines the shards in `shard_dirs` (each a finished `--shard i/n` run with the same
+// arguments, together covering every i in 0..n-1 exactly once) into `out_dir`, which becomes
+// the same as one unsharded run (same trials.csv and summary.json), resumable and mergeable.
+// Errors name the offending directory: different arguments, a missing or repeated shard, an
+// incomplete shard (rerun its command to finish it).
+p2p::Result<RunReport> MergeShards(const std::vector<std::filesystem::path>& shard_dirs,
+                                   const std::filesystem::path& out_dir, const RunOptions& options);
+
+}  // namespace bootstrap::experiment

@@ -1,0 +1,156 @@
+#include "agent/experiment/plots.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "agent/experiment/atomic_file.h"
+#include "agent/experiment/plot_scripts.h"
+
+extern char** environ;
+
+namespace bootstrap::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A gnuplot double-quoted string literal.
+std::string GnuplotString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + '"';
+}
+
+p2p::Status RunGnuplot(const std::string& gnuplot, const fs::path& dir, const std::string& script) {
+  // gnuplot resolves the data file relative to its working directory: run it in `dir`.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
+  std::string arg0 = gnuplot;
+  std::string arg1 = script;
+  char* argv[] = {arg0.data(), arg1.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    return p2p::Unavailable(
+        fmt::format("cannot run {}: {} (install gnuplot-nox)", gnuplot, std::strerror(rc)));
+  }
+  int wstatus = 0;
+  while (waitpid(pid, &wstatus, 0) < 0) {
+    if (errno != EINTR) return p2p::Unavailable("waitpid on gnuplot failed");
+  }
+  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
+    return p2p::Unavailable(
+        fmt::format("{} {} failed (status {}) in {}", gnuplot, script, wstatus, dir.string()));
+  }
+  return p2p::Status::Ok();
+}
+
+std::string CurvesData(const nlohmann::json& summary, const std::vector<std::string>& names) {
+  std::string data;
+  for (const auto& name : names) {
+    const auto& agent = summary["agents"][name];
+    data += fmt::format("# {}\n", name);
+    const auto& mean = agent["mean_hits"];
+    for (size_t e = 0; e < mean.size(); ++e) {
+      data += fmt::format("{} {} {} {}\n", e + 1, mean[e].get<double>(),
+                          agent["ci95_low"][e].get<double>(), agent["ci95_high"][e].get<double>());
+    }
+    data += "\n\n";
+  }
+  return data;
+}
+
+std::string CurvesHeader(const std::string& stem, const std::vector<std::string>& names,
+                         const std::string& title) {
+  std::string names_list;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) names_list += ',';
+    names_list += GnuplotString(names[i]);
+  }
+  return fmt::format(
+      "datafile = {}\noutfile = {}\nn = {}\narray names[{}] = [{}]\ntitle_text = {}\n\n",
+      GnuplotString(fmt::format("{}.dat", stem)), GnuplotString(fmt::format("../{}.png", stem)),
+      names.size(), names.size(), names_list, GnuplotString(title));
+}
+
+std::string BarsData(const nlohmann::json& summary, const std::vector<std::string>& names) {
+  std::string data = "# position name mean ci95_low ci95_high\n";
+  for (size_t i = 0; i < names.size(); ++i) {
+    const auto& agent = summary["agents"][names[i]];
+    data += fmt::format("{} {} {} {} {}\n", i + 1, GnuplotString(names[i]),
+                        agent["mean_hits_all_episodes"].get<double>(),
+                        agent["ci95_all_episodes"][0].get<double>(),
+                        agent["ci95_all_episodes"][1].get<double>());
+  }
+  return data;
+}
+
+std::string BarsHeader(const std::string& stem, const std::string& title) {
+  return fmt::format("datafile = {}\noutfile = {}\ntitle_text = {}\n\n",
+                     GnuplotString(fmt::format("{}.dat", stem)),
+                     GnuplotString(fmt::format("../{}.png", stem)), GnuplotString(title));
+}
+
+}  // namespace
+
+p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
+                                              const fs::path& out_dir, const std::string& gnuplot) {
+  std::vector<std::string> names;
+  for (const auto& name : summary.value("agent_order", nlohmann::json::array())) {
+    names.push_back(name.get<std::string>());
+  }
+  if (names.empty()) return p2p::InvalidArgument("the summary has no agents to plot");
+  const std::string experiment = summary.value("experiment", "");
+  const std::string counts =
+      fmt::format("{} trials x {} episodes, seed {}", summary.value("trials_included", 0),
+                  summary.value("episodes", 0), summary.value("seed", 0ULL));
+
+  struct Figure {
+    std::string stem;
+    std::string data;
+    std::string script;
+  };
+  std::vector<Figure> figures;
+  const auto curves = [&](const std::string& stem, const std::string& title) {
+    figures.push_back({stem, CurvesData(summary, names),
+                       CurvesHeader(stem, names, title) + std::string(kCurvesTemplate)});
+  };
+  if (experiment == "fig5") {
+    curves("fig5", "Fig. 5: random, full, leave-one-in, leave-one-out (" + counts + ")");
+  } else if (experiment == "fig6-loi") {
+    figures.push_back(
+        {"fig6_loi", BarsData(summary, names),
+         BarsHeader("fig6_loi", "Fig. 6 left: each qualitative variable alone (" + counts + ")") +
+             std::string(kBarsTemplate)});
+    curves("fig6_loi_curves", "Each qualitative variable alone, per episode (" + counts + ")");
+  } else if (experiment == "fig6-tiles") {
+    curves("fig6_tiles", "Fig. 6 right: qualitative vs tile coding (" + counts + ")");
+  } else {
+    return p2p::InvalidArgument(fmt::format("no figure for experiment '{}'", experiment));
+  }
+
+  const fs::path plot_dir = out_dir / "plots";
+  std::error_code ec;
+  fs::create_directories(plot_dir, ec);
+  if (ec)
+    return p2p::Unavailable(fmt::format("cannot create {}: {}", plot_dir.string(), ec.message()));
+  std::vector<fs::path> pngs;
+  for (const Figure& f : figures) {
+    if (auto s = WriteFileAtomically(plot_dir / (f.stem + ".dat"), f.data); !s.ok()) return s;
+    if (auto s = WriteFileAtomically(plot_dir / (f.stem + ".gp"), f.script); !s.ok()) return s;
+    if (auto s = RunGnuplot(gnuplot, plot_dir, f.stem + ".gp"); !s.ok()) return s;
+    pngs.push_back(out_dir / (f.stem + ".png"));
+  }
+  return pngs;
+}
+
+}  // namespace bootstrap::experiment

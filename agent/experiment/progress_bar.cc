@@ -1,0 +1,91 @@
+#include "agent/experiment/progress_bar.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace bootstrap::experiment {
+namespace {
+
+std::string Duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const auto s = static_cast<int64_t>(seconds + 0.5);
+  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, s % 3600 / 60);
+  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
+  return fmt::format("{}s", s);
+}
+
+std::string Rate(double per_second) {
+  if (per_second >= 1e6) return fmt::format("{:.2f}M", per_second / 1e6);
+  if (per_second >= 1e3) return fmt::format("{:.1f}k", per_second / 1e3);
+  return fmt::format("{:.0f}", per_second);
+}
+
+}  // namespace
+
+ProgressBar::ProgressBar(int total, int already_done, std::FILE* out)
+    : total_(total),
+      already_done_(already_done),
+      out_(out),
+      tty_(out != nullptr && ::isatty(::fileno(out)) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
+
+void ProgressBar::AddSteps(int64_t steps) {
+  std::lock_guard lock(mu_);
+  steps_ += steps;
+  MaybeDraw(false);
+}
+
+void ProgressBar::TrialDone() {
+  std::lock_guard lock(mu_);
+  ++done_;
+  MaybeDraw(false);
+}
+
+void ProgressBar::Finish() {
+  std::lock_guard lock(mu_);
+  MaybeDraw(true);
+  if (out_ != nullptr && tty_) std::fputc('\n', out_);
+}
+
+int64_t ProgressBar::steps() const {
+  std::lock_guard lock(mu_);
+  return steps_;
+}
+
+double ProgressBar::elapsed_seconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+std::string ProgressBar::FormatLine(int done, int total, int done_this_run, int64_t steps,
+                                    double elapsed_seconds) {
+  constexpr int kWidth = 20;
+  const int filled = total > 0 ? std::clamp(done * kWidth / total, 0, kWidth) : kWidth;
+  const double rate = elapsed_seconds > 0 ? static_cast<double>(steps) / elapsed_seconds : 0;
+  const double left = done_this_run > 0 ? elapsed_seconds / done_this_run * (total - done)
+                                        : std::numeric_limits<double>::quiet_NaN();
+  return fmt::format("[{}{}] {:>{}}/{} trials  {} steps/s  elapsed {}  left {}",
+                     std::string(static_cast<size_t>(filled), '#'),
+                     std::string(static_cast<size_t>(kWidth - filled), '-'), done,
+                     std::to_string(total).size(), total, Rate(rate), Duration(elapsed_seconds),
+                     done >= total ? "0s" : Duration(left));
+}
+
+void ProgressBar::MaybeDraw(bool force) {
+  if (out_ == nullptr) return;
+  const auto now = std::chrono::steady_clock::now();
+  const auto interval = tty_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(10000);
+  if (!force && now - last_draw_ < interval) return;
+  last_draw_ = now;
+  const std::string line = FormatLine(already_done_ + done_, total_, done_, steps_,
+                                      std::chrono::duration<double>(now - start_).count());
+  std::fprintf(out_, tty_ ? "\r%s\033[K" : "%s\n", line.c_str());
+  std::fflush(out_);
+}
+
+}  // namespace bootstrap::experiment

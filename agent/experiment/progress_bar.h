@@ -1,0 +1,51 @@
+#pragma once
+
+// ProgressBar: a one-line progress report of a long experiment on a stream (stderr):
+//   [##########----------]  412/800 trials  61.2k steps/s  elapsed 2m05s  left 1m58s
+// Redrawn in place (carriage return) at most 5 times a second on a terminal; on a pipe or
+// file, one line every 10 seconds and at the end. Thread-safe: workers report steps and
+// finished trials concurrently. The clock only decides what is printed, never a result.
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <mutex>
+#include <string>
+
+namespace bootstrap::experiment {
+
+class ProgressBar {
+ public:
+  // `total` trials of which `already_done` finished in an earlier run (not timed). `out` is
+  // borrowed; nullptr disables output.
+  ProgressBar(int total, int already_done, std::FILE* out);
+
+  // Steps taken by a running trial (counted into steps per second).
+  void AddSteps(int64_t steps);
+  // One trial finished.
+  void TrialDone();
+  // Prints the final line (and a newline on a terminal).
+  void Finish();
+
+  int64_t steps() const;
+  double elapsed_seconds() const;
+
+  // The line for the given counts (no carriage return or newline), for tests.
+  static std::string FormatLine(int done, int total, int done_this_run, int64_t steps,
+                                double elapsed_seconds);
+
+ private:
+  void MaybeDraw(bool force);  // requires mu_
+
+  const int total_;
+  const int already_done_;
+  std::FILE* const out_;
+  const bool tty_;
+  const std::chrono::steady_clock::time_point start_;
+  mutable std::mutex mu_;
+  int done_ = 0;  // this run
+  int64_t steps_ = 0;
+  std::chrono::steady_clock::time_point last_draw_;
+};
+
+}  // namespace bootstrap::experiment

@@ -1,0 +1,60 @@
+#pragma once
+
+// The statistics the experiments report (paper Fig. 5 and 6): sample mean and variance, 95%
+// confidence intervals of a mean with Student's t quantile, and Welch's unequal-variance
+// t-test with its p-values. The t distribution is computed here (regularized incomplete beta
+// by Lentz's continued fraction) so results are the same with every standard library.
+// All functions are pure and thread-safe.
+
+#include <optional>
+#include <span>
+
+namespace bootstrap::experiment {
+
+// Summary of a sample: size, mean and the unbiased sample variance (divisor n - 1; 0 when
+// n < 2).
+struct SampleStats {
+  int n = 0;
+  double mean = 0;
+  double variance = 0;
+};
+
+// Mean and unbiased variance of `values` (two-pass, for accuracy). Empty input -> n = 0.
+SampleStats Describe(std::span<const double> values);
+
+// A closed interval [low, high].
+struct Interval {
+  double low = 0;
+  double high = 0;
+};
+
+// The two-sided `level` (0 < level < 1) confidence interval of the mean:
+// mean -/+ t_{(1+level)/2, n-1} * sqrt(variance / n). With n < 2 the interval is the point
+// {mean, mean} (no spread can be estimated).
+Interval MeanConfidenceInterval(const SampleStats& sample, double level = 0.95);
+
+// The regularized incomplete beta function I_x(a, b), a > 0, b > 0, 0 <= x <= 1.
+double RegularizedIncompleteBeta(double a, double b, double x);
+
+// The CDF of Student's t distribution with `df` > 0 degrees of freedom (df need not be an
+// integer, as Welch's test gives fractional df).
+double StudentTCdf(double t, double df);
+
+// The quantile (inverse CDF) of Student's t: the x with StudentTCdf(x, df) = p, 0 < p < 1.
+// Accurate to about 1e-12 relative.
+double StudentTQuantile(double p, double df);
+
+// Welch's t-test of sample a against sample b.
+struct WelchResult {
+  double t = 0;            // (mean_a - mean_b) / sqrt(var_a / n_a + var_b / n_b)
+  double df = 0;           // Welch-Satterthwaite degrees of freedom
+  double p_two_sided = 1;  // H1: mean_a != mean_b
+  double p_greater = 1;    // H1: mean_a > mean_b (one-sided)
+};
+
+// Welch's test; nullopt when either sample has fewer than 2 values. When both variances are
+// 0 the test is degenerate: equal means give t = 0 and p = 1; different means give
+// t = +/-infinity and p = 0 in the direction of the difference.
+std::optional<WelchResult> WelchTTest(const SampleStats& a, const SampleStats& b);
+
+}  // namespace bootstrap::experiment
