@@ -1,1 +1,19 @@
-# tests/perception
+# perception_test: unit tests on hand-made frames and the learning period on frames rendered
+# in-process (tests may link pong::world; the agent may not). perception_net_test: the same
+# claims over the real pong-server. perception_bench: per-frame cost (not a ctest test).
+add_library(perception_test_support STATIC local_learning.cc)
+target_link_libraries(perception_test_support
+  PUBLIC bootstrap::perception pong::world PRIVATE p2p::warnings)
+
+add_executable(perception_test
+  background_model_test.cc
+  components_test.cc
+  perception_learner_test.cc
+  tracker_test.cc)
+target_link_libraries(perception_test
+  PRIVATE perception_test_support opencv_imgproc GTest::gtest_main p2p::warnings)
+gtest_discover_tests(perception_test)
+
+add_executable(perception_bench perception_bench.cc)
+target_link_libraries(perception_bench
+  PRIVATE perception_test_support benchmark::benchmark p2p::warnings)

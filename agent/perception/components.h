@@ -1,0 +1,122 @@
+#pragma once
+
+// Connected components of active pixels and their percepts (paper section II.A).
+//
+// Active pixels are the pixels of a frame that differ from the static-world model
+// (background): frame XOR background, computed on the packed bits 64 pixels at a time. The
+// labeler scans only set bits (active pixels are sparse), groups them into horizontal runs and
+// joins runs of adjacent rows with a union-find. It finds exactly the components of
+// cv::connectedComponentsWithStats with the same connectivity (tests/perception compares them
+// on random frames), without building a label image.
+//
+// Percepts of a component (pixel (x, y) is column x, row y; all in pixel-index coordinates):
+// - centroid_x, centroid_y: the mean column and the mean row of its pixels (as OpenCV's
+//   centroids), e.g. a 4 x 4 square at columns 10-13 has centroid_x = 11.5;
+// - area: its number of pixels;
+// - perimeter: the crack length, the number of pixel edges between a pixel of the component
+//   and a pixel not in it, the frame border counting as outside (4 x 4 square: 16;
+//   4 x 30 bar: 68; one pixel: 4). Pixels that touch only diagonally share no edge;
+// - box: the bounding box (as OpenCV's CC_STAT_LEFT/TOP/WIDTH/HEIGHT).
+
+#include <cstdint>
+#include <vector>
+
+#include "common/bit_frame.h"
+
+namespace bootstrap::perception {
+
+// Which neighbours join pixels into one component: the 4 edge neighbours, or the 8 edge and
+// corner neighbours (OpenCV's connectivity 4 / 8).
+enum class Connectivity : uint8_t { kFour = 4, kEight = 8 };
+
+// An axis-aligned box of pixels: columns [left, left + width), rows [top, top + height).
+struct BoundingBox {
+  int left = 0;
+  int top = 0;
+  int width = 0;
+  int height = 0;
+
+  int right() const { return left + width - 1; }   // last column, inclusive
+  int bottom() const { return top + height - 1; }  // last row, inclusive
+  // True when the boxes, each grown by `margin` pixels on every side, share a pixel.
+  bool Intersects(const BoundingBox& o, double margin = 0) const {
+    return left - margin <= o.right() + margin && o.left - margin <= right() + margin &&
+           top - margin <= o.bottom() + margin && o.top - margin <= bottom() + margin;
+  }
+  friend bool operator==(const BoundingBox&, const BoundingBox&) = default;
+};
+
+// One connected component of active pixels and its percepts (definitions above).
+struct Component {
+  double centroid_x = 0;
+  double centroid_y = 0;
+  int area = 0;
+  int perimeter = 0;
+  BoundingBox box;
+
+  // True when the component touches the frame border: part of the object may be outside the
+  // frame, so its shape percepts are not the object's.
+  bool TouchesBorder(int frame_width, int frame_height) const {
+    return box.left == 0 || box.top == 0 || box.right() == frame_width - 1 ||
+           box.bottom() == frame_height - 1;
+  }
+};
+
+// Labels connected components. Holds its scratch buffers, so after the first frames a call
+// allocates nothing. Not thread-safe; one per perceiver.
+class ComponentLabeler {
+ public:
+  // The components of the active pixels of `frame` against `background` (same size), in
+  // raster order of their first pixel (topmost row, then leftmost column). The reference is
+  // valid until the next call.
+  const std::vector<Component>& Label(const p2p::BitFrame& frame, const p2p::BitFrame& background,
+                                      Connectivity connectivity = Connectivity::kEight);
+  // The components of the on-pixels of `frame` (an all-off background).
+  const std::vector<Component>& Label(const p2p::BitFrame& frame,
+                                      Connectivity connectivity = Connectivity::kEight);
+
+  // Active pixels in the last labelled frame (every component together).
+  int active_pixels() const { return active_pixels_; }
+
+ private:
+  // A maximal horizontal run of active pixels in one row, a node of the union-find.
+  struct Run {
+    int y;
+    int x0;
+    int x1;         // inclusive
+    int parent;     // union-find parent (a run index); a root is its set's first run
+    int shared;     // pixel edges shared with runs of the row above
+    int component;  // output index, set in the final pass
+  };
+
+  // Exact integer coordinate sums of one component.
+  struct Sums {
+    int64_t x2 = 0;  // sum over pixels of 2x
+    int64_t y = 0;   // sum over pixels of y
+  };
+
+  const std::vector<Component>& LabelImpl(const p2p::BitFrame& frame,
+                                          const p2p::BitFrame* background,
+                                          Connectivity connectivity);
+  void FlushLinearRun(size_t start, size_t end);
+  void EmitRun(int y, int x0, int x1);
+  int Find(int i);
+
+  std::vector<Run> runs_;
+  std::vector<Component> components_;
+  std::vector<Sums> sums_;
+  // State of the current scan.
+  int width_ = 0;
+  size_t pixel_count_ = 0;
+  int reach_ = 1;  // 1 for 8-connectivity (diagonals join), 0 for 4-connectivity
+  int row_ = 0;
+  size_t row_start_ = 0;
+  int cur_row_ = -2;
+  size_t cur_row_begin_ = 0;
+  size_t prev_row_begin_ = 0;
+  size_t prev_row_end_ = 0;
+  size_t prev_cursor_ = 0;
+  int active_pixels_ = 0;
+};
+
+}  // namespace bootstrap::perception

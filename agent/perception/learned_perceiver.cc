@@ -1,0 +1,99 @@
+#include "agent/perception/learned_perceiver.h"
+
+#include <algorithm>
+#include <limits>
+#include <optional>
+
+#include "common/check.h"
+
+namespace bootstrap::perception {
+
+TrackerSet::Params TrackerParamsFrom(const PerceptionConfig& config, int width, int height) {
+  TrackerSet::Params p;
+  p.delta = config.delta;
+  p.max_area_ratio = config.max_area_ratio;
+  p.persistence = config.persistence;
+  p.frame_width = width;
+  p.frame_height = height;
+  p.tracker.position_tolerance = config.position_tolerance;
+  p.tracker.shape_tolerance = config.shape_tolerance;
+  p.tracker.change_confirmation = config.change_confirmation;
+  return p;
+}
+
+LearnedPerceiver::LearnedPerceiver(const PerceptionConfig& config, p2p::BitFrame background,
+                                   std::vector<ObjectModel> objects)
+    : config_(config),
+      background_(std::move(background)),
+      objects_(std::move(objects)),
+      variables_(SurfaceVariablesOf(objects_)),
+      trackers_(TrackerParamsFrom(config, background_.width(), background_.height())),
+      bound_id_(objects_.size(), -1) {
+  P2P_CHECK(config.Validate().ok());
+  for (const SurfaceVariable& v : variables_) names_.push_back(v.name);
+  values_.assign(variables_.size(), std::numeric_limits<double>::quiet_NaN());
+  components_.reserve(64);
+}
+
+void LearnedPerceiver::BeginEpisode() {
+  trackers_.Clear();
+  std::fill(bound_id_.begin(), bound_id_.end(), -1);
+  std::fill(values_.begin(), values_.end(), std::numeric_limits<double>::quiet_NaN());
+}
+
+const Tracker* LearnedPerceiver::TrackerOf(size_t object) const {
+  const int id = bound_id_[object];
+  if (id < 0) return nullptr;
+  for (const Tracker& t : trackers_.trackers()) {
+    if (t.id() == id) return &t;
+  }
+  return nullptr;
+}
+
+void LearnedPerceiver::BindNewTrackers() {
+  const IdentityTolerance tolerance{config_.identity_position_tolerance, config_.shape_tolerance};
+  // Greedy by identity distance: bind the closest free (tracker, object) pair first.
+  while (true) {
+    const Tracker* best_tracker = nullptr;
+    size_t best_object = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Tracker& t : trackers_.trackers()) {
+      if (t.missed_steps() != 0 || t.last_support() != SupportKind::kClean) continue;
+      if (std::find(bound_id_.begin(), bound_id_.end(), t.id()) != bound_id_.end()) continue;
+      for (size_t k = 0; k < objects_.size(); ++k) {
+        if (bound_id_[k] >= 0) continue;
+        const std::optional<double> d = IdentityDistance(objects_[k], t.values(), tolerance);
+        if (d && *d < best) {
+          best = *d;
+          best_tracker = &t;
+          best_object = k;
+        }
+      }
+    }
+    if (best_tracker == nullptr) return;
+    bound_id_[best_object] = best_tracker->id();
+  }
+}
+
+void LearnedPerceiver::Observe(const p2p::BitFrame& frame) {
+  const std::vector<Component>& all = labeler_.Label(frame, background_, config_.connectivity);
+  components_.clear();
+  for (const Component& c : all) {
+    if (c.area >= config_.min_component_area) components_.push_back(c);
+  }
+  trackers_.Update(components_);
+
+  // Objects whose tracker was retired lose their identity binding; new trackers may claim it.
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    if (bound_id_[k] >= 0 && TrackerOf(k) == nullptr) bound_id_[k] = -1;
+  }
+  BindNewTrackers();
+
+  for (size_t v = 0; v < variables_.size(); ++v) {
+    const Tracker* t = TrackerOf(variables_[v].object);
+    values_[v] = t != nullptr ? t->values()[static_cast<size_t>(variables_[v].percept)]
+                              : std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+}  // namespace bootstrap::perception

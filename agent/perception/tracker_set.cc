@@ -1,0 +1,117 @@
+#include "agent/perception/tracker_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/check.h"
+
+namespace bootstrap::perception {
+
+TrackerSet::TrackerSet(const Params& params) : params_(params) {
+  P2P_CHECK(params.delta > 0 && params.max_area_ratio >= 1 && params.persistence >= 0);
+  P2P_CHECK(params.frame_width > 0 && params.frame_height > 0);
+  trackers_.reserve(32);
+}
+
+void TrackerSet::Clear() {
+  if (params_.keep_retired) {
+    for (Tracker& t : trackers_) retired_.push_back(std::move(t));
+  }
+  trackers_.clear();
+}
+
+double TrackerSet::Distance(const Component& c, const Tracker& t) const {
+  const double a = c.area;
+  const double b = t.last_area();
+  // A clipped component may be any part of its object: only growth is gated.
+  const bool clipped = c.TouchesBorder(params_.frame_width, params_.frame_height);
+  if (a > params_.max_area_ratio * b || (!clipped && b > params_.max_area_ratio * a)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double steps = t.missed_steps() + 1;
+  const double d_last = std::hypot(c.centroid_x - t.last_x(), c.centroid_y - t.last_y());
+  const double d_moved = std::hypot(c.centroid_x - (t.last_x() + steps * t.velocity_x()),
+                                    c.centroid_y - (t.last_y() + steps * t.velocity_y()));
+  const double d = std::min(d_last, d_moved);
+  return d <= params_.delta ? d : std::numeric_limits<double>::infinity();
+}
+
+void TrackerSet::Update(std::span<const Component> components) {
+  ++step_;
+  const size_t n = components.size();
+  const size_t m = trackers_.size();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  best_tracker_.assign(n, -1);
+  best_component_.assign(m, -1);
+  best_distance_.assign(n, kInf);
+  matched_.assign(m, 0);
+
+  // Nearest gated tracker of each component and nearest gated component of each tracker.
+  for (size_t j = 0; j < m; ++j) {
+    double best = kInf;
+    for (size_t i = 0; i < n; ++i) {
+      const double d = Distance(components[i], trackers_[j]);
+      if (d == kInf) continue;
+      if (d < best) {
+        best = d;
+        best_component_[j] = static_cast<int>(i);
+      }
+      if (d < best_distance_[i]) {
+        best_distance_[i] = d;
+        best_tracker_[i] = static_cast<int>(j);
+      }
+    }
+  }
+  for (size_t j = 0; j < m; ++j) {
+    const int i = best_component_[j];
+    if (i >= 0 && best_tracker_[i] == static_cast<int>(j)) matched_[j] = 1;
+  }
+
+  // Update the matched trackers, then the lost ones, then start trackers for the rest.
+  for (size_t j = 0; j < m; ++j) {
+    if (!matched_[j]) continue;
+    const Component& c = components[best_component_[j]];
+    Tracker& t = trackers_[j];
+    SupportKind kind = c.TouchesBorder(params_.frame_width, params_.frame_height)
+                           ? SupportKind::kClipped
+                           : SupportKind::kClean;
+    const bool grew =
+        c.box.width > t.clean_box().width + 1 || c.box.height > t.clean_box().height + 1;
+    if (grew) {
+      for (size_t k = 0; k < m; ++k) {
+        if (k != j && !matched_[k] && trackers_[k].last_box().Intersects(c.box, params_.delta)) {
+          kind = SupportKind::kMerged;
+          break;
+        }
+      }
+    }
+    t.Support(c, kind, step_);
+  }
+  for (size_t j = 0; j < m; ++j) {
+    if (!matched_[j]) trackers_[j].Miss();
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const bool taken = best_tracker_[i] >= 0 && matched_[best_tracker_[i]] &&
+                       best_component_[best_tracker_[i]] == static_cast<int>(i);
+    if (taken) continue;
+    const Component& c = components[i];
+    const SupportKind kind = c.TouchesBorder(params_.frame_width, params_.frame_height)
+                                 ? SupportKind::kClipped
+                                 : SupportKind::kClean;
+    trackers_.emplace_back(next_id_++, c, kind, step_, params_.tracker);
+  }
+  RetireLost();
+}
+
+void TrackerSet::RetireLost() {
+  auto lost = [this](const Tracker& t) { return t.missed_steps() > params_.persistence; };
+  if (params_.keep_retired) {
+    for (Tracker& t : trackers_) {
+      if (lost(t)) retired_.push_back(t);
+    }
+  }
+  std::erase_if(trackers_, lost);
+}
+
+}  // namespace bootstrap::perception

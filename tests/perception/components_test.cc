@@ -1,0 +1,215 @@
+#include "agent/perception/components.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <tuple>
+#include <vector>
+
+#include "client/client.h"
+#include "common/rng.h"
+
+namespace bootstrap::perception {
+namespace {
+
+void FillRect(p2p::BitFrame& f, int x, int y, int w, int h) {
+  for (int r = y; r < y + h; ++r) f.SetRowSpan(r, x, x + w - 1);
+}
+
+TEST(ComponentLabeler, EmptyFrameHasNoComponents) {
+  p2p::BitFrame frame(300, 200);
+  ComponentLabeler labeler;
+  EXPECT_TRUE(labeler.Label(frame).empty());
+  EXPECT_EQ(labeler.active_pixels(), 0);
+}
+
+TEST(ComponentLabeler, SquarePerceptsMatchTheDocumentedDefinitions) {
+  p2p::BitFrame frame(300, 200);
+  FillRect(frame, 10, 20, 4, 4);    // a puck
+  FillRect(frame, 286, 85, 4, 30);  // a paddle
+  frame.Set(150, 100, true);        // one pixel
+  ComponentLabeler labeler;
+  const std::vector<Component>& c = labeler.Label(frame);
+  ASSERT_EQ(c.size(), 3u);
+  // Raster order of first pixel: the square (row 20), the bar (row 85), the pixel (row 100).
+  EXPECT_DOUBLE_EQ(c[0].centroid_x, 11.5);
+  EXPECT_DOUBLE_EQ(c[0].centroid_y, 21.5);
+  EXPECT_EQ(c[0].area, 16);
+  EXPECT_EQ(c[0].perimeter, 16);
+  EXPECT_EQ(c[0].box, (BoundingBox{10, 20, 4, 4}));
+  EXPECT_DOUBLE_EQ(c[1].centroid_x, 287.5);
+  EXPECT_DOUBLE_EQ(c[1].centroid_y, 99.5);
+  EXPECT_EQ(c[1].area, 120);
+  EXPECT_EQ(c[1].perimeter, 68);
+  EXPECT_EQ(c[2].area, 1);
+  EXPECT_EQ(c[2].perimeter, 4);
+  EXPECT_EQ(labeler.active_pixels(), 137);
+}
+
+TEST(ComponentLabeler, TouchingBlobsAreOneComponent) {
+  p2p::BitFrame frame(300, 200);
+  FillRect(frame, 10, 85, 4, 30);  // paddle, columns 10-13
+  FillRect(frame, 14, 90, 4, 4);   // puck against its face
+  ComponentLabeler labeler;
+  const std::vector<Component>& c = labeler.Label(frame);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].area, 136);
+  // Bar 68 + square 16 - 2 x 4 shared edges.
+  EXPECT_EQ(c[0].perimeter, 76);
+  EXPECT_EQ(c[0].box, (BoundingBox{10, 85, 8, 30}));
+}
+
+TEST(ComponentLabeler, DiagonalTouchJoinsOnlyWithEightConnectivity) {
+  p2p::BitFrame frame(64, 64);
+  FillRect(frame, 10, 10, 4, 4);
+  FillRect(frame, 14, 14, 4, 4);  // corner to corner with the first
+  ComponentLabeler labeler;
+  const std::vector<Component>& eight = labeler.Label(frame, Connectivity::kEight);
+  ASSERT_EQ(eight.size(), 1u);
+  EXPECT_EQ(eight[0].area, 32);
+  EXPECT_EQ(eight[0].perimeter, 32);  // no shared edge across a corner
+  const std::vector<Component>& four = labeler.Label(frame, Connectivity::kFour);
+  ASSERT_EQ(four.size(), 2u);
+  EXPECT_EQ(four[0].area, 16);
+  EXPECT_EQ(four[1].area, 16);
+}
+
+TEST(ComponentLabeler, BlobAtTheFrameEdgeIsClippedAndCountsTheBorder) {
+  p2p::BitFrame frame(300, 200);
+  FillRect(frame, 298, 50, 2, 4);  // half a puck leaving through the right end
+  ComponentLabeler labeler;
+  const std::vector<Component>& c = labeler.Label(frame);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].area, 8);
+  EXPECT_EQ(c[0].perimeter, 12);  // the border edges count as outside
+  EXPECT_DOUBLE_EQ(c[0].centroid_x, 298.5);
+  EXPECT_TRUE(c[0].TouchesBorder(300, 200));
+  FillRect(frame, 100, 100, 4, 4);
+  const std::vector<Component>& two = labeler.Label(frame);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_FALSE(two[1].TouchesBorder(300, 200));
+}
+
+TEST(ComponentLabeler, RunsSplitAtRowEnds) {
+  // Pixels at the end of one row and the start of the next are consecutive bits but not
+  // neighbours.
+  p2p::BitFrame frame(300, 200);
+  frame.Set(299, 10, true);
+  frame.Set(0, 11, true);
+  ComponentLabeler labeler;
+  EXPECT_EQ(labeler.Label(frame).size(), 2u);
+}
+
+TEST(ComponentLabeler, SubtractsTheBackground) {
+  p2p::BitFrame background(300, 200);
+  FillRect(background, 0, 0, 300, 2);
+  FillRect(background, 0, 198, 300, 2);
+  p2p::BitFrame frame = background;
+  FillRect(frame, 140, 100, 4, 4);
+  frame.Set(5, 0, false);  // a wall pixel missing is active too
+  ComponentLabeler labeler;
+  const std::vector<Component>& c = labeler.Label(frame, background);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].area, 1);
+  EXPECT_EQ(c[0].box, (BoundingBox{5, 0, 1, 1}));
+  EXPECT_EQ(c[1].area, 16);
+}
+
+// Crack perimeter computed from a label image, for the comparison below.
+std::vector<int> PerimetersFromLabels(const cv::Mat& labels, int n) {
+  std::vector<int> perimeter(n, 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    for (int x = 0; x < labels.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l == 0) continue;
+      const int dx[] = {1, -1, 0, 0};
+      const int dy[] = {0, 0, 1, -1};
+      for (int k = 0; k < 4; ++k) {
+        const int nx = x + dx[k];
+        const int ny = y + dy[k];
+        const bool inside = nx >= 0 && ny >= 0 && nx < labels.cols && ny < labels.rows;
+        if (!inside || labels.at<int>(ny, nx) != l) ++perimeter[l];
+      }
+    }
+  }
+  return perimeter;
+}
+
+using Summary = std::tuple<int, int, int, int, int, int, double, double>;
+
+// Sorted (box, area, perimeter, centroid) of every component.
+std::vector<Summary> Summaries(const std::vector<Component>& cs) {
+  std::vector<Summary> out;
+  for (const Component& c : cs) {
+    out.emplace_back(c.box.top, c.box.left, c.box.width, c.box.height, c.area, c.perimeter,
+                     c.centroid_x, c.centroid_y);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void ExpectSameAsOpenCv(const p2p::BitFrame& frame, Connectivity connectivity) {
+  const cv::Mat image = pong::client::ToMat(frame, 1);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(image, labels, stats, centroids,
+                                                 static_cast<int>(connectivity), CV_32S);
+  const std::vector<int> perimeters = PerimetersFromLabels(labels, n);
+  std::vector<Component> expected;
+  for (int l = 1; l < n; ++l) {
+    Component c;
+    c.box = {stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
+             stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT)};
+    c.area = stats.at<int>(l, cv::CC_STAT_AREA);
+    c.perimeter = perimeters[l];
+    c.centroid_x = centroids.at<double>(l, 0);
+    c.centroid_y = centroids.at<double>(l, 1);
+    expected.push_back(c);
+  }
+  ComponentLabeler labeler;
+  const std::vector<Summary> got = Summaries(labeler.Label(frame, connectivity));
+  const std::vector<Summary> want = Summaries(expected);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(std::get<0>(got[i]), std::get<0>(want[i]));
+    EXPECT_EQ(std::get<1>(got[i]), std::get<1>(want[i]));
+    EXPECT_EQ(std::get<2>(got[i]), std::get<2>(want[i]));
+    EXPECT_EQ(std::get<3>(got[i]), std::get<3>(want[i]));
+    EXPECT_EQ(std::get<4>(got[i]), std::get<4>(want[i]));
+    EXPECT_EQ(std::get<5>(got[i]), std::get<5>(want[i]));
+    EXPECT_NEAR(std::get<6>(got[i]), std::get<6>(want[i]), 1e-9);
+    EXPECT_NEAR(std::get<7>(got[i]), std::get<7>(want[i]), 1e-9);
+  }
+}
+
+TEST(ComponentLabeler, SameComponentsAsOpenCvOnRandomFrames) {
+  p2p::Rng rng(7);
+  // Sizes whose rows do and do not align with bytes and words; densities from sparse noise
+  // to a percolating mess; random rectangles on top.
+  const int sizes[][2] = {{300, 200}, {64, 64}, {37, 23}, {1, 50}, {129, 3}};
+  const double densities[] = {0.001, 0.05, 0.3, 0.6};
+  for (const auto& size : sizes) {
+    for (double density : densities) {
+      for (int trial = 0; trial < 3; ++trial) {
+        p2p::BitFrame frame(size[0], size[1]);
+        for (int y = 0; y < size[1]; ++y) {
+          for (int x = 0; x < size[0]; ++x) {
+            if (rng.Bernoulli(density)) frame.Set(x, y, true);
+          }
+        }
+        for (int r = 0; r < 5; ++r) {
+          FillRect(frame, static_cast<int>(rng.UniformInt(size[0])),
+                   static_cast<int>(rng.UniformInt(size[1])),
+                   1 + static_cast<int>(rng.UniformInt(8)),
+                   1 + static_cast<int>(rng.UniformInt(8)));
+        }
+        SCOPED_TRACE(testing::Message() << size[0] << "x" << size[1] << " p=" << density);
+        ExpectSameAsOpenCv(frame, Connectivity::kEight);
+        ExpectSameAsOpenCv(frame, Connectivity::kFour);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bootstrap::perception

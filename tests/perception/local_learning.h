@@ -1,0 +1,28 @@
+#pragma once
+
+// Test and benchmark helper: the LearnPerception loop over a pong::world rendered in-process
+// (tests may use the world; the agent library may not).
+
+#include <memory>
+
+#include "agent/perception/learned_perceiver.h"
+#include "agent/perception/perception_config.h"
+#include "client/client.h"
+#include "server/world/world.h"
+
+namespace bootstrap::perception::testing {
+
+// The world action with the same meaning as a client action.
+pong::world::Action ToWorld(pong::client::Action a);
+
+struct LocalLearning {
+  pong::world::World world;                     // as the learning period left it
+  std::unique_ptr<LearnedPerceiver> perceiver;  // nullptr when learning failed
+};
+
+// Creates a world from `world_config` and `seed`, babbles through the learning period with an
+// Rng derived from `seed` and returns the learned perceiver.
+LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_t seed,
+                           const PerceptionConfig& config = {});
+
+}  // namespace bootstrap::perception::testing

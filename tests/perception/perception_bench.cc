@@ -1,0 +1,80 @@
+// Per-frame cost of perception: background subtraction + components + tracking (the whole
+// LearnedPerceiver::Observe), and the subtraction + components part alone, over frames of
+// babbling play rendered by pong::world after a learning period. The median over
+// repetitions is the figure to report:
+//   perception_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "agent/perception/babbler.h"
+#include "agent/perception/components.h"
+#include "tests/perception/local_learning.h"
+
+namespace bootstrap::perception {
+namespace {
+
+struct Recording {
+  testing::LocalLearning learned;
+  std::vector<p2p::BitFrame> frames;
+  std::vector<bool> episode_start;
+};
+
+// A learning period, then `n` frames of babbling play with episode starts marked.
+Recording Record(double pixel_noise, int n) {
+  pong::world::WorldConfig wc;
+  wc.pixel_noise = pixel_noise;
+  Recording r{testing::LearnLocally(wc, 1), {}, {}};
+  pong::world::World& world = r.learned.world;
+  p2p::Rng rng(2);
+  Babbler babbler(wc.height, 0.125, 0.5);
+  world.Reset();
+  bool start = true;
+  for (int i = 0; i < n; ++i) {
+    p2p::BitFrame frame;
+    world.Render(frame);
+    r.frames.push_back(std::move(frame));
+    r.episode_start.push_back(start);
+    start = world.episode_over();
+    if (start) {
+      world.Reset();
+      babbler.BeginEpisode();
+    } else {
+      world.Step(testing::ToWorld(babbler.Next(Babbler::TrackingActions(), rng)));
+    }
+  }
+  return r;
+}
+
+void BM_PerceiveFrame(benchmark::State& state) {
+  static const Recording clean = Record(0.0, 4000);
+  static const Recording noisy = Record(0.001, 4000);
+  const Recording& r = state.range(0) == 0 ? clean : noisy;
+  LearnedPerceiver& p = *r.learned.perceiver;
+  size_t i = 0;
+  for (auto _ : state) {
+    if (r.episode_start[i]) p.BeginEpisode();
+    p.Observe(r.frames[i]);
+    benchmark::DoNotOptimize(p.surface_values().data());
+    if (++i == r.frames.size()) i = 0;
+  }
+  state.SetLabel(state.range(0) == 0 ? "default world" : "pixel_noise 0.001");
+}
+BENCHMARK(BM_PerceiveFrame)->Arg(0)->Arg(1);
+
+void BM_SubtractAndLabel(benchmark::State& state) {
+  static const Recording clean = Record(0.0, 4000);
+  const p2p::BitFrame& background = clean.learned.perceiver->background();
+  ComponentLabeler labeler;
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(labeler.Label(clean.frames[i], background).data());
+    if (++i == clean.frames.size()) i = 0;
+  }
+}
+BENCHMARK(BM_SubtractAndLabel);
+
+}  // namespace
+}  // namespace bootstrap::perception
+
+BENCHMARK_MAIN();
