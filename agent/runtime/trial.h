@@ -6,9 +6,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "agent/learning/refinement.h"
+#include "agent/perception/perception_config.h"
 #include "client/client.h"
 #include "common/status.h"
 
@@ -33,6 +36,10 @@ struct TrialSpec {
   uint64_t agent_seed = 1;  // seeds every stochastic part of the agent
   std::string variable;     // kSingleVariable only: a derived variable's name, e.g. "y_l - y_p"
   pong::v1::WorldConfig world_overrides;  // unset fields = server defaults
+  // kLeaveOneIn / kLeaveOneOut only: threshold (5 hits) and evaluation episodes per variable.
+  learning::RefinementConfig refinement;
+  // The learning period and trackers (every agent but kRandom, which perceives nothing).
+  perception::PerceptionConfig perception;
 };
 
 // One learning episode of a trial (episodes spent on refinement evaluation are not counted).
@@ -43,6 +50,9 @@ struct EpisodeRecord {
   double episode_return = 0;
   bool reached_cap = false;            // truncated at the step cap
   std::vector<std::string> variables;  // variables in use during this episode
+  // Set on the episode whose hits triggered refinement (loi/loo): what was evaluated, the
+  // contributions and the kept set, which the following episodes use.
+  std::optional<learning::RefinementReport> refinement;
 };
 
 // Called after each episode, e.g. to print a line; may be empty.
@@ -50,6 +60,15 @@ using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
 
 // Runs one trial on `client` (creating and closing its own world). Errors (server gone, bad
 // variable name) come back as a Status; no partial trial is reported as complete.
+//
+// Steps: CreateWorld(spec.world_overrides, spec.world_seed); perception's learning period
+// (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of the agent,
+// each on a fresh Reset; refinement (loi/loo) after the first episode reaching
+// spec.refinement.threshold_hits, its greedy evaluation episodes run in the same world and
+// are not reported; CloseWorld. Seeds: the perception's babbling Rng is seeded with
+// DeriveSeed(agent_seed, "perception"), the agent's (tie-breaking or random actions) with
+// DeriveSeed(agent_seed, "policy"); so a trial is a pure function of the spec and the
+// server's world implementation. Per step nothing is allocated.
 p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
                                                  const TrialSpec& spec,
                                                  const EpisodeCallback& on_episode = {});

@@ -1,0 +1,38 @@
+#pragma once
+
+// MakeAgent: the learning::Agent a trial of a given AgentKind runs (trial.h), built over the
+// surface variables perception found.
+//
+//   random        RandomAgent
+//   full          QualitativeAgent, every derived variable (Table II on the default world)
+//   loi, loo      the same; RunTrial refines it at the threshold
+//   qual-derived  QualitativeAgent with "y_l - y_p" alone (y_paddle - y_puck; the paddles
+//                 move together, so y_l stands for y_paddle)
+//   tile-derived  TileCodingAgent over "y_l - y_p"
+//   tile-surface  TileCodingAgent over ("y_p", "y_l")
+//   single        QualitativeAgent with TrialSpec::variable alone
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agent/learning/agent.h"
+#include "agent/runtime/trial.h"
+#include "common/status.h"
+
+namespace bootstrap::runtime {
+
+// The derived variable standing for y_paddle - y_puck, and the surface ones for the puck and
+// the paddle, under perception's naming (perceiver.h).
+inline constexpr char kPaddleMinusPuck[] = "y_l - y_p";
+inline constexpr char kPuckY[] = "y_p";
+inline constexpr char kPaddleY[] = "y_l";
+
+// kNotFound (listing what exists) when a named variable is not among those perception found;
+// kInvalidArgument for an empty `variable` with kSingleVariable. `seed` seeds the agent's Rng.
+p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
+    AgentKind kind, const std::vector<std::string>& surface_names, uint64_t seed,
+    const std::string& variable = {});
+
+}  // namespace bootstrap::runtime

@@ -1,0 +1,125 @@
+#include "agent/runtime/trial.h"
+
+#include <array>
+#include <memory>
+#include <utility>
+
+#include "agent/learning/episode.h"
+#include "agent/learning/qualitative_agent.h"
+#include "agent/perception/bootstrap.h"
+#include "agent/runtime/agent_factory.h"
+#include "agent/runtime/client_environment.h"
+#include "common/check.h"
+#include "common/rng.h"
+
+namespace bootstrap::runtime {
+namespace {
+
+struct KindName {
+  AgentKind kind;
+  const char* name;
+};
+constexpr std::array<KindName, 8> kKindNames = {{
+    {AgentKind::kRandom, "random"},
+    {AgentKind::kFull, "full"},
+    {AgentKind::kLeaveOneIn, "loi"},
+    {AgentKind::kLeaveOneOut, "loo"},
+    {AgentKind::kQualDerived, "qual-derived"},
+    {AgentKind::kTileDerived, "tile-derived"},
+    {AgentKind::kTileSurface, "tile-surface"},
+    {AgentKind::kSingleVariable, "single"},
+}};
+
+// Closes the trial's world however the trial ends.
+class WorldGuard {
+ public:
+  WorldGuard(pong::client::Client& client, uint64_t world_id)
+      : client_(client), world_id_(world_id) {}
+  WorldGuard(const WorldGuard&) = delete;
+  WorldGuard& operator=(const WorldGuard&) = delete;
+  ~WorldGuard() { (void)client_.CloseWorld(world_id_); }
+
+ private:
+  pong::client::Client& client_;
+  uint64_t world_id_;
+};
+
+p2p::Result<std::vector<EpisodeRecord>> RunEpisodes(learning::Environment& env,
+                                                    learning::Agent& agent, const TrialSpec& spec,
+                                                    const EpisodeCallback& on_episode) {
+  const bool refines = spec.kind == AgentKind::kLeaveOneIn || spec.kind == AgentKind::kLeaveOneOut;
+  const auto method = spec.kind == AgentKind::kLeaveOneIn
+                          ? learning::RefinementMethod::kLeaveOneIn
+                          : learning::RefinementMethod::kLeaveOneOut;
+  bool refined = false;
+  std::vector<EpisodeRecord> records;
+  records.reserve(static_cast<size_t>(spec.episodes));
+  for (int episode = 1; episode <= spec.episodes; ++episode) {
+    EpisodeRecord record;
+    record.episode = episode;
+    record.variables = agent.VariablesInUse();
+    auto stats = learning::RunEpisode(env, agent);
+    if (!stats.ok()) return stats.status();
+    record.hits = stats->hits;
+    record.steps = stats->steps;
+    record.episode_return = stats->episode_return;
+    record.reached_cap = stats->reached_cap;
+    if (refines && learning::ShouldRefine(stats->hits, refined, spec.refinement)) {
+      auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(&agent);
+      P2P_CHECK_MSG(qualitative, "MakeAgent builds loi/loo agents as QualitativeAgent");
+      auto report = learning::Refine(env, *qualitative, method, spec.refinement);
+      if (!report.ok()) return report.status();
+      record.refinement = std::move(report).value();
+      refined = true;
+    }
+    if (on_episode) on_episode(record);
+    records.push_back(std::move(record));
+  }
+  return records;
+}
+
+}  // namespace
+
+p2p::Result<AgentKind> ParseAgentKind(const std::string& name) {
+  for (const auto& k : kKindNames) {
+    if (name == k.name) return k.kind;
+  }
+  std::string known;
+  for (const auto& k : kKindNames) {
+    if (!known.empty()) known += '|';
+    known += k.name;
+  }
+  return p2p::InvalidArgument("unknown agent '" + name + "' (one of " + known + ")");
+}
+
+std::string AgentKindName(AgentKind kind) {
+  for (const auto& k : kKindNames) {
+    if (kind == k.kind) return k.name;
+  }
+  return "?";
+}
+
+p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
+                                                 const TrialSpec& spec,
+                                                 const EpisodeCallback& on_episode) {
+  if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
+  if (auto s = spec.refinement.Validate(); !s.ok()) return s;
+  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed);
+  if (!world.ok()) return world.status();
+  const WorldGuard guard(client, world->world_id());
+
+  std::unique_ptr<perception::Perceiver> perceiver;
+  if (spec.kind != AgentKind::kRandom) {
+    p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
+    auto learned = perception::LearnPerception(client, world->world_id(), babble, spec.perception);
+    if (!learned.ok()) return learned.status();
+    perceiver = std::move(learned).value();
+  }
+  ClientEnvironment env(client, world->world_id(), perceiver.get());
+  auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
+                         p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
+  if (!agent.ok()) return agent.status();
+  return RunEpisodes(env, **agent, spec, on_episode);
+}
+
+}  // namespace bootstrap::runtime
