@@ -2,3 +2,7 @@ add_executable(server_net_test server_net_test.cc)
 target_link_libraries(server_net_test PRIVATE pong::client pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 gtest_discover_tests(server_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(server_bench server_bench.cc)
+target_link_libraries(server_bench PRIVATE pong::server pong::client cppzmq PkgConfig::ZMQ
+                      benchmark::benchmark p2p::warnings)
