@@ -17,3 +17,8 @@ gtest_discover_tests(perception_test)
 add_executable(perception_bench perception_bench.cc)
 target_link_libraries(perception_bench
   PRIVATE perception_test_support benchmark::benchmark p2p::warnings)
+
+add_executable(perception_net_test perception_net_test.cc)
+target_link_libraries(perception_net_test
+  PRIVATE bootstrap::perception pong::test_support GTest::gtest_main p2p::warnings)
+gtest_discover_tests(perception_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
