@@ -1,0 +1,227 @@
+// pong-view: a spectator. Subscribes to one world's frame stream and shows it live (an OpenCV
+// window where a display exists, text with --ascii), and/or records it with --record.
+//
+// A lock-step world only streams when someone steps it: pong-view watches, something else
+// (an agent, or a real-time world created with tick_rate_hz) must drive the world.
+
+#include <fmt/format.h>
+#include <unistd.h>
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/core.hpp>
+#include <opencv2/highgui.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <string>
+
+#include "client/client.h"
+#include "client/view/ascii_frame.h"
+#include "client/view/frame_recorder.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnSignal(int /*signal*/) { g_stop.store(true); }
+
+const char* ActionName(pong::v1::Action action) {
+  switch (action) {
+    case pong::v1::ACTION_UP:
+      return "UP";
+    case pong::v1::ACTION_DOWN:
+      return "DOWN";
+    case pong::v1::ACTION_STEADY:
+      return "STEADY";
+    default:
+      return "-";
+  }
+}
+
+// The world to watch: `requested`, or the lowest id the server lists.
+std::optional<uint64_t> PickWorld(const std::string& server, std::optional<uint64_t> requested) {
+  if (requested) return requested;
+  auto client = pong::client::Client::Connect(server, {.client_name = "pong-view"});
+  if (!client.ok()) {
+    fmt::print(stderr, "pong-view: {}\n", client.status().message());
+    return std::nullopt;
+  }
+  auto list = client->ListWorlds();
+  if (!list.ok()) {
+    fmt::print(stderr, "pong-view: {}\n", list.status().message());
+    return std::nullopt;
+  }
+  if (list->worlds().empty()) {
+    fmt::print(stderr, "pong-view: no world is open on {}; create one or pass --world\n", server);
+    return std::nullopt;
+  }
+  uint64_t id = list->worlds(0).world_id();
+  for (const auto& w : list->worlds()) id = std::min(id, w.world_id());
+  if (list->worlds_size() > 1) {
+    fmt::print(stderr, "pong-view: {} worlds open, watching world {} (pass --world)\n",
+               list->worlds_size(), id);
+  }
+  return id;
+}
+
+bool HasDisplay() {
+  const char* x11 = std::getenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  return (x11 != nullptr && *x11 != '\0') || (wayland != nullptr && *wayland != '\0');
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string server = "tcp://127.0.0.1:5555";
+  std::string stream = "tcp://127.0.0.1:5556";
+  std::optional<uint64_t> world;
+  bool ascii = false;
+  std::string cell_text = "4x8";
+  std::string record;
+  int max_frames = 0;
+  double fps = 30;
+  int scale = 2;
+  int idle_timeout_ms = 0;
+
+  CLI::App app{"pong-view: watch (and record) a Pong world's frame stream"};
+  app.add_option("--server", server, "Request endpoint, used to list the worlds")
+      ->capture_default_str();
+  app.add_option("--stream", stream, "Frame stream endpoint")->capture_default_str();
+  app.add_option("--world", world, "World id to watch (default: the first open world)");
+  app.add_flag("--ascii", ascii, "Draw frames as text in the terminal ('#' on, '.' off)");
+  app.add_option("--ascii-cell", cell_text, "Pixels per character, WxH (1x1 = exact)")
+      ->capture_default_str();
+  app.add_option("--record", record,
+                 "Record to PATH: *.avi = MJPEG video, otherwise a folder of PNG frames. "
+                 "Recording stops when the episode ends or after --frames frames")
+      ->capture_default_str();
+  app.add_option("--frames", max_frames, "Stop after this many frames (0 = no limit)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--fps", fps, "Frame rate of a recorded video")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--scale", scale, "Window magnification")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  app.add_option("--idle-timeout-ms", idle_timeout_ms,
+                 "Exit with status 2 when no frame arrives for this long (0 = wait forever)")
+      ->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  pong::view::AsciiCell cell;
+  if (std::sscanf(cell_text.c_str(), "%dx%d", &cell.width, &cell.height) != 2 || cell.width < 1 ||
+      cell.height < 1) {
+    fmt::print(stderr, "pong-view: --ascii-cell wants WxH, e.g. 4x8; got {}\n", cell_text);
+    return 1;
+  }
+  const auto world_id = PickWorld(server, world);
+  if (!world_id) return 1;
+  auto subscriber = pong::client::StreamSubscriber::Connect(stream, *world_id);
+  if (!subscriber.ok()) {
+    fmt::print(stderr, "pong-view: {}\n", subscriber.status().message());
+    return 1;
+  }
+
+  // Live view: the window where a display exists, unless text was asked for. Without a
+  // display, text is the fallback unless the run only records.
+  bool window = !ascii && HasDisplay();
+  const char* kWindow = "pong-view";
+  if (window) {
+    try {
+      cv::namedWindow(kWindow, cv::WINDOW_AUTOSIZE);
+    } catch (const cv::Exception& e) {
+      fmt::print(stderr, "pong-view: no window ({}); drawing text instead\n", e.what());
+      window = false;
+    }
+  }
+  const bool text = ascii || (!window && record.empty());
+  const bool clear_screen = text && isatty(STDOUT_FILENO);
+
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  fmt::print(stderr, "pong-view: watching world {} (topic world/{}/) at {}\n", *world_id, *world_id,
+             stream);
+
+  std::optional<pong::view::FrameRecorder> recorder;
+  p2p::BitFrame frame;
+  std::string ascii_text;
+  cv::Mat image;
+  cv::Mat shown;
+  int frames = 0;
+  uint32_t episode = 0;
+  uint32_t first_step = 0;
+  uint32_t last_step = 0;
+  int status = 0;
+  auto last_frame = std::chrono::steady_clock::now();
+  while (!g_stop.load()) {
+    auto message = subscriber->Next(100);
+    if (!message) {
+      if (idle_timeout_ms > 0 && std::chrono::steady_clock::now() - last_frame >
+                                     std::chrono::milliseconds(idle_timeout_ms)) {
+        fmt::print(stderr, "pong-view: no frame from world {} for {} ms\n", *world_id,
+                   idle_timeout_ms);
+        status = 2;
+        break;
+      }
+      if (window) cv::waitKey(1);
+      continue;
+    }
+    last_frame = std::chrono::steady_clock::now();
+    const auto& obs = message->observation();
+    if (auto s = pong::client::DecodeFrame(obs.frame(), frame); !s.ok()) {
+      fmt::print(stderr, "pong-view: {}\n", s.message());
+      status = 1;
+      break;
+    }
+    if (frames == 0) {
+      episode = obs.episode();
+      first_step = obs.step();
+    }
+    last_step = obs.step();
+    ++frames;
+    if (text) {
+      pong::view::RenderAscii(frame, cell, ascii_text);
+      fmt::print("{}world {} episode {} step {} reward {} action {}\n{}",
+                 clear_screen ? "\x1b[H\x1b[J" : "", obs.world_id(), obs.episode(), obs.step(),
+                 obs.reward(), ActionName(message->action()), ascii_text);
+      std::fflush(stdout);
+    }
+    if (window) {
+      image = pong::client::ToMat(frame, 255);
+      cv::resize(image, shown, {}, scale, scale, cv::INTER_NEAREST);
+      cv::imshow(kWindow, shown);
+      const int key = cv::waitKey(1);
+      if (key == 'q' || key == 27) break;
+    }
+    if (!record.empty()) {
+      if (!recorder) {
+        auto opened = pong::view::FrameRecorder::Open(record, frame.width(), frame.height(), fps);
+        if (!opened.ok()) {
+          fmt::print(stderr, "pong-view: {}\n", opened.status().message());
+          status = 1;
+          break;
+        }
+        recorder.emplace(std::move(*opened));
+      }
+      if (auto s = recorder->Add(frame); !s.ok()) {
+        fmt::print(stderr, "pong-view: {}\n", s.message());
+        status = 1;
+        break;
+      }
+      if (obs.terminated() || obs.truncated()) break;
+    }
+    if (max_frames > 0 && frames >= max_frames) break;
+  }
+  if (recorder) {
+    recorder->Close();
+    fmt::print(stderr, "pong-view: recorded {} frames (episode {}, steps {}..{}) to {}\n",
+               recorder->frames(), episode, first_step, last_step, record);
+  }
+  return status;
+}

@@ -1,0 +1,145 @@
+"""pong-view against the real server: --record writes readable files with the expected frames,
+and --ascii draws the paddles and puck where the ground truth puts them."""
+
+import math
+import os
+import re
+import subprocess
+import time
+
+import numpy as np
+
+import pong_client
+from pong.v1 import pong_pb2
+
+from conftest import binary
+from media import avi_frame_count, read_png
+
+CYCLE = [pong_pb2.ACTION_UP, pong_pb2.ACTION_UP, pong_pb2.ACTION_STEADY,
+         pong_pb2.ACTION_DOWN, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_DOWN]
+
+
+def start_view(server, args, stdout):
+    return subprocess.Popen([binary("PONG_VIEW"), "--server", server.endpoint, "--stream",
+                             server.stream_endpoint, "--idle-timeout-ms", "15000", *args],
+                            stdout=stdout, stderr=subprocess.PIPE, text=True)
+
+
+def drive(client, world, view, truth=False, timeout_s=30):
+    """Steps `world` (resetting at episode ends) until pong-view exits; returns
+    {(episode, step): (observation, action, ground truth or None)} of everything streamed."""
+    seen = {}
+
+    def note(observation, action):
+        gt = client.get_ground_truth(world) if truth else None
+        seen[(observation.episode, observation.step)] = (observation, action, gt)
+
+    note(client.reset(world), pong_pb2.ACTION_UNSPECIFIED)
+    deadline = time.monotonic() + timeout_s
+    i = 0
+    while view.poll() is None:
+        assert time.monotonic() < deadline, "pong-view did not finish"
+        action = CYCLE[i % len(CYCLE)]
+        i += 1
+        observation = client.step(world, action)
+        note(observation, action)
+        if observation.terminated or observation.truncated:
+            note(client.reset(world), pong_pb2.ACTION_UNSPECIFIED)
+        time.sleep(0.005)
+    return seen
+
+
+def recorded_range(stderr):
+    match = re.search(r"recorded (\d+) frames \(episode (\d+), steps (\d+)\.\.(\d+)\)", stderr)
+    assert match, stderr
+    return tuple(int(g) for g in match.groups())
+
+
+def test_record_png_frames_until_the_episode_ends(server, tmp_path):
+    folder = tmp_path / "frames"
+    with pong_client.Client(server.endpoint) as client:
+        world = client.create_world({"max_steps": 40}, seed=3).world_id
+        # No --world: pong-view picks the only open world from ListWorlds.
+        view = start_view(server, ["--record", str(folder)], subprocess.DEVNULL)
+        seen = drive(client, world, view)
+    assert view.wait() == 0, view.stderr.read()
+    count, episode, first, last = recorded_range(view.stderr.read())
+    assert last == 40, "recording stops at the episode's end (the 40-step cap)"
+    assert count == last - first + 1 >= 2
+    files = sorted(os.listdir(folder))
+    assert files == ["frame_%06d.png" % i for i in range(count)]
+    for i, name in enumerate(files):
+        image = read_png(folder / name)
+        observation = seen[(episode, first + i)][0]
+        assert image.shape == (200, 300) and set(np.unique(image)) <= {0, 255}
+        assert np.array_equal(image // 255, pong_client.decode_frame(observation.frame)), name
+
+
+def test_record_avi_video_with_n_frames(server, tmp_path):
+    video = tmp_path / "run.avi"
+    with pong_client.Client(server.endpoint) as client:
+        world = client.create_world(seed=4).world_id
+        client.create_world(seed=5)  # a second world: --world picks ours
+        view = start_view(server, ["--world", str(world), "--record", str(video), "--frames",
+                                   "12"], subprocess.DEVNULL)
+        drive(client, world, view)
+    assert view.wait() == 0, view.stderr.read()
+    assert recorded_range(view.stderr.read())[0] == 12
+    assert avi_frame_count(video) == (12, 12)
+
+
+def expected_ascii(gt, cell_w, cell_h):
+    """The text pong-view should draw for the world state `gt`: walls, paddles and puck."""
+    frame = np.zeros((200, 300), dtype=bool)
+    frame[0:2] = frame[198:200] = True
+    for x in (gt.left_paddle_x, gt.right_paddle_x):
+        frame[gt.paddle_y:gt.paddle_y + 30, x:x + 4] = True
+    px, py = math.floor(gt.puck_x + 0.5), math.floor(gt.puck_y + 0.5)
+    frame[max(py, 0):py + 4, max(px, 0):px + 4] = True
+    rows = -(-200 // cell_h)
+    cols = -(-300 // cell_w)
+    padded = np.zeros((rows * cell_h, cols * cell_w), dtype=bool)
+    padded[:200, :300] = frame
+    cells = padded.reshape(rows, cell_h, cols, cell_w).any(axis=(1, 3))
+    return ["".join("#" if c else "." for c in row) for row in cells]
+
+
+def parse_ascii(text, rows):
+    """[(header fields dict, lines)] of every frame pong-view printed."""
+    lines = text.splitlines()
+    frames = []
+    header = re.compile(r"world (\d+) episode (\d+) step (\d+) reward (\S+) action (\S+)")
+    i = 0
+    while i < len(lines):
+        match = header.fullmatch(lines[i])
+        assert match, "line %d is not a frame header: %r" % (i, lines[i][:80])
+        fields = dict(zip(("world", "episode", "step", "reward", "action"), match.groups()))
+        frames.append((fields, lines[i + 1:i + 1 + rows]))
+        i += 1 + rows
+    return frames
+
+
+def test_ascii_shows_objects_where_the_ground_truth_puts_them(gt_server, tmp_path):
+    for cell_w, cell_h in ((1, 1), (4, 8)):
+        out_path = tmp_path / ("ascii_%dx%d.txt" % (cell_w, cell_h))
+        with pong_client.Client(gt_server.endpoint) as client, open(out_path, "w") as out:
+            world = client.create_world(seed=6).world_id
+            view = start_view(gt_server, ["--world", str(world), "--ascii", "--ascii-cell",
+                                          "%dx%d" % (cell_w, cell_h), "--frames", "8"], out)
+            seen = drive(client, world, view, truth=True)
+            client.close_world(world)
+        assert view.wait() == 0, view.stderr.read()
+        frames = parse_ascii(out_path.read_text(), -(-200 // cell_h))
+        assert len(frames) == 8
+        for fields, lines in frames:
+            observation, action, gt = seen[(int(fields["episode"]), int(fields["step"]))]
+            assert int(fields["world"]) == world
+            assert fields["action"] == {1: "UP", 2: "DOWN", 3: "STEADY"}.get(action, "-")
+            assert float(fields["reward"]) == observation.reward
+            assert lines == expected_ascii(gt, cell_w, cell_h), "step %s" % fields["step"]
+            if cell_w == 1:  # exact: the puck's and the paddles' corner pixels by name
+                px, py = math.floor(gt.puck_x + 0.5), math.floor(gt.puck_y + 0.5)
+                assert lines[py][px] == lines[py + 3][px + 3] == "#"
+                assert lines[gt.paddle_y][gt.left_paddle_x] == "#"
+                assert lines[gt.paddle_y + 29][gt.right_paddle_x + 3] == "#"
+                assert lines[gt.paddle_y - 1][gt.left_paddle_x] == "."
