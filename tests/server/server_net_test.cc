@@ -162,51 +162,59 @@ TEST(Server, SameSeedGivesTheSameFramesInTwoWorlds) {
   EXPECT_TRUE(c_differs) << "a different seed should give a different puck path";
 }
 
+// FNV-1a over a frame's packed bytes, folded into `h`.
+uint64_t HashFrame(uint64_t h, const p2p::BitFrame& frame) {
+  for (uint8_t b : frame.bytes()) h = (h ^ b) * 0x100000001b3ULL;
+  return h;
+}
+
 TEST(Server, ServesEightConcurrentClientsWithFourWorldsEach) {
   auto server = StartServer();
+  constexpr int kClients = 8;
+  constexpr int kWorlds = 4;
   std::atomic<int> failures{0};
-  std::atomic<int> steps{0};
+  // hashes[c][w]: the frames client c saw in its world w. Every client uses the same four
+  // seeds and action scripts, interleaved with the other clients' traffic, so the hashes
+  // of world w must agree across clients.
+  std::vector<std::vector<uint64_t>> hashes(kClients, std::vector<uint64_t>(kWorlds, 0));
   std::vector<std::thread> threads;
-  for (int t = 0; t < 8; ++t) {
-    threads.emplace_back([&, t] {
+  for (int c = 0; c < kClients; ++c) {
+    threads.emplace_back([&, c] {
       auto client = Client::Connect(server.endpoint());
       if (!client.ok()) {
         ++failures;
         return;
       }
       std::vector<uint64_t> ids;
-      for (int w = 0; w < 4; ++w) {
-        auto spec = client->CreateWorld({}, 100 + w);  // the same 4 seeds in every client
+      std::vector<p2p::Rng> scripts;
+      for (int w = 0; w < kWorlds; ++w) {
+        auto spec = client->CreateWorld({}, 100 + w);
         if (!spec.ok() || !client->Reset(spec->world_id()).ok()) {
           ++failures;
           return;
         }
         ids.push_back(spec->world_id());
+        scripts.emplace_back(500 + w);
       }
-      std::vector<Observation> obs(4);
-      for (int i = 0; i < 150; ++i) {
-        for (int w = 0; w < 4; ++w) {
+      std::vector<Observation> obs(kWorlds);
+      for (int i = 0; i < 200; ++i) {
+        for (int w = 0; w < kWorlds; ++w) {
           if (obs[w].episode_over()) continue;
-          if (!client->Step(ids[w], Action::kSteady, obs[w]).ok()) ++failures;
-          ++steps;
+          if (!client->Step(ids[w], RandomAction(scripts[w]), obs[w]).ok()) ++failures;
+          hashes[c][w] = HashFrame(hashes[c][w] * 31 + obs[w].step, obs[w].frame);
         }
       }
-      // Worlds with the same seed and actions agree across clients: compare with client 0's
-      // view through a recomputation here (world w's step count after 150 steady steps).
-      for (int w = 0; w < 4; ++w) {
-        if (obs[w].step == 0) ++failures;
-      }
-      (void)t;
     });
   }
   for (auto& th : threads) th.join();
   EXPECT_EQ(failures.load(), 0);
-  EXPECT_GT(steps.load(), 8 * 4 * 20);
+  for (int c = 1; c < kClients; ++c) EXPECT_EQ(hashes[c], hashes[0]) << "client " << c;
+  EXPECT_NE(hashes[0][0], hashes[0][1]);
   auto client = Connect(server);
   auto list = client.ListWorlds();
   ASSERT_TRUE(list.ok());
-  EXPECT_EQ(list->worlds_size(), 32);
-  EXPECT_EQ(list->worlds_created(), 32u);
+  EXPECT_EQ(list->worlds_size(), kClients * kWorlds);
+  EXPECT_EQ(list->worlds_created(), static_cast<uint64_t>(kClients * kWorlds));
 }
 
 TEST(Server, PipelinedRequestsAreAnsweredInOrder) {
