@@ -9,6 +9,10 @@ target_link_libraries(bootstrap_server_pool
 add_executable(bootstrap-agent
   main.cc
   random_command.cc
+  perceive_command.cc
+  train_command.cc
+  experiment_command.cc
 )
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::server_pool CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json spdlog::spdlog p2p::warnings)
+target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime)

@@ -15,6 +15,10 @@ int main(int argc, char** argv) {
   app.parse_complete_callback(
       [&verbose] { spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn); });
   bootstrap::cli::AddRandomCommand(app);
+  bootstrap::cli::AddPerceiveCommand(app);
+  bootstrap::cli::AddTrainCommand(app);
+  bootstrap::cli::AddExperimentCommand(app);
+  bootstrap::cli::AddMergeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

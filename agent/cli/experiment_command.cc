@@ -1,0 +1,218 @@
+// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles and bootstrap-agent merge: the paper's
+// evaluation (SPEC section 4) over runtime::RunTrial, one client per worker thread, the
+// workers spread over the --server endpoints (worker w uses server w mod n; none = the
+// embedded server). The scheduling, seeding, persistence and statistics are in
+// agent/experiment; this file only wires them to the command line and the servers.
+
+#include <algorithm>
+#include <memory>
+#include <thread>
+
+#include <fmt/format.h>
+#include <google/protobuf/util/json_util.h>
+
+#include "agent/cli/commands.h"
+#include "agent/cli/server_pool.h"
+#include "agent/experiment/experiment_runner.h"
+#include "agent/learning/derived_variables.h"
+#include "agent/runtime/trial.h"
+
+namespace bootstrap::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The surface variables perception finds on the default world, in its documented order
+// (agent/perception/perceiver.h). fig6-loi's agents are the derived variables DERIV and DIFF
+// make of them (Table II), unless --variables names others.
+const std::vector<std::string> kDefaultSurfaceVariables = {"y_l", "y_r", "x_p", "y_p"};
+
+struct ExperimentOptions {
+  std::string experiment;
+  std::vector<std::string> servers;
+  int trials = 0;    // 0 = the paper's
+  int episodes = 0;  // 0 = the paper's
+  uint64_t seed = 1;
+  int jobs = 0;  // 0 = one per core
+  std::string out;
+  std::string shard = "0/1";
+  std::vector<std::string> variables;
+  bool no_plots = false;
+  bool no_progress = false;
+};
+
+struct MergeOptions {
+  std::vector<std::string> dirs;
+  std::string out;
+  bool no_plots = false;
+};
+
+int Fail(const p2p::Status& status) {
+  fmt::print(stderr, "error: {}\n", status.message());
+  return 1;
+}
+
+// The effective world configuration of `overrides` on server 0, from a world created and
+// closed at once, as JSON for the manifest and summary.
+p2p::Result<nlohmann::json> EffectiveWorldConfig(const ServerPool& pool,
+                                                 const pong::v1::WorldConfig& overrides,
+                                                 uint64_t seed) {
+  auto client = pool.Connect(0, "bootstrap-agent experiment (world config)");
+  if (!client.ok()) return client.status();
+  auto spec = client->CreateWorld(overrides, seed);
+  if (!spec.ok()) return spec.status();
+  (void)client->CloseWorld(spec->world_id());
+  std::string json;
+  google::protobuf::util::JsonPrintOptions print;
+  print.preserve_proto_field_names = true;
+  print.always_print_primitive_fields = true;
+  if (!google::protobuf::util::MessageToJsonString(spec->config(), &json, print).ok()) {
+    return p2p::Status(p2p::StatusCode::kInternal, "the world config does not print as JSON");
+  }
+  return nlohmann::json::parse(json);
+}
+
+void PrintReport(const experiment::RunReport& report, const fs::path& out) {
+  const double rate = report.seconds > 0 ? static_cast<double>(report.steps) / report.seconds : 0;
+  fmt::print("{} trials ({} resumed, {} run) in {:.1f} s: {} steps, {:.0f} steps/s\n",
+             report.units_total, report.units_skipped, report.units_run, report.seconds,
+             report.steps, rate);
+  const auto& summary = report.summary;
+  for (const auto& name : summary["agent_order"]) {
+    const auto& a = summary["agents"][name.get<std::string>()];
+    fmt::print("  {:<14} mean hits {:7.2f} [{:.2f}, {:.2f}]  trials reaching the cap {}/{}\n",
+               name.get<std::string>(), a["mean_hits_all_episodes"].get<double>(),
+               a["ci95_all_episodes"][0].get<double>(), a["ci95_all_episodes"][1].get<double>(),
+               a["trials_reaching_cap"].get<int>(), a["trials"].get<int>());
+  }
+  for (const auto& c : summary["comparisons"]) {
+    fmt::print(
+        "  {:<28} {:7.2f} vs {:7.2f}  p = {}  {}\n", c["claim"].get<std::string>(),
+        c["mean_better"].get<double>(), c["mean_worse"].get<double>(),
+        c["p_one_sided"].is_null() ? "n/a" : fmt::format("{:.3g}", c["p_one_sided"].get<double>()),
+        c["significant"].get<bool>() ? "significant" : "not significant");
+  }
+  fmt::print("results in {}: trials.csv, summary.json", out.string());
+  for (const auto& png : report.plots) fmt::print(", {}", png.filename().string());
+  fmt::print("\n");
+}
+
+int RunExperimentCommand(const ExperimentOptions& opts) {
+  auto kind = experiment::ParseExperimentKind(opts.experiment);
+  if (!kind.ok()) return Fail(kind.status());
+  auto shard = experiment::ParseShard(opts.shard);
+  if (!shard.ok()) return Fail(shard.status());
+  std::vector<std::string> variables = opts.variables;
+  if (variables.empty() && *kind == experiment::ExperimentKind::kFig6Loi) {
+    variables = learning::DerivedVariables(kDefaultSurfaceVariables).names();
+  }
+  experiment::ExperimentConfig config = experiment::DefaultConfig(*kind, variables);
+  if (opts.trials > 0) config.trials = opts.trials;
+  if (opts.episodes > 0) config.episodes = opts.episodes;
+  config.seed = opts.seed;
+  config.shard = *shard;
+
+  auto pool = ServerPool::Open(opts.servers);
+  if (!pool.ok()) return Fail(pool.status());
+  auto world_config = EffectiveWorldConfig(*pool, config.world_overrides,
+                                           experiment::TrialWorldSeed(config.seed, 0));
+  if (!world_config.ok()) return Fail(world_config.status());
+  config.world_config = std::move(world_config).value();
+
+  experiment::RunOptions run;
+  run.jobs = opts.jobs > 0 ? opts.jobs
+                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  run.progress = !opts.no_progress;
+  run.plots = !opts.no_plots;
+  const ServerPool& servers = *pool;
+  const experiment::WorkerFactory workers =
+      [&servers](int w) -> p2p::Result<experiment::TrialFunction> {
+    const size_t server = static_cast<size_t>(w) % servers.size();
+    auto client = servers.Connect(server, fmt::format("bootstrap-agent experiment worker {}", w));
+    if (!client.ok()) return client.status();
+    auto shared = std::make_shared<pong::client::Client>(std::move(client).value());
+    return experiment::TrialFunction(
+        [shared](const runtime::TrialSpec& spec, const runtime::EpisodeCallback& on_episode) {
+          return runtime::RunTrial(*shared, spec, on_episode);
+        });
+  };
+  const fs::path out = opts.out.empty()
+                           ? fs::path("results") / experiment::ExperimentKindName(*kind)
+                           : fs::path(opts.out);
+  fmt::print(
+      "{} on {} server(s), {} trials x {} episodes of {} agent(s), seed {}, shard {}, "
+      "{} job(s) -> {}\n",
+      experiment::ExperimentKindName(*kind), servers.size(), config.trials, config.episodes,
+      config.arms.size(), config.seed, config.shard.ToString(), run.jobs, out.string());
+  std::fflush(stdout);
+  auto report = experiment::RunExperiment(config, out, workers, run);
+  if (!report.ok()) return Fail(report.status());
+  PrintReport(*report, out);
+  return 0;
+}
+
+int RunMergeCommand(const MergeOptions& opts) {
+  std::vector<fs::path> dirs(opts.dirs.begin(), opts.dirs.end());
+  experiment::RunOptions run;
+  run.progress = false;
+  run.plots = !opts.no_plots;
+  auto report = experiment::MergeShards(dirs, opts.out, run);
+  if (!report.ok()) return Fail(report.status());
+  fmt::print("merged {} shard(s) into {}\n", dirs.size(), opts.out);
+  PrintReport(*report, opts.out);
+  return 0;
+}
+
+}  // namespace
+
+void AddExperimentCommand(CLI::App& app) {
+  auto opts = std::make_shared<ExperimentOptions>();
+  auto* cmd = app.add_subcommand(
+      "experiment",
+      "Reproduce a figure of the paper: many seeded trials, trials.csv, summary.json with "
+      "confidence intervals and Welch's t-tests, PNG plots. Resumable (rerun the same command) "
+      "and shardable (--shard, then merge)");
+  cmd->add_option("experiment", opts->experiment, "fig5, fig6-loi or fig6-tiles")
+      ->required()
+      ->check(CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles"}));
+  cmd->add_option("--server", opts->servers,
+                  "pong-server endpoint (repeatable: workers are spread over them; none = "
+                  "embedded server)");
+  cmd->add_option("--trials", opts->trials,
+                  "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--episodes", opts->episodes,
+                  "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", opts->seed,
+                  "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "
+                  "agent seed DeriveSeed(seed, \"agent\", k)")
+      ->capture_default_str();
+  cmd->add_option("--jobs,-j", opts->jobs, "Trials run at once (default: one per core)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", opts->out, "Output directory (default: results/<experiment>)");
+  cmd->add_option("--shard", opts->shard,
+                  "Run only shard i of n (trials k with k mod n = i), e.g. 0/2 and 1/2 on two "
+                  "machines; combine with `bootstrap-agent merge`")
+      ->capture_default_str();
+  cmd->add_option("--variables", opts->variables,
+                  "fig6-loi: the qualitative variables to test alone (default: the 10 of Table "
+                  "II, from surface variables y_l y_r x_p y_p)");
+  cmd->add_flag("--no-plots", opts->no_plots, "Do not draw the PNG figures");
+  cmd->add_flag("--no-progress", opts->no_progress, "No progress bar on stderr");
+  cmd->callback([opts] { throw CLI::RuntimeError(RunExperimentCommand(*opts)); });
+}
+
+void AddMergeCommand(CLI::App& app) {
+  auto opts = std::make_shared<MergeOptions>();
+  auto* cmd = app.add_subcommand(
+      "merge",
+      "Combine the shard directories of one experiment (run with --shard i/n) into one result, "
+      "the same as an unsharded run");
+  cmd->add_option("dirs", opts->dirs, "The shard directories (all n of them)")->required();
+  cmd->add_option("--out", opts->out, "Output directory for the merged result")->required();
+  cmd->add_flag("--no-plots", opts->no_plots, "Do not draw the PNG figures");
+  cmd->callback([opts] { throw CLI::RuntimeError(RunMergeCommand(*opts)); });
+}
+
+}  // namespace bootstrap::cli
