@@ -19,3 +19,12 @@ endforeach()
 add_custom_target(pong_client_python ALL DEPENDS ${P2P_PYTHON_COPIES})
 # pong_pb2.py is generated with the C++ protocol sources (proto/CMakeLists.txt).
 add_dependencies(pong_client_python pong_protocol)
+
+# `cmake --build <build> --target python_step_rate`: the Python client's step rate against the
+# C++ client's (pong-step-rate), side by side on a fresh server, with the ratio.
+add_custom_target(python_step_rate
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/step_rate.py
+          --build ${PROJECT_BINARY_DIR}
+  DEPENDS pong_client_python pong-server pong-step-rate
+  USES_TERMINAL
+  COMMENT "Python vs C++ client step rate")

@@ -1,5 +1,9 @@
 """PongEnv and Client against the real pong-server: episodes, actions, errors, timeouts."""
 
+import os
+import re
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -225,3 +229,31 @@ def test_stream_carries_the_stepped_frames(server):
         assert frame.action == pong_pb2.ACTION_DOWN
         assert frame.observation.step == info["step"]
         assert np.array_equal(pong_client.decode_frame(frame.observation.frame), obs)
+
+
+def test_pipelined_requests_are_answered_in_order(server):
+    with pong_client.Client(server.endpoint) as client:
+        world = client.create_world(seed=8).world_id
+        client.reset(world)
+        requests = []
+        for action in (pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY):
+            request = pong_pb2.Request()
+            request.step.world_id = world
+            request.step.action = action
+            requests.append(client.send(request))
+        replies = [client.receive() for _ in requests]
+        assert [r.request_id for r in replies] == requests
+        assert [r.observation.step for r in replies] == [1, 2, 3]
+
+
+def test_random_agent_example_plays_episodes(server):
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "client", "python",
+                           "examples", "random_agent.py")
+    result = subprocess.run([sys.executable, example, "--endpoint", server.endpoint,
+                             "--seed", "3", "--episodes", "2"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith("world ") and "Discrete(3)" in lines[0]
+    assert [re.match(r"episode (\d+): \d+ steps, \d+ hits, (terminated|truncated)", line)
+            is not None for line in lines[1:]] == [True, True]

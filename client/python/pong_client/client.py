@@ -10,6 +10,7 @@ is not thread-safe: use one per thread.
 """
 
 import zmq
+from google.protobuf.message import DecodeError
 
 from pong.v1 import pong_pb2
 
@@ -62,7 +63,6 @@ class Client:
         self._context = zmq.Context() if context is None else context
         self._socket = None
         self._next_id = 1
-        self._pending = []  # request ids sent and not yet received, oldest first
         self._step = pong_pb2.Request()  # reused for every Step: no per-step allocation
         self._open_socket()
         request = pong_pb2.Request()
@@ -80,7 +80,6 @@ class Client:
         self._socket = self._context.socket(zmq.DEALER)
         self._socket.setsockopt(zmq.LINGER, 0)
         self._socket.connect(self.endpoint)
-        self._pending.clear()
 
     def close(self):
         """Closes the socket (and the private context). Idempotent."""
@@ -117,7 +116,6 @@ class Client:
         except zmq.Again:
             raise PongTimeout("server unavailable at %s: send queue full" % self.endpoint,
                               endpoint=self.endpoint) from None
-        self._pending.append(request.request_id)
         return request.request_id
 
     def receive(self, what="reply"):
@@ -133,10 +131,13 @@ class Client:
             self._open_socket()
             raise PongTimeout("server unavailable at %s: no %s within %d ms"
                               % (self.endpoint, what, self.timeout_ms), endpoint=self.endpoint)
-        response = pong_pb2.Response.FromString(self._socket.recv())
-        if self._pending:
-            self._pending.pop(0)
-        return response
+        data = self._socket.recv()
+        try:
+            return pong_pb2.Response.FromString(data)
+        except DecodeError:
+            raise PongError("protocol error from %s: a %d-byte reply that is not a "
+                            "pong.v1.Response" % (self.endpoint, len(data)),
+                            endpoint=self.endpoint) from None
 
     def call(self, request):
         """Sends `request` and returns its reply; raises PongError for an error reply.
@@ -242,7 +243,11 @@ class StreamSubscriber:
         if len(parts) != 2:
             raise PongError("stream protocol error from %s: %d-part message, expected 2"
                             % (self.endpoint, len(parts)), endpoint=self.endpoint)
-        return parts[0].decode(), pong_pb2.StreamFrame.FromString(parts[1])
+        try:
+            return parts[0].decode(), pong_pb2.StreamFrame.FromString(parts[1])
+        except (DecodeError, UnicodeDecodeError):
+            raise PongError("stream protocol error from %s: unparseable message"
+                            % self.endpoint, endpoint=self.endpoint) from None
 
     def close(self):
         """Closes the socket (and the private context). Idempotent."""
