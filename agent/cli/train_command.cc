@@ -1,0 +1,142 @@
+// bootstrap-agent train: one trial of any agent kind (runtime::RunTrial), one line per
+// episode, optionally written to a CSV file.
+//
+// Seeds: the world's seed is p2p::DeriveSeed(--seed, "world") and the agent's
+// p2p::DeriveSeed(--seed, "agent") (from which RunTrial derives its "perception" and "policy"
+// streams), the same derivation as `bootstrap-agent random`.
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "agent/cli/commands.h"
+#include "agent/cli/server_pool.h"
+#include "agent/runtime/trial.h"
+#include "common/rng.h"
+
+namespace bootstrap::cli {
+namespace {
+
+struct TrainOptions {
+  std::vector<std::string> servers;
+  std::string agent = "full";
+  std::string variable;
+  int episodes = 30;
+  uint64_t seed = 1;
+  int evaluation_episodes = learning::RefinementConfig{}.evaluation_episodes;
+  std::string csv;
+};
+
+std::string JoinVariables(const std::vector<std::string>& variables) {
+  std::string joined;
+  for (const auto& v : variables) {
+    if (!joined.empty()) joined += ';';
+    joined += v;
+  }
+  return joined;
+}
+
+// RFC 4180 quoting, only when needed (variable names have spaces but no commas).
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string quoted = "\"";
+  for (char c : s) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + "\"";
+}
+
+void PrintRefinement(const learning::RefinementReport& report, int episode) {
+  fmt::print("refinement ({}) after episode {}: {} evaluation episodes\n",
+             learning::RefinementMethodName(report.method), episode, report.evaluation_episodes);
+  for (const auto& c : report.contributions) {
+    fmt::print("  {:<12} mean hits {:>7.2f}  {}\n", c.variable, c.mean_hits,
+               c.kept ? "kept" : "removed");
+  }
+  if (report.kept_all_fallback) fmt::print("  every variable would go: all kept\n");
+}
+
+int Fail(const std::string& message) {
+  fmt::print(stderr, "error: {}\n", message);
+  return 1;
+}
+
+int RunTrain(const TrainOptions& opts) {
+  auto kind = runtime::ParseAgentKind(opts.agent);
+  if (!kind.ok()) return Fail(kind.status().message());
+  runtime::TrialSpec spec;
+  spec.kind = *kind;
+  spec.episodes = opts.episodes;
+  spec.world_seed = p2p::DeriveSeed(opts.seed, "world");
+  spec.agent_seed = p2p::DeriveSeed(opts.seed, "agent");
+  spec.variable = opts.variable;
+  spec.refinement.evaluation_episodes = opts.evaluation_episodes;
+  if (spec.kind == runtime::AgentKind::kSingleVariable && spec.variable.empty()) {
+    return Fail("--agent single needs --variable NAME, e.g. --variable \"y_l - y_p\"");
+  }
+
+  std::ofstream csv;
+  if (!opts.csv.empty()) {
+    csv.open(opts.csv);
+    if (!csv) return Fail("cannot open '" + opts.csv + "' for writing");
+    csv << "episode,hits,steps,return,variables\n";
+  }
+  auto pool = ServerPool::Open(opts.servers);
+  if (!pool.ok()) return Fail(pool.status().message());
+  auto client = pool->Connect(0, "bootstrap-agent train");
+  if (!client.ok()) return Fail(client.status().message());
+
+  fmt::print("{} agent on {}, {} episodes, seed {}\n", runtime::AgentKindName(spec.kind),
+             pool->endpoint(0), spec.episodes, opts.seed);
+  fmt::print("{:>7} {:>5} {:>6} {:>7}  {}\n", "episode", "hits", "steps", "return", "variables");
+  auto records = runtime::RunTrial(*client, spec, [&](const runtime::EpisodeRecord& r) {
+    const std::string variables = JoinVariables(r.variables);
+    fmt::print("{:>7} {:>5} {:>6} {:>7}  {}\n", r.episode, r.hits, r.steps, r.episode_return,
+               variables.empty() ? "-" : variables);
+    if (csv.is_open()) {
+      csv << r.episode << ',' << r.hits << ',' << r.steps << ',' << r.episode_return << ','
+          << CsvField(variables) << '\n';
+    }
+    if (r.refinement) PrintRefinement(*r.refinement, r.episode);
+    std::fflush(stdout);
+  });
+  if (!records.ok()) return Fail(records.status().message());
+  if (csv.is_open()) {
+    csv.flush();
+    if (!csv) return Fail("writing '" + opts.csv + "' failed");
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app) {
+  auto opts = std::make_shared<TrainOptions>();
+  auto* cmd = app.add_subcommand(
+      "train", "One trial: perception's learning period, then episodes of one agent");
+  cmd->add_option("--server", opts->servers,
+                  "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
+  cmd->add_option("--agent", opts->agent,
+                  "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single")
+      ->capture_default_str();
+  cmd->add_option("--variable", opts->variable,
+                  "--agent single: the qualitative variable to learn over, e.g. \"y_l - y_p\"");
+  cmd->add_option("--episodes", opts->episodes, "Learning episodes")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", opts->seed, "Root seed (world and agent seeds derive from it)")
+      ->capture_default_str();
+  cmd->add_option("--eval-episodes", opts->evaluation_episodes,
+                  "loi/loo: greedy evaluation episodes per variable at refinement")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
+  cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
+}
+
+}  // namespace bootstrap::cli
