@@ -1,7 +1,7 @@
 # bootstrap experiment: the paper's evaluation (SPEC section 4): scheduling, seeding,
 # persistence, statistics, sharding, merging and plotting of many trials. The trial runner
-# is injected (the CLI wires runtime::RunTrial), so nothing here links the learning code; the
-# runtime types come from agent/runtime/trial.h, which needs pong::client's headers.
+# is injected (the CLI wires runtime::RunTrial, tests use fakes); only the trial types
+# (TrialSpec, EpisodeRecord) come from bootstrap::runtime.
 
 # The gnuplot templates are compiled in, so the binary draws its figures from anywhere.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/plots/curves.gp P2P_CURVES_GP)
@@ -23,5 +23,5 @@ add_library(bootstrap_experiment
 add_library(bootstrap::experiment ALIAS bootstrap_experiment)
 target_include_directories(bootstrap_experiment PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
 target_link_libraries(bootstrap_experiment
-  PUBLIC p2p::common pong::client nlohmann_json::nlohmann_json
+  PUBLIC p2p::common bootstrap::runtime nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt Threads::Threads p2p::warnings)

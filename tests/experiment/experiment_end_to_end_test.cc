@@ -1,0 +1,89 @@
+// The experiment library over the real trial runner (runtime::RunTrial) and a real pong-server
+// embedded in the test process (cli::ServerPool, inproc): a small fig5 run gives the same
+// results whatever --jobs and when split into shards and merged.
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "agent/cli/server_pool.h"
+#include "agent/experiment/experiment_runner.h"
+#include "agent/runtime/trial.h"
+
+namespace bootstrap::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+WorkerFactory RealWorkers(const cli::ServerPool& pool) {
+  return [&pool](int w) -> p2p::Result<TrialFunction> {
+    auto client = pool.Connect(0, fmt::format("experiment_test worker {}", w));
+    if (!client.ok()) return client.status();
+    auto shared = std::make_shared<pong::client::Client>(std::move(client).value());
+    return TrialFunction(
+        [shared](const runtime::TrialSpec& spec, const runtime::EpisodeCallback& cb) {
+          return runtime::RunTrial(*shared, spec, cb);
+        });
+  };
+}
+
+TEST(ExperimentEndToEnd, RealTrialsAreIndependentOfJobsAndShards) {
+  auto pool = cli::ServerPool::Open({});
+  ASSERT_TRUE(pool.ok()) << pool.status().message();
+  const fs::path root =
+      fs::temp_directory_path() / ("experiment_e2e_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+
+  ExperimentConfig config = DefaultConfig(ExperimentKind::kFig5);
+  config.trials = 3;
+  config.episodes = 3;
+  config.seed = 5;
+  RunOptions options;
+  options.progress = false;
+  options.plots = false;
+
+  options.jobs = 1;
+  auto one = RunExperiment(config, root / "one", RealWorkers(*pool), options);
+  ASSERT_TRUE(one.ok()) << one.status().message();
+  EXPECT_EQ(one->units_run, 12);
+  EXPECT_GT(one->steps, 0);
+  // The random agent uses no variables; the full one all ten of Table II.
+  const auto rows = Slurp(root / "one" / "trials.csv");
+  EXPECT_NE(rows.find("\"random\",0,1,"), std::string::npos);
+  EXPECT_NE(rows.find("y_r - y_p"), std::string::npos);
+
+  options.jobs = 3;
+  auto three = RunExperiment(config, root / "three", RealWorkers(*pool), options);
+  ASSERT_TRUE(three.ok()) << three.status().message();
+  EXPECT_EQ(Slurp(root / "one" / "summary.json"), Slurp(root / "three" / "summary.json"));
+  EXPECT_EQ(rows, Slurp(root / "three" / "trials.csv"));
+
+  std::vector<fs::path> shards;
+  for (int i = 0; i < 2; ++i) {
+    ExperimentConfig part = config;
+    part.shard = {i, 2};
+    shards.push_back(root / ("shard" + std::to_string(i)));
+    auto r = RunExperiment(part, shards.back(), RealWorkers(*pool), options);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+  }
+  auto merged = MergeShards(shards, root / "merged", options);
+  ASSERT_TRUE(merged.ok()) << merged.status().message();
+  EXPECT_EQ(Slurp(root / "one" / "summary.json"), Slurp(root / "merged" / "summary.json"));
+  EXPECT_EQ(rows, Slurp(root / "merged" / "trials.csv"));
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace bootstrap::experiment
