@@ -2,12 +2,15 @@
 // (pong::client) makes against a server, decoding every frame. The Python counterpart is
 // client/python/bench/step_rate.py, which runs this tool side by side.
 //
-// Output: "cpp_client steps=N seconds=T steps_per_second=R".
+// Output: "cpp_client steps=N seconds=T steps_per_second=R cpu_us_per_step=C", C being this
+// process's CPU time (all threads, including ZeroMQ's I/O thread) per step: the client's own
+// cost, apart from the server and the scheduler.
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <string>
 
 #include "client/client.h"
@@ -63,12 +66,14 @@ int main(int argc, char** argv) {
     return true;
   };
   if (!run(warmup)) return 1;
+  const std::clock_t cpu_start = std::clock();
   const auto start = std::chrono::steady_clock::now();
   if (!run(steps)) return 1;
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  fmt::print("cpp_client steps={} seconds={:.3f} steps_per_second={:.0f}\n", steps, seconds,
-             steps / seconds);
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  fmt::print("cpp_client steps={} seconds={:.3f} steps_per_second={:.0f} cpu_us_per_step={:.1f}\n",
+             steps, seconds, steps / seconds, 1e6 * cpu_seconds / steps);
   (void)client->CloseWorld(world);
   return 0;
 }

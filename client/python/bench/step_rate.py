@@ -25,21 +25,24 @@ def python_rate(endpoint, steps, warmup, seed):
     actions = np.random.default_rng(seed).integers(3, size=steps + warmup).tolist()
     with pong_client.PongEnv(endpoint, seed=seed) as env:
         env.reset()
-        start = None
+        start = cpu_start = None
         for i, action in enumerate(actions):
             if i == warmup:
-                start = time.perf_counter()
+                start, cpu_start = time.perf_counter(), time.process_time()
             _, _, terminated, truncated, _ = env.step(action)
             if terminated or truncated:
                 env.reset()
-        return steps / (time.perf_counter() - start)
+        seconds = time.perf_counter() - start
+        cpu = time.process_time() - cpu_start
+        return steps / seconds, 1e6 * cpu / steps
 
 
 def cpp_rate(binary, endpoint, steps, warmup, seed):
     out = subprocess.run([binary, "--server", endpoint, "--steps", str(steps), "--warmup",
                           str(warmup), "--seed", str(seed)], capture_output=True, text=True,
                          check=True, timeout=600).stdout
-    return float(re.search(r"steps_per_second=([0-9.]+)", out).group(1))
+    match = re.search(r"steps_per_second=([0-9.]+) cpu_us_per_step=([0-9.]+)", out)
+    return float(match.group(1)), float(match.group(2))
 
 
 def main():
@@ -70,13 +73,18 @@ def main():
     finally:
         if server is not None:
             server.stop()
-    cpp_median, python_median = statistics.median(cpp), statistics.median(python)
-    print("endpoint %s, %d steps x %d rounds (median)" % (endpoint, args.steps, args.rounds))
-    print("cpp_client    %8.0f steps/s   rounds: %s" % (cpp_median,
-                                                      " ".join("%.0f" % r for r in cpp)))
-    print("python_client %8.0f steps/s   rounds: %s" % (python_median,
-                                                      " ".join("%.0f" % r for r in python)))
-    print("ratio python/cpp %.2f (goal >= 0.5)" % (python_median / cpp_median))
+    print("endpoint %s, %d steps x %d rounds (median; client CPU = the client process's own "
+          "CPU time per step)" % (endpoint, args.steps, args.rounds))
+    medians = {}
+    for name, runs in (("cpp_client", cpp), ("python_client", python)):
+        rate = statistics.median(r for r, _ in runs)
+        cpu = statistics.median(c for _, c in runs)
+        medians[name] = (rate, cpu)
+        print("%-13s %8.0f steps/s  %6.1f us client CPU/step   rounds: %s"
+              % (name, rate, cpu, " ".join("%.0f" % r for r, _ in runs)))
+    ratio = medians["python_client"][0] / medians["cpp_client"][0]
+    print("ratio python/cpp %.2f steps/s (goal >= 0.5); client CPU python/cpp %.1fx"
+          % (ratio, medians["python_client"][1] / medians["cpp_client"][1]))
 
 
 if __name__ == "__main__":
