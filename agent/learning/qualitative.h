@@ -17,10 +17,11 @@ inline constexpr int kNumQuals = 3;
 
 struct QualitativeConfig {
   // Half-width of the landmark, pixels (or pixels per step for derivatives), >= 0.
-  // |v| <= tolerance is [0]. The default, a quarter pixel, separates an exact 0 from the
-  // smallest non-zero value a centroid difference takes on a 4 x 4 puck (1/2 px) and absorbs
-  // floating-point rounding; it is deliberately below one pixel so that [0] means "equal"
-  // and not "close".
+  // |v| <= tolerance is [0]. The default, a quarter pixel: the centroids of unoccluded
+  // objects sit on half-pixel positions, so their differences and per-step changes are
+  // multiples of 1/2 px; a quarter pixel separates exact equality from the smallest such
+  // step and absorbs floating-point rounding. It is deliberately below one pixel so that [0]
+  // means "equal" (the landmark), not "close".
   double tolerance = 0.25;
 
   p2p::Status Validate() const;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "agent/learning/tile_coder.h"
 #include "agent/learning/tile_coding_agent.h"
 #include "common/rng.h"
+#include "tests/learning/allocation_counter.h"
 
 namespace bootstrap::learning {
 namespace {
@@ -518,6 +520,35 @@ TEST(QualitativeAgent, EnableOnlyByNameAndTheSameSeedGivesTheSameRun) {
     return steps;
   };
   EXPECT_EQ(run(9), run(9));
+}
+
+TEST(AllocationCounter, SeesAHeapAllocation) {
+  const testing::AllocationCounter counter;
+  auto v = std::make_unique<std::vector<double>>(100);
+  EXPECT_GE(counter.count(), 2);
+}
+
+TEST(Agents, LearningEpisodesAllocateNothingPerStep) {
+  TrackingEnvironment env(21);
+  QualitativeAgent qualitative(env.surface_variable_names(), 1);
+  auto tiles = TileCodingAgent::Create(env.surface_variable_names(), {"y_p", "y_l"}, 1);
+  ASSERT_TRUE(tiles.ok());
+  RandomAgent random(1);
+  for (Agent* agent : std::initializer_list<Agent*>{&qualitative, tiles->get(), &random}) {
+    ASSERT_TRUE(RunEpisode(env, *agent).ok());  // warm up
+    int steps = 0;
+    int64_t allocations = 0;
+    {
+      const testing::AllocationCounter counter;
+      for (int e = 0; e < 5; ++e) {
+        auto stats = RunEpisode(env, *agent);
+        steps += stats.ok() ? stats->steps : 0;
+      }
+      allocations = counter.count();
+    }
+    EXPECT_GT(steps, 0);
+    EXPECT_EQ(allocations, 0) << "over " << steps << " steps";
+  }
 }
 
 }  // namespace

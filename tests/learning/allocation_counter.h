@@ -1,0 +1,22 @@
+#pragma once
+
+// Counts the heap allocations (global operator new) made while an AllocationCounter is alive,
+// for tests that check per-step paths allocate nothing. Linking allocation_counter.cc
+// replaces the global operator new/delete of the test binary. One counter at a time.
+
+#include <cstdint>
+
+namespace bootstrap::testing {
+
+class AllocationCounter {
+ public:
+  AllocationCounter();
+  ~AllocationCounter();
+  AllocationCounter(const AllocationCounter&) = delete;
+  AllocationCounter& operator=(const AllocationCounter&) = delete;
+
+  // Allocations since construction.
+  int64_t count() const;
+};
+
+}  // namespace bootstrap::testing
