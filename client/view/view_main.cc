@@ -14,11 +14,13 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "client/client.h"
 #include "client/view/ascii_frame.h"
@@ -69,10 +71,30 @@ std::optional<uint64_t> PickWorld(const std::string& server, std::optional<uint6
   return id;
 }
 
+// Whether a window can open. Checked before touching highgui: its Qt backend aborts the
+// process when the display named in DISPLAY cannot be reached. A local X display (":N",
+// "unix:N") needs its socket /tmp/.X11-unix/XN; a Wayland one its socket in XDG_RUNTIME_DIR;
+// a remote X display ("host:N", e.g. ssh forwarding) is assumed reachable. A Qt platform
+// chosen explicitly that needs no display server (QT_QPA_PLATFORM=offscreen, vnc, ...) counts.
 bool HasDisplay() {
-  const char* x11 = std::getenv("DISPLAY");
+  const char* qpa = std::getenv("QT_QPA_PLATFORM");
+  if (qpa != nullptr && *qpa != '\0' && !std::string_view(qpa).starts_with("xcb") &&
+      !std::string_view(qpa).starts_with("wayland")) {
+    return true;
+  }
   const char* wayland = std::getenv("WAYLAND_DISPLAY");
-  return (x11 != nullptr && *x11 != '\0') || (wayland != nullptr && *wayland != '\0');
+  const char* runtime = std::getenv("XDG_RUNTIME_DIR");
+  if (wayland != nullptr && *wayland != '\0' && runtime != nullptr &&
+      std::filesystem::exists(std::filesystem::path(runtime) / wayland)) {
+    return true;
+  }
+  const char* x11 = std::getenv("DISPLAY");
+  if (x11 == nullptr || *x11 == '\0') return false;
+  std::string display = x11;
+  if (display.starts_with("unix:")) display = display.substr(4);
+  if (!display.starts_with(":")) return true;
+  const std::string number = display.substr(1, display.find('.') - 1);
+  return std::filesystem::exists("/tmp/.X11-unix/X" + number);
 }
 
 }  // namespace

@@ -143,3 +143,32 @@ def test_ascii_shows_objects_where_the_ground_truth_puts_them(gt_server, tmp_pat
                 assert lines[gt.paddle_y][gt.left_paddle_x] == "#"
                 assert lines[gt.paddle_y + 29][gt.right_paddle_x + 3] == "#"
                 assert lines[gt.paddle_y - 1][gt.left_paddle_x] == "."
+
+
+def run_live_view(server, environment, tmp_path):
+    """pong-view without --ascii or --record for 3 frames under `environment`."""
+    out_path = tmp_path / "live.txt"
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM")}
+    env.update(environment)
+    with pong_client.Client(server.endpoint) as client, open(out_path, "w") as out:
+        world = client.create_world(seed=7).world_id
+        view = subprocess.Popen([binary("PONG_VIEW"), "--server", server.endpoint, "--stream",
+                                 server.stream_endpoint, "--frames", "3", "--idle-timeout-ms",
+                                 "15000"], stdout=out, stderr=subprocess.PIPE, text=True,
+                                env=env)
+        drive(client, world, view)
+    assert view.wait() == 0, view.stderr.read()
+    return out_path.read_text(), view.stderr.read()
+
+
+def test_window_where_a_display_exists(server, tmp_path):
+    # Qt's offscreen platform stands in for a display: the window path runs, no text is drawn.
+    text, log = run_live_view(server, {"QT_QPA_PLATFORM": "offscreen"}, tmp_path)
+    assert text == "" and "drawing text instead" not in log
+
+
+def test_text_when_no_display_is_reachable(server, tmp_path):
+    # A DISPLAY whose X server does not exist must not crash the viewer: it draws text.
+    text, _ = run_live_view(server, {"DISPLAY": ":97"}, tmp_path)
+    assert len(parse_ascii(text, 25)) == 3
