@@ -46,6 +46,10 @@ constexpr int kRightPaddleX = 286;
 constexpr int kPuckSize = 4;
 constexpr int kMaxSteps = 1000;
 constexpr size_t kPackedBytes = 7500;
+// Where a reset puts the objects: everything centred.
+constexpr int kStartPaddleY = (kHeight - kPaddleHeight) / 2;  // 85
+constexpr int kStartPuckX = (kWidth - kPuckSize) / 2;         // 148
+constexpr int kStartPuckY = (kHeight - kPuckSize) / 2;        // 98
 
 // Everything a check needs: the options, a ZeroMQ context and the main connection.
 class Session {
@@ -386,12 +390,11 @@ void ResetGivesTheFirstFrame(Session& s) {
   Expect(obs.episode() == 1 && obs.step() == 0,
          fmt::format("episode {} step {}, expected 1 and 0", obs.episode(), obs.step()));
   const auto frame = Decode(obs.frame());
-  const int paddle_y = (kHeight - kPaddleHeight) / 2;
-  const int puck = (kWidth - kPuckSize) / 2;
-  Expect(frame == ExpectedFrame(paddle_y, puck, (kHeight - kPuckSize) / 2),
+  const auto expected = ExpectedFrame(kStartPaddleY, kStartPuckX, kStartPuckY);
+  Expect(frame == expected,
          fmt::format("first frame is not walls + centred paddles + centred puck ({} on-pixels, "
                      "expected {})",
-                     frame.CountOn(), ExpectedFrame(paddle_y, puck, 98).CountOn()));
+                     frame.CountOn(), expected.CountOn()));
   Expect(Reset(s, spec.world_id()).episode() == 2, "a second reset is not episode 2");
 }
 
@@ -400,7 +403,7 @@ void StepMovesPaddlesAndPuck(Session& s) {
   WorldGuard guard(s, spec.world_id());
   const auto world = spec.world_id();
   Reset(s, world);
-  const int start = (kHeight - kPaddleHeight) / 2;
+  const int start = kStartPaddleY;
   const std::pair<v1::Action, int> script[] = {{v1::ACTION_UP, start - 2},
                                                {v1::ACTION_DOWN, start},
                                                {v1::ACTION_DOWN, start + 2},
@@ -418,7 +421,7 @@ void StepMovesPaddlesAndPuck(Session& s) {
            fmt::format("after {} the paddles' top rows are {} and {}, expected {}",
                        v1::Action_Name(action), PaddleTop(frame, kLeftPaddleX),
                        PaddleTop(frame, kRightPaddleX), expected_top));
-    const int puck_x = (kWidth - kPuckSize) / 2 + 3 * static_cast<int>(step);
+    const int puck_x = kStartPuckX + 3 * static_cast<int>(step);
     Expect(PuckLeft(frame) == puck_x,
            fmt::format("puck's left column {}, expected {} (vx = +3)", PuckLeft(frame), puck_x));
   }
@@ -697,10 +700,10 @@ void GroundTruthOrRefusal(Session& s) {
   }
   const auto truth = CallOk(s.main(), request, v1::Response::kGroundTruth).ground_truth();
   Expect(truth.world_id() == spec.world_id(), "ground truth names another world");
-  Expect(truth.puck_x() == 148 && truth.puck_y() == 98 && truth.puck_vx() == 3.0 &&
+  Expect(truth.puck_x() == kStartPuckX && truth.puck_y() == kStartPuckY && truth.puck_vx() == 3.0 &&
              truth.puck_vy() > -0.5 && truth.puck_vy() < 0.5,
          fmt::format("puck after reset: {}", truth.ShortDebugString()));
-  Expect(truth.paddle_y() == 85 && truth.left_paddle_x() == kLeftPaddleX &&
+  Expect(truth.paddle_y() == kStartPaddleY && truth.left_paddle_x() == kLeftPaddleX &&
              truth.right_paddle_x() == kRightPaddleX,
          "paddles after reset");
   p2p::BitFrame walls(kWidth, kHeight);
