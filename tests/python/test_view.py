@@ -5,6 +5,7 @@ import math
 import os
 import re
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -172,3 +173,25 @@ def test_text_when_no_display_is_reachable(server, tmp_path):
     # A DISPLAY whose X server does not exist must not crash the viewer: it draws text.
     text, _ = run_live_view(server, {"DISPLAY": ":97"}, tmp_path)
     assert len(parse_ascii(text, 25)) == 3
+
+
+def test_records_a_real_time_world_driven_by_the_example(server, tmp_path):
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "client", "python",
+                           "examples", "realtime_world.py")
+    driver = subprocess.Popen([sys.executable, example, "--endpoint", server.endpoint,
+                               "--seconds", "5", "--tick-rate", "100"],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert driver.stdout.readline().startswith("real-time world ")
+        video = tmp_path / "realtime.avi"
+        view = subprocess.run([binary("PONG_VIEW"), "--server", server.endpoint, "--stream",
+                               server.stream_endpoint, "--record", str(video), "--frames", "20",
+                               "--idle-timeout-ms", "5000"],
+                              capture_output=True, text=True, timeout=30)
+        assert view.returncode == 0, view.stderr
+        count = recorded_range(view.stderr)[0]
+        assert 1 <= count <= 20
+        assert avi_frame_count(video) == (count, count)
+    finally:
+        driver.wait(20)
+    assert driver.returncode == 0

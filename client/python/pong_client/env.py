@@ -23,7 +23,8 @@ UP = 0
 DOWN = 1
 STEADY = 2
 ACTION_NAMES = ("UP", "DOWN", "STEADY")
-_WIRE_ACTIONS = (pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY)
+# The wire value (pong_pb2.Action) of each action index.
+WIRE_ACTIONS = (pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY)
 
 
 class PongEnv:
@@ -102,7 +103,7 @@ class PongEnv:
                 or not 0 <= action < 3):
             raise ValueError("action must be UP (0), DOWN (1) or STEADY (2), got %r"
                              % (action,))
-        observation = self._live().step(self.world_id, _WIRE_ACTIONS[action])
+        observation = self._live().step(self.world_id, WIRE_ACTIONS[action])
         return (decode_frame(observation.frame), observation.reward, observation.terminated,
                 observation.truncated, _info(observation))
 
