@@ -1,6 +1,7 @@
 // Networked tests of bootstrap::runtime: whole trials against the real pong-server binary
 // (perception's learning period, then the agents' episodes, all through the client).
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 
 #include "agent/runtime/trial.h"
 #include "client/client.h"
+#include "common/rng.h"
 #include "tests/support/server_process.h"
 
 namespace bootstrap::runtime {
@@ -80,28 +82,69 @@ TEST_F(Trial, FullAgentUsesTheTenDerivedVariablesOfTableTwo) {
   EXPECT_EQ(records[0].variables, expected);
 }
 
-TEST_F(Trial, TheSameSeedGivesTheSameRunBitForBit) {
+// `bootstrap-agent train --agent loi --seed 2`: reaches 5 hits in episode 8 and refines.
+TrialSpec RefiningSpec() {
   TrialSpec spec;
   spec.kind = AgentKind::kLeaveOneIn;
-  spec.episodes = 8;
-  spec.world_seed = 7;
-  spec.agent_seed = 8;
+  spec.episodes = 10;
+  spec.world_seed = p2p::DeriveSeed(2, "world");
+  spec.agent_seed = p2p::DeriveSeed(2, "agent");
+  return spec;
+}
+
+TEST_F(Trial, LeaveOneInRefinesOnceAtTheThresholdAndKeepsPaddleMinusPuck) {
+  const auto records = Run(RefiningSpec());
+  ASSERT_EQ(records.size(), 10u);
+  int refinements = 0;
+  for (size_t i = 0; i < records.size(); ++i) {
+    if (!records[i].refinement) continue;
+    ++refinements;
+    const auto& report = *records[i].refinement;
+    EXPECT_GE(records[i].hits, 5);
+    EXPECT_EQ(report.contributions.size(), 10u);
+    EXPECT_EQ(report.evaluation_episodes, 10 * learning::RefinementConfig{}.evaluation_episodes);
+    const auto& kept = report.kept;
+    EXPECT_TRUE(std::find(kept.begin(), kept.end(), "y_l - y_p") != kept.end() ||
+                std::find(kept.begin(), kept.end(), "y_r - y_p") != kept.end());
+    EXPECT_LT(kept.size(), 10u);
+    for (size_t j = i + 1; j < records.size(); ++j) EXPECT_EQ(records[j].variables, kept);
+    for (size_t j = 0; j <= i; ++j) EXPECT_EQ(records[j].variables.size(), 10u);
+  }
+  EXPECT_EQ(refinements, 1);
+}
+
+TEST_F(Trial, TheSameSeedGivesTheSameRunBitForBit) {
+  const TrialSpec spec = RefiningSpec();
   const auto a = Run(spec);
   const auto b = Run(spec);
-  ASSERT_EQ(a.size(), 8u);
-  ASSERT_EQ(b.size(), 8u);
+  ASSERT_EQ(a.size(), 10u);
+  ASSERT_EQ(b.size(), 10u);
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].hits, b[i].hits) << i;
     EXPECT_EQ(a[i].steps, b[i].steps) << i;
     EXPECT_EQ(a[i].episode_return, b[i].episode_return) << i;
     EXPECT_EQ(a[i].variables, b[i].variables) << i;
-    EXPECT_EQ(a[i].refinement.has_value(), b[i].refinement.has_value()) << i;
+    ASSERT_EQ(a[i].refinement.has_value(), b[i].refinement.has_value()) << i;
+    if (!a[i].refinement) continue;
+    EXPECT_EQ(a[i].refinement->kept, b[i].refinement->kept);
+    for (size_t k = 0; k < a[i].refinement->contributions.size(); ++k) {
+      EXPECT_EQ(a[i].refinement->contributions[k].mean_hits,
+                b[i].refinement->contributions[k].mean_hits);
+    }
   }
+}
+
+TEST_F(Trial, AnotherAgentSeedGivesAnotherRun) {
+  TrialSpec spec;
+  spec.episodes = 2;
+  spec.agent_seed = 8;
+  const auto a = Run(spec);
   spec.agent_seed = 9;
-  const auto c = Run(spec);
+  const auto b = Run(spec);
+  ASSERT_EQ(a.size(), b.size());
   bool differs = false;
-  for (size_t i = 0; i < c.size(); ++i) differs = differs || c[i].steps != a[i].steps;
-  EXPECT_TRUE(differs) << "another agent seed should give another run";
+  for (size_t i = 0; i < a.size(); ++i) differs = differs || a[i].steps != b[i].steps;
+  EXPECT_TRUE(differs);
 }
 
 TEST_F(Trial, EveryBaselineRunsAndReportsItsVariables) {
