@@ -87,7 +87,7 @@ void PrintReport(const experiment::RunReport& report, const fs::path& out) {
   }
   for (const auto& c : summary["comparisons"]) {
     fmt::print(
-        "  {:<28} {:7.2f} vs {:7.2f}  p = {}  {}\n", c["claim"].get<std::string>(),
+        "  {:<40} {:7.2f} vs {:7.2f}  p = {}  {}\n", c["claim"].get<std::string>(),
         c["mean_better"].get<double>(), c["mean_worse"].get<double>(),
         c["p_one_sided"].is_null() ? "n/a" : fmt::format("{:.3g}", c["p_one_sided"].get<double>()),
         c["significant"].get<bool>() ? "significant" : "not significant");

@@ -88,6 +88,12 @@ std::vector<Comparison> PaperComparisons(const ExperimentConfig& config) {
       out.push_back({better, worse, first, config.episodes});
     }
   }
+  // fig5 also over all episodes: the learning agents meet the step cap late in a trial, so
+  // the last episodes alone hide differences in how fast they learn.
+  if (first > 1) {
+    const size_t n = out.size();
+    for (size_t i = 0; i < n; ++i) out.push_back({out[i].better, out[i].worse, 1, config.episodes});
+  }
   return out;
 }
 
@@ -153,7 +159,8 @@ nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<Tr
         Describe(WindowMeans(groups.at(c.worse), c.first_episode, c.last_episode));
     const std::optional<WelchResult> test = WelchTTest(b, w);
     nlohmann::json item = {
-        {"claim", fmt::format("{} > {}", c.better, c.worse)},
+        {"claim", fmt::format("{} > {} (episodes {}-{})", c.better, c.worse, c.first_episode,
+                              c.last_episode)},
         {"better", c.better},
         {"worse", c.worse},
         {"episodes", {c.first_episode, c.last_episode}},

@@ -24,8 +24,9 @@ struct Comparison {
 };
 
 // The paper's claims for this experiment, restricted to agents the config has.
-//   fig5 (episodes 21-30, the last 10): full > random, loi > random, loo > random,
-//        loi > full, loo > full, loi > loo.
+//   fig5: full > random, loi > random, loo > random, loi > full, loo > full, loi > loo,
+//        each over the last 10 episodes (21-30) and then, when there are more than 10, each
+//        over all episodes.
 //   fig6-loi (all episodes): "y_r - y_p" and "y_l - y_p" each > every other variable.
 //   fig6-tiles (all episodes): qual-derived > tile-derived > tile-surface, and
 //        qual-derived > tile-surface.

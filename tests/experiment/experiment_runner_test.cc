@@ -169,18 +169,20 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
   EXPECT_EQ(summary["agents"]["random"]["trials_reaching_cap"], 0);
   EXPECT_DOUBLE_EQ(full["mean_variables_last_episode"].get<double>(), 2.0);
 
-  // The six fig5 claims over the last 10 episodes; the fake's skills make all but
-  // "loi > loo" vs "loo" ordering as designed: random < full < loo < loi.
+  // The six fig5 claims over the last 10 episodes, then over all episodes; the fake's skills
+  // order the agents random < full < loo < loi, so every claim holds.
   const auto& comparisons = summary["comparisons"];
-  ASSERT_EQ(comparisons.size(), 6u);
-  for (const auto& c : comparisons) {
-    EXPECT_EQ(c["episodes"], nlohmann::json({3, 12}));
+  ASSERT_EQ(comparisons.size(), 12u);
+  for (size_t i = 0; i < comparisons.size(); ++i) {
+    const auto& c = comparisons[i];
+    EXPECT_EQ(c["episodes"], i < 6 ? nlohmann::json({3, 12}) : nlohmann::json({1, 12}));
     EXPECT_GT(c["mean_better"].get<double>(), c["mean_worse"].get<double>()) << c["claim"];
     EXPECT_TRUE(c["significant"].get<bool>()) << c["claim"];
     EXPECT_LT(c["p_one_sided"].get<double>(), 0.05);
     EXPECT_LT(c["p_one_sided"].get<double>(), c["p_two_sided"].get<double>());
   }
-  EXPECT_EQ(comparisons[0]["claim"], "full > random");
+  EXPECT_EQ(comparisons[0]["claim"], "full > random (episodes 3-12)");
+  EXPECT_EQ(comparisons[11]["claim"], "loi > loo (episodes 1-12)");
 }
 
 TEST_F(ExperimentRunnerTest, ResultDoesNotDependOnJobs) {
@@ -377,7 +379,7 @@ TEST_F(ExperimentRunnerTest, Fig6LoiAgentsAreTheVariables) {
   EXPECT_EQ(seen.size(), 16u);
   // y_r - y_p and y_l - y_p are each compared with the two other variables.
   EXPECT_EQ(r->summary["comparisons"].size(), 4u);
-  EXPECT_EQ(r->summary["comparisons"][0]["claim"], "y_r - y_p > d(y_p)");
+  EXPECT_EQ(r->summary["comparisons"][0]["claim"], "y_r - y_p > d(y_p) (episodes 1-3)");
 }
 
 TEST_F(ExperimentRunnerTest, PlotsArePngsDrawnByGnuplot) {
