@@ -29,6 +29,8 @@ struct TrainOptions {
   uint64_t seed = 1;
   int evaluation_episodes = learning::RefinementConfig{}.evaluation_episodes;
   std::string csv;
+  std::string load_weights;
+  std::string save_weights;
 };
 
 std::string JoinVariables(const std::vector<std::string>& variables) {
@@ -76,6 +78,8 @@ int RunTrain(const TrainOptions& opts) {
   spec.agent_seed = p2p::DeriveSeed(opts.seed, "agent");
   spec.variable = opts.variable;
   spec.refinement.evaluation_episodes = opts.evaluation_episodes;
+  spec.load_weights = opts.load_weights;
+  spec.save_weights = opts.save_weights;
   if (spec.kind == runtime::AgentKind::kSingleVariable && spec.variable.empty()) {
     return Fail("--agent single needs --variable NAME, e.g. --variable \"y_l - y_p\"");
   }
@@ -136,6 +140,10 @@ void AddTrainCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
+  cmd->add_option("--load-weights", opts->load_weights,
+                  "Qualitative agents: start from the Sarsa weights in this file");
+  cmd->add_option("--save-weights", opts->save_weights,
+                  "Qualitative agents: save the learned Sarsa weights here at the end");
   cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
 }
 

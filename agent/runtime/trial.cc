@@ -104,6 +104,13 @@ p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
                                                  const EpisodeCallback& on_episode) {
   if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
   if (auto s = spec.refinement.Validate(); !s.ok()) return s;
+  const bool qualitative_kind = spec.kind != AgentKind::kRandom &&
+                                spec.kind != AgentKind::kTileDerived &&
+                                spec.kind != AgentKind::kTileSurface;
+  if (!qualitative_kind && (!spec.load_weights.empty() || !spec.save_weights.empty())) {
+    return p2p::InvalidArgument("weights files are for qualitative agents, not '" +
+                                AgentKindName(spec.kind) + "'");
+  }
   auto world = client.CreateWorld(spec.world_overrides, spec.world_seed);
   if (!world.ok()) return world.status();
   const WorldGuard guard(client, world->world_id());
@@ -119,7 +126,16 @@ p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
   auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
                          p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
   if (!agent.ok()) return agent.status();
-  return RunEpisodes(env, **agent, spec, on_episode);
+  auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(agent->get());
+  P2P_CHECK_MSG(qualitative || !qualitative_kind, "qualitative kinds build QualitativeAgent");
+  if (!spec.load_weights.empty()) {
+    if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
+  }
+  auto records = RunEpisodes(env, **agent, spec, on_episode);
+  if (records.ok() && !spec.save_weights.empty()) {
+    if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
+  }
+  return records;
 }
 
 }  // namespace bootstrap::runtime

@@ -40,6 +40,12 @@ struct TrialSpec {
   learning::RefinementConfig refinement;
   // The learning period and trackers (every agent but kRandom, which perceives nothing).
   perception::PerceptionConfig perception;
+  // Qualitative agents only (full, loi, loo, qual-derived, single); empty = none. Sarsa
+  // weights file (sarsa_lambda.h format) loaded before the first episode, and the weights
+  // saved to after the last one. Tile coding weights are not portable (the tile table is
+  // filled in visiting order), so other kinds reject these with kInvalidArgument.
+  std::string load_weights;
+  std::string save_weights;
 };
 
 // One learning episode of a trial (episodes spent on refinement evaluation are not counted).

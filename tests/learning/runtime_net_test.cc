@@ -2,12 +2,14 @@
 // (perception's learning period, then the agents' episodes, all through the client).
 
 #include <algorithm>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "agent/learning/sarsa_lambda.h"
 #include "agent/runtime/trial.h"
 #include "client/client.h"
 #include "common/rng.h"
@@ -188,6 +190,39 @@ TEST_F(Trial, AnUnknownVariableIsAnErrorAndTheWorldIsClosed) {
   auto worlds = client.ListWorlds();
   ASSERT_TRUE(worlds.ok());
   EXPECT_EQ(worlds->worlds_size(), 0);
+}
+
+TEST_F(Trial, LearnedWeightsAreSavedAndLoadedIntoTheNextTrial) {
+  const std::string path = ::testing::TempDir() + "runtime_net_test_weights.txt";
+  TrialSpec spec;
+  spec.kind = AgentKind::kQualDerived;
+  spec.episodes = 2;
+  spec.save_weights = path;
+  ASSERT_EQ(Run(spec).size(), 2u);
+  learning::SarsaLambda saved(30);
+  ASSERT_TRUE(saved.LoadWeights(path).ok());
+  bool learned = false;  // y_l - y_p (variable 6) has features 18-20; nothing else is enabled
+  for (int f = 0; f < 30; ++f) {
+    for (int a = 0; a < learning::kNumActions; ++a) {
+      const bool nonzero = saved.weight(f, learning::ActionFromIndex(a)) != 0.0;
+      if (f >= 18 && f <= 20) {
+        learned = learned || nonzero;
+      } else {
+        EXPECT_FALSE(nonzero) << f;
+      }
+    }
+  }
+  EXPECT_TRUE(learned);
+  spec.load_weights = path;
+  spec.save_weights.clear();
+  EXPECT_EQ(Run(spec).size(), 2u);
+  spec.kind = AgentKind::kTileDerived;
+  auto client = Connect();
+  EXPECT_EQ(RunTrial(client, spec).status().code(), p2p::StatusCode::kInvalidArgument);
+  spec.kind = AgentKind::kFull;
+  spec.load_weights = path + ".missing";
+  EXPECT_EQ(RunTrial(client, spec).status().code(), p2p::StatusCode::kNotFound);
+  std::remove(path.c_str());
 }
 
 TEST(AgentKind, NamesRoundTrip) {
