@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-ms", options.timeout_ms, "Longest wait for any reply")
       ->capture_default_str()
       ->check(CLI::Range(1, 600000));
+  app.add_option("--max-worlds", options.max_worlds,
+                 "The server's open-world limit, if known: check that one more is refused")
+      ->check(CLI::Range(1, 100000));
   CLI11_PARSE(app, argc, argv);
   if (!stream.empty()) options.stream_endpoint = stream;
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <string_view>
 #include <thread>
 #include <utility>
@@ -820,6 +821,24 @@ void RealTimeWorldStreams(Session& s) {
          "a real-time world's streamed counters do not advance");
 }
 
+void WorldLimit(Session& s) {
+  const auto limit = s.options().max_worlds;
+  if (!limit) throw CheckSkipped{"no --max-worlds given"};
+  v1::Request list;
+  list.mutable_list_worlds();
+  const int open = CallOk(s.main(), list, v1::Response::kListWorlds).list_worlds().worlds_size();
+  std::vector<std::unique_ptr<WorldGuard>> guards;
+  for (int i = open; i < *limit; ++i) {
+    guards.push_back(std::make_unique<WorldGuard>(s, CreateWorld(s, {}, 40).world_id()));
+  }
+  auto one_more = Create({}, 41);
+  CallError(s.main(), one_more, v1::ERROR_CODE_RESOURCE_EXHAUSTED);
+  if (!guards.empty()) {  // closing one of ours makes room again
+    guards.pop_back();
+    guards.push_back(std::make_unique<WorldGuard>(s, CreateWorld(s, {}, 42).world_id()));
+  }
+}
+
 struct Check {
   const char* name;
   void (*run)(Session&);
@@ -856,6 +875,7 @@ constexpr Check kChecks[] = {
     {"stream.lockstep_frames", StreamCarriesSteps},
     {"stream.topic_per_world", StreamTopicsAreSeparate},
     {"stream.realtime", RealTimeWorldStreams},
+    {"limits.max_worlds", WorldLimit},
 };
 
 }  // namespace

@@ -20,6 +20,9 @@ struct ConformanceOptions {
   std::string endpoint = "tcp://127.0.0.1:5555";  // the server's request socket
   std::optional<std::string> stream_endpoint;     // its PUB stream; unset = skip stream checks
   int timeout_ms = 3000;                          // per reply (and per awaited stream frame)
+  // The server's limit on open worlds, when known (e.g. pong-server --max-worlds N): the suite
+  // then checks that one world more is refused with RESOURCE_EXHAUSTED. Unset = skip.
+  std::optional<int> max_worlds;
 };
 
 // The outcome of one check.

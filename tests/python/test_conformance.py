@@ -10,6 +10,7 @@ import zmq
 from google.protobuf.message import DecodeError
 
 from pong.v1 import pong_pb2
+from pong_client.server_process import ServerProcess
 
 from conftest import binary
 
@@ -19,20 +20,34 @@ def conformance(*args, timeout=240):
                           timeout=timeout)
 
 
-@pytest.mark.parametrize("fixture", ["server", "gt_server"])
-def test_own_server_passes_every_check(fixture, request):
-    server = request.getfixturevalue(fixture)
-    result = conformance("--server", server.endpoint, "--stream", server.stream_endpoint)
+@pytest.mark.parametrize("extra", [[], ["--ground-truth"]])
+def test_own_server_passes_every_check(extra):
+    with ServerProcess(binary("PONG_SERVER"), ["--max-worlds", "16", *extra]) as server:
+        result = conformance("--server", server.endpoint, "--stream", server.stream_endpoint,
+                             "--max-worlds", "16")
     lines = result.stdout.splitlines()
     print(result.stdout)
-    summary = re.fullmatch(r"(\d+) passed, (\d+) failed(, \d+ skipped)?", lines[-1])
-    assert summary, lines[-1]
-    assert [line for line in lines[:-1] if not line.startswith(("PASS ", "SKIP "))] == []
-    assert int(summary.group(2)) == 0 and result.returncode == 0
-    assert int(summary.group(1)) == len(lines) - 1 >= 30, "every check ran and passed"
+    assert lines[-1] == "%d passed, 0 failed" % (len(lines) - 1), lines[-1]
+    assert [line for line in lines[:-1] if not line.startswith("PASS ")] == []
+    assert result.returncode == 0
+    assert len(lines) - 1 >= 31, "every check ran and passed"
     for name in ("handshake.version_mismatch", "errors.malformed", "errors.too_large",
-                 "determinism.same_seed", "stream.lockstep_frames", "ground_truth"):
+                 "determinism.same_seed", "stream.lockstep_frames", "ground_truth",
+                 "limits.max_worlds"):
         assert "PASS " + name in lines
+
+
+def test_world_limit_is_enforced():
+    with ServerProcess(binary("PONG_SERVER"), ["--max-worlds", "6"]) as server:
+        result = conformance("--server", server.endpoint, "--max-worlds", "6")
+    assert result.returncode == 0, result.stdout
+    assert "PASS limits.max_worlds" in result.stdout.splitlines()
+    # Claiming a higher limit than the server's fails that check.
+    with ServerProcess(binary("PONG_SERVER"), ["--max-worlds", "6"]) as server:
+        result = conformance("--server", server.endpoint, "--max-worlds", "7")
+    assert result.returncode == 1
+    assert [line.split(":")[0] for line in result.stdout.splitlines()
+            if line.startswith("FAIL")] == ["FAIL limits.max_worlds"]
 
 
 def test_unanswered_endpoint_fails_every_check(dead_endpoint):
@@ -102,4 +117,5 @@ def test_suite_pinpoints_a_server_that_ignores_the_version(server):
     assert result.returncode == 1
     failed = [line for line in lines if line.startswith("FAIL ")]
     assert len(failed) == 1 and failed[0].startswith("FAIL handshake.version_mismatch:"), failed
-    assert lines[-1] == "%d passed, 1 failed" % (len(lines) - 2)
+    assert lines[-1] == "%d passed, 1 failed, 1 skipped" % (len(lines) - 3)
+    assert "SKIP limits.max_worlds (no --max-worlds given)" in lines
