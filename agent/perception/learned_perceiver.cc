@@ -51,7 +51,8 @@ const Tracker* LearnedPerceiver::TrackerOf(size_t object) const {
 }
 
 void LearnedPerceiver::BindNewTrackers() {
-  const IdentityTolerance tolerance{config_.identity_position_tolerance, config_.shape_tolerance};
+  const IdentityTolerance tolerance{config_.identity_position_tolerance,
+                                    config_.identity_shape_tolerance};
   // Greedy by identity distance: bind the closest free (tracker, object) pair first.
   while (true) {
     const Tracker* best_tracker = nullptr;

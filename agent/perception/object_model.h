@@ -29,7 +29,7 @@ struct ObjectModel {
 // Tolerances of the identity test (PerceptionConfig has the defaults).
 struct IdentityTolerance {
   double position = 12.0;  // px, for static x and y
-  double shape = 0.25;     // fraction, for static area and perimeter
+  double shape = 0.5;      // fraction, for static area and perimeter
 };
 
 // The identity distance of an observation `values` to `object`: the largest of its static

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "agent/perception/tracker.h"
+
 namespace bootstrap::perception {
 
 p2p::Status PerceptionConfig::Validate() const {
@@ -23,10 +25,13 @@ p2p::Status PerceptionConfig::Validate() const {
   if (persistence < 0) return bad("persistence", ">= 0");
   if (!(position_tolerance > 0)) return bad("position_tolerance", "> 0");
   if (!(shape_tolerance > 0)) return bad("shape_tolerance", "> 0");
-  if (change_confirmation < 1) return bad("change_confirmation", ">= 1");
+  if (change_confirmation < 1 || change_confirmation > Tracker::kMaxConfirmation) {
+    return bad("change_confirmation", "in [1, 8]");
+  }
   if (min_tracker_observations < 1) return bad("min_tracker_observations", ">= 1");
   if (!(min_presence > 0 && min_presence <= 1)) return bad("min_presence", "in (0, 1]");
   if (!(identity_position_tolerance > 0)) return bad("identity_position_tolerance", "> 0");
+  if (!(identity_shape_tolerance > 0)) return bad("identity_shape_tolerance", "> 0");
   return p2p::Status::Ok();
 }
 

@@ -46,7 +46,8 @@ struct PerceptionConfig {
   double shape_tolerance = 0.25;
   // A percept joins the tracker's change set Delta only when it stays beyond its tolerance of
   // the last confirmed value on this many consecutive clean observations (filters pixel
-  // noise, which lasts one frame). Range: >= 1.
+  // noise, which lasts one frame); the first reference value is the median of this many
+  // first clean observations. Range: 1..8.
   int change_confirmation = 3;
 
   // --- Objects ---
@@ -57,9 +58,11 @@ struct PerceptionConfig {
   // least this fraction of the tracking-period frames. Range: (0, 1].
   double min_presence = 0.5;
   // A tracker re-identifies an object when each of the object's static percepts agrees: a
-  // position within this distance (px), area and perimeter within shape_tolerance.
-  // Range: > 0.
+  // position within identity_position_tolerance px, area and perimeter within
+  // identity_shape_tolerance x the object's value (wider than shape_tolerance, so that one
+  // noisy frame still re-identifies). Range: both > 0.
   double identity_position_tolerance = 12.0;
+  double identity_shape_tolerance = 0.5;
 
   // kInvalidArgument naming the first field out of range.
   p2p::Status Validate() const;

@@ -1,5 +1,6 @@
 #include "agent/perception/tracker.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace bootstrap::perception {
@@ -46,8 +47,19 @@ void Tracker::Miss() { ++missed_; }
 
 void Tracker::ObserveClean(const Component& c, int64_t step) {
   const PerceptValues v = PerceptsOf(c);
-  if (clean_ == 0) {
-    confirmed_ = v;
+  const int k = params_.change_confirmation;
+  if (clean_ < k) {
+    warmup_[static_cast<size_t>(clean_)] = v;
+    if (clean_ + 1 == k) {
+      // The reference: the median of the first k clean observations, percept by percept.
+      for (size_t i = 0; i < v.size(); ++i) {
+        std::array<double, kMaxConfirmation> column{};
+        for (int j = 0; j < k; ++j)
+          column[static_cast<size_t>(j)] = warmup_[static_cast<size_t>(j)][i];
+        std::nth_element(column.begin(), column.begin() + k / 2, column.begin() + k);
+        confirmed_[i] = column[static_cast<size_t>(k / 2)];
+      }
+    }
   } else {
     for (Percept p : kAllPercepts) {
       const auto i = static_cast<size_t>(p);
@@ -64,6 +76,8 @@ void Tracker::ObserveClean(const Component& c, int64_t step) {
         pending_[i] = 0;
       }
     }
+  }
+  if (clean_ > 0) {
     const auto dt = static_cast<double>(step - last_clean_step_);
     vx_ = (v[0] - values_[0]) / dt;
     vy_ = (v[1] - values_[1]) / dt;

@@ -13,7 +13,10 @@
 // - a percept is in Delta_t when it has been beyond its tolerance (position_tolerance px for
 //   x and y, shape_tolerance x value for area and perimeter) of its last confirmed value on
 //   change_confirmation consecutive clean observations; the confirmed value then moves to the
-//   new one. Pixel noise lasts one frame, so it never confirms a change.
+//   new one. Pixel noise lasts one frame, so it never confirms a change;
+// - the first confirmed value is the per-percept median of the first change_confirmation
+//   clean observations (no change is detected before), so a noisy or merged first frame does
+//   not become the reference.
 // TrackerSet (tracker_set.h) decides which component supports which tracker.
 
 #include <cstdint>
@@ -39,8 +42,9 @@ class Tracker {
   struct Params {
     double position_tolerance = 0.5;
     double shape_tolerance = 0.25;
-    int change_confirmation = 3;
+    int change_confirmation = 3;  // 1..kMaxConfirmation
   };
+  static constexpr int kMaxConfirmation = 8;
 
   // A new tracker for `first`, created at step `step` (a running frame counter).
   Tracker(int id, const Component& first, SupportKind support, int64_t step, const Params& params);
@@ -76,6 +80,8 @@ class Tracker {
   // Bounding boxes of the last supporting component and of the last clean one.
   const BoundingBox& last_box() const { return last_box_; }
   const BoundingBox& clean_box() const { return clean_box_; }
+  // Area of the last clean observation (of the first support before any).
+  int clean_area() const { return static_cast<int>(values_[static_cast<size_t>(Percept::kArea)]); }
 
   // D: percepts that have changed so far; S = P - D.
   PerceptSet dynamic_percepts() const { return dynamic_; }
@@ -103,6 +109,7 @@ class Tracker {
   // Change detection: the confirmed value of each percept and how many consecutive clean
   // observations have been beyond tolerance of it.
   PerceptValues confirmed_{};
+  std::array<PerceptValues, kMaxConfirmation> warmup_{};  // the first clean observations
   std::array<int, kNumPercepts> pending_{};
   PerceptSet dynamic_;
 };

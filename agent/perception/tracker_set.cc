@@ -11,6 +11,8 @@ namespace bootstrap::perception {
 TrackerSet::TrackerSet(const Params& params) : params_(params) {
   P2P_CHECK(params.delta > 0 && params.max_area_ratio >= 1 && params.persistence >= 0);
   P2P_CHECK(params.frame_width > 0 && params.frame_height > 0);
+  P2P_CHECK(params.tracker.change_confirmation >= 1 &&
+            params.tracker.change_confirmation <= Tracker::kMaxConfirmation);
   trackers_.reserve(32);
 }
 
@@ -80,7 +82,13 @@ void TrackerSet::Update(std::span<const Component> components) {
         c.box.width > t.clean_box().width + 1 || c.box.height > t.clean_box().height + 1;
     if (grew) {
       for (size_t k = 0; k < m; ++k) {
-        if (k != j && !matched_[k] && trackers_[k].last_box().Intersects(c.box, params_.delta)) {
+        // Only an established tracker (supported twice or more) counts: a one-frame noise
+        // blob that vanished is not an object the component could have absorbed;
+        const Tracker& other = trackers_[k];
+        // and the component must have gained at least half of the other's area.
+        if (k != j && !matched_[k] && other.supported_steps() >= 2 &&
+            2 * (c.area - t.clean_area()) >= other.clean_area() &&
+            other.last_box().Intersects(c.box, params_.delta)) {
           kind = SupportKind::kMerged;
           break;
         }

@@ -14,8 +14,10 @@
 //
 // Each association is classified for the tracker's S/D bookkeeping (tracker.h): clipped when
 // the component touches the frame border; merged when its bounding box grew by more than one
-// pixel over the tracker's last clean box while another live tracker that found no support
-// this step was within delta of it (two objects touching form one component).
+// pixel over the tracker's last clean box and its area over the last clean area by at least
+// half the (clean) area of another live tracker, supported on two or more steps, that found no
+// support this step within delta of it (two objects touching form one component; pixel noise
+// stuck to a component is neither).
 
 #include <cstdint>
 #include <span>

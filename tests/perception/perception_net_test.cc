@@ -100,10 +100,12 @@ class PerceptionNetTest : public ::testing::Test {
         const double py = std::floor(truth->puck_y() + 0.5);
         const int size = static_cast<int>(c.puck_size());
         const bool inside = px >= 1 && px + size <= c.width() - 1;
+        // Apart: two or more empty pixels between the puck and the paddle (one noise pixel
+        // can bridge a one-pixel gap, and then they are touching).
         const bool rows_apart =
-            py + size < truth->paddle_y() || py > truth->paddle_y() + c.paddle_height();
-        const bool apart_l = rows_apart || px > truth->left_paddle_x() + c.paddle_width();
-        const bool apart_r = rows_apart || px + size < truth->right_paddle_x();
+            py + size + 1 < truth->paddle_y() || py > truth->paddle_y() + c.paddle_height() + 1;
+        const bool apart_l = rows_apart || px > truth->left_paddle_x() + c.paddle_width() + 1;
+        const bool apart_r = rows_apart || px + size + 1 < truth->right_paddle_x();
         const std::span<const double> v = p.surface_values();
         const double paddle_y = truth->paddle_y() + paddle_half;
         const double tol = 0.5 + 1e-9;
