@@ -2,6 +2,8 @@
 # to the generated pong.v1 messages in <build>/python, so PYTHONPATH=<build>/python makes
 # `import pong_client` work. Runs on Debian's /usr/bin/python3 (python3-zmq, python3-protobuf,
 # python3-numpy).
+set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
+    "Debian's Python (python3-zmq, python3-protobuf, python3-numpy, python3-pytest)")
 set(P2P_PYTHON_SOURCES __init__.py client.py env.py errors.py frames.py server_process.py
                        spaces.py)
 set(P2P_PYTHON_OUT ${PROJECT_BINARY_DIR}/python/pong_client)
@@ -23,7 +25,7 @@ add_dependencies(pong_client_python pong_protocol)
 # `cmake --build <build> --target python_step_rate`: the Python client's step rate against the
 # C++ client's (pong-step-rate), side by side on a fresh server, with the ratio.
 add_custom_target(python_step_rate
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/step_rate.py
+  COMMAND ${P2P_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench/step_rate.py
           --build ${PROJECT_BINARY_DIR}
   DEPENDS pong_client_python pong-server pong-step-rate
   USES_TERMINAL

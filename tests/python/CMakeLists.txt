@@ -1,8 +1,7 @@
 # tests/python: pytest suites run by ctest on Debian's /usr/bin/python3 against the real
 # pong-server (each test starts its own on free ports). One ctest per test file; the
 # environment names the binaries each suite runs and puts <build>/python on PYTHONPATH.
-set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
-    "Python with python3-zmq, python3-protobuf, python3-numpy and python3-pytest")
+# P2P_SYSTEM_PYTHON (Debian's /usr/bin/python3) is set in client/python/CMakeLists.txt.
 
 set(P2P_PYTEST_ENVIRONMENT
     PYTHONPATH=${PROJECT_BINARY_DIR}/python
