@@ -5,6 +5,8 @@
 // over a pong::client::Client and a Perceiver; unit tests implement small stand-ins with the
 // same interface. Not thread-safe.
 
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -23,8 +25,10 @@ class Environment {
   virtual const std::vector<std::string>& surface_variable_names() const = 0;
 
   // Starts a new episode; afterwards surface_values() describe its first frame, reward() is
-  // 0 and end() kContinuing. Errors (e.g. the server is gone) come back as a Status.
-  virtual p2p::Status Reset() = 0;
+  // 0 and end() kContinuing. With `seed` the world is reseeded first, so the same seed gives
+  // the same episode start (refinement evaluates every variable on the same episodes).
+  // Errors (e.g. the server is gone) come back as a Status.
+  virtual p2p::Status Reset(std::optional<uint64_t> seed) = 0;
   // Takes one action in a running episode; afterwards surface_values(), reward() and end()
   // describe its outcome.
   virtual p2p::Status Step(Action action) = 0;

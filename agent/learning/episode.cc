@@ -2,8 +2,8 @@
 
 namespace bootstrap::learning {
 
-p2p::Result<EpisodeStats> RunEpisode(Environment& env, Agent& agent) {
-  if (auto s = env.Reset(); !s.ok()) return s;
+p2p::Result<EpisodeStats> RunEpisode(Environment& env, Agent& agent, std::optional<uint64_t> seed) {
+  if (auto s = env.Reset(seed); !s.ok()) return s;
   EpisodeStats stats;
   std::optional<Action> action = agent.BeginEpisode(env.surface_values());
   while (action) {

@@ -2,6 +2,9 @@
 
 // RunEpisode: plays one whole episode of an agent in an environment.
 
+#include <cstdint>
+#include <optional>
+
 #include "agent/learning/agent.h"
 #include "agent/learning/environment.h"
 #include "common/status.h"
@@ -16,8 +19,10 @@ struct EpisodeStats {
   bool reached_cap = false;   // the episode was truncated at the step cap
 };
 
-// Resets `env`, then alternates agent and environment until the episode ends. The agent
-// learns or not according to agent.learning(). Environment errors are returned as they are.
-p2p::Result<EpisodeStats> RunEpisode(Environment& env, Agent& agent);
+// Resets `env` (reseeding it with `seed` when set), then alternates agent and environment
+// until the episode ends. The agent learns or not according to agent.learning().
+// Environment errors are returned as they are.
+p2p::Result<EpisodeStats> RunEpisode(Environment& env, Agent& agent,
+                                     std::optional<uint64_t> seed = std::nullopt);
 
 }  // namespace bootstrap::learning

@@ -4,15 +4,19 @@
 
 #include "agent/learning/episode.h"
 #include "common/check.h"
+#include "common/rng.h"
 
 namespace bootstrap::learning {
 namespace {
 
-// Mean hits of `episodes` greedy episodes with the agent's current enabled set.
-p2p::Result<double> Evaluate(Environment& env, QualitativeAgent& agent, int episodes) {
+// Mean hits of `episodes` greedy episodes with the agent's current enabled set, on the
+// common evaluation episodes.
+p2p::Result<double> Evaluate(Environment& env, QualitativeAgent& agent, int episodes,
+                             uint64_t evaluation_seed) {
   int hits = 0;
   for (int e = 0; e < episodes; ++e) {
-    auto stats = RunEpisode(env, agent);
+    auto stats = RunEpisode(
+        env, agent, p2p::DeriveSeed(evaluation_seed, "evaluation", static_cast<uint64_t>(e)));
     if (!stats.ok()) return stats.status();
     hits += stats->hits;
   }
@@ -34,7 +38,8 @@ std::string RefinementMethodName(RefinementMethod method) {
 }
 
 p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
-                                     RefinementMethod method, const RefinementConfig& config) {
+                                     RefinementMethod method, const RefinementConfig& config,
+                                     uint64_t evaluation_seed) {
   if (auto s = config.Validate(); !s.ok()) return s;
   std::vector<int> candidates;
   for (int v = 0; v < agent.num_variables(); ++v) {
@@ -55,7 +60,7 @@ p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
       for (int r : removed) agent.set_enabled(r, false);
       agent.set_enabled(f, false);
     }
-    auto mean = Evaluate(env, agent, config.evaluation_episodes);
+    auto mean = Evaluate(env, agent, config.evaluation_episodes, evaluation_seed);
     report.evaluation_episodes += config.evaluation_episodes;
     if (!mean.ok()) {
       agent.EnableOnly(candidates);

@@ -27,6 +27,7 @@
 // Weights are never changed by refinement; only the enabled set is. The evaluation episodes
 // are not learning episodes (they are not counted in per-episode results).
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,10 @@ namespace bootstrap::learning {
 
 enum class RefinementMethod { kLeaveOneIn, kLeaveOneOut };
 
+// Performance is compared on common episodes: evaluation episode k (k = 0 .. E-1) of every
+// variable starts from a world reset with seed DeriveSeed(evaluation_seed, "evaluation", k),
+// so two policies that act alike score alike. The learning episodes after refinement go on
+// from the world as the last evaluation episode left it.
 struct RefinementConfig {
   // Hits in one learning episode that trigger refinement, and the bar a contribution must
   // reach (paper: 5), >= 1.
@@ -72,10 +77,12 @@ inline bool ShouldRefine(int episode_hits, bool already_refined, const Refinemen
 }
 
 // Refines `agent`'s enabled variables by `method` (rules above), running its evaluation
-// episodes in `env`. On return the agent's enabled set is the refined set and learning is as
-// it was. Environment errors abort refinement (the agent's enabled set is then restored).
+// episodes in `env` from worlds reseeded under `evaluation_seed`. On return the agent's
+// enabled set is the refined set and learning is as it was. Environment errors abort
+// refinement (the agent's enabled set is then restored).
 p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
-                                     RefinementMethod method, const RefinementConfig& config);
+                                     RefinementMethod method, const RefinementConfig& config,
+                                     uint64_t evaluation_seed);
 
 // "loi" or "loo".
 std::string RefinementMethodName(RefinementMethod method);

@@ -35,8 +35,8 @@ learning::EpisodeEnd ClientEnvironment::end() const {
   return learning::EpisodeEnd::kContinuing;
 }
 
-p2p::Status ClientEnvironment::Reset() {
-  auto first = client_.Reset(world_id_);
+p2p::Status ClientEnvironment::Reset(std::optional<uint64_t> seed) {
+  auto first = client_.Reset(world_id_, seed);
   if (!first.ok()) return first.status();
   observation_ = std::move(first).value();
   if (perceiver_) {

@@ -8,6 +8,7 @@
 // reused Observation and allocates nothing. Not thread-safe.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,7 +26,7 @@ class ClientEnvironment final : public learning::Environment {
                     perception::Perceiver* perceiver);
 
   const std::vector<std::string>& surface_variable_names() const override;
-  p2p::Status Reset() override;
+  p2p::Status Reset(std::optional<uint64_t> seed) override;
   p2p::Status Step(learning::Action action) override;
   std::span<const double> surface_values() const override;
   double reward() const override { return observation_.reward; }

@@ -67,7 +67,8 @@ p2p::Result<std::vector<EpisodeRecord>> RunEpisodes(learning::Environment& env,
     if (refines && learning::ShouldRefine(stats->hits, refined, spec.refinement)) {
       auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(&agent);
       P2P_CHECK_MSG(qualitative, "MakeAgent builds loi/loo agents as QualitativeAgent");
-      auto report = learning::Refine(env, *qualitative, method, spec.refinement);
+      auto report = learning::Refine(env, *qualitative, method, spec.refinement,
+                                     p2p::DeriveSeed(spec.agent_seed, "evaluation"));
       if (!report.ok()) return report.status();
       record.refinement = std::move(report).value();
       refined = true;

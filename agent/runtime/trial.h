@@ -73,8 +73,9 @@ using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
 // spec.refinement.threshold_hits, its greedy evaluation episodes run in the same world and
 // are not reported; CloseWorld. Seeds: the perception's babbling Rng is seeded with
 // DeriveSeed(agent_seed, "perception"), the agent's (tie-breaking or random actions) with
-// DeriveSeed(agent_seed, "policy"); so a trial is a pure function of the spec and the
-// server's world implementation. Per step nothing is allocated.
+// DeriveSeed(agent_seed, "policy"), refinement's evaluation episodes reseed the world under
+// DeriveSeed(agent_seed, "evaluation") (refinement.h); so a trial is a pure function of the spec
+// and the server's world implementation. Per step nothing is allocated.
 p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
                                                  const TrialSpec& spec,
                                                  const EpisodeCallback& on_episode = {});

@@ -354,7 +354,9 @@ class TrackingEnvironment final : public Environment {
   explicit TrackingEnvironment(uint64_t seed) : rng_(seed) {}
 
   const std::vector<std::string>& surface_variable_names() const override { return names_; }
-  p2p::Status Reset() override {
+  p2p::Status Reset(std::optional<uint64_t> seed) override {
+    if (seed) rng_ = p2p::Rng(*seed);
+    reset_seeds.push_back(seed);
     paddle_ = 100;
     puck_ = rng_.Uniform(30, 170);
     vy_ = rng_.Uniform(1.0, 1.5) * (rng_.Bernoulli(0.5) ? 1 : -1);
@@ -387,6 +389,8 @@ class TrackingEnvironment final : public Environment {
   std::span<const double> surface_values() const override { return values_; }
   double reward() const override { return reward_; }
   EpisodeEnd end() const override { return end_; }
+
+  std::vector<std::optional<uint64_t>> reset_seeds;  // every Reset's seed, in order
 
  private:
   void Publish() { values_ = {paddle_, puck_, 50.0}; }
@@ -441,7 +445,7 @@ TEST(Refinement, LeaveOneInRemovesAnAlwaysZeroVariableAndKeepsPaddleMinusPuck) {
   TrackingEnvironment env(11);
   QualitativeAgent agent(env.surface_variable_names(), 2);
   SetTrackingPolicy(agent, true);
-  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {});
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {}, 1);
   ASSERT_TRUE(report.ok()) << report.status().message();
   ASSERT_EQ(report->contributions.size(), 6u);
   EXPECT_EQ(report->evaluation_episodes, 6 * 3);
@@ -462,7 +466,7 @@ TEST(Refinement, LeaveOneOutRemovesWhatThePolicyDoesNotNeedAndKeepsPaddleMinusPu
   TrackingEnvironment env(12);
   QualitativeAgent agent(env.surface_variable_names(), 3);
   SetTrackingPolicy(agent, false);  // d(z) has no weight: removing it changes nothing
-  auto report = Refine(env, agent, RefinementMethod::kLeaveOneOut, {});
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneOut, {}, 1);
   ASSERT_TRUE(report.ok()) << report.status().message();
   EXPECT_FALSE(report->contributions[kDz].kept);
   EXPECT_EQ(report->contributions[kDz].mean_hits, 20);
@@ -475,11 +479,23 @@ TEST(Refinement, KeepsEverythingWhenEveryVariableWouldGo) {
   TrackingEnvironment env(13);
   QualitativeAgent agent(env.surface_variable_names(), 4);  // all weights 0: random ties
   const RefinementConfig config{.threshold_hits = 21, .evaluation_episodes = 1};
-  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, config);
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, config, 1);
   ASSERT_TRUE(report.ok());
   EXPECT_TRUE(report->kept_all_fallback);
   EXPECT_EQ(report->kept.size(), 6u);
-  EXPECT_FALSE(Refine(env, agent, RefinementMethod::kLeaveOneIn, {.evaluation_episodes = 0}).ok());
+  EXPECT_FALSE(
+      Refine(env, agent, RefinementMethod::kLeaveOneIn, {.evaluation_episodes = 0}, 1).ok());
+}
+
+TEST(Refinement, EvaluatesEveryVariableOnTheSameReseededEpisodes) {
+  TrackingEnvironment env(14);
+  QualitativeAgent agent(env.surface_variable_names(), 5);
+  SetTrackingPolicy(agent, false);
+  ASSERT_TRUE(Refine(env, agent, RefinementMethod::kLeaveOneIn, {}, 77).ok());
+  ASSERT_EQ(env.reset_seeds.size(), 6u * 3u);
+  for (size_t i = 0; i < env.reset_seeds.size(); ++i) {
+    EXPECT_EQ(env.reset_seeds[i], p2p::DeriveSeed(77, "evaluation", i % 3)) << i;
+  }
 }
 
 TEST(Refinement, TriggersOnceAtTheThreshold) {
@@ -530,6 +546,7 @@ TEST(AllocationCounter, SeesAHeapAllocation) {
 
 TEST(Agents, LearningEpisodesAllocateNothingPerStep) {
   TrackingEnvironment env(21);
+  env.reset_seeds.reserve(64);  // the stand-in's own bookkeeping, not the agents'
   QualitativeAgent qualitative(env.surface_variable_names(), 1);
   auto tiles = TileCodingAgent::Create(env.surface_variable_names(), {"y_p", "y_l"}, 1);
   ASSERT_TRUE(tiles.ok());
