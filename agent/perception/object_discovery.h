@@ -8,7 +8,8 @@
 // both (IdentityDistance on their mean values), otherwise it starts an object. An object's D
 // is the union of its trackers' D and S = P - D. Objects whose trackers were supported in at
 // least min_presence of the tracking frames are persistent; the others (noise, transients)
-// are dropped.
+// are dropped. Objects are told apart by their static percepts only: two objects whose
+// static percepts agree within tolerance are one object to the agent.
 //
 // Names, derived from the percepts only: an object whose x is static is "l" or "r" by the
 // half of the frame its x lies in; an object whose x and y are both dynamic is "p"; any other
@@ -33,7 +34,7 @@ namespace bootstrap::perception {
 struct DiscoveryParams {
   int min_tracker_observations = 10;  // see PerceptionConfig
   double min_presence = 0.5;
-  IdentityTolerance identity;
+  IdentityTolerance identity{12.0, 0.25};  // position_tolerance px, shape_tolerance
 };
 
 // The persistent objects among `trackers` (every tracker of the tracking period, live or

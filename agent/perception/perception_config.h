@@ -60,7 +60,9 @@ struct PerceptionConfig {
   // A tracker re-identifies an object when each of the object's static percepts agrees: a
   // position within identity_position_tolerance px, area and perimeter within
   // identity_shape_tolerance x the object's value (wider than shape_tolerance, so that one
-  // noisy frame still re-identifies). Range: both > 0.
+  // noisy frame still re-identifies; among several candidates the closest wins). Objects are
+  // formed from the learning-period trackers' means with identity_position_tolerance and
+  // the tight shape_tolerance. Range: both > 0.
   double identity_position_tolerance = 12.0;
   double identity_shape_tolerance = 0.5;
 

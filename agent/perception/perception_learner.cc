@@ -56,7 +56,8 @@ p2p::Result<std::unique_ptr<LearnedPerceiver>> PerceptionLearner::Finish() const
   DiscoveryParams params;
   params.min_tracker_observations = config_.min_tracker_observations;
   params.min_presence = config_.min_presence;
-  params.identity = {config_.identity_position_tolerance, config_.identity_shape_tolerance};
+  // Trackers' means are nearly noise-free: objects are grouped with the tight shape tolerance.
+  params.identity = {config_.identity_position_tolerance, config_.shape_tolerance};
   const std::vector<Tracker> trackers = TrackingTrackers();
   std::vector<ObjectModel> objects = DiscoverObjects(trackers, tracking_frames_, width_, params);
   if (objects.empty()) {

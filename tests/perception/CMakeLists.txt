@@ -6,8 +6,10 @@ target_link_libraries(perception_test_support
   PUBLIC bootstrap::perception pong::world PRIVATE p2p::warnings)
 
 add_executable(perception_test
+  babbler_test.cc
   background_model_test.cc
   components_test.cc
+  object_discovery_test.cc
   perception_learner_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test

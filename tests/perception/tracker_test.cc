@@ -150,6 +150,38 @@ TEST(TrackerSet, SustainedShapeChangeIsDynamic) {
   EXPECT_TRUE(set.trackers()[0].dynamic_percepts().Contains(Percept::kArea));
 }
 
+TEST(TrackerSet, NoisyFirstFrameDoesNotBecomeTheReference) {
+  Scene scene;
+  TrackerSet set(Params());
+  // First frame: two noise pixels stuck to the puck (perimeter 24, not 16); then clean.
+  set.Update(scene.Frame({{100, 50, 4, 4}, {104, 49, 1, 1}, {99, 54, 1, 1}}));
+  for (int t = 0; t < 20; ++t) set.Update(scene.Frame({{100, 50, 4, 4}}));
+  ASSERT_EQ(set.trackers().size(), 1u);
+  EXPECT_TRUE(set.trackers()[0].dynamic_percepts().empty());
+}
+
+TEST(TrackerSet, MergedFirstFrameDoesNotMakeThePaddleMove) {
+  Scene scene;
+  TrackerSet set(Params());
+  // The first frame shows the puck against the paddle: one component, no tracker yet.
+  set.Update(scene.Frame({{10, 85, 4, 30}, {14, 95, 4, 4}}));
+  for (int x = 17; x < 50; x += 3) set.Update(scene.Frame({{10, 85, 4, 30}, {x, 95, 4, 4}}));
+  const Tracker& paddle = set.trackers()[0];
+  EXPECT_EQ(paddle.id(), 0);
+  EXPECT_TRUE(paddle.dynamic_percepts().empty());
+  EXPECT_DOUBLE_EQ(paddle.values()[static_cast<size_t>(Percept::kX)], 11.5);
+}
+
+TEST(TrackerSet, NoiseStuckToAPaddleNearALostTrackerIsNotAMerge) {
+  Scene scene;
+  TrackerSet set(Params());
+  set.Update(scene.Frame({{286, 85, 4, 30}, {280, 95, 4, 4}}));
+  set.Update(scene.Frame({{286, 85, 4, 30}, {277, 95, 4, 4}}));
+  // The puck vanishes; a noise pixel on each side widens the paddle's box by 2.
+  set.Update(scene.Frame({{286, 85, 4, 30}, {285, 90, 1, 1}, {290, 100, 1, 1}}));
+  EXPECT_EQ(set.trackers()[0].last_support(), SupportKind::kClean);
+}
+
 TEST(TrackerSet, TwoCandidatesGoToTheirNearestTrackers) {
   Scene scene;
   TrackerSet set(Params());
