@@ -11,7 +11,8 @@ set ylabel "Mean hits per episode (95% CI)"
 set grid ytics
 set yrange [0:*]
 set xtics rotate by -30 noenhanced
+set bmargin 6
 set boxwidth 0.6
 set style fill solid 0.6 border -1
 plot datafile using 1:3:xtic(2) with boxes lc rgb "#4477aa" notitle, \
-     '' using 1:3:4:5 with yerrorbars lc rgb "black" pt -1 lw 1.5 notitle
+     '' using 1:3:4:5 with yerrorbars lc rgb "black" pt 0 ps 0 lw 1.5 notitle
