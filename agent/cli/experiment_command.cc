@@ -72,11 +72,8 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(const ServerPool& pool,
   return nlohmann::json::parse(json);
 }
 
-void PrintReport(const experiment::RunReport& report, const fs::path& out) {
-  const double rate = report.seconds > 0 ? static_cast<double>(report.steps) / report.seconds : 0;
-  fmt::print("{} trials ({} resumed, {} run) in {:.1f} s: {} steps, {:.0f} steps/s\n",
-             report.units_total, report.units_skipped, report.units_run, report.seconds,
-             report.steps, rate);
+// Prints the agents' means and the paper's comparisons of a finished run.
+void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
   const auto& summary = report.summary;
   for (const auto& name : summary["agent_order"]) {
     const auto& a = summary["agents"][name.get<std::string>()];
@@ -147,7 +144,12 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   std::fflush(stdout);
   auto report = experiment::RunExperiment(config, out, workers, run);
   if (!report.ok()) return Fail(report.status());
-  PrintReport(*report, out);
+  const double rate =
+      report->seconds > 0 ? static_cast<double>(report->steps) / report->seconds : 0;
+  fmt::print("{} trials ({} resumed, {} run) in {:.1f} s: {} episode steps, {:.0f} steps/s\n",
+             report->units_total, report->units_skipped, report->units_run, report->seconds,
+             report->steps, rate);
+  PrintSummary(*report, out);
   return 0;
 }
 
@@ -158,8 +160,9 @@ int RunMergeCommand(const MergeOptions& opts) {
   run.plots = !opts.no_plots;
   auto report = experiment::MergeShards(dirs, opts.out, run);
   if (!report.ok()) return Fail(report.status());
-  fmt::print("merged {} shard(s) into {}\n", dirs.size(), opts.out);
-  PrintReport(*report, opts.out);
+  fmt::print("merged {} shard(s), {} trials, into {}\n", dirs.size(), report->units_total,
+             opts.out);
+  PrintSummary(*report, opts.out);
   return 0;
 }
 
