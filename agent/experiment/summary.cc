@@ -1,6 +1,7 @@
 #include "agent/experiment/summary.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <optional>
 

@@ -238,14 +238,16 @@ TEST_F(ExperimentRunnerTest, KilledProcessResumesToTheUninterruptedResult) {
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    // Slow trials so the kill lands mid-run.
-    const WorkerFactory slow = [](int) -> p2p::Result<TrialFunction> {
-      return TrialFunction([](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // Six trials finish, then every worker hangs inside a trial until it is killed, so the
+    // kill always lands mid-run, however loaded the machine.
+    std::atomic<int> calls{0};
+    const WorkerFactory hang = [&calls](int) -> p2p::Result<TrialFunction> {
+      return TrialFunction([&calls](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
+        if (calls++ >= 6) std::this_thread::sleep_for(std::chrono::minutes(5));
         return FakeTrial(spec, cb);
       });
     };
-    auto r = RunExperiment(config, dir, slow, Quiet(2));
+    auto r = RunExperiment(config, dir, hang, Quiet(2));
     ::_exit(r.ok() ? 0 : 1);
   }
   // Kill (SIGKILL: no cleanup) once some, but not all, units are on disk.
@@ -263,13 +265,13 @@ TEST_F(ExperimentRunnerTest, KilledProcessResumesToTheUninterruptedResult) {
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the child finished before it was killed";
-  ASSERT_GE(done, 6u);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_EQ(done, 6u);
 
   auto resumed = RunExperiment(config, dir, FakeWorkers(), Quiet(2));
   ASSERT_TRUE(resumed.ok()) << resumed.status().message();
-  EXPECT_GE(resumed->units_skipped, 6);
-  EXPECT_LT(resumed->units_skipped, 32);
+  EXPECT_EQ(resumed->units_skipped, 6);
+  EXPECT_EQ(resumed->units_run, 32 - 6);
   ExpectSameResults(Dir("reference"), dir);
 }
 
