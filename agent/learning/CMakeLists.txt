@@ -6,6 +6,7 @@ add_library(bootstrap_learning
   episode.cc
   feature_set.cc
   index_hash_table.cc
+  linear_sarsa_agent.cc
   qualitative.cc
   qualitative_agent.cc
   random_agent.cc

@@ -15,11 +15,8 @@
 #include <string_view>
 #include <vector>
 
-#include "agent/learning/agent.h"
-#include "agent/learning/derived_variables.h"
 #include "agent/learning/feature_set.h"
-#include "agent/learning/sarsa_lambda.h"
-#include "common/rng.h"
+#include "agent/learning/linear_sarsa_agent.h"
 #include "common/status.h"
 
 namespace bootstrap::learning {
@@ -29,23 +26,17 @@ struct QualitativeAgentConfig {
   QualitativeConfig qualitative;  // landmark tolerance
 };
 
-class QualitativeAgent final : public Agent {
+class QualitativeAgent final : public LinearSarsaAgent {
  public:
   // `surface_names`: perception's surface variables (at least 1); `seed` seeds the
   // tie-breaking Rng. All derived variables start enabled. `config` must be valid (CHECKed).
   QualitativeAgent(std::vector<std::string> surface_names, uint64_t seed,
                    QualitativeAgentConfig config = {});
 
-  Action BeginEpisode(std::span<const double> surface) override;
-  std::optional<Action> Step(double reward, std::span<const double> surface,
-                             EpisodeEnd end) override;
-  void set_learning(bool learning) override { learning_ = learning; }
-  bool learning() const override { return learning_; }
   // Names of the enabled derived variables, in variable order.
   std::vector<std::string> VariablesInUse() const override;
 
-  const DerivedVariables& derived() const { return derived_; }
-  int num_variables() const { return derived_.size(); }
+  int num_variables() const { return derived().size(); }
   bool enabled(int variable) const { return features_.enabled(variable); }
   void set_enabled(int variable, bool on) { features_.set_enabled(variable, on); }
   // Enables exactly the variables whose indices are in `variables`.
@@ -53,18 +44,10 @@ class QualitativeAgent final : public Agent {
   // Enables only the derived variable called `name`; kNotFound (listing the names) if none.
   p2p::Status EnableOnly(std::string_view name);
 
-  SarsaLambda& learner() { return sarsa_; }
-  const SarsaLambda& learner() const { return sarsa_; }
-
  private:
-  void Observe(std::span<const double> surface);
+  void ComputeFeatures(std::span<const double> surface, ActiveFeatures& active) override;
 
-  DerivedVariables derived_;
   QualitativeFeatureSet features_;
-  SarsaLambda sarsa_;
-  ActiveFeatures active_;
-  p2p::Rng rng_;
-  bool learning_ = true;
 };
 
 }  // namespace bootstrap::learning

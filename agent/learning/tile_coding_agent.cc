@@ -60,45 +60,26 @@ p2p::Result<std::unique_ptr<TileCodingAgent>> TileCodingAgent::Create(
 TileCodingAgent::TileCodingAgent(std::vector<std::string> surface_names,
                                  std::vector<std::string> inputs, std::vector<Source> sources,
                                  uint64_t seed, const TileCodingAgentConfig& config)
-    : inputs_(std::move(inputs)),
+    : LinearSarsaAgent(std::move(surface_names), config.memory_size, config.num_tilings,
+                       TiledSarsa(config), seed),
+      inputs_(std::move(inputs)),
       sources_(std::move(sources)),
-      derived_(std::move(surface_names)),
       coder_(CoderConfig(config, inputs_.size())),
-      sarsa_(coder_.num_features(), TiledSarsa(config)),
-      input_values_(inputs_.size()),
-      active_(coder_.MakeBuffer()),
-      rng_(seed) {}
+      input_values_(inputs_.size()) {}
 
-void TileCodingAgent::Observe(std::span<const double> surface) {
-  derived_.Update(surface);
+void TileCodingAgent::ComputeFeatures(std::span<const double> surface, ActiveFeatures& active) {
   bool all_finite = true;
   for (size_t k = 0; k < sources_.size(); ++k) {
     const Source& s = sources_[k];
-    input_values_[k] = s.derived ? derived_.values()[static_cast<size_t>(s.index)]
+    input_values_[k] = s.derived ? derived().values()[static_cast<size_t>(s.index)]
                                  : surface[static_cast<size_t>(s.index)];
     all_finite = all_finite && std::isfinite(input_values_[k]);
   }
   if (all_finite) {
-    coder_.Tiles(input_values_, active_);
+    coder_.Tiles(input_values_, active);
   } else {
-    active_.Clear();
+    active.Clear();
   }
-}
-
-Action TileCodingAgent::BeginEpisode(std::span<const double> surface) {
-  derived_.BeginEpisode();
-  Observe(surface);
-  return learning_ ? sarsa_.BeginEpisode(active_, rng_) : sarsa_.GreedyAction(active_, rng_);
-}
-
-std::optional<Action> TileCodingAgent::Step(double reward, std::span<const double> surface,
-                                            EpisodeEnd end) {
-  Observe(surface);
-  if (!learning_) {
-    if (end != EpisodeEnd::kContinuing) return std::nullopt;
-    return sarsa_.GreedyAction(active_, rng_);
-  }
-  return sarsa_.Advance(reward, active_, end, rng_);
 }
 
 }  // namespace bootstrap::learning

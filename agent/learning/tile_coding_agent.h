@@ -15,11 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "agent/learning/agent.h"
-#include "agent/learning/derived_variables.h"
-#include "agent/learning/sarsa_lambda.h"
+#include "agent/learning/linear_sarsa_agent.h"
 #include "agent/learning/tile_coder.h"
-#include "common/rng.h"
 #include "common/status.h"
 
 namespace bootstrap::learning {
@@ -31,7 +28,7 @@ struct TileCodingAgentConfig {
   int memory_size = 4096;  // tile table size (ample: (y_p, y_l) visits under 8 * 11 * 11)
 };
 
-class TileCodingAgent final : public Agent {
+class TileCodingAgent final : public LinearSarsaAgent {
  public:
   // `inputs` name surface variables (searched first) or derived variables of
   // `surface_names`. kNotFound when one is neither, kInvalidArgument for a bad config.
@@ -39,16 +36,10 @@ class TileCodingAgent final : public Agent {
       std::vector<std::string> surface_names, std::vector<std::string> inputs, uint64_t seed,
       const TileCodingAgentConfig& config = {});
 
-  Action BeginEpisode(std::span<const double> surface) override;
-  std::optional<Action> Step(double reward, std::span<const double> surface,
-                             EpisodeEnd end) override;
-  void set_learning(bool learning) override { learning_ = learning; }
-  bool learning() const override { return learning_; }
   // The input names.
   std::vector<std::string> VariablesInUse() const override { return inputs_; }
 
   const TileCoder& coder() const { return coder_; }
-  const SarsaLambda& learner() const { return sarsa_; }
 
  private:
   // Where an input's value comes from.
@@ -58,17 +49,12 @@ class TileCodingAgent final : public Agent {
   };
   TileCodingAgent(std::vector<std::string> surface_names, std::vector<std::string> inputs,
                   std::vector<Source> sources, uint64_t seed, const TileCodingAgentConfig& config);
-  void Observe(std::span<const double> surface);
+  void ComputeFeatures(std::span<const double> surface, ActiveFeatures& active) override;
 
   std::vector<std::string> inputs_;
   std::vector<Source> sources_;
-  DerivedVariables derived_;
   TileCoder coder_;
-  SarsaLambda sarsa_;
   std::vector<double> input_values_;
-  ActiveFeatures active_;
-  p2p::Rng rng_;
-  bool learning_ = true;
 };
 
 }  // namespace bootstrap::learning
