@@ -82,12 +82,16 @@ void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
                a["ci95_all_episodes"][0].get<double>(), a["ci95_all_episodes"][1].get<double>(),
                a["trials_reaching_cap"].get<int>(), a["trials"].get<int>());
   }
+  const auto p_text = [](const nlohmann::json& p) {
+    return p.is_null() ? std::string("n/a") : fmt::format("{:.3g}", p.get<double>());
+  };
   for (const auto& c : summary["comparisons"]) {
-    fmt::print(
-        "  {:<40} {:7.2f} vs {:7.2f}  p = {}  {}\n", c["claim"].get<std::string>(),
-        c["mean_better"].get<double>(), c["mean_worse"].get<double>(),
-        c["p_one_sided"].is_null() ? "n/a" : fmt::format("{:.3g}", c["p_one_sided"].get<double>()),
-        c["significant"].get<bool>() ? "significant" : "not significant");
+    const auto& paired = c["paired"];
+    fmt::print("  {:<40} {:7.2f} vs {:7.2f}  Welch p = {} ({}), paired p = {}\n",
+               c["claim"].get<std::string>(), c["mean_better"].get<double>(),
+               c["mean_worse"].get<double>(), p_text(c["p_one_sided"]),
+               c["significant"].get<bool>() ? "significant" : "not significant",
+               paired.is_null() ? "n/a" : p_text(paired["p_one_sided"]));
   }
   fmt::print("results in {}: trials.csv, summary.json", out.string());
   for (const auto& png : report.plots) fmt::print(", {}", png.filename().string());

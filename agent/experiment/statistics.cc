@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "common/check.h"
 
@@ -142,6 +143,28 @@ std::optional<WelchResult> WelchTTest(const SampleStats& a, const SampleStats& b
   }
   r.t = diff / std::sqrt(se2);
   r.df = se2 * se2 / (va * va / (a.n - 1) + vb * vb / (b.n - 1));
+  const double upper_tail = StudentTUpperTail(r.t, r.df);
+  r.p_two_sided = std::min(1.0, 2 * upper_tail);
+  r.p_greater = r.t > 0 ? upper_tail : 1.0 - upper_tail;
+  return r;
+}
+
+std::optional<WelchResult> PairedTTest(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size() || a.size() < 2) return std::nullopt;
+  std::vector<double> diff(a.size());
+  for (size_t i = 0; i < a.size(); ++i) diff[i] = a[i] - b[i];
+  const SampleStats d = Describe(diff);
+  WelchResult r;
+  r.df = d.n - 1;
+  if (d.variance == 0) {
+    r.t = d.mean == 0 ? 0
+                      : (d.mean > 0 ? std::numeric_limits<double>::infinity()
+                                    : -std::numeric_limits<double>::infinity());
+    r.p_two_sided = d.mean == 0 ? 1 : 0;
+    r.p_greater = d.mean > 0 ? 0 : 1;
+    return r;
+  }
+  r.t = d.mean / std::sqrt(d.variance / d.n);
   const double upper_tail = StudentTUpperTail(r.t, r.df);
   r.p_two_sided = std::min(1.0, 2 * upper_tail);
   r.p_greater = r.t > 0 ? upper_tail : 1.0 - upper_tail;

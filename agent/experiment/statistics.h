@@ -57,4 +57,10 @@ struct WelchResult {
 // t = +/-infinity and p = 0 in the direction of the difference.
 std::optional<WelchResult> WelchTTest(const SampleStats& a, const SampleStats& b);
 
+// The paired t-test of matched samples a[i], b[i] (e.g. two agents on the same trial seeds):
+// Student's one-sample test of the differences a[i] - b[i] against 0, df = n - 1; the result
+// fields mean the same as Welch's. nullopt when the sizes differ or n < 2. Zero variance of the
+// differences is degenerate as in WelchTTest.
+std::optional<WelchResult> PairedTTest(std::span<const double> a, std::span<const double> b);
+
 }  // namespace bootstrap::experiment

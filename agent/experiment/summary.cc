@@ -154,11 +154,21 @@ nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<Tr
 
   nlohmann::json comparisons = nlohmann::json::array();
   for (const Comparison& c : PaperComparisons(config)) {
-    const SampleStats b =
-        Describe(WindowMeans(groups.at(c.better), c.first_episode, c.last_episode));
-    const SampleStats w =
-        Describe(WindowMeans(groups.at(c.worse), c.first_episode, c.last_episode));
+    const auto& better_trials = groups.at(c.better);
+    const auto& worse_trials = groups.at(c.worse);
+    const std::vector<double> better_means =
+        WindowMeans(better_trials, c.first_episode, c.last_episode);
+    const std::vector<double> worse_means =
+        WindowMeans(worse_trials, c.first_episode, c.last_episode);
+    const SampleStats b = Describe(better_means);
+    const SampleStats w = Describe(worse_means);
     const std::optional<WelchResult> test = WelchTTest(b, w);
+    // The agents of trial k share its seeds, so trials pair up when both ran the same ones.
+    const bool same_trials = std::equal(
+        better_trials.begin(), better_trials.end(), worse_trials.begin(), worse_trials.end(),
+        [](const auto& x, const auto& y) { return x.first == y.first; });
+    const std::optional<WelchResult> paired =
+        same_trials ? PairedTTest(better_means, worse_means) : std::nullopt;
     nlohmann::json item = {
         {"claim", fmt::format("{} > {} (episodes {}-{})", c.better, c.worse, c.first_episode,
                               c.last_episode)},
@@ -175,6 +185,11 @@ nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<Tr
         {"p_two_sided", test ? nlohmann::json(test->p_two_sided) : nullptr},
         {"p_one_sided", test ? nlohmann::json(test->p_greater) : nullptr},
         {"significant", test.has_value() && test->p_greater < kSignificance},
+        {"paired", paired ? nlohmann::json{{"t", Finite(paired->t)},
+                                           {"df", paired->df},
+                                           {"p_one_sided", paired->p_greater},
+                                           {"significant", paired->p_greater < kSignificance}}
+                          : nlohmann::json(nullptr)},
     };
     comparisons.push_back(std::move(item));
   }

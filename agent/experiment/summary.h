@@ -38,8 +38,10 @@ std::vector<Comparison> PaperComparisons(const ExperimentConfig& config);
 // ci95_high (one per episode), mean_hits_all_episodes, ci95_all_episodes [low, high],
 // trials_reaching_cap, mean_steps, mean_variables_last_episode}, comparisons[] (claim,
 // better, worse, episodes [first, last], mean_better, mean_worse, n_better, n_worse, t, df,
-// p_two_sided, p_one_sided, significant = p_one_sided < 0.05), and shard when the config is
-// one shard of several.
+// p_two_sided, p_one_sided, significant = p_one_sided < 0.05, and paired: {t, df,
+// p_one_sided, significant} of the paired t-test over trials, as the agents of a trial share
+// its seeds; null when the two agents' trials differ), and shard when the config is one shard
+// of several.
 nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<TrialRow>& rows);
 
 }  // namespace bootstrap::experiment

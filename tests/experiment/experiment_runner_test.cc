@@ -180,6 +180,9 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
     EXPECT_TRUE(c["significant"].get<bool>()) << c["claim"];
     EXPECT_LT(c["p_one_sided"].get<double>(), 0.05);
     EXPECT_LT(c["p_one_sided"].get<double>(), c["p_two_sided"].get<double>());
+    ASSERT_TRUE(c["paired"].is_object()) << c["claim"];
+    EXPECT_EQ(c["paired"]["df"], 5);
+    EXPECT_TRUE(c["paired"]["significant"].get<bool>()) << c["claim"];
   }
   EXPECT_EQ(comparisons[0]["claim"], "full > random (episodes 3-12)");
   EXPECT_EQ(comparisons[11]["claim"], "loi > loo (episodes 1-12)");

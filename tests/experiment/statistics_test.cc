@@ -115,5 +115,22 @@ TEST(Statistics, WelchTTestDegenerateCases) {
   EXPECT_EQ(apart->p_greater, 0);
 }
 
+TEST(Statistics, PairedTTestOnHandComputedSamples) {
+  // Differences 1, 2, 1, 0: mean 1, variance 2/3, standard error sqrt(1/6), t = sqrt(6), df 3.
+  const std::vector<double> a = {5, 7, 9, 6};
+  const std::vector<double> b = {4, 5, 8, 6};
+  const auto r = PairedTTest(a, b);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NEAR(r->t, std::sqrt(6.0), 1e-12);
+  EXPECT_DOUBLE_EQ(r->df, 3);
+  EXPECT_NEAR(r->p_greater, 0.0458605566557859568, 1e-12);
+  EXPECT_NEAR(r->p_two_sided, 2 * 0.0458605566557859568, 1e-12);
+  // Welch's test, blind to the pairing, finds weaker evidence in the same data.
+  const auto welch = WelchTTest(Describe(a), Describe(b));
+  ASSERT_TRUE(welch.has_value());
+  EXPECT_GT(welch->p_greater, r->p_greater);
+  EXPECT_FALSE(PairedTTest(a, std::vector<double>{1, 2}).has_value());
+}
+
 }  // namespace
 }  // namespace bootstrap::experiment
