@@ -15,17 +15,14 @@
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/learning/derived_variables.h"
+#include "agent/perception/bootstrap.h"
 #include "agent/runtime/trial.h"
+#include "common/rng.h"
 
 namespace bootstrap::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The surface variables perception finds on the default world, in its documented order
-// (agent/perception/perceiver.h). fig6-loi's agents are the derived variables DERIV and DIFF
-// make of them (Table II), unless --variables names others.
-const std::vector<std::string> kDefaultSurfaceVariables = {"y_l", "y_r", "x_p", "y_p"};
 
 struct ExperimentOptions {
   std::string experiment;
@@ -72,6 +69,22 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(const ServerPool& pool,
   return nlohmann::json::parse(json);
 }
 
+// fig6-loi's agents are the derived variables (DERIV and DIFF, Table II) of whatever surface
+// variables perception discovers: one learning period on a probe world, seeded from the root
+// seed, finds them (a fraction of a second). --variables overrides this.
+p2p::Result<std::vector<std::string>> DiscoverDerivedVariables(
+    const ServerPool& pool, const pong::v1::WorldConfig& overrides, uint64_t seed) {
+  auto client = pool.Connect(0, "bootstrap-agent experiment (variable discovery)");
+  if (!client.ok()) return client.status();
+  auto spec = client->CreateWorld(overrides, p2p::DeriveSeed(seed, "probe/world"));
+  if (!spec.ok()) return spec.status();
+  p2p::Rng rng(p2p::DeriveSeed(seed, "probe/agent"));
+  auto perceiver = perception::LearnPerception(*client, spec->world_id(), rng);
+  (void)client->CloseWorld(spec->world_id());
+  if (!perceiver.ok()) return perceiver.status();
+  return learning::DerivedVariables((*perceiver)->surface_variable_names()).names();
+}
+
 // Prints the agents' means and the paper's comparisons of a finished run.
 void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
   const auto& summary = report.summary;
@@ -103,18 +116,19 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   if (!kind.ok()) return Fail(kind.status());
   auto shard = experiment::ParseShard(opts.shard);
   if (!shard.ok()) return Fail(shard.status());
+  auto pool = ServerPool::Open(opts.servers);
+  if (!pool.ok()) return Fail(pool.status());
   std::vector<std::string> variables = opts.variables;
   if (variables.empty() && *kind == experiment::ExperimentKind::kFig6Loi) {
-    variables = learning::DerivedVariables(kDefaultSurfaceVariables).names();
+    auto found = DiscoverDerivedVariables(*pool, {}, opts.seed);
+    if (!found.ok()) return Fail(found.status());
+    variables = *std::move(found);
   }
   experiment::ExperimentConfig config = experiment::DefaultConfig(*kind, variables);
   if (opts.trials > 0) config.trials = opts.trials;
   if (opts.episodes > 0) config.episodes = opts.episodes;
   config.seed = opts.seed;
   config.shard = *shard;
-
-  auto pool = ServerPool::Open(opts.servers);
-  if (!pool.ok()) return Fail(pool.status());
   auto world_config = EffectiveWorldConfig(*pool, config.world_overrides,
                                            experiment::TrialWorldSeed(config.seed, 0));
   if (!world_config.ok()) return Fail(world_config.status());
@@ -203,8 +217,8 @@ void AddExperimentCommand(CLI::App& app) {
                   "machines; combine with `bootstrap-agent merge`")
       ->capture_default_str();
   cmd->add_option("--variables", opts->variables,
-                  "fig6-loi: the qualitative variables to test alone (default: the 10 of Table "
-                  "II, from surface variables y_l y_r x_p y_p)");
+                  "fig6-loi: the qualitative variables to test alone (default: DERIV and DIFF of "
+                  "the surface variables perception discovers, the 10 of Table II)");
   cmd->add_flag("--no-plots", opts->no_plots, "Do not draw the PNG figures");
   cmd->add_flag("--no-progress", opts->no_progress, "No progress bar on stderr");
   cmd->callback([opts] { throw CLI::RuntimeError(RunExperimentCommand(*opts)); });
