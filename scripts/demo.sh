@@ -6,16 +6,19 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
 PORT="${PONG_PORT:-5555}"
-build/server/pong-server --bind "tcp://127.0.0.1:${PORT}" --stream "tcp://127.0.0.1:$((PORT + 1))" &
+build/server/pong-server --bind "tcp://127.0.0.1:${PORT}" --stream "tcp://127.0.0.1:$((PORT + 1))" \
+  --log-level warn &
 SERVER_PID=$!
 trap 'kill "$SERVER_PID" 2>/dev/null || true; wait "$SERVER_PID" 2>/dev/null || true' EXIT
 AGENT=build/agent/cli/bootstrap-agent
 SERVER="tcp://127.0.0.1:${PORT}"
-mkdir -p out/demo
+rm -rf out/demo && mkdir -p out/demo
 echo "== What the agent perceives, from pixels alone (paper Table I) =="
 "$AGENT" perceive --server "$SERVER" --episodes 3
 echo
-echo "== Learning: Sarsa(lambda) with leave-one-in refinement, 30 episodes (hits 11 = the 1000-step cap) =="
-"$AGENT" train --server "$SERVER" --agent loi --episodes 30 --csv out/demo/train.csv "$@"
+echo "== Learning from pixels: Fig. 5 in small (10 trials x 30 episodes of random, full, loi, loo) =="
+echo "   (a hit is +1; an episode capped at 1000 steps holds about 11 hits)"
+"$AGENT" experiment fig5 --server "$SERVER" --trials 10 --jobs 4 --out out/demo/fig5 "$@"
 echo
-echo "Per-episode results: out/demo/train.csv"
+echo "Learning curves with 95% confidence bands: out/demo/fig5/fig5.png; per-episode rows:"
+echo "out/demo/fig5/trials.csv. One agent at a time: $AGENT train --agent loi --episodes 30"
