@@ -99,13 +99,13 @@ struct Client::Impl {
     try {
       socket = zmq::socket_t(*options.context, zmq::socket_type::dealer);
       socket.set(zmq::sockopt::linger, 0);
+      socket.set(zmq::sockopt::rcvtimeo, options.timeout_ms);
       socket.connect(endpoint);
     } catch (const zmq::error_t& e) {
       return p2p::InvalidArgument(
           fmt::format("cannot connect to '{}': {}; endpoints look like tcp://127.0.0.1:5555",
                       endpoint, e.what()));
     }
-    outstanding = 0;
     return p2p::Status::Ok();
   }
 
@@ -120,9 +120,9 @@ struct Client::Impl {
   p2p::Status ReceiveInto(pong::v1::Response& response) {
     zmq::message_t msg;
     try {
-      zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, std::chrono::milliseconds(options.timeout_ms));
-      if (!(item.revents & ZMQ_POLLIN) || !socket.recv(msg, zmq::recv_flags::dontwait)) {
+      // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): fewer system calls per
+      // reply than zmq_poll followed by a receive.
+      if (!socket.recv(msg)) {
         auto status = Unavailable();
         (void)OpenSocket();
         return status;
@@ -130,7 +130,6 @@ struct Client::Impl {
     } catch (const zmq::error_t& e) {
       return p2p::Unavailable(fmt::format("receive from {} failed: {}", endpoint, e.what()));
     }
-    --outstanding;
     if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) {
       return {p2p::StatusCode::kDataLoss,
               fmt::format("reply from {} is not a pong.v1.Response ({} bytes); is that "
@@ -156,7 +155,6 @@ struct Client::Impl {
   std::unique_ptr<zmq::context_t> own_context;
   zmq::socket_t socket;
   uint64_t next_request_id = 1;
-  uint64_t outstanding = 0;
   pong::v1::HandshakeReply server_info;
   std::string out_buffer;
   pong::v1::Request step_request;  // reused on the Step hot path
@@ -196,7 +194,6 @@ p2p::Result<uint64_t> Client::Send(pong::v1::Request& request) {
   } catch (const zmq::error_t& e) {
     return p2p::Unavailable(fmt::format("send to {} failed: {}", s.endpoint, e.what()));
   }
-  ++s.outstanding;
   return request.request_id();
 }
 

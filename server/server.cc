@@ -11,8 +11,10 @@
 namespace pong::server {
 namespace {
 
-constexpr auto kMaxPoll = std::chrono::milliseconds(100);
+constexpr auto kMaxWait = std::chrono::milliseconds(100);
 constexpr auto kStatsEvery = std::chrono::seconds(30);
+// How often new stream subscriptions are read: a spectator's frames start within this.
+constexpr auto kSubscriptionsEvery = std::chrono::milliseconds(10);
 
 // Publishes on an XPUB socket and tracks which topics have subscribers, so frames are only
 // built for worlds someone watches. XPUB passes a topic's first subscribe and last unsubscribe.
@@ -66,7 +68,9 @@ struct Server::Impl {
         sink(opts.stream.empty() ? nullptr : &xpub),
         service(opts.service, &sink) {}
 
-  void ServeRequest();
+  // Receives and answers one request; `flags` none = wait up to the socket's receive timeout.
+  // False when no request came.
+  bool ServeRequest(zmq::recv_flags flags);
   void Reply(std::vector<zmq::message_t>& envelope);
 
   ServerOptions options;
@@ -128,12 +132,13 @@ void Server::Impl::Reply(std::vector<zmq::message_t>& envelope) {
   router.send(zmq::buffer(out), zmq::send_flags::dontwait);
 }
 
-void Server::Impl::ServeRequest() {
+bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   parts.clear();
-  // Drain one whole multipart message: [identity, (empty delimiter)?, payload].
+  // One whole multipart message: [identity, (empty delimiter)?, payload].
   while (true) {
     zmq::message_t part;
-    if (!router.recv(part, zmq::recv_flags::dontwait)) return;
+    // ZeroMQ delivers the parts of a message together, so only the first can be missing.
+    if (!router.recv(part, parts.empty() ? flags : zmq::recv_flags::dontwait)) return false;
     const bool more = part.more();
     parts.push_back(std::move(part));
     if (!more) break;
@@ -141,7 +146,7 @@ void Server::Impl::ServeRequest() {
   const auto now = Clock::now();
   if (parts.size() < 2) {  // no identity: cannot happen on ROUTER, but never trust it
     service.CountDropped();
-    return;
+    return true;
   }
   const zmq::message_t& payload = parts.back();
   // Envelope = everything before the payload (identity, and a REQ client's empty delimiter).
@@ -156,11 +161,12 @@ void Server::Impl::ServeRequest() {
     std::vector<zmq::message_t> envelope;
     envelope.push_back(std::move(parts[0]));
     Reply(envelope);
-    return;
+    return true;
   }
   service.HandleBytes(payload.data(), payload.size(), now, response);
   parts.pop_back();
   Reply(parts);
+  return true;
 }
 
 void Server::Run(const std::atomic<bool>& stop) {
@@ -168,8 +174,7 @@ void Server::Run(const std::atomic<bool>& stop) {
   spdlog::info(
       "{} serving requests on {}{}", s.options.service.server_name, s.endpoint,
       s.stream_endpoint.empty() ? "" : fmt::format(", streaming frames on {}", s.stream_endpoint));
-  std::vector<zmq::pollitem_t> items = {{s.router.handle(), 0, ZMQ_POLLIN, 0}};
-  if (!s.stream_endpoint.empty()) items.push_back({s.xpub.handle(), 0, ZMQ_POLLIN, 0});
+  auto next_subscriptions = Clock::now();
   auto next_reap = Clock::now() + std::chrono::seconds(1);
   auto next_stats = Clock::now() + kStatsEvery;
   uint64_t last_requests = 0;
@@ -177,24 +182,25 @@ void Server::Run(const std::atomic<bool>& stop) {
     try {
       auto now = Clock::now();
       const auto next_tick = s.service.Tick(now);
-      auto wait = kMaxPoll;
+      auto wait = kMaxWait;
       if (next_tick != Clock::time_point::max()) {
         wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
-                          std::chrono::milliseconds(0), kMaxPoll);
+                          std::chrono::milliseconds(0), kMaxWait);
       }
-      zmq::poll(items.data(), items.size(), wait);
-      if (items[0].revents & ZMQ_POLLIN) {
-        // Serve a bounded batch so real-time ticks and subscriptions are never starved.
-        for (int i = 0; i < 256; ++i) {
-          if (!(s.router.get(zmq::sockopt::events) & ZMQ_POLLIN)) break;
-          s.ServeRequest();
+      // Wait in a blocking receive on the request socket (timeout: the next tick), not in
+      // zmq_poll: a step is one round trip, and this halves the system calls each costs.
+      s.router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
+      if (s.ServeRequest(zmq::recv_flags::none)) {
+        // Then what else is queued, a bounded batch so real-time ticks are never starved.
+        for (int i = 1; i < 256 && s.ServeRequest(zmq::recv_flags::dontwait); ++i) {
         }
       }
-      if (items.size() > 1 && (items[1].revents & ZMQ_POLLIN)) {
+      now = Clock::now();
+      if (!s.stream_endpoint.empty() && now >= next_subscriptions) {
         zmq::message_t msg;
         while (s.xpub.recv(msg, zmq::recv_flags::dontwait)) s.sink.OnSubscription(msg);
+        next_subscriptions = now + kSubscriptionsEvery;
       }
-      now = Clock::now();
       if (now >= next_reap) {
         s.service.ReapIdle(now);
         next_reap = now + std::chrono::seconds(1);
