@@ -1,14 +1,15 @@
 // bootstrap-agent: a bootstrapping agent that learns Pong from pixels over pong.v1.
 // `bootstrap-agent <command> --help` documents each command.
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "agent/cli/commands.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"bootstrap-agent: from pixels to policies. Connects to a pong-server (--server) "
-               "or starts one embedded in this process"};
+  CLI::App app{
+      "bootstrap-agent: from pixels to policies. Connects to a pong-server (--server) "
+      "or starts one embedded in this process"};
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "Log what the embedded server and the agent do");

@@ -34,8 +34,8 @@ int RunRandom(const RandomOptions& opts) {
     return 1;
   }
   p2p::Rng rng(p2p::DeriveSeed(opts.seed, "agent"));
-  fmt::print("random agent on {} (world {}), {} episodes\n", client->endpoint(),
-             spec->world_id(), opts.episodes);
+  fmt::print("random agent on {} (world {}), {} episodes\n", client->endpoint(), spec->world_id(),
+             opts.episodes);
   fmt::print("{:>7} {:>5} {:>6} {:>7}\n", "episode", "hits", "steps", "return");
   pong::client::Observation obs;
   for (int episode = 1; episode <= opts.episodes; ++episode) {

@@ -32,8 +32,7 @@ ServerPool::ServerPool(ServerPool&&) noexcept = default;
 ServerPool& ServerPool::operator=(ServerPool&&) noexcept = default;
 ServerPool::~ServerPool() = default;
 
-p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers,
-                                         int timeout_ms) {
+p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers, int timeout_ms) {
   auto impl = std::make_unique<Impl>();
   impl->timeout_ms = timeout_ms;
   if (!servers.empty()) {
