@@ -40,7 +40,31 @@ def make_config(config):
     return message
 
 
-class Client:
+class _SocketOwner:
+    """One ZeroMQ socket on a shared or private context: close() and use as a context manager.
+    Subclasses set self.endpoint, self._context, self._own_context and self._socket."""
+
+    def close(self):
+        """Closes the socket (and the private context). Idempotent."""
+        if self._socket is not None:
+            self._socket.close(linger=0)
+            self._socket = None
+        if self._own_context and self._context is not None:
+            self._context.term()
+            self._context = None
+
+    @property
+    def closed(self):
+        return self._socket is None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class Client(_SocketOwner):
     """A connection to a pong-server's request socket, handshaken on construction.
 
     Args:
@@ -80,25 +104,6 @@ class Client:
         self._socket = self._context.socket(zmq.DEALER)
         self._socket.setsockopt(zmq.LINGER, 0)
         self._socket.connect(self.endpoint)
-
-    def close(self):
-        """Closes the socket (and the private context). Idempotent."""
-        if self._socket is not None:
-            self._socket.close(linger=0)
-            self._socket = None
-        if self._own_context and self._context is not None:
-            self._context.term()
-            self._context = None
-
-    @property
-    def closed(self):
-        return self._socket is None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     # -- requests -------------------------------------------------------------------------
 
@@ -217,7 +222,7 @@ class Client:
         return self._expect(self.call(request), "ground_truth", "get_ground_truth")
 
 
-class StreamSubscriber:
+class StreamSubscriber(_SocketOwner):
     """Subscribes to a server's frame stream (PUB) for one world, or every world when
     world_id is None. next() waits at most timeout_ms and returns None when nothing came.
 
@@ -249,17 +254,3 @@ class StreamSubscriber:
             raise PongError("stream protocol error from %s: unparseable message"
                             % self.endpoint, endpoint=self.endpoint) from None
 
-    def close(self):
-        """Closes the socket (and the private context). Idempotent."""
-        if self._socket is not None:
-            self._socket.close(linger=0)
-            self._socket = None
-        if self._own_context and self._context is not None:
-            self._context.term()
-            self._context = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
