@@ -21,6 +21,24 @@
 
 namespace bootstrap::perception {
 
+// What the learning period needs of a world: start an episode, act, see frames. The client
+// overloads below adapt a pong-server world; tests adapt an in-process world.
+class BabblingWorld {
+ public:
+  virtual ~BabblingWorld() = default;
+  // Starts an episode and fills `frame` with its first frame.
+  virtual p2p::Status Reset(p2p::BitFrame& frame) = 0;
+  // Takes `action`, fills `frame` with the next frame and says whether the episode is over.
+  virtual p2p::Status Step(pong::client::Action action, p2p::BitFrame& frame,
+                           bool& episode_over) = 0;
+};
+
+// Runs the learning period on `world` (see the file comment), drawing the babbling from
+// `rng`. Errors: kInvalidArgument for a bad config or a frame size that changes; the world's
+// Status when it fails; kFailedPrecondition when no persistent object was found.
+p2p::Result<std::unique_ptr<LearnedPerceiver>> LearnPerceptionModel(
+    BabblingWorld& world, p2p::Rng& rng, const PerceptionConfig& config = {});
+
 // Runs the learning period on world `world_id` (created by the caller on `client`), drawing
 // the babbling from `rng`. Errors: kInvalidArgument for a bad config; the client's Status when
 // the server fails; kFailedPrecondition when no persistent object was found. On return the

@@ -1,7 +1,6 @@
 #include "tests/perception/local_learning.h"
 
-#include "agent/perception/babbler.h"
-#include "agent/perception/perception_learner.h"
+#include "agent/perception/bootstrap.h"
 
 namespace bootstrap::perception::testing {
 
@@ -9,32 +8,38 @@ pong::world::Action ToWorld(pong::client::Action a) {
   return static_cast<pong::world::Action>(static_cast<uint8_t>(a));
 }
 
+namespace {
+
+// An in-process world, rendered here: what the agent would see through a server.
+class LocalWorld final : public BabblingWorld {
+ public:
+  explicit LocalWorld(pong::world::World& world) : world_(world) {}
+
+  p2p::Status Reset(p2p::BitFrame& frame) override {
+    world_.Reset();
+    world_.Render(frame);
+    return p2p::Status::Ok();
+  }
+
+  p2p::Status Step(pong::client::Action action, p2p::BitFrame& frame, bool& episode_over) override {
+    world_.Step(ToWorld(action));
+    world_.Render(frame);
+    episode_over = world_.episode_over();
+    return p2p::Status::Ok();
+  }
+
+ private:
+  pong::world::World& world_;
+};
+
+}  // namespace
+
 LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_t seed,
                            const PerceptionConfig& config) {
   pong::world::World world = pong::world::World::Create(world_config, seed).value();
   p2p::Rng rng(p2p::DeriveSeed(seed, "agent"));
-  p2p::BitFrame frame;
-  world.Reset();
-  world.Render(frame);
-  PerceptionLearner learner(config, frame.width(), frame.height());
-  Babbler babbler(frame.height(), config.hold_min_fraction, config.hold_max_fraction);
-  learner.BeginEpisode();
-  learner.Observe(frame);
-  while (learner.phase() != PerceptionLearner::Phase::kDone) {
-    if (world.episode_over()) {
-      world.Reset();
-      learner.BeginEpisode();
-      babbler.BeginEpisode();
-    } else {
-      const auto actions = learner.phase() == PerceptionLearner::Phase::kBackground
-                               ? Babbler::BackgroundActions()
-                               : Babbler::TrackingActions();
-      world.Step(ToWorld(babbler.Next(actions, rng)));
-    }
-    world.Render(frame);
-    learner.Observe(frame);
-  }
-  auto perceiver = learner.Finish();
+  LocalWorld local(world);
+  auto perceiver = LearnPerceptionModel(local, rng, config);
   return {std::move(world), perceiver.ok() ? std::move(perceiver).value() : nullptr};
 }
 
