@@ -34,6 +34,14 @@ const std::vector<Component>& ComponentLabeler::Label(const p2p::BitFrame& frame
 }
 
 const std::vector<Component>& ComponentLabeler::Label(const p2p::BitFrame& frame,
+                                                      const p2p::BitFrame& background,
+                                                      Connectivity connectivity, int min_area) {
+  Label(frame, background, connectivity);
+  std::erase_if(components_, [min_area](const Component& c) { return c.area < min_area; });
+  return components_;
+}
+
+const std::vector<Component>& ComponentLabeler::Label(const p2p::BitFrame& frame,
                                                       Connectivity connectivity) {
   return LabelImpl(frame, nullptr, connectivity);
 }

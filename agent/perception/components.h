@@ -71,6 +71,10 @@ class ComponentLabeler {
   // valid until the next call.
   const std::vector<Component>& Label(const p2p::BitFrame& frame, const p2p::BitFrame& background,
                                       Connectivity connectivity = Connectivity::kEight);
+  // As above, without the components of fewer than `min_area` pixels (noise, e.g. flipped
+  // pixels; min_area >= 1). active_pixels() still counts every active pixel.
+  const std::vector<Component>& Label(const p2p::BitFrame& frame, const p2p::BitFrame& background,
+                                      Connectivity connectivity, int min_area);
   // The components of the on-pixels of `frame` (an all-off background).
   const std::vector<Component>& Label(const p2p::BitFrame& frame,
                                       Connectivity connectivity = Connectivity::kEight);

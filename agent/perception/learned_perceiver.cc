@@ -32,7 +32,6 @@ LearnedPerceiver::LearnedPerceiver(const PerceptionConfig& config, p2p::BitFrame
   P2P_CHECK(config.Validate().ok());
   for (const SurfaceVariable& v : variables_) names_.push_back(v.name);
   values_.assign(variables_.size(), std::numeric_limits<double>::quiet_NaN());
-  components_.reserve(64);
 }
 
 void LearnedPerceiver::BeginEpisode() {
@@ -77,12 +76,8 @@ void LearnedPerceiver::BindNewTrackers() {
 }
 
 void LearnedPerceiver::Observe(const p2p::BitFrame& frame) {
-  const std::vector<Component>& all = labeler_.Label(frame, background_, config_.connectivity);
-  components_.clear();
-  for (const Component& c : all) {
-    if (c.area >= config_.min_component_area) components_.push_back(c);
-  }
-  trackers_.Update(components_);
+  trackers_.Update(
+      labeler_.Label(frame, background_, config_.connectivity, config_.min_component_area));
 
   // Objects whose tracker was retired lose their identity binding; new trackers may claim it.
   for (size_t k = 0; k < objects_.size(); ++k) {

@@ -47,8 +47,6 @@ class LearnedPerceiver final : public Perceiver {
   const std::vector<ObjectModel>& objects() const { return objects_; }
   const std::vector<SurfaceVariable>& surface_variables() const { return variables_; }
 
-  // The last frame's components above the noise threshold, in raster order.
-  const std::vector<Component>& components() const { return components_; }
   // The live tracker carrying object `object`'s identity in the last frame, or nullptr.
   const Tracker* TrackerOf(size_t object) const;
 
@@ -62,7 +60,6 @@ class LearnedPerceiver final : public Perceiver {
   std::vector<std::string> names_;
   std::vector<double> values_;
   ComponentLabeler labeler_;
-  std::vector<Component> components_;
   TrackerSet trackers_;
   std::vector<int> bound_id_;  // per object: id of its tracker, -1 when none
 };

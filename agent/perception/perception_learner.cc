@@ -30,11 +30,8 @@ void PerceptionLearner::Observe(const p2p::BitFrame& frame) {
       }
       break;
     case Phase::kTracking: {
-      components_.clear();
-      for (const Component& c : labeler_.Label(frame, *background_, config_.connectivity)) {
-        if (c.area >= config_.min_component_area) components_.push_back(c);
-      }
-      trackers_->Update(components_);
+      trackers_->Update(
+          labeler_.Label(frame, *background_, config_.connectivity, config_.min_component_area));
       if (++tracking_frames_ >= config_.tracking_steps) phase_ = Phase::kDone;
       break;
     }

@@ -54,7 +54,6 @@ class PerceptionLearner {
   std::optional<p2p::BitFrame> background_;
   std::optional<TrackerSet> trackers_;
   ComponentLabeler labeler_;
-  std::vector<Component> components_;
   int64_t tracking_frames_ = 0;
 };
 

@@ -23,6 +23,11 @@ void TrackerSet::Clear() {
   trackers_.clear();
 }
 
+SupportKind TrackerSet::EdgeKind(const Component& c) const {
+  return c.TouchesBorder(params_.frame_width, params_.frame_height) ? SupportKind::kClipped
+                                                                    : SupportKind::kClean;
+}
+
 double TrackerSet::Distance(const Component& c, const Tracker& t) const {
   const double a = c.area;
   const double b = t.last_area();
@@ -75,9 +80,7 @@ void TrackerSet::Update(std::span<const Component> components) {
     if (!matched_[j]) continue;
     const Component& c = components[best_component_[j]];
     Tracker& t = trackers_[j];
-    SupportKind kind = c.TouchesBorder(params_.frame_width, params_.frame_height)
-                           ? SupportKind::kClipped
-                           : SupportKind::kClean;
+    SupportKind kind = EdgeKind(c);
     const bool grew =
         c.box.width > t.clean_box().width + 1 || c.box.height > t.clean_box().height + 1;
     if (grew) {
@@ -104,10 +107,7 @@ void TrackerSet::Update(std::span<const Component> components) {
                        best_component_[best_tracker_[i]] == static_cast<int>(i);
     if (taken) continue;
     const Component& c = components[i];
-    const SupportKind kind = c.TouchesBorder(params_.frame_width, params_.frame_height)
-                                 ? SupportKind::kClipped
-                                 : SupportKind::kClean;
-    trackers_.emplace_back(next_id_++, c, kind, step_, params_.tracker);
+    trackers_.emplace_back(next_id_++, c, EdgeKind(c), step_, params_.tracker);
   }
   RetireLost();
 }

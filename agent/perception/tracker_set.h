@@ -60,6 +60,8 @@ class TrackerSet {
 
  private:
   double Distance(const Component& c, const Tracker& t) const;
+  // kClipped when `c` touches the frame border (part of its object may be outside), else kClean.
+  SupportKind EdgeKind(const Component& c) const;
   void RetireLost();
 
   Params params_;
