@@ -22,15 +22,13 @@ class XpubSink final : public StreamSink {
  public:
   explicit XpubSink(zmq::socket_t* socket) : socket_(socket) {}
 
-  bool Wants(uint64_t world_id) override {
+  bool Wants(std::string_view topic) override {
     if (socket_ == nullptr || topics_.empty()) return false;
-    const std::string topic = fmt::format("world/{}/", world_id);
     return std::any_of(topics_.begin(), topics_.end(),
-                       [&](const std::string& t) { return topic.compare(0, t.size(), t) == 0; });
+                       [&](const std::string& t) { return topic.starts_with(t); });
   }
 
-  void Publish(uint64_t world_id, const pong::v1::StreamFrame& frame) override {
-    const std::string topic = fmt::format("world/{}/", world_id);
+  void Publish(std::string_view topic, const pong::v1::StreamFrame& frame) override {
     frame.SerializeToString(&buffer_);
     // Non-blocking: a slow spectator loses frames (PUB semantics), the server never waits.
     socket_->send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);

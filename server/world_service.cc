@@ -17,6 +17,7 @@ using pong::v1::ErrorCode;
 
 struct WorldService::Hosted {
   uint64_t id;
+  std::string topic;  // its stream topic, "world/<id>/"
   world::World world;
   p2p::BitFrame frame;
   pong::v1::FrameEncoding encoding;
@@ -24,8 +25,8 @@ struct WorldService::Hosted {
   Clock::time_point last_touch;
   Clock::time_point next_tick;
   world::Action latest_action = world::Action::kSteady;
-  double last_reward = 0;
-  // The last observation sent, so a real-time world can answer Step at any time.
+  // The latest observation of a real-time world (it answers Step at any time); for a
+  // lock-step world, the one after its last Reset.
   pong::v1::Observation observation;
 };
 
@@ -194,6 +195,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   const uint64_t id = next_world_id_++;
   auto hosted = std::make_unique<Hosted>(Hosted{id,
+                                                Topic(id),
                                                 std::move(created).value(),
                                                 p2p::BitFrame(),
                                                 encoding,
@@ -201,7 +203,6 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
                                                 now,
                                                 now,
                                                 world::Action::kSteady,
-                                                0,
                                                 {}});
   if (rate > 0) {
     // A real-time world runs from creation on: start its first episode now.
@@ -226,7 +227,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   spec->set_reward_max(1);
   spec->set_max_steps(static_cast<uint32_t>(config->max_steps));
   spec->set_tick_rate_hz(rate);
-  spec->set_stream_topic(Topic(id));
+  spec->set_stream_topic(hosted->topic);
   worlds_.emplace(id, std::move(hosted));
 }
 
@@ -254,11 +255,10 @@ void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now,
     h->world.Reset();
   }
   h->world.Render(h->frame);
-  h->last_reward = 0;
   if (h->tick_rate_hz > 0) h->next_tick = now;
   FillObservation(h->id, h->world, h->frame, h->encoding, 0, h->observation);
   *response.mutable_observation() = h->observation;
-  Publish(*h, pong::v1::ACTION_UNSPECIFIED);
+  Publish(*h, h->observation, pong::v1::ACTION_UNSPECIFIED);
 }
 
 void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now,
@@ -294,13 +294,9 @@ void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now,
   const world::StepOutcome out = h->world.Step(*action);
   ++stats_.steps;
   h->world.Render(h->frame);
-  h->last_reward = out.reward;
   FillObservation(h->id, h->world, h->frame, h->encoding, out.reward,
                   *response.mutable_observation());
-  if (sink_ != nullptr && sink_->Wants(h->id)) {
-    h->observation = response.observation();
-    Publish(*h, req.action());
-  }
+  Publish(*h, response.observation(), req.action());
 }
 
 Clock::time_point WorldService::Tick(Clock::time_point now) {
@@ -317,7 +313,7 @@ Clock::time_point WorldService::Tick(Clock::time_point now) {
       ++stats_.steps;
       h->world.Render(h->frame);
       FillObservation(id, h->world, h->frame, h->encoding, out.reward, h->observation);
-      Publish(*h, ActionToProto(h->latest_action));
+      Publish(*h, h->observation, ActionToProto(h->latest_action));
       h->next_tick += period;
     }
     if (h->next_tick <= now) h->next_tick = now + period;
@@ -326,11 +322,12 @@ Clock::time_point WorldService::Tick(Clock::time_point now) {
   return next;
 }
 
-void WorldService::Publish(Hosted& h, int wire_action) {
-  if (sink_ == nullptr || !sink_->Wants(h.id)) return;
-  *stream_frame_.mutable_observation() = h.observation;
+void WorldService::Publish(const Hosted& h, const pong::v1::Observation& observation,
+                           int wire_action) {
+  if (sink_ == nullptr || !sink_->Wants(h.topic)) return;
+  *stream_frame_.mutable_observation() = observation;
   stream_frame_.set_action(static_cast<pong::v1::Action>(wire_action));
-  sink_->Publish(h.id, stream_frame_);
+  sink_->Publish(h.topic, stream_frame_);
 }
 
 void WorldService::OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response) {

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "pong/v1/pong.pb.h"
 
@@ -35,9 +36,10 @@ struct ServiceOptions {
 class StreamSink {
  public:
   virtual ~StreamSink() = default;
-  // Whether anyone listens to world `world_id`; the service builds no StreamFrame otherwise.
-  virtual bool Wants(uint64_t world_id) = 0;
-  virtual void Publish(uint64_t world_id, const pong::v1::StreamFrame& frame) = 0;
+  // Whether anyone listens to stream topic `topic` ("world/<id>/"); the service builds no
+  // StreamFrame otherwise.
+  virtual bool Wants(std::string_view topic) = 0;
+  virtual void Publish(std::string_view topic, const pong::v1::StreamFrame& frame) = 0;
 };
 
 // Running totals, reported by ListWorlds.
@@ -93,7 +95,7 @@ class WorldService {
   void OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response);
   void OnList(Clock::time_point now, pong::v1::Response& response);
   void OnGroundTruth(const pong::v1::GetGroundTruth& req, pong::v1::Response& response);
-  void Publish(Hosted& hosted, int wire_action);
+  void Publish(const Hosted& hosted, const pong::v1::Observation& observation, int wire_action);
 
   ServiceOptions options_;
   StreamSink* sink_;
