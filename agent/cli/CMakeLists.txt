@@ -8,7 +8,6 @@ target_link_libraries(bootstrap_server_pool
 
 add_executable(bootstrap-agent
   main.cc
-  random_command.cc
   perceive_command.cc
   train_command.cc
   experiment_command.cc

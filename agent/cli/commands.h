@@ -8,7 +8,7 @@
 
 namespace bootstrap::cli {
 
-void AddRandomCommand(CLI::App& app);      // random: motor babbling episodes (random_command.cc)
+void AddRandomCommand(CLI::App& app);      // random: = train --agent random (train_command.cc)
 void AddPerceiveCommand(CLI::App& app);    // perceive: Table I from pixels (perceive_command.cc)
 void AddTrainCommand(CLI::App& app);       // train: one trial of any agent (train_command.cc)
 void AddExperimentCommand(CLI::App& app);  // experiment fig5|fig6-loi|fig6-tiles

@@ -3,7 +3,7 @@
 //
 // Seeds: the world's seed is p2p::DeriveSeed(--seed, "world") and the agent's
 // p2p::DeriveSeed(--seed, "agent") (from which RunTrial derives its "perception" and "policy"
-// streams), the same derivation as `bootstrap-agent random`.
+// streams). `bootstrap-agent random` is `train --agent random` with its own defaults.
 
 #include <cstdio>
 #include <fstream>
@@ -118,6 +118,23 @@ int RunTrain(const TrainOptions& opts) {
 }
 
 }  // namespace
+
+void AddRandomCommand(CLI::App& app) {
+  auto opts = std::make_shared<TrainOptions>();
+  opts->agent = "random";
+  opts->episodes = 5;
+  auto* cmd = app.add_subcommand(
+      "random", "Motor babbling: episodes of uniformly random actions (train --agent random)");
+  cmd->add_option("--server", opts->servers,
+                  "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
+  cmd->add_option("--episodes", opts->episodes, "Episodes to play")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", opts->seed, "Root seed (world and agent seeds derive from it)")
+      ->capture_default_str();
+  cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
+  cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
+}
 
 void AddTrainCommand(CLI::App& app) {
   auto opts = std::make_shared<TrainOptions>();
