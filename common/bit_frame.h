@@ -1,6 +1,7 @@
 #pragma once
 
-// BitFrame: a binary image stored one bit per pixel, the project's single frame type.
+// BitFrame: a binary image stored one bit per pixel, the project's single frame type, and
+// BitFrameView, a read-only view of one.
 //
 // Layout (the same as on the wire, see proto/pong/v1/pong.proto): pixels in row-major order,
 // pixel (x, y) has index i = y * width + x, stored in byte i / 8 at bit 7 - i % 8 (most
@@ -16,6 +17,40 @@
 #include "common/check.h"
 
 namespace p2p {
+
+// BitFrameView: a read-only, non-owning view of a packed frame (BitFrame's layout), for code
+// that only reads frames (perception): a frame decoded by the client or rendered by a world is
+// read where it lies, without a copy. The viewed bytes must outlive the view.
+class BitFrameView {
+ public:
+  BitFrameView() = default;
+  // `packed` holds PackedSize(width, height) bytes (CHECKed).
+  BitFrameView(int width, int height, std::span<const uint8_t> packed)
+      : width_(width), height_(height), bytes_(packed) {
+    P2P_CHECK(width >= 0 && height >= 0 && packed.size() == PackedSize(width, height));
+  }
+
+  static constexpr size_t PackedSize(int width, int height) {
+    return (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
+  }
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  size_t pixel_count() const { return static_cast<size_t>(width_) * height_; }
+  std::span<const uint8_t> bytes() const { return bytes_; }
+
+  // Pixel (x, y); 0 <= x < width, 0 <= y < height.
+  bool Get(int x, int y) const {
+    P2P_CHECK(x >= 0 && x < width_ && y >= 0 && y < height_);
+    const size_t i = static_cast<size_t>(y) * width_ + x;
+    return (bytes_[i >> 3] >> (7 - (i & 7))) & 1;
+  }
+
+ private:
+  int width_ = 0;
+  int height_ = 0;
+  std::span<const uint8_t> bytes_;
+};
 
 class BitFrame {
  public:
@@ -70,6 +105,12 @@ class BitFrame {
 
   std::span<const uint8_t> bytes() const { return bytes_; }
   std::span<uint8_t> mutable_bytes() { return bytes_; }
+  BitFrameView view() const { return BitFrameView(width_, height_, bytes_); }
+  operator BitFrameView() const { return view(); }  // NOLINT: a frame is readable as a view
+
+  // Replaces the contents with a copy of `frame`. Reuses the existing allocation when the
+  // size matches.
+  void Assign(BitFrameView frame) { Assign(frame.width(), frame.height(), frame.bytes()); }
 
   // Replaces the contents with `packed` (PackedSize(width, height) bytes, checked by callers
   // that take untrusted input). Reuses the existing allocation when the size matches.

@@ -15,4 +15,4 @@ add_library(bootstrap_learning
   tile_coder.cc
   tile_coding_agent.cc)
 add_library(bootstrap::learning ALIAS bootstrap_learning)
-target_link_libraries(bootstrap_learning PUBLIC p2p::common PRIVATE p2p::warnings)
+target_link_libraries(bootstrap_learning PUBLIC bootstrap::core p2p::common PRIVATE p2p::warnings)

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/learning/action.h"
+#include "agent/core/action.h"
 #include "agent/learning/episode_end.h"
 
 namespace bootstrap::learning {

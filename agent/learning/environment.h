@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/learning/action.h"
+#include "agent/core/action.h"
 #include "agent/learning/episode_end.h"
 #include "common/status.h"
 

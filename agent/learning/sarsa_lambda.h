@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/learning/action.h"
+#include "agent/core/action.h"
 #include "agent/learning/active_features.h"
 #include "agent/learning/episode_end.h"
 #include "common/rng.h"

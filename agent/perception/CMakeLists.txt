@@ -15,5 +15,5 @@ add_library(bootstrap_perception
   tracker_set.cc)
 add_library(bootstrap::perception ALIAS bootstrap_perception)
 target_link_libraries(bootstrap_perception
-  PUBLIC p2p::common pong::client
+  PUBLIC bootstrap::core p2p::common pong::client
   PRIVATE p2p::warnings)

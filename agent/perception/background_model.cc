@@ -11,7 +11,7 @@ BackgroundModel::BackgroundModel(int width, int height)
   P2P_CHECK(width > 0 && height > 0);
 }
 
-void BackgroundModel::Observe(const p2p::BitFrame& frame) {
+void BackgroundModel::Observe(p2p::BitFrameView frame) {
   P2P_CHECK(frame.width() == width_ && frame.height() == height_);
   const std::span<const uint8_t> bytes = frame.bytes();
   const size_t n = on_counts_.size();

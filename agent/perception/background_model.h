@@ -18,7 +18,7 @@ class BackgroundModel {
 
   // One frame votes: each of its on-pixels counts once. Visits only the set bits. The frame
   // must have the model's size (CHECK).
-  void Observe(const p2p::BitFrame& frame);
+  void Observe(p2p::BitFrameView frame);
 
   // Frames observed so far.
   int frames() const { return frames_; }

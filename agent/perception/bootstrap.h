@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "agent/core/perceiver.h"
 #include "agent/perception/learned_perceiver.h"
-#include "agent/perception/perceiver.h"
 #include "agent/perception/perception_config.h"
 #include "client/client.h"
 #include "common/rng.h"

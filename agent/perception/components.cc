@@ -26,22 +26,22 @@ inline uint64_t LoadTail(const uint8_t* p, size_t n) {
 
 }  // namespace
 
-const std::vector<Component>& ComponentLabeler::Label(const p2p::BitFrame& frame,
-                                                      const p2p::BitFrame& background,
+const std::vector<Component>& ComponentLabeler::Label(p2p::BitFrameView frame,
+                                                      p2p::BitFrameView background,
                                                       Connectivity connectivity) {
   P2P_CHECK(frame.width() == background.width() && frame.height() == background.height());
   return LabelImpl(frame, &background, connectivity);
 }
 
-const std::vector<Component>& ComponentLabeler::Label(const p2p::BitFrame& frame,
-                                                      const p2p::BitFrame& background,
+const std::vector<Component>& ComponentLabeler::Label(p2p::BitFrameView frame,
+                                                      p2p::BitFrameView background,
                                                       Connectivity connectivity, int min_area) {
   Label(frame, background, connectivity);
   std::erase_if(components_, [min_area](const Component& c) { return c.area < min_area; });
   return components_;
 }
 
-const std::vector<Component>& ComponentLabeler::Label(const p2p::BitFrame& frame,
+const std::vector<Component>& ComponentLabeler::Label(p2p::BitFrameView frame,
                                                       Connectivity connectivity) {
   return LabelImpl(frame, nullptr, connectivity);
 }
@@ -96,8 +96,8 @@ void ComponentLabeler::FlushLinearRun(size_t start, size_t end) {
   }
 }
 
-const std::vector<Component>& ComponentLabeler::LabelImpl(const p2p::BitFrame& frame,
-                                                          const p2p::BitFrame* background,
+const std::vector<Component>& ComponentLabeler::LabelImpl(p2p::BitFrameView frame,
+                                                          const p2p::BitFrameView* background,
                                                           Connectivity connectivity) {
   runs_.clear();
   components_.clear();

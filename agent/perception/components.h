@@ -69,14 +69,14 @@ class ComponentLabeler {
   // The components of the active pixels of `frame` against `background` (same size), in
   // raster order of their first pixel (topmost row, then leftmost column). The reference is
   // valid until the next call.
-  const std::vector<Component>& Label(const p2p::BitFrame& frame, const p2p::BitFrame& background,
+  const std::vector<Component>& Label(p2p::BitFrameView frame, p2p::BitFrameView background,
                                       Connectivity connectivity = Connectivity::kEight);
   // As above, without the components of fewer than `min_area` pixels (noise, e.g. flipped
   // pixels; min_area >= 1). active_pixels() still counts every active pixel.
-  const std::vector<Component>& Label(const p2p::BitFrame& frame, const p2p::BitFrame& background,
+  const std::vector<Component>& Label(p2p::BitFrameView frame, p2p::BitFrameView background,
                                       Connectivity connectivity, int min_area);
   // The components of the on-pixels of `frame` (an all-off background).
-  const std::vector<Component>& Label(const p2p::BitFrame& frame,
+  const std::vector<Component>& Label(p2p::BitFrameView frame,
                                       Connectivity connectivity = Connectivity::kEight);
 
   // Active pixels in the last labelled frame (every component together).
@@ -99,8 +99,8 @@ class ComponentLabeler {
     int64_t y = 0;   // sum over pixels of y
   };
 
-  const std::vector<Component>& LabelImpl(const p2p::BitFrame& frame,
-                                          const p2p::BitFrame* background,
+  const std::vector<Component>& LabelImpl(p2p::BitFrameView frame,
+                                          const p2p::BitFrameView* background,
                                           Connectivity connectivity);
   void FlushLinearRun(size_t start, size_t end);
   void EmitRun(int y, int x0, int x1);

@@ -75,7 +75,7 @@ void LearnedPerceiver::BindNewTrackers() {
   }
 }
 
-void LearnedPerceiver::Observe(const p2p::BitFrame& frame) {
+void LearnedPerceiver::Observe(p2p::BitFrameView frame) {
   trackers_.Update(
       labeler_.Label(frame, background_, config_.connectivity, config_.min_component_area));
 

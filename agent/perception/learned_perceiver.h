@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "agent/core/perceiver.h"
 #include "agent/perception/components.h"
 #include "agent/perception/object_discovery.h"
 #include "agent/perception/object_model.h"
-#include "agent/perception/perceiver.h"
 #include "agent/perception/perception_config.h"
 #include "agent/perception/tracker_set.h"
 #include "common/bit_frame.h"
@@ -38,7 +38,7 @@ class LearnedPerceiver final : public Perceiver {
   void BeginEpisode() override;
   // Allocates nothing once the tracker count has peaked. The frame must have the
   // background's size (CHECK).
-  void Observe(const p2p::BitFrame& frame) override;
+  void Observe(p2p::BitFrameView frame) override;
   const std::vector<std::string>& surface_variable_names() const override { return names_; }
   std::span<const double> surface_values() const override { return values_; }
 

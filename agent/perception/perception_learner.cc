@@ -16,7 +16,7 @@ void PerceptionLearner::BeginEpisode() {
   if (trackers_) trackers_->Clear();
 }
 
-void PerceptionLearner::Observe(const p2p::BitFrame& frame) {
+void PerceptionLearner::Observe(p2p::BitFrameView frame) {
   P2P_CHECK(frame.width() == width_ && frame.height() == height_);
   switch (phase_) {
     case Phase::kBackground:

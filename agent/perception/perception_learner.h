@@ -32,7 +32,7 @@ class PerceptionLearner {
   // The world was reset: objects jump, so the trackers start afresh.
   void BeginEpisode();
   // One frame of the current phase (not kDone; CHECK), of the learner's size.
-  void Observe(const p2p::BitFrame& frame);
+  void Observe(p2p::BitFrameView frame);
 
   Phase phase() const { return phase_; }
   const BackgroundModel& background_model() const { return background_model_; }

@@ -4,20 +4,17 @@
 
 namespace bootstrap::runtime {
 
-static_assert(static_cast<int>(learning::Action::kUp) ==
-              static_cast<int>(pong::client::Action::kUp));
-static_assert(static_cast<int>(learning::Action::kDown) ==
-              static_cast<int>(pong::client::Action::kDown));
-static_assert(static_cast<int>(learning::Action::kSteady) ==
-              static_cast<int>(pong::client::Action::kSteady));
-static_assert(learning::kNumActions == pong::client::kNumActions);
+static_assert(static_cast<int>(Action::kUp) == static_cast<int>(pong::client::Action::kUp));
+static_assert(static_cast<int>(Action::kDown) == static_cast<int>(pong::client::Action::kDown));
+static_assert(static_cast<int>(Action::kSteady) == static_cast<int>(pong::client::Action::kSteady));
+static_assert(kNumActions == pong::client::kNumActions);
 
-pong::client::Action ToClientAction(learning::Action action) {
+pong::client::Action ToClientAction(Action action) {
   return static_cast<pong::client::Action>(static_cast<uint8_t>(action));
 }
 
 ClientEnvironment::ClientEnvironment(pong::client::Client& client, uint64_t world_id,
-                                     perception::Perceiver* perceiver)
+                                     Perceiver* perceiver)
     : client_(client), world_id_(world_id), perceiver_(perceiver) {}
 
 const std::vector<std::string>& ClientEnvironment::surface_variable_names() const {
@@ -46,7 +43,7 @@ p2p::Status ClientEnvironment::Reset(std::optional<uint64_t> seed) {
   return p2p::Status::Ok();
 }
 
-p2p::Status ClientEnvironment::Step(learning::Action action) {
+p2p::Status ClientEnvironment::Step(Action action) {
   if (auto s = client_.Step(world_id_, ToClientAction(action), observation_); !s.ok()) return s;
   if (perceiver_) perceiver_->Observe(observation_.frame);
   return p2p::Status::Ok();

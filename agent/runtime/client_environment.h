@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "agent/core/perceiver.h"
 #include "agent/learning/environment.h"
-#include "agent/perception/perceiver.h"
 #include "client/client.h"
 
 namespace bootstrap::runtime {
@@ -22,12 +22,11 @@ namespace bootstrap::runtime {
 class ClientEnvironment final : public learning::Environment {
  public:
   // `perceiver` may be null: then there are no surface variables (the random agent).
-  ClientEnvironment(pong::client::Client& client, uint64_t world_id,
-                    perception::Perceiver* perceiver);
+  ClientEnvironment(pong::client::Client& client, uint64_t world_id, Perceiver* perceiver);
 
   const std::vector<std::string>& surface_variable_names() const override;
   p2p::Status Reset(std::optional<uint64_t> seed) override;
-  p2p::Status Step(learning::Action action) override;
+  p2p::Status Step(Action action) override;
   std::span<const double> surface_values() const override;
   double reward() const override { return observation_.reward; }
   learning::EpisodeEnd end() const override;
@@ -35,12 +34,12 @@ class ClientEnvironment final : public learning::Environment {
  private:
   pong::client::Client& client_;
   uint64_t world_id_;
-  perception::Perceiver* perceiver_;
+  Perceiver* perceiver_;
   pong::client::Observation observation_;
   std::vector<std::string> no_names_;
 };
 
 // The wire action of a learning action (the same index order).
-pong::client::Action ToClientAction(learning::Action action);
+pong::client::Action ToClientAction(Action action);
 
 }  // namespace bootstrap::runtime

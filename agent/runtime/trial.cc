@@ -116,7 +116,7 @@ p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
   if (!world.ok()) return world.status();
   const WorldGuard guard(client, world->world_id());
 
-  std::unique_ptr<perception::Perceiver> perceiver;
+  std::unique_ptr<Perceiver> perceiver;
   if (spec.kind != AgentKind::kRandom) {
     p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
     auto learned = perception::LearnPerception(client, world->world_id(), babble, spec.perception);

@@ -203,8 +203,8 @@ TEST_F(Trial, LearnedWeightsAreSavedAndLoadedIntoTheNextTrial) {
   ASSERT_TRUE(saved.LoadWeights(path).ok());
   bool learned = false;  // y_l - y_p (variable 6) has features 18-20; nothing else is enabled
   for (int f = 0; f < 30; ++f) {
-    for (int a = 0; a < learning::kNumActions; ++a) {
-      const bool nonzero = saved.weight(f, learning::ActionFromIndex(a)) != 0.0;
+    for (int a = 0; a < kNumActions; ++a) {
+      const bool nonzero = saved.weight(f, ActionFromIndex(a)) != 0.0;
       if (f >= 18 && f <= 20) {
         learned = learned || nonzero;
       } else {

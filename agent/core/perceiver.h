@@ -19,7 +19,7 @@
 
 #include "common/bit_frame.h"
 
-namespace bootstrap::perception {
+namespace bootstrap {
 
 class Perceiver {
  public:
@@ -29,7 +29,7 @@ class Perceiver {
   // New trackers are re-identified with the known objects by their static percepts.
   virtual void BeginEpisode() = 0;
   // Processes one frame (same size as the learning-period frames).
-  virtual void Observe(const p2p::BitFrame& frame) = 0;
+  virtual void Observe(p2p::BitFrameView frame) = 0;
 
   // Names of the surface variables, e.g. {"y_l", "y_r", "x_p", "y_p"} on the default world:
   // "<percept>_<object>", objects named from their percepts (an object whose x is static is
@@ -43,4 +43,4 @@ class Perceiver {
   virtual std::span<const double> surface_values() const = 0;
 };
 
-}  // namespace bootstrap::perception
+}  // namespace bootstrap

@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <string_view>
 
-namespace bootstrap::learning {
+namespace bootstrap {
 
-// The actions in the protocol's index order (pong::client::Action uses the same order), so
-// an action converts to and from its index with static_cast.
+// The agent's one action type (the perception's babbling, the learners and the world port
+// all use it). An action converts to and from its index with ActionIndex/ActionFromIndex.
 enum class Action : uint8_t { kUp = 0, kDown = 1, kSteady = 2 };
 inline constexpr int kNumActions = 3;
 
@@ -33,4 +33,4 @@ constexpr std::string_view ActionName(Action a) {
   return "?";
 }
 
-}  // namespace bootstrap::learning
+}  // namespace bootstrap
