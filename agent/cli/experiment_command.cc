@@ -15,7 +15,8 @@
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/learning/derived_variables.h"
-#include "agent/perception/bootstrap.h"
+#include "agent/perception/learning_period.h"
+#include "agent/runtime/client_world.h"
 #include "agent/runtime/trial.h"
 #include "common/rng.h"
 
@@ -79,7 +80,8 @@ p2p::Result<std::vector<std::string>> DiscoverDerivedVariables(
   auto spec = client->CreateWorld(overrides, p2p::DeriveSeed(seed, "probe/world"));
   if (!spec.ok()) return spec.status();
   p2p::Rng rng(p2p::DeriveSeed(seed, "probe/agent"));
-  auto perceiver = perception::LearnPerception(*client, spec->world_id(), rng);
+  runtime::ClientWorld pixels(*client, spec->world_id());
+  auto perceiver = perception::LearnPerception(pixels, rng);
   (void)client->CloseWorld(spec->world_id());
   if (!perceiver.ok()) return perceiver.status();
   return learning::DerivedVariables((*perceiver)->surface_variable_names()).names();

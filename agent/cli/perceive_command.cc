@@ -14,7 +14,8 @@
 #include "agent/cli/commands.h"
 #include "agent/cli/server_pool.h"
 #include "agent/perception/babbler.h"
-#include "agent/perception/bootstrap.h"
+#include "agent/perception/learning_period.h"
+#include "agent/runtime/client_world.h"
 #include "common/rng.h"
 
 namespace bootstrap::cli {
@@ -108,7 +109,8 @@ int RunPerceive(const PerceiveOptions& opts) {
 
   using Clock = std::chrono::steady_clock;
   const Clock::time_point learn_start = Clock::now();
-  auto learned = perception::LearnPerceptionModel(*client, world, rng);
+  runtime::ClientWorld pixels(*client, world);
+  auto learned = perception::LearnPerception(pixels, rng);
   if (!learned.ok()) return Fail(learned.status().message());
   const double learn_seconds = std::chrono::duration<double>(Clock::now() - learn_start).count();
   LearnedPerceiver& perceiver = **learned;
@@ -118,20 +120,17 @@ int RunPerceive(const PerceiveOptions& opts) {
                               perception::PerceptionConfig{}.hold_min_fraction,
                               perception::PerceptionConfig{}.hold_max_fraction);
   std::vector<double> costs_us;
-  pong::client::Observation obs;
   for (int episode = 0; episode < opts.episodes; ++episode) {
-    auto first = client->Reset(world);
-    if (!first.ok()) return Fail(first.status().message());
-    obs = std::move(first).value();
+    if (auto s = pixels.Reset(); !s.ok()) return Fail(s.message());
     perceiver.BeginEpisode();
     babbler.BeginEpisode();
     while (true) {
       const Clock::time_point t0 = Clock::now();
-      perceiver.Observe(obs.frame);
+      perceiver.Observe(pixels.frame());
       costs_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-      if (obs.episode_over()) break;
+      if (pixels.episode_over()) break;
       const auto action = babbler.Next(perception::Babbler::TrackingActions(), rng);
-      if (auto s = client->Step(world, action, obs); !s.ok()) return Fail(s.message());
+      if (auto s = pixels.Step(action); !s.ok()) return Fail(s.message());
     }
   }
   (void)client->CloseWorld(world);

@@ -6,7 +6,7 @@
 // splits each tracked object's percepts into static and dynamic ones, and exposes the dynamic
 // percepts of the persistent objects as named surface variables in a stable order.
 //
-// Lifecycle: LearnPerception() (bootstrap.h) runs the learning period over a world and returns
+// Lifecycle: the learning period (agent/perception/learning_period.h) over a world returns
 // a ready Perceiver; from then on call BeginEpisode() after every reset and Observe() on every
 // frame, then read surface_values(). Not thread-safe; one per agent.
 //

@@ -1,12 +1,14 @@
 # bootstrap::learning - discovery (DERIV/DIFF), qualitative state, Sarsa(lambda), tile coding,
-# representation refinement and the agents built from them. Knows nothing of frames, the wire
-# or the world: it consumes surface variables through learning::Environment.
+# representation refinement and the agents built from them. Reads no frame itself and knows
+# nothing of the wire or the world: its episodes run on a PixelWorld seen through a Perceiver
+# (agent/core), as surface variables (learning::Environment).
 add_library(bootstrap_learning
   derived_variables.cc
   episode.cc
   feature_set.cc
   index_hash_table.cc
   linear_sarsa_agent.cc
+  perceived_world.cc
   qualitative.cc
   qualitative_agent.cc
   random_agent.cc

@@ -1,9 +1,9 @@
 #pragma once
 
 // Environment: what an agent's episodes run against - the world seen through perception,
-// reduced to surface variables, a reward and the episode's end. agent/runtime implements it
-// over a pong::client::Client and a Perceiver; unit tests implement small stand-ins with the
-// same interface. Not thread-safe.
+// reduced to surface variables, a reward and the episode's end. The agent's one implementation
+// is PerceivedWorld (perceived_world.h: a PixelWorld seen through a Perceiver); unit tests
+// implement small surface-level stand-ins with the same interface. Not thread-safe.
 
 #include <cstdint>
 #include <optional>

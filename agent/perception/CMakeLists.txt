@@ -1,19 +1,18 @@
-# bootstrap::perception: from binary frames to trackers and surface variables (issue 3). It
-# sees the world only through pong::client (frames in, actions out); it never links
-# pong::world nor reads ground truth.
+# bootstrap::perception: from binary frames to trackers and surface variables. It sees a world
+# only through the agent's PixelWorld port (frames in, actions out): it links no transport, no
+# world and no image library, and never reads ground truth (tests/isolation checks this).
 add_library(bootstrap_perception
   babbler.cc
   background_model.cc
-  bootstrap.cc
   components.cc
   learned_perceiver.cc
+  learning_period.cc
   object_discovery.cc
   object_model.cc
   perception_config.cc
-  perception_learner.cc
   tracker.cc
   tracker_set.cc)
 add_library(bootstrap::perception ALIAS bootstrap_perception)
 target_link_libraries(bootstrap_perception
-  PUBLIC bootstrap::core p2p::common pong::client
+  PUBLIC bootstrap::core p2p::common
   PRIVATE p2p::warnings)

@@ -9,7 +9,6 @@
 namespace bootstrap::perception {
 namespace {
 
-using pong::client::Action;
 constexpr std::array<Action, 2> kBackground = {Action::kUp, Action::kDown};
 constexpr std::array<Action, 3> kTracking = {Action::kUp, Action::kDown, Action::kSteady};
 

@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <span>
 
-#include "client/client.h"
+#include "agent/core/action.h"
 #include "common/rng.h"
 
 namespace bootstrap::perception {
@@ -22,8 +22,8 @@ namespace bootstrap::perception {
 class Babbler {
  public:
   // Actions to babble for the background and the tracking periods.
-  static std::span<const pong::client::Action> BackgroundActions();
-  static std::span<const pong::client::Action> TrackingActions();
+  static std::span<const Action> BackgroundActions();
+  static std::span<const Action> TrackingActions();
 
   // Holds last [min_fraction, max_fraction] x frame_height steps (validated config values:
   // 0 < min <= max; frame_height > 0).
@@ -32,7 +32,7 @@ class Babbler {
   // Call at every episode start: the next action is drawn afresh.
   void BeginEpisode() { remaining_ = 0; }
   // The action for this step, from `actions` (non-empty).
-  pong::client::Action Next(std::span<const pong::client::Action> actions, p2p::Rng& rng);
+  Action Next(std::span<const Action> actions, p2p::Rng& rng);
 
   int min_hold() const { return min_hold_; }
   int max_hold() const { return max_hold_; }
@@ -41,7 +41,7 @@ class Babbler {
   int min_hold_;
   int max_hold_;
   int remaining_ = 0;
-  pong::client::Action current_ = pong::client::Action::kSteady;
+  Action current_ = Action::kSteady;
 };
 
 }  // namespace bootstrap::perception

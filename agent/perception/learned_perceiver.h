@@ -1,6 +1,6 @@
 #pragma once
 
-// LearnedPerceiver: the Perceiver that LearnPerception (bootstrap.h) returns. It holds what the
+// LearnedPerceiver: the Perceiver that LearnPerception (learning_period.h) returns. It holds what the
 // learning period found (the static-world model and the persistent objects) and, per frame:
 // active pixels against the background, components (minus those below min_component_area),
 // trackers (TrackerSet), identities (each new tracker is bound to the unclaimed object whose

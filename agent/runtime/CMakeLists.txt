@@ -2,7 +2,7 @@
 # the episodes of one agent kind over the client. Links the client, never the world.
 add_library(bootstrap_runtime
   agent_factory.cc
-  client_environment.cc
+  client_world.cc
   trial.cc)
 add_library(bootstrap::runtime ALIAS bootstrap_runtime)
 target_link_libraries(bootstrap_runtime

@@ -5,10 +5,11 @@
 #include <utility>
 
 #include "agent/learning/episode.h"
+#include "agent/learning/perceived_world.h"
 #include "agent/learning/qualitative_agent.h"
-#include "agent/perception/bootstrap.h"
+#include "agent/perception/learning_period.h"
 #include "agent/runtime/agent_factory.h"
-#include "agent/runtime/client_environment.h"
+#include "agent/runtime/client_world.h"
 #include "common/check.h"
 #include "common/rng.h"
 
@@ -116,14 +117,16 @@ p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
   if (!world.ok()) return world.status();
   const WorldGuard guard(client, world->world_id());
 
+  ClientWorld pixels(client, world->world_id());
+
   std::unique_ptr<Perceiver> perceiver;
   if (spec.kind != AgentKind::kRandom) {
     p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
-    auto learned = perception::LearnPerception(client, world->world_id(), babble, spec.perception);
+    auto learned = perception::LearnPerception(pixels, babble, spec.perception);
     if (!learned.ok()) return learned.status();
     perceiver = std::move(learned).value();
   }
-  ClientEnvironment env(client, world->world_id(), perceiver.get());
+  learning::PerceivedWorld env(pixels, perceiver.get());
   auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
                          p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
   if (!agent.ok()) return agent.status();

@@ -17,7 +17,7 @@ for archive in "$@"; do
   fi
 done
 rm -f /tmp/isolation.$$
-agent_dirs=("$src/agent/perception" "$src/agent/learning" "$src/agent/runtime" "$src/agent/experiment")
+agent_dirs=("$src/agent/core" "$src/agent/perception" "$src/agent/learning" "$src/agent/runtime" "$src/agent/experiment")
 if grep -rnE '#include "server/' "${agent_dirs[@]}"; then
   echo "FAIL: an agent library includes a server header"
   status=1

@@ -9,11 +9,11 @@ add_executable(perception_test
   babbler_test.cc
   background_model_test.cc
   components_test.cc
+  learning_period_test.cc
   object_discovery_test.cc
-  perception_learner_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test
-  PRIVATE perception_test_support opencv_imgproc GTest::gtest_main p2p::warnings)
+  PRIVATE perception_test_support opencv_core opencv_imgproc GTest::gtest_main p2p::warnings)
 gtest_discover_tests(perception_test)
 
 add_executable(perception_bench perception_bench.cc)
@@ -22,5 +22,6 @@ target_link_libraries(perception_bench
 
 add_executable(perception_net_test perception_net_test.cc)
 target_link_libraries(perception_net_test
-  PRIVATE bootstrap::perception pong::test_support GTest::gtest_main p2p::warnings)
+  PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
+          p2p::warnings)
 gtest_discover_tests(perception_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)

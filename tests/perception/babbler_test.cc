@@ -8,8 +8,6 @@
 namespace bootstrap::perception {
 namespace {
 
-using pong::client::Action;
-
 // Lengths of the runs of equal actions in `n` steps (the last run may be cut short).
 std::vector<int> RunLengths(Babbler& b, std::span<const Action> actions, p2p::Rng& rng, int n) {
   std::vector<int> runs;

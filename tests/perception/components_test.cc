@@ -7,7 +7,6 @@
 #include <tuple>
 #include <vector>
 
-#include "client/client.h"
 #include "common/rng.h"
 
 namespace bootstrap::perception {
@@ -149,8 +148,17 @@ std::vector<Summary> Summaries(const std::vector<Component>& cs) {
   return out;
 }
 
+// The frame as an 8-bit image of 0/1, OpenCV's input.
+cv::Mat ToImage(const p2p::BitFrame& frame) {
+  cv::Mat image(frame.height(), frame.width(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < frame.height(); ++y) {
+    for (int x = 0; x < frame.width(); ++x) image.at<uint8_t>(y, x) = frame.Get(x, y) ? 1 : 0;
+  }
+  return image;
+}
+
 void ExpectSameAsOpenCv(const p2p::BitFrame& frame, Connectivity connectivity) {
-  const cv::Mat image = pong::client::ToMat(frame, 1);
+  const cv::Mat image = ToImage(frame);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(image, labels, stats, centroids,
                                                  static_cast<int>(connectivity), CV_32S);

@@ -1,35 +1,52 @@
 #include "tests/perception/local_learning.h"
 
-#include "agent/perception/bootstrap.h"
+#include "agent/perception/learning_period.h"
 
 namespace bootstrap::perception::testing {
 
-pong::world::Action ToWorld(pong::client::Action a) {
-  return static_cast<pong::world::Action>(static_cast<uint8_t>(a));
+pong::world::Action ToWorld(Action a) {
+  switch (a) {
+    case Action::kUp:
+      return pong::world::Action::kUp;
+    case Action::kDown:
+      return pong::world::Action::kDown;
+    case Action::kSteady:
+      return pong::world::Action::kSteady;
+  }
+  return pong::world::Action::kSteady;
 }
 
 namespace {
 
 // An in-process world, rendered here: what the agent would see through a server.
-class LocalWorld final : public BabblingWorld {
+class LocalWorld final : public PixelWorld {
  public:
   explicit LocalWorld(pong::world::World& world) : world_(world) {}
 
-  p2p::Status Reset(p2p::BitFrame& frame) override {
-    world_.Reset();
-    world_.Render(frame);
+  p2p::Status Reset(std::optional<uint64_t> seed) override {
+    if (seed) {
+      world_.Reset(*seed);
+    } else {
+      world_.Reset();
+    }
+    reward_ = 0;
+    world_.Render(frame_);
     return p2p::Status::Ok();
   }
-
-  p2p::Status Step(pong::client::Action action, p2p::BitFrame& frame, bool& episode_over) override {
-    world_.Step(ToWorld(action));
-    world_.Render(frame);
-    episode_over = world_.episode_over();
+  p2p::Status Step(Action action) override {
+    reward_ = world_.Step(ToWorld(action)).reward;
+    world_.Render(frame_);
     return p2p::Status::Ok();
   }
+  p2p::BitFrameView frame() const override { return frame_; }
+  double reward() const override { return reward_; }
+  bool terminated() const override { return world_.state().terminated; }
+  bool truncated() const override { return world_.state().truncated; }
 
  private:
   pong::world::World& world_;
+  p2p::BitFrame frame_;
+  double reward_ = 0;
 };
 
 }  // namespace
@@ -39,7 +56,7 @@ LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_
   pong::world::World world = pong::world::World::Create(world_config, seed).value();
   p2p::Rng rng(p2p::DeriveSeed(seed, "agent"));
   LocalWorld local(world);
-  auto perceiver = LearnPerceptionModel(local, rng, config);
+  auto perceiver = LearnPerception(local, rng, config);
   return {std::move(world), perceiver.ok() ? std::move(perceiver).value() : nullptr};
 }
 

@@ -1,19 +1,19 @@
 #pragma once
 
-// Test and benchmark helper: the LearnPerception loop over a pong::world rendered in-process
-// (tests may use the world; the agent library may not).
+// Test and benchmark helper: the learning period (LearnPerception) over a pong::world rendered
+// in-process behind the agent's PixelWorld port (tests may use the world; the agent may not).
 
 #include <memory>
 
+#include "agent/core/action.h"
 #include "agent/perception/learned_perceiver.h"
 #include "agent/perception/perception_config.h"
-#include "client/client.h"
 #include "server/world/world.h"
 
 namespace bootstrap::perception::testing {
 
 // The world action with the same meaning as a client action.
-pong::world::Action ToWorld(pong::client::Action a);
+pong::world::Action ToWorld(Action a);
 
 struct LocalLearning {
   pong::world::World world;                     // as the learning period left it

@@ -7,7 +7,8 @@
 #include <vector>
 
 #include "agent/perception/babbler.h"
-#include "agent/perception/bootstrap.h"
+#include "agent/perception/learning_period.h"
+#include "agent/runtime/client_world.h"
 #include "client/client.h"
 #include "tests/support/server_process.h"
 
@@ -39,7 +40,8 @@ class PerceptionNetTest : public ::testing::Test {
     world_ = spec->world_id();
     config_ = spec->config();
     p2p::Rng rng(p2p::DeriveSeed(seed, "agent"));
-    auto learned = LearnPerceptionModel(*client_, world_, rng);
+    runtime::ClientWorld pixels(*client_, world_);
+    auto learned = LearnPerception(pixels, rng);
     EXPECT_TRUE(learned.ok()) << learned.status().message();
     if (!learned.ok()) return nullptr;
     auto truth = client_->GetGroundTruth(world_);
@@ -129,7 +131,8 @@ class PerceptionNetTest : public ::testing::Test {
           ++checked_puck;
         }
         if (obs.episode_over()) break;
-        ASSERT_TRUE(client_->Step(world_, babbler.Next(Babbler::TrackingActions(), rng), obs).ok());
+        const Action action = babbler.Next(Babbler::TrackingActions(), rng);
+        ASSERT_TRUE(client_->Step(world_, runtime::ToClientAction(action), obs).ok());
       }
     }
     EXPECT_GT(checked_puck, frames / 2);
@@ -191,7 +194,8 @@ TEST_F(PerceptionNetTest, LearnPerceptionReturnsThePerceiverContract) {
   auto spec = client_->CreateWorld({}, 5);
   ASSERT_TRUE(spec.ok());
   p2p::Rng rng(5);
-  auto perceiver = LearnPerception(*client_, spec->world_id(), rng);
+  runtime::ClientWorld pixels(*client_, spec->world_id());
+  auto perceiver = LearnPerception(pixels, rng);
   ASSERT_TRUE(perceiver.ok()) << perceiver.status().message();
   EXPECT_EQ((*perceiver)->surface_variable_names(),
             (std::vector<std::string>{"y_l", "y_r", "x_p", "y_p"}));
@@ -206,7 +210,8 @@ TEST_F(PerceptionNetTest, BadConfigIsAnError) {
   p2p::Rng rng(5);
   PerceptionConfig config;
   config.delta = 0;
-  auto perceiver = LearnPerception(*client_, spec->world_id(), rng, config);
+  runtime::ClientWorld pixels(*client_, spec->world_id());
+  auto perceiver = LearnPerception(pixels, rng, config);
   ASSERT_FALSE(perceiver.ok());
   EXPECT_EQ(perceiver.status().code(), p2p::StatusCode::kInvalidArgument);
   EXPECT_NE(perceiver.status().message().find("delta"), std::string::npos);

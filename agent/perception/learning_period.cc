@@ -1,22 +1,23 @@
-#include "agent/perception/perception_learner.h"
+#include "agent/perception/learning_period.h"
 
 #include <string>
 
+#include "agent/perception/babbler.h"
 #include "agent/perception/object_discovery.h"
 #include "common/check.h"
 
 namespace bootstrap::perception {
 
-PerceptionLearner::PerceptionLearner(const PerceptionConfig& config, int width, int height)
+LearningPeriod::LearningPeriod(const PerceptionConfig& config, int width, int height)
     : config_(config), width_(width), height_(height), background_model_(width, height) {
   P2P_CHECK(config.Validate().ok());
 }
 
-void PerceptionLearner::BeginEpisode() {
+void LearningPeriod::BeginEpisode() {
   if (trackers_) trackers_->Clear();
 }
 
-void PerceptionLearner::Observe(p2p::BitFrameView frame) {
+void LearningPeriod::Observe(p2p::BitFrameView frame) {
   P2P_CHECK(frame.width() == width_ && frame.height() == height_);
   switch (phase_) {
     case Phase::kBackground:
@@ -36,11 +37,11 @@ void PerceptionLearner::Observe(p2p::BitFrameView frame) {
       break;
     }
     case Phase::kDone:
-      P2P_CHECK_MSG(false, "PerceptionLearner::Observe after the learning period");
+      P2P_CHECK_MSG(false, "LearningPeriod::Observe after the learning period");
   }
 }
 
-std::vector<Tracker> PerceptionLearner::TrackingTrackers() const {
+std::vector<Tracker> LearningPeriod::TrackingTrackers() const {
   std::vector<Tracker> all;
   if (!trackers_) return all;
   all = trackers_->retired();
@@ -48,8 +49,8 @@ std::vector<Tracker> PerceptionLearner::TrackingTrackers() const {
   return all;
 }
 
-p2p::Result<std::unique_ptr<LearnedPerceiver>> PerceptionLearner::Finish() const {
-  P2P_CHECK_MSG(phase_ == Phase::kDone, "PerceptionLearner::Finish before the period ended");
+p2p::Result<std::unique_ptr<LearnedPerceiver>> LearningPeriod::Finish() const {
+  P2P_CHECK_MSG(phase_ == Phase::kDone, "LearningPeriod::Finish before the period ended");
   DiscoveryParams params;
   params.min_tracker_observations = config_.min_tracker_observations;
   params.min_presence = config_.min_presence;
@@ -64,6 +65,38 @@ p2p::Result<std::unique_ptr<LearnedPerceiver>> PerceptionLearner::Finish() const
                                    " trackers): did anything move during the learning period?");
   }
   return std::make_unique<LearnedPerceiver>(config_, *background_, std::move(objects));
+}
+
+p2p::Result<std::unique_ptr<LearnedPerceiver>> LearnPerception(PixelWorld& world, p2p::Rng& rng,
+                                                               const PerceptionConfig& config) {
+  if (p2p::Status s = config.Validate(); !s.ok()) return s;
+  if (p2p::Status s = world.Reset(); !s.ok()) return s;
+  const int width = world.frame().width();
+  const int height = world.frame().height();
+  if (width <= 0 || height <= 0) return p2p::InvalidArgument("the world's frame is empty");
+
+  LearningPeriod period(config, width, height);
+  Babbler babbler(height, config.hold_min_fraction, config.hold_max_fraction);
+  period.BeginEpisode();
+  babbler.BeginEpisode();
+  period.Observe(world.frame());
+  while (period.phase() != LearningPeriod::Phase::kDone) {
+    if (world.episode_over()) {
+      if (p2p::Status s = world.Reset(); !s.ok()) return s;
+      period.BeginEpisode();
+      babbler.BeginEpisode();
+    } else {
+      const auto actions = period.phase() == LearningPeriod::Phase::kBackground
+                               ? Babbler::BackgroundActions()
+                               : Babbler::TrackingActions();
+      if (p2p::Status s = world.Step(babbler.Next(actions, rng)); !s.ok()) return s;
+    }
+    if (world.frame().width() != width || world.frame().height() != height) {
+      return p2p::InvalidArgument("the world's frame size changed during the learning period");
+    }
+    period.Observe(world.frame());
+  }
+  return period.Finish();
 }
 
 }  // namespace bootstrap::perception

@@ -1,7 +1,7 @@
 // The whole learning period on frames rendered in-process by pong::world (tests may use the
 // world; the agent library does not), hermetic and fast. perception_net_test repeats the
 // checks over the real server.
-#include "agent/perception/perception_learner.h"
+#include "agent/perception/learning_period.h"
 
 #include <gtest/gtest.h>
 
@@ -164,11 +164,11 @@ std::vector<WorldCase> Cases() {
   return cases;
 }
 
-class PerceptionLearnerWorlds : public ::testing::TestWithParam<WorldCase> {};
+class LearningPeriodWorlds : public ::testing::TestWithParam<WorldCase> {};
 
 // Over 8 seeds per world: the learned background is the true one pixel for pixel, the
 // static/dynamic split is Table I, centroids follow the truth and identities hold.
-TEST_P(PerceptionLearnerWorlds, BackgroundTableIAndTracking) {
+TEST_P(LearningPeriodWorlds, BackgroundTableIAndTracking) {
   const pong::world::WorldConfig& wc = GetParam().config;
   for (uint64_t seed = 1; seed <= 8; ++seed) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed);
@@ -182,19 +182,19 @@ TEST_P(PerceptionLearnerWorlds, BackgroundTableIAndTracking) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Worlds, PerceptionLearnerWorlds, ::testing::ValuesIn(Cases()),
+INSTANTIATE_TEST_SUITE_P(Worlds, LearningPeriodWorlds, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<WorldCase>& param) {
                            return std::string(param.param.name);
                          });
 
-TEST(PerceptionLearner, NothingMovingIsAnError) {
+TEST(LearningPeriod, NothingMovingIsAnError) {
   PerceptionConfig config;
   config.background_steps = 10;
   config.tracking_steps = 10;
-  PerceptionLearner learner(config, 50, 40);
+  LearningPeriod learner(config, 50, 40);
   p2p::BitFrame still(50, 40);
   still.SetRowSpan(0, 0, 49);
-  while (learner.phase() != PerceptionLearner::Phase::kDone) learner.Observe(still);
+  while (learner.phase() != LearningPeriod::Phase::kDone) learner.Observe(still);
   EXPECT_EQ(learner.background()->CountOn(), 50u);
   auto perceiver = learner.Finish();
   ASSERT_FALSE(perceiver.ok());

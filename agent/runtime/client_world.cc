@@ -1,0 +1,33 @@
+#include "agent/runtime/client_world.h"
+
+#include <utility>
+
+namespace bootstrap::runtime {
+
+pong::client::Action ToClientAction(Action action) {
+  switch (action) {
+    case Action::kUp:
+      return pong::client::Action::kUp;
+    case Action::kDown:
+      return pong::client::Action::kDown;
+    case Action::kSteady:
+      return pong::client::Action::kSteady;
+  }
+  return pong::client::Action::kSteady;
+}
+
+ClientWorld::ClientWorld(pong::client::Client& client, uint64_t world_id)
+    : client_(client), world_id_(world_id) {}
+
+p2p::Status ClientWorld::Reset(std::optional<uint64_t> seed) {
+  auto first = client_.Reset(world_id_, seed);
+  if (!first.ok()) return first.status();
+  observation_ = std::move(first).value();
+  return p2p::Status::Ok();
+}
+
+p2p::Status ClientWorld::Step(Action action) {
+  return client_.Step(world_id_, ToClientAction(action), observation_);
+}
+
+}  // namespace bootstrap::runtime
