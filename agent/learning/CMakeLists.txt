@@ -5,14 +5,15 @@
 add_library(bootstrap_learning
   derived_variables.cc
   episode.cc
-  feature_set.cc
   index_hash_table.cc
   linear_sarsa_agent.cc
   perceived_world.cc
   qualitative.cc
+  qualitative_feature_set.cc
   qualitative_agent.cc
   random_agent.cc
   refinement.cc
+  variable.cc
   sarsa_lambda.cc
   tile_coder.cc
   tile_coding_agent.cc)

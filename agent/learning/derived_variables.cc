@@ -31,6 +31,11 @@ std::optional<int> DerivedVariables::Find(std::string_view name) const {
   return std::nullopt;
 }
 
+std::optional<int> DerivedVariables::Find(const Variable& variable) const {
+  if (!variable.derived()) return std::nullopt;
+  return Find(variable.Name());
+}
+
 void DerivedVariables::BeginEpisode() {
   for (double& p : previous_) p = kNaN;
 }

@@ -27,6 +27,8 @@
 #include <string_view>
 #include <vector>
 
+#include "agent/learning/variable.h"
+
 namespace bootstrap::learning {
 
 class DerivedVariables {
@@ -41,6 +43,8 @@ class DerivedVariables {
   int size() const { return static_cast<int>(names_.size()); }
   // Index of the derived variable called `name`, or nullopt.
   std::optional<int> Find(std::string_view name) const;
+  // Index of `variable` among the derived variables, or nullopt (also for a surface one).
+  std::optional<int> Find(const Variable& variable) const;
 
   // Forgets the previous frame: the next Update() is an episode's first frame (derivatives
   // NaN). Call after every reset.

@@ -34,12 +34,12 @@ void QualitativeAgent::EnableOnly(std::span<const int> variables) {
   for (int v : variables) features_.set_enabled(v, true);
 }
 
-p2p::Status QualitativeAgent::EnableOnly(std::string_view name) {
-  const auto index = derived().Find(name);
+p2p::Status QualitativeAgent::EnableOnly(const Variable& variable) {
+  const auto index = derived().Find(variable);
   if (!index) {
     std::string known;
     for (const auto& n : derived().names()) known += (known.empty() ? "" : ", ") + n;
-    return p2p::NotFound("no derived variable '" + std::string(name) + "' (known: " + known + ")");
+    return p2p::NotFound("no derived variable '" + variable.Name() + "' (known: " + known + ")");
   }
   const int only[] = {*index};
   EnableOnly(only);

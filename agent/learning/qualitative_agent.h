@@ -2,8 +2,8 @@
 
 // QualitativeAgent: the bootstrapping agent's learner (paper sections II.B-II.D). From the
 // surface variables it derives DERIV and DIFF variables (derived_variables.h), abstracts them
-// to [-]/[0]/[+] features (feature_set.h) and learns with linear Sarsa(lambda) over those
-// features x {up, down, steady} (sarsa_lambda.h), acting greedily with seeded tie-breaking.
+// to [-]/[0]/[+] features (qualitative_feature_set.h) and learns with linear Sarsa(lambda) over
+// those features x {up, down, steady} (sarsa_lambda.h), acting greedily with seeded tie-breaking.
 //
 // Variables (the derived variables) can be enabled and disabled: a disabled variable's
 // weights take no part in any value. This is what representation refinement uses
@@ -15,8 +15,8 @@
 #include <string_view>
 #include <vector>
 
-#include "agent/learning/feature_set.h"
 #include "agent/learning/linear_sarsa_agent.h"
+#include "agent/learning/qualitative_feature_set.h"
 #include "common/status.h"
 
 namespace bootstrap::learning {
@@ -41,8 +41,9 @@ class QualitativeAgent final : public LinearSarsaAgent {
   void set_enabled(int variable, bool on) { features_.set_enabled(variable, on); }
   // Enables exactly the variables whose indices are in `variables`.
   void EnableOnly(std::span<const int> variables);
-  // Enables only the derived variable called `name`; kNotFound (listing the names) if none.
-  p2p::Status EnableOnly(std::string_view name);
+  // Enables only the derived variable `variable`; kNotFound (listing the names) if it is not
+  // one of this agent's derived variables.
+  p2p::Status EnableOnly(const Variable& variable);
 
  private:
   void ComputeFeatures(std::span<const double> surface, ActiveFeatures& active) override;

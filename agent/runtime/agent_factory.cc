@@ -8,7 +8,7 @@ namespace bootstrap::runtime {
 namespace {
 
 p2p::Result<std::unique_ptr<learning::Agent>> Qualitative(
-    const std::vector<std::string>& surface_names, uint64_t seed, const std::string* only) {
+    const std::vector<std::string>& surface_names, uint64_t seed, const learning::Variable* only) {
   if (surface_names.empty()) {
     return p2p::FailedPrecondition("perception found no surface variables to learn over");
   }
@@ -20,18 +20,24 @@ p2p::Result<std::unique_ptr<learning::Agent>> Qualitative(
 }
 
 p2p::Result<std::unique_ptr<learning::Agent>> Tiles(const std::vector<std::string>& surface_names,
-                                                    std::vector<std::string> inputs,
+                                                    const std::vector<learning::Variable>& inputs,
                                                     uint64_t seed) {
-  auto agent = learning::TileCodingAgent::Create(surface_names, std::move(inputs), seed);
+  std::vector<std::string> names;
+  for (const auto& v : inputs) names.push_back(v.Name());
+  auto agent = learning::TileCodingAgent::Create(surface_names, std::move(names), seed);
   if (!agent.ok()) return agent.status();
   return std::unique_ptr<learning::Agent>(std::move(agent).value());
 }
 
 }  // namespace
 
+learning::Variable PaddleMinusPuck() { return learning::Variable::Diff("y_l", "y_p"); }
+learning::Variable PuckY() { return learning::Variable::Surface("y_p"); }
+learning::Variable PaddleY() { return learning::Variable::Surface("y_l"); }
+
 p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
     AgentKind kind, const std::vector<std::string>& surface_names, uint64_t seed,
-    const std::string& variable) {
+    const std::optional<learning::Variable>& variable) {
   switch (kind) {
     case AgentKind::kRandom:
       return std::unique_ptr<learning::Agent>(std::make_unique<learning::RandomAgent>(seed));
@@ -40,18 +46,16 @@ p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
     case AgentKind::kLeaveOneOut:
       return Qualitative(surface_names, seed, nullptr);
     case AgentKind::kQualDerived: {
-      const std::string name = kPaddleMinusPuck;
-      return Qualitative(surface_names, seed, &name);
+      const learning::Variable only = PaddleMinusPuck();
+      return Qualitative(surface_names, seed, &only);
     }
     case AgentKind::kTileDerived:
-      return Tiles(surface_names, {kPaddleMinusPuck}, seed);
+      return Tiles(surface_names, {PaddleMinusPuck()}, seed);
     case AgentKind::kTileSurface:
-      return Tiles(surface_names, {kPuckY, kPaddleY}, seed);
+      return Tiles(surface_names, {PuckY(), PaddleY()}, seed);
     case AgentKind::kSingleVariable:
-      if (variable.empty()) {
-        return p2p::InvalidArgument("the single-variable agent needs a variable name");
-      }
-      return Qualitative(surface_names, seed, &variable);
+      if (!variable) return p2p::InvalidArgument("the single-variable agent needs a variable");
+      return Qualitative(surface_names, seed, &*variable);
   }
   return p2p::InvalidArgument("unknown agent kind");
 }

@@ -10,29 +10,31 @@
 //                 move together, so y_l stands for y_paddle)
 //   tile-derived  TileCodingAgent over "y_l - y_p"
 //   tile-surface  TileCodingAgent over ("y_p", "y_l")
-//   single        QualitativeAgent with TrialSpec::variable alone
+//   single        QualitativeAgent with TrialSpec::variable alone (a derived variable)
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "agent/learning/agent.h"
+#include "agent/learning/variable.h"
 #include "agent/runtime/trial.h"
 #include "common/status.h"
 
 namespace bootstrap::runtime {
 
 // The derived variable standing for y_paddle - y_puck, and the surface ones for the puck and
-// the paddle, under perception's naming (perceiver.h).
-inline constexpr char kPaddleMinusPuck[] = "y_l - y_p";
-inline constexpr char kPuckY[] = "y_p";
-inline constexpr char kPaddleY[] = "y_l";
+// the paddle, under perception's naming (agent/core/perceiver.h).
+learning::Variable PaddleMinusPuck();
+learning::Variable PuckY();
+learning::Variable PaddleY();
 
-// kNotFound (listing what exists) when a named variable is not among those perception found;
-// kInvalidArgument for an empty `variable` with kSingleVariable. `seed` seeds the agent's Rng.
+// kNotFound (listing what exists) when a variable is not among those perception found;
+// kInvalidArgument for no `variable` with kSingleVariable. `seed` seeds the agent's Rng.
 p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
     AgentKind kind, const std::vector<std::string>& surface_names, uint64_t seed,
-    const std::string& variable = {});
+    const std::optional<learning::Variable>& variable = std::nullopt);
 
 }  // namespace bootstrap::runtime

@@ -15,10 +15,10 @@
 
 #include "agent/learning/derived_variables.h"
 #include "agent/learning/episode.h"
-#include "agent/learning/feature_set.h"
 #include "agent/learning/index_hash_table.h"
 #include "agent/learning/qualitative.h"
 #include "agent/learning/qualitative_agent.h"
+#include "agent/learning/qualitative_feature_set.h"
 #include "agent/learning/random_agent.h"
 #include "agent/learning/refinement.h"
 #include "agent/learning/sarsa_lambda.h"
@@ -524,9 +524,9 @@ TEST(QualitativeAgent, LearnsToTrackOnTheHandMadeEnvironment) {
 TEST(QualitativeAgent, EnableOnlyByNameAndTheSameSeedGivesTheSameRun) {
   TrackingEnvironment env(1);
   QualitativeAgent agent(env.surface_variable_names(), 1);
-  EXPECT_TRUE(agent.EnableOnly("y_l - y_p").ok());
+  EXPECT_TRUE(agent.EnableOnly(Variable::Diff("y_l", "y_p")).ok());
   EXPECT_EQ(agent.VariablesInUse(), (std::vector<std::string>{"y_l - y_p"}));
-  EXPECT_EQ(agent.EnableOnly("y_r - y_p").code(), p2p::StatusCode::kNotFound);
+  EXPECT_EQ(agent.EnableOnly(Variable::Diff("y_r", "y_p")).code(), p2p::StatusCode::kNotFound);
 
   auto run = [](uint64_t seed) {
     TrackingEnvironment e(seed);

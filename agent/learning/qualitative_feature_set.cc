@@ -1,4 +1,4 @@
-#include "agent/learning/feature_set.h"
+#include "agent/learning/qualitative_feature_set.h"
 
 #include <algorithm>
 #include <cmath>
