@@ -14,7 +14,7 @@ add_executable(perception_test
   tracker_test.cc)
 target_link_libraries(perception_test
   PRIVATE perception_test_support opencv_core opencv_imgproc GTest::gtest_main p2p::warnings)
-gtest_discover_tests(perception_test)
+gtest_discover_tests(perception_test NO_PRETTY_VALUES)
 
 add_executable(perception_bench perception_bench.cc)
 target_link_libraries(perception_bench
