@@ -98,7 +98,8 @@ int RunTrain(const TrainOptions& opts) {
   fmt::print("{} agent on {}, {} episodes, seed {}\n", runtime::AgentKindName(spec.kind),
              pool->endpoint(0), spec.episodes, opts.seed);
   fmt::print("{:>7} {:>5} {:>6} {:>7}  {}\n", "episode", "hits", "steps", "return", "variables");
-  auto records = runtime::RunTrial(*client, spec, [&](const runtime::EpisodeRecord& r) {
+  const auto on_episode = [&](const EpisodeRecord& r,
+                              const learning::RefinementReport* refinement) {
     const std::string variables = JoinVariables(r.variables);
     fmt::print("{:>7} {:>5} {:>6} {:>7}  {}\n", r.episode, r.hits, r.steps, r.episode_return,
                variables.empty() ? "-" : variables);
@@ -106,10 +107,11 @@ int RunTrain(const TrainOptions& opts) {
       csv << r.episode << ',' << r.hits << ',' << r.steps << ',' << r.episode_return << ','
           << CsvField(variables) << '\n';
     }
-    if (r.refinement) PrintRefinement(*r.refinement, r.episode);
+    if (refinement) PrintRefinement(*refinement, r.episode);
     std::fflush(stdout);
-  });
-  if (!records.ok()) return Fail(records.status().message());
+  };
+  auto result = runtime::RunTrial(*client, spec, on_episode);
+  if (!result.ok()) return Fail(result.status().message());
   if (csv.is_open()) {
     csv.flush();
     if (!csv) return Fail("writing '" + opts.csv + "' failed");

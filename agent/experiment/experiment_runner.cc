@@ -10,16 +10,24 @@
 
 #include <fmt/format.h>
 
-#include "agent/experiment/atomic_file.h"
-#include "agent/experiment/plots.h"
+#include "agent/analysis/atomic_file.h"
+#include "agent/analysis/plots.h"
+#include "agent/analysis/summary.h"
+#include "agent/analysis/trial_table.h"
+#include "agent/experiment/experiment_summary.h"
 #include "agent/experiment/progress_bar.h"
-#include "agent/experiment/summary.h"
-#include "agent/experiment/trial_table.h"
 
 namespace bootstrap::experiment {
 namespace {
 
 namespace fs = std::filesystem;
+using analysis::BuildSummary;
+using analysis::FormatCsv;
+using analysis::ParseCsv;
+using analysis::ReadFile;
+using analysis::TrialRow;
+using analysis::WriteFileAtomically;
+using analysis::WritePlots;
 
 constexpr char kManifestFile[] = "experiment.json";
 constexpr char kUnitsDir[] = "units";
@@ -111,9 +119,9 @@ p2p::Status ValidateUnitRows(const ExperimentConfig& config, const Unit& u,
   const uint64_t agent_seed = TrialAgentSeed(config.seed, u.trial);
   for (size_t i = 0; i < rows.size(); ++i) {
     const TrialRow& r = rows[i];
-    if (r.agent != arm.name || r.trial != u.trial || r.episode != static_cast<int>(i) + 1) {
+    if (r.agent != arm.name || r.trial != u.trial || r.record.episode != static_cast<int>(i) + 1) {
       return bad(fmt::format("row {} is agent '{}' trial {} episode {}", i + 1, r.agent, r.trial,
-                             r.episode));
+                             r.record.episode));
     }
     if (r.world_seed != world_seed || r.agent_seed != agent_seed) {
       return bad(
@@ -136,15 +144,23 @@ p2p::Result<std::vector<TrialRow>> LoadUnit(const ExperimentConfig& config, cons
   return std::move(rows).value();
 }
 
+// Whether `records` are episodes 1..episodes, in order.
+bool AreEpisodesOneTo(const std::vector<EpisodeRecord>& records, int episodes) {
+  if (records.size() != static_cast<size_t>(episodes)) return false;
+  for (size_t i = 0; i < records.size(); ++i) {
+    if (records[i].episode != static_cast<int>(i) + 1) return false;
+  }
+  return true;
+}
+
 std::vector<TrialRow> ToRows(const ExperimentConfig& config, const Unit& u,
-                             const std::vector<runtime::EpisodeRecord>& records) {
+                             std::vector<EpisodeRecord> records) {
   std::vector<TrialRow> rows;
   rows.reserve(records.size());
-  for (size_t i = 0; i < records.size(); ++i) {
-    const auto& r = records[i];
-    rows.push_back({config.arms[static_cast<size_t>(u.arm)].name, u.trial, static_cast<int>(i) + 1,
-                    r.hits, r.steps, r.episode_return, r.reached_cap, r.variables,
-                    TrialWorldSeed(config.seed, u.trial), TrialAgentSeed(config.seed, u.trial)});
+  for (EpisodeRecord& r : records) {
+    rows.push_back({config.arms[static_cast<size_t>(u.arm)].name, u.trial,
+                    TrialWorldSeed(config.seed, u.trial), TrialAgentSeed(config.seed, u.trial),
+                    std::move(r)});
   }
   return rows;
 }
@@ -158,8 +174,10 @@ p2p::Status Finalize(const ExperimentConfig& config, const fs::path& out_dir,
     if (!unit_rows.ok()) return unit_rows.status();
     rows.insert(rows.end(), unit_rows->begin(), unit_rows->end());
   }
-  if (auto s = WriteFileAtomically(out_dir / "trials.csv", FormatCsv(rows)); !s.ok()) return s;
-  report.summary = BuildSummary(config, rows);
+  if (auto s = WriteFileAtomically(out_dir / "trials.csv", FormatCsv(rows)); !s.ok()) {
+    return s;
+  }
+  report.summary = BuildSummary(MakeSummarySpec(config), rows);
   if (auto s = WriteFileAtomically(out_dir / "summary.json", report.summary.dump(2) + "\n");
       !s.ok()) {
     return s;
@@ -219,7 +237,8 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       fail(0, trial_fn.status());
       return;
     }
-    const runtime::EpisodeCallback on_episode = [&](const runtime::EpisodeRecord& r) {
+    const runtime::EpisodeCallback on_episode = [&](const EpisodeRecord& r,
+                                                    const learning::RefinementReport*) {
       progress.AddSteps(r.steps);
     };
     while (!stop) {
@@ -227,22 +246,23 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       if (index >= pending.size()) return;
       const Unit& u = pending[index];
       const Arm& arm = config.arms[static_cast<size_t>(u.arm)];
-      auto records = (*trial_fn)(MakeTrialSpec(config, arm, u.trial), on_episode);
-      if (!records.ok()) {
-        fail(index, p2p::Status(records.status().code(),
-                                fmt::format("trial {} of agent '{}': {}", u.trial, arm.name,
-                                            records.status().message())));
+      auto result = (*trial_fn)(MakeTrialSpec(config, arm, u.trial), on_episode);
+      if (!result.ok()) {
+        fail(index,
+             p2p::Status(result.status().code(), fmt::format("trial {} of agent '{}': {}", u.trial,
+                                                             arm.name, result.status().message())));
         return;
       }
-      if (records->size() != static_cast<size_t>(config.episodes)) {
-        fail(index, p2p::Status(p2p::StatusCode::kInternal,
-                                fmt::format("trial {} of agent '{}' returned {} episodes, "
-                                            "expected {}",
-                                            u.trial, arm.name, records->size(), config.episodes)));
+      if (!AreEpisodesOneTo(result->episodes, config.episodes)) {
+        fail(index,
+             p2p::Status(p2p::StatusCode::kInternal,
+                         fmt::format("trial {} of agent '{}' returned {} episodes, "
+                                     "expected episodes 1 to {} in order",
+                                     u.trial, arm.name, result->episodes.size(), config.episodes)));
         return;
       }
-      auto status =
-          WriteFileAtomically(UnitPath(out_dir, u), FormatCsv(ToRows(config, u, *records)));
+      auto status = WriteFileAtomically(
+          UnitPath(out_dir, u), FormatCsv(ToRows(config, u, std::move(result).value().episodes)));
       if (!status.ok()) {
         fail(index, std::move(status));
         return;

@@ -11,8 +11,8 @@
 //                         one finished unit (trial k of agent index a), written atomically
 //                         (temp + fsync + rename): present = complete
 //   DIR/trials.csv        all units' rows, by trial then agent order
-//   DIR/summary.json      BuildSummary of those rows
-//   DIR/*.png, DIR/plots/ the figures (plots.h)
+//   DIR/summary.json      analysis::BuildSummary of those rows
+//   DIR/*.png, DIR/plots/ the figures (agent/analysis/plots.h)
 // Because the final files are always rebuilt from the unit files, a killed and restarted run
 // ends with exactly the summary.json of an uninterrupted one, whatever --jobs.
 //
@@ -32,9 +32,10 @@
 
 namespace bootstrap::experiment {
 
-// Runs one trial (the signature of runtime::RunTrial without the client). Must be a pure
-// function of the spec for the results to be reproducible.
-using TrialFunction = std::function<p2p::Result<std::vector<runtime::EpisodeRecord>>(
+// Runs one trial (the signature of runtime::RunTrial without the client): spec.episodes
+// records numbered 1..spec.episodes. Must be a pure function of the spec for the results to be
+// reproducible.
+using TrialFunction = std::function<p2p::Result<runtime::TrialResult>(
     const runtime::TrialSpec& spec, const runtime::EpisodeCallback& on_episode)>;
 
 // Builds worker `worker`'s trial function (0 <= worker < jobs), e.g. around its own client.

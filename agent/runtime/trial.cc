@@ -44,39 +44,34 @@ class WorldGuard {
   uint64_t world_id_;
 };
 
-p2p::Result<std::vector<EpisodeRecord>> RunEpisodes(learning::Environment& env,
-                                                    learning::Agent& agent, const TrialSpec& spec,
-                                                    const EpisodeCallback& on_episode) {
+p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent& agent,
+                                     const TrialSpec& spec, const EpisodeCallback& on_episode) {
   const bool refines = spec.kind == AgentKind::kLeaveOneIn || spec.kind == AgentKind::kLeaveOneOut;
   const auto method = spec.kind == AgentKind::kLeaveOneIn
                           ? learning::RefinementMethod::kLeaveOneIn
                           : learning::RefinementMethod::kLeaveOneOut;
-  bool refined = false;
-  std::vector<EpisodeRecord> records;
-  records.reserve(static_cast<size_t>(spec.episodes));
+  TrialResult result;
+  result.episodes.reserve(static_cast<size_t>(spec.episodes));
   for (int episode = 1; episode <= spec.episodes; ++episode) {
-    EpisodeRecord record;
-    record.episode = episode;
-    record.variables = agent.VariablesInUse();
+    std::vector<std::string> variables = agent.VariablesInUse();
     auto stats = learning::RunEpisode(env, agent);
     if (!stats.ok()) return stats.status();
-    record.hits = stats->hits;
-    record.steps = stats->steps;
-    record.episode_return = stats->episode_return;
-    record.reached_cap = stats->reached_cap;
-    if (refines && learning::ShouldRefine(stats->hits, refined, spec.refinement)) {
+    EpisodeRecord record{*stats, episode, std::move(variables)};
+    const learning::RefinementReport* refined_now = nullptr;
+    if (refines &&
+        learning::ShouldRefine(stats->hits, result.refinement.has_value(), spec.refinement)) {
       auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(&agent);
       P2P_CHECK_MSG(qualitative, "MakeAgent builds loi/loo agents as QualitativeAgent");
       auto report = learning::Refine(env, *qualitative, method, spec.refinement,
                                      p2p::DeriveSeed(spec.agent_seed, "evaluation"));
       if (!report.ok()) return report.status();
-      record.refinement = std::move(report).value();
-      refined = true;
+      result.refinement = TrialRefinement{episode, std::move(report).value()};
+      refined_now = &result.refinement->report;
     }
-    if (on_episode) on_episode(record);
-    records.push_back(std::move(record));
+    if (on_episode) on_episode(record, refined_now);
+    result.episodes.push_back(std::move(record));
   }
-  return records;
+  return result;
 }
 
 }  // namespace
@@ -100,9 +95,8 @@ std::string AgentKindName(AgentKind kind) {
   return "?";
 }
 
-p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
-                                                 const TrialSpec& spec,
-                                                 const EpisodeCallback& on_episode) {
+p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec& spec,
+                                  const EpisodeCallback& on_episode) {
   if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
   if (auto s = spec.refinement.Validate(); !s.ok()) return s;
   const bool qualitative_kind = spec.kind != AgentKind::kRandom &&
@@ -132,11 +126,11 @@ p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
   if (!spec.load_weights.empty()) {
     if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
   }
-  auto records = RunEpisodes(env, **agent, spec, on_episode);
-  if (records.ok() && !spec.save_weights.empty()) {
+  auto result = RunEpisodes(env, **agent, spec, on_episode);
+  if (result.ok() && !spec.save_weights.empty()) {
     if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
   }
-  return records;
+  return result;
 }
 
 }  // namespace bootstrap::runtime

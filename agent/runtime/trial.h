@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "agent/core/episode_record.h"
 #include "agent/learning/refinement.h"
 #include "agent/perception/perception_config.h"
 #include "client/client.h"
@@ -48,21 +49,25 @@ struct TrialSpec {
   std::string save_weights;
 };
 
-// One learning episode of a trial (episodes spent on refinement evaluation are not counted).
-struct EpisodeRecord {
-  int episode = 0;  // 1-based
-  int hits = 0;
-  int steps = 0;
-  double episode_return = 0;
-  bool reached_cap = false;            // truncated at the step cap
-  std::vector<std::string> variables;  // variables in use during this episode
-  // Set on the episode whose hits triggered refinement (loi/loo): what was evaluated, the
-  // contributions and the kept set, which the following episodes use.
-  std::optional<learning::RefinementReport> refinement;
+// Refinement (loi/loo): the report, and the learning episode whose hits triggered it. The
+// episodes after it use report.kept.
+struct TrialRefinement {
+  int after_episode = 0;  // 1-based
+  learning::RefinementReport report;
 };
 
-// Called after each episode, e.g. to print a line; may be empty.
-using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
+// What a trial reports: one record per learning episode, in order, and the refinement when
+// one happened (at most one per trial).
+struct TrialResult {
+  std::vector<EpisodeRecord> episodes;
+  std::optional<TrialRefinement> refinement;
+};
+
+// Called after each learning episode, e.g. to print a line; may be empty. `refinement` is the
+// report of the refinement this episode triggered, null on every other episode; both are
+// borrowed for the call.
+using EpisodeCallback =
+    std::function<void(const EpisodeRecord& record, const learning::RefinementReport* refinement)>;
 
 // Runs one trial on `client` (creating and closing its own world). Errors (server gone, bad
 // variable name) come back as a Status; no partial trial is reported as complete.
@@ -76,9 +81,8 @@ using EpisodeCallback = std::function<void(const EpisodeRecord&)>;
 // DeriveSeed(agent_seed, "policy"), refinement's evaluation episodes reseed the world under
 // DeriveSeed(agent_seed, "evaluation") (refinement.h); so a trial is a pure function of the spec
 // and the server's world implementation. Per step nothing is allocated.
-p2p::Result<std::vector<EpisodeRecord>> RunTrial(pong::client::Client& client,
-                                                 const TrialSpec& spec,
-                                                 const EpisodeCallback& on_episode = {});
+p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec& spec,
+                                  const EpisodeCallback& on_episode = {});
 
 // Parses a command-line agent name ("random", "full", "loi", ...) to an AgentKind.
 p2p::Result<AgentKind> ParseAgentKind(const std::string& name);

@@ -1,9 +1,7 @@
-# tests/experiment: statistics, persistence, resumption, sharding and plots of
+# tests/experiment: scheduling, persistence, resumption, sharding and plots of
 # bootstrap::experiment over deterministic fake trial functions, and one small end-to-end run
 # of the real trial runner over an embedded pong-server.
 add_executable(experiment_test
-  statistics_test.cc
-  trial_table_test.cc
   experiment_runner_test.cc
   experiment_end_to_end_test.cc)
 target_link_libraries(experiment_test PRIVATE bootstrap::experiment bootstrap::runtime

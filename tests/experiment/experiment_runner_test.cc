@@ -16,7 +16,6 @@
 #include <gtest/gtest.h>
 
 #include "agent/experiment/progress_bar.h"
-#include "agent/experiment/summary.h"
 #include "common/rng.h"
 
 namespace bootstrap::experiment {
@@ -24,14 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using runtime::AgentKind;
-using runtime::EpisodeRecord;
+using runtime::TrialResult;
 using runtime::TrialSpec;
 
 // A deterministic stand-in for runtime::RunTrial: a pure function of the spec. Agents differ
 // in skill (random < full < loo < loi) so the paper's comparisons have a known answer, and
 // hits grow with the episode like a learning curve.
-p2p::Result<std::vector<EpisodeRecord>> FakeTrial(const TrialSpec& spec,
-                                                  const runtime::EpisodeCallback& on_episode) {
+p2p::Result<TrialResult> FakeTrial(const TrialSpec& spec,
+                                   const runtime::EpisodeCallback& on_episode) {
   int skill = 0;
   switch (spec.kind) {
     case AgentKind::kRandom:
@@ -50,7 +49,7 @@ p2p::Result<std::vector<EpisodeRecord>> FakeTrial(const TrialSpec& spec,
       skill = 2;
   }
   p2p::Rng rng(spec.world_seed ^ (spec.agent_seed * 3) ^ static_cast<uint64_t>(skill));
-  std::vector<EpisodeRecord> records;
+  TrialResult result;
   for (int e = 1; e <= spec.episodes; ++e) {
     EpisodeRecord r;
     r.episode = e;
@@ -59,10 +58,10 @@ p2p::Result<std::vector<EpisodeRecord>> FakeTrial(const TrialSpec& spec,
     r.steps = r.reached_cap ? 1000 : 40 * (r.hits + 1);
     r.episode_return = r.hits - (r.reached_cap ? 0 : 1);
     r.variables = {"d(y_p)", "y_l - y_p"};
-    if (on_episode) on_episode(r);
-    records.push_back(r);
+    if (on_episode) on_episode(r, nullptr);
+    result.episodes.push_back(r);
   }
-  return records;
+  return result;
 }
 
 WorkerFactory FakeWorkers() {
@@ -133,8 +132,8 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
     int64_t steps = 0;
     for (int k = 0; k < config.trials; ++k) {
       for (const Arm& arm : config.arms) {
-        const auto records = FakeTrial(MakeTrialSpec(config, arm, k), {});
-        for (const auto& r : *records) steps += r.steps;
+        const auto result = FakeTrial(MakeTrialSpec(config, arm, k), {});
+        for (const auto& r : result->episodes) steps += r.steps;
       }
     }
     return steps;
@@ -153,7 +152,7 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
   double sum = 0;
   int reaching_cap = 0;
   for (int k = 0; k < config.trials; ++k) {
-    const auto records = *FakeTrial(MakeTrialSpec(config, config.arms[1], k), {});
+    const auto records = FakeTrial(MakeTrialSpec(config, config.arms[1], k), {})->episodes;
     sum += records.back().hits;
     reaching_cap += std::any_of(records.begin(), records.end(),
                                 [](const EpisodeRecord& r) { return r.reached_cap; });
@@ -204,8 +203,7 @@ TEST_F(ExperimentRunnerTest, FailedRunResumesToTheUninterruptedResult) {
   std::atomic<int> calls{0};
   const WorkerFactory flaky = [&](int) -> p2p::Result<TrialFunction> {
     return TrialFunction(
-        [&](const TrialSpec& spec,
-            const runtime::EpisodeCallback& cb) -> p2p::Result<std::vector<EpisodeRecord>> {
+        [&](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           if (calls++ >= 10) return p2p::Unavailable("server unavailable at tcp://x");
           return FakeTrial(spec, cb);
         });
@@ -350,8 +348,7 @@ TEST_F(ExperimentRunnerTest, TrialErrorsNameTheTrial) {
   const ExperimentConfig config = SmallFig5(2, 2);
   const WorkerFactory bad = [](int) -> p2p::Result<TrialFunction> {
     return TrialFunction(
-        [](const TrialSpec& spec,
-           const runtime::EpisodeCallback& cb) -> p2p::Result<std::vector<EpisodeRecord>> {
+        [](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           if (spec.kind == AgentKind::kLeaveOneOut) return p2p::InvalidArgument("no such variable");
           return FakeTrial(spec, cb);
         });
@@ -361,6 +358,24 @@ TEST_F(ExperimentRunnerTest, TrialErrorsNameTheTrial) {
   EXPECT_NE(r.status().message().find("trial 0 of agent 'loo': no such variable"),
             std::string::npos)
       << r.status().message();
+}
+
+TEST_F(ExperimentRunnerTest, MisnumberedEpisodesAreRefused) {
+  const ExperimentConfig config = SmallFig5(2, 3);
+  const WorkerFactory shuffled = [](int) -> p2p::Result<TrialFunction> {
+    return TrialFunction(
+        [](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
+          auto result = FakeTrial(spec, cb);
+          std::swap(result->episodes.front(), result->episodes.back());
+          return result;
+        });
+  };
+  auto r = RunExperiment(config, Dir("run"), shuffled, Quiet());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), p2p::StatusCode::kInternal);
+  EXPECT_NE(r.status().message().find("expected episodes 1 to 3 in order"), std::string::npos)
+      << r.status().message();
+  EXPECT_TRUE(fs::is_empty(Dir("run") / "units"));
 }
 
 TEST_F(ExperimentRunnerTest, Fig6LoiAgentsAreTheVariables) {

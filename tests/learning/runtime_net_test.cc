@@ -37,11 +37,11 @@ class Trial : public ::testing::Test {
     EXPECT_TRUE(client.ok()) << client.status().message();
     return std::move(client).value();
   }
-  static std::vector<EpisodeRecord> Run(const TrialSpec& spec) {
+  static TrialResult Run(const TrialSpec& spec, const EpisodeCallback& on_episode = {}) {
     auto client = Connect();
-    auto records = RunTrial(client, spec);
-    EXPECT_TRUE(records.ok()) << records.status().message();
-    return records.ok() ? std::move(records).value() : std::vector<EpisodeRecord>{};
+    auto result = RunTrial(client, spec, on_episode);
+    EXPECT_TRUE(result.ok()) << result.status().message();
+    return result.ok() ? std::move(result).value() : TrialResult{};
   }
 
   static ServerProcess* server_;
@@ -63,7 +63,7 @@ TEST_F(Trial, FullAgentHitsMoreInEpisodes21To30ThanIn1To10) {
     spec.episodes = 30;
     spec.world_seed = 100 + seed;
     spec.agent_seed = 200 + seed;
-    const auto records = Run(spec);
+    const auto records = Run(spec).episodes;
     ASSERT_EQ(records.size(), 30u);
     early += MeanHits(records, 1, 10) / kSeeds;
     late += MeanHits(records, 21, 30) / kSeeds;
@@ -76,7 +76,7 @@ TEST_F(Trial, FullAgentHitsMoreInEpisodes21To30ThanIn1To10) {
 TEST_F(Trial, FullAgentUsesTheTenDerivedVariablesOfTableTwo) {
   TrialSpec spec;
   spec.episodes = 1;
-  const auto records = Run(spec);
+  const auto records = Run(spec).episodes;
   ASSERT_EQ(records.size(), 1u);
   const std::vector<std::string> expected = {"d(y_l)",    "d(y_r)",    "d(x_p)",    "d(y_p)",
                                              "y_l - y_r", "y_l - x_p", "y_l - y_p", "y_r - x_p",
@@ -95,44 +95,47 @@ TrialSpec RefiningSpec() {
 }
 
 TEST_F(Trial, LeaveOneInRefinesOnceAtTheThresholdAndKeepsPaddleMinusPuck) {
-  const auto records = Run(RefiningSpec());
+  std::vector<int> reported;  // episodes whose callback got a refinement report
+  const auto result = Run(
+      RefiningSpec(), [&](const EpisodeRecord& r, const learning::RefinementReport* refinement) {
+        if (refinement) reported.push_back(r.episode);
+      });
+  const auto& records = result.episodes;
   ASSERT_EQ(records.size(), 10u);
-  int refinements = 0;
-  for (size_t i = 0; i < records.size(); ++i) {
-    if (!records[i].refinement) continue;
-    ++refinements;
-    const auto& report = *records[i].refinement;
-    EXPECT_GE(records[i].hits, 5);
-    EXPECT_EQ(report.contributions.size(), 10u);
-    EXPECT_EQ(report.evaluation_episodes, 10 * learning::RefinementConfig{}.evaluation_episodes);
-    const auto& kept = report.kept;
-    EXPECT_TRUE(std::find(kept.begin(), kept.end(), "y_l - y_p") != kept.end() ||
-                std::find(kept.begin(), kept.end(), "y_r - y_p") != kept.end());
-    EXPECT_LT(kept.size(), 10u);
-    for (size_t j = i + 1; j < records.size(); ++j) EXPECT_EQ(records[j].variables, kept);
-    for (size_t j = 0; j <= i; ++j) EXPECT_EQ(records[j].variables.size(), 10u);
-  }
-  EXPECT_EQ(refinements, 1);
+  ASSERT_TRUE(result.refinement.has_value());
+  const int after = result.refinement->after_episode;
+  EXPECT_EQ(reported, std::vector<int>{after});
+  ASSERT_GE(after, 1);
+  const size_t i = static_cast<size_t>(after - 1);
+  ASSERT_LT(i, records.size());
+  const int threshold = RefiningSpec().refinement.threshold_hits;
+  for (size_t j = 0; j < i; ++j) EXPECT_LT(records[j].hits, threshold) << "episode " << j + 1;
+  EXPECT_GE(records[i].hits, threshold);
+  const auto& report = result.refinement->report;
+  EXPECT_EQ(report.contributions.size(), 10u);
+  EXPECT_EQ(report.evaluation_episodes, 10 * learning::RefinementConfig{}.evaluation_episodes);
+  const auto& kept = report.kept;
+  EXPECT_TRUE(std::find(kept.begin(), kept.end(), "y_l - y_p") != kept.end() ||
+              std::find(kept.begin(), kept.end(), "y_r - y_p") != kept.end());
+  EXPECT_LT(kept.size(), 10u);
+  for (size_t j = i + 1; j < records.size(); ++j) EXPECT_EQ(records[j].variables, kept);
+  for (size_t j = 0; j <= i; ++j) EXPECT_EQ(records[j].variables.size(), 10u);
 }
 
 TEST_F(Trial, TheSameSeedGivesTheSameRunBitForBit) {
   const TrialSpec spec = RefiningSpec();
   const auto a = Run(spec);
   const auto b = Run(spec);
-  ASSERT_EQ(a.size(), 10u);
-  ASSERT_EQ(b.size(), 10u);
-  for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].hits, b[i].hits) << i;
-    EXPECT_EQ(a[i].steps, b[i].steps) << i;
-    EXPECT_EQ(a[i].episode_return, b[i].episode_return) << i;
-    EXPECT_EQ(a[i].variables, b[i].variables) << i;
-    ASSERT_EQ(a[i].refinement.has_value(), b[i].refinement.has_value()) << i;
-    if (!a[i].refinement) continue;
-    EXPECT_EQ(a[i].refinement->kept, b[i].refinement->kept);
-    for (size_t k = 0; k < a[i].refinement->contributions.size(); ++k) {
-      EXPECT_EQ(a[i].refinement->contributions[k].mean_hits,
-                b[i].refinement->contributions[k].mean_hits);
-    }
+  ASSERT_EQ(a.episodes.size(), 10u);
+  EXPECT_EQ(a.episodes, b.episodes);
+  ASSERT_TRUE(a.refinement.has_value());
+  ASSERT_TRUE(b.refinement.has_value());
+  EXPECT_EQ(a.refinement->after_episode, b.refinement->after_episode);
+  EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
+  ASSERT_EQ(a.refinement->report.contributions.size(), b.refinement->report.contributions.size());
+  for (size_t k = 0; k < a.refinement->report.contributions.size(); ++k) {
+    EXPECT_EQ(a.refinement->report.contributions[k].mean_hits,
+              b.refinement->report.contributions[k].mean_hits);
   }
 }
 
@@ -140,9 +143,9 @@ TEST_F(Trial, AnotherAgentSeedGivesAnotherRun) {
   TrialSpec spec;
   spec.episodes = 2;
   spec.agent_seed = 8;
-  const auto a = Run(spec);
+  const auto a = Run(spec).episodes;
   spec.agent_seed = 9;
-  const auto b = Run(spec);
+  const auto b = Run(spec).episodes;
   ASSERT_EQ(a.size(), b.size());
   bool differs = false;
   for (size_t i = 0; i < a.size(); ++i) differs = differs || a[i].steps != b[i].steps;
@@ -166,11 +169,16 @@ TEST_F(Trial, EveryBaselineRunsAndReportsItsVariables) {
     spec.episodes = 2;
     int calls = 0;
     auto client = Connect();
-    auto records = RunTrial(client, spec, [&](const EpisodeRecord&) { ++calls; });
-    ASSERT_TRUE(records.ok()) << AgentKindName(c.kind) << ": " << records.status().message();
-    ASSERT_EQ(records->size(), 2u);
+    auto result = RunTrial(client, spec,
+                           [&](const EpisodeRecord&, const learning::RefinementReport* refinement) {
+                             ++calls;
+                             EXPECT_EQ(refinement, nullptr);
+                           });
+    ASSERT_TRUE(result.ok()) << AgentKindName(c.kind) << ": " << result.status().message();
+    ASSERT_EQ(result->episodes.size(), 2u);
+    EXPECT_FALSE(result->refinement.has_value());
     EXPECT_EQ(calls, 2);
-    for (const auto& r : *records) {
+    for (const auto& r : result->episodes) {
       EXPECT_EQ(r.variables, c.variables) << AgentKindName(c.kind);
       EXPECT_GT(r.steps, 0);
       EXPECT_EQ(r.episode_return, r.hits - (r.reached_cap ? 0 : 1));
@@ -198,7 +206,7 @@ TEST_F(Trial, LearnedWeightsAreSavedAndLoadedIntoTheNextTrial) {
   spec.kind = AgentKind::kQualDerived;
   spec.episodes = 2;
   spec.save_weights = path;
-  ASSERT_EQ(Run(spec).size(), 2u);
+  ASSERT_EQ(Run(spec).episodes.size(), 2u);
   learning::SarsaLambda saved(30);
   ASSERT_TRUE(saved.LoadWeights(path).ok());
   bool learned = false;  // y_l - y_p (variable 6) has features 18-20; nothing else is enabled
@@ -215,7 +223,7 @@ TEST_F(Trial, LearnedWeightsAreSavedAndLoadedIntoTheNextTrial) {
   EXPECT_TRUE(learned);
   spec.load_weights = path;
   spec.save_weights.clear();
-  EXPECT_EQ(Run(spec).size(), 2u);
+  EXPECT_EQ(Run(spec).episodes.size(), 2u);
   spec.kind = AgentKind::kTileDerived;
   auto client = Connect();
   EXPECT_EQ(RunTrial(client, spec).status().code(), p2p::StatusCode::kInvalidArgument);

@@ -1,4 +1,4 @@
-#include "agent/experiment/summary.h"
+#include "agent/analysis/summary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,10 +7,10 @@
 
 #include <fmt/format.h>
 
-#include "agent/experiment/statistics.h"
+#include "agent/analysis/statistics.h"
 #include "common/check.h"
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 constexpr double kSignificance = 0.05;
@@ -18,17 +18,18 @@ constexpr double kSignificance = 0.05;
 // Per trial of one agent: its rows by episode (index episode - 1).
 using TrialsOfAgent = std::map<int, std::vector<const TrialRow*>>;
 
-std::map<std::string, TrialsOfAgent> GroupRows(const ExperimentConfig& config,
+std::map<std::string, TrialsOfAgent> GroupRows(const SummarySpec& spec,
                                                const std::vector<TrialRow>& rows) {
   std::map<std::string, TrialsOfAgent> groups;
-  for (const Arm& arm : config.arms) groups[arm.name];
+  for (const SummaryAgent& agent : spec.agents) groups[agent.name];
   for (const TrialRow& row : rows) {
     auto it = groups.find(row.agent);
     P2P_CHECK_MSG(it != groups.end(), row.agent.c_str());
-    P2P_CHECK(row.episode >= 1 && row.episode <= config.episodes);
+    const int episode = row.record.episode;
+    P2P_CHECK(episode >= 1 && episode <= spec.episodes);
     auto& episodes = it->second[row.trial];
-    episodes.resize(static_cast<size_t>(config.episodes), nullptr);
-    episodes[static_cast<size_t>(row.episode - 1)] = &row;
+    episodes.resize(static_cast<size_t>(spec.episodes), nullptr);
+    episodes[static_cast<size_t>(episode - 1)] = &row;
   }
   for (const auto& [name, trials] : groups) {
     for (const auto& [trial, episodes] : trials) {
@@ -45,15 +46,10 @@ std::vector<double> WindowMeans(const TrialsOfAgent& trials, int first, int last
   std::vector<double> means;
   for (const auto& [trial, episodes] : trials) {
     double sum = 0;
-    for (int e = first; e <= last; ++e) sum += episodes[static_cast<size_t>(e - 1)]->hits;
+    for (int e = first; e <= last; ++e) sum += episodes[static_cast<size_t>(e - 1)]->record.hits;
     means.push_back(sum / (last - first + 1));
   }
   return means;
-}
-
-bool HasArm(const ExperimentConfig& config, const std::string& name) {
-  return std::any_of(config.arms.begin(), config.arms.end(),
-                     [&](const Arm& a) { return a.name == name; });
 }
 
 // JSON has no infinities: a degenerate test's infinite t is written as null.
@@ -61,62 +57,23 @@ nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 
 }  // namespace
 
-std::vector<Comparison> PaperComparisons(const ExperimentConfig& config) {
-  std::vector<std::pair<std::string, std::string>> pairs;
-  int first = 1;
-  switch (config.kind) {
-    case ExperimentKind::kFig5:
-      pairs = {{"full", "random"}, {"loi", "random"}, {"loo", "random"},
-               {"loi", "full"},    {"loo", "full"},   {"loi", "loo"}};
-      first = std::max(1, config.episodes - 9);
-      break;
-    case ExperimentKind::kFig6Loi:
-      for (const std::string best : {"y_r - y_p", "y_l - y_p"}) {
-        for (const Arm& arm : config.arms) {
-          if (arm.name != "y_r - y_p" && arm.name != "y_l - y_p") pairs.push_back({best, arm.name});
-        }
-      }
-      break;
-    case ExperimentKind::kFig6Tiles:
-      pairs = {{"qual-derived", "tile-derived"},
-               {"tile-derived", "tile-surface"},
-               {"qual-derived", "tile-surface"}};
-      break;
-  }
-  std::vector<Comparison> out;
-  for (const auto& [better, worse] : pairs) {
-    if (HasArm(config, better) && HasArm(config, worse)) {
-      out.push_back({better, worse, first, config.episodes});
-    }
-  }
-  // fig5 also over all episodes: the learning agents meet the step cap late in a trial, so
-  // the last episodes alone hide differences in how fast they learn.
-  if (first > 1) {
-    const size_t n = out.size();
-    for (size_t i = 0; i < n; ++i) out.push_back({out[i].better, out[i].worse, 1, config.episodes});
-  }
-  return out;
-}
-
-nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<TrialRow>& rows) {
-  const auto groups = GroupRows(config, rows);
-  const auto manifest = ManifestJson(config);
+nlohmann::json BuildSummary(const SummarySpec& spec, const std::vector<TrialRow>& rows) {
+  const auto groups = GroupRows(spec, rows);
 
   nlohmann::json agents = nlohmann::json::object();
   nlohmann::json order = nlohmann::json::array();
   std::map<int, bool> all_trials;
-  for (size_t a = 0; a < config.arms.size(); ++a) {
-    const Arm& arm = config.arms[a];
-    const TrialsOfAgent& trials = groups.at(arm.name);
-    order.push_back(arm.name);
+  for (const SummaryAgent& agent : spec.agents) {
+    const TrialsOfAgent& trials = groups.at(agent.name);
+    order.push_back(agent.name);
     nlohmann::json mean = nlohmann::json::array();
     nlohmann::json low = nlohmann::json::array();
     nlohmann::json high = nlohmann::json::array();
     std::vector<double> values;
-    for (int e = 1; e <= config.episodes; ++e) {
+    for (int e = 1; e <= spec.episodes; ++e) {
       values.clear();
       for (const auto& [trial, episodes] : trials) {
-        values.push_back(episodes[static_cast<size_t>(e - 1)]->hits);
+        values.push_back(episodes[static_cast<size_t>(e - 1)]->record.hits);
       }
       const SampleStats s = Describe(values);
       const Interval ci = MeanConfidenceInterval(s);
@@ -130,16 +87,16 @@ nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<Tr
     for (const auto& [trial, episodes] : trials) {
       all_trials[trial] = true;
       reaching_cap += std::any_of(episodes.begin(), episodes.end(),
-                                  [](const TrialRow* r) { return r->reached_cap; });
-      for (const TrialRow* r : episodes) steps += r->steps;
-      last_variables += static_cast<double>(episodes.back()->variables.size());
+                                  [](const TrialRow* r) { return r->record.reached_cap; });
+      for (const TrialRow* r : episodes) steps += r->record.steps;
+      last_variables += static_cast<double>(episodes.back()->record.variables.size());
     }
     const int n = static_cast<int>(trials.size());
-    const SampleStats overall = Describe(WindowMeans(trials, 1, config.episodes));
+    const SampleStats overall = Describe(WindowMeans(trials, 1, spec.episodes));
     const Interval overall_ci = MeanConfidenceInterval(overall);
-    agents[arm.name] = {
-        {"kind", manifest["agents"][a]["kind"]},
-        {"variable", arm.variable},
+    agents[agent.name] = {
+        {"kind", agent.kind},
+        {"variable", agent.variable},
         {"trials", n},
         {"mean_hits", mean},
         {"ci95_low", low},
@@ -147,13 +104,17 @@ nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<Tr
         {"mean_hits_all_episodes", overall.mean},
         {"ci95_all_episodes", {overall_ci.low, overall_ci.high}},
         {"trials_reaching_cap", reaching_cap},
-        {"mean_steps", n > 0 ? steps / (static_cast<double>(n) * config.episodes) : 0.0},
+        {"mean_steps", n > 0 ? steps / (static_cast<double>(n) * spec.episodes) : 0.0},
         {"mean_variables_last_episode", n > 0 ? last_variables / n : 0.0},
     };
   }
 
   nlohmann::json comparisons = nlohmann::json::array();
-  for (const Comparison& c : PaperComparisons(config)) {
+  for (const Comparison& c : spec.comparisons) {
+    P2P_CHECK_MSG(groups.contains(c.better) && groups.contains(c.worse),
+                  fmt::format("{} > {}: not agents of the summary", c.better, c.worse).c_str());
+    P2P_CHECK(c.first_episode >= 1 && c.first_episode <= c.last_episode &&
+              c.last_episode <= spec.episodes);
     const auto& better_trials = groups.at(c.better);
     const auto& worse_trials = groups.at(c.worse);
     const std::vector<double> better_means =
@@ -195,20 +156,20 @@ nlohmann::json BuildSummary(const ExperimentConfig& config, const std::vector<Tr
   }
 
   nlohmann::json summary = {
-      {"experiment", manifest["experiment"]},
-      {"trials", config.trials},
+      {"experiment", spec.experiment},
+      {"trials", spec.trials},
       {"trials_included", all_trials.size()},
-      {"episodes", config.episodes},
-      {"seed", config.seed},
-      {"seed_derivation", manifest["seed_derivation"]},
-      {"world_config", config.world_config},
-      {"world_overrides", manifest["world_overrides"]},
+      {"episodes", spec.episodes},
+      {"seed", spec.seed},
+      {"seed_derivation", spec.seed_derivation},
+      {"world_config", spec.world_config},
+      {"world_overrides", spec.world_overrides},
       {"agent_order", order},
       {"agents", agents},
       {"comparisons", comparisons},
   };
-  if (config.shard.count > 1) summary["shard"] = config.shard.ToString();
+  if (!spec.shard.empty()) summary["shard"] = spec.shard;
   return summary;
 }
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

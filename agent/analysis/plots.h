@@ -16,7 +16,7 @@
 
 #include "common/status.h"
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 
 // Draws the figures of `summary` into `out_dir`, running `gnuplot` (a program name looked up
 // on PATH, or a path). Returns the PNG paths; kUnavailable when gnuplot cannot be run or
@@ -25,4 +25,4 @@ p2p::Result<std::vector<std::filesystem::path>> WritePlots(const nlohmann::json&
                                                            const std::filesystem::path& out_dir,
                                                            const std::string& gnuplot = "gnuplot");
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

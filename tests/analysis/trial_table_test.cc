@@ -1,30 +1,30 @@
-#include "agent/experiment/trial_table.h"
+#include "agent/analysis/trial_table.h"
 
 #include <gtest/gtest.h>
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 TrialRow SampleRow() {
   TrialRow row;
   row.agent = "y_l - y_p";
   row.trial = 7;
-  row.episode = 3;
-  row.hits = 12;
-  row.steps = 1000;
-  row.episode_return = 0.1 + 0.2;  // not exactly representable in short decimal
-  row.reached_cap = true;
-  row.variables = {"d(x_p)", "y_l - y_p"};
   row.world_seed = 18446744073709551615ULL;
   row.agent_seed = 42;
+  row.record.episode = 3;
+  row.record.hits = 12;
+  row.record.steps = 1000;
+  row.record.episode_return = 0.1 + 0.2;  // not exactly representable in short decimal
+  row.record.reached_cap = true;
+  row.record.variables = {"d(x_p)", "y_l - y_p"};
   return row;
 }
 
 TEST(TrialTable, RowsRoundTripExactly) {
   TrialRow empty_vars = SampleRow();
-  empty_vars.variables.clear();
-  empty_vars.episode_return = -1;
-  empty_vars.reached_cap = false;
+  empty_vars.record.variables.clear();
+  empty_vars.record.episode_return = -1;
+  empty_vars.record.reached_cap = false;
   const std::vector<TrialRow> rows = {SampleRow(), empty_vars};
   const std::string csv = FormatCsv(rows);
   auto parsed = ParseCsv(csv);
@@ -58,4 +58,4 @@ TEST(TrialTable, BadLinesAreNamed) {
 }
 
 }  // namespace
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

@@ -14,21 +14,18 @@
 #include <string_view>
 #include <vector>
 
+#include "agent/core/episode_record.h"
 #include "common/status.h"
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 
+// One episode of one trial of one agent: the episode's record and where it came from.
 struct TrialRow {
-  std::string agent;  // the arm's name
-  int trial = 0;      // 0-based trial index
-  int episode = 0;    // 1-based
-  int hits = 0;
-  int steps = 0;
-  double episode_return = 0;
-  bool reached_cap = false;            // truncated at the step cap
-  std::vector<std::string> variables;  // variables in use during the episode
-  uint64_t world_seed = 0;
+  std::string agent;        // the agent's name in the experiment
+  int trial = 0;            // 0-based trial index
+  uint64_t world_seed = 0;  // the seeds trial `trial` ran with
   uint64_t agent_seed = 0;
+  EpisodeRecord record;  // record.episode is 1-based
 
   friend bool operator==(const TrialRow&, const TrialRow&) = default;
 };
@@ -44,4 +41,4 @@ std::string FormatCsv(const std::vector<TrialRow>& rows);
 // a missing final newline (a torn write), a wrong column count or an unparseable value.
 p2p::Result<std::vector<TrialRow>> ParseCsv(std::string_view text);
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

@@ -1,5 +1,5 @@
 # Mean hits per episode over all episodes, one bar per agent with its 95% confidence interval
-# (paper Fig. 6 left). Drawn by bootstrap::experiment::WritePlots, which writes the variables
+# (paper Fig. 6 left). Drawn by bootstrap::analysis::WritePlots, which writes the variables
 # below in front of this template:
 #   datafile   rows "position name mean ci95_low ci95_high", name double-quoted
 #   outfile    the PNG to write

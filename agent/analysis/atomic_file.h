@@ -9,7 +9,7 @@
 
 #include "common/status.h"
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 
 // Writes `content` to `path` atomically: to `path`.tmp first, fsync, rename over `path`, then
 // fsync the directory. kUnavailable naming the path and the OS error on failure.
@@ -18,4 +18,4 @@ p2p::Status WriteFileAtomically(const std::filesystem::path& path, std::string_v
 // The whole content of `path`; kNotFound when it does not exist, kUnavailable on a read error.
 p2p::Result<std::string> ReadFile(const std::filesystem::path& path);
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

@@ -1,5 +1,5 @@
 # Mean hits per episode, one curve per agent with its 95% confidence band (paper Fig. 5 and
-# Fig. 6 right). Drawn by bootstrap::experiment::WritePlots, which writes the variables
+# Fig. 6 right). Drawn by bootstrap::analysis::WritePlots, which writes the variables
 # below in front of this template:
 #   datafile   blocks of "episode mean ci95_low ci95_high", one block per agent, separated by
 #              two blank lines (gnuplot's index)

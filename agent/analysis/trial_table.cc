@@ -1,10 +1,10 @@
-#include "agent/experiment/trial_table.h"
+#include "agent/analysis/trial_table.h"
 
 #include <charconv>
 
 #include <fmt/format.h>
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 constexpr std::string_view kHeader =
@@ -75,9 +75,10 @@ bool ParseNumber(const std::string& text, T& out) {
 std::string CsvHeader() { return std::string(kHeader) + "\n"; }
 
 std::string FormatCsvRow(const TrialRow& row) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{}\n", Quote(row.agent), row.trial, row.episode,
-                     row.hits, row.steps, row.episode_return, row.reached_cap ? 1 : 0,
-                     Quote(Join(row.variables, ';')), row.world_seed, row.agent_seed);
+  const EpisodeRecord& r = row.record;
+  return fmt::format("{},{},{},{},{},{},{},{},{},{}\n", Quote(row.agent), row.trial, r.episode,
+                     r.hits, r.steps, r.episode_return, r.reached_cap ? 1 : 0,
+                     Quote(Join(r.variables, ';')), row.world_seed, row.agent_seed);
 }
 
 std::string FormatCsv(const std::vector<TrialRow>& rows) {
@@ -112,22 +113,23 @@ p2p::Result<std::vector<TrialRow>> ParseCsv(std::string_view text) {
       return bad(fmt::format("expected {} columns", kColumns));
     }
     TrialRow row;
+    EpisodeRecord& r = row.record;
     row.agent = fields[0];
     int cap = 0;
-    if (!ParseNumber(fields[1], row.trial) || !ParseNumber(fields[2], row.episode) ||
-        !ParseNumber(fields[3], row.hits) || !ParseNumber(fields[4], row.steps) ||
-        !ParseNumber(fields[5], row.episode_return) || !ParseNumber(fields[6], cap) ||
+    if (!ParseNumber(fields[1], row.trial) || !ParseNumber(fields[2], r.episode) ||
+        !ParseNumber(fields[3], r.hits) || !ParseNumber(fields[4], r.steps) ||
+        !ParseNumber(fields[5], r.episode_return) || !ParseNumber(fields[6], cap) ||
         (cap != 0 && cap != 1) || !ParseNumber(fields[8], row.world_seed) ||
         !ParseNumber(fields[9], row.agent_seed)) {
       return bad("a value does not parse");
     }
-    row.reached_cap = cap == 1;
+    r.reached_cap = cap == 1;
     const std::string& vars = fields[7];
     size_t start = 0;
     while (start < vars.size()) {
       const size_t semi = vars.find(';', start);
       const size_t end = semi == std::string::npos ? vars.size() : semi;
-      row.variables.push_back(vars.substr(start, end - start));
+      r.variables.push_back(vars.substr(start, end - start));
       start = end + 1;
     }
     rows.push_back(std::move(row));
@@ -136,4 +138,4 @@ p2p::Result<std::vector<TrialRow>> ParseCsv(std::string_view text) {
   return rows;
 }
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

@@ -1,4 +1,4 @@
-#include "agent/experiment/plots.h"
+#include "agent/analysis/plots.h"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -8,12 +8,12 @@
 
 #include <fmt/format.h>
 
-#include "agent/experiment/atomic_file.h"
-#include "agent/experiment/plot_scripts.h"
+#include "agent/analysis/atomic_file.h"
+#include "agent/analysis/plot_scripts.h"
 
 extern char** environ;
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 namespace fs = std::filesystem;
@@ -153,4 +153,4 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
   return pngs;
 }
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

@@ -9,7 +9,7 @@
 #include <optional>
 #include <span>
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 
 // Summary of a sample: size, mean and the unbiased sample variance (divisor n - 1; 0 when
 // n < 2).
@@ -63,4 +63,4 @@ std::optional<WelchResult> WelchTTest(const SampleStats& a, const SampleStats& b
 // differences is degenerate as in WelchTTest.
 std::optional<WelchResult> PairedTTest(std::span<const double> a, std::span<const double> b);
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

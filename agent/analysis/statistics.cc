@@ -1,4 +1,4 @@
-#include "agent/experiment/statistics.h"
+#include "agent/analysis/statistics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "common/check.h"
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 // Continued fraction of the incomplete beta (modified Lentz), valid for x < (a+1)/(a+b+2).
@@ -171,4 +171,4 @@ std::optional<WelchResult> PairedTTest(std::span<const double> a, std::span<cons
   return r;
 }
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

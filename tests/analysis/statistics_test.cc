@@ -1,11 +1,11 @@
-#include "agent/experiment/statistics.h"
+#include "agent/analysis/statistics.h"
 
 #include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 // Reference values are from closed forms (stated) or high-precision evaluation of the same
@@ -133,4 +133,4 @@ TEST(Statistics, PairedTTestOnHandComputedSamples) {
 }
 
 }  // namespace
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis

@@ -1,4 +1,4 @@
-#include "agent/experiment/atomic_file.h"
+#include "agent/analysis/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 
 #include <fmt/format.h>
 
-namespace bootstrap::experiment {
+namespace bootstrap::analysis {
 namespace {
 
 p2p::Status OsError(const std::string& what, const std::filesystem::path& path) {
@@ -64,4 +64,4 @@ p2p::Result<std::string> ReadFile(const std::filesystem::path& path) {
   return content.str();
 }
 
-}  // namespace bootstrap::experiment
+}  // namespace bootstrap::analysis
