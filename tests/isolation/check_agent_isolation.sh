@@ -1,34 +1,113 @@
 #!/usr/bin/env bash
-# The agent learns from pixels: its libraries must not reach the world or ground truth.
-# Usage: check_agent_isolation.sh SOURCE_DIR ARCHIVE...
-# Fails (exit 1) naming the offence when an agent library references a pong::world or
-# pong::server symbol, or an agent source includes a server header or asks for ground truth.
+# What the agent's libraries may reach, checked on their archives and sources.
+#
+# Usage:
+#   check_agent_isolation.sh world SOURCE_DIR ARCHIVE...
+#     The agent learns from pixels: fails when an agent library references a pong::world or
+#     pong::server symbol, or an agent source includes a server header or asks for ground truth.
+#   check_agent_isolation.sh analysis SOURCE_DIR ANALYSIS_ARCHIVE EXECUTABLE
+#     The analysis (agent/analysis) knows episode records, not how they were produced: fails
+#     when its archive references a ZeroMQ, protobuf (or generated pong.v1) or OpenCV symbol,
+#     when EXECUTABLE (linked with the analysis alone) needs libzmq, libprotobuf or OpenCV, or
+#     when an analysis source includes a header outside agent/analysis, agent/core and common
+#     (a client, server, proto, runtime, learning or perception header) or a ZeroMQ, protobuf or
+#     OpenCV one. agent/core, which the analysis includes, is held to agent/core and common.
+# Prints one line per check and 'N passed, N failed'; exits 1 when a check failed.
 set -euo pipefail
-src="$1"
-shift
-status=0
-for archive in "$@"; do
-  if nm -C --undefined-only "$archive" | grep -E "pong::(world|server)::" >/tmp/isolation.$$; then
-    echo "FAIL: $(basename "$archive") references the world/server:"
-    head -5 /tmp/isolation.$$
-    status=1
-  else
-    echo "ok: $(basename "$archive") references no pong::world or pong::server symbol"
-  fi
-done
-rm -f /tmp/isolation.$$
-agent_dirs=("$src/agent/perception" "$src/agent/learning" "$src/agent/runtime" "$src/agent/experiment")
-if grep -rnE '#include "server/' "${agent_dirs[@]}"; then
-  echo "FAIL: an agent library includes a server header"
-  status=1
-else
-  echo "ok: no agent library includes a server header"
-fi
-if grep -rn "GroundTruth" "${agent_dirs[@]}" "$src/agent/cli"; then
-  echo "FAIL: agent code mentions ground truth"
-  status=1
-else
-  echo "ok: no agent code asks for ground truth"
-fi
-if [ "$status" -eq 0 ]; then echo "$(( $# + 2 )) passed, 0 failed"; fi
-exit "$status"
+mode="$1"
+src="$2"
+shift 2
+passed=0
+failed=0
+pass() {
+  echo "ok: $1"
+  passed=$((passed + 1))
+}
+fail() {
+  echo "FAIL: $1"
+  failed=$((failed + 1))
+}
+hits=$(mktemp)
+trap 'rm -f "$hits"' EXIT
+
+# Quoted includes of the files under $1 (a folder) whose path does not start with one of
+# the allowed prefixes that follow.
+includes_outside() {
+  local dir="$1"
+  shift
+  local allowed
+  allowed=$(printf '%s|' "$@")
+  grep -rnE '^[[:space:]]*#[[:space:]]*include[[:space:]]*"' "$dir" |
+    grep -vE "#[[:space:]]*include[[:space:]]*\"(${allowed%|})" || true
+}
+
+case "$mode" in
+  world)
+    for archive in "$@"; do
+      if nm -C --undefined-only "$archive" | grep -E "pong::(world|server)::" >"$hits"; then
+        fail "$(basename "$archive") references the world/server:"
+        head -5 "$hits"
+      else
+        pass "$(basename "$archive") references no pong::world or pong::server symbol"
+      fi
+    done
+    agent_dirs=("$src/agent/core" "$src/agent/perception" "$src/agent/learning"
+      "$src/agent/runtime" "$src/agent/analysis" "$src/agent/experiment")
+    if grep -rnE '#include "server/' "${agent_dirs[@]}"; then
+      fail "an agent library includes a server header"
+    else
+      pass "no agent library includes a server header"
+    fi
+    if grep -rn "GroundTruth" "${agent_dirs[@]}" "$src/agent/cli"; then
+      fail "agent code mentions ground truth"
+    else
+      pass "no agent code asks for ground truth"
+    fi
+    ;;
+  analysis)
+    archive="$1"
+    executable="$2"
+    # Defined symbols count too: inline functions of a header (cppzmq, cv::Mat) are emitted
+    # into the archive as weak definitions.
+    transport='zmq_[a-z]|zmq::|google::protobuf::|pong::v1::|pong::client::|(^|[^[:alnum:]_])cv::'
+    if nm -C "$archive" | grep -E "$transport" >"$hits"; then
+      fail "$(basename "$archive") references ZeroMQ, protobuf or OpenCV:"
+      head -5 "$hits"
+    else
+      pass "$(basename "$archive") references no ZeroMQ, protobuf or OpenCV symbol"
+    fi
+    if readelf -d "$executable" | grep -E 'NEEDED.*(libzmq|libprotobuf|libopencv)' >"$hits"; then
+      fail "$(basename "$executable"), linked with the analysis alone, needs:"
+      cat "$hits"
+    else
+      pass "$(basename "$executable") needs neither libzmq, libprotobuf nor OpenCV"
+    fi
+    includes_outside "$src/agent/analysis" agent/analysis/ agent/core/ common/ >"$hits"
+    if [ -s "$hits" ]; then
+      fail "agent/analysis includes headers outside agent/analysis, agent/core and common:"
+      cat "$hits"
+    else
+      pass "agent/analysis includes only agent/analysis, agent/core and common headers"
+    fi
+    includes_outside "$src/agent/core" agent/core/ common/ >"$hits"
+    if [ -s "$hits" ]; then
+      fail "agent/core includes headers outside agent/core and common:"
+      cat "$hits"
+    else
+      pass "agent/core includes only agent/core and common headers"
+    fi
+    if grep -rnE '#[[:space:]]*include[[:space:]]*<(zmq|google/protobuf|opencv)' \
+      "$src/agent/analysis" "$src/agent/core" >"$hits"; then
+      fail "agent/analysis or agent/core includes a ZeroMQ, protobuf or OpenCV header:"
+      cat "$hits"
+    else
+      pass "agent/analysis and agent/core include no ZeroMQ, protobuf or OpenCV header"
+    fi
+    ;;
+  *)
+    echo "unknown mode '$mode': world or analysis" >&2
+    exit 2
+    ;;
+esac
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
