@@ -39,7 +39,7 @@ WorkerFactory RealWorkers(const cli::ServerPool& pool) {
   };
 }
 
-TEST(ExperimentEndToEnd, RealTrialsAreIndependentOfJobsAndShards) {
+TEST(EndToEnd, RealTrialsIgnoreJobsAndShards) {
   auto pool = cli::ServerPool::Open({});
   ASSERT_TRUE(pool.ok()) << pool.status().message();
   const fs::path root =

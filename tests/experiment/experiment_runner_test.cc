@@ -92,7 +92,7 @@ std::string Slurp(const fs::path& path) {
   return s.str();
 }
 
-class ExperimentRunnerTest : public ::testing::Test {
+class Runner : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -122,7 +122,7 @@ class ExperimentRunnerTest : public ::testing::Test {
   fs::path root_;
 };
 
-TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
+TEST_F(Runner, SummaryHasThePaperFields) {
   const ExperimentConfig config = SmallFig5();
   auto report = RunExperiment(config, Dir("run"), FakeWorkers(), Quiet());
   ASSERT_TRUE(report.ok()) << report.status().message();
@@ -187,7 +187,7 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
   EXPECT_EQ(comparisons[11]["claim"], "loi > loo (episodes 1-12)");
 }
 
-TEST_F(ExperimentRunnerTest, ResultDoesNotDependOnJobs) {
+TEST_F(Runner, ResultDoesNotDependOnJobs) {
   const ExperimentConfig config = SmallFig5(9, 5);
   RunReference(config, Dir("one"));
   auto report = RunExperiment(config, Dir("three"), FakeWorkers(), Quiet(3));
@@ -195,7 +195,7 @@ TEST_F(ExperimentRunnerTest, ResultDoesNotDependOnJobs) {
   ExpectSameResults(Dir("one"), Dir("three"));
 }
 
-TEST_F(ExperimentRunnerTest, FailedRunResumesToTheUninterruptedResult) {
+TEST_F(Runner, FailedRunResumesToTheSameResult) {
   const ExperimentConfig config = SmallFig5();
   RunReference(config, Dir("reference"));
 
@@ -231,7 +231,7 @@ TEST_F(ExperimentRunnerTest, FailedRunResumesToTheUninterruptedResult) {
   ExpectSameResults(Dir("reference"), Dir("resumed"));
 }
 
-TEST_F(ExperimentRunnerTest, KilledProcessResumesToTheUninterruptedResult) {
+TEST_F(Runner, KilledRunResumesToTheSameResult) {
   const ExperimentConfig config = SmallFig5(8, 6);
   RunReference(config, Dir("reference"));
 
@@ -276,7 +276,7 @@ TEST_F(ExperimentRunnerTest, KilledProcessResumesToTheUninterruptedResult) {
   ExpectSameResults(Dir("reference"), dir);
 }
 
-TEST_F(ExperimentRunnerTest, RestartWithOtherArgumentsIsRefused) {
+TEST_F(Runner, RestartWithOtherArgsIsRefused) {
   ExperimentConfig config = SmallFig5(4, 3);
   RunReference(config, Dir("run"));
   config.trials = 5;
@@ -289,7 +289,7 @@ TEST_F(ExperimentRunnerTest, RestartWithOtherArgumentsIsRefused) {
   EXPECT_NE(r.status().message().find("seed: 7 now"), std::string::npos);
 }
 
-TEST_F(ExperimentRunnerTest, CorruptUnitIsReportedNotSilentlyUsed) {
+TEST_F(Runner, CorruptUnitIsReported) {
   const ExperimentConfig config = SmallFig5(3, 4);
   RunReference(config, Dir("run"));
   const fs::path unit = Dir("run") / "units" / "trial-000001-agent-02.csv";
@@ -304,7 +304,7 @@ TEST_F(ExperimentRunnerTest, CorruptUnitIsReportedNotSilentlyUsed) {
       << r.status().message();
 }
 
-TEST_F(ExperimentRunnerTest, MergedShardsEqualOneUnshardedRun) {
+TEST_F(Runner, MergedShardsEqualOneRun) {
   const ExperimentConfig config = SmallFig5(7, 5);
   RunReference(config, Dir("whole"));
   std::vector<fs::path> shards;
@@ -331,7 +331,7 @@ TEST_F(ExperimentRunnerTest, MergedShardsEqualOneUnshardedRun) {
   EXPECT_NE(twice.status().message().find("given twice"), std::string::npos);
 }
 
-TEST_F(ExperimentRunnerTest, MergeRefusesShardsOfDifferentExperiments) {
+TEST_F(Runner, MergeRefusesOtherExperiments) {
   ExperimentConfig a = SmallFig5(4, 3);
   a.shard = {0, 2};
   ExperimentConfig b = a;
@@ -344,7 +344,7 @@ TEST_F(ExperimentRunnerTest, MergeRefusesShardsOfDifferentExperiments) {
   EXPECT_NE(r.status().message().find("other arguments"), std::string::npos);
 }
 
-TEST_F(ExperimentRunnerTest, TrialErrorsNameTheTrial) {
+TEST_F(Runner, TrialErrorsNameTheTrial) {
   const ExperimentConfig config = SmallFig5(2, 2);
   const WorkerFactory bad = [](int) -> p2p::Result<TrialFunction> {
     return TrialFunction(
@@ -360,7 +360,7 @@ TEST_F(ExperimentRunnerTest, TrialErrorsNameTheTrial) {
       << r.status().message();
 }
 
-TEST_F(ExperimentRunnerTest, MisnumberedEpisodesAreRefused) {
+TEST_F(Runner, MisnumberedEpisodesAreRefused) {
   const ExperimentConfig config = SmallFig5(2, 3);
   const WorkerFactory shuffled = [](int) -> p2p::Result<TrialFunction> {
     return TrialFunction(
@@ -378,7 +378,7 @@ TEST_F(ExperimentRunnerTest, MisnumberedEpisodesAreRefused) {
   EXPECT_TRUE(fs::is_empty(Dir("run") / "units"));
 }
 
-TEST_F(ExperimentRunnerTest, Fig6LoiAgentsAreTheVariables) {
+TEST_F(Runner, Fig6LoiAgentsAreTheVariables) {
   ExperimentConfig config =
       DefaultConfig(ExperimentKind::kFig6Loi, {"d(y_p)", "y_l - y_p", "y_r - y_p", "x_p - y_p"});
   config.trials = 4;
@@ -402,7 +402,7 @@ TEST_F(ExperimentRunnerTest, Fig6LoiAgentsAreTheVariables) {
   EXPECT_EQ(r->summary["comparisons"][0]["claim"], "y_r - y_p > d(y_p) (episodes 1-3)");
 }
 
-TEST_F(ExperimentRunnerTest, PlotsArePngsDrawnByGnuplot) {
+TEST_F(Runner, PlotsArePngsDrawnByGnuplot) {
   if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot is not installed";
   RunOptions options = Quiet();
   options.plots = true;
