@@ -1,8 +1,9 @@
 # bootstrap::analysis: what becomes of an experiment's trials: the trial table (trials.csv),
-# its statistics (summary.json: means, confidence intervals, Welch's and paired t-tests), the
-# figures (gnuplot) and crash-safe file output. It knows episode records (bootstrap::core) and
-# nothing of how they were produced: no runtime, client, learning or perception, so neither
-# ZeroMQ, protobuf nor OpenCV (tests/isolation checks this).
+# its statistics (summary.json: means, confidence intervals, Welch's and paired t-tests, with
+# Boost.Math's Student's t, header-only), the figures (gnuplot) and crash-safe file output. It
+# knows episode records (bootstrap::core) and nothing of how they were produced: no runtime,
+# client, learning or perception, so neither ZeroMQ, protobuf nor OpenCV (tests/isolation
+# checks this).
 
 # The gnuplot templates are compiled in, so the binary draws its figures from anywhere.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/plots/curves.gp P2P_CURVES_GP)
@@ -22,4 +23,4 @@ add_library(bootstrap::analysis ALIAS bootstrap_analysis)
 target_include_directories(bootstrap_analysis PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
 target_link_libraries(bootstrap_analysis
   PUBLIC bootstrap::core p2p::common nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt p2p::warnings)
+  PRIVATE Boost::headers fmt::fmt p2p::warnings)

@@ -1,9 +1,10 @@
 #pragma once
 
 // The statistics the experiments report (paper Fig. 5 and 6): sample mean and variance, 95%
-// confidence intervals of a mean with Student's t quantile, and Welch's unequal-variance
-// t-test with its p-values. The t distribution is computed here (regularized incomplete beta
-// by Lentz's continued fraction) so results are the same with every standard library.
+// confidence intervals of a mean with Student's t quantile, and Welch's unequal-variance and
+// the paired t-test with their p-values. Student's t distribution is Boost.Math's
+// (boost::math::students_t, default policy: evaluated in long double, errors throw), so the
+// printed digits are those of the Boost version built against (Debian 12: 1.74).
 // All functions are pure and thread-safe.
 
 #include <optional>
@@ -33,15 +34,11 @@ struct Interval {
 // {mean, mean} (no spread can be estimated).
 Interval MeanConfidenceInterval(const SampleStats& sample, double level = 0.95);
 
-// The regularized incomplete beta function I_x(a, b), a > 0, b > 0, 0 <= x <= 1.
-double RegularizedIncompleteBeta(double a, double b, double x);
-
 // The CDF of Student's t distribution with `df` > 0 degrees of freedom (df need not be an
 // integer, as Welch's test gives fractional df).
 double StudentTCdf(double t, double df);
 
 // The quantile (inverse CDF) of Student's t: the x with StudentTCdf(x, df) = p, 0 < p < 1.
-// Accurate to about 1e-12 relative.
 double StudentTQuantile(double p, double df);
 
 // Welch's t-test of sample a against sample b.

@@ -1,6 +1,7 @@
 #include "agent/analysis/statistics.h"
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -30,18 +31,6 @@ TEST(Statistics, DescribeOfOneValueHasNoSpread) {
   EXPECT_DOUBLE_EQ(ci.high, 3.5);
 }
 
-TEST(Statistics, IncompleteBetaMatchesClosedForms) {
-  // I_x(2,3) = sum_{j=2}^{4} C(4,j) x^j (1-x)^(4-j); at 1/2: 11/16.
-  EXPECT_NEAR(RegularizedIncompleteBeta(2, 3, 0.5), 0.6875, 1e-14);
-  // I_x(1,1) = x; I_x(1,b) = 1 - (1-x)^b.
-  EXPECT_NEAR(RegularizedIncompleteBeta(1, 1, 0.37), 0.37, 1e-14);
-  EXPECT_NEAR(RegularizedIncompleteBeta(1, 4, 0.3), 1 - 0.7 * 0.7 * 0.7 * 0.7, 1e-14);
-  EXPECT_NEAR(RegularizedIncompleteBeta(2.5, 0.5, 0.3), 0.0189271240719456535, 1e-14);
-  EXPECT_NEAR(RegularizedIncompleteBeta(30, 0.5, 0.9), 0.0122824484998527496, 1e-13);
-  EXPECT_EQ(RegularizedIncompleteBeta(3, 2, 0.0), 0.0);
-  EXPECT_EQ(RegularizedIncompleteBeta(3, 2, 1.0), 1.0);
-}
-
 TEST(Statistics, StudentTCdfMatchesKnownValues) {
   EXPECT_NEAR(StudentTCdf(1.0, 1), 0.75, 1e-14);  // Cauchy: 1/2 + atan(t)/pi
   // df = 2: 1/2 + t / (2 sqrt(2 + t^2)).
@@ -49,16 +38,22 @@ TEST(Statistics, StudentTCdfMatchesKnownValues) {
   EXPECT_NEAR(StudentTCdf(2.0, 5), 0.949030260585070822, 1e-13);
   EXPECT_NEAR(StudentTCdf(-1.5, 3.7), 0.106799084601006767, 1e-13);  // fractional df
   EXPECT_DOUBLE_EQ(StudentTCdf(0.0, 7), 0.5);
+  // Far in the tail the CDF keeps its relative accuracy: 1/2 - atan(1e8)/pi = 1/(pi 1e8).
+  EXPECT_NEAR(StudentTCdf(-1e8, 1) * 1e8, 1 / std::numbers::pi, 1e-12);
 }
 
 TEST(Statistics, StudentTQuantileMatchesTables) {
-  EXPECT_NEAR(StudentTQuantile(0.975, 1), 12.7062047361747046, 1e-9);
-  EXPECT_NEAR(StudentTQuantile(0.975, 2), 4.30265272974946385, 1e-10);
-  EXPECT_NEAR(StudentTQuantile(0.975, 4), 2.77644510519779436, 1e-11);
-  EXPECT_NEAR(StudentTQuantile(0.975, 10), 2.22813885198627475, 1e-11);
-  EXPECT_NEAR(StudentTQuantile(0.975, 30), 2.04227245630123831, 1e-11);
-  EXPECT_NEAR(StudentTQuantile(0.975, 199), 1.97195654425175383, 1e-11);
-  EXPECT_NEAR(StudentTQuantile(0.025, 10), -2.22813885198627475, 1e-11);
+  // To a few units in the last place: relative 1e-14.
+  const auto expect_quantile = [](double p, double df, double expected) {
+    EXPECT_NEAR(StudentTQuantile(p, df), expected, 1e-14 * std::fabs(expected)) << p << " " << df;
+  };
+  expect_quantile(0.975, 1, 12.7062047361747046);
+  expect_quantile(0.975, 2, 4.30265272974946385);
+  expect_quantile(0.975, 4, 2.77644510519779436);
+  expect_quantile(0.975, 10, 2.22813885198627475);
+  expect_quantile(0.975, 30, 2.04227245630123831);
+  expect_quantile(0.975, 199, 1.97195654425175383);
+  expect_quantile(0.025, 10, -2.22813885198627475);
 }
 
 TEST(Statistics, ConfidenceIntervalUsesTheTQuantile) {
