@@ -16,7 +16,6 @@
 #include <gtest/gtest.h>
 
 #include "agent/experiment/progress_bar.h"
-#include "agent/experiment/summary.h"
 #include "common/rng.h"
 
 namespace bootstrap::experiment {
@@ -24,14 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using runtime::AgentKind;
-using runtime::EpisodeRecord;
+using runtime::TrialResult;
 using runtime::TrialSpec;
 
 // A deterministic stand-in for runtime::RunTrial: a pure function of the spec. Agents differ
 // in skill (random < full < loo < loi) so the paper's comparisons have a known answer, and
 // hits grow with the episode like a learning curve.
-p2p::Result<std::vector<EpisodeRecord>> FakeTrial(const TrialSpec& spec,
-                                                  const runtime::EpisodeCallback& on_episode) {
+p2p::Result<TrialResult> FakeTrial(const TrialSpec& spec,
+                                   const runtime::EpisodeCallback& on_episode) {
   int skill = 0;
   switch (spec.kind) {
     case AgentKind::kRandom:
@@ -50,7 +49,7 @@ p2p::Result<std::vector<EpisodeRecord>> FakeTrial(const TrialSpec& spec,
       skill = 2;
   }
   p2p::Rng rng(spec.world_seed ^ (spec.agent_seed * 3) ^ static_cast<uint64_t>(skill));
-  std::vector<EpisodeRecord> records;
+  TrialResult result;
   for (int e = 1; e <= spec.episodes; ++e) {
     EpisodeRecord r;
     r.episode = e;
@@ -59,10 +58,10 @@ p2p::Result<std::vector<EpisodeRecord>> FakeTrial(const TrialSpec& spec,
     r.steps = r.reached_cap ? 1000 : 40 * (r.hits + 1);
     r.episode_return = r.hits - (r.reached_cap ? 0 : 1);
     r.variables = {"d(y_p)", "y_l - y_p"};
-    if (on_episode) on_episode(r);
-    records.push_back(r);
+    if (on_episode) on_episode(r, nullptr);
+    result.episodes.push_back(r);
   }
-  return records;
+  return result;
 }
 
 WorkerFactory FakeWorkers() {
@@ -93,7 +92,7 @@ std::string Slurp(const fs::path& path) {
   return s.str();
 }
 
-class ExperimentRunnerTest : public ::testing::Test {
+class Runner : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -123,7 +122,7 @@ class ExperimentRunnerTest : public ::testing::Test {
   fs::path root_;
 };
 
-TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
+TEST_F(Runner, SummaryHasThePaperFields) {
   const ExperimentConfig config = SmallFig5();
   auto report = RunExperiment(config, Dir("run"), FakeWorkers(), Quiet());
   ASSERT_TRUE(report.ok()) << report.status().message();
@@ -133,8 +132,8 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
     int64_t steps = 0;
     for (int k = 0; k < config.trials; ++k) {
       for (const Arm& arm : config.arms) {
-        const auto records = FakeTrial(MakeTrialSpec(config, arm, k), {});
-        for (const auto& r : *records) steps += r.steps;
+        const auto result = FakeTrial(MakeTrialSpec(config, arm, k), {});
+        for (const auto& r : result->episodes) steps += r.steps;
       }
     }
     return steps;
@@ -153,7 +152,7 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
   double sum = 0;
   int reaching_cap = 0;
   for (int k = 0; k < config.trials; ++k) {
-    const auto records = *FakeTrial(MakeTrialSpec(config, config.arms[1], k), {});
+    const auto records = FakeTrial(MakeTrialSpec(config, config.arms[1], k), {})->episodes;
     sum += records.back().hits;
     reaching_cap += std::any_of(records.begin(), records.end(),
                                 [](const EpisodeRecord& r) { return r.reached_cap; });
@@ -188,7 +187,7 @@ TEST_F(ExperimentRunnerTest, SummaryHasThePaperFields) {
   EXPECT_EQ(comparisons[11]["claim"], "loi > loo (episodes 1-12)");
 }
 
-TEST_F(ExperimentRunnerTest, ResultDoesNotDependOnJobs) {
+TEST_F(Runner, ResultDoesNotDependOnJobs) {
   const ExperimentConfig config = SmallFig5(9, 5);
   RunReference(config, Dir("one"));
   auto report = RunExperiment(config, Dir("three"), FakeWorkers(), Quiet(3));
@@ -196,7 +195,7 @@ TEST_F(ExperimentRunnerTest, ResultDoesNotDependOnJobs) {
   ExpectSameResults(Dir("one"), Dir("three"));
 }
 
-TEST_F(ExperimentRunnerTest, FailedRunResumesToTheUninterruptedResult) {
+TEST_F(Runner, FailedRunResumesToTheSameResult) {
   const ExperimentConfig config = SmallFig5();
   RunReference(config, Dir("reference"));
 
@@ -204,8 +203,7 @@ TEST_F(ExperimentRunnerTest, FailedRunResumesToTheUninterruptedResult) {
   std::atomic<int> calls{0};
   const WorkerFactory flaky = [&](int) -> p2p::Result<TrialFunction> {
     return TrialFunction(
-        [&](const TrialSpec& spec,
-            const runtime::EpisodeCallback& cb) -> p2p::Result<std::vector<EpisodeRecord>> {
+        [&](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           if (calls++ >= 10) return p2p::Unavailable("server unavailable at tcp://x");
           return FakeTrial(spec, cb);
         });
@@ -233,7 +231,7 @@ TEST_F(ExperimentRunnerTest, FailedRunResumesToTheUninterruptedResult) {
   ExpectSameResults(Dir("reference"), Dir("resumed"));
 }
 
-TEST_F(ExperimentRunnerTest, KilledProcessResumesToTheUninterruptedResult) {
+TEST_F(Runner, KilledRunResumesToTheSameResult) {
   const ExperimentConfig config = SmallFig5(8, 6);
   RunReference(config, Dir("reference"));
 
@@ -278,7 +276,7 @@ TEST_F(ExperimentRunnerTest, KilledProcessResumesToTheUninterruptedResult) {
   ExpectSameResults(Dir("reference"), dir);
 }
 
-TEST_F(ExperimentRunnerTest, RestartWithOtherArgumentsIsRefused) {
+TEST_F(Runner, RestartWithOtherArgsIsRefused) {
   ExperimentConfig config = SmallFig5(4, 3);
   RunReference(config, Dir("run"));
   config.trials = 5;
@@ -291,7 +289,7 @@ TEST_F(ExperimentRunnerTest, RestartWithOtherArgumentsIsRefused) {
   EXPECT_NE(r.status().message().find("seed: 7 now"), std::string::npos);
 }
 
-TEST_F(ExperimentRunnerTest, CorruptUnitIsReportedNotSilentlyUsed) {
+TEST_F(Runner, CorruptUnitIsReported) {
   const ExperimentConfig config = SmallFig5(3, 4);
   RunReference(config, Dir("run"));
   const fs::path unit = Dir("run") / "units" / "trial-000001-agent-02.csv";
@@ -306,7 +304,7 @@ TEST_F(ExperimentRunnerTest, CorruptUnitIsReportedNotSilentlyUsed) {
       << r.status().message();
 }
 
-TEST_F(ExperimentRunnerTest, MergedShardsEqualOneUnshardedRun) {
+TEST_F(Runner, MergedShardsEqualOneRun) {
   const ExperimentConfig config = SmallFig5(7, 5);
   RunReference(config, Dir("whole"));
   std::vector<fs::path> shards;
@@ -333,7 +331,7 @@ TEST_F(ExperimentRunnerTest, MergedShardsEqualOneUnshardedRun) {
   EXPECT_NE(twice.status().message().find("given twice"), std::string::npos);
 }
 
-TEST_F(ExperimentRunnerTest, MergeRefusesShardsOfDifferentExperiments) {
+TEST_F(Runner, MergeRefusesOtherExperiments) {
   ExperimentConfig a = SmallFig5(4, 3);
   a.shard = {0, 2};
   ExperimentConfig b = a;
@@ -346,12 +344,11 @@ TEST_F(ExperimentRunnerTest, MergeRefusesShardsOfDifferentExperiments) {
   EXPECT_NE(r.status().message().find("other arguments"), std::string::npos);
 }
 
-TEST_F(ExperimentRunnerTest, TrialErrorsNameTheTrial) {
+TEST_F(Runner, TrialErrorsNameTheTrial) {
   const ExperimentConfig config = SmallFig5(2, 2);
   const WorkerFactory bad = [](int) -> p2p::Result<TrialFunction> {
     return TrialFunction(
-        [](const TrialSpec& spec,
-           const runtime::EpisodeCallback& cb) -> p2p::Result<std::vector<EpisodeRecord>> {
+        [](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           if (spec.kind == AgentKind::kLeaveOneOut) return p2p::InvalidArgument("no such variable");
           return FakeTrial(spec, cb);
         });
@@ -363,7 +360,25 @@ TEST_F(ExperimentRunnerTest, TrialErrorsNameTheTrial) {
       << r.status().message();
 }
 
-TEST_F(ExperimentRunnerTest, Fig6LoiAgentsAreTheVariables) {
+TEST_F(Runner, MisnumberedEpisodesAreRefused) {
+  const ExperimentConfig config = SmallFig5(2, 3);
+  const WorkerFactory shuffled = [](int) -> p2p::Result<TrialFunction> {
+    return TrialFunction(
+        [](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
+          auto result = FakeTrial(spec, cb);
+          std::swap(result->episodes.front(), result->episodes.back());
+          return result;
+        });
+  };
+  auto r = RunExperiment(config, Dir("run"), shuffled, Quiet());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), p2p::StatusCode::kInternal);
+  EXPECT_NE(r.status().message().find("expected episodes 1 to 3 in order"), std::string::npos)
+      << r.status().message();
+  EXPECT_TRUE(fs::is_empty(Dir("run") / "units"));
+}
+
+TEST_F(Runner, Fig6LoiAgentsAreTheVariables) {
   ExperimentConfig config =
       DefaultConfig(ExperimentKind::kFig6Loi, {"d(y_p)", "y_l - y_p", "y_r - y_p", "x_p - y_p"});
   config.trials = 4;
@@ -387,7 +402,7 @@ TEST_F(ExperimentRunnerTest, Fig6LoiAgentsAreTheVariables) {
   EXPECT_EQ(r->summary["comparisons"][0]["claim"], "y_r - y_p > d(y_p) (episodes 1-3)");
 }
 
-TEST_F(ExperimentRunnerTest, PlotsArePngsDrawnByGnuplot) {
+TEST_F(Runner, PlotsArePngsDrawnByGnuplot) {
   if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot is not installed";
   RunOptions options = Quiet();
   options.plots = true;
