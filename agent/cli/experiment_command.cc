@@ -74,7 +74,7 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(const ServerPool& pool,
 // fig6-loi's agents are the derived variables (DERIV and DIFF, Table II) of whatever surface
 // variables perception discovers: one learning period on a probe world, seeded from the root
 // seed, finds them (a fraction of a second). --variables overrides this.
-p2p::Result<std::vector<std::string>> DiscoverDerivedVariables(
+p2p::Result<std::vector<learning::Variable>> DiscoverDerivedVariables(
     const ServerPool& pool, const pong::v1::WorldConfig& overrides, uint64_t seed) {
   auto client = pool.Connect(0, "bootstrap-agent experiment (variable discovery)");
   if (!client.ok()) return client.status();
@@ -85,7 +85,7 @@ p2p::Result<std::vector<std::string>> DiscoverDerivedVariables(
   auto perceiver = perception::LearnPerception(pixels, rng);
   (void)client->CloseWorld(spec->world_id());
   if (!perceiver.ok()) return perceiver.status();
-  return learning::DerivedVariables((*perceiver)->surface_variable_names()).names();
+  return learning::DerivedVariables((*perceiver)->surface_variable_names()).variables();
 }
 
 // Prints the agents' means and the paper's comparisons of a finished run.
@@ -121,7 +121,12 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   if (!shard.ok()) return Fail(shard.status());
   auto pool = ServerPool::Open(opts.servers);
   if (!pool.ok()) return Fail(pool.status());
-  std::vector<std::string> variables = opts.variables;
+  std::vector<learning::Variable> variables;
+  for (const std::string& text : opts.variables) {
+    auto variable = learning::ParseVariable(text);
+    if (!variable.ok()) return Fail(variable.status());
+    variables.push_back(std::move(variable).value());
+  }
   if (variables.empty() && *kind == experiment::ExperimentKind::kFig6Loi) {
     auto found = DiscoverDerivedVariables(*pool, {}, opts.seed);
     if (!found.ok()) return Fail(found.status());

@@ -76,11 +76,15 @@ int RunTrain(const TrainOptions& opts) {
   spec.episodes = opts.episodes;
   spec.world_seed = p2p::DeriveSeed(opts.seed, "world");
   spec.agent_seed = p2p::DeriveSeed(opts.seed, "agent");
-  spec.variable = opts.variable;
+  if (!opts.variable.empty()) {
+    auto variable = learning::ParseVariable(opts.variable);
+    if (!variable.ok()) return Fail("--variable: " + variable.status().message());
+    spec.variable = std::move(variable).value();
+  }
   spec.refinement.evaluation_episodes = opts.evaluation_episodes;
   spec.load_weights = opts.load_weights;
   spec.save_weights = opts.save_weights;
-  if (spec.kind == runtime::AgentKind::kSingleVariable && spec.variable.empty()) {
+  if (spec.kind == runtime::AgentKind::kSingleVariable && !spec.variable) {
     return Fail("--agent single needs --variable NAME, e.g. --variable \"y_l - y_p\"");
   }
 

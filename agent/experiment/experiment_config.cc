@@ -107,7 +107,7 @@ p2p::Status ExperimentConfig::Validate() const {
     if (!names.insert(arm.name).second) {
       return p2p::InvalidArgument(fmt::format("agent name '{}' is used twice", arm.name));
     }
-    if ((arm.kind == AgentKind::kSingleVariable) == arm.variable.empty()) {
+    if ((arm.kind == AgentKind::kSingleVariable) != arm.variable.has_value()) {
       return p2p::InvalidArgument(fmt::format(
           "agent '{}': a variable is given exactly for single-variable agents", arm.name));
     }
@@ -141,27 +141,29 @@ int DefaultEpisodes(ExperimentKind kind) {
   return 0;
 }
 
-std::vector<Arm> DefaultArms(ExperimentKind kind, const std::vector<std::string>& variables) {
+std::vector<Arm> DefaultArms(ExperimentKind kind,
+                             const std::vector<learning::Variable>& variables) {
   switch (kind) {
     case ExperimentKind::kFig5:
-      return {{"random", AgentKind::kRandom, ""},
-              {"full", AgentKind::kFull, ""},
-              {"loi", AgentKind::kLeaveOneIn, ""},
-              {"loo", AgentKind::kLeaveOneOut, ""}};
+      return {{"random", AgentKind::kRandom, {}},
+              {"full", AgentKind::kFull, {}},
+              {"loi", AgentKind::kLeaveOneIn, {}},
+              {"loo", AgentKind::kLeaveOneOut, {}}};
     case ExperimentKind::kFig6Tiles:
-      return {{"qual-derived", AgentKind::kQualDerived, ""},
-              {"tile-derived", AgentKind::kTileDerived, ""},
-              {"tile-surface", AgentKind::kTileSurface, ""}};
+      return {{"qual-derived", AgentKind::kQualDerived, {}},
+              {"tile-derived", AgentKind::kTileDerived, {}},
+              {"tile-surface", AgentKind::kTileSurface, {}}};
     case ExperimentKind::kFig6Loi: {
       std::vector<Arm> arms;
-      for (const auto& v : variables) arms.push_back({v, AgentKind::kSingleVariable, v});
+      for (const auto& v : variables) arms.push_back({v.Name(), AgentKind::kSingleVariable, v});
       return arms;
     }
   }
   return {};
 }
 
-ExperimentConfig DefaultConfig(ExperimentKind kind, const std::vector<std::string>& variables) {
+ExperimentConfig DefaultConfig(ExperimentKind kind,
+                               const std::vector<learning::Variable>& variables) {
   ExperimentConfig config;
   config.kind = kind;
   config.trials = DefaultTrials(kind);
@@ -192,7 +194,9 @@ runtime::TrialSpec MakeTrialSpec(const ExperimentConfig& config, const Arm& arm,
 nlohmann::json ManifestJson(const ExperimentConfig& config) {
   nlohmann::json arms = nlohmann::json::array();
   for (const Arm& arm : config.arms) {
-    arms.push_back({{"name", arm.name}, {"kind", KindTag(arm.kind)}, {"variable", arm.variable}});
+    arms.push_back({{"name", arm.name},
+                    {"kind", KindTag(arm.kind)},
+                    {"variable", arm.variable ? arm.variable->Name() : ""}});
   }
   std::string overrides;
   google::protobuf::util::JsonPrintOptions options;
@@ -227,8 +231,13 @@ p2p::Result<ExperimentConfig> ConfigFromManifest(const nlohmann::json& manifest)
     for (const auto& arm : manifest.at("agents")) {
       auto agent_kind = KindFromTag(arm.at("kind").get<std::string>());
       if (!agent_kind.ok()) return bad(agent_kind.status().message());
-      config.arms.push_back(
-          {arm.at("name").get<std::string>(), *agent_kind, arm.at("variable").get<std::string>()});
+      Arm parsed{arm.at("name").get<std::string>(), *agent_kind, std::nullopt};
+      if (const auto text = arm.at("variable").get<std::string>(); !text.empty()) {
+        auto variable = learning::ParseVariable(text);
+        if (!variable.ok()) return bad(variable.status().message());
+        parsed.variable = std::move(variable).value();
+      }
+      config.arms.push_back(std::move(parsed));
     }
     const auto parsed = google::protobuf::util::JsonStringToMessage(
         manifest.at("world_overrides").dump(), &config.world_overrides);

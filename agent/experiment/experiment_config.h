@@ -12,11 +12,13 @@
 // and all arms of trial k meet the same worlds (common random numbers for the comparisons).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "agent/learning/variable.h"
 #include "agent/runtime/trial.h"
 #include "common/status.h"
 
@@ -37,7 +39,7 @@ p2p::Result<ExperimentKind> ParseExperimentKind(const std::string& name);
 struct Arm {
   std::string name;                                     // e.g. "full", "y_l - y_p"
   runtime::AgentKind kind = runtime::AgentKind::kFull;  // what RunTrial runs
-  std::string variable;                                 // kSingleVariable only
+  std::optional<learning::Variable> variable;           // kSingleVariable only
 
   friend bool operator==(const Arm&, const Arm&) = default;
 };
@@ -81,10 +83,12 @@ int DefaultEpisodes(ExperimentKind kind);
 // The arms of an experiment. fig5: random, full, loi, loo. fig6-tiles: qual-derived,
 // tile-derived, tile-surface. fig6-loi: one kSingleVariable arm per entry of `variables`,
 // named after it (the derived variables' names come from perception; the caller passes them).
-std::vector<Arm> DefaultArms(ExperimentKind kind, const std::vector<std::string>& variables = {});
+std::vector<Arm> DefaultArms(ExperimentKind kind,
+                             const std::vector<learning::Variable>& variables = {});
 
 // A config with the defaults above for `kind`.
-ExperimentConfig DefaultConfig(ExperimentKind kind, const std::vector<std::string>& variables = {});
+ExperimentConfig DefaultConfig(ExperimentKind kind,
+                               const std::vector<learning::Variable>& variables = {});
 
 // The seeds of trial k under `root` (see the file comment).
 uint64_t TrialWorldSeed(uint64_t root, int trial);

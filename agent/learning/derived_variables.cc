@@ -14,12 +14,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 DerivedVariables::DerivedVariables(std::vector<std::string> surface_names)
     : surface_names_(std::move(surface_names)) {
   const size_t n = surface_names_.size();
-  for (const auto& s : surface_names_) names_.push_back("d(" + s + ")");
+  for (const auto& s : surface_names_) variables_.push_back(Variable::Deriv(s));
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = i + 1; j < n; ++j) {
-      names_.push_back(surface_names_[i] + " - " + surface_names_[j]);
+      variables_.push_back(Variable::Diff(surface_names_[i], surface_names_[j]));
     }
   }
+  for (const auto& v : variables_) names_.push_back(v.Name());
   previous_.assign(n, kNaN);
   values_.assign(names_.size(), kNaN);
 }

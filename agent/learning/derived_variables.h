@@ -38,7 +38,8 @@ class DerivedVariables {
   explicit DerivedVariables(std::vector<std::string> surface_names);
 
   const std::vector<std::string>& surface_names() const { return surface_names_; }
-  // Names of the derived variables, DERIV first then DIFF, aligned with values().
+  // The derived variables, DERIV first then DIFF, aligned with values(), and their names.
+  const std::vector<Variable>& variables() const { return variables_; }
   const std::vector<std::string>& names() const { return names_; }
   int size() const { return static_cast<int>(names_.size()); }
   // Index of the derived variable called `name`, or nullopt.
@@ -57,6 +58,7 @@ class DerivedVariables {
 
  private:
   std::vector<std::string> surface_names_;
+  std::vector<Variable> variables_;
   std::vector<std::string> names_;
   std::vector<double> previous_;  // last frame's surface values (NaN = none)
   std::vector<double> values_;

@@ -121,14 +121,8 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec&
     perceiver = std::move(learned).value();
   }
   learning::PerceivedWorld env(pixels, perceiver.get());
-  std::optional<learning::Variable> variable;
-  if (!spec.variable.empty()) {
-    auto parsed = learning::ParseVariable(spec.variable);
-    if (!parsed.ok()) return parsed.status();
-    variable = std::move(parsed).value();
-  }
   auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
-                         p2p::DeriveSeed(spec.agent_seed, "policy"), variable);
+                         p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
   if (!agent.ok()) return agent.status();
   auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(agent->get());
   P2P_CHECK_MSG(qualitative || !qualitative_kind, "qualitative kinds build QualitativeAgent");

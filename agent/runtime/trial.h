@@ -12,6 +12,7 @@
 
 #include "agent/core/episode_record.h"
 #include "agent/learning/refinement.h"
+#include "agent/learning/variable.h"
 #include "agent/perception/perception_config.h"
 #include "client/client.h"
 #include "common/status.h"
@@ -35,7 +36,9 @@ struct TrialSpec {
   int episodes = 30;
   uint64_t world_seed = 1;  // seeds the world (CreateWorld)
   uint64_t agent_seed = 1;  // seeds every stochastic part of the agent
-  std::string variable;     // kSingleVariable only: a derived variable's name, e.g. "y_l - y_p"
+  // kSingleVariable only: a derived variable, e.g. y_l - y_p (learning::ParseVariable reads
+  // it from text).
+  std::optional<learning::Variable> variable;
   pong::v1::WorldConfig world_overrides;  // unset fields = server defaults
   // kLeaveOneIn / kLeaveOneOut only: threshold (5 hits) and evaluation episodes per variable.
   learning::RefinementConfig refinement;

@@ -26,6 +26,13 @@ using runtime::AgentKind;
 using runtime::TrialResult;
 using runtime::TrialSpec;
 
+// Variables from their text, as the command line reads them.
+std::vector<learning::Variable> Variables(const std::vector<std::string>& texts) {
+  std::vector<learning::Variable> variables;
+  for (const auto& t : texts) variables.push_back(*learning::ParseVariable(t));
+  return variables;
+}
+
 // A deterministic stand-in for runtime::RunTrial: a pure function of the spec. Agents differ
 // in skill (random < full < loo < loi) so the paper's comparisons have a known answer, and
 // hits grow with the episode like a learning curve.
@@ -379,8 +386,8 @@ TEST_F(Runner, MisnumberedEpisodesAreRefused) {
 }
 
 TEST_F(Runner, Fig6LoiAgentsAreTheVariables) {
-  ExperimentConfig config =
-      DefaultConfig(ExperimentKind::kFig6Loi, {"d(y_p)", "y_l - y_p", "y_r - y_p", "x_p - y_p"});
+  ExperimentConfig config = DefaultConfig(
+      ExperimentKind::kFig6Loi, Variables({"d(y_p)", "y_l - y_p", "y_r - y_p", "x_p - y_p"}));
   config.trials = 4;
   config.episodes = 3;
   std::vector<std::string> seen;
@@ -389,7 +396,7 @@ TEST_F(Runner, Fig6LoiAgentsAreTheVariables) {
     return TrialFunction([&](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
       EXPECT_EQ(spec.kind, AgentKind::kSingleVariable);
       std::lock_guard lock(mu);
-      seen.push_back(spec.variable);
+      seen.push_back(spec.variable ? spec.variable->Name() : "");
       return FakeTrial(spec, cb);
     });
   };
@@ -410,7 +417,8 @@ TEST_F(Runner, PlotsArePngsDrawnByGnuplot) {
     ExperimentConfig config;
     std::vector<std::string> pngs;
   };
-  ExperimentConfig loi = DefaultConfig(ExperimentKind::kFig6Loi, {"y_l - y_p", "d(x_p)"});
+  ExperimentConfig loi =
+      DefaultConfig(ExperimentKind::kFig6Loi, Variables({"y_l - y_p", "d(x_p)"}));
   ExperimentConfig tiles = DefaultConfig(ExperimentKind::kFig6Tiles);
   for (auto* c : {&loi, &tiles}) {
     c->trials = 3;
@@ -476,7 +484,8 @@ TEST(ExperimentConfig, ShardAndKindParsing) {
 }
 
 TEST(ExperimentConfig, ManifestRoundTrips) {
-  ExperimentConfig config = DefaultConfig(ExperimentKind::kFig6Loi, {"y_l - y_p", "d(x_p)"});
+  ExperimentConfig config =
+      DefaultConfig(ExperimentKind::kFig6Loi, Variables({"y_l - y_p", "d(x_p)"}));
   config.world_overrides.set_pixel_noise(0.01);
   config.world_overrides.set_max_steps(500);
   const auto manifest = ManifestJson(config);

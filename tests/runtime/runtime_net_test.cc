@@ -190,7 +190,7 @@ TEST_F(Trial, AnUnknownVariableIsAnErrorAndTheWorldIsClosed) {
   auto client = Connect();
   TrialSpec spec;
   spec.kind = AgentKind::kSingleVariable;
-  spec.variable = "y_q - y_p";
+  spec.variable = learning::Variable::Diff("y_q", "y_p");
   auto records = RunTrial(client, spec);
   ASSERT_FALSE(records.ok());
   EXPECT_EQ(records.status().code(), p2p::StatusCode::kNotFound);
