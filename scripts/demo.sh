@@ -3,8 +3,11 @@
 # bootstrapping agent that connects to it over TCP and learns from pixels.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+echo "== Installing the Debian packages (scripts/install-deps.sh) =="
 scripts/install-deps.sh
+echo "== Building (scripts/build.sh) =="
 scripts/build.sh
+echo
 PORT="${PONG_PORT:-5555}"
 build/server/pong-server --bind "tcp://127.0.0.1:${PORT}" --stream "tcp://127.0.0.1:$((PORT + 1))" \
   --log-level warn &
