@@ -1,5 +1,5 @@
 // bootstrap-agent experiment fig5|fig6-loi|fig6-tiles and bootstrap-agent merge: the paper's
-// evaluation (SPEC section 4) over runtime::RunTrial, one client per worker thread, the
+// evaluation (docs/experiments.md) over runtime::RunTrial, one client per worker thread, the
 // workers spread over the --server endpoints (worker w uses server w mod n; none = the
 // embedded server). The scheduling, seeding and persistence are in agent/experiment, the
 // statistics and plots in agent/analysis; this file only wires them to the command line and

@@ -1,7 +1,7 @@
 #pragma once
 
 // Perceiver: the agent's whole perception, from binary frames to surface variables
-// (paper section II.A, SPEC section 3 steps 1-3). It knows nothing of the world's rules:
+// (paper section II.A; docs/agent.md). It knows nothing of the world's rules:
 // it learns a static-world model, finds connected components of active pixels, tracks them,
 // splits each tracked object's percepts into static and dynamic ones, and exposes the dynamic
 // percepts of the persistent objects as named surface variables in a stable order.

@@ -1,4 +1,4 @@
-# bootstrap::experiment: running the paper's evaluation (SPEC section 4): the experiment's
+# bootstrap::experiment: running the paper's evaluation (docs/experiments.md): the experiment's
 # config and manifest, its trial specs and seeds, scheduling over worker threads, resumption,
 # sharding and merging, and the progress bar. What becomes of the trials (trials.csv,
 # summary.json, plots) is bootstrap::analysis. The trial runner is injected (the CLI wires

@@ -1,6 +1,6 @@
 #pragma once
 
-// ExperimentConfig: what one experiment run is (SPEC section 4): which figure, how many
+// ExperimentConfig: what one experiment run is (docs/experiments.md): which figure, how many
 // trials of how many episodes, the root seed, the agents ("arms") compared, the world and the
 // shard of the trials this process runs. Everything that decides the results is recorded in
 // the run's manifest (ManifestJson), so a resumed or merged run can check it continues the

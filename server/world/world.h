@@ -1,6 +1,6 @@
 #pragma once
 
-// The Pong world (SPEC section 1): pure simulation, no I/O, no transport.
+// The Pong world (docs/world.md): pure simulation, no I/O, no transport.
 //
 // A World pairs an immutable WorldConfig with a copyable WorldState (positions, velocities,
 // counters and both RNG streams); cloning a world is a plain copy. The same config, seed and

@@ -1,7 +1,8 @@
 #pragma once
 
-// WorldConfig: the immutable definition of a Pong world (SPEC section 1). Every field has the
-// SPEC default; Validate() is called once, by World::Create, and names the first bad field.
+// WorldConfig: the immutable definition of a Pong world (docs/world.md, "Configuration"). Every
+// field has its documented default; Validate() is called once, by World::Create, and names the
+// first bad field.
 
 #include <cstdint>
 #include <string>

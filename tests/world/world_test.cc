@@ -1,4 +1,4 @@
-// Unit tests of the Pong world (SPEC section 1): physics, rendering, config validation,
+// Unit tests of the Pong world (docs/world.md): physics, rendering, config validation,
 // determinism, noise, options, and the golden hash that pins the world's behaviour.
 
 #include "server/world/world.h"
@@ -364,7 +364,8 @@ TEST(WorldRender, ResetFrameHasExactlyTheExpectedPixels) {
   ASSERT_EQ(frame.width(), 300);
   ASSERT_EQ(frame.height(), 200);
   ASSERT_EQ(frame.bytes().size(), 7500u);
-  // Written out literally rather than from the config: the SPEC's pixel positions.
+  // Written out literally rather than from the config: the documented pixel positions
+  // (docs/world.md).
   size_t expected_on = 0;
   for (int y = 0; y < 200; ++y) {
     for (int x = 0; x < 300; ++x) {
@@ -771,7 +772,7 @@ TEST(WorldOptions, SmallestWorldRendersAndPlays) {
 // ---------------------------------------------------------------------------------------------
 // Config validation.
 
-TEST(WorldConfigValidation, DefaultsAreTheSpec) {
+TEST(WorldConfigValidation, DefaultsAreTheDocumentedOnes) {
   const WorldConfig c;
   EXPECT_TRUE(c.Validate().ok());
   EXPECT_EQ(c.width, 300);
