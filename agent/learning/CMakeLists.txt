@@ -15,4 +15,6 @@ add_library(bootstrap_learning
   tile_coder.cc
   tile_coding_agent.cc)
 add_library(bootstrap::learning ALIAS bootstrap_learning)
-target_link_libraries(bootstrap_learning PUBLIC bootstrap::core p2p::common PRIVATE p2p::warnings)
+# Eigen is PUBLIC: sarsa_lambda.h holds the weights and traces as Eigen arrays.
+target_link_libraries(bootstrap_learning PUBLIC bootstrap::core p2p::common Eigen3::Eigen
+                      PRIVATE p2p::warnings)

@@ -1,5 +1,6 @@
 #include "agent/learning/sarsa_lambda.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -23,41 +24,44 @@ p2p::Status SarsaConfig::Validate() const {
 SarsaLambda::SarsaLambda(int num_features, SarsaConfig config)
     : num_features_(num_features),
       config_(config),
-      weights_(static_cast<size_t>(num_features) * kNumActions, 0.0),
-      traces_(weights_.size(), 0.0),
-      touched_(weights_.size(), 0),
-      is_touched_(weights_.size(), 0),
+      weights_(FeatureActionArray::Zero(num_features, kNumActions)),
+      traces_(FeatureActionArray::Zero(num_features, kNumActions)),
+      traced_rows_(num_features),
+      is_traced_(static_cast<size_t>(num_features), 0),
       current_(num_features) {
   P2P_CHECK(num_features > 0);
   P2P_CHECK(config_.Validate().ok());
 }
 
-size_t SarsaLambda::Index(int feature, Action a) const {
+Eigen::Index SarsaLambda::Row(int feature) const {
   P2P_CHECK(feature >= 0 && feature < num_features_);
-  return static_cast<size_t>(feature) * kNumActions + static_cast<size_t>(ActionIndex(a));
+  return feature;
 }
 
 void SarsaLambda::ResetWeights() {
-  std::fill(weights_.begin(), weights_.end(), 0.0);
-  std::fill(traces_.begin(), traces_.end(), 0.0);
-  std::fill(is_touched_.begin(), is_touched_.end(), 0);
-  num_touched_ = 0;
+  weights_.setZero();
+  traces_.setZero();
+  std::fill(is_traced_.begin(), is_traced_.end(), 0);
+  num_traced_ = 0;
 }
 
-double SarsaLambda::Value(const ActiveFeatures& s, Action a) const {
+// current_ came in through Values(), which CHECKed its indices; here and in AccumulateTraces
+// they index unchecked.
+double SarsaLambda::CurrentValue() const {
+  const int b = ActionIndex(action_);
   double q = 0;
-  for (int i : s.indices()) q += weights_[Index(i, a)];
+  for (int i : current_.indices()) q += weights_(i, b);
   return q;
 }
 
 ActionValues SarsaLambda::Values(const ActiveFeatures& s) const {
   ActionValues q{};
-  for (int b = 0; b < kNumActions; ++b) q[static_cast<size_t>(b)] = Value(s, ActionFromIndex(b));
+  Eigen::Map<Eigen::Array<double, 1, kNumActions>> sum(q.data());
+  for (int i : s.indices()) sum += weights_.row(Row(i));
   return q;
 }
 
-Action SarsaLambda::GreedyAction(const ActiveFeatures& s, p2p::Rng& rng) const {
-  const ActionValues q = Values(s);
+Action SarsaLambda::Greedy(const ActionValues& q, p2p::Rng& rng) const {
   double best = q[0];
   for (double v : q) best = v > best ? v : best;
   int ties[kNumActions];
@@ -69,25 +73,28 @@ Action SarsaLambda::GreedyAction(const ActiveFeatures& s, p2p::Rng& rng) const {
   return ActionFromIndex(ties[rng.UniformInt(static_cast<uint64_t>(num_ties))]);
 }
 
+Action SarsaLambda::GreedyAction(const ActiveFeatures& s, p2p::Rng& rng) const {
+  return Greedy(Values(s), rng);
+}
+
 Action SarsaLambda::BeginEpisode(const ActiveFeatures& s, p2p::Rng& rng) {
-  for (int k = 0; k < num_touched_; ++k) {
-    const auto idx = static_cast<size_t>(touched_[static_cast<size_t>(k)]);
-    traces_[idx] = 0;
-    is_touched_[idx] = 0;
+  for (int i : traced_rows_.head(num_traced_)) {
+    traces_.row(i).setZero();
+    is_traced_[static_cast<size_t>(i)] = 0;
   }
-  num_touched_ = 0;
+  num_traced_ = 0;
   current_.CopyFrom(s);
   action_ = GreedyAction(s, rng);
   return action_;
 }
 
 void SarsaLambda::AccumulateTraces() {
+  const int b = ActionIndex(action_);
   for (int i : current_.indices()) {
-    const size_t idx = Index(i, action_);
-    traces_[idx] += 1;
-    if (!is_touched_[idx]) {
-      is_touched_[idx] = 1;
-      touched_[static_cast<size_t>(num_touched_++)] = static_cast<int>(idx);
+    traces_(i, b) += 1;
+    if (!is_traced_[static_cast<size_t>(i)]) {
+      is_traced_[static_cast<size_t>(i)] = 1;
+      traced_rows_[num_traced_++] = i;
     }
   }
 }
@@ -95,18 +102,18 @@ void SarsaLambda::AccumulateTraces() {
 void SarsaLambda::Update(double delta) {
   const double step = config_.alpha * delta;
   const double decay = config_.gamma * config_.lambda;
-  for (int k = 0; k < num_touched_; ++k) {
-    const auto idx = static_cast<size_t>(touched_[static_cast<size_t>(k)]);
-    weights_[idx] += step * traces_[idx];
-    traces_[idx] *= decay;
+  for (int i : traced_rows_.head(num_traced_)) {
+    weights_.row(i) += step * traces_.row(i);
+    traces_.row(i) *= decay;
   }
 }
 
 Action SarsaLambda::Step(double reward, const ActiveFeatures& next, p2p::Rng& rng) {
   AccumulateTraces();
-  double delta = reward - Value(current_, action_);
-  const Action next_action = GreedyAction(next, rng);
-  delta += config_.gamma * Value(next, next_action);
+  double delta = reward - CurrentValue();
+  const ActionValues next_values = Values(next);
+  const Action next_action = Greedy(next_values, rng);
+  delta += config_.gamma * next_values[static_cast<size_t>(ActionIndex(next_action))];
   Update(delta);
   current_.CopyFrom(next);
   action_ = next_action;
@@ -115,7 +122,7 @@ Action SarsaLambda::Step(double reward, const ActiveFeatures& next, p2p::Rng& rn
 
 void SarsaLambda::Terminate(double reward) {
   AccumulateTraces();
-  Update(reward - Value(current_, action_));
+  Update(reward - CurrentValue());
 }
 
 void SarsaLambda::Truncate(double reward, const ActiveFeatures& last, p2p::Rng& rng) {
@@ -145,7 +152,7 @@ p2p::Status SarsaLambda::SaveWeights(const std::string& path) const {
   char buf[32];
   for (int f = 0; f < num_features_; ++f) {
     for (int b = 0; b < kNumActions; ++b) {
-      std::snprintf(buf, sizeof(buf), "%.17g", weights_[Index(f, ActionFromIndex(b))]);
+      std::snprintf(buf, sizeof(buf), "%.17g", weights_(f, b));
       out << buf << (b + 1 < kNumActions ? " " : "\n");
     }
   }
@@ -182,13 +189,13 @@ p2p::Status SarsaLambda::LoadWeights(const std::string& path) {
     return p2p::InvalidArgument("weights file '" + path + "' has " + std::to_string(features) +
                                 " features, this learner has " + std::to_string(num_features_));
   }
-  std::vector<double> loaded(weights_.size());
+  FeatureActionArray loaded(features, kNumActions);
   for (int f = 0; f < features; ++f) {
     const int line_no = f + 3;
     if (!std::getline(in, line)) return data_loss(line_no, "file ends early");
     std::istringstream row(line);
     for (int b = 0; b < kNumActions; ++b) {
-      if (!(row >> loaded[static_cast<size_t>(f) * kNumActions + static_cast<size_t>(b)])) {
+      if (!(row >> loaded(f, b))) {
         return data_loss(line_no, "expected " + std::to_string(kNumActions) + " numbers");
       }
     }

@@ -21,13 +21,24 @@
 // - Greedy action selection with seeded random tie-breaking: the Rng is drawn only when two
 //   or more actions share the maximum exactly, so a run is a function of the seed.
 //
-// Allocation-free per step: the trace updates touch only the (feature, action) pairs whose
-// trace is non-zero this episode, kept in a list sized once (exact, not an approximation).
-// Not thread-safe.
+// Storage: theta and e are Eigen arrays of num_features rows x 3 action columns (up, down,
+// steady), row-major, so one feature's three weights are contiguous:
+// - Q(s, .) adds the rows of the active features one after another, in the order of `s`,
+//   each elementwise over the actions: every Q(s, b) is summed in feature order, a fixed
+//   order, never a reordering reduction.
+// - The update runs over the traced rows only (the features with a trace this episode, kept
+//   in a list sized once), one row expression each, weights and traces in one pass:
+//   theta(i, :) += alpha * delta * e(i, :), then e(i, :) *= gamma * lambda. The entries of a
+//   traced row whose action was never taken have e = 0 and get + alpha * delta * 0, which
+//   leaves them unchanged while delta is finite (only a weight set to -0 would become +0).
+// Allocation-free per step: the arrays are sized at construction and every per-step
+// expression works in place or on fixed-size rows. Not thread-safe.
 
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "agent/core/action.h"
 #include "agent/learning/active_features.h"
@@ -53,9 +64,10 @@ class SarsaLambda {
   int num_features() const { return num_features_; }
   const SarsaConfig& config() const { return config_; }
 
-  double weight(int feature, Action a) const { return weights_[Index(feature, a)]; }
-  void set_weight(int feature, Action a, double w) { weights_[Index(feature, a)] = w; }
-  double trace(int feature, Action a) const { return traces_[Index(feature, a)]; }
+  // theta(feature, a) and e(feature, a); `feature` in [0, num_features()) (CHECKed).
+  double weight(int feature, Action a) const { return weights_(Row(feature), ActionIndex(a)); }
+  void set_weight(int feature, Action a, double w) { weights_(Row(feature), ActionIndex(a)) = w; }
+  double trace(int feature, Action a) const { return traces_(Row(feature), ActionIndex(a)); }
   // Sets every weight to 0 (and clears the traces).
   void ResetWeights();
 
@@ -90,18 +102,25 @@ class SarsaLambda {
   p2p::Status LoadWeights(const std::string& path);
 
  private:
-  size_t Index(int feature, Action a) const;
+  // One row per feature, one column per action (ActionIndex order).
+  using FeatureActionArray = Eigen::Array<double, Eigen::Dynamic, kNumActions, Eigen::RowMajor>;
+
+  // `feature` as a row index, CHECKed to be in range.
+  Eigen::Index Row(int feature) const;
+  // argmax_b q[b], ties broken uniformly at random with `rng` (drawn only on a tie).
+  Action Greedy(const ActionValues& q, p2p::Rng& rng) const;
   void AccumulateTraces();
   void Update(double delta);
-  double Value(const ActiveFeatures& s, Action a) const;
+  // Q(s, a) of the current state and action.
+  double CurrentValue() const;
 
   int num_features_;
   SarsaConfig config_;
-  std::vector<double> weights_;  // [feature * kNumActions + action]
-  std::vector<double> traces_;   // same layout
-  std::vector<int> touched_;     // indices with a non-zero trace this episode
-  std::vector<unsigned char> is_touched_;
-  int num_touched_ = 0;
+  FeatureActionArray weights_;  // theta
+  FeatureActionArray traces_;   // e
+  Eigen::ArrayXi traced_rows_;  // [0, num_traced_): the features with a trace this episode
+  std::vector<unsigned char> is_traced_;  // per feature: is it in traced_rows_?
+  int num_traced_ = 0;
   ActiveFeatures current_;           // F_s of the current state
   Action action_ = Action::kSteady;  // the action being taken in it
 };

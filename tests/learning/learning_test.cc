@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <set>
@@ -231,6 +232,21 @@ TEST(SarsaLambda, GreedyTiesAreBrokenBySeededRandomness) {
   for (int i = 0; i < 20; ++i) EXPECT_EQ(biased.GreedyAction(Features({1}), rng), Action::kSteady);
 }
 
+TEST(SarsaLambda, ActionValuesAddTheActiveFeaturesInTheirOrder) {
+  // Floating-point addition is not associative: a run is reproducible only if every Q(s, b)
+  // adds its weights in one fixed order, that of the active features.
+  SarsaLambda sarsa(3);
+  sarsa.set_weight(0, Action::kDown, 1e16);
+  sarsa.set_weight(1, Action::kDown, 1.0);
+  sarsa.set_weight(2, Action::kDown, -1e16);
+  sarsa.set_weight(1, Action::kSteady, 0.5);
+  const ActionValues q012 = sarsa.Values(Features({0, 1, 2}));
+  EXPECT_EQ(q012[ActionIndex(Action::kDown)], (1e16 + 1.0) + -1e16);  // 1e16 + 1 rounds to 1e16
+  EXPECT_EQ(q012[ActionIndex(Action::kSteady)], 0.5);
+  EXPECT_EQ(q012[ActionIndex(Action::kUp)], 0.0);
+  EXPECT_EQ(sarsa.Values(Features({0, 2, 1}))[ActionIndex(Action::kDown)], (1e16 + -1e16) + 1.0);
+}
+
 class WeightsFile : public ::testing::Test {
  protected:
   std::string path_ = ::testing::TempDir() + "learning_test_weights.txt";
@@ -250,6 +266,20 @@ TEST_F(WeightsFile, RoundTripsExactly) {
       EXPECT_EQ(a.weight(f, ActionFromIndex(k)), b.weight(f, ActionFromIndex(k)));
     }
   }
+}
+
+TEST_F(WeightsFile, IsTheDocumentedTextOneLinePerFeature) {
+  SarsaLambda a(2);
+  a.set_weight(0, Action::kUp, 0.1);
+  a.set_weight(1, Action::kSteady, -1.0 / 3.0);
+  ASSERT_TRUE(a.SaveWeights(path_).ok());
+  std::ifstream in(path_);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text,
+            "p2p-sarsa-lambda-weights v1\n"
+            "features 2 actions 3\n"
+            "0.10000000000000001 0 0\n"
+            "0 0 -0.33333333333333331\n");
 }
 
 TEST_F(WeightsFile, BadFilesGiveClearErrorsAndLeaveTheWeights) {
