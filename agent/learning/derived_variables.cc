@@ -25,16 +25,11 @@ DerivedVariables::DerivedVariables(std::vector<std::string> surface_names)
   values_.assign(names_.size(), kNaN);
 }
 
-std::optional<int> DerivedVariables::Find(std::string_view name) const {
-  for (size_t i = 0; i < names_.size(); ++i) {
-    if (names_[i] == name) return static_cast<int>(i);
+std::optional<int> DerivedVariables::Find(const Variable& variable) const {
+  for (size_t i = 0; i < variables_.size(); ++i) {
+    if (variables_[i] == variable) return static_cast<int>(i);
   }
   return std::nullopt;
-}
-
-std::optional<int> DerivedVariables::Find(const Variable& variable) const {
-  if (!variable.derived()) return std::nullopt;
-  return Find(variable.Name());
 }
 
 void DerivedVariables::BeginEpisode() {

@@ -24,7 +24,6 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "agent/learning/variable.h"
@@ -42,8 +41,6 @@ class DerivedVariables {
   const std::vector<Variable>& variables() const { return variables_; }
   const std::vector<std::string>& names() const { return names_; }
   int size() const { return static_cast<int>(names_.size()); }
-  // Index of the derived variable called `name`, or nullopt.
-  std::optional<int> Find(std::string_view name) const;
   // Index of `variable` among the derived variables, or nullopt (also for a surface one).
   std::optional<int> Find(const Variable& variable) const;
 

@@ -23,38 +23,39 @@ TileCoderConfig CoderConfig(const TileCodingAgentConfig& config, size_t num_inpu
 }  // namespace
 
 p2p::Result<std::unique_ptr<TileCodingAgent>> TileCodingAgent::Create(
-    std::vector<std::string> surface_names, std::vector<std::string> inputs, uint64_t seed,
+    std::vector<std::string> surface_names, const std::vector<Variable>& inputs, uint64_t seed,
     const TileCodingAgentConfig& config) {
   if (auto s = config.sarsa.Validate(); !s.ok()) return s;
   if (auto s = CoderConfig(config, inputs.size()).Validate(); !s.ok()) return s;
   const DerivedVariables derived(surface_names);
   std::vector<Source> sources;
-  for (const auto& name : inputs) {
+  std::vector<std::string> names;
+  for (const Variable& input : inputs) {
     Source source;
     bool found = false;
-    for (size_t i = 0; i < surface_names.size() && !found; ++i) {
-      if (surface_names[i] == name) {
-        source = {false, static_cast<int>(i)};
-        found = true;
+    if (!input.derived()) {
+      for (size_t i = 0; i < surface_names.size() && !found; ++i) {
+        if (surface_names[i] == input.first) {
+          source = {false, static_cast<int>(i)};
+          found = true;
+        }
       }
-    }
-    if (!found) {
-      if (const auto d = derived.Find(name)) {
-        source = {true, *d};
-        found = true;
-      }
+    } else if (const auto d = derived.Find(input)) {
+      source = {true, *d};
+      found = true;
     }
     if (!found) {
       std::string known;
       for (const auto& n : surface_names) known += (known.empty() ? "" : ", ") + n;
       for (const auto& n : derived.names()) known += ", " + n;
-      return p2p::NotFound("tile coding input '" + name +
+      return p2p::NotFound("tile coding input '" + input.Name() +
                            "' is neither a surface nor a derived variable (known: " + known + ")");
     }
     sources.push_back(source);
+    names.push_back(input.Name());
   }
   return std::unique_ptr<TileCodingAgent>(new TileCodingAgent(
-      std::move(surface_names), std::move(inputs), std::move(sources), seed, config));
+      std::move(surface_names), std::move(names), std::move(sources), seed, config));
 }
 
 TileCodingAgent::TileCodingAgent(std::vector<std::string> surface_names,

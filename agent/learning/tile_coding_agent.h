@@ -3,8 +3,8 @@
 // TileCodingAgent: the tile-coding baseline of paper Fig. 6 right. Sarsa(lambda) (the same
 // learner as the qualitative agent, sarsa_lambda.h) over the tiles of a TileCoder
 // (tile_coder.h) laid over chosen input variables, each a surface variable or a derived one
-// by name: {"y_p", "y_l"} for the surface space (y_paddle = y_l: both paddles move together)
-// or {"y_l - y_p"} for the discovered space. The step size is alpha / num_tilings.
+// (variable.h): {y_p, y_l} for the surface space (y_paddle = y_l: both paddles move together)
+// or {y_l - y_p} for the discovered space. The step size is alpha / num_tilings.
 //
 // A state where any input is NaN (an object not tracked) has no active tiles: all its action
 // values are 0. Allocation-free per step except when the tile table stores a new tile (it
@@ -17,6 +17,7 @@
 
 #include "agent/learning/linear_sarsa_agent.h"
 #include "agent/learning/tile_coder.h"
+#include "agent/learning/variable.h"
 #include "common/status.h"
 
 namespace bootstrap::learning {
@@ -30,10 +31,10 @@ struct TileCodingAgentConfig {
 
 class TileCodingAgent final : public LinearSarsaAgent {
  public:
-  // `inputs` name surface variables (searched first) or derived variables of
-  // `surface_names`. kNotFound when one is neither, kInvalidArgument for a bad config.
+  // `inputs` are surface variables of `surface_names` or derived variables of them.
+  // kNotFound when one is neither, kInvalidArgument for a bad config.
   static p2p::Result<std::unique_ptr<TileCodingAgent>> Create(
-      std::vector<std::string> surface_names, std::vector<std::string> inputs, uint64_t seed,
+      std::vector<std::string> surface_names, const std::vector<Variable>& inputs, uint64_t seed,
       const TileCodingAgentConfig& config = {});
 
   // The input names.

@@ -22,9 +22,7 @@ p2p::Result<std::unique_ptr<learning::Agent>> Qualitative(
 p2p::Result<std::unique_ptr<learning::Agent>> Tiles(const std::vector<std::string>& surface_names,
                                                     const std::vector<learning::Variable>& inputs,
                                                     uint64_t seed) {
-  std::vector<std::string> names;
-  for (const auto& v : inputs) names.push_back(v.Name());
-  auto agent = learning::TileCodingAgent::Create(surface_names, std::move(names), seed);
+  auto agent = learning::TileCodingAgent::Create(surface_names, inputs, seed);
   if (!agent.ok()) return agent.status();
   return std::unique_ptr<learning::Agent>(std::move(agent).value());
 }

@@ -53,7 +53,8 @@ void BM_QualitativeLearningStep(benchmark::State& state) {
 BENCHMARK(BM_QualitativeLearningStep);
 
 void BM_TileCodingLearningStep(benchmark::State& state) {
-  auto agent = TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"}, {"y_p", "y_l"}, 1);
+  auto agent = TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"},
+                                       {Variable::Surface("y_p"), Variable::Surface("y_l")}, 1);
   RunSteps(state, **agent);
 }
 BENCHMARK(BM_TileCodingLearningStep);

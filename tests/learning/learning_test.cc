@@ -32,6 +32,9 @@ namespace bootstrap::learning {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// The surface variables of the puck's and the left paddle's y.
+const Variable kY_p = Variable::Surface("y_p");
+const Variable kY_l = Variable::Surface("y_l");
 
 ActiveFeatures Features(std::initializer_list<int> indices, int capacity = 8) {
   ActiveFeatures f(capacity);
@@ -56,8 +59,8 @@ TEST(DerivedVariables, TableTwoFromTheFourSurfaceVariables) {
                                            "y_l - x_p", "y_l - y_p", "y_l - y_r", "y_r - x_p",
                                            "y_r - y_p", "x_p - y_p"};
   EXPECT_EQ(std::set<std::string>(derived.names().begin(), derived.names().end()), table_two);
-  EXPECT_EQ(derived.Find("y_l - y_p"), 6);
-  EXPECT_FALSE(derived.Find("y_p - y_l").has_value());
+  EXPECT_EQ(derived.Find(Variable::Diff("y_l", "y_p")), 6);
+  EXPECT_FALSE(derived.Find(Variable::Diff("y_p", "y_l")).has_value());
 }
 
 TEST(DerivedVariables, NamesFollowWhateverSurfaceVariablesPerceptionFound) {
@@ -362,13 +365,14 @@ TEST(IndexHashTable, HandsOutDenseIndicesThenCollidesWithoutOverflowing) {
 }
 
 TEST(TileCodingAgent, ResolvesSurfaceAndDerivedInputsAndRejectsUnknownOnes) {
-  auto surface = TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"}, {"y_p", "y_l"}, 1);
+  auto surface = TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"}, {kY_p, kY_l}, 1);
   ASSERT_TRUE(surface.ok());
   EXPECT_EQ((*surface)->VariablesInUse(), (std::vector<std::string>{"y_p", "y_l"}));
   EXPECT_NEAR((*surface)->learner().config().alpha, 0.01 / 8, 1e-15);
-  auto derived = TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"}, {"y_l - y_p"}, 1);
+  auto derived =
+      TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"}, {Variable::Diff("y_l", "y_p")}, 1);
   ASSERT_TRUE(derived.ok());
-  auto bad = TileCodingAgent::Create({"y_l", "y_p"}, {"y_x"}, 1);
+  auto bad = TileCodingAgent::Create({"y_l", "y_p"}, {Variable::Surface("y_x")}, 1);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), p2p::StatusCode::kNotFound);
 }
@@ -578,7 +582,7 @@ TEST(Agents, LearningEpisodesAllocateNothingPerStep) {
   TrackingEnvironment env(21);
   env.reset_seeds.reserve(64);  // the stand-in's own bookkeeping, not the agents'
   QualitativeAgent qualitative(env.surface_variable_names(), 1);
-  auto tiles = TileCodingAgent::Create(env.surface_variable_names(), {"y_p", "y_l"}, 1);
+  auto tiles = TileCodingAgent::Create(env.surface_variable_names(), {kY_p, kY_l}, 1);
   ASSERT_TRUE(tiles.ok());
   RandomAgent random(1);
   for (Agent* agent : std::initializer_list<Agent*>{&qualitative, tiles->get(), &random}) {
