@@ -15,7 +15,11 @@ add_custom_command(
   DEPENDS ${P2P_PROTO} protobuf::protoc
   COMMENT "Generating pong.v1 (C++ and Python)")
 
-add_library(pong_protocol ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc)
+# The generated messages, and beside them the hand-written mapping of wire error codes to
+# status codes (pong/v1/error_codes.h) that the server and the client share.
+add_library(pong_protocol ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc pong/v1/error_codes.cc)
 add_library(pong::protocol ALIAS pong_protocol)
 target_include_directories(pong_protocol SYSTEM PUBLIC ${P2P_PROTO_CPP_OUT})
-target_link_libraries(pong_protocol PUBLIC protobuf::libprotobuf)
+target_include_directories(pong_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pong_protocol PUBLIC protobuf::libprotobuf p2p::common PRIVATE p2p::warnings)
+set_source_files_properties(${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc PROPERTIES COMPILE_OPTIONS -w)

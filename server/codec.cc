@@ -98,23 +98,4 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
   }
 }
 
-pong::v1::ErrorCode ErrorCodeFromStatus(const p2p::Status& status) {
-  switch (status.code()) {
-    case p2p::StatusCode::kInvalidArgument:
-      return pong::v1::ERROR_CODE_INVALID_ARGUMENT;
-    case p2p::StatusCode::kNotFound:
-      return pong::v1::ERROR_CODE_NOT_FOUND;
-    case p2p::StatusCode::kFailedPrecondition:
-      return pong::v1::ERROR_CODE_FAILED_PRECONDITION;
-    case p2p::StatusCode::kResourceExhausted:
-      return pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED;
-    case p2p::StatusCode::kDataLoss:
-      return pong::v1::ERROR_CODE_MALFORMED;
-    case p2p::StatusCode::kUnimplemented:
-      return pong::v1::ERROR_CODE_UNKNOWN_REQUEST;
-    default:
-      return pong::v1::ERROR_CODE_INTERNAL;
-  }
-}
-
 }  // namespace pong::server

@@ -1,7 +1,9 @@
 #pragma once
 
 // The one place where pong.v1 messages and world-domain types meet: config overrides to a
-// WorldConfig, WorldConfig to its wire form, frames to their wire encodings, actions.
+// WorldConfig, WorldConfig to its wire form, frames to their wire encodings, actions. Status
+// codes map to wire errors in the protocol library (pong/v1/error_codes.h), shared with the
+// client.
 
 #include <string>
 
@@ -26,8 +28,5 @@ pong::v1::Action ActionToProto(world::Action action);
 // Encodes `frame` into `wire` (reusing its buffers). `encoding` must be PACKED_BITS or BYTES.
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  pong::v1::Frame& wire);
-
-// Maps a domain status code to the wire error code.
-pong::v1::ErrorCode ErrorCodeFromStatus(const p2p::Status& status);
 
 }  // namespace pong::server

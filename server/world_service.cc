@@ -8,6 +8,7 @@
 #include <exception>
 
 #include "common/bit_frame.h"
+#include "pong/v1/error_codes.h"
 #include "server/codec.h"
 #include "server/world/world.h"
 
@@ -185,12 +186,14 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   auto config = ConfigFromProto(req.config());
   if (!config.ok()) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT, config.status().message(), response);
+    SetError(pong::v1::ErrorCodeFromStatusCode(config.status().code()), config.status().message(),
+             response);
     return;
   }
   auto created = world::World::Create(*config, req.seed());
   if (!created.ok()) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT, created.status().message(), response);
+    SetError(pong::v1::ErrorCodeFromStatusCode(created.status().code()), created.status().message(),
+             response);
     return;
   }
   const uint64_t id = next_world_id_++;
@@ -268,7 +271,8 @@ void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now,
   h->last_touch = now;
   auto action = ActionFromProto(req.action());
   if (!action.ok()) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT, action.status().message(), response);
+    SetError(pong::v1::ErrorCodeFromStatusCode(action.status().code()), action.status().message(),
+             response);
     return;
   }
   if (h->tick_rate_hz > 0) {

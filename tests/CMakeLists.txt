@@ -2,6 +2,7 @@
 include(GoogleTest)
 add_subdirectory(support)
 add_subdirectory(world)
+add_subdirectory(protocol)
 add_subdirectory(server)
 add_subdirectory(perception)
 add_subdirectory(learning)
