@@ -1,8 +1,20 @@
-# The C++ client library of pong.v1, used by the agent and every tool.
-add_library(pong_client client.cc)
+# The C++ client library of pong.v1, used by the agent and every tool. Its public headers
+# expose no transport (ZeroMQ) and no imaging (OpenCV) type: client.h (Client, ClientOptions),
+# context.h, action.h, observation.h, frame_decoding.h, server_error.h, stream_subscriber.h,
+# and for tools request_channel.h (raw requests). zmq_context.h is for in-process servers that
+# bind in a client's context; connection.h is internal.
+add_library(pong_client
+  client.cc
+  connection.cc
+  context.cc
+  frame_decoding.cc
+  observation.cc
+  request_channel.cc
+  server_error.cc
+  stream_subscriber.cc)
 add_library(pong::client ALIAS pong_client)
 target_link_libraries(pong_client
-  PUBLIC pong::protocol p2p::common opencv_core
+  PUBLIC pong::protocol p2p::common
   PRIVATE cppzmq PkgConfig::ZMQ fmt::fmt p2p::warnings)
 
 add_subdirectory(python)

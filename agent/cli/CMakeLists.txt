@@ -1,10 +1,11 @@
-# bootstrap-agent: one source file per command. The server pool links pong::server only for
-# the embedded server; the agent's own libraries never link the world.
+# bootstrap-agent: one source file per command. The server pool is the composition root: it
+# alone links pong::embedded_server (an in-process pong-server for runs without --server); the
+# agent's own libraries never link the server or the world.
 add_library(bootstrap_server_pool server_pool.cc)
 add_library(bootstrap::server_pool ALIAS bootstrap_server_pool)
 target_link_libraries(bootstrap_server_pool
   PUBLIC pong::client
-  PRIVATE pong::server cppzmq PkgConfig::ZMQ fmt::fmt spdlog::spdlog p2p::warnings)
+  PRIVATE pong::embedded_server p2p::warnings)
 
 add_executable(bootstrap-agent
   main.cc

@@ -127,7 +127,7 @@ int RunPerceive(const PerceiveOptions& opts) {
     babbler.BeginEpisode();
     while (true) {
       const Clock::time_point t0 = Clock::now();
-      perceiver.Observe(obs.frame);
+      perceiver.Observe(obs.frame());
       costs_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
       if (obs.episode_over()) break;
       const auto action = babbler.Next(perception::Babbler::TrackingActions(), rng);

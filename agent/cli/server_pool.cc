@@ -1,30 +1,16 @@
 #include "agent/cli/server_pool.h"
 
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
+#include <optional>
 
-#include <atomic>
-#include <thread>
-#include <zmq.hpp>
-
-#include "server/server.h"
+#include "server/embedded_server.h"
 
 namespace bootstrap::cli {
 
 struct ServerPool::Impl {
   std::vector<std::string> endpoints;
   int timeout_ms = 5000;
-  // The embedded server, when no endpoint was given: its context is shared with the clients
-  // (inproc:// needs one context), its loop runs on `thread` until `stop`.
-  std::unique_ptr<zmq::context_t> context;
-  std::unique_ptr<pong::server::Server> server;
-  std::atomic<bool> stop{false};
-  std::thread thread;
-
-  ~Impl() {
-    stop.store(true);
-    if (thread.joinable()) thread.join();
-  }
+  // The embedded server, when no endpoint was given; its clients connect in its context.
+  std::optional<pong::server::EmbeddedServer> embedded;
 };
 
 ServerPool::ServerPool(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -39,18 +25,10 @@ p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers
     impl->endpoints = servers;
     return ServerPool(std::move(impl));
   }
-  static std::atomic<int> counter{0};
-  impl->context = std::make_unique<zmq::context_t>(1);
-  pong::server::ServerOptions options;
-  options.bind = fmt::format("inproc://pong-embedded-{}", counter++);
-  options.stream.clear();
-  options.service.server_name = "pong-server (embedded)";
-  options.service.idle_timeout = std::chrono::milliseconds(0);
-  auto server = pong::server::Server::Create(*impl->context, options);
-  if (!server.ok()) return server.status();
-  impl->server = std::move(server).value();
-  impl->endpoints = {impl->server->endpoint()};
-  impl->thread = std::thread([raw = impl.get()] { raw->server->Run(raw->stop); });
+  auto embedded = pong::server::EmbeddedServer::Start(pong::client::Context());
+  if (!embedded.ok()) return embedded.status();
+  impl->embedded.emplace(std::move(embedded).value());
+  impl->endpoints = {impl->embedded->endpoint()};
   return ServerPool(std::move(impl));
 }
 
@@ -62,7 +40,7 @@ p2p::Result<pong::client::Client> ServerPool::Connect(size_t i,
                                                       const std::string& client_name) const {
   pong::client::ClientOptions options;
   options.timeout_ms = impl_->timeout_ms;
-  options.context = impl_->context.get();
+  if (impl_->embedded) options.context = impl_->embedded->context();
   options.client_name = client_name;
   return pong::client::Client::Connect(impl_->endpoints.at(i), options);
 }

@@ -2,7 +2,7 @@
 
 // Where a bootstrap-agent command's clients connect: the --server endpoints given on the
 // command line, or, when there are none, a pong-server embedded in this process and reached
-// over inproc:// (so the one-command demo needs no second terminal).
+// over inproc:// (server/embedded_server.h; so the one-command demo needs no second terminal).
 
 #include <memory>
 #include <string>

@@ -17,13 +17,13 @@ class ClientWorld final : public BabblingWorld {
     p2p::Result<pong::client::Observation> first = client_.Reset(world_id_);
     if (!first.ok()) return first.status();
     obs_ = std::move(first).value();
-    frame = obs_.frame;
+    frame.Assign(obs_.frame());
     return p2p::Status::Ok();
   }
 
   p2p::Status Step(pong::client::Action action, p2p::BitFrame& frame, bool& episode_over) override {
     if (p2p::Status s = client_.Step(world_id_, action, obs_); !s.ok()) return s;
-    frame = obs_.frame;
+    frame.Assign(obs_.frame());
     episode_over = obs_.episode_over();
     return p2p::Status::Ok();
   }

@@ -38,14 +38,14 @@ p2p::Status ClientEnvironment::Reset(std::optional<uint64_t> seed) {
   observation_ = std::move(first).value();
   if (perceiver_) {
     perceiver_->BeginEpisode();
-    perceiver_->Observe(observation_.frame);
+    perceiver_->Observe(observation_.frame());
   }
   return p2p::Status::Ok();
 }
 
 p2p::Status ClientEnvironment::Step(Action action) {
   if (auto s = client_.Step(world_id_, ToClientAction(action), observation_); !s.ok()) return s;
-  if (perceiver_) perceiver_->Observe(observation_.frame);
+  if (perceiver_) perceiver_->Observe(observation_.frame());
   return p2p::Status::Ok();
 }
 

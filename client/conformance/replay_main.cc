@@ -19,8 +19,8 @@ namespace {
 void Print(std::FILE* out, const pong::client::Observation& obs) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
-  hex.reserve(obs.frame.bytes().size() * 2);
-  for (uint8_t b : obs.frame.bytes()) {
+  hex.reserve(obs.frame().bytes().size() * 2);
+  for (uint8_t b : obs.frame().bytes()) {
     hex.push_back(kHex[b >> 4]);
     hex.push_back(kHex[b & 15]);
   }

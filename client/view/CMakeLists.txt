@@ -1,5 +1,5 @@
 # client/view: pong-view, the spectator and recorder, over the C++ client's StreamSubscriber.
-add_library(pong_view ascii_frame.cc frame_recorder.cc)
+add_library(pong_view ascii_frame.cc frame_image.cc frame_recorder.cc)
 add_library(pong::view ALIAS pong_view)
 target_link_libraries(pong_view
   PUBLIC p2p::common opencv_core opencv_videoio

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
+#include "client/view/frame_image.h"
+
 namespace pong::view {
 
 p2p::Result<FrameRecorder> FrameRecorder::Open(const std::string& path, int width, int height,
@@ -15,7 +17,6 @@ p2p::Result<FrameRecorder> FrameRecorder::Open(const std::string& path, int widt
   recorder.path_ = path;
   recorder.width_ = width;
   recorder.height_ = height;
-  recorder.gray_ = cv::Mat(height, width, CV_8UC1);
   if (std::filesystem::path(path).extension() == ".avi") {
     // OpenCV's own MJPEG muxer: available without FFmpeg/GStreamer, readable by every player.
     auto video = std::make_unique<cv::VideoWriter>(path, cv::CAP_OPENCV_MJPEG,
@@ -43,16 +44,13 @@ void FrameRecorder::Close() {
   width_ = 0;  // marks the recorder closed
 }
 
-p2p::Status FrameRecorder::Add(const p2p::BitFrame& frame) {
+p2p::Status FrameRecorder::Add(p2p::BitFrameView frame) {
   if (width_ == 0) return p2p::FailedPrecondition(fmt::format("recorder for {} is closed", path_));
   if (frame.width() != width_ || frame.height() != height_) {
     return p2p::InvalidArgument(fmt::format("frame is {} x {}, the recording {} x {}",
                                             frame.width(), frame.height(), width_, height_));
   }
-  for (int y = 0; y < height_; ++y) {
-    auto* row = gray_.ptr<uint8_t>(y);
-    for (int x = 0; x < width_; ++x) row[x] = frame.Get(x, y) ? 255 : 0;
-  }
+  ToMat(frame, 255, gray_);
   if (video_) {
     cv::cvtColor(gray_, bgr_, cv::COLOR_GRAY2BGR);
     video_->write(bgr_);

@@ -31,7 +31,7 @@ class FrameRecorder {
 
   // Appends one frame (of the size given to Open). kInvalidArgument on a size mismatch or a
   // failed write.
-  p2p::Status Add(const p2p::BitFrame& frame);
+  p2p::Status Add(p2p::BitFrameView frame);
   // Finishes the file (the video's index); later Adds fail. Also done by the destructor.
   void Close();
 

@@ -23,7 +23,10 @@
 #include <string_view>
 
 #include "client/client.h"
+#include "client/frame_decoding.h"
+#include "client/stream_subscriber.h"
 #include "client/view/ascii_frame.h"
+#include "client/view/frame_image.h"
 #include "client/view/frame_recorder.h"
 
 namespace {
@@ -215,7 +218,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     if (window) {
-      image = pong::client::ToMat(frame, 255);
+      pong::view::ToMat(frame, 255, image);
       cv::resize(image, shown, {}, scale, scale, cv::INTER_NEAREST);
       cv::imshow(kWindow, shown);
       const int key = cv::waitKey(1);

@@ -13,7 +13,7 @@ add_executable(perception_test
   perception_learner_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test
-  PRIVATE perception_test_support opencv_imgproc GTest::gtest_main p2p::warnings)
+  PRIVATE perception_test_support pong::view opencv_imgproc GTest::gtest_main p2p::warnings)
 gtest_discover_tests(perception_test)
 
 add_executable(perception_bench perception_bench.cc)

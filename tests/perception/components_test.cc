@@ -7,7 +7,7 @@
 #include <tuple>
 #include <vector>
 
-#include "client/client.h"
+#include "client/view/frame_image.h"
 #include "common/rng.h"
 
 namespace bootstrap::perception {
@@ -150,7 +150,7 @@ std::vector<Summary> Summaries(const std::vector<Component>& cs) {
 }
 
 void ExpectSameAsOpenCv(const p2p::BitFrame& frame, Connectivity connectivity) {
-  const cv::Mat image = pong::client::ToMat(frame, 1);
+  const cv::Mat image = pong::view::ToMat(frame, 1);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(image, labels, stats, centroids,
                                                  static_cast<int>(connectivity), CV_32S);

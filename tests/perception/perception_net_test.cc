@@ -9,6 +9,7 @@
 #include "agent/perception/babbler.h"
 #include "agent/perception/bootstrap.h"
 #include "client/client.h"
+#include "client/frame_decoding.h"
 #include "tests/support/server_process.h"
 
 namespace bootstrap::perception {
@@ -92,7 +93,7 @@ class PerceptionNetTest : public ::testing::Test {
       babbler.BeginEpisode();
       ++episode;
       while (true) {
-        p.Observe(obs.frame);
+        p.Observe(obs.frame());
         ++frames;
         auto truth = client_->GetGroundTruth(world_);
         ASSERT_TRUE(truth.ok()) << truth.status().message();

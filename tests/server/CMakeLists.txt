@@ -4,5 +4,10 @@ target_link_libraries(server_net_test PRIVATE pong::client pong::test_support cp
 gtest_discover_tests(server_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
 add_executable(server_bench server_bench.cc)
-target_link_libraries(server_bench PRIVATE pong::server pong::client cppzmq PkgConfig::ZMQ
-                      benchmark::benchmark p2p::warnings)
+target_link_libraries(server_bench PRIVATE pong::server pong::embedded_server pong::client cppzmq
+                      PkgConfig::ZMQ benchmark::benchmark p2p::warnings)
+
+add_executable(embedded_server_test embedded_server_test.cc)
+target_link_libraries(embedded_server_test PRIVATE pong::embedded_server pong::client
+                      GTest::gtest_main p2p::warnings)
+gtest_discover_tests(embedded_server_test)

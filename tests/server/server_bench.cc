@@ -1,48 +1,47 @@
 // Round-trip cost of one Step through the whole stack: client encode -> ZeroMQ -> server decode
 // -> world step + render -> encode -> ZeroMQ -> client decode. Over inproc (the embedded
-// server of bootstrap-agent) and TCP loopback (a separate pong-server), plus the service
-// alone (no transport) to show what the sockets cost.
+// server of bootstrap-agent) and TCP loopback (a server thread on a TCP port), plus the
+// service alone (no transport) to show what the sockets cost.
 
 #include <benchmark/benchmark.h>
 
 #include <atomic>
 #include <thread>
-#include <zmq.hpp>
 
 #include "client/client.h"
+#include "client/zmq_context.h"
+#include "server/embedded_server.h"
 #include "server/server.h"
 
 namespace {
 
-// An in-process server on its own thread.
-class LocalServer {
+// A server on a thread of this process bound at a TCP endpoint, in the client's context (one
+// I/O thread for both sides, like the embedded server).
+class TcpServerThread {
  public:
-  explicit LocalServer(const std::string& bind) {
+  explicit TcpServerThread(const pong::client::Context& context) : context_(context) {
     pong::server::ServerOptions options;
-    options.bind = bind;
+    options.bind = "tcp://127.0.0.1:*";
     options.stream.clear();
-    server_ = std::move(pong::server::Server::Create(context_, options)).value();
+    server_ = std::move(pong::server::Server::Create(context_.native().zmq, options)).value();
     thread_ = std::thread([this] { server_->Run(stop_); });
   }
-  ~LocalServer() {
+  ~TcpServerThread() {
     stop_ = true;
     thread_.join();
   }
-  zmq::context_t& context() { return context_; }
   const std::string& endpoint() const { return server_->endpoint(); }
 
  private:
-  zmq::context_t context_{1};
+  pong::client::Context context_;
   std::unique_ptr<pong::server::Server> server_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
 
-void StepLoop(benchmark::State& state, const std::string& bind) {
-  LocalServer server(bind);
-  pong::client::ClientOptions options;
-  options.context = &server.context();
-  auto client = std::move(pong::client::Client::Connect(server.endpoint(), options)).value();
+void StepLoop(benchmark::State& state, const std::string& endpoint,
+              const pong::client::Context& context) {
+  auto client = std::move(pong::client::Client::Connect(endpoint, {.context = context})).value();
   const uint64_t id = client.CreateWorld({}, 1)->world_id();
   (void)client.Reset(id);
   pong::client::Observation obs;
@@ -60,8 +59,16 @@ void StepLoop(benchmark::State& state, const std::string& bind) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_StepInproc(benchmark::State& state) { StepLoop(state, "inproc://bench"); }
-void BM_StepTcpLoopback(benchmark::State& state) { StepLoop(state, "tcp://127.0.0.1:*"); }
+void BM_StepInproc(benchmark::State& state) {
+  auto server = std::move(pong::server::EmbeddedServer::Start(pong::client::Context())).value();
+  StepLoop(state, server.endpoint(), server.context());
+}
+
+void BM_StepTcpLoopback(benchmark::State& state) {
+  const pong::client::Context context;
+  TcpServerThread server(context);
+  StepLoop(state, server.endpoint(), context);
+}
 
 void BM_ServiceStepNoTransport(benchmark::State& state) {
   pong::server::WorldService service({}, nullptr);

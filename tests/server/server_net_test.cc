@@ -13,6 +13,8 @@
 #include <zmq.hpp>
 
 #include "client/client.h"
+#include "client/frame_decoding.h"
+#include "client/stream_subscriber.h"
 #include "common/rng.h"
 #include "tests/support/server_process.h"
 
@@ -44,6 +46,13 @@ uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config
 }
 
 Action RandomAction(p2p::Rng& rng) { return static_cast<Action>(rng.UniformInt(3)); }
+
+// A copy of an observation's frame, to compare and count.
+p2p::BitFrame Owned(p2p::BitFrameView view) {
+  p2p::BitFrame frame;
+  frame.Assign(view);
+  return frame;
+}
 
 // A raw DEALER socket: sends arbitrary bytes, returns the parsed reply (or nullopt).
 class RawPeer {
@@ -115,7 +124,7 @@ TEST(Server, PlaysThreeFullEpisodes) {
     ASSERT_TRUE(first.ok()) << first.status().message();
     EXPECT_EQ(first->episode, episode);
     EXPECT_EQ(first->step, 0u);
-    EXPECT_EQ(first->frame.bytes().size(), 7500u);
+    EXPECT_EQ(first->frame().bytes().size(), 7500u);
     Observation obs;
     uint32_t steps = 0;
     double hits = 0;
@@ -153,17 +162,17 @@ TEST(Server, SameSeedGivesTheSameFramesInTwoWorlds) {
     ASSERT_TRUE(client.Step(a, act, oa).ok());
     ASSERT_TRUE(client.Step(b, act, ob).ok());
     ASSERT_TRUE(client.Step(c, act, oc).ok());
-    ASSERT_EQ(oa.frame, ob.frame) << "step " << i;
+    ASSERT_EQ(Owned(oa.frame()), Owned(ob.frame())) << "step " << i;
     ASSERT_EQ(oa.reward, ob.reward);
     ASSERT_EQ(oa.terminated, ob.terminated);
-    c_differs |= !(oa.frame == oc.frame);
+    c_differs |= Owned(oa.frame()) != Owned(oc.frame());
     if (oa.episode_over()) break;
   }
   EXPECT_TRUE(c_differs) << "a different seed should give a different puck path";
 }
 
 // FNV-1a over a frame's packed bytes, folded into `h`.
-uint64_t HashFrame(uint64_t h, const p2p::BitFrame& frame) {
+uint64_t HashFrame(uint64_t h, p2p::BitFrameView frame) {
   for (uint8_t b : frame.bytes()) h = (h ^ b) * 0x100000001b3ULL;
   return h;
 }
@@ -201,7 +210,7 @@ TEST(Server, ServesEightConcurrentClientsWithFourWorldsEach) {
         for (int w = 0; w < kWorlds; ++w) {
           if (obs[w].episode_over()) continue;
           if (!client->Step(ids[w], RandomAction(scripts[w]), obs[w]).ok()) ++failures;
-          hashes[c][w] = HashFrame(hashes[c][w] * 31 + obs[w].step, obs[w].frame);
+          hashes[c][w] = HashFrame(hashes[c][w] * 31 + obs[w].step, obs[w].frame());
         }
       }
     });
@@ -215,29 +224,6 @@ TEST(Server, ServesEightConcurrentClientsWithFourWorldsEach) {
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->worlds_size(), kClients * kWorlds);
   EXPECT_EQ(list->worlds_created(), static_cast<uint64_t>(kClients * kWorlds));
-}
-
-TEST(Server, PipelinedRequestsAreAnsweredInOrder) {
-  auto server = StartServer();
-  auto client = Connect(server);
-  const uint64_t id = CreateWorld(client, 1);
-  ASSERT_TRUE(client.Reset(id).ok());
-  std::vector<uint64_t> sent;
-  for (int i = 0; i < 10; ++i) {
-    pong::v1::Request request;
-    request.mutable_step()->set_world_id(id);
-    request.mutable_step()->set_action(pong::v1::ACTION_UP);
-    auto rid = client.Send(request);
-    ASSERT_TRUE(rid.ok());
-    sent.push_back(*rid);
-  }
-  for (int i = 0; i < 10; ++i) {
-    auto reply = client.Receive();
-    ASSERT_TRUE(reply.ok()) << reply.status().message();
-    EXPECT_EQ(reply->request_id(), sent[i]);
-    ASSERT_TRUE(reply->has_observation());
-    EXPECT_EQ(reply->observation().step(), static_cast<uint32_t>(i + 1));
-  }
 }
 
 TEST(Server, StreamDeliversTheFramesOfTheSubscribedWorldOnly) {
@@ -269,7 +255,7 @@ TEST(Server, StreamDeliversTheFramesOfTheSubscribedWorldOnly) {
     EXPECT_EQ(frame->observation().step(), last.step);
     p2p::BitFrame decoded;
     ASSERT_TRUE(pong::client::DecodeFrame(frame->observation().frame(), decoded).ok());
-    EXPECT_EQ(decoded, last.frame);
+    EXPECT_EQ(decoded, Owned(last.frame()));
     ++received;
   }
   EXPECT_EQ(received, 21);
@@ -335,8 +321,9 @@ TEST(Server, BytesEncodingCarriesTheSameFrame) {
   auto a = client.Reset(packed->world_id());
   auto b = client.Reset(bytes->world_id());
   ASSERT_TRUE(a.ok() && b.ok());
-  EXPECT_EQ(a->frame, b->frame);
-  EXPECT_EQ(a->frame.CountOn(), 2u * 2 * 300 + 2u * 4 * 30 + 4u * 4);  // walls, paddles, puck
+  EXPECT_EQ(Owned(a->frame()), Owned(b->frame()));
+  EXPECT_EQ(Owned(a->frame()).CountOn(),
+            2u * 2 * 300 + 2u * 4 * 30 + 4u * 4);  // walls, paddles, puck
 }
 
 TEST(Server, GroundTruthNeedsTheFlag) {
@@ -359,17 +346,6 @@ TEST(Server, ShutsDownCleanlyOnSigterm) {
   }
   EXPECT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
-}
-
-TEST(Client, ReportsAnUnavailableServerWithItsEndpoint) {
-  pong::client::ClientOptions options;
-  options.timeout_ms = 300;
-  const auto start = std::chrono::steady_clock::now();
-  auto client = Client::Connect("tcp://127.0.0.1:9", options);
-  ASSERT_FALSE(client.ok());
-  EXPECT_EQ(client.status().code(), p2p::StatusCode::kUnavailable);
-  EXPECT_NE(client.status().message().find("tcp://127.0.0.1:9"), std::string::npos);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
 }
 
 // --- Bad input: each gets an error naming the problem, and the server keeps serving. ---

@@ -1,0 +1,84 @@
+#include "client/connection.h"
+
+#include <fmt/format.h>
+
+#include "client/server_error.h"
+#include "client/zmq_context.h"
+
+namespace pong::client {
+
+Connection::Connection(std::string endpoint, Context context, int timeout_ms)
+    : endpoint_(std::move(endpoint)), timeout_ms_(timeout_ms), context_(std::move(context)) {}
+
+p2p::Result<Connection> Connection::Open(std::string endpoint, Context context, int timeout_ms) {
+  Connection connection(std::move(endpoint), std::move(context), timeout_ms);
+  if (auto s = connection.OpenSocket(); !s.ok()) return s;
+  return connection;
+}
+
+p2p::Status Connection::OpenSocket() {
+  try {
+    socket_ = zmq::socket_t(context_.native().zmq, zmq::socket_type::dealer);
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::rcvtimeo, timeout_ms_);
+    socket_.connect(endpoint_);
+  } catch (const zmq::error_t& e) {
+    return p2p::InvalidArgument(
+        fmt::format("cannot connect to '{}': {}; endpoints look like tcp://127.0.0.1:5555",
+                    endpoint_, e.what()));
+  }
+  return p2p::Status::Ok();
+}
+
+p2p::Status Connection::Unavailable() const {
+  return p2p::Unavailable(
+      fmt::format("server unavailable at {}: no reply within {} ms; is pong-server running "
+                  "there (pong-server --bind {})?",
+                  endpoint_, timeout_ms_, endpoint_));
+}
+
+p2p::Result<uint64_t> Connection::Send(pong::v1::Request& request) {
+  request.set_request_id(next_request_id_++);
+  request.SerializeToString(&out_buffer_);
+  try {
+    if (!socket_.send(zmq::buffer(out_buffer_), zmq::send_flags::dontwait)) return Unavailable();
+  } catch (const zmq::error_t& e) {
+    return p2p::Unavailable(fmt::format("send to {} failed: {}", endpoint_, e.what()));
+  }
+  return request.request_id();
+}
+
+p2p::Status Connection::Receive(pong::v1::Response& response) {
+  zmq::message_t msg;
+  try {
+    // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): fewer system calls per
+    // reply than zmq_poll followed by a receive.
+    if (!socket_.recv(msg)) {
+      auto status = Unavailable();
+      // The Lazy Pirate rule: a fresh socket, so the late reply is dropped with the old one.
+      if (auto reopened = OpenSocket(); !reopened.ok()) return reopened;
+      return status;
+    }
+  } catch (const zmq::error_t& e) {
+    return p2p::Unavailable(fmt::format("receive from {} failed: {}", endpoint_, e.what()));
+  }
+  if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) {
+    return {p2p::StatusCode::kDataLoss,
+            fmt::format("reply from {} is not a pong.v1.Response ({} bytes); is that "
+                        "endpoint a pong-server?",
+                        endpoint_, msg.size())};
+  }
+  return p2p::Status::Ok();
+}
+
+p2p::Status Connection::Await(uint64_t id, pong::v1::Response& response) {
+  while (true) {
+    if (auto s = Receive(response); !s.ok()) return s;
+    // 0: the server could not parse the request, so it could not echo the id.
+    if (response.request_id() != id && response.request_id() != 0) continue;
+    if (response.has_error()) return StatusFromError(response.error());
+    return p2p::Status::Ok();
+  }
+}
+
+}  // namespace pong::client

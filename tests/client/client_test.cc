@@ -1,0 +1,392 @@
+// Tests of the C++ client library: frame decoding, server errors as statuses, timeouts, the
+// Lazy Pirate rule and pipelining. A real pong-server binary answers wherever a well-behaved
+// server is needed; a scripted ROUTER socket stands in where the test needs a server that
+// answers late.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+#include <zmq.hpp>
+
+#include "client/client.h"
+#include "client/frame_decoding.h"
+#include "client/observation.h"
+#include "client/request_channel.h"
+#include "client/server_error.h"
+#include "common/bit_frame.h"
+#include "tests/support/server_process.h"
+
+namespace {
+
+using pong::client::Action;
+using pong::client::Client;
+using pong::client::Observation;
+using pong::testing::ServerProcess;
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+// A 37 x 9 frame with an irregular pattern: 333 pixels, 42 packed bytes (the last one padded),
+// too many for a string's inline buffer, as real frames are.
+p2p::BitFrame Pattern() {
+  p2p::BitFrame frame(37, 9);
+  for (int y = 0; y < frame.height(); ++y) {
+    for (int x = 0; x < frame.width(); ++x) frame.Set(x, y, (x * 7 + y * 3) % 5 < 2);
+  }
+  return frame;
+}
+
+// The packed bytes of Pattern(), as a string.
+std::string PatternBytes() {
+  const p2p::BitFrame frame = Pattern();
+  return std::string(frame.bytes().begin(), frame.bytes().end());
+}
+
+pong::v1::Frame Packed(const p2p::BitFrame& frame) {
+  pong::v1::Frame wire;
+  wire.set_width(static_cast<uint32_t>(frame.width()));
+  wire.set_height(static_cast<uint32_t>(frame.height()));
+  wire.set_encoding(pong::v1::FRAME_ENCODING_PACKED_BITS);
+  wire.set_data(reinterpret_cast<const char*>(frame.bytes().data()), frame.bytes().size());
+  return wire;
+}
+
+pong::v1::Frame Bytes(const p2p::BitFrame& frame) {
+  pong::v1::Frame wire;
+  wire.set_width(static_cast<uint32_t>(frame.width()));
+  wire.set_height(static_cast<uint32_t>(frame.height()));
+  wire.set_encoding(pong::v1::FRAME_ENCODING_BYTES);
+  for (int y = 0; y < frame.height(); ++y) {
+    for (int x = 0; x < frame.width(); ++x) wire.mutable_data()->push_back(frame.Get(x, y) ? 1 : 0);
+  }
+  return wire;
+}
+
+p2p::BitFrame Owned(p2p::BitFrameView view) {
+  p2p::BitFrame frame;
+  frame.Assign(view);
+  return frame;
+}
+
+bool Mentions(const p2p::Status& status, const std::string& needle) {
+  return status.message().find(needle) != std::string::npos;
+}
+
+TEST(DecodeFrame, PackedBits) {
+  p2p::BitFrame out;
+  ASSERT_TRUE(pong::client::DecodeFrame(Packed(Pattern()), out).ok());
+  EXPECT_EQ(out, Pattern());
+}
+
+TEST(DecodeFrame, UnspecifiedMeansPackedBits) {
+  pong::v1::Frame wire = Packed(Pattern());
+  wire.set_encoding(pong::v1::FRAME_ENCODING_UNSPECIFIED);
+  p2p::BitFrame out;
+  ASSERT_TRUE(pong::client::DecodeFrame(wire, out).ok());
+  EXPECT_EQ(out, Pattern());
+}
+
+TEST(DecodeFrame, BytesArePacked) {
+  p2p::BitFrame out(2, 2);
+  out.Set(1, 1, true);
+  ASSERT_TRUE(pong::client::DecodeFrame(Bytes(Pattern()), out).ok());
+  EXPECT_EQ(out, Pattern());
+}
+
+TEST(DecodeFrame, DataOfTheWrongSize) {
+  const p2p::BitFrame before(2, 2);
+  p2p::BitFrame out = before;
+  pong::v1::Frame packed = Packed(Pattern());
+  packed.mutable_data()->pop_back();
+  auto s = pong::client::DecodeFrame(packed, out);
+  EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(Mentions(s, "41 bytes")) << s.message();
+  EXPECT_TRUE(Mentions(s, "37 x 9")) << s.message();
+  pong::v1::Frame bytes = Bytes(Pattern());
+  bytes.mutable_data()->push_back(0);
+  s = pong::client::DecodeFrame(bytes, out);
+  EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(Mentions(s, "FRAME_ENCODING_BYTES")) << s.message();
+  EXPECT_EQ(out, before);
+}
+
+TEST(DecodeFrame, BadDimensions) {
+  p2p::BitFrame out;
+  for (auto [w, h] : {std::pair{0u, 9u}, {37u, 0u}, {20000u, 1u}, {1u, 1u << 31}}) {
+    pong::v1::Frame wire = Packed(Pattern());
+    wire.set_width(w);
+    wire.set_height(h);
+    const auto s = pong::client::DecodeFrame(wire, out);
+    EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument) << w << " x " << h;
+    EXPECT_TRUE(Mentions(s, "bad size")) << s.message();
+  }
+}
+
+TEST(DecodeFrame, UnknownEncoding) {
+  pong::v1::Frame wire = Packed(Pattern());
+  wire.set_encoding(static_cast<pong::v1::FrameEncoding>(7));
+  p2p::BitFrame out;
+  const auto s = pong::client::DecodeFrame(wire, out);
+  EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(Mentions(s, "encoding 7")) << s.message();
+}
+
+TEST(TakeFrame, SwapsPackedBytesWithoutCopying) {
+  pong::v1::Frame wire = Packed(Pattern());
+  const char* parsed = wire.data().data();
+  std::string packed = "old";
+  ASSERT_TRUE(pong::client::TakeFrame(wire, packed).ok());
+  EXPECT_EQ(packed.data(), parsed) << "the frame's bytes were copied";
+  EXPECT_EQ(wire.data(), "old");
+  EXPECT_EQ(packed, PatternBytes());
+}
+
+TEST(TakeFrame, PacksBytesLeavingTheWireAlone) {
+  pong::v1::Frame wire = Bytes(Pattern());
+  const std::string sent = wire.data();
+  std::string packed;
+  ASSERT_TRUE(pong::client::TakeFrame(wire, packed).ok());
+  EXPECT_EQ(wire.data(), sent);
+  EXPECT_EQ(packed, PatternBytes());
+}
+
+pong::v1::Observation WireObservation(pong::v1::Frame frame) {
+  pong::v1::Observation wire;
+  wire.set_world_id(4);
+  *wire.mutable_frame() = std::move(frame);
+  wire.set_reward(-1);
+  wire.set_terminated(true);
+  wire.set_episode(2);
+  wire.set_step(17);
+  return wire;
+}
+
+TEST(Observation, TakeCopiesTheOutcomeAndViewsTheFrame) {
+  Observation obs;
+  EXPECT_EQ(obs.frame().pixel_count(), 0u);
+  pong::v1::Observation wire = WireObservation(Packed(Pattern()));
+  ASSERT_TRUE(obs.Take(wire).ok());
+  EXPECT_EQ(obs.world_id, 4u);
+  EXPECT_EQ(obs.reward, -1);
+  EXPECT_TRUE(obs.terminated);
+  EXPECT_FALSE(obs.truncated);
+  EXPECT_TRUE(obs.episode_over());
+  EXPECT_EQ(obs.episode, 2u);
+  EXPECT_EQ(obs.step, 17u);
+  EXPECT_EQ(obs.frame().width(), 37);
+  EXPECT_EQ(obs.frame().height(), 9);
+  EXPECT_EQ(Owned(obs.frame()), Pattern());
+}
+
+TEST(Observation, FailedTakeChangesNothing) {
+  Observation obs;
+  pong::v1::Observation good = WireObservation(Packed(Pattern()));
+  ASSERT_TRUE(obs.Take(good).ok());
+  pong::v1::Observation bad = WireObservation(Packed(Pattern()));
+  bad.set_step(18);
+  bad.mutable_frame()->set_width(74);
+  EXPECT_EQ(obs.Take(bad).code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_EQ(obs.step, 17u);
+  EXPECT_EQ(Owned(obs.frame()), Pattern());
+}
+
+TEST(ServerError, KeepsTheCodeAndTheMessage) {
+  pong::v1::Error error;
+  error.set_code(pong::v1::ERROR_CODE_NOT_FOUND);
+  error.set_message("world 5 is not open");
+  const auto s = pong::client::StatusFromError(error);
+  EXPECT_EQ(s.code(), p2p::StatusCode::kNotFound);
+  EXPECT_TRUE(Mentions(s, "ERROR_CODE_NOT_FOUND")) << s.message();
+  EXPECT_TRUE(Mentions(s, "world 5 is not open")) << s.message();
+}
+
+TEST(ServerError, UnknownCodeIsInternal) {
+  pong::v1::Error error;
+  error.set_code(static_cast<pong::v1::ErrorCode>(99));
+  error.set_message("from a newer server");
+  const auto s = pong::client::StatusFromError(error);
+  EXPECT_EQ(s.code(), p2p::StatusCode::kInternal);
+  EXPECT_TRUE(Mentions(s, "99")) << s.message();
+}
+
+ServerProcess StartServer() {
+  auto server = ServerProcess::Start();
+  EXPECT_TRUE(server.ok()) << server.status().message();
+  return std::move(server).value();
+}
+
+Client Connect(const std::string& endpoint, int timeout_ms = 5000) {
+  auto client = Client::Connect(endpoint, {.timeout_ms = timeout_ms});
+  EXPECT_TRUE(client.ok()) << client.status().message();
+  return std::move(client).value();
+}
+
+uint64_t NewEpisode(Client& client) {
+  auto spec = client.CreateWorld({}, 1);
+  EXPECT_TRUE(spec.ok()) << spec.status().message();
+  EXPECT_TRUE(client.Reset(spec->world_id()).ok());
+  return spec->world_id();
+}
+
+TEST(Client, ServerErrorsKeepTheirCode) {
+  auto server = StartServer();
+  auto client = Connect(server.endpoint());
+  auto unknown = client.Reset(987654);
+  EXPECT_EQ(unknown.status().code(), p2p::StatusCode::kNotFound);
+  EXPECT_TRUE(Mentions(unknown.status(), "987654")) << unknown.status().message();
+  const uint64_t id = client.CreateWorld({}, 1)->world_id();
+  EXPECT_EQ(client.Step(id, Action::kUp).status().code(), p2p::StatusCode::kFailedPrecondition);
+  const auto truth = client.GetGroundTruth(id);
+  EXPECT_EQ(truth.status().code(), p2p::StatusCode::kFailedPrecondition);
+  EXPECT_TRUE(Mentions(truth.status(), "ERROR_CODE_PERMISSION_DENIED")) << truth.status().message();
+}
+
+TEST(Client, DeadEndpointIsUnavailable) {
+  const auto start = Clock::now();
+  auto client = Client::Connect("tcp://127.0.0.1:9", {.timeout_ms = 300});
+  const auto waited = Clock::now() - start;
+  ASSERT_FALSE(client.ok());
+  EXPECT_EQ(client.status().code(), p2p::StatusCode::kUnavailable);
+  EXPECT_TRUE(Mentions(client.status(), "tcp://127.0.0.1:9")) << client.status().message();
+  EXPECT_GE(waited, milliseconds(300));
+  EXPECT_LT(waited, milliseconds(1300));
+}
+
+TEST(Client, HungServerIsUnavailableThenRecovers) {
+  auto server = StartServer();
+  auto client = Connect(server.endpoint(), 300);
+  const uint64_t id = NewEpisode(client);
+  ASSERT_EQ(kill(server.pid(), SIGSTOP), 0);
+  const auto start = Clock::now();
+  auto hung = client.Step(id, Action::kUp);
+  const auto waited = Clock::now() - start;
+  ASSERT_EQ(kill(server.pid(), SIGCONT), 0);
+  EXPECT_EQ(hung.status().code(), p2p::StatusCode::kUnavailable);
+  EXPECT_TRUE(Mentions(hung.status(), server.endpoint())) << hung.status().message();
+  EXPECT_LT(waited, milliseconds(1300));
+  auto next = client.Step(id, Action::kUp);
+  ASSERT_TRUE(next.ok()) << next.status().message();
+  EXPECT_EQ(next->episode, 1u);
+}
+
+// A scripted server that answers late: a ROUTER socket on a free port answering each Step
+// with the number of Steps it has seen, except that it holds its reply to the first Step until
+// the next request arrives and then sends it just before that request's reply.
+class LateServer {
+ public:
+  LateServer() : socket_(context_, zmq::socket_type::router) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::rcvtimeo, 20);
+    socket_.bind("tcp://127.0.0.1:*");
+    endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
+    thread_ = std::thread([this] { Serve(); });
+  }
+  ~LateServer() {
+    stop_ = true;
+    thread_.join();
+  }
+  const std::string& endpoint() const { return endpoint_; }
+
+ private:
+  void Serve() {
+    uint32_t steps = 0;
+    std::deque<std::pair<zmq::message_t, std::string>> held;
+    while (!stop_) {
+      zmq::message_t identity;
+      zmq::message_t payload;
+      if (!socket_.recv(identity)) continue;
+      if (!identity.more() || !socket_.recv(payload)) continue;
+      pong::v1::Request request;
+      if (!request.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) continue;
+      pong::v1::Response response;
+      response.set_request_id(request.request_id());
+      if (request.has_handshake()) {
+        response.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
+      } else {
+        auto* obs = response.mutable_observation();
+        obs->set_step(++steps);
+        *obs->mutable_frame() = Packed(Pattern());
+      }
+      for (auto& [to, bytes] : held) Send(to, bytes);
+      held.clear();
+      if (steps == 1 && request.has_step()) {
+        held.emplace_back(std::move(identity), response.SerializeAsString());
+      } else {
+        Send(identity, response.SerializeAsString());
+      }
+    }
+  }
+  void Send(zmq::message_t& identity, const std::string& bytes) {
+    socket_.send(identity, zmq::send_flags::sndmore);
+    socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
+  }
+
+  zmq::context_t context_{1};
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+TEST(Client, LateReplyIsNotTakenForTheNext) {
+  LateServer server;
+  auto client = Connect(server.endpoint(), 200);
+  auto first = client.Step(1, Action::kUp);
+  EXPECT_EQ(first.status().code(), p2p::StatusCode::kUnavailable);
+  auto second = client.Step(1, Action::kUp);
+  ASSERT_TRUE(second.ok()) << second.status().message();
+  EXPECT_EQ(second->step, 2u) << "the late reply to the first step was taken for the second";
+  EXPECT_EQ(Owned(second->frame()), Pattern());
+}
+
+TEST(RequestChannel, PipelinedRepliesComeInOrder) {
+  auto server = StartServer();
+  auto client = Connect(server.endpoint());
+  const uint64_t id = NewEpisode(client);
+  pong::client::RequestChannel channel(client);
+  std::vector<uint64_t> sent;
+  for (int i = 0; i < 10; ++i) {
+    pong::v1::Request request;
+    request.mutable_step()->set_world_id(id);
+    request.mutable_step()->set_action(pong::v1::ACTION_UP);
+    auto request_id = channel.Send(request);
+    ASSERT_TRUE(request_id.ok()) << request_id.status().message();
+    sent.push_back(*request_id);
+  }
+  for (int i = 0; i < 10; ++i) {
+    auto reply = channel.Receive();
+    ASSERT_TRUE(reply.ok()) << reply.status().message();
+    EXPECT_EQ(reply->request_id(), sent[i]);
+    ASSERT_TRUE(reply->has_observation());
+    EXPECT_EQ(reply->observation().step(), static_cast<uint32_t>(i + 1));
+  }
+}
+
+TEST(RequestChannel, CallSkipsUncollectedReplies) {
+  auto server = StartServer();
+  auto client = Connect(server.endpoint());
+  const uint64_t id = NewEpisode(client);
+  pong::client::RequestChannel channel(client);
+  for (int i = 0; i < 3; ++i) {
+    pong::v1::Request request;
+    request.mutable_step()->set_world_id(id);
+    request.mutable_step()->set_action(pong::v1::ACTION_DOWN);
+    ASSERT_TRUE(channel.Send(request).ok());
+  }
+  Observation obs;
+  ASSERT_TRUE(client.Step(id, Action::kDown, obs).ok());
+  EXPECT_EQ(obs.step, 4u);
+  pong::v1::Request list;
+  list.mutable_list_worlds();
+  auto reply = channel.Call(list);
+  ASSERT_TRUE(reply.ok()) << reply.status().message();
+  EXPECT_EQ(reply->list_worlds().steps(), 4u);
+}
+
+}  // namespace
