@@ -54,10 +54,10 @@ p2p::Status Connection::Receive(pong::v1::Response& response) {
     // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): fewer system calls per
     // reply than zmq_poll followed by a receive.
     if (!socket_.recv(msg)) {
-      auto status = Unavailable();
       // The Lazy Pirate rule: a fresh socket, so the late reply is dropped with the old one.
-      if (auto reopened = OpenSocket(); !reopened.ok()) return reopened;
-      return status;
+      // Should that fail, the next Send reports why.
+      (void)OpenSocket();
+      return Unavailable();
     }
   } catch (const zmq::error_t& e) {
     return p2p::Unavailable(fmt::format("receive from {} failed: {}", endpoint_, e.what()));

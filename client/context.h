@@ -23,9 +23,6 @@ class Context {
   struct Native;
   Native& native() const { return *native_; }
 
-  // True when both handles refer to the same context.
-  friend bool operator==(const Context& a, const Context& b) { return a.native_ == b.native_; }
-
  private:
   std::shared_ptr<Native> native_;
 };
