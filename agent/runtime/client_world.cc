@@ -1,7 +1,5 @@
 #include "agent/runtime/client_world.h"
 
-#include <utility>
-
 namespace bootstrap::runtime {
 
 pong::client::Action ToClientAction(Action action) {
@@ -20,10 +18,7 @@ ClientWorld::ClientWorld(pong::client::Client& client, uint64_t world_id)
     : client_(client), world_id_(world_id) {}
 
 p2p::Status ClientWorld::Reset(std::optional<uint64_t> seed) {
-  auto first = client_.Reset(world_id_, seed);
-  if (!first.ok()) return first.status();
-  observation_ = std::move(first).value();
-  return p2p::Status::Ok();
+  return client_.Reset(world_id_, seed, observation_);
 }
 
 p2p::Status ClientWorld::Step(Action action) {

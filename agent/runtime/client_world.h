@@ -23,7 +23,7 @@ class ClientWorld final : public PixelWorld {
 
   p2p::Status Reset(std::optional<uint64_t> seed = std::nullopt) override;
   p2p::Status Step(Action action) override;
-  p2p::BitFrameView frame() const override { return observation_.frame; }
+  p2p::BitFrameView frame() const override { return observation_.frame(); }
   double reward() const override { return observation_.reward; }
   bool terminated() const override { return observation_.terminated; }
   bool truncated() const override { return observation_.truncated; }

@@ -13,7 +13,7 @@ add_executable(perception_test
   object_discovery_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test
-  PRIVATE perception_test_support opencv_core opencv_imgproc GTest::gtest_main p2p::warnings)
+  PRIVATE perception_test_support pong::view opencv_imgproc GTest::gtest_main p2p::warnings)
 gtest_discover_tests(perception_test NO_PRETTY_VALUES)
 
 add_executable(perception_bench perception_bench.cc)
