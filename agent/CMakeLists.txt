@@ -1,6 +1,8 @@
-# The bootstrapping agent. Its libraries reach the world only through pong::client: none of
-# them links pong::world. Only the bootstrap-agent executable links the server library, for
-# the embedded (in-process) server it starts when no --server is given.
+# The bootstrapping agent. Perception and learning see a world only through the agent core's
+# PixelWorld port; the runtime adapts a pong-server world to it over pong::client; none of the
+# agent's libraries links pong::world or pong::server. Only the CLI's server pool links
+# pong::embedded_server, for the in-process server it starts when no --server is given (the
+# composition root is agent/cli).
 add_subdirectory(core)
 add_subdirectory(perception)
 add_subdirectory(learning)

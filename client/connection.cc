@@ -51,8 +51,8 @@ p2p::Result<uint64_t> Connection::Send(pong::v1::Request& request) {
 p2p::Status Connection::Receive(pong::v1::Response& response) {
   zmq::message_t msg;
   try {
-    // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): fewer system calls per
-    // reply than zmq_poll followed by a receive.
+    // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): one system call per
+    // reply.
     if (!socket_.recv(msg)) {
       // The Lazy Pirate rule: a fresh socket, so the late reply is dropped with the old one.
       // Should that fail, the next Send reports why.

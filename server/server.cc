@@ -185,8 +185,9 @@ void Server::Run(const std::atomic<bool>& stop) {
         wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
                           std::chrono::milliseconds(0), kMaxWait);
       }
-      // Wait in a blocking receive on the request socket (timeout: the next tick), not in
-      // zmq_poll: a step is one round trip, and this halves the system calls each costs.
+      // Wait in a blocking receive on the request socket, with the time to the next tick as
+      // its timeout: one system call per request, which matters because a lock-step step is
+      // one round trip.
       s.router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
       if (s.ServeRequest(zmq::recv_flags::none)) {
         // Then what else is queued, a bounded batch so real-time ticks are never starved.

@@ -36,7 +36,7 @@ void Expect(bool condition, std::string_view what) {
   if (!condition) throw CheckFailure{std::string(what)};
 }
 
-// The SPEC defaults a server must apply to an empty WorldConfig.
+// The defaults (docs/world.md, "Configuration") a server must apply to an empty WorldConfig.
 constexpr int kWidth = 300;
 constexpr int kHeight = 200;
 constexpr int kWall = 2;
@@ -339,7 +339,7 @@ void CreateWithDefaults(Session& s) {
              c.paddle_speed() == 2 && c.puck_size() == 4 && c.puck_speed_x() == 3.0 &&
              c.puck_vy_max() == 0.5 && !c.random_x_direction() && c.english() == 0 &&
              c.pixel_noise() == 0 && c.max_steps() == 1000,
-         fmt::format("effective config differs from the SPEC defaults: {}", c.ShortDebugString()));
+         fmt::format("effective config differs from the pong.v1 defaults (docs/world.md): {}", c.ShortDebugString()));
 }
 
 void CreateWithOverrides(Session& s) {

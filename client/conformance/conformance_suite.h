@@ -1,7 +1,7 @@
 #pragma once
 
-// The pong.v1 conformance suite: the protocol's behaviours (proto/pong/v1/pong.proto and
-// SPEC sections 1-2) checked against any server at an endpoint, so that an alternate server
+// The pong.v1 conformance suite: the protocol's behaviours (proto/pong/v1/pong.proto,
+// docs/protocol.md and docs/world.md) checked against any server at an endpoint, so that an alternate server
 // implementation can show it speaks the protocol. It talks raw ZeroMQ + protobuf
 // (WireConnection), never through the project's client library.
 //
