@@ -1,8 +1,9 @@
 #pragma once
 
-// Counts the heap allocations (global operator new) made while an AllocationCounter is alive,
-// for tests that check per-step paths allocate nothing. Linking allocation_counter.cc
-// replaces the global operator new/delete of the test binary. One counter at a time.
+// Counts the heap allocations (malloc, calloc and realloc, which operator new and Eigen's
+// allocator use) made while an AllocationCounter is alive, for tests that check per-step paths
+// allocate nothing. Linking allocation_counter.cc interposes those functions in the test
+// binary (glibc). One counter at a time.
 
 #include <cstdint>
 

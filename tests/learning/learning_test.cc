@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+
 #include "agent/learning/derived_variables.h"
 #include "agent/learning/episode.h"
 #include "agent/learning/index_hash_table.h"
@@ -576,6 +578,13 @@ TEST(AllocationCounter, SeesAHeapAllocation) {
   const testing::AllocationCounter counter;
   auto v = std::make_unique<std::vector<double>>(100);
   EXPECT_GE(counter.count(), 2);
+}
+
+TEST(AllocationCounter, SeesEigensAllocations) {
+  const testing::AllocationCounter counter;
+  Eigen::ArrayXXd a = Eigen::ArrayXXd::Constant(64, 3, 1.5);
+  EXPECT_EQ(a.sum(), 288);
+  EXPECT_GE(counter.count(), 1);
 }
 
 TEST(Agents, LearningEpisodesAllocateNothingPerStep) {
