@@ -65,7 +65,7 @@ TEST(DerivedVariables, TableTwoFromTheFourSurfaceVariables) {
   EXPECT_FALSE(derived.Find(Variable::Diff("y_p", "y_l")).has_value());
 }
 
-TEST(DerivedVariables, NamesFollowWhateverSurfaceVariablesPerceptionFound) {
+TEST(DerivedVariables, NamesFollowTheSurfaceVariables) {
   const DerivedVariables derived({"a", "b", "c", "d", "e"});
   EXPECT_EQ(derived.size(), 5 + 10);
   EXPECT_EQ(derived.names()[0], "d(a)");
@@ -73,7 +73,7 @@ TEST(DerivedVariables, NamesFollowWhateverSurfaceVariablesPerceptionFound) {
   EXPECT_EQ(derived.names()[14], "d - e");
 }
 
-TEST(DerivedVariables, DerivativesAreNaNOnTheFirstFrameThenBackwardDifferences) {
+TEST(DerivedVariables, DerivativesAreBackwardDifferences) {
   DerivedVariables derived({"y_l", "y_r", "x_p", "y_p"});
   derived.BeginEpisode();
   const double frame1[] = {100, 100, 150, 90};
@@ -132,7 +132,7 @@ TEST(Qualitative, MapsAroundTheLandmarkZeroWithItsTolerance) {
   EXPECT_FALSE(QualitativeConfig{-1}.Validate().ok());
 }
 
-TEST(QualitativeFeatureSet, ThreeFeaturesPerVariableOneActiveAndNoneForNaNOrDisabled) {
+TEST(QualitativeFeatureSet, OneFeatureOfThreePerVariableNoneForNaN) {
   QualitativeFeatureSet set(4);
   EXPECT_EQ(set.num_features(), 12);
   ActiveFeatures out = set.MakeBuffer();
@@ -201,7 +201,7 @@ TEST(SarsaLambda, OneStepAndATerminalStepByHand) {
   EXPECT_EQ(sarsa.trace(2, Action::kDown), 0.0);
 }
 
-TEST(SarsaLambda, ATruncatedStepBootstrapsFromTheLastStateATerminalOneDoesNot) {
+TEST(SarsaLambda, TruncationBootstrapsTerminationDoesNot) {
   auto run = [](bool truncate) {
     SarsaLambda sarsa(3);
     sarsa.set_weight(0, Action::kDown, 0.4);
@@ -348,7 +348,7 @@ TEST(TileCoder, TilingsAreDisplacedByOddMultiplesPerDimension) {
   EXPECT_EQ(coder.table().count(), 4);
 }
 
-TEST(IndexHashTable, HandsOutDenseIndicesThenCollidesWithoutOverflowing) {
+TEST(IndexHashTable, DenseIndicesThenCollisionsNoOverflow) {
   IndexHashTable iht(3);
   const int64_t a[] = {0, -1}, b[] = {1, 5}, c[] = {0, -1, 2}, d[] = {7, 7};
   EXPECT_EQ(iht.GetIndex(a), 0);
@@ -366,7 +366,7 @@ TEST(IndexHashTable, HandsOutDenseIndicesThenCollidesWithoutOverflowing) {
   EXPECT_EQ(iht.GetIndex(b), 1);  // stored tuples keep their indices
 }
 
-TEST(TileCodingAgent, ResolvesSurfaceAndDerivedInputsAndRejectsUnknownOnes) {
+TEST(TileCodingAgent, ResolvesSurfaceAndDerivedInputs) {
   auto surface = TileCodingAgent::Create({"y_l", "y_r", "x_p", "y_p"}, {kY_p, kY_l}, 1);
   ASSERT_TRUE(surface.ok());
   EXPECT_EQ((*surface)->VariablesInUse(), (std::vector<std::string>{"y_p", "y_l"}));
@@ -477,7 +477,7 @@ TEST(RunEpisode, CountsHitsStepsReturnAndTheCap) {
   EXPECT_EQ(stats->steps % 50, 0);
 }
 
-TEST(Refinement, LeaveOneInRemovesAnAlwaysZeroVariableAndKeepsPaddleMinusPuck) {
+TEST(Refinement, LeaveOneInRemovesAnAlwaysZeroVariable) {
   TrackingEnvironment env(11);
   QualitativeAgent agent(env.surface_variable_names(), 2);
   SetTrackingPolicy(agent, true);
@@ -498,7 +498,7 @@ TEST(Refinement, LeaveOneInRemovesAnAlwaysZeroVariableAndKeepsPaddleMinusPuck) {
   EXPECT_TRUE(agent.learning());  // restored
 }
 
-TEST(Refinement, LeaveOneOutRemovesWhatThePolicyDoesNotNeedAndKeepsPaddleMinusPuck) {
+TEST(Refinement, LeaveOneOutKeepsOnlyWhatThePolicyNeeds) {
   TrackingEnvironment env(12);
   QualitativeAgent agent(env.surface_variable_names(), 3);
   SetTrackingPolicy(agent, false);  // d(z) has no weight: removing it changes nothing
@@ -557,7 +557,7 @@ TEST(QualitativeAgent, LearnsToTrackOnTheHandMadeEnvironment) {
   EXPECT_GT(late, early);
 }
 
-TEST(QualitativeAgent, EnableOnlyByNameAndTheSameSeedGivesTheSameRun) {
+TEST(QualitativeAgent, EnableOnlyAndSameSeedSameRun) {
   TrackingEnvironment env(1);
   QualitativeAgent agent(env.surface_variable_names(), 1);
   EXPECT_TRUE(agent.EnableOnly(Variable::Diff("y_l", "y_p")).ok());

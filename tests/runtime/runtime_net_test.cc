@@ -94,7 +94,7 @@ TrialSpec RefiningSpec() {
   return spec;
 }
 
-TEST_F(Trial, LeaveOneInRefinesOnceAtTheThresholdAndKeepsPaddleMinusPuck) {
+TEST_F(Trial, LeaveOneInRefinesOnceAtTheThreshold) {
   std::vector<int> reported;  // episodes whose callback got a refinement report
   const auto result = Run(
       RefiningSpec(), [&](const EpisodeRecord& r, const learning::RefinementReport* refinement) {
