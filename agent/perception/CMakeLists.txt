@@ -5,6 +5,7 @@ add_library(bootstrap_perception
   babbler.cc
   background_model.cc
   components.cc
+  contact_split.cc
   learned_perceiver.cc
   learning_period.cc
   object_discovery.cc

@@ -1,6 +1,7 @@
 #include "agent/perception/learned_perceiver.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -49,6 +50,72 @@ const Tracker* LearnedPerceiver::TrackerOf(size_t object) const {
   return nullptr;
 }
 
+Tracker* LearnedPerceiver::MutableTrackerOf(size_t object) {
+  const int id = bound_id_[object];
+  if (id < 0) return nullptr;
+  return trackers_.Find(id);
+}
+
+void LearnedPerceiver::SplitContacts(p2p::BitFrameView frame) {
+  // The objects whose tracker took a component this step, before any is located.
+  merged_objects_.clear();
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    const Tracker* t = TrackerOf(k);
+    if (t != nullptr && t->missed_steps() == 0 && t->clean_observations() > 0) {
+      merged_objects_.push_back(k);
+    }
+  }
+  for (size_t k : merged_objects_) {
+    const Tracker& t = *TrackerOf(k);
+    const BoundingBox box = t.last_box();
+    const bool merged = t.last_support() == SupportKind::kMerged;
+    group_.assign(1, k);
+    for (size_t m = 0; m < objects_.size(); ++m) {
+      const Tracker* u = TrackerOf(m);
+      if (m != k && u != nullptr && u->missed_steps() > 0 && u->clean_observations() > 0 &&
+          u->last_box().Intersects(box, config_.delta)) {
+        group_.push_back(m);
+      }
+    }
+    // A clean component near no lost object is the object alone.
+    if (!merged && group_.size() == 1) continue;
+    placements_.clear();
+    for (size_t m : group_) {
+      const Tracker& u = *TrackerOf(m);
+      const ObjectModel& object = objects_[m];
+      const PerceptSet& s = object.static_percepts;
+      ContactObject o;
+      o.width = u.clean_box().width;
+      o.height = u.clean_box().height;
+      if (s.Contains(Percept::kArea) && s.Contains(Percept::kPerimeter)) {
+        // The learned shape, oriented as the last clean box.
+        const RectangleSidesResult sides =
+            RectangleSides(object.values[static_cast<size_t>(Percept::kArea)],
+                           object.values[static_cast<size_t>(Percept::kPerimeter)]);
+        const bool wide = o.width > o.height;
+        o.width = wide ? sides.long_side : sides.short_side;
+        o.height = wide ? sides.short_side : sides.long_side;
+      }
+      if (s.Contains(Percept::kX)) {
+        o.pinned_left = static_cast<int>(
+            std::lround(object.values[static_cast<size_t>(Percept::kX)] - (o.width - 1) / 2.0));
+      }
+      if (s.Contains(Percept::kY)) {
+        o.pinned_top = static_cast<int>(
+            std::lround(object.values[static_cast<size_t>(Percept::kY)] - (o.height - 1) / 2.0));
+      }
+      const double steps = std::max(u.missed_steps(), 1);
+      o.predicted_x = u.values()[static_cast<size_t>(Percept::kX)] + steps * u.velocity_x();
+      o.predicted_y = u.values()[static_cast<size_t>(Percept::kY)] + steps * u.velocity_y();
+      placements_.push_back(o);
+    }
+    splitter_.Split(frame, background_, box, config_.min_component_area, placements_);
+    for (size_t i = 0; i < group_.size(); ++i) {
+      if (placements_[i].placed) MutableTrackerOf(group_[i])->Locate(placements_[i].box);
+    }
+  }
+}
+
 void LearnedPerceiver::BindNewTrackers() {
   const IdentityTolerance tolerance{config_.identity_position_tolerance,
                                     config_.identity_shape_tolerance};
@@ -84,6 +151,7 @@ void LearnedPerceiver::Observe(p2p::BitFrameView frame) {
     if (bound_id_[k] >= 0 && TrackerOf(k) == nullptr) bound_id_[k] = -1;
   }
   BindNewTrackers();
+  if (config_.track_through_contact) SplitContacts(frame);
 
   for (size_t v = 0; v < variables_.size(); ++v) {
     const Tracker* t = TrackerOf(variables_[v].object);

@@ -1,14 +1,23 @@
 #pragma once
 
-// LearnedPerceiver: the Perceiver that LearnPerception (learning_period.h) returns. It holds what the
-// learning period found (the static-world model and the persistent objects) and, per frame:
+// LearnedPerceiver: the Perceiver that LearnPerception (learning_period.h) returns. It holds what
+// the learning period found (the static-world model and the persistent objects) and, per frame:
 // active pixels against the background, components (minus those below min_component_area),
 // trackers (TrackerSet), identities (each new tracker is bound to the unclaimed object whose
 // static percepts it matches best, IdentityDistance), and the surface values.
 //
-// A surface value is the bound tracker's current percept (tracker.h: held at the last clean
-// value while the object is merged with another, held while the tracker coasts without
-// support); NaN while no live tracker carries the object. S and D are fixed after learning.
+// A surface value is the bound tracker's current percept (tracker.h), held while the tracker
+// coasts without support; NaN while no live tracker carries the object. While objects touch
+// (the puck and a paddle form one component), track_through_contact (perception_config.h)
+// splits the component with the objects' shapes (contact_split.h): the tracker that took the
+// component and the bound trackers it may have absorbed (those that found no support this step
+// and whose last box lies within delta of it) are placed in it and located there
+// (Tracker::Locate), when the component is merged or such a lost tracker is near (a puck that
+// adds a single row to a paddle is not "merged" by the tracker set's growth test). A lost
+// object whose rectangle covers fewer than min_component_area pixels no other object claimed
+// is not there (hidden behind the paddle, or gone) and keeps coasting.
+// Without it, their positions are held at the last clean values. S and D are fixed after
+// learning.
 
 #include <memory>
 #include <span>
@@ -17,6 +26,7 @@
 
 #include "agent/core/perceiver.h"
 #include "agent/perception/components.h"
+#include "agent/perception/contact_split.h"
 #include "agent/perception/object_discovery.h"
 #include "agent/perception/object_model.h"
 #include "agent/perception/perception_config.h"
@@ -52,6 +62,9 @@ class LearnedPerceiver final : public Perceiver {
 
  private:
   void BindNewTrackers();
+  // Locates the objects of every merged component (the class comment).
+  void SplitContacts(p2p::BitFrameView frame);
+  Tracker* MutableTrackerOf(size_t object);
 
   PerceptionConfig config_;
   p2p::BitFrame background_;
@@ -60,6 +73,10 @@ class LearnedPerceiver final : public Perceiver {
   std::vector<std::string> names_;
   std::vector<double> values_;
   ComponentLabeler labeler_;
+  ContactSplitter splitter_;
+  std::vector<size_t> merged_objects_;  // scratch of SplitContacts
+  std::vector<size_t> group_;
+  std::vector<ContactObject> placements_;
   TrackerSet trackers_;
   std::vector<int> bound_id_;  // per object: id of its tracker, -1 when none
 };

@@ -49,6 +49,11 @@ struct PerceptionConfig {
   // noise, which lasts one frame); the first reference value is the median of this many
   // first clean observations. Range: 1..8.
   int change_confirmation = 3;
+  // At run time, while objects touch (the puck against a paddle: one component), locate each
+  // of them inside the component by its shape (the rectangle of its learned area and
+  // perimeter; its learned static x or y pins that coordinate) instead of holding its last clean
+  // position (learned_perceiver.h, contact_split.h). The learning period never splits.
+  bool track_through_contact = true;
 
   // --- Objects ---
   // Trackers with fewer clean observations than this are not evidence for an object.

@@ -45,6 +45,18 @@ void Tracker::Support(const Component& c, SupportKind support, int64_t step) {
 
 void Tracker::Miss() { ++missed_; }
 
+void Tracker::Locate(const BoundingBox& box) {
+  missed_ = 0;
+  ++supported_;
+  last_support_ = SupportKind::kMerged;
+  last_box_ = box;
+  last_area_ = clean_area();
+  last_x_ = box.left + (box.width - 1) / 2.0;
+  last_y_ = box.top + (box.height - 1) / 2.0;
+  values_[static_cast<size_t>(Percept::kX)] = last_x_;
+  values_[static_cast<size_t>(Percept::kY)] = last_y_;
+}
+
 void Tracker::ObserveClean(const Component& c, int64_t step) {
   const PerceptValues v = PerceptsOf(c);
   const int k = params_.change_confirmation;

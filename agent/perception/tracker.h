@@ -53,6 +53,11 @@ class Tracker {
   void Support(const Component& c, SupportKind support, int64_t step);
   // No component supported the tracker at this step.
   void Miss();
+  // The object was found at `box` inside a merged component (contact_split.h): x and y become
+  // the box's centre, which is also the last position for association, and the tracker counts
+  // as supported by a merged component at this step (missed_steps() 0). Shape percepts, velocity, S
+  // and D are not touched: a merged component says nothing about them.
+  void Locate(const BoundingBox& box);
 
   int id() const { return id_; }
   // Consecutive steps without support (0 when supported at the last step).

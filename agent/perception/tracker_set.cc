@@ -23,6 +23,13 @@ void TrackerSet::Clear() {
   trackers_.clear();
 }
 
+Tracker* TrackerSet::Find(int id) {
+  for (Tracker& t : trackers_) {
+    if (t.id() == id) return &t;
+  }
+  return nullptr;
+}
+
 SupportKind TrackerSet::EdgeKind(const Component& c) const {
   return c.TouchesBorder(params_.frame_width, params_.frame_height) ? SupportKind::kClipped
                                                                     : SupportKind::kClean;

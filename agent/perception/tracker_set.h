@@ -53,6 +53,9 @@ class TrackerSet {
 
   // Live trackers in order of creation (including those coasting without support).
   const std::vector<Tracker>& trackers() const { return trackers_; }
+  // The live tracker with id `id`, or nullptr; for a perceiver that locates objects itself
+  // (Tracker::Locate).
+  Tracker* Find(int id);
   // Retired trackers in order of retirement (keep_retired only).
   const std::vector<Tracker>& retired() const { return retired_; }
   // Steps (Update calls) so far.

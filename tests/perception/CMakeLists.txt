@@ -9,6 +9,7 @@ add_executable(perception_test
   babbler_test.cc
   background_model_test.cc
   components_test.cc
+  contact_split_test.cc
   learning_period_test.cc
   object_discovery_test.cc
   tracker_test.cc)
@@ -25,3 +26,10 @@ target_link_libraries(perception_net_test
   PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
           p2p::warnings)
 gtest_discover_tests(perception_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+
+add_executable(contact_tracking_net_test contact_tracking_net_test.cc)
+target_link_libraries(contact_tracking_net_test
+  PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
+          p2p::warnings)
+gtest_discover_tests(contact_tracking_net_test NO_PRETTY_VALUES DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 240)
