@@ -28,6 +28,10 @@ struct TrainOptions {
   int episodes = 30;
   uint64_t seed = 1;
   int evaluation_episodes = learning::RefinementConfig{}.evaluation_episodes;
+  std::string loo_baseline = "refined";
+  bool evaluation_counts = false;
+  bool reset_weights = false;
+  double redundancy_share = 0;
   std::string csv;
   std::string load_weights;
   std::string save_weights;
@@ -61,6 +65,7 @@ void PrintRefinement(const learning::RefinementReport& report, int episode) {
                c.kept ? "kept" : "removed");
   }
   if (report.kept_all_fallback) fmt::print("  every variable would go: all kept\n");
+  for (const auto& v : report.redundant) fmt::print("  {:<12} redundant: removed\n", v);
 }
 
 int Fail(const std::string& message) {
@@ -82,6 +87,12 @@ int RunTrain(const TrainOptions& opts) {
     spec.variable = std::move(variable).value();
   }
   spec.refinement.evaluation_episodes = opts.evaluation_episodes;
+  spec.refinement.leave_one_out_baseline = opts.loo_baseline == "full"
+                                               ? learning::LeaveOneOutBaseline::kFull
+                                               : learning::LeaveOneOutBaseline::kRefined;
+  spec.refinement.evaluation_counts_as_episodes = opts.evaluation_counts;
+  spec.refinement.reset_weights = opts.reset_weights;
+  spec.refinement.redundancy_share = opts.redundancy_share;
   spec.load_weights = opts.load_weights;
   spec.save_weights = opts.save_weights;
   if (spec.kind == runtime::AgentKind::kSingleVariable && !spec.variable) {
@@ -162,6 +173,22 @@ void AddTrainCommand(CLI::App& app) {
                   "loi/loo: greedy evaluation episodes per variable at refinement")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--loo-baseline", opts->loo_baseline,
+                  "loo: disable each variable from the set refined so far (refined) or from "
+                  "the full set (full, the paper's text)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"refined", "full"}));
+  cmd->add_flag("--eval-counts", opts->evaluation_counts,
+                "loi/loo: the evaluation episodes take places among the trial's episodes "
+                "(default: not counted, as in the paper's plots)");
+  cmd->add_flag("--reset-weights", opts->reset_weights,
+                "loi/loo: set every weight to 0 after refinement (default: keep them)");
+  cmd->add_option("--redundancy-share", opts->redundancy_share,
+                  "loi/loo: after refinement also drop a kept variable whose qualitative value "
+                  "equals an earlier kept one's on at least this share of evaluation steps "
+                  "(0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
   cmd->add_option("--load-weights", opts->load_weights,
                   "Qualitative agents: start from the Sarsa weights in this file");

@@ -20,7 +20,8 @@ struct EpisodeStats {
   friend bool operator==(const EpisodeStats&, const EpisodeStats&) = default;
 };
 
-// One learning episode of a trial (episodes spent on refinement evaluation are not recorded).
+// One episode of a trial: a learning episode, or a refinement evaluation episode when
+// RefinementConfig::evaluation_counts_as_episodes is set (by default they are not recorded).
 struct EpisodeRecord : EpisodeStats {
   int episode = 0;                     // 1-based, within the trial
   std::vector<std::string> variables;  // the variables in use during the episode, in order

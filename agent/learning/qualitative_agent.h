@@ -37,6 +37,7 @@ class QualitativeAgent final : public LinearSarsaAgent {
   std::vector<std::string> VariablesInUse() const override;
 
   int num_variables() const { return derived().size(); }
+  const QualitativeConfig& qualitative_config() const { return features_.config(); }
   bool enabled(int variable) const { return features_.enabled(variable); }
   void set_enabled(int variable, bool on) { features_.set_enabled(variable, on); }
   // Enables exactly the variables whose indices are in `variables`.

@@ -1,26 +1,86 @@
 #include "agent/learning/refinement.h"
 
+#include <cmath>
 #include <vector>
 
 #include "agent/learning/episode.h"
+#include "agent/learning/qualitative.h"
 #include "common/check.h"
 #include "common/rng.h"
 
 namespace bootstrap::learning {
 namespace {
 
+// No qualitative value (the derived variable is NaN).
+constexpr uint8_t kNoQual = kNumQuals;
+
+// Plays the agent and, when recording, keeps every step's qualitative value of every derived
+// variable (enabled or not), for the redundancy rule.
+class RecordingAgent final : public Agent {
+ public:
+  RecordingAgent(QualitativeAgent& agent, bool recording) : agent_(agent), recording_(recording) {}
+
+  Action BeginEpisode(std::span<const double> surface) override {
+    const Action a = agent_.BeginEpisode(surface);
+    Record();
+    return a;
+  }
+  std::optional<Action> Step(double reward, std::span<const double> surface,
+                             EpisodeEnd end) override {
+    const std::optional<Action> a = agent_.Step(reward, surface, end);
+    Record();
+    return a;
+  }
+  void set_learning(bool learning) override { agent_.set_learning(learning); }
+  bool learning() const override { return agent_.learning(); }
+  std::vector<std::string> VariablesInUse() const override { return agent_.VariablesInUse(); }
+
+  // Step-major: steps() x num_variables values.
+  const std::vector<uint8_t>& quals() const { return quals_; }
+  size_t steps() const { return quals_.size() / static_cast<size_t>(agent_.num_variables()); }
+
+ private:
+  void Record() {
+    if (!recording_) return;
+    const double tolerance = agent_.qualitative_config().tolerance;
+    for (double v : agent_.derived().values()) {
+      quals_.push_back(std::isnan(v) ? kNoQual : static_cast<uint8_t>(Qualify(v, tolerance)));
+    }
+  }
+
+  QualitativeAgent& agent_;
+  bool recording_;
+  std::vector<uint8_t> quals_;
+};
+
 // Mean hits of `episodes` greedy episodes with the agent's current enabled set, on the
-// common evaluation episodes.
-p2p::Result<double> Evaluate(Environment& env, QualitativeAgent& agent, int episodes,
-                             uint64_t evaluation_seed) {
+// common evaluation episodes; each episode is added to `report`.
+p2p::Result<double> Evaluate(Environment& env, RecordingAgent& agent, int episodes,
+                             uint64_t evaluation_seed, RefinementReport& report) {
   int hits = 0;
   for (int e = 0; e < episodes; ++e) {
+    std::vector<std::string> variables = agent.VariablesInUse();
     auto stats = RunEpisode(
         env, agent, p2p::DeriveSeed(evaluation_seed, "evaluation", static_cast<uint64_t>(e)));
     if (!stats.ok()) return stats.status();
     hits += stats->hits;
+    report.evaluations.push_back({*stats, std::move(variables)});
   }
   return static_cast<double>(hits) / episodes;
+}
+
+// Share of the recorded steps on which variables a and b have the same qualitative value.
+double Agreement(const RecordingAgent& recorder, int num_variables, int a, int b) {
+  const size_t steps = recorder.steps();
+  const auto n = static_cast<size_t>(num_variables);
+  if (steps == 0) return 0;
+  size_t agree = 0;
+  for (size_t t = 0; t < steps; ++t) {
+    const uint8_t qa = recorder.quals()[t * n + static_cast<size_t>(a)];
+    const uint8_t qb = recorder.quals()[t * n + static_cast<size_t>(b)];
+    if (qa != kNoQual && qa == qb) ++agree;
+  }
+  return static_cast<double>(agree) / static_cast<double>(steps);
 }
 
 }  // namespace
@@ -30,7 +90,20 @@ p2p::Status RefinementConfig::Validate() const {
   if (evaluation_episodes < 1) {
     return p2p::InvalidArgument("refinement evaluation episodes must be >= 1");
   }
+  if (!(redundancy_share >= 0 && redundancy_share <= 1)) {
+    return p2p::InvalidArgument("refinement redundancy share must be in [0, 1] (0 = off)");
+  }
   return p2p::Status::Ok();
+}
+
+std::vector<EpisodeRecord> EvaluationRecords(const RefinementReport& report, int after_episode,
+                                             int room) {
+  std::vector<EpisodeRecord> records;
+  for (const EvaluationEpisode& e : report.evaluations) {
+    if (static_cast<int>(records.size()) >= room) break;
+    records.push_back({e.stats, after_episode + 1 + static_cast<int>(records.size()), e.variables});
+  }
+  return records;
 }
 
 std::string RefinementMethodName(RefinementMethod method) {
@@ -49,6 +122,7 @@ p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
   agent.set_learning(false);
   RefinementReport report;
   report.method = method;
+  RecordingAgent recorder(agent, config.redundancy_share > 0);
   std::vector<int> kept;
   std::vector<int> removed;
   for (int f : candidates) {
@@ -57,10 +131,12 @@ p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
       agent.EnableOnly(only);
     } else {
       agent.EnableOnly(candidates);
-      for (int r : removed) agent.set_enabled(r, false);
+      if (config.leave_one_out_baseline == LeaveOneOutBaseline::kRefined) {
+        for (int r : removed) agent.set_enabled(r, false);
+      }
       agent.set_enabled(f, false);
     }
-    auto mean = Evaluate(env, agent, config.evaluation_episodes, evaluation_seed);
+    auto mean = Evaluate(env, recorder, config.evaluation_episodes, evaluation_seed, report);
     report.evaluation_episodes += config.evaluation_episodes;
     if (!mean.ok()) {
       agent.EnableOnly(candidates);
@@ -77,7 +153,30 @@ p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
     report.kept_all_fallback = true;
     for (auto& c : report.contributions) c.kept = true;
   }
+  if (config.redundancy_share > 0) {
+    std::vector<int> distinct;
+    for (int v : kept) {
+      bool redundant = false;
+      for (int u : distinct) {
+        if (Agreement(recorder, agent.num_variables(), v, u) >= config.redundancy_share) {
+          redundant = true;
+          break;
+        }
+      }
+      if (redundant) {
+        const std::string& name = agent.derived().names()[static_cast<size_t>(v)];
+        report.redundant.push_back(name);
+        for (auto& c : report.contributions) {
+          if (c.variable == name) c.kept = false;
+        }
+      } else {
+        distinct.push_back(v);
+      }
+    }
+    kept = std::move(distinct);
+  }
   agent.EnableOnly(kept);
+  if (config.reset_weights) agent.learner().ResetWeights();
   agent.set_learning(was_learning);
   for (int v : kept) report.kept.push_back(agent.derived().names()[static_cast<size_t>(v)]);
   return report;

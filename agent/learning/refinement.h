@@ -20,17 +20,27 @@
 //   removed, otherwise it is kept (re-enabled). Evaluating against the already-refined set,
 //   as Fig. 4's loop that removes from F as it goes, keeps one of two redundant variables
 //   (y_l - y_p and y_r - y_p, equal since the paddles move together) instead of removing
-//   both.
+//   both. With LeaveOneOutBaseline::kFull each f is instead disabled from the full set alone
+//   (the paper's text: "disables the weights associated with the qualitative variable under
+//   consideration"), so two redundant variables may both be removed.
 // - If a method would remove every variable, none is removed (the refined set would be
 //   empty, i.e. a constant policy); RefinementReport::kept_all_fallback records this.
 //
-// Weights are never changed by refinement; only the enabled set is. The evaluation episodes
-// are not learning episodes (they are not counted in per-episode results).
+// - Redundant variables (RefinementConfig::redundancy_share > 0): after the method, a kept
+//   variable whose qualitative value ([-]/[0]/[+]) equals that of an earlier kept variable on
+//   at least redundancy_share of the steps of every evaluation episode run (a NaN value agrees
+//   with nothing) is removed too; the first kept variable always stays.
+//
+// By default weights are not changed by refinement, only the enabled set is
+// (RefinementConfig::reset_weights sets them to 0 after it). The evaluation episodes are not
+// learning episodes; by default they are not counted in per-episode results either
+// (RefinementConfig::evaluation_counts_as_episodes: runtime/trial.h records them as episodes).
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "agent/core/episode_record.h"
 #include "agent/learning/environment.h"
 #include "agent/learning/qualitative_agent.h"
 #include "common/status.h"
@@ -38,6 +48,10 @@
 namespace bootstrap::learning {
 
 enum class RefinementMethod { kLeaveOneIn, kLeaveOneOut };
+
+// The set leave-one-out disables each variable from: the set refined so far (default) or the
+// full set.
+enum class LeaveOneOutBaseline { kRefined, kFull };
 
 // Performance is compared on common episodes: evaluation episode k (k = 0 .. E-1) of every
 // variable starts from a world reset with seed DeriveSeed(evaluation_seed, "evaluation", k),
@@ -50,6 +64,19 @@ struct RefinementConfig {
   // Greedy evaluation episodes per variable evaluated, >= 1. Each can last up to the step
   // cap, so this multiplies refinement's cost (10 variables x 3 x up to 1000 steps).
   int evaluation_episodes = 3;
+  // Leave-one-out only: disable each variable from the set refined so far (default) or from
+  // the full set (rules above).
+  LeaveOneOutBaseline leave_one_out_baseline = LeaveOneOutBaseline::kRefined;
+  // Whether the evaluation episodes take places in the trial's plotted episodes (the paper
+  // omits them; default no). Read by runtime::RunTrial: each evaluation episode then becomes an
+  // episode record, and a trial of N episodes plays that many fewer learning episodes.
+  bool evaluation_counts_as_episodes = false;
+  // Set every weight to 0 after refinement, so the refined set learns from scratch (default:
+  // the weights learned so far are kept).
+  bool reset_weights = false;
+  // Drop redundant variables (rules above) agreeing on at least this share of evaluation
+  // steps; 0 = off (default), else in (0, 1].
+  double redundancy_share = 0;
 
   p2p::Status Validate() const;
 };
@@ -63,12 +90,20 @@ struct VariableContribution {
   bool kept = false;
 };
 
+// One evaluation episode: what it achieved, with the variables enabled.
+struct EvaluationEpisode {
+  EpisodeStats stats;
+  std::vector<std::string> variables;
+};
+
 struct RefinementReport {
   RefinementMethod method = RefinementMethod::kLeaveOneIn;
   std::vector<VariableContribution> contributions;  // the enabled variables, in order
   std::vector<std::string> kept;                    // the refined set, in order
   int evaluation_episodes = 0;                      // episodes spent evaluating
+  std::vector<EvaluationEpisode> evaluations;       // each of them, in order
   bool kept_all_fallback = false;                   // every variable would have been removed
+  std::vector<std::string> redundant;               // kept by the method, dropped as redundant
 };
 
 // Whether a learning episode with `episode_hits` hits triggers refinement.
@@ -83,6 +118,12 @@ inline bool ShouldRefine(int episode_hits, bool already_refined, const Refinemen
 p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
                                      RefinementMethod method, const RefinementConfig& config,
                                      uint64_t evaluation_seed);
+
+// The report's evaluation episodes as episode records numbered after_episode + 1, ..., at
+// most `room` of them (the places left in the trial): how a trial counts them when
+// RefinementConfig::evaluation_counts_as_episodes is set.
+std::vector<EpisodeRecord> EvaluationRecords(const RefinementReport& report, int after_episode,
+                                             int room);
 
 // "loi" or "loo".
 std::string RefinementMethodName(RefinementMethod method);

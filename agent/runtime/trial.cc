@@ -71,6 +71,15 @@ p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent
     }
     if (on_episode) on_episode(record, refined_now);
     result.episodes.push_back(std::move(record));
+    if (refined_now != nullptr && spec.refinement.evaluation_counts_as_episodes) {
+      // The evaluation episodes take the next places of the trial's episodes.
+      for (EpisodeRecord& evaluation :
+           learning::EvaluationRecords(*refined_now, episode, spec.episodes - episode)) {
+        episode = evaluation.episode;
+        if (on_episode) on_episode(evaluation, nullptr);
+        result.episodes.push_back(std::move(evaluation));
+      }
+    }
   }
   return result;
 }

@@ -40,7 +40,8 @@ struct TrialSpec {
   // it from text).
   std::optional<learning::Variable> variable;
   pong::v1::WorldConfig world_overrides;  // unset fields = server defaults
-  // kLeaveOneIn / kLeaveOneOut only: threshold (5 hits) and evaluation episodes per variable.
+  // kLeaveOneIn / kLeaveOneOut only: threshold (5 hits), evaluation episodes per variable and
+  // the readings of refinement (refinement.h).
   learning::RefinementConfig refinement;
   // The learning period and trackers (every agent but kRandom, which perceives nothing).
   perception::PerceptionConfig perception;
@@ -79,11 +80,13 @@ using EpisodeCallback =
 // (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of the agent,
 // each on a fresh Reset; refinement (loi/loo) after the first episode reaching
 // spec.refinement.threshold_hits, its greedy evaluation episodes run in the same world and
-// are not reported; CloseWorld. Seeds: the perception's babbling Rng is seeded with
-// DeriveSeed(agent_seed, "perception"), the agent's (tie-breaking or random actions) with
-// DeriveSeed(agent_seed, "policy"), refinement's evaluation episodes reseed the world under
-// DeriveSeed(agent_seed, "evaluation") (refinement.h); so a trial is a pure function of the spec
-// and the server's world implementation. Per step nothing is allocated.
+// are not reported (with spec.refinement.evaluation_counts_as_episodes they are, as the
+// episodes that follow the triggering one, in place of as many learning episodes); CloseWorld.
+// Seeds: the perception's babbling Rng is seeded with DeriveSeed(agent_seed, "perception"), the
+// agent's (tie-breaking or random actions) with DeriveSeed(agent_seed, "policy"), refinement's
+// evaluation episodes reseed the world under DeriveSeed(agent_seed, "evaluation") (refinement.h);
+// so a trial is a pure function of the spec and the server's world implementation. Per step nothing
+// is allocated.
 p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec& spec,
                                   const EpisodeCallback& on_episode = {});
 

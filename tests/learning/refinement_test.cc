@@ -1,0 +1,202 @@
+// The readings of representation refinement (RefinementConfig's options) on a hand-made
+// environment with two always-equal paddles, so that y_l - y_p and y_r - y_p are redundant.
+#include "agent/learning/refinement.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/learning/qualitative_agent.h"
+#include "agent/learning/qualitative_feature_set.h"
+#include "common/rng.h"
+
+namespace bootstrap::learning {
+namespace {
+
+// A one-dimensional stand-in for Pong in surface variables: a puck moving vertically at
+// 1-1.5 px/step and bouncing in [10, 190], two paddles at one position moved 2 px/step by
+// the action. Every 50 steps the puck "reaches the paddles": +1 if within 15 px, else -1 and
+// the episode terminates. Truncated at 1000 steps (at most 20 hits).
+class TwoPaddleEnvironment final : public Environment {
+ public:
+  explicit TwoPaddleEnvironment(uint64_t seed) : rng_(seed) {}
+
+  const std::vector<std::string>& surface_variable_names() const override { return names_; }
+  p2p::Status Reset(std::optional<uint64_t> seed) override {
+    if (seed) rng_ = p2p::Rng(*seed);
+    ++resets;
+    paddle_ = 100;
+    puck_ = rng_.Uniform(30, 170);
+    vy_ = rng_.Uniform(1.0, 1.5) * (rng_.Bernoulli(0.5) ? 1 : -1);
+    steps_ = 0;
+    reward_ = 0;
+    end_ = EpisodeEnd::kContinuing;
+    Publish();
+    return p2p::Status::Ok();
+  }
+  p2p::Status Step(Action action) override {
+    if (end_ != EpisodeEnd::kContinuing) return p2p::FailedPrecondition("episode over");
+    if (action == Action::kUp) paddle_ = std::max(15.0, paddle_ - 2);
+    if (action == Action::kDown) paddle_ = std::min(185.0, paddle_ + 2);
+    puck_ += vy_;
+    if (puck_ < 10 || puck_ > 190) {
+      vy_ = -vy_;
+      puck_ = puck_ < 10 ? 20 - puck_ : 380 - puck_;
+    }
+    ++steps_;
+    reward_ = 0;
+    if (steps_ % 50 == 0) {
+      const bool hit = std::abs(paddle_ - puck_) <= 15;
+      reward_ = hit ? 1 : -1;
+      if (!hit) end_ = EpisodeEnd::kTerminated;
+    }
+    if (end_ == EpisodeEnd::kContinuing && steps_ >= 1000) end_ = EpisodeEnd::kTruncated;
+    Publish();
+    return p2p::Status::Ok();
+  }
+  std::span<const double> surface_values() const override { return values_; }
+  double reward() const override { return reward_; }
+  EpisodeEnd end() const override { return end_; }
+
+  int resets = 0;
+
+ private:
+  void Publish() { values_ = {paddle_, paddle_, puck_}; }
+
+  std::vector<std::string> names_ = {"y_l", "y_r", "y_p"};
+  std::vector<double> values_ = {0, 0, 0};
+  p2p::Rng rng_;
+  double paddle_ = 100, puck_ = 100, vy_ = 1;
+  int steps_ = 0;
+  double reward_ = 0;
+  EpisodeEnd end_ = EpisodeEnd::kContinuing;
+};
+
+// Derived variables of {y_l, y_r, y_p}: d(y_l), d(y_r), d(y_p), y_l - y_r, y_l - y_p, y_r - y_p.
+constexpr int kLeftMinusPuck = 4;
+constexpr int kRightMinusPuck = 5;
+constexpr int kVariables = 6;
+
+// Tracks the puck on y_l - y_p and on y_r - y_p alike: either alone is a good policy.
+void SetRedundantPolicy(QualitativeAgent& agent) {
+  SarsaLambda& s = agent.learner();
+  for (int v : {kLeftMinusPuck, kRightMinusPuck}) {
+    s.set_weight(QualitativeFeatureSet::FeatureIndex(v, Qual::kPos), Action::kUp, 1);
+    s.set_weight(QualitativeFeatureSet::FeatureIndex(v, Qual::kNeg), Action::kDown, 1);
+    s.set_weight(QualitativeFeatureSet::FeatureIndex(v, Qual::kZero), Action::kSteady, 1);
+  }
+}
+
+TEST(RefinementReadings, DefaultsAreTodaysReading) {
+  const RefinementConfig config;
+  EXPECT_EQ(config.evaluation_episodes, 3);
+  EXPECT_EQ(config.leave_one_out_baseline, LeaveOneOutBaseline::kRefined);
+  EXPECT_FALSE(config.evaluation_counts_as_episodes);
+  EXPECT_FALSE(config.reset_weights);
+  EXPECT_EQ(config.redundancy_share, 0);
+  EXPECT_TRUE(config.Validate().ok());
+  EXPECT_FALSE(RefinementConfig{.redundancy_share = 1.5}.Validate().ok());
+  EXPECT_FALSE(RefinementConfig{.redundancy_share = -0.1}.Validate().ok());
+}
+
+TEST(RefinementReadings, LeaveOneOutAgainstTheRefinedSetKeepsOneOfTwoRedundantVariables) {
+  TwoPaddleEnvironment env(21);
+  QualitativeAgent agent(env.surface_variable_names(), 1);
+  SetRedundantPolicy(agent);
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneOut, {}, 1);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_FALSE(report->kept_all_fallback);
+  EXPECT_EQ(report->kept, (std::vector<std::string>{"y_r - y_p"}));
+}
+
+TEST(RefinementReadings, LeaveOneOutAgainstTheFullSetRemovesBothRedundantVariables) {
+  TwoPaddleEnvironment env(21);
+  QualitativeAgent agent(env.surface_variable_names(), 1);
+  SetRedundantPolicy(agent);
+  const RefinementConfig config{.leave_one_out_baseline = LeaveOneOutBaseline::kFull};
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneOut, config, 1);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  // Without either one the other still tracks the puck, so each would go: nothing is left,
+  // and the fallback keeps every variable.
+  EXPECT_EQ(report->contributions[kLeftMinusPuck].mean_hits, 20);
+  EXPECT_EQ(report->contributions[kRightMinusPuck].mean_hits, 20);
+  EXPECT_TRUE(report->kept_all_fallback);
+  EXPECT_EQ(report->kept.size(), static_cast<size_t>(kVariables));
+}
+
+TEST(RefinementReadings, EvaluationEpisodesPerVariableAreRunAndReported) {
+  TwoPaddleEnvironment env(22);
+  QualitativeAgent agent(env.surface_variable_names(), 2);
+  SetRedundantPolicy(agent);
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {.evaluation_episodes = 1}, 1);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_EQ(env.resets, kVariables);
+  EXPECT_EQ(report->evaluation_episodes, kVariables);
+  ASSERT_EQ(report->evaluations.size(), static_cast<size_t>(kVariables));
+  // Leave-one-in evaluates each variable alone, in variable order.
+  EXPECT_EQ(report->evaluations[kLeftMinusPuck].variables, (std::vector<std::string>{"y_l - y_p"}));
+  EXPECT_EQ(report->evaluations[kLeftMinusPuck].stats.hits, 20);
+}
+
+TEST(RefinementReadings, EvaluationEpisodesCountAsTheNextEpisodesWhenAsked) {
+  TwoPaddleEnvironment env(23);
+  QualitativeAgent agent(env.surface_variable_names(), 3);
+  SetRedundantPolicy(agent);
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {}, 1);
+  ASSERT_TRUE(report.ok());
+  ASSERT_EQ(report->evaluations.size(), static_cast<size_t>(3 * kVariables));
+  // Refinement after episode 10 of 30: 18 evaluation episodes become episodes 11-28.
+  const std::vector<EpisodeRecord> records = EvaluationRecords(*report, 10, 20);
+  ASSERT_EQ(records.size(), 18u);
+  EXPECT_EQ(records.front().episode, 11);
+  EXPECT_EQ(records.back().episode, 28);
+  for (size_t i = 0; i < records.size(); ++i) {
+    EXPECT_EQ(static_cast<const EpisodeStats&>(records[i]), report->evaluations[i].stats);
+    EXPECT_EQ(records[i].variables, report->evaluations[i].variables);
+  }
+  // After episode 25 of 30 only 5 places are left.
+  EXPECT_EQ(EvaluationRecords(*report, 25, 5).size(), 5u);
+  EXPECT_TRUE(EvaluationRecords(*report, 30, 0).empty());
+}
+
+TEST(RefinementReadings, WeightsAreKeptByDefaultAndResetWhenAsked) {
+  const int feature = QualitativeFeatureSet::FeatureIndex(kLeftMinusPuck, Qual::kPos);
+  for (bool reset : {false, true}) {
+    TwoPaddleEnvironment env(24);
+    QualitativeAgent agent(env.surface_variable_names(), 4);
+    SetRedundantPolicy(agent);
+    auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {.reset_weights = reset}, 1);
+    ASSERT_TRUE(report.ok());
+    EXPECT_EQ(agent.learner().weight(feature, Action::kUp), reset ? 0 : 1) << reset;
+  }
+}
+
+TEST(RefinementReadings, RedundantVariablesAreDroppedOnlyWhenAsked) {
+  {
+    TwoPaddleEnvironment env(25);
+    QualitativeAgent agent(env.surface_variable_names(), 5);
+    SetRedundantPolicy(agent);
+    auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {}, 1);
+    ASSERT_TRUE(report.ok());
+    EXPECT_EQ(report->kept, (std::vector<std::string>{"y_l - y_p", "y_r - y_p"}));
+    EXPECT_TRUE(report->redundant.empty());
+  }
+  TwoPaddleEnvironment env(25);
+  QualitativeAgent agent(env.surface_variable_names(), 5);
+  SetRedundantPolicy(agent);
+  auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {.redundancy_share = 0.99}, 1);
+  ASSERT_TRUE(report.ok());
+  // The paddles always agree, so y_r - y_p repeats y_l - y_p on every step.
+  EXPECT_EQ(report->kept, (std::vector<std::string>{"y_l - y_p"}));
+  EXPECT_EQ(report->redundant, (std::vector<std::string>{"y_r - y_p"}));
+  EXPECT_FALSE(report->contributions[kRightMinusPuck].kept);
+  EXPECT_TRUE(agent.enabled(kLeftMinusPuck));
+  EXPECT_FALSE(agent.enabled(kRightMinusPuck));
+}
+
+}  // namespace
+}  // namespace bootstrap::learning
