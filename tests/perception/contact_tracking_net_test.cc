@@ -130,8 +130,8 @@ class ContactTrackingNetTest : public ::testing::TestWithParam<WorldCase> {
       babbler.BeginEpisode();
       const double offset = rng.Uniform(-paddle_half, paddle_half);
       while (true) {
-        tracking.Observe(obs.frame);
-        holding.Observe(obs.frame);
+        tracking.Observe(obs.frame());
+        holding.Observe(obs.frame());
         auto truth = client_->GetGroundTruth(world);
         ASSERT_TRUE(truth.ok()) << truth.status().message();
         const double px = std::floor(truth->puck_x() + 0.5);
