@@ -41,9 +41,13 @@ add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(agent)
 
+include(cmake/PongInstall.cmake)
+include(cmake/PongPackaging.cmake)
+
 if(P2P_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
+  include(cmake/PongDeployTests.cmake)
 endif()

@@ -19,7 +19,7 @@ add_custom_command(
 # status codes (pong/v1/error_codes.h) that the server and the client share.
 add_library(pong_protocol ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc pong/v1/error_codes.cc)
 add_library(pong::protocol ALIAS pong_protocol)
-target_include_directories(pong_protocol SYSTEM PUBLIC ${P2P_PROTO_CPP_OUT})
-target_include_directories(pong_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(pong_protocol SYSTEM PUBLIC $<BUILD_INTERFACE:${P2P_PROTO_CPP_OUT}>)
+target_include_directories(pong_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(pong_protocol PUBLIC protobuf::libprotobuf p2p::common PRIVATE p2p::warnings)
 set_source_files_properties(${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc PROPERTIES COMPILE_OPTIONS -w)

@@ -1,0 +1,7 @@
+# Tests of the deployment paths: the installed CMake package used by a downstream project,
+# and the Debian packages CPack makes.
+find_program(PONG_BASH bash REQUIRED)
+add_test(NAME downstream_package
+         COMMAND ${PONG_BASH} ${PROJECT_SOURCE_DIR}/tests/downstream/run.sh
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(downstream_package PROPERTIES TIMEOUT 300 LABELS deploy)

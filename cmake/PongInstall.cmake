@@ -1,0 +1,59 @@
+# `cmake --install`: the binaries, the client library with its public headers, pong.proto, the
+# systemd unit, and the CMake package Pong (find_package(Pong) then link Pong::client).
+# Components: Server (pong-server and its unit), Agent (bootstrap-agent and the tools), Dev
+# (the client library, its headers and CMake package); cmake/PongPackaging.cmake makes one
+# Debian package of each.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# Installed headers keep the paths the sources include them by ("client/client.h",
+# "common/status.h", "pong/v1/pong.pb.h") under one folder of their own.
+set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pong)
+set(PONG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Pong)
+
+install(TARGETS pong-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
+install(TARGETS bootstrap-agent pong-view pong-conformance pong-replay
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
+
+# The client library is static; its private dependencies (ZeroMQ, fmt) are link-only
+# entries of the exported targets, and PongConfig.cmake finds them. p2p_warnings is one of
+# those entries (it carries no link input), so it is exported too.
+set_target_properties(pong_client PROPERTIES EXPORT_NAME client)
+set_target_properties(pong_protocol PROPERTIES EXPORT_NAME protocol)
+set_target_properties(p2p_common PROPERTIES EXPORT_NAME common)
+set_target_properties(p2p_warnings PROPERTIES EXPORT_NAME warnings)
+install(TARGETS pong_client pong_protocol p2p_common p2p_warnings
+        EXPORT PongTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Dev
+        INCLUDES DESTINATION ${PONG_INSTALL_INCLUDEDIR})
+
+install(FILES client/action.h client/client.h client/context.h client/frame_decoding.h
+              client/observation.h client/request_channel.h client/server_error.h
+              client/stream_subscriber.h
+        DESTINATION ${PONG_INSTALL_INCLUDEDIR}/client COMPONENT Dev)
+install(FILES common/bit_frame.h common/check.h common/rng.h common/status.h
+        DESTINATION ${PONG_INSTALL_INCLUDEDIR}/common COMPONENT Dev)
+install(FILES ${PROJECT_BINARY_DIR}/proto/gen/pong/v1/pong.pb.h proto/pong/v1/error_codes.h
+        DESTINATION ${PONG_INSTALL_INCLUDEDIR}/pong/v1 COMPONENT Dev)
+install(FILES proto/pong/v1/pong.proto
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/pong/proto/pong/v1 COMPONENT Dev)
+
+install(EXPORT PongTargets NAMESPACE Pong:: DESTINATION ${PONG_INSTALL_CMAKEDIR}
+        COMPONENT Dev)
+configure_package_config_file(cmake/PongConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/cmake/PongConfig.cmake
+                              INSTALL_DESTINATION ${PONG_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cmake/PongConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cmake/PongConfig.cmake
+              ${PROJECT_BINARY_DIR}/cmake/PongConfigVersion.cmake
+        DESTINATION ${PONG_INSTALL_CMAKEDIR} COMPONENT Dev)
+
+# The systemd unit names pong-server by its installed path, which is known at install time
+# only (a package installs under /usr whatever prefix the build was configured with).
+set(PONG_UNIT_IN ${PROJECT_SOURCE_DIR}/deploy/systemd/pong-server.service.in)
+set(PONG_UNIT_OUT ${PROJECT_BINARY_DIR}/deploy/pong-server.service)
+install(CODE "set(PONG_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+configure_file(\"${PONG_UNIT_IN}\" \"${PONG_UNIT_OUT}\" @ONLY)"
+        COMPONENT Server)
+install(FILES ${PONG_UNIT_OUT} DESTINATION lib/systemd/system COMPONENT Server)
