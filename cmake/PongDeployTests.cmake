@@ -5,3 +5,6 @@ add_test(NAME downstream_package
          COMMAND ${PONG_BASH} ${PROJECT_SOURCE_DIR}/tests/downstream/run.sh
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(downstream_package PROPERTIES TIMEOUT 300 LABELS deploy)
+add_test(NAME debian_packages
+         COMMAND ${PONG_BASH} ${PROJECT_SOURCE_DIR}/deploy/debian/test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(debian_packages PROPERTIES TIMEOUT 600 LABELS deploy)

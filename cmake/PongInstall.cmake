@@ -49,11 +49,14 @@ install(FILES ${PROJECT_BINARY_DIR}/cmake/PongConfig.cmake
               ${PROJECT_BINARY_DIR}/cmake/PongConfigVersion.cmake
         DESTINATION ${PONG_INSTALL_CMAKEDIR} COMPONENT Dev)
 
-# The systemd unit names pong-server by its installed path, which is known at install time
-# only (a package installs under /usr whatever prefix the build was configured with).
-set(PONG_UNIT_IN ${PROJECT_SOURCE_DIR}/deploy/systemd/pong-server.service.in)
-set(PONG_UNIT_OUT ${PROJECT_BINARY_DIR}/deploy/pong-server.service)
-install(CODE "set(PONG_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
-configure_file(\"${PONG_UNIT_IN}\" \"${PONG_UNIT_OUT}\" @ONLY)"
-        COMPONENT Server)
-install(FILES ${PONG_UNIT_OUT} DESTINATION lib/systemd/system COMPONENT Server)
+# The systemd unit names pong-server by its installed path, known at install time only (a
+# package installs under /usr whatever prefix the build was configured with), so it is
+# configured straight into its destination: concurrent installs share no file.
+string(CONFIGURE [[
+set(PONG_BINDIR "${CMAKE_INSTALL_PREFIX}/@CMAKE_INSTALL_BINDIR@")
+set(unit "$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/lib/systemd/system/pong-server.service")
+message(STATUS "Installing: ${unit}")
+configure_file("@PROJECT_SOURCE_DIR@/deploy/systemd/pong-server.service.in" "${unit}" @ONLY)
+list(APPEND CMAKE_INSTALL_MANIFEST_FILES "${unit}")
+]] PONG_UNIT_INSTALL @ONLY)
+install(CODE "${PONG_UNIT_INSTALL}" COMPONENT Server)

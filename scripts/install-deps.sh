@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages the project builds, tests and plots with.
+# Installs the Debian 12 packages the project builds, tests and plots with, and those the
+# deployment tests use: dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks
+# the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh).
 set -euo pipefail
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
@@ -11,4 +13,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libboost-math-dev \
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
-  gnuplot-nox >/dev/null
+  gnuplot-nox \
+  dpkg-dev systemd slurm-wlm munge >/dev/null

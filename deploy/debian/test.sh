@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# The debian_packages test: makes the Debian packages with CPack from a built tree and checks
+# what each holds and depends on, that the systemd unit is sandboxed and loads, and that apt
+# can install all three on this machine. Usage: test.sh BUILD_DIR
+set -euo pipefail
+build="$1"
+work="$(mktemp -d /tmp/pong-debs.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() {
+  echo "FAIL: $*"
+  failures=$((failures + 1))
+}
+
+cpack --config "$build/CPackConfig.cmake" -B "$work" >"$work/cpack.log" 2>&1 ||
+  { cat "$work/cpack.log"; exit 1; }
+version="$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$build/CPackConfig.cmake")"
+arch="$(dpkg --print-architecture)"
+deb() { echo "$work/$1_${version}_${arch}.deb"; }
+
+# field PACKAGE FIELD: one control field of a package.
+field() { dpkg-deb -f "$(deb "$1")" "$2"; }
+# expect_files PACKAGE PATH...: the package holds each path.
+expect_files() {
+  local package="$1" contents
+  shift
+  contents="$(dpkg-deb -c "$(deb "$package")" | awk '{print $6}')"
+  for path in "$@"; do
+    grep -qx "./$path" <<<"$contents" || fail "$package does not hold /$path"
+  done
+}
+# reject_files PACKAGE PATTERN: no path of the package matches.
+reject_files() {
+  if dpkg-deb -c "$(deb "$1")" | awk '{print $6}' | grep -qE "$2"; then
+    fail "$1 holds a path matching $2"
+  fi
+}
+# expect_depends PACKAGE NAME...: each name is among the package's dependencies.
+expect_depends() {
+  local package="$1" depends
+  shift
+  depends="$(field "$package" Depends)"
+  for name in "$@"; do
+    grep -qE "(^|, )$name( |,|$)" <<<"$depends" || fail "$package does not depend on $name: $depends"
+  done
+}
+
+for package in pong-server bootstrap-agent libpong-client-dev; do
+  [ -f "$(deb "$package")" ] || { echo "FAIL: no package $(basename "$(deb "$package")")"; exit 1; }
+  echo "$package: $(field "$package" Depends)"
+done
+
+expect_files pong-server usr/bin/pong-server usr/lib/systemd/system/pong-server.service
+reject_files pong-server 'bootstrap-agent|pong-view|include/'
+expect_depends pong-server libc6 libstdc\\+\\+6 libzmq5 'libprotobuf[0-9]+' 'libspdlog[0-9.]+-fmt[0-9]+'
+
+expect_files bootstrap-agent usr/bin/bootstrap-agent usr/bin/pong-view usr/bin/pong-conformance \
+  usr/bin/pong-replay
+reject_files bootstrap-agent 'pong-server|include/'
+expect_depends bootstrap-agent libzmq5 'libprotobuf[0-9]+' 'libopencv-core[0-9]+' \
+  'libopencv-videoio[0-9]+' 'libopencv-highgui[0-9]+'
+[ "$(field bootstrap-agent Recommends)" = gnuplot-nox ] || fail "bootstrap-agent does not recommend gnuplot-nox"
+
+expect_files libpong-client-dev usr/include/pong/client/client.h usr/include/pong/client/observation.h \
+  usr/include/pong/client/request_channel.h usr/include/pong/pong/v1/pong.pb.h \
+  usr/lib/libpong_client.a usr/lib/libpong_protocol.a usr/lib/cmake/Pong/PongConfig.cmake \
+  usr/lib/cmake/Pong/PongTargets.cmake usr/share/pong/proto/pong/v1/pong.proto
+reject_files libpong-client-dev 'connection\.h|usr/bin/'
+expect_depends libpong-client-dev libprotobuf-dev libzmq3-dev cppzmq-dev libfmt-dev pkg-config
+
+# The unit as installed: loopback only, sandboxed, and valid for systemd with its binary.
+root="$work/root"
+dpkg-deb -x "$(deb pong-server)" "$root"
+unit="$root/usr/lib/systemd/system/pong-server.service"
+grep -q '^ExecStart=/usr/bin/pong-server --bind tcp://127.0.0.1:' "$unit" ||
+  fail "the unit does not start /usr/bin/pong-server on loopback"
+for setting in DynamicUser=yes ProtectSystem=strict ProtectHome=yes NoNewPrivileges=yes \
+  PrivateTmp=yes 'RestrictAddressFamilies=AF_INET AF_INET6 AF_UNIX' CapabilityBoundingSet=; do
+  grep -qx "$setting" "$unit" || fail "the unit lacks $setting"
+done
+sed "s|/usr/bin/pong-server|$root/usr/bin/pong-server|" "$unit" >"$work/pong-server.service"
+systemd-analyze verify "$work/pong-server.service" || fail "systemd-analyze verify rejects the unit"
+exposure="$(systemd-analyze security --offline=yes "$work/pong-server.service" 2>/dev/null |
+  sed -n 's/.*Overall exposure level for pong-server.service: \([0-9.]*\).*/\1/p')"
+echo "systemd exposure level of pong-server.service: $exposure (0 safest, 10 least)"
+awk -v e="$exposure" 'BEGIN { exit !(e != "" && e + 0 <= 2.0) }' ||
+  fail "the unit's exposure level is ${exposure:-unknown}, above 2.0"
+
+# apt resolves every dependency of the three packages from this machine's archive.
+if [ "$(id -u)" -eq 0 ]; then
+  apt-get install --simulate --no-install-recommends "$(deb pong-server)" "$(deb bootstrap-agent)" \
+    "$(deb libpong-client-dev)" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt cannot install the packages"; }
+fi
+
+if [ "$failures" -ne 0 ]; then
+  echo "$failures check(s) failed"
+  exit 1
+fi
+echo "the three Debian packages hold and depend on what they should"
