@@ -2,8 +2,9 @@
 # Starts a one-node Slurm cluster on this machine (munge, slurmctld, slurmd, all state in a
 # temporary folder), submits fig5 as a 4-task job array (each task with its own pong-server on
 # the node) plus the afterok merge, waits for them, and checks that the merged summary.json
-# and trials.csv are byte-identical to one unsharded run with the same seed, and that the
-# merge drew the plot. Needs root, slurm-wlm and munge (scripts/install-deps.sh).
+# and trials.csv are byte-identical to one unsharded run with the same seed, that the merge
+# drew the plot, and that a requeued task resumes its shard. Needs root, slurm-wlm and munge
+# (scripts/install-deps.sh).
 #
 #   deploy/slurm/test.sh [BUILD_DIR]      (default: ./build)
 set -euo pipefail
@@ -125,5 +126,18 @@ cmp "$work/out/trials.csv" "$work/unsharded/trials.csv" ||
 for ((i = 0; i < shards; i++)); do
   grep -q "shard $i/$shards of fig5" "$work"/out/logs/shard-*_"$i".out || fail "no log of shard $i"
 done
+# A requeued task resumes its shard: drop one finished trial of shard 1, as if the task had
+# been preempted before it, requeue the task, and expect that trial back, the same bytes.
+unit="$work/out/shards/1/units/trial-000001-agent-02.csv"
+[ -f "$unit" ] || fail "shard 1 has no $unit"
+mv "$unit" "$work/dropped-unit.csv"
+scontrol requeue "${array_job}_1" || fail "scontrol requeue ${array_job}_1 failed"
+# Slurm holds a requeued job for two minutes before it is eligible; start it now.
+scontrol update JobId="${array_job}_1" StartTime=now || fail "cannot release the requeued task"
+requeued_done() { [ -f "$unit" ] && [ "$(job_state "${array_job}_1")" = COMPLETED ]; }
+wait_for 180 requeued_done || fail "the requeued task did not finish ($(job_state "${array_job}_1"))"
+cmp "$unit" "$work/dropped-unit.csv" || fail "the requeued task ran the dropped trial differently"
+grep -q '(3 resumed, 1 run)' "$work"/out/logs/shard-*_1.out || fail "the requeued task did not resume"
+echo "the requeued task 1 ran its missing trial again, the same bytes"
 echo "the merged Slurm run equals the unsharded run (summary.json $(md5sum <"$work/out/summary.json" | cut -c1-32))"
 echo "slurm: 1 passed, 0 failed"
