@@ -23,6 +23,7 @@ struct WorldService::Hosted {
   p2p::BitFrame frame;
   pong::v1::FrameEncoding encoding;
   double tick_rate_hz;
+  Clock::duration period;  // between two real-time ticks; zero for a lock-step world
   Clock::time_point last_touch;
   Clock::time_point next_tick;
   world::Action latest_action = world::Action::kSteady;
@@ -32,6 +33,9 @@ struct WorldService::Hosted {
 };
 
 namespace {
+
+// The most ticks one world takes in one Tick() call, however far behind its schedule it is.
+constexpr int kMaxCatchUpTicks = 4;
 
 constexpr const char* kWorldHint =
     "create one with CreateWorld, or ListWorlds to see the open ones";
@@ -177,13 +181,21 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
     return;
   }
   const double rate = req.tick_rate_hz();
-  if (!(rate >= 0 && rate <= options_.max_tick_rate_hz)) {
+  if (!(rate == 0 || (rate >= options_.min_tick_rate_hz && rate <= options_.max_tick_rate_hz))) {
     SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
-             fmt::format("tick_rate_hz {} is out of range; use 0 (lock-step) or up to {}", rate,
-                         options_.max_tick_rate_hz),
+             fmt::format("tick_rate_hz {} is out of range; use 0 (lock-step) or a real-time rate "
+                         "in [{}, {}] steps per second (a tick period of {} s to {} s)",
+                         rate, options_.min_tick_rate_hz, options_.max_tick_rate_hz,
+                         1.0 / options_.max_tick_rate_hz, 1.0 / options_.min_tick_rate_hz),
              response);
     return;
   }
+  // The range check above keeps the period within [1 ms, 1000 s] by default, far inside the
+  // clock's range; the floor of one clock tick is a second guard against a zero period.
+  const Clock::duration period =
+      rate > 0 ? std::max(Clock::duration(1), std::chrono::duration_cast<Clock::duration>(
+                                                  std::chrono::duration<double>(1.0 / rate)))
+               : Clock::duration::zero();
   auto config = ConfigFromProto(req.config());
   if (!config.ok()) {
     SetError(pong::v1::ErrorCodeFromStatusCode(config.status().code()), config.status().message(),
@@ -203,6 +215,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
                                                 p2p::BitFrame(),
                                                 encoding,
                                                 rate,
+                                                period,
                                                 now,
                                                 now,
                                                 world::Action::kSteady,
@@ -307,10 +320,10 @@ Clock::time_point WorldService::Tick(Clock::time_point now) {
   auto next = Clock::time_point::max();
   for (auto& [id, h] : worlds_) {
     if (h->tick_rate_hz <= 0) continue;
-    const auto period = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(1.0 / h->tick_rate_hz));
-    // Catch up at most a few ticks after a stall, rather than bursting.
-    int budget = 4;
+    const Clock::duration period = h->period;
+    // Catch up at most a few ticks after a stall, rather than bursting; then the schedule
+    // restarts from now, so a world ticks at most kMaxCatchUpTicks times per call.
+    int budget = kMaxCatchUpTicks;
     while (h->next_tick <= now && budget-- > 0) {
       if (h->world.episode_over()) h->world.Reset();
       const world::StepOutcome out = h->world.Step(h->latest_action);

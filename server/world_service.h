@@ -28,7 +28,9 @@ struct ServiceOptions {
   uint32_t max_worlds = 4096;
   // Serve GetGroundTruth (tests and tools only). Off by default.
   bool ground_truth = false;
-  // Highest accepted real-time tick rate, steps per second.
+  // Accepted real-time tick rates, steps per second: the period 1 / rate lies in
+  // [1 / max_tick_rate_hz, 1 / min_tick_rate_hz], a duration the clock represents exactly enough.
+  double min_tick_rate_hz = 1e-3;
   double max_tick_rate_hz = 1000;
 };
 

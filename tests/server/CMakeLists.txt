@@ -11,3 +11,8 @@ add_executable(embedded_server_test embedded_server_test.cc)
 target_link_libraries(embedded_server_test PRIVATE pong::embedded_server pong::client
                       GTest::gtest_main p2p::warnings)
 gtest_discover_tests(embedded_server_test)
+
+add_executable(server_limits_test server_limits_test.cc)
+target_link_libraries(server_limits_test PRIVATE pong::client pong::test_support cppzmq
+                      PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
+gtest_discover_tests(server_limits_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
