@@ -112,4 +112,32 @@ TEST(ServerLimits, TheSlowestAcceptedTickRateDoesNotSpin) {
   EXPECT_LE(list->steps(), 1u);
 }
 
+TEST(ServerLimits, ExtremeConfigIntegersAreRefusedNamingTheField) {
+  auto server = StartServer();
+  RawPeer peer(server.endpoint());
+  using Setter = void (pong::v1::WorldConfig::*)(uint32_t);
+  const std::pair<const char*, Setter> fields[] = {
+      {"width", &pong::v1::WorldConfig::set_width},
+      {"height", &pong::v1::WorldConfig::set_height},
+      {"wall_thickness", &pong::v1::WorldConfig::set_wall_thickness},
+      {"paddle_width", &pong::v1::WorldConfig::set_paddle_width},
+      {"paddle_height", &pong::v1::WorldConfig::set_paddle_height},
+      {"paddle_margin", &pong::v1::WorldConfig::set_paddle_margin},
+      {"paddle_speed", &pong::v1::WorldConfig::set_paddle_speed},
+      {"puck_size", &pong::v1::WorldConfig::set_puck_size},
+      {"max_steps", &pong::v1::WorldConfig::set_max_steps},
+  };
+  for (const auto& [name, set] : fields) {
+    for (const uint32_t value :
+         {uint32_t{0x7fffffff}, uint32_t{0x80000000}, uint32_t{0xffffffff}, uint32_t{0x40000000}}) {
+      SCOPED_TRACE(std::string(name) + " = " + std::to_string(value));
+      pong::v1::Request request = CreateRequest(0);
+      (request.mutable_create_world()->mutable_config()->*set)(value);
+      ExpectError(peer.Call(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, name);
+    }
+  }
+  auto client = Connect(server);
+  EXPECT_TRUE(client.CreateWorld({}, 1).ok()) << "the server still serves";
+}
+
 }  // namespace

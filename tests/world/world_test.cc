@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <span>
 #include <sstream>
@@ -835,6 +836,38 @@ TEST(WorldConfigValidation, ErrorsNameTheField) {
     auto world = World::Create(c, 1);
     ASSERT_FALSE(world.ok()) << k.field;
     EXPECT_EQ(world.status().message(), status.message());
+  }
+}
+
+// Every integer field at the extremes of int, alone and with the others at their defaults:
+// the validation itself must not overflow (height - 2 * wall_thickness and the like), and the
+// error names the field.
+TEST(WorldConfigValidation, ExtremeIntegersAreRefusedNamingTheField) {
+  struct Field {
+    const char* name;
+    int WorldConfig::*member;
+  };
+  const Field fields[] = {
+      {"width", &WorldConfig::width},
+      {"height", &WorldConfig::height},
+      {"wall_thickness", &WorldConfig::wall_thickness},
+      {"paddle_width", &WorldConfig::paddle_width},
+      {"paddle_height", &WorldConfig::paddle_height},
+      {"paddle_margin", &WorldConfig::paddle_margin},
+      {"paddle_speed", &WorldConfig::paddle_speed},
+      {"puck_size", &WorldConfig::puck_size},
+      {"max_steps", &WorldConfig::max_steps},
+  };
+  for (const Field& f : fields) {
+    for (const int value : {std::numeric_limits<int>::max(), std::numeric_limits<int>::min(), -1,
+                            std::numeric_limits<int>::max() / 2 + 1}) {
+      WorldConfig c;
+      c.*f.member = value;
+      const p2p::Status status = c.Validate();
+      EXPECT_EQ(status.code(), p2p::StatusCode::kInvalidArgument) << f.name << " = " << value;
+      EXPECT_NE(status.message().find(f.name), std::string::npos)
+          << "expected '" << f.name << "' in: " << status.message();
+    }
   }
 }
 
