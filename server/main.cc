@@ -70,6 +70,25 @@ int main(int argc, char** argv) {
                  "Largest request accepted; larger ones get a TOO_LARGE error")
       ->capture_default_str()
       ->check(CLI::Range(1u << 10, 1u << 26));
+  app.add_option("--max-pipelined-requests", options.service.max_pipelined_requests,
+                 "Replies queued for a client that does not read them; further requests get "
+                 "RESOURCE_EXHAUSTED unexecuted (HandshakeReply.max_pipelined_requests)")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1u << 20));
+  app.add_option("--max-queued-bytes", options.service.max_queued_bytes,
+                 "Bytes of replies queued for one client, and of frames queued for one stream "
+                 "subscriber")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 36));
+  app.add_option("--max-frame-pixels", options.service.max_frame_pixels,
+                 "Largest world frame (width x height) CreateWorld accepts")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1600}, uint64_t{4096} * 4096));
+  app.add_option("--max-world-memory", options.service.max_world_memory_bytes,
+                 "Bytes all open worlds may hold together (frames and queued observations); "
+                 "CreateWorld beyond it gets RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 40));
   app.add_option("--name", options.service.server_name, "Server name sent in the handshake")
       ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")

@@ -3,8 +3,12 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <google/protobuf/stubs/logging.h>
+
 #include <algorithm>
+#include <deque>
 #include <set>
+#include <unordered_map>
 #include <vector>
 #include <zmq.hpp>
 
@@ -15,6 +19,53 @@ constexpr auto kMaxWait = std::chrono::milliseconds(100);
 constexpr auto kStatsEvery = std::chrono::seconds(30);
 // How often new stream subscriptions are read: a spectator's frames start within this.
 constexpr auto kSubscriptionsEvery = std::chrono::milliseconds(10);
+// How often queued replies are offered again to clients that do not read them.
+constexpr auto kBacklogRetry = std::chrono::milliseconds(1);
+// A client whose queued replies make no progress for this long is taken as gone: its replies
+// are dropped and counted. ZeroMQ reports a full pipe to a ROUTER socket with mandatory
+// routing sometimes as EAGAIN, sometimes as EHOSTUNREACH, so a refused send alone does not tell.
+constexpr auto kBacklogGiveUp = std::chrono::seconds(10);
+// Bytes of a stream message besides its frame's pixels (topic, observation fields).
+constexpr uint64_t kStreamMessageOverhead = 1024;
+
+// libprotobuf's own log lines (e.g. a request with invalid UTF-8 in a string field) go to
+// spdlog. The server answers such input itself, so protobuf's ERROR is a warning here: it is
+// about a client's bytes, not a fault of the server.
+void LogProtobuf(google::protobuf::LogLevel level, const char* filename, int line,
+                 const std::string& message) {
+  switch (level) {
+    case google::protobuf::LOGLEVEL_INFO:
+      spdlog::debug("protobuf {}:{}: {}", filename, line, message);
+      return;
+    case google::protobuf::LOGLEVEL_WARNING:
+    case google::protobuf::LOGLEVEL_ERROR:
+      spdlog::warn("protobuf {}:{}: {}", filename, line, message);
+      return;
+    case google::protobuf::LOGLEVEL_FATAL:
+      spdlog::critical("protobuf {}:{}: {}", filename, line, message);
+      return;
+  }
+}
+
+// A reply the request socket could not take yet because its client's pipe is full.
+struct QueuedReply {
+  bool req_style;  // a REQ client: an empty delimiter frame goes before the payload
+  bool refusal;    // a RESOURCE_EXHAUSTED answer to a request over the pipelining limit
+  std::string payload;
+};
+
+// The replies queued for one client, oldest first. Replies and refusals are bounded apart:
+// replies by max_pipelined_requests and max_queued_bytes (beyond them requests are refused),
+// refusals by max_queued_bytes of their own (beyond it requests are dropped unanswered,
+// counted in ListWorlds' dropped), so a client that sends forever without reading cannot grow
+// the server's memory without bound.
+struct Backlog {
+  std::deque<QueuedReply> replies;
+  size_t answers = 0;  // replies that are not refusals
+  uint64_t bytes = 0;  // of those replies
+  uint64_t refusal_bytes = 0;
+  Clock::time_point last_progress;  // when a reply of it was last sent (or it was created)
+};
 
 // Publishes on an XPUB socket and tracks which topics have subscribers, so frames are only
 // built for worlds someone watches. XPUB passes a topic's first subscribe and last unsubscribe.
@@ -69,7 +120,15 @@ struct Server::Impl {
   // Receives and answers one request; `flags` none = wait up to the socket's receive timeout.
   // False when no request came.
   bool ServeRequest(zmq::recv_flags flags);
-  void Reply(std::vector<zmq::message_t>& envelope);
+  // Sends `response` to the client of `envelope`, or queues it behind that client's earlier
+  // replies when its pipe is full. `refusal`: the response refuses a pipelined request.
+  void Reply(std::vector<zmq::message_t>& envelope, bool refusal = false);
+  // Sends one reply without blocking. False when the socket does not take it now (the client's
+  // pipe is full, or the client is gone).
+  bool TrySend(const std::string& identity, bool req_style, const std::string& payload);
+  // Offers queued replies again, in order; drops (and counts) those of clients that took none
+  // for kBacklogGiveUp.
+  void FlushBacklogs(Clock::time_point now);
 
   ServerOptions options;
   zmq::socket_t router;
@@ -81,6 +140,8 @@ struct Server::Impl {
   pong::v1::Response response;
   std::string out;
   std::vector<zmq::message_t> parts;
+  // Keyed by the client's routing identity; only clients with replies queued have an entry.
+  std::unordered_map<std::string, Backlog> backlogs;
 };
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -88,6 +149,7 @@ Server::~Server() = default;
 
 p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
                                                     const ServerOptions& options) {
+  google::protobuf::SetLogHandler(&LogProtobuf);
   auto impl = std::make_unique<Impl>(context, options);
   try {
     impl->router.set(zmq::sockopt::linger, 0);
@@ -95,7 +157,9 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
     // requests get a TOO_LARGE reply.
     impl->router.set(zmq::sockopt::maxmsgsize,
                      static_cast<int64_t>(options.service.max_message_bytes) * 4 + 4096);
-    impl->router.set(zmq::sockopt::router_mandatory, false);
+    // Mandatory routing: a send to a client whose pipe is full fails (EAGAIN) instead of
+    // dropping the reply, so the reply can be queued; a vanished client is an EHOSTUNREACH.
+    impl->router.set(zmq::sockopt::router_mandatory, true);
     impl->router.bind(options.bind);
     impl->endpoint = LastEndpoint(impl->router);
   } catch (const zmq::error_t& e) {
@@ -107,7 +171,13 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
   if (!options.stream.empty()) {
     try {
       impl->xpub.set(zmq::sockopt::linger, 0);
-      impl->xpub.set(zmq::sockopt::sndhwm, 1000);
+      // ZeroMQ bounds a subscriber's queue in messages; bound it in bytes by allowing as many
+      // messages as the largest possible frame fits into max_queued_bytes (at most 1,000).
+      const uint64_t largest =
+          options.service.max_frame_pixels + kStreamMessageOverhead;  // FRAME_ENCODING_BYTES
+      const uint64_t messages =
+          std::clamp<uint64_t>(options.service.max_queued_bytes / largest, 1, 1000);
+      impl->xpub.set(zmq::sockopt::sndhwm, static_cast<int>(messages));
       impl->xpub.bind(options.stream);
       impl->stream_endpoint = LastEndpoint(impl->xpub);
     } catch (const zmq::error_t& e) {
@@ -124,10 +194,64 @@ const std::string& Server::endpoint() const { return impl_->endpoint; }
 const std::string& Server::stream_endpoint() const { return impl_->stream_endpoint; }
 const WorldService& Server::service() const { return impl_->service; }
 
-void Server::Impl::Reply(std::vector<zmq::message_t>& envelope) {
+bool Server::Impl::TrySend(const std::string& identity, bool req_style,
+                           const std::string& payload) {
+  try {
+    if (!router.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
+      return false;
+    }
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EHOSTUNREACH) throw;
+    return false;
+  }
+  // Once the identity frame is accepted the rest of the message is too.
+  if (req_style) router.send(zmq::message_t(), zmq::send_flags::sndmore);
+  router.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+  return true;
+}
+
+void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
   response.SerializeToString(&out);
-  for (auto& part : envelope) router.send(part, zmq::send_flags::sndmore);
-  router.send(zmq::buffer(out), zmq::send_flags::dontwait);
+  std::string identity = envelope[0].to_string();
+  const bool req_style = envelope.size() == 2;
+  auto queued = backlogs.find(identity);
+  if (queued == backlogs.end() && TrySend(identity, req_style, out)) return;
+  if (queued == backlogs.end()) {
+    queued = backlogs.emplace(std::move(identity), Backlog{{}, 0, 0, 0, Clock::now()}).first;
+  }
+  Backlog& backlog = queued->second;
+  if (refusal) {
+    backlog.refusal_bytes += out.size();
+  } else {
+    ++backlog.answers;
+    backlog.bytes += out.size();
+  }
+  backlog.replies.push_back(QueuedReply{req_style, refusal, out});
+}
+
+void Server::Impl::FlushBacklogs(Clock::time_point now) {
+  for (auto it = backlogs.begin(); it != backlogs.end();) {
+    Backlog& backlog = it->second;
+    while (!backlog.replies.empty()) {
+      const QueuedReply& front = backlog.replies.front();
+      if (!TrySend(it->first, front.req_style, front.payload)) break;
+      if (front.refusal) {
+        backlog.refusal_bytes -= front.payload.size();
+      } else {
+        --backlog.answers;
+        backlog.bytes -= front.payload.size();
+      }
+      backlog.replies.pop_front();
+      backlog.last_progress = now;
+    }
+    if (!backlog.replies.empty() && now - backlog.last_progress > kBacklogGiveUp) {
+      spdlog::info("dropping {} replies queued for a client that took none for {} s",
+                   backlog.replies.size(), kBacklogGiveUp.count());
+      service.CountDropped(backlog.replies.size());
+      backlog.replies.clear();
+    }
+    it = backlog.replies.empty() ? backlogs.erase(it) : std::next(it);
+  }
 }
 
 bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
@@ -161,6 +285,23 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
     Reply(envelope);
     return true;
   }
+  if (auto queued = backlogs.empty() ? backlogs.end() : backlogs.find(parts[0].to_string());
+      queued != backlogs.end()) {
+    const Backlog& backlog = queued->second;
+    const auto& limits = service.options();
+    if (backlog.refusal_bytes >= limits.max_queued_bytes) {
+      service.CountDropped();
+      return true;
+    }
+    if (backlog.answers >= limits.max_pipelined_requests ||
+        backlog.bytes >= limits.max_queued_bytes) {
+      service.RefusePipelined(payload.data(), payload.size(), backlog.answers, backlog.bytes,
+                              response);
+      parts.pop_back();
+      Reply(parts, /*refusal=*/true);
+      return true;
+    }
+  }
   service.HandleBytes(payload.data(), payload.size(), now, response);
   parts.pop_back();
   Reply(parts);
@@ -179,12 +320,14 @@ void Server::Run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     try {
       auto now = Clock::now();
+      s.FlushBacklogs(now);
       const auto next_tick = s.service.Tick(now);
       auto wait = kMaxWait;
       if (next_tick != Clock::time_point::max()) {
         wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
                           std::chrono::milliseconds(0), kMaxWait);
       }
+      if (!s.backlogs.empty()) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
       // Wait in a blocking receive on the request socket, with the time to the next tick as
       // its timeout: one system call per request, which matters because a lock-step step is
       // one round trip.

@@ -24,6 +24,7 @@ struct WorldService::Hosted {
   pong::v1::FrameEncoding encoding;
   double tick_rate_hz;
   Clock::duration period;  // between two real-time ticks; zero for a lock-step world
+  uint64_t memory_bytes;   // WorldMemoryBytes, counted against the server's budget
   Clock::time_point last_touch;
   Clock::time_point next_tick;
   world::Action latest_action = world::Action::kSteady;
@@ -56,6 +57,13 @@ std::string Topic(uint64_t id) { return fmt::format("world/{}/", id); }
 
 }  // namespace
 
+uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {
+  const uint64_t pixels = width * height;
+  const uint64_t packed = (pixels + 7) / 8;
+  const uint64_t encoded = encoding == pong::v1::FRAME_ENCODING_BYTES ? pixels : packed;
+  return 2 * packed + 2 * encoded + 4096;
+}
+
 WorldService::WorldService(ServiceOptions options, StreamSink* sink)
     : options_(std::move(options)), sink_(sink), started_(Clock::now()) {}
 
@@ -76,6 +84,24 @@ void WorldService::Reject(ErrorCode code, const std::string& message,
   response.Clear();
   ++stats_.requests;
   SetError(code, message, response);
+}
+
+void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_replies,
+                                   uint64_t queued_bytes, pong::v1::Response& response) {
+  response.Clear();
+  ++stats_.requests;
+  ++stats_.pipelining_rejected;
+  if (size <= options_.max_message_bytes && request_.ParseFromArray(data, static_cast<int>(size))) {
+    response.set_request_id(request_.request_id());
+  }
+  SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+           fmt::format("request not executed: this client already has {} replies ({} bytes) "
+                       "queued unread, the server's limit is {} replies or {} bytes "
+                       "(HandshakeReply.max_pipelined_requests, max_queued_bytes); read replies "
+                       "before sending more requests",
+                       queued_replies, queued_bytes, options_.max_pipelined_requests,
+                       options_.max_queued_bytes),
+           response);
 }
 
 void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
@@ -155,6 +181,10 @@ void WorldService::OnHandshake(const pong::v1::Handshake& req, pong::v1::Respons
   reply->add_encodings(pong::v1::FRAME_ENCODING_PACKED_BITS);
   reply->add_encodings(pong::v1::FRAME_ENCODING_BYTES);
   reply->set_max_message_bytes(options_.max_message_bytes);
+  reply->set_max_pipelined_requests(options_.max_pipelined_requests);
+  reply->set_max_queued_bytes(options_.max_queued_bytes);
+  reply->set_max_frame_pixels(options_.max_frame_pixels);
+  reply->set_max_world_memory_bytes(options_.max_world_memory_bytes);
 }
 
 void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
@@ -202,6 +232,29 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
              response);
     return;
   }
+  const uint64_t pixels = static_cast<uint64_t>(config->width) * config->height;
+  if (pixels > options_.max_frame_pixels) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+             fmt::format("a {} x {} frame has {} pixels, over this server's max_frame_pixels of "
+                         "{} (HandshakeReply.max_frame_pixels, pong-server --max-frame-pixels); "
+                         "ask for a smaller width or height",
+                         config->width, config->height, pixels, options_.max_frame_pixels),
+             response);
+    return;
+  }
+  const uint64_t memory = WorldMemoryBytes(config->width, config->height, encoding);
+  if (world_memory_bytes_ + memory > options_.max_world_memory_bytes) {
+    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+             fmt::format("a {} x {} world in this encoding needs about {} bytes, but the {} open "
+                         "worlds already hold {} of this server's {} bytes "
+                         "(HandshakeReply.max_world_memory_bytes, pong-server "
+                         "--max-world-memory); close worlds with CloseWorld, or use a smaller "
+                         "frame or FRAME_ENCODING_PACKED_BITS",
+                         config->width, config->height, memory, worlds_.size(), world_memory_bytes_,
+                         options_.max_world_memory_bytes),
+             response);
+    return;
+  }
   auto created = world::World::Create(*config, req.seed());
   if (!created.ok()) {
     SetError(pong::v1::ErrorCodeFromStatusCode(created.status().code()), created.status().message(),
@@ -216,6 +269,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
                                                 encoding,
                                                 rate,
                                                 period,
+                                                memory,
                                                 now,
                                                 now,
                                                 world::Action::kSteady,
@@ -227,6 +281,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
     FillObservation(id, hosted->world, hosted->frame, encoding, 0, hosted->observation);
   }
   ++stats_.worlds_created;
+  world_memory_bytes_ += memory;
   spdlog::debug("world {} created (seed {}, {}), {} open", id, req.seed(),
                 rate > 0 ? fmt::format("real time {} Hz", rate) : "lock-step", worlds_.size() + 1);
 
@@ -348,7 +403,9 @@ void WorldService::Publish(const Hosted& h, const pong::v1::Observation& observa
 }
 
 void WorldService::OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response) {
-  if (Find(req.world_id(), response) == nullptr) return;
+  const Hosted* h = Find(req.world_id(), response);
+  if (h == nullptr) return;
+  world_memory_bytes_ -= h->memory_bytes;
   worlds_.erase(req.world_id());
   spdlog::debug("world {} closed, {} open", req.world_id(), worlds_.size());
   response.mutable_close_world()->set_world_id(req.world_id());
@@ -361,6 +418,7 @@ size_t WorldService::ReapIdle(Clock::time_point now) {
     if (now - it->second->last_touch > options_.idle_timeout) {
       spdlog::info("world {} reaped after {} s idle", it->first,
                    std::chrono::duration<double>(options_.idle_timeout).count());
+      world_memory_bytes_ -= it->second->memory_bytes;
       it = worlds_.erase(it);
       ++reaped;
     } else {
@@ -388,6 +446,8 @@ void WorldService::OnList(Clock::time_point now, pong::v1::Response& response) {
   reply->set_worlds_created(stats_.worlds_created);
   reply->set_worlds_reaped(stats_.worlds_reaped);
   reply->set_uptime_seconds(std::chrono::duration<double>(now - started_).count());
+  reply->set_pipelining_rejected(stats_.pipelining_rejected);
+  reply->set_world_memory_bytes(world_memory_bytes_);
 }
 
 void WorldService::OnGroundTruth(const pong::v1::GetGroundTruth& req,

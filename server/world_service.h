@@ -26,6 +26,16 @@ struct ServiceOptions {
   std::chrono::milliseconds idle_timeout{std::chrono::minutes(10)};
   // Open worlds at most; CreateWorld beyond it gets RESOURCE_EXHAUSTED.
   uint32_t max_worlds = 4096;
+  // Replies queued for one client that does not read them; a request beyond this many, or
+  // beyond max_queued_bytes of queued replies, gets RESOURCE_EXHAUSTED and is not executed.
+  uint32_t max_pipelined_requests = 1024;
+  // Bytes of replies queued for one client, and of stream data queued for one subscriber.
+  uint64_t max_queued_bytes = 64ull << 20;
+  // Largest frame (width x height pixels) CreateWorld accepts: 1024 x 1024, a 1 MiB reply in
+  // FRAME_ENCODING_BYTES.
+  uint64_t max_frame_pixels = 1ull << 20;
+  // Memory all open worlds may hold together (WorldMemoryBytes per world).
+  uint64_t max_world_memory_bytes = 1ull << 30;
   // Serve GetGroundTruth (tests and tools only). Off by default.
   bool ground_truth = false;
   // Accepted real-time tick rates, steps per second: the period 1 / rate lies in
@@ -52,7 +62,14 @@ struct ServiceStats {
   uint64_t steps = 0;
   uint64_t worlds_created = 0;
   uint64_t worlds_reaped = 0;
+  uint64_t pipelining_rejected = 0;
 };
+
+// The memory a hosted world holds, as counted against ServiceOptions::max_world_memory_bytes:
+// its rendered and background frames (one bit per pixel), its latest observation and one
+// reply or stream frame in flight (each in the world's encoding), and a fixed 4 KiB for the
+// rest.
+uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding);
 
 class WorldService {
  public:
@@ -78,8 +95,13 @@ class WorldService {
   // Answers a message the transport could not hand over as one request (e.g. several
   // payload frames) with an error, counting it.
   void Reject(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
-  // Counts a message that got no reply (e.g. a bad envelope).
-  void CountDropped() { ++stats_.dropped; }
+  // Answers a request the transport will not execute because its sender has too many replies
+  // queued: RESOURCE_EXHAUSTED, echoing the request's id when it parses. Counted in
+  // ListWorlds' pipelining_rejected.
+  void RefusePipelined(const void* data, size_t size, size_t queued_replies, uint64_t queued_bytes,
+                       pong::v1::Response& response);
+  // Counts messages that got no reply (e.g. a bad envelope, or replies to a vanished client).
+  void CountDropped(uint64_t n = 1) { stats_.dropped += n; }
 
   const ServiceOptions& options() const { return options_; }
   const ServiceStats& stats() const { return stats_; }
@@ -104,6 +126,7 @@ class WorldService {
   ServiceStats stats_;
   Clock::time_point started_;
   uint64_t next_world_id_ = 1;
+  uint64_t world_memory_bytes_ = 0;  // WorldMemoryBytes summed over the open worlds
   // Ordered by id so listings and ticks are deterministic.
   std::map<uint64_t, std::unique_ptr<Hosted>> worlds_;
   pong::v1::Request request_;  // reused parse buffer

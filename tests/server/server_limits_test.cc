@@ -2,10 +2,15 @@
 // ports, driven by the client library and by raw ZeroMQ sockets for requests a client library
 // would never send. Each limit must refuse cleanly, name itself, and leave the server serving.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
@@ -14,6 +19,7 @@
 #include <zmq.hpp>
 
 #include "client/client.h"
+#include "client/observation.h"
 #include "tests/support/server_process.h"
 
 namespace {
@@ -21,8 +27,9 @@ namespace {
 using pong::client::Client;
 using pong::testing::ServerProcess;
 
-ServerProcess StartServer(const std::vector<std::string>& args = {}) {
-  auto server = ServerProcess::Start(args);
+ServerProcess StartServer(const std::vector<std::string>& args = {},
+                          const std::string& stderr_path = "") {
+  auto server = ServerProcess::Start(args, stderr_path);
   EXPECT_TRUE(server.ok()) << server.status().message();
   return std::move(server).value();
 }
@@ -42,9 +49,8 @@ class RawPeer {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.connect(endpoint);
   }
-  void Send(const pong::v1::Request& request) {
-    socket_.send(zmq::buffer(request.SerializeAsString()), zmq::send_flags::none);
-  }
+  void Send(const pong::v1::Request& request) { Send(request.SerializeAsString()); }
+  void Send(const std::string& bytes) { socket_.send(zmq::buffer(bytes), zmq::send_flags::none); }
   std::optional<pong::v1::Response> Receive(int timeout_ms = 5000) {
     zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
     zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
@@ -138,6 +144,171 @@ TEST(ServerLimits, ExtremeConfigIntegersAreRefusedNamingTheField) {
   }
   auto client = Connect(server);
   EXPECT_TRUE(client.CreateWorld({}, 1).ok()) << "the server still serves";
+}
+
+// Resident memory of process `pid` in bytes (VmRSS), or 0 when unreadable.
+uint64_t ResidentBytes(pid_t pid) {
+  std::ifstream status(fmt::format("/proc/{}/status", pid));
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+TEST(ServerLimits, HandshakeAdvertisesTheLimits) {
+  auto server = StartServer({"--max-pipelined-requests", "77", "--max-queued-bytes", "1000000",
+                             "--max-frame-pixels", "250000", "--max-world-memory", "5000000"});
+  auto client = Connect(server);
+  const auto& info = client.server_info();
+  EXPECT_EQ(info.max_pipelined_requests(), 77u);
+  EXPECT_EQ(info.max_queued_bytes(), 1000000u);
+  EXPECT_EQ(info.max_frame_pixels(), 250000u);
+  EXPECT_EQ(info.max_world_memory_bytes(), 5000000u);
+}
+
+TEST(ServerLimits, DeepPipeliningGetsOneAnswerPerRequestInOrder) {
+  auto server = StartServer({"--max-pipelined-requests", "100"});
+  RawPeer peer(server.endpoint());
+  pong::v1::Request create = CreateRequest(0);
+  create.mutable_create_world()->set_encoding(pong::v1::FRAME_ENCODING_BYTES);
+  auto created = peer.Call(create);
+  ASSERT_TRUE(created && created->has_create_world());
+  const uint64_t id = created->create_world().spec().world_id();
+  // 5,000 resets sent before a single reply is read: their 60 kB observations fill ZeroMQ's
+  // queues and the socket buffers, then the server's own queue for this client.
+  constexpr uint64_t kRequests = 5000;
+  for (uint64_t i = 1; i <= kRequests; ++i) {
+    pong::v1::Request reset;
+    reset.set_request_id(i);
+    reset.mutable_reset()->set_world_id(id);
+    peer.Send(reset);
+  }
+  uint64_t answered = 0;
+  uint64_t refused = 0;
+  while (auto reply = peer.Receive()) {
+    ++answered;
+    ASSERT_EQ(reply->request_id(), answered) << "answers come in request order";
+    if (reply->has_error()) {
+      EXPECT_EQ(reply->error().code(), pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED);
+      EXPECT_NE(reply->error().message().find("max_pipelined_requests"), std::string::npos)
+          << reply->error().message();
+      ++refused;
+    } else {
+      EXPECT_TRUE(reply->has_observation());
+    }
+    if (answered == kRequests) break;
+  }
+  EXPECT_EQ(answered, kRequests) << "every pipelined request gets an answer";
+  EXPECT_GT(refused, 0u) << "this test must overflow the server's queue";
+  auto client = Connect(server);
+  auto list = client.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->pipelining_rejected(), refused);
+  EXPECT_EQ(list->dropped(), 0u);
+}
+
+TEST(ServerLimits, FramesOverTheMaximumAreRefusedNamingTheLimit) {
+  auto server = StartServer();
+  auto client = Connect(server);
+  pong::v1::WorldConfig config;
+  config.set_width(4096);
+  config.set_height(4096);
+  auto spec = client.CreateWorld(config, 1, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_FALSE(spec.ok());
+  EXPECT_EQ(spec.status().code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_NE(spec.status().message().find("max_frame_pixels"), std::string::npos)
+      << spec.status().message();
+  config.set_width(1024);
+  config.set_height(1024);
+  EXPECT_TRUE(client.CreateWorld(config, 1, pong::v1::FRAME_ENCODING_BYTES).ok())
+      << "the largest default frame is accepted";
+}
+
+TEST(ServerLimits, WorldMemoryBudgetRefusesTheWorldThatWouldExceedIt) {
+  auto server = StartServer({"--max-world-memory", "3000000"});
+  auto client = Connect(server);
+  pong::v1::WorldConfig config;
+  config.set_width(1000);
+  config.set_height(1000);
+  // About 2.25 MB each in FRAME_ENCODING_BYTES: one fits, the second does not.
+  auto first = client.CreateWorld(config, 1, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  auto second = client.CreateWorld(config, 2, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), p2p::StatusCode::kResourceExhausted);
+  EXPECT_NE(second.status().message().find("--max-world-memory"), std::string::npos)
+      << second.status().message();
+  EXPECT_TRUE(client.CreateWorld(config, 3, pong::v1::FRAME_ENCODING_PACKED_BITS).ok())
+      << "packed frames take an eighth of the memory";
+  ASSERT_TRUE(client.CloseWorld(first->world_id()).ok());
+  EXPECT_TRUE(client.CreateWorld(config, 4, pong::v1::FRAME_ENCODING_BYTES).ok())
+      << "closing a world returns its memory";
+  auto list = client.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  EXPECT_GT(list->world_memory_bytes(), 2000000u);
+  EXPECT_LE(list->world_memory_bytes(), 3000000u);
+}
+
+TEST(ServerLimits, ASubscriberThatNeverReadsHoldsBoundedMemory) {
+  auto server = StartServer({"--max-queued-bytes", "8000000"});
+  auto client = Connect(server);
+  pong::v1::WorldConfig config;
+  config.set_width(1024);
+  config.set_height(1024);
+  config.set_max_steps(1000000);
+  auto spec = client.CreateWorld(config, 1, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  const uint64_t id = spec->world_id();
+  zmq::context_t context(1);
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::linger, 0);
+  subscriber.set(zmq::sockopt::rcvhwm, 1);
+  subscriber.set(zmq::sockopt::rcvbuf, 4096);
+  subscriber.set(zmq::sockopt::subscribe, spec->stream_topic());
+  subscriber.connect(server.stream_endpoint());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the subscription arrives
+  ASSERT_TRUE(client.Reset(id).ok());
+  const uint64_t before = ResidentBytes(server.pid());
+  ASSERT_GT(before, 0u);
+  // 300 frames of 1 MiB streamed to a subscriber that reads none: unbounded, they would take
+  // 300 MB of the server's memory.
+  for (int i = 0; i < 300; ++i) {
+    pong::client::Observation obs;
+    auto stepped = client.Step(id, pong::client::Action::kSteady, obs);
+    ASSERT_TRUE(stepped.ok()) << stepped.message();
+    if (obs.episode_over()) {
+      ASSERT_TRUE(client.Reset(id).ok());
+    }
+  }
+  const uint64_t after = ResidentBytes(server.pid());
+  EXPECT_LT(after, before + 64'000'000)
+      << "resident memory grew from " << before << " to " << after << " bytes";
+}
+
+TEST(ServerLimits, ProtobufDiagnosticsFollowTheLogLevel) {
+  const std::string log =
+      (std::filesystem::temp_directory_path() / fmt::format("pong-server-{}.stderr", getpid()))
+          .string();
+  {
+    auto server = StartServer({"--log-level", "error"}, log);
+    RawPeer peer(server.endpoint());
+    pong::v1::Request request;
+    request.set_request_id(9);
+    request.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
+    // A string field holding bytes that are not UTF-8 (this process's protobuf may warn).
+    request.mutable_handshake()->set_client_name("\xff\xfe");
+    peer.Send(request);
+    auto reply = peer.Receive();
+    ASSERT_TRUE(reply.has_value()) << "the server answers the request";
+    ASSERT_TRUE(reply->has_error()) << "a string field must hold UTF-8";
+    EXPECT_EQ(reply->error().code(), pong::v1::ERROR_CODE_MALFORMED);
+  }
+  std::ifstream in(log);
+  const std::string stderr_text((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
+  EXPECT_EQ(stderr_text, "") << "nothing below --log-level error reaches stderr";
+  std::filesystem::remove(log);
 }
 
 }  // namespace

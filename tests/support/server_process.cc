@@ -1,10 +1,12 @@
 #include "tests/support/server_process.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -14,7 +16,8 @@
 
 namespace pong::testing {
 
-p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& extra_args) {
+p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& extra_args,
+                                                const std::string& stderr_path) {
   const char* binary = std::getenv("PONG_SERVER_BINARY");
   std::string path = binary != nullptr ? binary : PONG_SERVER_BINARY;
   static int counter = 0;
@@ -25,8 +28,11 @@ p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& 
   std::filesystem::remove(p.ready_file_);
 
   std::vector<std::string> args = {
-      path,           "--bind",      "tcp://127.0.0.1:*", "--stream", "tcp://127.0.0.1:*",
-      "--ready-file", p.ready_file_, "--log-level",       "warn"};
+      path,           "--bind",     "tcp://127.0.0.1:*", "--stream", "tcp://127.0.0.1:*",
+      "--ready-file", p.ready_file_};
+  if (std::find(extra_args.begin(), extra_args.end(), "--log-level") == extra_args.end()) {
+    args.insert(args.end(), {"--log-level", "warn"});
+  }
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -35,6 +41,11 @@ p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& 
   p.pid_ = fork();
   if (p.pid_ < 0) return p2p::Unavailable("fork failed");
   if (p.pid_ == 0) {
+    if (!stderr_path.empty()) {
+      const int fd = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0 || dup2(fd, STDERR_FILENO) < 0) _exit(126);
+      close(fd);
+    }
     execv(argv[0], argv.data());
     std::perror("execv pong-server");
     _exit(127);
