@@ -21,10 +21,9 @@ constexpr auto kStatsEvery = std::chrono::seconds(30);
 constexpr auto kSubscriptionsEvery = std::chrono::milliseconds(10);
 // How often queued replies are offered again to clients that do not read them.
 constexpr auto kBacklogRetry = std::chrono::milliseconds(1);
-// A client whose queued replies make no progress for this long is taken as gone: its replies
-// are dropped and counted. ZeroMQ reports a full pipe to a ROUTER socket with mandatory
-// routing sometimes as EAGAIN, sometimes as EHOSTUNREACH, so a refused send alone does not tell.
-constexpr auto kBacklogGiveUp = std::chrono::seconds(10);
+
+// What became of a reply offered to the request socket.
+enum class SendResult { kSent, kPipeFull, kClientGone };
 // Bytes of a stream message besides its frame's pixels (topic, observation fields).
 constexpr uint64_t kStreamMessageOverhead = 1024;
 
@@ -64,7 +63,6 @@ struct Backlog {
   size_t answers = 0;  // replies that are not refusals
   uint64_t bytes = 0;  // of those replies
   uint64_t refusal_bytes = 0;
-  Clock::time_point last_progress;  // when a reply of it was last sent (or it was created)
 };
 
 // Publishes on an XPUB socket and tracks which topics have subscribers, so frames are only
@@ -123,12 +121,10 @@ struct Server::Impl {
   // Sends `response` to the client of `envelope`, or queues it behind that client's earlier
   // replies when its pipe is full. `refusal`: the response refuses a pipelined request.
   void Reply(std::vector<zmq::message_t>& envelope, bool refusal = false);
-  // Sends one reply without blocking. False when the socket does not take it now (the client's
-  // pipe is full, or the client is gone).
-  bool TrySend(const std::string& identity, bool req_style, const std::string& payload);
-  // Offers queued replies again, in order; drops (and counts) those of clients that took none
-  // for kBacklogGiveUp.
-  void FlushBacklogs(Clock::time_point now);
+  // Sends one reply without blocking.
+  SendResult TrySend(const std::string& identity, bool req_style, const std::string& payload);
+  // Offers queued replies again, in order; drops (and counts) those of clients that are gone.
+  void FlushBacklogs();
 
   ServerOptions options;
   zmq::socket_t router;
@@ -158,7 +154,7 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
     impl->router.set(zmq::sockopt::maxmsgsize,
                      static_cast<int64_t>(options.service.max_message_bytes) * 4 + 4096);
     // Mandatory routing: a send to a client whose pipe is full fails (EAGAIN) instead of
-    // dropping the reply, so the reply can be queued; a vanished client is an EHOSTUNREACH.
+    // dropping the reply, so the reply can be queued; a client that is gone is EHOSTUNREACH.
     impl->router.set(zmq::sockopt::router_mandatory, true);
     impl->router.bind(options.bind);
     impl->endpoint = LastEndpoint(impl->router);
@@ -194,20 +190,20 @@ const std::string& Server::endpoint() const { return impl_->endpoint; }
 const std::string& Server::stream_endpoint() const { return impl_->stream_endpoint; }
 const WorldService& Server::service() const { return impl_->service; }
 
-bool Server::Impl::TrySend(const std::string& identity, bool req_style,
-                           const std::string& payload) {
+SendResult Server::Impl::TrySend(const std::string& identity, bool req_style,
+                                 const std::string& payload) {
   try {
     if (!router.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
-      return false;
+      return SendResult::kPipeFull;
     }
   } catch (const zmq::error_t& e) {
     if (e.num() != EHOSTUNREACH) throw;
-    return false;
+    return SendResult::kClientGone;
   }
   // Once the identity frame is accepted the rest of the message is too.
   if (req_style) router.send(zmq::message_t(), zmq::send_flags::sndmore);
   router.send(zmq::buffer(payload), zmq::send_flags::dontwait);
-  return true;
+  return SendResult::kSent;
 }
 
 void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
@@ -215,9 +211,14 @@ void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
   std::string identity = envelope[0].to_string();
   const bool req_style = envelope.size() == 2;
   auto queued = backlogs.find(identity);
-  if (queued == backlogs.end() && TrySend(identity, req_style, out)) return;
   if (queued == backlogs.end()) {
-    queued = backlogs.emplace(std::move(identity), Backlog{{}, 0, 0, 0, Clock::now()}).first;
+    const SendResult sent = TrySend(identity, req_style, out);
+    if (sent == SendResult::kSent) return;
+    if (sent == SendResult::kClientGone) {
+      service.CountDropped();  // the client left before its reply
+      return;
+    }
+    queued = backlogs.emplace(std::move(identity), Backlog{}).first;
   }
   Backlog& backlog = queued->second;
   if (refusal) {
@@ -229,12 +230,20 @@ void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
   backlog.replies.push_back(QueuedReply{req_style, refusal, out});
 }
 
-void Server::Impl::FlushBacklogs(Clock::time_point now) {
+void Server::Impl::FlushBacklogs() {
   for (auto it = backlogs.begin(); it != backlogs.end();) {
     Backlog& backlog = it->second;
     while (!backlog.replies.empty()) {
       const QueuedReply& front = backlog.replies.front();
-      if (!TrySend(it->first, front.req_style, front.payload)) break;
+      const SendResult sent = TrySend(it->first, front.req_style, front.payload);
+      if (sent == SendResult::kPipeFull) break;
+      if (sent == SendResult::kClientGone) {
+        spdlog::debug("dropping {} replies queued for a client that is gone",
+                      backlog.replies.size());
+        service.CountDropped(backlog.replies.size());
+        backlog.replies.clear();
+        break;
+      }
       if (front.refusal) {
         backlog.refusal_bytes -= front.payload.size();
       } else {
@@ -242,13 +251,6 @@ void Server::Impl::FlushBacklogs(Clock::time_point now) {
         backlog.bytes -= front.payload.size();
       }
       backlog.replies.pop_front();
-      backlog.last_progress = now;
-    }
-    if (!backlog.replies.empty() && now - backlog.last_progress > kBacklogGiveUp) {
-      spdlog::info("dropping {} replies queued for a client that took none for {} s",
-                   backlog.replies.size(), kBacklogGiveUp.count());
-      service.CountDropped(backlog.replies.size());
-      backlog.replies.clear();
     }
     it = backlog.replies.empty() ? backlogs.erase(it) : std::next(it);
   }
@@ -320,7 +322,7 @@ void Server::Run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     try {
       auto now = Clock::now();
-      s.FlushBacklogs(now);
+      s.FlushBacklogs();
       const auto next_tick = s.service.Tick(now);
       auto wait = kMaxWait;
       if (next_tick != Clock::time_point::max()) {

@@ -298,6 +298,19 @@ void HandshakeVersion1(Session& s) {
   Expect(s.HasCapability("lockstep"), "capability \"lockstep\" (the default clock) not listed");
 }
 
+void HandshakeAdvertisesLimits(Session& s) {
+  const auto& h = s.hello;
+  Expect(h.max_pipelined_requests() > 0, "max_pipelined_requests is 0");
+  Expect(h.max_queued_bytes() > 0, "max_queued_bytes is 0");
+  // The default 300 x 200 world must fit both the frame limit and the memory budget.
+  Expect(h.max_frame_pixels() >= 300u * 200u,
+         fmt::format("max_frame_pixels {} is below the default 300 x 200 frame",
+                     h.max_frame_pixels()));
+  Expect(h.max_world_memory_bytes() >= 300u * 200u,
+         fmt::format("max_world_memory_bytes {} cannot hold one default world",
+                     h.max_world_memory_bytes()));
+}
+
 void HandshakeVersionMismatch(Session& s) {
   auto request = Handshake(static_cast<v1::ProtocolVersion>(2));
   CallError(s.main(), request, v1::ERROR_CODE_VERSION_MISMATCH);
@@ -339,7 +352,8 @@ void CreateWithDefaults(Session& s) {
              c.paddle_speed() == 2 && c.puck_size() == 4 && c.puck_speed_x() == 3.0 &&
              c.puck_vy_max() == 0.5 && !c.random_x_direction() && c.english() == 0 &&
              c.pixel_noise() == 0 && c.max_steps() == 1000,
-         fmt::format("effective config differs from the pong.v1 defaults (docs/world.md): {}", c.ShortDebugString()));
+         fmt::format("effective config differs from the pong.v1 defaults (docs/world.md): {}",
+                     c.ShortDebugString()));
 }
 
 void CreateWithOverrides(Session& s) {
@@ -846,6 +860,7 @@ struct Check {
 
 constexpr Check kChecks[] = {
     {"handshake.version_1", HandshakeVersion1},
+    {"handshake.advertises_limits", HandshakeAdvertisesLimits},
     {"handshake.version_mismatch", HandshakeVersionMismatch},
     {"handshake.req_socket", HandshakeFromReqSocket},
     {"create.defaults", CreateWithDefaults},

@@ -184,6 +184,18 @@ TEST(ServerLimits, DeepPipeliningGetsOneAnswerPerRequestInOrder) {
     reset.mutable_reset()->set_world_id(id);
     peer.Send(reset);
   }
+  // Small requests all fit the socket buffers at once, so wait until the server has handled
+  // every one before reading: counted requests = CreateWorld, the 5,000, the observer's
+  // handshake and its ListWorlds calls so far (each counts itself).
+  auto observer = Connect(server);
+  uint64_t lists = 0;
+  for (const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+       std::chrono::steady_clock::now() < deadline;) {
+    auto list = observer.ListWorlds();
+    ASSERT_TRUE(list.ok()) << list.status().message();
+    if (list->requests() >= 1 + kRequests + 1 + ++lists) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   uint64_t answered = 0;
   uint64_t refused = 0;
   while (auto reply = peer.Receive()) {
@@ -201,8 +213,7 @@ TEST(ServerLimits, DeepPipeliningGetsOneAnswerPerRequestInOrder) {
   }
   EXPECT_EQ(answered, kRequests) << "every pipelined request gets an answer";
   EXPECT_GT(refused, 0u) << "this test must overflow the server's queue";
-  auto client = Connect(server);
-  auto list = client.ListWorlds();
+  auto list = observer.ListWorlds();
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->pipelining_rejected(), refused);
   EXPECT_EQ(list->dropped(), 0u);
