@@ -12,69 +12,15 @@
 
 #include "agent/learning/qualitative_agent.h"
 #include "agent/learning/qualitative_feature_set.h"
-#include "common/rng.h"
+#include "tests/learning/tracking_environment.h"
 
 namespace bootstrap::learning {
 namespace {
 
-// A one-dimensional stand-in for Pong in surface variables: a puck moving vertically at
-// 1-1.5 px/step and bouncing in [10, 190], two paddles at one position moved 2 px/step by
-// the action. Every 50 steps the puck "reaches the paddles": +1 if within 15 px, else -1 and
-// the episode terminates. Truncated at 1000 steps (at most 20 hits).
-class TwoPaddleEnvironment final : public Environment {
- public:
-  explicit TwoPaddleEnvironment(uint64_t seed) : rng_(seed) {}
-
-  const std::vector<std::string>& surface_variable_names() const override { return names_; }
-  p2p::Status Reset(std::optional<uint64_t> seed) override {
-    if (seed) rng_ = p2p::Rng(*seed);
-    ++resets;
-    paddle_ = 100;
-    puck_ = rng_.Uniform(30, 170);
-    vy_ = rng_.Uniform(1.0, 1.5) * (rng_.Bernoulli(0.5) ? 1 : -1);
-    steps_ = 0;
-    reward_ = 0;
-    end_ = EpisodeEnd::kContinuing;
-    Publish();
-    return p2p::Status::Ok();
-  }
-  p2p::Status Step(Action action) override {
-    if (end_ != EpisodeEnd::kContinuing) return p2p::FailedPrecondition("episode over");
-    if (action == Action::kUp) paddle_ = std::max(15.0, paddle_ - 2);
-    if (action == Action::kDown) paddle_ = std::min(185.0, paddle_ + 2);
-    puck_ += vy_;
-    if (puck_ < 10 || puck_ > 190) {
-      vy_ = -vy_;
-      puck_ = puck_ < 10 ? 20 - puck_ : 380 - puck_;
-    }
-    ++steps_;
-    reward_ = 0;
-    if (steps_ % 50 == 0) {
-      const bool hit = std::abs(paddle_ - puck_) <= 15;
-      reward_ = hit ? 1 : -1;
-      if (!hit) end_ = EpisodeEnd::kTerminated;
-    }
-    if (end_ == EpisodeEnd::kContinuing && steps_ >= 1000) end_ = EpisodeEnd::kTruncated;
-    Publish();
-    return p2p::Status::Ok();
-  }
-  std::span<const double> surface_values() const override { return values_; }
-  double reward() const override { return reward_; }
-  EpisodeEnd end() const override { return end_; }
-
-  int resets = 0;
-
- private:
-  void Publish() { values_ = {paddle_, paddle_, puck_}; }
-
-  std::vector<std::string> names_ = {"y_l", "y_r", "y_p"};
-  std::vector<double> values_ = {0, 0, 0};
-  p2p::Rng rng_;
-  double paddle_ = 100, puck_ = 100, vy_ = 1;
-  int steps_ = 0;
-  double reward_ = 0;
-  EpisodeEnd end_ = EpisodeEnd::kContinuing;
-};
+// The stand-in with two paddles that move together: y_l - y_p and y_r - y_p are equal.
+testing::TrackingEnvironment TwoPaddleEnvironment(uint64_t seed) {
+  return testing::TrackingEnvironment(seed, testing::TrackingEnvironment::Layout::kTwoPaddles);
+}
 
 // Derived variables of {y_l, y_r, y_p}: d(y_l), d(y_r), d(y_p), y_l - y_r, y_l - y_p, y_r - y_p.
 constexpr int kLeftMinusPuck = 4;
@@ -104,7 +50,7 @@ TEST(RefinementReadings, DefaultsAreTodaysReading) {
 }
 
 TEST(RefinementReadings, LeaveOneOutAgainstTheRefinedSetKeepsOneOfTwoRedundantVariables) {
-  TwoPaddleEnvironment env(21);
+  auto env = TwoPaddleEnvironment(21);
   QualitativeAgent agent(env.surface_variable_names(), 1);
   SetRedundantPolicy(agent);
   auto report = Refine(env, agent, RefinementMethod::kLeaveOneOut, {}, 1);
@@ -114,7 +60,7 @@ TEST(RefinementReadings, LeaveOneOutAgainstTheRefinedSetKeepsOneOfTwoRedundantVa
 }
 
 TEST(RefinementReadings, LeaveOneOutAgainstTheFullSetRemovesBothRedundantVariables) {
-  TwoPaddleEnvironment env(21);
+  auto env = TwoPaddleEnvironment(21);
   QualitativeAgent agent(env.surface_variable_names(), 1);
   SetRedundantPolicy(agent);
   const RefinementConfig config{.leave_one_out_baseline = LeaveOneOutBaseline::kFull};
@@ -129,12 +75,12 @@ TEST(RefinementReadings, LeaveOneOutAgainstTheFullSetRemovesBothRedundantVariabl
 }
 
 TEST(RefinementReadings, EvaluationEpisodesPerVariableAreRunAndReported) {
-  TwoPaddleEnvironment env(22);
+  auto env = TwoPaddleEnvironment(22);
   QualitativeAgent agent(env.surface_variable_names(), 2);
   SetRedundantPolicy(agent);
   auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {.evaluation_episodes = 1}, 1);
   ASSERT_TRUE(report.ok()) << report.status().message();
-  EXPECT_EQ(env.resets, kVariables);
+  EXPECT_EQ(static_cast<int>(env.reset_seeds.size()), kVariables);
   EXPECT_EQ(report->evaluation_episodes, kVariables);
   ASSERT_EQ(report->evaluations.size(), static_cast<size_t>(kVariables));
   // Leave-one-in evaluates each variable alone, in variable order.
@@ -143,7 +89,7 @@ TEST(RefinementReadings, EvaluationEpisodesPerVariableAreRunAndReported) {
 }
 
 TEST(RefinementReadings, EvaluationEpisodesCountAsTheNextEpisodesWhenAsked) {
-  TwoPaddleEnvironment env(23);
+  auto env = TwoPaddleEnvironment(23);
   QualitativeAgent agent(env.surface_variable_names(), 3);
   SetRedundantPolicy(agent);
   auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {}, 1);
@@ -166,7 +112,7 @@ TEST(RefinementReadings, EvaluationEpisodesCountAsTheNextEpisodesWhenAsked) {
 TEST(RefinementReadings, WeightsAreKeptByDefaultAndResetWhenAsked) {
   const int feature = QualitativeFeatureSet::FeatureIndex(kLeftMinusPuck, Qual::kPos);
   for (bool reset : {false, true}) {
-    TwoPaddleEnvironment env(24);
+    auto env = TwoPaddleEnvironment(24);
     QualitativeAgent agent(env.surface_variable_names(), 4);
     SetRedundantPolicy(agent);
     auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {.reset_weights = reset}, 1);
@@ -177,7 +123,7 @@ TEST(RefinementReadings, WeightsAreKeptByDefaultAndResetWhenAsked) {
 
 TEST(RefinementReadings, RedundantVariablesAreDroppedOnlyWhenAsked) {
   {
-    TwoPaddleEnvironment env(25);
+    auto env = TwoPaddleEnvironment(25);
     QualitativeAgent agent(env.surface_variable_names(), 5);
     SetRedundantPolicy(agent);
     auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {}, 1);
@@ -185,7 +131,7 @@ TEST(RefinementReadings, RedundantVariablesAreDroppedOnlyWhenAsked) {
     EXPECT_EQ(report->kept, (std::vector<std::string>{"y_l - y_p", "y_r - y_p"}));
     EXPECT_TRUE(report->redundant.empty());
   }
-  TwoPaddleEnvironment env(25);
+  auto env = TwoPaddleEnvironment(25);
   QualitativeAgent agent(env.surface_variable_names(), 5);
   SetRedundantPolicy(agent);
   auto report = Refine(env, agent, RefinementMethod::kLeaveOneIn, {.redundancy_share = 0.99}, 1);
