@@ -21,9 +21,20 @@ CYCLE = [pong_pb2.ACTION_UP, pong_pb2.ACTION_UP, pong_pb2.ACTION_STEADY,
 
 
 def start_view(server, args, stdout):
-    return subprocess.Popen([binary("PONG_VIEW"), "--server", server.endpoint, "--stream",
+    """Starts pong-view and returns once it is watching (its subscription takes a moment more
+    to reach the server), so that frames the test streams next are not lost to a slow start
+    on a loaded machine. The lines it printed until then are in `view.startup`."""
+    view = subprocess.Popen([binary("PONG_VIEW"), "--server", server.endpoint, "--stream",
                              server.stream_endpoint, "--idle-timeout-ms", "15000", *args],
                             stdout=stdout, stderr=subprocess.PIPE, text=True)
+    view.startup = ""
+    while "(topic world/" not in view.startup:
+        line = view.stderr.readline()
+        if not line:
+            break  # pong-view exited; the caller's checks report it
+        view.startup += line
+    time.sleep(0.3)
+    return view
 
 
 def drive(client, world, view, truth=False, timeout_s=30):
