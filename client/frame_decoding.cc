@@ -24,7 +24,7 @@ p2p::Status CheckFrame(const pong::v1::Frame& wire) {
   }
   size_t expected = 0;
   if (IsPacked(wire.encoding())) {
-    expected = p2p::BitFrame::PackedSize(static_cast<int>(w), static_cast<int>(h));
+    expected = p2p::PackedSize(static_cast<int>(w), static_cast<int>(h));
   } else if (wire.encoding() == pong::v1::FRAME_ENCODING_BYTES) {
     expected = static_cast<size_t>(w) * h;
   } else {
@@ -68,8 +68,7 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
   if (IsPacked(wire.encoding())) {
     wire.mutable_data()->swap(packed);
   } else {
-    packed.resize(
-        p2p::BitFrame::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
+    packed.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
     PackBytes(wire.data(), std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));
   }
   return p2p::Status::Ok();

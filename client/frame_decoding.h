@@ -18,7 +18,7 @@ namespace pong::client {
 // width x height in the encoding, or when the encoding is unknown to this client.
 p2p::Status DecodeFrame(const pong::v1::Frame& wire, p2p::BitFrame& out);
 
-// Decodes `wire` into `packed` (BitFrame's layout: BitFrame::PackedSize(width, height) bytes)
+// Decodes `wire` into `packed` (BitFrame's layout: PackedSize(width, height) bytes)
 // without copying a PACKED_BITS frame: the two strings are swapped (O(1)), which leaves
 // `wire`'s data holding `packed`'s previous buffer for the next message to reuse. A BYTES frame
 // is packed into `packed`; `wire` is left as it was. Errors as DecodeFrame, with both strings

@@ -18,6 +18,11 @@
 
 namespace p2p {
 
+// Bytes of a packed frame of width x height pixels.
+constexpr size_t PackedSize(int width, int height) {
+  return (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
+}
+
 // BitFrameView: a read-only, non-owning view of a packed frame (BitFrame's layout), for code
 // that only reads frames (perception): a frame decoded by the client or rendered by a world is
 // read where it lies, without a copy. The viewed bytes must outlive the view.
@@ -28,10 +33,6 @@ class BitFrameView {
   BitFrameView(int width, int height, std::span<const uint8_t> packed)
       : width_(width), height_(height), bytes_(packed) {
     P2P_CHECK(width >= 0 && height >= 0 && packed.size() == PackedSize(width, height));
-  }
-
-  static constexpr size_t PackedSize(int width, int height) {
-    return (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
   }
 
   int width() const { return width_; }
@@ -59,11 +60,6 @@ class BitFrame {
   BitFrame(int width, int height)
       : width_(width), height_(height), bytes_(PackedSize(width, height), 0) {
     P2P_CHECK(width > 0 && height > 0);
-  }
-
-  // Bytes needed for a packed frame of width x height pixels.
-  static constexpr size_t PackedSize(int width, int height) {
-    return (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
   }
 
   int width() const { return width_; }

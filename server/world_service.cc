@@ -59,7 +59,7 @@ std::string Topic(uint64_t id) { return fmt::format("world/{}/", id); }
 
 uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {
   const uint64_t pixels = width * height;
-  const uint64_t packed = (pixels + 7) / 8;
+  const uint64_t packed = p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
   const uint64_t encoded = encoding == pong::v1::FRAME_ENCODING_BYTES ? pixels : packed;
   return 2 * packed + 2 * encoded + 4096;
 }

@@ -32,6 +32,14 @@ LearnedPerceiver::LearnedPerceiver(const PerceptionConfig& config, p2p::BitFrame
       bound_id_(objects_.size(), -1) {
   P2P_CHECK(config.Validate().ok());
   for (const SurfaceVariable& v : variables_) names_.push_back(v.name);
+  for (const ObjectModel& object : objects_) {
+    const PerceptSet& s = object.static_percepts;
+    learned_sides_.push_back(
+        s.Contains(Percept::kArea) && s.Contains(Percept::kPerimeter)
+            ? std::optional(RectangleSides(object.values[static_cast<size_t>(Percept::kArea)],
+                                           object.values[static_cast<size_t>(Percept::kPerimeter)]))
+            : std::nullopt);
+  }
   values_.assign(variables_.size(), std::numeric_limits<double>::quiet_NaN());
 }
 
@@ -43,11 +51,7 @@ void LearnedPerceiver::BeginEpisode() {
 
 const Tracker* LearnedPerceiver::TrackerOf(size_t object) const {
   const int id = bound_id_[object];
-  if (id < 0) return nullptr;
-  for (const Tracker& t : trackers_.trackers()) {
-    if (t.id() == id) return &t;
-  }
-  return nullptr;
+  return id < 0 ? nullptr : trackers_.Find(id);
 }
 
 Tracker* LearnedPerceiver::MutableTrackerOf(size_t object) {
@@ -58,14 +62,14 @@ Tracker* LearnedPerceiver::MutableTrackerOf(size_t object) {
 
 void LearnedPerceiver::SplitContacts(p2p::BitFrameView frame) {
   // The objects whose tracker took a component this step, before any is located.
-  merged_objects_.clear();
+  supported_.clear();
   for (size_t k = 0; k < objects_.size(); ++k) {
     const Tracker* t = TrackerOf(k);
     if (t != nullptr && t->missed_steps() == 0 && t->clean_observations() > 0) {
-      merged_objects_.push_back(k);
+      supported_.push_back(k);
     }
   }
-  for (size_t k : merged_objects_) {
+  for (size_t k : supported_) {
     const Tracker& t = *TrackerOf(k);
     const BoundingBox box = t.last_box();
     const bool merged = t.last_support() == SupportKind::kMerged;
@@ -87,14 +91,11 @@ void LearnedPerceiver::SplitContacts(p2p::BitFrameView frame) {
       ContactObject o;
       o.width = u.clean_box().width;
       o.height = u.clean_box().height;
-      if (s.Contains(Percept::kArea) && s.Contains(Percept::kPerimeter)) {
+      if (const auto& sides = learned_sides_[m]) {
         // The learned shape, oriented as the last clean box.
-        const RectangleSidesResult sides =
-            RectangleSides(object.values[static_cast<size_t>(Percept::kArea)],
-                           object.values[static_cast<size_t>(Percept::kPerimeter)]);
         const bool wide = o.width > o.height;
-        o.width = wide ? sides.long_side : sides.short_side;
-        o.height = wide ? sides.short_side : sides.long_side;
+        o.width = wide ? sides->long_side : sides->short_side;
+        o.height = wide ? sides->short_side : sides->long_side;
       }
       if (s.Contains(Percept::kX)) {
         o.pinned_left = static_cast<int>(

@@ -20,6 +20,7 @@
 // learning.
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -74,7 +75,10 @@ class LearnedPerceiver final : public Perceiver {
   std::vector<double> values_;
   ComponentLabeler labeler_;
   ContactSplitter splitter_;
-  std::vector<size_t> merged_objects_;  // scratch of SplitContacts
+  // Per object: its learned rectangle (RectangleSides of its static area and perimeter), when
+  // both are static percepts; fixed after learning, so derived once.
+  std::vector<std::optional<RectangleSidesResult>> learned_sides_;
+  std::vector<size_t> supported_;  // scratch of SplitContacts
   std::vector<size_t> group_;
   std::vector<ContactObject> placements_;
   TrackerSet trackers_;

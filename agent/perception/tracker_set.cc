@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "common/check.h"
 
@@ -23,12 +24,14 @@ void TrackerSet::Clear() {
   trackers_.clear();
 }
 
-Tracker* TrackerSet::Find(int id) {
-  for (Tracker& t : trackers_) {
+const Tracker* TrackerSet::Find(int id) const {
+  for (const Tracker& t : trackers_) {
     if (t.id() == id) return &t;
   }
   return nullptr;
 }
+
+Tracker* TrackerSet::Find(int id) { return const_cast<Tracker*>(std::as_const(*this).Find(id)); }
 
 SupportKind TrackerSet::EdgeKind(const Component& c) const {
   return c.TouchesBorder(params_.frame_width, params_.frame_height) ? SupportKind::kClipped

@@ -53,9 +53,10 @@ class TrackerSet {
 
   // Live trackers in order of creation (including those coasting without support).
   const std::vector<Tracker>& trackers() const { return trackers_; }
-  // The live tracker with id `id`, or nullptr; for a perceiver that locates objects itself
-  // (Tracker::Locate).
+  // The live tracker with id `id`, or nullptr; the mutable one is for a perceiver that locates
+  // objects itself (Tracker::Locate).
   Tracker* Find(int id);
+  const Tracker* Find(int id) const;
   // Retired trackers in order of retirement (keep_retired only).
   const std::vector<Tracker>& retired() const { return retired_; }
   // Steps (Update calls) so far.

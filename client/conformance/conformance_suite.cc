@@ -217,9 +217,9 @@ p2p::BitFrame Decode(const v1::Frame& frame) {
   }
   Expect(frame.encoding() == v1::FRAME_ENCODING_PACKED_BITS,
          fmt::format("frame encoding {}", static_cast<int>(frame.encoding())));
-  Expect(data.size() == p2p::BitFrame::PackedSize(w, h),
+  Expect(data.size() == p2p::PackedSize(w, h),
          fmt::format("PACKED_BITS frame has {} bytes, expected {}", data.size(),
-                     p2p::BitFrame::PackedSize(w, h)));
+                     p2p::PackedSize(w, h)));
   out.Assign(w, h, {reinterpret_cast<const uint8_t*>(data.data()), data.size()});
   return out;
 }

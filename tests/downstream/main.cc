@@ -18,7 +18,7 @@ bool FrameMatches(const pong::client::Observation& observation, const pong::v1::
   const p2p::BitFrameView frame = observation.frame();
   return frame.width() == static_cast<int>(spec.width()) &&
          frame.height() == static_cast<int>(spec.height()) &&
-         frame.bytes().size() == p2p::BitFrameView::PackedSize(frame.width(), frame.height());
+         frame.bytes().size() == p2p::PackedSize(frame.width(), frame.height());
 }
 
 }  // namespace
