@@ -22,13 +22,16 @@
 #include "client/server_error.h"
 #include "common/bit_frame.h"
 #include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace {
 
 using pong::client::Action;
 using pong::client::Client;
 using pong::client::Observation;
+using pong::testing::Connect;
 using pong::testing::ServerProcess;
+using pong::testing::StartServer;
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 
@@ -213,18 +216,6 @@ TEST(ServerError, UnknownCodeIsInternal) {
   const auto s = pong::client::StatusFromError(error);
   EXPECT_EQ(s.code(), p2p::StatusCode::kInternal);
   EXPECT_TRUE(Mentions(s, "99")) << s.message();
-}
-
-ServerProcess StartServer() {
-  auto server = ServerProcess::Start();
-  EXPECT_TRUE(server.ok()) << server.status().message();
-  return std::move(server).value();
-}
-
-Client Connect(const std::string& endpoint, int timeout_ms = 5000) {
-  auto client = Client::Connect(endpoint, {.timeout_ms = timeout_ms});
-  EXPECT_TRUE(client.ok()) << client.status().message();
-  return std::move(client).value();
 }
 
 uint64_t NewEpisode(Client& client) {

@@ -21,26 +21,14 @@
 #include "client/client.h"
 #include "client/observation.h"
 #include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace {
 
 using pong::client::Client;
+using pong::testing::Connect;
 using pong::testing::ServerProcess;
-
-ServerProcess StartServer(const std::vector<std::string>& args = {},
-                          const std::string& stderr_path = "") {
-  auto server = ServerProcess::Start(args, stderr_path);
-  EXPECT_TRUE(server.ok()) << server.status().message();
-  return std::move(server).value();
-}
-
-Client Connect(const ServerProcess& server) {
-  pong::client::ClientOptions options;
-  options.timeout_ms = 5000;
-  auto client = Client::Connect(server.endpoint(), options);
-  EXPECT_TRUE(client.ok()) << client.status().message();
-  return std::move(client).value();
-}
+using pong::testing::StartServer;
 
 // A raw DEALER socket: sends requests as they are, returns parsed replies.
 class RawPeer {

@@ -17,27 +17,16 @@
 #include "client/stream_subscriber.h"
 #include "common/rng.h"
 #include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace {
 
 using pong::client::Action;
 using pong::client::Client;
 using pong::client::Observation;
+using pong::testing::Connect;
 using pong::testing::ServerProcess;
-
-ServerProcess StartServer(const std::vector<std::string>& args = {}) {
-  auto server = ServerProcess::Start(args);
-  EXPECT_TRUE(server.ok()) << server.status().message();
-  return std::move(server).value();
-}
-
-Client Connect(const ServerProcess& server, int timeout_ms = 5000) {
-  pong::client::ClientOptions options;
-  options.timeout_ms = timeout_ms;
-  auto client = Client::Connect(server.endpoint(), options);
-  EXPECT_TRUE(client.ok()) << client.status().message();
-  return std::move(client).value();
-}
+using pong::testing::StartServer;
 
 uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config = {}) {
   auto spec = client.CreateWorld(config, seed);

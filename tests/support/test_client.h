@@ -1,0 +1,37 @@
+#pragma once
+
+// Networked-test helpers over the real server: start a pong-server (tests/support/
+// server_process.h) and connect a client to it, recording a GoogleTest failure when either
+// does not work.
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "client/client.h"
+#include "tests/support/server_process.h"
+
+namespace pong::testing {
+
+inline ServerProcess StartServer(const std::vector<std::string>& args = {},
+                                 const std::string& stderr_path = "") {
+  auto server = ServerProcess::Start(args, stderr_path);
+  EXPECT_TRUE(server.ok()) << server.status().message();
+  return std::move(server).value();
+}
+
+inline client::Client Connect(const std::string& endpoint, int timeout_ms = 5000) {
+  client::ClientOptions options;
+  options.timeout_ms = timeout_ms;
+  auto client = client::Client::Connect(endpoint, options);
+  EXPECT_TRUE(client.ok()) << client.status().message();
+  return std::move(client).value();
+}
+
+inline client::Client Connect(const ServerProcess& server, int timeout_ms = 5000) {
+  return Connect(server.endpoint(), timeout_ms);
+}
+
+}  // namespace pong::testing
