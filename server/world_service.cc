@@ -153,6 +153,7 @@ void WorldService::Handle(const pong::v1::Request& request, Clock::time_point no
       return OnList(now, response);
     case pong::v1::Request::kGetGroundTruth:
       return OnGroundTruth(request.get_ground_truth(), response);
+    case pong::v1::Request::kBatch:
     case pong::v1::Request::KIND_NOT_SET:
       break;
   }
