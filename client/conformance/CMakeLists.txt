@@ -18,3 +18,7 @@ target_link_libraries(pong-replay PRIVATE pong::client CLI11::CLI11 fmt::fmt p2p
 add_executable(pong-step-rate step_rate_main.cc)
 target_link_libraries(pong-step-rate PRIVATE pong::client p2p::common CLI11::CLI11 fmt::fmt
                       p2p::warnings)
+
+add_executable(pong-load load_main.cc)
+target_link_libraries(pong-load PRIVATE pong::conformance p2p::common CLI11::CLI11 fmt::fmt
+                      Threads::Threads p2p::warnings)

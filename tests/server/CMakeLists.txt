@@ -16,3 +16,10 @@ add_executable(server_limits_test server_limits_test.cc)
 target_link_libraries(server_limits_test PRIVATE pong::client pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 gtest_discover_tests(server_limits_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(load_test load_test.cc)
+target_link_libraries(load_test PRIVATE pong::client pong::test_support GTest::gtest_main
+                      p2p::warnings)
+target_compile_definitions(load_test PRIVATE PONG_LOAD_BINARY="$<TARGET_FILE:pong-load>")
+add_dependencies(load_test pong-load)
+gtest_discover_tests(load_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
