@@ -1,9 +1,10 @@
 # The C++ client library of pong.v1, used by the agent and every tool. Its public headers
 # expose no transport (ZeroMQ) and no imaging (OpenCV) type: client.h (Client, ClientOptions),
-# context.h, action.h, observation.h, frame_decoding.h, server_error.h, stream_subscriber.h,
+# batch.h, context.h, action.h, observation.h, frame_decoding.h, server_error.h, stream_subscriber.h,
 # and for tools request_channel.h (raw requests). zmq_context.h is for in-process servers that
-# bind in a client's context; connection.h is internal.
+# bind in a client's context; connection.h, batch_codec.h and wire_reader.h are internal.
 add_library(pong_client
+  batch_codec.cc
   client.cc
   connection.cc
   context.cc

@@ -1,5 +1,10 @@
 #include "client/client.h"
 
+#include <fmt/format.h>
+
+#include <utility>
+
+#include "client/batch_codec.h"
 #include "client/connection.h"
 
 namespace pong::client {
@@ -9,6 +14,7 @@ struct Client::Impl {
 
   // Sends `request` and waits for its reply in `response`; an Error reply becomes its Status.
   p2p::Status Call(pong::v1::Request& request, pong::v1::Response& response) {
+    if (!in_flight.empty()) return BatchesInFlight();
     auto id = connection.Send(request);
     if (!id.ok()) return id.status();
     return connection.Await(*id, response);
@@ -19,6 +25,19 @@ struct Client::Impl {
   // Reused on the Step hot path: the request always holds a Step, so only its fields change.
   pong::v1::Request step_request;
   pong::v1::Response step_response;
+  // Batches: the reused request, the reply's bytes and the batches sent and not yet received
+  // (request id, item count), oldest first.
+  BatchCodec batch_codec;
+  pong::v1::Request batch_request;
+  zmq::message_t batch_reply;
+  std::vector<std::pair<uint64_t, size_t>> in_flight;
+
+  p2p::Status BatchesInFlight() const {
+    return p2p::FailedPrecondition(
+        fmt::format("{} batches sent with SendBatch are still in flight; ReceiveBatch their "
+                    "replies first",
+                    in_flight.size()));
+  }
 };
 
 namespace {
@@ -132,5 +151,50 @@ p2p::Result<pong::v1::GroundTruth> Client::GetGroundTruth(uint64_t world_id) {
   if (!reply.has_ground_truth()) return UnexpectedReply("GetGroundTruth");
   return std::move(*reply.mutable_ground_truth());
 }
+
+p2p::Status Client::RunBatch(std::span<const BatchItem> items, std::vector<BatchResult>& results) {
+  if (!impl_->in_flight.empty()) return impl_->BatchesInFlight();
+  if (auto s = SendBatch(items); !s.ok()) return s;
+  return ReceiveBatch(results);
+}
+
+p2p::Status Client::SendBatch(std::span<const BatchItem> items) {
+  Impl& s = *impl_;
+  BatchCodec::Encode(items, s.batch_request);
+  auto id = s.connection.Send(s.batch_request);
+  if (!id.ok()) return id.status();
+  s.in_flight.emplace_back(*id, items.size());
+  return p2p::Status::Ok();
+}
+
+p2p::Status Client::ReceiveBatch(std::vector<BatchResult>& results) {
+  Impl& s = *impl_;
+  if (s.in_flight.empty()) {
+    return p2p::FailedPrecondition("no batch in flight: SendBatch one before ReceiveBatch");
+  }
+  const auto [id, items] = s.in_flight.front();
+  BatchCodec::Reply reply;
+  while (true) {
+    if (auto status = s.connection.ReceiveMessage(s.batch_reply); !status.ok()) {
+      s.in_flight.clear();  // a timeout replaced the socket: no reply in flight will come
+      return status;
+    }
+    const std::string_view bytes(static_cast<const char*>(s.batch_reply.data()),
+                                 s.batch_reply.size());
+    if (!BatchCodec::Split(bytes, reply)) {
+      s.in_flight.erase(s.in_flight.begin());
+      return s.connection.NotAResponse(bytes.size());
+    }
+    // Skip replies to earlier requests nobody collected; 0: the server could not parse the
+    // request, so it could not echo the id.
+    if (reply.request_id == id || reply.request_id == 0) break;
+  }
+  s.in_flight.erase(s.in_flight.begin());
+  if (reply.has_error) return s.batch_codec.ErrorStatus(reply.error);
+  if (!reply.has_batch) return UnexpectedReply("Batch");
+  return s.batch_codec.Decode(reply.batch, items, results);
+}
+
+size_t Client::batches_in_flight() const { return impl_->in_flight.size(); }
 
 }  // namespace pong::client

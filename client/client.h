@@ -13,9 +13,12 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "client/action.h"
+#include "client/batch.h"
 #include "client/context.h"
 #include "client/observation.h"
 #include "common/status.h"
@@ -70,6 +73,25 @@ class Client {
   // Ground truth (servers started with --ground-truth only). For tests and tools, never the
   // agent.
   p2p::Result<pong::v1::GroundTruth> GetGroundTruth(uint64_t world_id);
+
+  // Batches (client/batch.h; servers with capability "batch"). Sends `items` as one Batch
+  // request and waits for its reply: `results` is resized to items.size() and results[i]
+  // answers items[i], its observation's storage reused from the previous call. The Status
+  // fails only when the whole request failed (transport, timeout, the server refused the
+  // batch: over HandshakeReply.max_batch_items, kInvalidArgument, or a reply too large,
+  // kResourceExhausted); each item's own error is in its result. kFailedPrecondition while
+  // batches sent with SendBatch are in flight.
+  p2p::Status RunBatch(std::span<const BatchItem> items, std::vector<BatchResult>& results);
+  // Several batches in flight: SendBatch sends one without waiting; ReceiveBatch waits for the
+  // reply to the oldest one sent and not yet received (matched by request id) and reads it as
+  // RunBatch does. While batches are in flight the other calls fail with kFailedPrecondition
+  // (their replies would come after the batches'). A timeout in ReceiveBatch replaces the
+  // socket (the Lazy Pirate rule), so every batch in flight is then lost. The server queues
+  // at most HandshakeReply.max_pipelined_requests unread replies; beyond, a batch fails with
+  // kResourceExhausted unexecuted.
+  p2p::Status SendBatch(std::span<const BatchItem> items);
+  p2p::Status ReceiveBatch(std::vector<BatchResult>& results);
+  size_t batches_in_flight() const;
 
  private:
   friend class RequestChannel;

@@ -48,12 +48,11 @@ p2p::Result<uint64_t> Connection::Send(pong::v1::Request& request) {
   return request.request_id();
 }
 
-p2p::Status Connection::Receive(pong::v1::Response& response) {
-  zmq::message_t msg;
+p2p::Status Connection::ReceiveMessage(zmq::message_t& message) {
   try {
     // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): one system call per
     // reply.
-    if (!socket_.recv(msg)) {
+    if (!socket_.recv(message)) {
       // The Lazy Pirate rule: a fresh socket, so the late reply is dropped with the old one.
       // Should that fail, the next Send reports why.
       (void)OpenSocket();
@@ -62,11 +61,21 @@ p2p::Status Connection::Receive(pong::v1::Response& response) {
   } catch (const zmq::error_t& e) {
     return p2p::Unavailable(fmt::format("receive from {} failed: {}", endpoint_, e.what()));
   }
+  return p2p::Status::Ok();
+}
+
+p2p::Status Connection::NotAResponse(size_t size) const {
+  return {p2p::StatusCode::kDataLoss,
+          fmt::format("reply from {} is not a pong.v1.Response ({} bytes); is that "
+                      "endpoint a pong-server?",
+                      endpoint_, size)};
+}
+
+p2p::Status Connection::Receive(pong::v1::Response& response) {
+  zmq::message_t msg;
+  if (auto s = ReceiveMessage(msg); !s.ok()) return s;
   if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) {
-    return {p2p::StatusCode::kDataLoss,
-            fmt::format("reply from {} is not a pong.v1.Response ({} bytes); is that "
-                        "endpoint a pong-server?",
-                        endpoint_, msg.size())};
+    return NotAResponse(msg.size());
   }
   return p2p::Status::Ok();
 }

@@ -27,6 +27,10 @@ class Connection {
   // Parses the next reply into `response`, waiting up to the timeout: kUnavailable naming the
   // endpoint when none comes (and the socket is replaced), kDataLoss when it does not parse.
   p2p::Status Receive(pong::v1::Response& response);
+  // The next reply's bytes, unparsed, into `message`; kUnavailable as Receive.
+  p2p::Status ReceiveMessage(zmq::message_t& message);
+  // kDataLoss for a reply of `size` bytes that does not parse as a Response.
+  p2p::Status NotAResponse(size_t size) const;
   // Receives until the reply to request `id` (skipping replies to earlier pipelined requests
   // nobody collected); an Error reply becomes its Status.
   p2p::Status Await(uint64_t id, pong::v1::Response& response);

@@ -4,6 +4,9 @@
 
 #include <cstring>
 #include <span>
+#include <string_view>
+
+#include "client/wire_reader.h"
 
 namespace pong::client {
 namespace {
@@ -23,6 +26,9 @@ p2p::Status CheckFrame(const pong::v1::Frame& wire) {
     return p2p::InvalidArgument(fmt::format("frame has a bad size {} x {}", w, h));
   }
   size_t expected = 0;
+  if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
+    return p2p::Status::Ok();  // its data is checked as it is decoded (ForEachRun)
+  }
   if (IsPacked(wire.encoding())) {
     expected = p2p::PackedSize(static_cast<int>(w), static_cast<int>(h));
   } else if (wire.encoding() == pong::v1::FRAME_ENCODING_BYTES) {
@@ -47,6 +53,84 @@ void PackBytes(const std::string& bytes, std::span<uint8_t> packed) {
   }
 }
 
+// Calls `on_run(begin, end)` for each run of ROW_RUNS `data` of a w x h frame, as the bit
+// indices [begin, end) of its pixels, in order; kInvalidArgument naming what is wrong (and
+// where) when `data` is not a valid encoding, after the runs before the fault.
+template <typename OnRun>
+p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_run) {
+  size_t at = 0;
+  uint32_t y = 0;
+  const auto bad = [&](std::string_view what) {
+    return p2p::InvalidArgument(fmt::format(
+        "FRAME_ENCODING_ROW_RUNS frame ({} x {}, {} bytes) is malformed at byte {}, row {}: {}", w,
+        h, data.size(), at, y, what));
+  };
+  const auto read = [&](uint64_t& value, const char* what) -> p2p::Status {
+    switch (ReadVarint(data, at, value, 5)) {
+      case VarintRead::kOk:
+        return p2p::Status::Ok();
+      case VarintRead::kTruncated:
+        return bad(fmt::format("the data ends inside {} (truncated)", what));
+      case VarintRead::kTooLong:
+        return bad(fmt::format("{} is a varint longer than 5 bytes", what));
+    }
+    return bad("unreachable");
+  };
+  for (; y < h; ++y) {
+    uint64_t runs = 0;
+    if (auto s = read(runs, "the row's run count"); !s.ok()) return s;
+    if (runs > w) return bad(fmt::format("{} runs do not fit a row of width {}", runs, w));
+    uint64_t x = 0;  // where the previous run of this row ended
+    for (uint64_t r = 0; r < runs; ++r) {
+      uint64_t skip = 0;
+      uint64_t length = 0;
+      if (auto s = read(skip, "a run's skip"); !s.ok()) return s;
+      if (auto s = read(length, "a run's length"); !s.ok()) return s;
+      if (length == 0) return bad(fmt::format("run {} has length 0", r));
+      if (skip > w || length > w || x + skip + length > w) {
+        return bad(
+            fmt::format("run {} (skip {}, length {}) ends past the width {}", r, skip, length, w));
+      }
+      x += skip;
+      const uint64_t row = static_cast<uint64_t>(y) * w;
+      on_run(row + x, row + x + length);
+      x += length;
+    }
+  }
+  if (at != data.size()) {
+    return bad(fmt::format("{} bytes follow the last row", data.size() - at));
+  }
+  return p2p::Status::Ok();
+}
+
+// Checks ROW_RUNS `wire` without drawing it.
+p2p::Status CheckRowRuns(const pong::v1::Frame& wire) {
+  return ForEachRun(wire.data(), wire.width(), wire.height(), [](uint64_t, uint64_t) {});
+}
+
+// Sets the bits [begin, end) (begin < end) of a packed frame.
+void SetBits(std::span<uint8_t> packed, uint64_t begin, uint64_t end) {
+  const uint64_t first = begin >> 3;
+  const uint64_t last = (end - 1) >> 3;
+  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
+  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
+  if (first == last) {
+    packed[first] |= static_cast<uint8_t>(head & tail);
+    return;
+  }
+  packed[first] |= head;
+  std::memset(packed.data() + first + 1, 0xff, last - first - 1);
+  packed[last] |= tail;
+}
+
+// Draws ROW_RUNS `wire`, already checked (CheckRowRuns), into `packed` (PackedSize bytes,
+// zeroed here). Checking first means a malformed frame leaves `packed` untouched.
+p2p::Status DrawRowRuns(const pong::v1::Frame& wire, std::span<uint8_t> packed) {
+  std::memset(packed.data(), 0, packed.size());
+  return ForEachRun(wire.data(), wire.width(), wire.height(),
+                    [&](uint64_t begin, uint64_t end) { SetBits(packed, begin, end); });
+}
+
 }  // namespace
 
 p2p::Status DecodeFrame(const pong::v1::Frame& wire, p2p::BitFrame& out) {
@@ -56,6 +140,10 @@ p2p::Status DecodeFrame(const pong::v1::Frame& wire, p2p::BitFrame& out) {
   const std::string& data = wire.data();
   if (IsPacked(wire.encoding())) {
     out.Assign(w, h, std::span(reinterpret_cast<const uint8_t*>(data.data()), data.size()));
+  } else if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
+    if (auto s = CheckRowRuns(wire); !s.ok()) return s;
+    if (out.width() != w || out.height() != h) out = p2p::BitFrame(w, h);
+    return DrawRowRuns(wire, out.mutable_bytes());
   } else {
     if (out.width() != w || out.height() != h) out = p2p::BitFrame(w, h);
     PackBytes(data, out.mutable_bytes());
@@ -67,6 +155,10 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
   if (auto s = CheckFrame(wire); !s.ok()) return s;
   if (IsPacked(wire.encoding())) {
     wire.mutable_data()->swap(packed);
+  } else if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
+    if (auto s = CheckRowRuns(wire); !s.ok()) return s;
+    packed.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
+    return DrawRowRuns(wire, std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));
   } else {
     packed.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
     PackBytes(wire.data(), std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));

@@ -2,8 +2,9 @@
 
 // Decoding pong.v1 frames (Frame messages of observations, streamed frames and the ground
 // truth's background) into the packed layout of common/bit_frame.h, whatever the wire
-// encoding: PACKED_BITS (the same layout), UNSPECIFIED (meaning PACKED_BITS) or BYTES (one byte
-// per pixel, packed here).
+// encoding: PACKED_BITS (the same layout), UNSPECIFIED (meaning PACKED_BITS), BYTES (one byte
+// per pixel, packed here) or ROW_RUNS (runs of on pixels per row, proto/pong/v1/pong.proto,
+// drawn here).
 
 #include <string>
 
@@ -15,14 +16,16 @@ namespace pong::client {
 
 // Decodes `wire` into `out`, reusing its buffer when the size matches. kInvalidArgument, with
 // `out` unchanged, when width or height is 0 or above 16384, when the data size does not fit
-// width x height in the encoding, or when the encoding is unknown to this client.
+// width x height in the encoding, when ROW_RUNS data is malformed (a zero length, a run past
+// the width, a varint over 5 bytes, truncated data or bytes after the last row: the message
+// names which, and the row), or when the encoding is unknown to this client.
 p2p::Status DecodeFrame(const pong::v1::Frame& wire, p2p::BitFrame& out);
 
 // Decodes `wire` into `packed` (BitFrame's layout: PackedSize(width, height) bytes)
 // without copying a PACKED_BITS frame: the two strings are swapped (O(1)), which leaves
-// `wire`'s data holding `packed`'s previous buffer for the next message to reuse. A BYTES frame
-// is packed into `packed`; `wire` is left as it was. Errors as DecodeFrame, with both strings
-// unchanged.
+// `wire`'s data holding `packed`'s previous buffer for the next message to reuse. A BYTES or
+// ROW_RUNS frame is decoded into `packed`; `wire` is left as it was. Errors as DecodeFrame, with
+// both strings unchanged.
 p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed);
 
 }  // namespace pong::client

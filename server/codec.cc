@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <bit>
+#include <cstring>
 #include <limits>
 
 namespace pong::server {
@@ -15,6 +17,95 @@ p2p::Status CopyInt(const char* field, bool has, uint32_t value, int& out) {
   }
   out = static_cast<int>(value);
   return p2p::Status::Ok();
+}
+
+// Appends `value` as a protobuf base-128 varint.
+void AppendVarint(uint64_t value, std::string& out) {
+  while (value >= 0x80) {
+    out.push_back(static_cast<char>((value & 0x7f) | 0x80));
+    value >>= 7;
+  }
+  out.push_back(static_cast<char>(value));
+}
+
+// Writes the runs of one frame row by row, in order: each row's run count goes before its
+// runs, so a byte is held for it and widened in the rare case of 128 runs or more.
+class RowRunWriter {
+ public:
+  RowRunWriter(uint64_t width, uint64_t height, std::string& out)
+      : width_(width), height_(height), out_(out) {
+    out_.clear();
+    OpenRow();
+  }
+
+  // Adds the on pixels [begin, end) of the frame's bit index, splitting the run at row ends.
+  // Bits past the last pixel (the packed layout's padding) are ignored.
+  void AddRun(uint64_t begin, uint64_t end) {
+    end = std::min(end, width_ * height_);
+    while (begin < end) {
+      while (begin >= row_begin_ + width_) NextRow();
+      const uint64_t stop = std::min(end, row_begin_ + width_);
+      AppendVarint(begin - previous_end_, out_);
+      AppendVarint(stop - begin, out_);
+      ++runs_;
+      previous_end_ = stop;
+      begin = stop;
+    }
+  }
+
+  // Closes the last row with runs and writes 0 for every row after it.
+  void Finish() {
+    while (row_ + 1 < height_) NextRow();
+    CloseRow();
+  }
+
+ private:
+  void OpenRow() {
+    count_at_ = out_.size();
+    out_.push_back(0);
+    runs_ = 0;
+    previous_end_ = row_begin_;
+  }
+  void CloseRow() {
+    if (runs_ < 0x80) {
+      out_[count_at_] = static_cast<char>(runs_);
+      return;
+    }
+    std::string count;
+    AppendVarint(runs_, count);
+    out_.replace(count_at_, 1, count);
+  }
+  void NextRow() {
+    CloseRow();
+    ++row_;
+    row_begin_ += width_;
+    OpenRow();
+  }
+
+  uint64_t width_;
+  uint64_t height_;
+  std::string& out_;
+  uint64_t row_ = 0;
+  uint64_t row_begin_ = 0;     // bit index of the current row's first pixel
+  uint64_t previous_end_ = 0;  // bit index where the row's previous run ended
+  uint64_t runs_ = 0;          // in the current row so far
+  size_t count_at_ = 0;        // where the current row's run count is written
+};
+
+// The 64 pixels from bit index 64 * word on, the first in the most significant bit; bits past
+// the frame's last byte are 0 (the packed layout zero-pads its last byte).
+uint64_t LoadWord(std::span<const uint8_t> bytes, size_t word) {
+  const size_t at = word * 8;
+  uint64_t v = 0;
+  if (at + 8 <= bytes.size()) {
+    std::memcpy(&v, bytes.data() + at, 8);
+  } else {
+    uint8_t tail[8] = {};
+    std::memcpy(tail, bytes.data() + at, bytes.size() - at);
+    std::memcpy(&v, tail, 8);
+  }
+  if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap64(v);
+  return v;
 }
 
 }  // namespace
@@ -93,8 +184,53 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
     for (size_t i = 0; i < frame.pixel_count(); ++i) {
       (*data)[i] = static_cast<char>((bytes[i >> 3] >> (7 - (i & 7))) & 1);
     }
+  } else if (encoding == pong::v1::FRAME_ENCODING_ROW_RUNS) {
+    EncodeRowRuns(frame, *data);
   } else {
     data->assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  }
+}
+
+void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
+  const auto bytes = frame.bytes();
+  const uint64_t pixels = frame.pixel_count();
+  RowRunWriter writer(static_cast<uint64_t>(frame.width()), static_cast<uint64_t>(frame.height()),
+                      out);
+  const size_t words = (bytes.size() + 7) / 8;
+  bool in_run = false;
+  uint64_t run_begin = 0;
+  for (size_t w = 0; w < words; ++w) {
+    const uint64_t v = LoadWord(bytes, w);
+    // Nothing changes within this word: all off outside a run, all on inside one.
+    if (v == (in_run ? ~uint64_t{0} : 0)) continue;
+    const uint64_t base = uint64_t{w} * 64;
+    int at = 0;  // bits of this word consumed so far
+    while (at < 64) {
+      // The bits from `at` on, shifted to the top, inverted inside a run so that the next
+      // transition is the first set bit (the zeros shifted in count as "no transition").
+      const uint64_t ahead = (in_run ? ~v : v) << at;
+      if (ahead == 0) break;
+      at += std::countl_zero(ahead);
+      if (in_run) {
+        writer.AddRun(run_begin, base + static_cast<uint64_t>(at));
+      } else {
+        run_begin = base + static_cast<uint64_t>(at);
+      }
+      in_run = !in_run;
+    }
+  }
+  if (in_run) writer.AddRun(run_begin, pixels);
+  writer.Finish();
+}
+
+uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {
+  switch (encoding) {
+    case pong::v1::FRAME_ENCODING_BYTES:
+      return width * height;
+    case pong::v1::FRAME_ENCODING_ROW_RUNS:
+      return height * (width + 6);
+    default:
+      return p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
   }
 }
 

@@ -25,8 +25,19 @@ pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& config);
 p2p::Result<world::Action> ActionFromProto(int wire_action);
 pong::v1::Action ActionToProto(world::Action action);
 
-// Encodes `frame` into `wire` (reusing its buffers). `encoding` must be PACKED_BITS or BYTES.
+// Encodes `frame` into `wire` (reusing its buffers). `encoding` must be PACKED_BITS, BYTES or
+// ROW_RUNS.
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  pong::v1::Frame& wire);
+
+// Encodes `frame` as FRAME_ENCODING_ROW_RUNS (proto/pong/v1/pong.proto) into `out`, reusing its
+// capacity. Scans the packed frame 64 bits at a time and skips all-off (or, inside a run,
+// all-on) words, so the cost follows the number of runs, not of pixels.
+void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
+
+// The most bytes a width x height frame takes in `encoding` (PACKED_BITS, BYTES or ROW_RUNS):
+// for ROW_RUNS, height x (width + 6), since a row's run count takes at most 5 bytes and its
+// (skip, length) varints at most one byte per pixel they cover plus one for a first skip of 0.
+uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding);
 
 }  // namespace pong::server

@@ -89,6 +89,11 @@ int main(int argc, char** argv) {
                  "CreateWorld beyond it gets RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 40));
+  app.add_option("--max-batch-items", options.service.max_batch_items,
+                 "Most items (resets and steps) one Batch request may carry; a longer batch is "
+                 "refused whole with INVALID_ARGUMENT (HandshakeReply.max_batch_items)")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1u << 16));
   app.add_option("--name", options.service.server_name, "Server name sent in the handshake")
       ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")

@@ -58,10 +58,8 @@ std::string Topic(uint64_t id) { return fmt::format("world/{}/", id); }
 }  // namespace
 
 uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {
-  const uint64_t pixels = width * height;
   const uint64_t packed = p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
-  const uint64_t encoded = encoding == pong::v1::FRAME_ENCODING_BYTES ? pixels : packed;
-  return 2 * packed + 2 * encoded + 4096;
+  return 2 * packed + 2 * MaxEncodedFrameBytes(width, height, encoding) + 4096;
 }
 
 WorldService::WorldService(ServiceOptions options, StreamSink* sink)
@@ -71,10 +69,10 @@ WorldService::~WorldService() = default;
 
 size_t WorldService::open_worlds() const { return worlds_.size(); }
 
-void WorldService::SetError(ErrorCode code, const std::string& message,
-                            pong::v1::Response& response) {
+template <typename Reply>
+void WorldService::SetError(ErrorCode code, const std::string& message, Reply& reply) {
   ++stats_.errors;
-  auto* error = response.mutable_error();
+  auto* error = reply.mutable_error();
   error->set_code(code);
   error->set_message(message);
 }
@@ -106,7 +104,13 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
 
 void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
                                pong::v1::Response& response) {
-  response.Clear();
+  if (response.has_batch()) {
+    // Keep the previous batch reply's results for OnBatch to overwrite, so that a client
+    // sending batches costs no allocation per item; any other reply replaces the batch.
+    response.clear_request_id();
+  } else {
+    response.Clear();
+  }
   ++stats_.requests;
   if (size > options_.max_message_bytes) {
     SetError(pong::v1::ERROR_CODE_TOO_LARGE,
@@ -154,13 +158,14 @@ void WorldService::Handle(const pong::v1::Request& request, Clock::time_point no
     case pong::v1::Request::kGetGroundTruth:
       return OnGroundTruth(request.get_ground_truth(), response);
     case pong::v1::Request::kBatch:
+      return OnBatch(request.batch(), now, response);
     case pong::v1::Request::KIND_NOT_SET:
       break;
   }
   SetError(pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
            "request has no kind this server knows (Request.kind unset or a newer field "
            "number); this server speaks pong.v1: handshake, create_world, reset, step, "
-           "close_world, list_worlds, get_ground_truth",
+           "close_world, list_worlds, get_ground_truth, batch",
            response);
 }
 
@@ -177,15 +182,17 @@ void WorldService::OnHandshake(const pong::v1::Handshake& req, pong::v1::Respons
   auto* reply = response.mutable_handshake();
   reply->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
   reply->set_server_name(options_.server_name);
-  for (const char* cap : {"lockstep", "realtime", "stream"}) reply->add_capabilities(cap);
+  for (const char* cap : {"lockstep", "realtime", "stream", "batch"}) reply->add_capabilities(cap);
   if (options_.ground_truth) reply->add_capabilities("ground_truth");
   reply->add_encodings(pong::v1::FRAME_ENCODING_PACKED_BITS);
   reply->add_encodings(pong::v1::FRAME_ENCODING_BYTES);
+  reply->add_encodings(pong::v1::FRAME_ENCODING_ROW_RUNS);
   reply->set_max_message_bytes(options_.max_message_bytes);
   reply->set_max_pipelined_requests(options_.max_pipelined_requests);
   reply->set_max_queued_bytes(options_.max_queued_bytes);
   reply->set_max_frame_pixels(options_.max_frame_pixels);
   reply->set_max_world_memory_bytes(options_.max_world_memory_bytes);
+  reply->set_max_batch_items(options_.max_batch_items);
 }
 
 void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
@@ -203,10 +210,10 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
     encoding = pong::v1::FRAME_ENCODING_PACKED_BITS;
   }
   if (encoding != pong::v1::FRAME_ENCODING_PACKED_BITS &&
-      encoding != pong::v1::FRAME_ENCODING_BYTES) {
+      encoding != pong::v1::FRAME_ENCODING_BYTES && encoding != pong::v1::FRAME_ENCODING_ROW_RUNS) {
     SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
              fmt::format("frame encoding {} is not supported; use FRAME_ENCODING_PACKED_BITS "
-                         "(1) or FRAME_ENCODING_BYTES (2)",
+                         "(1), FRAME_ENCODING_BYTES (2) or FRAME_ENCODING_ROW_RUNS (3)",
                          static_cast<int>(encoding)),
              response);
     return;
@@ -303,7 +310,8 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   worlds_.emplace(id, std::move(hosted));
 }
 
-WorldService::Hosted* WorldService::Find(uint64_t world_id, pong::v1::Response& response) {
+template <typename Reply>
+WorldService::Hosted* WorldService::Find(uint64_t world_id, Reply& response) {
   auto it = worlds_.find(world_id);
   if (it == worlds_.end()) {
     SetError(pong::v1::ERROR_CODE_NOT_FOUND,
@@ -316,8 +324,8 @@ WorldService::Hosted* WorldService::Find(uint64_t world_id, pong::v1::Response& 
   return it->second.get();
 }
 
-void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now,
-                           pong::v1::Response& response) {
+template <typename Reply>
+void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now, Reply& response) {
   Hosted* h = Find(req.world_id(), response);
   if (h == nullptr) return;
   h->last_touch = now;
@@ -333,8 +341,8 @@ void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now,
   Publish(*h, h->observation, pong::v1::ACTION_UNSPECIFIED);
 }
 
-void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now,
-                          pong::v1::Response& response) {
+template <typename Reply>
+void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now, Reply& response) {
   Hosted* h = Find(req.world_id(), response);
   if (h == nullptr) return;
   h->last_touch = now;
@@ -370,6 +378,68 @@ void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now,
   FillObservation(h->id, h->world, h->frame, h->encoding, out.reward,
                   *response.mutable_observation());
   Publish(*h, response.observation(), req.action());
+}
+
+uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
+  uint64_t bound = 0;
+  for (const auto& item : req.items()) {
+    bound += kBatchItemOverheadBytes;
+    const uint64_t id = item.has_reset() ? item.reset().world_id() : item.step().world_id();
+    if (auto it = worlds_.find(id); it != worlds_.end()) {
+      const auto& config = it->second->world.config();
+      bound += MaxEncodedFrameBytes(static_cast<uint64_t>(config.width),
+                                    static_cast<uint64_t>(config.height), it->second->encoding);
+    }
+  }
+  return bound;
+}
+
+void WorldService::OnBatch(const pong::v1::Batch& req, Clock::time_point now,
+                           pong::v1::Response& response) {
+  const int items = req.items_size();
+  if (static_cast<uint64_t>(items) > options_.max_batch_items) {
+    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+             fmt::format("batch of {} items is over this server's limit of {} "
+                         "(HandshakeReply.max_batch_items, pong-server --max-batch-items); "
+                         "nothing was run: split it into smaller batches",
+                         items, options_.max_batch_items),
+             response);
+    return;
+  }
+  if (const uint64_t bound = BatchReplyBound(req); bound > options_.max_queued_bytes) {
+    SetError(pong::v1::ERROR_CODE_TOO_LARGE,
+             fmt::format("the reply to this batch of {} items could take {} bytes, over this "
+                         "server's limit of {} bytes for one client's replies "
+                         "(HandshakeReply.max_queued_bytes); nothing was run: send fewer items "
+                         "per batch",
+                         items, bound, options_.max_queued_bytes),
+             response);
+    return;
+  }
+  // The previous batch reply's results are overwritten in place (HandleBytes keeps them), so
+  // their observations and frame buffers are reused.
+  auto* results = response.mutable_batch()->mutable_results();
+  while (results->size() > items) results->RemoveLast();
+  while (results->size() < items) results->Add();
+  for (int i = 0; i < items; ++i) {
+    const auto& item = req.items(i);
+    pong::v1::BatchResult& result = (*results)[i];
+    switch (item.kind_case()) {
+      case pong::v1::BatchItem::kReset:
+        OnReset(item.reset(), now, result);
+        break;
+      case pong::v1::BatchItem::kStep:
+        OnStep(item.step(), now, result);
+        break;
+      case pong::v1::BatchItem::KIND_NOT_SET:
+        SetError(pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
+                 fmt::format("batch item {} has no kind this server knows (BatchItem.kind unset "
+                             "or a newer field number); an item is a reset or a step",
+                             i),
+                 result);
+        break;
+    }
+  }
 }
 
 Clock::time_point WorldService::Tick(Clock::time_point now) {

@@ -36,6 +36,10 @@ struct ServiceOptions {
   uint64_t max_frame_pixels = 1ull << 20;
   // Memory all open worlds may hold together (WorldMemoryBytes per world).
   uint64_t max_world_memory_bytes = 1ull << 30;
+  // Items one Batch may carry; a longer batch gets INVALID_ARGUMENT whole. Range 1..65,536.
+  // A batch is also refused whole (TOO_LARGE) when its reply could exceed max_queued_bytes
+  // (BatchReplyBound).
+  uint32_t max_batch_items = 1024;
   // Serve GetGroundTruth (tests and tools only). Off by default.
   bool ground_truth = false;
   // Accepted real-time tick rates, steps per second: the period 1 / rate lies in
@@ -70,6 +74,10 @@ struct ServiceStats {
 // reply or stream frame in flight (each in the world's encoding), and a fixed 4 KiB for the
 // rest.
 uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding);
+
+// Bytes one item of a BatchReply may take at most, besides its frame's data: the result and
+// observation headers and fields (under 100 bytes), or an item's error message.
+inline constexpr uint64_t kBatchItemOverheadBytes = 512;
 
 class WorldService {
  public:
@@ -109,13 +117,24 @@ class WorldService {
 
  private:
   struct Hosted;
-  void SetError(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
-  Hosted* Find(uint64_t world_id, pong::v1::Response& response);
+  // `Reply` is where an answer goes: a Response (a single request) or a BatchResult (one item
+  // of a Batch); both have an `error` and an `observation` case, so a Reset or Step runs the
+  // same code alone or in a batch.
+  template <typename Reply>
+  void SetError(pong::v1::ErrorCode code, const std::string& message, Reply& reply);
+  template <typename Reply>
+  Hosted* Find(uint64_t world_id, Reply& reply);
   void OnHandshake(const pong::v1::Handshake& req, pong::v1::Response& response);
   void OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
                 pong::v1::Response& response);
-  void OnReset(const pong::v1::Reset& req, Clock::time_point now, pong::v1::Response& response);
-  void OnStep(const pong::v1::Step& req, Clock::time_point now, pong::v1::Response& response);
+  template <typename Reply>
+  void OnReset(const pong::v1::Reset& req, Clock::time_point now, Reply& reply);
+  template <typename Reply>
+  void OnStep(const pong::v1::Step& req, Clock::time_point now, Reply& reply);
+  void OnBatch(const pong::v1::Batch& req, Clock::time_point now, pong::v1::Response& response);
+  // The most bytes the reply to `req` can take (kBatchItemOverheadBytes plus the largest
+  // frame of each item's world).
+  uint64_t BatchReplyBound(const pong::v1::Batch& req) const;
   void OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response);
   void OnList(Clock::time_point now, pong::v1::Response& response);
   void OnGroundTruth(const pong::v1::GetGroundTruth& req, pong::v1::Response& response);

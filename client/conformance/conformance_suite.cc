@@ -200,7 +200,45 @@ class WorldGuard {
   uint64_t world_;
 };
 
-// The frame as a BitFrame (PACKED_BITS or BYTES), checking its size.
+// The protobuf varint at data[at], advancing `at`; at most 5 bytes (the ROW_RUNS format).
+uint64_t RowRunsVarint(const std::string& data, size_t& at) {
+  uint64_t value = 0;
+  for (int i = 0; i < 5; ++i) {
+    Expect(at < data.size(), fmt::format("ROW_RUNS data ends inside a varint at byte {}", at));
+    const auto byte = static_cast<uint8_t>(data[at++]);
+    value |= static_cast<uint64_t>(byte & 0x7f) << (7 * i);
+    if ((byte & 0x80) == 0) return value;
+  }
+  throw CheckFailure{fmt::format("ROW_RUNS varint longer than 5 bytes before byte {}", at)};
+}
+
+// A ROW_RUNS frame (proto/pong/v1/pong.proto) drawn into `out`, checking every rule of the
+// format.
+p2p::BitFrame DecodeRowRuns(const v1::Frame& frame, p2p::BitFrame& out) {
+  const std::string& data = frame.data();
+  size_t at = 0;
+  for (int y = 0; y < out.height(); ++y) {
+    const uint64_t runs = RowRunsVarint(data, at);
+    uint64_t x = 0;
+    for (uint64_t r = 0; r < runs; ++r) {
+      const uint64_t skip = RowRunsVarint(data, at);
+      const uint64_t length = RowRunsVarint(data, at);
+      Expect(length > 0, fmt::format("ROW_RUNS row {} run {} has length 0", y, r));
+      Expect(r == 0 || skip > 0,
+             fmt::format("ROW_RUNS row {} run {} has skip 0: runs are not maximal", y, r));
+      x += skip;
+      Expect(x + length <= static_cast<uint64_t>(out.width()),
+             fmt::format("ROW_RUNS row {} run {} ends at {}, past the width", y, r, x + length));
+      out.SetRowSpan(y, static_cast<int>(x), static_cast<int>(x + length) - 1);
+      x += length;
+    }
+  }
+  Expect(at == data.size(),
+         fmt::format("ROW_RUNS data has {} bytes after the last row", data.size() - at));
+  return out;
+}
+
+// The frame as a BitFrame (PACKED_BITS, BYTES or ROW_RUNS), checking its size.
 p2p::BitFrame Decode(const v1::Frame& frame) {
   const int w = static_cast<int>(frame.width());
   const int h = static_cast<int>(frame.height());
@@ -215,6 +253,7 @@ p2p::BitFrame Decode(const v1::Frame& frame) {
     }
     return out;
   }
+  if (frame.encoding() == v1::FRAME_ENCODING_ROW_RUNS) return DecodeRowRuns(frame, out);
   Expect(frame.encoding() == v1::FRAME_ENCODING_PACKED_BITS,
          fmt::format("frame encoding {}", static_cast<int>(frame.encoding())));
   Expect(data.size() == p2p::PackedSize(w, h),
@@ -853,6 +892,193 @@ void WorldLimit(Session& s) {
   }
 }
 
+// --- batches (capability "batch") ------------------------------------------------------------
+
+void RequireBatch(const Session& s) {
+  if (!s.HasCapability("batch")) throw CheckSkipped{"server does not offer \"batch\""};
+}
+
+// A Batch request; each item is a reset (action < 0) or a step with that raw action value.
+v1::Request BatchRequest(const std::vector<std::pair<uint64_t, int>>& items) {
+  v1::Request r;
+  auto* batch = r.mutable_batch();
+  for (const auto& [world, action] : items) {
+    auto* item = batch->add_items();
+    if (action < 0) {
+      item->mutable_reset()->set_world_id(world);
+    } else {
+      auto* step = item->mutable_step();
+      step->set_world_id(world);
+      step->GetReflection()->SetEnumValue(
+          step, v1::Step::GetDescriptor()->FindFieldByName("action"), action);
+    }
+  }
+  return r;
+}
+
+constexpr int kResetItem = -1;
+
+// Sends a batch and returns its reply, which must hold one result per item.
+v1::BatchReply CallBatch(Session& s, const std::vector<std::pair<uint64_t, int>>& items) {
+  auto request = BatchRequest(items);
+  auto reply = CallOk(s.main(), request, v1::Response::kBatch).batch();
+  Expect(reply.results_size() == static_cast<int>(items.size()),
+         fmt::format("{} results for {} items", reply.results_size(), items.size()));
+  return reply;
+}
+
+const v1::Observation& ResultObservation(const v1::BatchReply& reply, int i) {
+  const auto& r = reply.results(i);
+  if (r.has_error()) {
+    throw CheckFailure{fmt::format("item {} failed: {} {}", i, v1::ErrorCode_Name(r.error().code()),
+                                   r.error().message())};
+  }
+  Expect(r.has_observation(), fmt::format("result {} holds neither error nor observation", i));
+  return r.observation();
+}
+
+void ExpectItemError(const v1::BatchReply& reply, int i, v1::ErrorCode code) {
+  const auto& r = reply.results(i);
+  Expect(r.has_error(),
+         fmt::format("item {}: expected {}, got an observation", i, v1::ErrorCode_Name(code)));
+  Expect(r.error().code() == code,
+         fmt::format("item {}: expected {}, got {} ({})", i, v1::ErrorCode_Name(code),
+                     v1::ErrorCode_Name(r.error().code()), r.error().message()));
+  Expect(!r.error().message().empty(), fmt::format("item {}'s error has no message", i));
+}
+
+void HandshakeAdvertisesBatch(Session& s) {
+  RequireBatch(s);
+  Expect(s.hello.max_batch_items() > 0, "capability \"batch\" with max_batch_items 0");
+}
+
+void BatchRunsItemsAsSingleRequests(Session& s) {
+  RequireBatch(s);
+  constexpr int kWorlds = 3;
+  std::vector<uint64_t> batched;
+  std::vector<uint64_t> single;
+  std::vector<std::unique_ptr<WorldGuard>> guards;
+  for (int i = 0; i < kWorlds; ++i) {
+    batched.push_back(CreateWorld(s, {}, 50 + i).world_id());
+    single.push_back(CreateWorld(s, {}, 50 + i).world_id());
+    guards.push_back(std::make_unique<WorldGuard>(s, batched.back()));
+    guards.push_back(std::make_unique<WorldGuard>(s, single.back()));
+  }
+  std::vector<std::pair<uint64_t, int>> items;
+  for (uint64_t w : batched) items.emplace_back(w, kResetItem);
+  p2p::Rng rng(8);
+  for (int turn = 0; turn < 120; ++turn) {
+    const auto reply = CallBatch(s, items);
+    std::vector<std::pair<uint64_t, int>> next;
+    for (int i = 0; i < kWorlds; ++i) {
+      const auto& got = ResultObservation(reply, i);
+      Expect(got.world_id() == batched[i], fmt::format("result {} names another world", i));
+      const auto expected = items[i].second == kResetItem
+                                ? Reset(s, single[i])
+                                : Step(s, single[i], static_cast<v1::Action>(items[i].second));
+      Expect(Fingerprint(got) == Fingerprint(expected),
+             fmt::format("turn {} item {}: the batch's observation differs from the single "
+                         "request's on a world of the same seed",
+                         turn, i));
+      const int action = static_cast<int>(1 + rng.UniformInt(3));
+      next.emplace_back(batched[i], got.terminated() || got.truncated() ? kResetItem : action);
+    }
+    items = std::move(next);
+  }
+}
+
+void BatchItemsFailOnTheirOwn(Session& s) {
+  RequireBatch(s);
+  const auto good = CreateWorld(s, {}, 60).world_id();
+  WorldGuard guard_good(s, good);
+  const auto fresh = CreateWorld(s, {}, 61).world_id();
+  WorldGuard guard_fresh(s, fresh);
+  const auto closed = CreateWorld(s, {}, 62).world_id();
+  CloseWorld(s, closed);
+  Reset(s, good);
+  const auto reply = CallBatch(s, {{good, v1::ACTION_UP},
+                                   {0xdeadbeefULL, v1::ACTION_UP},
+                                   {closed, v1::ACTION_DOWN},
+                                   {good, v1::ACTION_UNSPECIFIED},
+                                   {good, 99},
+                                   {fresh, v1::ACTION_UP},
+                                   {closed, kResetItem},
+                                   {good, v1::ACTION_DOWN}});
+  Expect(ResultObservation(reply, 0).step() == 1, "the first good step is not step 1");
+  ExpectItemError(reply, 1, v1::ERROR_CODE_NOT_FOUND);
+  ExpectItemError(reply, 2, v1::ERROR_CODE_NOT_FOUND);
+  ExpectItemError(reply, 3, v1::ERROR_CODE_INVALID_ARGUMENT);
+  ExpectItemError(reply, 4, v1::ERROR_CODE_INVALID_ARGUMENT);
+  ExpectItemError(reply, 5, v1::ERROR_CODE_FAILED_PRECONDITION);
+  ExpectItemError(reply, 6, v1::ERROR_CODE_NOT_FOUND);
+  Expect(ResultObservation(reply, 7).step() == 2,
+         "the last good step is not step 2: a bad item stepped the world");
+}
+
+void EmptyBatch(Session& s) {
+  RequireBatch(s);
+  const auto reply = CallBatch(s, {});
+  Expect(reply.results_size() == 0, "an empty batch got results");
+}
+
+void OversizedBatch(Session& s) {
+  RequireBatch(s);
+  const uint32_t limit = s.hello.max_batch_items();
+  const auto spec = CreateWorld(s, {}, 63);
+  WorldGuard guard(s, spec.world_id());
+  Reset(s, spec.world_id());
+  std::vector<std::pair<uint64_t, int>> items(limit + 1, {spec.world_id(), v1::ACTION_UP});
+  auto request = BatchRequest(items);
+  CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+  Expect(Step(s, spec.world_id(), v1::ACTION_UP).step() == 1,
+         "the refused batch stepped the world");
+  // A batch within the limit is served (at most 16 items: the episode lasts longer).
+  const uint32_t within = std::min<uint32_t>(limit, 16);
+  items.resize(within);
+  const auto reply = CallBatch(s, items);
+  Expect(ResultObservation(reply, static_cast<int>(within) - 1).step() == within + 1,
+         fmt::format("a batch of {} steps did not take them all", within));
+}
+
+// Steps a PACKED_BITS and a ROW_RUNS world of the same seed and `config` with the same
+// actions: their frames must be the same pixels.
+void ExpectRowRunsMatchPacked(Session& s, const v1::WorldConfig& config, uint64_t seed) {
+  const auto packed = CreateWorld(s, config, seed);
+  WorldGuard guard_packed(s, packed.world_id());
+  const auto runs = CreateWorld(s, config, seed, v1::FRAME_ENCODING_ROW_RUNS);
+  WorldGuard guard_runs(s, runs.world_id());
+  Expect(runs.encoding() == v1::FRAME_ENCODING_ROW_RUNS, "spec does not state ROW_RUNS");
+  auto a = Reset(s, packed.world_id());
+  auto b = Reset(s, runs.world_id());
+  p2p::Rng rng(seed);
+  for (int i = 0; i < 60; ++i) {
+    Expect(b.frame().encoding() == v1::FRAME_ENCODING_ROW_RUNS, "frame not ROW_RUNS-encoded");
+    Expect(Decode(a.frame()) == Decode(b.frame()), fmt::format("frames differ at step {}", i));
+    if (a.terminated() || a.truncated()) {
+      a = Reset(s, packed.world_id());
+      b = Reset(s, runs.world_id());
+      continue;
+    }
+    const auto action = static_cast<v1::Action>(1 + rng.UniformInt(3));
+    a = Step(s, packed.world_id(), action);
+    b = Step(s, runs.world_id(), action);
+  }
+}
+
+void RowRunsEncoding(Session& s) {
+  const auto& encodings = s.hello.encodings();
+  if (std::find(encodings.begin(), encodings.end(), v1::FRAME_ENCODING_ROW_RUNS) ==
+      encodings.end()) {
+    auto request = Create({}, 64, v1::FRAME_ENCODING_ROW_RUNS);
+    CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+    return;
+  }
+  ExpectRowRunsMatchPacked(s, {}, 64);
+  v1::WorldConfig noisy;
+  noisy.set_pixel_noise(0.01);
+  ExpectRowRunsMatchPacked(s, noisy, 65);
+}
+
 struct Check {
   const char* name;
   void (*run)(Session&);
@@ -880,9 +1106,15 @@ constexpr Check kChecks[] = {
     {"determinism.reset_seed", ResetSeedReseeds},
     {"determinism.different_seeds", DifferentSeedsDiffer},
     {"encoding.bytes", BytesEncoding},
+    {"encoding.row_runs", RowRunsEncoding},
     {"close.forgets_world", CloseWorldForgetsIt},
     {"list.open_worlds", ListWorldsShowsOpenWorlds},
     {"protocol.pipelining", Pipelining},
+    {"batch.handshake", HandshakeAdvertisesBatch},
+    {"batch.same_as_single_requests", BatchRunsItemsAsSingleRequests},
+    {"batch.bad_items", BatchItemsFailOnTheirOwn},
+    {"batch.empty", EmptyBatch},
+    {"batch.oversized", OversizedBatch},
     {"errors.malformed", MalformedBytes},
     {"errors.unknown_request", UnknownRequestKind},
     {"errors.too_large", TooLargeMessage},

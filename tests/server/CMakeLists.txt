@@ -16,3 +16,13 @@ add_executable(server_limits_test server_limits_test.cc)
 target_link_libraries(server_limits_test PRIVATE pong::client pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 gtest_discover_tests(server_limits_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(server_batch_test server_batch_test.cc)
+target_link_libraries(server_batch_test PRIVATE pong::client pong::test_support GTest::gtest_main
+                      p2p::warnings)
+gtest_discover_tests(server_batch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(frame_codec_test frame_codec_test.cc)
+target_link_libraries(frame_codec_test PRIVATE pong::server pong::client GTest::gtest_main
+                      p2p::warnings)
+gtest_discover_tests(frame_codec_test)

@@ -1,17 +1,25 @@
 // Round-trip cost of one Step through the whole stack: client encode -> ZeroMQ -> server decode
 // -> world step + render -> encode -> ZeroMQ -> client decode. Over inproc (the embedded
 // server of bootstrap-agent) and TCP loopback (a server thread on a TCP port), plus the
-// service alone (no transport) to show what the sockets cost.
+// service alone (no transport) to show what the sockets cost. Then batches: world-steps/s of
+// Client::RunBatch for K worlds per request, packed and row-run frames; and the frame
+// encodings alone: bytes per frame and the cost to encode and decode one.
 
 #include <benchmark/benchmark.h>
 
 #include <atomic>
+#include <string>
 #include <thread>
+#include <vector>
 
+#include "client/batch.h"
 #include "client/client.h"
+#include "client/frame_decoding.h"
 #include "client/zmq_context.h"
+#include "server/codec.h"
 #include "server/embedded_server.h"
 #include "server/server.h"
+#include "server/world/world.h"
 
 namespace {
 
@@ -95,9 +103,109 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
   }
 }
 
+// Steps K = state.range(0) worlds (encoding state.range(1)) with one RunBatch per iteration;
+// a world whose episode ended is reset by its item of the next batch, as an agent would.
+void BatchLoop(benchmark::State& state, const std::string& endpoint,
+               const pong::client::Context& context) {
+  const auto k = static_cast<size_t>(state.range(0));
+  const auto encoding = static_cast<pong::v1::FrameEncoding>(state.range(1));
+  auto client = std::move(pong::client::Client::Connect(endpoint, {.context = context})).value();
+  std::vector<uint64_t> worlds;
+  std::vector<pong::client::BatchItem> items;
+  for (size_t i = 0; i < k; ++i) {
+    worlds.push_back(client.CreateWorld({}, 1 + i, encoding)->world_id());
+    items.push_back(pong::client::BatchItem::Reset(worlds.back()));
+  }
+  std::vector<pong::client::BatchResult> results;
+  if (!client.RunBatch(items, results).ok()) state.SkipWithError("reset batch failed");
+  int t = 0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < k; ++i) {
+      items[i] = results[i].observation.episode_over()
+                     ? pong::client::BatchItem::Reset(worlds[i])
+                     : pong::client::BatchItem::Step(
+                           worlds[i], static_cast<pong::client::Action>((t + i) % 3));
+    }
+    ++t;
+    if (!client.RunBatch(items, results).ok()) state.SkipWithError("batch failed");
+  }
+  state.counters["world_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * k), benchmark::Counter::kIsRate);
+}
+
+void BM_RunBatchInproc(benchmark::State& state) {
+  auto server = std::move(pong::server::EmbeddedServer::Start(pong::client::Context())).value();
+  BatchLoop(state, server.endpoint(), server.context());
+}
+
+void BM_RunBatchTcpLoopback(benchmark::State& state) {
+  const pong::client::Context context;
+  TcpServerThread server(context);
+  BatchLoop(state, server.endpoint(), context);
+}
+
+// A 300 x 200 frame of the default world some steps into an episode; with pixel noise
+// state.range(1) / 1000.
+p2p::BitFrame TypicalFrame(int64_t noise_per_mille) {
+  pong::world::WorldConfig config;
+  config.pixel_noise = static_cast<double>(noise_per_mille) / 1000;
+  auto world = std::move(pong::world::World::Create(config, 3)).value();
+  world.Reset();
+  for (int i = 0; i < 20; ++i) world.Step(pong::world::Action::kUp);
+  p2p::BitFrame frame;
+  world.Render(frame);
+  return frame;
+}
+
+// Encodes a typical frame in encoding state.range(0), with pixel noise state.range(1) / 1000.
+void BM_EncodeFrame(benchmark::State& state) {
+  const auto encoding = static_cast<pong::v1::FrameEncoding>(state.range(0));
+  const p2p::BitFrame frame = TypicalFrame(state.range(1));
+  pong::v1::Frame wire;
+  for (auto _ : state) {
+    pong::server::EncodeFrame(frame, encoding, wire);
+    benchmark::DoNotOptimize(wire);
+  }
+  state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
+}
+
+// Decodes it into the packed layout, as Observation::Take does (TakeFrame).
+void BM_DecodeFrame(benchmark::State& state) {
+  const auto encoding = static_cast<pong::v1::FrameEncoding>(state.range(0));
+  const p2p::BitFrame frame = TypicalFrame(state.range(1));
+  pong::v1::Frame wire;
+  pong::server::EncodeFrame(frame, encoding, wire);
+  std::string packed;
+  for (auto _ : state) {
+    if (!pong::client::TakeFrame(wire, packed).ok()) state.SkipWithError("decode failed");
+    benchmark::DoNotOptimize(packed);
+  }
+  state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
+}
+
+void BatchArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"K", "encoding"});
+  for (int64_t encoding :
+       {pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_ROW_RUNS}) {
+    for (int64_t k : {1, 16, 64, 256}) b->Args({k, encoding});
+  }
+}
+
+void EncodingArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"encoding", "noise_per_mille"});
+  for (int64_t encoding :
+       {pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_ROW_RUNS}) {
+    for (int64_t noise : {0, 10}) b->Args({encoding, noise});
+  }
+}
+
 BENCHMARK(BM_ServiceStepNoTransport);
 BENCHMARK(BM_StepInproc)->UseRealTime();
 BENCHMARK(BM_StepTcpLoopback)->UseRealTime();
+BENCHMARK(BM_RunBatchInproc)->Apply(BatchArgs)->UseRealTime();
+BENCHMARK(BM_RunBatchTcpLoopback)->Apply(BatchArgs)->UseRealTime();
+BENCHMARK(BM_EncodeFrame)->Apply(EncodingArgs);
+BENCHMARK(BM_DecodeFrame)->Apply(EncodingArgs);
 
 }  // namespace
 

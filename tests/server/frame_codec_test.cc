@@ -1,0 +1,129 @@
+// The ROW_RUNS frame encoding end to end in one process: the server's encoder against the C++
+// client's decoder on frames with runs across rows and words, long rows and noise, the
+// encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "client/frame_decoding.h"
+#include "common/bit_frame.h"
+#include "common/rng.h"
+#include "server/codec.h"
+
+namespace {
+
+pong::v1::Frame Encode(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding) {
+  pong::v1::Frame wire;
+  pong::server::EncodeFrame(frame, encoding, wire);
+  return wire;
+}
+
+p2p::BitFrame RoundTrip(const p2p::BitFrame& frame) {
+  const auto wire = Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS);
+  EXPECT_LE(wire.data().size(),
+            pong::server::MaxEncodedFrameBytes(frame.width(), frame.height(),
+                                               pong::v1::FRAME_ENCODING_ROW_RUNS));
+  p2p::BitFrame out;
+  const auto status = pong::client::DecodeFrame(wire, out);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return out;
+}
+
+pong::v1::Frame RowRuns(uint32_t width, uint32_t height, std::string data) {
+  pong::v1::Frame wire;
+  wire.set_width(width);
+  wire.set_height(height);
+  wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
+  wire.set_data(std::move(data));
+  return wire;
+}
+
+TEST(RowRuns, AHandWorkedFrame) {
+  // 10 x 3: row 0 on at x = 1, 2 and 6; row 1 empty; row 2 all on.
+  p2p::BitFrame frame(10, 3);
+  frame.SetRowSpan(0, 1, 2);
+  frame.Set(6, 0, true);
+  frame.SetRowSpan(2, 0, 9);
+  const auto wire = Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS);
+  EXPECT_EQ(wire.encoding(), pong::v1::FRAME_ENCODING_ROW_RUNS);
+  EXPECT_EQ(wire.data(), std::string("\x02\x01\x02\x03\x01\x00\x01\x00\x0a", 9));
+  EXPECT_EQ(RoundTrip(frame), frame);
+}
+
+TEST(RowRuns, RunsAcrossRowsWordsAndTheLastPixel) {
+  for (int width : {1, 7, 8, 63, 64, 65, 300}) {
+    p2p::BitFrame frame(width, 5);
+    // One run from the middle of row 1 to the middle of row 3, and the very last pixel.
+    for (int y = 1; y <= 3; ++y) {
+      const int from = y == 1 ? width / 2 : 0;
+      const int to = y == 3 ? width / 2 : width - 1;
+      frame.SetRowSpan(y, from, to);
+    }
+    frame.Set(width - 1, 4, true);
+    EXPECT_EQ(RoundTrip(frame), frame) << "width " << width;
+  }
+  p2p::BitFrame full(64, 2);
+  for (int y = 0; y < 2; ++y) full.SetRowSpan(y, 0, 63);
+  EXPECT_EQ(RoundTrip(full), full);
+}
+
+TEST(RowRuns, ManyRunsInARowAndRandomFrames) {
+  p2p::BitFrame comb(1000, 2);  // 500 runs in row 0: the run count takes two bytes
+  for (int x = 0; x < 1000; x += 2) comb.Set(x, 0, true);
+  EXPECT_EQ(RoundTrip(comb), comb);
+  p2p::Rng rng(5);
+  for (double density : {0.001, 0.01, 0.5, 0.99}) {
+    p2p::BitFrame frame(300, 200);
+    for (size_t i = 0; i < frame.pixel_count(); ++i) {
+      if (rng.Uniform01() < density) frame.Flip(i);
+    }
+    EXPECT_EQ(RoundTrip(frame), frame) << "density " << density;
+  }
+}
+
+TEST(RowRuns, AnEmptyFrameIsOneZeroPerRow) {
+  const p2p::BitFrame frame(300, 200);
+  const auto wire = Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS);
+  EXPECT_EQ(wire.data(), std::string(200, '\0'));
+}
+
+// Decoding `data` as a 10 x 2 frame fails, leaves `out` as it was and names `what`.
+void ExpectRefused(const std::string& data, const std::string& what) {
+  p2p::BitFrame out(3, 3);
+  out.Set(1, 1, true);
+  const p2p::BitFrame before = out;
+  const auto status = pong::client::DecodeFrame(RowRuns(10, 2, data), out);
+  EXPECT_EQ(status.code(), p2p::StatusCode::kInvalidArgument) << what;
+  EXPECT_NE(status.message().find(what), std::string::npos) << status.message();
+  EXPECT_EQ(out, before);
+  std::string packed = "unchanged";
+  auto wire = RowRuns(10, 2, data);
+  EXPECT_FALSE(pong::client::TakeFrame(wire, packed).ok());
+  EXPECT_EQ(packed, "unchanged");
+}
+
+TEST(RowRuns, MalformedDataIsRefusedWithWhatWasWrong) {
+  ExpectRefused(std::string("\x01\x02\x00\x00", 4), "length 0");
+  ExpectRefused(std::string("\x01\x05\x06\x00", 4), "past the width");
+  ExpectRefused(std::string("\x02\x00\x03\x00\x08\x00", 6), "past the width");
+  ExpectRefused(std::string("\x01\x02", 2), "truncated");
+  ExpectRefused(std::string("\x00", 1), "truncated");
+  ExpectRefused(std::string("\x00\x00\x00", 3), "follow the last row");
+  ExpectRefused(std::string("\x80\x80\x80\x80\x80\x00\x00", 7), "longer than 5 bytes");
+  ExpectRefused(std::string("\x0b", 1), "runs do not fit");
+}
+
+TEST(RowRuns, TheByteBoundHoldsForTheWorstRows) {
+  // Alternating pixels, starting on: the most runs, each varint a byte.
+  p2p::BitFrame frame(300, 4);
+  for (int y = 0; y < 4; ++y) {
+    for (int x = 0; x < 300; x += 2) frame.Set(x, y, true);
+  }
+  EXPECT_EQ(RoundTrip(frame), frame);
+  EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_PACKED_BITS),
+            7500u);
+  EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_BYTES), 60000u);
+}
+
+}  // namespace
