@@ -23,3 +23,13 @@ target_link_libraries(load_test PRIVATE pong::client pong::test_support GTest::g
 target_compile_definitions(load_test PRIVATE PONG_LOAD_BINARY="$<TARGET_FILE:pong-load>")
 add_dependencies(load_test pong-load)
 gtest_discover_tests(load_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(server_batch_test server_batch_test.cc)
+target_link_libraries(server_batch_test PRIVATE pong::client pong::test_support GTest::gtest_main
+                      p2p::warnings)
+gtest_discover_tests(server_batch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(frame_codec_test frame_codec_test.cc)
+target_link_libraries(frame_codec_test PRIVATE pong::server pong::client GTest::gtest_main
+                      p2p::warnings)
+gtest_discover_tests(frame_codec_test)
