@@ -8,12 +8,12 @@ PYTHONPATH (it holds this package and the generated pong.v1 messages).
 from .client import (DEFAULT_ENDPOINT, DEFAULT_STREAM_ENDPOINT, Client, StreamSubscriber,
                      make_config)
 from .env import ACTION_NAMES, DOWN, STEADY, UP, WIRE_ACTIONS, PongEnv
-from .errors import PongError, PongTimeout
-from .frames import decode_frame
+from .errors import FrameError, PongError, PongTimeout
+from .frames import decode_frame, decode_frames
 from .spaces import Box, Discrete
 
 __all__ = [
     "ACTION_NAMES", "Box", "Client", "DEFAULT_ENDPOINT", "DEFAULT_STREAM_ENDPOINT", "DOWN",
-    "Discrete", "PongEnv", "PongError", "PongTimeout", "STEADY", "StreamSubscriber", "UP",
-    "WIRE_ACTIONS", "decode_frame", "make_config",
+    "Discrete", "FrameError", "PongEnv", "PongError", "PongTimeout", "STEADY",
+    "StreamSubscriber", "UP", "WIRE_ACTIONS", "decode_frame", "decode_frames", "make_config",
 ]

@@ -38,6 +38,11 @@ class PongTimeout(PongError, TimeoutError):
     """No reply arrived within the timeout: the server is unavailable or too slow."""
 
 
+class FrameError(PongError, ValueError):
+    """A frame whose data does not decode: a size that does not match its encoding, or
+    malformed run-length data. Also a built-in ValueError."""
+
+
 def _code_name(code):
     if code is None:
         return None

@@ -1,32 +1,208 @@
-"""Decoding of pong.v1 frames into numpy arrays."""
+"""Decoding of pong.v1 frames into numpy arrays.
+
+decode_frame decodes one Frame; decode_frames decodes many frames of one size and encoding
+into one (count, height, width) array with a fixed number of numpy calls for the whole batch
+(the vector environment's path). No decoder runs a Python loop per pixel, run or row.
+
+A frame that does not decode raises FrameError (a PongError and a ValueError) saying what is
+wrong: a data size that does not match the size and encoding, or malformed ROW_RUNS data (a
+varint longer than 5 bytes, a zero-length run, a run that ends past the width, data that ends
+inside a row, bytes after the last row).
+"""
 
 import numpy as np
 
 from pong.v1 import pong_pb2
 
-from .errors import PongError
+from .errors import FrameError
+
+# The largest side of a frame the client decodes, as the C++ client: a larger one is a broken
+# or hostile server, not a world.
+MAX_SIDE = 16384
+
+_PACKED = pong_pb2.FRAME_ENCODING_PACKED_BITS
+_BYTES = pong_pb2.FRAME_ENCODING_BYTES
+_ROW_RUNS = pong_pb2.FRAME_ENCODING_ROW_RUNS
 
 
 def decode_frame(frame):
     """Returns a pong.v1.Frame as a new numpy uint8 array of shape (height, width) of 0/1.
 
     PACKED_BITS (the default; also FRAME_ENCODING_UNSPECIFIED) is unpacked most significant
-    bit first, row-major, exactly as numpy.packbits would have packed it; BYTES is copied.
-    Raises PongError when the data size does not match width x height for the encoding.
+    bit first, row-major, exactly as numpy.packbits would have packed it; BYTES is copied;
+    ROW_RUNS is painted from its runs. Raises FrameError when the data does not decode.
     """
-    width, height = frame.width, frame.height
+    return decode_frames((frame,))[0]
+
+
+def decode_frames(frames, out=None):
+    """Decodes a non-empty sequence of pong.v1.Frame of one size and encoding into a numpy
+    uint8 array of shape (len(frames), height, width) of 0/1, frame i at index i, and returns
+    it: `out` when given (a C-contiguous uint8 array of that shape, overwritten), else a new
+    array.
+
+    Raises FrameError naming the first frame that does not decode, or the first whose size
+    or encoding differs from frame 0's; `out` may then hold partial data.
+    """
+    if not frames:
+        raise ValueError("decode_frames needs at least one frame")
+    first = frames[0]
+    width, height = first.width, first.height
+    encoding = _canonical(first.encoding)
+    if not 0 < width <= MAX_SIDE or not 0 < height <= MAX_SIDE:
+        raise FrameError("bad frame: %d x %d is not a frame size (each side 1..%d)"
+                         % (width, height, MAX_SIDE))
+    datas = []
+    for index, frame in enumerate(frames):
+        if (frame.width != width or frame.height != height
+                or _canonical(frame.encoding) != encoding):
+            raise FrameError("bad frame: frame %d of %d is %d x %d %s, frame 0 is %d x %d %s"
+                             % (index, len(frames), frame.width, frame.height,
+                                _encoding_name(frame.encoding), width, height,
+                                _encoding_name(encoding)))
+        datas.append(frame.data)
+    count = len(datas)
     pixels = width * height
-    data = np.frombuffer(frame.data, dtype=np.uint8)
-    encoding = frame.encoding
-    if encoding in (pong_pb2.FRAME_ENCODING_PACKED_BITS, pong_pb2.FRAME_ENCODING_UNSPECIFIED):
-        if data.size != (pixels + 7) // 8:
-            raise PongError(
-                "bad frame: %d x %d PACKED_BITS needs %d bytes, got %d"
-                % (width, height, (pixels + 7) // 8, data.size))
-        return np.unpackbits(data, count=pixels).reshape(height, width)
-    if encoding == pong_pb2.FRAME_ENCODING_BYTES:
-        if data.size != pixels:
-            raise PongError("bad frame: %d x %d BYTES needs %d bytes, got %d"
-                            % (width, height, pixels, data.size))
-        return data.reshape(height, width).copy()
-    raise PongError("bad frame: unknown encoding %d" % encoding)
+    if encoding not in (_PACKED, _BYTES, _ROW_RUNS):
+        raise FrameError("bad frame: unknown encoding %d" % encoding)
+    shape = (count, height, width)
+    if out is not None and (out.shape != shape or out.dtype != np.uint8
+                            or not out.flags.c_contiguous):
+        raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
+                         % (shape, out.dtype, out.shape))
+    if encoding == _PACKED:
+        _check_sizes(datas, (pixels + 7) // 8, width, height, "PACKED_BITS")
+        packed = np.frombuffer(b"".join(datas), dtype=np.uint8).reshape(count, -1)
+        decoded = np.unpackbits(packed, axis=1, count=pixels).reshape(shape)
+    elif encoding == _BYTES:
+        _check_sizes(datas, pixels, width, height, "BYTES")
+        decoded = np.frombuffer(bytearray().join(datas), dtype=np.uint8).reshape(shape)
+    else:
+        decoded = np.empty(shape, dtype=np.uint8) if out is None else out
+        decoded.fill(0)
+        try:
+            _paint_row_runs(datas, width, height, decoded.reshape(-1))
+        except FrameError:
+            if count == 1:
+                raise
+            _raise_first_bad_row_runs(datas, width, height)
+            raise
+    if out is None or decoded is out:
+        return decoded
+    out[:] = decoded
+    return out
+
+
+def _canonical(encoding):
+    return _PACKED if encoding == pong_pb2.FRAME_ENCODING_UNSPECIFIED else encoding
+
+
+def _encoding_name(encoding):
+    try:
+        return pong_pb2.FrameEncoding.Name(encoding)[len("FRAME_ENCODING_"):]
+    except ValueError:
+        return "encoding %d" % encoding
+
+
+def _check_sizes(datas, size, width, height, name):
+    for index, data in enumerate(datas):
+        if len(data) != size:
+            raise FrameError("bad frame%s: %d x %d %s needs %d bytes, got %d"
+                             % (_which(index, len(datas)), width, height, name, size,
+                                len(data)))
+
+
+def _which(index, count):
+    return "" if count == 1 else " %d of %d" % (index, count)
+
+
+def _raise_first_bad_row_runs(datas, width, height):
+    """Decodes each frame alone and raises the first one's FrameError, naming the frame."""
+    for index, data in enumerate(datas):
+        try:
+            _paint_row_runs((data,), width, height, np.zeros(width * height, dtype=np.uint8))
+        except FrameError as error:
+            raise FrameError("bad frame %d of %d: %s"
+                             % (index, len(datas), str(error)[len("bad frame: "):])) from None
+
+
+def _paint_row_runs(datas, width, height, out):
+    """Sets to 1 the pixels of `out` (count * height * width, zeros) that the ROW_RUNS frames
+    in `datas` turn on; raises FrameError for malformed data.
+
+    The frames are decoded as one stream of count * height rows: their varints are parsed
+    together, the position of each row's run count is found by pointer doubling (row r + 1
+    starts 1 + 2 * n_r values after row r), and the stream is accepted only when every frame's
+    first row starts exactly at that frame's first byte and the last row ends at the end.
+    """
+    rows = len(datas) * height
+    data = np.frombuffer(b"".join(datas), dtype=np.uint8)
+    what = "%d x %d ROW_RUNS" % (width, height)
+    if data.size < rows:
+        raise FrameError("bad frame: %s data is truncated: %d bytes for %d rows (every row "
+                         "takes at least 1 byte)" % (what, data.size, rows))
+    continued = data >= 0x80
+    if continued[-1]:
+        raise FrameError("bad frame: %s data is truncated inside a varint" % what)
+    last = np.flatnonzero(~continued)
+    begins = np.empty_like(last)
+    begins[0] = 0
+    begins[1:] = last[:-1] + 1
+    sizes = last - begins + 1
+    if sizes.max() > 5:
+        raise FrameError("bad frame: %s data holds a varint longer than 5 bytes" % what)
+    shifts = 7 * (np.arange(data.size) - np.repeat(begins, sizes))
+    values = np.add.reduceat((data & 0x7F).astype(np.int64) << shifts, begins)
+
+    # jump[v]: the value index of the next row's count if a row's count is value v. Clamped
+    # to m, a sentinel that maps to itself, for a row that would end past the data; squared
+    # each round, so that round k appends the next 2^k row starts.
+    m = values.size
+    jump = np.empty(m + 1, dtype=np.int64)
+    np.minimum(np.arange(1, m + 1) + 2 * values, m, out=jump[:m])
+    jump[m] = m
+    starts = np.zeros(1, dtype=np.int64)
+    while starts.size < rows:
+        starts = np.concatenate((starts, jump[starts]))
+        jump = jump[jump]
+    starts = starts[:rows]
+    last_row = int(starts[-1])
+    if last_row >= m or last_row + 1 + 2 * int(values[last_row]) > m:
+        raise FrameError("bad frame: %s data is truncated: it ends inside row %d"
+                         % (what, _first_truncated_row(starts, values, m) % height))
+    if last_row + 1 + 2 * int(values[last_row]) < m:
+        raise FrameError("bad frame: %s data has bytes after the last row" % what)
+    if len(datas) > 1:
+        frame_starts = np.cumsum([0] + [len(d) for d in datas[:-1]])
+        if not np.array_equal(begins[starts[::height]], frame_starts):
+            raise FrameError("bad frame: %s data does not split into frames" % what)
+
+    counts = values[starts]
+    total = int(counts.sum())
+    if total == 0:
+        return
+    run_row = np.repeat(np.arange(rows), counts)
+    first_run = np.cumsum(counts) - counts
+    run_in_row = np.arange(total) - first_run[run_row]
+    at = starts[run_row] + 1 + 2 * run_in_row
+    skips = values[at]
+    lengths = values[at + 1]
+    if not lengths.all():
+        bad = int(np.flatnonzero(lengths == 0)[0])
+        raise FrameError("bad frame: %s run %d of row %d has length 0"
+                         % (what, run_in_row[bad], run_row[bad] % height))
+    advance = np.cumsum(skips + lengths)
+    ends = advance - (advance - skips - lengths)[first_run[run_row]]
+    if ends.max() > width:
+        bad = int(np.flatnonzero(ends > width)[0])
+        raise FrameError("bad frame: %s run %d of row %d ends at x = %d, past the width"
+                         % (what, run_in_row[bad], run_row[bad] % height, ends[bad]))
+    run_starts = run_row * width + ends - lengths
+    painted = np.cumsum(lengths)
+    pixels = int(painted[-1])
+    out[np.repeat(run_starts - (painted - lengths), lengths) + np.arange(pixels)] = 1
+
+
+def _first_truncated_row(starts, values, m):
+    ends = np.where(starts < m, starts + 1 + 2 * values[np.minimum(starts, m - 1)], m + 1)
+    return int(np.flatnonzero(ends > m)[0])

@@ -1,0 +1,161 @@
+"""Frame decoding without a server: ROW_RUNS against a reference encoder written here, the
+batched decoder against the one-frame decoder, and malformed data rejected with clear errors."""
+
+import numpy as np
+import pytest
+
+import pong_client
+from pong.v1 import pong_pb2
+from pong_client.frames import decode_frames
+
+ROW_RUNS = pong_pb2.FRAME_ENCODING_ROW_RUNS
+
+
+def varint(n):
+    """protobuf's base-128 varint of n >= 0."""
+    out = bytearray()
+    while True:
+        low, n = n & 0x7F, n >> 7
+        out.append(low | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def row_runs(pixels):
+    """The ROW_RUNS encoding of a (height, width) 0/1 array, pixel by pixel: maximal runs."""
+    out = bytearray()
+    for row in pixels.tolist():
+        runs, x = [], 0
+        while x < len(row):
+            if row[x]:
+                start = x
+                while x < len(row) and row[x]:
+                    x += 1
+                runs.append((start, x))
+            else:
+                x += 1
+        out += varint(len(runs))
+        previous_end = 0
+        for start, end in runs:
+            out += varint(start - previous_end) + varint(end - start)
+            previous_end = end
+    return bytes(out)
+
+
+def frame(data, width, height, encoding=ROW_RUNS):
+    return pong_pb2.Frame(width=width, height=height, encoding=encoding, data=data)
+
+
+def rows(*row_data, width=8):
+    """A ROW_RUNS frame of one row per argument, each a list of varint values."""
+    return frame(b"".join(b"".join(varint(v) for v in row) for row in row_data), width,
+                 len(row_data))
+
+
+def pong_like(rng, height=200, width=300):
+    """Walls, two paddles, a puck and pixel noise: the shapes a Pong frame holds."""
+    pixels = (rng.random((height, width)) < 0.01).astype(np.uint8)
+    pixels[:2] = pixels[-2:] = 1
+    paddle = min(30, height // 2)
+    top = rng.integers(2, height - paddle - 2)
+    pixels[top:top + paddle, 10:14] = pixels[top:top + paddle, width - 14:width - 10] = 1
+    y, x = rng.integers(2, height - 6), rng.integers(0, width - 4)
+    pixels[y:y + 4, x:x + 4] = 1
+    return pixels
+
+
+def test_row_runs_decode_the_pixels_the_reference_encoder_encoded():
+    rng = np.random.default_rng(11)
+    cases = [pong_like(rng) for _ in range(3)]
+    cases += [(rng.random(shape) < p).astype(np.uint8)
+              for shape, p in (((1, 1), 1.0), ((1, 1), 0.0), ((3, 1000), 0.5), ((7, 13), 0.3),
+                               ((40, 129), 0.9), ((5, 300), 0.0))]
+    full = np.ones((4, 200), dtype=np.uint8)  # runs that end exactly at the width
+    full[1, :100] = 0
+    cases.append(full)
+    for pixels in cases:
+        height, width = pixels.shape
+        decoded = pong_client.decode_frame(frame(row_runs(pixels), width, height))
+        assert decoded.dtype == np.uint8 and decoded.shape == (height, width)
+        assert np.array_equal(decoded, pixels)
+        packed = frame(np.packbits(pixels).tobytes(), width, height,
+                       pong_pb2.FRAME_ENCODING_PACKED_BITS)
+        assert np.array_equal(pong_client.decode_frame(packed), decoded)
+
+
+def test_a_pong_frame_takes_a_few_hundred_bytes():
+    pixels = np.zeros((200, 300), dtype=np.uint8)
+    pixels[:2] = pixels[-2:] = 1
+    pixels[85:115, 10:14] = pixels[85:115, 286:290] = 1
+    pixels[98:102, 148:152] = 1
+    assert 300 <= len(row_runs(pixels)) <= 400  # against 7,500 bytes bit-packed
+
+
+def test_batched_decoding_equals_frame_by_frame_decoding():
+    rng = np.random.default_rng(5)
+    images = [pong_like(rng, 50, 70) for _ in range(9)]
+    for encoding, encode in ((ROW_RUNS, row_runs),
+                             (pong_pb2.FRAME_ENCODING_PACKED_BITS,
+                              lambda p: np.packbits(p).tobytes()),
+                             (pong_pb2.FRAME_ENCODING_BYTES, lambda p: p.tobytes())):
+        frames = [frame(encode(p), 70, 50, encoding) for p in images]
+        batch = decode_frames(frames)
+        assert batch.shape == (9, 50, 70) and batch.dtype == np.uint8
+        assert batch.flags.writeable
+        assert np.array_equal(batch, np.stack(images))
+        assert np.array_equal(batch[4], pong_client.decode_frame(frames[4]))
+
+
+def test_zero_skips_and_long_varints_still_decode():
+    # Runs [1, 3) and [3, 4) touch (skip 0), and 5-byte varints of small values are valid.
+    decoded = pong_client.decode_frame(rows([2, 1, 2, 0, 1], [1, 0, 8], width=8))
+    assert decoded.tolist() == [[0, 1, 1, 1, 0, 0, 0, 0], [1] * 8]
+    padded = frame(b"\x81\x80\x80\x80\x00\x02\x83\x80\x00", 8, 1)
+    assert pong_client.decode_frame(padded).tolist() == [[0, 0, 1, 1, 1, 0, 0, 0]]
+
+
+@pytest.mark.parametrize("bad, message", [
+    (rows([1, 2, 0], width=8), "run 0 of row 0 has length 0"),
+    (rows([0], [2, 1, 2, 3, 3], width=8), "run 1 of row 1 ends at x = 9, past the width"),
+    (rows([1, 0, 9], width=8), "run 0 of row 0 ends at x = 9, past the width"),
+    (rows([0], [2, 1, 2], width=8), "truncated: it ends inside row 1"),
+    (frame(b"\x00", 8, 2), "truncated: 1 bytes for 2 rows"),
+    (frame(b"\x00\x00\x00", 8, 2), "bytes after the last row"),
+    (frame(b"\x01\x80", 8, 1), "truncated inside a varint"),
+    (frame(b"\x01\x80\x80\x80\x80\x80\x00\x01", 8, 1), "varint longer than 5 bytes"),
+    (frame(b"", 8, 1), "truncated"),
+    (frame(b"\x00", 0, 1), "not a frame size"),
+    (frame(b"\x00", 20000, 1), "not a frame size"),
+])
+def test_malformed_row_runs_are_clear_value_errors(bad, message):
+    with pytest.raises(ValueError, match=message) as error:
+        pong_client.decode_frame(bad)
+    assert isinstance(error.value, pong_client.PongError)
+    assert "ROW_RUNS" in str(error.value) or "frame size" in str(error.value)
+
+
+def test_every_truncation_of_a_frame_is_rejected():
+    pixels = pong_like(np.random.default_rng(2), 20, 150)
+    data = row_runs(pixels)
+    for end in range(len(data)):
+        with pytest.raises(ValueError):
+            pong_client.decode_frame(frame(data[:end], 150, 20))
+    with pytest.raises(ValueError, match="bytes after the last row"):
+        pong_client.decode_frame(frame(data + b"\x00", 150, 20))
+
+
+def test_a_bad_frame_in_a_batch_is_named():
+    rng = np.random.default_rng(3)
+    good = [frame(row_runs(pong_like(rng, 20, 40)), 40, 20) for _ in range(4)]
+    # Moving the last byte of frame 1 to frame 2 keeps the whole stream well-formed; only the
+    # frame boundaries tell that frames 1 and 2 are broken.
+    shifted = [good[0], frame(good[1].data[:-1], 40, 20),
+               frame(good[1].data[-1:] + good[2].data, 40, 20), good[3]]
+    with pytest.raises(ValueError, match="bad frame 1 of 4: .* truncated"):
+        decode_frames(shifted)
+    mixed = good[:2] + [frame(good[2].data, 40, 21)]
+    with pytest.raises(ValueError, match="frame 2 of 3 is 40 x 21 ROW_RUNS"):
+        decode_frames(mixed)
+    with pytest.raises(ValueError, match="bad frame 1 of 2: 40 x 20 PACKED_BITS needs 100"):
+        decode_frames([frame(bytes(100), 40, 20, pong_pb2.FRAME_ENCODING_PACKED_BITS),
+                       frame(bytes(99), 40, 20, pong_pb2.FRAME_ENCODING_PACKED_BITS)])
