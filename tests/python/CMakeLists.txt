@@ -11,7 +11,7 @@ set(P2P_PYTEST_ENVIRONMENT
     PONG_VIEW=$<TARGET_FILE:pong-view>
     PONG_CONFORMANCE=$<TARGET_FILE:pong-conformance>)
 
-foreach(suite env frames cross_client view conformance)
+foreach(suite env frames vector_env cross_client view conformance)
   add_test(NAME python_${suite}
            COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py

@@ -1,19 +1,22 @@
 """pong_client: a Python client for the Pong world service (pong.v1 over ZeroMQ).
 
-PongEnv is the Gymnasium-style environment; Client is the low-level connection;
-StreamSubscriber reads a server's frame stream. Build the project and put <build>/python on
+PongEnv is the Gymnasium-style environment and PongVectorEnv many worlds behind Gymnasium's
+vector API; Client is the low-level connection; StreamSubscriber reads a server's frame
+stream. Build the project and put <build>/python on
 PYTHONPATH (it holds this package and the generated pong.v1 messages).
 """
 
 from .client import (DEFAULT_ENDPOINT, DEFAULT_STREAM_ENDPOINT, Client, StreamSubscriber,
-                     make_config)
+                     make_config, reset_item, step_item)
 from .env import ACTION_NAMES, DOWN, STEADY, UP, WIRE_ACTIONS, PongEnv
 from .errors import FrameError, PongError, PongTimeout
 from .frames import decode_frame, decode_frames
-from .spaces import Box, Discrete
+from .spaces import Box, Discrete, MultiDiscrete
+from .vector_env import AutoresetMode, PongVectorEnv
 
 __all__ = [
-    "ACTION_NAMES", "Box", "Client", "DEFAULT_ENDPOINT", "DEFAULT_STREAM_ENDPOINT", "DOWN",
-    "Discrete", "FrameError", "PongEnv", "PongError", "PongTimeout", "STEADY",
-    "StreamSubscriber", "UP", "WIRE_ACTIONS", "decode_frame", "decode_frames", "make_config",
+    "ACTION_NAMES", "AutoresetMode", "Box", "Client", "DEFAULT_ENDPOINT",
+    "DEFAULT_STREAM_ENDPOINT", "DOWN", "Discrete", "FrameError", "MultiDiscrete", "PongEnv",
+    "PongError", "PongTimeout", "PongVectorEnv", "STEADY", "StreamSubscriber", "UP",
+    "WIRE_ACTIONS", "decode_frame", "decode_frames", "make_config", "reset_item", "step_item",
 ]

@@ -19,6 +19,31 @@ from .errors import PongError, PongTimeout
 DEFAULT_ENDPOINT = "tcp://127.0.0.1:5555"
 DEFAULT_STREAM_ENDPOINT = "tcp://127.0.0.1:5556"
 
+# Requests in flight at once when run_batch sends one request per item (a server without the
+# "batch" capability), and Batch requests in flight when a batch is split: enough to keep the
+# server busy while replies are parsed, far below the server's reply queue limits.
+_ITEMS_IN_FLIGHT = 64
+_BATCHES_IN_FLIGHT = 2
+
+
+def step_item(world_id, action):
+    """A pong_pb2.BatchItem that steps world `world_id` with `action`, a wire pong_pb2.Action
+    value (ACTION_UP = 1, ...), for Client.run_batch."""
+    item = pong_pb2.BatchItem()
+    item.step.world_id = world_id
+    item.step.action = action
+    return item
+
+
+def reset_item(world_id, seed=None):
+    """A pong_pb2.BatchItem that starts a new episode of world `world_id` (reseeding it first
+    when seed is not None), for Client.run_batch."""
+    item = pong_pb2.BatchItem()
+    item.reset.world_id = world_id
+    if seed is not None:
+        item.reset.seed = seed
+    return item
+
 
 def make_config(config):
     """A pong.v1.WorldConfig from None, a WorldConfig, or a dict of field overrides.
@@ -202,11 +227,104 @@ class Client(_SocketOwner):
         request.step.action = action
         return self._expect(self.call(request), "observation", "step")
 
+    @property
+    def max_batch_items(self):
+        """Items one Batch request may carry: the server's max_batch_items when it lists the
+        "batch" capability, else 0 (run_batch then sends one request per item)."""
+        info = self.server_info
+        return info.max_batch_items if "batch" in info.capabilities else 0
+
+    def run_batch(self, items):
+        """Runs the resets and steps `items` (pong_pb2.BatchItem, see step_item and
+        reset_item) in order and returns one result per item, in item order: the item's
+        pong_pb2.Observation, or the PongError the server answered that item with (returned,
+        not raised: an item's error does not fail the others).
+
+        A server with the "batch" capability gets Batch requests of at most max_batch_items
+        items each (a longer list is split, the parts pipelined); any other server gets one
+        Reset or Step request per item, pipelined. Both give the same results.
+
+        Raises PongError when a whole request fails (the server rejected a Batch, or a reply
+        does not answer its request), after every reply in flight has been received, and
+        PongTimeout when the server does not answer.
+        """
+        items = list(items)
+        for index, item in enumerate(items):
+            if not isinstance(item, pong_pb2.BatchItem) or item.WhichOneof("kind") is None:
+                raise ValueError("batch item %d must be a pong_pb2.BatchItem holding a reset or "
+                                 "a step (see step_item, reset_item), got %r" % (index, item))
+        limit = self.max_batch_items
+        if not limit:
+            requests = [_item_request(item) for item in items]
+            responses = self._pipeline(requests, _ITEMS_IN_FLIGHT)
+            return [PongError.from_wire(response.error, self.endpoint, _item_kind(item))
+                    if response.WhichOneof("result") == "error"
+                    else self._expect(response, "observation", _item_kind(item))
+                    for item, response in zip(items, responses)]
+        requests = []
+        for begin in range(0, len(items), limit):
+            request = pong_pb2.Request()
+            request.batch.items.extend(items[begin:begin + limit])
+            requests.append(request)
+        responses = self._pipeline(requests, _BATCHES_IN_FLIGHT)
+        for response in responses:
+            if response.WhichOneof("result") == "error":
+                raise PongError.from_wire(response.error, self.endpoint, "batch")
+        results = []
+        for request, response in zip(requests, responses):
+            replies = self._expect(response, "batch", "batch").results
+            if len(replies) != len(request.batch.items):
+                raise PongError("protocol error from %s: a batch of %d items answered with %d "
+                                "results" % (self.endpoint, len(request.batch.items),
+                                             len(replies)), endpoint=self.endpoint)
+            for item, reply in zip(request.batch.items, replies):
+                if reply.WhichOneof("result") == "observation":
+                    results.append(reply.observation)
+                else:
+                    results.append(PongError.from_wire(reply.error, self.endpoint,
+                                                       _item_kind(item)))
+        return results
+
+    def _pipeline(self, requests, in_flight):
+        """Sends `requests` with at most `in_flight` unanswered at once; returns their replies
+        in order, each checked to echo its request's id."""
+        responses = []
+        ids = []
+        for request in requests:
+            if len(ids) - len(responses) == in_flight:
+                responses.append(self._receive_for(ids[len(responses)], requests[len(responses)]))
+            ids.append(self.send(request))
+        while len(responses) < len(requests):
+            responses.append(self._receive_for(ids[len(responses)], requests[len(responses)]))
+        return responses
+
+    def _receive_for(self, request_id, request):
+        kind = request.WhichOneof("kind")
+        response = self.receive(what="reply to %s" % kind)
+        if response.request_id != request_id:
+            raise PongError("protocol error from %s: reply to %s has request_id %d, expected %d"
+                            % (self.endpoint, kind, response.request_id, request_id),
+                            endpoint=self.endpoint)
+        return response
+
     def close_world(self, world_id):
         """Closes a world; its id becomes unknown to the server."""
         request = pong_pb2.Request()
         request.close_world.world_id = world_id
         self._expect(self.call(request), "close_world", "close_world")
+
+    def close_worlds(self, world_ids):
+        """Closes many worlds with pipelined CloseWorld requests; returns the PongError of
+        each world the server refused to close (e.g. NOT_FOUND), in order. Raises
+        PongTimeout when the server does not answer."""
+        requests = []
+        for world_id in world_ids:
+            request = pong_pb2.Request()
+            request.close_world.world_id = world_id
+            requests.append(request)
+        return [PongError.from_wire(response.error, self.endpoint, "close_world")
+                for response in self._pipeline(requests, _ITEMS_IN_FLIGHT)
+                if response.WhichOneof("result") == "error"]
 
     def list_worlds(self):
         """The server's open worlds and statistics (pong_pb2.ListWorldsReply)."""
@@ -220,6 +338,19 @@ class Client(_SocketOwner):
         request = pong_pb2.Request()
         request.get_ground_truth.world_id = world_id
         return self._expect(self.call(request), "ground_truth", "get_ground_truth")
+
+
+def _item_request(item):
+    """The Reset or Step request that `item` holds."""
+    request = pong_pb2.Request()
+    kind = item.WhichOneof("kind")
+    getattr(request, kind).CopyFrom(getattr(item, kind))
+    return request
+
+
+def _item_kind(item):
+    kind = item.WhichOneof("kind")
+    return "%s of world %d" % (kind, getattr(item, kind).world_id)
 
 
 class StreamSubscriber(_SocketOwner):

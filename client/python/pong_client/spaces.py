@@ -70,3 +70,34 @@ class Box:
 
     def __repr__(self):
         return "Box(%s, %s, %s, %s)" % (self.low, self.high, self.shape, self.dtype.name)
+
+
+class MultiDiscrete:
+    """Integer vectors whose element i is in 0 .. nvec[i] - 1 (like
+    gymnasium.spaces.MultiDiscrete): the action space of a vector environment."""
+
+    def __init__(self, nvec, seed=None):
+        self.nvec = np.array(nvec, dtype=np.int64)
+        self.shape = self.nvec.shape
+        self.dtype = np.dtype(np.int64)
+        self._rng = np.random.default_rng(seed)
+
+    def seed(self, seed):
+        """Reseeds the generator used by sample()."""
+        self._rng = np.random.default_rng(seed)
+
+    def sample(self):
+        """An int64 array with each element drawn uniformly from its range."""
+        return self._rng.integers(self.nvec, dtype=np.int64)
+
+    def contains(self, x):
+        """True when x is an integer array of this shape with every element in range."""
+        x = np.asarray(x)
+        return (x.shape == self.shape and x.dtype.kind in "iu"
+                and bool(np.all((x >= 0) & (x < self.nvec))))
+
+    def __contains__(self, x):
+        return self.contains(x)
+
+    def __repr__(self):
+        return "MultiDiscrete(%s)" % self.nvec

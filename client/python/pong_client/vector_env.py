@@ -1,0 +1,225 @@
+"""PongVectorEnv: many Pong worlds of one server behind Gymnasium 1.x's vector API.
+
+    with pong_client.PongVectorEnv(16, "tcp://127.0.0.1:5555", seed=1) as envs:
+        obs, infos = envs.reset()                    # obs: uint8 (16, 200, 300) of 0/1
+        obs, rewards, terminations, truncations, infos = envs.step(envs.action_space.sample())
+
+Every reset() and step() is one Batch request for all the worlds (split at the server's
+max_batch_items; one pipelined request per world on a server without batches). Autoreset is
+Gymnasium's default NEXT_STEP mode: the step after a sub-environment's episode ends resets it
+instead of stepping it, ignoring its action, and returns its first observation with reward 0
+and both flags false.
+
+When Gymnasium is importable the class is a gymnasium.vector.VectorEnv and its spaces are
+Gymnasium's; without it the spaces are pong_client.spaces stand-ins with the same attributes.
+"""
+
+import enum
+
+import numpy as np
+
+from pong.v1 import pong_pb2
+
+from . import spaces
+from .client import DEFAULT_ENDPOINT, Client, reset_item, step_item
+from .env import WIRE_ACTIONS
+from .errors import PongError
+from .frames import decode_frames
+
+try:
+    import gymnasium
+    from gymnasium.vector import VectorEnv as _Base
+except ImportError:
+    gymnasium = None
+    _Base = object
+
+
+try:
+    from gymnasium.vector import AutoresetMode
+except ImportError:
+    class AutoresetMode(enum.Enum):
+        """Stands in for gymnasium.vector.AutoresetMode (same members and values)."""
+
+        NEXT_STEP = "NextStep"
+        SAME_STEP = "SameStep"
+        DISABLED = "Disabled"
+
+
+def _spaces(num_envs, height, width, seed):
+    """(single_action, single_observation, action, observation) spaces."""
+    if gymnasium is not None:
+        box, discrete, multi = (gymnasium.spaces.Box, gymnasium.spaces.Discrete,
+                                gymnasium.spaces.MultiDiscrete)
+    else:
+        box, discrete, multi = spaces.Box, spaces.Discrete, spaces.MultiDiscrete
+    return (discrete(3, seed=seed), box(0, 1, (height, width), np.uint8),
+            multi(np.full(num_envs, 3), seed=seed),
+            box(0, 1, (num_envs, height, width), np.uint8))
+
+
+class PongVectorEnv(_Base):
+    """`num_envs` lock-step Pong worlds on one server, created on construction (world i with
+    seed `seed + i`), closed by close().
+
+    Args:
+        num_envs: the number of worlds (>= 1).
+        endpoint: the server's request endpoint.
+        seed: world i's RNG seed is seed + i; also seeds action_space.sample().
+        config: None, a pong_pb2.WorldConfig or a dict of overrides for every world.
+        encoding: the wire frame encoding (PACKED_BITS, BYTES or ROW_RUNS); observations are
+            the same arrays whichever it is.
+        timeout_ms: the longest any call waits for the server.
+        client: a pong_client.Client to use instead of opening one (not closed by close()).
+
+    Attributes (Gymnasium's vector API):
+        num_envs; single_action_space Discrete(3) (UP = 0, DOWN = 1, STEADY = 2);
+        single_observation_space Box(0, 1, (height, width), uint8); action_space
+        MultiDiscrete([3] * num_envs); observation_space Box(0, 1, (num_envs, height, width),
+        uint8); metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP.
+        world_ids: the worlds' ids; world_specs: their pong_pb2.WorldSpec.
+
+    Observations are new uint8 arrays of shape (num_envs, height, width) holding 0/1; rewards
+    float64, terminations and truncations bool arrays of shape (num_envs,). infos holds
+    "world_id", "world_episode" and "world_step" arrays (the world's episode number and step
+    in it; not "episode", which Gymnasium's RecordEpisodeStatistics adds), each with its
+    Gymnasium "_key" mask (all true).
+    step() raises ValueError for actions outside the action space, and PongError (or
+    PongTimeout) for the first world the server reports an error for, e.g. a step before
+    reset(); the worlds are then in an unknown state until the next reset().
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    render_mode = None
+    spec = None
+
+    def __init__(self, num_envs, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
+                 encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
+                or num_envs < 1:
+            raise ValueError("num_envs must be an integer >= 1, got %r" % (num_envs,))
+        self.num_envs = int(num_envs)
+        self.closed = False
+        self.world_ids = []
+        self._own_client = client is None
+        self._client = Client(endpoint, timeout_ms=timeout_ms,
+                              client_name="pong_client.PongVectorEnv") if client is None \
+            else client
+        try:
+            self.world_specs = []
+            for index in range(self.num_envs):
+                spec = self._client.create_world(config=config, seed=seed + index,
+                                                 encoding=encoding)
+                self.world_specs.append(spec)
+                self.world_ids.append(spec.world_id)
+        except BaseException:
+            self.close()
+            raise
+        first = self.world_specs[0]
+        (self.single_action_space, self.single_observation_space, self.action_space,
+         self.observation_space) = _spaces(self.num_envs, first.height, first.width, seed)
+        self._height, self._width = first.height, first.width
+        # Sub-environments whose episode ended on the last step: the next step resets them.
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._masks = np.ones(self.num_envs, dtype=bool)
+
+    @property
+    def client(self):
+        """The underlying pong_client.Client."""
+        return self._client
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def reset(self, *, seed=None, options=None):
+        """Starts a new episode in every world; returns (observations, infos).
+
+        seed: None keeps each world's random stream; an int reseeds world i with seed + i
+        (and action_space with seed); a list of num_envs ints (or None entries) reseeds each
+        world with its own. `options` is accepted for Gymnasium compatibility and must be
+        None or empty.
+        """
+        if options:
+            raise ValueError("PongVectorEnv.reset takes no options, got %r" % (options,))
+        if seed is None or isinstance(seed, (int, np.integer)):
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError("reset needs %d seeds, got %d" % (self.num_envs, len(seeds)))
+        if isinstance(seed, (int, np.integer)):
+            if gymnasium is not None:
+                super().reset(seed=int(seed))
+            self.action_space.seed(int(seed))
+            self.single_action_space.seed(int(seed))
+        results = self._run([reset_item(world_id, world_seed)
+                             for world_id, world_seed in zip(self.world_ids, seeds)])
+        self._autoreset[:] = False
+        return decode_frames([result.frame for result in results]), self._infos(results)
+
+    def step(self, actions):
+        """Steps every world with its action (0..2) and returns (observations, rewards,
+        terminations, truncations, infos); a world whose episode ended on the previous step
+        is reset instead, its action ignored, with reward 0 and both flags false."""
+        actions = np.asarray(actions)
+        if (actions.shape != (self.num_envs,) or actions.dtype.kind not in "iu"
+                or not np.all((actions >= 0) & (actions < 3))):
+            raise ValueError("actions must be %d integers in 0..2 (UP, DOWN, STEADY), got %r"
+                             % (self.num_envs, actions))
+        resets = self._autoreset
+        items = [reset_item(world_id) if reset else step_item(world_id, WIRE_ACTIONS[action])
+                 for world_id, reset, action in zip(self.world_ids, resets.tolist(),
+                                                    actions.tolist())]
+        results = self._run(items)
+        rewards = np.array([result.reward for result in results], dtype=np.float64)
+        terminations = np.array([result.terminated for result in results], dtype=bool)
+        truncations = np.array([result.truncated for result in results], dtype=bool)
+        rewards[resets] = 0.0
+        terminations[resets] = truncations[resets] = False
+        self._autoreset = terminations | truncations
+        return (decode_frames([result.frame for result in results]), rewards, terminations,
+                truncations, self._infos(results))
+
+    def close(self, **kwargs):
+        """Closes the worlds and, if owned, the connection. Idempotent. A server that is
+        already gone is not an error here."""
+        if self._client is None:
+            self.closed = True
+            return
+        if self.world_ids and not self._client.closed:
+            try:
+                self._client.close_worlds(self.world_ids)
+            except PongError:
+                pass
+        if self._own_client:
+            self._client.close()
+        self._client = None
+        self.closed = True
+
+    def _run(self, items):
+        if self._client is None:
+            raise PongError("PongVectorEnv is closed")
+        results = self._client.run_batch(items)
+        for result in results:
+            if isinstance(result, PongError):
+                raise result
+        return results
+
+    def _infos(self, results):
+        infos = {}
+        for key, field in (("world_id", "world_id"), ("world_episode", "episode"),
+                           ("world_step", "step")):
+            infos[key] = np.array([getattr(result, field) for result in results],
+                                  dtype=np.int64)
+            infos["_" + key] = self._masks.copy()
+        return infos
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self):
+        return "PongVectorEnv(num_envs=%d, endpoint=%s)" % (
+            self.num_envs, self._client.endpoint if self._client else "closed")

@@ -1,0 +1,247 @@
+"""Client.run_batch and PongVectorEnv against the real pong-server: batches give what single
+requests give, with or without the server's "batch" capability; the vector env is K
+independent PongEnvs with Gymnasium's next-step autoreset, deterministic, in one batch."""
+
+import numpy as np
+import pytest
+
+import pong_client
+from pong.v1 import pong_pb2
+from pong_client import reset_item, step_item
+
+HEIGHT, WIDTH = 200, 300
+UP, DOWN, STEADY = pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY
+
+
+def without_batches(client):
+    """`client` made to see a server without the "batch" capability: run_batch then sends
+    one request per item."""
+    capabilities = [c for c in client.server_info.capabilities if c != "batch"]
+    client.server_info.ClearField("capabilities")
+    client.server_info.capabilities.extend(capabilities)
+    assert client.max_batch_items == 0
+    return client
+
+
+def outcome(result):
+    """What a user sees of one batch result: the pixels and fields, or the error code."""
+    if isinstance(result, pong_client.PongError):
+        return ("error", result.code)
+    return (pong_client.decode_frame(result.frame).tobytes(), result.world_id, result.reward,
+            result.terminated, result.truncated, result.episode, result.step)
+
+
+def scripted_items(worlds):
+    """Resets (one reseeded), steps, and items that fail on their own: a step before the
+    first reset, an unknown world, a missing action, a step after the episode's end."""
+    a, b, c = worlds
+    return [step_item(a, UP),                  # before any reset: FAILED_PRECONDITION
+            reset_item(a), reset_item(b, seed=77), step_item(a, DOWN),
+            step_item(b, STEADY), step_item(10 ** 6, UP),  # unknown world: NOT_FOUND
+            step_item(b, pong_pb2.ACTION_UNSPECIFIED),   # INVALID_ARGUMENT
+            reset_item(c)] + [step_item(c, UP)] * 3 + [  # c's episode is 3 steps long
+            step_item(c, UP),                  # after truncation: FAILED_PRECONDITION
+            step_item(a, UP), reset_item(c), step_item(c, DOWN)]
+
+
+def run_script(server, native_batches):
+    with pong_client.Client(server.endpoint) as client:
+        if not native_batches:
+            without_batches(client)
+        worlds = [client.create_world(seed=s, config={"max_steps": 3} if s == 3 else None)
+                  .world_id for s in (1, 2, 3)]
+        return [outcome(r) for r in client.run_batch(scripted_items(worlds))], worlds
+
+
+def test_a_batch_gives_what_single_requests_give(server):
+    batched, worlds = run_script(server, native_batches=True)
+    pipelined, pipelined_worlds = run_script(server, native_batches=False)
+    # The same items as one request each, one at a time, on worlds made the same way.
+    with pong_client.Client(server.endpoint) as client:
+        ids = [client.create_world(seed=s, config={"max_steps": 3} if s == 3 else None)
+               .world_id for s in (1, 2, 3)]
+        single = []
+        for item in scripted_items(ids):
+            kind = item.WhichOneof("kind")
+            try:
+                if kind == "reset":
+                    seed = item.reset.seed if item.reset.HasField("seed") else None
+                    single.append(outcome(client.reset(item.reset.world_id, seed)))
+                else:
+                    single.append(outcome(client.step(item.step.world_id, item.step.action)))
+            except pong_client.PongError as error:
+                single.append(outcome(error))
+    # World ids differ between the three runs; everything else must not.
+    def strip(outcomes, world_ids):
+        return [o if o[0] == "error" else o[:1] + (world_ids.index(o[1]),) + o[2:]
+                for o in outcomes]
+    assert strip(batched, worlds) == strip(single, ids)
+    assert strip(pipelined, pipelined_worlds) == strip(single, ids)
+    codes = [o[1] for o in batched if o[0] == "error"]
+    assert codes == [pong_pb2.ERROR_CODE_FAILED_PRECONDITION, pong_pb2.ERROR_CODE_NOT_FOUND,
+                     pong_pb2.ERROR_CODE_INVALID_ARGUMENT,
+                     pong_pb2.ERROR_CODE_FAILED_PRECONDITION]
+    steps = [o[6] for o in batched if o[0] != "error"]
+    assert steps == [0, 0, 1, 1, 0, 1, 2, 3, 2, 0, 1]
+
+
+def test_long_batches_are_split_and_answered_in_order(server):
+    with pong_client.Client(server.endpoint) as client:
+        limit = client.max_batch_items
+        worlds = [client.create_world(seed=s, config={"max_steps": 100000}).world_id
+                  for s in range(4)]
+        client.run_batch([reset_item(w) for w in worlds])
+        count = max(2 * limit + 3, 150)  # past the limit, and past the pipelining window
+        results = client.run_batch([step_item(worlds[i % 4], STEADY) for i in range(count)])
+        assert [(r.world_id, r.step) for r in results] == [
+            (worlds[i % 4], i // 4 + 1) for i in range(count)]
+        assert client.run_batch([]) == []
+        with pytest.raises(ValueError, match="batch item 1 must be"):
+            client.run_batch([reset_item(worlds[0]), pong_pb2.BatchItem()])
+
+
+def test_the_handshake_tells_whether_batches_are_native(server):
+    with pong_client.Client(server.endpoint) as client:
+        info = client.server_info
+        if "batch" in info.capabilities:
+            assert client.max_batch_items == info.max_batch_items > 0
+        else:
+            assert client.max_batch_items == 0
+
+
+def run_vector(endpoint, actions, num_envs, seed, encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS,
+               config=None, client=None):
+    with pong_client.PongVectorEnv(num_envs, endpoint, seed=seed, encoding=encoding,
+                                   config=config, client=client) as envs:
+        obs, infos = envs.reset()
+        out = [(obs, None, None, None, infos["world_episode"], infos["world_step"])]
+        for action in actions:
+            obs, rewards, terminations, truncations, infos = envs.step(action)
+            out.append((obs, rewards, terminations, truncations, infos["world_episode"],
+                        infos["world_step"]))
+        return out
+
+
+def test_the_vector_env_has_gymnasiums_vector_api(server):
+    with pong_client.PongVectorEnv(3, server.endpoint, seed=5) as envs:
+        assert envs.num_envs == 3
+        assert envs.single_action_space.n == 3
+        assert envs.single_observation_space.shape == (HEIGHT, WIDTH)
+        assert envs.observation_space.shape == (3, HEIGHT, WIDTH)
+        assert envs.observation_space.dtype == np.uint8
+        assert list(envs.action_space.nvec) == [3, 3, 3]
+        assert envs.metadata["autoreset_mode"] == pong_client.AutoresetMode.NEXT_STEP
+        assert envs.metadata["autoreset_mode"].value == "NextStep"
+        obs, infos = envs.reset()
+        assert envs.observation_space.contains(obs)
+        assert set(infos) == {"world_id", "_world_id", "world_episode", "_world_episode",
+                              "world_step", "_world_step"}
+        assert list(infos["world_id"]) == envs.world_ids and infos["_world_id"].all()
+        assert list(infos["world_episode"]) == [1, 1, 1]
+        assert list(infos["world_step"]) == [0, 0, 0]
+        actions = envs.action_space.sample()
+        assert envs.action_space.contains(actions)
+        obs, rewards, terminations, truncations, infos = envs.step(actions)
+        assert obs.shape == (3, HEIGHT, WIDTH) and obs.dtype == np.uint8
+        assert rewards.shape == (3,) and rewards.dtype == np.float64
+        assert terminations.dtype == truncations.dtype == np.bool_
+        assert list(infos["world_step"]) == [1, 1, 1]
+
+
+def test_each_sub_env_is_a_pong_env_with_next_step_autoreset(server):
+    num_envs, seed, max_steps = 3, 20, 25
+    config = {"max_steps": max_steps, "random_x_direction": True}
+    rng = np.random.default_rng(4)
+    actions = rng.integers(3, size=(120, num_envs))
+    vector = run_vector(server.endpoint, actions, num_envs, seed, config=config)
+    ended = 0
+    for i in range(num_envs):
+        with pong_client.PongEnv(server.endpoint, seed=seed + i, config=config) as env:
+            obs, info = env.reset()
+            assert np.array_equal(vector[0][0][i], obs)
+            done = False
+            for t, action in enumerate(actions[:, i], start=1):
+                got_obs, reward, terminated, truncated, episode, step = (
+                    x[i] for x in vector[t])
+                if done:  # the step after the end: a reset, the action ignored
+                    obs, info = env.reset()
+                    assert (reward, terminated, truncated) == (0.0, False, False)
+                    assert step == 0
+                    done = False
+                else:
+                    obs, want_reward, want_terminated, want_truncated, info = env.step(
+                        int(action))
+                    assert (reward, terminated, truncated) == (
+                        want_reward, want_terminated, want_truncated)
+                    done = want_terminated or want_truncated
+                    ended += done
+                assert np.array_equal(got_obs, obs)
+                assert (episode, step) == (info["episode"], info["step"])
+    assert ended >= num_envs * 3, "the episodes must end within the run"
+
+
+def test_same_seeds_give_the_same_observations(server):
+    actions = np.random.default_rng(9).integers(3, size=(60, 4))
+    config = {"max_steps": 20}
+    runs = [run_vector(server.endpoint, actions, 4, seed=11, config=config) for _ in range(2)]
+    for a, b in zip(*runs):
+        for x, y in zip(a, b):
+            assert x is None and y is None or np.array_equal(x, y)
+    other = run_vector(server.endpoint, actions, 4, seed=12, config=config)
+    assert not all(np.array_equal(a[0], b[0]) for a, b in zip(runs[0], other))
+    # reset(seed=s) replays what construction with seed=s gives.
+    with pong_client.PongVectorEnv(4, server.endpoint, seed=0, config=config) as envs:
+        envs.reset()
+        envs.step(actions[0])
+        obs, _ = envs.reset(seed=11)
+        assert np.array_equal(obs, runs[0][0][0])
+        for t in range(1, 10):
+            assert np.array_equal(envs.step(actions[t - 1])[0], runs[0][t][0])
+        obs, _ = envs.reset(seed=[11, None, 13, 14])
+        assert np.array_equal(obs[0], runs[0][0][0][0])
+
+
+def test_encodings_and_batch_paths_give_the_same_observations(server):
+    actions = np.random.default_rng(3).integers(3, size=(40, 3))
+    config = {"max_steps": 15}
+    want = run_vector(server.endpoint, actions, 3, seed=6, config=config)
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    runs = [run_vector(server.endpoint, actions, 3, seed=6, config=config, encoding=encoding)
+            for encoding in encodings]
+    with pong_client.Client(server.endpoint) as client:
+        runs.append(run_vector(server.endpoint, actions, 3, seed=6, config=config,
+                               client=without_batches(client)))
+    for run in runs:
+        for a, b in zip(want, run):
+            for x, y in zip(a, b):
+                assert x is None and y is None or np.array_equal(x, y)
+
+
+def test_the_vector_env_rejects_bad_actions_and_reports_server_errors(server):
+    with pong_client.Client(server.endpoint) as client:
+        envs = pong_client.PongVectorEnv(2, seed=1, client=client)
+        with pytest.raises(pong_client.PongError) as error:
+            envs.step([0, 0])  # before reset
+        assert error.value.code == pong_pb2.ERROR_CODE_FAILED_PRECONDITION
+        envs.reset()
+        for bad in ([0], [0, 3], [0, -1], [0.0, 1.0], [True, False], "UP"):
+            with pytest.raises(ValueError):
+                envs.step(bad)
+        envs.step(np.array([2, 1], dtype=np.uint8))
+        with pytest.raises(ValueError):
+            envs.reset(seed=[1, 2, 3])
+        with pytest.raises(ValueError):
+            envs.reset(options={"reset_mask": [True, False]})
+        world_ids = list(envs.world_ids)
+        envs.close()
+        assert envs.closed
+        open_worlds = [w.world_id for w in client.list_worlds().worlds]
+        assert not set(world_ids) & set(open_worlds)
+        assert not client.closed  # a borrowed client stays open
+        with pytest.raises(pong_client.PongError):
+            envs.reset()
+        envs.close()  # idempotent
+    for bad in (0, -1, 2.0, True):
+        with pytest.raises(ValueError):
+            pong_client.PongVectorEnv(bad, server.endpoint)
