@@ -30,3 +30,12 @@ add_custom_target(python_step_rate
   DEPENDS pong_client_python pong-server pong-step-rate
   USES_TERMINAL
   COMMENT "Python vs C++ client step rate")
+
+# `cmake --build <build> --target python_vector_rate`: PongVectorEnv's world-steps/s against
+# the C++ client's at the same K (bench/vector_rate.py), with the ratio.
+add_custom_target(python_vector_rate
+  COMMAND ${P2P_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench/vector_rate.py
+          --build ${PROJECT_BINARY_DIR}
+  DEPENDS pong_client_python pong-server pong-step-rate
+  USES_TERMINAL
+  COMMENT "PongVectorEnv vs C++ client world-steps/s")
