@@ -107,16 +107,19 @@ def test_same_seed_and_actions_give_the_same_frames(server):
         assert not np.array_equal(play(env, seed=43), fresh)
 
 
-def test_bytes_encoding_gives_the_same_observations(server):
-    envs = [pong_client.PongEnv(server.endpoint, seed=9, encoding=e)
-            for e in (pong_pb2.FRAME_ENCODING_PACKED_BITS, pong_pb2.FRAME_ENCODING_BYTES)]
+def test_every_encoding_gives_the_same_observations(server):
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    assert pong_pb2.FRAME_ENCODING_PACKED_BITS in encodings
+    assert pong_pb2.FRAME_ENCODING_BYTES in encodings
+    envs = [pong_client.PongEnv(server.endpoint, seed=9, encoding=e) for e in encodings]
     try:
-        assert envs[1].spec_proto.encoding == pong_pb2.FRAME_ENCODING_BYTES
-        a, b = (env.reset()[0] for env in envs)
-        assert np.array_equal(a, b)
+        assert [env.spec_proto.encoding for env in envs] == encodings
+        first = [env.reset()[0] for env in envs]
+        assert all(np.array_equal(first[0], obs) for obs in first)
         for action in [0, 0, 1, 2, 2, 1] * 5:
-            a, b = (env.step(action)[0] for env in envs)
-            assert np.array_equal(a, b)
+            frames = [env.step(action)[0] for env in envs]
+            assert all(np.array_equal(frames[0], obs) for obs in frames)
     finally:
         for env in envs:
             env.close()
