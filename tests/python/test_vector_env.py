@@ -100,6 +100,20 @@ def test_long_batches_are_split_and_answered_in_order(server):
             client.run_batch([reset_item(worlds[0]), pong_pb2.BatchItem()])
 
 
+def test_batches_serialized_by_hand_are_what_protobuf_reads():
+    from pong_client.client import _batch_request, _varint
+    items = [step_item(1, UP), reset_item(2 ** 40, seed=2 ** 64 - 1), reset_item(3),
+             step_item(300, pong_pb2.ACTION_UNSPECIFIED)] * 40
+    want = pong_pb2.Request()
+    want.batch.items.extend(items)
+    want.request_id = 2 ** 33 + 5
+    data = b"\x08" + _varint(want.request_id) + _batch_request(
+        [item.SerializeToString() for item in items])
+    assert pong_pb2.Request.FromString(data) == want
+    assert [_varint(n) for n in (0, 127, 128, 300)] == [b"\x00", b"\x7f", b"\x80\x01",
+                                                         b"\xac\x02"]
+
+
 def test_the_handshake_tells_whether_batches_are_native(server):
     with pong_client.Client(server.endpoint) as client:
         info = client.server_info

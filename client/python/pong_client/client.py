@@ -24,6 +24,8 @@ DEFAULT_STREAM_ENDPOINT = "tcp://127.0.0.1:5556"
 # server busy while replies are parsed, far below the server's reply queue limits.
 _ITEMS_IN_FLIGHT = 64
 _BATCHES_IN_FLIGHT = 2
+# The key of Request.batch on the wire: the varint of field 17 << 3 | 2 (length-delimited).
+_BATCH_TAG = b"\x8a\x01"
 
 
 def step_item(world_id, action):
@@ -248,58 +250,81 @@ class Client(_SocketOwner):
         does not answer its request), after every reply in flight has been received, and
         PongTimeout when the server does not answer.
         """
-        items = list(items)
+        encoded = []
         for index, item in enumerate(items):
             if not isinstance(item, pong_pb2.BatchItem) or item.WhichOneof("kind") is None:
                 raise ValueError("batch item %d must be a pong_pb2.BatchItem holding a reset or "
                                  "a step (see step_item, reset_item), got %r" % (index, item))
+            encoded.append(item.SerializeToString())
+        return self.run_encoded_batch(encoded)
+
+    def run_encoded_batch(self, encoded_items):
+        """run_batch for items given serialized (each a BatchItem's SerializeToString()): for a
+        caller that sends the same few items again and again, e.g. a step of each world with
+        each action, and serializes each once."""
+        encoded_items = list(encoded_items)
         limit = self.max_batch_items
         if not limit:
-            requests = [_item_request(item) for item in items]
-            responses = self._pipeline(requests, _ITEMS_IN_FLIGHT)
+            items = [pong_pb2.BatchItem.FromString(item) for item in encoded_items]
+            responses = self._pipeline([_item_request(item) for item in items],
+                                       [item.WhichOneof("kind") for item in items],
+                                       _ITEMS_IN_FLIGHT)
             return [PongError.from_wire(response.error, self.endpoint, _item_kind(item))
                     if response.WhichOneof("result") == "error"
                     else self._expect(response, "observation", _item_kind(item))
                     for item, response in zip(items, responses)]
-        requests = []
-        for begin in range(0, len(items), limit):
-            request = pong_pb2.Request()
-            request.batch.items.extend(items[begin:begin + limit])
-            requests.append(request)
-        responses = self._pipeline(requests, _BATCHES_IN_FLIGHT)
+        chunks = [encoded_items[begin:begin + limit]
+                  for begin in range(0, len(encoded_items), limit)]
+        responses = self._pipeline([_batch_request(chunk) for chunk in chunks],
+                                   ["batch"] * len(chunks), _BATCHES_IN_FLIGHT)
         for response in responses:
             if response.WhichOneof("result") == "error":
                 raise PongError.from_wire(response.error, self.endpoint, "batch")
         results = []
-        for request, response in zip(requests, responses):
+        for chunk, response in zip(chunks, responses):
             replies = self._expect(response, "batch", "batch").results
-            if len(replies) != len(request.batch.items):
+            if len(replies) != len(chunk):
                 raise PongError("protocol error from %s: a batch of %d items answered with %d "
-                                "results" % (self.endpoint, len(request.batch.items),
-                                             len(replies)), endpoint=self.endpoint)
-            for item, reply in zip(request.batch.items, replies):
+                                "results" % (self.endpoint, len(chunk), len(replies)),
+                                endpoint=self.endpoint)
+            for item, reply in zip(chunk, replies):
                 if reply.WhichOneof("result") == "observation":
                     results.append(reply.observation)
                 else:
-                    results.append(PongError.from_wire(reply.error, self.endpoint,
-                                                       _item_kind(item)))
+                    results.append(PongError.from_wire(
+                        reply.error, self.endpoint,
+                        _item_kind(pong_pb2.BatchItem.FromString(item))))
         return results
 
-    def _pipeline(self, requests, in_flight):
-        """Sends `requests` with at most `in_flight` unanswered at once; returns their replies
-        in order, each checked to echo its request's id."""
+    def _pipeline(self, requests, kinds, in_flight):
+        """Sends `requests` (serialized Requests without a request_id, which each gets here)
+        with at most `in_flight` unanswered at once; returns their replies in order, each
+        checked to echo its request's id."""
         responses = []
         ids = []
         for request in requests:
             if len(ids) - len(responses) == in_flight:
-                responses.append(self._receive_for(ids[len(responses)], requests[len(responses)]))
-            ids.append(self.send(request))
+                responses.append(self._receive_for(ids[len(responses)], kinds[len(responses)]))
+            ids.append(self._send_serialized(request))
         while len(responses) < len(requests):
-            responses.append(self._receive_for(ids[len(responses)], requests[len(responses)]))
+            responses.append(self._receive_for(ids[len(responses)], kinds[len(responses)]))
         return responses
 
-    def _receive_for(self, request_id, request):
-        kind = request.WhichOneof("kind")
+    def _send_serialized(self, request):
+        """send() for a serialized Request without a request_id: the id's field is put first
+        (protobuf reads fields in any order)."""
+        if self._socket is None:
+            raise PongError("client for %s is closed" % self.endpoint, endpoint=self.endpoint)
+        request_id = self._next_id
+        self._next_id += 1
+        try:
+            self._socket.send(b"\x08" + _varint(request_id) + request, zmq.NOBLOCK)
+        except zmq.Again:
+            raise PongTimeout("server unavailable at %s: send queue full" % self.endpoint,
+                              endpoint=self.endpoint) from None
+        return request_id
+
+    def _receive_for(self, request_id, kind):
         response = self.receive(what="reply to %s" % kind)
         if response.request_id != request_id:
             raise PongError("protocol error from %s: reply to %s has request_id %d, expected %d"
@@ -323,7 +348,9 @@ class Client(_SocketOwner):
             request.close_world.world_id = world_id
             requests.append(request)
         return [PongError.from_wire(response.error, self.endpoint, "close_world")
-                for response in self._pipeline(requests, _ITEMS_IN_FLIGHT)
+                for response in self._pipeline([r.SerializeToString() for r in requests],
+                                               ["close_world"] * len(requests),
+                                               _ITEMS_IN_FLIGHT)
                 if response.WhichOneof("result") == "error"]
 
     def list_worlds(self):
@@ -341,11 +368,30 @@ class Client(_SocketOwner):
 
 
 def _item_request(item):
-    """The Reset or Step request that `item` holds."""
+    """The serialized Reset or Step request (without request_id) that `item` holds."""
     request = pong_pb2.Request()
     kind = item.WhichOneof("kind")
     getattr(request, kind).CopyFrom(getattr(item, kind))
-    return request
+    return request.SerializeToString()
+
+
+def _batch_request(encoded_items):
+    """The serialized Batch request (without request_id) of serialized BatchItems: a
+    Request's field 17 holding a Batch, whose field 1 repeats each item."""
+    batch = b"".join(b"\x0a" + _varint(len(item)) + item for item in encoded_items)
+    return _BATCH_TAG + _varint(len(batch)) + batch
+
+
+def _varint(n):
+    """protobuf's base-128 varint of n >= 0."""
+    if n < 0x80:
+        return bytes((n,))
+    out = bytearray()
+    while n >= 0x80:
+        out.append(n & 0x7F | 0x80)
+        n >>= 7
+    out.append(n)
+    return bytes(out)
 
 
 def _item_kind(item):

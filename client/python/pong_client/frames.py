@@ -197,10 +197,14 @@ def _paint_row_runs(datas, width, height, out):
         bad = int(np.flatnonzero(ends > width)[0])
         raise FrameError("bad frame: %s run %d of row %d ends at x = %d, past the width"
                          % (what, run_in_row[bad], run_row[bad] % height, ends[bad]))
-    run_starts = run_row * width + ends - lengths
+    # One index per painted pixel: each run's first pixel repeated over the run, plus the
+    # pixel's rank in the run. int32 where it fits: half the memory of the largest arrays.
+    index = np.int32 if out.size < 2 ** 31 else np.int64
     painted = np.cumsum(lengths)
-    pixels = int(painted[-1])
-    out[np.repeat(run_starts - (painted - lengths), lengths) + np.arange(pixels)] = 1
+    first_pixel = (run_row * width + ends - painted).astype(index)
+    pixels = np.repeat(first_pixel, lengths)
+    pixels += np.arange(pixels.size, dtype=index)
+    out[pixels] = 1
 
 
 def _first_truncated_row(starts, values, m):

@@ -117,7 +117,12 @@ class PongVectorEnv(_Base):
         first = self.world_specs[0]
         (self.single_action_space, self.single_observation_space, self.action_space,
          self.observation_space) = _spaces(self.num_envs, first.height, first.width, seed)
-        self._height, self._width = first.height, first.width
+        # Each world's step with each action, and its reset, serialized once: a step sends
+        # K of these.
+        self._step_items = [[step_item(world_id, wire).SerializeToString()
+                             for wire in WIRE_ACTIONS] for world_id in self.world_ids]
+        self._reset_items = [reset_item(world_id).SerializeToString()
+                             for world_id in self.world_ids]
         # Sub-environments whose episode ended on the last step: the next step resets them.
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._masks = np.ones(self.num_envs, dtype=bool)
@@ -152,10 +157,11 @@ class PongVectorEnv(_Base):
                 super().reset(seed=int(seed))
             self.action_space.seed(int(seed))
             self.single_action_space.seed(int(seed))
-        results = self._run([reset_item(world_id, world_seed)
+        results = self._run([reset_item(world_id, world_seed).SerializeToString()
                              for world_id, world_seed in zip(self.world_ids, seeds)])
         self._autoreset[:] = False
-        return decode_frames([result.frame for result in results]), self._infos(results)
+        obs, _, _, _, infos = self._unpack(results)
+        return obs, infos
 
     def step(self, actions):
         """Steps every world with its action (0..2) and returns (observations, rewards,
@@ -167,18 +173,14 @@ class PongVectorEnv(_Base):
             raise ValueError("actions must be %d integers in 0..2 (UP, DOWN, STEADY), got %r"
                              % (self.num_envs, actions))
         resets = self._autoreset
-        items = [reset_item(world_id) if reset else step_item(world_id, WIRE_ACTIONS[action])
-                 for world_id, reset, action in zip(self.world_ids, resets.tolist(),
-                                                    actions.tolist())]
-        results = self._run(items)
-        rewards = np.array([result.reward for result in results], dtype=np.float64)
-        terminations = np.array([result.terminated for result in results], dtype=bool)
-        truncations = np.array([result.truncated for result in results], dtype=bool)
+        results = self._run([reset if pending else steps[action] for steps, reset, pending, action
+                             in zip(self._step_items, self._reset_items, resets.tolist(),
+                                    actions.tolist())])
+        obs, rewards, terminations, truncations, infos = self._unpack(results)
         rewards[resets] = 0.0
         terminations[resets] = truncations[resets] = False
         self._autoreset = terminations | truncations
-        return (decode_frames([result.frame for result in results]), rewards, terminations,
-                truncations, self._infos(results))
+        return obs, rewards, terminations, truncations, infos
 
     def close(self, **kwargs):
         """Closes the worlds and, if owned, the connection. Idempotent. A server that is
@@ -196,23 +198,26 @@ class PongVectorEnv(_Base):
         self._client = None
         self.closed = True
 
-    def _run(self, items):
+    def _run(self, encoded_items):
         if self._client is None:
             raise PongError("PongVectorEnv is closed")
-        results = self._client.run_batch(items)
+        results = self._client.run_encoded_batch(encoded_items)
         for result in results:
             if isinstance(result, PongError):
                 raise result
         return results
 
-    def _infos(self, results):
+    def _unpack(self, results):
+        """(observations, rewards, terminations, truncations, infos) of the Observations."""
+        fields = np.array([(result.reward, result.terminated, result.truncated,
+                            result.world_id, result.episode, result.step)
+                           for result in results], dtype=np.float64).T
         infos = {}
-        for key, field in (("world_id", "world_id"), ("world_episode", "episode"),
-                           ("world_step", "step")):
-            infos[key] = np.array([getattr(result, field) for result in results],
-                                  dtype=np.int64)
+        for key, column in (("world_id", 3), ("world_episode", 4), ("world_step", 5)):
+            infos[key] = fields[column].astype(np.int64)
             infos["_" + key] = self._masks.copy()
-        return infos
+        return (decode_frames([result.frame for result in results]), fields[0].copy(),
+                fields[1] != 0, fields[2] != 0, infos)
 
     def __enter__(self):
         return self
