@@ -151,8 +151,13 @@ def _paint_row_runs(datas, width, height, out):
     sizes = last - begins + 1
     if sizes.max() > 5:
         raise FrameError("bad frame: %s data holds a varint longer than 5 bytes" % what)
-    shifts = 7 * (np.arange(data.size) - np.repeat(begins, sizes))
-    values = np.add.reduceat((data & 0x7F).astype(np.int64) << shifts, begins)
+    if sizes.max() <= 2:  # every value below 16,384, as in any frame up to that wide
+        values = data[last].astype(np.int64)
+        two = np.flatnonzero(sizes == 2)
+        values[two] = values[two] << 7 | data[last[two] - 1] & 0x7F
+    else:
+        shifts = 7 * (np.arange(data.size) - np.repeat(begins, sizes))
+        values = np.add.reduceat((data & 0x7F).astype(np.int64) << shifts, begins)
 
     # jump[v]: the value index of the next row's count if a row's count is value v. Clamped
     # to m, a sentinel that maps to itself, for a row that would end past the data; squared
