@@ -234,7 +234,8 @@ class Client(_SocketOwner):
         """Items one Batch request may carry: the server's max_batch_items when it lists the
         "batch" capability, else 0 (run_batch then sends one request per item)."""
         info = self.server_info
-        return info.max_batch_items if "batch" in info.capabilities else 0
+        limit = info.max_batch_items
+        return limit if limit and "batch" in info.capabilities else 0
 
     def run_batch(self, items):
         """Runs the resets and steps `items` (pong_pb2.BatchItem, see step_item and
