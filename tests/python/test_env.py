@@ -112,6 +112,7 @@ def test_every_encoding_gives_the_same_observations(server):
         encodings = list(client.server_info.encodings)
     assert pong_pb2.FRAME_ENCODING_PACKED_BITS in encodings
     assert pong_pb2.FRAME_ENCODING_BYTES in encodings
+    assert pong_pb2.FRAME_ENCODING_ROW_RUNS in encodings
     envs = [pong_client.PongEnv(server.endpoint, seed=9, encoding=e) for e in encodings]
     try:
         assert [env.spec_proto.encoding for env in envs] == encodings

@@ -88,13 +88,14 @@ def test_a_batch_gives_what_single_requests_give(server):
 def test_long_batches_are_split_and_answered_in_order(server):
     with pong_client.Client(server.endpoint) as client:
         limit = client.max_batch_items
-        worlds = [client.create_world(seed=s, config={"max_steps": 100000}).world_id
-                  for s in range(4)]
-        client.run_batch([reset_item(w) for w in worlds])
         count = max(2 * limit + 3, 150)  # past the limit, and past the pipelining window
-        results = client.run_batch([step_item(worlds[i % 4], STEADY) for i in range(count)])
+        # Few enough steps per world that no episode ends (the puck leaves after ~50).
+        n = count // 30 + 1
+        worlds = [client.create_world(seed=s).world_id for s in range(n)]
+        client.run_batch([reset_item(w) for w in worlds])
+        results = client.run_batch([step_item(worlds[i % n], STEADY) for i in range(count)])
         assert [(r.world_id, r.step) for r in results] == [
-            (worlds[i % 4], i // 4 + 1) for i in range(count)]
+            (worlds[i % n], i // n + 1) for i in range(count)]
         assert client.run_batch([]) == []
         with pytest.raises(ValueError, match="batch item 1 must be"):
             client.run_batch([reset_item(worlds[0]), pong_pb2.BatchItem()])
@@ -114,13 +115,12 @@ def test_batches_serialized_by_hand_are_what_protobuf_reads():
                                                          b"\xac\x02"]
 
 
-def test_the_handshake_tells_whether_batches_are_native(server):
+def test_the_server_batches_natively(server):
     with pong_client.Client(server.endpoint) as client:
         info = client.server_info
-        if "batch" in info.capabilities:
-            assert client.max_batch_items == info.max_batch_items > 0
-        else:
-            assert client.max_batch_items == 0
+        assert "batch" in info.capabilities
+        assert client.max_batch_items == info.max_batch_items > 0
+        assert without_batches(client).max_batch_items == 0
 
 
 def run_vector(endpoint, actions, num_envs, seed, encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS,
