@@ -7,19 +7,22 @@ random actions, every frame decoded (the C++ client into BitFrames, PongVectorEn
 (K, 200, 300) numpy array), episodes restarted at their ends. Prints the median world-steps/s
 of each, the Python client's own CPU time per world-step and the ratio Python / C++.
 
-The C++ side is pong-step-rate: with --batch K when the build's pong-step-rate has that
-option, else its lock-step loop (one world, one request per step), which the table then
-names as the only C++ figure there is.
+The C++ side is server_bench's BM_RunBatchTcpLoopback/K (Client::RunBatch over TCP loopback
+against a server thread of its own, the same loop: K worlds, episode ends reset by the next
+batch) when the build has it, else pong-step-rate's lock-step loop (one world, one request per
+step), which the table then names as the only C++ figure there is.
 
     /usr/bin/python3 client/python/bench/vector_rate.py --build build [--k 1,16,64]
 """
 
 import argparse
+import json
 import os
 import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 ENCODINGS = ("packed", "row_runs")
@@ -43,19 +46,25 @@ def python_rate(endpoint, k, world_steps, warmup, seed, encoding):
         return steps * k / seconds, 1e6 * cpu / (steps * k)
 
 
-def cpp_batches(binary):
-    """True when this pong-step-rate steps K worlds per request (--batch)."""
-    return "--batch" in subprocess.run([binary, "--help"], capture_output=True, text=True,
-                                       timeout=60).stdout
+def cpp_batch_rate(binary, k, encoding, seconds):
+    """world-steps/s of server_bench's BM_RunBatchTcpLoopback at K worlds per batch."""
+    name = "BM_RunBatchTcpLoopback/K:%d/encoding:%d/real_time" % (k, encoding)
+    with tempfile.NamedTemporaryFile(suffix=".json") as out:
+        # The JSON goes to a file: the benchmark's server thread logs to stdout.
+        subprocess.run([binary, "--benchmark_filter=^%s$" % name,
+                        "--benchmark_min_time=%g" % seconds, "--benchmark_out=" + out.name,
+                        "--benchmark_out_format=json"], capture_output=True, check=True,
+                       timeout=600)
+        benchmarks = json.load(out)["benchmarks"]
+    if not benchmarks:
+        raise RuntimeError("%s has no benchmark %s" % (binary, name))
+    return benchmarks[0]["world_steps_per_s"], None
 
 
-def cpp_rate(binary, endpoint, k, world_steps, warmup, seed, encoding, batches):
-    command = [binary, "--server", endpoint, "--steps", str(world_steps), "--warmup",
-               str(warmup), "--seed", str(seed)]
-    if batches:
-        command += ["--batch", str(k), "--encoding", encoding]
-    out = subprocess.run(command, capture_output=True, text=True, check=True,
-                         timeout=600).stdout
+def cpp_lockstep_rate(binary, endpoint, world_steps, warmup, seed):
+    out = subprocess.run([binary, "--server", endpoint, "--steps", str(world_steps), "--warmup",
+                          str(warmup), "--seed", str(seed)], capture_output=True, text=True,
+                         check=True, timeout=600).stdout
     match = re.search(r"steps_per_second=([0-9.]+) cpu_us_per_step=([0-9.]+)", out)
     return float(match.group(1)), float(match.group(2))
 
@@ -72,6 +81,8 @@ def main():
     parser.add_argument("--warmup", type=int, default=50, help="untimed steps first")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--cpp-seconds", type=float, default=1.0,
+                        help="least time of each C++ batch round (benchmark_min_time)")
     args = parser.parse_args()
 
     sys.path.insert(0, os.path.join(args.build, "python"))
@@ -86,7 +97,8 @@ def main():
         if encoding not in wire:
             parser.error("unknown encoding %r (choose from %s)" % (encoding, ", ".join(wire)))
     step_rate = os.path.join(args.build, "client", "conformance", "pong-step-rate")
-    batches = cpp_batches(step_rate)
+    server_bench = os.path.join(args.build, "tests", "server", "server_bench")
+    batches = os.access(server_bench, os.X_OK)
     server = None
     endpoint = args.endpoint
     if endpoint is None:
@@ -106,8 +118,10 @@ def main():
             for k in ks:
                 cpp, python = [], []
                 for _ in range(args.rounds):
-                    cpp.append(cpp_rate(step_rate, endpoint, k, args.world_steps,
-                                        args.warmup, args.seed, encoding, batches))
+                    cpp.append(cpp_batch_rate(server_bench, k, wire[encoding], args.cpp_seconds)
+                               if batches else
+                               cpp_lockstep_rate(step_rate, endpoint, args.world_steps,
+                                                 args.warmup, args.seed))
                     python.append(python_rate(endpoint, k, args.world_steps, args.warmup,
                                               args.seed, wire[encoding]))
                 rows.append((encoding, k, cpp, python))
@@ -117,7 +131,7 @@ def main():
     print("endpoint %s, %d world-steps x %d rounds (median), server batches: %s; C++ side: %s"
           % (endpoint, args.world_steps, args.rounds,
              "up to %d items" % native if native else "no (one request per world)",
-             "pong-step-rate --batch K" if batches
+             "server_bench BM_RunBatchTcpLoopback (its own server thread)" if batches
              else "pong-step-rate lock-step (K = 1 only: this build has no C++ batch bench)"))
     print("%-9s %4s %13s %13s %14s %7s" % ("encoding", "K", "cpp w-st/s", "python w-st/s",
                                              "py CPU us/w-st", "py/cpp"))
