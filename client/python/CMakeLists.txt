@@ -5,7 +5,7 @@
 set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Debian's Python (python3-zmq, python3-protobuf, python3-numpy, python3-pytest)")
 set(P2P_PYTHON_SOURCES __init__.py client.py env.py errors.py frames.py server_process.py
-                       spaces.py)
+                       spaces.py vector_env.py)
 set(P2P_PYTHON_OUT ${PROJECT_BINARY_DIR}/python/pong_client)
 set(P2P_PYTHON_COPIES)
 foreach(source IN LISTS P2P_PYTHON_SOURCES)
@@ -30,3 +30,12 @@ add_custom_target(python_step_rate
   DEPENDS pong_client_python pong-server pong-step-rate
   USES_TERMINAL
   COMMENT "Python vs C++ client step rate")
+
+# `cmake --build <build> --target python_vector_rate`: PongVectorEnv's world-steps/s against
+# the C++ client's at the same K (bench/vector_rate.py), with the ratio.
+add_custom_target(python_vector_rate
+  COMMAND ${P2P_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench/vector_rate.py
+          --build ${PROJECT_BINARY_DIR}
+  DEPENDS pong_client_python pong-server pong-step-rate
+  USES_TERMINAL
+  COMMENT "PongVectorEnv vs C++ client world-steps/s")
