@@ -14,6 +14,8 @@ endif()
 
 option(P2P_WERROR "Treat compiler warnings as errors" ON)
 option(P2P_BUILD_TESTS "Build the tests and benchmarks" ON)
+# PONG_SANITIZE (e.g. address,undefined) and PONG_FUZZ (the libFuzzer targets of tests/fuzz).
+include(cmake/PongSanitize.cmake)
 
 # Warnings apply to our targets only (generated protobuf code gets its own, milder set).
 add_library(p2p_warnings INTERFACE)
@@ -50,4 +52,8 @@ if(P2P_BUILD_TESTS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
   include(cmake/PongDeployTests.cmake)
+endif()
+
+if(PONG_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

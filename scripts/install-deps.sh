@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the project builds, tests and plots with, and those the
 # deployment tests use: dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks
-# the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh).
+# the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), and clang-14
+# with libclang-rt-14-dev (the sanitizer and libFuzzer build of scripts/sanitize.sh).
 set -euo pipefail
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
-  build-essential cmake pkg-config clang-format \
+  build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev \
   libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libboost-math-dev \

@@ -3,16 +3,23 @@
 #include <atomic>
 #include <cstddef>
 
-// Every heap allocation of the test binary goes through malloc, calloc or realloc: operator
-// new (libstdc++) and Eigen's aligned allocator call malloc. Counting these three, interposed
-// over glibc's (which exports the real ones as __libc_*), sees every allocation of a step,
-// whoever makes it.
+// Under AddressSanitizer, whose allocator serves every malloc, calloc, realloc and operator new,
+// the counter installs the sanitizer's malloc hook, which sees each of them. Otherwise it
+// interposes glibc's malloc, calloc and realloc (which exports the real ones as __libc_*):
+// operator new (libstdc++) and Eigen's aligned allocator call malloc, so these three see every
+// allocation of a step, whoever makes it.
 
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-}
+#if defined(__SANITIZE_ADDRESS__)
+#define P2P_ALLOCATION_HOOKS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define P2P_ALLOCATION_HOOKS 1
+#endif
+#endif
+
+#ifdef P2P_ALLOCATION_HOOKS
+#include <sanitizer/allocator_interface.h>
+#endif
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -22,6 +29,24 @@ void Count() {
   if (g_counting.load(std::memory_order_relaxed)) ++g_allocations;
 }
 }  // namespace
+
+#ifdef P2P_ALLOCATION_HOOKS
+
+namespace {
+void OnMalloc(const volatile void*, std::size_t) { Count(); }
+void OnFree(const volatile void*) {}
+// Installs the hooks before main, once.
+[[maybe_unused]] const bool g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(OnMalloc, OnFree) != 0;
+}  // namespace
+
+#else
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+}
 
 extern "C" {
 void* malloc(std::size_t size) noexcept {
@@ -37,6 +62,8 @@ void* realloc(void* p, std::size_t size) noexcept {
   return __libc_realloc(p, size);
 }
 }
+
+#endif
 
 namespace bootstrap::testing {
 

@@ -3,7 +3,7 @@
 // Counts the heap allocations (malloc, calloc and realloc, which operator new and Eigen's
 // allocator use) made while an AllocationCounter is alive, for tests that check per-step paths
 // allocate nothing. Linking allocation_counter.cc interposes those functions in the test
-// binary (glibc). One counter at a time.
+// binary (glibc), or hooks the sanitizer's allocator under ASan. One counter at a time.
 
 #include <cstdint>
 
