@@ -1,0 +1,20 @@
+# libFuzzer targets (-DPONG_FUZZ=ON, cmake/PongSanitize.cmake), each with its seed corpus in
+# corpus/<target without _fuzzer>; scripts/sanitize.sh runs each for a fixed time. Run one:
+#   build-asan/tests/fuzz/world_service_fuzzer -max_total_time=60 NEW_DIR tests/fuzz/corpus/world_service
+function(pong_fuzz_target name)
+  add_executable(${name} ${name}.cc)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE ${ARGN} p2p::warnings)
+endfunction()
+
+pong_fuzz_target(world_service_fuzzer pong::server pong::client)
+pong_fuzz_target(client_reply_fuzzer pong::client)
+pong_fuzz_target(perception_fuzzer bootstrap::perception)
+
+# Records the seed corpus from a session with the real pong-server (corpus_recorder.cc).
+if(TARGET pong::test_support)
+  add_executable(fuzz-corpus-recorder corpus_recorder.cc)
+  target_link_libraries(fuzz-corpus-recorder PRIVATE pong::client pong::test_support
+                        p2p::warnings)
+endif()

@@ -1,0 +1,108 @@
+// Fuzzes WorldService::HandleBytes, the server's whole request path without sockets: every
+// request kind the proto has (batches and every frame encoding included) reaches it through
+// the parser. An input is a session (records.h): each record is handed to one fresh service
+// as a request, in order, on a clock that advances 20 ms per request, with real-time worlds
+// ticked, idle worlds reaped and a subscriber on every stream topic, as the transport drives
+// it. The limits are small so that sessions stay fast and reach them.
+//
+// Besides "never crashes", every reply must hold what a client relies on: a result is set, the
+// request's id is echoed when the request parses, the reply serializes, and every frame the
+// service sends (replies, batch results, streamed frames) decodes in the C++ client at its
+// stated size.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <google/protobuf/stubs/logging.h>
+
+#include "client/frame_decoding.h"
+#include "common/check.h"
+#include "pong/v1/pong.pb.h"
+#include "server/world_service.h"
+#include "tests/fuzz/records.h"
+
+namespace {
+
+using pong::server::Clock;
+
+void CheckFrameDecodes(const pong::v1::Frame& frame) {
+  p2p::BitFrame decoded;
+  P2P_CHECK(pong::client::DecodeFrame(frame, decoded).ok());
+  P2P_CHECK(decoded.width() == static_cast<int>(frame.width()) &&
+            decoded.height() == static_cast<int>(frame.height()));
+}
+
+// Serializes every streamed frame and checks that it decodes.
+class CheckingSink final : public pong::server::StreamSink {
+ public:
+  bool Wants(std::string_view topic) override {
+    P2P_CHECK(topic.starts_with("world/"));
+    return true;
+  }
+  void Publish(std::string_view topic, const pong::v1::StreamFrame& frame) override {
+    P2P_CHECK(topic.starts_with("world/"));
+    P2P_CHECK(frame.SerializeToString(&bytes_));
+    CheckFrameDecodes(frame.observation().frame());
+  }
+
+ private:
+  std::string bytes_;
+};
+
+void CheckReply(std::span<const uint8_t> request_bytes, const pong::v1::Response& response,
+                std::string& scratch) {
+  P2P_CHECK(response.result_case() != pong::v1::Response::RESULT_NOT_SET);
+  pong::v1::Request request;
+  if (request.ParseFromArray(request_bytes.data(), static_cast<int>(request_bytes.size()))) {
+    P2P_CHECK(response.request_id() == request.request_id());
+  }
+  P2P_CHECK(response.SerializeToString(&scratch));
+  if (response.has_observation()) CheckFrameDecodes(response.observation().frame());
+  if (response.has_ground_truth()) CheckFrameDecodes(response.ground_truth().background());
+  for (const pong::v1::BatchResult& result : response.batch().results()) {
+    if (result.has_observation()) CheckFrameDecodes(result.observation().frame());
+  }
+}
+
+pong::server::ServiceOptions FuzzOptions() {
+  pong::server::ServiceOptions options;
+  options.max_message_bytes = 4096;
+  options.idle_timeout = std::chrono::seconds(2);
+  options.max_worlds = 8;
+  options.max_pipelined_requests = 16;
+  options.max_frame_pixels = 128 * 128;
+  options.max_world_memory_bytes = 256 * 1024;
+  options.ground_truth = true;
+  return options;
+}
+
+}  // namespace
+
+// libprotobuf logs every string field that is not UTF-8 to stderr; the fuzzer makes many.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  CheckingSink sink;
+  pong::server::WorldService service(FuzzOptions(), &sink);
+  Clock::time_point now = Clock::time_point() + std::chrono::hours(1);
+  pong::v1::Response response;
+  std::string scratch;
+  pong::fuzz::RecordReader records(std::span(data, size));
+  std::span<const uint8_t> request;
+  while (records.Next(request)) {
+    service.HandleBytes(request.data(), request.size(), now, response);
+    CheckReply(request, response, scratch);
+    P2P_CHECK(service.open_worlds() <= service.options().max_worlds);
+    now += std::chrono::milliseconds(20);
+    service.Tick(now);
+    service.ReapIdle(now);
+  }
+  return 0;
+}
