@@ -5,8 +5,9 @@
 #   a test that triggers undefined behaviour fails instead of printing a warning.
 # PONG_FUZZ: builds the libFuzzer targets of tests/fuzz (Clang only). Every target of the tree
 #   is then compiled with libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link) so
-#   that the fuzzers see the coverage of the libraries they exercise, and the sanitizers default
-#   to address,undefined.
+#   that the fuzzers see the coverage of the libraries they exercise (it doubles the cost of the
+#   sanitized code, so scripts/sanitize.sh runs the tests in a tree without it), and the
+#   sanitizers default to address,undefined.
 set(PONG_SANITIZE "" CACHE STRING "Sanitizers for every target (-fsanitize= list, e.g. address,undefined)")
 option(PONG_FUZZ "Build the libFuzzer targets of tests/fuzz (Clang only)" OFF)
 

@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
-# The sanitizer and fuzzing stage (CI runs it after the tests): one Clang build of the whole
-# tree with AddressSanitizer and UndefinedBehaviorSanitizer (any error aborts) and libFuzzer's
-# coverage instrumentation, in ./build-asan; every ctest test there (the exclusions below say
-# why each cannot run under ASan); then each libFuzzer target of tests/fuzz for a fixed time
-# over its seed corpus (tests/fuzz/corpus; new inputs go to build-asan/fuzz-corpus).
+# The sanitizer and fuzzing stage (CI runs it after the tests): a Clang build of the whole tree
+# with AddressSanitizer and UndefinedBehaviorSanitizer (any error aborts) in ./build-asan and
+# every ctest test there (the exclusions below say why each cannot run under ASan); then the
+# libFuzzer targets of tests/fuzz in ./build-fuzz, each run for a fixed time over its seed
+# corpus (tests/fuzz/corpus; new inputs go to build-fuzz/fuzz-corpus).
 #
-# Environment: FUZZ_SECONDS per target (default 30), JOBS (default nproc). The build's output
-# goes to build-asan/build.log (its last lines are printed on failure).
+# Two trees, because libFuzzer's coverage instrumentation (PONG_FUZZ) is on every target of its
+# tree and doubles the cost of the sanitized code (a world's step and render: 2.75x the release
+# build's CPU time under ASan+UBSan, 5.75x with the fuzzer's instrumentation too), while the
+# fuzz targets need only the libraries they exercise.
+#
+# Environment: FUZZ_SECONDS per target (default 30), JOBS (default nproc). Each build's output
+# goes to its build.log (its last lines are printed on failure).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 JOBS="${JOBS:-$(nproc)}"
 FUZZ_SECONDS="${FUZZ_SECONDS:-30}"
 DIR=build-asan
-LOG=$DIR/build.log
+FUZZ_DIR=build-fuzz
 
 # Tests that cannot run under ASan, as one ctest -E regular expression. (The tests that count
 # heap allocations run: under ASan their counter hooks the sanitizer's allocator instead of
@@ -26,16 +31,27 @@ EXCLUDE='^(downstream_package|debian_packages)$'
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 
-echo "== ASan+UBSan build with libFuzzer instrumentation (clang-14, $DIR) =="
-mkdir -p "$DIR"
+# build DIR OPTION... -- TARGET...: configures DIR with clang-14 at -O1 and the options, builds
+# the targets (all when none), output to DIR/build.log.
+build() {
+  local dir="$1" log="$1/build.log" options=() targets=()
+  shift
+  while [ "$#" -gt 0 ] && [ "$1" != "--" ]; do options+=("$1"); shift; done
+  [ "$#" -gt 0 ] && shift
+  for target in "$@"; do targets+=(--target "$target"); done
+  mkdir -p "$dir"
+  if ! { cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
+           -DCMAKE_CXX_COMPILER=clang++-14 "${options[@]}" &&
+         cmake --build "$dir" -j"$JOBS" "${targets[@]}"; } >"$log" 2>&1; then
+    echo "build of $dir failed; the last lines of $log:"
+    tail -n 40 "$log"
+    exit 1
+  fi
+}
+
+echo "== ASan+UBSan build of the whole tree (clang-14, $DIR) =="
 start=$SECONDS
-if ! { cmake -S . -B "$DIR" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
-         -DCMAKE_CXX_COMPILER=clang++-14 -DPONG_SANITIZE=address,undefined -DPONG_FUZZ=ON &&
-       cmake --build "$DIR" -j"$JOBS"; } >"$LOG" 2>&1; then
-  echo "sanitizer build failed; the last lines of $LOG:"
-  tail -n 40 "$LOG"
-  exit 1
-fi
+build "$DIR" -DPONG_SANITIZE=address,undefined
 echo "built in $((SECONDS - start)) s"
 
 echo "== Every test under ASan+UBSan (ctest in $DIR) =="
@@ -46,26 +62,31 @@ export UBSAN_OPTIONS="print_stacktrace=1"
 ctest --test-dir "$DIR" --output-on-failure -j"$JOBS" --timeout 900 -E "$EXCLUDE"
 echo "tests ran in $((SECONDS - start)) s"
 
+targets=(world_service client_reply perception)
+echo "== libFuzzer targets (clang-14, $FUZZ_DIR) =="
+start=$SECONDS
+build "$FUZZ_DIR" -DPONG_FUZZ=ON -DP2P_BUILD_TESTS=OFF -- "${targets[@]/%/_fuzzer}"
+echo "built in $((SECONDS - start)) s"
+
 echo "== Fuzzing: each target for ${FUZZ_SECONDS} s, side by side =="
 start=$SECONDS
-targets=(world_service client_reply perception)
 pids=()
 for target in "${targets[@]}"; do
-  mkdir -p "$DIR/fuzz-corpus/$target"
-  "$DIR/tests/fuzz/${target}_fuzzer" -max_total_time="$FUZZ_SECONDS" -print_final_stats=1 \
-    -artifact_prefix="$DIR/fuzz-corpus/$target-" "$DIR/fuzz-corpus/$target" \
-    "tests/fuzz/corpus/$target" >"$DIR/fuzz-corpus/$target.log" 2>&1 &
+  mkdir -p "$FUZZ_DIR/fuzz-corpus/$target"
+  "$FUZZ_DIR/tests/fuzz/${target}_fuzzer" -max_total_time="$FUZZ_SECONDS" -print_final_stats=1 \
+    -artifact_prefix="$FUZZ_DIR/fuzz-corpus/$target-" "$FUZZ_DIR/fuzz-corpus/$target" \
+    "tests/fuzz/corpus/$target" >"$FUZZ_DIR/fuzz-corpus/$target.log" 2>&1 &
   pids+=($!)
 done
 status=0
 for i in "${!targets[@]}"; do
   target=${targets[$i]}
-  log=$DIR/fuzz-corpus/$target.log
+  log=$FUZZ_DIR/fuzz-corpus/$target.log
   if wait "${pids[$i]}"; then
     echo "ok: ${target}_fuzzer, $(grep -m1 -oE 'number_of_executed_units: *[0-9]+' "$log" |
       grep -oE '[0-9]+$') inputs"
   else
-    echo "FAIL: ${target}_fuzzer (the input that failed is $DIR/fuzz-corpus/$target-*); $log ends:"
+    echo "FAIL: ${target}_fuzzer (the input that failed is $FUZZ_DIR/fuzz-corpus/$target-*); $log ends:"
     tail -n 60 "$log"
     status=1
   fi
