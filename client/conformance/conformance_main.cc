@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-worlds", options.max_worlds,
                  "The server's open-world limit, if known: check that one more is refused")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--only", options.only,
+                 "Run only the checks whose name starts with one of these, after the "
+                 "handshake (--only handshake.version_1: a health probe that opens no world)");
   CLI11_PARSE(app, argc, argv);
   if (!stream.empty()) options.stream_endpoint = stream;
 

@@ -893,6 +893,14 @@ constexpr Check kChecks[] = {
     {"limits.max_worlds", WorldLimit},
 };
 
+// Whether `options.only` selects the check called `name`; the first check, the handshake, always
+// runs.
+bool Selected(const ConformanceOptions& options, std::string_view name) {
+  return options.only.empty() || name == kChecks[0].name ||
+         std::any_of(options.only.begin(), options.only.end(),
+                     [&](const std::string& prefix) { return name.starts_with(prefix); });
+}
+
 }  // namespace
 
 std::vector<CheckResult> RunConformance(const ConformanceOptions& options,
@@ -900,6 +908,7 @@ std::vector<CheckResult> RunConformance(const ConformanceOptions& options,
   std::vector<CheckResult> results;
   Session session(options);
   for (const auto& check : kChecks) {
+    if (!Selected(options, check.name)) continue;
     CheckResult result;
     result.name = check.name;
     try {

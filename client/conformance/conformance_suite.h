@@ -1,8 +1,8 @@
 #pragma once
 
 // The pong.v1 conformance suite: the protocol's behaviours (proto/pong/v1/pong.proto,
-// docs/protocol.md and docs/world.md) checked against any server at an endpoint, so that an alternate server
-// implementation can show it speaks the protocol. It talks raw ZeroMQ + protobuf
+// docs/protocol.md and docs/world.md) checked against any server at an endpoint, so that an
+// alternate server implementation can show it speaks the protocol. It talks raw ZeroMQ + protobuf
 // (WireConnection), never through the project's client library.
 //
 // Checks run in a fixed order; each creates and closes its own worlds. A check that needs a
@@ -23,6 +23,10 @@ struct ConformanceOptions {
   // The server's limit on open worlds, when known (e.g. pong-server --max-worlds N): the suite
   // then checks that one world more is refused with RESOURCE_EXHAUSTED. Unset = skip.
   std::optional<int> max_worlds;
+  // Runs only the checks whose name starts with one of these, after handshake.version_1 (the
+  // handshake the other checks rely on), which always runs: {"handshake.version_1"} is a
+  // health probe that opens no world. Empty = every check.
+  std::vector<std::string> only;
 };
 
 // The outcome of one check.
@@ -33,7 +37,7 @@ struct CheckResult {
   std::string detail;    // why it failed or was skipped; empty when it passed
 };
 
-// Runs every check against the server in `options`, calling `report` after each (for live
+// Runs every selected check against the server in `options`, calling `report` after each (for live
 // output), and returns all results. Never throws: transport errors fail the check at hand.
 std::vector<CheckResult> RunConformance(const ConformanceOptions& options,
                                         const std::function<void(const CheckResult&)>& report);
