@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the project builds, tests and plots with, and those the
 # deployment tests use: dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks
-# the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh).
+# the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), podman,
+# podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the compose
+# network) for the container test (docker/test.sh).
 set -euo pipefail
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
@@ -14,4 +16,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   nlohmann-json3-dev libboost-math-dev \
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
   gnuplot-nox \
-  dpkg-dev systemd slurm-wlm munge >/dev/null
+  dpkg-dev systemd slurm-wlm munge \
+  podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname >/dev/null
