@@ -20,14 +20,8 @@ RUN apt-get update -qq \
       libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libboost-math-dev >/dev/null \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
-COPY CMakeLists.txt ./
-COPY cmake cmake
-COPY proto proto
-COPY common common
-COPY server server
-COPY client client
-COPY agent agent
-COPY deploy deploy
+# The whole source tree but the build outputs (.dockerignore).
+COPY . .
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DP2P_BUILD_TESTS=OFF >/dev/null \
  && cmake --build /build -j"$(nproc)" \
  && cpack --config /build/CPackConfig.cmake -B /debs >/dev/null
