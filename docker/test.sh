@@ -155,7 +155,7 @@ podman run --rm --network "$network" --entrypoint pong-conformance localhost/pon
 tail -n 1 "$work/errors.log"
 
 step "an agent that cannot reach the server"
-podman stop --time 5 "${project}_server_1" >/dev/null
+podman stop --time 5 "${project}_server_1" >/dev/null 2>&1
 set +e
 timeout 60 podman run --rm --network "$network" localhost/pong-agent \
   train --server tcp://server:5555 --episodes 1 >"$work/unreachable.log" 2>&1
