@@ -11,7 +11,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config clang-format \
   libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
-  nlohmann-json3-dev libboost-math-dev \
+  nlohmann-json3-dev libboost-math-dev libboost-context-dev \
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
   gnuplot-nox \
   dpkg-dev systemd slurm-wlm munge >/dev/null

@@ -1,9 +1,9 @@
 // bootstrap-agent experiment fig5|fig6-loi|fig6-tiles and bootstrap-agent merge: the paper's
-// evaluation (docs/experiments.md) over runtime::RunTrial, one client per worker thread, the
-// workers spread over the --server endpoints (worker w uses server w mod n; none = the
-// embedded server). The scheduling, seeding and persistence are in agent/experiment, the
-// statistics and plots in agent/analysis; this file only wires them to the command line and
-// the servers.
+// evaluation (docs/experiments.md) over runtime::RunTrial, one client per worker thread running
+// --batch trials interleaved on it (runtime::InterleavedTrialWorker), the workers spread over
+// the --server endpoints (worker w uses server w mod n; none = the embedded server). The
+// scheduling, seeding and persistence are in agent/experiment, the statistics and plots in
+// agent/analysis; this file only wires them to the command line and the servers.
 
 #include <algorithm>
 #include <memory>
@@ -18,6 +18,7 @@
 #include "agent/learning/derived_variables.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
+#include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
 #include "common/rng.h"
 
@@ -33,6 +34,7 @@ struct ExperimentOptions {
   int episodes = 0;  // 0 = the paper's
   uint64_t seed = 1;
   int jobs = 0;  // 0 = one per core
+  int batch = runtime::InterleaveOptions{}.trials;
   std::string out;
   std::string shard = "0/1";
   std::vector<std::string> variables;
@@ -148,25 +150,24 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   run.progress = !opts.no_progress;
   run.plots = !opts.no_plots;
   const ServerPool& servers = *pool;
+  runtime::InterleaveOptions interleave;
+  interleave.trials = opts.batch;
   const experiment::WorkerFactory workers =
-      [&servers](int w) -> p2p::Result<experiment::TrialFunction> {
+      [&servers, interleave](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
     const size_t server = static_cast<size_t>(w) % servers.size();
     auto client = servers.Connect(server, fmt::format("bootstrap-agent experiment worker {}", w));
     if (!client.ok()) return client.status();
-    auto shared = std::make_shared<pong::client::Client>(std::move(client).value());
-    return experiment::TrialFunction(
-        [shared](const runtime::TrialSpec& spec, const runtime::EpisodeCallback& on_episode) {
-          return runtime::RunTrial(*shared, spec, on_episode);
-        });
+    return std::unique_ptr<runtime::TrialWorker>(
+        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
   };
   const fs::path out = opts.out.empty()
                            ? fs::path("results") / experiment::ExperimentKindName(*kind)
                            : fs::path(opts.out);
   fmt::print(
       "{} on {} server(s), {} trials x {} episodes of {} agent(s), seed {}, shard {}, "
-      "{} job(s) -> {}\n",
+      "{} job(s) x {} interleaved trial(s) -> {}\n",
       experiment::ExperimentKindName(*kind), servers.size(), config.trials, config.episodes,
-      config.arms.size(), config.seed, config.shard.ToString(), run.jobs, out.string());
+      config.arms.size(), config.seed, config.shard.ToString(), run.jobs, opts.batch, out.string());
   std::fflush(stdout);
   auto report = experiment::RunExperiment(config, out, workers, run);
   if (!report.ok()) return Fail(report.status());
@@ -217,8 +218,15 @@ void AddExperimentCommand(CLI::App& app) {
                   "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "
                   "agent seed DeriveSeed(seed, \"agent\", k)")
       ->capture_default_str();
-  cmd->add_option("--jobs,-j", opts->jobs, "Trials run at once (default: one per core)")
+  cmd->add_option("--jobs,-j", opts->jobs,
+                  "Worker threads, each with its own connection (default: one per core)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--batch", opts->batch,
+                  "Trials each job interleaves on its connection: their Reset/Step calls go to "
+                  "the server together, one batch per tick (1 = lock-step, one trial at a "
+                  "time). Results do not depend on it")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--out", opts->out, "Output directory (default: results/<experiment>)");
   cmd->add_option("--shard", opts->shard,
                   "Run only shard i of n (trials k with k mod n = i), e.g. 0/2 and 1/2 on two "

@@ -232,21 +232,19 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
   };
   std::atomic<int> run_count{0};
   const auto work = [&](int worker) {
-    auto trial_fn = make_worker(worker);
-    if (!trial_fn.ok()) {
-      fail(0, trial_fn.status());
+    auto trial_worker = make_worker(worker);
+    if (!trial_worker.ok()) {
+      fail(0, trial_worker.status());
       return;
     }
     const runtime::EpisodeCallback on_episode = [&](const EpisodeRecord& r,
                                                     const learning::RefinementReport*) {
       progress.AddSteps(r.steps);
     };
-    while (!stop) {
-      const size_t index = next++;
-      if (index >= pending.size()) return;
+    // Persists one finished unit, or stops the run at its error.
+    const auto finish = [&](size_t index, p2p::Result<runtime::TrialResult> result) {
       const Unit& u = pending[index];
       const Arm& arm = config.arms[static_cast<size_t>(u.arm)];
-      auto result = (*trial_fn)(MakeTrialSpec(config, arm, u.trial), on_episode);
       if (!result.ok()) {
         fail(index,
              p2p::Status(result.status().code(), fmt::format("trial {} of agent '{}': {}", u.trial,
@@ -269,7 +267,19 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       }
       ++run_count;
       progress.TrialDone();
-    }
+    };
+    const runtime::NextTrial next_trial = [&]() -> std::optional<runtime::TrialTask> {
+      if (stop) return std::nullopt;
+      const size_t index = next++;
+      if (index >= pending.size()) return std::nullopt;
+      const Unit& u = pending[index];
+      return runtime::TrialTask{
+          MakeTrialSpec(config, config.arms[static_cast<size_t>(u.arm)], u.trial),
+          [&finish, index](p2p::Result<runtime::TrialResult> result) {
+            finish(index, std::move(result));
+          }};
+    };
+    (*trial_worker)->Run(next_trial, on_episode);
   };
   const int jobs = std::min<int>(options.jobs, std::max<int>(1, static_cast<int>(pending.size())));
   if (!pending.empty()) {

@@ -16,34 +16,34 @@
 // Because the final files are always rebuilt from the unit files, a killed and restarted run
 // ends with exactly the summary.json of an uninterrupted one, whatever --jobs.
 //
-// The trial runner is injected: the CLI wires runtime::RunTrial over a client per worker;
-// tests inject deterministic fakes.
+// The trial runner is injected: the CLI wires a runtime::InterleavedTrialWorker (K trials
+// interleaved on one client) per worker thread; tests inject deterministic fakes.
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "agent/experiment/experiment_config.h"
 #include "agent/runtime/trial.h"
+#include "agent/runtime/trial_worker.h"
 #include "common/status.h"
 
 namespace bootstrap::experiment {
 
-// Runs one trial (the signature of runtime::RunTrial without the client): spec.episodes
-// records numbered 1..spec.episodes. Must be a pure function of the spec for the results to be
-// reproducible.
-using TrialFunction = std::function<p2p::Result<runtime::TrialResult>(
-    const runtime::TrialSpec& spec, const runtime::EpisodeCallback& on_episode)>;
+using runtime::TrialFunction;
 
-// Builds worker `worker`'s trial function (0 <= worker < jobs), e.g. around its own client.
-// Called once per worker, on that worker's thread.
-using WorkerFactory = std::function<p2p::Result<TrialFunction>(int worker)>;
+// Builds worker `worker`'s trial runner (0 <= worker < jobs): e.g. an
+// runtime::InterleavedTrialWorker around its own client, or runtime::MakeSequentialWorker over
+// a test's fake TrialFunction. Called once per worker, on that worker's thread. The trials
+// must be pure functions of their specs for the results to be reproducible.
+using WorkerFactory = std::function<p2p::Result<std::unique_ptr<runtime::TrialWorker>>(int worker)>;
 
 struct RunOptions {
-  int jobs = 1;          // trials run at once, >= 1
+  int jobs = 1;          // worker threads, >= 1
   bool progress = true;  // the progress bar on stderr
   bool plots = true;     // draw the PNGs with gnuplot at the end
 };

@@ -107,6 +107,12 @@ std::string AgentKindName(AgentKind kind) {
 
 p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec& spec,
                                   const EpisodeCallback& on_episode) {
+  LockStepChannel steps(client);
+  return RunTrial(client, steps, spec, on_episode);
+}
+
+p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& steps,
+                                  const TrialSpec& spec, const EpisodeCallback& on_episode) {
   if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
   if (auto s = spec.refinement.Validate(); !s.ok()) return s;
   const bool qualitative_kind = spec.kind != AgentKind::kRandom &&
@@ -120,7 +126,7 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec&
   if (!world.ok()) return world.status();
   const WorldGuard guard(client, world->world_id());
 
-  ClientWorld pixels(client, world->world_id());
+  ClientWorld pixels(steps, world->world_id());
 
   std::unique_ptr<Perceiver> perceiver;
   if (spec.kind != AgentKind::kRandom) {

@@ -14,6 +14,7 @@
 #include "agent/learning/refinement.h"
 #include "agent/learning/variable.h"
 #include "agent/perception/perception_config.h"
+#include "agent/runtime/step_channel.h"
 #include "client/client.h"
 #include "common/status.h"
 
@@ -89,6 +90,11 @@ using EpisodeCallback =
 // is allocated.
 p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec& spec,
                                   const EpisodeCallback& on_episode = {});
+// The same with the world created and closed on `client` but every Reset and Step sent
+// through `steps` (e.g. a fiber's channel that batches them with other trials' calls,
+// interleaved_trial_worker.h). The result is the same whatever the channel.
+p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& steps,
+                                  const TrialSpec& spec, const EpisodeCallback& on_episode = {});
 
 // Parses a command-line agent name ("random", "full", "loi", ...) to an AgentKind.
 p2p::Result<AgentKind> ParseAgentKind(const std::string& name);

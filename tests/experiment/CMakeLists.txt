@@ -1,9 +1,12 @@
 # tests/experiment: scheduling, persistence, resumption, sharding and plots of
-# bootstrap::experiment over deterministic fake trial functions, and one small end-to-end run
-# of the real trial runner over an embedded pong-server.
+# bootstrap::experiment over deterministic fake trial functions; small end-to-end runs of the
+# real interleaved trial workers over an embedded pong-server and a real pong-server process
+# (the same results whatever the trials per connection, jobs and transport).
 add_executable(experiment_test
   experiment_runner_test.cc
-  experiment_end_to_end_test.cc)
+  experiment_end_to_end_test.cc
+  interleaved_experiment_test.cc)
 target_link_libraries(experiment_test PRIVATE bootstrap::experiment bootstrap::runtime
-                      bootstrap::server_pool GTest::gtest_main p2p::warnings)
-gtest_discover_tests(experiment_test)
+                      bootstrap::server_pool pong::test_support GTest::gtest_main fmt::fmt
+                      p2p::warnings)
+gtest_discover_tests(experiment_test PROPERTIES TIMEOUT 300)

@@ -1,6 +1,6 @@
-// The experiment library over the real trial runner (runtime::RunTrial) and a real pong-server
-// embedded in the test process (cli::ServerPool, inproc): a small fig5 run gives the same
-// results whatever --jobs and when split into shards and merged.
+// The experiment library over the real trial runner (runtime::InterleavedTrialWorker) and a
+// real pong-server embedded in the test process (cli::ServerPool, inproc): a small fig5 run
+// gives the same results whatever --jobs and when split into shards and merged.
 
 #include <filesystem>
 #include <fstream>
@@ -13,7 +13,7 @@
 
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
-#include "agent/runtime/trial.h"
+#include "agent/runtime/interleaved_trial_worker.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -27,15 +27,15 @@ std::string Slurp(const fs::path& path) {
   return s.str();
 }
 
-WorkerFactory RealWorkers(const cli::ServerPool& pool) {
-  return [&pool](int w) -> p2p::Result<TrialFunction> {
+// Each worker interleaves `batch` trials on its own client of server 0 of `pool`.
+WorkerFactory RealWorkers(const cli::ServerPool& pool, int batch = 1) {
+  return [&pool, batch](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
     auto client = pool.Connect(0, fmt::format("experiment_test worker {}", w));
     if (!client.ok()) return client.status();
-    auto shared = std::make_shared<pong::client::Client>(std::move(client).value());
-    return TrialFunction(
-        [shared](const runtime::TrialSpec& spec, const runtime::EpisodeCallback& cb) {
-          return runtime::RunTrial(*shared, spec, cb);
-        });
+    runtime::InterleaveOptions interleave;
+    interleave.trials = batch;
+    return std::unique_ptr<runtime::TrialWorker>(
+        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
   };
 }
 

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -25,6 +26,7 @@ namespace fs = std::filesystem;
 using runtime::AgentKind;
 using runtime::TrialResult;
 using runtime::TrialSpec;
+using WorkerResult = p2p::Result<std::unique_ptr<runtime::TrialWorker>>;
 
 // Variables from their text, as the command line reads them.
 std::vector<learning::Variable> Variables(const std::vector<std::string>& texts) {
@@ -72,7 +74,7 @@ p2p::Result<TrialResult> FakeTrial(const TrialSpec& spec,
 }
 
 WorkerFactory FakeWorkers() {
-  return [](int) -> p2p::Result<TrialFunction> { return TrialFunction(FakeTrial); };
+  return [](int) -> WorkerResult { return runtime::MakeSequentialWorker(FakeTrial); };
 }
 
 ExperimentConfig SmallFig5(int trials = 6, int episodes = 12) {
@@ -208,8 +210,8 @@ TEST_F(Runner, FailedRunResumesToTheSameResult) {
 
   // A server that goes away after 10 trials.
   std::atomic<int> calls{0};
-  const WorkerFactory flaky = [&](int) -> p2p::Result<TrialFunction> {
-    return TrialFunction(
+  const WorkerFactory flaky = [&](int) -> WorkerResult {
+    return runtime::MakeSequentialWorker(
         [&](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           if (calls++ >= 10) return p2p::Unavailable("server unavailable at tcp://x");
           return FakeTrial(spec, cb);
@@ -249,11 +251,12 @@ TEST_F(Runner, KilledRunResumesToTheSameResult) {
     // Six trials finish, then every worker hangs inside a trial until it is killed, so the
     // kill always lands mid-run, however loaded the machine.
     std::atomic<int> calls{0};
-    const WorkerFactory hang = [&calls](int) -> p2p::Result<TrialFunction> {
-      return TrialFunction([&calls](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
-        if (calls++ >= 6) std::this_thread::sleep_for(std::chrono::minutes(5));
-        return FakeTrial(spec, cb);
-      });
+    const WorkerFactory hang = [&calls](int) -> WorkerResult {
+      return runtime::MakeSequentialWorker(
+          [&calls](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
+            if (calls++ >= 6) std::this_thread::sleep_for(std::chrono::minutes(5));
+            return FakeTrial(spec, cb);
+          });
     };
     auto r = RunExperiment(config, dir, hang, Quiet(2));
     ::_exit(r.ok() ? 0 : 1);
@@ -353,8 +356,8 @@ TEST_F(Runner, MergeRefusesOtherExperiments) {
 
 TEST_F(Runner, TrialErrorsNameTheTrial) {
   const ExperimentConfig config = SmallFig5(2, 2);
-  const WorkerFactory bad = [](int) -> p2p::Result<TrialFunction> {
-    return TrialFunction(
+  const WorkerFactory bad = [](int) -> WorkerResult {
+    return runtime::MakeSequentialWorker(
         [](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           if (spec.kind == AgentKind::kLeaveOneOut) return p2p::InvalidArgument("no such variable");
           return FakeTrial(spec, cb);
@@ -369,8 +372,8 @@ TEST_F(Runner, TrialErrorsNameTheTrial) {
 
 TEST_F(Runner, MisnumberedEpisodesAreRefused) {
   const ExperimentConfig config = SmallFig5(2, 3);
-  const WorkerFactory shuffled = [](int) -> p2p::Result<TrialFunction> {
-    return TrialFunction(
+  const WorkerFactory shuffled = [](int) -> WorkerResult {
+    return runtime::MakeSequentialWorker(
         [](const TrialSpec& spec, const runtime::EpisodeCallback& cb) -> p2p::Result<TrialResult> {
           auto result = FakeTrial(spec, cb);
           std::swap(result->episodes.front(), result->episodes.back());
@@ -392,13 +395,14 @@ TEST_F(Runner, Fig6LoiAgentsAreTheVariables) {
   config.episodes = 3;
   std::vector<std::string> seen;
   std::mutex mu;
-  const WorkerFactory record = [&](int) -> p2p::Result<TrialFunction> {
-    return TrialFunction([&](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
-      EXPECT_EQ(spec.kind, AgentKind::kSingleVariable);
-      std::lock_guard lock(mu);
-      seen.push_back(spec.variable ? spec.variable->Name() : "");
-      return FakeTrial(spec, cb);
-    });
+  const WorkerFactory record = [&](int) -> WorkerResult {
+    return runtime::MakeSequentialWorker(
+        [&](const TrialSpec& spec, const runtime::EpisodeCallback& cb) {
+          EXPECT_EQ(spec.kind, AgentKind::kSingleVariable);
+          std::lock_guard lock(mu);
+          seen.push_back(spec.variable ? spec.variable->Name() : "");
+          return FakeTrial(spec, cb);
+        });
   };
   auto r = RunExperiment(config, Dir("run"), record, Quiet());
   ASSERT_TRUE(r.ok()) << r.status().message();

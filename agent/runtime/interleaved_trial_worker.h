@@ -1,0 +1,53 @@
+#pragma once
+
+// InterleavedTrialWorker: runs up to K trials at once on one connection, each trial's code
+// sequential as in RunTrial, and sends all their pending Reset and Step calls together, one
+// tick at a time. Each trial runs on a stackful fiber (Boost.Context) whose StepChannel posts
+// its call and suspends; the worker resumes every runnable fiber until each has posted a call
+// or finished, carries out the tick's calls with one TickExecutor call (tick_executor.h),
+// and resumes the fibers with their outcomes. A trial that finishes frees its place for the
+// next trial at once, within the same tick. This covers every call of a trial: perception's
+// learning period, the learning episodes and refinement's evaluation episodes. CreateWorld
+// and CloseWorld are ordinary calls from inside the fiber.
+//
+// Because each trial only ever sees its own world's observations, in its own order, a trial's
+// result is the same whatever K, the executor, or the other trials it shares ticks with.
+//
+// Fiber stacks are InterleaveOptions::stack_bytes each, followed by a guard page
+// (boost::context::protected_fixedsize_stack), so an overflow faults instead of corrupting
+// memory; they are allocated per trial, never per step. Per tick nothing is allocated once the
+// tick buffers have reached K items. Not thread-safe: one worker per thread.
+
+#include <cstddef>
+#include <memory>
+
+#include "agent/runtime/tick_executor.h"
+#include "agent/runtime/trial_worker.h"
+#include "client/client.h"
+
+namespace bootstrap::runtime {
+
+struct InterleaveOptions {
+  int trials = 16;  // K: trials run at once, >= 1 (1 = lock-step, one trial at a time)
+  // The stack of each trial's fiber, bytes. The deepest trial path (perception's learning
+  // period writing a unit file) uses well under a tenth of it.
+  size_t stack_bytes = 512 * 1024;
+};
+
+class InterleavedTrialWorker final : public TrialWorker {
+ public:
+  // Runs its trials on `client` (owned): worlds are created and closed on it, ticks go
+  // through MakeTickExecutor(client). CHECKs options.trials >= 1.
+  InterleavedTrialWorker(pong::client::Client client, InterleaveOptions options);
+  ~InterleavedTrialWorker() override;
+
+  void Run(const NextTrial& next, const EpisodeCallback& on_episode) override;
+
+ private:
+  struct Slot;
+  pong::client::Client client_;
+  InterleaveOptions options_;
+  std::unique_ptr<TickExecutor> executor_;
+};
+
+}  // namespace bootstrap::runtime

@@ -1,0 +1,51 @@
+#pragma once
+
+// TickExecutor: carries out one tick of an interleaved worker (interleaved_trial_worker.h),
+// the Reset and Step calls its trials posted, one per trial, each on its own world. The
+// outcome of item i goes to *items[i].out and items[i].status, whatever the executor: so a
+// trial sees the same observations whether its tick went as one batch or item by item.
+//
+// ItemByItemExecutor sends each item as its own Reset or Step round trip: it works with
+// every server. Executors borrow the client (it must outlive them), allocate nothing per tick
+// once their buffers have grown to the largest tick, and are not thread-safe.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+
+#include "client/client.h"
+#include "common/status.h"
+
+namespace bootstrap::runtime {
+
+struct TickItem {
+  enum class Kind { kReset, kStep };
+  Kind kind = Kind::kStep;
+  uint64_t world_id = 0;
+  std::optional<uint64_t> seed;                                 // kReset: reseed first
+  pong::client::Action action = pong::client::Action::kSteady;  // kStep
+  pong::client::Observation* out = nullptr;  // the outcome, written when status is ok
+  p2p::Status status;                        // the item's outcome, set by the executor
+};
+
+class TickExecutor {
+ public:
+  virtual ~TickExecutor() = default;
+  // Carries out every item, in order, setting each one's status (and *out when it is ok).
+  virtual void Execute(std::span<TickItem> items) = 0;
+};
+
+class ItemByItemExecutor final : public TickExecutor {
+ public:
+  explicit ItemByItemExecutor(pong::client::Client& client) : client_(client) {}
+  void Execute(std::span<TickItem> items) override;
+
+ private:
+  pong::client::Client& client_;
+};
+
+// The executor for `client`'s server.
+std::unique_ptr<TickExecutor> MakeTickExecutor(pong::client::Client& client);
+
+}  // namespace bootstrap::runtime

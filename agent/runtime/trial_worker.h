@@ -1,0 +1,42 @@
+#pragma once
+
+// TrialWorker: what runs an experiment job's trials. The experiment runner (agent/experiment)
+// hands a worker its trials one at a time through a NextTrial callback; the worker runs them,
+// one after another (SequentialWorker, over any TrialFunction) or several at once on one
+// connection (InterleavedTrialWorker, interleaved_trial_worker.h), and hands each result to
+// its task's `finish` as soon as that trial ends. A worker lives on one thread.
+
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include "agent/runtime/trial.h"
+#include "common/status.h"
+
+namespace bootstrap::runtime {
+
+// One trial to run and where its result goes (called once, on the worker's thread).
+struct TrialTask {
+  TrialSpec spec;
+  std::function<void(p2p::Result<TrialResult> result)> finish;
+};
+
+// The next trial, or nullopt when there are none left (or the run is stopping).
+using NextTrial = std::function<std::optional<TrialTask>()>;
+
+// Runs one trial (RunTrial without the client, or a test's fake).
+using TrialFunction = std::function<p2p::Result<TrialResult>(const TrialSpec& spec,
+                                                             const EpisodeCallback& on_episode)>;
+
+class TrialWorker {
+ public:
+  virtual ~TrialWorker() = default;
+  // Runs trials from `next` until it returns nullopt, then returns once every trial it started
+  // has finished. `on_episode` is called after each learning episode of every trial.
+  virtual void Run(const NextTrial& next, const EpisodeCallback& on_episode) = 0;
+};
+
+// Runs `trial` on each task in turn, one at a time.
+std::unique_ptr<TrialWorker> MakeSequentialWorker(TrialFunction trial);
+
+}  // namespace bootstrap::runtime

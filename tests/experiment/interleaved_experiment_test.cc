@@ -1,0 +1,113 @@
+// Interleaving trials changes nothing but speed: a small fig5 and a small fig6-tiles give
+// byte-identical trials.csv and summary.json with K = 1 (lock-step, one trial at a time) and
+// K = 5 trials per connection, with 1 and 2 jobs, over the embedded server (inproc) and over a
+// real pong-server process (tcp).
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "agent/cli/server_pool.h"
+#include "agent/experiment/experiment_runner.h"
+#include "agent/runtime/interleaved_trial_worker.h"
+#include "tests/support/server_process.h"
+
+namespace bootstrap::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+WorkerFactory Interleaved(const cli::ServerPool& pool, int batch) {
+  return [&pool, batch](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
+    auto client = pool.Connect(0, fmt::format("interleaved_experiment_test worker {}", w));
+    if (!client.ok()) return client.status();
+    runtime::InterleaveOptions interleave;
+    interleave.trials = batch;
+    return std::unique_ptr<runtime::TrialWorker>(
+        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
+  };
+}
+
+class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            fmt::format("interleaved_{}_{}", ExperimentKindName(GetParam()), ::getpid());
+    fs::remove_all(root_);
+    config_ = DefaultConfig(GetParam());
+    // fig5: 8 units; trial 0 of loi and loo refines at episode 4 (9 hits), so refinement's
+    // evaluation episodes run interleaved with the other trials' steps.
+    config_.trials = 2;
+    config_.episodes = 5;
+    config_.seed = 3;
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  // Runs the config with `batch` trials per connection and `jobs` jobs into root/name.
+  fs::path Run(const cli::ServerPool& pool, int batch, int jobs, const std::string& name) {
+    RunOptions options;
+    options.jobs = jobs;
+    options.progress = false;
+    options.plots = false;
+    const fs::path dir = root_ / name;
+    auto report = RunExperiment(config_, dir, Interleaved(pool, batch), options);
+    EXPECT_TRUE(report.ok()) << name << ": " << report.status().message();
+    return dir;
+  }
+
+  void ExpectSame(const fs::path& reference, const fs::path& other) {
+    EXPECT_EQ(Slurp(reference / "trials.csv"), Slurp(other / "trials.csv")) << other;
+    EXPECT_EQ(Slurp(reference / "summary.json"), Slurp(other / "summary.json")) << other;
+  }
+
+  fs::path root_;
+  ExperimentConfig config_;
+};
+
+TEST_P(Interleaving, ResultsDoNotDependOnTrialsPerConnectionJobsOrTransport) {
+  auto embedded = cli::ServerPool::Open({});
+  ASSERT_TRUE(embedded.ok()) << embedded.status().message();
+  const fs::path reference = Run(*embedded, 1, 1, "embedded-k1-j1");
+  const std::string rows = Slurp(reference / "trials.csv");
+  ASSERT_FALSE(rows.empty());
+  if (GetParam() == ExperimentKind::kFig5) {
+    // Leave-one-in refined trial 0 at episode 4: episode 5 runs with fewer than the ten
+    // variables, so the runs below interleave refinement's evaluation episodes too.
+    const size_t at = rows.find("\"loi\",0,5,");
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_EQ(rows.substr(at, rows.find('\n', at) - at).find("d(y_l);d(y_r)"), std::string::npos);
+  }
+  ExpectSame(reference, Run(*embedded, 5, 1, "embedded-k5-j1"));
+  ExpectSame(reference, Run(*embedded, 5, 2, "embedded-k5-j2"));
+
+  auto server = pong::testing::ServerProcess::Start();
+  ASSERT_TRUE(server.ok()) << server.status().message();
+  auto tcp = cli::ServerPool::Open({server->endpoint()});
+  ASSERT_TRUE(tcp.ok()) << tcp.status().message();
+  ExpectSame(reference, Run(*tcp, 1, 2, "tcp-k1-j2"));
+  ExpectSame(reference, Run(*tcp, 5, 2, "tcp-k5-j2"));
+}
+
+std::string FigureName(const ::testing::TestParamInfo<ExperimentKind>& figure) {
+  return figure.param == ExperimentKind::kFig5 ? "Fig5" : "Fig6Tiles";
+}
+
+INSTANTIATE_TEST_SUITE_P(SmallFigures, Interleaving,
+                         ::testing::Values(ExperimentKind::kFig5, ExperimentKind::kFig6Tiles),
+                         FigureName);
+
+}  // namespace
+}  // namespace bootstrap::experiment

@@ -1,0 +1,146 @@
+// Networked tests of runtime::InterleavedTrialWorker against the real pong-server binary:
+// trials interleaved on one connection give exactly the results of lock-step RunTrial calls
+// (learning period, episodes and refinement's evaluation episodes included), a failing trial
+// ends alone, and a trial fits in an eighth of the documented fiber stack.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "agent/runtime/interleaved_trial_worker.h"
+#include "agent/runtime/trial.h"
+#include "client/client.h"
+#include "common/rng.h"
+#include "tests/support/server_process.h"
+
+namespace bootstrap::runtime {
+namespace {
+
+using pong::testing::ServerProcess;
+
+class Interleaved : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto server = ServerProcess::Start();
+    ASSERT_TRUE(server.ok()) << server.status().message();
+    server_ = new ServerProcess(std::move(server).value());
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+
+  static pong::client::Client Connect() {
+    auto client = pong::client::Client::Connect(server_->endpoint());
+    EXPECT_TRUE(client.ok()) << client.status().message();
+    return std::move(client).value();
+  }
+
+  // Runs `specs` on one worker with `options`; results[i] is specs[i]'s.
+  static std::vector<p2p::Result<TrialResult>> RunAll(const std::vector<TrialSpec>& specs,
+                                                      InterleaveOptions options) {
+    std::vector<std::optional<p2p::Result<TrialResult>>> results(specs.size());
+    size_t next = 0;
+    int episodes = 0;
+    InterleavedTrialWorker worker(Connect(), options);
+    worker.Run(
+        [&]() -> std::optional<TrialTask> {
+          if (next == specs.size()) return std::nullopt;
+          const size_t i = next++;
+          return TrialTask{specs[i], [&results, i](p2p::Result<TrialResult> result) {
+                             results[i].emplace(std::move(result));
+                           }};
+        },
+        [&](const EpisodeRecord&, const learning::RefinementReport*) { ++episodes; });
+    std::vector<p2p::Result<TrialResult>> out;
+    int expected_episodes = 0;
+    for (size_t i = 0; i < specs.size(); ++i) {
+      EXPECT_TRUE(results[i].has_value()) << "trial " << i << " never finished";
+      out.push_back(results[i] ? std::move(*results[i]) : p2p::Unavailable("never finished"));
+      if (out.back().ok()) expected_episodes += static_cast<int>(out.back()->episodes.size());
+    }
+    EXPECT_EQ(episodes, expected_episodes);
+    return out;
+  }
+
+  static ServerProcess* server_;
+};
+ServerProcess* Interleaved::server_ = nullptr;
+
+TrialSpec Spec(AgentKind kind, int episodes, uint64_t seed) {
+  TrialSpec spec;
+  spec.kind = kind;
+  spec.episodes = episodes;
+  spec.world_seed = p2p::DeriveSeed(seed, "world");
+  spec.agent_seed = p2p::DeriveSeed(seed, "agent");
+  return spec;
+}
+
+void ExpectSameTrial(const TrialResult& a, const TrialResult& b) {
+  EXPECT_EQ(a.episodes, b.episodes);
+  ASSERT_EQ(a.refinement.has_value(), b.refinement.has_value());
+  if (!a.refinement) return;
+  EXPECT_EQ(a.refinement->after_episode, b.refinement->after_episode);
+  EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
+  ASSERT_EQ(a.refinement->report.contributions.size(), b.refinement->report.contributions.size());
+  for (size_t k = 0; k < a.refinement->report.contributions.size(); ++k) {
+    EXPECT_EQ(a.refinement->report.contributions[k].mean_hits,
+              b.refinement->report.contributions[k].mean_hits);
+  }
+}
+
+TEST_F(Interleaved, TrialsGiveTheResultsOfLockStepTrials) {
+  // Five trials on three places: the places refill as trials end, and the leave-one-in trial
+  // (seed 2) refines, so its evaluation episodes share ticks with the others' steps.
+  const std::vector<TrialSpec> specs = {
+      Spec(AgentKind::kLeaveOneIn, 10, 2), Spec(AgentKind::kRandom, 3, 4),
+      Spec(AgentKind::kTileDerived, 3, 5), Spec(AgentKind::kFull, 4, 6),
+      Spec(AgentKind::kQualDerived, 2, 7)};
+  InterleaveOptions options;
+  options.trials = 3;
+  const auto interleaved = RunAll(specs, options);
+  auto client = Connect();
+  for (size_t i = 0; i < specs.size(); ++i) {
+    SCOPED_TRACE("trial " + std::to_string(i));
+    ASSERT_TRUE(interleaved[i].ok()) << interleaved[i].status().message();
+    auto lock_step = RunTrial(client, specs[i]);
+    ASSERT_TRUE(lock_step.ok()) << lock_step.status().message();
+    ExpectSameTrial(*lock_step, *interleaved[i]);
+  }
+  ASSERT_TRUE(interleaved[0]->refinement.has_value());
+}
+
+TEST_F(Interleaved, AFailingTrialEndsAloneAndEveryWorldIsClosed) {
+  TrialSpec bad = Spec(AgentKind::kSingleVariable, 2, 3);
+  bad.variable = learning::Variable::Diff("y_q", "y_p");
+  const std::vector<TrialSpec> specs = {Spec(AgentKind::kQualDerived, 2, 1), bad,
+                                        Spec(AgentKind::kRandom, 2, 2)};
+  InterleaveOptions options;
+  options.trials = 3;
+  const auto results = RunAll(specs, options);
+  ASSERT_EQ(results.size(), 3u);
+  EXPECT_TRUE(results[0].ok()) << results[0].status().message();
+  ASSERT_FALSE(results[1].ok());
+  EXPECT_EQ(results[1].status().code(), p2p::StatusCode::kNotFound);
+  EXPECT_TRUE(results[2].ok()) << results[2].status().message();
+  auto client = Connect();
+  auto worlds = client.ListWorlds();
+  ASSERT_TRUE(worlds.ok());
+  EXPECT_EQ(worlds->worlds_size(), 0);
+}
+
+TEST_F(Interleaved, ATrialFitsInAnEighthOfTheDefaultStack) {
+  // The guard page turns an overflow into a fault, which would kill this test.
+  InterleaveOptions options;
+  options.trials = 2;
+  options.stack_bytes = InterleaveOptions{}.stack_bytes / 8;
+  const auto results =
+      RunAll({Spec(AgentKind::kLeaveOneOut, 2, 2), Spec(AgentKind::kTileSurface, 2, 3)}, options);
+  for (const auto& r : results) EXPECT_TRUE(r.ok()) << r.status().message();
+}
+
+}  // namespace
+}  // namespace bootstrap::runtime
