@@ -46,7 +46,9 @@ struct InterleavedTrialWorker::Slot final : StepChannel {
 
 InterleavedTrialWorker::InterleavedTrialWorker(pong::client::Client client,
                                                InterleaveOptions options)
-    : client_(std::move(client)), options_(options), executor_(MakeTickExecutor(client_)) {
+    : client_(std::move(client)),
+      options_(options),
+      executor_(MakeTickExecutor(client_, options_.batches)) {
   P2P_CHECK_MSG(options_.trials >= 1, "an interleaved worker runs at least one trial at once");
 }
 

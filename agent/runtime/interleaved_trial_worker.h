@@ -32,12 +32,15 @@ struct InterleaveOptions {
   // The stack of each trial's fiber, bytes. The deepest trial path (perception's learning
   // period writing a unit file) uses well under a tenth of it.
   size_t stack_bytes = 512 * 1024;
+  // Send each tick as Batch requests when the server takes them (BatchExecutor); false, or a
+  // server without the "batch" capability: item by item (ItemByItemExecutor).
+  bool batches = true;
 };
 
 class InterleavedTrialWorker final : public TrialWorker {
  public:
   // Runs its trials on `client` (owned): worlds are created and closed on it, ticks go
-  // through MakeTickExecutor(client). CHECKs options.trials >= 1.
+  // through MakeTickExecutor(client, options.batches). CHECKs options.trials >= 1.
   InterleavedTrialWorker(pong::client::Client client, InterleaveOptions options);
   ~InterleavedTrialWorker() override;
 

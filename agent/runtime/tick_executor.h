@@ -5,15 +5,20 @@
 // outcome of item i goes to *items[i].out and items[i].status, whatever the executor: so a
 // trial sees the same observations whether its tick went as one batch or item by item.
 //
-// ItemByItemExecutor sends each item as its own Reset or Step round trip: it works with
-// every server. Executors borrow the client (it must outlive them), allocate nothing per tick
-// once their buffers have grown to the largest tick, and are not thread-safe.
+// BatchExecutor sends the tick as one Batch request (client/batch.h, Client::RunBatch), split
+// into requests of at most the server's max_batch_items: one round trip per tick instead of
+// one per item. ItemByItemExecutor sends each item as its own Reset or Step round trip: it
+// works with every server, and is what servers without the "batch" capability get. Both
+// write the same observations. Executors borrow the client (it must outlive them), allocate nothing
+// per tick once their buffers have grown to the largest tick, and are not thread-safe.
 
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
+#include <vector>
 
+#include "client/batch.h"
 #include "client/client.h"
 #include "common/status.h"
 
@@ -45,7 +50,24 @@ class ItemByItemExecutor final : public TickExecutor {
   pong::client::Client& client_;
 };
 
-// The executor for `client`'s server.
-std::unique_ptr<TickExecutor> MakeTickExecutor(pong::client::Client& client);
+class BatchExecutor final : public TickExecutor {
+ public:
+  // Requests carry at most `max_items` (>= 1) items each.
+  BatchExecutor(pong::client::Client& client, size_t max_items);
+  void Execute(std::span<TickItem> items) override;
+
+ private:
+  pong::client::Client& client_;
+  size_t max_items_;
+  std::vector<pong::client::BatchItem> batch_;
+  std::vector<pong::client::BatchResult> results_;
+};
+
+// Whether `client`'s server takes Batch requests (capability "batch", max_batch_items >= 1).
+bool ServerTakesBatches(const pong::client::Client& client);
+
+// The executor for `client`'s server: BatchExecutor when `batches` is set and the server takes
+// batches, ItemByItemExecutor otherwise.
+std::unique_ptr<TickExecutor> MakeTickExecutor(pong::client::Client& client, bool batches = true);
 
 }  // namespace bootstrap::runtime

@@ -3,5 +3,5 @@
 # connection (InterleavedTrialWorker) against the same trials run lock-step.
 add_executable(runtime_net_test runtime_net_test.cc interleaved_trial_worker_test.cc)
 target_link_libraries(runtime_net_test PRIVATE bootstrap::runtime pong::test_support
-                      GTest::gtest_main p2p::warnings)
+                      GTest::gtest_main fmt::fmt p2p::warnings)
 gtest_discover_tests(runtime_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)

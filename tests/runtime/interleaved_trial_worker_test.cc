@@ -1,5 +1,6 @@
 // Networked tests of runtime::InterleavedTrialWorker against the real pong-server binary:
-// trials interleaved on one connection give exactly the results of lock-step RunTrial calls
+// trials interleaved on one connection, their ticks sent as batches or item by item, give
+// exactly the results of lock-step RunTrial calls
 // (learning period, episodes and refinement's evaluation episodes included), a failing trial
 // ends alone, and a trial fits in an eighth of the documented fiber stack.
 
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "agent/runtime/interleaved_trial_worker.h"
@@ -99,18 +101,26 @@ TEST_F(Interleaved, TrialsGiveTheResultsOfLockStepTrials) {
       Spec(AgentKind::kLeaveOneIn, 10, 2), Spec(AgentKind::kRandom, 3, 4),
       Spec(AgentKind::kTileDerived, 3, 5), Spec(AgentKind::kFull, 4, 6),
       Spec(AgentKind::kQualDerived, 2, 7)};
-  InterleaveOptions options;
-  options.trials = 3;
-  const auto interleaved = RunAll(specs, options);
   auto client = Connect();
-  for (size_t i = 0; i < specs.size(); ++i) {
-    SCOPED_TRACE("trial " + std::to_string(i));
-    ASSERT_TRUE(interleaved[i].ok()) << interleaved[i].status().message();
-    auto lock_step = RunTrial(client, specs[i]);
-    ASSERT_TRUE(lock_step.ok()) << lock_step.status().message();
-    ExpectSameTrial(*lock_step, *interleaved[i]);
+  ASSERT_TRUE(ServerTakesBatches(client));
+  std::vector<TrialResult> lock_step;
+  for (const TrialSpec& spec : specs) {
+    auto result = RunTrial(client, spec);
+    ASSERT_TRUE(result.ok()) << result.status().message();
+    lock_step.push_back(std::move(result).value());
   }
-  ASSERT_TRUE(interleaved[0]->refinement.has_value());
+  ASSERT_TRUE(lock_step[0].refinement.has_value());
+  for (const bool batches : {true, false}) {
+    InterleaveOptions options;
+    options.trials = 3;
+    options.batches = batches;
+    const auto interleaved = RunAll(specs, options);
+    for (size_t i = 0; i < specs.size(); ++i) {
+      SCOPED_TRACE(fmt::format("trial {}, batches {}", i, batches));
+      ASSERT_TRUE(interleaved[i].ok()) << interleaved[i].status().message();
+      ExpectSameTrial(lock_step[i], *interleaved[i]);
+    }
+  }
 }
 
 TEST_F(Interleaved, AFailingTrialEndsAloneAndEveryWorldIsClosed) {
