@@ -65,34 +65,35 @@ p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_r
         "FRAME_ENCODING_ROW_RUNS frame ({} x {}, {} bytes) is malformed at byte {}, row {}: {}", w,
         h, data.size(), at, y, what));
   };
-  const auto read = [&](uint64_t& value, const char* what) -> p2p::Status {
-    switch (ReadVarint(data, at, value, 5)) {
-      case VarintRead::kOk:
-        return p2p::Status::Ok();
-      case VarintRead::kTruncated:
-        return bad(fmt::format("the data ends inside {} (truncated)", what));
-      case VarintRead::kTooLong:
-        return bad(fmt::format("{} is a varint longer than 5 bytes", what));
-    }
-    return bad("unreachable");
+  // The varint `what` into `value`; on failure `failure` says why (no Status is built on the
+  // way: this runs for every byte of every frame).
+  const char* failure = nullptr;
+  const char* field = nullptr;
+  const auto read = [&](uint64_t& value, const char* what) {
+    const VarintRead result = ReadVarint(data, at, value, 5);
+    if (result == VarintRead::kOk) return true;
+    failure = result == VarintRead::kTruncated ? "the data ends inside {} (truncated)"
+                                               : "{} is a varint longer than 5 bytes";
+    field = what;
+    return false;
   };
+  const auto bad_varint = [&] { return bad(fmt::format(fmt::runtime(failure), field)); };
   for (; y < h; ++y) {
     uint64_t runs = 0;
-    if (auto s = read(runs, "the row's run count"); !s.ok()) return s;
+    if (!read(runs, "the row's run count")) return bad_varint();
     if (runs > w) return bad(fmt::format("{} runs do not fit a row of width {}", runs, w));
     uint64_t x = 0;  // where the previous run of this row ended
+    const uint64_t row = static_cast<uint64_t>(y) * w;
     for (uint64_t r = 0; r < runs; ++r) {
       uint64_t skip = 0;
       uint64_t length = 0;
-      if (auto s = read(skip, "a run's skip"); !s.ok()) return s;
-      if (auto s = read(length, "a run's length"); !s.ok()) return s;
+      if (!read(skip, "a run's skip") || !read(length, "a run's length")) return bad_varint();
       if (length == 0) return bad(fmt::format("run {} has length 0", r));
       if (skip > w || length > w || x + skip + length > w) {
         return bad(
             fmt::format("run {} (skip {}, length {}) ends past the width {}", r, skip, length, w));
       }
       x += skip;
-      const uint64_t row = static_cast<uint64_t>(y) * w;
       on_run(row + x, row + x + length);
       x += length;
     }

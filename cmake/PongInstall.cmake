@@ -27,7 +27,7 @@ install(TARGETS pong_client pong_protocol p2p_common p2p_warnings
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Dev
         INCLUDES DESTINATION ${PONG_INSTALL_INCLUDEDIR})
 
-install(FILES client/action.h client/client.h client/context.h client/frame_decoding.h
+install(FILES client/action.h client/batch.h client/client.h client/context.h client/frame_decoding.h
               client/observation.h client/request_channel.h client/server_error.h
               client/stream_subscriber.h
         DESTINATION ${PONG_INSTALL_INCLUDEDIR}/client COMPONENT Dev)

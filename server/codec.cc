@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 namespace pong::server {
 namespace {
@@ -19,22 +20,23 @@ p2p::Status CopyInt(const char* field, bool has, uint32_t value, int& out) {
   return p2p::Status::Ok();
 }
 
-// Appends `value` as a protobuf base-128 varint.
-void AppendVarint(uint64_t value, std::string& out) {
+// Writes `value` as a protobuf base-128 varint at `out`; returns the end.
+char* WriteVarint(uint64_t value, char* out) {
   while (value >= 0x80) {
-    out.push_back(static_cast<char>((value & 0x7f) | 0x80));
+    *out++ = static_cast<char>((value & 0x7f) | 0x80);
     value >>= 7;
   }
-  out.push_back(static_cast<char>(value));
+  *out++ = static_cast<char>(value);
+  return out;
 }
 
-// Writes the runs of one frame row by row, in order: each row's run count goes before its
-// runs, so a byte is held for it and widened in the rare case of 128 runs or more.
+// Writes the runs of one frame row by row, in order, into a buffer of
+// MaxEncodedFrameBytes: each row's run count goes before its runs, so a byte is held for it
+// and widened in the rare case of 128 runs or more.
 class RowRunWriter {
  public:
-  RowRunWriter(uint64_t width, uint64_t height, std::string& out)
-      : width_(width), height_(height), out_(out) {
-    out_.clear();
+  RowRunWriter(uint64_t width, uint64_t height, char* buffer)
+      : width_(width), height_(height), begin_(buffer), out_(buffer) {
     OpenRow();
   }
 
@@ -45,35 +47,38 @@ class RowRunWriter {
     while (begin < end) {
       while (begin >= row_begin_ + width_) NextRow();
       const uint64_t stop = std::min(end, row_begin_ + width_);
-      AppendVarint(begin - previous_end_, out_);
-      AppendVarint(stop - begin, out_);
+      out_ = WriteVarint(begin - previous_end_, out_);
+      out_ = WriteVarint(stop - begin, out_);
       ++runs_;
       previous_end_ = stop;
       begin = stop;
     }
   }
 
-  // Closes the last row with runs and writes 0 for every row after it.
-  void Finish() {
+  // Closes the last row with runs and writes 0 for every row after it; returns the bytes
+  // written.
+  size_t Finish() {
     while (row_ + 1 < height_) NextRow();
     CloseRow();
+    return static_cast<size_t>(out_ - begin_);
   }
 
  private:
   void OpenRow() {
-    count_at_ = out_.size();
-    out_.push_back(0);
+    count_at_ = out_++;
     runs_ = 0;
     previous_end_ = row_begin_;
   }
   void CloseRow() {
     if (runs_ < 0x80) {
-      out_[count_at_] = static_cast<char>(runs_);
+      *count_at_ = static_cast<char>(runs_);
       return;
     }
-    std::string count;
-    AppendVarint(runs_, count);
-    out_.replace(count_at_, 1, count);
+    char count[10];
+    const size_t extra = static_cast<size_t>(WriteVarint(runs_, count) - count) - 1;
+    std::memmove(count_at_ + 1 + extra, count_at_ + 1, static_cast<size_t>(out_ - count_at_ - 1));
+    std::memcpy(count_at_, count, extra + 1);
+    out_ += extra;
   }
   void NextRow() {
     CloseRow();
@@ -84,13 +89,25 @@ class RowRunWriter {
 
   uint64_t width_;
   uint64_t height_;
-  std::string& out_;
+  char* begin_;
+  char* out_;
   uint64_t row_ = 0;
   uint64_t row_begin_ = 0;     // bit index of the current row's first pixel
   uint64_t previous_end_ = 0;  // bit index where the row's previous run ended
   uint64_t runs_ = 0;          // in the current row so far
-  size_t count_at_ = 0;        // where the current row's run count is written
+  char* count_at_ = nullptr;   // where the current row's run count is written
 };
+
+// Whether the 64 bytes at `p` are all 0 (a loop the compiler turns into vector ORs).
+bool AllOff(const uint8_t* p) {
+  uint64_t any = 0;
+  for (int i = 0; i < 8; ++i) {
+    uint64_t v = 0;
+    std::memcpy(&v, p + 8 * i, 8);
+    any |= v;
+  }
+  return any == 0;
+}
 
 // The 64 pixels from bit index 64 * word on, the first in the most significant bit; bits past
 // the frame's last byte are 0 (the packed layout zero-pads its last byte).
@@ -194,12 +211,23 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
 void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
   const auto bytes = frame.bytes();
   const uint64_t pixels = frame.pixel_count();
-  RowRunWriter writer(static_cast<uint64_t>(frame.width()), static_cast<uint64_t>(frame.height()),
-                      out);
+  const auto width = static_cast<uint64_t>(frame.width());
+  const auto height = static_cast<uint64_t>(frame.height());
+  // The runs are written to a scratch buffer of the largest size, grown once per thread, then
+  // copied out: cheaper than growing `out` byte by byte, or zero-filling it to that size.
+  thread_local std::vector<char> scratch;
+  scratch.resize(std::max<size_t>(
+      scratch.size(), MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS)));
+  RowRunWriter writer(width, height, scratch.data());
   const size_t words = (bytes.size() + 7) / 8;
   bool in_run = false;
   uint64_t run_begin = 0;
   for (size_t w = 0; w < words; ++w) {
+    // Outside a run, skip 64 all-off bytes at a time: most of a frame is off.
+    if (!in_run) {
+      while ((w + 8) * 8 <= bytes.size() && AllOff(bytes.data() + w * 8)) w += 8;
+      if (w >= words) break;
+    }
     const uint64_t v = LoadWord(bytes, w);
     // Nothing changes within this word: all off outside a run, all on inside one.
     if (v == (in_run ? ~uint64_t{0} : 0)) continue;
@@ -220,7 +248,7 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
     }
   }
   if (in_run) writer.AddRun(run_begin, pixels);
-  writer.Finish();
+  out.assign(scratch.data(), writer.Finish());
 }
 
 uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {

@@ -16,7 +16,7 @@ trap cleanup EXIT
 prefix="$work/prefix"
 cmake --install "$build" --prefix "$prefix" >"$work/install.log"
 
-for header in client/client.h client/context.h client/observation.h client/action.h \
+for header in client/client.h client/batch.h client/context.h client/observation.h client/action.h \
   client/frame_decoding.h client/server_error.h client/stream_subscriber.h \
   client/request_channel.h pong/v1/pong.pb.h common/status.h; do
   [ -f "$prefix/include/pong/$header" ] || { echo "not installed: include/pong/$header"; exit 1; }

@@ -230,12 +230,16 @@ TEST(Batch, SteppedWorldsStillStream) {
   ASSERT_TRUE(sub.ok()) << sub.status().message();
   const std::vector<BatchItem> items = {BatchItem::Step(other, Action::kSteady),
                                         BatchItem::Step(watched, Action::kUp)};
+  // A subscription takes a moment to reach the server; step until frames flow, then drain
+  // what is queued so that each frame below answers the batch just sent.
   std::optional<pong::v1::StreamFrame> got;
-  for (int i = 0; i < 40 && !got; ++i) {
+  for (int i = 0; i < 200 && !got; ++i) {
     ASSERT_TRUE(client.RunBatch(items, results).ok());
     got = sub->Next(20);
   }
   ASSERT_TRUE(got.has_value()) << "no streamed frame arrived";
+  while (sub->Next(200)) {
+  }
   for (int i = 0; i < 5; ++i) {
     ASSERT_TRUE(client.RunBatch(items, results).ok());
     auto frame = sub->Next(1000);

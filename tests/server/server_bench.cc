@@ -103,6 +103,52 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
   }
 }
 
+// The service alone answering one serialized Batch of K = state.range(0) steps of worlds in
+// encoding state.range(1) per iteration, and serializing its reply: the server's cost per
+// item, without sockets.
+void BM_ServiceBatchNoTransport(benchmark::State& state) {
+  const auto k = static_cast<int>(state.range(0));
+  pong::server::WorldService service({}, nullptr);
+  pong::v1::Request request;
+  pong::v1::Response response;
+  pong::v1::Request batch;
+  for (int i = 0; i < k; ++i) {
+    auto* create = request.mutable_create_world();
+    create->set_seed(static_cast<uint64_t>(1 + i));
+    create->set_encoding(static_cast<pong::v1::FrameEncoding>(state.range(1)));
+    service.Handle(request, pong::server::Clock::now(), response);
+    batch.mutable_batch()->add_items()->mutable_reset()->set_world_id(
+        response.create_world().spec().world_id());
+  }
+  std::string bytes;
+  std::string out;
+  batch.SerializeToString(&bytes);
+  service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), response);
+  int t = 0;
+  for (auto _ : state) {
+    // Worlds whose episode ended are reset by their item of the next batch.
+    for (int i = 0; i < k; ++i) {
+      const auto& obs = response.batch().results(i).observation();
+      auto* item = batch.mutable_batch()->mutable_items(i);
+      const uint64_t id = obs.world_id();
+      if (obs.terminated() || obs.truncated()) {
+        item->mutable_reset()->set_world_id(id);
+      } else {
+        item->mutable_step()->set_world_id(id);
+        item->mutable_step()->set_action(static_cast<pong::v1::Action>(1 + (t + i) % 3));
+      }
+    }
+    ++t;
+    batch.SerializeToString(&bytes);
+    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), response);
+    response.SerializeToString(&out);
+    benchmark::DoNotOptimize(out);
+  }
+  state.counters["world_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * k, benchmark::Counter::kIsRate);
+  state.counters["reply_bytes"] = static_cast<double>(out.size());
+}
+
 // Steps K = state.range(0) worlds (encoding state.range(1)) with one RunBatch per iteration;
 // a world whose episode ended is reset by its item of the next batch, as an agent would.
 void BatchLoop(benchmark::State& state, const std::string& endpoint,
@@ -169,17 +215,18 @@ void BM_EncodeFrame(benchmark::State& state) {
   state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
 }
 
-// Decodes it into the packed layout, as Observation::Take does (TakeFrame).
+// Decodes it into a BitFrame (a copy of PACKED_BITS, drawing ROW_RUNS).
 void BM_DecodeFrame(benchmark::State& state) {
   const auto encoding = static_cast<pong::v1::FrameEncoding>(state.range(0));
   const p2p::BitFrame frame = TypicalFrame(state.range(1));
   pong::v1::Frame wire;
   pong::server::EncodeFrame(frame, encoding, wire);
-  std::string packed;
+  p2p::BitFrame decoded;
   for (auto _ : state) {
-    if (!pong::client::TakeFrame(wire, packed).ok()) state.SkipWithError("decode failed");
-    benchmark::DoNotOptimize(packed);
+    if (!pong::client::DecodeFrame(wire, decoded).ok()) state.SkipWithError("decode failed");
+    benchmark::DoNotOptimize(decoded);
   }
+  if (decoded != frame) state.SkipWithError("decoded frame differs");
   state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
 }
 
@@ -202,6 +249,7 @@ void EncodingArgs(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ServiceStepNoTransport);
 BENCHMARK(BM_StepInproc)->UseRealTime();
 BENCHMARK(BM_StepTcpLoopback)->UseRealTime();
+BENCHMARK(BM_ServiceBatchNoTransport)->Apply(BatchArgs);
 BENCHMARK(BM_RunBatchInproc)->Apply(BatchArgs)->UseRealTime();
 BENCHMARK(BM_RunBatchTcpLoopback)->Apply(BatchArgs)->UseRealTime();
 BENCHMARK(BM_EncodeFrame)->Apply(EncodingArgs);
