@@ -134,6 +134,14 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
     curves("fig6_loi_curves", "Each qualitative variable alone, per episode (" + counts + ")");
   } else if (experiment == "fig6-tiles") {
     curves("fig6_tiles", "Fig. 6 right: qualitative vs tile coding (" + counts + ")");
+  } else if (experiment == "refinement-readings" || experiment == "robustness") {
+    const std::string title = experiment == "robustness"
+                                  ? "Full and leave-one-in over world variants"
+                                  : "Full, leave-one-in and leave-one-out under each reading";
+    figures.push_back(
+        {experiment, BarsData(summary, names),
+         BarsHeader(experiment, title + " (" + counts + ")") + std::string(kBarsTemplate)});
+    curves(experiment + "_curves", title + ", per episode (" + counts + ")");
   } else {
     return p2p::InvalidArgument(fmt::format("no figure for experiment '{}'", experiment));
   }

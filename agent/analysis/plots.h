@@ -7,6 +7,8 @@
 //   fig6-loi   -> fig6_loi.png: per-variable bars of mean hits over all episodes (Fig. 6
 //                 left), and fig6_loi_curves.png: the per-episode curves
 //   fig6-tiles -> fig6_tiles.png: the three curves over the first episodes (Fig. 6 right)
+//   refinement-readings, robustness -> <experiment>.png: one bar per agent of mean hits over
+//                 all episodes, and <experiment>_curves.png: the per-episode curves
 
 #include <filesystem>
 #include <string>

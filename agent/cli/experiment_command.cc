@@ -1,5 +1,6 @@
-// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles and bootstrap-agent merge: the paper's
-// evaluation (docs/experiments.md) over runtime::RunTrial, one client per worker thread, the
+// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles|refinement-readings|robustness and
+// bootstrap-agent merge: the paper's evaluation and the experiments beyond it
+// (docs/experiments.md) over runtime::RunTrial, one client per worker thread, the
 // workers spread over the --server endpoints (worker w uses server w mod n; none = the
 // embedded server). The scheduling, seeding and persistence are in agent/experiment, the
 // statistics and plots in agent/analysis; this file only wires them to the command line and
@@ -12,9 +13,12 @@
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
 
+#include "agent/analysis/atomic_file.h"
 #include "agent/cli/commands.h"
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
+#include "agent/experiment/experiment_summary.h"
+#include "agent/experiment/perception_survey.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
@@ -88,6 +92,54 @@ p2p::Result<std::vector<learning::Variable>> DiscoverDerivedVariables(
   return learning::DerivedVariables((*perceiver)->surface_variable_names()).variables();
 }
 
+// For the experiments with settings (refinement-readings, robustness): adds summary.json's
+// "settings" rows (experiment_summary.h), with robustness's perception survey, and rewrites
+// summary.json. `survey_dirs` are shard directories whose survey records a merge copies;
+// `connect` (when set) surveys the trials not recorded yet.
+p2p::Status AddSettings(const experiment::ExperimentConfig& config, const fs::path& out,
+                        const std::vector<fs::path>& survey_dirs,
+                        const experiment::ConnectFunction& connect, int jobs,
+                        nlohmann::json& summary) {
+  if (experiment::Settings(config).empty()) return p2p::Status::Ok();
+  nlohmann::json survey = nlohmann::json::object();
+  if (config.kind == experiment::ExperimentKind::kRobustness) {
+    if (!survey_dirs.empty()) {
+      if (auto s = experiment::CopySurvey(survey_dirs, out); !s.ok()) return s;
+    }
+    if (connect) {
+      if (auto s = experiment::SurveyPerception(config, out, connect, jobs); !s.ok()) return s;
+    }
+    auto found = experiment::SummarizeSurvey(config, out);
+    if (!found.ok()) return found.status();
+    survey = std::move(found).value();
+  }
+  summary["settings"] = experiment::SettingRows(config, summary, survey);
+  return analysis::WriteFileAtomically(out / "summary.json", summary.dump(2) + "\n");
+}
+
+// One line per setting: each role's mean hits over all episodes and cap count, the
+// perception survey's 3-object count.
+void PrintSettings(const nlohmann::json& summary) {
+  if (!summary.contains("settings")) return;
+  for (const auto& row : summary["settings"]) {
+    std::string line = fmt::format("  {:<15}", row["setting"].get<std::string>());
+    for (const std::string role : {"full", "loi", "loo"}) {
+      if (!row.contains(role)) continue;
+      const auto& a = row[role];
+      line += fmt::format(
+          "  {} {:.2f} [{:.2f}, {:.2f}] cap {}/{}", role, a["mean_hits_all_episodes"].get<double>(),
+          a["ci95_all_episodes"][0].get<double>(), a["ci95_all_episodes"][1].get<double>(),
+          a["trials_reaching_cap"].get<int>(), a["trials"].get<int>());
+    }
+    if (row.contains("perception")) {
+      line +=
+          fmt::format("  3 objects in {}/{} trials", row["perception"]["three_objects"].get<int>(),
+                      row["perception"]["trials"].get<int>());
+    }
+    fmt::print("{}\n", line);
+  }
+}
+
 // Prints the agents' means and the paper's comparisons of a finished run.
 void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
   const auto& summary = report.summary;
@@ -112,6 +164,7 @@ void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
   fmt::print("results in {}: trials.csv, summary.json", out.string());
   for (const auto& png : report.plots) fmt::print(", {}", png.filename().string());
   fmt::print("\n");
+  PrintSettings(summary);
 }
 
 int RunExperimentCommand(const ExperimentOptions& opts) {
@@ -170,6 +223,13 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   std::fflush(stdout);
   auto report = experiment::RunExperiment(config, out, workers, run);
   if (!report.ok()) return Fail(report.status());
+  const experiment::ConnectFunction connect = [&servers](int w) {
+    return servers.Connect(static_cast<size_t>(w) % servers.size(),
+                           fmt::format("bootstrap-agent experiment perception survey {}", w));
+  };
+  if (auto s = AddSettings(config, out, {}, connect, run.jobs, report->summary); !s.ok()) {
+    return Fail(s);
+  }
   const double rate =
       report->seconds > 0 ? static_cast<double>(report->steps) / report->seconds : 0;
   fmt::print("{} trials ({} resumed, {} run) in {:.1f} s: {} episode steps, {:.0f} steps/s\n",
@@ -186,6 +246,16 @@ int RunMergeCommand(const MergeOptions& opts) {
   run.plots = !opts.no_plots;
   auto report = experiment::MergeShards(dirs, opts.out, run);
   if (!report.ok()) return Fail(report.status());
+  auto text = analysis::ReadFile(fs::path(opts.out) / "experiment.json");
+  if (!text.ok()) return Fail(text.status());
+  auto manifest = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (manifest.is_discarded()) return Fail(p2p::Status(p2p::StatusCode::kDataLoss, "bad manifest"));
+  manifest.erase("shard");
+  auto config = experiment::ConfigFromManifest(manifest);
+  if (!config.ok()) return Fail(config.status());
+  if (auto s = AddSettings(*config, opts.out, dirs, {}, 1, report->summary); !s.ok()) {
+    return Fail(s);
+  }
   fmt::print("merged {} shard(s), {} trials, into {}\n", dirs.size(), report->units_total,
              opts.out);
   PrintSummary(*report, opts.out);
@@ -198,20 +268,29 @@ void AddExperimentCommand(CLI::App& app) {
   auto opts = std::make_shared<ExperimentOptions>();
   auto* cmd = app.add_subcommand(
       "experiment",
-      "Reproduce a figure of the paper: many seeded trials, trials.csv, summary.json with "
-      "confidence intervals and Welch's t-tests, PNG plots. Resumable (rerun the same command) "
-      "and shardable (--shard, then merge)");
-  cmd->add_option("experiment", opts->experiment, "fig5, fig6-loi or fig6-tiles")
+      "Reproduce a figure of the paper, or run an experiment beyond it: many seeded trials, "
+      "trials.csv, summary.json with confidence intervals and Welch's t-tests, PNG plots. "
+      "Resumable (rerun the same command) and shardable (--shard, then merge)");
+  cmd->add_option("experiment", opts->experiment,
+                  "fig5, fig6-loi or fig6-tiles (the paper's figures); refinement-readings "
+                  "(fig5's full, loi and loo under each reading of refinement: default, "
+                  "loo-full, eval-1, eval-counted, reset, redundant-0.95); robustness (full and "
+                  "loi over world variants: clean, noise-0.001, noise-0.003, noise-0.01, "
+                  "english-0.5, random-x, small-150x100, large-450x300, with Table I as "
+                  "perceived in each)")
       ->required()
-      ->check(CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles"}));
+      ->check(
+          CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness"}));
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
   cmd->add_option("--trials", opts->trials,
-                  "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50)")
+                  "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
+                  "refinement-readings 200, robustness 50)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--episodes", opts->episodes,
-                  "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10)")
+                  "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10; "
+                  "refinement-readings and robustness 30)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", opts->seed,
                   "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "

@@ -1,12 +1,13 @@
 # bootstrap::experiment: running the paper's evaluation (docs/experiments.md): the experiment's
 # config and manifest, its trial specs and seeds, scheduling over worker threads, resumption,
-# sharding and merging, and the progress bar. What becomes of the trials (trials.csv,
-# summary.json, plots) is bootstrap::analysis. The trial runner is injected (the CLI wires
+# sharding and merging, the progress bar, and the perception survey of world variants. What
+# becomes of the trials (trials.csv, summary.json, plots) is bootstrap::analysis. The trial runner is injected (the CLI wires
 # runtime::RunTrial, tests use fakes).
 add_library(bootstrap_experiment
   experiment_config.cc
   experiment_runner.cc
   experiment_summary.cc
+  perception_survey.cc
   progress_bar.cc)
 add_library(bootstrap::experiment ALIAS bootstrap_experiment)
 target_link_libraries(bootstrap_experiment

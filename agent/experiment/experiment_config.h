@@ -10,6 +10,8 @@
 //   world_seed = p2p::DeriveSeed(seed, "world", k),  agent_seed = p2p::DeriveSeed(seed, "agent", k)
 // so trial k's result depends only on (seed, k, arm), never on --jobs, sharding or resumption,
 // and all arms of trial k meet the same worlds (common random numbers for the comparisons).
+// An arm may carry its own reading of refinement and its own world overrides (the
+// refinement-readings and robustness experiments); both are part of the manifest.
 
 #include <cstdint>
 #include <optional>
@@ -29,10 +31,14 @@ enum class ExperimentKind {
   kFig5,       // [fig5] random vs full vs leave-one-in vs leave-one-out
   kFig6Loi,    // [fig6-loi] each qualitative derived variable alone
   kFig6Tiles,  // [fig6-tiles] qualitative vs tile coding over the derived and surface spaces
+  // [refinement-readings] fig5's full, loi and loo under each reading of refinement
+  kRefinementReadings,
+  // [robustness] full and loi over world variants (noise, english, direction, field size)
+  kRobustness,
 };
 
 std::string ExperimentKindName(ExperimentKind kind);
-// Parses "fig5", "fig6-loi" or "fig6-tiles"; kInvalidArgument otherwise.
+// Parses an experiment's command-line name (above); kInvalidArgument otherwise.
 p2p::Result<ExperimentKind> ParseExperimentKind(const std::string& name);
 
 // One agent of an experiment. `name` keys the agent in trials.csv and summary.json.
@@ -40,9 +46,46 @@ struct Arm {
   std::string name;                                     // e.g. "full", "y_l - y_p"
   runtime::AgentKind kind = runtime::AgentKind::kFull;  // what RunTrial runs
   std::optional<learning::Variable> variable;           // kSingleVariable only
+  // The reading of refinement (RefinementReadings()) or world variant (WorldVariants()) the
+  // arm runs under; empty for the paper's figures.
+  std::string setting;
+  // The refinement the arm's trials use (loi/loo; the others ignore it).
+  learning::RefinementConfig refinement;
+  // World overrides of this arm, applied over ExperimentConfig::world_overrides.
+  pong::v1::WorldConfig world_overrides;
 
-  friend bool operator==(const Arm&, const Arm&) = default;
+  friend bool operator==(const Arm& a, const Arm& b);
 };
+
+// A reading of refinement (refinement.h): what the paper leaves open, decided one way.
+struct RefinementReading {
+  std::string name;  // e.g. "default", "eval-1"; the setting of its arms
+  std::string description;
+  learning::RefinementConfig refinement;
+  // The reading changes leave-one-in (every reading but "loo-full", which only concerns
+  // leave-one-out: its leave-one-in arm would repeat the default's).
+  bool applies_to_loi = true;
+};
+
+// The readings refinement-readings compares, the default first: default (today's),
+// loo-full (leave-one-out against the full set), eval-1 (1 evaluation episode per variable),
+// eval-counted (evaluation episodes among the plotted episodes), reset (weights reset after
+// refinement), redundant-0.95 (redundant variables dropped at a share of 0.95).
+std::vector<RefinementReading> RefinementReadings();
+
+// A variant of the world: overrides of the default world (docs/world.md).
+struct WorldVariant {
+  std::string name;  // e.g. "noise-0.001"; the setting of its arms
+  std::string description;
+  pong::v1::WorldConfig overrides;
+};
+
+// The variants robustness runs, the default world ("clean": no noise, english 0) first:
+// noise-0.001, noise-0.003, noise-0.01, english-0.5, random-x, small-150x100, large-450x300.
+std::vector<WorldVariant> WorldVariants();
+
+// The refining agent of robustness: leave-one-in, the paper's best (Fig. 5).
+inline constexpr runtime::AgentKind kRobustnessRefiner = runtime::AgentKind::kLeaveOneIn;
 
 // The share of trials one process runs: trial k belongs to shard k % count.
 struct Shard {
@@ -76,13 +119,15 @@ struct ExperimentConfig {
 
 // The paper's trial and episode counts: fig5 200 x 30, fig6-loi 50 x 40 (the paper gives 40
 // episodes and no trial count; 50 is this project's choice, as in fig6 right), fig6-tiles
-// 50 x 10.
+// 50 x 10; refinement-readings as fig5 (200 x 30), robustness 50 x 30.
 int DefaultTrials(ExperimentKind kind);
 int DefaultEpisodes(ExperimentKind kind);
 
 // The arms of an experiment. fig5: random, full, loi, loo. fig6-tiles: qual-derived,
 // tile-derived, tile-surface. fig6-loi: one kSingleVariable arm per entry of `variables`,
 // named after it (the derived variables' names come from perception; the caller passes them).
+// refinement-readings: "full" (no reading changes it), then per reading R "loi/R" (when it
+// applies to leave-one-in) and "loo/R". robustness: per variant V "full/V" and "loi/V".
 std::vector<Arm> DefaultArms(ExperimentKind kind,
                              const std::vector<learning::Variable>& variables = {});
 
@@ -94,12 +139,14 @@ ExperimentConfig DefaultConfig(ExperimentKind kind,
 uint64_t TrialWorldSeed(uint64_t root, int trial);
 uint64_t TrialAgentSeed(uint64_t root, int trial);
 
-// The TrialSpec of trial k of `arm`.
+// The TrialSpec of trial k of `arm`: the config's world overrides with the arm's over them,
+// the arm's refinement.
 runtime::TrialSpec MakeTrialSpec(const ExperimentConfig& config, const Arm& arm, int trial);
 
 // Everything that decides the results, as JSON (experiment, trials, episodes, seed, arms,
 // world overrides and effective world config), without the shard. Two runs whose manifests
-// are equal produce the same trial results.
+// are equal produce the same trial results. An arm records its name, kind and variable, and
+// its setting, refinement and world overrides when they are not the defaults.
 nlohmann::json ManifestJson(const ExperimentConfig& config);
 
 // The inverse of ManifestJson (the shard is left at 0/1). kDataLoss naming the bad field when
