@@ -59,14 +59,14 @@ std::vector<Setting> Settings(const ExperimentConfig& config) {
       add_role(s, "full", "full");
       add_role(s, "loi", "loi/" + (reading.applies_to_loi ? reading.name : std::string("default")));
       add_role(s, "loo", "loo/" + reading.name);
-      settings.push_back(std::move(s));
+      if (!s.arms.empty()) settings.push_back(std::move(s));
     }
   } else if (config.kind == ExperimentKind::kRobustness) {
     for (const WorldVariant& variant : WorldVariants()) {
       Setting s{variant.name, variant.description, {}};
       add_role(s, "full", "full/" + variant.name);
       add_role(s, "loi", "loi/" + variant.name);
-      settings.push_back(std::move(s));
+      if (!s.arms.empty()) settings.push_back(std::move(s));
     }
   }
   return settings;

@@ -34,8 +34,8 @@ struct Setting {
   std::vector<std::pair<std::string, std::string>> arms;  // (role, arm name)
 };
 
-// The settings of `config`, in the order of RefinementReadings() or WorldVariants(), with the
-// arms the config has; empty for the paper's figures.
+// The settings of `config` that have arms in it, in the order of RefinementReadings() or
+// WorldVariants(), with those arms; empty for the paper's figures.
 std::vector<Setting> Settings(const ExperimentConfig& config);
 
 // summary.json's "settings": one row per setting of Settings(config), from `summary`

@@ -126,16 +126,18 @@ p2p::Status SurveyPerception(const ExperimentConfig& config, const fs::path& out
     return p2p::Unavailable(fmt::format("cannot create {}: {}", out_dir.string(), ec.message()));
 
   std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
   std::mutex error_mu;
   std::optional<std::pair<size_t, p2p::Status>> first_error;
   const auto fail = [&](size_t index, p2p::Status status) {
     std::lock_guard lock(error_mu);
     if (!first_error || index < first_error->first) first_error.emplace(index, std::move(status));
+    stop = true;
   };
   const auto work = [&](int worker) {
     auto client = connect(worker);
     if (!client.ok()) return fail(0, client.status());
-    for (size_t index = next++; index < pending.size() && !first_error; index = next++) {
+    for (size_t index = next++; index < pending.size() && !stop; index = next++) {
       const Task& t = pending[index];
       const Setting& setting = settings[static_cast<size_t>(t.setting)];
       const auto spec = MakeTrialSpec(config, SurveyArm(config, setting), t.trial);
