@@ -142,6 +142,11 @@ analysis::SummarySpec MakeSummarySpec(const ExperimentConfig& config) {
 
 nlohmann::json SettingRows(const ExperimentConfig& config, const nlohmann::json& summary,
                            const nlohmann::json& survey) {
+  const nlohmann::json manifest = ManifestJson(config);
+  nlohmann::json manifest_arms = nlohmann::json::object();
+  for (const auto& arm : manifest["agents"]) {
+    manifest_arms[arm["name"].get<std::string>()] = arm;
+  }
   nlohmann::json rows = nlohmann::json::array();
   for (const Setting& s : Settings(config)) {
     nlohmann::json row = {{"setting", s.name}, {"description", s.description}};
@@ -149,6 +154,7 @@ nlohmann::json SettingRows(const ExperimentConfig& config, const nlohmann::json&
     for (const auto& [role, arm] : s.arms) {
       nlohmann::json entry = ArmRow(summary["agents"][arm]);
       entry["agent"] = arm;
+      entry["manifest"] = manifest_arms[arm];
       row[role] = std::move(entry);
       arms.insert(arm);
     }

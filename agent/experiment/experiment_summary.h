@@ -39,7 +39,8 @@ struct Setting {
 std::vector<Setting> Settings(const ExperimentConfig& config);
 
 // summary.json's "settings": one row per setting of Settings(config), from `summary`
-// (BuildSummary's): setting, description, per role the arm ("agent"), its mean hits over all
+// (BuildSummary's): setting, description, per role the arm ("agent", and "manifest": its entry
+// in the manifest, with its refinement and world overrides), its mean hits over all
 // episodes with the 95% interval, trials reaching the cap with the Wilson 95% interval of that
 // share, mean variables in use in the last episode; and the comparisons between its arms
 // (claim, episodes, means, Welch and paired one-sided p); and "perception", the setting's entry

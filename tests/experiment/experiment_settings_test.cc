@@ -232,6 +232,7 @@ TEST(Settings, OneRowPerReadingWithItsComparisons) {
     const std::string reading = row["setting"].get<std::string>();
     EXPECT_EQ(row["full"]["agent"], "full");
     EXPECT_EQ(row["loo"]["agent"], "loo/" + reading);
+    EXPECT_EQ(row["loo"]["manifest"]["setting"], reading);
     EXPECT_EQ(row["loi"]["agent"], reading == "loo-full" ? "loi/default" : "loi/" + reading);
     // loi > loo, loi > full, loo > full, over episodes 3-12 and 1-12.
     ASSERT_EQ(row["comparisons"].size(), 6u) << reading;
@@ -340,6 +341,8 @@ TEST(RobustnessEndToEnd, TheSurveyPerceivesWhatTheTrialsPerceivedWholeOrSharded)
   const nlohmann::json settings = SettingRows(config, report->summary, *survey);
   ASSERT_EQ(settings.size(), 2u);
   EXPECT_EQ(settings[0]["perception"], (*survey)[settings[0]["setting"].get<std::string>()]);
+  EXPECT_DOUBLE_EQ(settings[0]["loi"]["manifest"]["world_overrides"]["pixel_noise"].get<double>(),
+                   0.01);
   fs::remove_all(root);
 }
 
