@@ -5,7 +5,8 @@
 add_executable(experiment_test
   experiment_runner_test.cc
   experiment_end_to_end_test.cc
-  interleaved_experiment_test.cc)
+  interleaved_experiment_test.cc
+  experiment_settings_test.cc)
 target_link_libraries(experiment_test PRIVATE bootstrap::experiment bootstrap::runtime
                       bootstrap::server_pool pong::test_support GTest::gtest_main fmt::fmt
                       p2p::warnings)
