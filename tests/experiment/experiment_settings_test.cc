@@ -19,7 +19,9 @@
 #include "agent/experiment/experiment_summary.h"
 #include "agent/experiment/perception_survey.h"
 #include "agent/learning/derived_variables.h"
+#include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
+#include "agent/runtime/trial_worker.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -66,7 +68,9 @@ p2p::Result<runtime::TrialResult> FakeTrial(const runtime::TrialSpec& spec,
 }
 
 WorkerFactory FakeWorkers() {
-  return [](int) -> p2p::Result<TrialFunction> { return TrialFunction(FakeTrial); };
+  return [](int) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
+    return runtime::MakeSequentialWorker(FakeTrial);
+  };
 }
 
 RunOptions Quiet() {
@@ -260,14 +264,13 @@ TEST(Settings, WilsonIntervalOfAShare) {
 }
 
 WorkerFactory RealWorkers(const cli::ServerPool& pool) {
-  return [&pool](int w) -> p2p::Result<TrialFunction> {
+  return [&pool](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
     auto client = pool.Connect(0, fmt::format("experiment_settings_test worker {}", w));
     if (!client.ok()) return client.status();
-    auto shared = std::make_shared<pong::client::Client>(std::move(client).value());
-    return TrialFunction(
-        [shared](const runtime::TrialSpec& spec, const runtime::EpisodeCallback& cb) {
-          return runtime::RunTrial(*shared, spec, cb);
-        });
+    runtime::InterleaveOptions interleave;
+    interleave.trials = 4;
+    return std::unique_ptr<runtime::TrialWorker>(
+        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
   };
 }
 
