@@ -37,6 +37,7 @@ find_package(Boost 1.74 REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(proto)
+add_subdirectory(keys)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(agent)

@@ -1,6 +1,6 @@
 # `cmake --install`: the binaries, the client library with its public headers, pong.proto, the
 # systemd unit, and the CMake package Pong (find_package(Pong) then link Pong::client).
-# Components: Server (pong-server and its unit), Agent (bootstrap-agent and the tools), Dev
+# Components: Server (pong-server, pong-keygen and the unit), Agent (bootstrap-agent and the tools), Dev
 # (the client library, its headers and CMake package); cmake/PongPackaging.cmake makes one
 # Debian package of each.
 include(GNUInstallDirs)
@@ -11,7 +11,7 @@ include(CMakePackageConfigHelpers)
 set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pong)
 set(PONG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Pong)
 
-install(TARGETS pong-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
+install(TARGETS pong-server pong-keygen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
 install(TARGETS bootstrap-agent pong-view pong-conformance pong-replay
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
 
@@ -20,9 +20,10 @@ install(TARGETS bootstrap-agent pong-view pong-conformance pong-replay
 # those entries (it carries no link input), so it is exported too.
 set_target_properties(pong_client PROPERTIES EXPORT_NAME client)
 set_target_properties(pong_protocol PROPERTIES EXPORT_NAME protocol)
+set_target_properties(pong_keys PROPERTIES EXPORT_NAME keys)
 set_target_properties(p2p_common PROPERTIES EXPORT_NAME common)
 set_target_properties(p2p_warnings PROPERTIES EXPORT_NAME warnings)
-install(TARGETS pong_client pong_protocol p2p_common p2p_warnings
+install(TARGETS pong_client pong_keys pong_protocol p2p_common p2p_warnings
         EXPORT PongTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Dev
         INCLUDES DESTINATION ${PONG_INSTALL_INCLUDEDIR})
@@ -31,6 +32,7 @@ install(FILES client/action.h client/client.h client/context.h client/frame_deco
               client/observation.h client/request_channel.h client/server_error.h
               client/stream_subscriber.h
         DESTINATION ${PONG_INSTALL_INCLUDEDIR}/client COMPONENT Dev)
+install(FILES keys/curve_key.h DESTINATION ${PONG_INSTALL_INCLUDEDIR}/keys COMPONENT Dev)
 install(FILES common/bit_frame.h common/check.h common/rng.h common/status.h
         DESTINATION ${PONG_INSTALL_INCLUDEDIR}/common COMPONENT Dev)
 install(FILES ${PROJECT_BINARY_DIR}/proto/gen/pong/v1/pong.pb.h proto/pong/v1/error_codes.h

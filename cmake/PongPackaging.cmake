@@ -1,5 +1,5 @@
 # CPack: one Debian package per install component (cmake/PongInstall.cmake).
-#   pong-server         pong-server and its systemd unit
+#   pong-server         pong-server, pong-keygen and the systemd unit
 #   bootstrap-agent     bootstrap-agent, pong-view, pong-conformance, pong-replay
 #   libpong-client-dev  the static client library, its headers, pong.proto, the CMake package
 # Runtime dependencies of the binaries come from dpkg-shlibdeps (dpkg-dev); the -dev package

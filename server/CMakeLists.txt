@@ -4,14 +4,15 @@ add_library(pong::world ALIAS pong_world)
 target_link_libraries(pong_world PUBLIC p2p::common PRIVATE fmt::fmt p2p::warnings)
 
 # The service (no sockets) and its ZeroMQ transport.
-add_library(pong_server_lib codec.cc world_service.cc server.cc)
+add_library(pong_server_lib codec.cc world_ids.cc world_service.cc local_endpoint.cc zap_handler.cc
+            server.cc)
 add_library(pong::server ALIAS pong_server_lib)
 target_link_libraries(pong_server_lib
   PUBLIC pong::world pong::protocol p2p::common
   PRIVATE cppzmq PkgConfig::ZMQ spdlog::spdlog fmt::fmt p2p::warnings)
 
 add_executable(pong-server main.cc)
-target_link_libraries(pong-server PRIVATE pong::server cppzmq PkgConfig::ZMQ CLI11::CLI11
+target_link_libraries(pong-server PRIVATE pong::server pong::keys cppzmq PkgConfig::ZMQ CLI11::CLI11
                       spdlog::spdlog nlohmann_json::nlohmann_json p2p::warnings)
 
 # A pong-server on a thread of the calling process, over inproc:// in a client Context: the

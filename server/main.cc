@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <zmq.hpp>
 
+#include "keys/curve_key.h"
 #include "server/server.h"
 
 namespace {
@@ -43,6 +44,9 @@ int main(int argc, char** argv) {
   std::string ready_file;
   std::string log_level = "info";
   double idle_seconds = 600;
+  std::string curve_secret_key_file;
+  std::string authorized_keys_path;
+  std::string operator_keys_path;
 
   CLI::App app{
       "pong-server: hosts pixel-level Pong worlds for many clients over ZeroMQ "
@@ -53,6 +57,24 @@ int main(int argc, char** argv) {
   app.add_option("--stream", options.stream,
                  "Frame stream endpoint (PUB, topic world/<id>/); empty string disables it")
       ->capture_default_str();
+  auto* curve_key =
+      app.add_option("--curve-secret-key", curve_secret_key_file,
+                     "CURVE: encrypt and authenticate both sockets with this secret key file "
+                     "(PREFIX.key of pong-keygen; clients take PREFIX.pub as "
+                     "--server-public-key). See docs/SECURITY.md");
+  auto* authorized =
+      app.add_option("--authorized-keys", authorized_keys_path,
+                     "CURVE: the clients admitted, a file of Z85 public keys (one per line, # "
+                     "comments) or a directory of *.pub files; each key owns its worlds");
+  curve_key->needs(authorized);
+  authorized->needs(curve_key);
+  app.add_option("--operator-keys", operator_keys_path,
+                 "CURVE: keys (file or directory, as --authorized-keys) that may list every "
+                 "client's worlds (ListWorlds.all_clients); on a plain server anyone may")
+      ->needs(curve_key);
+  app.add_flag("--insecure", options.insecure,
+               "Serve plain (unencrypted, unauthenticated) connections on a non-loopback "
+               "--bind/--stream; without CURVE such a bind is refused");
   app.add_option("--ready-file", ready_file,
                  "Once listening, write {\"endpoint\", \"stream_endpoint\", \"pid\"} as JSON "
                  "to this file (for scripts and tests using wildcard ports)");
@@ -89,6 +111,14 @@ int main(int argc, char** argv) {
                  "CreateWorld beyond it gets RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 40));
+  app.add_option("--max-client-worlds", options.service.max_client_worlds,
+                 "Worlds one client (CURVE key, or connection) may have open at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1u << 20));
+  app.add_option("--max-client-world-memory", options.service.max_client_world_memory_bytes,
+                 "Bytes one client's worlds may hold together (as --max-world-memory)")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 40));
   app.add_option("--name", options.service.server_name, "Server name sent in the handshake")
       ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
@@ -99,6 +129,35 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(log_level));
   options.service.idle_timeout =
       std::chrono::milliseconds(static_cast<int64_t>(idle_seconds * 1000));
+
+  if (!curve_secret_key_file.empty()) {
+    auto secret = pong::keys::ReadKeyFile(curve_secret_key_file, "--curve-secret-key");
+    auto authorized_keys = pong::keys::ReadAuthorizedKeys(authorized_keys_path);
+    for (const p2p::Status& s : {secret.status(), authorized_keys.status()}) {
+      if (!s.ok()) {
+        spdlog::error("{}", s.message());
+        return 1;
+      }
+    }
+    options.curve_secret_key = *secret;
+    options.authorized_keys = std::move(authorized_keys).value();
+    if (!operator_keys_path.empty()) {
+      auto operators = pong::keys::ReadAuthorizedKeys(operator_keys_path);
+      if (!operators.ok()) {
+        spdlog::error("--operator-keys: {}", operators.status().message());
+        return 1;
+      }
+      options.operator_keys = std::move(operators).value();
+    }
+    auto public_key = pong::keys::PublicKeyOf(options.curve_secret_key);
+    if (!public_key.ok()) {
+      spdlog::error("--curve-secret-key '{}': {}", curve_secret_key_file,
+                    public_key.status().message());
+      return 1;
+    }
+    spdlog::info("CURVE on: server public key {}, {} client keys authorized", *public_key,
+                 options.authorized_keys.size());
+  }
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);

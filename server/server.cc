@@ -12,6 +12,9 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "server/local_endpoint.h"
+#include "server/zap_handler.h"
+
 namespace pong::server {
 namespace {
 
@@ -105,6 +108,25 @@ class XpubSink final : public StreamSink {
 
 std::string LastEndpoint(zmq::socket_t& s) { return s.get(zmq::sockopt::last_endpoint); }
 
+// Refuses a plain bind that the network could reach.
+p2p::Status CheckLocal(const std::string& endpoint, const char* flag) {
+  if (IsLocalEndpoint(endpoint)) return p2p::Status::Ok();
+  return p2p::FailedPrecondition(fmt::format(
+      "refusing to serve plain (unauthenticated, unencrypted) connections on {} '{}': without "
+      "CURVE only loopback (127.0.0.0/8, ::1, localhost), ipc:// and inproc:// endpoints are "
+      "allowed. Enable CURVE with --curve-secret-key SERVER.key --authorized-keys CLIENTS "
+      "(keys from pong-keygen; see docs/SECURITY.md), bind a loopback address, or pass "
+      "--insecure to accept anyone who can reach that address",
+      flag, endpoint));
+}
+
+// Makes `socket` a CURVE server with `secret_key`, authenticated through ZAP.
+void MakeCurveServer(zmq::socket_t& socket, const std::string& secret_key) {
+  socket.set(zmq::sockopt::curve_server, true);
+  socket.set(zmq::sockopt::curve_secretkey, secret_key);
+  socket.set(zmq::sockopt::zap_domain, "pong");
+}
+
 }  // namespace
 
 struct Server::Impl {
@@ -121,12 +143,15 @@ struct Server::Impl {
   // Sends `response` to the client of `envelope`, or queues it behind that client's earlier
   // replies when its pipe is full. `refusal`: the response refuses a pipelined request.
   void Reply(std::vector<zmq::message_t>& envelope, bool refusal = false);
+  // Who sent the request whose envelope starts with `identity` and whose payload is `payload`.
+  const Caller& CallerOf(const zmq::message_t& identity, zmq::message_t& payload);
   // Sends one reply without blocking.
   SendResult TrySend(const std::string& identity, bool req_style, const std::string& payload);
   // Offers queued replies again, in order; drops (and counts) those of clients that are gone.
   void FlushBacklogs();
 
   ServerOptions options;
+  std::unique_ptr<ZapHandler> zap;  // CURVE only; before the sockets, so it outlives them
   zmq::socket_t router;
   zmq::socket_t xpub;
   XpubSink sink;
@@ -138,6 +163,7 @@ struct Server::Impl {
   std::vector<zmq::message_t> parts;
   // Keyed by the client's routing identity; only clients with replies queued have an entry.
   std::unordered_map<std::string, Backlog> backlogs;
+  Caller caller;  // reused: the caller of the request being served
 };
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -146,7 +172,33 @@ Server::~Server() = default;
 p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
                                                     const ServerOptions& options) {
   google::protobuf::SetLogHandler(&LogProtobuf);
+  const bool curve = !options.curve_secret_key.empty();
+  if (!curve && !options.insecure) {
+    if (auto s = CheckLocal(options.bind, "--bind"); !s.ok()) return s;
+    if (!options.stream.empty()) {
+      if (auto s = CheckLocal(options.stream, "--stream"); !s.ok()) return s;
+    }
+  }
   auto impl = std::make_unique<Impl>(context, options);
+  if (curve) {
+    if (options.authorized_keys.empty()) {
+      return p2p::InvalidArgument(
+          "CURVE needs the clients' public keys (--authorized-keys FILE|DIR): with none, no "
+          "client could connect");
+    }
+    auto zap = ZapHandler::Start(context, options.authorized_keys);
+    if (!zap.ok()) return zap.status();
+    impl->zap = std::move(zap).value();
+    try {
+      MakeCurveServer(impl->router, options.curve_secret_key);
+      if (!options.stream.empty()) MakeCurveServer(impl->xpub, options.curve_secret_key);
+    } catch (const zmq::error_t& e) {
+      return p2p::InvalidArgument(fmt::format(
+          "cannot use the CURVE secret key: {} (a Z85 key of 40 characters, the PREFIX.key "
+          "pong-keygen writes)",
+          e.what()));
+    }
+  }
   try {
     impl->router.set(zmq::sockopt::linger, 0);
     // A hard cap far above the reply-able limit protects memory; below it, oversized
@@ -256,6 +308,22 @@ void Server::Impl::FlushBacklogs() {
   }
 }
 
+const Caller& Server::Impl::CallerOf(const zmq::message_t& identity, zmq::message_t& payload) {
+  caller.client.clear();
+  if (options.curve_secret_key.empty()) {
+    caller.client.append("connection:").append(identity.data<char>(), identity.size());
+    caller.may_list_all = true;
+    caller.authenticated = false;
+    return caller;
+  }
+  // The ZAP handler admitted this connection with its public key as the User-Id.
+  const char* key = payload.gets("User-Id");
+  caller.client.append("curve:").append(key);
+  caller.may_list_all = options.operator_keys.contains(key);
+  caller.authenticated = true;
+  return caller;
+}
+
 bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   parts.clear();
   // One whole multipart message: [identity, (empty delimiter)?, payload].
@@ -304,7 +372,8 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
       return true;
     }
   }
-  service.HandleBytes(payload.data(), payload.size(), now, response);
+  service.HandleBytes(payload.data(), payload.size(), now, CallerOf(parts[0], parts.back()),
+                      response);
   parts.pop_back();
   Reply(parts);
   return true;

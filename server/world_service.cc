@@ -18,6 +18,7 @@ using pong::v1::ErrorCode;
 
 struct WorldService::Hosted {
   uint64_t id;
+  std::string owner;  // Caller::client of the client that created it
   std::string topic;  // its stream topic, "world/<id>/"
   world::World world;
   p2p::BitFrame frame;
@@ -105,7 +106,7 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
 }
 
 void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
-                               pong::v1::Response& response) {
+                               const Caller& caller, pong::v1::Response& response) {
   response.Clear();
   ++stats_.requests;
   if (size > options_.max_message_bytes) {
@@ -125,7 +126,7 @@ void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point 
     return;
   }
   try {
-    Handle(request_, now, response);
+    Handle(request_, now, caller, response);
   } catch (const std::exception& e) {
     // Nothing in Handle is expected to throw (allocation failure aside); never let it out.
     response.Clear();
@@ -136,7 +137,8 @@ void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point 
 }
 
 void WorldService::Handle(const pong::v1::Request& request, Clock::time_point now,
-                          pong::v1::Response& response) {
+                          const Caller& caller, pong::v1::Response& response) {
+  caller_ = &caller;
   response.set_request_id(request.request_id());
   switch (request.kind_case()) {
     case pong::v1::Request::kHandshake:
@@ -150,7 +152,7 @@ void WorldService::Handle(const pong::v1::Request& request, Clock::time_point no
     case pong::v1::Request::kCloseWorld:
       return OnClose(request.close_world(), response);
     case pong::v1::Request::kListWorlds:
-      return OnList(now, response);
+      return OnList(request.list_worlds(), now, response);
     case pong::v1::Request::kGetGroundTruth:
       return OnGroundTruth(request.get_ground_truth(), response);
     case pong::v1::Request::kBatch:
@@ -186,6 +188,9 @@ void WorldService::OnHandshake(const pong::v1::Handshake& req, pong::v1::Respons
   reply->set_max_queued_bytes(options_.max_queued_bytes);
   reply->set_max_frame_pixels(options_.max_frame_pixels);
   reply->set_max_world_memory_bytes(options_.max_world_memory_bytes);
+  reply->set_max_client_worlds(options_.max_client_worlds);
+  reply->set_max_client_world_memory_bytes(options_.max_client_world_memory_bytes);
+  reply->set_authenticated(caller_->authenticated);
 }
 
 void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
@@ -256,14 +261,38 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
              response);
     return;
   }
+  const auto usage = usage_.find(caller_->client);
+  const ClientUsage used = usage == usage_.end() ? ClientUsage{} : usage->second;
+  if (used.worlds >= options_.max_client_worlds) {
+    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+             fmt::format("this client already has {} worlds open, its quota "
+                         "(HandshakeReply.max_client_worlds, pong-server --max-client-worlds); "
+                         "close some with CloseWorld",
+                         used.worlds),
+             response);
+    return;
+  }
+  if (used.memory_bytes + memory > options_.max_client_world_memory_bytes) {
+    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+             fmt::format("a {} x {} world in this encoding needs about {} bytes, but this "
+                         "client's {} worlds already hold {} of its quota of {} bytes "
+                         "(HandshakeReply.max_client_world_memory_bytes, pong-server "
+                         "--max-client-world-memory); close worlds with CloseWorld, or use a "
+                         "smaller frame or FRAME_ENCODING_PACKED_BITS",
+                         config->width, config->height, memory, used.worlds, used.memory_bytes,
+                         options_.max_client_world_memory_bytes),
+             response);
+    return;
+  }
   auto created = world::World::Create(*config, req.seed());
   if (!created.ok()) {
     SetError(pong::v1::ErrorCodeFromStatusCode(created.status().code()), created.status().message(),
              response);
     return;
   }
-  const uint64_t id = next_world_id_++;
+  const uint64_t id = ids_.Next();
   auto hosted = std::make_unique<Hosted>(Hosted{id,
+                                                caller_->client,
                                                 Topic(id),
                                                 std::move(created).value(),
                                                 p2p::BitFrame(),
@@ -283,6 +312,9 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   ++stats_.worlds_created;
   world_memory_bytes_ += memory;
+  ClientUsage& owner = usage_[caller_->client];
+  ++owner.worlds;
+  owner.memory_bytes += memory;
   spdlog::debug("world {} created (seed {}, {}), {} open", id, req.seed(),
                 rate > 0 ? fmt::format("real time {} Hz", rate) : "lock-step", worlds_.size() + 1);
 
@@ -313,7 +345,30 @@ WorldService::Hosted* WorldService::Find(uint64_t world_id, pong::v1::Response& 
              response);
     return nullptr;
   }
+  if (it->second->owner != caller_->client) {
+    ++stats_.permission_denied;
+    SetError(pong::v1::ERROR_CODE_PERMISSION_DENIED,
+             fmt::format("world {} belongs to another client: only the client that created it "
+                         "may reset, step or close it or read its ground truth (anyone may "
+                         "watch its frames on the stream, topic world/{}/); create a world of "
+                         "your own with CreateWorld",
+                         world_id, world_id),
+             response);
+    return nullptr;
+  }
   return it->second.get();
+}
+
+WorldService::WorldMap::iterator WorldService::Remove(WorldMap::iterator it) {
+  const Hosted& h = *it->second;
+  world_memory_bytes_ -= h.memory_bytes;
+  auto owner = usage_.find(h.owner);
+  if (--owner->second.worlds == 0) {
+    usage_.erase(owner);
+  } else {
+    owner->second.memory_bytes -= h.memory_bytes;
+  }
+  return worlds_.erase(it);
 }
 
 void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now,
@@ -404,10 +459,8 @@ void WorldService::Publish(const Hosted& h, const pong::v1::Observation& observa
 }
 
 void WorldService::OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response) {
-  const Hosted* h = Find(req.world_id(), response);
-  if (h == nullptr) return;
-  world_memory_bytes_ -= h->memory_bytes;
-  worlds_.erase(req.world_id());
+  if (Find(req.world_id(), response) == nullptr) return;
+  Remove(worlds_.find(req.world_id()));
   spdlog::debug("world {} closed, {} open", req.world_id(), worlds_.size());
   response.mutable_close_world()->set_world_id(req.world_id());
 }
@@ -419,8 +472,7 @@ size_t WorldService::ReapIdle(Clock::time_point now) {
     if (now - it->second->last_touch > options_.idle_timeout) {
       spdlog::info("world {} reaped after {} s idle", it->first,
                    std::chrono::duration<double>(options_.idle_timeout).count());
-      world_memory_bytes_ -= it->second->memory_bytes;
-      it = worlds_.erase(it);
+      it = Remove(it);
       ++reaped;
     } else {
       ++it;
@@ -430,10 +482,22 @@ size_t WorldService::ReapIdle(Clock::time_point now) {
   return reaped;
 }
 
-void WorldService::OnList(Clock::time_point now, pong::v1::Response& response) {
+void WorldService::OnList(const pong::v1::ListWorlds& req, Clock::time_point now,
+                          pong::v1::Response& response) {
+  if (req.all_clients() && !caller_->may_list_all) {
+    SetError(pong::v1::ERROR_CODE_PERMISSION_DENIED,
+             "ListWorlds.all_clients is for operators: on a CURVE server only the keys of "
+             "pong-server --operator-keys may list every client's worlds; ask without "
+             "all_clients to list your own",
+             response);
+    return;
+  }
   auto* reply = response.mutable_list_worlds();
   for (const auto& [id, h] : worlds_) {
+    const bool owned = h->owner == caller_->client;
+    if (!owned && !req.all_clients()) continue;
     auto* w = reply->add_worlds();
+    w->set_owned(owned);
     w->set_world_id(id);
     w->set_episode(static_cast<uint32_t>(h->world.state().episode));
     w->set_step(static_cast<uint32_t>(h->world.state().step));
@@ -449,6 +513,9 @@ void WorldService::OnList(Clock::time_point now, pong::v1::Response& response) {
   reply->set_uptime_seconds(std::chrono::duration<double>(now - started_).count());
   reply->set_pipelining_rejected(stats_.pipelining_rejected);
   reply->set_world_memory_bytes(world_memory_bytes_);
+  const auto usage = usage_.find(caller_->client);
+  reply->set_client_world_memory_bytes(usage == usage_.end() ? 0 : usage->second.memory_bytes);
+  reply->set_permission_denied(stats_.permission_denied);
 }
 
 void WorldService::OnGroundTruth(const pong::v1::GetGroundTruth& req,

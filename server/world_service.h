@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "pong/v1/pong.pb.h"
+#include "server/world_ids.h"
 
 namespace pong::server {
 
@@ -36,6 +37,11 @@ struct ServiceOptions {
   uint64_t max_frame_pixels = 1ull << 20;
   // Memory all open worlds may hold together (WorldMemoryBytes per world).
   uint64_t max_world_memory_bytes = 1ull << 30;
+  // Worlds one client (Caller::client) may have open at once, and the memory they may hold
+  // together; CreateWorld beyond either gets RESOURCE_EXHAUSTED. A quarter of the server's
+  // totals by default, so no one client can take every slot.
+  uint32_t max_client_worlds = 1024;
+  uint64_t max_client_world_memory_bytes = 256ull << 20;
   // Serve GetGroundTruth (tests and tools only). Off by default.
   bool ground_truth = false;
   // Accepted real-time tick rates, steps per second: the period 1 / rate lies in
@@ -54,6 +60,18 @@ class StreamSink {
   virtual void Publish(std::string_view topic, const pong::v1::StreamFrame& frame) = 0;
 };
 
+// Who sent a request, as the transport established it.
+struct Caller {
+  // Owns the worlds this caller creates; only the same client may Reset, Step, Close them or
+  // read their ground truth. "curve:<Z85 public key>" for a CURVE-authenticated client (the
+  // same across its connections), "connection:<routing id>" otherwise.
+  std::string client;
+  // ListWorlds{all_clients} is allowed (an operator).
+  bool may_list_all = false;
+  // The connection is CURVE-authenticated (HandshakeReply.authenticated).
+  bool authenticated = false;
+};
+
 // Running totals, reported by ListWorlds.
 struct ServiceStats {
   uint64_t requests = 0;
@@ -63,6 +81,7 @@ struct ServiceStats {
   uint64_t worlds_created = 0;
   uint64_t worlds_reaped = 0;
   uint64_t pipelining_rejected = 0;
+  uint64_t permission_denied = 0;  // requests that named another client's world
 };
 
 // The memory a hosted world holds, as counted against ServiceOptions::max_world_memory_bytes:
@@ -79,12 +98,12 @@ class WorldService {
   WorldService(const WorldService&) = delete;
   WorldService& operator=(const WorldService&) = delete;
 
-  // Parses `bytes` as a Request and answers into `response` (cleared first). Never throws:
-  // malformed, oversized or unknown requests become Error responses.
-  void HandleBytes(const void* data, size_t size, Clock::time_point now,
+  // Parses `bytes` as a Request from `caller` and answers into `response` (cleared first).
+  // Never throws: malformed, oversized or unknown requests become Error responses.
+  void HandleBytes(const void* data, size_t size, Clock::time_point now, const Caller& caller,
                    pong::v1::Response& response);
-  // Answers one parsed request.
-  void Handle(const pong::v1::Request& request, Clock::time_point now,
+  // Answers one parsed request from `caller`.
+  void Handle(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
               pong::v1::Response& response);
 
   // Advances every real-time world whose tick is due; returns the time of the next tick
@@ -109,15 +128,26 @@ class WorldService {
 
  private:
   struct Hosted;
+  // What one client's open worlds hold, against max_client_worlds and its memory quota.
+  struct ClientUsage {
+    uint32_t worlds = 0;
+    uint64_t memory_bytes = 0;
+  };
+  using WorldMap = std::map<uint64_t, std::unique_ptr<Hosted>>;
   void SetError(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
+  // The world `world_id` when it is open and belongs to the current caller; otherwise null,
+  // with NOT_FOUND or PERMISSION_DENIED in `response`. Every request that names a world looks
+  // it up here.
   Hosted* Find(uint64_t world_id, pong::v1::Response& response);
+  // Closes the world at `it`, releasing its memory from the server's and its owner's totals.
+  WorldMap::iterator Remove(WorldMap::iterator it);
   void OnHandshake(const pong::v1::Handshake& req, pong::v1::Response& response);
   void OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
                 pong::v1::Response& response);
   void OnReset(const pong::v1::Reset& req, Clock::time_point now, pong::v1::Response& response);
   void OnStep(const pong::v1::Step& req, Clock::time_point now, pong::v1::Response& response);
   void OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response);
-  void OnList(Clock::time_point now, pong::v1::Response& response);
+  void OnList(const pong::v1::ListWorlds& req, Clock::time_point now, pong::v1::Response& response);
   void OnGroundTruth(const pong::v1::GetGroundTruth& req, pong::v1::Response& response);
   void Publish(const Hosted& hosted, const pong::v1::Observation& observation, int wire_action);
 
@@ -125,10 +155,14 @@ class WorldService {
   StreamSink* sink_;
   ServiceStats stats_;
   Clock::time_point started_;
-  uint64_t next_world_id_ = 1;
+  WorldIds ids_;
   uint64_t world_memory_bytes_ = 0;  // WorldMemoryBytes summed over the open worlds
   // Ordered by id so listings and ticks are deterministic.
-  std::map<uint64_t, std::unique_ptr<Hosted>> worlds_;
+  WorldMap worlds_;
+  // Keyed by Caller::client; only clients with open worlds have an entry.
+  std::map<std::string, ClientUsage> usage_;
+  // The caller of the request being handled (set by Handle for its duration).
+  const Caller* caller_ = nullptr;
   pong::v1::Request request_;  // reused parse buffer
   pong::v1::StreamFrame stream_frame_;
 };

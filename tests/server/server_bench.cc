@@ -72,14 +72,15 @@ void BM_StepTcpLoopback(benchmark::State& state) {
 
 void BM_ServiceStepNoTransport(benchmark::State& state) {
   pong::server::WorldService service({}, nullptr);
+  const pong::server::Caller caller{.client = "connection:bench"};
   pong::v1::Request request;
   pong::v1::Response response;
   request.mutable_create_world()->set_seed(1);
-  service.Handle(request, pong::server::Clock::now(), response);
+  service.Handle(request, pong::server::Clock::now(), caller, response);
   const uint64_t id = response.create_world().spec().world_id();
   pong::v1::Request reset;
   reset.mutable_reset()->set_world_id(id);
-  service.Handle(reset, pong::server::Clock::now(), response);
+  service.Handle(reset, pong::server::Clock::now(), caller, response);
   pong::v1::Request step;
   step.mutable_step()->set_world_id(id);
   std::string bytes;
@@ -87,9 +88,9 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
   for (auto _ : state) {
     step.mutable_step()->set_action(static_cast<pong::v1::Action>(1 + i++ % 3));
     step.SerializeToString(&bytes);
-    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), response);
+    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), caller, response);
     if (response.observation().terminated() || response.observation().truncated()) {
-      service.Handle(reset, pong::server::Clock::now(), response);
+      service.Handle(reset, pong::server::Clock::now(), caller, response);
     }
     benchmark::DoNotOptimize(response);
   }
