@@ -7,6 +7,7 @@ add_library(pong_client
   client.cc
   connection.cc
   context.cc
+  curve_socket.cc
   frame_decoding.cc
   observation.cc
   request_channel.cc
@@ -15,7 +16,7 @@ add_library(pong_client
 add_library(pong::client ALIAS pong_client)
 target_link_libraries(pong_client
   PUBLIC pong::protocol p2p::common
-  PRIVATE cppzmq PkgConfig::ZMQ fmt::fmt p2p::warnings)
+  PRIVATE pong::keys cppzmq PkgConfig::ZMQ fmt::fmt p2p::warnings)
 
 add_subdirectory(python)
 add_subdirectory(view)

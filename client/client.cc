@@ -1,6 +1,7 @@
 #include "client/client.h"
 
 #include "client/connection.h"
+#include "keys/curve_key.h"
 
 namespace pong::client {
 
@@ -36,6 +37,23 @@ p2p::Status UnexpectedReply(const char* call) {
 
 }  // namespace
 
+p2p::Status LoadCurveKeys(const std::string& server_public_key_file,
+                          const std::string& client_secret_key_file, ClientOptions& options) {
+  if (server_public_key_file.empty() != client_secret_key_file.empty()) {
+    return p2p::InvalidArgument(
+        "CURVE needs both --server-public-key (the server's PREFIX.pub) and "
+        "--client-secret-key (this client's PREFIX.key), or neither");
+  }
+  if (server_public_key_file.empty()) return p2p::Status::Ok();
+  auto server_key = keys::ReadKeyFile(server_public_key_file, "--server-public-key");
+  if (!server_key.ok()) return server_key.status();
+  auto client_key = keys::ReadKeyFile(client_secret_key_file, "--client-secret-key");
+  if (!client_key.ok()) return client_key.status();
+  options.server_public_key = *server_key;
+  options.client_secret_key = *client_key;
+  return p2p::Status::Ok();
+}
+
 Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Client::Client(Client&&) noexcept = default;
 Client& Client::operator=(Client&&) noexcept = default;
@@ -44,8 +62,9 @@ Client::~Client() = default;
 Connection& Client::connection() { return impl_->connection; }
 
 p2p::Result<Client> Client::Connect(const std::string& endpoint, ClientOptions options) {
-  auto connection = Connection::Open(endpoint, options.context ? *options.context : Context(),
-                                     options.timeout_ms);
+  auto connection =
+      Connection::Open(endpoint, options.context ? *options.context : Context(), options.timeout_ms,
+                       options.server_public_key, options.client_secret_key);
   if (!connection.ok()) return connection.status();
   auto impl = std::make_unique<Impl>(std::move(connection).value());
   pong::v1::Request request;
@@ -115,9 +134,9 @@ p2p::Status Client::CloseWorld(uint64_t world_id) {
   return impl_->Call(request, reply);
 }
 
-p2p::Result<pong::v1::ListWorldsReply> Client::ListWorlds() {
+p2p::Result<pong::v1::ListWorldsReply> Client::ListWorlds(bool all_clients) {
   pong::v1::Request request;
-  request.mutable_list_worlds();
+  request.mutable_list_worlds()->set_all_clients(all_clients);
   pong::v1::Response reply;
   if (auto s = impl_->Call(request, reply); !s.ok()) return s;
   if (!reply.has_list_worlds()) return UnexpectedReply("ListWorlds");

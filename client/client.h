@@ -34,7 +34,18 @@ struct ClientOptions {
   std::optional<Context> context = std::nullopt;
   // Sent in the handshake, shown in the server's log.
   std::string client_name = "pong-client";
+  // CURVE (encrypted, authenticated; docs/SECURITY.md): the server's public key and this
+  // client's secret key, Z85 text (LoadCurveKeys reads pong-keygen's files). Both empty = a
+  // plain connection. A server that refuses the keys looks unreachable: calls fail after the
+  // timeout with "authentication failed or server unreachable at ENDPOINT ...".
+  std::string server_public_key{};
+  std::string client_secret_key{};
 };
+
+// Reads the key files given as --server-public-key and --client-secret-key into `options`
+// (both empty = plain; one without the other is kInvalidArgument, as is a file with no key).
+p2p::Status LoadCurveKeys(const std::string& server_public_key_file,
+                          const std::string& client_secret_key_file, ClientOptions& options);
 
 class Client {
  public:
@@ -66,7 +77,9 @@ class Client {
   // copied after the reply is parsed (Observation::Take). On error `out` is unchanged.
   p2p::Status Step(uint64_t world_id, Action action, Observation& out);
   p2p::Status CloseWorld(uint64_t world_id);
-  p2p::Result<pong::v1::ListWorldsReply> ListWorlds();
+  // This client's worlds, or every client's with `all_clients` (an operator's request; see
+  // pong.v1.ListWorlds), and the server's statistics.
+  p2p::Result<pong::v1::ListWorldsReply> ListWorlds(bool all_clients = false);
   // Ground truth (servers started with --ground-truth only). For tests and tools, never the
   // agent.
   p2p::Result<pong::v1::GroundTruth> GetGroundTruth(uint64_t world_id);

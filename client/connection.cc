@@ -2,16 +2,26 @@
 
 #include <fmt/format.h>
 
+#include "client/curve_socket.h"
 #include "client/server_error.h"
 #include "client/zmq_context.h"
 
 namespace pong::client {
 
-Connection::Connection(std::string endpoint, Context context, int timeout_ms)
-    : endpoint_(std::move(endpoint)), timeout_ms_(timeout_ms), context_(std::move(context)) {}
+Connection::Connection(std::string endpoint, Context context, int timeout_ms,
+                       std::string server_public_key, std::string client_secret_key)
+    : endpoint_(std::move(endpoint)),
+      timeout_ms_(timeout_ms),
+      server_public_key_(std::move(server_public_key)),
+      client_secret_key_(std::move(client_secret_key)),
+      context_(std::move(context)) {}
 
-p2p::Result<Connection> Connection::Open(std::string endpoint, Context context, int timeout_ms) {
-  Connection connection(std::move(endpoint), std::move(context), timeout_ms);
+p2p::Result<Connection> Connection::Open(std::string endpoint, Context context, int timeout_ms,
+                                         std::string server_public_key,
+                                         std::string client_secret_key) {
+  if (auto s = CheckCurveKeys(server_public_key, client_secret_key); !s.ok()) return s;
+  Connection connection(std::move(endpoint), std::move(context), timeout_ms,
+                        std::move(server_public_key), std::move(client_secret_key));
   if (auto s = connection.OpenSocket(); !s.ok()) return s;
   return connection;
 }
@@ -21,6 +31,7 @@ p2p::Status Connection::OpenSocket() {
     socket_ = zmq::socket_t(context_.native().zmq, zmq::socket_type::dealer);
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::rcvtimeo, timeout_ms_);
+    ApplyCurveKeys(socket_, server_public_key_, client_secret_key_);
     socket_.connect(endpoint_);
   } catch (const zmq::error_t& e) {
     return p2p::InvalidArgument(
@@ -31,9 +42,19 @@ p2p::Status Connection::OpenSocket() {
 }
 
 p2p::Status Connection::Unavailable() const {
+  if (!server_public_key_.empty()) {
+    // A CURVE handshake the server refuses looks like silence to the client: say what to check.
+    return p2p::Unavailable(fmt::format(
+        "authentication failed or server unreachable at {}: no reply within {} ms over CURVE; "
+        "check that --server-public-key is the server's public key (the .pub of its "
+        "--curve-secret-key), that this client's public key is in the server's "
+        "--authorized-keys, and that pong-server is running there",
+        endpoint_, timeout_ms_));
+  }
   return p2p::Unavailable(
       fmt::format("server unavailable at {}: no reply within {} ms; is pong-server running "
-                  "there (pong-server --bind {})?",
+                  "there (pong-server --bind {})? A server with CURVE on needs "
+                  "--server-public-key and --client-secret-key",
                   endpoint_, timeout_ms_, endpoint_));
 }
 

@@ -18,9 +18,11 @@ namespace pong::client {
 
 class Connection {
  public:
-  // Connects (ZeroMQ connects lazily: nothing is sent yet). kInvalidArgument for an endpoint
-  // ZeroMQ rejects.
-  static p2p::Result<Connection> Open(std::string endpoint, Context context, int timeout_ms);
+  // Connects (ZeroMQ connects lazily: nothing is sent yet), over CURVE when the two keys
+  // (Z85) are set. kInvalidArgument for an endpoint ZeroMQ rejects or a bad key.
+  static p2p::Result<Connection> Open(std::string endpoint, Context context, int timeout_ms,
+                                      std::string server_public_key = {},
+                                      std::string client_secret_key = {});
 
   // Assigns the next request id to `request`, serializes and queues it without waiting.
   p2p::Result<uint64_t> Send(pong::v1::Request& request);
@@ -34,12 +36,15 @@ class Connection {
   const std::string& endpoint() const { return endpoint_; }
 
  private:
-  Connection(std::string endpoint, Context context, int timeout_ms);
+  Connection(std::string endpoint, Context context, int timeout_ms, std::string server_public_key,
+             std::string client_secret_key);
   p2p::Status OpenSocket();
   p2p::Status Unavailable() const;
 
   std::string endpoint_;
   int timeout_ms_;
+  std::string server_public_key_;  // Z85; empty = plain
+  std::string client_secret_key_;
   Context context_;  // declared before the socket: outlives it
   zmq::socket_t socket_;
   uint64_t next_request_id_ = 1;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <zmq.hpp>
 
+#include "client/curve_socket.h"
 #include "client/zmq_context.h"
 
 namespace pong::client {
@@ -24,10 +25,14 @@ StreamSubscriber::~StreamSubscriber() = default;
 
 p2p::Result<StreamSubscriber> StreamSubscriber::Connect(const std::string& stream_endpoint,
                                                         std::optional<uint64_t> world_id,
-                                                        std::optional<Context> context) {
+                                                        const ClientOptions& options) {
+  if (auto s = CheckCurveKeys(options.server_public_key, options.client_secret_key); !s.ok()) {
+    return s;
+  }
   try {
-    auto impl = std::make_unique<Impl>(context ? *context : Context());
+    auto impl = std::make_unique<Impl>(options.context ? *options.context : Context());
     impl->socket.set(zmq::sockopt::linger, 0);
+    ApplyCurveKeys(impl->socket, options.server_public_key, options.client_secret_key);
     const std::string topic = world_id ? fmt::format("world/{}/", *world_id) : "world/";
     impl->socket.set(zmq::sockopt::subscribe, topic);
     impl->socket.connect(stream_endpoint);

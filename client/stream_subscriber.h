@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "client/client.h"
 #include "client/context.h"
 #include "common/status.h"
 #include "pong/v1/pong.pb.h"
@@ -17,12 +18,14 @@ namespace pong::client {
 class StreamSubscriber {
  public:
   // Subscribes to world `world_id`'s topic ("world/<id>/"), or to every world when it is
-  // nullopt, at `stream_endpoint`, in `context` (nullopt = a context of its own).
-  // kInvalidArgument for an endpoint ZeroMQ rejects. The subscription takes a moment to reach
-  // the server: frames published before that are not received.
+  // nullopt, at `stream_endpoint`, in `options.context` (nullopt = a context of its own) and
+  // over CURVE with `options`' keys when set (a CURVE server's stream needs them; its name and
+  // timeout are unused). kInvalidArgument for an endpoint ZeroMQ rejects or a bad key. The
+  // subscription takes a moment to reach the server: frames published before that are not
+  // received, and a refused key receives nothing.
   static p2p::Result<StreamSubscriber> Connect(const std::string& stream_endpoint,
                                                std::optional<uint64_t> world_id,
-                                               std::optional<Context> context = std::nullopt);
+                                               const ClientOptions& options = {});
   StreamSubscriber(StreamSubscriber&&) noexcept;
   StreamSubscriber& operator=(StreamSubscriber&&) noexcept;
   ~StreamSubscriber();

@@ -26,8 +26,13 @@ std::string_view Trim(std::string_view s) {
   return s.substr(first, last - first + 1);
 }
 
-// A line's content without its `#` comment and surrounding blanks.
-std::string_view Content(std::string_view line) { return Trim(line.substr(0, line.find('#'))); }
+// A line's content without surrounding blanks; empty for a blank line or a comment. '#' is a
+// Z85 character, so a line that is a whole key is a key even when it starts with '#'.
+std::string_view Content(std::string_view line) {
+  const std::string_view content = Trim(line);
+  if (content.starts_with('#') && !IsZ85Key(content)) return {};
+  return content;
+}
 
 // The keys of a file of keys, one per line.
 p2p::Status ReadKeyLines(const std::filesystem::path& path, std::set<std::string>& keys) {

@@ -1,10 +1,11 @@
 #pragma once
 
 // CURVE keys (ZeroMQ RFC 26) as pong-server and its clients store them: Z85 text, 40
-// characters for 32 bytes. A key file holds one key on its first line that is not empty or a
-// `#` comment; pong-keygen writes PREFIX.key (the secret key, mode 0600) and PREFIX.pub (the
-// public key). The server's authorized keys are a file of public keys, one per line with `#`
-// comments, or a directory of *.pub files.
+// characters for 32 bytes. A key file holds one key on its first line that is not blank or a
+// comment (a line starting with `#` that is not itself a key: `#` is a Z85 character); pong-keygen
+// writes PREFIX.key (the secret key, mode 0600) and PREFIX.pub (the public key). The server's
+// authorized keys are a file of public keys, one per line, with comment lines, or a directory of
+// *.pub files.
 
 #include <set>
 #include <string>

@@ -29,6 +29,7 @@ namespace fs = std::filesystem;
 struct ExperimentOptions {
   std::string experiment;
   std::vector<std::string> servers;
+  CurveKeyFiles key_files;
   int trials = 0;    // 0 = the paper's
   int episodes = 0;  // 0 = the paper's
   uint64_t seed = 1;
@@ -119,7 +120,7 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   if (!kind.ok()) return Fail(kind.status());
   auto shard = experiment::ParseShard(opts.shard);
   if (!shard.ok()) return Fail(shard.status());
-  auto pool = ServerPool::Open(opts.servers);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status());
   std::vector<learning::Variable> variables;
   for (const std::string& text : opts.variables) {
@@ -207,6 +208,7 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
+  AddCurveKeyFlags(*cmd, opts->key_files);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50)")
       ->check(CLI::PositiveNumber);

@@ -27,6 +27,7 @@ using perception::Percept;
 
 struct PerceiveOptions {
   std::vector<std::string> servers;
+  CurveKeyFiles key_files;
   int episodes = 5;
   uint64_t seed = 1;
   bool json = false;
@@ -97,7 +98,7 @@ nlohmann::json ToJson(const LearnedPerceiver& p, const Cost& cost, double learn_
 }
 
 int RunPerceive(const PerceiveOptions& opts) {
-  auto pool = ServerPool::Open(opts.servers);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status().message());
   auto client = pool->Connect(0, "bootstrap-agent perceive");
   if (!client.ok()) return Fail(client.status().message());
@@ -162,6 +163,7 @@ void AddPerceiveCommand(CLI::App& app) {
                          "found (the paper's Table I)");
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
+  AddCurveKeyFlags(*cmd, opts->key_files);
   cmd->add_option("--episodes", opts->episodes,
                   "Episodes of babbling after the learning period, to time perception")
       ->capture_default_str()

@@ -1,5 +1,7 @@
 #include "agent/cli/server_pool.h"
 
+#include <CLI/CLI.hpp>
+
 #include <optional>
 
 #include "server/embedded_server.h"
@@ -8,7 +10,7 @@ namespace bootstrap::cli {
 
 struct ServerPool::Impl {
   std::vector<std::string> endpoints;
-  int timeout_ms = 5000;
+  pong::client::ClientOptions options;  // timeout and CURVE keys of every client
   // The embedded server, when no endpoint was given; its clients connect in its context.
   std::optional<pong::server::EmbeddedServer> embedded;
 };
@@ -18,9 +20,22 @@ ServerPool::ServerPool(ServerPool&&) noexcept = default;
 ServerPool& ServerPool::operator=(ServerPool&&) noexcept = default;
 ServerPool::~ServerPool() = default;
 
-p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers, int timeout_ms) {
+void AddCurveKeyFlags(CLI::App& command, CurveKeyFiles& files) {
+  command.add_option("--server-public-key", files.server_public_key,
+                     "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
+  command.add_option("--client-secret-key", files.client_secret_key,
+                     "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
+}
+
+p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers,
+                                         const CurveKeyFiles& key_files, int timeout_ms) {
   auto impl = std::make_unique<Impl>();
-  impl->timeout_ms = timeout_ms;
+  impl->options.timeout_ms = timeout_ms;
+  if (auto s = pong::client::LoadCurveKeys(key_files.server_public_key, key_files.client_secret_key,
+                                           impl->options);
+      !s.ok()) {
+    return s;
+  }
   if (!servers.empty()) {
     impl->endpoints = servers;
     return ServerPool(std::move(impl));
@@ -38,8 +53,7 @@ const std::string& ServerPool::endpoint(size_t i) const { return impl_->endpoint
 
 p2p::Result<pong::client::Client> ServerPool::Connect(size_t i,
                                                       const std::string& client_name) const {
-  pong::client::ClientOptions options;
-  options.timeout_ms = impl_->timeout_ms;
+  pong::client::ClientOptions options = impl_->options;
   if (impl_->embedded) options.context = impl_->embedded->context();
   options.client_name = client_name;
   return pong::client::Client::Connect(impl_->endpoints.at(i), options);

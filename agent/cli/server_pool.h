@@ -11,13 +11,27 @@
 #include "client/client.h"
 #include "common/status.h"
 
+namespace CLI {
+class App;
+}
+
 namespace bootstrap::cli {
+
+// The CURVE key files of --server-public-key and --client-secret-key (both empty = plain).
+struct CurveKeyFiles {
+  std::string server_public_key;
+  std::string client_secret_key;
+};
+
+// Adds --server-public-key and --client-secret-key, filling `files`, to a command with --server.
+void AddCurveKeyFlags(CLI::App& command, CurveKeyFiles& files);
 
 class ServerPool {
  public:
-  // `servers` empty = start an embedded server; otherwise connect to each endpoint on demand.
+  // `servers` empty = start an embedded server; otherwise connect to each endpoint on demand,
+  // over CURVE with the keys in `key_files` when set (kInvalidArgument if they do not read).
   static p2p::Result<ServerPool> Open(const std::vector<std::string>& servers,
-                                      int timeout_ms = 5000);
+                                      const CurveKeyFiles& key_files = {}, int timeout_ms = 5000);
   ServerPool(ServerPool&&) noexcept;
   ServerPool& operator=(ServerPool&&) noexcept;
   ~ServerPool();  // stops the embedded server, if any

@@ -23,6 +23,7 @@ namespace {
 
 struct TrainOptions {
   std::vector<std::string> servers;
+  CurveKeyFiles key_files;
   std::string agent = "full";
   std::string variable;
   int episodes = 30;
@@ -105,7 +106,7 @@ int RunTrain(const TrainOptions& opts) {
     if (!csv) return Fail("cannot open '" + opts.csv + "' for writing");
     csv << "episode,hits,steps,return,variables\n";
   }
-  auto pool = ServerPool::Open(opts.servers);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status().message());
   auto client = pool->Connect(0, "bootstrap-agent train");
   if (!client.ok()) return Fail(client.status().message());
@@ -144,6 +145,7 @@ void AddRandomCommand(CLI::App& app) {
       "random", "Motor babbling: episodes of uniformly random actions (train --agent random)");
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
+  AddCurveKeyFlags(*cmd, opts->key_files);
   cmd->add_option("--episodes", opts->episodes, "Episodes to play")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -159,6 +161,7 @@ void AddTrainCommand(CLI::App& app) {
       "train", "One trial: perception's learning period, then episodes of one agent");
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
+  AddCurveKeyFlags(*cmd, opts->key_files);
   cmd->add_option("--agent", opts->agent,
                   "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single")
       ->capture_default_str();

@@ -9,7 +9,7 @@ target_link_libraries(pong_conformance
   PRIVATE fmt::fmt p2p::warnings)
 
 add_executable(pong-conformance conformance_main.cc)
-target_link_libraries(pong-conformance PRIVATE pong::conformance CLI11::CLI11 fmt::fmt
+target_link_libraries(pong-conformance PRIVATE pong::conformance pong::keys CLI11::CLI11 fmt::fmt
                       p2p::warnings)
 
 add_executable(pong-replay replay_main.cc)

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "client/conformance/conformance_suite.h"
+#include "keys/curve_key.h"
 
 int main(int argc, char** argv) {
   pong::conformance::ConformanceOptions options;
@@ -25,8 +26,33 @@ int main(int argc, char** argv) {
   app.add_option("--max-worlds", options.max_worlds,
                  "The server's open-world limit, if known: check that one more is refused")
       ->check(CLI::Range(1, 100000));
+  std::string server_public_key_file;
+  std::string client_secret_key_file;
+  auto* server_key = app.add_option("--server-public-key", server_public_key_file,
+                                    "CURVE: the server's public key file (its PREFIX.pub)");
+  auto* client_key = app.add_option("--client-secret-key", client_secret_key_file,
+                                    "CURVE: this client's secret key file (PREFIX.key)");
+  server_key->needs(client_key);
+  client_key->needs(server_key);
   CLI11_PARSE(app, argc, argv);
   if (!stream.empty()) options.stream_endpoint = stream;
+  if (!server_public_key_file.empty()) {
+    auto server_public = pong::keys::ReadKeyFile(server_public_key_file, "--server-public-key");
+    auto client_secret = pong::keys::ReadKeyFile(client_secret_key_file, "--client-secret-key");
+    for (const auto* key : {&server_public, &client_secret}) {
+      if (!key->ok()) {
+        fmt::print(stderr, "pong-conformance: {}\n", key->status().message());
+        return 2;
+      }
+    }
+    auto client_public = pong::keys::PublicKeyOf(*client_secret);
+    if (!client_public.ok()) {
+      fmt::print(stderr, "pong-conformance: --client-secret-key: {}\n",
+                 client_public.status().message());
+      return 2;
+    }
+    options.curve = {*server_public, *client_public, *client_secret};
+  }
 
   int passed = 0;
   int failed = 0;

@@ -57,13 +57,14 @@ class Session {
  public:
   explicit Session(const ConformanceOptions& options)
       : options_(options),
-        main_(context_, options.endpoint, zmq::socket_type::dealer, options.timeout_ms) {}
+        main_(context_, options.endpoint, zmq::socket_type::dealer, options.timeout_ms,
+              options.curve) {}
 
   const ConformanceOptions& options() const { return options_; }
   zmq::context_t& context() { return context_; }
   WireConnection& main() { return main_; }
   WireConnection Connect(zmq::socket_type type = zmq::socket_type::dealer) {
-    return WireConnection(context_, options_.endpoint, type, options_.timeout_ms);
+    return WireConnection(context_, options_.endpoint, type, options_.timeout_ms, options_.curve);
   }
   // The handshake reply, fetched once by the first check.
   v1::HandshakeReply hello;
@@ -739,6 +740,7 @@ void GroundTruthOrRefusal(Session& s) {
 zmq::socket_t Subscribe(Session& s, const std::string& topic, uint64_t world) {
   zmq::socket_t sub(s.context(), zmq::socket_type::sub);
   sub.set(zmq::sockopt::linger, 0);
+  s.options().curve.Apply(sub);
   sub.set(zmq::sockopt::subscribe, topic);
   sub.connect(*s.options().stream_endpoint);
   zmq::pollitem_t item{sub.handle(), 0, ZMQ_POLLIN, 0};
@@ -822,6 +824,7 @@ void RealTimeWorldStreams(Session& s) {
   Expect(spec.tick_rate_hz() == 100.0, fmt::format("tick_rate_hz {}", spec.tick_rate_hz()));
   zmq::socket_t sub(s.context(), zmq::socket_type::sub);
   sub.set(zmq::sockopt::linger, 0);
+  s.options().curve.Apply(sub);
   sub.set(zmq::sockopt::subscribe, spec.stream_topic());
   sub.connect(*s.options().stream_endpoint);
   Reset(s, spec.world_id());

@@ -1,8 +1,8 @@
 #pragma once
 
 // The pong.v1 conformance suite: the protocol's behaviours (proto/pong/v1/pong.proto,
-// docs/protocol.md and docs/world.md) checked against any server at an endpoint, so that an alternate server
-// implementation can show it speaks the protocol. It talks raw ZeroMQ + protobuf
+// docs/protocol.md and docs/world.md) checked against any server at an endpoint, so that an
+// alternate server implementation can show it speaks the protocol. It talks raw ZeroMQ + protobuf
 // (WireConnection), never through the project's client library.
 //
 // Checks run in a fixed order; each creates and closes its own worlds. A check that needs a
@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "client/conformance/wire_connection.h"
+
 namespace pong::conformance {
 
 struct ConformanceOptions {
@@ -23,6 +25,8 @@ struct ConformanceOptions {
   // The server's limit on open worlds, when known (e.g. pong-server --max-worlds N): the suite
   // then checks that one world more is refused with RESOURCE_EXHAUSTED. Unset = skip.
   std::optional<int> max_worlds;
+  // CURVE keys for every connection and subscription of the suite; empty = plain.
+  CurveClientKeys curve;
 };
 
 // The outcome of one check.

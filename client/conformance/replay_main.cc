@@ -48,9 +48,22 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", max_steps, "Override the step cap (0 = server default)");
   app.add_flag("--bytes", bytes_encoding, "Ask for the BYTES frame encoding on the wire");
   app.add_option("--out", out_path, "Write here instead of standard output");
+  std::string server_public_key_file;
+  std::string client_secret_key_file;
+  app.add_option("--server-public-key", server_public_key_file,
+                 "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
+  app.add_option("--client-secret-key", client_secret_key_file,
+                 "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
   CLI11_PARSE(app, argc, argv);
 
-  auto client = pong::client::Client::Connect(endpoint, {.client_name = "pong-replay"});
+  pong::client::ClientOptions client_options{.client_name = "pong-replay"};
+  if (auto s = pong::client::LoadCurveKeys(server_public_key_file, client_secret_key_file,
+                                           client_options);
+      !s.ok()) {
+    fmt::print(stderr, "pong-replay: {}\n", s.message());
+    return 1;
+  }
+  auto client = pong::client::Client::Connect(endpoint, client_options);
   if (!client.ok()) {
     fmt::print(stderr, "pong-replay: {}\n", client.status().message());
     return 1;

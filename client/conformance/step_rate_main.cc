@@ -29,9 +29,22 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", warmup, "Untimed steps first")->capture_default_str();
   app.add_option("--seed", seed, "World seed; also seeds the random actions")
       ->capture_default_str();
+  std::string server_public_key_file;
+  std::string client_secret_key_file;
+  app.add_option("--server-public-key", server_public_key_file,
+                 "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
+  app.add_option("--client-secret-key", client_secret_key_file,
+                 "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
   CLI11_PARSE(app, argc, argv);
 
-  auto client = pong::client::Client::Connect(endpoint, {.client_name = "pong-step-rate"});
+  pong::client::ClientOptions client_options{.client_name = "pong-step-rate"};
+  if (auto s = pong::client::LoadCurveKeys(server_public_key_file, client_secret_key_file,
+                                           client_options);
+      !s.ok()) {
+    fmt::print(stderr, "pong-step-rate: {}\n", s.message());
+    return 1;
+  }
+  auto client = pong::client::Client::Connect(endpoint, client_options);
   if (!client.ok()) {
     fmt::print(stderr, "pong-step-rate: {}\n", client.status().message());
     return 1;

@@ -4,15 +4,27 @@
 
 namespace pong::conformance {
 
+void CurveClientKeys::Apply(zmq::socket_t& socket) const {
+  if (server_public_key.empty()) return;
+  socket.set(zmq::sockopt::curve_serverkey, server_public_key);
+  socket.set(zmq::sockopt::curve_publickey, client_public_key);
+  socket.set(zmq::sockopt::curve_secretkey, client_secret_key);
+}
+
 WireConnection::WireConnection(zmq::context_t& context, std::string endpoint, zmq::socket_type type,
-                               int timeout_ms)
-    : context_(&context), endpoint_(std::move(endpoint)), type_(type), timeout_ms_(timeout_ms) {
+                               int timeout_ms, CurveClientKeys keys)
+    : context_(&context),
+      endpoint_(std::move(endpoint)),
+      type_(type),
+      timeout_ms_(timeout_ms),
+      keys_(std::move(keys)) {
   Open();
 }
 
 void WireConnection::Open() {
   socket_ = zmq::socket_t(*context_, type_);
   socket_.set(zmq::sockopt::linger, 0);
+  keys_.Apply(socket_);
   socket_.connect(endpoint_);
 }
 

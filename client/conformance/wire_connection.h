@@ -15,13 +15,22 @@
 
 namespace pong::conformance {
 
+// CURVE client keys (Z85) for the suite's sockets; all empty = plain connections.
+struct CurveClientKeys {
+  std::string server_public_key;
+  std::string client_public_key;
+  std::string client_secret_key;
+  // Makes `socket` a CURVE client with these keys (nothing when they are empty).
+  void Apply(zmq::socket_t& socket) const;
+};
+
 class WireConnection {
  public:
   // Connects a socket of `type` (zmq::socket_type::dealer or ::req) to `endpoint` on
   // `context` (borrowed; must outlive the connection). Every receive waits at most
-  // `timeout_ms`.
+  // `timeout_ms`. Over CURVE when `keys` are set.
   WireConnection(zmq::context_t& context, std::string endpoint, zmq::socket_type type,
-                 int timeout_ms);
+                 int timeout_ms, CurveClientKeys keys = {});
   WireConnection(WireConnection&&) = default;
   WireConnection& operator=(WireConnection&&) = default;
 
@@ -44,6 +53,7 @@ class WireConnection {
   std::string endpoint_;
   zmq::socket_type type_;
   int timeout_ms_;
+  CurveClientKeys keys_;
   uint64_t next_id_ = 1;
   zmq::socket_t socket_;
 };

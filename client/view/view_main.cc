@@ -49,16 +49,20 @@ const char* ActionName(pong::v1::Action action) {
 }
 
 // The world to watch: `requested`, or the lowest id the server lists.
-std::optional<uint64_t> PickWorld(const std::string& server, std::optional<uint64_t> requested) {
+// Every client's worlds are listed (ListWorlds.all_clients): a spectator watches worlds other
+// clients created. A CURVE server allows that to its --operator-keys only; others pass --world.
+std::optional<uint64_t> PickWorld(const std::string& server, std::optional<uint64_t> requested,
+                                  const pong::client::ClientOptions& options) {
   if (requested) return requested;
-  auto client = pong::client::Client::Connect(server, {.client_name = "pong-view"});
+  auto client = pong::client::Client::Connect(server, options);
   if (!client.ok()) {
     fmt::print(stderr, "pong-view: {}\n", client.status().message());
     return std::nullopt;
   }
-  auto list = client->ListWorlds();
+  auto list = client->ListWorlds(/*all_clients=*/true);
   if (!list.ok()) {
-    fmt::print(stderr, "pong-view: {}\n", list.status().message());
+    fmt::print(stderr, "pong-view: {}; pass --world ID to watch a world you know\n",
+               list.status().message());
     return std::nullopt;
   }
   if (list->worlds().empty()) {
@@ -137,7 +141,20 @@ int main(int argc, char** argv) {
   app.add_option("--idle-timeout-ms", idle_timeout_ms,
                  "Exit with status 2 when no frame arrives for this long (0 = wait forever)")
       ->check(CLI::NonNegativeNumber);
+  std::string server_public_key_file;
+  std::string client_secret_key_file;
+  app.add_option("--server-public-key", server_public_key_file,
+                 "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
+  app.add_option("--client-secret-key", client_secret_key_file,
+                 "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
   CLI11_PARSE(app, argc, argv);
+  pong::client::ClientOptions client_options{.client_name = "pong-view"};
+  if (auto s = pong::client::LoadCurveKeys(server_public_key_file, client_secret_key_file,
+                                           client_options);
+      !s.ok()) {
+    fmt::print(stderr, "pong-view: {}\n", s.message());
+    return 1;
+  }
 
   pong::view::AsciiCell cell;
   if (std::sscanf(cell_text.c_str(), "%dx%d", &cell.width, &cell.height) != 2 || cell.width < 1 ||
@@ -145,9 +162,9 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pong-view: --ascii-cell wants WxH, e.g. 4x8; got {}\n", cell_text);
     return 1;
   }
-  const auto world_id = PickWorld(server, world);
+  const auto world_id = PickWorld(server, world, client_options);
   if (!world_id) return 1;
-  auto subscriber = pong::client::StreamSubscriber::Connect(stream, *world_id);
+  auto subscriber = pong::client::StreamSubscriber::Connect(stream, *world_id, client_options);
   if (!subscriber.ok()) {
     fmt::print(stderr, "pong-view: {}\n", subscriber.status().message());
     return 1;

@@ -9,9 +9,10 @@ set(P2P_PYTEST_ENVIRONMENT
     PONG_SERVER=$<TARGET_FILE:pong-server>
     PONG_REPLAY=$<TARGET_FILE:pong-replay>
     PONG_VIEW=$<TARGET_FILE:pong-view>
-    PONG_CONFORMANCE=$<TARGET_FILE:pong-conformance>)
+    PONG_CONFORMANCE=$<TARGET_FILE:pong-conformance>
+    PONG_KEYGEN=$<TARGET_FILE:pong-keygen>)
 
-foreach(suite env cross_client view conformance)
+foreach(suite env cross_client view conformance curve)
   add_test(NAME python_${suite}
            COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py

@@ -19,6 +19,54 @@ from .errors import PongError, PongTimeout
 DEFAULT_ENDPOINT = "tcp://127.0.0.1:5555"
 DEFAULT_STREAM_ENDPOINT = "tcp://127.0.0.1:5556"
 
+_Z85_ALPHABET = frozenset(
+    "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#")
+
+
+def _read_key(key, what):
+    """A Z85 CURVE key (40 characters, as bytes) from Z85 text or the path of a key file
+    (pong-keygen's PREFIX.key or PREFIX.pub: the first line that is not blank or a comment).
+    """
+    text = key.decode() if isinstance(key, bytes) else str(key)
+    if len(text) == 40 and set(text) <= _Z85_ALPHABET:
+        return text.encode()
+    try:
+        with open(text, encoding="ascii") as f:
+            lines = [line.strip() for line in f]
+    except (OSError, UnicodeDecodeError) as e:
+        raise PongError("%s %r is neither a Z85 key (40 characters) nor a readable key file: %s"
+                        % (what, text, e)) from None
+    for line in lines:  # "#" is a Z85 character: a comment is a "#" line that is no key
+        if len(line) == 40 and set(line) <= _Z85_ALPHABET:
+            return line.encode()
+        if line and not line.startswith("#"):
+            break
+    raise PongError("the %s file %r holds no Z85 key (40 characters on one line, as "
+                    "pong-keygen writes them)" % (what, text))
+
+
+def _curve_keys(server_public_key, client_secret_key):
+    """(server public, client public, client secret) Z85 bytes for a CURVE socket, or None for
+    a plain one (both keys None)."""
+    if server_public_key is None and client_secret_key is None:
+        return None
+    if server_public_key is None or client_secret_key is None:
+        raise PongError("CURVE needs both server_public_key (the server's PREFIX.pub) and "
+                        "client_secret_key (this client's PREFIX.key), or neither")
+    server = _read_key(server_public_key, "server_public_key")
+    secret = _read_key(client_secret_key, "client_secret_key")
+    try:
+        public = zmq.curve_public(secret)
+    except zmq.ZMQError as e:
+        raise PongError("client_secret_key is not a CURVE secret key: %s" % e) from None
+    return server, public, secret
+
+
+def _apply_curve(socket, keys):
+    """Makes `socket` a CURVE client with `keys` from _curve_keys (nothing when None)."""
+    if keys is not None:
+        socket.curve_serverkey, socket.curve_publickey, socket.curve_secretkey = keys
+
 
 def make_config(config):
     """A pong.v1.WorldConfig from None, a WorldConfig, or a dict of field overrides.
@@ -72,15 +120,20 @@ class Client(_SocketOwner):
         timeout_ms: the longest any call waits for its reply, milliseconds (> 0).
         client_name: sent in the handshake, shown in the server's log.
         context: a zmq.Context to share; None = the client owns a private one.
+        server_public_key, client_secret_key: CURVE (docs/SECURITY.md), each a path to a key
+            file of pong-keygen (the server's PREFIX.pub, this client's PREFIX.key) or the Z85
+            key itself; both None = a plain connection.
 
-    Raises PongTimeout when nothing answers the handshake, PongError when the server refuses
-    it (e.g. ERROR_CODE_VERSION_MISMATCH).
+    Raises PongTimeout when nothing answers the handshake ("authentication failed or server
+    unreachable at ENDPOINT" with CURVE keys: a refused key looks like silence), PongError
+    when the server refuses it (e.g. ERROR_CODE_VERSION_MISMATCH) or a key does not read.
     """
 
     def __init__(self, endpoint=DEFAULT_ENDPOINT, timeout_ms=5000, client_name="pong_client",
-                 context=None):
+                 context=None, server_public_key=None, client_secret_key=None):
         if timeout_ms <= 0:
             raise ValueError("timeout_ms must be > 0, got %r" % (timeout_ms,))
+        self._curve = _curve_keys(server_public_key, client_secret_key)
         self.endpoint = endpoint
         self.timeout_ms = int(timeout_ms)
         self._own_context = context is None
@@ -103,6 +156,7 @@ class Client(_SocketOwner):
     def _open_socket(self):
         self._socket = self._context.socket(zmq.DEALER)
         self._socket.setsockopt(zmq.LINGER, 0)
+        _apply_curve(self._socket, self._curve)
         self._socket.connect(self.endpoint)
 
     # -- requests -------------------------------------------------------------------------
@@ -134,6 +188,13 @@ class Client(_SocketOwner):
         if not self._socket.poll(self.timeout_ms, zmq.POLLIN):
             self._socket.close(linger=0)
             self._open_socket()
+            if self._curve is not None:
+                raise PongTimeout(
+                    "authentication failed or server unreachable at %s: no %s within %d ms "
+                    "over CURVE; check that server_public_key is the server's public key (the "
+                    ".pub of its --curve-secret-key), that this client's public key is in the "
+                    "server's --authorized-keys, and that pong-server is running there"
+                    % (self.endpoint, what, self.timeout_ms), endpoint=self.endpoint)
             raise PongTimeout("server unavailable at %s: no %s within %d ms"
                               % (self.endpoint, what, self.timeout_ms), endpoint=self.endpoint)
         data = self._socket.recv()
@@ -227,15 +288,19 @@ class StreamSubscriber(_SocketOwner):
     world_id is None. next() waits at most timeout_ms and returns None when nothing came.
 
     ZeroMQ subscriptions take effect asynchronously: frames published right after
-    construction may be missed.
+    construction may be missed. A CURVE server's stream needs server_public_key and
+    client_secret_key as Client takes them; with a refused key nothing arrives.
     """
 
-    def __init__(self, stream_endpoint=DEFAULT_STREAM_ENDPOINT, world_id=None, context=None):
+    def __init__(self, stream_endpoint=DEFAULT_STREAM_ENDPOINT, world_id=None, context=None,
+                 server_public_key=None, client_secret_key=None):
+        curve = _curve_keys(server_public_key, client_secret_key)
         self.endpoint = stream_endpoint
         self._own_context = context is None
         self._context = zmq.Context() if context is None else context
         self._socket = self._context.socket(zmq.SUB)
         self._socket.setsockopt(zmq.LINGER, 0)
+        _apply_curve(self._socket, curve)
         topic = "world/" if world_id is None else "world/%d/" % world_id
         self._socket.setsockopt(zmq.SUBSCRIBE, topic.encode())
         self._socket.connect(stream_endpoint)
