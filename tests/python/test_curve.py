@@ -32,7 +32,7 @@ def keys(tmp_path):
 @pytest.fixture
 def curve_server(keys):
     args = ["--curve-secret-key", str(keys / "server.key"),
-            "--authorized-keys", str(keys / "authorized")]
+            "--authorized-keys", str(keys / "authorized"), "--max-worlds", "16"]
     with ServerProcess(binary("PONG_SERVER"), args) as process:
         yield process
 
@@ -108,13 +108,13 @@ def test_conformance_suite_passes_over_curve(keys, curve_server):
         [binary("PONG_CONFORMANCE"), "--server", curve_server.endpoint,
          "--stream", curve_server.stream_endpoint,
          "--server-public-key", str(keys / "server.pub"),
-         "--client-secret-key", str(keys / "alice.key")],
+         "--client-secret-key", str(keys / "alice.key"), "--max-worlds", "16"],
         capture_output=True, text=True, timeout=240)
     print(result.stdout)
     lines = result.stdout.splitlines()
     assert result.returncode == 0
     assert lines[-1] == "%d passed, 0 failed" % (len(lines) - 1)
-    assert len(lines) - 1 >= 31
+    assert len(lines) - 1 >= 31, "every check ran and passed"
 
 
 def test_non_loopback_bind_needs_curve_or_insecure(tmp_path):
@@ -123,7 +123,8 @@ def test_non_loopback_bind_needs_curve_or_insecure(tmp_path):
                "--ready-file", str(ready)]
     refused = subprocess.run(command, capture_output=True, text=True, timeout=30)
     assert refused.returncode == 1
-    assert "--curve-secret-key" in refused.stderr and "--insecure" in refused.stderr
+    message = refused.stdout + refused.stderr  # spdlog logs to standard output
+    assert "--curve-secret-key" in message and "--insecure" in message
     assert not ready.exists()
     accepted = subprocess.Popen(command + ["--insecure"], stderr=subprocess.DEVNULL)
     try:

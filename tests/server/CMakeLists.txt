@@ -16,3 +16,8 @@ add_executable(server_limits_test server_limits_test.cc)
 target_link_libraries(server_limits_test PRIVATE pong::client pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 gtest_discover_tests(server_limits_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_executable(server_security_test server_security_test.cc)
+target_link_libraries(server_security_test PRIVATE pong::server pong::client pong::keys
+                      pong::test_support GTest::gtest_main p2p::warnings)
+gtest_discover_tests(server_security_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)

@@ -1,0 +1,307 @@
+// Networked tests of the server's security: CURVE authentication and encryption of requests and
+// stream, world ownership, per-client quotas and unguessable world ids, over the real
+// pong-server binary on free loopback ports.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "client/client.h"
+#include "client/request_channel.h"
+#include "client/stream_subscriber.h"
+#include "keys/curve_key.h"
+#include "server/world_ids.h"
+#include "server/world_service.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
+
+namespace {
+
+using pong::client::Client;
+using pong::client::ClientOptions;
+using pong::testing::StartServer;
+using Clock = std::chrono::steady_clock;
+
+// Key pairs written by pong::keys as pong-keygen writes them: the server's, two authorized
+// clients (alice, bob; bob is an operator) and one unknown to the server (mallory).
+class Keys {
+ public:
+  Keys()
+      : dir_(std::filesystem::temp_directory_path() / ("pong-keys-" + std::to_string(getpid()))) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_ / "clients");
+    std::filesystem::create_directories(dir_ / "operators");
+    for (const char* name : {"server", "alice", "bob", "mallory"}) {
+      auto pair = pong::keys::GenerateKeyPair();
+      EXPECT_TRUE(pair.ok());
+      pairs_[name] = *pair;
+      EXPECT_TRUE(pong::keys::WriteKeyPair((dir_ / name).string(), *pair).ok());
+    }
+    std::ofstream(dir_ / "clients" / "alice.pub") << pairs_["alice"].public_key << "\n";
+    std::ofstream(dir_ / "clients" / "bob.pub") << "# bob, an operator\n"
+                                                << pairs_["bob"].public_key << "\n";
+    std::ofstream(dir_ / "operators" / "bob.pub") << pairs_["bob"].public_key << "\n";
+  }
+  ~Keys() { std::filesystem::remove_all(dir_); }
+
+  std::vector<std::string> ServerArgs() const {
+    return {"--curve-secret-key", (dir_ / "server.key").string(),
+            "--authorized-keys",  (dir_ / "clients").string(),
+            "--operator-keys",    (dir_ / "operators").string()};
+  }
+  // Options of client `name` that trusts `server_name`'s public key as the server's.
+  ClientOptions Options(const std::string& name, const std::string& server_name = "server",
+                        int timeout_ms = 5000) const {
+    ClientOptions options;
+    options.timeout_ms = timeout_ms;
+    options.server_public_key = pairs_.at(server_name).public_key;
+    options.client_secret_key = pairs_.at(name).secret_key;
+    return options;
+  }
+  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
+
+ private:
+  std::filesystem::path dir_;
+  std::map<std::string, pong::keys::KeyPair> pairs_;
+};
+
+Client ConnectAs(const pong::testing::ServerProcess& server, const ClientOptions& options) {
+  auto client = Client::Connect(server.endpoint(), options);
+  EXPECT_TRUE(client.ok()) << client.status().message();
+  return std::move(client).value();
+}
+
+TEST(CurveTest, AuthorizedClientIsServedOverCurve) {
+  const Keys keys;
+  auto server = StartServer(keys.ServerArgs());
+  auto alice = ConnectAs(server, keys.Options("alice"));
+  EXPECT_TRUE(alice.server_info().authenticated());
+  auto spec = alice.CreateWorld({}, 7);
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  ASSERT_TRUE(alice.Reset(spec->world_id()).ok());
+  auto obs = alice.Step(spec->world_id(), pong::client::Action::kUp);
+  ASSERT_TRUE(obs.ok()) << obs.status().message();
+  EXPECT_EQ(obs->step, 1u);
+}
+
+TEST(CurveTest, KeyFilesLoadAsTheToolsLoadThem) {
+  const Keys keys;
+  auto server = StartServer(keys.ServerArgs());
+  ClientOptions options;
+  ASSERT_TRUE(
+      pong::client::LoadCurveKeys(keys.Path("server.pub"), keys.Path("alice.key"), options).ok());
+  auto alice = ConnectAs(server, options);
+  EXPECT_TRUE(alice.server_info().authenticated());
+  EXPECT_EQ(pong::client::LoadCurveKeys(keys.Path("server.pub"), "", options).code(),
+            p2p::StatusCode::kInvalidArgument);
+}
+
+// A refused client sees silence; it must get the clear error within its timeout, never hang.
+void ExpectRefused(const pong::testing::ServerProcess& server, const ClientOptions& options,
+                   const std::string& expected_text) {
+  const auto start = Clock::now();
+  auto client = Client::Connect(server.endpoint(), options);
+  const auto waited = Clock::now() - start;
+  ASSERT_FALSE(client.ok());
+  EXPECT_EQ(client.status().code(), p2p::StatusCode::kUnavailable);
+  EXPECT_NE(client.status().message().find(expected_text), std::string::npos)
+      << client.status().message();
+  EXPECT_NE(client.status().message().find(server.endpoint()), std::string::npos);
+  EXPECT_LT(waited, std::chrono::milliseconds(options.timeout_ms + 2000));
+}
+
+TEST(CurveTest, PlainClientIsRefused) {
+  const Keys keys;
+  auto server = StartServer(keys.ServerArgs());
+  ClientOptions plain;
+  plain.timeout_ms = 500;
+  ExpectRefused(server, plain, "server unavailable at");
+}
+
+TEST(CurveTest, WrongServerKeyGivesTheClearErrorWithinTheTimeout) {
+  const Keys keys;
+  auto server = StartServer(keys.ServerArgs());
+  ExpectRefused(server, keys.Options("alice", /*server_name=*/"mallory", 500),
+                "authentication failed or server unreachable at");
+}
+
+TEST(CurveTest, UnknownClientKeyGivesTheClearErrorWithinTheTimeout) {
+  const Keys keys;
+  auto server = StartServer(keys.ServerArgs());
+  ExpectRefused(server, keys.Options("mallory", "server", 500),
+                "authentication failed or server unreachable at");
+}
+
+// Steps `world` until `subscriber` receives a frame or `tries` steps passed.
+bool ReceivesFrames(Client& owner, uint64_t world, pong::client::StreamSubscriber& subscriber) {
+  if (!owner.Reset(world).ok()) return false;
+  for (int i = 0; i < 100; ++i) {
+    auto obs = owner.Step(world, pong::client::Action::kSteady);
+    if (!obs.ok()) return false;
+    if (obs->episode_over() && !owner.Reset(world).ok()) return false;
+    if (subscriber.Next(20)) return true;
+  }
+  return false;
+}
+
+TEST(CurveTest, StreamSubscribersNeedAuthorizedKeys) {
+  const Keys keys;
+  auto server = StartServer(keys.ServerArgs());
+  auto alice = ConnectAs(server, keys.Options("alice"));
+  const uint64_t world = alice.CreateWorld({}, 3)->world_id();
+  // bob watches alice's world: spectating is open to every authorized key.
+  auto bob =
+      pong::client::StreamSubscriber::Connect(server.stream_endpoint(), world, keys.Options("bob"));
+  ASSERT_TRUE(bob.ok());
+  EXPECT_TRUE(ReceivesFrames(alice, world, *bob));
+  auto plain = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), world);
+  auto mallory = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), world,
+                                                         keys.Options("mallory"));
+  ASSERT_TRUE(plain.ok() && mallory.ok());
+  EXPECT_FALSE(ReceivesFrames(alice, world, *plain));
+  EXPECT_FALSE(ReceivesFrames(alice, world, *mallory));
+}
+
+// The wire error of `request` sent by `client` (ERROR_CODE_UNSPECIFIED when it succeeded).
+pong::v1::Error WireError(Client& client, pong::v1::Request request) {
+  pong::client::RequestChannel channel(client);
+  EXPECT_TRUE(channel.Send(request).ok());
+  auto response = channel.Receive();
+  EXPECT_TRUE(response.ok());
+  return response.ok() ? response->error() : pong::v1::Error();
+}
+
+// Every call that names another client's world is refused with PERMISSION_DENIED.
+void ExpectOthersDenied(Client& other, uint64_t world) {
+  std::vector<pong::v1::Request> requests(4);
+  requests[0].mutable_reset()->set_world_id(world);
+  requests[1].mutable_step()->set_world_id(world);
+  requests[1].mutable_step()->set_action(pong::v1::ACTION_UP);
+  requests[2].mutable_close_world()->set_world_id(world);
+  requests[3].mutable_get_ground_truth()->set_world_id(world);
+  for (const auto& request : requests) {
+    const pong::v1::Error error = WireError(other, request);
+    EXPECT_EQ(error.code(), pong::v1::ERROR_CODE_PERMISSION_DENIED) << request.DebugString();
+    EXPECT_NE(error.message().find("belongs to another client"), std::string::npos)
+        << error.message();
+  }
+  auto list = other.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  for (const auto& w : list->worlds()) EXPECT_NE(w.world_id(), world);
+}
+
+TEST(OwnershipTest, CurveKeysOwnTheirWorldsAcrossConnections) {
+  const Keys keys;
+  auto args = keys.ServerArgs();
+  args.push_back("--ground-truth");
+  auto server = StartServer(args);
+  auto alice = ConnectAs(server, keys.Options("alice"));
+  auto bob = ConnectAs(server, keys.Options("bob"));
+  const uint64_t world = alice.CreateWorld({}, 1)->world_id();
+  ASSERT_TRUE(alice.Reset(world).ok());
+  ExpectOthersDenied(bob, world);
+  // The same key on a second connection is the same client.
+  auto alice_again = ConnectAs(server, keys.Options("alice"));
+  EXPECT_TRUE(alice_again.Step(world, pong::client::Action::kDown).ok());
+  auto own = alice_again.ListWorlds();
+  ASSERT_TRUE(own.ok());
+  ASSERT_EQ(own->worlds_size(), 1);
+  EXPECT_EQ(own->worlds(0).world_id(), world);
+  EXPECT_TRUE(own->worlds(0).owned());
+  EXPECT_GT(own->permission_denied(), 0u);
+  // Listing every client's worlds is an operator's request: bob's key is one, alice's is not.
+  pong::v1::Request list_all;
+  list_all.mutable_list_worlds()->set_all_clients(true);
+  EXPECT_EQ(WireError(alice, list_all).code(), pong::v1::ERROR_CODE_PERMISSION_DENIED);
+  auto all = bob.ListWorlds(/*all_clients=*/true);
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->worlds_size(), 1);
+  EXPECT_FALSE(all->worlds(0).owned());
+  EXPECT_TRUE(alice.CloseWorld(world).ok());
+}
+
+TEST(OwnershipTest, PlainConnectionsOwnTheirWorlds) {
+  auto server = StartServer({"--ground-truth"});
+  auto first = pong::testing::Connect(server);
+  auto second = pong::testing::Connect(server);
+  EXPECT_FALSE(first.server_info().authenticated());
+  const uint64_t world = first.CreateWorld({}, 1)->world_id();
+  ASSERT_TRUE(first.Reset(world).ok());
+  ExpectOthersDenied(second, world);
+  EXPECT_TRUE(first.Step(world, pong::client::Action::kUp).ok());
+  // Without CURVE every client is local and may list all worlds (spectators find them so).
+  auto all = second.ListWorlds(/*all_clients=*/true);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->worlds_size(), 1);
+}
+
+TEST(QuotaTest, ClientWorldCountIsLimitedPerClient) {
+  auto server = StartServer({"--max-client-worlds", "2"});
+  auto first = pong::testing::Connect(server);
+  EXPECT_EQ(first.server_info().max_client_worlds(), 2u);
+  ASSERT_TRUE(first.CreateWorld({}, 1).ok());
+  const uint64_t second_world = first.CreateWorld({}, 2)->world_id();
+  const auto refused = first.CreateWorld({}, 3);
+  EXPECT_EQ(refused.status().code(), p2p::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("--max-client-worlds"), std::string::npos)
+      << refused.status().message();
+  // Another client is not locked out, and closing a world frees a slot.
+  auto other = pong::testing::Connect(server);
+  EXPECT_TRUE(other.CreateWorld({}, 4).ok());
+  ASSERT_TRUE(first.CloseWorld(second_world).ok());
+  EXPECT_TRUE(first.CreateWorld({}, 5).ok());
+}
+
+TEST(QuotaTest, ClientWorldMemoryIsLimitedPerClient) {
+  const uint64_t one_world =
+      pong::server::WorldMemoryBytes(300, 200, pong::v1::FRAME_ENCODING_PACKED_BITS);
+  const uint64_t quota = one_world * 3 / 2;
+  auto server = StartServer({"--max-client-world-memory", std::to_string(quota)});
+  auto client = pong::testing::Connect(server);
+  EXPECT_EQ(client.server_info().max_client_world_memory_bytes(), quota);
+  ASSERT_TRUE(client.CreateWorld({}, 1).ok());
+  auto list = client.ListWorlds();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->client_world_memory_bytes(), one_world);
+  const auto refused = client.CreateWorld({}, 2);
+  EXPECT_EQ(refused.status().code(), p2p::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("--max-client-world-memory"), std::string::npos)
+      << refused.status().message();
+  EXPECT_TRUE(pong::testing::Connect(server).CreateWorld({}, 3).ok());
+}
+
+TEST(WorldIdTest, IdsAreDistinctNonZeroAndNotSequential) {
+  auto server = StartServer();
+  auto client = pong::testing::Connect(server);
+  std::vector<uint64_t> ids;
+  for (int i = 0; i < 32; ++i) {
+    auto spec = client.CreateWorld({}, 1);
+    ASSERT_TRUE(spec.ok());
+    ids.push_back(spec->world_id());
+    ASSERT_TRUE(client.CloseWorld(spec->world_id()).ok());  // a closed id is never reused
+  }
+  const std::set<uint64_t> distinct(ids.begin(), ids.end());
+  EXPECT_EQ(distinct.size(), ids.size());
+  EXPECT_EQ(distinct.count(0), 0u);
+  int small_steps = 0;
+  for (size_t i = 1; i < ids.size(); ++i) {
+    const uint64_t gap = ids[i] > ids[i - 1] ? ids[i] - ids[i - 1] : ids[i - 1] - ids[i];
+    if (gap < (uint64_t{1} << 32)) ++small_steps;
+  }
+  EXPECT_LE(small_steps, 1);  // random 64-bit ids are 2^32 apart but with chance 2^-31
+}
+
+TEST(WorldIdTest, SipHashMatchesTheReferenceVector) {
+  // Aumasson and Bernstein's key 00..0f and the 8-byte message 00..07.
+  const std::array<uint64_t, 2> key = {0x0706050403020100ull, 0x0f0e0d0c0b0a0908ull};
+  EXPECT_EQ(pong::server::SipHash24(key, 0x0706050403020100ull), 0x6224939a79f5f593ull);
+}
+
+}  // namespace
