@@ -209,7 +209,7 @@ TEST(Server, ServesEightConcurrentClientsWithFourWorldsEach) {
   for (int c = 1; c < kClients; ++c) EXPECT_EQ(hashes[c], hashes[0]) << "client " << c;
   EXPECT_NE(hashes[0][0], hashes[0][1]);
   auto client = Connect(server);
-  auto list = client.ListWorlds();
+  auto list = client.ListWorlds(/*all_clients=*/true);  // the other clients' worlds
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->worlds_size(), kClients * kWorlds);
   EXPECT_EQ(list->worlds_created(), static_cast<uint64_t>(kClients * kWorlds));
@@ -408,9 +408,15 @@ TEST_F(BadInput, UnknownWorldId) {
 }
 
 TEST_F(BadInput, ActionOutOfRange) {
-  auto client = Connect(*server_);
-  const uint64_t id = CreateWorld(client, 1);
-  ASSERT_TRUE(client.Reset(id).ok());
+  // The peer steps a world of its own: another client's would be PERMISSION_DENIED.
+  pong::v1::Request create;
+  create.mutable_create_world()->set_seed(1);
+  const auto created = peer_->SendRequest(create);
+  ASSERT_TRUE(created.has_value() && created->has_create_world());
+  const uint64_t id = created->create_world().spec().world_id();
+  pong::v1::Request reset;
+  reset.mutable_reset()->set_world_id(id);
+  ASSERT_TRUE(peer_->SendRequest(reset)->has_observation());
   pong::v1::Request request;
   request.mutable_step()->set_world_id(id);
   request.mutable_step()->set_action(static_cast<pong::v1::Action>(7));

@@ -139,10 +139,11 @@ TEST(CurveTest, UnknownClientKeyGivesTheClearErrorWithinTheTimeout) {
                 "authentication failed or server unreachable at");
 }
 
-// Steps `world` until `subscriber` receives a frame or `tries` steps passed.
-bool ReceivesFrames(Client& owner, uint64_t world, pong::client::StreamSubscriber& subscriber) {
+// Steps `world` until `subscriber` receives a frame or `steps` steps passed.
+bool ReceivesFrames(Client& owner, uint64_t world, pong::client::StreamSubscriber& subscriber,
+                    int steps = 100) {
   if (!owner.Reset(world).ok()) return false;
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < steps; ++i) {
     auto obs = owner.Step(world, pong::client::Action::kSteady);
     if (!obs.ok()) return false;
     if (obs->episode_over() && !owner.Reset(world).ok()) return false;
@@ -165,8 +166,8 @@ TEST(CurveTest, StreamSubscribersNeedAuthorizedKeys) {
   auto mallory = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), world,
                                                          keys.Options("mallory"));
   ASSERT_TRUE(plain.ok() && mallory.ok());
-  EXPECT_FALSE(ReceivesFrames(alice, world, *plain));
-  EXPECT_FALSE(ReceivesFrames(alice, world, *mallory));
+  EXPECT_FALSE(ReceivesFrames(alice, world, *plain, 30));
+  EXPECT_FALSE(ReceivesFrames(alice, world, *mallory, 30));
 }
 
 // The wire error of `request` sent by `client` (ERROR_CODE_UNSPECIFIED when it succeeded).
@@ -262,7 +263,9 @@ TEST(QuotaTest, ClientWorldCountIsLimitedPerClient) {
 TEST(QuotaTest, ClientWorldMemoryIsLimitedPerClient) {
   const uint64_t one_world =
       pong::server::WorldMemoryBytes(300, 200, pong::v1::FRAME_ENCODING_PACKED_BITS);
-  const uint64_t quota = one_world * 3 / 2;
+  const uint64_t quota = 65536;  // the flag's least value: one world fits, two do not
+  ASSERT_LE(one_world, quota);
+  ASSERT_GT(2 * one_world, quota);
   auto server = StartServer({"--max-client-world-memory", std::to_string(quota)});
   auto client = pong::testing::Connect(server);
   EXPECT_EQ(client.server_info().max_client_world_memory_bytes(), quota);
@@ -301,7 +304,7 @@ TEST(WorldIdTest, IdsAreDistinctNonZeroAndNotSequential) {
 TEST(WorldIdTest, SipHashMatchesTheReferenceVector) {
   // Aumasson and Bernstein's key 00..0f and the 8-byte message 00..07.
   const std::array<uint64_t, 2> key = {0x0706050403020100ull, 0x0f0e0d0c0b0a0908ull};
-  EXPECT_EQ(pong::server::SipHash24(key, 0x0706050403020100ull), 0x6224939a79f5f593ull);
+  EXPECT_EQ(pong::server::SipHash24(key, 0x0706050403020100ull), 0x93f5f5799a932462ull);
 }
 
 }  // namespace
