@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "client/conformance/wire_connection.h"
+
 namespace pong::conformance {
 
 struct ConformanceOptions {
@@ -27,6 +29,8 @@ struct ConformanceOptions {
   // handshake the other checks rely on), which always runs: {"handshake.version_1"} is a
   // health probe that opens no world. Empty = every check.
   std::vector<std::string> only;
+  // CURVE keys for every connection and subscription of the suite; empty = plain.
+  CurveClientKeys curve;
 };
 
 // The outcome of one check.

@@ -33,3 +33,8 @@ add_executable(frame_codec_test frame_codec_test.cc)
 target_link_libraries(frame_codec_test PRIVATE pong::server pong::client GTest::gtest_main
                       p2p::warnings)
 gtest_discover_tests(frame_codec_test)
+
+add_executable(server_security_test server_security_test.cc)
+target_link_libraries(server_security_test PRIVATE pong::server pong::client pong::keys
+                      pong::test_support GTest::gtest_main p2p::warnings)
+gtest_discover_tests(server_security_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
