@@ -2,11 +2,29 @@
 
 #include <fmt/format.h>
 
+#include <random>
+
 #include "client/curve_socket.h"
 #include "client/server_error.h"
 #include "client/zmq_context.h"
 
 namespace pong::client {
+namespace {
+
+// 16 bytes from the operating system's entropy, the first non-zero (ZeroMQ reserves routing
+// ids that start with a zero byte). Not a seed of anything simulated: runs stay deterministic.
+std::string NewRoutingId() {
+  std::random_device entropy;
+  std::string id(16, '\0');
+  for (size_t i = 0; i < id.size(); i += 4) {
+    const uint32_t r = entropy();
+    for (size_t b = 0; b < 4; ++b) id[i + b] = static_cast<char>((r >> (8 * b)) & 0xff);
+  }
+  id[0] = static_cast<char>(1 + static_cast<uint8_t>(id[0]) % 255);
+  return id;
+}
+
+}  // namespace
 
 Connection::Connection(std::string endpoint, Context context, int timeout_ms,
                        std::string server_public_key, std::string client_secret_key)
@@ -14,6 +32,7 @@ Connection::Connection(std::string endpoint, Context context, int timeout_ms,
       timeout_ms_(timeout_ms),
       server_public_key_(std::move(server_public_key)),
       client_secret_key_(std::move(client_secret_key)),
+      routing_id_(NewRoutingId()),
       context_(std::move(context)) {}
 
 p2p::Result<Connection> Connection::Open(std::string endpoint, Context context, int timeout_ms,
@@ -31,6 +50,7 @@ p2p::Status Connection::OpenSocket() {
     socket_ = zmq::socket_t(context_.native().zmq, zmq::socket_type::dealer);
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::rcvtimeo, timeout_ms_);
+    socket_.set(zmq::sockopt::routing_id, zmq::buffer(routing_id_));
     ApplyCurveKeys(socket_, server_public_key_, client_secret_key_);
     socket_.connect(endpoint_);
   } catch (const zmq::error_t& e) {

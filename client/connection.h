@@ -49,6 +49,10 @@ class Connection {
   int timeout_ms_;
   std::string server_public_key_;  // Z85; empty = plain
   std::string client_secret_key_;
+  // This connection's ZeroMQ routing id, random and kept across the sockets that replace one
+  // another after a timeout: a plain server knows a client by it (it owns the client's
+  // worlds), so a reconnected client still reaches its worlds.
+  std::string routing_id_;
   Context context_;  // declared before the socket: outlives it
   zmq::socket_t socket_;
   uint64_t next_request_id_ = 1;

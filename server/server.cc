@@ -208,6 +208,9 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
     // Mandatory routing: a send to a client whose pipe is full fails (EAGAIN) instead of
     // dropping the reply, so the reply can be queued; a client that is gone is EHOSTUNREACH.
     impl->router.set(zmq::sockopt::router_mandatory, true);
+    // A client that reconnects with its routing id (the C++ client keeps a random one across
+    // its sockets) takes over the id from its previous, dead connection, so it keeps its worlds.
+    impl->router.set(zmq::sockopt::router_handover, true);
     impl->router.bind(options.bind);
     impl->endpoint = LastEndpoint(impl->router);
   } catch (const zmq::error_t& e) {

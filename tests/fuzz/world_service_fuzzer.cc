@@ -5,6 +5,11 @@
 // ticked, idle worlds reaped and a subscriber on every stream topic, as the transport drives
 // it. The limits are small so that sessions stay fast and reach them.
 //
+// World ids are unguessable (server/world_ids.h), so the ids a recorded session names cannot
+// match the ones a fresh service hands out: a request that parses has each world id n in
+// 1..(worlds created so far) replaced with the n-th id this session's service created, so
+// sessions reach open worlds; bytes that do not parse go to the service as they are.
+//
 // Besides "never crashes", every reply must hold what a client relies on: a result is set, the
 // request's id is echoed when the request parses, the reply serializes, and every frame the
 // service sends (replies, batch results, streamed frames) decodes in the C++ client at its
@@ -16,6 +21,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <google/protobuf/stubs/logging.h>
 
@@ -68,6 +74,35 @@ void CheckReply(std::span<const uint8_t> request_bytes, const pong::v1::Response
   }
 }
 
+// Replaces world id n (1-based, as a fresh server with sequential ids would have named it) with
+// the n-th id in `created`; other ids stay.
+void MapWorldId(const std::vector<uint64_t>& created, uint64_t& id) {
+  if (id >= 1 && id <= created.size()) id = created[id - 1];
+}
+
+// The request to hand the service: `bytes` with its world ids mapped (MapWorldId) when they
+// parse as a Request naming worlds, `bytes` unchanged otherwise.
+std::span<const uint8_t> MappedRequest(std::span<const uint8_t> bytes,
+                                       const std::vector<uint64_t>& created,
+                                       pong::v1::Request& request, std::string& out) {
+  if (!request.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) return bytes;
+  auto map = [&](auto* message) {
+    uint64_t id = message->world_id();
+    MapWorldId(created, id);
+    message->set_world_id(id);
+  };
+  if (request.has_reset()) map(request.mutable_reset());
+  if (request.has_step()) map(request.mutable_step());
+  if (request.has_close_world()) map(request.mutable_close_world());
+  if (request.has_get_ground_truth()) map(request.mutable_get_ground_truth());
+  for (auto& item : *request.mutable_batch()->mutable_items()) {
+    if (item.has_reset()) map(item.mutable_reset());
+    if (item.has_step()) map(item.mutable_step());
+  }
+  if (!request.SerializeToString(&out)) return bytes;
+  return std::span(reinterpret_cast<const uint8_t*>(out.data()), out.size());
+}
+
 pong::server::ServiceOptions FuzzOptions() {
   pong::server::ServiceOptions options;
   options.max_message_bytes = 4096;
@@ -94,11 +129,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Clock::time_point now = Clock::time_point() + std::chrono::hours(1);
   pong::v1::Response response;
   std::string scratch;
+  const pong::server::Caller caller{.client = "connection:fuzz"};
+  std::vector<uint64_t> created;
+  pong::v1::Request parsed;
+  std::string mapped;
   pong::fuzz::RecordReader records(std::span(data, size));
-  std::span<const uint8_t> request;
-  while (records.Next(request)) {
-    service.HandleBytes(request.data(), request.size(), now, response);
+  std::span<const uint8_t> record;
+  while (records.Next(record)) {
+    const std::span<const uint8_t> request = MappedRequest(record, created, parsed, mapped);
+    service.HandleBytes(request.data(), request.size(), now, caller, response);
     CheckReply(request, response, scratch);
+    if (response.has_create_world()) created.push_back(response.create_world().spec().world_id());
     P2P_CHECK(service.open_worlds() <= service.options().max_worlds);
     now += std::chrono::milliseconds(20);
     service.Tick(now);

@@ -110,6 +110,7 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
 void BM_ServiceBatchNoTransport(benchmark::State& state) {
   const auto k = static_cast<int>(state.range(0));
   pong::server::WorldService service({}, nullptr);
+  const pong::server::Caller caller{.client = "connection:bench"};
   pong::v1::Request request;
   pong::v1::Response response;
   pong::v1::Request batch;
@@ -117,14 +118,14 @@ void BM_ServiceBatchNoTransport(benchmark::State& state) {
     auto* create = request.mutable_create_world();
     create->set_seed(static_cast<uint64_t>(1 + i));
     create->set_encoding(static_cast<pong::v1::FrameEncoding>(state.range(1)));
-    service.Handle(request, pong::server::Clock::now(), response);
+    service.Handle(request, pong::server::Clock::now(), caller, response);
     batch.mutable_batch()->add_items()->mutable_reset()->set_world_id(
         response.create_world().spec().world_id());
   }
   std::string bytes;
   std::string out;
   batch.SerializeToString(&bytes);
-  service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), response);
+  service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), caller, response);
   int t = 0;
   for (auto _ : state) {
     // Worlds whose episode ended are reset by their item of the next batch.
@@ -141,7 +142,7 @@ void BM_ServiceBatchNoTransport(benchmark::State& state) {
     }
     ++t;
     batch.SerializeToString(&bytes);
-    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), response);
+    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), caller, response);
     response.SerializeToString(&out);
     benchmark::DoNotOptimize(out);
   }

@@ -209,12 +209,13 @@ class PongVectorEnv(_Base):
 
     def _unpack(self, results):
         """(observations, rewards, terminations, truncations, infos) of the Observations."""
-        fields = np.array([(result.reward, result.terminated, result.truncated,
-                            result.world_id, result.episode, result.step)
+        fields = np.array([(result.reward, result.terminated, result.truncated)
                            for result in results], dtype=np.float64).T
-        infos = {}
-        for key, column in (("world_id", 3), ("world_episode", 4), ("world_step", 5)):
-            infos[key] = fields[column].astype(np.int64)
+        # World ids are 64-bit and unguessable: uint64, never through a float.
+        infos = {"world_id": np.array([result.world_id for result in results], dtype=np.uint64),
+                 "world_episode": np.array([result.episode for result in results], dtype=np.int64),
+                 "world_step": np.array([result.step for result in results], dtype=np.int64)}
+        for key in ("world_id", "world_episode", "world_step"):
             infos["_" + key] = self._masks.copy()
         return (decode_frames([result.frame for result in results]), fields[0].copy(),
                 fields[1] != 0, fields[2] != 0, infos)
