@@ -53,7 +53,7 @@ FROM agent AS server
 EXPOSE 5555 5556
 # The server listens on loopback unless told otherwise: here the flags say 0.0.0.0.
 ENTRYPOINT ["pong-server"]
-CMD ["--bind", "tcp://0.0.0.0:5555", "--stream", "tcp://0.0.0.0:5556"]
+CMD ["--bind", "tcp://0.0.0.0:5555", "--stream", "tcp://0.0.0.0:5556", "--insecure"]
 # A real question: a pong.v1 handshake (version, encodings, limits), no world opened.
 HEALTHCHECK --interval=10s --timeout=5s --start-period=5s --retries=3 \
   CMD ["pong-conformance", "--server", "tcp://127.0.0.1:5555", "--only", "handshake.version_1", "--timeout-ms", "2000"]

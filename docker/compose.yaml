@@ -35,8 +35,11 @@ services:
       dockerfile: docker/Dockerfile
       target: server
     image: localhost/pong-server
-    # The image's default, spelt out: the 0.0.0.0 binds are explicit flags.
-    command: ["--bind", "tcp://0.0.0.0:5555", "--stream", "tcp://0.0.0.0:5556", "--log-level", "warn"]
+    # The image's default, spelt out: the 0.0.0.0 binds are explicit flags, and so is
+    # --insecure, which a non-loopback bind without CURVE needs (docs/SECURITY.md). The ports
+    # are published on the host's loopback only.
+    command: ["--bind", "tcp://0.0.0.0:5555", "--stream", "tcp://0.0.0.0:5556", "--insecure",
+              "--log-level", "warn"]
     ports:
       - "127.0.0.1:5555:5555"
       - "127.0.0.1:5556:5556"
