@@ -94,8 +94,9 @@ p2p::Status Connection::ReceiveMessage(zmq::message_t& message) {
     // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): one system call per
     // reply.
     if (!socket_.recv(message)) {
-      // The Lazy Pirate rule: a fresh socket, so the late reply is dropped with the old one.
-      // Should that fail, the next Send reports why.
+      // The Lazy Pirate rule: a fresh socket (with the same routing id, so the server still
+      // knows this client). A late reply may still reach it; Await skips it by its request
+      // id. Should reopening fail, the next Send reports why.
       (void)OpenSocket();
       return Unavailable();
     }

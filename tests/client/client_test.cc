@@ -274,6 +274,9 @@ class LateServer {
   LateServer() : socket_(context_, zmq::socket_type::router) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::rcvtimeo, 20);
+    // As pong-server: a client's new socket takes over its routing id, so the held reply
+    // reaches that socket and the client must tell it from the next one by its request id.
+    socket_.set(zmq::sockopt::router_handover, true);
     socket_.bind("tcp://127.0.0.1:*");
     endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
     thread_ = std::thread([this] { Serve(); });
