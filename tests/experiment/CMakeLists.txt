@@ -10,4 +10,4 @@ add_executable(experiment_test
 target_link_libraries(experiment_test PRIVATE bootstrap::experiment bootstrap::runtime
                       bootstrap::server_pool pong::test_support GTest::gtest_main fmt::fmt
                       p2p::warnings)
-gtest_discover_tests(experiment_test PROPERTIES TIMEOUT 300)
+gtest_discover_tests(experiment_test NO_PRETTY_VALUES PROPERTIES TIMEOUT 300)
