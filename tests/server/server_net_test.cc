@@ -116,13 +116,12 @@ TEST(Server, PlaysThreeFullEpisodes) {
     EXPECT_EQ(first->frame().bytes().size(), 7500u);
     Observation obs;
     uint32_t steps = 0;
-    double hits = 0;
     do {
       ASSERT_TRUE(client.Step(id, RandomAction(rng), obs).ok());
       ++steps;
       EXPECT_EQ(obs.step, steps);
       EXPECT_EQ(obs.episode, episode);
-      if (obs.reward > 0) hits += obs.reward;
+      if (obs.reward > 0) EXPECT_EQ(obs.reward, 1) << "a paddle hit is worth +1";
     } while (!obs.episode_over());
     EXPECT_LE(steps, 1000u);
     EXPECT_TRUE(obs.terminated != obs.truncated);
