@@ -121,7 +121,9 @@ TEST(Server, PlaysThreeFullEpisodes) {
       ++steps;
       EXPECT_EQ(obs.step, steps);
       EXPECT_EQ(obs.episode, episode);
-      if (obs.reward > 0) EXPECT_EQ(obs.reward, 1) << "a paddle hit is worth +1";
+      if (obs.reward > 0) {
+        EXPECT_EQ(obs.reward, 1) << "a paddle hit is worth +1";
+      }
     } while (!obs.episode_over());
     EXPECT_LE(steps, 1000u);
     EXPECT_TRUE(obs.terminated != obs.truncated);
