@@ -193,7 +193,8 @@ TEST(Settings, TheManifestRecordsEachArmsReadingAndWorld) {
     }
   }
   // The paper's figures keep their manifests: name, kind and variable per arm.
-  for (const auto& arm : ManifestJson(DefaultConfig(ExperimentKind::kFig5))["agents"]) {
+  const nlohmann::json fig5 = ManifestJson(DefaultConfig(ExperimentKind::kFig5));
+  for (const auto& arm : fig5["agents"]) {
     EXPECT_EQ(arm.size(), 3u) << arm.dump();
   }
 }
