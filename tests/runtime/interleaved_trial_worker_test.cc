@@ -16,31 +16,13 @@
 #include "agent/runtime/trial.h"
 #include "client/client.h"
 #include "common/rng.h"
-#include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace bootstrap::runtime {
 namespace {
 
-using pong::testing::ServerProcess;
-
-class Interleaved : public ::testing::Test {
+class Interleaved : public pong::testing::SharedServerTest {
  protected:
-  static void SetUpTestSuite() {
-    auto server = ServerProcess::Start();
-    ASSERT_TRUE(server.ok()) << server.status().message();
-    server_ = new ServerProcess(std::move(server).value());
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-
-  static pong::client::Client Connect() {
-    auto client = pong::client::Client::Connect(server_->endpoint());
-    EXPECT_TRUE(client.ok()) << client.status().message();
-    return std::move(client).value();
-  }
-
   // Runs `specs` on one worker with `options`; results[i] is specs[i]'s.
   static std::vector<p2p::Result<TrialResult>> RunAll(const std::vector<TrialSpec>& specs,
                                                       InterleaveOptions options) {
@@ -67,11 +49,7 @@ class Interleaved : public ::testing::Test {
     EXPECT_EQ(episodes, expected_episodes);
     return out;
   }
-
-  static ServerProcess* server_;
 };
-ServerProcess* Interleaved::server_ = nullptr;
-
 TrialSpec Spec(AgentKind kind, int episodes, uint64_t seed) {
   TrialSpec spec;
   spec.kind = kind;

@@ -13,41 +13,20 @@
 #include "agent/runtime/trial.h"
 #include "client/client.h"
 #include "common/rng.h"
-#include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace bootstrap::runtime {
 namespace {
 
-using pong::testing::ServerProcess;
-
-class Trial : public ::testing::Test {
+class Trial : public pong::testing::SharedServerTest {
  protected:
-  static void SetUpTestSuite() {
-    auto server = ServerProcess::Start();
-    ASSERT_TRUE(server.ok()) << server.status().message();
-    server_ = new ServerProcess(std::move(server).value());
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-
-  static pong::client::Client Connect() {
-    auto client = pong::client::Client::Connect(server_->endpoint());
-    EXPECT_TRUE(client.ok()) << client.status().message();
-    return std::move(client).value();
-  }
   static TrialResult Run(const TrialSpec& spec, const EpisodeCallback& on_episode = {}) {
     auto client = Connect();
     auto result = RunTrial(client, spec, on_episode);
     EXPECT_TRUE(result.ok()) << result.status().message();
     return result.ok() ? std::move(result).value() : TrialResult{};
   }
-
-  static ServerProcess* server_;
 };
-ServerProcess* Trial::server_ = nullptr;
-
 double MeanHits(const std::vector<EpisodeRecord>& records, int first, int last) {
   double sum = 0;
   for (int e = first; e <= last; ++e) sum += records[static_cast<size_t>(e - 1)].hits;

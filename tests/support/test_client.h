@@ -34,4 +34,22 @@ inline client::Client Connect(const ServerProcess& server, int timeout_ms = 5000
   return Connect(server.endpoint(), timeout_ms);
 }
 
+// A fixture whose tests share one pong-server: started before the suite's first test, stopped
+// after its last.
+class SharedServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto server = ServerProcess::Start();
+    ASSERT_TRUE(server.ok()) << server.status().message();
+    server_ = new ServerProcess(std::move(server).value());
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  static client::Client Connect() { return testing::Connect(*server_); }
+
+  static inline ServerProcess* server_ = nullptr;
+};
+
 }  // namespace pong::testing
