@@ -14,30 +14,12 @@
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/runtime/interleaved_trial_worker.h"
+#include "tests/experiment/experiment_test_support.h"
 
 namespace bootstrap::experiment {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Each worker interleaves `batch` trials on its own client of server 0 of `pool`.
-WorkerFactory RealWorkers(const cli::ServerPool& pool, int batch = 1) {
-  return [&pool, batch](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
-    auto client = pool.Connect(0, fmt::format("experiment_test worker {}", w));
-    if (!client.ok()) return client.status();
-    runtime::InterleaveOptions interleave;
-    interleave.trials = batch;
-    return std::unique_ptr<runtime::TrialWorker>(
-        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
-  };
-}
 
 TEST(EndToEnd, RealTrialsIgnoreJobsAndShards) {
   auto pool = cli::ServerPool::Open({});
@@ -55,7 +37,7 @@ TEST(EndToEnd, RealTrialsIgnoreJobsAndShards) {
   options.plots = false;
 
   options.jobs = 1;
-  auto one = RunExperiment(config, root / "one", RealWorkers(*pool), options);
+  auto one = RunExperiment(config, root / "one", InterleavedWorkers(*pool, 1), options);
   ASSERT_TRUE(one.ok()) << one.status().message();
   EXPECT_EQ(one->units_run, 12);
   EXPECT_GT(one->steps, 0);
@@ -65,7 +47,7 @@ TEST(EndToEnd, RealTrialsIgnoreJobsAndShards) {
   EXPECT_NE(rows.find("y_r - y_p"), std::string::npos);
 
   options.jobs = 3;
-  auto three = RunExperiment(config, root / "three", RealWorkers(*pool), options);
+  auto three = RunExperiment(config, root / "three", InterleavedWorkers(*pool, 1), options);
   ASSERT_TRUE(three.ok()) << three.status().message();
   EXPECT_EQ(Slurp(root / "one" / "summary.json"), Slurp(root / "three" / "summary.json"));
   EXPECT_EQ(rows, Slurp(root / "three" / "trials.csv"));
@@ -75,7 +57,7 @@ TEST(EndToEnd, RealTrialsIgnoreJobsAndShards) {
     ExperimentConfig part = config;
     part.shard = {i, 2};
     shards.push_back(root / ("shard" + std::to_string(i)));
-    auto r = RunExperiment(part, shards.back(), RealWorkers(*pool), options);
+    auto r = RunExperiment(part, shards.back(), InterleavedWorkers(*pool, 1), options);
     ASSERT_TRUE(r.ok()) << r.status().message();
   }
   auto merged = MergeShards(shards, root / "merged", options);

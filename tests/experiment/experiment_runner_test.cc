@@ -18,6 +18,7 @@
 
 #include "agent/experiment/progress_bar.h"
 #include "common/rng.h"
+#include "tests/experiment/experiment_test_support.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -92,13 +93,6 @@ RunOptions Quiet(int jobs = 1) {
   options.progress = false;
   options.plots = false;
   return options;
-}
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 class Runner : public ::testing::Test {

@@ -22,19 +22,13 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
 #include "agent/runtime/trial_worker.h"
+#include "tests/experiment/experiment_test_support.h"
 
 namespace bootstrap::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 using runtime::AgentKind;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path TempRoot(const std::string& name) {
   const fs::path root =
@@ -264,17 +258,6 @@ TEST(Settings, WilsonIntervalOfAShare) {
   EXPECT_NEAR(all_high, 1, 1e-12);
 }
 
-WorkerFactory RealWorkers(const cli::ServerPool& pool) {
-  return [&pool](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
-    auto client = pool.Connect(0, fmt::format("experiment_settings_test worker {}", w));
-    if (!client.ok()) return client.status();
-    runtime::InterleaveOptions interleave;
-    interleave.trials = 4;
-    return std::unique_ptr<runtime::TrialWorker>(
-        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
-  };
-}
-
 TEST(RobustnessEndToEnd, TheSurveyPerceivesWhatTheTrialsPerceivedWholeOrSharded) {
   auto pool = cli::ServerPool::Open({});
   ASSERT_TRUE(pool.ok()) << pool.status().message();
@@ -292,7 +275,7 @@ TEST(RobustnessEndToEnd, TheSurveyPerceivesWhatTheTrialsPerceivedWholeOrSharded)
   };
   RunOptions options = Quiet();
   options.jobs = 2;
-  auto report = RunExperiment(config, root / "whole", RealWorkers(*pool), options);
+  auto report = RunExperiment(config, root / "whole", InterleavedWorkers(*pool, 4), options);
   ASSERT_TRUE(report.ok()) << report.status().message();
   ASSERT_TRUE(SurveyPerception(config, root / "whole", connect, 2).ok());
   auto survey = SummarizeSurvey(config, root / "whole");

@@ -16,30 +16,13 @@
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/runtime/interleaved_trial_worker.h"
+#include "tests/experiment/experiment_test_support.h"
 #include "tests/support/server_process.h"
 
 namespace bootstrap::experiment {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-WorkerFactory Interleaved(const cli::ServerPool& pool, int batch) {
-  return [&pool, batch](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
-    auto client = pool.Connect(0, fmt::format("interleaved_experiment_test worker {}", w));
-    if (!client.ok()) return client.status();
-    runtime::InterleaveOptions interleave;
-    interleave.trials = batch;
-    return std::unique_ptr<runtime::TrialWorker>(
-        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
-  };
-}
 
 class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
  protected:
@@ -63,7 +46,7 @@ class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
     options.progress = false;
     options.plots = false;
     const fs::path dir = root_ / name;
-    auto report = RunExperiment(config_, dir, Interleaved(pool, batch), options);
+    auto report = RunExperiment(config_, dir, InterleavedWorkers(pool, batch), options);
     EXPECT_TRUE(report.ok()) << name << ": " << report.status().message();
     return dir;
   }
