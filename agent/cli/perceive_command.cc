@@ -13,6 +13,7 @@
 
 #include "agent/cli/commands.h"
 #include "agent/cli/server_pool.h"
+#include "agent/experiment/perception_survey.h"
 #include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
@@ -76,25 +77,11 @@ void PrintTable(const LearnedPerceiver& p, const Cost& cost, const std::string& 
 }
 
 nlohmann::json ToJson(const LearnedPerceiver& p, const Cost& cost, double learn_seconds) {
-  nlohmann::json objects = nlohmann::json::array();
-  for (const ObjectModel& o : p.objects()) {
-    nlohmann::json statics = nlohmann::json::object();
-    nlohmann::json dynamics = nlohmann::json::array();
-    for (Percept q : perception::kAllPercepts) {
-      const std::string name(perception::PerceptName(q));
-      if (o.static_percepts.Contains(q)) {
-        statics[name] = o.values[static_cast<size_t>(q)];
-      } else {
-        dynamics.push_back(name);
-      }
-    }
-    objects.push_back({{"name", o.name}, {"static", statics}, {"dynamic", dynamics}});
-  }
-  return {{"objects", objects},
-          {"surface_variables", p.surface_variable_names()},
-          {"perception_us_per_frame", {{"median", cost.median_us}, {"mean", cost.mean_us}}},
-          {"frames", cost.frames},
-          {"learning_seconds", learn_seconds}};
+  nlohmann::json json = experiment::PerceivedTableJson(p);
+  json["perception_us_per_frame"] = {{"median", cost.median_us}, {"mean", cost.mean_us}};
+  json["frames"] = cost.frames;
+  json["learning_seconds"] = learn_seconds;
+  return json;
 }
 
 int RunPerceive(const PerceiveOptions& opts) {

@@ -51,7 +51,9 @@ const Arm& SurveyArm(const ExperimentConfig& config, const Setting& setting) {
   return *it;
 }
 
-nlohmann::json TableJson(const perception::LearnedPerceiver& p) {
+}  // namespace
+
+nlohmann::json PerceivedTableJson(const perception::LearnedPerceiver& p) {
   nlohmann::json objects = nlohmann::json::array();
   for (const perception::ObjectModel& o : p.objects()) {
     nlohmann::json statics = nlohmann::json::object();
@@ -69,6 +71,8 @@ nlohmann::json TableJson(const perception::LearnedPerceiver& p) {
   return {{"objects", objects}, {"surface_variables", p.surface_variable_names()}};
 }
 
+namespace {
+
 // Table I of one (trial, setting): the learning period runtime::RunTrial runs for it.
 p2p::Result<nlohmann::json> Survey(pong::client::Client& client, const runtime::TrialSpec& spec,
                                    const Task& t, const std::string& setting) {
@@ -80,7 +84,7 @@ p2p::Result<nlohmann::json> Survey(pong::client::Client& client, const runtime::
   (void)client.CloseWorld(world->world_id());
   nlohmann::json record = {{"setting", setting}, {"trial", t.trial}};
   if (learned.ok()) {
-    record.update(TableJson(**learned));
+    record.update(PerceivedTableJson(**learned));
     record["error"] = "";
   } else if (learned.status().code() == p2p::StatusCode::kFailedPrecondition ||
              learned.status().code() == p2p::StatusCode::kInvalidArgument) {

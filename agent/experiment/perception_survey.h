@@ -19,10 +19,15 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/experiment/experiment_config.h"
+#include "agent/perception/learned_perceiver.h"
 #include "client/client.h"
 #include "common/status.h"
 
 namespace bootstrap::experiment {
+
+// Table I as `p` perceives it: {"objects": [{name, static: {percept: value}, dynamic:
+// [percept]}], "surface_variables": [...]}, as each survey record and `perceive --json` hold it.
+nlohmann::json PerceivedTableJson(const perception::LearnedPerceiver& p);
 
 // Connects worker `worker`'s client (0 <= worker < jobs), e.g. to one of several servers.
 using ConnectFunction = std::function<p2p::Result<pong::client::Client>(int worker)>;
