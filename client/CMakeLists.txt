@@ -22,3 +22,4 @@ target_link_libraries(pong_client
 add_subdirectory(python)
 add_subdirectory(view)
 add_subdirectory(conformance)
+add_subdirectory(bench)

@@ -1,0 +1,23 @@
+# client/bench: pong-bench, the project's Step (C++ client, real pong-server and an in-process
+# server) beside a bare ZeroMQ echo of the same payload sizes, measured in the same rounds.
+add_library(pong_bench
+  bare_driver.cc
+  bench_report.cc
+  bench_row.cc
+  bench_runner.cc
+  echo_server.cc
+  in_process_server.cc
+  pong_server_process.cc
+  round_trip_log.cc
+  step_driver.cc)
+add_library(pong::bench ALIAS pong_bench)
+target_link_libraries(pong_bench
+  PUBLIC pong::client pong::protocol p2p::common cppzmq PkgConfig::ZMQ
+         nlohmann_json::nlohmann_json
+  PRIVATE pong::server fmt::fmt Threads::Threads p2p::warnings)
+
+add_executable(pong-bench bench_main.cc)
+target_link_libraries(pong-bench PRIVATE pong::bench CLI11::CLI11 fmt::fmt spdlog::spdlog
+                      p2p::warnings)
+target_compile_definitions(pong-bench PRIVATE PONG_SERVER_BINARY="$<TARGET_FILE:pong-server>")
+add_dependencies(pong-bench pong-server)

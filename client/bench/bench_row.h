@@ -1,0 +1,82 @@
+#pragma once
+
+// BenchRow: one row of pong-bench's table. A row is a shape (transport, how requests are
+// issued, items per request, frame encoding) and a server: the bare ZeroMQ echo of that shape's
+// payload sizes, or the project's Step against a pong-server with a number of threads. Every
+// project row is compared with the bare row of its shape, measured in the same round.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/status.h"
+#include "pong/v1/pong.pb.h"
+
+namespace pong::bench {
+
+enum class Transport { kTcp, kIpc, kInproc };
+
+// How round trips are issued: one request at a time and waited for (kLockStep), `depth`
+// single-step requests in flight at once, one world each (kPipelined), or one Batch request of
+// `k` world-steps at a time (kBatch).
+enum class Mode { kLockStep, kPipelined, kBatch };
+
+enum class Frames { kPacked, kRowRuns };
+
+// What a project row and its bare row have in common: the payload sizes follow from it.
+struct RowShape {
+  Transport transport = Transport::kTcp;
+  Mode mode = Mode::kLockStep;
+  // World-steps per request (kBatch), requests in flight (kPipelined), 1 (kLockStep).
+  int k = 1;
+  Frames frames = Frames::kPacked;
+
+  // Worlds a project row of this shape steps: k, or 1 for kLockStep.
+  int worlds() const { return k; }
+  // World-steps each timed round trip carries: k for kBatch, 1 otherwise.
+  int items_per_round_trip() const { return mode == Mode::kBatch ? k : 1; }
+  bool operator==(const RowShape&) const = default;
+};
+
+// The bytes of one round trip of a shape: its request and its reply as serialized pong.v1
+// messages (a batch's whole request and reply). The bare row sends and receives these sizes.
+struct PayloadSizes {
+  uint32_t request_bytes = 0;
+  uint32_t reply_bytes = 0;
+};
+
+struct BenchRow {
+  RowShape shape;
+  // nullopt: the bare ZeroMQ echo of the shape. Otherwise the project's Step against a
+  // pong-server, with this many server threads (tcp and ipc; 0 = the in-process server's
+  // default, the only choice over inproc).
+  std::optional<int> server_threads;
+
+  bool bare() const { return !server_threads.has_value(); }
+};
+
+std::string_view Name(Transport transport);
+std::string_view Name(Mode mode);
+std::string_view Name(Frames frames);
+pong::v1::FrameEncoding WireEncoding(Frames frames);
+
+// Parses a name as Name() prints it; kInvalidArgument naming `option` and the valid names.
+p2p::Result<Transport> ParseTransport(std::string_view name, std::string_view option);
+p2p::Result<Mode> ParseMode(std::string_view name, std::string_view option);
+p2p::Result<Frames> ParseFrames(std::string_view name, std::string_view option);
+
+// "tcp batch K=64 packed threads 2" (or "... bare"), for tables and error messages.
+std::string Describe(const BenchRow& row);
+
+// The rows of a run in table order: for every shape (transports x modes x batch sizes x
+// frames, in the order given), its bare row, then its project rows for each of `threads`
+// (tcp and ipc) or the one in-process server (inproc). kPipelined shapes have k = `depth`,
+// kLockStep shapes k = 1, kBatch shapes one per batch size.
+std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
+                               const std::vector<Mode>& modes, const std::vector<int>& batch_sizes,
+                               int depth, const std::vector<Frames>& frames,
+                               const std::vector<int>& threads);
+
+}  // namespace pong::bench

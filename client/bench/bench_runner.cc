@@ -1,0 +1,184 @@
+#include "client/bench/bench_runner.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <utility>
+
+#include <zmq.hpp>
+
+#include "client/bench/bare_driver.h"
+#include "client/bench/echo_server.h"
+#include "client/bench/in_process_server.h"
+#include "client/bench/pong_server_process.h"
+#include "client/bench/step_driver.h"
+#include "client/context.h"
+#include "client/zmq_context.h"
+
+namespace pong::bench {
+namespace {
+
+std::array<double, 3> LoadAverage() {
+  std::array<double, 3> load{};
+  std::ifstream in("/proc/loadavg");
+  in >> load[0] >> load[1] >> load[2];
+  return load;
+}
+
+std::string IpcEndpoint(const std::string& name) {
+  return "ipc://" + (std::filesystem::temp_directory_path() /
+                     fmt::format("pong-bench-{}-{}.ipc", getpid(), name))
+                        .string();
+}
+
+// What a shape's payload sizes depend on: single requests or a batch of k, and the frames.
+std::pair<int, Frames> PayloadKey(const RowShape& shape) {
+  return {shape.mode == Mode::kBatch ? shape.k : 0, shape.frames};
+}
+
+// Every server the rows need, started once for the whole run.
+class Servers {
+ public:
+  p2p::Status Start(const std::vector<BenchRow>& rows, const PongServerBinary* binary) {
+    auto in_process = InProcessServer::Start(inproc_context_);
+    if (!in_process.ok()) return in_process.status();
+    in_process_ = std::move(*in_process);
+    for (const BenchRow& row : rows) {
+      const Transport t = row.shape.transport;
+      if (row.bare() && !echo_.contains(t)) {
+        const std::string bind = t == Transport::kTcp   ? "tcp://127.0.0.1:*"
+                                 : t == Transport::kIpc ? IpcEndpoint("echo")
+                                                        : "inproc://pong-bench-echo";
+        auto echo = EchoServer::Start(
+            t == Transport::kInproc ? inproc_context_.native().zmq : echo_context_, bind);
+        if (!echo.ok()) return echo.status();
+        echo_[t] = std::move(*echo);
+      }
+      if (!row.bare() && t != Transport::kInproc && !pong_.contains({t, *row.server_threads})) {
+        const int threads = *row.server_threads;
+        const std::string bind = t == Transport::kTcp
+                                     ? "tcp://127.0.0.1:*"
+                                     : IpcEndpoint(fmt::format("server-{}", threads));
+        auto server = PongServerProcess::Start(*binary, bind, threads);
+        if (!server.ok()) return server.status();
+        pong_[{t, threads}] = std::move(*server);
+      }
+    }
+    return {};
+  }
+
+  p2p::Result<RowFigures> Run(const BenchRow& row, const PayloadSizes& sizes,
+                              const RowTiming& timing, uint64_t seed) {
+    const Transport t = row.shape.transport;
+    if (row.bare()) {
+      zmq::context_t* shared = t == Transport::kInproc ? &inproc_context_.native().zmq : nullptr;
+      return RunBareRow(shared, echo_.at(t)->endpoint(), row.shape, sizes, timing);
+    }
+    return RunStepRow(Target(row), row.shape, timing, seed);
+  }
+
+  // The in-process server, which every shape's payload sizes are measured against.
+  StepTarget InProcessTarget() const {
+    return {.endpoint = in_process_->endpoint(), .context = inproc_context_};
+  }
+
+ private:
+  StepTarget Target(const BenchRow& row) const {
+    if (row.shape.transport == Transport::kInproc) return InProcessTarget();
+    return {.endpoint = pong_.at({row.shape.transport, *row.server_threads})->endpoint(),
+            .context = std::nullopt};
+  }
+
+  client::Context inproc_context_;
+  zmq::context_t echo_context_{1};
+  std::unique_ptr<InProcessServer> in_process_;
+  std::map<Transport, std::unique_ptr<EchoServer>> echo_;
+  std::map<std::pair<Transport, int>, std::unique_ptr<PongServerProcess>> pong_;
+};
+
+}  // namespace
+
+p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progress) {
+  BenchReport report;
+  report.options = options;
+  std::vector<BenchRow> rows = PlanRows(options.transports, options.modes, options.batch_sizes,
+                                        options.depth, options.frames, options.threads);
+  const bool needs_binary = std::any_of(rows.begin(), rows.end(), [](const BenchRow& r) {
+    return !r.bare() && r.shape.transport != Transport::kInproc;
+  });
+  std::optional<PongServerBinary> binary;
+  if (needs_binary) {
+    auto probed = ProbePongServer(options.pong_server);
+    if (!probed.ok()) return probed.status();
+    binary = *probed;
+    report.threads_flag = binary->has_threads_flag;
+  }
+  if (binary && !binary->has_threads_flag) {
+    const auto multi = [](const BenchRow& r) {
+      return !r.bare() && r.shape.transport != Transport::kInproc && *r.server_threads != 1;
+    };
+    if (std::any_of(rows.begin(), rows.end(), multi)) {
+      report.notes.push_back(fmt::format(
+          "{} has no --threads flag: it serves with one thread, so only the threads-1 rows ran",
+          binary->path));
+      rows.erase(std::remove_if(rows.begin(), rows.end(), multi), rows.end());
+    }
+  }
+
+  Servers servers;
+  if (auto s = servers.Start(rows, binary ? &*binary : nullptr); !s.ok()) return s;
+  std::map<std::pair<int, Frames>, PayloadSizes> sizes;
+  for (const BenchRow& row : rows) {
+    const auto key = PayloadKey(row.shape);
+    if (sizes.contains(key)) continue;
+    auto measured = MeasurePayloadSizes(servers.InProcessTarget(), row.shape, options.seed);
+    if (!measured.ok()) {
+      return p2p::Status(measured.status().code(),
+                         fmt::format("measuring the payloads of {}: {}", Describe(row),
+                                     measured.status().message()));
+    }
+    sizes[key] = *measured;
+  }
+
+  for (const BenchRow& row : rows) {
+    report.results.push_back(
+        {.row = row, .sizes = sizes.at(PayloadKey(row.shape)), .rounds = {}, .bare_rounds = {}});
+  }
+  report.load_before = LoadAverage();
+  for (int round = 0; round < options.rounds; ++round) {
+    if (progress != nullptr) {
+      fmt::print(progress, "pong-bench: round {} of {}, {} rows\n", round + 1, options.rounds,
+                 rows.size());
+      std::fflush(progress);
+    }
+    for (size_t n = 0; n < rows.size(); ++n) {
+      const size_t i = round % 2 == 0 ? n : rows.size() - 1 - n;
+      RowResult& result = report.results[i];
+      auto figures = servers.Run(result.row, result.sizes, options.timing, options.seed);
+      if (!figures.ok()) {
+        return p2p::Status(figures.status().code(), fmt::format("row {}: {}", Describe(result.row),
+                                                                figures.status().message()));
+      }
+      result.rounds.push_back(*figures);
+    }
+  }
+  report.load_after = LoadAverage();
+
+  // Each project row is paired with the bare row of its shape, round by round.
+  for (RowResult& result : report.results) {
+    if (result.row.bare()) continue;
+    const auto bare = std::find_if(
+        report.results.begin(), report.results.end(),
+        [&](const RowResult& r) { return r.row.bare() && r.row.shape == result.row.shape; });
+    result.bare_rounds = bare->rounds;
+  }
+  return report;
+}
+
+}  // namespace pong::bench

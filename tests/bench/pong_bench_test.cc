@@ -1,0 +1,181 @@
+// pong-bench end to end: a tiny run over every transport, mode and encoding against the real
+// pong-server prints one well-formed table row per project row and the same rows as JSON,
+// every ratio to the bare transport finite and positive; bad options fail with a message that
+// names them. Nothing here asserts a speed.
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace {
+
+struct ToolRun {
+  int exit_status = -1;
+  std::string output;
+};
+
+ToolRun RunBench(const std::string& args) {
+  ToolRun run;
+  FILE* pipe = popen((std::string(PONG_BENCH_BINARY) + " " + args).c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
+  const int status = pclose(pipe);
+  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+bool FinitePositive(double x) { return std::isfinite(x) && x > 0; }
+
+// transport, mode, K, frames, threads ("-" for the in-process server)
+using RowKey = std::tuple<std::string, std::string, int, std::string, std::string>;
+
+class PongBenchRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    json_path_ = new std::string((std::filesystem::temp_directory_path() /
+                                  ("pong-bench-test-" + std::to_string(getpid()) + ".json"))
+                                     .string());
+    run_ = new ToolRun(
+        RunBench("--transports tcp,ipc,inproc --modes lock-step,pipelined,batch --batch-sizes 1,16 "
+                 "--depth 4 --frames packed,row-runs --threads 1,2 --duration 0.02 --warmup 0.01 "
+                 "--rounds 2 --quiet --json " +
+                 *json_path_));
+    std::ifstream in(*json_path_);
+    json_ = new nlohmann::json(nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false));
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove(*json_path_);
+    delete json_path_;
+    delete run_;
+    delete json_;
+  }
+
+  // The rows the options above ask for: 3 transports x 4 shapes x 2 encodings, with threads 1
+  // and 2 over tcp and ipc when the server takes --threads (else 1 only), the in-process
+  // server over inproc.
+  static std::set<RowKey> ExpectedRows(bool threads_flag) {
+    std::set<RowKey> rows;
+    const std::vector<std::pair<std::string, int>> shapes = {
+        {"lock-step", 1}, {"pipelined", 4}, {"batch", 1}, {"batch", 16}};
+    for (const std::string transport : {"tcp", "ipc", "inproc"}) {
+      std::vector<std::string> threads = {"1"};
+      if (threads_flag) threads.push_back("2");
+      if (transport == "inproc") threads = {"-"};
+      for (const auto& [mode, k] : shapes) {
+        for (const std::string frames : {"packed", "row-runs"}) {
+          for (const std::string& t : threads) rows.insert({transport, mode, k, frames, t});
+        }
+      }
+    }
+    return rows;
+  }
+
+  static std::string* json_path_;
+  static ToolRun* run_;
+  static nlohmann::json* json_;
+};
+
+std::string* PongBenchRun::json_path_ = nullptr;
+ToolRun* PongBenchRun::run_ = nullptr;
+nlohmann::json* PongBenchRun::json_ = nullptr;
+
+TEST_F(PongBenchRun, PrintsOneWellFormedRowPerRequestedRowWithFinitePositiveRatios) {
+  ASSERT_EQ(run_->exit_status, 0) << run_->output;
+  ASSERT_FALSE(json_->is_discarded()) << "no JSON at " << *json_path_;
+  std::istringstream lines(run_->output);
+  std::string line;
+  std::vector<std::string> header;
+  std::set<RowKey> seen;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<std::string> columns;
+    for (std::string f; fields >> f;) columns.push_back(f);
+    if (header.empty()) {
+      header = columns;
+      ASSERT_EQ(header.front(), "transport") << line;
+      ASSERT_EQ(header.back(), "x_bare_p50") << line;
+      continue;
+    }
+    ASSERT_EQ(columns.size(), header.size()) << line;
+    // Every figure after the row's description (req_B onwards) is a finite positive number.
+    for (size_t i = 5; i < columns.size(); ++i) {
+      EXPECT_TRUE(FinitePositive(std::stod(columns[i]))) << header[i] << " in: " << line;
+    }
+    EXPECT_TRUE(
+        seen.insert({columns[0], columns[1], std::stoi(columns[2]), columns[3], columns[4]}).second)
+        << "row printed twice: " << line;
+  }
+  EXPECT_EQ(seen, ExpectedRows(json_->at("pong_server_threads_flag").get<bool>())) << run_->output;
+}
+
+TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
+  ASSERT_EQ(run_->exit_status, 0) << run_->output;
+  ASSERT_FALSE(json_->is_discarded()) << "no JSON at " << *json_path_;
+  const bool threads_flag = json_->at("pong_server_threads_flag").get<bool>();
+  std::set<RowKey> seen;
+  for (const nlohmann::json& row : json_->at("rows")) {
+    const std::string threads =
+        row.at("threads").is_null() ? "-" : std::to_string(row.at("threads").get<int>());
+    const RowKey key = {row.at("transport").get<std::string>(), row.at("mode").get<std::string>(),
+                        row.at("k").get<int>(), row.at("frames").get<std::string>(), threads};
+    seen.insert(key);
+    SCOPED_TRACE(row.dump());
+    EXPECT_TRUE(FinitePositive(row.at("x_bare").get<double>()));
+    EXPECT_TRUE(FinitePositive(row.at("x_bare_p50").get<double>()));
+    EXPECT_TRUE(FinitePositive(row.at("median").at("steps_per_second").get<double>()));
+    EXPECT_TRUE(FinitePositive(row.at("bare_median").at("steps_per_second").get<double>()));
+    EXPECT_EQ(row.at("rounds").size(), 2u);
+    // A packed frame is 7,500 bytes; a row-run frame of Pong a few hundred; a batch's reply
+    // carries one per item.
+    const auto reply_bytes = row.at("reply_bytes").get<double>();
+    const int items = std::get<1>(key) == "batch" ? std::get<2>(key) : 1;
+    if (std::get<3>(key) == "packed") {
+      EXPECT_GT(reply_bytes, 7500.0 * items);
+    } else {
+      EXPECT_LT(reply_bytes, 2000.0 * items);
+    }
+    EXPECT_GT(row.at("request_bytes").get<double>(), 0);
+  }
+  EXPECT_EQ(seen, ExpectedRows(threads_flag));
+  EXPECT_EQ(json_->at("notes").empty(), threads_flag) << json_->at("notes").dump();
+}
+
+TEST(PongBench, UnknownTransportIsRefusedByName) {
+  const ToolRun run = RunBench("--transports tcp,udp --duration 0.01 2>&1");
+  EXPECT_EQ(run.exit_status, 2) << run.output;
+  EXPECT_NE(run.output.find("--transports: unknown value 'udp' (valid: tcp, ipc, inproc)"),
+            std::string::npos)
+      << run.output;
+}
+
+TEST(PongBench, MissingServerBinaryIsNamedAndInprocRowsNeedNone) {
+  const ToolRun tcp =
+      RunBench("--transports tcp --pong-server /nonexistent/pong-server --duration 0.01 2>&1");
+  EXPECT_EQ(tcp.exit_status, 1) << tcp.output;
+  EXPECT_NE(tcp.output.find("no executable pong-server at '/nonexistent/pong-server'"),
+            std::string::npos)
+      << tcp.output;
+
+  const ToolRun inproc = RunBench(
+      "--transports inproc --modes lock-step --frames packed --pong-server "
+      "/nonexistent/pong-server --duration 0.01 --warmup 0 --rounds 1 --quiet");
+  EXPECT_EQ(inproc.exit_status, 0) << inproc.output;
+  EXPECT_NE(inproc.output.find("inproc    lock-step"), std::string::npos) << inproc.output;
+}
+
+}  // namespace
