@@ -85,6 +85,12 @@ int main(int argc, char** argv) {
                  "medians over rounds")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  app.add_option("--bare-busy-poll-us", options.bare_busy_poll_us,
+                 "The bare rows' client spins this many microseconds on non-blocking receives "
+                 "before each blocking one (0 = block at once, as the project's client does): "
+                 "what busy-polling can gain over each transport")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   app.add_option("--seed", options.seed, "Seeds the worlds and the random actions")
       ->capture_default_str();
   app.add_option("--pong-server", options.pong_server, "The pong-server binary to start")

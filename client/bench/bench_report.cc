@@ -97,6 +97,10 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
                s.figures.steps_per_second, s.figures.p50_us, s.figures.p99_us,
                s.bare.steps_per_second, s.bare.p50_us, s.bare.p99_us, s.x_bare, s.x_bare_p50);
   }
+  if (o.bare_busy_poll_us > 0) {
+    fmt::print(out, "# the bare rows' client busy-polled {} us before each blocking receive\n",
+               o.bare_busy_poll_us);
+  }
   for (const std::string& note : report.notes) fmt::print(out, "# note: {}\n", note);
   std::fflush(out);
 }
@@ -133,6 +137,7 @@ nlohmann::json ToJson(const BenchReport& report) {
   return {{"rounds", o.rounds},
           {"seconds_per_row", o.timing.seconds},
           {"warmup_seconds", o.timing.warmup_seconds},
+          {"bare_busy_poll_us", o.bare_busy_poll_us},
           {"seed", o.seed},
           {"pong_server", o.pong_server},
           {"pong_server_threads_flag", report.threads_flag},

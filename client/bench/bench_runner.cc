@@ -74,13 +74,14 @@ class Servers {
   }
 
   p2p::Result<RowFigures> Run(const BenchRow& row, const PayloadSizes& sizes,
-                              const RowTiming& timing, uint64_t seed) {
+                              const BenchOptions& options) {
     const Transport t = row.shape.transport;
     if (row.bare()) {
       zmq::context_t* shared = t == Transport::kInproc ? &inproc_context_.native().zmq : nullptr;
-      return RunBareRow(shared, echo_.at(t)->endpoint(), row.shape, sizes, timing);
+      return RunBareRow(shared, echo_.at(t)->endpoint(), row.shape, sizes, options.timing,
+                        options.bare_busy_poll_us);
     }
-    return RunStepRow(Target(row), row.shape, timing, seed);
+    return RunStepRow(Target(row), row.shape, options.timing, options.seed);
   }
 
   // The in-process server, which every shape's payload sizes are measured against.
@@ -160,7 +161,7 @@ p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progre
     for (size_t n = 0; n < rows.size(); ++n) {
       const size_t i = round % 2 == 0 ? n : rows.size() - 1 - n;
       RowResult& result = report.results[i];
-      auto figures = servers.Run(result.row, result.sizes, options.timing, options.seed);
+      auto figures = servers.Run(result.row, result.sizes, options);
       if (!figures.ok()) {
         return p2p::Status(figures.status().code(), fmt::format("row {}: {}", Describe(result.row),
                                                                 figures.status().message()));

@@ -26,6 +26,8 @@ struct BenchOptions {
   std::vector<Frames> frames = {Frames::kPacked, Frames::kRowRuns};
   std::vector<int> threads = {1, 2};  // pong-server threads of the tcp and ipc rows, >= 1
   RowTiming timing;
+  // > 0: the bare rows' client spins this many microseconds before each blocking receive.
+  int bare_busy_poll_us = 0;
   int rounds = 3;  // >= 1
   uint64_t seed = 1;
   std::string pong_server;  // the pong-server binary (needed by tcp and ipc rows only)
