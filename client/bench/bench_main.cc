@@ -39,7 +39,7 @@ bool ParseAll(const std::vector<std::string>& names, const char* option, Parse p
 int main(int argc, char** argv) {
   BenchOptions options;
   options.pong_server = PONG_SERVER_BINARY;
-  std::vector<std::string> transports = {"tcp", "ipc", "inproc"};
+  std::vector<std::string> transports = {"tcp", "ipc", "inproc", "embedded"};
   std::vector<std::string> modes = {"lock-step", "pipelined", "batch"};
   std::vector<std::string> frames = {"packed", "row-runs"};
   std::string json_path;
@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
       "pong-bench: steps/s and round-trip latency of the project's Step (lock-step, pipelined, "
       "batched) against a real pong-server and an in-process server, each beside a bare ZeroMQ "
       "DEALER/ROUTER echo of the same payload sizes measured in the same rounds"};
-  app.add_option("--transports", transports, "tcp, ipc, inproc")
+  app.add_option("--transports", transports,
+                 "tcp, ipc (a pong-server child), inproc (server::Server on an inproc:// socket), "
+                 "embedded (server::EmbeddedServer, bootstrap-agent's default)")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--modes", modes,

@@ -8,8 +8,11 @@
 namespace pong::bench {
 namespace {
 
-constexpr std::array<std::pair<Transport, std::string_view>, 3> kTransports = {
-    {{Transport::kTcp, "tcp"}, {Transport::kIpc, "ipc"}, {Transport::kInproc, "inproc"}}};
+constexpr std::array<std::pair<Transport, std::string_view>, 4> kTransports = {
+    {{Transport::kTcp, "tcp"},
+     {Transport::kIpc, "ipc"},
+     {Transport::kInproc, "inproc"},
+     {Transport::kEmbedded, "embedded"}}};
 constexpr std::array<std::pair<Mode, std::string_view>, 3> kModes = {
     {{Mode::kLockStep, "lock-step"}, {Mode::kPipelined, "pipelined"}, {Mode::kBatch, "batch"}}};
 constexpr std::array<std::pair<Frames, std::string_view>, 2> kFrames = {
@@ -81,7 +84,7 @@ std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
         for (const Frames f : frames) {
           const RowShape shape{.transport = transport, .mode = mode, .k = k, .frames = f};
           rows.push_back({.shape = shape, .server_threads = std::nullopt});
-          if (transport == Transport::kInproc) {
+          if (InProcess(transport)) {
             rows.push_back({.shape = shape, .server_threads = 0});
             continue;
           }

@@ -16,7 +16,19 @@
 
 namespace pong::bench {
 
-enum class Transport { kTcp, kIpc, kInproc };
+// kInproc: server::Server on an inproc:// socket of pong-bench. kEmbedded: server::EmbeddedServer,
+// what bootstrap-agent runs when it is given no --server, over whatever path it takes to its
+// clients; its bare row is the inproc echo.
+enum class Transport { kTcp, kIpc, kInproc, kEmbedded };
+
+// Whether the project's server of `transport` runs inside pong-bench (no pong-server child).
+inline bool InProcess(Transport transport) {
+  return transport == Transport::kInproc || transport == Transport::kEmbedded;
+}
+// The transport of the bare echo a row of `transport` is compared with.
+inline Transport BareTransport(Transport transport) {
+  return transport == Transport::kEmbedded ? Transport::kInproc : transport;
+}
 
 // How round trips are issued: one request at a time and waited for (kLockStep), `depth`
 // single-step requests in flight at once, one world each (kPipelined), or one Batch request of
@@ -51,7 +63,7 @@ struct BenchRow {
   RowShape shape;
   // nullopt: the bare ZeroMQ echo of the shape. Otherwise the project's Step against a
   // pong-server, with this many server threads (tcp and ipc; 0 = the in-process server's
-  // default, the only choice over inproc).
+  // default, the only choice over inproc and embedded).
   std::optional<int> server_threads;
 
   bool bare() const { return !server_threads.has_value(); }
@@ -72,8 +84,8 @@ std::string Describe(const BenchRow& row);
 
 // The rows of a run in table order: for every shape (transports x modes x batch sizes x
 // frames, in the order given), its bare row, then its project rows for each of `threads`
-// (tcp and ipc) or the one in-process server (inproc). kPipelined shapes have k = `depth`,
-// kLockStep shapes k = 1, kBatch shapes one per batch size.
+// (tcp and ipc) or the one in-process server (inproc, embedded). kPipelined shapes have k =
+// `depth`, kLockStep shapes k = 1, kBatch shapes one per batch size.
 std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
                                const std::vector<Mode>& modes, const std::vector<int>& batch_sizes,
                                int depth, const std::vector<Frames>& frames,

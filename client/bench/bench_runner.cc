@@ -20,6 +20,7 @@
 #include "client/bench/step_driver.h"
 #include "client/context.h"
 #include "client/zmq_context.h"
+#include "server/embedded_server.h"
 
 namespace pong::bench {
 namespace {
@@ -50,7 +51,7 @@ class Servers {
     if (!in_process.ok()) return in_process.status();
     in_process_ = std::move(*in_process);
     for (const BenchRow& row : rows) {
-      const Transport t = row.shape.transport;
+      const Transport t = BareTransport(row.shape.transport);
       if (row.bare() && !echo_.contains(t)) {
         const std::string bind = t == Transport::kTcp   ? "tcp://127.0.0.1:*"
                                  : t == Transport::kIpc ? IpcEndpoint("echo")
@@ -60,7 +61,12 @@ class Servers {
         if (!echo.ok()) return echo.status();
         echo_[t] = std::move(*echo);
       }
-      if (!row.bare() && t != Transport::kInproc && !pong_.contains({t, *row.server_threads})) {
+      if (!row.bare() && row.shape.transport == Transport::kEmbedded && !embedded_) {
+        auto embedded = server::EmbeddedServer::Start(inproc_context_);
+        if (!embedded.ok()) return embedded.status();
+        embedded_.emplace(std::move(*embedded));
+      }
+      if (!row.bare() && !InProcess(t) && !pong_.contains({t, *row.server_threads})) {
         const int threads = *row.server_threads;
         const std::string bind = t == Transport::kTcp
                                      ? "tcp://127.0.0.1:*"
@@ -75,7 +81,7 @@ class Servers {
 
   p2p::Result<RowFigures> Run(const BenchRow& row, const PayloadSizes& sizes,
                               const BenchOptions& options) {
-    const Transport t = row.shape.transport;
+    const Transport t = BareTransport(row.shape.transport);
     if (row.bare()) {
       zmq::context_t* shared = t == Transport::kInproc ? &inproc_context_.native().zmq : nullptr;
       return RunBareRow(shared, echo_.at(t)->endpoint(), row.shape, sizes, options.timing,
@@ -92,6 +98,9 @@ class Servers {
  private:
   StepTarget Target(const BenchRow& row) const {
     if (row.shape.transport == Transport::kInproc) return InProcessTarget();
+    if (row.shape.transport == Transport::kEmbedded) {
+      return {.endpoint = embedded_->endpoint(), .context = embedded_->context()};
+    }
     return {.endpoint = pong_.at({row.shape.transport, *row.server_threads})->endpoint(),
             .context = std::nullopt};
   }
@@ -99,6 +108,7 @@ class Servers {
   client::Context inproc_context_;
   zmq::context_t echo_context_{1};
   std::unique_ptr<InProcessServer> in_process_;
+  std::optional<server::EmbeddedServer> embedded_;
   std::map<Transport, std::unique_ptr<EchoServer>> echo_;
   std::map<std::pair<Transport, int>, std::unique_ptr<PongServerProcess>> pong_;
 };
@@ -111,7 +121,7 @@ p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progre
   std::vector<BenchRow> rows = PlanRows(options.transports, options.modes, options.batch_sizes,
                                         options.depth, options.frames, options.threads);
   const bool needs_binary = std::any_of(rows.begin(), rows.end(), [](const BenchRow& r) {
-    return !r.bare() && r.shape.transport != Transport::kInproc;
+    return !r.bare() && !InProcess(r.shape.transport);
   });
   std::optional<PongServerBinary> binary;
   if (needs_binary) {
@@ -122,7 +132,7 @@ p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progre
   }
   if (binary && !binary->has_threads_flag) {
     const auto multi = [](const BenchRow& r) {
-      return !r.bare() && r.shape.transport != Transport::kInproc && *r.server_threads != 1;
+      return !r.bare() && !InProcess(r.shape.transport) && *r.server_threads != 1;
     };
     if (std::any_of(rows.begin(), rows.end(), multi)) {
       report.notes.push_back(fmt::format(

@@ -2,7 +2,8 @@
 
 // RunBench: pong-bench's measurement. It plans the rows (client/bench/bench_row.h), starts
 // the servers they need once (a bare echo server per transport, a pong-server child per
-// loopback transport and thread count, an in-process server for inproc), measures every
+// loopback transport and thread count, an in-process server for inproc, an embedded server
+// for embedded), measures every
 // shape's payload sizes, then runs all rows in each round, alternating the order between
 // rounds (forwards, backwards) so that a drift of the machine's load hits every row alike.
 
@@ -19,7 +20,8 @@
 namespace pong::bench {
 
 struct BenchOptions {
-  std::vector<Transport> transports = {Transport::kTcp, Transport::kIpc, Transport::kInproc};
+  std::vector<Transport> transports = {Transport::kTcp, Transport::kIpc, Transport::kInproc,
+                                       Transport::kEmbedded};
   std::vector<Mode> modes = {Mode::kLockStep, Mode::kPipelined, Mode::kBatch};
   std::vector<int> batch_sizes = {1, 16, 64, 256};  // world-steps per Batch, 1..1024
   int depth = 8;                                    // requests in flight when pipelined, >= 1

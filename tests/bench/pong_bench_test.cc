@@ -49,11 +49,11 @@ class PongBenchRun : public ::testing::Test {
     json_path_ = new std::string((std::filesystem::temp_directory_path() /
                                   ("pong-bench-test-" + std::to_string(getpid()) + ".json"))
                                      .string());
-    run_ = new ToolRun(
-        RunBench("--transports tcp,ipc,inproc --modes lock-step,pipelined,batch --batch-sizes 1,16 "
-                 "--depth 4 --frames packed,row-runs --threads 1,2 --duration 0.02 --warmup 0.01 "
-                 "--rounds 2 --quiet --json " +
-                 *json_path_));
+    run_ = new ToolRun(RunBench(
+        "--transports tcp,ipc,inproc,embedded --modes lock-step,pipelined,batch --batch-sizes 1,16 "
+        "--depth 4 --frames packed,row-runs --threads 1,2 --duration 0.02 --warmup 0.01 "
+        "--rounds 2 --quiet --json " +
+        *json_path_));
     std::ifstream in(*json_path_);
     json_ = new nlohmann::json(nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false));
   }
@@ -64,17 +64,17 @@ class PongBenchRun : public ::testing::Test {
     delete json_;
   }
 
-  // The rows the options above ask for: 3 transports x 4 shapes x 2 encodings, with threads 1
+  // The rows the options above ask for: 4 transports x 4 shapes x 2 encodings, with threads 1
   // and 2 over tcp and ipc when the server takes --threads (else 1 only), the in-process
-  // server over inproc.
+  // servers over inproc and embedded.
   static std::set<RowKey> ExpectedRows(bool threads_flag) {
     std::set<RowKey> rows;
     const std::vector<std::pair<std::string, int>> shapes = {
         {"lock-step", 1}, {"pipelined", 4}, {"batch", 1}, {"batch", 16}};
-    for (const std::string transport : {"tcp", "ipc", "inproc"}) {
+    for (const std::string transport : {"tcp", "ipc", "inproc", "embedded"}) {
       std::vector<std::string> threads = {"1"};
       if (threads_flag) threads.push_back("2");
-      if (transport == "inproc") threads = {"-"};
+      if (transport == "inproc" || transport == "embedded") threads = {"-"};
       for (const auto& [mode, k] : shapes) {
         for (const std::string frames : {"packed", "row-runs"}) {
           for (const std::string& t : threads) rows.insert({transport, mode, k, frames, t});
@@ -158,8 +158,9 @@ TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
 TEST(PongBench, UnknownTransportIsRefusedByName) {
   const ToolRun run = RunBench("--transports tcp,udp --duration 0.01 2>&1");
   EXPECT_EQ(run.exit_status, 2) << run.output;
-  EXPECT_NE(run.output.find("--transports: unknown value 'udp' (valid: tcp, ipc, inproc)"),
-            std::string::npos)
+  EXPECT_NE(
+      run.output.find("--transports: unknown value 'udp' (valid: tcp, ipc, inproc, embedded)"),
+      std::string::npos)
       << run.output;
 }
 
