@@ -32,11 +32,29 @@ std::array<double, 3> LoadAverage() {
   return load;
 }
 
-std::string IpcEndpoint(const std::string& name) {
-  return "ipc://" + (std::filesystem::temp_directory_path() /
-                     fmt::format("pong-bench-{}-{}.ipc", getpid(), name))
-                        .string();
-}
+// The ipc:// socket files of a run, removed when it ends (ZeroMQ leaves a bound one behind).
+class IpcFiles {
+ public:
+  IpcFiles() = default;
+  IpcFiles(const IpcFiles&) = delete;
+  IpcFiles& operator=(const IpcFiles&) = delete;
+  ~IpcFiles() {
+    for (const std::filesystem::path& path : paths_) {
+      std::error_code ignored;
+      std::filesystem::remove(path, ignored);
+    }
+  }
+
+  // A new endpoint ipc://TMP/pong-bench-PID-NAME.ipc.
+  std::string Endpoint(const std::string& name) {
+    paths_.push_back(std::filesystem::temp_directory_path() /
+                     fmt::format("pong-bench-{}-{}.ipc", getpid(), name));
+    return "ipc://" + paths_.back().string();
+  }
+
+ private:
+  std::vector<std::filesystem::path> paths_;
+};
 
 // What a shape's payload sizes depend on: single requests or a batch of k, and the frames.
 std::pair<int, Frames> PayloadKey(const RowShape& shape) {
@@ -54,7 +72,7 @@ class Servers {
       const Transport t = BareTransport(row.shape.transport);
       if (row.bare() && !echo_.contains(t)) {
         const std::string bind = t == Transport::kTcp   ? "tcp://127.0.0.1:*"
-                                 : t == Transport::kIpc ? IpcEndpoint("echo")
+                                 : t == Transport::kIpc ? ipc_files_.Endpoint("echo")
                                                         : "inproc://pong-bench-echo";
         auto echo = EchoServer::Start(
             t == Transport::kInproc ? inproc_context_.native().zmq : echo_context_, bind);
@@ -70,7 +88,7 @@ class Servers {
         const int threads = *row.server_threads;
         const std::string bind = t == Transport::kTcp
                                      ? "tcp://127.0.0.1:*"
-                                     : IpcEndpoint(fmt::format("server-{}", threads));
+                                     : ipc_files_.Endpoint(fmt::format("server-{}", threads));
         auto server = PongServerProcess::Start(*binary, bind, threads);
         if (!server.ok()) return server.status();
         pong_[{t, threads}] = std::move(*server);
@@ -105,6 +123,7 @@ class Servers {
             .context = std::nullopt};
   }
 
+  IpcFiles ipc_files_;  // first, so that the files go after every server
   client::Context inproc_context_;
   zmq::context_t echo_context_{1};
   std::unique_ptr<InProcessServer> in_process_;
