@@ -1,10 +1,12 @@
-// pong-step-rate: measures how many lock-step Step round trips per second the C++ client
-// (pong::client) makes against a server, decoding every frame. The Python counterpart is
-// client/python/bench/step_rate.py, which runs this tool side by side.
+// pong-step-rate: measures how many world-steps per second the C++ client (pong::client) makes
+// against a server, decoding every frame: lock-step Step round trips on one world, or with
+// --batch K, K worlds stepped by one RunBatch per step (a world whose episode ended is reset
+// by its item of the next batch). The Python counterparts are client/python/bench/step_rate.py
+// and vector_rate.py, which run this tool side by side on the same server.
 //
-// Output: "cpp_client steps=N seconds=T steps_per_second=R cpu_us_per_step=C", C being this
-// process's CPU time (all threads, including ZeroMQ's I/O thread) per step: the client's own
-// cost, apart from the server and the scheduler.
+// Output: "cpp_client steps=N seconds=T steps_per_second=R cpu_us_per_step=C", N counting
+// world-steps and C being this process's CPU time (all threads, including ZeroMQ's I/O thread)
+// per world-step: the client's own cost, apart from the server and the scheduler.
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -12,6 +14,7 @@
 #include <chrono>
 #include <ctime>
 #include <string>
+#include <vector>
 
 #include "client/client.h"
 #include "common/rng.h"
@@ -29,6 +32,20 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", warmup, "Untimed steps first")->capture_default_str();
   app.add_option("--seed", seed, "World seed; also seeds the random actions")
       ->capture_default_str();
+  int batch = 0;
+  app.add_option("--batch", batch,
+                 "Step this many worlds (seeds seed, seed + 1, ...) with one RunBatch per step; "
+                 "0 = lock-step Step requests on one world. --steps and --warmup count "
+                 "world-steps")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  int encoding = pong::v1::FRAME_ENCODING_PACKED_BITS;
+  app.add_option("--encoding", encoding,
+                 "Frame encoding, a pong.v1.FrameEncoding value (1 = PACKED_BITS, "
+                 "3 = ROW_RUNS)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_BYTES,
+                             pong::v1::FRAME_ENCODING_ROW_RUNS}));
   std::string server_public_key_file;
   std::string client_secret_key_file;
   app.add_option("--server-public-key", server_public_key_file,
@@ -49,32 +66,54 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pong-step-rate: {}\n", client.status().message());
     return 1;
   }
-  const auto spec = client->CreateWorld({}, seed);
-  if (!spec.ok()) {
-    fmt::print(stderr, "pong-step-rate: {}\n", spec.status().message());
-    return 1;
+  const auto wire_encoding = static_cast<pong::v1::FrameEncoding>(encoding);
+  const int worlds = batch == 0 ? 1 : batch;
+  // Whole batches only: each count rounded up to a multiple of K.
+  steps = (steps + worlds - 1) / worlds * worlds;
+  warmup = (warmup + worlds - 1) / worlds * worlds;
+  std::vector<uint64_t> world_ids;
+  for (int i = 0; i < worlds; ++i) {
+    const auto spec = client->CreateWorld({}, seed + static_cast<uint64_t>(i), wire_encoding);
+    if (!spec.ok()) {
+      fmt::print(stderr, "pong-step-rate: {}\n", spec.status().message());
+      return 1;
+    }
+    world_ids.push_back(spec->world_id());
   }
-  const uint64_t world = spec->world_id();
-  auto first = client->Reset(world);
-  if (!first.ok()) {
-    fmt::print(stderr, "pong-step-rate: {}\n", first.status().message());
-    return 1;
-  }
-  pong::client::Observation obs = std::move(*first);
   p2p::Rng rng(p2p::DeriveSeed(seed, "pong-step-rate/actions"));
-  // Runs n steps (random actions, resetting at episode ends); false on an error.
-  auto run = [&](int n) {
-    for (int i = 0; i < n; ++i) {
-      if (obs.episode_over()) {
-        auto reset = client->Reset(world);
-        if (!reset.ok()) return false;
-        obs = std::move(*reset);
+  const auto random_action = [&rng] {
+    return static_cast<pong::client::Action>(rng.UniformInt(3));
+  };
+  // Lock-step: one world's observation. Batched: one item and one result per world.
+  pong::client::Observation obs;
+  std::vector<pong::client::BatchItem> items;
+  std::vector<pong::client::BatchResult> results;
+  // Sends one request (a Reset or Step, or a Batch of K items); false on any error.
+  const auto send = [&](bool reset) {
+    p2p::Status status;
+    if (batch == 0) {
+      status = reset ? client->Reset(world_ids[0], std::nullopt, obs)
+                     : client->Step(world_ids[0], random_action(), obs);
+    } else {
+      for (size_t i = 0; i < items.size(); ++i) {
+        items[i] = reset || results[i].observation.episode_over()
+                       ? pong::client::BatchItem::Reset(world_ids[i])
+                       : pong::client::BatchItem::Step(world_ids[i], random_action());
       }
-      const auto action = static_cast<pong::client::Action>(rng.UniformInt(3));
-      if (auto status = client->Step(world, action, obs); !status.ok()) {
-        fmt::print(stderr, "pong-step-rate: {}\n", status.message());
-        return false;
-      }
+      status = client->RunBatch(items, results);
+      for (size_t i = 0; status.ok() && i < results.size(); ++i) status = results[i].status;
+    }
+    if (!status.ok()) fmt::print(stderr, "pong-step-rate: {}\n", status.message());
+    return status.ok();
+  };
+  items.resize(static_cast<size_t>(worlds));
+  results.resize(static_cast<size_t>(worlds));
+  if (!send(true)) return 1;
+  // Runs n world-steps (random actions, resetting at episode ends); false on an error.
+  const auto run = [&](int n) {
+    for (int i = 0; i < n; i += worlds) {
+      if (batch == 0 && obs.episode_over() && !send(true)) return false;
+      if (!send(false)) return false;
     }
     return true;
   };
@@ -87,6 +126,6 @@ int main(int argc, char** argv) {
   const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   fmt::print("cpp_client steps={} seconds={:.3f} steps_per_second={:.0f} cpu_us_per_step={:.1f}\n",
              steps, seconds, steps / seconds, 1e6 * cpu_seconds / steps);
-  (void)client->CloseWorld(world);
+  for (const uint64_t id : world_ids) (void)client->CloseWorld(id);
   return 0;
 }
