@@ -126,6 +126,35 @@ def test_every_encoding_gives_the_same_observations(server):
             env.close()
 
 
+def test_packed_observations_are_the_pixels_packed_in_every_encoding(server):
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    actions = np.random.default_rng(8).integers(3, size=80).tolist()
+    config = {"max_steps": 30}
+    for encoding in encodings:
+        with pong_client.PongEnv(server.endpoint, seed=4, config=config,
+                                 encoding=encoding) as pixels, \
+                pong_client.PongEnv(server.endpoint, seed=4, config=config, encoding=encoding,
+                                    obs_type="packed") as packed:
+            assert packed.observation_space.shape == (HEIGHT * WIDTH // 8,)
+            assert np.max(packed.observation_space.high) == 255
+            want, _ = pixels.reset()
+            got, _ = packed.reset()
+            for action in actions:
+                assert got.shape == (HEIGHT * WIDTH // 8,) and got.dtype == np.uint8
+                assert packed.observation_space.contains(got)
+                assert np.array_equal(got, np.packbits(want))
+                assert np.array_equal(np.unpackbits(got).reshape(HEIGHT, WIDTH), want)
+                want, reward, terminated, truncated, _ = pixels.step(action)
+                got, *outcome, _ = packed.step(action)
+                assert outcome == [reward, terminated, truncated]
+                if terminated or truncated:
+                    want, _ = pixels.reset()
+                    got, _ = packed.reset()
+    with pytest.raises(ValueError, match="obs_type must be one of 'pixels', 'packed'"):
+        pong_client.PongEnv(server.endpoint, obs_type="bits")
+
+
 def test_config_overrides_reach_the_world(server):
     with pong_client.PongEnv(server.endpoint, seed=2, config={"max_steps": 25}) as env:
         assert env.spec_proto.max_steps == 25

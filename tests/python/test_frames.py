@@ -106,6 +106,53 @@ def test_batched_decoding_equals_frame_by_frame_decoding():
         assert np.array_equal(batch[4], pong_client.decode_frame(frames[4]))
 
 
+def test_a_batch_of_observations_decodes_as_its_frames():
+    from pong_client.frames import decode_batch
+    from pong_client.observation_batch import ObservationBatch
+    rng = np.random.default_rng(6)
+    images = [pong_like(rng, 30, 44) for _ in range(5)]
+    for encoding, encode in ((ROW_RUNS, row_runs),
+                             (pong_pb2.FRAME_ENCODING_PACKED_BITS,
+                              lambda p: np.packbits(p).tobytes()),
+                             (pong_pb2.FRAME_ENCODING_BYTES, lambda p: p.tobytes())):
+        observations = [pong_pb2.Observation(world_id=2 ** 63 + i, reward=i - 1.0, step=i,
+                                             episode=3, terminated=i == 2, truncated=i == 4,
+                                             frame=frame(encode(p), 44, 30, encoding))
+                        for i, p in enumerate(images)]
+        batch = ObservationBatch.from_observations(observations)
+        assert batch.world_id.dtype == np.uint64 and batch.world_id[4] == 2 ** 63 + 4
+        assert batch.reward.tolist() == [-1.0, 0.0, 1.0, 2.0, 3.0]
+        assert batch.terminated.tolist() == [False, False, True, False, False]
+        assert batch.truncated.tolist() == [False, False, False, False, True]
+        assert batch.step.tolist() == list(range(5)) and batch.episode.tolist() == [3] * 5
+        pixels = decode_batch(batch)
+        assert np.array_equal(pixels, np.stack(images))
+        assert np.array_equal(pixels, decode_frames([o.frame for o in observations]))
+        packed = decode_batch(batch, packed=True)
+        assert packed.shape == (5, 30 * 44 // 8) and packed.flags.writeable
+        assert np.array_equal(packed, np.packbits(np.stack(images).reshape(5, -1), axis=1))
+        assert np.array_equal(pong_client.decode_frame(observations[1].frame, packed=True),
+                              packed[1])
+        halves = ObservationBatch.concatenate(
+            [ObservationBatch.from_observations(observations[:2]),
+             ObservationBatch.from_observations(observations[2:])])
+        assert np.array_equal(decode_batch(halves, packed=True), packed)
+    observations[3].frame.height = 31
+    with pytest.raises(ValueError, match="frame 3 of 5 is 44 x 31 BYTES"):
+        decode_batch(ObservationBatch.from_observations(observations))
+
+
+def test_packed_decoding_of_sizes_not_a_multiple_of_eight():
+    pixels = (np.random.default_rng(4).random((7, 13)) < 0.4).astype(np.uint8)
+    for data, encoding in ((row_runs(pixels), ROW_RUNS),
+                           (np.packbits(pixels).tobytes(), pong_pb2.FRAME_ENCODING_PACKED_BITS),
+                           (pixels.tobytes(), pong_pb2.FRAME_ENCODING_BYTES)):
+        packed = pong_client.decode_frame(frame(data, 13, 7, encoding), packed=True)
+        assert packed.shape == (12,)
+        assert np.array_equal(packed, np.packbits(pixels))
+        assert np.array_equal(pong_client.decode_frame(frame(data, 13, 7, encoding)), pixels)
+
+
 def test_zero_skips_and_long_varints_still_decode():
     # Runs [1, 3) and [3, 4) touch (skip 0), and 5-byte varints of small values are valid.
     decoded = pong_client.decode_frame(rows([2, 1, 2, 0, 1], [1, 0, 8], width=8))

@@ -8,6 +8,9 @@ import pytest
 import pong_client
 from pong.v1 import pong_pb2
 from pong_client import reset_item, step_item
+from pong_client.server_process import ServerProcess
+
+from conftest import binary
 
 HEIGHT, WIDTH = 200, 300
 UP, DOWN, STEADY = pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY
@@ -102,14 +105,14 @@ def test_long_batches_are_split_and_answered_in_order(server):
 
 
 def test_batches_serialized_by_hand_are_what_protobuf_reads():
-    from pong_client.client import _batch_request, _varint
+    from pong_client.client import _batch_request, _varint, serialize_batch
     items = [step_item(1, UP), reset_item(2 ** 40, seed=2 ** 64 - 1), reset_item(3),
              step_item(300, pong_pb2.ACTION_UNSPECIFIED)] * 40
     want = pong_pb2.Request()
     want.batch.items.extend(items)
     want.request_id = 2 ** 33 + 5
     data = b"\x08" + _varint(want.request_id) + _batch_request(
-        [item.SerializeToString() for item in items])
+        serialize_batch([item.SerializeToString() for item in items]))
     assert pong_pb2.Request.FromString(data) == want
     assert [_varint(n) for n in (0, 127, 128, 300)] == [b"\x00", b"\x7f", b"\x80\x01",
                                                          b"\xac\x02"]
@@ -124,9 +127,9 @@ def test_the_server_batches_natively(server):
 
 
 def run_vector(endpoint, actions, num_envs, seed, encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS,
-               config=None, client=None):
+               config=None, client=None, obs_type="pixels"):
     with pong_client.PongVectorEnv(num_envs, endpoint, seed=seed, encoding=encoding,
-                                   config=config, client=client) as envs:
+                                   config=config, client=client, obs_type=obs_type) as envs:
         obs, infos = envs.reset()
         out = [(obs, None, None, None, infos["world_episode"], infos["world_step"])]
         for action in actions:
@@ -230,6 +233,67 @@ def test_encodings_and_batch_paths_give_the_same_observations(server):
         for a, b in zip(want, run):
             for x, y in zip(a, b):
                 assert x is None and y is None or np.array_equal(x, y)
+
+
+def test_packed_observations_are_the_pixels_packed_with_the_same_autoresets(server):
+    num_envs = 5
+    actions = np.random.default_rng(12).integers(3, size=(70, num_envs))
+    config = {"max_steps": 12, "random_x_direction": True}
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    for encoding in encodings:
+        pixels = run_vector(server.endpoint, actions, num_envs, seed=30, config=config,
+                            encoding=encoding)
+        packed = run_vector(server.endpoint, actions, num_envs, seed=30, config=config,
+                            encoding=encoding, obs_type="packed")
+        resets = 0
+        for want, got in zip(pixels, packed):
+            obs = got[0]
+            assert obs.shape == (num_envs, HEIGHT * WIDTH // 8) and obs.dtype == np.uint8
+            assert np.array_equal(
+                np.unpackbits(obs, axis=1, count=HEIGHT * WIDTH).reshape(want[0].shape),
+                want[0])
+            for x, y in zip(want[1:], got[1:]):
+                assert x is None and y is None or np.array_equal(x, y)
+            resets += int((want[5] == 0).sum())
+        assert resets > 2 * num_envs, "autoresets must happen within the run"
+    with pong_client.PongVectorEnv(2, server.endpoint, obs_type="packed") as envs:
+        assert envs.single_observation_space.shape == (HEIGHT * WIDTH // 8,)
+        assert envs.observation_space.shape == (2, HEIGHT * WIDTH // 8)
+        assert envs.observation_space.contains(envs.reset()[0])
+    with pytest.raises(ValueError, match="obs_type must be one of"):
+        pong_client.PongVectorEnv(2, server.endpoint, obs_type="runs")
+
+
+def test_batches_split_at_the_servers_limit_give_the_same_run(server):
+    actions = np.random.default_rng(5).integers(3, size=(30, 11))
+    config = {"max_steps": 10}
+    want = run_vector(server.endpoint, actions, 11, seed=3, config=config)
+    with ServerProcess(binary("PONG_SERVER"), ["--max-batch-items", "4"]) as small:
+        with pong_client.Client(small.endpoint) as client:
+            assert client.max_batch_items == 4
+        got = run_vector(small.endpoint, actions, 11, seed=3, config=config)
+    for a, b in zip(want, got):
+        for x, y in zip(a, b):
+            assert x is None and y is None or np.array_equal(x, y)
+
+
+def test_built_batches_are_the_serialized_items():
+    from pong_client.batch_builder import BatchBuilder
+    from pong_client.client import serialize_batch
+    rng = np.random.default_rng(7)
+    world_ids = [1, 127, 128, 2 ** 40 + 3, 2 ** 64 - 1, 300, 5]
+    wire = np.array([UP, DOWN, STEADY], dtype=np.uint8)
+    for limit in (1, 3, 7, 100):
+        builder = BatchBuilder(world_ids, limit)
+        for _ in range(20):
+            actions = wire[rng.integers(3, size=len(world_ids))]
+            resets = rng.random(len(world_ids)) < 0.3
+            items = [(reset_item(w) if r else step_item(w, int(a))).SerializeToString()
+                     for w, a, r in zip(world_ids, actions, resets)]
+            want = [(serialize_batch(items[i:i + limit]), len(items[i:i + limit]))
+                    for i in range(0, len(items), limit)]
+            assert builder.build(actions, resets) == want
 
 
 def test_the_vector_env_rejects_bad_actions_and_reports_server_errors(server):

@@ -10,12 +10,10 @@ at episode ends. Prints the median steps/s of each and the ratio Python / C++.
 """
 
 import argparse
-import os
-import re
 import statistics
-import subprocess
-import sys
 import time
+
+from side_by_side import add_arguments, bench_server, cpp_rate, load
 
 
 def python_rate(endpoint, steps, warmup, seed):
@@ -37,44 +35,21 @@ def python_rate(endpoint, steps, warmup, seed):
         return steps / seconds, 1e6 * cpu / steps
 
 
-def cpp_rate(binary, endpoint, steps, warmup, seed):
-    out = subprocess.run([binary, "--server", endpoint, "--steps", str(steps), "--warmup",
-                          str(warmup), "--seed", str(seed)], capture_output=True, text=True,
-                         check=True, timeout=600).stdout
-    match = re.search(r"steps_per_second=([0-9.]+) cpu_us_per_step=([0-9.]+)", out)
-    return float(match.group(1)), float(match.group(2))
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--build", default="build", help="the CMake build directory")
-    parser.add_argument("--endpoint", help="use this running server instead of starting one")
+    add_arguments(parser)
     parser.add_argument("--steps", type=int, default=20000, help="timed steps per round")
     parser.add_argument("--warmup", type=int, default=500)
     parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
 
-    sys.path.insert(0, os.path.join(args.build, "python"))
-    from pong_client.server_process import ServerProcess
-
-    step_rate = os.path.join(args.build, "client", "conformance", "pong-step-rate")
-    server = None
-    endpoint = args.endpoint
-    if endpoint is None:
-        server = ServerProcess(os.path.join(args.build, "server", "pong-server"),
-                               ["--log-level", "warn"])
-        endpoint = server.endpoint
-    try:
+    with bench_server(args) as endpoint:
         cpp, python = [], []
         for _ in range(args.rounds):
-            cpp.append(cpp_rate(step_rate, endpoint, args.steps, args.warmup, args.seed))
+            cpp.append(cpp_rate(args, endpoint, args.steps, args.warmup))
             python.append(python_rate(endpoint, args.steps, args.warmup, args.seed))
-    finally:
-        if server is not None:
-            server.stop()
     print("endpoint %s, %d steps x %d rounds (median; client CPU = the client process's own "
-          "CPU time per step)" % (endpoint, args.steps, args.rounds))
+          "CPU time per step); %s" % (endpoint, args.steps, args.rounds, load()))
     medians = {}
     for name, runs in (("cpp_client", cpp), ("python_client", python)):
         rate = statistics.median(r for r, _ in runs)

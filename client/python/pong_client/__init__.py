@@ -7,16 +7,19 @@ PYTHONPATH (it holds this package and the generated pong.v1 messages).
 """
 
 from .client import (DEFAULT_ENDPOINT, DEFAULT_STREAM_ENDPOINT, Client, StreamSubscriber,
-                     make_config, reset_item, step_item)
+                     make_config, reset_item, serialize_batch, step_item)
 from .env import ACTION_NAMES, DOWN, STEADY, UP, WIRE_ACTIONS, PongEnv
 from .errors import FrameError, PongError, PongTimeout
-from .frames import decode_frame, decode_frames
+from .frames import decode_batch, decode_frame, decode_frames
+from .obs_type import OBS_TYPES
+from .observation_batch import ObservationBatch
 from .spaces import Box, Discrete, MultiDiscrete
 from .vector_env import AutoresetMode, PongVectorEnv
 
 __all__ = [
     "ACTION_NAMES", "AutoresetMode", "Box", "Client", "DEFAULT_ENDPOINT",
-    "DEFAULT_STREAM_ENDPOINT", "DOWN", "Discrete", "FrameError", "MultiDiscrete", "PongEnv",
-    "PongError", "PongTimeout", "PongVectorEnv", "STEADY", "StreamSubscriber", "UP",
-    "WIRE_ACTIONS", "decode_frame", "decode_frames", "make_config", "reset_item", "step_item",
+    "DEFAULT_STREAM_ENDPOINT", "DOWN", "Discrete", "FrameError", "MultiDiscrete", "OBS_TYPES",
+    "ObservationBatch", "PongEnv", "PongError", "PongTimeout", "PongVectorEnv", "STEADY",
+    "StreamSubscriber", "UP", "WIRE_ACTIONS", "decode_batch", "decode_frame", "decode_frames",
+    "make_config", "reset_item", "serialize_batch", "step_item",
 ]

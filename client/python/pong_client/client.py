@@ -14,6 +14,7 @@ from google.protobuf.message import DecodeError
 
 from pong.v1 import pong_pb2
 
+from .observation_batch import ObservationBatch
 from .errors import PongError, PongTimeout
 
 DEFAULT_ENDPOINT = "tcp://127.0.0.1:5555"
@@ -213,6 +214,19 @@ class Client(_SocketOwner):
         """
         if self._socket is None:
             raise PongError("client for %s is closed" % self.endpoint, endpoint=self.endpoint)
+        return self._parse(self._receive_data(what))
+
+    def _parse(self, data):
+        """The pong_pb2.Response in `data`; PongError when it is none."""
+        try:
+            return pong_pb2.Response.FromString(data)
+        except DecodeError:
+            raise PongError("protocol error from %s: a %d-byte reply that is not a "
+                            "pong.v1.Response" % (self.endpoint, len(data)),
+                            endpoint=self.endpoint) from None
+
+    def _receive_data(self, what):
+        """The next reply's bytes (a buffer over the received message), as receive()."""
         if not self._socket.poll(self.timeout_ms, zmq.POLLIN):
             self._socket.close(linger=0)
             self._open_socket()
@@ -225,13 +239,7 @@ class Client(_SocketOwner):
                     % (self.endpoint, what, self.timeout_ms), endpoint=self.endpoint)
             raise PongTimeout("server unavailable at %s: no %s within %d ms"
                               % (self.endpoint, what, self.timeout_ms), endpoint=self.endpoint)
-        data = self._socket.recv()
-        try:
-            return pong_pb2.Response.FromString(data)
-        except DecodeError:
-            raise PongError("protocol error from %s: a %d-byte reply that is not a "
-                            "pong.v1.Response" % (self.endpoint, len(data)),
-                            endpoint=self.endpoint) from None
+        return self._socket.recv(copy=False).buffer
 
     def call(self, request):
         """Sends `request` and returns its reply; raises PongError for an error reply.
@@ -336,28 +344,61 @@ class Client(_SocketOwner):
                     if response.WhichOneof("result") == "error"
                     else self._expect(response, "observation", _item_kind(item))
                     for item, response in zip(items, responses)]
-        chunks = [encoded_items[begin:begin + limit]
-                  for begin in range(0, len(encoded_items), limit)]
-        responses = self._pipeline([_batch_request(chunk) for chunk in chunks],
+        chunks = _chunks(encoded_items, limit)
+        responses = self._pipeline([_batch_request(serialize_batch(chunk)) for chunk in chunks],
                                    ["batch"] * len(chunks), _BATCHES_IN_FLIGHT)
         for response in responses:
             if response.WhichOneof("result") == "error":
                 raise PongError.from_wire(response.error, self.endpoint, "batch")
-        results = []
-        for chunk, response in zip(chunks, responses):
-            replies = self._expect(response, "batch", "batch").results
-            if len(replies) != len(chunk):
-                raise PongError("protocol error from %s: a batch of %d items answered with %d "
-                                "results" % (self.endpoint, len(chunk), len(replies)),
-                                endpoint=self.endpoint)
-            for item, reply in zip(chunk, replies):
-                if reply.WhichOneof("result") == "observation":
-                    results.append(reply.observation)
-                else:
-                    results.append(PongError.from_wire(
-                        reply.error, self.endpoint,
-                        _item_kind(pong_pb2.BatchItem.FromString(item))))
-        return results
+        return [result for chunk, response in zip(chunks, responses)
+                for result in self._batch_results(
+                    response, len(chunk),
+                    lambda index, chunk=chunk: pong_pb2.BatchItem.FromString(chunk[index]))]
+
+    def run_observation_batch(self, encoded_items):
+        """run_encoded_batch for a caller that wants arrays: the observations of all the items
+        as one ObservationBatch (observation_batch.py), in item order. Raises the PongError the
+        server answered the first failing item with (every item still ran), and what
+        run_batch raises. See run_serialized_batches."""
+        encoded_items = list(encoded_items)
+        limit = self.max_batch_items
+        if not limit:
+            return _observations(self.run_encoded_batch(encoded_items))
+        return self.run_serialized_batches([(serialize_batch(chunk), len(chunk))
+                                            for chunk in _chunks(encoded_items, limit)])
+
+    def run_serialized_batches(self, batches):
+        """Runs Batch requests given serialized and returns the observations of all their
+        items as one ObservationBatch, in order: `batches` holds (data, count) pairs, data a
+        serialized pong_pb2.Batch of `count` items (serialize_batch), at most max_batch_items
+        each (for a server with the "batch" capability). The requests are pipelined.
+
+        Raises the PongError the server answered the first failing item with (every item
+        still ran), and what run_batch raises.
+        """
+        responses = self._pipeline([_batch_request(data) for data, _ in batches],
+                                   ["batch"] * len(batches), _BATCHES_IN_FLIGHT)
+        for response in responses:
+            if response.WhichOneof("result") == "error":
+                raise PongError.from_wire(response.error, self.endpoint, "batch")
+        return ObservationBatch.concatenate(
+            [_observations(self._batch_results(
+                response, count,
+                lambda index, data=data: pong_pb2.Batch.FromString(data).items[index]))
+             for (data, count), response in zip(batches, responses)])
+
+    def _batch_results(self, response, count, item):
+        """The results of `response`, a successful reply to a Batch of `count` items: one
+        Observation or PongError per item; item(i) is item i (a pong_pb2.BatchItem), read
+        only to name a failed item in its error."""
+        replies = self._expect(response, "batch", "batch").results
+        if len(replies) != count:
+            raise PongError("protocol error from %s: a batch of %d items answered with %d "
+                            "results" % (self.endpoint, count, len(replies)),
+                            endpoint=self.endpoint)
+        return [reply.observation if reply.WhichOneof("result") == "observation"
+                else PongError.from_wire(reply.error, self.endpoint, _item_kind(item(index)))
+                for index, reply in enumerate(replies)]
 
     def _pipeline(self, requests, kinds, in_flight):
         """Sends `requests` (serialized Requests without a request_id, which each gets here)
@@ -430,6 +471,19 @@ class Client(_SocketOwner):
         return self._expect(self.call(request), "ground_truth", "get_ground_truth")
 
 
+def _chunks(items, limit):
+    """`items` in consecutive lists of at most `limit`."""
+    return [items[begin:begin + limit] for begin in range(0, len(items), limit)]
+
+
+def _observations(results):
+    """The ObservationBatch of run_batch's results; raises the first one's error."""
+    for result in results:
+        if isinstance(result, PongError):
+            raise result
+    return ObservationBatch.from_observations(results)
+
+
 def _item_request(item):
     """The serialized Reset or Step request (without request_id) that `item` holds."""
     request = pong_pb2.Request()
@@ -438,11 +492,15 @@ def _item_request(item):
     return request.SerializeToString()
 
 
-def _batch_request(encoded_items):
-    """The serialized Batch request (without request_id) of serialized BatchItems: a
-    Request's field 17 holding a Batch, whose field 1 repeats each item."""
-    batch = b"".join(b"\x0a" + _varint(len(item)) + item for item in encoded_items)
-    return _BATCH_TAG + _varint(len(batch)) + batch
+def serialize_batch(encoded_items):
+    """The serialized pong_pb2.Batch of serialized BatchItems: field 1 repeating each item."""
+    return b"".join(b"\x0a" + _varint(len(item)) + item for item in encoded_items)
+
+
+def _batch_request(data):
+    """The serialized Request (without request_id) holding the serialized Batch `data`: field
+    17 of Request."""
+    return _BATCH_TAG + _varint(len(data)) + data
 
 
 def _varint(n):

@@ -12,10 +12,10 @@ import numpy as np
 
 from pong.v1 import pong_pb2
 
-from .client import DEFAULT_ENDPOINT, Client
-from .errors import PongError
-from .frames import decode_frame
+from .client import DEFAULT_ENDPOINT
+from .obs_type import ObsType, check_obs_type
 from .spaces import Box, Discrete
+from .world_group import WorldGroup
 
 # The actions, by index. Both paddles move together; up decreases y (row 0 is the top).
 # On the wire each is its index + 1 (pong.v1.Action: ACTION_UP = 1, ...).
@@ -34,48 +34,46 @@ class PongEnv:
         endpoint: the server's request endpoint.
         seed: the world's RNG seed (uint64); also seeds action_space.sample().
         config: None, a pong_pb2.WorldConfig or a dict of overrides, e.g. {"max_steps": 200}.
-        encoding: the wire frame encoding (pong_pb2.FRAME_ENCODING_PACKED_BITS or _BYTES);
-            observations are the same array either way.
+        encoding: the wire frame encoding (pong_pb2.FRAME_ENCODING_PACKED_BITS, _BYTES or
+            _ROW_RUNS); observations are the same array whichever it is.
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
+        obs_type: "pixels" (the default) or "packed" (obs_type.py).
 
     Attributes:
         action_space: Discrete(3): UP = 0, DOWN = 1, STEADY = 2.
-        observation_space: Box(0, 1, (height, width), uint8); row 0 is the top.
+        observation_space: Box(0, 1, (height, width), uint8), row 0 at the top; with
+            obs_type="packed" Box(0, 255, (ceil(height * width / 8),), uint8).
         reward_range: (reward_min, reward_max) from the world's spec, (-1.0, 1.0).
         spec_proto: the world's pong_pb2.WorldSpec; world_id: its id.
 
     Observations are new uint8 arrays of shape (height, width) holding 0/1 (default
-    (200, 300)). step() raises ValueError for an action outside 0..2 and PongError (or
-    PongTimeout) when the server reports an error or does not answer, e.g. a step before
-    reset() or after the episode ended is ERROR_CODE_FAILED_PRECONDITION.
+    (200, 300)), or the packed bytes. step() raises ValueError for an action outside 0..2 and
+    PongError (or PongTimeout) when the server reports an error or does not answer, e.g. a
+    step before reset() or after the episode ended is ERROR_CODE_FAILED_PRECONDITION.
     """
 
     metadata = {"render_modes": []}
     render_mode = None
 
     def __init__(self, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
-                 encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None):
-        self._own_client = client is None
-        self._client = Client(endpoint, timeout_ms=timeout_ms,
-                              client_name="pong_client.PongEnv") if client is None else client
+                 encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None,
+                 obs_type="pixels"):
+        check_obs_type(obs_type)
         self.world_id = None
-        try:
-            self.spec_proto = self._client.create_world(config=config, seed=seed,
-                                                        encoding=encoding)
-        except BaseException:
-            self.close()
-            raise
-        self.world_id = self.spec_proto.world_id
-        spec = self.spec_proto
+        self._worlds = WorldGroup((seed,), endpoint, timeout_ms, "pong_client.PongEnv", client,
+                                  config, encoding, "PongEnv")
+        self.spec_proto = spec = self._worlds.specs[0]
+        self.world_id = spec.world_id
+        self._obs_type = ObsType(obs_type, spec.height, spec.width)
         self.action_space = Discrete(len(spec.actions) or 3, seed=seed)
-        self.observation_space = Box(0, 1, (spec.height, spec.width), np.uint8)
+        self.observation_space = self._obs_type.box(Box)
         self.reward_range = (spec.reward_min, spec.reward_max)
 
     @property
     def client(self):
         """The underlying pong_client.Client."""
-        return self._client
+        return self._worlds.client
 
     @property
     def unwrapped(self):
@@ -91,8 +89,8 @@ class PongEnv:
             raise ValueError("PongEnv.reset takes no options, got %r" % (options,))
         if seed is not None:
             self.action_space.seed(seed)
-        observation = self._live().reset(self.world_id, seed)
-        return decode_frame(observation.frame), _info(observation)
+        observation = self._worlds.live().reset(self.world_id, seed)
+        return self._obs_type.decode_frame(observation.frame), _info(observation)
 
     def step(self, action):
         """Takes one step; returns (obs, reward, terminated, truncated, info).
@@ -103,28 +101,14 @@ class PongEnv:
                 or not 0 <= action < 3):
             raise ValueError("action must be UP (0), DOWN (1) or STEADY (2), got %r"
                              % (action,))
-        observation = self._live().step(self.world_id, WIRE_ACTIONS[action])
-        return (decode_frame(observation.frame), observation.reward, observation.terminated,
-                observation.truncated, _info(observation))
+        observation = self._worlds.live().step(self.world_id, WIRE_ACTIONS[action])
+        return (self._obs_type.decode_frame(observation.frame), observation.reward,
+                observation.terminated, observation.truncated, _info(observation))
 
     def close(self):
         """Closes the world and, if owned, the connection. Idempotent. A server that is
         already gone is not an error here."""
-        if self._client is None:
-            return
-        if self.world_id is not None and not self._client.closed:
-            try:
-                self._client.close_world(self.world_id)
-            except PongError:
-                pass
-        if self._own_client:
-            self._client.close()
-        self._client = None
-
-    def _live(self):
-        if self._client is None:
-            raise PongError("PongEnv is closed")
-        return self._client
+        self._worlds.close()
 
     def __enter__(self):
         return self
@@ -133,8 +117,9 @@ class PongEnv:
         self.close()
 
     def __repr__(self):
+        client = self._worlds.client
         return "PongEnv(world_id=%s, endpoint=%s)" % (
-            self.world_id, self._client.endpoint if self._client else "closed")
+            self.world_id, client.endpoint if client else "closed")
 
 
 def _info(observation):

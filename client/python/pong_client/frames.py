@@ -1,8 +1,14 @@
 """Decoding of pong.v1 frames into numpy arrays.
 
 decode_frame decodes one Frame; decode_frames decodes many frames of one size and encoding
-into one (count, height, width) array with a fixed number of numpy calls for the whole batch
-(the vector environment's path). No decoder runs a Python loop per pixel, run or row.
+into one (count, height, width) array with a fixed number of numpy calls for the whole batch;
+decode_batch does the same for the frames of an ObservationBatch (observation_batch.py), the
+vector environment's path. No decoder runs a Python loop per pixel, run or row, and
+decode_batch none per frame.
+
+Each also decodes to the PACKED_BITS layout instead (packed=True): (count, ceil(height * width
+/ 8)) uint8, each frame's pixels row-major, most significant bit first, as numpy.packbits packs
+them; from PACKED_BITS frames that is a copy of the wire bytes, with no unpacking.
 
 A frame that does not decode raises FrameError (a PongError and a ValueError) saying what is
 wrong: a data size that does not match the size and encoding, or malformed ROW_RUNS data (a
@@ -25,21 +31,28 @@ _BYTES = pong_pb2.FRAME_ENCODING_BYTES
 _ROW_RUNS = pong_pb2.FRAME_ENCODING_ROW_RUNS
 
 
-def decode_frame(frame):
-    """Returns a pong.v1.Frame as a new numpy uint8 array of shape (height, width) of 0/1.
+def packed_size(height, width):
+    """Bytes of one frame in the PACKED_BITS layout: ceil(height * width / 8)."""
+    return (height * width + 7) // 8
+
+
+def decode_frame(frame, packed=False):
+    """Returns a pong.v1.Frame as a new numpy uint8 array of shape (height, width) of 0/1, or
+    with packed=True of shape (packed_size(height, width),) in the PACKED_BITS layout.
 
     PACKED_BITS (the default; also FRAME_ENCODING_UNSPECIFIED) is unpacked most significant
     bit first, row-major, exactly as numpy.packbits would have packed it; BYTES is copied;
     ROW_RUNS is painted from its runs. Raises FrameError when the data does not decode.
     """
-    return decode_frames((frame,))[0]
+    return decode_frames((frame,), packed=packed)[0]
 
 
-def decode_frames(frames, out=None):
+def decode_frames(frames, out=None, packed=False):
     """Decodes a non-empty sequence of pong.v1.Frame of one size and encoding into a numpy
-    uint8 array of shape (len(frames), height, width) of 0/1, frame i at index i, and returns
-    it: `out` when given (a C-contiguous uint8 array of that shape, overwritten), else a new
-    array.
+    uint8 array of shape (len(frames), height, width) of 0/1, frame i at index i, or with
+    packed=True (len(frames), packed_size(height, width)) in the PACKED_BITS layout, and
+    returns it: `out` when given (a C-contiguous uint8 array of that shape, overwritten),
+    else a new array.
 
     Raises FrameError naming the first frame that does not decode, or the first whose size
     or encoding differs from frame 0's; `out` may then hold partial data.
@@ -49,9 +62,7 @@ def decode_frames(frames, out=None):
     first = frames[0]
     width, height = first.width, first.height
     encoding = _canonical(first.encoding)
-    if not 0 < width <= MAX_SIDE or not 0 < height <= MAX_SIDE:
-        raise FrameError("bad frame: %d x %d is not a frame size (each side 1..%d)"
-                         % (width, height, MAX_SIDE))
+    _check_size(width, height)
     datas = []
     for index, frame in enumerate(frames):
         if (frame.width != width or frame.height != height
@@ -61,36 +72,93 @@ def decode_frames(frames, out=None):
                                 _encoding_name(frame.encoding), width, height,
                                 _encoding_name(encoding)))
         datas.append(frame.data)
-    count = len(datas)
+    return _decode(np.frombuffer(b"".join(datas), dtype=np.uint8),
+                   np.array([len(data) for data in datas], dtype=np.int64), width, height,
+                   encoding, out, packed)
+
+
+def decode_batch(batch, out=None, packed=False):
+    """decode_frames for the frames of a non-empty ObservationBatch (observation_batch.py),
+    with no Python step per frame."""
+    count = len(batch)
+    if not count:
+        raise ValueError("decode_batch needs at least one frame")
+    width, height = int(batch.width[0]), int(batch.height[0])
+    encodings = batch.encoding.copy()
+    encodings[encodings == pong_pb2.FRAME_ENCODING_UNSPECIFIED] = _PACKED
+    encoding = int(encodings[0])
+    _check_size(width, height)
+    differs = np.flatnonzero((batch.width != width) | (batch.height != height)
+                             | (encodings != encoding))
+    if differs.size:
+        index = int(differs[0])
+        raise FrameError("bad frame: frame %d of %d is %d x %d %s, frame 0 is %d x %d %s"
+                         % (index, count, batch.width[index], batch.height[index],
+                            _encoding_name(int(batch.encoding[index])), width, height,
+                            _encoding_name(encoding)))
+    return _decode(batch.data, batch.data_size, width, height, encoding, out, packed)
+
+
+def _check_size(width, height):
+    if not 0 < width <= MAX_SIDE or not 0 < height <= MAX_SIDE:
+        raise FrameError("bad frame: %d x %d is not a frame size (each side 1..%d)"
+                         % (width, height, MAX_SIDE))
+
+
+def _decode(data, sizes, width, height, encoding, out, packed):
+    """Decodes the frames in `data` (1-D uint8; frame i's sizes[i] bytes after frame i - 1's;
+    of one size and encoding) into `out` or a new array, as decode_frames."""
+    count = sizes.size
     pixels = width * height
     if encoding not in (_PACKED, _BYTES, _ROW_RUNS):
         raise FrameError("bad frame: unknown encoding %d" % encoding)
-    shape = (count, height, width)
+    shape = (count, packed_size(height, width)) if packed else (count, height, width)
     if out is not None and (out.shape != shape or out.dtype != np.uint8
                             or not out.flags.c_contiguous):
         raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
                          % (shape, out.dtype, out.shape))
-    if encoding == _PACKED:
-        _check_sizes(datas, (pixels + 7) // 8, width, height, "PACKED_BITS")
-        packed = np.frombuffer(b"".join(datas), dtype=np.uint8).reshape(count, -1)
-        decoded = np.unpackbits(packed, axis=1, count=pixels).reshape(shape)
-    elif encoding == _BYTES:
-        _check_sizes(datas, pixels, width, height, "BYTES")
-        decoded = np.frombuffer(bytearray().join(datas), dtype=np.uint8).reshape(shape)
-    else:
-        decoded = np.empty(shape, dtype=np.uint8) if out is None else out
+    if encoding == _ROW_RUNS:
+        decoded = out if out is not None and not packed else np.empty(
+            (count, height, width), dtype=np.uint8)
         decoded.fill(0)
         try:
-            _paint_row_runs(datas, width, height, decoded.reshape(-1))
+            _paint_row_runs(data, sizes, width, height, decoded.reshape(-1))
         except FrameError:
             if count == 1:
                 raise
-            _raise_first_bad_row_runs(datas, width, height)
+            _raise_first_bad_row_runs(data, sizes, width, height)
             raise
+        if packed:
+            decoded = np.packbits(decoded.reshape(count, pixels), axis=1)
+    elif encoding == _PACKED:
+        rows = _rows(data, sizes, packed_size(height, width), width, height, "PACKED_BITS")
+        if packed:
+            decoded = rows if rows.flags.writeable else rows.copy()
+        elif pixels % 8 == 0:
+            decoded = np.unpackbits(rows.reshape(-1)).reshape(shape)
+        else:
+            decoded = np.unpackbits(rows, axis=1, count=pixels).reshape(shape)
+    else:
+        rows = _rows(data, sizes, pixels, width, height, "BYTES")
+        if packed:
+            decoded = np.packbits(rows, axis=1)
+        else:
+            decoded = (rows if rows.flags.writeable else rows.copy()).reshape(shape)
     if out is None or decoded is out:
         return decoded
     out[:] = decoded
     return out
+
+
+def _rows(data, sizes, size, width, height, name):
+    """The frames as a (count, size) view of `data`, when each is `size` bytes."""
+    bad = np.flatnonzero(sizes != size)
+    if bad.size:
+        index = int(bad[0])
+        raise FrameError("bad frame%s: %d x %d %s needs %d bytes, got %d"
+                         % (_which(index, sizes.size), width, height, name, size,
+                            sizes[index]))
+    return data.reshape(sizes.size, size)
 
 
 def _canonical(encoding):
@@ -104,39 +172,33 @@ def _encoding_name(encoding):
         return "encoding %d" % encoding
 
 
-def _check_sizes(datas, size, width, height, name):
-    for index, data in enumerate(datas):
-        if len(data) != size:
-            raise FrameError("bad frame%s: %d x %d %s needs %d bytes, got %d"
-                             % (_which(index, len(datas)), width, height, name, size,
-                                len(data)))
-
-
 def _which(index, count):
     return "" if count == 1 else " %d of %d" % (index, count)
 
 
-def _raise_first_bad_row_runs(datas, width, height):
+def _raise_first_bad_row_runs(data, sizes, width, height):
     """Decodes each frame alone and raises the first one's FrameError, naming the frame."""
-    for index, data in enumerate(datas):
+    for index, (begin, size) in enumerate(zip((np.cumsum(sizes) - sizes).tolist(),
+                                              sizes.tolist())):
         try:
-            _paint_row_runs((data,), width, height, np.zeros(width * height, dtype=np.uint8))
+            _paint_row_runs(data[begin:begin + size], sizes[index:index + 1], width, height,
+                            np.zeros(width * height, dtype=np.uint8))
         except FrameError as error:
             raise FrameError("bad frame %d of %d: %s"
-                             % (index, len(datas), str(error)[len("bad frame: "):])) from None
+                             % (index, sizes.size, str(error)[len("bad frame: "):])) from None
 
 
-def _paint_row_runs(datas, width, height, out):
+def _paint_row_runs(data, frame_sizes, width, height, out):
     """Sets to 1 the pixels of `out` (count * height * width, zeros) that the ROW_RUNS frames
-    in `datas` turn on; raises FrameError for malformed data.
+    in `data` (1-D uint8, frame i's frame_sizes[i] bytes after frame i - 1's) turn on; raises
+    FrameError for malformed data.
 
     The frames are decoded as one stream of count * height rows: their varints are parsed
     together, the position of each row's run count is found by pointer doubling (row r + 1
     starts 1 + 2 * n_r values after row r), and the stream is accepted only when every frame's
     first row starts exactly at that frame's first byte and the last row ends at the end.
     """
-    rows = len(datas) * height
-    data = np.frombuffer(b"".join(datas), dtype=np.uint8)
+    rows = frame_sizes.size * height
     what = "%d x %d ROW_RUNS" % (width, height)
     if data.size < rows:
         raise FrameError("bad frame: %s data is truncated: %d bytes for %d rows (every row "
@@ -177,9 +239,8 @@ def _paint_row_runs(datas, width, height, out):
                          % (what, _first_truncated_row(starts, values, m) % height))
     if last_row + 1 + 2 * int(values[last_row]) < m:
         raise FrameError("bad frame: %s data has bytes after the last row" % what)
-    if len(datas) > 1:
-        frame_starts = np.cumsum([0] + [len(d) for d in datas[:-1]])
-        if not np.array_equal(begins[starts[::height]], frame_starts):
+    if frame_sizes.size > 1:
+        if not np.array_equal(begins[starts[::height]], np.cumsum(frame_sizes) - frame_sizes):
             raise FrameError("bad frame: %s data does not split into frames" % what)
 
     counts = values[starts]

@@ -21,10 +21,11 @@ import numpy as np
 from pong.v1 import pong_pb2
 
 from . import spaces
-from .client import DEFAULT_ENDPOINT, Client, reset_item, step_item
+from .batch_builder import BatchBuilder
+from .client import DEFAULT_ENDPOINT, reset_item, step_item
 from .env import WIRE_ACTIONS
-from .errors import PongError
-from .frames import decode_frames
+from .obs_type import ObsType, check_obs_type
+from .world_group import WorldGroup
 
 try:
     import gymnasium
@@ -45,16 +46,19 @@ except ImportError:
         DISABLED = "Disabled"
 
 
-def _spaces(num_envs, height, width, seed):
+def _spaces(num_envs, obs_type, seed):
     """(single_action, single_observation, action, observation) spaces."""
     if gymnasium is not None:
         box, discrete, multi = (gymnasium.spaces.Box, gymnasium.spaces.Discrete,
                                 gymnasium.spaces.MultiDiscrete)
     else:
         box, discrete, multi = spaces.Box, spaces.Discrete, spaces.MultiDiscrete
-    return (discrete(3, seed=seed), box(0, 1, (height, width), np.uint8),
-            multi(np.full(num_envs, 3), seed=seed),
-            box(0, 1, (num_envs, height, width), np.uint8))
+    return (discrete(3, seed=seed), obs_type.box(box), multi(np.full(num_envs, 3), seed=seed),
+            obs_type.box(box, num_envs))
+
+
+# The wire value (pong_pb2.Action) of each action index, for indexing with an action array.
+_WIRE_ACTIONS = np.array(WIRE_ACTIONS, dtype=np.uint8)
 
 
 class PongVectorEnv(_Base):
@@ -70,19 +74,22 @@ class PongVectorEnv(_Base):
             the same arrays whichever it is.
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
+        obs_type: "pixels" (the default) or "packed" (obs_type.py).
 
     Attributes (Gymnasium's vector API):
         num_envs; single_action_space Discrete(3) (UP = 0, DOWN = 1, STEADY = 2);
-        single_observation_space Box(0, 1, (height, width), uint8); action_space
-        MultiDiscrete([3] * num_envs); observation_space Box(0, 1, (num_envs, height, width),
-        uint8); metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP.
+        single_observation_space Box(0, 1, (height, width), uint8), or with obs_type="packed"
+        Box(0, 255, (ceil(height * width / 8),), uint8); action_space
+        MultiDiscrete([3] * num_envs); observation_space the single one stacked num_envs
+        times; metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP.
         world_ids: the worlds' ids; world_specs: their pong_pb2.WorldSpec.
 
-    Observations are new uint8 arrays of shape (num_envs, height, width) holding 0/1; rewards
-    float64, terminations and truncations bool arrays of shape (num_envs,). infos holds
-    "world_id", "world_episode" and "world_step" arrays (the world's episode number and step
-    in it; not "episode", which Gymnasium's RecordEpisodeStatistics adds), each with its
-    Gymnasium "_key" mask (all true).
+    Observations are new uint8 arrays of shape (num_envs, height, width) holding 0/1, or
+    (num_envs, ceil(height * width / 8)) packed bytes; rewards float64, terminations and
+    truncations bool arrays of shape (num_envs,). infos holds "world_id", "world_episode"
+    and "world_step" arrays (the world's episode number and step in it; not "episode", which
+    Gymnasium's RecordEpisodeStatistics adds), each with its Gymnasium "_key" mask (all
+    true).
     step() raises ValueError for actions outside the action space, and PongError (or
     PongTimeout) for the first world the server reports an error for, e.g. a step before
     reset(); the worlds are then in an unknown state until the next reset().
@@ -93,32 +100,26 @@ class PongVectorEnv(_Base):
     spec = None
 
     def __init__(self, num_envs, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
-                 encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None):
+                 encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None,
+                 obs_type="pixels"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError("num_envs must be an integer >= 1, got %r" % (num_envs,))
+        check_obs_type(obs_type)
         self.num_envs = int(num_envs)
         self.closed = False
-        self.world_ids = []
-        self._own_client = client is None
-        self._client = Client(endpoint, timeout_ms=timeout_ms,
-                              client_name="pong_client.PongVectorEnv") if client is None \
-            else client
-        try:
-            self.world_specs = []
-            for index in range(self.num_envs):
-                spec = self._client.create_world(config=config, seed=seed + index,
-                                                 encoding=encoding)
-                self.world_specs.append(spec)
-                self.world_ids.append(spec.world_id)
-        except BaseException:
-            self.close()
-            raise
-        first = self.world_specs[0]
+        self._worlds = WorldGroup([seed + i for i in range(self.num_envs)], endpoint,
+                                  timeout_ms, "pong_client.PongVectorEnv", client, config,
+                                  encoding, "PongVectorEnv")
+        self.world_ids = self._worlds.world_ids
+        self.world_specs = self._worlds.specs
+        self._obs_type = ObsType(obs_type, self._worlds.height, self._worlds.width)
         (self.single_action_space, self.single_observation_space, self.action_space,
-         self.observation_space) = _spaces(self.num_envs, first.height, first.width, seed)
-        # Each world's step with each action, and its reset, serialized once: a step sends
-        # K of these.
+         self.observation_space) = _spaces(self.num_envs, self._obs_type, seed)
+        # Each step is one Batch request per max_batch_items worlds, built by numpy; a server
+        # without batches gets one request per world, each world's items serialized once.
+        limit = self._worlds.client.max_batch_items
+        self._batches = BatchBuilder(self.world_ids, limit) if limit else None
         self._step_items = [[step_item(world_id, wire).SerializeToString()
                              for wire in WIRE_ACTIONS] for world_id in self.world_ids]
         self._reset_items = [reset_item(world_id).SerializeToString()
@@ -130,7 +131,7 @@ class PongVectorEnv(_Base):
     @property
     def client(self):
         """The underlying pong_client.Client."""
-        return self._client
+        return self._worlds.client
 
     @property
     def unwrapped(self):
@@ -157,10 +158,11 @@ class PongVectorEnv(_Base):
                 super().reset(seed=int(seed))
             self.action_space.seed(int(seed))
             self.single_action_space.seed(int(seed))
-        results = self._run([reset_item(world_id, world_seed).SerializeToString()
-                             for world_id, world_seed in zip(self.world_ids, seeds)])
+        batch = self._worlds.live().run_observation_batch(
+            [reset_item(world_id, world_seed).SerializeToString()
+             for world_id, world_seed in zip(self.world_ids, seeds)])
         self._autoreset[:] = False
-        obs, _, _, _, infos = self._unpack(results)
+        obs, _, _, _, infos = self._unpack(batch)
         return obs, infos
 
     def step(self, actions):
@@ -173,10 +175,16 @@ class PongVectorEnv(_Base):
             raise ValueError("actions must be %d integers in 0..2 (UP, DOWN, STEADY), got %r"
                              % (self.num_envs, actions))
         resets = self._autoreset
-        results = self._run([reset if pending else steps[action] for steps, reset, pending, action
-                             in zip(self._step_items, self._reset_items, resets.tolist(),
-                                    actions.tolist())])
-        obs, rewards, terminations, truncations, infos = self._unpack(results)
+        client = self._worlds.live()
+        if self._batches is not None:
+            batch = client.run_serialized_batches(
+                self._batches.build(_WIRE_ACTIONS[actions], resets))
+        else:
+            batch = client.run_observation_batch(
+                [reset if pending else steps[action] for steps, reset, pending, action
+                 in zip(self._step_items, self._reset_items, resets.tolist(),
+                        actions.tolist())])
+        obs, rewards, terminations, truncations, infos = self._unpack(batch)
         rewards[resets] = 0.0
         terminations[resets] = truncations[resets] = False
         self._autoreset = terminations | truncations
@@ -185,40 +193,18 @@ class PongVectorEnv(_Base):
     def close(self, **kwargs):
         """Closes the worlds and, if owned, the connection. Idempotent. A server that is
         already gone is not an error here."""
-        if self._client is None:
-            self.closed = True
-            return
-        if self.world_ids and not self._client.closed:
-            try:
-                self._client.close_worlds(self.world_ids)
-            except PongError:
-                pass
-        if self._own_client:
-            self._client.close()
-        self._client = None
+        self._worlds.close()
         self.closed = True
 
-    def _run(self, encoded_items):
-        if self._client is None:
-            raise PongError("PongVectorEnv is closed")
-        results = self._client.run_encoded_batch(encoded_items)
-        for result in results:
-            if isinstance(result, PongError):
-                raise result
-        return results
-
-    def _unpack(self, results):
-        """(observations, rewards, terminations, truncations, infos) of the Observations."""
-        fields = np.array([(result.reward, result.terminated, result.truncated)
-                           for result in results], dtype=np.float64).T
+    def _unpack(self, batch):
+        """(observations, rewards, terminations, truncations, infos) of an ObservationBatch."""
         # World ids are 64-bit and unguessable: uint64, never through a float.
-        infos = {"world_id": np.array([result.world_id for result in results], dtype=np.uint64),
-                 "world_episode": np.array([result.episode for result in results], dtype=np.int64),
-                 "world_step": np.array([result.step for result in results], dtype=np.int64)}
+        infos = {"world_id": batch.world_id, "world_episode": batch.episode,
+                 "world_step": batch.step}
         for key in ("world_id", "world_episode", "world_step"):
             infos["_" + key] = self._masks.copy()
-        return (decode_frames([result.frame for result in results]), fields[0].copy(),
-                fields[1] != 0, fields[2] != 0, infos)
+        return (self._obs_type.decode_batch(batch), batch.reward, batch.terminated,
+                batch.truncated, infos)
 
     def __enter__(self):
         return self
@@ -227,5 +213,6 @@ class PongVectorEnv(_Base):
         self.close()
 
     def __repr__(self):
+        client = self._worlds.client
         return "PongVectorEnv(num_envs=%d, endpoint=%s)" % (
-            self.num_envs, self._client.endpoint if self._client else "closed")
+            self.num_envs, client.endpoint if client else "closed")
