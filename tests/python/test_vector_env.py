@@ -265,6 +265,28 @@ def test_packed_observations_are_the_pixels_packed_with_the_same_autoresets(serv
         pong_client.PongVectorEnv(2, server.endpoint, obs_type="runs")
 
 
+def test_without_copies_the_env_reuses_one_array_with_the_same_contents(server):
+    actions = np.random.default_rng(2).integers(3, size=(40, 3))
+    config = {"max_steps": 15}
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    for encoding in encodings:
+        for obs_type in pong_client.OBS_TYPES:
+            want = run_vector(server.endpoint, actions, 3, seed=8, config=config,
+                              encoding=encoding, obs_type=obs_type)
+            with pong_client.PongVectorEnv(3, server.endpoint, seed=8, config=config,
+                                           encoding=encoding, obs_type=obs_type,
+                                           copy=False) as envs:
+                obs, _ = envs.reset()
+                assert np.array_equal(obs, want[0][0])
+                for action, step in zip(actions, want[1:]):
+                    got = envs.step(action)
+                    assert got[0] is obs, "copy=False returns the same array each step"
+                    assert np.array_equal(got[0], step[0])
+                    for x, y in zip(got[1:4], step[1:4]):
+                        assert np.array_equal(x, y)
+
+
 def test_batches_split_at_the_servers_limit_give_the_same_run(server):
     actions = np.random.default_rng(5).integers(3, size=(30, 11))
     config = {"max_steps": 10}

@@ -4,10 +4,11 @@
 Starts a pong-server from the build (or uses --endpoint), then, for each frame encoding and K,
 alternates rounds of the C++ client (pong-step-rate --batch K: K worlds, one RunBatch per
 step, every frame decoded into a BitFrame) and of the same loop through PongVectorEnv with
-each observation type ("pixels", the default (K, 200, 300) 0/1 array, and "packed", the
-(K, 7500) PACKED_BITS bytes): random actions, episodes restarted at their ends (the C++ loop
-by its next batch, PongVectorEnv by its autoreset). Prints the median world-steps/s of each,
-the Python process's CPU time per world-step and the ratios Python / C++.
+each observation type ("pixels", the default (K, 200, 300) 0/1 array; "packed", the
+(K, 7500) PACKED_BITS bytes; and "packed" with copy=False, one reused array): random actions,
+episodes restarted at their ends (the C++ loop by its next batch, PongVectorEnv by its
+autoreset). Prints the median world-steps/s of each, the ratios Python / C++ and the Python
+process's CPU time per world-step.
 
     /usr/bin/python3 client/python/bench/vector_rate.py --build build [--k 1,16,64]
 """
@@ -18,17 +19,19 @@ import time
 
 from side_by_side import add_arguments, bench_server, cpp_rate, load
 
-OBS_TYPES = ("pixels", "packed")
+# (column, obs_type, copy) of each PongVectorEnv variant measured.
+VARIANTS = (("pixels", "pixels", True), ("packed", "packed", True),
+            ("no-copy", "packed", False))
 
 
-def python_rate(endpoint, k, world_steps, warmup, seed, encoding, obs_type):
+def python_rate(endpoint, k, world_steps, warmup, seed, encoding, obs_type, copy):
     import numpy as np
     import pong_client
 
     steps = max(1, world_steps // k)
     actions = np.random.default_rng(seed).integers(3, size=(steps + warmup, k))
     with pong_client.PongVectorEnv(k, endpoint, seed=seed, encoding=encoding,
-                                   obs_type=obs_type) as envs:
+                                   obs_type=obs_type, copy=copy) as envs:
         envs.reset()
         for action in actions[:warmup]:
             envs.step(action)
@@ -62,27 +65,28 @@ def main():
     with bench_server(args) as endpoint:
         for encoding in encodings:
             for k in ks:
-                cpp, python = [], {obs_type: [] for obs_type in OBS_TYPES}
+                cpp, python = [], {name: [] for name, _, _ in VARIANTS}
                 for _ in range(args.rounds):
                     cpp.append(cpp_rate(args, endpoint, args.world_steps, args.warmup * k,
                                         batch=k, encoding=wire[encoding]))
-                    for obs_type in OBS_TYPES:
-                        python[obs_type].append(python_rate(
+                    for name, obs_type, copy in VARIANTS:
+                        python[name].append(python_rate(
                             endpoint, k, args.world_steps, args.warmup, args.seed,
-                            wire[encoding], obs_type))
+                            wire[encoding], obs_type, copy))
                 rows.append((encoding, k, cpp, python))
     print("endpoint %s, %d world-steps x %d rounds (median), C++: pong-step-rate --batch K; %s"
           % (endpoint, args.world_steps, args.rounds, load()))
-    print("%-9s %4s %11s %11s %7s %11s %7s %12s %12s" % (
-        "encoding", "K", "cpp w-st/s", "pixels", "py/cpp", "packed", "py/cpp",
-        "CPU us pix", "CPU us pack"))
+    print("world-steps/s (ratio to C++) | Python CPU us per world-step")
+    print("%-9s %4s %9s " % ("encoding", "K", "C++") + " ".join(
+        "%15s" % name for name, _, _ in VARIANTS) + " | " + " ".join(
+        "%7s" % name for name, _, _ in VARIANTS))
     for encoding, k, cpp, python in rows:
         cpp_median = statistics.median(r for r, _ in cpp)
-        rates = {t: statistics.median(r for r, _ in python[t]) for t in OBS_TYPES}
-        cpus = {t: statistics.median(c for _, c in python[t]) for t in OBS_TYPES}
-        print("%-9s %4d %11.0f %11.0f %7.2f %11.0f %7.2f %12.1f %12.1f" % (
-            encoding, k, cpp_median, rates["pixels"], rates["pixels"] / cpp_median,
-            rates["packed"], rates["packed"] / cpp_median, cpus["pixels"], cpus["packed"]))
+        rates = [statistics.median(r for r, _ in python[name]) for name, _, _ in VARIANTS]
+        cpus = [statistics.median(c for _, c in python[name]) for name, _, _ in VARIANTS]
+        print("%-9s %4d %9.0f " % (encoding, k, cpp_median) + " ".join(
+            "%8.0f (%.2f)" % (rate, rate / cpp_median) for rate in rates) + " | " + " ".join(
+            "%7.1f" % cpu for cpu in cpus))
 
 
 if __name__ == "__main__":

@@ -72,9 +72,8 @@ def decode_frames(frames, out=None, packed=False):
                                 _encoding_name(frame.encoding), width, height,
                                 _encoding_name(encoding)))
         datas.append(frame.data)
-    return _decode(np.frombuffer(b"".join(datas), dtype=np.uint8),
-                   np.array([len(data) for data in datas], dtype=np.int64), width, height,
-                   encoding, out, packed)
+    return _decode(datas, np.array([len(data) for data in datas], dtype=np.int64), width,
+                   height, encoding, out, packed)
 
 
 def decode_batch(batch, out=None, packed=False):
@@ -96,7 +95,7 @@ def decode_batch(batch, out=None, packed=False):
                          % (index, count, batch.width[index], batch.height[index],
                             _encoding_name(int(batch.encoding[index])), width, height,
                             _encoding_name(encoding)))
-    return _decode(batch.data, batch.data_size, width, height, encoding, out, packed)
+    return _decode(batch.datas, batch.data_size, width, height, encoding, out, packed)
 
 
 def _check_size(width, height):
@@ -105,9 +104,9 @@ def _check_size(width, height):
                          % (width, height, MAX_SIDE))
 
 
-def _decode(data, sizes, width, height, encoding, out, packed):
-    """Decodes the frames in `data` (1-D uint8; frame i's sizes[i] bytes after frame i - 1's;
-    of one size and encoding) into `out` or a new array, as decode_frames."""
+def _decode(datas, sizes, width, height, encoding, out, packed):
+    """Decodes the frames `datas` (bytes each, of one size and encoding; sizes their sizes as
+    an int64 array) into `out` or a new array, as decode_frames."""
     count = sizes.size
     pixels = width * height
     if encoding not in (_PACKED, _BYTES, _ROW_RUNS):
@@ -121,6 +120,7 @@ def _decode(data, sizes, width, height, encoding, out, packed):
         decoded = out if out is not None and not packed else np.empty(
             (count, height, width), dtype=np.uint8)
         decoded.fill(0)
+        data = np.frombuffer(b"".join(datas), dtype=np.uint8)
         try:
             _paint_row_runs(data, sizes, width, height, decoded.reshape(-1))
         except FrameError:
@@ -131,34 +131,39 @@ def _decode(data, sizes, width, height, encoding, out, packed):
         if packed:
             decoded = np.packbits(decoded.reshape(count, pixels), axis=1)
     elif encoding == _PACKED:
-        rows = _rows(data, sizes, packed_size(height, width), width, height, "PACKED_BITS")
+        # Packed to packed: the wire bytes copied straight into the result, nothing unpacked.
+        rows = out if packed and out is not None else None
+        rows = _rows(datas, sizes, packed_size(height, width), width, height, "PACKED_BITS",
+                     rows)
         if packed:
-            decoded = rows if rows.flags.writeable else rows.copy()
+            decoded = rows
         elif pixels % 8 == 0:
             decoded = np.unpackbits(rows.reshape(-1)).reshape(shape)
         else:
             decoded = np.unpackbits(rows, axis=1, count=pixels).reshape(shape)
     else:
-        rows = _rows(data, sizes, pixels, width, height, "BYTES")
-        if packed:
-            decoded = np.packbits(rows, axis=1)
-        else:
-            decoded = (rows if rows.flags.writeable else rows.copy()).reshape(shape)
-    if out is None or decoded is out:
-        return decoded
+        rows = out.reshape(count, pixels) if out is not None and not packed else None
+        rows = _rows(datas, sizes, pixels, width, height, "BYTES", rows)
+        decoded = np.packbits(rows, axis=1) if packed else rows.reshape(shape)
+    if out is None or decoded is out or decoded.base is out:
+        return decoded if out is None else out
     out[:] = decoded
     return out
 
 
-def _rows(data, sizes, size, width, height, name):
-    """The frames as a (count, size) view of `data`, when each is `size` bytes."""
+def _rows(datas, sizes, size, width, height, name, rows=None):
+    """The frames as a (count, size) uint8 array, when each is `size` bytes: written into
+    `rows` when given, else into a new array, by one numpy assignment of all the bytes."""
     bad = np.flatnonzero(sizes != size)
     if bad.size:
         index = int(bad[0])
         raise FrameError("bad frame%s: %d x %d %s needs %d bytes, got %d"
                          % (_which(index, sizes.size), width, height, name, size,
                             sizes[index]))
-    return data.reshape(sizes.size, size)
+    if rows is None:
+        rows = np.empty((sizes.size, size), dtype=np.uint8)
+    rows.view("S%d" % size).reshape(sizes.size)[:] = datas
+    return rows
 
 
 def _canonical(encoding):

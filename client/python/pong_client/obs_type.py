@@ -48,6 +48,7 @@ class ObsType:
         """One world's observation of a pong_pb2.Frame (a new array)."""
         return decode_frame(frame, packed=self.packed)
 
-    def decode_batch(self, batch):
-        """The observations of an ObservationBatch's frames, stacked (a new array)."""
-        return decode_batch(batch, packed=self.packed)
+    def decode_batch(self, batch, out=None):
+        """The observations of an ObservationBatch's frames, stacked: into `out` when given,
+        else a new array."""
+        return decode_batch(batch, out=out, packed=self.packed)

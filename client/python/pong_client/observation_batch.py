@@ -11,11 +11,11 @@ import numpy as np
 class ObservationBatch:
     """The pong_pb2.Observation fields of a batch's items, in item order: world_id (uint64),
     reward (float64), terminated and truncated (bool), episode and step (int64); their
-    frames' width, height and encoding (int64); data (1-D uint8), the frames' data one after
-    another, frame i's data_size[i] (int64) bytes after frame i - 1's."""
+    frames' width, height and encoding (int64); datas, the list of their data (bytes), and
+    data_size (int64) their sizes."""
 
     __slots__ = ("world_id", "reward", "terminated", "truncated", "episode", "step", "width",
-                 "height", "encoding", "data", "data_size")
+                 "height", "encoding", "datas", "data_size")
 
     def __init__(self, **fields):
         for name in self.__slots__:
@@ -44,13 +44,13 @@ class ObservationBatch:
                    width=np.array(width, dtype=np.int64),
                    height=np.array(height, dtype=np.int64),
                    encoding=np.array(encoding, dtype=np.int64),
-                   data=np.frombuffer(b"".join(datas), dtype=np.uint8),
-                   data_size=np.array([len(data) for data in datas], dtype=np.int64))
+                   datas=datas, data_size=np.array([len(data) for data in datas], dtype=np.int64))
 
     @classmethod
     def concatenate(cls, batches):
         """One batch of the items of `batches`, in order."""
         if len(batches) == 1:
             return batches[0]
-        return cls(**{name: np.concatenate([getattr(b, name) for b in batches])
-                      for name in cls.__slots__})
+        return cls(datas=[data for b in batches for data in b.datas],
+                   **{name: np.concatenate([getattr(b, name) for b in batches])
+                      for name in cls.__slots__ if name != "datas"})

@@ -5,10 +5,14 @@
         obs, rewards, terminations, truncations, infos = envs.step(envs.action_space.sample())
 
 Every reset() and step() is one Batch request for all the worlds (split at the server's
-max_batch_items; one pipelined request per world on a server without batches). Autoreset is
-Gymnasium's default NEXT_STEP mode: the step after a sub-environment's episode ends resets it
-instead of stepping it, ignoring its action, and returns its first observation with reward 0
-and both flags false.
+max_batch_items; one pipelined request per world on a server without batches): a step's
+request is built by a few numpy calls (batch_builder.py), its reply read once into an
+ObservationBatch and its frames decoded by one vectorized pass for the whole batch, into
+"pixels" (the default) or, with obs_type="packed", the PACKED_BITS bytes (obs_type.py).
+
+Autoreset is Gymnasium's default NEXT_STEP mode: the step after a sub-environment's episode
+ends resets it instead of stepping it, ignoring its action, and returns its first observation
+with reward 0 and both flags false.
 
 When Gymnasium is importable the class is a gymnasium.vector.VectorEnv and its spaces are
 Gymnasium's; without it the spaces are pong_client.spaces stand-ins with the same attributes.
@@ -75,6 +79,9 @@ class PongVectorEnv(_Base):
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
         obs_type: "pixels" (the default) or "packed" (obs_type.py).
+        copy: as Gymnasium's vector envs: True returns new observation arrays; False returns
+            this env's own array, overwritten by the next reset() or step() (no allocation
+            per step).
 
     Attributes (Gymnasium's vector API):
         num_envs; single_action_space Discrete(3) (UP = 0, DOWN = 1, STEADY = 2);
@@ -84,7 +91,7 @@ class PongVectorEnv(_Base):
         times; metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP.
         world_ids: the worlds' ids; world_specs: their pong_pb2.WorldSpec.
 
-    Observations are new uint8 arrays of shape (num_envs, height, width) holding 0/1, or
+    Observations are uint8 arrays of shape (num_envs, height, width) holding 0/1, or
     (num_envs, ceil(height * width / 8)) packed bytes; rewards float64, terminations and
     truncations bool arrays of shape (num_envs,). infos holds "world_id", "world_episode"
     and "world_step" arrays (the world's episode number and step in it; not "episode", which
@@ -101,7 +108,7 @@ class PongVectorEnv(_Base):
 
     def __init__(self, num_envs, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
                  encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None,
-                 obs_type="pixels"):
+                 obs_type="pixels", copy=True):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError("num_envs must be an integer >= 1, got %r" % (num_envs,))
@@ -116,6 +123,7 @@ class PongVectorEnv(_Base):
         self._obs_type = ObsType(obs_type, self._worlds.height, self._worlds.width)
         (self.single_action_space, self.single_observation_space, self.action_space,
          self.observation_space) = _spaces(self.num_envs, self._obs_type, seed)
+        self._obs = None if copy else np.zeros(self.observation_space.shape, dtype=np.uint8)
         # Each step is one Batch request per max_batch_items worlds, built by numpy; a server
         # without batches gets one request per world, each world's items serialized once.
         limit = self._worlds.client.max_batch_items
@@ -203,7 +211,7 @@ class PongVectorEnv(_Base):
                  "world_step": batch.step}
         for key in ("world_id", "world_episode", "world_step"):
             infos["_" + key] = self._masks.copy()
-        return (self._obs_type.decode_batch(batch), batch.reward, batch.terminated,
+        return (self._obs_type.decode_batch(batch, self._obs), batch.reward, batch.terminated,
                 batch.truncated, infos)
 
     def __enter__(self):
