@@ -8,6 +8,7 @@ target_link_libraries(bootstrap_server_pool
   PRIVATE pong::embedded_server p2p::warnings)
 
 add_executable(bootstrap-agent
+  failover.cc
   main.cc
   perceive_command.cc
   train_command.cc

@@ -2,7 +2,9 @@
 // bootstrap-agent merge: the paper's evaluation and the experiments beyond it
 // (docs/experiments.md) over runtime::RunTrial, one client per worker thread running --batch
 // trials interleaved on it (runtime::InterleavedTrialWorker), the workers spread over the
-// --server endpoints (worker w uses server w mod n; none = the embedded server). The
+// --server endpoints (worker w uses server w mod n; none = the embedded server); a worker
+// that loses its server waits for it or the next one (--server-wait) and reruns its trials
+// in flight there (agent/cli/failover.h). The
 // scheduling, seeding and persistence are in agent/experiment, the statistics and plots in
 // agent/analysis; this file only wires them to the command line and the servers.
 
@@ -15,6 +17,7 @@
 
 #include "agent/analysis/atomic_file.h"
 #include "agent/cli/commands.h"
+#include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/experiment/experiment_summary.h"
@@ -40,6 +43,7 @@ struct ExperimentOptions {
   uint64_t seed = 1;
   int jobs = 0;  // 0 = one per core
   int batch = runtime::InterleaveOptions{}.trials;
+  double server_wait = kDefaultServerWaitSeconds;
   std::string out;
   std::string shard = "0/1";
   std::vector<std::string> variables;
@@ -206,13 +210,16 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
   interleave.trials = opts.batch;
+  const double server_wait = opts.server_wait;
   const experiment::WorkerFactory workers =
-      [&servers, interleave](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
-    const size_t server = static_cast<size_t>(w) % servers.size();
-    auto client = servers.Connect(server, fmt::format("bootstrap-agent experiment worker {}", w));
-    if (!client.ok()) return client.status();
+      [&servers, interleave,
+       server_wait](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
+    auto failover =
+        ConnectWithFailover(servers, static_cast<size_t>(w) % servers.size(),
+                            fmt::format("bootstrap-agent experiment worker {}", w), server_wait);
+    if (!failover.ok()) return failover.status();
     return std::unique_ptr<runtime::TrialWorker>(
-        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
+        std::make_unique<runtime::InterleavedTrialWorker>(std::move(failover).value(), interleave));
   };
   const fs::path out = opts.out.empty()
                            ? fs::path("results") / experiment::ExperimentKindName(*kind)
@@ -234,9 +241,11 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   }
   const double rate =
       report->seconds > 0 ? static_cast<double>(report->steps) / report->seconds : 0;
-  fmt::print("{} trials ({} resumed, {} run) in {:.1f} s: {} episode steps, {:.0f} steps/s\n",
-             report->units_total, report->units_skipped, report->units_run, report->seconds,
-             report->steps, rate);
+  fmt::print(
+      "{} trials ({} resumed, {} run, {} rerun after a lost server) in {:.1f} s: {} episode "
+      "steps, {:.0f} steps/s\n",
+      report->units_total, report->units_skipped, report->units_run, report->reruns,
+      report->seconds, report->steps, rate);
   PrintSummary(*report, out);
   return 0;
 }
@@ -287,6 +296,7 @@ void AddExperimentCommand(CLI::App& app) {
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
+  AddServerWaitFlag(*cmd, opts->server_wait);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
                   "refinement-readings 200, robustness 50)")

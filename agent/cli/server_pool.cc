@@ -51,9 +51,10 @@ size_t ServerPool::size() const { return impl_->endpoints.size(); }
 
 const std::string& ServerPool::endpoint(size_t i) const { return impl_->endpoints.at(i); }
 
-p2p::Result<pong::client::Client> ServerPool::Connect(size_t i,
-                                                      const std::string& client_name) const {
+p2p::Result<pong::client::Client> ServerPool::Connect(size_t i, const std::string& client_name,
+                                                      std::optional<int> timeout_ms) const {
   pong::client::ClientOptions options = impl_->options;
+  if (timeout_ms) options.timeout_ms = *timeout_ms;
   if (impl_->embedded) options.context = impl_->embedded->context();
   options.client_name = client_name;
   return pong::client::Client::Connect(impl_->endpoints.at(i), options);

@@ -5,6 +5,7 @@
 // over inproc:// (server/embedded_server.h; so the one-command demo needs no second terminal).
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,10 @@ class ServerPool {
   size_t size() const;
   // The endpoint of server i, for messages ("embedded" servers show their inproc address).
   const std::string& endpoint(size_t i) const;
-  // A new client of server i. Thread-safe: each worker thread connects its own client.
-  p2p::Result<pong::client::Client> Connect(size_t i, const std::string& client_name) const;
+  // A new client of server i, its calls timing out after `timeout_ms` (nullopt = the pool's
+  // timeout; shorter for a probe). Thread-safe: each worker thread connects its own client.
+  p2p::Result<pong::client::Client> Connect(size_t i, const std::string& client_name,
+                                            std::optional<int> timeout_ms = std::nullopt) const;
 
  private:
   struct Impl;

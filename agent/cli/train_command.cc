@@ -4,16 +4,23 @@
 // Seeds: the world's seed is p2p::DeriveSeed(--seed, "world") and the agent's
 // p2p::DeriveSeed(--seed, "agent") (from which RunTrial derives its "perception" and "policy"
 // streams). `bootstrap-agent random` is `train --agent random` with its own defaults.
+//
+// A lost server (runtime::LostServer) reruns the training run from its seeds once a server
+// answers (--server-wait, agent/cli/failover.h): the rerun replays the episodes already
+// shown, which are checked against them and not shown or written again, so the output reads
+// as one run. Weights are saved only at the end of the run that completes.
 
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "agent/cli/commands.h"
+#include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/runtime/trial.h"
 #include "common/rng.h"
@@ -36,6 +43,7 @@ struct TrainOptions {
   std::string csv;
   std::string load_weights;
   std::string save_weights;
+  double server_wait = kDefaultServerWaitSeconds;
 };
 
 std::string JoinVariables(const std::vector<std::string>& variables) {
@@ -108,14 +116,22 @@ int RunTrain(const TrainOptions& opts) {
   }
   auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status().message());
-  auto client = pool->Connect(0, "bootstrap-agent train");
-  if (!client.ok()) return Fail(client.status().message());
+  auto servers = ConnectWithFailover(*pool, 0, "bootstrap-agent train", opts.server_wait);
+  if (!servers.ok()) return Fail(servers.status().message());
 
   fmt::print("{} agent on {}, {} episodes, seed {}\n", runtime::AgentKindName(spec.kind),
              pool->endpoint(0), spec.episodes, opts.seed);
   fmt::print("{:>7} {:>5} {:>6} {:>7}  {}\n", "episode", "hits", "steps", "return", "variables");
+  std::vector<EpisodeRecord> shown;   // every episode shown so far, by every run
+  size_t seen = 0;                    // episodes of the current run
+  std::optional<int> replay_differs;  // the first replayed episode unlike the one shown
   const auto on_episode = [&](const EpisodeRecord& r,
                               const learning::RefinementReport* refinement) {
+    if (seen++ < shown.size()) {
+      if (!(r == shown[seen - 1]) && !replay_differs) replay_differs = r.episode;
+      return;
+    }
+    shown.push_back(r);
     const std::string variables = JoinVariables(r.variables);
     fmt::print("{:>7} {:>5} {:>6} {:>7}  {}\n", r.episode, r.hits, r.steps, r.episode_return,
                variables.empty() ? "-" : variables);
@@ -126,8 +142,35 @@ int RunTrain(const TrainOptions& opts) {
     if (refinement) PrintRefinement(*refinement, r.episode);
     std::fflush(stdout);
   };
-  auto result = runtime::RunTrial(*client, spec, on_episode);
-  if (!result.ok()) return Fail(result.status().message());
+  const runtime::ServerLog log = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
+  for (int reruns = 0;; ++reruns) {
+    seen = 0;
+    auto result = runtime::RunTrial(servers->client(), spec, on_episode);
+    if (result.ok() || !runtime::LostServer(result.status())) {
+      if (!result.ok()) return Fail(result.status().message());
+      break;
+    }
+    const std::string lost = result.status().message();
+    log(fmt::format("server lost: the training run on {}: {}", servers->endpoint(), lost));
+    if (!servers->waits()) return Fail(lost);
+    if (reruns == servers->policy().max_reruns) {
+      return Fail(
+          fmt::format("{}; lost with its server {} times, not run again", lost, reruns + 1));
+    }
+    if (auto back = servers->Reconnect(log); !back.ok()) {
+      return Fail(lost + "; " + back.message());
+    }
+    log(
+        fmt::format("rerun: the training run from seed {} on {} (its {} episodes shown so far "
+                    "are replayed, not shown again)",
+                    opts.seed, servers->endpoint(), shown.size()));
+  }
+  if (replay_differs) {
+    return Fail(fmt::format(
+        "the rerun after the lost server played episode {} unlike the first run: the servers "
+        "do not simulate alike (another pong-server version?)",
+        *replay_differs));
+  }
   if (csv.is_open()) {
     csv.flush();
     if (!csv) return Fail("writing '" + opts.csv + "' failed");
@@ -146,6 +189,7 @@ void AddRandomCommand(CLI::App& app) {
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
+  AddServerWaitFlag(*cmd, opts->server_wait);
   cmd->add_option("--episodes", opts->episodes, "Episodes to play")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -162,6 +206,7 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
+  AddServerWaitFlag(*cmd, opts->server_wait);
   cmd->add_option("--agent", opts->agent,
                   "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single")
       ->capture_default_str();

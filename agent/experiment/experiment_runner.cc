@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <map>
 #include <mutex>
@@ -231,6 +232,14 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
     stop = true;
   };
   std::atomic<int> run_count{0};
+  std::atomic<int> rerun_count{0};
+  const runtime::ServerLog log = [&](const std::string& line) {
+    if (options.progress) {
+      progress.Print(line);
+    } else {
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+  };
   const auto work = [&](int worker) {
     auto trial_worker = make_worker(worker);
     if (!trial_worker.ok()) {
@@ -273,13 +282,15 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       const size_t index = next++;
       if (index >= pending.size()) return std::nullopt;
       const Unit& u = pending[index];
-      return runtime::TrialTask{
-          MakeTrialSpec(config, config.arms[static_cast<size_t>(u.arm)], u.trial),
-          [&finish, index](p2p::Result<runtime::TrialResult> result) {
-            finish(index, std::move(result));
-          }};
+      const Arm& arm = config.arms[static_cast<size_t>(u.arm)];
+      return runtime::TrialTask{MakeTrialSpec(config, arm, u.trial),
+                                [&finish, index](p2p::Result<runtime::TrialResult> result) {
+                                  finish(index, std::move(result));
+                                },
+                                fmt::format("trial {} of agent '{}'", u.trial, arm.name)};
     };
-    (*trial_worker)->Run(next_trial, on_episode);
+    (*trial_worker)->Run(next_trial, on_episode, log);
+    rerun_count += (*trial_worker)->reruns();
   };
   const int jobs = std::min<int>(options.jobs, std::max<int>(1, static_cast<int>(pending.size())));
   if (!pending.empty()) {
@@ -290,6 +301,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
   }
   progress.Finish();
   report.units_run = run_count;
+  report.reruns = rerun_count;
   report.steps = progress.steps();
   report.seconds = progress.elapsed_seconds();
   if (first_error) {

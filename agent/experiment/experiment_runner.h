@@ -53,7 +53,8 @@ struct RunReport {
   int units_total = 0;    // (trial, agent) units of this shard
   int units_skipped = 0;  // already finished by an earlier run
   int units_run = 0;      // run now
-  int64_t steps = 0;      // world steps taken now
+  int reruns = 0;         // trials rerun from their seeds after their server was lost
+  int64_t steps = 0;      // world steps taken now (a rerun trial's steps count again)
   double seconds = 0;     // wall time of the units run now
   nlohmann::json summary;
   std::vector<std::filesystem::path> plots;  // PNGs written
@@ -63,8 +64,11 @@ struct RunReport {
 // `out_dir` holding a different experiment (kFailedPrecondition, naming the differing
 // arguments); a unit file that is not a complete result of its unit (kDataLoss, naming it); a
 // failed trial (its status, after the running trials finish; finished units are kept, so the
-// same command resumes). A failing gnuplot is not an error: it is reported on stderr and
-// RunReport::plots stays empty.
+// same command resumes). A trial that lost its server is not failed: its worker reruns it
+// (runtime::TrialWorker), and only a loss no server recovered from within the workers' wait
+// fails it. The workers' lines about lost servers, waits and reruns go to stderr (through the
+// progress bar when it is drawn). A failing gnuplot is not an error: it is reported on stderr
+// and RunReport::plots stays empty.
 p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config,
                                      const std::filesystem::path& out_dir,
                                      const WorkerFactory& make_worker, const RunOptions& options);

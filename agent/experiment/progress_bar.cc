@@ -53,6 +53,14 @@ void ProgressBar::Finish() {
   if (out_ != nullptr && tty_) std::fputc('\n', out_);
 }
 
+void ProgressBar::Print(const std::string& line) {
+  std::lock_guard lock(mu_);
+  if (out_ == nullptr) return;
+  std::fprintf(out_, tty_ ? "\r%s\033[K\n" : "%s\n", line.c_str());
+  if (tty_) MaybeDraw(true);
+  std::fflush(out_);
+}
+
 int64_t ProgressBar::steps() const {
   std::lock_guard lock(mu_);
   return steps_;

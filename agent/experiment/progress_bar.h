@@ -26,6 +26,9 @@ class ProgressBar {
   void TrialDone();
   // Prints the final line (and a newline on a terminal).
   void Finish();
+  // Prints `line` (a message, no newline) on a line of its own, the bar redrawn below it on a
+  // terminal.
+  void Print(const std::string& line);
 
   int64_t steps() const;
   double elapsed_seconds() const;

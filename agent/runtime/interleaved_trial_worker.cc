@@ -1,8 +1,10 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 
+#include <deque>
 #include <utility>
 #include <vector>
 
+#include <fmt/format.h>
 #include <boost/context/fiber.hpp>
 #include <boost/context/protected_fixedsize_stack.hpp>
 
@@ -12,6 +14,12 @@ namespace bootstrap::runtime {
 
 namespace ctx = boost::context;
 
+// A trial to run, and how often it was lost with its server so far.
+struct TrialRun {
+  TrialTask task;
+  int reruns = 0;
+};
+
 // One place for a trial: its fiber and the call it posted. The fiber's StepChannel is the
 // slot itself: Reset and Step fill `item` and switch back to the worker, which resumes the
 // fiber once the tick has set item.status (and *item.out).
@@ -19,6 +27,8 @@ struct InterleavedTrialWorker::Slot final : StepChannel {
   ctx::fiber fiber;   // the trial, suspended in a call; empty when the slot is free
   ctx::fiber worker;  // while the fiber runs: the worker's context to switch back to
   TickItem item;
+  std::optional<TrialRun> run;      // the trial in the slot, until it finishes
+  std::optional<p2p::Status> lost;  // set when the trial ended by losing its server
 
   p2p::Status Reset(uint64_t world_id, std::optional<uint64_t> seed,
                     pong::client::Observation& out) override {
@@ -44,44 +54,75 @@ struct InterleavedTrialWorker::Slot final : StepChannel {
   }
 };
 
-InterleavedTrialWorker::InterleavedTrialWorker(pong::client::Client client,
-                                               InterleaveOptions options)
-    : client_(std::move(client)),
+InterleavedTrialWorker::InterleavedTrialWorker(ServerFailover servers, InterleaveOptions options)
+    : servers_(std::move(servers)),
       options_(options),
-      executor_(MakeTickExecutor(client_, options_.batches)) {
+      executor_(MakeTickExecutor(servers_.client(), options_.batches)) {
   P2P_CHECK_MSG(options_.trials >= 1, "an interleaved worker runs at least one trial at once");
 }
 
 InterleavedTrialWorker::~InterleavedTrialWorker() = default;
 
-void InterleavedTrialWorker::Run(const NextTrial& next, const EpisodeCallback& on_episode) {
+void InterleavedTrialWorker::Run(const NextTrial& next, const EpisodeCallback& on_episode,
+                                 const ServerLog& log) {
+  const auto say = [&log](const std::string& line) {
+    if (log) log(line);
+  };
   std::vector<Slot> slots(static_cast<size_t>(options_.trials));
   std::vector<TickItem> tick;
   std::vector<Slot*> posted;  // posted[i] posted tick[i]
   tick.reserve(slots.size());
   posted.reserve(slots.size());
-  const auto start = [&](Slot& slot, TrialTask task) {
+  std::deque<TrialRun> reruns;  // trials lost with their server, run before any new one
+  std::vector<TrialRun> lost;   // the trials in flight when the server was lost
+  bool more = true;             // `next` may still have trials
+  const auto take = [&]() -> std::optional<TrialRun> {
+    if (!reruns.empty()) {
+      TrialRun run = std::move(reruns.front());
+      reruns.pop_front();
+      return run;
+    }
+    if (!more) return std::nullopt;
+    std::optional<TrialTask> task = next();
+    if (!task) {
+      more = false;
+      return std::nullopt;
+    }
+    return TrialRun{std::move(*task)};
+  };
+  const auto start = [&](Slot& slot) {
     return ctx::fiber(std::allocator_arg, ctx::protected_fixedsize_stack(options_.stack_bytes),
-                      [this, &slot, &on_episode, task = std::move(task)](ctx::fiber&& worker) {
+                      [this, &slot, &on_episode](ctx::fiber&& worker) {
                         slot.worker = std::move(worker);
-                        task.finish(RunTrial(client_, slot, task.spec, on_episode));
+                        auto result =
+                            RunTrial(servers_.client(), slot, slot.run->task.spec, on_episode);
+                        if (!result.ok() && LostServer(result.status())) {
+                          slot.lost = result.status();
+                        } else {
+                          slot.run->task.finish(std::move(result));
+                          slot.run.reset();
+                        }
                         return std::move(slot.worker);
                       });
   };
-  bool more = true;  // `next` may still have trials
+  // A slot whose fiber ended: a trial lost with the server joins `lost`.
+  const auto collect = [&lost](Slot& slot) {
+    if (!slot.lost) return;
+    lost.push_back(std::move(*slot.run));
+    slot.run.reset();
+    slot.lost.reset();
+  };
   while (true) {
     tick.clear();
     posted.clear();
+    std::optional<p2p::Status> loss;
     for (Slot& slot : slots) {
-      while (true) {
+      while (!loss) {
         if (!slot.fiber) {
-          if (!more) break;
-          std::optional<TrialTask> task = next();
-          if (!task) {
-            more = false;
-            break;
-          }
-          slot.fiber = start(slot, std::move(*task));
+          std::optional<TrialRun> run = take();
+          if (!run) break;
+          slot.run = std::move(run);
+          slot.fiber = start(slot);
         }
         slot.fiber = std::move(slot.fiber).resume();
         if (slot.fiber) {  // suspended in a call: it belongs to this tick
@@ -89,11 +130,57 @@ void InterleavedTrialWorker::Run(const NextTrial& next, const EpisodeCallback& o
           posted.push_back(&slot);
           break;
         }
+        if (slot.lost) loss = *slot.lost;
+        collect(slot);
       }
     }
-    if (tick.empty()) return;
-    executor_->Execute(tick);
-    for (size_t i = 0; i < tick.size(); ++i) posted[i]->item.status = std::move(tick[i].status);
+    if (!loss) {
+      if (tick.empty()) return;
+      executor_->Execute(tick);
+      for (const TickItem& item : tick) {
+        if (LostServer(item.status)) {
+          loss = item.status;
+          break;
+        }
+      }
+      if (!loss) {
+        for (size_t i = 0; i < tick.size(); ++i) posted[i]->item.status = std::move(tick[i].status);
+        continue;
+      }
+    }
+    // The server is lost, so is the whole tick: every trial in flight on the connection is
+    // told so in its pending call and ends, to run again from its spec.
+    for (Slot& slot : slots) {
+      while (slot.fiber) {
+        slot.item.status = *loss;
+        slot.fiber = std::move(slot.fiber).resume();
+      }
+      collect(slot);
+    }
+    const std::string endpoint = servers_.endpoint();
+    for (const TrialRun& run : lost) {
+      say(fmt::format("server lost: {} on {}: {}", run.task.name, endpoint, loss->message()));
+    }
+    executor_.reset();  // it borrows the client that Reconnect replaces
+    const p2p::Status back = servers_.Reconnect(log);
+    if (back.ok()) executor_ = MakeTickExecutor(servers_.client(), options_.batches);
+    for (TrialRun& run : lost) {
+      if (back.ok() && run.reruns < servers_.policy().max_reruns) {
+        say(fmt::format("rerun: {} from its seeds on {}", run.task.name, servers_.endpoint()));
+        ++run.reruns;
+        ++reruns_;
+        reruns.push_back(std::move(run));
+        continue;
+      }
+      std::string why = loss->message();
+      if (!back.ok() && servers_.waits()) why += "; " + back.message();
+      if (back.ok()) {
+        why += fmt::format("; lost with its server {} times, not run again", run.reruns + 1);
+      }
+      run.task.finish(p2p::Unavailable(std::move(why)));
+    }
+    lost.clear();
+    if (!back.ok()) return;
   }
 }
 

@@ -13,6 +13,12 @@
 // Because each trial only ever sees its own world's observations, in its own order, a trial's
 // result is the same whatever K, the executor, or the other trials it shares ticks with.
 //
+// A lost server (a tick item or a trial's own call failing with LostServer, trial.h) fails
+// the whole tick: every trial in flight on the connection ends there, is logged and waits
+// for ServerFailover::Reconnect; once a server answers, they run again from their specs on
+// the new client, before any new trial. When no server answers (or the failover does not
+// wait), each of them finishes with the loss and the worker takes no more trials.
+//
 // Fiber stacks are InterleaveOptions::stack_bytes each, followed by a guard page
 // (boost::context::protected_fixedsize_stack), so an overflow faults instead of corrupting
 // memory; they are allocated per trial, never per step. Per tick nothing is allocated once the
@@ -21,6 +27,7 @@
 #include <cstddef>
 #include <memory>
 
+#include "agent/runtime/server_failover.h"
 #include "agent/runtime/tick_executor.h"
 #include "agent/runtime/trial_worker.h"
 #include "client/client.h"
@@ -39,18 +46,21 @@ struct InterleaveOptions {
 
 class InterleavedTrialWorker final : public TrialWorker {
  public:
-  // Runs its trials on `client` (owned): worlds are created and closed on it, ticks go
-  // through MakeTickExecutor(client, options.batches). CHECKs options.trials >= 1.
-  InterleavedTrialWorker(pong::client::Client client, InterleaveOptions options);
+  // Runs its trials on servers.client() (owned): worlds are created and closed on it, ticks go
+  // through MakeTickExecutor(client, options.batches); after a loss, on the client that
+  // servers.Reconnect() gives. CHECKs options.trials >= 1.
+  InterleavedTrialWorker(ServerFailover servers, InterleaveOptions options);
   ~InterleavedTrialWorker() override;
 
-  void Run(const NextTrial& next, const EpisodeCallback& on_episode) override;
+  void Run(const NextTrial& next, const EpisodeCallback& on_episode, const ServerLog& log) override;
+  int reruns() const override { return reruns_; }
 
  private:
   struct Slot;
-  pong::client::Client client_;
+  ServerFailover servers_;
   InterleaveOptions options_;
   std::unique_ptr<TickExecutor> executor_;
+  int reruns_ = 0;
 };
 
 }  // namespace bootstrap::runtime

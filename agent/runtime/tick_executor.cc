@@ -8,10 +8,16 @@
 namespace bootstrap::runtime {
 
 void ItemByItemExecutor::Execute(std::span<TickItem> items) {
+  p2p::Status lost;
   for (TickItem& item : items) {
+    if (!lost.ok()) {
+      item.status = lost;
+      continue;
+    }
     item.status = item.kind == TickItem::Kind::kReset
                       ? client_.Reset(item.world_id, item.seed, *item.out)
                       : client_.Step(item.world_id, item.action, *item.out);
+    if (item.status.code() == p2p::StatusCode::kUnavailable) lost = item.status;
   }
 }
 
@@ -21,9 +27,14 @@ BatchExecutor::BatchExecutor(pong::client::Client& client, size_t max_items)
 }
 
 void BatchExecutor::Execute(std::span<TickItem> items) {
+  p2p::Status lost;
   for (size_t first = 0; first < items.size(); first += max_items_) {
     const std::span<TickItem> request =
         items.subspan(first, std::min(max_items_, items.size() - first));
+    if (!lost.ok()) {
+      for (TickItem& item : request) item.status = lost;
+      continue;
+    }
     batch_.clear();
     for (const TickItem& item : request) {
       batch_.push_back(item.kind == TickItem::Kind::kReset
@@ -31,6 +42,7 @@ void BatchExecutor::Execute(std::span<TickItem> items) {
                            : pong::client::BatchItem::Step(item.world_id, item.action));
     }
     const p2p::Status sent = client_.RunBatch(batch_, results_);
+    if (sent.code() == p2p::StatusCode::kUnavailable) lost = sent;
     for (size_t i = 0; i < request.size(); ++i) {
       TickItem& item = request[i];
       if (!sent.ok()) {

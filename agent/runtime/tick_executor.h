@@ -9,8 +9,11 @@
 // into requests of at most the server's max_batch_items: one round trip per tick instead of
 // one per item. ItemByItemExecutor sends each item as its own Reset or Step round trip: it
 // works with every server, and is what servers without the "batch" capability get. Both
-// write the same observations. Executors borrow the client (it must outlive them), allocate nothing
-// per tick once their buffers have grown to the largest tick, and are not thread-safe.
+// write the same observations. Once a request gets no reply (kUnavailable: the server is
+// lost), the tick's remaining items get that status without being sent, rather than each
+// waiting out the client's timeout in turn. Executors borrow the client (it must outlive them),
+// allocate nothing per tick once their buffers have grown to the largest tick, and are not
+// thread-safe.
 
 #include <cstdint>
 #include <memory>

@@ -4,6 +4,8 @@
 #include <memory>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "agent/learning/episode.h"
 #include "agent/learning/perceived_world.h"
 #include "agent/learning/qualitative_agent.h"
@@ -31,19 +33,40 @@ constexpr std::array<KindName, 8> kKindNames = {{
     {AgentKind::kSingleVariable, "single"},
 }};
 
-// Closes the trial's world however the trial ends.
-class WorldGuard {
+// The trial's channel to its world: a kNotFound for the world the trial created and has not
+// closed means the server forgot it (it restarted, or dropped the world), so it becomes a
+// loss of the server, kUnavailable (LostServer).
+class WorldChannel final : public StepChannel {
  public:
-  WorldGuard(pong::client::Client& client, uint64_t world_id)
-      : client_(client), world_id_(world_id) {}
-  WorldGuard(const WorldGuard&) = delete;
-  WorldGuard& operator=(const WorldGuard&) = delete;
-  ~WorldGuard() { (void)client_.CloseWorld(world_id_); }
+  WorldChannel(StepChannel& steps, const std::string& endpoint)
+      : steps_(steps), endpoint_(endpoint) {}
+
+  p2p::Status Reset(uint64_t world_id, std::optional<uint64_t> seed,
+                    pong::client::Observation& out) override {
+    return Checked(world_id, steps_.Reset(world_id, seed, out));
+  }
+  p2p::Status Step(uint64_t world_id, pong::client::Action action,
+                   pong::client::Observation& out) override {
+    return Checked(world_id, steps_.Step(world_id, action, out));
+  }
 
  private:
-  pong::client::Client& client_;
-  uint64_t world_id_;
+  p2p::Status Checked(uint64_t world_id, p2p::Status status) const {
+    if (status.code() != p2p::StatusCode::kNotFound) return status;
+    return p2p::Unavailable(
+        fmt::format("the server at {} no longer has world {} (restarted, or dropped the world): {}",
+                    endpoint_, world_id, status.message()));
+  }
+
+  StepChannel& steps_;
+  const std::string& endpoint_;
 };
+
+// The kinds that learn with Sarsa(lambda) over qualitative features (QualitativeAgent).
+bool IsQualitative(AgentKind kind) {
+  return kind != AgentKind::kRandom && kind != AgentKind::kTileDerived &&
+         kind != AgentKind::kTileSurface;
+}
 
 p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent& agent,
                                      const TrialSpec& spec, const EpisodeCallback& on_episode) {
@@ -84,7 +107,40 @@ p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent
   return result;
 }
 
+// The trial in its world `world_id`, reached through `channel`: perception's learning
+// period, then the agent's episodes.
+p2p::Result<TrialResult> RunInWorld(StepChannel& channel, uint64_t world_id, const TrialSpec& spec,
+                                    const EpisodeCallback& on_episode) {
+  ClientWorld pixels(channel, world_id);
+  std::unique_ptr<Perceiver> perceiver;
+  if (spec.kind != AgentKind::kRandom) {
+    p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
+    auto learned = perception::LearnPerception(pixels, babble, spec.perception);
+    if (!learned.ok()) return learned.status();
+    perceiver = std::move(learned).value();
+  }
+  learning::PerceivedWorld env(pixels, perceiver.get());
+  auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
+                         p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
+  if (!agent.ok()) return agent.status();
+  auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(agent->get());
+  P2P_CHECK_MSG(qualitative || !IsQualitative(spec.kind),
+                "qualitative kinds build QualitativeAgent");
+  if (!spec.load_weights.empty()) {
+    if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
+  }
+  auto result = RunEpisodes(env, **agent, spec, on_episode);
+  if (result.ok() && !spec.save_weights.empty()) {
+    if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
+  }
+  return result;
+}
+
 }  // namespace
+
+bool LostServer(const p2p::Status& status) {
+  return status.code() == p2p::StatusCode::kUnavailable;
+}
 
 p2p::Result<AgentKind> ParseAgentKind(const std::string& name) {
   for (const auto& k : kKindNames) {
@@ -115,38 +171,17 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& ste
                                   const TrialSpec& spec, const EpisodeCallback& on_episode) {
   if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
   if (auto s = spec.refinement.Validate(); !s.ok()) return s;
-  const bool qualitative_kind = spec.kind != AgentKind::kRandom &&
-                                spec.kind != AgentKind::kTileDerived &&
-                                spec.kind != AgentKind::kTileSurface;
-  if (!qualitative_kind && (!spec.load_weights.empty() || !spec.save_weights.empty())) {
+  if (!IsQualitative(spec.kind) && (!spec.load_weights.empty() || !spec.save_weights.empty())) {
     return p2p::InvalidArgument("weights files are for qualitative agents, not '" +
                                 AgentKindName(spec.kind) + "'");
   }
   auto world = client.CreateWorld(spec.world_overrides, spec.world_seed);
   if (!world.ok()) return world.status();
-  const WorldGuard guard(client, world->world_id());
-
-  ClientWorld pixels(steps, world->world_id());
-
-  std::unique_ptr<Perceiver> perceiver;
-  if (spec.kind != AgentKind::kRandom) {
-    p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
-    auto learned = perception::LearnPerception(pixels, babble, spec.perception);
-    if (!learned.ok()) return learned.status();
-    perceiver = std::move(learned).value();
-  }
-  learning::PerceivedWorld env(pixels, perceiver.get());
-  auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
-                         p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
-  if (!agent.ok()) return agent.status();
-  auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(agent->get());
-  P2P_CHECK_MSG(qualitative || !qualitative_kind, "qualitative kinds build QualitativeAgent");
-  if (!spec.load_weights.empty()) {
-    if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
-  }
-  auto result = RunEpisodes(env, **agent, spec, on_episode);
-  if (result.ok() && !spec.save_weights.empty()) {
-    if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
+  WorldChannel channel(steps, client.endpoint());
+  auto result = RunInWorld(channel, world->world_id(), spec, on_episode);
+  // A lost server has no world to close, and waiting for its reply would only delay the rerun.
+  if (result.ok() || !LostServer(result.status())) {
+    (void)client.CloseWorld(world->world_id());
   }
   return result;
 }

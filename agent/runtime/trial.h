@@ -77,6 +77,13 @@ using EpisodeCallback =
 // Runs one trial on `client` (creating and closing its own world). Errors (server gone, bad
 // variable name) come back as a Status; no partial trial is reported as complete.
 //
+// kUnavailable means exactly that the trial lost its server (LostServer below): a call got no
+// reply within the client's timeout, or the server no longer knows the trial's world
+// (kNotFound for it: the server restarted, or dropped the world). The world is then left to
+// the server (there is no one to close it with); since a trial is a pure function of its
+// spec, rerunning it from the spec, on that server once it answers again or on another one,
+// gives the same result. Every other error is the trial's own and a rerun would repeat it.
+//
 // Steps: CreateWorld(spec.world_overrides, spec.world_seed); perception's learning period
 // (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of the agent,
 // each on a fresh Reset; refinement (loi/loo) after the first episode reaching
@@ -95,6 +102,9 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec&
 // interleaved_trial_worker.h). The result is the same whatever the channel.
 p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& steps,
                                   const TrialSpec& spec, const EpisodeCallback& on_episode = {});
+
+// Whether `status`, a RunTrial error, says the trial lost its server (see RunTrial).
+bool LostServer(const p2p::Status& status);
 
 // Parses a command-line agent name ("random", "full", "loi", ...) to an AgentKind.
 p2p::Result<AgentKind> ParseAgentKind(const std::string& name);

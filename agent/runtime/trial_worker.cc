@@ -9,9 +9,10 @@ class SequentialWorker final : public TrialWorker {
  public:
   explicit SequentialWorker(TrialFunction trial) : trial_(std::move(trial)) {}
 
-  void Run(const NextTrial& next, const EpisodeCallback& on_episode) override {
+  void Run(const NextTrial& next, const EpisodeCallback& on_episode, const ServerLog&) override {
     while (std::optional<TrialTask> task = next()) task->finish(trial_(task->spec, on_episode));
   }
+  int reruns() const override { return 0; }
 
  private:
   TrialFunction trial_;

@@ -32,8 +32,8 @@ inline WorkerFactory InterleavedWorkers(const cli::ServerPool& pool, int batch) 
     if (!client.ok()) return client.status();
     runtime::InterleaveOptions interleave;
     interleave.trials = batch;
-    return std::unique_ptr<runtime::TrialWorker>(
-        std::make_unique<runtime::InterleavedTrialWorker>(std::move(client).value(), interleave));
+    return std::unique_ptr<runtime::TrialWorker>(std::make_unique<runtime::InterleavedTrialWorker>(
+        runtime::ServerFailover(std::move(client).value()), interleave));
   };
 }
 

@@ -29,16 +29,18 @@ class Interleaved : public pong::testing::SharedServerTest {
     std::vector<std::optional<p2p::Result<TrialResult>>> results(specs.size());
     size_t next = 0;
     int episodes = 0;
-    InterleavedTrialWorker worker(Connect(), options);
+    InterleavedTrialWorker worker(ServerFailover(Connect()), options);
     worker.Run(
         [&]() -> std::optional<TrialTask> {
           if (next == specs.size()) return std::nullopt;
           const size_t i = next++;
-          return TrialTask{specs[i], [&results, i](p2p::Result<TrialResult> result) {
+          return TrialTask{specs[i],
+                           [&results, i](p2p::Result<TrialResult> result) {
                              results[i].emplace(std::move(result));
-                           }};
+                           },
+                           fmt::format("trial {}", i)};
         },
-        [&](const EpisodeRecord&, const learning::RefinementReport*) { ++episodes; });
+        [&](const EpisodeRecord&, const learning::RefinementReport*) { ++episodes; }, {});
     std::vector<p2p::Result<TrialResult>> out;
     int expected_episodes = 0;
     for (size_t i = 0; i < specs.size(); ++i) {

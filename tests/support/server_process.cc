@@ -27,12 +27,13 @@ p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& 
                       .string();
   std::filesystem::remove(p.ready_file_);
 
-  std::vector<std::string> args = {
-      path,           "--bind",     "tcp://127.0.0.1:*", "--stream", "tcp://127.0.0.1:*",
-      "--ready-file", p.ready_file_};
-  if (std::find(extra_args.begin(), extra_args.end(), "--log-level") == extra_args.end()) {
-    args.insert(args.end(), {"--log-level", "warn"});
-  }
+  const auto given = [&extra_args](const char* flag) {
+    return std::find(extra_args.begin(), extra_args.end(), flag) != extra_args.end();
+  };
+  std::vector<std::string> args = {path, "--ready-file", p.ready_file_};
+  if (!given("--bind")) args.insert(args.end(), {"--bind", "tcp://127.0.0.1:*"});
+  if (!given("--stream")) args.insert(args.end(), {"--stream", "tcp://127.0.0.1:*"});
+  if (!given("--log-level")) args.insert(args.end(), {"--log-level", "warn"});
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -17,7 +17,9 @@ namespace pong::testing {
 class ServerProcess {
  public:
   // `extra_args` are appended to the server's command line (e.g. {"--ground-truth"}); the
-  // server logs at warn unless they hold a --log-level. A non-empty `stderr_path` receives the
+  // server binds free loopback ports unless they hold a --bind or --stream (e.g. the port of a
+  // server killed before, to restart it there) and logs at warn unless they hold a
+  // --log-level. A non-empty `stderr_path` receives the
   // server's standard error (otherwise it is the test's).
   static p2p::Result<ServerProcess> Start(const std::vector<std::string>& extra_args = {},
                                           const std::string& stderr_path = "");
