@@ -2,13 +2,14 @@
 // mid-run: a server killed with kill -9 while trials are in flight and restarted on its port,
 // or killed for good beside a second server, and the experiment finishes by itself with the
 // trials.csv and summary.json of an undisturbed run, byte for byte; an error that is not a
-// lost server still fails the run at once.
+// lost server still fails the run at once; `train` reruns its run and prints it once.
 
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -117,18 +118,30 @@ class ServerLoss : public ::testing::Test {
     return args;
   }
 
-  // An undisturbed run of kFig5 into root/name.
-  fs::path Undisturbed(const std::string& name) {
-    std::optional<ServerProcess> server;
-    Start(server);
-    if (!server) return {};
-    Agent agent(Fig5(name, {"--server", server->endpoint(), "--jobs", "1"}), root_ / name);
-    EXPECT_EQ(agent.Wait(std::chrono::seconds(200)), 0) << agent.err();
-    return root_ / name;
+  // An undisturbed run of kFig5, made once for the suite's tests.
+  fs::path Undisturbed() {
+    static const fs::path reference = [this] {
+      const fs::path dir = fs::temp_directory_path() /
+                           fmt::format("experiment_server_loss_reference_{}", ::getpid());
+      fs::remove_all(dir);
+      std::optional<ServerProcess> server;
+      Start(server);
+      if (!server) return dir;
+      std::vector<std::string> args = kFig5;
+      args.insert(args.end(), {"--out", dir.string(), "--server", server->endpoint()});
+      Agent agent(args, root_ / "reference");
+      EXPECT_EQ(agent.Wait(std::chrono::seconds(200)), 0) << agent.err();
+      return dir;
+    }();
+    return reference;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(fs::temp_directory_path() /
+                   fmt::format("experiment_server_loss_reference_{}", ::getpid()));
   }
 
   // Waits until the run in `dir` has finished a unit; whether it then still has units to go
-  // (trials in flight).
+  // (trials in flight). Polled every 5 ms.
   static bool WaitForSomeUnits(const fs::path& dir, Agent& agent) {
     const auto deadline = Clock::now() + std::chrono::seconds(100);
     while (Clock::now() < deadline && agent.Running()) {
@@ -161,7 +174,7 @@ class ServerLoss : public ::testing::Test {
 };
 
 TEST_F(ServerLoss, AServerKilledAndRestartedOnItsPortLeavesTheResultsUnchanged) {
-  const fs::path reference = Undisturbed("reference");
+  const fs::path reference = Undisturbed();
   std::optional<ServerProcess> server;
   Start(server);
   ASSERT_TRUE(server);
@@ -183,7 +196,7 @@ TEST_F(ServerLoss, AServerKilledAndRestartedOnItsPortLeavesTheResultsUnchanged) 
 }
 
 TEST_F(ServerLoss, AWorkerWhoseServerIsKilledForGoodMovesToTheNextServer) {
-  const fs::path reference = Undisturbed("reference");
+  const fs::path reference = Undisturbed();
   std::optional<ServerProcess> doomed;
   Start(doomed);
   std::optional<ServerProcess> survivor;
@@ -220,6 +233,52 @@ TEST_F(ServerLoss, AnErrorThatIsNotALostServerStillFailsTheRunAtOnce) {
   EXPECT_NE(log.find("error: trial "), std::string::npos) << log;
   EXPECT_EQ(log.find("server lost"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(root_ / "refused" / "summary.json"));
+}
+
+TEST_F(ServerLoss, TrainRerunsItsRunAfterALostServerAndPrintsItOnce) {
+  std::optional<ServerProcess> server;
+  Start(server);
+  ASSERT_TRUE(server);
+  const std::string endpoint = server->endpoint();
+  // Leave-one-in refines after episode 8 with 30 evaluation episodes: seconds of steps after
+  // the fourth episode's line.
+  const auto train = [&](const std::string& name) {
+    return std::vector<std::string>{"train",
+                                    "--agent",
+                                    "loi",
+                                    "--episodes",
+                                    "10",
+                                    "--seed",
+                                    "2",
+                                    "--server",
+                                    endpoint,
+                                    "--csv",
+                                    (root_ / (name + ".csv")).string()};
+  };
+  Agent undisturbed(train("undisturbed"), root_ / "undisturbed");
+  ASSERT_EQ(undisturbed.Wait(std::chrono::seconds(100)), 0) << undisturbed.err();
+
+  Agent agent(train("restarted"), root_ / "restarted");
+  const auto deadline = Clock::now() + std::chrono::seconds(60);
+  const auto lines = [&agent] {
+    const std::string out = agent.out();
+    return std::count(out.begin(), out.end(), '\n');
+  };
+  while (lines() < 6 && agent.Running() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(agent.Running()) << "finished before the server could be killed: " << agent.out();
+  KillNine(server);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  Start(server, {"--bind", endpoint});
+  ASSERT_TRUE(server);
+  ASSERT_EQ(agent.Wait(std::chrono::seconds(100)), 0) << agent.err();
+  EXPECT_EQ(undisturbed.out(), agent.out());
+  EXPECT_EQ(Slurp(root_ / "undisturbed.csv"), Slurp(root_ / "restarted.csv"));
+  const std::string log = agent.err();
+  EXPECT_NE(log.find("server lost: the training run on " + endpoint), std::string::npos) << log;
+  EXPECT_NE(log.find("rerun: the training run from seed 2 on " + endpoint), std::string::npos)
+      << log;
 }
 
 }  // namespace
