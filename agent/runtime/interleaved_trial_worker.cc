@@ -1,6 +1,8 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 
 #include <deque>
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 

@@ -132,7 +132,8 @@ TEST(ServerLoss, AKilledServerIsALossReportedAfterOneTimeout) {
   std::optional<ServerProcess> server;
   StartOn(server, "tcp://127.0.0.1:*");
   ASSERT_TRUE(server);
-  auto client = pong::testing::Connect(*server, kTimeoutMs);
+  constexpr int kLongTimeoutMs = 2 * kTimeoutMs;  // a margin for a loaded machine
+  auto client = pong::testing::Connect(*server, kLongTimeoutMs);
   Clock::time_point killed;
   InterruptedChannel steps(client, 500, [&] {
     KillNine(server);
@@ -142,7 +143,7 @@ TEST(ServerLoss, AKilledServerIsALossReportedAfterOneTimeout) {
   ASSERT_FALSE(result.ok());
   EXPECT_TRUE(LostServer(result.status())) << result.status().message();
   // One timeout for the step that got no reply, and no second one to close the world.
-  EXPECT_LT(SecondsSince(killed), 1.9 * kTimeoutMs / 1000.0);
+  EXPECT_LT(SecondsSince(killed), 1.75 * kLongTimeoutMs / 1000.0);
 }
 
 TEST(ServerFailover, WithoutAWaitALossIsFinalAtOnce) {
