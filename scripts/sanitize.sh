@@ -27,7 +27,11 @@ FUZZ_DIR=build-fuzz
 #   is instrumented here while that project is not linked with the sanitizer runtimes.
 # - debian_packages: checks the .deb files CPack makes (their contents and dependencies), not
 #   the code; the release build's run covers it.
-EXCLUDE='^(downstream_package|debian_packages)$'
+# - ServerLimits.ASubscriberThatNeverReadsHoldsBoundedMemory: bounds the server's resident
+#   memory, which ASan inflates by design (its quarantine keeps up to 256 MB of freed frames
+#   resident to catch use-after-free, and shadow memory adds an eighth); the release build's
+#   run checks the bound.
+EXCLUDE='^(downstream_package|debian_packages|ServerLimits.ASubscriberThatNeverReadsHoldsBoundedMemory)$'
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 
@@ -56,8 +60,10 @@ echo "built in $((SECONDS - start)) s"
 
 echo "== Every test under ASan+UBSan (ctest in $DIR) =="
 start=$SECONDS
-# A leak fails the test too; UBSan's reports carry a stack.
+# A leak fails the test too (but those of system libraries in scripts/lsan.supp); UBSan's
+# reports carry a stack.
 export ASAN_OPTIONS="detect_leaks=1"
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp"
 export UBSAN_OPTIONS="print_stacktrace=1"
 ctest --test-dir "$DIR" --output-on-failure -j"$JOBS" --timeout 900 -E "$EXCLUDE"
 echo "tests ran in $((SECONDS - start)) s"
