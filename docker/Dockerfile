@@ -31,9 +31,12 @@ FROM scratch AS debs
 COPY --from=build /debs/*.deb /
 
 FROM ${BASE_IMAGE} AS agent
+# /data: the outputs. /keys: where a volume of CURVE keys goes (pong-make-keys); a new volume
+# takes this directory's owner and mode, so the keys are the user pong's alone.
 RUN groupadd --gid 10001 pong \
  && useradd --uid 10001 --gid pong --create-home --shell /usr/sbin/nologin pong \
- && install -d -o pong -g pong /data
+ && install -d -o pong -g pong /data \
+ && install -d -o pong -g pong -m 0700 /keys
 # apt-get resolves the packages' own dependencies (dpkg-shlibdeps): a missing one fails here.
 # gnuplot-nox is the agent package's recommendation, needed for the experiment's plots.
 COPY --from=debs pong-server_*.deb bootstrap-agent_*.deb /tmp/debs/
@@ -43,6 +46,9 @@ RUN cd /tmp/debs \
       ./*.deb gnuplot-nox >/dev/null \
  && apt-get clean \
  && rm -rf /tmp/debs /var/lib/apt/lists/*
+# The key maker of the compose file's one-shot service, and the server's health probe.
+COPY docker/make-keys.sh /usr/local/bin/pong-make-keys
+COPY docker/health-probe.sh /usr/local/bin/pong-health-probe
 USER pong
 WORKDIR /data
 ENTRYPOINT ["bootstrap-agent"]
@@ -51,9 +57,10 @@ CMD ["--help"]
 FROM agent AS server
 # 5555: requests (ROUTER); 5556: the frame stream (PUB).
 EXPOSE 5555 5556
-# The server listens on loopback unless told otherwise: here the flags say 0.0.0.0.
+# The server listens on loopback unless told otherwise: here the flags say 0.0.0.0, plain
+# (--insecure); docker/compose.yaml replaces them with CURVE's.
 ENTRYPOINT ["pong-server"]
 CMD ["--bind", "tcp://0.0.0.0:5555", "--stream", "tcp://0.0.0.0:5556", "--insecure"]
-# A real question: a pong.v1 handshake (version, encodings, limits), no world opened.
-HEALTHCHECK --interval=10s --timeout=5s --start-period=5s --retries=3 \
-  CMD ["pong-conformance", "--server", "tcp://127.0.0.1:5555", "--only", "handshake.version_1", "--timeout-ms", "2000"]
+# A real question: a pong.v1 handshake (version, encodings, limits), no world opened; with
+# the CURVE keys of /keys when they are there, plain otherwise.
+HEALTHCHECK --interval=10s --timeout=5s --start-period=5s --retries=3 CMD ["pong-health-probe"]

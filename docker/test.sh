@@ -1,19 +1,26 @@
 #!/usr/bin/env bash
-# The container test: builds the images of docker/Dockerfile with podman, runs docker/compose.yaml
-# (pong-server, fig5 with 4 trials of each agent, a pong-view spectator recording) and checks
+# The container test: builds the images of docker/Dockerfile with podman and runs
+# docker/compose.yaml with CURVE: the one-shot `keys` (a rerun keeps the keys), `server`
+# until its HEALTHCHECK passes, fig5 with 4 trials of each agent and a pong-view spectator
+# recording, then the swarm (three agents against the one server). It checks the keys' modes,
 # the experiment's summary.json (4 trials of each agent, every learner above random), that the
-# recording decodes as 300 x 200 frames, that the server in its container answers malformed
-# requests with errors, and that an agent that cannot reach the server fails with the client's
-# "server unavailable at ..." message. Removes its containers, network and volume; keeps the
-# images (localhost/bookworm-base, localhost/pong-server, localhost/pong-agent) for the next run.
+# recording decodes as 300 x 200 frames, the swarm's CSVs, that the HEALTHCHECK passes on a
+# plain (--insecure) server too, that the server in its container answers malformed requests
+# with errors, and that clients without the right key are refused with the client's clear
+# message within its timeout. Removes its containers, network and volumes; keeps the images
+# (the base image, localhost/pong-server, localhost/pong-agent) for the next run.
 # Needs root, podman, podman-compose, debootstrap and runc (scripts/install-deps.sh).
 #
 #   docker/test.sh BUILD_DIR   the images install the .debs CPack makes from BUILD_DIR (fast)
 #   docker/test.sh             the images compile the project themselves (the Dockerfile's build stage)
+#
+# BASE_IMAGE (default localhost/bookworm-base) is the Debian 12 image the others start from;
+# a localhost/ image that does not exist is made with debootstrap.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:+$(cd "$1" && pwd)}"
 project="p2p-test-$$"
+base_image="${BASE_IMAGE:-localhost/bookworm-base}"
 start=$SECONDS
 
 work="$(mktemp -d /tmp/p2p-docker.XXXXXX)"
@@ -28,6 +35,7 @@ export CONTAINERS_CONF="$work/containers.conf"
 
 compose() { podman-compose --project-name "$project" --file "$root/docker/compose.yaml" "$@"; }
 cleanup() {
+  podman rm -f "${project}_plain" "${project}_systemd" >/dev/null 2>&1 || true
   compose down --volumes >/dev/null 2>&1 || true
   podman network rm -f "${project}_default" >/dev/null 2>&1 || true
   rm -rf "$work"
@@ -35,7 +43,7 @@ cleanup() {
 trap cleanup EXIT
 fail() {
   echo "FAIL: $*"
-  for service in server fig5 spectator; do
+  for service in keys server fig5 spectator swarm-1; do
     echo "---- logs of $service"
     podman logs --tail 20 "${project}_${service}_1" 2>&1 || true
   done
@@ -51,15 +59,16 @@ for tool in podman podman-compose debootstrap runc python3; do
 done
 
 # The base image: no registry here, so a minimal Debian 12 made with debootstrap, once.
-if ! podman image exists localhost/bookworm-base; then
-  step "base image localhost/bookworm-base (debootstrap --variant=minbase bookworm)"
+if ! podman image exists "$base_image"; then
+  [[ "$base_image" == localhost/* ]] || { echo "no base image $base_image: pull it first"; exit 1; }
+  step "base image $base_image (debootstrap --variant=minbase bookworm)"
   debootstrap --variant=minbase bookworm "$work/rootfs" http://deb.debian.org/debian \
     >"$work/debootstrap.log" 2>&1 || { tail -n 20 "$work/debootstrap.log"; exit 1; }
-  tar -C "$work/rootfs" -c . | podman import - localhost/bookworm-base >/dev/null
+  tar -C "$work/rootfs" -c . | podman import - "$base_image" >/dev/null
   rm -rf "$work/rootfs"
 fi
 
-build_args=(--isolation=chroot --format docker --build-arg BASE_IMAGE=localhost/bookworm-base
+build_args=(--isolation=chroot --format docker --build-arg "BASE_IMAGE=$base_image"
   --file "$root/docker/Dockerfile")
 if [ -n "$build" ]; then
   step "Debian packages from $build (cpack)"
@@ -77,26 +86,59 @@ done
 [ "$(podman image inspect --format '{{.Config.User}}' localhost/pong-server)" = pong ] ||
   fail "the server image does not run as the user pong"
 
-step "compose: the server, until its HEALTHCHECK (a handshake) passes"
-compose up --detach server >"$work/compose.log" 2>&1 || { cat "$work/compose.log"; exit 1; }
-healthy=0
-for _ in $(seq 60); do
-  if podman healthcheck run "${project}_server_1" >/dev/null 2>&1; then
-    healthy=1
-    break
-  fi
-  sleep 1
-done
-[ "$healthy" = 1 ] || fail "the server's HEALTHCHECK did not pass within 60 s"
+# healthy CONTAINER: its HEALTHCHECK passes within 60 s.
+healthy() {
+  for _ in $(seq 60); do
+    podman healthcheck run "$1" >/dev/null 2>&1 && return 0
+    sleep 1
+  done
+  return 1
+}
+# finished CONTAINER SECONDS: it exits with status 0 within SECONDS.
+finished() {
+  local status
+  status="$(timeout "$2" podman wait "$1")" || fail "$1 did not finish within $2 s"
+  [ "$status" = 0 ] || fail "$1 exited with status $status"
+}
 
-step "compose: fig5 --trials 4 and the spectator"
-compose up --detach --no-deps fig5 spectator >>"$work/compose.log" 2>&1 ||
+step "the HEALTHCHECK of a plain server (the image's own command, --insecure)"
+# (podman logs that it cannot reach systemd to run health checks on a timer: not needed here.)
+podman run --detach --name "${project}_plain" localhost/pong-server >/dev/null 2>"$work/plain.log"
+healthy "${project}_plain" || fail "the HEALTHCHECK of a plain server did not pass within 60 s"
+podman rm -f "${project}_plain" >/dev/null 2>&1
+
+step "compose: keys, the CURVE key pairs in the volume keys"
+compose up --detach --no-deps keys >"$work/compose.log" 2>&1 || { cat "$work/compose.log"; exit 1; }
+finished "${project}_keys_1" 60
+keys="$(podman volume inspect --format '{{.Mountpoint}}' "${project}_keys")"
+# owned PATH MODE: PATH has MODE and belongs to the image's user pong (uid 10001).
+owned() {
+  [ "$(stat -c '%a %u' "$1")" = "$2 10001" ] || fail "$(stat -c '%a %u' "$1") $1: not $2 and pong's"
+}
+owned "$keys" 700
+owned "$keys/clients" 700
+for prefix in server clients/agent clients/spectator clients/swarm clients/probe; do
+  owned "$keys/$prefix.key" 600
+  owned "$keys/$prefix.pub" 600
+done
+before="$(cd "$keys" && md5sum server.* clients/*)"
+podman start --attach "${project}_keys_1" >"$work/keys-rerun.log" 2>&1 ||
+  { cat "$work/keys-rerun.log"; fail "the rerun of keys failed"; }
+[ "$(cd "$keys" && md5sum server.* clients/*)" = "$before" ] || fail "the rerun of keys changed them"
+echo "5 key pairs, mode 600 in folders of mode 700, all the user pong's; a rerun kept them"
+
+step "compose: the server with CURVE, until its HEALTHCHECK (a handshake with the probe's key) passes"
+compose up --detach --no-deps server >>"$work/compose.log" 2>&1 || { cat "$work/compose.log"; exit 1; }
+healthy "${project}_server_1" || fail "the server's HEALTHCHECK did not pass within 60 s"
+
+# The spectator first: it waits for the experiment's first world. podman-compose starts the
+# services of one call in its own order (fig5 first), and reruns each one's dependencies.
+step "compose: the spectator, then fig5 --trials 4"
+compose up --detach --no-deps spectator >>"$work/compose.log" 2>&1 ||
   { cat "$work/compose.log"; exit 1; }
-agent_status="$(timeout 300 podman wait "${project}_fig5_1")" || fail "fig5 did not finish within 300 s"
-[ "$agent_status" = 0 ] || fail "fig5 exited with status $agent_status"
-spectator_status="$(timeout 60 podman wait "${project}_spectator_1")" ||
-  fail "the spectator did not finish within 60 s of the experiment"
-[ "$spectator_status" = 0 ] || fail "the spectator exited with status $spectator_status"
+compose up --detach --no-deps fig5 >>"$work/compose.log" 2>&1 || { cat "$work/compose.log"; exit 1; }
+finished "${project}_fig5_1" 300
+finished "${project}_spectator_1" 60
 step "experiment and recording done"
 
 data="$(podman volume inspect --format '{{.Mountpoint}}' "${project}_results")"
@@ -147,23 +189,125 @@ for frame in frames:
 print(f"spectator: {len(frames)} frames of 300 x 200 decoded")
 EOF
 
-step "bad input in the container: malformed, unknown and oversized requests"
+step "compose: the swarm, three agents against the one server at once"
+compose up --detach --no-deps swarm-1 swarm-2 swarm-3 >>"$work/compose.log" 2>&1 ||
+  { cat "$work/compose.log"; exit 1; }
+for agent in 1 2 3; do
+  finished "${project}_swarm-${agent}_1" 300
+done
+python3 - "$data" <<'EOF' || fail "the swarm's output is wrong"
+import csv, pathlib, sys
+
+data = pathlib.Path(sys.argv[1])
+hits = {}
+for seed in (1, 2, 3):
+    with open(data / f"swarm-seed-{seed}.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 10, f"seed {seed}: {len(rows)} episodes, not 10"
+    hits[seed] = [int(row["hits"]) for row in rows]
+assert len({tuple(h) for h in hits.values()}) == 3, f"two seeds gave the same episodes: {hits}"
+print("swarm: 3 agents, 10 episodes each; hits per seed:", {s: sum(h) for s, h in hits.items()})
+EOF
+
 network="${project}_default"
-podman run --rm --network "$network" --entrypoint pong-conformance localhost/pong-agent \
-  --server tcp://server:5555 --only errors >"$work/errors.log" 2>&1 ||
+# client NAME COMMAND: runs the shell command COMMAND in the agent image on the compose network,
+# with the volume keys at /keys; its output goes to $work/NAME.log.
+client() {
+  podman run --rm --network "$network" --volume "${project}_keys:/keys:ro" --entrypoint sh \
+    localhost/pong-agent -c "$2" >"$work/$1.log" 2>&1
+}
+
+step "bad input in the container: malformed, unknown and oversized requests"
+client errors "pong-conformance --server tcp://server:5555 --only errors \
+  --server-public-key /keys/server.pub --client-secret-key /keys/clients/probe.key" ||
   { cat "$work/errors.log"; fail "the server in its container mishandles bad input"; }
 tail -n 1 "$work/errors.log"
 
-step "an agent that cannot reach the server"
-podman stop --time 5 "${project}_server_1" >/dev/null 2>&1
-set +e
-timeout 60 podman run --rm --network "$network" localhost/pong-agent \
-  train --server tcp://server:5555 --episodes 1 >"$work/unreachable.log" 2>&1
-status=$?
-set -e
-[ "$status" -ne 0 ] && [ "$status" -ne 124 ] || fail "an unreachable server gave status $status (124: a hang)"
-grep -q "server unavailable at tcp://server:5555" "$work/unreachable.log" ||
-  { cat "$work/unreachable.log"; fail "no 'server unavailable at tcp://server:5555' message"; }
-grep -m1 "server unavailable" "$work/unreachable.log"
+# refused NAME TEXT KEY_FLAGS: a one-episode agent run with KEY_FLAGS (/tmp/mallory.key and
+# .pub are a pair the server does not know) must fail with TEXT and the endpoint within the
+# client's timeout of 5 s (6 s with the agent's start), not hang.
+refused() {
+  local status waited
+  set +e
+  client "$1" "pong-keygen /tmp/mallory >/dev/null && begin=\$(date +%s%N) &&
+    bootstrap-agent train --server tcp://server:5555 --episodes 1 $3;
+    status=\$?; echo waited \$(((\$(date +%s%N) - begin) / 1000000)) ms; exit \$status"
+  status=$?
+  set -e
+  [ "$status" -ne 0 ] || fail "$1: the agent ran (status 0)"
+  grep -q "$2 tcp://server:5555" "$work/$1.log" ||
+    { cat "$work/$1.log"; fail "$1: no '$2 tcp://server:5555' message"; }
+  waited="$(sed -n 's/^waited \([0-9]*\) ms$/\1/p' "$work/$1.log")"
+  if [ -z "$waited" ] || [ "$waited" -gt 6000 ]; then
+    cat "$work/$1.log"
+    fail "$1: refused after ${waited:-?} ms, not within the 5 s timeout"
+  fi
+  echo "$1: refused after $waited ms: $(grep -o "$2 tcp://server:5555" "$work/$1.log" | head -n 1)"
+}
 
-step "done: the images, the compose run and its outputs are right"
+step "clients without the right key: refused with the client's message within its timeout"
+refused unknown-client-key "authentication failed or server unreachable at" \
+  "--server-public-key /keys/server.pub --client-secret-key /tmp/mallory.key"
+refused wrong-server-key "authentication failed or server unreachable at" \
+  "--server-public-key /tmp/mallory.pub --client-secret-key /keys/clients/agent.key"
+refused plain-client "server unavailable at" ""
+podman logs "${project}_server_1" 2>&1 | grep -q "is not in --authorized-keys" ||
+  fail "the server did not log its refusal of the unknown client key"
+
+step "the systemd unit: pong-server.service started by systemd as PID 1 in a container"
+# The image: the base, systemd and the server package's dependencies (a layer kept while they
+# stay the same), then the server's binary and unit as its package installed them.
+mkdir "$work/systemd"
+depends="$(podman run --rm --entrypoint dpkg-query localhost/pong-server -W -f '${Depends}' pong-server |
+  sed 's/ ([^)]*)//g; s/ |[^,]*//g; s/,/ /g')"
+cat >"$work/systemd/Containerfile" <<EOF
+FROM $base_image
+RUN apt-get update -qq \\
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \\
+      systemd $depends >/dev/null \\
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=localhost/pong-server /usr/bin/pong-server /usr/bin/pong-server
+COPY --from=localhost/pong-server /usr/lib/systemd/system/pong-server.service /usr/lib/systemd/system/
+CMD ["/lib/systemd/systemd"]
+EOF
+podman build --isolation=chroot --format docker --tag localhost/pong-systemd-test "$work/systemd" \
+  >"$work/build-systemd.log" 2>&1 || { tail -n 30 "$work/build-systemd.log"; exit 1; }
+# --privileged: the unit's sandbox (ProtectSystem, PrivateTmp, ...) is made of mount namespaces,
+# which systemd cannot create in an unprivileged container (the unit fails with 226/NAMESPACE).
+podman run --detach --name "${project}_systemd" --privileged --systemd=always \
+  localhost/pong-systemd-test >/dev/null
+in_systemd() { podman exec "${project}_systemd" "$@"; }
+state="$(timeout 60 podman exec "${project}_systemd" systemctl is-system-running --wait)" || true
+[ "$state" = running ] || [ "$state" = degraded ] || fail "systemd in its container is '$state'"
+in_systemd systemctl start pong-server
+served=0
+for _ in $(seq 20); do
+  if podman run --rm --network "container:${project}_systemd" --entrypoint pong-conformance \
+    localhost/pong-agent --server tcp://127.0.0.1:5555 --stream tcp://127.0.0.1:5556 \
+    >"$work/systemd-conformance.log" 2>&1; then
+    served=1
+    break
+  fi
+  sleep 1
+done
+[ "$served" = 1 ] || {
+  in_systemd journalctl --unit pong-server --no-pager | tail -n 20
+  cat "$work/systemd-conformance.log"
+  fail "the unit's server did not pass pong-conformance"
+}
+echo "pong-conformance against the unit's server: $(tail -n 1 "$work/systemd-conformance.log")"
+pid="$(in_systemd systemctl show --property MainPID --value pong-server)"
+uid="$(in_systemd stat -c %u "/proc/$pid")"
+[ "$uid" -ne 0 ] || fail "the unit's server runs as root, not as a dynamic user"
+[ "$(in_systemd systemctl show --property NRestarts --value pong-server)" = 0 ] ||
+  fail "the unit's server restarted"
+in_systemd systemctl stop pong-server
+result="$(in_systemd systemctl show --property Result --value pong-server)"
+status="$(in_systemd systemctl show --property ExecMainStatus --value pong-server)"
+if [ "$result" != success ] || [ "$status" != 0 ]; then
+  fail "the unit's server did not stop cleanly: result $result, exit status $status"
+fi
+echo "the unit ran the server as the dynamic user $uid, served, and stopped cleanly on SIGTERM"
+podman rm -f "${project}_systemd" >/dev/null
+
+step "done: the keys, the images, the compose runs, their outputs and the systemd unit are right"

@@ -75,7 +75,7 @@ unit="$root/usr/lib/systemd/system/pong-server.service"
 grep -q '^ExecStart=/usr/bin/pong-server --bind tcp://127.0.0.1:' "$unit" ||
   fail "the unit does not start /usr/bin/pong-server on loopback"
 for setting in DynamicUser=yes ProtectSystem=strict ProtectHome=yes NoNewPrivileges=yes \
-  PrivateTmp=yes 'RestrictAddressFamilies=AF_INET AF_INET6 AF_UNIX' CapabilityBoundingSet=; do
+  PrivateTmp=yes 'RestrictAddressFamilies=AF_INET AF_INET6 AF_UNIX AF_NETLINK' CapabilityBoundingSet=; do
   grep -qx "$setting" "$unit" || fail "the unit lacks $setting"
 done
 sed "s|/usr/bin/pong-server|$root/usr/bin/pong-server|" "$unit" >"$work/pong-server.service"
