@@ -189,12 +189,21 @@ for frame in frames:
 print(f"spectator: {len(frames)} frames of 300 x 200 decoded")
 EOF
 
+# podman-compose creates the three containers; one podman start starts them together (one
+# `up` would start them one after the other, seconds apart, and a run lasts seconds).
 step "compose: the swarm, three agents against the one server at once"
-compose up --detach --no-deps swarm-1 swarm-2 swarm-3 >>"$work/compose.log" 2>&1 ||
+compose up --no-start swarm-1 swarm-2 swarm-3 >>"$work/compose.log" 2>&1 ||
   { cat "$work/compose.log"; exit 1; }
-for agent in 1 2 3; do
-  finished "${project}_swarm-${agent}_1" 300
+swarm=("${project}_swarm-1_1" "${project}_swarm-2_1" "${project}_swarm-3_1")
+podman start "${swarm[@]}" >/dev/null
+for agent in "${swarm[@]}"; do
+  finished "$agent" 300
 done
+# Their runs overlap: the last one started before the first one finished.
+podman inspect --format '{{.State.StartedAt.UnixNano}} {{.State.FinishedAt.UnixNano}}' "${swarm[@]}" |
+  awk '$1 > started { started = $1 } NR == 1 || $2 < finished { finished = $2 }
+       END { exit !(started < finished) }' ||
+  fail "the swarm's agents did not run at the same time"
 python3 - "$data" <<'EOF' || fail "the swarm's output is wrong"
 import csv, pathlib, sys
 
@@ -258,8 +267,9 @@ step "the systemd unit: pong-server.service started by systemd as PID 1 in a con
 # The image: the base, systemd and the server package's dependencies (a layer kept while they
 # stay the same), then the server's binary and unit as its package installed them.
 mkdir "$work/systemd"
-depends="$(podman run --rm --entrypoint dpkg-query localhost/pong-server -W -f '${Depends}' pong-server |
-  sed 's/ ([^)]*)//g; s/ |[^,]*//g; s/,/ /g')"
+depends="$(podman run --rm --entrypoint dpkg-query localhost/pong-server -W -f '${Depends}' pong-server \
+  2>"$work/depends.log" | sed 's/ ([^)]*)//g; s/ |[^,]*//g; s/,/ /g')"
+[ -n "$depends" ] || { cat "$work/depends.log"; fail "no dependencies of pong-server in its image"; }
 cat >"$work/systemd/Containerfile" <<EOF
 FROM $base_image
 RUN apt-get update -qq \\
