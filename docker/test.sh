@@ -35,7 +35,7 @@ export CONTAINERS_CONF="$work/containers.conf"
 
 compose() { podman-compose --project-name "$project" --file "$root/docker/compose.yaml" "$@"; }
 cleanup() {
-  podman rm -f "${project}_plain" "${project}_systemd" >/dev/null 2>&1 || true
+  podman rm --force --ignore "${project}_plain" "${project}_systemd" >/dev/null 2>&1 || true
   compose down --volumes >/dev/null 2>&1 || true
   podman network rm -f "${project}_default" >/dev/null 2>&1 || true
   rm -rf "$work"
