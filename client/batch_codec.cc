@@ -88,6 +88,27 @@ p2p::Status BatchCodec::Decode(std::string_view batch, size_t items,
   return p2p::Status::Ok();
 }
 
+p2p::Status BatchCodec::Take(pong::v1::BatchReply& batch, size_t items,
+                             std::vector<BatchResult>& results) {
+  if (static_cast<size_t>(batch.results_size()) != items) {
+    return Malformed(fmt::format("{} results for {} items", batch.results_size(), items));
+  }
+  results.resize(items);
+  for (size_t i = 0; i < items; ++i) {
+    pong::v1::BatchResult& wire = *batch.mutable_results(static_cast<int>(i));
+    BatchResult& result = results[i];
+    if (wire.has_error()) {
+      result.status = StatusFromError(wire.error());
+    } else if (wire.has_observation()) {
+      result.status = result.observation.Take(*wire.mutable_observation());
+    } else {
+      result.status =
+          Malformed(fmt::format("result {} holds neither an error nor an observation", i));
+    }
+  }
+  return p2p::Status::Ok();
+}
+
 p2p::Status BatchCodec::ErrorStatus(std::string_view error) {
   if (!error_.ParseFromArray(error.data(), static_cast<int>(error.size()))) {
     return Malformed("an error that does not parse");

@@ -1,10 +1,11 @@
 #pragma once
 
 // BatchCodec: the wire side of Client's batches, internal to pong::client. It writes
-// BatchItems into a reused Batch request and reads a batch reply's bytes into BatchResults
-// with its own parser (client/wire_reader.h) into per-item Observation messages it keeps:
-// protobuf's parser would first clear the reply's oneofs, freeing every item's observation and
-// frame buffer, so a batch of K items would allocate K times per reply.
+// BatchItems into a reused Batch request and reads a batch reply (bytes off a socket, or the
+// message of an in-process server) into BatchResults. Bytes are read with its own parser
+// (client/wire_reader.h) into per-item Observation messages it keeps: protobuf's parser would
+// first clear the reply's oneofs, freeing every item's observation and frame buffer, so a batch
+// of K items would allocate K times per reply.
 
 #include <cstdint>
 #include <span>
@@ -39,6 +40,11 @@ class BatchCodec {
   // Status fails (kDataLoss) only when the reply itself is malformed or has another number of
   // results.
   p2p::Status Decode(std::string_view batch, size_t items, std::vector<BatchResult>& results);
+
+  // The same from a BatchReply message (an in-process server's reply): each observation's
+  // frame is taken without a copy (Observation::Take), leaving `batch` the previous buffers.
+  static p2p::Status Take(pong::v1::BatchReply& batch, size_t items,
+                          std::vector<BatchResult>& results);
 
   // The Status of a serialized Error: the server's code and message (client/server_error.h).
   p2p::Status ErrorStatus(std::string_view error);

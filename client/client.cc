@@ -6,6 +6,7 @@
 
 #include "client/batch_codec.h"
 #include "client/connection.h"
+#include "client/server_error.h"
 #include "keys/curve_key.h"
 
 namespace pong::client {
@@ -26,11 +27,10 @@ struct Client::Impl {
   // Reused on the Step hot path: the request always holds a Step, so only its fields change.
   pong::v1::Request step_request;
   pong::v1::Response step_response;
-  // Batches: the reused request, the reply's bytes and the batches sent and not yet received
-  // (request id, item count), oldest first.
+  // Batches: the reused request and the batches sent and not yet received (request id, item
+  // count), oldest first.
   BatchCodec batch_codec;
   pong::v1::Request batch_request;
-  zmq::message_t batch_reply;
   std::vector<std::pair<uint64_t, size_t>> in_flight;
 
   p2p::Status BatchesInFlight() const {
@@ -81,9 +81,7 @@ Client::~Client() = default;
 Connection& Client::connection() { return impl_->connection; }
 
 p2p::Result<Client> Client::Connect(const std::string& endpoint, ClientOptions options) {
-  auto connection =
-      Connection::Open(endpoint, options.context ? *options.context : Context(), options.timeout_ms,
-                       options.server_public_key, options.client_secret_key);
+  auto connection = Connection::Open(endpoint, options);
   if (!connection.ok()) return connection.status();
   auto impl = std::make_unique<Impl>(std::move(connection).value());
   pong::v1::Request request;
@@ -193,22 +191,32 @@ p2p::Status Client::ReceiveBatch(std::vector<BatchResult>& results) {
   }
   const auto [id, items] = s.in_flight.front();
   BatchCodec::Reply reply;
+  ReplyView view;
   while (true) {
-    if (auto status = s.connection.ReceiveMessage(s.batch_reply); !status.ok()) {
+    if (auto status = s.connection.ReceiveReply(view); !status.ok()) {
       s.in_flight.clear();  // a timeout replaced the socket: no reply in flight will come
       return status;
     }
-    const std::string_view bytes(static_cast<const char*>(s.batch_reply.data()),
-                                 s.batch_reply.size());
-    if (!BatchCodec::Split(bytes, reply)) {
-      s.in_flight.erase(s.in_flight.begin());
-      return s.connection.NotAResponse(bytes.size());
-    }
     // Skip replies to earlier requests nobody collected; 0: the server could not parse the
     // request, so it could not echo the id.
+    if (view.message != nullptr) {
+      const uint64_t replied = view.message->request_id();
+      if (replied == id || replied == 0) break;
+      continue;
+    }
+    if (!BatchCodec::Split(view.bytes, reply)) {
+      s.in_flight.erase(s.in_flight.begin());
+      return s.connection.NotAResponse(view.bytes.size());
+    }
     if (reply.request_id == id || reply.request_id == 0) break;
   }
   s.in_flight.erase(s.in_flight.begin());
+  if (view.message != nullptr) {
+    pong::v1::Response& message = *view.message;
+    if (message.has_error()) return StatusFromError(message.error());
+    if (!message.has_batch()) return UnexpectedReply("Batch");
+    return BatchCodec::Take(*message.mutable_batch(), items, results);
+  }
   if (reply.has_error) return s.batch_codec.ErrorStatus(reply.error);
   if (!reply.has_batch) return UnexpectedReply("Batch");
   return s.batch_codec.Decode(reply.batch, items, results);

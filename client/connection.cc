@@ -2,109 +2,42 @@
 
 #include <fmt/format.h>
 
-#include <random>
-
 #include "client/curve_socket.h"
+#include "client/in_process_transport.h"
 #include "client/server_error.h"
-#include "client/zmq_context.h"
+#include "client/zmq_transport.h"
 
 namespace pong::client {
-namespace {
 
-// 16 bytes from the operating system's entropy, the first non-zero (ZeroMQ reserves routing
-// ids that start with a zero byte). Not a seed of anything simulated: runs stay deterministic.
-std::string NewRoutingId() {
-  std::random_device entropy;
-  std::string id(16, '\0');
-  for (size_t i = 0; i < id.size(); i += 4) {
-    const uint32_t r = entropy();
-    for (size_t b = 0; b < 4; ++b) id[i + b] = static_cast<char>((r >> (8 * b)) & 0xff);
+Connection::Connection(std::string endpoint, std::unique_ptr<Transport> transport)
+    : endpoint_(std::move(endpoint)), transport_(std::move(transport)) {}
+
+p2p::Result<Connection> Connection::Open(std::string endpoint, const ClientOptions& options) {
+  if (auto s = CheckCurveKeys(options.server_public_key, options.client_secret_key); !s.ok()) {
+    return s;
   }
-  id[0] = static_cast<char>(1 + static_cast<uint8_t>(id[0]) % 255);
-  return id;
-}
-
-}  // namespace
-
-Connection::Connection(std::string endpoint, Context context, int timeout_ms,
-                       std::string server_public_key, std::string client_secret_key)
-    : endpoint_(std::move(endpoint)),
-      timeout_ms_(timeout_ms),
-      server_public_key_(std::move(server_public_key)),
-      client_secret_key_(std::move(client_secret_key)),
-      routing_id_(NewRoutingId()),
-      context_(std::move(context)) {}
-
-p2p::Result<Connection> Connection::Open(std::string endpoint, Context context, int timeout_ms,
-                                         std::string server_public_key,
-                                         std::string client_secret_key) {
-  if (auto s = CheckCurveKeys(server_public_key, client_secret_key); !s.ok()) return s;
-  Connection connection(std::move(endpoint), std::move(context), timeout_ms,
-                        std::move(server_public_key), std::move(client_secret_key));
-  if (auto s = connection.OpenSocket(); !s.ok()) return s;
-  return connection;
-}
-
-p2p::Status Connection::OpenSocket() {
-  try {
-    socket_ = zmq::socket_t(context_.native().zmq, zmq::socket_type::dealer);
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.set(zmq::sockopt::rcvtimeo, timeout_ms_);
-    socket_.set(zmq::sockopt::routing_id, zmq::buffer(routing_id_));
-    ApplyCurveKeys(socket_, server_public_key_, client_secret_key_);
-    socket_.connect(endpoint_);
-  } catch (const zmq::error_t& e) {
-    return p2p::InvalidArgument(
-        fmt::format("cannot connect to '{}': {}; endpoints look like tcp://127.0.0.1:5555",
-                    endpoint_, e.what()));
+  const Context context = options.context ? *options.context : Context();
+  // An in-process server is plain: a client with CURVE keys goes to the socket, which reports
+  // the failed authentication as any server would.
+  if (options.server_public_key.empty()) {
+    if (std::shared_ptr<InProcessService> service = context.Offered(endpoint)) {
+      auto transport = std::make_unique<InProcessTransport>(endpoint, service);
+      return Connection(std::move(endpoint), std::move(transport));
+    }
   }
-  return p2p::Status::Ok();
-}
-
-p2p::Status Connection::Unavailable() const {
-  if (!server_public_key_.empty()) {
-    // A CURVE handshake the server refuses looks like silence to the client: say what to check.
-    return p2p::Unavailable(fmt::format(
-        "authentication failed or server unreachable at {}: no reply within {} ms over CURVE; "
-        "check that --server-public-key is the server's public key (the .pub of its "
-        "--curve-secret-key), that this client's public key is in the server's "
-        "--authorized-keys, and that pong-server is running there",
-        endpoint_, timeout_ms_));
-  }
-  return p2p::Unavailable(
-      fmt::format("server unavailable at {}: no reply within {} ms; is pong-server running "
-                  "there (pong-server --bind {})? A server with CURVE on needs "
-                  "--server-public-key and --client-secret-key",
-                  endpoint_, timeout_ms_, endpoint_));
+  auto transport = ZmqTransport::Open(endpoint, context, options.timeout_ms,
+                                      options.server_public_key, options.client_secret_key);
+  if (!transport.ok()) return transport.status();
+  return Connection(std::move(endpoint), std::move(transport).value());
 }
 
 p2p::Result<uint64_t> Connection::Send(pong::v1::Request& request) {
   request.set_request_id(next_request_id_++);
-  request.SerializeToString(&out_buffer_);
-  try {
-    if (!socket_.send(zmq::buffer(out_buffer_), zmq::send_flags::dontwait)) return Unavailable();
-  } catch (const zmq::error_t& e) {
-    return p2p::Unavailable(fmt::format("send to {} failed: {}", endpoint_, e.what()));
-  }
+  if (auto s = transport_->Send(request); !s.ok()) return s;
   return request.request_id();
 }
 
-p2p::Status Connection::ReceiveMessage(zmq::message_t& message) {
-  try {
-    // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): one system call per
-    // reply.
-    if (!socket_.recv(message)) {
-      // The Lazy Pirate rule: a fresh socket (with the same routing id, so the server still
-      // knows this client). A late reply may still reach it; Await skips it by its request
-      // id. Should reopening fail, the next Send reports why.
-      (void)OpenSocket();
-      return Unavailable();
-    }
-  } catch (const zmq::error_t& e) {
-    return p2p::Unavailable(fmt::format("receive from {} failed: {}", endpoint_, e.what()));
-  }
-  return p2p::Status::Ok();
-}
+p2p::Status Connection::ReceiveReply(ReplyView& reply) { return transport_->Receive(reply); }
 
 p2p::Status Connection::NotAResponse(size_t size) const {
   return {p2p::StatusCode::kDataLoss,
@@ -114,10 +47,14 @@ p2p::Status Connection::NotAResponse(size_t size) const {
 }
 
 p2p::Status Connection::Receive(pong::v1::Response& response) {
-  zmq::message_t msg;
-  if (auto s = ReceiveMessage(msg); !s.ok()) return s;
-  if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) {
-    return NotAResponse(msg.size());
+  ReplyView reply;
+  if (auto s = transport_->Receive(reply); !s.ok()) return s;
+  if (reply.message != nullptr) {
+    response.Swap(reply.message);
+    return p2p::Status::Ok();
+  }
+  if (!response.ParseFromArray(reply.bytes.data(), static_cast<int>(reply.bytes.size()))) {
+    return NotAResponse(reply.bytes.size());
   }
   return p2p::Status::Ok();
 }

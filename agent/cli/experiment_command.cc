@@ -35,6 +35,7 @@ struct ExperimentOptions {
   std::string experiment;
   std::vector<std::string> servers;
   CurveKeyFiles key_files;
+  pong::server::EmbeddedTransport embedded_transport = pong::server::EmbeddedTransport::kInProcess;
   int trials = 0;    // 0 = the paper's
   int episodes = 0;  // 0 = the paper's
   uint64_t seed = 1;
@@ -175,7 +176,7 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   if (!kind.ok()) return Fail(kind.status());
   auto shard = experiment::ParseShard(opts.shard);
   if (!shard.ok()) return Fail(shard.status());
-  auto pool = ServerPool::Open(opts.servers, opts.key_files);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport);
   if (!pool.ok()) return Fail(pool.status());
   std::vector<learning::Variable> variables;
   for (const std::string& text : opts.variables) {
@@ -287,6 +288,7 @@ void AddExperimentCommand(CLI::App& app) {
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
+  AddEmbeddedTransportFlag(*cmd, opts->embedded_transport);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
                   "refinement-readings 200, robustness 50)")

@@ -2,9 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <map>
 #include <optional>
-
-#include "server/embedded_server.h"
 
 namespace bootstrap::cli {
 
@@ -27,8 +26,22 @@ void AddCurveKeyFlags(CLI::App& command, CurveKeyFiles& files) {
                      "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
 }
 
+void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport& transport) {
+  const std::map<std::string, pong::server::EmbeddedTransport> names = {
+      {"in-process", pong::server::EmbeddedTransport::kInProcess},
+      {"socket", pong::server::EmbeddedTransport::kSocket}};
+  command
+      .add_option("--embedded-transport", transport,
+                  "Without --server: how the clients reach the embedded server, by direct calls "
+                  "(in-process) or over an inproc:// ZeroMQ socket to a server thread (socket); "
+                  "results do not depend on it")
+      ->transform(CLI::CheckedTransformer(names))
+      ->default_str("in-process");
+}
+
 p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers,
-                                         const CurveKeyFiles& key_files, int timeout_ms) {
+                                         const CurveKeyFiles& key_files, int timeout_ms,
+                                         pong::server::EmbeddedTransport embedded) {
   auto impl = std::make_unique<Impl>();
   impl->options.timeout_ms = timeout_ms;
   if (auto s = pong::client::LoadCurveKeys(key_files.server_public_key, key_files.client_secret_key,
@@ -40,9 +53,10 @@ p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers
     impl->endpoints = servers;
     return ServerPool(std::move(impl));
   }
-  auto embedded = pong::server::EmbeddedServer::Start(pong::client::Context());
-  if (!embedded.ok()) return embedded.status();
-  impl->embedded.emplace(std::move(embedded).value());
+  auto server =
+      pong::server::EmbeddedServer::Start(pong::client::Context(), {.transport = embedded});
+  if (!server.ok()) return server.status();
+  impl->embedded.emplace(std::move(server).value());
   impl->endpoints = {impl->embedded->endpoint()};
   return ServerPool(std::move(impl));
 }

@@ -1,8 +1,9 @@
 #pragma once
 
 // Where a bootstrap-agent command's clients connect: the --server endpoints given on the
-// command line, or, when there are none, a pong-server embedded in this process and reached
-// over inproc:// (server/embedded_server.h; so the one-command demo needs no second terminal).
+// command line, or, when there are none, a pong-server embedded in this process
+// (server/embedded_server.h; so the one-command demo needs no second terminal), called
+// directly by each client or, with --embedded-transport socket, reached over inproc://.
 
 #include <memory>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "client/client.h"
 #include "common/status.h"
+#include "server/embedded_server.h"
 
 namespace CLI {
 class App;
@@ -26,12 +28,19 @@ struct CurveKeyFiles {
 // Adds --server-public-key and --client-secret-key, filling `files`, to a command with --server.
 void AddCurveKeyFlags(CLI::App& command, CurveKeyFiles& files);
 
+// Adds --embedded-transport (in-process, the default, or socket), filling `transport`, to a
+// command with --server: how the clients reach the embedded server, to compare the two.
+void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport& transport);
+
 class ServerPool {
  public:
-  // `servers` empty = start an embedded server; otherwise connect to each endpoint on demand,
-  // over CURVE with the keys in `key_files` when set (kInvalidArgument if they do not read).
-  static p2p::Result<ServerPool> Open(const std::vector<std::string>& servers,
-                                      const CurveKeyFiles& key_files = {}, int timeout_ms = 5000);
+  // `servers` empty = start an embedded server, reached by `embedded`; otherwise connect to
+  // each endpoint on demand, over CURVE with the keys in `key_files` when set
+  // (kInvalidArgument if they do not read).
+  static p2p::Result<ServerPool> Open(
+      const std::vector<std::string>& servers, const CurveKeyFiles& key_files = {},
+      int timeout_ms = 5000,
+      pong::server::EmbeddedTransport embedded = pong::server::EmbeddedTransport::kInProcess);
   ServerPool(ServerPool&&) noexcept;
   ServerPool& operator=(ServerPool&&) noexcept;
   ~ServerPool();  // stops the embedded server, if any
