@@ -1,6 +1,7 @@
 #include "agent/perception/background_model.h"
 
 #include <bit>
+#include <cstring>
 
 #include "common/check.h"
 
@@ -15,13 +16,34 @@ void BackgroundModel::Observe(p2p::BitFrameView frame) {
   P2P_CHECK(frame.width() == width_ && frame.height() == height_);
   const std::span<const uint8_t> bytes = frame.bytes();
   const size_t n = on_counts_.size();
-  for (size_t i = 0; i < bytes.size(); ++i) {
+  uint32_t* counts = on_counts_.data();
+  // 64 pixels at a time: off words (most of a frame) cost one test, all-on words (the walls)
+  // one loop the compiler vectorizes, and the others one step per on pixel. The last word may
+  // hold padding bits past pixel n - 1, which are not pixels.
+  const size_t full_words = n / 64;
+  for (size_t w = 0; w < full_words; ++w) {
+    uint64_t word;
+    std::memcpy(&word, bytes.data() + 8 * w, sizeof(word));
+    if (word == 0) continue;
+    uint32_t* c = counts + 64 * w;
+    if (word == ~uint64_t{0}) {
+      for (size_t i = 0; i < 64; ++i) ++c[i];
+      continue;
+    }
+    if constexpr (std::endian::native == std::endian::little) word = __builtin_bswap64(word);
+    // Bit 63 is the first pixel of the word (MSB-first packing).
+    while (word != 0) {
+      const int bit = std::countl_zero(word);
+      ++c[bit];
+      word &= ~(uint64_t{1} << (63 - bit));
+    }
+  }
+  for (size_t i = 8 * full_words; i < bytes.size(); ++i) {
     unsigned byte = bytes[i];
     while (byte != 0) {
-      // Bit 7 is the first pixel of the byte (MSB-first packing).
       const int bit = std::countl_zero(static_cast<uint8_t>(byte));
       const size_t pixel = 8 * i + static_cast<size_t>(bit);
-      if (pixel < n) ++on_counts_[pixel];
+      if (pixel < n) ++counts[pixel];
       byte &= ~(0x80u >> bit);
     }
   }

@@ -9,13 +9,21 @@
 namespace bootstrap::perception {
 namespace {
 
-// Loads 8 packed bytes as one word whose most significant bit is the first pixel.
-inline uint64_t LoadWord(const uint8_t* p) {
+// Loads 8 packed bytes in the machine's byte order.
+inline uint64_t LoadRaw(const uint8_t* p) {
   uint64_t w;
   std::memcpy(&w, p, sizeof(w));
-  if constexpr (std::endian::native == std::endian::little) w = __builtin_bswap64(w);
   return w;
 }
+
+// A raw word as one whose most significant bit is the first pixel.
+inline uint64_t MostSignificantFirst(uint64_t raw) {
+  if constexpr (std::endian::native == std::endian::little) return __builtin_bswap64(raw);
+  return raw;
+}
+
+// Loads 8 packed bytes as one word whose most significant bit is the first pixel.
+inline uint64_t LoadWord(const uint8_t* p) { return MostSignificantFirst(LoadRaw(p)); }
 
 // The same for the last, partial word: missing bytes read as zero.
 inline uint64_t LoadTail(const uint8_t* p, size_t n) {
@@ -85,12 +93,14 @@ void ComponentLabeler::EmitRun(int y, int x0, int x1) {
 void ComponentLabeler::FlushLinearRun(size_t start, size_t end) {
   // [start, end] are pixel indices of consecutive on-bits; split them at row ends.
   end = std::min(end, pixel_count_ - 1);
+  const size_t width = static_cast<size_t>(width_);
   while (start <= end) {
-    while (start >= row_start_ + static_cast<size_t>(width_)) {
-      ++row_;
-      row_start_ += static_cast<size_t>(width_);
+    if (start >= row_start_ + width) {
+      // Active pixels are sparse: jump over the empty rows at once.
+      row_ = static_cast<int>(start / width);
+      row_start_ = static_cast<size_t>(row_) * width;
     }
-    const size_t seg_end = std::min(end, row_start_ + static_cast<size_t>(width_) - 1);
+    const size_t seg_end = std::min(end, row_start_ + width - 1);
     EmitRun(row_, static_cast<int>(start - row_start_), static_cast<int>(seg_end - row_start_));
     start = seg_end + 1;
   }
@@ -137,7 +147,21 @@ const std::vector<Component>& ComponentLabeler::LabelImpl(p2p::BitFrameView fram
       v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
     }
   };
-  for (size_t w = 0; w < full_words; ++w) {
+  // Active pixels are sparse: most blocks of four words differ from the background nowhere,
+  // which one test of the raw words finds (byte order matters only inside a nonzero word).
+  const auto raw_diff = [f, b](size_t word) {
+    const uint64_t v = LoadRaw(f + 8 * word);
+    return b != nullptr ? v ^ LoadRaw(b + 8 * word) : v;
+  };
+  size_t w = 0;
+  for (; w + 4 <= full_words; w += 4) {
+    const uint64_t block[4] = {raw_diff(w), raw_diff(w + 1), raw_diff(w + 2), raw_diff(w + 3)};
+    if ((block[0] | block[1] | block[2] | block[3]) == 0) continue;
+    for (size_t k = 0; k < 4; ++k) {
+      if (block[k] != 0) scan_word(MostSignificantFirst(block[k]), 64 * (w + k));
+    }
+  }
+  for (; w < full_words; ++w) {
     uint64_t v = LoadWord(f + 8 * w);
     if (b != nullptr) v ^= LoadWord(b + 8 * w);
     if (v != 0) scan_word(v, 64 * w);
