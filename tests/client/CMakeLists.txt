@@ -4,3 +4,14 @@ add_executable(client_test client_test.cc)
 target_link_libraries(client_test PRIVATE pong::client pong::test_support cppzmq PkgConfig::ZMQ
                       GTest::gtest_main p2p::warnings)
 gtest_discover_tests(client_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+# transport_test: the client over both transports of the embedded server (direct calls in the
+# process, a ZeroMQ socket on inproc://); transport_trial_test: agent trials over both.
+add_executable(transport_test transport_test.cc)
+target_link_libraries(transport_test PRIVATE pong::client pong::embedded_server GTest::gtest_main
+                      p2p::warnings)
+gtest_discover_tests(transport_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+add_executable(transport_trial_test transport_trial_test.cc)
+target_link_libraries(transport_trial_test PRIVATE bootstrap::runtime pong::embedded_server
+                      GTest::gtest_main p2p::warnings)
+gtest_discover_tests(transport_trial_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
