@@ -38,6 +38,7 @@ struct ExperimentOptions {
   std::string experiment;
   std::vector<std::string> servers;
   CurveKeyFiles key_files;
+  pong::server::EmbeddedTransport embedded_transport = pong::server::EmbeddedTransport::kInProcess;
   int trials = 0;    // 0 = the paper's
   int episodes = 0;  // 0 = the paper's
   uint64_t seed = 1;
@@ -179,7 +180,7 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   if (!kind.ok()) return Fail(kind.status());
   auto shard = experiment::ParseShard(opts.shard);
   if (!shard.ok()) return Fail(shard.status());
-  auto pool = ServerPool::Open(opts.servers, opts.key_files);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport);
   if (!pool.ok()) return Fail(pool.status());
   std::vector<learning::Variable> variables;
   for (const std::string& text : opts.variables) {
@@ -297,6 +298,7 @@ void AddExperimentCommand(CLI::App& app) {
                   "embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
   AddServerWaitFlag(*cmd, opts->server_wait);
+  AddEmbeddedTransportFlag(*cmd, opts->embedded_transport);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
                   "refinement-readings 200, robustness 50)")
