@@ -4,12 +4,14 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 #include <zmq.hpp>
 
 #include "keys/curve_key.h"
@@ -44,6 +46,10 @@ int main(int argc, char** argv) {
   std::string ready_file;
   std::string log_level = "info";
   double idle_seconds = 600;
+  double heartbeat_seconds = 1;
+  double heartbeat_timeout_seconds = 5;
+  double disconnect_grace_seconds = 5;
+  options.threads = std::clamp(std::thread::hardware_concurrency(), 1u, pong::server::kMaxShards);
   std::string curve_secret_key_file;
   std::string authorized_keys_path;
   std::string operator_keys_path;
@@ -83,6 +89,27 @@ int main(int argc, char** argv) {
                "agents never use it");
   app.add_option("--idle-timeout", idle_seconds,
                  "Close worlds no request touched for this many seconds (0 = never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e7));
+  app.add_option("--threads", options.threads,
+                 "Threads serving requests; the worlds are split among them and a world is "
+                 "always stepped by the same one (default: the machine's cores)")
+      ->capture_default_str()
+      ->envname("PONG_SERVER_THREADS")
+      ->check(CLI::Range(1u, pong::server::kMaxShards));
+  app.add_option("--heartbeat-interval", heartbeat_seconds,
+                 "Seconds between ZMTP heartbeat pings to each connection (0 = none); the pings "
+                 "also ask clients to drop a server silent for --heartbeat-timeout")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--heartbeat-timeout", heartbeat_timeout_seconds,
+                 "A connection that answers no ping for this many seconds is closed as dead")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--disconnect-grace", disconnect_grace_seconds,
+                 "Close a client's worlds this many seconds after its last connection closed "
+                 "(process killed, network lost); a client that reconnects first (same routing "
+                 "id or CURVE key) keeps them. 0 = never (only --idle-timeout)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e7));
   app.add_option("--max-worlds", options.service.max_worlds, "Most worlds open at once")
@@ -132,8 +159,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   spdlog::set_level(spdlog::level::from_str(log_level));
-  options.service.idle_timeout =
-      std::chrono::milliseconds(static_cast<int64_t>(idle_seconds * 1000));
+  const auto milliseconds = [](double seconds) {
+    return std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
+  };
+  options.service.idle_timeout = milliseconds(idle_seconds);
+  options.heartbeat_interval = milliseconds(heartbeat_seconds);
+  options.heartbeat_timeout = milliseconds(heartbeat_timeout_seconds);
+  options.disconnect_grace = milliseconds(disconnect_grace_seconds);
 
   if (!curve_secret_key_file.empty()) {
     auto secret = pong::keys::ReadKeyFile(curve_secret_key_file, "--curve-secret-key");

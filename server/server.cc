@@ -5,13 +5,24 @@
 
 #include <google/protobuf/stubs/logging.h>
 
+#include <sys/eventfd.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <condition_variable>
+#include <cstring>
 #include <deque>
+#include <mutex>
 #include <set>
+#include <system_error>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 #include <zmq.hpp>
 
+#include "server/connection_tracker.h"
 #include "server/local_endpoint.h"
 #include "server/zap_handler.h"
 
@@ -49,44 +60,193 @@ void LogProtobuf(google::protobuf::LogLevel level, const char* filename, int lin
   }
 }
 
-// A reply the request socket could not take yet because its client's pipe is full.
+// A request served by the shard threads (threads > 1): its envelope, the parsed request and
+// its response, and how far it got. Its state is read and written by the transport's thread
+// only; `parts` and the response are shared with the shard threads serving it.
+struct Job {
+  enum class State { kWaiting, kRunning, kDone };
+  std::string identity;
+  Caller caller;
+  Clock::time_point now;
+  pong::v1::Request request;
+  pong::v1::Response response;
+  uint64_t mask = 0;          // WorldService::ShardMask of the request
+  std::atomic<int> parts{0};  // shards still serving it
+  State state = State::kWaiting;
+  std::string payload;  // the serialized response, once done
+};
+
+// A reply queued for one client: sent, or to be sent when its pipe takes it, in order. A
+// job's reply is its payload once the job is done; until then nothing behind it leaves.
 struct QueuedReply {
   bool req_style;  // a REQ client: an empty delimiter frame goes before the payload
   bool refusal;    // a RESOURCE_EXHAUSTED answer to a request over the pipelining limit
   std::string payload;
+  std::unique_ptr<Job> job;
+  bool ready() const { return job == nullptr || job->state == Job::State::kDone; }
+  const std::string& bytes() const { return job == nullptr ? payload : job->payload; }
 };
 
 // The replies queued for one client, oldest first. Replies and refusals are bounded apart:
 // replies by max_pipelined_requests and max_queued_bytes (beyond them requests are refused),
 // refusals by max_queued_bytes of their own (beyond it requests are dropped unanswered,
 // counted in ListWorlds' dropped), so a client that sends forever without reading cannot grow
-// the server's memory without bound.
+// the server's memory without bound. Requests still being served count as replies.
 struct Backlog {
   std::deque<QueuedReply> replies;
   size_t answers = 0;  // replies that are not refusals
-  uint64_t bytes = 0;  // of those replies
+  uint64_t bytes = 0;  // of those replies, and of the requests waiting to be served
   uint64_t refusal_bytes = 0;
+  size_t waiting = 0;  // jobs not yet dispatched
+  size_t running = 0;  // jobs on the shard threads
+};
+
+// Jobs finished by the shard threads, for the transport's thread, which an eventfd wakes.
+class Completions {
+ public:
+  Completions() : fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+    if (fd_ < 0) throw std::system_error(errno, std::generic_category(), "eventfd");
+  }
+  ~Completions() { close(fd_); }
+  Completions(const Completions&) = delete;
+  Completions& operator=(const Completions&) = delete;
+
+  void Push(Job* job) {
+    {
+      const std::lock_guard lock(mutex_);
+      jobs_.push_back(job);
+    }
+    const uint64_t one = 1;
+    [[maybe_unused]] const ssize_t n = write(fd_, &one, sizeof(one));
+  }
+  // The finished jobs, oldest first; clears the wake-up.
+  void Take(std::vector<Job*>& out) {
+    uint64_t count;
+    [[maybe_unused]] const ssize_t n = read(fd_, &count, sizeof(count));
+    const std::lock_guard lock(mutex_);
+    out.swap(jobs_);
+    jobs_.clear();
+  }
+  int fd() const { return fd_; }
+
+ private:
+  int fd_;
+  std::mutex mutex_;
+  std::vector<Job*> jobs_;
+};
+
+// Serves its part of a job on `shard`; true when it was the last part, so the job is done (and
+// its response serialized).
+bool RunPart(WorldService& service, Job& job, int shard) {
+  if (job.request.kind_case() == pong::v1::Request::kBatch) {
+    service.RunBatchShard(job.request, shard, job.now, job.caller, job.response);
+  } else {
+    service.Handle(job.request, job.now, job.caller, job.response);
+  }
+  if (job.parts.fetch_sub(1, std::memory_order_acq_rel) != 1) return false;
+  job.response.SerializeToString(&job.payload);
+  return true;
+}
+
+// One shard's thread (shards 1..N-1): serves the parts of jobs on its shard in the order they
+// were posted, ticks the shard's real-time worlds and reaps its idle ones.
+class ShardThread {
+ public:
+  ShardThread(int shard, WorldService& service, Completions& completions)
+      : shard_(shard), service_(service), completions_(completions), thread_([this] { Run(); }) {}
+  ~ShardThread() {
+    {
+      const std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  ShardThread(const ShardThread&) = delete;
+  ShardThread& operator=(const ShardThread&) = delete;
+
+  // Queues `job`'s part on this shard; a null job only wakes the thread (to tick a world that
+  // just became due).
+  void Post(Job* job) {
+    {
+      const std::lock_guard lock(mutex_);
+      queue_.push_back(job);
+    }
+    wake_.notify_one();
+  }
+  uint64_t parts_served() const { return served_.load(std::memory_order_relaxed); }
+
+ private:
+  void Run() {
+    auto next_tick = Clock::time_point::max();
+    auto next_reap = Clock::now() + std::chrono::seconds(1);
+    std::vector<Job*> batch;
+    while (true) {
+      {
+        std::unique_lock lock(mutex_);
+        const auto deadline = std::min({next_tick, next_reap, Clock::now() + kMaxWait});
+        wake_.wait_until(lock, deadline, [&] { return stop_ || !queue_.empty(); });
+        if (stop_) return;
+        batch.swap(queue_);
+      }
+      for (Job* job : batch) {
+        if (job == nullptr) continue;
+        served_.fetch_add(1, std::memory_order_relaxed);
+        if (RunPart(service_, *job, shard_)) completions_.Push(job);
+      }
+      batch.clear();
+      const auto now = Clock::now();
+      next_tick = service_.TickShard(shard_, now);
+      if (now >= next_reap) {
+        service_.ReapIdleShard(shard_, now);
+        next_reap = now + std::chrono::seconds(1);
+      }
+    }
+  }
+
+  const int shard_;
+  WorldService& service_;
+  Completions& completions_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::vector<Job*> queue_;
+  bool stop_ = false;
+  std::atomic<uint64_t> served_{0};
+  std::thread thread_;  // last: starts once the rest is built
 };
 
 // Publishes on an XPUB socket and tracks which topics have subscribers, so frames are only
 // built for worlds someone watches. XPUB passes a topic's first subscribe and last unsubscribe.
+// Shard threads publish too, so the socket and the topics are behind a lock (ZeroMQ allows a
+// socket to move between threads with a full memory barrier, which the lock is).
 class XpubSink final : public StreamSink {
  public:
   explicit XpubSink(zmq::socket_t* socket) : socket_(socket) {}
 
   bool Wants(std::string_view topic) override {
-    if (socket_ == nullptr || topics_.empty()) return false;
+    if (socket_ == nullptr || !any_.load(std::memory_order_relaxed)) return false;
+    const std::lock_guard lock(mutex_);
     return std::any_of(topics_.begin(), topics_.end(),
                        [&](const std::string& t) { return topic.starts_with(t); });
   }
 
   void Publish(std::string_view topic, const pong::v1::StreamFrame& frame) override {
+    const std::lock_guard lock(mutex_);
     frame.SerializeToString(&buffer_);
     // Non-blocking: a slow spectator loses frames (PUB semantics), the server never waits.
     socket_->send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
     socket_->send(zmq::buffer(buffer_), zmq::send_flags::dontwait);
   }
 
+  // Reads the subscription messages waiting on the XPUB socket.
+  void ReadSubscriptions() {
+    const std::lock_guard lock(mutex_);
+    zmq::message_t msg;
+    while (socket_->recv(msg, zmq::recv_flags::dontwait)) OnSubscription(msg);
+    any_.store(!topics_.empty(), std::memory_order_relaxed);
+  }
+
+ private:
   // Handles one subscription message from the XPUB socket.
   void OnSubscription(const zmq::message_t& msg) {
     if (msg.size() == 0) return;
@@ -100,8 +260,9 @@ class XpubSink final : public StreamSink {
     }
   }
 
- private:
   zmq::socket_t* socket_;
+  std::mutex mutex_;
+  std::atomic<bool> any_{false};  // some topic has a subscriber
   std::set<std::string> topics_;
   std::string buffer_;
 };
@@ -127,15 +288,31 @@ void MakeCurveServer(zmq::socket_t& socket, const std::string& secret_key) {
   socket.set(zmq::sockopt::zap_domain, "pong");
 }
 
+// The service's options as the server runs them: its shards and what the handshake tells
+// clients of the transport.
+ServiceOptions EffectiveServiceOptions(const ServerOptions& options) {
+  ServiceOptions service = options.service;
+  service.shards = std::clamp<uint32_t>(options.threads, 1, kMaxShards);
+  service.heartbeat_interval = options.heartbeat_interval;
+  service.disconnect_grace = options.disconnect_grace;
+  return service;
+}
+
 }  // namespace
 
 struct Server::Impl {
-  Impl(zmq::context_t& context, const ServerOptions& opts)
+  Impl(zmq::context_t& ctx, const ServerOptions& opts)
       : options(opts),
-        router(context, zmq::socket_type::router),
-        xpub(context, zmq::socket_type::xpub),
+        context(ctx),
+        router(ctx, zmq::socket_type::router),
+        xpub(ctx, zmq::socket_type::xpub),
         sink(opts.stream.empty() ? nullptr : &xpub),
-        service(opts.service, &sink) {}
+        service(EffectiveServiceOptions(opts), &sink),
+        tracker(opts.disconnect_grace) {}
+  ~Impl() {
+    // The shard threads go first: they may still be serving jobs that backlogs own.
+    shard_threads.clear();
+  }
 
   // Receives and answers one request; `flags` none = wait up to the socket's receive timeout.
   // False when no request came.
@@ -149,22 +326,81 @@ struct Server::Impl {
   SendResult TrySend(const std::string& identity, bool req_style, const std::string& payload);
   // Offers queued replies again, in order; drops (and counts) those of clients that are gone.
   void FlushBacklogs();
+  // Sends what `backlog` of `identity` has ready, in order, up to its first unfinished job.
+  void Flush(const std::string& identity, Backlog& backlog);
+
+  // The shard threads' path (threads > 1): queues the request of `parts` as a job of its
+  // client and serves it, now or once the client's earlier requests allow.
+  void ServeJob(const Caller& caller, Clock::time_point now);
+  // Starts serving `job`: its parts on shard 0 and on no shard here, the others on their
+  // threads. True when it finished here.
+  bool Dispatch(Job& job);
+  // Dispatches the waiting jobs of `backlog` that may run now, in order.
+  void DispatchWaiting(Backlog& backlog);
+  // Takes the jobs the shard threads finished, and sends what they complete.
+  void TakeCompletions();
+  // A job of `backlog` finished.
+  static void Finished(Backlog& backlog, Job& job);
+  std::unique_ptr<Job> NewJob();
+  void Recycle(std::unique_ptr<Job> job);
+
+  // Reads the socket monitor's disconnect events into the tracker.
+  void ReadMonitor(Clock::time_point now);
+  // Notes the connection a request came over; `fd` is its descriptor (< 0: none, inproc).
+  void NoteConnection(const std::string& identity, int fd, const Caller& caller);
+  // Closes the worlds of clients whose connections closed more than the grace period ago.
+  void ReapDisconnected(Clock::time_point now);
+  void LogStats(uint64_t& last_requests);
+
+  // The loops of Run: one thread, or the transport's thread beside the shard threads.
+  void RunSingle(const std::atomic<bool>& stop);
+  void RunSharded(const std::atomic<bool>& stop);
+  // What both loops do between requests: subscriptions, reaping, disconnects, statistics.
+  void Housekeeping(Clock::time_point now, bool reap_all);
 
   ServerOptions options;
+  zmq::context_t& context;
   std::unique_ptr<ZapHandler> zap;  // CURVE only; before the sockets, so it outlives them
   zmq::socket_t router;
   zmq::socket_t xpub;
+  std::unique_ptr<zmq::socket_t> monitor;  // the router's disconnect events; null: not watched
   XpubSink sink;
   WorldService service;
+  ConnectionTracker tracker;
   std::string endpoint;
   std::string stream_endpoint;
   pong::v1::Response response;
   std::string out;
   std::vector<zmq::message_t> parts;
-  // Keyed by the client's routing identity; only clients with replies queued have an entry.
+  // Keyed by the client's routing identity; only clients with replies queued (or requests
+  // being served) have an entry.
   std::unordered_map<std::string, Backlog> backlogs;
   Caller caller;  // reused: the caller of the request being served
+
+  // threads > 1 only.
+  Completions completions;
+  std::vector<std::unique_ptr<ShardThread>> shard_threads;  // shard i + 1
+  std::vector<Job*> finished;
+  std::vector<std::unique_ptr<Job>> spare_jobs;
+  uint64_t served_here = 0;  // jobs and job parts this thread served
+
+  Clock::time_point next_subscriptions;
+  Clock::time_point next_monitor;
+  Clock::time_point next_reap;
+  Clock::time_point next_stats;
+  uint64_t last_requests = 0;
 };
+
+namespace {
+
+// Jobs kept for reuse (with their response buffers), and the largest reply a kept job may
+// have held, so that the spare jobs hold little memory.
+constexpr size_t kSpareJobs = 64;
+constexpr size_t kSpareJobPayloadBytes = 1 << 20;
+// How often the socket monitor is read for closed connections.
+constexpr auto kMonitorEvery = std::chrono::milliseconds(10);
+
+}  // namespace
 
 Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Server::~Server() = default;
@@ -211,6 +447,23 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
     // A client that reconnects with its routing id (the C++ client keeps a random one across
     // its sockets) takes over the id from its previous, dead connection, so it keeps its worlds.
     impl->router.set(zmq::sockopt::router_handover, true);
+    if (options.heartbeat_interval.count() > 0) {
+      impl->router.set(zmq::sockopt::heartbeat_ivl,
+                       static_cast<int>(options.heartbeat_interval.count()));
+      impl->router.set(zmq::sockopt::heartbeat_timeout,
+                       static_cast<int>(options.heartbeat_timeout.count()));
+      impl->router.set(zmq::sockopt::heartbeat_ttl,
+                       static_cast<int>(options.heartbeat_timeout.count()));
+    }
+    if (options.disconnect_grace.count() > 0) {
+      static std::atomic<int> monitors{0};
+      const std::string address = fmt::format("inproc://pong-server-monitor-{}", monitors++);
+      if (zmq_socket_monitor(impl->router.handle(), address.c_str(), ZMQ_EVENT_DISCONNECTED) != 0) {
+        throw zmq::error_t();
+      }
+      impl->monitor = std::make_unique<zmq::socket_t>(context, zmq::socket_type::pair);
+      impl->monitor->connect(address);
+    }
     impl->router.bind(options.bind);
     impl->endpoint = LastEndpoint(impl->router);
   } catch (const zmq::error_t& e) {
@@ -237,6 +490,10 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
                       "another --stream endpoint",
                       options.stream, e.what()));
     }
+  }
+  for (int shard = 1; shard < impl->service.shards(); ++shard) {
+    impl->shard_threads.push_back(
+        std::make_unique<ShardThread>(shard, impl->service, impl->completions));
   }
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
@@ -282,32 +539,33 @@ void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
     ++backlog.answers;
     backlog.bytes += out.size();
   }
-  backlog.replies.push_back(QueuedReply{req_style, refusal, out});
+  backlog.replies.push_back(QueuedReply{req_style, refusal, out, nullptr});
+}
+
+void Server::Impl::Flush(const std::string& identity, Backlog& backlog) {
+  while (!backlog.replies.empty() && backlog.replies.front().ready()) {
+    QueuedReply& front = backlog.replies.front();
+    const SendResult sent = TrySend(identity, front.req_style, front.bytes());
+    if (sent == SendResult::kPipeFull) return;
+    if (sent == SendResult::kClientGone) {
+      spdlog::debug("dropping a reply for a client that is gone");
+      service.CountDropped();
+    }
+    if (front.refusal) {
+      backlog.refusal_bytes -= front.bytes().size();
+    } else {
+      --backlog.answers;
+      backlog.bytes -= front.bytes().size();
+    }
+    if (front.job != nullptr) Recycle(std::move(front.job));
+    backlog.replies.pop_front();
+  }
 }
 
 void Server::Impl::FlushBacklogs() {
   for (auto it = backlogs.begin(); it != backlogs.end();) {
-    Backlog& backlog = it->second;
-    while (!backlog.replies.empty()) {
-      const QueuedReply& front = backlog.replies.front();
-      const SendResult sent = TrySend(it->first, front.req_style, front.payload);
-      if (sent == SendResult::kPipeFull) break;
-      if (sent == SendResult::kClientGone) {
-        spdlog::debug("dropping {} replies queued for a client that is gone",
-                      backlog.replies.size());
-        service.CountDropped(backlog.replies.size());
-        backlog.replies.clear();
-        break;
-      }
-      if (front.refusal) {
-        backlog.refusal_bytes -= front.payload.size();
-      } else {
-        --backlog.answers;
-        backlog.bytes -= front.payload.size();
-      }
-      backlog.replies.pop_front();
-    }
-    it = backlog.replies.empty() ? backlogs.erase(it) : std::next(it);
+    Flush(it->first, it->second);
+    it = it->second.replies.empty() ? backlogs.erase(it) : std::next(it);
   }
 }
 
@@ -327,6 +585,158 @@ const Caller& Server::Impl::CallerOf(const zmq::message_t& identity, zmq::messag
   return caller;
 }
 
+void Server::Impl::ReadMonitor(Clock::time_point now) {
+  if (monitor == nullptr) return;
+  zmq::message_t event;
+  while (monitor->recv(event, zmq::recv_flags::dontwait)) {
+    // An event is two frames: 16-bit event id and 32-bit value (here the descriptor), then
+    // the endpoint.
+    const bool more = event.more();
+    if (event.size() >= 6) {
+      uint16_t id;
+      int32_t fd;
+      std::memcpy(&id, event.data(), sizeof(id));
+      std::memcpy(&fd, static_cast<const char*>(event.data()) + sizeof(id), sizeof(fd));
+      if (id == ZMQ_EVENT_DISCONNECTED) tracker.OnDisconnected(fd, now);
+    }
+    zmq::message_t address;
+    if (more) (void)monitor->recv(address);
+  }
+}
+
+void Server::Impl::NoteConnection(const std::string& identity, int fd, const Caller& from) {
+  if (monitor == nullptr || fd < 0) return;
+  // A new descriptor for this routing id may be one the kernel reused after another
+  // connection closed: that close's event is already queued, and is read first.
+  if (tracker.Rebinds(identity, fd)) ReadMonitor(Clock::now());
+  tracker.OnMessage(identity, fd, from.client);
+}
+
+void Server::Impl::ReapDisconnected(Clock::time_point now) {
+  if (monitor == nullptr) return;
+  ReadMonitor(now);
+  for (const std::string& client : tracker.TakeExpired(now)) {
+    const size_t closed = service.CloseWorldsOf(client);
+    if (closed > 0) {
+      spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed, client,
+                   std::chrono::duration<double>(options.disconnect_grace).count());
+    }
+  }
+}
+
+std::unique_ptr<Job> Server::Impl::NewJob() {
+  if (spare_jobs.empty()) return std::make_unique<Job>();
+  std::unique_ptr<Job> job = std::move(spare_jobs.back());
+  spare_jobs.pop_back();
+  return job;
+}
+
+void Server::Impl::Recycle(std::unique_ptr<Job> job) {
+  if (spare_jobs.size() >= kSpareJobs || job->payload.size() > kSpareJobPayloadBytes) return;
+  spare_jobs.push_back(std::move(job));
+}
+
+bool Server::Impl::Dispatch(Job& job) {
+  job.state = Job::State::kRunning;
+  const bool batch = job.request.kind_case() == pong::v1::Request::kBatch;
+  // A batch refused whole, or an empty one, is answered now.
+  if (batch && (!service.BeginBatch(job.request, job.caller, job.response) || job.mask == 0)) {
+    job.response.SerializeToString(&job.payload);
+    return true;
+  }
+  if (!batch && job.mask <= 1) {
+    // On shard 0 or on no shard: served here, now.
+    ++served_here;
+    service.Handle(job.request, job.now, job.caller, job.response);
+    job.response.SerializeToString(&job.payload);
+    if (job.request.kind_case() == pong::v1::Request::kCreateWorld &&
+        job.request.create_world().tick_rate_hz() > 0 && job.response.has_create_world()) {
+      // A real-time world's shard thread ticks it from now on: wake it to schedule the ticks.
+      const int shard = service.ShardOf(job.response.create_world().spec().world_id());
+      if (shard > 0) shard_threads[static_cast<size_t>(shard - 1)]->Post(nullptr);
+    }
+    return true;
+  }
+  job.parts.store(std::popcount(job.mask), std::memory_order_relaxed);
+  for (uint64_t rest = job.mask & ~uint64_t{1}; rest != 0; rest &= rest - 1) {
+    shard_threads[static_cast<size_t>(std::countr_zero(rest) - 1)]->Post(&job);
+  }
+  if ((job.mask & 1) != 0) {
+    ++served_here;
+    return RunPart(service, job, 0);
+  }
+  return false;
+}
+
+void Server::Impl::Finished(Backlog& backlog, Job& job) {
+  if (job.state == Job::State::kRunning) --backlog.running;
+  job.state = Job::State::kDone;
+  backlog.bytes += job.payload.size();
+}
+
+void Server::Impl::DispatchWaiting(Backlog& backlog) {
+  for (QueuedReply& slot : backlog.replies) {
+    if (backlog.waiting == 0) return;
+    if (slot.job == nullptr || slot.job->state != Job::State::kWaiting) continue;
+    Job& job = *slot.job;
+    // A request on no world waits for the earlier requests to be done.
+    if (job.mask == 0 && backlog.running > 0) return;
+    --backlog.waiting;
+    backlog.bytes -= job.request.ByteSizeLong();
+    if (Dispatch(job)) {
+      job.state = Job::State::kDone;
+      backlog.bytes += job.payload.size();
+    } else {
+      ++backlog.running;
+    }
+  }
+}
+
+void Server::Impl::ServeJob(const Caller& from, Clock::time_point now) {
+  std::string identity = parts[0].to_string();
+  const bool req_style = parts.size() == 3;
+  std::unique_ptr<Job> job = NewJob();
+  job->identity = identity;
+  job->caller = from;
+  job->now = now;
+  job->state = Job::State::kWaiting;
+  const zmq::message_t& payload = parts.back();
+  const bool parsed =
+      service.ParseRequest(payload.data(), payload.size(), job->request, job->response);
+  job->mask = parsed ? service.ShardMask(job->request) : 0;
+  Backlog& backlog = backlogs[identity];
+  ++backlog.answers;
+  if (!parsed) {
+    job->response.SerializeToString(&job->payload);
+    job->state = Job::State::kDone;
+    backlog.bytes += job->payload.size();
+  } else if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
+    ++backlog.waiting;
+    backlog.bytes += job->request.ByteSizeLong();
+  } else if (Dispatch(*job)) {
+    job->state = Job::State::kDone;
+    backlog.bytes += job->payload.size();
+  } else {
+    ++backlog.running;
+  }
+  backlog.replies.push_back(QueuedReply{req_style, false, {}, std::move(job)});
+  Flush(identity, backlog);
+  if (backlog.replies.empty()) backlogs.erase(identity);
+}
+
+void Server::Impl::TakeCompletions() {
+  completions.Take(finished);
+  for (Job* job : finished) {
+    auto it = backlogs.find(job->identity);
+    Backlog& backlog = it->second;
+    Finished(backlog, *job);
+    DispatchWaiting(backlog);
+    Flush(it->first, backlog);
+    if (backlog.replies.empty()) backlogs.erase(it);
+  }
+  finished.clear();
+}
+
 bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   parts.clear();
   // One whole multipart message: [identity, (empty delimiter)?, payload].
@@ -343,7 +753,7 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
     service.CountDropped();
     return true;
   }
-  const zmq::message_t& payload = parts.back();
+  zmq::message_t& payload = parts.back();
   // Envelope = everything before the payload (identity, and a REQ client's empty delimiter).
   const bool req_style = parts.size() == 3 && parts[1].size() == 0;
   if (parts.size() > 2 && !req_style) {
@@ -358,6 +768,8 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
     Reply(envelope);
     return true;
   }
+  const Caller& from = CallerOf(parts[0], payload);
+  NoteConnection(parts[0].to_string(), zmq_msg_get(payload.handle(), ZMQ_SRCFD), from);
   if (auto queued = backlogs.empty() ? backlogs.end() : backlogs.find(parts[0].to_string());
       queued != backlogs.end()) {
     const Backlog& backlog = queued->second;
@@ -375,61 +787,81 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
       return true;
     }
   }
-  service.HandleBytes(payload.data(), payload.size(), now, CallerOf(parts[0], parts.back()),
-                      response);
+  if (!shard_threads.empty()) {
+    ServeJob(from, now);
+    return true;
+  }
+  service.HandleBytes(payload.data(), payload.size(), now, from, response);
   parts.pop_back();
   Reply(parts);
   return true;
 }
 
-void Server::Run(const std::atomic<bool>& stop) {
-  Impl& s = *impl_;
+void Server::Impl::LogStats(uint64_t& last) {
+  const ServiceStats st = service.stats();
+  if (st.requests == last) return;
+  last = st.requests;
+  std::string per_thread;
+  if (service.shards() > 1) {
+    for (int shard = 0; shard < service.shards(); ++shard) {
+      const uint64_t served =
+          shard == 0 ? served_here : shard_threads[static_cast<size_t>(shard - 1)]->parts_served();
+      per_thread += fmt::format("{}thread {}: {} served, {} steps", shard == 0 ? "; " : ", ", shard,
+                                served, service.shard_stats(shard).steps);
+    }
+  }
   spdlog::info(
-      "{} serving requests on {}{}", s.options.service.server_name, s.endpoint,
-      s.stream_endpoint.empty() ? "" : fmt::format(", streaming frames on {}", s.stream_endpoint));
-  auto next_subscriptions = Clock::now();
-  auto next_reap = Clock::now() + std::chrono::seconds(1);
-  auto next_stats = Clock::now() + kStatsEvery;
-  uint64_t last_requests = 0;
+      "{} worlds open; {} requests, {} steps, {} errors, {} dropped, {} worlds closed after a "
+      "disconnect so far{}",
+      service.open_worlds(), st.requests, st.steps, st.errors, st.dropped, st.worlds_disconnected,
+      per_thread);
+}
+
+void Server::Impl::Housekeeping(Clock::time_point now, bool reap_all) {
+  if (!stream_endpoint.empty() && now >= next_subscriptions) {
+    sink.ReadSubscriptions();
+    next_subscriptions = now + kSubscriptionsEvery;
+  }
+  if (now >= next_monitor) {
+    ReapDisconnected(now);
+    next_monitor = now + kMonitorEvery;
+  }
+  if (now >= next_reap) {
+    if (reap_all) {
+      service.ReapIdle(now);
+    } else {
+      service.ReapIdleShard(0, now);
+    }
+    next_reap = now + std::chrono::seconds(1);
+  }
+  if (now >= next_stats) {
+    LogStats(last_requests);
+    next_stats = now + kStatsEvery;
+  }
+}
+
+void Server::Impl::RunSingle(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     try {
       auto now = Clock::now();
-      s.FlushBacklogs();
-      const auto next_tick = s.service.Tick(now);
+      FlushBacklogs();
+      const auto next_tick = service.Tick(now);
       auto wait = kMaxWait;
       if (next_tick != Clock::time_point::max()) {
         wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
                           std::chrono::milliseconds(0), kMaxWait);
       }
-      if (!s.backlogs.empty()) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
+      if (!backlogs.empty()) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
       // Wait in a blocking receive on the request socket, with the time to the next tick as
       // its timeout: one system call per request, which matters because a lock-step step is
       // one round trip.
-      s.router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
-      if (s.ServeRequest(zmq::recv_flags::none)) {
+      router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
+      if (ServeRequest(zmq::recv_flags::none)) {
         // Then what else is queued, a bounded batch so real-time ticks are never starved.
-        for (int i = 1; i < 256 && s.ServeRequest(zmq::recv_flags::dontwait); ++i) {
+        for (int i = 1; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
         }
       }
-      now = Clock::now();
-      if (!s.stream_endpoint.empty() && now >= next_subscriptions) {
-        zmq::message_t msg;
-        while (s.xpub.recv(msg, zmq::recv_flags::dontwait)) s.sink.OnSubscription(msg);
-        next_subscriptions = now + kSubscriptionsEvery;
-      }
-      if (now >= next_reap) {
-        s.service.ReapIdle(now);
-        next_reap = now + std::chrono::seconds(1);
-      }
-      if (now >= next_stats) {
-        const auto& st = s.service.stats();
-        if (st.requests != last_requests) {
-          spdlog::info("{} worlds open; {} requests, {} steps, {} errors, {} dropped so far",
-                       s.service.open_worlds(), st.requests, st.steps, st.errors, st.dropped);
-          last_requests = st.requests;
-        }
-        next_stats = now + kStatsEvery;
-      }
+      Housekeeping(Clock::now(), /*reap_all=*/true);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;  // a signal: the stop flag decides
       spdlog::error("transport error, continuing: {}", e.what());
@@ -437,8 +869,62 @@ void Server::Run(const std::atomic<bool>& stop) {
       spdlog::error("unexpected error, continuing: {}", e.what());
     }
   }
+}
+
+void Server::Impl::RunSharded(const std::atomic<bool>& stop) {
+  while (!stop.load(std::memory_order_relaxed)) {
+    try {
+      auto now = Clock::now();
+      FlushBacklogs();
+      const auto next_tick = service.TickShard(0, now);
+      auto wait = kMaxWait;
+      if (next_tick != Clock::time_point::max()) {
+        wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
+                          std::chrono::milliseconds(0), kMaxWait);
+      }
+      // Replies waiting for a full pipe are retried soon; replies waiting for a shard thread
+      // are sent when it wakes this thread.
+      const bool pipe_full = std::any_of(backlogs.begin(), backlogs.end(), [](const auto& b) {
+        return !b.second.replies.empty() && b.second.replies.front().ready();
+      });
+      if (pipe_full) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
+      zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
+                                 {nullptr, completions.fd(), ZMQ_POLLIN, 0}};
+      zmq::poll(items, 2, wait);
+      if ((items[1].revents & ZMQ_POLLIN) != 0) TakeCompletions();
+      if ((items[0].revents & ZMQ_POLLIN) != 0) {
+        for (int i = 0; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
+        }
+      }
+      Housekeeping(Clock::now(), /*reap_all=*/false);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // a signal: the stop flag decides
+      spdlog::error("transport error, continuing: {}", e.what());
+    } catch (const std::exception& e) {
+      spdlog::error("unexpected error, continuing: {}", e.what());
+    }
+  }
+}
+
+void Server::Run(const std::atomic<bool>& stop) {
+  Impl& s = *impl_;
+  spdlog::info(
+      "{} serving requests on {}{} with {} thread{}", s.options.service.server_name, s.endpoint,
+      s.stream_endpoint.empty() ? "" : fmt::format(", streaming frames on {}", s.stream_endpoint),
+      s.service.shards(), s.service.shards() == 1 ? "" : "s");
+  const auto now = Clock::now();
+  s.next_subscriptions = now;
+  s.next_monitor = now;
+  s.next_reap = now + std::chrono::seconds(1);
+  s.next_stats = now + kStatsEvery;
+  if (s.shard_threads.empty()) {
+    s.RunSingle(stop);
+  } else {
+    s.RunSharded(stop);
+  }
+  const ServiceStats st = s.service.stats();
   spdlog::info("shutting down: {} worlds open, {} requests served, {} steps",
-               s.service.open_worlds(), s.service.stats().requests, s.service.stats().steps);
+               s.service.open_worlds(), st.requests, st.steps);
 }
 
 }  // namespace pong::server

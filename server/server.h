@@ -3,8 +3,23 @@
 // Server: the ZeroMQ transport around a WorldService. A ROUTER socket takes requests from
 // DEALER or REQ clients (one frame per request; a REQ delimiter is echoed back), an XPUB
 // socket streams frames to subscribers (one topic per world, "world/<id>/"; frames are built
-// only for worlds someone subscribed to). One thread runs the loop; the embedded server of
-// bootstrap-agent runs it on a background thread over inproc:// endpoints.
+// only for worlds someone subscribed to). The thread that calls Run owns both sockets; the
+// embedded server of bootstrap-agent runs it on a background thread over inproc:// endpoints.
+//
+// With `threads` N > 1 the worlds are split into N shards (ServiceOptions::shards): Run's
+// thread serves shard 0 and every request on no world, and N - 1 shard threads serve one
+// shard each, so a world is always stepped by the same thread. A request on one shard runs on
+// that shard's thread; a Batch over several runs on each of their threads at once and is
+// answered whole. Each connection's replies leave in request order: a request on no world
+// (Handshake, CreateWorld, ListWorlds) waits until the connection's earlier requests are
+// done, so it sees their effects, and the requests after it wait for it. A world's replies
+// are the same byte for byte whatever N. Real-time worlds tick on their shard's thread;
+// frames are published from there (the XPUB socket is shared behind a lock).
+//
+// ZMTP heartbeats ping every connection; a connection that dies (its process killed, its
+// network lost) is closed by ZeroMQ, and the worlds of a client whose connections are all
+// closed are closed `disconnect_grace` later (server/connection_tracker.h), unless it
+// reconnects first with the same routing id (router_handover) or CURVE key.
 //
 // With a CURVE secret key both sockets are CURVE servers (RFC 26): connections are encrypted
 // and a ZAP handler (server/zap_handler.h) admits only the authorized client keys; each
@@ -13,6 +28,7 @@
 // be bound unless `insecure` is set.
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <set>
 #include <string>
@@ -41,6 +57,16 @@ struct ServerOptions {
   std::set<std::string> operator_keys;
   // Serve plain connections on endpoints reachable from the network. Off: such a bind fails.
   bool insecure = false;
+  // Threads serving requests, 1..kMaxShards (see above); also ServiceOptions::shards.
+  uint32_t threads = 1;
+  // ZMTP heartbeats on the request socket: a ping to every connection this often, and a
+  // connection silent for heartbeat_timeout is closed (0 = no heartbeats). The pings ask
+  // clients to drop a connection that stays silent as long (ZMQ_HEARTBEAT_TTL).
+  std::chrono::milliseconds heartbeat_interval{1000};
+  std::chrono::milliseconds heartbeat_timeout{5000};
+  // The worlds of a client whose connections are all closed are closed this long after the
+  // last one closed (0 = never; only the idle timeout closes them).
+  std::chrono::milliseconds disconnect_grace{5000};
   ServiceOptions service;
 };
 

@@ -4,8 +4,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <exception>
+#include <vector>
 
 #include "common/bit_frame.h"
 #include "pong/v1/error_codes.h"
@@ -34,7 +36,74 @@ struct WorldService::Hosted {
   pong::v1::Observation observation;
 };
 
+// One shard's or the requests-on-no-shard share of ServiceStats. Each counter is written by
+// whichever thread holds the lock of what it counts and read by any (ListWorlds, the log).
+struct WorldService::Counters {
+  std::atomic<uint64_t> requests{0};
+  std::atomic<uint64_t> errors{0};
+  std::atomic<uint64_t> dropped{0};
+  std::atomic<uint64_t> steps{0};
+  std::atomic<uint64_t> worlds_created{0};
+  std::atomic<uint64_t> worlds_reaped{0};
+  std::atomic<uint64_t> pipelining_rejected{0};
+  std::atomic<uint64_t> permission_denied{0};
+  std::atomic<uint64_t> worlds_disconnected{0};
+
+  void AddTo(ServiceStats& s) const {
+    s.requests += requests.load(std::memory_order_relaxed);
+    s.errors += errors.load(std::memory_order_relaxed);
+    s.dropped += dropped.load(std::memory_order_relaxed);
+    s.steps += steps.load(std::memory_order_relaxed);
+    s.worlds_created += worlds_created.load(std::memory_order_relaxed);
+    s.worlds_reaped += worlds_reaped.load(std::memory_order_relaxed);
+    s.pipelining_rejected += pipelining_rejected.load(std::memory_order_relaxed);
+    s.permission_denied += permission_denied.load(std::memory_order_relaxed);
+    s.worlds_disconnected += worlds_disconnected.load(std::memory_order_relaxed);
+  }
+};
+
+// A shard's worlds, behind its lock; aligned so that two shards' counters never share a cache
+// line.
+struct alignas(64) WorldService::Shard {
+  std::mutex mutex;
+  // Ordered by id so listings and ticks are deterministic.
+  WorldMap worlds;
+  Counters counters;
+};
+
 namespace {
+
+// Adds `n` to a counter (relaxed: counters order nothing).
+void Bump(std::atomic<uint64_t>& counter, uint64_t n = 1) {
+  counter.fetch_add(n, std::memory_order_relaxed);
+}
+
+// The request parse buffer of this thread, reused so that a request costs no allocation.
+pong::v1::Request& ParseBuffer() {
+  thread_local pong::v1::Request request;
+  return request;
+}
+
+// The world a Reset, Step, CloseWorld or GetGroundTruth names; 0 for any other request.
+uint64_t WorldOf(const pong::v1::Request& request) {
+  switch (request.kind_case()) {
+    case pong::v1::Request::kReset:
+      return request.reset().world_id();
+    case pong::v1::Request::kStep:
+      return request.step().world_id();
+    case pong::v1::Request::kCloseWorld:
+      return request.close_world().world_id();
+    case pong::v1::Request::kGetGroundTruth:
+      return request.get_ground_truth().world_id();
+    default:
+      return 0;
+  }
+}
+
+// The world a batch item names.
+uint64_t WorldOf(const pong::v1::BatchItem& item) {
+  return item.has_reset() ? item.reset().world_id() : item.step().world_id();
+}
 
 // The most ticks one world takes in one Tick() call, however far behind its schedule it is.
 constexpr int kMaxCatchUpTicks = 4;
@@ -64,15 +133,40 @@ uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncodi
 }
 
 WorldService::WorldService(ServiceOptions options, StreamSink* sink)
-    : options_(std::move(options)), sink_(sink), started_(Clock::now()) {}
+    : options_(std::move(options)),
+      sink_(sink),
+      started_(Clock::now()),
+      global_counters_(std::make_unique<Counters>()) {
+  const uint32_t shards = std::clamp<uint32_t>(options_.shards, 1, kMaxShards);
+  for (uint32_t i = 0; i < shards; ++i) shards_.push_back(std::make_unique<Shard>());
+  shard_worlds_.assign(shards, 0);
+}
 
 WorldService::~WorldService() = default;
 
-size_t WorldService::open_worlds() const { return worlds_.size(); }
+size_t WorldService::open_worlds() const {
+  const std::lock_guard lock(registry_mutex_);
+  return open_worlds_;
+}
+
+ServiceStats WorldService::stats() const {
+  ServiceStats total;
+  global_counters_->AddTo(total);
+  for (const auto& shard : shards_) shard->counters.AddTo(total);
+  return total;
+}
+
+ServiceStats WorldService::shard_stats(int shard) const {
+  ServiceStats stats;
+  shards_.at(static_cast<size_t>(shard))->counters.AddTo(stats);
+  return stats;
+}
+
+void WorldService::CountDropped(uint64_t n) { Bump(global_counters_->dropped, n); }
 
 template <typename Reply>
-void WorldService::SetError(ErrorCode code, const std::string& message, Reply& reply) {
-  ++stats_.errors;
+void WorldService::SetError(Call& call, ErrorCode code, const std::string& message, Reply& reply) {
+  Bump(call.counters.errors);
   auto* error = reply.mutable_error();
   error->set_code(code);
   error->set_message(message);
@@ -81,19 +175,24 @@ void WorldService::SetError(ErrorCode code, const std::string& message, Reply& r
 void WorldService::Reject(ErrorCode code, const std::string& message,
                           pong::v1::Response& response) {
   response.Clear();
-  ++stats_.requests;
-  SetError(code, message, response);
+  Bump(global_counters_->requests);
+  const Caller nobody;
+  Call call{nobody, *global_counters_};
+  SetError(call, code, message, response);
 }
 
 void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_replies,
                                    uint64_t queued_bytes, pong::v1::Response& response) {
   response.Clear();
-  ++stats_.requests;
-  ++stats_.pipelining_rejected;
-  if (size <= options_.max_message_bytes && request_.ParseFromArray(data, static_cast<int>(size))) {
-    response.set_request_id(request_.request_id());
+  Bump(global_counters_->requests);
+  Bump(global_counters_->pipelining_rejected);
+  pong::v1::Request& request = ParseBuffer();
+  if (size <= options_.max_message_bytes && request.ParseFromArray(data, static_cast<int>(size))) {
+    response.set_request_id(request.request_id());
   }
-  SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+  const Caller nobody;
+  Call call{nobody, *global_counters_};
+  SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
            fmt::format("request not executed: this client already has {} replies ({} bytes) "
                        "queued unread, the server's limit is {} replies or {} bytes "
                        "(HandshakeReply.max_pipelined_requests, max_queued_bytes); read replies "
@@ -103,8 +202,7 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
            response);
 }
 
-void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
-                               const Caller& caller, pong::v1::Response& response) {
+void WorldService::Prepare(pong::v1::Response& response) {
   if (response.has_batch()) {
     // Keep the previous batch reply's results for OnBatch to overwrite, so that a client
     // sending batches costs no allocation per item; any other reply replaces the batch.
@@ -112,68 +210,120 @@ void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point 
   } else {
     response.Clear();
   }
-  ++stats_.requests;
+}
+
+bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request& request,
+                                pong::v1::Response& response) {
+  Prepare(response);
+  Bump(global_counters_->requests);
+  const Caller nobody;
+  Call call{nobody, *global_counters_};
   if (size > options_.max_message_bytes) {
-    SetError(pong::v1::ERROR_CODE_TOO_LARGE,
+    SetError(call, pong::v1::ERROR_CODE_TOO_LARGE,
              fmt::format("request of {} bytes is over this server's limit of {} bytes "
                          "(HandshakeReply.max_message_bytes); send smaller requests",
                          size, options_.max_message_bytes),
              response);
-    return;
+    return false;
   }
-  if (!request_.ParseFromArray(data, static_cast<int>(size))) {
-    SetError(pong::v1::ERROR_CODE_MALFORMED,
+  if (!request.ParseFromArray(data, static_cast<int>(size))) {
+    SetError(call, pong::v1::ERROR_CODE_MALFORMED,
              fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
                          "message); send a serialized pong.v1.Request as a single frame",
                          size),
              response);
-    return;
+    return false;
   }
-  try {
-    Handle(request_, now, caller, response);
-  } catch (const std::exception& e) {
-    // Nothing in Handle is expected to throw (allocation failure aside); never let it out.
-    response.Clear();
-    response.set_request_id(request_.request_id());
-    SetError(pong::v1::ERROR_CODE_INTERNAL, fmt::format("internal server error: {}", e.what()),
-             response);
+  return true;
+}
+
+void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
+                               const Caller& caller, pong::v1::Response& response) {
+  pong::v1::Request& request = ParseBuffer();
+  if (ParseRequest(data, size, request, response)) Handle(request, now, caller, response);
+}
+
+uint64_t WorldService::ShardMask(const pong::v1::Request& request) const {
+  const auto bit = [this](uint64_t world_id) { return uint64_t{1} << ShardOf(world_id); };
+  switch (request.kind_case()) {
+    case pong::v1::Request::kReset:
+    case pong::v1::Request::kStep:
+    case pong::v1::Request::kCloseWorld:
+    case pong::v1::Request::kGetGroundTruth:
+      return bit(WorldOf(request));
+    case pong::v1::Request::kBatch: {
+      uint64_t mask = 0;
+      for (const auto& item : request.batch().items()) mask |= bit(WorldOf(item));
+      return mask;
+    }
+    default:
+      return 0;
   }
 }
 
 void WorldService::Handle(const pong::v1::Request& request, Clock::time_point now,
                           const Caller& caller, pong::v1::Response& response) {
-  caller_ = &caller;
-  response.set_request_id(request.request_id());
-  switch (request.kind_case()) {
-    case pong::v1::Request::kHandshake:
-      return OnHandshake(request.handshake(), response);
-    case pong::v1::Request::kCreateWorld:
-      return OnCreate(request.create_world(), now, response);
-    case pong::v1::Request::kReset:
-      return OnReset(request.reset(), now, response);
-    case pong::v1::Request::kStep:
-      return OnStep(request.step(), now, response);
-    case pong::v1::Request::kCloseWorld:
-      return OnClose(request.close_world(), response);
-    case pong::v1::Request::kListWorlds:
-      return OnList(request.list_worlds(), now, response);
-    case pong::v1::Request::kGetGroundTruth:
-      return OnGroundTruth(request.get_ground_truth(), response);
-    case pong::v1::Request::kBatch:
-      return OnBatch(request.batch(), now, response);
-    case pong::v1::Request::KIND_NOT_SET:
-      break;
+  Call call{caller, *global_counters_};
+  try {
+    response.set_request_id(request.request_id());
+    switch (request.kind_case()) {
+      case pong::v1::Request::kHandshake:
+        return OnHandshake(call, request.handshake(), response);
+      case pong::v1::Request::kCreateWorld:
+        return OnCreate(call, request.create_world(), now, response);
+      case pong::v1::Request::kListWorlds:
+        return OnList(call, request.list_worlds(), now, response);
+      case pong::v1::Request::kReset:
+      case pong::v1::Request::kStep:
+      case pong::v1::Request::kCloseWorld:
+      case pong::v1::Request::kGetGroundTruth:
+        return HandleOnShard(request, now, caller, response);
+      case pong::v1::Request::kBatch:
+        if (!BeginBatch(request, caller, response)) return;
+        for (uint64_t mask = ShardMask(request); mask != 0; mask &= mask - 1) {
+          RunBatchShard(request, std::countr_zero(mask), now, caller, response);
+        }
+        return;
+      case pong::v1::Request::KIND_NOT_SET:
+        break;
+    }
+    SetError(call, pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
+             "request has no kind this server knows (Request.kind unset or a newer field "
+             "number); this server speaks pong.v1: handshake, create_world, reset, step, "
+             "close_world, list_worlds, get_ground_truth, batch",
+             response);
+  } catch (const std::exception& e) {
+    // Nothing here is expected to throw (allocation failure aside); never let it out.
+    response.Clear();
+    response.set_request_id(request.request_id());
+    SetError(call, pong::v1::ERROR_CODE_INTERNAL,
+             fmt::format("internal server error: {}", e.what()), response);
   }
-  SetError(pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
-           "request has no kind this server knows (Request.kind unset or a newer field "
-           "number); this server speaks pong.v1: handshake, create_world, reset, step, "
-           "close_world, list_worlds, get_ground_truth, batch",
-           response);
 }
 
-void WorldService::OnHandshake(const pong::v1::Handshake& req, pong::v1::Response& response) {
+void WorldService::HandleOnShard(const pong::v1::Request& request, Clock::time_point now,
+                                 const Caller& caller, pong::v1::Response& response) {
+  Shard& shard = *shards_[static_cast<size_t>(ShardOf(WorldOf(request)))];
+  const std::lock_guard lock(shard.mutex);
+  Call call{caller, shard.counters};
+  switch (request.kind_case()) {
+    case pong::v1::Request::kReset:
+      return OnReset(shard, call, request.reset(), now, response);
+    case pong::v1::Request::kStep:
+      return OnStep(shard, call, request.step(), now, response);
+    case pong::v1::Request::kCloseWorld:
+      return OnClose(shard, call, request.close_world(), response);
+    case pong::v1::Request::kGetGroundTruth:
+      return OnGroundTruth(shard, call, request.get_ground_truth(), response);
+    default:
+      return;
+  }
+}
+
+void WorldService::OnHandshake(Call& call, const pong::v1::Handshake& req,
+                               pong::v1::Response& response) {
   if (req.protocol_version() != pong::v1::PROTOCOL_VERSION_1) {
-    SetError(pong::v1::ERROR_CODE_VERSION_MISMATCH,
+    SetError(call, pong::v1::ERROR_CODE_VERSION_MISMATCH,
              fmt::format("client protocol version {} is not supported: this server speaks "
                          "version 1 (package pong.v1); use a pong.v1 client",
                          static_cast<int>(req.protocol_version())),
@@ -197,16 +347,39 @@ void WorldService::OnHandshake(const pong::v1::Handshake& req, pong::v1::Respons
   reply->set_max_batch_items(options_.max_batch_items);
   reply->set_max_client_worlds(options_.max_client_worlds);
   reply->set_max_client_world_memory_bytes(options_.max_client_world_memory_bytes);
-  reply->set_authenticated(caller_->authenticated);
+  reply->set_authenticated(call.caller.authenticated);
+  reply->set_threads(static_cast<uint32_t>(shards_.size()));
+  reply->set_heartbeat_interval_ms(static_cast<uint32_t>(options_.heartbeat_interval.count()));
+  reply->set_disconnect_grace_ms(static_cast<uint32_t>(options_.disconnect_grace.count()));
 }
 
-void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
+int WorldService::PlaceWorld(const std::string& client) const {
+  const auto usage = usage_.find(client);
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(shards_.size()); ++i) {
+    const auto mine = [&](int shard) {
+      return usage == usage_.end() ? 0u : usage->second.shard_worlds[static_cast<size_t>(shard)];
+    };
+    if (mine(i) < mine(best) ||
+        (mine(i) == mine(best) &&
+         shard_worlds_[static_cast<size_t>(i)] < shard_worlds_[static_cast<size_t>(best)])) {
+      best = i;
+    }
+  }
+  return best;
+}
+
+void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock::time_point now,
                             pong::v1::Response& response) {
-  if (worlds_.size() >= options_.max_worlds) {
-    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+  // The checks, the world's id and its share of the totals are decided under the registry
+  // lock, so the limits and quotas hold exactly whatever the threads; the world then joins its
+  // shard.
+  std::unique_lock registry(registry_mutex_);
+  if (open_worlds_ >= options_.max_worlds) {
+    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
              fmt::format("this server already hosts {} worlds (its --max-worlds); close some "
                          "with CloseWorld",
-                         worlds_.size()),
+                         open_worlds_),
              response);
     return;
   }
@@ -216,7 +389,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   if (encoding != pong::v1::FRAME_ENCODING_PACKED_BITS &&
       encoding != pong::v1::FRAME_ENCODING_BYTES && encoding != pong::v1::FRAME_ENCODING_ROW_RUNS) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
              fmt::format("frame encoding {} is not supported; use FRAME_ENCODING_PACKED_BITS "
                          "(1), FRAME_ENCODING_BYTES (2) or FRAME_ENCODING_ROW_RUNS (3)",
                          static_cast<int>(encoding)),
@@ -225,7 +398,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   const double rate = req.tick_rate_hz();
   if (!(rate == 0 || (rate >= options_.min_tick_rate_hz && rate <= options_.max_tick_rate_hz))) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
              fmt::format("tick_rate_hz {} is out of range; use 0 (lock-step) or a real-time rate "
                          "in [{}, {}] steps per second (a tick period of {} s to {} s)",
                          rate, options_.min_tick_rate_hz, options_.max_tick_rate_hz,
@@ -241,13 +414,13 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
                : Clock::duration::zero();
   auto config = ConfigFromProto(req.config());
   if (!config.ok()) {
-    SetError(pong::v1::ErrorCodeFromStatusCode(config.status().code()), config.status().message(),
-             response);
+    SetError(call, pong::v1::ErrorCodeFromStatusCode(config.status().code()),
+             config.status().message(), response);
     return;
   }
   const uint64_t pixels = static_cast<uint64_t>(config->width) * config->height;
   if (pixels > options_.max_frame_pixels) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
              fmt::format("a {} x {} frame has {} pixels, over this server's max_frame_pixels of "
                          "{} (HandshakeReply.max_frame_pixels, pong-server --max-frame-pixels); "
                          "ask for a smaller width or height",
@@ -257,21 +430,21 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   const uint64_t memory = WorldMemoryBytes(config->width, config->height, encoding);
   if (world_memory_bytes_ + memory > options_.max_world_memory_bytes) {
-    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
              fmt::format("a {} x {} world in this encoding needs about {} bytes, but the {} open "
                          "worlds already hold {} of this server's {} bytes "
                          "(HandshakeReply.max_world_memory_bytes, pong-server "
                          "--max-world-memory); close worlds with CloseWorld, or use a smaller "
                          "frame or FRAME_ENCODING_PACKED_BITS",
-                         config->width, config->height, memory, worlds_.size(), world_memory_bytes_,
+                         config->width, config->height, memory, open_worlds_, world_memory_bytes_,
                          options_.max_world_memory_bytes),
              response);
     return;
   }
-  const auto usage = usage_.find(caller_->client);
+  const auto usage = usage_.find(call.caller.client);
   const ClientUsage used = usage == usage_.end() ? ClientUsage{} : usage->second;
   if (used.worlds >= options_.max_client_worlds) {
-    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
              fmt::format("this client already has {} worlds open, its quota "
                          "(HandshakeReply.max_client_worlds, pong-server --max-client-worlds); "
                          "close some with CloseWorld",
@@ -280,7 +453,7 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
     return;
   }
   if (used.memory_bytes + memory > options_.max_client_world_memory_bytes) {
-    SetError(pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
              fmt::format("a {} x {} world in this encoding needs about {} bytes, but this "
                          "client's {} worlds already hold {} of its quota of {} bytes "
                          "(HandshakeReply.max_client_world_memory_bytes, pong-server "
@@ -293,13 +466,15 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   }
   auto created = world::World::Create(*config, req.seed());
   if (!created.ok()) {
-    SetError(pong::v1::ErrorCodeFromStatusCode(created.status().code()), created.status().message(),
-             response);
+    SetError(call, pong::v1::ErrorCodeFromStatusCode(created.status().code()),
+             created.status().message(), response);
     return;
   }
-  const uint64_t id = ids_.Next();
+  const int shard = PlaceWorld(call.caller.client);
+  uint64_t id = ids_.Next();
+  while (ShardOf(id) != shard) id = ids_.Next();  // ids of other shards are skipped, never used
   auto hosted = std::make_unique<Hosted>(Hosted{id,
-                                                caller_->client,
+                                                call.caller.client,
                                                 Topic(id),
                                                 std::move(created).value(),
                                                 p2p::BitFrame(),
@@ -317,13 +492,18 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
     hosted->world.Render(hosted->frame);
     FillObservation(id, hosted->world, hosted->frame, encoding, 0, hosted->observation);
   }
-  ++stats_.worlds_created;
+  Bump(call.counters.worlds_created);
+  ++open_worlds_;
   world_memory_bytes_ += memory;
-  ClientUsage& owner = usage_[caller_->client];
+  ++shard_worlds_[static_cast<size_t>(shard)];
+  ClientUsage& owner = usage_[call.caller.client];
+  owner.shard_worlds.resize(shards_.size());
   ++owner.worlds;
+  ++owner.shard_worlds[static_cast<size_t>(shard)];
   owner.memory_bytes += memory;
-  spdlog::debug("world {} created (seed {}, {}), {} open", id, req.seed(),
-                rate > 0 ? fmt::format("real time {} Hz", rate) : "lock-step", worlds_.size() + 1);
+  spdlog::debug("world {} created (seed {}, {}) in shard {}, {} open", id, req.seed(),
+                rate > 0 ? fmt::format("real time {} Hz", rate) : "lock-step", shard, open_worlds_);
+  registry.unlock();
 
   auto* spec = response.mutable_create_world()->mutable_spec();
   spec->set_world_id(id);
@@ -339,23 +519,26 @@ void WorldService::OnCreate(const pong::v1::CreateWorld& req, Clock::time_point 
   spec->set_max_steps(static_cast<uint32_t>(config->max_steps));
   spec->set_tick_rate_hz(rate);
   spec->set_stream_topic(hosted->topic);
-  worlds_.emplace(id, std::move(hosted));
+  Shard& home = *shards_[static_cast<size_t>(shard)];
+  const std::lock_guard lock(home.mutex);
+  home.worlds.emplace(id, std::move(hosted));
 }
 
 template <typename Reply>
-WorldService::Hosted* WorldService::Find(uint64_t world_id, Reply& response) {
-  auto it = worlds_.find(world_id);
-  if (it == worlds_.end()) {
-    SetError(pong::v1::ERROR_CODE_NOT_FOUND,
+WorldService::Hosted* WorldService::Find(Shard& shard, Call& call, uint64_t world_id,
+                                         Reply& response) {
+  auto it = shard.worlds.find(world_id);
+  if (it == shard.worlds.end()) {
+    SetError(call, pong::v1::ERROR_CODE_NOT_FOUND,
              fmt::format("world {} is not open on this server (never created, closed, or "
                          "reaped after the idle timeout); {}",
                          world_id, kWorldHint),
              response);
     return nullptr;
   }
-  if (it->second->owner != caller_->client) {
-    ++stats_.permission_denied;
-    SetError(pong::v1::ERROR_CODE_PERMISSION_DENIED,
+  if (it->second->owner != call.caller.client) {
+    Bump(call.counters.permission_denied);
+    SetError(call, pong::v1::ERROR_CODE_PERMISSION_DENIED,
              fmt::format("world {} belongs to another client: only the client that created it "
                          "may reset, step or close it or read its ground truth (anyone may "
                          "watch its frames on the stream, topic world/{}/); create a world of "
@@ -367,21 +550,27 @@ WorldService::Hosted* WorldService::Find(uint64_t world_id, Reply& response) {
   return it->second.get();
 }
 
-WorldService::WorldMap::iterator WorldService::Remove(WorldMap::iterator it) {
+WorldService::WorldMap::iterator WorldService::Remove(Shard& shard, WorldMap::iterator it) {
   const Hosted& h = *it->second;
+  const auto index = static_cast<size_t>(ShardOf(h.id));
+  const std::lock_guard registry(registry_mutex_);
+  --open_worlds_;
   world_memory_bytes_ -= h.memory_bytes;
+  --shard_worlds_[index];
   auto owner = usage_.find(h.owner);
   if (--owner->second.worlds == 0) {
     usage_.erase(owner);
   } else {
     owner->second.memory_bytes -= h.memory_bytes;
+    --owner->second.shard_worlds[index];
   }
-  return worlds_.erase(it);
+  return shard.worlds.erase(it);
 }
 
 template <typename Reply>
-void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now, Reply& response) {
-  Hosted* h = Find(req.world_id(), response);
+void WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Reset& req,
+                           Clock::time_point now, Reply& response) {
+  Hosted* h = Find(shard, call, req.world_id(), response);
   if (h == nullptr) return;
   h->last_touch = now;
   if (req.has_seed()) {
@@ -397,14 +586,15 @@ void WorldService::OnReset(const pong::v1::Reset& req, Clock::time_point now, Re
 }
 
 template <typename Reply>
-void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now, Reply& response) {
-  Hosted* h = Find(req.world_id(), response);
+void WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Step& req,
+                          Clock::time_point now, Reply& response) {
+  Hosted* h = Find(shard, call, req.world_id(), response);
   if (h == nullptr) return;
   h->last_touch = now;
   auto action = ActionFromProto(req.action());
   if (!action.ok()) {
-    SetError(pong::v1::ErrorCodeFromStatusCode(action.status().code()), action.status().message(),
-             response);
+    SetError(call, pong::v1::ErrorCodeFromStatusCode(action.status().code()),
+             action.status().message(), response);
     return;
   }
   if (h->tick_rate_hz > 0) {
@@ -414,13 +604,13 @@ void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now, Repl
     return;
   }
   if (!h->world.started()) {
-    SetError(pong::v1::ERROR_CODE_FAILED_PRECONDITION,
+    SetError(call, pong::v1::ERROR_CODE_FAILED_PRECONDITION,
              fmt::format("world {} has no episode in progress; send Reset first", h->id), response);
     return;
   }
   if (h->world.episode_over()) {
     const auto& s = h->world.state();
-    SetError(pong::v1::ERROR_CODE_FAILED_PRECONDITION,
+    SetError(call, pong::v1::ERROR_CODE_FAILED_PRECONDITION,
              fmt::format("episode {} of world {} is over ({} at step {}); send Reset to start "
                          "the next episode",
                          s.episode, h->id, s.terminated ? "terminated" : "truncated", s.step),
@@ -428,7 +618,7 @@ void WorldService::OnStep(const pong::v1::Step& req, Clock::time_point now, Repl
     return;
   }
   const world::StepOutcome out = h->world.Step(*action);
-  ++stats_.steps;
+  Bump(call.counters.steps);
   h->world.Render(h->frame);
   FillObservation(h->id, h->world, h->frame, h->encoding, out.reward,
                   *response.mutable_observation());
@@ -439,8 +629,10 @@ uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
   uint64_t bound = 0;
   for (const auto& item : req.items()) {
     bound += kBatchItemOverheadBytes;
-    const uint64_t id = item.has_reset() ? item.reset().world_id() : item.step().world_id();
-    if (auto it = worlds_.find(id); it != worlds_.end()) {
+    const uint64_t id = WorldOf(item);
+    Shard& shard = *shards_[static_cast<size_t>(ShardOf(id))];
+    const std::lock_guard lock(shard.mutex);
+    if (auto it = shard.worlds.find(id); it != shard.worlds.end()) {
       const auto& config = it->second->world.config();
       bound += MaxEncodedFrameBytes(static_cast<uint64_t>(config.width),
                                     static_cast<uint64_t>(config.height), it->second->encoding);
@@ -449,57 +641,86 @@ uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
   return bound;
 }
 
-void WorldService::OnBatch(const pong::v1::Batch& req, Clock::time_point now,
-                           pong::v1::Response& response) {
+bool WorldService::BeginBatch(const pong::v1::Request& request, const Caller& caller,
+                              pong::v1::Response& response) {
+  Call call{caller, *global_counters_};
+  response.set_request_id(request.request_id());
+  const pong::v1::Batch& req = request.batch();
   const int items = req.items_size();
   if (static_cast<uint64_t>(items) > options_.max_batch_items) {
-    SetError(pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
              fmt::format("batch of {} items is over this server's limit of {} "
                          "(HandshakeReply.max_batch_items, pong-server --max-batch-items); "
                          "nothing was run: split it into smaller batches",
                          items, options_.max_batch_items),
              response);
-    return;
+    return false;
   }
   if (const uint64_t bound = BatchReplyBound(req); bound > options_.max_queued_bytes) {
-    SetError(pong::v1::ERROR_CODE_TOO_LARGE,
+    SetError(call, pong::v1::ERROR_CODE_TOO_LARGE,
              fmt::format("the reply to this batch of {} items could take {} bytes, over this "
                          "server's limit of {} bytes for one client's replies "
                          "(HandshakeReply.max_queued_bytes); nothing was run: send fewer items "
                          "per batch",
                          items, bound, options_.max_queued_bytes),
              response);
-    return;
+    return false;
   }
-  // The previous batch reply's results are overwritten in place (HandleBytes keeps them), so
+  // The previous batch reply's results are overwritten in place (Prepare keeps them), so
   // their observations and frame buffers are reused.
   auto* results = response.mutable_batch()->mutable_results();
   while (results->size() > items) results->RemoveLast();
   while (results->size() < items) results->Add();
-  for (int i = 0; i < items; ++i) {
+  return true;
+}
+
+void WorldService::RunBatchShard(const pong::v1::Request& request, int shard_index,
+                                 Clock::time_point now, const Caller& caller,
+                                 pong::v1::Response& response) {
+  Shard& shard = *shards_[static_cast<size_t>(shard_index)];
+  const std::lock_guard lock(shard.mutex);
+  Call call{caller, shard.counters};
+  const pong::v1::Batch& req = request.batch();
+  auto* results = response.mutable_batch()->mutable_results();
+  for (int i = 0; i < req.items_size(); ++i) {
     const auto& item = req.items(i);
+    if (ShardOf(WorldOf(item)) != shard_index) continue;
     pong::v1::BatchResult& result = (*results)[i];
-    switch (item.kind_case()) {
-      case pong::v1::BatchItem::kReset:
-        OnReset(item.reset(), now, result);
-        break;
-      case pong::v1::BatchItem::kStep:
-        OnStep(item.step(), now, result);
-        break;
-      case pong::v1::BatchItem::KIND_NOT_SET:
-        SetError(pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
-                 fmt::format("batch item {} has no kind this server knows (BatchItem.kind unset "
-                             "or a newer field number); an item is a reset or a step",
-                             i),
-                 result);
-        break;
+    try {
+      switch (item.kind_case()) {
+        case pong::v1::BatchItem::kReset:
+          OnReset(shard, call, item.reset(), now, result);
+          break;
+        case pong::v1::BatchItem::kStep:
+          OnStep(shard, call, item.step(), now, result);
+          break;
+        case pong::v1::BatchItem::KIND_NOT_SET:
+          SetError(call, pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
+                   fmt::format("batch item {} has no kind this server knows (BatchItem.kind "
+                               "unset or a newer field number); an item is a reset or a step",
+                               i),
+                   result);
+          break;
+      }
+    } catch (const std::exception& e) {
+      result.Clear();
+      SetError(call, pong::v1::ERROR_CODE_INTERNAL,
+               fmt::format("internal server error: {}", e.what()), result);
     }
   }
 }
 
 Clock::time_point WorldService::Tick(Clock::time_point now) {
   auto next = Clock::time_point::max();
-  for (auto& [id, h] : worlds_) {
+  for (int shard = 0; shard < shards(); ++shard) next = std::min(next, TickShard(shard, now));
+  return next;
+}
+
+Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now) {
+  Shard& shard = *shards_[static_cast<size_t>(shard_index)];
+  const std::lock_guard lock(shard.mutex);
+  auto next = Clock::time_point::max();
+  for (auto& [id, h] : shard.worlds) {
     if (h->tick_rate_hz <= 0) continue;
     const Clock::duration period = h->period;
     // Catch up at most a few ticks after a stall, rather than bursting; then the schedule
@@ -508,7 +729,7 @@ Clock::time_point WorldService::Tick(Clock::time_point now) {
     while (h->next_tick <= now && budget-- > 0) {
       if (h->world.episode_over()) h->world.Reset();
       const world::StepOutcome out = h->world.Step(h->latest_action);
-      ++stats_.steps;
+      Bump(shard.counters.steps);
       h->world.Render(h->frame);
       FillObservation(id, h->world, h->frame, h->encoding, out.reward, h->observation);
       Publish(*h, h->observation, ActionToProto(h->latest_action));
@@ -523,39 +744,68 @@ Clock::time_point WorldService::Tick(Clock::time_point now) {
 void WorldService::Publish(const Hosted& h, const pong::v1::Observation& observation,
                            int wire_action) {
   if (sink_ == nullptr || !sink_->Wants(h.topic)) return;
-  *stream_frame_.mutable_observation() = observation;
-  stream_frame_.set_action(static_cast<pong::v1::Action>(wire_action));
-  sink_->Publish(h.topic, stream_frame_);
+  thread_local pong::v1::StreamFrame frame;
+  *frame.mutable_observation() = observation;
+  frame.set_action(static_cast<pong::v1::Action>(wire_action));
+  sink_->Publish(h.topic, frame);
 }
 
-void WorldService::OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response) {
-  if (Find(req.world_id(), response) == nullptr) return;
-  Remove(worlds_.find(req.world_id()));
-  spdlog::debug("world {} closed, {} open", req.world_id(), worlds_.size());
+void WorldService::OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
+                           pong::v1::Response& response) {
+  if (Find(shard, call, req.world_id(), response) == nullptr) return;
+  Remove(shard, shard.worlds.find(req.world_id()));
+  spdlog::debug("world {} closed", req.world_id());
   response.mutable_close_world()->set_world_id(req.world_id());
 }
 
-size_t WorldService::ReapIdle(Clock::time_point now) {
-  if (options_.idle_timeout.count() == 0) return 0;
+template <typename Condemned>
+size_t WorldService::Reap(Shard& shard, Condemned condemned) {
   size_t reaped = 0;
-  for (auto it = worlds_.begin(); it != worlds_.end();) {
-    if (now - it->second->last_touch > options_.idle_timeout) {
-      spdlog::info("world {} reaped after {} s idle", it->first,
-                   std::chrono::duration<double>(options_.idle_timeout).count());
-      it = Remove(it);
+  for (auto it = shard.worlds.begin(); it != shard.worlds.end();) {
+    if (condemned(*it->second)) {
+      it = Remove(shard, it);
       ++reaped;
     } else {
       ++it;
     }
   }
-  stats_.worlds_reaped += reaped;
+  Bump(shard.counters.worlds_reaped, reaped);
   return reaped;
 }
 
-void WorldService::OnList(const pong::v1::ListWorlds& req, Clock::time_point now,
+size_t WorldService::ReapIdle(Clock::time_point now) {
+  size_t reaped = 0;
+  for (int shard = 0; shard < shards(); ++shard) reaped += ReapIdleShard(shard, now);
+  return reaped;
+}
+
+size_t WorldService::ReapIdleShard(int shard_index, Clock::time_point now) {
+  if (options_.idle_timeout.count() == 0) return 0;
+  Shard& shard = *shards_[static_cast<size_t>(shard_index)];
+  const std::lock_guard lock(shard.mutex);
+  return Reap(shard, [&](const Hosted& h) {
+    if (now - h.last_touch <= options_.idle_timeout) return false;
+    spdlog::info("world {} reaped after {} s idle", h.id,
+                 std::chrono::duration<double>(options_.idle_timeout).count());
+    return true;
+  });
+}
+
+size_t WorldService::CloseWorldsOf(const std::string& client) {
+  size_t closed = 0;
+  for (auto& shard : shards_) {
+    const std::lock_guard lock(shard->mutex);
+    const size_t reaped = Reap(*shard, [&](const Hosted& h) { return h.owner == client; });
+    Bump(shard->counters.worlds_disconnected, reaped);
+    closed += reaped;
+  }
+  return closed;
+}
+
+void WorldService::OnList(Call& call, const pong::v1::ListWorlds& req, Clock::time_point now,
                           pong::v1::Response& response) {
-  if (req.all_clients() && !caller_->may_list_all) {
-    SetError(pong::v1::ERROR_CODE_PERMISSION_DENIED,
+  if (req.all_clients() && !call.caller.may_list_all) {
+    SetError(call, pong::v1::ERROR_CODE_PERMISSION_DENIED,
              "ListWorlds.all_clients is for operators: on a CURVE server only the keys of "
              "pong-server --operator-keys may list every client's worlds; ask without "
              "all_clients to list your own",
@@ -563,41 +813,50 @@ void WorldService::OnList(const pong::v1::ListWorlds& req, Clock::time_point now
     return;
   }
   auto* reply = response.mutable_list_worlds();
-  for (const auto& [id, h] : worlds_) {
-    const bool owned = h->owner == caller_->client;
-    if (!owned && !req.all_clients()) continue;
-    auto* w = reply->add_worlds();
-    w->set_owned(owned);
-    w->set_world_id(id);
-    w->set_episode(static_cast<uint32_t>(h->world.state().episode));
-    w->set_step(static_cast<uint32_t>(h->world.state().step));
-    w->set_tick_rate_hz(h->tick_rate_hz);
-    w->set_idle_seconds(std::chrono::duration<double>(now - h->last_touch).count());
+  for (auto& shard : shards_) {
+    const std::lock_guard lock(shard->mutex);
+    for (const auto& [id, h] : shard->worlds) {
+      const bool owned = h->owner == call.caller.client;
+      if (!owned && !req.all_clients()) continue;
+      auto* w = reply->add_worlds();
+      w->set_owned(owned);
+      w->set_world_id(id);
+      w->set_episode(static_cast<uint32_t>(h->world.state().episode));
+      w->set_step(static_cast<uint32_t>(h->world.state().step));
+      w->set_tick_rate_hz(h->tick_rate_hz);
+      w->set_idle_seconds(std::chrono::duration<double>(now - h->last_touch).count());
+    }
   }
-  reply->set_requests(stats_.requests);
-  reply->set_errors(stats_.errors);
-  reply->set_dropped(stats_.dropped);
-  reply->set_steps(stats_.steps);
-  reply->set_worlds_created(stats_.worlds_created);
-  reply->set_worlds_reaped(stats_.worlds_reaped);
+  if (shards_.size() > 1) {
+    std::sort(reply->mutable_worlds()->begin(), reply->mutable_worlds()->end(),
+              [](const auto& a, const auto& b) { return a.world_id() < b.world_id(); });
+  }
+  const ServiceStats st = stats();
+  reply->set_requests(st.requests);
+  reply->set_errors(st.errors);
+  reply->set_dropped(st.dropped);
+  reply->set_steps(st.steps);
+  reply->set_worlds_created(st.worlds_created);
+  reply->set_worlds_reaped(st.worlds_reaped);
   reply->set_uptime_seconds(std::chrono::duration<double>(now - started_).count());
-  reply->set_pipelining_rejected(stats_.pipelining_rejected);
+  reply->set_pipelining_rejected(st.pipelining_rejected);
+  reply->set_permission_denied(st.permission_denied);
+  const std::lock_guard registry(registry_mutex_);
   reply->set_world_memory_bytes(world_memory_bytes_);
-  const auto usage = usage_.find(caller_->client);
+  const auto usage = usage_.find(call.caller.client);
   reply->set_client_world_memory_bytes(usage == usage_.end() ? 0 : usage->second.memory_bytes);
-  reply->set_permission_denied(stats_.permission_denied);
 }
 
-void WorldService::OnGroundTruth(const pong::v1::GetGroundTruth& req,
+void WorldService::OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGroundTruth& req,
                                  pong::v1::Response& response) {
   if (!options_.ground_truth) {
-    SetError(pong::v1::ERROR_CODE_PERMISSION_DENIED,
+    SetError(call, pong::v1::ERROR_CODE_PERMISSION_DENIED,
              "ground truth is off on this server; start pong-server with --ground-truth "
              "(for tests and tools only)",
              response);
     return;
   }
-  Hosted* h = Find(req.world_id(), response);
+  Hosted* h = Find(shard, call, req.world_id(), response);
   if (h == nullptr) return;
   const auto& s = h->world.state();
   const auto& c = h->world.config();

@@ -1,16 +1,27 @@
 #pragma once
 
-// WorldService: the server's logic with no transport. It owns the hosted worlds, answers one
-// parsed Request at a time with a Response (decode -> call world -> encode), ticks real-time
-// worlds, reaps idle ones and counts what it did. The transport (server.h) owns the sockets.
-// Not thread-safe: one thread drives it.
+// WorldService: the server's logic with no transport. It owns the hosted worlds, answers
+// parsed Requests with Responses (decode -> call world -> encode), ticks real-time worlds,
+// reaps idle ones and counts what it did. The transport (server.h) owns the sockets.
+//
+// Thread-safe. The worlds are split into ServiceOptions::shards shards (world `id` lives in
+// shard `id % shards`), each behind its own lock; what is global (world ids, the world limit,
+// the memory budget, each client's quotas) is behind one registry lock. So any thread may call
+// any method; requests on worlds of different shards run in parallel, requests on one shard
+// one at a time. A world's results depend only on the order of its own requests, never on
+// which thread runs them. The multi-threaded server (server.h) gives each shard one thread:
+// it answers a request on one shard, or on none, with Handle, and splits a Batch over several
+// shards with BeginBatch and RunBatchShard.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "pong/v1/pong.pb.h"
 #include "server/world_ids.h"
@@ -48,13 +59,25 @@ struct ServiceOptions {
   uint64_t max_client_world_memory_bytes = 256ull << 20;
   // Serve GetGroundTruth (tests and tools only). Off by default.
   bool ground_truth = false;
+  // Shards the worlds are split into, 1..kMaxShards; a new world goes to the shard where its
+  // client has the fewest worlds (then the one with the fewest worlds), so one client's
+  // worlds spread evenly and a client's first world lands in shard 0.
+  uint32_t shards = 1;
+  // The transport's heartbeat interval and the time after which it closes the worlds of a
+  // client whose connections are all gone (0 = off), told to clients in the handshake.
+  std::chrono::milliseconds heartbeat_interval{0};
+  std::chrono::milliseconds disconnect_grace{0};
   // Accepted real-time tick rates, steps per second: the period 1 / rate lies in
   // [1 / max_tick_rate_hz, 1 / min_tick_rate_hz], a duration the clock represents exactly enough.
   double min_tick_rate_hz = 1e-3;
   double max_tick_rate_hz = 1000;
 };
 
-// Where streamed frames go. The transport implements it with a PUB socket.
+// The most shards a WorldService may have (a request's shards are a 64-bit mask).
+inline constexpr uint32_t kMaxShards = 64;
+
+// Where streamed frames go. The transport implements it with a PUB socket. Called from the
+// thread of the shard whose world published, so with several shards it must be thread-safe.
 class StreamSink {
  public:
   virtual ~StreamSink() = default;
@@ -76,7 +99,7 @@ struct Caller {
   bool authenticated = false;
 };
 
-// Running totals, reported by ListWorlds.
+// Running totals, reported by ListWorlds (and per shard by WorldService::shard_stats).
 struct ServiceStats {
   uint64_t requests = 0;
   uint64_t errors = 0;
@@ -85,7 +108,8 @@ struct ServiceStats {
   uint64_t worlds_created = 0;
   uint64_t worlds_reaped = 0;
   uint64_t pipelining_rejected = 0;
-  uint64_t permission_denied = 0;  // requests that named another client's world
+  uint64_t permission_denied = 0;    // requests that named another client's world
+  uint64_t worlds_disconnected = 0;  // of worlds_reaped: closed by CloseWorldsOf
 };
 
 // The memory a hosted world holds, as counted against ServiceOptions::max_world_memory_bytes:
@@ -110,15 +134,41 @@ class WorldService {
   // Never throws: malformed, oversized or unknown requests become Error responses.
   void HandleBytes(const void* data, size_t size, Clock::time_point now, const Caller& caller,
                    pong::v1::Response& response);
-  // Answers one parsed request from `caller`.
+  // Counts a request and parses `data` into `request`; false when it is too large or does not
+  // parse, with the error in `response`. HandleBytes is ParseRequest, then Handle.
+  bool ParseRequest(const void* data, size_t size, pong::v1::Request& request,
+                    pong::v1::Response& response);
+  // Answers one parsed request from `caller`. Never throws.
   void Handle(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
               pong::v1::Response& response);
 
+  // Which shards `request` names worlds of, a bit per shard: a Reset, Step, CloseWorld or
+  // GetGroundTruth its world's shard, a Batch its items' shards; 0 for a request on no world
+  // (Handshake, CreateWorld, ListWorlds, an unknown kind), which touches no shard's worlds.
+  uint64_t ShardMask(const pong::v1::Request& request) const;
+  int ShardOf(uint64_t world_id) const { return static_cast<int>(world_id % shards_.size()); }
+  int shards() const { return static_cast<int>(shards_.size()); }
+  // A Batch run shard by shard: BeginBatch counts it, checks it whole (its size, its reply's
+  // bound) and sizes `response` to one result per item; false when it answered the batch with
+  // an error instead (nothing to run). Then RunBatchShard(shard) runs the items on that
+  // shard's worlds into their results, once per shard of ShardMask, on any threads, in any
+  // order or at once. `response` must be the same object throughout.
+  bool BeginBatch(const pong::v1::Request& request, const Caller& caller,
+                  pong::v1::Response& response);
+  void RunBatchShard(const pong::v1::Request& request, int shard, Clock::time_point now,
+                     const Caller& caller, pong::v1::Response& response);
+
   // Advances every real-time world whose tick is due; returns the time of the next tick
-  // (Clock::time_point::max() when there are no real-time worlds).
+  // (Clock::time_point::max() when there are no real-time worlds). TickShard: one shard's.
   Clock::time_point Tick(Clock::time_point now);
-  // Closes worlds idle for longer than the idle timeout; returns how many.
+  Clock::time_point TickShard(int shard, Clock::time_point now);
+  // Closes worlds idle for longer than the idle timeout; returns how many. ReapIdleShard: in
+  // one shard.
   size_t ReapIdle(Clock::time_point now);
+  size_t ReapIdleShard(int shard, Clock::time_point now);
+  // Closes every world `client` (a Caller::client) owns, counted as reaped: the transport
+  // calls it when the client's connections are gone. Returns how many.
+  size_t CloseWorldsOf(const std::string& client);
   // Answers a message the transport could not hand over as one request (e.g. several
   // payload frames) with an error, counting it.
   void Reject(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
@@ -128,62 +178,92 @@ class WorldService {
   void RefusePipelined(const void* data, size_t size, size_t queued_replies, uint64_t queued_bytes,
                        pong::v1::Response& response);
   // Counts messages that got no reply (e.g. a bad envelope, or replies to a vanished client).
-  void CountDropped(uint64_t n = 1) { stats_.dropped += n; }
+  void CountDropped(uint64_t n = 1);
 
   const ServiceOptions& options() const { return options_; }
-  const ServiceStats& stats() const { return stats_; }
+  // The totals over every shard and the requests on none.
+  ServiceStats stats() const;
+  // What the requests on shard `shard`'s worlds did (its steps, errors, reaped worlds).
+  ServiceStats shard_stats(int shard) const;
   size_t open_worlds() const;
 
  private:
   struct Hosted;
-  // What one client's open worlds hold, against max_client_worlds and its memory quota.
+  struct Counters;
+  struct Shard;
+  // Who a request is from and where what it does is counted.
+  struct Call {
+    const Caller& caller;
+    Counters& counters;
+  };
+  // What one client's open worlds hold, against max_client_worlds and its memory quota, and
+  // how many are in each shard.
   struct ClientUsage {
     uint32_t worlds = 0;
     uint64_t memory_bytes = 0;
+    std::vector<uint32_t> shard_worlds;
   };
   using WorldMap = std::map<uint64_t, std::unique_ptr<Hosted>>;
   // `Reply` is where an answer goes: a Response (a single request) or a BatchResult (one item
   // of a Batch); both have an `error` and an `observation` case, so a Reset or Step runs the
   // same code alone or in a batch.
   template <typename Reply>
-  void SetError(pong::v1::ErrorCode code, const std::string& message, Reply& reply);
-  // The world `world_id` when it is open and belongs to the current caller; otherwise null,
-  // with NOT_FOUND or PERMISSION_DENIED in `reply`. Every request that names a world, and
-  // every item of a batch, looks it up here.
+  static void SetError(Call& call, pong::v1::ErrorCode code, const std::string& message,
+                       Reply& reply);
+  // The world `world_id` of `shard` (locked by the caller) when it is open and belongs to the
+  // caller; otherwise null, with NOT_FOUND or PERMISSION_DENIED in `reply`. Every request
+  // that names a world, and every item of a batch, looks it up here.
   template <typename Reply>
-  Hosted* Find(uint64_t world_id, Reply& reply);
-  // Closes the world at `it`, releasing its memory from the server's and its owner's totals.
-  WorldMap::iterator Remove(WorldMap::iterator it);
-  void OnHandshake(const pong::v1::Handshake& req, pong::v1::Response& response);
-  void OnCreate(const pong::v1::CreateWorld& req, Clock::time_point now,
+  Hosted* Find(Shard& shard, Call& call, uint64_t world_id, Reply& reply);
+  // Closes the world at `it` of `shard` (locked by the caller), releasing its memory from the
+  // server's and its owner's totals.
+  WorldMap::iterator Remove(Shard& shard, WorldMap::iterator it);
+  // Handles a request on one shard's world (Reset, Step, CloseWorld, GetGroundTruth).
+  void HandleOnShard(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
+                     pong::v1::Response& response);
+  // Prepares `response` for a new answer; keeps a previous batch reply's results for OnBatch
+  // to overwrite, so that a client sending batches costs no allocation per item.
+  static void Prepare(pong::v1::Response& response);
+  // The shard a new world of `client` goes to (registry locked by the caller).
+  int PlaceWorld(const std::string& client) const;
+  void OnHandshake(Call& call, const pong::v1::Handshake& req, pong::v1::Response& response);
+  void OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock::time_point now,
                 pong::v1::Response& response);
   template <typename Reply>
-  void OnReset(const pong::v1::Reset& req, Clock::time_point now, Reply& reply);
+  void OnReset(Shard& shard, Call& call, const pong::v1::Reset& req, Clock::time_point now,
+               Reply& reply);
   template <typename Reply>
-  void OnStep(const pong::v1::Step& req, Clock::time_point now, Reply& reply);
-  void OnBatch(const pong::v1::Batch& req, Clock::time_point now, pong::v1::Response& response);
+  void OnStep(Shard& shard, Call& call, const pong::v1::Step& req, Clock::time_point now,
+              Reply& reply);
   // The most bytes the reply to `req` can take (kBatchItemOverheadBytes plus the largest
   // frame of each item's world).
   uint64_t BatchReplyBound(const pong::v1::Batch& req) const;
-  void OnClose(const pong::v1::CloseWorld& req, pong::v1::Response& response);
-  void OnList(const pong::v1::ListWorlds& req, Clock::time_point now, pong::v1::Response& response);
-  void OnGroundTruth(const pong::v1::GetGroundTruth& req, pong::v1::Response& response);
+  void OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
+               pong::v1::Response& response);
+  void OnList(Call& call, const pong::v1::ListWorlds& req, Clock::time_point now,
+              pong::v1::Response& response);
+  void OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGroundTruth& req,
+                     pong::v1::Response& response);
   void Publish(const Hosted& hosted, const pong::v1::Observation& observation, int wire_action);
+  // Closes the worlds of `shard` for which `condemned` holds, counted as reaped.
+  template <typename Condemned>
+  size_t Reap(Shard& shard, Condemned condemned);
 
   ServiceOptions options_;
   StreamSink* sink_;
-  ServiceStats stats_;
   Clock::time_point started_;
+  std::vector<std::unique_ptr<Shard>> shards_;
+  // What requests on no shard did (handshakes, creations, listings, refused messages).
+  std::unique_ptr<Counters> global_counters_;
+
+  // The registry: what is global across shards. Lock order: a shard's lock, then this one.
+  mutable std::mutex registry_mutex_;
   WorldIds ids_;
-  uint64_t world_memory_bytes_ = 0;  // WorldMemoryBytes summed over the open worlds
-  // Ordered by id so listings and ticks are deterministic.
-  WorldMap worlds_;
+  size_t open_worlds_ = 0;
+  uint64_t world_memory_bytes_ = 0;     // WorldMemoryBytes summed over the open worlds
+  std::vector<uint32_t> shard_worlds_;  // open worlds per shard
   // Keyed by Caller::client; only clients with open worlds have an entry.
   std::map<std::string, ClientUsage> usage_;
-  // The caller of the request being handled (set by Handle for its duration).
-  const Caller* caller_ = nullptr;
-  pong::v1::Request request_;  // reused parse buffer
-  pong::v1::StreamFrame stream_frame_;
 };
 
 }  // namespace pong::server
