@@ -60,17 +60,21 @@ void LogProtobuf(google::protobuf::LogLevel level, const char* filename, int lin
   }
 }
 
-// A request served by the shard threads (threads > 1): its envelope, the parsed request and
-// its response, and how far it got. Its state is read and written by the transport's thread
-// only; `parts` and the response are shared with the shard threads serving it.
+// A request served by the shard threads (threads > 1): its envelope, its bytes (parsed at
+// arrival only to route it; the service parses, counts and answers them when the job runs, so
+// that a listing counts exactly the requests before it), its response, and how far it got.
+// Its state is read and written by the transport's thread only; `parts` and the response are
+// shared with the shard threads serving it.
 struct Job {
   enum class State { kWaiting, kRunning, kDone };
   std::string identity;
   Caller caller;
   Clock::time_point now;
+  std::string bytes;
   pong::v1::Request request;
   pong::v1::Response response;
-  uint64_t mask = 0;          // WorldService::ShardMask of the request
+  bool batch = false;         // a Batch, run shard by shard
+  uint64_t mask = 0;          // WorldService::ShardMask of the request (0: unparsed)
   std::atomic<int> parts{0};  // shards still serving it
   State state = State::kWaiting;
   std::string payload;  // the serialized response, once done
@@ -138,10 +142,10 @@ class Completions {
 // Serves its part of a job on `shard`; true when it was the last part, so the job is done (and
 // its response serialized).
 bool RunPart(WorldService& service, Job& job, int shard) {
-  if (job.request.kind_case() == pong::v1::Request::kBatch) {
+  if (job.batch) {
     service.RunBatchShard(job.request, shard, job.now, job.caller, job.response);
   } else {
-    service.Handle(job.request, job.now, job.caller, job.response);
+    service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
   }
   if (job.parts.fetch_sub(1, std::memory_order_acq_rel) != 1) return false;
   job.response.SerializeToString(&job.payload);
@@ -612,13 +616,32 @@ void Server::Impl::NoteConnection(const std::string& identity, int fd, const Cal
   tracker.OnMessage(identity, fd, from.client);
 }
 
+namespace {
+
+// `client` (a Caller::client) for the log: a routing id may hold any bytes, shown as hex
+// escapes.
+std::string Printable(const std::string& client) {
+  std::string out;
+  for (const char c : client) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += c;
+    } else {
+      out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 void Server::Impl::ReapDisconnected(Clock::time_point now) {
   if (monitor == nullptr) return;
   ReadMonitor(now);
   for (const std::string& client : tracker.TakeExpired(now)) {
     const size_t closed = service.CloseWorldsOf(client);
     if (closed > 0) {
-      spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed, client,
+      spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed,
+                   Printable(client),
                    std::chrono::duration<double>(options.disconnect_grace).count());
     }
   }
@@ -638,18 +661,19 @@ void Server::Impl::Recycle(std::unique_ptr<Job> job) {
 
 bool Server::Impl::Dispatch(Job& job) {
   job.state = Job::State::kRunning;
-  const bool batch = job.request.kind_case() == pong::v1::Request::kBatch;
-  // A batch refused whole, or an empty one, is answered now.
-  if (batch && (!service.BeginBatch(job.request, job.caller, job.response) || job.mask == 0)) {
-    job.response.SerializeToString(&job.payload);
-    return true;
-  }
-  if (!batch && job.mask <= 1) {
+  if (job.batch) {
+    // Counted and checked whole here; a batch refused whole, or an empty one, is answered now.
+    if (!service.ParseRequest(job.bytes.data(), job.bytes.size(), job.request, job.response) ||
+        !service.BeginBatch(job.request, job.caller, job.response) || job.mask == 0) {
+      job.response.SerializeToString(&job.payload);
+      return true;
+    }
+  } else if (job.mask <= 1) {
     // On shard 0 or on no shard: served here, now.
     ++served_here;
-    service.Handle(job.request, job.now, job.caller, job.response);
+    service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
     job.response.SerializeToString(&job.payload);
-    if (job.request.kind_case() == pong::v1::Request::kCreateWorld &&
+    if (job.mask == 0 && job.request.kind_case() == pong::v1::Request::kCreateWorld &&
         job.request.create_world().tick_rate_hz() > 0 && job.response.has_create_world()) {
       // A real-time world's shard thread ticks it from now on: wake it to schedule the ticks.
       const int shard = service.ShardOf(job.response.create_world().spec().world_id());
@@ -682,7 +706,7 @@ void Server::Impl::DispatchWaiting(Backlog& backlog) {
     // A request on no world waits for the earlier requests to be done.
     if (job.mask == 0 && backlog.running > 0) return;
     --backlog.waiting;
-    backlog.bytes -= job.request.ByteSizeLong();
+    backlog.bytes -= job.bytes.size();
     if (Dispatch(job)) {
       job.state = Job::State::kDone;
       backlog.bytes += job.payload.size();
@@ -701,18 +725,17 @@ void Server::Impl::ServeJob(const Caller& from, Clock::time_point now) {
   job->now = now;
   job->state = Job::State::kWaiting;
   const zmq::message_t& payload = parts.back();
-  const bool parsed =
-      service.ParseRequest(payload.data(), payload.size(), job->request, job->response);
+  job->bytes.assign(payload.data<char>(), payload.size());
+  // A request that does not parse is on no world: the service answers it when it runs.
+  const bool parsed = payload.size() <= service.options().max_message_bytes &&
+                      job->request.ParseFromArray(payload.data(), static_cast<int>(payload.size()));
+  job->batch = parsed && job->request.kind_case() == pong::v1::Request::kBatch;
   job->mask = parsed ? service.ShardMask(job->request) : 0;
   Backlog& backlog = backlogs[identity];
   ++backlog.answers;
-  if (!parsed) {
-    job->response.SerializeToString(&job->payload);
-    job->state = Job::State::kDone;
-    backlog.bytes += job->payload.size();
-  } else if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
+  if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
     ++backlog.waiting;
-    backlog.bytes += job->request.ByteSizeLong();
+    backlog.bytes += job->bytes.size();
   } else if (Dispatch(*job)) {
     job->state = Job::State::kDone;
     backlog.bytes += job->payload.size();
