@@ -24,13 +24,15 @@
 namespace {
 
 // A server on a thread of this process bound at a TCP endpoint, in the client's context (one
-// I/O thread for both sides, like the embedded server).
+// I/O thread for both sides, like the embedded server), with `threads` threads serving.
 class TcpServerThread {
  public:
-  explicit TcpServerThread(const pong::client::Context& context) : context_(context) {
+  explicit TcpServerThread(const pong::client::Context& context, uint32_t threads = 1)
+      : context_(context) {
     pong::server::ServerOptions options;
     options.bind = "tcp://127.0.0.1:*";
     options.stream.clear();
+    options.threads = threads;
     server_ = std::move(pong::server::Server::Create(context_.native().zmq, options)).value();
     thread_ = std::thread([this] { server_->Run(stop_); });
   }
@@ -192,6 +194,21 @@ void BM_RunBatchTcpLoopback(benchmark::State& state) {
   BatchLoop(state, server.endpoint(), context);
 }
 
+// Lock-step steps, and K = state.range(0) worlds per batch, over TCP against a server of
+// state.range(1) (resp. state.range(2)) threads: what the shard threads gain, and that one
+// world's round trip costs no more with them.
+void BM_StepTcpLoopbackThreads(benchmark::State& state) {
+  const pong::client::Context context;
+  TcpServerThread server(context, static_cast<uint32_t>(state.range(0)));
+  StepLoop(state, server.endpoint(), context);
+}
+
+void BM_RunBatchTcpLoopbackThreads(benchmark::State& state) {
+  const pong::client::Context context;
+  TcpServerThread server(context, static_cast<uint32_t>(state.range(2)));
+  BatchLoop(state, server.endpoint(), context);
+}
+
 // A 300 x 200 frame of the default world some steps into an episode; with pixel noise
 // state.range(1) / 1000.
 p2p::BitFrame TypicalFrame(int64_t noise_per_mille) {
@@ -240,6 +257,13 @@ void BatchArgs(benchmark::internal::Benchmark* b) {
   }
 }
 
+void ThreadBatchArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"K", "encoding", "threads"});
+  for (int64_t threads : {1, 2}) {
+    for (int64_t k : {16, 64, 256}) b->Args({k, pong::v1::FRAME_ENCODING_PACKED_BITS, threads});
+  }
+}
+
 void EncodingArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"encoding", "noise_per_mille"});
   for (int64_t encoding :
@@ -254,6 +278,8 @@ BENCHMARK(BM_StepTcpLoopback)->UseRealTime();
 BENCHMARK(BM_ServiceBatchNoTransport)->Apply(BatchArgs);
 BENCHMARK(BM_RunBatchInproc)->Apply(BatchArgs)->UseRealTime();
 BENCHMARK(BM_RunBatchTcpLoopback)->Apply(BatchArgs)->UseRealTime();
+BENCHMARK(BM_StepTcpLoopbackThreads)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_RunBatchTcpLoopbackThreads)->Apply(ThreadBatchArgs)->UseRealTime();
 BENCHMARK(BM_EncodeFrame)->Apply(EncodingArgs);
 BENCHMARK(BM_DecodeFrame)->Apply(EncodingArgs);
 
