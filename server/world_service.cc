@@ -626,16 +626,22 @@ void WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Step& req,
 }
 
 uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
-  uint64_t bound = 0;
-  for (const auto& item : req.items()) {
-    bound += kBatchItemOverheadBytes;
-    const uint64_t id = WorldOf(item);
-    Shard& shard = *shards_[static_cast<size_t>(ShardOf(id))];
+  uint64_t bound = kBatchItemOverheadBytes * static_cast<uint64_t>(req.items_size());
+  uint64_t mask = 0;
+  for (const auto& item : req.items()) mask |= uint64_t{1} << ShardOf(WorldOf(item));
+  // Each shard's lock is taken once, for all the items on its worlds.
+  for (; mask != 0; mask &= mask - 1) {
+    const int index = std::countr_zero(mask);
+    Shard& shard = *shards_[static_cast<size_t>(index)];
     const std::lock_guard lock(shard.mutex);
-    if (auto it = shard.worlds.find(id); it != shard.worlds.end()) {
-      const auto& config = it->second->world.config();
-      bound += MaxEncodedFrameBytes(static_cast<uint64_t>(config.width),
-                                    static_cast<uint64_t>(config.height), it->second->encoding);
+    for (const auto& item : req.items()) {
+      const uint64_t id = WorldOf(item);
+      if (ShardOf(id) != index) continue;
+      if (auto it = shard.worlds.find(id); it != shard.worlds.end()) {
+        const auto& config = it->second->world.config();
+        bound += MaxEncodedFrameBytes(static_cast<uint64_t>(config.width),
+                                      static_cast<uint64_t>(config.height), it->second->encoding);
+      }
     }
   }
   return bound;
