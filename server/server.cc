@@ -74,7 +74,7 @@ struct Job {
   pong::v1::Request request;
   pong::v1::Response response;
   bool batch = false;         // a Batch, run shard by shard
-  uint64_t mask = 0;          // WorldService::ShardMask of the request (0: unparsed)
+  uint64_t mask = 0;          // WorldService::ShardMask (0: on no world, or unparsed)
   std::atomic<int> parts{0};  // shards still serving it
   State state = State::kWaiting;
   std::string payload;  // the serialized response, once done

@@ -13,7 +13,6 @@
 // it answers a request on one shard, or on none, with Handle, and splits a Batch over several
 // shards with BeginBatch and RunBatchShard.
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
