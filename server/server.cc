@@ -336,6 +336,12 @@ struct Server::Impl {
   // The shard threads' path (threads > 1): queues the request of `parts` as a job of its
   // client and serves it, now or once the client's earlier requests allow.
   void ServeJob(const Caller& caller, Clock::time_point now);
+  // Whether a request may be served here at once, as with one thread: it is on shard 0 or on
+  // no world, no Batch, and its client has nothing queued or running. Wakes the thread of a
+  // real-time world it creates.
+  bool ServesHere(const zmq::message_t& identity, const zmq::message_t& payload);
+  void WakeForRealTime(const pong::v1::Request& request, const pong::v1::Response& reply);
+  pong::v1::Request routed;  // reused: the request ServesHere parsed
   // Starts serving `job`: its parts on shard 0 and on no shard here, the others on their
   // threads. True when it finished here.
   bool Dispatch(Job& job);
@@ -386,6 +392,7 @@ struct Server::Impl {
   std::vector<std::unique_ptr<ShardThread>> shard_threads;  // shard i + 1
   std::vector<Job*> finished;
   std::vector<std::unique_ptr<Job>> spare_jobs;
+  size_t spare_bytes = 0;    // reply buffer capacity the spare jobs hold
   uint64_t served_here = 0;  // jobs and job parts this thread served
 
   Clock::time_point next_subscriptions;
@@ -397,10 +404,10 @@ struct Server::Impl {
 
 namespace {
 
-// Jobs kept for reuse (with their response buffers), and the largest reply a kept job may
-// have held, so that the spare jobs hold little memory.
+// Jobs kept for reuse, with their reply buffers (so that a client stepping large frames costs
+// no fresh allocation per request), and the most reply bytes the kept jobs may hold together.
 constexpr size_t kSpareJobs = 64;
-constexpr size_t kSpareJobPayloadBytes = 1 << 20;
+constexpr size_t kSpareJobBytes = 16 << 20;
 // How often the socket monitor is read for closed connections.
 constexpr auto kMonitorEvery = std::chrono::milliseconds(10);
 
@@ -651,12 +658,35 @@ std::unique_ptr<Job> Server::Impl::NewJob() {
   if (spare_jobs.empty()) return std::make_unique<Job>();
   std::unique_ptr<Job> job = std::move(spare_jobs.back());
   spare_jobs.pop_back();
+  spare_bytes -= job->payload.capacity();
   return job;
 }
 
 void Server::Impl::Recycle(std::unique_ptr<Job> job) {
-  if (spare_jobs.size() >= kSpareJobs || job->payload.size() > kSpareJobPayloadBytes) return;
+  const size_t held = job->payload.capacity();
+  if (spare_jobs.size() >= kSpareJobs || spare_bytes + held > kSpareJobBytes) return;
+  spare_bytes += held;
   spare_jobs.push_back(std::move(job));
+}
+
+bool Server::Impl::ServesHere(const zmq::message_t& identity, const zmq::message_t& payload) {
+  if (!backlogs.empty() && backlogs.contains(identity.to_string())) return false;
+  if (payload.size() > service.options().max_message_bytes ||
+      !routed.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
+    return false;
+  }
+  return routed.kind_case() != pong::v1::Request::kBatch && service.ShardMask(routed) <= 1;
+}
+
+void Server::Impl::WakeForRealTime(const pong::v1::Request& request,
+                                   const pong::v1::Response& reply) {
+  if (request.kind_case() != pong::v1::Request::kCreateWorld ||
+      request.create_world().tick_rate_hz() <= 0 || !reply.has_create_world()) {
+    return;
+  }
+  // A real-time world's shard thread ticks it from now on: wake it to schedule the ticks.
+  const int shard = service.ShardOf(reply.create_world().spec().world_id());
+  if (shard > 0) shard_threads[static_cast<size_t>(shard - 1)]->Post(nullptr);
 }
 
 bool Server::Impl::Dispatch(Job& job) {
@@ -673,12 +703,7 @@ bool Server::Impl::Dispatch(Job& job) {
     ++served_here;
     service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
     job.response.SerializeToString(&job.payload);
-    if (job.mask == 0 && job.request.kind_case() == pong::v1::Request::kCreateWorld &&
-        job.request.create_world().tick_rate_hz() > 0 && job.response.has_create_world()) {
-      // A real-time world's shard thread ticks it from now on: wake it to schedule the ticks.
-      const int shard = service.ShardOf(job.response.create_world().spec().world_id());
-      if (shard > 0) shard_threads[static_cast<size_t>(shard - 1)]->Post(nullptr);
-    }
+    if (job.mask == 0) WakeForRealTime(job.request, job.response);
     return true;
   }
   job.parts.store(std::popcount(job.mask), std::memory_order_relaxed);
@@ -810,11 +835,12 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
       return true;
     }
   }
-  if (!shard_threads.empty()) {
+  if (!shard_threads.empty() && !ServesHere(parts[0], payload)) {
     ServeJob(from, now);
     return true;
   }
   service.HandleBytes(payload.data(), payload.size(), now, from, response);
+  if (!shard_threads.empty()) WakeForRealTime(routed, response);
   parts.pop_back();
   Reply(parts);
   return true;
