@@ -394,6 +394,7 @@ struct Server::Impl {
   std::vector<std::unique_ptr<Job>> spare_jobs;
   size_t spare_bytes = 0;    // reply buffer capacity the spare jobs hold
   uint64_t served_here = 0;  // jobs and job parts this thread served
+  size_t outstanding = 0;    // jobs whose completion the shard threads will report
 
   Clock::time_point next_subscriptions;
   Clock::time_point next_monitor;
@@ -737,6 +738,7 @@ void Server::Impl::DispatchWaiting(Backlog& backlog) {
       backlog.bytes += job.payload.size();
     } else {
       ++backlog.running;
+      ++outstanding;
     }
   }
 }
@@ -766,6 +768,7 @@ void Server::Impl::ServeJob(const Caller& from, Clock::time_point now) {
     backlog.bytes += job->payload.size();
   } else {
     ++backlog.running;
+    ++outstanding;
   }
   backlog.replies.push_back(QueuedReply{req_style, false, {}, std::move(job)});
   Flush(identity, backlog);
@@ -775,6 +778,7 @@ void Server::Impl::ServeJob(const Caller& from, Clock::time_point now) {
 void Server::Impl::TakeCompletions() {
   completions.Take(finished);
   for (Job* job : finished) {
+    --outstanding;
     auto it = backlogs.find(job->identity);
     Backlog& backlog = it->second;
     Finished(backlog, *job);
@@ -937,12 +941,22 @@ void Server::Impl::RunSharded(const std::atomic<bool>& stop) {
         return !b.second.replies.empty() && b.second.replies.front().ready();
       });
       if (pipe_full) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
-      zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
-                                 {nullptr, completions.fd(), ZMQ_POLLIN, 0}};
-      zmq::poll(items, 2, wait);
-      if ((items[1].revents & ZMQ_POLLIN) != 0) TakeCompletions();
-      if ((items[0].revents & ZMQ_POLLIN) != 0) {
-        for (int i = 0; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
+      if (outstanding == 0) {
+        // No shard thread will report anything: wait in a blocking receive, as with one
+        // thread, so that a lock-step request costs the same.
+        router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
+        if (ServeRequest(zmq::recv_flags::none)) {
+          for (int i = 1; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
+          }
+        }
+      } else {
+        zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
+                                   {nullptr, completions.fd(), ZMQ_POLLIN, 0}};
+        zmq::poll(items, 2, wait);
+        if ((items[1].revents & ZMQ_POLLIN) != 0) TakeCompletions();
+        if ((items[0].revents & ZMQ_POLLIN) != 0) {
+          for (int i = 0; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
+          }
         }
       }
       Housekeeping(Clock::now(), /*reap_all=*/false);
