@@ -49,7 +49,10 @@ int main(int argc, char** argv) {
   double heartbeat_seconds = 1;
   double heartbeat_timeout_seconds = 5;
   double disconnect_grace_seconds = 5;
-  options.threads = std::clamp(std::thread::hardware_concurrency(), 1u, pong::server::kMaxShards);
+  // One core is left to ZeroMQ's I/O thread, which carries every request and reply: on 2 cores
+  // a second shard thread halved a K = 64 batch's rate over tcp (docs/PERFORMANCE.md).
+  options.threads =
+      std::clamp(std::thread::hardware_concurrency(), 2u, pong::server::kMaxShards + 1) - 1;
   std::string curve_secret_key_file;
   std::string authorized_keys_path;
   std::string operator_keys_path;
@@ -91,9 +94,10 @@ int main(int argc, char** argv) {
                  "Close worlds no request touched for this many seconds (0 = never)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e7));
-  app.add_option("--threads", options.threads,
-                 "Threads serving requests; the worlds are split among them and a world is "
-                 "always stepped by the same one (default: the machine's cores)")
+  app.add_option(
+         "--threads", options.threads,
+         "Threads serving requests; the worlds are split among them and a world is "
+         "always stepped by the same one (default: the machine's cores less one, at least 1)")
       ->capture_default_str()
       ->envname("PONG_SERVER_THREADS")
       ->check(CLI::Range(1u, pong::server::kMaxShards));
