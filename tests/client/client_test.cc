@@ -1,7 +1,8 @@
-// Tests of the C++ client library: frame decoding, server errors as statuses, timeouts, the
-// Lazy Pirate rule and pipelining. A real pong-server binary answers wherever a well-behaved
-// server is needed; a scripted ROUTER socket stands in where the test needs a server that
-// answers late.
+// Tests of the C++ client library: frame decoding, server errors as statuses, timeouts and the
+// Lazy Pirate rule over tcp. A real pong-server binary answers wherever a well-behaved server
+// is needed; a scripted ROUTER socket stands in where the test needs a server that answers
+// late. The typed calls' errors, ownership, pipelining and batches over both of the client's
+// transports are in transport_test.cc.
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -18,7 +19,6 @@
 #include "client/client.h"
 #include "client/frame_decoding.h"
 #include "client/observation.h"
-#include "client/request_channel.h"
 #include "client/server_error.h"
 #include "common/bit_frame.h"
 #include "tests/support/server_process.h"
@@ -225,19 +225,6 @@ uint64_t NewEpisode(Client& client) {
   return spec->world_id();
 }
 
-TEST(Client, ServerErrorsKeepTheirCode) {
-  auto server = StartServer();
-  auto client = Connect(server.endpoint());
-  auto unknown = client.Reset(987654);
-  EXPECT_EQ(unknown.status().code(), p2p::StatusCode::kNotFound);
-  EXPECT_TRUE(Mentions(unknown.status(), "987654")) << unknown.status().message();
-  const uint64_t id = client.CreateWorld({}, 1)->world_id();
-  EXPECT_EQ(client.Step(id, Action::kUp).status().code(), p2p::StatusCode::kFailedPrecondition);
-  const auto truth = client.GetGroundTruth(id);
-  EXPECT_EQ(truth.status().code(), p2p::StatusCode::kFailedPrecondition);
-  EXPECT_TRUE(Mentions(truth.status(), "ERROR_CODE_PERMISSION_DENIED")) << truth.status().message();
-}
-
 TEST(Client, DeadEndpointIsUnavailable) {
   const auto start = Clock::now();
   auto client = Client::Connect("tcp://127.0.0.1:9", {.timeout_ms = 300});
@@ -337,50 +324,6 @@ TEST(Client, LateReplyIsNotTakenForTheNext) {
   ASSERT_TRUE(second.ok()) << second.status().message();
   EXPECT_EQ(second->step, 2u) << "the late reply to the first step was taken for the second";
   EXPECT_EQ(Owned(second->frame()), Pattern());
-}
-
-TEST(RequestChannel, PipelinedRepliesComeInOrder) {
-  auto server = StartServer();
-  auto client = Connect(server.endpoint());
-  const uint64_t id = NewEpisode(client);
-  pong::client::RequestChannel channel(client);
-  std::vector<uint64_t> sent;
-  for (int i = 0; i < 10; ++i) {
-    pong::v1::Request request;
-    request.mutable_step()->set_world_id(id);
-    request.mutable_step()->set_action(pong::v1::ACTION_UP);
-    auto request_id = channel.Send(request);
-    ASSERT_TRUE(request_id.ok()) << request_id.status().message();
-    sent.push_back(*request_id);
-  }
-  for (int i = 0; i < 10; ++i) {
-    auto reply = channel.Receive();
-    ASSERT_TRUE(reply.ok()) << reply.status().message();
-    EXPECT_EQ(reply->request_id(), sent[i]);
-    ASSERT_TRUE(reply->has_observation());
-    EXPECT_EQ(reply->observation().step(), static_cast<uint32_t>(i + 1));
-  }
-}
-
-TEST(RequestChannel, CallSkipsUncollectedReplies) {
-  auto server = StartServer();
-  auto client = Connect(server.endpoint());
-  const uint64_t id = NewEpisode(client);
-  pong::client::RequestChannel channel(client);
-  for (int i = 0; i < 3; ++i) {
-    pong::v1::Request request;
-    request.mutable_step()->set_world_id(id);
-    request.mutable_step()->set_action(pong::v1::ACTION_DOWN);
-    ASSERT_TRUE(channel.Send(request).ok());
-  }
-  Observation obs;
-  ASSERT_TRUE(client.Step(id, Action::kDown, obs).ok());
-  EXPECT_EQ(obs.step, 4u);
-  pong::v1::Request list;
-  list.mutable_list_worlds();
-  auto reply = channel.Call(list);
-  ASSERT_TRUE(reply.ok()) << reply.status().message();
-  EXPECT_EQ(reply->list_worlds().steps(), 4u);
 }
 
 }  // namespace

@@ -12,25 +12,17 @@
 #include "agent/runtime/server_failover.h"
 #include "agent/runtime/trial.h"
 #include "client/client.h"
-#include "common/rng.h"
 #include "server/embedded_server.h"
+#include "tests/support/trial_spec.h"
 
 namespace {
 
 using bootstrap::runtime::AgentKind;
 using bootstrap::runtime::TrialResult;
 using bootstrap::runtime::TrialSpec;
+using bootstrap::testing::Spec;
 using pong::server::EmbeddedServer;
 using pong::server::EmbeddedTransport;
-
-TrialSpec Spec(AgentKind kind, int episodes, uint64_t seed) {
-  TrialSpec spec;
-  spec.kind = kind;
-  spec.episodes = episodes;
-  spec.world_seed = p2p::DeriveSeed(seed, "world");
-  spec.agent_seed = p2p::DeriveSeed(seed, "agent");
-  return spec;
-}
 
 // The trials, the leave-one-in one long enough to refine (its evaluation episodes included).
 std::vector<TrialSpec> Specs() {

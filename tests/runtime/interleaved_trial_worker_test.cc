@@ -15,8 +15,8 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
 #include "client/client.h"
-#include "common/rng.h"
 #include "tests/support/test_client.h"
+#include "tests/support/trial_spec.h"
 
 namespace bootstrap::runtime {
 namespace {
@@ -52,14 +52,8 @@ class Interleaved : public pong::testing::SharedServerTest {
     return out;
   }
 };
-TrialSpec Spec(AgentKind kind, int episodes, uint64_t seed) {
-  TrialSpec spec;
-  spec.kind = kind;
-  spec.episodes = episodes;
-  spec.world_seed = p2p::DeriveSeed(seed, "world");
-  spec.agent_seed = p2p::DeriveSeed(seed, "agent");
-  return spec;
-}
+
+using bootstrap::testing::Spec;
 
 void ExpectSameTrial(const TrialResult& a, const TrialResult& b) {
   EXPECT_EQ(a.episodes, b.episodes);

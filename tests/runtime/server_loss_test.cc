@@ -19,8 +19,8 @@
 #include "agent/runtime/server_failover.h"
 #include "agent/runtime/trial.h"
 #include "client/client.h"
-#include "common/rng.h"
 #include "tests/support/test_client.h"
+#include "tests/support/trial_spec.h"
 
 namespace bootstrap::runtime {
 namespace {
@@ -31,14 +31,7 @@ using pong::testing::ServerProcess;
 // The clients' timeout: short, so that a lost server shows quickly.
 constexpr int kTimeoutMs = 1000;
 
-TrialSpec Spec(AgentKind kind, int episodes, uint64_t seed) {
-  TrialSpec spec;
-  spec.kind = kind;
-  spec.episodes = episodes;
-  spec.world_seed = p2p::DeriveSeed(seed, "world");
-  spec.agent_seed = p2p::DeriveSeed(seed, "agent");
-  return spec;
-}
+using bootstrap::testing::Spec;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
