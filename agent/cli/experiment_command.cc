@@ -242,11 +242,12 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   }
   const double rate =
       report->seconds > 0 ? static_cast<double>(report->steps) / report->seconds : 0;
-  fmt::print(
-      "{} trials ({} resumed, {} run, {} rerun after a lost server) in {:.1f} s: {} episode "
-      "steps, {:.0f} steps/s\n",
-      report->units_total, report->units_skipped, report->units_run, report->reruns,
-      report->seconds, report->steps, rate);
+  // The reruns are named only when there were some: an undisturbed run's line stays as short.
+  const std::string reruns =
+      report->reruns > 0 ? fmt::format(", {} rerun after a lost server", report->reruns) : "";
+  fmt::print("{} trials ({} resumed, {} run{}) in {:.1f} s: {} episode steps, {:.0f} steps/s\n",
+             report->units_total, report->units_skipped, report->units_run, reruns, report->seconds,
+             report->steps, rate);
   PrintSummary(*report, out);
   return 0;
 }
