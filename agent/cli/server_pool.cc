@@ -19,13 +19,6 @@ ServerPool::ServerPool(ServerPool&&) noexcept = default;
 ServerPool& ServerPool::operator=(ServerPool&&) noexcept = default;
 ServerPool::~ServerPool() = default;
 
-void AddCurveKeyFlags(CLI::App& command, CurveKeyFiles& files) {
-  command.add_option("--server-public-key", files.server_public_key,
-                     "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
-  command.add_option("--client-secret-key", files.client_secret_key,
-                     "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
-}
-
 void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport& transport) {
   const std::map<std::string, pong::server::EmbeddedTransport> names = {
       {"in-process", pong::server::EmbeddedTransport::kInProcess},
@@ -44,9 +37,7 @@ p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers
                                          pong::server::EmbeddedTransport embedded) {
   auto impl = std::make_unique<Impl>();
   impl->options.timeout_ms = timeout_ms;
-  if (auto s = pong::client::LoadCurveKeys(key_files.server_public_key, key_files.client_secret_key,
-                                           impl->options);
-      !s.ok()) {
+  if (auto s = pong::client::LoadCurveKeys(key_files, impl->options); !s.ok()) {
     return s;
   }
   if (!servers.empty()) {

@@ -11,23 +11,15 @@
 #include <vector>
 
 #include "client/client.h"
+#include "client/curve_key_flags.h"
 #include "common/status.h"
 #include "server/embedded_server.h"
 
-namespace CLI {
-class App;
-}
-
 namespace bootstrap::cli {
 
-// The CURVE key files of --server-public-key and --client-secret-key (both empty = plain).
-struct CurveKeyFiles {
-  std::string server_public_key;
-  std::string client_secret_key;
-};
-
-// Adds --server-public-key and --client-secret-key, filling `files`, to a command with --server.
-void AddCurveKeyFlags(CLI::App& command, CurveKeyFiles& files);
+// The key flags of a command with --server: client/curve_key_flags.h.
+using pong::client::AddCurveKeyFlags;
+using pong::client::CurveKeyFiles;
 
 // Adds --embedded-transport (in-process, the default, or socket), filling `transport`, to a
 // command with --server: how the clients reach the embedded server, to compare the two.

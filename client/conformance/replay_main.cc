@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "client/client.h"
+#include "client/curve_key_flags.h"
 
 namespace {
 
@@ -48,18 +49,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", max_steps, "Override the step cap (0 = server default)");
   app.add_flag("--bytes", bytes_encoding, "Ask for the BYTES frame encoding on the wire");
   app.add_option("--out", out_path, "Write here instead of standard output");
-  std::string server_public_key_file;
-  std::string client_secret_key_file;
-  app.add_option("--server-public-key", server_public_key_file,
-                 "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
-  app.add_option("--client-secret-key", client_secret_key_file,
-                 "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
+  pong::client::CurveKeyFiles key_files;
+  pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
 
   pong::client::ClientOptions client_options{.client_name = "pong-replay"};
-  if (auto s = pong::client::LoadCurveKeys(server_public_key_file, client_secret_key_file,
-                                           client_options);
-      !s.ok()) {
+  if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
     fmt::print(stderr, "pong-replay: {}\n", s.message());
     return 1;
   }

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "client/client.h"
+#include "client/curve_key_flags.h"
 #include "common/rng.h"
 
 int main(int argc, char** argv) {
@@ -46,18 +47,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_BYTES,
                              pong::v1::FRAME_ENCODING_ROW_RUNS}));
-  std::string server_public_key_file;
-  std::string client_secret_key_file;
-  app.add_option("--server-public-key", server_public_key_file,
-                 "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
-  app.add_option("--client-secret-key", client_secret_key_file,
-                 "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
+  pong::client::CurveKeyFiles key_files;
+  pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
 
   pong::client::ClientOptions client_options{.client_name = "pong-step-rate"};
-  if (auto s = pong::client::LoadCurveKeys(server_public_key_file, client_secret_key_file,
-                                           client_options);
-      !s.ok()) {
+  if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
     fmt::print(stderr, "pong-step-rate: {}\n", s.message());
     return 1;
   }

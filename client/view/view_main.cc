@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "client/client.h"
+#include "client/curve_key_flags.h"
 #include "client/frame_decoding.h"
 #include "client/stream_subscriber.h"
 #include "client/view/ascii_frame.h"
@@ -141,17 +142,11 @@ int main(int argc, char** argv) {
   app.add_option("--idle-timeout-ms", idle_timeout_ms,
                  "Exit with status 2 when no frame arrives for this long (0 = wait forever)")
       ->check(CLI::NonNegativeNumber);
-  std::string server_public_key_file;
-  std::string client_secret_key_file;
-  app.add_option("--server-public-key", server_public_key_file,
-                 "CURVE: the server's public key file (its PREFIX.pub; docs/SECURITY.md)");
-  app.add_option("--client-secret-key", client_secret_key_file,
-                 "CURVE: this client's secret key file (PREFIX.key of pong-keygen)");
+  pong::client::CurveKeyFiles key_files;
+  pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
   pong::client::ClientOptions client_options{.client_name = "pong-view"};
-  if (auto s = pong::client::LoadCurveKeys(server_public_key_file, client_secret_key_file,
-                                           client_options);
-      !s.ok()) {
+  if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
     fmt::print(stderr, "pong-view: {}\n", s.message());
     return 1;
   }
