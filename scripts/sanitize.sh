@@ -20,7 +20,8 @@ FUZZ_SECONDS="${FUZZ_SECONDS:-30}"
 DIR=build-asan
 FUZZ_DIR=build-fuzz
 
-# Tests that cannot run under ASan, as one ctest -E regular expression. (The tests that count
+# Tests that cannot run under ASan, as one ctest -E regular expression (a server test runs once
+# per server thread count, its name suffixed .threads1 and .threads2). (The tests that count
 # heap allocations run: under ASan their counter hooks the sanitizer's allocator instead of
 # interposing malloc, tests/learning/allocation_counter.cc.)
 # - downstream_package: builds a project outside the tree against the installed library, which
@@ -31,7 +32,7 @@ FUZZ_DIR=build-fuzz
 #   memory, which ASan inflates by design (its quarantine keeps up to 256 MB of freed frames
 #   resident to catch use-after-free, and shadow memory adds an eighth); the release build's
 #   run checks the bound.
-EXCLUDE='^(downstream_package|debian_packages|ServerLimits.ASubscriberThatNeverReadsHoldsBoundedMemory)$'
+EXCLUDE='^(downstream_package|debian_packages|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?)$'
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 

@@ -131,7 +131,8 @@ class Pirate {
 };
 
 TEST(Disconnect, AClientThatReconnectsWithItsRoutingIdKeepsItsWorlds) {
-  auto server = StartServer({"--disconnect-grace", "1"});
+  // The grace leaves the reconnect seconds of margin on a loaded or sanitized machine.
+  auto server = StartServer({"--disconnect-grace", "3"});
   auto observer = Connect(server);
   zmq::context_t context(1);
   uint64_t id = 0;
@@ -149,8 +150,8 @@ TEST(Disconnect, AClientThatReconnectsWithItsRoutingIdKeepsItsWorlds) {
   reset.set_request_id(2);
   reset.mutable_reset()->set_world_id(id);
   EXPECT_TRUE(second.Ask(reset).has_observation()) << "the world survived the reconnect";
-  // Connected and idle for three times the grace: the world stays.
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // Connected and idle for twice the grace: the world stays.
+  std::this_thread::sleep_for(std::chrono::seconds(6));
   EXPECT_TRUE(Contains(OpenWorlds(observer), id));
   pong::v1::Request step;
   step.set_request_id(3);

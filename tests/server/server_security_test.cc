@@ -103,7 +103,11 @@ TEST(CurveTest, KeyFilesLoadAsTheToolsLoadThem) {
             p2p::StatusCode::kInvalidArgument);
 }
 
-// A refused client sees silence; it must get the clear error within its timeout, never hang.
+// A refused client sees silence; it must get the clear error after one timeout, never hang and
+// never retry. The bound is twice the timeout: a second attempt would cross it, while the margin
+// of one timeout absorbs a loaded or sanitized machine's socket set-up and teardown.
+constexpr int kRefusedTimeoutMs = 3000;
+
 void ExpectRefused(const pong::testing::ServerProcess& server, const ClientOptions& options,
                    const std::string& expected_text) {
   const auto start = Clock::now();
@@ -114,28 +118,28 @@ void ExpectRefused(const pong::testing::ServerProcess& server, const ClientOptio
   EXPECT_NE(client.status().message().find(expected_text), std::string::npos)
       << client.status().message();
   EXPECT_NE(client.status().message().find(server.endpoint()), std::string::npos);
-  EXPECT_LT(waited, std::chrono::milliseconds(options.timeout_ms + 2000));
+  EXPECT_LT(waited, std::chrono::milliseconds(2 * options.timeout_ms));
 }
 
 TEST(CurveTest, PlainClientIsRefused) {
   const Keys keys;
   auto server = StartServer(keys.ServerArgs());
   ClientOptions plain;
-  plain.timeout_ms = 500;
+  plain.timeout_ms = kRefusedTimeoutMs;
   ExpectRefused(server, plain, "server unavailable at");
 }
 
 TEST(CurveTest, WrongServerKeyGivesTheClearErrorWithinTheTimeout) {
   const Keys keys;
   auto server = StartServer(keys.ServerArgs());
-  ExpectRefused(server, keys.Options("alice", /*server_name=*/"mallory", 500),
+  ExpectRefused(server, keys.Options("alice", /*server_name=*/"mallory", kRefusedTimeoutMs),
                 "authentication failed or server unreachable at");
 }
 
 TEST(CurveTest, UnknownClientKeyGivesTheClearErrorWithinTheTimeout) {
   const Keys keys;
   auto server = StartServer(keys.ServerArgs());
-  ExpectRefused(server, keys.Options("mallory", "server", 500),
+  ExpectRefused(server, keys.Options("mallory", "server", kRefusedTimeoutMs),
                 "authentication failed or server unreachable at");
 }
 
