@@ -4,9 +4,10 @@
 // trials interleaved on it (runtime::InterleavedTrialWorker), the workers spread over the
 // --server endpoints (worker w uses server w mod n; none = the embedded server); a worker
 // that loses its server waits for it or the next one (--server-wait) and reruns its trials
-// in flight there (agent/cli/failover.h). The
-// scheduling, seeding and persistence are in agent/experiment, the statistics and plots in
-// agent/analysis; this file only wires them to the command line and the servers.
+// in flight there (agent/cli/failover.h), and so do the steps around the trials (fig6-loi's
+// probe world, reading the world config, robustness's perception survey). The scheduling,
+// seeding and persistence are in agent/experiment, the statistics and plots in agent/analysis;
+// this file only wires them to the command line and the servers.
 
 #include <algorithm>
 #include <memory>
@@ -27,6 +28,7 @@
 #include "agent/runtime/client_world.h"
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
+#include "agent/runtime/world_channel.h"
 #include "common/rng.h"
 
 namespace bootstrap::cli {
@@ -63,21 +65,28 @@ int Fail(const p2p::Status& status) {
   return 1;
 }
 
-// The effective world configuration of `overrides` on server 0, from a world created and
+// The effective world configuration of `overrides` on `servers`, from a world created and
 // closed at once, as JSON for the manifest and summary.
-p2p::Result<nlohmann::json> EffectiveWorldConfig(const ServerPool& pool,
+p2p::Result<nlohmann::json> EffectiveWorldConfig(runtime::ServerFailover& servers,
                                                  const pong::v1::WorldConfig& overrides,
-                                                 uint64_t seed) {
-  auto client = pool.Connect(0, "bootstrap-agent experiment (world config)");
-  if (!client.ok()) return client.status();
-  auto spec = client->CreateWorld(overrides, seed);
-  if (!spec.ok()) return spec.status();
-  (void)client->CloseWorld(spec->world_id());
+                                                 uint64_t seed, const runtime::ServerLog& log) {
+  pong::v1::WorldConfig config;
+  auto s = runtime::RunWithFailover(
+      servers, "reading the world config",
+      [&](pong::client::Client& client) {
+        auto spec = client.CreateWorld(overrides, seed);
+        if (!spec.ok()) return spec.status();
+        (void)client.CloseWorld(spec->world_id());
+        config = spec->config();
+        return p2p::Status::Ok();
+      },
+      log);
+  if (!s.ok()) return s;
   std::string json;
   google::protobuf::util::JsonPrintOptions print;
   print.preserve_proto_field_names = true;
   print.always_print_primitive_fields = true;
-  if (!google::protobuf::util::MessageToJsonString(spec->config(), &json, print).ok()) {
+  if (!google::protobuf::util::MessageToJsonString(config, &json, print).ok()) {
     return p2p::Status(p2p::StatusCode::kInternal, "the world config does not print as JSON");
   }
   return nlohmann::json::parse(json);
@@ -87,27 +96,71 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(const ServerPool& pool,
 // variables perception discovers: one learning period on a probe world, seeded from the root
 // seed, finds them (a fraction of a second). --variables overrides this.
 p2p::Result<std::vector<learning::Variable>> DiscoverDerivedVariables(
-    const ServerPool& pool, const pong::v1::WorldConfig& overrides, uint64_t seed) {
-  auto client = pool.Connect(0, "bootstrap-agent experiment (variable discovery)");
-  if (!client.ok()) return client.status();
-  auto spec = client->CreateWorld(overrides, p2p::DeriveSeed(seed, "probe/world"));
-  if (!spec.ok()) return spec.status();
-  p2p::Rng rng(p2p::DeriveSeed(seed, "probe/agent"));
-  runtime::ClientWorld pixels(*client, spec->world_id());
-  auto perceiver = perception::LearnPerception(pixels, rng);
-  (void)client->CloseWorld(spec->world_id());
-  if (!perceiver.ok()) return perceiver.status();
-  return learning::DerivedVariables((*perceiver)->surface_variable_names()).variables();
+    runtime::ServerFailover& servers, const pong::v1::WorldConfig& overrides, uint64_t seed,
+    const runtime::ServerLog& log) {
+  std::vector<std::string> surface;
+  auto s = runtime::RunWithFailover(
+      servers, "the probe world's learning period",
+      [&](pong::client::Client& client) {
+        auto spec = client.CreateWorld(overrides, p2p::DeriveSeed(seed, "probe/world"));
+        if (!spec.ok()) return spec.status();
+        p2p::Rng rng(p2p::DeriveSeed(seed, "probe/agent"));
+        runtime::LockStepChannel steps(client);
+        runtime::WorldChannel channel(steps, client.endpoint());
+        runtime::ClientWorld pixels(channel, spec->world_id());
+        auto perceiver = perception::LearnPerception(pixels, rng);
+        // A lost server has no world to close, and waiting for its reply would only delay the
+        // rerun.
+        if (perceiver.ok() || !runtime::LostServer(perceiver.status())) {
+          (void)client.CloseWorld(spec->world_id());
+        }
+        if (!perceiver.ok()) return perceiver.status();
+        surface = (*perceiver)->surface_variable_names();
+        return p2p::Status::Ok();
+      },
+      log);
+  if (!s.ok()) return s;
+  return learning::DerivedVariables(surface).variables();
+}
+
+// The steps before the trials, on server 0, each run again after a lost server as the trials
+// are: fig6-loi's variables (unless `variables` names them), then the effective world config.
+// A server 0 that does not answer at all is an error at once (a wrong --server).
+p2p::Result<experiment::ExperimentConfig> PrepareConfig(const ServerPool& pool,
+                                                        const ExperimentOptions& opts,
+                                                        experiment::ExperimentKind kind,
+                                                        std::vector<learning::Variable> variables,
+                                                        const runtime::ServerLog& log) {
+  auto shard = experiment::ParseShard(opts.shard);
+  if (!shard.ok()) return shard.status();
+  auto servers =
+      ConnectWithFailover(pool, 0, "bootstrap-agent experiment (set-up)", opts.server_wait);
+  if (!servers.ok()) return servers.status();
+  if (variables.empty() && kind == experiment::ExperimentKind::kFig6Loi) {
+    auto found = DiscoverDerivedVariables(*servers, {}, opts.seed, log);
+    if (!found.ok()) return found.status();
+    variables = *std::move(found);
+  }
+  experiment::ExperimentConfig config = experiment::DefaultConfig(kind, variables);
+  if (opts.trials > 0) config.trials = opts.trials;
+  if (opts.episodes > 0) config.episodes = opts.episodes;
+  config.seed = opts.seed;
+  config.shard = *shard;
+  auto world_config = EffectiveWorldConfig(*servers, config.world_overrides,
+                                           experiment::TrialWorldSeed(config.seed, 0), log);
+  if (!world_config.ok()) return world_config.status();
+  config.world_config = std::move(world_config).value();
+  return config;
 }
 
 // For the experiments with settings (refinement-readings, robustness): adds summary.json's
 // "settings" rows (experiment_summary.h), with robustness's perception survey, and rewrites
 // summary.json. `survey_dirs` are shard directories whose survey records a merge copies;
-// `connect` (when set) surveys the trials not recorded yet.
+// `connect` (when set) surveys the trials not recorded yet, its server lines on `log`.
 p2p::Status AddSettings(const experiment::ExperimentConfig& config, const fs::path& out,
                         const std::vector<fs::path>& survey_dirs,
                         const experiment::ConnectFunction& connect, int jobs,
-                        nlohmann::json& summary) {
+                        const runtime::ServerLog& log, nlohmann::json& summary) {
   if (experiment::Settings(config).empty()) return p2p::Status::Ok();
   nlohmann::json survey = nlohmann::json::object();
   if (config.kind == experiment::ExperimentKind::kRobustness) {
@@ -115,7 +168,7 @@ p2p::Status AddSettings(const experiment::ExperimentConfig& config, const fs::pa
       if (auto s = experiment::CopySurvey(survey_dirs, out); !s.ok()) return s;
     }
     if (connect) {
-      if (auto s = experiment::SurveyPerception(config, out, connect, jobs); !s.ok()) return s;
+      if (auto s = experiment::SurveyPerception(config, out, connect, jobs, log); !s.ok()) return s;
     }
     auto found = experiment::SummarizeSurvey(config, out);
     if (!found.ok()) return found.status();
@@ -178,8 +231,6 @@ void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
 int RunExperimentCommand(const ExperimentOptions& opts) {
   auto kind = experiment::ParseExperimentKind(opts.experiment);
   if (!kind.ok()) return Fail(kind.status());
-  auto shard = experiment::ParseShard(opts.shard);
-  if (!shard.ok()) return Fail(shard.status());
   auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport);
   if (!pool.ok()) return Fail(pool.status());
   std::vector<learning::Variable> variables;
@@ -188,20 +239,10 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
     if (!variable.ok()) return Fail(variable.status());
     variables.push_back(std::move(variable).value());
   }
-  if (variables.empty() && *kind == experiment::ExperimentKind::kFig6Loi) {
-    auto found = DiscoverDerivedVariables(*pool, {}, opts.seed);
-    if (!found.ok()) return Fail(found.status());
-    variables = *std::move(found);
-  }
-  experiment::ExperimentConfig config = experiment::DefaultConfig(*kind, variables);
-  if (opts.trials > 0) config.trials = opts.trials;
-  if (opts.episodes > 0) config.episodes = opts.episodes;
-  config.seed = opts.seed;
-  config.shard = *shard;
-  auto world_config = EffectiveWorldConfig(*pool, config.world_overrides,
-                                           experiment::TrialWorldSeed(config.seed, 0));
-  if (!world_config.ok()) return Fail(world_config.status());
-  config.world_config = std::move(world_config).value();
+  const runtime::ServerLog log = StderrServerLog();
+  auto prepared = PrepareConfig(*pool, opts, *kind, std::move(variables), log);
+  if (!prepared.ok()) return Fail(prepared.status());
+  const experiment::ExperimentConfig& config = *prepared;
 
   experiment::RunOptions run;
   run.jobs = opts.jobs > 0 ? opts.jobs
@@ -213,11 +254,11 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   interleave.trials = opts.batch;
   const double server_wait = opts.server_wait;
   const experiment::WorkerFactory workers =
-      [&servers, interleave,
-       server_wait](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
-    auto failover =
-        ConnectWithFailover(servers, static_cast<size_t>(w) % servers.size(),
-                            fmt::format("bootstrap-agent experiment worker {}", w), server_wait);
+      [&servers, interleave, server_wait,
+       &log](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
+    auto failover = ConnectWithFailover(servers, static_cast<size_t>(w) % servers.size(),
+                                        fmt::format("bootstrap-agent experiment worker {}", w),
+                                        server_wait, AbsentServer::kWait, log);
     if (!failover.ok()) return failover.status();
     return std::unique_ptr<runtime::TrialWorker>(
         std::make_unique<runtime::InterleavedTrialWorker>(std::move(failover).value(), interleave));
@@ -233,11 +274,12 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   std::fflush(stdout);
   auto report = experiment::RunExperiment(config, out, workers, run);
   if (!report.ok()) return Fail(report.status());
-  const experiment::ConnectFunction connect = [&servers](int w) {
-    return servers.Connect(static_cast<size_t>(w) % servers.size(),
-                           fmt::format("bootstrap-agent experiment perception survey {}", w));
+  const experiment::ConnectFunction connect = [&servers, server_wait, &log](int w) {
+    return ConnectWithFailover(servers, static_cast<size_t>(w) % servers.size(),
+                               fmt::format("bootstrap-agent experiment perception survey {}", w),
+                               server_wait, AbsentServer::kWait, log);
   };
-  if (auto s = AddSettings(config, out, {}, connect, run.jobs, report->summary); !s.ok()) {
+  if (auto s = AddSettings(config, out, {}, connect, run.jobs, log, report->summary); !s.ok()) {
     return Fail(s);
   }
   const double rate =
@@ -266,7 +308,7 @@ int RunMergeCommand(const MergeOptions& opts) {
   manifest.erase("shard");
   auto config = experiment::ConfigFromManifest(manifest);
   if (!config.ok()) return Fail(config.status());
-  if (auto s = AddSettings(*config, opts.out, dirs, {}, 1, report->summary); !s.ok()) {
+  if (auto s = AddSettings(*config, opts.out, dirs, {}, 1, {}, report->summary); !s.ok()) {
     return Fail(s);
   }
   fmt::print("merged {} shard(s), {} trials, into {}\n", dirs.size(), report->units_total,

@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <vector>
+
+#include <fmt/format.h>
 
 namespace bootstrap::cli {
 
@@ -19,17 +22,29 @@ void AddServerWaitFlag(CLI::App& command, double& seconds) {
 
 p2p::Result<runtime::ServerFailover> ConnectWithFailover(const ServerPool& pool, size_t first,
                                                          const std::string& client_name,
-                                                         double wait_seconds) {
+                                                         double wait_seconds, AbsentServer absent,
+                                                         const runtime::ServerLog& log) {
   std::vector<std::string> endpoints;
   for (size_t i = 0; i < pool.size(); ++i) endpoints.push_back(pool.endpoint(i));
   runtime::ReconnectPolicy policy;
   policy.wait = std::chrono::milliseconds(std::llround(wait_seconds * 1000));
-  return runtime::ServerFailover::Connect(
-      std::move(endpoints), first,
-      [&pool, client_name](size_t server, std::optional<int> timeout_ms) {
-        return pool.Connect(server, client_name, timeout_ms);
-      },
-      policy);
+  runtime::ConnectToServer connect = [&pool, client_name](size_t server,
+                                                          std::optional<int> timeout_ms) {
+    return pool.Connect(server, client_name, timeout_ms);
+  };
+  if (absent == AbsentServer::kWait) {
+    return runtime::ServerFailover::ConnectOrWait(std::move(endpoints), first, std::move(connect),
+                                                  policy, log);
+  }
+  return runtime::ServerFailover::Connect(std::move(endpoints), first, std::move(connect), policy);
+}
+
+runtime::ServerLog StderrServerLog() {
+  return [](const std::string& line) {
+    static std::mutex mu;
+    const std::lock_guard lock(mu);
+    fmt::print(stderr, "{}\n", line);
+  };
 }
 
 }  // namespace bootstrap::cli

@@ -14,6 +14,8 @@
 #include "agent/experiment/experiment_summary.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
+#include "agent/runtime/trial.h"
+#include "agent/runtime/world_channel.h"
 #include "common/rng.h"
 
 namespace bootstrap::experiment {
@@ -78,10 +80,15 @@ p2p::Result<nlohmann::json> Survey(pong::client::Client& client, const runtime::
                                    const Task& t, const std::string& setting) {
   auto world = client.CreateWorld(spec.world_overrides, spec.world_seed);
   if (!world.ok()) return world.status();
-  runtime::ClientWorld pixels(client, world->world_id());
+  runtime::LockStepChannel steps(client);
+  runtime::WorldChannel channel(steps, client.endpoint());
+  runtime::ClientWorld pixels(channel, world->world_id());
   p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
   auto learned = perception::LearnPerception(pixels, babble, spec.perception);
-  (void)client.CloseWorld(world->world_id());
+  // A lost server has no world to close, and waiting for its reply would only delay the rerun.
+  if (learned.ok() || !runtime::LostServer(learned.status())) {
+    (void)client.CloseWorld(world->world_id());
+  }
   nlohmann::json record = {{"setting", setting}, {"trial", t.trial}};
   if (learned.ok()) {
     record.update(PerceivedTableJson(**learned));
@@ -116,7 +123,8 @@ p2p::Result<nlohmann::json> LoadRecord(const fs::path& path, const Task& t,
 }  // namespace
 
 p2p::Status SurveyPerception(const ExperimentConfig& config, const fs::path& out_dir,
-                             const ConnectFunction& connect, int jobs) {
+                             const ConnectFunction& connect, int jobs,
+                             const runtime::ServerLog& log) {
   const std::vector<Setting> settings = Settings(config);
   std::vector<Task> pending;
   for (const Task& t : ShardTasks(config, settings.size())) {
@@ -139,15 +147,25 @@ p2p::Status SurveyPerception(const ExperimentConfig& config, const fs::path& out
     stop = true;
   };
   const auto work = [&](int worker) {
-    auto client = connect(worker);
-    if (!client.ok()) return fail(0, client.status());
+    auto servers = connect(worker);
+    if (!servers.ok()) return fail(0, servers.status());
     for (size_t index = next++; index < pending.size() && !stop; index = next++) {
       const Task& t = pending[index];
       const Setting& setting = settings[static_cast<size_t>(t.setting)];
       const auto spec = MakeTrialSpec(config, SurveyArm(config, setting), t.trial);
-      auto record = Survey(*client, spec, t, setting.name);
-      if (!record.ok()) return fail(index, record.status());
-      auto s = analysis::WriteFileAtomically(RecordPath(out_dir, t), record->dump(2) + "\n");
+      nlohmann::json record;
+      auto s = runtime::RunWithFailover(
+          *servers,
+          fmt::format("the perception survey of trial {} of setting '{}'", t.trial, setting.name),
+          [&](pong::client::Client& client) {
+            auto surveyed = Survey(client, spec, t, setting.name);
+            if (!surveyed.ok()) return surveyed.status();
+            record = std::move(surveyed).value();
+            return p2p::Status::Ok();
+          },
+          log);
+      if (!s.ok()) return fail(index, std::move(s));
+      s = analysis::WriteFileAtomically(RecordPath(out_dir, t), record.dump(2) + "\n");
       if (!s.ok()) return fail(index, std::move(s));
     }
   };

@@ -20,6 +20,7 @@
 
 #include "agent/experiment/experiment_config.h"
 #include "agent/perception/learned_perceiver.h"
+#include "agent/runtime/server_failover.h"
 #include "client/client.h"
 #include "common/status.h"
 
@@ -29,14 +30,18 @@ namespace bootstrap::experiment {
 // [percept]}], "surface_variables": [...]}, as each survey record and `perceive --json` hold it.
 nlohmann::json PerceivedTableJson(const perception::LearnedPerceiver& p);
 
-// Connects worker `worker`'s client (0 <= worker < jobs), e.g. to one of several servers.
-using ConnectFunction = std::function<p2p::Result<pong::client::Client>(int worker)>;
+// Connects worker `worker`'s client (0 <= worker < jobs), e.g. to one of several servers, with
+// the wait for a server after a loss of the run's trials (runtime::ServerFailover).
+using ConnectFunction = std::function<p2p::Result<runtime::ServerFailover>(int worker)>;
 
 // Records Table I of every (trial of the config's shard, setting of Settings(config)) not yet
 // in `out_dir`, over `jobs` clients. A failed learning period is a record with its error,
-// not a failure; a failing server is.
+// not a failure. A record whose server is lost is surveyed again from its seeds once a server
+// answers (runtime::RunWithFailover, its lines on `log`, which may be empty); a server that
+// does not come back, or another error of the server, fails the survey.
 p2p::Status SurveyPerception(const ExperimentConfig& config, const std::filesystem::path& out_dir,
-                             const ConnectFunction& connect, int jobs);
+                             const ConnectFunction& connect, int jobs,
+                             const runtime::ServerLog& log = {});
 
 // Copies the survey records of the shard directories into `out_dir` (a merge of them).
 p2p::Status CopySurvey(const std::vector<std::filesystem::path>& shard_dirs,

@@ -8,6 +8,10 @@
 // gets a new client. The whole wait is bounded by ReconnectPolicy::wait (0 = fail at once).
 // The clock only decides when and where a trial runs, never its result.
 //
+// RunWithFailover does the same for the steps around the trials (reading the world config, a
+// probe world, a survey record): pure functions of their inputs like a trial, run again from
+// the start on the server that answers after a loss.
+//
 // Move-only; not thread-safe: one per worker.
 
 #include <chrono>
@@ -15,6 +19,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "client/client.h"
@@ -49,6 +54,12 @@ class ServerFailover {
   // when it does not answer (kUnavailable naming it).
   static p2p::Result<ServerFailover> Connect(std::vector<std::string> endpoints, size_t first,
                                              ConnectToServer connect, ReconnectPolicy policy);
+  // As Connect, but when server `first` does not answer (kUnavailable) it waits for it or the
+  // next ones as Reconnect does, logging on `log` (may be empty): for a connection made after
+  // the run has reached its servers once, where an absent server is a lost one.
+  static p2p::Result<ServerFailover> ConnectOrWait(std::vector<std::string> endpoints, size_t first,
+                                                   ConnectToServer connect, ReconnectPolicy policy,
+                                                   const ServerLog& log);
   ServerFailover(ServerFailover&&) noexcept;
   ServerFailover& operator=(ServerFailover&&) noexcept;
   ~ServerFailover();
@@ -70,6 +81,10 @@ class ServerFailover {
  private:
   ServerFailover(std::vector<std::string> endpoints, size_t current, ConnectToServer connect,
                  ReconnectPolicy policy, pong::client::Client client);
+  // The wait of Reconnect, from server `from` on: the server that answered and its new client.
+  static p2p::Result<std::pair<size_t, pong::client::Client>> WaitForServer(
+      const std::vector<std::string>& endpoints, size_t from, const ConnectToServer& connect,
+      const ReconnectPolicy& policy, const ServerLog& log);
 
   std::vector<std::string> endpoints_;
   size_t current_ = 0;
@@ -77,5 +92,14 @@ class ServerFailover {
   ReconnectPolicy policy_;
   pong::client::Client client_;
 };
+
+// Runs `step` on `servers`' client. When it fails with a loss of the server (LostServer,
+// trial.h), logs "server lost: <what> on <endpoint>: <why>", waits for a server (Reconnect)
+// and, once one answers, logs "rerun: <what> on <endpoint>" and runs `step` again from the
+// start there, at most policy().max_reruns times. `step`'s own errors, and the loss when no
+// server answers (or !servers.waits()), come back at once.
+p2p::Status RunWithFailover(ServerFailover& servers, const std::string& what,
+                            const std::function<p2p::Status(pong::client::Client&)>& step,
+                            const ServerLog& log);
 
 }  // namespace bootstrap::runtime

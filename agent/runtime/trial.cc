@@ -4,14 +4,13 @@
 #include <memory>
 #include <utility>
 
-#include <fmt/format.h>
-
 #include "agent/learning/episode.h"
 #include "agent/learning/perceived_world.h"
 #include "agent/learning/qualitative_agent.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/agent_factory.h"
 #include "agent/runtime/client_world.h"
+#include "agent/runtime/world_channel.h"
 #include "common/check.h"
 #include "common/rng.h"
 
@@ -32,35 +31,6 @@ constexpr std::array<KindName, 8> kKindNames = {{
     {AgentKind::kTileSurface, "tile-surface"},
     {AgentKind::kSingleVariable, "single"},
 }};
-
-// The trial's channel to its world: a kNotFound for the world the trial created and has not
-// closed means the server forgot it (it restarted, or dropped the world), so it becomes a
-// loss of the server, kUnavailable (LostServer).
-class WorldChannel final : public StepChannel {
- public:
-  WorldChannel(StepChannel& steps, const std::string& endpoint)
-      : steps_(steps), endpoint_(endpoint) {}
-
-  p2p::Status Reset(uint64_t world_id, std::optional<uint64_t> seed,
-                    pong::client::Observation& out) override {
-    return Checked(world_id, steps_.Reset(world_id, seed, out));
-  }
-  p2p::Status Step(uint64_t world_id, pong::client::Action action,
-                   pong::client::Observation& out) override {
-    return Checked(world_id, steps_.Step(world_id, action, out));
-  }
-
- private:
-  p2p::Status Checked(uint64_t world_id, p2p::Status status) const {
-    if (status.code() != p2p::StatusCode::kNotFound) return status;
-    return p2p::Unavailable(
-        fmt::format("the server at {} no longer has world {} (restarted, or dropped the world): {}",
-                    endpoint_, world_id, status.message()));
-  }
-
-  StepChannel& steps_;
-  const std::string& endpoint_;
-};
 
 // The kinds that learn with Sarsa(lambda) over qualitative features (QualitativeAgent).
 bool IsQualitative(AgentKind kind) {

@@ -1,8 +1,10 @@
-// `bootstrap-agent experiment` (the binary) against real pong-server processes that die
-// mid-run: a server killed with kill -9 while trials are in flight and restarted on its port,
-// or killed for good beside a second server, and the experiment finishes by itself with the
-// trials.csv and summary.json of an undisturbed run, byte for byte; an error that is not a
-// lost server still fails the run at once; `train` reruns its run and prints it once.
+// `bootstrap-agent experiment` (the binary) against real pong-server processes that die or go
+// silent mid-run: a server killed with kill -9 while trials are in flight and restarted on its
+// port, killed for good or stopped (SIGSTOP, its connections open) beside a second server, or
+// stopped and continued, and a server killed and restarted during robustness's perception
+// survey after the trials; each time the experiment finishes by itself with the trials.csv
+// and summary.json of an undisturbed run, byte for byte. An error that is not a lost server
+// still fails the run at once; `train` reruns its run and prints it once.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -12,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <regex>
 #include <string>
@@ -22,20 +25,28 @@
 #include <gtest/gtest.h>
 
 #include "tests/experiment/experiment_test_support.h"
-#include "tests/support/server_process.h"
+#include "tests/support/restartable_server.h"
 
 namespace bootstrap::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-using pong::testing::ServerProcess;
+using pong::testing::RestartableServer;
+
+// A hang guard for a run that should end well before it.
+constexpr std::chrono::seconds kHangGuard(200);
 
 // A small fig5: 16 units, run 4 at a time on each connection, so that the random agent's
 // units finish while the learners' are still in flight.
 const std::vector<std::string> kFig5 = {"experiment", "fig5",   "--trials", "4",
                                         "--episodes", "4",      "--batch",  "4",
                                         "--no-plots", "--seed", "3",        "--no-progress"};
+// A small robustness run: one trial of each of its 16 units, then a perception survey of 8
+// records (one per setting), one at a time.
+const std::vector<std::string> kRobustness = {
+    "experiment", "robustness", "--trials", "1", "--episodes", "1",
+    "--jobs",     "1",          "--seed",   "3", "--no-plots", "--no-progress"};
 
 // bootstrap-agent as a child process, its stdout and stderr in files.
 class Agent {
@@ -98,62 +109,68 @@ class ServerLoss : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(root_); }
 
-  // Starts a pong-server with `args` into `server`.
-  static void Start(std::optional<ServerProcess>& server,
-                    const std::vector<std::string>& args = {}) {
-    auto started = ServerProcess::Start(args);
-    EXPECT_TRUE(started.ok()) << started.status().message();
-    if (started.ok()) server.emplace(std::move(started).value());
-  }
-  static void KillNine(std::optional<ServerProcess>& server) {
-    ::kill(server->pid(), SIGKILL);
-    server.reset();  // returns once it is gone
-  }
-
-  // kFig5 with `extra` arguments into root/name.
-  std::vector<std::string> Fig5(const std::string& name, std::vector<std::string> extra) const {
-    std::vector<std::string> args = kFig5;
+  // `command` with `extra` arguments into root/name.
+  std::vector<std::string> Run(const std::vector<std::string>& command, const std::string& name,
+                               const std::vector<std::string>& extra) const {
+    std::vector<std::string> args = command;
     args.insert(args.end(), {"--out", (root_ / name).string()});
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
   }
-
-  // An undisturbed run of kFig5, made once for the suite's tests.
-  fs::path Undisturbed() {
-    static const fs::path reference = [this] {
-      const fs::path dir = fs::temp_directory_path() /
-                           fmt::format("experiment_server_loss_reference_{}", ::getpid());
-      fs::remove_all(dir);
-      std::optional<ServerProcess> server;
-      Start(server);
-      if (!server) return dir;
-      std::vector<std::string> args = kFig5;
-      args.insert(args.end(), {"--out", dir.string(), "--server", server->endpoint()});
-      Agent agent(args, root_ / "reference");
-      EXPECT_EQ(agent.Wait(std::chrono::seconds(200)), 0) << agent.err();
-      return dir;
-    }();
-    return reference;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(fs::temp_directory_path() /
-                   fmt::format("experiment_server_loss_reference_{}", ::getpid()));
+  std::vector<std::string> Fig5(const std::string& name,
+                                const std::vector<std::string>& extra) const {
+    return Run(kFig5, name, extra);
   }
 
-  // Waits until the run in `dir` has finished a unit; whether it then still has units to go
-  // (trials in flight). Polled every 5 ms.
-  static bool WaitForSomeUnits(const fs::path& dir, Agent& agent) {
-    const auto deadline = Clock::now() + std::chrono::seconds(100);
+  // An undisturbed run of `command` (kFig5 or kRobustness), made once for the suite's tests.
+  fs::path Undisturbed(const std::vector<std::string>& command) {
+    static std::map<std::vector<std::string>, fs::path> made;
+    if (const auto it = made.find(command); it != made.end()) return it->second;
+    const fs::path dir = ReferenceRoot() / std::to_string(made.size());
+    made[command] = dir;
+    fs::remove_all(dir);
+    RestartableServer server;
+    if (!server.running()) return dir;
+    std::vector<std::string> args = command;
+    args.insert(args.end(), {"--out", dir.string(), "--server", server.endpoint()});
+    Agent agent(args, root_ / "reference");
+    EXPECT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
+    return dir;
+  }
+  static fs::path ReferenceRoot() {
+    return fs::temp_directory_path() /
+           fmt::format("experiment_server_loss_reference_{}", ::getpid());
+  }
+  static void TearDownTestSuite() { fs::remove_all(ReferenceRoot()); }
+
+  // Waits until `dir`/`records` holds a file ending in `extension`; whether the run is then
+  // still going with fewer than `total` of them. Polled every 5 ms.
+  static bool WaitForSome(const fs::path& dir, const std::string& records,
+                          const std::string& extension, int total, Agent& agent) {
+    const auto deadline = Clock::now() + kHangGuard;
     while (Clock::now() < deadline && agent.Running()) {
       std::error_code ec;
-      int units = 0;
-      for (const auto& entry : fs::directory_iterator(dir / "units", ec)) {
-        units += entry.path().extension() == ".csv" ? 1 : 0;
+      int found = 0;
+      for (const auto& entry : fs::directory_iterator(dir / records, ec)) {
+        found += entry.path().extension() == extension ? 1 : 0;
       }
-      if (units >= 1) return units < 16;
+      if (found >= 1) return found < total && agent.Running();
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return false;
+  }
+  // A finished unit of kFig5's 16, the others still to go (trials in flight).
+  static bool WaitForSomeUnits(const fs::path& dir, Agent& agent) {
+    return WaitForSome(dir, "units", ".csv", 16, agent);
+  }
+  // Until the agent has logged a line holding `text`; whether it did (within the hang guard).
+  static bool WaitForLog(Agent& agent, const std::string& text) {
+    const auto deadline = Clock::now() + kHangGuard;
+    while (Clock::now() < deadline && agent.Running()) {
+      if (agent.err().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return agent.err().find(text) != std::string::npos;
   }
 
   static void ExpectSameResults(const fs::path& reference, const fs::path& run) {
@@ -174,72 +191,129 @@ class ServerLoss : public ::testing::Test {
 };
 
 TEST_F(ServerLoss, AServerKilledAndRestartedOnItsPortLeavesTheResultsUnchanged) {
-  const fs::path reference = Undisturbed();
-  std::optional<ServerProcess> server;
-  Start(server);
-  ASSERT_TRUE(server);
-  const std::string endpoint = server->endpoint();
-  Agent agent(Fig5("restarted", {"--server", endpoint, "--jobs", "1", "--server-wait", "120"}),
-              root_ / "restarted");
+  const fs::path reference = Undisturbed(kFig5);
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  Agent agent(
+      Fig5("restarted", {"--server", server.endpoint(), "--jobs", "1", "--server-wait", "120"}),
+      root_ / "restarted");
   ASSERT_TRUE(WaitForSomeUnits(root_ / "restarted", agent)) << agent.err();
-  KillNine(server);
+  server.KillNine();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  Start(server, {"--bind", endpoint});
-  ASSERT_TRUE(server);
-  ASSERT_EQ(agent.Wait(std::chrono::seconds(200)), 0) << agent.err();
+  server.Restart();
+  ASSERT_TRUE(server.running());
+  ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
   ExpectSameResults(reference, root_ / "restarted");
   const std::string log = agent.err();
   EXPECT_NE(log.find("server lost: trial "), std::string::npos) << log;
-  EXPECT_NE(log.find("server " + endpoint + " answers after"), std::string::npos) << log;
+  EXPECT_NE(log.find("server " + server.endpoint() + " answers after"), std::string::npos) << log;
   EXPECT_NE(log.find("rerun: trial "), std::string::npos) << log;
   EXPECT_GE(Reruns(agent.out()), 1) << agent.out();
 }
 
 TEST_F(ServerLoss, AWorkerWhoseServerIsKilledForGoodMovesToTheNextServer) {
-  const fs::path reference = Undisturbed();
-  std::optional<ServerProcess> doomed;
-  Start(doomed);
-  std::optional<ServerProcess> survivor;
-  Start(survivor);
-  ASSERT_TRUE(doomed && survivor);
+  const fs::path reference = Undisturbed(kFig5);
+  RestartableServer doomed;
+  RestartableServer survivor;
+  ASSERT_TRUE(doomed.running() && survivor.running());
   // Worker 0 runs on the doomed server, worker 1 on the survivor.
-  Agent agent(Fig5("failover", {"--server", doomed->endpoint(), "--server", survivor->endpoint(),
+  Agent agent(Fig5("failover", {"--server", doomed.endpoint(), "--server", survivor.endpoint(),
                                 "--jobs", "2", "--server-wait", "120"}),
               root_ / "failover");
   ASSERT_TRUE(WaitForSomeUnits(root_ / "failover", agent)) << agent.err();
-  KillNine(doomed);
-  ASSERT_EQ(agent.Wait(std::chrono::seconds(200)), 0) << agent.err();
+  doomed.KillNine();
+  ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
   ExpectSameResults(reference, root_ / "failover");
   const std::string log = agent.err();
-  EXPECT_NE(log.find("server " + survivor->endpoint() + " answers after"), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("server " + survivor.endpoint() + " answers after"), std::string::npos) << log;
   EXPECT_GE(Reruns(agent.out()), 1) << agent.out();
+}
+
+TEST_F(ServerLoss, AStoppedServerIsLeftForTheNextServer) {
+  const fs::path reference = Undisturbed(kFig5);
+  RestartableServer silent;
+  RestartableServer survivor;
+  ASSERT_TRUE(silent.running() && survivor.running());
+  // One worker, on the server that goes silent with its connections open: its calls time out,
+  // the probe of the silent server gets no handshake, and the next server takes the trials.
+  Agent agent(Fig5("stopped", {"--server", silent.endpoint(), "--server", survivor.endpoint(),
+                               "--jobs", "1", "--server-wait", "120"}),
+              root_ / "stopped");
+  ASSERT_TRUE(WaitForSomeUnits(root_ / "stopped", agent)) << agent.err();
+  silent.Stop();
+  ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
+  ExpectSameResults(reference, root_ / "stopped");
+  const std::string log = agent.err();
+  EXPECT_NE(log.find("server lost: trial "), std::string::npos) << log;
+  EXPECT_NE(log.find("server " + survivor.endpoint() + " answers after"), std::string::npos) << log;
+  EXPECT_GE(Reruns(agent.out()), 1) << agent.out();
+}
+
+TEST_F(ServerLoss, AStoppedServerThatComesBackIsWaitedFor) {
+  const fs::path reference = Undisturbed(kFig5);
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  Agent agent(
+      Fig5("continued", {"--server", server.endpoint(), "--jobs", "1", "--server-wait", "120"}),
+      root_ / "continued");
+  ASSERT_TRUE(WaitForSomeUnits(root_ / "continued", agent)) << agent.err();
+  server.Stop();
+  // Continued once the agent has taken the silence for a loss and waits for a server.
+  ASSERT_TRUE(WaitForLog(agent, "waiting up to")) << agent.err();
+  server.Continue();
+  ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
+  ExpectSameResults(reference, root_ / "continued");
+  const std::string log = agent.err();
+  EXPECT_NE(log.find("server " + server.endpoint() + " answers after"), std::string::npos) << log;
+  EXPECT_GE(Reruns(agent.out()), 1) << agent.out();
+}
+
+TEST_F(ServerLoss, TheRobustnessSurveyRunsAgainAfterALostServer) {
+  const fs::path reference = Undisturbed(kRobustness);
+  ASSERT_FALSE(Slurp(reference / "perception.json").empty());
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  Agent agent(Run(kRobustness, "survey", {"--server", server.endpoint(), "--server-wait", "120"}),
+              root_ / "survey");
+  // The trials are done and the survey has recorded a setting of its 8: the others are to go.
+  ASSERT_TRUE(WaitForSome(root_ / "survey", "perception", ".json", 8, agent)) << agent.err();
+  server.KillNine();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  server.Restart();
+  ASSERT_TRUE(server.running());
+  ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
+  ExpectSameResults(reference, root_ / "survey");
+  EXPECT_EQ(Slurp(reference / "perception.json"), Slurp(root_ / "survey" / "perception.json"));
+  const std::string log = agent.err();
+  EXPECT_NE(log.find("server lost: the perception survey of trial 0 of setting "),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("rerun: the perception survey of trial 0 of setting "), std::string::npos)
+      << log;
 }
 
 TEST_F(ServerLoss, AnErrorThatIsNotALostServerStillFailsTheRunAtOnce) {
   // One world per client: a connection's second trial is refused its world.
-  std::optional<ServerProcess> server;
-  Start(server, {"--max-client-worlds", "1"});
-  ASSERT_TRUE(server);
-  const Clock::time_point start = Clock::now();
+  RestartableServer server({"--max-client-worlds", "1"});
+  ASSERT_TRUE(server.running());
   Agent agent(
-      Fig5("refused", {"--server", server->endpoint(), "--jobs", "1", "--server-wait", "120"}),
+      Fig5("refused", {"--server", server.endpoint(), "--jobs", "1", "--server-wait", "120"}),
       root_ / "refused");
+  // A run that waited for a server would still be running here, within its 120 s wait.
   const std::optional<int> exit_code = agent.Wait(std::chrono::seconds(100));
   ASSERT_TRUE(exit_code.has_value()) << "still running: it waits instead of failing";
   EXPECT_EQ(*exit_code, 1);
-  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 60);
   const std::string log = agent.err();
   EXPECT_NE(log.find("error: trial "), std::string::npos) << log;
   EXPECT_EQ(log.find("server lost"), std::string::npos) << log;
+  EXPECT_EQ(log.find("waiting up to"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(root_ / "refused" / "summary.json"));
 }
 
 TEST_F(ServerLoss, TrainRerunsItsRunAfterALostServerAndPrintsItOnce) {
-  std::optional<ServerProcess> server;
-  Start(server);
-  ASSERT_TRUE(server);
-  const std::string endpoint = server->endpoint();
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  const std::string endpoint = server.endpoint();
   // Leave-one-in refines after episode 8 with 30 evaluation episodes: seconds of steps after
   // the fourth episode's line.
   const auto train = [&](const std::string& name) {
@@ -256,10 +330,10 @@ TEST_F(ServerLoss, TrainRerunsItsRunAfterALostServerAndPrintsItOnce) {
                                     (root_ / (name + ".csv")).string()};
   };
   Agent undisturbed(train("undisturbed"), root_ / "undisturbed");
-  ASSERT_EQ(undisturbed.Wait(std::chrono::seconds(100)), 0) << undisturbed.err();
+  ASSERT_EQ(undisturbed.Wait(kHangGuard), 0) << undisturbed.err();
 
   Agent agent(train("restarted"), root_ / "restarted");
-  const auto deadline = Clock::now() + std::chrono::seconds(60);
+  const auto deadline = Clock::now() + kHangGuard;
   const auto lines = [&agent] {
     const std::string out = agent.out();
     return std::count(out.begin(), out.end(), '\n');
@@ -268,11 +342,11 @@ TEST_F(ServerLoss, TrainRerunsItsRunAfterALostServerAndPrintsItOnce) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ASSERT_TRUE(agent.Running()) << "finished before the server could be killed: " << agent.out();
-  KillNine(server);
+  server.KillNine();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  Start(server, {"--bind", endpoint});
-  ASSERT_TRUE(server);
-  ASSERT_EQ(agent.Wait(std::chrono::seconds(100)), 0) << agent.err();
+  server.Restart();
+  ASSERT_TRUE(server.running());
+  ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();
   EXPECT_EQ(undisturbed.out(), agent.out());
   EXPECT_EQ(Slurp(root_ / "undisturbed.csv"), Slurp(root_ / "restarted.csv"));
   const std::string log = agent.err();

@@ -271,7 +271,9 @@ TEST(RobustnessEndToEnd, TheSurveyPerceivesWhatTheTrialsPerceivedWholeOrSharded)
   }
   config.arms = arms;
   const ConnectFunction connect = [&](int w) {
-    return pool->Connect(0, fmt::format("experiment_settings_test survey {}", w));
+    auto client = pool->Connect(0, fmt::format("experiment_settings_test survey {}", w));
+    if (!client.ok()) return p2p::Result<runtime::ServerFailover>(client.status());
+    return p2p::Result<runtime::ServerFailover>(runtime::ServerFailover(std::move(client).value()));
   };
   RunOptions options = Quiet();
   options.jobs = 2;

@@ -1,7 +1,8 @@
 // Networked tests of trials that lose their server, against the real pong-server binary: what
-// counts as a loss (LostServer), ServerFailover's wait and its move to the next server, and
-// an interleaved worker whose server is killed with kill -9 mid-run: every trial in flight
-// runs again from its spec and ends with exactly the result of an undisturbed run.
+// counts as a loss (LostServer), ServerFailover's wait and its move to the next server, a
+// step around the trials run again by RunWithFailover, and an interleaved worker whose server
+// is killed with kill -9 mid-run: every trial in flight runs again from its spec and ends with
+// exactly the result of an undisturbed run.
 
 #include <signal.h>
 
@@ -15,10 +16,15 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "agent/perception/learning_period.h"
+#include "agent/runtime/client_world.h"
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/server_failover.h"
 #include "agent/runtime/trial.h"
+#include "agent/runtime/world_channel.h"
 #include "client/client.h"
+#include "common/rng.h"
+#include "tests/support/restartable_server.h"
 #include "tests/support/test_client.h"
 #include "tests/support/trial_spec.h"
 
@@ -26,10 +32,12 @@ namespace bootstrap::runtime {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using pong::testing::ServerProcess;
+using pong::testing::RestartableServer;
 
 // The clients' timeout: short, so that a lost server shows quickly.
 constexpr int kTimeoutMs = 1000;
+// A hang guard for a wait that should end well before it.
+constexpr std::chrono::seconds kHangGuard(60);
 
 using bootstrap::testing::Spec;
 
@@ -37,22 +45,11 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// kill -9 of the server; returns once it is gone (its ports are free).
-void KillNine(std::optional<ServerProcess>& server) {
-  ::kill(server->pid(), SIGKILL);
-  server.reset();
-}
-
-// Starts a server on `endpoint`'s port (e.g. the one a killed server had) into `server`.
-void StartOn(std::optional<ServerProcess>& server, const std::string& endpoint) {
-  auto started = ServerProcess::Start({"--bind", endpoint});
-  EXPECT_TRUE(started.ok()) << started.status().message();
-  if (started.ok()) server.emplace(std::move(started).value());
-}
-
-// Connects to endpoints[i] with the tests' timeout, or the probe's.
-ConnectToServer ConnectTo(std::vector<std::string> endpoints) {
-  return [endpoints](size_t i, std::optional<int> timeout_ms) {
+// Connects to endpoints[i] with the tests' timeout, or the probe's, counting the attempts in
+// `attempts` when set.
+ConnectToServer ConnectTo(std::vector<std::string> endpoints, int* attempts = nullptr) {
+  return [endpoints, attempts](size_t i, std::optional<int> timeout_ms) {
+    if (attempts != nullptr) ++*attempts;
     pong::client::ClientOptions options;
     options.timeout_ms = timeout_ms.value_or(kTimeoutMs);
     options.client_name = "server_loss_test";
@@ -60,10 +57,11 @@ ConnectToServer ConnectTo(std::vector<std::string> endpoints) {
   };
 }
 
-ServerFailover Failover(const std::vector<std::string>& endpoints, std::chrono::milliseconds wait) {
+ServerFailover Failover(const std::vector<std::string>& endpoints, std::chrono::milliseconds wait,
+                        int* attempts = nullptr) {
   ReconnectPolicy policy;
   policy.wait = wait;
-  auto failover = ServerFailover::Connect(endpoints, 0, ConnectTo(endpoints), policy);
+  auto failover = ServerFailover::Connect(endpoints, 0, ConnectTo(endpoints, attempts), policy);
   EXPECT_TRUE(failover.ok()) << failover.status().message();
   return std::move(failover).value();
 }
@@ -121,65 +119,66 @@ TEST(ServerLoss, ATrialsOwnErrorIsNotALoss) {
   EXPECT_FALSE(LostServer(result.status()));
 }
 
-TEST(ServerLoss, AKilledServerIsALossReportedAfterOneTimeout) {
-  std::optional<ServerProcess> server;
-  StartOn(server, "tcp://127.0.0.1:*");
-  ASSERT_TRUE(server);
-  constexpr int kLongTimeoutMs = 2 * kTimeoutMs;  // a margin for a loaded machine
-  auto client = pong::testing::Connect(*server, kLongTimeoutMs);
-  Clock::time_point killed;
-  InterruptedChannel steps(client, 500, [&] {
-    KillNine(server);
-    killed = Clock::now();
-  });
+TEST(ServerLoss, ASilentServerIsALossAndTheTrialLeavesItsWorldUnclosed) {
+  // A long grace: the world outlives the trial's connection, so only a CloseWorld closes it.
+  RestartableServer server({"--disconnect-grace", "60"});
+  ASSERT_TRUE(server.running());
+  auto client = pong::testing::Connect(server.endpoint(), kTimeoutMs);
+  InterruptedChannel steps(client, 500, [&server] { server.Stop(); });
   auto result = RunTrial(client, steps, Spec(AgentKind::kFull, 2, 1));
   ASSERT_FALSE(result.ok());
   EXPECT_TRUE(LostServer(result.status())) << result.status().message();
-  // One timeout for the step that got no reply, and no second one to close the world.
-  EXPECT_LT(SecondsSince(killed), 1.75 * kLongTimeoutMs / 1000.0);
+  // Continued, the server answers what reached it: a CloseWorld sent after the loss would
+  // close the world now, and waiting for its reply would have cost the trial a second timeout.
+  server.Continue();
+  auto observer = pong::testing::Connect(server.endpoint());
+  auto worlds = observer.ListWorlds(/*all_clients=*/true);
+  ASSERT_TRUE(worlds.ok()) << worlds.status().message();
+  EXPECT_EQ(worlds->worlds_size(), 1) << "the trial closed its world after losing the server";
 }
 
 TEST(ServerFailover, WithoutAWaitALossIsFinalAtOnce) {
   auto server = pong::testing::StartServer();
   ServerFailover single(pong::testing::Connect(server));
   EXPECT_FALSE(single.waits());
-  const Clock::time_point start = Clock::now();
-  const p2p::Status s = single.Reconnect({});
-  EXPECT_EQ(s.code(), p2p::StatusCode::kUnavailable);
-  EXPECT_LT(SecondsSince(start), 0.1);
-  EXPECT_FALSE(Failover({server.endpoint()}, std::chrono::milliseconds(0)).waits());
+  EXPECT_EQ(single.Reconnect({}).code(), p2p::StatusCode::kUnavailable);
+  int attempts = 0;
+  ServerFailover no_wait = Failover({server.endpoint()}, std::chrono::milliseconds(0), &attempts);
+  EXPECT_FALSE(no_wait.waits());
+  attempts = 0;
+  EXPECT_EQ(no_wait.Reconnect({}).code(), p2p::StatusCode::kUnavailable);
+  EXPECT_EQ(attempts, 0) << "a server was probed";
 }
 
 TEST(ServerFailover, GivesUpAfterItsWaitNamingTheServers) {
-  std::optional<ServerProcess> server;
-  StartOn(server, "tcp://127.0.0.1:*");
-  ASSERT_TRUE(server);
-  const std::string endpoint = server->endpoint();
-  ServerFailover failover = Failover({endpoint}, std::chrono::milliseconds(800));
-  KillNine(server);
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  int attempts = 0;
+  ServerFailover failover =
+      Failover({server.endpoint()}, std::chrono::milliseconds(800), &attempts);
+  server.KillNine();
+  attempts = 0;
   std::vector<std::string> lines;
   const Clock::time_point start = Clock::now();
   const p2p::Status s = failover.Reconnect([&lines](const std::string& l) { lines.push_back(l); });
-  const double waited = SecondsSince(start);
   EXPECT_EQ(s.code(), p2p::StatusCode::kUnavailable);
-  EXPECT_NE(s.message().find(endpoint), std::string::npos) << s.message();
-  EXPECT_GE(waited, 0.8);
-  EXPECT_LT(waited, 2.0);
+  EXPECT_NE(s.message().find(server.endpoint()), std::string::npos) << s.message();
+  EXPECT_GE(SecondsSince(start), 0.8) << "gave up before its wait";
+  EXPECT_GE(attempts, 2) << "probed once and gave up";
   ASSERT_EQ(lines.size(), 1u);
   EXPECT_NE(lines[0].find("waiting up to"), std::string::npos) << lines[0];
 }
 
 TEST(ServerFailover, WaitsForAServerRestartedOnTheSamePort) {
-  std::optional<ServerProcess> server;
-  StartOn(server, "tcp://127.0.0.1:*");
-  ASSERT_TRUE(server);
-  const std::string endpoint = server->endpoint();
-  ServerFailover failover = Failover({endpoint}, std::chrono::seconds(30));
-  KillNine(server);
-  std::optional<ServerProcess> restarted;
-  std::thread restart([&] {
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  int attempts = 0;
+  ServerFailover failover = Failover({server.endpoint()}, kHangGuard, &attempts);
+  server.KillNine();
+  attempts = 0;
+  std::thread restart([&server] {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    StartOn(restarted, endpoint);
+    server.Restart();
   });
   const Clock::time_point start = Clock::now();
   const p2p::Status s = failover.Reconnect({});
@@ -187,27 +186,139 @@ TEST(ServerFailover, WaitsForAServerRestartedOnTheSamePort) {
   restart.join();
   ASSERT_TRUE(s.ok()) << s.message();
   EXPECT_GE(waited, 1.5);
-  EXPECT_LT(waited, 10.0);  // well within the wait: the probes keep coming
-  EXPECT_EQ(failover.endpoint(), endpoint);
+  EXPECT_GE(attempts, 2) << "the first probe cannot have reached the restarted server";
+  EXPECT_EQ(failover.endpoint(), server.endpoint());
   EXPECT_TRUE(failover.client().ListWorlds().ok());
 }
 
 TEST(ServerFailover, MovesToTheNextServerThatAnswers) {
-  std::optional<ServerProcess> first;
-  StartOn(first, "tcp://127.0.0.1:*");
-  std::optional<ServerProcess> second;
-  StartOn(second, "tcp://127.0.0.1:*");
-  ASSERT_TRUE(first && second);
-  const std::string next = second->endpoint();
-  ServerFailover failover = Failover({first->endpoint(), next}, std::chrono::seconds(30));
-  KillNine(first);
+  RestartableServer first;
+  RestartableServer second;
+  ASSERT_TRUE(first.running() && second.running());
+  ServerFailover failover = Failover({first.endpoint(), second.endpoint()}, kHangGuard);
+  first.KillNine();
   std::vector<std::string> lines;
   const p2p::Status s = failover.Reconnect([&lines](const std::string& l) { lines.push_back(l); });
   ASSERT_TRUE(s.ok()) << s.message();
-  EXPECT_EQ(failover.endpoint(), next);
+  EXPECT_EQ(failover.endpoint(), second.endpoint());
   EXPECT_TRUE(failover.client().ListWorlds().ok());
   ASSERT_EQ(lines.size(), 2u);
-  EXPECT_NE(lines[1].find("server " + next + " answers"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("server " + second.endpoint() + " answers"), std::string::npos)
+      << lines[1];
+}
+
+TEST(ServerFailover, AConnectionAfterTheFirstWaitsForAnAbsentServer) {
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  const std::vector<std::string> endpoints = {server.endpoint()};
+  ReconnectPolicy policy;
+  policy.wait = kHangGuard;
+  server.KillNine();
+  // A first contact fails at once, as a mistyped endpoint should; so does a zero wait.
+  EXPECT_EQ(ServerFailover::Connect(endpoints, 0, ConnectTo(endpoints), policy).status().code(),
+            p2p::StatusCode::kUnavailable);
+  EXPECT_EQ(ServerFailover::ConnectOrWait(endpoints, 0, ConnectTo(endpoints),
+                                          {.wait = std::chrono::milliseconds(0)}, {})
+                .status()
+                .code(),
+            p2p::StatusCode::kUnavailable);
+  std::thread restart([&server] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    server.Restart();
+  });
+  std::vector<std::string> lines;
+  auto failover =
+      ServerFailover::ConnectOrWait(endpoints, 0, ConnectTo(endpoints), policy,
+                                    [&lines](const std::string& l) { lines.push_back(l); });
+  restart.join();
+  ASSERT_TRUE(failover.ok()) << failover.status().message();
+  EXPECT_TRUE(failover->waits());
+  EXPECT_TRUE(failover->client().ListWorlds().ok());
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("does not answer"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[2].find("answers after"), std::string::npos) << lines[2];
+}
+
+// A step around the trials: the learning period of a probe world, as fig6-loi finds its
+// variables, on `client`'s server through `steps`; its surface variables into `found`.
+p2p::Status ProbeWorld(pong::client::Client& client, StepChannel& steps,
+                       std::vector<std::string>& found) {
+  auto world = client.CreateWorld({}, 11);
+  if (!world.ok()) return world.status();
+  WorldChannel channel(steps, client.endpoint());
+  ClientWorld pixels(channel, world->world_id());
+  p2p::Rng rng(12);
+  auto perceiver = perception::LearnPerception(pixels, rng);
+  if (!perceiver.ok()) return perceiver.status();
+  (void)client.CloseWorld(world->world_id());
+  found = (*perceiver)->surface_variable_names();
+  return p2p::Status::Ok();
+}
+
+TEST(RunWithFailover, AStepLostWithItsServerRunsAgainAndEndsAsIfUndisturbed) {
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  std::vector<std::string> undisturbed;
+  {
+    auto client = pong::testing::Connect(server.endpoint());
+    LockStepChannel steps(client);
+    ASSERT_TRUE(ProbeWorld(client, steps, undisturbed).ok());
+    ASSERT_FALSE(undisturbed.empty());
+  }
+  ServerFailover failover = Failover({server.endpoint()}, kHangGuard);
+  int runs = 0;
+  std::vector<std::string> found;
+  std::vector<std::string> lines;
+  const p2p::Status s = RunWithFailover(
+      failover, "the probe world",
+      [&](pong::client::Client& client) {
+        // The first run's server is killed mid-period and restarted at once, without its world.
+        InterruptedChannel steps(client, ++runs == 1 ? 200 : -1, [&server] {
+          server.KillNine();
+          server.Restart();
+        });
+        return ProbeWorld(client, steps, found);
+      },
+      [&lines](const std::string& l) { lines.push_back(l); });
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(runs, 2);
+  EXPECT_EQ(found, undisturbed);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_TRUE(lines.front().starts_with("server lost: the probe world on " + server.endpoint()))
+      << lines.front();
+  EXPECT_EQ(lines.back(), "rerun: the probe world on " + server.endpoint());
+}
+
+TEST(RunWithFailover, AStepsOwnErrorIsNotRunAgain) {
+  auto server = pong::testing::StartServer();
+  ServerFailover failover = Failover({server.endpoint()}, kHangGuard);
+  int runs = 0;
+  const p2p::Status s = RunWithFailover(failover, "a bad step",
+                                        [&runs](pong::client::Client& client) {
+                                          ++runs;
+                                          EXPECT_TRUE(client.ListWorlds().ok());
+                                          return p2p::InvalidArgument("the step's own error");
+                                        },
+                                        {});
+  EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_EQ(runs, 1);
+}
+
+TEST(RunWithFailover, AServerThatDoesNotComeBackFailsTheStepWithItsLoss) {
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
+  ServerFailover failover = Failover({server.endpoint()}, std::chrono::milliseconds(500));
+  int runs = 0;
+  const p2p::Status s = RunWithFailover(failover, "the probe world",
+                                        [&](pong::client::Client& client) {
+                                          ++runs;
+                                          server.KillNine();
+                                          return client.ListWorlds().status();
+                                        },
+                                        {});
+  EXPECT_TRUE(LostServer(s)) << s.message();
+  EXPECT_NE(s.message().find("no server answered within"), std::string::npos) << s.message();
+  EXPECT_EQ(runs, 1);
 }
 
 // Trials interleaved on one worker whose server is killed with kill -9 when the first trial
@@ -221,13 +332,11 @@ TEST_P(KilledServer, TheTrialsInFlightRunAgainAndEndAsIfUndisturbed) {
       Spec(AgentKind::kRandom, 2, 4), Spec(AgentKind::kFull, 2, 2),
       Spec(AgentKind::kLeaveOneOut, 2, 6), Spec(AgentKind::kTileDerived, 2, 5),
       Spec(AgentKind::kQualDerived, 2, 7)};
-  std::optional<ServerProcess> server;
-  StartOn(server, "tcp://127.0.0.1:*");
-  ASSERT_TRUE(server);
-  const std::string endpoint = server->endpoint();
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
   std::vector<TrialResult> undisturbed;
   {
-    auto client = pong::testing::Connect(*server);
+    auto client = pong::testing::Connect(server.endpoint());
     for (const TrialSpec& spec : specs) {
       auto result = RunTrial(client, spec);
       ASSERT_TRUE(result.ok()) << result.status().message();
@@ -237,10 +346,9 @@ TEST_P(KilledServer, TheTrialsInFlightRunAgainAndEndAsIfUndisturbed) {
 
   InterleaveOptions options;
   options.trials = 4;
-  InterleavedTrialWorker worker(Failover({endpoint}, std::chrono::seconds(60)), options);
+  InterleavedTrialWorker worker(Failover({server.endpoint()}, kHangGuard), options);
   std::vector<std::optional<p2p::Result<TrialResult>>> results(specs.size());
   std::thread restart;
-  std::optional<ServerProcess> restarted;
   size_t next = 0;
   std::vector<std::string> lines;
   worker.Run(
@@ -249,11 +357,11 @@ TEST_P(KilledServer, TheTrialsInFlightRunAgainAndEndAsIfUndisturbed) {
         const size_t i = next++;
         return TrialTask{specs[i],
                          [&, i](p2p::Result<TrialResult> result) {
-                           if (server) {  // the first trial to finish: the others are in flight
-                             KillNine(server);
+                           if (!restart.joinable()) {  // the first trial to finish
+                             server.KillNine();
                              restart = std::thread([&] {
                                std::this_thread::sleep_for(std::chrono::milliseconds(GetParam()));
-                               StartOn(restarted, endpoint);
+                               server.Restart();
                              });
                            }
                            results[i].emplace(std::move(result));
@@ -288,12 +396,11 @@ INSTANTIATE_TEST_SUITE_P(RestartedAfter, KilledServer, ::testing::Values(0, 2000
                          });
 
 TEST(KilledServerForGood, TheTrialsInFlightFailWithTheLossAfterTheWait) {
-  std::optional<ServerProcess> server;
-  StartOn(server, "tcp://127.0.0.1:*");
-  ASSERT_TRUE(server);
+  RestartableServer server;
+  ASSERT_TRUE(server.running());
   InterleaveOptions options;
   options.trials = 3;
-  InterleavedTrialWorker worker(Failover({server->endpoint()}, std::chrono::milliseconds(500)),
+  InterleavedTrialWorker worker(Failover({server.endpoint()}, std::chrono::milliseconds(500)),
                                 options);
   const std::vector<TrialSpec> specs = {Spec(AgentKind::kRandom, 1, 1),
                                         Spec(AgentKind::kFull, 3, 2), Spec(AgentKind::kFull, 3, 3),
@@ -306,7 +413,7 @@ TEST(KilledServerForGood, TheTrialsInFlightFailWithTheLossAfterTheWait) {
         const size_t i = next++;
         return TrialTask{specs[i],
                          [&, i](p2p::Result<TrialResult> result) {
-                           if (server) KillNine(server);
+                           server.KillNine();
                            results[i].emplace(std::move(result));
                          },
                          fmt::format("trial {}", i)};

@@ -71,3 +71,10 @@ target_compile_definitions(server_threads_test
                            PRIVATE PONG_CONFORMANCE_BINARY="$<TARGET_FILE:pong-conformance>")
 add_dependencies(server_threads_test pong-conformance)
 gtest_discover_tests(server_threads_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240)
+
+# Stopped clients (SIGSTOP): the heartbeat drops their connections and the grace reaps their
+# worlds. The binary is also the stopped client (its own main), so it links gtest, not gtest_main.
+add_executable(heartbeat_test heartbeat_test.cc)
+target_link_libraries(heartbeat_test PRIVATE pong::client pong::test_support GTest::gtest
+                      p2p::warnings)
+pong_server_tests(heartbeat_test 120)
