@@ -278,7 +278,9 @@ TEST_F(ServerLoss, TheRobustnessSurveyRunsAgainAfterALostServer) {
   // The trials are done and the survey has recorded a setting of its 8: the others are to go.
   ASSERT_TRUE(WaitForSome(root_ / "survey", "perception", ".json", 8, agent)) << agent.err();
   server.KillNine();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Restarted once the survey has lost its server (a server back within the client's timeout
+  // would take the survey's next call as if nothing had happened).
+  ASSERT_TRUE(WaitForLog(agent, "waiting up to")) << agent.err();
   server.Restart();
   ASSERT_TRUE(server.running());
   ASSERT_EQ(agent.Wait(kHangGuard), 0) << agent.err();

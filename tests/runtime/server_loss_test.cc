@@ -222,8 +222,9 @@ TEST(ServerFailover, AConnectionAfterTheFirstWaitsForAnAbsentServer) {
                 .status()
                 .code(),
             p2p::StatusCode::kUnavailable);
+  // Back well after the first attempt's timeout (kTimeoutMs).
   std::thread restart([&server] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2 * kTimeoutMs));
     server.Restart();
   });
   std::vector<std::string> lines;
@@ -234,9 +235,9 @@ TEST(ServerFailover, AConnectionAfterTheFirstWaitsForAnAbsentServer) {
   ASSERT_TRUE(failover.ok()) << failover.status().message();
   EXPECT_TRUE(failover->waits());
   EXPECT_TRUE(failover->client().ListWorlds().ok());
-  ASSERT_EQ(lines.size(), 3u);
-  EXPECT_NE(lines[0].find("does not answer"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[2].find("answers after"), std::string::npos) << lines[2];
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_NE(lines.front().find("does not answer"), std::string::npos) << lines.front();
+  EXPECT_NE(lines.back().find("answers after"), std::string::npos) << lines.back();
 }
 
 // A step around the trials: the learning period of a probe world, as fig6-loi finds its

@@ -76,5 +76,5 @@ gtest_discover_tests(server_threads_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT
 # worlds. The binary is also the stopped client (its own main), so it links gtest, not gtest_main.
 add_executable(heartbeat_test heartbeat_test.cc)
 target_link_libraries(heartbeat_test PRIVATE pong::client pong::test_support GTest::gtest
-                      p2p::warnings)
+                      fmt::fmt p2p::warnings)
 pong_server_tests(heartbeat_test 120)

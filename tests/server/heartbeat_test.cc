@@ -19,11 +19,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "client/client.h"
 #include "tests/support/server_process.h"
@@ -53,11 +56,15 @@ int RunStoppedClient(const std::string& endpoint) {
                 world.status().message().c_str());
     return 1;
   }
+  pong::client::Observation observation;
+  if (const p2p::Status s = client->Reset(world->world_id(), std::nullopt, observation); !s.ok()) {
+    std::printf("error %d: %s\n", static_cast<int>(s.code()), s.message().c_str());
+    return 1;
+  }
   std::printf("%llu\n", static_cast<unsigned long long>(world->world_id()));
   std::fflush(stdout);
   std::string line;
   while (std::getline(std::cin, line)) {
-    pong::client::Observation observation;
     const p2p::Status s = client->Step(world->world_id(), pong::client::Action::kUp, observation);
     if (s.ok()) {
       std::printf("ok\n");
@@ -194,17 +201,31 @@ TEST(Heartbeat, AStoppedClientIsDroppedItsWorldsReapedAndOnResumingItGetsAClearE
   EXPECT_TRUE(observer.ListWorlds(true).ok());
 }
 
+// The open file descriptors of process `pid`: one per connection, among others.
+size_t OpenFds(pid_t pid) {
+  std::error_code ec;
+  const std::filesystem::directory_iterator fds(fmt::format("/proc/{}/fd", pid), ec);
+  return ec ? 0 : static_cast<size_t>(std::distance(begin(fds), end(fds)));
+}
+
 TEST(Heartbeat, AClientResumedWithinTheGraceKeepsItsWorld) {
-  // The connection is dropped after 1 s of silence, the worlds only 30 s later: the client
+  // The connection is dropped after 1 s of silence, the worlds only 60 s later: the client
   // resumed in between reconnects with its routing id and steps on.
   auto server = StartServer({"--heartbeat-interval", "0.2", "--heartbeat-timeout", "1",
-                             "--disconnect-grace", "30", "--idle-timeout", "600"});
+                             "--disconnect-grace", "60", "--idle-timeout", "600"});
+  auto observer = Connect(server);
   StoppedClient stopped(server.endpoint());
   const std::optional<std::string> created = stopped.Line(std::chrono::seconds(30));
   ASSERT_TRUE(created.has_value()) << "the client created no world";
-  auto observer = Connect(server);
+  ASSERT_TRUE(observer.ListWorlds(true).ok());
+  const size_t connected = OpenFds(server.pid());
   ASSERT_EQ(kill(stopped.pid(), SIGSTOP), 0);
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // The server closes the stopped client's connection (a hang guard far beyond the timeout).
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  while (OpenFds(server.pid()) >= connected && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_LT(OpenFds(server.pid()), connected) << "the stopped client's connection stays open";
   ASSERT_EQ(kill(stopped.pid(), SIGCONT), 0);
   stopped.Ask();
   EXPECT_EQ(stopped.Line(std::chrono::seconds(30)), "ok");
