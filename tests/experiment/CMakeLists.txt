@@ -2,7 +2,8 @@
 # bootstrap::experiment over deterministic fake trial functions; small end-to-end runs of the
 # real interleaved trial workers over an embedded pong-server and a real pong-server process
 # (the same results whatever the trials per connection, jobs and transport); the
-# bootstrap-agent binary finishing an experiment whose server is killed mid-run.
+# bootstrap-agent binary finishing an experiment whose server is killed or stopped mid-run,
+# during the trials or robustness's perception survey.
 add_executable(experiment_test
   experiment_runner_test.cc
   experiment_end_to_end_test.cc

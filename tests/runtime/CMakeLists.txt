@@ -1,7 +1,8 @@
 # tests/runtime: trials of every agent kind (bootstrap::runtime) against the real pong-server:
 # learning, refinement, determinism, weights files and errors; trials interleaved on one
 # connection (InterleavedTrialWorker) against the same trials run lock-step; trials whose
-# server is killed (what a loss is, ServerFailover, the worker's reruns).
+# server is killed or stopped (what a loss is, ServerFailover, a step rerun by
+# RunWithFailover, the worker's reruns).
 add_executable(runtime_net_test runtime_net_test.cc interleaved_trial_worker_test.cc
                server_loss_test.cc)
 target_link_libraries(runtime_net_test PRIVATE bootstrap::runtime pong::test_support
