@@ -26,33 +26,36 @@ def cpp_run(endpoint, seed, actions, extra=()):
     return rows
 
 
-def python_run(endpoint, seed, actions, encoding, config=None):
+def python_run(endpoint, seed, actions, encoding, obs_type="pixels", config=None):
     """The same loop as pong-replay through PongEnv: reset, then step, resetting at ends."""
+    def packed(obs):
+        return (obs.packed()[0] if obs_type == "runs" else np.packbits(obs)).tobytes()
+
     rows = []
-    with pong_client.PongEnv(endpoint, seed=seed, encoding=encoding, config=config) as env:
+    with pong_client.PongEnv(endpoint, seed=seed, encoding=encoding, config=config,
+                             obs_type=obs_type) as env:
         obs, info = env.reset()
-        rows.append((info["episode"], info["step"], 0.0, False, False,
-                     np.packbits(obs).tobytes()))
+        rows.append((info["episode"], info["step"], 0.0, False, False, packed(obs)))
         over = False
         for action in actions:
             if over:
                 obs, info = env.reset()
-                rows.append((info["episode"], info["step"], 0.0, False, False,
-                             np.packbits(obs).tobytes()))
+                rows.append((info["episode"], info["step"], 0.0, False, False, packed(obs)))
             obs, reward, terminated, truncated, info = env.step(int(action))
             rows.append((info["episode"], info["step"], reward, terminated, truncated,
-                         np.packbits(obs).tobytes()))
+                         packed(obs)))
             over = terminated or truncated
     return rows
 
 
-@pytest.mark.parametrize("encoding", [pong_pb2.FRAME_ENCODING_PACKED_BITS,
-                                      pong_pb2.FRAME_ENCODING_BYTES])
-def test_python_and_cpp_clients_see_identical_runs(server, encoding):
+@pytest.mark.parametrize("encoding, obs_type", [
+    (pong_pb2.FRAME_ENCODING_PACKED_BITS, "pixels"), (pong_pb2.FRAME_ENCODING_BYTES, "pixels"),
+    (pong_pb2.FRAME_ENCODING_ROW_RUNS, "pixels"), (pong_pb2.FRAME_ENCODING_ROW_RUNS, "runs")])
+def test_python_and_cpp_clients_see_identical_runs(server, encoding, obs_type):
     seed = 20260
     actions = np.random.default_rng(11).integers(3, size=600)
     cpp = cpp_run(server.endpoint, seed, actions)
-    python = python_run(server.endpoint, seed, actions, encoding)
+    python = python_run(server.endpoint, seed, actions, encoding, obs_type)
     assert len(cpp) == len(python) > len(actions)
     assert sum(1 for row in cpp if row[1] == 0) >= 2, "the script spans several episodes"
     assert any(row[2] != 0 for row in cpp), "the script includes a hit or a miss"

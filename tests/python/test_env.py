@@ -155,6 +155,31 @@ def test_packed_observations_are_the_pixels_packed_in_every_encoding(server):
         pong_client.PongEnv(server.endpoint, obs_type="bits")
 
 
+def test_runs_observations_are_the_pixels_runs_in_every_encoding(server):
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    actions = np.random.default_rng(9).integers(3, size=60).tolist()
+    config = {"max_steps": 25}
+    for encoding in encodings:
+        with pong_client.PongEnv(server.endpoint, seed=6, config=config,
+                                 encoding=encoding) as pixels, \
+                pong_client.PongEnv(server.endpoint, seed=6, config=config, encoding=encoding,
+                                    obs_type="runs") as runs:
+            want, _ = pixels.reset()
+            got, _ = runs.reset()
+            for action in actions:
+                assert isinstance(got, pong_client.RowRuns) and len(got) == 1
+                assert runs.observation_space.contains(got)
+                assert got.y.size > 0, "walls, paddles and the puck are lit"
+                assert np.array_equal(got.pixels()[0], want)
+                want, reward, terminated, truncated, _ = pixels.step(action)
+                got, *outcome, _ = runs.step(action)
+                assert outcome == [reward, terminated, truncated]
+                if terminated or truncated:
+                    want, _ = pixels.reset()
+                    got, _ = runs.reset()
+
+
 def test_config_overrides_reach_the_world(server):
     with pong_client.PongEnv(server.endpoint, seed=2, config={"max_steps": 25}) as env:
         assert env.spec_proto.max_steps == 25

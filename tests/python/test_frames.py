@@ -206,3 +206,39 @@ def test_a_bad_frame_in_a_batch_is_named():
     with pytest.raises(ValueError, match="bad frame 1 of 2: 40 x 20 PACKED_BITS needs 100"):
         decode_frames([frame(bytes(100), 40, 20, pong_pb2.FRAME_ENCODING_PACKED_BITS),
                        frame(bytes(99), 40, 20, pong_pb2.FRAME_ENCODING_PACKED_BITS)])
+
+
+def test_row_runs_read_as_runs_are_the_frames_runs():
+    rng = np.random.default_rng(6)
+    for height, width in ((200, 300), (7, 13), (1, 1), (5, 64)):
+        pixels = np.stack([pong_like(rng, height, width) if height > 20 else
+                           (rng.random((height, width)) < 0.4).astype(np.uint8)
+                           for _ in range(3)])
+        frames = [frame(row_runs(p), width, height) for p in pixels]
+        runs = pong_client.decode_runs(frames)
+        assert runs == pong_client.RowRuns.from_pixels(pixels)
+        assert np.array_equal(runs.pixels(), pixels)
+        assert np.array_equal(runs.packed(), np.packbits(pixels.reshape(3, -1), axis=1))
+        assert runs[2] == pong_client.RowRuns.from_pixels(pixels[2])
+        for encoding in (pong_pb2.FRAME_ENCODING_PACKED_BITS, pong_pb2.FRAME_ENCODING_BYTES):
+            data = [np.packbits(p).tobytes() if encoding == pong_pb2.FRAME_ENCODING_PACKED_BITS
+                    else p.tobytes() for p in pixels]
+            assert pong_client.decode_runs([frame(d, width, height, encoding)
+                                            for d in data]) == runs
+
+
+def test_runs_are_kept_as_sent_and_painted_bit_exact():
+    # Touching runs (skip 0) stay two runs; both paint the same pixels as one would.
+    runs = pong_client.decode_runs([rows([2, 1, 2, 0, 1], [1, 0, 8], width=8)])
+    assert (runs.y.tolist(), runs.x.tolist(), runs.length.tolist()) == (
+        [0, 0, 1], [1, 3, 0], [2, 1, 8])
+    assert runs.pixels()[0].tolist() == [[0, 1, 1, 1, 0, 0, 0, 0], [1] * 8]
+    assert pong_client.RowRunsSpace(2, 8).contains(runs)
+    # Runs inside one byte, across bytes and ending on byte boundaries, in packed bits.
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        height, width = rng.integers(1, 6), rng.integers(1, 40)
+        pixels = (rng.random((2, height, width)) < rng.random()).astype(np.uint8)
+        runs = pong_client.RowRuns.from_pixels(pixels)
+        assert np.array_equal(runs.packed(), np.packbits(pixels.reshape(2, -1), axis=1))
+        assert np.array_equal(runs.pixels(), pixels)

@@ -262,7 +262,40 @@ def test_packed_observations_are_the_pixels_packed_with_the_same_autoresets(serv
         assert envs.observation_space.shape == (2, HEIGHT * WIDTH // 8)
         assert envs.observation_space.contains(envs.reset()[0])
     with pytest.raises(ValueError, match="obs_type must be one of"):
-        pong_client.PongVectorEnv(2, server.endpoint, obs_type="runs")
+        pong_client.PongVectorEnv(2, server.endpoint, obs_type="bits")
+
+
+def test_runs_observations_are_the_pixels_runs_with_the_same_autoresets(server):
+    num_envs = 4
+    actions = np.random.default_rng(13).integers(3, size=(60, num_envs))
+    config = {"max_steps": 12, "random_x_direction": True}
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    for encoding in encodings:
+        pixels = run_vector(server.endpoint, actions, num_envs, seed=31, config=config,
+                            encoding=encoding)
+        runs = run_vector(server.endpoint, actions, num_envs, seed=31, config=config,
+                          encoding=encoding, obs_type="runs")
+        assert sum(int((want[5] == 0).sum()) for want in pixels[1:]) > num_envs, \
+            "autoresets must happen within the run"
+        for want, got in zip(pixels, runs):
+            obs = got[0]
+            assert isinstance(obs, pong_client.RowRuns) and len(obs) == num_envs
+            assert obs == pong_client.RowRuns.from_pixels(want[0])
+            assert np.array_equal(obs.pixels(), want[0])
+            assert np.array_equal(obs.packed(), np.packbits(want[0].reshape(num_envs, -1),
+                                                            axis=1))
+            for world in range(num_envs):
+                assert np.array_equal(obs[world].pixels()[0], want[0][world])
+            for x, y in zip(want[1:], got[1:]):
+                assert x is None and y is None or np.array_equal(x, y)
+    with pong_client.PongVectorEnv(3, server.endpoint, obs_type="runs") as envs:
+        assert isinstance(envs.single_observation_space, pong_client.RowRunsSpace)
+        obs, _ = envs.reset()
+        assert envs.observation_space.contains(obs)
+        assert envs.single_observation_space.contains(obs[1])
+        assert not envs.observation_space.contains(obs[1])
+        assert envs.observation_space.contains(envs.observation_space.sample())
 
 
 def test_without_copies_the_env_reuses_one_array_with_the_same_contents(server):
@@ -271,7 +304,7 @@ def test_without_copies_the_env_reuses_one_array_with_the_same_contents(server):
     with pong_client.Client(server.endpoint) as client:
         encodings = list(client.server_info.encodings)
     for encoding in encodings:
-        for obs_type in pong_client.OBS_TYPES:
+        for obs_type in ("pixels", "packed"):
             want = run_vector(server.endpoint, actions, 3, seed=8, config=config,
                               encoding=encoding, obs_type=obs_type)
             with pong_client.PongVectorEnv(3, server.endpoint, seed=8, config=config,

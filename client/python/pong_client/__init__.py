@@ -10,16 +10,18 @@ from .client import (DEFAULT_ENDPOINT, DEFAULT_STREAM_ENDPOINT, Client, StreamSu
                      make_config, reset_item, serialize_batch, step_item)
 from .env import ACTION_NAMES, DOWN, STEADY, UP, WIRE_ACTIONS, PongEnv
 from .errors import FrameError, PongError, PongTimeout
-from .frames import decode_batch, decode_frame, decode_frames
+from .frames import decode_batch, decode_batch_runs, decode_frame, decode_frames, decode_runs
 from .obs_type import OBS_TYPES
 from .observation_batch import ObservationBatch
-from .spaces import Box, Discrete, MultiDiscrete
+from .row_runs import RowRuns
+from .spaces import Box, Discrete, MultiDiscrete, RowRunsSpace
 from .vector_env import AutoresetMode, PongVectorEnv
 
 __all__ = [
     "ACTION_NAMES", "AutoresetMode", "Box", "Client", "DEFAULT_ENDPOINT",
     "DEFAULT_STREAM_ENDPOINT", "DOWN", "Discrete", "FrameError", "MultiDiscrete", "OBS_TYPES",
-    "ObservationBatch", "PongEnv", "PongError", "PongTimeout", "PongVectorEnv", "STEADY",
-    "StreamSubscriber", "UP", "WIRE_ACTIONS", "decode_batch", "decode_frame", "decode_frames",
-    "make_config", "reset_item", "serialize_batch", "step_item",
+    "ObservationBatch", "PongEnv", "PongError", "PongTimeout", "PongVectorEnv", "RowRuns",
+    "RowRunsSpace", "STEADY", "StreamSubscriber", "UP", "WIRE_ACTIONS", "decode_batch",
+    "decode_batch_runs", "decode_frame", "decode_frames", "decode_runs", "make_config",
+    "reset_item", "serialize_batch", "step_item",
 ]

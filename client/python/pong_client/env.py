@@ -13,9 +13,8 @@ import numpy as np
 from pong.v1 import pong_pb2
 
 from .client import DEFAULT_ENDPOINT
-from .obs_type import ObsType, check_obs_type
+from .env_base import EnvBase
 from .spaces import Box, Discrete
-from .world_group import WorldGroup
 
 # The actions, by index. Both paddles move together; up decreases y (row 0 is the top).
 # On the wire each is its index + 1 (pong.v1.Action: ACTION_UP = 1, ...).
@@ -27,7 +26,7 @@ ACTION_NAMES = ("UP", "DOWN", "STEADY")
 WIRE_ACTIONS = (pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY)
 
 
-class PongEnv:
+class PongEnv(EnvBase):
     """One lock-step Pong world on a server, created on construction, closed by close().
 
     Args:
@@ -38,19 +37,21 @@ class PongEnv:
             _ROW_RUNS); observations are the same array whichever it is.
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
-        obs_type: "pixels" (the default) or "packed" (obs_type.py).
+        obs_type: "pixels" (the default), "packed" or "runs" (obs_type.py).
 
     Attributes:
         action_space: Discrete(3): UP = 0, DOWN = 1, STEADY = 2.
         observation_space: Box(0, 1, (height, width), uint8), row 0 at the top; with
-            obs_type="packed" Box(0, 255, (ceil(height * width / 8),), uint8).
+            obs_type="packed" Box(0, 255, (ceil(height * width / 8),), uint8); with "runs"
+            RowRunsSpace(height, width).
         reward_range: (reward_min, reward_max) from the world's spec, (-1.0, 1.0).
         spec_proto: the world's pong_pb2.WorldSpec; world_id: its id.
 
     Observations are new uint8 arrays of shape (height, width) holding 0/1 (default
-    (200, 300)), or the packed bytes. step() raises ValueError for an action outside 0..2 and
-    PongError (or PongTimeout) when the server reports an error or does not answer, e.g. a
-    step before reset() or after the episode ended is ERROR_CODE_FAILED_PRECONDITION.
+    (200, 300)), or the packed bytes, or a RowRuns of one frame. step() raises ValueError for
+    an action outside 0..2 and PongError (or PongTimeout) when the server reports an error or
+    does not answer, e.g. a step before reset() or after the episode ended is
+    ERROR_CODE_FAILED_PRECONDITION.
     """
 
     metadata = {"render_modes": []}
@@ -59,25 +60,13 @@ class PongEnv:
     def __init__(self, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
                  encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None,
                  obs_type="pixels"):
-        check_obs_type(obs_type)
         self.world_id = None
-        self._worlds = WorldGroup((seed,), endpoint, timeout_ms, "pong_client.PongEnv", client,
-                                  config, encoding, "PongEnv")
+        self._open((seed,), endpoint, timeout_ms, client, config, encoding, obs_type)
         self.spec_proto = spec = self._worlds.specs[0]
         self.world_id = spec.world_id
-        self._obs_type = ObsType(obs_type, spec.height, spec.width)
         self.action_space = Discrete(len(spec.actions) or 3, seed=seed)
-        self.observation_space = self._obs_type.box(Box)
+        self.observation_space = self._obs_type.box(Box, seed=seed)
         self.reward_range = (spec.reward_min, spec.reward_max)
-
-    @property
-    def client(self):
-        """The underlying pong_client.Client."""
-        return self._worlds.client
-
-    @property
-    def unwrapped(self):
-        return self
 
     def reset(self, seed=None, options=None):
         """Starts a new episode, reseeding the world first when `seed` is not None.
@@ -105,21 +94,8 @@ class PongEnv:
         return (self._obs_type.decode_frame(observation.frame), observation.reward,
                 observation.terminated, observation.truncated, _info(observation))
 
-    def close(self):
-        """Closes the world and, if owned, the connection. Idempotent. A server that is
-        already gone is not an error here."""
-        self._worlds.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __repr__(self):
-        client = self._worlds.client
-        return "PongEnv(world_id=%s, endpoint=%s)" % (
-            self.world_id, client.endpoint if client else "closed")
+    def _describe(self):
+        return "world_id=%s" % self.world_id
 
 
 def _info(observation):

@@ -7,6 +7,8 @@ seed gives the same samples on every machine. There is no global random state.
 
 import numpy as np
 
+from .row_runs import RowRuns
+
 
 class Discrete:
     """The integers start, start + 1, ..., start + n - 1 (like gymnasium.spaces.Discrete)."""
@@ -101,3 +103,53 @@ class MultiDiscrete:
 
     def __repr__(self):
         return "MultiDiscrete(%s)" % self.nvec
+
+
+class RowRunsSpace:
+    """The RowRuns (row_runs.py) of frames of height x width: of one frame (count None) or of
+    `count` frames, the observation space of obs_type="runs" (Gymnasium has no space for a
+    variable number of runs, so this one serves with or without Gymnasium)."""
+
+    def __init__(self, height, width, count=None, seed=None):
+        self.height = int(height)
+        self.width = int(width)
+        self.count = count
+        self.shape = None
+        self.dtype = None
+        self._rng = np.random.default_rng(seed)
+
+    def seed(self, seed):
+        """Reseeds the generator used by sample()."""
+        self._rng = np.random.default_rng(seed)
+
+    def sample(self):
+        """The runs of frames whose pixels are each lit with probability 0.01."""
+        frames = 1 if self.count is None else self.count
+        return RowRuns.from_pixels(self._rng.random((frames, self.height, self.width)) < 0.01)
+
+    def contains(self, x):
+        """True when x is a RowRuns of this many frames of this size whose runs lie inside
+        the frame, in order and not overlapping (they may touch)."""
+        if not isinstance(x, RowRuns) or (x.height, x.width) != (self.height, self.width):
+            return False
+        if len(x) != (1 if self.count is None else self.count):
+            return False
+        runs = x.y.size
+        if (x.offsets[0] != 0 or x.offsets[-1] != runs or (np.diff(x.offsets) < 0).any()
+                or x.x.size != runs or x.length.size != runs):
+            return False
+        if not runs:
+            return True
+        frame = np.repeat(np.arange(len(x)), np.diff(x.offsets))
+        begin = (frame * self.height + x.y) * self.width + x.x
+        return bool((x.y >= 0).all() and (x.y < self.height).all() and (x.x >= 0).all()
+                    and (x.length >= 1).all() and (x.x + x.length <= self.width).all()
+                    and (begin[1:] >= begin[:-1] + x.length[:-1]).all())
+
+    def __contains__(self, x):
+        return self.contains(x)
+
+    def __repr__(self):
+        return "RowRunsSpace(%d x %d%s)" % (self.width, self.height,
+                                            "" if self.count is None else ", %d frames"
+                                            % self.count)

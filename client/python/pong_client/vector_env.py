@@ -8,7 +8,8 @@ Every reset() and step() is one Batch request for all the worlds (split at the s
 max_batch_items; one pipelined request per world on a server without batches): a step's
 request is built by a few numpy calls (batch_builder.py), its reply read once into an
 ObservationBatch and its frames decoded by one vectorized pass for the whole batch, into
-"pixels" (the default) or, with obs_type="packed", the PACKED_BITS bytes (obs_type.py).
+"pixels" (the default), the PACKED_BITS bytes (obs_type="packed") or the frames' row runs
+(obs_type="runs"; obs_type.py).
 
 Autoreset is Gymnasium's default NEXT_STEP mode: the step after a sub-environment's episode
 ends resets it instead of stepping it, ignoring its action, and returns its first observation
@@ -28,8 +29,7 @@ from . import spaces
 from .batch_builder import BatchBuilder
 from .client import DEFAULT_ENDPOINT, reset_item, step_item
 from .env import WIRE_ACTIONS
-from .obs_type import ObsType, check_obs_type
-from .world_group import WorldGroup
+from .env_base import EnvBase
 
 try:
     import gymnasium
@@ -57,15 +57,15 @@ def _spaces(num_envs, obs_type, seed):
                                 gymnasium.spaces.MultiDiscrete)
     else:
         box, discrete, multi = spaces.Box, spaces.Discrete, spaces.MultiDiscrete
-    return (discrete(3, seed=seed), obs_type.box(box), multi(np.full(num_envs, 3), seed=seed),
-            obs_type.box(box, num_envs))
+    return (discrete(3, seed=seed), obs_type.box(box, seed=seed),
+            multi(np.full(num_envs, 3), seed=seed), obs_type.box(box, num_envs, seed=seed))
 
 
 # The wire value (pong_pb2.Action) of each action index, for indexing with an action array.
 _WIRE_ACTIONS = np.array(WIRE_ACTIONS, dtype=np.uint8)
 
 
-class PongVectorEnv(_Base):
+class PongVectorEnv(EnvBase, _Base):
     """`num_envs` lock-step Pong worlds on one server, created on construction (world i with
     seed `seed + i`), closed by close().
 
@@ -78,21 +78,24 @@ class PongVectorEnv(_Base):
             the same arrays whichever it is.
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
-        obs_type: "pixels" (the default) or "packed" (obs_type.py).
+        obs_type: "pixels" (the default), "packed" or "runs" (obs_type.py).
         copy: as Gymnasium's vector envs: True returns new observation arrays; False returns
             this env's own array, overwritten by the next reset() or step() (no allocation
-            per step).
+            per step). "runs" observations are new arrays every step either way.
 
     Attributes (Gymnasium's vector API):
         num_envs; single_action_space Discrete(3) (UP = 0, DOWN = 1, STEADY = 2);
         single_observation_space Box(0, 1, (height, width), uint8), or with obs_type="packed"
-        Box(0, 255, (ceil(height * width / 8),), uint8); action_space
-        MultiDiscrete([3] * num_envs); observation_space the single one stacked num_envs
-        times; metadata["autoreset_mode"] = AutoresetMode.NEXT_STEP.
+        Box(0, 255, (ceil(height * width / 8),), uint8), or with "runs"
+        RowRunsSpace(height, width); action_space MultiDiscrete([3] * num_envs);
+        observation_space the single one stacked num_envs times (for "runs" a
+        RowRunsSpace of num_envs frames); metadata["autoreset_mode"] =
+        AutoresetMode.NEXT_STEP.
         world_ids: the worlds' ids; world_specs: their pong_pb2.WorldSpec.
 
     Observations are uint8 arrays of shape (num_envs, height, width) holding 0/1, or
-    (num_envs, ceil(height * width / 8)) packed bytes; rewards float64, terminations and
+    (num_envs, ceil(height * width / 8)) packed bytes, or one RowRuns of num_envs frames;
+    rewards float64, terminations and
     truncations bool arrays of shape (num_envs,). infos holds "world_id", "world_episode"
     and "world_step" arrays (the world's episode number and step in it; not "episode", which
     Gymnasium's RecordEpisodeStatistics adds), each with its Gymnasium "_key" mask (all
@@ -112,18 +115,16 @@ class PongVectorEnv(_Base):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError("num_envs must be an integer >= 1, got %r" % (num_envs,))
-        check_obs_type(obs_type)
         self.num_envs = int(num_envs)
         self.closed = False
-        self._worlds = WorldGroup([seed + i for i in range(self.num_envs)], endpoint,
-                                  timeout_ms, "pong_client.PongVectorEnv", client, config,
-                                  encoding, "PongVectorEnv")
+        self._open([seed + i for i in range(self.num_envs)], endpoint, timeout_ms, client,
+                   config, encoding, obs_type)
         self.world_ids = self._worlds.world_ids
         self.world_specs = self._worlds.specs
-        self._obs_type = ObsType(obs_type, self._worlds.height, self._worlds.width)
         (self.single_action_space, self.single_observation_space, self.action_space,
          self.observation_space) = _spaces(self.num_envs, self._obs_type, seed)
-        self._obs = None if copy else np.zeros(self.observation_space.shape, dtype=np.uint8)
+        self._obs = None if copy or self._obs_type.runs else np.zeros(
+            self.observation_space.shape, dtype=np.uint8)
         # Each step is one Batch request per max_batch_items worlds, built by numpy; a server
         # without batches gets one request per world, each world's items serialized once.
         limit = self._worlds.client.max_batch_items
@@ -135,15 +136,6 @@ class PongVectorEnv(_Base):
         # Sub-environments whose episode ended on the last step: the next step resets them.
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._masks = np.ones(self.num_envs, dtype=bool)
-
-    @property
-    def client(self):
-        """The underlying pong_client.Client."""
-        return self._worlds.client
-
-    @property
-    def unwrapped(self):
-        return self
 
     def reset(self, *, seed=None, options=None):
         """Starts a new episode in every world; returns (observations, infos).
@@ -201,7 +193,7 @@ class PongVectorEnv(_Base):
     def close(self, **kwargs):
         """Closes the worlds and, if owned, the connection. Idempotent. A server that is
         already gone is not an error here."""
-        self._worlds.close()
+        super().close()
         self.closed = True
 
     def _unpack(self, batch):
@@ -214,13 +206,5 @@ class PongVectorEnv(_Base):
         return (self._obs_type.decode_batch(batch, self._obs), batch.reward, batch.terminated,
                 batch.truncated, infos)
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __repr__(self):
-        client = self._worlds.client
-        return "PongVectorEnv(num_envs=%d, endpoint=%s)" % (
-            self.num_envs, client.endpoint if client else "closed")
+    def _describe(self):
+        return "num_envs=%d" % self.num_envs

@@ -1,0 +1,282 @@
+"""Row runs: frames as the horizontal runs of their lit pixels, and the ROW_RUNS wire format.
+
+A RowRuns holds the runs of a batch of frames as flat arrays, frame by frame, each frame's
+row by row, each row's left to right: run j lights pixels x[j] .. x[j] + length[j] - 1 of row
+y[j] of frame f, where offsets[f] <= j < offsets[f + 1]. It is what obs_type="runs" returns
+(obs_type.py), what the ROW_RUNS encoding carries, and it paints itself into pixels or the
+PACKED_BITS layout.
+
+parse_row_runs reads the ROW_RUNS data of many frames (per row: a varint run count, then per
+run a varint skip from the previous run's end and a varint length) with a fixed number of
+numpy calls for the whole batch and one gather per row index: no Python step per frame or
+run.
+"""
+
+import numpy as np
+
+from .errors import FrameError
+
+
+class RowRuns:
+    """The runs of `count` frames of height x width (see the module's docstring).
+
+    Attributes: height, width; offsets (count + 1,) int64; y, x, length (runs,) int64.
+    len() is the number of frames; runs[i] is frame i's RowRuns (one frame, its own arrays).
+    """
+
+    __slots__ = ("height", "width", "offsets", "y", "x", "length")
+
+    def __init__(self, height, width, offsets, y, x, length):
+        self.height, self.width = height, width
+        self.offsets, self.y, self.x, self.length = offsets, y, x, length
+
+    def __len__(self):
+        return self.offsets.size - 1
+
+    def __getitem__(self, index):
+        count = len(self)
+        if not -count <= index < count:
+            raise IndexError("frame %d of %d" % (index, count))
+        begin, end = self.offsets[index % count], self.offsets[index % count + 1]
+        return RowRuns(self.height, self.width, np.array([0, end - begin]),
+                       self.y[begin:end].copy(), self.x[begin:end].copy(),
+                       self.length[begin:end].copy())
+
+    def __eq__(self, other):
+        return (isinstance(other, RowRuns) and (self.height, self.width)
+                == (other.height, other.width)
+                and all(np.array_equal(getattr(self, name), getattr(other, name))
+                        for name in ("offsets", "y", "x", "length")))
+
+    def __repr__(self):
+        return "RowRuns(%d frames of %d x %d, %d runs)" % (len(self), self.width, self.height,
+                                                          self.y.size)
+
+    @classmethod
+    def from_pixels(cls, pixels):
+        """The maximal runs of a (count, height, width) or (height, width) array of 0/1 (a
+        single frame gives one frame's RowRuns)."""
+        pixels = np.asarray(pixels)
+        if pixels.ndim == 2:
+            pixels = pixels[np.newaxis]
+        count, height, width = pixels.shape
+        padded = np.zeros((count * height, width + 2), dtype=np.int8)
+        padded[:, 1:-1] = pixels.reshape(count * height, width) != 0
+        edges = np.diff(padded.reshape(-1))
+        begins = np.flatnonzero(edges == 1)
+        ends = np.flatnonzero(edges == -1)
+        row = begins // (width + 2)
+        x = begins % (width + 2)
+        offsets = np.zeros(count + 1, dtype=np.int64)
+        np.cumsum(np.bincount(row // height, minlength=count), out=offsets[1:])
+        return cls(height, width, offsets, row % height, x, ends - begins)
+
+    def pixels(self, out=None):
+        """The frames as a (count, height, width) uint8 array of 0/1: `out` when given (a
+        C-contiguous uint8 array of that shape, overwritten), else a new array."""
+        shape = (len(self), self.height, self.width)
+        out = _target(out, shape)
+        out.fill(0)
+        frame = np.repeat(np.arange(len(self)), np.diff(self.offsets))
+        _paint_pixels((frame * self.height + self.y) * self.width + self.x, self.length,
+                      out.reshape(-1))
+        return out
+
+    def packed(self, out=None):
+        """The frames in the PACKED_BITS layout, (count, ceil(height * width / 8)) uint8,
+        into `out` when given, else a new array (as pixels())."""
+        pixels = self.height * self.width
+        out = _target(out, (len(self), (pixels + 7) // 8))
+        frame = np.repeat(np.arange(len(self)), np.diff(self.offsets))
+        _paint_bits(frame * (8 * out.shape[1]) + self.y * self.width + self.x, self.length,
+                    out)
+        return out
+
+
+def _target(out, shape):
+    if out is None:
+        return np.empty(shape, dtype=np.uint8)
+    if out.shape != shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
+        raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
+                         % (shape, out.dtype, out.shape))
+    return out
+
+
+def _paint_pixels(first, length, out):
+    """Sets to 1 the pixels first[j] .. first[j] + length[j] - 1 of the flat `out` for every
+    run j (runs in increasing order, not overlapping): one index per lit pixel, built by one
+    cumulative sum of ones with each run's jump from the previous run's last pixel."""
+    if not length.size:
+        return
+    index = np.int32 if out.size < 2 ** 31 else np.int64
+    step = np.ones(int(length.sum()), dtype=index)
+    run_begin = np.cumsum(length) - length
+    jumps = first.astype(index)
+    jumps[1:] -= (first[:-1] + length[:-1] - 1).astype(index)
+    step[run_begin] = jumps
+    out[np.cumsum(step, out=step)] = 1
+
+
+def _paint_bits(first, length, out):
+    """Sets the bits first[j] .. first[j] + length[j] - 1 of `out` (uint8, zeroed here, bits
+    counted most significant first, as numpy.packbits) for every run j (in increasing order,
+    not overlapping): the bytes a run covers whole are set to 0xFF, and the masks of the
+    partly covered bytes, of which neighbouring runs may share one, are OR-ed per byte."""
+    flat = out.reshape(-1)
+    flat.fill(0)
+    if not length.size:
+        return
+    end = first + length
+    whole_begin = (first + 7) >> 3
+    whole_end = end >> 3
+    whole = np.maximum(whole_end - whole_begin, 0)
+    if whole.any():
+        run_begin = np.cumsum(whole) - whole
+        index = np.arange(int(whole.sum())) + np.repeat(whole_begin - run_begin, whole)
+        flat[index] = 0xFF
+    # A run's partial bytes: its first byte when it starts mid-byte, its last when it ends
+    # mid-byte (only the first when the run lies inside one byte), as masks of the bits
+    # [lo, hi) of the byte. Run j's bytes come before run j + 1's, so (head, tail) pairs in run
+    # order are sorted by byte, and the runs sharing a byte are neighbours.
+    head = first >> 3
+    head_hi = np.minimum(end - (head << 3), 8)
+    byte = np.stack((head, whole_end), axis=1).reshape(-1)
+    lo = np.stack((first & 7, np.zeros_like(first)), axis=1).reshape(-1)
+    hi = np.stack((head_hi, end & 7), axis=1).reshape(-1)
+    keep = lo < hi
+    keep[0::2] &= (first & 7 != 0) | (head_hi < 8)
+    keep[1::2] &= whole_end != head
+    byte = byte[keep]
+    masks = ((0xFF >> lo[keep]) & ~(0xFF >> hi[keep])).astype(np.uint8)
+    if not byte.size:
+        return
+    starts = np.flatnonzero(np.concatenate(([True], byte[1:] != byte[:-1])))
+    flat[byte[starts]] = np.bitwise_or.reduceat(masks, starts)
+
+
+def parse_row_runs(data, frame_sizes, width, height):
+    """The RowRuns of the ROW_RUNS frames in `data` (1-D uint8, frame i's frame_sizes[i]
+    bytes after frame i - 1's; frame_sizes an int64 array); raises FrameError for malformed
+    data (naming the frame when there are several).
+
+    The frames' varints are parsed together; the value index of each row's run count is found
+    row by row from each frame's first value (row r + 1 starts 1 + 2 * n_r values after row
+    r), one gather per row index for all the frames at once; the data is accepted only when
+    each frame's last row ends exactly where the next frame (or the data) ends.
+    """
+    try:
+        return _parse(data, frame_sizes, width, height)
+    except FrameError:
+        if frame_sizes.size == 1:
+            raise
+        _raise_first_bad_frame(data, frame_sizes, width, height)
+        raise
+
+
+def _raise_first_bad_frame(data, sizes, width, height):
+    """Parses each frame alone and raises the first one's FrameError, naming the frame."""
+    for index, (begin, size) in enumerate(zip((np.cumsum(sizes) - sizes).tolist(),
+                                              sizes.tolist())):
+        try:
+            _parse(data[begin:begin + size], sizes[index:index + 1], width, height)
+        except FrameError as error:
+            raise FrameError("bad frame %d of %d: %s"
+                             % (index, sizes.size, str(error)[len("bad frame: "):])) from None
+
+
+def _parse(data, frame_sizes, width, height):
+    count = frame_sizes.size
+    what = "%d x %d ROW_RUNS" % (width, height)
+    if data.size < count * height:
+        raise FrameError("bad frame: %s data is truncated: %d bytes for %d rows (every row "
+                         "takes at least 1 byte)" % (what, data.size, count * height))
+    values, ends_before = _varints(data, what)
+    m = values.size
+    # next_row[v]: the value index of the next row's count if a row's count is value v; m + 1,
+    # a sentinel that maps to itself, for a row that would end past the data (or start at its
+    # end).
+    next_row = np.empty(m + 2, dtype=np.int32)
+    np.minimum(np.arange(1, m + 1, dtype=np.int32) + 2 * values, m + 1, out=next_row[:m])
+    next_row[m:] = m + 1
+    # Each frame's first value: a frame must begin where a varint begins.
+    frame_bytes = np.cumsum(frame_sizes) - frame_sizes
+    frame_begin = ends_before[frame_bytes]
+    if count > 1 and not (ends_before[frame_bytes[1:] - 1] < frame_begin[1:]).all():
+        raise FrameError("bad frame: %s data does not split into frames" % what)
+    frame_end = np.empty(count, dtype=np.int32)
+    frame_end[:-1] = frame_begin[1:]
+    frame_end[-1] = m
+    # Row r + 1 of every frame from row r of every frame: one gather per row index.
+    starts = np.empty((height, count), dtype=np.int32)
+    row = frame_begin
+    for r in range(height):
+        starts[r] = row
+        row = next_row[row]
+    if not np.array_equal(row, frame_end):
+        last_start = int(starts[-1, -1])
+        if last_start >= m or last_start + 1 + 2 * int(values[last_start]) > m:
+            raise FrameError("bad frame: %s data is truncated: it ends inside row %d"
+                             % (what, _first_truncated_row(starts[:, -1], values, m)))
+        if count == 1:
+            raise FrameError("bad frame: %s data has bytes after the last row" % what)
+        raise FrameError("bad frame: %s data does not split into frames" % what)
+
+    # Every value that is not a row count is a run's skip or length, in order.
+    starts = starts.T.reshape(-1)
+    is_count = np.zeros(m, dtype=bool)
+    is_count[starts] = True
+    pairs = values[~is_count]
+    skips, lengths = pairs[0::2], pairs[1::2]
+    counts = values[starts]
+    run_row = np.repeat(np.arange(count * height, dtype=np.int32), counts)
+    if not lengths.all():
+        bad = int(np.flatnonzero(lengths == 0)[0])
+        raise FrameError("bad frame: %s run %d of row %d has length 0"
+                         % (what, bad - _first_run(counts)[run_row[bad]], run_row[bad] % height))
+    # Each run's end: the running sum of skips and lengths, less its sum before its row.
+    advance = np.cumsum(skips + lengths, dtype=np.int64)
+    before_row = np.concatenate(([0], advance))[_first_run(counts)]
+    ends = advance - before_row[run_row]
+    if lengths.size and ends.max() > width:
+        bad = int(np.flatnonzero(ends > width)[0])
+        raise FrameError("bad frame: %s run %d of row %d ends at x = %d, past the width"
+                         % (what, bad - _first_run(counts)[run_row[bad]], run_row[bad] % height,
+                            ends[bad]))
+    offsets = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(counts.reshape(count, height).sum(axis=1), out=offsets[1:])
+    return RowRuns(height, width, offsets, (run_row % height).astype(np.int64),
+                   ends - lengths, lengths.astype(np.int64))
+
+
+def _varints(data, what):
+    """(values, ends_before): the varints of `data` as int32 (values above 2^30, which no
+    frame holds, read as 2^30) and, for each byte, how many varints end before it."""
+    continued = data >= 0x80
+    if continued[-1]:
+        raise FrameError("bad frame: %s data is truncated inside a varint" % what)
+    ends = ~continued
+    ends_before = np.empty(data.size + 1, dtype=np.int32)
+    ends_before[0] = 0
+    np.cumsum(ends, out=ends_before[1:])
+    two = continued[:-1]  # byte i + 1 ends a varint of two or more bytes
+    if not (two & continued[1:]).any():  # every value below 16,384, as in any frame that wide
+        full = data.astype(np.int32)
+        full[1:][two] = full[1:][two] << 7 | data[:-1][two] & 0x7F
+        return full[ends], ends_before
+    last = np.flatnonzero(ends)
+    begins = np.concatenate(([0], last[:-1] + 1))
+    sizes = last - begins + 1
+    if sizes.max() > 5:
+        raise FrameError("bad frame: %s data holds a varint longer than 5 bytes" % what)
+    shifts = 7 * (np.arange(data.size) - np.repeat(begins, sizes))
+    values = np.add.reduceat((data & 0x7F).astype(np.int64) << shifts, begins)
+    return np.minimum(values, 2 ** 30).astype(np.int32), ends_before
+
+
+def _first_run(counts):
+    return np.cumsum(counts) - counts
+
+
+def _first_truncated_row(starts, values, m):
+    ends = np.where(starts < m, starts + 1 + 2 * values[np.minimum(starts, m - 1)], m + 1)
+    return int(np.flatnonzero(ends > m)[0])
