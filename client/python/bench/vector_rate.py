@@ -5,9 +5,9 @@ Starts a pong-server from the build (or uses --endpoint), then, for each frame e
 alternates rounds of the C++ client (pong-step-rate --batch K: K worlds, one RunBatch per
 step, every frame decoded into a BitFrame) and of the same loop through PongVectorEnv with
 each observation type ("pixels", the default (K, 200, 300) 0/1 array; "packed", the
-(K, 7500) PACKED_BITS bytes; and "packed" with copy=False, one reused array): random actions,
-episodes restarted at their ends (the C++ loop by its next batch, PongVectorEnv by its
-autoreset). Prints the median world-steps/s of each, the ratios Python / C++ and the Python
+(K, 7500) PACKED_BITS bytes; "packed" with copy=False, one reused array; "runs", the frames'
+row runs as flat arrays): random actions, episodes restarted at their ends (the C++ loop by
+its next batch, PongVectorEnv by its autoreset). Prints the median world-steps/s of each, the ratios Python / C++ and the Python
 process's CPU time per world-step.
 
     /usr/bin/python3 client/python/bench/vector_rate.py --build build [--k 1,16,64]
@@ -21,7 +21,7 @@ from side_by_side import add_arguments, bench_server, cpp_rate, load
 
 # (column, obs_type, copy) of each PongVectorEnv variant measured.
 VARIANTS = (("pixels", "pixels", True), ("packed", "packed", True),
-            ("no-copy", "packed", False))
+            ("no-copy", "packed", False), ("runs", "runs", True))
 
 
 def python_rate(endpoint, k, world_steps, warmup, seed, encoding, obs_type, copy):
