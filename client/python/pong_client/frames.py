@@ -130,6 +130,9 @@ def _runs(datas, sizes, width, height, encoding):
     if encoding == _ROW_RUNS:
         return parse_row_runs(np.frombuffer(b"".join(datas), dtype=np.uint8), sizes, width,
                               height)
+    if encoding == _PACKED:
+        return RowRuns.from_packed(_rows(datas, sizes, packed_size(height, width), width,
+                                         height, "PACKED_BITS"), height, width)
     return RowRuns.from_pixels(_decode(datas, sizes, width, height, encoding, None, False))
 
 

@@ -54,22 +54,41 @@ class RowRuns:
 
     @classmethod
     def from_pixels(cls, pixels):
-        """The maximal runs of a (count, height, width) or (height, width) array of 0/1 (a
-        single frame gives one frame's RowRuns)."""
+        """The maximal runs of the nonzero pixels of a (count, height, width) array, or of a
+        (height, width) one as one frame."""
         pixels = np.asarray(pixels)
         if pixels.ndim == 2:
             pixels = pixels[np.newaxis]
         count, height, width = pixels.shape
-        padded = np.zeros((count * height, width + 2), dtype=np.int8)
-        padded[:, 1:-1] = pixels.reshape(count * height, width) != 0
-        edges = np.diff(padded.reshape(-1))
-        begins = np.flatnonzero(edges == 1)
-        ends = np.flatnonzero(edges == -1)
-        row = begins // (width + 2)
-        x = begins % (width + 2)
+        return cls._of_lit(np.flatnonzero(pixels), count, height, width)
+
+    @classmethod
+    def from_packed(cls, packed, height, width):
+        """The maximal runs of frames of height x width in the PACKED_BITS layout, a (count,
+        ceil(height * width / 8)) uint8 array: only its nonzero bytes are unpacked."""
+        count, size = packed.shape
+        pixels = height * width
+        lit_bytes = _nonzero_bytes(packed.reshape(-1))
+        bits = np.unpackbits(packed.reshape(-1)[lit_bytes]).reshape(-1, 8)
+        frame, byte = np.divmod(lit_bytes, size)
+        pixel = (byte * 8)[:, np.newaxis] + np.arange(8)
+        lit = (frame * pixels)[:, np.newaxis] + pixel
+        return cls._of_lit(lit[(bits != 0) & (pixel < pixels)], count, height, width)
+
+    @classmethod
+    def _of_lit(cls, lit, count, height, width):
+        """The maximal runs of the lit pixels `lit` (increasing flat indices into count x
+        height x width): a run begins where a pixel does not follow the previous one or
+        begins a row."""
+        begins_run = np.ones(lit.size, dtype=bool)
+        begins_run[1:] = (lit[1:] != lit[:-1] + 1) | (lit[1:] % width == 0)
+        first = np.flatnonzero(begins_run)
+        length = np.diff(np.append(first, lit.size))
+        frame, in_frame = np.divmod(lit[first], height * width)
+        y, x = np.divmod(in_frame, width)
         offsets = np.zeros(count + 1, dtype=np.int64)
-        np.cumsum(np.bincount(row // height, minlength=count), out=offsets[1:])
-        return cls(height, width, offsets, row % height, x, ends - begins)
+        np.cumsum(np.bincount(frame, minlength=count), out=offsets[1:])
+        return cls(height, width, offsets, y, x, length)
 
     def pixels(self, out=None):
         """The frames as a (count, height, width) uint8 array of 0/1: `out` when given (a
@@ -91,6 +110,15 @@ class RowRuns:
         _paint_bits(frame * (8 * out.shape[1]) + self.y * self.width + self.x, self.length,
                     out)
         return out
+
+
+def _nonzero_bytes(flat):
+    """np.flatnonzero(flat) for a contiguous uint8 array, scanning it 8 bytes at a time."""
+    whole = flat.size // 8 * 8
+    words = np.flatnonzero(flat[:whole].view(np.uint64))
+    candidates = np.concatenate(((words[:, np.newaxis] * 8 + np.arange(8)).reshape(-1),
+                                 np.arange(whole, flat.size)))
+    return candidates[flat[candidates] != 0]
 
 
 def _target(out, shape):
