@@ -106,6 +106,20 @@ def test_batched_decoding_equals_frame_by_frame_decoding():
         assert np.array_equal(batch[4], pong_client.decode_frame(frames[4]))
 
 
+def test_small_and_large_row_runs_batches_decode_alike():
+    # A large batch (over 100 values per row index) walks its rows one by one, a small one
+    # by pointer doubling; both give each frame's own pixels and runs.
+    rng = np.random.default_rng(8)
+    images = [pong_like(rng, 20, 40) for _ in range(120)]
+    frames = [frame(row_runs(p), 40, 20) for p in images]
+    assert sum(len(f.data) for f in frames) > 100 * 20
+    assert np.array_equal(decode_frames(frames), np.stack(images))
+    runs = pong_client.decode_runs(frames)
+    for index in (0, 57, 119):
+        assert runs[index] == pong_client.decode_runs(frames[index:index + 1])
+        assert np.array_equal(runs[index].pixels()[0], images[index])
+
+
 def test_a_batch_of_observations_decodes_as_its_frames():
     from pong_client.frames import decode_batch
     from pong_client.observation_batch import ObservationBatch

@@ -7,8 +7,8 @@ step, every frame decoded into a BitFrame) and of the same loop through PongVect
 each observation type ("pixels", the default (K, 200, 300) 0/1 array; "packed", the
 (K, 7500) PACKED_BITS bytes; "packed" with copy=False, one reused array; "runs", the frames'
 row runs as flat arrays): random actions, episodes restarted at their ends (the C++ loop by
-its next batch, PongVectorEnv by its autoreset). Prints the median world-steps/s of each, the ratios Python / C++ and the Python
-process's CPU time per world-step.
+its next batch, PongVectorEnv by its autoreset). Prints the median world-steps/s of each, the
+ratios Python / C++ and the Python process's CPU time per world-step.
 
     /usr/bin/python3 client/python/bench/vector_rate.py --build build [--k 1,16,64]
 """

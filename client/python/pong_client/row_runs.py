@@ -7,9 +7,8 @@ y[j] of frame f, where offsets[f] <= j < offsets[f + 1]. It is what obs_type="ru
 PACKED_BITS layout.
 
 parse_row_runs reads the ROW_RUNS data of many frames (per row: a varint run count, then per
-run a varint skip from the previous run's end and a varint length) with a fixed number of
-numpy calls for the whole batch and one gather per row index: no Python step per frame or
-run.
+run a varint skip from the previous run's end and a varint length) with numpy calls for the
+whole batch: no Python step per frame or run, and for large batches one per row index.
 """
 
 import numpy as np
@@ -188,9 +187,9 @@ def parse_row_runs(data, frame_sizes, width, height):
     data (naming the frame when there are several).
 
     The frames' varints are parsed together; the value index of each row's run count is found
-    row by row from each frame's first value (row r + 1 starts 1 + 2 * n_r values after row
-    r), one gather per row index for all the frames at once; the data is accepted only when
-    each frame's last row ends exactly where the next frame (or the data) ends.
+    from each frame's first value (row r + 1 starts 1 + 2 * n_r values after row r) for all
+    the frames at once (_row_starts); the data is accepted only when each frame's last row
+    ends exactly where the next frame (or the data) ends.
     """
     try:
         return _parse(data, frame_sizes, width, height)
@@ -234,23 +233,18 @@ def _parse(data, frame_sizes, width, height):
     frame_end = np.empty(count, dtype=np.int32)
     frame_end[:-1] = frame_begin[1:]
     frame_end[-1] = m
-    # Row r + 1 of every frame from row r of every frame: one gather per row index.
-    starts = np.empty((height, count), dtype=np.int32)
-    row = frame_begin
-    for r in range(height):
-        starts[r] = row
-        row = next_row[row]
-    if not np.array_equal(row, frame_end):
+    starts = _row_starts(next_row, frame_begin, height)
+    if not np.array_equal(next_row[starts[:, -1]], frame_end):
         last_start = int(starts[-1, -1])
         if last_start >= m or last_start + 1 + 2 * int(values[last_start]) > m:
             raise FrameError("bad frame: %s data is truncated: it ends inside row %d"
-                             % (what, _first_truncated_row(starts[:, -1], values, m)))
+                             % (what, _first_truncated_row(starts[-1], values, m)))
         if count == 1:
             raise FrameError("bad frame: %s data has bytes after the last row" % what)
         raise FrameError("bad frame: %s data does not split into frames" % what)
 
     # Every value that is not a row count is a run's skip or length, in order.
-    starts = starts.T.reshape(-1)
+    starts = starts.reshape(-1)
     is_count = np.zeros(m, dtype=bool)
     is_count[starts] = True
     pairs = values[~is_count]
@@ -274,6 +268,30 @@ def _parse(data, frame_sizes, width, height):
     np.cumsum(counts.reshape(count, height).sum(axis=1), out=offsets[1:])
     return RowRuns(height, width, offsets, (run_row % height).astype(np.int64),
                    ends - lengths, lengths.astype(np.int64))
+
+
+def _row_starts(next_row, frame_begin, height):
+    """The value index of each row's count, (frames, height) int32: row r + 1 of each frame
+    from its row r, next_row[v] being the next row's when a row starts at v.
+
+    Few values per row (small batches): by pointer doubling, round k appending each frame's
+    next 2^k rows with next_row applied 2^k times (log2(height) gathers over all the values);
+    else row by row, one small gather per row index for all the frames at once.
+    """
+    if next_row.size < 100 * height:
+        starts = frame_begin[:, np.newaxis]
+        jump = next_row
+        while starts.shape[1] < height:
+            starts = np.concatenate((starts, jump[starts]), axis=1)
+            if starts.shape[1] < height:
+                jump = jump[jump]
+        return starts[:, :height]
+    starts = np.empty((height, frame_begin.size), dtype=np.int32)
+    row = frame_begin
+    for r in range(height):
+        starts[r] = row
+        row = next_row[row]
+    return starts.T.copy()
 
 
 def _varints(data, what):

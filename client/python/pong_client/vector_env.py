@@ -95,11 +95,10 @@ class PongVectorEnv(EnvBase, _Base):
 
     Observations are uint8 arrays of shape (num_envs, height, width) holding 0/1, or
     (num_envs, ceil(height * width / 8)) packed bytes, or one RowRuns of num_envs frames;
-    rewards float64, terminations and
-    truncations bool arrays of shape (num_envs,). infos holds "world_id", "world_episode"
-    and "world_step" arrays (the world's episode number and step in it; not "episode", which
-    Gymnasium's RecordEpisodeStatistics adds), each with its Gymnasium "_key" mask (all
-    true).
+    rewards float64, terminations and truncations bool arrays of shape (num_envs,). infos
+    holds "world_id", "world_episode" and "world_step" arrays (the world's episode number and
+    step in it; not "episode", which Gymnasium's RecordEpisodeStatistics adds), each with its
+    Gymnasium "_key" mask (all true).
     step() raises ValueError for actions outside the action space, and PongError (or
     PongTimeout) for the first world the server reports an error for, e.g. a step before
     reset(); the worlds are then in an unknown state until the next reset().
@@ -116,9 +115,9 @@ class PongVectorEnv(EnvBase, _Base):
                 or num_envs < 1:
             raise ValueError("num_envs must be an integer >= 1, got %r" % (num_envs,))
         self.num_envs = int(num_envs)
-        self.closed = False
         self._open([seed + i for i in range(self.num_envs)], endpoint, timeout_ms, client,
                    config, encoding, obs_type)
+        self.closed = False
         self.world_ids = self._worlds.world_ids
         self.world_specs = self._worlds.specs
         (self.single_action_space, self.single_observation_space, self.action_space,
