@@ -184,6 +184,8 @@ def test_zero_skips_and_long_varints_still_decode():
     (frame(b"\x00\x00\x00", 8, 2), "bytes after the last row"),
     (frame(b"\x01\x80", 8, 1), "truncated inside a varint"),
     (frame(b"\x01\x80\x80\x80\x80\x80\x00\x01", 8, 1), "varint longer than 5 bytes"),
+    # A run count of 2^34 (a 5-byte varint) must not wrap around into a valid-looking row.
+    (frame(b"\x80\x80\x80\x80\x40\x01\x01", 8, 1), "truncated: it ends inside row 0"),
     (frame(b"", 8, 1), "truncated"),
     (frame(b"\x00", 0, 1), "not a frame size"),
     (frame(b"\x00", 20000, 1), "not a frame size"),

@@ -295,8 +295,9 @@ def _row_starts(next_row, frame_begin, height):
 
 
 def _varints(data, what):
-    """(values, ends_before): the varints of `data` as int32 (values above 2^30, which no
-    frame holds, read as 2^30) and, for each byte, how many varints end before it."""
+    """(values, ends_before): the varints of `data` as int32 (values above 2^29, which no
+    frame holds, read as 2^29, so that row ends stay within int32) and, for each byte, how
+    many varints end before it."""
     continued = data >= 0x80
     if continued[-1]:
         raise FrameError("bad frame: %s data is truncated inside a varint" % what)
@@ -316,7 +317,7 @@ def _varints(data, what):
         raise FrameError("bad frame: %s data holds a varint longer than 5 bytes" % what)
     shifts = 7 * (np.arange(data.size) - np.repeat(begins, sizes))
     values = np.add.reduceat((data & 0x7F).astype(np.int64) << shifts, begins)
-    return np.minimum(values, 2 ** 30).astype(np.int32), ends_before
+    return np.minimum(values, 2 ** 29).astype(np.int32), ends_before
 
 
 def _first_run(counts):
