@@ -106,6 +106,20 @@ def test_batched_decoding_equals_frame_by_frame_decoding():
         assert np.array_equal(batch[4], pong_client.decode_frame(frames[4]))
 
 
+def test_small_and_large_row_runs_batches_decode_alike():
+    # A large batch (over 100 values per row index) walks its rows one by one, a small one
+    # by pointer doubling; both give each frame's own pixels and runs.
+    rng = np.random.default_rng(8)
+    images = [pong_like(rng, 20, 40) for _ in range(120)]
+    frames = [frame(row_runs(p), 40, 20) for p in images]
+    assert sum(len(f.data) for f in frames) > 100 * 20
+    assert np.array_equal(decode_frames(frames), np.stack(images))
+    runs = pong_client.decode_runs(frames)
+    for index in (0, 57, 119):
+        assert runs[index] == pong_client.decode_runs(frames[index:index + 1])
+        assert np.array_equal(runs[index].pixels()[0], images[index])
+
+
 def test_a_batch_of_observations_decodes_as_its_frames():
     from pong_client.frames import decode_batch
     from pong_client.observation_batch import ObservationBatch
@@ -170,6 +184,8 @@ def test_zero_skips_and_long_varints_still_decode():
     (frame(b"\x00\x00\x00", 8, 2), "bytes after the last row"),
     (frame(b"\x01\x80", 8, 1), "truncated inside a varint"),
     (frame(b"\x01\x80\x80\x80\x80\x80\x00\x01", 8, 1), "varint longer than 5 bytes"),
+    # A run count of 2^34 (a 5-byte varint) must not wrap around into a valid-looking row.
+    (frame(b"\x80\x80\x80\x80\x40\x01\x01", 8, 1), "truncated: it ends inside row 0"),
     (frame(b"", 8, 1), "truncated"),
     (frame(b"\x00", 0, 1), "not a frame size"),
     (frame(b"\x00", 20000, 1), "not a frame size"),
@@ -206,3 +222,39 @@ def test_a_bad_frame_in_a_batch_is_named():
     with pytest.raises(ValueError, match="bad frame 1 of 2: 40 x 20 PACKED_BITS needs 100"):
         decode_frames([frame(bytes(100), 40, 20, pong_pb2.FRAME_ENCODING_PACKED_BITS),
                        frame(bytes(99), 40, 20, pong_pb2.FRAME_ENCODING_PACKED_BITS)])
+
+
+def test_row_runs_read_as_runs_are_the_frames_runs():
+    rng = np.random.default_rng(6)
+    for height, width in ((200, 300), (7, 13), (1, 1), (5, 64)):
+        pixels = np.stack([pong_like(rng, height, width) if height > 20 else
+                           (rng.random((height, width)) < 0.4).astype(np.uint8)
+                           for _ in range(3)])
+        frames = [frame(row_runs(p), width, height) for p in pixels]
+        runs = pong_client.decode_runs(frames)
+        assert runs == pong_client.RowRuns.from_pixels(pixels)
+        assert np.array_equal(runs.pixels(), pixels)
+        assert np.array_equal(runs.packed(), np.packbits(pixels.reshape(3, -1), axis=1))
+        assert runs[2] == pong_client.RowRuns.from_pixels(pixels[2])
+        for encoding in (pong_pb2.FRAME_ENCODING_PACKED_BITS, pong_pb2.FRAME_ENCODING_BYTES):
+            data = [np.packbits(p).tobytes() if encoding == pong_pb2.FRAME_ENCODING_PACKED_BITS
+                    else p.tobytes() for p in pixels]
+            assert pong_client.decode_runs([frame(d, width, height, encoding)
+                                            for d in data]) == runs
+
+
+def test_runs_are_kept_as_sent_and_painted_bit_exact():
+    # Touching runs (skip 0) stay two runs; both paint the same pixels as one would.
+    runs = pong_client.decode_runs([rows([2, 1, 2, 0, 1], [1, 0, 8], width=8)])
+    assert (runs.y.tolist(), runs.x.tolist(), runs.length.tolist()) == (
+        [0, 0, 1], [1, 3, 0], [2, 1, 8])
+    assert runs.pixels()[0].tolist() == [[0, 1, 1, 1, 0, 0, 0, 0], [1] * 8]
+    assert pong_client.RowRunsSpace(2, 8).contains(runs)
+    # Runs inside one byte, across bytes and ending on byte boundaries, in packed bits.
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        height, width = rng.integers(1, 6), rng.integers(1, 40)
+        pixels = (rng.random((2, height, width)) < rng.random()).astype(np.uint8)
+        runs = pong_client.RowRuns.from_pixels(pixels)
+        assert np.array_equal(runs.packed(), np.packbits(pixels.reshape(2, -1), axis=1))
+        assert np.array_equal(runs.pixels(), pixels)
