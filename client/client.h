@@ -43,6 +43,11 @@ struct ClientOptions {
   // timeout with "authentication failed or server unreachable at ENDPOINT ...".
   std::string server_public_key{};
   std::string client_secret_key{};
+  // Busy-poll (0 = off): over a ZeroMQ socket, each wait for a reply first spins this many
+  // microseconds on non-blocking receives before it blocks. It can lower a lock-step round
+  // trip where the server answers within the spin and a core is free to spin on
+  // (docs/PERFORMANCE.md, "Busy-poll"), and costs a core meanwhile. The replies are the same.
+  int busy_poll_us = 0;
 };
 
 // Reads the key files given as --server-public-key and --client-secret-key into `options`

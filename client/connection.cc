@@ -25,7 +25,7 @@ p2p::Result<Connection> Connection::Open(std::string endpoint, const ClientOptio
       return Connection(std::move(endpoint), std::move(transport));
     }
   }
-  auto transport = ZmqTransport::Open(endpoint, context, options.timeout_ms,
+  auto transport = ZmqTransport::Open(endpoint, context, options.timeout_ms, options.busy_poll_us,
                                       options.server_public_key, options.client_secret_key);
   if (!transport.ok()) return transport.status();
   return Connection(std::move(endpoint), std::move(transport).value());

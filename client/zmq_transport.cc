@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <random>
 
 #include "client/curve_socket.h"
@@ -25,22 +26,23 @@ std::string NewRoutingId() {
 
 }  // namespace
 
-ZmqTransport::ZmqTransport(std::string endpoint, Context context, int timeout_ms,
+ZmqTransport::ZmqTransport(std::string endpoint, Context context, int timeout_ms, int busy_poll_us,
                            std::string server_public_key, std::string client_secret_key)
     : endpoint_(std::move(endpoint)),
       timeout_ms_(timeout_ms),
+      busy_poll_(std::max(busy_poll_us, 0)),
       server_public_key_(std::move(server_public_key)),
       client_secret_key_(std::move(client_secret_key)),
       routing_id_(NewRoutingId()),
       context_(std::move(context)) {}
 
 p2p::Result<std::unique_ptr<ZmqTransport>> ZmqTransport::Open(std::string endpoint, Context context,
-                                                              int timeout_ms,
+                                                              int timeout_ms, int busy_poll_us,
                                                               std::string server_public_key,
                                                               std::string client_secret_key) {
-  std::unique_ptr<ZmqTransport> transport(new ZmqTransport(std::move(endpoint), std::move(context),
-                                                           timeout_ms, std::move(server_public_key),
-                                                           std::move(client_secret_key)));
+  std::unique_ptr<ZmqTransport> transport(
+      new ZmqTransport(std::move(endpoint), std::move(context), timeout_ms, busy_poll_us,
+                       std::move(server_public_key), std::move(client_secret_key)));
   if (auto s = transport->OpenSocket(); !s.ok()) return s;
   return transport;
 }
@@ -88,11 +90,22 @@ p2p::Status ZmqTransport::Send(const pong::v1::Request& request) {
   return p2p::Status::Ok();
 }
 
+bool ZmqTransport::ReceiveMessage() {
+  if (busy_poll_.count() > 0) {
+    // Each non-blocking receive that finds nothing is a look at the socket's mailbox (a
+    // system call); spinning on them catches a reply without the wake-up of a blocked thread.
+    const auto until = std::chrono::steady_clock::now() + busy_poll_;
+    do {
+      if (socket_.recv(reply_, zmq::recv_flags::dontwait)) return true;
+    } while (std::chrono::steady_clock::now() < until);
+  }
+  // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO).
+  return socket_.recv(reply_).has_value();
+}
+
 p2p::Status ZmqTransport::Receive(ReplyView& reply) {
   try {
-    // A blocking receive with the socket's timeout (ZMQ_RCVTIMEO): one system call per
-    // reply.
-    if (!socket_.recv(reply_)) {
+    if (!ReceiveMessage()) {
       // The Lazy Pirate rule: a fresh socket (with the same routing id, so the server still
       // knows this client). A late reply may still reach it; Await skips it by its request
       // id. Should reopening fail, the next Send reports why.

@@ -6,6 +6,7 @@
 // rule) under the same routing id, so the server still knows the client and a late reply is
 // skipped by its request id (Connection::Await).
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <zmq.hpp>
@@ -19,9 +20,10 @@ namespace pong::client {
 class ZmqTransport final : public Transport {
  public:
   // Connects (ZeroMQ connects lazily: nothing is sent yet), over CURVE when the two keys
-  // (Z85, checked by CheckCurveKeys) are set. kInvalidArgument for an endpoint ZeroMQ rejects.
+  // (Z85, checked by CheckCurveKeys) are set; each receive spins `busy_poll_us` microseconds
+  // (0: none) before it blocks. kInvalidArgument for an endpoint ZeroMQ rejects.
   static p2p::Result<std::unique_ptr<ZmqTransport>> Open(std::string endpoint, Context context,
-                                                         int timeout_ms,
+                                                         int timeout_ms, int busy_poll_us,
                                                          std::string server_public_key,
                                                          std::string client_secret_key);
 
@@ -30,13 +32,16 @@ class ZmqTransport final : public Transport {
   p2p::Status Receive(ReplyView& reply) override;
 
  private:
-  ZmqTransport(std::string endpoint, Context context, int timeout_ms, std::string server_public_key,
-               std::string client_secret_key);
+  ZmqTransport(std::string endpoint, Context context, int timeout_ms, int busy_poll_us,
+               std::string server_public_key, std::string client_secret_key);
+  // The next reply into reply_, spinning first when busy-polling; false after the timeout.
+  bool ReceiveMessage();
   p2p::Status OpenSocket();
   p2p::Status Unavailable() const;
 
   std::string endpoint_;
   int timeout_ms_;
+  std::chrono::microseconds busy_poll_;
   std::string server_public_key_;  // Z85; empty = plain
   std::string client_secret_key_;
   // This connection's ZeroMQ routing id, random and kept across the sockets that replace one

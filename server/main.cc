@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   double heartbeat_seconds = 1;
   double heartbeat_timeout_seconds = 5;
   double disconnect_grace_seconds = 5;
+  int busy_poll_us = 0;
   // One core is left to ZeroMQ's I/O thread, which carries every request and reply: on 2 cores
   // a second shard thread halved a K = 64 batch's rate over tcp (docs/PERFORMANCE.md).
   options.threads =
@@ -116,6 +117,12 @@ int main(int argc, char** argv) {
                  "id or CURVE key) keeps them. 0 = never (only --idle-timeout)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e7));
+  app.add_option("--busy-poll-us", busy_poll_us,
+                 "Spin this many microseconds on non-blocking receives before each blocking "
+                 "wait for a request (0 = block at once); costs a core while it spins "
+                 "(docs/PERFORMANCE.md, \"Busy-poll\")")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--max-worlds", options.service.max_worlds, "Most worlds open at once")
       ->capture_default_str()
       ->check(CLI::Range(1u, 1u << 20));
@@ -170,6 +177,7 @@ int main(int argc, char** argv) {
   options.heartbeat_interval = milliseconds(heartbeat_seconds);
   options.heartbeat_timeout = milliseconds(heartbeat_timeout_seconds);
   options.disconnect_grace = milliseconds(disconnect_grace_seconds);
+  options.busy_poll = std::chrono::microseconds(busy_poll_us);
 
   if (!curve_secret_key_file.empty()) {
     auto secret = pong::keys::ReadKeyFile(curve_secret_key_file, "--curve-secret-key");

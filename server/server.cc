@@ -14,8 +14,10 @@
 #include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <set>
+#include <string_view>
 #include <system_error>
 #include <thread>
 #include <unordered_map>
@@ -36,10 +38,19 @@ constexpr auto kSubscriptionsEvery = std::chrono::milliseconds(10);
 // How often queued replies are offered again to clients that do not read them.
 constexpr auto kBacklogRetry = std::chrono::milliseconds(1);
 
+// The most requests served between two rounds of ticks and housekeeping.
+constexpr int kServeBatch = 256;
+
 // What became of a reply offered to the request socket.
 enum class SendResult { kSent, kPipeFull, kClientGone };
 // Bytes of a stream message besides its frame's pixels (topic, observation fields).
 constexpr uint64_t kStreamMessageOverhead = 1024;
+
+// Hashes routing ids as string views, so a reply's identity frame is looked up without a copy.
+struct IdentityHash {
+  using is_transparent = void;
+  size_t operator()(std::string_view id) const { return std::hash<std::string_view>{}(id); }
+};
 
 // libprotobuf's own log lines (e.g. a request with invalid UTF-8 in a string field) go to
 // spdlog. The server answers such input itself, so protobuf's ERROR is a warning here: it is
@@ -321,13 +332,23 @@ struct Server::Impl {
   // Receives and answers one request; `flags` none = wait up to the socket's receive timeout.
   // False when no request came.
   bool ServeRequest(zmq::recv_flags flags);
+  // Receives a request's first part with `flags`, spinning first when busy-polling a
+  // blocking receive.
+  bool ReceiveFirst(zmq::message_t& part, zmq::recv_flags flags);
+  // Serves requests for up to `wait` (ticks and housekeeping wait meanwhile): the first one
+  // within `wait`, then more while they come in that time, up to kServeBatch of them.
+  void ServeFor(std::chrono::milliseconds wait);
+  // Whether the request just served lets ServeFor go on: it dispatched no job to a shard
+  // thread (whose completion only the poll of RunSharded sees) and created no world (a
+  // real-time one is scheduled by the next tick).
+  bool ServeMore() const;
   // Sends `response` to the client of `envelope`, or queues it behind that client's earlier
   // replies when its pipe is full. `refusal`: the response refuses a pipelined request.
   void Reply(std::vector<zmq::message_t>& envelope, bool refusal = false);
   // Who sent the request whose envelope starts with `identity` and whose payload is `payload`.
   const Caller& CallerOf(const zmq::message_t& identity, zmq::message_t& payload);
   // Sends one reply without blocking.
-  SendResult TrySend(const std::string& identity, bool req_style, const std::string& payload);
+  SendResult TrySend(std::string_view identity, bool req_style, zmq::message_t& payload);
   // Offers queued replies again, in order; drops (and counts) those of clients that are gone.
   void FlushBacklogs();
   // Sends what `backlog` of `identity` has ready, in order, up to its first unfinished job.
@@ -357,7 +378,7 @@ struct Server::Impl {
   // Reads the socket monitor's disconnect events into the tracker.
   void ReadMonitor(Clock::time_point now);
   // Notes the connection a request came over; `fd` is its descriptor (< 0: none, inproc).
-  void NoteConnection(const std::string& identity, int fd, const Caller& caller);
+  void NoteConnection(std::string_view identity, int fd, const Caller& caller);
   // Closes the worlds of clients whose connections closed more than the grace period ago.
   void ReapDisconnected(Clock::time_point now);
   void LogStats(uint64_t& last_requests);
@@ -384,8 +405,12 @@ struct Server::Impl {
   std::vector<zmq::message_t> parts;
   // Keyed by the client's routing identity; only clients with replies queued (or requests
   // being served) have an entry.
-  std::unordered_map<std::string, Backlog> backlogs;
+  std::unordered_map<std::string, Backlog, IdentityHash, std::equal_to<>> backlogs;
   Caller caller;  // reused: the caller of the request being served
+  // The connection the tracker last noted (routing id and descriptor; -1: none since the
+  // monitor last reported a closed connection): a request over it has nothing to tell.
+  std::string noted_identity;
+  int noted_fd = -1;
 
   // threads > 1 only.
   Completions completions;
@@ -395,6 +420,7 @@ struct Server::Impl {
   size_t spare_bytes = 0;    // reply buffer capacity the spare jobs hold
   uint64_t served_here = 0;  // jobs and job parts this thread served
   size_t outstanding = 0;    // jobs whose completion the shard threads will report
+  bool served_job = false;   // the request just served went the shard threads' path
 
   Clock::time_point next_subscriptions;
   Clock::time_point next_monitor;
@@ -514,8 +540,8 @@ const std::string& Server::endpoint() const { return impl_->endpoint; }
 const std::string& Server::stream_endpoint() const { return impl_->stream_endpoint; }
 const WorldService& Server::service() const { return impl_->service; }
 
-SendResult Server::Impl::TrySend(const std::string& identity, bool req_style,
-                                 const std::string& payload) {
+SendResult Server::Impl::TrySend(std::string_view identity, bool req_style,
+                                 zmq::message_t& payload) {
   try {
     if (!router.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) {
       return SendResult::kPipeFull;
@@ -526,23 +552,28 @@ SendResult Server::Impl::TrySend(const std::string& identity, bool req_style,
   }
   // Once the identity frame is accepted the rest of the message is too.
   if (req_style) router.send(zmq::message_t(), zmq::send_flags::sndmore);
-  router.send(zmq::buffer(payload), zmq::send_flags::dontwait);
+  router.send(payload, zmq::send_flags::dontwait);
   return SendResult::kSent;
 }
 
 void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
-  response.SerializeToString(&out);
-  std::string identity = envelope[0].to_string();
+  const std::string_view identity(envelope[0].data<char>(), envelope[0].size());
   const bool req_style = envelope.size() == 2;
   auto queued = backlogs.find(identity);
   if (queued == backlogs.end()) {
-    const SendResult sent = TrySend(identity, req_style, out);
+    // Serialized straight into the message ZeroMQ sends, which takes it without a copy.
+    zmq::message_t payload(response.ByteSizeLong());
+    response.SerializeWithCachedSizesToArray(payload.data<uint8_t>());
+    const SendResult sent = TrySend(identity, req_style, payload);
     if (sent == SendResult::kSent) return;
     if (sent == SendResult::kClientGone) {
       service.CountDropped();  // the client left before its reply
       return;
     }
-    queued = backlogs.emplace(std::move(identity), Backlog{}).first;
+    out.assign(payload.data<char>(), payload.size());
+    queued = backlogs.emplace(std::string(identity), Backlog{}).first;
+  } else {
+    response.SerializeToString(&out);
   }
   Backlog& backlog = queued->second;
   if (refusal) {
@@ -557,7 +588,8 @@ void Server::Impl::Reply(std::vector<zmq::message_t>& envelope, bool refusal) {
 void Server::Impl::Flush(const std::string& identity, Backlog& backlog) {
   while (!backlog.replies.empty() && backlog.replies.front().ready()) {
     QueuedReply& front = backlog.replies.front();
-    const SendResult sent = TrySend(identity, front.req_style, front.bytes());
+    zmq::message_t payload(front.bytes().data(), front.bytes().size());
+    const SendResult sent = TrySend(identity, front.req_style, payload);
     if (sent == SendResult::kPipeFull) return;
     if (sent == SendResult::kClientGone) {
       spdlog::debug("dropping a reply for a client that is gone");
@@ -609,19 +641,26 @@ void Server::Impl::ReadMonitor(Clock::time_point now) {
       int32_t fd;
       std::memcpy(&id, event.data(), sizeof(id));
       std::memcpy(&fd, static_cast<const char*>(event.data()) + sizeof(id), sizeof(fd));
-      if (id == ZMQ_EVENT_DISCONNECTED) tracker.OnDisconnected(fd, now);
+      if (id == ZMQ_EVENT_DISCONNECTED) {
+        tracker.OnDisconnected(fd, now);
+        noted_fd = -1;
+      }
     }
     zmq::message_t address;
     if (more) (void)monitor->recv(address);
   }
 }
 
-void Server::Impl::NoteConnection(const std::string& identity, int fd, const Caller& from) {
+void Server::Impl::NoteConnection(std::string_view identity, int fd, const Caller& from) {
   if (monitor == nullptr || fd < 0) return;
+  // The tracker knows this connection from its previous request, and nothing closed since.
+  if (fd == noted_fd && identity == noted_identity) return;
   // A new descriptor for this routing id may be one the kernel reused after another
   // connection closed: that close's event is already queued, and is read first.
   if (tracker.Rebinds(identity, fd)) ReadMonitor(Clock::now());
   tracker.OnMessage(identity, fd, from.client);
+  noted_identity.assign(identity);
+  noted_fd = fd;
 }
 
 namespace {
@@ -790,12 +829,16 @@ void Server::Impl::TakeCompletions() {
 }
 
 bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
+  served_job = false;
   parts.clear();
   // One whole multipart message: [identity, (empty delimiter)?, payload].
   while (true) {
     zmq::message_t part;
     // ZeroMQ delivers the parts of a message together, so only the first can be missing.
-    if (!router.recv(part, parts.empty() ? flags : zmq::recv_flags::dontwait)) return false;
+    if (parts.empty() ? !ReceiveFirst(part, flags)
+                      : !router.recv(part, zmq::recv_flags::dontwait)) {
+      return false;
+    }
     const bool more = part.more();
     parts.push_back(std::move(part));
     if (!more) break;
@@ -821,7 +864,8 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
     return true;
   }
   const Caller& from = CallerOf(parts[0], payload);
-  NoteConnection(parts[0].to_string(), zmq_msg_get(payload.handle(), ZMQ_SRCFD), from);
+  NoteConnection(std::string_view(parts[0].data<char>(), parts[0].size()),
+                 zmq_msg_get(payload.handle(), ZMQ_SRCFD), from);
   if (auto queued = backlogs.empty() ? backlogs.end() : backlogs.find(parts[0].to_string());
       queued != backlogs.end()) {
     const Backlog& backlog = queued->second;
@@ -841,6 +885,7 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   }
   if (!shard_threads.empty() && !ServesHere(parts[0], payload)) {
     ServeJob(from, now);
+    served_job = true;
     return true;
   }
   service.HandleBytes(payload.data(), payload.size(), now, from, response);
@@ -848,6 +893,45 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   parts.pop_back();
   Reply(parts);
   return true;
+}
+
+void Server::Impl::ServeFor(std::chrono::milliseconds wait) {
+  // Blocking receives only, each with the time left as its timeout. A receive that finds no
+  // request costs ZeroMQ two system calls (its fork check and a poll of its mailbox), and a
+  // blocking one makes the same check before it waits, so a lock-step client's request costs
+  // one receive here, as in a bare ROUTER loop. Housekeeping that falls due cuts the time
+  // short, so that it runs on time while requests keep coming.
+  const auto until = [&] {
+    auto t = Clock::now() + wait;
+    if (!stream_endpoint.empty()) t = std::min(t, next_subscriptions);
+    if (monitor != nullptr) t = std::min(t, next_monitor);
+    return t;
+  }();
+  router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
+  if (!ServeRequest(zmq::recv_flags::none)) return;
+  for (int served = 1; served < kServeBatch && ServeMore(); ++served) {
+    // Queued replies are offered again by the caller's loop.
+    if (!backlogs.empty()) return;
+    const auto left = until - Clock::now();
+    if (left <= Clock::duration::zero()) return;
+    router.set(zmq::sockopt::rcvtimeo,
+               static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(left).count()));
+    if (!ServeRequest(zmq::recv_flags::none)) return;
+  }
+}
+
+bool Server::Impl::ReceiveFirst(zmq::message_t& part, zmq::recv_flags flags) {
+  if (flags == zmq::recv_flags::none && options.busy_poll.count() > 0) {
+    const auto until = Clock::now() + options.busy_poll;
+    do {
+      if (router.recv(part, zmq::recv_flags::dontwait)) return true;
+    } while (Clock::now() < until);
+  }
+  return router.recv(part, flags).has_value();
+}
+
+bool Server::Impl::ServeMore() const {
+  return !served_job && outstanding == 0 && !response.has_create_world();
 }
 
 void Server::Impl::LogStats(uint64_t& last) {
@@ -905,15 +989,7 @@ void Server::Impl::RunSingle(const std::atomic<bool>& stop) {
                           std::chrono::milliseconds(0), kMaxWait);
       }
       if (!backlogs.empty()) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
-      // Wait in a blocking receive on the request socket, with the time to the next tick as
-      // its timeout: one system call per request, which matters because a lock-step step is
-      // one round trip.
-      router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
-      if (ServeRequest(zmq::recv_flags::none)) {
-        // Then what else is queued, a bounded batch so real-time ticks are never starved.
-        for (int i = 1; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
-        }
-      }
+      ServeFor(wait);
       Housekeeping(Clock::now(), /*reap_all=*/true);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;  // a signal: the stop flag decides
@@ -942,20 +1018,16 @@ void Server::Impl::RunSharded(const std::atomic<bool>& stop) {
       });
       if (pipe_full) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
       if (outstanding == 0) {
-        // No shard thread will report anything: wait in a blocking receive, as with one
+        // No shard thread will report anything: wait in blocking receives, as with one
         // thread, so that a lock-step request costs the same.
-        router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
-        if (ServeRequest(zmq::recv_flags::none)) {
-          for (int i = 1; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
-          }
-        }
+        ServeFor(wait);
       } else {
         zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
                                    {nullptr, completions.fd(), ZMQ_POLLIN, 0}};
         zmq::poll(items, 2, wait);
         if ((items[1].revents & ZMQ_POLLIN) != 0) TakeCompletions();
         if ((items[0].revents & ZMQ_POLLIN) != 0) {
-          for (int i = 0; i < 256 && ServeRequest(zmq::recv_flags::dontwait); ++i) {
+          for (int i = 0; i < kServeBatch && ServeRequest(zmq::recv_flags::dontwait); ++i) {
           }
         }
       }

@@ -67,6 +67,9 @@ struct ServerOptions {
   // The worlds of a client whose connections are all closed are closed this long after the
   // last one closed (0 = never; only the idle timeout closes them).
   std::chrono::milliseconds disconnect_grace{5000};
+  // Busy-poll (0 = off): each wait for a request first spins this long on non-blocking
+  // receives before it blocks, which costs a core meanwhile (docs/PERFORMANCE.md, "Busy-poll").
+  std::chrono::microseconds busy_poll{0};
   ServiceOptions service;
 };
 

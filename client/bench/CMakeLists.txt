@@ -2,6 +2,7 @@
 # server) beside a bare ZeroMQ echo of the same payload sizes, measured in the same rounds.
 add_library(pong_bench
   bare_driver.cc
+  bench_keys.cc
   bench_report.cc
   bench_row.cc
   bench_runner.cc
@@ -14,7 +15,7 @@ add_library(pong::bench ALIAS pong_bench)
 target_link_libraries(pong_bench
   PUBLIC pong::client pong::protocol p2p::common cppzmq PkgConfig::ZMQ
          nlohmann_json::nlohmann_json
-  PRIVATE pong::server pong::embedded_server fmt::fmt Threads::Threads p2p::warnings)
+  PRIVATE pong::server pong::embedded_server pong::keys fmt::fmt Threads::Threads p2p::warnings)
 
 add_executable(pong-bench bench_main.cc)
 target_link_libraries(pong-bench PRIVATE pong::bench CLI11::CLI11 fmt::fmt spdlog::spdlog

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> transports = {"tcp", "ipc", "inproc", "embedded"};
   std::vector<std::string> modes = {"lock-step", "pipelined", "batch"};
   std::vector<std::string> frames = {"packed", "row-runs"};
+  std::vector<std::string> security = {"plain"};
   std::string json_path;
   bool quiet = false;
 
@@ -93,6 +94,21 @@ int main(int argc, char** argv) {
                  "what busy-polling can gain over each transport")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+  app.add_option("--busy-poll-us", options.busy_poll_us,
+                 "The project rows' client spins this many microseconds on non-blocking receives "
+                 "before each blocking one (ClientOptions::busy_poll_us; 0 = block at once)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--server-busy-poll-us", options.server_busy_poll_us,
+                 "The servers (pong-server --busy-poll-us, the inproc server, the bare echo) spin "
+                 "this many microseconds before each blocking receive (0 = block at once)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--security", security,
+                 "The tcp and ipc project rows: plain, curve (pong-server with CURVE, keys made "
+                 "for the run with pong-keygen's code; the bare rows stay plain)")
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--seed", options.seed, "Seeds the worlds and the random actions")
       ->capture_default_str();
   app.add_option("--pong-server", options.pong_server, "The pong-server binary to start")
@@ -105,7 +121,8 @@ int main(int argc, char** argv) {
 
   if (!ParseAll(transports, "--transports", pong::bench::ParseTransport, options.transports) ||
       !ParseAll(modes, "--modes", pong::bench::ParseMode, options.modes) ||
-      !ParseAll(frames, "--frames", pong::bench::ParseFrames, options.frames)) {
+      !ParseAll(frames, "--frames", pong::bench::ParseFrames, options.frames) ||
+      !ParseAll(security, "--security", pong::bench::ParseSecurity, options.security)) {
     return 2;
   }
   // The in-process server's log lines would interleave with the table.

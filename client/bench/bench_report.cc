@@ -42,6 +42,10 @@ std::string ThreadsName(const BenchRow& row) {
   return *row.server_threads > 0 ? std::to_string(*row.server_threads) : "-";
 }
 
+std::string_view SecurityName(const BenchRow& row) {
+  return Name(row.curve ? Security::kCurve : Security::kPlain);
+}
+
 nlohmann::json FiguresJson(const RowFigures& f) {
   return {{"steps_per_second", f.steps_per_second},
           {"p50_us", f.p50_us},
@@ -81,25 +85,39 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
       "round trip over the bare ZeroMQ echo's with the same payloads (x_bare_p50: of the median "
       "round trips)\n");
   fmt::print(out,
-             "{:<9} {:<9} {:>4} {:<8} {:>7} {:>7} {:>8} {:>10} {:>8} {:>8} {:>12} {:>11} "
+             "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10} {:>8} {:>8} {:>12} {:>11} "
              "{:>11} {:>6} {:>10}\n",
-             "transport", "mode", "K", "frames", "threads", "req_B", "reply_B", "steps/s", "p50_us",
-             "p99_us", "bare_steps/s", "bare_p50_us", "bare_p99_us", "x_bare", "x_bare_p50");
+             "transport", "mode", "K", "frames", "threads", "security", "req_B", "reply_B",
+             "steps/s", "p50_us", "p99_us", "bare_steps/s", "bare_p50_us", "bare_p99_us", "x_bare",
+             "x_bare_p50");
   for (const RowResult& result : report.results) {
     if (result.row.bare()) continue;
     const RowSummary s = Summarize(result);
     const RowShape& shape = result.row.shape;
     fmt::print(out,
-               "{:<9} {:<9} {:>4} {:<8} {:>7} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} {:>12.0f} "
-               "{:>11.1f} {:>11.1f} {:>6.2f} {:>10.2f}\n",
+               "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
+               "{:>12.0f} {:>11.1f} {:>11.1f} {:>6.2f} {:>10.2f}\n",
                Name(shape.transport), Name(shape.mode), shape.k, Name(shape.frames),
-               ThreadsName(result.row), result.sizes.request_bytes, result.sizes.reply_bytes,
-               s.figures.steps_per_second, s.figures.p50_us, s.figures.p99_us,
-               s.bare.steps_per_second, s.bare.p50_us, s.bare.p99_us, s.x_bare, s.x_bare_p50);
+               ThreadsName(result.row), SecurityName(result.row), result.sizes.request_bytes,
+               result.sizes.reply_bytes, s.figures.steps_per_second, s.figures.p50_us,
+               s.figures.p99_us, s.bare.steps_per_second, s.bare.p50_us, s.bare.p99_us, s.x_bare,
+               s.x_bare_p50);
   }
   if (o.bare_busy_poll_us > 0) {
     fmt::print(out, "# the bare rows' client busy-polled {} us before each blocking receive\n",
                o.bare_busy_poll_us);
+  }
+  if (o.busy_poll_us > 0) {
+    fmt::print(out,
+               "# the project rows' client busy-polled {} us before each blocking receive "
+               "(ClientOptions::busy_poll_us)\n",
+               o.busy_poll_us);
+  }
+  if (o.server_busy_poll_us > 0) {
+    fmt::print(out,
+               "# the servers (pong-server, the inproc server, the bare echo) busy-polled {} us "
+               "before each blocking receive\n",
+               o.server_busy_poll_us);
   }
   for (const std::string& note : report.notes) fmt::print(out, "# note: {}\n", note);
   std::fflush(out);
@@ -124,6 +142,7 @@ nlohmann::json ToJson(const BenchReport& report) {
                           {"k", shape.k},
                           {"frames", Name(shape.frames)},
                           {"threads", nullptr},
+                          {"security", SecurityName(result.row)},
                           {"request_bytes", result.sizes.request_bytes},
                           {"reply_bytes", result.sizes.reply_bytes},
                           {"median", FiguresJson(s.figures)},
@@ -138,6 +157,8 @@ nlohmann::json ToJson(const BenchReport& report) {
           {"seconds_per_row", o.timing.seconds},
           {"warmup_seconds", o.timing.warmup_seconds},
           {"bare_busy_poll_us", o.bare_busy_poll_us},
+          {"busy_poll_us", o.busy_poll_us},
+          {"server_busy_poll_us", o.server_busy_poll_us},
           {"seed", o.seed},
           {"pong_server", o.pong_server},
           {"pong_server_threads_flag", report.threads_flag},

@@ -65,6 +65,9 @@ struct BenchRow {
   // pong-server, with this many server threads (tcp and ipc; 0 = the in-process server's
   // default, the only choice over inproc and embedded).
   std::optional<int> server_threads;
+  // A project row over CURVE (tcp and ipc only): the pong-server encrypts and authenticates,
+  // the client holds a key it authorized. The bare row of its shape stays plain.
+  bool curve = false;
 
   bool bare() const { return !server_threads.has_value(); }
 };
@@ -82,13 +85,19 @@ p2p::Result<Frames> ParseFrames(std::string_view name, std::string_view option);
 // "tcp batch K=64 packed threads 2" (or "... bare"), for tables and error messages.
 std::string Describe(const BenchRow& row);
 
+// Plain connections or CURVE (pong-bench --security).
+enum class Security { kPlain, kCurve };
+std::string_view Name(Security security);
+p2p::Result<Security> ParseSecurity(std::string_view name, std::string_view option);
+
 // The rows of a run in table order: for every shape (transports x modes x batch sizes x
-// frames, in the order given), its bare row, then its project rows for each of `threads`
-// (tcp and ipc) or the one in-process server (inproc, embedded). kPipelined shapes have k =
-// `depth`, kLockStep shapes k = 1, kBatch shapes one per batch size.
+// frames, in the order given), its bare row, then its project rows for each of `threads` and
+// each of `security` (tcp and ipc) or the one plain in-process server (inproc, embedded).
+// kPipelined shapes have k = `depth`, kLockStep shapes k = 1, kBatch shapes one per batch size.
 std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
                                const std::vector<Mode>& modes, const std::vector<int>& batch_sizes,
                                int depth, const std::vector<Frames>& frames,
-                               const std::vector<int>& threads);
+                               const std::vector<int>& threads,
+                               const std::vector<Security>& security);
 
 }  // namespace pong::bench

@@ -9,11 +9,13 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <utility>
 
 #include <zmq.hpp>
 
 #include "client/bench/bare_driver.h"
+#include "client/bench/bench_keys.h"
 #include "client/bench/echo_server.h"
 #include "client/bench/in_process_server.h"
 #include "client/bench/pong_server_process.h"
@@ -64,8 +66,15 @@ std::pair<int, Frames> PayloadKey(const RowShape& shape) {
 // Every server the rows need, started once for the whole run.
 class Servers {
  public:
-  p2p::Status Start(const std::vector<BenchRow>& rows, const PongServerBinary* binary) {
-    auto in_process = InProcessServer::Start(inproc_context_);
+  p2p::Status Start(const std::vector<BenchRow>& rows, const PongServerBinary* binary,
+                    const BenchOptions& options) {
+    if (std::any_of(rows.begin(), rows.end(), [](const BenchRow& r) { return r.curve; })) {
+      auto keys = BenchKeys::Create();
+      if (!keys.ok()) return keys.status();
+      keys_ = std::move(*keys);
+    }
+    const int spin = options.server_busy_poll_us;
+    auto in_process = InProcessServer::Start(inproc_context_, spin);
     if (!in_process.ok()) return in_process.status();
     in_process_ = std::move(*in_process);
     for (const BenchRow& row : rows) {
@@ -75,7 +84,7 @@ class Servers {
                                  : t == Transport::kIpc ? ipc_files_.Endpoint("echo")
                                                         : "inproc://pong-bench-echo";
         auto echo = EchoServer::Start(
-            t == Transport::kInproc ? inproc_context_.native().zmq : echo_context_, bind);
+            t == Transport::kInproc ? inproc_context_.native().zmq : echo_context_, bind, spin);
         if (!echo.ok()) return echo.status();
         echo_[t] = std::move(*echo);
       }
@@ -84,14 +93,18 @@ class Servers {
         if (!embedded.ok()) return embedded.status();
         embedded_.emplace(std::move(*embedded));
       }
-      if (!row.bare() && !InProcess(t) && !pong_.contains({t, *row.server_threads})) {
+      if (!row.bare() && !InProcess(t) && !pong_.contains(PongKey(row))) {
         const int threads = *row.server_threads;
         const std::string bind = t == Transport::kTcp
                                      ? "tcp://127.0.0.1:*"
-                                     : ipc_files_.Endpoint(fmt::format("server-{}", threads));
-        auto server = PongServerProcess::Start(*binary, bind, threads);
+                                     : ipc_files_.Endpoint(fmt::format("server-{}{}", threads,
+                                                                       row.curve ? "-curve" : ""));
+        std::vector<std::string> args;
+        if (row.curve) args = keys_->ServerArgs();
+        if (spin > 0) args.insert(args.end(), {"--busy-poll-us", std::to_string(spin)});
+        auto server = PongServerProcess::Start(*binary, bind, threads, args);
         if (!server.ok()) return server.status();
-        pong_[{t, threads}] = std::move(*server);
+        pong_[PongKey(row)] = std::move(*server);
       }
     }
     return {};
@@ -105,7 +118,9 @@ class Servers {
       return RunBareRow(shared, echo_.at(t)->endpoint(), row.shape, sizes, options.timing,
                         options.bare_busy_poll_us);
     }
-    return RunStepRow(Target(row), row.shape, options.timing, options.seed);
+    StepTarget target = Target(row);
+    target.busy_poll_us = options.busy_poll_us;
+    return RunStepRow(target, row.shape, options.timing, options.seed);
   }
 
   // The in-process server, which every shape's payload sizes are measured against.
@@ -119,8 +134,17 @@ class Servers {
     if (row.shape.transport == Transport::kEmbedded) {
       return {.endpoint = embedded_->endpoint(), .context = embedded_->context()};
     }
-    return {.endpoint = pong_.at({row.shape.transport, *row.server_threads})->endpoint(),
-            .context = std::nullopt};
+    StepTarget target{.endpoint = pong_.at(PongKey(row))->endpoint(), .context = std::nullopt};
+    if (row.curve) {
+      target.server_public_key = keys_->server_public_key();
+      target.client_secret_key = keys_->client_secret_key();
+    }
+    return target;
+  }
+
+  // A pong-server child serves the rows of one transport, thread count and security.
+  static std::tuple<Transport, int, bool> PongKey(const BenchRow& row) {
+    return {row.shape.transport, *row.server_threads, row.curve};
   }
 
   IpcFiles ipc_files_;  // first, so that the files go after every server
@@ -129,7 +153,8 @@ class Servers {
   std::unique_ptr<InProcessServer> in_process_;
   std::optional<server::EmbeddedServer> embedded_;
   std::map<Transport, std::unique_ptr<EchoServer>> echo_;
-  std::map<std::pair<Transport, int>, std::unique_ptr<PongServerProcess>> pong_;
+  std::unique_ptr<BenchKeys> keys_;  // CURVE rows only; before the servers that read its files
+  std::map<std::tuple<Transport, int, bool>, std::unique_ptr<PongServerProcess>> pong_;
 };
 
 }  // namespace
@@ -137,8 +162,9 @@ class Servers {
 p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progress) {
   BenchReport report;
   report.options = options;
-  std::vector<BenchRow> rows = PlanRows(options.transports, options.modes, options.batch_sizes,
-                                        options.depth, options.frames, options.threads);
+  std::vector<BenchRow> rows =
+      PlanRows(options.transports, options.modes, options.batch_sizes, options.depth,
+               options.frames, options.threads, options.security);
   const bool needs_binary = std::any_of(rows.begin(), rows.end(), [](const BenchRow& r) {
     return !r.bare() && !InProcess(r.shape.transport);
   });
@@ -162,7 +188,7 @@ p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progre
   }
 
   Servers servers;
-  if (auto s = servers.Start(rows, binary ? &*binary : nullptr); !s.ok()) return s;
+  if (auto s = servers.Start(rows, binary ? &*binary : nullptr, options); !s.ok()) return s;
   std::map<std::pair<int, Frames>, PayloadSizes> sizes;
   for (const BenchRow& row : rows) {
     const auto key = PayloadKey(row.shape);

@@ -30,6 +30,13 @@ struct BenchOptions {
   RowTiming timing;
   // > 0: the bare rows' client spins this many microseconds before each blocking receive.
   int bare_busy_poll_us = 0;
+  // > 0: the project rows' client spins this many microseconds before each blocking receive.
+  int busy_poll_us = 0;
+  // > 0: the servers (pong-server children, the inproc server, the bare echo) spin this many
+  // microseconds before each blocking receive.
+  int server_busy_poll_us = 0;
+  // The project rows over tcp and ipc: plain, and over CURVE with keys made for the run.
+  std::vector<Security> security = {Security::kPlain};
   int rounds = 3;  // >= 1
   uint64_t seed = 1;
   std::string pong_server;  // the pong-server binary (needed by tcp and ipc rows only)

@@ -7,6 +7,7 @@
 // same payload sizes.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -22,9 +23,11 @@ namespace pong::bench {
 class EchoServer {
  public:
   // Binds at `endpoint` (tcp://127.0.0.1:* picks a free port) in `context`, which is borrowed
-  // and must outlive the server, and serves on a new thread. kUnavailable when the bind fails.
+  // and must outlive the server, and serves on a new thread, spinning `busy_poll_us` on
+  // non-blocking receives before each blocking one (0: none). kUnavailable when the bind fails.
   static p2p::Result<std::unique_ptr<EchoServer>> Start(zmq::context_t& context,
-                                                        const std::string& endpoint);
+                                                        const std::string& endpoint,
+                                                        int busy_poll_us = 0);
   // Stops serving (within 100 ms) and joins the thread.
   ~EchoServer();
   EchoServer(const EchoServer&) = delete;
@@ -37,11 +40,14 @@ class EchoServer {
   static void WriteRequest(uint32_t reply_bytes, std::span<uint8_t> request);
 
  private:
-  explicit EchoServer(zmq::socket_t router);
+  EchoServer(zmq::socket_t router, int busy_poll_us);
+  // The next message part into `part`, spinning first when busy-polling; false on a timeout.
+  bool Receive(zmq::message_t& part);
   void Serve();
 
   zmq::socket_t router_;
   std::string endpoint_;
+  std::chrono::microseconds busy_poll_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

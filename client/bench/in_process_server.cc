@@ -5,9 +5,10 @@
 
 namespace pong::bench {
 
-p2p::Result<std::unique_ptr<InProcessServer>> InProcessServer::Start(
-    const client::Context& context) {
+p2p::Result<std::unique_ptr<InProcessServer>> InProcessServer::Start(const client::Context& context,
+                                                                     int busy_poll_us) {
   server::ServerOptions options;
+  options.busy_poll = std::chrono::microseconds(busy_poll_us);
   options.bind = "inproc://pong-bench-server";
   options.stream.clear();
   auto server = server::Server::Create(context.native().zmq, options);

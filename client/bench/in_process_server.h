@@ -20,9 +20,11 @@ namespace pong::bench {
 
 class InProcessServer {
  public:
-  // Binds inproc://pong-bench-server in `context` with the server's default options and serves
-  // on a new thread. kUnavailable when the bind fails.
-  static p2p::Result<std::unique_ptr<InProcessServer>> Start(const client::Context& context);
+  // Binds inproc://pong-bench-server in `context` with the server's default options (and
+  // `busy_poll_us` of busy-poll, 0 = none) and serves on a new thread. kUnavailable when the
+  // bind fails.
+  static p2p::Result<std::unique_ptr<InProcessServer>> Start(const client::Context& context,
+                                                             int busy_poll_us = 0);
   // Stops serving (within 100 ms) and joins the thread.
   ~InProcessServer();
   InProcessServer(const InProcessServer&) = delete;

@@ -55,7 +55,8 @@ p2p::Result<PongServerBinary> ProbePongServer(const std::string& path) {
 }
 
 p2p::Result<std::unique_ptr<PongServerProcess>> PongServerProcess::Start(
-    const PongServerBinary& binary, const std::string& bind, int threads) {
+    const PongServerBinary& binary, const std::string& bind, int threads,
+    const std::vector<std::string>& extra_args) {
   static int counter = 0;
   std::unique_ptr<PongServerProcess> p(new PongServerProcess);
   p->ready_file_ = (std::filesystem::temp_directory_path() /
@@ -65,6 +66,7 @@ p2p::Result<std::unique_ptr<PongServerProcess>> PongServerProcess::Start(
   std::vector<std::string> args = {binary.path,    "--bind",       bind,          "--stream", "",
                                    "--ready-file", p->ready_file_, "--log-level", "warn"};
   if (binary.has_threads_flag) args.insert(args.end(), {"--threads", std::to_string(threads)});
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

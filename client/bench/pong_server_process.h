@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 
@@ -26,10 +27,11 @@ p2p::Result<PongServerBinary> ProbePongServer(const std::string& path);
 class PongServerProcess {
  public:
   // Starts `binary` bound at `bind` (e.g. tcp://127.0.0.1:*), with --threads `threads` when
-  // the binary has the flag, and waits up to 10 s for it to listen (its --ready-file).
-  static p2p::Result<std::unique_ptr<PongServerProcess>> Start(const PongServerBinary& binary,
-                                                               const std::string& bind,
-                                                               int threads);
+  // the binary has the flag and `extra_args` (CURVE keys, busy-poll), and waits up to 10 s for
+  // it to listen (its --ready-file).
+  static p2p::Result<std::unique_ptr<PongServerProcess>> Start(
+      const PongServerBinary& binary, const std::string& bind, int threads,
+      const std::vector<std::string>& extra_args = {});
   // SIGTERM, then SIGKILL after 5 s.
   ~PongServerProcess();
   PongServerProcess(const PongServerProcess&) = delete;

@@ -34,8 +34,11 @@ struct Session {
 
 p2p::Result<std::unique_ptr<Session>> Open(const StepTarget& target, const RowShape& shape,
                                            uint64_t seed) {
-  auto client =
-      Client::Connect(target.endpoint, {.context = target.context, .client_name = "pong-bench"});
+  auto client = Client::Connect(target.endpoint, {.context = target.context,
+                                                  .client_name = "pong-bench",
+                                                  .server_public_key = target.server_public_key,
+                                                  .client_secret_key = target.client_secret_key,
+                                                  .busy_poll_us = target.busy_poll_us});
   if (!client.ok()) return client.status();
   std::unique_ptr<Session> session(new Session{std::move(*client), {}});
   for (int i = 0; i < shape.worlds(); ++i) {

@@ -17,11 +17,15 @@
 
 namespace pong::bench {
 
-// Where a project row connects: a request endpoint and, for inproc://, the Context the server
-// bound it in.
+// Where and how a project row connects: a request endpoint and, for inproc://, the Context the
+// server bound it in; the server's public key and the client's secret key over CURVE (both
+// empty: plain); the client's busy-poll (client::ClientOptions::busy_poll_us).
 struct StepTarget {
   std::string endpoint;
   std::optional<client::Context> context;
+  std::string server_public_key{};
+  std::string client_secret_key{};
+  int busy_poll_us = 0;
 };
 
 // Runs the project row of `shape` against `target` on worlds of its own (created, reset, and

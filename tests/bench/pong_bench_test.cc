@@ -40,8 +40,41 @@ ToolRun RunBench(const std::string& args) {
 
 bool FinitePositive(double x) { return std::isfinite(x) && x > 0; }
 
-// transport, mode, K, frames, threads ("-" for the in-process server)
-using RowKey = std::tuple<std::string, std::string, int, std::string, std::string>;
+// transport, mode, K, frames, threads ("-" for the in-process server), security
+using RowKey = std::tuple<std::string, std::string, int, std::string, std::string, std::string>;
+
+// The table's rows of `output`, keyed, each checked for a finite positive figure in every
+// column from req_B on; a row printed twice is a failure.
+std::set<RowKey> TableRows(const std::string& output) {
+  std::istringstream lines(output);
+  std::string line;
+  std::vector<std::string> header;
+  std::set<RowKey> seen;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<std::string> columns;
+    for (std::string f; fields >> f;) columns.push_back(f);
+    if (header.empty()) {
+      header = columns;
+      EXPECT_EQ(header.front(), "transport") << line;
+      EXPECT_EQ(header.at(5), "security") << line;
+      EXPECT_EQ(header.back(), "x_bare_p50") << line;
+      continue;
+    }
+    EXPECT_EQ(columns.size(), header.size()) << line;
+    if (columns.size() != header.size()) continue;
+    // Every figure after the row's description (req_B onwards) is a finite positive number.
+    for (size_t i = 6; i < columns.size(); ++i) {
+      EXPECT_TRUE(FinitePositive(std::stod(columns[i]))) << header[i] << " in: " << line;
+    }
+    EXPECT_TRUE(seen.insert({columns[0], columns[1], std::stoi(columns[2]), columns[3], columns[4],
+                             columns[5]})
+                    .second)
+        << "row printed twice: " << line;
+  }
+  return seen;
+}
 
 class PongBenchRun : public ::testing::Test {
  protected:
@@ -77,7 +110,9 @@ class PongBenchRun : public ::testing::Test {
       if (transport == "inproc" || transport == "embedded") threads = {"-"};
       for (const auto& [mode, k] : shapes) {
         for (const std::string frames : {"packed", "row-runs"}) {
-          for (const std::string& t : threads) rows.insert({transport, mode, k, frames, t});
+          for (const std::string& t : threads) {
+            rows.insert({transport, mode, k, frames, t, "plain"});
+          }
         }
       }
     }
@@ -96,31 +131,9 @@ nlohmann::json* PongBenchRun::json_ = nullptr;
 TEST_F(PongBenchRun, PrintsOneWellFormedRowPerRequestedRowWithFinitePositiveRatios) {
   ASSERT_EQ(run_->exit_status, 0) << run_->output;
   ASSERT_FALSE(json_->is_discarded()) << "no JSON at " << *json_path_;
-  std::istringstream lines(run_->output);
-  std::string line;
-  std::vector<std::string> header;
-  std::set<RowKey> seen;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    std::vector<std::string> columns;
-    for (std::string f; fields >> f;) columns.push_back(f);
-    if (header.empty()) {
-      header = columns;
-      ASSERT_EQ(header.front(), "transport") << line;
-      ASSERT_EQ(header.back(), "x_bare_p50") << line;
-      continue;
-    }
-    ASSERT_EQ(columns.size(), header.size()) << line;
-    // Every figure after the row's description (req_B onwards) is a finite positive number.
-    for (size_t i = 5; i < columns.size(); ++i) {
-      EXPECT_TRUE(FinitePositive(std::stod(columns[i]))) << header[i] << " in: " << line;
-    }
-    EXPECT_TRUE(
-        seen.insert({columns[0], columns[1], std::stoi(columns[2]), columns[3], columns[4]}).second)
-        << "row printed twice: " << line;
-  }
-  EXPECT_EQ(seen, ExpectedRows(json_->at("pong_server_threads_flag").get<bool>())) << run_->output;
+  EXPECT_EQ(TableRows(run_->output),
+            ExpectedRows(json_->at("pong_server_threads_flag").get<bool>()))
+      << run_->output;
 }
 
 TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
@@ -131,8 +144,12 @@ TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
   for (const nlohmann::json& row : json_->at("rows")) {
     const std::string threads =
         row.at("threads").is_null() ? "-" : std::to_string(row.at("threads").get<int>());
-    const RowKey key = {row.at("transport").get<std::string>(), row.at("mode").get<std::string>(),
-                        row.at("k").get<int>(), row.at("frames").get<std::string>(), threads};
+    const RowKey key = {row.at("transport").get<std::string>(),
+                        row.at("mode").get<std::string>(),
+                        row.at("k").get<int>(),
+                        row.at("frames").get<std::string>(),
+                        threads,
+                        row.at("security").get<std::string>()};
     seen.insert(key);
     SCOPED_TRACE(row.dump());
     EXPECT_TRUE(FinitePositive(row.at("x_bare").get<double>()));
@@ -153,6 +170,31 @@ TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
   }
   EXPECT_EQ(seen, ExpectedRows(threads_flag));
   EXPECT_EQ(json_->at("notes").empty(), threads_flag) << json_->at("notes").dump();
+}
+
+// CURVE rows: a pong-server with keys made for the run answers a client holding an authorized
+// key, beside the plain rows of the same shapes; and a busy-polling client and servers.
+TEST(PongBench, CurveRowsRunBesidePlainOnesAndBusyPollRuns) {
+  const ToolRun curve = RunBench(
+      "--transports tcp --modes lock-step,batch --batch-sizes 16 --frames packed --threads 1 "
+      "--security plain,curve --duration 0.02 --warmup 0.01 --rounds 1 --quiet");
+  ASSERT_EQ(curve.exit_status, 0) << curve.output;
+  std::set<RowKey> expected;
+  for (const std::string security : {"plain", "curve"}) {
+    expected.insert({"tcp", "lock-step", 1, "packed", "1", security});
+    expected.insert({"tcp", "batch", 16, "packed", "1", security});
+  }
+  EXPECT_EQ(TableRows(curve.output), expected) << curve.output;
+
+  const ToolRun spin = RunBench(
+      "--transports tcp,inproc --modes lock-step --frames packed --threads 1 --busy-poll-us 20 "
+      "--server-busy-poll-us 5 --duration 0.02 --warmup 0.01 --rounds 1 --quiet");
+  ASSERT_EQ(spin.exit_status, 0) << spin.output;
+  EXPECT_EQ(TableRows(spin.output),
+            (std::set<RowKey>{{"tcp", "lock-step", 1, "packed", "1", "plain"},
+                              {"inproc", "lock-step", 1, "packed", "-", "plain"}}))
+      << spin.output;
+  EXPECT_NE(spin.output.find("client busy-polled 20 us"), std::string::npos) << spin.output;
 }
 
 TEST(PongBench, UnknownTransportIsRefusedByName) {

@@ -253,6 +253,54 @@ TEST(Client, HungServerIsUnavailableThenRecovers) {
   EXPECT_EQ(next->episode, 1u);
 }
 
+// The observations of `steps` steps of a fixed action pattern in a fresh world (NewEpisode's
+// seed), reset whenever an episode ends.
+std::vector<Observation> Trajectory(Client& client, int steps) {
+  const uint64_t id = NewEpisode(client);
+  std::vector<Observation> out;
+  Observation obs;
+  for (int i = 0; i < steps; ++i) {
+    const auto action = static_cast<Action>((i / 3) % pong::client::kNumActions);
+    const p2p::Status s = obs.terminated || obs.truncated ? client.Reset(id, std::nullopt, obs)
+                                                          : client.Step(id, action, obs);
+    EXPECT_TRUE(s.ok()) << s.message();
+    out.push_back(obs);
+  }
+  return out;
+}
+
+// Busy-polling (the client's spin before each blocking receive, the server's before each wait
+// for a request) changes when replies are picked up, never what they hold: the same steps give
+// the same observations bit for bit as with both sides blocking, and a hung server is still
+// reported after the client's timeout.
+TEST(Client, BusyPollingGetsTheSameReplies) {
+  auto blocking_server = StartServer();
+  auto spinning_server = StartServer({"--busy-poll-us", "50"});
+  auto blocking = Connect(blocking_server.endpoint());
+  auto options = pong::client::ClientOptions{.timeout_ms = 300, .busy_poll_us = 200};
+  auto spinning = Client::Connect(spinning_server.endpoint(), options);
+  ASSERT_TRUE(spinning.ok()) << spinning.status().message();
+  const std::vector<Observation> expected = Trajectory(blocking, 300);
+  const std::vector<Observation> got = Trajectory(*spinning, 300);
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(got[i].step, expected[i].step);
+    EXPECT_EQ(got[i].episode, expected[i].episode);
+    EXPECT_EQ(got[i].reward, expected[i].reward);
+    EXPECT_EQ(got[i].terminated, expected[i].terminated);
+    EXPECT_EQ(Owned(got[i].frame()), Owned(expected[i].frame()));
+  }
+  ASSERT_EQ(kill(spinning_server.pid(), SIGSTOP), 0);
+  const auto start = Clock::now();
+  auto hung = spinning->Step(got.front().world_id, Action::kUp);
+  const auto waited = Clock::now() - start;
+  ASSERT_EQ(kill(spinning_server.pid(), SIGCONT), 0);
+  EXPECT_EQ(hung.status().code(), p2p::StatusCode::kUnavailable);
+  EXPECT_GE(waited, milliseconds(300));
+  EXPECT_LT(waited, milliseconds(1300));
+}
+
 // A scripted server that answers late: a ROUTER socket on a free port answering each Step
 // with the number of Steps it has seen, except that it holds its reply to the first Step until
 // the next request arrives and then sends it just before that request's reply.
