@@ -20,5 +20,5 @@ target_link_libraries(pong-step-rate PRIVATE pong::client p2p::common CLI11::CLI
                       p2p::warnings)
 
 add_executable(pong-load load_main.cc)
-target_link_libraries(pong-load PRIVATE pong::conformance p2p::common CLI11::CLI11 fmt::fmt
-                      Threads::Threads p2p::warnings)
+target_link_libraries(pong-load PRIVATE pong::conformance pong::client pong::keys p2p::common
+                      CLI11::CLI11 fmt::fmt Threads::Threads p2p::warnings)

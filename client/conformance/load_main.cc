@@ -6,7 +6,8 @@
 //
 // It talks raw pong.v1 (WireConnection, like the conformance suite) so that a reply is checked
 // as the server sent it. Output: one table row per client count, then "crossed=N errors=N";
-// the exit status is 1 when any reply crossed or any client failed to start.
+// the exit status is 1 when any reply crossed or any client failed to start. With
+// --server-public-key and --client-secret-key every client connects over CURVE.
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -22,7 +23,9 @@
 #include <zmq.hpp>
 
 #include "client/conformance/wire_connection.h"
+#include "client/curve_key_flags.h"
 #include "common/rng.h"
+#include "keys/curve_key.h"
 
 namespace {
 
@@ -35,6 +38,7 @@ struct LoadOptions {
   double seconds = 5;
   uint64_t seed = 1;
   int timeout_ms = 10000;
+  pong::conformance::CurveClientKeys keys;  // all empty: plain connections
 };
 
 // What one client saw.
@@ -67,7 +71,8 @@ void Tally(const std::optional<v1::Response>& reply, uint64_t id, uint64_t world
 // One client: its world, then Steps (and a Reset at each episode end) until `stop`.
 void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
                const std::atomic<bool>& go, const std::atomic<bool>& stop, ClientTally& tally) {
-  WireConnection wire(context, options.endpoint, zmq::socket_type::dealer, options.timeout_ms);
+  WireConnection wire(context, options.endpoint, zmq::socket_type::dealer, options.timeout_ms,
+                      options.keys);
   v1::Request request;
   request.mutable_handshake()->set_protocol_version(v1::PROTOCOL_VERSION_1);
   request.mutable_handshake()->set_client_name(fmt::format("pong-load/{}", index));
@@ -110,6 +115,19 @@ void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
   wire.Call(request);
 }
 
+// The CURVE keys of the key files (none when both are empty): the client's public key is
+// derived from its secret key.
+p2p::Status LoadKeys(const pong::client::CurveKeyFiles& files,
+                     pong::conformance::CurveClientKeys& keys) {
+  pong::client::ClientOptions loaded;
+  if (auto s = pong::client::LoadCurveKeys(files, loaded); !s.ok()) return s;
+  if (loaded.client_secret_key.empty()) return p2p::Status::Ok();
+  auto client_public = pong::keys::PublicKeyOf(loaded.client_secret_key);
+  if (!client_public.ok()) return client_public.status();
+  keys = {loaded.server_public_key, *client_public, loaded.client_secret_key};
+  return p2p::Status::Ok();
+}
+
 float Quantile(std::vector<float>& sorted, double q) {
   if (sorted.empty()) return 0;
   const size_t i = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
@@ -138,7 +156,13 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-ms", options.timeout_ms, "A reply later than this counts as an error")
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
+  pong::client::CurveKeyFiles key_files;
+  pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
+  if (auto s = LoadKeys(key_files, options.keys); !s.ok()) {
+    fmt::print(stderr, "pong-load: {}\n", s.message());
+    return 2;
+  }
 
   fmt::print("{:>8} {:>12} {:>10} {:>10} {:>10} {:>8} {:>8}\n", "clients", "steps/s", "p50_us",
              "p99_us", "max_us", "errors", "crossed");

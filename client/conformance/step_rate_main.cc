@@ -47,11 +47,18 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_BYTES,
                              pong::v1::FRAME_ENCODING_ROW_RUNS}));
+  int busy_poll_us = 0;
+  app.add_option("--busy-poll-us", busy_poll_us,
+                 "Spin this many microseconds on non-blocking receives before each blocking "
+                 "wait for a reply (ClientOptions::busy_poll_us; 0 = block at once)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
   pong::client::CurveKeyFiles key_files;
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
 
-  pong::client::ClientOptions client_options{.client_name = "pong-step-rate"};
+  pong::client::ClientOptions client_options{.client_name = "pong-step-rate",
+                                             .busy_poll_us = busy_poll_us};
   if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
     fmt::print(stderr, "pong-step-rate: {}\n", s.message());
     return 1;
