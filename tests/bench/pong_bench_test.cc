@@ -172,29 +172,52 @@ TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
   EXPECT_EQ(json_->at("notes").empty(), threads_flag) << json_->at("notes").dump();
 }
 
+// The rows of a `--json -` run's output, keyed, each checked for finite positive ratios (the
+// JSON's, which the table rounds to two decimals).
+std::set<RowKey> JsonRows(const std::string& output) {
+  const auto json = nlohmann::json::parse(output, nullptr, /*allow_exceptions=*/false);
+  EXPECT_FALSE(json.is_discarded()) << output;
+  std::set<RowKey> seen;
+  if (json.is_discarded()) return seen;
+  for (const nlohmann::json& row : json.at("rows")) {
+    SCOPED_TRACE(row.dump());
+    EXPECT_TRUE(FinitePositive(row.at("x_bare").get<double>()));
+    EXPECT_TRUE(FinitePositive(row.at("x_bare_p50").get<double>()));
+    const std::string threads =
+        row.at("threads").is_null() ? "-" : std::to_string(row.at("threads").get<int>());
+    seen.insert({row.at("transport").get<std::string>(), row.at("mode").get<std::string>(),
+                 row.at("k").get<int>(), row.at("frames").get<std::string>(), threads,
+                 row.at("security").get<std::string>()});
+  }
+  return seen;
+}
+
 // CURVE rows: a pong-server with keys made for the run answers a client holding an authorized
 // key, beside the plain rows of the same shapes; and a busy-polling client and servers.
 TEST(PongBench, CurveRowsRunBesidePlainOnesAndBusyPollRuns) {
   const ToolRun curve = RunBench(
       "--transports tcp --modes lock-step,batch --batch-sizes 16 --frames packed --threads 1 "
-      "--security plain,curve --duration 0.02 --warmup 0.01 --rounds 1 --quiet");
+      "--security plain,curve --duration 0.02 --warmup 0.01 --rounds 1 --quiet --json -");
   ASSERT_EQ(curve.exit_status, 0) << curve.output;
   std::set<RowKey> expected;
   for (const std::string security : {"plain", "curve"}) {
     expected.insert({"tcp", "lock-step", 1, "packed", "1", security});
     expected.insert({"tcp", "batch", 16, "packed", "1", security});
   }
-  EXPECT_EQ(TableRows(curve.output), expected) << curve.output;
+  EXPECT_EQ(JsonRows(curve.output), expected) << curve.output;
 
   const ToolRun spin = RunBench(
       "--transports tcp,inproc --modes lock-step --frames packed --threads 1 --busy-poll-us 20 "
-      "--server-busy-poll-us 5 --duration 0.02 --warmup 0.01 --rounds 1 --quiet");
+      "--server-busy-poll-us 5 --duration 0.02 --warmup 0.01 --rounds 1 --quiet --json -");
   ASSERT_EQ(spin.exit_status, 0) << spin.output;
-  EXPECT_EQ(TableRows(spin.output),
+  EXPECT_EQ(JsonRows(spin.output),
             (std::set<RowKey>{{"tcp", "lock-step", 1, "packed", "1", "plain"},
                               {"inproc", "lock-step", 1, "packed", "-", "plain"}}))
       << spin.output;
-  EXPECT_NE(spin.output.find("client busy-polled 20 us"), std::string::npos) << spin.output;
+  const auto options = nlohmann::json::parse(spin.output, nullptr, /*allow_exceptions=*/false);
+  ASSERT_FALSE(options.is_discarded());
+  EXPECT_EQ(options.at("busy_poll_us").get<int>(), 20);
+  EXPECT_EQ(options.at("server_busy_poll_us").get<int>(), 5);
 }
 
 TEST(PongBench, UnknownTransportIsRefusedByName) {
