@@ -44,7 +44,7 @@ bool FinitePositive(double x) { return std::isfinite(x) && x > 0; }
 using RowKey = std::tuple<std::string, std::string, int, std::string, std::string, std::string>;
 
 // The table's rows of `output`, keyed, each checked for a finite positive figure in every
-// column from req_B on; a row printed twice is a failure.
+// column from req_B on (a finite one for the rounded ratios); a row printed twice is a failure.
 std::set<RowKey> TableRows(const std::string& output) {
   std::istringstream lines(output);
   std::string line;
@@ -64,9 +64,14 @@ std::set<RowKey> TableRows(const std::string& output) {
     }
     EXPECT_EQ(columns.size(), header.size()) << line;
     if (columns.size() != header.size()) continue;
-    // Every figure after the row's description (req_B onwards) is a finite positive number.
+    // Every figure after the row's description (req_B onwards) is a finite positive number;
+    // the ratios, printed to two decimals, may round to 0.00 when a loaded machine stalls a
+    // bare round trip, so they are checked for being positive in the JSON instead.
     for (size_t i = 6; i < columns.size(); ++i) {
-      EXPECT_TRUE(FinitePositive(std::stod(columns[i]))) << header[i] << " in: " << line;
+      const double x = std::stod(columns[i]);
+      const bool ratio = header[i] == "x_bare" || header[i] == "x_bare_p50";
+      EXPECT_TRUE(ratio ? std::isfinite(x) && x >= 0 : FinitePositive(x))
+          << header[i] << " in: " << line;
     }
     EXPECT_TRUE(seen.insert({columns[0], columns[1], std::stoi(columns[2]), columns[3], columns[4],
                              columns[5]})
