@@ -4,6 +4,7 @@ and --ascii draws the paddles and puck where the ground truth puts them."""
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -187,10 +188,12 @@ def test_text_when_no_display_is_reachable(server, tmp_path):
 
 
 def test_records_a_real_time_world_driven_by_the_example(server, tmp_path):
+    # The example keeps its world far longer than the viewer needs on a loaded machine, and is
+    # stopped with Ctrl-C (SIGINT) once the recording is done.
     example = os.path.join(os.path.dirname(__file__), "..", "..", "client", "python",
                            "examples", "realtime_world.py")
     driver = subprocess.Popen([sys.executable, example, "--endpoint", server.endpoint,
-                               "--seconds", "5", "--tick-rate", "100"],
+                               "--seconds", "120", "--tick-rate", "100"],
                               stdout=subprocess.PIPE, text=True)
     try:
         assert driver.stdout.readline().startswith("real-time world ")
@@ -204,5 +207,6 @@ def test_records_a_real_time_world_driven_by_the_example(server, tmp_path):
         assert 1 <= count <= 20
         assert avi_frame_count(video) == (count, count)
     finally:
+        driver.send_signal(signal.SIGINT)
         driver.wait(20)
     assert driver.returncode == 0

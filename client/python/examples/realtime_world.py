@@ -6,7 +6,7 @@ actions, so that a spectator has something to watch:
     <build>/client/view/pong-view --ascii          # or --record run.avi
 
 In a real-time world the latest action wins, episodes restart by themselves and every frame
-is streamed (topic "world/<id>/").
+is streamed (topic "world/<id>/"). Ctrl-C (SIGINT) stops it early, closing the world.
 """
 
 import argparse
@@ -41,8 +41,10 @@ def main():
                 print("\repisode %d step %d" % (observation.episode, observation.step),
                       end="", flush=True)
                 time.sleep(args.action_period)
-            print()
+        except KeyboardInterrupt:
+            pass
         finally:
+            print()
             client.close_world(spec.world_id)
 
 
