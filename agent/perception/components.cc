@@ -55,9 +55,9 @@ const std::vector<Component>& ComponentLabeler::Label(p2p::BitFrameView frame,
 }
 
 int ComponentLabeler::Find(int i) {
-  while (runs_[i].parent != i) {
-    runs_[i].parent = runs_[runs_[i].parent].parent;  // path halving
-    i = runs_[i].parent;
+  while (labels_[i].parent != i) {
+    labels_[i].parent = labels_[labels_[i].parent].parent;  // path halving
+    i = labels_[i].parent;
   }
   return i;
 }
@@ -66,28 +66,45 @@ void ComponentLabeler::EmitRun(int y, int x0, int x1) {
   if (y != cur_row_) {
     // Runs of the row above are the only candidates for joining.
     if (y == cur_row_ + 1) {
-      prev_row_begin_ = cur_row_begin_;
-      prev_row_end_ = runs_.size();
+      above_.swap(row_runs_);
     } else {
-      prev_row_begin_ = prev_row_end_ = runs_.size();
+      above_.clear();
     }
-    prev_cursor_ = prev_row_begin_;
-    cur_row_begin_ = runs_.size();
+    row_runs_.clear();
+    above_cursor_ = 0;
     cur_row_ = y;
   }
-  const int self = static_cast<int>(runs_.size());
-  runs_.push_back(Run{y, x0, x1, self, 0, -1});
   // Runs above that end left of this one cannot reach it or any later run of this row.
-  while (prev_cursor_ < prev_row_end_ && runs_[prev_cursor_].x1 + reach_ < x0) ++prev_cursor_;
-  for (size_t q = prev_cursor_; q < prev_row_end_ && runs_[q].x0 <= x1 + reach_; ++q) {
-    const int overlap = std::min(x1, runs_[q].x1) - std::max(x0, runs_[q].x0) + 1;
-    if (overlap > 0) runs_[self].shared += overlap;
-    // Union: the root with the larger index goes under the smaller, so a set's root is its
-    // first run in raster order.
-    const int a = Find(self);
-    const int b = Find(static_cast<int>(q));
-    if (a != b) runs_[std::max(a, b)].parent = std::min(a, b);
+  const size_t n_above = above_.size();
+  while (above_cursor_ < n_above && above_[above_cursor_].x1 + reach_ < x0) ++above_cursor_;
+  int label = -1;
+  int shared = 0;  // pixel edges shared with runs of the row above
+  for (size_t q = above_cursor_; q < n_above && above_[q].x0 <= x1 + reach_; ++q) {
+    const int overlap = std::min(x1, above_[q].x1) - std::max(x0, above_[q].x0) + 1;
+    if (overlap > 0) shared += overlap;
+    const int other = Find(above_[q].label);
+    if (label < 0) {
+      label = other;
+    } else if (other != label) {
+      // The root with the larger index goes under the smaller (see RunLabel).
+      labels_[std::max(label, other)].parent = std::min(label, other);
+      label = std::min(label, other);
+    }
   }
+  const int len = x1 - x0 + 1;
+  if (label < 0) {
+    label = static_cast<int>(labels_.size());
+    labels_.push_back(RunLabel{label, 0, 0, x0, x1, y, y, 0, 0});
+  }
+  row_runs_.push_back(Run{x0, x1, label});
+  RunLabel& l = labels_[label];
+  l.area += len;
+  l.perimeter += 2 * len + 2 - 2 * shared;
+  l.left = std::min(l.left, x0);
+  l.right = std::max(l.right, x1);
+  l.bottom = y;
+  l.x2 += static_cast<int64_t>(len) * (x0 + x1);
+  l.y += static_cast<int64_t>(len) * y;
 }
 
 void ComponentLabeler::FlushLinearRun(size_t start, size_t end) {
@@ -106,10 +123,96 @@ void ComponentLabeler::FlushLinearRun(size_t start, size_t end) {
   }
 }
 
+void ComponentLabeler::ScanWord(uint64_t v, size_t base) {
+  while (v != 0) {
+    const int lz = std::countl_zero(v);
+    const int ones = std::countl_one(v << lz);
+    const size_t start = base + static_cast<size_t>(lz);
+    const size_t end = start + static_cast<size_t>(ones) - 1;
+    if (open_ && start == open_end_ + 1) {
+      open_end_ = end;
+    } else {
+      if (open_) FlushLinearRun(open_start_, open_end_);
+      open_ = true;
+      open_start_ = start;
+      open_end_ = end;
+    }
+    const int used = lz + ones;
+    v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
+  }
+}
+
+template <bool kSubtract>
+void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) {
+  const size_t full_words = n_bytes / 8;
+  const auto raw_diff = [f, b](size_t word) {
+    const uint64_t v = LoadRaw(f + 8 * word);
+    if constexpr (kSubtract) return v ^ LoadRaw(b + 8 * word);
+    return v;
+  };
+  // Active pixels are sparse: most blocks of eight words differ from the background nowhere,
+  // which one test of their OR finds (byte order matters only inside a nonzero word).
+  size_t w = 0;
+  for (; w + 8 <= full_words; w += 8) {
+    uint64_t any = 0;
+    for (size_t k = 0; k < 8; ++k) any |= raw_diff(w + k);
+    if (any == 0) continue;
+    for (size_t k = 0; k < 8; ++k) {
+      if (const uint64_t v = raw_diff(w + k); v != 0) {
+        ScanWord(MostSignificantFirst(v), 64 * (w + k));
+      }
+    }
+  }
+  for (; w < full_words; ++w) {
+    if (const uint64_t v = raw_diff(w); v != 0) ScanWord(MostSignificantFirst(v), 64 * w);
+  }
+  if (const size_t tail = n_bytes - 8 * full_words; tail > 0) {
+    uint64_t v = LoadTail(f + 8 * full_words, tail);
+    if constexpr (kSubtract) v ^= LoadTail(b + 8 * full_words, tail);
+    // Padding bits past the last pixel are not pixels.
+    const size_t valid = pixel_count_ - 64 * full_words;
+    if (valid < 64) v &= ~(~uint64_t{0} >> valid);
+    if (v != 0) ScanWord(v, 64 * full_words);
+  }
+  if (open_) FlushLinearRun(open_start_, open_end_);
+}
+
+void ComponentLabeler::Collect() {
+  // Labels in index order: a label's root comes before it, so its sums are added to a root
+  // that is final, and the roots, in order, are the components in raster order.
+  for (size_t i = 0; i < labels_.size(); ++i) {
+    const int root = Find(static_cast<int>(i));
+    if (root == static_cast<int>(i)) continue;
+    const RunLabel& l = labels_[i];
+    RunLabel& r = labels_[root];
+    r.area += l.area;
+    r.perimeter += l.perimeter;
+    r.left = std::min(r.left, l.left);
+    r.right = std::max(r.right, l.right);
+    r.bottom = std::max(r.bottom, l.bottom);
+    r.x2 += l.x2;
+    r.y += l.y;
+  }
+  for (size_t i = 0; i < labels_.size(); ++i) {
+    const RunLabel& l = labels_[i];
+    if (l.parent != static_cast<int>(i)) continue;
+    Component c;
+    c.area = l.area;
+    c.perimeter = l.perimeter;
+    c.box = BoundingBox{l.left, l.top, l.right - l.left + 1, l.bottom - l.top + 1};
+    c.centroid_x = static_cast<double>(l.x2) / (2.0 * l.area);
+    c.centroid_y = static_cast<double>(l.y) / l.area;
+    components_.push_back(c);
+    active_pixels_ += l.area;
+  }
+}
+
 const std::vector<Component>& ComponentLabeler::LabelImpl(p2p::BitFrameView frame,
                                                           const p2p::BitFrameView* background,
                                                           Connectivity connectivity) {
-  runs_.clear();
+  above_.clear();
+  row_runs_.clear();
+  labels_.clear();
   components_.clear();
   width_ = frame.width();
   pixel_count_ = frame.pixel_count();
@@ -117,99 +220,18 @@ const std::vector<Component>& ComponentLabeler::LabelImpl(p2p::BitFrameView fram
   row_ = 0;
   row_start_ = 0;
   cur_row_ = -2;
-  cur_row_begin_ = prev_row_begin_ = prev_row_end_ = prev_cursor_ = 0;
+  above_cursor_ = 0;
+  open_ = false;
+  open_start_ = open_end_ = 0;
   active_pixels_ = 0;
 
   const std::span<const uint8_t> fb = frame.bytes();
-  const uint8_t* f = fb.data();
-  const uint8_t* b = background != nullptr ? background->bytes().data() : nullptr;
-  const size_t n_bytes = fb.size();
-  const size_t full_words = n_bytes / 8;
-
-  bool open = false;
-  size_t open_start = 0;
-  size_t open_end = 0;
-  auto scan_word = [&](uint64_t v, size_t base) {
-    while (v != 0) {
-      const int lz = std::countl_zero(v);
-      const int ones = std::countl_one(v << lz);
-      const size_t start = base + static_cast<size_t>(lz);
-      const size_t end = start + static_cast<size_t>(ones) - 1;
-      if (open && start == open_end + 1) {
-        open_end = end;
-      } else {
-        if (open) FlushLinearRun(open_start, open_end);
-        open = true;
-        open_start = start;
-        open_end = end;
-      }
-      const int used = lz + ones;
-      v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
-    }
-  };
-  // Active pixels are sparse: most blocks of four words differ from the background nowhere,
-  // which one test of the raw words finds (byte order matters only inside a nonzero word).
-  const auto raw_diff = [f, b](size_t word) {
-    const uint64_t v = LoadRaw(f + 8 * word);
-    return b != nullptr ? v ^ LoadRaw(b + 8 * word) : v;
-  };
-  size_t w = 0;
-  for (; w + 4 <= full_words; w += 4) {
-    const uint64_t block[4] = {raw_diff(w), raw_diff(w + 1), raw_diff(w + 2), raw_diff(w + 3)};
-    if ((block[0] | block[1] | block[2] | block[3]) == 0) continue;
-    for (size_t k = 0; k < 4; ++k) {
-      if (block[k] != 0) scan_word(MostSignificantFirst(block[k]), 64 * (w + k));
-    }
+  if (background != nullptr) {
+    Scan<true>(fb.data(), background->bytes().data(), fb.size());
+  } else {
+    Scan<false>(fb.data(), nullptr, fb.size());
   }
-  for (; w < full_words; ++w) {
-    uint64_t v = LoadWord(f + 8 * w);
-    if (b != nullptr) v ^= LoadWord(b + 8 * w);
-    if (v != 0) scan_word(v, 64 * w);
-  }
-  if (const size_t tail = n_bytes - 8 * full_words; tail > 0) {
-    uint64_t v = LoadTail(f + 8 * full_words, tail);
-    if (b != nullptr) v ^= LoadTail(b + 8 * full_words, tail);
-    // Padding bits past the last pixel are not pixels.
-    const size_t valid = pixel_count_ - 64 * full_words;
-    if (valid < 64) v &= ~(~uint64_t{0} >> valid);
-    if (v != 0) scan_word(v, 64 * full_words);
-  }
-  if (open) FlushLinearRun(open_start, open_end);
-
-  // Final pass in raster order: roots come first, so components are numbered by first pixel.
-  sums_.clear();
-  for (size_t i = 0; i < runs_.size(); ++i) {
-    Run& r = runs_[i];
-    const int root = Find(static_cast<int>(i));
-    if (root == static_cast<int>(i)) {
-      r.component = static_cast<int>(components_.size());
-      Component c;
-      c.box = BoundingBox{r.x0, r.y, 0, 1};
-      c.box.width = r.x1 - r.x0 + 1;
-      components_.push_back(c);
-      sums_.emplace_back();
-    } else {
-      r.component = runs_[root].component;
-    }
-    Component& c = components_[r.component];
-    const int len = r.x1 - r.x0 + 1;
-    c.area += len;
-    c.perimeter += 2 * len + 2 - 2 * r.shared;
-    sums_[r.component].x2 += static_cast<int64_t>(len) * (r.x0 + r.x1);
-    sums_[r.component].y += static_cast<int64_t>(len) * r.y;
-    const int left = std::min(c.box.left, r.x0);
-    const int right = std::max(c.box.right(), r.x1);
-    const int bottom = std::max(c.box.bottom(), r.y);
-    c.box.left = left;
-    c.box.width = right - left + 1;
-    c.box.height = bottom - c.box.top + 1;
-    active_pixels_ += len;
-  }
-  for (size_t k = 0; k < components_.size(); ++k) {
-    Component& c = components_[k];
-    c.centroid_x = static_cast<double>(sums_[k].x2) / (2.0 * c.area);
-    c.centroid_y = static_cast<double>(sums_[k].y) / c.area;
-  }
+  Collect();
   return components_;
 }
 

@@ -3,11 +3,14 @@
 // Connected components of active pixels and their percepts (paper section II.A).
 //
 // Active pixels are the pixels of a frame that differ from the static-world model
-// (background): frame XOR background, computed on the packed bits 64 pixels at a time. The
-// labeler scans only set bits (active pixels are sparse), groups them into horizontal runs and
-// joins runs of adjacent rows with a union-find. It finds exactly the components of
-// cv::connectedComponentsWithStats with the same connectivity (tests/perception compares them
-// on random frames), without building a label image.
+// (background): frame XOR background, computed on the packed bits 64 pixels at a time, 512
+// at a time where nothing differs. The labeler scans only set bits (active pixels are sparse),
+// groups them into horizontal runs and labels each run from the runs it touches in the row
+// above (the classic two-row run labeling): a run touching none starts a label, a run touching
+// several joins their labels in a union-find. Each label sums its runs' percepts as they come,
+// so no run is kept beyond the next row and no pass over pixels or runs follows the scan. It
+// finds exactly the components of cv::connectedComponentsWithStats with the same connectivity
+// (tests/perception compares them on random frames), without building a label image.
 //
 // Percepts of a component (pixel (x, y) is column x, row y; all in pixel-index coordinates):
 // - centroid_x, centroid_y: the mean column and the mean row of its pixels (as OpenCV's
@@ -83,32 +86,46 @@ class ComponentLabeler {
   int active_pixels() const { return active_pixels_; }
 
  private:
-  // A maximal horizontal run of active pixels in one row, a node of the union-find.
+  // A maximal horizontal run of active pixels in one row and its provisional label.
   struct Run {
-    int y;
     int x0;
-    int x1;         // inclusive
-    int parent;     // union-find parent (a run index); a root is its set's first run
-    int shared;     // pixel edges shared with runs of the row above
-    int component;  // output index, set in the final pass
+    int x1;  // inclusive
+    int label;
   };
 
-  // Exact integer coordinate sums of one component.
-  struct Sums {
-    int64_t x2 = 0;  // sum over pixels of 2x
-    int64_t y = 0;   // sum over pixels of y
+  // A provisional label: a node of the union-find over labels, and the percepts' sums of the
+  // runs given it. Labels are made in raster order of their first run and a union puts the
+  // larger root under the smaller, so a set's root is the label of its first run in raster
+  // order, and roots in index order are the components in raster order of their first pixel.
+  struct RunLabel {
+    int parent;
+    int area;
+    int perimeter;
+    int left;
+    int right;  // inclusive
+    int top;
+    int bottom;  // inclusive
+    int64_t x2;  // sum over pixels of 2x
+    int64_t y;   // sum over pixels of y
   };
 
   const std::vector<Component>& LabelImpl(p2p::BitFrameView frame,
                                           const p2p::BitFrameView* background,
                                           Connectivity connectivity);
+  template <bool kSubtract>
+  void Scan(const uint8_t* frame, const uint8_t* background, size_t n_bytes);
+  void ScanWord(uint64_t v, size_t base);
   void FlushLinearRun(size_t start, size_t end);
   void EmitRun(int y, int x0, int x1);
   int Find(int i);
+  void Collect();
 
-  std::vector<Run> runs_;
+  // The runs of the row above the current one (empty when that row has none) and of the
+  // current row.
+  std::vector<Run> above_;
+  std::vector<Run> row_runs_;
+  std::vector<RunLabel> labels_;
   std::vector<Component> components_;
-  std::vector<Sums> sums_;
   // State of the current scan.
   int width_ = 0;
   size_t pixel_count_ = 0;
@@ -116,10 +133,11 @@ class ComponentLabeler {
   int row_ = 0;
   size_t row_start_ = 0;
   int cur_row_ = -2;
-  size_t cur_row_begin_ = 0;
-  size_t prev_row_begin_ = 0;
-  size_t prev_row_end_ = 0;
-  size_t prev_cursor_ = 0;
+  size_t above_cursor_ = 0;
+  // The linear run of consecutive active bits being extended across words.
+  bool open_ = false;
+  size_t open_start_ = 0;
+  size_t open_end_ = 0;
   int active_pixels_ = 0;
 };
 

@@ -211,5 +211,124 @@ TEST(ComponentLabeler, SameComponentsAsOpenCvOnRandomFrames) {
   }
 }
 
+// The components of frame XOR background by flood fill from each unlabelled active pixel in
+// raster order: an independent reference for the labeler's output order and exact percepts.
+std::vector<Component> FloodFill(const p2p::BitFrame& frame, const p2p::BitFrame& background,
+                                 Connectivity connectivity) {
+  const int w = frame.width();
+  const int h = frame.height();
+  const auto active = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h && frame.Get(x, y) != background.Get(x, y);
+  };
+  std::vector<int> label(static_cast<size_t>(w) * h, -1);
+  std::vector<Component> out;
+  for (int y0 = 0; y0 < h; ++y0) {
+    for (int x0 = 0; x0 < w; ++x0) {
+      if (!active(x0, y0) || label[static_cast<size_t>(y0) * w + x0] >= 0) continue;
+      const int id = static_cast<int>(out.size());
+      std::vector<std::pair<int, int>> stack = {{x0, y0}};
+      label[static_cast<size_t>(y0) * w + x0] = id;
+      int64_t sum_x = 0;
+      int64_t sum_y = 0;
+      int left = x0, right = x0, top = y0, bottom = y0, area = 0, perimeter = 0;
+      while (!stack.empty()) {
+        const auto [x, y] = stack.back();
+        stack.pop_back();
+        ++area;
+        sum_x += x;
+        sum_y += y;
+        left = std::min(left, x);
+        right = std::max(right, x);
+        top = std::min(top, y);
+        bottom = std::max(bottom, y);
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (dx == 0 && dy == 0) continue;
+            const bool edge = dx == 0 || dy == 0;
+            if (edge && !active(x + dx, y + dy)) ++perimeter;
+            if (!edge && connectivity == Connectivity::kFour) continue;
+            if (!active(x + dx, y + dy)) continue;
+            int& l = label[static_cast<size_t>(y + dy) * w + (x + dx)];
+            if (l < 0) {
+              l = id;
+              stack.emplace_back(x + dx, y + dy);
+            }
+          }
+        }
+      }
+      Component c;
+      c.area = area;
+      c.perimeter = perimeter;
+      c.box = BoundingBox{left, top, right - left + 1, bottom - top + 1};
+      c.centroid_x = static_cast<double>(sum_x) / area;
+      c.centroid_y = static_cast<double>(sum_y) / area;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+TEST(ComponentLabeler, SameOrderAndPerceptsAsAFloodFillOnRandomFrames) {
+  p2p::Rng rng(11);
+  // Widths around byte, word and 512-pixel block boundaries; a background of walls and
+  // noise; frames that differ from it by random rectangles, bars and flipped pixels.
+  const int sizes[][2] = {{300, 200}, {64, 9}, {65, 17}, {511, 5}, {513, 4}, {7, 31}, {1, 40}};
+  const double densities[] = {0.0, 0.002, 0.05, 0.4};
+  ComponentLabeler labeler;  // one labeler for every frame: its buffers are reused
+  for (const auto& size : sizes) {
+    const int w = size[0];
+    const int h = size[1];
+    for (double density : densities) {
+      for (int trial = 0; trial < 4; ++trial) {
+        p2p::BitFrame background(w, h);
+        FillRect(background, 0, 0, w, 2);
+        FillRect(background, 0, h - 2, w, 2);
+        for (int i = 0; i < w * h / 50; ++i) {
+          background.Set(static_cast<int>(rng.UniformInt(w)), static_cast<int>(rng.UniformInt(h)),
+                         true);
+        }
+        p2p::BitFrame frame = background;
+        for (size_t i = 0; i < frame.pixel_count(); ++i) {
+          if (rng.Bernoulli(density)) frame.Flip(i);
+        }
+        for (int r = 0; r < 6; ++r) {
+          FillRect(frame, static_cast<int>(rng.UniformInt(w)), static_cast<int>(rng.UniformInt(h)),
+                   1 + static_cast<int>(rng.UniformInt(12)),
+                   1 + static_cast<int>(rng.UniformInt(40)));
+        }
+        for (Connectivity connectivity : {Connectivity::kEight, Connectivity::kFour}) {
+          SCOPED_TRACE(testing::Message() << w << "x" << h << " p=" << density << " connectivity "
+                                          << static_cast<int>(connectivity));
+          const std::vector<Component> want = FloodFill(frame, background, connectivity);
+          const std::vector<Component>& got = labeler.Label(frame, background, connectivity);
+          ASSERT_EQ(got.size(), want.size());
+          int active = 0;
+          for (size_t i = 0; i < got.size(); ++i) {
+            EXPECT_EQ(got[i].box, want[i].box) << "component " << i;
+            EXPECT_EQ(got[i].area, want[i].area) << "component " << i;
+            EXPECT_EQ(got[i].perimeter, want[i].perimeter) << "component " << i;
+            EXPECT_EQ(got[i].centroid_x, want[i].centroid_x) << "component " << i;
+            EXPECT_EQ(got[i].centroid_y, want[i].centroid_y) << "component " << i;
+            active += want[i].area;
+          }
+          EXPECT_EQ(labeler.active_pixels(), active);
+          // The min_area filter keeps the others in the same order.
+          std::vector<Component> large;
+          for (const Component& c : want) {
+            if (c.area >= 3) large.push_back(c);
+          }
+          const std::vector<Component>& filtered =
+              labeler.Label(frame, background, connectivity, 3);
+          ASSERT_EQ(filtered.size(), large.size());
+          for (size_t i = 0; i < large.size(); ++i) {
+            EXPECT_EQ(filtered[i].box, large[i].box);
+            EXPECT_EQ(filtered[i].area, large[i].area);
+          }
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bootstrap::perception
