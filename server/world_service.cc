@@ -21,10 +21,9 @@ using pong::v1::ErrorCode;
 
 struct WorldService::Hosted {
   uint64_t id;
-  std::string owner;  // Caller::client of the client that created it
-  std::string topic;  // its stream topic, "world/<id>/"
-  world::World world;
-  p2p::BitFrame frame;
+  std::string owner;   // Caller::client of the client that created it
+  std::string topic;   // its stream topic, "world/<id>/"
+  world::World world;  // holds its rendered frame
   pong::v1::FrameEncoding encoding;
   double tick_rate_hz;
   Clock::duration period;  // between two real-time ticks; zero for a lock-step world
@@ -478,7 +477,6 @@ void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock:
                                                 call.caller.client,
                                                 Topic(id),
                                                 std::move(created).value(),
-                                                p2p::BitFrame(),
                                                 encoding,
                                                 rate,
                                                 period,
@@ -490,8 +488,7 @@ void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock:
   if (rate > 0) {
     // A real-time world runs from creation on: start its first episode now.
     hosted->world.Reset();
-    hosted->world.Render(hosted->frame);
-    FillObservation(id, hosted->world, hosted->frame, encoding, 0, hosted->observation);
+    FillObservation(id, hosted->world, hosted->world.Render(), encoding, 0, hosted->observation);
   }
   Bump(call.counters.worlds_created);
   ++open_worlds_;
@@ -579,9 +576,8 @@ void WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Reset& req,
   } else {
     h->world.Reset();
   }
-  h->world.Render(h->frame);
   if (h->tick_rate_hz > 0) h->next_tick = now;
-  FillObservation(h->id, h->world, h->frame, h->encoding, 0, h->observation);
+  FillObservation(h->id, h->world, h->world.Render(), h->encoding, 0, h->observation);
   *response.mutable_observation() = h->observation;
   Publish(*h, h->observation, pong::v1::ACTION_UNSPECIFIED);
 }
@@ -620,8 +616,7 @@ void WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Step& req,
   }
   const world::StepOutcome out = h->world.Step(*action);
   Bump(call.counters.steps);
-  h->world.Render(h->frame);
-  FillObservation(h->id, h->world, h->frame, h->encoding, out.reward,
+  FillObservation(h->id, h->world, h->world.Render(), h->encoding, out.reward,
                   *response.mutable_observation());
   Publish(*h, response.observation(), req.action());
 }
@@ -737,8 +732,7 @@ Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now
       if (h->world.episode_over()) h->world.Reset();
       const world::StepOutcome out = h->world.Step(h->latest_action);
       Bump(shard.counters.steps);
-      h->world.Render(h->frame);
-      FillObservation(id, h->world, h->frame, h->encoding, out.reward, h->observation);
+      FillObservation(id, h->world, h->world.Render(), h->encoding, out.reward, h->observation);
       Publish(*h, h->observation, ActionToProto(h->latest_action));
       h->next_tick += period;
     }

@@ -33,19 +33,55 @@ void SetBits(uint8_t* bytes, size_t first, size_t last) {
   bytes[b1] |= tail;
 }
 
-// Turns on the w x h rectangle with top-left pixel (x, y), clipped to the frame.
-void FillRect(p2p::BitFrame& frame, int x, int y, int w, int h) {
-  const int x0 = std::max(x, 0);
-  const int x1 = std::min(x + w, frame.width());  // exclusive
-  const int y0 = std::max(y, 0);
-  const int y1 = std::min(y + h, frame.height());  // exclusive
-  if (x0 >= x1 || y0 >= y1) return;
+// Copies the bits first..last (inclusive, first <= last) of an MSB-first packed bit buffer
+// from `from`, leaving the other bits of their bytes as they are.
+void CopyBits(uint8_t* bytes, const uint8_t* from, size_t first, size_t last) {
+  const size_t b0 = first >> 3;
+  const size_t b1 = last >> 3;
+  const auto head = static_cast<uint8_t>(0xffu >> (first & 7));
+  const auto tail = static_cast<uint8_t>(0xffu << (7 - (last & 7)));
+  const auto blend = [&](size_t b, uint8_t mask) {
+    bytes[b] = static_cast<uint8_t>((bytes[b] & ~mask) | (from[b] & mask));
+  };
+  if (b0 == b1) {
+    blend(b0, static_cast<uint8_t>(head & tail));
+    return;
+  }
+  blend(b0, head);
+  if (b1 - b0 > 1) std::memcpy(bytes + b0 + 1, from + b0 + 1, b1 - b0 - 1);
+  blend(b1, tail);
+}
+
+bool Empty(int lo, int hi) { return lo >= hi; }
+
+// Turns on the pixels of columns [x0, x1) in rows [y0, y1) (already clipped to the frame).
+void SetRows(p2p::BitFrame& frame, int x0, int x1, int y0, int y1) {
+  if (Empty(x0, x1)) return;
   uint8_t* bytes = frame.mutable_bytes().data();
   const auto width = static_cast<size_t>(frame.width());
   for (int row = y0; row < y1; ++row) {
     const size_t start = static_cast<size_t>(row) * width;
     SetBits(bytes, start + static_cast<size_t>(x0), start + static_cast<size_t>(x1 - 1));
   }
+}
+
+// Puts the pixels of columns [x0, x1) in rows [y0, y1) back to `background`'s.
+void RestoreRows(p2p::BitFrame& frame, const p2p::BitFrame& background, int x0, int x1, int y0,
+                 int y1) {
+  if (Empty(x0, x1)) return;
+  uint8_t* bytes = frame.mutable_bytes().data();
+  const uint8_t* from = background.bytes().data();
+  const auto width = static_cast<size_t>(frame.width());
+  for (int row = y0; row < y1; ++row) {
+    const size_t start = static_cast<size_t>(row) * width;
+    CopyBits(bytes, from, start + static_cast<size_t>(x0), start + static_cast<size_t>(x1 - 1));
+  }
+}
+
+// Turns on the w x h rectangle with top-left pixel (x, y), clipped to the frame.
+void FillRect(p2p::BitFrame& frame, int x, int y, int w, int h) {
+  SetRows(frame, std::max(x, 0), std::min(x + w, frame.width()), std::max(y, 0),
+          std::min(y + h, frame.height()));
 }
 
 // The geometric-skip table for flip probability p > 0: entry k is (1 - p)^(k + 1) scaled to
@@ -179,11 +215,17 @@ void World::RenderBackground(p2p::BitFrame& frame) const {
   frame = background_;
 }
 
-void World::DrawObjects(p2p::BitFrame& frame) const {
+World::ObjectRects World::CurrentRects() const {
   const WorldConfig& c = config_;
-  FillRect(frame, c.left_paddle_x(), state_.paddle_y, c.paddle_width, c.paddle_height);
-  FillRect(frame, c.right_paddle_x(), state_.paddle_y, c.paddle_width, c.paddle_height);
-  FillRect(frame, RoundPx(state_.puck_x), RoundPx(state_.puck_y), c.puck_size, c.puck_size);
+  const auto clip = [&](int x, int y, int w, int h) {
+    PixelRect r{std::max(x, 0), std::min(x + w, c.width), std::max(y, 0),
+                std::min(y + h, c.height)};
+    // One canonical empty rectangle, so that two empty ones compare equal.
+    return Empty(r.x0, r.x1) || Empty(r.y0, r.y1) ? PixelRect{} : r;
+  };
+  return {clip(c.left_paddle_x(), state_.paddle_y, c.paddle_width, c.paddle_height),
+          clip(c.right_paddle_x(), state_.paddle_y, c.paddle_width, c.paddle_height),
+          clip(RoundPx(state_.puck_x), RoundPx(state_.puck_y), c.puck_size, c.puck_size)};
 }
 
 void World::ApplyNoise(p2p::BitFrame& frame) {
@@ -209,10 +251,54 @@ void World::ApplyNoise(p2p::BitFrame& frame) {
   }
 }
 
-void World::Render(p2p::BitFrame& frame) {
-  RenderBackground(frame);
-  DrawObjects(frame);
-  if (config_.pixel_noise > 0) ApplyNoise(frame);
+const p2p::BitFrame& World::Render() {
+  const ObjectRects now = CurrentRects();
+  const auto overlap = [](const PixelRect& a, const PixelRect& b) {
+    return !Empty(std::max(a.x0, b.x0), std::min(a.x1, b.x1)) &&
+           !Empty(std::max(a.y0, b.y0), std::min(a.y1, b.y1));
+  };
+  // Redrawing object by object is exact unless one object's old pixels are another's new ones
+  // (the old ones are put back to the background before the new ones are drawn). Noise
+  // flips pixels anywhere, so a noisy frame is drawn whole.
+  bool whole = frame_.width() != config_.width || frame_.height() != config_.height ||
+               config_.pixel_noise > 0;
+  for (int k = 0; k < kObjects && !whole; ++k) {
+    for (int j = 0; j < kObjects; ++j) whole = whole || (j != k && overlap(drawn_[k], now[j]));
+  }
+  if (whole) {
+    frame_ = background_;
+    for (const PixelRect& r : now) SetRows(frame_, r.x0, r.x1, r.y0, r.y1);
+  } else {
+    // First every object's left pixels back to the background, then its new ones on: a
+    // paddle that moved with its columns unchanged only redraws the rows it left or entered.
+    for (int k = 0; k < kObjects; ++k) {
+      const PixelRect& was = drawn_[k];
+      const PixelRect& is = now[k];
+      if (was == is) continue;
+      if (was.x0 == is.x0 && was.x1 == is.x1) {
+        RestoreRows(frame_, background_, was.x0, was.x1, was.y0, std::min(was.y1, is.y0));
+        RestoreRows(frame_, background_, was.x0, was.x1, std::max(was.y0, is.y1), was.y1);
+      } else {
+        RestoreRows(frame_, background_, was.x0, was.x1, was.y0, was.y1);
+      }
+    }
+    for (int k = 0; k < kObjects; ++k) {
+      const PixelRect& was = drawn_[k];
+      const PixelRect& is = now[k];
+      if (was == is) continue;
+      if (was.x0 == is.x0 && was.x1 == is.x1) {
+        SetRows(frame_, is.x0, is.x1, is.y0, std::min(is.y1, was.y0));
+        SetRows(frame_, is.x0, is.x1, std::max(is.y0, was.y1), is.y1);
+      } else {
+        SetRows(frame_, is.x0, is.x1, is.y0, is.y1);
+      }
+    }
+  }
+  drawn_ = now;
+  if (config_.pixel_noise > 0) ApplyNoise(frame_);
+  return frame_;
 }
+
+void World::Render(p2p::BitFrame& frame) { frame = Render(); }
 
 }  // namespace pong::world

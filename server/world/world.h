@@ -10,6 +10,7 @@
 // the real-valued top-left corners of the objects; a pixel is on where the puck, rounded to the
 // nearest pixel, covers it. Not thread-safe; one World per thread.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -70,10 +71,16 @@ class World {
   // the frame, and is truncated (not terminated) when `step` reaches max_steps.
   StepOutcome Step(Action action);
 
-  // Draws the current frame into `frame` (resized if needed), including pixel noise when
-  // configured. Reuses the frame's allocation: no heap allocation once `frame` has the
-  // world's size. Noise comes from its own RNG stream (see WorldState::noise_rng), so it
-  // never changes the dynamics; each pixel flips independently with probability pixel_noise.
+  // Draws the current frame into the world's own frame and returns it (valid until the next
+  // Render or until the world is destroyed), including pixel noise when configured. Noise
+  // comes from its own RNG stream (see WorldState::noise_rng), so it never changes the
+  // dynamics; each pixel flips independently with probability pixel_noise. Without noise only
+  // the rows an object left or entered since the last Render are redrawn (the rest of the
+  // frame is already right), unless objects' old and new places overlap, when the whole frame
+  // is drawn again; the frame is the same either way. No heap allocation after the first call.
+  const p2p::BitFrame& Render();
+  // The same frame, copied into `frame` (resized if needed; its allocation is reused once it
+  // has the world's size).
   void Render(p2p::BitFrame& frame);
   // Draws the noiseless scenery only (the walls): the true static background, for tests.
   // Same allocation behaviour as Render().
@@ -89,7 +96,19 @@ class World {
 
  private:
   World(const WorldConfig& config, uint64_t seed);
-  void DrawObjects(p2p::BitFrame& frame) const;
+  // The pixels an object covers: columns [x0, x1), rows [y0, y1), clipped to the frame
+  // (empty when x0 >= x1 or y0 >= y1).
+  struct PixelRect {
+    int x0 = 0;
+    int x1 = 0;
+    int y0 = 0;
+    int y1 = 0;
+    friend bool operator==(const PixelRect&, const PixelRect&) = default;
+  };
+  static constexpr int kObjects = 3;  // left paddle, right paddle, puck
+  using ObjectRects = std::array<PixelRect, kObjects>;
+
+  ObjectRects CurrentRects() const;
   void ApplyNoise(p2p::BitFrame& frame);
 
   WorldConfig config_;
@@ -100,6 +119,9 @@ class World {
   // noise_survival_[k] = (1 - pixel_noise)^(k + 1) in units of 2^-64 (empty without noise):
   // the chance that the next k + 1 pixels all stay unflipped, for geometric skipping.
   std::vector<uint64_t> noise_survival_;
+  // What the last Render drew (empty before the first): the frame and where its objects are.
+  p2p::BitFrame frame_;
+  ObjectRects drawn_{};
 };
 
 }  // namespace pong::world

@@ -406,6 +406,53 @@ TEST(WorldRender, PuckIsRoundedToTheNearestPixel) {
   }
 }
 
+TEST(WorldRender, EveryFrameOfRandomPlayIsExactlyTheStatesPixels) {
+  // Render redraws only what moved since the last frame: over random play, episode ends,
+  // clipped pucks, a puck teleported onto and behind the paddles (old and new places
+  // overlapping) and worlds copied mid-episode, every frame must still be the state's pixels.
+  WorldConfig narrow;
+  narrow.width = 43;  // rows that do not align with bytes
+  narrow.height = 41;
+  narrow.paddle_height = 7;
+  narrow.paddle_margin = 0;
+  narrow.paddle_width = 3;
+  narrow.puck_size = 3;
+  narrow.puck_speed_x = 2.5;
+  narrow.puck_vy_max = 1.5;
+  narrow.max_steps = 60;
+  WorldConfig fast;
+  fast.puck_speed_x = 7.0;  // over a paddle width a step
+  fast.english = 1.0;
+  fast.random_x_direction = true;
+  fast.max_steps = 300;
+  for (const WorldConfig& c : {WorldConfig{}, narrow, fast}) {
+    World world = MakeResetWorld(c, 3);
+    p2p::Rng rng(5);
+    for (int i = 0; i < 3000; ++i) {
+      if (world.episode_over()) {
+        world.Reset();
+      } else {
+        world.Step(static_cast<Action>(rng.UniformInt(kNumActions)));
+      }
+      if (rng.Bernoulli(0.02)) {
+        // Onto a paddle (or partly behind it), or off the frame's edges.
+        world.mutable_state().puck_x = rng.Uniform(-c.puck_size, c.width);
+        world.mutable_state().puck_y =
+            world.state().paddle_y + rng.Uniform(-c.puck_size, c.paddle_height);
+      }
+      const p2p::BitFrame& frame = world.Render();
+      ASSERT_EQ(CountMismatches(c, world.state(), frame), 0)
+          << "width " << c.width << " step " << i;
+      if (i % 500 == 250) {
+        // A copy carries its frame along and renders on from it.
+        World copy = world;
+        if (!copy.episode_over()) copy.Step(Action::kUp);
+        ASSERT_EQ(CountMismatches(c, copy.state(), copy.Render()), 0) << "copy at step " << i;
+      }
+    }
+  }
+}
+
 TEST(WorldRender, PuckPartlyOffTheFrameIsClipped) {
   World world = MakeResetWorld();
   p2p::BitFrame frame;
