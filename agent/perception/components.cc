@@ -22,6 +22,15 @@ inline uint64_t MostSignificantFirst(uint64_t raw) {
   return raw;
 }
 
+// Two words, XORed and ORed 16 bytes at a time (one SSE2 register on x86-64).
+using Bytes16 = uint64_t __attribute__((vector_size(16)));
+
+inline Bytes16 Load16(const uint8_t* p) {
+  Bytes16 v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+
 // Loads 8 packed bytes as one word whose most significant bit is the first pixel.
 inline uint64_t LoadWord(const uint8_t* p) { return MostSignificantFirst(LoadRaw(p)); }
 
@@ -55,95 +64,122 @@ const std::vector<Component>& ComponentLabeler::Label(p2p::BitFrameView frame,
 }
 
 int ComponentLabeler::Find(int i) {
-  while (labels_[i].parent != i) {
-    labels_[i].parent = labels_[labels_[i].parent].parent;  // path halving
-    i = labels_[i].parent;
+  RunLabel* labels = labels_.data();
+  while (labels[i].parent != i) {
+    labels[i].parent = labels[labels[i].parent].parent;  // path halving
+    i = labels[i].parent;
   }
   return i;
 }
 
-void ComponentLabeler::EmitRun(int y, int x0, int x1) {
-  if (y != cur_row_) {
-    // Runs of the row above are the only candidates for joining.
-    if (y == cur_row_ + 1) {
-      above_.swap(row_runs_);
-    } else {
-      above_.clear();
-    }
-    row_runs_.clear();
-    above_cursor_ = 0;
-    cur_row_ = y;
-  }
-  // Runs above that end left of this one cannot reach it or any later run of this row.
-  const size_t n_above = above_.size();
-  while (above_cursor_ < n_above && above_[above_cursor_].x1 + reach_ < x0) ++above_cursor_;
-  int label = -1;
-  int shared = 0;  // pixel edges shared with runs of the row above
-  for (size_t q = above_cursor_; q < n_above && above_[q].x0 <= x1 + reach_; ++q) {
-    const int overlap = std::min(x1, above_[q].x1) - std::max(x0, above_[q].x0) + 1;
-    if (overlap > 0) shared += overlap;
-    const int other = Find(above_[q].label);
-    if (label < 0) {
-      label = other;
-    } else if (other != label) {
-      // The root with the larger index goes under the smaller (see RunLabel).
-      labels_[std::max(label, other)].parent = std::min(label, other);
-      label = std::min(label, other);
-    }
-  }
-  const int len = x1 - x0 + 1;
-  if (label < 0) {
-    label = static_cast<int>(labels_.size());
-    labels_.push_back(RunLabel{label, 0, 0, x0, x1, y, y, 0, 0});
-  }
-  row_runs_.push_back(Run{x0, x1, label});
-  RunLabel& l = labels_[label];
-  l.area += len;
-  l.perimeter += 2 * len + 2 - 2 * shared;
-  l.left = std::min(l.left, x0);
-  l.right = std::max(l.right, x1);
-  l.bottom = y;
-  l.x2 += static_cast<int64_t>(len) * (x0 + x1);
-  l.y += static_cast<int64_t>(len) * y;
-}
-
-void ComponentLabeler::FlushLinearRun(size_t start, size_t end) {
-  // [start, end] are pixel indices of consecutive on-bits; split them at row ends.
-  end = std::min(end, pixel_count_ - 1);
-  const size_t width = static_cast<size_t>(width_);
-  while (start <= end) {
-    if (start >= row_start_ + width) {
-      // Active pixels are sparse: jump over the empty rows at once.
-      row_ = static_cast<int>(start / width);
-      row_start_ = static_cast<size_t>(row_) * width;
-    }
-    const size_t seg_end = std::min(end, row_start_ + width - 1);
-    EmitRun(row_, static_cast<int>(start - row_start_), static_cast<int>(seg_end - row_start_));
-    start = seg_end + 1;
-  }
-}
-
-void ComponentLabeler::ScanWord(uint64_t v, size_t base) {
-  while (v != 0) {
-    const int lz = std::countl_zero(v);
-    const int ones = std::countl_one(v << lz);
-    const size_t start = base + static_cast<size_t>(lz);
-    const size_t end = start + static_cast<size_t>(ones) - 1;
-    if (open_ && start == open_end_ + 1) {
-      open_end_ = end;
-    } else {
-      if (open_) FlushLinearRun(open_start_, open_end_);
-      open_ = true;
-      open_start_ = start;
-      open_end_ = end;
-    }
-    const int used = lz + ones;
-    v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
-  }
-}
-
 template <bool kSubtract>
 void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) {
+  // The whole scan keeps its state in locals (registers), not in members that every store
+  // to a label might alias.
+  const size_t width = static_cast<size_t>(width_);
+  const size_t pixel_count = pixel_count_;
+  const int reach = reach_;
+  // A row holds at most (width + 1) / 2 runs: the two row buffers never grow mid-scan.
+  const size_t max_row_runs = width / 2 + 1;
+  if (above_.size() < max_row_runs) above_.resize(max_row_runs);
+  if (row_runs_.size() < max_row_runs) row_runs_.resize(max_row_runs);
+  Run* above = above_.data();   // runs of the row above cur_row (none if it had none)
+  Run* cur = row_runs_.data();  // runs of cur_row so far
+  size_t n_above = 0;
+  size_t n_cur = 0;
+  size_t cursor = 0;  // first run above that may still touch a run of cur_row
+  int cur_row = -2;
+
+  // Labels one run from the runs it touches in the row above and adds it to its label's sums.
+  const auto emit = [&](int y, int x0, int x1) __attribute__((always_inline)) {
+    if (y != cur_row) {
+      // Runs of the row above are the only candidates for joining.
+      if (y == cur_row + 1) {
+        std::swap(above, cur);
+        n_above = n_cur;
+      } else {
+        n_above = 0;
+      }
+      n_cur = 0;
+      cursor = 0;
+      cur_row = y;
+    }
+    // Runs above that end left of this one cannot reach it or any later run of this row.
+    while (cursor < n_above && above[cursor].x1 + reach < x0) ++cursor;
+    int label = -1;
+    int shared = 0;  // pixel edges shared with runs of the row above
+    for (size_t q = cursor; q < n_above && above[q].x0 <= x1 + reach; ++q) {
+      const int overlap = std::min(x1, above[q].x1) - std::max(x0, above[q].x0) + 1;
+      if (overlap > 0) shared += overlap;
+      const int other = Find(above[q].label);
+      if (label < 0) {
+        label = other;
+      } else if (other != label) {
+        // The root with the larger index goes under the smaller (see RunLabel).
+        labels_[static_cast<size_t>(std::max(label, other))].parent = std::min(label, other);
+        label = std::min(label, other);
+      }
+    }
+    if (label < 0) {
+      label = static_cast<int>(labels_.size());
+      labels_.push_back(RunLabel{label, 0, 0, x0, x1, y, y, 0, 0});
+    }
+    cur[n_cur++] = Run{x0, x1, label};
+    const int len = x1 - x0 + 1;
+    RunLabel& l = labels_[static_cast<size_t>(label)];
+    l.area += len;
+    l.perimeter += 2 * len + 2 - 2 * shared;
+    l.left = std::min(l.left, x0);
+    l.right = std::max(l.right, x1);
+    l.bottom = y;
+    l.x2 += static_cast<int64_t>(len) * (x0 + x1);
+    l.y += static_cast<int64_t>(len) * y;
+  };
+
+  // Splits the consecutive active bits [start, end] (pixel indices) at row ends.
+  int row = 0;
+  size_t row_start = 0;
+  const auto flush = [&](size_t start, size_t end) __attribute__((always_inline)) {
+    end = std::min(end, pixel_count - 1);
+    while (start <= end) {
+      if (start >= row_start + width) {
+        if (start < row_start + 2 * width) {
+          ++row;  // the next row: no division
+        } else {
+          // Active pixels are sparse: jump over the empty rows at once.
+          row = static_cast<int>(start / width);
+        }
+        row_start = static_cast<size_t>(row) * width;
+      }
+      const size_t seg_end = std::min(end, row_start + width - 1);
+      emit(row, static_cast<int>(start - row_start), static_cast<int>(seg_end - row_start));
+      start = seg_end + 1;
+    }
+  };
+
+  // The linear run of consecutive active bits being extended across words.
+  bool open = false;
+  size_t open_start = 0;
+  size_t open_end = 0;
+  const auto scan_word = [&](uint64_t v, size_t base) __attribute__((always_inline)) {
+    while (v != 0) {
+      const int lz = std::countl_zero(v);
+      const int ones = std::countl_one(v << lz);
+      const size_t start = base + static_cast<size_t>(lz);
+      const size_t end = start + static_cast<size_t>(ones) - 1;
+      if (open && start == open_end + 1) {
+        open_end = end;
+      } else {
+        if (open) flush(open_start, open_end);
+        open = true;
+        open_start = start;
+        open_end = end;
+      }
+      const int used = lz + ones;
+      v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
+    }
+  };
+
   const size_t full_words = n_bytes / 8;
   const auto raw_diff = [f, b](size_t word) {
     const uint64_t v = LoadRaw(f + 8 * word);
@@ -151,30 +187,38 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     return v;
   };
   // Active pixels are sparse: most blocks of eight words differ from the background nowhere,
-  // which one test of their OR finds (byte order matters only inside a nonzero word).
+  // which one test of their OR finds, 16 bytes at a time (byte order matters only inside a
+  // nonzero word).
+  const auto block_differs = [f, b](size_t word) {
+    Bytes16 any{};
+    for (size_t k = 0; k < 64; k += 16) {
+      Bytes16 v = Load16(f + 8 * word + k);
+      if constexpr (kSubtract) v ^= Load16(b + 8 * word + k);
+      any |= v;
+    }
+    return (any[0] | any[1]) != 0;
+  };
   size_t w = 0;
   for (; w + 8 <= full_words; w += 8) {
-    uint64_t any = 0;
-    for (size_t k = 0; k < 8; ++k) any |= raw_diff(w + k);
-    if (any == 0) continue;
+    if (!block_differs(w)) continue;
     for (size_t k = 0; k < 8; ++k) {
       if (const uint64_t v = raw_diff(w + k); v != 0) {
-        ScanWord(MostSignificantFirst(v), 64 * (w + k));
+        scan_word(MostSignificantFirst(v), 64 * (w + k));
       }
     }
   }
   for (; w < full_words; ++w) {
-    if (const uint64_t v = raw_diff(w); v != 0) ScanWord(MostSignificantFirst(v), 64 * w);
+    if (const uint64_t v = raw_diff(w); v != 0) scan_word(MostSignificantFirst(v), 64 * w);
   }
   if (const size_t tail = n_bytes - 8 * full_words; tail > 0) {
     uint64_t v = LoadTail(f + 8 * full_words, tail);
     if constexpr (kSubtract) v ^= LoadTail(b + 8 * full_words, tail);
     // Padding bits past the last pixel are not pixels.
-    const size_t valid = pixel_count_ - 64 * full_words;
+    const size_t valid = pixel_count - 64 * full_words;
     if (valid < 64) v &= ~(~uint64_t{0} >> valid);
-    if (v != 0) ScanWord(v, 64 * full_words);
+    if (v != 0) scan_word(v, 64 * full_words);
   }
-  if (open_) FlushLinearRun(open_start_, open_end_);
+  if (open) flush(open_start, open_end);
 }
 
 void ComponentLabeler::Collect() {
@@ -210,19 +254,11 @@ void ComponentLabeler::Collect() {
 const std::vector<Component>& ComponentLabeler::LabelImpl(p2p::BitFrameView frame,
                                                           const p2p::BitFrameView* background,
                                                           Connectivity connectivity) {
-  above_.clear();
-  row_runs_.clear();
   labels_.clear();
   components_.clear();
   width_ = frame.width();
   pixel_count_ = frame.pixel_count();
   reach_ = connectivity == Connectivity::kEight ? 1 : 0;
-  row_ = 0;
-  row_start_ = 0;
-  cur_row_ = -2;
-  above_cursor_ = 0;
-  open_ = false;
-  open_start_ = open_end_ = 0;
   active_pixels_ = 0;
 
   const std::span<const uint8_t> fb = frame.bytes();

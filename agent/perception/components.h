@@ -114,30 +114,18 @@ class ComponentLabeler {
                                           Connectivity connectivity);
   template <bool kSubtract>
   void Scan(const uint8_t* frame, const uint8_t* background, size_t n_bytes);
-  void ScanWord(uint64_t v, size_t base);
-  void FlushLinearRun(size_t start, size_t end);
-  void EmitRun(int y, int x0, int x1);
   int Find(int i);
   void Collect();
 
-  // The runs of the row above the current one (empty when that row has none) and of the
-  // current row.
+  // Scratch for the runs of two consecutive rows (the one above and the current one), sized
+  // for the most runs a row can hold.
   std::vector<Run> above_;
   std::vector<Run> row_runs_;
   std::vector<RunLabel> labels_;
   std::vector<Component> components_;
-  // State of the current scan.
   int width_ = 0;
   size_t pixel_count_ = 0;
   int reach_ = 1;  // 1 for 8-connectivity (diagonals join), 0 for 4-connectivity
-  int row_ = 0;
-  size_t row_start_ = 0;
-  int cur_row_ = -2;
-  size_t above_cursor_ = 0;
-  // The linear run of consecutive active bits being extended across words.
-  bool open_ = false;
-  size_t open_start_ = 0;
-  size_t open_end_ = 0;
   int active_pixels_ = 0;
 };
 

@@ -62,17 +62,20 @@ void BM_PerceiveFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_PerceiveFrame)->Arg(0)->Arg(1);
 
+// Arg: frames cycled over; 4000 (30 MB) come from memory, 16 from the cache, as a frame that
+// was just decoded does on the agent's step path.
 void BM_SubtractAndLabel(benchmark::State& state) {
   static const Recording clean = Record(0.0, 4000);
   const p2p::BitFrame& background = clean.learned.perceiver->background();
+  const auto frames = static_cast<size_t>(state.range(0));
   ComponentLabeler labeler;
   size_t i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(labeler.Label(clean.frames[i], background).data());
-    if (++i == clean.frames.size()) i = 0;
+    if (++i == frames) i = 0;
   }
 }
-BENCHMARK(BM_SubtractAndLabel);
+BENCHMARK(BM_SubtractAndLabel)->Arg(4000)->Arg(16);
 
 }  // namespace
 }  // namespace bootstrap::perception
