@@ -22,21 +22,20 @@ World MakeWorld(double pixel_noise) {
 }
 
 // One iteration = one agent step: Step (or Reset when the episode is over) then Render into
-// a reused frame. The random action is drawn inside the loop; one Rng draw costs a few ns.
+// the world's own frame, as the server does. The random action is drawn inside the loop; one
+// Rng draw costs a few ns.
 void StepAndRender(benchmark::State& bench, double pixel_noise) {
   World world = MakeWorld(pixel_noise);
   world.Reset();
   p2p::Rng actions(7);
-  p2p::BitFrame frame;
-  world.Render(frame);
+  world.Render();
   for (auto _ : bench) {
     if (world.episode_over()) {
       world.Reset();
     } else {
       world.Step(static_cast<Action>(actions.UniformInt(kNumActions)));
     }
-    world.Render(frame);
-    benchmark::DoNotOptimize(frame.bytes().data());
+    benchmark::DoNotOptimize(world.Render().bytes().data());
     benchmark::ClobberMemory();
   }
   bench.SetItemsProcessed(bench.iterations());
