@@ -181,7 +181,7 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   };
 
   const size_t full_words = n_bytes / 8;
-  const auto raw_diff = [f, b](size_t word) {
+  const auto raw_diff = [&](size_t word) {
     const uint64_t v = LoadRaw(f + 8 * word);
     if constexpr (kSubtract) return v ^ LoadRaw(b + 8 * word);
     return v;
@@ -189,7 +189,7 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   // Active pixels are sparse: most blocks of eight words differ from the background nowhere,
   // which one test of their OR finds, 16 bytes at a time (byte order matters only inside a
   // nonzero word).
-  const auto block_differs = [f, b](size_t word) {
+  const auto block_differs = [&](size_t word) {
     Bytes16 any{};
     for (size_t k = 0; k < 64; k += 16) {
       Bytes16 v = Load16(f + 8 * word + k);
