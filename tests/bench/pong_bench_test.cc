@@ -5,11 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -19,23 +15,14 @@
 #include <tuple>
 #include <vector>
 
+#include "tests/support/tool_run.h"
+
 namespace {
 
-struct ToolRun {
-  int exit_status = -1;
-  std::string output;
-};
+using pong::testing::ToolRun;
 
 ToolRun RunBench(const std::string& args) {
-  ToolRun run;
-  FILE* pipe = popen((std::string(PONG_BENCH_BINARY) + " " + args).c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  size_t n = 0;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
-  const int status = pclose(pipe);
-  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return pong::testing::RunTool(std::string(PONG_BENCH_BINARY) + " " + args);
 }
 
 bool FinitePositive(double x) { return std::isfinite(x) && x > 0; }

@@ -3,31 +3,16 @@
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <cstdio>
 #include <sstream>
 #include <string>
 
 #include "tests/support/test_client.h"
+#include "tests/support/tool_run.h"
 
 namespace {
 
-struct ToolRun {
-  int exit_status = -1;
-  std::string output;
-};
-
-ToolRun RunTool(const std::string& command) {
-  ToolRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  size_t n = 0;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
-  const int status = pclose(pipe);
-  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using pong::testing::RunTool;
+using pong::testing::ToolRun;
 
 TEST(Load, ConcurrentClientsGetOnlyTheirOwnReplies) {
   auto server = pong::testing::StartServer();

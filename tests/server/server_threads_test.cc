@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstdio>
 #include <map>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 #include <zmq.hpp>
@@ -17,6 +17,7 @@
 #include "pong/v1/pong.pb.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
+#include "tests/support/tool_run.h"
 
 namespace {
 
@@ -266,15 +267,11 @@ std::string Conformance(int threads, int& exit_code) {
   const std::string command = std::string(PONG_CONFORMANCE_BINARY) + " --server " +
                               server.endpoint() + " --stream " + server.stream_endpoint() +
                               " --max-worlds 16";
-  FILE* out = popen(command.c_str(), "r");
-  std::string last, line;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof(buffer), out) != nullptr) {
-    line = buffer;
-    if (!line.empty() && line.back() == '\n') line.pop_back();
-    last = line;
-  }
-  exit_code = pclose(out);
+  const pong::testing::ToolRun run = pong::testing::RunTool(command);
+  exit_code = run.exit_status;
+  std::istringstream lines(run.output);
+  std::string last;
+  for (std::string line; std::getline(lines, line);) last = line;
   return last;
 }
 
