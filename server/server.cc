@@ -71,9 +71,10 @@ void LogProtobuf(google::protobuf::LogLevel level, const char* filename, int lin
   }
 }
 
-// A request served by the shard threads (threads > 1): its envelope, its bytes (parsed at
-// arrival only to route it; the service parses, counts and answers them when the job runs, so
-// that a listing counts exactly the requests before it), its response, and how far it got.
+// A request served by the shard threads (threads > 1): its envelope, its bytes and the request
+// parsed from them at arrival to route it (the service counts and answers it when the job runs,
+// so that a listing counts exactly the requests before it; the bytes answer a request that
+// did not parse, and count in its client's queued bytes), its response, and how far it got.
 // Its state is read and written by the transport's thread only; `parts` and the response are
 // shared with the shard threads serving it.
 struct Job {
@@ -84,6 +85,7 @@ struct Job {
   std::string bytes;
   pong::v1::Request request;
   pong::v1::Response response;
+  bool parsed = false;        // `request` holds `bytes` parsed
   bool batch = false;         // a Batch, run shard by shard
   uint64_t mask = 0;          // WorldService::ShardMask (0: on no world, or unparsed)
   std::atomic<int> parts{0};  // shards still serving it
@@ -150,13 +152,24 @@ class Completions {
   std::vector<Job*> jobs_;
 };
 
+// Answers a job's whole request: one parsed on arrival is counted and served as it is, without
+// parsing its bytes again; one that did not parse is answered from its bytes (with the error).
+void Answer(WorldService& service, Job& job) {
+  if (job.parsed) {
+    service.CountRequest(job.response);
+    service.Handle(job.request, job.now, job.caller, job.response);
+  } else {
+    service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
+  }
+}
+
 // Serves its part of a job on `shard`; true when it was the last part, so the job is done (and
 // its response serialized).
 bool RunPart(WorldService& service, Job& job, int shard) {
   if (job.batch) {
     service.RunBatchShard(job.request, shard, job.now, job.caller, job.response);
   } else {
-    service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
+    Answer(service, job);
   }
   if (job.parts.fetch_sub(1, std::memory_order_acq_rel) != 1) return false;
   job.response.SerializeToString(&job.payload);
@@ -710,7 +723,10 @@ void Server::Impl::Recycle(std::unique_ptr<Job> job) {
 }
 
 bool Server::Impl::ServesHere(const zmq::message_t& identity, const zmq::message_t& payload) {
-  if (!backlogs.empty() && backlogs.contains(identity.to_string())) return false;
+  if (!backlogs.empty() &&
+      backlogs.contains(std::string_view(identity.data<char>(), identity.size()))) {
+    return false;
+  }
   if (payload.size() > service.options().max_message_bytes ||
       !routed.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
     return false;
@@ -733,15 +749,15 @@ bool Server::Impl::Dispatch(Job& job) {
   job.state = Job::State::kRunning;
   if (job.batch) {
     // Counted and checked whole here; a batch refused whole, or an empty one, is answered now.
-    if (!service.ParseRequest(job.bytes.data(), job.bytes.size(), job.request, job.response) ||
-        !service.BeginBatch(job.request, job.caller, job.response) || job.mask == 0) {
+    service.CountRequest(job.response);
+    if (!service.BeginBatch(job.request, job.caller, job.response) || job.mask == 0) {
       job.response.SerializeToString(&job.payload);
       return true;
     }
   } else if (job.mask <= 1) {
     // On shard 0 or on no shard: served here, now.
     ++served_here;
-    service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
+    Answer(service, job);
     job.response.SerializeToString(&job.payload);
     if (job.mask == 0) WakeForRealTime(job.request, job.response);
     return true;
@@ -793,10 +809,10 @@ void Server::Impl::ServeJob(const Caller& from, Clock::time_point now) {
   const zmq::message_t& payload = parts.back();
   job->bytes.assign(payload.data<char>(), payload.size());
   // A request that does not parse is on no world: the service answers it when it runs.
-  const bool parsed = payload.size() <= service.options().max_message_bytes &&
-                      job->request.ParseFromArray(payload.data(), static_cast<int>(payload.size()));
-  job->batch = parsed && job->request.kind_case() == pong::v1::Request::kBatch;
-  job->mask = parsed ? service.ShardMask(job->request) : 0;
+  job->parsed = payload.size() <= service.options().max_message_bytes &&
+                job->request.ParseFromArray(payload.data(), static_cast<int>(payload.size()));
+  job->batch = job->parsed && job->request.kind_case() == pong::v1::Request::kBatch;
+  job->mask = job->parsed ? service.ShardMask(job->request) : 0;
   Backlog& backlog = backlogs[identity];
   ++backlog.answers;
   if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
@@ -866,7 +882,9 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   const Caller& from = CallerOf(parts[0], payload);
   NoteConnection(std::string_view(parts[0].data<char>(), parts[0].size()),
                  zmq_msg_get(payload.handle(), ZMQ_SRCFD), from);
-  if (auto queued = backlogs.empty() ? backlogs.end() : backlogs.find(parts[0].to_string());
+  if (auto queued = backlogs.empty()
+                        ? backlogs.end()
+                        : backlogs.find(std::string_view(parts[0].data<char>(), parts[0].size()));
       queued != backlogs.end()) {
     const Backlog& backlog = queued->second;
     const auto& limits = service.options();
@@ -888,8 +906,14 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
     served_job = true;
     return true;
   }
-  service.HandleBytes(payload.data(), payload.size(), now, from, response);
-  if (!shard_threads.empty()) WakeForRealTime(routed, response);
+  if (shard_threads.empty()) {
+    service.HandleBytes(payload.data(), payload.size(), now, from, response);
+  } else {
+    // ServesHere parsed it into `routed`.
+    service.CountRequest(response);
+    service.Handle(routed, now, from, response);
+    WakeForRealTime(routed, response);
+  }
   parts.pop_back();
   Reply(parts);
   return true;

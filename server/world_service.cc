@@ -212,10 +212,14 @@ void WorldService::Prepare(pong::v1::Response& response) {
   }
 }
 
-bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request& request,
-                                pong::v1::Response& response) {
+void WorldService::CountRequest(pong::v1::Response& response) {
   Prepare(response);
   Bump(global_counters_->requests);
+}
+
+bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request& request,
+                                pong::v1::Response& response) {
+  CountRequest(response);
   const Caller nobody;
   Call call{nobody, *global_counters_};
   if (size > options_.max_message_bytes) {

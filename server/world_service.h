@@ -137,6 +137,9 @@ class WorldService {
   // parse, with the error in `response`. HandleBytes is ParseRequest, then Handle.
   bool ParseRequest(const void* data, size_t size, pong::v1::Request& request,
                     pong::v1::Response& response);
+  // Counts a request that the caller parsed itself, as ParseRequest counts one, and clears
+  // `response` for its answer.
+  void CountRequest(pong::v1::Response& response);
   // Answers one parsed request from `caller`. Never throws.
   void Handle(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
               pong::v1::Response& response);
