@@ -46,6 +46,7 @@ struct ExperimentOptions {
   uint64_t seed = 1;
   int jobs = 0;  // 0 = one per core
   int batch = runtime::InterleaveOptions{}.trials;
+  FramesChoice frames = FramesChoice::kAuto;
   double server_wait = kDefaultServerWaitSeconds;
   std::string out;
   std::string shard = "0/1";
@@ -146,6 +147,7 @@ p2p::Result<experiment::ExperimentConfig> PrepareConfig(const ServerPool& pool,
   if (opts.episodes > 0) config.episodes = opts.episodes;
   config.seed = opts.seed;
   config.shard = *shard;
+  config.frames = pool.Encoding(opts.frames);
   auto world_config = EffectiveWorldConfig(*servers, config.world_overrides,
                                            experiment::TrialWorldSeed(config.seed, 0), log);
   if (!world_config.ok()) return world_config.status();
@@ -342,6 +344,7 @@ void AddExperimentCommand(CLI::App& app) {
   AddCurveKeyFlags(*cmd, opts->key_files);
   AddServerWaitFlag(*cmd, opts->server_wait);
   AddEmbeddedTransportFlag(*cmd, opts->embedded_transport);
+  AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
                   "refinement-readings 200, robustness 50)")

@@ -26,10 +26,26 @@ void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport
   command
       .add_option("--embedded-transport", transport,
                   "Without --server: how the clients reach the embedded server, by direct calls "
-                  "(in-process) or over an inproc:// ZeroMQ socket to a server thread (socket); "
-                  "results do not depend on it")
+                  "(in-process, the default) or over an inproc:// ZeroMQ socket to a server "
+                  "thread (socket); results do not depend on it")
       ->transform(CLI::CheckedTransformer(names))
+      ->option_text("in-process|socket")
       ->default_str("in-process");
+}
+
+void AddFramesFlag(CLI::App& command, FramesChoice& frames) {
+  const std::map<std::string, FramesChoice> names = {{"auto", FramesChoice::kAuto},
+                                                     {"packed", FramesChoice::kPacked},
+                                                     {"row-runs", FramesChoice::kRowRuns}};
+  command
+      .add_option("--frames", frames,
+                  "How the worlds send their frames: bit-packed, 7,500 B a frame (packed), as "
+                  "the runs of each row's lit pixels, about 400 B (row-runs), or packed for the "
+                  "embedded server and row-runs over a socket (auto, the default); results do "
+                  "not depend on it")
+      ->transform(CLI::CheckedTransformer(names))
+      ->option_text("auto|packed|row-runs")
+      ->default_str("auto");
 }
 
 p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers,
@@ -50,6 +66,18 @@ p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers
   impl->embedded.emplace(std::move(server).value());
   impl->endpoints = {impl->embedded->endpoint()};
   return ServerPool(std::move(impl));
+}
+
+pong::v1::FrameEncoding ServerPool::Encoding(FramesChoice frames) const {
+  switch (frames) {
+    case FramesChoice::kPacked:
+      return pong::v1::FRAME_ENCODING_PACKED_BITS;
+    case FramesChoice::kRowRuns:
+      return pong::v1::FRAME_ENCODING_ROW_RUNS;
+    case FramesChoice::kAuto:
+      break;
+  }
+  return impl_->embedded ? pong::v1::FRAME_ENCODING_PACKED_BITS : pong::v1::FRAME_ENCODING_ROW_RUNS;
 }
 
 size_t ServerPool::size() const { return impl_->endpoints.size(); }

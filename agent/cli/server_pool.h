@@ -25,6 +25,16 @@ using pong::client::CurveKeyFiles;
 // command with --server: how the clients reach the embedded server, to compare the two.
 void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport& transport);
 
+// --frames: how a command's worlds send their frames (pong.v1.FrameEncoding). Results do not
+// depend on it.
+enum class FramesChoice {
+  kAuto,     // packed for the embedded server, row-runs for --server endpoints
+  kPacked,   // PACKED_BITS, 7,500 B a frame
+  kRowRuns,  // ROW_RUNS, about 400 B a frame
+};
+// Adds --frames (auto, the default, packed or row-runs), filling `frames`.
+void AddFramesFlag(CLI::App& command, FramesChoice& frames);
+
 class ServerPool {
  public:
   // `servers` empty = start an embedded server, reached by `embedded`; otherwise connect to
@@ -38,6 +48,12 @@ class ServerPool {
   ServerPool& operator=(ServerPool&&) noexcept;
   ~ServerPool();  // stops the embedded server, if any
 
+  // The encoding `frames` stands for on these servers. Auto is PACKED_BITS for the embedded
+  // server, whose frames are not copied over a socket (the direct calls hand a packed frame
+  // on without a copy; an inproc:// socket copies 7,500 B in memory, cheaper than encoding
+  // and decoding runs), and ROW_RUNS for endpoints, 18x fewer bytes through the kernel and
+  // the network (docs/PERFORMANCE.md).
+  pong::v1::FrameEncoding Encoding(FramesChoice frames) const;
   // Number of servers (1 for the embedded one).
   size_t size() const;
   // The endpoint of server i, for messages ("embedded" servers show their inproc address).

@@ -44,6 +44,7 @@ struct TrainOptions {
   std::string load_weights;
   std::string save_weights;
   double server_wait = kDefaultServerWaitSeconds;
+  FramesChoice frames = FramesChoice::kAuto;
 };
 
 std::string JoinVariables(const std::vector<std::string>& variables) {
@@ -116,6 +117,7 @@ int RunTrain(const TrainOptions& opts) {
   }
   auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status().message());
+  spec.frames = pool->Encoding(opts.frames);
   auto servers = ConnectWithFailover(*pool, 0, "bootstrap-agent train", opts.server_wait);
   if (!servers.ok()) return Fail(servers.status().message());
 
@@ -190,6 +192,7 @@ void AddRandomCommand(CLI::App& app) {
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
   AddServerWaitFlag(*cmd, opts->server_wait);
+  AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--episodes", opts->episodes, "Episodes to play")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -207,6 +210,7 @@ void AddTrainCommand(CLI::App& app) {
                   "pong-server endpoint, e.g. tcp://127.0.0.1:5555 (none = embedded server)");
   AddCurveKeyFlags(*cmd, opts->key_files);
   AddServerWaitFlag(*cmd, opts->server_wait);
+  AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--agent", opts->agent,
                   "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single")
       ->capture_default_str();

@@ -372,6 +372,7 @@ runtime::TrialSpec MakeTrialSpec(const ExperimentConfig& config, const Arm& arm,
   spec.variable = arm.variable;
   spec.world_overrides = config.world_overrides;
   spec.world_overrides.MergeFrom(arm.world_overrides);
+  spec.frames = config.frames;
   spec.refinement = arm.refinement;
   return spec;
 }

@@ -108,6 +108,9 @@ struct ExperimentConfig {
   std::vector<Arm> arms;  // at least one, names unique
   // Overrides of the server's world defaults, passed to every trial (unset = defaults).
   pong::v1::WorldConfig world_overrides;
+  // How every trial's frames travel (runtime::TrialSpec::frames). Not recorded in the
+  // manifest or summary: the results do not depend on it.
+  pong::v1::FrameEncoding frames = pong::v1::FRAME_ENCODING_PACKED_BITS;
   // The effective world configuration (every field), recorded in the manifest and summary.
   // The caller fills it, e.g. from the WorldSpec of a world created with world_overrides.
   nlohmann::json world_config = nlohmann::json::object();

@@ -78,7 +78,7 @@ namespace {
 // Table I of one (trial, setting): the learning period runtime::RunTrial runs for it.
 p2p::Result<nlohmann::json> Survey(pong::client::Client& client, const runtime::TrialSpec& spec,
                                    const Task& t, const std::string& setting) {
-  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed);
+  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed, spec.frames);
   if (!world.ok()) return world.status();
   runtime::LockStepChannel steps(client);
   runtime::WorldChannel channel(steps, client.endpoint());

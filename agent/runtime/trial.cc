@@ -145,7 +145,7 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& ste
     return p2p::InvalidArgument("weights files are for qualitative agents, not '" +
                                 AgentKindName(spec.kind) + "'");
   }
-  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed);
+  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed, spec.frames);
   if (!world.ok()) return world.status();
   WorldChannel channel(steps, client.endpoint());
   auto result = RunInWorld(channel, world->world_id(), spec, on_episode);

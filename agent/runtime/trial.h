@@ -41,6 +41,10 @@ struct TrialSpec {
   // it from text).
   std::optional<learning::Variable> variable;
   pong::v1::WorldConfig world_overrides;  // unset fields = server defaults
+  // How the world's frames travel (CreateWorld's encoding): PACKED_BITS or ROW_RUNS, the
+  // 18x smaller one for a server over a network. The client decodes either to the same
+  // frame, so the result does not depend on it.
+  pong::v1::FrameEncoding frames = pong::v1::FRAME_ENCODING_PACKED_BITS;
   // kLeaveOneIn / kLeaveOneOut only: threshold (5 hits), evaluation episodes per variable and
   // the readings of refinement (refinement.h).
   learning::RefinementConfig refinement;
@@ -84,8 +88,8 @@ using EpisodeCallback =
 // spec, rerunning it from the spec, on that server once it answers again or on another one,
 // gives the same result. Every other error is the trial's own and a rerun would repeat it.
 //
-// Steps: CreateWorld(spec.world_overrides, spec.world_seed); perception's learning period
-// (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of the agent,
+// Steps: CreateWorld(spec.world_overrides, spec.world_seed, spec.frames); perception's learning
+// period (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of the agent,
 // each on a fresh Reset; refinement (loi/loo) after the first episode reaching
 // spec.refinement.threshold_hits, its greedy evaluation episodes run in the same world and
 // are not reported (with spec.refinement.evaluation_counts_as_episodes they are, as the

@@ -1,7 +1,7 @@
 // Interleaving trials changes nothing but speed: a small fig5 and a small fig6-tiles give
 // byte-identical trials.csv and summary.json with K = 1 (lock-step, one trial at a time) and
 // K = 5 trials per connection, with 1 and 2 jobs, over the embedded server (inproc) and over a
-// real pong-server process (tcp).
+// real pong-server process (tcp), with packed and row-run frames.
 
 #include <filesystem>
 #include <fstream>
@@ -39,8 +39,11 @@ class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
   }
   void TearDown() override { fs::remove_all(root_); }
 
-  // Runs the config with `batch` trials per connection and `jobs` jobs into root/name.
-  fs::path Run(const cli::ServerPool& pool, int batch, int jobs, const std::string& name) {
+  // Runs the config with `batch` trials per connection and `jobs` jobs, frames in `frames`,
+  // into root/name.
+  fs::path Run(const cli::ServerPool& pool, int batch, int jobs, const std::string& name,
+               pong::v1::FrameEncoding frames = pong::v1::FRAME_ENCODING_PACKED_BITS) {
+    config_.frames = frames;
     RunOptions options;
     options.jobs = jobs;
     options.progress = false;
@@ -60,7 +63,7 @@ class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
   ExperimentConfig config_;
 };
 
-TEST_P(Interleaving, ResultsDoNotDependOnTrialsPerConnectionJobsOrTransport) {
+TEST_P(Interleaving, ResultsDoNotDependOnTrialsPerConnectionJobsTransportOrFrames) {
   auto embedded = cli::ServerPool::Open({});
   ASSERT_TRUE(embedded.ok()) << embedded.status().message();
   const fs::path reference = Run(*embedded, 1, 1, "embedded-k1-j1");
@@ -75,6 +78,8 @@ TEST_P(Interleaving, ResultsDoNotDependOnTrialsPerConnectionJobsOrTransport) {
   }
   ExpectSame(reference, Run(*embedded, 5, 1, "embedded-k5-j1"));
   ExpectSame(reference, Run(*embedded, 5, 2, "embedded-k5-j2"));
+  ExpectSame(reference,
+             Run(*embedded, 5, 2, "embedded-k5-j2-runs", pong::v1::FRAME_ENCODING_ROW_RUNS));
 
   auto server = pong::testing::ServerProcess::Start();
   ASSERT_TRUE(server.ok()) << server.status().message();
@@ -82,6 +87,9 @@ TEST_P(Interleaving, ResultsDoNotDependOnTrialsPerConnectionJobsOrTransport) {
   ASSERT_TRUE(tcp.ok()) << tcp.status().message();
   ExpectSame(reference, Run(*tcp, 1, 2, "tcp-k1-j2"));
   ExpectSame(reference, Run(*tcp, 5, 2, "tcp-k5-j2"));
+  // What --frames auto picks for a --server endpoint.
+  ASSERT_EQ(tcp->Encoding(cli::FramesChoice::kAuto), pong::v1::FRAME_ENCODING_ROW_RUNS);
+  ExpectSame(reference, Run(*tcp, 5, 2, "tcp-k5-j2-runs", pong::v1::FRAME_ENCODING_ROW_RUNS));
 }
 
 std::string FigureName(const ::testing::TestParamInfo<ExperimentKind>& figure) {

@@ -118,6 +118,30 @@ TEST_F(Trial, TheSameSeedGivesTheSameRunBitForBit) {
   }
 }
 
+TEST_F(Trial, RowRunFramesGiveTheSameRunAsPackedFrames) {
+  TrialSpec packed = RefiningSpec();
+  packed.frames = pong::v1::FRAME_ENCODING_PACKED_BITS;
+  TrialSpec runs = packed;
+  runs.frames = pong::v1::FRAME_ENCODING_ROW_RUNS;
+  const auto a = Run(packed);
+  const auto b = Run(runs);
+  ASSERT_EQ(a.episodes.size(), 10u);
+  EXPECT_EQ(a.episodes, b.episodes);
+  ASSERT_TRUE(a.refinement.has_value() && b.refinement.has_value());
+  EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
+}
+
+TEST_F(Trial, AnEncodingTheServerDoesNotKnowIsItsErrorNamingTheEncodings) {
+  auto client = Connect();
+  TrialSpec spec = RefiningSpec();
+  spec.frames = static_cast<pong::v1::FrameEncoding>(99);
+  auto result = RunTrial(client, spec);
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_NE(result.status().message().find("FRAME_ENCODING_ROW_RUNS"), std::string::npos)
+      << result.status().message();
+}
+
 TEST_F(Trial, AnotherAgentSeedGivesAnotherRun) {
   TrialSpec spec;
   spec.episodes = 2;
