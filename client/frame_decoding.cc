@@ -70,6 +70,11 @@ p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_r
   const char* failure = nullptr;
   const char* field = nullptr;
   const auto read = [&](uint64_t& value, const char* what) {
+    // Almost every varint of a frame is one byte (counts, skips and lengths below 128).
+    if (at < data.size() && static_cast<uint8_t>(data[at]) < 0x80) {
+      value = static_cast<uint8_t>(data[at++]);
+      return true;
+    }
     const VarintRead result = ReadVarint(data, at, value, 5);
     if (result == VarintRead::kOk) return true;
     failure = result == VarintRead::kTruncated ? "the data ends inside {} (truncated)"
@@ -124,12 +129,26 @@ void SetBits(std::span<uint8_t> packed, uint64_t begin, uint64_t end) {
   packed[last] |= tail;
 }
 
-// Draws ROW_RUNS `wire`, already checked (CheckRowRuns), into `packed` (PackedSize bytes,
-// zeroed here). Checking first means a malformed frame leaves `packed` untouched.
+// Draws ROW_RUNS `wire` into `packed` (PackedSize bytes, zeroed here), checking it on the way:
+// on an error `packed` holds the runs before the fault.
 p2p::Status DrawRowRuns(const pong::v1::Frame& wire, std::span<uint8_t> packed) {
   std::memset(packed.data(), 0, packed.size());
   return ForEachRun(wire.data(), wire.width(), wire.height(),
                     [&](uint64_t begin, uint64_t end) { SetBits(packed, begin, end); });
+}
+
+// Draws ROW_RUNS `wire` into `packed` in one pass: into a buffer of this thread's, swapped with
+// `packed` once the whole frame has decoded, so a malformed frame leaves `packed` as it was. The
+// buffers then alternate between the thread's frames, all of one size, so none is reallocated.
+p2p::Status TakeRowRuns(const pong::v1::Frame& wire, std::string& packed) {
+  thread_local std::string drawn;
+  drawn.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
+  if (auto s = DrawRowRuns(wire, std::span(reinterpret_cast<uint8_t*>(drawn.data()), drawn.size()));
+      !s.ok()) {
+    return s;
+  }
+  packed.swap(drawn);
+  return p2p::Status::Ok();
 }
 
 }  // namespace
@@ -157,9 +176,7 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
   if (IsPacked(wire.encoding())) {
     wire.mutable_data()->swap(packed);
   } else if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
-    if (auto s = CheckRowRuns(wire); !s.ok()) return s;
-    packed.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
-    return DrawRowRuns(wire, std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));
+    return TakeRowRuns(wire, packed);
   } else {
     packed.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
     PackBytes(wire.data(), std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));

@@ -7,6 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
 #include <string>
 #include <thread>
@@ -249,6 +250,24 @@ void BM_DecodeFrame(benchmark::State& state) {
   state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
 }
 
+// Takes a ROW_RUNS frame into a packed string as Observation::Take does: drawn in one pass
+// (DecodeFrame checks first, then draws), with pixel noise state.range(0) / 1000.
+void BM_TakeRowRunsFrame(benchmark::State& state) {
+  const p2p::BitFrame frame = TypicalFrame(state.range(0));
+  pong::v1::Frame wire;
+  pong::server::EncodeFrame(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, wire);
+  std::string packed;
+  for (auto _ : state) {
+    if (!pong::client::TakeFrame(wire, packed).ok()) state.SkipWithError("take failed");
+    benchmark::DoNotOptimize(packed);
+  }
+  if (!std::equal(frame.bytes().begin(), frame.bytes().end(),
+                  reinterpret_cast<const uint8_t*>(packed.data()))) {
+    state.SkipWithError("taken frame differs");
+  }
+  state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
+}
+
 void BatchArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"K", "encoding"});
   for (int64_t encoding :
@@ -282,6 +301,7 @@ BENCHMARK(BM_StepTcpLoopbackThreads)->ArgName("threads")->Arg(1)->Arg(2)->UseRea
 BENCHMARK(BM_RunBatchTcpLoopbackThreads)->Apply(ThreadBatchArgs)->UseRealTime();
 BENCHMARK(BM_EncodeFrame)->Apply(EncodingArgs);
 BENCHMARK(BM_DecodeFrame)->Apply(EncodingArgs);
+BENCHMARK(BM_TakeRowRunsFrame)->ArgName("noise_per_mille")->Arg(0)->Arg(10);
 
 }  // namespace
 
