@@ -8,7 +8,13 @@
 // as the server sent it. Output: one table row per client count, then "crossed=N errors=N";
 // the exit status is 1 when any reply crossed or any client failed to start. With
 // --server-public-key and --client-secret-key every client connects over CURVE.
+//
+// For soaks: --report-every prints an "interval" row every so many seconds (the same columns
+// for that interval alone, plus the server's open worlds and, with --server-pid, its resident
+// memory and descriptors), so drift within a run shows; --churn-every makes each client close
+// its connection and reconnect every N steps, as the workers of a fleet come and go.
 
+#include <dirent.h>
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -16,6 +22,12 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,26 +45,61 @@ using Clock = std::chrono::steady_clock;
 namespace v1 = pong::v1;
 using pong::conformance::WireConnection;
 
+// What a client does when it churns.
+enum class ChurnMode {
+  kSame,  // reconnects with its routing id and goes on stepping its world
+  kNew,   // reconnects as a new client (a new routing id) with a new world; the old world is
+          // left to the server's --disconnect-grace, as a crashed worker's is
+};
+
 struct LoadOptions {
   std::string endpoint = "tcp://127.0.0.1:5555";
   double seconds = 5;
   uint64_t seed = 1;
   int timeout_ms = 10000;
+  double report_every = 0;   // seconds between interval rows; 0 = only the level rows
+  uint64_t churn_every = 0;  // steps between a client's reconnects; 0 = never
+  ChurnMode churn_mode = ChurnMode::kNew;
+  int server_pid = 0;                       // read /proc/PID for RSS and fds; 0 = not
+  std::string run_id;                       // tells this run's routing ids from another's
   pong::conformance::CurveClientKeys keys;  // all empty: plain connections
 };
 
-// What one client saw.
-struct ClientTally {
+// What clients saw over some time: an interval or a whole level.
+struct Tally {
   uint64_t steps = 0;
   uint64_t errors = 0;   // error replies and timeouts
   uint64_t crossed = 0;  // replies meant for another request or world
-  std::vector<float> latency_us;
+  uint64_t reconnects = 0;
+  std::vector<float> latency_us;    // every request's round trip
+  std::vector<float> reconnect_us;  // close to ready to step again, each reconnect
+
+  void Add(const Tally& other) {
+    steps += other.steps;
+    errors += other.errors;
+    crossed += other.crossed;
+    reconnects += other.reconnects;
+    latency_us.insert(latency_us.end(), other.latency_us.begin(), other.latency_us.end());
+    reconnect_us.insert(reconnect_us.end(), other.reconnect_us.begin(), other.reconnect_us.end());
+  }
+};
+
+// One client's tally since the main thread last took it; the client adds under the lock.
+struct ClientState {
+  std::mutex mutex;
+  Tally interval;
   std::string failure;  // why the client could not start, empty when it did
+
+  Tally Take() {
+    Tally taken;
+    const std::lock_guard lock(mutex);
+    std::swap(taken, interval);
+    return taken;
+  }
 };
 
 // Checks that `reply` answers request `id` about `world` with an observation; counts it.
-void Tally(const std::optional<v1::Response>& reply, uint64_t id, uint64_t world,
-           ClientTally& tally) {
+void Count(const std::optional<v1::Response>& reply, uint64_t id, uint64_t world, Tally& tally) {
   if (!reply) {
     ++tally.errors;
     return;
@@ -68,31 +115,72 @@ void Tally(const std::optional<v1::Response>& reply, uint64_t id, uint64_t world
   if (!reply->has_observation() || reply->observation().world_id() != world) ++tally.crossed;
 }
 
-// One client: its world, then Steps (and a Reset at each episode end) until `stop`.
-void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
-               const std::atomic<bool>& go, const std::atomic<bool>& stop, ClientTally& tally) {
-  WireConnection wire(context, options.endpoint, zmq::socket_type::dealer, options.timeout_ms,
-                      options.keys);
+// Says hello on `wire` and, when `seed` is set, creates a world of that seed into `world`.
+// Returns why the server did not answer as it should, empty when it did.
+std::string Join(WireConnection& wire, const std::string& name, std::optional<uint64_t> seed,
+                 uint64_t& world) {
   v1::Request request;
   request.mutable_handshake()->set_protocol_version(v1::PROTOCOL_VERSION_1);
-  request.mutable_handshake()->set_client_name(fmt::format("pong-load/{}", index));
+  request.mutable_handshake()->set_client_name(name);
   if (auto reply = wire.Call(request); !reply || !reply->has_handshake()) {
-    tally.failure = reply ? reply->error().message() : "no handshake reply";
-    return;
+    return reply ? reply->error().message() : "no handshake reply";
   }
-  const uint64_t world_seed = p2p::DeriveSeed(options.seed, "pong-load/world", index);
+  if (!seed) return {};
   request.Clear();
-  request.mutable_create_world()->set_seed(world_seed);
+  request.mutable_create_world()->set_seed(*seed);
   auto created = wire.Call(request);
   if (!created || !created->has_create_world()) {
-    tally.failure = created ? created->error().message() : "no CreateWorld reply";
+    return created ? created->error().message() : "no CreateWorld reply";
+  }
+  world = created->create_world().spec().world_id();
+  return {};
+}
+
+// One client: its world, then Steps (and a Reset at each episode end) until `stop`,
+// reconnecting every options.churn_every steps.
+void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
+               const std::atomic<bool>& go, const std::atomic<bool>& stop, ClientState& state) {
+  const uint64_t client_seed = p2p::DeriveSeed(options.seed, "pong-load/world", index);
+  // In kSame mode the routing id is what keeps the world across connections.
+  const auto routing_id = [&] {
+    return options.churn_mode == ChurnMode::kSame
+               ? fmt::format("pong-load/{}/{}", options.run_id, index)
+               : std::string();
+  };
+  auto wire = std::make_unique<WireConnection>(context, options.endpoint, zmq::socket_type::dealer,
+                                               options.timeout_ms, options.keys, routing_id());
+  const std::string name = fmt::format("pong-load/{}", index);
+  uint64_t world = 0;
+  if (std::string failure = Join(*wire, name, client_seed, world); !failure.empty()) {
+    state.failure = std::move(failure);
     return;
   }
-  const uint64_t world = created->create_world().spec().world_id();
   p2p::Rng rng(p2p::DeriveSeed(options.seed, "pong-load/actions", index));
   bool need_reset = true;
+  uint64_t steps_on_connection = 0;
+  uint64_t worlds_made = 1;
+  v1::Request request;
   while (!go) std::this_thread::yield();
   while (!stop) {
+    if (options.churn_every > 0 && steps_on_connection >= options.churn_every) {
+      const auto start = Clock::now();
+      wire.reset();  // linger 0: the connection closes now, the world stays on the server
+      wire = std::make_unique<WireConnection>(context, options.endpoint, zmq::socket_type::dealer,
+                                              options.timeout_ms, options.keys, routing_id());
+      std::optional<uint64_t> seed;
+      if (options.churn_mode == ChurnMode::kNew) {
+        seed = p2p::DeriveSeed(client_seed, "pong-load/rejoin", worlds_made++);
+        need_reset = true;
+      }
+      const std::string failure = Join(*wire, name, seed, world);
+      const float us = std::chrono::duration<float, std::micro>(Clock::now() - start).count();
+      steps_on_connection = 0;
+      const std::lock_guard lock(state.mutex);
+      ++state.interval.reconnects;
+      state.interval.reconnect_us.push_back(us);
+      if (!failure.empty()) ++state.interval.errors;
+      continue;
+    }
     request.Clear();
     if (need_reset) {
       request.mutable_reset()->set_world_id(world);
@@ -101,18 +189,22 @@ void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
       request.mutable_step()->set_action(static_cast<v1::Action>(1 + rng.UniformInt(3)));
     }
     const auto start = Clock::now();
-    const uint64_t id = wire.Send(request);
-    const auto reply = wire.Receive();
-    tally.latency_us.push_back(
-        std::chrono::duration<float, std::micro>(Clock::now() - start).count());
-    Tally(reply, id, world, tally);
-    if (!need_reset) ++tally.steps;
+    const uint64_t id = wire->Send(request);
+    const auto reply = wire->Receive();
+    const float us = std::chrono::duration<float, std::micro>(Clock::now() - start).count();
+    {
+      const std::lock_guard lock(state.mutex);
+      state.interval.latency_us.push_back(us);
+      Count(reply, id, world, state.interval);
+      if (!need_reset) ++state.interval.steps;
+    }
+    if (!need_reset) ++steps_on_connection;
     need_reset = reply && reply->has_observation() &&
                  (reply->observation().terminated() || reply->observation().truncated());
   }
   request.Clear();
   request.mutable_close_world()->set_world_id(world);
-  wire.Call(request);
+  wire->Call(request);
 }
 
 // The CURVE keys of the key files (none when both are empty): the client's public key is
@@ -128,11 +220,76 @@ p2p::Status LoadKeys(const pong::client::CurveKeyFiles& files,
   return p2p::Status::Ok();
 }
 
-float Quantile(std::vector<float>& sorted, double q) {
+float Quantile(const std::vector<float>& sorted, double q) {
   if (sorted.empty()) return 0;
   const size_t i = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
   return sorted[i];
 }
+
+// The columns a level row and an interval row share, for `tally` over `seconds`.
+std::string Columns(Tally& tally, double seconds) {
+  std::sort(tally.latency_us.begin(), tally.latency_us.end());
+  std::sort(tally.reconnect_us.begin(), tally.reconnect_us.end());
+  return fmt::format(
+      "{:>12.0f} {:>10.0f} {:>10.0f} {:>10.0f} {:>8} {:>8} {:>10} {:>10.0f} {:>10.0f}",
+      static_cast<double>(tally.steps) / seconds, Quantile(tally.latency_us, 0.5),
+      Quantile(tally.latency_us, 0.99), tally.latency_us.empty() ? 0.0f : tally.latency_us.back(),
+      tally.errors, tally.crossed, tally.reconnects, Quantile(tally.reconnect_us, 0.5),
+      tally.reconnect_us.empty() ? 0.0f : tally.reconnect_us.back());
+}
+
+// The names of those columns.
+std::string ColumnNames() {
+  return fmt::format("{:>12} {:>10} {:>10} {:>10} {:>8} {:>8} {:>10} {:>10} {:>10}", "steps/s",
+                     "p50_us", "p99_us", "max_us", "errors", "crossed", "reconnects", "rc_p50_us",
+                     "rc_max_us");
+}
+
+// What the server says about itself at an interval's end: its open worlds (ListWorlds over a
+// connection of its own; "-" when the server refuses every client's list, as a CURVE server
+// does to a key not in --operator-keys), and with a pid its resident memory and descriptors.
+class ServerWatch {
+ public:
+  ServerWatch(zmq::context_t& context, const LoadOptions& options)
+      : wire_(context, options.endpoint, zmq::socket_type::dealer, options.timeout_ms,
+              options.keys),
+        pid_(options.server_pid) {
+    uint64_t unused = 0;
+    Join(wire_, "pong-load/watch", std::nullopt, unused);
+  }
+
+  std::string Columns() {
+    v1::Request request;
+    request.mutable_list_worlds()->set_all_clients(true);
+    const auto reply = wire_.Call(request);
+    const std::string worlds = reply && reply->has_list_worlds()
+                                   ? std::to_string(reply->list_worlds().worlds_size())
+                                   : "-";
+    return fmt::format("{:>7} {:>8} {:>6}", worlds, pid_ > 0 ? RssKb() : "-",
+                       pid_ > 0 ? Fds() : "-");
+  }
+
+ private:
+  std::string RssKb() const {
+    std::ifstream status(fmt::format("/proc/{}/status", pid_));
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind("VmRSS:", 0) == 0) return std::to_string(std::stoull(line.substr(6)));
+    }
+    return "-";
+  }
+  std::string Fds() const {
+    DIR* dir = opendir(fmt::format("/proc/{}/fd", pid_).c_str());
+    if (dir == nullptr) return "-";
+    int count = 0;
+    while (const dirent* entry = readdir(dir)) count += entry->d_name[0] != '.';
+    closedir(dir);
+    return std::to_string(count);
+  }
+
+  WireConnection wire_;
+  int pid_;
+};
 
 }  // namespace
 
@@ -156,6 +313,26 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-ms", options.timeout_ms, "A reply later than this counts as an error")
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
+  app.add_option("--report-every", options.report_every,
+                 "Seconds between interval rows (steps/s, latency, errors, reconnects of that "
+                 "interval; the server's worlds, RSS and fds); 0 = the level rows only")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--churn-every", options.churn_every,
+                 "Each client closes its connection and reconnects every this many steps; "
+                 "0 = never")
+      ->capture_default_str();
+  const std::map<std::string, ChurnMode> churn_modes{{"same", ChurnMode::kSame},
+                                                     {"new", ChurnMode::kNew}};
+  app.add_option("--churn-mode", options.churn_mode,
+                 "same: reconnect with the same routing id and keep stepping the world; new: "
+                 "reconnect as a new client with a new world, leaving the old one to the "
+                 "server's --disconnect-grace (default: new)")
+      ->transform(CLI::CheckedTransformer(churn_modes, CLI::ignore_case));
+  app.add_option("--server-pid", options.server_pid,
+                 "The server's process id on this machine: interval rows show its resident "
+                 "memory (kB) and open descriptors from /proc")
+      ->check(CLI::PositiveNumber);
   pong::client::CurveKeyFiles key_files;
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
@@ -163,47 +340,69 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pong-load: {}\n", s.message());
     return 2;
   }
+  options.run_id = fmt::format("{:08x}", std::random_device{}());
 
-  fmt::print("{:>8} {:>12} {:>10} {:>10} {:>10} {:>8} {:>8}\n", "clients", "steps/s", "p50_us",
-             "p99_us", "max_us", "errors", "crossed");
+  fmt::print("{:>8} {}\n", "clients", ColumnNames());
+  if (options.report_every > 0) {
+    fmt::print("interval {:>8} {:>8} {} {:>7} {:>8} {:>6}\n", "at_s", "clients", ColumnNames(),
+               "worlds", "rss_kB", "fds");
+  }
+  std::fflush(stdout);
   uint64_t crossed = 0;
   uint64_t errors = 0;
   bool failed = false;
   zmq::context_t context;
+  std::optional<ServerWatch> watch;
+  if (options.report_every > 0) watch.emplace(context, options);
   for (const int count : client_counts) {
-    std::vector<ClientTally> tallies(static_cast<size_t>(count));
+    std::vector<ClientState> states(static_cast<size_t>(count));
     std::atomic<bool> go{false};
     std::atomic<bool> stop{false};
     std::vector<std::thread> threads;
-    threads.reserve(tallies.size());
+    threads.reserve(states.size());
     for (int i = 0; i < count; ++i) {
       threads.emplace_back(RunClient, std::ref(context), std::cref(options), i, std::cref(go),
-                           std::cref(stop), std::ref(tallies[static_cast<size_t>(i)]));
+                           std::cref(stop), std::ref(states[static_cast<size_t>(i)]));
     }
+    Tally total;
+    const auto take_all = [&] {
+      Tally interval;
+      for (ClientState& s : states) interval.Add(s.Take());
+      total.Add(interval);
+      return interval;
+    };
     const auto start = Clock::now();
+    const auto end = start + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(options.seconds));
     go = true;
-    std::this_thread::sleep_for(std::chrono::duration<double>(options.seconds));
+    if (options.report_every > 0) {
+      const auto every = std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(options.report_every));
+      for (auto last = start; last + every < end;) {
+        std::this_thread::sleep_until(last + every);
+        Tally interval = take_all();
+        const auto now = Clock::now();
+        const double at = std::chrono::duration<double>(now - start).count();
+        const double seconds = std::chrono::duration<double>(now - last).count();
+        last = now;
+        fmt::print("interval {:>8.1f} {:>8} {} {}\n", at, count, Columns(interval, seconds),
+                   watch->Columns());
+        std::fflush(stdout);
+      }
+    }
+    std::this_thread::sleep_until(end);
     stop = true;
     for (auto& t : threads) t.join();
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    take_all();
 
-    ClientTally total;
     int not_started = 0;
-    for (ClientTally& t : tallies) {
-      if (!t.failure.empty() && not_started++ == 0) {
-        fmt::print(stderr, "pong-load: a client could not start: {}\n", t.failure);
+    for (const ClientState& s : states) {
+      if (!s.failure.empty() && not_started++ == 0) {
+        fmt::print(stderr, "pong-load: a client could not start: {}\n", s.failure);
       }
-      total.steps += t.steps;
-      total.errors += t.errors;
-      total.crossed += t.crossed;
-      total.latency_us.insert(total.latency_us.end(), t.latency_us.begin(), t.latency_us.end());
     }
-    std::sort(total.latency_us.begin(), total.latency_us.end());
-    fmt::print("{:>8} {:>12.0f} {:>10.0f} {:>10.0f} {:>10.0f} {:>8} {:>8}\n", count,
-               static_cast<double>(total.steps) / seconds, Quantile(total.latency_us, 0.5),
-               Quantile(total.latency_us, 0.99),
-               total.latency_us.empty() ? 0.0f : total.latency_us.back(), total.errors,
-               total.crossed);
+    fmt::print("{:>8} {}\n", count, Columns(total, seconds));
     std::fflush(stdout);
     if (not_started > 0) {
       fmt::print(stderr,

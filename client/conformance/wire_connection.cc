@@ -12,12 +12,13 @@ void CurveClientKeys::Apply(zmq::socket_t& socket) const {
 }
 
 WireConnection::WireConnection(zmq::context_t& context, std::string endpoint, zmq::socket_type type,
-                               int timeout_ms, CurveClientKeys keys)
+                               int timeout_ms, CurveClientKeys keys, std::string routing_id)
     : context_(&context),
       endpoint_(std::move(endpoint)),
       type_(type),
       timeout_ms_(timeout_ms),
-      keys_(std::move(keys)) {
+      keys_(std::move(keys)),
+      routing_id_(std::move(routing_id)) {
   Open();
 }
 
@@ -25,6 +26,7 @@ void WireConnection::Open() {
   socket_ = zmq::socket_t(*context_, type_);
   socket_.set(zmq::sockopt::linger, 0);
   keys_.Apply(socket_);
+  if (!routing_id_.empty()) socket_.set(zmq::sockopt::routing_id, routing_id_);
   socket_.connect(endpoint_);
 }
 

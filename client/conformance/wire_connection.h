@@ -28,9 +28,11 @@ class WireConnection {
  public:
   // Connects a socket of `type` (zmq::socket_type::dealer or ::req) to `endpoint` on
   // `context` (borrowed; must outlive the connection). Every receive waits at most
-  // `timeout_ms`. Over CURVE when `keys` are set.
+  // `timeout_ms`. Over CURVE when `keys` are set. A non-empty `routing_id` (1 to 255 bytes,
+  // not starting with a zero byte) names the connection to the server, and every socket that
+  // replaces it after a timeout; empty lets ZeroMQ pick one.
   WireConnection(zmq::context_t& context, std::string endpoint, zmq::socket_type type,
-                 int timeout_ms, CurveClientKeys keys = {});
+                 int timeout_ms, CurveClientKeys keys = {}, std::string routing_id = {});
   WireConnection(WireConnection&&) = default;
   WireConnection& operator=(WireConnection&&) = default;
 
@@ -54,6 +56,7 @@ class WireConnection {
   zmq::socket_type type_;
   int timeout_ms_;
   CurveClientKeys keys_;
+  std::string routing_id_;
   uint64_t next_id_ = 1;
   zmq::socket_t socket_;
 };

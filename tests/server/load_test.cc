@@ -1,18 +1,47 @@
 // pong-load against the real server: many concurrent clients, each on its own connection and
-// world, all get their own replies (none crossed, none lost) and every level reports steps.
+// world, all get their own replies (none crossed, none lost) and every level reports steps;
+// with churn, clients that keep reconnecting are served throughout and leave the server as
+// they found it (its worlds closed, its descriptors back).
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <filesystem>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "tests/support/test_client.h"
 #include "tests/support/tool_run.h"
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
 using pong::testing::RunTool;
 using pong::testing::ToolRun;
+
+// The whitespace-separated fields of each line of `output` that starts with `first` (the
+// level rows: the client count; the interval rows: "interval").
+std::vector<std::vector<std::string>> Rows(const std::string& output, const std::string& first) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> fields;
+    for (std::string word; words >> word;) fields.push_back(word);
+    if (!fields.empty() && fields[0] == first) rows.push_back(std::move(fields));
+  }
+  return rows;
+}
+
+// The open file descriptors of process `pid`: one per connection, among others.
+size_t OpenFds(pid_t pid) {
+  std::error_code ec;
+  const std::filesystem::directory_iterator fds(fmt::format("/proc/{}/fd", pid), ec);
+  return ec ? 0 : static_cast<size_t>(std::distance(begin(fds), end(fds)));
+}
 
 TEST(Load, ConcurrentClientsGetOnlyTheirOwnReplies) {
   auto server = pong::testing::StartServer();
@@ -32,6 +61,75 @@ TEST(Load, ConcurrentClientsGetOnlyTheirOwnReplies) {
     std::string rest;
     std::getline(lines, rest);
   }
+  EXPECT_TRUE(server.Alive());
+}
+
+TEST(Load, IntervalRowsShowEachIntervalAndTheServersWorldsMemoryAndDescriptors) {
+  auto server = pong::testing::StartServer();
+  const ToolRun run =
+      RunTool(fmt::format("{} --server {} --clients 4 --seconds 1.2 "
+                          "--report-every 0.3 --server-pid {}",
+                          PONG_LOAD_BINARY, server.endpoint(), server.pid()));
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  const auto intervals = Rows(run.output, "interval");
+  // The header, then one row per interval that ends before the level does.
+  ASSERT_GE(intervals.size(), 3u) << run.output;
+  EXPECT_EQ(intervals[0][1], "at_s");
+  for (size_t i = 1; i < intervals.size(); ++i) {
+    const auto& row = intervals[i];
+    ASSERT_EQ(row.size(), intervals[0].size()) << run.output;
+    EXPECT_EQ(row[2], "4");               // clients
+    EXPECT_GT(std::stod(row[3]), 0);      // steps/s of this interval
+    EXPECT_EQ(row[row.size() - 3], "4");  // the four clients' worlds are open
+    EXPECT_GT(std::stoul(row[row.size() - 2]), 1000u) << "resident kB";
+    EXPECT_GT(std::stoul(row[row.size() - 1]), 4u) << "descriptors: at least the clients'";
+  }
+  EXPECT_TRUE(server.Alive());
+}
+
+// Each client reconnects as a new client every 20 steps and leaves its world behind, as a
+// crashed worker does: the server serves every reconnect, then closes the left worlds after
+// the grace and the connections' descriptors.
+TEST(Load, ChurningClientsAreServedAndTheServerGetsItsWorldsAndDescriptorsBack) {
+  auto server = pong::testing::StartServer({"--disconnect-grace", "0.5"});
+  auto observer = pong::testing::Connect(server);
+  ASSERT_TRUE(observer.ListWorlds(true).ok());
+  const size_t idle_fds = OpenFds(server.pid());
+  const ToolRun run = RunTool(std::string(PONG_LOAD_BINARY) + " --server " + server.endpoint() +
+                              " --clients 8 --seconds 1 --churn-every 20 --churn-mode new");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  EXPECT_NE(run.output.find("crossed=0 errors=0"), std::string::npos) << run.output;
+  const auto level = Rows(run.output, "8");
+  ASSERT_EQ(level.size(), 1u) << run.output;
+  EXPECT_GT(std::stoul(level[0][7]), 8u) << "reconnects: " << run.output;
+  EXPECT_GT(std::stod(level[0][8]), 0) << "the reconnects' median latency: " << run.output;
+
+  // Hang guard far beyond the 0.5 s grace.
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  size_t worlds = 0;
+  for (;;) {
+    auto listed = observer.ListWorlds(true);
+    ASSERT_TRUE(listed.ok()) << listed.status().message();
+    worlds = static_cast<size_t>(listed->worlds_size());
+    if ((worlds == 0 && OpenFds(server.pid()) <= idle_fds) || Clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(worlds, 0u) << "worlds left open after the grace";
+  EXPECT_LE(OpenFds(server.pid()), idle_fds) << "descriptors left open";
+  EXPECT_TRUE(server.Alive());
+}
+
+// Each client reconnects with its routing id every 20 steps and steps on in the same world:
+// the server hands the world to the new connection, so no step is refused.
+TEST(Load, ClientsReconnectingWithTheirRoutingIdKeepTheirWorlds) {
+  auto server = pong::testing::StartServer();
+  const ToolRun run = RunTool(std::string(PONG_LOAD_BINARY) + " --server " + server.endpoint() +
+                              " --clients 8 --seconds 1 --churn-every 20 --churn-mode same");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  EXPECT_NE(run.output.find("crossed=0 errors=0"), std::string::npos) << run.output;
+  const auto level = Rows(run.output, "8");
+  ASSERT_EQ(level.size(), 1u) << run.output;
+  EXPECT_GT(std::stoul(level[0][7]), 8u) << "reconnects: " << run.output;
   EXPECT_TRUE(server.Alive());
 }
 
