@@ -6,7 +6,8 @@
 // streams). `bootstrap-agent random` is `train --agent random` with its own defaults.
 //
 // A lost server (runtime::LostServer) reruns the training run from its seeds once a server
-// answers (--server-wait, agent/cli/failover.h): the rerun replays the episodes already
+// answers (--server-wait, agent/cli/failover.h; runtime::RunWithFailover, which also reruns
+// experiment's steps around the trials): the rerun replays the episodes already
 // shown, which are checked against them and not shown or written again, so the output reads
 // as one run. Weights are saved only at the end of the run that completes.
 
@@ -15,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -82,6 +84,31 @@ int Fail(const std::string& message) {
   return 1;
 }
 
+// Runs the training run of `spec` on `servers` through runtime::RunWithFailover: a lost server
+// reruns it from its seeds (`seed`, the root one, named in the log) on the server that answers.
+// `seen` counts the episodes of the current run and is reset at each start; `shown` holds the
+// episodes shown by earlier runs, which a rerun replays (on_episode checks them).
+p2p::Status RunTrainingWithFailover(runtime::ServerFailover& servers,
+                                    const runtime::TrialSpec& spec, uint64_t seed,
+                                    const std::vector<EpisodeRecord>& shown, size_t& seen,
+                                    const runtime::EpisodeCallback& on_episode) {
+  const runtime::ServerLog log = StderrServerLog();
+  bool first = true;
+  return runtime::RunWithFailover(
+      servers, "the training run",
+      [&](pong::client::Client& client) {
+        if (!std::exchange(first, false)) {
+          log(
+              fmt::format("the training run reruns from seed {}: its {} episodes shown so far "
+                          "are replayed, not shown again",
+                          seed, shown.size()));
+        }
+        seen = 0;
+        return runtime::RunTrial(client, spec, on_episode).status();
+      },
+      log);
+}
+
 int RunTrain(const TrainOptions& opts) {
   auto kind = runtime::ParseAgentKind(opts.agent);
   if (!kind.ok()) return Fail(kind.status().message());
@@ -142,28 +169,9 @@ int RunTrain(const TrainOptions& opts) {
     if (refinement) PrintRefinement(*refinement, r.episode);
     std::fflush(stdout);
   };
-  const runtime::ServerLog log = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
-  for (int reruns = 0;; ++reruns) {
-    seen = 0;
-    auto result = runtime::RunTrial(servers->client(), spec, on_episode);
-    if (result.ok() || !runtime::LostServer(result.status())) {
-      if (!result.ok()) return Fail(result.status().message());
-      break;
-    }
-    const std::string lost = result.status().message();
-    log(fmt::format("server lost: the training run on {}: {}", servers->endpoint(), lost));
-    if (!servers->waits()) return Fail(lost);
-    if (reruns == servers->policy().max_reruns) {
-      return Fail(
-          fmt::format("{}; lost with its server {} times, not run again", lost, reruns + 1));
-    }
-    if (auto back = servers->Reconnect(log); !back.ok()) {
-      return Fail(lost + "; " + back.message());
-    }
-    log(
-        fmt::format("rerun: the training run from seed {} on {} (its {} episodes shown so far "
-                    "are replayed, not shown again)",
-                    opts.seed, servers->endpoint(), shown.size()));
+  if (auto s = RunTrainingWithFailover(*servers, spec, opts.seed, shown, seen, on_episode);
+      !s.ok()) {
+    return Fail(s.message());
   }
   if (replay_differs) {
     return Fail(fmt::format(

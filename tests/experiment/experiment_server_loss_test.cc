@@ -353,8 +353,8 @@ TEST_F(ServerLoss, TrainRerunsItsRunAfterALostServerAndPrintsItOnce) {
   EXPECT_EQ(Slurp(root_ / "undisturbed.csv"), Slurp(root_ / "restarted.csv"));
   const std::string log = agent.err();
   EXPECT_NE(log.find("server lost: the training run on " + endpoint), std::string::npos) << log;
-  EXPECT_NE(log.find("rerun: the training run from seed 2 on " + endpoint), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("rerun: the training run on " + endpoint), std::string::npos) << log;
+  EXPECT_NE(log.find("the training run reruns from seed 2: its "), std::string::npos) << log;
 }
 
 }  // namespace
