@@ -2,11 +2,10 @@
 
 #include <chrono>
 #include <cmath>
-#include <mutex>
 #include <optional>
 #include <vector>
 
-#include <fmt/format.h>
+#include "agent/experiment/progress_bar.h"
 
 namespace bootstrap::cli {
 
@@ -40,11 +39,7 @@ p2p::Result<runtime::ServerFailover> ConnectWithFailover(const ServerPool& pool,
 }
 
 runtime::ServerLog StderrServerLog() {
-  return [](const std::string& line) {
-    static std::mutex mu;
-    const std::lock_guard lock(mu);
-    fmt::print(stderr, "{}\n", line);
-  };
+  return [](const std::string& line) { experiment::PrintLine(stderr, line); };
 }
 
 }  // namespace bootstrap::cli

@@ -39,7 +39,8 @@ p2p::Result<runtime::ServerFailover> ConnectWithFailover(const ServerPool& pool,
                                                          AbsentServer absent = AbsentServer::kFail,
                                                          const runtime::ServerLog& log = {});
 
-// A log of a command's server lines on standard error, one whole line per call from any thread.
+// A log of a command's server lines on standard error, one whole line per call from any thread,
+// above the progress bar when one is drawn there (experiment::PrintLine).
 runtime::ServerLog StderrServerLog();
 
 }  // namespace bootstrap::cli

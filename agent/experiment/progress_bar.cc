@@ -25,6 +25,17 @@ std::string Rate(double per_second) {
   return fmt::format("{:.0f}", per_second);
 }
 
+// The bar on a stream, if any: the newest one constructed and not yet finished. A process
+// draws one bar at a time, on stderr.
+std::mutex& ActiveMutex() {
+  static std::mutex mu;
+  return mu;
+}
+ProgressBar*& Active() {
+  static ProgressBar* active = nullptr;
+  return active;
+}
+
 }  // namespace
 
 ProgressBar::ProgressBar(int total, int already_done, std::FILE* out)
@@ -33,7 +44,16 @@ ProgressBar::ProgressBar(int total, int already_done, std::FILE* out)
       out_(out),
       tty_(out != nullptr && ::isatty(::fileno(out)) != 0),
       start_(std::chrono::steady_clock::now()),
-      last_draw_(start_) {}
+      last_draw_(start_) {
+  if (out_ == nullptr) return;
+  const std::lock_guard lock(ActiveMutex());
+  Active() = this;
+}
+
+ProgressBar::~ProgressBar() {
+  const std::lock_guard lock(ActiveMutex());
+  if (Active() == this) Active() = nullptr;
+}
 
 void ProgressBar::AddSteps(int64_t steps) {
   std::lock_guard lock(mu_);
@@ -48,17 +68,34 @@ void ProgressBar::TrialDone() {
 }
 
 void ProgressBar::Finish() {
+  {
+    const std::lock_guard lock(ActiveMutex());
+    if (Active() == this) Active() = nullptr;
+  }
   std::lock_guard lock(mu_);
   MaybeDraw(true);
+  finished_ = true;
   if (out_ != nullptr && tty_) std::fputc('\n', out_);
 }
 
 void ProgressBar::Print(const std::string& line) {
   std::lock_guard lock(mu_);
   if (out_ == nullptr) return;
-  std::fprintf(out_, tty_ ? "\r%s\033[K\n" : "%s\n", line.c_str());
-  if (tty_) MaybeDraw(true);
+  const bool drawn = tty_ && !finished_;
+  std::fprintf(out_, drawn ? "\r%s\033[K\n" : "%s\n", line.c_str());
+  if (drawn) MaybeDraw(true);
   std::fflush(out_);
+}
+
+void PrintLine(std::FILE* out, const std::string& line) {
+  const std::lock_guard lock(ActiveMutex());
+  ProgressBar* bar = Active();
+  if (bar != nullptr && bar->out_ == out) {
+    bar->Print(line);
+    return;
+  }
+  std::fprintf(out, "%s\n", line.c_str());
+  std::fflush(out);
 }
 
 int64_t ProgressBar::steps() const {
@@ -85,7 +122,7 @@ std::string ProgressBar::FormatLine(int done, int total, int done_this_run, int6
 }
 
 void ProgressBar::MaybeDraw(bool force) {
-  if (out_ == nullptr) return;
+  if (out_ == nullptr || finished_) return;
   const auto now = std::chrono::steady_clock::now();
   const auto interval = tty_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(10000);
   if (!force && now - last_draw_ < interval) return;

@@ -5,6 +5,10 @@
 // Redrawn in place (carriage return) at most 5 times a second on a terminal; on a pipe or
 // file, one line every 10 seconds and at the end. Thread-safe: workers report steps and
 // finished trials concurrently. The clock only decides what is printed, never a result.
+//
+// While a bar is on a stream (from its construction to Finish), PrintLine puts a line from
+// anywhere in the process (a "waiting for a server" line of a worker's connection, say) above
+// it, so that no line breaks into the bar.
 
 #include <chrono>
 #include <cstdint>
@@ -19,15 +23,18 @@ class ProgressBar {
   // `total` trials of which `already_done` finished in an earlier run (not timed). `out` is
   // borrowed; nullptr disables output.
   ProgressBar(int total, int already_done, std::FILE* out);
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+  ~ProgressBar();
 
   // Steps taken by a running trial (counted into steps per second).
   void AddSteps(int64_t steps);
   // One trial finished.
   void TrialDone();
-  // Prints the final line (and a newline on a terminal).
+  // Prints the final line (and a newline on a terminal); the bar is off its stream after it.
   void Finish();
-  // Prints `line` (a message, no newline) on a line of its own, the bar redrawn below it on a
-  // terminal.
+  // Prints `line` (a message, no newline) on a line of its own: on a terminal the bar is
+  // cleared first and redrawn below it, until Finish.
   void Print(const std::string& line);
 
   int64_t steps() const;
@@ -39,6 +46,7 @@ class ProgressBar {
 
  private:
   void MaybeDraw(bool force);  // requires mu_
+  friend void PrintLine(std::FILE* out, const std::string& line);
 
   const int total_;
   const int already_done_;
@@ -48,7 +56,12 @@ class ProgressBar {
   mutable std::mutex mu_;
   int done_ = 0;  // this run
   int64_t steps_ = 0;
+  bool finished_ = false;
   std::chrono::steady_clock::time_point last_draw_;
 };
+
+// Prints `line` (no newline) on a line of its own on `out`: through the ProgressBar on `out`
+// when one is there (ProgressBar::Print), else directly. Thread-safe; one whole line per call.
+void PrintLine(std::FILE* out, const std::string& line);
 
 }  // namespace bootstrap::experiment
