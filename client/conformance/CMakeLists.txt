@@ -2,7 +2,7 @@
 # ZeroMQ + protobuf so it shares no code with the C++ client; and pong-replay, a C++-client
 # tool that dumps the frames and rewards of a seeded action script (the Python tests compare
 # it with pong_client byte for byte) or measures the C++ client's step rate.
-add_library(pong_conformance conformance_suite.cc wire_connection.cc)
+add_library(pong_conformance conformance_suite.cc latency_histogram.cc wire_connection.cc)
 add_library(pong::conformance ALIAS pong_conformance)
 target_link_libraries(pong_conformance
   PUBLIC pong::protocol p2p::common cppzmq PkgConfig::ZMQ

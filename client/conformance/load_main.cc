@@ -3,6 +3,8 @@
 // fixed time with random actions and reports the server's throughput under that load, each
 // request's round-trip latency (p50, p99, max), the errors, and the replies that crossed to
 // another client (a reply whose request id or world id is not the one its client asked for).
+// Latencies are counted in histograms (to 1 us, and 0.1% above 1 ms), so a level of hours
+// keeps pong-load's memory flat.
 //
 // It talks raw pong.v1 (WireConnection, like the conformance suite) so that a reply is checked
 // as the server sent it. Output: one table row per client count, then "crossed=N errors=N";
@@ -18,7 +20,6 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -30,10 +31,12 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <zmq.hpp>
 
+#include "client/conformance/latency_histogram.h"
 #include "client/conformance/wire_connection.h"
 #include "client/curve_key_flags.h"
 #include "common/rng.h"
@@ -43,6 +46,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace v1 = pong::v1;
+using pong::conformance::LatencyHistogram;
 using pong::conformance::WireConnection;
 
 // What a client does when it churns.
@@ -65,7 +69,7 @@ struct LoadOptions {
   pong::conformance::CurveClientKeys keys;  // all empty: plain connections
 };
 
-// What clients saw over some time: an interval or a whole level.
+// What one client saw since the main thread last took its tally.
 struct Tally {
   uint64_t steps = 0;
   uint64_t errors = 0;   // error replies and timeouts
@@ -73,14 +77,32 @@ struct Tally {
   uint64_t reconnects = 0;
   std::vector<float> latency_us;    // every request's round trip
   std::vector<float> reconnect_us;  // close to ready to step again, each reconnect
+};
 
-  void Add(const Tally& other) {
+// What all clients saw over an interval or a whole level, in bounded memory.
+struct Summary {
+  uint64_t steps = 0;
+  uint64_t errors = 0;
+  uint64_t crossed = 0;
+  uint64_t reconnects = 0;
+  LatencyHistogram latency_us;
+  LatencyHistogram reconnect_us;
+
+  void Add(const Tally& tally) {
+    steps += tally.steps;
+    errors += tally.errors;
+    crossed += tally.crossed;
+    reconnects += tally.reconnects;
+    for (const float us : tally.latency_us) latency_us.Add(us);
+    for (const float us : tally.reconnect_us) reconnect_us.Add(us);
+  }
+  void Add(const Summary& other) {
     steps += other.steps;
     errors += other.errors;
     crossed += other.crossed;
     reconnects += other.reconnects;
-    latency_us.insert(latency_us.end(), other.latency_us.begin(), other.latency_us.end());
-    reconnect_us.insert(reconnect_us.end(), other.reconnect_us.begin(), other.reconnect_us.end());
+    latency_us.Add(other.latency_us);
+    reconnect_us.Add(other.reconnect_us);
   }
 };
 
@@ -220,22 +242,13 @@ p2p::Status LoadKeys(const pong::client::CurveKeyFiles& files,
   return p2p::Status::Ok();
 }
 
-float Quantile(const std::vector<float>& sorted, double q) {
-  if (sorted.empty()) return 0;
-  const size_t i = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
-  return sorted[i];
-}
-
-// The columns a level row and an interval row share, for `tally` over `seconds`.
-std::string Columns(Tally& tally, double seconds) {
-  std::sort(tally.latency_us.begin(), tally.latency_us.end());
-  std::sort(tally.reconnect_us.begin(), tally.reconnect_us.end());
+// The columns a level row and an interval row share, for `summary` over `seconds`.
+std::string Columns(const Summary& summary, double seconds) {
   return fmt::format(
       "{:>12.0f} {:>10.0f} {:>10.0f} {:>10.0f} {:>8} {:>8} {:>10} {:>10.0f} {:>10.0f}",
-      static_cast<double>(tally.steps) / seconds, Quantile(tally.latency_us, 0.5),
-      Quantile(tally.latency_us, 0.99), tally.latency_us.empty() ? 0.0f : tally.latency_us.back(),
-      tally.errors, tally.crossed, tally.reconnects, Quantile(tally.reconnect_us, 0.5),
-      tally.reconnect_us.empty() ? 0.0f : tally.reconnect_us.back());
+      static_cast<double>(summary.steps) / seconds, summary.latency_us.Quantile(0.5),
+      summary.latency_us.Quantile(0.99), summary.latency_us.max(), summary.errors, summary.crossed,
+      summary.reconnects, summary.reconnect_us.Quantile(0.5), summary.reconnect_us.max());
 }
 
 // The names of those columns.
@@ -364,9 +377,9 @@ int main(int argc, char** argv) {
       threads.emplace_back(RunClient, std::ref(context), std::cref(options), i, std::cref(go),
                            std::cref(stop), std::ref(states[static_cast<size_t>(i)]));
     }
-    Tally total;
+    Summary total;
     const auto take_all = [&] {
-      Tally interval;
+      Summary interval;
       for (ClientState& s : states) interval.Add(s.Take());
       total.Add(interval);
       return interval;
@@ -375,20 +388,21 @@ int main(int argc, char** argv) {
     const auto end = start + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(options.seconds));
     go = true;
-    if (options.report_every > 0) {
-      const auto every = std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(options.report_every));
-      for (auto last = start; last + every < end;) {
-        std::this_thread::sleep_until(last + every);
-        Tally interval = take_all();
-        const auto now = Clock::now();
-        const double at = std::chrono::duration<double>(now - start).count();
-        const double seconds = std::chrono::duration<double>(now - last).count();
-        last = now;
-        fmt::print("interval {:>8.1f} {:>8} {} {}\n", at, count, Columns(interval, seconds),
-                   watch->Columns());
-        std::fflush(stdout);
-      }
+    // The clients' samples go into the level's histograms at least once a second, so that
+    // pong-load's memory stays flat however long the level runs.
+    const auto every = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(options.report_every > 0 ? options.report_every : 1.0));
+    for (auto last = start; last + every < end;) {
+      std::this_thread::sleep_until(last + every);
+      const Summary interval = take_all();
+      const auto now = Clock::now();
+      const double at = std::chrono::duration<double>(now - start).count();
+      const double seconds = std::chrono::duration<double>(now - last).count();
+      last = now;
+      if (options.report_every == 0) continue;
+      fmt::print("interval {:>8.1f} {:>8} {} {}\n", at, count, Columns(interval, seconds),
+                 watch->Columns());
+      std::fflush(stdout);
     }
     std::this_thread::sleep_until(end);
     stop = true;

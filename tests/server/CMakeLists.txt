@@ -27,8 +27,8 @@ target_link_libraries(server_limits_test PRIVATE pong::client pong::test_support
 pong_server_tests(server_limits_test 60)
 
 add_executable(load_test load_test.cc)
-target_link_libraries(load_test PRIVATE pong::client pong::test_support GTest::gtest_main
-                      p2p::warnings)
+target_link_libraries(load_test PRIVATE pong::client pong::conformance pong::test_support
+                      GTest::gtest_main p2p::warnings)
 target_compile_definitions(load_test PRIVATE PONG_LOAD_BINARY="$<TARGET_FILE:pong-load>")
 add_dependencies(load_test pong-load)
 pong_server_tests(load_test 60)

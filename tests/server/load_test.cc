@@ -1,7 +1,8 @@
 // pong-load against the real server: many concurrent clients, each on its own connection and
 // world, all get their own replies (none crossed, none lost) and every level reports steps;
 // with churn, clients that keep reconnecting are served throughout and leave the server as
-// they found it (its worlds closed, its descriptors back).
+// they found it (its worlds closed, its descriptors back). And the latency histogram that
+// keeps a long soak's memory flat gives the quantiles to within its precision.
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "client/conformance/latency_histogram.h"
 #include "tests/support/test_client.h"
 #include "tests/support/tool_run.h"
 
@@ -41,6 +43,31 @@ size_t OpenFds(pid_t pid) {
   std::error_code ec;
   const std::filesystem::directory_iterator fds(fmt::format("/proc/{}/fd", pid), ec);
   return ec ? 0 : static_cast<size_t>(std::distance(begin(fds), end(fds)));
+}
+
+TEST(LatencyHistogram, QuantilesAreExactToAMicrosecondBelowAMillisecondAndToATenthOfAPercentAbove) {
+  pong::conformance::LatencyHistogram histogram;
+  EXPECT_EQ(histogram.Quantile(0.5), 0.0f);
+  // 1,000 times of 1..1,000 us, then 1,000 of 1..1,000 ms.
+  for (int i = 1; i <= 1000; ++i) histogram.Add(static_cast<float>(i) + 0.25f);
+  for (int i = 1; i <= 1000; ++i) histogram.Add(static_cast<float>(i) * 1000.0f);
+  EXPECT_EQ(histogram.count(), 2000u);
+  EXPECT_EQ(histogram.Quantile(0.25), 501.0f);  // rank 500: the 501st time, 501.25 us
+  EXPECT_EQ(histogram.max(), 1e6f);
+  // Rank 1,980: 981 ms; rank 1,500: 501 ms; each within 0.1% below.
+  EXPECT_LE(histogram.Quantile(0.99), 981'000.0f);
+  EXPECT_GE(histogram.Quantile(0.99), 981'000.0f * 0.999f);
+  EXPECT_LE(histogram.Quantile(0.75), 501'000.0f);
+  EXPECT_GE(histogram.Quantile(0.75), 501'000.0f * 0.999f);
+  EXPECT_GE(histogram.Quantile(1.0), 1e6f * 0.999f);
+
+  // Two merged histograms count as one that saw all their times.
+  pong::conformance::LatencyHistogram other;
+  other.Add(5e9f);  // beyond the range: counts as its top
+  histogram.Add(other);
+  EXPECT_EQ(histogram.count(), 2001u);
+  EXPECT_EQ(histogram.max(), 5e9f);
+  EXPECT_GE(histogram.Quantile(1.0), 2.1e9f);
 }
 
 TEST(Load, ConcurrentClientsGetOnlyTheirOwnReplies) {
