@@ -1,11 +1,16 @@
 """Frame decoding without a server: ROW_RUNS against a reference encoder written here, the
 batched decoder against the one-frame decoder, and malformed data rejected with clear errors."""
 
+import os
+import re
+
 import numpy as np
 import pytest
 
 import pong_client
 from pong.v1 import pong_pb2
+from pong_client import _native
+from pong_client import row_runs as row_runs_module
 from pong_client.frames import decode_frames
 
 ROW_RUNS = pong_pb2.FRAME_ENCODING_ROW_RUNS
@@ -175,7 +180,7 @@ def test_zero_skips_and_long_varints_still_decode():
     assert pong_client.decode_frame(padded).tolist() == [[0, 0, 1, 1, 1, 0, 0, 0]]
 
 
-@pytest.mark.parametrize("bad, message", [
+MALFORMED = [
     (rows([1, 2, 0], width=8), "run 0 of row 0 has length 0"),
     (rows([0], [2, 1, 2, 3, 3], width=8), "run 1 of row 1 ends at x = 9, past the width"),
     (rows([1, 0, 9], width=8), "run 0 of row 0 ends at x = 9, past the width"),
@@ -189,7 +194,10 @@ def test_zero_skips_and_long_varints_still_decode():
     (frame(b"", 8, 1), "truncated"),
     (frame(b"\x00", 0, 1), "not a frame size"),
     (frame(b"\x00", 20000, 1), "not a frame size"),
-])
+]
+
+
+@pytest.mark.parametrize("bad, message", MALFORMED)
 def test_malformed_row_runs_are_clear_value_errors(bad, message):
     with pytest.raises(ValueError, match=message) as error:
         pong_client.decode_frame(bad)
@@ -258,3 +266,92 @@ def test_runs_are_kept_as_sent_and_painted_bit_exact():
         runs = pong_client.RowRuns.from_pixels(pixels)
         assert np.array_equal(runs.packed(), np.packbits(pixels.reshape(2, -1), axis=1))
         assert np.array_equal(runs.pixels(), pixels)
+
+
+# The compiled ROW_RUNS decoder (pong_client/_native.py) against the numpy parser: every
+# decoder of row_runs.py run both ways on the same bytes must give the same arrays, or the
+# same FrameError text.
+
+native = pytest.mark.skipif(_native.library is None and os.environ.get(_native.ENVIRONMENT)
+                            == "0", reason="PONG_CLIENT_NATIVE=0: the numpy parser only")
+
+
+def outcomes(data, sizes, width, height):
+    """What parse_row_runs and paint_row_runs (pixels, packed) give for the batch: each result
+    as (shape, bytes) of its arrays, or its FrameError's text."""
+    data = np.frombuffer(data, dtype=np.uint8)
+    sizes = np.asarray(sizes, dtype=np.int64)
+    calls = (lambda: row_runs_module.parse_row_runs(data, sizes, width, height),
+             lambda: row_runs_module.paint_row_runs(data, sizes, width, height),
+             lambda: row_runs_module.paint_row_runs(data, sizes, width, height, packed=True))
+    results = []
+    for call in calls:
+        try:
+            result = call()
+        except pong_client.FrameError as error:
+            results.append("FrameError: %s" % error)
+            continue
+        arrays = ((result.offsets, result.y, result.x, result.length)
+                  if isinstance(result, pong_client.RowRuns) else (result,))
+        results.append([(a.dtype.str, a.shape, a.tobytes()) for a in arrays])
+    return results
+
+
+def both_ways(monkeypatch, data, sizes, width, height):
+    """outcomes() with the compiled decoder, then with the numpy parser."""
+    assert _native.library is not None, "libpong_row_runs.so did not load: %s" % _native.reason
+    compiled = outcomes(data, sizes, width, height)
+    with monkeypatch.context() as patch:
+        patch.setattr(_native, "library", None)
+        return compiled, outcomes(data, sizes, width, height)
+
+
+@native
+def test_the_compiled_decoder_decodes_random_frames_as_numpy(monkeypatch):
+    rng = np.random.default_rng(11)
+    for _ in range(60):
+        height, width = int(rng.integers(1, 30)), int(rng.integers(1, 70))
+        count = int(rng.integers(1, 6))
+        pixels = (rng.random((count, height, width)) < rng.random()).astype(np.uint8)
+        datas = [row_runs(p) for p in pixels]
+        compiled, numpy = both_ways(monkeypatch, b"".join(datas), [len(d) for d in datas],
+                                    width, height)
+        assert compiled == numpy
+        assert not any(isinstance(result, str) for result in compiled)
+    datas = [row_runs(pong_like(rng)) for _ in range(16)]
+    compiled, numpy = both_ways(monkeypatch, b"".join(datas), [len(d) for d in datas], 300, 200)
+    assert compiled == numpy
+
+
+@native
+@pytest.mark.parametrize("bad, message", [
+    case for case in MALFORMED if case[0].width and case[0].width <= 16384])
+def test_the_compiled_decoder_rejects_malformed_frames_as_numpy(monkeypatch, bad, message):
+    compiled, numpy = both_ways(monkeypatch, bad.data, [len(bad.data)], bad.width, bad.height)
+    assert compiled == numpy
+    assert compiled == [compiled[0]] * 3 and re.search(message, compiled[0])
+
+
+@native
+def test_the_compiled_decoder_rejects_broken_batches_as_numpy(monkeypatch):
+    rng = np.random.default_rng(12)
+    datas = [row_runs(pong_like(rng, 20, 40)) for _ in range(4)]
+    good = b"".join(datas)
+    sizes = [len(d) for d in datas]
+    # Every truncation of the batch, frame boundaries moved, and random bytes overwritten.
+    cases = [(good[:end], sizes[:-1] + [sizes[-1] - len(good) + end])
+             for end in range(len(good) - sizes[-1], len(good) + 1)]
+    cases += [(good, [sizes[0], sizes[1] - 1, sizes[2] + 1, sizes[3]]),
+              (good, [sizes[0] + 2, sizes[1] - 2] + sizes[2:]), (good, [0, sizes[0]] + [
+                  sizes[1] + sizes[2], sizes[3]]), (good + b"\x00", sizes[:-1] + [sizes[-1] + 1])]
+    for _ in range(300):
+        broken = bytearray(good)
+        for at in rng.integers(0, len(good), size=rng.integers(1, 4)):
+            broken[at] = rng.choice([0, 1, 2, 0x7F, 0x80, 0xFF, int(rng.integers(256))])
+        cases.append((bytes(broken), sizes))
+    rejected = 0
+    for data, frame_sizes in cases:
+        compiled, numpy = both_ways(monkeypatch, data, frame_sizes, 40, 20)
+        assert compiled == numpy, (data, frame_sizes)
+        rejected += isinstance(compiled[0], str)
+    assert rejected > len(cases) // 2

@@ -4,8 +4,8 @@ decode_frame decodes one Frame; decode_frames decodes many frames of one size an
 into one (count, height, width) array with a fixed number of numpy calls for the whole batch;
 decode_batch does the same for the frames of an ObservationBatch (observation_batch.py), the
 vector environment's path. No decoder runs a Python loop per pixel or run, decode_batch none
-per frame, and the ROW_RUNS parser one step per row index for all the frames at once
-(row_runs.py).
+per frame; ROW_RUNS frames are read by the compiled decoder when it is loaded (_native.py),
+else by numpy with one step per row index for all the frames at once (row_runs.py).
 
 Each also decodes to the PACKED_BITS layout instead (packed=True): (count, ceil(height * width
 / 8)) uint8, each frame's pixels row-major, most significant bit first, as numpy.packbits packs
@@ -24,7 +24,7 @@ import numpy as np
 from pong.v1 import pong_pb2
 
 from .errors import FrameError
-from .row_runs import RowRuns, parse_row_runs
+from .row_runs import RowRuns, paint_row_runs, parse_row_runs
 
 # The largest side of a frame the client decodes, as the C++ client: a larger one is a broken
 # or hostile server, not a world.
@@ -155,9 +155,8 @@ def _decode(datas, sizes, width, height, encoding, out, packed):
         raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
                          % (shape, out.dtype, out.shape))
     if encoding == _ROW_RUNS:
-        runs = parse_row_runs(np.frombuffer(b"".join(datas), dtype=np.uint8), sizes, width,
-                              height)
-        return runs.packed(out) if packed else runs.pixels(out)
+        return paint_row_runs(np.frombuffer(b"".join(datas), dtype=np.uint8), sizes, width,
+                              height, out, packed)
     elif encoding == _PACKED:
         # Packed to packed: the wire bytes copied straight into the result, nothing unpacked.
         rows = out if packed and out is not None else None

@@ -7,12 +7,16 @@ y[j] of frame f, where offsets[f] <= j < offsets[f + 1]. It is what obs_type="ru
 PACKED_BITS layout.
 
 parse_row_runs reads the ROW_RUNS data of many frames (per row: a varint run count, then per
-run a varint skip from the previous run's end and a varint length) with numpy calls for the
-whole batch: no Python step per frame or run, and for large batches one per row index.
+run a varint skip from the previous run's end and a varint length) into a RowRuns, and
+paint_row_runs straight into pixels or PACKED_BITS. Both use the compiled decoder when it is
+loaded (_native.py: one call checks the batch, one writes it) and numpy calls for the whole
+batch otherwise (no Python step per frame or run, and for large batches one per row index);
+the two give the same arrays and the same FrameError for every input.
 """
 
 import numpy as np
 
+from . import _native
 from .errors import FrameError
 
 
@@ -184,7 +188,69 @@ def _paint_bits(first, length, out):
 def parse_row_runs(data, frame_sizes, width, height):
     """The RowRuns of the ROW_RUNS frames in `data` (1-D uint8, frame i's frame_sizes[i]
     bytes after frame i - 1's; frame_sizes an int64 array); raises FrameError for malformed
-    data (naming the frame when there are several).
+    data (naming the frame when there are several)."""
+    if _native.library is None:
+        return _parse_numpy(data, frame_sizes, width, height)
+    data, sizes, offsets = _native_check(data, frame_sizes, width, height)
+    y, x, length = (np.empty(int(offsets[-1]), dtype=np.int64) for _ in range(3))
+    _native.library.PongRowRunsRuns(data.ctypes.data, sizes.size, height, y.ctypes.data,
+                                    x.ctypes.data, length.ctypes.data)
+    return RowRuns(height, width, offsets, y, x, length)
+
+
+def paint_row_runs(data, frame_sizes, width, height, out=None, packed=False):
+    """The ROW_RUNS frames in `data` (as parse_row_runs takes them) as RowRuns.pixels(out) or
+    with packed=True as RowRuns.packed(out) would paint them, with no RowRuns built when the
+    compiled decoder is loaded; raises FrameError as parse_row_runs."""
+    if _native.library is None:
+        runs = _parse_numpy(data, frame_sizes, width, height)
+        return runs.packed(out) if packed else runs.pixels(out)
+    data, sizes, _ = _native_check(data, frame_sizes, width, height)
+    shape = (sizes.size, (height * width + 7) // 8) if packed else (sizes.size, height, width)
+    out = _target(out, shape)
+    writer = _native.library.PongRowRunsPacked if packed else _native.library.PongRowRunsPixels
+    writer(data.ctypes.data, sizes.size, width, height, out.ctypes.data)
+    return out
+
+
+def _native_check(data, frame_sizes, width, height):
+    """(data, sizes, offsets): the batch as the compiled decoder reads it and its run offsets;
+    FrameError with the numpy parser's text when a frame is malformed."""
+    data = np.ascontiguousarray(data, dtype=np.uint8)
+    sizes = np.ascontiguousarray(frame_sizes, dtype=np.int64)
+    offsets = np.empty(sizes.size + 1, dtype=np.int64)
+    error = _native.Error()
+    if _native.library.PongRowRunsCheck(data.ctypes.data, sizes.ctypes.data, sizes.size, width,
+                                        height, offsets.ctypes.data, error):
+        raise _native_error(error, sizes.size, width, height)
+    return data, sizes, offsets
+
+
+def _native_error(error, count, width, height):
+    what = "%d x %d ROW_RUNS" % (width, height)
+    fault = error.fault
+    if fault == _native.TOO_SHORT:
+        text = ("%s data is truncated: %d bytes for %d rows (every row takes at least 1 byte)"
+                % (what, error.size, height))
+    elif fault == _native.VARINT_TRUNCATED:
+        text = "%s data is truncated inside a varint" % what
+    elif fault == _native.VARINT_TOO_LONG:
+        text = "%s data holds a varint longer than 5 bytes" % what
+    elif fault == _native.ENDS_INSIDE_ROW:
+        text = "%s data is truncated: it ends inside row %d" % (what, error.row)
+    elif fault == _native.TRAILING_BYTES:
+        text = "%s data has bytes after the last row" % what
+    elif fault == _native.ZERO_LENGTH:
+        text = "%s run %d of row %d has length 0" % (what, error.run, error.row)
+    else:
+        text = ("%s run %d of row %d ends at x = %d, past the width"
+                % (what, error.run, error.row, error.x))
+    where = "" if count == 1 else " %d of %d" % (error.frame, count)
+    return FrameError("bad frame%s: %s" % (where, text))
+
+
+def _parse_numpy(data, frame_sizes, width, height):
+    """parse_row_runs by numpy calls for the whole batch.
 
     The frames' varints are parsed together; the value index of each row's run count is found
     from each frame's first value (row r + 1 starts 1 + 2 * n_r values after row r) for all

@@ -1,0 +1,174 @@
+#include "client/python/native/row_runs_decoder.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace {
+
+// Values above this read as it, as in the numpy parser: no valid frame holds one, and every
+// sum of a row's values then stays far inside int64.
+constexpr uint64_t kValueCap = uint64_t{1} << 29;
+
+// Reads the varint at `at`, known to end within 5 bytes (PongRowRunsCheck's first pass).
+inline uint64_t Read(const uint8_t*& at) {
+  uint64_t value = *at & 0x7fu;
+  for (int shift = 7; *at++ & 0x80u; shift += 7) value |= uint64_t{*at & 0x7fu} << shift;
+  return std::min(value, kValueCap);
+}
+
+int32_t Fail(PongRowRunsError* error, int32_t fault, int64_t row = 0, int64_t run = 0,
+             int64_t x = 0) {
+  error->fault = fault;
+  error->row = row;
+  error->run = run;
+  error->x = x;
+  return fault;
+}
+
+// Checks one frame of `size` bytes; its run count into `runs`.
+int32_t CheckFrame(const uint8_t* data, int64_t size, int32_t width, int32_t height, int64_t& runs,
+                   PongRowRunsError* error) {
+  if (size < height) return Fail(error, kPongRowRunsTooShort);
+  if (data[size - 1] & 0x80u) return Fail(error, kPongRowRunsVarintTruncated);
+  // The varints: `values` of them, none longer than 5 bytes.
+  int64_t values = 0;
+  int continued = 0;
+  for (int64_t i = 0; i < size; ++i) {
+    if (data[i] & 0x80u) {
+      if (++continued == 5) return Fail(error, kPongRowRunsVarintTooLong);
+    } else {
+      continued = 0;
+      ++values;
+    }
+  }
+  // The rows, as the numpy parser orders its faults: where the rows end first, then the first
+  // zero length, then the first run past the width.
+  const uint8_t* at = data;
+  int64_t value = 0;  // the index of the next varint
+  int64_t zero_row = -1;
+  int64_t zero_run = 0;
+  int64_t wide_row = -1;
+  int64_t wide_run = 0;
+  int64_t wide_x = 0;
+  runs = 0;
+  for (int32_t y = 0; y < height; ++y) {
+    if (value >= values) return Fail(error, kPongRowRunsEndsInsideRow, y);
+    const auto count = static_cast<int64_t>(Read(at));
+    if (value + 1 + 2 * count > values) return Fail(error, kPongRowRunsEndsInsideRow, y);
+    value += 1 + 2 * count;
+    runs += count;
+    int64_t x = 0;
+    for (int64_t r = 0; r < count; ++r) {
+      x += static_cast<int64_t>(Read(at));
+      const auto length = static_cast<int64_t>(Read(at));
+      x += length;
+      if (length == 0 && zero_row < 0) {
+        zero_row = y;
+        zero_run = r;
+      }
+      if (x > width && wide_row < 0) {
+        wide_row = y;
+        wide_run = r;
+        wide_x = x;
+      }
+    }
+  }
+  if (value != values) return Fail(error, kPongRowRunsTrailingBytes);
+  if (zero_row >= 0) return Fail(error, kPongRowRunsZeroLength, zero_row, zero_run);
+  if (wide_row >= 0) return Fail(error, kPongRowRunsPastWidth, wide_row, wide_run, wide_x);
+  return kPongRowRunsOk;
+}
+
+// Calls on_run(y, x, length) for each run of checked frame data at `at`, advancing `at`.
+template <typename OnRun>
+void ForEachRun(const uint8_t*& at, int32_t height, OnRun on_run) {
+  for (int32_t y = 0; y < height; ++y) {
+    const uint64_t count = Read(at);
+    uint64_t x = 0;
+    for (uint64_t r = 0; r < count; ++r) {
+      x += Read(at);
+      const uint64_t length = Read(at);
+      on_run(y, x, length);
+      x += length;
+    }
+  }
+}
+
+// Sets the bits [begin, end) (begin < end) of a packed frame, most significant bit first.
+void SetBits(uint8_t* packed, uint64_t begin, uint64_t end) {
+  const uint64_t first = begin >> 3;
+  const uint64_t last = (end - 1) >> 3;
+  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
+  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
+  if (first == last) {
+    packed[first] |= static_cast<uint8_t>(head & tail);
+    return;
+  }
+  packed[first] |= head;
+  std::memset(packed + first + 1, 0xff, last - first - 1);
+  packed[last] |= tail;
+}
+
+}  // namespace
+
+extern "C" {
+
+__attribute__((visibility("default"))) int32_t PongRowRunsCheck(const uint8_t* data,
+                                                                const int64_t* sizes, int64_t count,
+                                                                int32_t width, int32_t height,
+                                                                int64_t* offsets,
+                                                                PongRowRunsError* error) {
+  offsets[0] = 0;
+  for (int64_t f = 0; f < count; ++f) {
+    int64_t runs = 0;
+    if (const int32_t fault = CheckFrame(data, sizes[f], width, height, runs, error)) {
+      error->frame = f;
+      error->size = sizes[f];
+      return fault;
+    }
+    offsets[f + 1] = offsets[f] + runs;
+    data += sizes[f];
+  }
+  return kPongRowRunsOk;
+}
+
+__attribute__((visibility("default"))) void PongRowRunsRuns(const uint8_t* data, int64_t count,
+                                                            int32_t height, int64_t* y, int64_t* x,
+                                                            int64_t* length) {
+  // Checked frames end exactly where the next begins, so the data reads straight through.
+  for (int64_t f = 0; f < count; ++f) {
+    ForEachRun(data, height, [&](int32_t row, uint64_t begin, uint64_t run_length) {
+      *y++ = row;
+      *x++ = static_cast<int64_t>(begin);
+      *length++ = static_cast<int64_t>(run_length);
+    });
+  }
+}
+
+__attribute__((visibility("default"))) void PongRowRunsPixels(const uint8_t* data, int64_t count,
+                                                              int32_t width, int32_t height,
+                                                              uint8_t* pixels) {
+  const auto frame_size = static_cast<size_t>(width) * static_cast<size_t>(height);
+  std::memset(pixels, 0, frame_size * static_cast<size_t>(count));
+  for (int64_t f = 0; f < count; ++f, pixels += frame_size) {
+    ForEachRun(data, height, [&](int32_t row, uint64_t begin, uint64_t run_length) {
+      std::memset(pixels + static_cast<size_t>(row) * static_cast<size_t>(width) + begin, 1,
+                  run_length);
+    });
+  }
+}
+
+__attribute__((visibility("default"))) void PongRowRunsPacked(const uint8_t* data, int64_t count,
+                                                              int32_t width, int32_t height,
+                                                              uint8_t* packed) {
+  const size_t frame_size = (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
+  std::memset(packed, 0, frame_size * static_cast<size_t>(count));
+  for (int64_t f = 0; f < count; ++f, packed += frame_size) {
+    ForEachRun(data, height, [&](int32_t row, uint64_t begin, uint64_t run_length) {
+      const uint64_t first = static_cast<uint64_t>(row) * static_cast<uint64_t>(width) + begin;
+      SetBits(packed, first, first + run_length);
+    });
+  }
+}
+
+}  // extern "C"

@@ -1,0 +1,51 @@
+"""The compiled ROW_RUNS decoder (client/python/native/), loaded with ctypes when present.
+
+The build puts libpong_row_runs.so in this package's folder. It is loaded at import unless
+the environment sets PONG_CLIENT_NATIVE=0; `library` is then the loaded library, else None and
+`reason` says why (the variable, or the loader's error for a missing or broken file).
+row_runs.py uses it when it is not None and its numpy parser otherwise: both give the same
+arrays and the same FrameError for every input (tests/python/test_frames.py checks it).
+
+ctypes, not an extension module: it needs no Python headers (python3-dev) to build, and the
+library has no tie to one Python version.
+"""
+
+import ctypes
+import os
+
+ENVIRONMENT = "PONG_CLIENT_NATIVE"
+PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "libpong_row_runs.so")
+
+
+class Error(ctypes.Structure):
+    """PongRowRunsError (native/row_runs_decoder.h)."""
+
+    _fields_ = [("fault", ctypes.c_int32), ("frame", ctypes.c_int64), ("size", ctypes.c_int64),
+                ("row", ctypes.c_int64), ("run", ctypes.c_int64), ("x", ctypes.c_int64)]
+
+
+# PongRowRunsFault values.
+TOO_SHORT, VARINT_TRUNCATED, VARINT_TOO_LONG, ENDS_INSIDE_ROW, TRAILING_BYTES, ZERO_LENGTH, \
+    PAST_WIDTH = range(1, 8)
+
+
+def _load():
+    if os.environ.get(ENVIRONMENT) == "0":
+        return None, "%s=0 in the environment" % ENVIRONMENT
+    try:
+        library = ctypes.CDLL(PATH)
+    except OSError as error:
+        return None, str(error)
+    pointer, i64, i32 = ctypes.c_void_p, ctypes.c_int64, ctypes.c_int32
+    library.PongRowRunsCheck.argtypes = (pointer, pointer, i64, i32, i32, pointer,
+                                         ctypes.POINTER(Error))
+    library.PongRowRunsCheck.restype = i32
+    library.PongRowRunsRuns.argtypes = (pointer, i64, i32, pointer, pointer, pointer)
+    library.PongRowRunsRuns.restype = None
+    for writer in (library.PongRowRunsPixels, library.PongRowRunsPacked):
+        writer.argtypes = (pointer, i64, i32, i32, pointer)
+        writer.restype = None
+    return library, None
+
+
+library, reason = _load()
