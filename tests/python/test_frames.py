@@ -3,6 +3,9 @@ batched decoder against the one-frame decoder, and malformed data rejected with 
 
 import os
 import re
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -355,3 +358,26 @@ def test_the_compiled_decoder_rejects_broken_batches_as_numpy(monkeypatch):
         assert compiled == numpy, (data, frame_sizes)
         rejected += isinstance(compiled[0], str)
     assert rejected > len(cases) // 2
+
+
+def test_without_the_compiled_decoder_the_package_falls_back_to_numpy(tmp_path):
+    # The package's sources alone (as copied from client/python without a build): the missing
+    # library is reported in _native.reason and ROW_RUNS frames still decode.
+    shutil.copytree(os.path.dirname(pong_client.__file__), tmp_path / "pong_client",
+                    ignore=shutil.ignore_patterns("*.so", "__pycache__"))
+    script = ("import numpy, pong_client\n"
+              "from pong_client import _native\n"
+              "from pong.v1 import pong_pb2\n"
+              "assert _native.library is None\n"
+              "print(_native.reason)\n"
+              "frame = pong_pb2.Frame(width=8, height=2, data=bytes([1, 1, 2, 1, 0, 8]),\n"
+              "                       encoding=pong_pb2.FRAME_ENCODING_ROW_RUNS)\n"
+              "print(pong_client.decode_frame(frame).tolist())\n")
+    env = {name: value for name, value in os.environ.items() if name != _native.ENVIRONMENT}
+    env["PYTHONPATH"] = os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            env=env, timeout=60, check=False)
+    assert result.returncode == 0, result.stderr
+    reason, pixels = result.stdout.splitlines()
+    assert "libpong_row_runs.so" in reason
+    assert pixels == str([[0, 1, 1, 0, 0, 0, 0, 0], [1] * 8])

@@ -74,8 +74,11 @@ def main():
                             endpoint, k, args.world_steps, args.warmup, args.seed,
                             wire[encoding], obs_type, copy))
                 rows.append((encoding, k, cpp, python))
+    from pong_client import _native
     print("endpoint %s, %d world-steps x %d rounds (median), C++: pong-step-rate --batch K; %s"
           % (endpoint, args.world_steps, args.rounds, load()))
+    print("ROW_RUNS decoder: %s" % ("compiled (%s)" % _native.PATH if _native.library else
+                                    "numpy (%s)" % _native.reason))
     print("world-steps/s (ratio to C++) | Python CPU us per world-step")
     print("%-9s %4s %9s " % ("encoding", "K", "C++") + " ".join(
         "%15s" % name for name, _, _ in VARIANTS) + " | " + " ".join(
