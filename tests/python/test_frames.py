@@ -360,6 +360,19 @@ def test_the_compiled_decoder_rejects_broken_batches_as_numpy(monkeypatch):
     assert rejected > len(cases) // 2
 
 
+@pytest.mark.parametrize("library", ["compiled", "numpy"])
+def test_frame_sizes_that_do_not_fit_the_data_are_rejected(monkeypatch, library):
+    if library == "numpy":
+        monkeypatch.setattr(_native, "library", None)
+    data = np.frombuffer(rows([1, 1, 2], [0]).data, dtype=np.uint8)
+    assert row_runs_module.parse_row_runs(data, np.array([4]), 8, 2).y.tolist() == [0]
+    for sizes in ([5], [3], [], [-1, 5]):
+        with pytest.raises(ValueError, match="frame_sizes must be"):
+            row_runs_module.parse_row_runs(data, np.array(sizes, dtype=np.int64), 8, 2)
+        with pytest.raises(ValueError, match="frame_sizes must be"):
+            row_runs_module.paint_row_runs(data, np.array(sizes, dtype=np.int64), 8, 2)
+
+
 def test_without_the_compiled_decoder_the_package_falls_back_to_numpy(tmp_path):
     # The package's sources alone (as copied from client/python without a build): the missing
     # library is reported in _native.reason and ROW_RUNS frames still decode.

@@ -188,7 +188,9 @@ def _paint_bits(first, length, out):
 def parse_row_runs(data, frame_sizes, width, height):
     """The RowRuns of the ROW_RUNS frames in `data` (1-D uint8, frame i's frame_sizes[i]
     bytes after frame i - 1's; frame_sizes an int64 array); raises FrameError for malformed
-    data (naming the frame when there are several)."""
+    data (naming the frame when there are several), ValueError when frame_sizes are not
+    sizes of `data`."""
+    _check_sizes(data, frame_sizes)
     if _native.library is None:
         return _parse_numpy(data, frame_sizes, width, height)
     data, sizes, offsets = _native_check(data, frame_sizes, width, height)
@@ -201,7 +203,8 @@ def parse_row_runs(data, frame_sizes, width, height):
 def paint_row_runs(data, frame_sizes, width, height, out=None, packed=False):
     """The ROW_RUNS frames in `data` (as parse_row_runs takes them) as RowRuns.pixels(out) or
     with packed=True as RowRuns.packed(out) would paint them, with no RowRuns built when the
-    compiled decoder is loaded; raises FrameError as parse_row_runs."""
+    compiled decoder is loaded; raises FrameError and ValueError as parse_row_runs."""
+    _check_sizes(data, frame_sizes)
     if _native.library is None:
         runs = _parse_numpy(data, frame_sizes, width, height)
         return runs.packed(out) if packed else runs.pixels(out)
@@ -211,6 +214,13 @@ def paint_row_runs(data, frame_sizes, width, height, out=None, packed=False):
     writer = _native.library.PongRowRunsPacked if packed else _native.library.PongRowRunsPixels
     writer(data.ctypes.data, sizes.size, width, height, out.ctypes.data)
     return out
+
+
+def _check_sizes(data, frame_sizes):
+    """A caller's error, not a frame's: the compiled decoder reads frame_sizes' bytes."""
+    if not frame_sizes.size or frame_sizes.min() < 0 or frame_sizes.sum() != data.size:
+        raise ValueError("frame_sizes must be one or more sizes >= 0 that add up to the data's "
+                         "%d bytes, got %s" % (data.size, frame_sizes.tolist()))
 
 
 def _native_check(data, frame_sizes, width, height):
