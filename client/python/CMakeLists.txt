@@ -1,7 +1,7 @@
 # client/python: the pong_client Python package. The build copies it next to the generated
 # pong.v1 messages in <build>/python, so PYTHONPATH=<build>/python makes `import pong_client`
-# work, and builds its one compiled part, the ROW_RUNS decoder (native/), into it. Runs on Debian's /usr/bin/python3 (python3-zmq, python3-protobuf,
-# python3-numpy).
+# work, and builds its one compiled part, the ROW_RUNS decoder (native/), into it. Runs on
+# Debian's /usr/bin/python3 (python3-zmq, python3-protobuf, python3-numpy).
 set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Debian's Python (python3-zmq, python3-protobuf, python3-numpy, python3-pytest)")
 set(P2P_PYTHON_SOURCES __init__.py _native.py batch_builder.py client.py env.py env_base.py
