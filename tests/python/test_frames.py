@@ -360,6 +360,28 @@ def test_the_compiled_decoder_rejects_broken_batches_as_numpy(monkeypatch):
     assert rejected > len(cases) // 2
 
 
+@native
+def test_the_compiled_decoder_finds_the_runs_of_packed_frames_as_numpy(monkeypatch):
+    assert _native.library is not None, _native.reason
+    rng = np.random.default_rng(13)
+    for _ in range(300):
+        height, width = int(rng.integers(1, 12)), int(rng.integers(1, 70))
+        count = int(rng.integers(1, 5))
+        # Sparse to full frames, whole lit rows among them, and random padding bits.
+        pixels = (rng.random((count, height, width)) < rng.choice([0.01, 0.3, 0.9, 1.0]))
+        pixels[:, rng.random(height) < 0.2] = 1
+        packed = np.packbits(pixels.reshape(count, -1), axis=1)
+        padding = packed.shape[1] * 8 - height * width
+        packed[:, -1] |= rng.integers(256, dtype=np.uint8) & ((1 << padding) - 1)
+        compiled = pong_client.RowRuns.from_packed(packed, height, width)
+        with monkeypatch.context() as patch:
+            patch.setattr(_native, "library", None)
+            assert compiled == pong_client.RowRuns.from_packed(packed, height, width)
+        assert compiled == pong_client.RowRuns.from_pixels(pixels)
+    with pytest.raises(ValueError, match="take 2 bytes each, got 3"):
+        pong_client.RowRuns.from_packed(np.zeros((1, 3), dtype=np.uint8), 2, 8)
+
+
 @pytest.mark.parametrize("library", ["compiled", "numpy"])
 def test_frame_sizes_that_do_not_fit_the_data_are_rejected(monkeypatch, library):
     if library == "numpy":

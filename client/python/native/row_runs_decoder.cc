@@ -109,6 +109,48 @@ void SetBits(uint8_t* packed, uint64_t begin, uint64_t end) {
   packed[last] |= tail;
 }
 
+// Calls on_run(begin, end) for each maximal run [begin, end) of lit pixels of a packed frame
+// of `pixels` pixels, rows `width` long, in order: zero words are skipped 8 bytes at a time, a
+// byte inside a run's row that is all lit extends it whole, other bytes bit by bit.
+template <typename OnRun>
+void ForEachLitRun(const uint8_t* packed, uint64_t width, uint64_t pixels, OnRun on_run) {
+  const uint64_t size = (pixels + 7) / 8;
+  bool open = false;
+  uint64_t begin = 0;
+  uint64_t last = 0;  // the open run's last pixel
+  for (uint64_t b = 0; b < size;) {
+    if (b + 8 <= size) {
+      uint64_t word = 0;
+      std::memcpy(&word, packed + b, sizeof word);
+      if (word == 0) {
+        b += 8;
+        continue;
+      }
+    }
+    const uint8_t byte = packed[b];
+    const uint64_t first = b * 8;
+    if (byte == 0xff && open && last + 1 == first && first % width != 0 &&
+        first / width == (first + 7) / width && first + 8 <= pixels) {
+      last = first + 7;
+    } else {
+      for (uint64_t i = 0; i < 8 && byte; ++i) {
+        if (!(byte & (0x80u >> i))) continue;
+        const uint64_t p = first + i;
+        if (p >= pixels) break;
+        if (open && p == last + 1 && p % width != 0) {
+          last = p;
+          continue;
+        }
+        if (open) on_run(begin, last + 1);
+        open = true;
+        begin = last = p;
+      }
+    }
+    ++b;
+  }
+  if (open) on_run(begin, last + 1);
+}
+
 }  // namespace
 
 extern "C" {
@@ -167,6 +209,36 @@ __attribute__((visibility("default"))) void PongRowRunsPacked(const uint8_t* dat
     ForEachRun(data, height, [&](int32_t row, uint64_t begin, uint64_t run_length) {
       const uint64_t first = static_cast<uint64_t>(row) * static_cast<uint64_t>(width) + begin;
       SetBits(packed, first, first + run_length);
+    });
+  }
+}
+
+__attribute__((visibility("default"))) void PongPackedRunsCount(const uint8_t* packed,
+                                                                int64_t count, int32_t width,
+                                                                int32_t height, int64_t* offsets) {
+  const auto pixels = static_cast<uint64_t>(width) * static_cast<uint64_t>(height);
+  const uint64_t frame_size = (pixels + 7) / 8;
+  offsets[0] = 0;
+  for (int64_t f = 0; f < count; ++f, packed += frame_size) {
+    int64_t runs = 0;
+    ForEachLitRun(packed, static_cast<uint64_t>(width), pixels,
+                  [&](uint64_t, uint64_t) { ++runs; });
+    offsets[f + 1] = offsets[f] + runs;
+  }
+}
+
+__attribute__((visibility("default"))) void PongPackedRuns(const uint8_t* packed, int64_t count,
+                                                           int32_t width, int32_t height,
+                                                           int64_t* y, int64_t* x,
+                                                           int64_t* length) {
+  const auto w = static_cast<uint64_t>(width);
+  const uint64_t pixels = w * static_cast<uint64_t>(height);
+  const uint64_t frame_size = (pixels + 7) / 8;
+  for (int64_t f = 0; f < count; ++f, packed += frame_size) {
+    ForEachLitRun(packed, w, pixels, [&](uint64_t begin, uint64_t end) {
+      *y++ = static_cast<int64_t>(begin / w);
+      *x++ = static_cast<int64_t>(begin % w);
+      *length++ = static_cast<int64_t>(end - begin);
     });
   }
 }

@@ -1,6 +1,7 @@
 #pragma once
 
-// The Python client's compiled FRAME_ENCODING_ROW_RUNS decoder: a plain C ABI that
+// The Python client's compiled FRAME_ENCODING_ROW_RUNS decoder (and the runs of PACKED_BITS
+// frames, for obs_type "runs"): a plain C ABI that
 // pong_client/_native.py loads with ctypes (no Python headers, so it builds and loads wherever
 // the package is). It decodes a whole batch of frames of one size at once: `data` holds the
 // frames back to back, frame f being sizes[f] bytes after frame f - 1. Each frame is, per row,
@@ -67,6 +68,15 @@ void PongRowRunsPixels(const uint8_t* data, int64_t count, int32_t width, int32_
 // most significant bit first, the padding bits 0 (all written).
 void PongRowRunsPacked(const uint8_t* data, int64_t count, int32_t width, int32_t height,
                        uint8_t* packed);
+
+// The maximal runs of `count` frames in the PACKED_BITS layout (`packed`, count x
+// ceil(height * width / 8) bytes; the padding bits are ignored), as RowRuns.from_packed finds
+// them: PongPackedRunsCount writes offsets[0..count] as PongRowRunsCheck does, and
+// PongPackedRuns the offsets[count] runs into y, x and length as PongRowRunsRuns does.
+void PongPackedRunsCount(const uint8_t* packed, int64_t count, int32_t width, int32_t height,
+                         int64_t* offsets);
+void PongPackedRuns(const uint8_t* packed, int64_t count, int32_t width, int32_t height, int64_t* y,
+                    int64_t* x, int64_t* length);
 
 #ifdef __cplusplus
 }  // extern "C"

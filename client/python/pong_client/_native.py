@@ -1,10 +1,11 @@
-"""The compiled ROW_RUNS decoder (client/python/native/), loaded with ctypes when present.
+"""The compiled ROW_RUNS decoder (client/python/native/), loaded with ctypes when present; it
+also finds the runs of PACKED_BITS frames (RowRuns.from_packed).
 
 The build puts libpong_row_runs.so in this package's folder. It is loaded at import unless
 the environment sets PONG_CLIENT_NATIVE=0; `library` is then the loaded library, else None and
 `reason` says why (the variable, or the loader's error for a missing or broken file).
-row_runs.py uses it when it is not None and its numpy parser otherwise: both give the same
-arrays and the same FrameError for every input (tests/python/test_frames.py checks it).
+row_runs.py uses it when it is not None and numpy otherwise: both give the same arrays and the
+same FrameError for every input (tests/python/test_frames.py checks it).
 
 ctypes, not an extension module: it needs no Python headers (python3-dev) to build, and the
 library has no tie to one Python version.
@@ -42,9 +43,12 @@ def _load():
     library.PongRowRunsCheck.restype = i32
     library.PongRowRunsRuns.argtypes = (pointer, i64, i32, pointer, pointer, pointer)
     library.PongRowRunsRuns.restype = None
-    for writer in (library.PongRowRunsPixels, library.PongRowRunsPacked):
+    for writer in (library.PongRowRunsPixels, library.PongRowRunsPacked,
+                   library.PongPackedRunsCount):
         writer.argtypes = (pointer, i64, i32, i32, pointer)
         writer.restype = None
+    library.PongPackedRuns.argtypes = (pointer, i64, i32, i32, pointer, pointer, pointer)
+    library.PongPackedRuns.restype = None
     return library, None
 
 

@@ -68,15 +68,33 @@ class RowRuns:
     @classmethod
     def from_packed(cls, packed, height, width):
         """The maximal runs of frames of height x width in the PACKED_BITS layout, a (count,
-        ceil(height * width / 8)) uint8 array: only its nonzero bytes are unpacked."""
+        ceil(height * width / 8)) uint8 array (its padding bits ignored): by the compiled
+        decoder when it is loaded (_native.py), else only its nonzero bytes are unpacked."""
         count, size = packed.shape
         pixels = height * width
+        if size != (pixels + 7) // 8:
+            raise ValueError("packed frames of %d x %d take %d bytes each, got %d"
+                             % (width, height, (pixels + 7) // 8, size))
+        if _native.library is not None:
+            return cls._of_packed_native(np.ascontiguousarray(packed, dtype=np.uint8), height,
+                                         width)
         lit_bytes = _nonzero_bytes(packed.reshape(-1))
         bits = np.unpackbits(packed.reshape(-1)[lit_bytes]).reshape(-1, 8)
         frame, byte = np.divmod(lit_bytes, size)
         pixel = (byte * 8)[:, np.newaxis] + np.arange(8)
         lit = (frame * pixels)[:, np.newaxis] + pixel
         return cls._of_lit(lit[(bits != 0) & (pixel < pixels)], count, height, width)
+
+    @classmethod
+    def _of_packed_native(cls, packed, height, width):
+        count = packed.shape[0]
+        offsets = np.empty(count + 1, dtype=np.int64)
+        _native.library.PongPackedRunsCount(packed.ctypes.data, count, width, height,
+                                            offsets.ctypes.data)
+        y, x, length = (np.empty(int(offsets[-1]), dtype=np.int64) for _ in range(3))
+        _native.library.PongPackedRuns(packed.ctypes.data, count, width, height, y.ctypes.data,
+                                       x.ctypes.data, length.ctypes.data)
+        return cls(height, width, offsets, y, x, length)
 
     @classmethod
     def _of_lit(cls, lit, count, height, width):
