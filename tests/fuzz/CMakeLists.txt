@@ -11,6 +11,11 @@ endfunction()
 pong_fuzz_target(world_service_fuzzer pong::server pong::client)
 pong_fuzz_target(client_reply_fuzzer pong::client)
 pong_fuzz_target(perception_fuzzer bootstrap::perception)
+# The Python client's compiled decoder, built here from its source with the instrumentation
+# (its own target, libpong_row_runs.so, is built without it for Python to load).
+pong_fuzz_target(python_row_runs_fuzzer pong::client)
+target_sources(python_row_runs_fuzzer
+               PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/row_runs_decoder.cc)
 
 # Records the seed corpus from a session with the real pong-server (corpus_recorder.cc).
 if(TARGET pong::test_support)
