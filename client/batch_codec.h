@@ -3,9 +3,10 @@
 // BatchCodec: the wire side of Client's batches, internal to pong::client. It writes
 // BatchItems into a reused Batch request and reads a batch reply (bytes off a socket, or the
 // message of an in-process server) into BatchResults. Bytes are read with its own parser
-// (client/wire_reader.h) into per-item Observation messages it keeps: protobuf's parser would
-// first clear the reply's oneofs, freeing every item's observation and frame buffer, so a batch
-// of K items would allocate K times per reply.
+// (client/wire_reader.h) into per-item Observation messages it keeps, each parsed into its
+// kept frame: protobuf's parser would first clear the reply's oneofs and each observation's
+// frame, freeing every item's observation and frame buffer, so a batch of K items would
+// allocate K times per reply.
 
 #include <cstdint>
 #include <span>
