@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "client/frame_decoding.h"
 #include "client/server_error.h"
 #include "client/wire_reader.h"
 
@@ -18,20 +19,6 @@ constexpr uint32_t kResultObservation = pong::v1::BatchResult::kObservationField
 
 p2p::Status Malformed(std::string what) {
   return {p2p::StatusCode::kDataLoss, fmt::format("batch reply is malformed: {}", what)};
-}
-
-// Parses a serialized Observation into `wire` as ParseFromArray would, but keeps its frame and
-// the frame's buffer: parsing clears the message first, and proto3's Clear deletes a message
-// field, so each item of each reply would free its frame and allocate it again.
-bool ParseKeepingFrame(std::string_view bytes, pong::v1::Observation& wire) {
-  pong::v1::Frame* frame = wire.has_frame() ? wire.release_frame() : nullptr;
-  wire.Clear();
-  if (frame != nullptr) {
-    frame->Clear();  // a cleared string keeps its capacity
-    wire.set_allocated_frame(frame);
-  }
-  return wire.ParseFrom<pong::v1::Observation::kMerge>(
-      google::protobuf::StringPiece(bytes.data(), bytes.size()));
 }
 
 }  // namespace
@@ -141,7 +128,7 @@ void BatchCodec::DecodeResult(std::string_view bytes, size_t index, pong::v1::Ob
       result.status = ErrorStatus(field.bytes);
       answered = true;
     } else if (field.number == kResultObservation) {
-      if (ParseKeepingFrame(field.bytes, wire)) {
+      if (ParseObservationKeepingFrame(field.bytes, wire)) {
         result.status = result.observation.Take(wire);
       } else {
         result.status =

@@ -3,11 +3,44 @@
 #include <fmt/format.h>
 
 #include "client/curve_socket.h"
+#include "client/frame_decoding.h"
 #include "client/in_process_transport.h"
 #include "client/server_error.h"
+#include "client/wire_reader.h"
 #include "client/zmq_transport.h"
 
 namespace pong::client {
+
+namespace {
+
+// True when the serialized Response `bytes` holds an Observation (a Step or Reset reply).
+bool HoldsObservation(std::string_view bytes) {
+  WireReader reader(bytes);
+  WireReader::Field field;
+  while (reader.Next(field)) {
+    if (field.number == pong::v1::Response::kObservationFieldNumber && field.length_delimited) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Parses the serialized Response `bytes` into `response` as ParseFromArray would. An
+// Observation reply after another one (a lock-step Step's) is parsed into the previous reply's
+// observation and frame, which ParseFromArray would delete and allocate again.
+bool ParseResponse(std::string_view bytes, pong::v1::Response& response) {
+  if (!response.has_observation() || !HoldsObservation(bytes)) {
+    return response.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()));
+  }
+  pong::v1::Observation* observation = response.release_observation();
+  ClearKeepingFrame(*observation);
+  response.Clear();
+  response.set_allocated_observation(observation);
+  return response.ParseFrom<pong::v1::Response::kMerge>(
+      google::protobuf::StringPiece(bytes.data(), bytes.size()));
+}
+
+}  // namespace
 
 Connection::Connection(std::string endpoint, std::unique_ptr<Transport> transport)
     : endpoint_(std::move(endpoint)), transport_(std::move(transport)) {}
@@ -53,7 +86,7 @@ p2p::Status Connection::Receive(pong::v1::Response& response) {
     response.Swap(reply.message);
     return p2p::Status::Ok();
   }
-  if (!response.ParseFromArray(reply.bytes.data(), static_cast<int>(reply.bytes.size()))) {
+  if (!ParseResponse(reply.bytes, response)) {
     return NotAResponse(reply.bytes.size());
   }
   return p2p::Status::Ok();

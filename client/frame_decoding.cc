@@ -167,4 +167,19 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
   return p2p::Status::Ok();
 }
 
+void ClearKeepingFrame(pong::v1::Observation& wire) {
+  pong::v1::Frame* frame = wire.has_frame() ? wire.release_frame() : nullptr;
+  wire.Clear();
+  if (frame != nullptr) {
+    frame->Clear();  // a cleared string keeps its capacity
+    wire.set_allocated_frame(frame);
+  }
+}
+
+bool ParseObservationKeepingFrame(std::string_view bytes, pong::v1::Observation& wire) {
+  ClearKeepingFrame(wire);
+  return wire.ParseFrom<pong::v1::Observation::kMerge>(
+      google::protobuf::StringPiece(bytes.data(), bytes.size()));
+}
+
 }  // namespace pong::client

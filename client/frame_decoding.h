@@ -7,6 +7,7 @@
 // drawn here).
 
 #include <string>
+#include <string_view>
 
 #include "common/bit_frame.h"
 #include "common/status.h"
@@ -27,5 +28,14 @@ p2p::Status DecodeFrame(const pong::v1::Frame& wire, p2p::BitFrame& out);
 // ROW_RUNS frame is decoded into `packed`; `wire` is left as it was. Errors as DecodeFrame, with
 // both strings unchanged.
 p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed);
+
+// Clears `wire` as Clear would, but keeps its frame message and the frame's buffer: proto3's
+// Clear deletes a message field, so a reply parsed into a cleared Observation would allocate
+// its frame again.
+void ClearKeepingFrame(pong::v1::Observation& wire);
+
+// Parses the serialized Observation `bytes` into `wire` as ParseFromArray would (which clears
+// it first), keeping its frame as ClearKeepingFrame does. False when `bytes` does not parse.
+bool ParseObservationKeepingFrame(std::string_view bytes, pong::v1::Observation& wire);
 
 }  // namespace pong::client
