@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "client/frame_decoding.h"
 #include "client/server_error.h"
 #include "client/wire_reader.h"
 
@@ -127,7 +128,7 @@ void BatchCodec::DecodeResult(std::string_view bytes, size_t index, pong::v1::Ob
       result.status = ErrorStatus(field.bytes);
       answered = true;
     } else if (field.number == kResultObservation) {
-      if (wire.ParseFromArray(field.bytes.data(), static_cast<int>(field.bytes.size()))) {
+      if (ParseObservationKeepingFrame(field.bytes, wire)) {
         result.status = result.observation.Take(wire);
       } else {
         result.status =
