@@ -44,7 +44,7 @@ struct ExperimentOptions {
   int trials = 0;    // 0 = the paper's
   int episodes = 0;  // 0 = the paper's
   uint64_t seed = 1;
-  int jobs = 0;  // 0 = one per core
+  int jobs = 0;  // 0 = one per core embedded, two per core with --server
   int batch = runtime::InterleaveOptions{}.trials;
   FramesChoice frames = FramesChoice::kAuto;
   double server_wait = kDefaultServerWaitSeconds;
@@ -247,8 +247,10 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   const experiment::ExperimentConfig& config = *prepared;
 
   experiment::RunOptions run;
-  run.jobs = opts.jobs > 0 ? opts.jobs
-                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // A worker waits for each tick's reply. Against --server endpoints two workers a core keep
+  // the cores busy meanwhile (docs/PERFORMANCE.md); the embedded server shares the cores.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  run.jobs = opts.jobs > 0 ? opts.jobs : (opts.servers.empty() ? cores : 2 * cores);
   run.progress = !opts.no_progress;
   run.plots = !opts.no_plots;
   const ServerPool& servers = *pool;
@@ -358,7 +360,8 @@ void AddExperimentCommand(CLI::App& app) {
                   "agent seed DeriveSeed(seed, \"agent\", k)")
       ->capture_default_str();
   cmd->add_option("--jobs,-j", opts->jobs,
-                  "Worker threads, each with its own connection (default: one per core)")
+                  "Worker threads, each with its own connection (default: one per core, two per "
+                  "core with --server)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--batch", opts->batch,
                   "Trials each job interleaves on its connection: their Reset/Step calls go to "
