@@ -114,27 +114,13 @@ p2p::Status CheckRowRuns(const pong::v1::Frame& wire) {
   return ForEachRun(wire.data(), wire.width(), wire.height(), [](uint64_t, uint64_t) {});
 }
 
-// Sets the bits [begin, end) (begin < end) of a packed frame.
-void SetBits(std::span<uint8_t> packed, uint64_t begin, uint64_t end) {
-  const uint64_t first = begin >> 3;
-  const uint64_t last = (end - 1) >> 3;
-  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
-  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
-  if (first == last) {
-    packed[first] |= static_cast<uint8_t>(head & tail);
-    return;
-  }
-  packed[first] |= head;
-  std::memset(packed.data() + first + 1, 0xff, last - first - 1);
-  packed[last] |= tail;
-}
-
 // Draws ROW_RUNS `wire` into `packed` (PackedSize bytes, zeroed here), checking it on the way:
 // on an error `packed` holds the runs before the fault.
 p2p::Status DrawRowRuns(const pong::v1::Frame& wire, std::span<uint8_t> packed) {
   std::memset(packed.data(), 0, packed.size());
-  return ForEachRun(wire.data(), wire.width(), wire.height(),
-                    [&](uint64_t begin, uint64_t end) { SetBits(packed, begin, end); });
+  return ForEachRun(wire.data(), wire.width(), wire.height(), [&](uint64_t begin, uint64_t end) {
+    p2p::SetPackedBits(packed.data(), begin, end);
+  });
 }
 
 // Draws ROW_RUNS `wire` into `packed` in one pass: into a buffer of this thread's, swapped with

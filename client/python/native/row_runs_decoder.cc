@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "common/bit_frame.h"
+
 namespace {
 
 // Values above this read as it, as in the numpy parser: no valid frame holds one, and every
@@ -92,21 +94,6 @@ void ForEachRun(const uint8_t*& at, int32_t height, OnRun on_run) {
       x += length;
     }
   }
-}
-
-// Sets the bits [begin, end) (begin < end) of a packed frame, most significant bit first.
-void SetBits(uint8_t* packed, uint64_t begin, uint64_t end) {
-  const uint64_t first = begin >> 3;
-  const uint64_t last = (end - 1) >> 3;
-  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
-  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
-  if (first == last) {
-    packed[first] |= static_cast<uint8_t>(head & tail);
-    return;
-  }
-  packed[first] |= head;
-  std::memset(packed + first + 1, 0xff, last - first - 1);
-  packed[last] |= tail;
 }
 
 // Calls on_run(begin, end) for each maximal run [begin, end) of lit pixels of a packed frame
@@ -208,7 +195,7 @@ __attribute__((visibility("default"))) void PongRowRunsPacked(const uint8_t* dat
   for (int64_t f = 0; f < count; ++f, packed += frame_size) {
     ForEachRun(data, height, [&](int32_t row, uint64_t begin, uint64_t run_length) {
       const uint64_t first = static_cast<uint64_t>(row) * static_cast<uint64_t>(width) + begin;
-      SetBits(packed, first, first + run_length);
+      p2p::SetPackedBits(packed, first, first + run_length);
     });
   }
 }
