@@ -44,8 +44,8 @@ struct ExperimentOptions {
   int trials = 0;    // 0 = the paper's
   int episodes = 0;  // 0 = the paper's
   uint64_t seed = 1;
-  int jobs = 0;  // 0 = one per core embedded, two per core with --server
-  int batch = runtime::InterleaveOptions{}.trials;
+  int jobs = 0;   // 0 = one per core embedded, two per core with --server
+  int batch = 0;  // 0 = DefaultBatch
   FramesChoice frames = FramesChoice::kAuto;
   double server_wait = kDefaultServerWaitSeconds;
   std::string out;
@@ -60,6 +60,17 @@ struct MergeOptions {
   std::string out;
   bool no_plots = false;
 };
+
+// --batch's default: 64 trials a connection, enough for a tick's round trip to be a small part
+// of its work (docs/PERFORMANCE.md), but at most an even share of the shard's units per job, so
+// that every job gets some of a small run.
+int DefaultBatch(const experiment::ExperimentConfig& config, int jobs) {
+  constexpr int kBatch = 64;
+  const experiment::Shard& shard = config.shard;
+  const int trials = std::max(0, (config.trials - shard.index + shard.count - 1) / shard.count);
+  const int units = trials * static_cast<int>(config.arms.size());
+  return std::clamp((units + jobs - 1) / jobs, 1, kBatch);
+}
 
 int Fail(const p2p::Status& status) {
   fmt::print(stderr, "error: {}\n", status.message());
@@ -255,7 +266,7 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   run.plots = !opts.no_plots;
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
-  interleave.trials = opts.batch;
+  interleave.trials = opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs);
   const double server_wait = opts.server_wait;
   const experiment::WorkerFactory workers =
       [&servers, interleave, server_wait,
@@ -274,7 +285,8 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
       "{} on {} server(s), {} trials x {} episodes of {} agent(s), seed {}, shard {}, "
       "{} job(s) x {} interleaved trial(s) -> {}\n",
       experiment::ExperimentKindName(*kind), servers.size(), config.trials, config.episodes,
-      config.arms.size(), config.seed, config.shard.ToString(), run.jobs, opts.batch, out.string());
+      config.arms.size(), config.seed, config.shard.ToString(), run.jobs, interleave.trials,
+      out.string());
   std::fflush(stdout);
   auto report = experiment::RunExperiment(config, out, workers, run);
   if (!report.ok()) return Fail(report.status());
@@ -366,9 +378,9 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--batch", opts->batch,
                   "Trials each job interleaves on its connection: their Reset/Step calls go to "
                   "the server together, one batch per tick (1 = lock-step, one trial at a "
-                  "time). Results do not depend on it")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+                  "time; default: 64, or an even share of the trials per job when that is "
+                  "fewer). Results do not depend on it")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--out", opts->out, "Output directory (default: results/<experiment>)");
   cmd->add_option("--shard", opts->shard,
                   "Run only shard i of n (trials k with k mod n = i), e.g. 0/2 and 1/2 on two "
