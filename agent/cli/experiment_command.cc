@@ -66,9 +66,7 @@ struct MergeOptions {
 // that every job gets some of a small run.
 int DefaultBatch(const experiment::ExperimentConfig& config, int jobs) {
   constexpr int kBatch = 64;
-  const experiment::Shard& shard = config.shard;
-  const int trials = std::max(0, (config.trials - shard.index + shard.count - 1) / shard.count);
-  const int units = trials * static_cast<int>(config.arms.size());
+  const int units = config.shard.OwnedTrials(config.trials) * static_cast<int>(config.arms.size());
   return std::clamp((units + jobs - 1) / jobs, 1, kBatch);
 }
 

@@ -13,6 +13,7 @@
 // An arm may carry its own reading of refinement and its own world overrides (the
 // refinement-readings and robustness experiments); both are part of the manifest.
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -93,6 +94,8 @@ struct Shard {
   int count = 1;  // >= 1
 
   bool Owns(int trial) const { return trial % count == index; }
+  // How many of trials 0 .. trials - 1 this shard owns.
+  int OwnedTrials(int trials) const { return std::max(0, (trials - index + count - 1) / count); }
   std::string ToString() const;  // "index/count"
   friend bool operator==(const Shard&, const Shard&) = default;
 };

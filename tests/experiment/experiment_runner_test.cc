@@ -481,6 +481,19 @@ TEST(ExperimentConfig, ShardAndKindParsing) {
   EXPECT_FALSE(ParseExperimentKind("fig7").ok());
 }
 
+TEST(ExperimentConfig, AShardOwnsAsManyTrialsAsItsOwnsRuleSelects) {
+  for (int count = 1; count <= 5; ++count) {
+    for (int index = 0; index < count; ++index) {
+      const Shard shard{index, count};
+      for (int trials = 0; trials <= 12; ++trials) {
+        int owned = 0;
+        for (int k = 0; k < trials; ++k) owned += shard.Owns(k) ? 1 : 0;
+        EXPECT_EQ(shard.OwnedTrials(trials), owned) << shard.ToString() << " of " << trials;
+      }
+    }
+  }
+}
+
 TEST(ExperimentConfig, ManifestRoundTrips) {
   ExperimentConfig config =
       DefaultConfig(ExperimentKind::kFig6Loi, Variables({"y_l - y_p", "d(x_p)"}));

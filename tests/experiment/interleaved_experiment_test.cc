@@ -66,6 +66,8 @@ class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
 TEST_P(Interleaving, ResultsDoNotDependOnTrialsPerConnectionJobsTransportOrFrames) {
   auto embedded = cli::ServerPool::Open({});
   ASSERT_TRUE(embedded.ok()) << embedded.status().message();
+  // What --frames auto picks for the embedded server.
+  ASSERT_EQ(embedded->Encoding(cli::FramesChoice::kAuto), pong::v1::FRAME_ENCODING_PACKED_BITS);
   const fs::path reference = Run(*embedded, 1, 1, "embedded-k1-j1");
   const std::string rows = Slurp(reference / "trials.csv");
   ASSERT_FALSE(rows.empty());

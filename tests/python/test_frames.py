@@ -386,6 +386,10 @@ def test_the_compiled_decoder_finds_the_runs_of_packed_frames_as_numpy(monkeypat
 def test_frame_sizes_that_do_not_fit_the_data_are_rejected(monkeypatch, library):
     if library == "numpy":
         monkeypatch.setattr(_native, "library", None)
+    elif os.environ.get(_native.ENVIRONMENT) == "0":
+        pytest.skip("PONG_CLIENT_NATIVE=0: the numpy parser only")
+    else:
+        assert _native.library is not None, _native.reason
     data = np.frombuffer(rows([1, 1, 2], [0]).data, dtype=np.uint8)
     assert row_runs_module.parse_row_runs(data, np.array([4]), 8, 2).y.tolist() == [0]
     for sizes in ([5], [3], [], [-1, 5]):

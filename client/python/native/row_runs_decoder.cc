@@ -190,7 +190,7 @@ __attribute__((visibility("default"))) void PongRowRunsPixels(const uint8_t* dat
 __attribute__((visibility("default"))) void PongRowRunsPacked(const uint8_t* data, int64_t count,
                                                               int32_t width, int32_t height,
                                                               uint8_t* packed) {
-  const size_t frame_size = (static_cast<size_t>(width) * static_cast<size_t>(height) + 7) / 8;
+  const size_t frame_size = p2p::PackedSize(width, height);
   std::memset(packed, 0, frame_size * static_cast<size_t>(count));
   for (int64_t f = 0; f < count; ++f, packed += frame_size) {
     ForEachRun(data, height, [&](int32_t row, uint64_t begin, uint64_t run_length) {
@@ -204,7 +204,7 @@ __attribute__((visibility("default"))) void PongPackedRunsCount(const uint8_t* p
                                                                 int64_t count, int32_t width,
                                                                 int32_t height, int64_t* offsets) {
   const auto pixels = static_cast<uint64_t>(width) * static_cast<uint64_t>(height);
-  const uint64_t frame_size = (pixels + 7) / 8;
+  const uint64_t frame_size = p2p::PackedSize(width, height);
   offsets[0] = 0;
   for (int64_t f = 0; f < count; ++f, packed += frame_size) {
     int64_t runs = 0;
@@ -220,7 +220,7 @@ __attribute__((visibility("default"))) void PongPackedRuns(const uint8_t* packed
                                                            int64_t* length) {
   const auto w = static_cast<uint64_t>(width);
   const uint64_t pixels = w * static_cast<uint64_t>(height);
-  const uint64_t frame_size = (pixels + 7) / 8;
+  const uint64_t frame_size = p2p::PackedSize(width, height);
   for (int64_t f = 0; f < count; ++f, packed += frame_size) {
     ForEachLitRun(packed, w, pixels, [&](uint64_t begin, uint64_t end) {
       *y++ = static_cast<int64_t>(begin / w);
