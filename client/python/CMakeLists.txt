@@ -1,6 +1,7 @@
 # client/python: the pong_client Python package. The build copies it next to the generated
 # pong.v1 messages in <build>/python, so PYTHONPATH=<build>/python makes `import pong_client`
-# work, and builds its one compiled part, the ROW_RUNS decoder (native/), into it. Runs on
+# work, and builds its compiled part (native/: the ROW_RUNS decoder and the Batch reply
+# reader) into it. Runs on
 # Debian's /usr/bin/python3 (python3-zmq, python3-protobuf, python3-numpy).
 set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Debian's Python (python3-zmq, python3-protobuf, python3-numpy, python3-pytest)")
@@ -21,18 +22,18 @@ endforeach()
 
 add_custom_target(pong_client_python ALL DEPENDS ${P2P_PYTHON_COPIES})
 
-# libpong_row_runs.so: the ROW_RUNS decoder with a C ABI, which pong_client/_native.py loads
-# with ctypes from the package's folder (the numpy parser serves when it is absent). Python
-# loads it into an uninstrumented interpreter, so it is built without the sanitizer and fuzzer
-# flags that the sanitize and fuzz trees put on every target (cmake/PongSanitize.cmake): an
-# instrumented library would not load there.
-add_library(pong_row_runs MODULE native/row_runs_decoder.cc)
-target_include_directories(pong_row_runs PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(pong_row_runs PRIVATE p2p::warnings)
-set_target_properties(pong_row_runs PROPERTIES
+# libpong_client_native.so: the ROW_RUNS decoder and the Batch reply reader with a C ABI,
+# which pong_client/_native.py loads with ctypes from the package's folder (numpy and pong_pb2
+# serve when it is absent). Python loads it into an uninstrumented interpreter, so it is built
+# without the sanitizer and fuzzer flags that the sanitize and fuzz trees put on every target
+# (cmake/PongSanitize.cmake): an instrumented library would not load there.
+add_library(pong_client_native MODULE native/batch_reply.cc native/row_runs_decoder.cc)
+target_include_directories(pong_client_native PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pong_client_native PRIVATE p2p::warnings)
+set_target_properties(pong_client_native PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${P2P_PYTHON_OUT} CXX_VISIBILITY_PRESET hidden
   COMPILE_OPTIONS "" LINK_OPTIONS "")
-add_dependencies(pong_client_python pong_row_runs)
+add_dependencies(pong_client_python pong_client_native)
 # pong_pb2.py is generated with the C++ protocol sources (proto/CMakeLists.txt).
 add_dependencies(pong_client_python pong_protocol)
 

@@ -11,11 +11,14 @@ endfunction()
 pong_fuzz_target(world_service_fuzzer pong::server pong::client)
 pong_fuzz_target(client_reply_fuzzer pong::client)
 pong_fuzz_target(perception_fuzzer bootstrap::perception)
-# The Python client's compiled decoder, built here from its source with the instrumentation
-# (its own target, libpong_row_runs.so, is built without it for Python to load).
+# The Python client's compiled parts, built here from their sources with the instrumentation
+# (their own target, libpong_client_native.so, is built without it for Python to load).
 pong_fuzz_target(python_row_runs_fuzzer pong::client)
 target_sources(python_row_runs_fuzzer
                PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/row_runs_decoder.cc)
+pong_fuzz_target(python_batch_reply_fuzzer pong::protocol)
+target_sources(python_batch_reply_fuzzer
+               PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/batch_reply.cc)
 
 # Records the seed corpus from a session with the real pong-server (corpus_recorder.cc).
 if(TARGET pong::test_support)

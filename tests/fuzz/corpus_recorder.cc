@@ -4,7 +4,8 @@
 //   world_service/<session>   the session's serialized requests (records.h), as sent;
 //   client_reply/<reply>      0 then one serialized Response per kind of reply received, 1
 //                             then a streamed StreamFrame, 2 then a bare frame;
-//   perception/<run>          a perception_fuzzer header and the frames of a small world.
+//   perception/<run>          a perception_fuzzer header and the frames of a small world;
+//   python_batch_reply/<reply> each of those serialized Responses as received.
 // The worlds are small (48 x 40) so that the corpus stays a few kilobytes and the fuzzers run
 // fast. Run it again after a protocol change and commit the result.
 
@@ -94,6 +95,21 @@ v1::Request GroundTruth(uint64_t world) {
   return r;
 }
 
+// Resets, or steps with `action`, of each of `worlds`.
+v1::Request BatchOf(const std::vector<uint64_t>& worlds, v1::Action action) {
+  v1::Request r;
+  for (const uint64_t world : worlds) {
+    v1::BatchItem* item = r.mutable_batch()->add_items();
+    if (action == v1::ACTION_UNSPECIFIED) {
+      item->mutable_reset()->set_world_id(world);
+    } else {
+      item->mutable_step()->set_world_id(world);
+      item->mutable_step()->set_action(action);
+    }
+  }
+  return r;
+}
+
 v1::Request Batch(uint64_t world) {
   v1::Request r;
   v1::Batch* batch = r.mutable_batch();
@@ -140,6 +156,14 @@ class Recorder {
     if (reply->has_error()) name += "-" + v1::ErrorCode_Name(reply->error().code());
     if (reply->has_observation()) {
       name += "-" + v1::FrameEncoding_Name(reply->observation().frame().encoding());
+    }
+    if (reply->has_batch()) {  // the encodings of its observations, -ERROR for an error item
+      for (const v1::BatchResult& result : reply->batch().results()) {
+        name += result.has_error()
+                    ? std::string("-ERROR")
+                    : "-" + v1::FrameEncoding_Name(result.observation().frame().encoding())
+                                .substr(std::string("FRAME_ENCODING_").size());
+      }
     }
     if (!replies_.contains(name)) reply->SerializeToString(&replies_[name]);
     return *std::move(reply);
@@ -228,6 +252,17 @@ int main(int argc, char** argv) {
                   recorder.Send(Close(world), session);
                 });
 
+  // Batches of every item an Observation, over worlds of two encodings.
+  RecordSession(dir / "world_service" / "row-runs-batch", replies,
+                [&](const auto&, Recorder& recorder, std::string& session) {
+                  const std::vector<uint64_t> worlds = {
+                      WorldOf(recorder.Send(Create(v1::FRAME_ENCODING_ROW_RUNS), session)),
+                      WorldOf(recorder.Send(Create(v1::FRAME_ENCODING_PACKED_BITS), session))};
+                  recorder.Send(BatchOf(worlds, v1::ACTION_UNSPECIFIED), session);
+                  recorder.Send(BatchOf(worlds, v1::ACTION_UP), session);
+                  recorder.Send(BatchOf({worlds[0]}, v1::ACTION_DOWN), session);
+                });
+
   // Errors: unknown world, a step before a reset, no action, a closed world, a bad config, a
   // wrong version, an empty request.
   RecordSession(
@@ -269,6 +304,7 @@ int main(int argc, char** argv) {
 
   for (const auto& [name, reply] : replies) {
     Write(dir / "client_reply" / name, std::string(1, '\0') + reply);
+    Write(dir / "python_batch_reply" / name, reply);
   }
   Write(dir / "client_reply" / "stream_frame",
         std::string(1, '\1') + streamed->SerializeAsString());

@@ -5,8 +5,9 @@
 // at most the bytes left), then the two frames' data back to back.
 // Besides "never crashes": PongRowRunsCheck accepts a batch exactly when DecodeFrame accepts
 // both frames, and names the first frame DecodeFrame refuses; on an accepted batch the packed
-// frames, the pixels and the runs of the three writers are DecodeFrame's frames; and
-// PongPackedRuns finds maximal runs that paint those frames again.
+// frames, the pixels and the runs of the three writers are DecodeFrame's frames;
+// PongPackedPixels unpacks the packed frames into the same pixels; and PongPackedRuns finds
+// maximal runs that paint those frames again.
 
 #include <cstddef>
 #include <cstdint>
@@ -91,6 +92,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   PongRowRunsPacked(frames, kFrames, width, height, packed.data());
   std::vector<uint8_t> pixels(static_cast<size_t>(kFrames * width * height), 0xee);
   PongRowRunsPixels(frames, kFrames, width, height, pixels.data());
+  std::vector<uint8_t> unpacked(pixels.size(), 0xee);
+  PongPackedPixels(packed.data(), kFrames, width, height, unpacked.data());
+  P2P_CHECK(unpacked == pixels);
   const auto runs = static_cast<size_t>(offsets[kFrames]);
   std::vector<int64_t> y(runs), x(runs), length(runs);
   PongRowRunsRuns(frames, kFrames, height, y.data(), x.data(), length.data());

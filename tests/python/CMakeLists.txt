@@ -21,11 +21,13 @@ foreach(suite env frames vector_env cross_client view conformance curve)
                        TIMEOUT 300)
 endforeach()
 
-# The frame suite once more with the numpy ROW_RUNS parser alone (PONG_CLIENT_NATIVE=0,
-# client/python/pong_client/_native.py): the path where libpong_row_runs.so is absent.
+# The frame and vector env suites once more without the compiled parts (PONG_CLIENT_NATIVE=0,
+# client/python/pong_client/_native.py): the path where libpong_client_native.so is absent,
+# frames decoded by numpy and Batch replies read by pong_pb2.
 add_test(NAME python_frames_numpy
          COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_frames.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_vector_env.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(python_frames_numpy PROPERTIES
                      ENVIRONMENT "${P2P_PYTEST_ENVIRONMENT};PONG_CLIENT_NATIVE=0" TIMEOUT 300)

@@ -302,7 +302,8 @@ def outcomes(data, sizes, width, height):
 
 def both_ways(monkeypatch, data, sizes, width, height):
     """outcomes() with the compiled decoder, then with the numpy parser."""
-    assert _native.library is not None, "libpong_row_runs.so did not load: %s" % _native.reason
+    assert _native.library is not None, "libpong_client_native.so did not load: %s" % (
+        _native.reason)
     compiled = outcomes(data, sizes, width, height)
     with monkeypatch.context() as patch:
         patch.setattr(_native, "library", None)
@@ -382,6 +383,71 @@ def test_the_compiled_decoder_finds_the_runs_of_packed_frames_as_numpy(monkeypat
         pong_client.RowRuns.from_packed(np.zeros((1, 3), dtype=np.uint8), 2, 8)
 
 
+@native
+def test_the_compiled_decoder_unpacks_packed_frames_as_numpy(monkeypatch):
+    assert _native.library is not None, _native.reason
+    rng = np.random.default_rng(14)
+    for _ in range(200):
+        height, width = int(rng.integers(1, 12)), int(rng.integers(1, 70))
+        count = int(rng.integers(1, 5))
+        pixels = (rng.random((count, height, width)) < rng.random()).astype(np.uint8)
+        packed = np.packbits(pixels.reshape(count, -1), axis=1)
+        padding = packed.shape[1] * 8 - height * width
+        packed[:, -1] |= rng.integers(256, dtype=np.uint8) & ((1 << padding) - 1)
+        frames = [frame(row.tobytes(), width, height, pong_pb2.FRAME_ENCODING_PACKED_BITS)
+                  for row in packed]
+        out = np.full((count, height, width), 7, dtype=np.uint8)
+        assert decode_frames(frames, out=out) is out
+        assert np.array_equal(out, pixels)
+        with monkeypatch.context() as patch:
+            patch.setattr(_native, "library", None)
+            assert np.array_equal(decode_frames(frames), pixels)
+
+
+def batch_reply(observations, request_id):
+    """A serialized Response to a Batch: an Observation per item, or an Error for None."""
+    response = pong_pb2.Response(request_id=request_id)
+    for observation in observations:
+        result = response.batch.results.add()
+        if observation is None:
+            result.error.code = pong_pb2.ERROR_CODE_NOT_FOUND
+        else:
+            result.observation.CopyFrom(observation)
+    return response.SerializeToString()
+
+
+@native
+def test_the_compiled_reader_reads_batch_replies_as_pong_pb2():
+    from pong_client.observation_batch import ObservationBatch
+    assert _native.library is not None, _native.reason
+    rng = np.random.default_rng(15)
+    observations = []
+    for index, encoding in enumerate((ROW_RUNS, pong_pb2.FRAME_ENCODING_PACKED_BITS,
+                                      pong_pb2.FRAME_ENCODING_BYTES)):
+        pixels = (rng.random((9, 20)) < 0.3).astype(np.uint8)
+        data = {ROW_RUNS: row_runs(pixels), pong_pb2.FRAME_ENCODING_BYTES: pixels.tobytes()}.get(
+            encoding, np.packbits(pixels).tobytes())
+        observations.append(pong_pb2.Observation(
+            world_id=2 ** 64 - 1 - index, frame=frame(data, 20, 9, encoding), reward=-1.0 * index,
+            terminated=index == 1, truncated=index == 2, episode=2 ** 32 - 1, step=index))
+    observations.append(pong_pb2.Observation(world_id=5))  # no frame at all
+    reply = batch_reply(observations, request_id=2 ** 40)
+    read = ObservationBatch.from_reply(reply, 2 ** 40, len(observations))
+    want = ObservationBatch.from_observations(observations)
+    for name in ObservationBatch.__slots__:
+        got, expected = getattr(read, name), getattr(want, name)
+        assert got.dtype == expected.dtype and np.array_equal(got, expected), name
+    # Whatever is not every item's Observation is declined, for pong_pb2 to report.
+    assert ObservationBatch.from_reply(reply, 2 ** 40 + 1, len(observations)) is None
+    assert ObservationBatch.from_reply(reply, 2 ** 40, len(observations) - 1) is None
+    assert ObservationBatch.from_reply(batch_reply(observations[:1] + [None], 7), 7, 2) is None
+    error = pong_pb2.Response(request_id=7)
+    error.error.code = pong_pb2.ERROR_CODE_INVALID_ARGUMENT
+    assert ObservationBatch.from_reply(error.SerializeToString(), 7, 0) is None
+    for end in range(len(reply)):  # every truncation (pong_pb2 refuses each)
+        assert ObservationBatch.from_reply(reply[:end], 2 ** 40, len(observations)) is None
+
+
 @pytest.mark.parametrize("library", ["compiled", "numpy"])
 def test_frame_sizes_that_do_not_fit_the_data_are_rejected(monkeypatch, library):
     if library == "numpy":
@@ -418,5 +484,5 @@ def test_without_the_compiled_decoder_the_package_falls_back_to_numpy(tmp_path):
                             env=env, timeout=60, check=False)
     assert result.returncode == 0, result.stderr
     reason, pixels = result.stdout.splitlines()
-    assert "libpong_row_runs.so" in reason
+    assert "libpong_client_native.so" in reason
     assert pixels == str([[0, 1, 1, 0, 0, 0, 0, 0], [1] * 8])

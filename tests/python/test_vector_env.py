@@ -2,12 +2,14 @@
 requests give, with or without the server's "batch" capability; the vector env is K
 independent PongEnvs with Gymnasium's next-step autoreset, deterministic, in one batch."""
 
+import os
+
 import numpy as np
 import pytest
 
 import pong_client
 from pong.v1 import pong_pb2
-from pong_client import reset_item, step_item
+from pong_client import _native, reset_item, step_item
 from pong_client.server_process import ServerProcess
 
 from conftest import binary
@@ -233,6 +235,43 @@ def test_encodings_and_batch_paths_give_the_same_observations(server):
         for a, b in zip(want, run):
             for x, y in zip(a, b):
                 assert x is None and y is None or np.array_equal(x, y)
+
+
+@pytest.mark.skipif(os.environ.get(_native.ENVIRONMENT) == "0",
+                    reason="PONG_CLIENT_NATIVE=0: pong_pb2 reads every reply")
+def test_the_compiled_reader_reads_every_reply_of_a_run_as_pong_pb2(server, monkeypatch):
+    assert _native.library is not None, "libpong_client_native.so did not load: %s" % (
+        _native.reason)
+    actions = np.random.default_rng(4).integers(3, size=(40, 3))
+    config = {"max_steps": 15}  # autoresets: replies mixing steps and resets
+    read = []
+    from_reply = pong_client.ObservationBatch.from_reply
+
+    def counted(reply, request_id, count):
+        batch = from_reply(reply, request_id, count)
+        read.append(batch is not None)
+        return batch
+
+    with pong_client.Client(server.endpoint) as client:
+        encodings = list(client.server_info.encodings)
+    for encoding in encodings:
+        for obs_type in ("pixels", "packed", "runs"):
+            with monkeypatch.context() as patch:
+                patch.setattr(pong_client.ObservationBatch, "from_reply", staticmethod(counted))
+                compiled = run_vector(server.endpoint, actions, 3, seed=6, config=config,
+                                      encoding=encoding, obs_type=obs_type)
+            assert read == [True] * (len(actions) + 1)  # the reset and every step
+            read.clear()
+            with monkeypatch.context() as patch:
+                patch.setattr(_native, "library", None)
+                parsed = run_vector(server.endpoint, actions, 3, seed=6, config=config,
+                                    encoding=encoding, obs_type=obs_type)
+            for a, b in zip(compiled, parsed):
+                for x, y in zip(a, b):
+                    if isinstance(x, pong_client.RowRuns):
+                        assert x == y
+                    elif x is not None:
+                        assert x.dtype == y.dtype and np.array_equal(x, y)
 
 
 def test_packed_observations_are_the_pixels_packed_with_the_same_autoresets(server):

@@ -138,6 +138,24 @@ void ForEachLitRun(const uint8_t* packed, uint64_t width, uint64_t pixels, OnRun
   if (open) on_run(begin, last + 1);
 }
 
+// The 8 pixels (bytes of 0/1, in memory order) of each packed byte, most significant bit first.
+struct PixelTable {
+  uint64_t pixels[256];
+  constexpr PixelTable() : pixels() {
+    for (unsigned byte = 0; byte < 256; ++byte) {
+      uint8_t bytes[8] = {};
+      for (unsigned i = 0; i < 8; ++i) bytes[i] = (byte >> (7 - i)) & 1u;
+      uint64_t word = 0;
+      for (int i = 7; i >= 0; --i) word = word << 8 | bytes[i];  // bytes[0] first in memory
+      pixels[byte] = word;
+    }
+  }
+};
+
+// Little-endian: word's low byte is its first in memory (the table above assumes it).
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PixelTable assumes little-endian");
+constexpr PixelTable kPixelTable;
+
 }  // namespace
 
 extern "C" {
@@ -197,6 +215,33 @@ __attribute__((visibility("default"))) void PongRowRunsPacked(const uint8_t* dat
       const uint64_t first = static_cast<uint64_t>(row) * static_cast<uint64_t>(width) + begin;
       p2p::SetPackedBits(packed, first, first + run_length);
     });
+  }
+}
+
+__attribute__((visibility("default"))) void PongPackedPixels(const uint8_t* packed, int64_t count,
+                                                             int32_t width, int32_t height,
+                                                             uint8_t* pixels) {
+  const auto frame_pixels = static_cast<size_t>(width) * static_cast<size_t>(height);
+  const size_t frame_size = p2p::PackedSize(width, height);
+  const size_t whole = frame_pixels / 8;  // bytes of 8 pixels, without padding
+  for (int64_t f = 0; f < count; ++f, packed += frame_size, pixels += frame_pixels) {
+    // Most of a frame is dark: 8 zero bytes at once are 64 dark pixels.
+    size_t b = 0;
+    for (; b + 8 <= whole; b += 8) {
+      uint64_t word = 0;
+      std::memcpy(&word, packed + b, sizeof word);
+      if (word == 0) {
+        std::memset(pixels + 8 * b, 0, 64);
+        continue;
+      }
+      for (size_t i = b; i < b + 8; ++i) {
+        std::memcpy(pixels + 8 * i, &kPixelTable.pixels[packed[i]], 8);
+      }
+    }
+    for (; b < whole; ++b) std::memcpy(pixels + 8 * b, &kPixelTable.pixels[packed[b]], 8);
+    for (size_t p = 8 * whole; p < frame_pixels; ++p) {
+      pixels[p] = (packed[p / 8] >> (7 - p % 8)) & 1u;
+    }
   }
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 
-// The Python client's compiled FRAME_ENCODING_ROW_RUNS decoder (and the runs of PACKED_BITS
-// frames, for obs_type "runs"): a plain C ABI that
+// The Python client's compiled FRAME_ENCODING_ROW_RUNS decoder (and the pixels and runs of
+// PACKED_BITS frames, for obs_types "pixels" and "runs"): a plain C ABI that
 // pong_client/_native.py loads with ctypes (no Python headers, so it builds and loads wherever
 // the package is). It decodes a whole batch of frames of one size at once: `data` holds the
 // frames back to back, frame f being sizes[f] bytes after frame f - 1. Each frame is, per row,
@@ -68,6 +68,12 @@ void PongRowRunsPixels(const uint8_t* data, int64_t count, int32_t width, int32_
 // most significant bit first, the padding bits 0 (all written).
 void PongRowRunsPacked(const uint8_t* data, int64_t count, int32_t width, int32_t height,
                        uint8_t* packed);
+
+// The pixels of `count` frames in the PACKED_BITS layout (`packed`, count x ceil(height * width /
+// 8) bytes; the padding bits are ignored), as numpy.unpackbits unpacks them: count x height x
+// width bytes of 0/1 (all written).
+void PongPackedPixels(const uint8_t* packed, int64_t count, int32_t width, int32_t height,
+                      uint8_t* pixels);
 
 // The maximal runs of `count` frames in the PACKED_BITS layout (`packed`, count x
 // ceil(height * width / 8) bytes; the padding bits are ignored), as RowRuns.from_packed finds

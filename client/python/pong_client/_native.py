@@ -1,11 +1,13 @@
-"""The compiled ROW_RUNS decoder (client/python/native/), loaded with ctypes when present; it
-also finds the runs of PACKED_BITS frames (RowRuns.from_packed).
+"""The client's compiled parts (client/python/native/), loaded with ctypes when present: the
+ROW_RUNS decoder, which also unpacks PACKED_BITS frames and finds their runs
+(RowRuns.from_packed), and the Batch reply reader (ObservationBatch.from_reply).
 
-The build puts libpong_row_runs.so in this package's folder. It is loaded at import unless
-the environment sets PONG_CLIENT_NATIVE=0; `library` is then the loaded library, else None and
-`reason` says why (the variable, or the loader's error for a missing or broken file).
-row_runs.py uses it when it is not None and numpy otherwise: both give the same arrays and the
-same FrameError for every input (tests/python/test_frames.py checks it).
+The build puts libpong_client_native.so in this package's folder. It is loaded at import
+unless the environment sets PONG_CLIENT_NATIVE=0; `library` is then the loaded library, else
+None and `reason` says why (the variable, or the loader's error for a missing or broken file).
+row_runs.py and frames.py use it when it is not None and numpy otherwise, observation_batch.py
+when it is not None and pong_pb2 otherwise: each pair gives the same arrays and the same errors
+for every input (tests/python/test_frames.py and test_vector_env.py check it).
 
 ctypes, not an extension module: it needs no Python headers (python3-dev) to build, and the
 library has no tie to one Python version.
@@ -15,7 +17,7 @@ import ctypes
 import os
 
 ENVIRONMENT = "PONG_CLIENT_NATIVE"
-PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "libpong_row_runs.so")
+PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "libpong_client_native.so")
 
 
 class Error(ctypes.Structure):
@@ -43,12 +45,15 @@ def _load():
     library.PongRowRunsCheck.restype = i32
     library.PongRowRunsRuns.argtypes = (pointer, i64, i32, pointer, pointer, pointer)
     library.PongRowRunsRuns.restype = None
-    for writer in (library.PongRowRunsPixels, library.PongRowRunsPacked,
+    for writer in (library.PongRowRunsPixels, library.PongRowRunsPacked, library.PongPackedPixels,
                    library.PongPackedRunsCount):
         writer.argtypes = (pointer, i64, i32, i32, pointer)
         writer.restype = None
     library.PongPackedRuns.argtypes = (pointer, i64, i32, i32, pointer, pointer, pointer)
     library.PongPackedRuns.restype = None
+    library.PongBatchReplyRead.argtypes = (pointer, i64, ctypes.c_uint64, i64, pointer, pointer,
+                                           pointer)
+    library.PongBatchReplyRead.restype = i64
     return library, None
 
 

@@ -376,16 +376,22 @@ class Client(_SocketOwner):
         Raises the PongError the server answered the first failing item with (every item
         still ran), and what run_batch raises.
         """
-        responses = self._pipeline([_batch_request(data) for data, _ in batches],
-                                   ["batch"] * len(batches), _BATCHES_IN_FLIGHT)
+        # Each reply is read by the compiled reader when every item is an Observation, else
+        # parsed by pong_pb2 (an error, an item's error, a malformed reply).
+        replies = self._exchange([_batch_request(data) for data, _ in batches],
+                                 ["batch"] * len(batches), _BATCHES_IN_FLIGHT)
+        read = [ObservationBatch.from_reply(reply, request_id, count)
+                for (request_id, reply), (_, count) in zip(replies, batches)]
+        responses = [None if batch is not None else self._checked(reply, request_id, "batch")
+                     for batch, (request_id, reply) in zip(read, replies)]
         for response in responses:
-            if response.WhichOneof("result") == "error":
+            if response is not None and response.WhichOneof("result") == "error":
                 raise PongError.from_wire(response.error, self.endpoint, "batch")
         return ObservationBatch.concatenate(
-            [_observations(self._batch_results(
+            [batch if batch is not None else _observations(self._batch_results(
                 response, count,
                 lambda index, data=data: pong_pb2.Batch.FromString(data).items[index]))
-             for (data, count), response in zip(batches, responses)])
+             for batch, response, (data, count) in zip(read, responses, batches)])
 
     def _batch_results(self, response, count, item):
         """The results of `response`, a successful reply to a Batch of `count` items: one
@@ -403,16 +409,21 @@ class Client(_SocketOwner):
     def _pipeline(self, requests, kinds, in_flight):
         """Sends `requests` (serialized Requests without a request_id, which each gets here)
         with at most `in_flight` unanswered at once; returns their replies in order, each
-        checked to echo its request's id."""
-        responses = []
+        checked to echo its request's id (after every reply has been received)."""
+        return [self._checked(reply, request_id, kind) for (request_id, reply), kind
+                in zip(self._exchange(requests, kinds, in_flight), kinds)]
+
+    def _exchange(self, requests, kinds, in_flight):
+        """_pipeline's (request_id, reply bytes) pairs, the replies not yet parsed."""
+        replies = []
         ids = []
         for request in requests:
-            if len(ids) - len(responses) == in_flight:
-                responses.append(self._receive_for(ids[len(responses)], kinds[len(responses)]))
+            if len(ids) - len(replies) == in_flight:
+                replies.append(self._receive_data("reply to %s" % kinds[len(replies)]))
             ids.append(self._send_serialized(request))
-        while len(responses) < len(requests):
-            responses.append(self._receive_for(ids[len(responses)], kinds[len(responses)]))
-        return responses
+        while len(replies) < len(requests):
+            replies.append(self._receive_data("reply to %s" % kinds[len(replies)]))
+        return list(zip(ids, replies))
 
     def _send_serialized(self, request):
         """send() for a serialized Request without a request_id: the id's field is put first
@@ -428,8 +439,10 @@ class Client(_SocketOwner):
                               endpoint=self.endpoint) from None
         return request_id
 
-    def _receive_for(self, request_id, kind):
-        response = self.receive(what="reply to %s" % kind)
+    def _checked(self, reply, request_id, kind):
+        """The pong_pb2.Response in the bytes `reply`, checked to answer request
+        `request_id`."""
+        response = self._parse(reply)
         if response.request_id != request_id:
             raise PongError("protocol error from %s: reply to %s has request_id %d, expected %d"
                             % (self.endpoint, kind, response.request_id, request_id),

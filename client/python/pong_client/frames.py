@@ -4,8 +4,9 @@ decode_frame decodes one Frame; decode_frames decodes many frames of one size an
 into one (count, height, width) array with a fixed number of numpy calls for the whole batch;
 decode_batch does the same for the frames of an ObservationBatch (observation_batch.py), the
 vector environment's path. No decoder runs a Python loop per pixel or run, decode_batch none
-per frame; ROW_RUNS frames are read by the compiled decoder when it is loaded (_native.py),
-else by numpy with one step per row index for all the frames at once (row_runs.py).
+per frame; ROW_RUNS frames are read, and PACKED_BITS frames unpacked, by the compiled decoder
+when it is loaded (_native.py), else by numpy (ROW_RUNS with one step per row index for all
+the frames at once, row_runs.py).
 
 Each also decodes to the PACKED_BITS layout instead (packed=True): (count, ceil(height * width
 / 8)) uint8, each frame's pixels row-major, most significant bit first, as numpy.packbits packs
@@ -23,6 +24,7 @@ import numpy as np
 
 from pong.v1 import pong_pb2
 
+from . import _native
 from .errors import FrameError
 from .row_runs import RowRuns, paint_row_runs, parse_row_runs
 
@@ -73,7 +75,9 @@ def decode_runs(frames):
 
 def decode_batch(batch, out=None, packed=False):
     """decode_frames for the frames of a non-empty ObservationBatch (observation_batch.py),
-    with no Python step per frame."""
+    with no Python step per frame. Without `out`, PACKED_BITS frames decoded packed=True are
+    a view of batch.data when it is writable (a batch the compiled reader read), not a
+    copy."""
     return _decode(*_batch_datas(batch), out, packed)
 
 
@@ -83,8 +87,9 @@ def decode_batch_runs(batch):
 
 
 def _frame_datas(frames):
-    """(datas, sizes, width, height, encoding) of a sequence of frames of one size and
-    encoding; FrameError naming the first that differs from frame 0."""
+    """(data, sizes, width, height, encoding) of a sequence of frames of one size and
+    encoding: their data back to back (a uint8 array) and their sizes (int64); FrameError
+    naming the first that differs from frame 0."""
     if not frames:
         raise ValueError("decoding needs at least one frame")
     first = frames[0]
@@ -100,8 +105,8 @@ def _frame_datas(frames):
                                 _encoding_name(frame.encoding), width, height,
                                 _encoding_name(encoding)))
         datas.append(frame.data)
-    return (datas, np.array([len(data) for data in datas], dtype=np.int64), width, height,
-            encoding)
+    return (np.frombuffer(b"".join(datas), dtype=np.uint8),
+            np.array([len(data) for data in datas], dtype=np.int64), width, height, encoding)
 
 
 def _batch_datas(batch):
@@ -122,18 +127,17 @@ def _batch_datas(batch):
                          % (index, count, batch.width[index], batch.height[index],
                             _encoding_name(int(batch.encoding[index])), width, height,
                             _encoding_name(encoding)))
-    return batch.datas, batch.data_size, width, height, encoding
+    return batch.data, batch.data_size, width, height, encoding
 
 
-def _runs(datas, sizes, width, height, encoding):
-    """The RowRuns of the frames `datas`, as _decode takes them."""
+def _runs(data, sizes, width, height, encoding):
+    """The RowRuns of the frames in `data`, as _decode takes them."""
     if encoding == _ROW_RUNS:
-        return parse_row_runs(np.frombuffer(b"".join(datas), dtype=np.uint8), sizes, width,
-                              height)
+        return parse_row_runs(data, sizes, width, height)
     if encoding == _PACKED:
-        return RowRuns.from_packed(_rows(datas, sizes, packed_size(height, width), width,
+        return RowRuns.from_packed(_rows(data, sizes, packed_size(height, width), width,
                                          height, "PACKED_BITS"), height, width)
-    return RowRuns.from_pixels(_decode(datas, sizes, width, height, encoding, None, False))
+    return RowRuns.from_pixels(_decode(data, sizes, width, height, encoding, None, False))
 
 
 def _check_size(width, height):
@@ -142,9 +146,10 @@ def _check_size(width, height):
                          % (width, height, MAX_SIDE))
 
 
-def _decode(datas, sizes, width, height, encoding, out, packed):
-    """Decodes the frames `datas` (bytes each, of one size and encoding; sizes their sizes as
-    an int64 array) into `out` or a new array, as decode_frames."""
+def _decode(data, sizes, width, height, encoding, out, packed):
+    """Decodes the frames in `data` (a uint8 array of frames of one size and encoding back to
+    back; sizes their sizes as an int64 array) into `out` or a new array, as
+    decode_frames."""
     count = sizes.size
     pixels = width * height
     if encoding not in (_PACKED, _BYTES, _ROW_RUNS):
@@ -155,42 +160,42 @@ def _decode(datas, sizes, width, height, encoding, out, packed):
         raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
                          % (shape, out.dtype, out.shape))
     if encoding == _ROW_RUNS:
-        return paint_row_runs(np.frombuffer(b"".join(datas), dtype=np.uint8), sizes, width,
-                              height, out, packed)
-    elif encoding == _PACKED:
+        return paint_row_runs(data, sizes, width, height, out, packed)
+    if encoding == _PACKED:
         # Packed to packed: the wire bytes copied straight into the result, nothing unpacked.
-        rows = out if packed and out is not None else None
-        rows = _rows(datas, sizes, packed_size(height, width), width, height, "PACKED_BITS",
-                     rows)
+        rows = _rows(data, sizes, packed_size(height, width), width, height, "PACKED_BITS")
         if packed:
             decoded = rows
+        elif _native.library is not None:
+            decoded = np.empty(shape, dtype=np.uint8) if out is None else out
+            _native.library.PongPackedPixels(np.ascontiguousarray(rows).ctypes.data, count,
+                                             width, height, decoded.ctypes.data)
+            return decoded
         elif pixels % 8 == 0:
             decoded = np.unpackbits(rows.reshape(-1)).reshape(shape)
         else:
             decoded = np.unpackbits(rows, axis=1, count=pixels).reshape(shape)
     else:
-        rows = out.reshape(count, pixels) if out is not None and not packed else None
-        rows = _rows(datas, sizes, pixels, width, height, "BYTES", rows)
+        rows = _rows(data, sizes, pixels, width, height, "BYTES")
         decoded = np.packbits(rows, axis=1) if packed else rows.reshape(shape)
-    if out is None or decoded is out or decoded.base is out:
-        return decoded if out is None else out
+    if out is None:
+        # A view of read-only wire bytes is copied, for an array the caller may write; a view
+        # of a batch's own writable data (ObservationBatch.from_reply's) is returned as it is.
+        return decoded if decoded.flags.writeable else decoded.copy()
     out[:] = decoded
     return out
 
 
-def _rows(datas, sizes, size, width, height, name, rows=None):
-    """The frames as a (count, size) uint8 array, when each is `size` bytes: written into
-    `rows` when given, else into a new array, by one numpy assignment of all the bytes."""
+def _rows(data, sizes, size, width, height, name):
+    """The frames in `data` as a (count, size) uint8 view of it, when each is `size`
+    bytes."""
     bad = np.flatnonzero(sizes != size)
     if bad.size:
         index = int(bad[0])
         raise FrameError("bad frame%s: %d x %d %s needs %d bytes, got %d"
                          % (_which(index, sizes.size), width, height, name, size,
                             sizes[index]))
-    if rows is None:
-        rows = np.empty((sizes.size, size), dtype=np.uint8)
-    rows.view("S%d" % size).reshape(sizes.size)[:] = datas
-    return rows
+    return data.reshape(sizes.size, size)
 
 
 def _canonical(encoding):
