@@ -97,45 +97,56 @@ void ForEachRun(const uint8_t*& at, int32_t height, OnRun on_run) {
 }
 
 // Calls on_run(begin, end) for each maximal run [begin, end) of lit pixels of a packed frame
-// of `pixels` pixels, rows `width` long, in order: zero words are skipped 8 bytes at a time, a
-// byte inside a run's row that is all lit extends it whole, other bytes bit by bit.
+// of `pixels` pixels, rows `width` long, in order. The bits are read 64 at a time, the first
+// pixel the most significant bit, the padding bits as dark; dark words are skipped whole, the
+// run boundaries in a word found by counting leading zeros, and a lit stretch cut at the starts
+// of the rows it spans.
 template <typename OnRun>
 void ForEachLitRun(const uint8_t* packed, uint64_t width, uint64_t pixels, OnRun on_run) {
   const uint64_t size = (pixels + 7) / 8;
   bool open = false;
-  uint64_t begin = 0;
-  uint64_t last = 0;  // the open run's last pixel
-  for (uint64_t b = 0; b < size;) {
+  uint64_t begin = 0;  // the open stretch's first pixel
+  const auto close = [&](uint64_t end) {
+    for (uint64_t row = (begin / width + 1) * width; row < end; row += width) {
+      on_run(begin, row);
+      begin = row;
+    }
+    on_run(begin, end);
+    open = false;
+  };
+  for (uint64_t b = 0; b < size; b += 8) {
+    if (!open) {  // a dark stretch: 32 bytes at a time
+      for (uint64_t w[4]; b + 32 <= size; b += 32) {
+        std::memcpy(w, packed + b, sizeof w);
+        if ((w[0] | w[1] | w[2] | w[3]) != 0) break;
+      }
+      if (b >= size) break;
+    }
+    const uint64_t first = b * 8;  // the word's first pixel (< pixels)
+    uint64_t word = 0;
     if (b + 8 <= size) {
-      uint64_t word = 0;
       std::memcpy(&word, packed + b, sizeof word);
-      if (word == 0) {
-        b += 8;
-        continue;
-      }
-    }
-    const uint8_t byte = packed[b];
-    const uint64_t first = b * 8;
-    if (byte == 0xff && open && last + 1 == first && first % width != 0 &&
-        first / width == (first + 7) / width && first + 8 <= pixels) {
-      last = first + 7;
+      word = __builtin_bswap64(word);  // the first byte most significant
     } else {
-      for (uint64_t i = 0; i < 8 && byte; ++i) {
-        if (!(byte & (0x80u >> i))) continue;
-        const uint64_t p = first + i;
-        if (p >= pixels) break;
-        if (open && p == last + 1 && p % width != 0) {
-          last = p;
-          continue;
-        }
-        if (open) on_run(begin, last + 1);
+      for (uint64_t i = 0; b + i < size; ++i) word |= uint64_t{packed[b + i]} << (56 - 8 * i);
+    }
+    if (pixels - first < 64) word &= ~uint64_t{0} << (64 - (pixels - first));
+    if (word == 0 && !open) continue;
+    for (uint64_t at = 0; at < 64;) {  // the word's bits from `at` on are still to read
+      const uint64_t rest = word << at;
+      if (open) {
+        const uint64_t dark = ~rest;  // its leading ones are the stretch's continuation
+        at += dark == 0 ? 64 - at : std::min<uint64_t>(__builtin_clzll(dark), 64 - at);
+        if (at < 64) close(first + at);
+      } else {
+        if (rest == 0) break;
+        at += __builtin_clzll(rest);
+        begin = first + at;
         open = true;
-        begin = last = p;
       }
     }
-    ++b;
   }
-  if (open) on_run(begin, last + 1);
+  if (open) close(pixels);
 }
 
 // The 8 pixels (bytes of 0/1, in memory order) of each packed byte, most significant bit first.
