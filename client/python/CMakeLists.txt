@@ -29,6 +29,11 @@ add_custom_target(pong_client_python ALL DEPENDS ${P2P_PYTHON_COPIES})
 # (cmake/PongSanitize.cmake): an instrumented library would not load there.
 add_library(pong_client_native MODULE native/batch_reply.cc native/row_runs_decoder.cc)
 target_include_directories(pong_client_native PRIVATE ${PROJECT_SOURCE_DIR})
+# The Batch reply reader takes pong.v1's field numbers from the generated header, and links no
+# protobuf.
+target_include_directories(pong_client_native SYSTEM PRIVATE
+                           $<TARGET_PROPERTY:pong_protocol,INTERFACE_INCLUDE_DIRECTORIES>)
+add_dependencies(pong_client_native pong_protocol)
 target_link_libraries(pong_client_native PRIVATE p2p::warnings)
 set_target_properties(pong_client_native PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${P2P_PYTHON_OUT} CXX_VISIBILITY_PRESET hidden

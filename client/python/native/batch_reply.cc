@@ -3,6 +3,8 @@
 #include <cstddef>
 #include <cstring>
 
+#include "pong/v1/pong.pb.h"
+
 namespace {
 
 // protobuf's wire types that the reader handles; groups (3, 4) it declines.
@@ -11,30 +13,36 @@ constexpr uint64_t kFixed64 = 1;
 constexpr uint64_t kLength = 2;
 constexpr uint64_t kFixed32 = 5;
 
-// pong.v1 field numbers (proto/pong/v1/pong.proto).
+// pong.v1's field numbers, from the generated header's constants (the library uses nothing
+// else of it and links no protobuf).
+namespace v1 = pong::v1;
 namespace response {
-constexpr uint64_t kRequestId = 1;
-constexpr uint64_t kBatch = 17;
+constexpr uint64_t kRequestId = v1::Response::kRequestIdFieldNumber;
+constexpr uint64_t kBatch = v1::Response::kBatchFieldNumber;
 // The other members of Response's `result` oneof: a reply holding one is not a batch's.
-constexpr uint64_t kOtherResults[] = {2, 10, 11, 12, 14, 15, 16};
+constexpr uint64_t kOtherResults[] = {
+    v1::Response::kErrorFieldNumber,       v1::Response::kHandshakeFieldNumber,
+    v1::Response::kCreateWorldFieldNumber, v1::Response::kObservationFieldNumber,
+    v1::Response::kCloseWorldFieldNumber,  v1::Response::kListWorldsFieldNumber,
+    v1::Response::kGroundTruthFieldNumber};
 }  // namespace response
-constexpr uint64_t kBatchReplyResults = 1;
-constexpr uint64_t kBatchResultError = 1;
-constexpr uint64_t kBatchResultObservation = 2;
+constexpr uint64_t kBatchReplyResults = v1::BatchReply::kResultsFieldNumber;
+constexpr uint64_t kBatchResultError = v1::BatchResult::kErrorFieldNumber;
+constexpr uint64_t kBatchResultObservation = v1::BatchResult::kObservationFieldNumber;
 namespace observation {
-constexpr uint64_t kWorldId = 1;
-constexpr uint64_t kFrame = 2;
-constexpr uint64_t kReward = 3;
-constexpr uint64_t kTerminated = 4;
-constexpr uint64_t kTruncated = 5;
-constexpr uint64_t kEpisode = 6;
-constexpr uint64_t kStep = 7;
+constexpr uint64_t kWorldId = v1::Observation::kWorldIdFieldNumber;
+constexpr uint64_t kFrame = v1::Observation::kFrameFieldNumber;
+constexpr uint64_t kReward = v1::Observation::kRewardFieldNumber;
+constexpr uint64_t kTerminated = v1::Observation::kTerminatedFieldNumber;
+constexpr uint64_t kTruncated = v1::Observation::kTruncatedFieldNumber;
+constexpr uint64_t kEpisode = v1::Observation::kEpisodeFieldNumber;
+constexpr uint64_t kStep = v1::Observation::kStepFieldNumber;
 }  // namespace observation
 namespace frame {
-constexpr uint64_t kWidth = 1;
-constexpr uint64_t kHeight = 2;
-constexpr uint64_t kEncoding = 3;
-constexpr uint64_t kData = 4;
+constexpr uint64_t kWidth = v1::Frame::kWidthFieldNumber;
+constexpr uint64_t kHeight = v1::Frame::kHeightFieldNumber;
+constexpr uint64_t kEncoding = v1::Frame::kEncodingFieldNumber;
+constexpr uint64_t kData = v1::Frame::kDataFieldNumber;
 }  // namespace frame
 
 // A message's bytes, read front to back. Every read checks the bounds and returns false on
