@@ -162,7 +162,7 @@ def _decode(data, sizes, width, height, encoding, out, packed):
     if encoding == _ROW_RUNS:
         return paint_row_runs(data, sizes, width, height, out, packed)
     if encoding == _PACKED:
-        # Packed to packed: the wire bytes copied straight into the result, nothing unpacked.
+        # Packed to packed: the wire bytes as they are (or copied into `out`), nothing unpacked.
         rows = _rows(data, sizes, packed_size(height, width), width, height, "PACKED_BITS")
         if packed:
             decoded = rows
