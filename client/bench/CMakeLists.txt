@@ -8,8 +8,8 @@ add_library(pong_bench
   bench_runner.cc
   echo_server.cc
   in_process_server.cc
-  pong_server_process.cc
   round_trip_log.cc
+  server_process.cc
   step_driver.cc)
 add_library(pong::bench ALIAS pong_bench)
 target_link_libraries(pong_bench
@@ -17,8 +17,14 @@ target_link_libraries(pong_bench
          nlohmann_json::nlohmann_json
   PRIVATE pong::server pong::embedded_server pong::keys fmt::fmt Threads::Threads p2p::warnings)
 
+# The bare echo as a process of its own, for the tcp and ipc bare rows (--bare-server process).
+add_executable(pong-bench-echo echo_main.cc)
+target_link_libraries(pong-bench-echo PRIVATE pong::bench CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json p2p::warnings)
+
 add_executable(pong-bench bench_main.cc)
 target_link_libraries(pong-bench PRIVATE pong::bench CLI11::CLI11 fmt::fmt spdlog::spdlog
                       p2p::warnings)
-target_compile_definitions(pong-bench PRIVATE PONG_SERVER_BINARY="$<TARGET_FILE:pong-server>")
-add_dependencies(pong-bench pong-server)
+target_compile_definitions(pong-bench PRIVATE PONG_SERVER_BINARY="$<TARGET_FILE:pong-server>"
+                           PONG_BENCH_ECHO_BINARY="$<TARGET_FILE:pong-bench-echo>")
+add_dependencies(pong-bench pong-server pong-bench-echo)

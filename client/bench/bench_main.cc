@@ -39,6 +39,8 @@ bool ParseAll(const std::vector<std::string>& names, const char* option, Parse p
 int main(int argc, char** argv) {
   BenchOptions options;
   options.pong_server = PONG_SERVER_BINARY;
+  options.bare_echo = PONG_BENCH_ECHO_BINARY;
+  std::string bare_server = "process";
   std::vector<std::string> transports = {"tcp", "ipc", "inproc", "embedded"};
   std::vector<std::string> modes = {"lock-step", "pipelined", "batch"};
   std::vector<std::string> frames = {"packed", "row-runs"};
@@ -113,11 +115,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--pong-server", options.pong_server, "The pong-server binary to start")
       ->capture_default_str();
+  app.add_option("--bare-server", bare_server,
+                 "The bare echo of the tcp and ipc rows: process (a child, pong-bench-echo, as "
+                 "the pong-server of the project's rows is) or thread (a thread of pong-bench: "
+                 "its round trips cross no process boundary)")
+      ->check(CLI::IsMember({"process", "thread"}))
+      ->capture_default_str();
+  app.add_option("--bare-echo", options.bare_echo, "The bare echo binary of --bare-server process")
+      ->capture_default_str();
   app.add_option("--json", json_path,
                  "Also write the results as JSON to this file ('-' = standard output instead "
                  "of the table)");
   app.add_flag("--quiet", quiet, "No progress lines on standard error");
   CLI11_PARSE(app, argc, argv);
+  options.bare_thread = bare_server == "thread";
 
   if (!ParseAll(transports, "--transports", pong::bench::ParseTransport, options.transports) ||
       !ParseAll(modes, "--modes", pong::bench::ParseMode, options.modes) ||

@@ -83,7 +83,9 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
       out,
       "# K: world-steps per batch, requests in flight when pipelined; x_bare: time per "
       "round trip over the bare ZeroMQ echo's with the same payloads (x_bare_p50: of the median "
-      "round trips)\n");
+      "round trips); the tcp and ipc echo ran {}\n",
+      o.bare_thread ? "on a thread of pong-bench (--bare-server thread)"
+                    : "in a child process, as pong-server does");
   fmt::print(out,
              "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10} {:>8} {:>8} {:>12} {:>11} "
              "{:>11} {:>6} {:>10}\n",
@@ -161,6 +163,7 @@ nlohmann::json ToJson(const BenchReport& report) {
           {"server_busy_poll_us", o.server_busy_poll_us},
           {"seed", o.seed},
           {"pong_server", o.pong_server},
+          {"bare_server", o.bare_thread ? "thread" : "process"},
           {"pong_server_threads_flag", report.threads_flag},
           {"load_average_before", report.load_before},
           {"load_average_after", report.load_after},

@@ -18,7 +18,7 @@
 #include "client/bench/bench_keys.h"
 #include "client/bench/echo_server.h"
 #include "client/bench/in_process_server.h"
-#include "client/bench/pong_server_process.h"
+#include "client/bench/server_process.h"
 #include "client/bench/step_driver.h"
 #include "client/context.h"
 #include "client/zmq_context.h"
@@ -79,14 +79,22 @@ class Servers {
     in_process_ = std::move(*in_process);
     for (const BenchRow& row : rows) {
       const Transport t = BareTransport(row.shape.transport);
-      if (row.bare() && !echo_.contains(t)) {
+      if (row.bare() && !echo_endpoints_.contains(t)) {
         const std::string bind = t == Transport::kTcp   ? "tcp://127.0.0.1:*"
                                  : t == Transport::kIpc ? ipc_files_.Endpoint("echo")
                                                         : "inproc://pong-bench-echo";
-        auto echo = EchoServer::Start(
-            t == Transport::kInproc ? inproc_context_.native().zmq : echo_context_, bind, spin);
-        if (!echo.ok()) return echo.status();
-        echo_[t] = std::move(*echo);
+        if (t != Transport::kInproc && !options.bare_thread) {
+          auto echo = ServerProcess::StartEcho(options.bare_echo, bind, spin);
+          if (!echo.ok()) return echo.status();
+          echo_endpoints_[t] = (*echo)->endpoint();
+          echo_processes_.push_back(std::move(*echo));
+        } else {
+          auto echo = EchoServer::Start(
+              t == Transport::kInproc ? inproc_context_.native().zmq : echo_context_, bind, spin);
+          if (!echo.ok()) return echo.status();
+          echo_endpoints_[t] = (*echo)->endpoint();
+          echo_threads_.push_back(std::move(*echo));
+        }
       }
       if (!row.bare() && row.shape.transport == Transport::kEmbedded && !embedded_) {
         auto embedded = server::EmbeddedServer::Start(inproc_context_);
@@ -102,7 +110,7 @@ class Servers {
         std::vector<std::string> args;
         if (row.curve) args = keys_->ServerArgs();
         if (spin > 0) args.insert(args.end(), {"--busy-poll-us", std::to_string(spin)});
-        auto server = PongServerProcess::Start(*binary, bind, threads, args);
+        auto server = ServerProcess::StartPongServer(*binary, bind, threads, args);
         if (!server.ok()) return server.status();
         pong_[PongKey(row)] = std::move(*server);
       }
@@ -115,7 +123,7 @@ class Servers {
     const Transport t = BareTransport(row.shape.transport);
     if (row.bare()) {
       zmq::context_t* shared = t == Transport::kInproc ? &inproc_context_.native().zmq : nullptr;
-      return RunBareRow(shared, echo_.at(t)->endpoint(), row.shape, sizes, options.timing,
+      return RunBareRow(shared, echo_endpoints_.at(t), row.shape, sizes, options.timing,
                         options.bare_busy_poll_us);
     }
     StepTarget target = Target(row);
@@ -152,9 +160,11 @@ class Servers {
   zmq::context_t echo_context_{1};
   std::unique_ptr<InProcessServer> in_process_;
   std::optional<server::EmbeddedServer> embedded_;
-  std::map<Transport, std::unique_ptr<EchoServer>> echo_;
+  std::map<Transport, std::string> echo_endpoints_;
+  std::vector<std::unique_ptr<EchoServer>> echo_threads_;
+  std::vector<std::unique_ptr<ServerProcess>> echo_processes_;
   std::unique_ptr<BenchKeys> keys_;  // CURVE rows only; before the servers that read its files
-  std::map<std::tuple<Transport, int, bool>, std::unique_ptr<PongServerProcess>> pong_;
+  std::map<std::tuple<Transport, int, bool>, std::unique_ptr<ServerProcess>> pong_;
 };
 
 }  // namespace

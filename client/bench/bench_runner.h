@@ -1,9 +1,9 @@
 #pragma once
 
 // RunBench: pong-bench's measurement. It plans the rows (client/bench/bench_row.h), starts
-// the servers they need once (a bare echo server per transport, a pong-server child per
-// loopback transport and thread count, an in-process server for inproc, an embedded server
-// for embedded), measures every
+// the servers they need once (a bare echo server per transport, a child process over tcp and
+// ipc as the pong-server is; a pong-server child per loopback transport and thread count; an
+// in-process server for inproc, an embedded server for embedded), measures every
 // shape's payload sizes, then runs all rows in each round, alternating the order between
 // rounds (forwards, backwards) so that a drift of the machine's load hits every row alike.
 
@@ -40,6 +40,11 @@ struct BenchOptions {
   int rounds = 3;  // >= 1
   uint64_t seed = 1;
   std::string pong_server;  // the pong-server binary (needed by tcp and ipc rows only)
+  // The bare echo of the tcp and ipc rows: a child process (pong-bench-echo at `bare_echo`),
+  // like the pong-server of the project's rows; with `bare_thread`, a thread of pong-bench (its
+  // round trips then cross no process boundary, which on a virtual machine saves ~10 us).
+  bool bare_thread = false;
+  std::string bare_echo;
 };
 
 // One row's figures, round by round, with its bare row's of the same round.

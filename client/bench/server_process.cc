@@ -1,4 +1,4 @@
-#include "client/bench/pong_server_process.h"
+#include "client/bench/server_process.h"
 
 #include <fmt/format.h>
 #include <signal.h>
@@ -54,19 +54,37 @@ p2p::Result<PongServerBinary> ProbePongServer(const std::string& path) {
                           .has_threads_flag = help.find("--threads") != std::string::npos};
 }
 
-p2p::Result<std::unique_ptr<PongServerProcess>> PongServerProcess::Start(
+p2p::Result<std::unique_ptr<ServerProcess>> ServerProcess::StartPongServer(
     const PongServerBinary& binary, const std::string& bind, int threads,
     const std::vector<std::string>& extra_args) {
+  std::vector<std::string> args = {binary.path, "--bind",      bind,  "--stream",
+                                   "",          "--log-level", "warn"};
+  if (binary.has_threads_flag) args.insert(args.end(), {"--threads", std::to_string(threads)});
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  return Launch(std::move(args), bind);
+}
+
+p2p::Result<std::unique_ptr<ServerProcess>> ServerProcess::StartEcho(const std::string& path,
+                                                                     const std::string& bind,
+                                                                     int busy_poll_us) {
+  if (access(path.c_str(), X_OK) != 0) {
+    return p2p::Unavailable(fmt::format(
+        "no executable bare echo server at '{}' (build the pong-bench-echo target, pass "
+        "--bare-echo, or --bare-server thread)",
+        path));
+  }
+  return Launch({path, "--bind", bind, "--busy-poll-us", std::to_string(busy_poll_us)}, bind);
+}
+
+p2p::Result<std::unique_ptr<ServerProcess>> ServerProcess::Launch(std::vector<std::string> args,
+                                                                  const std::string& bind) {
   static int counter = 0;
-  std::unique_ptr<PongServerProcess> p(new PongServerProcess);
+  std::unique_ptr<ServerProcess> p(new ServerProcess);
   p->ready_file_ = (std::filesystem::temp_directory_path() /
                     fmt::format("pong-bench-{}-{}.ready.json", getpid(), counter++))
                        .string();
   std::filesystem::remove(p->ready_file_);
-  std::vector<std::string> args = {binary.path,    "--bind",       bind,          "--stream", "",
-                                   "--ready-file", p->ready_file_, "--log-level", "warn"};
-  if (binary.has_threads_flag) args.insert(args.end(), {"--threads", std::to_string(threads)});
-  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  args.insert(args.end(), {"--ready-file", p->ready_file_});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -78,9 +96,10 @@ p2p::Result<std::unique_ptr<PongServerProcess>> PongServerProcess::Start(
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(1);
     execv(argv[0], argv.data());
-    std::perror("execv pong-server");
+    std::perror("execv");
     _exit(127);
   }
+  const std::string& binary = args.front();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (std::chrono::steady_clock::now() < deadline) {
     if (std::filesystem::exists(p->ready_file_)) {
@@ -92,20 +111,20 @@ p2p::Result<std::unique_ptr<PongServerProcess>> PongServerProcess::Start(
       }
     }
     if (!p->Alive()) {
-      return p2p::Unavailable(fmt::format("{} exited before it listened at {} (its error is above)",
-                                          binary.path, bind));
+      return p2p::Unavailable(
+          fmt::format("{} exited before it listened at {} (its error is above)", binary, bind));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return p2p::Unavailable(fmt::format("{} did not listen at {} within 10 s", binary.path, bind));
+  return p2p::Unavailable(fmt::format("{} did not listen at {} within 10 s", binary, bind));
 }
 
-bool PongServerProcess::Alive() const {
+bool ServerProcess::Alive() const {
   int status = 0;
   return pid_ > 0 && waitpid(pid_, &status, WNOHANG) == 0;
 }
 
-PongServerProcess::~PongServerProcess() {
+ServerProcess::~ServerProcess() {
   std::filesystem::remove(ready_file_);
   if (pid_ <= 0) return;
   kill(pid_, SIGTERM);
