@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include <zmq.hpp>
 
 #include "client/batch.h"
 #include "client/client.h"
@@ -105,6 +106,44 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(response);
   }
+}
+
+// What pong-server does for one lock-step Step besides ZeroMQ: the request's parse, the
+// world's step and render, the frame's encoding (state.range(0)) into the Response, and the
+// Response serialized into the zmq::message_t that is sent (server::Server::Impl::Reply). The
+// rest of a lock-step round trip (~100 us over tcp here) is the transport's.
+void BM_ServiceStepReplyNoTransport(benchmark::State& state) {
+  pong::server::WorldService service({}, nullptr);
+  const pong::server::Caller caller{.client = "connection:bench"};
+  pong::v1::Request request;
+  pong::v1::Response response;
+  request.mutable_create_world()->set_seed(1);
+  request.mutable_create_world()->set_encoding(
+      static_cast<pong::v1::FrameEncoding>(state.range(0)));
+  service.Handle(request, pong::server::Clock::now(), caller, response);
+  const uint64_t id = response.create_world().spec().world_id();
+  pong::v1::Request reset;
+  reset.mutable_reset()->set_world_id(id);
+  service.Handle(reset, pong::server::Clock::now(), caller, response);
+  pong::v1::Request step;
+  step.mutable_step()->set_world_id(id);
+  std::string bytes;
+  size_t reply_bytes = 0;
+  int i = 0;
+  for (auto _ : state) {
+    step.mutable_step()->set_action(static_cast<pong::v1::Action>(1 + i++ % 3));
+    step.SerializeToString(&bytes);
+    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), caller, response);
+    zmq::message_t payload(response.ByteSizeLong());
+    response.SerializeWithCachedSizesToArray(payload.data<uint8_t>());
+    reply_bytes = payload.size();
+    benchmark::DoNotOptimize(payload.data());
+    if (response.observation().terminated() || response.observation().truncated()) {
+      service.Handle(reset, pong::server::Clock::now(), caller, response);
+    }
+  }
+  if (!response.has_observation()) state.SkipWithError("no observation in the reply");
+  state.counters["reply_bytes"] = static_cast<double>(reply_bytes);
 }
 
 // The service alone answering one serialized Batch of K = state.range(0) steps of worlds in
@@ -292,6 +331,10 @@ void EncodingArgs(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_ServiceStepNoTransport);
+BENCHMARK(BM_ServiceStepReplyNoTransport)
+    ->ArgName("encoding")
+    ->Arg(pong::v1::FRAME_ENCODING_PACKED_BITS)
+    ->Arg(pong::v1::FRAME_ENCODING_ROW_RUNS);
 BENCHMARK(BM_StepInproc)->UseRealTime();
 BENCHMARK(BM_StepTcpLoopback)->UseRealTime();
 BENCHMARK(BM_ServiceBatchNoTransport)->Apply(BatchArgs);
