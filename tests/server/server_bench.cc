@@ -82,12 +82,17 @@ void BM_StepTcpLoopback(benchmark::State& state) {
   StepLoop(state, server.endpoint(), context);
 }
 
-void BM_ServiceStepNoTransport(benchmark::State& state) {
+// The service alone answering one serialized lock-step Step of a world in `encoding` per
+// iteration (resetting the world at its episodes' ends); after_step(response) sees each reply.
+template <typename AfterStep>
+void ServiceStepLoop(benchmark::State& state, pong::v1::FrameEncoding encoding,
+                     AfterStep after_step) {
   pong::server::WorldService service({}, nullptr);
   const pong::server::Caller caller{.client = "connection:bench"};
   pong::v1::Request request;
   pong::v1::Response response;
   request.mutable_create_world()->set_seed(1);
+  request.mutable_create_world()->set_encoding(encoding);
   service.Handle(request, pong::server::Clock::now(), caller, response);
   const uint64_t id = response.create_world().spec().world_id();
   pong::v1::Request reset;
@@ -101,11 +106,17 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
     step.mutable_step()->set_action(static_cast<pong::v1::Action>(1 + i++ % 3));
     step.SerializeToString(&bytes);
     service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), caller, response);
+    after_step(response);
     if (response.observation().terminated() || response.observation().truncated()) {
       service.Handle(reset, pong::server::Clock::now(), caller, response);
     }
-    benchmark::DoNotOptimize(response);
   }
+  if (!response.has_observation()) state.SkipWithError("no observation in the reply");
+}
+
+void BM_ServiceStepNoTransport(benchmark::State& state) {
+  ServiceStepLoop(state, pong::v1::FRAME_ENCODING_PACKED_BITS,
+                  [](const pong::v1::Response& response) { benchmark::DoNotOptimize(response); });
 }
 
 // What pong-server does for one lock-step Step besides ZeroMQ: the request's parse, the
@@ -113,36 +124,14 @@ void BM_ServiceStepNoTransport(benchmark::State& state) {
 // Response serialized into the zmq::message_t that is sent (server::Server::Impl::Reply). The
 // rest of a lock-step round trip (~100 us over tcp here) is the transport's.
 void BM_ServiceStepReplyNoTransport(benchmark::State& state) {
-  pong::server::WorldService service({}, nullptr);
-  const pong::server::Caller caller{.client = "connection:bench"};
-  pong::v1::Request request;
-  pong::v1::Response response;
-  request.mutable_create_world()->set_seed(1);
-  request.mutable_create_world()->set_encoding(
-      static_cast<pong::v1::FrameEncoding>(state.range(0)));
-  service.Handle(request, pong::server::Clock::now(), caller, response);
-  const uint64_t id = response.create_world().spec().world_id();
-  pong::v1::Request reset;
-  reset.mutable_reset()->set_world_id(id);
-  service.Handle(reset, pong::server::Clock::now(), caller, response);
-  pong::v1::Request step;
-  step.mutable_step()->set_world_id(id);
-  std::string bytes;
   size_t reply_bytes = 0;
-  int i = 0;
-  for (auto _ : state) {
-    step.mutable_step()->set_action(static_cast<pong::v1::Action>(1 + i++ % 3));
-    step.SerializeToString(&bytes);
-    service.HandleBytes(bytes.data(), bytes.size(), pong::server::Clock::now(), caller, response);
-    zmq::message_t payload(response.ByteSizeLong());
-    response.SerializeWithCachedSizesToArray(payload.data<uint8_t>());
-    reply_bytes = payload.size();
-    benchmark::DoNotOptimize(payload.data());
-    if (response.observation().terminated() || response.observation().truncated()) {
-      service.Handle(reset, pong::server::Clock::now(), caller, response);
-    }
-  }
-  if (!response.has_observation()) state.SkipWithError("no observation in the reply");
+  ServiceStepLoop(state, static_cast<pong::v1::FrameEncoding>(state.range(0)),
+                  [&](const pong::v1::Response& response) {
+                    zmq::message_t payload(response.ByteSizeLong());
+                    response.SerializeWithCachedSizesToArray(payload.data<uint8_t>());
+                    reply_bytes = payload.size();
+                    benchmark::DoNotOptimize(payload.data());
+                  });
   state.counters["reply_bytes"] = static_cast<double>(reply_bytes);
 }
 
