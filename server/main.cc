@@ -8,13 +8,12 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <zmq.hpp>
 
 #include "keys/curve_key.h"
+#include "server/ready_file.h"
 #include "server/server.h"
 
 namespace {
@@ -23,20 +22,12 @@ std::atomic<bool> g_stop{false};
 
 extern "C" void OnSignal(int /*signal*/) { g_stop.store(true); }
 
-// Writes the bound endpoints as JSON, atomically (temp file + rename), for whoever started us.
-bool WriteReadyFile(const std::string& path, const pong::server::Server& server) {
+// The bound endpoints as the ready file's JSON, for whoever started us.
+std::string ReadyJson(const pong::server::Server& server) {
   const nlohmann::json ready = {{"endpoint", server.endpoint()},
                                 {"stream_endpoint", server.stream_endpoint()},
                                 {"pid", static_cast<long>(getpid())}};
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << ready.dump() << "\n";
-    if (!out) return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  return !ec;
+  return ready.dump() + "\n";
 }
 
 }  // namespace
@@ -217,7 +208,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", server.status().message());
     return 1;
   }
-  if (!ready_file.empty() && !WriteReadyFile(ready_file, **server)) {
+  if (!ready_file.empty() && !pong::server::WriteReadyFile(ready_file, ReadyJson(**server))) {
     spdlog::error(
         "cannot write the ready file '{}'; check the directory exists and is "
         "writable",

@@ -50,7 +50,9 @@ ProgressBar::ProgressBar(int total, int already_done, std::FILE* out)
   Active() = this;
 }
 
-ProgressBar::~ProgressBar() {
+ProgressBar::~ProgressBar() { LeaveStream(); }
+
+void ProgressBar::LeaveStream() {
   const std::lock_guard lock(ActiveMutex());
   if (Active() == this) Active() = nullptr;
 }
@@ -68,10 +70,7 @@ void ProgressBar::TrialDone() {
 }
 
 void ProgressBar::Finish() {
-  {
-    const std::lock_guard lock(ActiveMutex());
-    if (Active() == this) Active() = nullptr;
-  }
+  LeaveStream();
   std::lock_guard lock(mu_);
   MaybeDraw(true);
   finished_ = true;

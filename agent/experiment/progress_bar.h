@@ -46,6 +46,7 @@ class ProgressBar {
 
  private:
   void MaybeDraw(bool force);  // requires mu_
+  void LeaveStream();          // PrintLine no longer goes through this bar
   friend void PrintLine(std::FILE* out, const std::string& line);
 
   const int total_;

@@ -19,7 +19,7 @@ target_link_libraries(pong_bench
 
 # The bare echo as a process of its own, for the tcp and ipc bare rows (--bare-server process).
 add_executable(pong-bench-echo echo_main.cc)
-target_link_libraries(pong-bench-echo PRIVATE pong::bench CLI11::CLI11 fmt::fmt
+target_link_libraries(pong-bench-echo PRIVATE pong::bench pong::server CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json p2p::warnings)
 
 add_executable(pong-bench bench_main.cc)

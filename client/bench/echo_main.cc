@@ -8,14 +8,13 @@
 
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include <zmq.hpp>
 
 #include "client/bench/echo_server.h"
+#include "server/ready_file.h"
 
 int main(int argc, char** argv) {
   std::string bind = "tcp://127.0.0.1:*";
@@ -48,20 +47,15 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pong-bench-echo: {}\n", server.status().message());
     return 1;
   }
-  if (!ready_file.empty()) {
-    // Written whole under another name, then renamed, so a reader never sees half of it.
-    const std::string partial = ready_file + ".partial";
-    {
-      std::ofstream out(partial);
-      out << nlohmann::json{{"endpoint", (*server)->endpoint()}, {"pid", getpid()}}.dump() << "\n";
-    }
-    std::error_code error;
-    std::filesystem::rename(partial, ready_file, error);
-    if (error) {
-      fmt::print(stderr, "pong-bench-echo: cannot write --ready-file '{}': {}\n", ready_file,
-                 error.message());
-      return 1;
-    }
+  if (!ready_file.empty() &&
+      !pong::server::WriteReadyFile(
+          ready_file,
+          nlohmann::json{{"endpoint", (*server)->endpoint()}, {"pid", getpid()}}.dump() + "\n")) {
+    fmt::print(stderr,
+               "pong-bench-echo: cannot write --ready-file '{}'; check the directory exists and "
+               "is writable\n",
+               ready_file);
+    return 1;
   }
   int signal = 0;
   sigwait(&stop_signals, &signal);

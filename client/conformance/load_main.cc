@@ -16,14 +16,12 @@
 // memory and descriptors), so drift within a run shows; --churn-every makes each client close
 // its connection and reconnect every N steps, as the workers of a fleet come and go.
 
-#include <dirent.h>
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -39,6 +37,7 @@
 #include "client/conformance/latency_histogram.h"
 #include "client/conformance/wire_connection.h"
 #include "client/curve_key_flags.h"
+#include "common/process_stats.h"
 #include "common/rng.h"
 #include "keys/curve_key.h"
 
@@ -278,28 +277,13 @@ class ServerWatch {
     const std::string worlds = reply && reply->has_list_worlds()
                                    ? std::to_string(reply->list_worlds().worlds_size())
                                    : "-";
-    return fmt::format("{:>7} {:>8} {:>6}", worlds, pid_ > 0 ? RssKb() : "-",
-                       pid_ > 0 ? Fds() : "-");
+    const auto rss = pid_ > 0 ? p2p::ResidentBytes(pid_) : std::nullopt;
+    const auto fds = pid_ > 0 ? p2p::OpenFds(pid_) : std::nullopt;
+    return fmt::format("{:>7} {:>8} {:>6}", worlds, rss ? std::to_string(*rss / 1024) : "-",
+                       fds ? std::to_string(*fds) : "-");
   }
 
  private:
-  std::string RssKb() const {
-    std::ifstream status(fmt::format("/proc/{}/status", pid_));
-    std::string line;
-    while (std::getline(status, line)) {
-      if (line.rfind("VmRSS:", 0) == 0) return std::to_string(std::stoull(line.substr(6)));
-    }
-    return "-";
-  }
-  std::string Fds() const {
-    DIR* dir = opendir(fmt::format("/proc/{}/fd", pid_).c_str());
-    if (dir == nullptr) return "-";
-    int count = 0;
-    while (const dirent* entry = readdir(dir)) count += entry->d_name[0] != '.';
-    closedir(dir);
-    return std::to_string(count);
-  }
-
   WireConnection wire_;
   int pid_;
 };

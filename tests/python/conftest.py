@@ -24,6 +24,18 @@ def binary(variable):
 
 
 @pytest.fixture
+def native():
+    """For a test of the compiled library (pong_client/_native.py): skips it in the run with
+    PONG_CLIENT_NATIVE=0 (numpy and pong_pb2 only), and fails it when the library did not load
+    in any other run, so that no test of it silently runs the fallbacks."""
+    from pong_client import _native
+    if os.environ.get(_native.ENVIRONMENT) == "0":
+        pytest.skip("PONG_CLIENT_NATIVE=0: the compiled library is off")
+    assert _native.library is not None, "libpong_client_native.so did not load: %s" % (
+        _native.reason)
+
+
+@pytest.fixture
 def server():
     """A pong-server started for this test (lock-step worlds, no ground truth)."""
     with ServerProcess(binary("PONG_SERVER")) as process:

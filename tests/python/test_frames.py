@@ -275,10 +275,6 @@ def test_runs_are_kept_as_sent_and_painted_bit_exact():
 # decoder of row_runs.py run both ways on the same bytes must give the same arrays, or the
 # same FrameError text.
 
-native = pytest.mark.skipif(_native.library is None and os.environ.get(_native.ENVIRONMENT)
-                            == "0", reason="PONG_CLIENT_NATIVE=0: the numpy parser only")
-
-
 def outcomes(data, sizes, width, height):
     """What parse_row_runs and paint_row_runs (pixels, packed) give for the batch: each result
     as (shape, bytes) of its arrays, or its FrameError's text."""
@@ -302,16 +298,13 @@ def outcomes(data, sizes, width, height):
 
 def both_ways(monkeypatch, data, sizes, width, height):
     """outcomes() with the compiled decoder, then with the numpy parser."""
-    assert _native.library is not None, "libpong_client_native.so did not load: %s" % (
-        _native.reason)
     compiled = outcomes(data, sizes, width, height)
     with monkeypatch.context() as patch:
         patch.setattr(_native, "library", None)
         return compiled, outcomes(data, sizes, width, height)
 
 
-@native
-def test_the_compiled_decoder_decodes_random_frames_as_numpy(monkeypatch):
+def test_the_compiled_decoder_decodes_random_frames_as_numpy(native, monkeypatch):
     rng = np.random.default_rng(11)
     for _ in range(60):
         height, width = int(rng.integers(1, 30)), int(rng.integers(1, 70))
@@ -327,17 +320,16 @@ def test_the_compiled_decoder_decodes_random_frames_as_numpy(monkeypatch):
     assert compiled == numpy
 
 
-@native
 @pytest.mark.parametrize("bad, message", [
     case for case in MALFORMED if case[0].width and case[0].width <= 16384])
-def test_the_compiled_decoder_rejects_malformed_frames_as_numpy(monkeypatch, bad, message):
+def test_the_compiled_decoder_rejects_malformed_frames_as_numpy(native, monkeypatch, bad,
+                                                                message):
     compiled, numpy = both_ways(monkeypatch, bad.data, [len(bad.data)], bad.width, bad.height)
     assert compiled == numpy
     assert compiled == [compiled[0]] * 3 and re.search(message, compiled[0])
 
 
-@native
-def test_the_compiled_decoder_rejects_broken_batches_as_numpy(monkeypatch):
+def test_the_compiled_decoder_rejects_broken_batches_as_numpy(native, monkeypatch):
     rng = np.random.default_rng(12)
     datas = [row_runs(pong_like(rng, 20, 40)) for _ in range(4)]
     good = b"".join(datas)
@@ -361,19 +353,25 @@ def test_the_compiled_decoder_rejects_broken_batches_as_numpy(monkeypatch):
     assert rejected > len(cases) // 2
 
 
-@native
-def test_the_compiled_decoder_finds_the_runs_of_packed_frames_as_numpy(monkeypatch):
-    assert _native.library is not None, _native.reason
+def random_packed_frames(rng):
+    """(height, width, pixels, packed): 1-4 random frames of up to 70 x 11 pixels (0/1, sparse
+    to full, whole lit rows among them) and the same frames in the PACKED_BITS layout with
+    random padding bits set, which every decoder must ignore."""
+    height, width = int(rng.integers(1, 12)), int(rng.integers(1, 70))
+    count = int(rng.integers(1, 5))
+    pixels = (rng.random((count, height, width)) < rng.choice([0.01, 0.3, 0.9, 1.0]))
+    pixels[:, rng.random(height) < 0.2] = 1
+    pixels = pixels.astype(np.uint8)
+    packed = np.packbits(pixels.reshape(count, -1), axis=1)
+    padding = packed.shape[1] * 8 - height * width
+    packed[:, -1] |= rng.integers(256, dtype=np.uint8) & ((1 << padding) - 1)
+    return height, width, pixels, packed
+
+
+def test_the_compiled_decoder_finds_the_runs_of_packed_frames_as_numpy(native, monkeypatch):
     rng = np.random.default_rng(13)
     for _ in range(300):
-        height, width = int(rng.integers(1, 12)), int(rng.integers(1, 70))
-        count = int(rng.integers(1, 5))
-        # Sparse to full frames, whole lit rows among them, and random padding bits.
-        pixels = (rng.random((count, height, width)) < rng.choice([0.01, 0.3, 0.9, 1.0]))
-        pixels[:, rng.random(height) < 0.2] = 1
-        packed = np.packbits(pixels.reshape(count, -1), axis=1)
-        padding = packed.shape[1] * 8 - height * width
-        packed[:, -1] |= rng.integers(256, dtype=np.uint8) & ((1 << padding) - 1)
+        height, width, pixels, packed = random_packed_frames(rng)
         compiled = pong_client.RowRuns.from_packed(packed, height, width)
         with monkeypatch.context() as patch:
             patch.setattr(_native, "library", None)
@@ -383,20 +381,13 @@ def test_the_compiled_decoder_finds_the_runs_of_packed_frames_as_numpy(monkeypat
         pong_client.RowRuns.from_packed(np.zeros((1, 3), dtype=np.uint8), 2, 8)
 
 
-@native
-def test_the_compiled_decoder_unpacks_packed_frames_as_numpy(monkeypatch):
-    assert _native.library is not None, _native.reason
+def test_the_compiled_decoder_unpacks_packed_frames_as_numpy(native, monkeypatch):
     rng = np.random.default_rng(14)
     for _ in range(200):
-        height, width = int(rng.integers(1, 12)), int(rng.integers(1, 70))
-        count = int(rng.integers(1, 5))
-        pixels = (rng.random((count, height, width)) < rng.random()).astype(np.uint8)
-        packed = np.packbits(pixels.reshape(count, -1), axis=1)
-        padding = packed.shape[1] * 8 - height * width
-        packed[:, -1] |= rng.integers(256, dtype=np.uint8) & ((1 << padding) - 1)
+        height, width, pixels, packed = random_packed_frames(rng)
         frames = [frame(row.tobytes(), width, height, pong_pb2.FRAME_ENCODING_PACKED_BITS)
                   for row in packed]
-        out = np.full((count, height, width), 7, dtype=np.uint8)
+        out = np.full(pixels.shape, 7, dtype=np.uint8)
         assert decode_frames(frames, out=out) is out
         assert np.array_equal(out, pixels)
         with monkeypatch.context() as patch:
@@ -416,10 +407,8 @@ def batch_reply(observations, request_id):
     return response.SerializeToString()
 
 
-@native
-def test_the_compiled_reader_reads_batch_replies_as_pong_pb2():
+def test_the_compiled_reader_reads_batch_replies_as_pong_pb2(native):
     from pong_client.observation_batch import ObservationBatch
-    assert _native.library is not None, _native.reason
     rng = np.random.default_rng(15)
     observations = []
     for index, encoding in enumerate((ROW_RUNS, pong_pb2.FRAME_ENCODING_PACKED_BITS,
@@ -449,13 +438,11 @@ def test_the_compiled_reader_reads_batch_replies_as_pong_pb2():
 
 
 @pytest.mark.parametrize("library", ["compiled", "numpy"])
-def test_frame_sizes_that_do_not_fit_the_data_are_rejected(monkeypatch, library):
+def test_frame_sizes_that_do_not_fit_the_data_are_rejected(request, monkeypatch, library):
     if library == "numpy":
         monkeypatch.setattr(_native, "library", None)
-    elif os.environ.get(_native.ENVIRONMENT) == "0":
-        pytest.skip("PONG_CLIENT_NATIVE=0: the numpy parser only")
     else:
-        assert _native.library is not None, _native.reason
+        request.getfixturevalue("native")
     data = np.frombuffer(rows([1, 1, 2], [0]).data, dtype=np.uint8)
     assert row_runs_module.parse_row_runs(data, np.array([4]), 8, 2).y.tolist() == [0]
     for sizes in ([5], [3], [], [-1, 5]):

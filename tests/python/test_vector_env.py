@@ -2,8 +2,6 @@
 requests give, with or without the server's "batch" capability; the vector env is K
 independent PongEnvs with Gymnasium's next-step autoreset, deterministic, in one batch."""
 
-import os
-
 import numpy as np
 import pytest
 
@@ -237,11 +235,7 @@ def test_encodings_and_batch_paths_give_the_same_observations(server):
                 assert x is None and y is None or np.array_equal(x, y)
 
 
-@pytest.mark.skipif(os.environ.get(_native.ENVIRONMENT) == "0",
-                    reason="PONG_CLIENT_NATIVE=0: pong_pb2 reads every reply")
-def test_the_compiled_reader_reads_every_reply_of_a_run_as_pong_pb2(server, monkeypatch):
-    assert _native.library is not None, "libpong_client_native.so did not load: %s" % (
-        _native.reason)
+def test_the_compiled_reader_reads_every_reply_of_a_run_as_pong_pb2(native, server, monkeypatch):
     actions = np.random.default_rng(4).integers(3, size=(40, 3))
     config = {"max_steps": 15}  # autoresets: replies mixing steps and resets
     read = []

@@ -29,6 +29,7 @@
 #include <fmt/format.h>
 
 #include "client/client.h"
+#include "common/process_stats.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 
@@ -201,13 +202,6 @@ TEST(Heartbeat, AStoppedClientIsDroppedItsWorldsReapedAndOnResumingItGetsAClearE
   EXPECT_TRUE(observer.ListWorlds(true).ok());
 }
 
-// The open file descriptors of process `pid`: one per connection, among others.
-size_t OpenFds(pid_t pid) {
-  std::error_code ec;
-  const std::filesystem::directory_iterator fds(fmt::format("/proc/{}/fd", pid), ec);
-  return ec ? 0 : static_cast<size_t>(std::distance(begin(fds), end(fds)));
-}
-
 TEST(Heartbeat, AClientResumedWithinTheGraceKeepsItsWorld) {
   // The connection is dropped after 1 s of silence, the worlds only 60 s later: the client
   // resumed in between reconnects with its routing id and steps on.
@@ -218,14 +212,15 @@ TEST(Heartbeat, AClientResumedWithinTheGraceKeepsItsWorld) {
   const std::optional<std::string> created = stopped.Line(std::chrono::seconds(30));
   ASSERT_TRUE(created.has_value()) << "the client created no world";
   ASSERT_TRUE(observer.ListWorlds(true).ok());
-  const size_t connected = OpenFds(server.pid());
+  const size_t connected = p2p::OpenFds(server.pid()).value_or(0);
   ASSERT_EQ(kill(stopped.pid(), SIGSTOP), 0);
   // The server closes the stopped client's connection (a hang guard far beyond the timeout).
   const auto deadline = Clock::now() + std::chrono::seconds(30);
-  while (OpenFds(server.pid()) >= connected && Clock::now() < deadline) {
+  while (p2p::OpenFds(server.pid()).value_or(0) >= connected && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  ASSERT_LT(OpenFds(server.pid()), connected) << "the stopped client's connection stays open";
+  ASSERT_LT(p2p::OpenFds(server.pid()).value_or(0), connected)
+      << "the stopped client's connection stays open";
   ASSERT_EQ(kill(stopped.pid(), SIGCONT), 0);
   stopped.Ask();
   EXPECT_EQ(stopped.Line(std::chrono::seconds(30)), "ok");

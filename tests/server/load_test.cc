@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <filesystem>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "client/conformance/latency_histogram.h"
+#include "common/process_stats.h"
 #include "tests/support/test_client.h"
 #include "tests/support/tool_run.h"
 
@@ -36,13 +36,6 @@ std::vector<std::vector<std::string>> Rows(const std::string& output, const std:
     if (!fields.empty() && fields[0] == first) rows.push_back(std::move(fields));
   }
   return rows;
-}
-
-// The open file descriptors of process `pid`: one per connection, among others.
-size_t OpenFds(pid_t pid) {
-  std::error_code ec;
-  const std::filesystem::directory_iterator fds(fmt::format("/proc/{}/fd", pid), ec);
-  return ec ? 0 : static_cast<size_t>(std::distance(begin(fds), end(fds)));
 }
 
 TEST(LatencyHistogram, QuantilesAreExactToAMicrosecondBelowAMillisecondAndToATenthOfAPercentAbove) {
@@ -121,7 +114,8 @@ TEST(Load, ChurningClientsAreServedAndTheServerGetsItsWorldsAndDescriptorsBack) 
   auto server = pong::testing::StartServer({"--disconnect-grace", "0.5"});
   auto observer = pong::testing::Connect(server);
   ASSERT_TRUE(observer.ListWorlds(true).ok());
-  const size_t idle_fds = OpenFds(server.pid());
+  const size_t idle_fds = p2p::OpenFds(server.pid()).value_or(0);
+  ASSERT_GT(idle_fds, 0u) << "the server's /proc/PID/fd";
   const ToolRun run = RunTool(std::string(PONG_LOAD_BINARY) + " --server " + server.endpoint() +
                               " --clients 8 --seconds 1 --churn-every 20 --churn-mode new");
   ASSERT_EQ(run.exit_status, 0) << run.output;
@@ -138,11 +132,13 @@ TEST(Load, ChurningClientsAreServedAndTheServerGetsItsWorldsAndDescriptorsBack) 
     auto listed = observer.ListWorlds(true);
     ASSERT_TRUE(listed.ok()) << listed.status().message();
     worlds = static_cast<size_t>(listed->worlds_size());
-    if ((worlds == 0 && OpenFds(server.pid()) <= idle_fds) || Clock::now() > deadline) break;
+    if ((worlds == 0 && p2p::OpenFds(server.pid()).value_or(0) <= idle_fds) ||
+        Clock::now() > deadline)
+      break;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   EXPECT_EQ(worlds, 0u) << "worlds left open after the grace";
-  EXPECT_LE(OpenFds(server.pid()), idle_fds) << "descriptors left open";
+  EXPECT_LE(p2p::OpenFds(server.pid()).value_or(0), idle_fds) << "descriptors left open";
   EXPECT_TRUE(server.Alive());
 }
 

@@ -20,6 +20,7 @@
 
 #include "client/client.h"
 #include "client/observation.h"
+#include "common/process_stats.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 
@@ -132,16 +133,6 @@ TEST(ServerLimits, ExtremeConfigIntegersAreRefusedNamingTheField) {
   }
   auto client = Connect(server);
   EXPECT_TRUE(client.CreateWorld({}, 1).ok()) << "the server still serves";
-}
-
-// Resident memory of process `pid` in bytes (VmRSS), or 0 when unreadable.
-uint64_t ResidentBytes(pid_t pid) {
-  std::ifstream status(fmt::format("/proc/{}/status", pid));
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
-  }
-  return 0;
 }
 
 TEST(ServerLimits, HandshakeAdvertisesTheLimits) {
@@ -268,7 +259,7 @@ TEST(ServerLimits, ASubscriberThatNeverReadsHoldsBoundedMemory) {
   subscriber.connect(server.stream_endpoint());
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the subscription arrives
   ASSERT_TRUE(client.Reset(id).ok());
-  const uint64_t before = ResidentBytes(server.pid());
+  const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
   ASSERT_GT(before, 0u);
   // 300 frames of 1 MiB streamed to a subscriber that reads none: unbounded, they would take
   // 300 MB of the server's memory.
@@ -280,7 +271,7 @@ TEST(ServerLimits, ASubscriberThatNeverReadsHoldsBoundedMemory) {
       ASSERT_TRUE(client.Reset(id).ok());
     }
   }
-  const uint64_t after = ResidentBytes(server.pid());
+  const uint64_t after = p2p::ResidentBytes(server.pid()).value_or(0);
   EXPECT_LT(after, before + 64'000'000)
       << "resident memory grew from " << before << " to " << after << " bytes";
 }

@@ -26,7 +26,7 @@ from pong.v1 import pong_pb2
 
 from . import _native
 from .errors import FrameError
-from .row_runs import RowRuns, paint_row_runs, parse_row_runs
+from .row_runs import RowRuns, packed_size, paint_row_runs, parse_row_runs, target_array
 
 # The largest side of a frame the client decodes, as the C++ client: a larger one is a broken
 # or hostile server, not a world.
@@ -35,11 +35,6 @@ MAX_SIDE = 16384
 _PACKED = pong_pb2.FRAME_ENCODING_PACKED_BITS
 _BYTES = pong_pb2.FRAME_ENCODING_BYTES
 _ROW_RUNS = pong_pb2.FRAME_ENCODING_ROW_RUNS
-
-
-def packed_size(height, width):
-    """Bytes of one frame in the PACKED_BITS layout: ceil(height * width / 8)."""
-    return (height * width + 7) // 8
 
 
 def decode_frame(frame, packed=False):
@@ -155,10 +150,8 @@ def _decode(data, sizes, width, height, encoding, out, packed):
     if encoding not in (_PACKED, _BYTES, _ROW_RUNS):
         raise FrameError("bad frame: unknown encoding %d" % encoding)
     shape = (count, packed_size(height, width)) if packed else (count, height, width)
-    if out is not None and (out.shape != shape or out.dtype != np.uint8
-                            or not out.flags.c_contiguous):
-        raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
-                         % (shape, out.dtype, out.shape))
+    if out is not None:
+        target_array(out, shape)  # a bad `out` is refused before any frame is read
     if encoding == _ROW_RUNS:
         return paint_row_runs(data, sizes, width, height, out, packed)
     if encoding == _PACKED:
@@ -167,7 +160,7 @@ def _decode(data, sizes, width, height, encoding, out, packed):
         if packed:
             decoded = rows
         elif _native.library is not None:
-            decoded = np.empty(shape, dtype=np.uint8) if out is None else out
+            decoded = target_array(out, shape)
             _native.library.PongPackedPixels(np.ascontiguousarray(rows).ctypes.data, count,
                                              width, height, decoded.ctypes.data)
             return decoded

@@ -20,6 +20,22 @@ from . import _native
 from .errors import FrameError
 
 
+def packed_size(height, width):
+    """Bytes of one frame in the PACKED_BITS layout: ceil(height * width / 8)."""
+    return (height * width + 7) // 8
+
+
+def target_array(out, shape):
+    """`out`, checked to be a C-contiguous uint8 array of `shape` (ValueError otherwise), or a
+    new such array when `out` is None: where a decoder writes."""
+    if out is None:
+        return np.empty(shape, dtype=np.uint8)
+    if out.shape != shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
+        raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
+                         % (shape, out.dtype, out.shape))
+    return out
+
+
 class RowRuns:
     """The runs of `count` frames of height x width (see the module's docstring).
 
@@ -72,9 +88,9 @@ class RowRuns:
         decoder when it is loaded (_native.py), else only its nonzero bytes are unpacked."""
         count, size = packed.shape
         pixels = height * width
-        if size != (pixels + 7) // 8:
+        if size != packed_size(height, width):
             raise ValueError("packed frames of %d x %d take %d bytes each, got %d"
-                             % (width, height, (pixels + 7) // 8, size))
+                             % (width, height, packed_size(height, width), size))
         if _native.library is not None:
             return cls._of_packed_native(np.ascontiguousarray(packed, dtype=np.uint8), height,
                                          width)
@@ -115,7 +131,7 @@ class RowRuns:
         """The frames as a (count, height, width) uint8 array of 0/1: `out` when given (a
         C-contiguous uint8 array of that shape, overwritten), else a new array."""
         shape = (len(self), self.height, self.width)
-        out = _target(out, shape)
+        out = target_array(out, shape)
         out.fill(0)
         frame = np.repeat(np.arange(len(self)), np.diff(self.offsets))
         _paint_pixels((frame * self.height + self.y) * self.width + self.x, self.length,
@@ -125,8 +141,7 @@ class RowRuns:
     def packed(self, out=None):
         """The frames in the PACKED_BITS layout, (count, ceil(height * width / 8)) uint8,
         into `out` when given, else a new array (as pixels())."""
-        pixels = self.height * self.width
-        out = _target(out, (len(self), (pixels + 7) // 8))
+        out = target_array(out, (len(self), packed_size(self.height, self.width)))
         frame = np.repeat(np.arange(len(self)), np.diff(self.offsets))
         _paint_bits(frame * (8 * out.shape[1]) + self.y * self.width + self.x, self.length,
                     out)
@@ -140,15 +155,6 @@ def _nonzero_bytes(flat):
     candidates = np.concatenate(((words[:, np.newaxis] * 8 + np.arange(8)).reshape(-1),
                                  np.arange(whole, flat.size)))
     return candidates[flat[candidates] != 0]
-
-
-def _target(out, shape):
-    if out is None:
-        return np.empty(shape, dtype=np.uint8)
-    if out.shape != shape or out.dtype != np.uint8 or not out.flags.c_contiguous:
-        raise ValueError("out must be a C-contiguous uint8 array of shape %s, got %s %s"
-                         % (shape, out.dtype, out.shape))
-    return out
 
 
 def _paint_pixels(first, length, out):
@@ -227,8 +233,8 @@ def paint_row_runs(data, frame_sizes, width, height, out=None, packed=False):
         runs = _parse_numpy(data, frame_sizes, width, height)
         return runs.packed(out) if packed else runs.pixels(out)
     data, sizes, _ = _native_check(data, frame_sizes, width, height)
-    shape = (sizes.size, (height * width + 7) // 8) if packed else (sizes.size, height, width)
-    out = _target(out, shape)
+    shape = (sizes.size, packed_size(height, width)) if packed else (sizes.size, height, width)
+    out = target_array(out, shape)
     writer = _native.library.PongRowRunsPacked if packed else _native.library.PongRowRunsPixels
     writer(data.ctypes.data, sizes.size, width, height, out.ctypes.data)
     return out
