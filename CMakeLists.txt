@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.25)
 project(pixels_to_policies VERSION 0.1.0 LANGUAGES CXX)
 
 # Pixels to Policies: a ZeroMQ/protobuf Pong world service (proto/, server/, client/)
-# and a bootstrapping agent that learns from its pixels (agent/). See README.md.
+# and a bootstrapping agent that learns from its pixels (agent/). docs/README.md draws what
+# depends on what; each top-level part may use only the parts listed before it here.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -42,7 +43,9 @@ add_subdirectory(proto)
 add_subdirectory(keys)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(embedded)
 add_subdirectory(agent)
+add_subdirectory(bench)
 
 include(cmake/PongInstall.cmake)
 include(cmake/PongPackaging.cmake)

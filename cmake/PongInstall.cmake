@@ -6,9 +6,9 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# Installed headers keep the paths the sources include them by ("client/client.h",
-# "common/status.h", "pong/v1/pong.pb.h") under one folder of their own.
-set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pong)
+# Installed headers keep the paths the sources include them by, every one under pong/:
+# <pong/client/client.h>, <pong/common/status.h>, <pong/keys/curve_key.h>, <pong/v1/pong.pb.h>.
+set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR})
 set(PONG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Pong)
 
 install(TARGETS pong-server pong-keygen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
@@ -28,13 +28,9 @@ install(TARGETS pong_client pong_keys pong_protocol p2p_common p2p_warnings
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Dev
         INCLUDES DESTINATION ${PONG_INSTALL_INCLUDEDIR})
 
-install(FILES client/action.h client/batch.h client/client.h client/context.h client/frame_decoding.h
-              client/observation.h client/request_channel.h client/server_error.h
-              client/stream_subscriber.h
-        DESTINATION ${PONG_INSTALL_INCLUDEDIR}/client COMPONENT Dev)
-install(FILES keys/curve_key.h DESTINATION ${PONG_INSTALL_INCLUDEDIR}/keys COMPONENT Dev)
-install(FILES common/bit_frame.h common/check.h common/rng.h common/status.h
-        DESTINATION ${PONG_INSTALL_INCLUDEDIR}/common COMPONENT Dev)
+# Each part's include/ folder holds exactly its public headers.
+install(DIRECTORY client/include/pong common/include/pong keys/include/pong
+        DESTINATION ${PONG_INSTALL_INCLUDEDIR} COMPONENT Dev)
 install(FILES ${PROJECT_BINARY_DIR}/proto/gen/pong/v1/pong.pb.h proto/pong/v1/error_codes.h
         DESTINATION ${PONG_INSTALL_INCLUDEDIR}/pong/v1 COMPONENT Dev)
 install(FILES proto/pong/v1/pong.proto

@@ -1,4 +1,4 @@
-#include "keys/curve_key.h"
+#include "pong/keys/curve_key.h"
 
 #include <fcntl.h>
 #include <fmt/format.h>

@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "keys/curve_key.h"
+#include "pong/keys/curve_key.h"
 
 int main(int argc, char** argv) {
   std::string prefix;

@@ -14,12 +14,3 @@ target_link_libraries(pong_server_lib
 add_executable(pong-server main.cc)
 target_link_libraries(pong-server PRIVATE pong::server pong::keys cppzmq PkgConfig::ZMQ CLI11::CLI11
                       spdlog::spdlog nlohmann_json::nlohmann_json p2p::warnings)
-
-# A pong-server on a thread of the calling process, over inproc:// in a client Context: the
-# composition bootstrap-agent chooses when it is given no --server. Its users see only
-# pong::client types; the server library stays private.
-add_library(pong_embedded_server embedded_server.cc)
-add_library(pong::embedded_server ALIAS pong_embedded_server)
-target_link_libraries(pong_embedded_server
-  PUBLIC pong::client p2p::common
-  PRIVATE pong::server cppzmq PkgConfig::ZMQ fmt::fmt p2p::warnings)

@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "common/bit_frame.h"
-#include "common/status.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/status.h"
 #include "pong/v1/pong.pb.h"
 #include "server/world/world.h"
 

@@ -12,7 +12,7 @@
 #include <thread>
 #include <zmq.hpp>
 
-#include "keys/curve_key.h"
+#include "pong/keys/curve_key.h"
 #include "server/ready_file.h"
 #include "server/server.h"
 

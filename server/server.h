@@ -33,7 +33,7 @@
 #include <set>
 #include <string>
 
-#include "common/status.h"
+#include "pong/common/status.h"
 #include "server/world_service.h"
 
 namespace zmq {

@@ -2,7 +2,7 @@
 
 #include <sys/random.h>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace pong::server {
 namespace {

@@ -10,7 +10,7 @@
 #include <exception>
 #include <vector>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 #include "pong/v1/error_codes.h"
 #include "server/codec.h"
 #include "server/world/world.h"

@@ -11,7 +11,7 @@
 #include <set>
 #include <string>
 
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace zmq {
 class context_t;

@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::analysis {
 

@@ -7,7 +7,7 @@
 
 #include <boost/math/distributions/students_t.hpp>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::analysis {
 namespace {

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "agent/analysis/statistics.h"
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::analysis {
 namespace {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "agent/core/episode_record.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::analysis {
 

@@ -29,7 +29,7 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
 #include "agent/runtime/world_channel.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::cli {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "agent/cli/server_pool.h"
 #include "agent/runtime/server_failover.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::cli {
 

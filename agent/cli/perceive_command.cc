@@ -17,7 +17,7 @@
 #include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::cli {
 namespace {

@@ -2,7 +2,7 @@
 
 // Where a bootstrap-agent command's clients connect: the --server endpoints given on the
 // command line, or, when there are none, a pong-server embedded in this process
-// (server/embedded_server.h; so the one-command demo needs no second terminal), called
+// (embedded/embedded_server.h; so the one-command demo needs no second terminal), called
 // directly by each client or, with --embedded-transport socket, reached over inproc://.
 
 #include <memory>
@@ -10,14 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "client/client.h"
-#include "client/curve_key_flags.h"
-#include "common/status.h"
-#include "server/embedded_server.h"
+#include "client/flags/curve_key_flags.h"
+#include "embedded/embedded_server.h"
+#include "pong/client/client.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::cli {
 
-// The key flags of a command with --server: client/curve_key_flags.h.
+// The key flags of a command with --server: client/flags/curve_key_flags.h.
 using pong::client::AddCurveKeyFlags;
 using pong::client::CurveKeyFiles;
 

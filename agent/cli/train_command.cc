@@ -25,7 +25,7 @@
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/runtime/trial.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::cli {
 namespace {

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace bootstrap {
 

@@ -10,8 +10,8 @@
 #include <optional>
 
 #include "agent/core/action.h"
-#include "common/bit_frame.h"
-#include "common/status.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/status.h"
 
 namespace bootstrap {
 

@@ -8,7 +8,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::experiment {
 namespace {

@@ -23,7 +23,7 @@
 
 #include "agent/learning/variable.h"
 #include "agent/runtime/trial.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::experiment {
 

@@ -30,7 +30,7 @@
 #include "agent/experiment/experiment_config.h"
 #include "agent/runtime/trial.h"
 #include "agent/runtime/trial_worker.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::experiment {
 

@@ -16,7 +16,7 @@
 #include "agent/runtime/client_world.h"
 #include "agent/runtime/trial.h"
 #include "agent/runtime/world_channel.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::experiment {
 namespace {

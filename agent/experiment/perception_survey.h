@@ -21,8 +21,8 @@
 #include "agent/experiment/experiment_config.h"
 #include "agent/perception/learned_perceiver.h"
 #include "agent/runtime/server_failover.h"
-#include "client/client.h"
-#include "common/status.h"
+#include "pong/client/client.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::experiment {
 

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::learning {
 

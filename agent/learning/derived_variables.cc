@@ -4,7 +4,7 @@
 #include <limits>
 #include <utility>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::learning {
 namespace {

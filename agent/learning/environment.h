@@ -13,7 +13,7 @@
 
 #include "agent/core/action.h"
 #include "agent/learning/episode_end.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

@@ -8,7 +8,7 @@
 #include "agent/core/episode_record.h"
 #include "agent/learning/agent.h"
 #include "agent/learning/environment.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <bit>
 
-#include "common/check.h"
-#include "common/rng.h"
+#include "pong/common/check.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::learning {
 

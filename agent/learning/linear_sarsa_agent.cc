@@ -2,7 +2,7 @@
 
 #include <utility>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::learning {
 

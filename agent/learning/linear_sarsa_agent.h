@@ -16,7 +16,7 @@
 #include "agent/learning/agent.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/learning/sarsa_lambda.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::learning {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::learning {
 

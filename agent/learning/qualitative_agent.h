@@ -17,7 +17,7 @@
 
 #include "agent/learning/linear_sarsa_agent.h"
 #include "agent/learning/qualitative_feature_set.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

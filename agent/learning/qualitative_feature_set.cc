@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::learning {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "agent/learning/agent.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::learning {
 

@@ -5,8 +5,8 @@
 
 #include "agent/learning/episode.h"
 #include "agent/learning/qualitative.h"
-#include "common/check.h"
-#include "common/rng.h"
+#include "pong/common/check.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::learning {
 namespace {

@@ -43,7 +43,7 @@
 #include "agent/core/episode_record.h"
 #include "agent/learning/environment.h"
 #include "agent/learning/qualitative_agent.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

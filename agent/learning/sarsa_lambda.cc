@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::learning {
 namespace {

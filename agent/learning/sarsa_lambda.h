@@ -43,8 +43,8 @@
 #include "agent/core/action.h"
 #include "agent/learning/active_features.h"
 #include "agent/learning/episode_end.h"
-#include "common/rng.h"
-#include "common/status.h"
+#include "pong/common/rng.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

@@ -22,7 +22,7 @@
 
 #include "agent/learning/active_features.h"
 #include "agent/learning/index_hash_table.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

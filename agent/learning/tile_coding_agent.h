@@ -18,7 +18,7 @@
 #include "agent/learning/linear_sarsa_agent.h"
 #include "agent/learning/tile_coder.h"
 #include "agent/learning/variable.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::learning {
 

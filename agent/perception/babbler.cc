@@ -4,7 +4,7 @@
 #include <array>
 #include <cmath>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::perception {
 namespace {

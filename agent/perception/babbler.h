@@ -15,7 +15,7 @@
 #include <span>
 
 #include "agent/core/action.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::perception {
 

@@ -3,7 +3,7 @@
 #include <bit>
 #include <cstring>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::perception {
 

@@ -4,7 +4,7 @@
 #include <bit>
 #include <cstring>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::perception {
 namespace {

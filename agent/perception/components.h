@@ -24,7 +24,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace bootstrap::perception {
 

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "agent/perception/components.h"
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace bootstrap::perception {
 

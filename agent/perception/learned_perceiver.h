@@ -32,7 +32,7 @@
 #include "agent/perception/object_model.h"
 #include "agent/perception/perception_config.h"
 #include "agent/perception/tracker_set.h"
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace bootstrap::perception {
 

@@ -4,7 +4,7 @@
 
 #include "agent/perception/babbler.h"
 #include "agent/perception/object_discovery.h"
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::perception {
 

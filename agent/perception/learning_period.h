@@ -24,9 +24,9 @@
 #include "agent/perception/learned_perceiver.h"
 #include "agent/perception/perception_config.h"
 #include "agent/perception/tracker_set.h"
-#include "common/bit_frame.h"
-#include "common/rng.h"
-#include "common/status.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/rng.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::perception {
 

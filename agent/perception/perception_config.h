@@ -5,7 +5,7 @@
 // relative to the frame the agent sees. Validate() once before use (LearnPerception does).
 
 #include "agent/perception/components.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::perception {
 

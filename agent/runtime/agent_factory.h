@@ -21,7 +21,7 @@
 #include "agent/learning/agent.h"
 #include "agent/learning/variable.h"
 #include "agent/runtime/trial.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 

@@ -15,7 +15,7 @@
 
 #include "agent/core/pixel_world.h"
 #include "agent/runtime/step_channel.h"
-#include "client/client.h"
+#include "pong/client/client.h"
 
 namespace bootstrap::runtime {
 

@@ -10,7 +10,7 @@
 #include <boost/context/fiber.hpp>
 #include <boost/context/protected_fixedsize_stack.hpp>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::runtime {
 

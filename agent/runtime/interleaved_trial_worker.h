@@ -30,7 +30,7 @@
 #include "agent/runtime/server_failover.h"
 #include "agent/runtime/tick_executor.h"
 #include "agent/runtime/trial_worker.h"
-#include "client/client.h"
+#include "pong/client/client.h"
 
 namespace bootstrap::runtime {
 

@@ -22,8 +22,8 @@
 #include <utility>
 #include <vector>
 
-#include "client/client.h"
-#include "common/status.h"
+#include "pong/client/client.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 

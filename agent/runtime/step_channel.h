@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <optional>
 
-#include "client/client.h"
-#include "common/status.h"
+#include "pong/client/client.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 

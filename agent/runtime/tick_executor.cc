@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <utility>
 
-#include "common/check.h"
+#include "pong/common/check.h"
 
 namespace bootstrap::runtime {
 

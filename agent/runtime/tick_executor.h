@@ -5,7 +5,7 @@
 // outcome of item i goes to *items[i].out and items[i].status, whatever the executor: so a
 // trial sees the same observations whether its tick went as one batch or item by item.
 //
-// BatchExecutor sends the tick as one Batch request (client/batch.h, Client::RunBatch), split
+// BatchExecutor sends the tick as one Batch request (pong/client/batch.h, Client::RunBatch), split
 // into requests of at most the server's max_batch_items: one round trip per tick instead of
 // one per item. ItemByItemExecutor sends each item as its own Reset or Step round trip: it
 // works with every server, and is what servers without the "batch" capability get. Both
@@ -21,9 +21,9 @@
 #include <span>
 #include <vector>
 
-#include "client/batch.h"
-#include "client/client.h"
-#include "common/status.h"
+#include "pong/client/batch.h"
+#include "pong/client/client.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 

@@ -11,8 +11,8 @@
 #include "agent/runtime/agent_factory.h"
 #include "agent/runtime/client_world.h"
 #include "agent/runtime/world_channel.h"
-#include "common/check.h"
-#include "common/rng.h"
+#include "pong/common/check.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::runtime {
 namespace {

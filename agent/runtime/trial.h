@@ -15,8 +15,8 @@
 #include "agent/learning/variable.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
-#include "client/client.h"
-#include "common/status.h"
+#include "pong/client/client.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 

@@ -16,7 +16,7 @@
 
 #include "agent/runtime/server_failover.h"
 #include "agent/runtime/trial.h"
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 

@@ -1,7 +1,7 @@
 # client/conformance: the pong.v1 conformance suite (pong-conformance), written on raw
 # ZeroMQ + protobuf so it shares no code with the C++ client; and pong-replay, a C++-client
 # tool that dumps the frames and rewards of a seeded action script (the Python tests compare
-# it with pong_client byte for byte) or measures the C++ client's step rate.
+# it with pong_client byte for byte).
 add_library(pong_conformance conformance_suite.cc latency_histogram.cc wire_connection.cc)
 add_library(pong::conformance ALIAS pong_conformance)
 target_link_libraries(pong_conformance
@@ -14,11 +14,3 @@ target_link_libraries(pong-conformance PRIVATE pong::conformance pong::keys CLI1
 
 add_executable(pong-replay replay_main.cc)
 target_link_libraries(pong-replay PRIVATE pong::client CLI11::CLI11 fmt::fmt p2p::warnings)
-
-add_executable(pong-step-rate step_rate_main.cc)
-target_link_libraries(pong-step-rate PRIVATE pong::client p2p::common CLI11::CLI11 fmt::fmt
-                      p2p::warnings)
-
-add_executable(pong-load load_main.cc)
-target_link_libraries(pong-load PRIVATE pong::conformance pong::client pong::keys p2p::common
-                      CLI11::CLI11 fmt::fmt Threads::Threads p2p::warnings)

@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "client/conformance/conformance_suite.h"
-#include "keys/curve_key.h"
+#include "pong/keys/curve_key.h"
 
 int main(int argc, char** argv) {
   pong::conformance::ConformanceOptions options;

@@ -14,8 +14,8 @@
 #include <zmq.hpp>
 
 #include "client/conformance/wire_connection.h"
-#include "common/bit_frame.h"
-#include "common/rng.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/rng.h"
 #include "pong/v1/pong.pb.h"
 
 namespace pong::conformance {

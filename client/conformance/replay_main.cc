@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "client/client.h"
-#include "client/curve_key_flags.h"
+#include "client/flags/curve_key_flags.h"
+#include "pong/client/client.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 #pragma once
 
 // WireConnection: a raw pong.v1 request connection (ZeroMQ DEALER or REQ) for the
-// conformance suite. It deliberately shares no code with the C++ client (client/client.h):
+// conformance suite. It deliberately shares no code with the C++ client (pong/client/client.h):
 // the suite checks what a server does on the wire, including bytes no client would send.
 
 #include <cstdint>

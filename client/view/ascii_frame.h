@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace pong::view {
 

@@ -7,7 +7,7 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace pong::view {
 

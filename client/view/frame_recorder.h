@@ -13,8 +13,8 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "common/bit_frame.h"
-#include "common/status.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/status.h"
 
 namespace pong::view {
 

@@ -22,13 +22,13 @@
 #include <string>
 #include <string_view>
 
-#include "client/client.h"
-#include "client/curve_key_flags.h"
-#include "client/frame_decoding.h"
-#include "client/stream_subscriber.h"
+#include "client/flags/curve_key_flags.h"
 #include "client/view/ascii_frame.h"
 #include "client/view/frame_image.h"
 #include "client/view/frame_recorder.h"
+#include "pong/client/client.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/client/stream_subscriber.h"
 
 namespace {
 

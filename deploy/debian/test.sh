@@ -62,7 +62,7 @@ expect_depends bootstrap-agent libzmq5 'libprotobuf[0-9]+' 'libopencv-core[0-9]+
 [ "$(field bootstrap-agent Recommends)" = gnuplot-nox ] || fail "bootstrap-agent does not recommend gnuplot-nox"
 
 expect_files libpong-client-dev usr/include/pong/client/client.h usr/include/pong/client/observation.h \
-  usr/include/pong/client/request_channel.h usr/include/pong/pong/v1/pong.pb.h \
+  usr/include/pong/client/request_channel.h usr/include/pong/v1/pong.pb.h \
   usr/lib/libpong_client.a usr/lib/libpong_protocol.a usr/lib/cmake/Pong/PongConfig.cmake \
   usr/lib/cmake/Pong/PongTargets.cmake usr/share/pong/proto/pong/v1/pong.proto
 reject_files libpong-client-dev 'connection\.h|usr/bin/'

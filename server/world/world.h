@@ -14,9 +14,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/bit_frame.h"
-#include "common/rng.h"
-#include "common/status.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/rng.h"
+#include "pong/common/status.h"
 #include "server/world/world_config.h"
 
 namespace pong::world {

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace pong::world {
 

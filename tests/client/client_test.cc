@@ -16,11 +16,11 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "client/client.h"
-#include "client/frame_decoding.h"
-#include "client/observation.h"
-#include "client/server_error.h"
-#include "common/bit_frame.h"
+#include "pong/client/client.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/client/observation.h"
+#include "pong/client/server_error.h"
+#include "pong/common/bit_frame.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 

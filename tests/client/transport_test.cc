@@ -11,11 +11,11 @@
 #include <thread>
 #include <vector>
 
-#include "client/batch.h"
-#include "client/client.h"
-#include "client/request_channel.h"
-#include "common/bit_frame.h"
-#include "server/embedded_server.h"
+#include "embedded/embedded_server.h"
+#include "pong/client/batch.h"
+#include "pong/client/client.h"
+#include "pong/client/request_channel.h"
+#include "pong/common/bit_frame.h"
 
 namespace {
 

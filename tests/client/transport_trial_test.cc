@@ -11,8 +11,8 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/server_failover.h"
 #include "agent/runtime/trial.h"
-#include "client/client.h"
-#include "server/embedded_server.h"
+#include "embedded/embedded_server.h"
+#include "pong/client/client.h"
 #include "tests/support/trial_spec.h"
 
 namespace {

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <string>
 
-#include "client/client.h"
-#include "common/bit_frame.h"
+#include <pong/client/client.h>
+#include <pong/common/bit_frame.h>
 
 namespace {
 

@@ -16,15 +16,20 @@ trap cleanup EXIT
 prefix="$work/prefix"
 cmake --install "$build" --prefix "$prefix" >"$work/install.log"
 
-for header in client/client.h client/batch.h client/context.h client/observation.h client/action.h \
-  client/frame_decoding.h client/server_error.h client/stream_subscriber.h \
-  client/request_channel.h pong/v1/pong.pb.h common/status.h; do
-  [ -f "$prefix/include/pong/$header" ] || { echo "not installed: include/pong/$header"; exit 1; }
+for header in pong/client/client.h pong/client/batch.h pong/client/context.h pong/client/observation.h \
+  pong/client/action.h pong/client/frame_decoding.h pong/client/server_error.h \
+  pong/client/stream_subscriber.h pong/client/request_channel.h pong/v1/pong.pb.h \
+  pong/common/status.h pong/common/bit_frame.h pong/keys/curve_key.h; do
+  [ -f "$prefix/include/$header" ] || { echo "not installed: include/$header"; exit 1; }
 done
-if [ -e "$prefix/include/pong/client/connection.h" ]; then
-  echo "the internal client/connection.h is installed"
-  exit 1
-fi
+# Only the public headers: nothing of a part's src/, embedding/ or flags/ folders.
+for internal in pong/client/connection.h client pong/client/zmq_context.h pong/client/curve_key_flags.h \
+  common keys; do
+  if [ -e "$prefix/include/$internal" ]; then
+    echo "installed but internal (or outside pong/): include/$internal"
+    exit 1
+  fi
+done
 for binary in pong-server bootstrap-agent pong-view pong-conformance pong-replay; do
   [ -x "$prefix/bin/$binary" ] || { echo "not installed: bin/$binary"; exit 1; }
 done

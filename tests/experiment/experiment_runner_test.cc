@@ -17,7 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "agent/experiment/progress_bar.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 #include "tests/experiment/experiment_test_support.h"
 
 namespace bootstrap::experiment {

@@ -17,11 +17,11 @@
 
 #include <google/protobuf/stubs/logging.h>
 
-#include "client/frame_decoding.h"
-#include "client/observation.h"
-#include "client/server_error.h"
-#include "common/bit_frame.h"
-#include "common/check.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/client/observation.h"
+#include "pong/client/server_error.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/check.h"
 #include "pong/v1/pong.pb.h"
 
 namespace {

@@ -21,9 +21,9 @@
 #include <thread>
 #include <vector>
 
-#include "client/client.h"
-#include "client/request_channel.h"
-#include "client/stream_subscriber.h"
+#include "pong/client/client.h"
+#include "pong/client/request_channel.h"
+#include "pong/client/stream_subscriber.h"
 #include "pong/v1/pong.pb.h"
 #include "tests/fuzz/records.h"
 #include "tests/support/server_process.h"

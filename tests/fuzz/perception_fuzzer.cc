@@ -27,8 +27,8 @@
 #include "agent/perception/components.h"
 #include "agent/perception/learning_period.h"
 #include "agent/perception/perception_config.h"
-#include "common/bit_frame.h"
-#include "common/check.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/check.h"
 
 namespace {
 

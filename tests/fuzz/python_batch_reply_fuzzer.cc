@@ -18,7 +18,7 @@
 #include <google/protobuf/stubs/logging.h>
 
 #include "client/python/native/batch_reply.h"
-#include "common/check.h"
+#include "pong/common/check.h"
 #include "pong/v1/pong.pb.h"
 
 namespace {

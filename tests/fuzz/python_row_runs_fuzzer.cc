@@ -1,6 +1,6 @@
 // Fuzzes the Python client's compiled ROW_RUNS decoder (client/python/native, which Python
 // loads uninstrumented, so only this target runs it under the sanitizers) against the C++
-// client's decoder (client/frame_decoding.h), on batches of two frames of one small size.
+// client's decoder (pong/client/frame_decoding.h), on batches of two frames of one small size.
 // An input is: width (1 byte, 1..64), height (1 byte, 1..32), the first frame's size (1 byte,
 // at most the bytes left), then the two frames' data back to back.
 // Besides "never crashes": PongRowRunsCheck accepts a batch exactly when DecodeFrame accepts
@@ -16,10 +16,10 @@
 
 #include <google/protobuf/stubs/logging.h>
 
-#include "client/frame_decoding.h"
 #include "client/python/native/row_runs_decoder.h"
-#include "common/bit_frame.h"
-#include "common/check.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/check.h"
 #include "pong/v1/pong.pb.h"
 
 namespace {

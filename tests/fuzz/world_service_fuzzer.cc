@@ -25,8 +25,8 @@
 
 #include <google/protobuf/stubs/logging.h>
 
-#include "client/frame_decoding.h"
-#include "common/check.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/common/check.h"
 #include "pong/v1/pong.pb.h"
 #include "server/world_service.h"
 #include "tests/fuzz/records.h"

@@ -16,3 +16,7 @@ add_test(NAME Isolation.PureLearning
 add_test(NAME Isolation.PureAnalysis
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_agent_isolation.sh pure ${PROJECT_SOURCE_DIR}
                  agent/analysis $<TARGET_FILE:bootstrap_analysis> $<TARGET_FILE:analysis_test>)
+# The tree's layering (docs/README.md, "Layout"): no part includes a part above it, and the
+# client library's public headers include nothing internal.
+add_test(NAME Isolation.Layout
+         COMMAND ${P2P_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py ${PROJECT_SOURCE_DIR})

@@ -87,14 +87,14 @@ case "$mode" in
         pass "$(basename "$executable") needs neither libzmq, libprotobuf nor OpenCV"
       fi
     fi
-    includes_outside "$src/$lib" "$lib/" agent/core/ common/ >"$hits"
+    includes_outside "$src/$lib" "$lib/" agent/core/ pong/common/ >"$hits"
     if [ -s "$hits" ]; then
       fail "$lib includes headers outside $lib, agent/core and common:"
       cat "$hits"
     else
       pass "$lib includes only $lib, agent/core and common headers"
     fi
-    includes_outside "$src/agent/core" agent/core/ common/ >"$hits"
+    includes_outside "$src/agent/core" agent/core/ pong/common/ >"$hits"
     if [ -s "$hits" ]; then
       fail "agent/core includes headers outside agent/core and common:"
       cat "$hits"

@@ -8,7 +8,7 @@
 
 #include "agent/learning/qualitative_agent.h"
 #include "agent/learning/tile_coding_agent.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::learning {
 namespace {

@@ -27,7 +27,7 @@
 #include "agent/learning/sarsa_lambda.h"
 #include "agent/learning/tile_coder.h"
 #include "agent/learning/tile_coding_agent.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 #include "tests/learning/allocation_counter.h"
 #include "tests/learning/tracking_environment.h"
 

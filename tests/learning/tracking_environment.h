@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "agent/learning/environment.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::testing {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "client/view/frame_image.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::perception {
 namespace {

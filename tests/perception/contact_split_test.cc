@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace bootstrap::perception {
 namespace {

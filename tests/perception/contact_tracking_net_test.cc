@@ -19,7 +19,7 @@
 #include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
-#include "client/client.h"
+#include "pong/client/client.h"
 #include "tests/support/server_process.h"
 
 namespace bootstrap::perception {

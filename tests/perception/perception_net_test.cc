@@ -9,8 +9,8 @@
 #include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
-#include "client/client.h"
-#include "client/frame_decoding.h"
+#include "pong/client/client.h"
+#include "pong/client/frame_decoding.h"
 #include "tests/support/server_process.h"
 
 namespace bootstrap::perception {

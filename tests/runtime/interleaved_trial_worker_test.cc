@@ -14,7 +14,7 @@
 
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
-#include "client/client.h"
+#include "pong/client/client.h"
 #include "tests/support/test_client.h"
 #include "tests/support/trial_spec.h"
 

@@ -11,8 +11,8 @@
 
 #include "agent/learning/sarsa_lambda.h"
 #include "agent/runtime/trial.h"
-#include "client/client.h"
-#include "common/rng.h"
+#include "pong/client/client.h"
+#include "pong/common/rng.h"
 #include "tests/support/test_client.h"
 
 namespace bootstrap::runtime {

@@ -65,7 +65,7 @@ add_dependencies(server_disconnect_test world_holder)
 pong_server_tests(server_disconnect_test 120)
 
 add_executable(server_threads_test server_threads_test.cc)
-target_link_libraries(server_threads_test PRIVATE pong::protocol pong::test_support cppzmq
+target_link_libraries(server_threads_test PRIVATE pong::protocol pong::client pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 target_compile_definitions(server_threads_test
                            PRIVATE PONG_CONFORMANCE_BINARY="$<TARGET_FILE:pong-conformance>")

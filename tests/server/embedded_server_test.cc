@@ -1,14 +1,14 @@
 // The embedded server: a pong-server on a thread of the test process, reached over inproc://
 // by clients in its Context, as bootstrap-agent runs without --server.
 
-#include "server/embedded_server.h"
+#include "embedded/embedded_server.h"
 
 #include <gtest/gtest.h>
 
 #include <optional>
 #include <string>
 
-#include "client/client.h"
+#include "pong/client/client.h"
 
 namespace {
 

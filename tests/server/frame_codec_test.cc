@@ -6,9 +6,9 @@
 
 #include <string>
 
-#include "client/frame_decoding.h"
-#include "common/bit_frame.h"
-#include "common/rng.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/rng.h"
 #include "server/codec.h"
 
 namespace {

@@ -28,8 +28,8 @@
 
 #include <fmt/format.h>
 
-#include "client/client.h"
 #include "common/process_stats.h"
+#include "pong/client/client.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "client/batch.h"
-#include "client/client.h"
-#include "client/frame_decoding.h"
-#include "client/stream_subscriber.h"
-#include "common/rng.h"
+#include "pong/client/batch.h"
+#include "pong/client/client.h"
+#include "pong/client/frame_decoding.h"
+#include "pong/client/stream_subscriber.h"
+#include "pong/common/rng.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 

@@ -14,12 +14,12 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "client/batch.h"
-#include "client/client.h"
-#include "client/frame_decoding.h"
-#include "client/zmq_context.h"
+#include "client/embedding/zmq_context.h"
+#include "embedded/embedded_server.h"
+#include "pong/client/batch.h"
+#include "pong/client/client.h"
+#include "pong/client/frame_decoding.h"
 #include "server/codec.h"
-#include "server/embedded_server.h"
 #include "server/server.h"
 #include "server/world/world.h"
 

@@ -16,7 +16,7 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "client/client.h"
+#include "pong/client/client.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 

@@ -18,9 +18,9 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "client/client.h"
-#include "client/observation.h"
 #include "common/process_stats.h"
+#include "pong/client/client.h"
+#include "pong/client/observation.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "client/client.h"
-#include "client/request_channel.h"
-#include "client/stream_subscriber.h"
-#include "keys/curve_key.h"
+#include "pong/client/client.h"
+#include "pong/client/request_channel.h"
+#include "pong/client/stream_subscriber.h"
+#include "pong/keys/curve_key.h"
 #include "server/world_ids.h"
 #include "server/world_service.h"
 #include "tests/support/server_process.h"

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-#include "client/client.h"
+#include "pong/client/client.h"
 
 int main(int argc, char** argv) {
   std::string endpoint;

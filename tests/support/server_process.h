@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "common/status.h"
+#include "pong/common/status.h"
 
 namespace pong::testing {
 

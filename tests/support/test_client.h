@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "client/client.h"
+#include "pong/client/client.h"
 #include "tests/support/server_process.h"
 
 namespace pong::testing {

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "agent/runtime/trial.h"
-#include "common/rng.h"
+#include "pong/common/rng.h"
 
 namespace bootstrap::testing {
 

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <utility>
 
-#include "common/bit_frame.h"
-#include "common/rng.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/rng.h"
 #include "server/world/world.h"
 #include "server/world/world_config.h"
 

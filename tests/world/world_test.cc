@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "common/bit_frame.h"
-#include "common/rng.h"
+#include "pong/common/bit_frame.h"
+#include "pong/common/rng.h"
 #include "server/world/world_config.h"
 
 namespace pong::world {
@@ -929,7 +929,7 @@ TEST(WorldConfigValidation, ExtremeIntegersAreRefusedNamingTheField) {
 // prints the new value.
 //
 // Hash: 64-bit FNV-1a (offset basis 0xcbf29ce484222325, prime 0x100000001b3), fed for each
-// frame in order: the 7,500 packed frame bytes (bit order of common/bit_frame.h); then, for
+// frame in order: the 7,500 packed frame bytes (bit order of pong/common/bit_frame.h); then, for
 // frames that follow a step, one byte of reward + 1 (0, 1 or 2), one byte terminated, one byte
 // truncated. A frame follows a reset (episode start) or a step. Action script: an Rng seeded
 // with DeriveSeed(kGoldenSeed, "golden/actions") picks an action with UniformInt(3) and holds

@@ -36,7 +36,7 @@ def bench_server(args):
 def cpp_rate(args, endpoint, world_steps, warmup, batch=0, encoding=1):
     """(world-steps/s, client CPU us per world-step) of pong-step-rate against `endpoint`:
     lock-step on one world (batch 0), or `batch` worlds stepped by one RunBatch each step."""
-    binary = os.path.join(args.build, "client", "conformance", "pong-step-rate")
+    binary = os.path.join(args.build, "bench", "pong-step-rate")
     out = subprocess.run([binary, "--server", endpoint, "--steps", str(world_steps),
                           "--warmup", str(warmup), "--seed", str(args.seed), "--batch",
                           str(batch), "--encoding", str(encoding)],

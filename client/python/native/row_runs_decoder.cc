@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "common/bit_frame.h"
+#include "pong/common/bit_frame.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 """The low-level pong.v1 client: one ZeroMQ DEALER connection to one pong-server.
 
-Shares no code with the C++ client (client/client.h): it speaks the wire protocol of
+Shares no code with the C++ client (client/include/pong/client/client.h): it speaks the wire protocol of
 proto/pong/v1/pong.proto directly with pyzmq and the generated pong_pb2 messages.
 
 Every receive waits at most `timeout_ms` (zmq poll) and then raises PongTimeout naming the

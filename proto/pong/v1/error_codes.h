@@ -10,7 +10,7 @@
 // first of those. kUnavailable (nothing answered) and kOk are never sent on the wire: they map
 // to ERROR_CODE_INTERNAL and ERROR_CODE_UNSPECIFIED.
 
-#include "common/status.h"
+#include "pong/common/status.h"
 #include "pong/v1/pong.pb.h"
 
 namespace pong::v1 {

@@ -1,0 +1,227 @@
+#include "pong/client/client.h"
+
+#include <fmt/format.h>
+
+#include <utility>
+
+#include "client/src/batch_codec.h"
+#include "client/src/connection.h"
+#include "pong/client/server_error.h"
+#include "pong/keys/curve_key.h"
+
+namespace pong::client {
+
+struct Client::Impl {
+  explicit Impl(Connection c) : connection(std::move(c)) {}
+
+  // Sends `request` and waits for its reply in `response`; an Error reply becomes its Status.
+  p2p::Status Call(pong::v1::Request& request, pong::v1::Response& response) {
+    if (!in_flight.empty()) return BatchesInFlight();
+    auto id = connection.Send(request);
+    if (!id.ok()) return id.status();
+    return connection.Await(*id, response);
+  }
+
+  Connection connection;
+  pong::v1::HandshakeReply server_info;
+  // Reused on the Step hot path: the request always holds a Step, so only its fields change.
+  pong::v1::Request step_request;
+  pong::v1::Response step_response;
+  // Batches: the reused request and the batches sent and not yet received (request id, item
+  // count), oldest first.
+  BatchCodec batch_codec;
+  pong::v1::Request batch_request;
+  std::vector<std::pair<uint64_t, size_t>> in_flight;
+
+  p2p::Status BatchesInFlight() const {
+    return p2p::FailedPrecondition(
+        fmt::format("{} batches sent with SendBatch are still in flight; ReceiveBatch their "
+                    "replies first",
+                    in_flight.size()));
+  }
+};
+
+namespace {
+
+p2p::Status TakeObservation(pong::v1::Response& reply, Observation& out) {
+  if (!reply.has_observation()) {
+    return {p2p::StatusCode::kInternal, "expected an Observation reply"};
+  }
+  return out.Take(*reply.mutable_observation());
+}
+
+p2p::Status UnexpectedReply(const char* call) {
+  return {p2p::StatusCode::kInternal, std::string(call) + " got an unexpected reply kind"};
+}
+
+}  // namespace
+
+p2p::Status LoadCurveKeys(const std::string& server_public_key_file,
+                          const std::string& client_secret_key_file, ClientOptions& options) {
+  if (server_public_key_file.empty() != client_secret_key_file.empty()) {
+    return p2p::InvalidArgument(
+        "CURVE needs both --server-public-key (the server's PREFIX.pub) and "
+        "--client-secret-key (this client's PREFIX.key), or neither");
+  }
+  if (server_public_key_file.empty()) return p2p::Status::Ok();
+  auto server_key = keys::ReadKeyFile(server_public_key_file, "--server-public-key");
+  if (!server_key.ok()) return server_key.status();
+  auto client_key = keys::ReadKeyFile(client_secret_key_file, "--client-secret-key");
+  if (!client_key.ok()) return client_key.status();
+  options.server_public_key = *server_key;
+  options.client_secret_key = *client_key;
+  return p2p::Status::Ok();
+}
+
+Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Client::Client(Client&&) noexcept = default;
+Client& Client::operator=(Client&&) noexcept = default;
+Client::~Client() = default;
+
+Connection& Client::connection() { return impl_->connection; }
+
+p2p::Result<Client> Client::Connect(const std::string& endpoint, ClientOptions options) {
+  auto connection = Connection::Open(endpoint, options);
+  if (!connection.ok()) return connection.status();
+  auto impl = std::make_unique<Impl>(std::move(connection).value());
+  pong::v1::Request request;
+  auto* hs = request.mutable_handshake();
+  hs->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
+  hs->set_client_name(options.client_name);
+  pong::v1::Response reply;
+  if (auto s = impl->Call(request, reply); !s.ok()) return s;
+  if (!reply.has_handshake()) return UnexpectedReply("Handshake");
+  impl->server_info = std::move(*reply.mutable_handshake());
+  return Client(std::move(impl));
+}
+
+const pong::v1::HandshakeReply& Client::server_info() const { return impl_->server_info; }
+const std::string& Client::endpoint() const { return impl_->connection.endpoint(); }
+
+p2p::Result<pong::v1::WorldSpec> Client::CreateWorld(const pong::v1::WorldConfig& overrides,
+                                                     uint64_t seed,
+                                                     pong::v1::FrameEncoding encoding,
+                                                     double tick_rate_hz) {
+  pong::v1::Request request;
+  auto* create = request.mutable_create_world();
+  *create->mutable_config() = overrides;
+  create->set_seed(seed);
+  create->set_encoding(encoding);
+  create->set_tick_rate_hz(tick_rate_hz);
+  pong::v1::Response reply;
+  if (auto s = impl_->Call(request, reply); !s.ok()) return s;
+  if (!reply.has_create_world()) return UnexpectedReply("CreateWorld");
+  return std::move(*reply.mutable_create_world()->mutable_spec());
+}
+
+p2p::Status Client::Reset(uint64_t world_id, std::optional<uint64_t> seed, Observation& out) {
+  pong::v1::Request request;
+  request.mutable_reset()->set_world_id(world_id);
+  if (seed) request.mutable_reset()->set_seed(*seed);
+  pong::v1::Response reply;
+  if (auto s = impl_->Call(request, reply); !s.ok()) return s;
+  return TakeObservation(reply, out);
+}
+
+p2p::Result<Observation> Client::Reset(uint64_t world_id, std::optional<uint64_t> seed) {
+  Observation obs;
+  if (auto s = Reset(world_id, seed, obs); !s.ok()) return s;
+  return obs;
+}
+
+p2p::Status Client::Step(uint64_t world_id, Action action, Observation& out) {
+  Impl& s = *impl_;
+  auto* step = s.step_request.mutable_step();
+  step->set_world_id(world_id);
+  step->set_action(static_cast<pong::v1::Action>(static_cast<int>(action) + 1));
+  if (auto status = s.Call(s.step_request, s.step_response); !status.ok()) return status;
+  return TakeObservation(s.step_response, out);
+}
+
+p2p::Result<Observation> Client::Step(uint64_t world_id, Action action) {
+  Observation obs;
+  if (auto s = Step(world_id, action, obs); !s.ok()) return s;
+  return obs;
+}
+
+p2p::Status Client::CloseWorld(uint64_t world_id) {
+  pong::v1::Request request;
+  request.mutable_close_world()->set_world_id(world_id);
+  pong::v1::Response reply;
+  return impl_->Call(request, reply);
+}
+
+p2p::Result<pong::v1::ListWorldsReply> Client::ListWorlds(bool all_clients) {
+  pong::v1::Request request;
+  request.mutable_list_worlds()->set_all_clients(all_clients);
+  pong::v1::Response reply;
+  if (auto s = impl_->Call(request, reply); !s.ok()) return s;
+  if (!reply.has_list_worlds()) return UnexpectedReply("ListWorlds");
+  return std::move(*reply.mutable_list_worlds());
+}
+
+p2p::Result<pong::v1::GroundTruth> Client::GetGroundTruth(uint64_t world_id) {
+  pong::v1::Request request;
+  request.mutable_get_ground_truth()->set_world_id(world_id);
+  pong::v1::Response reply;
+  if (auto s = impl_->Call(request, reply); !s.ok()) return s;
+  if (!reply.has_ground_truth()) return UnexpectedReply("GetGroundTruth");
+  return std::move(*reply.mutable_ground_truth());
+}
+
+p2p::Status Client::RunBatch(std::span<const BatchItem> items, std::vector<BatchResult>& results) {
+  if (!impl_->in_flight.empty()) return impl_->BatchesInFlight();
+  if (auto s = SendBatch(items); !s.ok()) return s;
+  return ReceiveBatch(results);
+}
+
+p2p::Status Client::SendBatch(std::span<const BatchItem> items) {
+  Impl& s = *impl_;
+  BatchCodec::Encode(items, s.batch_request);
+  auto id = s.connection.Send(s.batch_request);
+  if (!id.ok()) return id.status();
+  s.in_flight.emplace_back(*id, items.size());
+  return p2p::Status::Ok();
+}
+
+p2p::Status Client::ReceiveBatch(std::vector<BatchResult>& results) {
+  Impl& s = *impl_;
+  if (s.in_flight.empty()) {
+    return p2p::FailedPrecondition("no batch in flight: SendBatch one before ReceiveBatch");
+  }
+  const auto [id, items] = s.in_flight.front();
+  BatchCodec::Reply reply;
+  ReplyView view;
+  while (true) {
+    if (auto status = s.connection.ReceiveReply(view); !status.ok()) {
+      s.in_flight.clear();  // a timeout replaced the socket: no reply in flight will come
+      return status;
+    }
+    // Skip replies to earlier requests nobody collected; 0: the server could not parse the
+    // request, so it could not echo the id.
+    if (view.message != nullptr) {
+      const uint64_t replied = view.message->request_id();
+      if (replied == id || replied == 0) break;
+      continue;
+    }
+    if (!BatchCodec::Split(view.bytes, reply)) {
+      s.in_flight.erase(s.in_flight.begin());
+      return s.connection.NotAResponse(view.bytes.size());
+    }
+    if (reply.request_id == id || reply.request_id == 0) break;
+  }
+  s.in_flight.erase(s.in_flight.begin());
+  if (view.message != nullptr) {
+    pong::v1::Response& message = *view.message;
+    if (message.has_error()) return StatusFromError(message.error());
+    if (!message.has_batch()) return UnexpectedReply("Batch");
+    return BatchCodec::Take(*message.mutable_batch(), items, results);
+  }
+  if (reply.has_error) return s.batch_codec.ErrorStatus(reply.error);
+  if (!reply.has_batch) return UnexpectedReply("Batch");
+  return s.batch_codec.Decode(reply.batch, items, results);
+}
+
+size_t Client::batches_in_flight() const { return impl_->in_flight.size(); }
+
+}  // namespace pong::client

@@ -1,0 +1,45 @@
+#include "pong/client/context.h"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <mutex>
+
+#include "client/embedding/zmq_context.h"
+
+namespace pong::client {
+
+// The in-process services offered in one context, by endpoint.
+struct Context::Offers {
+  std::mutex mutex;
+  std::map<std::string, std::weak_ptr<InProcessService>, std::less<>> services;
+};
+
+Context::Context() : native_(std::make_shared<Native>()), offers_(std::make_shared<Offers>()) {}
+
+p2p::Status Context::Offer(const std::string& endpoint,
+                           std::weak_ptr<InProcessService> service) const {
+  const std::lock_guard lock(offers_->mutex);
+  auto [it, added] = offers_->services.try_emplace(endpoint, service);
+  if (!added) {
+    if (!it->second.expired()) {
+      return p2p::FailedPrecondition(
+          fmt::format("another in-process server is offered at {} in this context", endpoint));
+    }
+    it->second = std::move(service);
+  }
+  return p2p::Status::Ok();
+}
+
+void Context::Withdraw(const std::string& endpoint) const {
+  const std::lock_guard lock(offers_->mutex);
+  offers_->services.erase(endpoint);
+}
+
+std::shared_ptr<InProcessService> Context::Offered(const std::string& endpoint) const {
+  const std::lock_guard lock(offers_->mutex);
+  const auto it = offers_->services.find(endpoint);
+  return it == offers_->services.end() ? nullptr : it->second.lock();
+}
+
+}  // namespace pong::client
