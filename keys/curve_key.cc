@@ -83,6 +83,38 @@ p2p::Result<std::string> ReadKeyFile(const std::string& path, std::string_view w
                   what, path));
 }
 
+p2p::Result<std::string> ReadSecretKeyFile(const std::string& path, std::string_view what) {
+  const std::filesystem::path file(path);
+  if (file.extension() == ".pub") {
+    return p2p::InvalidArgument(fmt::format(
+        "the {} file '{}' is a public key file (pong-keygen PREFIX writes the public key to "
+        "PREFIX.pub, for the other side): give the secret key, '{}'",
+        what, path, std::filesystem::path(file).replace_extension(".key").string()));
+  }
+  auto key = ReadKeyFile(path, what);
+  if (!key.ok()) return key;
+  const std::string public_file = std::filesystem::path(file).replace_extension(".pub").string();
+  std::error_code ec;
+  if (!std::filesystem::exists(public_file, ec)) return key;
+  auto beside = ReadKeyFile(public_file, "public key");
+  if (!beside.ok()) return key;  // not a key file: nothing to compare with
+  if (*key == *beside) {
+    return p2p::InvalidArgument(fmt::format(
+        "the {} file '{}' holds the public key of '{}': give the secret key of that pair "
+        "(pong-keygen PREFIX writes it to PREFIX.key, mode 0600)",
+        what, path, public_file));
+  }
+  auto public_key = PublicKeyOf(*key);
+  if (!public_key.ok() || *public_key != *beside) {
+    return p2p::InvalidArgument(fmt::format(
+        "the {} file '{}' is not the secret key of the public key in '{}' beside it: the two "
+        "files are of different pairs; give the PREFIX.key of the pair whose PREFIX.pub the "
+        "other side has",
+        what, path, public_file));
+  }
+  return key;
+}
+
 p2p::Result<std::string> PublicKeyOf(const std::string& secret_key) {
   char public_key[kZ85KeyLength + 1] = {};
   if (!IsZ85Key(secret_key) || zmq_curve_public(public_key, secret_key.c_str()) != 0) {

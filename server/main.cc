@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
   options.busy_poll = std::chrono::microseconds(busy_poll_us);
 
   if (!curve_secret_key_file.empty()) {
-    auto secret = pong::keys::ReadKeyFile(curve_secret_key_file, "--curve-secret-key");
+    auto secret = pong::keys::ReadSecretKeyFile(curve_secret_key_file, "--curve-secret-key");
     auto authorized_keys = pong::keys::ReadAuthorizedKeys(authorized_keys_path);
     for (const p2p::Status& s : {secret.status(), authorized_keys.status()}) {
       if (!s.ok()) {

@@ -26,6 +26,7 @@
 
 #include "server/connection_tracker.h"
 #include "server/local_endpoint.h"
+#include "server/socket_monitor.h"
 #include "server/zap_handler.h"
 
 namespace pong::server {
@@ -388,7 +389,8 @@ struct Server::Impl {
   std::unique_ptr<Job> NewJob();
   void Recycle(std::unique_ptr<Job> job);
 
-  // Reads the socket monitor's disconnect events into the tracker.
+  // Reads the socket monitors: closed connections into the tracker, failed handshakes into
+  // the statistics.
   void ReadMonitor(Clock::time_point now);
   // Notes the connection a request came over; `fd` is its descriptor (< 0: none, inproc).
   void NoteConnection(std::string_view identity, int fd, const Caller& caller);
@@ -407,7 +409,10 @@ struct Server::Impl {
   std::unique_ptr<ZapHandler> zap;  // CURVE only; before the sockets, so it outlives them
   zmq::socket_t router;
   zmq::socket_t xpub;
-  std::unique_ptr<zmq::socket_t> monitor;  // the router's disconnect events; null: not watched
+  std::unique_ptr<SocketMonitor> monitor;         // the router's, set by Create
+  std::unique_ptr<SocketMonitor> stream_monitor;  // the stream socket's; null: no stream
+  std::vector<int> closed_fds;  // reused: the connections the monitor reported closed
+  bool tracking = false;        // disconnect_grace > 0: closed connections reach the tracker
   XpubSink sink;
   WorldService service;
   ConnectionTracker tracker;
@@ -448,7 +453,7 @@ namespace {
 // no fresh allocation per request), and the most reply bytes the kept jobs may hold together.
 constexpr size_t kSpareJobs = 64;
 constexpr size_t kSpareJobBytes = 16 << 20;
-// How often the socket monitor is read for closed connections.
+// How often the socket monitors are read for closed connections and failed handshakes.
 constexpr auto kMonitorEvery = std::chrono::milliseconds(10);
 
 }  // namespace
@@ -506,16 +511,9 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
       impl->router.set(zmq::sockopt::heartbeat_ttl,
                        static_cast<int>(options.heartbeat_timeout.count()));
     }
-    if (options.disconnect_grace.count() > 0) {
-      static std::atomic<int> monitors{0};
-      const std::string address = fmt::format("inproc://pong-server-monitor-{}", monitors++);
-      if (zmq_socket_monitor(impl->router.handle(), address.c_str(), ZMQ_EVENT_DISCONNECTED) != 0) {
-        throw zmq::error_t();
-      }
-      impl->monitor = std::make_unique<zmq::socket_t>(context, zmq::socket_type::pair);
-      impl->monitor->connect(address);
-    }
-    impl->router.bind(options.bind);
+    impl->tracking = options.disconnect_grace.count() > 0;
+    impl->monitor = std::make_unique<SocketMonitor>(context, impl->router, impl->tracking, curve);
+    Bind(impl->router, options.bind);
     impl->endpoint = LastEndpoint(impl->router);
   } catch (const zmq::error_t& e) {
     return p2p::Unavailable(
@@ -533,7 +531,8 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
       const uint64_t messages =
           std::clamp<uint64_t>(options.service.max_queued_bytes / largest, 1, 1000);
       impl->xpub.set(zmq::sockopt::sndhwm, static_cast<int>(messages));
-      impl->xpub.bind(options.stream);
+      impl->stream_monitor = std::make_unique<SocketMonitor>(context, impl->xpub, false, curve);
+      Bind(impl->xpub, options.stream);
       impl->stream_endpoint = LastEndpoint(impl->xpub);
     } catch (const zmq::error_t& e) {
       return p2p::Unavailable(
@@ -643,29 +642,18 @@ const Caller& Server::Impl::CallerOf(const zmq::message_t& identity, zmq::messag
 }
 
 void Server::Impl::ReadMonitor(Clock::time_point now) {
-  if (monitor == nullptr) return;
-  zmq::message_t event;
-  while (monitor->recv(event, zmq::recv_flags::dontwait)) {
-    // An event is two frames: 16-bit event id and 32-bit value (here the descriptor), then
-    // the endpoint.
-    const bool more = event.more();
-    if (event.size() >= 6) {
-      uint16_t id;
-      int32_t fd;
-      std::memcpy(&id, event.data(), sizeof(id));
-      std::memcpy(&fd, static_cast<const char*>(event.data()) + sizeof(id), sizeof(fd));
-      if (id == ZMQ_EVENT_DISCONNECTED) {
-        tracker.OnDisconnected(fd, now);
-        noted_fd = -1;
-      }
-    }
-    zmq::message_t address;
-    if (more) (void)monitor->recv(address);
+  closed_fds.clear();
+  uint64_t failed = monitor->Read(closed_fds);
+  if (stream_monitor != nullptr) failed += stream_monitor->Read(closed_fds);  // adds none
+  if (failed > 0) service.CountFailedHandshakes(failed);
+  for (const int fd : closed_fds) {
+    tracker.OnDisconnected(fd, now);
+    noted_fd = -1;
   }
 }
 
 void Server::Impl::NoteConnection(std::string_view identity, int fd, const Caller& from) {
-  if (monitor == nullptr || fd < 0) return;
+  if (!tracking || fd < 0) return;
   // The tracker knows this connection from its previous request, and nothing closed since.
   if (fd == noted_fd && identity == noted_identity) return;
   // A new descriptor for this routing id may be one the kernel reused after another
@@ -695,7 +683,6 @@ std::string Printable(const std::string& client) {
 }  // namespace
 
 void Server::Impl::ReapDisconnected(Clock::time_point now) {
-  if (monitor == nullptr) return;
   ReadMonitor(now);
   for (const std::string& client : tracker.TakeExpired(now)) {
     const size_t closed = service.CloseWorldsOf(client);
@@ -928,7 +915,7 @@ void Server::Impl::ServeFor(std::chrono::milliseconds wait) {
   const auto until = [&] {
     auto t = Clock::now() + wait;
     if (!stream_endpoint.empty()) t = std::min(t, next_subscriptions);
-    if (monitor != nullptr) t = std::min(t, next_monitor);
+    t = std::min(t, next_monitor);
     return t;
   }();
   router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
@@ -973,9 +960,9 @@ void Server::Impl::LogStats(uint64_t& last) {
   }
   spdlog::info(
       "{} worlds open; {} requests, {} steps, {} errors, {} dropped, {} worlds closed after a "
-      "disconnect so far{}",
+      "disconnect, {} handshakes failed so far{}",
       service.open_worlds(), st.requests, st.steps, st.errors, st.dropped, st.worlds_disconnected,
-      per_thread);
+      st.handshakes_failed, per_thread);
 }
 
 void Server::Impl::Housekeeping(Clock::time_point now, bool reap_all) {

@@ -48,6 +48,7 @@ struct WorldService::Counters {
   std::atomic<uint64_t> pipelining_rejected{0};
   std::atomic<uint64_t> permission_denied{0};
   std::atomic<uint64_t> worlds_disconnected{0};
+  std::atomic<uint64_t> handshakes_failed{0};
 
   void AddTo(ServiceStats& s) const {
     s.requests += requests.load(std::memory_order_relaxed);
@@ -59,6 +60,7 @@ struct WorldService::Counters {
     s.pipelining_rejected += pipelining_rejected.load(std::memory_order_relaxed);
     s.permission_denied += permission_denied.load(std::memory_order_relaxed);
     s.worlds_disconnected += worlds_disconnected.load(std::memory_order_relaxed);
+    s.handshakes_failed += handshakes_failed.load(std::memory_order_relaxed);
   }
 };
 
@@ -163,6 +165,9 @@ ServiceStats WorldService::shard_stats(int shard) const {
 }
 
 void WorldService::CountDropped(uint64_t n) { Bump(global_counters_->dropped, n); }
+void WorldService::CountFailedHandshakes(uint64_t n) {
+  Bump(global_counters_->handshakes_failed, n);
+}
 
 template <typename Reply>
 void WorldService::SetError(Call& call, ErrorCode code, const std::string& message, Reply& reply) {
@@ -846,6 +851,7 @@ void WorldService::OnList(Call& call, const pong::v1::ListWorlds& req, Clock::ti
   reply->set_uptime_seconds(std::chrono::duration<double>(now - started_).count());
   reply->set_pipelining_rejected(st.pipelining_rejected);
   reply->set_permission_denied(st.permission_denied);
+  reply->set_handshakes_failed(st.handshakes_failed);
   const std::lock_guard registry(registry_mutex_);
   reply->set_world_memory_bytes(world_memory_bytes_);
   const auto usage = usage_.find(call.caller.client);

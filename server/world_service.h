@@ -109,6 +109,7 @@ struct ServiceStats {
   uint64_t pipelining_rejected = 0;
   uint64_t permission_denied = 0;    // requests that named another client's world
   uint64_t worlds_disconnected = 0;  // of worlds_reaped: closed by CloseWorldsOf
+  uint64_t handshakes_failed = 0;    // connections refused or lost in their ZMTP handshake
 };
 
 // The memory a hosted world holds, as counted against ServiceOptions::max_world_memory_bytes:
@@ -181,6 +182,9 @@ class WorldService {
                        pong::v1::Response& response);
   // Counts messages that got no reply (e.g. a bad envelope, or replies to a vanished client).
   void CountDropped(uint64_t n = 1);
+  // Counts connections whose handshake failed (the transport's socket monitor sees them): on
+  // a CURVE server refused keys, wrong server keys and plain clients. ListWorlds reports them.
+  void CountFailedHandshakes(uint64_t n);
 
   const ServiceOptions& options() const { return options_; }
   // The totals over every shard and the requests on none.

@@ -66,7 +66,7 @@ p2p::Status LoadCurveKeys(const std::string& server_public_key_file,
   if (server_public_key_file.empty()) return p2p::Status::Ok();
   auto server_key = keys::ReadKeyFile(server_public_key_file, "--server-public-key");
   if (!server_key.ok()) return server_key.status();
-  auto client_key = keys::ReadKeyFile(client_secret_key_file, "--client-secret-key");
+  auto client_key = keys::ReadSecretKeyFile(client_secret_key_file, "--client-secret-key");
   if (!client_key.ok()) return client_key.status();
   options.server_public_key = *server_key;
   options.client_secret_key = *client_key;

@@ -8,16 +8,24 @@ namespace {
 // Integer fields are compared in 64 bits: the bounds are computed from other fields (e.g.
 // height - 2 * wall_thickness) before those fields are known to be in range, and no value of an
 // int field can overflow that arithmetic in int64_t.
-p2p::Status CheckRange(const char* field, int64_t value, int64_t lo, int64_t hi) {
+template <typename T>
+p2p::Status CheckRange(const char* field, T value, T lo, T hi) {
   if (value >= lo && value <= hi) return p2p::Status::Ok();
   return p2p::InvalidArgument(fmt::format(
       "world config field '{}' = {} is out of range; allowed [{}, {}]", field, value, lo, hi));
 }
 
-p2p::Status CheckRange(const char* field, double value, double lo, double hi) {
+// A range bounded by other fields: a client that set only one of them (paddle_height = 1) may
+// see the error on another one it left at its default (puck_size = 4), so the message states
+// the rule with the values of every field in it and says to change any of them. `rule` is
+// called on failure only and gives the rule, e.g. "puck_size <= paddle_height (1)".
+template <typename T, typename Rule>
+p2p::Status CheckRange(const char* field, T value, T lo, T hi, const char* fields, Rule rule) {
   if (value >= lo && value <= hi) return p2p::Status::Ok();
-  return p2p::InvalidArgument(fmt::format(
-      "world config field '{}' = {} is out of range; allowed [{}, {}]", field, value, lo, hi));
+  return p2p::InvalidArgument(
+      fmt::format("world config field '{}' = {} is out of range; allowed [{}, {}] by the rule {}; "
+                  "change {}",
+                  field, value, lo, hi, rule(), fields));
 }
 
 }  // namespace
@@ -25,35 +33,61 @@ p2p::Status CheckRange(const char* field, double value, double lo, double hi) {
 p2p::Status WorldConfig::Validate() const {
   const int64_t w = width;
   const int64_t h = height;
+  const int64_t wall = wall_thickness;
   const p2p::Status checks[] = {
-      CheckRange("width", w, 40, 4096),
-      CheckRange("height", h, 40, 4096),
-      CheckRange("wall_thickness", wall_thickness, 1, h / 4),
-      CheckRange("paddle_width", paddle_width, 1, w / 8),
-      CheckRange("paddle_height", paddle_height, 1, h - 2 * int64_t{wall_thickness}),
-      CheckRange("paddle_margin", paddle_margin, 0, w / 4),
-      CheckRange("paddle_speed", paddle_speed, 1, h),
-      CheckRange("puck_size", int64_t{puck_size}, 1, paddle_height),
-      CheckRange("puck_speed_x", puck_speed_x, 1e-3, 3.0 * puck_size),
-      CheckRange("puck_vy_max", puck_vy_max, 0.0, puck_speed_x),
+      CheckRange<int64_t>("width", w, 40, 4096),
+      CheckRange<int64_t>("height", h, 40, 4096),
+      CheckRange<int64_t>("wall_thickness", wall, 1, h / 4, "wall_thickness or height",
+                          [&] { return fmt::format("wall_thickness <= height / 4 ({} / 4)", h); }),
+      CheckRange<int64_t>("paddle_width", paddle_width, 1, w / 8, "paddle_width or width",
+                          [&] { return fmt::format("paddle_width <= width / 8 ({} / 8)", w); }),
+      CheckRange<int64_t>("paddle_height", paddle_height, 1, h - 2 * wall,
+                          "paddle_height, height or wall_thickness",
+                          [&] {
+                            return fmt::format(
+                                "paddle_height <= height - 2 * wall_thickness ({} - 2 * {}): a "
+                                "paddle fits between the walls",
+                                h, wall);
+                          }),
+      CheckRange<int64_t>("paddle_margin", paddle_margin, 0, w / 4, "paddle_margin or width",
+                          [&] { return fmt::format("paddle_margin <= width / 4 ({} / 4)", w); }),
+      CheckRange<int64_t>("paddle_speed", paddle_speed, 1, h, "paddle_speed or height",
+                          [&] { return fmt::format("paddle_speed <= height ({})", h); }),
+      CheckRange<int64_t>("puck_size", puck_size, 1, paddle_height, "puck_size or paddle_height",
+                          [&] {
+                            return fmt::format(
+                                "puck_size <= paddle_height ({}): a paddle is at least as tall "
+                                "as the puck",
+                                paddle_height);
+                          }),
+      CheckRange("puck_speed_x", puck_speed_x, 1e-3, 3.0 * puck_size, "puck_speed_x or puck_size",
+                 [&] {
+                   return fmt::format(
+                       "puck_speed_x <= 3 * puck_size (3 * {}): the puck moves at "
+                       "most three times its size a step",
+                       puck_size);
+                 }),
+      CheckRange("puck_vy_max", puck_vy_max, 0.0, puck_speed_x, "puck_vy_max or puck_speed_x",
+                 [&] { return fmt::format("puck_vy_max <= puck_speed_x ({})", puck_speed_x); }),
       CheckRange("english", english, 0.0, 2.0),
       CheckRange("pixel_noise", pixel_noise, 0.0, 0.5),
-      CheckRange("max_steps", int64_t{max_steps}, 1, 1'000'000),
+      CheckRange<int64_t>("max_steps", max_steps, 1, 1'000'000),
   };
   for (const auto& s : checks) {
     if (!s.ok()) return s;
   }
   if (puck_size > height - 2 * wall_thickness) {
-    return p2p::InvalidArgument(
-        fmt::format("world config: puck_size {} does not fit between the walls (height {} - 2 x "
-                    "wall_thickness {}); use a smaller puck or a taller frame",
-                    puck_size, height, wall_thickness));
+    return p2p::InvalidArgument(fmt::format(
+        "world config: puck_size {} does not fit between the walls, by the rule puck_size <= "
+        "height - 2 * wall_thickness ({} - 2 * {}); change puck_size, height or wall_thickness",
+        puck_size, height, wall_thickness));
   }
-  if (right_paddle_x() - (left_paddle_x() + paddle_width) < 4 * puck_size) {
-    return p2p::InvalidArgument(
-        fmt::format("world config: paddles leave no room for the puck (width {}, paddle_margin {}, "
-                    "paddle_width {}, puck_size {}); use a wider frame or smaller margins",
-                    width, paddle_margin, paddle_width, puck_size));
+  if (const int gap = right_paddle_x() - (left_paddle_x() + paddle_width); gap < 4 * puck_size) {
+    return p2p::InvalidArgument(fmt::format(
+        "world config: the paddles leave no room for the puck, by the rule width - 2 * "
+        "paddle_margin - 2 * paddle_width >= 4 * puck_size ({} - 2 * {} - 2 * {} = {} < 4 * {}); "
+        "change width, paddle_margin, paddle_width or puck_size",
+        width, paddle_margin, paddle_width, gap, puck_size));
   }
   return p2p::Status::Ok();
 }

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,11 +44,14 @@ p2p::BitFrame Owned(p2p::BitFrameView view) {
   return frame;
 }
 
-// A raw DEALER socket: sends arbitrary bytes, returns the parsed reply (or nullopt).
+// A raw DEALER socket: sends arbitrary bytes, returns the parsed reply (or nullopt). `ipv6`:
+// the socket may connect to an IPv6 address.
 class RawPeer {
  public:
-  explicit RawPeer(const std::string& endpoint) : socket_(context_, zmq::socket_type::dealer) {
+  explicit RawPeer(const std::string& endpoint, bool ipv6 = false)
+      : socket_(context_, zmq::socket_type::dealer) {
     socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::ipv6, ipv6);
     socket_.connect(endpoint);
   }
   std::optional<pong::v1::Response> SendBytes(const std::string& bytes) {
@@ -251,6 +255,60 @@ TEST(Server, StreamDeliversTheFramesOfTheSubscribedWorldOnly) {
   EXPECT_EQ(received, 21);
 }
 
+// The port of a tcp:// endpoint, with its colon (":5555").
+std::string PortOf(const std::string& endpoint) { return endpoint.substr(endpoint.rfind(':')); }
+
+// The loopback names a user writes bind: tcp://localhost as 127.0.0.1, where the clients'
+// tcp://localhost connects, for requests and the stream.
+TEST(Server, BindsLocalhostWhereClientsOfLocalhostConnect) {
+  auto server = StartServer({"--bind", "tcp://localhost:*", "--stream", "tcp://localhost:*"});
+  EXPECT_TRUE(server.endpoint().starts_with("tcp://127.0.0.1:")) << server.endpoint();
+  EXPECT_TRUE(server.stream_endpoint().starts_with("tcp://127.0.0.1:")) << server.stream_endpoint();
+  auto client = Connect("tcp://localhost" + PortOf(server.endpoint()));
+  const uint64_t id = CreateWorld(client, 1);
+  ASSERT_TRUE(client.Reset(id).ok());
+  auto sub = pong::client::StreamSubscriber::Connect(
+      "tcp://localhost" + PortOf(server.stream_endpoint()), id);
+  ASSERT_TRUE(sub.ok()) << sub.status().message();
+  std::optional<pong::v1::StreamFrame> got;
+  for (int i = 0; i < 200 && !got; ++i) {
+    ASSERT_TRUE(client.Step(id, Action::kUp).ok());
+    got = sub->Next(20);
+  }
+  EXPECT_TRUE(got.has_value()) << "no streamed frame arrived over tcp://localhost";
+}
+
+// tcp://[::1] binds the IPv6 loopback (ZeroMQ needs ZMQ_IPV6 for it), for requests and stream.
+TEST(Server, BindsTheIpv6Loopback) {
+  auto server = StartServer({"--bind", "tcp://[::1]:*", "--stream", "tcp://[::1]:*"});
+  ASSERT_TRUE(server.endpoint().starts_with("tcp://[::1]:")) << server.endpoint();
+  ASSERT_TRUE(server.stream_endpoint().starts_with("tcp://[::1]:")) << server.stream_endpoint();
+  RawPeer peer(server.endpoint(), /*ipv6=*/true);
+  pong::v1::Request request;
+  request.mutable_create_world()->set_seed(1);
+  const auto created = peer.SendRequest(request);
+  ASSERT_TRUE(created.has_value() && created->has_create_world());
+  const uint64_t id = created->create_world().spec().world_id();
+  request.mutable_reset()->set_world_id(id);
+  ASSERT_TRUE(peer.SendRequest(request)->has_observation());
+
+  zmq::context_t context(1);
+  zmq::socket_t sub(context, zmq::socket_type::sub);
+  sub.set(zmq::sockopt::linger, 0);
+  sub.set(zmq::sockopt::ipv6, true);
+  sub.set(zmq::sockopt::subscribe, "world/" + std::to_string(id) + "/");
+  sub.connect(server.stream_endpoint());
+  request.mutable_step()->set_world_id(id);
+  request.mutable_step()->set_action(pong::v1::ACTION_UP);
+  bool streamed = false;
+  for (int i = 0; i < 200 && !streamed; ++i) {
+    ASSERT_TRUE(peer.SendRequest(request)->has_observation());
+    zmq::pollitem_t item{sub.handle(), 0, ZMQ_POLLIN, 0};
+    streamed = zmq::poll(&item, 1, std::chrono::milliseconds(20)) > 0;
+  }
+  EXPECT_TRUE(streamed) << "no streamed frame arrived over tcp://[::1]";
+}
+
 TEST(Server, RealTimeWorldAdvancesOnItsOwnClockAndTheLatestActionWins) {
   auto server = StartServer({"--ground-truth"});
   auto client = Connect(server);
@@ -451,6 +509,38 @@ TEST_F(BadInput, InvalidWorldConfigNamesTheField) {
   pong::v1::Request request;
   request.mutable_create_world()->mutable_config()->set_paddle_height(5000);
   ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "paddle_height");
+  ExpectServerStillServes();
+}
+
+// A client sets one field and the error is on another it left at its default: the message
+// names both and the rule between them.
+TEST_F(BadInput, CrossFieldRulesNameTheFieldsOfTheRule) {
+  const auto expect_rule = [&](const std::function<void(pong::v1::WorldConfig&)>& set,
+                               const std::string& field, const std::string& rule,
+                               const std::string& change) {
+    SCOPED_TRACE(rule);
+    pong::v1::Request request;
+    set(*request.mutable_create_world()->mutable_config());
+    const auto reply = peer_->SendRequest(request);
+    if (!field.empty())
+      ExpectError(reply, pong::v1::ERROR_CODE_INVALID_ARGUMENT, "'" + field + "'");
+    ExpectError(reply, pong::v1::ERROR_CODE_INVALID_ARGUMENT, "by the rule " + rule);
+    ExpectError(reply, pong::v1::ERROR_CODE_INVALID_ARGUMENT, "change " + change);
+  };
+  expect_rule([](auto& c) { c.set_paddle_height(1); }, "puck_size",
+              "puck_size <= paddle_height (1)", "puck_size or paddle_height");
+  expect_rule([](auto& c) { c.set_puck_size(1), c.set_puck_speed_x(4); }, "puck_speed_x",
+              "puck_speed_x <= 3 * puck_size (3 * 1)", "puck_speed_x or puck_size");
+  expect_rule([](auto& c) { c.set_puck_speed_x(0.25); }, "puck_vy_max",
+              "puck_vy_max <= puck_speed_x (0.25)", "puck_vy_max or puck_speed_x");
+  expect_rule([](auto& c) { c.set_height(60), c.set_wall_thickness(20); }, "wall_thickness",
+              "wall_thickness <= height / 4 (60 / 4)", "wall_thickness or height");
+  expect_rule([](auto& c) { c.set_height(40), c.set_wall_thickness(10); }, "paddle_height",
+              "paddle_height <= height - 2 * wall_thickness (40 - 2 * 10)",
+              "paddle_height, height or wall_thickness");
+  expect_rule([](auto& c) { c.set_width(200), c.set_paddle_margin(50), c.set_puck_size(30); }, "",
+              "width - 2 * paddle_margin - 2 * paddle_width >= 4 * puck_size",
+              "width, paddle_margin, paddle_width or puck_size");
   ExpectServerStillServes();
 }
 

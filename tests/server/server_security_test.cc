@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "pong/client/client.h"
@@ -141,6 +142,93 @@ TEST(CurveTest, UnknownClientKeyGivesTheClearErrorWithinTheTimeout) {
   auto server = StartServer(keys.ServerArgs());
   ExpectRefused(server, keys.Options("mallory", "server", kRefusedTimeoutMs),
                 "authentication failed or server unreachable at");
+}
+
+// What the file at `path` holds once it holds `needle`, or after 10 s.
+std::string WaitForText(const std::string& path, const std::string& needle) {
+  std::string text;
+  for (const auto deadline = Clock::now() + std::chrono::seconds(10); Clock::now() < deadline;) {
+    std::ifstream in(path);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (text.find(needle) != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return text;
+}
+
+// Each kind of refused handshake is logged at warn, saying why and what to do, on the request
+// and on the stream socket, and every one is counted in ListWorlds.
+TEST(CurveTest, RefusedHandshakesAreLoggedAndCounted) {
+  const Keys keys;
+  const std::string log = keys.Path("server.log");
+  auto server = StartServer(keys.ServerArgs(), /*stderr_path=*/"", /*stdout_path=*/log);
+  ClientOptions plain;
+  plain.timeout_ms = 1000;
+  EXPECT_FALSE(Client::Connect(server.endpoint(), plain).ok());
+  EXPECT_FALSE(Client::Connect(server.endpoint(), keys.Options("alice", "mallory", 1000)).ok());
+  EXPECT_FALSE(Client::Connect(server.endpoint(), keys.Options("mallory", "server", 1000)).ok());
+  auto spectator = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), 1);
+  ASSERT_TRUE(spectator.ok());
+  const std::string stream_line =
+      "refused a connection on " + server.stream_endpoint() + ": a plain client (no CURVE keys)";
+  const std::string text = WaitForText(log, stream_line);
+  EXPECT_NE(text.find(stream_line), std::string::npos) << text;
+  const std::string request_line = "refused a connection on " + server.endpoint() + ": ";
+  EXPECT_NE(text.find(request_line + "a plain client (no CURVE keys)"), std::string::npos) << text;
+  EXPECT_NE(text.find(request_line + "a CURVE client with another --server-public-key"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("is not in --authorized-keys"), std::string::npos) << text;
+  EXPECT_EQ(text.find(keys.Options("mallory").client_secret_key), std::string::npos);
+  auto alice = ConnectAs(server, keys.Options("alice"));
+  auto list = alice.ListWorlds();
+  ASSERT_TRUE(list.ok()) << list.status().message();
+  EXPECT_GE(list->handshakes_failed(), 4u);
+}
+
+// What pong-server printed when it exited at start with `args`; empty if it started.
+std::string StartupError(const Keys& keys, const std::vector<std::string>& args) {
+  const std::string log = keys.Path("startup.log");
+  auto server = pong::testing::ServerProcess::Start(args, /*stderr_path=*/"", /*stdout_path=*/log);
+  if (server.ok()) return {};
+  std::ifstream in(log);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A public key file given for a secret key is refused at start, naming it and the file
+// expected; so is a secret key of another pair than the PREFIX.pub beside it. Clients too.
+TEST(CurveTest, PublicKeyFileForTheSecretKeyIsRefused) {
+  const Keys keys;
+  const auto start_with = [&](const std::string& secret) {
+    return StartupError(keys,
+                        {"--curve-secret-key", secret, "--authorized-keys", keys.Path("clients")});
+  };
+  std::string error = start_with(keys.Path("server.pub"));
+  EXPECT_NE(error.find("'" + keys.Path("server.pub") + "' is a public key file"), std::string::npos)
+      << error;
+  EXPECT_NE(error.find("give the secret key, '" + keys.Path("server.key") + "'"), std::string::npos)
+      << error;
+  // The public key under another name, beside its PREFIX.pub.
+  const std::string server_public = keys.Options("alice").server_public_key;
+  std::ofstream(keys.Path("copy.key")) << server_public << "\n";
+  std::ofstream(keys.Path("copy.pub")) << server_public << "\n";
+  error = start_with(keys.Path("copy.key"));
+  EXPECT_NE(error.find("holds the public key of '" + keys.Path("copy.pub") + "'"),
+            std::string::npos)
+      << error;
+  // alice's secret key beside the server's public key: two pairs.
+  std::ofstream(keys.Path("mixed.key")) << keys.Options("alice").client_secret_key << "\n";
+  std::ofstream(keys.Path("mixed.pub")) << server_public << "\n";
+  error = start_with(keys.Path("mixed.key"));
+  EXPECT_NE(error.find("the two files are of different pairs"), std::string::npos) << error;
+
+  ClientOptions options;
+  const p2p::Status client =
+      pong::client::LoadCurveKeys(keys.Path("server.pub"), keys.Path("alice.pub"), options);
+  EXPECT_EQ(client.code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_NE(client.message().find("give the secret key, '" + keys.Path("alice.key") + "'"),
+            std::string::npos)
+      << client.message();
 }
 
 // Steps `world` until `subscriber` receives a frame or `steps` steps passed.

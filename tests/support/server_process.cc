@@ -17,7 +17,8 @@
 namespace pong::testing {
 
 p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& extra_args,
-                                                const std::string& stderr_path) {
+                                                const std::string& stderr_path,
+                                                const std::string& stdout_path) {
   const char* binary = std::getenv("PONG_SERVER_BINARY");
   std::string path = binary != nullptr ? binary : PONG_SERVER_BINARY;
   static int counter = 0;
@@ -42,9 +43,11 @@ p2p::Result<ServerProcess> ServerProcess::Start(const std::vector<std::string>& 
   p.pid_ = fork();
   if (p.pid_ < 0) return p2p::Unavailable("fork failed");
   if (p.pid_ == 0) {
-    if (!stderr_path.empty()) {
-      const int fd = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd < 0 || dup2(fd, STDERR_FILENO) < 0) _exit(126);
+    for (const auto& [file, stream] :
+         {std::pair{&stderr_path, STDERR_FILENO}, std::pair{&stdout_path, STDOUT_FILENO}}) {
+      if (file->empty()) continue;
+      const int fd = open(file->c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0 || dup2(fd, stream) < 0) _exit(126);
       close(fd);
     }
     execv(argv[0], argv.data());

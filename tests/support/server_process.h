@@ -20,9 +20,11 @@ class ServerProcess {
   // server binds free loopback ports unless they hold a --bind or --stream (e.g. the port of a
   // server killed before, to restart it there) and logs at warn unless they hold a
   // --log-level. A non-empty `stderr_path` receives the
-  // server's standard error (otherwise it is the test's).
+  // server's standard error, and a non-empty `stdout_path` its standard output, where it logs
+  // (otherwise they are the test's).
   static p2p::Result<ServerProcess> Start(const std::vector<std::string>& extra_args = {},
-                                          const std::string& stderr_path = "");
+                                          const std::string& stderr_path = "",
+                                          const std::string& stdout_path = "");
   ServerProcess(ServerProcess&& other) noexcept;
   ServerProcess& operator=(ServerProcess&&) = delete;
   ~ServerProcess();

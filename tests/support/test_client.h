@@ -16,8 +16,9 @@
 namespace pong::testing {
 
 inline ServerProcess StartServer(const std::vector<std::string>& args = {},
-                                 const std::string& stderr_path = "") {
-  auto server = ServerProcess::Start(args, stderr_path);
+                                 const std::string& stderr_path = "",
+                                 const std::string& stdout_path = "") {
+  auto server = ServerProcess::Start(args, stderr_path, stdout_path);
   EXPECT_TRUE(server.ok()) << server.status().message();
   return std::move(server).value();
 }

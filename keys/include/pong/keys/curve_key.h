@@ -25,6 +25,13 @@ bool IsZ85Key(std::string_view text);
 // kInvalidArgument saying which file and why when it cannot be read or holds no Z85 key.
 p2p::Result<std::string> ReadKeyFile(const std::string& path, std::string_view what);
 
+// The secret key in the file at `path`, as ReadKeyFile reads it, refusing what cannot be the
+// secret key of a pong-keygen pair: a file named *.pub; a file whose key is the one in
+// PREFIX.pub beside it (the public key, given for the secret one); and a key whose public key
+// is not the one in PREFIX.pub beside it (two files of different pairs). Without PREFIX.pub
+// beside it, any Z85 key is taken. kInvalidArgument naming the file and the file expected.
+p2p::Result<std::string> ReadSecretKeyFile(const std::string& path, std::string_view what);
+
 // The public key that belongs to `secret_key` (both Z85).
 p2p::Result<std::string> PublicKeyOf(const std::string& secret_key);
 

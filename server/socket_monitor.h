@@ -1,0 +1,47 @@
+#pragma once
+
+// SocketMonitor: the ZeroMQ socket monitor (zmq_socket_monitor) of one of the server's
+// sockets. It reports the connections that closed (for server/connection_tracker.h) and the
+// handshakes that failed, which ZeroMQ tells no one else of: on a CURVE server a plain client
+// (a mechanism mismatch), a client that has another --server-public-key than this server's
+// (its HELLO does not decrypt), a client key the ZAP handler refused, and on any server bytes
+// that are not ZMTP or a connection lost during its handshake. It logs each failure at warn
+// (a lost handshake at info; a ZAP refusal is logged by server/zap_handler.h, with the key and
+// the client's address, which the monitor does not see), at most one line a second for each
+// kind with the count of those it did not log, and counts every one.
+//
+// A socket has one monitor in libzmq (a second zmq_socket_monitor replaces the first), so
+// this is the only one of its socket. Not thread-safe: the transport's thread reads it.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace zmq {
+class context_t;
+class socket_t;
+}  // namespace zmq
+
+namespace pong::server {
+
+class SocketMonitor {
+ public:
+  // Monitors `socket` (borrowed; outlives the monitor) of `context`: its failed handshakes,
+  // and its closed connections when `disconnects`. `curve`: whether the socket is a CURVE
+  // server (the log's advice differs). Throws zmq::error_t when libzmq refuses.
+  SocketMonitor(zmq::context_t& context, zmq::socket_t& socket, bool disconnects, bool curve);
+  ~SocketMonitor();
+  SocketMonitor(const SocketMonitor&) = delete;
+  SocketMonitor& operator=(const SocketMonitor&) = delete;
+
+  // Reads the events queued: appends the descriptor of each closed connection to `closed`
+  // and logs the failed handshakes. Returns how many handshakes failed.
+  uint64_t Read(std::vector<int>& closed);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pong::server
