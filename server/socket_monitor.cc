@@ -51,8 +51,13 @@ std::string Explain(Failure kind, int32_t value, const std::string& endpoint, bo
           "a pong.v1 ZeroMQ client, or its bytes were corrupted",
           endpoint, static_cast<uint32_t>(value));
     case Failure::kLost:
-      return fmt::format("a connection on {} closed during its handshake ({})", endpoint,
-                         std::strerror(value));
+      // Both ends compare the mechanisms, and the one that finds the mismatch first closes:
+      // so a plain client of a CURVE server (or a CURVE client of a plain one) may show here.
+      return fmt::format(
+          "a connection on {} closed during its handshake ({}): {} does so when it sees this "
+          "server's greeting first, or the peer left",
+          endpoint, std::strerror(value),
+          curve ? "a plain client (no CURVE keys)" : "a CURVE client");
     case Failure::kAuth:   // logged by the ZAP handler, with the key and the address
     case Failure::kCount:  // not a kind
       break;
@@ -94,8 +99,7 @@ void SocketMonitor::Impl::Log(Failure kind, int32_t value, const std::string& en
       last.since == 0
           ? std::string()
           : fmt::format(" ({} more like it since the last such line, not logged)", last.since);
-  const auto level = kind == Failure::kLost ? spdlog::level::info : spdlog::level::warn;
-  spdlog::log(level, "{}{}", Explain(kind, value, endpoint, curve), more);
+  spdlog::warn("{}{}", Explain(kind, value, endpoint, curve), more);
   last = {now, 0};
 }
 

@@ -5,10 +5,12 @@
 // handshakes that failed, which ZeroMQ tells no one else of: on a CURVE server a plain client
 // (a mechanism mismatch), a client that has another --server-public-key than this server's
 // (its HELLO does not decrypt), a client key the ZAP handler refused, and on any server bytes
-// that are not ZMTP or a connection lost during its handshake. It logs each failure at warn
-// (a lost handshake at info; a ZAP refusal is logged by server/zap_handler.h, with the key and
-// the client's address, which the monitor does not see), at most one line a second for each
-// kind with the count of those it did not log, and counts every one.
+// that are not ZMTP or a connection closed during its handshake (which is also how a client of
+// the other mechanism may show: both ends compare the mechanisms, and the first to see the
+// mismatch closes). It logs each failure at warn (a ZAP refusal is logged by
+// server/zap_handler.h, with the key and the client's address, which the monitor does not
+// see), at most one line a second for each kind with the count of those it did not log, and
+// counts every one.
 //
 // A socket has one monitor in libzmq (a second zmq_socket_monitor replaces the first), so
 // this is the only one of its socket. Not thread-safe: the transport's thread reads it.

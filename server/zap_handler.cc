@@ -5,6 +5,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <thread>
 #include <vector>
 #include <zmq.hpp>
@@ -15,6 +16,9 @@ namespace {
 constexpr const char* kZapEndpoint = "inproc://zeromq.zap.01";
 // How often the thread looks at its stop flag between requests.
 constexpr int kPollMs = 100;
+// A refused client retries about every 100 ms until its timeout: refusals are logged at most
+// once per kLogEvery, the next line saying how many were not.
+constexpr auto kLogEvery = std::chrono::seconds(1);
 
 }  // namespace
 
@@ -24,6 +28,8 @@ struct ZapHandler::Impl {
 
   // Answers ZAP requests until `stop`.
   void Run();
+  // Logs a refusal at warn, unless one was logged less than kLogEvery ago.
+  void LogRefusal(const std::string& line);
   // Answers one request of `frames` (RFC 27: version, request id, domain, address, identity,
   // mechanism, credentials...).
   void Answer(const std::vector<zmq::message_t>& frames);
@@ -32,7 +38,24 @@ struct ZapHandler::Impl {
   const std::set<std::string> authorized;
   std::atomic<bool> stop{false};
   std::thread thread;
+  std::chrono::steady_clock::time_point last_logged;
+  uint64_t not_logged = 0;  // refusals since last_logged
 };
+
+void ZapHandler::Impl::LogRefusal(const std::string& line) {
+  const auto now = std::chrono::steady_clock::now();
+  if (last_logged != std::chrono::steady_clock::time_point() && now - last_logged < kLogEvery) {
+    ++not_logged;
+    return;
+  }
+  if (not_logged == 0) {
+    spdlog::warn("{}", line);
+  } else {
+    spdlog::warn("{} ({} more refused since the last such line, not logged)", line, not_logged);
+  }
+  last_logged = now;
+  not_logged = 0;
+}
 
 void ZapHandler::Impl::Answer(const std::vector<zmq::message_t>& frames) {
   std::string status = "400";
@@ -52,13 +75,14 @@ void ZapHandler::Impl::Answer(const std::vector<zmq::message_t>& frames) {
         spdlog::debug("client key {} from {} admitted", key, address);
       } else {
         text = "client key not authorized";
-        spdlog::warn("refused a client from {}: its public key {} is not in --authorized-keys",
-                     address, key);
+        LogRefusal(
+            fmt::format("refused a client from {}: its public key {} is not in --authorized-keys",
+                        address, key));
       }
     } else {
       text = "only CURVE clients are admitted";
-      spdlog::warn("refused a {} client from {}: this server admits CURVE clients only", mechanism,
-                   address);
+      LogRefusal(fmt::format("refused a {} client from {}: this server admits CURVE clients only",
+                             mechanism, address));
     }
   }
   const std::string version = frames.empty() ? "1.0" : frames[0].to_string();

@@ -4,8 +4,8 @@
 // inproc://zeromq.zap.01 in the server's context, where libzmq asks it about every CURVE
 // handshake on that context's sockets (requests and stream), and admits the clients whose
 // public key is authorized, with the key in Z85 as their User-Id (the server's owner of their
-// worlds). Others are refused with status 400 and logged. It answers on a thread of its own,
-// so a handshake never waits for the server's request loop.
+// worlds). Others are refused with status 400 and logged, at most a line a second. It answers
+// on a thread of its own, so a handshake never waits for the server's request loop.
 
 #include <memory>
 #include <set>

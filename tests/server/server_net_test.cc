@@ -261,7 +261,10 @@ std::string PortOf(const std::string& endpoint) { return endpoint.substr(endpoin
 // The loopback names a user writes bind: tcp://localhost as 127.0.0.1, where the clients'
 // tcp://localhost connects, for requests and the stream.
 TEST(Server, BindsLocalhostWhereClientsOfLocalhostConnect) {
-  auto server = StartServer({"--bind", "tcp://localhost:*", "--stream", "tcp://localhost:*"});
+  auto started =
+      ServerProcess::Start({"--bind", "tcp://localhost:*", "--stream", "tcp://localhost:*"});
+  ASSERT_TRUE(started.ok()) << started.status().message();
+  const ServerProcess& server = *started;
   EXPECT_TRUE(server.endpoint().starts_with("tcp://127.0.0.1:")) << server.endpoint();
   EXPECT_TRUE(server.stream_endpoint().starts_with("tcp://127.0.0.1:")) << server.stream_endpoint();
   auto client = Connect("tcp://localhost" + PortOf(server.endpoint()));
@@ -280,7 +283,9 @@ TEST(Server, BindsLocalhostWhereClientsOfLocalhostConnect) {
 
 // tcp://[::1] binds the IPv6 loopback (ZeroMQ needs ZMQ_IPV6 for it), for requests and stream.
 TEST(Server, BindsTheIpv6Loopback) {
-  auto server = StartServer({"--bind", "tcp://[::1]:*", "--stream", "tcp://[::1]:*"});
+  auto started = ServerProcess::Start({"--bind", "tcp://[::1]:*", "--stream", "tcp://[::1]:*"});
+  ASSERT_TRUE(started.ok()) << started.status().message();
+  const ServerProcess& server = *started;
   ASSERT_TRUE(server.endpoint().starts_with("tcp://[::1]:")) << server.endpoint();
   ASSERT_TRUE(server.stream_endpoint().starts_with("tcp://[::1]:")) << server.stream_endpoint();
   RawPeer peer(server.endpoint(), /*ipv6=*/true);

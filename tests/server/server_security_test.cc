@@ -8,8 +8,10 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -144,20 +146,32 @@ TEST(CurveTest, UnknownClientKeyGivesTheClearErrorWithinTheTimeout) {
                 "authentication failed or server unreachable at");
 }
 
-// What the file at `path` holds once it holds `needle`, or after 10 s.
-std::string WaitForText(const std::string& path, const std::string& needle) {
+// Whether a line of `text` holds both `a` and `b`.
+bool LineWith(const std::string& text, const std::string& a, const std::string& b) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(a) != std::string::npos && line.find(b) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// What the file at `path` holds once `done` holds for it, or after 10 s.
+std::string WaitForLog(const std::string& path,
+                       const std::function<bool(const std::string&)>& done) {
   std::string text;
   for (const auto deadline = Clock::now() + std::chrono::seconds(10); Clock::now() < deadline;) {
     std::ifstream in(path);
     text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (text.find(needle) != std::string::npos) break;
+    if (done(text)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return text;
 }
 
 // Each kind of refused handshake is logged at warn, saying why and what to do, on the request
-// and on the stream socket, and every one is counted in ListWorlds.
+// and on the stream socket, and every one is counted in ListWorlds. A plain client shows as a
+// mechanism mismatch, or as a connection closed during its handshake when the client saw the
+// mismatch first: both lines say it may be a plain client.
 TEST(CurveTest, RefusedHandshakesAreLoggedAndCounted) {
   const Keys keys;
   const std::string log = keys.Path("server.log");
@@ -169,14 +183,19 @@ TEST(CurveTest, RefusedHandshakesAreLoggedAndCounted) {
   EXPECT_FALSE(Client::Connect(server.endpoint(), keys.Options("mallory", "server", 1000)).ok());
   auto spectator = pong::client::StreamSubscriber::Connect(server.stream_endpoint(), 1);
   ASSERT_TRUE(spectator.ok());
-  const std::string stream_line =
-      "refused a connection on " + server.stream_endpoint() + ": a plain client (no CURVE keys)";
-  const std::string text = WaitForText(log, stream_line);
-  EXPECT_NE(text.find(stream_line), std::string::npos) << text;
-  const std::string request_line = "refused a connection on " + server.endpoint() + ": ";
-  EXPECT_NE(text.find(request_line + "a plain client (no CURVE keys)"), std::string::npos) << text;
-  EXPECT_NE(text.find(request_line + "a CURVE client with another --server-public-key"),
-            std::string::npos)
+  const std::string plain_client = "a plain client (no CURVE keys)";
+  const std::string text = WaitForLog(log, [&](const std::string& t) {
+    return LineWith(t, " on " + server.stream_endpoint() + ":", plain_client) ||
+           LineWith(t, " on " + server.stream_endpoint() + " closed", plain_client);
+  });
+  const auto logged = [&](const std::string& endpoint, const std::string& what) {
+    return LineWith(text, "refused a connection on " + endpoint + ": ", what) ||
+           LineWith(text, "a connection on " + endpoint + " closed during its handshake", what);
+  };
+  EXPECT_TRUE(logged(server.stream_endpoint(), plain_client)) << text;
+  EXPECT_TRUE(logged(server.endpoint(), plain_client)) << text;
+  EXPECT_TRUE(LineWith(text, "refused a connection on " + server.endpoint() + ": ",
+                       "a CURVE client with another --server-public-key"))
       << text;
   EXPECT_NE(text.find("is not in --authorized-keys"), std::string::npos) << text;
   EXPECT_EQ(text.find(keys.Options("mallory").client_secret_key), std::string::npos);
