@@ -37,6 +37,7 @@
 #include "client/conformance/latency_histogram.h"
 #include "client/conformance/wire_connection.h"
 #include "client/flags/curve_key_flags.h"
+#include "client/flags/number_checks.h"
 #include "common/process_stats.h"
 #include "pong/common/rng.h"
 #include "pong/keys/curve_key.h"
@@ -296,6 +297,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "pong-load: steps/s, latency and errors of a server under many concurrent clients, and a "
       "check that no reply reaches the wrong client"};
+  pong::client::ReadableFlagErrors(app);
   app.add_option("--server", options.endpoint, "The server's request endpoint")
       ->capture_default_str();
   app.add_option("--clients", client_counts, "Client counts to run, one level each")
@@ -329,7 +331,7 @@ int main(int argc, char** argv) {
   app.add_option("--server-pid", options.server_pid,
                  "The server's process id on this machine: interval rows show its resident "
                  "memory (kB) and open descriptors from /proc")
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   pong::client::CurveKeyFiles key_files;
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);

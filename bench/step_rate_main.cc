@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "client/flags/curve_key_flags.h"
+#include "client/flags/number_checks.h"
 #include "pong/client/client.h"
 #include "pong/common/rng.h"
 
@@ -26,20 +27,24 @@ int main(int argc, char** argv) {
   int warmup = 500;
   uint64_t seed = 1;
   CLI::App app{"pong-step-rate: Step round trips per second of the C++ client"};
+  pong::client::ReadableFlagErrors(app);
   app.add_option("--server", endpoint, "The server's request endpoint")->capture_default_str();
   app.add_option("--steps", steps, "Timed steps")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--warmup", warmup, "Untimed steps first")->capture_default_str();
+      ->check(pong::client::WholeAtLeast(1));
+  app.add_option("--warmup", warmup, "Untimed steps first")
+      ->capture_default_str()
+      ->check(pong::client::WholeAtLeast(0));
   app.add_option("--seed", seed, "World seed; also seeds the random actions")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(pong::client::UnsignedWhole());
   int batch = 0;
   app.add_option("--batch", batch,
                  "Step this many worlds (seeds seed, seed + 1, ...) with one RunBatch per step; "
                  "0 = lock-step Step requests on one world. --steps and --warmup count "
                  "world-steps")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(pong::client::WholeAtLeast(0));
   int encoding = pong::v1::FRAME_ENCODING_PACKED_BITS;
   app.add_option("--encoding", encoding,
                  "Frame encoding, a pong.v1.FrameEncoding value (1 = PACKED_BITS, "

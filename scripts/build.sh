@@ -1,5 +1,9 @@
 #!/usr/bin/env bash
-# Configures and builds everything (Release, warnings as errors) into ./build.
+# Configures and builds (Release, warnings as errors) into ./build.
+#
+#   scripts/build.sh                 every target (tests, benchmarks and tools included)
+#   scripts/build.sh TARGET...       only these targets and what they need, e.g.
+#                                    `scripts/build.sh pong-server bootstrap-agent` (the main job)
 #
 # The compiler's output goes to build/build.log; the terminal shows one short progress line
 # (redrawn in place on a terminal; on a pipe, e.g. in CI, a line per 10%). On failure it prints
@@ -10,13 +14,15 @@ cd "$(dirname "$0")/.."
 
 JOBS="$(nproc)"
 LOG=build/build.log
+TARGETS=()
+for target in "$@"; do TARGETS+=(--target "$target"); done
 # CPU time of a first build, in core-minutes: measured 9 (7m42s user + 1m15s system, GCC 12 on
 # Debian 12), rounded up for the link steps that run alone. The estimate divides it by the cores.
 CORE_MINUTES=10
 
 if [ "${BUILD_VERBOSE:-0}" = 1 ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-  exec cmake --build build -j"$JOBS"
+  exec cmake --build build -j"$JOBS" "${TARGETS[@]}"
 fi
 
 # Prints the log's first error with some context and the log's last lines (CI shows only this).
@@ -64,7 +70,9 @@ show_progress() {
 }
 
 mkdir -p build
-if [ -f build/CMakeCache.txt ] && [ -x build/server/pong-server ]; then
+if [ "$#" -gt 0 ]; then
+  echo "building $* (log: $LOG)"
+elif [ -f build/CMakeCache.txt ] && [ -x build/server/pong-server ]; then
   echo "building what changed since the last build (log: $LOG)"
 else
   echo "building (about $(((CORE_MINUTES + JOBS - 1) / JOBS)) minutes on $JOBS cores; log: $LOG)"
@@ -75,7 +83,7 @@ if ! cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >"$LOG" 2>&1; then
   exit 1
 fi
 status=0
-cmake --build build -j"$JOBS" 2>&1 | tee -a "$LOG" | show_progress || status=${PIPESTATUS[0]}
+cmake --build build -j"$JOBS" "${TARGETS[@]}" 2>&1 | tee -a "$LOG" | show_progress || status=${PIPESTATUS[0]}
 if [ "$status" -ne 0 ]; then
   show_failure "$status"
   exit "$status"

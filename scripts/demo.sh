@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Fresh Debian 12 machine -> packages, build, then the main job: a pong-server and a
-# bootstrapping agent that connects to it over TCP and learns from pixels.
+# bootstrapping agent that connects to it over TCP and learns from pixels. It installs and
+# builds only what the main job needs (scripts/test.sh installs and builds the rest).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-echo "== Installing the Debian packages (scripts/install-deps.sh) =="
-scripts/install-deps.sh
-echo "== Building (scripts/build.sh) =="
-scripts/build.sh
+echo "== Installing the Debian packages of the main job (scripts/install-deps.sh --main) =="
+scripts/install-deps.sh --main
+echo "== Building pong-server and bootstrap-agent (scripts/build.sh pong-server bootstrap-agent) =="
+scripts/build.sh pong-server bootstrap-agent
 echo
 PORT="${PONG_PORT:-5555}"
 build/server/pong-server --bind "tcp://127.0.0.1:${PORT}" --stream "tcp://127.0.0.1:$((PORT + 1))" \

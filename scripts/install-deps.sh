@@ -1,21 +1,45 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages the project builds, tests and plots with, and those the
-# deployment tests use: dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks
-# the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), clang-14
-# with libclang-rt-14-dev (the sanitizer and libFuzzer build of scripts/sanitize.sh), and
-# podman, podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the
-# compose network) for the container test (docker/test.sh).
+# Installs the Debian 12 packages of the project.
+#
+#   scripts/install-deps.sh          everything: what the project builds, tests and plots with,
+#                                    and what the deployment tests use (scripts/test.sh, CI)
+#   scripts/install-deps.sh --main   only what the main job needs (scripts/demo.sh): the
+#                                    packages CMake's configure step requires, and gnuplot for
+#                                    the figures
+#
+# Beyond the main set, the full set adds clang-format, clang-14 with libclang-rt-14-dev (the
+# sanitizer and libFuzzer build of scripts/sanitize.sh), Python with pytest (the Python client's
+# tests), dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks the unit),
+# slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), and podman,
+# podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the compose
+# network) for the container test (docker/test.sh).
 set -euo pipefail
+
+MAIN=(
+  build-essential cmake pkg-config
+  libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
+  nlohmann-json3-dev libboost-math-dev libboost-context-dev
+  gnuplot-nox
+)
+REST=(
+  clang-format clang-14 libclang-rt-14-dev
+  python3 python3-zmq python3-protobuf python3-numpy python3-pytest
+  dpkg-dev systemd slurm-wlm munge
+  podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname
+)
+
+case "${1:-}" in
+  --main) PACKAGES=("${MAIN[@]}") ;;
+  "") PACKAGES=("${MAIN[@]}" "${REST[@]}") ;;
+  *)
+    echo "usage: $0 [--main]   (--main: only the packages of the main job, scripts/demo.sh)" >&2
+    exit 2
+    ;;
+esac
+
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends \
-  build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev \
-  libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
-  nlohmann-json3-dev libboost-math-dev libboost-context-dev \
-  python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
-  gnuplot-nox \
-  dpkg-dev systemd slurm-wlm munge \
-  podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname >/dev/null
+$SUDO apt-get install -y -qq --no-install-recommends "${PACKAGES[@]}" >/dev/null

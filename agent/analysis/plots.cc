@@ -3,7 +3,9 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -54,15 +56,37 @@ p2p::Status RunGnuplot(const std::string& gnuplot, const fs::path& dir, const st
   return p2p::Status::Ok();
 }
 
-std::string CurvesData(const nlohmann::json& summary, const std::vector<std::string>& names) {
-  std::string data;
+// What a drawn interval may span: no fewer than 0 hits, and no more than `most` when known.
+struct HitRange {
+  std::optional<int> most;
+
+  double Clip(double hits) const {
+    const double top = most ? static_cast<double>(*most) : hits;
+    return std::clamp(hits, 0.0, std::max(0.0, top));
+  }
+  // The y axis label, saying that the intervals are drawn clipped.
+  std::string AxisLabel() const {
+    return most ? fmt::format(
+                      "Mean hits per episode (95% CI, drawn within 0-{}: the most an episode "
+                      "can hold)",
+                      *most)
+                : std::string("Mean hits per episode (95% CI, drawn from 0)");
+  }
+};
+
+std::string CurvesData(const nlohmann::json& summary, const std::vector<std::string>& names,
+                       const HitRange& range) {
+  std::string data =
+      "# episode mean ci95_low ci95_high (the interval clipped to what an "
+      "episode can hold)\n";
   for (const auto& name : names) {
     const auto& agent = summary["agents"][name];
     data += fmt::format("# {}\n", name);
     const auto& mean = agent["mean_hits"];
     for (size_t e = 0; e < mean.size(); ++e) {
       data += fmt::format("{} {} {} {}\n", e + 1, mean[e].get<double>(),
-                          agent["ci95_low"][e].get<double>(), agent["ci95_high"][e].get<double>());
+                          range.Clip(agent["ci95_low"][e].get<double>()),
+                          range.Clip(agent["ci95_high"][e].get<double>()));
     }
     data += "\n\n";
   }
@@ -70,37 +94,65 @@ std::string CurvesData(const nlohmann::json& summary, const std::vector<std::str
 }
 
 std::string CurvesHeader(const std::string& stem, const std::vector<std::string>& names,
-                         const std::string& title) {
+                         const std::string& title, const HitRange& range) {
   std::string names_list;
   for (size_t i = 0; i < names.size(); ++i) {
     if (i > 0) names_list += ',';
     names_list += GnuplotString(names[i]);
   }
   return fmt::format(
-      "datafile = {}\noutfile = {}\nn = {}\narray names[{}] = [{}]\ntitle_text = {}\n\n",
+      "datafile = {}\noutfile = {}\nn = {}\narray names[{}] = [{}]\ntitle_text = {}\n"
+      "ylabel_text = {}\nmost_hits = {}\n\n",
       GnuplotString(fmt::format("{}.dat", stem)), GnuplotString(fmt::format("../{}.png", stem)),
-      names.size(), names.size(), names_list, GnuplotString(title));
+      names.size(), names.size(), names_list, GnuplotString(title),
+      GnuplotString(range.AxisLabel()), range.most.value_or(-1));
 }
 
-std::string BarsData(const nlohmann::json& summary, const std::vector<std::string>& names) {
-  std::string data = "# position name mean ci95_low ci95_high\n";
+std::string BarsData(const nlohmann::json& summary, const std::vector<std::string>& names,
+                     const HitRange& range) {
+  std::string data =
+      "# position name mean ci95_low ci95_high (the interval clipped to what an episode can "
+      "hold)\n";
   for (size_t i = 0; i < names.size(); ++i) {
     const auto& agent = summary["agents"][names[i]];
     data += fmt::format("{} {} {} {} {}\n", i + 1, GnuplotString(names[i]),
                         agent["mean_hits_all_episodes"].get<double>(),
-                        agent["ci95_all_episodes"][0].get<double>(),
-                        agent["ci95_all_episodes"][1].get<double>());
+                        range.Clip(agent["ci95_all_episodes"][0].get<double>()),
+                        range.Clip(agent["ci95_all_episodes"][1].get<double>()));
   }
   return data;
 }
 
-std::string BarsHeader(const std::string& stem, const std::string& title) {
-  return fmt::format("datafile = {}\noutfile = {}\ntitle_text = {}\n\n",
+std::string BarsHeader(const std::string& stem, const std::string& title, const HitRange& range) {
+  return fmt::format("datafile = {}\noutfile = {}\ntitle_text = {}\nylabel_text = {}\n\n",
                      GnuplotString(fmt::format("{}.dat", stem)),
-                     GnuplotString(fmt::format("../{}.png", stem)), GnuplotString(title));
+                     GnuplotString(fmt::format("../{}.png", stem)), GnuplotString(title),
+                     GnuplotString(range.AxisLabel()));
 }
 
 }  // namespace
+
+std::optional<int> MostHitsPerEpisode(const nlohmann::json& world_config) {
+  for (const char* field :
+       {"width", "paddle_margin", "paddle_width", "puck_size", "puck_speed_x", "max_steps"}) {
+    if (!world_config.contains(field) || !world_config[field].is_number()) return std::nullopt;
+  }
+  const double width = world_config["width"].get<double>();
+  const double face_left =
+      world_config["paddle_margin"].get<double>() + world_config["paddle_width"].get<double>();
+  const double face_right = width - face_left;
+  const double puck = world_config["puck_size"].get<double>();
+  const double speed = std::abs(world_config["puck_speed_x"].get<double>());
+  const double travel = world_config["max_steps"].get<double>() * speed;
+  const double between = face_right - face_left - puck;  // a crossing from face to face
+  if (between <= 0 || speed <= 0) return std::nullopt;
+  // The puck starts at x = (width - puck_size) / 2; one pixel less to the nearer face keeps
+  // the bound above what the rounding of the start can allow.
+  const double start = std::floor((width - puck) / 2);
+  const double first = std::max(0.0, std::min(start - face_left, face_right - start - puck) - 1);
+  if (travel < first) return 0;
+  return static_cast<int>(std::floor((travel - first) / between)) + 1;
+}
 
 p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
                                               const fs::path& out_dir, const std::string& gnuplot) {
@@ -114,6 +166,12 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
       fmt::format("{} trials x {} episodes, seed {}", summary.value("trials_included", 0),
                   summary.value("episodes", 0), summary.value("seed", 0ULL));
 
+  // robustness's arms play world variants of their own (a smaller field holds more hits), so
+  // only there is the summary's world no bound.
+  const HitRange range{experiment == "robustness"
+                           ? std::nullopt
+                           : MostHitsPerEpisode(summary.value("world_config", nlohmann::json()))};
+
   struct Figure {
     std::string stem;
     std::string data;
@@ -121,15 +179,16 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
   };
   std::vector<Figure> figures;
   const auto curves = [&](const std::string& stem, const std::string& title) {
-    figures.push_back({stem, CurvesData(summary, names),
-                       CurvesHeader(stem, names, title) + std::string(kCurvesTemplate)});
+    figures.push_back({stem, CurvesData(summary, names, range),
+                       CurvesHeader(stem, names, title, range) + std::string(kCurvesTemplate)});
   };
   if (experiment == "fig5") {
     curves("fig5", "Fig. 5: random, full, leave-one-in, leave-one-out (" + counts + ")");
   } else if (experiment == "fig6-loi") {
     figures.push_back(
-        {"fig6_loi", BarsData(summary, names),
-         BarsHeader("fig6_loi", "Fig. 6 left: each qualitative variable alone (" + counts + ")") +
+        {"fig6_loi", BarsData(summary, names, range),
+         BarsHeader("fig6_loi", "Fig. 6 left: each qualitative variable alone (" + counts + ")",
+                    range) +
              std::string(kBarsTemplate)});
     curves("fig6_loi_curves", "Each qualitative variable alone, per episode (" + counts + ")");
   } else if (experiment == "fig6-tiles") {
@@ -139,8 +198,8 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
                                   ? "Full and leave-one-in over world variants"
                                   : "Full, leave-one-in and leave-one-out under each reading";
     figures.push_back(
-        {experiment, BarsData(summary, names),
-         BarsHeader(experiment, title + " (" + counts + ")") + std::string(kBarsTemplate)});
+        {experiment, BarsData(summary, names, range),
+         BarsHeader(experiment, title + " (" + counts + ")", range) + std::string(kBarsTemplate)});
     curves(experiment + "_curves", title + ", per episode (" + counts + ")");
   } else {
     return p2p::InvalidArgument(fmt::format("no figure for experiment '{}'", experiment));

@@ -9,8 +9,13 @@
 //   fig6-tiles -> fig6_tiles.png: the three curves over the first episodes (Fig. 6 right)
 //   refinement-readings, robustness -> <experiment>.png: one bar per agent of mean hits over
 //                 all episodes, and <experiment>_curves.png: the per-episode curves
+// A 95% band or error bar is drawn clipped to the hits an episode can hold: at least 0 and
+// at most MostHitsPerEpisode of the summary's world (robustness's arms play worlds of their
+// own, so there only at 0); the y axis label says so. summary.json keeps the intervals as
+// computed.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +24,14 @@
 #include "pong/common/status.h"
 
 namespace bootstrap::analysis {
+
+// The most hits an episode of `world_config` (a summary.json's, with every field) can hold,
+// an upper bound: |vx| is puck_speed_x for the whole episode, so by its step cap the puck has
+// travelled max_steps * puck_speed_x px along x, the first hit after the distance from its
+// start to the nearer paddle face and each further one after the distance between the faces
+// (docs/world.md, "One step"; 11 at the defaults). nullopt when a field is missing or the
+// geometry leaves no room between the paddles.
+std::optional<int> MostHitsPerEpisode(const nlohmann::json& world_config);
 
 // Draws the figures of `summary` into `out_dir`, running `gnuplot` (a program name looked up
 // on PATH, or a path). Returns the PNG paths; kUnavailable when gnuplot cannot be run or

@@ -29,6 +29,7 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
 #include "agent/runtime/world_channel.h"
+#include "client/flags/number_checks.h"
 #include "pong/common/rng.h"
 
 namespace bootstrap::cli {
@@ -360,25 +361,26 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
                   "refinement-readings 200, robustness 50)")
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--episodes", opts->episodes,
                   "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10; "
                   "refinement-readings and robustness 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--seed", opts->seed,
                   "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "
                   "agent seed DeriveSeed(seed, \"agent\", k)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(pong::client::UnsignedWhole());
   cmd->add_option("--jobs,-j", opts->jobs,
                   "Worker threads, each with its own connection (default: one per core, two per "
                   "core with --server)")
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--batch", opts->batch,
                   "Trials each job interleaves on its connection: their Reset/Step calls go to "
                   "the server together, one batch per tick (1 = lock-step, one trial at a "
                   "time; default: 64, or an even share of the trials per job when that is "
                   "fewer). Results do not depend on it")
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--out", opts->out, "Output directory (default: results/<experiment>)");
   cmd->add_option("--shard", opts->shard,
                   "Run only shard i of n (trials k with k mod n = i), e.g. 0/2 and 1/2 on two "

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "agent/experiment/progress_bar.h"
+#include "client/flags/number_checks.h"
 
 namespace bootstrap::cli {
 
@@ -16,7 +17,7 @@ void AddServerWaitFlag(CLI::App& command, double& seconds) {
                   "unreachable): reconnect with backoff, probing each --server in turn, then "
                   "rerun the lost trials from their seeds; 0 = fail at once")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(pong::client::RealAtLeast(0.0));
 }
 
 p2p::Result<runtime::ServerFailover> ConnectWithFailover(const ServerPool& pool, size_t first,

@@ -5,12 +5,14 @@
 #include <CLI/CLI.hpp>
 
 #include "agent/cli/commands.h"
+#include "client/flags/number_checks.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
       "bootstrap-agent: from pixels to policies. Connects to a pong-server (--server) "
       "or starts one embedded in this process"};
   app.require_subcommand(1);
+  pong::client::ReadableFlagErrors(app);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "Log what the embedded server and the agent do");
   app.parse_complete_callback(

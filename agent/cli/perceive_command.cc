@@ -17,6 +17,7 @@
 #include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
+#include "client/flags/number_checks.h"
 #include "pong/common/rng.h"
 
 namespace bootstrap::cli {
@@ -154,9 +155,10 @@ void AddPerceiveCommand(CLI::App& app) {
   cmd->add_option("--episodes", opts->episodes,
                   "Episodes of babbling after the learning period, to time perception")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(pong::client::WholeAtLeast(0));
   cmd->add_option("--seed", opts->seed, "Root seed (world and agent seeds derive from it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(pong::client::UnsignedWhole());
   cmd->add_flag("--json", opts->json, "Print one JSON object instead of the table");
   cmd->callback([opts] { throw CLI::RuntimeError(RunPerceive(*opts)); });
 }

@@ -25,6 +25,7 @@
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/runtime/trial.h"
+#include "client/flags/number_checks.h"
 #include "pong/common/rng.h"
 
 namespace bootstrap::cli {
@@ -203,9 +204,10 @@ void AddRandomCommand(CLI::App& app) {
   AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--episodes", opts->episodes, "Episodes to play")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--seed", opts->seed, "Root seed (world and agent seeds derive from it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(pong::client::UnsignedWhole());
   cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
   cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
 }
@@ -226,13 +228,14 @@ void AddTrainCommand(CLI::App& app) {
                   "--agent single: the qualitative variable to learn over, e.g. \"y_l - y_p\"");
   cmd->add_option("--episodes", opts->episodes, "Learning episodes")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--seed", opts->seed, "Root seed (world and agent seeds derive from it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(pong::client::UnsignedWhole());
   cmd->add_option("--eval-episodes", opts->evaluation_episodes,
                   "loi/loo: greedy evaluation episodes per variable at refinement")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--loo-baseline", opts->loo_baseline,
                   "loo: disable each variable from the set refined so far (refined) or from "
                   "the full set (full, the paper's text)")
@@ -248,7 +251,7 @@ void AddTrainCommand(CLI::App& app) {
                   "equals an earlier kept one's on at least this share of evaluation steps "
                   "(0 = off)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(pong::client::RealBetween(0.0, 1.0));
   cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
   cmd->add_option("--load-weights", opts->load_weights,
                   "Qualitative agents: start from the Sarsa weights in this file");

@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "client/flags/curve_key_flags.h"
+#include "client/flags/number_checks.h"
 #include "client/view/ascii_frame.h"
 #include "client/view/frame_image.h"
 #include "client/view/frame_recorder.h"
@@ -120,6 +121,7 @@ int main(int argc, char** argv) {
   int idle_timeout_ms = 0;
 
   CLI::App app{"pong-view: watch (and record) a Pong world's frame stream"};
+  pong::client::ReadableFlagErrors(app);
   app.add_option("--server", server, "Request endpoint, used to list the worlds")
       ->capture_default_str();
   app.add_option("--stream", stream, "Frame stream endpoint")->capture_default_str();
@@ -132,7 +134,7 @@ int main(int argc, char** argv) {
                  "Recording stops when the episode ends or after --frames frames")
       ->capture_default_str();
   app.add_option("--frames", max_frames, "Stop after this many frames (0 = no limit)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(pong::client::WholeAtLeast(0));
   app.add_option("--fps", fps, "Frame rate of a recorded video")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1000.0));
@@ -141,7 +143,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 16));
   app.add_option("--idle-timeout-ms", idle_timeout_ms,
                  "Exit with status 2 when no frame arrives for this long (0 = wait forever)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(pong::client::WholeAtLeast(0));
   pong::client::CurveKeyFiles key_files;
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);

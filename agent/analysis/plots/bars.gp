@@ -4,10 +4,11 @@
 #   datafile   rows "position name mean ci95_low ci95_high", name double-quoted
 #   outfile    the PNG to write
 #   title_text the chart title
+#   ylabel_text the y axis label (it says how the error bars are clipped)
 set terminal pngcairo size 960,600 enhanced font "Sans,11"
 set output outfile
 set title title_text
-set ylabel "Mean hits per episode (95% CI)"
+set ylabel ylabel_text
 set grid ytics
 set yrange [0:*]
 set xtics rotate by -30 noenhanced
