@@ -66,11 +66,8 @@ struct HitRange {
   }
   // The y axis label, saying that the intervals are drawn clipped.
   std::string AxisLabel() const {
-    return most ? fmt::format(
-                      "Mean hits per episode (95% CI, drawn within 0-{}: the most an episode "
-                      "can hold)",
-                      *most)
-                : std::string("Mean hits per episode (95% CI, drawn from 0)");
+    return most ? fmt::format("Mean hits per episode (95% CI, clipped to 0-{})", *most)
+                : std::string("Mean hits per episode (95% CI, clipped at 0)");
   }
 };
 

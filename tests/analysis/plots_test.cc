@@ -117,8 +117,7 @@ TEST_F(Plots, DrawnBandsStayWithinTheHitsAnEpisodeCanHold) {
   EXPECT_EQ(summary, before);  // summary.json's intervals are the computed ones
   const std::string script = Script("fig5");
   EXPECT_NE(script.find("most_hits = 11"), std::string::npos);
-  EXPECT_NE(script.find("drawn within 0-11: the most an episode can hold"), std::string::npos)
-      << script;
+  EXPECT_NE(script.find("95% CI, clipped to 0-11"), std::string::npos) << script;
 }
 
 TEST_F(Plots, BarsAreClippedLikeTheBands) {
@@ -126,7 +125,7 @@ TEST_F(Plots, BarsAreClippedLikeTheBands) {
   const auto rows = Rows("fig6_loi");
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"1", "\"full\"", "5.35", "0", "11"}));
-  EXPECT_NE(Script("fig6_loi").find("drawn within 0-11"), std::string::npos);
+  EXPECT_NE(Script("fig6_loi").find("clipped to 0-11"), std::string::npos);
 }
 
 TEST_F(Plots, WorldVariantsAreClippedAtZeroOnly) {
@@ -136,7 +135,7 @@ TEST_F(Plots, WorldVariantsAreClippedAtZeroOnly) {
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0][3], "12.4");
   EXPECT_EQ(rows[1][2], "0");
-  EXPECT_NE(Script("robustness_curves").find("drawn from 0"), std::string::npos);
+  EXPECT_NE(Script("robustness_curves").find("clipped at 0"), std::string::npos);
 }
 
 }  // namespace
