@@ -345,8 +345,8 @@ void AddExperimentCommand(CLI::App& app) {
                   "(fig5's full, loi and loo under each reading of refinement: default, "
                   "loo-full, eval-1, eval-counted, reset, redundant-0.95); robustness (full and "
                   "loi over world variants: clean, noise-0.001, noise-0.003, noise-0.01, "
-                  "english-0.5, random-x, small-150x100, large-450x300, with Table I as "
-                  "perceived in each)")
+                  "english-0.5, random-x, small-150x100, large-450x300, large-600x400, "
+                  "paddles-15, paddles-60, with Table I as perceived in each)")
       ->required()
       ->check(
           CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness"}));

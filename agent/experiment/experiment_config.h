@@ -82,7 +82,8 @@ struct WorldVariant {
 };
 
 // The variants robustness runs, the default world ("clean": no noise, english 0) first:
-// noise-0.001, noise-0.003, noise-0.01, english-0.5, random-x, small-150x100, large-450x300.
+// noise-0.001, noise-0.003, noise-0.01, english-0.5, random-x, small-150x100, large-450x300,
+// large-600x400, paddles-15, paddles-60.
 std::vector<WorldVariant> WorldVariants();
 
 // The refining agent of robustness: leave-one-in, the paper's best (Fig. 5).

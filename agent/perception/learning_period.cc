@@ -9,7 +9,10 @@
 namespace bootstrap::perception {
 
 LearningPeriod::LearningPeriod(const PerceptionConfig& config, int width, int height)
-    : config_(config), width_(width), height_(height), background_model_(width, height) {
+    : config_(config),
+      width_(width),
+      height_(height),
+      background_model_(width, height, config.background_max_off_run) {
   P2P_CHECK(config.Validate().ok());
 }
 

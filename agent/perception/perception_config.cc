@@ -16,6 +16,7 @@ p2p::Status PerceptionConfig::Validate() const {
         hold_max_fraction <= 4)) {
     return bad("hold_min_fraction/hold_max_fraction", "0 < min <= max <= 4");
   }
+  if (background_max_off_run < 1) return bad("background_max_off_run", ">= 1");
   if (connectivity != Connectivity::kFour && connectivity != Connectivity::kEight) {
     return bad("connectivity", "kFour or kEight");
   }

@@ -22,6 +22,13 @@ struct PerceptionConfig {
   // speed >= 1 px/step sweeps far from where it started. Range: 0 < min <= max <= 4.
   double hold_min_fraction = 0.125;
   double hold_max_fraction = 0.5;
+  // A pixel on in most background frames is background only if it was never off for more
+  // than this many consecutive frames (background_model.h): pixel noise turns a static pixel
+  // off for single frames (8 in a row at noise 0.01: probability 1e-16 per frame), while a
+  // paddle that rests against a wall uncovers its pixels whenever babbling takes it away, for
+  // a hold of hold_min_fraction x frame height steps (12 on a 100-row field) or more.
+  // Range: >= 1.
+  int background_max_off_run = 8;
 
   // --- Components ---
   // Pixel connectivity of the connected components of active pixels.

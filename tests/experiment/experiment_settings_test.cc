@@ -120,7 +120,8 @@ TEST(Robustness, OneFullAndOneLoiArmPerVariantWithItsWorld) {
   }
   EXPECT_EQ(variants,
             (std::set<std::string>{"clean", "noise-0.001", "noise-0.003", "noise-0.01",
-                                   "english-0.5", "random-x", "small-150x100", "large-450x300"}));
+                                   "english-0.5", "random-x", "small-150x100", "large-450x300",
+                                   "large-600x400", "paddles-15", "paddles-60"}));
 
   // The arm's world goes over the experiment's.
   config.world_overrides.set_max_steps(400);

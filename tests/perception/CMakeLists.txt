@@ -12,6 +12,7 @@ add_executable(perception_test
   contact_split_test.cc
   learning_period_test.cc
   object_discovery_test.cc
+  small_field_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test
   PRIVATE perception_test_support pong::view opencv_imgproc GTest::gtest_main p2p::warnings)

@@ -1,5 +1,6 @@
 #include "tests/perception/local_learning.h"
 
+#include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 
 namespace bootstrap::perception::testing {
@@ -53,11 +54,45 @@ class LocalWorld final : public PixelWorld {
 
 LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_t seed,
                            const PerceptionConfig& config) {
-  pong::world::World world = pong::world::World::Create(world_config, seed).value();
-  p2p::Rng rng(p2p::DeriveSeed(seed, "agent"));
+  return LearnLocally(world_config, seed, p2p::DeriveSeed(seed, "agent"), config);
+}
+
+LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_t world_seed,
+                           uint64_t babble_seed, const PerceptionConfig& config) {
+  pong::world::World world = pong::world::World::Create(world_config, world_seed).value();
+  p2p::Rng rng(babble_seed);
   LocalWorld local(world);
   auto perceiver = LearnPerception(local, rng, config);
   return {std::move(world), perceiver.ok() ? std::move(perceiver).value() : nullptr};
+}
+
+LocalPeriod RunLearningPeriodLocally(const pong::world::WorldConfig& world_config,
+                                     uint64_t world_seed, uint64_t babble_seed,
+                                     const PerceptionConfig& config) {
+  pong::world::World world = pong::world::World::Create(world_config, world_seed).value();
+  p2p::Rng rng(babble_seed);
+  LocalWorld local(world);
+  // LearnPerception's loop, keeping the period.
+  (void)local.Reset(std::nullopt);
+  auto period = std::make_unique<LearningPeriod>(config, world_config.width, world_config.height);
+  Babbler babbler(world_config.height, config.hold_min_fraction, config.hold_max_fraction);
+  period->BeginEpisode();
+  babbler.BeginEpisode();
+  period->Observe(local.frame());
+  while (period->phase() != LearningPeriod::Phase::kDone) {
+    if (local.episode_over()) {
+      (void)local.Reset(std::nullopt);
+      period->BeginEpisode();
+      babbler.BeginEpisode();
+    } else {
+      const auto actions = period->phase() == LearningPeriod::Phase::kBackground
+                               ? Babbler::BackgroundActions()
+                               : Babbler::TrackingActions();
+      (void)local.Step(babbler.Next(actions, rng));
+    }
+    period->Observe(local.frame());
+  }
+  return {std::move(world), std::move(period)};
 }
 
 }  // namespace bootstrap::perception::testing

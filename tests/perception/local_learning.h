@@ -7,6 +7,7 @@
 
 #include "agent/core/action.h"
 #include "agent/perception/learned_perceiver.h"
+#include "agent/perception/learning_period.h"
 #include "agent/perception/perception_config.h"
 #include "server/world/world.h"
 
@@ -24,5 +25,20 @@ struct LocalLearning {
 // Rng derived from `seed` and returns the learned perceiver.
 LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_t seed,
                            const PerceptionConfig& config = {});
+
+// The same with the world's seed and the babbling's seed given apart (an experiment's trial:
+// world_seed, and DeriveSeed(agent_seed, "perception") for the babbling).
+LocalLearning LearnLocally(const pong::world::WorldConfig& world_config, uint64_t world_seed,
+                           uint64_t babble_seed, const PerceptionConfig& config);
+
+// The learning period itself, run to its end over an in-process world with the two seeds as
+// above, for tests that look inside it (the background votes, the trackers).
+struct LocalPeriod {
+  pong::world::World world;
+  std::unique_ptr<LearningPeriod> period;  // phase kDone
+};
+LocalPeriod RunLearningPeriodLocally(const pong::world::WorldConfig& world_config,
+                                     uint64_t world_seed, uint64_t babble_seed,
+                                     const PerceptionConfig& config);
 
 }  // namespace bootstrap::perception::testing
