@@ -97,6 +97,97 @@ std::vector<uint64_t> NoiseSurvivalTable(double p) {
   return table;
 }
 
+// One puck's move within a step, after the paddles moved (World::Step has the order): moves
+// it, reflects it off the walls, off the obstacle (if any) and off a paddle face it crossed.
+// Returns whether it hit a paddle.
+struct PuckMotion {
+  double& x;
+  double& y;
+  double& vx;
+  double& vy;
+};
+
+bool MovePuck(const WorldConfig& c, const WorldState& s, const ScheduledChange* obstacle,
+              PuckMotion p) {
+  const double prev_x = p.x;
+  p.x += p.vx;
+  p.y += p.vy;
+
+  // Walls reflect the puck about the wall surface.
+  const double top = c.field_top();
+  const double bottom = c.field_bottom() - c.puck_size;
+  if (p.y < top) {
+    p.y = std::min(2 * top - p.y, bottom);
+    p.vy = -p.vy;
+  } else if (p.y > bottom) {
+    p.y = std::max(2 * bottom - p.y, top);
+    p.vy = -p.vy;
+  }
+
+  // The obstacle reflects the puck about the face it crossed: a vertical face when the puck
+  // was clear of the block's columns before this step, else a horizontal one.
+  if (obstacle != nullptr) {
+    const double size = c.puck_size;
+    const double x0 = obstacle->x;
+    const double x1 = obstacle->x + obstacle->width;
+    const double y0 = obstacle->y;
+    const double y1 = obstacle->y + obstacle->height;
+    if (p.x < x1 && p.x + size > x0 && p.y < y1 && p.y + size > y0) {
+      if (prev_x + size <= x0 || prev_x >= x1) {
+        p.x = p.vx > 0 ? 2 * (x0 - size) - p.x : 2 * x1 - p.x;
+        p.vx = -p.vx;
+      } else {
+        p.y = p.vy > 0 ? 2 * (y0 - size) - p.y : 2 * y1 - p.y;
+        p.y = std::clamp(p.y, top, bottom);
+        p.vy = -p.vy;
+      }
+    }
+  }
+
+  // A paddle hit: the puck crossed a paddle face this step while their rows overlap (in
+  // rendered pixels, so a hit is what the frame shows).
+  const int puck_row = RoundPx(p.y);
+  const bool rows_overlap =
+      puck_row < s.paddle_y + s.paddle_height && puck_row + c.puck_size > s.paddle_y;
+  const double left_face = c.left_paddle_x() + c.paddle_width;
+  const double right_face = c.right_paddle_x() - c.puck_size;  // puck_x at contact
+  bool hit = false;
+  if (rows_overlap && p.vx < 0 && prev_x >= left_face && p.x < left_face) {
+    p.x = 2 * left_face - p.x;
+    hit = true;
+  } else if (rows_overlap && p.vx > 0 && prev_x <= right_face && p.x > right_face) {
+    p.x = 2 * right_face - p.x;
+    hit = true;
+  }
+  if (hit) {
+    p.vx = -p.vx;
+    if (c.english > 0) {
+      const double half = s.paddle_height / 2.0;
+      const double offset = (p.y + c.puck_size / 2.0 - (s.paddle_y + half)) / half;
+      p.vy = std::clamp(p.vy + c.english * std::clamp(offset, -1.0, 1.0), -c.puck_speed_x,
+                        c.puck_speed_x);
+    }
+  }
+  return hit;
+}
+
+// Whether no pixel of the puck at column x is in the frame any more.
+bool PuckLeft(const WorldConfig& c, double x) {
+  const int col = RoundPx(x);
+  return col + c.puck_size <= 0 || col >= c.width;
+}
+
+// Uniform on the open interval (-vmax, +vmax): redraws the excluded end points.
+double DrawVy(p2p::Rng& rng, double vmax) {
+  double vy = 0.0;
+  if (vmax > 0) {
+    do {
+      vy = rng.Uniform(-vmax, vmax);
+    } while (vy <= -vmax || vy >= vmax);
+  }
+  return vy;
+}
+
 void SeedStreams(WorldState& state, uint64_t seed) {
   state.dynamics_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/dynamics"));
   state.noise_rng = p2p::Rng(p2p::DeriveSeed(seed, "world/noise"));
@@ -107,6 +198,7 @@ void SeedStreams(WorldState& state, uint64_t seed) {
 World::World(const WorldConfig& config, uint64_t seed)
     : config_(config), background_(config.width, config.height) {
   SeedStreams(state_, seed);
+  state_.paddle_height = config.paddle_height;
   FillRect(background_, 0, 0, config_.width, config_.wall_thickness);
   FillRect(background_, 0, config_.field_bottom(), config_.width, config_.wall_thickness);
   if (config_.pixel_noise > 0) noise_survival_ = NoiseSurvivalTable(config_.pixel_noise);
@@ -124,24 +216,42 @@ void World::Reset(uint64_t seed) {
 
 void World::Reset() {
   const WorldConfig& c = config_;
-  state_.paddle_y = (c.height - c.paddle_height) / 2;
+  // The scheduled changes due by the episode this Reset starts.
+  const int episode = state_.episode + 1;
+  state_.paddle_height = c.paddle_height;
+  state_.second_puck = false;
+  state_.obstacle = false;
+  for (const ScheduledChange& change : c.changes) {
+    if (change.episode > episode) continue;
+    switch (change.kind) {
+      case ChangeKind::kSecondPuck:
+        state_.second_puck = true;
+        break;
+      case ChangeKind::kObstacle:
+        state_.obstacle = true;
+        break;
+      case ChangeKind::kPaddleHeight:
+        state_.paddle_height = change.paddle_height;
+        break;
+    }
+  }
+  state_.paddle_y = (c.height - state_.paddle_height) / 2;
   state_.puck_x = (c.width - c.puck_size) / 2.0;
   state_.puck_y = (c.height - c.puck_size) / 2.0;
   state_.puck_vx = c.puck_speed_x;
   if (c.random_x_direction && state_.dynamics_rng.Bernoulli(0.5)) state_.puck_vx = -c.puck_speed_x;
-  // Uniform on the open interval (-vmax, +vmax): redraw the excluded end points.
-  double vy = 0.0;
-  if (c.puck_vy_max > 0) {
-    do {
-      vy = state_.dynamics_rng.Uniform(-c.puck_vy_max, c.puck_vy_max);
-    } while (vy <= -c.puck_vy_max || vy >= c.puck_vy_max);
+  state_.puck_vy = DrawVy(state_.dynamics_rng, c.puck_vy_max);
+  if (state_.second_puck) {
+    state_.puck2_x = state_.puck_x;
+    state_.puck2_y = state_.puck_y;
+    state_.puck2_vx = -state_.puck_vx;
+    state_.puck2_vy = DrawVy(state_.dynamics_rng, c.puck_vy_max);
   }
-  state_.puck_vy = vy;
   state_.step = 0;
   state_.hits = 0;
   state_.terminated = false;
   state_.truncated = false;
-  ++state_.episode;
+  state_.episode = episode;
 }
 
 StepOutcome World::Step(Action action) {
@@ -153,53 +263,19 @@ StepOutcome World::Step(Action action) {
   // Paddles first, so the puck meets the paddles where the agent just moved them.
   if (action == Action::kUp) s.paddle_y -= c.paddle_speed;
   if (action == Action::kDown) s.paddle_y += c.paddle_speed;
-  s.paddle_y = std::clamp(s.paddle_y, c.field_top(), c.field_bottom() - c.paddle_height);
+  s.paddle_y = std::clamp(s.paddle_y, c.field_top(), c.field_bottom() - s.paddle_height);
 
-  const double prev_x = s.puck_x;
-  s.puck_x += s.puck_vx;
-  s.puck_y += s.puck_vy;
-
-  // Walls reflect the puck about the wall surface.
-  const double top = c.field_top();
-  const double bottom = c.field_bottom() - c.puck_size;
-  if (s.puck_y < top) {
-    s.puck_y = std::min(2 * top - s.puck_y, bottom);
-    s.puck_vy = -s.puck_vy;
-  } else if (s.puck_y > bottom) {
-    s.puck_y = std::max(2 * bottom - s.puck_y, top);
-    s.puck_vy = -s.puck_vy;
+  const ScheduledChange* obstacle = ObstacleChange();
+  int hits = MovePuck(c, s, obstacle, {s.puck_x, s.puck_y, s.puck_vx, s.puck_vy}) ? 1 : 0;
+  bool left = PuckLeft(c, s.puck_x);
+  if (s.second_puck) {
+    hits += MovePuck(c, s, obstacle, {s.puck2_x, s.puck2_y, s.puck2_vx, s.puck2_vy}) ? 1 : 0;
+    left = left || PuckLeft(c, s.puck2_x);
   }
-
-  // A paddle hit: the puck crossed a paddle face this step while their rows overlap (in
-  // rendered pixels, so a hit is what the frame shows).
-  const int puck_row = RoundPx(s.puck_y);
-  const bool rows_overlap =
-      puck_row < s.paddle_y + c.paddle_height && puck_row + c.puck_size > s.paddle_y;
-  const double left_face = c.left_paddle_x() + c.paddle_width;
-  const double right_face = c.right_paddle_x() - c.puck_size;  // puck_x at contact
-  bool hit = false;
-  if (rows_overlap && s.puck_vx < 0 && prev_x >= left_face && s.puck_x < left_face) {
-    s.puck_x = 2 * left_face - s.puck_x;
-    hit = true;
-  } else if (rows_overlap && s.puck_vx > 0 && prev_x <= right_face && s.puck_x > right_face) {
-    s.puck_x = 2 * right_face - s.puck_x;
-    hit = true;
-  }
-  if (hit) {
-    s.puck_vx = -s.puck_vx;
-    if (c.english > 0) {
-      const double half = c.paddle_height / 2.0;
-      const double offset = (s.puck_y + c.puck_size / 2.0 - (s.paddle_y + half)) / half;
-      s.puck_vy = std::clamp(s.puck_vy + c.english * std::clamp(offset, -1.0, 1.0), -c.puck_speed_x,
-                             c.puck_speed_x);
-    }
-    ++s.hits;
-    out.reward = 1.0;
-  }
-
-  // The puck has left once no pixel of it is in the frame any more.
-  const int puck_col = RoundPx(s.puck_x);
-  if (puck_col + c.puck_size <= 0 || puck_col >= c.width) {
+  s.hits += hits;
+  out.reward = hits;
+  // The episode ends once a puck has left.
+  if (left) {
     s.terminated = true;
     out.reward = -1.0;
   }
@@ -213,6 +289,36 @@ StepOutcome World::Step(Action action) {
 void World::RenderBackground(p2p::BitFrame& frame) const {
   // Copy-assignment reuses the frame's buffer when the sizes already match.
   frame = background_;
+  if (const ScheduledChange* o = ObstacleChange()) FillRect(frame, o->x, o->y, o->width, o->height);
+}
+
+const ScheduledChange* World::ObstacleChange() const {
+  if (!state_.obstacle) return nullptr;
+  for (const ScheduledChange& change : config_.changes) {
+    if (change.kind == ChangeKind::kObstacle) return &change;
+  }
+  return nullptr;
+}
+
+std::vector<ObjectTruth> World::Objects() const {
+  const WorldConfig& c = config_;
+  const WorldState& s = state_;
+  std::vector<ObjectTruth> objects = {
+      {"left_paddle", static_cast<double>(c.left_paddle_x()), static_cast<double>(s.paddle_y),
+       c.paddle_width, s.paddle_height, 0, 0},
+      {"right_paddle", static_cast<double>(c.right_paddle_x()), static_cast<double>(s.paddle_y),
+       c.paddle_width, s.paddle_height, 0, 0},
+      {"puck", s.puck_x, s.puck_y, c.puck_size, c.puck_size, s.puck_vx, s.puck_vy},
+  };
+  if (s.second_puck) {
+    objects.push_back(
+        {"puck2", s.puck2_x, s.puck2_y, c.puck_size, c.puck_size, s.puck2_vx, s.puck2_vy});
+  }
+  if (const ScheduledChange* o = ObstacleChange()) {
+    objects.push_back({"obstacle", static_cast<double>(o->x), static_cast<double>(o->y), o->width,
+                       o->height, 0, 0});
+  }
+  return objects;
 }
 
 World::ObjectRects World::CurrentRects() const {
@@ -223,9 +329,16 @@ World::ObjectRects World::CurrentRects() const {
     // One canonical empty rectangle, so that two empty ones compare equal.
     return Empty(r.x0, r.x1) || Empty(r.y0, r.y1) ? PixelRect{} : r;
   };
-  return {clip(c.left_paddle_x(), state_.paddle_y, c.paddle_width, c.paddle_height),
-          clip(c.right_paddle_x(), state_.paddle_y, c.paddle_width, c.paddle_height),
-          clip(RoundPx(state_.puck_x), RoundPx(state_.puck_y), c.puck_size, c.puck_size)};
+  const WorldState& s = state_;
+  ObjectRects rects = {clip(c.left_paddle_x(), s.paddle_y, c.paddle_width, s.paddle_height),
+                       clip(c.right_paddle_x(), s.paddle_y, c.paddle_width, s.paddle_height),
+                       clip(RoundPx(s.puck_x), RoundPx(s.puck_y), c.puck_size, c.puck_size),
+                       PixelRect{}, PixelRect{}};
+  if (s.second_puck) {
+    rects[3] = clip(RoundPx(s.puck2_x), RoundPx(s.puck2_y), c.puck_size, c.puck_size);
+  }
+  if (const ScheduledChange* o = ObstacleChange()) rects[4] = clip(o->x, o->y, o->width, o->height);
+  return rects;
 }
 
 void World::ApplyNoise(p2p::BitFrame& frame) {

@@ -27,11 +27,19 @@ inline constexpr int kNumActions = 3;
 
 // Everything that changes as the world runs. Plain value: copy it to clone the world.
 struct WorldState {
-  double puck_x = 0;        // top-left column of the puck, px (real-valued)
-  double puck_y = 0;        // top-left row of the puck, px (real-valued)
-  double puck_vx = 0;       // px per step
-  double puck_vy = 0;       // px per step
-  int paddle_y = 0;         // top row of both paddles (they move together)
+  double puck_x = 0;      // top-left column of the puck, px (real-valued)
+  double puck_y = 0;      // top-left row of the puck, px (real-valued)
+  double puck_vx = 0;     // px per step
+  double puck_vy = 0;     // px per step
+  int paddle_y = 0;       // top row of both paddles (they move together)
+  int paddle_height = 0;  // rows of both paddles: the config's, or a scheduled change's
+  // A second puck (a scheduled kSecondPuck change): its top-left corner and velocity.
+  bool second_puck = false;
+  double puck2_x = 0;
+  double puck2_y = 0;
+  double puck2_vx = 0;
+  double puck2_vy = 0;
+  bool obstacle = false;    // a scheduled kObstacle change holds: the block is in the field
   int step = 0;             // steps taken in the current episode
   int episode = 0;          // episodes started since creation (the first is 1 after Reset)
   int hits = 0;             // paddle hits in the current episode
@@ -41,6 +49,17 @@ struct WorldState {
   p2p::Rng noise_rng;       // draws pixel noise (a separate stream: noise never alters play)
 
   friend bool operator==(const WorldState&, const WorldState&) = default;
+};
+
+// One object as the world has it (ground truth): its rectangle and velocity.
+struct ObjectTruth {
+  const char* name;  // "left_paddle", "right_paddle", "puck", "puck2", "obstacle"
+  double x;          // top-left corner, px (the pucks' real-valued)
+  double y;
+  int width;
+  int height;
+  double vx;  // px/step
+  double vy;
 };
 
 // What one step produced.
@@ -56,8 +75,10 @@ class World {
   // starts un-reset: call Reset() before Step().
   static p2p::Result<World> Create(const WorldConfig& config, uint64_t seed);
 
-  // Starts a new episode: paddles centred, puck centred with vx = +puck_speed_x (or a random
-  // sign if random_x_direction) and vy uniform in (-puck_vy_max, +puck_vy_max).
+  // Starts a new episode: applies the scheduled changes due by this episode, then paddles
+  // centred, puck centred with vx = +puck_speed_x (or a random sign if random_x_direction) and
+  // vy uniform in (-puck_vy_max, +puck_vy_max); a second puck, when scheduled, centred with
+  // the opposite vx and its own vy drawn next.
   void Reset();
   // Reseeds both RNG streams from `seed`, then Reset().
   void Reset(uint64_t seed);
@@ -82,7 +103,11 @@ class World {
   // The same frame, copied into `frame` (resized if needed; its allocation is reused once it
   // has the world's size).
   void Render(p2p::BitFrame& frame);
-  // Draws the noiseless scenery only (the walls): the true static background, for tests.
+  // Every object present (paddles, pucks, obstacle), for ground truth.
+  std::vector<ObjectTruth> Objects() const;
+
+  // Draws the noiseless scenery only (the walls, and the obstacle once it is in the field):
+  // the true static background, for tests.
   // Same allocation behaviour as Render().
   void RenderBackground(p2p::BitFrame& frame) const;
 
@@ -105,10 +130,12 @@ class World {
     int y1 = 0;
     friend bool operator==(const PixelRect&, const PixelRect&) = default;
   };
-  static constexpr int kObjects = 3;  // left paddle, right paddle, puck
+  static constexpr int kObjects = 5;  // left paddle, right paddle, puck, puck 2, obstacle
   using ObjectRects = std::array<PixelRect, kObjects>;
 
   ObjectRects CurrentRects() const;
+  // The obstacle change (nullptr without one).
+  const ScheduledChange* ObstacleChange() const;
   void ApplyNoise(p2p::BitFrame& frame);
 
   WorldConfig config_;

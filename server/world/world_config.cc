@@ -55,6 +55,60 @@ p2p::Status WorldConfig::Validate() const {
                     "paddle_width {}, puck_size {}); use a wider frame or smaller margins",
                     width, paddle_margin, paddle_width, puck_size));
   }
+  return ValidateChanges();
+}
+
+p2p::Status WorldConfig::ValidateChanges() const {
+  bool seen[3] = {false, false, false};
+  for (size_t i = 0; i < changes.size(); ++i) {
+    const ScheduledChange& ch = changes[i];
+    const auto kind = static_cast<size_t>(ch.kind);
+    if (kind >= 3) {
+      return p2p::InvalidArgument(fmt::format("world config: changes[{}] has no kind", i));
+    }
+    if (seen[kind]) {
+      return p2p::InvalidArgument(fmt::format(
+          "world config: changes[{}] repeats a kind; schedule at most one second puck, one "
+          "obstacle and one paddle height change",
+          i));
+    }
+    seen[kind] = true;
+    if (ch.episode < 1) {
+      return p2p::InvalidArgument(fmt::format(
+          "world config: changes[{}].episode = {} is out of range; allowed >= 1 (1 is the "
+          "first episode)",
+          i, ch.episode));
+    }
+    if (ch.kind == ChangeKind::kPaddleHeight &&
+        (ch.paddle_height < puck_size || ch.paddle_height > height - 2 * wall_thickness)) {
+      return p2p::InvalidArgument(fmt::format(
+          "world config: changes[{}].paddle_height = {} is out of range; allowed [{}, {}] "
+          "(puck_size to the field's height)",
+          i, ch.paddle_height, puck_size, height - 2 * wall_thickness));
+    }
+    if (ch.kind == ChangeKind::kObstacle) {
+      const int x_lo = left_paddle_x() + paddle_width + puck_size;
+      const int x_hi = right_paddle_x() - puck_size;
+      const bool inside = ch.width >= 1 && ch.height >= 1 && ch.x >= x_lo &&
+                          ch.x + ch.width <= x_hi && ch.y >= field_top() &&
+                          ch.y + ch.height <= field_bottom();
+      if (!inside) {
+        return p2p::InvalidArgument(fmt::format(
+            "world config: changes[{}] obstacle at ({}, {}) of {} x {} must lie in columns "
+            "[{}, {}) and rows [{}, {}) (inside the field, clear of the paddles by puck_size)",
+            i, ch.x, ch.y, ch.width, ch.height, x_lo, x_hi, field_top(), field_bottom()));
+      }
+      const int px = (width - puck_size) / 2;
+      const int py = (height - puck_size) / 2;
+      if (ch.x < px + puck_size + 1 && ch.x + ch.width + 1 > px && ch.y < py + puck_size + 1 &&
+          ch.y + ch.height + 1 > py) {
+        return p2p::InvalidArgument(fmt::format(
+            "world config: changes[{}] obstacle at ({}, {}) of {} x {} covers the puck's start "
+            "(columns {}-{}, rows {}-{}); move it away from the centre",
+            i, ch.x, ch.y, ch.width, ch.height, px, px + puck_size - 1, py, py + puck_size - 1));
+      }
+    }
+  }
   return p2p::Status::Ok();
 }
 

@@ -6,10 +6,37 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "pong/common/status.h"
 
 namespace pong::world {
+
+// What a scheduled change does (docs/world.md, "Scheduled changes").
+enum class ChangeKind : uint8_t {
+  kSecondPuck,    // a second puck, launched with the first one in the opposite x direction
+  kObstacle,      // a static block in the field that the pucks bounce off
+  kPaddleHeight,  // both paddles get a new height
+};
+
+// A change the world applies to itself at the start of an episode; it holds from then on.
+struct ScheduledChange {
+  ChangeKind kind = ChangeKind::kSecondPuck;
+  // The episode whose start (the Reset that begins it) applies the change, counted like
+  // WorldState::episode: 1 is the first episode after creation. Range: >= 1.
+  int episode = 1;
+  // kObstacle: the block's top-left pixel and size (px): inside the field, clear of the
+  // paddles' columns by puck_size, and not over the puck's start.
+  int x = 0;
+  int y = 0;
+  int width = 0;
+  int height = 0;
+  // kPaddleHeight: the new height (px), in the range of WorldConfig::paddle_height and at
+  // least puck_size.
+  int paddle_height = 0;
+
+  friend bool operator==(const ScheduledChange&, const ScheduledChange&) = default;
+};
 
 struct WorldConfig {
   // Frame size in pixels. Range: width 40..4096, height 40..4096.
@@ -48,9 +75,15 @@ struct WorldConfig {
   // An episode is truncated (not terminated) after this many steps. Range: 1..1,000,000.
   int max_steps = 1000;
 
+  // Changes the world applies at given episodes; at most one of each kind. Empty by default:
+  // a world without changes is the world of the fields above, bit for bit.
+  std::vector<ScheduledChange> changes;
+
   // Checks ranges and geometry (paddles inside the frame, puck fits between the walls).
   // Returns kInvalidArgument naming the field and its allowed range.
   p2p::Status Validate() const;
+  // The part of Validate() that checks `changes`.
+  p2p::Status ValidateChanges() const;
 
   // Derived geometry, valid after Validate().
   int left_paddle_x() const { return paddle_margin; }
