@@ -148,6 +148,49 @@ p2p::Result<world::WorldConfig> ConfigFromProto(const pong::v1::WorldConfig& o) 
   if (o.has_random_x_direction()) c.random_x_direction = o.random_x_direction();
   if (o.has_english()) c.english = o.english();
   if (o.has_pixel_noise()) c.pixel_noise = o.pixel_noise();
+  for (int i = 0; i < o.changes_size(); ++i) {
+    const pong::v1::ScheduledChange& wire = o.changes(i);
+    world::ScheduledChange ch;
+    const std::string field = fmt::format("changes[{}].episode", i);
+    if (p2p::Status s = CopyInt(field.c_str(), true, wire.episode(), ch.episode); !s.ok()) {
+      return s;
+    }
+    switch (wire.change_case()) {
+      case pong::v1::ScheduledChange::kSecondPuck:
+        ch.kind = world::ChangeKind::kSecondPuck;
+        break;
+      case pong::v1::ScheduledChange::kObstacle: {
+        ch.kind = world::ChangeKind::kObstacle;
+        const pong::v1::Obstacle& b = wire.obstacle();
+        const std::string prefix = fmt::format("changes[{}].obstacle.", i);
+        const p2p::Status parts[] = {
+            CopyInt((prefix + "x").c_str(), true, b.x(), ch.x),
+            CopyInt((prefix + "y").c_str(), true, b.y(), ch.y),
+            CopyInt((prefix + "width").c_str(), true, b.width(), ch.width),
+            CopyInt((prefix + "height").c_str(), true, b.height(), ch.height),
+        };
+        for (const auto& s : parts) {
+          if (!s.ok()) return s;
+        }
+        break;
+      }
+      case pong::v1::ScheduledChange::kPaddleHeight: {
+        ch.kind = world::ChangeKind::kPaddleHeight;
+        const std::string name = fmt::format("changes[{}].paddle_height", i);
+        if (p2p::Status s = CopyInt(name.c_str(), true, wire.paddle_height(), ch.paddle_height);
+            !s.ok()) {
+          return s;
+        }
+        break;
+      }
+      case pong::v1::ScheduledChange::CHANGE_NOT_SET:
+        return p2p::InvalidArgument(
+            fmt::format("world config: changes[{}] sets no change; set second_puck, obstacle or "
+                        "paddle_height",
+                        i));
+    }
+    c.changes.push_back(ch);
+  }
   return c;
 }
 
@@ -167,6 +210,26 @@ pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& c) {
   o.set_english(c.english);
   o.set_pixel_noise(c.pixel_noise);
   o.set_max_steps(static_cast<uint32_t>(c.max_steps));
+  for (const world::ScheduledChange& ch : c.changes) {
+    pong::v1::ScheduledChange* wire = o.add_changes();
+    wire->set_episode(static_cast<uint32_t>(ch.episode));
+    switch (ch.kind) {
+      case world::ChangeKind::kSecondPuck:
+        wire->mutable_second_puck();
+        break;
+      case world::ChangeKind::kObstacle: {
+        pong::v1::Obstacle* b = wire->mutable_obstacle();
+        b->set_x(static_cast<uint32_t>(ch.x));
+        b->set_y(static_cast<uint32_t>(ch.y));
+        b->set_width(static_cast<uint32_t>(ch.width));
+        b->set_height(static_cast<uint32_t>(ch.height));
+        break;
+      }
+      case world::ChangeKind::kPaddleHeight:
+        wire->set_paddle_height(static_cast<uint32_t>(ch.paddle_height));
+        break;
+    }
+  }
   return o;
 }
 

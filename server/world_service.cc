@@ -338,7 +338,9 @@ void WorldService::OnHandshake(Call& call, const pong::v1::Handshake& req,
   auto* reply = response.mutable_handshake();
   reply->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
   reply->set_server_name(options_.server_name);
-  for (const char* cap : {"lockstep", "realtime", "stream", "batch"}) reply->add_capabilities(cap);
+  for (const char* cap : {"lockstep", "realtime", "stream", "batch", "scheduled_changes"}) {
+    reply->add_capabilities(cap);
+  }
   if (options_.ground_truth) reply->add_capabilities("ground_truth");
   reply->add_encodings(pong::v1::FRAME_ENCODING_PACKED_BITS);
   reply->add_encodings(pong::v1::FRAME_ENCODING_BYTES);
@@ -877,6 +879,16 @@ void WorldService::OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGr
   p2p::BitFrame background;
   h->world.RenderBackground(background);
   EncodeFrame(background, pong::v1::FRAME_ENCODING_PACKED_BITS, *gt->mutable_background());
+  for (const world::ObjectTruth& o : h->world.Objects()) {
+    pong::v1::TrueObject* wire = gt->add_objects();
+    wire->set_name(o.name);
+    wire->set_x(o.x);
+    wire->set_y(o.y);
+    wire->set_width(static_cast<uint32_t>(o.width));
+    wire->set_height(static_cast<uint32_t>(o.height));
+    wire->set_vx(o.vx);
+    wire->set_vy(o.vy);
+  }
 }
 
 }  // namespace pong::server

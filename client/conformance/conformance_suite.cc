@@ -384,6 +384,7 @@ void CreateWithDefaults(Session& s) {
   const auto* reflection = c.GetReflection();
   const auto* descriptor = v1::WorldConfig::GetDescriptor();
   for (int i = 0; i < descriptor->field_count(); ++i) {
+    if (descriptor->field(i)->is_repeated()) continue;  // changes: none by default
     Expect(reflection->HasField(c, descriptor->field(i)),
            fmt::format("effective config leaves {} unset", descriptor->field(i)->name()));
   }
@@ -391,7 +392,7 @@ void CreateWithDefaults(Session& s) {
              c.paddle_width() == 4 && c.paddle_height() == 30 && c.paddle_margin() == 10 &&
              c.paddle_speed() == 2 && c.puck_size() == 4 && c.puck_speed_x() == 3.0 &&
              c.puck_vy_max() == 0.5 && !c.random_x_direction() && c.english() == 0 &&
-             c.pixel_noise() == 0 && c.max_steps() == 1000,
+             c.pixel_noise() == 0 && c.max_steps() == 1000 && c.changes_size() == 0,
          fmt::format("effective config differs from the pong.v1 defaults (docs/world.md): {}",
                      c.ShortDebugString()));
 }
@@ -425,6 +426,84 @@ void CreateRejectsBadConfig(Session& s) {
   v1::WorldConfig noisy;
   noisy.set_pixel_noise(1.5);
   request = Create(noisy, 1);
+  CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+}
+
+void RequireScheduledChanges(const Session& s) {
+  if (!s.HasCapability("scheduled_changes")) {
+    throw CheckSkipped{"server does not offer \"scheduled_changes\""};
+  }
+}
+
+// A second puck, an obstacle and 40-row paddles, all at episode 2: episode 1 is the default
+// world's, episode 2 starts with all three, and the effective config echoes them.
+void CreateWithScheduledChanges(Session& s) {
+  RequireScheduledChanges(s);
+  v1::WorldConfig config;
+  auto* puck = config.add_changes();
+  puck->set_episode(2);
+  puck->mutable_second_puck();
+  auto* block = config.add_changes();
+  block->set_episode(2);
+  block->mutable_obstacle()->set_x(200);
+  block->mutable_obstacle()->set_y(40);
+  block->mutable_obstacle()->set_width(10);
+  block->mutable_obstacle()->set_height(30);
+  auto* paddles = config.add_changes();
+  paddles->set_episode(2);
+  paddles->set_paddle_height(40);
+  const auto spec = CreateWorld(s, config, 3);
+  WorldGuard guard(s, spec.world_id());
+  Expect(spec.config().changes_size() == 3 && spec.config().changes(1).obstacle().x() == 200 &&
+             spec.config().changes(2).paddle_height() == 40,
+         fmt::format("effective config lost the changes: {}", spec.config().ShortDebugString()));
+  const auto first = Decode(Reset(s, spec.world_id()).frame());
+  Expect(first == ExpectedFrame(kStartPaddleY, kStartPuckX, kStartPuckY),
+         "episode 1 is not the default world's first frame");
+  auto second = Reset(s, spec.world_id());
+  Expect(second.episode() == 2, "a second reset is not episode 2");
+  p2p::BitFrame expected(kWidth, kHeight);
+  FillRect(expected, 0, 0, kWidth, kWall);
+  FillRect(expected, 0, kHeight - kWall, kWidth, kWall);
+  FillRect(expected, kLeftPaddleX, (kHeight - 40) / 2, kPaddleWidth, 40);
+  FillRect(expected, kRightPaddleX, (kHeight - 40) / 2, kPaddleWidth, 40);
+  FillRect(expected, kStartPuckX, kStartPuckY, kPuckSize, kPuckSize);  // both pucks
+  FillRect(expected, 200, 40, 10, 30);
+  Expect(Decode(second.frame()) == expected,
+         "episode 2's first frame is not walls + 40-row paddles + puck + obstacle");
+  // Launched in opposite directions, the two pucks are two blobs after a few steps.
+  for (int i = 0; i < 3; ++i) second = Step(s, spec.world_id(), v1::ACTION_STEADY);
+  const auto frame = Decode(second.frame());
+  int puck_columns = 0;
+  for (int x = kLeftPaddleX + kPaddleWidth; x < kRightPaddleX; ++x) {
+    if (x >= 200 && x < 210) continue;
+    bool on = false;
+    for (int y = kWall; y < kHeight - kWall; ++y) on = on || frame.Get(x, y);
+    puck_columns += on;
+  }
+  Expect(puck_columns == 2 * kPuckSize,
+         fmt::format("{} columns hold a puck after 3 steps, expected 2 pucks of {}", puck_columns,
+                     kPuckSize));
+}
+
+void CreateRejectsBadChanges(Session& s) {
+  RequireScheduledChanges(s);
+  v1::WorldConfig none;
+  none.add_changes()->set_episode(1);
+  auto request = Create(none, 1);
+  CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+  v1::WorldConfig on_puck;
+  auto* block = on_puck.add_changes();
+  block->set_episode(1);
+  block->mutable_obstacle()->set_x(140);
+  block->mutable_obstacle()->set_y(90);
+  block->mutable_obstacle()->set_width(20);
+  block->mutable_obstacle()->set_height(20);
+  request = Create(on_puck, 1);
+  CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+  v1::WorldConfig episode_zero;
+  episode_zero.add_changes()->mutable_second_puck();
+  request = Create(episode_zero, 1);
   CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
 }
 
@@ -765,6 +844,10 @@ void GroundTruthOrRefusal(Session& s) {
   FillRect(walls, 0, 0, kWidth, kWall);
   FillRect(walls, 0, kHeight - kWall, kWidth, kWall);
   Expect(Decode(truth.background()) == walls, "background is not exactly the two walls");
+  Expect(truth.objects_size() == 3 && truth.objects(0).name() == "left_paddle" &&
+             truth.objects(1).name() == "right_paddle" && truth.objects(2).name() == "puck" &&
+             truth.objects(2).x() == truth.puck_x() && truth.objects(0).height() == kPaddleHeight,
+         fmt::format("ground truth objects: {}", truth.ShortDebugString()));
   const auto obs = Step(s, spec.world_id(), v1::ACTION_DOWN);
   const auto after = CallOk(s.main(), request, v1::Response::kGroundTruth).ground_truth();
   const auto frame = Decode(obs.frame());
@@ -1096,6 +1179,8 @@ constexpr Check kChecks[] = {
     {"create.overrides", CreateWithOverrides},
     {"create.bad_config", CreateRejectsBadConfig},
     {"create.bad_encoding", CreateRejectsUnknownEncoding},
+    {"create.scheduled_changes", CreateWithScheduledChanges},
+    {"create.bad_changes", CreateRejectsBadChanges},
     {"reset.first_frame", ResetGivesTheFirstFrame},
     {"step.paddles_and_puck", StepMovesPaddlesAndPuck},
     {"step.paddles_stop_at_walls", PaddlesStopAtWalls},
