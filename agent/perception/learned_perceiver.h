@@ -60,6 +60,9 @@ class LearnedPerceiver final : public Perceiver {
 
   // The live tracker carrying object `object`'s identity in the last frame, or nullptr.
   const Tracker* TrackerOf(size_t object) const;
+  // Every live tracker after the last frame, bound to a learned object or not (a new object
+  // in the field has a tracker but no identity).
+  const std::vector<Tracker>& trackers() const { return trackers_.trackers(); }
 
  private:
   void BindNewTrackers();

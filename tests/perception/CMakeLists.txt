@@ -34,3 +34,9 @@ target_link_libraries(contact_tracking_net_test
           p2p::warnings)
 gtest_discover_tests(contact_tracking_net_test NO_PRETTY_VALUES DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 240)
+
+add_executable(world_changes_net_test world_changes_net_test.cc)
+target_link_libraries(world_changes_net_test
+  PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
+          p2p::warnings)
+gtest_discover_tests(world_changes_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240)
