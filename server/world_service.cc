@@ -519,7 +519,11 @@ void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock:
     spec->add_actions(ActionToProto(a));
   }
   spec->set_reward_min(-1);
-  spec->set_reward_max(1);
+  // Two pucks can both hit a paddle in one step.
+  const bool two_pucks =
+      std::any_of(config->changes.begin(), config->changes.end(),
+                  [](const auto& change) { return change.kind == world::ChangeKind::kSecondPuck; });
+  spec->set_reward_max(two_pucks ? 2 : 1);
   spec->set_max_steps(static_cast<uint32_t>(config->max_steps));
   spec->set_tick_rate_hz(rate);
   spec->set_stream_topic(hosted->topic);

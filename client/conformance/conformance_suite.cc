@@ -457,6 +457,7 @@ void CreateWithScheduledChanges(Session& s) {
   Expect(spec.config().changes_size() == 3 && spec.config().changes(1).obstacle().x() == 200 &&
              spec.config().changes(2).paddle_height() == 40,
          fmt::format("effective config lost the changes: {}", spec.config().ShortDebugString()));
+  Expect(spec.reward_max() == 2, "a world with two pucks does not say reward_max 2");
   const auto first = Decode(Reset(s, spec.world_id()).frame());
   Expect(first == ExpectedFrame(kStartPaddleY, kStartPuckX, kStartPuckY),
          "episode 1 is not the default world's first frame");
