@@ -99,7 +99,10 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(runtime::ServerFailover& server
   if (!google::protobuf::util::MessageToJsonString(config, &json, print).ok()) {
     return p2p::Status(p2p::StatusCode::kInternal, "the world config does not print as JSON");
   }
-  return nlohmann::json::parse(json);
+  nlohmann::json parsed = nlohmann::json::parse(json);
+  // A world without scheduled changes reads as before the field existed.
+  if (config.changes_size() == 0) parsed.erase("changes");
+  return parsed;
 }
 
 // fig6-loi's agents are the derived variables (DERIV and DIFF, Table II) of whatever surface
