@@ -1,6 +1,6 @@
-// The learning period's background on the worlds of `experiment robustness` whose paddles
-// span a large share of the field (150 x 100; 300 x 200 with 60-row paddles) and on the
-// other new variants, over the experiment's 50 trial seeds, checked against ground truth
+// The learning period's background on every world variant of `experiment robustness` (those
+// whose paddles span a large share of the field, 150 x 100 and 300 x 200 with 60-row paddles,
+// and all the others), over the experiment's 50 trial seeds, checked against ground truth
 // (tests may read it; the agent does not). Prints what it measured: how many trials the plain
 // per-pixel mode got wrong, and the margins of the off-run rule (background_model.h).
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/perception/background_model.h"
@@ -28,6 +29,25 @@ struct WorldCase {
 
 std::vector<WorldCase> Cases() {
   std::vector<WorldCase> cases;
+  // The variants whose plain mode was right: the off-run rule must leave their background,
+  // hence their whole run, as it was.
+  cases.push_back({"clean", {}, 0});
+  for (const auto& [name, noise] : {std::pair{"noise_0001", 0.001}, std::pair{"noise_0003", 0.003},
+                                    std::pair{"noise_001", 0.01}}) {
+    pong::world::WorldConfig noisy;
+    noisy.pixel_noise = noise;
+    cases.push_back({name, noisy, 0});
+  }
+  pong::world::WorldConfig english;
+  english.english = 0.5;
+  cases.push_back({"english_05", english, 0});
+  pong::world::WorldConfig random_x;
+  random_x.random_x_direction = true;
+  cases.push_back({"random_x", random_x, 0});
+  pong::world::WorldConfig large_450;
+  large_450.width = 450;
+  large_450.height = 300;
+  cases.push_back({"large_450x300", large_450, 0});
   pong::world::WorldConfig small;
   small.width = 150;
   small.height = 100;
