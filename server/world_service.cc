@@ -343,7 +343,9 @@ void WorldService::OnHandshake(Call& call, const pong::v1::Handshake& req,
   auto* reply = response.mutable_handshake();
   reply->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
   reply->set_server_name(options_.server_name);
-  for (const char* cap : {"lockstep", "realtime", "stream", "batch"}) reply->add_capabilities(cap);
+  for (const char* cap : {"lockstep", "realtime", "stream", "batch", "scheduled_changes"}) {
+    reply->add_capabilities(cap);
+  }
   if (options_.ground_truth) reply->add_capabilities("ground_truth");
   reply->add_encodings(pong::v1::FRAME_ENCODING_PACKED_BITS);
   reply->add_encodings(pong::v1::FRAME_ENCODING_BYTES);
@@ -522,7 +524,11 @@ void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock:
     spec->add_actions(ActionToProto(a));
   }
   spec->set_reward_min(-1);
-  spec->set_reward_max(1);
+  // Two pucks can both hit a paddle in one step.
+  const bool two_pucks =
+      std::any_of(config->changes.begin(), config->changes.end(),
+                  [](const auto& change) { return change.kind == world::ChangeKind::kSecondPuck; });
+  spec->set_reward_max(two_pucks ? 2 : 1);
   spec->set_max_steps(static_cast<uint32_t>(config->max_steps));
   spec->set_tick_rate_hz(rate);
   spec->set_stream_topic(hosted->topic);
@@ -883,6 +889,16 @@ void WorldService::OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGr
   p2p::BitFrame background;
   h->world.RenderBackground(background);
   EncodeFrame(background, pong::v1::FRAME_ENCODING_PACKED_BITS, *gt->mutable_background());
+  for (const world::ObjectTruth& o : h->world.Objects()) {
+    pong::v1::TrueObject* wire = gt->add_objects();
+    wire->set_name(o.name);
+    wire->set_x(o.x);
+    wire->set_y(o.y);
+    wire->set_width(static_cast<uint32_t>(o.width));
+    wire->set_height(static_cast<uint32_t>(o.height));
+    wire->set_vx(o.vx);
+    wire->set_vy(o.vy);
+  }
 }
 
 }  // namespace pong::server

@@ -100,7 +100,10 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(runtime::ServerFailover& server
   if (!google::protobuf::util::MessageToJsonString(config, &json, print).ok()) {
     return p2p::Status(p2p::StatusCode::kInternal, "the world config does not print as JSON");
   }
-  return nlohmann::json::parse(json);
+  nlohmann::json parsed = nlohmann::json::parse(json);
+  // A world without scheduled changes reads as before the field existed.
+  if (config.changes_size() == 0) parsed.erase("changes");
+  return parsed;
 }
 
 // fig6-loi's agents are the derived variables (DERIV and DIFF, Table II) of whatever surface
@@ -346,8 +349,8 @@ void AddExperimentCommand(CLI::App& app) {
                   "(fig5's full, loi and loo under each reading of refinement: default, "
                   "loo-full, eval-1, eval-counted, reset, redundant-0.95); robustness (full and "
                   "loi over world variants: clean, noise-0.001, noise-0.003, noise-0.01, "
-                  "english-0.5, random-x, small-150x100, large-450x300, with Table I as "
-                  "perceived in each)")
+                  "english-0.5, random-x, small-150x100, large-450x300, large-600x400, "
+                  "paddles-15, paddles-60, with Table I as perceived in each)")
       ->required()
       ->check(
           CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness"}));

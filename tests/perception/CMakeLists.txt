@@ -12,6 +12,7 @@ add_executable(perception_test
   contact_split_test.cc
   learning_period_test.cc
   object_discovery_test.cc
+  small_field_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test
   PRIVATE perception_test_support pong::view opencv_imgproc GTest::gtest_main p2p::warnings)
@@ -33,3 +34,9 @@ target_link_libraries(contact_tracking_net_test
           p2p::warnings)
 gtest_discover_tests(contact_tracking_net_test NO_PRETTY_VALUES DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 240)
+
+add_executable(world_changes_net_test world_changes_net_test.cc)
+target_link_libraries(world_changes_net_test
+  PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
+          p2p::warnings)
+gtest_discover_tests(world_changes_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240)
