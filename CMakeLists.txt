@@ -44,6 +44,7 @@ add_subdirectory(keys)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(embedded)
+add_subdirectory(web)
 add_subdirectory(agent)
 add_subdirectory(bench)
 

@@ -12,7 +12,7 @@ set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR})
 set(PONG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Pong)
 
 install(TARGETS pong-server pong-keygen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
-install(TARGETS bootstrap-agent pong-view pong-conformance pong-replay
+install(TARGETS bootstrap-agent pong-view pong-web pong-conformance pong-replay
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
 
 # The client library is static; its private dependencies (ZeroMQ, fmt) are link-only

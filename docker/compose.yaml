@@ -3,7 +3,7 @@
 # Everything the clients write goes to the volume `results` (/data in each container); the keys
 # live in the volume `keys` (/keys), made by the one-shot service `keys` on the first run.
 #
-#   docker compose -f docker/compose.yaml up                       keys, server, fig5, spectator
+#   docker compose -f docker/compose.yaml up                 keys, server, fig5, spectator, web
 #   docker compose -f docker/compose.yaml --profile swarm up server swarm-1 swarm-2 swarm-3
 #
 # podman-compose 1.0.3 (Debian 12) knows no profiles and no depends_on conditions: name the
@@ -87,6 +87,19 @@ services:
         --server-public-key /keys/server.pub --client-secret-key /keys/clients/spectator.key
         --record /data/spectator --frames 200 --idle-timeout-ms 30000 && exit 0;
         sleep 1; done; exit 1
+
+  # pong-web: the live page at http://127.0.0.1:8080/ on the host (docs/WEB.md). It listens on
+  # its container's every address (--insecure: the compose network is not loopback), published
+  # on the host's loopback only, and lists every client's worlds with the spectator's key.
+  web:
+    <<: *client
+    entrypoint: ["pong-web"]
+    command: ["--server", "tcp://server:5555", "--stream", "tcp://server:5556",
+              "--listen", "0.0.0.0:8080", "--insecure",
+              "--server-public-key", "/keys/server.pub",
+              "--client-secret-key", "/keys/clients/spectator.key"]
+    ports:
+      - "127.0.0.1:8080:8080"
 
   swarm-1:
     <<: *swarm-agent

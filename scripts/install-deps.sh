@@ -4,7 +4,9 @@
 # the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), clang-14
 # with libclang-rt-14-dev (the sanitizer and libFuzzer build of scripts/sanitize.sh), and
 # podman, podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the
-# compose network) for the container test (docker/test.sh).
+# compose network) for the container test (docker/test.sh); libboost-dev brings Boost.Beast
+# (header-only, for pong-web), and chromium, chromium-driver and python3-selenium run
+# pong-web's page in a headless browser (tests/web).
 set -euo pipefail
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
@@ -14,8 +16,8 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev \
   libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
-  nlohmann-json3-dev libboost-math-dev libboost-context-dev \
+  nlohmann-json3-dev libboost-math-dev libboost-context-dev libboost-dev \
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
-  gnuplot-nox \
+  gnuplot-nox chromium chromium-driver python3-selenium \
   dpkg-dev systemd slurm-wlm munge \
   podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname >/dev/null

@@ -69,7 +69,7 @@ export UBSAN_OPTIONS="print_stacktrace=1"
 ctest --test-dir "$DIR" --output-on-failure -j"$JOBS" --timeout 900 -E "$EXCLUDE"
 echo "tests ran in $((SECONDS - start)) s"
 
-targets=(world_service client_reply perception python_row_runs python_batch_reply)
+targets=(world_service client_reply perception python_row_runs python_batch_reply viewer_command)
 echo "== libFuzzer targets (clang-14, $FUZZ_DIR) =="
 start=$SECONDS
 build "$FUZZ_DIR" -DPONG_FUZZ=ON -DP2P_BUILD_TESTS=OFF -- "${targets[@]/%/_fuzzer}"

@@ -19,6 +19,9 @@ target_sources(python_row_runs_fuzzer
 pong_fuzz_target(python_batch_reply_fuzzer pong::protocol)
 target_sources(python_batch_reply_fuzzer
                PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/batch_reply.cc)
+# pong-web's command parser, from its source (the gateway around it is not needed).
+pong_fuzz_target(viewer_command_fuzzer p2p::common nlohmann_json::nlohmann_json fmt::fmt)
+target_sources(viewer_command_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/web/viewer_command.cc)
 
 # Records the seed corpus from a session with the real pong-server (corpus_recorder.cc).
 if(TARGET pong::test_support)

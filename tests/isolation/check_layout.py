@@ -29,6 +29,7 @@ PARTS_BY_INCLUDE = [
     ("server/world/", "world"),
     ("server/", "server"),
     ("embedded/", "embedded"),
+    ("web/", "web"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -49,6 +50,7 @@ PARTS_BY_FOLDER = [
     ("server/world/", "world"),
     ("server/", "server"),
     ("embedded/", "embedded"),
+    ("web/", "web"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -73,6 +75,8 @@ RULES = {
     "world": {"common"},
     "server": BASE | {"keys", "world"},
     "embedded": CLIENT | {"client-embedding", "server", "world"},
+    # pong-web is one more client of the servers, as pong-view is.
+    "web": CLIENT | {"client-flags"},
     # The agent's own layers are held apart by check_agent_isolation.sh.
     "agent": CLIENT | {"client-flags", "embedded"},
     "bench": CLIENT | {"client-lib", "client-embedding", "client-flags", "client-conformance",

@@ -1,0 +1,147 @@
+// pong-web's parts without a network: a viewer's bounded queue, the page's commands, --listen
+// and the frame message the page decodes (docs/WEB.md).
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "web/frame_message.h"
+#include "web/listen_address.h"
+#include "web/viewer_command.h"
+#include "web/viewer_queue.h"
+
+namespace pong::web {
+namespace {
+
+OutgoingMessage Frame(const std::string& name) {
+  return {std::make_shared<const std::string>(name), false};
+}
+
+TEST(ViewerQueue, KeepsTheNewestFramesAndCountsTheDropped) {
+  ViewerQueue queue(3);
+  EXPECT_TRUE(queue.Push(Frame("1"))) << "the first message starts the writer";
+  for (const char* name : {"2", "3", "4", "5"}) EXPECT_FALSE(queue.Push(Frame(name)));
+  EXPECT_EQ(queue.dropped(), 2u);
+  for (const char* name : {"3", "4", "5"}) EXPECT_EQ(*queue.Pop()->bytes, name);
+  EXPECT_FALSE(queue.Pop().has_value());
+  EXPECT_TRUE(queue.Push(Frame("6"))) << "an idle writer is started again";
+  EXPECT_EQ(queue.popped(), 3u);
+}
+
+TEST(ViewerQueue, NeverDropsTextMessages) {
+  ViewerQueue queue(1);
+  ASSERT_TRUE(queue.Push({std::make_shared<const std::string>("error"), true}));
+  queue.Push(Frame("a"));
+  queue.Push(Frame("b"));
+  EXPECT_EQ(queue.dropped(), 1u);
+  EXPECT_EQ(*queue.Pop()->bytes, "error");
+  EXPECT_EQ(*queue.Pop()->bytes, "b");
+}
+
+TEST(ViewerQueue, AcceptsNothingAfterCloseButDrainsWhatItHolds) {
+  ViewerQueue queue(4);
+  ASSERT_TRUE(queue.Push(Frame("a")));
+  queue.Close();
+  EXPECT_FALSE(queue.Push(Frame("b")));
+  EXPECT_EQ(*queue.Pop()->bytes, "a");
+  EXPECT_FALSE(queue.Pop().has_value());
+}
+
+TEST(ViewerCommand, ParsesWatchAndUnwatchWithSixtyFourBitIds) {
+  auto watch =
+      ParseViewerCommand(R"({"cmd": "watch", "world": "18345102200158624616", "source": 1})", 2);
+  ASSERT_TRUE(watch.ok()) << watch.status().message();
+  EXPECT_EQ(watch->kind, ViewerCommand::Kind::kWatch);
+  EXPECT_EQ(watch->world.world_id, 18345102200158624616u);
+  EXPECT_EQ(watch->world.source, 1);
+  auto unwatch = ParseViewerCommand(R"({"cmd": "unwatch", "world": 7})", 1);
+  ASSERT_TRUE(unwatch.ok()) << unwatch.status().message();
+  EXPECT_EQ(unwatch->kind, ViewerCommand::Kind::kUnwatch);
+  EXPECT_EQ(unwatch->world.source, 0);
+}
+
+TEST(ViewerCommand, RefusesBadInputNamingTheFault) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"", "not JSON"},
+      {"\xff\xfe", "not JSON"},
+      {"42", "not a JSON object"},
+      {R"({"world": "1"})", "no \"cmd\""},
+      {R"({"cmd": "shutdown", "world": "1"})", "unknown command \"shutdown\""},
+      {R"({"cmd": "watch"})", "no \"world\""},
+      {R"({"cmd": "watch", "world": "-1"})", "decimal world id"},
+      {R"({"cmd": "watch", "world": "99999999999999999999"})", "decimal world id"},
+      {R"({"cmd": "watch", "world": "0"})", "world id 0"},
+      {R"({"cmd": "watch", "world": 1.5})", "string of digits"},
+      {R"({"cmd": "watch", "world": "1", "source": 1})", "[0, 1)"},
+      {R"({"cmd": "watch", "world": "1", "source": "0"})", "[0, 1)"},
+      {std::string(kMaxCommandBytes + 1, ' '), "more than the 4096"},
+  };
+  for (const auto& [text, fault] : cases) {
+    auto parsed = ParseViewerCommand(text, 1);
+    ASSERT_FALSE(parsed.ok()) << text;
+    EXPECT_NE(parsed.status().message().find(fault), std::string::npos)
+        << parsed.status().message();
+    EXPECT_NE(parsed.status().message().find("send {\"cmd\": \"watch\""), std::string::npos)
+        << "every refusal says what to send instead";
+  }
+}
+
+TEST(ListenAddress, TellsLoopbackFromOtherAddresses) {
+  for (const char* text : {"127.0.0.1:8080", "localhost:0", "[::1]:80", "127.1.2.3:9"}) {
+    auto address = ParseListenAddress(text);
+    ASSERT_TRUE(address.ok()) << address.status().message();
+    EXPECT_TRUE(address->loopback) << text;
+  }
+  for (const char* text : {"0.0.0.0:8080", "[::]:8080", "192.168.1.5:80"}) {
+    auto address = ParseListenAddress(text);
+    ASSERT_TRUE(address.ok()) << address.status().message();
+    EXPECT_FALSE(address->loopback) << text;
+  }
+  EXPECT_EQ(ParseListenAddress("[::1]:80")->host, "::1");
+  for (const char* text : {"127.0.0.1", "127.0.0.1:70000", "127.0.0.1:x", "example.org:80"}) {
+    auto address = ParseListenAddress(text);
+    ASSERT_FALSE(address.ok()) << text;
+    EXPECT_NE(address.status().message().find("HOST:PORT"), std::string::npos);
+  }
+}
+
+TEST(FrameMessage, HeaderThenTheWireDataAsTheServerSentIt) {
+  pong::v1::StreamFrame frame;
+  frame.set_action(pong::v1::ACTION_DOWN);
+  auto& obs = *frame.mutable_observation();
+  obs.set_world_id(0x0102030405060708u);
+  obs.set_episode(3);
+  obs.set_step(41);
+  obs.set_reward(1.0);
+  obs.set_truncated(true);
+  auto& wire = *obs.mutable_frame();
+  wire.set_width(10);
+  wire.set_height(3);
+  wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
+  wire.set_data(std::string("\x02\x01\x02\x03\x01\x00\x01\x00\x0a", 9));
+
+  const std::string message = EncodeFrameMessage(2, frame, 1234.5);
+  ASSERT_EQ(message.size(), kFrameHeaderBytes + 9);
+  const auto at = [&](size_t offset, auto value) {
+    std::memcpy(&value, message.data() + offset, sizeof(value));
+    return value;
+  };
+  EXPECT_EQ(at(0, uint8_t{}), kFrameMessageKind);
+  EXPECT_EQ(at(1, uint8_t{}), pong::v1::FRAME_ENCODING_ROW_RUNS);
+  EXPECT_EQ(at(2, uint8_t{}), pong::v1::ACTION_DOWN);
+  EXPECT_EQ(at(3, uint8_t{}), 2) << "bit 1: truncated";
+  EXPECT_EQ(at(4, uint16_t{}), 2);
+  EXPECT_EQ(at(6, uint16_t{}), 10);
+  EXPECT_EQ(at(8, uint16_t{}), 3);
+  EXPECT_EQ(at(12, uint32_t{}), 3u);
+  EXPECT_EQ(at(16, uint32_t{}), 41u);
+  EXPECT_EQ(at(24, uint64_t{}), 0x0102030405060708u);
+  EXPECT_EQ(at(32, double{}), 1.0);
+  EXPECT_EQ(at(40, double{}), 1234.5);
+  EXPECT_EQ(message.substr(kFrameHeaderBytes), wire.data());
+}
+
+}  // namespace
+}  // namespace pong::web

@@ -1,0 +1,70 @@
+#pragma once
+
+// FeedHub: pong-web's subscriptions to the servers' frame streams, one per watched world,
+// shared by every viewer of that world. A feed subscribes to the world's topic only
+// ("world/<id>/"), so the server builds frames for the worlds someone watches and no others;
+// it starts with a world's first viewer and stops after its last one leaves. Each frame is
+// checked (pong::client::DecodeFrame), encoded once (web/frame_message.h) and offered to every
+// viewer, which queues or drops it (web/viewer_queue.h): a slow viewer never slows a feed.
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "common/mutex.h"
+#include "pong/client/client.h"
+#include "web/viewer_command.h"
+
+namespace pong::web {
+
+// Receives a feed's frames. Offer is called from the feed's thread and must not block.
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void Offer(std::shared_ptr<const std::string> frame_message) = 0;
+};
+
+class FeedHub {
+ public:
+  // `streams[i]` is source i's stream endpoint; `options` carries the CURVE keys.
+  FeedHub(std::vector<std::string> streams, pong::client::ClientOptions options);
+  ~FeedHub();  // stops every feed
+  FeedHub(const FeedHub&) = delete;
+  FeedHub& operator=(const FeedHub&) = delete;
+
+  // Adds `sink` to `world`'s feed, starting it if needed. The hub keeps a weak reference.
+  // Thread-safe; `world.source` must be in range.
+  void Watch(WorldRef world, const std::shared_ptr<FrameSink>& sink) EXCLUDES(mutex_);
+  // Removes `sink` from `world`'s feed; the last one out stops it. Thread-safe.
+  void Unwatch(WorldRef world, const FrameSink* sink) EXCLUDES(mutex_);
+
+  // The size of `world`'s frames, once its feed received one.
+  std::optional<std::pair<int, int>> FrameSize(WorldRef world) const EXCLUDES(mutex_);
+  size_t feeds() const EXCLUDES(mutex_);
+  uint64_t frames_received() const { return frames_received_.load(); }
+  uint64_t bad_frames() const { return bad_frames_.load(); }  // failed DecodeFrame: not sent
+
+ private:
+  struct Feed;
+  void Run(Feed& feed);
+  void ReapStopped() REQUIRES(mutex_);
+
+  const std::vector<std::string> streams_;
+  const pong::client::ClientOptions options_;
+  mutable p2p::Mutex mutex_;
+  std::map<WorldRef, std::unique_ptr<Feed>> feeds_ GUARDED_BY(mutex_);
+  // Feeds asked to stop, joined once their thread has ended (never on the caller's thread
+  // while it waits for a receive to time out).
+  std::vector<std::unique_ptr<Feed>> stopping_ GUARDED_BY(mutex_);
+  std::map<WorldRef, std::pair<int, int>> sizes_ GUARDED_BY(mutex_);
+  std::atomic<uint64_t> frames_received_{0};
+  std::atomic<uint64_t> bad_frames_{0};
+};
+
+}  // namespace pong::web

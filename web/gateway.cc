@@ -1,0 +1,462 @@
+#include "web/gateway.h"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string_view>
+#include <thread>
+
+#include "web/feed_hub.h"
+#include "web/page_assets.h"
+#include "web/viewer_command.h"
+#include "web/viewer_queue.h"
+#include "web/world_directory.h"
+
+namespace pong::web {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+namespace {
+
+// Requests are small (a GET); anything larger is refused before it is buffered.
+constexpr size_t kMaxRequestHeaderBytes = 8 * 1024;
+constexpr size_t kMaxRequestBodyBytes = 1024;
+// WebSocket messages above this are cut off by Beast itself (the connection is failed with
+// close code 1009, "message too big", without reading the rest); between kMaxCommandBytes and
+// this, pong-web reads the message and answers with an error message first.
+constexpr size_t kMaxWebSocketMessageBytes = 1024 * 1024;
+
+// Beast's string views (boost::string_view in Boost 1.74) as std::string_view.
+template <typename View>
+std::string_view Std(const View& view) {
+  return {view.data(), view.size()};
+}
+
+std::string_view PathOf(std::string_view target) { return target.substr(0, target.find('?')); }
+
+// The host part of a Host header ("localhost:8080" -> "localhost", "[::1]:80" -> "::1").
+std::string_view HostName(std::string_view host) {
+  if (host.starts_with('[')) return host.substr(1, host.find(']') - 1);
+  return host.substr(0, host.find(':'));
+}
+
+bool IsLoopbackName(std::string_view name) {
+  if (name == "localhost" || name == "::1") return true;
+  boost::system::error_code error;
+  const auto address = net::ip::make_address(std::string(name), error);
+  return !error && address.is_loopback();
+}
+
+}  // namespace
+
+class ViewerSession;
+
+struct Gateway::State {
+  explicit State(GatewayOptions gateway_options)
+      : options(std::move(gateway_options)),
+        hub(options.streams, options.client),
+        directory(options.servers, options.streams, options.client, options.list_interval) {}
+
+  // Destroyed in reverse: the directory and the hub (whose feeds post to `io`) before `io`.
+  GatewayOptions options;
+  net::io_context io{1};
+  tcp::acceptor acceptor{io};
+  std::thread thread;
+  // The I/O thread's alone: no lock.
+  uint64_t next_viewer_id = 1;
+  std::map<uint64_t, std::weak_ptr<ViewerSession>> viewers;
+  uint64_t closed_sent = 0;
+  uint64_t closed_dropped = 0;
+  uint64_t bad_commands = 0;
+  uint64_t bad_requests = 0;
+  FeedHub hub;
+  WorldDirectory directory;
+
+  std::string WorldsJson() const;
+  std::string StatsJson() const;
+};
+
+// One browser's WebSocket: its commands in, its watched worlds' frames out through a
+// ViewerQueue. Runs on the I/O thread but for Offer, which the feeds call.
+class ViewerSession : public FrameSink, public std::enable_shared_from_this<ViewerSession> {
+ public:
+  ViewerSession(beast::tcp_stream stream, Gateway::State& state)
+      : ws_(std::move(stream)), state_(state), queue_(state.options.viewer_queue_frames) {}
+
+  void Run(http::request<http::string_body> request) {
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.set_option(websocket::stream_base::decorator(
+        [](websocket::response_type& response) { response.set(http::field::server, "pong-web"); }));
+    ws_.read_message_max(kMaxWebSocketMessageBytes);
+    ws_.async_accept(request,
+                     beast::bind_front_handler(&ViewerSession::OnAccept, shared_from_this()));
+  }
+
+  void Offer(std::shared_ptr<const std::string> frame_message) override {
+    if (queue_.Push({std::move(frame_message), false})) {
+      net::post(ws_.get_executor(), [self = shared_from_this()] { self->WriteNext(); });
+    }
+  }
+
+  nlohmann::json Stats() const {
+    nlohmann::json watching = nlohmann::json::array();
+    for (const auto& world : watched_) {
+      watching.push_back({{"source", world.source}, {"world", std::to_string(world.world_id)}});
+    }
+    return {{"id", id_},
+            {"sent", queue_.popped()},
+            {"dropped", queue_.dropped()},
+            {"watching", watching}};
+  }
+
+ private:
+  void OnAccept(beast::error_code error) {
+    if (error) return;
+    id_ = state_.next_viewer_id++;
+    state_.viewers[id_] = weak_from_this();
+    SendText({{"type", "hello"},
+              {"viewer", id_},
+              {"max_watched", state_.options.max_watched_per_viewer},
+              {"queue_frames", state_.options.viewer_queue_frames},
+              {"max_command_bytes", kMaxCommandBytes}});
+    Read();
+  }
+
+  void Read() {
+    ws_.async_read(read_buffer_,
+                   beast::bind_front_handler(&ViewerSession::OnRead, shared_from_this()));
+  }
+
+  void OnRead(beast::error_code error, size_t /*bytes*/) {
+    if (error) {
+      Finish();
+      return;
+    }
+    const std::string text = beast::buffers_to_string(read_buffer_.data());
+    read_buffer_.consume(read_buffer_.size());
+    if (!ws_.got_text()) {
+      Refuse(
+          "bad command: a binary message; commands are JSON text such as "
+          R"({"cmd": "watch", "world": "<id>", "source": 0})");
+      return;
+    }
+    auto command = ParseViewerCommand(text, static_cast<int>(state_.options.streams.size()));
+    if (!command.ok()) {
+      Refuse(command.status().message());
+      return;
+    }
+    const WorldRef world = command->world;
+    const std::string id = std::to_string(world.world_id);
+    if (command->kind == ViewerCommand::Kind::kWatch) {
+      if (!watched_.contains(world)) {
+        if (watched_.size() >= state_.options.max_watched_per_viewer) {
+          Refuse(
+              fmt::format("bad command: already watching {} worlds, the most one page may; "
+                          "unwatch one first",
+                          watched_.size()));
+          return;
+        }
+        watched_.insert(world);
+        state_.hub.Watch(world, shared_from_this());
+      }
+    } else if (watched_.erase(world) > 0) {
+      state_.hub.Unwatch(world, this);
+    }
+    SendText({{"type", "ok"},
+              {"cmd", command->kind == ViewerCommand::Kind::kWatch ? "watch" : "unwatch"},
+              {"world", id},
+              {"source", world.source}});
+    Read();
+  }
+
+  // Bad input: the error goes out as a text message, then the socket is closed (policy
+  // violation); the gateway serves on.
+  void Refuse(const std::string& message) {
+    ++state_.bad_commands;
+    SendText({{"type", "error"}, {"message", message}});
+    closing_ = true;
+    queue_.Close();
+  }
+
+  void SendText(const nlohmann::json& message) {
+    if (queue_.Push({std::make_shared<const std::string>(message.dump()), true})) WriteNext();
+  }
+
+  void WriteNext() {
+    auto next = queue_.Pop();
+    if (!next) {
+      if (closing_ && !closed_) {
+        closed_ = true;
+        ws_.async_close(websocket::close_reason(websocket::close_code::policy_error, "bad command"),
+                        [self = shared_from_this()](beast::error_code) {});
+      }
+      return;
+    }
+    ws_.text(next->text);
+    ws_.async_write(net::buffer(*next->bytes), [self = shared_from_this(), keep = next->bytes](
+                                                   beast::error_code error, size_t) {
+      if (error) {
+        self->queue_.Close();
+        return;
+      }
+      self->WriteNext();
+    });
+  }
+
+  // The socket is done (closed by either side, or failed): leave every feed.
+  void Finish() {
+    queue_.Close();
+    for (const auto& world : watched_) state_.hub.Unwatch(world, this);
+    watched_.clear();
+    if (id_ != 0 && state_.viewers.erase(id_) > 0) {
+      state_.closed_sent += queue_.popped();
+      state_.closed_dropped += queue_.dropped();
+    }
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  Gateway::State& state_;
+  ViewerQueue queue_;
+  beast::flat_buffer read_buffer_;
+  std::set<WorldRef> watched_;
+  uint64_t id_ = 0;
+  bool closing_ = false;
+  bool closed_ = false;
+};
+
+// One HTTP connection: GET requests answered in order, or the upgrade to a ViewerSession.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket socket, Gateway::State& state)
+      : stream_(std::move(socket)), state_(state) {}
+
+  void Read() {
+    parser_.emplace();
+    parser_->header_limit(kMaxRequestHeaderBytes);
+    parser_->body_limit(kMaxRequestBodyBytes);
+    stream_.expires_after(std::chrono::seconds(30));
+    http::async_read(stream_, buffer_, *parser_,
+                     beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
+  }
+
+ private:
+  void OnRead(beast::error_code error, size_t /*bytes*/) {
+    if (error == http::error::end_of_stream) {
+      stream_.socket().shutdown(tcp::socket::shutdown_send, error);
+      return;
+    }
+    if (error) {
+      if (error.category() == http::make_error_code(http::error::bad_target).category()) {
+        ++state_.bad_requests;
+        Send(Plain(http::status::bad_request, 11,
+                   fmt::format("bad HTTP request: {}\n", error.message()), false));
+      }
+      return;
+    }
+    auto request = parser_->release();
+    const std::string_view host = Std(request[http::field::host]);
+    if (state_.options.listen.loopback && !IsLoopbackName(HostName(host))) {
+      // A loopback gateway answers loopback names only: a page of another site whose name
+      // resolves to 127.0.0.1 (DNS rebinding) gets nothing.
+      ++state_.bad_requests;
+      Send(Plain(http::status::forbidden, request.version(),
+                 "this gateway listens on loopback: open it as http://127.0.0.1:PORT/ or "
+                 "http://localhost:PORT/\n",
+                 false));
+      return;
+    }
+    if (websocket::is_upgrade(request)) {
+      const std::string_view origin = Std(request[http::field::origin]);
+      if (PathOf(Std(request.target())) != "/ws") {
+        Send(Plain(http::status::not_found, request.version(), "the WebSocket is at /ws\n", false));
+        return;
+      }
+      if (!origin.empty() && origin != fmt::format("http://{}", host)) {
+        ++state_.bad_requests;
+        Send(Plain(http::status::forbidden, request.version(),
+                   fmt::format("a page from {} may not use this gateway's WebSocket\n", origin),
+                   false));
+        return;
+      }
+      stream_.expires_never();
+      std::make_shared<ViewerSession>(std::move(stream_), state_)->Run(std::move(request));
+      return;
+    }
+    Send(Answer(request));
+  }
+
+  static http::response<http::string_body> Plain(http::status status, unsigned version,
+                                                 std::string body, bool keep_alive,
+                                                 std::string_view type =
+                                                     "text/plain; "
+                                                     "charset=utf-8") {
+    http::response<http::string_body> response{status, version};
+    response.set(http::field::server, "pong-web");
+    response.set(http::field::content_type, std::string(type));
+    response.set(http::field::cache_control, "no-store");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.body() = std::move(body);
+    response.keep_alive(keep_alive);
+    response.prepare_payload();
+    return response;
+  }
+
+  http::response<http::string_body> Answer(const http::request<http::string_body>& request) {
+    const bool keep = request.keep_alive();
+    if (request.method() != http::verb::get) {
+      return Plain(http::status::method_not_allowed, request.version(),
+                   "pong-web answers GET only\n", keep);
+    }
+    std::string_view path = PathOf(Std(request.target()));
+    if (path == "/") path = "/index.html";
+    if (path == "/api/worlds") {
+      return Plain(http::status::ok, request.version(), state_.WorldsJson(), keep,
+                   "application/json");
+    }
+    if (path == "/api/stats") {
+      return Plain(http::status::ok, request.version(), state_.StatsJson(), keep,
+                   "application/json");
+    }
+    if (const PageAsset* asset = FindPageAsset(path)) {
+      auto response = Plain(http::status::ok, request.version(), std::string(asset->body), keep,
+                            asset->content_type);
+      // The page loads nothing from elsewhere, and may connect only to this gateway.
+      response.set("Content-Security-Policy",
+                   "default-src 'self'; img-src 'self' blob: data:; frame-ancestors 'none'");
+      return response;
+    }
+    return Plain(http::status::not_found, request.version(),
+                 fmt::format("nothing at {}; the page is /\n", path.substr(0, 200)), keep);
+  }
+
+  void Send(http::response<http::string_body> response) {
+    auto held = std::make_shared<http::response<http::string_body>>(std::move(response));
+    http::async_write(stream_, *held,
+                      [self = shared_from_this(), held](beast::error_code error, size_t) {
+                        if (error) return;
+                        if (held->need_eof()) {
+                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, error);
+                          return;
+                        }
+                        self->Read();
+                      });
+  }
+
+  beast::tcp_stream stream_;
+  Gateway::State& state_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+};
+
+std::string Gateway::State::WorldsJson() const {
+  nlohmann::json sources = nlohmann::json::array();
+  nlohmann::json worlds = nlohmann::json::array();
+  const auto snapshot = directory.Snapshot();
+  for (size_t i = 0; i < snapshot.size(); ++i) {
+    const auto& source = snapshot[i];
+    sources.push_back(
+        {{"server", source.server}, {"stream", source.stream}, {"error", source.error}});
+    for (const auto& w : source.worlds) {
+      nlohmann::json entry = {{"source", i},
+                              {"id", std::to_string(w.world_id())},
+                              {"episode", w.episode()},
+                              {"step", w.step()},
+                              {"tick_rate_hz", w.tick_rate_hz()},
+                              {"mode", w.tick_rate_hz() > 0 ? "real time" : "lock-step"},
+                              {"idle_seconds", w.idle_seconds()}};
+      if (const auto size = hub.FrameSize({static_cast<int>(i), w.world_id()})) {
+        entry["width"] = size->first;
+        entry["height"] = size->second;
+      }
+      worlds.push_back(std::move(entry));
+    }
+  }
+  return nlohmann::json{
+      {"sources", sources}, {"worlds", worlds}, {"max_watched", options.max_watched_per_viewer}}
+      .dump();
+}
+
+std::string Gateway::State::StatsJson() const {
+  nlohmann::json list = nlohmann::json::array();
+  uint64_t sent = closed_sent;
+  uint64_t dropped = closed_dropped;
+  for (const auto& [id, weak] : viewers) {
+    if (const auto viewer = weak.lock()) {
+      auto stats = viewer->Stats();
+      sent += stats["sent"].get<uint64_t>();
+      dropped += stats["dropped"].get<uint64_t>();
+      list.push_back(std::move(stats));
+    }
+  }
+  return nlohmann::json{{"viewers", list},
+                        {"messages_sent", sent},
+                        {"frames_dropped", dropped},
+                        {"frames_received", hub.frames_received()},
+                        {"bad_frames", hub.bad_frames()},
+                        {"feeds", hub.feeds()},
+                        {"bad_commands", bad_commands},
+                        {"bad_requests", bad_requests}}
+      .dump();
+}
+
+namespace {
+
+void Accept(Gateway::State& state) {
+  state.acceptor.async_accept([&state](beast::error_code error, tcp::socket socket) {
+    if (error == net::error::operation_aborted) return;
+    if (!error) std::make_shared<HttpSession>(std::move(socket), state)->Read();
+    Accept(state);
+  });
+}
+
+}  // namespace
+
+p2p::Result<std::unique_ptr<Gateway>> Gateway::Start(GatewayOptions options) {
+  if (options.servers.empty()) return p2p::InvalidArgument("pong-web needs a --server");
+  if (options.servers.size() != options.streams.size()) {
+    return p2p::InvalidArgument(
+        fmt::format("{} --server but {} --stream: give each server its stream, in the same order",
+                    options.servers.size(), options.streams.size()));
+  }
+  auto state = std::make_unique<State>(std::move(options));
+  const auto& listen = state->options.listen;
+  beast::error_code error;
+  const tcp::endpoint endpoint(net::ip::make_address(listen.host, error), listen.port);
+  auto& acceptor = state->acceptor;
+  if (!error) acceptor.open(endpoint.protocol(), error);
+  if (!error) acceptor.set_option(net::socket_base::reuse_address(true), error);
+  if (!error) acceptor.bind(endpoint, error);
+  if (!error) acceptor.listen(net::socket_base::max_listen_connections, error);
+  if (error) {
+    return p2p::Unavailable(
+        fmt::format("cannot listen on {}:{}: {}", listen.host, listen.port, error.message()));
+  }
+  Accept(*state);
+  state->thread = std::thread([raw = state.get()] { raw->io.run(); });
+  return std::unique_ptr<Gateway>(new Gateway(std::move(state)));
+}
+
+Gateway::Gateway(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+Gateway::~Gateway() {
+  state_->io.stop();
+  state_->thread.join();
+}
+
+uint16_t Gateway::port() const { return state_->acceptor.local_endpoint().port(); }
+
+}  // namespace pong::web

@@ -1,0 +1,54 @@
+#pragma once
+
+// Gateway: pong-web's HTTP and WebSocket server (Boost.Beast, one I/O thread). It serves the
+// page (web/page_assets.h) at "/", the world list at "/api/worlds", its counters at
+// "/api/stats" and the viewers' WebSocket at "/ws" (docs/WEB.md). The servers are reached as an
+// ordinary client: a WorldDirectory lists their worlds, a FeedHub subscribes to the streams of
+// the worlds that viewers watch.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pong/client/client.h"
+#include "pong/common/status.h"
+#include "web/listen_address.h"
+
+namespace pong::web {
+
+struct GatewayOptions {
+  std::vector<std::string> servers;    // request endpoints, one per source
+  std::vector<std::string> streams;    // their frame streams, same order and count
+  pong::client::ClientOptions client;  // CURVE keys and timeout for both
+  ListenAddress listen{.host = "127.0.0.1", .port = 8080, .loopback = true};
+  // Frames queued for one viewer before the oldest is dropped (>= 1).
+  size_t viewer_queue_frames = 8;
+  // Worlds one viewer may watch at once (the page's grid).
+  size_t max_watched_per_viewer = 16;
+  // How often the world list is asked for.
+  std::chrono::milliseconds list_interval{500};
+};
+
+class Gateway {
+ public:
+  // Binds `options.listen` and starts serving on a thread of its own. kInvalidArgument when
+  // servers and streams differ in count or none is given; kUnavailable when the address
+  // cannot be bound (naming it and why).
+  static p2p::Result<std::unique_ptr<Gateway>> Start(GatewayOptions options);
+  ~Gateway();  // stops serving and closes every connection
+  Gateway(const Gateway&) = delete;
+  Gateway& operator=(const Gateway&) = delete;
+
+  uint16_t port() const;  // the bound port (the one chosen when listen.port was 0)
+
+  struct State;
+
+ private:
+  explicit Gateway(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace pong::web

@@ -1,0 +1,290 @@
+// The pong-web page: the world list (GET /api/worlds), and the frames of the watched worlds
+// over the WebSocket /ws, each drawn on a canvas one frame pixel per canvas pixel (on = white,
+// off = black). Message formats: docs/WEB.md, "The WebSocket". No library, nothing loaded from
+// elsewhere.
+"use strict";
+
+const HEADER_BYTES = 48;
+const FRAME_KIND = 1;
+const ENCODING = { PACKED_BITS: 1, BYTES: 2, ROW_RUNS: 3 };
+const ACTIONS = ["-", "UP", "DOWN", "STEADY"];
+const HISTORY_FRAMES = 300;  // kept per world for pause and step back
+const LIST_INTERVAL_MS = 1000;
+
+const tiles = new Map();  // "source/world" -> tile
+let socket = null;
+let maxWatched = 16;
+const pending = [];  // commands sent before the socket opened
+
+// Shared with the tests and the latency benchmark: the newest paint delays, in ms from the
+// gateway's receipt of a frame to the paint that shows it.
+window.pongWeb = { tiles, paintDelaysMs: [], framesReceived: 0 };
+
+function key(source, world) { return source + "/" + world; }
+
+function send(command) {
+  const text = JSON.stringify(command);
+  if (socket && socket.readyState === WebSocket.OPEN) socket.send(text);
+  else pending.push(text);
+}
+
+function showError(message) {
+  const element = document.getElementById("error");
+  element.textContent = message;
+  element.hidden = false;
+}
+
+// The header and the decoded pixels (one byte per pixel, 0 or 1) of a frame message.
+function parseFrame(buffer) {
+  const view = new DataView(buffer);
+  if (buffer.byteLength < HEADER_BYTES || view.getUint8(0) !== FRAME_KIND) return null;
+  const frame = {
+    encoding: view.getUint8(1),
+    action: view.getUint8(2),
+    terminated: (view.getUint8(3) & 1) !== 0,
+    truncated: (view.getUint8(3) & 2) !== 0,
+    source: view.getUint16(4, true),
+    width: view.getUint16(6, true),
+    height: view.getUint16(8, true),
+    episode: view.getUint32(12, true),
+    step: view.getUint32(16, true),
+    world: view.getBigUint64(24, true).toString(),
+    reward: view.getFloat64(32, true),
+    receivedMs: view.getFloat64(40, true),
+  };
+  frame.pixels = decodePixels(frame, new Uint8Array(buffer, HEADER_BYTES));
+  return frame.pixels ? frame : null;
+}
+
+// docs/protocol.md, "Frames and encodings".
+function decodePixels(frame, data) {
+  const count = frame.width * frame.height;
+  const pixels = new Uint8Array(count);
+  if (frame.encoding === ENCODING.PACKED_BITS) {
+    for (let i = 0; i < count; ++i) pixels[i] = (data[i >> 3] >> (7 - (i & 7))) & 1;
+  } else if (frame.encoding === ENCODING.BYTES) {
+    pixels.set(data.subarray(0, count));
+  } else if (frame.encoding === ENCODING.ROW_RUNS) {
+    let at = 0;
+    const varint = () => {
+      let value = 0;
+      for (let shift = 0; shift < 35; shift += 7) {
+        const byte = data[at++];
+        value += (byte & 0x7f) * 2 ** shift;
+        if ((byte & 0x80) === 0) return value;
+      }
+      return value;
+    };
+    for (let y = 0; y < frame.height; ++y) {
+      const runs = varint();
+      let x = 0;
+      for (let r = 0; r < runs; ++r) {
+        x += varint();
+        const length = varint();
+        pixels.fill(1, y * frame.width + x, y * frame.width + x + length);
+        x += length;
+      }
+    }
+  } else {
+    return null;
+  }
+  return pixels;
+}
+
+function createTile(source, world) {
+  const node = document.getElementById("tile-template").content.firstElementChild.cloneNode(true);
+  const canvas = node.querySelector("canvas");
+  canvas.dataset.world = world;
+  canvas.dataset.source = source;
+  node.querySelector(".title").textContent = "world " + world + " (source " + source + ")";
+  const tile = { source, world, node, canvas, context: canvas.getContext("2d"), image: null,
+                 history: [], shown: -1, paused: false, dirty: false };
+  node.querySelector(".close").onclick = () => unwatch(source, world);
+  node.querySelector(".pause").onclick = () => setPaused(tile, !tile.paused);
+  node.querySelector(".back").onclick = () => showAt(tile, tile.shown - 1);
+  node.querySelector(".forward").onclick = () => showAt(tile, tile.shown + 1);
+  node.querySelector(".history").oninput = (e) => showAt(tile, Number(e.target.value));
+  node.querySelector(".save").onclick = () => savePng(tile);
+  document.getElementById("grid").appendChild(node);
+  return tile;
+}
+
+function setPaused(tile, paused) {
+  tile.paused = paused;
+  tile.node.querySelector(".pause").textContent = paused ? "play" : "pause";
+  if (!paused) showAt(tile, tile.history.length - 1);
+}
+
+function showAt(tile, index) {
+  if (tile.history.length === 0) return;
+  index = Math.max(0, Math.min(tile.history.length - 1, index));
+  if (index !== tile.history.length - 1 && !tile.paused) setPaused(tile, true);
+  tile.shown = index;
+  tile.dirty = true;
+}
+
+function draw(tile) {
+  const frame = tile.history[tile.shown];
+  if (tile.canvas.width !== frame.width || tile.canvas.height !== frame.height || !tile.image) {
+    tile.canvas.width = frame.width;
+    tile.canvas.height = frame.height;
+    tile.image = tile.context.createImageData(frame.width, frame.height);
+  }
+  const rgba = tile.image.data;
+  const pixels = frame.pixels;
+  for (let i = 0, j = 0; i < pixels.length; ++i, j += 4) {
+    const value = pixels[i] ? 255 : 0;
+    rgba[j] = value; rgba[j + 1] = value; rgba[j + 2] = value; rgba[j + 3] = 255;
+  }
+  tile.context.putImageData(tile.image, 0, 0);
+  tile.canvas.dataset.episode = frame.episode;
+  tile.canvas.dataset.step = frame.step;
+  const back = tile.history.length - 1 - tile.shown;
+  tile.node.querySelector(".info").textContent =
+      "episode " + frame.episode + " step " + frame.step + " reward " + frame.reward +
+      " action " + (ACTIONS[frame.action] || "-") +
+      (frame.terminated ? " terminated" : "") + (frame.truncated ? " truncated" : "") +
+      (back > 0 ? " (" + back + " back)" : "");
+  const slider = tile.node.querySelector(".history");
+  slider.max = tile.history.length - 1;
+  slider.value = tile.shown;
+}
+
+function savePng(tile) {
+  const frame = tile.history[tile.shown];
+  if (!frame) return;
+  tile.canvas.toBlob((blob) => {
+    const link = document.createElement("a");
+    link.href = URL.createObjectURL(blob);
+    link.download = "world-" + tile.world + "-e" + frame.episode + "-s" + frame.step + ".png";
+    link.click();
+    URL.revokeObjectURL(link.href);
+  }, "image/png");
+}
+
+function onFrame(frame) {
+  const tile = tiles.get(key(frame.source, frame.world));
+  if (!tile) return;
+  ++window.pongWeb.framesReceived;
+  tile.history.push(frame);
+  if (tile.history.length > HISTORY_FRAMES) {
+    tile.history.shift();
+    if (tile.paused) tile.shown = Math.max(0, tile.shown - 1);
+  }
+  if (!tile.paused) {
+    tile.shown = tile.history.length - 1;
+    tile.dirty = true;
+  }
+}
+
+function paint() {
+  const now = Date.now();
+  for (const tile of tiles.values()) {
+    if (!tile.dirty) continue;
+    tile.dirty = false;
+    draw(tile);
+    const delays = window.pongWeb.paintDelaysMs;
+    if (!tile.paused) delays.push(now - tile.history[tile.shown].receivedMs);
+    if (delays.length > 10000) delays.splice(0, delays.length - 10000);
+  }
+  requestAnimationFrame(paint);
+}
+
+function updateCount() {
+  document.getElementById("watch-count").textContent = tiles.size;
+  document.getElementById("grid").classList.toggle("one", tiles.size === 1);
+}
+
+function watch(source, world) {
+  const k = key(source, world);
+  if (tiles.has(k)) return;
+  if (tiles.size >= maxWatched) {
+    showError("at most " + maxWatched + " worlds at once: close one first");
+    return;
+  }
+  tiles.set(k, createTile(source, world));
+  updateCount();
+  send({ cmd: "watch", world, source });
+}
+
+function unwatch(source, world) {
+  const k = key(source, world);
+  const tile = tiles.get(k);
+  if (!tile) return;
+  tile.node.remove();
+  tiles.delete(k);
+  updateCount();
+  send({ cmd: "unwatch", world, source });
+}
+
+function connect() {
+  socket = new WebSocket((location.protocol === "https:" ? "wss://" : "ws://") + location.host +
+                         "/ws");
+  socket.binaryType = "arraybuffer";
+  const status = document.getElementById("connection");
+  socket.onopen = () => {
+    status.textContent = "connected";
+    while (pending.length > 0) socket.send(pending.shift());
+  };
+  socket.onmessage = (event) => {
+    if (typeof event.data === "string") {
+      const message = JSON.parse(event.data);
+      if (message.type === "hello") {
+        maxWatched = message.max_watched;
+        document.getElementById("watch-max").textContent = maxWatched;
+      } else if (message.type === "error") {
+        showError("gateway: " + message.message);
+      }
+      return;
+    }
+    const frame = parseFrame(event.data);
+    if (frame) onFrame(frame);
+  };
+  socket.onclose = (event) => {
+    status.textContent = "disconnected (" + event.code + ")";
+  };
+}
+
+function cell(row, text) {
+  const td = document.createElement("td");
+  td.textContent = text;
+  row.appendChild(td);
+  return td;
+}
+
+async function refreshWorlds() {
+  try {
+    const response = await fetch("/api/worlds", { cache: "no-store" });
+    const list = await response.json();
+    document.getElementById("sources").textContent = list.sources.map((s, i) =>
+        "source " + i + ": " + s.server + (s.error ? " (" + s.error + ")" : "")).join("; ");
+    const body = document.querySelector("#worlds tbody");
+    body.replaceChildren();
+    for (const w of list.worlds) {
+      const row = document.createElement("tr");
+      row.dataset.world = w.id;
+      cell(row, w.source);
+      cell(row, w.id);
+      cell(row, w.width ? w.width + " x " + w.height : "");
+      cell(row, w.mode + (w.tick_rate_hz > 0 ? " " + w.tick_rate_hz + " Hz" : ""));
+      cell(row, w.episode);
+      cell(row, w.step);
+      cell(row, w.idle_seconds.toFixed(1));
+      const button = document.createElement("button");
+      button.textContent = tiles.has(key(w.source, w.id)) ? "watching" : "watch";
+      button.onclick = () => watch(w.source, w.id);
+      cell(row, "").appendChild(button);
+      body.appendChild(row);
+    }
+    document.getElementById("no-worlds").hidden = list.worlds.length > 0;
+  } catch (error) {
+    document.getElementById("sources").textContent = "world list unavailable: " + error;
+  }
+  setTimeout(refreshWorlds, LIST_INTERVAL_MS);
+}
+
+connect();
+const params = new URLSearchParams(location.search);
+for (const world of params.getAll("world")) watch(Number(params.get("source") || 0), world);
+refreshWorlds();
+requestAnimationFrame(paint);

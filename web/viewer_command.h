@@ -1,0 +1,39 @@
+#pragma once
+
+// The commands a page sends pong-web over its WebSocket, one JSON text message each
+// (docs/WEB.md, "The WebSocket"):
+//   {"cmd": "watch",   "world": "<id>", "source": <n>}   start receiving a world's frames
+//   {"cmd": "unwatch", "world": "<id>", "source": <n>}   stop
+// "world" is the decimal id as a string (a 64-bit id does not fit a JavaScript number; an
+// integer up to 2^53 is accepted too); "source" is the index of the --server/--stream pair,
+// 0 when absent. Anything else is refused with a message that names what was wrong.
+
+#include <cstdint>
+#include <string_view>
+
+#include "pong/common/status.h"
+
+namespace pong::web {
+
+// Largest command pong-web reads; a longer text message is refused.
+inline constexpr size_t kMaxCommandBytes = 4096;
+
+// One world of one source (the n-th --server/--stream pair).
+struct WorldRef {
+  int source = 0;
+  uint64_t world_id = 0;
+  auto operator<=>(const WorldRef&) const = default;
+};
+
+struct ViewerCommand {
+  enum class Kind { kWatch, kUnwatch };
+  Kind kind = Kind::kWatch;
+  WorldRef world;
+};
+
+// Parses one command; `sources` is the number of --stream endpoints. kInvalidArgument naming
+// the fault: not JSON, not an object, over kMaxCommandBytes, an unknown "cmd", a missing or
+// malformed "world", a "source" out of range.
+p2p::Result<ViewerCommand> ParseViewerCommand(std::string_view text, int sources);
+
+}  // namespace pong::web

@@ -1,0 +1,100 @@
+// pong-web: the live web view. An HTTP and WebSocket gateway that connects to pong-servers as
+// an ordinary client and serves one page: the worlds open on them, and any of them watched live
+// (docs/WEB.md). Its command line follows pong-view's.
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "client/flags/curve_key_flags.h"
+#include "web/gateway.h"
+#include "web/listen_address.h"
+
+int main(int argc, char** argv) {
+  std::vector<std::string> servers;
+  std::vector<std::string> streams;
+  std::string listen_text = "127.0.0.1:8080";
+  bool insecure = false;
+  size_t queue_frames = 8;
+
+  CLI::App app{"pong-web: watch Pong worlds live in a browser"};
+  app.add_option("--server", servers,
+                 "Request endpoint of a pong-server, to list its worlds (repeatable; default "
+                 "tcp://127.0.0.1:5555)");
+  app.add_option("--stream", streams,
+                 "Frame stream endpoint of the --server at the same position (repeatable; "
+                 "default tcp://127.0.0.1:5556 for a single server)");
+  app.add_option("--listen", listen_text,
+                 "HOST:PORT to serve the page on (port 0 = a free one, printed at start)")
+      ->capture_default_str();
+  app.add_flag("--insecure", insecure,
+               "Allow a --listen address other than loopback (plain HTTP, no access token: "
+               "anyone who reaches it sees every world)");
+  app.add_option("--viewer-queue", queue_frames,
+                 "Frames queued per browser before the oldest is dropped")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  pong::client::CurveKeyFiles key_files;
+  pong::client::AddCurveKeyFlags(app, key_files);
+  CLI11_PARSE(app, argc, argv);
+
+  if (servers.empty()) servers.push_back("tcp://127.0.0.1:5555");
+  if (streams.empty() && servers.size() == 1) streams.push_back("tcp://127.0.0.1:5556");
+  auto listen = pong::web::ParseListenAddress(listen_text);
+  if (!listen.ok()) {
+    fmt::print(stderr, "pong-web: {}\n", listen.status().message());
+    return 1;
+  }
+  if (!listen->loopback) {
+    if (!insecure) {
+      fmt::print(stderr,
+                 "pong-web: --listen {} is not a loopback address: the gateway has no TLS and no "
+                 "access token yet, so anyone who reaches it sees every world. Listen on "
+                 "127.0.0.1 and reach it through an SSH tunnel (docs/WEB.md), or pass "
+                 "--insecure\n",
+                 listen_text);
+      return 1;
+    }
+    fmt::print(stderr,
+               "pong-web: WARNING: serving plain HTTP on {} (--insecure): anyone who reaches it "
+               "sees every world\n",
+               listen_text);
+  }
+  pong::client::ClientOptions client_options{.client_name = "pong-web"};
+  if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
+    fmt::print(stderr, "pong-web: {}\n", s.message());
+    return 1;
+  }
+  pong::web::GatewayOptions options;
+  options.servers = servers;
+  options.streams = streams;
+  options.client = client_options;
+  options.listen = *listen;
+  options.viewer_queue_frames = queue_frames;
+
+  // SIGINT and SIGTERM are waited for here, blocked in every thread started after this.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  auto gateway = pong::web::Gateway::Start(std::move(options));
+  if (!gateway.ok()) {
+    fmt::print(stderr, "pong-web: {}\n", gateway.status().message());
+    return 1;
+  }
+  const std::string host =
+      listen->host.find(':') == std::string::npos ? listen->host : "[" + listen->host + "]";
+  fmt::print(stderr, "pong-web: serving http://{}:{}/ ({} server{})\n", host, (*gateway)->port(),
+             servers.size(), servers.size() == 1 ? "" : "s");
+  std::fflush(stderr);
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  fmt::print(stderr, "pong-web: stopping\n");
+  return 0;
+}
