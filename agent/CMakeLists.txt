@@ -6,6 +6,7 @@
 add_subdirectory(core)
 add_subdirectory(perception)
 add_subdirectory(learning)
+add_subdirectory(telemetry)
 add_subdirectory(runtime)
 add_subdirectory(analysis)
 add_subdirectory(experiment)

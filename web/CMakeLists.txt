@@ -35,7 +35,8 @@ add_library(pong_web
 add_library(pong::web ALIAS pong_web)
 target_link_libraries(pong_web
   PUBLIC pong::client p2p::common Boost::headers Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json fmt::fmt p2p::warnings)
+  PRIVATE pong::telemetry_protocol cppzmq PkgConfig::ZMQ nlohmann_json::nlohmann_json fmt::fmt
+          p2p::warnings)
 
 add_executable(pong-web web_main.cc)
 target_link_libraries(pong-web PRIVATE pong::web CLI11::CLI11 fmt::fmt p2p::warnings)

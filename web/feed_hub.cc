@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <nlohmann/json.hpp>
+#include <zmq.hpp>
 
 #include "pong/client/frame_decoding.h"
 #include "pong/client/stream_subscriber.h"
+#include "pong/telemetry/v1/telemetry.pb.h"
 #include "web/frame_message.h"
 
 namespace pong::web {
@@ -16,13 +19,26 @@ struct FeedHub::Feed {
   WorldRef world;
   std::atomic<bool> stop{false};
   std::atomic<bool> done{false};
+  std::atomic<bool> telemetry_done{true};
   p2p::Mutex mutex;
   std::vector<std::weak_ptr<FrameSink>> sinks GUARDED_BY(mutex);
   std::thread thread;
+  std::thread telemetry;  // only with telemetry endpoints
 };
 
-FeedHub::FeedHub(std::vector<std::string> streams, pong::client::ClientOptions options)
-    : streams_(std::move(streams)), options_(std::move(options)) {}
+FeedHub::FeedHub(std::vector<std::string> streams, std::vector<std::string> telemetry,
+                 pong::client::ClientOptions options)
+    : streams_(std::move(streams)),
+      telemetry_(std::move(telemetry)),
+      options_(std::move(options)) {}
+
+namespace {
+
+void Join(std::thread& thread) {
+  if (thread.joinable()) thread.join();
+}
+
+}  // namespace
 
 FeedHub::~FeedHub() {
   std::map<WorldRef, std::unique_ptr<Feed>> feeds;
@@ -33,8 +49,14 @@ FeedHub::~FeedHub() {
     stopping.swap(stopping_);
   }
   for (auto& [world, feed] : feeds) feed->stop.store(true);
-  for (auto& [world, feed] : feeds) feed->thread.join();
-  for (auto& feed : stopping) feed->thread.join();
+  for (auto& [world, feed] : feeds) {
+    Join(feed->thread);
+    Join(feed->telemetry);
+  }
+  for (auto& feed : stopping) {
+    Join(feed->thread);
+    Join(feed->telemetry);
+  }
 }
 
 void FeedHub::Watch(WorldRef world, const std::shared_ptr<FrameSink>& sink) {
@@ -45,6 +67,10 @@ void FeedHub::Watch(WorldRef world, const std::shared_ptr<FrameSink>& sink) {
     feed = std::make_unique<Feed>();
     feed->world = world;
     feed->thread = std::thread([this, raw = feed.get()] { Run(*raw); });
+    if (!telemetry_.empty()) {
+      feed->telemetry_done.store(false);
+      feed->telemetry = std::thread([this, raw = feed.get()] { RunTelemetry(*raw); });
+    }
   }
   p2p::MutexLock sinks_lock(feed->mutex);
   feed->sinks.push_back(sink);
@@ -73,8 +99,9 @@ void FeedHub::Unwatch(WorldRef world, const FrameSink* sink) {
 
 void FeedHub::ReapStopped() {
   std::erase_if(stopping_, [](std::unique_ptr<Feed>& feed) {
-    if (!feed->done.load()) return false;
-    feed->thread.join();
+    if (!feed->done.load() || !feed->telemetry_done.load()) return false;
+    Join(feed->thread);
+    Join(feed->telemetry);
     return true;
   });
 }
@@ -101,7 +128,6 @@ void FeedHub::Run(Feed& feed) {
     return;
   }
   p2p::BitFrame checked;
-  std::vector<std::shared_ptr<FrameSink>> sinks;
   bool size_known = false;
   while (!feed.stop.load()) {
     auto message = subscriber->Next(100);
@@ -120,17 +146,92 @@ void FeedHub::Run(Feed& feed) {
     auto bytes = std::make_shared<const std::string>(
         EncodeFrameMessage(static_cast<uint16_t>(feed.world.source), *message,
                            std::chrono::duration<double, std::milli>(received).count()));
-    {
-      p2p::MutexLock lock(feed.mutex);
-      sinks.clear();
-      for (const auto& weak : feed.sinks) {
-        if (auto sink = weak.lock()) sinks.push_back(std::move(sink));
-      }
-    }
-    for (const auto& sink : sinks) sink->Offer(bytes);
-    sinks.clear();  // a closed viewer is freed here, not at the next frame
+    Offer(feed, bytes, /*text=*/false);
   }
   feed.done.store(true);
+}
+
+void FeedHub::Offer(Feed& feed, const std::shared_ptr<const std::string>& message, bool text) {
+  std::vector<std::shared_ptr<FrameSink>> sinks;
+  {
+    p2p::MutexLock lock(feed.mutex);
+    for (const auto& weak : feed.sinks) {
+      if (auto sink = weak.lock()) sinks.push_back(std::move(sink));
+    }
+  }
+  for (const auto& sink : sinks) {
+    if (text) {
+      sink->OfferText(message);
+    } else {
+      sink->Offer(message);
+    }
+  }
+}
+
+namespace {
+
+// A pong.telemetry.v1.Telemetry as the page's JSON (docs/WEB.md, "The WebSocket"): ids as
+// strings, NaN as null.
+std::string TelemetryJson(uint16_t source, const pong::telemetry::v1::Telemetry& message) {
+  nlohmann::json objects = nlohmann::json::array();
+  const auto& perceived = message.perceived();
+  for (const auto& o : perceived.objects()) {
+    nlohmann::json object = {{"name", o.name()}, {"tracked", o.tracked()}};
+    if (o.tracked()) {
+      object["box"] = {o.box().left(), o.box().top(), o.box().right(), o.box().bottom()};
+      object["centroid"] = {o.centroid_x(), o.centroid_y()};
+    }
+    objects.push_back(std::move(object));
+  }
+  nlohmann::json surface = nlohmann::json::array();
+  for (const auto& v : perceived.surface()) surface.push_back({v.name(), v.value()});
+  return nlohmann::json{{"type", "perceived"},
+                        {"source", source},
+                        {"world", std::to_string(message.world_id())},
+                        {"agent", message.agent()},
+                        {"agent_seed", std::to_string(message.agent_seed())},
+                        {"episode", perceived.episode()},
+                        {"step", perceived.step()},
+                        {"action", perceived.action()},
+                        {"reward", perceived.reward()},
+                        {"objects", objects},
+                        {"surface", surface}}
+      .dump();
+}
+
+}  // namespace
+
+void FeedHub::RunTelemetry(Feed& feed) {
+  zmq::context_t context(1);
+  zmq::socket_t socket(context, zmq::socket_type::sub);
+  try {
+    socket.set(zmq::sockopt::rcvtimeo, 100);
+    socket.set(zmq::sockopt::linger, 0);
+    socket.set(zmq::sockopt::subscribe, fmt::format("world/{}/", feed.world.world_id));
+    for (const auto& endpoint : telemetry_) socket.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    fmt::print(stderr, "pong-web: cannot subscribe to telemetry: {}\n", e.what());
+    feed.telemetry_done.store(true);
+    return;
+  }
+  pong::telemetry::v1::Telemetry message;
+  zmq::message_t topic;
+  zmq::message_t body;
+  while (!feed.stop.load()) {
+    if (!socket.recv(topic)) continue;
+    if (!topic.more() || !socket.recv(body)) continue;
+    while (body.more()) (void)socket.recv(body);  // a message of more frames is not ours
+    if (!message.ParseFromArray(body.data(), static_cast<int>(body.size())) ||
+        message.world_id() != feed.world.world_id) {
+      continue;
+    }
+    telemetry_received_.fetch_add(1);
+    Offer(feed,
+          std::make_shared<const std::string>(
+              TelemetryJson(static_cast<uint16_t>(feed.world.source), message)),
+          /*text=*/true);
+  }
+  feed.telemetry_done.store(true);
 }
 
 }  // namespace pong::web

@@ -6,6 +6,8 @@
 // it starts with a world's first viewer and stops after its last one leaves. Each frame is
 // checked (pong::client::DecodeFrame), encoded once (web/frame_message.h) and offered to every
 // viewer, which queues or drops it (web/viewer_queue.h): a slow viewer never slows a feed.
+// With telemetry endpoints (bootstrap-agent --telemetry), a feed also subscribes to the world's
+// topic there and offers each message, as JSON, beside the frames.
 
 #include <atomic>
 #include <cstdint>
@@ -19,21 +21,26 @@
 
 #include "common/mutex.h"
 #include "pong/client/client.h"
+#include "pong/common/status.h"
 #include "web/viewer_command.h"
 
 namespace pong::web {
 
-// Receives a feed's frames. Offer is called from the feed's thread and must not block.
+// Receives a feed's frames (binary, web/frame_message.h) and the agent's telemetry of the
+// same world (JSON text, docs/WEB.md). Called from the feed's threads; must not block.
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
   virtual void Offer(std::shared_ptr<const std::string> frame_message) = 0;
+  virtual void OfferText(std::shared_ptr<const std::string> text) = 0;
 };
 
 class FeedHub {
  public:
-  // `streams[i]` is source i's stream endpoint; `options` carries the CURVE keys.
-  FeedHub(std::vector<std::string> streams, pong::client::ClientOptions options);
+  // `streams[i]` is source i's stream endpoint; `telemetry` the agents' telemetry endpoints
+  // (any number); `options` carries the CURVE keys (for the streams).
+  FeedHub(std::vector<std::string> streams, std::vector<std::string> telemetry,
+          pong::client::ClientOptions options);
   ~FeedHub();  // stops every feed
   FeedHub(const FeedHub&) = delete;
   FeedHub& operator=(const FeedHub&) = delete;
@@ -49,13 +56,17 @@ class FeedHub {
   size_t feeds() const EXCLUDES(mutex_);
   uint64_t frames_received() const { return frames_received_.load(); }
   uint64_t bad_frames() const { return bad_frames_.load(); }  // failed DecodeFrame: not sent
+  uint64_t telemetry_received() const { return telemetry_received_.load(); }
 
  private:
   struct Feed;
   void Run(Feed& feed);
+  void RunTelemetry(Feed& feed);
+  void Offer(Feed& feed, const std::shared_ptr<const std::string>& message, bool text);
   void ReapStopped() REQUIRES(mutex_);
 
   const std::vector<std::string> streams_;
+  const std::vector<std::string> telemetry_;
   const pong::client::ClientOptions options_;
   mutable p2p::Mutex mutex_;
   std::map<WorldRef, std::unique_ptr<Feed>> feeds_ GUARDED_BY(mutex_);
@@ -65,6 +76,7 @@ class FeedHub {
   std::map<WorldRef, std::pair<int, int>> sizes_ GUARDED_BY(mutex_);
   std::atomic<uint64_t> frames_received_{0};
   std::atomic<uint64_t> bad_frames_{0};
+  std::atomic<uint64_t> telemetry_received_{0};
 };
 
 }  // namespace pong::web

@@ -68,7 +68,7 @@ class ViewerSession;
 struct Gateway::State {
   explicit State(GatewayOptions gateway_options)
       : options(std::move(gateway_options)),
-        hub(options.streams, options.client),
+        hub(options.streams, options.telemetry, options.client),
         directory(options.servers, options.streams, options.client, options.list_interval) {}
 
   // Destroyed in reverse: the directory and the hub (whose feeds post to `io`) before `io`.
@@ -107,7 +107,15 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
   }
 
   void Offer(std::shared_ptr<const std::string> frame_message) override {
-    if (queue_.Push({std::move(frame_message), false})) {
+    Queue({std::move(frame_message), false, true});
+  }
+
+  void OfferText(std::shared_ptr<const std::string> text) override {
+    Queue({std::move(text), true, true});
+  }
+
+  void Queue(OutgoingMessage message) {
+    if (queue_.Push(std::move(message))) {
       net::post(ws_.get_executor(), [self = shared_from_this()] { self->WriteNext(); });
     }
   }
@@ -193,7 +201,9 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
   }
 
   void SendText(const nlohmann::json& message) {
-    if (queue_.Push({std::make_shared<const std::string>(message.dump()), true})) WriteNext();
+    if (queue_.Push({std::make_shared<const std::string>(message.dump()), true, false})) {
+      WriteNext();
+    }
   }
 
   void WriteNext() {
@@ -407,6 +417,7 @@ std::string Gateway::State::StatsJson() const {
                         {"frames_dropped", dropped},
                         {"frames_received", hub.frames_received()},
                         {"bad_frames", hub.bad_frames()},
+                        {"telemetry_received", hub.telemetry_received()},
                         {"feeds", hub.feeds()},
                         {"bad_commands", bad_commands},
                         {"bad_requests", bad_requests}}

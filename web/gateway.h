@@ -23,6 +23,8 @@ struct GatewayOptions {
   std::vector<std::string> servers;    // request endpoints, one per source
   std::vector<std::string> streams;    // their frame streams, same order and count
   pong::client::ClientOptions client;  // CURVE keys and timeout for both
+  // bootstrap-agent --telemetry endpoints: what agents perceive in the watched worlds.
+  std::vector<std::string> telemetry;
   ListenAddress listen{.host = "127.0.0.1", .port = 8080, .loopback = true};
   // Frames queued for one viewer before the oldest is dropped (>= 1).
   size_t viewer_queue_frames = 8;

@@ -7,10 +7,10 @@ namespace pong::web {
 bool ViewerQueue::Push(OutgoingMessage message) {
   p2p::MutexLock lock(mutex_);
   if (closed_) return false;
-  if (!message.text) {
+  if (message.droppable) {
     if (frames_ == capacity_) {
       const auto oldest = std::find_if(items_.begin(), items_.end(),
-                                       [](const OutgoingMessage& m) { return !m.text; });
+                                       [](const OutgoingMessage& m) { return m.droppable; });
       items_.erase(oldest);
       --frames_;
       ++dropped_;
@@ -31,7 +31,7 @@ std::optional<OutgoingMessage> ViewerQueue::Pop() {
   }
   OutgoingMessage next = std::move(items_.front());
   items_.pop_front();
-  if (!next.text) --frames_;
+  if (next.droppable) --frames_;
   ++popped_;
   return next;
 }

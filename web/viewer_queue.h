@@ -1,9 +1,10 @@
 #pragma once
 
 // ViewerQueue: what pong-web has yet to send one browser, bounded so that a slow browser
-// cannot make the gateway grow: when it holds `capacity` frames, a new frame drops the oldest
-// one (the newest are kept) and the drop is counted. Text messages (replies and errors) are
-// never dropped and do not count against the capacity; a viewer gets few of them.
+// cannot make the gateway grow: when it holds `capacity` droppable messages (frames and the
+// agent's telemetry), a new one drops the oldest (the newest are kept) and the drop is
+// counted. Replies and errors are never dropped and do not count against the capacity; a
+// viewer gets one per command it sends.
 
 #include <cstddef>
 #include <cstdint>
@@ -19,6 +20,7 @@ namespace pong::web {
 struct OutgoingMessage {
   std::shared_ptr<const std::string> bytes;  // shared by every viewer of the same frame
   bool text = false;                         // a JSON text message, else a binary frame
+  bool droppable = true;                     // a frame or telemetry, else a reply
 };
 
 // Thread-safe: producers (the feeds' threads) Push, one writer (the viewer's I/O) Pops.

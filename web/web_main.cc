@@ -17,6 +17,7 @@
 int main(int argc, char** argv) {
   std::vector<std::string> servers;
   std::vector<std::string> streams;
+  std::vector<std::string> telemetry;
   std::string listen_text = "127.0.0.1:8080";
   bool insecure = false;
   size_t queue_frames = 8;
@@ -28,6 +29,9 @@ int main(int argc, char** argv) {
   app.add_option("--stream", streams,
                  "Frame stream endpoint of the --server at the same position (repeatable; "
                  "default tcp://127.0.0.1:5556 for a single server)");
+  app.add_option("--telemetry", telemetry,
+                 "A bootstrap-agent --telemetry endpoint: what the agent perceives in the "
+                 "watched worlds, drawn over their frames (repeatable)");
   app.add_option("--listen", listen_text,
                  "HOST:PORT to serve the page on (port 0 = a free one, printed at start)")
       ->capture_default_str();
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
   pong::web::GatewayOptions options;
   options.servers = servers;
   options.streams = streams;
+  options.telemetry = telemetry;
   options.client = client_options;
   options.listen = *listen;
   options.viewer_queue_frames = queue_frames;

@@ -16,4 +16,5 @@ add_executable(bootstrap-agent
 )
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::server_pool CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json spdlog::spdlog p2p::warnings)
-target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime)
+target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime
+                      bootstrap::telemetry)

@@ -25,6 +25,7 @@
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/runtime/trial.h"
+#include "agent/telemetry/telemetry_publisher.h"
 #include "pong/common/rng.h"
 
 namespace bootstrap::cli {
@@ -32,6 +33,7 @@ namespace {
 
 struct TrainOptions {
   std::vector<std::string> servers;
+  std::string telemetry;  // --telemetry: the PUB endpoint of agent/telemetry, empty = none
   CurveKeyFiles key_files;
   std::string agent = "full";
   std::string variable;
@@ -134,6 +136,15 @@ int RunTrain(const TrainOptions& opts) {
   spec.save_weights = opts.save_weights;
   if (spec.kind == runtime::AgentKind::kSingleVariable && !spec.variable) {
     return Fail("--agent single needs --variable NAME, e.g. --variable \"y_l - y_p\"");
+  }
+
+  std::unique_ptr<telemetry::TelemetryPublisher> publisher;
+  if (!opts.telemetry.empty()) {
+    auto bound = telemetry::TelemetryPublisher::Bind(opts.telemetry);
+    if (!bound.ok()) return Fail(bound.status().message());
+    publisher = std::move(bound).value();
+    spec.telemetry = publisher.get();
+    fmt::print(stderr, "bootstrap-agent: telemetry on {}\n", publisher->endpoint());
   }
 
   std::ofstream csv;
@@ -254,6 +265,9 @@ void AddTrainCommand(CLI::App& app) {
                   "Qualitative agents: start from the Sarsa weights in this file");
   cmd->add_option("--save-weights", opts->save_weights,
                   "Qualitative agents: save the learned Sarsa weights here at the end");
+  cmd->add_option("--telemetry", opts->telemetry,
+                  "Publish what the agent perceives each frame on this ZeroMQ PUB endpoint, "
+                  "e.g. tcp://127.0.0.1:5560 (pong.telemetry.v1; pong-web --telemetry shows it)");
   cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
 }
 

@@ -15,5 +15,5 @@ add_library(bootstrap_runtime
   world_channel.cc)
 add_library(bootstrap::runtime ALIAS bootstrap_runtime)
 target_link_libraries(bootstrap_runtime
-  PUBLIC bootstrap::learning bootstrap::perception pong::client p2p::common
+  PUBLIC bootstrap::learning bootstrap::perception bootstrap::telemetry pong::client p2p::common
   PRIVATE Boost::context fmt::fmt p2p::warnings)

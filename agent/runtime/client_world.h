@@ -36,6 +36,9 @@ class ClientWorld final : public PixelWorld {
   bool truncated() const override { return observation_.truncated; }
 
   uint64_t world_id() const { return world_id_; }
+  // The latest Reset's or Step's observation (the server's episode and step numbers); the
+  // reference stays valid, its contents change with each call.
+  const pong::client::Observation& observation() const { return observation_; }
 
  private:
   std::optional<LockStepChannel> lock_step_;  // the channel of the lock-step constructor

@@ -11,6 +11,7 @@
 #include "agent/runtime/agent_factory.h"
 #include "agent/runtime/client_world.h"
 #include "agent/runtime/world_channel.h"
+#include "agent/telemetry/trial_telemetry.h"
 #include "pong/common/check.h"
 #include "pong/common/rng.h"
 
@@ -89,7 +90,13 @@ p2p::Result<TrialResult> RunInWorld(StepChannel& channel, uint64_t world_id, con
     if (!learned.ok()) return learned.status();
     perceiver = std::move(learned).value();
   }
-  learning::PerceivedWorld env(pixels, perceiver.get());
+  std::optional<telemetry::TrialTelemetry> observed;
+  if (spec.telemetry != nullptr && perceiver != nullptr) {
+    observed.emplace(*spec.telemetry, pixels, pixels.observation(), world_id, *perceiver,
+                     AgentKindName(spec.kind), spec.agent_seed);
+  }
+  learning::PerceivedWorld env(observed ? observed->world() : pixels,
+                               observed ? &observed->perceiver() : perceiver.get());
   auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
                          p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
   if (!agent.ok()) return agent.status();

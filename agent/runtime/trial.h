@@ -18,6 +18,10 @@
 #include "pong/client/client.h"
 #include "pong/common/status.h"
 
+namespace bootstrap::telemetry {
+class TelemetryPublisher;
+}
+
 namespace bootstrap::runtime {
 
 // Which agent a trial runs. Names on the command line in brackets.
@@ -56,6 +60,9 @@ struct TrialSpec {
   // filled in visiting order), so other kinds reject these with kInvalidArgument.
   std::string load_weights;
   std::string save_weights;
+  // Where the trial publishes what it perceives each frame (--telemetry; agent/telemetry),
+  // or null. Borrowed; it does not change the trial's result.
+  telemetry::TelemetryPublisher* telemetry = nullptr;
 };
 
 // Refinement (loi/loo): the report, and the learning episode whose hits triggered it. The

@@ -18,6 +18,7 @@ PARTS_BY_INCLUDE = [
     ("pong/common/", "common"),
     ("common/", "common"),
     ("pong/v1/", "proto"),
+    ("pong/telemetry/", "proto"),
     ("pong/keys/", "keys"),
     ("pong/client/", "client-api"),
     ("client/src/", "client-lib"),

@@ -16,7 +16,7 @@ namespace pong::web {
 namespace {
 
 OutgoingMessage Frame(const std::string& name) {
-  return {std::make_shared<const std::string>(name), false};
+  return {std::make_shared<const std::string>(name), false, true};
 }
 
 TEST(ViewerQueue, KeepsTheNewestFramesAndCountsTheDropped) {
@@ -30,9 +30,9 @@ TEST(ViewerQueue, KeepsTheNewestFramesAndCountsTheDropped) {
   EXPECT_EQ(queue.popped(), 3u);
 }
 
-TEST(ViewerQueue, NeverDropsTextMessages) {
+TEST(ViewerQueue, NeverDropsReplies) {
   ViewerQueue queue(1);
-  ASSERT_TRUE(queue.Push({std::make_shared<const std::string>("error"), true}));
+  ASSERT_TRUE(queue.Push({std::make_shared<const std::string>("error"), true, false}));
   queue.Push(Frame("a"));
   queue.Push(Frame("b"));
   EXPECT_EQ(queue.dropped(), 1u);

@@ -10,6 +10,8 @@ const ENCODING = { PACKED_BITS: 1, BYTES: 2, ROW_RUNS: 3 };
 const ACTIONS = ["-", "UP", "DOWN", "STEADY"];
 const HISTORY_FRAMES = 300;  // kept per world for pause and step back
 const LIST_INTERVAL_MS = 1000;
+const PERCEIVED_KEPT = 600;  // telemetry messages kept per world, matched to frames by step
+const OBJECT_COLOURS = ["#ff3b30", "#34c759", "#0a84ff", "#ffcc00", "#bf5af2", "#ff9f0a"];
 
 const tiles = new Map();  // "source/world" -> tile
 let socket = null;
@@ -97,8 +99,10 @@ function createTile(source, world) {
   canvas.dataset.world = world;
   canvas.dataset.source = source;
   node.querySelector(".title").textContent = "world " + world + " (source " + source + ")";
+  const overlay = node.querySelector("canvas.overlay");
   const tile = { source, world, node, canvas, context: canvas.getContext("2d"), image: null,
-                 history: [], shown: -1, paused: false, dirty: false };
+                 overlay, overlayContext: overlay.getContext("2d"), perceived: new Map(),
+                 overlayShown: null, history: [], shown: -1, paused: false, dirty: false };
   node.querySelector(".close").onclick = () => unwatch(source, world);
   node.querySelector(".pause").onclick = () => setPaused(tile, !tile.paused);
   node.querySelector(".back").onclick = () => showAt(tile, tile.shown - 1);
@@ -145,9 +149,64 @@ function draw(tile) {
       " action " + (ACTIONS[frame.action] || "-") +
       (frame.terminated ? " terminated" : "") + (frame.truncated ? " truncated" : "") +
       (back > 0 ? " (" + back + " back)" : "");
+  drawPerceived(tile, frame);
   const slider = tile.node.querySelector(".history");
   slider.max = tile.history.length - 1;
   slider.value = tile.shown;
+}
+
+// The agent's telemetry of the frame shown (bootstrap-agent --telemetry through pong-web
+// --telemetry): each object's tracker box and centroid over the frame, and a panel of the
+// surface values, the action and the reward.
+function drawPerceived(tile, frame) {
+  const perceived = tile.perceived.get(frame.episode + "/" + frame.step) || null;
+  const overlay = tile.overlay;
+  if (overlay.width !== frame.width || overlay.height !== frame.height) {
+    overlay.width = frame.width;
+    overlay.height = frame.height;
+  }
+  const context = tile.overlayContext;
+  context.clearRect(0, 0, overlay.width, overlay.height);
+  tile.overlayShown = perceived;
+  const panel = tile.node.querySelector(".perceived");
+  if (!perceived) {
+    panel.hidden = tile.perceived.size === 0;
+    if (!panel.hidden) panel.textContent = "agent: no telemetry for this frame";
+    return;
+  }
+  context.lineWidth = 1;
+  perceived.objects.forEach((object, i) => {
+    if (!object.tracked) return;
+    const [left, top, right, bottom] = object.box;
+    context.strokeStyle = OBJECT_COLOURS[i % OBJECT_COLOURS.length];
+    context.strokeRect(left - 1.5, top - 1.5, right - left + 4, bottom - top + 4);
+    const [cx, cy] = object.centroid;
+    context.fillStyle = context.strokeStyle;
+    context.fillRect(Math.round(cx) - 3, Math.round(cy), 7, 1);
+    context.fillRect(Math.round(cx), Math.round(cy) - 3, 1, 7);
+  });
+  const value = (v) => (v === null ? "  -  " : v.toFixed(1).padStart(6));
+  panel.hidden = false;
+  panel.textContent =
+      "agent " + perceived.agent + "  action " + (ACTIONS[perceived.action] || "-") +
+      "  reward " + perceived.reward + "\n" +
+      perceived.surface.map(([name, v]) => name.padEnd(4) + value(v)).join("  ") + "\n" +
+      perceived.objects.map((o) => o.name + (o.tracked ? " [" + o.box.join(",") + "]"
+                                                         : " lost")).join("  ");
+}
+
+function onPerceived(message) {
+  const tile = tiles.get(key(message.source, message.world));
+  if (!tile) return;
+  const k = message.episode + "/" + message.step;
+  tile.perceived.set(k, message);
+  if (tile.perceived.size > PERCEIVED_KEPT) {
+    tile.perceived.delete(tile.perceived.keys().next().value);
+  }
+  const frame = tile.history[tile.shown];
+  if (frame && frame.episode === message.episode && frame.step === message.step) {
+    tile.dirty = true;
+  }
 }
 
 function savePng(tile) {
@@ -232,6 +291,8 @@ function connect() {
       if (message.type === "hello") {
         maxWatched = message.max_watched;
         document.getElementById("watch-max").textContent = maxWatched;
+      } else if (message.type === "perceived") {
+        onPerceived(message);
       } else if (message.type === "error") {
         showError("gateway: " + message.message);
       }
