@@ -8,7 +8,7 @@ namespace bootstrap::telemetry {
 
 struct TelemetryPublisher::Socket {
   zmq::context_t context{1};
-  zmq::socket_t socket{context, zmq::socket_type::pub};
+  zmq::socket_t socket{context, zmq::socket_type::xpub};
 };
 
 p2p::Result<std::unique_ptr<TelemetryPublisher>> TelemetryPublisher::Bind(
@@ -35,8 +35,37 @@ TelemetryPublisher::TelemetryPublisher(std::unique_ptr<Socket> socket, std::stri
 
 TelemetryPublisher::~TelemetryPublisher() = default;
 
-void TelemetryPublisher::Publish(const pong::telemetry::v1::Telemetry& message) {
-  const std::string topic = fmt::format("world/{}/", message.world_id());
+std::string TelemetryPublisher::Topic(uint64_t world_id) {
+  return fmt::format("world/{}/", world_id);
+}
+
+void TelemetryPublisher::ReadSubscriptions() {
+  // XPUB hands each subscription over as a message: 1 then the prefix, and 0 then the prefix
+  // when it is dropped (the first subscription and the last unsubscription of a prefix).
+  zmq::message_t event;
+  while (socket_->socket.recv(event, zmq::recv_flags::dontwait)) {
+    if (event.size() == 0) continue;
+    const auto* bytes = static_cast<const char*>(event.data());
+    std::string prefix(bytes + 1, event.size() - 1);
+    if (bytes[0] == 1) {
+      subscriptions_.insert(std::move(prefix));
+    } else if (const auto it = subscriptions_.find(prefix); it != subscriptions_.end()) {
+      subscriptions_.erase(it);
+    }
+  }
+}
+
+bool TelemetryPublisher::Wanted(std::string_view topic) {
+  p2p::MutexLock lock(mutex_);
+  if (calls_++ % kSubscriptionCheckCalls == 0) ReadSubscriptions();
+  for (const auto& prefix : subscriptions_) {
+    if (topic.starts_with(prefix)) return true;
+  }
+  return false;
+}
+
+void TelemetryPublisher::Publish(std::string_view topic,
+                                 const pong::telemetry::v1::Telemetry& message) {
   p2p::MutexLock lock(mutex_);
   message.SerializeToString(&buffer_);
   // PUB never blocks on a full queue: ZeroMQ drops the message instead; DONTWAIT makes the

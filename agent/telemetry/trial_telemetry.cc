@@ -28,7 +28,8 @@ TrialTelemetry::TrialTelemetry(TelemetryPublisher& publisher, PixelWorld& world,
       observation_(observation),
       inner_perceiver_(perceiver),
       world_(world),
-      perceiver_(*this) {
+      perceiver_(*this),
+      topic_(TelemetryPublisher::Topic(world_id)) {
   message_.set_world_id(world_id);
   message_.set_agent(std::move(agent));
   message_.set_agent_seed(agent_seed);
@@ -50,6 +51,7 @@ void TrialTelemetry::Observer::Observe(p2p::BitFrameView frame) {
 }
 
 void TrialTelemetry::PublishPerceived() {
+  if (!publisher_.Wanted(topic_)) return;
   auto& perceived = *message_.mutable_perceived();
   perceived.set_episode(observation_.episode);
   perceived.set_step(observation_.step);
@@ -80,7 +82,7 @@ void TrialTelemetry::PublishPerceived() {
     value.set_name(names[i]);
     value.set_value(values[i]);
   }
-  publisher_.Publish(message_);
+  publisher_.Publish(topic_, message_);
 }
 
 }  // namespace bootstrap::telemetry

@@ -4,7 +4,8 @@
 // trial's episodes these two stand-ins instead of its world and perceiver when telemetry is
 // on; they forward every call unchanged (the trial's results do not depend on them) and, after
 // the perceiver has taken in each frame, publish what it holds (pong.telemetry.v1.Perceived):
-// every object's tracker box and centroid, the surface values, the action, the reward.
+// every object's tracker box and centroid, the surface values, the action, the reward; when
+// someone subscribed to the trial's world, and nothing is built otherwise.
 //
 // Borrows everything (all must outlive it). Not thread-safe (one trial's).
 
@@ -77,6 +78,7 @@ class TrialTelemetry {
   Perceiver& inner_perceiver_;
   World world_;
   Observer perceiver_;
+  const std::string topic_;
   pong::telemetry::v1::Telemetry message_;  // reused: its fields are overwritten per frame
 };
 
