@@ -315,3 +315,21 @@ def test_random_agent_example_plays_episodes(server):
     assert lines[0].startswith("world ") and "Discrete(3)" in lines[0]
     assert [re.match(r"episode (\d+): \d+ steps, \d+ hits, (terminated|truncated)", line)
             is not None for line in lines[1:]] == [True, True]
+
+
+def test_render_rgb_array_is_the_latest_frame_in_rgb(server):
+    with pong_client.PongEnv(server.endpoint, seed=6, render_mode="rgb_array",
+                             obs_type="packed") as env:
+        assert env.render() is None, "nothing to render before the first reset"
+        env.reset()
+        obs, *_ = env.step(pong_client.UP)
+        image = env.render()
+        assert image.shape == (200, 300, 3) and image.dtype == np.uint8
+        pixels = np.unpackbits(obs)[:200 * 300].reshape(200, 300)
+        for channel in range(3):
+            assert np.array_equal(image[:, :, channel], pixels * 255)
+    with pong_client.PongEnv(server.endpoint, seed=6) as env:
+        env.reset()
+        assert env.render() is None, "no render_mode: render() returns None"
+    with pytest.raises(ValueError, match="render_mode"):
+        pong_client.PongEnv(server.endpoint, render_mode="human")

@@ -14,6 +14,7 @@ from pong.v1 import pong_pb2
 
 from .client import DEFAULT_ENDPOINT
 from .env_base import EnvBase
+from .frames import decode_frame
 from .spaces import Box, Discrete
 
 # The actions, by index. Both paddles move together; up decreases y (row 0 is the top).
@@ -38,6 +39,9 @@ class PongEnv(EnvBase):
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
         obs_type: "pixels" (the default), "packed" or "runs" (obs_type.py).
+        render_mode: None, or "rgb_array": render() returns the latest frame as a uint8 array
+            (height, width, 3), 255 where a pixel is on, whatever obs_type is. To watch the
+            world live instead, open it in pong-web (docs/WEB.md): `/?world=<world_id>`.
 
     Attributes:
         action_space: Discrete(3): UP = 0, DOWN = 1, STEADY = 2.
@@ -54,12 +58,15 @@ class PongEnv(EnvBase):
     ERROR_CODE_FAILED_PRECONDITION.
     """
 
-    metadata = {"render_modes": []}
-    render_mode = None
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, endpoint=DEFAULT_ENDPOINT, seed=0, config=None,
                  encoding=pong_pb2.FRAME_ENCODING_PACKED_BITS, timeout_ms=5000, client=None,
-                 obs_type="pixels"):
+                 obs_type="pixels", render_mode=None):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
+        self.render_mode = render_mode
+        self._frame = None  # the latest pong_pb2.Frame, for render()
         self.world_id = None
         self._open((seed,), endpoint, timeout_ms, client, config, encoding, obs_type)
         self.spec_proto = spec = self._worlds.specs[0]
@@ -79,6 +86,7 @@ class PongEnv(EnvBase):
         if seed is not None:
             self.action_space.seed(seed)
         observation = self._worlds.live().reset(self.world_id, seed)
+        self._frame = observation.frame
         return self._obs_type.decode_frame(observation.frame), _info(observation)
 
     def step(self, action):
@@ -91,8 +99,17 @@ class PongEnv(EnvBase):
             raise ValueError("action must be UP (0), DOWN (1) or STEADY (2), got %r"
                              % (action,))
         observation = self._worlds.live().step(self.world_id, WIRE_ACTIONS[action])
+        self._frame = observation.frame
         return (self._obs_type.decode_frame(observation.frame), observation.reward,
                 observation.terminated, observation.truncated, _info(observation))
+
+    def render(self):
+        """With render_mode="rgb_array", the latest frame as a new uint8 array (height, width,
+        3), 255 on and 0 off; None before the first reset() or without a render_mode."""
+        if self.render_mode is None or self._frame is None:
+            return None
+        pixels = decode_frame(self._frame) * np.uint8(255)
+        return np.repeat(pixels[:, :, np.newaxis], 3, axis=2)
 
     def _describe(self):
         return "world_id=%s" % self.world_id
