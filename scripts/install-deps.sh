@@ -12,19 +12,22 @@
 # tests), dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks the unit),
 # slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), and podman,
 # podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the compose
-# network) for the container test (docker/test.sh).
+# network) for the container test (docker/test.sh), and chromium, chromium-driver and
+# python3-selenium, which run pong-web's page in a headless browser (tests/web). libboost-dev
+# brings Boost.Beast (header-only, for pong-web).
 set -euo pipefail
 
 MAIN=(
   build-essential cmake pkg-config
   libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
-  nlohmann-json3-dev libboost-math-dev libboost-context-dev
+  nlohmann-json3-dev libboost-math-dev libboost-context-dev libboost-dev
   gnuplot-nox
 )
 REST=(
   clang-format clang-14 libclang-rt-14-dev
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest
+  chromium chromium-driver python3-selenium
   dpkg-dev systemd slurm-wlm munge
   podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname
 )

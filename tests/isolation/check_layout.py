@@ -18,6 +18,7 @@ PARTS_BY_INCLUDE = [
     ("pong/common/", "common"),
     ("common/", "common"),
     ("pong/v1/", "proto"),
+    ("pong/telemetry/", "proto"),
     ("pong/keys/", "keys"),
     ("pong/client/", "client-api"),
     ("client/src/", "client-lib"),
@@ -29,6 +30,7 @@ PARTS_BY_INCLUDE = [
     ("server/world/", "world"),
     ("server/", "server"),
     ("embedded/", "embedded"),
+    ("web/", "web"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -49,6 +51,7 @@ PARTS_BY_FOLDER = [
     ("server/world/", "world"),
     ("server/", "server"),
     ("embedded/", "embedded"),
+    ("web/", "web"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -73,6 +76,8 @@ RULES = {
     "world": {"common"},
     "server": BASE | {"keys", "world"},
     "embedded": CLIENT | {"client-embedding", "server", "world"},
+    # pong-web is one more client of the servers, as pong-view is.
+    "web": CLIENT | {"client-flags"},
     # The agent's own layers are held apart by check_agent_isolation.sh.
     "agent": CLIENT | {"client-flags", "embedded"},
     "bench": CLIENT | {"client-lib", "client-embedding", "client-flags", "client-conformance",
