@@ -24,7 +24,6 @@
 #include <cstdio>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <string>
@@ -37,9 +36,11 @@
 #include "client/conformance/latency_histogram.h"
 #include "client/conformance/wire_connection.h"
 #include "client/flags/curve_key_flags.h"
+#include "common/mutex.h"
 #include "common/process_stats.h"
 #include "pong/common/rng.h"
 #include "pong/keys/curve_key.h"
+#include "pong/v1/action_codec.h"
 
 namespace {
 
@@ -107,13 +108,15 @@ struct Summary {
 
 // One client's tally since the main thread last took it; the client adds under the lock.
 struct ClientState {
-  std::mutex mutex;
-  Tally interval;
-  std::string failure;  // why the client could not start, empty when it did
+  p2p::Mutex mutex;
+  Tally interval GUARDED_BY(mutex);
+  // Why the client could not start, empty when it did: written by the client's thread before
+  // it ends, read once it is joined.
+  std::string failure;
 
-  Tally Take() {
+  Tally Take() EXCLUDES(mutex) {
     Tally taken;
-    const std::lock_guard lock(mutex);
+    const p2p::MutexLock lock(mutex);
     std::swap(taken, interval);
     return taken;
   }
@@ -196,7 +199,7 @@ void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
       const std::string failure = Join(*wire, name, seed, world);
       const float us = std::chrono::duration<float, std::micro>(Clock::now() - start).count();
       steps_on_connection = 0;
-      const std::lock_guard lock(state.mutex);
+      const p2p::MutexLock lock(state.mutex);
       ++state.interval.reconnects;
       state.interval.reconnect_us.push_back(us);
       if (!failure.empty()) ++state.interval.errors;
@@ -207,14 +210,15 @@ void RunClient(zmq::context_t& context, const LoadOptions& options, int index,
       request.mutable_reset()->set_world_id(world);
     } else {
       request.mutable_step()->set_world_id(world);
-      request.mutable_step()->set_action(static_cast<v1::Action>(1 + rng.UniformInt(3)));
+      request.mutable_step()->set_action(v1::ActionToProto(
+          p2p::ActionFromIndex(static_cast<int>(rng.UniformInt(p2p::kNumActions)))));
     }
     const auto start = Clock::now();
     const uint64_t id = wire->Send(request);
     const auto reply = wire->Receive();
     const float us = std::chrono::duration<float, std::micro>(Clock::now() - start).count();
     {
-      const std::lock_guard lock(state.mutex);
+      const p2p::MutexLock lock(state.mutex);
       state.interval.latency_us.push_back(us);
       Count(reply, id, world, state.interval);
       if (!need_reset) ++state.interval.steps;

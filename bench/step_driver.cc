@@ -11,6 +11,7 @@
 #include "pong/client/request_channel.h"
 #include "pong/client/server_error.h"
 #include "pong/common/rng.h"
+#include "pong/v1/action_codec.h"
 
 namespace pong::bench {
 namespace {
@@ -64,7 +65,8 @@ void WriteNext(uint64_t world, bool reset, p2p::Rng& rng, Message& request) {
     return;
   }
   request.mutable_step()->set_world_id(world);
-  request.mutable_step()->set_action(static_cast<v1::Action>(1 + rng.UniformInt(3)));
+  request.mutable_step()->set_action(
+      v1::ActionToProto(p2p::ActionFromIndex(static_cast<int>(rng.UniformInt(p2p::kNumActions)))));
 }
 
 // The observation a single request's reply carries, or why there is none.

@@ -7,7 +7,8 @@
 #                         and request_channel.h (raw requests, for tools). They expose no
 #                         transport (ZeroMQ) and no imaging (OpenCV) type.
 #   src/                  the implementation and its internal headers (the transports, the
-#                         batch codec, the wire reader); never included from outside client/.
+#                         reply parser, the batch codec, the wire reader); never included from
+#                         outside client/.
 #   embedding/            the seam for an in-process server (embedded/, bench/): the service
 #                         interface a Context offers and the ZeroMQ context behind it. Not
 #                         installed.
@@ -23,6 +24,7 @@ add_library(pong_client
   src/in_process_transport.cc
   src/observation.cc
   src/request_channel.cc
+  src/response_parser.cc
   src/server_error.cc
   src/stream_subscriber.cc
   src/zmq_transport.cc)

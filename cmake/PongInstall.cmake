@@ -31,7 +31,8 @@ install(TARGETS pong_client pong_keys pong_protocol p2p_common p2p_warnings
 # Each part's include/ folder holds exactly its public headers.
 install(DIRECTORY client/include/pong common/include/pong keys/include/pong
         DESTINATION ${PONG_INSTALL_INCLUDEDIR} COMPONENT Dev)
-install(FILES ${PROJECT_BINARY_DIR}/proto/gen/pong/v1/pong.pb.h proto/pong/v1/error_codes.h
+install(FILES ${PROJECT_BINARY_DIR}/proto/gen/pong/v1/pong.pb.h proto/pong/v1/action_codec.h
+        proto/pong/v1/error_codes.h
         DESTINATION ${PONG_INSTALL_INCLUDEDIR}/pong/v1 COMPONENT Dev)
 install(FILES proto/pong/v1/pong.proto
         DESTINATION ${CMAKE_INSTALL_DATADIR}/pong/proto/pong/v1 COMPONENT Dev)

@@ -15,9 +15,11 @@ add_custom_command(
   DEPENDS ${P2P_PROTO} protobuf::protoc
   COMMENT "Generating pong.v1 (C++ and Python)")
 
-# The generated messages, and beside them the hand-written mapping of wire error codes to
-# status codes (pong/v1/error_codes.h) that the server and the client share.
-add_library(pong_protocol ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc pong/v1/error_codes.cc)
+# The generated messages, and beside them the hand-written conversions the server and the
+# client share: wire error codes to status codes (pong/v1/error_codes.h), wire actions to
+# p2p::Action (pong/v1/action_codec.h).
+add_library(pong_protocol ${P2P_PROTO_CPP_OUT}/pong/v1/pong.pb.cc pong/v1/action_codec.cc
+            pong/v1/error_codes.cc)
 add_library(pong::protocol ALIAS pong_protocol)
 target_include_directories(pong_protocol SYSTEM PUBLIC $<BUILD_INTERFACE:${P2P_PROTO_CPP_OUT}>)
 target_include_directories(pong_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

@@ -170,25 +170,6 @@ pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& c) {
   return o;
 }
 
-p2p::Result<world::Action> ActionFromProto(int wire_action) {
-  switch (wire_action) {
-    case pong::v1::ACTION_UP:
-      return world::Action::kUp;
-    case pong::v1::ACTION_DOWN:
-      return world::Action::kDown;
-    case pong::v1::ACTION_STEADY:
-      return world::Action::kSteady;
-    default:
-      return p2p::InvalidArgument(fmt::format(
-          "action {} is out of range; use ACTION_UP (1), ACTION_DOWN (2) or ACTION_STEADY (3)",
-          wire_action));
-  }
-}
-
-pong::v1::Action ActionToProto(world::Action action) {
-  return static_cast<pong::v1::Action>(static_cast<int>(action) + 1);
-}
-
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  pong::v1::Frame& wire) {
   wire.set_width(static_cast<uint32_t>(frame.width()));

@@ -1,14 +1,15 @@
 #pragma once
 
 // The one place where pong.v1 messages and world-domain types meet: config overrides to a
-// WorldConfig, WorldConfig to its wire form, frames to their wire encodings, actions. Status
-// codes map to wire errors in the protocol library (pong/v1/error_codes.h), shared with the
-// client.
+// WorldConfig, WorldConfig to its wire form, frames to their wire encodings. Actions
+// (pong/v1/action_codec.h) and status codes (pong/v1/error_codes.h) convert in the protocol
+// library, shared with the client.
 
 #include <string>
 
 #include "pong/common/bit_frame.h"
 #include "pong/common/status.h"
+#include "pong/v1/action_codec.h"
 #include "pong/v1/pong.pb.h"
 #include "server/world/world.h"
 
@@ -21,9 +22,9 @@ p2p::Result<world::WorldConfig> ConfigFromProto(const pong::v1::WorldConfig& ove
 // The effective config with every field set.
 pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& config);
 
-// The world action for a wire action; kInvalidArgument for UNSPECIFIED or out-of-range values.
-p2p::Result<world::Action> ActionFromProto(int wire_action);
-pong::v1::Action ActionToProto(world::Action action);
+// Actions convert in the protocol library, shared with the client (pong/v1/action_codec.h).
+using pong::v1::ActionFromProto;
+using pong::v1::ActionToProto;
 
 // Encodes `frame` into `wire` (reusing its buffers). `encoding` must be PACKED_BITS, BYTES or
 // ROW_RUNS.

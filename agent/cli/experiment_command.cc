@@ -157,7 +157,7 @@ p2p::Result<experiment::ExperimentConfig> PrepareConfig(const ServerPool& pool,
   config.seed = opts.seed;
   config.shard = *shard;
   config.frames = pool.Encoding(opts.frames);
-  auto world_config = EffectiveWorldConfig(*servers, config.world_overrides,
+  auto world_config = EffectiveWorldConfig(*servers, runtime::ToProto(config.world_overrides),
                                            experiment::TrialWorldSeed(config.seed, 0), log);
   if (!world_config.ok()) return world_config.status();
   config.world_config = std::move(world_config).value();

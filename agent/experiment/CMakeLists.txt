@@ -8,7 +8,8 @@ add_library(bootstrap_experiment
   experiment_runner.cc
   experiment_summary.cc
   perception_survey.cc
-  progress_bar.cc)
+  progress_bar.cc
+  work_queue.cc)
 add_library(bootstrap::experiment ALIAS bootstrap_experiment)
 target_link_libraries(bootstrap_experiment
   PUBLIC bootstrap::analysis bootstrap::runtime p2p::common nlohmann_json::nlohmann_json

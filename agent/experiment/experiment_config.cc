@@ -1,12 +1,12 @@
 #include "agent/experiment/experiment_config.h"
 
 #include <charconv>
+#include <limits>
 #include <set>
+#include <type_traits>
 #include <utility>
 
 #include <fmt/format.h>
-#include <google/protobuf/util/json_util.h>
-#include <google/protobuf/util/message_differencer.h>
 
 #include "pong/common/rng.h"
 
@@ -15,50 +15,18 @@ namespace {
 
 using runtime::AgentKind;
 
-// The kind names of the manifest: fixed here (not taken from runtime) so a manifest written
-// today parses the same tomorrow.
-std::string KindTag(AgentKind kind) {
-  switch (kind) {
-    case AgentKind::kRandom:
-      return "random";
-    case AgentKind::kFull:
-      return "full";
-    case AgentKind::kLeaveOneIn:
-      return "loi";
-    case AgentKind::kLeaveOneOut:
-      return "loo";
-    case AgentKind::kQualDerived:
-      return "qual-derived";
-    case AgentKind::kTileDerived:
-      return "tile-derived";
-    case AgentKind::kTileSurface:
-      return "tile-surface";
-    case AgentKind::kSingleVariable:
-      return "single";
-  }
-  P2P_CHECK_MSG(false, "unknown AgentKind");
-  return "";
-}
-
+// The manifest's kinds are the agents' names (runtime::kAgentKindNames, never renamed).
 p2p::Result<AgentKind> KindFromTag(const std::string& tag) {
-  for (auto kind : {AgentKind::kRandom, AgentKind::kFull, AgentKind::kLeaveOneIn,
-                    AgentKind::kLeaveOneOut, AgentKind::kQualDerived, AgentKind::kTileDerived,
-                    AgentKind::kTileSurface, AgentKind::kSingleVariable}) {
-    if (KindTag(kind) == tag) return kind;
+  auto kind = runtime::ParseAgentKind(tag);
+  if (!kind.ok()) {
+    return p2p::Status(p2p::StatusCode::kDataLoss, fmt::format("unknown agent kind '{}'", tag));
   }
-  return p2p::Status(p2p::StatusCode::kDataLoss, fmt::format("unknown agent kind '{}'", tag));
+  return kind;
 }
 
-// The manifest's names of the leave-one-out baselines, fixed here as the kind tags are.
+// The manifest's names of the leave-one-out baselines, fixed here: never renamed.
 std::string BaselineTag(learning::LeaveOneOutBaseline baseline) {
   return baseline == learning::LeaveOneOutBaseline::kFull ? "full" : "refined";
-}
-
-bool SameRefinement(const learning::RefinementConfig& a, const learning::RefinementConfig& b) {
-  return a.threshold_hits == b.threshold_hits && a.evaluation_episodes == b.evaluation_episodes &&
-         a.leave_one_out_baseline == b.leave_one_out_baseline &&
-         a.evaluation_counts_as_episodes == b.evaluation_counts_as_episodes &&
-         a.reset_weights == b.reset_weights && a.redundancy_share == b.redundancy_share;
 }
 
 nlohmann::json RefinementJson(const learning::RefinementConfig& r) {
@@ -88,23 +56,43 @@ p2p::Result<learning::RefinementConfig> RefinementFromJson(const nlohmann::json&
   return r;
 }
 
-nlohmann::json WorldConfigJson(const pong::v1::WorldConfig& config) {
-  std::string text;
-  google::protobuf::util::JsonPrintOptions options;
-  options.preserve_proto_field_names = true;
-  const auto status = google::protobuf::util::MessageToJsonString(config, &text, options);
-  P2P_CHECK_MSG(status.ok(), "WorldConfig does not print as JSON");
-  return nlohmann::json::parse(text);
+// The set fields of `overrides` by their pong.v1.WorldConfig names, as the manifest holds them.
+nlohmann::json WorldOverridesJson(const runtime::WorldOverrides& overrides) {
+  nlohmann::json json = nlohmann::json::object();
+  runtime::ForEachWorldOverride([&](const char* name, auto member) {
+    if (overrides.*member) json[name] = *(overrides.*member);
+  });
+  return json;
 }
 
-bool ParseWorldConfig(const nlohmann::json& json, pong::v1::WorldConfig& out) {
-  return google::protobuf::util::JsonStringToMessage(json.dump(), &out).ok();
+// Reads WorldOverridesJson's form into `out`; false for what is not an object of known fields
+// of the right types (unsigned integers, numbers, booleans).
+bool ParseWorldOverrides(const nlohmann::json& json, runtime::WorldOverrides& out) {
+  if (!json.is_object()) return false;
+  size_t known = 0;
+  bool ok = true;
+  runtime::ForEachWorldOverride([&](const char* name, auto member) {
+    const auto it = json.find(name);
+    if (it == json.end()) return;
+    ++known;
+    using Value = typename std::remove_reference_t<decltype(out.*member)>::value_type;
+    if constexpr (std::is_same_v<Value, bool>) {
+      ok = ok && it->is_boolean();
+    } else if constexpr (std::is_integral_v<Value>) {
+      ok = ok && it->is_number_unsigned() &&
+           it->template get<uint64_t>() <= std::numeric_limits<Value>::max();
+    } else {
+      ok = ok && it->is_number();
+    }
+    if (ok) out.*member = it->template get<Value>();
+  });
+  return ok && known == json.size();
 }
 
-pong::v1::WorldConfig NoiseWorld(double noise) {
-  pong::v1::WorldConfig c;
-  c.set_pixel_noise(noise);
-  return c;
+runtime::WorldOverrides NoiseWorld(double noise) {
+  runtime::WorldOverrides o;
+  o.pixel_noise = noise;
+  return o;
 }
 
 Arm MakeArm(std::string name, AgentKind kind) {
@@ -148,12 +136,6 @@ p2p::Result<ExperimentKind> ParseExperimentKind(const std::string& name) {
       "unknown experiment '{}': expected fig5, fig6-loi, fig6-tiles, refinement-readings or "
       "robustness",
       name));
-}
-
-bool operator==(const Arm& a, const Arm& b) {
-  return a.name == b.name && a.kind == b.kind && a.variable == b.variable &&
-         a.setting == b.setting && SameRefinement(a.refinement, b.refinement) &&
-         google::protobuf::util::MessageDifferencer::Equals(a.world_overrides, b.world_overrides);
 }
 
 std::vector<RefinementReading> RefinementReadings() {
@@ -207,20 +189,20 @@ std::vector<WorldVariant> WorldVariants() {
                                     noise),
                         NoiseWorld(noise)});
   }
-  pong::v1::WorldConfig english;
-  english.set_english(0.5);
+  runtime::WorldOverrides english;
+  english.english = 0.5;
   variants.push_back(
       {"english-0.5", "english 0.5: a hit changes vy by 0.5 x the hit offset", english});
-  pong::v1::WorldConfig random_x;
-  random_x.set_random_x_direction(true);
+  runtime::WorldOverrides random_x;
+  random_x.random_x_direction = true;
   variants.push_back({"random-x", "the puck starts leftwards or rightwards at random", random_x});
-  pong::v1::WorldConfig small;
-  small.set_width(150);
-  small.set_height(100);
+  runtime::WorldOverrides small;
+  small.width = 150;
+  small.height = 100;
   variants.push_back({"small-150x100", "a 150 x 100 field (half the default's sides)", small});
-  pong::v1::WorldConfig large;
-  large.set_width(450);
-  large.set_height(300);
+  runtime::WorldOverrides large;
+  large.width = 450;
+  large.height = 300;
   variants.push_back({"large-450x300", "a 450 x 300 field (1.5 times the default's sides)", large});
   return variants;
 }
@@ -321,7 +303,8 @@ std::vector<Arm> DefaultArms(ExperimentKind kind,
       for (const RefinementReading& reading : RefinementReadings()) {
         for (const auto method : {AgentKind::kLeaveOneIn, AgentKind::kLeaveOneOut}) {
           if (method == AgentKind::kLeaveOneIn && !reading.applies_to_loi) continue;
-          Arm arm = MakeArm(fmt::format("{}/{}", KindTag(method), reading.name), method);
+          Arm arm =
+              MakeArm(fmt::format("{}/{}", runtime::AgentKindName(method), reading.name), method);
           arm.setting = reading.name;
           arm.refinement = reading.refinement;
           arms.push_back(std::move(arm));
@@ -333,7 +316,8 @@ std::vector<Arm> DefaultArms(ExperimentKind kind,
       std::vector<Arm> arms;
       for (const WorldVariant& variant : WorldVariants()) {
         for (const auto agent : {AgentKind::kFull, kRobustnessRefiner}) {
-          Arm arm = MakeArm(fmt::format("{}/{}", KindTag(agent), variant.name), agent);
+          Arm arm =
+              MakeArm(fmt::format("{}/{}", runtime::AgentKindName(agent), variant.name), agent);
           arm.setting = variant.name;
           arm.world_overrides = variant.overrides;
           arms.push_back(std::move(arm));
@@ -381,14 +365,14 @@ nlohmann::json ManifestJson(const ExperimentConfig& config) {
   nlohmann::json arms = nlohmann::json::array();
   for (const Arm& arm : config.arms) {
     nlohmann::json entry = {{"name", arm.name},
-                            {"kind", KindTag(arm.kind)},
+                            {"kind", runtime::AgentKindName(arm.kind)},
                             {"variable", arm.variable ? arm.variable->Name() : ""}};
     if (!arm.setting.empty()) entry["setting"] = arm.setting;
-    if (!SameRefinement(arm.refinement, learning::RefinementConfig{})) {
+    if (arm.refinement != learning::RefinementConfig{}) {
       entry["refinement"] = RefinementJson(arm.refinement);
     }
-    if (arm.world_overrides.ByteSizeLong() > 0) {
-      entry["world_overrides"] = WorldConfigJson(arm.world_overrides);
+    if (!arm.world_overrides.empty()) {
+      entry["world_overrides"] = WorldOverridesJson(arm.world_overrides);
     }
     arms.push_back(std::move(entry));
   }
@@ -400,7 +384,7 @@ nlohmann::json ManifestJson(const ExperimentConfig& config) {
            "world_seed = DeriveSeed(seed, \"world\", k), agent_seed = DeriveSeed(seed, "
            "\"agent\", k) for trial k (0-based)"},
           {"agents", arms},
-          {"world_overrides", WorldConfigJson(config.world_overrides)},
+          {"world_overrides", WorldOverridesJson(config.world_overrides)},
           {"world_config", config.world_config}};
 }
 
@@ -432,14 +416,16 @@ p2p::Result<ExperimentConfig> ConfigFromManifest(const nlohmann::json& manifest)
         parsed.refinement = *refinement;
       }
       if (arm.contains("world_overrides") &&
-          !ParseWorldConfig(arm["world_overrides"], parsed.world_overrides)) {
-        return bad(fmt::format("agent '{}': world_overrides do not parse as a pong.v1.WorldConfig",
-                               parsed.name));
+          !ParseWorldOverrides(arm["world_overrides"], parsed.world_overrides)) {
+        return bad(
+            fmt::format("agent '{}': world_overrides are not world config fields of "
+                        "the right types",
+                        parsed.name));
       }
       config.arms.push_back(std::move(parsed));
     }
-    if (!ParseWorldConfig(manifest.at("world_overrides"), config.world_overrides)) {
-      return bad("world_overrides do not parse as a pong.v1.WorldConfig");
+    if (!ParseWorldOverrides(manifest.at("world_overrides"), config.world_overrides)) {
+      return bad("world_overrides are not world config fields of the right types");
     }
     config.world_config = manifest.at("world_config");
     if (auto status = config.Validate(); !status.ok()) return bad(status.message());

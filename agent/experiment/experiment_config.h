@@ -53,9 +53,9 @@ struct Arm {
   // The refinement the arm's trials use (loi/loo; the others ignore it).
   learning::RefinementConfig refinement;
   // World overrides of this arm, applied over ExperimentConfig::world_overrides.
-  pong::v1::WorldConfig world_overrides;
+  runtime::WorldOverrides world_overrides;
 
-  friend bool operator==(const Arm& a, const Arm& b);
+  friend bool operator==(const Arm&, const Arm&) = default;
 };
 
 // A reading of refinement (refinement.h): what the paper leaves open, decided one way.
@@ -78,7 +78,7 @@ std::vector<RefinementReading> RefinementReadings();
 struct WorldVariant {
   std::string name;  // e.g. "noise-0.001"; the setting of its arms
   std::string description;
-  pong::v1::WorldConfig overrides;
+  runtime::WorldOverrides overrides;
 };
 
 // The variants robustness runs, the default world ("clean": no noise, english 0) first:
@@ -110,7 +110,7 @@ struct ExperimentConfig {
   uint64_t seed = 1;      // the root seed
   std::vector<Arm> arms;  // at least one, names unique
   // Overrides of the server's world defaults, passed to every trial (unset = defaults).
-  pong::v1::WorldConfig world_overrides;
+  runtime::WorldOverrides world_overrides;
   // How every trial's frames travel (runtime::TrialSpec::frames). Not recorded in the
   // manifest or summary: the results do not depend on it.
   pong::v1::FrameEncoding frames = pong::v1::FRAME_ENCODING_PACKED_BITS;

@@ -5,9 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -17,6 +15,7 @@
 #include "agent/analysis/trial_table.h"
 #include "agent/experiment/experiment_summary.h"
 #include "agent/experiment/progress_bar.h"
+#include "agent/experiment/work_queue.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -222,15 +221,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
 
   ProgressBar progress(report.units_total, report.units_skipped,
                        options.progress ? stderr : nullptr);
-  std::atomic<size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::mutex error_mu;
-  std::optional<std::pair<size_t, p2p::Status>> first_error;  // by unit order, deterministic
-  const auto fail = [&](size_t index, p2p::Status status) {
-    std::lock_guard lock(error_mu);
-    if (!first_error || index < first_error->first) first_error.emplace(index, std::move(status));
-    stop = true;
-  };
+  WorkQueue queue(pending.size());
   std::atomic<int> run_count{0};
   std::atomic<int> rerun_count{0};
   const runtime::ServerLog log = [&](const std::string& line) {
@@ -240,10 +231,10 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       std::fprintf(stderr, "%s\n", line.c_str());
     }
   };
-  const auto work = [&](int worker) {
+  const auto work = [&](int worker, WorkQueue& units) {
     auto trial_worker = make_worker(worker);
     if (!trial_worker.ok()) {
-      fail(0, trial_worker.status());
+      units.Fail(0, trial_worker.status());
       return;
     }
     const runtime::EpisodeCallback on_episode = [&](const EpisodeRecord& r,
@@ -255,32 +246,32 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       const Unit& u = pending[index];
       const Arm& arm = config.arms[static_cast<size_t>(u.arm)];
       if (!result.ok()) {
-        fail(index,
-             p2p::Status(result.status().code(), fmt::format("trial {} of agent '{}': {}", u.trial,
-                                                             arm.name, result.status().message())));
+        units.Fail(index, p2p::Status(result.status().code(),
+                                      fmt::format("trial {} of agent '{}': {}", u.trial, arm.name,
+                                                  result.status().message())));
         return;
       }
       if (!AreEpisodesOneTo(result->episodes, config.episodes)) {
-        fail(index,
-             p2p::Status(p2p::StatusCode::kInternal,
-                         fmt::format("trial {} of agent '{}' returned {} episodes, "
-                                     "expected episodes 1 to {} in order",
-                                     u.trial, arm.name, result->episodes.size(), config.episodes)));
+        units.Fail(index, p2p::Status(p2p::StatusCode::kInternal,
+                                      fmt::format("trial {} of agent '{}' returned {} episodes, "
+                                                  "expected episodes 1 to {} in order",
+                                                  u.trial, arm.name, result->episodes.size(),
+                                                  config.episodes)));
         return;
       }
       auto status = WriteFileAtomically(
           UnitPath(out_dir, u), FormatCsv(ToRows(config, u, std::move(result).value().episodes)));
       if (!status.ok()) {
-        fail(index, std::move(status));
+        units.Fail(index, std::move(status));
         return;
       }
       ++run_count;
       progress.TrialDone();
     };
     const runtime::NextTrial next_trial = [&]() -> std::optional<runtime::TrialTask> {
-      if (stop) return std::nullopt;
-      const size_t index = next++;
-      if (index >= pending.size()) return std::nullopt;
+      const std::optional<size_t> next = units.Next();
+      if (!next) return std::nullopt;
+      const size_t index = *next;
       const Unit& u = pending[index];
       const Arm& arm = config.arms[static_cast<size_t>(u.arm)];
       return runtime::TrialTask{MakeTrialSpec(config, arm, u.trial),
@@ -292,20 +283,14 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
     (*trial_worker)->Run(next_trial, on_episode, log);
     rerun_count += (*trial_worker)->reruns();
   };
-  const int jobs = std::min<int>(options.jobs, std::max<int>(1, static_cast<int>(pending.size())));
-  if (!pending.empty()) {
-    std::vector<std::thread> threads;
-    threads.reserve(static_cast<size_t>(jobs));
-    for (int w = 0; w < jobs; ++w) threads.emplace_back(work, w);
-    for (auto& t : threads) t.join();
-  }
+  RunWorkers(queue, options.jobs, work);
   progress.Finish();
   report.units_run = run_count;
   report.reruns = rerun_count;
   report.steps = progress.steps();
   report.seconds = progress.elapsed_seconds();
-  if (first_error) {
-    const p2p::Status& s = first_error->second;
+  if (const std::optional<p2p::Status> first_error = queue.first_error()) {
+    const p2p::Status& s = *first_error;
     return p2p::Status(s.code(), fmt::format("{} ({} of {} trials are done and kept in {}; run "
                                              "the same command again to resume)",
                                              s.message(), report.units_skipped + report.units_run,

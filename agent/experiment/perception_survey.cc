@@ -1,17 +1,15 @@
 #include "agent/experiment/perception_survey.h"
 
 #include <algorithm>
-#include <atomic>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "agent/analysis/atomic_file.h"
 #include "agent/experiment/experiment_summary.h"
+#include "agent/experiment/work_queue.h"
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
 #include "agent/runtime/trial.h"
@@ -78,7 +76,8 @@ namespace {
 // Table I of one (trial, setting): the learning period runtime::RunTrial runs for it.
 p2p::Result<nlohmann::json> Survey(pong::client::Client& client, const runtime::TrialSpec& spec,
                                    const Task& t, const std::string& setting) {
-  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed, spec.frames);
+  auto world =
+      client.CreateWorld(runtime::ToProto(spec.world_overrides), spec.world_seed, spec.frames);
   if (!world.ok()) return world.status();
   runtime::LockStepChannel steps(client);
   runtime::WorldChannel channel(steps, client.endpoint());
@@ -137,19 +136,12 @@ p2p::Status SurveyPerception(const ExperimentConfig& config, const fs::path& out
   if (ec)
     return p2p::Unavailable(fmt::format("cannot create {}: {}", out_dir.string(), ec.message()));
 
-  std::atomic<size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::mutex error_mu;
-  std::optional<std::pair<size_t, p2p::Status>> first_error;
-  const auto fail = [&](size_t index, p2p::Status status) {
-    std::lock_guard lock(error_mu);
-    if (!first_error || index < first_error->first) first_error.emplace(index, std::move(status));
-    stop = true;
-  };
-  const auto work = [&](int worker) {
+  WorkQueue queue(pending.size());
+  RunWorkers(queue, jobs, [&](int worker, WorkQueue& tasks) {
     auto servers = connect(worker);
-    if (!servers.ok()) return fail(0, servers.status());
-    for (size_t index = next++; index < pending.size() && !stop; index = next++) {
+    if (!servers.ok()) return tasks.Fail(0, servers.status());
+    for (std::optional<size_t> next = tasks.Next(); next; next = tasks.Next()) {
+      const size_t index = *next;
       const Task& t = pending[index];
       const Setting& setting = settings[static_cast<size_t>(t.setting)];
       const auto spec = MakeTrialSpec(config, SurveyArm(config, setting), t.trial);
@@ -164,16 +156,12 @@ p2p::Status SurveyPerception(const ExperimentConfig& config, const fs::path& out
             return p2p::Status::Ok();
           },
           log);
-      if (!s.ok()) return fail(index, std::move(s));
+      if (!s.ok()) return tasks.Fail(index, std::move(s));
       s = analysis::WriteFileAtomically(RecordPath(out_dir, t), record.dump(2) + "\n");
-      if (!s.ok()) return fail(index, std::move(s));
+      if (!s.ok()) return tasks.Fail(index, std::move(s));
     }
-  };
-  std::vector<std::thread> threads;
-  const int n = std::clamp(jobs, 1, static_cast<int>(pending.size()));
-  for (int w = 0; w < n; ++w) threads.emplace_back(work, w);
-  for (auto& t : threads) t.join();
-  return first_error ? first_error->second : p2p::Status::Ok();
+  });
+  return queue.first_error().value_or(p2p::Status::Ok());
 }
 
 p2p::Status CopySurvey(const std::vector<fs::path>& shard_dirs, const fs::path& out_dir) {

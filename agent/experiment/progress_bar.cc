@@ -27,12 +27,12 @@ std::string Rate(double per_second) {
 
 // The bar on a stream, if any: the newest one constructed and not yet finished. A process
 // draws one bar at a time, on stderr.
-std::mutex& ActiveMutex() {
-  static std::mutex mu;
-  return mu;
-}
-ProgressBar*& Active() {
-  static ProgressBar* active = nullptr;
+struct ActiveBar {
+  p2p::Mutex mutex;
+  ProgressBar* bar GUARDED_BY(mutex) = nullptr;
+};
+ActiveBar& Active() {
+  static ActiveBar active;
   return active;
 }
 
@@ -46,39 +46,41 @@ ProgressBar::ProgressBar(int total, int already_done, std::FILE* out)
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {
   if (out_ == nullptr) return;
-  const std::lock_guard lock(ActiveMutex());
-  Active() = this;
+  ActiveBar& active = Active();
+  const p2p::MutexLock lock(active.mutex);
+  active.bar = this;
 }
 
 ProgressBar::~ProgressBar() { LeaveStream(); }
 
 void ProgressBar::LeaveStream() {
-  const std::lock_guard lock(ActiveMutex());
-  if (Active() == this) Active() = nullptr;
+  ActiveBar& active = Active();
+  const p2p::MutexLock lock(active.mutex);
+  if (active.bar == this) active.bar = nullptr;
 }
 
 void ProgressBar::AddSteps(int64_t steps) {
-  std::lock_guard lock(mu_);
+  const p2p::MutexLock lock(mu_);
   steps_ += steps;
   MaybeDraw(false);
 }
 
 void ProgressBar::TrialDone() {
-  std::lock_guard lock(mu_);
+  const p2p::MutexLock lock(mu_);
   ++done_;
   MaybeDraw(false);
 }
 
 void ProgressBar::Finish() {
   LeaveStream();
-  std::lock_guard lock(mu_);
+  const p2p::MutexLock lock(mu_);
   MaybeDraw(true);
   finished_ = true;
   if (out_ != nullptr && tty_) std::fputc('\n', out_);
 }
 
 void ProgressBar::Print(const std::string& line) {
-  std::lock_guard lock(mu_);
+  const p2p::MutexLock lock(mu_);
   if (out_ == nullptr) return;
   const bool drawn = tty_ && !finished_;
   std::fprintf(out_, drawn ? "\r%s\033[K\n" : "%s\n", line.c_str());
@@ -87,8 +89,9 @@ void ProgressBar::Print(const std::string& line) {
 }
 
 void PrintLine(std::FILE* out, const std::string& line) {
-  const std::lock_guard lock(ActiveMutex());
-  ProgressBar* bar = Active();
+  ActiveBar& active = Active();
+  const p2p::MutexLock lock(active.mutex);
+  ProgressBar* bar = active.bar;
   if (bar != nullptr && bar->out_ == out) {
     bar->Print(line);
     return;
@@ -98,7 +101,7 @@ void PrintLine(std::FILE* out, const std::string& line) {
 }
 
 int64_t ProgressBar::steps() const {
-  std::lock_guard lock(mu_);
+  const p2p::MutexLock lock(mu_);
   return steps_;
 }
 

@@ -13,8 +13,9 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <mutex>
 #include <string>
+
+#include "common/mutex.h"
 
 namespace bootstrap::experiment {
 
@@ -28,16 +29,16 @@ class ProgressBar {
   ~ProgressBar();
 
   // Steps taken by a running trial (counted into steps per second).
-  void AddSteps(int64_t steps);
+  void AddSteps(int64_t steps) EXCLUDES(mu_);
   // One trial finished.
-  void TrialDone();
+  void TrialDone() EXCLUDES(mu_);
   // Prints the final line (and a newline on a terminal); the bar is off its stream after it.
-  void Finish();
+  void Finish() EXCLUDES(mu_);
   // Prints `line` (a message, no newline) on a line of its own: on a terminal the bar is
   // cleared first and redrawn below it, until Finish.
-  void Print(const std::string& line);
+  void Print(const std::string& line) EXCLUDES(mu_);
 
-  int64_t steps() const;
+  int64_t steps() const EXCLUDES(mu_);
   double elapsed_seconds() const;
 
   // The line for the given counts (no carriage return or newline), for tests.
@@ -45,8 +46,8 @@ class ProgressBar {
                                 double elapsed_seconds);
 
  private:
-  void MaybeDraw(bool force);  // requires mu_
-  void LeaveStream();          // PrintLine no longer goes through this bar
+  void MaybeDraw(bool force) REQUIRES(mu_);
+  void LeaveStream();  // PrintLine no longer goes through this bar
   friend void PrintLine(std::FILE* out, const std::string& line);
 
   const int total_;
@@ -54,11 +55,11 @@ class ProgressBar {
   std::FILE* const out_;
   const bool tty_;
   const std::chrono::steady_clock::time_point start_;
-  mutable std::mutex mu_;
-  int done_ = 0;  // this run
-  int64_t steps_ = 0;
-  bool finished_ = false;
-  std::chrono::steady_clock::time_point last_draw_;
+  mutable p2p::Mutex mu_;
+  int done_ GUARDED_BY(mu_) = 0;  // this run
+  int64_t steps_ GUARDED_BY(mu_) = 0;
+  bool finished_ GUARDED_BY(mu_) = false;
+  std::chrono::steady_clock::time_point last_draw_ GUARDED_BY(mu_);
 };
 
 // Prints `line` (no newline) on a line of its own on `out`: through the ProgressBar on `out`

@@ -79,6 +79,7 @@ struct RefinementConfig {
   double redundancy_share = 0;
 
   p2p::Status Validate() const;
+  friend bool operator==(const RefinementConfig&, const RefinementConfig&) = default;
 };
 
 // One evaluated variable.
@@ -88,12 +89,16 @@ struct VariableContribution {
   // and the variables removed before it (leave-one-out).
   double mean_hits = 0;
   bool kept = false;
+
+  friend bool operator==(const VariableContribution&, const VariableContribution&) = default;
 };
 
 // One evaluation episode: what it achieved, with the variables enabled.
 struct EvaluationEpisode {
   EpisodeStats stats;
   std::vector<std::string> variables;
+
+  friend bool operator==(const EvaluationEpisode&, const EvaluationEpisode&) = default;
 };
 
 struct RefinementReport {
@@ -104,6 +109,8 @@ struct RefinementReport {
   std::vector<EvaluationEpisode> evaluations;       // each of them, in order
   bool kept_all_fallback = false;                   // every variable would have been removed
   std::vector<std::string> redundant;               // kept by the method, dropped as redundant
+
+  friend bool operator==(const RefinementReport&, const RefinementReport&) = default;
 };
 
 // Whether a learning episode with `episode_hits` hits triggers refinement.

@@ -12,7 +12,8 @@ add_library(bootstrap_runtime
   tick_executor.cc
   trial.cc
   trial_worker.cc
-  world_channel.cc)
+  world_channel.cc
+  world_overrides.cc)
 add_library(bootstrap::runtime ALIAS bootstrap_runtime)
 target_link_libraries(bootstrap_runtime
   PUBLIC bootstrap::learning bootstrap::perception pong::client p2p::common

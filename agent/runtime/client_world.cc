@@ -2,18 +2,6 @@
 
 namespace bootstrap::runtime {
 
-pong::client::Action ToClientAction(Action action) {
-  switch (action) {
-    case Action::kUp:
-      return pong::client::Action::kUp;
-    case Action::kDown:
-      return pong::client::Action::kDown;
-    case Action::kSteady:
-      return pong::client::Action::kSteady;
-  }
-  return pong::client::Action::kSteady;
-}
-
 ClientWorld::ClientWorld(StepChannel& channel, uint64_t world_id)
     : channel_(channel), world_id_(world_id) {}
 
@@ -25,7 +13,7 @@ p2p::Status ClientWorld::Reset(std::optional<uint64_t> seed) {
 }
 
 p2p::Status ClientWorld::Step(Action action) {
-  return channel_.Step(world_id_, ToClientAction(action), observation_);
+  return channel_.Step(world_id_, action, observation_);
 }
 
 }  // namespace bootstrap::runtime

@@ -44,7 +44,4 @@ class ClientWorld final : public PixelWorld {
   pong::client::Observation observation_;
 };
 
-// The client's wire action for an agent action.
-pong::client::Action ToClientAction(Action action);
-
 }  // namespace bootstrap::runtime

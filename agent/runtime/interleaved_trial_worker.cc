@@ -2,6 +2,7 @@
 
 #include <deque>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,36 +24,33 @@ struct TrialRun {
 };
 
 // One place for a trial: its fiber and the call it posted. The fiber's StepChannel is the
-// slot itself: Reset and Step fill `item` and switch back to the worker, which resumes the
-// fiber once the tick has set item.status (and *item.out).
+// slot itself: Reset and Step fill `item` and `out` and switch back to the worker, which
+// resumes the fiber once the tick has set `status` (and *out).
 struct InterleavedTrialWorker::Slot final : StepChannel {
-  ctx::fiber fiber;   // the trial, suspended in a call; empty when the slot is free
-  ctx::fiber worker;  // while the fiber runs: the worker's context to switch back to
-  TickItem item;
-  std::optional<TrialRun> run;      // the trial in the slot, until it finishes
-  std::optional<p2p::Status> lost;  // set when the trial ended by losing its server
+  ctx::fiber fiber;              // the trial, suspended in a call; empty when the slot is free
+  ctx::fiber worker;             // while the fiber runs: the worker's context to switch back to
+  pong::client::BatchItem item;  // the call posted
+  pong::client::Observation* out = nullptr;  // where its observation goes, when status is ok
+  p2p::Status status;                        // its outcome, set by the worker
+  std::optional<TrialRun> run;               // the trial in the slot, until it finishes
+  std::optional<p2p::Status> lost;           // set when the trial ended by losing its server
 
   p2p::Status Reset(uint64_t world_id, std::optional<uint64_t> seed,
-                    pong::client::Observation& out) override {
-    item.kind = TickItem::Kind::kReset;
-    item.world_id = world_id;
-    item.seed = seed;
-    item.out = &out;
-    return Post();
+                    pong::client::Observation& observation) override {
+    item = pong::client::BatchItem::Reset(world_id, seed);
+    return Post(observation);
   }
   p2p::Status Step(uint64_t world_id, pong::client::Action action,
-                   pong::client::Observation& out) override {
-    item.kind = TickItem::Kind::kStep;
-    item.world_id = world_id;
-    item.action = action;
-    item.out = &out;
-    return Post();
+                   pong::client::Observation& observation) override {
+    item = pong::client::BatchItem::Step(world_id, action);
+    return Post(observation);
   }
 
  private:
-  p2p::Status Post() {
+  p2p::Status Post(pong::client::Observation& observation) {
+    out = &observation;
     worker = std::move(worker).resume();
-    return item.status;
+    return status;
   }
 };
 
@@ -71,7 +69,9 @@ void InterleavedTrialWorker::Run(const NextTrial& next, const EpisodeCallback& o
     if (log) log(line);
   };
   std::vector<Slot> slots(static_cast<size_t>(options_.trials));
-  std::vector<TickItem> tick;
+  std::vector<pong::client::BatchItem> tick;
+  // The tick's outcomes, one per slot, each result's observation storage kept across ticks.
+  std::vector<pong::client::BatchResult> results(slots.size());
   std::vector<Slot*> posted;  // posted[i] posted tick[i]
   tick.reserve(slots.size());
   posted.reserve(slots.size());
@@ -138,15 +138,22 @@ void InterleavedTrialWorker::Run(const NextTrial& next, const EpisodeCallback& o
     }
     if (!loss) {
       if (tick.empty()) return;
-      executor_->Execute(tick);
-      for (const TickItem& item : tick) {
-        if (LostServer(item.status)) {
-          loss = item.status;
+      const std::span<pong::client::BatchResult> outcomes = std::span(results).first(tick.size());
+      executor_->Execute(tick, outcomes);
+      for (const pong::client::BatchResult& result : outcomes) {
+        if (LostServer(result.status)) {
+          loss = result.status;
           break;
         }
       }
       if (!loss) {
-        for (size_t i = 0; i < tick.size(); ++i) posted[i]->item.status = std::move(tick[i].status);
+        for (size_t i = 0; i < tick.size(); ++i) {
+          Slot& slot = *posted[i];
+          slot.status = std::move(outcomes[i].status);
+          // The trial's observation takes the decoded frame, the result keeps the trial's old
+          // buffer for the next tick: no frame storage is allocated or copied.
+          if (slot.status.ok()) std::swap(*slot.out, outcomes[i].observation);
+        }
         continue;
       }
     }
@@ -154,7 +161,7 @@ void InterleavedTrialWorker::Run(const NextTrial& next, const EpisodeCallback& o
     // told so in its pending call and ends, to run again from its spec.
     for (Slot& slot : slots) {
       while (slot.fiber) {
-        slot.item.status = *loss;
+        slot.status = *loss;
         slot.fiber = std::move(slot.fiber).resume();
       }
       collect(slot);

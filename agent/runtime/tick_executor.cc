@@ -7,17 +7,21 @@
 
 namespace bootstrap::runtime {
 
-void ItemByItemExecutor::Execute(std::span<TickItem> items) {
+void ItemByItemExecutor::Execute(std::span<const pong::client::BatchItem> items,
+                                 std::span<pong::client::BatchResult> results) {
+  P2P_CHECK_MSG(results.size() == items.size(), "one result per item");
   p2p::Status lost;
-  for (TickItem& item : items) {
+  for (size_t i = 0; i < items.size(); ++i) {
+    const pong::client::BatchItem& item = items[i];
+    pong::client::BatchResult& result = results[i];
     if (!lost.ok()) {
-      item.status = lost;
+      result.status = lost;
       continue;
     }
-    item.status = item.kind == TickItem::Kind::kReset
-                      ? client_.Reset(item.world_id, item.seed, *item.out)
-                      : client_.Step(item.world_id, item.action, *item.out);
-    if (item.status.code() == p2p::StatusCode::kUnavailable) lost = item.status;
+    result.status = item.kind == pong::client::BatchItem::Kind::kReset
+                        ? client_.Reset(item.world_id, item.seed, result.observation)
+                        : client_.Step(item.world_id, item.action, result.observation);
+    if (result.status.code() == p2p::StatusCode::kUnavailable) lost = result.status;
   }
 }
 
@@ -26,33 +30,28 @@ BatchExecutor::BatchExecutor(pong::client::Client& client, size_t max_items)
   P2P_CHECK_MSG(max_items_ >= 1, "a batch carries at least one item");
 }
 
-void BatchExecutor::Execute(std::span<TickItem> items) {
+void BatchExecutor::Execute(std::span<const pong::client::BatchItem> items,
+                            std::span<pong::client::BatchResult> results) {
+  P2P_CHECK_MSG(results.size() == items.size(), "one result per item");
   p2p::Status lost;
   for (size_t first = 0; first < items.size(); first += max_items_) {
-    const std::span<TickItem> request =
-        items.subspan(first, std::min(max_items_, items.size() - first));
+    const size_t count = std::min(max_items_, items.size() - first);
+    const std::span<pong::client::BatchResult> out = results.subspan(first, count);
     if (!lost.ok()) {
-      for (TickItem& item : request) item.status = lost;
+      for (pong::client::BatchResult& result : out) result.status = lost;
       continue;
     }
-    batch_.clear();
-    for (const TickItem& item : request) {
-      batch_.push_back(item.kind == TickItem::Kind::kReset
-                           ? pong::client::BatchItem::Reset(item.world_id, item.seed)
-                           : pong::client::BatchItem::Step(item.world_id, item.action));
-    }
-    const p2p::Status sent = client_.RunBatch(batch_, results_);
+    const p2p::Status sent = client_.RunBatch(items.subspan(first, count), results_);
     if (sent.code() == p2p::StatusCode::kUnavailable) lost = sent;
-    for (size_t i = 0; i < request.size(); ++i) {
-      TickItem& item = request[i];
+    for (size_t i = 0; i < count; ++i) {
       if (!sent.ok()) {
-        item.status = sent;
+        out[i].status = sent;
         continue;
       }
-      item.status = results_[i].status;
-      // The trial's observation takes the decoded frame; the result keeps the trial's old
-      // buffer for the next batch, so no frame storage is allocated or copied.
-      if (item.status.ok()) std::swap(*item.out, results_[i].observation);
+      out[i].status = std::move(results_[i].status);
+      // The tick's result takes the decoded frame; results_ keeps the tick's old buffer for
+      // the next request, so no frame storage is allocated or copied.
+      if (out[i].status.ok()) std::swap(out[i].observation, results_[i].observation);
     }
   }
 }

@@ -1,19 +1,19 @@
 #pragma once
 
 // TickExecutor: carries out one tick of an interleaved worker (interleaved_trial_worker.h),
-// the Reset and Step calls its trials posted, one per trial, each on its own world. The
-// outcome of item i goes to *items[i].out and items[i].status, whatever the executor: so a
-// trial sees the same observations whether its tick went as one batch or item by item.
+// the Reset and Step calls its trials posted, one BatchItem (pong/client/batch.h) per trial,
+// each on its own world. The outcome of items[i] goes to results[i], whatever the executor:
+// so a trial sees the same observations whether its tick went as one batch or item by item.
 //
-// BatchExecutor sends the tick as one Batch request (pong/client/batch.h, Client::RunBatch), split
-// into requests of at most the server's max_batch_items: one round trip per tick instead of
-// one per item. ItemByItemExecutor sends each item as its own Reset or Step round trip: it
-// works with every server, and is what servers without the "batch" capability get. Both
-// write the same observations. Once a request gets no reply (kUnavailable: the server is
-// lost), the tick's remaining items get that status without being sent, rather than each
-// waiting out the client's timeout in turn. Executors borrow the client (it must outlive them),
-// allocate nothing per tick once their buffers have grown to the largest tick, and are not
-// thread-safe.
+// BatchExecutor sends the tick as one Batch request (Client::RunBatch), split into requests
+// of at most the server's max_batch_items: one round trip per tick instead of one per item.
+// ItemByItemExecutor sends each item as its own Reset or Step round trip: it works with every
+// server, and is what servers without the "batch" capability get. Both write the same
+// observations. Once a request gets no reply (kUnavailable: the server is lost), the tick's
+// remaining items get that status without being sent, rather than each waiting out the
+// client's timeout in turn. Executors borrow the client (it must outlive them), allocate
+// nothing per tick once their buffers and the results' observations have grown to the largest
+// tick, and are not thread-safe.
 
 #include <cstdint>
 #include <memory>
@@ -27,27 +27,21 @@
 
 namespace bootstrap::runtime {
 
-struct TickItem {
-  enum class Kind { kReset, kStep };
-  Kind kind = Kind::kStep;
-  uint64_t world_id = 0;
-  std::optional<uint64_t> seed;                                 // kReset: reseed first
-  pong::client::Action action = pong::client::Action::kSteady;  // kStep
-  pong::client::Observation* out = nullptr;  // the outcome, written when status is ok
-  p2p::Status status;                        // the item's outcome, set by the executor
-};
-
 class TickExecutor {
  public:
   virtual ~TickExecutor() = default;
-  // Carries out every item, in order, setting each one's status (and *out when it is ok).
-  virtual void Execute(std::span<TickItem> items) = 0;
+  // Carries out every item, in order, into results[i] (results.size() == items.size()): its
+  // status, and when that is ok its observation, written over the result's old one (reusing
+  // its storage).
+  virtual void Execute(std::span<const pong::client::BatchItem> items,
+                       std::span<pong::client::BatchResult> results) = 0;
 };
 
 class ItemByItemExecutor final : public TickExecutor {
  public:
   explicit ItemByItemExecutor(pong::client::Client& client) : client_(client) {}
-  void Execute(std::span<TickItem> items) override;
+  void Execute(std::span<const pong::client::BatchItem> items,
+               std::span<pong::client::BatchResult> results) override;
 
  private:
   pong::client::Client& client_;
@@ -57,13 +51,13 @@ class BatchExecutor final : public TickExecutor {
  public:
   // Requests carry at most `max_items` (>= 1) items each.
   BatchExecutor(pong::client::Client& client, size_t max_items);
-  void Execute(std::span<TickItem> items) override;
+  void Execute(std::span<const pong::client::BatchItem> items,
+               std::span<pong::client::BatchResult> results) override;
 
  private:
   pong::client::Client& client_;
   size_t max_items_;
-  std::vector<pong::client::BatchItem> batch_;
-  std::vector<pong::client::BatchResult> results_;
+  std::vector<pong::client::BatchResult> results_;  // one request's, reused
 };
 
 // Whether `client`'s server takes Batch requests (capability "batch", max_batch_items >= 1).

@@ -1,6 +1,5 @@
 #include "agent/runtime/trial.h"
 
-#include <array>
 #include <memory>
 #include <utility>
 
@@ -16,21 +15,6 @@
 
 namespace bootstrap::runtime {
 namespace {
-
-struct KindName {
-  AgentKind kind;
-  const char* name;
-};
-constexpr std::array<KindName, 8> kKindNames = {{
-    {AgentKind::kRandom, "random"},
-    {AgentKind::kFull, "full"},
-    {AgentKind::kLeaveOneIn, "loi"},
-    {AgentKind::kLeaveOneOut, "loo"},
-    {AgentKind::kQualDerived, "qual-derived"},
-    {AgentKind::kTileDerived, "tile-derived"},
-    {AgentKind::kTileSurface, "tile-surface"},
-    {AgentKind::kSingleVariable, "single"},
-}};
 
 // The kinds that learn with Sarsa(lambda) over qualitative features (QualitativeAgent).
 bool IsQualitative(AgentKind kind) {
@@ -113,22 +97,23 @@ bool LostServer(const p2p::Status& status) {
 }
 
 p2p::Result<AgentKind> ParseAgentKind(const std::string& name) {
-  for (const auto& k : kKindNames) {
-    if (name == k.name) return k.kind;
+  for (const auto& [kind, kind_name] : kAgentKindNames) {
+    if (name == kind_name) return kind;
   }
   std::string known;
-  for (const auto& k : kKindNames) {
+  for (const auto& entry : kAgentKindNames) {
     if (!known.empty()) known += '|';
-    known += k.name;
+    known += entry.second;
   }
   return p2p::InvalidArgument("unknown agent '" + name + "' (one of " + known + ")");
 }
 
 std::string AgentKindName(AgentKind kind) {
-  for (const auto& k : kKindNames) {
-    if (kind == k.kind) return k.name;
+  for (const auto& [k, name] : kAgentKindNames) {
+    if (kind == k) return std::string(name);
   }
-  return "?";
+  P2P_CHECK_MSG(false, "unknown AgentKind");
+  return "";
 }
 
 p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec& spec,
@@ -145,7 +130,7 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& ste
     return p2p::InvalidArgument("weights files are for qualitative agents, not '" +
                                 AgentKindName(spec.kind) + "'");
   }
-  auto world = client.CreateWorld(spec.world_overrides, spec.world_seed, spec.frames);
+  auto world = client.CreateWorld(ToProto(spec.world_overrides), spec.world_seed, spec.frames);
   if (!world.ok()) return world.status();
   WorldChannel channel(steps, client.endpoint());
   auto result = RunInWorld(channel, world->world_id(), spec, on_episode);

@@ -4,10 +4,13 @@
 // world and reports per-episode results. This is the unit of work of `bootstrap-agent train`
 // and of every experiment (agent/experiment), which runs many trials.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "agent/core/episode_record.h"
@@ -15,12 +18,13 @@
 #include "agent/learning/variable.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
+#include "agent/runtime/world_overrides.h"
 #include "pong/client/client.h"
 #include "pong/common/status.h"
 
 namespace bootstrap::runtime {
 
-// Which agent a trial runs. Names on the command line in brackets.
+// Which agent a trial runs. Names (kAgentKindNames) in brackets.
 enum class AgentKind {
   kRandom,          // [random] motor babbling, uniform random actions
   kFull,            // [full] Sarsa(lambda) over all qualitative derived variables (Table II)
@@ -32,6 +36,19 @@ enum class AgentKind {
   kSingleVariable,  // [single] one qualitative variable alone, named by TrialSpec::variable
 };
 
+// Each kind once with its name: the command line's agent names and the experiment manifest's
+// kinds (a manifest written today must parse the same tomorrow: never rename one).
+inline constexpr std::array<std::pair<AgentKind, std::string_view>, 8> kAgentKindNames = {{
+    {AgentKind::kRandom, "random"},
+    {AgentKind::kFull, "full"},
+    {AgentKind::kLeaveOneIn, "loi"},
+    {AgentKind::kLeaveOneOut, "loo"},
+    {AgentKind::kQualDerived, "qual-derived"},
+    {AgentKind::kTileDerived, "tile-derived"},
+    {AgentKind::kTileSurface, "tile-surface"},
+    {AgentKind::kSingleVariable, "single"},
+}};
+
 struct TrialSpec {
   AgentKind kind = AgentKind::kFull;
   int episodes = 30;
@@ -40,7 +57,7 @@ struct TrialSpec {
   // kSingleVariable only: a derived variable, e.g. y_l - y_p (learning::ParseVariable reads
   // it from text).
   std::optional<learning::Variable> variable;
-  pong::v1::WorldConfig world_overrides;  // unset fields = server defaults
+  WorldOverrides world_overrides;  // unset fields = server defaults
   // How the world's frames travel (CreateWorld's encoding): PACKED_BITS or ROW_RUNS, the
   // 18x smaller one for a server over a network. The client decodes either to the same
   // frame, so the result does not depend on it.
@@ -63,13 +80,18 @@ struct TrialSpec {
 struct TrialRefinement {
   int after_episode = 0;  // 1-based
   learning::RefinementReport report;
+
+  friend bool operator==(const TrialRefinement&, const TrialRefinement&) = default;
 };
 
 // What a trial reports: one record per learning episode, in order, and the refinement when
-// one happened (at most one per trial).
+// one happened (at most one per trial). Two results are equal when every field is, bit for
+// bit: a trial is a pure function of its spec, so a rerun must compare equal.
 struct TrialResult {
   std::vector<EpisodeRecord> episodes;
   std::optional<TrialRefinement> refinement;
+
+  friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };
 
 // Called after each learning episode, e.g. to print a line; may be empty. `refinement` is the
@@ -88,9 +110,9 @@ using EpisodeCallback =
 // spec, rerunning it from the spec, on that server once it answers again or on another one,
 // gives the same result. Every other error is the trial's own and a rerun would repeat it.
 //
-// Steps: CreateWorld(spec.world_overrides, spec.world_seed, spec.frames); perception's learning
-// period (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of the agent,
-// each on a fresh Reset; refinement (loi/loo) after the first episode reaching
+// Steps: CreateWorld(ToProto(spec.world_overrides), spec.world_seed, spec.frames); perception's
+// learning period (LearnPerception, skipped for kRandom); then spec.episodes learning episodes of
+// the agent, each on a fresh Reset; refinement (loi/loo) after the first episode reaching
 // spec.refinement.threshold_hits, its greedy evaluation episodes run in the same world and
 // are not reported (with spec.refinement.evaluation_counts_as_episodes they are, as the
 // episodes that follow the triggering one, in place of as many learning episodes); CloseWorld.
@@ -110,8 +132,10 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& ste
 // Whether `status`, a RunTrial error, says the trial lost its server (see RunTrial).
 bool LostServer(const p2p::Status& status);
 
-// Parses a command-line agent name ("random", "full", "loi", ...) to an AgentKind.
+// Parses an agent name of kAgentKindNames ("random", "full", "loi", ...) to its AgentKind;
+// kInvalidArgument listing the names otherwise.
 p2p::Result<AgentKind> ParseAgentKind(const std::string& name);
+// The name of `kind` in kAgentKindNames.
 std::string AgentKindName(AgentKind kind);
 
 }  // namespace bootstrap::runtime

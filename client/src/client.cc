@@ -8,6 +8,7 @@
 #include "client/src/connection.h"
 #include "pong/client/server_error.h"
 #include "pong/keys/curve_key.h"
+#include "pong/v1/action_codec.h"
 
 namespace pong::client {
 
@@ -29,7 +30,6 @@ struct Client::Impl {
   pong::v1::Response step_response;
   // Batches: the reused request and the batches sent and not yet received (request id, item
   // count), oldest first.
-  BatchCodec batch_codec;
   pong::v1::Request batch_request;
   std::vector<std::pair<uint64_t, size_t>> in_flight;
 
@@ -133,7 +133,7 @@ p2p::Status Client::Step(uint64_t world_id, Action action, Observation& out) {
   Impl& s = *impl_;
   auto* step = s.step_request.mutable_step();
   step->set_world_id(world_id);
-  step->set_action(static_cast<pong::v1::Action>(static_cast<int>(action) + 1));
+  step->set_action(pong::v1::ActionToProto(action));
   if (auto status = s.Call(s.step_request, s.step_response); !status.ok()) return status;
   return TakeObservation(s.step_response, out);
 }
@@ -177,7 +177,7 @@ p2p::Status Client::RunBatch(std::span<const BatchItem> items, std::vector<Batch
 
 p2p::Status Client::SendBatch(std::span<const BatchItem> items) {
   Impl& s = *impl_;
-  BatchCodec::Encode(items, s.batch_request);
+  EncodeBatch(items, s.batch_request);
   auto id = s.connection.Send(s.batch_request);
   if (!id.ok()) return id.status();
   s.in_flight.emplace_back(*id, items.size());
@@ -190,36 +190,24 @@ p2p::Status Client::ReceiveBatch(std::vector<BatchResult>& results) {
     return p2p::FailedPrecondition("no batch in flight: SendBatch one before ReceiveBatch");
   }
   const auto [id, items] = s.in_flight.front();
-  BatchCodec::Reply reply;
-  ReplyView view;
+  pong::v1::Response* reply = nullptr;
   while (true) {
-    if (auto status = s.connection.ReceiveReply(view); !status.ok()) {
-      s.in_flight.clear();  // a timeout replaced the socket: no reply in flight will come
+    if (auto status = s.connection.ReceiveReply(reply); !status.ok()) {
+      if (status.code() == p2p::StatusCode::kUnavailable) {
+        s.in_flight.clear();  // a timeout replaced the socket: no reply in flight will come
+      } else {
+        s.in_flight.erase(s.in_flight.begin());  // the oldest batch's reply did not parse
+      }
       return status;
     }
     // Skip replies to earlier requests nobody collected; 0: the server could not parse the
     // request, so it could not echo the id.
-    if (view.message != nullptr) {
-      const uint64_t replied = view.message->request_id();
-      if (replied == id || replied == 0) break;
-      continue;
-    }
-    if (!BatchCodec::Split(view.bytes, reply)) {
-      s.in_flight.erase(s.in_flight.begin());
-      return s.connection.NotAResponse(view.bytes.size());
-    }
-    if (reply.request_id == id || reply.request_id == 0) break;
+    if (reply->request_id() == id || reply->request_id() == 0) break;
   }
   s.in_flight.erase(s.in_flight.begin());
-  if (view.message != nullptr) {
-    pong::v1::Response& message = *view.message;
-    if (message.has_error()) return StatusFromError(message.error());
-    if (!message.has_batch()) return UnexpectedReply("Batch");
-    return BatchCodec::Take(*message.mutable_batch(), items, results);
-  }
-  if (reply.has_error) return s.batch_codec.ErrorStatus(reply.error);
-  if (!reply.has_batch) return UnexpectedReply("Batch");
-  return s.batch_codec.Decode(reply.batch, items, results);
+  if (reply->has_error()) return StatusFromError(reply->error());
+  if (!reply->has_batch()) return UnexpectedReply("Batch");
+  return TakeBatchReply(*reply->mutable_batch(), items, results);
 }
 
 size_t Client::batches_in_flight() const { return impl_->in_flight.size(); }

@@ -1,46 +1,11 @@
 #include "client/src/connection.h"
 
-#include <fmt/format.h>
-
 #include "client/src/curve_socket.h"
 #include "client/src/in_process_transport.h"
-#include "client/src/wire_reader.h"
 #include "client/src/zmq_transport.h"
-#include "pong/client/frame_decoding.h"
 #include "pong/client/server_error.h"
 
 namespace pong::client {
-
-namespace {
-
-// True when the serialized Response `bytes` holds an Observation (a Step or Reset reply).
-bool HoldsObservation(std::string_view bytes) {
-  WireReader reader(bytes);
-  WireReader::Field field;
-  while (reader.Next(field)) {
-    if (field.number == pong::v1::Response::kObservationFieldNumber && field.length_delimited) {
-      return true;
-    }
-  }
-  return false;
-}
-
-// Parses the serialized Response `bytes` into `response` as ParseFromArray would. An
-// Observation reply after another one (a lock-step Step's) is parsed into the previous reply's
-// observation and frame, which ParseFromArray would delete and allocate again.
-bool ParseResponse(std::string_view bytes, pong::v1::Response& response) {
-  if (!response.has_observation() || !HoldsObservation(bytes)) {
-    return response.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()));
-  }
-  pong::v1::Observation* observation = response.release_observation();
-  ClearKeepingFrame(*observation);
-  response.Clear();
-  response.set_allocated_observation(observation);
-  return response.ParseFrom<pong::v1::Response::kMerge>(
-      google::protobuf::StringPiece(bytes.data(), bytes.size()));
-}
-
-}  // namespace
 
 Connection::Connection(std::string endpoint, std::unique_ptr<Transport> transport)
     : endpoint_(std::move(endpoint)), transport_(std::move(transport)) {}
@@ -70,25 +35,14 @@ p2p::Result<uint64_t> Connection::Send(pong::v1::Request& request) {
   return request.request_id();
 }
 
-p2p::Status Connection::ReceiveReply(ReplyView& reply) { return transport_->Receive(reply); }
-
-p2p::Status Connection::NotAResponse(size_t size) const {
-  return {p2p::StatusCode::kDataLoss,
-          fmt::format("reply from {} is not a pong.v1.Response ({} bytes); is that "
-                      "endpoint a pong-server?",
-                      endpoint_, size)};
+p2p::Status Connection::ReceiveReply(pong::v1::Response*& reply) {
+  return transport_->Receive(reply);
 }
 
 p2p::Status Connection::Receive(pong::v1::Response& response) {
-  ReplyView reply;
+  pong::v1::Response* reply = nullptr;
   if (auto s = transport_->Receive(reply); !s.ok()) return s;
-  if (reply.message != nullptr) {
-    response.Swap(reply.message);
-    return p2p::Status::Ok();
-  }
-  if (!ParseResponse(reply.bytes, response)) {
-    return NotAResponse(reply.bytes.size());
-  }
+  response.Swap(reply);
   return p2p::Status::Ok();
 }
 

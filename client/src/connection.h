@@ -27,14 +27,13 @@ class Connection {
 
   // Assigns the next request id to `request` and sends it without waiting.
   p2p::Result<uint64_t> Send(pong::v1::Request& request);
-  // The next reply into `response`, waiting up to the timeout: kUnavailable naming the
+  // The next reply into `response` (swapped in: `response`'s old contents go back to the
+  // transport for a later reply to reuse), waiting up to the timeout: kUnavailable naming the
   // endpoint when none comes, kDataLoss when it does not parse.
   p2p::Status Receive(pong::v1::Response& response);
-  // The next reply as the transport delivers it (bytes or message, valid until the next
-  // receive); kUnavailable as Receive.
-  p2p::Status ReceiveReply(ReplyView& reply);
-  // kDataLoss for a reply of `size` bytes that does not parse as a Response.
-  p2p::Status NotAResponse(size_t size) const;
+  // The next reply where the transport keeps it (valid until the next receive; its contents
+  // may be taken); errors as Receive.
+  p2p::Status ReceiveReply(pong::v1::Response*& reply);
   // Receives until the reply to request `id` (skipping replies to earlier pipelined requests
   // nobody collected); an Error reply becomes its Status.
   p2p::Status Await(uint64_t id, pong::v1::Response& response);

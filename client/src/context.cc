@@ -3,23 +3,23 @@
 #include <fmt/format.h>
 
 #include <map>
-#include <mutex>
 
 #include "client/embedding/zmq_context.h"
+#include "common/mutex.h"
 
 namespace pong::client {
 
 // The in-process services offered in one context, by endpoint.
 struct Context::Offers {
-  std::mutex mutex;
-  std::map<std::string, std::weak_ptr<InProcessService>, std::less<>> services;
+  p2p::Mutex mutex;
+  std::map<std::string, std::weak_ptr<InProcessService>, std::less<>> services GUARDED_BY(mutex);
 };
 
 Context::Context() : native_(std::make_shared<Native>()), offers_(std::make_shared<Offers>()) {}
 
 p2p::Status Context::Offer(const std::string& endpoint,
                            std::weak_ptr<InProcessService> service) const {
-  const std::lock_guard lock(offers_->mutex);
+  const p2p::MutexLock lock(offers_->mutex);
   auto [it, added] = offers_->services.try_emplace(endpoint, service);
   if (!added) {
     if (!it->second.expired()) {
@@ -32,12 +32,12 @@ p2p::Status Context::Offer(const std::string& endpoint,
 }
 
 void Context::Withdraw(const std::string& endpoint) const {
-  const std::lock_guard lock(offers_->mutex);
+  const p2p::MutexLock lock(offers_->mutex);
   offers_->services.erase(endpoint);
 }
 
 std::shared_ptr<InProcessService> Context::Offered(const std::string& endpoint) const {
-  const std::lock_guard lock(offers_->mutex);
+  const p2p::MutexLock lock(offers_->mutex);
   const auto it = offers_->services.find(endpoint);
   return it == offers_->services.end() ? nullptr : it->second.lock();
 }

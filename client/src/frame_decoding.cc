@@ -179,10 +179,4 @@ void ClearKeepingFrame(pong::v1::Observation& wire) {
   }
 }
 
-bool ParseObservationKeepingFrame(std::string_view bytes, pong::v1::Observation& wire) {
-  ClearKeepingFrame(wire);
-  return wire.ParseFrom<pong::v1::Observation::kMerge>(
-      google::protobuf::StringPiece(bytes.data(), bytes.size()));
-}
-
 }  // namespace pong::client

@@ -44,7 +44,7 @@ p2p::Status InProcessTransport::Send(const pong::v1::Request& request) {
   return p2p::Status::Ok();
 }
 
-p2p::Status InProcessTransport::Receive(ReplyView& reply) {
+p2p::Status InProcessTransport::Receive(pong::v1::Response*& reply) {
   if (received_ != nullptr) spare_.push_back(std::move(received_));
   if (queued_.empty()) {
     if (service_.expired()) return Gone();
@@ -54,7 +54,7 @@ p2p::Status InProcessTransport::Receive(ReplyView& reply) {
   queued_bytes_ -= queued_.front().bytes;
   received_ = std::move(queued_.front().response);
   queued_.pop_front();
-  reply = ReplyView{{}, received_.get()};
+  reply = received_.get();
   return p2p::Status::Ok();
 }
 

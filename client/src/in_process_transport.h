@@ -31,8 +31,7 @@ class InProcessTransport final : public Transport {
   InProcessTransport(std::string endpoint, std::weak_ptr<InProcessService> service);
 
   p2p::Status Send(const pong::v1::Request& request) override;
-  // The reply's message stays valid until the next Receive.
-  p2p::Status Receive(ReplyView& reply) override;
+  p2p::Status Receive(pong::v1::Response*& reply) override;
 
  private:
   struct Queued {

@@ -2,7 +2,7 @@
 
 // WireReader: reads protobuf's wire format (varints, field tags, length-delimited fields) from
 // a byte span, for the client's own parsers: FRAME_ENCODING_ROW_RUNS frames (varints) and
-// batch replies (client/batch_reply.h, parsed into reused messages). Internal to pong::client.
+// replies (client/src/response_parser.h, read into reused messages). Internal to pong::client.
 
 #include <cstdint>
 #include <string_view>

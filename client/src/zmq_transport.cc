@@ -103,7 +103,7 @@ bool ZmqTransport::ReceiveMessage() {
   return socket_.recv(reply_).has_value();
 }
 
-p2p::Status ZmqTransport::Receive(ReplyView& reply) {
+p2p::Status ZmqTransport::Receive(pong::v1::Response*& reply) {
   try {
     if (!ReceiveMessage()) {
       // The Lazy Pirate rule: a fresh socket (with the same routing id, so the server still
@@ -115,7 +115,14 @@ p2p::Status ZmqTransport::Receive(ReplyView& reply) {
   } catch (const zmq::error_t& e) {
     return p2p::Unavailable(fmt::format("receive from {} failed: {}", endpoint_, e.what()));
   }
-  reply = ReplyView{std::string_view(static_cast<const char*>(reply_.data()), reply_.size())};
+  if (!parser_.Parse(std::string_view(static_cast<const char*>(reply_.data()), reply_.size()),
+                     response_)) {
+    return {p2p::StatusCode::kDataLoss,
+            fmt::format("reply from {} is not a pong.v1.Response ({} bytes); is that "
+                        "endpoint a pong-server?",
+                        endpoint_, reply_.size())};
+  }
+  reply = &response_;
   return p2p::Status::Ok();
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <zmq.hpp>
 
+#include "client/src/response_parser.h"
 #include "client/src/transport.h"
 #include "pong/client/context.h"
 #include "pong/common/status.h"
@@ -28,8 +29,7 @@ class ZmqTransport final : public Transport {
                                                          std::string client_secret_key);
 
   p2p::Status Send(const pong::v1::Request& request) override;
-  // The reply's bytes stay valid until the next Receive.
-  p2p::Status Receive(ReplyView& reply) override;
+  p2p::Status Receive(pong::v1::Response*& reply) override;
 
  private:
   ZmqTransport(std::string endpoint, Context context, int timeout_ms, int busy_poll_us,
@@ -52,6 +52,8 @@ class ZmqTransport final : public Transport {
   zmq::socket_t socket_;
   std::string out_buffer_;  // reused serialization buffer
   zmq::message_t reply_;    // the latest reply's bytes
+  ResponseParser parser_;
+  pong::v1::Response response_;  // the latest reply, read from reply_
 };
 
 }  // namespace pong::client

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "pong/common/action.h"
 #include "pong/common/bit_frame.h"
 #include "pong/common/rng.h"
 #include "pong/common/status.h"
@@ -21,9 +22,10 @@
 
 namespace pong::world {
 
-// The three-valued motor signal. Both paddles move together. Up decreases y.
-enum class Action : uint8_t { kUp = 0, kDown = 1, kSteady = 2 };
-inline constexpr int kNumActions = 3;
+// The three-valued motor signal (pong/common/action.h). Both paddles move together. Up
+// decreases y.
+using p2p::Action;
+using p2p::kNumActions;
 
 // Everything that changes as the world runs. Plain value: copy it to clone the world.
 struct WorldState {

@@ -5,6 +5,12 @@ target_link_libraries(client_test PRIVATE pong::client pong::test_support cppzmq
                       GTest::gtest_main p2p::warnings)
 gtest_discover_tests(client_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
+# response_parser_test: the client's reader of serialized replies (an internal part).
+add_executable(response_parser_test response_parser_test.cc)
+target_link_libraries(response_parser_test PRIVATE pong::client protobuf::libprotobuf
+                      GTest::gtest_main p2p::warnings)
+gtest_discover_tests(response_parser_test)
+
 # transport_test: the client over both transports of the embedded server (direct calls in the
 # process, a ZeroMQ socket on inproc://); transport_trial_test: agent trials over both.
 add_executable(transport_test transport_test.cc)

@@ -71,12 +71,6 @@ pong::v1::Frame Bytes(const p2p::BitFrame& frame) {
   return wire;
 }
 
-p2p::BitFrame Owned(p2p::BitFrameView view) {
-  p2p::BitFrame frame;
-  frame.Assign(view);
-  return frame;
-}
-
 bool Mentions(const p2p::Status& status, const std::string& needle) {
   return status.message().find(needle) != std::string::npos;
 }
@@ -184,7 +178,7 @@ TEST(Observation, TakeCopiesTheOutcomeAndViewsTheFrame) {
   EXPECT_EQ(obs.step, 17u);
   EXPECT_EQ(obs.frame().width(), 37);
   EXPECT_EQ(obs.frame().height(), 9);
-  EXPECT_EQ(Owned(obs.frame()), Pattern());
+  EXPECT_EQ(p2p::BitFrame(obs.frame()), Pattern());
 }
 
 TEST(Observation, FailedTakeChangesNothing) {
@@ -196,7 +190,7 @@ TEST(Observation, FailedTakeChangesNothing) {
   bad.mutable_frame()->set_width(74);
   EXPECT_EQ(obs.Take(bad).code(), p2p::StatusCode::kInvalidArgument);
   EXPECT_EQ(obs.step, 17u);
-  EXPECT_EQ(Owned(obs.frame()), Pattern());
+  EXPECT_EQ(p2p::BitFrame(obs.frame()), Pattern());
 }
 
 TEST(ServerError, KeepsTheCodeAndTheMessage) {
@@ -289,7 +283,7 @@ TEST(Client, BusyPollingGetsTheSameReplies) {
     EXPECT_EQ(got[i].episode, expected[i].episode);
     EXPECT_EQ(got[i].reward, expected[i].reward);
     EXPECT_EQ(got[i].terminated, expected[i].terminated);
-    EXPECT_EQ(Owned(got[i].frame()), Owned(expected[i].frame()));
+    EXPECT_EQ(p2p::BitFrame(got[i].frame()), p2p::BitFrame(expected[i].frame()));
   }
   ASSERT_EQ(kill(spinning_server.pid(), SIGSTOP), 0);
   const auto start = Clock::now();
@@ -371,7 +365,7 @@ TEST(Client, LateReplyIsNotTakenForTheNext) {
   auto second = client.Step(1, Action::kUp);
   ASSERT_TRUE(second.ok()) << second.status().message();
   EXPECT_EQ(second->step, 2u) << "the late reply to the first step was taken for the second";
-  EXPECT_EQ(Owned(second->frame()), Pattern());
+  EXPECT_EQ(p2p::BitFrame(second->frame()), Pattern());
 }
 
 }  // namespace

@@ -497,13 +497,13 @@ TEST(ExperimentConfig, AShardOwnsAsManyTrialsAsItsOwnsRuleSelects) {
 TEST(ExperimentConfig, ManifestRoundTrips) {
   ExperimentConfig config =
       DefaultConfig(ExperimentKind::kFig6Loi, Variables({"y_l - y_p", "d(x_p)"}));
-  config.world_overrides.set_pixel_noise(0.01);
-  config.world_overrides.set_max_steps(500);
+  config.world_overrides.pixel_noise = 0.01;
+  config.world_overrides.max_steps = 500;
   const auto manifest = ManifestJson(config);
   auto back = ConfigFromManifest(manifest);
   ASSERT_TRUE(back.ok()) << back.status().message();
   EXPECT_EQ(back->arms, config.arms);
-  EXPECT_EQ(back->world_overrides.max_steps(), 500u);
+  EXPECT_EQ(back->world_overrides, config.world_overrides);
   EXPECT_EQ(ManifestJson(*back), manifest);
 }
 

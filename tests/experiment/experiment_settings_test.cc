@@ -9,8 +9,10 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include <fmt/format.h>
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -123,21 +125,62 @@ TEST(Robustness, OneFullAndOneLoiArmPerVariantWithItsWorld) {
                                    "english-0.5", "random-x", "small-150x100", "large-450x300"}));
 
   // The arm's world goes over the experiment's.
-  config.world_overrides.set_max_steps(400);
+  config.world_overrides.max_steps = 400;
   const auto noisy = MakeTrialSpec(config, ArmNamed(config, "loi/noise-0.003"), 0);
-  EXPECT_DOUBLE_EQ(noisy.world_overrides.pixel_noise(), 0.003);
-  EXPECT_EQ(noisy.world_overrides.max_steps(), 400u);
+  EXPECT_DOUBLE_EQ(noisy.world_overrides.pixel_noise.value(), 0.003);
+  EXPECT_EQ(noisy.world_overrides.max_steps.value(), 400u);
   const auto large = MakeTrialSpec(config, ArmNamed(config, "full/large-450x300"), 0);
-  EXPECT_EQ(large.world_overrides.width(), 450u);
-  EXPECT_EQ(large.world_overrides.height(), 300u);
-  EXPECT_FALSE(large.world_overrides.has_pixel_noise());
+  EXPECT_EQ(large.world_overrides.width.value(), 450u);
+  EXPECT_EQ(large.world_overrides.height.value(), 300u);
+  EXPECT_FALSE(large.world_overrides.pixel_noise.has_value());
   const auto clean = MakeTrialSpec(config, ArmNamed(config, "full/clean"), 0);
-  EXPECT_FALSE(clean.world_overrides.has_pixel_noise());
-  EXPECT_FALSE(clean.world_overrides.has_width());
+  EXPECT_FALSE(clean.world_overrides.pixel_noise.has_value());
+  EXPECT_FALSE(clean.world_overrides.width.has_value());
   EXPECT_TRUE(MakeTrialSpec(config, ArmNamed(config, "full/random-x"), 0)
-                  .world_overrides.random_x_direction());
+                  .world_overrides.random_x_direction.value());
   EXPECT_DOUBLE_EQ(
-      MakeTrialSpec(config, ArmNamed(config, "loi/english-0.5"), 0).world_overrides.english(), 0.5);
+      MakeTrialSpec(config, ArmNamed(config, "loi/english-0.5"), 0).world_overrides.english.value(),
+      0.5);
+}
+
+// The plain overrides of a trial reach the wire whole: every field of pong.v1.WorldConfig
+// has an override of the same name, ToProto sets exactly the overridden fields, and the
+// manifest writes them as protobuf's JSON of the wire message would.
+TEST(WorldOverrides, EveryWorldConfigFieldIsOverriddenAndReachesTheWire) {
+  runtime::WorldOverrides all;
+  std::set<std::string> names;
+  runtime::ForEachWorldOverride([&](const char* name, auto member) {
+    names.insert(name);
+    using Value = typename std::remove_reference_t<decltype(all.*member)>::value_type;
+    if constexpr (std::is_same_v<Value, bool>) {
+      all.*member = true;
+    } else if constexpr (std::is_integral_v<Value>) {
+      all.*member = static_cast<Value>(names.size() + 100);
+    } else {
+      all.*member = 0.125 * static_cast<double>(names.size());
+    }
+  });
+  const auto* descriptor = pong::v1::WorldConfig::descriptor();
+  ASSERT_EQ(names.size(), static_cast<size_t>(descriptor->field_count()));
+  const pong::v1::WorldConfig wire = runtime::ToProto(all);
+  const auto* reflection = wire.GetReflection();
+  for (int i = 0; i < descriptor->field_count(); ++i) {
+    const auto* field = descriptor->field(i);
+    EXPECT_TRUE(names.contains(field->name())) << field->name();
+    EXPECT_TRUE(reflection->HasField(wire, field)) << field->name();
+  }
+  EXPECT_EQ(runtime::ToProto(runtime::WorldOverrides{}).ByteSizeLong(), 0u);
+
+  ExperimentConfig config = DefaultConfig(ExperimentKind::kFig5);
+  config.world_overrides = all;
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(wire, &json, options).ok());
+  EXPECT_EQ(ManifestJson(config)["world_overrides"], nlohmann::json::parse(json));
+  auto back = ConfigFromManifest(ManifestJson(config));
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->world_overrides, all);
 }
 
 TEST(Settings, EveryArmOfATrialMeetsTheSameSeeds) {
@@ -212,7 +255,7 @@ TEST(Settings, ResumingWithAnotherReadingIsRefused) {
   other_world.episodes = 2;
   const fs::path world_root = root / "robustness";
   ASSERT_TRUE(RunExperiment(other_world, world_root, FakeWorkers(), Quiet()).ok());
-  other_world.arms.back().world_overrides.set_width(460);
+  other_world.arms.back().world_overrides.width = 460;
   EXPECT_EQ(RunExperiment(other_world, world_root, FakeWorkers(), Quiet()).status().code(),
             p2p::StatusCode::kFailedPrecondition);
   fs::remove_all(root);

@@ -178,7 +178,7 @@ class ContactTrackingNetTest : public ::testing::TestWithParam<WorldCase> {
                    : target > paddle_y + 1 ? Action::kDown
                                            : Action::kSteady;
         }
-        ASSERT_TRUE(client_->Step(world, runtime::ToClientAction(action), obs).ok());
+        ASSERT_TRUE(client_->Step(world, action, obs).ok());
       }
     }
   }

@@ -19,7 +19,6 @@ namespace bootstrap::perception {
 namespace {
 
 using testing::LearnLocally;
-using testing::ToWorld;
 
 std::string Describe(const LearnedPerceiver& p) {
   std::string s;
@@ -113,7 +112,7 @@ void ExpectTracking(testing::LocalLearning& l, const pong::world::WorldConfig& w
         ++checked;
       }
       if (l.world.episode_over()) break;
-      l.world.Step(ToWorld(babbler.Next(Babbler::TrackingActions(), rng)));
+      l.world.Step(babbler.Next(Babbler::TrackingActions(), rng));
     }
   }
   EXPECT_GT(checked, frames / 2);

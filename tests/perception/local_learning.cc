@@ -4,18 +4,6 @@
 
 namespace bootstrap::perception::testing {
 
-pong::world::Action ToWorld(Action a) {
-  switch (a) {
-    case Action::kUp:
-      return pong::world::Action::kUp;
-    case Action::kDown:
-      return pong::world::Action::kDown;
-    case Action::kSteady:
-      return pong::world::Action::kSteady;
-  }
-  return pong::world::Action::kSteady;
-}
-
 namespace {
 
 // An in-process world, rendered here: what the agent would see through a server.
@@ -34,7 +22,7 @@ class LocalWorld final : public PixelWorld {
     return p2p::Status::Ok();
   }
   p2p::Status Step(Action action) override {
-    reward_ = world_.Step(ToWorld(action)).reward;
+    reward_ = world_.Step(action).reward;
     world_.Render(frame_);
     return p2p::Status::Ok();
   }

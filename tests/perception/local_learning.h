@@ -12,9 +12,6 @@
 
 namespace bootstrap::perception::testing {
 
-// The world action with the same meaning as a client action.
-pong::world::Action ToWorld(Action a);
-
 struct LocalLearning {
   pong::world::World world;                     // as the learning period left it
   std::unique_ptr<LearnedPerceiver> perceiver;  // nullptr when learning failed

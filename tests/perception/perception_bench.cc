@@ -40,7 +40,7 @@ Recording Record(double pixel_noise, int n) {
       world.Reset();
       babbler.BeginEpisode();
     } else {
-      world.Step(testing::ToWorld(babbler.Next(Babbler::TrackingActions(), rng)));
+      world.Step(babbler.Next(Babbler::TrackingActions(), rng));
     }
   }
   return r;

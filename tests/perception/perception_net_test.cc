@@ -133,7 +133,7 @@ class PerceptionNetTest : public ::testing::Test {
         }
         if (obs.episode_over()) break;
         const Action action = babbler.Next(Babbler::TrackingActions(), rng);
-        ASSERT_TRUE(client_->Step(world_, runtime::ToClientAction(action), obs).ok());
+        ASSERT_TRUE(client_->Step(world_, action, obs).ok());
       }
     }
     EXPECT_GT(checked_puck, frames / 2);

@@ -34,12 +34,6 @@ uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config
   return spec.ok() ? spec->world_id() : 0;
 }
 
-p2p::BitFrame Owned(p2p::BitFrameView view) {
-  p2p::BitFrame frame;
-  frame.Assign(view);
-  return frame;
-}
-
 bool Mentions(const p2p::Status& status, const std::string& needle) {
   return status.message().find(needle) != std::string::npos;
 }
@@ -96,7 +90,8 @@ TEST(Batch, ItemsRunExactlyAsSingleRequestsAndCountAsSteps) {
         steps += 2;
       }
       ASSERT_EQ(got.world_id, batched[i]);
-      ASSERT_EQ(Owned(got.frame()), Owned(obs.frame())) << "world " << i << " turn " << t;
+      ASSERT_EQ(p2p::BitFrame(got.frame()), p2p::BitFrame(obs.frame()))
+          << "world " << i << " turn " << t;
       ASSERT_EQ(got.reward, obs.reward);
       ASSERT_EQ(got.terminated, obs.terminated);
       ASSERT_EQ(got.truncated, obs.truncated);
@@ -249,7 +244,7 @@ TEST(Batch, SteppedWorldsStillStream) {
     EXPECT_EQ(frame->observation().step(), results[1].observation.step);
     p2p::BitFrame decoded;
     ASSERT_TRUE(pong::client::DecodeFrame(frame->observation().frame(), decoded).ok());
-    EXPECT_EQ(decoded, Owned(results[1].observation.frame()));
+    EXPECT_EQ(decoded, p2p::BitFrame(results[1].observation.frame()));
   }
 }
 
@@ -266,7 +261,8 @@ void ExpectRowRunsMatchPacked(const pong::v1::WorldConfig& config) {
   for (int t = 0; t < 300; ++t) {
     ASSERT_TRUE(client.RunBatch(items, results).ok());
     ASSERT_TRUE(results[0].status.ok() && results[1].status.ok());
-    ASSERT_EQ(Owned(results[0].observation.frame()), Owned(results[1].observation.frame()))
+    ASSERT_EQ(p2p::BitFrame(results[0].observation.frame()),
+              p2p::BitFrame(results[1].observation.frame()))
         << "turn " << t;
     ASSERT_EQ(results[0].observation.reward, results[1].observation.reward);
     const bool over = results[0].observation.episode_over();

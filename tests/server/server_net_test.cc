@@ -36,13 +36,6 @@ uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config
 
 Action RandomAction(p2p::Rng& rng) { return static_cast<Action>(rng.UniformInt(3)); }
 
-// A copy of an observation's frame, to compare and count.
-p2p::BitFrame Owned(p2p::BitFrameView view) {
-  p2p::BitFrame frame;
-  frame.Assign(view);
-  return frame;
-}
-
 // A raw DEALER socket: sends arbitrary bytes, returns the parsed reply (or nullopt).
 class RawPeer {
  public:
@@ -152,10 +145,10 @@ TEST(Server, SameSeedGivesTheSameFramesInTwoWorlds) {
     ASSERT_TRUE(client.Step(a, act, oa).ok());
     ASSERT_TRUE(client.Step(b, act, ob).ok());
     ASSERT_TRUE(client.Step(c, act, oc).ok());
-    ASSERT_EQ(Owned(oa.frame()), Owned(ob.frame())) << "step " << i;
+    ASSERT_EQ(p2p::BitFrame(oa.frame()), p2p::BitFrame(ob.frame())) << "step " << i;
     ASSERT_EQ(oa.reward, ob.reward);
     ASSERT_EQ(oa.terminated, ob.terminated);
-    c_differs |= Owned(oa.frame()) != Owned(oc.frame());
+    c_differs |= p2p::BitFrame(oa.frame()) != p2p::BitFrame(oc.frame());
     if (oa.episode_over()) break;
   }
   EXPECT_TRUE(c_differs) << "a different seed should give a different puck path";
@@ -245,7 +238,7 @@ TEST(Server, StreamDeliversTheFramesOfTheSubscribedWorldOnly) {
     EXPECT_EQ(frame->observation().step(), last.step);
     p2p::BitFrame decoded;
     ASSERT_TRUE(pong::client::DecodeFrame(frame->observation().frame(), decoded).ok());
-    EXPECT_EQ(decoded, Owned(last.frame()));
+    EXPECT_EQ(decoded, p2p::BitFrame(last.frame()));
     ++received;
   }
   EXPECT_EQ(received, 21);
@@ -311,8 +304,8 @@ TEST(Server, BytesEncodingCarriesTheSameFrame) {
   auto a = client.Reset(packed->world_id());
   auto b = client.Reset(bytes->world_id());
   ASSERT_TRUE(a.ok() && b.ok());
-  EXPECT_EQ(Owned(a->frame()), Owned(b->frame()));
-  EXPECT_EQ(Owned(a->frame()).CountOn(),
+  EXPECT_EQ(p2p::BitFrame(a->frame()), p2p::BitFrame(b->frame()));
+  EXPECT_EQ(p2p::BitFrame(a->frame()).CountOn(),
             2u * 2 * 300 + 2u * 4 * 30 + 4u * 4);  // walls, paddles, puck
 }
 

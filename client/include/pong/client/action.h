@@ -1,14 +1,13 @@
 #pragma once
 
-// The three actions of pong.v1, in the protocol's index order.
+// The client's Action is the one motor signal of Pong (pong/common/action.h); on the wire it
+// becomes a pong.v1.Action (pong/v1/action_codec.h).
 
-#include <cstdint>
+#include "pong/common/action.h"
 
 namespace pong::client {
 
-// Both paddles move together: up (towards row 0), down, or not at all. On the wire the value
-// is the index + 1 (pong.v1.Action; 0 is the rejected UNSPECIFIED).
-enum class Action : uint8_t { kUp = 0, kDown = 1, kSteady = 2 };
-inline constexpr int kNumActions = 3;
+using p2p::Action;
+using p2p::kNumActions;
 
 }  // namespace pong::client

@@ -7,7 +7,6 @@
 // drawn here).
 
 #include <string>
-#include <string_view>
 
 #include "pong/common/bit_frame.h"
 #include "pong/common/status.h"
@@ -33,9 +32,5 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed);
 // Clear deletes a message field, so a reply parsed into a cleared Observation would allocate
 // its frame again.
 void ClearKeepingFrame(pong::v1::Observation& wire);
-
-// Parses the serialized Observation `bytes` into `wire` as ParseFromArray would (which clears
-// it first), keeping its frame as ClearKeepingFrame does. False when `bytes` does not parse.
-bool ParseObservationKeepingFrame(std::string_view bytes, pong::v1::Observation& wire);
 
 }  // namespace pong::client

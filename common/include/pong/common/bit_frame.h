@@ -77,6 +77,8 @@ class BitFrame {
       : width_(width), height_(height), bytes_(PackedSize(width, height), 0) {
     P2P_CHECK(width > 0 && height > 0);
   }
+  // A copy of `frame`, e.g. to keep or compare a frame viewed where a client decoded it.
+  explicit BitFrame(BitFrameView frame) { Assign(frame); }
 
   int width() const { return width_; }
   int height() const { return height_; }
