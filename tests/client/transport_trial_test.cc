@@ -78,11 +78,7 @@ void ExpectSameTrials(const std::vector<TrialResult>& a, const std::vector<Trial
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_FALSE(a[i].episodes.empty()) << "trial " << i;
-    EXPECT_EQ(a[i].episodes, b[i].episodes) << "trial " << i;
-    ASSERT_EQ(a[i].refinement.has_value(), b[i].refinement.has_value()) << "trial " << i;
-    if (!a[i].refinement) continue;
-    EXPECT_EQ(a[i].refinement->after_episode, b[i].refinement->after_episode);
-    EXPECT_EQ(a[i].refinement->report.kept, b[i].refinement->report.kept);
+    EXPECT_TRUE(a[i] == b[i]) << "trial " << i << ": the episodes or the refinement differ";
   }
 }
 

@@ -55,19 +55,6 @@ class Interleaved : public pong::testing::SharedServerTest {
 
 using bootstrap::testing::Spec;
 
-void ExpectSameTrial(const TrialResult& a, const TrialResult& b) {
-  EXPECT_EQ(a.episodes, b.episodes);
-  ASSERT_EQ(a.refinement.has_value(), b.refinement.has_value());
-  if (!a.refinement) return;
-  EXPECT_EQ(a.refinement->after_episode, b.refinement->after_episode);
-  EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
-  ASSERT_EQ(a.refinement->report.contributions.size(), b.refinement->report.contributions.size());
-  for (size_t k = 0; k < a.refinement->report.contributions.size(); ++k) {
-    EXPECT_EQ(a.refinement->report.contributions[k].mean_hits,
-              b.refinement->report.contributions[k].mean_hits);
-  }
-}
-
 TEST_F(Interleaved, TrialsGiveTheResultsOfLockStepTrials) {
   // Five trials on three places: the places refill as trials end, and the leave-one-in trial
   // (seed 2) refines, so its evaluation episodes share ticks with the others' steps.
@@ -92,7 +79,7 @@ TEST_F(Interleaved, TrialsGiveTheResultsOfLockStepTrials) {
     for (size_t i = 0; i < specs.size(); ++i) {
       SCOPED_TRACE(fmt::format("trial {}, batches {}", i, batches));
       ASSERT_TRUE(interleaved[i].ok()) << interleaved[i].status().message();
-      ExpectSameTrial(lock_step[i], *interleaved[i]);
+      EXPECT_TRUE(*interleaved[i] == lock_step[i]) << "the trial differs from its lock-step run";
     }
   }
 }

@@ -106,16 +106,8 @@ TEST_F(Trial, TheSameSeedGivesTheSameRunBitForBit) {
   const auto a = Run(spec);
   const auto b = Run(spec);
   ASSERT_EQ(a.episodes.size(), 10u);
-  EXPECT_EQ(a.episodes, b.episodes);
   ASSERT_TRUE(a.refinement.has_value());
-  ASSERT_TRUE(b.refinement.has_value());
-  EXPECT_EQ(a.refinement->after_episode, b.refinement->after_episode);
-  EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
-  ASSERT_EQ(a.refinement->report.contributions.size(), b.refinement->report.contributions.size());
-  for (size_t k = 0; k < a.refinement->report.contributions.size(); ++k) {
-    EXPECT_EQ(a.refinement->report.contributions[k].mean_hits,
-              b.refinement->report.contributions[k].mean_hits);
-  }
+  EXPECT_TRUE(a == b) << "the episodes or the refinement differ";
 }
 
 TEST_F(Trial, RowRunFramesGiveTheSameRunAsPackedFrames) {

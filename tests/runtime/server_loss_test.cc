@@ -376,8 +376,7 @@ TEST_P(KilledServer, TheTrialsInFlightRunAgainAndEndAsIfUndisturbed) {
     SCOPED_TRACE(fmt::format("trial {}", i));
     ASSERT_TRUE(results[i].has_value());
     ASSERT_TRUE(results[i]->ok()) << results[i]->status().message();
-    EXPECT_EQ((*results[i])->episodes, undisturbed[i].episodes);
-    EXPECT_EQ((*results[i])->refinement.has_value(), undisturbed[i].refinement.has_value());
+    EXPECT_TRUE(**results[i] == undisturbed[i]) << "the rerun differs from the undisturbed run";
   }
   // Trials 1 to 3 were in flight, and trial 4 took the first one's place in the same tick.
   EXPECT_EQ(worker.reruns(), 4);
