@@ -19,9 +19,15 @@ option(P2P_BUILD_TESTS "Build the tests and benchmarks" ON)
 include(cmake/PongSanitize.cmake)
 
 # Warnings apply to our targets only (generated protobuf code gets its own, milder set).
+# Under Clang also its thread-safety analysis: every GUARDED_BY field is used under its mutex,
+# every REQUIRES function called with it held (common/mutex.h; the Clang build is the first
+# stage of scripts/sanitize.sh, and tests/common checks the analysis runs with these flags).
+set(P2P_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+    -Wcast-align -Woverloaded-virtual)
+set(P2P_CLANG_WARNINGS -Wthread-safety)
 add_library(p2p_warnings INTERFACE)
-target_compile_options(p2p_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+target_compile_options(p2p_warnings INTERFACE ${P2P_WARNINGS}
+                       "$<$<CXX_COMPILER_ID:Clang>:${P2P_CLANG_WARNINGS}>"
                        $<$<BOOL:${P2P_WERROR}>:-Werror>)
 add_library(p2p::warnings ALIAS p2p_warnings)
 
