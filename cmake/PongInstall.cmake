@@ -12,8 +12,11 @@ set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR})
 set(PONG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Pong)
 
 install(TARGETS pong-server pong-keygen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
-install(TARGETS bootstrap-agent pong-view pong-conformance pong-replay
+install(TARGETS bootstrap-agent pong-conformance pong-replay
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
+if(TARGET pong-view)  # built where OpenCV is found (client/view/CMakeLists.txt)
+  install(TARGETS pong-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
+endif()
 
 # The client library is static; its private dependencies (ZeroMQ, fmt) are link-only
 # entries of the exported targets, and PongConfig.cmake finds them. p2p_warnings is one of

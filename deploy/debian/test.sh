@@ -54,11 +54,20 @@ expect_files pong-server usr/bin/pong-server usr/lib/systemd/system/pong-server.
 reject_files pong-server 'bootstrap-agent|pong-view|include/'
 expect_depends pong-server libc6 libstdc\\+\\+6 libzmq5 'libprotobuf[0-9]+' 'libspdlog[0-9.]+-fmt[0-9]+'
 
-expect_files bootstrap-agent usr/bin/bootstrap-agent usr/bin/pong-view usr/bin/pong-conformance \
-  usr/bin/pong-replay
+expect_files bootstrap-agent usr/bin/bootstrap-agent usr/bin/pong-conformance usr/bin/pong-replay
 reject_files bootstrap-agent 'pong-server|include/'
-expect_depends bootstrap-agent libzmq5 'libprotobuf[0-9]+' 'libopencv-core[0-9]+' \
-  'libopencv-videoio[0-9]+' 'libopencv-highgui[0-9]+'
+expect_depends bootstrap-agent libzmq5 'libprotobuf[0-9]+'
+# pong-view, the one binary that needs OpenCV, where the build has it (PONG_WITH_VIEWER=1).
+if [ "${PONG_WITH_VIEWER:-1}" = 1 ]; then
+  expect_files bootstrap-agent usr/bin/pong-view
+  expect_depends bootstrap-agent 'libopencv-core[0-9]+' 'libopencv-videoio[0-9]+' \
+    'libopencv-highgui[0-9]+'
+else
+  reject_files bootstrap-agent 'pong-view'
+  if grep -q libopencv <<<"$(field bootstrap-agent Depends)"; then
+    fail "bootstrap-agent depends on OpenCV without pong-view"
+  fi
+fi
 [ "$(field bootstrap-agent Recommends)" = gnuplot-nox ] || fail "bootstrap-agent does not recommend gnuplot-nox"
 
 expect_files libpong-client-dev usr/include/pong/client/client.h usr/include/pong/client/observation.h \

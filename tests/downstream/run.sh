@@ -30,7 +30,15 @@ for internal in pong/client/connection.h client pong/client/zmq_context.h pong/c
     exit 1
   fi
 done
-for binary in pong-server bootstrap-agent pong-view pong-conformance pong-replay; do
+binaries=(pong-server bootstrap-agent pong-conformance pong-replay)
+# pong-view where it is built (PONG_WITH_VIEWER=1, OpenCV found); never a stale one otherwise.
+if [ "${PONG_WITH_VIEWER:-1}" = 1 ]; then
+  binaries+=(pong-view)
+elif [ -e "$prefix/bin/pong-view" ]; then
+  echo "installed without OpenCV: bin/pong-view"
+  exit 1
+fi
+for binary in "${binaries[@]}"; do
   [ -x "$prefix/bin/$binary" ] || { echo "not installed: bin/$binary"; exit 1; }
 done
 [ -f "$prefix/share/pong/proto/pong/v1/pong.proto" ] || { echo "pong.proto not installed"; exit 1; }

@@ -14,7 +14,13 @@ add_executable(perception_test
   object_discovery_test.cc
   tracker_test.cc)
 target_link_libraries(perception_test
-  PRIVATE perception_test_support pong::view opencv_imgproc GTest::gtest_main p2p::warnings)
+  PRIVATE perception_test_support GTest::gtest_main p2p::warnings)
+# Where the viewer is built (OpenCV found, client/view), the labeler is compared with OpenCV's.
+if(TARGET pong::view)
+  find_package(OpenCV REQUIRED COMPONENTS imgproc)
+  target_link_libraries(perception_test PRIVATE pong::view opencv_imgproc)
+  target_compile_definitions(perception_test PRIVATE P2P_WITH_OPENCV=1)
+endif()
 gtest_discover_tests(perception_test NO_PRETTY_VALUES)
 
 add_executable(perception_bench perception_bench.cc)

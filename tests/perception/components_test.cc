@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <opencv2/imgproc.hpp>
-#include <tuple>
 #include <vector>
 
-#include "client/view/frame_image.h"
 #include "pong/common/rng.h"
+
+#if P2P_WITH_OPENCV  // the comparison with OpenCV's labelling, where the viewer is built
+#include <opencv2/imgproc.hpp>
+#include <tuple>
+
+#include "client/view/frame_image.h"
+#endif
 
 namespace bootstrap::perception {
 namespace {
@@ -116,6 +120,7 @@ TEST(ComponentLabeler, SubtractsTheBackground) {
   EXPECT_EQ(c[1].area, 16);
 }
 
+#if P2P_WITH_OPENCV
 // Crack perimeter computed from a label image, for the comparison below.
 std::vector<int> PerimetersFromLabels(const cv::Mat& labels, int n) {
   std::vector<int> perimeter(n, 0);
@@ -210,6 +215,7 @@ TEST(ComponentLabeler, SameComponentsAsOpenCvOnRandomFrames) {
     }
   }
 }
+#endif  // P2P_WITH_OPENCV
 
 // The components of frame XOR background by flood fill from each unlabelled active pixel in
 // raster order: an independent reference for the labeler's output order and exact percepts.

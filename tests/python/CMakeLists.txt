@@ -8,11 +8,16 @@ set(P2P_PYTEST_ENVIRONMENT
     PYTHONDONTWRITEBYTECODE=1
     PONG_SERVER=$<TARGET_FILE:pong-server>
     PONG_REPLAY=$<TARGET_FILE:pong-replay>
-    PONG_VIEW=$<TARGET_FILE:pong-view>
     PONG_CONFORMANCE=$<TARGET_FILE:pong-conformance>
     PONG_KEYGEN=$<TARGET_FILE:pong-keygen>)
+set(P2P_PYTEST_SUITES env frames vector_env cross_client conformance curve)
+# pong-view's suite where it is built (OpenCV found, client/view/CMakeLists.txt).
+if(TARGET pong-view)
+  list(APPEND P2P_PYTEST_ENVIRONMENT PONG_VIEW=$<TARGET_FILE:pong-view>)
+  list(APPEND P2P_PYTEST_SUITES view)
+endif()
 
-foreach(suite env frames vector_env cross_client view conformance curve)
+foreach(suite ${P2P_PYTEST_SUITES})
   add_test(NAME python_${suite}
            COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py
