@@ -1,6 +1,7 @@
 #include "bench/round_trip_log.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace pong::bench {
 namespace {
@@ -12,7 +13,7 @@ std::chrono::nanoseconds Seconds(double s) {
 // The q-quantile of `sorted` (nearest rank).
 double Quantile(const std::vector<float>& sorted, double q) {
   if (sorted.empty()) return 0;
-  const auto i = static_cast<size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5);
+  const auto i = static_cast<size_t>(std::lround(q * static_cast<double>(sorted.size() - 1)));
   return sorted[std::min(sorted.size() - 1, i)];
 }
 

@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages the project builds, tests and plots with, and those the
 # deployment tests use: dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks
 # the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), clang-14
-# with libclang-rt-14-dev (the sanitizer and libFuzzer build of scripts/sanitize.sh), and
+# with libclang-rt-14-dev (the sanitizer and libFuzzer build of scripts/sanitize.sh),
+# clang-tidy-14 (scripts/lint.sh), and
 # podman, podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the
 # compose network) for the container test (docker/test.sh).
 set -euo pipefail
@@ -11,7 +12,7 @@ SUDO=""
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
-  build-essential cmake pkg-config clang-format clang-14 libclang-rt-14-dev \
+  build-essential cmake pkg-config clang-format clang-tidy-14 clang-14 libclang-rt-14-dev \
   libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libboost-math-dev libboost-context-dev \

@@ -3,7 +3,9 @@
 # with AddressSanitizer and UndefinedBehaviorSanitizer (any error aborts) in ./build-asan and
 # every ctest test there (the exclusions below say why each cannot run under ASan); then the
 # libFuzzer targets of tests/fuzz in ./build-fuzz, each run for a fixed time over its seed
-# corpus (tests/fuzz/corpus; new inputs go to build-fuzz/fuzz-corpus).
+# corpus (tests/fuzz/corpus; new inputs go to build-fuzz/fuzz-corpus). Being Clang builds, both
+# compile our code with -Wthread-safety and -Werror (p2p::warnings in CMakeLists.txt): a
+# GUARDED_BY field used without its mutex (common/mutex.h) fails the build.
 #
 # Two trees, because libFuzzer's coverage instrumentation (PONG_FUZZ) is on every target of its
 # tree and doubles the cost of the sanitized code (a world's step and render: 2.75x the release

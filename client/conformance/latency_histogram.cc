@@ -9,15 +9,15 @@ int LatencyHistogram::Bucket(uint64_t us) {
   us = std::min<uint64_t>(us, (uint64_t{1} << kMaxBits) - 1);
   if (us < kLinear) return static_cast<int>(us);
   // Above the linear range: the power of two, then the top kSubBits bits below its leading one.
-  const int shift = std::bit_width(us) - 1 - kSubBits;
+  const int shift = static_cast<int>(std::bit_width(us)) - 1 - kSubBits;
   return kLinear + shift * kLinear + static_cast<int>((us >> shift) - kLinear);
 }
 
 float LatencyHistogram::LowerBound(int bucket) {
   if (bucket < kLinear) return static_cast<float>(bucket);
   const int shift = (bucket - kLinear) / kLinear;
-  const uint64_t mantissa = static_cast<uint64_t>((bucket - kLinear) % kLinear + kLinear);
-  return static_cast<float>(mantissa << shift);
+  const int mantissa = (bucket - kLinear) % kLinear + kLinear;
+  return static_cast<float>(static_cast<uint64_t>(mantissa) << shift);
 }
 
 void LatencyHistogram::Add(float us) {

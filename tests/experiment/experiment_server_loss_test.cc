@@ -62,6 +62,7 @@ class Agent {
         ::_exit(126);
       }
       std::vector<char*> argv;
+      argv.reserve(args.size() + 1);
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
       ::execv(argv[0], argv.data());
@@ -126,7 +127,7 @@ class ServerLoss : public ::testing::Test {
   fs::path Undisturbed(const std::vector<std::string>& command) {
     static std::map<std::vector<std::string>, fs::path> made;
     if (const auto it = made.find(command); it != made.end()) return it->second;
-    const fs::path dir = ReferenceRoot() / std::to_string(made.size());
+    fs::path dir = ReferenceRoot() / std::to_string(made.size());
     made[command] = dir;
     fs::remove_all(dir);
     RestartableServer server;

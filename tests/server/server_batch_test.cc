@@ -27,7 +27,7 @@ using pong::client::Observation;
 using pong::testing::Connect;
 using pong::testing::StartServer;
 
-uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config = {},
+uint64_t CreateWorld(Client& client, uint64_t seed, const pong::v1::WorldConfig& config = {},
                      pong::v1::FrameEncoding encoding = pong::v1::FRAME_ENCODING_PACKED_BITS) {
   auto spec = client.CreateWorld(config, seed, encoding);
   EXPECT_TRUE(spec.ok()) << spec.status().message();
@@ -67,6 +67,7 @@ TEST(Batch, ItemsRunExactlyAsSingleRequestsAndCountAsSteps) {
     single.push_back(CreateWorld(client, 100 + i));
   }
   std::vector<BatchItem> items;
+  items.reserve(batched.size());
   for (uint64_t id : batched) items.push_back(BatchItem::Reset(id));
   std::vector<BatchResult> results;
   ASSERT_TRUE(client.RunBatch(items, results).ok());

@@ -28,7 +28,7 @@ using pong::testing::Connect;
 using pong::testing::ServerProcess;
 using pong::testing::StartServer;
 
-uint64_t CreateWorld(Client& client, uint64_t seed, pong::v1::WorldConfig config = {}) {
+uint64_t CreateWorld(Client& client, uint64_t seed, const pong::v1::WorldConfig& config = {}) {
   auto spec = client.CreateWorld(config, seed);
   EXPECT_TRUE(spec.ok()) << spec.status().message();
   return spec->world_id();
@@ -177,6 +177,7 @@ TEST(Server, ServesEightConcurrentClientsWithFourWorldsEach) {
   // of world w must agree across clients.
   std::vector<std::vector<uint64_t>> hashes(kClients, std::vector<uint64_t>(kWorlds, 0));
   std::vector<std::thread> threads;
+  threads.reserve(kClients);
   for (int c = 0; c < kClients; ++c) {
     threads.emplace_back([&, c] {
       auto client = Client::Connect(server.endpoint());
