@@ -39,7 +39,7 @@ set +e
   grep --line-buffered -E "$finding" | awk '!seen[$0]++ { print; fflush() }'
 status=${PIPESTATUS[0]}
 set -e
-findings="$(grep -E "$finding" "$log" | sort -u | wc -l)"
+findings="$({ grep -E "$finding" "$log" || true; } | sort -u | wc -l)"
 elapsed=$((SECONDS - start))
 if [ "$status" -ne 0 ] || [ "$findings" -ne 0 ]; then
   echo "clang-tidy: $findings finding(s) in $((elapsed / 60))m$((elapsed % 60))s; each names its check;"
