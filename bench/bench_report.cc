@@ -19,6 +19,7 @@ double Median(std::vector<double> values) {
 double MedianOf(const std::vector<RowFigures>& rounds,
                 const std::function<double(const RowFigures&)>& field) {
   std::vector<double> values;
+  values.reserve(rounds.size());
   for (const RowFigures& f : rounds) values.push_back(field(f));
   return Median(std::move(values));
 }

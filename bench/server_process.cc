@@ -86,6 +86,7 @@ p2p::Result<std::unique_ptr<ServerProcess>> ServerProcess::Launch(std::vector<st
   std::filesystem::remove(p->ready_file_);
   args.insert(args.end(), {"--ready-file", p->ready_file_});
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
 

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   for (int i = 0; i < worlds; ++i) {
-    auto spec = client->CreateWorld({}, static_cast<uint64_t>(i + 1));
+    auto spec = client->CreateWorld({}, static_cast<uint64_t>(i) + 1);
     if (!spec.ok()) {
       std::fprintf(stderr, "world_holder: %s\n", spec.status().message().c_str());
       return 1;
