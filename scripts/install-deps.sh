@@ -7,7 +7,8 @@
 #                                    packages CMake's configure step requires, and gnuplot for
 #                                    the figures
 #
-# Beyond the main set, the full set adds clang-format, clang-14 with libclang-rt-14-dev (the
+# Beyond the main set, the full set adds OpenCV (pong-view, the only part that uses it),
+# clang-format, clang-tidy-14 (scripts/lint.sh), clang-14 with libclang-rt-14-dev (the
 # sanitizer and libFuzzer build of scripts/sanitize.sh), Python with pytest (the Python client's
 # tests), dpkg-dev (CPack's dependency list), systemd (systemd-analyze checks the unit),
 # slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), and podman,
@@ -19,13 +20,13 @@ set -euo pipefail
 
 MAIN=(
   build-essential cmake pkg-config
-  libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
+  libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libboost-math-dev libboost-context-dev libboost-dev
   gnuplot-nox
 )
 REST=(
-  clang-format clang-14 libclang-rt-14-dev
+  libopencv-dev clang-format clang-tidy-14 clang-14 libclang-rt-14-dev
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest
   chromium chromium-driver python3-selenium
   dpkg-dev systemd slurm-wlm munge
