@@ -4,7 +4,9 @@
 # the unit), slurm-wlm and munge (a one-node Slurm cluster, deploy/slurm/test.sh), clang-14
 # with libclang-rt-14-dev (the sanitizer and libFuzzer build of scripts/sanitize.sh), and
 # podman, podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the
-# compose network) for the container test (docker/test.sh).
+# compose network) for the container test (docker/test.sh); libhdf5-dev, python3-h5py (the
+# Minari-layout datasets, dataset/) and python3-prometheus-client (its parser checks the metrics
+# endpoint's text format).
 set -euo pipefail
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
@@ -16,6 +18,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libboost-math-dev libboost-context-dev \
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest \
+  libhdf5-dev python3-h5py python3-prometheus-client \
   gnuplot-nox \
   dpkg-dev systemd slurm-wlm munge \
   podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname >/dev/null

@@ -8,6 +8,7 @@ target_link_libraries(bootstrap_server_pool
   PRIVATE pong::embedded_server p2p::warnings)
 
 add_executable(bootstrap-agent
+  dataset_recording.cc
   failover.cc
   main.cc
   perceive_command.cc
@@ -16,4 +17,5 @@ add_executable(bootstrap-agent
 )
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::server_pool CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json spdlog::spdlog p2p::warnings)
-target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime)
+target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime
+                      pong::dataset)

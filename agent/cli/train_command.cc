@@ -22,6 +22,7 @@
 #include <fmt/format.h>
 
 #include "agent/cli/commands.h"
+#include "agent/cli/dataset_recording.h"
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/runtime/trial.h"
@@ -47,6 +48,7 @@ struct TrainOptions {
   std::string save_weights;
   double server_wait = kDefaultServerWaitSeconds;
   FramesChoice frames = FramesChoice::kAuto;
+  DatasetFlags dataset;
 };
 
 std::string JoinVariables(const std::vector<std::string>& variables) {
@@ -88,11 +90,14 @@ int Fail(const std::string& message) {
 // Runs the training run of `spec` on `servers` through runtime::RunWithFailover: a lost server
 // reruns it from its seeds (`seed`, the root one, named in the log) on the server that answers.
 // `seen` counts the episodes of the current run and is reset at each start; `shown` holds the
-// episodes shown by earlier runs, which a rerun replays (on_episode checks them).
+// episodes shown by earlier runs, which a rerun replays (on_episode checks them). With a
+// `dataset`, every Reset and Step is recorded there (dataset_recording.h); a rerun records
+// from the first episode not yet written.
 p2p::Status RunTrainingWithFailover(runtime::ServerFailover& servers,
                                     const runtime::TrialSpec& spec, uint64_t seed,
                                     const std::vector<EpisodeRecord>& shown, size_t& seen,
-                                    const runtime::EpisodeCallback& on_episode) {
+                                    const runtime::EpisodeCallback& on_episode,
+                                    pong::dataset::DatasetWriter* dataset) {
   const runtime::ServerLog log = StderrServerLog();
   bool first = true;
   return runtime::RunWithFailover(
@@ -105,7 +110,21 @@ p2p::Status RunTrainingWithFailover(runtime::ServerFailover& servers,
                           seed, shown.size()));
         }
         seen = 0;
-        return runtime::RunTrial(client, spec, on_episode).status();
+        if (dataset == nullptr) return runtime::RunTrial(client, spec, on_episode).status();
+        dataset->DiscardEpisode();
+        runtime::LockStepChannel lock_step(client);
+        RecordingChannel recording(lock_step, *dataset, TrialOrigin(spec, 0),
+                                   dataset->total_episodes());
+        p2p::Status s = runtime::RunTrial(
+                            client, recording, spec,
+                            [&](const EpisodeRecord& r, const learning::RefinementReport* report) {
+                              recording.Tag(r);
+                              on_episode(r, report);
+                            })
+                            .status();
+        if (s.ok()) s = recording.status();
+        if (s.ok()) s = dataset->Finish();
+        return s;
       },
       log);
 }
@@ -142,6 +161,8 @@ int RunTrain(const TrainOptions& opts) {
     if (!csv) return Fail("cannot open '" + opts.csv + "' for writing");
     csv << "episode,hits,steps,return,variables\n";
   }
+  auto dataset = OpenDataset(opts.dataset, opts.agent, "bootstrap-agent train");
+  if (!dataset.ok()) return Fail(dataset.status().message());
   auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status().message());
   spec.frames = pool->Encoding(opts.frames);
@@ -171,7 +192,8 @@ int RunTrain(const TrainOptions& opts) {
     if (refinement) PrintRefinement(*refinement, r.episode);
     std::fflush(stdout);
   };
-  if (auto s = RunTrainingWithFailover(*servers, spec, opts.seed, shown, seen, on_episode);
+  if (auto s = RunTrainingWithFailover(*servers, spec, opts.seed, shown, seen, on_episode,
+                                       dataset->get());
       !s.ok()) {
     return Fail(s.message());
   }
@@ -207,6 +229,7 @@ void AddRandomCommand(CLI::App& app) {
   cmd->add_option("--seed", opts->seed, "Root seed (world and agent seeds derive from it)")
       ->capture_default_str();
   cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
+  AddDatasetFlags(*cmd, opts->dataset);
   cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
 }
 
@@ -254,6 +277,7 @@ void AddTrainCommand(CLI::App& app) {
                   "Qualitative agents: start from the Sarsa weights in this file");
   cmd->add_option("--save-weights", opts->save_weights,
                   "Qualitative agents: save the learned Sarsa weights here at the end");
+  AddDatasetFlags(*cmd, opts->dataset);
   cmd->callback([opts] { throw CLI::RuntimeError(RunTrain(*opts)); });
 }
 

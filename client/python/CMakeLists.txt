@@ -5,8 +5,8 @@
 # Debian's /usr/bin/python3 (python3-zmq, python3-protobuf, python3-numpy).
 set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Debian's Python (python3-zmq, python3-protobuf, python3-numpy, python3-pytest)")
-set(P2P_PYTHON_SOURCES __init__.py _native.py batch_builder.py client.py env.py env_base.py
-                       errors.py frames.py obs_type.py observation_batch.py row_runs.py
+set(P2P_PYTHON_SOURCES __init__.py _native.py batch_builder.py client.py datasets.py env.py
+                       env_base.py errors.py frames.py obs_type.py observation_batch.py row_runs.py
                        server_process.py spaces.py vector_env.py world_group.py)
 set(P2P_PYTHON_OUT ${PROJECT_BINARY_DIR}/python/pong_client)
 set(P2P_PYTHON_COPIES)

@@ -29,6 +29,7 @@ PARTS_BY_INCLUDE = [
     ("server/world/", "world"),
     ("server/", "server"),
     ("embedded/", "embedded"),
+    ("dataset/", "dataset"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -49,6 +50,7 @@ PARTS_BY_FOLDER = [
     ("server/world/", "world"),
     ("server/", "server"),
     ("embedded/", "embedded"),
+    ("dataset/", "dataset"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -73,8 +75,10 @@ RULES = {
     "world": {"common"},
     "server": BASE | {"keys", "world"},
     "embedded": CLIENT | {"client-embedding", "server", "world"},
+    # Recorded episodes as Minari-layout HDF5 files, and the tools that record and replay them.
+    "dataset": CLIENT | {"client-flags"},
     # The agent's own layers are held apart by check_agent_isolation.sh.
-    "agent": CLIENT | {"client-flags", "embedded"},
+    "agent": CLIENT | {"client-flags", "embedded", "dataset"},
     "bench": CLIENT | {"client-lib", "client-embedding", "client-flags", "client-conformance",
                        "server", "world", "embedded"},
     "tests": None,  # tests may include anything

@@ -10,9 +10,12 @@ set(P2P_PYTEST_ENVIRONMENT
     PONG_REPLAY=$<TARGET_FILE:pong-replay>
     PONG_VIEW=$<TARGET_FILE:pong-view>
     PONG_CONFORMANCE=$<TARGET_FILE:pong-conformance>
-    PONG_KEYGEN=$<TARGET_FILE:pong-keygen>)
+    PONG_KEYGEN=$<TARGET_FILE:pong-keygen>
+    PONG_RECORD=$<TARGET_FILE:pong-record>
+    PONG_DATASET=$<TARGET_FILE:pong-dataset>
+    BOOTSTRAP_AGENT=$<TARGET_FILE:bootstrap-agent>)
 
-foreach(suite env frames vector_env cross_client view conformance curve)
+foreach(suite env frames vector_env cross_client view conformance curve datasets)
   add_test(NAME python_${suite}
            COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py

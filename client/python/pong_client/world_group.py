@@ -16,8 +16,8 @@ class WorldGroup:
         encoding: the wire frame encoding of every world.
         owner: the environment's name, for the error of a call after close().
 
-    Attributes: specs (each world's pong_pb2.WorldSpec), world_ids, height and width (world
-    0's frame size).
+    Attributes: specs (each world's pong_pb2.WorldSpec), world_ids, seeds (each world's
+    CreateWorld seed), height and width (world 0's frame size).
     """
 
     def __init__(self, seeds, endpoint, timeout_ms, client_name, client, config, encoding,
@@ -28,6 +28,7 @@ class WorldGroup:
             if client is None else client
         self.specs = []
         self.world_ids = []
+        self.seeds = [int(seed) for seed in seeds]
         try:
             for seed in seeds:
                 spec = self._client.create_world(config=config, seed=seed, encoding=encoding)

@@ -1,0 +1,84 @@
+#pragma once
+
+// --record-dataset: the agent's own episodes as a Minari-layout dataset (dataset/,
+// docs/DATASETS.md). A RecordingChannel sits between a trial and its StepChannel and writes
+// every Reset and Step it passes on, from the world's creation: the learning period's babbling
+// episodes, the learning episodes and refinement's evaluation episodes, so that replaying the
+// actions on a fresh world gives the recorded frames. The agent's learning path is untouched:
+// the channel sees what the trial sends and receives, nothing else.
+//
+// Infos: per step the world's step counter (infos/world_step) and episode (infos/world_episode);
+// per episode the learning episode's number, hits and variables in use, as attributes
+// (the learning period's and uncounted evaluation episodes have none). Agent
+// recordings carry no ground truth: the agent never asks for it (pong-record can record any
+// world from the stream).
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/core/episode_record.h"
+#include "agent/runtime/step_channel.h"
+#include "agent/runtime/trial.h"
+#include "dataset/dataset_writer.h"
+
+namespace bootstrap::cli {
+
+struct DatasetFlags {
+  std::string root;                     // --record-dataset DIR; empty = no recording
+  std::string dataset_id;               // --dataset-id; empty = pong/bootstrap-<agent>-v0
+  std::string observations = "pixels";  // --dataset-observations pixels|packed
+  std::string author;                   // --dataset-author
+};
+void AddDatasetFlags(CLI::App& command, DatasetFlags& flags);
+
+// The writer the flags ask for (nullptr without --record-dataset), for `agent_name`'s episodes
+// recorded by `program`.
+p2p::Result<std::unique_ptr<pong::dataset::DatasetWriter>> OpenDataset(
+    const DatasetFlags& flags, const std::string& agent_name, const std::string& program);
+
+// The origin of a trial's episodes: its world's seed and overrides; `unit` orders trials.
+pong::dataset::EpisodeOrigin TrialOrigin(const runtime::TrialSpec& spec, int64_t unit);
+
+class RecordingChannel final : public runtime::StepChannel {
+ public:
+  // Passes calls on to `inner` and records them in `writer` (both borrowed). The first
+  // `skip` episodes are passed on unrecorded: a rerun after a lost server replays those
+  // already written.
+  RecordingChannel(runtime::StepChannel& inner, pong::dataset::DatasetWriter& writer,
+                   pong::dataset::EpisodeOrigin origin, int64_t skip = 0);
+
+  p2p::Status Reset(uint64_t world_id, std::optional<uint64_t> seed,
+                    pong::client::Observation& out) override;
+  p2p::Status Step(uint64_t world_id, pong::client::Action action,
+                   pong::client::Observation& out) override;
+
+  // Marks the recorded episode that `record` reports (its number, hits and variables), from
+  // the trial's episode callback. A learning episode is the last unseeded one since the
+  // previous callback (refinement's evaluation episodes that follow it reset with a seed); an
+  // evaluation episode counted as a learning one is the oldest seeded one not yet reported.
+  void Tag(const EpisodeRecord& record);
+  // The first error writing the dataset, or OK: writing never fails the trial's own calls.
+  const p2p::Status& status() const { return status_; }
+
+ private:
+  bool recording() const { return episodes_seen_ > skip_; }
+  struct Recorded {
+    int64_t id;  // in the dataset
+    bool seeded;
+  };
+
+  runtime::StepChannel& inner_;
+  pong::dataset::DatasetWriter& writer_;
+  pong::dataset::EpisodeOrigin origin_;
+  int64_t skip_;
+  int64_t episodes_seen_ = 0;
+  std::vector<Recorded> unreported_;  // recorded since the last Tag, in order
+  p2p::Status status_;
+};
+
+}  // namespace bootstrap::cli

@@ -1,0 +1,113 @@
+// pong-dataset: the replay check, the merge of shards and a summary of Minari-layout datasets
+// (docs/DATASETS.md).
+//
+//   pong-dataset replay DIR --server ENDPOINT   replays every episode's actions on fresh worlds
+//                                               and compares the frames: exit 0 when all match
+//   pong-dataset merge --out ROOT [--dataset-id ID] DIR...
+//   pong-dataset info DIR                       episodes, steps, each episode's origin
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "client/flags/curve_key_flags.h"
+#include "dataset/dataset_reader.h"
+#include "dataset/merge.h"
+#include "dataset/replay.h"
+#include "pong/client/client.h"
+
+namespace {
+
+int Fail(const std::string& message) {
+  fmt::print(stderr, "pong-dataset: {}\n", message);
+  return 1;
+}
+
+int RunReplay(const std::string& directory, const std::string& endpoint,
+              const pong::client::CurveKeyFiles& key_files) {
+  auto reader = pong::dataset::DatasetReader::Open(directory);
+  if (!reader.ok()) return Fail(reader.status().message());
+  pong::client::ClientOptions options{.client_name = "pong-dataset"};
+  if (auto s = pong::client::LoadCurveKeys(key_files, options); !s.ok()) return Fail(s.message());
+  auto client = pong::client::Client::Connect(endpoint, options);
+  if (!client.ok()) return Fail(client.status().message());
+  auto report = pong::dataset::Replay(*reader, *client,
+                                      [](const std::string& line) { fmt::print("{}\n", line); });
+  if (!report.ok()) return Fail(report.status().message());
+  fmt::print("{}: {} episodes ({} steps) replayed as recorded, {} differ, {} not replayable\n",
+             directory, report->episodes_replayed, report->steps_replayed,
+             report->episodes_differing, report->episodes_unreplayable);
+  return report->episodes_differing == 0 && report->episodes_unreplayable == 0 ? 0 : 1;
+}
+
+int RunMerge(const std::vector<std::string>& sources, const std::string& out,
+             const std::string& dataset_id) {
+  auto report = pong::dataset::MergeDatasets(sources, out, dataset_id);
+  if (!report.ok()) return Fail(report.status().message());
+  fmt::print("{}: {} episodes, {} steps from {} datasets\n", report->directory, report->episodes,
+             report->steps, sources.size());
+  return 0;
+}
+
+int RunInfo(const std::string& directory) {
+  auto reader = pong::dataset::DatasetReader::Open(directory);
+  if (!reader.ok()) return Fail(reader.status().message());
+  const auto& info = reader->info();
+  fmt::print("{}: dataset {}, {} observations {} x {}, {} episodes\n", directory, info.dataset_id,
+             pong::dataset::ObservationFormatName(info.observations), info.width, info.height,
+             reader->episodes());
+  int64_t steps = 0;
+  for (int64_t id = 0; id < reader->episodes(); ++id) {
+    auto e = reader->ReadEpisode(id);
+    if (!e.ok()) return Fail(e.status().message());
+    steps += static_cast<int64_t>(e->steps());
+    fmt::print(
+        "episode_{}: {} steps, return {}, world '{}' episode {}{}\n", id, e->steps(),
+        [&] {
+          double sum = 0;
+          for (double r : e->rewards) sum += r;
+          return sum;
+        }(),
+        e->origin.world_key, e->world_episode, e->cut_short ? ", cut short" : "");
+  }
+  fmt::print("{} steps\n", steps);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"pong-dataset: replay check, merge and summary of Minari-layout datasets"};
+  app.require_subcommand(1);
+
+  std::string replay_dir;
+  std::string endpoint = "tcp://127.0.0.1:5555";
+  pong::client::CurveKeyFiles key_files;
+  auto* replay = app.add_subcommand(
+      "replay",
+      "Replay every episode's actions on fresh worlds; exit 1 unless every frame, "
+      "reward and episode end is as recorded");
+  replay->add_option("dataset", replay_dir, "The dataset directory <root>/<dataset_id>")
+      ->required();
+  replay->add_option("--server", endpoint, "The server's request endpoint")->capture_default_str();
+  pong::client::AddCurveKeyFlags(*replay, key_files);
+
+  std::vector<std::string> sources;
+  std::string out;
+  std::string dataset_id;
+  auto* merge = app.add_subcommand("merge", "Merge the datasets of a sharded recording");
+  merge->add_option("datasets", sources, "The shards' dataset directories")->required();
+  merge->add_option("--out", out, "The merged dataset's root directory")->required();
+  merge->add_option("--dataset-id", dataset_id, "The merged dataset's id (default: the first's)");
+
+  std::string info_dir;
+  auto* info = app.add_subcommand("info", "Print a dataset's episodes");
+  info->add_option("dataset", info_dir, "The dataset directory <root>/<dataset_id>")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  if (replay->parsed()) return RunReplay(replay_dir, endpoint, key_files);
+  if (merge->parsed()) return RunMerge(sources, out, dataset_id);
+  return RunInfo(info_dir);
+}
