@@ -242,10 +242,10 @@ def test_a_corrupt_episode_is_named_by_both_readers(agent_dataset, tmp_path):
                     str(copy)], check=True)
     main = copy / "data" / "main_data.hdf5"
     with h5py.File(main, "r") as f:
-        offset = f["episode_1"]["observations"].id.get_offset()
+        chunk = f["episode_1"]["observations"].id.get_chunk_info(0)
     with open(main, "r+b") as f:
-        f.seek(offset)
-        f.write(b"\x5a" * 4096)
+        f.seek(chunk.byte_offset)
+        f.write(b"\x5a" * chunk.size)
     with pytest.raises(datasets.DatasetError, match="%s: episode_1" % main):
         list(datasets.Dataset(copy).iterate_episodes())
     run = subprocess.run([binary("PONG_DATASET"), "info", str(copy)], capture_output=True,

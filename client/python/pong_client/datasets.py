@@ -195,7 +195,7 @@ class Dataset:
         except DatasetError:
             raise
         except KeyError as error:
-            raise DatasetError("%s: %s is missing" % (where, error)) from None
+            raise DatasetError("%s: missing or corrupt: %s" % (where, error)) from None
         except (OSError, RuntimeError, ValueError) as error:
             raise DatasetError("%s: does not read (truncated or corrupt): %s"
                                % (where, error)) from None
@@ -403,7 +403,7 @@ def _pixels(obs_type, observation):
 
 def _config_json(spec):
     from google.protobuf import json_format
-    return json_format.MessageToJson(spec.config, preserving_proto_field_names=True,
+    return json_format.MessageToJson(spec.config, preserving_proto_field_name=True,
                                      indent=None)
 
 
