@@ -1,7 +1,7 @@
 // The cost of recording (docs/DATASETS.md, "Cost"): DatasetWriter's time per step of 1,000-step
 // episodes of 300 x 200 Pong-like frames (walls, two paddles, a moving puck), the episode's
 // write (unpack, gzip, flush, metadata.json) included, and the bytes each episode adds to the
-// file, for both observation formats.
+// file, for both observation formats and two gzip levels.
 
 #include <benchmark/benchmark.h>
 
@@ -47,6 +47,7 @@ void BM_RecordEpisode(benchmark::State& state) {
   pong::dataset::DatasetInfo info;
   info.dataset_id = "pong/bench-v0";
   info.observations = format;
+  info.gzip_level = static_cast<int>(state.range(1));
   auto writer = pong::dataset::DatasetWriter::Create(root.string(), info);
   if (!writer.ok()) {
     state.SkipWithError(writer.status().message().c_str());
@@ -73,10 +74,19 @@ void BM_RecordEpisode(benchmark::State& state) {
     state.counters["bytes_per_episode"] =
         static_cast<double>(fs::file_size(file)) / static_cast<double>(episodes);
   }
-  state.SetLabel(format == pong::dataset::ObservationFormat::kPixels ? "pixels" : "packed");
+  state.SetLabel(
+      std::string(format == pong::dataset::ObservationFormat::kPixels ? "pixels" : "packed") +
+      " gzip " + std::to_string(state.range(1)));
   fs::remove_all(root);
 }
-BENCHMARK(BM_RecordEpisode)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// {format (0 = pixels, 1 = packed), gzip level}: the default level 4, and 1.
+BENCHMARK(BM_RecordEpisode)
+    ->Args({0, 4})
+    ->Args({0, 1})
+    ->Args({1, 4})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 
