@@ -40,6 +40,7 @@ find_package(Boost 1.74 REQUIRED)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 
 add_subdirectory(common)
+add_subdirectory(metrics)
 add_subdirectory(proto)
 add_subdirectory(keys)
 add_subdirectory(server)

@@ -11,6 +11,7 @@ target_link_libraries(pong_server_lib
   PUBLIC pong::world pong::protocol p2p::common
   PRIVATE cppzmq PkgConfig::ZMQ spdlog::spdlog fmt::fmt p2p::warnings)
 
-add_executable(pong-server main.cc)
-target_link_libraries(pong-server PRIVATE pong::server pong::keys cppzmq PkgConfig::ZMQ CLI11::CLI11
-                      spdlog::spdlog nlohmann_json::nlohmann_json p2p::warnings)
+add_executable(pong-server main.cc server_metrics.cc)
+target_link_libraries(pong-server PRIVATE pong::server pong::keys pong::metrics cppzmq PkgConfig::ZMQ
+                      CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json p2p::warnings)
+target_compile_definitions(pong-server PRIVATE P2P_VERSION="${PROJECT_VERSION}")

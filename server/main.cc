@@ -12,9 +12,13 @@
 #include <thread>
 #include <zmq.hpp>
 
+#include "metrics/json_log.h"
+#include "metrics/metrics_server.h"
+#include "metrics/registry.h"
 #include "pong/keys/curve_key.h"
 #include "server/ready_file.h"
 #include "server/server.h"
+#include "server/server_metrics.h"
 
 namespace {
 
@@ -22,11 +26,13 @@ std::atomic<bool> g_stop{false};
 
 extern "C" void OnSignal(int /*signal*/) { g_stop.store(true); }
 
-// The bound endpoints as the ready file's JSON, for whoever started us.
-std::string ReadyJson(const pong::server::Server& server) {
-  const nlohmann::json ready = {{"endpoint", server.endpoint()},
-                                {"stream_endpoint", server.stream_endpoint()},
-                                {"pid", static_cast<long>(getpid())}};
+// The bound endpoints as the ready file's JSON, for whoever started us (and the metrics URL
+// when --metrics is on).
+std::string ReadyJson(const pong::server::Server& server, const std::string& metrics_url) {
+  nlohmann::json ready = {{"endpoint", server.endpoint()},
+                          {"stream_endpoint", server.stream_endpoint()},
+                          {"pid", static_cast<long>(getpid())}};
+  if (!metrics_url.empty()) ready["metrics"] = metrics_url;
   return ready.dump() + "\n";
 }
 
@@ -36,6 +42,8 @@ int main(int argc, char** argv) {
   pong::server::ServerOptions options;
   std::string ready_file;
   std::string log_level = "info";
+  std::string log_format = "text";
+  pong::metrics::MetricsServerOptions metrics_options{.address = ""};
   double idle_seconds = 600;
   double heartbeat_seconds = 1;
   double heartbeat_timeout_seconds = 5;
@@ -155,12 +163,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 40));
   app.add_option("--name", options.service.server_name, "Server name sent in the handshake")
       ->capture_default_str();
+  app.add_option("--metrics", metrics_options.address,
+                 "Serve Prometheus metrics at http://HOST:PORT/metrics, e.g. 127.0.0.1:9464 "
+                 "(port 0 = a free one, in the ready file); off by default");
+  app.add_flag("--metrics-allow-remote", metrics_options.allow_remote,
+               "--metrics: allow a non-loopback HOST");
+  app.add_option("--log-format", log_format, "Log lines as text or one JSON object per line")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   CLI11_PARSE(app, argc, argv);
 
   spdlog::set_level(spdlog::level::from_str(log_level));
+  (void)pong::metrics::SetLogFormat(log_format);  // the flag's check admits valid names only
   const auto milliseconds = [](double seconds) {
     return std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
   };
@@ -208,7 +225,20 @@ int main(int argc, char** argv) {
     spdlog::error("{}", server.status().message());
     return 1;
   }
-  if (!ready_file.empty() && !pong::server::WriteReadyFile(ready_file, ReadyJson(**server))) {
+  pong::metrics::Registry registry;
+  std::unique_ptr<pong::metrics::MetricsServer> metrics;
+  if (!metrics_options.address.empty()) {
+    pong::server::RegisterServerMetrics(registry, (*server)->service());
+    auto started = pong::metrics::MetricsServer::Start(registry, metrics_options);
+    if (!started.ok()) {
+      spdlog::error("--metrics: {}", started.status().message());
+      return 1;
+    }
+    metrics = std::move(started).value();
+    spdlog::info("metrics at {}", metrics->url());
+  }
+  if (!ready_file.empty() && !pong::server::WriteReadyFile(
+                                 ready_file, ReadyJson(**server, metrics ? metrics->url() : ""))) {
     spdlog::error(
         "cannot write the ready file '{}'; check the directory exists and is "
         "writable",

@@ -9,6 +9,7 @@ target_link_libraries(bootstrap_server_pool
 
 add_executable(bootstrap-agent
   dataset_recording.cc
+  experiment_metrics.cc
   failover.cc
   main.cc
   perceive_command.cc
@@ -18,4 +19,5 @@ add_executable(bootstrap-agent
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::server_pool CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json spdlog::spdlog p2p::warnings)
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime
-                      pong::dataset)
+                      pong::dataset pong::metrics)
+target_compile_definitions(bootstrap-agent PRIVATE P2P_VERSION="${PROJECT_VERSION}")

@@ -18,6 +18,7 @@
 
 #include "agent/analysis/atomic_file.h"
 #include "agent/cli/commands.h"
+#include "agent/cli/experiment_metrics.h"
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
@@ -53,6 +54,7 @@ struct ExperimentOptions {
   std::vector<std::string> variables;
   bool no_plots = false;
   bool no_progress = false;
+  MetricsFlags metrics;
 };
 
 struct MergeOptions {
@@ -261,6 +263,12 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   run.jobs = opts.jobs > 0 ? opts.jobs : (opts.servers.empty() ? cores : 2 * cores);
   run.progress = !opts.no_progress;
+  experiment::RunCounters counters;
+  run.counters = &counters;
+  auto metrics =
+      ExperimentMetrics::Serve(opts.metrics, counters, experiment::ExperimentKindName(*kind));
+  if (!metrics.ok()) return Fail(metrics.status());
+  if (*metrics) fmt::print("metrics at {}\n", (*metrics)->url());
   run.plots = !opts.no_plots;
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
@@ -389,6 +397,7 @@ void AddExperimentCommand(CLI::App& app) {
                   "the surface variables perception discovers, the 10 of Table II)");
   cmd->add_flag("--no-plots", opts->no_plots, "Do not draw the PNG figures");
   cmd->add_flag("--no-progress", opts->no_progress, "No progress bar on stderr");
+  AddMetricsFlags(*cmd, opts->metrics);
   cmd->callback([opts] { throw CLI::RuntimeError(RunExperimentCommand(*opts)); });
 }
 

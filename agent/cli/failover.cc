@@ -5,7 +5,10 @@
 #include <optional>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "agent/experiment/progress_bar.h"
+#include "metrics/json_log.h"
 
 namespace bootstrap::cli {
 
@@ -39,6 +42,9 @@ p2p::Result<runtime::ServerFailover> ConnectWithFailover(const ServerPool& pool,
 }
 
 runtime::ServerLog StderrServerLog() {
+  if (pong::metrics::JsonLogFormat()) {
+    return [](const std::string& line) { spdlog::warn("{}", line); };
+  }
   return [](const std::string& line) { experiment::PrintLine(stderr, line); };
 }
 

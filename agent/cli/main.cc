@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "agent/cli/commands.h"
+#include "metrics/json_log.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -12,9 +13,16 @@ int main(int argc, char** argv) {
       "or starts one embedded in this process"};
   app.require_subcommand(1);
   bool verbose = false;
+  std::string log_format = "text";
   app.add_flag("-v,--verbose", verbose, "Log what the embedded server and the agent do");
-  app.parse_complete_callback(
-      [&verbose] { spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn); });
+  app.add_option("--log-format", log_format,
+                 "Log lines as text or as one JSON object per line (for log collectors)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
+  app.parse_complete_callback([&verbose, &log_format] {
+    spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn);
+    (void)pong::metrics::SetLogFormat(log_format);  // the flag's check admits valid names only
+  });
   bootstrap::cli::AddRandomCommand(app);
   bootstrap::cli::AddPerceiveCommand(app);
   bootstrap::cli::AddTrainCommand(app);

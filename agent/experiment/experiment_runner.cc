@@ -222,6 +222,10 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
 
   ProgressBar progress(report.units_total, report.units_skipped,
                        options.progress ? stderr : nullptr);
+  if (options.counters != nullptr) {
+    options.counters->units_total = report.units_total;
+    options.counters->units_done = report.units_skipped;
+  }
   std::atomic<size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex error_mu;
@@ -249,6 +253,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
     const runtime::EpisodeCallback on_episode = [&](const EpisodeRecord& r,
                                                     const learning::RefinementReport*) {
       progress.AddSteps(r.steps);
+      if (options.counters != nullptr) options.counters->steps += r.steps;
     };
     // Persists one finished unit, or stops the run at its error.
     const auto finish = [&](size_t index, p2p::Result<runtime::TrialResult> result) {
@@ -276,6 +281,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       }
       ++run_count;
       progress.TrialDone();
+      if (options.counters != nullptr) ++options.counters->units_done;
     };
     const runtime::NextTrial next_trial = [&]() -> std::optional<runtime::TrialTask> {
       if (stop) return std::nullopt;
@@ -291,6 +297,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
     };
     (*trial_worker)->Run(next_trial, on_episode, log);
     rerun_count += (*trial_worker)->reruns();
+    if (options.counters != nullptr) options.counters->reruns += (*trial_worker)->reruns();
   };
   const int jobs = std::min<int>(options.jobs, std::max<int>(1, static_cast<int>(pending.size())));
   if (!pending.empty()) {

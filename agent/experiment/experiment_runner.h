@@ -19,6 +19,7 @@
 // The trial runner is injected: the CLI wires a runtime::InterleavedTrialWorker (K trials
 // interleaved on one client) per worker thread; tests inject deterministic fakes.
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -42,10 +43,20 @@ using runtime::TrialFunction;
 // must be pure functions of their specs for the results to be reproducible.
 using WorkerFactory = std::function<p2p::Result<std::unique_ptr<runtime::TrialWorker>>(int worker)>;
 
+// A run's progress as it goes, for a metrics endpoint (bootstrap-agent experiment --metrics):
+// read from any thread while the run updates them.
+struct RunCounters {
+  std::atomic<int64_t> units_total{0};  // of this shard, set when the run starts
+  std::atomic<int64_t> units_done{0};   // finished, those of an earlier run included
+  std::atomic<int64_t> steps{0};        // world steps of the learning episodes run now
+  std::atomic<int64_t> reruns{0};       // trials rerun after a lost server (as workers end)
+};
+
 struct RunOptions {
-  int jobs = 1;          // worker threads, >= 1
-  bool progress = true;  // the progress bar on stderr
-  bool plots = true;     // draw the PNGs with gnuplot at the end
+  int jobs = 1;                     // worker threads, >= 1
+  bool progress = true;             // the progress bar on stderr
+  bool plots = true;                // draw the PNGs with gnuplot at the end
+  RunCounters* counters = nullptr;  // updated when set (borrowed)
 };
 
 // What a run did.

@@ -17,6 +17,7 @@ import sys
 PARTS_BY_INCLUDE = [
     ("pong/common/", "common"),
     ("common/", "common"),
+    ("metrics/", "metrics"),
     ("pong/v1/", "proto"),
     ("pong/keys/", "keys"),
     ("pong/client/", "client-api"),
@@ -38,6 +39,7 @@ PARTS_BY_INCLUDE = [
 # Source folder -> the part its files belong to, longest prefix first.
 PARTS_BY_FOLDER = [
     ("common/", "common"),
+    ("metrics/", "metrics"),
     ("proto/", "proto"),
     ("keys/", "keys"),
     ("client/include/", "client-api"),
@@ -61,6 +63,8 @@ CLIENT = BASE | {"keys", "client-api"}
 # What each part may include besides itself.
 RULES = {
     "common": set(),
+    # Prometheus metrics and JSON log lines for any program.
+    "metrics": {"common"},
     "proto": {"common"},
     "keys": {"common"},
     # The public headers expose nothing internal: no transport, no key files.
@@ -73,12 +77,12 @@ RULES = {
     "client-view": CLIENT | {"client-flags"},
     "client-conformance": CLIENT | {"client-flags"},
     "world": {"common"},
-    "server": BASE | {"keys", "world"},
+    "server": BASE | {"keys", "world", "metrics"},
     "embedded": CLIENT | {"client-embedding", "server", "world"},
     # Recorded episodes as Minari-layout HDF5 files, and the tools that record and replay them.
     "dataset": CLIENT | {"client-flags"},
     # The agent's own layers are held apart by check_agent_isolation.sh.
-    "agent": CLIENT | {"client-flags", "embedded", "dataset"},
+    "agent": CLIENT | {"client-flags", "embedded", "dataset", "metrics"},
     "bench": CLIENT | {"client-lib", "client-embedding", "client-flags", "client-conformance",
                        "server", "world", "embedded"},
     "tests": None,  # tests may include anything

@@ -49,6 +49,7 @@ class ServerProcess:
                 time.sleep(0.02)
         self.endpoint = info["endpoint"]
         self.stream_endpoint = info["stream_endpoint"]
+        self.metrics_url = info.get("metrics")  # with --metrics
 
     def log(self):
         """The server's output so far."""
