@@ -150,22 +150,26 @@ def test_the_experiment_serves_its_progress_while_it_runs(tmp_path):
             url = line.split()[-1]
             break
     assert url, process.stderr.read()
-    seen_steps = []
+    seen_steps, seen_done = [], []
     while process.poll() is None:
         try:
             families = scrape(url)
         except OSError:
             break  # the run ended between poll() and the scrape
-        seen_steps.append(sample(families, "pong_experiment_steps",
-                                 "pong_experiment_steps_total", experiment="fig5"))
-        assert sample(families, "pong_experiment_units", "pong_experiment_units") == 32
+        steps = sample(families, "pong_experiment_steps", "pong_experiment_steps_total",
+                       experiment="fig5")
+        units = sample(families, "pong_experiment_units", "pong_experiment_units")
+        done = sample(families, "pong_experiment_units_done", "pong_experiment_units_done_total")
+        assert 0 <= done <= units  # units is 0 until the trials start
         assert sample(families, "pong_build_info", "pong_build_info",
                       program="bootstrap-agent") == 1
+        seen_steps.append(steps)
+        seen_done.append(done)
         time.sleep(0.05)
     process.communicate(timeout=300)
     assert process.returncode == 0
-    assert seen_steps and seen_steps == sorted(seen_steps)
-    assert max(seen_steps) > 0
+    assert seen_steps == sorted(seen_steps) and seen_done == sorted(seen_done)
+    assert max(seen_steps) > 0, "no scrape saw the run move"
 
 
 def test_pong_server_serves_its_statistics_and_keeps_serving_under_bad_scrapes():
@@ -190,13 +194,15 @@ def test_pong_server_serves_its_statistics_and_keeps_serving_under_bad_scrapes()
             before, "pong_server_requests", "pong_server_requests_total")
 
 
-def test_log_format_json_gives_one_json_object_per_line(tmp_path):
+def test_log_format_json_gives_one_json_object_per_line():
     import json
-    run = subprocess.run([binary("BOOTSTRAP_AGENT"), "--log-format", "json", "-v", "random",
-                          "--episodes", "1"], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stderr
-    lines = [line for line in run.stderr.splitlines() if line.strip()]
-    assert lines, "the embedded server logs at info with -v"
+    from pong_client.server_process import ServerProcess
+    with ServerProcess(binary("PONG_SERVER"), ["--log-format", "json", "--log-level", "info",
+                                               "--metrics", "127.0.0.1:0"]) as server:
+        server.stop()  # its shutdown line too
+        with open(server.log_path) as f:
+            lines = [line for line in f.read().splitlines() if line.strip()]
+    assert len(lines) >= 2, "pong-server logs its start and its shutdown at info"
     for line in lines:
         record = json.loads(line)
         assert set(record) == {"time", "level", "logger", "message"}
