@@ -9,9 +9,8 @@
 //
 // Infos: per step the world's step counter (infos/world_step) and episode (infos/world_episode);
 // per episode the learning episode's number, hits and variables in use, as attributes
-// (the learning period's and uncounted evaluation episodes have none). Agent
-// recordings carry no ground truth: the agent never asks for it (pong-record can record any
-// world from the stream).
+// (the learning period's and uncounted evaluation episodes have none). Agent recordings carry
+// no ground truth: the agent never asks for it.
 
 #include <CLI/CLI.hpp>
 
