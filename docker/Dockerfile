@@ -17,7 +17,8 @@ RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       build-essential cmake pkg-config file dpkg-dev \
       libeigen3-dev libopencv-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler \
-      libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libboost-math-dev >/dev/null \
+      libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libboost-math-dev libhdf5-dev \
+      >/dev/null \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # The whole source tree but the build outputs (.dockerignore).
