@@ -98,7 +98,8 @@ class Registry {
     Type type;
     std::vector<Series> series;
   };
-  void Add(const std::string& name, const std::string& help, Type type, Series series);
+  void Add(const std::string& name, const std::string& help, Type type, Series series)
+      REQUIRES(mu_);
 
   mutable p2p::Mutex mu_;
   std::vector<Family> families_ GUARDED_BY(mu_);
