@@ -15,20 +15,22 @@
 # podman-compose, runc, debootstrap and the dnsname CNI plugin (service names on the compose
 # network) for the container test (docker/test.sh), and chromium, chromium-driver and
 # python3-selenium, which run pong-web's page in a headless browser (tests/web). libboost-dev
-# brings Boost.Beast (header-only, for pong-web).
+# brings Boost.Beast (header-only, for pong-web and the metrics endpoints), libhdf5-dev the
+# Minari-layout datasets (dataset/), read back by python3-h5py; python3-prometheus-client's
+# parser checks the metrics endpoints' text format.
 set -euo pipefail
 
 MAIN=(
   build-essential cmake pkg-config
   libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
-  nlohmann-json3-dev libboost-math-dev libboost-context-dev libboost-dev
+  nlohmann-json3-dev libboost-math-dev libboost-context-dev libboost-dev libhdf5-dev
   gnuplot-nox
 )
 REST=(
   libopencv-dev clang-format clang-tidy-14 clang-14 libclang-rt-14-dev
   python3 python3-zmq python3-protobuf python3-numpy python3-pytest
-  chromium chromium-driver python3-selenium
+  chromium chromium-driver python3-selenium python3-h5py python3-prometheus-client
   dpkg-dev systemd slurm-wlm munge
   podman podman-compose runc debootstrap golang-github-containernetworking-plugin-dnsname
 )

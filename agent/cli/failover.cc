@@ -5,8 +5,11 @@
 #include <optional>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "agent/experiment/progress_bar.h"
 #include "client/flags/number_checks.h"
+#include "metrics/json_log.h"
 
 namespace bootstrap::cli {
 
@@ -40,6 +43,9 @@ p2p::Result<runtime::ServerFailover> ConnectWithFailover(const ServerPool& pool,
 }
 
 runtime::ServerLog StderrServerLog() {
+  if (pong::metrics::JsonLogFormat()) {
+    return [](const std::string& line) { spdlog::warn("{}", line); };
+  }
   return [](const std::string& line) { experiment::PrintLine(stderr, line); };
 }
 

@@ -6,6 +6,7 @@
 
 #include "agent/cli/commands.h"
 #include "client/flags/number_checks.h"
+#include "metrics/json_log.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -14,9 +15,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   pong::client::ReadableFlagErrors(app);
   bool verbose = false;
+  std::string log_format = "text";
   app.add_flag("-v,--verbose", verbose, "Log what the embedded server and the agent do");
-  app.parse_complete_callback(
-      [&verbose] { spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn); });
+  app.add_option("--log-format", log_format,
+                 "Log lines as text or as one JSON object per line (for log collectors)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
+  app.parse_complete_callback([&verbose, &log_format] {
+    spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn);
+    (void)pong::metrics::SetLogFormat(log_format);  // the flag's check admits valid names only
+  });
   bootstrap::cli::AddRandomCommand(app);
   bootstrap::cli::AddPerceiveCommand(app);
   bootstrap::cli::AddTrainCommand(app);

@@ -222,6 +222,10 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
   ProgressBar progress(report.units_total, report.units_skipped,
                        options.progress ? stderr : nullptr);
   WorkQueue queue(pending.size());
+  if (options.counters != nullptr) {
+    options.counters->units_total = report.units_total;
+    options.counters->units_done = report.units_skipped;
+  }
   std::atomic<int> run_count{0};
   std::atomic<int> rerun_count{0};
   const runtime::ServerLog log = [&](const std::string& line) {
@@ -240,6 +244,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
     const runtime::EpisodeCallback on_episode = [&](const EpisodeRecord& r,
                                                     const learning::RefinementReport*) {
       progress.AddSteps(r.steps);
+      if (options.counters != nullptr) options.counters->steps += r.steps;
     };
     // Persists one finished unit, or stops the run at its error.
     const auto finish = [&](size_t index, p2p::Result<runtime::TrialResult> result) {
@@ -267,6 +272,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       }
       ++run_count;
       progress.TrialDone();
+      if (options.counters != nullptr) ++options.counters->units_done;
     };
     const runtime::NextTrial next_trial = [&]() -> std::optional<runtime::TrialTask> {
       const std::optional<size_t> next = units.Next();
@@ -282,6 +288,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
     };
     (*trial_worker)->Run(next_trial, on_episode, log);
     rerun_count += (*trial_worker)->reruns();
+    if (options.counters != nullptr) options.counters->reruns += (*trial_worker)->reruns();
   };
   RunWorkers(queue, options.jobs, work);
   progress.Finish();

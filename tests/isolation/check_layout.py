@@ -17,6 +17,7 @@ import sys
 PARTS_BY_INCLUDE = [
     ("pong/common/", "common"),
     ("common/", "common"),
+    ("metrics/", "metrics"),
     ("pong/v1/", "proto"),
     ("pong/telemetry/", "proto"),
     ("pong/keys/", "keys"),
@@ -31,6 +32,7 @@ PARTS_BY_INCLUDE = [
     ("server/", "server"),
     ("embedded/", "embedded"),
     ("web/", "web"),
+    ("dataset/", "dataset"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -39,6 +41,7 @@ PARTS_BY_INCLUDE = [
 # Source folder -> the part its files belong to, longest prefix first.
 PARTS_BY_FOLDER = [
     ("common/", "common"),
+    ("metrics/", "metrics"),
     ("proto/", "proto"),
     ("keys/", "keys"),
     ("client/include/", "client-api"),
@@ -52,6 +55,7 @@ PARTS_BY_FOLDER = [
     ("server/", "server"),
     ("embedded/", "embedded"),
     ("web/", "web"),
+    ("dataset/", "dataset"),
     ("agent/", "agent"),
     ("bench/", "bench"),
     ("tests/", "tests"),
@@ -62,6 +66,8 @@ CLIENT = BASE | {"keys", "client-api"}
 # What each part may include besides itself.
 RULES = {
     "common": set(),
+    # Prometheus metrics and JSON log lines for any program.
+    "metrics": {"common"},
     "proto": {"common"},
     "keys": {"common"},
     # The public headers expose nothing internal: no transport, no key files.
@@ -74,12 +80,14 @@ RULES = {
     "client-view": CLIENT | {"client-flags"},
     "client-conformance": CLIENT | {"client-flags"},
     "world": {"common"},
-    "server": BASE | {"keys", "world"},
+    "server": BASE | {"keys", "world", "metrics"},
     "embedded": CLIENT | {"client-embedding", "server", "world"},
     # pong-web is one more client of the servers, as pong-view is.
     "web": CLIENT | {"client-flags"},
+    # Recorded episodes as Minari-layout HDF5 files, and the tools that record and replay them.
+    "dataset": CLIENT | {"client-flags"},
     # The agent's own layers are held apart by check_agent_isolation.sh.
-    "agent": CLIENT | {"client-flags", "embedded"},
+    "agent": CLIENT | {"client-flags", "embedded", "dataset", "metrics"},
     "bench": CLIENT | {"client-lib", "client-embedding", "client-flags", "client-conformance",
                        "server", "world", "embedded"},
     "tests": None,  # tests may include anything

@@ -9,8 +9,11 @@ set(P2P_PYTEST_ENVIRONMENT
     PONG_SERVER=$<TARGET_FILE:pong-server>
     PONG_REPLAY=$<TARGET_FILE:pong-replay>
     PONG_CONFORMANCE=$<TARGET_FILE:pong-conformance>
-    PONG_KEYGEN=$<TARGET_FILE:pong-keygen>)
-set(P2P_PYTEST_SUITES env frames vector_env cross_client conformance curve)
+    PONG_KEYGEN=$<TARGET_FILE:pong-keygen>
+    PONG_RECORD=$<TARGET_FILE:pong-record>
+    PONG_DATASET=$<TARGET_FILE:pong-dataset>
+    BOOTSTRAP_AGENT=$<TARGET_FILE:bootstrap-agent>)
+set(P2P_PYTEST_SUITES env frames vector_env cross_client conformance curve datasets)
 # pong-view's suite where it is built (OpenCV found, client/view/CMakeLists.txt).
 if(TARGET pong-view)
   list(APPEND P2P_PYTEST_ENVIRONMENT PONG_VIEW=$<TARGET_FILE:pong-view>)
