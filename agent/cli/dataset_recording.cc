@@ -45,7 +45,9 @@ pong::dataset::EpisodeOrigin TrialOrigin(const runtime::TrialSpec& spec, int64_t
   std::string config;
   google::protobuf::util::JsonPrintOptions options;
   options.preserve_proto_field_names = true;
-  if (!google::protobuf::util::MessageToJsonString(spec.world_overrides, &config, options).ok()) {
+  if (!google::protobuf::util::MessageToJsonString(runtime::ToProto(spec.world_overrides), &config,
+                                                   options)
+           .ok()) {
     config = "{}";
   }
   return pong::dataset::EpisodeOrigin{

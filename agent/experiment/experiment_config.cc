@@ -204,16 +204,16 @@ std::vector<WorldVariant> WorldVariants() {
   large.width = 450;
   large.height = 300;
   variants.push_back({"large-450x300", "a 450 x 300 field (1.5 times the default's sides)", large});
-  pong::v1::WorldConfig larger;
-  larger.set_width(600);
-  larger.set_height(400);
+  runtime::WorldOverrides larger;
+  larger.width = 600;
+  larger.height = 400;
   variants.push_back({"large-600x400", "a 600 x 400 field (twice the default's sides)", larger});
-  pong::v1::WorldConfig short_paddles;
-  short_paddles.set_paddle_height(15);
+  runtime::WorldOverrides short_paddles;
+  short_paddles.paddle_height = 15;
   variants.push_back(
       {"paddles-15", "paddles of 15 rows (half the default's height)", short_paddles});
-  pong::v1::WorldConfig tall_paddles;
-  tall_paddles.set_paddle_height(60);
+  runtime::WorldOverrides tall_paddles;
+  tall_paddles.paddle_height = 60;
   variants.push_back(
       {"paddles-60", "paddles of 60 rows (twice the default's height)", tall_paddles});
   return variants;

@@ -146,7 +146,9 @@ TEST(Robustness, OneFullAndOneLoiArmPerVariantWithItsWorld) {
 
 // The plain overrides of a trial reach the wire whole: every field of pong.v1.WorldConfig
 // has an override of the same name, ToProto sets exactly the overridden fields, and the
-// manifest writes them as protobuf's JSON of the wire message would.
+// manifest writes them as protobuf's JSON of the wire message would. The one exception is the
+// scheduled changes (`changes`), which no experiment sets: a world that changes is created by
+// the tests and tools that study it, not through a trial's overrides.
 TEST(WorldOverrides, EveryWorldConfigFieldIsOverriddenAndReachesTheWire) {
   runtime::WorldOverrides all;
   std::set<std::string> names;
@@ -162,11 +164,13 @@ TEST(WorldOverrides, EveryWorldConfigFieldIsOverriddenAndReachesTheWire) {
     }
   });
   const auto* descriptor = pong::v1::WorldConfig::descriptor();
-  ASSERT_EQ(names.size(), static_cast<size_t>(descriptor->field_count()));
+  ASSERT_NE(descriptor->FindFieldByName("changes"), nullptr);
+  ASSERT_EQ(names.size() + 1, static_cast<size_t>(descriptor->field_count()));
   const pong::v1::WorldConfig wire = runtime::ToProto(all);
   const auto* reflection = wire.GetReflection();
   for (int i = 0; i < descriptor->field_count(); ++i) {
     const auto* field = descriptor->field(i);
+    if (field->name() == "changes") continue;
     EXPECT_TRUE(names.contains(field->name())) << field->name();
     EXPECT_TRUE(reflection->HasField(wire, field)) << field->name();
   }
