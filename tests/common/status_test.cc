@@ -76,7 +76,7 @@ TEST(ResultDeathTest, ValueOfAnErrorIsABugThatNamesTheError) {
 }
 
 TEST(ResultDeathTest, BuildingAnErrorResultFromOkIsABug) {
-  EXPECT_DEATH(Result<int>{Status::Ok()}, "Result built from an OK status");
+  EXPECT_DEATH((void)Result<int>{Status::Ok()}, "Result built from an OK status");
 }
 
 }  // namespace
