@@ -34,6 +34,14 @@ void WireConnection::SendBytes(std::string_view bytes) {
   socket_.send(zmq::buffer(bytes.data(), bytes.size()), zmq::send_flags::none);
 }
 
+void WireConnection::SendFrames(std::initializer_list<std::string_view> frames) {
+  size_t left = frames.size();
+  for (const std::string_view frame : frames) {
+    socket_.send(zmq::buffer(frame.data(), frame.size()),
+                 --left > 0 ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  }
+}
+
 uint64_t WireConnection::Send(pong::v1::Request& request) {
   request.set_request_id(next_id_++);
   SendBytes(request.SerializeAsString());

@@ -1,0 +1,90 @@
+#include "server/connection_watch.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <cstring>
+#include <zmq.hpp>
+
+namespace pong::server {
+namespace {
+
+// `client` (a Caller::client) for the log: a routing id may hold any bytes, shown as hex
+// escapes.
+std::string Printable(const std::string& client) {
+  std::string out;
+  for (const char c : client) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += c;
+    } else {
+      out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, WorldService& service)
+    : service_(service), grace_(grace), tracker_(grace) {}
+
+void ConnectionWatch::Start(zmq::context_t& context, zmq::socket_t& router) {
+  if (grace_.count() <= 0) return;
+  static std::atomic<int> monitors{0};
+  const std::string address = fmt::format("inproc://pong-server-monitor-{}", monitors++);
+  if (zmq_socket_monitor(router.handle(), address.c_str(), ZMQ_EVENT_DISCONNECTED) != 0) {
+    throw zmq::error_t();
+  }
+  monitor_ = std::make_unique<zmq::socket_t>(context, zmq::socket_type::pair);
+  monitor_->connect(address);
+}
+
+ConnectionWatch::~ConnectionWatch() = default;
+
+void ConnectionWatch::ReadMonitor(Clock::time_point now) {
+  zmq::message_t event;
+  while (monitor_->recv(event, zmq::recv_flags::dontwait)) {
+    // An event is two frames: 16-bit event id and 32-bit value (here the descriptor), then
+    // the endpoint.
+    const bool more = event.more();
+    if (event.size() >= 6) {
+      uint16_t id;
+      int32_t fd;
+      std::memcpy(&id, event.data(), sizeof(id));
+      std::memcpy(&fd, static_cast<const char*>(event.data()) + sizeof(id), sizeof(fd));
+      if (id == ZMQ_EVENT_DISCONNECTED) {
+        tracker_.OnDisconnected(fd, now);
+        noted_fd_ = -1;
+      }
+    }
+    zmq::message_t address;
+    if (more) (void)monitor_->recv(address);
+  }
+}
+
+void ConnectionWatch::Note(std::string_view identity, int fd, const std::string& client) {
+  if (monitor_ == nullptr || fd < 0) return;
+  // The tracker knows this connection from its previous request, and nothing closed since.
+  if (fd == noted_fd_ && identity == noted_identity_) return;
+  // A new descriptor for this routing id may be one the kernel reused after another
+  // connection closed: that close's event is already queued, and is read first.
+  if (tracker_.Rebinds(identity, fd)) ReadMonitor(Clock::now());
+  tracker_.OnMessage(identity, fd, client);
+  noted_identity_.assign(identity);
+  noted_fd_ = fd;
+}
+
+void ConnectionWatch::Reap(Clock::time_point now) {
+  if (monitor_ == nullptr) return;
+  ReadMonitor(now);
+  for (const std::string& client : tracker_.TakeExpired(now)) {
+    const size_t closed = service_.CloseWorldsOf(client);
+    if (closed > 0) {
+      spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed,
+                   Printable(client), std::chrono::duration<double>(grace_).count());
+    }
+  }
+}
+
+}  // namespace pong::server
