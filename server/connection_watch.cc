@@ -26,11 +26,12 @@ std::string Printable(const std::string& client) {
 
 }  // namespace
 
-ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, WorldService& service)
-    : service_(service), grace_(grace), tracker_(grace) {}
+ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, bool bind_keys,
+                                 WorldService& service, ReplyQueues& queues)
+    : service_(service), queues_(queues), grace_(grace), bind_keys_(bind_keys), tracker_(grace) {}
 
 void ConnectionWatch::Start(zmq::context_t& context, zmq::socket_t& router) {
-  if (grace_.count() <= 0) return;
+  if (grace_.count() <= 0 && !bind_keys_) return;
   static std::atomic<int> monitors{0};
   const std::string address = fmt::format("inproc://pong-server-monitor-{}", monitors++);
   if (zmq_socket_monitor(router.handle(), address.c_str(), ZMQ_EVENT_DISCONNECTED) != 0) {
@@ -43,6 +44,7 @@ void ConnectionWatch::Start(zmq::context_t& context, zmq::socket_t& router) {
 ConnectionWatch::~ConnectionWatch() = default;
 
 void ConnectionWatch::ReadMonitor(Clock::time_point now) {
+  if (monitor_ == nullptr) return;
   zmq::message_t event;
   while (monitor_->recv(event, zmq::recv_flags::dontwait)) {
     // An event is two frames: 16-bit event id and 32-bit value (here the descriptor), then
@@ -54,8 +56,10 @@ void ConnectionWatch::ReadMonitor(Clock::time_point now) {
       std::memcpy(&id, event.data(), sizeof(id));
       std::memcpy(&fd, static_cast<const char*>(event.data()) + sizeof(id), sizeof(fd));
       if (id == ZMQ_EVENT_DISCONNECTED) {
-        tracker_.OnDisconnected(fd, now);
+        const auto closed = tracker_.OnDisconnected(fd, now);
         noted_fd_ = -1;
+        // Nothing queued for this connection may reach the next one with its routing id.
+        if (closed && bind_keys_) queues_.Drop(*closed);
       }
     }
     zmq::message_t address;
@@ -75,10 +79,23 @@ void ConnectionWatch::Note(std::string_view identity, int fd, const std::string&
   noted_fd_ = fd;
 }
 
+bool ConnectionWatch::Admit(std::string_view identity, const std::string& client) {
+  if (!bind_keys_) return true;
+  const auto it = bindings_.find(identity);
+  if (it == bindings_.end()) {
+    bindings_.emplace(std::string(identity), client);
+    return true;
+  }
+  return it->second == client;
+}
+
 void ConnectionWatch::Reap(Clock::time_point now) {
   if (monitor_ == nullptr) return;
   ReadMonitor(now);
+  if (grace_.count() <= 0) return;
   for (const std::string& client : tracker_.TakeExpired(now)) {
+    // The client's routing ids are free for other keys once its worlds are gone.
+    std::erase_if(bindings_, [&](const auto& binding) { return binding.second == client; });
     const size_t closed = service_.CloseWorldsOf(client);
     if (closed > 0) {
       spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed,

@@ -3,14 +3,23 @@
 // ConnectionWatch: the request socket's connections as the socket monitor reports them. It
 // notes the connection each request came over, reads the monitor's disconnect events into a
 // ConnectionTracker (server/connection_tracker.h), and closes the worlds of clients whose
-// connections all closed more than the grace period ago. The transport's thread only.
+// connections all closed more than the grace period ago.
+//
+// On a CURVE server it also binds each routing id to the client (key) that first sent a
+// request with it, for as long as the client has a connection and for the grace period after
+// its last one closed (with no grace: while the server runs): a request from another key with
+// a bound routing id is refused (Admit), and the replies still queued for a connection that
+// closed are dropped, so that no later connection with its routing id receives them. (The CURVE server's request socket has no router handover: ZeroMQ itself
+// refuses a second connection with the routing id of a live one.) The transport's thread only.
 
 #include <chrono>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 
 #include "server/connection_tracker.h"
+#include "server/reply_queues.h"
 #include "server/world_service.h"
 
 namespace zmq {
@@ -22,30 +31,39 @@ namespace pong::server {
 
 class ConnectionWatch {
  public:
-  // Closes the worlds of a client `grace` after its last connection closed (0: never).
-  // `service` is borrowed and outlives the watch.
-  ConnectionWatch(std::chrono::milliseconds grace, WorldService& service);
+  // Closes the worlds of a client `grace` after its last connection closed (0: never); binds
+  // routing ids to keys when `bind_keys` (a CURVE server). `service` and `queues` are borrowed
+  // and outlive the watch.
+  ConnectionWatch(std::chrono::milliseconds grace, bool bind_keys, WorldService& service,
+                  ReplyQueues& queues);
   ~ConnectionWatch();
   ConnectionWatch(const ConnectionWatch&) = delete;
   ConnectionWatch& operator=(const ConnectionWatch&) = delete;
 
-  // Starts watching `router` (on `context`) when the grace is > 0; otherwise watches nothing.
+  // Starts watching `router` (on `context`) when the grace is > 0 or routing ids are bound;
+  // otherwise watches nothing.
   // Throws zmq::error_t when the monitor cannot be started.
   void Start(zmq::context_t& context, zmq::socket_t& router);
   bool watching() const { return monitor_ != nullptr; }
   // Notes the connection a request from `identity` (of `client`) came over; `fd` is its
   // descriptor (< 0: none, inproc).
   void Note(std::string_view identity, int fd, const std::string& client);
+  // Whether `client` may send requests with routing id `identity`: it is bound to no other
+  // client (then it is bound to this one). Always true without binding.
+  bool Admit(std::string_view identity, const std::string& client);
+  // Reads the monitor's disconnect events into the tracker.
+  void ReadMonitor(Clock::time_point now);
   // Reads the monitor and closes the worlds of clients whose connections closed more than the
   // grace period before `now`.
   void Reap(Clock::time_point now);
 
  private:
-  // Reads the monitor's disconnect events into the tracker.
-  void ReadMonitor(Clock::time_point now);
-
   WorldService& service_;
+  ReplyQueues& queues_;
   std::chrono::milliseconds grace_;
+  bool bind_keys_;
+  // Routing id -> the Caller::client it is bound to (bind_keys_ only).
+  std::unordered_map<std::string, std::string, IdentityHash, std::equal_to<>> bindings_;
   std::unique_ptr<zmq::socket_t> monitor_;  // the router's disconnect events; null: not watched
   ConnectionTracker tracker_;
   // The connection the tracker last noted (routing id and descriptor; -1: none since the
