@@ -34,7 +34,10 @@ FUZZ_DIR=build-fuzz
 #   memory, which ASan inflates by design (its quarantine keeps up to 256 MB of freed frames
 #   resident to catch use-after-free, and shadow memory adds an eighth); the release build's
 #   run checks the bound.
-EXCLUDE='^(downstream_package|debian_packages|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?)$'
+# - web_gateway: bounds pong-web's resident memory while a viewer never reads, for the same
+#   reason (ASan's quarantine and shadow memory put a healthy gateway at ~340 MB); the release
+#   build's run checks it.
+EXCLUDE='^(downstream_package|debian_packages|web_gateway|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?)$'
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 
