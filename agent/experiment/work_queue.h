@@ -27,8 +27,9 @@ class WorkQueue {
 
   // The next task not yet taken; nullopt when every task was taken or a task failed.
   std::optional<size_t> Next();
-  // Records that task `index` failed with `status` (a failure before any task, such as a
-  // worker's connection, is task 0's) and stops the handing out.
+  // Records that task `index` failed with `status` and stops the handing out. A failure that
+  // belongs to no task (a worker that could not connect) is recorded at index 0, so it is
+  // reported before any task's.
   void Fail(size_t index, p2p::Status status) EXCLUDES(mutex_);
   // The failure of the task first in list order, nullopt when none failed.
   std::optional<p2p::Status> first_error() const EXCLUDES(mutex_);

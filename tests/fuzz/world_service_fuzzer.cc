@@ -3,12 +3,12 @@
 // the parser. An input is a session (records.h): each record is handed to one fresh service
 // as a request, in order, on a clock that advances 20 ms per request, with real-time worlds
 // ticked, idle worlds reaped and a subscriber on every stream topic, as the transport drives
-// it. The limits are small so that sessions stay fast and reach them.
+// it. The limits are small so that a sequence of requests stays fast and reaches them.
 //
-// World ids are unguessable (server/world_ids.h), so the ids a recorded session names cannot
-// match the ones a fresh service hands out: a request that parses has each world id n in
-// 1..(worlds created so far) replaced with the n-th id this session's service created, so
-// sessions reach open worlds; bytes that do not parse go to the service as they are.
+// World ids are unguessable (server/world_ids.h), so the ids a recorded request sequence names
+// cannot match the ones a fresh service hands out: a request that parses has each world id n in
+// 1..(worlds created so far) replaced with the n-th id this input's service created, so
+// requests reach open worlds; bytes that do not parse go to the service as they are.
 //
 // Besides "never crashes", every reply must hold what a client relies on: a result is set, the
 // request's id is echoed when the request parses, the reply serializes, and every frame the

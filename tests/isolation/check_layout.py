@@ -13,32 +13,8 @@ import pathlib
 import re
 import sys
 
-# Include-path prefix -> the part it belongs to, longest prefix first.
-PARTS_BY_INCLUDE = [
-    ("pong/common/", "common"),
-    ("common/", "common"),
-    ("metrics/", "metrics"),
-    ("pong/v1/", "proto"),
-    ("pong/telemetry/", "proto"),
-    ("pong/keys/", "keys"),
-    ("pong/client/", "client-api"),
-    ("client/src/", "client-lib"),
-    ("client/embedding/", "client-embedding"),
-    ("client/flags/", "client-flags"),
-    ("client/python/", "client-python"),
-    ("client/view/", "client-view"),
-    ("client/conformance/", "client-conformance"),
-    ("server/world/", "world"),
-    ("server/", "server"),
-    ("embedded/", "embedded"),
-    ("web/", "web"),
-    ("dataset/", "dataset"),
-    ("agent/", "agent"),
-    ("bench/", "bench"),
-    ("tests/", "tests"),
-]
-
-# Source folder -> the part its files belong to, longest prefix first.
+# Source folder -> the part its files belong to, longest prefix first. An internal header is
+# included by its path from the source root, so the same table places it.
 PARTS_BY_FOLDER = [
     ("common/", "common"),
     ("metrics/", "metrics"),
@@ -60,6 +36,16 @@ PARTS_BY_FOLDER = [
     ("bench/", "bench"),
     ("tests/", "tests"),
 ]
+
+# Include-path prefix -> part: the installed <pong/...> headers (and the generated messages),
+# then every internal path as PARTS_BY_FOLDER places it.
+PARTS_BY_INCLUDE = [
+    ("pong/common/", "common"),
+    ("pong/v1/", "proto"),
+    ("pong/telemetry/", "proto"),
+    ("pong/keys/", "keys"),
+    ("pong/client/", "client-api"),
+] + PARTS_BY_FOLDER
 
 BASE = {"common", "proto"}
 CLIENT = BASE | {"keys", "client-api"}

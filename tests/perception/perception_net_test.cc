@@ -12,6 +12,7 @@
 #include "pong/client/client.h"
 #include "pong/client/frame_decoding.h"
 #include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace bootstrap::perception {
 namespace {
@@ -23,12 +24,8 @@ using pong::testing::ServerProcess;
 class PerceptionNetTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto server = ServerProcess::Start({"--ground-truth"});
-    ASSERT_TRUE(server.ok()) << server.status().message();
-    server_.emplace(std::move(server).value());
-    auto client = Client::Connect(server_->endpoint());
-    ASSERT_TRUE(client.ok()) << client.status().message();
-    client_.emplace(std::move(client).value());
+    server_.emplace(pong::testing::StartServer({"--ground-truth"}));
+    client_.emplace(pong::testing::Connect(*server_));
   }
 
   // Creates a world, learns perception on it and checks the learned background against the

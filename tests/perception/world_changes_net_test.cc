@@ -18,6 +18,7 @@
 #include "agent/runtime/client_world.h"
 #include "pong/client/client.h"
 #include "tests/support/server_process.h"
+#include "tests/support/test_client.h"
 
 namespace bootstrap::perception {
 namespace {
@@ -56,12 +57,8 @@ bool Tracked(const LearnedPerceiver& p, const Box& b) {
 class WorldChangesNetTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto server = ServerProcess::Start({"--ground-truth"});
-    ASSERT_TRUE(server.ok()) << server.status().message();
-    server_.emplace(std::move(server).value());
-    auto client = Client::Connect(server_->endpoint());
-    ASSERT_TRUE(client.ok()) << client.status().message();
-    client_.emplace(std::move(client).value());
+    server_.emplace(pong::testing::StartServer({"--ground-truth"}));
+    client_.emplace(pong::testing::Connect(*server_));
   }
 
   // Learns on the world without `change`, then plays 6 episodes of the world with `change` at
