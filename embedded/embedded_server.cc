@@ -4,18 +4,18 @@
 
 #include <atomic>
 #include <condition_variable>
-#include <mutex>
 #include <thread>
 
 #include "client/embedding/in_process_service.h"
 #include "client/embedding/zmq_context.h"
+#include "common/mutex.h"
 #include "server/server.h"
 
 namespace pong::server {
 namespace {
 
 // The service offered to the clients of a Context: one WorldService shared by every client
-// thread of the process, behind one lock (it is not thread-safe). Real-time worlds are ticked
+// thread of the process, behind one lock. Real-time worlds are ticked
 // on the clock by a thread of its own, as the socket server's loop does, started with the
 // first such world; lock-step clients never have one.
 class SharedService final : public client::InProcessService {
@@ -26,7 +26,7 @@ class SharedService final : public client::InProcessService {
 
   ~SharedService() override {
     {
-      const std::lock_guard lock(mutex_);
+      const p2p::MutexLock lock(mutex_);
       stop_ = true;
     }
     wake_.notify_one();
@@ -34,8 +34,8 @@ class SharedService final : public client::InProcessService {
   }
 
   void Handle(std::string_view request, std::string_view connection, size_t queued_replies,
-              uint64_t queued_bytes, pong::v1::Response& response) override {
-    const std::lock_guard lock(mutex_);
+              uint64_t queued_bytes, pong::v1::Response& response) override EXCLUDES(mutex_) {
+    const p2p::MutexLock lock(mutex_);
     const auto& limits = service_.options();
     if (queued_replies >= limits.max_pipelined_requests ||
         queued_bytes >= limits.max_queued_bytes) {
@@ -59,29 +59,33 @@ class SharedService final : public client::InProcessService {
   }
 
  private:
-  void RunTicker() {
-    std::unique_lock lock(mutex_);
+  void RunTicker() EXCLUDES(mutex_) {
+    p2p::MutexLock lock(mutex_);
     while (!stop_) {
       const Clock::time_point next = service_.Tick(Clock::now());
       realtime_ = next != Clock::time_point::max();
       woken_ = false;
-      const auto woken = [this] { return stop_ || woken_; };
-      if (realtime_) {
-        wake_.wait_until(lock, next, woken);
-      } else {
-        wake_.wait(lock, woken);
+      while (!stop_ && !woken_) {
+        if (!realtime_) {
+          lock.Wait(wake_);
+        } else if (!lock.WaitUntil(wake_, next)) {
+          break;
+        }
       }
     }
   }
 
-  std::mutex mutex_;  // guards everything below
-  WorldService service_;
-  Caller caller_;          // reused: the caller of the request being handled
-  bool realtime_ = false;  // real-time worlds are open: the ticker waits for their next tick
-  bool woken_ = false;
-  bool stop_ = false;
+  p2p::Mutex mutex_;
+  // The service is thread-safe; the lock makes a request and the ticker's decisions one step.
+  WorldService service_ GUARDED_BY(mutex_);
+  Caller caller_ GUARDED_BY(mutex_);  // reused: the caller of the request being handled
+  // Real-time worlds are open: the ticker waits for their next tick.
+  bool realtime_ GUARDED_BY(mutex_) = false;
+  bool woken_ GUARDED_BY(mutex_) = false;
+  bool stop_ GUARDED_BY(mutex_) = false;
   std::condition_variable wake_;
-  std::thread ticker_;  // started with the first real-time world
+  // Started with the first real-time world (under the lock), joined by the destructor.
+  std::thread ticker_;
 };
 
 ServiceOptions EmbeddedServiceOptions(std::string name) {

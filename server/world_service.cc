@@ -36,43 +36,6 @@ struct WorldService::Hosted {
   pong::v1::Observation observation;
 };
 
-// One shard's or the requests-on-no-shard share of ServiceStats. Each counter is written by
-// whichever thread holds the lock of what it counts and read by any (ListWorlds, the log).
-struct WorldService::Counters {
-  std::atomic<uint64_t> requests{0};
-  std::atomic<uint64_t> errors{0};
-  std::atomic<uint64_t> dropped{0};
-  std::atomic<uint64_t> steps{0};
-  std::atomic<uint64_t> worlds_created{0};
-  std::atomic<uint64_t> worlds_reaped{0};
-  std::atomic<uint64_t> pipelining_rejected{0};
-  std::atomic<uint64_t> permission_denied{0};
-  std::atomic<uint64_t> worlds_disconnected{0};
-  std::atomic<uint64_t> handshakes_failed{0};
-
-  void AddTo(ServiceStats& s) const {
-    s.requests += requests.load(std::memory_order_relaxed);
-    s.errors += errors.load(std::memory_order_relaxed);
-    s.dropped += dropped.load(std::memory_order_relaxed);
-    s.steps += steps.load(std::memory_order_relaxed);
-    s.worlds_created += worlds_created.load(std::memory_order_relaxed);
-    s.worlds_reaped += worlds_reaped.load(std::memory_order_relaxed);
-    s.pipelining_rejected += pipelining_rejected.load(std::memory_order_relaxed);
-    s.permission_denied += permission_denied.load(std::memory_order_relaxed);
-    s.worlds_disconnected += worlds_disconnected.load(std::memory_order_relaxed);
-    s.handshakes_failed += handshakes_failed.load(std::memory_order_relaxed);
-  }
-};
-
-// A shard's worlds, behind its lock; aligned so that two shards' counters never share a cache
-// line.
-struct alignas(64) WorldService::Shard {
-  std::mutex mutex;
-  // Ordered by id so listings and ticks are deterministic.
-  WorldMap worlds;
-  Counters counters;
-};
-
 namespace {
 
 // Adds `n` to a counter (relaxed: counters order nothing).
@@ -134,22 +97,31 @@ uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncodi
   return 2 * packed + 2 * MaxEncodedFrameBytes(width, height, encoding) + 4096;
 }
 
+namespace {
+
+uint32_t ShardCount(const ServiceOptions& options) {
+  return std::clamp<uint32_t>(options.shards, 1, kMaxShards);
+}
+
+RegistryLimits LimitsOf(const ServiceOptions& options) {
+  return {options.max_worlds, options.max_world_memory_bytes, options.max_client_worlds,
+          options.max_client_world_memory_bytes};
+}
+
+}  // namespace
+
 WorldService::WorldService(ServiceOptions options, StreamSink* sink)
     : options_(std::move(options)),
       sink_(sink),
       started_(Clock::now()),
-      global_counters_(std::make_unique<Counters>()) {
-  const uint32_t shards = std::clamp<uint32_t>(options_.shards, 1, kMaxShards);
-  for (uint32_t i = 0; i < shards; ++i) shards_.push_back(std::make_unique<Shard>());
-  shard_worlds_.assign(shards, 0);
+      global_counters_(std::make_unique<Counters>()),
+      registry_(LimitsOf(options_), static_cast<int>(ShardCount(options_))) {
+  for (uint32_t i = 0; i < ShardCount(options_); ++i) shards_.push_back(std::make_unique<Shard>());
 }
 
 WorldService::~WorldService() = default;
 
-size_t WorldService::open_worlds() const {
-  const std::lock_guard lock(registry_mutex_);
-  return open_worlds_;
-}
+size_t WorldService::open_worlds() const { return registry_.open_worlds(); }
 
 ServiceStats WorldService::stats() const {
   ServiceStats total;
@@ -170,11 +142,11 @@ void WorldService::CountFailedHandshakes(uint64_t n) {
 }
 
 template <typename Reply>
-void WorldService::SetError(Call& call, ErrorCode code, const std::string& message, Reply& reply) {
+void WorldService::Fail(Call& call, const ServiceError& failure, Reply& reply) {
   Bump(call.counters.errors);
   auto* error = reply.mutable_error();
-  error->set_code(code);
-  error->set_message(message);
+  error->set_code(failure.code);
+  error->set_message(failure.message);
 }
 
 void WorldService::Reject(ErrorCode code, const std::string& message,
@@ -183,7 +155,7 @@ void WorldService::Reject(ErrorCode code, const std::string& message,
   Bump(global_counters_->requests);
   const Caller nobody;
   Call call{nobody, *global_counters_};
-  SetError(call, code, message, response);
+  Fail(call, {code, message}, response);
 }
 
 void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_replies,
@@ -197,14 +169,15 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
   }
   const Caller nobody;
   Call call{nobody, *global_counters_};
-  SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
-           fmt::format("request not executed: this client already has {} replies ({} bytes) "
-                       "queued unread, the server's limit is {} replies or {} bytes "
-                       "(HandshakeReply.max_pipelined_requests, max_queued_bytes); read replies "
-                       "before sending more requests",
-                       queued_replies, queued_bytes, options_.max_pipelined_requests,
-                       options_.max_queued_bytes),
-           response);
+  Fail(call,
+       {pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+        fmt::format("request not executed: this client already has {} replies ({} bytes) "
+                    "queued unread, the server's limit is {} replies or {} bytes "
+                    "(HandshakeReply.max_pipelined_requests, max_queued_bytes); read replies "
+                    "before sending more requests",
+                    queued_replies, queued_bytes, options_.max_pipelined_requests,
+                    options_.max_queued_bytes)},
+       response);
 }
 
 void WorldService::Prepare(pong::v1::Response& response) {
@@ -228,19 +201,21 @@ bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request
   const Caller nobody;
   Call call{nobody, *global_counters_};
   if (size > options_.max_message_bytes) {
-    SetError(call, pong::v1::ERROR_CODE_TOO_LARGE,
-             fmt::format("request of {} bytes is over this server's limit of {} bytes "
-                         "(HandshakeReply.max_message_bytes); send smaller requests",
-                         size, options_.max_message_bytes),
-             response);
+    Fail(call,
+         {pong::v1::ERROR_CODE_TOO_LARGE,
+          fmt::format("request of {} bytes is over this server's limit of {} bytes "
+                      "(HandshakeReply.max_message_bytes); send smaller requests",
+                      size, options_.max_message_bytes)},
+         response);
     return false;
   }
   if (!request.ParseFromArray(data, static_cast<int>(size))) {
-    SetError(call, pong::v1::ERROR_CODE_MALFORMED,
-             fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
-                         "message); send a serialized pong.v1.Request as a single frame",
-                         size),
-             response);
+    Fail(call,
+         {pong::v1::ERROR_CODE_MALFORMED,
+          fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
+                      "message); send a serialized pong.v1.Request as a single frame",
+                      size)},
+         response);
     return false;
   }
   return true;
@@ -275,13 +250,17 @@ void WorldService::Handle(const pong::v1::Request& request, Clock::time_point no
   Call call{caller, *global_counters_};
   try {
     response.set_request_id(request.request_id());
+    ServiceStatus status;
     switch (request.kind_case()) {
       case pong::v1::Request::kHandshake:
-        return OnHandshake(call, request.handshake(), response);
+        status = OnHandshake(call, request.handshake(), response);
+        break;
       case pong::v1::Request::kCreateWorld:
-        return OnCreate(call, request.create_world(), now, response);
+        status = OnCreate(call, request.create_world(), now, response);
+        break;
       case pong::v1::Request::kListWorlds:
-        return OnList(call, request.list_worlds(), now, response);
+        status = OnList(call, request.list_worlds(), now, response);
+        break;
       case pong::v1::Request::kReset:
       case pong::v1::Request::kStep:
       case pong::v1::Request::kCloseWorld:
@@ -294,50 +273,55 @@ void WorldService::Handle(const pong::v1::Request& request, Clock::time_point no
         }
         return;
       case pong::v1::Request::KIND_NOT_SET:
+        status = ServiceError{
+            pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
+            "request has no kind this server knows (Request.kind unset or a newer field "
+            "number); this server speaks pong.v1: handshake, create_world, reset, step, "
+            "close_world, list_worlds, get_ground_truth, batch"};
         break;
     }
-    SetError(call, pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
-             "request has no kind this server knows (Request.kind unset or a newer field "
-             "number); this server speaks pong.v1: handshake, create_world, reset, step, "
-             "close_world, list_worlds, get_ground_truth, batch",
-             response);
+    if (status) Fail(call, *status, response);
   } catch (const std::exception& e) {
     // Nothing here is expected to throw (allocation failure aside); never let it out.
     response.Clear();
     response.set_request_id(request.request_id());
-    SetError(call, pong::v1::ERROR_CODE_INTERNAL,
-             fmt::format("internal server error: {}", e.what()), response);
+    Fail(call, {pong::v1::ERROR_CODE_INTERNAL, fmt::format("internal server error: {}", e.what())},
+         response);
   }
 }
 
 void WorldService::HandleOnShard(const pong::v1::Request& request, Clock::time_point now,
                                  const Caller& caller, pong::v1::Response& response) {
   Shard& shard = *shards_[static_cast<size_t>(ShardOf(WorldOf(request)))];
-  const std::lock_guard lock(shard.mutex);
+  const p2p::MutexLock lock(shard.mutex);
   Call call{caller, shard.counters};
+  ServiceStatus status;
   switch (request.kind_case()) {
     case pong::v1::Request::kReset:
-      return OnReset(shard, call, request.reset(), now, response);
+      status = OnReset(shard, call, request.reset(), now, response);
+      break;
     case pong::v1::Request::kStep:
-      return OnStep(shard, call, request.step(), now, response);
+      status = OnStep(shard, call, request.step(), now, response);
+      break;
     case pong::v1::Request::kCloseWorld:
-      return OnClose(shard, call, request.close_world(), response);
+      status = OnClose(shard, call, request.close_world(), response);
+      break;
     case pong::v1::Request::kGetGroundTruth:
-      return OnGroundTruth(shard, call, request.get_ground_truth(), response);
+      status = OnGroundTruth(shard, call, request.get_ground_truth(), response);
+      break;
     default:
       return;
   }
+  if (status) Fail(call, *status, response);
 }
 
-void WorldService::OnHandshake(Call& call, const pong::v1::Handshake& req,
-                               pong::v1::Response& response) {
+ServiceStatus WorldService::OnHandshake(Call& call, const pong::v1::Handshake& req,
+                                        pong::v1::Response& response) {
   if (req.protocol_version() != pong::v1::PROTOCOL_VERSION_1) {
-    SetError(call, pong::v1::ERROR_CODE_VERSION_MISMATCH,
-             fmt::format("client protocol version {} is not supported: this server speaks "
-                         "version 1 (package pong.v1); use a pong.v1 client",
-                         static_cast<int>(req.protocol_version())),
-             response);
-    return;
+    return ServiceError{pong::v1::ERROR_CODE_VERSION_MISMATCH,
+                        fmt::format("client protocol version {} is not supported: this server "
+                                    "speaks version 1 (package pong.v1); use a pong.v1 client",
+                                    static_cast<int>(req.protocol_version()))};
   }
   if (!req.client_name().empty()) spdlog::debug("handshake from '{}'", req.client_name());
   auto* reply = response.mutable_handshake();
@@ -362,60 +346,54 @@ void WorldService::OnHandshake(Call& call, const pong::v1::Handshake& req,
   reply->set_threads(static_cast<uint32_t>(shards_.size()));
   reply->set_heartbeat_interval_ms(static_cast<uint32_t>(options_.heartbeat_interval.count()));
   reply->set_disconnect_grace_ms(static_cast<uint32_t>(options_.disconnect_grace.count()));
+  return std::nullopt;
 }
 
-int WorldService::PlaceWorld(const std::string& client) const {
-  const auto usage = usage_.find(client);
-  int best = 0;
-  for (int i = 1; i < static_cast<int>(shards_.size()); ++i) {
-    const auto mine = [&](int shard) {
-      return usage == usage_.end() ? 0u : usage->second.shard_worlds[static_cast<size_t>(shard)];
-    };
-    if (mine(i) < mine(best) ||
-        (mine(i) == mine(best) &&
-         shard_worlds_[static_cast<size_t>(i)] < shard_worlds_[static_cast<size_t>(best)])) {
-      best = i;
-    }
-  }
-  return best;
+struct WorldService::NewWorld {
+  world::WorldConfig config;
+  pong::v1::FrameEncoding encoding;
+  double tick_rate_hz;
+  Clock::duration period;  // zero for a lock-step world
+  uint64_t memory_bytes;
+};
+
+ServiceStatus WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req,
+                                     Clock::time_point now, pong::v1::Response& response) {
+  auto world = ValidateCreate(req);
+  if (!world.ok()) return std::move(world.error());
+  NewWorld& w = world.value();
+  // The limits, the quotas, the world's id and its share of the totals are decided by the
+  // registry under its lock, so they hold exactly whatever the threads; the world then joins
+  // its shard.
+  auto placement =
+      registry_.Admit(call.caller.client, w.memory_bytes, w.config.width, w.config.height);
+  if (!placement.ok()) return std::move(placement.error());
+  FillCreate(call, w, placement.value(), req.seed(), now, *response.mutable_create_world());
+  return std::nullopt;
 }
 
-void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock::time_point now,
-                            pong::v1::Response& response) {
-  // The checks, the world's id and its share of the totals are decided under the registry
-  // lock, so the limits and quotas hold exactly whatever the threads; the world then joins its
-  // shard.
-  std::unique_lock registry(registry_mutex_);
-  if (open_worlds_ >= options_.max_worlds) {
-    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
-             fmt::format("this server already hosts {} worlds (its --max-worlds); close some "
-                         "with CloseWorld",
-                         open_worlds_),
-             response);
-    return;
-  }
+ServiceResult<WorldService::NewWorld> WorldService::ValidateCreate(
+    const pong::v1::CreateWorld& req) const {
   auto encoding = req.encoding();
   if (encoding == pong::v1::FRAME_ENCODING_UNSPECIFIED) {
     encoding = pong::v1::FRAME_ENCODING_PACKED_BITS;
   }
   if (encoding != pong::v1::FRAME_ENCODING_PACKED_BITS &&
       encoding != pong::v1::FRAME_ENCODING_BYTES && encoding != pong::v1::FRAME_ENCODING_ROW_RUNS) {
-    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
-             fmt::format("frame encoding {} is not supported; use FRAME_ENCODING_PACKED_BITS "
-                         "(1), FRAME_ENCODING_BYTES (2) or FRAME_ENCODING_ROW_RUNS (3)",
-                         static_cast<int>(encoding)),
-             response);
-    return;
+    return ServiceError{pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+                        fmt::format("frame encoding {} is not supported; use "
+                                    "FRAME_ENCODING_PACKED_BITS (1), FRAME_ENCODING_BYTES (2) or "
+                                    "FRAME_ENCODING_ROW_RUNS (3)",
+                                    static_cast<int>(encoding))};
   }
   const double rate = req.tick_rate_hz();
   if (!(rate == 0 || (rate >= options_.min_tick_rate_hz && rate <= options_.max_tick_rate_hz))) {
-    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
-             fmt::format("tick_rate_hz {} is out of range; use 0 (lock-step) or a real-time rate "
-                         "in [{}, {}] steps per second (a tick period of {} s to {} s)",
-                         rate, options_.min_tick_rate_hz, options_.max_tick_rate_hz,
-                         1.0 / options_.max_tick_rate_hz, 1.0 / options_.min_tick_rate_hz),
-             response);
-    return;
+    return ServiceError{
+        pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+        fmt::format("tick_rate_hz {} is out of range; use 0 (lock-step) or a real-time rate "
+                    "in [{}, {}] steps per second (a tick period of {} s to {} s)",
+                    rate, options_.min_tick_rate_hz, options_.max_tick_rate_hz,
+                    1.0 / options_.max_tick_rate_hz, 1.0 / options_.min_tick_rate_hz)};
   }
   // The range check above keeps the period within [1 ms, 1000 s] by default, far inside the
   // clock's range; the floor of one clock tick is a second guard against a zero period.
@@ -424,167 +402,105 @@ void WorldService::OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock:
                                                   std::chrono::duration<double>(1.0 / rate)))
                : Clock::duration::zero();
   auto config = ConfigFromProto(req.config());
-  if (!config.ok()) {
-    SetError(call, pong::v1::ErrorCodeFromStatusCode(config.status().code()),
-             config.status().message(), response);
-    return;
-  }
+  if (!config.ok()) return ServiceError::From(config.status());
   const uint64_t pixels = static_cast<uint64_t>(config->width) * config->height;
   if (pixels > options_.max_frame_pixels) {
-    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
-             fmt::format("a {} x {} frame has {} pixels, over this server's max_frame_pixels of "
-                         "{} (HandshakeReply.max_frame_pixels, pong-server --max-frame-pixels); "
-                         "ask for a smaller width or height",
-                         config->width, config->height, pixels, options_.max_frame_pixels),
-             response);
-    return;
+    return ServiceError{
+        pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+        fmt::format("a {} x {} frame has {} pixels, over this server's max_frame_pixels of "
+                    "{} (HandshakeReply.max_frame_pixels, pong-server --max-frame-pixels); "
+                    "ask for a smaller width or height",
+                    config->width, config->height, pixels, options_.max_frame_pixels)};
   }
+  if (auto valid = config->Validate(); !valid.ok()) return ServiceError::From(valid);
   const uint64_t memory = WorldMemoryBytes(config->width, config->height, encoding);
-  if (world_memory_bytes_ + memory > options_.max_world_memory_bytes) {
-    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
-             fmt::format("a {} x {} world in this encoding needs about {} bytes, but the {} open "
-                         "worlds already hold {} of this server's {} bytes "
-                         "(HandshakeReply.max_world_memory_bytes, pong-server "
-                         "--max-world-memory); close worlds with CloseWorld, or use a smaller "
-                         "frame or FRAME_ENCODING_PACKED_BITS",
-                         config->width, config->height, memory, open_worlds_, world_memory_bytes_,
-                         options_.max_world_memory_bytes),
-             response);
-    return;
-  }
-  const auto usage = usage_.find(call.caller.client);
-  const ClientUsage used = usage == usage_.end() ? ClientUsage{} : usage->second;
-  if (used.worlds >= options_.max_client_worlds) {
-    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
-             fmt::format("this client already has {} worlds open, its quota "
-                         "(HandshakeReply.max_client_worlds, pong-server --max-client-worlds); "
-                         "close some with CloseWorld",
-                         used.worlds),
-             response);
-    return;
-  }
-  if (used.memory_bytes + memory > options_.max_client_world_memory_bytes) {
-    SetError(call, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
-             fmt::format("a {} x {} world in this encoding needs about {} bytes, but this "
-                         "client's {} worlds already hold {} of its quota of {} bytes "
-                         "(HandshakeReply.max_client_world_memory_bytes, pong-server "
-                         "--max-client-world-memory); close worlds with CloseWorld, or use a "
-                         "smaller frame or FRAME_ENCODING_PACKED_BITS",
-                         config->width, config->height, memory, used.worlds, used.memory_bytes,
-                         options_.max_client_world_memory_bytes),
-             response);
-    return;
-  }
-  auto created = world::World::Create(*config, req.seed());
-  if (!created.ok()) {
-    SetError(call, pong::v1::ErrorCodeFromStatusCode(created.status().code()),
-             created.status().message(), response);
-    return;
-  }
-  const int shard = PlaceWorld(call.caller.client);
-  uint64_t id = ids_.Next();
-  while (ShardOf(id) != shard) id = ids_.Next();  // ids of other shards are skipped, never used
-  auto hosted = std::make_unique<Hosted>(Hosted{id,
-                                                call.caller.client,
-                                                Topic(id),
-                                                std::move(created).value(),
-                                                encoding,
-                                                rate,
-                                                period,
-                                                memory,
-                                                now,
-                                                now,
-                                                world::Action::kSteady,
-                                                {}});
-  if (rate > 0) {
+  return NewWorld{*config, encoding, rate, period, memory};
+}
+
+void WorldService::FillCreate(Call& call, NewWorld& w, const Placement& placement, uint64_t seed,
+                              Clock::time_point now, pong::v1::CreateWorldReply& reply) {
+  const uint64_t id = placement.id;
+  // ValidateCreate validated the config, so the world is built.
+  auto hosted =
+      std::make_unique<Hosted>(Hosted{id,
+                                      call.caller.client,
+                                      Topic(id),
+                                      std::move(world::World::Create(w.config, seed)).value(),
+                                      w.encoding,
+                                      w.tick_rate_hz,
+                                      w.period,
+                                      w.memory_bytes,
+                                      now,
+                                      now,
+                                      world::Action::kSteady,
+                                      {}});
+  if (w.tick_rate_hz > 0) {
     // A real-time world runs from creation on: start its first episode now.
     hosted->world.Reset();
-    FillObservation(id, hosted->world, hosted->world.Render(), encoding, 0, hosted->observation);
+    FillObservation(id, hosted->world, hosted->world.Render(), w.encoding, 0, hosted->observation);
   }
   Bump(call.counters.worlds_created);
-  ++open_worlds_;
-  world_memory_bytes_ += memory;
-  ++shard_worlds_[static_cast<size_t>(shard)];
-  ClientUsage& owner = usage_[call.caller.client];
-  owner.shard_worlds.resize(shards_.size());
-  ++owner.worlds;
-  ++owner.shard_worlds[static_cast<size_t>(shard)];
-  owner.memory_bytes += memory;
-  spdlog::debug("world {} created (seed {}, {}) in shard {}, {} open", id, req.seed(),
-                rate > 0 ? fmt::format("real time {} Hz", rate) : "lock-step", shard, open_worlds_);
-  registry.unlock();
+  spdlog::debug("world {} created (seed {}, {}) in shard {}, {} open", id, seed,
+                w.tick_rate_hz > 0 ? fmt::format("real time {} Hz", w.tick_rate_hz) : "lock-step",
+                placement.shard, placement.open_worlds);
 
-  auto* spec = response.mutable_create_world()->mutable_spec();
+  auto* spec = reply.mutable_spec();
   spec->set_world_id(id);
-  *spec->mutable_config() = ConfigToProto(*config);
-  spec->set_width(static_cast<uint32_t>(config->width));
-  spec->set_height(static_cast<uint32_t>(config->height));
-  spec->set_encoding(encoding);
+  *spec->mutable_config() = ConfigToProto(w.config);
+  spec->set_width(static_cast<uint32_t>(w.config.width));
+  spec->set_height(static_cast<uint32_t>(w.config.height));
+  spec->set_encoding(w.encoding);
   for (auto a : {world::Action::kUp, world::Action::kDown, world::Action::kSteady}) {
     spec->add_actions(ActionToProto(a));
   }
   spec->set_reward_min(-1);
   // Two pucks can both hit a paddle in one step.
   const bool two_pucks =
-      std::any_of(config->changes.begin(), config->changes.end(),
+      std::any_of(w.config.changes.begin(), w.config.changes.end(),
                   [](const auto& change) { return change.kind == world::ChangeKind::kSecondPuck; });
   spec->set_reward_max(two_pucks ? 2 : 1);
-  spec->set_max_steps(static_cast<uint32_t>(config->max_steps));
-  spec->set_tick_rate_hz(rate);
+  spec->set_max_steps(static_cast<uint32_t>(w.config.max_steps));
+  spec->set_tick_rate_hz(w.tick_rate_hz);
   spec->set_stream_topic(hosted->topic);
-  Shard& home = *shards_[static_cast<size_t>(shard)];
-  const std::lock_guard lock(home.mutex);
+  Shard& home = *shards_[static_cast<size_t>(placement.shard)];
+  const p2p::MutexLock lock(home.mutex);
   home.worlds.emplace(id, std::move(hosted));
 }
 
-template <typename Reply>
-WorldService::Hosted* WorldService::Find(Shard& shard, Call& call, uint64_t world_id,
-                                         Reply& response) {
+ServiceResult<WorldService::Hosted*> WorldService::Find(Shard& shard, Call& call,
+                                                        uint64_t world_id) {
   auto it = shard.worlds.find(world_id);
   if (it == shard.worlds.end()) {
-    SetError(call, pong::v1::ERROR_CODE_NOT_FOUND,
-             fmt::format("world {} is not open on this server (never created, closed, or "
-                         "reaped after the idle timeout); {}",
-                         world_id, kWorldHint),
-             response);
-    return nullptr;
+    return ServiceError{pong::v1::ERROR_CODE_NOT_FOUND,
+                        fmt::format("world {} is not open on this server (never created, closed, "
+                                    "or reaped after the idle timeout); {}",
+                                    world_id, kWorldHint)};
   }
   if (it->second->owner != call.caller.client) {
     Bump(call.counters.permission_denied);
-    SetError(call, pong::v1::ERROR_CODE_PERMISSION_DENIED,
-             fmt::format("world {} belongs to another client: only the client that created it "
-                         "may reset, step or close it or read its ground truth (anyone may "
-                         "watch its frames on the stream, topic world/{}/); create a world of "
-                         "your own with CreateWorld",
-                         world_id, world_id),
-             response);
-    return nullptr;
+    return ServiceError{
+        pong::v1::ERROR_CODE_PERMISSION_DENIED,
+        fmt::format("world {} belongs to another client: only the client that created it "
+                    "may reset, step or close it or read its ground truth (anyone may "
+                    "watch its frames on the stream, topic world/{}/); create a world of "
+                    "your own with CreateWorld",
+                    world_id, world_id)};
   }
   return it->second.get();
 }
 
 WorldService::WorldMap::iterator WorldService::Remove(Shard& shard, WorldMap::iterator it) {
   const Hosted& h = *it->second;
-  const auto index = static_cast<size_t>(ShardOf(h.id));
-  const std::lock_guard registry(registry_mutex_);
-  --open_worlds_;
-  world_memory_bytes_ -= h.memory_bytes;
-  --shard_worlds_[index];
-  auto owner = usage_.find(h.owner);
-  if (--owner->second.worlds == 0) {
-    usage_.erase(owner);
-  } else {
-    owner->second.memory_bytes -= h.memory_bytes;
-    --owner->second.shard_worlds[index];
-  }
+  registry_.Release(h.owner, ShardOf(h.id), h.memory_bytes);
   return shard.worlds.erase(it);
 }
 
 template <typename Reply>
-void WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Reset& req,
-                           Clock::time_point now, Reply& response) {
-  Hosted* h = Find(shard, call, req.world_id(), response);
-  if (h == nullptr) return;
+ServiceStatus WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Reset& req,
+                                    Clock::time_point now, Reply& response) {
+  auto found = Find(shard, call, req.world_id());
+  if (!found.ok()) return std::move(found.error());
+  Hosted* h = found.value();
   h->last_touch = now;
   if (req.has_seed()) {
     h->world.Reset(req.seed());
@@ -595,45 +511,43 @@ void WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Reset& req,
   FillObservation(h->id, h->world, h->world.Render(), h->encoding, 0, h->observation);
   *response.mutable_observation() = h->observation;
   Publish(*h, h->observation, pong::v1::ACTION_UNSPECIFIED);
+  return std::nullopt;
 }
 
 template <typename Reply>
-void WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Step& req,
-                          Clock::time_point now, Reply& response) {
-  Hosted* h = Find(shard, call, req.world_id(), response);
-  if (h == nullptr) return;
+ServiceStatus WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Step& req,
+                                   Clock::time_point now, Reply& response) {
+  auto found = Find(shard, call, req.world_id());
+  if (!found.ok()) return std::move(found.error());
+  Hosted* h = found.value();
   h->last_touch = now;
   auto action = ActionFromProto(req.action());
-  if (!action.ok()) {
-    SetError(call, pong::v1::ErrorCodeFromStatusCode(action.status().code()),
-             action.status().message(), response);
-    return;
-  }
+  if (!action.ok()) return ServiceError::From(action.status());
   if (h->tick_rate_hz > 0) {
     // Real time: the clock advances the world; the latest action wins.
     h->latest_action = *action;
     *response.mutable_observation() = h->observation;
-    return;
+    return std::nullopt;
   }
   if (!h->world.started()) {
-    SetError(call, pong::v1::ERROR_CODE_FAILED_PRECONDITION,
-             fmt::format("world {} has no episode in progress; send Reset first", h->id), response);
-    return;
+    return ServiceError{
+        pong::v1::ERROR_CODE_FAILED_PRECONDITION,
+        fmt::format("world {} has no episode in progress; send Reset first", h->id)};
   }
   if (h->world.episode_over()) {
     const auto& s = h->world.state();
-    SetError(call, pong::v1::ERROR_CODE_FAILED_PRECONDITION,
-             fmt::format("episode {} of world {} is over ({} at step {}); send Reset to start "
-                         "the next episode",
-                         s.episode, h->id, s.terminated ? "terminated" : "truncated", s.step),
-             response);
-    return;
+    return ServiceError{
+        pong::v1::ERROR_CODE_FAILED_PRECONDITION,
+        fmt::format("episode {} of world {} is over ({} at step {}); send Reset to start "
+                    "the next episode",
+                    s.episode, h->id, s.terminated ? "terminated" : "truncated", s.step)};
   }
   const world::StepOutcome out = h->world.Step(*action);
   Bump(call.counters.steps);
   FillObservation(h->id, h->world, h->world.Render(), h->encoding, out.reward,
                   *response.mutable_observation());
   Publish(*h, response.observation(), req.action());
+  return std::nullopt;
 }
 
 uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
@@ -644,7 +558,7 @@ uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
   for (; mask != 0; mask &= mask - 1) {
     const int index = std::countr_zero(mask);
     Shard& shard = *shards_[static_cast<size_t>(index)];
-    const std::lock_guard lock(shard.mutex);
+    const p2p::MutexLock lock(shard.mutex);
     for (const auto& item : req.items()) {
       const uint64_t id = WorldOf(item);
       if (ShardOf(id) != index) continue;
@@ -665,22 +579,24 @@ bool WorldService::BeginBatch(const pong::v1::Request& request, const Caller& ca
   const pong::v1::Batch& req = request.batch();
   const int items = req.items_size();
   if (static_cast<uint64_t>(items) > options_.max_batch_items) {
-    SetError(call, pong::v1::ERROR_CODE_INVALID_ARGUMENT,
-             fmt::format("batch of {} items is over this server's limit of {} "
-                         "(HandshakeReply.max_batch_items, pong-server --max-batch-items); "
-                         "nothing was run: split it into smaller batches",
-                         items, options_.max_batch_items),
-             response);
+    Fail(call,
+         {pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+          fmt::format("batch of {} items is over this server's limit of {} "
+                      "(HandshakeReply.max_batch_items, pong-server --max-batch-items); "
+                      "nothing was run: split it into smaller batches",
+                      items, options_.max_batch_items)},
+         response);
     return false;
   }
   if (const uint64_t bound = BatchReplyBound(req); bound > options_.max_queued_bytes) {
-    SetError(call, pong::v1::ERROR_CODE_TOO_LARGE,
-             fmt::format("the reply to this batch of {} items could take {} bytes, over this "
-                         "server's limit of {} bytes for one client's replies "
-                         "(HandshakeReply.max_queued_bytes); nothing was run: send fewer items "
-                         "per batch",
-                         items, bound, options_.max_queued_bytes),
-             response);
+    Fail(call,
+         {pong::v1::ERROR_CODE_TOO_LARGE,
+          fmt::format("the reply to this batch of {} items could take {} bytes, over this "
+                      "server's limit of {} bytes for one client's replies "
+                      "(HandshakeReply.max_queued_bytes); nothing was run: send fewer items "
+                      "per batch",
+                      items, bound, options_.max_queued_bytes)},
+         response);
     return false;
   }
   // The previous batch reply's results are overwritten in place (Prepare keeps them), so
@@ -695,7 +611,7 @@ void WorldService::RunBatchShard(const pong::v1::Request& request, int shard_ind
                                  Clock::time_point now, const Caller& caller,
                                  pong::v1::Response& response) {
   Shard& shard = *shards_[static_cast<size_t>(shard_index)];
-  const std::lock_guard lock(shard.mutex);
+  const p2p::MutexLock lock(shard.mutex);
   Call call{caller, shard.counters};
   const pong::v1::Batch& req = request.batch();
   auto* results = response.mutable_batch()->mutable_results();
@@ -704,25 +620,28 @@ void WorldService::RunBatchShard(const pong::v1::Request& request, int shard_ind
     if (ShardOf(WorldOf(item)) != shard_index) continue;
     pong::v1::BatchResult& result = (*results)[i];
     try {
+      ServiceStatus status;
       switch (item.kind_case()) {
         case pong::v1::BatchItem::kReset:
-          OnReset(shard, call, item.reset(), now, result);
+          status = OnReset(shard, call, item.reset(), now, result);
           break;
         case pong::v1::BatchItem::kStep:
-          OnStep(shard, call, item.step(), now, result);
+          status = OnStep(shard, call, item.step(), now, result);
           break;
         case pong::v1::BatchItem::KIND_NOT_SET:
-          SetError(call, pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
-                   fmt::format("batch item {} has no kind this server knows (BatchItem.kind "
-                               "unset or a newer field number); an item is a reset or a step",
-                               i),
-                   result);
+          status = ServiceError{
+              pong::v1::ERROR_CODE_UNKNOWN_REQUEST,
+              fmt::format("batch item {} has no kind this server knows (BatchItem.kind "
+                          "unset or a newer field number); an item is a reset or a step",
+                          i)};
           break;
       }
+      if (status) Fail(call, *status, result);
     } catch (const std::exception& e) {
       result.Clear();
-      SetError(call, pong::v1::ERROR_CODE_INTERNAL,
-               fmt::format("internal server error: {}", e.what()), result);
+      Fail(call,
+           {pong::v1::ERROR_CODE_INTERNAL, fmt::format("internal server error: {}", e.what())},
+           result);
     }
   }
 }
@@ -735,7 +654,7 @@ Clock::time_point WorldService::Tick(Clock::time_point now) {
 
 Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now) {
   Shard& shard = *shards_[static_cast<size_t>(shard_index)];
-  const std::lock_guard lock(shard.mutex);
+  const p2p::MutexLock lock(shard.mutex);
   auto next = Clock::time_point::max();
   for (auto& [id, h] : shard.worlds) {
     if (h->tick_rate_hz <= 0) continue;
@@ -766,12 +685,13 @@ void WorldService::Publish(const Hosted& h, const pong::v1::Observation& observa
   sink_->Publish(h.topic, frame);
 }
 
-void WorldService::OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
-                           pong::v1::Response& response) {
-  if (Find(shard, call, req.world_id(), response) == nullptr) return;
+ServiceStatus WorldService::OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
+                                    pong::v1::Response& response) {
+  if (auto found = Find(shard, call, req.world_id()); !found.ok()) return std::move(found.error());
   Remove(shard, shard.worlds.find(req.world_id()));
   spdlog::debug("world {} closed", req.world_id());
   response.mutable_close_world()->set_world_id(req.world_id());
+  return std::nullopt;
 }
 
 template <typename Condemned>
@@ -798,7 +718,7 @@ size_t WorldService::ReapIdle(Clock::time_point now) {
 size_t WorldService::ReapIdleShard(int shard_index, Clock::time_point now) {
   if (options_.idle_timeout.count() == 0) return 0;
   Shard& shard = *shards_[static_cast<size_t>(shard_index)];
-  const std::lock_guard lock(shard.mutex);
+  const p2p::MutexLock lock(shard.mutex);
   return Reap(shard, [&](const Hosted& h) {
     if (now - h.last_touch <= options_.idle_timeout) return false;
     spdlog::info("world {} reaped after {} s idle", h.id,
@@ -810,7 +730,7 @@ size_t WorldService::ReapIdleShard(int shard_index, Clock::time_point now) {
 size_t WorldService::CloseWorldsOf(const std::string& client) {
   size_t closed = 0;
   for (auto& shard : shards_) {
-    const std::lock_guard lock(shard->mutex);
+    const p2p::MutexLock lock(shard->mutex);
     const size_t reaped = Reap(*shard, [&](const Hosted& h) { return h.owner == client; });
     Bump(shard->counters.worlds_disconnected, reaped);
     closed += reaped;
@@ -818,19 +738,17 @@ size_t WorldService::CloseWorldsOf(const std::string& client) {
   return closed;
 }
 
-void WorldService::OnList(Call& call, const pong::v1::ListWorlds& req, Clock::time_point now,
-                          pong::v1::Response& response) {
+ServiceStatus WorldService::OnList(Call& call, const pong::v1::ListWorlds& req,
+                                   Clock::time_point now, pong::v1::Response& response) {
   if (req.all_clients() && !call.caller.may_list_all) {
-    SetError(call, pong::v1::ERROR_CODE_PERMISSION_DENIED,
-             "ListWorlds.all_clients is for operators: on a CURVE server only the keys of "
-             "pong-server --operator-keys may list every client's worlds; ask without "
-             "all_clients to list your own",
-             response);
-    return;
+    return ServiceError{pong::v1::ERROR_CODE_PERMISSION_DENIED,
+                        "ListWorlds.all_clients is for operators: on a CURVE server only the "
+                        "keys of pong-server --operator-keys may list every client's worlds; "
+                        "ask without all_clients to list your own"};
   }
   auto* reply = response.mutable_list_worlds();
   for (auto& shard : shards_) {
-    const std::lock_guard lock(shard->mutex);
+    const p2p::MutexLock lock(shard->mutex);
     for (const auto& [id, h] : shard->worlds) {
       const bool owned = h->owner == call.caller.client;
       if (!owned && !req.all_clients()) continue;
@@ -858,23 +776,23 @@ void WorldService::OnList(Call& call, const pong::v1::ListWorlds& req, Clock::ti
   reply->set_pipelining_rejected(st.pipelining_rejected);
   reply->set_permission_denied(st.permission_denied);
   reply->set_handshakes_failed(st.handshakes_failed);
-  const std::lock_guard registry(registry_mutex_);
-  reply->set_world_memory_bytes(world_memory_bytes_);
-  const auto usage = usage_.find(call.caller.client);
-  reply->set_client_world_memory_bytes(usage == usage_.end() ? 0 : usage->second.memory_bytes);
+  const MemoryUse memory = registry_.memory(call.caller.client);
+  reply->set_world_memory_bytes(memory.server_bytes);
+  reply->set_client_world_memory_bytes(memory.client_bytes);
+  return std::nullopt;
 }
 
-void WorldService::OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGroundTruth& req,
-                                 pong::v1::Response& response) {
+ServiceStatus WorldService::OnGroundTruth(Shard& shard, Call& call,
+                                          const pong::v1::GetGroundTruth& req,
+                                          pong::v1::Response& response) {
   if (!options_.ground_truth) {
-    SetError(call, pong::v1::ERROR_CODE_PERMISSION_DENIED,
-             "ground truth is off on this server; start pong-server with --ground-truth "
-             "(for tests and tools only)",
-             response);
-    return;
+    return ServiceError{pong::v1::ERROR_CODE_PERMISSION_DENIED,
+                        "ground truth is off on this server; start pong-server with "
+                        "--ground-truth (for tests and tools only)"};
   }
-  Hosted* h = Find(shard, call, req.world_id(), response);
-  if (h == nullptr) return;
+  auto found = Find(shard, call, req.world_id());
+  if (!found.ok()) return std::move(found.error());
+  const Hosted* h = found.value();
   const auto& s = h->world.state();
   const auto& c = h->world.config();
   auto* gt = response.mutable_ground_truth();
@@ -899,6 +817,7 @@ void WorldService::OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGr
     wire->set_vx(o.vx);
     wire->set_vy(o.vy);
   }
+  return std::nullopt;
 }
 
 }  // namespace pong::server

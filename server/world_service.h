@@ -6,24 +6,26 @@
 //
 // Thread-safe. The worlds are split into ServiceOptions::shards shards (world `id` lives in
 // shard `id % shards`), each behind its own lock; what is global (world ids, the world limit,
-// the memory budget, each client's quotas) is behind one registry lock. So any thread may call
-// any method; requests on worlds of different shards run in parallel, requests on one shard
-// one at a time. A world's results depend only on the order of its own requests, never on
+// the memory budget, each client's quotas) is the WorldRegistry's, behind its own lock. So any
+// thread may call any method; requests on worlds of different shards run in parallel, requests on
+// one shard one at a time. A world's results depend only on the order of its own requests, never on
 // which thread runs them. The multi-threaded server (server.h) gives each shard one thread:
 // it answers a request on one shard, or on none, with Handle, and splits a Batch over several
 // shards with BeginBatch and RunBatchShard.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "common/mutex.h"
 #include "pong/v1/pong.pb.h"
-#include "server/world_ids.h"
+#include "server/service_error.h"
+#include "server/world_registry.h"
 
 namespace pong::server {
 
@@ -195,65 +197,99 @@ class WorldService {
 
  private:
   struct Hosted;
-  struct Counters;
-  struct Shard;
+  using WorldMap = std::map<uint64_t, std::unique_ptr<Hosted>>;
+  // One shard's or the requests-on-no-shard share of ServiceStats. Each counter is written by
+  // whichever thread holds the lock of what it counts and read by any (ListWorlds, the log).
+  struct Counters {
+    std::atomic<uint64_t> requests{0};
+    std::atomic<uint64_t> errors{0};
+    std::atomic<uint64_t> dropped{0};
+    std::atomic<uint64_t> steps{0};
+    std::atomic<uint64_t> worlds_created{0};
+    std::atomic<uint64_t> worlds_reaped{0};
+    std::atomic<uint64_t> pipelining_rejected{0};
+    std::atomic<uint64_t> permission_denied{0};
+    std::atomic<uint64_t> worlds_disconnected{0};
+    std::atomic<uint64_t> handshakes_failed{0};
+
+    void AddTo(ServiceStats& s) const {
+      s.requests += requests.load(std::memory_order_relaxed);
+      s.errors += errors.load(std::memory_order_relaxed);
+      s.dropped += dropped.load(std::memory_order_relaxed);
+      s.steps += steps.load(std::memory_order_relaxed);
+      s.worlds_created += worlds_created.load(std::memory_order_relaxed);
+      s.worlds_reaped += worlds_reaped.load(std::memory_order_relaxed);
+      s.pipelining_rejected += pipelining_rejected.load(std::memory_order_relaxed);
+      s.permission_denied += permission_denied.load(std::memory_order_relaxed);
+      s.worlds_disconnected += worlds_disconnected.load(std::memory_order_relaxed);
+      s.handshakes_failed += handshakes_failed.load(std::memory_order_relaxed);
+    }
+  };
+
+  // A shard's worlds, behind its lock; aligned so that two shards' counters never share a cache
+  // line.
+  struct alignas(64) Shard {
+    p2p::Mutex mutex;
+    // Ordered by id so listings and ticks are deterministic.
+    WorldMap worlds GUARDED_BY(mutex);
+    Counters counters;
+  };
   // Who a request is from and where what it does is counted.
   struct Call {
     const Caller& caller;
     Counters& counters;
   };
-  // What one client's open worlds hold, against max_client_worlds and its memory quota, and
-  // how many are in each shard.
-  struct ClientUsage {
-    uint32_t worlds = 0;
-    uint64_t memory_bytes = 0;
-    std::vector<uint32_t> shard_worlds;
-  };
-  using WorldMap = std::map<uint64_t, std::unique_ptr<Hosted>>;
+  // A world CreateWorld asked for, once validated: what it will be, before it is admitted.
+  struct NewWorld;
   // `Reply` is where an answer goes: a Response (a single request) or a BatchResult (one item
   // of a Batch); both have an `error` and an `observation` case, so a Reset or Step runs the
-  // same code alone or in a batch.
+  // same code alone or in a batch. Fail is the one place a failure becomes a wire error
+  // (counted in the call's errors).
   template <typename Reply>
-  static void SetError(Call& call, pong::v1::ErrorCode code, const std::string& message,
-                       Reply& reply);
-  // The world `world_id` of `shard` (locked by the caller) when it is open and belongs to the
-  // caller; otherwise null, with NOT_FOUND or PERMISSION_DENIED in `reply`. Every request
-  // that names a world, and every item of a batch, looks it up here.
-  template <typename Reply>
-  Hosted* Find(Shard& shard, Call& call, uint64_t world_id, Reply& reply);
-  // Closes the world at `it` of `shard` (locked by the caller), releasing its memory from the
-  // server's and its owner's totals.
-  WorldMap::iterator Remove(Shard& shard, WorldMap::iterator it);
+  static void Fail(Call& call, const ServiceError& error, Reply& reply);
+  // The world `world_id` of `shard` when it is open and belongs to the caller; otherwise
+  // NOT_FOUND or PERMISSION_DENIED. Every request that names a world, and every item of a
+  // batch, looks it up here.
+  ServiceResult<Hosted*> Find(Shard& shard, Call& call, uint64_t world_id) REQUIRES(shard.mutex);
+  // Closes the world at `it` of `shard`, releasing its memory from the server's and its
+  // owner's totals.
+  WorldMap::iterator Remove(Shard& shard, WorldMap::iterator it) REQUIRES(shard.mutex);
   // Handles a request on one shard's world (Reset, Step, CloseWorld, GetGroundTruth).
   void HandleOnShard(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
                      pong::v1::Response& response);
   // Prepares `response` for a new answer; keeps a previous batch reply's results for OnBatch
   // to overwrite, so that a client sending batches costs no allocation per item.
   static void Prepare(pong::v1::Response& response);
-  // The shard a new world of `client` goes to (registry locked by the caller).
-  int PlaceWorld(const std::string& client) const;
-  void OnHandshake(Call& call, const pong::v1::Handshake& req, pong::v1::Response& response);
-  void OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock::time_point now,
-                pong::v1::Response& response);
+  // The handlers: each answers into its reply, or returns why it could not.
+  ServiceStatus OnHandshake(Call& call, const pong::v1::Handshake& req,
+                            pong::v1::Response& response);
+  // CreateWorld: validated (ValidateCreate: encoding, tick rate, config, frame size), admitted
+  // by the registry (limits, quotas, its id and shard), then filled in (FillCreate: the world
+  // joins its shard, the reply gets its spec).
+  ServiceStatus OnCreate(Call& call, const pong::v1::CreateWorld& req, Clock::time_point now,
+                         pong::v1::Response& response);
+  ServiceResult<NewWorld> ValidateCreate(const pong::v1::CreateWorld& req) const;
+  void FillCreate(Call& call, NewWorld& world, const Placement& placement, uint64_t seed,
+                  Clock::time_point now, pong::v1::CreateWorldReply& reply);
   template <typename Reply>
-  void OnReset(Shard& shard, Call& call, const pong::v1::Reset& req, Clock::time_point now,
-               Reply& reply);
+  ServiceStatus OnReset(Shard& shard, Call& call, const pong::v1::Reset& req, Clock::time_point now,
+                        Reply& reply) REQUIRES(shard.mutex);
   template <typename Reply>
-  void OnStep(Shard& shard, Call& call, const pong::v1::Step& req, Clock::time_point now,
-              Reply& reply);
+  ServiceStatus OnStep(Shard& shard, Call& call, const pong::v1::Step& req, Clock::time_point now,
+                       Reply& reply) REQUIRES(shard.mutex);
   // The most bytes the reply to `req` can take (kBatchItemOverheadBytes plus the largest
   // frame of each item's world).
   uint64_t BatchReplyBound(const pong::v1::Batch& req) const;
-  void OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
-               pong::v1::Response& response);
-  void OnList(Call& call, const pong::v1::ListWorlds& req, Clock::time_point now,
-              pong::v1::Response& response);
-  void OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGroundTruth& req,
-                     pong::v1::Response& response);
+  ServiceStatus OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
+                        pong::v1::Response& response) REQUIRES(shard.mutex);
+  ServiceStatus OnList(Call& call, const pong::v1::ListWorlds& req, Clock::time_point now,
+                       pong::v1::Response& response);
+  ServiceStatus OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGroundTruth& req,
+                              pong::v1::Response& response) REQUIRES(shard.mutex);
   void Publish(const Hosted& hosted, const pong::v1::Observation& observation, int wire_action);
   // Closes the worlds of `shard` for which `condemned` holds, counted as reaped.
   template <typename Condemned>
-  size_t Reap(Shard& shard, Condemned condemned);
+  size_t Reap(Shard& shard, Condemned condemned) REQUIRES(shard.mutex);
 
   ServiceOptions options_;
   StreamSink* sink_;
@@ -262,14 +298,8 @@ class WorldService {
   // What requests on no shard did (handshakes, creations, listings, refused messages).
   std::unique_ptr<Counters> global_counters_;
 
-  // The registry: what is global across shards. Lock order: a shard's lock, then this one.
-  mutable std::mutex registry_mutex_;
-  WorldIds ids_;
-  size_t open_worlds_ = 0;
-  uint64_t world_memory_bytes_ = 0;     // WorldMemoryBytes summed over the open worlds
-  std::vector<uint32_t> shard_worlds_;  // open worlds per shard
-  // Keyed by Caller::client; only clients with open worlds have an entry.
-  std::map<std::string, ClientUsage> usage_;
+  // Ids, limits, quotas and placement, global across the shards.
+  WorldRegistry registry_;
 };
 
 }  // namespace pong::server

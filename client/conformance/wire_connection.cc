@@ -25,6 +25,8 @@ WireConnection::WireConnection(zmq::context_t& context, std::string endpoint, zm
 void WireConnection::Open() {
   socket_ = zmq::socket_t(*context_, type_);
   socket_.set(zmq::sockopt::linger, 0);
+  // An IPv6 endpoint (tcp://[::1]:PORT) needs ZMQ_IPV6; IPv4 ones still connect with it.
+  socket_.set(zmq::sockopt::ipv6, true);
   keys_.Apply(socket_);
   if (!routing_id_.empty()) socket_.set(zmq::sockopt::routing_id, routing_id_);
   socket_.connect(endpoint_);
@@ -32,6 +34,14 @@ void WireConnection::Open() {
 
 void WireConnection::SendBytes(std::string_view bytes) {
   socket_.send(zmq::buffer(bytes.data(), bytes.size()), zmq::send_flags::none);
+}
+
+void WireConnection::SendFrames(std::initializer_list<std::string_view> frames) {
+  size_t left = frames.size();
+  for (const std::string_view frame : frames) {
+    socket_.send(zmq::buffer(frame.data(), frame.size()),
+                 --left > 0 ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  }
 }
 
 uint64_t WireConnection::Send(pong::v1::Request& request) {

@@ -5,6 +5,7 @@
 // the suite checks what a server does on the wire, including bytes no client would send.
 
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,6 +39,9 @@ class WireConnection {
 
   // Sends `bytes` as one message (a REQ socket adds its empty delimiter frame itself).
   void SendBytes(std::string_view bytes);
+  // Sends `frames` as the parts of one message (more than one: a request no server can take
+  // as one serialized Request).
+  void SendFrames(std::initializer_list<std::string_view> frames);
   // Assigns `request` the next request id, serializes and sends it; returns the id.
   uint64_t Send(pong::v1::Request& request);
   // The next reply, or nullopt when none arrives within the timeout (the socket is then

@@ -8,7 +8,7 @@ function(pong_server_tests target timeout)
 endfunction()
 
 add_executable(server_net_test server_net_test.cc)
-target_link_libraries(server_net_test PRIVATE pong::client pong::test_support cppzmq
+target_link_libraries(server_net_test PRIVATE pong::client pong::conformance pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 pong_server_tests(server_net_test 60)
 
@@ -22,7 +22,7 @@ target_link_libraries(embedded_server_test PRIVATE pong::embedded_server pong::c
 gtest_discover_tests(embedded_server_test)
 
 add_executable(server_limits_test server_limits_test.cc)
-target_link_libraries(server_limits_test PRIVATE pong::client pong::test_support cppzmq
+target_link_libraries(server_limits_test PRIVATE pong::client pong::conformance pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 pong_server_tests(server_limits_test 60)
 
@@ -57,7 +57,7 @@ add_executable(world_holder world_holder.cc)
 target_link_libraries(world_holder PRIVATE pong::client CLI11::CLI11 p2p::warnings)
 
 add_executable(server_disconnect_test server_disconnect_test.cc)
-target_link_libraries(server_disconnect_test PRIVATE pong::client pong::test_support cppzmq
+target_link_libraries(server_disconnect_test PRIVATE pong::client pong::conformance pong::test_support cppzmq
                       PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 target_compile_definitions(server_disconnect_test
                            PRIVATE PONG_WORLD_HOLDER_BINARY="$<TARGET_FILE:world_holder>")
@@ -65,8 +65,8 @@ add_dependencies(server_disconnect_test world_holder)
 pong_server_tests(server_disconnect_test 120)
 
 add_executable(server_threads_test server_threads_test.cc)
-target_link_libraries(server_threads_test PRIVATE pong::protocol pong::client pong::test_support cppzmq
-                      PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
+target_link_libraries(server_threads_test PRIVATE pong::protocol pong::client pong::conformance
+                      pong::test_support cppzmq PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
 target_compile_definitions(server_threads_test
                            PRIVATE PONG_CONFORMANCE_BINARY="$<TARGET_FILE:pong-conformance>")
 add_dependencies(server_threads_test pong-conformance)

@@ -16,12 +16,14 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "client/conformance/wire_connection.h"
 #include "pong/client/client.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 
 namespace {
 
+using pong::conformance::WireConnection;
 using pong::testing::Connect;
 using pong::testing::ServerProcess;
 using pong::testing::StartServer;
@@ -105,30 +107,10 @@ TEST(Disconnect, AKilledClientsWorldsAreClosedWithinSeconds) {
   EXPECT_EQ(list->worlds_reaped(), 3u);
 }
 
-// A raw DEALER socket with a fixed routing id, as a Lazy Pirate client reconnects.
-class Pirate {
- public:
-  Pirate(zmq::context_t& context, const std::string& endpoint)
-      : socket_(context, zmq::socket_type::dealer) {
-    socket_.set(zmq::sockopt::routing_id, "pirate-7");
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.connect(endpoint);
-  }
-  pong::v1::Response Ask(const pong::v1::Request& request) {
-    socket_.send(zmq::buffer(request.SerializeAsString()), zmq::send_flags::none);
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(5000));
-    pong::v1::Response response;
-    zmq::message_t msg;
-    if ((item.revents & ZMQ_POLLIN) != 0 && socket_.recv(msg)) {
-      response.ParseFromArray(msg.data(), static_cast<int>(msg.size()));
-    }
-    return response;
-  }
-
- private:
-  zmq::socket_t socket_;
-};
+// The reply to `request` over a raw connection, or an empty Response when none came.
+pong::v1::Response Ask(WireConnection& connection, pong::v1::Request& request) {
+  return connection.Call(request).value_or(pong::v1::Response{});
+}
 
 TEST(Disconnect, AClientThatReconnectsWithItsRoutingIdKeepsItsWorlds) {
   // The grace leaves the reconnect seconds of margin on a loaded or sanitized machine.
@@ -137,19 +119,21 @@ TEST(Disconnect, AClientThatReconnectsWithItsRoutingIdKeepsItsWorlds) {
   zmq::context_t context(1);
   uint64_t id = 0;
   {
-    Pirate first(context, server.endpoint());
+    // A raw DEALER with a fixed routing id, as a Lazy Pirate client reconnects.
+    WireConnection first(context, server.endpoint(), zmq::socket_type::dealer, 5000, {},
+                         "pirate-7");
     pong::v1::Request create;
     create.set_request_id(1);
     create.mutable_create_world()->set_seed(3);
-    id = first.Ask(create).create_world().spec().world_id();
+    id = Ask(first, create).create_world().spec().world_id();
     ASSERT_NE(id, 0u);
   }  // the connection closes
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  Pirate second(context, server.endpoint());
+  WireConnection second(context, server.endpoint(), zmq::socket_type::dealer, 5000, {}, "pirate-7");
   pong::v1::Request reset;
   reset.set_request_id(2);
   reset.mutable_reset()->set_world_id(id);
-  EXPECT_TRUE(second.Ask(reset).has_observation()) << "the world survived the reconnect";
+  EXPECT_TRUE(Ask(second, reset).has_observation()) << "the world survived the reconnect";
   // Connected and idle for twice the grace: the world stays.
   std::this_thread::sleep_for(std::chrono::seconds(6));
   EXPECT_TRUE(Contains(OpenWorlds(observer), id));
@@ -157,7 +141,7 @@ TEST(Disconnect, AClientThatReconnectsWithItsRoutingIdKeepsItsWorlds) {
   step.set_request_id(3);
   step.mutable_step()->set_world_id(id);
   step.mutable_step()->set_action(pong::v1::ACTION_UP);
-  EXPECT_EQ(second.Ask(step).observation().step(), 1u);
+  EXPECT_EQ(Ask(second, step).observation().step(), 1u);
 }
 
 TEST(Disconnect, TheHandshakeAdvertisesTheGraceAndTheHeartbeat) {

@@ -23,6 +23,7 @@
 #include "pong/client/observation.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
+#include "tests/support/wire_peer.h"
 
 namespace {
 
@@ -30,35 +31,7 @@ using pong::client::Client;
 using pong::testing::Connect;
 using pong::testing::ServerProcess;
 using pong::testing::StartServer;
-
-// A raw DEALER socket: sends requests as they are, returns parsed replies.
-class RawPeer {
- public:
-  explicit RawPeer(const std::string& endpoint) : socket_(context_, zmq::socket_type::dealer) {
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.connect(endpoint);
-  }
-  void Send(const pong::v1::Request& request) { Send(request.SerializeAsString()); }
-  void Send(const std::string& bytes) { socket_.send(zmq::buffer(bytes), zmq::send_flags::none); }
-  std::optional<pong::v1::Response> Receive(int timeout_ms = 5000) {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
-    if (!(item.revents & ZMQ_POLLIN)) return std::nullopt;
-    zmq::message_t msg;
-    if (!socket_.recv(msg)) return std::nullopt;
-    pong::v1::Response response;
-    if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) return std::nullopt;
-    return response;
-  }
-  std::optional<pong::v1::Response> Call(const pong::v1::Request& request) {
-    Send(request);
-    return Receive();
-  }
-
- private:
-  zmq::context_t context_{1};
-  zmq::socket_t socket_;
-};
+using pong::testing::WirePeer;
 
 void ExpectError(const std::optional<pong::v1::Response>& reply, pong::v1::ErrorCode code,
                  const std::string& needle) {
@@ -77,12 +50,13 @@ pong::v1::Request CreateRequest(double tick_rate_hz) {
 
 TEST(ServerLimits, TickRatesWhosePeriodDoesNotFitAreRefusedNamingTheField) {
   auto server = StartServer();
-  RawPeer peer(server.endpoint());
+  WirePeer peer(server.endpoint());
   for (const double rate :
        {1e-11, 1e-300, std::numeric_limits<double>::denorm_min(), 1e-4, -1.0, 1001.0,
         std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
     SCOPED_TRACE(rate);
-    auto reply = peer.Call(CreateRequest(rate));
+    pong::v1::Request create = CreateRequest(rate);
+    auto reply = peer.Call(create);
     ExpectError(reply, pong::v1::ERROR_CODE_INVALID_ARGUMENT, "tick_rate_hz");
     if (reply && reply->has_error()) {
       EXPECT_NE(reply->error().message().find("[0.001, 1000]"), std::string::npos)
@@ -109,7 +83,7 @@ TEST(ServerLimits, TheSlowestAcceptedTickRateDoesNotSpin) {
 
 TEST(ServerLimits, ExtremeConfigIntegersAreRefusedNamingTheField) {
   auto server = StartServer();
-  RawPeer peer(server.endpoint());
+  WirePeer peer(server.endpoint());
   using Setter = void (pong::v1::WorldConfig::*)(uint32_t);
   const std::pair<const char*, Setter> fields[] = {
       {"width", &pong::v1::WorldConfig::set_width},
@@ -148,7 +122,7 @@ TEST(ServerLimits, HandshakeAdvertisesTheLimits) {
 
 TEST(ServerLimits, DeepPipeliningGetsOneAnswerPerRequestInOrder) {
   auto server = StartServer({"--max-pipelined-requests", "100"});
-  RawPeer peer(server.endpoint());
+  WirePeer peer(server.endpoint());
   pong::v1::Request create = CreateRequest(0);
   create.mutable_create_world()->set_encoding(pong::v1::FRAME_ENCODING_BYTES);
   auto created = peer.Call(create);
@@ -161,7 +135,7 @@ TEST(ServerLimits, DeepPipeliningGetsOneAnswerPerRequestInOrder) {
     pong::v1::Request reset;
     reset.set_request_id(i);
     reset.mutable_reset()->set_world_id(id);
-    peer.Send(reset);
+    peer.SendBytes(reset.SerializeAsString());
   }
   // Small requests all fit the socket buffers at once, so wait until the server has handled
   // every one before reading: counted requests = CreateWorld, the 5,000, the observer's
@@ -282,13 +256,13 @@ TEST(ServerLimits, ProtobufDiagnosticsFollowTheLogLevel) {
           .string();
   {
     auto server = StartServer({"--log-level", "error"}, log);
-    RawPeer peer(server.endpoint());
+    WirePeer peer(server.endpoint());
     pong::v1::Request request;
     request.set_request_id(9);
     request.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
     // A string field holding bytes that are not UTF-8 (this process's protobuf may warn).
     request.mutable_handshake()->set_client_name("\xff\xfe");
-    peer.Send(request);
+    peer.SendBytes(request.SerializeAsString());
     auto reply = peer.Receive();
     ASSERT_TRUE(reply.has_value()) << "the server answers the request";
     ASSERT_TRUE(reply->has_error()) << "a string field must hold UTF-8";

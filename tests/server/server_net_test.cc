@@ -8,10 +8,11 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
-#include <zmq.hpp>
 
 #include "pong/client/client.h"
 #include "pong/client/frame_decoding.h"
@@ -19,6 +20,7 @@
 #include "pong/common/rng.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
+#include "tests/support/wire_peer.h"
 
 namespace {
 
@@ -28,6 +30,7 @@ using pong::client::Observation;
 using pong::testing::Connect;
 using pong::testing::ServerProcess;
 using pong::testing::StartServer;
+using pong::testing::WirePeer;
 
 uint64_t CreateWorld(Client& client, uint64_t seed, const pong::v1::WorldConfig& config = {}) {
   auto spec = client.CreateWorld(config, seed);
@@ -37,39 +40,12 @@ uint64_t CreateWorld(Client& client, uint64_t seed, const pong::v1::WorldConfig&
 
 Action RandomAction(p2p::Rng& rng) { return static_cast<Action>(rng.UniformInt(3)); }
 
-// A raw DEALER socket: sends arbitrary bytes, returns the parsed reply (or nullopt). `ipv6`:
-// the socket may connect to an IPv6 address.
-class RawPeer {
- public:
-  explicit RawPeer(const std::string& endpoint, bool ipv6 = false)
-      : socket_(context_, zmq::socket_type::dealer) {
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.set(zmq::sockopt::ipv6, ipv6);
-    socket_.connect(endpoint);
-  }
-  std::optional<pong::v1::Response> SendBytes(const std::string& bytes) {
-    socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
-    return Receive();
-  }
-  std::optional<pong::v1::Response> SendRequest(const pong::v1::Request& request) {
-    return SendBytes(request.SerializeAsString());
-  }
-  std::optional<pong::v1::Response> Receive() {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(3000));
-    if (!(item.revents & ZMQ_POLLIN)) return std::nullopt;
-    zmq::message_t msg;
-    if (!socket_.recv(msg)) return std::nullopt;
-    pong::v1::Response response;
-    if (!response.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) return std::nullopt;
-    return response;
-  }
-  zmq::socket_t& socket() { return socket_; }
-
- private:
-  zmq::context_t context_{1};
-  zmq::socket_t socket_;
-};
+// A copy of an observation's frame, to compare and count.
+p2p::BitFrame Owned(p2p::BitFrameView view) {
+  p2p::BitFrame frame;
+  frame.Assign(view);
+  return frame;
+}
 
 TEST(Server, HandshakeReportsVersionNameAndCapabilities) {
   auto server = StartServer();
@@ -282,14 +258,14 @@ TEST(Server, BindsTheIpv6Loopback) {
   const ServerProcess& server = *started;
   ASSERT_TRUE(server.endpoint().starts_with("tcp://[::1]:")) << server.endpoint();
   ASSERT_TRUE(server.stream_endpoint().starts_with("tcp://[::1]:")) << server.stream_endpoint();
-  RawPeer peer(server.endpoint(), /*ipv6=*/true);
+  WirePeer peer(server.endpoint());
   pong::v1::Request request;
   request.mutable_create_world()->set_seed(1);
-  const auto created = peer.SendRequest(request);
+  const auto created = peer.Call(request);
   ASSERT_TRUE(created.has_value() && created->has_create_world());
   const uint64_t id = created->create_world().spec().world_id();
   request.mutable_reset()->set_world_id(id);
-  ASSERT_TRUE(peer.SendRequest(request)->has_observation());
+  ASSERT_TRUE(peer.Call(request)->has_observation());
 
   zmq::context_t context(1);
   zmq::socket_t sub(context, zmq::socket_type::sub);
@@ -301,7 +277,7 @@ TEST(Server, BindsTheIpv6Loopback) {
   request.mutable_step()->set_action(pong::v1::ACTION_UP);
   bool streamed = false;
   for (int i = 0; i < 200 && !streamed; ++i) {
-    ASSERT_TRUE(peer.SendRequest(request)->has_observation());
+    ASSERT_TRUE(peer.Call(request)->has_observation());
     zmq::pollitem_t item{sub.handle(), 0, ZMQ_POLLIN, 0};
     streamed = zmq::poll(&item, 1, std::chrono::milliseconds(20)) > 0;
   }
@@ -401,7 +377,7 @@ class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
     server_ = std::make_unique<ServerProcess>(StartServer({"--max-message-bytes", "65536"}));
-    peer_ = std::make_unique<RawPeer>(server_->endpoint());
+    peer_ = std::make_unique<WirePeer>(server_->endpoint(), 3000);
   }
   // Another client can still do a full round of work.
   void ExpectServerStillServes() {
@@ -419,12 +395,19 @@ class BadInput : public ::testing::Test {
     EXPECT_NE(reply->error().message().find(needle), std::string::npos) << reply->error().message();
   }
   std::unique_ptr<ServerProcess> server_;
-  std::unique_ptr<RawPeer> peer_;
+  // Sends `bytes` as they are (request ids included) and returns the reply.
+  std::optional<pong::v1::Response> Ask(const std::string& bytes) {
+    peer_->SendBytes(bytes);
+    return peer_->Receive();
+  }
+  std::optional<pong::v1::Response> Ask(const pong::v1::Request& request) {
+    return Ask(request.SerializeAsString());
+  }
+  std::unique_ptr<WirePeer> peer_;
 };
 
 TEST_F(BadInput, GarbageBytes) {
-  ExpectError(peer_->SendBytes("\xff\xff\xff\xff garbage"), pong::v1::ERROR_CODE_MALFORMED,
-              "parse");
+  ExpectError(Ask("\xff\xff\xff\xff garbage"), pong::v1::ERROR_CODE_MALFORMED, "parse");
   ExpectServerStillServes();
 }
 
@@ -434,15 +417,14 @@ TEST_F(BadInput, TruncatedProtobuf) {
   request.mutable_create_world()->set_seed(123456789);
   request.mutable_create_world()->mutable_config()->set_width(300);
   const std::string bytes = request.SerializeAsString();
-  ExpectError(peer_->SendBytes(bytes.substr(0, bytes.size() - 3)), pong::v1::ERROR_CODE_MALFORMED,
-              "truncated");
+  ExpectError(Ask(bytes.substr(0, bytes.size() - 3)), pong::v1::ERROR_CODE_MALFORMED, "truncated");
   ExpectServerStillServes();
 }
 
 TEST_F(BadInput, UnknownRequestKind) {
   // Field 99 (a kind from some future version), length-delimited, empty; request_id 7.
   const std::string bytes = std::string("\x08\x07", 2) + std::string("\x9a\x06\x00", 3);
-  auto reply = peer_->SendBytes(bytes);
+  auto reply = Ask(bytes);
   ExpectError(reply, pong::v1::ERROR_CODE_UNKNOWN_REQUEST, "kind");
   EXPECT_EQ(reply->request_id(), 7u);
   ExpectServerStillServes();
@@ -452,7 +434,7 @@ TEST_F(BadInput, WrongProtocolVersion) {
   pong::v1::Request request;
   request.set_request_id(3);
   request.mutable_handshake()->set_protocol_version(static_cast<pong::v1::ProtocolVersion>(2));
-  auto reply = peer_->SendRequest(request);
+  auto reply = Ask(request);
   ExpectError(reply, pong::v1::ERROR_CODE_VERSION_MISMATCH, "version 1");
   EXPECT_EQ(reply->request_id(), 3u);
   ExpectServerStillServes();
@@ -461,7 +443,7 @@ TEST_F(BadInput, WrongProtocolVersion) {
 TEST_F(BadInput, UnknownWorldId) {
   pong::v1::Request request;
   request.mutable_reset()->set_world_id(987654);
-  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_NOT_FOUND, "987654");
+  ExpectError(Ask(request), pong::v1::ERROR_CODE_NOT_FOUND, "987654");
   ExpectServerStillServes();
 }
 
@@ -469,18 +451,18 @@ TEST_F(BadInput, ActionOutOfRange) {
   // The peer steps a world of its own: another client's would be PERMISSION_DENIED.
   pong::v1::Request create;
   create.mutable_create_world()->set_seed(1);
-  const auto created = peer_->SendRequest(create);
+  const auto created = Ask(create);
   ASSERT_TRUE(created.has_value() && created->has_create_world());
   const uint64_t id = created->create_world().spec().world_id();
   pong::v1::Request reset;
   reset.mutable_reset()->set_world_id(id);
-  ASSERT_TRUE(peer_->SendRequest(reset)->has_observation());
+  ASSERT_TRUE(Ask(reset)->has_observation());
   pong::v1::Request request;
   request.mutable_step()->set_world_id(id);
   request.mutable_step()->set_action(static_cast<pong::v1::Action>(7));
-  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "action 7");
+  ExpectError(Ask(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "action 7");
   request.mutable_step()->set_action(pong::v1::ACTION_UNSPECIFIED);
-  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "action 0");
+  ExpectError(Ask(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "action 0");
   ExpectServerStillServes();
 }
 
@@ -492,7 +474,7 @@ TEST_F(BadInput, StepOnAClosedWorld) {
   pong::v1::Request request;
   request.mutable_step()->set_world_id(id);
   request.mutable_step()->set_action(pong::v1::ACTION_UP);
-  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_NOT_FOUND, "closed");
+  ExpectError(Ask(request), pong::v1::ERROR_CODE_NOT_FOUND, "closed");
   ExpectServerStillServes();
 }
 
@@ -500,14 +482,14 @@ TEST_F(BadInput, MessageOverTheSizeLimit) {
   pong::v1::Request request;
   request.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
   request.mutable_handshake()->set_client_name(std::string(100000, 'x'));
-  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_TOO_LARGE, "65536");
+  ExpectError(Ask(request), pong::v1::ERROR_CODE_TOO_LARGE, "65536");
   ExpectServerStillServes();
 }
 
 TEST_F(BadInput, InvalidWorldConfigNamesTheField) {
   pong::v1::Request request;
   request.mutable_create_world()->mutable_config()->set_paddle_height(5000);
-  ExpectError(peer_->SendRequest(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "paddle_height");
+  ExpectError(Ask(request), pong::v1::ERROR_CODE_INVALID_ARGUMENT, "paddle_height");
   ExpectServerStillServes();
 }
 
@@ -520,7 +502,7 @@ TEST_F(BadInput, CrossFieldRulesNameTheFieldsOfTheRule) {
     SCOPED_TRACE(rule);
     pong::v1::Request request;
     set(*request.mutable_create_world()->mutable_config());
-    const auto reply = peer_->SendRequest(request);
+    const auto reply = Ask(request);
     if (!field.empty())
       ExpectError(reply, pong::v1::ERROR_CODE_INVALID_ARGUMENT, "'" + field + "'");
     ExpectError(reply, pong::v1::ERROR_CODE_INVALID_ARGUMENT, "by the rule " + rule);
@@ -544,8 +526,7 @@ TEST_F(BadInput, CrossFieldRulesNameTheFieldsOfTheRule) {
 }
 
 TEST_F(BadInput, MultiFrameMessageIsAnsweredAndCounted) {
-  peer_->socket().send(zmq::str_buffer("a"), zmq::send_flags::sndmore);
-  peer_->socket().send(zmq::str_buffer("b"), zmq::send_flags::none);
+  peer_->SendFrames({"a", "b"});
   ExpectError(peer_->Receive(), pong::v1::ERROR_CODE_MALFORMED, "2 frames");
   auto client = Connect(*server_);
   auto list = client.ListWorlds();

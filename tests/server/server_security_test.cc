@@ -29,6 +29,7 @@ namespace {
 
 using pong::client::Client;
 using pong::client::ClientOptions;
+using pong::testing::Connect;
 using pong::testing::StartServer;
 using Clock = std::chrono::steady_clock;
 
@@ -75,16 +76,10 @@ class Keys {
   std::map<std::string, pong::keys::KeyPair> pairs_;
 };
 
-Client ConnectAs(const pong::testing::ServerProcess& server, const ClientOptions& options) {
-  auto client = Client::Connect(server.endpoint(), options);
-  EXPECT_TRUE(client.ok()) << client.status().message();
-  return std::move(client).value();
-}
-
 TEST(CurveTest, AuthorizedClientIsServedOverCurve) {
   const Keys keys;
   auto server = StartServer(keys.ServerArgs());
-  auto alice = ConnectAs(server, keys.Options("alice"));
+  auto alice = Connect(server, keys.Options("alice"));
   EXPECT_TRUE(alice.server_info().authenticated());
   auto spec = alice.CreateWorld({}, 7);
   ASSERT_TRUE(spec.ok()) << spec.status().message();
@@ -100,7 +95,7 @@ TEST(CurveTest, KeyFilesLoadAsTheToolsLoadThem) {
   ClientOptions options;
   ASSERT_TRUE(
       pong::client::LoadCurveKeys(keys.Path("server.pub"), keys.Path("alice.key"), options).ok());
-  auto alice = ConnectAs(server, options);
+  auto alice = Connect(server, options);
   EXPECT_TRUE(alice.server_info().authenticated());
   EXPECT_EQ(pong::client::LoadCurveKeys(keys.Path("server.pub"), "", options).code(),
             p2p::StatusCode::kInvalidArgument);
@@ -266,7 +261,7 @@ bool ReceivesFrames(Client& owner, uint64_t world, pong::client::StreamSubscribe
 TEST(CurveTest, StreamSubscribersNeedAuthorizedKeys) {
   const Keys keys;
   auto server = StartServer(keys.ServerArgs());
-  auto alice = ConnectAs(server, keys.Options("alice"));
+  auto alice = Connect(server, keys.Options("alice"));
   const uint64_t world = alice.CreateWorld({}, 3)->world_id();
   // bob watches alice's world: spectating is open to every authorized key.
   auto bob =
@@ -314,13 +309,13 @@ TEST(OwnershipTest, CurveKeysOwnTheirWorldsAcrossConnections) {
   auto args = keys.ServerArgs();
   args.push_back("--ground-truth");
   auto server = StartServer(args);
-  auto alice = ConnectAs(server, keys.Options("alice"));
-  auto bob = ConnectAs(server, keys.Options("bob"));
+  auto alice = Connect(server, keys.Options("alice"));
+  auto bob = Connect(server, keys.Options("bob"));
   const uint64_t world = alice.CreateWorld({}, 1)->world_id();
   ASSERT_TRUE(alice.Reset(world).ok());
   ExpectOthersDenied(bob, world);
   // The same key on a second connection is the same client.
-  auto alice_again = ConnectAs(server, keys.Options("alice"));
+  auto alice_again = Connect(server, keys.Options("alice"));
   EXPECT_TRUE(alice_again.Step(world, pong::client::Action::kDown).ok());
   auto own = alice_again.ListWorlds();
   ASSERT_TRUE(own.ok());

@@ -11,53 +11,32 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
-#include <zmq.hpp>
 
 #include "pong/v1/pong.pb.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 #include "tests/support/tool_run.h"
+#include "tests/support/wire_peer.h"
 
 namespace {
 
 using pong::testing::ServerProcess;
 using pong::testing::StartServer;
+using pong::testing::WirePeer;
 
 constexpr int kWorlds = 8;
 
-// A DEALER that pipelines: sends requests without waiting, then reads replies in order.
-class Pipeline {
- public:
-  explicit Pipeline(const std::string& endpoint) : socket_(context_, zmq::socket_type::dealer) {
-    socket_.set(zmq::sockopt::linger, 0);
-    socket_.connect(endpoint);
-  }
-  void Send(pong::v1::Request request) {
-    request.set_request_id(++sent_);
-    socket_.send(zmq::buffer(request.SerializeAsString()), zmq::send_flags::none);
-  }
-  // The next reply; an empty Response when none comes within 10 s.
-  pong::v1::Response Receive() {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(10000));
-    pong::v1::Response response;
-    zmq::message_t msg;
-    if ((item.revents & ZMQ_POLLIN) != 0 && socket_.recv(msg)) {
-      response.ParseFromArray(msg.data(), static_cast<int>(msg.size()));
-    }
-    return response;
-  }
-  pong::v1::Response Ask(const pong::v1::Request& request) {
-    Send(request);
-    return Receive();
-  }
-
- private:
-  zmq::context_t context_{1};
-  zmq::socket_t socket_;
-  uint64_t sent_ = 0;
-};
+// A raw DEALER that pipelines: sends requests without waiting (each with the connection's
+// next request id, from 1), then reads replies in order.
+void Send(WirePeer& pipe, pong::v1::Request request) { pipe.Send(request); }
+// The next reply; an empty Response when none comes within the peer's timeout.
+pong::v1::Response Receive(WirePeer& pipe) { return pipe.Receive().value_or(pong::v1::Response{}); }
+pong::v1::Response Ask(WirePeer& pipe, pong::v1::Request request) {
+  Send(pipe, std::move(request));
+  return Receive(pipe);
+}
 
 pong::v1::Request Create(uint64_t seed) {
   pong::v1::Request r;
@@ -145,14 +124,14 @@ struct Session {
 // listings, a close followed by a create at the client's world quota, and a batch naming the
 // closed world, and reads every reply.
 Session Play(const ServerProcess& server) {
-  Pipeline pipe(server.endpoint());
+  WirePeer pipe(server.endpoint(), 10000);
   Session session;
   Normalizer normalize;
   pong::v1::Request handshake;
   handshake.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
-  session.threads = pipe.Ask(handshake).handshake().threads();
+  session.threads = Ask(pipe, handshake).handshake().threads();
   for (int i = 0; i < kWorlds; ++i) {
-    const auto reply = pipe.Ask(Create(100 + i));
+    const auto reply = Ask(pipe, Create(100 + i));
     session.worlds.push_back(reply.create_world().spec().world_id());
     normalize.Learn(session.worlds.back());
     session.replies.push_back(normalize(reply));
@@ -161,7 +140,7 @@ Session Play(const ServerProcess& server) {
   pong::v1::Request resets;
   for (uint64_t id : session.worlds)
     resets.mutable_batch()->add_items()->mutable_reset()->set_world_id(id);
-  pipe.Send(resets);
+  Send(pipe, resets);
   ++sent;
   for (int t = 0; t < 80; ++t) {
     if (t % 2 == 0) {
@@ -171,32 +150,32 @@ Session Play(const ServerProcess& server) {
         step->set_world_id(session.worlds[i]);
         step->set_action(static_cast<pong::v1::Action>(1 + (t + i) % 3));
       }
-      pipe.Send(batch);
+      Send(pipe, batch);
       ++sent;
     } else {
-      for (int i = 0; i < kWorlds; ++i, ++sent) pipe.Send(Step(session.worlds[i], t + i));
+      for (int i = 0; i < kWorlds; ++i, ++sent) Send(pipe, Step(session.worlds[i], t + i));
     }
     if (t % 10 == 9) {
       pong::v1::Request list;
       list.mutable_list_worlds();
-      pipe.Send(list);
+      Send(pipe, list);
       ++sent;
     }
   }
   pong::v1::Request close;
   close.mutable_close_world()->set_world_id(session.worlds[1]);
-  pipe.Send(close);
-  pipe.Send(Create(999));  // at the quota of kWorlds: only once the close is done
+  Send(pipe, close);
+  Send(pipe, Create(999));  // at the quota of kWorlds: only once the close is done
   pong::v1::Request mixed;
   for (int i = 0; i < 3; ++i) {
     auto* step = mixed.mutable_batch()->add_items()->mutable_step();
     step->set_world_id(session.worlds[i]);
     step->set_action(pong::v1::ACTION_DOWN);
   }
-  pipe.Send(mixed);
+  Send(pipe, mixed);
   sent += 3;
   for (int i = 0; i < sent; ++i) {
-    const pong::v1::Response reply = pipe.Receive();
+    const pong::v1::Response reply = Receive(pipe);
     EXPECT_EQ(reply.request_id(), static_cast<uint64_t>(kWorlds + 2 + i)) << "in order";
     if (reply.has_create_world()) normalize.Learn(reply.create_world().spec().world_id());
     session.replies.push_back(normalize(reply));

@@ -35,6 +35,13 @@ inline client::Client Connect(const ServerProcess& server, int timeout_ms = 5000
   return Connect(server.endpoint(), timeout_ms);
 }
 
+// Connects with `options` (e.g. CURVE keys).
+inline client::Client Connect(const ServerProcess& server, const client::ClientOptions& options) {
+  auto client = client::Client::Connect(server.endpoint(), options);
+  EXPECT_TRUE(client.ok()) << client.status().message();
+  return std::move(client).value();
+}
+
 // A fixture whose tests share one pong-server: started before the suite's first test, stopped
 // after its last.
 class SharedServerTest : public ::testing::Test {

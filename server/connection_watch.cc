@@ -1,0 +1,74 @@
+#include "server/connection_watch.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+namespace pong::server {
+namespace {
+
+// `client` (a Caller::client) for the log: a routing id may hold any bytes, shown as hex
+// escapes.
+std::string Printable(const std::string& client) {
+  std::string out;
+  for (const char c : client) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += c;
+    } else {
+      out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, WorldService& service)
+    : service_(service), grace_(grace), tracker_(grace) {}
+
+void ConnectionWatch::Start(zmq::context_t& context, zmq::socket_t& router, bool curve) {
+  monitor_ = std::make_unique<SocketMonitor>(context, router, tracking(), curve);
+}
+
+void ConnectionWatch::WatchStream(zmq::context_t& context, zmq::socket_t& xpub, bool curve) {
+  stream_monitor_ = std::make_unique<SocketMonitor>(context, xpub, false, curve);
+}
+
+ConnectionWatch::~ConnectionWatch() = default;
+
+void ConnectionWatch::ReadMonitor(Clock::time_point now) {
+  closed_fds_.clear();
+  uint64_t failed = monitor_->Read(closed_fds_);
+  if (stream_monitor_ != nullptr) failed += stream_monitor_->Read(closed_fds_);  // adds none
+  if (failed > 0) service_.CountFailedHandshakes(failed);
+  for (const int fd : closed_fds_) {
+    tracker_.OnDisconnected(fd, now);
+    noted_fd_ = -1;
+  }
+}
+
+void ConnectionWatch::Note(std::string_view identity, int fd, const std::string& client) {
+  if (!tracking() || fd < 0) return;
+  // The tracker knows this connection from its previous request, and nothing closed since.
+  if (fd == noted_fd_ && identity == noted_identity_) return;
+  // A new descriptor for this routing id may be one the kernel reused after another
+  // connection closed: that close's event is already queued, and is read first.
+  if (tracker_.Rebinds(identity, fd)) ReadMonitor(Clock::now());
+  tracker_.OnMessage(identity, fd, client);
+  noted_identity_.assign(identity);
+  noted_fd_ = fd;
+}
+
+void ConnectionWatch::Reap(Clock::time_point now) {
+  if (monitor_ == nullptr) return;
+  ReadMonitor(now);
+  if (!tracking()) return;
+  for (const std::string& client : tracker_.TakeExpired(now)) {
+    const size_t closed = service_.CloseWorldsOf(client);
+    if (closed > 0) {
+      spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed,
+                   Printable(client), std::chrono::duration<double>(grace_).count());
+    }
+  }
+}
+
+}  // namespace pong::server

@@ -1,0 +1,42 @@
+#include "server/job.h"
+
+#include <utility>
+
+namespace pong::server {
+
+void AnswerJob(WorldService& service, Job& job) {
+  if (job.parsed) {
+    service.CountRequest(job.response);
+    service.Handle(job.request, job.now, job.caller, job.response);
+  } else {
+    service.HandleBytes(job.bytes.data(), job.bytes.size(), job.now, job.caller, job.response);
+  }
+}
+
+bool RunJobPart(WorldService& service, Job& job, int shard) {
+  if (job.batch) {
+    service.RunBatchShard(job.request, shard, job.now, job.caller, job.response);
+  } else {
+    AnswerJob(service, job);
+  }
+  if (job.parts.fetch_sub(1, std::memory_order_acq_rel) != 1) return false;
+  job.response.SerializeToString(&job.payload);
+  return true;
+}
+
+std::unique_ptr<Job> JobPool::Take() {
+  if (spare_.empty()) return std::make_unique<Job>();
+  std::unique_ptr<Job> job = std::move(spare_.back());
+  spare_.pop_back();
+  spare_bytes_ -= job->payload.capacity();
+  return job;
+}
+
+void JobPool::Recycle(std::unique_ptr<Job> job) {
+  const size_t held = job->payload.capacity();
+  if (spare_.size() >= kSpareJobs || spare_bytes_ + held > kSpareJobBytes) return;
+  spare_bytes_ += held;
+  spare_.push_back(std::move(job));
+}
+
+}  // namespace pong::server

@@ -1,0 +1,60 @@
+#pragma once
+
+// Job: a request served by the shard threads (threads > 1), and JobPool, the jobs kept for
+// reuse. A job holds its envelope, its bytes and the request parsed from them at arrival to
+// route it (the service counts and answers it when the job runs, so that a listing counts
+// exactly the requests before it; the bytes answer a request that did not parse, and count in
+// its client's queued bytes), its response, and how far it got. Its state is read and written
+// by the transport's thread only; `parts` and the response are shared with the shard threads
+// serving it.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pong/v1/pong.pb.h"
+#include "server/world_service.h"
+
+namespace pong::server {
+
+struct Job {
+  enum class State { kWaiting, kRunning, kDone };
+  std::string identity;
+  Caller caller;
+  Clock::time_point now;
+  std::string bytes;
+  pong::v1::Request request;
+  pong::v1::Response response;
+  bool parsed = false;        // `request` holds `bytes` parsed
+  bool batch = false;         // a Batch, run shard by shard
+  uint64_t mask = 0;          // WorldService::ShardMask (0: on no world, or unparsed)
+  std::atomic<int> parts{0};  // shards still serving it
+  State state = State::kWaiting;
+  std::string payload;  // the serialized response, once done
+};
+
+// Answers a job's whole request: one parsed on arrival is counted and served as it is, without
+// parsing its bytes again; one that did not parse is answered from its bytes (with the error).
+void AnswerJob(WorldService& service, Job& job);
+// Serves its part of a job on `shard`; true when it was the last part, so the job is done (and
+// its response serialized). Any thread.
+bool RunJobPart(WorldService& service, Job& job, int shard);
+
+// Jobs kept for reuse, with their reply buffers, so that a client stepping large frames costs
+// no fresh allocation per request. The transport's thread only.
+class JobPool {
+ public:
+  std::unique_ptr<Job> Take();
+  // Keeps `job` unless the pool holds kSpareJobs jobs or kSpareJobBytes of buffers already.
+  void Recycle(std::unique_ptr<Job> job);
+
+ private:
+  static constexpr size_t kSpareJobs = 64;
+  static constexpr size_t kSpareJobBytes = 16 << 20;
+  std::vector<std::unique_ptr<Job>> spare_;
+  size_t spare_bytes_ = 0;  // reply buffer capacity the spare jobs hold
+};
+
+}  // namespace pong::server
