@@ -17,6 +17,7 @@
 #include "server/reply_queues.h"
 #include "server/shard_dispatch.h"
 #include "server/stats_log.h"
+#include "server/tick_timer.h"
 #include "server/xpub_sink.h"
 #include "server/zap_handler.h"
 
@@ -110,9 +111,17 @@ struct Server::Impl {
   // Receives a request's first part with `flags`, spinning first when busy-polling a
   // blocking receive.
   bool ReceiveFirst(zmq::message_t& part, zmq::recv_flags flags);
-  // Serves requests for up to `wait` (ticks and housekeeping wait meanwhile): the first one
-  // within `wait`, then more while they come in that time, up to kServeBatch of them.
-  void ServeFor(std::chrono::milliseconds wait);
+  // Serves requests until `until` (ticks and housekeeping wait meanwhile): the first one
+  // before `until`, then more while they come in that time, up to kServeBatch of them.
+  // `tick`: `until` is a real-time tick's, kept to the microsecond.
+  void ServeFor(Clock::time_point until, bool tick);
+  // Serves the next request that comes before `until`; false when none came. A tick's time
+  // is waited for with the TickTimer, any other to the millisecond with a blocking receive.
+  bool ServeBefore(Clock::time_point until, bool tick);
+  // When the loop serves until at `now`: the next tick `next_tick` or kMaxWait, sooner when
+  // replies wait (`retry`) for a full pipe; `tick` says whether it is the tick's time.
+  static Clock::time_point Deadline(Clock::time_point now, Clock::time_point next_tick, bool retry,
+                                    bool& tick);
   // Whether the request just served lets ServeFor go on: it dispatched no job to a shard
   // thread (whose completion only the poll of RunSharded sees) and created no world (a
   // real-time one is scheduled by the next tick).
@@ -137,6 +146,7 @@ struct Server::Impl {
   ShardDispatch dispatch;  // after the queues: its threads stop before the jobs they serve go
   ConnectionWatch watch;
   StatsLog stats;
+  TickTimer timer;
   std::string endpoint;
   std::string stream_endpoint;
   pong::v1::Response response;
@@ -321,29 +331,46 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   return true;
 }
 
-void Server::Impl::ServeFor(std::chrono::milliseconds wait) {
+void Server::Impl::ServeFor(Clock::time_point until, bool tick) {
   // Blocking receives only, each with the time left as its timeout. A receive that finds no
   // request costs ZeroMQ two system calls (its fork check and a poll of its mailbox), and a
   // blocking one makes the same check before it waits, so a lock-step client's request costs
   // one receive here, as in a bare ROUTER loop. Housekeeping that falls due cuts the time
   // short, so that it runs on time while requests keep coming.
-  const auto until = [&] {
-    auto t = Clock::now() + wait;
-    if (!stream_endpoint.empty()) t = std::min(t, next_subscriptions);
-    t = std::min(t, next_monitor);
-    return t;
-  }();
-  router.set(zmq::sockopt::rcvtimeo, static_cast<int>(wait.count()));
-  if (!ServeRequest(zmq::recv_flags::none)) return;
+  auto more_until = until;
+  if (!stream_endpoint.empty()) more_until = std::min(more_until, next_subscriptions);
+  more_until = std::min(more_until, next_monitor);
+  if (!ServeBefore(until, tick)) return;
   for (int served = 1; served < kServeBatch && ServeMore(); ++served) {
     // Queued replies are offered again by the caller's loop.
     if (!queues.empty()) return;
-    const auto left = until - Clock::now();
-    if (left <= Clock::duration::zero()) return;
+    if (more_until <= Clock::now()) return;
+    if (!ServeBefore(more_until, tick && more_until == until)) return;
+  }
+}
+
+bool Server::Impl::ServeBefore(Clock::time_point until, bool tick) {
+  if (!tick) {
+    const auto left = std::max(until - Clock::now(), Clock::duration::zero());
     router.set(zmq::sockopt::rcvtimeo,
                static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(left).count()));
-    if (!ServeRequest(zmq::recv_flags::none)) return;
+    return ServeRequest(zmq::recv_flags::none);
   }
+  if (ServeRequest(zmq::recv_flags::dontwait)) return true;
+  timer.ArmAt(until);
+  zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
+                             {nullptr, timer.fd(), ZMQ_POLLIN, 0}};
+  zmq::poll(items, 2, kMaxWait);
+  timer.Clear();
+  return (items[0].revents & ZMQ_POLLIN) != 0 && ServeRequest(zmq::recv_flags::dontwait);
+}
+
+Clock::time_point Server::Impl::Deadline(Clock::time_point now, Clock::time_point next_tick,
+                                         bool retry, bool& tick) {
+  auto until = now + kMaxWait;
+  if (retry) until = now + kBacklogRetry;
+  tick = next_tick < until;
+  return tick ? next_tick : until;
 }
 
 bool Server::Impl::ReceiveFirst(zmq::message_t& part, zmq::recv_flags flags) {
@@ -385,14 +412,9 @@ void Server::Impl::RunSingle(const std::atomic<bool>& stop) {
     try {
       auto now = Clock::now();
       queues.FlushAll();
-      const auto next_tick = service.Tick(now);
-      auto wait = kMaxWait;
-      if (next_tick != Clock::time_point::max()) {
-        wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
-                          std::chrono::milliseconds(0), kMaxWait);
-      }
-      if (!queues.empty()) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
-      ServeFor(wait);
+      bool tick = false;
+      const auto until = Deadline(now, service.Tick(now), !queues.empty(), tick);
+      ServeFor(until, tick);
       Housekeeping(Clock::now(), /*reap_all=*/true);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;  // a signal: the stop flag decides
@@ -408,23 +430,23 @@ void Server::Impl::RunSharded(const std::atomic<bool>& stop) {
     try {
       auto now = Clock::now();
       queues.FlushAll();
-      const auto next_tick = service.TickShard(0, now);
-      auto wait = kMaxWait;
-      if (next_tick != Clock::time_point::max()) {
-        wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now),
-                          std::chrono::milliseconds(0), kMaxWait);
-      }
       // Replies waiting for a full pipe are retried soon; replies waiting for a shard thread
       // are sent when it wakes this thread.
-      if (queues.AnyReady()) wait = std::min<std::chrono::milliseconds>(wait, kBacklogRetry);
+      bool tick = false;
+      const auto until = Deadline(now, service.TickShard(0, now), queues.AnyReady(), tick);
       if (dispatch.outstanding() == 0) {
         // No shard thread will report anything: wait in blocking receives, as with one
         // thread, so that a lock-step request costs the same.
-        ServeFor(wait);
+        ServeFor(until, tick);
       } else {
+        if (tick) timer.ArmAt(until);
         zmq::pollitem_t items[] = {{router.handle(), 0, ZMQ_POLLIN, 0},
-                                   {nullptr, dispatch.completions_fd(), ZMQ_POLLIN, 0}};
-        zmq::poll(items, 2, wait);
+                                   {nullptr, dispatch.completions_fd(), ZMQ_POLLIN, 0},
+                                   {nullptr, timer.fd(), ZMQ_POLLIN, 0}};
+        const auto left = std::max(until - Clock::now(), Clock::duration::zero());
+        zmq::poll(items, tick ? 3 : 2,
+                  tick ? kMaxWait : std::chrono::ceil<std::chrono::milliseconds>(left));
+        if (tick) timer.Clear();
         if ((items[1].revents & ZMQ_POLLIN) != 0) dispatch.TakeCompletions();
         if ((items[0].revents & ZMQ_POLLIN) != 0) {
           for (int i = 0; i < kServeBatch && ServeRequest(zmq::recv_flags::dontwait); ++i) {

@@ -81,6 +81,33 @@ TEST(ServerLimits, TheSlowestAcceptedTickRateDoesNotSpin) {
   EXPECT_LE(list->steps(), 1u);
 }
 
+// A real-time world's server sleeps until each tick: a step costs microseconds, so a 100 Hz
+// world (and one at 1,000 Hz) keeps its server's CPU use to a few percent of a core, measured
+// from /proc over seconds. (Waits rounded down to whole milliseconds and then polled with a zero
+// timeout spun ~9% of a core at 100 Hz and ~100% at 1,000 Hz.)
+TEST(ServerLimits, ARealTimeWorldsServerSleepsUntilEachTick) {
+  for (const double rate : {100.0, 1000.0}) {
+    SCOPED_TRACE(rate);
+    auto server = StartServer();
+    auto client = Connect(server);
+    auto spec = client.CreateWorld({}, 1, pong::v1::FRAME_ENCODING_PACKED_BITS, rate);
+    ASSERT_TRUE(spec.ok()) << spec.status().message();
+    const auto before = p2p::CpuSeconds(server.pid());
+    const uint64_t steps_before = client.ListWorlds()->steps();
+    const auto start = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    const auto after = p2p::CpuSeconds(server.pid());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const uint64_t steps = client.ListWorlds()->steps() - steps_before;
+    ASSERT_TRUE(before && after);
+    const double share = (*after - *before) / seconds;
+    EXPECT_LT(share, rate < 500 ? 0.03 : 0.15)
+        << "the server used " << share * 100 << "% of a core for one " << rate << " Hz world";
+    EXPECT_GT(static_cast<double>(steps), 0.5 * rate * seconds) << "the world kept ticking";
+  }
+}
+
 TEST(ServerLimits, ExtremeConfigIntegersAreRefusedNamingTheField) {
   auto server = StartServer();
   WirePeer peer(server.endpoint());
