@@ -36,12 +36,15 @@ void ConnectionTracker::OnMessage(std::string_view routing_id, int fd, std::stri
   fd_routing_id_[fd] = id;
 }
 
-void ConnectionTracker::OnDisconnected(int fd, Clock::time_point now) {
+std::optional<std::string> ConnectionTracker::OnDisconnected(int fd, Clock::time_point now) {
   const auto bound = fd_routing_id_.find(fd);
-  if (bound == fd_routing_id_.end()) return;
+  if (bound == fd_routing_id_.end()) return std::nullopt;
   const auto peer = peers_.find(bound->second);
   fd_routing_id_.erase(bound);
-  if (peer != peers_.end() && peer->second.fd == fd) Drop(peer, now);
+  if (peer == peers_.end() || peer->second.fd != fd) return std::nullopt;
+  std::string routing_id = peer->first;
+  Drop(peer, now);
+  return routing_id;
 }
 
 void ConnectionTracker::Drop(std::unordered_map<std::string, Peer>::iterator peer,

@@ -21,6 +21,7 @@
 // thread-safe: the transport's thread drives it.
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -41,8 +42,9 @@ class ConnectionTracker {
   // A message arrived from `routing_id` (of client `client`) over the connection with
   // descriptor `fd` (>= 0).
   void OnMessage(std::string_view routing_id, int fd, std::string_view client);
-  // The connection with descriptor `fd` closed at `now`.
-  void OnDisconnected(int fd, Clock::time_point now);
+  // The connection with descriptor `fd` closed at `now`. Returns the routing id whose current
+  // connection it was (nullopt: none, or an older connection of the routing id).
+  std::optional<std::string> OnDisconnected(int fd, Clock::time_point now);
   // The clients orphaned for at least the grace period at `now`, each returned once.
   std::vector<std::string> TakeExpired(Clock::time_point now);
 

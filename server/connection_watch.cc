@@ -22,8 +22,9 @@ std::string Printable(const std::string& client) {
 
 }  // namespace
 
-ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, WorldService& service)
-    : service_(service), grace_(grace), tracker_(grace) {}
+ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, bool bind_keys,
+                                 WorldService& service, ReplyQueues& queues)
+    : service_(service), queues_(queues), grace_(grace), bind_keys_(bind_keys), tracker_(grace) {}
 
 void ConnectionWatch::Start(zmq::context_t& context, zmq::socket_t& router, bool curve) {
   monitor_ = std::make_unique<SocketMonitor>(context, router, tracking(), curve);
@@ -36,13 +37,16 @@ void ConnectionWatch::WatchStream(zmq::context_t& context, zmq::socket_t& xpub, 
 ConnectionWatch::~ConnectionWatch() = default;
 
 void ConnectionWatch::ReadMonitor(Clock::time_point now) {
+  if (monitor_ == nullptr) return;
   closed_fds_.clear();
   uint64_t failed = monitor_->Read(closed_fds_);
   if (stream_monitor_ != nullptr) failed += stream_monitor_->Read(closed_fds_);  // adds none
   if (failed > 0) service_.CountFailedHandshakes(failed);
   for (const int fd : closed_fds_) {
-    tracker_.OnDisconnected(fd, now);
+    const auto closed = tracker_.OnDisconnected(fd, now);
     noted_fd_ = -1;
+    // Nothing queued for this connection may reach the next one with its routing id.
+    if (closed && bind_keys_) queues_.Drop(*closed);
   }
 }
 
@@ -58,11 +62,23 @@ void ConnectionWatch::Note(std::string_view identity, int fd, const std::string&
   noted_fd_ = fd;
 }
 
+bool ConnectionWatch::Admit(std::string_view identity, const std::string& client) {
+  if (!bind_keys_) return true;
+  const auto it = bindings_.find(identity);
+  if (it == bindings_.end()) {
+    bindings_.emplace(std::string(identity), client);
+    return true;
+  }
+  return it->second == client;
+}
+
 void ConnectionWatch::Reap(Clock::time_point now) {
   if (monitor_ == nullptr) return;
   ReadMonitor(now);
-  if (!tracking()) return;
+  if (grace_.count() <= 0) return;
   for (const std::string& client : tracker_.TakeExpired(now)) {
+    // The client's routing ids are free for other keys once its worlds are gone.
+    std::erase_if(bindings_, [&](const auto& binding) { return binding.second == client; });
     const size_t closed = service_.CloseWorldsOf(client);
     if (closed > 0) {
       spdlog::info("closed {} worlds of {}: its connections closed {} s ago", closed,

@@ -76,12 +76,17 @@ void ReplyQueues::Send(std::string_view identity, bool req_style,
 void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
   while (!backlog.replies.empty() && backlog.replies.front().ready()) {
     QueuedReply& front = backlog.replies.front();
-    zmq::message_t payload(front.bytes().data(), front.bytes().size());
-    const SendResult sent = TrySend(identity, front.req_style, payload);
-    if (sent == SendResult::kPipeFull) return;
-    if (sent == SendResult::kClientGone) {
-      spdlog::debug("dropping a reply for a client that is gone");
+    if (backlog.stale > 0) {
+      --backlog.stale;
       service_.CountDropped();
+    } else {
+      zmq::message_t payload(front.bytes().data(), front.bytes().size());
+      const SendResult sent = TrySend(identity, front.req_style, payload);
+      if (sent == SendResult::kPipeFull) return;
+      if (sent == SendResult::kClientGone) {
+        spdlog::debug("dropping a reply for a client that is gone");
+        service_.CountDropped();
+      }
     }
     if (front.refusal) {
       backlog.refusal_bytes -= front.bytes().size();
@@ -97,6 +102,14 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
 void ReplyQueues::Flush(std::string_view identity) {
   const auto it = backlogs_.find(identity);
   if (it == backlogs_.end()) return;
+  Flush(it->first, it->second);
+  if (it->second.replies.empty()) backlogs_.erase(it);
+}
+
+void ReplyQueues::Drop(std::string_view identity) {
+  const auto it = backlogs_.find(identity);
+  if (it == backlogs_.end()) return;
+  it->second.stale = it->second.replies.size();
   Flush(it->first, it->second);
   if (it->second.replies.empty()) backlogs_.erase(it);
 }

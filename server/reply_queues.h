@@ -30,6 +30,12 @@ class socket_t;
 
 namespace pong::server {
 
+// Hashes routing ids as string views, so a reply's identity is looked up without a copy.
+struct IdentityHash {
+  using is_transparent = void;
+  size_t operator()(std::string_view id) const { return std::hash<std::string_view>{}(id); }
+};
+
 // A reply queued for one client: sent, or to be sent when its pipe takes it, in order. A
 // job's reply is its payload once the job is done; until then nothing behind it leaves.
 struct QueuedReply {
@@ -49,6 +55,7 @@ struct Backlog {
   uint64_t refusal_bytes = 0;
   size_t waiting = 0;  // jobs not yet dispatched
   size_t running = 0;  // jobs on the shard threads
+  size_t stale = 0;    // the first replies, queued for a connection that closed: dropped
 };
 
 class ReplyQueues {
@@ -76,13 +83,12 @@ class ReplyQueues {
   void Flush(std::string_view identity);
   // Flush for every client.
   void FlushAll();
+  // Drops (and counts) what is queued for `identity`, whose connection closed. Jobs still
+  // being served are kept (their replies are dropped once done) so that the shard threads
+  // never serve a freed job.
+  void Drop(std::string_view identity);
 
  private:
-  // Hashes routing ids as string views, so a reply's identity is looked up without a copy.
-  struct IdentityHash {
-    using is_transparent = void;
-    size_t operator()(std::string_view id) const { return std::hash<std::string_view>{}(id); }
-  };
   using Map = std::unordered_map<std::string, Backlog, IdentityHash, std::equal_to<>>;
   // What became of a reply offered to the request socket.
   enum class SendResult { kSent, kPipeFull, kClientGone };

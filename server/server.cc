@@ -102,7 +102,7 @@ struct Server::Impl {
         service(EffectiveServiceOptions(opts), &sink),
         queues(router, service, jobs),
         dispatch(service, queues, jobs),
-        watch(opts.disconnect_grace, service),
+        watch(opts.disconnect_grace, !opts.curve_secret_key.empty(), service, queues),
         stats(service, dispatch, Clock::now()) {}
 
   // Receives and answers one request; `flags` none = wait up to the socket's receive timeout.
@@ -151,8 +151,10 @@ struct Server::Impl {
   std::string stream_endpoint;
   pong::v1::Response response;
   std::vector<zmq::message_t> parts;
-  Caller caller;            // reused: the caller of the request being served
-  bool served_job = false;  // the request just served went the shard threads' path
+  Caller caller;                     // reused: the caller of the request being served
+  bool served_job = false;           // the request just served went the shard threads' path
+  uint64_t refused_routing_ids = 0;  // requests with a routing id bound to another key
+  Clock::time_point next_refusal_log;
 
   Clock::time_point next_subscriptions;
   Clock::time_point next_monitor;
@@ -201,9 +203,12 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
     // Mandatory routing: a send to a client whose pipe is full fails (EAGAIN) instead of
     // dropping the reply, so the reply can be queued; a client that is gone is EHOSTUNREACH.
     impl->router.set(zmq::sockopt::router_mandatory, true);
-    // A client that reconnects with its routing id (the C++ client keeps a random one across
-    // its sockets) takes over the id from its previous, dead connection, so it keeps its worlds.
-    impl->router.set(zmq::sockopt::router_handover, true);
+    // A plain client that reconnects with its routing id (the C++ client keeps a random one
+    // across its sockets) takes over the id from its previous, dead connection, so it keeps
+    // its worlds. A CURVE client owns its worlds by its key, and a routing id there must stay
+    // with the connection that has it: another key could otherwise take over a live
+    // connection's id, and its replies (server/connection_watch.h).
+    if (!curve) impl->router.set(zmq::sockopt::router_handover, true);
     if (options.heartbeat_interval.count() > 0) {
       impl->router.set(zmq::sockopt::heartbeat_ivl,
                        static_cast<int>(options.heartbeat_interval.count()));
@@ -300,6 +305,17 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   }
   const Caller& from = CallerOf(parts[0], payload);
   watch.Note(identity, zmq_msg_get(payload.handle(), ZMQ_SRCFD), from.client);
+  if (!watch.Admit(identity, from.client)) {
+    ++refused_routing_ids;
+    if (now >= next_refusal_log) {  // at most once a second, so a flood cannot fill the log
+      spdlog::warn("refused a request of {} whose routing id is bound to another key ({} so far)",
+                   from.client, refused_routing_ids);
+      next_refusal_log = now + std::chrono::seconds(1);
+    }
+    service.RefuseRoutingId(response);
+    queues.Send(identity, req_style, response);
+    return true;
+  }
   if (const Backlog* backlog = queues.Find(identity); backlog != nullptr) {
     const auto& limits = service.options();
     if (backlog->refusal_bytes >= limits.max_queued_bytes) {
@@ -411,6 +427,8 @@ void Server::Impl::RunSingle(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     try {
       auto now = Clock::now();
+      // Replies still queued for a connection that closed are dropped first (CURVE).
+      if (!queues.empty()) watch.ReadMonitor(now);
       queues.FlushAll();
       bool tick = false;
       const auto until = Deadline(now, service.Tick(now), !queues.empty(), tick);
@@ -429,6 +447,8 @@ void Server::Impl::RunSharded(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
     try {
       auto now = Clock::now();
+      // Replies still queued for a connection that closed are dropped first (CURVE).
+      if (!queues.empty()) watch.ReadMonitor(now);
       queues.FlushAll();
       // Replies waiting for a full pipe are retried soon; replies waiting for a shard thread
       // are sent when it wakes this thread.

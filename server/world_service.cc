@@ -180,6 +180,19 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
        response);
 }
 
+void WorldService::RefuseRoutingId(pong::v1::Response& response) {
+  response.Clear();
+  Bump(global_counters_->requests);
+  Bump(global_counters_->permission_denied);
+  const Caller nobody;
+  Call call{nobody, *global_counters_};
+  Fail(call,
+       {pong::v1::ERROR_CODE_PERMISSION_DENIED,
+        "request not executed: its routing id is in use by another client key on this CURVE "
+        "server; connect with a routing id of your own (or none: ZeroMQ then picks one)"},
+       response);
+}
+
 void WorldService::Prepare(pong::v1::Response& response) {
   if (response.has_batch()) {
     // Keep the previous batch reply's results for OnBatch to overwrite, so that a client

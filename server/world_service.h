@@ -182,6 +182,9 @@ class WorldService {
   // ListWorlds' pipelining_rejected.
   void RefusePipelined(const void* data, size_t size, size_t queued_replies, uint64_t queued_bytes,
                        pong::v1::Response& response);
+  // Answers a request whose routing id is bound to another CURVE key (server/connection_watch.h)
+  // with PERMISSION_DENIED, counted in ListWorlds' permission_denied; nothing is executed.
+  void RefuseRoutingId(pong::v1::Response& response);
   // Counts messages that got no reply (e.g. a bad envelope, or replies to a vanished client).
   void CountDropped(uint64_t n = 1);
   // Counts connections whose handshake failed (the transport's socket monitor sees them): on

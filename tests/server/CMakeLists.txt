@@ -44,8 +44,8 @@ target_link_libraries(frame_codec_test PRIVATE pong::server pong::client GTest::
 gtest_discover_tests(frame_codec_test)
 
 add_executable(server_security_test server_security_test.cc)
-target_link_libraries(server_security_test PRIVATE pong::server pong::client pong::keys
-                      pong::test_support GTest::gtest_main p2p::warnings)
+target_link_libraries(server_security_test PRIVATE pong::server pong::client pong::conformance
+                      pong::keys pong::test_support GTest::gtest_main p2p::warnings)
 pong_server_tests(server_security_test 120)
 
 add_executable(connection_tracker_test connection_tracker_test.cc)

@@ -15,7 +15,9 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include <zmq.hpp>
 
+#include "client/conformance/wire_connection.h"
 #include "pong/client/client.h"
 #include "pong/client/request_channel.h"
 #include "pong/client/stream_subscriber.h"
@@ -29,6 +31,7 @@ namespace {
 
 using pong::client::Client;
 using pong::client::ClientOptions;
+using pong::conformance::WireConnection;
 using pong::testing::Connect;
 using pong::testing::StartServer;
 using Clock = std::chrono::steady_clock;
@@ -70,6 +73,10 @@ class Keys {
     return options;
   }
   std::string Path(const std::string& file) const { return (dir_ / file).string(); }
+  // The keys of client `name` for a raw connection (client/conformance/wire_connection.h).
+  pong::conformance::CurveClientKeys Curve(const std::string& name) const {
+    return {pairs_.at("server").public_key, pairs_.at(name).public_key, pairs_.at(name).secret_key};
+  }
 
  private:
   std::filesystem::path dir_;
@@ -411,6 +418,80 @@ TEST(WorldIdTest, SipHashMatchesTheReferenceVector) {
   // Aumasson and Bernstein's key 00..0f and the 8-byte message 00..07.
   const std::array<uint64_t, 2> key = {0x0706050403020100ull, 0x0f0e0d0c0b0a0908ull};
   EXPECT_EQ(pong::server::SipHash24(key, 0x0706050403020100ull), 0x93f5f5799a932462ull);
+}
+
+// A routing id stays with the key that first used it. While alice's connection is open, bob
+// (another authorized key) connecting with her routing id takes none of her replies, and she
+// loses none; once she is gone, bob's requests with her id are refused (logged, counted) for as
+// long as her key keeps it, and she gets it back when she reconnects.
+TEST(CurveTest, ARoutingIdStaysWithTheKeyThatFirstUsedIt) {
+  const Keys keys;
+  auto server_args = keys.ServerArgs();
+  server_args.insert(server_args.end(), {"--disconnect-grace", "30"});
+  auto server = StartServer(server_args);
+  zmq::context_t context(1);
+  const std::string kId = "victim-7";
+  constexpr int kResets = 40;
+  uint64_t world = 0;
+  {
+    WireConnection alice(context, server.endpoint(), zmq::socket_type::dealer, 5000,
+                         keys.Curve("alice"), kId);
+    pong::v1::Request create;
+    create.mutable_create_world()->set_seed(5);
+    create.mutable_create_world()->set_encoding(pong::v1::FRAME_ENCODING_BYTES);
+    // 1 MiB replies: more of them than the socket buffers hold are still in the server when
+    // bob connects.
+    create.mutable_create_world()->mutable_config()->set_width(1024);
+    create.mutable_create_world()->mutable_config()->set_height(1024);
+    const auto created = alice.Call(create);
+    ASSERT_TRUE(created && created->has_create_world());
+    world = created->create_world().spec().world_id();
+    for (int i = 0; i < kResets; ++i) {
+      pong::v1::Request reset;
+      reset.mutable_reset()->set_world_id(world);
+      alice.Send(reset);
+    }
+    WireConnection bob(context, server.endpoint(), zmq::socket_type::dealer, 1500,
+                       keys.Curve("bob"), kId);
+    pong::v1::Request handshake;
+    handshake.mutable_handshake()->set_protocol_version(pong::v1::PROTOCOL_VERSION_1);
+    bob.Send(handshake);
+    while (const auto reply = bob.Receive()) {
+      EXPECT_FALSE(reply->has_observation()) << "bob received one of alice's observations";
+    }
+    for (int i = 0; i < kResets; ++i) {
+      const auto reply = alice.Receive();
+      ASSERT_TRUE(reply.has_value()) << "alice lost reply " << i + 1 << " of " << kResets;
+      ASSERT_TRUE(reply->has_observation());
+      EXPECT_EQ(reply->observation().world_id(), world);
+    }
+  }  // alice's connection closes
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  {
+    WireConnection bob(context, server.endpoint(), zmq::socket_type::dealer, 5000,
+                       keys.Curve("bob"), kId);
+    pong::v1::Request reset;
+    reset.mutable_reset()->set_world_id(world);
+    const auto refused = bob.Call(reset);
+    ASSERT_TRUE(refused.has_value());
+    ASSERT_TRUE(refused->has_error());
+    EXPECT_EQ(refused->error().code(), pong::v1::ERROR_CODE_PERMISSION_DENIED);
+    EXPECT_NE(refused->error().message().find("routing id"), std::string::npos)
+        << refused->error().message();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  WireConnection alice(context, server.endpoint(), zmq::socket_type::dealer, 5000,
+                       keys.Curve("alice"), kId);
+  pong::v1::Request reset;
+  reset.mutable_reset()->set_world_id(world);
+  const auto again = alice.Call(reset);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_TRUE(again->has_observation()) << "alice is served with her routing id again";
+  pong::v1::Request list;
+  list.mutable_list_worlds();
+  const auto listed = alice.Call(list);
+  ASSERT_TRUE(listed && listed->has_list_worlds());
+  EXPECT_GE(listed->list_worlds().permission_denied(), 1u) << "the refusal is counted";
 }
 
 }  // namespace
