@@ -10,9 +10,9 @@
 // request with it, for as long as the client has a connection and for the grace period after
 // its last one closed (with no grace: while the server runs): a request from another key with
 // a bound routing id is refused (Admit), and the replies still queued for a connection that
-// closed are dropped, so that no later connection with its routing id receives them. (The CURVE
-// server's request socket has no router handover: ZeroMQ itself refuses a second connection with
-// the routing id of a live one.) The transport's thread only.
+// closed are dropped, so that no later connection with its routing id receives them. (The
+// CURVE server's request socket has no router handover: ZeroMQ itself refuses a second
+// connection with the routing id of a live one.) The transport's thread only.
 
 #include <chrono>
 #include <memory>
