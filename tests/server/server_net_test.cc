@@ -40,13 +40,6 @@ uint64_t CreateWorld(Client& client, uint64_t seed, const pong::v1::WorldConfig&
 
 Action RandomAction(p2p::Rng& rng) { return static_cast<Action>(rng.UniformInt(3)); }
 
-// A copy of an observation's frame, to compare and count.
-p2p::BitFrame Owned(p2p::BitFrameView view) {
-  p2p::BitFrame frame;
-  frame.Assign(view);
-  return frame;
-}
-
 TEST(Server, HandshakeReportsVersionNameAndCapabilities) {
   auto server = StartServer();
   auto client = Connect(server);

@@ -201,7 +201,7 @@ TEST(CurveTest, RefusedHandshakesAreLoggedAndCounted) {
       << text;
   EXPECT_NE(text.find("is not in --authorized-keys"), std::string::npos) << text;
   EXPECT_EQ(text.find(keys.Options("mallory").client_secret_key), std::string::npos);
-  auto alice = ConnectAs(server, keys.Options("alice"));
+  auto alice = Connect(server, keys.Options("alice"));
   auto list = alice.ListWorlds();
   ASSERT_TRUE(list.ok()) << list.status().message();
   EXPECT_GE(list->handshakes_failed(), 4u);
