@@ -147,6 +147,7 @@ p2p::Result<world::WorldConfig> ConfigFromProto(const pong::v1::WorldConfig& o) 
   if (o.has_puck_vy_max()) c.puck_vy_max = o.puck_vy_max();
   if (o.has_random_x_direction()) c.random_x_direction = o.random_x_direction();
   if (o.has_english()) c.english = o.english();
+  if (o.has_centre_band()) c.centre_band = o.centre_band();
   if (o.has_pixel_noise()) c.pixel_noise = o.pixel_noise();
   for (int i = 0; i < o.changes_size(); ++i) {
     const pong::v1::ScheduledChange& wire = o.changes(i);
@@ -208,6 +209,7 @@ pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& c) {
   o.set_puck_vy_max(c.puck_vy_max);
   o.set_random_x_direction(c.random_x_direction);
   o.set_english(c.english);
+  o.set_centre_band(c.centre_band);
   o.set_pixel_noise(c.pixel_noise);
   o.set_max_steps(static_cast<uint32_t>(c.max_steps));
   for (const world::ScheduledChange& ch : c.changes) {

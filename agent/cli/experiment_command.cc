@@ -103,8 +103,10 @@ p2p::Result<nlohmann::json> EffectiveWorldConfig(runtime::ServerFailover& server
     return p2p::Status(p2p::StatusCode::kInternal, "the world config does not print as JSON");
   }
   nlohmann::json parsed = nlohmann::json::parse(json);
-  // A world without scheduled changes reads as before the field existed.
+  // A world without scheduled changes, or whose every hit scores, reads as before those
+  // fields existed.
   if (config.changes_size() == 0) parsed.erase("changes");
+  if (config.centre_band() == 0) parsed.erase("centre_band");
   return parsed;
 }
 

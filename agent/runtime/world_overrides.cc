@@ -26,6 +26,7 @@ pong::v1::WorldConfig ToProto(const WorldOverrides& o) {
   if (o.english) c.set_english(*o.english);
   if (o.pixel_noise) c.set_pixel_noise(*o.pixel_noise);
   if (o.max_steps) c.set_max_steps(*o.max_steps);
+  if (o.centre_band) c.set_centre_band(*o.centre_band);
   return c;
 }
 

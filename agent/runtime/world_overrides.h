@@ -28,6 +28,7 @@ struct WorldOverrides {
   std::optional<double> english;           // vy change per unit hit offset
   std::optional<double> pixel_noise;       // per-pixel flip probability
   std::optional<uint32_t> max_steps;       // truncation step
+  std::optional<double> centre_band;       // a hit scores only off this central band
 
   // Sets every field `other` sets to its value there.
   void MergeFrom(const WorldOverrides& other);
@@ -55,6 +56,7 @@ void ForEachWorldOverride(F&& f) {
   f("english", &WorldOverrides::english);
   f("pixel_noise", &WorldOverrides::pixel_noise);
   f("max_steps", &WorldOverrides::max_steps);
+  f("centre_band", &WorldOverrides::centre_band);
 }
 
 // The wire form, for CreateWorld: the set fields set, the others unset.

@@ -392,7 +392,8 @@ void CreateWithDefaults(Session& s) {
              c.paddle_width() == 4 && c.paddle_height() == 30 && c.paddle_margin() == 10 &&
              c.paddle_speed() == 2 && c.puck_size() == 4 && c.puck_speed_x() == 3.0 &&
              c.puck_vy_max() == 0.5 && !c.random_x_direction() && c.english() == 0 &&
-             c.pixel_noise() == 0 && c.max_steps() == 1000 && c.changes_size() == 0,
+             c.pixel_noise() == 0 && c.max_steps() == 1000 && c.changes_size() == 0 &&
+             c.centre_band() == 0,
          fmt::format("effective config differs from the pong.v1 defaults (docs/world.md): {}",
                      c.ShortDebugString()));
 }

@@ -99,7 +99,9 @@ std::vector<uint64_t> NoiseSurvivalTable(double p) {
 
 // One puck's move within a step, after the paddles moved (World::Step has the order): moves
 // it, reflects it off the walls, off the obstacle (if any) and off a paddle face it crossed.
-// Returns whether it hit a paddle.
+// Returns whether it hit a paddle in a way that scores: every hit when centre_band is 0,
+// otherwise only a hit whose offset from the paddle's centre is at least centre_band (a hit
+// inside the band reflects the puck all the same).
 struct PuckMotion {
   double& x;
   double& y;
@@ -159,16 +161,15 @@ bool MovePuck(const WorldConfig& c, const WorldState& s, const ScheduledChange* 
     p.x = 2 * right_face - p.x;
     hit = true;
   }
-  if (hit) {
-    p.vx = -p.vx;
-    if (c.english > 0) {
-      const double half = s.paddle_height / 2.0;
-      const double offset = (p.y + c.puck_size / 2.0 - (s.paddle_y + half)) / half;
-      p.vy = std::clamp(p.vy + c.english * std::clamp(offset, -1.0, 1.0), -c.puck_speed_x,
-                        c.puck_speed_x);
-    }
+  if (!hit) return false;
+  p.vx = -p.vx;
+  const double half = s.paddle_height / 2.0;
+  const double offset =
+      std::clamp((p.y + c.puck_size / 2.0 - (s.paddle_y + half)) / half, -1.0, 1.0);
+  if (c.english > 0) {
+    p.vy = std::clamp(p.vy + c.english * offset, -c.puck_speed_x, c.puck_speed_x);
   }
-  return hit;
+  return c.centre_band == 0 || std::abs(offset) >= c.centre_band;
 }
 
 // Whether no pixel of the puck at column x is in the frame any more.

@@ -44,7 +44,7 @@ struct WorldState {
   bool obstacle = false;    // a scheduled kObstacle change holds: the block is in the field
   int step = 0;             // steps taken in the current episode
   int episode = 0;          // episodes started since creation (the first is 1 after Reset)
-  int hits = 0;             // paddle hits in the current episode
+  int hits = 0;             // scoring paddle hits in the current episode (+1 each)
   bool terminated = false;  // the puck left the field
   bool truncated = false;   // the episode reached max_steps
   p2p::Rng dynamics_rng;    // draws the initial puck velocity

@@ -70,6 +70,7 @@ p2p::Status WorldConfig::Validate() const {
       CheckRange("puck_vy_max", puck_vy_max, 0.0, puck_speed_x, "puck_vy_max or puck_speed_x",
                  [&] { return fmt::format("puck_vy_max <= puck_speed_x ({})", puck_speed_x); }),
       CheckRange("english", english, 0.0, 2.0),
+      CheckRange("centre_band", centre_band, 0.0, 1.0),
       CheckRange("pixel_noise", pixel_noise, 0.0, 0.5),
       CheckRange<int64_t>("max_steps", max_steps, 1, 1'000'000),
   };

@@ -67,6 +67,10 @@ struct WorldConfig {
   // limited to [-puck_speed_x, +puck_speed_x] so repeated hits cannot make the puck
   // arbitrarily steep. 0 = vy unchanged. Range: [0, 2].
   double english = 0.0;
+  // The paddles' centre band, in units of the hit offset above: a hit scores (+1) only when
+  // |offset| >= centre_band; a hit inside the band reflects the puck as any hit but scores 0
+  // (docs/world.md, "The centre band"). 0 = every hit scores. Range: [0, 1].
+  double centre_band = 0.0;
 
   // Each pixel of each rendered frame is flipped with this probability, independently.
   // Range: [0, 0.5]; values below about 1e-16 act as 0 (double precision).

@@ -733,6 +733,32 @@ TEST(WorldOptions, EnglishChangesVyWithTheHitOffset) {
   EXPECT_EQ(plain.state().puck_vy, 0.3);
 }
 
+TEST(WorldOptions, CentreBandHitReflectsButScoresOnlyOffCentre) {
+  WorldConfig c;
+  c.centre_band = 0.5;
+  struct Case {
+    int puck_row_from_paddle_top;
+    double expected_reward;
+  };
+  // Paddle centre at +15; puck centre at row + 2; offset = (row + 2 - 15) / 15; it scores
+  // when |offset| >= 0.5, i.e. the centres 7.5 px apart or more.
+  const Case cases[] = {{13, 0.0}, {18, 0.0}, {8, 0.0}, {21, 1.0}, {5, 1.0}, {-3, 1.0}};
+  for (const Case& k : cases) {
+    for (bool right : {true, false}) {
+      World world = MakeResetWorld(c);
+      right ? AimAtRightPaddle(world, 0.2) : AimAtLeftPaddle(world, 0.2);
+      world.mutable_state().puck_y = world.state().paddle_y + k.puck_row_from_paddle_top;
+      const double vx = world.state().puck_vx;
+      const StepOutcome out = world.Step(Action::kSteady);
+      EXPECT_EQ(out.reward, k.expected_reward) << "row offset " << k.puck_row_from_paddle_top;
+      EXPECT_EQ(world.state().puck_vx, -vx) << "a hit in the band still reflects the puck";
+      EXPECT_EQ(world.state().puck_vy, 0.2) << "vy is english's alone";
+      EXPECT_EQ(world.state().hits, k.expected_reward > 0 ? 1 : 0);
+      EXPECT_FALSE(out.terminated);
+    }
+  }
+}
+
 TEST(WorldOptions, EnglishKeepsVyWithinPuckSpeed) {
   WorldConfig c;
   c.english = 2.0;
@@ -862,6 +888,9 @@ TEST(WorldConfigValidation, ErrorsNameTheField) {
       {"puck_vy_max", [](WorldConfig& c) { c.puck_vy_max = -0.1; }},
       {"puck_vy_max", [](WorldConfig& c) { c.puck_vy_max = 3.5; }},
       {"english", [](WorldConfig& c) { c.english = 2.5; }},
+      {"centre_band", [](WorldConfig& c) { c.centre_band = 1.5; }},
+      {"centre_band", [](WorldConfig& c) { c.centre_band = -0.1; }},
+      {"centre_band", [](WorldConfig& c) { c.centre_band = std::nan(""); }},
       {"pixel_noise", [](WorldConfig& c) { c.pixel_noise = 0.6; }},
       {"pixel_noise", [](WorldConfig& c) { c.pixel_noise = -1e-9; }},
       {"max_steps", [](WorldConfig& c) { c.max_steps = 0; }},
@@ -1031,6 +1060,18 @@ TEST(WorldGolden, OptionsWorldHash) {
   EXPECT_GT(run.episodes, 5);
   EXPECT_GT(run.hits, 0);
   EXPECT_GT(run.wall_bounces, 0);
+  EXPECT_EQ(run.hash, kExpected) << Describe(run);
+}
+
+TEST(WorldGolden, CentreBandWorldHash) {
+  // Hits inside the paddles' centre band reflect the puck and score 0.
+  WorldConfig c;
+  c.centre_band = 0.5;
+  c.puck_vy_max = 1.5;
+  constexpr uint64_t kExpected = 0x587729c6da5d1c60ULL;
+  const GoldenRun run = RunGolden(c);
+  EXPECT_GT(run.episodes, 5);
+  EXPECT_GT(run.hits, 0);
   EXPECT_EQ(run.hash, kExpected) << Describe(run);
 }
 
