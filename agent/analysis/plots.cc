@@ -190,9 +190,12 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
     curves("fig6_loi_curves", "Each qualitative variable alone, per episode (" + counts + ")");
   } else if (experiment == "fig6-tiles") {
     curves("fig6_tiles", "Fig. 6 right: qualitative vs tile coding (" + counts + ")");
-  } else if (experiment == "refinement-readings" || experiment == "robustness") {
+  } else if (experiment == "refinement-readings" || experiment == "robustness" ||
+             experiment == "landmarks") {
     const std::string title = experiment == "robustness"
                                   ? "Full and leave-one-in over world variants"
+                              : experiment == "landmarks"
+                                  ? "Fixed (0) and learned landmarks, default world and centre band"
                                   : "Full, leave-one-in and leave-one-out under each reading";
     figures.push_back(
         {experiment, BarsData(summary, names, range),

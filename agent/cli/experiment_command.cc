@@ -17,12 +17,14 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "agent/analysis/atomic_file.h"
+#include "agent/analysis/trial_table.h"
 #include "agent/cli/commands.h"
 #include "agent/cli/experiment_metrics.h"
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/experiment/experiment_summary.h"
+#include "agent/experiment/landmark_report.h"
 #include "agent/experiment/perception_survey.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/perception/learning_period.h"
@@ -194,6 +196,21 @@ p2p::Status AddSettings(const experiment::ExperimentConfig& config, const fs::pa
     survey = std::move(found).value();
   }
   summary["settings"] = experiment::SettingRows(config, summary, survey);
+  if (config.kind == experiment::ExperimentKind::kLandmarks) {
+    auto csv = analysis::ReadFile(out / "trials.csv");
+    if (!csv.ok()) return csv.status();
+    auto rows = analysis::ParseCsv(*csv);
+    if (!rows.ok()) return rows.status();
+    const nlohmann::json landmarks = experiment::LandmarkReport(config, *rows);
+    if (auto s = analysis::WriteFileAtomically(out / "landmarks.json", landmarks.dump(2) + "\n");
+        !s.ok()) {
+      return s;
+    }
+    for (auto& row : summary["settings"]) {
+      const std::string arm = row["learned"]["agent"].get<std::string>();
+      if (landmarks.contains(arm)) row["landmarks"] = landmarks[arm]["variables"];
+    }
+  }
   return analysis::WriteFileAtomically(out / "summary.json", summary.dump(2) + "\n");
 }
 
@@ -203,7 +220,7 @@ void PrintSettings(const nlohmann::json& summary) {
   if (!summary.contains("settings")) return;
   for (const auto& row : summary["settings"]) {
     std::string line = fmt::format("  {:<15}", row["setting"].get<std::string>());
-    for (const std::string role : {"full", "loi", "loo"}) {
+    for (const std::string role : {"full", "loi", "loo", "fixed", "learned"}) {
       if (!row.contains(role)) continue;
       const auto& a = row[role];
       line += fmt::format(
@@ -360,10 +377,11 @@ void AddExperimentCommand(CLI::App& app) {
                   "loo-full, eval-1, eval-counted, reset, redundant-0.95); robustness (full and "
                   "loi over world variants: clean, noise-0.001, noise-0.003, noise-0.01, "
                   "english-0.5, random-x, small-150x100, large-450x300, large-600x400, "
-                  "paddles-15, paddles-60, with Table I as perceived in each)")
+                  "paddles-15, paddles-60, with Table I as perceived in each); landmarks (fixed "
+                  "vs learned landmarks on the default world and on the centre band)")
       ->required()
-      ->check(
-          CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness"}));
+      ->check(CLI::IsMember(
+          {"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness", "landmarks"}));
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
@@ -373,11 +391,11 @@ void AddExperimentCommand(CLI::App& app) {
   AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
-                  "refinement-readings 200, robustness 50)")
+                  "refinement-readings 200, robustness 50, landmarks 50)")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--episodes", opts->episodes,
                   "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10; "
-                  "refinement-readings and robustness 30)")
+                  "refinement-readings, robustness and landmarks 30)")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--seed", opts->seed,
                   "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "

@@ -122,6 +122,8 @@ std::string ExperimentKindName(ExperimentKind kind) {
       return "refinement-readings";
     case ExperimentKind::kRobustness:
       return "robustness";
+    case ExperimentKind::kLandmarks:
+      return "landmarks";
   }
   P2P_CHECK_MSG(false, "unknown ExperimentKind");
   return "";
@@ -129,12 +131,13 @@ std::string ExperimentKindName(ExperimentKind kind) {
 
 p2p::Result<ExperimentKind> ParseExperimentKind(const std::string& name) {
   for (auto kind : {ExperimentKind::kFig5, ExperimentKind::kFig6Loi, ExperimentKind::kFig6Tiles,
-                    ExperimentKind::kRefinementReadings, ExperimentKind::kRobustness}) {
+                    ExperimentKind::kRefinementReadings, ExperimentKind::kRobustness,
+                    ExperimentKind::kLandmarks}) {
     if (ExperimentKindName(kind) == name) return kind;
   }
   return p2p::InvalidArgument(fmt::format(
-      "unknown experiment '{}': expected fig5, fig6-loi, fig6-tiles, refinement-readings or "
-      "robustness",
+      "unknown experiment '{}': expected fig5, fig6-loi, fig6-tiles, refinement-readings, "
+      "robustness or landmarks",
       name));
 }
 
@@ -219,6 +222,16 @@ std::vector<WorldVariant> WorldVariants() {
   return variants;
 }
 
+std::vector<WorldVariant> LandmarkWorlds() {
+  runtime::WorldOverrides band;
+  band.centre_band = 0.5;
+  return {{"default", "the default world: every hit scores", {}},
+          {"centre-band-0.5",
+           "a hit scores only off the paddles' centre band: |hit offset| >= 0.5, the centres 7.5 "
+           "px apart or more",
+           band}};
+}
+
 std::string Shard::ToString() const { return fmt::format("{}/{}", index, count); }
 
 p2p::Result<Shard> ParseShard(const std::string& text) {
@@ -272,6 +285,7 @@ int DefaultTrials(ExperimentKind kind) {
     case ExperimentKind::kFig6Loi:
     case ExperimentKind::kFig6Tiles:
     case ExperimentKind::kRobustness:
+    case ExperimentKind::kLandmarks:
       return 50;
   }
   return 0;
@@ -282,6 +296,7 @@ int DefaultEpisodes(ExperimentKind kind) {
     case ExperimentKind::kFig5:
     case ExperimentKind::kRefinementReadings:
     case ExperimentKind::kRobustness:
+    case ExperimentKind::kLandmarks:
       return 30;
     case ExperimentKind::kFig6Loi:
       return 40;
@@ -332,6 +347,19 @@ std::vector<Arm> DefaultArms(ExperimentKind kind,
               MakeArm(fmt::format("{}/{}", runtime::AgentKindName(agent), variant.name), agent);
           arm.setting = variant.name;
           arm.world_overrides = variant.overrides;
+          arms.push_back(std::move(arm));
+        }
+      }
+      return arms;
+    }
+    case ExperimentKind::kLandmarks: {
+      std::vector<Arm> arms;
+      for (const WorldVariant& world : LandmarkWorlds()) {
+        for (const auto& [role, agent] :
+             {std::pair{"fixed", AgentKind::kFull}, std::pair{"learned", AgentKind::kLandmarks}}) {
+          Arm arm = MakeArm(fmt::format("{}/{}", role, world.name), agent);
+          arm.setting = world.name;
+          arm.world_overrides = world.overrides;
           arms.push_back(std::move(arm));
         }
       }

@@ -36,6 +36,8 @@ enum class ExperimentKind {
   kRefinementReadings,
   // [robustness] full and loi over world variants (noise, english, direction, field size)
   kRobustness,
+  // [landmarks] fixed (0 alone) vs learned landmarks, on the default world and the centre band
+  kLandmarks,
 };
 
 std::string ExperimentKindName(ExperimentKind kind);
@@ -86,6 +88,10 @@ struct WorldVariant {
 // large-600x400, paddles-15, paddles-60.
 std::vector<WorldVariant> WorldVariants();
 
+// The worlds `experiment landmarks` runs: "default" (the default world) and "centre-band-0.5"
+// (a hit scores only off the paddles' centre band, docs/world.md), in this order.
+std::vector<WorldVariant> LandmarkWorlds();
+
 // The refining agent of robustness: leave-one-in, the paper's best (Fig. 5).
 inline constexpr runtime::AgentKind kRobustnessRefiner = runtime::AgentKind::kLeaveOneIn;
 
@@ -126,7 +132,7 @@ struct ExperimentConfig {
 
 // The paper's trial and episode counts: fig5 200 x 30, fig6-loi 50 x 40 (the paper gives 40
 // episodes and no trial count; 50 is this project's choice, as in fig6 right), fig6-tiles
-// 50 x 10; refinement-readings as fig5 (200 x 30), robustness 50 x 30.
+// 50 x 10; refinement-readings as fig5 (200 x 30), robustness and landmarks 50 x 30.
 int DefaultTrials(ExperimentKind kind);
 int DefaultEpisodes(ExperimentKind kind);
 
@@ -135,6 +141,7 @@ int DefaultEpisodes(ExperimentKind kind);
 // named after it (the derived variables' names come from perception; the caller passes them).
 // refinement-readings: "full" (no reading changes it), then per reading R "loi/R" (when it
 // applies to leave-one-in) and "loo/R". robustness: per variant V "full/V" and "loi/V".
+// landmarks: per world W of LandmarkWorlds() "fixed/W" (full) and "learned/W" (landmarks).
 std::vector<Arm> DefaultArms(ExperimentKind kind,
                              const std::vector<learning::Variable>& variables = {});
 

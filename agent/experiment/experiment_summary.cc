@@ -68,6 +68,13 @@ std::vector<Setting> Settings(const ExperimentConfig& config) {
       add_role(s, "loi", "loi/" + variant.name);
       if (!s.arms.empty()) settings.push_back(std::move(s));
     }
+  } else if (config.kind == ExperimentKind::kLandmarks) {
+    for (const WorldVariant& world : LandmarkWorlds()) {
+      Setting s{world.name, world.description, {}};
+      add_role(s, "fixed", "fixed/" + world.name);
+      add_role(s, "learned", "learned/" + world.name);
+      if (!s.arms.empty()) settings.push_back(std::move(s));
+    }
   }
   return settings;
 }
@@ -102,6 +109,15 @@ std::vector<analysis::Comparison> PaperComparisons(const ExperimentConfig& confi
         for (const auto& pair : {std::pair{loi, loo}, std::pair{loi, full}, std::pair{loo, full}}) {
           if (std::find(pairs.begin(), pairs.end(), pair) == pairs.end()) pairs.push_back(pair);
         }
+      }
+      first = std::max(1, config.episodes - 9);
+      break;
+    case ExperimentKind::kLandmarks:
+      // Both directions: learned must beat fixed on the centre band and not lose on the
+      // default world.
+      for (const Setting& s : Settings(config)) {
+        pairs.push_back({ArmOf(s, "learned"), ArmOf(s, "fixed")});
+        pairs.push_back({ArmOf(s, "fixed"), ArmOf(s, "learned")});
       }
       first = std::max(1, config.episodes - 9);
       break;

@@ -24,10 +24,12 @@ namespace bootstrap::experiment {
 //   refinement-readings, per reading, as fig5: its loi > its loo, its loi > full, its loo >
 //        full (the loo-full reading's loi is the default's).
 //   robustness, per variant, as fig5: loi > full.
+//   landmarks, per world, as fig5: learned > fixed and fixed > learned.
 std::vector<analysis::Comparison> PaperComparisons(const ExperimentConfig& config);
 
 // One setting of an experiment that has them (a reading of refinement-readings, a variant of
-// robustness) and its arms by role ("full", "loi", "loo"), in role order.
+// robustness, a world of landmarks) and its arms by role ("full", "loi", "loo"; "fixed",
+// "learned"), in role order.
 struct Setting {
   std::string name;
   std::string description;

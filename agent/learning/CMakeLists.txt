@@ -6,6 +6,8 @@ add_library(bootstrap_learning
   derived_variables.cc
   episode.cc
   index_hash_table.cc
+  landmark_agent.cc
+  landmarks.cc
   linear_sarsa_agent.cc
   perceived_world.cc
   qualitative.cc

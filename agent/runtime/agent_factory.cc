@@ -1,5 +1,6 @@
 #include "agent/runtime/agent_factory.h"
 
+#include "agent/learning/landmark_agent.h"
 #include "agent/learning/qualitative_agent.h"
 #include "agent/learning/random_agent.h"
 #include "agent/learning/tile_coding_agent.h"
@@ -54,6 +55,12 @@ p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
     case AgentKind::kSingleVariable:
       if (!variable) return p2p::InvalidArgument("the single-variable agent needs a variable");
       return Qualitative(surface_names, seed, &*variable);
+    case AgentKind::kLandmarks:
+      if (surface_names.empty()) {
+        return p2p::FailedPrecondition("perception found no surface variables to learn over");
+      }
+      return std::unique_ptr<learning::Agent>(
+          std::make_unique<learning::LandmarkAgent>(surface_names, seed));
   }
   return p2p::InvalidArgument("unknown agent kind");
 }

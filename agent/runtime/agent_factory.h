@@ -11,6 +11,7 @@
 //   tile-derived  TileCodingAgent over "y_l - y_p"
 //   tile-surface  TileCodingAgent over ("y_p", "y_l")
 //   single        QualitativeAgent with TrialSpec::variable alone (a derived variable)
+//   landmarks     LandmarkAgent: every derived variable, learning landmarks besides 0
 
 #include <cstdint>
 #include <memory>

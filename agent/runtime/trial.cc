@@ -20,7 +20,7 @@ namespace {
 // The kinds that learn with Sarsa(lambda) over qualitative features (QualitativeAgent).
 bool IsQualitative(AgentKind kind) {
   return kind != AgentKind::kRandom && kind != AgentKind::kTileDerived &&
-         kind != AgentKind::kTileSurface;
+         kind != AgentKind::kTileSurface && kind != AgentKind::kLandmarks;
 }
 
 p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent& agent,

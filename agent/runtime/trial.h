@@ -38,11 +38,12 @@ enum class AgentKind {
   kTileDerived,     // [tile-derived] tile coding over y_paddle - y_puck
   kTileSurface,     // [tile-surface] tile coding over (y_puck, y_paddle)
   kSingleVariable,  // [single] one qualitative variable alone, named by TrialSpec::variable
+  kLandmarks,       // [landmarks] full, its variables learning landmarks besides 0
 };
 
 // Each kind once with its name: the command line's agent names and the experiment manifest's
 // kinds (a manifest written today must parse the same tomorrow: never rename one).
-inline constexpr std::array<std::pair<AgentKind, std::string_view>, 8> kAgentKindNames = {{
+inline constexpr std::array<std::pair<AgentKind, std::string_view>, 9> kAgentKindNames = {{
     {AgentKind::kRandom, "random"},
     {AgentKind::kFull, "full"},
     {AgentKind::kLeaveOneIn, "loi"},
@@ -51,6 +52,7 @@ inline constexpr std::array<std::pair<AgentKind, std::string_view>, 8> kAgentKin
     {AgentKind::kTileDerived, "tile-derived"},
     {AgentKind::kTileSurface, "tile-surface"},
     {AgentKind::kSingleVariable, "single"},
+    {AgentKind::kLandmarks, "landmarks"},
 }};
 
 struct TrialSpec {
