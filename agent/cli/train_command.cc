@@ -256,7 +256,7 @@ void AddTrainCommand(CLI::App& app) {
   AddServerWaitFlag(*cmd, opts->server_wait);
   AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--agent", opts->agent,
-                  "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single")
+                  "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single|landmarks")
       ->capture_default_str();
   cmd->add_option("--variable", opts->variable,
                   "--agent single: the qualitative variable to learn over, e.g. \"y_l - y_p\"");
