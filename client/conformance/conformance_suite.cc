@@ -619,6 +619,43 @@ void HitGivesPlusOne(Session& s) {
   Expect(reversed, "the puck did not turn back after a hit");
 }
 
+// With centre_band 0.5 a level puck meets the centred paddles at their centre: every hit
+// returns the puck but scores 0. A server that does not know the field (its WorldSpec leaves
+// it unset) is skipped.
+void CentreBandHitsScoreNothing(Session& s) {
+  v1::WorldConfig band;
+  band.set_puck_vy_max(0.001);
+  band.set_centre_band(0.5);
+  const auto spec = CreateWorld(s, band, 14);
+  WorldGuard guard(s, spec.world_id());
+  if (!spec.config().has_centre_band()) {
+    throw CheckSkipped{"server does not echo centre_band (docs/world.md, The centre band)"};
+  }
+  Expect(spec.config().centre_band() == 0.5,
+         fmt::format("effective centre_band {}", spec.config().centre_band()));
+  Reset(s, spec.world_id());
+  int previous_left = -1;
+  int reversals = 0;
+  for (int i = 0; i < 200; ++i) {
+    const auto obs = Step(s, spec.world_id(), v1::ACTION_STEADY);
+    Expect(!obs.terminated(), "the puck got past paddles it flies straight into");
+    Expect(obs.reward() == 0, fmt::format("reward {} for a hit at the paddle's centre with "
+                                          "centre_band 0.5",
+                                          obs.reward()));
+    const int left = PuckLeft(Decode(obs.frame()));
+    if (previous_left >= 0 && left >= 0 && (left < previous_left) != (reversals % 2 == 1)) {
+      ++reversals;
+    }
+    previous_left = left;
+  }
+  Expect(reversals >= 2,
+         fmt::format("the puck turned back {} times in 200 steps, expected >= 2", reversals));
+  v1::WorldConfig bad;
+  bad.set_centre_band(1.5);
+  auto request = Create(bad, 1);
+  CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+}
+
 void TruncatesAtTheStepCap(Session& s) {
   v1::WorldConfig config;
   config.set_max_steps(20);
@@ -1188,6 +1225,7 @@ constexpr Check kChecks[] = {
     {"step.paddles_stop_at_walls", PaddlesStopAtWalls},
     {"step.miss_terminates", MissGivesMinusOneAndTerminates},
     {"step.hit_rewards", HitGivesPlusOne},
+    {"step.centre_band", CentreBandHitsScoreNothing},
     {"step.truncates_at_cap", TruncatesAtTheStepCap},
     {"step.before_reset", StepBeforeReset},
     {"step.bad_action", StepRejectsBadActions},
