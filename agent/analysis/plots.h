@@ -7,8 +7,9 @@
 //   fig6-loi   -> fig6_loi.png: per-variable bars of mean hits over all episodes (Fig. 6
 //                 left), and fig6_loi_curves.png: the per-episode curves
 //   fig6-tiles -> fig6_tiles.png: the three curves over the first episodes (Fig. 6 right)
-//   refinement-readings, robustness, landmarks -> <experiment>.png: one bar per agent of mean hits over
-//                 all episodes, and <experiment>_curves.png: the per-episode curves
+//   refinement-readings, robustness, landmarks -> <experiment>.png: one bar per agent of
+//                 mean hits over all episodes, and <experiment>_curves.png: the per-episode
+//                 curves
 // A 95% band or error bar is drawn clipped to the hits an episode can hold: at least 0 and
 // at most MostHitsPerEpisode of the summary's world (robustness's arms play worlds of their
 // own, so there only at 0); the y axis label says so. summary.json keeps the intervals as
