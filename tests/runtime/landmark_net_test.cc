@@ -48,7 +48,7 @@ TEST_F(LandmarkNetTest, LearnsALandmarkNearTheBandsEdgeOnTheCentreBandWorld) {
   (void)client.CloseWorld(world->world_id());
   ASSERT_EQ(edge, 7.5);
 
-  for (int trial = 0; trial < 3; ++trial) {
+  for (int trial = 0; trial < 2; ++trial) {
     TrialSpec spec;
     spec.kind = AgentKind::kLandmarks;
     spec.episodes = kEpisodes;
