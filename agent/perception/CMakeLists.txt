@@ -3,6 +3,7 @@
 # world and no image library, and never reads ground truth (tests/isolation checks this).
 add_library(bootstrap_perception
   babbler.cc
+  change_detector.cc
   background_model.cc
   components.cc
   contact_split.cc

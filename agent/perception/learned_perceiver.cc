@@ -161,4 +161,41 @@ void LearnedPerceiver::Observe(p2p::BitFrameView frame) {
   }
 }
 
+FrameEvidence LearnedPerceiver::Evidence() const {
+  FrameEvidence e;
+  for (const Tracker& t : trackers_.trackers()) {
+    if (t.missed_steps() != 0) continue;
+    if (std::find(bound_id_.begin(), bound_id_.end(), t.id()) != bound_id_.end()) continue;
+    if (t.supported_steps() <= e.unclaimed_support) continue;
+    e.unclaimed_tracker = t.id();
+    e.unclaimed_support = t.supported_steps();
+    e.unclaimed_values = t.values();
+    e.unclaimed_static = t.clean_observations() >= config_.change_confirmation &&
+                         t.static_percepts().Contains(Percept::kX) &&
+                         t.static_percepts().Contains(Percept::kY);
+  }
+  for (size_t k = 0; k < objects_.size() && e.drifting_object < 0; ++k) {
+    const Tracker* t = TrackerOf(k);
+    if (t == nullptr || t->missed_steps() != 0 || t->last_support() != SupportKind::kClean) {
+      continue;
+    }
+    for (Percept p : kAllPercepts) {
+      if (!objects_[k].static_percepts.Contains(p)) continue;
+      const auto i = static_cast<size_t>(p);
+      const double learned = objects_[k].values[i];
+      const bool position = p == Percept::kX || p == Percept::kY;
+      const double tolerance =
+          position ? config_.position_tolerance : config_.shape_tolerance * std::abs(learned);
+      if (std::abs(t->values()[i] - learned) > tolerance) {
+        e.drifting_object = static_cast<int>(k);
+        e.drifting_percept = p;
+        e.drifting_value = t->values()[i];
+        e.learned_value = learned;
+        break;
+      }
+    }
+  }
+  return e;
+}
+
 }  // namespace bootstrap::perception

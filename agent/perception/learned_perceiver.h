@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "agent/core/perceiver.h"
+#include "agent/perception/change_detector.h"
 #include "agent/perception/components.h"
 #include "agent/perception/contact_split.h"
 #include "agent/perception/object_discovery.h"
@@ -63,6 +64,12 @@ class LearnedPerceiver final : public Perceiver {
   // Every live tracker after the last frame, bound to a learned object or not (a new object
   // in the field has a tracker but no identity).
   const std::vector<Tracker>& trackers() const { return trackers_.trackers(); }
+  // What the learned model did not explain in the last frame (change_detector.h): the
+  // longest-supported tracker no object claims, and the first object whose clean tracker has a
+  // static percept beyond the learning period's tolerance (position_tolerance px,
+  // shape_tolerance x the value) of its learned value. Reads only; the frame's values do not
+  // depend on it.
+  FrameEvidence Evidence() const;
 
  private:
   void BindNewTrackers();

@@ -59,6 +59,7 @@ p2p::Result<std::unique_ptr<LearnedPerceiver>> LearningPeriod::Finish() const {
   params.min_presence = config_.min_presence;
   // Trackers' means are nearly noise-free: objects are grouped with the tight shape tolerance.
   params.identity = {config_.identity_position_tolerance, config_.shape_tolerance};
+  params.count_instances = config_.count_instances;
   const std::vector<Tracker> trackers = TrackingTrackers();
   std::vector<ObjectModel> objects = DiscoverObjects(trackers, tracking_frames_, width_, params);
   if (objects.empty()) {

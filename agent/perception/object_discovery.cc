@@ -1,6 +1,7 @@
 #include "agent/perception/object_discovery.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -86,8 +87,10 @@ std::vector<ObjectModel> DiscoverObjects(std::span<const Tracker> trackers, int6
     o.dynamic_percepts = c.dynamic_percepts;
     o.static_percepts = c.dynamic_percepts.Complement();
     o.values = c.Mean();
-    o.presence = presence;
-    objects.push_back(o);
+    const int instances =
+        params.count_instances ? std::max(1, static_cast<int>(std::floor(presence + 0.5))) : 1;
+    o.presence = presence / instances;
+    for (int i = 0; i < instances; ++i) objects.push_back(o);
   }
 
   constexpr auto kX = static_cast<size_t>(Percept::kX);

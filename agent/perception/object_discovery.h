@@ -9,7 +9,9 @@
 // is the union of its trackers' D and S = P - D. Objects whose trackers were supported in at
 // least min_presence of the tracking frames are persistent; the others (noise, transients)
 // are dropped. Objects are told apart by their static percepts only: two objects whose
-// static percepts agree within tolerance are one object to the agent.
+// static percepts agree within tolerance are one object to the agent, unless count_instances
+// is on: then an object whose trackers were supported on n times as many frames as there were
+// (presence rounded to n >= 2) is n objects alike, seen at once (two pucks).
 //
 // Names, derived from the percepts only: an object whose x is static is "l" or "r" by the
 // half of the frame its x lies in; an object whose x and y are both dynamic is "p"; any other
@@ -35,6 +37,8 @@ struct DiscoveryParams {
   int min_tracker_observations = 10;  // see PerceptionConfig
   double min_presence = 0.5;
   IdentityTolerance identity{12.0, 0.25};  // position_tolerance px, shape_tolerance
+  // See PerceptionConfig::count_instances.
+  bool count_instances = false;
 };
 
 // The persistent objects among `trackers` (every tracker of the tracking period, live or

@@ -77,6 +77,12 @@ struct PerceptionConfig {
   // the tight shape_tolerance. Range: both > 0.
   double identity_position_tolerance = 12.0;
   double identity_shape_tolerance = 0.5;
+  // Count alike objects seen at once: an object whose trackers were supported on about n
+  // times as many frames as the tracking period had (presence rounded to n >= 2) becomes n
+  // objects with the same static percepts (two pucks), named "p", "p2". Off for the one-shot
+  // agent (its Table I is the paper's); on in the learning periods of representation
+  // iteration. On a world with one of each, presences stay at or below 1: nothing changes.
+  bool count_instances = false;
 
   // kInvalidArgument naming the first field out of range.
   p2p::Status Validate() const;
