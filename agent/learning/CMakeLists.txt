@@ -16,7 +16,8 @@ add_library(bootstrap_learning
   variable.cc
   sarsa_lambda.cc
   tile_coder.cc
-  tile_coding_agent.cc)
+  tile_coding_agent.cc
+  weight_transfer.cc)
 add_library(bootstrap::learning ALIAS bootstrap_learning)
 # Eigen is PUBLIC: sarsa_lambda.h holds the weights and traces as Eigen arrays.
 target_link_libraries(bootstrap_learning PUBLIC bootstrap::core p2p::common Eigen3::Eigen

@@ -5,6 +5,7 @@
 // explaining the frames. It perceives exactly as the perceiver it wraps: the surface values
 // are the same, frame for frame. Borrows the perceiver. Not thread-safe.
 
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -26,6 +27,7 @@ class WatchedPerceiver final : public Perceiver {
     detector_.BeginEpisode();
   }
   void Observe(p2p::BitFrameView frame) override {
+    ++frames_;
     perceiver_.Observe(frame);
     detector_.Observe(perceiver_.Evidence());
   }
@@ -36,10 +38,13 @@ class WatchedPerceiver final : public Perceiver {
 
   // The first change noticed since construction, if any.
   const std::optional<ChangeNotice>& notice() const { return detector_.notice(); }
+  // Frames observed since construction (ChangeNotice::frame counts the same frames).
+  int64_t frames() const { return frames_; }
 
  private:
   LearnedPerceiver& perceiver_;
   ChangeDetector detector_;
+  int64_t frames_ = 0;
 };
 
 }  // namespace bootstrap::perception

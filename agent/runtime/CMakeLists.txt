@@ -8,6 +8,7 @@ add_library(bootstrap_runtime
   agent_factory.cc
   client_world.cc
   interleaved_trial_worker.cc
+  iterating_trial.cc
   server_failover.cc
   tick_executor.cc
   trial.cc

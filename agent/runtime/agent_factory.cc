@@ -42,6 +42,8 @@ p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
     case AgentKind::kFull:
     case AgentKind::kLeaveOneIn:
     case AgentKind::kLeaveOneOut:
+    case AgentKind::kIterating:
+    case AgentKind::kScratch:
       return Qualitative(surface_names, seed, nullptr);
     case AgentKind::kQualDerived: {
       const learning::Variable only = PaddleMinusPuck();

@@ -6,6 +6,8 @@
 //   random        RandomAgent
 //   full          QualitativeAgent, every derived variable (Table II on the default world)
 //   loi, loo      the same; RunTrial refines it at the threshold
+//   iterating, scratch  the same as loi's first representation (iterating_trial.h builds
+//                 the later ones)
 //   qual-derived  QualitativeAgent with "y_l - y_p" alone (y_paddle - y_puck; the paddles
 //                 move together, so y_l stands for y_paddle)
 //   tile-derived  TileCodingAgent over "y_l - y_p"

@@ -9,6 +9,7 @@
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/agent_factory.h"
 #include "agent/runtime/client_world.h"
+#include "agent/runtime/iterating_trial.h"
 #include "agent/runtime/world_channel.h"
 #include "agent/telemetry/trial_telemetry.h"
 #include "pong/common/check.h"
@@ -23,8 +24,60 @@ bool IsQualitative(AgentKind kind) {
          kind != AgentKind::kTileSurface;
 }
 
+bool Iterates(AgentKind kind) {
+  return kind == AgentKind::kIterating || kind == AgentKind::kScratch;
+}
+
+// The trial's world as the agent's port: the world created first and, from learning episode
+// spec.change->episode() on, the changed world (TrialSpec::change), created at that episode's
+// reset. Every world it created is in world_ids(), for RunTrial to close.
+class TrialWorld final : public PixelWorld {
+ public:
+  TrialWorld(pong::client::Client& client, StepChannel& channel, const TrialSpec& spec,
+             uint64_t first_world)
+      : client_(client), channel_(channel), spec_(spec), ids_{first_world} {
+    worlds_.push_back(std::make_unique<ClientWorld>(channel, first_world));
+  }
+
+  // Before learning episode `episode`'s reset: moves to the changed world when the change
+  // starts there; returns whether it did.
+  p2p::Result<bool> BeforeEpisode(int episode) {
+    if (!spec_.change || static_cast<int>(spec_.change->episode()) != episode) return false;
+    pong::v1::WorldConfig config = ToProto(spec_.world_overrides);
+    pong::v1::ScheduledChange* change = config.add_changes();
+    *change = *spec_.change;
+    change->set_episode(1);
+    auto world =
+        client_.CreateWorld(config, p2p::DeriveSeed(spec_.world_seed, "changed"), spec_.frames);
+    if (!world.ok()) return world.status();
+    ids_.push_back(world->world_id());
+    worlds_.push_back(std::make_unique<ClientWorld>(channel_, world->world_id()));
+    return true;
+  }
+
+  ClientWorld& first() { return *worlds_.front(); }
+  const std::vector<uint64_t>& world_ids() const { return ids_; }
+
+  p2p::Status Reset(std::optional<uint64_t> seed) override { return current().Reset(seed); }
+  p2p::Status Step(Action action) override { return current().Step(action); }
+  p2p::BitFrameView frame() const override { return current().frame(); }
+  double reward() const override { return current().reward(); }
+  bool terminated() const override { return current().terminated(); }
+  bool truncated() const override { return current().truncated(); }
+
+ private:
+  ClientWorld& current() const { return *worlds_.back(); }
+
+  pong::client::Client& client_;
+  StepChannel& channel_;
+  const TrialSpec& spec_;
+  std::vector<uint64_t> ids_;
+  std::vector<std::unique_ptr<ClientWorld>> worlds_;
+};
+
 p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent& agent,
-                                     const TrialSpec& spec, const EpisodeCallback& on_episode) {
+                                     const TrialSpec& spec, const EpisodeCallback& on_episode,
+                                     TrialWorld& world) {
   const bool refines = spec.kind == AgentKind::kLeaveOneIn || spec.kind == AgentKind::kLeaveOneOut;
   const auto method = spec.kind == AgentKind::kLeaveOneIn
                           ? learning::RefinementMethod::kLeaveOneIn
@@ -32,6 +85,7 @@ p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent
   TrialResult result;
   result.episodes.reserve(static_cast<size_t>(spec.episodes));
   for (int episode = 1; episode <= spec.episodes; ++episode) {
+    if (auto changed = world.BeforeEpisode(episode); !changed.ok()) return changed.status();
     std::vector<std::string> variables = agent.VariablesInUse();
     auto stats = learning::RunEpisode(env, agent);
     if (!stats.ok()) return stats.status();
@@ -62,11 +116,16 @@ p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent
   return result;
 }
 
-// The trial in its world `world_id`, reached through `channel`: perception's learning
-// period, then the agent's episodes.
-p2p::Result<TrialResult> RunInWorld(StepChannel& channel, uint64_t world_id, const TrialSpec& spec,
+// The trial in its world `world`: perception's learning period, then the agent's episodes.
+p2p::Result<TrialResult> RunInWorld(TrialWorld& world, const TrialSpec& spec,
                                     const EpisodeCallback& on_episode) {
-  ClientWorld pixels(channel, world_id);
+  if (Iterates(spec.kind)) {
+    return RunIteratingTrial(world, spec, on_episode,
+                             [&world](int episode) { return world.BeforeEpisode(episode); });
+  }
+  ClientWorld& first = world.first();
+  const uint64_t world_id = first.world_id();
+  PixelWorld& pixels = world;
   std::unique_ptr<Perceiver> perceiver;
   if (spec.kind != AgentKind::kRandom) {
     p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
@@ -76,7 +135,7 @@ p2p::Result<TrialResult> RunInWorld(StepChannel& channel, uint64_t world_id, con
   }
   std::optional<telemetry::TrialTelemetry> observed;
   if (spec.telemetry != nullptr && perceiver != nullptr) {
-    observed.emplace(*spec.telemetry, pixels, pixels.observation(), world_id, *perceiver,
+    observed.emplace(*spec.telemetry, pixels, first.observation(), world_id, *perceiver,
                      AgentKindName(spec.kind), spec.agent_seed);
   }
   learning::PerceivedWorld env(observed ? observed->world() : pixels,
@@ -90,7 +149,7 @@ p2p::Result<TrialResult> RunInWorld(StepChannel& channel, uint64_t world_id, con
   if (!spec.load_weights.empty()) {
     if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
   }
-  auto result = RunEpisodes(env, **agent, spec, on_episode);
+  auto result = RunEpisodes(env, **agent, spec, on_episode, world);
   if (result.ok() && !spec.save_weights.empty()) {
     if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
   }
@@ -133,17 +192,19 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& ste
                                   const TrialSpec& spec, const EpisodeCallback& on_episode) {
   if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
   if (auto s = spec.refinement.Validate(); !s.ok()) return s;
-  if (!IsQualitative(spec.kind) && (!spec.load_weights.empty() || !spec.save_weights.empty())) {
+  if ((!IsQualitative(spec.kind) || Iterates(spec.kind)) &&
+      (!spec.load_weights.empty() || !spec.save_weights.empty())) {
     return p2p::InvalidArgument("weights files are for qualitative agents, not '" +
                                 AgentKindName(spec.kind) + "'");
   }
   auto world = client.CreateWorld(ToProto(spec.world_overrides), spec.world_seed, spec.frames);
   if (!world.ok()) return world.status();
   WorldChannel channel(steps, client.endpoint());
-  auto result = RunInWorld(channel, world->world_id(), spec, on_episode);
+  TrialWorld trial_world(client, channel, spec, world->world_id());
+  auto result = RunInWorld(trial_world, spec, on_episode);
   // A lost server has no world to close, and waiting for its reply would only delay the rerun.
   if (result.ok() || !LostServer(result.status())) {
-    (void)client.CloseWorld(world->world_id());
+    for (uint64_t id : trial_world.world_ids()) (void)client.CloseWorld(id);
   }
   return result;
 }

@@ -16,6 +16,7 @@
 #include "agent/core/episode_record.h"
 #include "agent/learning/refinement.h"
 #include "agent/learning/variable.h"
+#include "agent/perception/change_detector.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
 #include "agent/runtime/world_overrides.h"
@@ -38,11 +39,16 @@ enum class AgentKind {
   kTileDerived,     // [tile-derived] tile coding over y_paddle - y_puck
   kTileSurface,     // [tile-surface] tile coding over (y_puck, y_paddle)
   kSingleVariable,  // [single] one qualitative variable alone, named by TrialSpec::variable
+  // [iterating] loi with representation iteration: on a noticed change it bootstraps again
+  // and carries the weights of the derived variables that persist (iterating_trial.h)
+  kIterating,
+  // [scratch] the same, but every representation it bootstraps starts from zero weights
+  kScratch,
 };
 
 // Each kind once with its name: the command line's agent names and the experiment manifest's
 // kinds (a manifest written today must parse the same tomorrow: never rename one).
-inline constexpr std::array<std::pair<AgentKind, std::string_view>, 8> kAgentKindNames = {{
+inline constexpr std::array<std::pair<AgentKind, std::string_view>, 10> kAgentKindNames = {{
     {AgentKind::kRandom, "random"},
     {AgentKind::kFull, "full"},
     {AgentKind::kLeaveOneIn, "loi"},
@@ -51,6 +57,8 @@ inline constexpr std::array<std::pair<AgentKind, std::string_view>, 8> kAgentKin
     {AgentKind::kTileDerived, "tile-derived"},
     {AgentKind::kTileSurface, "tile-surface"},
     {AgentKind::kSingleVariable, "single"},
+    {AgentKind::kIterating, "iterating"},
+    {AgentKind::kScratch, "scratch"},
 }};
 
 struct TrialSpec {
@@ -71,6 +79,18 @@ struct TrialSpec {
   learning::RefinementConfig refinement;
   // The learning period and trackers (every agent but kRandom, which perceives nothing).
   perception::PerceptionConfig perception;
+  // A change of the world (docs/world.md, "Scheduled changes") from learning episode
+  // `change->episode()` on, or none. The world counts every reset as an episode (the learning
+  // period's and refinement's evaluation episodes too), so the trial does not schedule it in
+  // its first world: at the reset that starts that learning episode it moves to a second
+  // world, created with the change at its first episode and the seed
+  // DeriveSeed(world_seed, "changed"), and plays on there. The agent is not told: it sees
+  // only the frames.
+  std::optional<pong::v1::ScheduledChange> change;
+  // kIterating and kScratch: when a change is noticed (perception/change_detector.h), and at
+  // most how many times a trial bootstraps again.
+  perception::ChangeDetectorConfig detector;
+  int max_rebootstraps = 3;
   // Qualitative agents only (full, loi, loo, qual-derived, single); empty = none. Sarsa
   // weights file (sarsa_lambda.h format) loaded before the first episode, and the weights
   // saved to after the last one. Tile coding weights are not portable (the tile table is
@@ -80,6 +100,25 @@ struct TrialSpec {
   // Where the trial publishes what it perceives each frame (--telemetry; agent/telemetry),
   // or null. Borrowed; it does not change the trial's result.
   telemetry::TelemetryPublisher* telemetry = nullptr;
+};
+
+// One decision of representation iteration (kIterating, kScratch), for a person to see why
+// the agent did what it did: what was noticed, at which step, what was added or dropped.
+struct TrialEvent {
+  int episode = 0;  // the learning episode (1-based) in which, or after which, it happened
+  int step = -1;    // the step of that episode (0 = its reset frame); -1 = after the episode
+  // "world-changed" (the trial moved to the changed world: the experimenter's act, which the
+  // agent is not told), "noticed", "bootstrapped", "bootstrap-failed", "refined", "ignored"
+  std::string kind;
+  // Frames the agent saw since the world changed (its reset frames included), at a notice;
+  // -1 before the change or for other events.
+  int64_t frames_since_change = -1;
+  std::string what;                  // in words
+  std::vector<std::string> kept;     // derived variables kept (with their weights, iterating)
+  std::vector<std::string> added;    // derived variables added
+  std::vector<std::string> dropped;  // derived variables dropped
+
+  friend bool operator==(const TrialEvent&, const TrialEvent&) = default;
 };
 
 // Refinement (loi/loo): the report, and the learning episode whose hits triggered it. The
@@ -96,7 +135,8 @@ struct TrialRefinement {
 // bit: a trial is a pure function of its spec, so a rerun must compare equal.
 struct TrialResult {
   std::vector<EpisodeRecord> episodes;
-  std::optional<TrialRefinement> refinement;
+  std::optional<TrialRefinement> refinement;  // the first refinement
+  std::vector<TrialEvent> events;             // kIterating, kScratch; empty for the others
 
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };

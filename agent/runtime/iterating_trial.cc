@@ -1,0 +1,207 @@
+#include "agent/runtime/iterating_trial.h"
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "agent/learning/episode.h"
+#include "agent/learning/perceived_world.h"
+#include "agent/learning/qualitative_agent.h"
+#include "agent/learning/refinement.h"
+#include "agent/learning/weight_transfer.h"
+#include "agent/perception/learning_period.h"
+#include "agent/perception/watched_perceiver.h"
+#include "pong/common/check.h"
+#include "pong/common/rng.h"
+
+namespace bootstrap::runtime {
+namespace {
+
+// One bootstrapped representation: the perceiver, watched for change, the environment seen
+// through it and the learner over its derived variables.
+struct Representation {
+  std::unique_ptr<perception::LearnedPerceiver> perceiver;
+  std::unique_ptr<perception::WatchedPerceiver> watched;
+  std::unique_ptr<learning::PerceivedWorld> env;
+  std::unique_ptr<learning::QualitativeAgent> agent;
+};
+
+Representation Build(PixelWorld& world, std::unique_ptr<perception::LearnedPerceiver> perceiver,
+                     const TrialSpec& spec, uint64_t policy_seed) {
+  Representation r;
+  r.perceiver = std::move(perceiver);
+  r.watched = std::make_unique<perception::WatchedPerceiver>(*r.perceiver, spec.detector);
+  r.env = std::make_unique<learning::PerceivedWorld>(world, r.watched.get());
+  r.agent = std::make_unique<learning::QualitativeAgent>(r.perceiver->surface_variable_names(),
+                                                         policy_seed);
+  return r;
+}
+
+std::string Describe(const perception::LearnedPerceiver& p) {
+  std::string objects;
+  for (const auto& o : p.objects()) objects += (objects.empty() ? "" : ", ") + o.name;
+  std::string surface;
+  for (const auto& n : p.surface_variable_names()) surface += (surface.empty() ? "" : " ") + n;
+  return fmt::format("background of {} pixels; objects {}; surface variables {}",
+                     p.background().CountOn(), objects, surface);
+}
+
+}  // namespace
+
+p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& spec,
+                                           const EpisodeCallback& on_episode,
+                                           const BeforeEpisode& before_episode) {
+  P2P_CHECK(spec.kind == AgentKind::kIterating || spec.kind == AgentKind::kScratch);
+  if (auto s = spec.detector.Validate(); !s.ok()) return s;
+  if (spec.max_rebootstraps < 0) return p2p::InvalidArgument("max_rebootstraps must be >= 0");
+  const bool carry = spec.kind == AgentKind::kIterating;
+  const uint64_t evaluation_root = p2p::DeriveSeed(spec.agent_seed, "evaluation");
+
+  p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
+  auto first = perception::LearnPerception(world, babble, spec.perception);
+  if (!first.ok()) return first.status();
+  Representation rep =
+      Build(world, std::move(first).value(), spec, p2p::DeriveSeed(spec.agent_seed, "policy"));
+
+  TrialResult result;
+  result.episodes.reserve(static_cast<size_t>(spec.episodes));
+  bool refined = false;
+  int refinements = 0;
+  int rebootstraps = 0;
+  // Frames seen before the world changed: the watched perceiver's count then, over every
+  // representation so far (-1 while the world has not changed).
+  int64_t frames_before_change = -1;
+  int64_t frames_of_past_representations = 0;
+  bool notice_handled = false;
+  for (int episode = 1; episode <= spec.episodes; ++episode) {
+    if (before_episode) {
+      auto changed = before_episode(episode);
+      if (!changed.ok()) return changed.status();
+      if (*changed) {
+        frames_before_change = frames_of_past_representations + rep.watched->frames();
+        result.events.push_back(
+            {episode,
+             -1,
+             "world-changed",
+             -1,
+             fmt::format("the world changed from this episode on (the agent is not told)"),
+             {},
+             {},
+             {}});
+      }
+    }
+    std::vector<std::string> variables = rep.agent->VariablesInUse();
+    auto stats = learning::RunEpisode(*rep.env, *rep.agent);
+    if (!stats.ok()) return stats.status();
+    EpisodeRecord record{*stats, episode, std::move(variables)};
+    const learning::RefinementReport* refined_now = nullptr;
+    std::optional<learning::RefinementReport> report_now;
+    if (learning::ShouldRefine(stats->hits, refined, spec.refinement)) {
+      const uint64_t seed = refinements == 0 ? evaluation_root
+                                             : p2p::DeriveSeed(evaluation_root, "round",
+                                                               static_cast<uint64_t>(refinements));
+      auto report = learning::Refine(*rep.env, *rep.agent, learning::RefinementMethod::kLeaveOneIn,
+                                     spec.refinement, seed);
+      if (!report.ok()) return report.status();
+      refined = true;
+      std::vector<std::string> removed;
+      for (const auto& c : report->contributions) {
+        if (!c.kept) removed.push_back(c.variable);
+      }
+      result.events.push_back(
+          {episode,
+           -1,
+           "refined",
+           -1,
+           fmt::format("leave-one-in over {} variables, {} evaluation "
+                       "episodes{}",
+                       report->contributions.size(), report->evaluation_episodes,
+                       report->kept_all_fallback ? "; every variable would go: all kept" : ""),
+           report->kept,
+           {},
+           removed});
+      if (refinements == 0) {
+        result.refinement = TrialRefinement{episode, *report};
+        refined_now = &result.refinement->report;
+      } else {
+        report_now = std::move(report).value();
+        refined_now = &*report_now;
+      }
+      ++refinements;
+    }
+    if (on_episode) on_episode(record, refined_now);
+    result.episodes.push_back(std::move(record));
+
+    const auto& notice = rep.watched->notice();
+    if (!notice || notice_handled) continue;
+    const int64_t seen = frames_of_past_representations + notice->frame;
+    result.events.push_back(
+        {episode,
+         notice->episode_frame,
+         "noticed",
+         frames_before_change >= 0 ? seen - frames_before_change : -1,
+         fmt::format("{}: {}", perception::ChangeSignalName(notice->signal), notice->what),
+         {},
+         {},
+         {}});
+    if (rebootstraps >= spec.max_rebootstraps) {
+      result.events.push_back(
+          {episode,
+           -1,
+           "ignored",
+           -1,
+           fmt::format("already bootstrapped {} times, the most a trial may", rebootstraps),
+           {},
+           {},
+           {}});
+      notice_handled = true;
+      continue;
+    }
+    ++rebootstraps;
+    const auto n = static_cast<uint64_t>(rebootstraps);
+    perception::PerceptionConfig config = spec.perception;
+    config.count_instances = true;
+    p2p::Rng rebabble(p2p::DeriveSeed(spec.agent_seed, "perception", n));
+    auto learned = perception::LearnPerception(world, rebabble, config);
+    frames_of_past_representations += rep.watched->frames();
+    if (!learned.ok()) {
+      if (learned.status().code() != p2p::StatusCode::kFailedPrecondition) {
+        return learned.status();
+      }
+      result.events.push_back({episode,
+                               -1,
+                               "bootstrap-failed",
+                               -1,
+                               learned.status().message() + "; the old representation stays",
+                               {},
+                               {},
+                               {}});
+      // Watch the old representation afresh.
+      rep.watched = std::make_unique<perception::WatchedPerceiver>(*rep.perceiver, spec.detector);
+      rep.env = std::make_unique<learning::PerceivedWorld>(world, rep.watched.get());
+      continue;
+    }
+    Representation next = Build(world, std::move(learned).value(), spec,
+                                p2p::DeriveSeed(spec.agent_seed, "policy", n));
+    const learning::WeightTransfer transfer =
+        carry ? learning::CarryWeights(*rep.agent, *next.agent)
+              : learning::CompareVariables(*rep.agent, *next.agent);
+    result.events.push_back(
+        {episode, -1, "bootstrapped", -1,
+         fmt::format("learning period {} ({} frames): {}; {} derived variables, {} kept{}, {} "
+                     "added, {} dropped; refinement re-armed",
+                     rebootstraps, config.background_steps + config.tracking_steps,
+                     Describe(*next.perceiver), next.agent->num_variables(), transfer.kept.size(),
+                     carry ? " with their weights" : " (weights from zero)", transfer.added.size(),
+                     transfer.dropped.size()),
+         transfer.kept, transfer.added, transfer.dropped});
+    rep = std::move(next);
+    refined = false;
+  }
+  return result;
+}
+
+}  // namespace bootstrap::runtime

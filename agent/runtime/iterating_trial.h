@@ -1,0 +1,39 @@
+#pragma once
+
+// Representation iteration (paper section IV; docs/agent.md, "Representation iteration"): the
+// episodes of a kIterating or kScratch trial. The agent bootstraps as loi does (learning
+// period, objects, surface and derived variables, qualitative state, Sarsa(lambda), leave-one-in
+// refinement at the threshold) and watches every frame with a ChangeDetector. After an
+// episode in which it noticed that its model stopped explaining the frames, it bootstraps
+// again in the world as it now is: a new learning period (background, objects and their
+// percepts, trackers; counting alike objects seen at once), new derived variables and
+// qualitative features, and refinement re-armed. kIterating carries the weights of the
+// derived variables that persist, by name (learning/weight_transfer.h); kScratch starts the
+// new representation from zero weights. Until the first notice both play exactly the
+// episodes of loi with the same seeds. Every decision is a TrialEvent.
+//
+// Seeds: round 0 uses loi's (perception, policy, evaluation; trial.h); bootstrap n >= 1 babbles
+// with DeriveSeed(agent_seed, "perception", n) and breaks ties with
+// DeriveSeed(agent_seed, "policy", n); refinement m >= 1 (0-based) evaluates under
+// DeriveSeed(DeriveSeed(agent_seed, "evaluation"), "round", m).
+
+#include <functional>
+
+#include "agent/core/pixel_world.h"
+#include "agent/runtime/trial.h"
+#include "pong/common/status.h"
+
+namespace bootstrap::runtime {
+
+// Called before the reset of learning episode `episode` (1-based); returns whether the world
+// changed there (TrialSpec::change), so the trial can measure how long noticing took.
+using BeforeEpisode = std::function<p2p::Result<bool>(int episode)>;
+
+// The whole trial of kind kIterating or kScratch (CHECK) in `world`, from its learning period
+// on. Errors are the world's, or a first learning period that found nothing; a later one that
+// fails is an event, and the agent keeps the representation it had.
+p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& spec,
+                                           const EpisodeCallback& on_episode,
+                                           const BeforeEpisode& before_episode);
+
+}  // namespace bootstrap::runtime
