@@ -1,4 +1,4 @@
-// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles|refinement-readings|robustness and
+// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles|refinement-readings|robustness|iteration and
 // bootstrap-agent merge: the paper's evaluation and the experiments beyond it
 // (docs/experiments.md) over runtime::RunTrial, one client per worker thread running --batch
 // trials interleaved on it (runtime::InterleavedTrialWorker), the workers spread over the
@@ -358,10 +358,12 @@ void AddExperimentCommand(CLI::App& app) {
                   "loo-full, eval-1, eval-counted, reset, redundant-0.95); robustness (full and "
                   "loi over world variants: clean, noise-0.001, noise-0.003, noise-0.01, "
                   "english-0.5, random-x, small-150x100, large-450x300, large-600x400, "
-                  "paddles-15, paddles-60, with Table I as perceived in each)")
+                  "paddles-15, paddles-60, with Table I as perceived in each); iteration "
+                  "(iterating, one-shot and scratch agents over worlds that change at episode "
+                  "15: second-puck, obstacle, paddles-50, with every decision in events.jsonl)")
       ->required()
-      ->check(
-          CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness"}));
+      ->check(CLI::IsMember(
+          {"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness", "iteration"}));
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
@@ -371,11 +373,11 @@ void AddExperimentCommand(CLI::App& app) {
   AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
-                  "refinement-readings 200, robustness 50)")
+                  "refinement-readings 200, robustness 50, iteration 50)")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--episodes", opts->episodes,
                   "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10; "
-                  "refinement-readings and robustness 30)")
+                  "refinement-readings and robustness 30, iteration 40)")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--seed", opts->seed,
                   "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "

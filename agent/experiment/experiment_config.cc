@@ -89,6 +89,51 @@ bool ParseWorldOverrides(const nlohmann::json& json, runtime::WorldOverrides& ou
   return ok && known == json.size();
 }
 
+// A scheduled change as the manifest holds it: its episode and kind, with the kind's fields.
+nlohmann::json ChangeJson(const pong::v1::ScheduledChange& c) {
+  nlohmann::json json = {{"episode", c.episode()}};
+  switch (c.change_case()) {
+    case pong::v1::ScheduledChange::kSecondPuck:
+      json["kind"] = "second_puck";
+      break;
+    case pong::v1::ScheduledChange::kObstacle:
+      json["kind"] = "obstacle";
+      json["x"] = c.obstacle().x();
+      json["y"] = c.obstacle().y();
+      json["width"] = c.obstacle().width();
+      json["height"] = c.obstacle().height();
+      break;
+    case pong::v1::ScheduledChange::kPaddleHeight:
+      json["kind"] = "paddle_height";
+      json["paddle_height"] = c.paddle_height();
+      break;
+    case pong::v1::ScheduledChange::CHANGE_NOT_SET:
+      json["kind"] = "";
+      break;
+  }
+  return json;
+}
+
+// The inverse of ChangeJson; throws nlohmann::json::exception on a missing field.
+p2p::Result<pong::v1::ScheduledChange> ChangeFromJson(const nlohmann::json& json) {
+  pong::v1::ScheduledChange c;
+  c.set_episode(json.at("episode").get<uint32_t>());
+  const auto kind = json.at("kind").get<std::string>();
+  if (kind == "second_puck") {
+    c.mutable_second_puck();
+  } else if (kind == "obstacle") {
+    c.mutable_obstacle()->set_x(json.at("x").get<uint32_t>());
+    c.mutable_obstacle()->set_y(json.at("y").get<uint32_t>());
+    c.mutable_obstacle()->set_width(json.at("width").get<uint32_t>());
+    c.mutable_obstacle()->set_height(json.at("height").get<uint32_t>());
+  } else if (kind == "paddle_height") {
+    c.set_paddle_height(json.at("paddle_height").get<uint32_t>());
+  } else {
+    return p2p::Status(p2p::StatusCode::kDataLoss, fmt::format("unknown change kind '{}'", kind));
+  }
+  return c;
+}
+
 runtime::WorldOverrides NoiseWorld(double noise) {
   runtime::WorldOverrides o;
   o.pixel_noise = noise;
@@ -122,6 +167,8 @@ std::string ExperimentKindName(ExperimentKind kind) {
       return "refinement-readings";
     case ExperimentKind::kRobustness:
       return "robustness";
+    case ExperimentKind::kIteration:
+      return "iteration";
   }
   P2P_CHECK_MSG(false, "unknown ExperimentKind");
   return "";
@@ -129,12 +176,13 @@ std::string ExperimentKindName(ExperimentKind kind) {
 
 p2p::Result<ExperimentKind> ParseExperimentKind(const std::string& name) {
   for (auto kind : {ExperimentKind::kFig5, ExperimentKind::kFig6Loi, ExperimentKind::kFig6Tiles,
-                    ExperimentKind::kRefinementReadings, ExperimentKind::kRobustness}) {
+                    ExperimentKind::kRefinementReadings, ExperimentKind::kRobustness,
+                    ExperimentKind::kIteration}) {
     if (ExperimentKindName(kind) == name) return kind;
   }
   return p2p::InvalidArgument(fmt::format(
-      "unknown experiment '{}': expected fig5, fig6-loi, fig6-tiles, refinement-readings or "
-      "robustness",
+      "unknown experiment '{}': expected fig5, fig6-loi, fig6-tiles, refinement-readings, "
+      "robustness or iteration",
       name));
 }
 
@@ -219,6 +267,33 @@ std::vector<WorldVariant> WorldVariants() {
   return variants;
 }
 
+std::vector<WorldChange> WorldChanges() {
+  std::vector<WorldChange> changes;
+  pong::v1::ScheduledChange puck;
+  puck.set_episode(kIterationChangeEpisode);
+  puck.mutable_second_puck();
+  changes.push_back({"second-puck", "a second puck enters, launched opposite the first", puck});
+  pong::v1::ScheduledChange obstacle;
+  obstacle.set_episode(kIterationChangeEpisode);
+  obstacle.mutable_obstacle()->set_x(200);
+  obstacle.mutable_obstacle()->set_y(80);
+  obstacle.mutable_obstacle()->set_width(10);
+  obstacle.mutable_obstacle()->set_height(40);
+  changes.push_back(
+      {"obstacle", "a static 10 x 40 block at x 200, y 80 that the puck bounces off", obstacle});
+  pong::v1::ScheduledChange paddles;
+  paddles.set_episode(kIterationChangeEpisode);
+  paddles.set_paddle_height(50);
+  changes.push_back({"paddles-50", "both paddles become 50 rows tall (from 30)", paddles});
+  return changes;
+}
+
+std::vector<std::pair<std::string, AgentKind>> IterationRoles() {
+  return {{"iterating", AgentKind::kIterating},
+          {"one-shot", AgentKind::kLeaveOneIn},
+          {"scratch", AgentKind::kScratch}};
+}
+
 std::string Shard::ToString() const { return fmt::format("{}/{}", index, count); }
 
 p2p::Result<Shard> ParseShard(const std::string& text) {
@@ -257,6 +332,13 @@ p2p::Status ExperimentConfig::Validate() const {
     if (auto s = arm.refinement.Validate(); !s.ok()) {
       return p2p::InvalidArgument(fmt::format("agent '{}': {}", arm.name, s.message()));
     }
+    if (arm.change &&
+        (arm.change->episode() < 1 || static_cast<int>(arm.change->episode()) > episodes)) {
+      return p2p::InvalidArgument(
+          fmt::format("agent '{}': its world changes at episode {}, outside the trials' 1 to {} "
+                      "(give --episodes {} or more)",
+                      arm.name, arm.change->episode(), episodes, arm.change->episode()));
+    }
   }
   if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
     return p2p::InvalidArgument(fmt::format("bad shard {}", shard.ToString()));
@@ -272,6 +354,7 @@ int DefaultTrials(ExperimentKind kind) {
     case ExperimentKind::kFig6Loi:
     case ExperimentKind::kFig6Tiles:
     case ExperimentKind::kRobustness:
+    case ExperimentKind::kIteration:
       return 50;
   }
   return 0;
@@ -284,6 +367,7 @@ int DefaultEpisodes(ExperimentKind kind) {
     case ExperimentKind::kRobustness:
       return 30;
     case ExperimentKind::kFig6Loi:
+    case ExperimentKind::kIteration:
       return 40;
     case ExperimentKind::kFig6Tiles:
       return 10;
@@ -337,6 +421,18 @@ std::vector<Arm> DefaultArms(ExperimentKind kind,
       }
       return arms;
     }
+    case ExperimentKind::kIteration: {
+      std::vector<Arm> arms;
+      for (const WorldChange& change : WorldChanges()) {
+        for (const auto& [role, agent] : IterationRoles()) {
+          Arm arm = MakeArm(fmt::format("{}/{}", role, change.name), agent);
+          arm.setting = change.name;
+          arm.change = change.change;
+          arms.push_back(std::move(arm));
+        }
+      }
+      return arms;
+    }
   }
   return {};
 }
@@ -370,6 +466,7 @@ runtime::TrialSpec MakeTrialSpec(const ExperimentConfig& config, const Arm& arm,
   spec.world_overrides.MergeFrom(arm.world_overrides);
   spec.frames = config.frames;
   spec.refinement = arm.refinement;
+  spec.change = arm.change;
   return spec;
 }
 
@@ -386,6 +483,7 @@ nlohmann::json ManifestJson(const ExperimentConfig& config) {
     if (!arm.world_overrides.empty()) {
       entry["world_overrides"] = WorldOverridesJson(arm.world_overrides);
     }
+    if (arm.change) entry["change"] = ChangeJson(*arm.change);
     arms.push_back(std::move(entry));
   }
   return {{"experiment", ExperimentKindName(config.kind)},
@@ -426,6 +524,12 @@ p2p::Result<ExperimentConfig> ConfigFromManifest(const nlohmann::json& manifest)
         auto refinement = RefinementFromJson(arm["refinement"]);
         if (!refinement.ok()) return bad(refinement.status().message());
         parsed.refinement = *refinement;
+      }
+      if (arm.contains("change")) {
+        auto change = ChangeFromJson(arm["change"]);
+        if (!change.ok())
+          return bad(fmt::format("agent '{}': {}", parsed.name, change.status().message()));
+        parsed.change = std::move(change).value();
       }
       if (arm.contains("world_overrides") &&
           !ParseWorldOverrides(arm["world_overrides"], parsed.world_overrides)) {

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -36,6 +37,9 @@ enum class ExperimentKind {
   kRefinementReadings,
   // [robustness] full and loi over world variants (noise, english, direction, field size)
   kRobustness,
+  // [iteration] representation iteration: iterating, one-shot and scratch agents over worlds
+  // that change at an episode
+  kIteration,
 };
 
 std::string ExperimentKindName(ExperimentKind kind);
@@ -54,8 +58,18 @@ struct Arm {
   learning::RefinementConfig refinement;
   // World overrides of this arm, applied over ExperimentConfig::world_overrides.
   runtime::WorldOverrides world_overrides;
+  // The change its world makes at a learning episode (runtime::TrialSpec::change), or none.
+  std::optional<pong::v1::ScheduledChange> change;
 
-  friend bool operator==(const Arm&, const Arm&) = default;
+  friend bool operator==(const Arm& a, const Arm& b) {
+    const auto same_change = [](const auto& x, const auto& y) {
+      return x.has_value() == y.has_value() &&
+             (!x || x->SerializeAsString() == y->SerializeAsString());
+    };
+    return a.name == b.name && a.kind == b.kind && a.variable == b.variable &&
+           a.setting == b.setting && a.refinement == b.refinement &&
+           a.world_overrides == b.world_overrides && same_change(a.change, b.change);
+  }
 };
 
 // A reading of refinement (refinement.h): what the paper leaves open, decided one way.
@@ -85,6 +99,26 @@ struct WorldVariant {
 // noise-0.001, noise-0.003, noise-0.01, english-0.5, random-x, small-150x100, large-450x300,
 // large-600x400, paddles-15, paddles-60.
 std::vector<WorldVariant> WorldVariants();
+
+// A change of the world that iteration runs (docs/world.md, "Scheduled changes").
+struct WorldChange {
+  std::string name;  // e.g. "second-puck"; the setting of its arms
+  std::string description;
+  pong::v1::ScheduledChange change;  // its episode counts learning episodes
+};
+
+// The learning episode at which iteration's worlds change, of its 40 (DefaultEpisodes).
+inline constexpr int kIterationChangeEpisode = 15;
+
+// The changes iteration runs, each at kIterationChangeEpisode: second-puck, obstacle (a 10 x 40
+// block at x 200, y 80, across the puck's path to the right paddle), paddles-50 (both paddles 50
+// rows tall, from 30).
+std::vector<WorldChange> WorldChanges();
+
+// The roles of iteration's arms, in order, each named "<role>/<change>": iterating
+// (runtime::AgentKind::kIterating), one-shot (loi: keeps its first representation), scratch
+// (kScratch).
+std::vector<std::pair<std::string, runtime::AgentKind>> IterationRoles();
 
 // The refining agent of robustness: leave-one-in, the paper's best (Fig. 5).
 inline constexpr runtime::AgentKind kRobustnessRefiner = runtime::AgentKind::kLeaveOneIn;
@@ -126,7 +160,7 @@ struct ExperimentConfig {
 
 // The paper's trial and episode counts: fig5 200 x 30, fig6-loi 50 x 40 (the paper gives 40
 // episodes and no trial count; 50 is this project's choice, as in fig6 right), fig6-tiles
-// 50 x 10; refinement-readings as fig5 (200 x 30), robustness 50 x 30.
+// 50 x 10; refinement-readings as fig5 (200 x 30), robustness 50 x 30, iteration 50 x 40.
 int DefaultTrials(ExperimentKind kind);
 int DefaultEpisodes(ExperimentKind kind);
 
@@ -135,6 +169,7 @@ int DefaultEpisodes(ExperimentKind kind);
 // named after it (the derived variables' names come from perception; the caller passes them).
 // refinement-readings: "full" (no reading changes it), then per reading R "loi/R" (when it
 // applies to leave-one-in) and "loo/R". robustness: per variant V "full/V" and "loi/V".
+// iteration: per change C, "<role>/C" for each of IterationRoles().
 std::vector<Arm> DefaultArms(ExperimentKind kind,
                              const std::vector<learning::Variable>& variables = {});
 

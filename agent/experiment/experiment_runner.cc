@@ -31,6 +31,7 @@ using analysis::WritePlots;
 
 constexpr char kManifestFile[] = "experiment.json";
 constexpr char kUnitsDir[] = "units";
+constexpr char kEventsDir[] = "events";
 
 // One (trial, agent) pair: the scheduling and persistence unit.
 struct Unit {
@@ -40,6 +41,30 @@ struct Unit {
 
 fs::path UnitPath(const fs::path& out_dir, const Unit& u) {
   return out_dir / kUnitsDir / fmt::format("trial-{:06}-agent-{:02}.csv", u.trial, u.arm);
+}
+
+// The events of one finished unit that had any (representation iteration), written before the
+// unit itself: a complete unit's events are complete.
+fs::path EventsPath(const fs::path& out_dir, const Unit& u) {
+  return out_dir / kEventsDir / fmt::format("trial-{:06}-agent-{:02}.json", u.trial, u.arm);
+}
+
+nlohmann::json EventsJson(const ExperimentConfig& config, const Unit& u,
+                          const std::vector<runtime::TrialEvent>& events) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const runtime::TrialEvent& e : events) {
+    out.push_back({{"trial", u.trial},
+                   {"agent", config.arms[static_cast<size_t>(u.arm)].name},
+                   {"episode", e.episode},
+                   {"step", e.step},
+                   {"kind", e.kind},
+                   {"frames_since_change", e.frames_since_change},
+                   {"what", e.what},
+                   {"kept", e.kept},
+                   {"added", e.added},
+                   {"dropped", e.dropped}});
+  }
+  return out;
 }
 
 std::vector<Unit> ShardUnits(const ExperimentConfig& config) {
@@ -97,9 +122,11 @@ p2p::Status ClaimDirectory(const fs::path& out_dir, const nlohmann::json& manife
 
 // Removes temporary files a killed run left behind (never the complete units).
 void RemoveTempFiles(const fs::path& out_dir) {
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(out_dir / kUnitsDir, ec)) {
-    if (entry.path().extension() == ".tmp") fs::remove(entry.path(), ec);
+  for (const char* dir : {kUnitsDir, kEventsDir}) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(out_dir / dir, ec)) {
+      if (entry.path().extension() == ".tmp") fs::remove(entry.path(), ec);
+    }
   }
 }
 
@@ -176,6 +203,25 @@ p2p::Status Finalize(const ExperimentConfig& config, const fs::path& out_dir,
   }
   if (auto s = WriteFileAtomically(out_dir / "trials.csv", FormatCsv(rows)); !s.ok()) {
     return s;
+  }
+  // Every unit's events, by trial then agent, one JSON line each (only runs that have any).
+  std::string events;
+  for (const Unit& u : ShardUnits(config)) {
+    std::error_code ec;
+    if (!fs::exists(EventsPath(out_dir, u), ec)) continue;
+    auto text = ReadFile(EventsPath(out_dir, u));
+    if (!text.ok()) return text.status();
+    const auto parsed = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+    if (!parsed.is_array()) {
+      return p2p::Status(p2p::StatusCode::kDataLoss,
+                         fmt::format("{} is not a list of events: delete it and its unit file to "
+                                     "rerun that trial",
+                                     EventsPath(out_dir, u).string()));
+    }
+    for (const auto& e : parsed) events += e.dump() + "\n";
+  }
+  if (!events.empty()) {
+    if (auto s = WriteFileAtomically(out_dir / "events.jsonl", events); !s.ok()) return s;
   }
   report.summary = BuildSummary(MakeSummarySpec(config), rows);
   if (auto s = WriteFileAtomically(out_dir / "summary.json", report.summary.dump(2) + "\n");
@@ -263,6 +309,16 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
                                                   u.trial, arm.name, result->episodes.size(),
                                                   config.episodes)));
         return;
+      }
+      if (!result->events.empty()) {
+        std::error_code ec;
+        fs::create_directories(out_dir / kEventsDir, ec);
+        if (auto s = WriteFileAtomically(EventsPath(out_dir, u),
+                                         EventsJson(config, u, result->events).dump(1) + "\n");
+            !s.ok()) {
+          units.Fail(index, std::move(s));
+          return;
+        }
       }
       auto status = WriteFileAtomically(
           UnitPath(out_dir, u), FormatCsv(ToRows(config, u, std::move(result).value().episodes)));
@@ -404,6 +460,13 @@ p2p::Result<RunReport> MergeShards(const std::vector<fs::path>& shard_dirs, cons
           config->arms[static_cast<size_t>(u.arm)].name));
     }
     if (auto s = ValidateUnitRows(*config, u, it->second, "merged rows"); !s.ok()) return s;
+    const fs::path& shard_dir = shard_of_index[u.trial % shard_count];
+    if (fs::exists(EventsPath(shard_dir, u), ec)) {
+      auto events = ReadFile(EventsPath(shard_dir, u));
+      if (!events.ok()) return events.status();
+      fs::create_directories(out_dir / kEventsDir, ec);
+      if (auto s = WriteFileAtomically(EventsPath(out_dir, u), *events); !s.ok()) return s;
+    }
     if (auto s = WriteFileAtomically(UnitPath(out_dir, u), FormatCsv(it->second)); !s.ok()) {
       return s;
     }

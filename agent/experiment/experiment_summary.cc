@@ -61,6 +61,14 @@ std::vector<Setting> Settings(const ExperimentConfig& config) {
       add_role(s, "loo", "loo/" + reading.name);
       if (!s.arms.empty()) settings.push_back(std::move(s));
     }
+  } else if (config.kind == ExperimentKind::kIteration) {
+    for (const WorldChange& change : WorldChanges()) {
+      Setting s{change.name, change.description, {}};
+      for (const auto& [role, kind] : IterationRoles()) {
+        add_role(s, role, role + "/" + change.name);
+      }
+      if (!s.arms.empty()) settings.push_back(std::move(s));
+    }
   } else if (config.kind == ExperimentKind::kRobustness) {
     for (const WorldVariant& variant : WorldVariants()) {
       Setting s{variant.name, variant.description, {}};
@@ -105,6 +113,22 @@ std::vector<analysis::Comparison> PaperComparisons(const ExperimentConfig& confi
       }
       first = std::max(1, config.episodes - 9);
       break;
+    case ExperimentKind::kIteration: {
+      // Iterating against each other arm after the change, then before it.
+      std::vector<analysis::Comparison> out;
+      const int change = std::min(kIterationChangeEpisode, config.episodes);
+      for (const auto& [from, to] :
+           {std::pair{change, config.episodes}, std::pair{1, change - 1}}) {
+        if (from > to) continue;
+        for (const Setting& s : Settings(config)) {
+          const std::string iterating = ArmOf(s, "iterating");
+          for (const std::string& other : {ArmOf(s, "one-shot"), ArmOf(s, "scratch")}) {
+            if (!iterating.empty() && !other.empty()) out.push_back({iterating, other, from, to});
+          }
+        }
+      }
+      return out;
+    }
   }
   std::vector<analysis::Comparison> out;
   for (const auto& [better, worse] : pairs) {
