@@ -11,18 +11,22 @@
 
 #include <algorithm>
 #include <memory>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
 
 #include "agent/analysis/atomic_file.h"
+#include "agent/analysis/trial_table.h"
 #include "agent/cli/commands.h"
 #include "agent/cli/experiment_metrics.h"
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/experiment/experiment_summary.h"
+#include "agent/experiment/iteration_summary.h"
 #include "agent/experiment/perception_survey.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/perception/learning_period.h"
@@ -192,6 +196,20 @@ p2p::Status AddSettings(const experiment::ExperimentConfig& config, const fs::pa
     survey = std::move(found).value();
   }
   summary["settings"] = experiment::SettingRows(config, summary, survey);
+  if (config.kind == experiment::ExperimentKind::kIteration) {
+    auto csv = analysis::ReadFile(out / "trials.csv");
+    if (!csv.ok()) return csv.status();
+    auto rows = analysis::ParseCsv(*csv);
+    if (!rows.ok()) return rows.status();
+    nlohmann::json events = nlohmann::json::array();
+    if (auto text = analysis::ReadFile(out / "events.jsonl"); text.ok()) {
+      std::istringstream lines(*text);
+      for (std::string line; std::getline(lines, line);) {
+        if (!line.empty()) events.push_back(nlohmann::json::parse(line));
+      }
+    }
+    summary["iteration"] = experiment::IterationRows(config, *rows, events);
+  }
   return analysis::WriteFileAtomically(out / "summary.json", summary.dump(2) + "\n");
 }
 
@@ -201,7 +219,7 @@ void PrintSettings(const nlohmann::json& summary) {
   if (!summary.contains("settings")) return;
   for (const auto& row : summary["settings"]) {
     std::string line = fmt::format("  {:<15}", row["setting"].get<std::string>());
-    for (const std::string role : {"full", "loi", "loo"}) {
+    for (const std::string role : {"full", "loi", "loo", "iterating", "one-shot", "scratch"}) {
       if (!row.contains(role)) continue;
       const auto& a = row[role];
       line += fmt::format(
@@ -215,6 +233,23 @@ void PrintSettings(const nlohmann::json& summary) {
                       row["perception"]["trials"].get<int>());
     }
     fmt::print("{}\n", line);
+  }
+  if (!summary.contains("iteration")) return;
+  const auto value = [](const nlohmann::json& j) {
+    return j["mean"].is_null() ? std::string("-") : fmt::format("{:.2f}", j["mean"].get<double>());
+  };
+  for (const auto& row : summary["iteration"]) {
+    for (const std::string role : {"iterating", "one-shot", "scratch"}) {
+      if (!row.contains(role)) continue;
+      const auto& a = row[role];
+      fmt::print(
+          "  {:<24} hits before {} after {}; recovered in {} trials after {} episodes; noticed "
+          "in {} trials after {} frames; kept {} added {} variables\n",
+          a["agent"].get<std::string>(), value(a["mean_hits_before"]), value(a["mean_hits_after"]),
+          a["episodes_until_recovered"]["n"].get<int>(), value(a["episodes_until_recovered"]),
+          a["frames_until_noticed"]["n"].get<int>(), value(a["frames_until_noticed"]),
+          value(a["variables_kept"]), value(a["variables_added"]));
+    }
   }
 }
 
