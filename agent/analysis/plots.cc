@@ -163,9 +163,10 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
       fmt::format("{} trials x {} episodes, seed {}", summary.value("trials_included", 0),
                   summary.value("episodes", 0), summary.value("seed", 0ULL));
 
-  // robustness's arms play world variants of their own (a smaller field holds more hits), so
-  // only there is the summary's world no bound.
-  const HitRange range{experiment == "robustness"
+  // robustness's arms play world variants of their own (a smaller field holds more hits), and
+  // iteration's changed worlds (two pucks hit more often), so there the summary's world is no
+  // bound.
+  const HitRange range{experiment == "robustness" || experiment == "iteration"
                            ? std::nullopt
                            : MostHitsPerEpisode(summary.value("world_config", nlohmann::json()))};
 
@@ -198,6 +199,35 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
         {experiment, BarsData(summary, names, range),
          BarsHeader(experiment, title + " (" + counts + ")", range) + std::string(kBarsTemplate)});
     curves(experiment + "_curves", title + ", per episode (" + counts + ")");
+  } else if (experiment == "iteration") {
+    // One figure per change of the world (the arms "<role>/<change>"), the change marked: the
+    // first episode of its comparisons after the change.
+    const auto& comparisons = summary.value("comparisons", nlohmann::json::array());
+    const int change = comparisons.empty() ? 0 : comparisons[0]["episodes"][0].get<int>();
+    std::vector<std::string> settings;
+    for (const std::string& name : names) {
+      const std::string setting = name.substr(name.find('/') + 1);
+      if (std::find(settings.begin(), settings.end(), setting) == settings.end()) {
+        settings.push_back(setting);
+      }
+    }
+    for (const std::string& setting : settings) {
+      std::vector<std::string> arms;
+      for (const std::string& name : names) {
+        if (name.substr(name.find('/') + 1) == setting) arms.push_back(name);
+      }
+      const std::string stem = "iteration_" + setting;
+      const std::string title =
+          "Representation iteration: the world changes (" + setting + ") (" + counts + ")";
+      figures.push_back(
+          {stem, CurvesData(summary, arms, range),
+           CurvesHeader(stem, arms, title, range) +
+               fmt::format("set arrow from first {0} - 0.5, graph 0 to first {0} - 0.5, graph 1 "
+                           "nohead dt 3 lw 2 lc \"red\"\nset label \"the world changes\" at "
+                           "first {0} - 0.5, graph 0.97 left offset 0.5, 0 textcolor \"red\"\n",
+                           change) +
+               std::string(kCurvesTemplate)});
+    }
   } else {
     return p2p::InvalidArgument(fmt::format("no figure for experiment '{}'", experiment));
   }
