@@ -47,3 +47,9 @@ target_link_libraries(world_changes_net_test
   PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
           p2p::warnings)
 gtest_discover_tests(world_changes_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240)
+
+add_executable(iteration_net_test iteration_net_test.cc)
+target_link_libraries(iteration_net_test
+  PRIVATE bootstrap::perception bootstrap::runtime pong::test_support GTest::gtest_main
+          p2p::warnings)
+gtest_discover_tests(iteration_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240)
