@@ -1,5 +1,6 @@
 # tests/learning: unit tests of bootstrap::learning (hermetic) and the learning-step benchmark.
 add_executable(learning_test learning_test.cc refinement_test.cc variable_test.cc
+                             weight_transfer_test.cc
                              allocation_counter.cc)
 target_link_libraries(learning_test PRIVATE bootstrap::learning GTest::gtest_main
                       p2p::warnings)
