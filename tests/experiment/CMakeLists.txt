@@ -10,6 +10,7 @@ add_executable(experiment_test
   experiment_server_loss_test.cc
   interleaved_experiment_test.cc
   experiment_settings_test.cc
+  iteration_experiment_test.cc
   progress_bar_test.cc)
 target_link_libraries(experiment_test PRIVATE bootstrap::experiment bootstrap::runtime
                       bootstrap::server_pool pong::test_support GTest::gtest_main fmt::fmt
