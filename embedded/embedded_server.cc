@@ -84,9 +84,10 @@ class SharedService final : public client::InProcessService {
   std::thread ticker_;  // started with the first real-time world
 };
 
-ServiceOptions EmbeddedServiceOptions(std::string name) {
+ServiceOptions EmbeddedServiceOptions(std::string name, bool ground_truth) {
   ServiceOptions options;
   options.server_name = std::move(name);
+  options.ground_truth = ground_truth;
   options.idle_timeout = std::chrono::milliseconds(0);
   return options;
 }
@@ -123,7 +124,8 @@ p2p::Result<EmbeddedServer> EmbeddedServer::Start(client::Context context,
   auto impl = std::make_unique<Impl>(std::move(context));
   const std::string endpoint = fmt::format("inproc://pong-embedded-{}", counter++);
   if (options.transport == EmbeddedTransport::kInProcess) {
-    auto shared = std::make_shared<SharedService>(EmbeddedServiceOptions(std::move(options.name)));
+    auto shared = std::make_shared<SharedService>(
+        EmbeddedServiceOptions(std::move(options.name), options.ground_truth));
     if (auto s = impl->context.Offer(endpoint, shared); !s.ok()) return s;
     impl->shared = std::move(shared);
     impl->endpoint = endpoint;
@@ -132,7 +134,7 @@ p2p::Result<EmbeddedServer> EmbeddedServer::Start(client::Context context,
   ServerOptions server_options;
   server_options.bind = endpoint;
   server_options.stream.clear();
-  server_options.service = EmbeddedServiceOptions(std::move(options.name));
+  server_options.service = EmbeddedServiceOptions(std::move(options.name), options.ground_truth);
   auto server = Server::Create(impl->context.native().zmq, server_options);
   if (!server.ok()) return server.status();
   impl->server = std::move(server).value();

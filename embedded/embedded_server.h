@@ -31,6 +31,8 @@ struct EmbeddedServerOptions {
   // The server name its handshake replies and log lines carry.
   std::string name = "pong-server (embedded)";
   EmbeddedTransport transport = EmbeddedTransport::kInProcess;
+  // Serve GetGroundTruth, as pong-server --ground-truth (experiment iteration's reference arm).
+  bool ground_truth = false;
 };
 
 class EmbeddedServer {

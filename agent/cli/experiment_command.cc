@@ -219,7 +219,8 @@ void PrintSettings(const nlohmann::json& summary) {
   if (!summary.contains("settings")) return;
   for (const auto& row : summary["settings"]) {
     std::string line = fmt::format("  {:<15}", row["setting"].get<std::string>());
-    for (const std::string role : {"full", "loi", "loo", "iterating", "one-shot", "scratch"}) {
+    for (const std::string role :
+         {"full", "loi", "loo", "iterating", "one-shot", "scratch", "truth"}) {
       if (!row.contains(role)) continue;
       const auto& a = row[role];
       line += fmt::format(
@@ -239,7 +240,7 @@ void PrintSettings(const nlohmann::json& summary) {
     return j["mean"].is_null() ? std::string("-") : fmt::format("{:.2f}", j["mean"].get<double>());
   };
   for (const auto& row : summary["iteration"]) {
-    for (const std::string role : {"iterating", "one-shot", "scratch"}) {
+    for (const std::string role : {"iterating", "one-shot", "scratch", "truth"}) {
       if (!row.contains(role)) continue;
       const auto& a = row[role];
       fmt::print(
@@ -283,7 +284,8 @@ void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
 int RunExperimentCommand(const ExperimentOptions& opts) {
   auto kind = experiment::ParseExperimentKind(opts.experiment);
   if (!kind.ok()) return Fail(kind.status());
-  auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport,
+                               *kind == experiment::ExperimentKind::kIteration);
   if (!pool.ok()) return Fail(pool.status());
   std::vector<learning::Variable> variables;
   for (const std::string& text : opts.variables) {

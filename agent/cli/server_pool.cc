@@ -50,7 +50,8 @@ void AddFramesFlag(CLI::App& command, FramesChoice& frames) {
 
 p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers,
                                          const CurveKeyFiles& key_files, int timeout_ms,
-                                         pong::server::EmbeddedTransport embedded) {
+                                         pong::server::EmbeddedTransport embedded,
+                                         bool truth_served) {
   auto impl = std::make_unique<Impl>();
   impl->options.timeout_ms = timeout_ms;
   if (auto s = pong::client::LoadCurveKeys(key_files, impl->options); !s.ok()) {
@@ -60,8 +61,8 @@ p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers
     impl->endpoints = servers;
     return ServerPool(std::move(impl));
   }
-  auto server =
-      pong::server::EmbeddedServer::Start(pong::client::Context(), {.transport = embedded});
+  auto server = pong::server::EmbeddedServer::Start(
+      pong::client::Context(), {.transport = embedded, .ground_truth = truth_served});
   if (!server.ok()) return server.status();
   impl->embedded.emplace(std::move(server).value());
   impl->endpoints = {impl->embedded->endpoint()};

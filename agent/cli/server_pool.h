@@ -39,11 +39,14 @@ class ServerPool {
  public:
   // `servers` empty = start an embedded server, reached by `embedded`; otherwise connect to
   // each endpoint on demand, over CURVE with the keys in `key_files` when set
-  // (kInvalidArgument if they do not read).
+  // (kInvalidArgument if they do not read). `truth_served`: the embedded server serves the
+  // worlds' true state (experiment iteration's reference arm; --server endpoints need
+  // pong-server --ground-truth for it).
   static p2p::Result<ServerPool> Open(
       const std::vector<std::string>& servers, const CurveKeyFiles& key_files = {},
       int timeout_ms = 5000,
-      pong::server::EmbeddedTransport embedded = pong::server::EmbeddedTransport::kInProcess);
+      pong::server::EmbeddedTransport embedded = pong::server::EmbeddedTransport::kInProcess,
+      bool truth_served = false);
   ServerPool(ServerPool&&) noexcept;
   ServerPool& operator=(ServerPool&&) noexcept;
   ~ServerPool();  // stops the embedded server, if any

@@ -7,6 +7,7 @@ add_library(bootstrap_experiment
   experiment_config.cc
   experiment_runner.cc
   experiment_summary.cc
+  ground_truth_perceiver.cc
   iteration_summary.cc
   perception_survey.cc
   progress_bar.cc

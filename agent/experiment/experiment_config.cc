@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "agent/experiment/ground_truth_perceiver.h"
 #include "pong/common/rng.h"
 
 namespace bootstrap::experiment {
@@ -291,7 +292,8 @@ std::vector<WorldChange> WorldChanges() {
 std::vector<std::pair<std::string, AgentKind>> IterationRoles() {
   return {{"iterating", AgentKind::kIterating},
           {"one-shot", AgentKind::kLeaveOneIn},
-          {"scratch", AgentKind::kScratch}};
+          {"scratch", AgentKind::kScratch},
+          {"truth", AgentKind::kTruth}};
 }
 
 std::string Shard::ToString() const { return fmt::format("{}/{}", index, count); }
@@ -467,6 +469,11 @@ runtime::TrialSpec MakeTrialSpec(const ExperimentConfig& config, const Arm& arm,
   spec.frames = config.frames;
   spec.refinement = arm.refinement;
   spec.change = arm.change;
+  if (arm.kind == AgentKind::kTruth) {
+    spec.reference_perception = [](pong::client::Client& client,
+                                   const std::function<uint64_t()>& world,
+                                   int) { return GroundTruthPerceiver::Create(client, world); };
+  }
   return spec;
 }
 

@@ -117,7 +117,7 @@ std::vector<WorldChange> WorldChanges();
 
 // The roles of iteration's arms, in order, each named "<role>/<change>": iterating
 // (runtime::AgentKind::kIterating), one-shot (loi: keeps its first representation), scratch
-// (kScratch).
+// (kScratch), truth (kTruth: over the true surface variables, ground_truth_perceiver.h).
 std::vector<std::pair<std::string, runtime::AgentKind>> IterationRoles();
 
 // The refining agent of robustness: leave-one-in, the paper's best (Fig. 5).

@@ -122,7 +122,8 @@ std::vector<analysis::Comparison> PaperComparisons(const ExperimentConfig& confi
         if (from > to) continue;
         for (const Setting& s : Settings(config)) {
           const std::string iterating = ArmOf(s, "iterating");
-          for (const std::string& other : {ArmOf(s, "one-shot"), ArmOf(s, "scratch")}) {
+          for (const std::string& other :
+               {ArmOf(s, "one-shot"), ArmOf(s, "scratch"), ArmOf(s, "truth")}) {
             if (!iterating.empty() && !other.empty()) out.push_back({iterating, other, from, to});
           }
         }

@@ -44,6 +44,7 @@ p2p::Result<std::unique_ptr<learning::Agent>> MakeAgent(
     case AgentKind::kLeaveOneOut:
     case AgentKind::kIterating:
     case AgentKind::kScratch:
+    case AgentKind::kTruth:
       return Qualitative(surface_names, seed, nullptr);
     case AgentKind::kQualDerived: {
       const learning::Variable only = PaddleMinusPuck();

@@ -20,51 +20,88 @@
 namespace bootstrap::runtime {
 namespace {
 
-// One bootstrapped representation: the perceiver, watched for change, the environment seen
-// through it and the learner over its derived variables.
+// Perception's perceiver, watched for change.
+class PixelPerceiver final : public WatchingPerceiver {
+ public:
+  PixelPerceiver(std::unique_ptr<perception::LearnedPerceiver> perceiver,
+                 const perception::ChangeDetectorConfig& config)
+      : perceiver_(std::move(perceiver)), watched_(*perceiver_, config) {}
+
+  void BeginEpisode() override { watched_.BeginEpisode(); }
+  void Observe(p2p::BitFrameView frame) override { watched_.Observe(frame); }
+  const std::vector<std::string>& surface_variable_names() const override {
+    return watched_.surface_variable_names();
+  }
+  std::span<const double> surface_values() const override { return watched_.surface_values(); }
+  const std::optional<perception::ChangeNotice>& notice() const override {
+    return watched_.notice();
+  }
+  int64_t frames() const override { return watched_.frames(); }
+  std::string Describe() const override {
+    std::string objects;
+    for (const auto& o : perceiver_->objects()) objects += (objects.empty() ? "" : ", ") + o.name;
+    std::string surface;
+    for (const auto& n : perceiver_->surface_variable_names()) {
+      surface += (surface.empty() ? "" : " ") + n;
+    }
+    return fmt::format("background of {} pixels; objects {}; surface variables {}",
+                       perceiver_->background().CountOn(), objects, surface);
+  }
+
+ private:
+  std::unique_ptr<perception::LearnedPerceiver> perceiver_;
+  perception::WatchedPerceiver watched_;
+};
+
+// One bootstrapped representation: the perceiver, the environment seen through it and the
+// learner over its derived variables.
 struct Representation {
-  std::unique_ptr<perception::LearnedPerceiver> perceiver;
-  std::unique_ptr<perception::WatchedPerceiver> watched;
+  std::unique_ptr<WatchingPerceiver> perceiver;
   std::unique_ptr<learning::PerceivedWorld> env;
   std::unique_ptr<learning::QualitativeAgent> agent;
 };
 
-Representation Build(PixelWorld& world, std::unique_ptr<perception::LearnedPerceiver> perceiver,
-                     const TrialSpec& spec, uint64_t policy_seed) {
+Representation Build(PixelWorld& world, std::unique_ptr<WatchingPerceiver> perceiver,
+                     uint64_t policy_seed) {
   Representation r;
   r.perceiver = std::move(perceiver);
-  r.watched = std::make_unique<perception::WatchedPerceiver>(*r.perceiver, spec.detector);
-  r.env = std::make_unique<learning::PerceivedWorld>(world, r.watched.get());
+  r.env = std::make_unique<learning::PerceivedWorld>(world, r.perceiver.get());
   r.agent = std::make_unique<learning::QualitativeAgent>(r.perceiver->surface_variable_names(),
                                                          policy_seed);
   return r;
 }
 
-std::string Describe(const perception::LearnedPerceiver& p) {
-  std::string objects;
-  for (const auto& o : p.objects()) objects += (objects.empty() ? "" : ", ") + o.name;
-  std::string surface;
-  for (const auto& n : p.surface_variable_names()) surface += (surface.empty() ? "" : " ") + n;
-  return fmt::format("background of {} pixels; objects {}; surface variables {}",
-                     p.background().CountOn(), objects, surface);
-}
-
 }  // namespace
 
+Bootstrapper PerceptionBootstrapper(const TrialSpec& spec) {
+  return [spec](PixelWorld& world, int round) -> p2p::Result<std::unique_ptr<WatchingPerceiver>> {
+    perception::PerceptionConfig config = spec.perception;
+    const auto n = static_cast<uint64_t>(round);
+    p2p::Rng babble(round == 0 ? p2p::DeriveSeed(spec.agent_seed, "perception")
+                               : p2p::DeriveSeed(spec.agent_seed, "perception", n));
+    if (round > 0) config.count_instances = true;
+    auto learned = perception::LearnPerception(world, babble, config);
+    if (!learned.ok()) return learned.status();
+    return std::unique_ptr<WatchingPerceiver>(
+        std::make_unique<PixelPerceiver>(std::move(learned).value(), spec.detector));
+  };
+}
+
 p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& spec,
+                                           const Bootstrapper& bootstrap,
                                            const EpisodeCallback& on_episode,
                                            const BeforeEpisode& before_episode) {
-  P2P_CHECK(spec.kind == AgentKind::kIterating || spec.kind == AgentKind::kScratch);
+  P2P_CHECK(spec.kind == AgentKind::kIterating || spec.kind == AgentKind::kScratch ||
+            spec.kind == AgentKind::kTruth);
   if (auto s = spec.detector.Validate(); !s.ok()) return s;
   if (spec.max_rebootstraps < 0) return p2p::InvalidArgument("max_rebootstraps must be >= 0");
-  const bool carry = spec.kind == AgentKind::kIterating;
+  const bool carry = spec.kind != AgentKind::kScratch;
   const uint64_t evaluation_root = p2p::DeriveSeed(spec.agent_seed, "evaluation");
 
-  p2p::Rng babble(p2p::DeriveSeed(spec.agent_seed, "perception"));
-  auto first = perception::LearnPerception(world, babble, spec.perception);
+  auto first = bootstrap(world, 0);
   if (!first.ok()) return first.status();
   Representation rep =
-      Build(world, std::move(first).value(), spec, p2p::DeriveSeed(spec.agent_seed, "policy"));
+      Build(world, std::move(first).value(), p2p::DeriveSeed(spec.agent_seed, "policy"));
 
   TrialResult result;
   result.episodes.reserve(static_cast<size_t>(spec.episodes));
@@ -81,7 +118,7 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
       auto changed = before_episode(episode);
       if (!changed.ok()) return changed.status();
       if (*changed) {
-        frames_before_change = frames_of_past_representations + rep.watched->frames();
+        frames_before_change = frames_of_past_representations + rep.perceiver->frames();
         result.events.push_back(
             {episode,
              -1,
@@ -135,7 +172,7 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
     if (on_episode) on_episode(record, refined_now);
     result.episodes.push_back(std::move(record));
 
-    const auto& notice = rep.watched->notice();
+    const auto& notice = rep.perceiver->notice();
     if (!notice || notice_handled) continue;
     const int64_t seen = frames_of_past_representations + notice->frame;
     result.events.push_back(
@@ -162,11 +199,7 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
     }
     ++rebootstraps;
     const auto n = static_cast<uint64_t>(rebootstraps);
-    perception::PerceptionConfig config = spec.perception;
-    config.count_instances = true;
-    p2p::Rng rebabble(p2p::DeriveSeed(spec.agent_seed, "perception", n));
-    auto learned = perception::LearnPerception(world, rebabble, config);
-    frames_of_past_representations += rep.watched->frames();
+    auto learned = bootstrap(world, rebootstraps);
     if (!learned.ok()) {
       if (learned.status().code() != p2p::StatusCode::kFailedPrecondition) {
         return learned.status();
@@ -179,25 +212,24 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
                                {},
                                {},
                                {}});
-      // Watch the old representation afresh.
-      rep.watched = std::make_unique<perception::WatchedPerceiver>(*rep.perceiver, spec.detector);
-      rep.env = std::make_unique<learning::PerceivedWorld>(world, rep.watched.get());
+      // The notice stands for the old representation: it is not acted on again.
+      notice_handled = true;
       continue;
     }
-    Representation next = Build(world, std::move(learned).value(), spec,
-                                p2p::DeriveSeed(spec.agent_seed, "policy", n));
+    Representation next =
+        Build(world, std::move(learned).value(), p2p::DeriveSeed(spec.agent_seed, "policy", n));
     const learning::WeightTransfer transfer =
         carry ? learning::CarryWeights(*rep.agent, *next.agent)
               : learning::CompareVariables(*rep.agent, *next.agent);
     result.events.push_back(
         {episode, -1, "bootstrapped", -1,
-         fmt::format("learning period {} ({} frames): {}; {} derived variables, {} kept{}, {} "
-                     "added, {} dropped; refinement re-armed",
-                     rebootstraps, config.background_steps + config.tracking_steps,
-                     Describe(*next.perceiver), next.agent->num_variables(), transfer.kept.size(),
-                     carry ? " with their weights" : " (weights from zero)", transfer.added.size(),
-                     transfer.dropped.size()),
+         fmt::format("bootstrap {}: {}; {} derived variables, {} kept{}, {} added, {} dropped; "
+                     "refinement re-armed",
+                     rebootstraps, next.perceiver->Describe(), next.agent->num_variables(),
+                     transfer.kept.size(), carry ? " with their weights" : " (weights from zero)",
+                     transfer.added.size(), transfer.dropped.size()),
          transfer.kept, transfer.added, transfer.dropped});
+    frames_of_past_representations += rep.perceiver->frames();
     rep = std::move(next);
     refined = false;
   }

@@ -25,7 +25,7 @@ bool IsQualitative(AgentKind kind) {
 }
 
 bool Iterates(AgentKind kind) {
-  return kind == AgentKind::kIterating || kind == AgentKind::kScratch;
+  return kind == AgentKind::kIterating || kind == AgentKind::kScratch || kind == AgentKind::kTruth;
 }
 
 // The trial's world as the agent's port: the world created first and, from learning episode
@@ -56,6 +56,8 @@ class TrialWorld final : public PixelWorld {
   }
 
   ClientWorld& first() { return *worlds_.front(); }
+  pong::client::Client& client() { return client_; }
+  uint64_t current_id() const { return ids_.back(); }
   const std::vector<uint64_t>& world_ids() const { return ids_; }
 
   p2p::Status Reset(std::optional<uint64_t> seed) override { return current().Reset(seed); }
@@ -120,7 +122,17 @@ p2p::Result<TrialResult> RunEpisodes(learning::Environment& env, learning::Agent
 p2p::Result<TrialResult> RunInWorld(TrialWorld& world, const TrialSpec& spec,
                                     const EpisodeCallback& on_episode) {
   if (Iterates(spec.kind)) {
-    return RunIteratingTrial(world, spec, on_episode,
+    Bootstrapper bootstrap = PerceptionBootstrapper(spec);
+    if (spec.kind == AgentKind::kTruth) {
+      if (!spec.reference_perception) {
+        return p2p::InvalidArgument("the truth agent needs the experiment's reference perception");
+      }
+      bootstrap = [&spec, &world](PixelWorld&, int round) {
+        return spec.reference_perception(
+            world.client(), [&world] { return world.current_id(); }, round);
+      };
+    }
+    return RunIteratingTrial(world, spec, bootstrap, on_episode,
                              [&world](int episode) { return world.BeforeEpisode(episode); });
   }
   ClientWorld& first = world.first();

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,6 +20,7 @@
 #include "agent/perception/change_detector.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
+#include "agent/runtime/watching_perceiver.h"
 #include "agent/runtime/world_overrides.h"
 #include "pong/client/client.h"
 #include "pong/common/status.h"
@@ -44,11 +46,14 @@ enum class AgentKind {
   kIterating,
   // [scratch] the same, but every representation it bootstraps starts from zero weights
   kScratch,
+  // [truth] the upper reference of experiment iteration: iterating over the true surface
+  // variables that TrialSpec::reference_perception gives (no learning period, no detector)
+  kTruth,
 };
 
 // Each kind once with its name: the command line's agent names and the experiment manifest's
 // kinds (a manifest written today must parse the same tomorrow: never rename one).
-inline constexpr std::array<std::pair<AgentKind, std::string_view>, 10> kAgentKindNames = {{
+inline constexpr std::array<std::pair<AgentKind, std::string_view>, 11> kAgentKindNames = {{
     {AgentKind::kRandom, "random"},
     {AgentKind::kFull, "full"},
     {AgentKind::kLeaveOneIn, "loi"},
@@ -59,6 +64,7 @@ inline constexpr std::array<std::pair<AgentKind, std::string_view>, 10> kAgentKi
     {AgentKind::kSingleVariable, "single"},
     {AgentKind::kIterating, "iterating"},
     {AgentKind::kScratch, "scratch"},
+    {AgentKind::kTruth, "truth"},
 }};
 
 struct TrialSpec {
@@ -91,6 +97,12 @@ struct TrialSpec {
   // most how many times a trial bootstraps again.
   perception::ChangeDetectorConfig detector;
   int max_rebootstraps = 3;
+  // kTruth only: the perceivers of its representations, round 0 the first, on `client`'s
+  // world `world()` (the trial's current world, which moves at the change). Borrowed
+  // from the experiment; the agent's libraries never build one.
+  std::function<p2p::Result<std::unique_ptr<WatchingPerceiver>>(
+      pong::client::Client& client, const std::function<uint64_t()>& world, int round)>
+      reference_perception;
   // Qualitative agents only (full, loi, loo, qual-derived, single); empty = none. Sarsa
   // weights file (sarsa_lambda.h format) loaded before the first episode, and the weights
   // saved to after the last one. Tile coding weights are not portable (the tile table is

@@ -32,11 +32,11 @@ RunOptions Quiet() {
   return options;
 }
 
-TEST(Iteration, ThreeRolesPerChangeWithTheChangeInTheManifest) {
+TEST(Iteration, FourRolesPerChangeWithTheChangeInTheManifest) {
   const ExperimentConfig config = DefaultConfig(ExperimentKind::kIteration);
   EXPECT_EQ(config.trials, 50);
   EXPECT_EQ(config.episodes, 40);
-  ASSERT_EQ(config.arms.size(), 9u);
+  ASSERT_EQ(config.arms.size(), 12u);
   std::set<std::string> settings;
   for (const Arm& arm : config.arms) {
     ASSERT_TRUE(arm.change.has_value()) << arm.name;
@@ -46,18 +46,21 @@ TEST(Iteration, ThreeRolesPerChangeWithTheChangeInTheManifest) {
     const std::string role = arm.name.substr(0, arm.name.find('/'));
     EXPECT_EQ(arm.kind, role == "iterating" ? AgentKind::kIterating
                         : role == "scratch" ? AgentKind::kScratch
+                        : role == "truth"   ? AgentKind::kTruth
                                             : AgentKind::kLeaveOneIn)
         << arm.name;
   }
   EXPECT_EQ(settings, (std::set<std::string>{"second-puck", "obstacle", "paddles-50"}));
   const nlohmann::json manifest = ManifestJson(config);
-  EXPECT_EQ(manifest["agents"][3]["change"]["kind"], "obstacle");
-  EXPECT_EQ(manifest["agents"][3]["change"]["height"], 40);
+  EXPECT_EQ(manifest["agents"][4]["change"]["kind"], "obstacle");
+  EXPECT_EQ(manifest["agents"][4]["change"]["height"], 40);
   auto back = ConfigFromManifest(manifest);
   ASSERT_TRUE(back.ok()) << back.status().message();
   EXPECT_EQ(back->arms, config.arms);
   EXPECT_EQ(ManifestJson(*back), manifest);
   EXPECT_EQ(MakeTrialSpec(config, config.arms[8], 0).change->paddle_height(), 50u);
+  EXPECT_TRUE(MakeTrialSpec(config, config.arms[3], 0).reference_perception);
+  EXPECT_FALSE(MakeTrialSpec(config, config.arms[0], 0).reference_perception);
 
   ExperimentConfig short_run = config;
   short_run.episodes = 10;
@@ -67,7 +70,9 @@ TEST(Iteration, ThreeRolesPerChangeWithTheChangeInTheManifest) {
 }
 
 TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
-  auto pool = cli::ServerPool::Open({});
+  // The truth arms read the worlds' true state.
+  auto pool = cli::ServerPool::Open({}, {}, 5000, pong::server::EmbeddedTransport::kInProcess,
+                                    /*truth_served=*/true);
   ASSERT_TRUE(pool.ok()) << pool.status().message();
   const fs::path root =
       fs::temp_directory_path() / fmt::format("iteration_experiment_{}", ::getpid());
@@ -84,6 +89,7 @@ TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
   std::map<std::pair<std::string, int>, std::vector<EpisodeRecord>> runs;
   for (const auto& r : *rows) runs[{r.agent, r.trial}].push_back(r.record);
   for (const Arm& arm : config.arms) {
+    if (arm.kind == AgentKind::kTruth) continue;  // no learning period: other episodes
     for (int trial = 0; trial < config.trials; ++trial) {
       const auto& mine = runs[{arm.name, trial}];
       const auto& loi = runs[{"one-shot/second-puck", trial}];
@@ -104,6 +110,24 @@ TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
   for (const auto& e : events) of[{e["agent"], e["trial"]}].push_back(e);
   for (const Arm& arm : config.arms) {
     if (arm.kind == AgentKind::kLeaveOneIn) continue;
+    if (arm.kind == AgentKind::kTruth) {
+      // The reference notices the second puck at once, on its first frame, and adds its
+      // variables; its variables do not change with the obstacle or the paddles' height.
+      for (int trial = 0; trial < config.trials; ++trial) {
+        int bootstraps = 0;
+        for (const auto& e : of[{arm.name, trial}]) {
+          if (e["kind"] == "noticed") {
+            EXPECT_EQ(e["frames_since_change"], 0) << e.dump();
+          }
+          if (e["kind"] == "bootstrapped") {
+            ++bootstraps;
+            EXPECT_EQ(e["added"].size(), 11u) << e.dump();
+          }
+        }
+        EXPECT_EQ(bootstraps, arm.setting == "second-puck" ? 1 : 0) << arm.name;
+      }
+      continue;
+    }
     for (int trial = 0; trial < config.trials; ++trial) {
       bool changed = false, noticed = false, bootstrapped = false;
       for (const auto& e : of[{arm.name, trial}]) {

@@ -60,10 +60,14 @@ case "$mode" in
     else
       pass "no agent library includes a server header"
     fi
-    if grep -rn "GroundTruth" "${agent_dirs[@]}" "$src/agent/cli"; then
-      fail "agent code mentions ground truth"
+    # The one exception, on purpose: experiment iteration's upper reference arm (`truth`)
+    # learns over the true surface variables, and only through this file.
+    truth_reference="$src/agent/experiment/ground_truth_perceiver"
+    if grep -rn "GroundTruth" "${agent_dirs[@]}" "$src/agent/cli" |
+      grep -v "^$truth_reference\.\(h\|cc\):"; then
+      fail "agent code mentions ground truth (outside $truth_reference.h/.cc)"
     else
-      pass "no agent code asks for ground truth"
+      pass "no agent code asks for ground truth (but the truth reference arm's perceiver)"
     fi
     ;;
   pure)
