@@ -469,11 +469,7 @@ runtime::TrialSpec MakeTrialSpec(const ExperimentConfig& config, const Arm& arm,
   spec.frames = config.frames;
   spec.refinement = arm.refinement;
   spec.change = arm.change;
-  if (arm.kind == AgentKind::kTruth) {
-    spec.reference_perception = [](pong::client::Client& client,
-                                   const std::function<uint64_t()>& world,
-                                   int) { return GroundTruthPerceiver::Create(client, world); };
-  }
+  if (arm.kind == AgentKind::kTruth) spec.reference_perception = TruthArmPerception();
   return spec;
 }
 

@@ -105,4 +105,10 @@ std::string GroundTruthPerceiver::Describe() const {
   return fmt::format("ground truth: objects {}; surface variables {}", objects, surface);
 }
 
+decltype(runtime::TrialSpec::reference_perception) TruthArmPerception() {
+  return [](pong::client::Client& client, const std::function<uint64_t()>& world, int) {
+    return GroundTruthPerceiver::Create(client, world);
+  };
+}
+
 }  // namespace bootstrap::experiment

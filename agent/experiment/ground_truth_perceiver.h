@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "agent/runtime/trial.h"
 #include "agent/runtime/watching_perceiver.h"
 #include "pong/client/client.h"
 #include "pong/common/status.h"
@@ -58,5 +59,9 @@ class GroundTruthPerceiver final : public runtime::WatchingPerceiver {
   int64_t frames_ = 0;
   int episode_frame_ = -1;
 };
+
+// The truth arm's runtime::TrialSpec::reference_perception: a GroundTruthPerceiver of the
+// trial's current world in every round.
+decltype(runtime::TrialSpec::reference_perception) TruthArmPerception();
 
 }  // namespace bootstrap::experiment
