@@ -1,4 +1,4 @@
-// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles|refinement-readings|robustness and
+// bootstrap-agent experiment fig5|fig6-loi|fig6-tiles|refinement-readings|robustness|iteration and
 // bootstrap-agent merge: the paper's evaluation and the experiments beyond it
 // (docs/experiments.md) over runtime::RunTrial, one client per worker thread running --batch
 // trials interleaved on it (runtime::InterleavedTrialWorker), the workers spread over the
@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <memory>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include <fmt/format.h>
@@ -25,6 +27,7 @@
 #include "agent/experiment/experiment_runner.h"
 #include "agent/experiment/experiment_summary.h"
 #include "agent/experiment/landmark_report.h"
+#include "agent/experiment/iteration_summary.h"
 #include "agent/experiment/perception_survey.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/perception/learning_period.h"
@@ -196,19 +199,31 @@ p2p::Status AddSettings(const experiment::ExperimentConfig& config, const fs::pa
     survey = std::move(found).value();
   }
   summary["settings"] = experiment::SettingRows(config, summary, survey);
-  if (config.kind == experiment::ExperimentKind::kLandmarks) {
+  if (config.kind == experiment::ExperimentKind::kLandmarks ||
+      config.kind == experiment::ExperimentKind::kIteration) {
     auto csv = analysis::ReadFile(out / "trials.csv");
     if (!csv.ok()) return csv.status();
     auto rows = analysis::ParseCsv(*csv);
     if (!rows.ok()) return rows.status();
-    const nlohmann::json landmarks = experiment::LandmarkReport(config, *rows);
-    if (auto s = analysis::WriteFileAtomically(out / "landmarks.json", landmarks.dump(2) + "\n");
-        !s.ok()) {
-      return s;
-    }
-    for (auto& row : summary["settings"]) {
-      const std::string arm = row["learned"]["agent"].get<std::string>();
-      if (landmarks.contains(arm)) row["landmarks"] = landmarks[arm]["variables"];
+    if (config.kind == experiment::ExperimentKind::kLandmarks) {
+      const nlohmann::json landmarks = experiment::LandmarkReport(config, *rows);
+      if (auto s = analysis::WriteFileAtomically(out / "landmarks.json", landmarks.dump(2) + "\n");
+          !s.ok()) {
+        return s;
+      }
+      for (auto& row : summary["settings"]) {
+        const std::string arm = row["learned"]["agent"].get<std::string>();
+        if (landmarks.contains(arm)) row["landmarks"] = landmarks[arm]["variables"];
+      }
+    } else {
+      nlohmann::json events = nlohmann::json::array();
+      if (auto text = analysis::ReadFile(out / "events.jsonl"); text.ok()) {
+        std::istringstream lines(*text);
+        for (std::string line; std::getline(lines, line);) {
+          if (!line.empty()) events.push_back(nlohmann::json::parse(line));
+        }
+      }
+      summary["iteration"] = experiment::IterationRows(config, *rows, events);
     }
   }
   return analysis::WriteFileAtomically(out / "summary.json", summary.dump(2) + "\n");
@@ -220,7 +235,8 @@ void PrintSettings(const nlohmann::json& summary) {
   if (!summary.contains("settings")) return;
   for (const auto& row : summary["settings"]) {
     std::string line = fmt::format("  {:<15}", row["setting"].get<std::string>());
-    for (const std::string role : {"full", "loi", "loo", "fixed", "learned"}) {
+    for (const std::string role : {"full", "loi", "loo", "fixed", "learned", "iterating", "one-shot",
+                                   "scratch", "truth"}) {
       if (!row.contains(role)) continue;
       const auto& a = row[role];
       line += fmt::format(
@@ -234,6 +250,23 @@ void PrintSettings(const nlohmann::json& summary) {
                       row["perception"]["trials"].get<int>());
     }
     fmt::print("{}\n", line);
+  }
+  if (!summary.contains("iteration")) return;
+  const auto value = [](const nlohmann::json& j) {
+    return j["mean"].is_null() ? std::string("-") : fmt::format("{:.2f}", j["mean"].get<double>());
+  };
+  for (const auto& row : summary["iteration"]) {
+    for (const std::string role : {"iterating", "one-shot", "scratch", "truth"}) {
+      if (!row.contains(role)) continue;
+      const auto& a = row[role];
+      fmt::print(
+          "  {:<24} hits before {} after {}; recovered in {} trials after {} episodes; noticed "
+          "in {} trials after {} frames; kept {} added {} variables\n",
+          a["agent"].get<std::string>(), value(a["mean_hits_before"]), value(a["mean_hits_after"]),
+          a["episodes_until_recovered"]["n"].get<int>(), value(a["episodes_until_recovered"]),
+          a["frames_until_noticed"]["n"].get<int>(), value(a["frames_until_noticed"]),
+          value(a["variables_kept"]), value(a["variables_added"]));
+    }
   }
 }
 
@@ -267,7 +300,8 @@ void PrintSummary(const experiment::RunReport& report, const fs::path& out) {
 int RunExperimentCommand(const ExperimentOptions& opts) {
   auto kind = experiment::ParseExperimentKind(opts.experiment);
   if (!kind.ok()) return Fail(kind.status());
-  auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport);
+  auto pool = ServerPool::Open(opts.servers, opts.key_files, 5000, opts.embedded_transport,
+                               *kind == experiment::ExperimentKind::kIteration);
   if (!pool.ok()) return Fail(pool.status());
   std::vector<learning::Variable> variables;
   for (const std::string& text : opts.variables) {
@@ -378,10 +412,13 @@ void AddExperimentCommand(CLI::App& app) {
                   "loi over world variants: clean, noise-0.001, noise-0.003, noise-0.01, "
                   "english-0.5, random-x, small-150x100, large-450x300, large-600x400, "
                   "paddles-15, paddles-60, with Table I as perceived in each); landmarks (fixed "
-                  "vs learned landmarks on the default world and on the centre band)")
+                  "vs learned landmarks on the default world and on the centre band); iteration "
+                  "(iterating, one-shot, scratch and truth agents over worlds that change at "
+                  "episode 15: second-puck, obstacle, paddles-50, with every decision in "
+                  "events.jsonl)")
       ->required()
-      ->check(CLI::IsMember(
-          {"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness", "landmarks"}));
+      ->check(CLI::IsMember({"fig5", "fig6-loi", "fig6-tiles", "refinement-readings", "robustness",
+                             "landmarks", "iteration"}));
   cmd->add_option("--server", opts->servers,
                   "pong-server endpoint (repeatable: workers are spread over them; none = "
                   "embedded server)");
@@ -391,11 +428,11 @@ void AddExperimentCommand(CLI::App& app) {
   AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--trials", opts->trials,
                   "Trials per agent (default: the paper's, fig5 200, fig6-loi 50, fig6-tiles 50; "
-                  "refinement-readings 200, robustness 50, landmarks 50)")
+                  "refinement-readings 200, robustness 50, landmarks 50, iteration 50)")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--episodes", opts->episodes,
                   "Episodes per trial (default: the paper's, fig5 30, fig6-loi 40, fig6-tiles 10; "
-                  "refinement-readings, robustness and landmarks 30)")
+                  "refinement-readings, robustness and landmarks 30, iteration 40)")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--seed", opts->seed,
                   "Root seed: trial k runs with world seed DeriveSeed(seed, \"world\", k) and "

@@ -8,6 +8,8 @@ add_library(bootstrap_experiment
   experiment_runner.cc
   experiment_summary.cc
   landmark_report.cc
+  ground_truth_perceiver.cc
+  iteration_summary.cc
   perception_survey.cc
   progress_bar.cc
   work_queue.cc)

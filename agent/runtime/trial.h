@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,8 +17,10 @@
 #include "agent/core/episode_record.h"
 #include "agent/learning/refinement.h"
 #include "agent/learning/variable.h"
+#include "agent/perception/change_detector.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
+#include "agent/runtime/watching_perceiver.h"
 #include "agent/runtime/world_overrides.h"
 #include "pong/client/client.h"
 #include "pong/common/status.h"
@@ -39,11 +42,19 @@ enum class AgentKind {
   kTileSurface,     // [tile-surface] tile coding over (y_puck, y_paddle)
   kSingleVariable,  // [single] one qualitative variable alone, named by TrialSpec::variable
   kLandmarks,       // [landmarks] full, its variables learning landmarks besides 0
+  // [iterating] loi with representation iteration: on a noticed change it bootstraps again
+  // and carries the weights of the derived variables that persist (iterating_trial.h)
+  kIterating,
+  // [scratch] the same, but every representation it bootstraps starts from zero weights
+  kScratch,
+  // [truth] the upper reference of experiment iteration: iterating over the true surface
+  // variables that TrialSpec::reference_perception gives (no learning period, no detector)
+  kTruth,
 };
 
 // Each kind once with its name: the command line's agent names and the experiment manifest's
 // kinds (a manifest written today must parse the same tomorrow: never rename one).
-inline constexpr std::array<std::pair<AgentKind, std::string_view>, 9> kAgentKindNames = {{
+inline constexpr std::array<std::pair<AgentKind, std::string_view>, 12> kAgentKindNames = {{
     {AgentKind::kRandom, "random"},
     {AgentKind::kFull, "full"},
     {AgentKind::kLeaveOneIn, "loi"},
@@ -53,6 +64,9 @@ inline constexpr std::array<std::pair<AgentKind, std::string_view>, 9> kAgentKin
     {AgentKind::kTileSurface, "tile-surface"},
     {AgentKind::kSingleVariable, "single"},
     {AgentKind::kLandmarks, "landmarks"},
+    {AgentKind::kIterating, "iterating"},
+    {AgentKind::kScratch, "scratch"},
+    {AgentKind::kTruth, "truth"},
 }};
 
 struct TrialSpec {
@@ -73,6 +87,24 @@ struct TrialSpec {
   learning::RefinementConfig refinement;
   // The learning period and trackers (every agent but kRandom, which perceives nothing).
   perception::PerceptionConfig perception;
+  // A change of the world (docs/world.md, "Scheduled changes") from learning episode
+  // `change->episode()` on, or none. The world counts every reset as an episode (the learning
+  // period's and refinement's evaluation episodes too), so the trial does not schedule it in
+  // its first world: at the reset that starts that learning episode it moves to a second
+  // world, created with the change at its first episode and the seed
+  // DeriveSeed(world_seed, "changed"), and plays on there. The agent is not told: it sees
+  // only the frames.
+  std::optional<pong::v1::ScheduledChange> change;
+  // kIterating and kScratch: when a change is noticed (perception/change_detector.h), and at
+  // most how many times a trial bootstraps again.
+  perception::ChangeDetectorConfig detector;
+  int max_rebootstraps = 3;
+  // kTruth only: the perceivers of its representations, round 0 the first, on `client`'s
+  // world `world()` (the trial's current world, which moves at the change). Borrowed
+  // from the experiment; the agent's libraries never build one.
+  std::function<p2p::Result<std::unique_ptr<WatchingPerceiver>>(
+      pong::client::Client& client, const std::function<uint64_t()>& world, int round)>
+      reference_perception;
   // Qualitative agents only (full, loi, loo, qual-derived, single); empty = none. Sarsa
   // weights file (sarsa_lambda.h format) loaded before the first episode, and the weights
   // saved to after the last one. Tile coding weights are not portable (the tile table is
@@ -82,6 +114,25 @@ struct TrialSpec {
   // Where the trial publishes what it perceives each frame (--telemetry; agent/telemetry),
   // or null. Borrowed; it does not change the trial's result.
   telemetry::TelemetryPublisher* telemetry = nullptr;
+};
+
+// One decision of representation iteration (kIterating, kScratch), for a person to see why
+// the agent did what it did: what was noticed, at which step, what was added or dropped.
+struct TrialEvent {
+  int episode = 0;  // the learning episode (1-based) in which, or after which, it happened
+  int step = -1;    // the step of that episode (0 = its reset frame); -1 = after the episode
+  // "world-changed" (the trial moved to the changed world: the experimenter's act, which the
+  // agent is not told), "noticed", "bootstrapped", "bootstrap-failed", "refined", "ignored"
+  std::string kind;
+  // Frames the agent saw since the world changed (its reset frames included), at a notice;
+  // -1 before the change or for other events.
+  int64_t frames_since_change = -1;
+  std::string what;                  // in words
+  std::vector<std::string> kept;     // derived variables kept (with their weights, iterating)
+  std::vector<std::string> added;    // derived variables added
+  std::vector<std::string> dropped;  // derived variables dropped
+
+  friend bool operator==(const TrialEvent&, const TrialEvent&) = default;
 };
 
 // Refinement (loi/loo): the report, and the learning episode whose hits triggered it. The
@@ -98,7 +149,8 @@ struct TrialRefinement {
 // bit: a trial is a pure function of its spec, so a rerun must compare equal.
 struct TrialResult {
   std::vector<EpisodeRecord> episodes;
-  std::optional<TrialRefinement> refinement;
+  std::optional<TrialRefinement> refinement;  // the first refinement
+  std::vector<TrialEvent> events;             // kIterating, kScratch; empty for the others
 
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };
