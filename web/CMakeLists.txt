@@ -3,6 +3,7 @@
 #
 #   gateway.*          the HTTP and WebSocket server (Boost.Beast)
 #   feed_hub.*         one stream subscription per watched world, fanned out to its viewers
+#   experiment_watcher.*  an experiment's output directory, followed as it grows
 #   world_directory.*  the worlds of every --server, refreshed in the background
 #   viewer_queue.*     a viewer's bounded queue (newest frames kept, drops counted)
 #   viewer_command.*   the page's commands, parsed and checked
@@ -24,6 +25,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(pong_web
+  experiment_watcher.cc
   feed_hub.cc
   frame_message.cc
   gateway.cc

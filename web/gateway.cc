@@ -8,6 +8,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <charconv>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include <string_view>
 #include <thread>
 
+#include "web/experiment_watcher.h"
 #include "web/feed_hub.h"
 #include "web/page_assets.h"
 #include "web/viewer_command.h"
@@ -69,7 +71,9 @@ struct Gateway::State {
   explicit State(GatewayOptions gateway_options)
       : options(std::move(gateway_options)),
         hub(options.streams, options.telemetry, options.client),
-        directory(options.servers, options.streams, options.client, options.list_interval) {}
+        directory(options.servers, options.streams, options.client, options.list_interval) {
+    for (const auto& dir : options.experiments) experiments.emplace_back(dir);
+  }
 
   // Destroyed in reverse: the directory and the hub (whose feeds post to `io`) before `io`.
   GatewayOptions options;
@@ -83,11 +87,15 @@ struct Gateway::State {
   uint64_t closed_dropped = 0;
   uint64_t bad_commands = 0;
   uint64_t bad_requests = 0;
+  std::vector<ExperimentWatcher> experiments;
+  std::chrono::steady_clock::time_point experiments_read{};
   FeedHub hub;
   WorldDirectory directory;
 
   std::string WorldsJson() const;
   std::string StatsJson() const;
+  // The experiments as they are now: their directories are read again at most every 250 ms.
+  std::vector<ExperimentWatcher>& FreshExperiments();
 };
 
 // One browser's WebSocket: its commands in, its watched worlds' frames out through a
@@ -341,6 +349,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return Plain(http::status::ok, request.version(), state_.StatsJson(), keep,
                    "application/json");
     }
+    if (path == "/api/experiments") {
+      std::string json = "{\"experiments\": [";
+      for (const auto& experiment : state_.FreshExperiments()) {
+        if (json.back() != '[') json += ", ";
+        json += experiment.Json();
+      }
+      return Plain(http::status::ok, request.version(), json + "]}", keep, "application/json");
+    }
+    if (path.starts_with("/api/experiments/")) return ExperimentCsv(request, path);
     if (const PageAsset* asset = FindPageAsset(path)) {
       auto response = Plain(http::status::ok, request.version(), std::string(asset->body), keep,
                             asset->content_type);
@@ -351,6 +368,38 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     return Plain(http::status::not_found, request.version(),
                  fmt::format("nothing at {}; the page is /\n", path.substr(0, 200)), keep);
+  }
+
+  // /api/experiments/N/rows.csv (every row read, trials.csv's layout) and
+  // /api/experiments/N/curves.csv (the curves drawn), as downloads.
+  http::response<http::string_body> ExperimentCsv(const http::request<http::string_body>& request,
+                                                  std::string_view path) {
+    const bool keep = request.keep_alive();
+    std::string_view rest = path.substr(std::string_view("/api/experiments/").size());
+    size_t index = 0;
+    const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), index);
+    const std::string_view file =
+        error == std::errc() ? rest.substr(static_cast<size_t>(end - rest.data())) : "";
+    auto& experiments = state_.FreshExperiments();
+    if ((file != "/rows.csv" && file != "/curves.csv") || index >= experiments.size()) {
+      return Plain(http::status::not_found, request.version(),
+                   fmt::format("nothing at {}; an experiment's data is "
+                               "/api/experiments/N/rows.csv or /api/experiments/N/curves.csv, N "
+                               "from 0 to {} (one per --experiment)\n",
+                               path.substr(0, 200), static_cast<int>(experiments.size()) - 1),
+                   keep);
+    }
+    const auto& experiment = experiments[index];
+    const bool rows = file == "/rows.csv";
+    auto response = Plain(http::status::ok, request.version(),
+                          rows ? experiment.RowsCsv() : experiment.CurvesCsv(), keep,
+                          "text/csv; charset=utf-8");
+    const std::string name =
+        experiment.experiment().empty() ? "experiment" : experiment.experiment();
+    response.set(
+        http::field::content_disposition,
+        fmt::format("attachment; filename=\"{}-{}{}\"", name, rows ? "rows" : "curves", ".csv"));
+    return response;
   }
 
   void Send(http::response<http::string_body> response) {
@@ -422,6 +471,15 @@ std::string Gateway::State::StatsJson() const {
                         {"bad_commands", bad_commands},
                         {"bad_requests", bad_requests}}
       .dump();
+}
+
+std::vector<ExperimentWatcher>& Gateway::State::FreshExperiments() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - experiments_read >= std::chrono::milliseconds(250)) {
+    experiments_read = now;
+    for (auto& experiment : experiments) experiment.Refresh();
+  }
+  return experiments;
 }
 
 namespace {

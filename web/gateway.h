@@ -2,7 +2,8 @@
 
 // Gateway: pong-web's HTTP and WebSocket server (Boost.Beast, one I/O thread). It serves the
 // page (web/page_assets.h) at "/", the world list at "/api/worlds", its counters at
-// "/api/stats" and the viewers' WebSocket at "/ws" (docs/WEB.md). The servers are reached as an
+// "/api/stats", the followed experiments at "/api/experiments" and the viewers' WebSocket at
+// "/ws" (docs/WEB.md). The servers are reached as an
 // ordinary client: a WorldDirectory lists their worlds, a FeedHub subscribes to the streams of
 // the worlds that viewers watch.
 
@@ -25,6 +26,9 @@ struct GatewayOptions {
   pong::client::ClientOptions client;  // CURVE keys and timeout for both
   // bootstrap-agent --telemetry endpoints: what agents perceive in the watched worlds.
   std::vector<std::string> telemetry;
+  // bootstrap-agent experiment --out directories, followed as they grow (docs/WEB.md,
+  // "Experiments"); one that does not exist yet is waited for.
+  std::vector<std::string> experiments;
   ListenAddress listen{.host = "127.0.0.1", .port = 8080, .loopback = true};
   // Frames queued for one viewer before the oldest is dropped (>= 1).
   size_t viewer_queue_frames = 8;

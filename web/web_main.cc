@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> servers;
   std::vector<std::string> streams;
   std::vector<std::string> telemetry;
+  std::vector<std::string> experiments;
   std::string listen_text = "127.0.0.1:8080";
   bool insecure = false;
   size_t queue_frames = 8;
@@ -32,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry", telemetry,
                  "A bootstrap-agent --telemetry endpoint: what the agent perceives in the "
                  "watched worlds, drawn over their frames (repeatable)");
+  app.add_option("--experiment", experiments,
+                 "A bootstrap-agent experiment --out DIR: its learning curves, followed as the "
+                 "directory grows (repeatable; a directory not there yet is waited for)");
   app.add_option("--listen", listen_text,
                  "HOST:PORT to serve the page on (port 0 = a free one, printed at start)")
       ->capture_default_str();
@@ -77,6 +81,7 @@ int main(int argc, char** argv) {
   options.servers = servers;
   options.streams = streams;
   options.telemetry = telemetry;
+  options.experiments = experiments;
   options.client = client_options;
   options.listen = *listen;
   options.viewer_queue_frames = queue_frames;

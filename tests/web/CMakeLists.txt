@@ -1,12 +1,12 @@
 # tests/web: pong-web in a real headless Chromium (Selenium) against the real pong-server, and
 # the gateway's parts in GoogleTest. Screenshots are kept in <build>/tests/web/artifacts.
 add_executable(web_test web_test.cc)
-target_link_libraries(web_test PRIVATE pong::web pong::client GTest::gtest_main p2p::warnings)
+target_link_libraries(web_test PRIVATE pong::web pong::client fmt::fmt GTest::gtest_main p2p::warnings)
 gtest_discover_tests(web_test)
 
-# web_page and web_telemetry: in the browser; web_gateway: the gateway's bounds over plain
+# web_page, web_telemetry and web_experiment: in the browser; web_gateway: the gateway's bounds over plain
 # sockets.
-foreach(suite page gateway telemetry)
+foreach(suite page gateway telemetry experiment)
   add_test(NAME web_${suite}
            COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_web_${suite}.py

@@ -1,12 +1,17 @@
-// pong-web's parts without a network: a viewer's bounded queue, the page's commands, --listen
-// and the frame message the page decodes (docs/WEB.md).
+// pong-web's parts without a network: a viewer's bounded queue, the page's commands, --listen,
+// the frame message the page decodes and an experiment's directory read as it grows
+// (docs/WEB.md).
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 
+#include "web/experiment_watcher.h"
 #include "web/frame_message.h"
 #include "web/listen_address.h"
 #include "web/viewer_command.h"
@@ -141,6 +146,67 @@ TEST(FrameMessage, HeaderThenTheWireDataAsTheServerSentIt) {
   EXPECT_EQ(at(32, double{}), 1.0);
   EXPECT_EQ(at(40, double{}), 1234.5);
   EXPECT_EQ(message.substr(kFrameHeaderBytes), wire.data());
+}
+
+void WriteFile(const std::filesystem::path& path, const std::string& text) {
+  std::filesystem::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+constexpr char kHeader[] =
+    "agent,trial,episode,hits,steps,return,reached_cap,variables,world_seed,agent_seed\n";
+
+std::string Row(const std::string& agent, int trial, int episode, int hits) {
+  return "\"" + agent + "\"," + std::to_string(trial) + "," + std::to_string(episode) + "," +
+         std::to_string(hits) + ",100,0,0,\"\",1,2\n";
+}
+
+TEST(ExperimentWatcher, FollowsTheDirectoryAsUnitsAppearWithTheIntervalsOfSummaryJson) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "watched-experiment";
+  std::filesystem::remove_all(dir);
+  ExperimentWatcher watcher(dir);
+  watcher.Refresh();
+  EXPECT_FALSE(watcher.has_manifest()) << "a directory not there yet is waited for";
+  EXPECT_EQ(watcher.error(), "");
+
+  WriteFile(dir / "experiment.json",
+            R"({"agents": [{"name": "random"}, {"name": "full"}], "episodes": 2, )"
+            R"("trials": 5, "shard": "1/2", "experiment": "fig5"})");
+  for (int trial : {1, 3}) {
+    WriteFile(dir / "units" / fmt::format("trial-{:06d}-agent-01.csv", trial),
+              kHeader + Row("full", trial, 1, trial - 1) + Row("full", trial, 2, 4));
+  }
+  WriteFile(dir / "units" / "trial-000001-agent-00.csv.tmp", "half written");
+  watcher.Refresh();
+  ASSERT_TRUE(watcher.has_manifest());
+  EXPECT_EQ(watcher.trials_planned(), 2) << "trials 1 and 3 of 5 are shard 1/2's";
+  EXPECT_EQ(watcher.units_total(), 4);
+  EXPECT_EQ(watcher.units_done(), 2);
+  EXPECT_EQ(watcher.trials_done(), 0) << "no trial has both arms done";
+  const auto curve = watcher.Curve(1);
+  ASSERT_EQ(curve.size(), 2u);
+  EXPECT_EQ(curve[0].trials, 2);
+  EXPECT_DOUBLE_EQ(curve[0].mean_hits, 1.0);
+  // Hits 0 and 2: s = sqrt(2), t(0.975, 1) = 12.7062047361747.
+  EXPECT_NEAR(curve[0].ci95_high - 1.0, 12.7062047361747, 1e-9);
+  EXPECT_DOUBLE_EQ(curve[1].ci95_low, 4.0) << "no variance, no width";
+  EXPECT_TRUE(watcher.Curve(0).empty());
+
+  WriteFile(dir / "units" / "trial-000001-agent-00.csv", kHeader + Row("random", 1, 1, 3));
+  watcher.Refresh();
+  EXPECT_EQ(watcher.trials_done(), 1);
+  EXPECT_EQ(watcher.RowsCsv(), kHeader + Row("random", 1, 1, 3) + Row("full", 1, 1, 0) +
+                                   Row("full", 1, 2, 4) + Row("full", 3, 1, 2) +
+                                   Row("full", 3, 2, 4))
+      << "by trial, then arm, as trials.csv";
+
+  WriteFile(dir / "units" / "trial-000003-agent-00.csv", kHeader + Row("full", 3, 1, 3));
+  watcher.Refresh();
+  EXPECT_NE(watcher.error().find("trial-000003-agent-00.csv is not a unit of agent 'random'"),
+            std::string::npos)
+      << watcher.error();
+  EXPECT_EQ(watcher.units_done(), 3) << "the bad unit is not read";
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -344,8 +344,187 @@ async function refreshWorlds() {
   setTimeout(refreshWorlds, LIST_INTERVAL_MS);
 }
 
+// Experiments (pong-web --experiment DIR): every arm's learning curve, mean hits per episode
+// with its 95% band, as the gateway computes them from every unit file written so far. The
+// page keeps every point; drawing only buckets them when there are more episodes than pixels.
+// Smoothing is a trailing mean: a point depends on its episode and the ones before it only,
+// so a point drawn never changes when later episodes come.
+const EXPERIMENT_INTERVAL_MS = 1000;
+const CURVE_COLOURS = ["#555555", "#0a84ff", "#ff3b30", "#34c759", "#bf5af2", "#ff9f0a",
+                       "#00a0a0", "#a05000", "#ff2d92", "#5856d6", "#8e8e00", "#006400"];
+window.pongWeb.experiments = [];      // the latest /api/experiments answer, every point
+window.pongWeb.experimentRows = [];   // per experiment, the rows it held at each refresh
+
+function formatSeconds(s) {
+  s = Math.round(s);
+  const h = Math.floor(s / 3600), m = Math.floor((s % 3600) / 60), sec = s % 60;
+  return (h > 0 ? h + ":" + String(m).padStart(2, "0") : String(m)) + ":" +
+         String(sec).padStart(2, "0");
+}
+
+// Trailing mean over `span` points of each field of `points` (episode order).
+function smooth(points, span) {
+  if (span <= 1) return points;
+  return points.map((p, i) => {
+    const from = Math.max(0, i - span + 1);
+    const part = points.slice(from, i + 1);
+    const avg = (f) => part.reduce((sum, q) => sum + q[f], 0) / part.length;
+    return { episode: p.episode, trials: p.trials, mean: avg("mean"), low: avg("low"),
+             high: avg("high") };
+  });
+}
+
+// One column per screen pixel at most: the points of a column drawn as their range.
+function bucket(points, toX) {
+  const columns = [];
+  for (const p of points) {
+    const x = Math.round(toX(p.episode));
+    const last = columns[columns.length - 1];
+    if (last && last.x === x) {
+      last.meanMin = Math.min(last.meanMin, p.mean);
+      last.meanMax = Math.max(last.meanMax, p.mean);
+      last.low = Math.min(last.low, p.low);
+      last.high = Math.max(last.high, p.high);
+    } else {
+      columns.push({ x, meanMin: p.mean, meanMax: p.mean, low: p.low, high: p.high });
+    }
+  }
+  return columns;
+}
+
+function drawCurves(canvas, experiment, span) {
+  const ratio = Math.max(1, Math.round(window.devicePixelRatio || 1));
+  const cssWidth = 640, cssHeight = 280;
+  if (canvas.width !== cssWidth * ratio) {
+    canvas.width = cssWidth * ratio;
+    canvas.height = cssHeight * ratio;
+  }
+  const context = canvas.getContext("2d");
+  context.setTransform(ratio, 0, 0, ratio, 0, 0);
+  context.clearRect(0, 0, cssWidth, cssHeight);
+  const left = 40, right = cssWidth - 10, top = 10, bottom = cssHeight - 30;
+  const curves = experiment.curves.map((points) => smooth(points, span));
+  const episodes = Math.max(experiment.episodes, 1);
+  let yMax = 1;
+  for (const points of curves) for (const p of points) yMax = Math.max(yMax, p.high);
+  yMax = Math.ceil(yMax);
+  const toX = (e) => left + (episodes === 1 ? 0 : (e - 1) / (episodes - 1)) * (right - left);
+  const toY = (v) => bottom - Math.max(0, v) / yMax * (bottom - top);
+  context.strokeStyle = "#999";
+  context.fillStyle = "#444";
+  context.font = "11px sans-serif";
+  context.lineWidth = 1;
+  context.beginPath();
+  context.moveTo(left, top); context.lineTo(left, bottom); context.lineTo(right, bottom);
+  context.stroke();
+  for (const v of [0, yMax / 2, yMax]) {
+    context.fillText(String(Math.round(v * 10) / 10), 4, toY(v) + 4);
+  }
+  for (const e of [1, Math.round((episodes + 1) / 2), episodes]) {
+    context.fillText(String(e), toX(e) - 4, bottom + 14);
+  }
+  context.fillText("episode", (left + right) / 2 - 20, bottom + 26);
+  context.fillText("mean hits", left + 6, top + 4);
+  curves.forEach((points, arm) => {
+    if (points.length === 0) return;
+    const colour = CURVE_COLOURS[arm % CURVE_COLOURS.length];
+    const columns = bucket(points, toX);
+    context.globalAlpha = 0.18;
+    context.fillStyle = colour;
+    context.beginPath();
+    columns.forEach((c, i) => (i === 0 ? context.moveTo(c.x, toY(c.high))
+                                        : context.lineTo(c.x, toY(c.high))));
+    for (let i = columns.length - 1; i >= 0; --i) context.lineTo(columns[i].x, toY(columns[i].low));
+    context.closePath();
+    context.fill();
+    context.globalAlpha = 1;
+    context.strokeStyle = colour;
+    context.lineWidth = 1.5;
+    context.beginPath();
+    columns.forEach((c, i) => {
+      if (i === 0) context.moveTo(c.x, toY(c.meanMin));
+      else context.lineTo(c.x, toY(c.meanMin));
+      if (c.meanMax !== c.meanMin) context.lineTo(c.x, toY(c.meanMax));
+    });
+    context.stroke();
+  });
+}
+
+const experimentNodes = [];
+
+function showExperiment(experiment, index) {
+  if (!experimentNodes[index]) {
+    const node = document.getElementById("experiment-template").content.firstElementChild
+                     .cloneNode(true);
+    node.dataset.index = index;
+    node.querySelector(".curves-csv").href = "/api/experiments/" + index + "/curves.csv";
+    node.querySelector(".rows-csv").href = "/api/experiments/" + index + "/rows.csv";
+    document.getElementById("experiments").appendChild(node);
+    experimentNodes[index] = node;
+  }
+  const node = experimentNodes[index];
+  node.querySelector(".title").textContent =
+      (experiment.experiment || "experiment") + " (" + experiment.dir + ")";
+  let progress;
+  if (experiment.arms.length === 0) {
+    progress = experiment.error || "waiting for the experiment to start";
+  } else {
+    progress = experiment.trials_done + " of " + experiment.trials_planned + " trials done, " +
+        experiment.units_done + " of " + experiment.units_total + " units, " +
+        experiment.rows + " rows; " +
+        (experiment.finished ? "finished"
+                             : experiment.eta_seconds === null
+                                   ? "ETA: after two units"
+                                   : "ETA " + formatSeconds(experiment.eta_seconds));
+    if (experiment.error) progress += " (" + experiment.error + ")";
+  }
+  node.querySelector(".progress").textContent = progress;
+  node.dataset.rows = experiment.rows;
+  const legend = node.querySelector(".legend");
+  legend.replaceChildren();
+  experiment.arms.forEach((arm, i) => {
+    const item = document.createElement("span");
+    const swatch = document.createElement("span");
+    swatch.className = "swatch";
+    swatch.style.background = CURVE_COLOURS[i % CURVE_COLOURS.length];
+    item.appendChild(swatch);
+    const curve = experiment.curves[i];
+    const n = curve.length > 0 ? curve[curve.length - 1].trials : 0;
+    item.appendChild(document.createTextNode(arm + " (" + n + " trials)"));
+    legend.appendChild(item);
+  });
+  drawCurves(node.querySelector("canvas"), experiment,
+             Number(document.getElementById("smoothing").value));
+}
+
+function drawExperiments() {
+  window.pongWeb.experiments.forEach(showExperiment);
+}
+
+async function refreshExperiments() {
+  let more = true;
+  try {
+    const response = await fetch("/api/experiments", { cache: "no-store" });
+    const list = (await response.json()).experiments;
+    window.pongWeb.experiments = list;
+    document.getElementById("experiments-section").hidden = list.length === 0;
+    list.forEach((experiment, i) => {
+      const rows = window.pongWeb.experimentRows[i] || (window.pongWeb.experimentRows[i] = []);
+      if (rows.length === 0 || rows[rows.length - 1] !== experiment.rows) rows.push(experiment.rows);
+    });
+    drawExperiments();
+    more = list.length > 0;
+  } catch (error) {
+    document.getElementById("experiments").textContent = "experiments unavailable: " + error;
+  }
+  if (more) setTimeout(refreshExperiments, EXPERIMENT_INTERVAL_MS);
+}
+
+document.getElementById("smoothing").onchange = drawExperiments;
+
 connect();
 const params = new URLSearchParams(location.search);
 for (const world of params.getAll("world")) watch(Number(params.get("source") || 0), world);
 refreshWorlds();
+refreshExperiments();
 requestAnimationFrame(paint);
