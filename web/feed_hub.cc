@@ -170,9 +170,73 @@ void FeedHub::Offer(Feed& feed, const std::shared_ptr<const std::string>& messag
 
 namespace {
 
+// Base64 (RFC 4648, with padding) of `bytes`: the learned background in JSON.
+std::string Base64(std::string_view bytes) {
+  static constexpr char kDigits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const size_t n = std::min<size_t>(3, bytes.size() - i);
+    uint32_t group = 0;
+    for (size_t j = 0; j < 3; ++j) {
+      group = (group << 8) | (j < n ? static_cast<uint8_t>(bytes[i + j]) : 0u);
+    }
+    for (size_t j = 0; j < 4; ++j) {
+      out += j <= n ? kDigits[(group >> (18 - 6 * j)) & 63] : '=';
+    }
+  }
+  return out;
+}
+
+nlohmann::json LearnedJson(const pong::telemetry::v1::Learned& learned) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : learned.objects()) {
+    nlohmann::json percepts = nlohmann::json::array();
+    for (const auto& p : o.percepts()) {
+      percepts.push_back({{"name", p.name()}, {"static", p.is_static()}, {"mean", p.mean()}});
+    }
+    objects.push_back({{"name", o.name()}, {"presence", o.presence()}, {"percepts", percepts}});
+  }
+  nlohmann::json json = {{"width", learned.width()},
+                         {"height", learned.height()},
+                         {"background", Base64(learned.background())},
+                         {"objects", objects},
+                         {"surface_variables", learned.surface_variables()},
+                         {"derived_variables", learned.derived_variables()},
+                         {"variables_in_use", learned.variables_in_use()},
+                         {"refinement", nullptr}};
+  if (learned.has_refinement()) {
+    const auto& r = learned.refinement();
+    nlohmann::json contributions = nlohmann::json::array();
+    for (const auto& c : r.contributions()) {
+      contributions.push_back(
+          {{"variable", c.variable()}, {"mean_hits", c.mean_hits()}, {"kept", c.kept()}});
+    }
+    json["refinement"] = {{"after_episode", r.after_episode()},
+                          {"method", r.method()},
+                          {"contributions", contributions},
+                          {"kept", r.kept()},
+                          {"redundant", r.redundant()},
+                          {"kept_all_fallback", r.kept_all_fallback()},
+                          {"evaluation_episodes", r.evaluation_episodes()}};
+  }
+  return json;
+}
+
 // A pong.telemetry.v1.Telemetry as the page's JSON (docs/WEB.md, "The WebSocket"): ids as
 // strings, NaN as null.
 std::string TelemetryJson(uint16_t source, const pong::telemetry::v1::Telemetry& message) {
+  nlohmann::json json = {{"source", source},
+                         {"world", std::to_string(message.world_id())},
+                         {"agent", message.agent()},
+                         {"agent_seed", std::to_string(message.agent_seed())},
+                         {"trial", message.trial()}};
+  if (message.has_learned()) {
+    json["type"] = "learned";
+    json["learned"] = LearnedJson(message.learned());
+    return json.dump();
+  }
   nlohmann::json objects = nlohmann::json::array();
   const auto& perceived = message.perceived();
   for (const auto& o : perceived.objects()) {
@@ -185,18 +249,24 @@ std::string TelemetryJson(uint16_t source, const pong::telemetry::v1::Telemetry&
   }
   nlohmann::json surface = nlohmann::json::array();
   for (const auto& v : perceived.surface()) surface.push_back({v.name(), v.value()});
-  return nlohmann::json{{"type", "perceived"},
-                        {"source", source},
-                        {"world", std::to_string(message.world_id())},
-                        {"agent", message.agent()},
-                        {"agent_seed", std::to_string(message.agent_seed())},
-                        {"episode", perceived.episode()},
-                        {"step", perceived.step()},
-                        {"action", perceived.action()},
-                        {"reward", perceived.reward()},
-                        {"objects", objects},
-                        {"surface", surface}}
-      .dump();
+  // Qualitative values as the page prints them; null where the variable has none.
+  static constexpr const char* kQualNames[] = {nullptr, "[-]", "[0]", "[+]"};
+  nlohmann::json derived = nlohmann::json::array();
+  for (const auto& v : perceived.derived()) {
+    const int q = v.qual();
+    const char* qual = q >= 1 && q <= 3 ? kQualNames[q] : nullptr;
+    derived.push_back(
+        {v.name(), v.value(), qual ? nlohmann::json(qual) : nlohmann::json(), v.in_use()});
+  }
+  json["type"] = "perceived";
+  json["episode"] = perceived.episode();
+  json["step"] = perceived.step();
+  json["action"] = perceived.action();
+  json["reward"] = perceived.reward();
+  json["objects"] = objects;
+  json["surface"] = surface;
+  json["derived"] = derived;
+  return json.dump();
 }
 
 }  // namespace

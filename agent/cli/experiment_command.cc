@@ -30,6 +30,7 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "agent/runtime/trial.h"
 #include "agent/runtime/world_channel.h"
+#include "agent/telemetry/telemetry_publisher.h"
 #include "client/flags/number_checks.h"
 #include "pong/common/rng.h"
 
@@ -55,6 +56,7 @@ struct ExperimentOptions {
   std::vector<std::string> variables;
   bool no_plots = false;
   bool no_progress = false;
+  std::string telemetry;  // --telemetry: the PUB endpoint of agent/telemetry, empty = none
   MetricsFlags metrics;
 };
 
@@ -274,6 +276,14 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   if (!metrics.ok()) return Fail(metrics.status());
   if (*metrics) fmt::print("metrics at {}\n", (*metrics)->url());
   run.plots = !opts.no_plots;
+  std::unique_ptr<telemetry::TelemetryPublisher> publisher;
+  if (!opts.telemetry.empty()) {
+    auto bound = telemetry::TelemetryPublisher::Bind(opts.telemetry);
+    if (!bound.ok()) return Fail(bound.status());
+    publisher = std::move(bound).value();
+    run.telemetry = publisher.get();
+    fmt::print(stderr, "bootstrap-agent: telemetry on {}\n", publisher->endpoint());
+  }
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
   interleave.trials = opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs);
@@ -402,6 +412,10 @@ void AddExperimentCommand(CLI::App& app) {
                   "the surface variables perception discovers, the 10 of Table II)");
   cmd->add_flag("--no-plots", opts->no_plots, "Do not draw the PNG figures");
   cmd->add_flag("--no-progress", opts->no_progress, "No progress bar on stderr");
+  cmd->add_option("--telemetry", opts->telemetry,
+                  "Publish what every trial perceives on this ZeroMQ PUB endpoint, on the topics "
+                  "world/<id>/ and trial/<k>/agent/<a>/ (pong.telemetry.v1; pong-web "
+                  "--telemetry shows it)");
   AddMetricsFlags(*cmd, opts->metrics);
   cmd->callback([opts] { throw CLI::RuntimeError(RunExperimentCommand(*opts)); });
 }

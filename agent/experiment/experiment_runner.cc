@@ -280,7 +280,12 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       const size_t index = *next;
       const Unit& u = pending[index];
       const Arm& arm = config.arms[static_cast<size_t>(u.arm)];
-      return runtime::TrialTask{MakeTrialSpec(config, arm, u.trial),
+      runtime::TrialSpec spec = MakeTrialSpec(config, arm, u.trial);
+      spec.telemetry = options.telemetry;
+      if (options.telemetry != nullptr) {
+        spec.telemetry_trial = fmt::format("trial/{}/agent/{}/", u.trial, u.arm);
+      }
+      return runtime::TrialTask{std::move(spec),
                                 [&finish, index](p2p::Result<runtime::TrialResult> result) {
                                   finish(index, std::move(result));
                                 },

@@ -57,6 +57,9 @@ struct RunOptions {
   bool progress = true;             // the progress bar on stderr
   bool plots = true;                // draw the PNGs with gnuplot at the end
   RunCounters* counters = nullptr;  // updated when set (borrowed)
+  // Where every trial publishes what it perceives (--telemetry), on its world's topic and on
+  // "trial/<k>/agent/<a>/"; null = none. Borrowed; it changes no result.
+  telemetry::TelemetryPublisher* telemetry = nullptr;
 };
 
 // What a run did.

@@ -77,20 +77,28 @@ p2p::Result<TrialResult> RunInWorld(StepChannel& channel, uint64_t world_id, con
   std::optional<telemetry::TrialTelemetry> observed;
   if (spec.telemetry != nullptr && perceiver != nullptr) {
     observed.emplace(*spec.telemetry, pixels, pixels.observation(), world_id, *perceiver,
-                     AgentKindName(spec.kind), spec.agent_seed);
+                     AgentKindName(spec.kind), spec.agent_seed, spec.telemetry_trial);
   }
   learning::PerceivedWorld env(observed ? observed->world() : pixels,
                                observed ? &observed->perceiver() : perceiver.get());
   auto agent = MakeAgent(spec.kind, env.surface_variable_names(),
                          p2p::DeriveSeed(spec.agent_seed, "policy"), spec.variable);
   if (!agent.ok()) return agent.status();
+  EpisodeCallback episode_ended = on_episode;
+  if (observed) {
+    observed->AttachAgent(**agent);
+    episode_ended = [&](const EpisodeRecord& record, const learning::RefinementReport* refined) {
+      observed->EpisodeEnded(record, refined);
+      if (on_episode) on_episode(record, refined);
+    };
+  }
   auto* qualitative = dynamic_cast<learning::QualitativeAgent*>(agent->get());
   P2P_CHECK_MSG(qualitative || !IsQualitative(spec.kind),
                 "qualitative kinds build QualitativeAgent");
   if (!spec.load_weights.empty()) {
     if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
   }
-  auto result = RunEpisodes(env, **agent, spec, on_episode);
+  auto result = RunEpisodes(env, **agent, spec, episode_ended);
   if (result.ok() && !spec.save_weights.empty()) {
     if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
   }

@@ -80,6 +80,9 @@ struct TrialSpec {
   // Where the trial publishes what it perceives each frame (--telemetry; agent/telemetry),
   // or null. Borrowed; it does not change the trial's result.
   telemetry::TelemetryPublisher* telemetry = nullptr;
+  // The trial's second telemetry topic in an experiment, "trial/<k>/agent/<a>/"; empty = the
+  // world's topic only.
+  std::string telemetry_trial;
 };
 
 // Refinement (loi/loo): the report, and the learning episode whose hits triggered it. The

@@ -5,5 +5,5 @@
 add_library(bootstrap_telemetry telemetry_publisher.cc trial_telemetry.cc)
 add_library(bootstrap::telemetry ALIAS bootstrap_telemetry)
 target_link_libraries(bootstrap_telemetry
-  PUBLIC bootstrap::perception bootstrap::core pong::client pong::telemetry_protocol p2p::common
+  PUBLIC bootstrap::perception bootstrap::learning bootstrap::core pong::client pong::telemetry_protocol p2p::common
   PRIVATE cppzmq PkgConfig::ZMQ fmt::fmt p2p::warnings)

@@ -4,8 +4,15 @@
 // trial's episodes these two stand-ins instead of its world and perceiver when telemetry is
 // on; they forward every call unchanged (the trial's results do not depend on them) and, after
 // the perceiver has taken in each frame, publish what it holds (pong.telemetry.v1.Perceived):
-// every object's tracker box and centroid, the surface values, the action, the reward; when
-// someone subscribed to the trial's world, and nothing is built otherwise.
+// every object's tracker box and centroid, the surface values, the derived variables with
+// their qualitative values and whether the agent uses them, the action, the reward. At each
+// episode's first frame, at the first frame after someone subscribed and after refinement, it
+// publishes what the trial learned (pong.telemetry.v1.Learned): the static background, the
+// objects with their percepts (Table I), the variables and refinement's decisions. All of it
+// only when someone subscribed to the trial's world (or trial): nothing is built otherwise.
+// The derived variables are computed here, from the surface values, with the agent's
+// definitions (learning::DerivedVariables, the agent's tolerance): the agent's own are not
+// touched.
 //
 // Borrows everything (all must outlive it). Not thread-safe (one trial's).
 
@@ -15,8 +22,12 @@
 #include <string>
 #include <vector>
 
+#include "agent/core/episode_record.h"
 #include "agent/core/perceiver.h"
 #include "agent/core/pixel_world.h"
+#include "agent/learning/agent.h"
+#include "agent/learning/derived_variables.h"
+#include "agent/learning/refinement.h"
 #include "agent/telemetry/telemetry_publisher.h"
 #include "pong/client/observation.h"
 #include "pong/telemetry/v1/telemetry.pb.h"
@@ -28,15 +39,23 @@ class TrialTelemetry {
   // `world` is the trial's world and `observation` its latest observation (the server's
   // episode and step numbers), `perceiver` what the learning period returned (its objects
   // are reported when it is a perception::LearnedPerceiver). `agent` and `agent_seed` label
-  // the messages.
+  // the messages; `trial` ("trial/<k>/agent/<a>/", or empty) is the trial's second topic.
   TrialTelemetry(TelemetryPublisher& publisher, PixelWorld& world,
                  const pong::client::Observation& observation, uint64_t world_id,
-                 Perceiver& perceiver, std::string agent, uint64_t agent_seed);
+                 Perceiver& perceiver, std::string agent, uint64_t agent_seed,
+                 std::string trial = {});
   TrialTelemetry(const TrialTelemetry&) = delete;
   TrialTelemetry& operator=(const TrialTelemetry&) = delete;
 
   PixelWorld& world() { return world_; }
   Perceiver& perceiver() { return perceiver_; }
+
+  // The trial's agent, once built (borrowed): a qualitative agent's derived variables, their
+  // tolerance and the ones in use are reported from then on.
+  void AttachAgent(const learning::Agent& agent);
+  // After each learning episode (runtime::EpisodeCallback's arguments): a refinement's report
+  // is kept and published with what was learned.
+  void EpisodeEnded(const EpisodeRecord& record, const learning::RefinementReport* refinement);
 
  private:
   class World final : public PixelWorld {
@@ -58,7 +77,7 @@ class TrialTelemetry {
   class Observer final : public Perceiver {
    public:
     explicit Observer(TrialTelemetry& owner) : owner_(owner) {}
-    void BeginEpisode() override { owner_.inner_perceiver_.BeginEpisode(); }
+    void BeginEpisode() override;
     void Observe(p2p::BitFrameView frame) override;
     const std::vector<std::string>& surface_variable_names() const override {
       return owner_.inner_perceiver_.surface_variable_names();
@@ -72,6 +91,10 @@ class TrialTelemetry {
   };
 
   void PublishPerceived();
+  // Fills message_ with what was learned (the `learned` kind).
+  void BuildLearned();
+  void FillDerived(pong::telemetry::v1::Perceived& perceived);
+  void PublishOnWanted(bool world_wanted, bool trial_wanted);
 
   TelemetryPublisher& publisher_;
   const pong::client::Observation& observation_;
@@ -79,7 +102,15 @@ class TrialTelemetry {
   World world_;
   Observer perceiver_;
   const std::string topic_;
+  const std::string trial_topic_;           // empty when the trial has none
   pong::telemetry::v1::Telemetry message_;  // reused: its fields are overwritten per frame
+  const learning::Agent* agent_ = nullptr;
+  std::optional<learning::DerivedVariables> derived_;  // with a qualitative agent
+  double tolerance_ = 0;
+  std::optional<learning::RefinementReport> refinement_;
+  int refined_after_ = 0;      // the episode that triggered refinement_
+  bool learned_due_ = true;    // publish Learned before the next Perceived
+  bool derived_stale_ = true;  // derived_ missed frames: start it as at an episode's first
 };
 
 }  // namespace bootstrap::telemetry

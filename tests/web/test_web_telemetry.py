@@ -11,6 +11,7 @@ import subprocess
 import urllib.request
 
 import numpy as np
+import pytest
 
 import pong_client
 
@@ -92,3 +93,120 @@ def test_the_overlay_boxes_match_the_objects_within_one_pixel(gt_server, browser
                                                                                o["box"])
         cx, cy = o["centroid"]
         assert left <= cx <= right and top <= cy <= bottom
+
+
+# What the tile shows of the agent's learning: the "learned" message, the background canvas's
+# pixels, the frame shown and the telemetry drawn over it.
+READ_LEARNED = """
+const tile = window.pongWeb.tiles.get(arguments[0]);
+if (!tile || !tile.learned || !tile.overlayShown) return null;
+const learned = tile.learned.learned;
+if (learned.refinement === null) return null;
+setPaused(tile, true);
+const canvas = tile.node.querySelector('canvas.background');
+const data = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+let bits = '';
+for (let i = 0; i < data.length; i += 4) bits += data[i] > 127 ? '1' : '0';
+const frame = tile.history[tile.shown];
+tile.node.querySelector('details.learned').open = true;
+return {message: tile.learned, background: bits, perceived: tile.overlayShown,
+        frame: Array.from(frame.pixels).join(''), width: frame.width, height: frame.height,
+        table: Array.from(tile.node.querySelectorAll('.learned .objects tbody tr'))
+                   .map((r) => Array.from(r.cells).map((c) => c.textContent)),
+        refinement: tile.node.querySelector('.learned .refinement').textContent};
+"""
+
+
+def bits_array(text, height, width):
+    return (np.frombuffer(text.encode(), dtype=np.uint8) - ord("0")).reshape(height, width)
+
+
+def test_an_experiment_trial_shows_what_it_learned_and_telemetry_changes_no_result(
+        gt_server, browser, artifacts, tmp_path):
+    import zmq
+
+    from pong.telemetry.v1 import telemetry_pb2
+
+    telemetry = "tcp://127.0.0.1:%d" % free_port()
+    # Trial 0 of fig5 (random, full, loi, loo), one unit at a time on the real server.
+    command = [binary("BOOTSTRAP_AGENT"), "experiment", "fig5", "--server", gt_server.endpoint,
+               "--trials", "1", "--episodes", "12", "--jobs", "1", "--batch", "1", "--no-plots",
+               "--no-progress"]
+    context = zmq.Context()
+    subscriber = context.socket(zmq.SUB)
+    subscriber.setsockopt(zmq.RCVTIMEO, 60000)
+    subscriber.setsockopt_string(zmq.SUBSCRIBE, "trial/0/agent/2/")  # loi's trial alone
+    subscriber.connect(telemetry)
+    experiment = subprocess.Popen(command + ["--out", str(tmp_path / "on"), "--telemetry",
+                                             telemetry],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    web = WebProcess(gt_server, ["--telemetry", telemetry])
+    try:
+        topic, body = subscriber.recv_multipart()
+        first = telemetry_pb2.Telemetry.FromString(body)
+        assert topic == b"trial/0/agent/2/" and first.trial == "trial/0/agent/2/"
+        assert first.agent == "loi"
+        world = first.world_id
+        browser.get(web.url + "?world=%d" % world)
+        shown = wait_for(lambda: browser.execute_script(READ_LEARNED, "0/%d" % world),
+                         "loi's refinement in the page", timeout_s=200)
+        browser.save_screenshot(os.path.join(artifacts, "pong-web-learned.png"))
+        seen = 0
+        while seen < 200:  # the subscription gets loi's trial and nothing else
+            topic, body = subscriber.recv_multipart()
+            message = telemetry_pb2.Telemetry.FromString(body)
+            assert (topic, message.world_id) == (b"trial/0/agent/2/", world)
+            seen += 1
+        assert experiment.wait(timeout=300) == 0, experiment.stderr.read()
+    finally:
+        if experiment.poll() is None:
+            experiment.kill()
+            experiment.wait()
+        subscriber.close(linger=0)
+        context.term()
+        web.close()
+
+    learned = shown["message"]["learned"]
+    assert [o["name"] for o in learned["objects"]] == ["l", "r", "p"]
+    assert [row[0] for row in shown["table"]] == ["l", "r", "p"], "Table I in the page"
+    assert learned["surface_variables"] == ["y_l", "y_r", "x_p", "y_p"]
+    assert len(learned["derived_variables"]) == 10
+    refinement = learned["refinement"]
+    assert refinement["method"] == "leave-one-in"
+    assert set(refinement["kept"]) <= set(learned["derived_variables"]) and refinement["kept"]
+    assert "kept: " + ", ".join(refinement["kept"]) in shown["refinement"]
+
+    # The background drawn is the one learned, and it is the static part of the frame shown:
+    # every wall row of the frame, and nothing the frame does not show (the default world has
+    # no pixel noise).
+    height, width = shown["height"], shown["width"]
+    background = bits_array(shown["background"], learned["height"], learned["width"])
+    frame = bits_array(shown["frame"], height, width)
+    assert background.shape == frame.shape
+    assert not (background & (1 - frame)).any(), "the background is part of every frame"
+    walls = frame.all(axis=1)
+    assert walls.any() and background[walls].all()
+
+    # The qualitative state: each derived value's [-]/[0]/[+] around the landmark 0 (tolerance
+    # 0.25 px), none where the value is undefined, and a difference is its operands' difference.
+    perceived = shown["perceived"]
+    surface = dict((name, value) for name, value in perceived["surface"])
+    in_use = []
+    for name, value, qual, used in perceived["derived"]:
+        if value is None:
+            assert qual is None, name
+            continue
+        assert qual == ("[-]" if value < -0.25 else "[+]" if value > 0.25 else "[0]"), name
+        if " - " in name:
+            a, b = name.split(" - ")
+            if surface[a] is not None and surface[b] is not None:
+                assert value == pytest.approx(surface[a] - surface[b]), name
+        if used:
+            in_use.append(name)
+    assert in_use, "some derived variables are in use"
+
+    # Telemetry watched by a subscriber changed nothing: the same run without it is identical.
+    subprocess.run(command + ["--out", str(tmp_path / "off")], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for name in ("trials.csv", "summary.json"):
+        assert (tmp_path / "on" / name).read_bytes() == (tmp_path / "off" / name).read_bytes()

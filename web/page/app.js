@@ -187,17 +187,76 @@ function drawPerceived(tile, frame) {
   });
   const value = (v) => (v === null ? "  -  " : v.toFixed(1).padStart(6));
   panel.hidden = false;
+  // The qualitative state: each derived variable's value and [-]/[0]/[+], those the agent's
+  // features use marked with *.
+  const derived = (perceived.derived || []).map(([name, v, qual, inUse]) =>
+      (inUse ? "*" : " ") + name + " " + (qual || "n/a") + (v === null ? "" : " " + v.toFixed(1)));
   panel.textContent =
       "agent " + perceived.agent + "  action " + (ACTIONS[perceived.action] || "-") +
       "  reward " + perceived.reward + "\n" +
       perceived.surface.map(([name, v]) => name.padEnd(4) + value(v)).join("  ") + "\n" +
       perceived.objects.map((o) => o.name + (o.tracked ? " [" + o.box.join(",") + "]"
-                                                         : " lost")).join("  ");
+                                                         : " lost")).join("  ") +
+      (derived.length > 0 ? "\nqualitative state (* in use):\n" +
+                                derived.map((d, i) => d.padEnd(24) + (i % 2 === 1 ? "\n" : ""))
+                                    .join("").trimEnd()
+                          : "");
+}
+
+// What the agent learned (a "learned" telemetry message): the static background beside the
+// frame, Table I as learned, the variables and refinement's decisions.
+function drawLearned(tile, message) {
+  const learned = message.learned;
+  const details = tile.node.querySelector(".learned");
+  details.hidden = false;
+  tile.learned = message;
+  const canvas = details.querySelector("canvas.background");
+  canvas.width = learned.width;
+  canvas.height = learned.height;
+  if (learned.width > 0) {
+    const bytes = Uint8Array.from(atob(learned.background), (c) => c.charCodeAt(0));
+    const context = canvas.getContext("2d");
+    const image = context.createImageData(learned.width, learned.height);
+    for (let i = 0; i < learned.width * learned.height; ++i) {
+      const v = ((bytes[i >> 3] >> (7 - (i & 7))) & 1) ? 255 : 0;
+      image.data[4 * i] = v; image.data[4 * i + 1] = v; image.data[4 * i + 2] = v;
+      image.data[4 * i + 3] = 255;
+    }
+    context.putImageData(image, 0, 0);
+  }
+  const body = details.querySelector(".objects tbody");
+  body.replaceChildren();
+  for (const object of learned.objects) {
+    const row = document.createElement("tr");
+    cell(row, object.name);
+    cell(row, object.percepts.filter((p) => p.static)
+                  .map((p) => p.name + " " + p.mean.toFixed(1)).join(", ") || "-");
+    cell(row, object.percepts.filter((p) => !p.static).map((p) => p.name).join(", ") || "-");
+    cell(row, (100 * object.presence).toFixed(0) + "%");
+    body.appendChild(row);
+  }
+  const inUse = new Set(learned.variables_in_use);
+  details.querySelector(".variables").textContent =
+      "surface: " + learned.surface_variables.join(", ") + "\nderived (* in use): " +
+      learned.derived_variables.map((v) => (inUse.has(v) ? "*" : "") + v).join(", ");
+  const r = learned.refinement;
+  details.querySelector(".refinement").textContent = r === null ? "refinement: not yet" :
+      "refinement (" + r.method + ") after episode " + r.after_episode + ", " +
+      r.evaluation_episodes + " evaluation episodes:\n" +
+      r.contributions.map((c) => (c.kept ? "  kept    " : "  dropped ") + c.variable +
+                                     "  " + c.mean_hits.toFixed(2) + " hits").join("\n") +
+      "\nkept: " + r.kept.join(", ") +
+      (r.redundant.length > 0 ? "\nredundant: " + r.redundant.join(", ") : "") +
+      (r.kept_all_fallback ? "\n(every variable would have gone: all kept)" : "");
 }
 
 function onPerceived(message) {
   const tile = tiles.get(key(message.source, message.world));
   if (!tile) return;
+  if (message.type === "learned") {
+    drawLearned(tile, message);
+    return;
+  }
   const k = message.episode + "/" + message.step;
   tile.perceived.set(k, message);
   if (tile.perceived.size > PERCEIVED_KEPT) {
@@ -291,7 +350,7 @@ function connect() {
       if (message.type === "hello") {
         maxWatched = message.max_watched;
         document.getElementById("watch-max").textContent = maxWatched;
-      } else if (message.type === "perceived") {
+      } else if (message.type === "perceived" || message.type === "learned") {
         onPerceived(message);
       } else if (message.type === "error") {
         showError("gateway: " + message.message);
