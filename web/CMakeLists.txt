@@ -4,6 +4,7 @@
 #   gateway.*          the HTTP and WebSocket server (Boost.Beast)
 #   feed_hub.*         one stream subscription per watched world, fanned out to its viewers
 #   experiment_watcher.*  an experiment's output directory, followed as it grows
+#   world_control.*    the worlds pages create and play (--allow-control)
 #   world_directory.*  the worlds of every --server, refreshed in the background
 #   viewer_queue.*     a viewer's bounded queue (newest frames kept, drops counted)
 #   viewer_command.*   the page's commands, parsed and checked
@@ -32,6 +33,7 @@ add_library(pong_web
   listen_address.cc
   viewer_command.cc
   viewer_queue.cc
+  world_control.cc
   world_directory.cc
   ${P2P_WEB_ASSETS_CC})
 add_library(pong::web ALIAS pong_web)

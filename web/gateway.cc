@@ -22,6 +22,7 @@
 #include "web/page_assets.h"
 #include "web/viewer_command.h"
 #include "web/viewer_queue.h"
+#include "web/world_control.h"
 #include "web/world_directory.h"
 
 namespace pong::web {
@@ -73,6 +74,7 @@ struct Gateway::State {
         hub(options.streams, options.telemetry, options.client),
         directory(options.servers, options.streams, options.client, options.list_interval) {
     for (const auto& dir : options.experiments) experiments.emplace_back(dir);
+    if (options.allow_control) control.emplace(options.servers, options.client);
   }
 
   // Destroyed in reverse: the directory and the hub (whose feeds post to `io`) before `io`.
@@ -89,8 +91,10 @@ struct Gateway::State {
   uint64_t bad_requests = 0;
   std::vector<ExperimentWatcher> experiments;
   std::chrono::steady_clock::time_point experiments_read{};
+  uint64_t next_play_seed = 1;  // the worlds pages create: seeds 1, 2, ... in order
   FeedHub hub;
   WorldDirectory directory;
+  std::optional<WorldControl> control;  // with allow_control
 
   std::string WorldsJson() const;
   std::string StatsJson() const;
@@ -148,6 +152,7 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
               {"viewer", id_},
               {"max_watched", state_.options.max_watched_per_viewer},
               {"queue_frames", state_.options.viewer_queue_frames},
+              {"allow_control", state_.options.allow_control},
               {"max_command_bytes", kMaxCommandBytes}});
     Read();
   }
@@ -177,6 +182,10 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
     }
     const WorldRef world = command->world;
     const std::string id = std::to_string(world.world_id);
+    if (command->controls()) {
+      Control(*command);
+      return;
+    }
     if (command->kind == ViewerCommand::Kind::kWatch) {
       if (!watched_.contains(world)) {
         if (watched_.size() >= state_.options.max_watched_per_viewer) {
@@ -193,10 +202,83 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
       state_.hub.Unwatch(world, this);
     }
     SendText({{"type", "ok"},
-              {"cmd", command->kind == ViewerCommand::Kind::kWatch ? "watch" : "unwatch"},
+              {"cmd", CommandName(command->kind)},
               {"world", id},
               {"source", world.source}});
     Read();
+  }
+
+  // create and act (--allow-control): run by the WorldControl's thread, their outcome posted
+  // back to this socket's.
+  void Control(const ViewerCommand& command) {
+    if (!state_.control) {
+      Refuse(fmt::format(
+          "bad command: \"{}\" controls a world, and this gateway was started without "
+          "--allow-control, so a page may only watch (start pong-web with --allow-control to "
+          "play)",
+          CommandName(command.kind)));
+      return;
+    }
+    const WorldRef world = command.world;
+    if (command.kind == ViewerCommand::Kind::kCreate) {
+      if (owned_.size() + creating_ >= state_.options.max_played_per_viewer) {
+        Refuse(fmt::format("bad command: this page already plays {} worlds, the most it may",
+                           state_.options.max_played_per_viewer));
+        return;
+      }
+      ++creating_;
+      state_.control->Create(world.source, command.tick_rate_hz, state_.next_play_seed++,
+                             [self = shared_from_this(), source = world.source,
+                              rate = command.tick_rate_hz](p2p::Result<uint64_t> id) {
+                               net::post(self->ws_.get_executor(),
+                                         [self, source, rate, id = std::move(id)] {
+                                           self->OnCreated(source, rate, id);
+                                         });
+                             });
+    } else {
+      if (!owned_.contains(world)) {
+        Refuse(fmt::format(
+            "bad command: world {} of source {} was not created by this page; a page plays "
+            "only the worlds it created",
+            world.world_id, world.source));
+        return;
+      }
+      state_.control->Act(
+          world, command.action, [self = shared_from_this(), world](p2p::Status status) {
+            if (status.ok()) return;
+            net::post(self->ws_.get_executor(), [self, world, status] {
+              self->SendText(
+                  {{"type", "error"},
+                   {"message", fmt::format("world {}: {}", world.world_id, status.message())}});
+            });
+          });
+    }
+    Read();
+  }
+
+  void OnCreated(int source, double tick_rate_hz, const p2p::Result<uint64_t>& id) {
+    --creating_;
+    if (!id.ok()) {
+      if (!finished_) {
+        SendText({{"type", "error"},
+                  {"message", fmt::format("cannot create a world: {}", id.status().message())}});
+      }
+      return;
+    }
+    const WorldRef world{.source = source, .world_id = *id};
+    if (finished_) {
+      state_.control->Close(world);
+      return;
+    }
+    owned_.insert(world);
+    if (!watched_.contains(world) && watched_.size() < state_.options.max_watched_per_viewer) {
+      watched_.insert(world);
+      state_.hub.Watch(world, shared_from_this());
+    }
+    SendText({{"type", "created"},
+              {"world", std::to_string(world.world_id)},
+              {"source", source},
+              {"tick_rate_hz", tick_rate_hz}});
   }
 
   // Bad input: the error goes out as a text message, then the socket is closed (policy
@@ -237,6 +319,9 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
 
   // The socket is done (closed by either side, or failed): leave every feed.
   void Finish() {
+    finished_ = true;
+    for (const auto& world : owned_) state_.control->Close(world);
+    owned_.clear();
     queue_.Close();
     for (const auto& world : watched_) state_.hub.Unwatch(world, this);
     watched_.clear();
@@ -251,6 +336,9 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
   ViewerQueue queue_;
   beast::flat_buffer read_buffer_;
   std::set<WorldRef> watched_;
+  std::set<WorldRef> owned_;  // created by this page (--allow-control), closed when it goes
+  size_t creating_ = 0;       // creates not answered yet
+  bool finished_ = false;
   uint64_t id_ = 0;
   bool closing_ = false;
   bool closed_ = false;

@@ -30,6 +30,11 @@ struct GatewayOptions {
   // "Experiments"); one that does not exist yet is waited for.
   std::vector<std::string> experiments;
   ListenAddress listen{.host = "127.0.0.1", .port = 8080, .loopback = true};
+  // Pages may create real-time worlds and play them (--allow-control); off = watch only, and
+  // the control commands are refused.
+  bool allow_control = false;
+  // Worlds one page may create and play at once.
+  size_t max_played_per_viewer = 4;
   // Frames queued for one viewer before the oldest is dropped (>= 1).
   size_t viewer_queue_frames = 8;
   // Worlds one viewer may watch at once (the page's grid).

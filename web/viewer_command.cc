@@ -10,7 +10,8 @@ namespace pong::web {
 namespace {
 
 constexpr std::string_view kUsage =
-    R"(; send {"cmd": "watch", "world": "<id>", "source": 0} or "unwatch" with the same fields)";
+    R"(; send {"cmd": "watch", "world": "<id>", "source": 0} or "unwatch" with the same fields)"
+    R"( (and, with --allow-control, "create" and "act"))";
 
 p2p::Status Refuse(std::string what) {
   return p2p::InvalidArgument(fmt::format("bad command: {}{}", what, kUsage));
@@ -36,6 +37,20 @@ p2p::Result<uint64_t> WorldId(const nlohmann::json& value) {
 
 }  // namespace
 
+std::string_view CommandName(ViewerCommand::Kind kind) {
+  switch (kind) {
+    case ViewerCommand::Kind::kWatch:
+      return "watch";
+    case ViewerCommand::Kind::kUnwatch:
+      return "unwatch";
+    case ViewerCommand::Kind::kCreate:
+      return "create";
+    case ViewerCommand::Kind::kAct:
+      return "act";
+  }
+  return "";
+}
+
 p2p::Result<ViewerCommand> ParseViewerCommand(std::string_view text, int sources) {
   if (text.size() > kMaxCommandBytes) {
     return Refuse(fmt::format("{} bytes, more than the {} a command may have", text.size(),
@@ -47,19 +62,50 @@ p2p::Result<ViewerCommand> ParseViewerCommand(std::string_view text, int sources
   const auto cmd = json.find("cmd");
   if (cmd == json.end() || !cmd->is_string()) return Refuse("no \"cmd\" string");
   ViewerCommand command;
-  if (*cmd == "watch") {
-    command.kind = ViewerCommand::Kind::kWatch;
-  } else if (*cmd == "unwatch") {
-    command.kind = ViewerCommand::Kind::kUnwatch;
-  } else {
-    return Refuse(fmt::format("unknown command \"{}\" (known: watch, unwatch)",
+  bool known = false;
+  for (auto kind : {ViewerCommand::Kind::kWatch, ViewerCommand::Kind::kUnwatch,
+                    ViewerCommand::Kind::kCreate, ViewerCommand::Kind::kAct}) {
+    if (*cmd == CommandName(kind)) {
+      command.kind = kind;
+      known = true;
+    }
+  }
+  if (!known) {
+    return Refuse(fmt::format("unknown command \"{}\" (known: watch, unwatch, create, act)",
                               cmd->get_ref<const std::string&>().substr(0, 40)));
   }
-  const auto world = json.find("world");
-  if (world == json.end()) return Refuse("no \"world\"");
-  auto id = WorldId(*world);
-  if (!id.ok()) return id.status();
-  command.world.world_id = *id;
+  if (command.kind == ViewerCommand::Kind::kCreate) {
+    if (const auto rate = json.find("tick_rate_hz"); rate != json.end()) {
+      if (!rate->is_number() || !(rate->get<double>() > 0) ||
+          rate->get<double>() > kMaxPlayTickRateHz) {
+        return Refuse(
+            fmt::format("\"tick_rate_hz\" must be a number in (0, {}]", kMaxPlayTickRateHz));
+      }
+      command.tick_rate_hz = rate->get<double>();
+    }
+  } else {
+    const auto world = json.find("world");
+    if (world == json.end()) return Refuse("no \"world\"");
+    auto id = WorldId(*world);
+    if (!id.ok()) return id.status();
+    command.world.world_id = *id;
+  }
+  if (command.kind == ViewerCommand::Kind::kAct) {
+    const auto action = json.find("action");
+    if (action == json.end() || !action->is_string()) {
+      return Refuse(R"(no "action" string ("up", "down" or "steady"))");
+    }
+    if (*action == "up") {
+      command.action = p2p::Action::kUp;
+    } else if (*action == "down") {
+      command.action = p2p::Action::kDown;
+    } else if (*action == "steady") {
+      command.action = p2p::Action::kSteady;
+    } else {
+      return Refuse(fmt::format(R"(unknown action "{}" (known: up, down, steady))",
+                                action->get_ref<const std::string&>().substr(0, 40)));
+    }
+  }
   if (const auto source = json.find("source"); source != json.end()) {
     if (!source->is_number_integer() || source->get<int64_t>() < 0 ||
         source->get<int64_t>() >= sources) {

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> experiments;
   std::string listen_text = "127.0.0.1:8080";
   bool insecure = false;
+  bool allow_control = false;
   size_t queue_frames = 8;
 
   CLI::App app{"pong-web: watch Pong worlds live in a browser"};
@@ -42,6 +43,9 @@ int main(int argc, char** argv) {
   app.add_flag("--insecure", insecure,
                "Allow a --listen address other than loopback (plain HTTP, no access token: "
                "anyone who reaches it sees every world)");
+  app.add_flag("--allow-control", allow_control,
+               "Let the page create real-time worlds and play them with the keyboard (off: the "
+               "page may only watch)");
   app.add_option("--viewer-queue", queue_frames,
                  "Frames queued per browser before the oldest is dropped")
       ->capture_default_str()
@@ -85,6 +89,7 @@ int main(int argc, char** argv) {
   options.client = client_options;
   options.listen = *listen;
   options.viewer_queue_frames = queue_frames;
+  options.allow_control = allow_control;
 
   // SIGINT and SIGTERM are waited for here, blocked in every thread started after this.
   sigset_t stop_signals;

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "web/experiment_watcher.h"
 #include "web/frame_message.h"
@@ -90,6 +92,32 @@ TEST(ViewerCommand, RefusesBadInputNamingTheFault) {
         << parsed.status().message();
     EXPECT_NE(parsed.status().message().find("send {\"cmd\": \"watch\""), std::string::npos)
         << "every refusal says what to send instead";
+  }
+}
+
+TEST(ViewerCommand, ParsesTheControlCommandsAndTheirRefusals) {
+  auto create = ParseViewerCommand(R"({"cmd": "create", "source": 1, "tick_rate_hz": 30})", 2);
+  ASSERT_TRUE(create.ok()) << create.status().message();
+  EXPECT_EQ(create->kind, ViewerCommand::Kind::kCreate);
+  EXPECT_TRUE(create->controls());
+  EXPECT_EQ(create->world.source, 1);
+  EXPECT_EQ(create->tick_rate_hz, 30);
+  EXPECT_EQ(ParseViewerCommand(R"({"cmd": "create"})", 1)->tick_rate_hz, kDefaultPlayTickRateHz);
+  auto act = ParseViewerCommand(R"({"cmd": "act", "world": "7", "action": "down"})", 1);
+  ASSERT_TRUE(act.ok()) << act.status().message();
+  EXPECT_EQ(act->action, p2p::Action::kDown);
+  EXPECT_EQ(act->world.world_id, 7u);
+  EXPECT_FALSE(ParseViewerCommand(R"({"cmd": "watch", "world": "7"})", 1)->controls());
+  for (const auto& [text, fault] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"cmd": "create", "tick_rate_hz": 0})", "\"tick_rate_hz\" must be"},
+           {R"({"cmd": "create", "tick_rate_hz": 1000})", "\"tick_rate_hz\" must be"},
+           {R"({"cmd": "act", "world": "7"})", "no \"action\""},
+           {R"({"cmd": "act", "world": "7", "action": "fire"})", "unknown action \"fire\""},
+           {R"({"cmd": "act", "action": "up"})", "no \"world\""}}) {
+    auto command = ParseViewerCommand(text, 1);
+    ASSERT_FALSE(command.ok()) << text;
+    EXPECT_NE(command.status().message().find(fault), std::string::npos)
+        << command.status().message();
   }
 }
 

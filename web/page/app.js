@@ -350,8 +350,12 @@ function connect() {
       if (message.type === "hello") {
         maxWatched = message.max_watched;
         document.getElementById("watch-max").textContent = maxWatched;
+        window.pongWeb.allowControl = message.allow_control;
+        if (message.allow_control) showPlay(1);
       } else if (message.type === "perceived" || message.type === "learned") {
         onPerceived(message);
+      } else if (message.type === "created") {
+        onCreated(message);
       } else if (message.type === "error") {
         showError("gateway: " + message.message);
       }
@@ -376,6 +380,7 @@ async function refreshWorlds() {
   try {
     const response = await fetch("/api/worlds", { cache: "no-store" });
     const list = await response.json();
+    if (window.pongWeb.allowControl) showPlay(list.sources.length);
     document.getElementById("sources").textContent = list.sources.map((s, i) =>
         "source " + i + ": " + s.server + (s.error ? " (" + s.error + ")" : "")).join("; ");
     const body = document.querySelector("#worlds tbody");
@@ -580,6 +585,76 @@ async function refreshExperiments() {
 }
 
 document.getElementById("smoothing").onchange = drawExperiments;
+
+// Playing (pong-web --allow-control): the page creates a real-time world, watches it, and
+// sends the keyboard's action to it: up or down while the key is held, steady when released.
+// The action is sent again every second so that the world, which the gateway owns, is not
+// reaped as idle while a person holds still.
+const PLAY_RESEND_MS = 1000;
+const played = new Map();  // "source/world" -> the current action
+let playFocus = null;      // the key of the world the keyboard plays
+
+function act(k, action) {
+  if (!played.has(k)) return;
+  played.set(k, action);
+  const [source, world] = k.split("/");
+  send({ cmd: "act", world, source: Number(source), action });
+
+  document.getElementById("play-state").textContent = "world " + world + ": " + action;
+}
+
+function onCreated(message) {
+  const k = key(message.source, message.world);
+  played.set(k, "steady");
+  playFocus = k;
+  watch(message.source, message.world);
+  const tile = tiles.get(k);
+  if (tile) {
+    tile.node.classList.add("played");
+    tile.node.querySelector(".title").textContent += " - yours to play";
+  }
+  document.getElementById("play-state").textContent =
+      "playing world " + message.world + " at " + message.tick_rate_hz + " steps/s";
+}
+
+const PLAY_KEYS = { ArrowUp: "up", w: "up", W: "up", ArrowDown: "down", s: "down", S: "down" };
+
+document.addEventListener("keydown", (event) => {
+  const action = PLAY_KEYS[event.key];
+  if (!action || playFocus === null || event.target.tagName === "INPUT") return;
+  event.preventDefault();
+  if (played.get(playFocus) !== action) act(playFocus, action);
+});
+document.addEventListener("keyup", (event) => {
+  const action = PLAY_KEYS[event.key];
+  if (!action || playFocus === null) return;
+  if (played.get(playFocus) === action) act(playFocus, "steady");
+});
+
+function showPlay(sources) {
+  document.getElementById("play-section").hidden = false;
+  const select = document.getElementById("play-source");
+  if (select.options.length === sources) return;
+  select.replaceChildren();
+  for (let i = 0; i < sources; ++i) {
+    const option = document.createElement("option");
+    option.value = i;
+    option.textContent = String(i);
+    select.appendChild(option);
+  }
+}
+
+document.getElementById("play-create").onclick = () => {
+  send({ cmd: "create", source: Number(document.getElementById("play-source").value || 0),
+         tick_rate_hz: Number(document.getElementById("play-rate").value) });
+  document.getElementById("play-state").textContent = "creating a world";
+};
+
+setInterval(() => {
+  for (const [k, action] of played) {
+    if (tiles.has(k)) act(k, action);
+  }
+}, PLAY_RESEND_MS);
 
 connect();
 const params = new URLSearchParams(location.search);
