@@ -22,7 +22,7 @@ endif()
 
 foreach(suite ${P2P_PYTEST_SUITES})
   add_test(NAME python_${suite}
-           COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
+           COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -rs -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${P2P_PYTEST_ENVIRONMENT}"

@@ -333,3 +333,82 @@ def test_render_rgb_array_is_the_latest_frame_in_rgb(server):
         assert env.render() is None, "no render_mode: render() returns None"
     with pytest.raises(ValueError, match="render_mode"):
         pong_client.PongEnv(server.endpoint, render_mode="human")
+
+
+def test_pong_env_has_gymnasiums_env_api_on_the_path_without_gymnasium(server):
+    """What Gymnasium's check_env asks of an environment, asked here of the class as it is
+    when Gymnasium is not importable (then its spaces are pong_client.spaces')."""
+    import inspect
+
+    try:
+        import gymnasium
+    except ImportError:
+        gymnasium = None
+    with pong_client.PongEnv(server.endpoint, seed=8, render_mode="rgb_array") as env:
+        if gymnasium is not None:
+            assert isinstance(env, gymnasium.Env)
+        assert env.metadata["render_modes"] == ["rgb_array"] and env.metadata["render_fps"] > 0
+        assert env.render_mode == "rgb_array" and env.unwrapped is env
+        parameters = inspect.signature(env.reset).parameters
+        assert {"seed", "options"} <= set(parameters)
+        assert env.action_space.n == 3 and env.action_space.dtype == np.int64
+        assert env.observation_space.shape == (HEIGHT, WIDTH)
+        assert env.observation_space.dtype == np.uint8
+        # reset(seed) is deterministic, reset(options={}) accepted, observations in the space.
+        first, info = env.reset(seed=123)
+        assert env.observation_space.contains(first) and isinstance(info, dict)
+        env.reset(options={})
+        again, _ = env.reset(seed=123)
+        assert np.array_equal(first, again)
+        # The same seed, the same sampled actions and the same steps.
+        runs = []
+        for _ in range(2):
+            env.reset(seed=5)
+            env.action_space.seed(5)
+            runs.append([env.step(env.action_space.sample()) for _ in range(20)])
+        for (obs_a, *rest_a, info_a), (obs_b, *rest_b, info_b) in zip(*runs):
+            assert np.array_equal(obs_a, obs_b) and rest_a == rest_b
+            assert info_a["step"] == info_b["step"]  # the episode count runs on
+        obs, reward, terminated, truncated, info = runs[0][-1]
+        assert env.observation_space.contains(obs)
+        assert isinstance(reward, float) and isinstance(terminated, bool)
+        assert isinstance(truncated, bool) and isinstance(info, dict)
+        assert env.render().shape == (HEIGHT, WIDTH, 3)
+        env.close()
+        env.close()  # closing twice is no error
+
+
+def test_gymnasium_check_env_and_wrappers_accept_pong_env(server, tmp_path):
+    gymnasium = pytest.importorskip(
+        "gymnasium", reason="Gymnasium is not importable here (Debian does not package it): "
+        "check_env and its wrappers were not run")
+    from gymnasium.utils.env_checker import check_env
+    from gymnasium.wrappers import (FrameStackObservation, RecordEpisodeStatistics,
+                                    RecordVideo)
+
+    with pong_client.PongEnv(server.endpoint, seed=3, render_mode="rgb_array",
+                             config={"max_steps": 60}) as env:
+        assert isinstance(env, gymnasium.Env)
+        assert isinstance(env.action_space, gymnasium.spaces.Discrete)
+        assert isinstance(env.observation_space, gymnasium.spaces.Box)
+        check_env(env, skip_close_check=True)
+    with pong_client.PongEnv(server.endpoint, seed=3, config={"max_steps": 60}) as env:
+        stats = RecordEpisodeStatistics(FrameStackObservation(env, 4))
+        obs, _ = stats.reset(seed=3)
+        assert obs.shape == (4, HEIGHT, WIDTH)
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = stats.step(pong_client.STEADY)
+            done = terminated or truncated
+        assert "episode" in info
+    pytest.importorskip("moviepy", reason="moviepy (RecordVideo's encoder) is not importable")
+    with pong_client.PongEnv(server.endpoint, seed=3, render_mode="rgb_array",
+                             config={"max_steps": 60}) as env:
+        video = RecordVideo(env, str(tmp_path / "video"), episode_trigger=lambda e: e == 0)
+        video.reset(seed=3)
+        done = False
+        while not done:
+            _, _, terminated, truncated, _ = video.step(pong_client.UP)
+            done = terminated or truncated
+        video.close()
+    assert list((tmp_path / "video").glob("*.mp4")), "RecordVideo wrote the episode"

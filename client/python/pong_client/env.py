@@ -4,8 +4,11 @@
         obs, info = env.reset()
         obs, reward, terminated, truncated, info = env.step(pong_client.UP)
 
-Gymnasium is not required: the spaces are pong_client.spaces.Discrete/Box, which carry the
-same attributes.
+When Gymnasium (1.x) is importable the class is a gymnasium.Env and its spaces are
+Gymnasium's, so gymnasium.utils.env_checker.check_env accepts it and Gymnasium's wrappers
+(RecordEpisodeStatistics, RecordVideo with render_mode="rgb_array", FrameStackObservation)
+wrap it. Gymnasium is not required: without it the spaces are pong_client.spaces.Discrete and
+Box, which carry the same attributes.
 """
 
 import numpy as np
@@ -15,7 +18,14 @@ from pong.v1 import pong_pb2
 from .client import DEFAULT_ENDPOINT
 from .env_base import EnvBase
 from .frames import decode_frame
-from .spaces import Box, Discrete
+from . import spaces
+
+try:
+    import gymnasium
+    _Base = gymnasium.Env
+except ImportError:
+    gymnasium = None
+    _Base = object
 
 # The actions, by index. Both paddles move together; up decreases y (row 0 is the top).
 # On the wire each is its index + 1 (pong.v1.Action: ACTION_UP = 1, ...).
@@ -27,8 +37,16 @@ ACTION_NAMES = ("UP", "DOWN", "STEADY")
 WIRE_ACTIONS = (pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY)
 
 
-class PongEnv(EnvBase):
+def _space_classes():
+    """(Discrete, Box): Gymnasium's when it is importable, else pong_client.spaces'."""
+    if gymnasium is not None:
+        return gymnasium.spaces.Discrete, gymnasium.spaces.Box
+    return spaces.Discrete, spaces.Box
+
+
+class PongEnv(EnvBase, _Base):
     """One lock-step Pong world on a server, created on construction, closed by close().
+    A gymnasium.Env when Gymnasium is importable (the module's docstring).
 
     Args:
         endpoint: the server's request endpoint.
@@ -47,7 +65,8 @@ class PongEnv(EnvBase):
         action_space: Discrete(3): UP = 0, DOWN = 1, STEADY = 2.
         observation_space: Box(0, 1, (height, width), uint8), row 0 at the top; with
             obs_type="packed" Box(0, 255, (ceil(height * width / 8),), uint8); with "runs"
-            RowRunsSpace(height, width).
+            RowRunsSpace(height, width) (not a Gymnasium space: check_env needs "pixels" or
+            "packed"). Gymnasium's Discrete and Box when it is importable.
         reward_range: (reward_min, reward_max) from the world's spec, (-1.0, 1.0).
         spec_proto: the world's pong_pb2.WorldSpec; world_id: its id.
 
@@ -71,8 +90,9 @@ class PongEnv(EnvBase):
         self._open((seed,), endpoint, timeout_ms, client, config, encoding, obs_type)
         self.spec_proto = spec = self._worlds.specs[0]
         self.world_id = spec.world_id
-        self.action_space = Discrete(len(spec.actions) or 3, seed=seed)
-        self.observation_space = self._obs_type.box(Box, seed=seed)
+        discrete, box = _space_classes()
+        self.action_space = discrete(len(spec.actions) or 3, seed=seed)
+        self.observation_space = self._obs_type.box(box, seed=seed)
         self.reward_range = (spec.reward_min, spec.reward_max)
 
     def reset(self, seed=None, options=None):
@@ -84,7 +104,9 @@ class PongEnv(EnvBase):
         if options:
             raise ValueError("PongEnv.reset takes no options, got %r" % (options,))
         if seed is not None:
-            self.action_space.seed(seed)
+            if gymnasium is not None:
+                gymnasium.Env.reset(self, seed=int(seed))  # seeds Gymnasium's np_random
+            self.action_space.seed(int(seed))
         observation = self._worlds.live().reset(self.world_id, seed)
         self._frame = observation.frame
         return self._obs_type.decode_frame(observation.frame), _info(observation)
