@@ -16,7 +16,8 @@
 # network) for the container test (docker/test.sh), and chromium, chromium-driver and
 # python3-selenium, which run pong-web's page in a headless browser (tests/web). libboost-dev
 # brings Boost.Beast (header-only, for pong-web and the metrics endpoints), libhdf5-dev the
-# Minari-layout datasets (dataset/), read back by python3-h5py; python3-prometheus-client's
+# Minari-layout datasets (dataset/), read back by python3-h5py; libssl-dev pong-web's TLS
+# (Boost.Beast's ssl_stream over OpenSSL) and openssl the certificates of its TLS test; python3-prometheus-client's
 # parser checks the metrics endpoints' text format.
 set -euo pipefail
 
@@ -25,7 +26,7 @@ MAIN=(
   libeigen3-dev libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libboost-math-dev libboost-context-dev libboost-dev libhdf5-dev
-  gnuplot-nox
+  libssl-dev openssl gnuplot-nox
 )
 REST=(
   libopencv-dev clang-format clang-tidy-14 clang-14 libclang-rt-14-dev

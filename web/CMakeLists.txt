@@ -10,6 +10,7 @@
 #   viewer_command.*   the page's commands, parsed and checked
 #   frame_message.*    the binary frame message the page draws
 #   listen_address.*   --listen and the loopback rule
+#   access_token.*     --token-file
 #   page/              the page (HTML, JS, CSS), embedded into the binary at build time
 set(P2P_WEB_PAGE_FILES
     ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html
@@ -25,7 +26,9 @@ add_custom_command(
   COMMENT "Embedding the pong-web page"
   VERBATIM)
 
+find_package(OpenSSL REQUIRED)
 add_library(pong_web
+  access_token.cc
   experiment_watcher.cc
   feed_hub.cc
   frame_message.cc
@@ -38,7 +41,7 @@ add_library(pong_web
   ${P2P_WEB_ASSETS_CC})
 add_library(pong::web ALIAS pong_web)
 target_link_libraries(pong_web
-  PUBLIC pong::client p2p::common Boost::headers Threads::Threads
+  PUBLIC pong::client p2p::common Boost::headers Threads::Threads OpenSSL::SSL
   PRIVATE pong::telemetry_protocol cppzmq PkgConfig::ZMQ nlohmann_json::nlohmann_json fmt::fmt
           p2p::warnings)
 

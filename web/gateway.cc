@@ -7,6 +7,7 @@
 #include <boost/asio/post.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <charconv>
 #include <cstdio>
@@ -32,6 +33,11 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
+namespace ssl = net::ssl;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+
+template <class Stream>
+constexpr bool kTls = !std::is_same_v<Stream, beast::tcp_stream>;
 
 namespace {
 
@@ -64,9 +70,56 @@ bool IsLoopbackName(std::string_view name) {
   return !error && address.is_loopback();
 }
 
+// Equal texts, compared in a time that does not depend on where they differ.
+bool SameSecret(std::string_view a, std::string_view b) {
+  unsigned difference = a.size() == b.size() ? 0u : 1u;
+  for (size_t i = 0; i < a.size(); ++i) {
+    difference |=
+        static_cast<unsigned char>(a[i]) ^ static_cast<unsigned char>(i < b.size() ? b[i] : 0);
+  }
+  return difference == 0;
+}
+
+// The value of `name` in a Cookie header, or of the query parameter `name` in a target.
+std::string_view CookieValue(std::string_view cookies, std::string_view name) {
+  while (!cookies.empty()) {
+    const size_t end = cookies.find(';');
+    std::string_view pair = cookies.substr(0, end);
+    while (pair.starts_with(' ')) pair.remove_prefix(1);
+    if (pair.starts_with(name) && pair.substr(name.size()).starts_with('=')) {
+      return pair.substr(name.size() + 1);
+    }
+    if (end == std::string_view::npos) break;
+    cookies.remove_prefix(end + 1);
+  }
+  return {};
+}
+
+std::string_view QueryValue(std::string_view target, std::string_view name) {
+  const size_t query = target.find('?');
+  if (query == std::string_view::npos) return {};
+  std::string_view rest = target.substr(query + 1);
+  while (!rest.empty()) {
+    const size_t end = rest.find('&');
+    const std::string_view pair = rest.substr(0, end);
+    if (pair.starts_with(name) && pair.substr(name.size()).starts_with('=')) {
+      return pair.substr(name.size() + 1);
+    }
+    if (end == std::string_view::npos) break;
+    rest.remove_prefix(end + 1);
+  }
+  return {};
+}
+
+constexpr std::string_view kTokenCookie = "pong_web_token";
+
 }  // namespace
 
-class ViewerSession;
+// What the gateway's state knows of a viewer, whatever its transport.
+class Viewer : public FrameSink {
+ public:
+  virtual nlohmann::json Stats() const = 0;
+};
 
 struct Gateway::State {
   explicit State(GatewayOptions gateway_options)
@@ -84,7 +137,7 @@ struct Gateway::State {
   std::thread thread;
   // The I/O thread's alone: no lock.
   uint64_t next_viewer_id = 1;
-  std::map<uint64_t, std::weak_ptr<ViewerSession>> viewers;
+  std::map<uint64_t, std::weak_ptr<Viewer>> viewers;
   uint64_t closed_sent = 0;
   uint64_t closed_dropped = 0;
   uint64_t bad_commands = 0;
@@ -95,6 +148,7 @@ struct Gateway::State {
   FeedHub hub;
   WorldDirectory directory;
   std::optional<WorldControl> control;  // with allow_control
+  std::optional<ssl::context> tls;      // with a TLS certificate
 
   std::string WorldsJson() const;
   std::string StatsJson() const;
@@ -104,9 +158,14 @@ struct Gateway::State {
 
 // One browser's WebSocket: its commands in, its watched worlds' frames out through a
 // ViewerQueue. Runs on the I/O thread but for Offer, which the feeds call.
-class ViewerSession : public FrameSink, public std::enable_shared_from_this<ViewerSession> {
+// `Stream` is beast::tcp_stream, or beast::ssl_stream of one with --tls-cert.
+template <class Stream>
+class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerSession<Stream>> {
  public:
-  ViewerSession(beast::tcp_stream stream, Gateway::State& state)
+  using std::enable_shared_from_this<ViewerSession<Stream>>::shared_from_this;
+  using std::enable_shared_from_this<ViewerSession<Stream>>::weak_from_this;
+
+  ViewerSession(Stream stream, Gateway::State& state)
       : ws_(std::move(stream)), state_(state), queue_(state.options.viewer_queue_frames) {}
 
   void Run(http::request<http::string_body> request) {
@@ -132,7 +191,7 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
     }
   }
 
-  nlohmann::json Stats() const {
+  nlohmann::json Stats() const override {
     nlohmann::json watching = nlohmann::json::array();
     for (const auto& world : watched_) {
       watching.push_back({{"source", world.source}, {"world", std::to_string(world.world_id)}});
@@ -331,7 +390,7 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
     }
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Stream> ws_;
   Gateway::State& state_;
   ViewerQueue queue_;
   beast::flat_buffer read_buffer_;
@@ -345,16 +404,33 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
 };
 
 // One HTTP connection: GET requests answered in order, or the upgrade to a ViewerSession.
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+// Over TLS (`Stream` a beast::ssl_stream) the handshake comes first.
+template <class Stream>
+class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
-  HttpSession(tcp::socket socket, Gateway::State& state)
-      : stream_(std::move(socket)), state_(state) {}
+  using std::enable_shared_from_this<HttpSession<Stream>>::shared_from_this;
+
+  template <class... Args>
+  explicit HttpSession(Gateway::State& state, Args&&... stream_args)
+      : stream_(std::forward<Args>(stream_args)...), state_(state) {}
+
+  void Start() {
+    if constexpr (kTls<Stream>) {
+      beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(30));
+      stream_.async_handshake(ssl::stream_base::server,
+                              [self = shared_from_this()](beast::error_code error) {
+                                if (!error) self->Read();
+                              });
+    } else {
+      Read();
+    }
+  }
 
   void Read() {
     parser_.emplace();
     parser_->header_limit(kMaxRequestHeaderBytes);
     parser_->body_limit(kMaxRequestBodyBytes);
-    stream_.expires_after(std::chrono::seconds(30));
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(30));
     http::async_read(stream_, buffer_, *parser_,
                      beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
   }
@@ -362,7 +438,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
  private:
   void OnRead(beast::error_code error, size_t /*bytes*/) {
     if (error == http::error::end_of_stream) {
-      stream_.socket().shutdown(tcp::socket::shutdown_send, error);
+      beast::get_lowest_layer(stream_).socket().shutdown(tcp::socket::shutdown_send, error);
       return;
     }
     if (error) {
@@ -385,24 +461,51 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                  false));
       return;
     }
+    const std::string& token = state_.options.token;
+    bool token_in_query = false;
+    if (!token.empty()) {
+      std::string_view bearer = Std(request[http::field::authorization]);
+      const bool by_header = bearer.starts_with("Bearer ") && SameSecret(bearer.substr(7), token);
+      const bool by_cookie =
+          SameSecret(CookieValue(Std(request[http::field::cookie]), kTokenCookie), token);
+      token_in_query = SameSecret(QueryValue(Std(request.target()), "token"), token);
+      if (!by_header && !by_cookie && !token_in_query) {
+        ++state_.bad_requests;
+        Send(Plain(http::status::unauthorized, request.version(),
+                   fmt::format("this gateway needs its access token (the --token-file's): open "
+                               "{}://{}/?token=TOKEN once, or send Authorization: Bearer "
+                               "TOKEN\n",
+                               kTls<Stream> ? "https" : "http", host.substr(0, 200)),
+                   false));
+        return;
+      }
+    }
     if (websocket::is_upgrade(request)) {
       const std::string_view origin = Std(request[http::field::origin]);
       if (PathOf(Std(request.target())) != "/ws") {
         Send(Plain(http::status::not_found, request.version(), "the WebSocket is at /ws\n", false));
         return;
       }
-      if (!origin.empty() && origin != fmt::format("http://{}", host)) {
+      if (!origin.empty() &&
+          origin != fmt::format("{}://{}", kTls<Stream> ? "https" : "http", host)) {
         ++state_.bad_requests;
         Send(Plain(http::status::forbidden, request.version(),
                    fmt::format("a page from {} may not use this gateway's WebSocket\n", origin),
                    false));
         return;
       }
-      stream_.expires_never();
-      std::make_shared<ViewerSession>(std::move(stream_), state_)->Run(std::move(request));
+      beast::get_lowest_layer(stream_).expires_never();
+      std::make_shared<ViewerSession<Stream>>(std::move(stream_), state_)->Run(std::move(request));
       return;
     }
-    Send(Answer(request));
+    auto response = Answer(request);
+    if (token_in_query) {
+      // The page's later requests and its WebSocket carry the token as this cookie.
+      response.set(http::field::set_cookie,
+                   fmt::format("{}={}; Path=/; HttpOnly; SameSite=Strict{}", kTokenCookie, token,
+                               kTls<Stream> ? "; Secure" : ""));
+    }
+    Send(std::move(response));
   }
 
   static http::response<http::string_body> Plain(http::status status, unsigned version,
@@ -496,14 +599,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                       [self = shared_from_this(), held](beast::error_code error, size_t) {
                         if (error) return;
                         if (held->need_eof()) {
-                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, error);
+                          beast::get_lowest_layer(self->stream_)
+                              .socket()
+                              .shutdown(tcp::socket::shutdown_send, error);
                           return;
                         }
                         self->Read();
                       });
   }
 
-  beast::tcp_stream stream_;
+  Stream stream_;
   Gateway::State& state_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -575,7 +680,13 @@ namespace {
 void Accept(Gateway::State& state) {
   state.acceptor.async_accept([&state](beast::error_code error, tcp::socket socket) {
     if (error == net::error::operation_aborted) return;
-    if (!error) std::make_shared<HttpSession>(std::move(socket), state)->Read();
+    if (!error) {
+      if (state.tls) {
+        std::make_shared<HttpSession<TlsStream>>(state, std::move(socket), *state.tls)->Start();
+      } else {
+        std::make_shared<HttpSession<beast::tcp_stream>>(state, std::move(socket))->Start();
+      }
+    }
     Accept(state);
   });
 }
@@ -589,7 +700,28 @@ p2p::Result<std::unique_ptr<Gateway>> Gateway::Start(GatewayOptions options) {
         fmt::format("{} --server but {} --stream: give each server its stream, in the same order",
                     options.servers.size(), options.streams.size()));
   }
+  if (options.tls_cert_file.empty() != options.tls_key_file.empty()) {
+    return p2p::InvalidArgument("TLS needs both --tls-cert and --tls-key");
+  }
   auto state = std::make_unique<State>(std::move(options));
+  if (!state->options.tls_cert_file.empty()) {
+    auto& tls = state->tls.emplace(ssl::context::tls_server);
+    tls.set_options(ssl::context::default_workarounds | ssl::context::no_sslv2 |
+                    ssl::context::no_sslv3 | ssl::context::no_tlsv1 | ssl::context::no_tlsv1_1);
+    beast::error_code tls_error;
+    tls.use_certificate_chain_file(state->options.tls_cert_file, tls_error);
+    if (tls_error) {
+      return p2p::InvalidArgument(
+          fmt::format("--tls-cert {}: {}", state->options.tls_cert_file, tls_error.message()));
+    }
+    tls.use_private_key_file(state->options.tls_key_file, ssl::context::pem, tls_error);
+    if (tls_error) {
+      return p2p::InvalidArgument(
+          fmt::format("--tls-key {}: {} (a PEM private key of the "
+                      "certificate)",
+                      state->options.tls_key_file, tls_error.message()));
+    }
+  }
   const auto& listen = state->options.listen;
   beast::error_code error;
   const tcp::endpoint endpoint(net::ip::make_address(listen.host, error), listen.port);

@@ -30,6 +30,13 @@ struct GatewayOptions {
   // "Experiments"); one that does not exist yet is waited for.
   std::vector<std::string> experiments;
   ListenAddress listen{.host = "127.0.0.1", .port = 8080, .loopback = true};
+  // TLS (HTTPS and WSS): PEM files of the certificate (chain) and its private key; both
+  // empty = plain HTTP.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  // The access token every request must carry (Authorization: Bearer, the cookie the page
+  // gets, or ?token= once); empty = none.
+  std::string token;
   // Pages may create real-time worlds and play them (--allow-control); off = watch only, and
   // the control commands are refused.
   bool allow_control = false;
@@ -46,8 +53,8 @@ struct GatewayOptions {
 class Gateway {
  public:
   // Binds `options.listen` and starts serving on a thread of its own. kInvalidArgument when
-  // servers and streams differ in count or none is given; kUnavailable when the address
-  // cannot be bound (naming it and why).
+  // servers and streams differ in count or none is given, or a TLS file cannot be used
+  // (naming it); kUnavailable when the address cannot be bound (naming it and why).
   static p2p::Result<std::unique_ptr<Gateway>> Start(GatewayOptions options);
   ~Gateway();  // stops serving and closes every connection
   Gateway(const Gateway&) = delete;

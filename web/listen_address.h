@@ -1,8 +1,8 @@
 #pragma once
 
 // The address pong-web listens on (--listen HOST:PORT), and whether it is loopback: pong-web
-// serves loopback by default and any other address only with --insecure, as pong-server
-// serves plain connections (docs/WEB.md, "Safety").
+// serves loopback by default and any other address only with TLS and an access token, or
+// with --insecure, as pong-server serves plain connections (docs/WEB.md, "Safety").
 
 #include <cstdint>
 #include <string>

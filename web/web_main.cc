@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "client/flags/curve_key_flags.h"
+#include "web/access_token.h"
 #include "web/gateway.h"
 #include "web/listen_address.h"
 
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
   std::string listen_text = "127.0.0.1:8080";
   bool insecure = false;
   bool allow_control = false;
+  std::string tls_cert;
+  std::string tls_key;
+  std::string token_file;
   size_t queue_frames = 8;
 
   CLI::App app{"pong-web: watch Pong worlds live in a browser"};
@@ -41,8 +45,14 @@ int main(int argc, char** argv) {
                  "HOST:PORT to serve the page on (port 0 = a free one, printed at start)")
       ->capture_default_str();
   app.add_flag("--insecure", insecure,
-               "Allow a --listen address other than loopback (plain HTTP, no access token: "
-               "anyone who reaches it sees every world)");
+               "Allow a --listen address other than loopback without TLS and an access token "
+               "(anyone who reaches it sees every world)");
+  app.add_option("--tls-cert", tls_cert,
+                 "PEM certificate (chain) to serve HTTPS and WSS with (with --tls-key)");
+  app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
+  app.add_option("--token-file", token_file,
+                 "File holding the access token every request must carry (16 or more of "
+                 "A-Z a-z 0-9 . _ ~ -); the page is opened once as /?token=TOKEN");
   app.add_flag("--allow-control", allow_control,
                "Let the page create real-time worlds and play them with the keyboard (off: the "
                "page may only watch)");
@@ -61,20 +71,35 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pong-web: {}\n", listen.status().message());
     return 1;
   }
-  if (!listen->loopback) {
-    if (!insecure) {
-      fmt::print(stderr,
-                 "pong-web: --listen {} is not a loopback address: the gateway has no TLS and no "
-                 "access token yet, so anyone who reaches it sees every world. Listen on "
-                 "127.0.0.1 and reach it through an SSH tunnel (docs/WEB.md), or pass "
-                 "--insecure\n",
-                 listen_text);
+  std::string token;
+  if (!token_file.empty()) {
+    auto read = pong::web::ReadAccessToken(token_file);
+    if (!read.ok()) {
+      fmt::print(stderr, "pong-web: {}\n", read.status().message());
       return 1;
     }
-    fmt::print(stderr,
-               "pong-web: WARNING: serving plain HTTP on {} (--insecure): anyone who reaches it "
-               "sees every world\n",
-               listen_text);
+    token = *read;
+  }
+  const bool tls = !tls_cert.empty() || !tls_key.empty();
+  if (!listen->loopback && !(tls && !token.empty())) {
+    if (!insecure) {
+      fmt::print(stderr,
+                 "pong-web: --listen {} is not a loopback address, so it needs TLS "
+                 "(--tls-cert and --tls-key) and an access token (--token-file){}: without "
+                 "them anyone who reaches it sees every world. Give both, or listen on "
+                 "127.0.0.1 and reach it through an SSH tunnel (docs/WEB.md), or pass "
+                 "--insecure\n",
+                 listen_text,
+                 tls ? " (TLS is given, the token is not)"
+                     : (token.empty() ? "" : " (the token is given, TLS is not)"));
+      return 1;
+    }
+    fmt::print(
+        stderr,
+        "pong-web: WARNING: serving {} on {} (--insecure): anyone who reaches it "
+        "{}\n",
+        tls ? "HTTPS" : "plain HTTP", listen_text,
+        token.empty() ? "sees every world" : "and reads the token off the wire sees every world");
   }
   pong::client::ClientOptions client_options{.client_name = "pong-web"};
   if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
@@ -90,6 +115,9 @@ int main(int argc, char** argv) {
   options.listen = *listen;
   options.viewer_queue_frames = queue_frames;
   options.allow_control = allow_control;
+  options.tls_cert_file = tls_cert;
+  options.tls_key_file = tls_key;
+  options.token = token;
 
   // SIGINT and SIGTERM are waited for here, blocked in every thread started after this.
   sigset_t stop_signals;
@@ -105,8 +133,9 @@ int main(int argc, char** argv) {
   }
   const std::string host =
       listen->host.find(':') == std::string::npos ? listen->host : "[" + listen->host + "]";
-  fmt::print(stderr, "pong-web: serving http://{}:{}/ ({} server{})\n", host, (*gateway)->port(),
-             servers.size(), servers.size() == 1 ? "" : "s");
+  fmt::print(stderr, "pong-web: serving {}://{}:{}/ ({} server{}{})\n", tls ? "https" : "http",
+             host, (*gateway)->port(), servers.size(), servers.size() == 1 ? "" : "s",
+             token.empty() ? "" : ", access token required");
   std::fflush(stderr);
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);

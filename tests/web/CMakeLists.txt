@@ -4,9 +4,9 @@ add_executable(web_test web_test.cc)
 target_link_libraries(web_test PRIVATE pong::web pong::client fmt::fmt GTest::gtest_main p2p::warnings)
 gtest_discover_tests(web_test)
 
-# web_page, web_telemetry, web_experiment and web_play: in the browser; web_gateway: the gateway's bounds over plain
+# web_page, web_telemetry, web_experiment, web_play and web_tls: in the browser; web_gateway: the gateway's bounds over plain
 # sockets.
-foreach(suite page gateway telemetry experiment play)
+foreach(suite page gateway telemetry experiment play tls)
   add_test(NAME web_${suite}
            COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_web_${suite}.py

@@ -44,7 +44,7 @@ class WebProcess:
             line = self.process.stderr.readline()
             assert line, "pong-web did not start: %r" % self.startup
             self.startup += line
-            match = re.search(r"serving (http://\S+/)", line)
+            match = re.search(r"serving (https?://\S+/)", line)
         self.url = match.group(1)
 
     def close(self):
@@ -94,6 +94,7 @@ def browser(tmp_path):
     options.binary_location = CHROMIUM
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
+                 "--ignore-certificate-errors",
                  "--disable-component-update", "--disable-sync",
                  "--window-size=1100,900", "--user-data-dir=%s" % (tmp_path / "profile")):
         options.add_argument(flag)
