@@ -97,9 +97,12 @@ class Reader:
                 length, at = struct.unpack_from(">Q", self.buffer, 2)[0], 10
             if len(self.buffer) < at + length:
                 return
+            # Beast sends a message in frames of 4 KiB (a binary frame, then continuations):
+            # the header is in the first; every frame's bytes count.
             if opcode == 2 and length >= HEADER.size:
                 fields = HEADER.unpack_from(self.buffer, at)
                 self.frames.append((fields[7], fields[8], now, fields[11]))
+            if opcode in (0, 2):
                 self.frame_bytes += at + length
             del self.buffer[:at + length]
 
