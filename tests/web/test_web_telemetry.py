@@ -8,6 +8,7 @@ import json
 import os
 import socket
 import subprocess
+import threading
 import urllib.request
 
 import numpy as np
@@ -128,18 +129,18 @@ def test_an_experiment_trial_shows_what_it_learned_and_telemetry_changes_no_resu
     from pong.telemetry.v1 import telemetry_pb2
 
     telemetry = "tcp://127.0.0.1:%d" % free_port()
-    # Trial 0 of fig5 (random, full, loi, loo), one unit at a time on the real server.
+    # Trial 0 of fig5's four arms (random, full, loi, loo), interleaved on one connection to the
+    # real server, so that loi's trial runs from the start.
     command = [binary("BOOTSTRAP_AGENT"), "experiment", "fig5", "--server", gt_server.endpoint,
-               "--trials", "1", "--episodes", "12", "--jobs", "1", "--batch", "1", "--no-plots",
-               "--no-progress"]
+               "--trials", "1", "--episodes", "30", "--jobs", "1", "--batch", "4", "--no-plots",
+               "--no-progress", "--out", str(tmp_path / "watched"), "--telemetry", telemetry]
     context = zmq.Context()
     subscriber = context.socket(zmq.SUB)
     subscriber.setsockopt(zmq.RCVTIMEO, 60000)
     subscriber.setsockopt_string(zmq.SUBSCRIBE, "trial/0/agent/2/")  # loi's trial alone
     subscriber.connect(telemetry)
-    experiment = subprocess.Popen(command + ["--out", str(tmp_path / "on"), "--telemetry",
-                                             telemetry],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    experiment = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  text=True)
     web = WebProcess(gt_server, ["--telemetry", telemetry])
     try:
         topic, body = subscriber.recv_multipart()
@@ -148,20 +149,16 @@ def test_an_experiment_trial_shows_what_it_learned_and_telemetry_changes_no_resu
         assert first.agent == "loi"
         world = first.world_id
         browser.get(web.url + "?world=%d" % world)
-        shown = wait_for(lambda: browser.execute_script(READ_LEARNED, "0/%d" % world),
-                         "loi's refinement in the page", timeout_s=200)
-        browser.save_screenshot(os.path.join(artifacts, "pong-web-learned.png"))
-        seen = 0
-        while seen < 200:  # the subscription gets loi's trial and nothing else
+        for _ in range(200):  # the subscription gets loi's trial and nothing else
             topic, body = subscriber.recv_multipart()
             message = telemetry_pb2.Telemetry.FromString(body)
             assert (topic, message.world_id) == (b"trial/0/agent/2/", world)
-            seen += 1
-        assert experiment.wait(timeout=300) == 0, experiment.stderr.read()
+        shown = wait_for(lambda: browser.execute_script(READ_LEARNED, "0/%d" % world),
+                         "loi's refinement in the page", timeout_s=200)
+        browser.save_screenshot(os.path.join(artifacts, "pong-web-learned.png"))
     finally:
-        if experiment.poll() is None:
-            experiment.kill()
-            experiment.wait()
+        experiment.kill()
+        experiment.wait()
         subscriber.close(linger=0)
         context.term()
         web.close()
@@ -205,8 +202,44 @@ def test_an_experiment_trial_shows_what_it_learned_and_telemetry_changes_no_resu
             in_use.append(name)
     assert in_use, "some derived variables are in use"
 
-    # Telemetry watched by a subscriber changed nothing: the same run without it is identical.
-    subprocess.run(command + ["--out", str(tmp_path / "off")], check=True,
+    # Telemetry with a subscriber to every trial changes nothing: a small embedded run with
+    # it is byte-identical to one without it.
+    small = [binary("BOOTSTRAP_AGENT"), "experiment", "fig5", "--trials", "4", "--episodes",
+             "10", "--no-plots", "--no-progress"]
+    endpoint = "tcp://127.0.0.1:%d" % free_port()
+    context = zmq.Context()
+    everything = context.socket(zmq.SUB)
+    everything.setsockopt_string(zmq.SUBSCRIBE, "")
+    everything.connect(endpoint)
+    received = []
+    reading = threading.Thread(target=lambda: drain(everything, received))
+    reading.start()
+    try:
+        subprocess.run(small + ["--out", str(tmp_path / "on"), "--telemetry", endpoint],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    finally:
+        reading.join()
+        everything.close(linger=0)
+        context.term()
+    assert received and received[0] > 0, "the subscriber got telemetry"
+    subprocess.run(small + ["--out", str(tmp_path / "off")], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     for name in ("trials.csv", "summary.json"):
         assert (tmp_path / "on" / name).read_bytes() == (tmp_path / "off" / name).read_bytes()
+
+
+def drain(socket_, count):
+    """Reads `socket_` until nothing came for 3 s after the first message (waited for up to
+    120 s); appends the number of messages to count."""
+    import zmq
+
+    socket_.setsockopt(zmq.RCVTIMEO, 120000)
+    n = 0
+    while True:
+        try:
+            socket_.recv_multipart()
+        except zmq.Again:
+            break
+        n += 1
+        socket_.setsockopt(zmq.RCVTIMEO, 3000)
+    count.append(n)
