@@ -3,11 +3,14 @@
 #
 #   gateway.*          the HTTP and WebSocket server (Boost.Beast)
 #   feed_hub.*         one stream subscription per watched world, fanned out to its viewers
+#   experiment_watcher.*  an experiment's output directory, followed as it grows
+#   world_control.*    the worlds pages create and play (--allow-control)
 #   world_directory.*  the worlds of every --server, refreshed in the background
 #   viewer_queue.*     a viewer's bounded queue (newest frames kept, drops counted)
 #   viewer_command.*   the page's commands, parsed and checked
 #   frame_message.*    the binary frame message the page draws
 #   listen_address.*   --listen and the loopback rule
+#   access_token.*     --token-file
 #   page/              the page (HTML, JS, CSS), embedded into the binary at build time
 set(P2P_WEB_PAGE_FILES
     ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html
@@ -23,18 +26,22 @@ add_custom_command(
   COMMENT "Embedding the pong-web page"
   VERBATIM)
 
+find_package(OpenSSL REQUIRED)
 add_library(pong_web
+  access_token.cc
+  experiment_watcher.cc
   feed_hub.cc
   frame_message.cc
   gateway.cc
   listen_address.cc
   viewer_command.cc
   viewer_queue.cc
+  world_control.cc
   world_directory.cc
   ${P2P_WEB_ASSETS_CC})
 add_library(pong::web ALIAS pong_web)
 target_link_libraries(pong_web
-  PUBLIC pong::client p2p::common Boost::headers Threads::Threads
+  PUBLIC pong::client p2p::common Boost::headers Threads::Threads OpenSSL::SSL
   PRIVATE pong::telemetry_protocol cppzmq PkgConfig::ZMQ nlohmann_json::nlohmann_json fmt::fmt
           p2p::warnings)
 

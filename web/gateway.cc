@@ -7,7 +7,9 @@
 #include <boost/asio/post.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
+#include <charconv>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,10 +18,12 @@
 #include <string_view>
 #include <thread>
 
+#include "web/experiment_watcher.h"
 #include "web/feed_hub.h"
 #include "web/page_assets.h"
 #include "web/viewer_command.h"
 #include "web/viewer_queue.h"
+#include "web/world_control.h"
 #include "web/world_directory.h"
 
 namespace pong::web {
@@ -29,6 +33,11 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
+namespace ssl = net::ssl;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+
+template <class Stream>
+constexpr bool kTls = !std::is_same_v<Stream, beast::tcp_stream>;
 
 namespace {
 
@@ -61,15 +70,65 @@ bool IsLoopbackName(std::string_view name) {
   return !error && address.is_loopback();
 }
 
+// Equal texts, compared in a time that does not depend on where they differ.
+bool SameSecret(std::string_view a, std::string_view b) {
+  unsigned difference = a.size() == b.size() ? 0u : 1u;
+  for (size_t i = 0; i < a.size(); ++i) {
+    difference |=
+        static_cast<unsigned char>(a[i]) ^ static_cast<unsigned char>(i < b.size() ? b[i] : 0);
+  }
+  return difference == 0;
+}
+
+// The value of `name` in a Cookie header, or of the query parameter `name` in a target.
+std::string_view CookieValue(std::string_view cookies, std::string_view name) {
+  while (!cookies.empty()) {
+    const size_t end = cookies.find(';');
+    std::string_view pair = cookies.substr(0, end);
+    while (pair.starts_with(' ')) pair.remove_prefix(1);
+    if (pair.starts_with(name) && pair.substr(name.size()).starts_with('=')) {
+      return pair.substr(name.size() + 1);
+    }
+    if (end == std::string_view::npos) break;
+    cookies.remove_prefix(end + 1);
+  }
+  return {};
+}
+
+std::string_view QueryValue(std::string_view target, std::string_view name) {
+  const size_t query = target.find('?');
+  if (query == std::string_view::npos) return {};
+  std::string_view rest = target.substr(query + 1);
+  while (!rest.empty()) {
+    const size_t end = rest.find('&');
+    const std::string_view pair = rest.substr(0, end);
+    if (pair.starts_with(name) && pair.substr(name.size()).starts_with('=')) {
+      return pair.substr(name.size() + 1);
+    }
+    if (end == std::string_view::npos) break;
+    rest.remove_prefix(end + 1);
+  }
+  return {};
+}
+
+constexpr std::string_view kTokenCookie = "pong_web_token";
+
 }  // namespace
 
-class ViewerSession;
+// What the gateway's state knows of a viewer, whatever its transport.
+class Viewer : public FrameSink {
+ public:
+  virtual nlohmann::json Stats() const = 0;
+};
 
 struct Gateway::State {
   explicit State(GatewayOptions gateway_options)
       : options(std::move(gateway_options)),
         hub(options.streams, options.telemetry, options.client),
-        directory(options.servers, options.streams, options.client, options.list_interval) {}
+        directory(options.servers, options.streams, options.client, options.list_interval) {
+    for (const auto& dir : options.experiments) experiments.emplace_back(dir);
+    if (options.allow_control) control.emplace(options.servers, options.client);
+  }
 
   // Destroyed in reverse: the directory and the hub (whose feeds post to `io`) before `io`.
   GatewayOptions options;
@@ -78,23 +137,35 @@ struct Gateway::State {
   std::thread thread;
   // The I/O thread's alone: no lock.
   uint64_t next_viewer_id = 1;
-  std::map<uint64_t, std::weak_ptr<ViewerSession>> viewers;
+  std::map<uint64_t, std::weak_ptr<Viewer>> viewers;
   uint64_t closed_sent = 0;
   uint64_t closed_dropped = 0;
   uint64_t bad_commands = 0;
   uint64_t bad_requests = 0;
+  std::vector<ExperimentWatcher> experiments;
+  std::chrono::steady_clock::time_point experiments_read{};
+  uint64_t next_play_seed = 1;  // the worlds pages create: seeds 1, 2, ... in order
   FeedHub hub;
   WorldDirectory directory;
+  std::optional<WorldControl> control;  // with allow_control
+  std::optional<ssl::context> tls;      // with a TLS certificate
 
   std::string WorldsJson() const;
   std::string StatsJson() const;
+  // The experiments as they are now: their directories are read again at most every 250 ms.
+  std::vector<ExperimentWatcher>& FreshExperiments();
 };
 
 // One browser's WebSocket: its commands in, its watched worlds' frames out through a
 // ViewerQueue. Runs on the I/O thread but for Offer, which the feeds call.
-class ViewerSession : public FrameSink, public std::enable_shared_from_this<ViewerSession> {
+// `Stream` is beast::tcp_stream, or beast::ssl_stream of one with --tls-cert.
+template <class Stream>
+class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerSession<Stream>> {
  public:
-  ViewerSession(beast::tcp_stream stream, Gateway::State& state)
+  using std::enable_shared_from_this<ViewerSession<Stream>>::shared_from_this;
+  using std::enable_shared_from_this<ViewerSession<Stream>>::weak_from_this;
+
+  ViewerSession(Stream stream, Gateway::State& state)
       : ws_(std::move(stream)), state_(state), queue_(state.options.viewer_queue_frames) {}
 
   void Run(http::request<http::string_body> request) {
@@ -120,7 +191,7 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
     }
   }
 
-  nlohmann::json Stats() const {
+  nlohmann::json Stats() const override {
     nlohmann::json watching = nlohmann::json::array();
     for (const auto& world : watched_) {
       watching.push_back({{"source", world.source}, {"world", std::to_string(world.world_id)}});
@@ -140,6 +211,7 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
               {"viewer", id_},
               {"max_watched", state_.options.max_watched_per_viewer},
               {"queue_frames", state_.options.viewer_queue_frames},
+              {"allow_control", state_.options.allow_control},
               {"max_command_bytes", kMaxCommandBytes}});
     Read();
   }
@@ -169,6 +241,10 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
     }
     const WorldRef world = command->world;
     const std::string id = std::to_string(world.world_id);
+    if (command->controls()) {
+      Control(*command);
+      return;
+    }
     if (command->kind == ViewerCommand::Kind::kWatch) {
       if (!watched_.contains(world)) {
         if (watched_.size() >= state_.options.max_watched_per_viewer) {
@@ -185,10 +261,83 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
       state_.hub.Unwatch(world, this);
     }
     SendText({{"type", "ok"},
-              {"cmd", command->kind == ViewerCommand::Kind::kWatch ? "watch" : "unwatch"},
+              {"cmd", CommandName(command->kind)},
               {"world", id},
               {"source", world.source}});
     Read();
+  }
+
+  // create and act (--allow-control): run by the WorldControl's thread, their outcome posted
+  // back to this socket's.
+  void Control(const ViewerCommand& command) {
+    if (!state_.control) {
+      Refuse(fmt::format(
+          "bad command: \"{}\" controls a world, and this gateway was started without "
+          "--allow-control, so a page may only watch (start pong-web with --allow-control to "
+          "play)",
+          CommandName(command.kind)));
+      return;
+    }
+    const WorldRef world = command.world;
+    if (command.kind == ViewerCommand::Kind::kCreate) {
+      if (owned_.size() + creating_ >= state_.options.max_played_per_viewer) {
+        Refuse(fmt::format("bad command: this page already plays {} worlds, the most it may",
+                           state_.options.max_played_per_viewer));
+        return;
+      }
+      ++creating_;
+      state_.control->Create(world.source, command.tick_rate_hz, state_.next_play_seed++,
+                             [self = shared_from_this(), source = world.source,
+                              rate = command.tick_rate_hz](p2p::Result<uint64_t> id) {
+                               net::post(self->ws_.get_executor(),
+                                         [self, source, rate, id = std::move(id)] {
+                                           self->OnCreated(source, rate, id);
+                                         });
+                             });
+    } else {
+      if (!owned_.contains(world)) {
+        Refuse(fmt::format(
+            "bad command: world {} of source {} was not created by this page; a page plays "
+            "only the worlds it created",
+            world.world_id, world.source));
+        return;
+      }
+      state_.control->Act(
+          world, command.action, [self = shared_from_this(), world](p2p::Status status) {
+            if (status.ok()) return;
+            net::post(self->ws_.get_executor(), [self, world, status] {
+              self->SendText(
+                  {{"type", "error"},
+                   {"message", fmt::format("world {}: {}", world.world_id, status.message())}});
+            });
+          });
+    }
+    Read();
+  }
+
+  void OnCreated(int source, double tick_rate_hz, const p2p::Result<uint64_t>& id) {
+    --creating_;
+    if (!id.ok()) {
+      if (!finished_) {
+        SendText({{"type", "error"},
+                  {"message", fmt::format("cannot create a world: {}", id.status().message())}});
+      }
+      return;
+    }
+    const WorldRef world{.source = source, .world_id = *id};
+    if (finished_) {
+      state_.control->Close(world);
+      return;
+    }
+    owned_.insert(world);
+    if (!watched_.contains(world) && watched_.size() < state_.options.max_watched_per_viewer) {
+      watched_.insert(world);
+      state_.hub.Watch(world, shared_from_this());
+    }
+    SendText({{"type", "created"},
+              {"world", std::to_string(world.world_id)},
+              {"source", source},
+              {"tick_rate_hz", tick_rate_hz}});
   }
 
   // Bad input: the error goes out as a text message, then the socket is closed (policy
@@ -229,6 +378,9 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
 
   // The socket is done (closed by either side, or failed): leave every feed.
   void Finish() {
+    finished_ = true;
+    for (const auto& world : owned_) state_.control->Close(world);
+    owned_.clear();
     queue_.Close();
     for (const auto& world : watched_) state_.hub.Unwatch(world, this);
     watched_.clear();
@@ -238,27 +390,47 @@ class ViewerSession : public FrameSink, public std::enable_shared_from_this<View
     }
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Stream> ws_;
   Gateway::State& state_;
   ViewerQueue queue_;
   beast::flat_buffer read_buffer_;
   std::set<WorldRef> watched_;
+  std::set<WorldRef> owned_;  // created by this page (--allow-control), closed when it goes
+  size_t creating_ = 0;       // creates not answered yet
+  bool finished_ = false;
   uint64_t id_ = 0;
   bool closing_ = false;
   bool closed_ = false;
 };
 
 // One HTTP connection: GET requests answered in order, or the upgrade to a ViewerSession.
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+// Over TLS (`Stream` a beast::ssl_stream) the handshake comes first.
+template <class Stream>
+class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
-  HttpSession(tcp::socket socket, Gateway::State& state)
-      : stream_(std::move(socket)), state_(state) {}
+  using std::enable_shared_from_this<HttpSession<Stream>>::shared_from_this;
+
+  template <class... Args>
+  explicit HttpSession(Gateway::State& state, Args&&... stream_args)
+      : stream_(std::forward<Args>(stream_args)...), state_(state) {}
+
+  void Start() {
+    if constexpr (kTls<Stream>) {
+      beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(30));
+      stream_.async_handshake(ssl::stream_base::server,
+                              [self = shared_from_this()](beast::error_code error) {
+                                if (!error) self->Read();
+                              });
+    } else {
+      Read();
+    }
+  }
 
   void Read() {
     parser_.emplace();
     parser_->header_limit(kMaxRequestHeaderBytes);
     parser_->body_limit(kMaxRequestBodyBytes);
-    stream_.expires_after(std::chrono::seconds(30));
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(30));
     http::async_read(stream_, buffer_, *parser_,
                      beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
   }
@@ -266,7 +438,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
  private:
   void OnRead(beast::error_code error, size_t /*bytes*/) {
     if (error == http::error::end_of_stream) {
-      stream_.socket().shutdown(tcp::socket::shutdown_send, error);
+      beast::get_lowest_layer(stream_).socket().shutdown(tcp::socket::shutdown_send, error);
       return;
     }
     if (error) {
@@ -289,24 +461,51 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                  false));
       return;
     }
+    const std::string& token = state_.options.token;
+    bool token_in_query = false;
+    if (!token.empty()) {
+      std::string_view bearer = Std(request[http::field::authorization]);
+      const bool by_header = bearer.starts_with("Bearer ") && SameSecret(bearer.substr(7), token);
+      const bool by_cookie =
+          SameSecret(CookieValue(Std(request[http::field::cookie]), kTokenCookie), token);
+      token_in_query = SameSecret(QueryValue(Std(request.target()), "token"), token);
+      if (!by_header && !by_cookie && !token_in_query) {
+        ++state_.bad_requests;
+        Send(Plain(http::status::unauthorized, request.version(),
+                   fmt::format("this gateway needs its access token (the --token-file's): open "
+                               "{}://{}/?token=TOKEN once, or send Authorization: Bearer "
+                               "TOKEN\n",
+                               kTls<Stream> ? "https" : "http", host.substr(0, 200)),
+                   false));
+        return;
+      }
+    }
     if (websocket::is_upgrade(request)) {
       const std::string_view origin = Std(request[http::field::origin]);
       if (PathOf(Std(request.target())) != "/ws") {
         Send(Plain(http::status::not_found, request.version(), "the WebSocket is at /ws\n", false));
         return;
       }
-      if (!origin.empty() && origin != fmt::format("http://{}", host)) {
+      if (!origin.empty() &&
+          origin != fmt::format("{}://{}", kTls<Stream> ? "https" : "http", host)) {
         ++state_.bad_requests;
         Send(Plain(http::status::forbidden, request.version(),
                    fmt::format("a page from {} may not use this gateway's WebSocket\n", origin),
                    false));
         return;
       }
-      stream_.expires_never();
-      std::make_shared<ViewerSession>(std::move(stream_), state_)->Run(std::move(request));
+      beast::get_lowest_layer(stream_).expires_never();
+      std::make_shared<ViewerSession<Stream>>(std::move(stream_), state_)->Run(std::move(request));
       return;
     }
-    Send(Answer(request));
+    auto response = Answer(request);
+    if (token_in_query) {
+      // The page's later requests and its WebSocket carry the token as this cookie.
+      response.set(http::field::set_cookie,
+                   fmt::format("{}={}; Path=/; HttpOnly; SameSite=Strict{}", kTokenCookie, token,
+                               kTls<Stream> ? "; Secure" : ""));
+    }
+    Send(std::move(response));
   }
 
   static http::response<http::string_body> Plain(http::status status, unsigned version,
@@ -341,6 +540,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return Plain(http::status::ok, request.version(), state_.StatsJson(), keep,
                    "application/json");
     }
+    if (path == "/api/experiments") {
+      std::string json = "{\"experiments\": [";
+      for (const auto& experiment : state_.FreshExperiments()) {
+        if (json.back() != '[') json += ", ";
+        json += experiment.Json();
+      }
+      return Plain(http::status::ok, request.version(), json + "]}", keep, "application/json");
+    }
+    if (path.starts_with("/api/experiments/")) return ExperimentCsv(request, path);
     if (const PageAsset* asset = FindPageAsset(path)) {
       auto response = Plain(http::status::ok, request.version(), std::string(asset->body), keep,
                             asset->content_type);
@@ -353,20 +561,54 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                  fmt::format("nothing at {}; the page is /\n", path.substr(0, 200)), keep);
   }
 
+  // /api/experiments/N/rows.csv (every row read, trials.csv's layout) and
+  // /api/experiments/N/curves.csv (the curves drawn), as downloads.
+  http::response<http::string_body> ExperimentCsv(const http::request<http::string_body>& request,
+                                                  std::string_view path) {
+    const bool keep = request.keep_alive();
+    std::string_view rest = path.substr(std::string_view("/api/experiments/").size());
+    size_t index = 0;
+    const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), index);
+    const std::string_view file =
+        error == std::errc() ? rest.substr(static_cast<size_t>(end - rest.data())) : "";
+    auto& experiments = state_.FreshExperiments();
+    if ((file != "/rows.csv" && file != "/curves.csv") || index >= experiments.size()) {
+      return Plain(http::status::not_found, request.version(),
+                   fmt::format("nothing at {}; an experiment's data is "
+                               "/api/experiments/N/rows.csv or /api/experiments/N/curves.csv, N "
+                               "from 0 to {} (one per --experiment)\n",
+                               path.substr(0, 200), static_cast<int>(experiments.size()) - 1),
+                   keep);
+    }
+    const auto& experiment = experiments[index];
+    const bool rows = file == "/rows.csv";
+    auto response = Plain(http::status::ok, request.version(),
+                          rows ? experiment.RowsCsv() : experiment.CurvesCsv(), keep,
+                          "text/csv; charset=utf-8");
+    const std::string name =
+        experiment.experiment().empty() ? "experiment" : experiment.experiment();
+    response.set(
+        http::field::content_disposition,
+        fmt::format("attachment; filename=\"{}-{}{}\"", name, rows ? "rows" : "curves", ".csv"));
+    return response;
+  }
+
   void Send(http::response<http::string_body> response) {
     auto held = std::make_shared<http::response<http::string_body>>(std::move(response));
     http::async_write(stream_, *held,
                       [self = shared_from_this(), held](beast::error_code error, size_t) {
                         if (error) return;
                         if (held->need_eof()) {
-                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, error);
+                          beast::get_lowest_layer(self->stream_)
+                              .socket()
+                              .shutdown(tcp::socket::shutdown_send, error);
                           return;
                         }
                         self->Read();
                       });
   }
 
-  beast::tcp_stream stream_;
+  Stream stream_;
   Gateway::State& state_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -424,12 +666,27 @@ std::string Gateway::State::StatsJson() const {
       .dump();
 }
 
+std::vector<ExperimentWatcher>& Gateway::State::FreshExperiments() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - experiments_read >= std::chrono::milliseconds(250)) {
+    experiments_read = now;
+    for (auto& experiment : experiments) experiment.Refresh();
+  }
+  return experiments;
+}
+
 namespace {
 
 void Accept(Gateway::State& state) {
   state.acceptor.async_accept([&state](beast::error_code error, tcp::socket socket) {
     if (error == net::error::operation_aborted) return;
-    if (!error) std::make_shared<HttpSession>(std::move(socket), state)->Read();
+    if (!error) {
+      if (state.tls) {
+        std::make_shared<HttpSession<TlsStream>>(state, std::move(socket), *state.tls)->Start();
+      } else {
+        std::make_shared<HttpSession<beast::tcp_stream>>(state, std::move(socket))->Start();
+      }
+    }
     Accept(state);
   });
 }
@@ -443,7 +700,28 @@ p2p::Result<std::unique_ptr<Gateway>> Gateway::Start(GatewayOptions options) {
         fmt::format("{} --server but {} --stream: give each server its stream, in the same order",
                     options.servers.size(), options.streams.size()));
   }
+  if (options.tls_cert_file.empty() != options.tls_key_file.empty()) {
+    return p2p::InvalidArgument("TLS needs both --tls-cert and --tls-key");
+  }
   auto state = std::make_unique<State>(std::move(options));
+  if (!state->options.tls_cert_file.empty()) {
+    auto& tls = state->tls.emplace(ssl::context::tls_server);
+    tls.set_options(ssl::context::default_workarounds | ssl::context::no_sslv2 |
+                    ssl::context::no_sslv3 | ssl::context::no_tlsv1 | ssl::context::no_tlsv1_1);
+    beast::error_code tls_error;
+    tls.use_certificate_chain_file(state->options.tls_cert_file, tls_error);
+    if (tls_error) {
+      return p2p::InvalidArgument(
+          fmt::format("--tls-cert {}: {}", state->options.tls_cert_file, tls_error.message()));
+    }
+    tls.use_private_key_file(state->options.tls_key_file, ssl::context::pem, tls_error);
+    if (tls_error) {
+      return p2p::InvalidArgument(
+          fmt::format("--tls-key {}: {} (a PEM private key of the "
+                      "certificate)",
+                      state->options.tls_key_file, tls_error.message()));
+    }
+  }
   const auto& listen = state->options.listen;
   beast::error_code error;
   const tcp::endpoint endpoint(net::ip::make_address(listen.host, error), listen.port);

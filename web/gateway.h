@@ -2,7 +2,8 @@
 
 // Gateway: pong-web's HTTP and WebSocket server (Boost.Beast, one I/O thread). It serves the
 // page (web/page_assets.h) at "/", the world list at "/api/worlds", its counters at
-// "/api/stats" and the viewers' WebSocket at "/ws" (docs/WEB.md). The servers are reached as an
+// "/api/stats", the followed experiments at "/api/experiments" and the viewers' WebSocket at
+// "/ws" (docs/WEB.md). The servers are reached as an
 // ordinary client: a WorldDirectory lists their worlds, a FeedHub subscribes to the streams of
 // the worlds that viewers watch.
 
@@ -25,7 +26,22 @@ struct GatewayOptions {
   pong::client::ClientOptions client;  // CURVE keys and timeout for both
   // bootstrap-agent --telemetry endpoints: what agents perceive in the watched worlds.
   std::vector<std::string> telemetry;
+  // bootstrap-agent experiment --out directories, followed as they grow (docs/WEB.md,
+  // "Experiments"); one that does not exist yet is waited for.
+  std::vector<std::string> experiments;
   ListenAddress listen{.host = "127.0.0.1", .port = 8080, .loopback = true};
+  // TLS (HTTPS and WSS): PEM files of the certificate (chain) and its private key; both
+  // empty = plain HTTP.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  // The access token every request must carry (Authorization: Bearer, the cookie the page
+  // gets, or ?token= once); empty = none.
+  std::string token;
+  // Pages may create real-time worlds and play them (--allow-control); off = watch only, and
+  // the control commands are refused.
+  bool allow_control = false;
+  // Worlds one page may create and play at once.
+  size_t max_played_per_viewer = 4;
   // Frames queued for one viewer before the oldest is dropped (>= 1).
   size_t viewer_queue_frames = 8;
   // Worlds one viewer may watch at once (the page's grid).
@@ -37,8 +53,8 @@ struct GatewayOptions {
 class Gateway {
  public:
   // Binds `options.listen` and starts serving on a thread of its own. kInvalidArgument when
-  // servers and streams differ in count or none is given; kUnavailable when the address
-  // cannot be bound (naming it and why).
+  // servers and streams differ in count or none is given, or a TLS file cannot be used
+  // (naming it); kUnavailable when the address cannot be bound (naming it and why).
   static p2p::Result<std::unique_ptr<Gateway>> Start(GatewayOptions options);
   ~Gateway();  // stops serving and closes every connection
   Gateway(const Gateway&) = delete;
