@@ -8,6 +8,7 @@ add_library(pong_bench
   bench_runner.cc
   echo_server.cc
   in_process_server.cc
+  process_cpu.cc
   round_trip_log.cc
   server_process.cc
   step_driver.cc)

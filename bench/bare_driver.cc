@@ -28,7 +28,7 @@ bool Receive(zmq::socket_t& dealer, zmq::message_t& reply, std::chrono::microsec
 
 p2p::Result<RowFigures> RunBareRow(zmq::context_t* shared, const std::string& endpoint,
                                    const RowShape& shape, const PayloadSizes& sizes,
-                                   const RowTiming& timing, int busy_poll_us) {
+                                   const RowTiming& timing, int busy_poll_us, pid_t server_pid) {
   std::optional<zmq::context_t> own;
   if (shared == nullptr) own.emplace(1);
   zmq::socket_t dealer(shared != nullptr ? *shared : *own, zmq::socket_type::dealer);
@@ -50,7 +50,7 @@ p2p::Result<RowFigures> RunBareRow(zmq::context_t* shared, const std::string& en
     t = Clock::now();
     dealer.send(zmq::buffer(request), zmq::send_flags::none);
   }
-  RoundTripLog log(timing);
+  RoundTripLog log(timing, server_pid);
   for (size_t i = 0; log.running(); i = (i + 1) % sent.size()) {
     if (!Receive(dealer, reply, spin)) return no_reply();
     log.Add(sent[i], shape.items_per_round_trip());

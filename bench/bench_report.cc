@@ -29,6 +29,11 @@ RowFigures Medians(const std::vector<RowFigures>& rounds) {
   m.steps_per_second = MedianOf(rounds, [](const RowFigures& f) { return f.steps_per_second; });
   m.p50_us = MedianOf(rounds, [](const RowFigures& f) { return f.p50_us; });
   m.p99_us = MedianOf(rounds, [](const RowFigures& f) { return f.p99_us; });
+  m.cpu_us = MedianOf(rounds, [](const RowFigures& f) { return f.cpu_us; });
+  if (!rounds.empty() && rounds.front().server_cpu_us) {
+    m.server_cpu_us =
+        MedianOf(rounds, [](const RowFigures& f) { return f.server_cpu_us.value_or(0); });
+  }
   for (const RowFigures& f : rounds) m.round_trips += f.round_trips;
   return m;
 }
@@ -48,10 +53,16 @@ std::string_view SecurityName(const BenchRow& row) {
 }
 
 nlohmann::json FiguresJson(const RowFigures& f) {
-  return {{"steps_per_second", f.steps_per_second},
-          {"p50_us", f.p50_us},
-          {"p99_us", f.p99_us},
-          {"round_trips", f.round_trips}};
+  nlohmann::json json = {
+      {"steps_per_second", f.steps_per_second}, {"p50_us", f.p50_us}, {"p99_us", f.p99_us},
+      {"round_trips", f.round_trips},           {"cpu_us", f.cpu_us}, {"server_cpu_us", nullptr}};
+  if (f.server_cpu_us) json["server_cpu_us"] = *f.server_cpu_us;
+  return json;
+}
+
+// A server's CPU per world-step, "-" when the server ran inside pong-bench.
+std::string ServerCpu(const RowFigures& f) {
+  return f.server_cpu_us ? fmt::format("{:.2f}", *f.server_cpu_us) : std::string("-");
 }
 
 }  // namespace
@@ -84,27 +95,30 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
       out,
       "# K: world-steps per batch, requests in flight when pipelined; x_bare: time per "
       "round trip over the bare ZeroMQ echo's with the same payloads (x_bare_p50: of the median "
-      "round trips); the tcp and ipc echo ran {}\n",
+      "round trips); cpu_us: CPU (user + system) per world-step of pong-bench's process (the "
+      "client, and the server when it runs inside pong-bench), srv_cpu_us: of the server's "
+      "process when it is another one; the tcp and ipc echo ran {}\n",
       o.bare_thread ? "on a thread of pong-bench (--bare-server thread)"
                     : "in a child process, as pong-server does");
   fmt::print(out,
-             "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10} {:>8} {:>8} {:>12} {:>11} "
-             "{:>11} {:>6} {:>10}\n",
+             "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10} {:>8} {:>8} {:>7} {:>10} "
+             "{:>12} {:>11} {:>11} {:>11} {:>15} {:>6} {:>10}\n",
              "transport", "mode", "K", "frames", "threads", "security", "req_B", "reply_B",
-             "steps/s", "p50_us", "p99_us", "bare_steps/s", "bare_p50_us", "bare_p99_us", "x_bare",
-             "x_bare_p50");
+             "steps/s", "p50_us", "p99_us", "cpu_us", "srv_cpu_us", "bare_steps/s", "bare_p50_us",
+             "bare_p99_us", "bare_cpu_us", "bare_srv_cpu_us", "x_bare", "x_bare_p50");
   for (const RowResult& result : report.results) {
     if (result.row.bare()) continue;
     const RowSummary s = Summarize(result);
     const RowShape& shape = result.row.shape;
-    fmt::print(out,
-               "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
-               "{:>12.0f} {:>11.1f} {:>11.1f} {:>6.2f} {:>10.2f}\n",
-               Name(shape.transport), Name(shape.mode), shape.k, Name(shape.frames),
-               ThreadsName(result.row), SecurityName(result.row), result.sizes.request_bytes,
-               result.sizes.reply_bytes, s.figures.steps_per_second, s.figures.p50_us,
-               s.figures.p99_us, s.bare.steps_per_second, s.bare.p50_us, s.bare.p99_us, s.x_bare,
-               s.x_bare_p50);
+    fmt::print(
+        out,
+        "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
+        "{:>7.2f} {:>10} {:>12.0f} {:>11.1f} {:>11.1f} {:>11.2f} {:>15} {:>6.2f} {:>10.2f}\n",
+        Name(shape.transport), Name(shape.mode), shape.k, Name(shape.frames),
+        ThreadsName(result.row), SecurityName(result.row), result.sizes.request_bytes,
+        result.sizes.reply_bytes, s.figures.steps_per_second, s.figures.p50_us, s.figures.p99_us,
+        s.figures.cpu_us, ServerCpu(s.figures), s.bare.steps_per_second, s.bare.p50_us,
+        s.bare.p99_us, s.bare.cpu_us, ServerCpu(s.bare), s.x_bare, s.x_bare_p50);
   }
   if (o.bare_busy_poll_us > 0) {
     fmt::print(out, "# the bare rows' client busy-polled {} us before each blocking receive\n",

@@ -87,6 +87,7 @@ class Servers {
           auto echo = ServerProcess::StartEcho(options.bare_echo, bind, spin);
           if (!echo.ok()) return echo.status();
           echo_endpoints_[t] = (*echo)->endpoint();
+          echo_pids_[t] = (*echo)->pid();
           echo_processes_.push_back(std::move(*echo));
         } else {
           auto echo = EchoServer::Start(
@@ -123,8 +124,9 @@ class Servers {
     const Transport t = BareTransport(row.shape.transport);
     if (row.bare()) {
       zmq::context_t* shared = t == Transport::kInproc ? &inproc_context_.native().zmq : nullptr;
+      const auto pid = echo_pids_.find(t);
       return RunBareRow(shared, echo_endpoints_.at(t), row.shape, sizes, options.timing,
-                        options.bare_busy_poll_us);
+                        options.bare_busy_poll_us, pid == echo_pids_.end() ? 0 : pid->second);
     }
     StepTarget target = Target(row);
     target.busy_poll_us = options.busy_poll_us;
@@ -142,7 +144,9 @@ class Servers {
     if (row.shape.transport == Transport::kEmbedded) {
       return {.endpoint = embedded_->endpoint(), .context = embedded_->context()};
     }
-    StepTarget target{.endpoint = pong_.at(PongKey(row))->endpoint(), .context = std::nullopt};
+    const ServerProcess& server = *pong_.at(PongKey(row));
+    StepTarget target{
+        .endpoint = server.endpoint(), .context = std::nullopt, .server_pid = server.pid()};
     if (row.curve) {
       target.server_public_key = keys_->server_public_key();
       target.client_secret_key = keys_->client_secret_key();
@@ -161,6 +165,7 @@ class Servers {
   std::unique_ptr<InProcessServer> in_process_;
   std::optional<server::EmbeddedServer> embedded_;
   std::map<Transport, std::string> echo_endpoints_;
+  std::map<Transport, pid_t> echo_pids_;  // the echo processes (none for echo threads)
   std::vector<std::unique_ptr<EchoServer>> echo_threads_;
   std::vector<std::unique_ptr<ServerProcess>> echo_processes_;
   std::unique_ptr<BenchKeys> keys_;  // CURVE rows only; before the servers that read its files

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bench/process_cpu.h"
+
 namespace pong::bench {
 namespace {
 
@@ -19,8 +21,9 @@ double Quantile(const std::vector<float>& sorted, double q) {
 
 }  // namespace
 
-RoundTripLog::RoundTripLog(const RowTiming& timing)
-    : measure_start_(Clock::now() + Seconds(timing.warmup_seconds)),
+RoundTripLog::RoundTripLog(const RowTiming& timing, pid_t server_pid)
+    : server_pid_(server_pid),
+      measure_start_(Clock::now() + Seconds(timing.warmup_seconds)),
       end_(measure_start_ + Seconds(timing.seconds)) {
   latency_us_.reserve(1 << 16);
 }
@@ -28,6 +31,13 @@ RoundTripLog::RoundTripLog(const RowTiming& timing)
 void RoundTripLog::Add(Clock::time_point sent, int items) {
   const Clock::time_point now = Clock::now();
   if (now < measure_start_) return;
+  // The CPU clocks start at the first counted arrival; the world-steps of that round trip were
+  // served before them.
+  if (cpu_start_) {
+    cpu_items_ += static_cast<uint64_t>(items);
+  } else {
+    cpu_start_ = CpuNow();
+  }
   last_arrival_ = now;
   items_ += static_cast<uint64_t>(items);
   latency_us_.push_back(std::chrono::duration<float, std::micro>(now - sent).count());
@@ -41,7 +51,22 @@ RowFigures RoundTripLog::Figures() {
   figures.p50_us = Quantile(latency_us_, 0.5);
   figures.p99_us = Quantile(latency_us_, 0.99);
   figures.round_trips = latency_us_.size();
+  if (server_pid_ > 0) figures.server_cpu_us = 0;
+  if (cpu_start_ && cpu_items_ > 0) {
+    const Cpu end = CpuNow();
+    const auto per_step = [this](double cpu_seconds) {
+      return cpu_seconds * 1e6 / static_cast<double>(cpu_items_);
+    };
+    figures.cpu_us = per_step(end.self - cpu_start_->self);
+    if (server_pid_ > 0) figures.server_cpu_us = per_step(end.server - cpu_start_->server);
+  }
   return figures;
+}
+
+RoundTripLog::Cpu RoundTripLog::CpuNow() const {
+  Cpu cpu{.self = SelfCpuSeconds(), .server = 0};
+  if (server_pid_ > 0) cpu.server = ProcessCpuSeconds(server_pid_).value_or(0);
+  return cpu;
 }
 
 }  // namespace pong::bench

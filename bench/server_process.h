@@ -45,6 +45,8 @@ class ServerProcess {
 
   // The request endpoint it bound, wildcard port resolved.
   const std::string& endpoint() const { return endpoint_; }
+  // Its process id (for its CPU time, bench/process_cpu.h).
+  pid_t pid() const { return pid_; }
 
  private:
   ServerProcess() = default;

@@ -81,11 +81,11 @@ p2p::Status TakeObservation(p2p::Result<v1::Response>& reply, uint64_t world, Ob
   return obs.Take(*reply->mutable_observation());
 }
 
-p2p::Result<RowFigures> LockStep(Session& s, const RowTiming& timing, p2p::Rng& rng) {
+p2p::Result<RowFigures> LockStep(Session& s, const RowTiming& timing, pid_t server, p2p::Rng& rng) {
   const uint64_t world = s.worlds.front();
   Observation obs;
   bool reset = true;
-  RoundTripLog log(timing);
+  RoundTripLog log(timing, server);
   while (log.running()) {
     const Clock::time_point sent = Clock::now();
     const p2p::Status status = reset ? s.client.Reset(world, std::nullopt, obs)
@@ -97,11 +97,11 @@ p2p::Result<RowFigures> LockStep(Session& s, const RowTiming& timing, p2p::Rng& 
   return log.Figures();
 }
 
-p2p::Result<RowFigures> Batched(Session& s, const RowTiming& timing, p2p::Rng& rng) {
+p2p::Result<RowFigures> Batched(Session& s, const RowTiming& timing, pid_t server, p2p::Rng& rng) {
   std::vector<BatchItem> items;
   for (const uint64_t world : s.worlds) items.push_back(BatchItem::Reset(world));
   std::vector<BatchResult> results;
-  RoundTripLog log(timing);
+  RoundTripLog log(timing, server);
   while (log.running()) {
     const Clock::time_point sent = Clock::now();
     if (auto status = s.client.RunBatch(items, results); !status.ok()) return status;
@@ -116,7 +116,8 @@ p2p::Result<RowFigures> Batched(Session& s, const RowTiming& timing, p2p::Rng& r
   return log.Figures();
 }
 
-p2p::Result<RowFigures> Pipelined(Session& s, const RowTiming& timing, p2p::Rng& rng) {
+p2p::Result<RowFigures> Pipelined(Session& s, const RowTiming& timing, pid_t server,
+                                  p2p::Rng& rng) {
   client::RequestChannel channel(s.client);
   const size_t depth = s.worlds.size();
   std::vector<char> reset(depth, 1);
@@ -131,7 +132,7 @@ p2p::Result<RowFigures> Pipelined(Session& s, const RowTiming& timing, p2p::Rng&
     if (auto status = send(i); !status.ok()) return status;
   }
   Observation obs;
-  RoundTripLog log(timing);
+  RoundTripLog log(timing, server);
   // Replies come in request order, so the next one answers world i.
   for (size_t i = 0; log.running(); i = (i + 1) % depth) {
     auto reply = channel.Receive();
@@ -155,11 +156,11 @@ p2p::Result<RowFigures> RunStepRow(const StepTarget& target, const RowShape& sha
   p2p::Rng rng(p2p::DeriveSeed(seed, "pong-bench/actions"));
   switch (shape.mode) {
     case Mode::kLockStep:
-      return LockStep(**session, timing, rng);
+      return LockStep(**session, timing, target.server_pid, rng);
     case Mode::kPipelined:
-      return Pipelined(**session, timing, rng);
+      return Pipelined(**session, timing, target.server_pid, rng);
     case Mode::kBatch:
-      return Batched(**session, timing, rng);
+      return Batched(**session, timing, target.server_pid, rng);
   }
   return p2p::InvalidArgument("unknown mode");
 }

@@ -6,6 +6,8 @@
 // kPipelined k raw Step requests in flight through a RequestChannel, one world each. Every
 // frame is decoded into an Observation, as the agent's are. Actions are random, seeded.
 
+#include <sys/types.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -19,13 +21,15 @@ namespace pong::bench {
 
 // Where and how a project row connects: a request endpoint and, for inproc://, the Context the
 // server bound it in; the server's public key and the client's secret key over CURVE (both
-// empty: plain); the client's busy-poll (client::ClientOptions::busy_poll_us).
+// empty: plain); the client's busy-poll (client::ClientOptions::busy_poll_us); the server's
+// process id when it is a process of its own (0: it runs in this one), whose CPU is measured.
 struct StepTarget {
   std::string endpoint;
   std::optional<client::Context> context;
   std::string server_public_key{};
   std::string client_secret_key{};
   int busy_poll_us = 0;
+  pid_t server_pid = 0;
 };
 
 // Runs the project row of `shape` against `target` on worlds of its own (created, reset, and

@@ -31,7 +31,9 @@ bool FinitePositive(double x) { return std::isfinite(x) && x > 0; }
 using RowKey = std::tuple<std::string, std::string, int, std::string, std::string, std::string>;
 
 // The table's rows of `output`, keyed, each checked for a finite positive figure in every
-// column from req_B on (a finite one for the rounded ratios); a row printed twice is a failure.
+// column from req_B on (a finite one for the rounded ratios, a finite non-negative one for the
+// CPU per world-step, and "-" for the CPU of a server inside pong-bench: the in-process rows and
+// the inproc echo); a row printed twice is a failure.
 std::set<RowKey> TableRows(const std::string& output) {
   std::istringstream lines(output);
   std::string line;
@@ -54,10 +56,18 @@ std::set<RowKey> TableRows(const std::string& output) {
     // Every figure after the row's description (req_B onwards) is a finite positive number;
     // the ratios, printed to two decimals, may round to 0.00 when a loaded machine stalls a
     // bare round trip, so they are checked for being positive in the JSON instead.
+    const bool in_process = columns[0] == "inproc" || columns[0] == "embedded";
     for (size_t i = 6; i < columns.size(); ++i) {
+      const bool server_cpu = header[i] == "srv_cpu_us" || header[i] == "bare_srv_cpu_us";
+      if (server_cpu && in_process) {
+        EXPECT_EQ(columns[i], "-") << header[i] << " in: " << line;
+        continue;
+      }
+      // A row of a few hundredths of a second may see no tick of a child's CPU clock.
+      const bool cpu = server_cpu || header[i] == "cpu_us" || header[i] == "bare_cpu_us";
       const double x = std::stod(columns[i]);
       const bool ratio = header[i] == "x_bare" || header[i] == "x_bare_p50";
-      EXPECT_TRUE(ratio ? std::isfinite(x) && x >= 0 : FinitePositive(x))
+      EXPECT_TRUE(ratio || cpu ? std::isfinite(x) && x >= 0 : FinitePositive(x))
           << header[i] << " in: " << line;
     }
     EXPECT_TRUE(seen.insert({columns[0], columns[1], std::stoi(columns[2]), columns[3], columns[4],
@@ -148,6 +158,12 @@ TEST_F(PongBenchRun, JsonHasEveryRowWithItsRoundsPayloadsAndRatios) {
     EXPECT_TRUE(FinitePositive(row.at("x_bare_p50").get<double>()));
     EXPECT_TRUE(FinitePositive(row.at("median").at("steps_per_second").get<double>()));
     EXPECT_TRUE(FinitePositive(row.at("bare_median").at("steps_per_second").get<double>()));
+    // CPU per world-step: pong-bench's own always; the server's where it is another process
+    // (pong-server over tcp and ipc), null where it runs inside pong-bench.
+    EXPECT_GE(row.at("median").at("cpu_us").get<double>(), 0);
+    const bool separate = std::get<0>(key) == "tcp" || std::get<0>(key) == "ipc";
+    EXPECT_EQ(row.at("median").at("server_cpu_us").is_number(), separate);
+    EXPECT_EQ(row.at("bare_median").at("server_cpu_us").is_number(), separate);
     EXPECT_EQ(row.at("rounds").size(), 2u);
     // A packed frame is 7,500 bytes; a row-run frame of Pong a few hundred; a batch's reply
     // carries one per item.
