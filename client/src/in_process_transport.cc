@@ -36,11 +36,16 @@ p2p::Status InProcessTransport::Send(const pong::v1::Request& request) {
     response = std::move(spare_.back());
     spare_.pop_back();
   }
+  // The service bounds what is queued unread by its bytes: the sizes of the waiting replies are
+  // computed now, once each.
+  for (Queued& waiting : queued_) {
+    if (waiting.bytes) continue;
+    waiting.bytes = waiting.response->ByteSizeLong();
+    queued_bytes_ += *waiting.bytes;
+  }
   request.SerializeToString(&request_bytes_);
   service->Handle(request_bytes_, name_, queued_.size(), queued_bytes_, *response);
-  const uint64_t bytes = response->ByteSizeLong();
-  queued_bytes_ += bytes;
-  queued_.push_back(Queued{std::move(response), bytes});
+  queued_.push_back(Queued{std::move(response), std::nullopt});
   return p2p::Status::Ok();
 }
 
@@ -51,7 +56,7 @@ p2p::Status InProcessTransport::Receive(pong::v1::Response*& reply) {
     return p2p::Unavailable(fmt::format(
         "no reply from {}: every request sent on this connection was answered already", endpoint_));
   }
-  queued_bytes_ -= queued_.front().bytes;
+  queued_bytes_ -= queued_.front().bytes.value_or(0);
   received_ = std::move(queued_.front().response);
   queued_.pop_front();
   reply = received_.get();

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,10 @@ class InProcessTransport final : public Transport {
  private:
   struct Queued {
     std::unique_ptr<pong::v1::Response> response;
-    uint64_t bytes;  // its serialized size, counted against the server's max_queued_bytes
+    // Its serialized size, counted against the server's max_queued_bytes; nullopt until a
+    // request is sent while it waits (a caller that reads each reply before its next request,
+    // as lock-step and batch callers do, never has it computed).
+    std::optional<uint64_t> bytes;
   };
   p2p::Status Gone() const;
 
@@ -45,7 +49,7 @@ class InProcessTransport final : public Transport {
   std::string name_;           // this connection, unique in the process: the server's caller
   std::string request_bytes_;  // reused serialization buffer
   std::deque<Queued> queued_;  // replies not yet received, oldest first
-  uint64_t queued_bytes_ = 0;
+  uint64_t queued_bytes_ = 0;  // the sum of their known sizes
   std::unique_ptr<pong::v1::Response> received_;  // the reply the latest Receive handed over
   // Responses received and done with, reused (with their buffers) for later replies.
   std::vector<std::unique_ptr<pong::v1::Response>> spare_;
