@@ -36,12 +36,11 @@ p2p::Status InProcessTransport::Send(const pong::v1::Request& request) {
     response = std::move(spare_.back());
     spare_.pop_back();
   }
-  // The service bounds what is queued unread by its bytes: the sizes of the waiting replies are
-  // computed now, once each.
-  for (Queued& waiting : queued_) {
-    if (waiting.bytes) continue;
-    waiting.bytes = waiting.response->ByteSizeLong();
-    queued_bytes_ += *waiting.bytes;
+  // The service bounds what is queued unread by its bytes, so the waiting replies' sizes are
+  // known from here on. Each Send sizes the reply before it, so only the newest can be unsized.
+  if (!queued_.empty() && !queued_.back().bytes) {
+    queued_.back().bytes = queued_.back().response->ByteSizeLong();
+    queued_bytes_ += *queued_.back().bytes;
   }
   request.SerializeToString(&request_bytes_);
   service->Handle(request_bytes_, name_, queued_.size(), queued_bytes_, *response);

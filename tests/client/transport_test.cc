@@ -326,6 +326,51 @@ TEST(InProcessTransport, RefusesRequestsBeyondThePipeliningLimit) {
   EXPECT_EQ(listed->pipelining_rejected(), 1u);
 }
 
+// The replies queued unread count against the server's max_queued_bytes (64 MiB by default)
+// over the in-process transport as over a socket: with batches of 1,024 and 200 resets, each
+// answered with a BYTES frame (61 MB and 12 MB), waiting unread, a third request is refused
+// unexecuted; once they are read, it runs.
+TEST(InProcessTransport, RepliesWaitingUnreadCountAgainstTheQueuedBytes) {
+  const EmbeddedServer server = Start(EmbeddedTransport::kInProcess);
+  Client client = Connect(server);
+  ASSERT_EQ(client.server_info().max_queued_bytes(), 64u << 20);
+  auto spec = client.CreateWorld({}, 1, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
+  ASSERT_TRUE(client.Reset(spec->world_id()).ok());
+  const auto batch = [&](int resets) {
+    pong::v1::Request request;
+    for (int i = 0; i < resets; ++i) {
+      request.mutable_batch()->add_items()->mutable_reset()->set_world_id(spec->world_id());
+    }
+    return request;
+  };
+  pong::v1::Request large = batch(1024);
+  pong::v1::Request small = batch(200);
+  pong::client::RequestChannel channel(client);
+  ASSERT_TRUE(channel.Send(large).ok());
+  ASSERT_TRUE(channel.Send(small).ok());
+  ASSERT_TRUE(channel.Send(small).ok());
+  for (const int resets : {1024, 200}) {
+    auto reply = channel.Receive();
+    ASSERT_TRUE(reply.ok()) << reply.status().message();
+    ASSERT_TRUE(reply->has_batch()) << reply->ShortDebugString().substr(0, 300);
+    EXPECT_EQ(reply->batch().results_size(), resets);
+  }
+  auto refused = channel.Receive();
+  ASSERT_TRUE(refused.ok()) << refused.status().message();
+  ASSERT_TRUE(refused->has_error());
+  EXPECT_EQ(refused->error().code(), pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused->error().message().find("max_queued_bytes"), std::string::npos)
+      << refused->error().message();
+  ASSERT_TRUE(channel.Send(small).ok());
+  auto last = channel.Receive();
+  ASSERT_TRUE(last.ok()) << last.status().message();
+  ASSERT_TRUE(last->has_batch());
+  ASSERT_EQ(last->batch().results_size(), 200);
+  EXPECT_EQ(last->batch().results(199).observation().episode(), 1u + 1024 + 200 + 200)
+      << "the refused batch ran nothing";
+}
+
 TEST(InProcessTransport, ReceiveWithNothingSentIsUnavailableAtOnce) {
   const EmbeddedServer server = Start(EmbeddedTransport::kInProcess);
   Client client = Connect(server, "idle", 5000);
