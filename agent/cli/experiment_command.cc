@@ -64,14 +64,13 @@ struct MergeOptions {
   bool no_plots = false;
 };
 
-// --batch's default: 64 trials a connection to the embedded server, enough for a tick's call to
-// be a small part of its work, and 256 to a --server, whose CPU is mostly the system calls and
-// wake-ups of each tick's round trip (docs/PERFORMANCE.md); but at most an even share of the
-// shard's units per job, so that every job gets some of a small run.
-int DefaultBatch(const experiment::ExperimentConfig& config, int jobs, bool over_socket) {
-  const int batch = over_socket ? 256 : 64;
+// --batch's default: 64 trials a connection, enough for a tick's round trip to be a small part
+// of its work (docs/PERFORMANCE.md), but at most an even share of the shard's units per job, so
+// that every job gets some of a small run.
+int DefaultBatch(const experiment::ExperimentConfig& config, int jobs) {
+  constexpr int kBatch = 64;
   const int units = config.shard.OwnedTrials(config.trials) * static_cast<int>(config.arms.size());
-  return std::clamp((units + jobs - 1) / jobs, 1, batch);
+  return std::clamp((units + jobs - 1) / jobs, 1, kBatch);
 }
 
 int Fail(const p2p::Status& status) {
@@ -277,8 +276,7 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   run.plots = !opts.no_plots;
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
-  interleave.trials =
-      opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs, !opts.servers.empty());
+  interleave.trials = opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs);
   const double server_wait = opts.server_wait;
   const experiment::WorkerFactory workers =
       [&servers, interleave, server_wait,
@@ -391,8 +389,8 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--batch", opts->batch,
                   "Trials each job interleaves on its connection: their Reset/Step calls go to "
                   "the server together, one batch per tick (1 = lock-step, one trial at a "
-                  "time; default: 64, or 256 with --server, or an even share of the trials per "
-                  "job when that is fewer). Results do not depend on it")
+                  "time; default: 64, or an even share of the trials per job when that is "
+                  "fewer). Results do not depend on it")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--out", opts->out, "Output directory (default: results/<experiment>)");
   cmd->add_option("--shard", opts->shard,
