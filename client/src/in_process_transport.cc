@@ -36,11 +36,15 @@ p2p::Status InProcessTransport::Send(const pong::v1::Request& request) {
     response = std::move(spare_.back());
     spare_.pop_back();
   }
+  // The service bounds what is queued unread by its bytes, so the waiting replies' sizes are
+  // known from here on. Each Send sizes the reply before it, so only the newest can be unsized.
+  if (!queued_.empty() && !queued_.back().bytes) {
+    queued_.back().bytes = queued_.back().response->ByteSizeLong();
+    queued_bytes_ += *queued_.back().bytes;
+  }
   request.SerializeToString(&request_bytes_);
   service->Handle(request_bytes_, name_, queued_.size(), queued_bytes_, *response);
-  const uint64_t bytes = response->ByteSizeLong();
-  queued_bytes_ += bytes;
-  queued_.push_back(Queued{std::move(response), bytes});
+  queued_.push_back(Queued{std::move(response), std::nullopt});
   return p2p::Status::Ok();
 }
 
@@ -51,7 +55,7 @@ p2p::Status InProcessTransport::Receive(pong::v1::Response*& reply) {
     return p2p::Unavailable(fmt::format(
         "no reply from {}: every request sent on this connection was answered already", endpoint_));
   }
-  queued_bytes_ -= queued_.front().bytes;
+  queued_bytes_ -= queued_.front().bytes.value_or(0);
   received_ = std::move(queued_.front().response);
   queued_.pop_front();
   reply = received_.get();
