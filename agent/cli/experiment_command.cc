@@ -26,8 +26,8 @@
 #include "agent/cli/server_pool.h"
 #include "agent/experiment/experiment_runner.h"
 #include "agent/experiment/experiment_summary.h"
-#include "agent/experiment/landmark_report.h"
 #include "agent/experiment/iteration_summary.h"
+#include "agent/experiment/landmark_report.h"
 #include "agent/experiment/perception_survey.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/perception/learning_period.h"
@@ -237,8 +237,8 @@ void PrintSettings(const nlohmann::json& summary) {
   if (!summary.contains("settings")) return;
   for (const auto& row : summary["settings"]) {
     std::string line = fmt::format("  {:<15}", row["setting"].get<std::string>());
-    for (const std::string role : {"full", "loi", "loo", "fixed", "learned", "iterating", "one-shot",
-                                   "scratch", "truth"}) {
+    for (const std::string role :
+         {"full", "loi", "loo", "fixed", "learned", "iterating", "one-shot", "scratch", "truth"}) {
       if (!row.contains(role)) continue;
       const auto& a = row[role];
       line += fmt::format(
