@@ -39,8 +39,9 @@ class SharedService final : public client::InProcessService {
     const auto& limits = service_.options();
     if (queued_replies >= limits.max_pipelined_requests ||
         queued_bytes >= limits.max_queued_bytes) {
+      // An embedded server queues nothing beyond its connections' own replies.
       service_.RefusePipelined(request.data(), request.size(), queued_replies, queued_bytes,
-                               response);
+                               queued_bytes, response);
       return;
     }
     // As the socket server names a plain caller by its connection (routing id).

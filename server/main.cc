@@ -135,10 +135,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 1u << 20));
   app.add_option("--max-queued-bytes", options.service.max_queued_bytes,
-                 "Bytes of replies queued for one client, and of frames queued for one stream "
-                 "subscriber")
+                 "Bytes of replies held unread for one client (in the server's queue and in "
+                 "ZeroMQ's), and of frames queued for one stream subscriber")
       ->capture_default_str()
       ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 36));
+  app.add_option("--max-total-queued-bytes", options.service.max_total_queued_bytes,
+                 "Bytes of replies held unread for all clients together; beyond it requests get "
+                 "RESOURCE_EXHAUSTED unexecuted (HandshakeReply.max_total_queued_bytes)")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1} << 16, uint64_t{1} << 40));
   app.add_option("--max-frame-pixels", options.service.max_frame_pixels,
                  "Largest world frame (width x height) CreateWorld accepts")
       ->capture_default_str()

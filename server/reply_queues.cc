@@ -4,11 +4,116 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <iterator>
+#include <new>
 #include <utility>
 #include <zmq.hpp>
 
 namespace pong::server {
+namespace {
+
+// A counted message's buffer starts with its size, which ZeroMQ's free function is not told.
+constexpr size_t kSizePrefix = sizeof(uint64_t);
+
+void Release(WireAccount& account) {
+  if (account.refs.fetch_sub(1, std::memory_order_acq_rel) == 1) delete &account;
+}
+
+// ZeroMQ's free function of a counted message: on the I/O thread once the message is written
+// to its connection or dropped with it, or on the transport's thread when a send did not take it.
+void FreeCounted(void* data, void* hint) {
+  auto& account = *static_cast<WireAccount*>(hint);
+  char* base = static_cast<char*>(data) - kSizePrefix;
+  uint64_t size = 0;
+  std::memcpy(&size, base, sizeof size);
+  account.bytes.fetch_sub(size, std::memory_order_relaxed);
+  account.total->fetch_sub(size, std::memory_order_relaxed);
+  std::free(base);
+  Release(account);
+}
+
+}  // namespace
+
+ReplyQueues::ReplyQueues(zmq::socket_t& router, WorldService& service, JobPool& jobs)
+    : router_(router),
+      service_(service),
+      jobs_(jobs),
+      wire_total_(std::make_shared<std::atomic<uint64_t>>(0)) {}
+
+ReplyQueues::~ReplyQueues() {
+  for (auto& [identity, account] : accounts_) Release(*account);
+}
+
+WireAccount& ReplyQueues::AccountOf(std::string_view identity) {
+  auto it = accounts_.find(identity);
+  if (it == accounts_.end()) {
+    auto* account = new WireAccount;
+    account->total = wire_total_;
+    it = accounts_.emplace(std::string(identity), account).first;
+  }
+  return *it->second;
+}
+
+zmq::message_t ReplyQueues::Counted(WireAccount& account, size_t size, char*& data) {
+  char* base = static_cast<char*>(std::malloc(kSizePrefix + size));
+  if (base == nullptr) throw std::bad_alloc();
+  const uint64_t counted = size;
+  std::memcpy(base, &counted, sizeof counted);
+  data = base + kSizePrefix;
+  zmq::message_t message(data, size, &FreeCounted, &account);
+  account.refs.fetch_add(1, std::memory_order_relaxed);
+  account.bytes.fetch_add(size, std::memory_order_relaxed);
+  account.total->fetch_add(size, std::memory_order_relaxed);
+  return message;
+}
+
+void ReplyQueues::ForgetIdle() {
+  for (auto it = accounts_.begin(); it != accounts_.end();) {
+    // Only this thread adds references, so one left is the queues' own: nothing in ZeroMQ.
+    if (it->second->refs.load(std::memory_order_acquire) == 1) {
+      Release(*it->second);
+      it = accounts_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+uint32_t ReplyQueues::MessagesInZmq(std::string_view identity) const {
+  const auto it = accounts_.find(identity);
+  return it == accounts_.end() ? 0 : it->second->refs.load(std::memory_order_relaxed) - 1;
+}
+
+uint64_t ReplyQueues::ClientBytes(std::string_view identity, const Backlog& backlog) const {
+  uint64_t bytes = backlog.bytes + backlog.reserved;
+  if (const auto it = accounts_.find(identity); it != accounts_.end()) {
+    bytes += it->second->bytes.load(std::memory_order_relaxed);
+  }
+  return bytes;
+}
+
+Admission ReplyQueues::Admit(std::string_view identity, size_t& replies, uint64_t& bytes) const {
+  const ServiceOptions& limits = service_.options();
+  const Backlog* backlog = Find(identity);
+  replies = backlog == nullptr ? 0 : backlog->answers;
+  bytes = backlog == nullptr ? 0 : backlog->bytes + backlog->reserved;
+  if (backlog != nullptr && backlog->refusal_bytes >= limits.max_queued_bytes) {
+    return Admission::kDrop;
+  }
+  if (const auto it = accounts_.find(identity); it != accounts_.end()) {
+    bytes += it->second->bytes.load(std::memory_order_relaxed);
+  }
+  // A client with nothing unread is served whatever the others hold: it adds one reply.
+  // (ZeroMQ keeps the message it wrote last until it writes the next one.)
+  const bool holds = replies > 0 || MessagesInZmq(identity) > 1;
+  if (replies < limits.max_pipelined_requests && bytes < limits.max_queued_bytes &&
+      (!holds || total_bytes() < limits.max_total_queued_bytes)) {
+    return Admission::kServe;
+  }
+  return refusal_bytes_ >= limits.max_total_queued_bytes ? Admission::kDrop : Admission::kRefuse;
+}
 
 bool ReplyQueues::AnyReady() const {
   return std::any_of(backlogs_.begin(), backlogs_.end(), [](const auto& b) {
@@ -50,8 +155,9 @@ void ReplyQueues::Send(std::string_view identity, bool req_style,
   auto queued = backlogs_.find(identity);
   if (queued == backlogs_.end()) {
     // Serialized straight into the message ZeroMQ sends, which takes it without a copy.
-    zmq::message_t payload(response.ByteSizeLong());
-    response.SerializeWithCachedSizesToArray(payload.data<uint8_t>());
+    char* data = nullptr;
+    zmq::message_t payload = Counted(AccountOf(identity), response.ByteSizeLong(), data);
+    response.SerializeWithCachedSizesToArray(reinterpret_cast<uint8_t*>(data));
     const SendResult sent = TrySend(identity, req_style, payload);
     if (sent == SendResult::kSent) return;
     if (sent == SendResult::kClientGone) {
@@ -66,9 +172,10 @@ void ReplyQueues::Send(std::string_view identity, bool req_style,
   Backlog& backlog = queued->second;
   if (refusal) {
     backlog.refusal_bytes += out_.size();
+    refusal_bytes_ += out_.size();
   } else {
     ++backlog.answers;
-    backlog.bytes += out_.size();
+    Charge(backlog, out_.size());
   }
   backlog.replies.push_back(QueuedReply{req_style, refusal, out_, nullptr});
 }
@@ -80,7 +187,9 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
       --backlog.stale;
       service_.CountDropped();
     } else {
-      zmq::message_t payload(front.bytes().data(), front.bytes().size());
+      char* data = nullptr;
+      zmq::message_t payload = Counted(AccountOf(identity), front.bytes().size(), data);
+      std::memcpy(data, front.bytes().data(), front.bytes().size());
       const SendResult sent = TrySend(identity, front.req_style, payload);
       if (sent == SendResult::kPipeFull) return;
       if (sent == SendResult::kClientGone) {
@@ -90,9 +199,10 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
     }
     if (front.refusal) {
       backlog.refusal_bytes -= front.bytes().size();
+      refusal_bytes_ -= front.bytes().size();
     } else {
       --backlog.answers;
-      backlog.bytes -= front.bytes().size();
+      Credit(backlog, front.bytes().size());
     }
     if (front.job != nullptr) jobs_.Recycle(std::move(front.job));
     backlog.replies.pop_front();

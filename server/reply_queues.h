@@ -6,12 +6,19 @@
 // requests still being served) and is offered again until the pipe takes it, or dropped (and
 // counted) when the client is gone. The transport's thread only.
 //
-// Replies and refusals are bounded apart: replies by max_pipelined_requests and
-// max_queued_bytes (beyond them requests are refused), refusals by max_queued_bytes of their
-// own (beyond it requests are dropped unanswered, counted in ListWorlds' dropped), so a client
-// that sends forever without reading cannot grow the server's memory without bound. Requests
-// still being served count as replies.
+// What a client does not read is bounded in bytes wherever it waits: in these queues, and in
+// ZeroMQ, which holds up to ZMQ_SNDHWM messages of any size per connection. Every reply handed
+// to ZeroMQ is a message whose bytes the queues own and count (WireAccount) until ZeroMQ frees
+// it, once written to the connection or dropped with it. Replies and refusals are bounded
+// apart: a request is executed only while its client has fewer than max_pipelined_requests
+// replies and less than max_queued_bytes of them here and in ZeroMQ, and while all clients
+// together have less than max_total_queued_bytes; otherwise it is refused. Refusals are bounded
+// by max_queued_bytes per client and max_total_queued_bytes in all, beyond which requests are
+// dropped unanswered (counted in ListWorlds' dropped). A request served by the shard threads
+// counts as a reply from its arrival: as its request bytes while it waits, and as the largest
+// reply it can make (ShardDispatch::ReplyBound) until it is done.
 
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -48,22 +55,42 @@ struct QueuedReply {
 };
 
 // The replies queued for one client, oldest first, and what they count against its limits.
+// `bytes` and `refusal_bytes` change through ReplyQueues::Charge and Credit, which keep the
+// totals of all clients.
 struct Backlog {
   std::deque<QueuedReply> replies;
   size_t answers = 0;  // replies that are not refusals
   uint64_t bytes = 0;  // of those replies, and of the requests waiting to be served
   uint64_t refusal_bytes = 0;
+  // The largest replies its jobs not done yet can make.
+  uint64_t reserved = 0;
   size_t waiting = 0;  // jobs not yet dispatched
   size_t running = 0;  // jobs on the shard threads
   size_t stale = 0;    // the first replies, queued for a connection that closed: dropped
 };
 
+// The bytes of replies handed to ZeroMQ that it has not freed yet (in a connection's pipe, or
+// being written), for one client and for the whole server. ZeroMQ frees a message on its I/O
+// thread, hence atomics. An account lives until the queues forgot it and the last message it
+// counts is freed: whichever drops the last reference deletes it.
+struct WireAccount {
+  std::atomic<uint64_t> bytes{0};
+  std::atomic<uint32_t> refs{1};  // the queues' one, and one per message in ZeroMQ
+  std::shared_ptr<std::atomic<uint64_t>> total;
+};
+
+// What a request may do, given what its client and the server hold unread.
+enum class Admission { kServe, kRefuse, kDrop };
+
 class ReplyQueues {
  public:
   // `router` (the request socket), `service` (counts dropped replies) and `jobs` (takes the
   // jobs whose replies left) are borrowed and outlive the queues.
-  ReplyQueues(zmq::socket_t& router, WorldService& service, JobPool& jobs)
-      : router_(router), service_(service), jobs_(jobs) {}
+  ReplyQueues(zmq::socket_t& router, WorldService& service, JobPool& jobs);
+  // Forgets the accounts; ZeroMQ may free their last messages later, on its I/O thread.
+  ~ReplyQueues();
+  ReplyQueues(const ReplyQueues&) = delete;
+  ReplyQueues& operator=(const ReplyQueues&) = delete;
 
   // No client has anything queued.
   bool empty() const { return backlogs_.empty(); }
@@ -73,6 +100,39 @@ class ReplyQueues {
   const Backlog* Find(std::string_view identity) const;
   // The backlog of `identity`, made when it has none.
   Backlog& Open(std::string_view identity);
+
+  // Whether a request of `identity` is served, refused or dropped (ReplyQueues, above). On
+  // kRefuse, `replies` and `bytes` say what its client holds unread.
+  Admission Admit(std::string_view identity, size_t& replies, uint64_t& bytes) const;
+  // The messages of `identity` that ZeroMQ holds.
+  uint32_t MessagesInZmq(std::string_view identity) const;
+  // What `identity` holds unread, here and in ZeroMQ.
+  uint64_t ClientBytes(std::string_view identity, const Backlog& backlog) const;
+  // What all clients hold unread: replies (here and in ZeroMQ), and refusals queued here.
+  uint64_t total_bytes() const {
+    return queued_bytes_ + reserved_ + wire_total_->load(std::memory_order_relaxed);
+  }
+  uint64_t total_refusal_bytes() const { return refusal_bytes_; }
+  // Counts `n` more or fewer bytes in `backlog` (and in the totals).
+  void Charge(Backlog& backlog, uint64_t n) {
+    backlog.bytes += n;
+    queued_bytes_ += n;
+  }
+  void Credit(Backlog& backlog, uint64_t n) {
+    backlog.bytes -= n;
+    queued_bytes_ -= n;
+  }
+  // Counts a job of `backlog` whose reply takes at most `bound` bytes as not done, or done.
+  void Reserve(Backlog& backlog, uint64_t bound) {
+    backlog.reserved += bound;
+    reserved_ += bound;
+  }
+  void Unreserve(Backlog& backlog, uint64_t bound) {
+    backlog.reserved -= bound;
+    reserved_ -= bound;
+  }
+  // Forgets the accounts of clients that have nothing in ZeroMQ any more.
+  void ForgetIdle();
 
   // Sends `response` to `identity` (a REQ client's when `req_style`), or queues it behind that
   // client's earlier replies when its pipe is full. `refusal`: it refuses a pipelined request.
@@ -90,10 +150,15 @@ class ReplyQueues {
 
  private:
   using Map = std::unordered_map<std::string, Backlog, IdentityHash, std::equal_to<>>;
+  using Accounts = std::unordered_map<std::string, WireAccount*, IdentityHash, std::equal_to<>>;
   // What became of a reply offered to the request socket.
   enum class SendResult { kSent, kPipeFull, kClientGone };
   // Sends one reply without blocking.
   SendResult TrySend(std::string_view identity, bool req_style, zmq::message_t& payload);
+  // The account of `identity`, made when it has none.
+  WireAccount& AccountOf(std::string_view identity);
+  // A message of `size` bytes counted in `account` until ZeroMQ frees it; `data` of it.
+  static zmq::message_t Counted(WireAccount& account, size_t size, char*& data);
   void Flush(const std::string& identity, Backlog& backlog);
 
   zmq::socket_t& router_;
@@ -102,7 +167,13 @@ class ReplyQueues {
   // Keyed by the client's routing identity; only clients with replies queued (or requests
   // being served) have an entry.
   Map backlogs_;
-  std::string out_;  // reused: a reply's bytes on their way into a backlog
+  // Keyed by routing identity; only clients that had replies in ZeroMQ lately have one.
+  Accounts accounts_;
+  std::shared_ptr<std::atomic<uint64_t>> wire_total_;
+  uint64_t queued_bytes_ = 0;   // the backlogs' bytes
+  uint64_t refusal_bytes_ = 0;  // the backlogs' refusal bytes
+  uint64_t reserved_ = 0;       // the backlogs' reserved bytes
+  std::string out_;             // reused: a reply's bytes on their way into a backlog
 };
 
 }  // namespace pong::server

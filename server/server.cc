@@ -316,19 +316,19 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
     queues.Send(identity, req_style, response);
     return true;
   }
-  if (const Backlog* backlog = queues.Find(identity); backlog != nullptr) {
-    const auto& limits = service.options();
-    if (backlog->refusal_bytes >= limits.max_queued_bytes) {
-      service.CountDropped();
-      return true;
-    }
-    if (backlog->answers >= limits.max_pipelined_requests ||
-        backlog->bytes >= limits.max_queued_bytes) {
-      service.RefusePipelined(payload.data(), payload.size(), backlog->answers, backlog->bytes,
-                              response);
+  size_t queued_replies = 0;
+  uint64_t queued_bytes = 0;
+  switch (queues.Admit(identity, queued_replies, queued_bytes)) {
+    case Admission::kServe:
+      break;
+    case Admission::kRefuse:
+      service.RefusePipelined(payload.data(), payload.size(), queued_replies, queued_bytes,
+                              queues.total_bytes(), response);
       queues.Send(identity, req_style, response, /*refusal=*/true);
       return true;
-    }
+    case Admission::kDrop:
+      service.CountDropped();
+      return true;
   }
   if (dispatch.sharded() && !dispatch.ServesHere(identity, payload.data(), payload.size())) {
     dispatch.Serve(identity, req_style, from, now, payload.data(), payload.size());
@@ -410,6 +410,7 @@ void Server::Impl::Housekeeping(Clock::time_point now, bool reap_all) {
   }
   if (now >= next_monitor) {
     watch.Reap(now);
+    queues.ForgetIdle();
     next_monitor = now + kMonitorEvery;
   }
   if (now >= next_reap) {

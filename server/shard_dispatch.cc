@@ -1,5 +1,6 @@
 #include "server/shard_dispatch.h"
 
+#include <algorithm>
 #include <bit>
 #include <utility>
 
@@ -66,10 +67,30 @@ bool ShardDispatch::Dispatch(Job& job) {
   return false;
 }
 
+uint64_t ShardDispatch::ReplyBound(const Job& job) const {
+  const ServiceOptions& limits = service_.options();
+  // A BYTES frame, the largest encoding, takes one byte a pixel.
+  if (!job.batch) return limits.max_frame_pixels + kReplyOverheadBytes;
+  const auto items = static_cast<uint64_t>(job.request.batch().items_size());
+  // A batch whose reply could exceed max_queued_bytes is refused whole (BatchReplyBound).
+  return std::min(limits.max_queued_bytes, kReplyOverheadBytes + items * (kBatchItemOverheadBytes +
+                                                                          limits.max_frame_pixels));
+}
+
+void ShardDispatch::Start(Backlog& backlog, Job& job) {
+  if (Dispatch(job)) {
+    Finished(backlog, job);
+  } else {
+    ++backlog.running;
+    ++outstanding_;
+  }
+}
+
 void ShardDispatch::Finished(Backlog& backlog, Job& job) {
   if (job.state == Job::State::kRunning) --backlog.running;
   job.state = Job::State::kDone;
-  backlog.bytes += job.payload.size();
+  queues_.Unreserve(backlog, job.reply_bound);
+  queues_.Charge(backlog, job.payload.size());
 }
 
 void ShardDispatch::DispatchWaiting(Backlog& backlog) {
@@ -80,14 +101,8 @@ void ShardDispatch::DispatchWaiting(Backlog& backlog) {
     // A request on no world waits for the earlier requests to be done.
     if (job.mask == 0 && backlog.running > 0) return;
     --backlog.waiting;
-    backlog.bytes -= job.bytes.size();
-    if (Dispatch(job)) {
-      job.state = Job::State::kDone;
-      backlog.bytes += job.payload.size();
-    } else {
-      ++backlog.running;
-      ++outstanding_;
-    }
+    queues_.Credit(backlog, job.bytes.size());
+    Start(backlog, job);
   }
 }
 
@@ -104,17 +119,16 @@ void ShardDispatch::Serve(std::string_view identity, bool req_style, const Calle
                 job->request.ParseFromArray(payload, static_cast<int>(size));
   job->batch = job->parsed && job->request.kind_case() == pong::v1::Request::kBatch;
   job->mask = job->parsed ? service_.ShardMask(job->request) : 0;
+  job->reply_bound = ReplyBound(*job);
   Backlog& backlog = queues_.Open(identity);
   ++backlog.answers;
+  // Until it is done, the job counts as the largest reply it can make.
+  queues_.Reserve(backlog, job->reply_bound);
   if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
     ++backlog.waiting;
-    backlog.bytes += job->bytes.size();
-  } else if (Dispatch(*job)) {
-    job->state = Job::State::kDone;
-    backlog.bytes += job->payload.size();
+    queues_.Charge(backlog, job->bytes.size());
   } else {
-    ++backlog.running;
-    ++outstanding_;
+    Start(backlog, *job);
   }
   backlog.replies.push_back(QueuedReply{req_style, false, {}, std::move(job)});
   queues_.Flush(identity);

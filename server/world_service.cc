@@ -159,7 +159,8 @@ void WorldService::Reject(ErrorCode code, const std::string& message,
 }
 
 void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_replies,
-                                   uint64_t queued_bytes, pong::v1::Response& response) {
+                                   uint64_t queued_bytes, uint64_t total_bytes,
+                                   pong::v1::Response& response) {
   response.Clear();
   Bump(global_counters_->requests);
   Bump(global_counters_->pipelining_rejected);
@@ -172,11 +173,12 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
   Fail(call,
        {pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
         fmt::format("request not executed: this client already has {} replies ({} bytes) "
-                    "queued unread, the server's limit is {} replies or {} bytes "
-                    "(HandshakeReply.max_pipelined_requests, max_queued_bytes); read replies "
-                    "before sending more requests",
-                    queued_replies, queued_bytes, options_.max_pipelined_requests,
-                    options_.max_queued_bytes)},
+                    "queued unread and all clients {} bytes; the server's limits are {} "
+                    "replies or {} bytes per client and {} bytes in all "
+                    "(HandshakeReply.max_pipelined_requests, max_queued_bytes, "
+                    "max_total_queued_bytes); read replies before sending more requests",
+                    queued_replies, queued_bytes, total_bytes, options_.max_pipelined_requests,
+                    options_.max_queued_bytes, options_.max_total_queued_bytes)},
        response);
 }
 
@@ -350,6 +352,7 @@ ServiceStatus WorldService::OnHandshake(Call& call, const pong::v1::Handshake& r
   reply->set_max_message_bytes(options_.max_message_bytes);
   reply->set_max_pipelined_requests(options_.max_pipelined_requests);
   reply->set_max_queued_bytes(options_.max_queued_bytes);
+  reply->set_max_total_queued_bytes(options_.max_total_queued_bytes);
   reply->set_max_frame_pixels(options_.max_frame_pixels);
   reply->set_max_world_memory_bytes(options_.max_world_memory_bytes);
   reply->set_max_batch_items(options_.max_batch_items);

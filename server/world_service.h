@@ -42,8 +42,12 @@ struct ServiceOptions {
   // Replies queued for one client that does not read them; a request beyond this many, or
   // beyond max_queued_bytes of queued replies, gets RESOURCE_EXHAUSTED and is not executed.
   uint32_t max_pipelined_requests = 1024;
-  // Bytes of replies queued for one client, and of stream data queued for one subscriber.
+  // Bytes of replies held unread for one client (queued by the server and in ZeroMQ's send
+  // queue of its connection), and of stream data queued for one subscriber.
   uint64_t max_queued_bytes = 64ull << 20;
+  // Bytes of replies held unread for all clients together; beyond it every client's requests
+  // get RESOURCE_EXHAUSTED and are not executed. The refusals have as many of their own.
+  uint64_t max_total_queued_bytes = 256ull << 20;
   // Largest frame (width x height pixels) CreateWorld accepts: 1024 x 1024, a 1 MiB reply in
   // FRAME_ENCODING_BYTES.
   uint64_t max_frame_pixels = 1ull << 20;
@@ -177,11 +181,12 @@ class WorldService {
   // Answers a message the transport could not hand over as one request (e.g. several
   // payload frames) with an error, counting it.
   void Reject(pong::v1::ErrorCode code, const std::string& message, pong::v1::Response& response);
-  // Answers a request the transport will not execute because its sender has too many replies
-  // queued: RESOURCE_EXHAUSTED, echoing the request's id when it parses. Counted in
-  // ListWorlds' pipelining_rejected.
+  // Answers a request the transport will not execute because its sender holds too many replies
+  // unread (`queued_replies`, `queued_bytes`), or all clients do (`total_bytes`):
+  // RESOURCE_EXHAUSTED, echoing the request's id when it parses. Counted in ListWorlds'
+  // pipelining_rejected.
   void RefusePipelined(const void* data, size_t size, size_t queued_replies, uint64_t queued_bytes,
-                       pong::v1::Response& response);
+                       uint64_t total_bytes, pong::v1::Response& response);
   // Answers a request whose routing id is bound to another CURVE key (server/connection_watch.h)
   // with PERMISSION_DENIED, counted in ListWorlds' permission_denied; nothing is executed.
   void RefuseRoutingId(pong::v1::Response& response);

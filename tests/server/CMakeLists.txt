@@ -78,3 +78,8 @@ add_executable(heartbeat_test heartbeat_test.cc)
 target_link_libraries(heartbeat_test PRIVATE pong::client pong::test_support GTest::gtest
                       fmt::fmt p2p::warnings)
 pong_server_tests(heartbeat_test 120)
+
+add_executable(unread_replies_test unread_replies_test.cc)
+target_link_libraries(unread_replies_test PRIVATE pong::client pong::test_support cppzmq
+                      PkgConfig::ZMQ GTest::gtest_main p2p::warnings)
+pong_server_tests(unread_replies_test 120)
