@@ -30,7 +30,6 @@ struct Job {
   bool parsed = false;        // `request` holds `bytes` parsed
   bool batch = false;         // a Batch, run shard by shard
   uint64_t mask = 0;          // WorldService::ShardMask (0: on no world, or unparsed)
-  uint64_t reply_bound = 0;   // the most bytes its reply can take (ShardDispatch::ReplyBound)
   std::atomic<int> parts{0};  // shards still serving it
   State state = State::kWaiting;
   std::string payload;  // the serialized response, once done

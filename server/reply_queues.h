@@ -15,8 +15,8 @@
 // together have less than max_total_queued_bytes; otherwise it is refused. Refusals are bounded
 // by max_queued_bytes per client and max_total_queued_bytes in all, beyond which requests are
 // dropped unanswered (counted in ListWorlds' dropped). A request served by the shard threads
-// counts as a reply from its arrival: as its request bytes while it waits, and as the largest
-// reply it can make (ShardDispatch::ReplyBound) until it is done.
+// counts as its request bytes until it is done, so with threads > 1 the replies of requests
+// already admitted can exceed these bytes (up to max_pipelined_requests of them).
 
 #include <atomic>
 #include <cstdint>
@@ -62,8 +62,6 @@ struct Backlog {
   size_t answers = 0;  // replies that are not refusals
   uint64_t bytes = 0;  // of those replies, and of the requests waiting to be served
   uint64_t refusal_bytes = 0;
-  // The largest replies its jobs not done yet can make.
-  uint64_t reserved = 0;
   size_t waiting = 0;  // jobs not yet dispatched
   size_t running = 0;  // jobs on the shard threads
   size_t stale = 0;    // the first replies, queued for a connection that closed: dropped
@@ -110,7 +108,7 @@ class ReplyQueues {
   uint64_t ClientBytes(std::string_view identity, const Backlog& backlog) const;
   // What all clients hold unread: replies (here and in ZeroMQ), and refusals queued here.
   uint64_t total_bytes() const {
-    return queued_bytes_ + reserved_ + wire_total_->load(std::memory_order_relaxed);
+    return queued_bytes_ + wire_total_->load(std::memory_order_relaxed);
   }
   uint64_t total_refusal_bytes() const { return refusal_bytes_; }
   // Counts `n` more or fewer bytes in `backlog` (and in the totals).
@@ -121,15 +119,6 @@ class ReplyQueues {
   void Credit(Backlog& backlog, uint64_t n) {
     backlog.bytes -= n;
     queued_bytes_ -= n;
-  }
-  // Counts a job of `backlog` whose reply takes at most `bound` bytes as not done, or done.
-  void Reserve(Backlog& backlog, uint64_t bound) {
-    backlog.reserved += bound;
-    reserved_ += bound;
-  }
-  void Unreserve(Backlog& backlog, uint64_t bound) {
-    backlog.reserved -= bound;
-    reserved_ -= bound;
   }
   // Forgets the accounts of clients that have nothing in ZeroMQ any more.
   void ForgetIdle();
@@ -172,7 +161,6 @@ class ReplyQueues {
   std::shared_ptr<std::atomic<uint64_t>> wire_total_;
   uint64_t queued_bytes_ = 0;   // the backlogs' bytes
   uint64_t refusal_bytes_ = 0;  // the backlogs' refusal bytes
-  uint64_t reserved_ = 0;       // the backlogs' reserved bytes
   std::string out_;             // reused: a reply's bytes on their way into a backlog
 };
 

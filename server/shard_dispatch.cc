@@ -1,6 +1,5 @@
 #include "server/shard_dispatch.h"
 
-#include <algorithm>
 #include <bit>
 #include <utility>
 
@@ -67,19 +66,10 @@ bool ShardDispatch::Dispatch(Job& job) {
   return false;
 }
 
-uint64_t ShardDispatch::ReplyBound(const Job& job) const {
-  const ServiceOptions& limits = service_.options();
-  // A BYTES frame, the largest encoding, takes one byte a pixel.
-  if (!job.batch) return limits.max_frame_pixels + kReplyOverheadBytes;
-  const auto items = static_cast<uint64_t>(job.request.batch().items_size());
-  // A batch whose reply could exceed max_queued_bytes is refused whole (BatchReplyBound).
-  return std::min(limits.max_queued_bytes, kReplyOverheadBytes + items * (kBatchItemOverheadBytes +
-                                                                          limits.max_frame_pixels));
-}
-
 void ShardDispatch::Start(Backlog& backlog, Job& job) {
   if (Dispatch(job)) {
-    Finished(backlog, job);
+    job.state = Job::State::kDone;
+    queues_.Charge(backlog, job.payload.size());
   } else {
     ++backlog.running;
     ++outstanding_;
@@ -89,7 +79,6 @@ void ShardDispatch::Start(Backlog& backlog, Job& job) {
 void ShardDispatch::Finished(Backlog& backlog, Job& job) {
   if (job.state == Job::State::kRunning) --backlog.running;
   job.state = Job::State::kDone;
-  queues_.Unreserve(backlog, job.reply_bound);
   queues_.Charge(backlog, job.payload.size());
 }
 
@@ -119,11 +108,8 @@ void ShardDispatch::Serve(std::string_view identity, bool req_style, const Calle
                 job->request.ParseFromArray(payload, static_cast<int>(size));
   job->batch = job->parsed && job->request.kind_case() == pong::v1::Request::kBatch;
   job->mask = job->parsed ? service_.ShardMask(job->request) : 0;
-  job->reply_bound = ReplyBound(*job);
   Backlog& backlog = queues_.Open(identity);
   ++backlog.answers;
-  // Until it is done, the job counts as the largest reply it can make.
-  queues_.Reserve(backlog, job->reply_bound);
   if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
     ++backlog.waiting;
     queues_.Charge(backlog, job->bytes.size());

@@ -63,10 +63,6 @@ class ShardDispatch {
   bool Dispatch(Job& job);
   // Dispatches `job` of `backlog` and counts it done or running.
   void Start(Backlog& backlog, Job& job);
-  // The most bytes `job`'s reply can take.
-  uint64_t ReplyBound(const Job& job) const;
-  // Bytes of a reply besides its frame's data (the observation's fields, an error message).
-  static constexpr uint64_t kReplyOverheadBytes = 4096;
   // Dispatches the waiting jobs of `backlog` that may run now, in order.
   void DispatchWaiting(Backlog& backlog);
   // A job of `backlog` finished.
