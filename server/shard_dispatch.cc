@@ -66,10 +66,20 @@ bool ShardDispatch::Dispatch(Job& job) {
   return false;
 }
 
+void ShardDispatch::Start(Backlog& backlog, Job& job) {
+  if (Dispatch(job)) {
+    job.state = Job::State::kDone;
+    queues_.Charge(backlog, job.payload.size());
+  } else {
+    ++backlog.running;
+    ++outstanding_;
+  }
+}
+
 void ShardDispatch::Finished(Backlog& backlog, Job& job) {
   if (job.state == Job::State::kRunning) --backlog.running;
   job.state = Job::State::kDone;
-  backlog.bytes += job.payload.size();
+  queues_.Charge(backlog, job.payload.size());
 }
 
 void ShardDispatch::DispatchWaiting(Backlog& backlog) {
@@ -80,14 +90,8 @@ void ShardDispatch::DispatchWaiting(Backlog& backlog) {
     // A request on no world waits for the earlier requests to be done.
     if (job.mask == 0 && backlog.running > 0) return;
     --backlog.waiting;
-    backlog.bytes -= job.bytes.size();
-    if (Dispatch(job)) {
-      job.state = Job::State::kDone;
-      backlog.bytes += job.payload.size();
-    } else {
-      ++backlog.running;
-      ++outstanding_;
-    }
+    queues_.Credit(backlog, job.bytes.size());
+    Start(backlog, job);
   }
 }
 
@@ -108,13 +112,9 @@ void ShardDispatch::Serve(std::string_view identity, bool req_style, const Calle
   ++backlog.answers;
   if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
     ++backlog.waiting;
-    backlog.bytes += job->bytes.size();
-  } else if (Dispatch(*job)) {
-    job->state = Job::State::kDone;
-    backlog.bytes += job->payload.size();
+    queues_.Charge(backlog, job->bytes.size());
   } else {
-    ++backlog.running;
-    ++outstanding_;
+    Start(backlog, *job);
   }
   backlog.replies.push_back(QueuedReply{req_style, false, {}, std::move(job)});
   queues_.Flush(identity);
