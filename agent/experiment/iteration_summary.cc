@@ -52,8 +52,10 @@ nlohmann::json IterationRows(const ExperimentConfig& config,
   for (const Setting& setting : Settings(config)) {
     nlohmann::json row = {{"setting", setting.name}, {"description", setting.description}};
     for (const auto& [role, arm_name] : setting.arms) {
+      // (Clang 14 cannot capture a structured binding in a lambda: a named reference can be.)
+      const std::string& name = arm_name;
       const auto arm = std::find_if(config.arms.begin(), config.arms.end(),
-                                    [&](const Arm& a) { return a.name == arm_name; });
+                                    [&](const Arm& a) { return a.name == name; });
       const int change = arm->change ? static_cast<int>(arm->change->episode()) : 1;
       std::vector<double> before, after, recovery, noticed, bootstraps, kept, added;
       int trials = 0;
@@ -67,7 +69,8 @@ nlohmann::json IterationRows(const ExperimentConfig& config,
         if (!b.empty()) before.push_back(analysis::Describe(b).mean);
         if (!a.empty()) after.push_back(analysis::Describe(a).mean);
         // Recovery of the return.
-        const auto ret = [&](int episode) { return episodes[episode - 1]->record.episode_return; };
+        const std::vector<const analysis::TrialRow*>& of_trial = episodes;
+        const auto ret = [&](int episode) { return of_trial[episode - 1]->record.episode_return; };
         const int first_base = std::max(1, change - kBaselineEpisodes);
         if (change > 1 && static_cast<int>(episodes.size()) >= change) {
           double base = 0;
