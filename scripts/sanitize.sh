@@ -37,7 +37,9 @@ FUZZ_DIR=build-fuzz
 # - web_gateway: bounds pong-web's resident memory while a viewer never reads, for the same
 #   reason (ASan's quarantine and shadow memory put a healthy gateway at ~340 MB); the release
 #   build's run checks it.
-EXCLUDE='^(downstream_package|debian_packages|web_gateway|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?)$'
+# - UnreadReplies.*: bound the server's resident memory while clients never read their
+#   replies, for the same reason; the release build's run checks them.
+EXCLUDE='^(downstream_package|debian_packages|web_gateway|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?|UnreadReplies\..*)$'
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 
