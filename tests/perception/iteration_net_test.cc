@@ -22,6 +22,7 @@
 #include "agent/perception/watched_perceiver.h"
 #include "agent/runtime/client_world.h"
 #include "pong/client/client.h"
+#include "tests/perception/true_boxes.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 
@@ -30,23 +31,12 @@ namespace {
 
 using pong::client::Client;
 using pong::testing::ServerProcess;
+using testing::Box;
+using testing::BoxOf;
+using testing::StandsApart;
 
 constexpr int kNoticeFrames = 40;
 constexpr int kWithinSteps = 2;
-
-struct Box {
-  int x, y, w, h;
-  double cx() const { return x + (w - 1) / 2.0; }
-  double cy() const { return y + (h - 1) / 2.0; }
-  bool Near(const Box& o) const {  // closer than 2 px (a component may join them)
-    return x < o.x + o.w + 2 && o.x < x + w + 2 && y < o.y + o.h + 2 && o.y < y + h + 2;
-  }
-};
-
-Box BoxOf(const pong::v1::TrueObject& o) {
-  return {static_cast<int>(std::floor(o.x() + 0.5)), static_cast<int>(std::floor(o.y() + 0.5)),
-          static_cast<int>(o.width()), static_cast<int>(o.height())};
-}
 
 // A tracker bound to a learned object sits on `b`.
 bool TrackedAsObject(const LearnedPerceiver& p, const Box& b) {
@@ -126,12 +116,8 @@ class IterationNetTest : public ::testing::Test {
         for (int i = 0; i < truth->objects_size() && i < 4; ++i) {
           const pong::v1::TrueObject& o = truth->objects(i);
           if (o.name() == "obstacle") continue;
+          if (!StandsApart(*truth, o, 300)) continue;
           const Box b = BoxOf(o);
-          bool apart = b.x >= 1 && b.x + b.w <= 299;
-          for (const pong::v1::TrueObject& other : truth->objects()) {
-            if (other.name() != o.name()) apart = apart && !b.Near(BoxOf(other));
-          }
-          if (!apart) continue;
           if (!first_apart[i]) first_apart[i] = step;
           ++apart_frames;
           if (TrackedAsObject(p, b)) {

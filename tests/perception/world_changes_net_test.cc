@@ -17,6 +17,7 @@
 #include "agent/perception/learning_period.h"
 #include "agent/runtime/client_world.h"
 #include "pong/client/client.h"
+#include "tests/perception/true_boxes.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_client.h"
 
@@ -25,29 +26,17 @@ namespace {
 
 using pong::client::Client;
 using pong::testing::ServerProcess;
+using testing::Box;
+using testing::BoxOf;
+using testing::StandsApart;
 
 constexpr int kWithinSteps = 2;
-
-// An object's rendered pixels: the true rectangle with the pucks rounded to the pixel.
-struct Box {
-  int x, y, w, h;
-  double cx() const { return x + (w - 1) / 2.0; }
-  double cy() const { return y + (h - 1) / 2.0; }
-  bool Near(const Box& o) const {  // closer than 2 px (a component may join them)
-    return x < o.x + o.w + 2 && o.x < x + w + 2 && y < o.y + o.h + 2 && o.y < y + h + 2;
-  }
-};
-
-Box BoxOf(const pong::v1::TrueObject& o) {
-  return {static_cast<int>(std::floor(o.x() + 0.5)), static_cast<int>(std::floor(o.y() + 0.5)),
-          static_cast<int>(o.width()), static_cast<int>(o.height())};
-}
 
 bool Tracked(const LearnedPerceiver& p, const Box& b) {
   for (const Tracker& t : p.trackers()) {
     if (t.missed_steps() != 0) continue;
     if (std::abs(t.values()[0] - b.cx()) <= 0.5 && std::abs(t.values()[1] - b.cy()) <= 0.5 &&
-        std::abs(t.clean_area() - b.w * b.h) <= 0) {
+        t.clean_area() == b.w * b.h) {
       return true;
     }
   }
@@ -100,12 +89,8 @@ class WorldChangesNetTest : public ::testing::Test {
           bool wanted = false;
           for (const std::string& n : names) wanted = wanted || o.name() == n;
           if (!wanted || episode < 2) continue;
+          if (!StandsApart(*truth, o, 300)) continue;
           const Box b = BoxOf(o);
-          bool apart = b.x >= 1 && b.x + b.w <= 299;
-          for (const pong::v1::TrueObject& other : truth->objects()) {
-            if (other.name() != o.name()) apart = apart && !b.Near(BoxOf(other));
-          }
-          if (!apart) continue;
           if (!first_apart) first_apart = step;
           ++apart_frames;
           if (Tracked(p, b)) {
