@@ -93,14 +93,14 @@ Counter& Registry::AddCounter(const std::string& name, const std::string& help,
                               const Labels& labels) {
   p2p::MutexLock lock(mu_);
   Counter& counter = counters_.emplace_back();
-  Add(name, help, Type::kCounter, Series{labels, [&counter] { return counter.value(); }});
+  Add(name, help, Type::kCounter, Series{labels, [&counter] { return counter.value(); }, {}, {}});
   return counter;
 }
 
 Gauge& Registry::AddGauge(const std::string& name, const std::string& help, const Labels& labels) {
   p2p::MutexLock lock(mu_);
   Gauge& gauge = gauges_.emplace_back();
-  Add(name, help, Type::kGauge, Series{labels, [&gauge] { return gauge.value(); }});
+  Add(name, help, Type::kGauge, Series{labels, [&gauge] { return gauge.value(); }, {}, {}});
   return gauge;
 }
 
@@ -108,20 +108,31 @@ Histogram& Registry::AddHistogram(const std::string& name, const std::string& he
                                   std::vector<double> bounds, const Labels& labels) {
   p2p::MutexLock lock(mu_);
   Histogram& histogram = histograms_.emplace_back(std::move(bounds));
-  Add(name, help, Type::kHistogram, Series{labels, {}, &histogram});
+  Add(name, help, Type::kHistogram,
+      Series{labels, {}, histogram.bounds(), [&histogram] {
+               return HistogramValue{histogram.CumulativeCounts(), histogram.sum()};
+             }});
   return histogram;
 }
 
 void Registry::AddCounterFunction(const std::string& name, const std::string& help,
                                   std::function<double()> read, const Labels& labels) {
   p2p::MutexLock lock(mu_);
-  Add(name, help, Type::kCounter, Series{labels, std::move(read)});
+  Add(name, help, Type::kCounter, Series{labels, std::move(read), {}, {}});
+}
+
+void Registry::AddHistogramFunction(const std::string& name, const std::string& help,
+                                    std::vector<double> bounds,
+                                    std::function<HistogramValue()> read, const Labels& labels) {
+  P2P_CHECK_MSG(std::is_sorted(bounds.begin(), bounds.end()), "bucket bounds not ascending");
+  p2p::MutexLock lock(mu_);
+  Add(name, help, Type::kHistogram, Series{labels, {}, std::move(bounds), std::move(read)});
 }
 
 void Registry::AddGaugeFunction(const std::string& name, const std::string& help,
                                 std::function<double()> read, const Labels& labels) {
   p2p::MutexLock lock(mu_);
-  Add(name, help, Type::kGauge, Series{labels, std::move(read)});
+  Add(name, help, Type::kGauge, Series{labels, std::move(read), {}, {}});
 }
 
 std::string Registry::Render() const {
@@ -138,15 +149,17 @@ std::string Registry::Render() const {
         out += fmt::format("{}{} {}\n", family.name, LabelText(s.labels), FormatValue(s.read()));
         continue;
       }
-      const auto counts = s.histogram->CumulativeCounts();
-      const auto& bounds = s.histogram->bounds();
+      const HistogramValue value = s.read_histogram();
+      const auto& counts = value.cumulative;
+      const auto& bounds = s.bounds;
+      P2P_CHECK_MSG(counts.size() == bounds.size() + 1,
+                    "a histogram's counts do not fit its bounds");
       for (size_t i = 0; i <= bounds.size(); ++i) {
         const std::string le = i < bounds.size() ? FormatValue(bounds[i]) : "+Inf";
         out +=
             fmt::format("{}_bucket{} {}\n", family.name, LabelText(s.labels, "le", le), counts[i]);
       }
-      out += fmt::format("{}_sum{} {}\n", family.name, LabelText(s.labels),
-                         FormatValue(s.histogram->sum()));
+      out += fmt::format("{}_sum{} {}\n", family.name, LabelText(s.labels), FormatValue(value.sum));
       out += fmt::format("{}_count{} {}\n", family.name, LabelText(s.labels), counts.back());
     }
   }

@@ -62,6 +62,13 @@ class Histogram {
   std::atomic<uint64_t> count_{0};
 };
 
+// A histogram's state at a scrape: cumulative counts per bound, then +Inf (= the count), and
+// the sum of the observations.
+struct HistogramValue {
+  std::vector<uint64_t> cumulative;
+  double sum = 0;
+};
+
 // Exponential bucket bounds: start, start * factor, ... (count of them).
 std::vector<double> ExponentialBuckets(double start, double factor, int count);
 
@@ -81,6 +88,11 @@ class Registry {
                           std::function<double()> read, const Labels& labels = {});
   void AddGaugeFunction(const std::string& name, const std::string& help,
                         std::function<double()> read, const Labels& labels = {});
+  // A histogram of upper bounds `bounds` whose state `read` computes at each scrape (it must be
+  // thread-safe and return bounds.size() + 1 cumulative counts).
+  void AddHistogramFunction(const std::string& name, const std::string& help,
+                            std::vector<double> bounds, std::function<HistogramValue()> read,
+                            const Labels& labels = {});
 
   // Every metric in the text format 0.0.4, families in registration order.
   std::string Render() const;
@@ -90,7 +102,8 @@ class Registry {
   struct Series {
     Labels labels;
     std::function<double()> read;  // counters and gauges
-    Histogram* histogram = nullptr;
+    std::vector<double> bounds;    // histograms
+    std::function<HistogramValue()> read_histogram;
   };
   struct Family {
     std::string name;

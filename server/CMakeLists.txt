@@ -6,7 +6,7 @@ target_link_libraries(pong_world PUBLIC p2p::common PRIVATE fmt::fmt p2p::warnin
 # The service (no sockets) and its ZeroMQ transport.
 add_library(pong_server_lib codec.cc world_ids.cc world_registry.cc world_service.cc local_endpoint.cc zap_handler.cc
             socket_monitor.cc connection_tracker.cc connection_watch.cc job.cc reply_queues.cc shard_thread.cc
-            shard_dispatch.cc stats_log.cc tick_timer.cc xpub_sink.cc ready_file.cc server.cc)
+            shard_dispatch.cc request_metrics.cc stats_log.cc tick_timer.cc xpub_sink.cc ready_file.cc server.cc)
 add_library(pong::server ALIAS pong_server_lib)
 target_link_libraries(pong_server_lib
   PUBLIC pong::world pong::protocol p2p::common

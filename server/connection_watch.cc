@@ -20,6 +20,21 @@ std::string Printable(const std::string& client) {
   return out;
 }
 
+// Adds what a monitor reported to `counts` and clears it but for its closed connections;
+// returns the failed handshakes.
+uint64_t Count(SocketEvents& events, SocketCounts& counts) {
+  uint64_t failed = 0;
+  counts.accepted.fetch_add(events.accepted, std::memory_order_relaxed);
+  counts.closed.fetch_add(events.closed.size(), std::memory_order_relaxed);
+  for (size_t kind = 0; kind < events.failed.size(); ++kind) {
+    counts.failed[kind].fetch_add(events.failed[kind], std::memory_order_relaxed);
+    failed += events.failed[kind];
+  }
+  events.accepted = 0;
+  events.failed = {};
+  return failed;
+}
+
 }  // namespace
 
 ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, bool bind_keys,
@@ -27,22 +42,27 @@ ConnectionWatch::ConnectionWatch(std::chrono::milliseconds grace, bool bind_keys
     : service_(service), queues_(queues), grace_(grace), bind_keys_(bind_keys), tracker_(grace) {}
 
 void ConnectionWatch::Start(zmq::context_t& context, zmq::socket_t& router, bool curve) {
-  monitor_ = std::make_unique<SocketMonitor>(context, router, tracking(), curve);
+  monitor_ = std::make_unique<SocketMonitor>(context, router, curve);
 }
 
 void ConnectionWatch::WatchStream(zmq::context_t& context, zmq::socket_t& xpub, bool curve) {
-  stream_monitor_ = std::make_unique<SocketMonitor>(context, xpub, false, curve);
+  stream_monitor_ = std::make_unique<SocketMonitor>(context, xpub, curve);
 }
 
 ConnectionWatch::~ConnectionWatch() = default;
 
 void ConnectionWatch::ReadMonitor(Clock::time_point now) {
   if (monitor_ == nullptr) return;
-  closed_fds_.clear();
-  uint64_t failed = monitor_->Read(closed_fds_);
-  if (stream_monitor_ != nullptr) failed += stream_monitor_->Read(closed_fds_);  // adds none
+  events_.closed.clear();
+  monitor_->Read(events_);
+  uint64_t failed = Count(events_, request_counts_);
+  if (stream_monitor_ != nullptr) {
+    stream_events_.closed.clear();
+    stream_monitor_->Read(stream_events_);
+    failed += Count(stream_events_, stream_counts_);
+  }
   if (failed > 0) service_.CountFailedHandshakes(failed);
-  for (const int fd : closed_fds_) {
+  for (const int fd : events_.closed) {
     const auto closed = tracker_.OnDisconnected(fd, now);
     noted_fd_ = -1;
     // Nothing queued for this connection may reach the next one with its routing id.

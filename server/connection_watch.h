@@ -1,7 +1,8 @@
 #pragma once
 
 // ConnectionWatch: the server's sockets as their socket monitors (server/socket_monitor.h)
-// report them. It counts the handshakes that failed on the request and stream sockets, notes
+// report them. It counts the connections accepted and closed and the handshakes that failed
+// on the request and stream sockets (SocketCounts, read by any thread), notes
 // the connection each request came over, reads the request socket's disconnect events into a
 // ConnectionTracker (server/connection_tracker.h), and closes the worlds of clients whose
 // connections all closed more than the grace period ago.
@@ -12,8 +13,11 @@
 // a bound routing id is refused (Admit), and the replies still queued for a connection that
 // closed are dropped, so that no later connection with its routing id receives them. (The
 // CURVE server's request socket has no router handover: ZeroMQ itself refuses a second
-// connection with the routing id of a live one.) The transport's thread only.
+// connection with the routing id of a live one.) The transport's thread only, but for the
+// counts.
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -32,6 +36,14 @@ class socket_t;
 }  // namespace zmq
 
 namespace pong::server {
+
+// One socket's connections as its monitor reported them, running totals: written by the
+// transport's thread, read by any (the metrics' scrapes).
+struct SocketCounts {
+  std::atomic<uint64_t> accepted{0};
+  std::atomic<uint64_t> closed{0};
+  std::array<std::atomic<uint64_t>, kHandshakeFailures> failed{};  // by HandshakeFailure
+};
 
 class ConnectionWatch {
  public:
@@ -57,8 +69,11 @@ class ConnectionWatch {
   // client (then it is bound to this one). Always true without binding.
   bool Admit(std::string_view identity, const std::string& client);
   // Reads the monitors: closed connections into the tracker, failed handshakes into the
-  // service's statistics.
+  // service's statistics, both into the sockets' counts.
   void ReadMonitor(Clock::time_point now);
+  // The connections of the request socket and of the stream socket (none without a stream).
+  const SocketCounts& request_counts() const { return request_counts_; }
+  const SocketCounts& stream_counts() const { return stream_counts_; }
   // Reads the monitors and closes the worlds of clients whose connections closed more than the
   // grace period before `now`.
   void Reap(Clock::time_point now);
@@ -75,7 +90,10 @@ class ConnectionWatch {
   std::unordered_map<std::string, std::string, IdentityHash, std::equal_to<>> bindings_;
   std::unique_ptr<SocketMonitor> monitor_;         // the router's, set by Start
   std::unique_ptr<SocketMonitor> stream_monitor_;  // the stream socket's; null: no stream
-  std::vector<int> closed_fds_;  // reused: the connections the monitor reported closed
+  SocketEvents events_;         // reused: what the request socket's monitor reported
+  SocketEvents stream_events_;  // reused: the stream socket's
+  SocketCounts request_counts_;
+  SocketCounts stream_counts_;
   ConnectionTracker tracker_;
   // The connection the tracker last noted (routing id and descriptor; -1: none since the
   // monitor last reported a closed connection): a request over it has nothing to tell.

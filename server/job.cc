@@ -20,6 +20,7 @@ bool RunJobPart(WorldService& service, Job& job, int shard) {
     AnswerJob(service, job);
   }
   if (job.parts.fetch_sub(1, std::memory_order_acq_rel) != 1) return false;
+  if (job.batch) service.FinishBatch(job.request, shard, job.now, job.response);
   job.response.SerializeToString(&job.payload);
   return true;
 }

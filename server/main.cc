@@ -221,6 +221,9 @@ int main(int argc, char** argv) {
                  options.authorized_keys.size());
   }
 
+  // The request path counts what the metrics report only when they are served.
+  options.service.metrics = !metrics_options.address.empty();
+
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
 
@@ -233,7 +236,7 @@ int main(int argc, char** argv) {
   pong::metrics::Registry registry;
   std::unique_ptr<pong::metrics::MetricsServer> metrics;
   if (!metrics_options.address.empty()) {
-    pong::server::RegisterServerMetrics(registry, (*server)->service());
+    pong::server::RegisterServerMetrics(registry, **server);
     auto started = pong::metrics::MetricsServer::Start(registry, metrics_options);
     if (!started.ok()) {
       spdlog::error("--metrics: {}", started.status().message());

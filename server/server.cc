@@ -155,6 +155,9 @@ struct Server::Impl {
   bool served_job = false;           // the request just served went the shard threads' path
   uint64_t refused_routing_ids = 0;  // requests with a routing id bound to another key
   Clock::time_point next_refusal_log;
+  // queues.total_bytes() for other threads, sampled by Housekeeping (the queues are this
+  // thread's alone).
+  std::atomic<uint64_t> queued_reply_bytes{0};
 
   Clock::time_point next_subscriptions;
   Clock::time_point next_monitor;
@@ -252,6 +255,11 @@ p2p::Result<std::unique_ptr<Server>> Server::Create(zmq::context_t& context,
 const std::string& Server::endpoint() const { return impl_->endpoint; }
 const std::string& Server::stream_endpoint() const { return impl_->stream_endpoint; }
 const WorldService& Server::service() const { return impl_->service; }
+const SocketCounts& Server::request_connections() const { return impl_->watch.request_counts(); }
+const SocketCounts& Server::stream_connections() const { return impl_->watch.stream_counts(); }
+uint64_t Server::queued_reply_bytes() const {
+  return impl_->queued_reply_bytes.load(std::memory_order_relaxed);
+}
 
 const Caller& Server::Impl::CallerOf(const zmq::message_t& identity, zmq::message_t& payload) {
   caller.client.clear();
@@ -422,6 +430,7 @@ void Server::Impl::Housekeeping(Clock::time_point now, bool reap_all) {
     next_reap = now + std::chrono::seconds(1);
   }
   stats.MaybeLog(now);
+  queued_reply_bytes.store(queues.total_bytes(), std::memory_order_relaxed);
 }
 
 void Server::Impl::RunSingle(const std::atomic<bool>& stop) {
@@ -490,6 +499,7 @@ void Server::Run(const std::atomic<bool>& stop) {
       "{} serving requests on {}{} with {} thread{}", s.options.service.server_name, s.endpoint,
       s.stream_endpoint.empty() ? "" : fmt::format(", streaming frames on {}", s.stream_endpoint),
       s.service.shards(), s.service.shards() == 1 ? "" : "s");
+  s.service.NoteThread(0);  // this thread serves shard 0
   const auto now = Clock::now();
   s.next_subscriptions = now;
   s.next_monitor = now;

@@ -42,6 +42,8 @@ class context_t;
 
 namespace pong::server {
 
+struct SocketCounts;  // server/connection_watch.h
+
 struct ServerOptions {
   // Request socket (ROUTER). "tcp://127.0.0.1:*" picks a free port; see endpoint().
   std::string bind = "tcp://127.0.0.1:5555";
@@ -91,6 +93,13 @@ class Server {
   const std::string& endpoint() const;
   const std::string& stream_endpoint() const;
   const WorldService& service() const;
+  // The connections of the request socket and of the stream socket as their monitors report
+  // them (server/connection_watch.h). Any thread.
+  const SocketCounts& request_connections() const;
+  const SocketCounts& stream_connections() const;
+  // Bytes of replies held unread for all clients (ReplyQueues::total_bytes), as the serving
+  // loop last sampled them (at least every 100 ms while it runs). Any thread.
+  uint64_t queued_reply_bytes() const;
 
  private:
   struct Impl;

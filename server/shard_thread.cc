@@ -63,6 +63,7 @@ void ShardThread::Post(Job* job) {
 }
 
 void ShardThread::Run() {
+  service_.NoteThread(shard_);
   auto next_tick = Clock::time_point::max();
   auto next_reap = Clock::now() + std::chrono::seconds(1);
   std::vector<Job*> batch;

@@ -14,8 +14,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Kinds of failed handshakes, each logged at most once per kLogEvery.
-enum class Failure { kMechanism, kServerKey, kProtocol, kAuth, kLost, kCount };
+// Failed handshakes of each kind are logged at most once per kLogEvery.
+using Failure = HandshakeFailure;
 constexpr auto kLogEvery = std::chrono::seconds(1);
 
 Failure Classify(uint16_t event, int32_t value) {
@@ -58,8 +58,7 @@ std::string Explain(Failure kind, int32_t value, const std::string& endpoint, bo
           "server's greeting first, or the peer left",
           endpoint, std::strerror(value),
           curve ? "a plain client (no CURVE keys)" : "a CURVE client");
-    case Failure::kAuth:   // logged by the ZAP handler, with the key and the address
-    case Failure::kCount:  // not a kind
+    case Failure::kAuth:  // logged by the ZAP handler, with the key and the address
       break;
   }
   return {};
@@ -70,6 +69,12 @@ constexpr int kHandshakeEvents = ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
                                  ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
 
 }  // namespace
+
+std::string_view Name(HandshakeFailure failure) {
+  static constexpr std::array<std::string_view, kHandshakeFailures> kNames = {
+      "mechanism", "server_key", "protocol", "auth", "lost"};
+  return kNames[static_cast<size_t>(failure)];
+}
 
 struct SocketMonitor::Impl {
   Impl(zmq::context_t& context, bool curve_server)
@@ -85,7 +90,7 @@ struct SocketMonitor::Impl {
     Clock::time_point at;
     uint64_t since = 0;  // failures of the kind not logged since `at`
   };
-  std::array<Logged, static_cast<size_t>(Failure::kCount)> logged{};
+  std::array<Logged, kHandshakeFailures> logged{};
 };
 
 void SocketMonitor::Impl::Log(Failure kind, int32_t value, const std::string& endpoint,
@@ -103,19 +108,18 @@ void SocketMonitor::Impl::Log(Failure kind, int32_t value, const std::string& en
   last = {now, 0};
 }
 
-SocketMonitor::SocketMonitor(zmq::context_t& context, zmq::socket_t& socket, bool disconnects,
-                             bool curve)
+SocketMonitor::SocketMonitor(zmq::context_t& context, zmq::socket_t& socket, bool curve)
     : impl_(std::make_unique<Impl>(context, curve)) {
   static std::atomic<int> monitors{0};
   const std::string address = fmt::format("inproc://pong-server-monitor-{}", monitors++);
-  const int events = kHandshakeEvents | (disconnects ? ZMQ_EVENT_DISCONNECTED : 0);
+  const int events = kHandshakeEvents | ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_DISCONNECTED;
   if (zmq_socket_monitor(socket.handle(), address.c_str(), events) != 0) throw zmq::error_t();
   impl_->pair.connect(address);
 }
 
 SocketMonitor::~SocketMonitor() = default;
 
-uint64_t SocketMonitor::Read(std::vector<int>& closed) {
+uint64_t SocketMonitor::Read(SocketEvents& events) {
   uint64_t failed = 0;
   zmq::message_t event;
   zmq::message_t endpoint;
@@ -129,10 +133,13 @@ uint64_t SocketMonitor::Read(std::vector<int>& closed) {
     std::memcpy(&id, event.data(), sizeof(id));
     std::memcpy(&value, static_cast<const char*>(event.data()) + sizeof(id), sizeof(value));
     if (id == ZMQ_EVENT_DISCONNECTED) {
-      closed.push_back(value);
+      events.closed.push_back(value);
+    } else if (id == ZMQ_EVENT_ACCEPTED) {
+      ++events.accepted;
     } else if ((id & kHandshakeEvents) != 0) {
       ++failed;
       const Failure kind = Classify(id, value);
+      ++events.failed[static_cast<size_t>(kind)];
       if (kind != Failure::kAuth) impl_->Log(kind, value, endpoint.to_string(), Clock::now());
     }
   }

@@ -117,6 +117,9 @@ WorldService::WorldService(ServiceOptions options, StreamSink* sink)
       global_counters_(std::make_unique<Counters>()),
       registry_(LimitsOf(options_), static_cast<int>(ShardCount(options_))) {
   for (uint32_t i = 0; i < ShardCount(options_); ++i) shards_.push_back(std::make_unique<Shard>());
+  if (options_.metrics) {
+    metrics_ = std::make_unique<RequestMetrics>(static_cast<int>(ShardCount(options_)));
+  }
 }
 
 WorldService::~WorldService() = default;
@@ -134,6 +137,10 @@ ServiceStats WorldService::shard_stats(int shard) const {
   ServiceStats stats;
   shards_.at(static_cast<size_t>(shard))->counters.AddTo(stats);
   return stats;
+}
+
+void WorldService::NoteThread(int shard) {
+  if (metrics_ != nullptr) metrics_->NoteThread(shard);
 }
 
 void WorldService::CountDropped(uint64_t n) { Bump(global_counters_->dropped, n); }
@@ -156,6 +163,10 @@ void WorldService::Reject(ErrorCode code, const std::string& message,
   const Caller nobody;
   Call call{nobody, *global_counters_};
   Fail(call, {code, message}, response);
+  if (metrics_ != nullptr) {
+    metrics_->Started(0, RequestType::kUnparsed);
+    metrics_->Handled(0, RequestType::kUnparsed, code, Clock::duration(-1));
+  }
 }
 
 void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_replies,
@@ -165,8 +176,10 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
   Bump(global_counters_->requests);
   Bump(global_counters_->pipelining_rejected);
   pong::v1::Request& request = ParseBuffer();
+  RequestType type = RequestType::kUnparsed;
   if (size <= options_.max_message_bytes && request.ParseFromArray(data, static_cast<int>(size))) {
     response.set_request_id(request.request_id());
+    type = TypeOf(request);
   }
   const Caller nobody;
   Call call{nobody, *global_counters_};
@@ -180,6 +193,10 @@ void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_
                     queued_replies, queued_bytes, total_bytes, options_.max_pipelined_requests,
                     options_.max_queued_bytes, options_.max_total_queued_bytes)},
        response);
+  if (metrics_ != nullptr) {
+    metrics_->Started(0, type);
+    metrics_->Handled(0, type, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED, Clock::duration(-1));
+  }
 }
 
 void WorldService::RefuseRoutingId(pong::v1::Response& response) {
@@ -193,6 +210,11 @@ void WorldService::RefuseRoutingId(pong::v1::Response& response) {
         "request not executed: its routing id is in use by another client key on this CURVE "
         "server; connect with a routing id of your own (or none: ZeroMQ then picks one)"},
        response);
+  if (metrics_ != nullptr) {
+    metrics_->Started(0, RequestType::kUnparsed);
+    metrics_->Handled(0, RequestType::kUnparsed, pong::v1::ERROR_CODE_PERMISSION_DENIED,
+                      Clock::duration(-1));
+  }
 }
 
 void WorldService::Prepare(pong::v1::Response& response) {
@@ -239,7 +261,11 @@ bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request
 void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
                                const Caller& caller, pong::v1::Response& response) {
   pong::v1::Request& request = ParseBuffer();
-  if (ParseRequest(data, size, request, response)) Handle(request, now, caller, response);
+  if (ParseRequest(data, size, request, response)) return Handle(request, now, caller, response);
+  if (metrics_ != nullptr) {
+    metrics_->Started(0, RequestType::kUnparsed);
+    metrics_->Handled(0, RequestType::kUnparsed, ReplyCode(response), Clock::now() - now);
+  }
 }
 
 uint64_t WorldService::ShardMask(const pong::v1::Request& request) const {
@@ -262,6 +288,30 @@ uint64_t WorldService::ShardMask(const pong::v1::Request& request) const {
 
 void WorldService::Handle(const pong::v1::Request& request, Clock::time_point now,
                           const Caller& caller, pong::v1::Response& response) {
+  if (metrics_ == nullptr) return Serve(request, now, caller, response);
+  if (request.kind_case() == pong::v1::Request::kBatch) {
+    // BeginBatch counts it started, and handled when it refuses it whole or it is empty.
+    Serve(request, now, caller, response);
+    if (!response.has_error() && request.batch().items_size() > 0) {
+      FinishBatch(request, 0, now, response);
+    }
+    return;
+  }
+  const int slot = ShardOf(WorldOf(request));  // a request on no world: 0, the transport's
+  const RequestType type = TypeOf(request);
+  metrics_->Started(slot, type);
+  Serve(request, now, caller, response);
+  metrics_->Handled(slot, type, ReplyCode(response), Clock::now() - now);
+}
+
+void WorldService::FinishBatch(const pong::v1::Request& request, int shard, Clock::time_point now,
+                               const pong::v1::Response& response) {
+  if (metrics_ == nullptr || request.batch().items_size() == 0) return;
+  metrics_->Handled(shard, RequestType::kBatch, ReplyCode(response), Clock::now() - now);
+}
+
+void WorldService::Serve(const pong::v1::Request& request, Clock::time_point now,
+                         const Caller& caller, pong::v1::Response& response) {
   Call call{caller, *global_counters_};
   try {
     response.set_request_id(request.request_id());
@@ -526,7 +576,7 @@ ServiceStatus WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Re
   if (h->tick_rate_hz > 0) h->next_tick = now;
   FillObservation(h->id, h->world, h->world.Render(), h->encoding, 0, h->observation);
   *response.mutable_observation() = h->observation;
-  Publish(*h, h->observation, pong::v1::ACTION_UNSPECIFIED);
+  Publish(call.counters, *h, h->observation, pong::v1::ACTION_UNSPECIFIED);
   return std::nullopt;
 }
 
@@ -562,7 +612,7 @@ ServiceStatus WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Ste
   Bump(call.counters.steps);
   FillObservation(h->id, h->world, h->world.Render(), h->encoding, out.reward,
                   *response.mutable_observation());
-  Publish(*h, response.observation(), req.action());
+  Publish(call.counters, *h, response.observation(), req.action());
   return std::nullopt;
 }
 
@@ -594,6 +644,15 @@ bool WorldService::BeginBatch(const pong::v1::Request& request, const Caller& ca
   response.set_request_id(request.request_id());
   const pong::v1::Batch& req = request.batch();
   const int items = req.items_size();
+  if (metrics_ != nullptr) metrics_->Started(0, RequestType::kBatch);
+  // A batch refused whole, or an empty one, is done here: counted handled, untimed (a server
+  // running the shards apart answers it at once).
+  const auto answered = [this](const pong::v1::Response& reply) {
+    if (metrics_ != nullptr) {
+      metrics_->Handled(0, RequestType::kBatch, ReplyCode(reply), Clock::duration(-1));
+    }
+    return false;
+  };
   if (static_cast<uint64_t>(items) > options_.max_batch_items) {
     Fail(call,
          {pong::v1::ERROR_CODE_INVALID_ARGUMENT,
@@ -602,7 +661,7 @@ bool WorldService::BeginBatch(const pong::v1::Request& request, const Caller& ca
                       "nothing was run: split it into smaller batches",
                       items, options_.max_batch_items)},
          response);
-    return false;
+    return answered(response);
   }
   if (const uint64_t bound = BatchReplyBound(req); bound > options_.max_queued_bytes) {
     Fail(call,
@@ -613,13 +672,14 @@ bool WorldService::BeginBatch(const pong::v1::Request& request, const Caller& ca
                       "per batch",
                       items, bound, options_.max_queued_bytes)},
          response);
-    return false;
+    return answered(response);
   }
   // The previous batch reply's results are overwritten in place (Prepare keeps them), so
   // their observations and frame buffers are reused.
   auto* results = response.mutable_batch()->mutable_results();
   while (results->size() > items) results->RemoveLast();
   while (results->size() < items) results->Add();
+  if (items == 0) answered(response);
   return true;
 }
 
@@ -683,7 +743,7 @@ Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now
       const world::StepOutcome out = h->world.Step(h->latest_action);
       Bump(shard.counters.steps);
       FillObservation(id, h->world, h->world.Render(), h->encoding, out.reward, h->observation);
-      Publish(*h, h->observation, ActionToProto(h->latest_action));
+      Publish(shard.counters, *h, h->observation, ActionToProto(h->latest_action));
       h->next_tick += period;
     }
     if (h->next_tick <= now) h->next_tick = now + period;
@@ -692,19 +752,21 @@ Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now
   return next;
 }
 
-void WorldService::Publish(const Hosted& h, const pong::v1::Observation& observation,
-                           int wire_action) {
+void WorldService::Publish(Counters& counters, const Hosted& h,
+                           const pong::v1::Observation& observation, int wire_action) {
   if (sink_ == nullptr || !sink_->Wants(h.topic)) return;
   thread_local pong::v1::StreamFrame frame;
   *frame.mutable_observation() = observation;
   frame.set_action(static_cast<pong::v1::Action>(wire_action));
   sink_->Publish(h.topic, frame);
+  Bump(counters.frames_published);
 }
 
 ServiceStatus WorldService::OnClose(Shard& shard, Call& call, const pong::v1::CloseWorld& req,
                                     pong::v1::Response& response) {
   if (auto found = Find(shard, call, req.world_id()); !found.ok()) return std::move(found.error());
   Remove(shard, shard.worlds.find(req.world_id()));
+  Bump(call.counters.worlds_closed);
   spdlog::debug("world {} closed", req.world_id());
   response.mutable_close_world()->set_world_id(req.world_id());
   return std::nullopt;

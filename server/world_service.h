@@ -24,6 +24,7 @@
 
 #include "common/mutex.h"
 #include "pong/v1/pong.pb.h"
+#include "server/request_metrics.h"
 #include "server/service_error.h"
 #include "server/world_registry.h"
 
@@ -76,6 +77,10 @@ struct ServiceOptions {
   // [1 / max_tick_rate_hz, 1 / min_tick_rate_hz], a duration the clock represents exactly enough.
   double min_tick_rate_hz = 1e-3;
   double max_tick_rate_hz = 1000;
+  // Count requests by type and error code, their handling time and the serving threads' CPU
+  // time (WorldService::request_metrics(), for pong-server --metrics). Off: none of it is
+  // measured, and the request path pays one branch.
+  bool metrics = false;
 };
 
 // The most shards a WorldService may have (a request's shards are a 64-bit mask).
@@ -116,6 +121,8 @@ struct ServiceStats {
   uint64_t permission_denied = 0;    // requests that named another client's world
   uint64_t worlds_disconnected = 0;  // of worlds_reaped: closed by CloseWorldsOf
   uint64_t handshakes_failed = 0;    // connections refused or lost in their ZMTP handshake
+  uint64_t worlds_closed = 0;        // by CloseWorld
+  uint64_t frames_published = 0;     // stream frames handed to the sink (someone watched)
 };
 
 // The memory a hosted world holds, as counted against ServiceOptions::max_world_memory_bytes:
@@ -166,6 +173,10 @@ class WorldService {
                   pong::v1::Response& response);
   void RunBatchShard(const pong::v1::Request& request, int shard, Clock::time_point now,
                      const Caller& caller, pong::v1::Response& response);
+  // Counts a batch whose last shard (`shard`) ran, `now` being its arrival (request metrics
+  // only): Handle does so itself, a server running the shards apart once all are done.
+  void FinishBatch(const pong::v1::Request& request, int shard, Clock::time_point now,
+                   const pong::v1::Response& response);
 
   // Advances every real-time world whose tick is due; returns the time of the next tick
   // (Clock::time_point::max() when there are no real-time worlds). TickShard: one shard's.
@@ -196,6 +207,12 @@ class WorldService {
   // a CURVE server refused keys, wrong server keys and plain clients. ListWorlds reports them.
   void CountFailedHandshakes(uint64_t n);
 
+  // Records the calling thread as the one serving `shard` (its CPU time is a metric); nothing
+  // without ServiceOptions::metrics.
+  void NoteThread(int shard);
+  // The request metrics (ServiceOptions::metrics), or null. Read by any thread.
+  const RequestMetrics* request_metrics() const { return metrics_.get(); }
+
   const ServiceOptions& options() const { return options_; }
   // The totals over every shard and the requests on none.
   ServiceStats stats() const;
@@ -219,6 +236,8 @@ class WorldService {
     std::atomic<uint64_t> permission_denied{0};
     std::atomic<uint64_t> worlds_disconnected{0};
     std::atomic<uint64_t> handshakes_failed{0};
+    std::atomic<uint64_t> worlds_closed{0};
+    std::atomic<uint64_t> frames_published{0};
 
     void AddTo(ServiceStats& s) const {
       s.requests += requests.load(std::memory_order_relaxed);
@@ -231,6 +250,8 @@ class WorldService {
       s.permission_denied += permission_denied.load(std::memory_order_relaxed);
       s.worlds_disconnected += worlds_disconnected.load(std::memory_order_relaxed);
       s.handshakes_failed += handshakes_failed.load(std::memory_order_relaxed);
+      s.worlds_closed += worlds_closed.load(std::memory_order_relaxed);
+      s.frames_published += frames_published.load(std::memory_order_relaxed);
     }
   };
 
@@ -262,6 +283,9 @@ class WorldService {
   // Closes the world at `it` of `shard`, releasing its memory from the server's and its
   // owner's totals.
   WorldMap::iterator Remove(Shard& shard, WorldMap::iterator it) REQUIRES(shard.mutex);
+  // Answers one parsed request (Handle without its metrics).
+  void Serve(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
+             pong::v1::Response& response);
   // Handles a request on one shard's world (Reset, Step, CloseWorld, GetGroundTruth).
   void HandleOnShard(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
                      pong::v1::Response& response);
@@ -294,7 +318,9 @@ class WorldService {
                        pong::v1::Response& response);
   ServiceStatus OnGroundTruth(Shard& shard, Call& call, const pong::v1::GetGroundTruth& req,
                               pong::v1::Response& response) REQUIRES(shard.mutex);
-  void Publish(const Hosted& hosted, const pong::v1::Observation& observation, int wire_action);
+  // Streams a frame of `hosted` when someone watches, counted in `counters`.
+  void Publish(Counters& counters, const Hosted& hosted, const pong::v1::Observation& observation,
+               int wire_action);
   // Closes the worlds of `shard` for which `condemned` holds, counted as reaped.
   template <typename Condemned>
   size_t Reap(Shard& shard, Condemned condemned) REQUIRES(shard.mutex);
@@ -308,6 +334,8 @@ class WorldService {
 
   // Ids, limits, quotas and placement, global across the shards.
   WorldRegistry registry_;
+  // ServiceOptions::metrics: one slot per shard (its thread's).
+  std::unique_ptr<RequestMetrics> metrics_;
 };
 
 }  // namespace pong::server

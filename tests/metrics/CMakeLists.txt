@@ -12,4 +12,4 @@ add_test(NAME python_metrics
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_metrics.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(python_metrics PROPERTIES TIMEOUT 300 ENVIRONMENT
-                     "PONG_METRICS_DEMO=$<TARGET_FILE:pong-metrics-demo>;BOOTSTRAP_AGENT=$<TARGET_FILE:bootstrap-agent>;PONG_SERVER=$<TARGET_FILE:pong-server>;PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+                     "PONG_METRICS_DEMO=$<TARGET_FILE:pong-metrics-demo>;BOOTSTRAP_AGENT=$<TARGET_FILE:bootstrap-agent>;PONG_SERVER=$<TARGET_FILE:pong-server>;PONG_KEYGEN=$<TARGET_FILE:pong-keygen>;PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")

@@ -207,3 +207,143 @@ def test_log_format_json_gives_one_json_object_per_line():
         record = json.loads(line)
         assert set(record) == {"time", "level", "logger", "message"}
         assert record["time"].endswith("Z")
+
+
+def series(families, family, name, **labels):
+    """The value of one series, 0 when it is absent."""
+    try:
+        return sample(families, family, name, **labels)
+    except KeyError:
+        return 0
+
+
+def handled(families, type_, code):
+    return series(families, "pong_server_requests_handled", "pong_server_requests_handled_total",
+                  type=type_, code=code)
+
+
+def eventually(url, check, what, timeout=10.0):
+    """Scrapes until check(families) holds (the socket monitor is read every 10 ms, the
+    subscriptions every 10 ms); the last scrape."""
+    deadline = time.monotonic() + timeout
+    while True:
+        families = scrape(url)
+        if check(families):
+            return families
+        assert time.monotonic() < deadline, "%s: not within %.0f s" % (what, timeout)
+        time.sleep(0.02)
+
+
+def test_pong_server_counts_requests_by_type_and_code_worlds_frames_and_connections():
+    import pong_client
+    from pong.v1 import pong_pb2
+    from pong_client.errors import PongError
+    from pong_client.server_process import ServerProcess
+    with ServerProcess(binary("PONG_SERVER"), ["--metrics", "127.0.0.1:0"]) as server:
+        url = server.metrics_url
+        before = scrape(url)
+        assert handled(before, "create_world", "INVALID_ARGUMENT") == 0
+        assert sample(before, "pong_server_connections", "pong_server_connections") == 0
+        with pong_client.Client(server.endpoint) as client:
+            with pytest.raises(PongError) as bad:
+                client.create_world({"pixel_noise": 0.9})  # out of [0, 0.5]
+            assert bad.value.code == pong_pb2.ERROR_CODE_INVALID_ARGUMENT
+            world = client.create_world(seed=3).world_id
+            with pytest.raises(PongError):
+                client.step(world + 1000, pong_pb2.ACTION_UP)  # no such world
+            client.reset(world)
+            for _ in range(3):
+                client.step(world, pong_pb2.ACTION_UP)
+            mid = scrape(url)
+            assert handled(mid, "handshake", "OK") == 1
+            assert handled(mid, "create_world", "INVALID_ARGUMENT") == 1
+            assert handled(mid, "create_world", "OK") == 1
+            assert handled(mid, "step", "OK") == 3
+            assert handled(mid, "step", "NOT_FOUND") == 1
+            assert sample(mid, "pong_server_requests_started", "pong_server_requests_started_total",
+                          type="step") == 4
+            histogram = "pong_server_request_handling_seconds"
+            assert sample(mid, histogram, histogram + "_count", type="step") == 4
+            assert sample(mid, histogram, histogram + "_bucket", type="step", le="+Inf") == 4
+            assert sample(mid, histogram, histogram + "_sum", type="step") > 0
+            assert sample(mid, "pong_worlds_active", "pong_worlds_active") == 1
+            assert sample(mid, "pong_worlds_created", "pong_worlds_created_total") == 1
+            assert sample(mid, "pong_server_connections", "pong_server_connections") == 1
+            assert sample(mid, "pong_server_thread_cpu_seconds",
+                          "pong_server_thread_cpu_seconds_total", thread="0") > 0
+
+            # A spectator of the world: a connection of the stream, and the frames it gets.
+            with pong_client.StreamSubscriber(server.stream_endpoint, world) as spectator:
+                eventually(url, lambda f: sample(f, "pong_stream_spectators",
+                                                 "pong_stream_spectators") == 1,
+                           "the spectator's connection")
+                frame = None
+                deadline = time.monotonic() + 10
+                while frame is None and time.monotonic() < deadline:
+                    client.step(world, pong_pb2.ACTION_DOWN)  # until its subscription is read
+                    frame = spectator.next(50)
+                assert frame is not None, "the spectator got no frame"
+                published = sample(scrape(url), "pong_stream_frames_published",
+                                   "pong_stream_frames_published_total")
+                assert published >= 1
+            eventually(url, lambda f: sample(f, "pong_stream_spectators",
+                                             "pong_stream_spectators") == 0,
+                       "the spectator's disconnect")
+            client.close_world(world)
+            after = scrape(url)
+            assert sample(after, "pong_worlds_active", "pong_worlds_active") == 0
+            assert sample(after, "pong_worlds_closed", "pong_worlds_closed_total") == 1
+        eventually(url, lambda f: sample(f, "pong_server_connections",
+                                         "pong_server_connections") == 0 and
+                   sample(f, "pong_server_disconnects", "pong_server_disconnects_total") == 1,
+                   "the client's disconnect")
+
+
+def test_a_sharded_server_counts_a_batch_over_its_threads_once():
+    import pong_client
+    from pong.v1 import pong_pb2
+    from pong_client.client import reset_item, step_item
+    from pong_client.server_process import ServerProcess
+    with ServerProcess(binary("PONG_SERVER"), ["--threads", "3", "--metrics",
+                                               "127.0.0.1:0"]) as server:
+        with pong_client.Client(server.endpoint) as client:
+            worlds = [client.create_world(seed=s).world_id for s in range(3)]  # one per shard
+            client.run_batch([reset_item(w) for w in worlds])
+            client.run_batch([step_item(w, pong_pb2.ACTION_UP) for w in worlds])
+            client.run_batch([step_item(worlds[0], pong_pb2.ACTION_UNSPECIFIED)])  # an item error
+        families = scrape(server.metrics_url)
+        assert handled(families, "batch", "OK") == 3  # item errors are in the items
+        assert sample(families, "pong_server_requests_started",
+                      "pong_server_requests_started_total", type="batch") == 3
+        histogram = "pong_server_request_handling_seconds"
+        assert sample(families, histogram, histogram + "_count", type="batch") == 3
+        assert sample(families, "pong_world_steps", "pong_world_steps_total") == 3
+        threads = {s.labels["thread"] for s in
+                   families["pong_server_thread_cpu_seconds"].samples}
+        assert threads == {"0", "1", "2"}
+
+
+def test_a_refused_curve_key_moves_the_authentication_failures(tmp_path):
+    import pong_client
+    from pong_client.errors import PongTimeout
+    from pong_client.server_process import ServerProcess
+    for name in ("server", "alice", "mallory"):
+        result = subprocess.run([binary("PONG_KEYGEN"), str(tmp_path / name)],
+                                capture_output=True, text=True, timeout=30)
+        assert result.returncode == 0, result.stderr
+    args = ["--curve-secret-key", str(tmp_path / "server.key"),
+            "--authorized-keys", str(tmp_path / "alice.pub"), "--metrics", "127.0.0.1:0"]
+    with ServerProcess(binary("PONG_SERVER"), args) as server:
+        url = server.metrics_url
+        server_key = str(tmp_path / "server.pub")
+        with pong_client.Client(server.endpoint, server_public_key=server_key,
+                                client_secret_key=str(tmp_path / "alice.key")) as client:
+            client.list_worlds()
+        with pytest.raises(PongTimeout):
+            pong_client.Client(server.endpoint, timeout_ms=500, server_public_key=server_key,
+                               client_secret_key=str(tmp_path / "mallory.key"))
+        families = eventually(
+            url, lambda f: series(f, "pong_server_handshake_failures",
+                                  "pong_server_handshake_failures_total", socket="request",
+                                  reason="auth") >= 1, "the refused key")
+        assert handled(families, "handshake", "OK") == 1  # alice's; mallory's never arrived
