@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> modes = {"lock-step", "pipelined", "batch"};
   std::vector<std::string> frames = {"packed", "row-runs"};
   std::vector<std::string> security = {"plain"};
+  std::vector<std::string> metrics = {"off"};
   std::string json_path;
   bool quiet = false;
 
@@ -111,6 +112,11 @@ int main(int argc, char** argv) {
                  "for the run with pong-keygen's code; the bare rows stay plain)")
       ->delimiter(',')
       ->capture_default_str();
+  app.add_option("--metrics", metrics,
+                 "The tcp and ipc project rows: off, on (pong-server --metrics, its request path "
+                 "counting what the metrics report)")
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--seed", options.seed, "Seeds the worlds and the random actions")
       ->capture_default_str();
   app.add_option("--pong-server", options.pong_server, "The pong-server binary to start")
@@ -133,7 +139,8 @@ int main(int argc, char** argv) {
   if (!ParseAll(transports, "--transports", pong::bench::ParseTransport, options.transports) ||
       !ParseAll(modes, "--modes", pong::bench::ParseMode, options.modes) ||
       !ParseAll(frames, "--frames", pong::bench::ParseFrames, options.frames) ||
-      !ParseAll(security, "--security", pong::bench::ParseSecurity, options.security)) {
+      !ParseAll(security, "--security", pong::bench::ParseSecurity, options.security) ||
+      !ParseAll(metrics, "--metrics", pong::bench::ParseMetricsMode, options.metrics)) {
     return 2;
   }
   // The in-process server's log lines would interleave with the table.

@@ -52,6 +52,10 @@ std::string_view SecurityName(const BenchRow& row) {
   return Name(row.curve ? Security::kCurve : Security::kPlain);
 }
 
+std::string_view MetricsName(const BenchRow& row) {
+  return Name(row.metrics ? MetricsMode::kOn : MetricsMode::kOff);
+}
+
 nlohmann::json FiguresJson(const RowFigures& f) {
   nlohmann::json json = {
       {"steps_per_second", f.steps_per_second}, {"p50_us", f.p50_us}, {"p99_us", f.p99_us},
@@ -101,24 +105,26 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
       o.bare_thread ? "on a thread of pong-bench (--bare-server thread)"
                     : "in a child process, as pong-server does");
   fmt::print(out,
-             "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10} {:>8} {:>8} {:>7} {:>10} "
-             "{:>12} {:>11} {:>11} {:>11} {:>15} {:>6} {:>10}\n",
-             "transport", "mode", "K", "frames", "threads", "security", "req_B", "reply_B",
-             "steps/s", "p50_us", "p99_us", "cpu_us", "srv_cpu_us", "bare_steps/s", "bare_p50_us",
-             "bare_p99_us", "bare_cpu_us", "bare_srv_cpu_us", "x_bare", "x_bare_p50");
+             "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:<7} {:>7} {:>8} {:>10} {:>8} {:>8} {:>7} "
+             "{:>10} {:>12} {:>11} {:>11} {:>11} {:>15} {:>6} {:>10}\n",
+             "transport", "mode", "K", "frames", "threads", "security", "metrics", "req_B",
+             "reply_B", "steps/s", "p50_us", "p99_us", "cpu_us", "srv_cpu_us", "bare_steps/s",
+             "bare_p50_us", "bare_p99_us", "bare_cpu_us", "bare_srv_cpu_us", "x_bare",
+             "x_bare_p50");
   for (const RowResult& result : report.results) {
     if (result.row.bare()) continue;
     const RowSummary s = Summarize(result);
     const RowShape& shape = result.row.shape;
     fmt::print(
         out,
-        "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
+        "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:<7} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
         "{:>7.2f} {:>10} {:>12.0f} {:>11.1f} {:>11.1f} {:>11.2f} {:>15} {:>6.2f} {:>10.2f}\n",
         Name(shape.transport), Name(shape.mode), shape.k, Name(shape.frames),
-        ThreadsName(result.row), SecurityName(result.row), result.sizes.request_bytes,
-        result.sizes.reply_bytes, s.figures.steps_per_second, s.figures.p50_us, s.figures.p99_us,
-        s.figures.cpu_us, ServerCpu(s.figures), s.bare.steps_per_second, s.bare.p50_us,
-        s.bare.p99_us, s.bare.cpu_us, ServerCpu(s.bare), s.x_bare, s.x_bare_p50);
+        ThreadsName(result.row), SecurityName(result.row), MetricsName(result.row),
+        result.sizes.request_bytes, result.sizes.reply_bytes, s.figures.steps_per_second,
+        s.figures.p50_us, s.figures.p99_us, s.figures.cpu_us, ServerCpu(s.figures),
+        s.bare.steps_per_second, s.bare.p50_us, s.bare.p99_us, s.bare.cpu_us, ServerCpu(s.bare),
+        s.x_bare, s.x_bare_p50);
   }
   if (o.bare_busy_poll_us > 0) {
     fmt::print(out, "# the bare rows' client busy-polled {} us before each blocking receive\n",
@@ -160,6 +166,7 @@ nlohmann::json ToJson(const BenchReport& report) {
                           {"frames", Name(shape.frames)},
                           {"threads", nullptr},
                           {"security", SecurityName(result.row)},
+                          {"metrics", MetricsName(result.row)},
                           {"request_bytes", result.sizes.request_bytes},
                           {"reply_bytes", result.sizes.reply_bytes},
                           {"median", FiguresJson(s.figures)},

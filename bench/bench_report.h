@@ -24,7 +24,7 @@ struct RowSummary {
 RowSummary Summarize(const RowResult& result);
 
 // A header comment (rounds, timing, load), then one line per project row, whitespace
-// separated: transport mode K frames threads security req_B reply_B steps/s p50_us p99_us
+// separated: transport mode K frames threads security metrics req_B reply_B steps/s p50_us p99_us
 // cpu_us srv_cpu_us bare_steps/s bare_p50_us bare_p99_us bare_cpu_us bare_srv_cpu_us x_bare
 // x_bare_p50. threads is "-" for the in-process server, srv_cpu_us and bare_srv_cpu_us "-" for a
 // server inside pong-bench. Then the notes.

@@ -19,6 +19,8 @@ constexpr std::array<std::pair<Frames, std::string_view>, 2> kFrames = {
     {{Frames::kPacked, "packed"}, {Frames::kRowRuns, "row-runs"}}};
 constexpr std::array<std::pair<Security, std::string_view>, 2> kSecurity = {
     {{Security::kPlain, "plain"}, {Security::kCurve, "curve"}}};
+constexpr std::array<std::pair<MetricsMode, std::string_view>, 2> kMetricsModes = {
+    {{MetricsMode::kOff, "off"}, {MetricsMode::kOn, "on"}}};
 
 template <typename E, size_t N>
 std::string_view NameIn(const std::array<std::pair<E, std::string_view>, N>& names, E value) {
@@ -46,6 +48,7 @@ std::string_view Name(Transport transport) { return NameIn(kTransports, transpor
 std::string_view Name(Mode mode) { return NameIn(kModes, mode); }
 std::string_view Name(Frames frames) { return NameIn(kFrames, frames); }
 std::string_view Name(Security security) { return NameIn(kSecurity, security); }
+std::string_view Name(MetricsMode metrics) { return NameIn(kMetricsModes, metrics); }
 
 pong::v1::FrameEncoding WireEncoding(Frames frames) {
   return frames == Frames::kPacked ? pong::v1::FRAME_ENCODING_PACKED_BITS
@@ -61,6 +64,9 @@ p2p::Result<Mode> ParseMode(std::string_view name, std::string_view option) {
 p2p::Result<Security> ParseSecurity(std::string_view name, std::string_view option) {
   return ParseIn(kSecurity, name, option);
 }
+p2p::Result<MetricsMode> ParseMetricsMode(std::string_view name, std::string_view option) {
+  return ParseIn(kMetricsModes, name, option);
+}
 p2p::Result<Frames> ParseFrames(std::string_view name, std::string_view option) {
   return ParseIn(kFrames, name, option);
 }
@@ -72,15 +78,16 @@ std::string Describe(const BenchRow& row) {
     server = *row.server_threads > 0 ? fmt::format("threads {}", *row.server_threads)
                                      : std::string("in-process server");
   }
-  return fmt::format("{} {} K={} {} {}{}", Name(s.transport), Name(s.mode), s.k, Name(s.frames),
-                     server, row.curve ? " curve" : "");
+  return fmt::format("{} {} K={} {} {}{}{}", Name(s.transport), Name(s.mode), s.k, Name(s.frames),
+                     server, row.curve ? " curve" : "", row.metrics ? " metrics" : "");
 }
 
 std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
                                const std::vector<Mode>& modes, const std::vector<int>& batch_sizes,
                                int depth, const std::vector<Frames>& frames,
                                const std::vector<int>& threads,
-                               const std::vector<Security>& security) {
+                               const std::vector<Security>& security,
+                               const std::vector<MetricsMode>& metrics) {
   std::vector<BenchRow> rows;
   for (const Transport transport : transports) {
     for (const Mode mode : modes) {
@@ -97,8 +104,12 @@ std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
           }
           for (const int n : threads) {
             for (const Security sec : security) {
-              rows.push_back(
-                  {.shape = shape, .server_threads = n, .curve = sec == Security::kCurve});
+              for (const MetricsMode m : metrics) {
+                rows.push_back({.shape = shape,
+                                .server_threads = n,
+                                .curve = sec == Security::kCurve,
+                                .metrics = m == MetricsMode::kOn});
+              }
             }
           }
         }

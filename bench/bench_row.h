@@ -68,6 +68,9 @@ struct BenchRow {
   // A project row over CURVE (tcp and ipc only): the pong-server encrypts and authenticates,
   // the client holds a key it authorized. The bare row of its shape stays plain.
   bool curve = false;
+  // A project row against a pong-server serving --metrics (tcp and ipc only): its request
+  // path counts what the metrics report (docs/METRICS.md).
+  bool metrics = false;
 
   bool bare() const { return !server_threads.has_value(); }
 };
@@ -90,14 +93,21 @@ enum class Security { kPlain, kCurve };
 std::string_view Name(Security security);
 p2p::Result<Security> ParseSecurity(std::string_view name, std::string_view option);
 
+// pong-server --metrics off or on (pong-bench --metrics).
+enum class MetricsMode { kOff, kOn };
+std::string_view Name(MetricsMode metrics);
+p2p::Result<MetricsMode> ParseMetricsMode(std::string_view name, std::string_view option);
+
 // The rows of a run in table order: for every shape (transports x modes x batch sizes x
 // frames, in the order given), its bare row, then its project rows for each of `threads` and
-// each of `security` (tcp and ipc) or the one plain in-process server (inproc, embedded).
+// each of `security` and each of `metrics` (tcp and ipc) or the one plain in-process server
+// without metrics (inproc, embedded).
 // kPipelined shapes have k = `depth`, kLockStep shapes k = 1, kBatch shapes one per batch size.
 std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
                                const std::vector<Mode>& modes, const std::vector<int>& batch_sizes,
                                int depth, const std::vector<Frames>& frames,
                                const std::vector<int>& threads,
-                               const std::vector<Security>& security);
+                               const std::vector<Security>& security,
+                               const std::vector<MetricsMode>& metrics);
 
 }  // namespace pong::bench

@@ -104,13 +104,15 @@ class Servers {
       }
       if (!row.bare() && !InProcess(t) && !pong_.contains(PongKey(row))) {
         const int threads = *row.server_threads;
-        const std::string bind = t == Transport::kTcp
-                                     ? "tcp://127.0.0.1:*"
-                                     : ipc_files_.Endpoint(fmt::format("server-{}{}", threads,
-                                                                       row.curve ? "-curve" : ""));
+        const std::string bind =
+            t == Transport::kTcp ? "tcp://127.0.0.1:*"
+                                 : ipc_files_.Endpoint(fmt::format("server-{}{}{}", threads,
+                                                                   row.curve ? "-curve" : "",
+                                                                   row.metrics ? "-metrics" : ""));
         std::vector<std::string> args;
         if (row.curve) args = keys_->ServerArgs();
         if (spin > 0) args.insert(args.end(), {"--busy-poll-us", std::to_string(spin)});
+        if (row.metrics) args.insert(args.end(), {"--metrics", "127.0.0.1:0"});
         auto server = ServerProcess::StartPongServer(*binary, bind, threads, args);
         if (!server.ok()) return server.status();
         pong_[PongKey(row)] = std::move(*server);
@@ -154,9 +156,9 @@ class Servers {
     return target;
   }
 
-  // A pong-server child serves the rows of one transport, thread count and security.
-  static std::tuple<Transport, int, bool> PongKey(const BenchRow& row) {
-    return {row.shape.transport, *row.server_threads, row.curve};
+  // A pong-server child serves the rows of one transport, thread count, security and metrics.
+  static std::tuple<Transport, int, bool, bool> PongKey(const BenchRow& row) {
+    return {row.shape.transport, *row.server_threads, row.curve, row.metrics};
   }
 
   IpcFiles ipc_files_;  // first, so that the files go after every server
@@ -169,7 +171,7 @@ class Servers {
   std::vector<std::unique_ptr<EchoServer>> echo_threads_;
   std::vector<std::unique_ptr<ServerProcess>> echo_processes_;
   std::unique_ptr<BenchKeys> keys_;  // CURVE rows only; before the servers that read its files
-  std::map<std::tuple<Transport, int, bool>, std::unique_ptr<ServerProcess>> pong_;
+  std::map<std::tuple<Transport, int, bool, bool>, std::unique_ptr<ServerProcess>> pong_;
 };
 
 }  // namespace
@@ -179,7 +181,7 @@ p2p::Result<BenchReport> RunBench(const BenchOptions& options, std::FILE* progre
   report.options = options;
   std::vector<BenchRow> rows =
       PlanRows(options.transports, options.modes, options.batch_sizes, options.depth,
-               options.frames, options.threads, options.security);
+               options.frames, options.threads, options.security, options.metrics);
   const bool needs_binary = std::any_of(rows.begin(), rows.end(), [](const BenchRow& r) {
     return !r.bare() && !InProcess(r.shape.transport);
   });

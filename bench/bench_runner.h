@@ -37,6 +37,7 @@ struct BenchOptions {
   int server_busy_poll_us = 0;
   // The project rows over tcp and ipc: plain, and over CURVE with keys made for the run.
   std::vector<Security> security = {Security::kPlain};
+  std::vector<MetricsMode> metrics = {MetricsMode::kOff};
   int rounds = 3;  // >= 1
   uint64_t seed = 1;
   std::string pong_server;  // the pong-server binary (needed by tcp and ipc rows only)

@@ -48,6 +48,7 @@ std::set<RowKey> TableRows(const std::string& output) {
       header = columns;
       EXPECT_EQ(header.front(), "transport") << line;
       EXPECT_EQ(header.at(5), "security") << line;
+      EXPECT_EQ(header.at(6), "metrics") << line;
       EXPECT_EQ(header.back(), "x_bare_p50") << line;
       continue;
     }
@@ -57,7 +58,7 @@ std::set<RowKey> TableRows(const std::string& output) {
     // the ratios, printed to two decimals, may round to 0.00 when a loaded machine stalls a
     // bare round trip, so they are checked for being positive in the JSON instead.
     const bool in_process = columns[0] == "inproc" || columns[0] == "embedded";
-    for (size_t i = 6; i < columns.size(); ++i) {
+    for (size_t i = 7; i < columns.size(); ++i) {
       const bool server_cpu = header[i] == "srv_cpu_us" || header[i] == "bare_srv_cpu_us";
       if (server_cpu && in_process) {
         EXPECT_EQ(columns[i], "-") << header[i] << " in: " << line;
@@ -226,6 +227,28 @@ TEST(PongBench, CurveRowsRunBesidePlainOnesAndBusyPollRuns) {
   ASSERT_FALSE(options.is_discarded());
   EXPECT_EQ(options.at("busy_poll_us").get<int>(), 20);
   EXPECT_EQ(options.at("server_busy_poll_us").get<int>(), 5);
+}
+
+// Rows against a pong-server serving --metrics beside rows against one without, the same
+// shapes in the same run.
+TEST(PongBench, MetricsRowsRunBesideRowsWithout) {
+  const ToolRun run = RunBench(
+      "--transports tcp --modes lock-step,batch --batch-sizes 16 --frames packed --threads 1 "
+      "--metrics off,on --duration 0.02 --warmup 0.01 --rounds 1 --quiet --json -");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  const auto json = nlohmann::json::parse(run.output, nullptr, /*allow_exceptions=*/false);
+  ASSERT_FALSE(json.is_discarded()) << run.output;
+  std::set<std::tuple<std::string, int, std::string>> seen;
+  for (const nlohmann::json& row : json.at("rows")) {
+    EXPECT_TRUE(FinitePositive(row.at("median").at("steps_per_second").get<double>()));
+    seen.insert({row.at("mode").get<std::string>(), row.at("k").get<int>(),
+                 row.at("metrics").get<std::string>()});
+  }
+  EXPECT_EQ(seen, (std::set<std::tuple<std::string, int, std::string>>{{"lock-step", 1, "off"},
+                                                                       {"lock-step", 1, "on"},
+                                                                       {"batch", 16, "off"},
+                                                                       {"batch", 16, "on"}}))
+      << run.output;
 }
 
 TEST(PongBench, UnknownTransportIsRefusedByName) {
