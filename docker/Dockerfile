@@ -1,8 +1,9 @@
 # Images of the Pong world service and the bootstrapping agent, from the Debian packages that
-# CPack makes (cmake/PongPackaging.cmake). Three stages:
-#   build    compiles the project on Debian 12 and runs CPack (the .debs end up in stage `debs`)
-#   agent    the runtime: the packages installed with apt-get, bootstrap-agent and its tools
-#   server   the same layers, running pong-server, with a HEALTHCHECK (the default target)
+# CPack makes (cmake/PongPackaging.cmake), and a Prometheus for the compose file. The stages:
+#   build       compiles the project on Debian 12 and runs CPack (the .debs end up in stage `debs`)
+#   prometheus  Debian's prometheus with docker/prometheus/ (scrape configuration, alert rules)
+#   agent       the runtime: the packages installed with apt-get, bootstrap-agent and its tools
+#   server      the same layers, running pong-server, with a HEALTHCHECK (the default target)
 #
 #   docker build -f docker/Dockerfile -t pong-server .                 (from the repository root)
 #   docker build -f docker/Dockerfile --target agent -t pong-agent .
@@ -30,6 +31,23 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DP2P_BUILD_TESTS=OFF >/dev/
 # The .debs at the root of a stage of their own, as in a directory given with --build-context.
 FROM scratch AS debs
 COPY --from=build /debs/*.deb /
+
+# Prometheus for docker/compose.yaml: Debian's package (its promtool too), with the scrape
+# configuration and alert rules of docker/prometheus/. The package's scripts would start the
+# service: policy-rc.d forbids it while the image is built.
+FROM ${BASE_IMAGE} AS prometheus
+RUN printf '#!/bin/sh\nexit 101\n' >/usr/sbin/policy-rc.d && chmod +x /usr/sbin/policy-rc.d \
+ && apt-get update -qq \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends prometheus >/dev/null \
+ && apt-get clean \
+ && rm -rf /var/lib/apt/lists/* /usr/sbin/policy-rc.d
+COPY docker/prometheus/prometheus.yml docker/prometheus/alerts.yml docker/prometheus/alerts_test.yml \
+     /etc/prometheus/
+USER prometheus
+EXPOSE 9090
+ENTRYPOINT ["prometheus"]
+CMD ["--config.file=/etc/prometheus/prometheus.yml", "--storage.tsdb.path=/var/lib/prometheus/metrics2", \
+     "--web.listen-address=0.0.0.0:9090"]
 
 FROM ${BASE_IMAGE} AS agent
 # /data: the outputs. /keys: where a volume of CURVE keys goes (pong-make-keys); a new volume

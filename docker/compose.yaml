@@ -3,7 +3,8 @@
 # Everything the clients write goes to the volume `results` (/data in each container); the keys
 # live in the volume `keys` (/keys), made by the one-shot service `keys` on the first run.
 #
-#   docker compose -f docker/compose.yaml up                 keys, server, fig5, spectator, web
+#   docker compose -f docker/compose.yaml up                 keys, server, prometheus, fig5,
+#                                                             spectator, web
 #   docker compose -f docker/compose.yaml --profile swarm up server swarm-1 swarm-2 swarm-3
 #
 # podman-compose 1.0.3 (Debian 12) knows no profiles and no depends_on conditions: name the
@@ -53,10 +54,12 @@ services:
     # The 0.0.0.0 binds are explicit flags, with CURVE: its secret key, the clients' public
     # keys (the *.pub of /keys/clients) and the spectator's as an operator's, which may list
     # every client's worlds (pong-view picks the experiment's first). The image's health check
-    # finds the probe's key in /keys. The ports are published on the host's loopback only.
+    # finds the probe's key in /keys. The ports are published on the host's loopback only; the
+    # metrics (9464, plain HTTP) are for the compose network's Prometheus alone.
     command: ["--bind", "tcp://0.0.0.0:5555", "--stream", "tcp://0.0.0.0:5556",
               "--curve-secret-key", "/keys/server.key", "--authorized-keys", "/keys/clients",
-              "--operator-keys", "/keys/clients/spectator.pub", "--log-level", "warn"]
+              "--operator-keys", "/keys/clients/spectator.pub", "--log-level", "warn",
+              "--metrics", "0.0.0.0:9464", "--metrics-allow-remote"]
     volumes:
       - keys:/keys:ro
     ports:
@@ -67,13 +70,28 @@ services:
         condition: service_completed_successfully
 
   # Fig. 5 in small: 4 trials of each agent (random, full, leave-one-in, leave-one-out);
-  # summary.json, trials.csv and fig5.png in /data/fig5.
+  # summary.json, trials.csv and fig5.png in /data/fig5; its progress as metrics on 9465.
   fig5:
     <<: *client
     command: ["experiment", "fig5", "--trials", "4", "--jobs", "2", "--no-progress",
               "--server", "tcp://server:5555", "--out", "/data/fig5",
               "--server-public-key", "/keys/server.pub",
-              "--client-secret-key", "/keys/clients/agent.key"]
+              "--client-secret-key", "/keys/clients/agent.key",
+              "--metrics", "0.0.0.0:9465", "--metrics-allow-remote"]
+
+  # Prometheus (Debian's package) scraping the server and fig5 every 5 s, with the alert rules
+  # of docker/prometheus/alerts.yml: http://127.0.0.1:9090/ on the host (docs/DEPLOY.md).
+  prometheus:
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: prometheus
+    image: localhost/pong-prometheus
+    ports:
+      - "127.0.0.1:9090:9090"
+    depends_on:
+      server:
+        condition: service_healthy
 
   # Records the first world the experiment opens as PNG frames in /data/spectator. It waits
   # (up to 5 min) for that world to exist, since it may start before the experiment does.

@@ -7,8 +7,11 @@
 # recording decodes as 300 x 200 frames, the swarm's CSVs, that the HEALTHCHECK passes on a
 # plain (--insecure) server too, that the server in its container answers malformed requests
 # with errors, and that clients without the right key are refused with the client's clear
-# message within its timeout. Removes its containers, network and volumes; keeps the images
-# (the base image, localhost/pong-server, localhost/pong-agent) for the next run.
+# message within its timeout; and that Prometheus (localhost/pong-prometheus) takes the
+# configuration and alert rules (promtool), saw the server's and the experiment's metrics move
+# while fig5 ran and fires its authentication alert on the refused keys. Removes its
+# containers, network and volumes; keeps the images (the base image, localhost/pong-server,
+# localhost/pong-agent, localhost/pong-prometheus) for the next run.
 # Needs root, podman, podman-compose, debootstrap and runc (scripts/install-deps.sh).
 #
 #   docker/test.sh BUILD_DIR   the images install the .debs CPack makes from BUILD_DIR (fast)
@@ -43,7 +46,7 @@ cleanup() {
 trap cleanup EXIT
 fail() {
   echo "FAIL: $*"
-  for service in keys server fig5 spectator swarm-1; do
+  for service in keys server prometheus fig5 spectator swarm-1; do
     echo "---- logs of $service"
     podman logs --tail 20 "${project}_${service}_1" 2>&1 || true
   done
@@ -79,7 +82,7 @@ if [ -n "$build" ]; then
   cp "$work"/cpack/*.deb "$work/debs/"
   build_args+=(--build-context "debs=$work/debs")
 fi
-for target in agent server; do
+for target in agent server prometheus; do
   step "image localhost/pong-$target (podman build --target $target)"
   podman build "${build_args[@]}" --target "$target" --tag "localhost/pong-$target" "$root" \
     >"$work/build-$target.log" 2>&1 || { tail -n 30 "$work/build-$target.log"; exit 1; }
@@ -100,6 +103,50 @@ finished() {
   local status
   status="$(timeout "$2" podman wait "$1")" || fail "$1 did not finish within $2 s"
   [ "$status" = 0 ] || fail "$1 exited with status $status"
+}
+
+step "promtool: the Prometheus configuration and its alert rules (check, and test on made-up series)"
+podman run --rm --entrypoint sh --workdir /etc/prometheus localhost/pong-prometheus -c \
+  "promtool check config prometheus.yml && promtool check rules alerts.yml &&
+   promtool test rules alerts_test.yml" >"$work/promtool.log" 2>&1 ||
+  { cat "$work/promtool.log"; fail "promtool refused the Prometheus configuration or its rules"; }
+grep -c SUCCESS "$work/promtool.log" | xargs printf '%s promtool checks passed\n'
+
+# prometheus CHECK: runs the Python statements CHECK, which may call query(PromQL) ->
+# [(labels, value)], alerts() and rules() of Prometheus' HTTP API on the host's
+# 127.0.0.1:9090, again every second for up to 60 s while an assertion fails (the first scrapes
+# and evaluations take a few seconds).
+prometheus() {
+  python3 - "$1" <<'PY'
+import json, sys, time, urllib.parse, urllib.request
+
+def api(path, **params):
+    url = "http://127.0.0.1:9090/api/v1/" + path + "?" + urllib.parse.urlencode(params)
+    with urllib.request.urlopen(url, timeout=10) as response:
+        body = json.load(response)
+    assert body["status"] == "success", body
+    return body["data"]
+
+def query(promql):
+    return [(r["metric"], float(r["value"][1])) for r in api("query", query=promql)["result"]]
+
+def alerts():
+    return api("alerts")["alerts"]
+
+def rules():
+    return [rule["name"] for group in api("rules")["groups"] for rule in group["rules"]]
+
+deadline = time.monotonic() + 60
+while True:
+    try:
+        exec(sys.argv[1])
+        break
+    except (AssertionError, OSError, KeyError, IndexError) as error:
+        if time.monotonic() > deadline:
+            print("Prometheus:", repr(error))
+            sys.exit(1)
+        time.sleep(1)
+PY
 }
 
 step "the HEALTHCHECK of a plain server (the image's own command, --insecure)"
@@ -132,6 +179,10 @@ step "compose: the server with CURVE, until its HEALTHCHECK (a handshake with th
 compose up --detach --no-deps server >>"$work/compose.log" 2>&1 || { cat "$work/compose.log"; exit 1; }
 healthy "${project}_server_1" || fail "the server's HEALTHCHECK did not pass within 60 s"
 
+step "compose: Prometheus, scraping the server and fig5"
+compose up --detach --no-deps prometheus >>"$work/compose.log" 2>&1 ||
+  { cat "$work/compose.log"; exit 1; }
+
 # The spectator first: it waits for the experiment's first world. podman-compose starts the
 # services of one call in its own order (fig5 first), and reruns each one's dependencies.
 step "compose: the spectator, then fig5 --trials 4"
@@ -141,6 +192,24 @@ compose up --detach --no-deps fig5 >>"$work/compose.log" 2>&1 || { cat "$work/co
 finished "${project}_fig5_1" 300
 finished "${project}_spectator_1" 60
 step "experiment and recording done"
+
+step "Prometheus: the server's and the experiment's metrics moved while fig5 ran"
+# A counter moved: two of its samples differ (the agent serves its metrics only while it runs).
+prometheus '
+moved = {}
+for metric, job in [("pong_world_steps_total", "pong-server"),
+                    ("pong_server_requests_handled_total", "pong-server"),
+                    ("pong_experiment_steps_total", "bootstrap-agent")]:
+    window = "%s{job=\"%s\"}[30m]" % (metric, job)
+    changes = query("sum(max_over_time(%s) - min_over_time(%s))" % (window, window))
+    assert changes and changes[0][1] > 0, "%s of %s did not move: %s" % (metric, job, changes)
+    moved[metric] = changes[0][1]
+assert query("up{job=\"pong-server\"}")[0][1] == 1, "the server is not up"
+missing = {"PongServerDown", "PongAuthenticationFailures", "PongReplyQueueFull",
+           "PongQuotaRefusals"} - set(rules())
+assert not missing, "rules not loaded: %s" % missing
+print("moved while fig5 ran:", ", ".join("%s +%d" % m for m in moved.items()))
+' || fail "Prometheus did not see the metrics move"
 
 data="$(podman volume inspect --format '{{.Mountpoint}}' "${project}_results")"
 python3 - "$data" <<'EOF' || fail "the experiment's or the spectator's output is wrong"
@@ -267,6 +336,16 @@ refused wrong-server-key "authentication failed or server unreachable at" \
 refused plain-client "server unavailable at" ""
 podman logs "${project}_server_1" 2>&1 | grep -q "is not in --authorized-keys" ||
   fail "the server did not log its refusal of the unknown client key"
+
+step "Prometheus: the refused keys fire PongAuthenticationFailures"
+prometheus '
+firing = [a for a in alerts() if a["labels"]["alertname"] == "PongAuthenticationFailures"
+          and a["state"] == "firing"]
+assert firing, "not firing: %s" % alerts()
+failures = query("sum by (reason) (pong_server_handshake_failures_total{job=\"pong-server\"})")
+print("PongAuthenticationFailures firing; handshake failures by reason:",
+      {labels["reason"]: int(value) for labels, value in failures if value > 0})
+' || fail "Prometheus did not alert on the refused keys"
 
 step "the systemd unit: pong-server.service started by systemd as PID 1 in a container"
 # The image: the base, systemd and the server package's dependencies (a layer kept while they

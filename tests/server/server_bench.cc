@@ -84,10 +84,11 @@ void BM_StepTcpLoopback(benchmark::State& state) {
 
 // The service alone answering one serialized lock-step Step of a world in `encoding` per
 // iteration (resetting the world at its episodes' ends); after_step(response) sees each reply.
+// `metrics`: the service counts its request metrics (pong-server --metrics).
 template <typename AfterStep>
 void ServiceStepLoop(benchmark::State& state, pong::v1::FrameEncoding encoding,
-                     AfterStep after_step) {
-  pong::server::WorldService service({}, nullptr);
+                     AfterStep after_step, bool metrics = false) {
+  pong::server::WorldService service({.metrics = metrics}, nullptr);
   const pong::server::Caller caller{.client = "connection:bench"};
   pong::v1::Request request;
   pong::v1::Response response;
@@ -114,9 +115,12 @@ void ServiceStepLoop(benchmark::State& state, pong::v1::FrameEncoding encoding,
   if (!response.has_observation()) state.SkipWithError("no observation in the reply");
 }
 
+// Without and with the request metrics (state.range(0)): what --metrics adds to a Step.
 void BM_ServiceStepNoTransport(benchmark::State& state) {
-  ServiceStepLoop(state, pong::v1::FRAME_ENCODING_PACKED_BITS,
-                  [](const pong::v1::Response& response) { benchmark::DoNotOptimize(response); });
+  ServiceStepLoop(
+      state, pong::v1::FRAME_ENCODING_PACKED_BITS,
+      [](const pong::v1::Response& response) { benchmark::DoNotOptimize(response); },
+      state.range(0) != 0);
 }
 
 // What pong-server does for one lock-step Step besides ZeroMQ: the request's parse, the
@@ -319,7 +323,7 @@ void EncodingArgs(benchmark::internal::Benchmark* b) {
   }
 }
 
-BENCHMARK(BM_ServiceStepNoTransport);
+BENCHMARK(BM_ServiceStepNoTransport)->ArgName("metrics")->Arg(0)->Arg(1);
 BENCHMARK(BM_ServiceStepReplyNoTransport)
     ->ArgName("encoding")
     ->Arg(pong::v1::FRAME_ENCODING_PACKED_BITS)
