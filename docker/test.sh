@@ -193,24 +193,6 @@ finished "${project}_fig5_1" 300
 finished "${project}_spectator_1" 60
 step "experiment and recording done"
 
-step "Prometheus: the server's and the experiment's metrics moved while fig5 ran"
-# A counter moved: two of its samples differ (the agent serves its metrics only while it runs).
-prometheus '
-moved = {}
-for metric, job in [("pong_world_steps_total", "pong-server"),
-                    ("pong_server_requests_handled_total", "pong-server"),
-                    ("pong_experiment_steps_total", "bootstrap-agent")]:
-    window = "%s{job=\"%s\"}[30m]" % (metric, job)
-    changes = query("sum(max_over_time(%s) - min_over_time(%s))" % (window, window))
-    assert changes and changes[0][1] > 0, "%s of %s did not move: %s" % (metric, job, changes)
-    moved[metric] = changes[0][1]
-assert query("up{job=\"pong-server\"}")[0][1] == 1, "the server is not up"
-missing = {"PongServerDown", "PongAuthenticationFailures", "PongReplyQueueFull",
-           "PongQuotaRefusals"} - set(rules())
-assert not missing, "rules not loaded: %s" % missing
-print("moved while fig5 ran:", ", ".join("%s +%d" % m for m in moved.items()))
-' || fail "Prometheus did not see the metrics move"
-
 data="$(podman volume inspect --format '{{.Mountpoint}}' "${project}_results")"
 python3 - "$data" <<'EOF' || fail "the experiment's or the spectator's output is wrong"
 import json, pathlib, struct, sys, zlib
@@ -260,6 +242,24 @@ for frame in frames:
     assert len(set(rows)) > 1, f"{frame.name} is blank"
 print(f"spectator: {len(frames)} frames of 300 x 200 decoded")
 EOF
+
+step "Prometheus: the server's and the experiment's metrics moved while fig5 ran"
+# A counter moved: two of its samples differ (the agent serves its metrics only while it runs).
+prometheus '
+moved = {}
+for metric, job in [("pong_world_steps_total", "pong-server"),
+                    ("pong_server_requests_handled_total", "pong-server"),
+                    ("pong_experiment_steps_total", "bootstrap-agent")]:
+    window = "%s{job=\"%s\"}[30m]" % (metric, job)
+    changes = query("sum(max_over_time(%s) - min_over_time(%s))" % (window, window))
+    assert changes and changes[0][1] > 0, "%s of %s did not move: %s" % (metric, job, changes)
+    moved[metric] = changes[0][1]
+assert query("up{job=\"pong-server\"}")[0][1] == 1, "the server is not up"
+missing = {"PongServerDown", "PongAuthenticationFailures", "PongReplyQueueFull",
+           "PongQuotaRefusals"} - set(rules())
+assert not missing, "rules not loaded: %s" % missing
+print("moved while fig5 ran:", ", ".join("%s +%d" % m for m in moved.items()))
+' || fail "Prometheus did not see the metrics move"
 
 # podman-compose creates the three containers and three podman starts start them at once (one
 # `up` would start them one after the other, seconds apart, and a run takes seconds).
