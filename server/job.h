@@ -4,9 +4,10 @@
 // reuse. A job holds its envelope, its bytes and the request parsed from them at arrival to
 // route it (the service counts and answers it when the job runs, so that a listing counts
 // exactly the requests before it; the bytes answer a request that did not parse, and count in
-// its client's queued bytes), its response, and how far it got. Its state is read and written
-// by the transport's thread only; `parts` and the response are shared with the shard threads
-// serving it.
+// its client's queued bytes while it waits), the most bytes its reply can take (reserved in
+// its client's queued bytes until it is done), its response, and how far it got. Its state is read
+// and written by the transport's thread only; `parts` and the response are shared with the shard
+// threads serving it.
 
 #include <atomic>
 #include <cstdint>
@@ -30,6 +31,7 @@ struct Job {
   bool parsed = false;        // `request` holds `bytes` parsed
   bool batch = false;         // a Batch, run shard by shard
   uint64_t mask = 0;          // WorldService::ShardMask (0: on no world, or unparsed)
+  uint64_t reply_bound = 0;   // the most bytes its reply can take (WorldService::ReplyBound)
   std::atomic<int> parts{0};  // shards still serving it
   State state = State::kWaiting;
   std::string payload;  // the serialized response, once done

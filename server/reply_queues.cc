@@ -87,7 +87,7 @@ uint32_t ReplyQueues::MessagesInZmq(std::string_view identity) const {
 }
 
 uint64_t ReplyQueues::ClientBytes(std::string_view identity, const Backlog& backlog) const {
-  uint64_t bytes = backlog.bytes;
+  uint64_t bytes = backlog.bytes + backlog.reserved;
   if (const auto it = accounts_.find(identity); it != accounts_.end()) {
     bytes += it->second->bytes.load(std::memory_order_relaxed);
   }
@@ -98,7 +98,7 @@ Admission ReplyQueues::Admit(std::string_view identity, size_t& replies, uint64_
   const ServiceOptions& limits = service_.options();
   const Backlog* backlog = Find(identity);
   replies = backlog == nullptr ? 0 : backlog->answers;
-  bytes = backlog == nullptr ? 0 : backlog->bytes;
+  bytes = backlog == nullptr ? 0 : backlog->bytes + backlog->reserved;
   if (backlog != nullptr && backlog->refusal_bytes >= limits.max_queued_bytes) {
     return Admission::kDrop;
   }

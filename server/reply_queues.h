@@ -15,8 +15,9 @@
 // together have less than max_total_queued_bytes; otherwise it is refused. Refusals are bounded
 // by max_queued_bytes per client and max_total_queued_bytes in all, beyond which requests are
 // dropped unanswered (counted in ListWorlds' dropped). A request served by the shard threads
-// counts as its request bytes until it is done, so with threads > 1 the replies of requests
-// already admitted can exceed these bytes (up to max_pipelined_requests of them).
+// counts from its arrival until it is done as the most bytes its reply can take
+// (WorldService::ReplyBound, reserved), and as its request bytes while it waits; once done,
+// as its reply. So the bound is the same whatever the thread count.
 
 #include <atomic>
 #include <cstdint>
@@ -62,9 +63,10 @@ struct Backlog {
   size_t answers = 0;  // replies that are not refusals
   uint64_t bytes = 0;  // of those replies, and of the requests waiting to be served
   uint64_t refusal_bytes = 0;
-  size_t waiting = 0;  // jobs not yet dispatched
-  size_t running = 0;  // jobs on the shard threads
-  size_t stale = 0;    // the first replies, queued for a connection that closed: dropped
+  uint64_t reserved = 0;  // the most bytes the replies of its jobs not done yet can take
+  size_t waiting = 0;     // jobs not yet dispatched
+  size_t running = 0;     // jobs on the shard threads
+  size_t stale = 0;       // the first replies, queued for a connection that closed: dropped
 };
 
 // The bytes of replies handed to ZeroMQ that it has not freed yet (in a connection's pipe, or
@@ -106,10 +108,14 @@ class ReplyQueues {
   uint32_t MessagesInZmq(std::string_view identity) const;
   // What `identity` holds unread, here and in ZeroMQ.
   uint64_t ClientBytes(std::string_view identity, const Backlog& backlog) const;
-  // What all clients hold unread: replies (here and in ZeroMQ), and refusals queued here.
+  // What all clients hold unread: replies queued here (a job not done yet as its reservation)
+  // and in ZeroMQ (replies and refusals). What the limits count; a gauge may read it.
   uint64_t total_bytes() const {
-    return queued_bytes_ + wire_total_->load(std::memory_order_relaxed);
+    return queued_bytes_ + reserved_ + wire_total_->load(std::memory_order_relaxed);
   }
+  // Of total_bytes, the reservations of jobs not done yet.
+  uint64_t reserved_bytes() const { return reserved_; }
+  // Refusals queued here (not in total_bytes).
   uint64_t total_refusal_bytes() const { return refusal_bytes_; }
   // Counts `n` more or fewer bytes in `backlog` (and in the totals).
   void Charge(Backlog& backlog, uint64_t n) {
@@ -119,6 +125,15 @@ class ReplyQueues {
   void Credit(Backlog& backlog, uint64_t n) {
     backlog.bytes -= n;
     queued_bytes_ -= n;
+  }
+  // Counts a job of `backlog` whose reply can take at most `bound` bytes as not done, or done.
+  void Reserve(Backlog& backlog, uint64_t bound) {
+    backlog.reserved += bound;
+    reserved_ += bound;
+  }
+  void Unreserve(Backlog& backlog, uint64_t bound) {
+    backlog.reserved -= bound;
+    reserved_ -= bound;
   }
   // Forgets the accounts of clients that have nothing in ZeroMQ any more.
   void ForgetIdle();
@@ -161,6 +176,7 @@ class ReplyQueues {
   std::shared_ptr<std::atomic<uint64_t>> wire_total_;
   uint64_t queued_bytes_ = 0;   // the backlogs' bytes
   uint64_t refusal_bytes_ = 0;  // the backlogs' refusal bytes
+  uint64_t reserved_ = 0;       // the backlogs' reservations
   std::string out_;             // reused: a reply's bytes on their way into a backlog
 };
 

@@ -68,18 +68,22 @@ bool ShardDispatch::Dispatch(Job& job) {
 
 void ShardDispatch::Start(Backlog& backlog, Job& job) {
   if (Dispatch(job)) {
-    job.state = Job::State::kDone;
-    queues_.Charge(backlog, job.payload.size());
+    Done(backlog, job);
   } else {
     ++backlog.running;
     ++outstanding_;
   }
 }
 
-void ShardDispatch::Finished(Backlog& backlog, Job& job) {
-  if (job.state == Job::State::kRunning) --backlog.running;
+void ShardDispatch::Done(Backlog& backlog, Job& job) {
   job.state = Job::State::kDone;
+  queues_.Unreserve(backlog, job.reply_bound);
   queues_.Charge(backlog, job.payload.size());
+}
+
+void ShardDispatch::Finished(Backlog& backlog, Job& job) {
+  --backlog.running;
+  Done(backlog, job);
 }
 
 void ShardDispatch::DispatchWaiting(Backlog& backlog) {
@@ -108,8 +112,12 @@ void ShardDispatch::Serve(std::string_view identity, bool req_style, const Calle
                 job->request.ParseFromArray(payload, static_cast<int>(size));
   job->batch = job->parsed && job->request.kind_case() == pong::v1::Request::kBatch;
   job->mask = job->parsed ? service_.ShardMask(job->request) : 0;
+  // A request that does not parse is answered with an error.
+  job->reply_bound = job->parsed ? service_.ReplyBound(job->request, size) : kReplyOverheadBytes;
   Backlog& backlog = queues_.Open(identity);
   ++backlog.answers;
+  // Until it is done, the job counts as the most its reply can take.
+  queues_.Reserve(backlog, job->reply_bound);
   if (backlog.waiting > 0 || (job->mask == 0 && backlog.running > 0)) {
     ++backlog.waiting;
     queues_.Charge(backlog, job->bytes.size());

@@ -7,7 +7,10 @@
 // with one thread. Any other becomes a Job: its parts run on their shards' threads (a Batch on
 // each of its shards at once), and a request on no world (Handshake, CreateWorld, ListWorlds)
 // waits until its client's earlier requests are done, so that it sees their effects, and the
-// requests after it wait for it. The transport's thread only.
+// requests after it wait for it. From its arrival until it is done, a job counts in its
+// client's queued bytes as the most bytes its reply can take (WorldService::ReplyBound), so
+// that requests admitted to the shard threads are bounded in bytes as with one thread. The
+// transport's thread only.
 
 #include <cstdint>
 #include <memory>
@@ -63,6 +66,8 @@ class ShardDispatch {
   bool Dispatch(Job& job);
   // Dispatches `job` of `backlog` and counts it done or running.
   void Start(Backlog& backlog, Job& job);
+  // Counts `job` of `backlog` done: its reply replaces its reservation.
+  void Done(Backlog& backlog, Job& job);
   // Dispatches the waiting jobs of `backlog` that may run now, in order.
   void DispatchWaiting(Backlog& backlog);
   // A job of `backlog` finished.

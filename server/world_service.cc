@@ -481,6 +481,9 @@ void WorldService::FillCreate(Call& call, NewWorld& w, const Placement& placemen
   Shard& home = *shards_[static_cast<size_t>(placement.shard)];
   const p2p::MutexLock lock(home.mutex);
   home.worlds.emplace(id, std::move(hosted));
+  const p2p::MutexLock frames(home.frames_mutex);
+  home.frames.emplace(id, FrameShape{static_cast<uint32_t>(w.config.width),
+                                     static_cast<uint32_t>(w.config.height), w.encoding});
 }
 
 ServiceResult<WorldService::Hosted*> WorldService::Find(Shard& shard, Call& call,
@@ -508,6 +511,10 @@ ServiceResult<WorldService::Hosted*> WorldService::Find(Shard& shard, Call& call
 WorldService::WorldMap::iterator WorldService::Remove(Shard& shard, WorldMap::iterator it) {
   const Hosted& h = *it->second;
   registry_.Release(h.owner, ShardOf(h.id), h.memory_bytes);
+  {
+    const p2p::MutexLock frames(shard.frames_mutex);
+    shard.frames.erase(h.id);
+  }
   return shard.worlds.erase(it);
 }
 
@@ -570,22 +577,47 @@ uint64_t WorldService::BatchReplyBound(const pong::v1::Batch& req) const {
   uint64_t bound = kBatchItemOverheadBytes * static_cast<uint64_t>(req.items_size());
   uint64_t mask = 0;
   for (const auto& item : req.items()) mask |= uint64_t{1} << ShardOf(WorldOf(item));
-  // Each shard's lock is taken once, for all the items on its worlds.
+  // Each shard's frames are locked once, for all the items on its worlds.
   for (; mask != 0; mask &= mask - 1) {
     const int index = std::countr_zero(mask);
-    Shard& shard = *shards_[static_cast<size_t>(index)];
-    const p2p::MutexLock lock(shard.mutex);
+    const Shard& shard = *shards_[static_cast<size_t>(index)];
+    const p2p::MutexLock lock(shard.frames_mutex);
     for (const auto& item : req.items()) {
       const uint64_t id = WorldOf(item);
       if (ShardOf(id) != index) continue;
-      if (auto it = shard.worlds.find(id); it != shard.worlds.end()) {
-        const auto& config = it->second->world.config();
-        bound += MaxEncodedFrameBytes(static_cast<uint64_t>(config.width),
-                                      static_cast<uint64_t>(config.height), it->second->encoding);
+      if (const auto it = shard.frames.find(id); it != shard.frames.end()) {
+        bound += MaxEncodedFrameBytes(it->second.width, it->second.height, it->second.encoding);
       }
     }
   }
   return bound;
+}
+
+uint64_t WorldService::FrameBound(uint64_t world_id, bool packed) const {
+  const Shard& shard = *shards_[static_cast<size_t>(ShardOf(world_id))];
+  const p2p::MutexLock lock(shard.frames_mutex);
+  const auto it = shard.frames.find(world_id);
+  if (it == shard.frames.end()) return 0;
+  const FrameShape& frame = it->second;
+  return MaxEncodedFrameBytes(frame.width, frame.height,
+                              packed ? pong::v1::FRAME_ENCODING_PACKED_BITS : frame.encoding);
+}
+
+uint64_t WorldService::ReplyBound(const pong::v1::Request& request, size_t request_bytes) const {
+  switch (request.kind_case()) {
+    case pong::v1::Request::kReset:
+    case pong::v1::Request::kStep:
+      return kReplyOverheadBytes + FrameBound(WorldOf(request), /*packed=*/false);
+    case pong::v1::Request::kGetGroundTruth:
+      return kReplyOverheadBytes + FrameBound(WorldOf(request), /*packed=*/true);
+    case pong::v1::Request::kBatch:
+      return std::min(options_.max_queued_bytes,
+                      kReplyOverheadBytes + BatchReplyBound(request.batch()));
+    case pong::v1::Request::kListWorlds:
+      return kReplyOverheadBytes + kListEntryBytes * open_worlds();
+    default:
+      return kReplyOverheadBytes + request_bytes;
+  }
 }
 
 bool WorldService::BeginBatch(const pong::v1::Request& request, const Caller& caller,

@@ -20,6 +20,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "common/mutex.h"
@@ -127,6 +128,11 @@ uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncodi
 // Bytes one item of a BatchReply may take at most, besides its frame's data: the result and
 // observation headers and fields (under 100 bytes), or an item's error message.
 inline constexpr uint64_t kBatchItemOverheadBytes = 512;
+// Bytes a reply may take besides its frame's data: its request id and an observation's fields
+// (under 100 bytes), an error's code and message, a handshake reply's fields.
+inline constexpr uint64_t kReplyOverheadBytes = 4096;
+// Bytes one world's entry of a ListWorldsReply takes at most (six fields, under 50).
+inline constexpr uint64_t kListEntryBytes = 64;
 
 class WorldService {
  public:
@@ -157,6 +163,16 @@ class WorldService {
   uint64_t ShardMask(const pong::v1::Request& request) const;
   int ShardOf(uint64_t world_id) const { return static_cast<int>(world_id % shards_.size()); }
   int shards() const { return static_cast<int>(shards_.size()); }
+  // The most bytes the reply to `request` (of `request_bytes` serialized) can take, given the
+  // worlds open now: a Reset's or Step's its world's largest frame in the world's encoding
+  // (MaxEncodedFrameBytes), a GetGroundTruth's its world's packed background, a Batch's
+  // kBatchItemOverheadBytes and the largest frame of each item's world (at most
+  // max_queued_bytes: a batch over it is refused whole), a ListWorlds' kListEntryBytes per
+  // open world, each plus kReplyOverheadBytes; any other's
+  // kReplyOverheadBytes plus `request_bytes` (a created world's spec repeats its config). A
+  // world a request names that is not open adds nothing: the reply is an error. It reads no
+  // world's state, so it never waits for a shard that is serving. Any thread.
+  uint64_t ReplyBound(const pong::v1::Request& request, size_t request_bytes) const;
   // A Batch run shard by shard: BeginBatch counts it, checks it whole (its size, its reply's
   // bound) and sizes `response` to one result per item; false when it answered the batch with
   // an error instead (nothing to run). Then RunBatchShard(shard) runs the items on that
@@ -206,6 +222,15 @@ class WorldService {
  private:
   struct Hosted;
   using WorldMap = std::map<uint64_t, std::unique_ptr<Hosted>>;
+  // A world's frame as its replies carry it.
+  struct FrameShape {
+    uint32_t width;
+    uint32_t height;
+    pong::v1::FrameEncoding encoding;
+  };
+  // The most bytes a frame of world `world_id` takes in the world's encoding, or in
+  // PACKED_BITS when `packed` (a ground truth's background); 0 when the world is not open.
+  uint64_t FrameBound(uint64_t world_id, bool packed) const;
   // One shard's or the requests-on-no-shard share of ServiceStats. Each counter is written by
   // whichever thread holds the lock of what it counts and read by any (ListWorlds, the log).
   struct Counters {
@@ -240,6 +265,10 @@ class WorldService {
     p2p::Mutex mutex;
     // Ordered by id so listings and ticks are deterministic.
     WorldMap worlds GUARDED_BY(mutex);
+    // Each open world's frame, behind a lock of its own (taken after `mutex`, held for a
+    // lookup) so that ReplyBound reads it while the shard's thread serves.
+    mutable p2p::Mutex frames_mutex;
+    std::unordered_map<uint64_t, FrameShape> frames GUARDED_BY(frames_mutex);
     Counters counters;
   };
   // Who a request is from and where what it does is counted.

@@ -135,7 +135,7 @@ constexpr uint64_t kKernelReplies = 8;
 // read. Unbounded, ZeroMQ's send queue alone would hold 1,000 replies of 1 MiB.
 TEST(UnreadReplies, AClientThatNeverReadsHoldsBoundedMemory) {
   constexpr uint64_t kQueued = 16 * kMiB;
-  auto server = StartServer({"--threads", "1", "--max-queued-bytes", std::to_string(kQueued)});
+  auto server = StartServer({"--max-queued-bytes", std::to_string(kQueued)});
   zmq::context_t context(1);
   SilentPeer peer(context, server.endpoint());
   const uint64_t id = CreateWorld(peer, 1024, 1024, pong::v1::FRAME_ENCODING_BYTES);
@@ -164,7 +164,7 @@ TEST(UnreadReplies, AClientThatNeverReadsHoldsBoundedMemory) {
 TEST(UnreadReplies, AllClientsTogetherAreBoundedByTheServerWideLimit) {
   constexpr uint64_t kQueued = 16 * kMiB;
   constexpr uint64_t kTotal = 24 * kMiB;
-  auto server = StartServer({"--threads", "1", "--max-queued-bytes", std::to_string(kQueued),
+  auto server = StartServer({"--max-queued-bytes", std::to_string(kQueued),
                              "--max-total-queued-bytes", std::to_string(kTotal)});
   zmq::context_t context(1);
   std::vector<std::unique_ptr<SilentPeer>> peers;
@@ -206,7 +206,7 @@ TEST(UnreadReplies, TheBoundHoldsForAnyMixOfWorldsEncodingsDepthsAndConnections)
     const bool steps = pick(2) == 1;
     SCOPED_TRACE(fmt::format("case {}: {} connection(s), depth {}, {}", c, connections, depth,
                              steps ? "steps" : "resets"));
-    auto server = StartServer({"--threads", "1", "--max-queued-bytes", std::to_string(kQueued),
+    auto server = StartServer({"--max-queued-bytes", std::to_string(kQueued),
                                "--max-total-queued-bytes", std::to_string(kTotal)});
     zmq::context_t context(1);
     std::vector<std::unique_ptr<SilentPeer>> peers;
