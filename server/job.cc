@@ -20,7 +20,7 @@ bool RunJobPart(WorldService& service, Job& job, int shard) {
     AnswerJob(service, job);
   }
   if (job.parts.fetch_sub(1, std::memory_order_acq_rel) != 1) return false;
-  job.response.SerializeToString(&job.payload);
+  job.reply_size = job.response.ByteSizeLong();
   return true;
 }
 
@@ -28,12 +28,17 @@ std::unique_ptr<Job> JobPool::Take() {
   if (spare_.empty()) return std::make_unique<Job>();
   std::unique_ptr<Job> job = std::move(spare_.back());
   spare_.pop_back();
-  spare_bytes_ -= job->payload.capacity();
+  spare_bytes_ -= HeldBytes(*job);
   return job;
 }
 
+size_t JobPool::HeldBytes(const Job& job) {
+  return job.bytes.capacity() + (job.response.has_batch() ? job.reply_size : 0);
+}
+
 void JobPool::Recycle(std::unique_ptr<Job> job) {
-  const size_t held = job->payload.capacity();
+  if (!job->response.has_batch()) job->response.Clear();
+  const size_t held = HeldBytes(*job);
   if (spare_.size() >= kSpareJobs || spare_bytes_ + held > kSpareJobBytes) return;
   spare_bytes_ += held;
   spare_.push_back(std::move(job));

@@ -34,29 +34,35 @@ struct Job {
   uint64_t reply_bound = 0;   // the most bytes its reply can take (WorldService::ReplyBound)
   std::atomic<int> parts{0};  // shards still serving it
   State state = State::kWaiting;
-  std::string payload;  // the serialized response, once done
+  // The response's serialized size once done (its cached sizes set): the transport's thread
+  // serializes it straight into the message it sends, so a queued reply is held once.
+  size_t reply_size = 0;
 };
 
 // Answers a job's whole request: one parsed on arrival is counted and served as it is, without
 // parsing its bytes again; one that did not parse is answered from its bytes (with the error).
 void AnswerJob(WorldService& service, Job& job);
 // Serves its part of a job on `shard`; true when it was the last part, so the job is done (and
-// its response serialized). Any thread.
+// its response sized, Job::reply_size). Any thread.
 bool RunJobPart(WorldService& service, Job& job, int shard);
 
-// Jobs kept for reuse, with their reply buffers, so that a client stepping large frames costs
-// no fresh allocation per request. The transport's thread only.
+// Jobs kept for reuse, with their request buffers and a batch reply's results, so that a
+// client sending batches costs no fresh allocation per request. The transport's thread only.
 class JobPool {
  public:
   std::unique_ptr<Job> Take();
-  // Keeps `job` unless the pool holds kSpareJobs jobs or kSpareJobBytes of buffers already.
+  // Keeps `job` unless the pool holds kSpareJobs jobs or kSpareJobBytes of buffers already; a
+  // reply other than a batch's is freed (the next answer would free it).
   void Recycle(std::unique_ptr<Job> job);
 
  private:
+  // The buffers `job` holds: its request's, and its batch reply's (about its size).
+  static size_t HeldBytes(const Job& job);
+
   static constexpr size_t kSpareJobs = 64;
   static constexpr size_t kSpareJobBytes = 16 << 20;
   std::vector<std::unique_ptr<Job>> spare_;
-  size_t spare_bytes_ = 0;  // reply buffer capacity the spare jobs hold
+  size_t spare_bytes_ = 0;  // HeldBytes of the spare jobs
 };
 
 }  // namespace pong::server

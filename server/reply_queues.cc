@@ -36,6 +36,14 @@ void FreeCounted(void* data, void* hint) {
 
 }  // namespace
 
+void QueuedReply::Write(char* out) const {
+  if (job == nullptr) {
+    std::memcpy(out, payload.data(), payload.size());
+  } else {
+    job->response.SerializeWithCachedSizesToArray(reinterpret_cast<uint8_t*>(out));
+  }
+}
+
 ReplyQueues::ReplyQueues(zmq::socket_t& router, WorldService& service, JobPool& jobs)
     : router_(router),
       service_(service),
@@ -188,8 +196,8 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
       service_.CountDropped();
     } else {
       char* data = nullptr;
-      zmq::message_t payload = Counted(AccountOf(identity), front.bytes().size(), data);
-      std::memcpy(data, front.bytes().data(), front.bytes().size());
+      zmq::message_t payload = Counted(AccountOf(identity), front.size(), data);
+      front.Write(data);
       const SendResult sent = TrySend(identity, front.req_style, payload);
       if (sent == SendResult::kPipeFull) return;
       if (sent == SendResult::kClientGone) {
@@ -198,11 +206,11 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
       }
     }
     if (front.refusal) {
-      backlog.refusal_bytes -= front.bytes().size();
-      refusal_bytes_ -= front.bytes().size();
+      backlog.refusal_bytes -= front.size();
+      refusal_bytes_ -= front.size();
     } else {
       --backlog.answers;
-      Credit(backlog, front.bytes().size());
+      Credit(backlog, front.size());
     }
     if (front.job != nullptr) jobs_.Recycle(std::move(front.job));
     backlog.replies.pop_front();

@@ -45,14 +45,17 @@ struct IdentityHash {
 };
 
 // A reply queued for one client: sent, or to be sent when its pipe takes it, in order. A
-// job's reply is its payload once the job is done; until then nothing behind it leaves.
+// job's reply is its response once the job is done; until then nothing behind it leaves.
 struct QueuedReply {
   bool req_style;  // a REQ client: an empty delimiter frame goes before the payload
   bool refusal;    // a RESOURCE_EXHAUSTED answer to a request over the pipelining limit
   std::string payload;
   std::unique_ptr<Job> job;
   bool ready() const { return job == nullptr || job->state == Job::State::kDone; }
-  const std::string& bytes() const { return job == nullptr ? payload : job->payload; }
+  // Its serialized bytes, once ready.
+  size_t size() const { return job == nullptr ? payload.size() : job->reply_size; }
+  // Writes its size() bytes to `out`, once ready.
+  void Write(char* out) const;
 };
 
 // The replies queued for one client, oldest first, and what they count against its limits.

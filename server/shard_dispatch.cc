@@ -44,14 +44,14 @@ bool ShardDispatch::Dispatch(Job& job) {
     // Counted and checked whole here; a batch refused whole, or an empty one, is answered now.
     service_.CountRequest(job.response);
     if (!service_.BeginBatch(job.request, job.caller, job.response) || job.mask == 0) {
-      job.response.SerializeToString(&job.payload);
+      job.reply_size = job.response.ByteSizeLong();
       return true;
     }
   } else if (job.mask <= 1) {
     // On shard 0 or on no shard: served here, now.
     ++served_here_;
     AnswerJob(service_, job);
-    job.response.SerializeToString(&job.payload);
+    job.reply_size = job.response.ByteSizeLong();
     if (job.mask == 0) WakeForRealTime(job.request, job.response);
     return true;
   }
@@ -78,7 +78,7 @@ void ShardDispatch::Start(Backlog& backlog, Job& job) {
 void ShardDispatch::Done(Backlog& backlog, Job& job) {
   job.state = Job::State::kDone;
   queues_.Unreserve(backlog, job.reply_bound);
-  queues_.Charge(backlog, job.payload.size());
+  queues_.Charge(backlog, job.reply_size);
 }
 
 void ShardDispatch::Finished(Backlog& backlog, Job& job) {

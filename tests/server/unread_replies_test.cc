@@ -2,9 +2,9 @@
 // driven by raw DEALER sockets that take (almost) nothing off the connection, so that every
 // reply stays in the server, in its own queue or in ZeroMQ's send queue. The server's resident
 // memory (/proc/PID/status VmRSS) must stay within what docs/SECURITY.md states, and once the
-// client reads, every request has its answer, in request order. The servers run one thread:
-// with more, the replies of requests admitted to the shard threads are bounded by
-// --max-pipelined-requests, not yet by bytes (docs/SECURITY.md, "Unread replies").
+// client reads, every request has its answer, in request order. The suites run at 1 and at 2
+// threads (PONG_SERVER_THREADS): with 2, a client's second world lands on another shard than
+// its first, so its requests are served by a shard thread, beside the transport's.
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -76,19 +76,57 @@ uint64_t CreateWorld(SilentPeer& peer, int width, int height, pong::v1::FrameEnc
   return created && created->has_create_world() ? created->create_world().spec().world_id() : 0;
 }
 
-// Sends `count` requests on world `id` with ids 2, 3, ...: Resets, or Steps when `steps`.
-void Pipeline(SilentPeer& peer, uint64_t id, int count, bool steps) {
+// What a pipelined request does to its world(s).
+enum class Kind { kResets, kSteps, kBatches };
+
+const char* Name(Kind kind) {
+  switch (kind) {
+    case Kind::kResets:
+      return "resets";
+    case Kind::kSteps:
+      return "steps";
+    case Kind::kBatches:
+      return "batches";
+  }
+  return "?";
+}
+
+// Sends `count` requests with ids 2, 3, ..., taking the worlds `ids` in turn: Resets, Steps,
+// or Batches of one Step on each of the worlds.
+void Pipeline(SilentPeer& peer, const std::vector<uint64_t>& ids, int count, Kind kind) {
   for (int i = 0; i < count; ++i) {
     pong::v1::Request request;
     request.set_request_id(static_cast<uint64_t>(i) + 2);
-    if (steps) {
-      request.mutable_step()->set_world_id(id);
-      request.mutable_step()->set_action(pong::v1::ACTION_STEADY);
-    } else {
-      request.mutable_reset()->set_world_id(id);
+    const uint64_t id = ids[static_cast<size_t>(i) % ids.size()];
+    switch (kind) {
+      case Kind::kResets:
+        request.mutable_reset()->set_world_id(id);
+        break;
+      case Kind::kSteps:
+        request.mutable_step()->set_world_id(id);
+        request.mutable_step()->set_action(pong::v1::ACTION_STEADY);
+        break;
+      case Kind::kBatches:
+        for (const uint64_t each : ids) {
+          auto* step = request.mutable_batch()->add_items()->mutable_step();
+          step->set_world_id(each);
+          step->set_action(pong::v1::ACTION_STEADY);
+        }
+        break;
     }
     peer.Send(request);
   }
+}
+
+// Resets world `id` over `peer` (request id 1), so that it takes Steps.
+void ResetOnce(SilentPeer& peer, uint64_t id) {
+  pong::v1::Request reset;
+  reset.set_request_id(1);
+  reset.mutable_reset()->set_world_id(id);
+  peer.Send(reset);
+  auto reply = peer.Receive();
+  EXPECT_TRUE(reply && reply->has_observation())
+      << (reply && reply->has_error() ? reply->error().message() : "no reply");
 }
 
 // Waits until the server has counted `requests` requests besides the observer's own.
@@ -113,7 +151,7 @@ int ReadInOrder(SilentPeer& peer, int count) {
     EXPECT_TRUE(reply.has_value()) << "answer " << i << " of " << count << " is missing";
     if (!reply) return observations;
     EXPECT_EQ(reply->request_id(), static_cast<uint64_t>(i) + 2) << "answers come in order";
-    if (reply->has_observation()) {
+    if (reply->has_observation() || reply->has_batch()) {
       ++observations;
     } else {
       EXPECT_TRUE(reply->has_error());
@@ -132,19 +170,22 @@ constexpr uint64_t kMiB = 1 << 20;
 constexpr uint64_t kKernelReplies = 8;
 
 // The hostile case: one connection, one 1024 x 1024 world of BYTES frames, 2,000 Resets, nothing
-// read. Unbounded, ZeroMQ's send queue alone would hold 1,000 replies of 1 MiB.
+// read. Unbounded, ZeroMQ's send queue alone would hold 1,000 replies of 1 MiB. The world is
+// the client's second (its first is small), so with threads > 1 a shard thread serves it.
 TEST(UnreadReplies, AClientThatNeverReadsHoldsBoundedMemory) {
   constexpr uint64_t kQueued = 16 * kMiB;
   auto server = StartServer({"--max-queued-bytes", std::to_string(kQueued)});
   zmq::context_t context(1);
   SilentPeer peer(context, server.endpoint());
+  ASSERT_NE(CreateWorld(peer, 64, 64, pong::v1::FRAME_ENCODING_PACKED_BITS), 0u);
   const uint64_t id = CreateWorld(peer, 1024, 1024, pong::v1::FRAME_ENCODING_BYTES);
   ASSERT_NE(id, 0u);
+  ResetOnce(peer, id);  // the world's own frames are in memory before
   const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
   ASSERT_GT(before, 0u);
   constexpr int kResets = 2000;
-  Pipeline(peer, id, kResets, /*steps=*/false);
-  WaitHandled(server, 1 + kResets);
+  Pipeline(peer, {id}, kResets, Kind::kResets);
+  WaitHandled(server, 3 + kResets);
   const uint64_t held = p2p::ResidentBytes(server.pid()).value_or(0);
   RecordProperty("resident_before_bytes", std::to_string(before));
   RecordProperty("resident_held_bytes", std::to_string(held));
@@ -158,6 +199,33 @@ TEST(UnreadReplies, AClientThatNeverReadsHoldsBoundedMemory) {
   // take a few replies.
   EXPECT_LE(static_cast<uint64_t>(observations), kQueued / kMiB + kKernelReplies)
       << "no more replies were made than the bound holds";
+}
+
+// The same with a 4096 x 4096 world, whose BYTES replies take 16 MiB: 100 Resets, unbounded,
+// would hold 1.6 GB.
+TEST(UnreadReplies, AClientWithAVeryLargeWorldHoldsBoundedMemory) {
+  constexpr uint64_t kQueued = 64 * kMiB;  // the default
+  constexpr uint64_t kReply = 16 * kMiB;
+  auto server = StartServer({"--max-frame-pixels", std::to_string(4096 * 4096)});
+  zmq::context_t context(1);
+  SilentPeer peer(context, server.endpoint());
+  ASSERT_NE(CreateWorld(peer, 64, 64, pong::v1::FRAME_ENCODING_PACKED_BITS), 0u);
+  const uint64_t id = CreateWorld(peer, 4096, 4096, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_NE(id, 0u);
+  ResetOnce(peer, id);
+  const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
+  constexpr int kResets = 100;
+  Pipeline(peer, {id}, kResets, Kind::kResets);
+  WaitHandled(server, 3 + kResets);
+  const uint64_t held = p2p::ResidentBytes(server.pid()).value_or(0);
+  RecordProperty("resident_before_bytes", std::to_string(before));
+  RecordProperty("resident_held_bytes", std::to_string(held));
+  EXPECT_LT(held, before + 2 * kQueued + kReply + 8 * kMiB)
+      << "resident memory grew from " << before << " to " << held << " bytes";
+  const int observations = ReadInOrder(peer, kResets);
+  EXPECT_GE(observations, 1);
+  EXPECT_LE(static_cast<uint64_t>(observations), kQueued / kReply + 2)
+      << "no more replies were made than the bound holds (and the socket buffers take)";
 }
 
 // Several connections together: the server-wide bound refuses what one client's would allow.
@@ -176,7 +244,7 @@ TEST(UnreadReplies, AllClientsTogetherAreBoundedByTheServerWideLimit) {
   }
   const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
   constexpr int kResets = 200;
-  for (size_t i = 0; i < peers.size(); ++i) Pipeline(*peers[i], ids[i], kResets, false);
+  for (size_t i = 0; i < peers.size(); ++i) Pipeline(*peers[i], {ids[i]}, kResets, Kind::kResets);
   WaitHandled(server, 3 * (1 + kResets));
   const uint64_t held = p2p::ResidentBytes(server.pid()).value_or(0);
   EXPECT_LT(held, before + 2 * kTotal + 3 * kMiB + 8 * kMiB)
@@ -187,7 +255,8 @@ TEST(UnreadReplies, AllClientsTogetherAreBoundedByTheServerWideLimit) {
       << "the server-wide limit bounds the replies of all clients";
 }
 
-// A property test: world sizes, encodings, pipelining depths, Resets or Steps and connections,
+// A property test: world sizes, encodings, worlds per connection (with threads > 1 a second
+// world is on another shard), pipelining depths, Resets, Steps or Batches, and connections,
 // drawn from a fixed seed for a bounded number of cases, each against a fresh server. In each,
 // the resident memory stays within the bound and every answer arrives in order.
 TEST(UnreadReplies, TheBoundHoldsForAnyMixOfWorldsEncodingsDepthsAndConnections) {
@@ -198,38 +267,44 @@ TEST(UnreadReplies, TheBoundHoldsForAnyMixOfWorldsEncodingsDepthsAndConnections)
   const pong::v1::FrameEncoding encodings[] = {pong::v1::FRAME_ENCODING_BYTES,
                                                pong::v1::FRAME_ENCODING_PACKED_BITS,
                                                pong::v1::FRAME_ENCODING_ROW_RUNS};
+  const Kind kinds[] = {Kind::kResets, Kind::kSteps, Kind::kBatches};
   std::mt19937_64 rng(20261224);
   for (int c = 0; c < kCases; ++c) {
     const auto pick = [&rng](size_t n) { return static_cast<size_t>(rng() % n); };
     const int connections = 1 + static_cast<int>(pick(3));
     const int depth = 1 + static_cast<int>(pick(1500));
-    const bool steps = pick(2) == 1;
-    SCOPED_TRACE(fmt::format("case {}: {} connection(s), depth {}, {}", c, connections, depth,
-                             steps ? "steps" : "resets"));
+    const Kind kind = kinds[pick(std::size(kinds))];
+    SCOPED_TRACE(
+        fmt::format("case {}: {} connection(s), depth {}, {}", c, connections, depth, Name(kind)));
     auto server = StartServer({"--max-queued-bytes", std::to_string(kQueued),
                                "--max-total-queued-bytes", std::to_string(kTotal)});
     zmq::context_t context(1);
     std::vector<std::unique_ptr<SilentPeer>> peers;
-    std::vector<uint64_t> ids;
-    uint64_t largest = 0;
-    for (int i = 0; i < connections; ++i) {
-      const auto* size = sizes[pick(std::size(sizes))];
-      const auto encoding = encodings[pick(std::size(encodings))];
-      largest = std::max<uint64_t>(largest, static_cast<uint64_t>(size[0]) * size[1]);
+    std::vector<std::vector<uint64_t>> ids(static_cast<size_t>(connections));
+    uint64_t requests = 0;
+    uint64_t largest = 0;  // pixels of the largest reply's frames
+    for (auto& worlds : ids) {
       peers.push_back(std::make_unique<SilentPeer>(context, server.endpoint()));
-      ids.push_back(CreateWorld(*peers.back(), size[0], size[1], encoding));
-      ASSERT_NE(ids.back(), 0u);
-      if (steps) {  // a Step needs a Reset first
-        pong::v1::Request reset;
-        reset.set_request_id(1);
-        reset.mutable_reset()->set_world_id(ids.back());
-        peers.back()->Send(reset);
-        ASSERT_TRUE(peers.back()->Receive().has_value());
+      const size_t count = 1 + pick(2);
+      uint64_t pixels = 0;
+      for (size_t w = 0; w < count; ++w) {
+        const auto* size = sizes[pick(std::size(sizes))];
+        const auto encoding = encodings[pick(std::size(encodings))];
+        const auto area = static_cast<uint64_t>(size[0]) * static_cast<uint64_t>(size[1]);
+        pixels = kind == Kind::kBatches ? pixels + area : std::max(pixels, area);
+        worlds.push_back(CreateWorld(*peers.back(), size[0], size[1], encoding));
+        ASSERT_NE(worlds.back(), 0u);
+        ++requests;
+        if (kind != Kind::kResets) {  // a Step needs a Reset first
+          ResetOnce(*peers.back(), worlds.back());
+          ++requests;
+        }
       }
+      largest = std::max(largest, pixels);
     }
     const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
-    for (int i = 0; i < connections; ++i) Pipeline(*peers[i], ids[i], depth, steps);
-    WaitHandled(server, static_cast<uint64_t>(connections) * (1 + depth + (steps ? 1 : 0)));
+    for (size_t i = 0; i < peers.size(); ++i) Pipeline(*peers[i], ids[i], depth, kind);
+    WaitHandled(server, requests + static_cast<uint64_t>(connections * depth));
     const uint64_t held = p2p::ResidentBytes(server.pid()).value_or(0);
     EXPECT_LT(held, before + 2 * kTotal + connections * (largest + kMiB) + 8 * kMiB)
         << "resident memory grew from " << before << " to " << held << " bytes";
