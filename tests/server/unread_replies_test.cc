@@ -228,6 +228,56 @@ TEST(UnreadReplies, AClientWithAVeryLargeWorldHoldsBoundedMemory) {
       << "no more replies were made than the bound holds (and the socket buffers take)";
 }
 
+// The hostile clients at the server's default limits (64 MiB per client, 256 MiB in all): one
+// and two connections, each with a 1024 x 1024 world sending 2,000 Resets or a 4096 x 4096
+// world sending 100, in BYTES, reading nothing. Each world is its client's second, so with
+// threads > 1 a shard thread serves it. The resident memory before and held is recorded.
+TEST(UnreadReplies, HostileClientsAtTheDefaultLimitsHoldBoundedMemory) {
+  constexpr uint64_t kQueued = 64 * kMiB;
+  struct Scenario {
+    int side;
+    int resets;
+  };
+  for (const Scenario scenario : {Scenario{1024, 2000}, Scenario{4096, 100}}) {
+    const uint64_t reply = static_cast<uint64_t>(scenario.side) * scenario.side;
+    for (const int connections : {1, 2}) {
+      const std::string name =
+          fmt::format("{}x{}_{}conn", scenario.side, scenario.side, connections);
+      SCOPED_TRACE(name);
+      auto server = StartServer({"--max-frame-pixels", std::to_string(reply)});
+      zmq::context_t context(1);
+      std::vector<std::unique_ptr<SilentPeer>> peers;
+      std::vector<uint64_t> ids;
+      for (int i = 0; i < connections; ++i) {
+        peers.push_back(std::make_unique<SilentPeer>(context, server.endpoint()));
+        ASSERT_NE(CreateWorld(*peers.back(), 64, 64, pong::v1::FRAME_ENCODING_PACKED_BITS), 0u);
+        ids.push_back(CreateWorld(*peers.back(), scenario.side, scenario.side,
+                                  pong::v1::FRAME_ENCODING_BYTES));
+        ASSERT_NE(ids.back(), 0u);
+        ResetOnce(*peers.back(), ids.back());
+      }
+      const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
+      for (int i = 0; i < connections; ++i) {
+        Pipeline(*peers[static_cast<size_t>(i)], {ids[static_cast<size_t>(i)]}, scenario.resets,
+                 Kind::kResets);
+      }
+      WaitHandled(server, static_cast<uint64_t>(connections) * (3 + scenario.resets));
+      const uint64_t held = p2p::ResidentBytes(server.pid()).value_or(0);
+      RecordProperty(name + "_before_bytes", std::to_string(before));
+      RecordProperty(name + "_held_bytes", std::to_string(held));
+      // docs/SECURITY.md: per client max_queued_bytes and one reply, and as many bytes of
+      // refusals (the server-wide 256 MiB is not reached); 8 MiB for the allocator's slack.
+      EXPECT_LT(held, before + connections * (2 * kQueued + reply) + 8 * kMiB)
+          << "resident memory grew from " << before << " to " << held << " bytes";
+      int observations = 0;
+      for (auto& peer : peers) observations += ReadInOrder(*peer, scenario.resets);
+      EXPECT_LE(static_cast<uint64_t>(observations),
+                connections * (kQueued / reply + 1 + kKernelReplies * kMiB / reply + 1))
+          << "no more replies were made than the bound holds (and the socket buffers take)";
+    }
+  }
+}
+
 // Several connections together: the server-wide bound refuses what one client's would allow.
 TEST(UnreadReplies, AllClientsTogetherAreBoundedByTheServerWideLimit) {
   constexpr uint64_t kQueued = 16 * kMiB;
