@@ -31,14 +31,16 @@ using pong::testing::ServerProcess;
 using pong::testing::StartServer;
 
 // A connection that reads nothing until asked: ZeroMQ's receive queue of one message and a
-// small kernel buffer, so the server's replies wait on the server's side.
+// small kernel buffer, so the server's replies wait on the server's side. The buffer holds one
+// loopback segment (64 KiB): with 4 KiB, a reply was seen to wait over 20 s once the client
+// read after a long wait (for TCP's zero-window probe, whose interval grows meanwhile).
 class SilentPeer {
  public:
   SilentPeer(zmq::context_t& context, const std::string& endpoint)
       : socket_(context, zmq::socket_type::dealer) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::rcvhwm, 1);
-    socket_.set(zmq::sockopt::rcvbuf, 4096);
+    socket_.set(zmq::sockopt::rcvbuf, 64 * 1024);
     socket_.set(zmq::sockopt::rcvtimeo, 20000);
     socket_.connect(endpoint);
   }
@@ -276,6 +278,22 @@ TEST(UnreadReplies, HostileClientsAtTheDefaultLimitsHoldBoundedMemory) {
           << "no more replies were made than the bound holds (and the socket buffers take)";
     }
   }
+}
+
+// The bound refuses no more than the replies need: 1,000 Resets of the default 300 x 200 world
+// in BYTES (60 kB each, 60 MB in all) fit the default 64 MiB, at their largest too, so every
+// one is served, whether the transport's thread or a shard thread serves the world.
+TEST(UnreadReplies, ADeepPipelineWithinTheLimitsIsServedWhole) {
+  auto server = StartServer();
+  zmq::context_t context(1);
+  SilentPeer peer(context, server.endpoint());
+  ASSERT_NE(CreateWorld(peer, 64, 64, pong::v1::FRAME_ENCODING_PACKED_BITS), 0u);
+  const uint64_t id = CreateWorld(peer, 300, 200, pong::v1::FRAME_ENCODING_BYTES);
+  ASSERT_NE(id, 0u);
+  constexpr int kResets = 1000;
+  Pipeline(peer, {id}, kResets, Kind::kResets);
+  WaitHandled(server, 2 + kResets);
+  EXPECT_EQ(ReadInOrder(peer, kResets), kResets) << "no request was refused";
 }
 
 // Several connections together: the server-wide bound refuses what one client's would allow.
