@@ -36,6 +36,14 @@ void FreeCounted(void* data, void* hint) {
 
 }  // namespace
 
+void QueuedReply::Write(char* out) const {
+  if (job == nullptr) {
+    std::memcpy(out, payload.data(), payload.size());
+  } else {
+    job->response.SerializeWithCachedSizesToArray(reinterpret_cast<uint8_t*>(out));
+  }
+}
+
 ReplyQueues::ReplyQueues(zmq::socket_t& router, WorldService& service, JobPool& jobs)
     : router_(router),
       service_(service),
@@ -87,7 +95,7 @@ uint32_t ReplyQueues::MessagesInZmq(std::string_view identity) const {
 }
 
 uint64_t ReplyQueues::ClientBytes(std::string_view identity, const Backlog& backlog) const {
-  uint64_t bytes = backlog.bytes;
+  uint64_t bytes = backlog.bytes + backlog.reserved;
   if (const auto it = accounts_.find(identity); it != accounts_.end()) {
     bytes += it->second->bytes.load(std::memory_order_relaxed);
   }
@@ -98,7 +106,7 @@ Admission ReplyQueues::Admit(std::string_view identity, size_t& replies, uint64_
   const ServiceOptions& limits = service_.options();
   const Backlog* backlog = Find(identity);
   replies = backlog == nullptr ? 0 : backlog->answers;
-  bytes = backlog == nullptr ? 0 : backlog->bytes;
+  bytes = backlog == nullptr ? 0 : backlog->bytes + backlog->reserved;
   if (backlog != nullptr && backlog->refusal_bytes >= limits.max_queued_bytes) {
     return Admission::kDrop;
   }
@@ -188,8 +196,8 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
       service_.CountDropped();
     } else {
       char* data = nullptr;
-      zmq::message_t payload = Counted(AccountOf(identity), front.bytes().size(), data);
-      std::memcpy(data, front.bytes().data(), front.bytes().size());
+      zmq::message_t payload = Counted(AccountOf(identity), front.size(), data);
+      front.Write(data);
       const SendResult sent = TrySend(identity, front.req_style, payload);
       if (sent == SendResult::kPipeFull) return;
       if (sent == SendResult::kClientGone) {
@@ -198,11 +206,11 @@ void ReplyQueues::Flush(const std::string& identity, Backlog& backlog) {
       }
     }
     if (front.refusal) {
-      backlog.refusal_bytes -= front.bytes().size();
-      refusal_bytes_ -= front.bytes().size();
+      backlog.refusal_bytes -= front.size();
+      refusal_bytes_ -= front.size();
     } else {
       --backlog.answers;
-      Credit(backlog, front.bytes().size());
+      Credit(backlog, front.size());
     }
     if (front.job != nullptr) jobs_.Recycle(std::move(front.job));
     backlog.replies.pop_front();
