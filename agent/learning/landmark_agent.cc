@@ -42,8 +42,11 @@ LandmarkAgent::LandmarkAgent(std::vector<std::string> surface_names, uint64_t se
                              LandmarkAgentConfig config)
     : features_(NumDerived(surface_names), config.landmarks),
       learner_(std::make_unique<Learner>(std::move(surface_names), seed, config.sarsa, features_)),
+      gamma_(config.sarsa.gamma),
       histograms_(static_cast<size_t>(features_.num_variables()),
-                  RewardHistogram(config.landmarks.bin_width)) {}
+                  ReturnHistogram(config.landmarks.bin_width,
+                                  ReturnInflation(config.sarsa.gamma))),
+      state_(features_.MakeBuffer()) {}
 
 LandmarkAgent::~LandmarkAgent() = default;
 
@@ -53,24 +56,58 @@ void LandmarkAgent::set_learning(bool learning) { learner_->set_learning(learnin
 bool LandmarkAgent::learning() const { return learner_->learning(); }
 
 Action LandmarkAgent::BeginEpisode(std::span<const double> surface) {
-  return learner_->BeginEpisode(surface);
+  episode_values_.clear();
+  episode_actions_.clear();
+  episode_rewards_.clear();
+  episode_values_of_action_.clear();
+  action_ = learner_->BeginEpisode(surface);
+  return action_;
 }
 
 std::optional<Action> LandmarkAgent::Step(double reward, std::span<const double> surface,
                                           EpisodeEnd end) {
-  if (learner_->learning()) {
+  const bool learning = learner_->learning();
+  if (learning) {
     // The values the step began with: derived() still holds the state the action was taken in.
     const std::span<const double> values = learner_->derived().values();
-    for (size_t v = 0; v < values.size(); ++v) {
-      if (std::isfinite(values[v])) histograms_[v].Add(values[v], reward > 0);
-    }
+    episode_values_.insert(episode_values_.end(), values.begin(), values.end());
+    episode_actions_.push_back(action_);
+    episode_rewards_.push_back(reward);
+    features_.Compute(values, state_);
+    episode_values_of_action_.push_back(
+        learner_->learner().Values(state_)[static_cast<size_t>(ActionIndex(action_))]);
   }
   const std::optional<Action> next = learner_->Step(reward, surface, end);
-  if (end != EpisodeEnd::kContinuing && learner_->learning()) {
+  if (next) action_ = *next;
+  if (end != EpisodeEnd::kContinuing && learning) {
+    double tail = 0;  // a terminal state has no future
+    if (end == EpisodeEnd::kTruncated) {
+      features_.Compute(learner_->derived().values(), state_);
+      const ActionValues q = learner_->learner().Values(state_);
+      tail = *std::max_element(q.begin(), q.end());
+    }
+    CountEpisode(tail);
     ++episodes_;
     LearnLandmarks();
   }
   return next;
+}
+
+void LandmarkAgent::CountEpisode(double tail) {
+  const size_t n = histograms_.size();
+  double ret = tail;
+  for (size_t t = episode_actions_.size(); t-- > 0;) {
+    ret = episode_rewards_[t] + gamma_ * ret;
+    // What the representation does not explain of the return: the features the split would
+    // add could take up only this.
+    const double residual = ret - episode_values_of_action_[t];
+    for (size_t v = 0; v < n; ++v) {
+      const double value = episode_values_[t * n + v];
+      if (std::isfinite(value)) {
+        histograms_[v].Add(value, episode_actions_[t], residual, episode_rewards_[t] > 0);
+      }
+    }
+  }
 }
 
 void LandmarkAgent::LearnLandmarks() {

@@ -2,21 +2,25 @@
 
 // LandmarkAgent: the qualitative agent (qualitative_agent.h) whose derived variables learn
 // landmarks from experience besides their natural landmark 0 (landmarks.h; docs/agent.md,
-// "Learned landmarks"). Per learning step it counts, for every derived variable, the value the
-// step began with and whether the step was rewarded (reward > 0); after every learning episode
-// it asks each variable's histogram for its most significant split and, when one passes the
-// test, adds that landmark. The interval it splits becomes three qualitative values (below,
-// the landmark, above) that start from the interval's weights raised to at least 0, the value
-// every feature starts a trial with: where the agent had learned to avoid the interval, its
-// new parts are worth exploring again (the split says the interval mixed two reward regimes);
-// elsewhere Q(s, a) is the same just after the split as before it. At most one landmark per
-// variable per episode.
+// "Learned landmarks"). Per learning step it keeps, for every derived variable, the value the
+// step began with, the action taken, Q(s, a) then, and whether the step was rewarded
+// (reward > 0); at the episode's end it computes each step's discounted return (the agent's
+// own gamma; a truncated episode's tail is the greedy value of its last state, as Sarsa
+// bootstraps there) and counts the steps' residuals, return - Q(s, a), by value bin and
+// action. After every learning episode it asks each variable's histogram for its most
+// significant split of the action's effect on the residual (landmarks.h) and, when one passes
+// the test, adds that landmark. The interval it splits becomes three qualitative
+// values (below, the landmark, above) that start from the interval's weights raised to at
+// least 0, the value every feature starts a trial with: where the agent had learned to avoid
+// the interval, its new parts are worth exploring again (the split says the interval mixed
+// two regimes of the actions' effects); elsewhere Q(s, a) is the same just after the split
+// as before it. At most one landmark per variable per episode.
 //
 // Until a variable learns a landmark its features are the qualitative agent's [-], [0], [+];
 // an agent that learns none acts exactly as QualitativeAgent with every variable enabled (the
 // same seed gives the same actions). Features: docs/agent.md (values_per_variable() per
-// variable, in variable order). Allocation-free per step but for a value bin first seen.
-// Not thread-safe.
+// variable, in variable order). Allocation-free per step once its episode buffers have
+// reached the longest episode's length, but for a value bin first seen. Not thread-safe.
 
 #include <cstdint>
 #include <memory>
@@ -50,7 +54,7 @@ struct LearnedLandmark {
 class LandmarkAgent final : public Agent {
  public:
   // `surface_names`: perception's surface variables (at least 1, CHECKed); `seed` seeds the
-  // tie-breaking Rng. `config` must be valid (CHECKed).
+  // tie-breaking Rng. `config` must be valid, with gamma below 1 (CHECKed).
   LandmarkAgent(std::vector<std::string> surface_names, uint64_t seed,
                 LandmarkAgentConfig config = {});
   ~LandmarkAgent() override;
@@ -76,13 +80,25 @@ class LandmarkAgent final : public Agent {
 
  private:
   class Learner;
+  // Counts the episode's steps with their returns; `tail` is the value after its last step.
+  void CountEpisode(double tail);
   void LearnLandmarks();
 
   LandmarkFeatureSet features_;
   std::unique_ptr<Learner> learner_;
-  std::vector<RewardHistogram> histograms_;  // one per derived variable
+  double gamma_;
+  std::vector<ReturnHistogram> histograms_;  // one per derived variable
   std::vector<LearnedLandmark> learned_;
   int episodes_ = 0;  // learning episodes finished
+  // The learning episode so far, step by step: the derived values each step began with
+  // (step-major, one row per step), its action, its reward, and Q(s, a) of its state and
+  // action when it was taken.
+  std::vector<double> episode_values_;
+  std::vector<Action> episode_actions_;
+  std::vector<double> episode_rewards_;
+  std::vector<double> episode_values_of_action_;
+  Action action_ = Action::kSteady;  // the action being taken
+  ActiveFeatures state_;             // the features of a state being counted
 };
 
 // "name" when `landmarks` is just {0}, else "name {l_0 l_1 ...}" with each landmark printed

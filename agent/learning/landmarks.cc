@@ -8,15 +8,6 @@
 #include "pong/common/check.h"
 
 namespace bootstrap::learning {
-namespace {
-
-// One term O ln(O / E) of the G statistic; 0 for O = 0.
-double Term(double observed, double expected) {
-  return observed > 0 ? observed * std::log(observed / expected) : 0.0;
-}
-
-}  // namespace
-
 p2p::Status LandmarkConfig::Validate() const {
   if (!(tolerance >= 0) || !std::isfinite(tolerance)) {
     return p2p::InvalidArgument("landmark tolerance must be finite and >= 0");
@@ -45,31 +36,71 @@ int QualitativeIndex(std::span<const double> landmarks, double value, double tol
   return static_cast<int>(2 * landmarks.size());
 }
 
-double GStatistic(int64_t steps_below, int64_t events_below, int64_t steps_above,
-                  int64_t events_above) {
-  const double n = static_cast<double>(steps_below + steps_above);
-  const double events = static_cast<double>(events_below + events_above);
-  const double quiet = n - events;
-  if (steps_below <= 0 || steps_above <= 0 || events <= 0 || quiet <= 0) return 0.0;
-  const double below = static_cast<double>(steps_below);
-  const double above = static_cast<double>(steps_above);
-  const double eb = static_cast<double>(events_below);
-  const double ea = static_cast<double>(events_above);
-  const double g = Term(eb, below * events / n) + Term(below - eb, below * quiet / n) +
-                   Term(ea, above * events / n) + Term(above - ea, above * quiet / n);
-  return std::max(0.0, 2 * g);
+double ChiSquaredTail(double x, int df) {
+  P2P_CHECK(df == 1 || df == 2);
+  const double v = std::max(0.0, x);
+  return df == 1 ? std::erfc(std::sqrt(v / 2)) : std::exp(-v / 2);
 }
 
-double ChiSquared1Tail(double g) { return std::erfc(std::sqrt(std::max(0.0, g) / 2)); }
+double ReturnInflation(double gamma) {
+  P2P_CHECK(gamma >= 0 && gamma < 1);
+  return (1 + gamma) / (1 - gamma);
+}
 
-RewardHistogram::RewardHistogram(double bin_width) : bin_width_(bin_width) {
+ActionEffectTest TestActionEffect(const ActionMoments& below, const ActionMoments& above,
+                                  double inflation) {
+  P2P_CHECK(inflation >= 1);
+  double within = 0;  // the within-cell sum of squares
+  int64_t steps = 0;
+  int cells = 0;
+  double weights = 0, weighted = 0;
+  std::array<double, kNumActions> difference{}, weight{};
+  int both = 0;
+  for (size_t j = 0; j < below.size(); ++j) {
+    for (const ReturnMoments* m : {&below[j], &above[j]}) {
+      if (m->steps == 0) continue;
+      const auto n = static_cast<double>(m->steps);
+      within += std::max(0.0, m->sum_squares - m->sum * m->sum / n);
+      steps += m->steps;
+      ++cells;
+    }
+    if (below[j].steps == 0 || above[j].steps == 0) continue;
+    const auto nb = static_cast<double>(below[j].steps);
+    const auto na = static_cast<double>(above[j].steps);
+    difference[j] = above[j].sum / na - below[j].sum / nb;
+    weight[j] = nb * na / (nb + na);
+    weights += weight[j];
+    weighted += weight[j] * difference[j];
+    ++both;
+  }
+  ActionEffectTest test;
+  if (both < 2 || steps <= cells) return test;
+  test.df = both - 1;
+  const double shift = weighted / weights;
+  double interaction = 0;
+  for (size_t j = 0; j < difference.size(); ++j) {
+    interaction += weight[j] * (difference[j] - shift) * (difference[j] - shift);
+  }
+  const double variance = within / static_cast<double>(steps - cells);
+  if (variance > 0) {
+    test.statistic = interaction / (variance * inflation);
+  } else {
+    test.statistic = interaction > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  }
+  test.p = ChiSquaredTail(test.statistic, test.df);
+  return test;
+}
+
+ReturnHistogram::ReturnHistogram(double bin_width, double inflation)
+    : bin_width_(bin_width), inflation_(inflation) {
   P2P_CHECK(bin_width > 0 && std::isfinite(bin_width));
+  P2P_CHECK(inflation >= 1 && std::isfinite(inflation));
 }
 
-void RewardHistogram::Add(double value, bool rewarded) {
-  P2P_CHECK(std::isfinite(value));
+void ReturnHistogram::Add(double value, Action action, double ret, bool rewarded) {
+  P2P_CHECK(std::isfinite(value) && std::isfinite(ret));
   Counts& c = bins_[static_cast<int64_t>(std::floor(value / bin_width_))];
-  ++c.steps;
+  c.actions[static_cast<size_t>(ActionIndex(action))].Add(ret);
   ++steps_;
   if (rewarded) {
     ++c.events;
@@ -77,7 +108,7 @@ void RewardHistogram::Add(double value, bool rewarded) {
   }
 }
 
-std::optional<LandmarkSplit> RewardHistogram::BestSplit(std::span<const double> landmarks,
+std::optional<LandmarkSplit> ReturnHistogram::BestSplit(std::span<const double> landmarks,
                                                         const LandmarkConfig& config) const {
   P2P_CHECK(!landmarks.empty());
   // The landmarks as bin edges: bin b lies in the interval between edges e_i <= b < e_(i+1).
@@ -85,38 +116,56 @@ std::optional<LandmarkSplit> RewardHistogram::BestSplit(std::span<const double> 
   edges.reserve(landmarks.size());
   for (double l : landmarks) edges.push_back(static_cast<int64_t>(std::llround(l / bin_width_)));
 
+  auto steps_of = [](const ActionMoments& m) {
+    int64_t n = 0;
+    for (const ReturnMoments& r : m) n += r.steps;
+    return n;
+  };
   std::optional<LandmarkSplit> best;
   int64_t candidates = 0;
-  std::vector<std::pair<int64_t, Counts>> interval;
+  std::vector<std::pair<int64_t, const Counts*>> interval;
   auto scan = [&] {
-    Counts total;
+    ActionMoments total{};
+    int64_t total_events = 0;
     for (const auto& [bin, counts] : interval) {
-      total.steps += counts.steps;
-      total.events += counts.events;
+      for (size_t j = 0; j < total.size(); ++j) total[j] += counts->actions[j];
+      total_events += counts->events;
     }
-    if (total.events < config.min_events) return;
-    Counts below;
-    for (size_t j = 0; j + 1 < interval.size(); ++j) {
-      below.steps += interval[j].second.steps;
-      below.events += interval[j].second.events;
-      const int64_t above_steps = total.steps - below.steps;
-      if (below.steps < config.min_steps_per_side) continue;
+    if (total_events < config.min_events) return;
+    const int64_t total_steps = steps_of(total);
+    ActionMoments below{};
+    int64_t below_events = 0;
+    for (size_t k = 0; k + 1 < interval.size(); ++k) {
+      for (size_t j = 0; j < below.size(); ++j) below[j] += interval[k].second->actions[j];
+      below_events += interval[k].second->events;
+      const int64_t below_steps = steps_of(below);
+      const int64_t above_steps = total_steps - below_steps;
+      if (below_steps < config.min_steps_per_side) continue;
       if (above_steps < config.min_steps_per_side) break;
       ++candidates;
-      const double g =
-          GStatistic(below.steps, below.events, above_steps, total.events - below.events);
-      if (best && g <= best->g) continue;
+      ActionMoments above = total;
+      for (size_t j = 0; j < above.size(); ++j) {
+        above[j].steps -= below[j].steps;
+        above[j].sum -= below[j].sum;
+        above[j].sum_squares -= below[j].sum_squares;
+      }
+      const ActionEffectTest test = TestActionEffect(below, above, inflation_);
+      if (test.df == 0) continue;
+      if (best && (test.p > best->p || (test.p == best->p && test.statistic <= best->statistic))) {
+        continue;
+      }
       // Every edge between the two occupied bins splits the steps alike: take the middle one.
       const int64_t edge =
-          interval[j].first + 1 + (interval[j + 1].first - interval[j].first - 1) / 2;
+          interval[k].first + 1 + (interval[k + 1].first - interval[k].first - 1) / 2;
       LandmarkSplit split;
       split.landmark = static_cast<double>(edge) * bin_width_;
-      split.g = g;
-      split.p = ChiSquared1Tail(g);
-      split.steps_below = below.steps;
-      split.events_below = below.events;
+      split.statistic = test.statistic;
+      split.df = test.df;
+      split.p = test.p;
+      split.steps_below = below_steps;
+      split.events_below = below_events;
       split.steps_above = above_steps;
-      split.events_above = total.events - below.events;
+      split.events_above = total_events - below_events;
       best = split;
     }
   };
@@ -131,7 +180,7 @@ std::optional<LandmarkSplit> RewardHistogram::BestSplit(std::span<const double> 
       scan();
       interval.clear();
     }
-    interval.emplace_back(bin, counts);
+    interval.emplace_back(bin, &counts);
   }
   scan();
   if (!best) return std::nullopt;

@@ -1,9 +1,12 @@
 #pragma once
 
 // Landmarks learned from experience (docs/agent.md, "Learned landmarks"): besides the natural
-// landmark 0 of every derived variable, distinguished values where the probability of a reward
-// changes with the variable's value, found by a statistical test on the agent's own steps
-// (after Mugan and Kuipers' QLAP landmarks, the paper's [21], with a U-Tree-like split test).
+// landmark 0 of every derived variable, distinguished values across which the agent's actions
+// have different effects on its return, found by a statistical test on the agent's own steps
+// (after U-Tree's split test, McCallum: split where the returns of the agent's actions differ,
+// and Mugan and Kuipers' QLAP landmarks, the paper's [21]). A value across which only the
+// return's level changes, the same for every action, is no landmark: over the additive
+// features of a linear Q it would shift all three actions' values alike and change no choice.
 //
 // Qualitative values over sorted landmarks L_0 < ... < L_(k-1): as QSIM's, each landmark is a
 // point value and each gap between two an interval value, 2k + 1 in all, indexed in order:
@@ -13,12 +16,14 @@
 //
 // Pure and deterministic: no clock, no randomness, ordered containers only. Not thread-safe.
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <span>
 #include <vector>
 
+#include "agent/core/action.h"
 #include "agent/learning/active_features.h"
 #include "pong/common/status.h"
 
@@ -37,7 +42,7 @@ struct LandmarkConfig {
   int min_events = 5;
   // ... and at least this many steps on each side of the candidate, >= 1.
   int min_steps_per_side = 50;
-  // The G-test's level, family-wise over a variable's candidates (Bonferroni), in (0, 1).
+  // The test's level, family-wise over a variable's candidates (Bonferroni), in (0, 1).
   double significance = 1e-3;
 
   p2p::Status Validate() const;
@@ -47,21 +52,62 @@ struct LandmarkConfig {
 // ascending, at least one, more than 2 * tolerance apart) make. `value` must not be NaN.
 int QualitativeIndex(std::span<const double> landmarks, double value, double tolerance);
 
-// The G statistic (log-likelihood ratio, 1 degree of freedom) of the 2 x 2 table of steps with
-// and without an event below and above a cut: 2 * sum O ln(O / E). 0 when a margin is empty.
-double GStatistic(int64_t steps_below, int64_t events_below, int64_t steps_above,
-                  int64_t events_above);
+// The upper tail of the chi-squared distribution with `df` (1 or 2, CHECKed) degrees of
+// freedom at `x` >= 0: erfc(sqrt(x / 2)) and exp(-x / 2).
+double ChiSquaredTail(double x, int df);
 
-// The upper tail of the chi-squared distribution with 1 degree of freedom at `g` >= 0:
-// erfc(sqrt(g / 2)).
-double ChiSquared1Tail(double g);
+// The steps of one action on one side of a cut: how many, and the sum and the sum of squares
+// of their returns.
+struct ReturnMoments {
+  int64_t steps = 0;
+  double sum = 0;
+  double sum_squares = 0;
 
-// A landmark a test accepted: its value, the test's statistic and p-values, and the counts on
-// each side within the interval it splits.
+  void Add(double ret) {
+    ++steps;
+    sum += ret;
+    sum_squares += ret * ret;
+  }
+  ReturnMoments& operator+=(const ReturnMoments& o) {
+    steps += o.steps;
+    sum += o.sum;
+    sum_squares += o.sum_squares;
+    return *this;
+  }
+};
+using ActionMoments = std::array<ReturnMoments, kNumActions>;  // by ActionIndex
+
+// The test of the action's effect across a cut: whether the difference of the mean return
+// above and below the cut is the same for every action (the null: a shift of the level alone),
+// i.e. the interaction of side and action in a two-way layout of the returns. With, for each
+// action j seen on both sides, the difference of its means D_j = mean_above - mean_below and
+// its weight h_j = n_below n_above / (n_below + n_above), the interaction's sum of squares is
+// sum_j h_j (D_j - D)^2 around their weighted mean D; divided by the pooled within-cell
+// variance it is chi-squared with (actions seen on both sides) - 1 degrees of freedom
+// (the unbalanced two-way layout's Wald statistic; its steps are many, so no F correction).
+// `inflation` >= 1 is the factor by which correlated steps inflate a cell mean's variance
+// over independent ones (1: independent); the statistic is divided by it.
+struct ActionEffectTest {
+  double statistic = 0;  // +infinity when the cells have no variance but the D_j differ
+  int df = 0;            // 0: fewer than two actions on both sides, nothing to test
+  double p = 1;
+};
+ActionEffectTest TestActionEffect(const ActionMoments& below, const ActionMoments& above,
+                                  double inflation = 1);
+
+// The variance inflation of a mean of consecutive discounted returns, `gamma` in [0, 1)
+// (CHECKed): G_t = r_t + gamma G_(t+1) makes successive returns an AR(1) sequence with
+// coefficient gamma, whose mean's variance is (1 + gamma) / (1 - gamma) times that of as many
+// independent ones (19 at gamma 0.9: about one independent step in 19).
+double ReturnInflation(double gamma);
+
+// A landmark a test accepted: its value, the test, and the counts on each side within the
+// interval it splits (steps, and rewarded steps).
 struct LandmarkSplit {
   double landmark = 0;
-  double g = 0;
-  double p = 1;           // the G-test's p-value of this cut
+  double statistic = 0;
+  int df = 0;
+  double p = 1;           // the test's p-value of this cut
   double p_adjusted = 1;  // p times the candidates tested (Bonferroni), at most 1
   int64_t steps_below = 0;
   int64_t events_below = 0;
@@ -71,33 +117,38 @@ struct LandmarkSplit {
   friend bool operator==(const LandmarkSplit&, const LandmarkSplit&) = default;
 };
 
-// One variable's steps by value bin: how many steps began with the value in the bin and how
-// many of those were rewarded (reward > 0). Bin b holds [b * w, (b + 1) * w).
-class RewardHistogram {
+// One variable's steps by value bin and action: for the steps that began with the value in
+// the bin and took the action, their count, the sum and sum of squares of their returns, and
+// how many were rewarded (reward > 0). Bin b holds [b * w, (b + 1) * w).
+class ReturnHistogram {
  public:
-  // `bin_width` > 0 (CHECKed).
-  explicit RewardHistogram(double bin_width);
+  // `bin_width` > 0 and `inflation` >= 1 (CHECKed): the returns' variance inflation that
+  // every test of this histogram divides its statistic by (ReturnInflation; 1 for
+  // independent steps).
+  ReturnHistogram(double bin_width, double inflation);
 
-  // Counts one step; `value` must be finite (CHECKed). Allocates only for a bin not seen yet.
-  void Add(double value, bool rewarded);
+  // Counts one step; `value` and `ret` must be finite (CHECKed). Allocates only for a bin
+  // not seen yet.
+  void Add(double value, Action action, double ret, bool rewarded);
   int64_t steps() const { return steps_; }
   int64_t events() const { return events_; }
 
   // The candidate cut, among the bin edges strictly inside one of the open intervals that
-  // `landmarks` (sorted, at least one, each a bin edge) leave, with the largest G statistic,
-  // counting only the steps within that interval; candidates need `min_steps_per_side` steps
-  // on each side and `min_events` events in the interval. nullopt when no candidate's adjusted
-  // p-value (times the number of candidates tested) is below `config.significance`. Ties of
-  // G go to the smaller value.
+  // `landmarks` (sorted, at least one, each a bin edge) leave, with the smallest p-value of
+  // TestActionEffect, counting only the steps within that interval; candidates need
+  // `min_steps_per_side` steps on each side and `min_events` rewarded steps in the interval.
+  // nullopt when no candidate's adjusted p-value (times the number of candidates tested) is
+  // below `config.significance`. Ties go to the larger statistic, then the smaller value.
   std::optional<LandmarkSplit> BestSplit(std::span<const double> landmarks,
                                          const LandmarkConfig& config) const;
 
  private:
   struct Counts {
-    int64_t steps = 0;
+    ActionMoments actions;
     int64_t events = 0;
   };
   double bin_width_;
+  double inflation_;
   std::map<int64_t, Counts> bins_;  // ordered: the scan and its ties are deterministic
   int64_t steps_ = 0;
   int64_t events_ = 0;

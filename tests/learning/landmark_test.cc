@@ -1,6 +1,7 @@
 // Unit tests of learned landmarks (landmarks.h, landmark_agent.h): the qualitative values over
-// several landmarks, the G-test, the split search on made-up histograms, the feature layout
-// and its splits, and the agent on the hand-made tracking environment.
+// several landmarks, the test of the action's effect, the split search on made-up histograms
+// (one where the best action changes with the value, one where only the reward's rate does),
+// the feature layout and its splits, and the agent on the hand-made tracking environment.
 
 #include <cmath>
 #include <limits>
@@ -39,71 +40,123 @@ TEST(QualitativeIndex, PointsAndIntervalsInOrder) {
   EXPECT_EQ(QualitativeIndex(l, 8.5, 0.25), 6);
 }
 
-TEST(GStatistic, ZeroForEqualRatesAndTheChiSquaredTail) {
-  EXPECT_DOUBLE_EQ(GStatistic(100, 10, 300, 30), 0.0);
-  EXPECT_EQ(GStatistic(0, 0, 100, 5), 0.0);
-  // 2 x 2 by hand: below 100 steps 0 events, above 100 steps 10 events. E = 5 events each side.
-  const double expected =
-      2 * (10 * std::log(10.0 / 5) + 100 * std::log(100.0 / 95) + 90 * std::log(90.0 / 95));
-  EXPECT_NEAR(GStatistic(100, 0, 100, 10), expected, 1e-12);
-  EXPECT_NEAR(ChiSquared1Tail(3.841458820694124), 0.05, 1e-9);
-  EXPECT_EQ(ChiSquared1Tail(0), 1.0);
+TEST(ChiSquaredTail, OneAndTwoDegreesOfFreedom) {
+  EXPECT_NEAR(ChiSquaredTail(3.841458820694124, 1), 0.05, 1e-9);
+  EXPECT_NEAR(ChiSquaredTail(5.991464547107979, 2), 0.05, 1e-12);
+  EXPECT_EQ(ChiSquaredTail(0, 1), 1.0);
+  EXPECT_EQ(ChiSquaredTail(0, 2), 1.0);
 }
 
-// Steps over values -20 .. 20 (0.5 apart), each value `per_value` times; a step is rewarded
-// one time in `every` when rewarded(value).
-template <class F>
-RewardHistogram MakeHistogram(F rewarded, int per_value = 40, int every = 4) {
-  RewardHistogram h(1.0);
+ReturnMoments Moments(std::initializer_list<double> returns) {
+  ReturnMoments m;
+  for (double r : returns) m.Add(r);
+  return m;
+}
+
+TEST(TestActionEffect, TheInteractionOfSideAndActionByHand) {
+  const size_t up = static_cast<size_t>(ActionIndex(Action::kUp));
+  const size_t down = static_cast<size_t>(ActionIndex(Action::kDown));
+  ActionMoments below{}, above{};
+  below[up] = Moments({1, 3});    // mean 2
+  below[down] = Moments({0, 2});  // mean 1
+  above[up] = Moments({3, 5});    // mean 4: up gains 2 across the cut
+  above[down] = Moments({4, 6});  // mean 5: down gains 4
+  // D = (2, 4), h = (1, 1): the interaction's sum of squares 2 around their mean 3; the pooled
+  // within-cell variance 8 / (8 - 4) = 2; statistic 1 with 1 degree of freedom.
+  const ActionEffectTest test = TestActionEffect(below, above);
+  EXPECT_EQ(test.df, 1);
+  EXPECT_DOUBLE_EQ(test.statistic, 1.0);
+  EXPECT_NEAR(test.p, std::erfc(std::sqrt(0.5)), 1e-12);
+  // Steps correlated as returns discounted by 0.9 are: 19 times the variance, 1/19 of it.
+  EXPECT_DOUBLE_EQ(ReturnInflation(0.9), 19.0);
+  EXPECT_DOUBLE_EQ(TestActionEffect(below, above, 19.0).statistic, 1.0 / 19);
+
+  // Every action gains the same across the cut: a shift of the level, no effect of the action.
+  above[up] = Moments({4, 6});
+  above[down] = Moments({3, 5});
+  EXPECT_EQ(TestActionEffect(below, above).statistic, 0.0);
+  EXPECT_EQ(TestActionEffect(below, above).p, 1.0);
+
+  // One action alone on both sides: nothing to compare it with.
+  above[down] = {};
+  EXPECT_EQ(TestActionEffect(below, above).df, 0);
+}
+
+// Steps over values -20 .. 20 (0.5 apart), `per_value` times each, the actions in turn; a
+// step's return is ret(value, action) plus a deterministic jitter of +-0.25, and one step in
+// `every` is rewarded when rewarded(value).
+template <class R, class F>
+ReturnHistogram MakeHistogram(R ret, F rewarded, int per_value = 60, int every = 4) {
+  ReturnHistogram h(1.0, 1.0);  // independent steps
   int n = 0;
   for (double v = -20; v <= 20; v += 0.5) {
-    for (int k = 0; k < per_value; ++k) h.Add(v, rewarded(v) && (n++ % every == 0));
+    for (int k = 0; k < per_value; ++k, ++n) {
+      const Action a = ActionFromIndex(n % kNumActions);
+      const double jitter = (n / kNumActions) % 2 == 0 ? 0.25 : -0.25;
+      h.Add(v, a, ret(v, a) + jitter, rewarded(v) && n % every == 0);
+    }
   }
   return h;
 }
 
-TEST(RewardHistogram, FindsWhereTheRewardsProbabilityChanges) {
+// The return of the action that follows the best action's regime: up pays below `edge`, down
+// from `edge` on (steady in between).
+auto BestActionChangesAt(double edge) {
+  return [edge](double v, Action a) {
+    const bool up_pays = v < edge;
+    if (a == Action::kSteady) return 0.5;
+    return (a == Action::kUp) == up_pays ? 1.0 : 0.0;
+  };
+}
+
+TEST(ReturnHistogram, FindsWhereTheActionsEffectChanges) {
   const LandmarkConfig config;
   const double zero[] = {0.0};
-  // Rewards only where the value is 7.5 or more.
-  const auto h = MakeHistogram([](double v) { return v >= 7.5; });
+  const auto h = MakeHistogram(BestActionChangesAt(8), [](double) { return true; });
   const auto split = h.BestSplit(zero, config);
   ASSERT_TRUE(split.has_value());
-  EXPECT_EQ(split->landmark, 7.0);  // the edge between the bins [6, 7) and [7, 8): 7.5 in [7, 8)
-  EXPECT_EQ(split->events_below, 0);
-  EXPECT_GT(split->events_above, 0);
+  EXPECT_EQ(split->landmark, 8.0);
+  EXPECT_EQ(split->df, 2);
   EXPECT_LT(split->p_adjusted, config.significance);
-  // The next split lies on the other side of the interval the landmark left: none here, the
-  // rate above 7 is even and below it 0.
-  const double two[] = {0.0, 7.0};
+  // Nothing left to split on either side of 8.
+  const double two[] = {0.0, 8.0};
   EXPECT_FALSE(h.BestSplit(two, config).has_value());
 }
 
-TEST(RewardHistogram, NoSplitWhereTheRateIsEvenOrEventsAreFew) {
+TEST(ReturnHistogram, NoSplitWhereOnlyTheRewardsRateChanges) {
   const LandmarkConfig config;
   const double zero[] = {0.0};
-  EXPECT_FALSE(MakeHistogram([](double) { return true; }).BestSplit(zero, config).has_value());
-  // Four events in all: below min_events = 5.
-  EXPECT_FALSE(MakeHistogram([](double v) { return v == 10 || v == 12; }, 2, 1)
+  // From 8 on every step is rewarded and every action's return is 1 higher (below, one step
+  // in four and no more): where the reward's rate changes, but not what the action does.
+  const auto level = [](double v, Action a) {
+    return BestActionChangesAt(100)(v, a) + (v >= 8 ? 1.0 : 0.0);
+  };
+  const auto h = MakeHistogram(level, [](double v) { return v >= 8; }, 60, 1);
+  EXPECT_FALSE(h.BestSplit(zero, config).has_value());
+  // Rewarded steps too few in the interval (4 < min_events = 5), or none at all.
+  EXPECT_FALSE(MakeHistogram(BestActionChangesAt(8), [](double v) { return v == 10 || v == 12; },
+                             2, 1)
                    .BestSplit(zero, config)
                    .has_value());
-  EXPECT_FALSE(RewardHistogram(1.0).BestSplit(zero, config).has_value());
+  EXPECT_FALSE(ReturnHistogram(1.0, 1.0).BestSplit(zero, config).has_value());
 }
 
-TEST(RewardHistogram, SplitsWithinTheIntervalsLandmarksLeave) {
+TEST(ReturnHistogram, SplitsWithinTheIntervalsLandmarksLeave) {
   const LandmarkConfig config;
-  // Rewarded where |v| >= 10: with 0 alone either side can be split; the bin [10, 11) is all
-  // rewarded while [-10, -9) holds the rewarded -10 and the unrewarded -9.5, so the upper cut
-  // is the sharper one.
-  const auto h = MakeHistogram([](double v) { return std::abs(v) >= 10; });
+  // Up pays for |v| < 10 and down beyond: with 0 alone either side can be split; the cut
+  // at -10 comes first (ties of equal tests go to the smaller value), then 10.
+  const auto ret = [](double v, Action a) {
+    return BestActionChangesAt(10)(std::abs(v) + (v < 0 ? 0.5 : 0.0), a);
+  };
+  const auto h = MakeHistogram(ret, [](double) { return true; });
   const double zero[] = {0.0};
   const auto first = h.BestSplit(zero, config);
   ASSERT_TRUE(first.has_value());
-  EXPECT_EQ(first->landmark, 10.0);
-  const double two[] = {0.0, 10.0};
+  const double two[] = {0.0, first->landmark};
   const auto second = h.BestSplit(two, config);
   ASSERT_TRUE(second.has_value());
-  EXPECT_EQ(second->landmark, -9.0);
+  EXPECT_EQ(std::min(first->landmark, second->landmark), -9.0);
+  EXPECT_EQ(std::max(first->landmark, second->landmark), 10.0);
 }
 
 TEST(LandmarkFeatureSet, StartsAsTheQualitativeFeaturesAndSplitsInPlace) {
