@@ -44,8 +44,7 @@ LandmarkAgent::LandmarkAgent(std::vector<std::string> surface_names, uint64_t se
       learner_(std::make_unique<Learner>(std::move(surface_names), seed, config.sarsa, features_)),
       gamma_(config.sarsa.gamma),
       histograms_(static_cast<size_t>(features_.num_variables()),
-                  ReturnHistogram(config.landmarks.bin_width,
-                                  ReturnInflation(config.sarsa.gamma))),
+                  ReturnHistogram(config.landmarks.bin_width, ReturnInflation(config.sarsa.gamma))),
       state_(features_.MakeBuffer()) {}
 
 LandmarkAgent::~LandmarkAgent() = default;

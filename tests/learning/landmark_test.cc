@@ -3,18 +3,22 @@
 // (one where the best action changes with the value, one where only the reward's rate does),
 // the feature layout and its splits, and the agent on the hand-made tracking environment.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "agent/learning/environment.h"
 #include "agent/learning/episode.h"
 #include "agent/learning/landmark_agent.h"
 #include "agent/learning/landmarks.h"
 #include "agent/learning/qualitative.h"
 #include "agent/learning/qualitative_agent.h"
+#include "pong/common/rng.h"
 #include "tests/learning/tracking_environment.h"
 
 namespace bootstrap::learning {
@@ -131,11 +135,12 @@ TEST(ReturnHistogram, NoSplitWhereOnlyTheRewardsRateChanges) {
   const auto level = [](double v, Action a) {
     return BestActionChangesAt(100)(v, a) + (v >= 8 ? 1.0 : 0.0);
   };
-  const auto h = MakeHistogram(level, [](double v) { return v >= 8; }, 60, 1);
+  const auto h = MakeHistogram(
+      level, [](double v) { return v >= 8; }, 60, 1);
   EXPECT_FALSE(h.BestSplit(zero, config).has_value());
   // Rewarded steps too few in the interval (4 < min_events = 5), or none at all.
-  EXPECT_FALSE(MakeHistogram(BestActionChangesAt(8), [](double v) { return v == 10 || v == 12; },
-                             2, 1)
+  EXPECT_FALSE(MakeHistogram(
+                   BestActionChangesAt(8), [](double v) { return v == 10 || v == 12; }, 2, 1)
                    .BestSplit(zero, config)
                    .has_value());
   EXPECT_FALSE(ReturnHistogram(1.0, 1.0).BestSplit(zero, config).has_value());
@@ -190,26 +195,109 @@ TEST(LandmarkName, ListsTheLandmarksOnlyWhenLearned) {
   EXPECT_EQ(LandmarkName("y_l - y_p", three), "y_l - y_p {-7.5 0 16}");
 }
 
-TEST(LandmarkAgent, LearnsLandmarksOnlyOfTheVariableTheRewardDependsOn) {
-  // The tracking environment's reward depends on y_l - y_p alone (|y_l - y_p| <= 15 at every
-  // 50th step): whatever the agent learns lies on that variable, within the band where it
-  // meets rewards. Where in the band depends on the policy (the reward comes at fixed steps,
-  // and what the tracking paddle's offset is at those steps is the agent's doing).
-  int learning = 0;
+// A world in which the agent's action does not move what it sees: x wanders in [-20, 20]
+// by +-0.5 a step, y is +100 or -100 afresh each step, z stays 0 (so x - z is x), 200 steps an
+// episode (truncated). Each step's reward is reward(x, y, action) of the state the action was
+// taken in.
+class ContextEnvironment final : public Environment {
+ public:
+  using Reward = double (*)(double x, double y, Action a);
+  ContextEnvironment(uint64_t seed, Reward reward_of) : rng_(seed), reward_of_(reward_of) {}
+
+  const std::vector<std::string>& surface_variable_names() const override { return names_; }
+  p2p::Status Reset(std::optional<uint64_t> seed) override {
+    if (seed) rng_ = p2p::Rng(*seed);
+    values_[0] = 0.5 * static_cast<double>(rng_.UniformInt(81)) - 20;
+    values_[1] = rng_.Bernoulli(0.5) ? 100 : -100;
+    steps_ = 0;
+    reward_ = 0;
+    end_ = EpisodeEnd::kContinuing;
+    return p2p::Status::Ok();
+  }
+  p2p::Status Step(Action action) override {
+    reward_ = reward_of_(values_[0], values_[1], action);
+    values_[0] = std::clamp(values_[0] + (rng_.Bernoulli(0.5) ? 0.5 : -0.5), -20.0, 20.0);
+    values_[1] = rng_.Bernoulli(0.5) ? 100 : -100;
+    if (++steps_ >= 200) end_ = EpisodeEnd::kTruncated;
+    return p2p::Status::Ok();
+  }
+  std::span<const double> surface_values() const override { return values_; }
+  double reward() const override { return reward_; }
+  EpisodeEnd end() const override { return end_; }
+
+ private:
+  std::vector<std::string> names_ = {"x", "y", "z"};
+  std::vector<double> values_ = {0, 0, 0};
+  p2p::Rng rng_;
+  Reward reward_of_;
+  int steps_ = 0;
+  double reward_ = 0;
+  EpisodeEnd end_ = EpisodeEnd::kContinuing;
+};
+
+// The right action earns 1, the others -1: steady while y > 0; otherwise up below x = 8 and
+// down from 8 on. 0 cannot express the best policy, a landmark of x at 8 can.
+double BestActionFlipsAtEight(double x, double y, Action a) {
+  const Action right = y > 0 ? Action::kSteady : (x < 8 ? Action::kUp : Action::kDown);
+  return a == right ? 1.0 : -1.0;
+}
+// The same with up paying everywhere, and every action earning 1 more from x = 8 on: the
+// reward's rate changes at 8, what the action does there does not.
+double OnlyTheRateChangesAtEight(double x, double y, Action a) {
+  return BestActionFlipsAtEight(-20, y, a) + (x >= 8 ? 1.0 : 0.0);
+}
+
+// The landmarks the agent learned of `variable` after `episodes` episodes in `env`.
+std::vector<double> Learned(LandmarkAgent& agent, Environment& env, int episodes,
+                            const std::string& variable) {
+  for (int e = 0; e < episodes; ++e) EXPECT_TRUE(RunEpisode(env, agent).ok());
+  std::vector<double> values;
+  for (const LearnedLandmark& l : agent.learned()) {
+    EXPECT_LT(l.split.p_adjusted, agent.features().config().significance);
+    if (l.variable == variable) values.push_back(l.split.landmark);
+  }
+  return values;
+}
+
+TEST(LandmarkAgent, LearnsALandmarkWhereTheBestActionChanges) {
+  int near_eight = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    ContextEnvironment env(seed, BestActionFlipsAtEight);
+    LandmarkAgent agent(env.surface_variable_names(), seed + 100);
+    for (int e = 0; e < 20; ++e) ASSERT_TRUE(RunEpisode(env, agent).ok());
+    // Up and down trade places at x = 8: x - z = 8, or x - y = 108 where y = -100 (the only y
+    // where up and down are the right actions). Only those two variables say where x is.
+    ASSERT_FALSE(agent.learned().empty()) << "seed " << seed;
+    bool near = false;
+    for (const LearnedLandmark& l : agent.learned()) {
+      ASSERT_TRUE(l.variable == "x - z" || l.variable == "x - y") << l.variable;
+      EXPECT_LT(l.split.p_adjusted, agent.features().config().significance);
+      const double x = l.variable == "x - z" ? l.split.landmark : l.split.landmark - 100;
+      near = near || std::abs(x - 8) <= 1;
+    }
+    near_eight += near ? 1 : 0;
+  }
+  EXPECT_GE(near_eight, 3);
+}
+
+TEST(LandmarkAgent, LearnsNoLandmarkWhereOnlyTheRewardsRateChanges) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    ContextEnvironment env(seed, OnlyTheRateChangesAtEight);
+    LandmarkAgent agent(env.surface_variable_names(), seed + 100);
+    EXPECT_TRUE(Learned(agent, env, 20, "x - z").empty()) << "seed " << seed;
+  }
+}
+
+TEST(LandmarkAgent, LearnsNoLandmarkWhereZeroExpressesTheBestPolicy) {
+  // The tracking environment: follow the puck, the sign of y_l - y_p says how.
   for (uint64_t seed = 1; seed <= 8; ++seed) {
     TrackingEnvironment env(seed);
     LandmarkAgent agent(env.surface_variable_names(), seed + 100);
     for (int e = 0; e < 30; ++e) ASSERT_TRUE(RunEpisode(env, agent).ok());
-    for (const LearnedLandmark& l : agent.learned()) {
-      EXPECT_EQ(l.variable, "y_l - y_p") << "seed " << seed;
-      EXPECT_LE(std::abs(l.split.landmark), 16) << "seed " << seed;
-      EXPECT_LT(l.split.p_adjusted, agent.features().config().significance);
-      EXPECT_EQ(l.split.events_below + l.split.events_above > 0, true);
-    }
-    learning += agent.learned().empty() ? 0 : 1;
-    EXPECT_EQ(agent.VariablesInUse().size(), 6u);
+    EXPECT_TRUE(agent.learned().empty()) << "seed " << seed;
+    EXPECT_EQ(agent.VariablesInUse(),
+              QualitativeAgent(env.surface_variable_names(), 1).VariablesInUse());
   }
-  EXPECT_GE(learning, 3);
 }
 
 TEST(LandmarkAgent, ActsAsTheQualitativeAgentUntilItLearnsALandmark) {
@@ -230,7 +318,7 @@ TEST(LandmarkAgent, ActsAsTheQualitativeAgentUntilItLearnsALandmark) {
 }
 
 TEST(LandmarkAgent, ASplitsPartsStartFromTheIntervalsWeightsAtLeastZero) {
-  TrackingEnvironment env(2);
+  ContextEnvironment env(2, BestActionFlipsAtEight);
   LandmarkAgent agent(env.surface_variable_names(), 3);
   // Until the first landmark: it is learned at an episode's end, after that episode's updates.
   for (int e = 0; e < 30 && agent.learned().empty(); ++e) ASSERT_TRUE(RunEpisode(env, agent).ok());
@@ -256,11 +344,12 @@ TEST(LandmarkAgent, ASplitsPartsStartFromTheIntervalsWeightsAtLeastZero) {
 
 TEST(LandmarkAgent, SameSeedSameLandmarks) {
   auto run = [](uint64_t seed) {
-    TrackingEnvironment env(seed);
+    ContextEnvironment env(seed, BestActionFlipsAtEight);
     LandmarkAgent agent(env.surface_variable_names(), seed);
     for (int e = 0; e < 20; ++e) (void)RunEpisode(env, agent);
     return agent.learned();
   };
+  EXPECT_FALSE(run(4).empty());
   EXPECT_EQ(run(4), run(4));
 }
 
