@@ -1,5 +1,6 @@
 #include "agent/learning/refinement.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -94,6 +95,58 @@ p2p::Status RefinementConfig::Validate() const {
     return p2p::InvalidArgument("refinement redundancy share must be in [0, 1] (0 = off)");
   }
   return p2p::Status::Ok();
+}
+
+p2p::Result<RefinementReport> RefineFrom(Environment& env, QualitativeAgent& agent,
+                                         std::span<const int> base, const RefinementConfig& config,
+                                         uint64_t evaluation_seed) {
+  if (auto s = config.Validate(); !s.ok()) return s;
+  P2P_CHECK(!base.empty());
+  std::vector<int> enabled, candidates;
+  for (int v = 0; v < agent.num_variables(); ++v) {
+    if (!agent.enabled(v)) continue;
+    enabled.push_back(v);
+    if (std::find(base.begin(), base.end(), v) == base.end()) candidates.push_back(v);
+  }
+  for (int b : base) P2P_CHECK(b >= 0 && b < agent.num_variables() && agent.enabled(b));
+  const bool was_learning = agent.learning();
+  agent.set_learning(false);
+  RefinementReport report;
+  report.method = RefinementMethod::kLeaveOneIn;
+  for (int b : base) report.base.push_back(agent.derived().names()[static_cast<size_t>(b)]);
+  RecordingAgent recorder(agent, false);
+  auto fail = [&](const p2p::Status& status) {
+    agent.EnableOnly(enabled);
+    agent.set_learning(was_learning);
+    return status;
+  };
+  agent.EnableOnly(base);
+  auto base_mean = Evaluate(env, recorder, config.evaluation_episodes, evaluation_seed, report);
+  report.evaluation_episodes += config.evaluation_episodes;
+  if (!base_mean.ok()) return fail(base_mean.status());
+  report.base_mean_hits = *base_mean;
+  std::vector<int> kept(base.begin(), base.end());
+  if (*base_mean < config.threshold_hits) {
+    std::vector<int> with(base.begin(), base.end());
+    with.push_back(0);
+    for (int f : candidates) {
+      with.back() = f;
+      agent.EnableOnly(with);
+      auto mean = Evaluate(env, recorder, config.evaluation_episodes, evaluation_seed, report);
+      report.evaluation_episodes += config.evaluation_episodes;
+      if (!mean.ok()) return fail(mean.status());
+      const bool admit = *mean >= config.threshold_hits;
+      if (admit) kept.push_back(f);
+      report.contributions.push_back(
+          {agent.derived().names()[static_cast<size_t>(f)], *mean, admit});
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  agent.EnableOnly(kept);
+  if (config.reset_weights) agent.learner().ResetWeights();
+  agent.set_learning(was_learning);
+  for (int v : kept) report.kept.push_back(agent.derived().names()[static_cast<size_t>(v)]);
+  return report;
 }
 
 std::vector<EpisodeRecord> EvaluationRecords(const RefinementReport& report, int after_episode,

@@ -31,12 +31,21 @@
 //   at least redundancy_share of the steps of every evaluation episode run (a NaN value agrees
 //   with nothing) is removed too; the first kept variable always stays.
 //
+// - Leave-one-in from a kept set (RefineFrom, representation iteration: docs/agent.md section
+//   12): the set B a refinement kept before the world changed, as far as its variables
+//   persist, is evaluated alone first. If it still reaches the threshold it is the refined
+//   set and nothing else is evaluated (what held still holds). Otherwise every other enabled
+//   variable f is evaluated with B, B + {f}, and admitted if that reaches the threshold; the
+//   refined set is B and the admitted variables (B alone when none is: what held is not
+//   thrown away for variables that did not help it). The redundancy rule does not apply.
+//
 // By default weights are not changed by refinement, only the enabled set is
 // (RefinementConfig::reset_weights sets them to 0 after it). The evaluation episodes are not
 // learning episodes; by default they are not counted in per-episode results either
 // (RefinementConfig::evaluation_counts_as_episodes: runtime/trial.h records them as episodes).
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -103,12 +112,17 @@ struct EvaluationEpisode {
 
 struct RefinementReport {
   RefinementMethod method = RefinementMethod::kLeaveOneIn;
-  std::vector<VariableContribution> contributions;  // the enabled variables, in order
-  std::vector<std::string> kept;                    // the refined set, in order
-  int evaluation_episodes = 0;                      // episodes spent evaluating
-  std::vector<EvaluationEpisode> evaluations;       // each of them, in order
-  bool kept_all_fallback = false;                   // every variable would have been removed
-  std::vector<std::string> redundant;               // kept by the method, dropped as redundant
+  // The enabled variables, in order; with RefineFrom the variables evaluated with the kept
+  // set (mean hits with it), in order.
+  std::vector<VariableContribution> contributions;
+  std::vector<std::string> kept;               // the refined set, in order
+  int evaluation_episodes = 0;                 // episodes spent evaluating
+  std::vector<EvaluationEpisode> evaluations;  // each of them, in order
+  bool kept_all_fallback = false;              // every variable would have been removed
+  std::vector<std::string> redundant;          // kept by the method, dropped as redundant
+  // RefineFrom only: the kept set it started from, in order, and its mean hits alone.
+  std::vector<std::string> base;
+  double base_mean_hits = 0;
 
   friend bool operator==(const RefinementReport&, const RefinementReport&) = default;
 };
@@ -125,6 +139,12 @@ inline bool ShouldRefine(int episode_hits, bool already_refined, const Refinemen
 p2p::Result<RefinementReport> Refine(Environment& env, QualitativeAgent& agent,
                                      RefinementMethod method, const RefinementConfig& config,
                                      uint64_t evaluation_seed);
+
+// Leave-one-in from the kept set `base` (indices of enabled variables, at least one, CHECKed;
+// rules above), otherwise as Refine with kLeaveOneIn.
+p2p::Result<RefinementReport> RefineFrom(Environment& env, QualitativeAgent& agent,
+                                         std::span<const int> base, const RefinementConfig& config,
+                                         uint64_t evaluation_seed);
 
 // The report's evaluation episodes as episode records numbered after_episode + 1, ..., at
 // most `room` of them (the places left in the trial): how a trial counts them when

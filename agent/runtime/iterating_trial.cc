@@ -1,5 +1,6 @@
 #include "agent/runtime/iterating_trial.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <utility>
@@ -53,13 +54,53 @@ class PixelPerceiver final : public WatchingPerceiver {
   perception::WatchedPerceiver watched_;
 };
 
-// One bootstrapped representation: the perceiver, the environment seen through it and the
-// learner over its derived variables.
+// One bootstrapped representation: the perceiver, the environment seen through it, the
+// learner over its derived variables, and the kept set its refinement starts from (empty:
+// plain leave-one-in).
 struct Representation {
   std::unique_ptr<WatchingPerceiver> perceiver;
   std::unique_ptr<learning::PerceivedWorld> env;
   std::unique_ptr<learning::QualitativeAgent> agent;
+  std::vector<std::string> base;
 };
+
+// The indices of `names` among `agent`'s derived variables (each must be one).
+std::vector<int> Indices(const learning::QualitativeAgent& agent,
+                         const std::vector<std::string>& names) {
+  std::vector<int> indices;
+  const auto& all = agent.derived().names();
+  for (const std::string& n : names) {
+    const auto at = std::find(all.begin(), all.end(), n);
+    P2P_CHECK(at != all.end());
+    indices.push_back(static_cast<int>(at - all.begin()));
+  }
+  return indices;
+}
+
+// What still holds of `old` in `next` (docs/agent.md section 12): the kept set of old's
+// refinement (or, unrefined, the kept set it started from) as far as it persists. When there
+// is one, next starts with it and its new variables enabled; the persisting variables old's
+// refinement removed stay disabled.
+void KeepWhatHeld(const Representation& old, bool old_refined,
+                  const learning::WeightTransfer& transfer, Representation& next) {
+  const std::vector<std::string> held = old_refined ? old.agent->VariablesInUse() : old.base;
+  const auto& names = next.agent->derived().names();
+  for (const std::string& n : names) {
+    if (std::find(held.begin(), held.end(), n) != held.end()) next.base.push_back(n);
+  }
+  if (next.base.empty()) return;
+  std::vector<std::string> enabled = next.base;
+  enabled.insert(enabled.end(), transfer.added.begin(), transfer.added.end());
+  std::vector<int> indices = Indices(*next.agent, enabled);
+  std::sort(indices.begin(), indices.end());
+  next.agent->EnableOnly(indices);
+}
+
+std::string Joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
 
 Representation Build(PixelWorld& world, std::unique_ptr<WatchingPerceiver> perceiver,
                      uint64_t policy_seed) {
@@ -140,7 +181,11 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
       const uint64_t seed = refinements == 0 ? evaluation_root
                                              : p2p::DeriveSeed(evaluation_root, "round",
                                                                static_cast<uint64_t>(refinements));
-      auto report = learning::Refine(*rep.env, *rep.agent, learning::RefinementMethod::kLeaveOneIn,
+      auto report =
+          rep.base.empty()
+              ? learning::Refine(*rep.env, *rep.agent, learning::RefinementMethod::kLeaveOneIn,
+                                 spec.refinement, seed)
+              : learning::RefineFrom(*rep.env, *rep.agent, Indices(*rep.agent, rep.base),
                                      spec.refinement, seed);
       if (!report.ok()) return report.status();
       refined = true;
@@ -148,18 +193,28 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
       for (const auto& c : report->contributions) {
         if (!c.kept) removed.push_back(c.variable);
       }
-      result.events.push_back(
-          {episode,
-           -1,
-           "refined",
-           -1,
-           fmt::format("leave-one-in over {} variables, {} evaluation "
-                       "episodes{}",
-                       report->contributions.size(), report->evaluation_episodes,
-                       report->kept_all_fallback ? "; every variable would go: all kept" : ""),
-           report->kept,
-           {},
-           removed});
+      std::string what;
+      if (rep.base.empty()) {
+        what = fmt::format("leave-one-in over {} variables, {} evaluation episodes{}",
+                           report->contributions.size(), report->evaluation_episodes,
+                           report->kept_all_fallback ? "; every variable would go: all kept" : "");
+      } else {
+        std::vector<std::string> admitted;
+        for (const auto& c : report->contributions) {
+          if (c.kept) admitted.push_back(c.variable);
+        }
+        what = fmt::format(
+            "leave-one-in from the kept set {} ({:.2f} hits alone{}), {} evaluation episodes; "
+            "{}",
+            Joined(report->base), report->base_mean_hits,
+            report->contributions.empty() ? ", the threshold: nothing else evaluated" : "",
+            report->evaluation_episodes,
+            report->contributions.empty()
+                ? "kept as it is"
+                : fmt::format("{} evaluated with it, {} admitted{}", report->contributions.size(),
+                              admitted.size(), admitted.empty() ? "" : ": " + Joined(admitted)));
+      }
+      result.events.push_back({episode, -1, "refined", -1, what, report->kept, {}, removed});
       if (refinements == 0) {
         result.refinement = TrialRefinement{episode, *report};
         refined_now = &result.refinement->report;
@@ -221,13 +276,18 @@ p2p::Result<TrialResult> RunIteratingTrial(PixelWorld& world, const TrialSpec& s
     const learning::WeightTransfer transfer =
         carry ? learning::CarryWeights(*rep.agent, *next.agent)
               : learning::CompareVariables(*rep.agent, *next.agent);
+    if (carry) KeepWhatHeld(rep, refined, transfer, next);
     result.events.push_back(
         {episode, -1, "bootstrapped", -1,
          fmt::format("bootstrap {}: {}; {} derived variables, {} kept{}, {} added, {} dropped; "
-                     "refinement re-armed",
+                     "refinement re-armed{}",
                      rebootstraps, next.perceiver->Describe(), next.agent->num_variables(),
                      transfer.kept.size(), carry ? " with their weights" : " (weights from zero)",
-                     transfer.added.size(), transfer.dropped.size()),
+                     transfer.added.size(), transfer.dropped.size(),
+                     next.base.empty()
+                         ? ""
+                         : fmt::format(", from the kept set {} (enabled with the {} added)",
+                                       Joined(next.base), transfer.added.size())),
          transfer.kept, transfer.added, transfer.dropped});
     frames_of_past_representations += rep.perceiver->frames();
     rep = std::move(next);

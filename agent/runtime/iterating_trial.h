@@ -8,8 +8,11 @@
 // again in the world as it now is: a new learning period (background, objects and their
 // percepts, trackers; counting alike objects seen at once), new derived variables and
 // qualitative features, and refinement re-armed. kIterating carries the weights of the
-// derived variables that persist, by name (learning/weight_transfer.h); kScratch starts the
-// new representation from zero weights. Until the first notice both play exactly the
+// derived variables that persist, by name (learning/weight_transfer.h), and keeps what its
+// refinement kept: the new representation plays its persisting kept variables and its new
+// ones, and refines again from the kept set (learning::RefineFrom); kScratch starts the new
+// representation from zero weights, every variable enabled, and refines it by plain
+// leave-one-in. Until the first notice both play exactly the
 // episodes of loi with the same seeds. kTruth runs the same loop over the experiment's
 // perceivers of the true surface variables (TrialSpec::reference_perception) and carries
 // weights as kIterating. Every decision is a TrialEvent.

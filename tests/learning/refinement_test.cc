@@ -144,5 +144,56 @@ TEST(RefinementReadings, RedundantVariablesAreDroppedOnlyWhenAsked) {
   EXPECT_FALSE(agent.enabled(kRightMinusPuck));
 }
 
+// Leave-one-in from a kept set (RefineFrom, representation iteration).
+constexpr int kLeftDerivative = 0;  // d(y_l), 0 weights: alone a constant policy
+
+TEST(RefineFrom, AKeptSetThatStillReachesTheThresholdStaysAsItIs) {
+  auto env = TwoPaddleEnvironment(21);
+  QualitativeAgent agent(env.surface_variable_names(), 1);
+  SetRedundantPolicy(agent);
+  const int base[] = {kLeftMinusPuck};
+  auto report = RefineFrom(env, agent, base, {}, 1);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_EQ(report->base, (std::vector<std::string>{"y_l - y_p"}));
+  EXPECT_GE(report->base_mean_hits, 5);
+  EXPECT_TRUE(report->contributions.empty());  // nothing else evaluated
+  EXPECT_EQ(report->evaluation_episodes, 3);
+  EXPECT_EQ(report->kept, (std::vector<std::string>{"y_l - y_p"}));
+  EXPECT_EQ(agent.VariablesInUse(), report->kept);
+}
+
+TEST(RefineFrom, AKeptSetThatFallsShortAdmitsWhatMakesItReachTheThreshold) {
+  auto env = TwoPaddleEnvironment(21);
+  QualitativeAgent agent(env.surface_variable_names(), 1);
+  SetRedundantPolicy(agent);
+  agent.set_enabled(kRightMinusPuck, false);  // disabled: not a candidate
+  const int base[] = {kLeftDerivative};
+  auto report = RefineFrom(env, agent, base, {}, 1);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_LT(report->base_mean_hits, 5);
+  // Every other enabled variable was evaluated with d(y_l): only y_l - y_p makes it reach 5.
+  ASSERT_EQ(report->contributions.size(), 4u);
+  for (const auto& c : report->contributions) {
+    EXPECT_NE(c.variable, "y_r - y_p");
+    EXPECT_EQ(c.kept, c.variable == "y_l - y_p") << c.variable;
+  }
+  EXPECT_EQ(report->evaluation_episodes, 15);
+  EXPECT_EQ(report->kept, (std::vector<std::string>{"d(y_l)", "y_l - y_p"}));
+  EXPECT_EQ(agent.VariablesInUse(), report->kept);
+}
+
+TEST(RefineFrom, KeepsTheKeptSetWhenNothingMakesItReachTheThreshold) {
+  auto env = TwoPaddleEnvironment(21);
+  QualitativeAgent agent(env.surface_variable_names(), 1);
+  SetRedundantPolicy(agent);
+  const int base[] = {kLeftDerivative, kLeftMinusPuck};
+  const RefinementConfig unreachable{.threshold_hits = 21, .evaluation_episodes = 1};
+  auto report = RefineFrom(env, agent, base, unreachable, 1);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_EQ(report->contributions.size(), static_cast<size_t>(kVariables - 2));
+  EXPECT_FALSE(report->kept_all_fallback);
+  EXPECT_EQ(report->kept, (std::vector<std::string>{"d(y_l)", "y_l - y_p"}));
+}
+
 }  // namespace
 }  // namespace bootstrap::learning
