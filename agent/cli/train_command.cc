@@ -20,11 +20,13 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "agent/cli/commands.h"
 #include "agent/cli/dataset_recording.h"
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
+#include "agent/experiment/experiment_config.h"
 #include "agent/runtime/trial.h"
 #include "agent/telemetry/telemetry_publisher.h"
 #include "client/flags/number_checks.h"
@@ -47,6 +49,9 @@ struct TrainOptions {
   bool reset_weights = false;
   double redundancy_share = 0;
   std::string csv;
+  std::string events;  // --events: the trial's events as JSON lines, empty = none
+  std::string change;  // --change: a change of experiment iteration, empty = none
+  int change_episode = experiment::kIterationChangeEpisode;
   std::string load_weights;
   std::string save_weights;
   double server_wait = kDefaultServerWaitSeconds;
@@ -77,12 +82,35 @@ std::string CsvField(const std::string& s) {
 void PrintRefinement(const learning::RefinementReport& report, int episode) {
   fmt::print("refinement ({}) after episode {}: {} evaluation episodes\n",
              learning::RefinementMethodName(report.method), episode, report.evaluation_episodes);
+  if (!report.base.empty()) {
+    fmt::print("  from the kept set {}: mean hits {:.2f} alone{}\n", JoinVariables(report.base),
+               report.base_mean_hits,
+               report.contributions.empty() ? ", the threshold: kept as it is" : "");
+  }
   for (const auto& c : report.contributions) {
     fmt::print("  {:<12} mean hits {:>7.2f}  {}\n", c.variable, c.mean_hits,
                c.kept ? "kept" : "removed");
   }
   if (report.kept_all_fallback) fmt::print("  every variable would go: all kept\n");
   for (const auto& v : report.redundant) fmt::print("  {:<12} redundant: removed\n", v);
+}
+
+// An event of representation iteration or of the landmark learner, on one line.
+void PrintEvent(const runtime::TrialEvent& e) {
+  // A change is the experimenter's act at the episode's start; the agent's decisions come
+  // at a step of the episode, or after it.
+  const std::string when = e.step >= 0 ? fmt::format("episode {}, step {}", e.episode, e.step)
+                           : e.kind == "world-changed" ? fmt::format("episode {}", e.episode)
+                                                       : fmt::format("after episode {}", e.episode);
+  fmt::print("  {}: {}: {}\n", when, e.kind, e.what);
+  if (e.kind == "refined") fmt::print("    kept: {}\n", JoinVariables(e.kept));
+}
+
+nlohmann::json EventJson(const runtime::TrialEvent& e) {
+  return {{"episode", e.episode}, {"step", e.step},
+          {"kind", e.kind},       {"frames_since_change", e.frames_since_change},
+          {"what", e.what},       {"kept", e.kept},
+          {"added", e.added},     {"dropped", e.dropped}};
 }
 
 int Fail(const std::string& message) {
@@ -95,12 +123,14 @@ int Fail(const std::string& message) {
 // `seen` counts the episodes of the current run and is reset at each start; `shown` holds the
 // episodes shown by earlier runs, which a rerun replays (on_episode checks them). With a
 // `dataset`, every Reset and Step is recorded there (dataset_recording.h); a rerun records
-// from the first episode not yet written.
+// from the first episode not yet written. `events` gets the trial's events (runtime::TrialEvent)
+// of the run that completes.
 p2p::Status RunTrainingWithFailover(runtime::ServerFailover& servers,
                                     const runtime::TrialSpec& spec, uint64_t seed,
                                     const std::vector<EpisodeRecord>& shown, size_t& seen,
                                     const runtime::EpisodeCallback& on_episode,
-                                    pong::dataset::DatasetWriter* dataset) {
+                                    pong::dataset::DatasetWriter* dataset,
+                                    std::vector<runtime::TrialEvent>& events) {
   const runtime::ServerLog log = StderrServerLog();
   bool first = true;
   return runtime::RunWithFailover(
@@ -113,18 +143,23 @@ p2p::Status RunTrainingWithFailover(runtime::ServerFailover& servers,
                           seed, shown.size()));
         }
         seen = 0;
-        if (dataset == nullptr) return runtime::RunTrial(client, spec, on_episode).status();
+        if (dataset == nullptr) {
+          auto result = runtime::RunTrial(client, spec, on_episode);
+          if (result.ok()) events = std::move(result->events);
+          return result.status();
+        }
         dataset->DiscardEpisode();
         runtime::LockStepChannel lock_step(client);
         RecordingChannel recording(lock_step, *dataset, TrialOrigin(spec, 0),
                                    dataset->total_episodes());
-        p2p::Status s = runtime::RunTrial(
-                            client, recording, spec,
-                            [&](const EpisodeRecord& r, const learning::RefinementReport* report) {
-                              recording.Tag(r);
-                              on_episode(r, report);
-                            })
-                            .status();
+        auto result = runtime::RunTrial(
+            client, recording, spec,
+            [&](const EpisodeRecord& r, const learning::RefinementReport* report) {
+              recording.Tag(r);
+              on_episode(r, report);
+            });
+        if (result.ok()) events = std::move(result->events);
+        p2p::Status s = result.status();
         if (s.ok()) s = recording.status();
         if (s.ok()) s = dataset->Finish();
         return s;
@@ -156,6 +191,18 @@ int RunTrain(const TrainOptions& opts) {
   spec.save_weights = opts.save_weights;
   if (spec.kind == runtime::AgentKind::kSingleVariable && !spec.variable) {
     return Fail("--agent single needs --variable NAME, e.g. --variable \"y_l - y_p\"");
+  }
+  if (spec.kind == runtime::AgentKind::kTruth) {
+    return Fail(
+        "--agent truth reads ground truth and runs only in `experiment iteration`; the agents "
+        "that learn from pixels are the others of --agent");
+  }
+  if (!opts.change.empty()) {
+    for (const experiment::WorldChange& change : experiment::WorldChanges()) {
+      if (change.name != opts.change) continue;
+      spec.change = change.change;
+      spec.change->set_episode(static_cast<uint32_t>(opts.change_episode));
+    }
   }
 
   std::unique_ptr<telemetry::TelemetryPublisher> publisher;
@@ -204,8 +251,9 @@ int RunTrain(const TrainOptions& opts) {
     if (refinement) PrintRefinement(*refinement, r.episode);
     std::fflush(stdout);
   };
+  std::vector<runtime::TrialEvent> events;
   if (auto s = RunTrainingWithFailover(*servers, spec, opts.seed, shown, seen, on_episode,
-                                       dataset->get());
+                                       dataset->get(), events);
       !s.ok()) {
     return Fail(s.message());
   }
@@ -218,6 +266,16 @@ int RunTrain(const TrainOptions& opts) {
   if (csv.is_open()) {
     csv.flush();
     if (!csv) return Fail("writing '" + opts.csv + "' failed");
+  }
+  if (!events.empty()) {
+    fmt::print("events ({}):\n", events.size());
+    for (const runtime::TrialEvent& e : events) PrintEvent(e);
+  }
+  if (!opts.events.empty()) {
+    std::ofstream out(opts.events);
+    for (const runtime::TrialEvent& e : events) out << EventJson(e).dump() << '\n';
+    out.flush();
+    if (!out) return Fail("writing '" + opts.events + "' failed");
   }
   return 0;
 }
@@ -256,8 +314,22 @@ void AddTrainCommand(CLI::App& app) {
   AddServerWaitFlag(*cmd, opts->server_wait);
   AddFramesFlag(*cmd, opts->frames);
   cmd->add_option("--agent", opts->agent,
-                  "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single|landmarks")
+                  "random|full|loi|loo|qual-derived|tile-derived|tile-surface|single|landmarks|"
+                  "iterating|scratch (docs/agent.md section 11; iterating and scratch bootstrap "
+                  "again when they notice a change, see --change)")
       ->capture_default_str();
+  std::vector<std::string> changes;
+  for (const experiment::WorldChange& change : experiment::WorldChanges()) {
+    changes.push_back(change.name);
+  }
+  cmd->add_option("--change", opts->change,
+                  "Change the world at --change-episode, as experiment iteration does: "
+                  "second-puck, obstacle or paddles-50 (the agent is not told)")
+      ->check(CLI::IsMember(changes));
+  cmd->add_option("--change-episode", opts->change_episode,
+                  "--change: the learning episode from which the world is changed")
+      ->capture_default_str()
+      ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--variable", opts->variable,
                   "--agent single: the qualitative variable to learn over, e.g. \"y_l - y_p\"");
   cmd->add_option("--episodes", opts->episodes, "Learning episodes")
@@ -287,6 +359,9 @@ void AddTrainCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(pong::client::RealBetween(0.0, 1.0));
   cmd->add_option("--csv", opts->csv, "Also write episode,hits,steps,return,variables here");
+  cmd->add_option("--events", opts->events,
+                  "Also write the trial's events (iterating, scratch: noticed, bootstrapped, "
+                  "refined, ...; landmarks: each landmark learned) here, one JSON object a line");
   cmd->add_option("--load-weights", opts->load_weights,
                   "Qualitative agents: start from the Sarsa weights in this file");
   cmd->add_option("--save-weights", opts->save_weights,

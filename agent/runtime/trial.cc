@@ -1,9 +1,14 @@
 #include "agent/runtime/trial.h"
 
 #include <memory>
+#include <string>
 #include <utility>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "agent/learning/episode.h"
+#include "agent/learning/landmark_agent.h"
 #include "agent/learning/perceived_world.h"
 #include "agent/learning/qualitative_agent.h"
 #include "agent/perception/learning_period.h"
@@ -22,6 +27,27 @@ namespace {
 bool IsQualitative(AgentKind kind) {
   return kind != AgentKind::kRandom && kind != AgentKind::kTileDerived &&
          kind != AgentKind::kTileSurface && kind != AgentKind::kLandmarks;
+}
+
+// Every landmark the agent learned, as the event "landmark" after the episode it was learned
+// after, in the order learned.
+std::vector<TrialEvent> LandmarkEvents(const learning::LandmarkAgent& agent) {
+  std::vector<TrialEvent> events;
+  for (const learning::LearnedLandmark& l : agent.learned()) {
+    events.push_back(
+        {l.after_episode,
+         -1,
+         "landmark",
+         -1,
+         fmt::format("{}: a landmark at {} where the action's effect changes (statistic {:.4g}, "
+                     "{} df, p {:.3g} adjusted; {} steps below, {} above)",
+                     l.variable, l.split.landmark, l.split.statistic, l.split.df,
+                     l.split.p_adjusted, l.split.steps_below, l.split.steps_above),
+         {},
+         {l.variable},
+         {}});
+  }
+  return events;
 }
 
 bool Iterates(AgentKind kind) {
@@ -170,6 +196,11 @@ p2p::Result<TrialResult> RunInWorld(TrialWorld& world, const TrialSpec& spec,
     if (auto s = qualitative->learner().LoadWeights(spec.load_weights); !s.ok()) return s;
   }
   auto result = RunEpisodes(env, **agent, spec, episode_ended, world);
+  if (result.ok() && spec.kind == AgentKind::kLandmarks) {
+    const auto* landmarks = dynamic_cast<const learning::LandmarkAgent*>(agent->get());
+    P2P_CHECK_MSG(landmarks, "MakeAgent builds the landmarks agent as LandmarkAgent");
+    result->events = LandmarkEvents(*landmarks);
+  }
   if (result.ok() && !spec.save_weights.empty()) {
     if (auto s = qualitative->learner().SaveWeights(spec.save_weights); !s.ok()) return s;
   }

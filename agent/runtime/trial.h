@@ -119,13 +119,15 @@ struct TrialSpec {
   std::string telemetry_trial;
 };
 
-// One decision of representation iteration (kIterating, kScratch), for a person to see why
+// One decision of representation iteration (kIterating, kScratch) or of the landmark learner
+// (kLandmarks), for a person to see why
 // the agent did what it did: what was noticed, at which step, what was added or dropped.
 struct TrialEvent {
   int episode = 0;  // the learning episode (1-based) in which, or after which, it happened
   int step = -1;    // the step of that episode (0 = its reset frame); -1 = after the episode
   // "world-changed" (the trial moved to the changed world: the experimenter's act, which the
-  // agent is not told), "noticed", "bootstrapped", "bootstrap-failed", "refined", "ignored"
+  // agent is not told), "noticed", "bootstrapped", "bootstrap-failed", "refined", "ignored";
+  // kLandmarks: "landmark" (a landmark learned after the episode; `added` names its variable)
   std::string kind;
   // Frames the agent saw since the world changed (its reset frames included), at a notice;
   // -1 before the change or for other events.
@@ -153,7 +155,7 @@ struct TrialRefinement {
 struct TrialResult {
   std::vector<EpisodeRecord> episodes;
   std::optional<TrialRefinement> refinement;  // the first refinement
-  std::vector<TrialEvent> events;             // kIterating, kScratch; empty for the others
+  std::vector<TrialEvent> events;  // kIterating, kScratch, kTruth, kLandmarks; else empty
 
   friend bool operator==(const TrialResult&, const TrialResult&) = default;
 };

@@ -1,6 +1,8 @@
-# tests/cli: the bootstrap-agent binary's command line: what a user is told about a bad flag.
-add_executable(cli_test flags_test.cc)
-target_link_libraries(cli_test PRIVATE pong::test_support GTest::gtest_main p2p::warnings)
+# tests/cli: the bootstrap-agent binary's command line: what a user is told about a bad flag;
+# train with the agents beyond the paper and their events.
+add_executable(cli_test flags_test.cc train_test.cc)
+target_link_libraries(cli_test PRIVATE pong::test_support GTest::gtest_main nlohmann_json::nlohmann_json
+                                       p2p::warnings)
 target_compile_definitions(cli_test PRIVATE
                            BOOTSTRAP_AGENT_BINARY="$<TARGET_FILE:bootstrap-agent>")
 add_dependencies(cli_test bootstrap-agent)

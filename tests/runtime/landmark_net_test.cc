@@ -74,6 +74,15 @@ TEST_F(LandmarkNetTest, LearnsALandmarkNearTheBandsEdgeOnTheCentreBandWorld) {
     }
     ASSERT_TRUE(nearest.has_value()) << "trial " << trial << " learned no landmark of y_l - y_p";
     EXPECT_NEAR(*nearest, edge, kNearEdge) << "trial " << trial;
+    // Each landmark is an event of the trial, after the episode it was learned after.
+    int events = 0;
+    for (const TrialEvent& e : result->events) {
+      EXPECT_EQ(e.kind, "landmark");
+      EXPECT_GE(e.episode, 1);
+      EXPECT_LE(e.episode, kEpisodes);
+      if (e.added == std::vector<std::string>{"y_l - y_p"}) ++events;
+    }
+    EXPECT_GE(events, 1) << "trial " << trial;
   }
 }
 
