@@ -150,6 +150,18 @@ TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
             EXPECT_EQ(e["kept"].size(), 10u) << e.dump();
             EXPECT_TRUE(e["added"].empty()) << e.dump();
           }
+          // What refinement kept before the change is kept (iterating); scratch starts over.
+          const bool from_kept = e["what"].get<std::string>().find(
+                                     "from the kept set y_l - y_p, y_r - y_p") != std::string::npos;
+          EXPECT_EQ(from_kept, arm.kind == AgentKind::kIterating) << e.dump();
+        }
+        // The taller paddles and the obstacle leave the kept set good: the refinement after
+        // the change confirms it alone and evaluates nothing else.
+        if (e["kind"] == "refined" && bootstrapped && arm.kind == AgentKind::kIterating &&
+            arm.setting != "second-puck") {
+          EXPECT_EQ(e["kept"], nlohmann::json({"y_l - y_p", "y_r - y_p"})) << e.dump();
+          EXPECT_NE(e["what"].get<std::string>().find("kept as it is"), std::string::npos)
+              << e.dump();
         }
       }
       EXPECT_TRUE(changed && noticed && bootstrapped) << arm.name << " trial " << trial;
