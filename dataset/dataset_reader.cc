@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <utility>
 
 namespace pong::dataset {
@@ -54,6 +55,110 @@ herr_t CollectAttribute(hid_t location, const char* name, const H5A_info_t*, voi
     if (value.ok()) e.string_attributes.emplace_back(name, *value);
   }
   return 0;
+}
+
+// The column type of an infos/ dataset's file type; nullopt for a type the reader does not take.
+std::optional<InfoColumn::Type> ColumnType(hid_t type) {
+  const size_t size = H5Tget_size(type);
+  switch (H5Tget_class(type)) {
+    case H5T_INTEGER: {
+      const bool is_signed = H5Tget_sign(type) == H5T_SGN_2;
+      if (size == 1) return is_signed ? InfoColumn::Type::kInt8 : InfoColumn::Type::kUint8;
+      if (size == 4 && is_signed) return InfoColumn::Type::kInt32;
+      if (size == 8 && is_signed) return InfoColumn::Type::kInt64;
+      return std::nullopt;
+    }
+    case H5T_FLOAT:
+      if (size == 4) return InfoColumn::Type::kFloat32;
+      if (size == 8) return InfoColumn::Type::kFloat64;
+      return std::nullopt;
+    case H5T_ENUM:
+      if (size == 1) return InfoColumn::Type::kBool;
+      return std::nullopt;
+    default:
+      return std::nullopt;
+  }
+}
+
+hid_t MemoryType(InfoColumn::Type type, hid_t bool_type) {
+  switch (type) {
+    case InfoColumn::Type::kInt8:
+      return H5T_NATIVE_INT8;
+    case InfoColumn::Type::kUint8:
+      return H5T_NATIVE_UINT8;
+    case InfoColumn::Type::kInt32:
+      return H5T_NATIVE_INT32;
+    case InfoColumn::Type::kInt64:
+      return H5T_NATIVE_INT64;
+    case InfoColumn::Type::kFloat32:
+      return H5T_NATIVE_FLOAT;
+    case InfoColumn::Type::kFloat64:
+      return H5T_NATIVE_DOUBLE;
+    case InfoColumn::Type::kBool:
+      return bool_type;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+// Reads every dataset under `group` (infos/ or a group in it) into `out`, depth first by name;
+// `prefix` is the group's path under infos/ ("" for infos/ itself, whose world_step and
+// world_episode are the episode's own fields).
+p2p::Status ReadInfos(hid_t group, const std::string& prefix, hid_t bool_type,
+                      std::vector<InfoColumn>& out) {
+  struct Names {
+    std::vector<std::string> names;
+  } names;
+  hsize_t position = 0;
+  if (H5Literate(
+          group, H5_INDEX_NAME, H5_ITER_INC, &position,
+          [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+            static_cast<Names*>(data)->names.emplace_back(name);
+            return 0;
+          },
+          &names) < 0) {
+    return Loss("group 'infos/" + prefix + "' does not list");
+  }
+  for (const std::string& name : names.names) {
+    const std::string path = prefix.empty() ? name : prefix + "/" + name;
+    if (prefix.empty() && (name == "world_step" || name == "world_episode")) continue;
+    H5O_info_t object;
+    if (H5Oget_info_by_name(group, name.c_str(), &object, H5P_DEFAULT) < 0) {
+      return Loss("'infos/" + path + "' is unreadable");
+    }
+    if (object.type == H5O_TYPE_GROUP) {
+      h5::Handle child(H5Gopen2(group, name.c_str(), H5P_DEFAULT), H5Gclose);
+      if (!child.valid()) return Loss("group 'infos/" + path + "' does not open");
+      if (auto s = ReadInfos(child.get(), path, bool_type, out); !s.ok()) return s;
+      continue;
+    }
+    if (object.type != H5O_TYPE_DATASET) continue;
+    h5::Handle dataset(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!dataset.valid()) return Loss("dataset 'infos/" + path + "' does not open");
+    h5::Handle file_type(H5Dget_type(dataset.get()), H5Tclose);
+    const auto type = ColumnType(file_type.get());
+    if (!type) {
+      return Loss("dataset 'infos/" + path +
+                  "' has an element type the reader does not take (int8, uint8, int32, int64, "
+                  "float32, float64 or bool)");
+    }
+    auto shape = h5::DatasetShape(group, name);
+    if (!shape.ok()) return shape.status();
+    if (shape->empty()) return Loss("dataset 'infos/" + path + "' is a scalar, not per step");
+    InfoColumn column{.path = path,
+                      .type = *type,
+                      .row_shape = std::vector<size_t>(shape->begin() + 1, shape->end()),
+                      .rows = static_cast<size_t>((*shape)[0]),
+                      .bytes = {}};
+    column.bytes.resize(column.rows * column.row_elements() * InfoColumn::ElementSize(*type));
+    if (!column.bytes.empty()) {
+      if (auto s = h5::ReadDataset(group, name, MemoryType(*type, bool_type), column.bytes.data());
+          !s.ok()) {
+        return Loss("infos/" + path + ": " + s.message());
+      }
+    }
+    out.push_back(std::move(column));
+  }
+  return p2p::Status::Ok();
 }
 
 void Pack(const uint8_t* pixels, size_t count, uint8_t* out) {
@@ -177,6 +282,11 @@ p2p::Result<Episode> DatasetReader::ReadEpisode(int64_t id) const {
   if (s.ok()) s = ReadColumn(g, "terminations", bool_type.get(), rows, e.terminations);
   if (s.ok()) s = ReadColumn(g, "truncations", bool_type.get(), rows, e.truncations);
   if (s.ok()) s = ReadColumn(g, "infos/world_step", H5T_NATIVE_INT64, rows + 1, e.world_steps);
+  if (s.ok()) {
+    h5::Handle infos(H5Gopen2(g, "infos", H5P_DEFAULT), H5Gclose);
+    s = infos.valid() ? ReadInfos(infos.get(), "", bool_type.get(), e.infos)
+                      : Loss("group 'infos' does not open");
+  }
   if (!s.ok()) return fail(s);
   for (int64_t a : e.actions) {
     if (a < 0 || a > 2) return fail(Loss(fmt::format("action {} is not 0, 1 or 2", a)));

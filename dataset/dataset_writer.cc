@@ -40,6 +40,27 @@ p2p::Status ReplaceFile(const fs::path& path, const std::string& text) {
   return p2p::Status::Ok();
 }
 
+// The HDF5 type of an info column's elements in memory and in the file.
+hid_t NativeType(InfoColumn::Type type, hid_t bool_type) {
+  switch (type) {
+    case InfoColumn::Type::kInt8:
+      return H5T_NATIVE_INT8;
+    case InfoColumn::Type::kUint8:
+      return H5T_NATIVE_UINT8;
+    case InfoColumn::Type::kInt32:
+      return H5T_NATIVE_INT32;
+    case InfoColumn::Type::kInt64:
+      return H5T_NATIVE_INT64;
+    case InfoColumn::Type::kFloat32:
+      return H5T_NATIVE_FLOAT;
+    case InfoColumn::Type::kFloat64:
+      return H5T_NATIVE_DOUBLE;
+    case InfoColumn::Type::kBool:
+      return bool_type;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
 void Unpack(std::span<const uint8_t> packed, size_t pixels, uint8_t* out) {
   for (size_t i = 0; i < pixels; ++i) out[i] = (packed[i >> 3] >> (7 - (i & 7))) & 1;
 }
@@ -118,6 +139,7 @@ p2p::Status DatasetWriter::BeginEpisode(const EpisodeOrigin& origin,
   e.terminations.clear();
   e.truncations.clear();
   e.world_steps.assign(1, 0);
+  e.infos.clear();
   e.int_attributes.clear();
   e.string_attributes.clear();
   open_ = true;
@@ -135,6 +157,20 @@ void DatasetWriter::AddStep(int action, p2p::BitFrameView frame, double reward, 
   e.terminations.push_back(terminated ? 1 : 0);
   e.truncations.push_back(truncated ? 1 : 0);
   e.world_steps.push_back(world_step);
+}
+
+InfoColumn& DatasetWriter::Info(const std::string& path, InfoColumn::Type type,
+                                std::vector<size_t> row_shape) {
+  P2P_CHECK_MSG(open_, "Info outside an episode");
+  for (InfoColumn& column : episode_.infos) {
+    if (column.path == path) {
+      P2P_CHECK(column.type == type && column.row_shape == row_shape);
+      return column;
+    }
+  }
+  episode_.infos.push_back(InfoColumn{
+      .path = path, .type = type, .row_shape = std::move(row_shape), .rows = 0, .bytes = {}});
+  return episode_.infos.back();
 }
 
 template <typename T>
@@ -263,6 +299,25 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
                         level, e.world_steps.data()));
   also(h5::WriteDataset(infos.get(), "world_episode", H5T_NATIVE_INT64, steps + 1, {},
                         kStepChunkRows, level, world_episode.data()));
+  for (const InfoColumn& column : e.infos) {
+    if (column.rows != steps + 1 && column.rows != steps) {
+      return fail(p2p::Status(
+          p2p::StatusCode::kInternal,
+          fmt::format("infos/{} has {} rows; an episode of {} steps has {} frames and {} steps",
+                      column.path, column.rows, steps, steps + 1, steps)));
+    }
+    P2P_CHECK(column.bytes.size() ==
+              column.rows * column.row_elements() * InfoColumn::ElementSize(column.type));
+    const size_t slash = column.path.rfind('/');
+    const std::string leaf =
+        slash == std::string::npos ? column.path : column.path.substr(slash + 1);
+    auto parent = h5::OpenOrCreateGroups(
+        infos.get(), slash == std::string::npos ? "" : column.path.substr(0, slash));
+    if (!parent.ok()) return fail(parent.status());
+    std::vector<hsize_t> shape(column.row_shape.begin(), column.row_shape.end());
+    also(h5::WriteDataset(parent->get(), leaf, NativeType(column.type, file_->bool_type.get()),
+                          column.rows, shape, kStepChunkRows, level, column.bytes.data()));
+  }
   if (!s.ok()) return fail(s);
   infos.Reset();
   group.Reset();

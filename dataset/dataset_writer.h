@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dataset/episode.h"
 #include "dataset/metadata.h"
@@ -41,6 +42,12 @@ class DatasetWriter {
   // Adds one step: its action (0..2) and the outcome. CHECKs that an episode is open.
   void AddStep(int action, p2p::BitFrameView frame, double reward, bool terminated, bool truncated,
                uint32_t world_step);
+  // The open episode's infos/ dataset at `path` ("objects/box" is infos/objects/box), created
+  // empty at its first use in the episode with `type` and `row_shape`; add its rows as the
+  // episode goes (InfoColumn::AddRow). The reference stays valid until the next Info call or
+  // the episode's end. CHECKs that an episode is open and that a column used again in the
+  // episode keeps its type and shape.
+  InfoColumn& Info(const std::string& path, InfoColumn::Type type, std::vector<size_t> row_shape);
   // An extra attribute of episode `id`'s group: the open episode's (its id is
   // total_episodes()) or one written already (then written at once).
   p2p::Status SetAttribute(int64_t id, const std::string& name, int64_t value);

@@ -152,6 +152,26 @@ p2p::Status WriteDataset(hid_t group, const std::string& name, hid_t type, size_
   return p2p::Status::Ok();
 }
 
+p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path) {
+  Handle group(H5Oopen(parent, ".", H5P_DEFAULT), H5Oclose);
+  size_t begin = 0;
+  while (begin < path.size()) {
+    size_t end = path.find('/', begin);
+    if (end == std::string::npos) end = path.size();
+    const std::string name = path.substr(begin, end - begin);
+    begin = end + 1;
+    if (name.empty()) continue;
+    const hid_t at = group.get();
+    if (H5Lexists(at, name.c_str(), H5P_DEFAULT) > 0) {
+      group = Handle(H5Gopen2(at, name.c_str(), H5P_DEFAULT), H5Gclose);
+    } else {
+      group = Handle(H5Gcreate2(at, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    }
+    if (!group.valid()) return Loss("cannot open or create group '" + path + "'");
+  }
+  return group;
+}
+
 p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& name) {
   if (H5Lexists(group, name.c_str(), H5P_DEFAULT) <= 0) {
     return Loss("dataset '" + name + "' is missing");

@@ -62,6 +62,9 @@ p2p::Status WriteDataset(hid_t group, const std::string& name, hid_t type, size_
                          std::span<const hsize_t> row_shape, size_t chunk_rows, int gzip_level,
                          const void* data);
 
+// The group at `path` ('/'-separated) under `parent`, opened, or created with its parents.
+p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path);
+
 // The shape of dataset `name` in `group`; kDataLoss when it is missing or unreadable.
 p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& name);
 // Reads all of dataset `name` as `memory_type` into `out` (sized by the caller from its shape).

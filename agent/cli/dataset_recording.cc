@@ -4,6 +4,8 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <iterator>
+#include <limits>
+#include <span>
 #include <utility>
 
 namespace bootstrap::cli {
@@ -84,6 +86,48 @@ p2p::Status RecordingChannel::Step(uint64_t world_id, pong::client::Action actio
                     out.truncated, out.step);
   }
   return s;
+}
+
+namespace {
+
+std::string Join(std::span<const std::string> names) {
+  std::string joined;
+  for (const auto& name : names) {
+    if (!joined.empty()) joined += ';';
+    joined += name;
+  }
+  return joined;
+}
+
+}  // namespace
+
+void RecordingChannel::Perceived(const telemetry::PerceivedFrame& frame) {
+  if (!recording() || !status_.ok() || !writer_.in_episode()) return;
+  using Type = pong::dataset::InfoColumn::Type;
+  const size_t objects = frame.objects.size();
+  if (frame.episode_start) {
+    const int64_t id = writer_.total_episodes();
+    status_ = writer_.SetAttribute(id, "objects", Join(frame.object_names));
+    if (status_.ok()) {
+      status_ = writer_.SetAttribute(id, "qualitative_variables", Join(frame.variables));
+    }
+  }
+  box_row_.clear();
+  centroid_row_.clear();
+  tracked_row_.clear();
+  for (const telemetry::TrackedObject& o : frame.objects) {
+    box_row_.insert(box_row_.end(), {o.left, o.top, o.right, o.bottom});
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    centroid_row_.insert(centroid_row_.end(), {o.tracked ? o.x : nan, o.tracked ? o.y : nan});
+    tracked_row_.push_back(o.tracked ? 1 : 0);
+  }
+  writer_.Info("objects/tracked", Type::kBool, {objects})
+      .AddRow(std::span<const uint8_t>(tracked_row_));
+  writer_.Info("objects/box", Type::kInt32, {objects, 4})
+      .AddRow(std::span<const int32_t>(box_row_));
+  writer_.Info("objects/centroid", Type::kFloat64, {objects, 2})
+      .AddRow(std::span<const double>(centroid_row_));
+  writer_.Info("qualitative", Type::kInt8, {frame.qualitative.size()}).AddRow(frame.qualitative);
 }
 
 void RecordingChannel::Tag(const EpisodeRecord& record) {

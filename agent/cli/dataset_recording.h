@@ -7,10 +7,15 @@
 // actions on a fresh world gives the recorded frames. The agent's learning path is untouched:
 // the channel sees what the trial sends and receives, nothing else.
 //
-// Infos: per step the world's step counter (infos/world_step) and episode (infos/world_episode);
-// per episode the learning episode's number, hits and variables in use, as attributes
-// (the learning period's and uncounted evaluation episodes have none). Agent recordings carry
-// no ground truth: the agent never asks for it.
+// Infos: per frame the world's step counter (infos/world_step) and episode (infos/world_episode);
+// per frame of the episodes the agent perceives (all but the learning period's) what it
+// perceived, from the telemetry's stand-ins (TrialSpec::perceived, agent/telemetry/
+// perceived_frame.h): every learned object's tracker box and centroid (infos/objects/...) and
+// the qualitative value of each variable in use (infos/qualitative), their names in the
+// episode's attributes `objects` and `qualitative_variables`; per episode the learning
+// episode's number, hits and variables in use, as attributes (the learning period's and
+// uncounted evaluation episodes have none). Agent recordings carry no ground truth: the agent
+// never asks for it (`pong-dataset add-truth` adds it afterwards, by replay).
 
 #include <CLI/CLI.hpp>
 
@@ -23,6 +28,7 @@
 #include "agent/core/episode_record.h"
 #include "agent/runtime/step_channel.h"
 #include "agent/runtime/trial.h"
+#include "agent/telemetry/perceived_frame.h"
 #include "dataset/dataset_writer.h"
 
 namespace bootstrap::cli {
@@ -43,7 +49,7 @@ p2p::Result<std::unique_ptr<pong::dataset::DatasetWriter>> OpenDataset(
 // The origin of a trial's episodes: its world's seed and overrides; `unit` orders trials.
 pong::dataset::EpisodeOrigin TrialOrigin(const runtime::TrialSpec& spec, int64_t unit);
 
-class RecordingChannel final : public runtime::StepChannel {
+class RecordingChannel final : public runtime::StepChannel, public telemetry::FrameSink {
  public:
   // Passes calls on to `inner` and records them in `writer` (both borrowed). The first
   // `skip` episodes are passed on unrecorded: a rerun after a lost server replays those
@@ -55,6 +61,10 @@ class RecordingChannel final : public runtime::StepChannel {
                     pong::client::Observation& out) override;
   p2p::Status Step(uint64_t world_id, pong::client::Action action,
                    pong::client::Observation& out) override;
+
+  // What the agent perceived at the frame the last Reset or Step brought (TrialSpec::perceived
+  // is this channel).
+  void Perceived(const telemetry::PerceivedFrame& frame) override;
 
   // Marks the recorded episode that `record` reports (its number, hits and variables), from
   // the trial's episode callback. A learning episode is the last unseeded one since the
@@ -78,6 +88,10 @@ class RecordingChannel final : public runtime::StepChannel {
   int64_t episodes_seen_ = 0;
   std::vector<Recorded> unreported_;  // recorded since the last Tag, in order
   p2p::Status status_;
+  // One frame's rows of the infos/objects columns, reused.
+  std::vector<int32_t> box_row_;
+  std::vector<double> centroid_row_;
+  std::vector<uint8_t> tracked_row_;
 };
 
 }  // namespace bootstrap::cli

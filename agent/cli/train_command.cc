@@ -118,8 +118,10 @@ p2p::Status RunTrainingWithFailover(runtime::ServerFailover& servers,
         runtime::LockStepChannel lock_step(client);
         RecordingChannel recording(lock_step, *dataset, TrialOrigin(spec, 0),
                                    dataset->total_episodes());
+        runtime::TrialSpec recorded = spec;
+        recorded.perceived = &recording;
         p2p::Status s = runtime::RunTrial(
-                            client, recording, spec,
+                            client, recording, recorded,
                             [&](const EpisodeRecord& r, const learning::RefinementReport* report) {
                               recording.Tag(r);
                               on_episode(r, report);

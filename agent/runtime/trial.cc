@@ -146,9 +146,10 @@ p2p::Result<TrialResult> RunInWorld(TrialWorld& world, const TrialSpec& spec,
     perceiver = std::move(learned).value();
   }
   std::optional<telemetry::TrialTelemetry> observed;
-  if (spec.telemetry != nullptr && perceiver != nullptr) {
-    observed.emplace(*spec.telemetry, pixels, first.observation(), world_id, *perceiver,
-                     AgentKindName(spec.kind), spec.agent_seed, spec.telemetry_trial);
+  if ((spec.telemetry != nullptr || spec.perceived != nullptr) && perceiver != nullptr) {
+    observed.emplace(spec.telemetry, pixels, first.observation(), world_id, *perceiver,
+                     AgentKindName(spec.kind), spec.agent_seed, spec.telemetry_trial,
+                     spec.perceived);
   }
   learning::PerceivedWorld env(observed ? observed->world() : pixels,
                                observed ? &observed->perceiver() : perceiver.get());

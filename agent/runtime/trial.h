@@ -27,7 +27,8 @@
 
 namespace bootstrap::telemetry {
 class TelemetryPublisher;
-}
+class FrameSink;
+}  // namespace bootstrap::telemetry
 
 namespace bootstrap::runtime {
 
@@ -117,6 +118,12 @@ struct TrialSpec {
   // The trial's second telemetry topic in an experiment, "trial/<k>/agent/<a>/"; empty = the
   // world's topic only.
   std::string telemetry_trial;
+  // What receives each frame the agent perceives in its episodes (the learning period's
+  // babbling is not perceived yet), from the stand-ins of --telemetry (agent/telemetry), e.g.
+  // --record-dataset's recorder; or null. Borrowed; it does not change the trial's result.
+  // Iterating kinds (kIterating, kScratch, kTruth) and kRandom have no telemetry and give it
+  // nothing.
+  telemetry::FrameSink* perceived = nullptr;
 };
 
 // One decision of representation iteration (kIterating, kScratch), for a person to see why

@@ -1,6 +1,7 @@
 #include "agent/telemetry/trial_telemetry.h"
 
 #include <cmath>
+#include <utility>
 
 #include "agent/learning/qualitative.h"
 #include "agent/learning/qualitative_agent.h"
@@ -36,13 +37,28 @@ pong::telemetry::v1::Qual WireQual(double value, double tolerance) {
   return pong::telemetry::v1::QUAL_NONE;
 }
 
+// A qualitative value as the sink's int8: -1, 0, +1, or kNoQualitativeValue for NaN.
+int8_t SignOf(double value, double tolerance) {
+  if (std::isnan(value)) return kNoQualitativeValue;
+  switch (learning::Qualify(value, tolerance)) {
+    case learning::Qual::kNeg:
+      return -1;
+    case learning::Qual::kZero:
+      return 0;
+    case learning::Qual::kPos:
+      return 1;
+  }
+  return kNoQualitativeValue;
+}
+
 }  // namespace
 
-TrialTelemetry::TrialTelemetry(TelemetryPublisher& publisher, PixelWorld& world,
+TrialTelemetry::TrialTelemetry(TelemetryPublisher* publisher, PixelWorld& world,
                                const pong::client::Observation& observation, uint64_t world_id,
                                Perceiver& perceiver, std::string agent, uint64_t agent_seed,
-                               std::string trial)
+                               std::string trial, FrameSink* sink)
     : publisher_(publisher),
+      sink_(sink),
       observation_(observation),
       inner_perceiver_(perceiver),
       world_(world),
@@ -53,6 +69,10 @@ TrialTelemetry::TrialTelemetry(TelemetryPublisher& publisher, PixelWorld& world,
   message_.set_agent(std::move(agent));
   message_.set_agent_seed(agent_seed);
   message_.set_trial(std::move(trial));
+  if (const auto* learned = dynamic_cast<const perception::LearnedPerceiver*>(&perceiver)) {
+    for (const auto& model : learned->objects()) object_names_.push_back(model.name);
+    objects_.resize(object_names_.size());
+  }
 }
 
 void TrialTelemetry::AttachAgent(const learning::Agent& agent) {
@@ -87,16 +107,82 @@ void TrialTelemetry::Observer::BeginEpisode() {
   if (owner_.derived_) owner_.derived_->BeginEpisode();
   owner_.derived_stale_ = false;
   owner_.learned_due_ = true;
+  owner_.episode_start_ = true;
 }
 
 void TrialTelemetry::Observer::Observe(p2p::BitFrameView frame) {
   owner_.inner_perceiver_.Observe(frame);
-  owner_.PublishPerceived();
+  owner_.AfterFrame();
 }
 
 void TrialTelemetry::PublishOnWanted(bool world_wanted, bool trial_wanted) {
-  if (world_wanted) publisher_.Publish(topic_, message_);
-  if (trial_wanted) publisher_.Publish(trial_topic_, message_);
+  if (world_wanted) publisher_->Publish(topic_, message_);
+  if (trial_wanted) publisher_->Publish(trial_topic_, message_);
+}
+
+void TrialTelemetry::UpdateDerived() {
+  if (!derived_) return;
+  if (derived_stale_) derived_->BeginEpisode();  // missed frames: no derivative across them
+  derived_stale_ = false;
+  derived_->Update(inner_perceiver_.surface_values());
+}
+
+void TrialTelemetry::AfterFrame() {
+  const bool world_wanted = publisher_ != nullptr && publisher_->Wanted(topic_);
+  const bool trial_wanted =
+      publisher_ != nullptr && !trial_topic_.empty() && publisher_->Wanted(trial_topic_);
+  if (sink_ != nullptr || world_wanted || trial_wanted) UpdateDerived();
+  if (sink_ != nullptr) FeedSink();
+  if (!world_wanted && !trial_wanted) {
+    // Nobody listens: nothing is built, and what a new subscriber needs first is due.
+    learned_due_ = true;
+    if (sink_ == nullptr) derived_stale_ = true;
+    return;
+  }
+  PublishPerceived(world_wanted, trial_wanted);
+}
+
+void TrialTelemetry::FeedSink() {
+  const auto* learned = dynamic_cast<const perception::LearnedPerceiver*>(&inner_perceiver_);
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    const perception::Tracker* tracker = learned != nullptr ? learned->TrackerOf(i) : nullptr;
+    TrackedObject& object = objects_[i];
+    object = TrackedObject{};
+    if (tracker == nullptr) continue;
+    const auto& box = tracker->last_box();
+    object = TrackedObject{.tracked = true,
+                           .left = box.left,
+                           .top = box.top,
+                           .right = box.right(),
+                           .bottom = box.bottom(),
+                           .x = tracker->last_x(),
+                           .y = tracker->last_y()};
+  }
+  const auto* qualitative = dynamic_cast<const learning::QualitativeAgent*>(agent_);
+  if (episode_start_) {
+    in_use_.clear();
+    in_use_names_.clear();
+    if (derived_ && qualitative != nullptr) {
+      for (size_t i = 0; i < derived_->names().size(); ++i) {
+        if (!qualitative->enabled(static_cast<int>(i))) continue;
+        in_use_.push_back(static_cast<int>(i));
+        in_use_names_.push_back(derived_->names()[i]);
+      }
+    }
+    qualitative_.resize(in_use_.size());
+  }
+  if (derived_) {
+    const auto values = derived_->values();
+    for (size_t k = 0; k < in_use_.size(); ++k) {
+      const double value = values[static_cast<size_t>(in_use_[k])];
+      qualitative_[k] = SignOf(value, tolerance_);
+    }
+  }
+  sink_->Perceived(PerceivedFrame{.episode_start = std::exchange(episode_start_, false),
+                                  .object_names = object_names_,
+                                  .objects = objects_,
+                                  .variables = in_use_names_,
+                                  .qualitative = qualitative_});
 }
 
 void TrialTelemetry::BuildLearned() {
@@ -149,9 +235,6 @@ void TrialTelemetry::BuildLearned() {
 void TrialTelemetry::FillDerived(pong::telemetry::v1::Perceived& perceived) {
   perceived.clear_derived();
   if (!derived_) return;
-  if (derived_stale_) derived_->BeginEpisode();  // missed frames: no derivative across them
-  derived_stale_ = false;
-  derived_->Update(inner_perceiver_.surface_values());
   const auto* qualitative = dynamic_cast<const learning::QualitativeAgent*>(agent_);
   const auto values = derived_->values();
   for (size_t i = 0; i < values.size(); ++i) {
@@ -163,15 +246,7 @@ void TrialTelemetry::FillDerived(pong::telemetry::v1::Perceived& perceived) {
   }
 }
 
-void TrialTelemetry::PublishPerceived() {
-  const bool world_wanted = publisher_.Wanted(topic_);
-  const bool trial_wanted = !trial_topic_.empty() && publisher_.Wanted(trial_topic_);
-  if (!world_wanted && !trial_wanted) {
-    // Nobody listens: nothing is built, and what a new subscriber needs first is due.
-    learned_due_ = true;
-    derived_stale_ = true;
-    return;
-  }
+void TrialTelemetry::PublishPerceived(bool world_wanted, bool trial_wanted) {
   if (learned_due_) {
     learned_due_ = false;
     BuildLearned();

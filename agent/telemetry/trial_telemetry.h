@@ -1,15 +1,17 @@
 #pragma once
 
 // TrialTelemetry: a trial's world and perceiver seen by its telemetry. The runtime gives the
-// trial's episodes these two stand-ins instead of its world and perceiver when telemetry is
-// on; they forward every call unchanged (the trial's results do not depend on them) and, after
-// the perceiver has taken in each frame, publish what it holds (pong.telemetry.v1.Perceived):
-// every object's tracker box and centroid, the surface values, the derived variables with
-// their qualitative values and whether the agent uses them, the action, the reward. At each
-// episode's first frame, at the first frame after someone subscribed and after refinement, it
-// publishes what the trial learned (pong.telemetry.v1.Learned): the static background, the
-// objects with their percepts (Table I), the variables and refinement's decisions. All of it
-// only when someone subscribed to the trial's world (or trial): nothing is built otherwise.
+// trial's episodes these two stand-ins instead of its world and perceiver when telemetry or a
+// recording is on; they forward every call unchanged (the trial's results do not depend on
+// them) and, after the perceiver has taken in each frame, publish what it holds
+// (pong.telemetry.v1.Perceived): every object's tracker box and centroid, the surface values,
+// the derived variables with their qualitative values and whether the agent uses them, the
+// action, the reward. At each episode's first frame, at the first frame after someone
+// subscribed and after refinement, it publishes what the trial learned
+// (pong.telemetry.v1.Learned): the static background, the objects with their percepts (Table
+// I), the variables and refinement's decisions. All of it only when someone subscribed to the
+// trial's world (or trial): no message is built otherwise. A FrameSink (perceived_frame.h), when
+// given, gets every frame's objects and qualitative state in plain values, subscribers or not.
 // The derived variables are computed here, from the surface values, with the agent's
 // definitions (learning::DerivedVariables, the agent's tolerance): the agent's own are not
 // touched.
@@ -28,6 +30,7 @@
 #include "agent/learning/agent.h"
 #include "agent/learning/derived_variables.h"
 #include "agent/learning/refinement.h"
+#include "agent/telemetry/perceived_frame.h"
 #include "agent/telemetry/telemetry_publisher.h"
 #include "pong/client/observation.h"
 #include "pong/telemetry/v1/telemetry.pb.h"
@@ -40,10 +43,11 @@ class TrialTelemetry {
   // episode and step numbers), `perceiver` what the learning period returned (its objects
   // are reported when it is a perception::LearnedPerceiver). `agent` and `agent_seed` label
   // the messages; `trial` ("trial/<k>/agent/<a>/", or empty) is the trial's second topic.
-  TrialTelemetry(TelemetryPublisher& publisher, PixelWorld& world,
+  // `publisher` and `sink` may each be null (not both, or nothing is seen).
+  TrialTelemetry(TelemetryPublisher* publisher, PixelWorld& world,
                  const pong::client::Observation& observation, uint64_t world_id,
                  Perceiver& perceiver, std::string agent, uint64_t agent_seed,
-                 std::string trial = {});
+                 std::string trial = {}, FrameSink* sink = nullptr);
   TrialTelemetry(const TrialTelemetry&) = delete;
   TrialTelemetry& operator=(const TrialTelemetry&) = delete;
 
@@ -90,13 +94,19 @@ class TrialTelemetry {
     TrialTelemetry& owner_;
   };
 
-  void PublishPerceived();
+  // After each frame: the sink's view and the published one.
+  void AfterFrame();
+  // Brings derived_ to the current frame (once per frame).
+  void UpdateDerived();
+  void FeedSink();
+  void PublishPerceived(bool world_wanted, bool trial_wanted);
   // Fills message_ with what was learned (the `learned` kind).
   void BuildLearned();
   void FillDerived(pong::telemetry::v1::Perceived& perceived);
   void PublishOnWanted(bool world_wanted, bool trial_wanted);
 
-  TelemetryPublisher& publisher_;
+  TelemetryPublisher* publisher_;
+  FrameSink* sink_;
   const pong::client::Observation& observation_;
   Perceiver& inner_perceiver_;
   World world_;
@@ -111,6 +121,13 @@ class TrialTelemetry {
   int refined_after_ = 0;      // the episode that triggered refinement_
   bool learned_due_ = true;    // publish Learned before the next Perceived
   bool derived_stale_ = true;  // derived_ missed frames: start it as at an episode's first
+  // The sink's buffers, reused frame to frame.
+  bool episode_start_ = false;
+  std::vector<std::string> object_names_;
+  std::vector<TrackedObject> objects_;
+  std::vector<int> in_use_;  // derived variables in use this episode
+  std::vector<std::string> in_use_names_;
+  std::vector<int8_t> qualitative_;
 };
 
 }  // namespace bootstrap::telemetry

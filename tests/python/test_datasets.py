@@ -50,6 +50,17 @@ def agent_dataset(tmp_path_factory):
                         "--seed", "5")
 
 
+def info_rows(group, prefix=""):
+    """{path: rows} of every dataset under an infos/ group, sub-groups included."""
+    rows = {}
+    for key, value in group.items():
+        if isinstance(value, h5py.Group):
+            rows.update(info_rows(value, prefix + key + "/"))
+        else:
+            rows[prefix + key] = value.shape[0]
+    return rows
+
+
 def check_layout(path, frame_shape=(200, 300), packed=False):
     """Every documented name, type and shape of the standard, field by field."""
     metadata = json.loads((path / "metadata.json").read_text())
@@ -87,8 +98,8 @@ def check_layout(path, frame_shape=(200, 300), packed=False):
             for flag in ("terminations", "truncations"):
                 assert group[flag].dtype == np.bool_ and group[flag].shape == (steps,)
             assert group["terminations"][-1] or group["truncations"][-1]
-            for key in group["infos"]:
-                assert group["infos"][key].shape[0] == steps + 1
+            for key, rows in info_rows(group["infos"]).items():
+                assert rows in (steps + 1, steps), key
             if steps:
                 assert group.attrs["rewards_sum"] == pytest.approx(group["rewards"][()].sum())
             if not packed:
@@ -122,6 +133,51 @@ def test_the_python_reader_gives_minaris_episode_fields(agent_dataset):
             learning.append(episode.attrs["trial_episode"])
     assert learning == [1, 2, 3]
     assert dataset.observation_space.contains(dataset[0].observations[0])
+
+
+def test_the_agent_records_what_it_perceived_per_frame(agent_dataset):
+    """infos/objects/... and infos/qualitative (docs/DATASETS.md "Infos"), read with h5py: one
+    row per frame, one column per learned object and per variable in use."""
+    perceived = 0
+    with h5py.File(agent_dataset / "data" / "main_data.hdf5", "r") as f:
+        for name in f:
+            group = f[name]
+            infos = group["infos"]
+            steps = int(group.attrs["total_steps"])
+            if "objects" not in infos:
+                assert "trial_episode" not in group.attrs  # the learning period's babbling
+                continue
+            perceived += 1
+            objects = group.attrs["objects"].split(";")
+            assert objects == ["l", "r", "p"]
+            tracked, box, centroid = (infos["objects"][k] for k in ("tracked", "box",
+                                                                     "centroid"))
+            assert tracked.dtype == np.bool_ and tracked.shape == (steps + 1, 3)
+            assert box.dtype == np.int32 and box.shape == (steps + 1, 3, 4)
+            assert centroid.dtype == np.float64 and centroid.shape == (steps + 1, 3, 2)
+            tracked, box, centroid = tracked[()], box[()], centroid[()]
+            assert (box[~tracked] == -1).all() and np.isnan(centroid[~tracked]).all()
+            assert tracked[:, 2].mean() > 0.9  # the puck is tracked on nearly every frame
+            inside = tracked
+            assert (box[inside][:, 0] <= box[inside][:, 2]).all()
+            assert (box[inside][:, 1] <= box[inside][:, 3]).all()
+            # The centroid lies in its box.
+            for axis, (low, high) in ((0, (0, 2)), (1, (1, 3))):
+                c = centroid[inside][:, axis]
+                assert (box[inside][:, low] <= c + 1e-9).all()
+                assert (c <= box[inside][:, high] + 1e-9).all()
+            variables = group.attrs["qualitative_variables"].split(";")
+            assert variables == group.attrs["variables"].split(";")
+            qualitative = infos["qualitative"]
+            assert qualitative.dtype == np.int8
+            assert qualitative.shape == (steps + 1, len(variables))
+            values = set(np.unique(qualitative[()]))
+            assert values <= {-128, -1, 0, 1} and values & {-1, 1}
+    assert perceived == 3
+    episode = next(e for e in datasets.Dataset(agent_dataset).iterate_episodes()
+                   if "objects" in e.infos)
+    assert set(episode.infos["objects"]) == {"tracked", "box", "centroid"}
+    assert episode.infos["objects"]["box"].shape == (len(episode) + 1, 3, 4)
 
 
 def test_recorded_agent_episodes_replay_to_the_recorded_frames(agent_dataset, server):

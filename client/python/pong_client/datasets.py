@@ -8,6 +8,8 @@ The layout is the dataset standard of Minari 0.5.3 (MINARI_VERSION)::
         observations  (T + 1, 200, 300) uint8 0/1, or (T + 1, 7500) uint8 packed bits
         actions (T,) int64   rewards (T,) float64   terminations, truncations (T,) bool
         infos/world_step, infos/world_episode (T + 1,) int64
+        infos/objects/..., infos/qualitative, infos/truth/...: what the agent perceived, the
+            ground truth (docs/DATASETS.md "Infos"); episode.infos is a nested dict
         attributes id, total_steps, seed (a seeded reset's), rewards_*, and the world's origin
 
 Reading::
@@ -190,8 +192,7 @@ class Dataset:
             for field, (kind, extra) in _FIELDS.items():
                 data[field] = _column(group, field, kind, steps + extra, where)
             observations = group["observations"][()]
-            infos = {key: value[()] for key, value in group["infos"].items()} \
-                if "infos" in group else {}
+            infos = _infos(group["infos"]) if "infos" in group else {}
         except DatasetError:
             raise
         except KeyError as error:
@@ -206,6 +207,23 @@ class Dataset:
         seed = attrs.get("seed")
         return EpisodeData(id=index, observations=observations, infos=infos,
                            seed=None if seed is None else int(seed), attrs=attrs, **data)
+
+
+def _infos(group):
+    """An infos/ group as a nested dict of numpy arrays (a sub-group is a dict), as Minari's
+    EpisodeData.infos."""
+    h5py = _h5py()
+    return {key: _infos(value) if isinstance(value, h5py.Group) else value[()]
+            for key, value in group.items()}
+
+
+def _flat_infos(infos, prefix=""):
+    """(path, array) of a nested dict of infos, "a/b" for infos["a"]["b"]."""
+    for key, value in infos.items():
+        if isinstance(value, dict):
+            yield from _flat_infos(value, prefix + key + "/")
+        else:
+            yield prefix + key, value
 
 
 def _plain(value):
@@ -341,7 +359,7 @@ class DatasetWriter:
         columns = {"world_step": np.asarray(world_steps, dtype=np.int64),
                    "world_episode": np.full(steps + 1, world_episode, dtype=np.int64)}
         columns.update(infos or {})
-        for key, value in columns.items():
+        for key, value in _flat_infos(columns):
             self._dataset(info_group, key, np.asarray(value))
         self._file.flush()
         self.total_episodes += 1
