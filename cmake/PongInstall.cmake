@@ -1,8 +1,9 @@
 # `cmake --install`: the binaries, the client library with its public headers, pong.proto, the
 # systemd unit, and the CMake package Pong (find_package(Pong) then link Pong::client).
-# Components: Server (pong-server, pong-keygen and the unit), Agent (bootstrap-agent and the tools), Dev
-# (the client library, its headers and CMake package); cmake/PongPackaging.cmake makes one
-# Debian package of each.
+# Components: Server (pong-server, pong-keygen and the unit), Agent (bootstrap-agent and the tools,
+# pong-record and pong-dataset among them), Dev (the client library, its headers and CMake
+# package), Python (the pong_client package, its datasets module included, with the generated
+# pong.v1 messages); cmake/PongPackaging.cmake makes one Debian package of each.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -12,11 +13,18 @@ set(PONG_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR})
 set(PONG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Pong)
 
 install(TARGETS pong-server pong-keygen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Server)
-install(TARGETS bootstrap-agent pong-web pong-conformance pong-replay
+install(TARGETS bootstrap-agent pong-web pong-conformance pong-replay pong-record pong-dataset
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
 if(TARGET pong-view)  # built where OpenCV is found (client/view/CMakeLists.txt)
   install(TARGETS pong-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Agent)
 endif()
+
+# The Python client as the build assembles it in <build>/python (client/python/CMakeLists.txt):
+# pong_client (env, vector env, datasets, the compiled libpong_client_native.so) and the
+# generated pong.v1 and pong.telemetry.v1 messages, where Debian's python3 finds packages.
+install(DIRECTORY ${PROJECT_BINARY_DIR}/python/
+        DESTINATION lib/python3/dist-packages COMPONENT Python
+        PATTERN __pycache__ EXCLUDE)
 
 # The client library is static; its private dependencies (ZeroMQ, fmt) are link-only
 # entries of the exported targets, and PongConfig.cmake finds them. p2p_warnings is one of

@@ -8,8 +8,8 @@ target_link_libraries(pong_dataset
   PUBLIC p2p::common nlohmann_json::nlohmann_json PkgConfig::HDF5
   PRIVATE fmt::fmt p2p::warnings)
 
-# The tools: replay and merge over the C++ client.
-add_library(pong_dataset_tools replay.cc merge.cc)
+# The tools: replay, merge and the ground-truth pass over the C++ client.
+add_library(pong_dataset_tools replay.cc merge.cc truth.cc)
 add_library(pong::dataset_tools ALIAS pong_dataset_tools)
 target_link_libraries(pong_dataset_tools
   PUBLIC pong::dataset pong::client

@@ -3,6 +3,9 @@
 //
 //   pong-dataset replay DIR --server ENDPOINT   replays every episode's actions on fresh worlds
 //                                               and compares the frames: exit 0 when all match
+//   pong-dataset add-truth DIR --server ENDPOINT
+//                                               replays every episode on a server with
+//                                               --ground-truth and adds infos/truth/...
 //   pong-dataset merge --out ROOT [--dataset-id ID] DIR...
 //   pong-dataset info DIR                       episodes, steps, each episode's origin
 
@@ -16,6 +19,7 @@
 #include "dataset/dataset_reader.h"
 #include "dataset/merge.h"
 #include "dataset/replay.h"
+#include "dataset/truth.h"
 #include "pong/client/client.h"
 
 namespace {
@@ -40,6 +44,20 @@ int RunReplay(const std::string& directory, const std::string& endpoint,
              directory, report->episodes_replayed, report->steps_replayed,
              report->episodes_differing, report->episodes_unreplayable);
   return report->episodes_differing == 0 && report->episodes_unreplayable == 0 ? 0 : 1;
+}
+
+int RunAddTruth(const std::string& directory, const std::string& endpoint,
+                const pong::client::CurveKeyFiles& key_files) {
+  pong::client::ClientOptions options{.client_name = "pong-dataset"};
+  if (auto s = pong::client::LoadCurveKeys(key_files, options); !s.ok()) return Fail(s.message());
+  auto client = pong::client::Client::Connect(endpoint, options);
+  if (!client.ok()) return Fail(client.status().message());
+  auto report = pong::dataset::AddTruth(directory, *client,
+                                        [](const std::string& line) { fmt::print("{}\n", line); });
+  if (!report.ok()) return Fail(report.status().message());
+  fmt::print("{}: ground truth added to {} episodes ({} frames), {} left without\n", directory,
+             report->episodes_with_truth, report->frames, report->episodes_without);
+  return 0;
 }
 
 int RunMerge(const std::vector<std::string>& sources, const std::string& out,
@@ -94,6 +112,19 @@ int main(int argc, char** argv) {
   replay->add_option("--server", endpoint, "The server's request endpoint")->capture_default_str();
   pong::client::AddCurveKeyFlags(*replay, key_files);
 
+  std::string truth_dir;
+  std::string truth_endpoint = "tcp://127.0.0.1:5555";
+  pong::client::CurveKeyFiles truth_key_files;
+  auto* add_truth = app.add_subcommand(
+      "add-truth",
+      "Replay every episode on a server started with --ground-truth and add its ground truth "
+      "per frame (infos/truth/<object>/box and velocity) to the episodes that replay as "
+      "recorded");
+  add_truth->add_option("dataset", truth_dir, "The dataset directory <root>/<dataset_id>")
+      ->required();
+  add_truth->add_option("--server", truth_endpoint, "The server's request endpoint")
+      ->capture_default_str();
+  pong::client::AddCurveKeyFlags(*add_truth, truth_key_files);
   std::vector<std::string> sources;
   std::string out;
   std::string dataset_id;
@@ -108,6 +139,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   if (replay->parsed()) return RunReplay(replay_dir, endpoint, key_files);
+  if (add_truth->parsed()) return RunAddTruth(truth_dir, truth_endpoint, truth_key_files);
   if (merge->parsed()) return RunMerge(sources, out, dataset_id);
   return RunInfo(info_dir);
 }

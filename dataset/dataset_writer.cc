@@ -61,6 +61,39 @@ hid_t NativeType(InfoColumn::Type type, hid_t bool_type) {
   return H5T_NATIVE_DOUBLE;
 }
 
+// Writes `columns` under `infos` (an episode's infos/ group, of an episode of `steps` steps),
+// replacing datasets of the same paths.
+p2p::Status WriteInfoColumns(hid_t infos, const std::vector<InfoColumn>& columns, size_t steps,
+                             int level, hid_t bool_type) {
+  for (const InfoColumn& column : columns) {
+    if (column.rows != steps + 1 && column.rows != steps) {
+      return p2p::Status(
+          p2p::StatusCode::kInternal,
+          fmt::format("infos/{} has {} rows; an episode of {} steps has {} frames and {} steps",
+                      column.path, column.rows, steps, steps + 1, steps));
+    }
+    P2P_CHECK(column.bytes.size() ==
+              column.rows * column.row_elements() * InfoColumn::ElementSize(column.type));
+    const size_t slash = column.path.rfind('/');
+    const std::string leaf =
+        slash == std::string::npos ? column.path : column.path.substr(slash + 1);
+    auto parent = h5::OpenOrCreateGroups(
+        infos, slash == std::string::npos ? "" : column.path.substr(0, slash));
+    if (!parent.ok()) return parent.status();
+    if (H5Lexists(parent->get(), leaf.c_str(), H5P_DEFAULT) > 0 &&
+        H5Ldelete(parent->get(), leaf.c_str(), H5P_DEFAULT) < 0) {
+      return Loss("cannot replace infos/" + column.path);
+    }
+    const std::vector<hsize_t> shape(column.row_shape.begin(), column.row_shape.end());
+    if (auto s = h5::WriteDataset(parent->get(), leaf, NativeType(column.type, bool_type),
+                                  column.rows, shape, kStepChunkRows, level, column.bytes.data());
+        !s.ok()) {
+      return s;
+    }
+  }
+  return p2p::Status::Ok();
+}
+
 void Unpack(std::span<const uint8_t> packed, size_t pixels, uint8_t* out) {
   for (size_t i = 0; i < pixels; ++i) out[i] = (packed[i >> 3] >> (7 - (i & 7))) & 1;
 }
@@ -299,25 +332,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
                         level, e.world_steps.data()));
   also(h5::WriteDataset(infos.get(), "world_episode", H5T_NATIVE_INT64, steps + 1, {},
                         kStepChunkRows, level, world_episode.data()));
-  for (const InfoColumn& column : e.infos) {
-    if (column.rows != steps + 1 && column.rows != steps) {
-      return fail(p2p::Status(
-          p2p::StatusCode::kInternal,
-          fmt::format("infos/{} has {} rows; an episode of {} steps has {} frames and {} steps",
-                      column.path, column.rows, steps, steps + 1, steps)));
-    }
-    P2P_CHECK(column.bytes.size() ==
-              column.rows * column.row_elements() * InfoColumn::ElementSize(column.type));
-    const size_t slash = column.path.rfind('/');
-    const std::string leaf =
-        slash == std::string::npos ? column.path : column.path.substr(slash + 1);
-    auto parent = h5::OpenOrCreateGroups(
-        infos.get(), slash == std::string::npos ? "" : column.path.substr(0, slash));
-    if (!parent.ok()) return fail(parent.status());
-    std::vector<hsize_t> shape(column.row_shape.begin(), column.row_shape.end());
-    also(h5::WriteDataset(parent->get(), leaf, NativeType(column.type, file_->bool_type.get()),
-                          column.rows, shape, kStepChunkRows, level, column.bytes.data()));
-  }
+  also(WriteInfoColumns(infos.get(), e.infos, steps, level, file_->bool_type.get()));
   if (!s.ok()) return fail(s);
   infos.Reset();
   group.Reset();
@@ -325,6 +340,35 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
   ++total_episodes_;
   total_steps_ += static_cast<int64_t>(steps);
   return WriteMetadata();
+}
+
+p2p::Status WriteEpisodeInfos(
+    const std::string& dataset_directory,
+    const std::vector<std::pair<int64_t, std::vector<InfoColumn>>>& episodes, int gzip_level) {
+  h5::Quiet();
+  const std::string path = (fs::path(dataset_directory) / "data" / kMainDataFile).string();
+  h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) return Loss("cannot open " + path + " for writing");
+  const h5::Handle bool_type = h5::BoolType();
+  for (const auto& [id, columns] : episodes) {
+    const std::string name = fmt::format("episode_{}", id);
+    const auto fail = [&](const p2p::Status& s) {
+      return Loss(fmt::format("{}: {}: {}", path, name, s.message()));
+    };
+    h5::Handle group(H5Gopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!group.valid()) return fail(Loss("the group does not open"));
+    auto steps = h5::ReadIntAttribute(group.get(), "total_steps");
+    if (!steps.ok()) return fail(steps.status());
+    auto infos = h5::OpenOrCreateGroups(group.get(), "infos");
+    if (!infos.ok()) return fail(infos.status());
+    if (auto s = WriteInfoColumns(infos->get(), columns, static_cast<size_t>(*steps), gzip_level,
+                                  bool_type.get());
+        !s.ok()) {
+      return fail(s);
+    }
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return fail(Loss("flush failed"));
+  }
+  return p2p::Status::Ok();
 }
 
 p2p::Status DatasetWriter::WriteMetadata() {

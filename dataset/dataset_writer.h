@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dataset/episode.h"
@@ -85,5 +86,14 @@ class DatasetWriter {
   std::vector<uint8_t> pixels_;  // unpacked frames of the episode being written
   nlohmann::json metadata_;      // metadata.json but the totals (its spaces are large)
 };
+
+// Adds datasets under infos/ of episodes already written to the dataset at
+// `dataset_directory` (<root>/<dataset_id>), replacing those of the same paths: `episodes`
+// pairs an episode id with its columns (T + 1 or T rows each), gzip-compressed at
+// `gzip_level`. Each episode is flushed when written: an interrupted call leaves the episodes
+// before it complete. kDataLoss naming the file and the episode when one cannot be written.
+p2p::Status WriteEpisodeInfos(
+    const std::string& dataset_directory,
+    const std::vector<std::pair<int64_t, std::vector<InfoColumn>>>& episodes, int gzip_level);
 
 }  // namespace pong::dataset

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <bit>
 #include <map>
+#include <utility>
 #include <vector>
 
 namespace pong::dataset {
@@ -48,21 +49,23 @@ std::string Compare(const Episode& e, size_t t, const client::Observation& obs) 
 }  // namespace
 
 p2p::Result<ReplayReport> Replay(const DatasetReader& reader, client::Client& client,
-                                 const std::function<void(const std::string&)>& log) {
-  // The episodes of each world, in dataset order; worlds in the order they first appear.
+                                 const std::function<void(const std::string&)>& log,
+                                 const ReplayHooks& hooks) {
+  // The episodes of each world (with their ids), in dataset order; worlds in the order they
+  // first appear.
   std::vector<std::string> world_order;
-  std::map<std::string, std::vector<Episode>> worlds;
+  std::map<std::string, std::vector<std::pair<int64_t, Episode>>> worlds;
   for (int64_t id = 0; id < reader.episodes(); ++id) {
     auto e = reader.ReadEpisode(id);
     if (!e.ok()) return e.status();
     auto& list = worlds[e->origin.world_key];
     if (list.empty()) world_order.push_back(e->origin.world_key);
-    list.push_back(std::move(e).value());
+    list.emplace_back(id, std::move(e).value());
   }
   ReplayReport report;
   for (const auto& key : world_order) {
     const auto& episodes = worlds[key];
-    const Episode& first = episodes.front();
+    const Episode& first = episodes.front().second;
     if (!first.origin.replayable) {
       log(
           fmt::format("world '{}': {} episodes not replayable (recorded without the world's "
@@ -84,7 +87,7 @@ p2p::Result<ReplayReport> Replay(const DatasetReader& reader, client::Client& cl
     uint32_t previous = 0;
     bool diverged = false;  // an earlier episode of this world replayed differently
     client::Observation obs;
-    for (const Episode& e : episodes) {
+    for (const auto& [id, e] : episodes) {
       const std::string name = fmt::format("world '{}' episode {}", key, e.world_episode);
       if (!e.reset_seed && (diverged || e.world_episode != previous + 1)) {
         log(diverged
@@ -101,18 +104,27 @@ p2p::Result<ReplayReport> Replay(const DatasetReader& reader, client::Client& cl
       if (auto s = client.Reset(world, e.reset_seed, obs); !s.ok()) return s;
       std::string difference = Compare(e, 0, obs);
       size_t t = 0;
+      if (difference.empty() && hooks.frame) {
+        if (auto s = hooks.frame(id, 0, world); !s.ok()) return s;
+      }
       while (difference.empty() && t < e.steps()) {
         if (auto s = client.Step(world, static_cast<client::Action>(e.actions[t]), obs); !s.ok()) {
           return s;
         }
         ++t;
         difference = Compare(e, t, obs);
+        if (difference.empty() && hooks.frame) {
+          if (auto s = hooks.frame(id, t, world); !s.ok()) return s;
+        }
       }
       if (!difference.empty()) {
         log(fmt::format("{}: step {}: {}", name, t, difference));
         ++report.episodes_differing;
         diverged = true;  // the world's state is no longer the recording's
         continue;
+      }
+      if (hooks.episode) {
+        if (auto s = hooks.episode(id); !s.ok()) return s;
       }
       ++report.episodes_replayed;
       report.steps_replayed += static_cast<int64_t>(e.steps());

@@ -24,10 +24,20 @@ struct ReplayReport {
   int64_t episodes_unreplayable = 0;
 };
 
+// What a replay tells its caller as it goes (each may be empty): `frame` after frame `t` of
+// dataset episode `id` (0 = the reset's) matched the recording, with the world it plays on;
+// `episode` once episode `id` is replayed as recorded to its end. An error from either stops
+// the replay with it.
+struct ReplayHooks {
+  std::function<p2p::Status(int64_t id, size_t t, uint64_t world_id)> frame;
+  std::function<p2p::Status(int64_t id)> episode;
+};
+
 // Replays every episode of `reader` on `client`; one line per finding on `log` (a differing
 // frame: the episode, the step and how many pixels differ). An error Status only when the
-// dataset or the server fails (a server error, an unreadable episode).
+// dataset or the server fails (a server error, an unreadable episode), or a hook does.
 p2p::Result<ReplayReport> Replay(const DatasetReader& reader, client::Client& client,
-                                 const std::function<void(const std::string&)>& log);
+                                 const std::function<void(const std::string&)>& log,
+                                 const ReplayHooks& hooks = {});
 
 }  // namespace pong::dataset

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The debian_packages test: makes the Debian packages with CPack from a built tree and checks
 # what each holds and depends on, that the systemd unit is sandboxed and loads, and that apt
-# can install all three on this machine. Usage: test.sh BUILD_DIR
+# can install all four on this machine. Usage: test.sh BUILD_DIR
 set -euo pipefail
 build="$1"
 work="$(mktemp -d /tmp/pong-debs.XXXXXX)"
@@ -45,7 +45,7 @@ expect_depends() {
   done
 }
 
-for package in pong-server bootstrap-agent libpong-client-dev; do
+for package in pong-server bootstrap-agent libpong-client-dev python3-pong-client; do
   [ -f "$(deb "$package")" ] || { echo "FAIL: no package $(basename "$(deb "$package")")"; exit 1; }
   echo "$package: $(field "$package" Depends)"
 done
@@ -54,9 +54,10 @@ expect_files pong-server usr/bin/pong-server usr/lib/systemd/system/pong-server.
 reject_files pong-server 'bootstrap-agent|pong-view|include/'
 expect_depends pong-server libc6 libstdc\\+\\+6 libzmq5 'libprotobuf[0-9]+' 'libspdlog[0-9.]+-fmt[0-9]+'
 
-expect_files bootstrap-agent usr/bin/bootstrap-agent usr/bin/pong-conformance usr/bin/pong-replay
-reject_files bootstrap-agent 'pong-server|include/'
-expect_depends bootstrap-agent libzmq5 'libprotobuf[0-9]+'
+expect_files bootstrap-agent usr/bin/bootstrap-agent usr/bin/pong-conformance usr/bin/pong-replay \
+  usr/bin/pong-record usr/bin/pong-dataset
+reject_files bootstrap-agent 'pong-server|include/|dist-packages'
+expect_depends bootstrap-agent libzmq5 'libprotobuf[0-9]+' 'libhdf5-[0-9a-z.-]+'
 # pong-view, the one binary that needs OpenCV, where the build has it (PONG_WITH_VIEWER=1).
 if [ "${PONG_WITH_VIEWER:-1}" = 1 ]; then
   expect_files bootstrap-agent usr/bin/pong-view
@@ -76,6 +77,22 @@ expect_files libpong-client-dev usr/include/pong/client/client.h usr/include/pon
   usr/lib/cmake/Pong/PongTargets.cmake usr/share/pong/proto/pong/v1/pong.proto
 reject_files libpong-client-dev 'connection\.h|usr/bin/'
 expect_depends libpong-client-dev libprotobuf-dev libzmq3-dev cppzmq-dev libfmt-dev pkg-config
+
+# The Python client, its datasets module and the generated messages, where python3 finds them.
+py=usr/lib/python3/dist-packages
+expect_files python3-pong-client "$py/pong_client/__init__.py" "$py/pong_client/datasets.py" \
+  "$py/pong_client/env.py" "$py/pong_client/vector_env.py" "$py/pong_client/libpong_client_native.so" \
+  "$py/pong/v1/pong_pb2.py"
+reject_files python3-pong-client 'usr/bin/|include/|__pycache__'
+expect_depends python3-pong-client python3 python3-zmq python3-protobuf python3-numpy
+[ "$(field python3-pong-client Recommends)" = python3-h5py ] ||
+  fail "python3-pong-client does not recommend python3-h5py"
+# The installed package imports on Debian's python3 from the unpacked tree alone.
+pyroot="$work/pyroot"
+dpkg-deb -x "$(deb python3-pong-client)" "$pyroot"
+PYTHONPATH="$pyroot/$py" PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -c \
+  'import pong_client, pong_client.datasets as d; assert d.MINARI_VERSION' ||
+  fail "the installed pong_client.datasets does not import"
 
 # The unit as installed: loopback only, sandboxed, and valid for systemd with its binary.
 root="$work/root"
@@ -98,11 +115,11 @@ awk -v e="$exposure" 'BEGIN { exit !(e != "" && e + 0 <= 2.0) }' ||
 # apt resolves every dependency of the three packages from this machine's archive.
 if [ "$(id -u)" -eq 0 ]; then
   apt-get install --simulate --no-install-recommends "$(deb pong-server)" "$(deb bootstrap-agent)" \
-    "$(deb libpong-client-dev)" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt cannot install the packages"; }
+    "$(deb libpong-client-dev)" "$(deb python3-pong-client)" >"$work/apt.log" 2>&1 || { cat "$work/apt.log"; fail "apt cannot install the packages"; }
 fi
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures check(s) failed"
   exit 1
 fi
-echo "the three Debian packages hold and depend on what they should"
+echo "the four Debian packages hold and depend on what they should"

@@ -180,6 +180,58 @@ def test_the_agent_records_what_it_perceived_per_frame(agent_dataset):
     assert episode.infos["objects"]["box"].shape == (len(episode) + 1, 3, 4)
 
 
+def copy_dataset(source, tmp_path, dataset_id):
+    copy = tmp_path / dataset_id
+    copy.mkdir(parents=True)
+    subprocess.run(["cp", "-r", str(source / "data"), str(source / "metadata.json"), str(copy)],
+                   check=True)
+    return copy
+
+
+def add_truth(dataset_dir, endpoint):
+    return subprocess.run([binary("PONG_DATASET"), "add-truth", str(dataset_dir), "--server",
+                           endpoint], capture_output=True, text=True, timeout=240)
+
+
+def test_add_truth_puts_the_servers_ground_truth_beside_what_the_agent_tracked(
+        agent_dataset, gt_server, server, tmp_path):
+    """pong-dataset add-truth replays the agent's episodes on a --ground-truth server: every
+    episode gains infos/truth/<object>/{box,velocity}, and the true puck box is the box the
+    agent tracked (within 1 px, the rendering's rounding, on 95% of the frames it tracked)."""
+    path = copy_dataset(agent_dataset, tmp_path, "pong/truth-v0")
+    run = add_truth(path, gt_server.endpoint)
+    assert run.returncode == 0, run.stdout + run.stderr
+    total = json.loads((path / "metadata.json").read_text())["total_episodes"]
+    assert "ground truth added to %d episodes" % total in run.stdout
+    compared = close = 0
+    with h5py.File(path / "data" / "main_data.hdf5", "r") as f:
+        for name in f:
+            infos = f[name]["infos"]
+            steps = int(f[name].attrs["total_steps"])
+            assert set(infos["truth"]) == {"left_paddle", "right_paddle", "puck"}
+            for obj in infos["truth"].values():
+                assert obj["box"].dtype == np.float64 and obj["box"].shape == (steps + 1, 4)
+                assert obj["velocity"].dtype == np.float64
+                assert obj["velocity"].shape == (steps + 1, 2)
+            if "objects" not in infos:
+                continue
+            puck = f[name].attrs["objects"].split(";").index("p")
+            tracked = infos["objects"]["tracked"][:, puck]
+            seen = infos["objects"]["box"][:, puck][tracked]
+            true = infos["truth"]["puck"]["box"][()][tracked]
+            compared += len(seen)
+            close += int((np.abs(seen - true) <= 1.0).all(axis=1).sum())
+            paddle = infos["truth"]["left_paddle"]["velocity"][()]
+            assert (paddle[:, 0] == 0).all()  # paddles move in y only
+    assert compared > 100 and close >= 0.95 * compared
+    # The episodes still replay; a server without ground truth is refused by name.
+    assert replay(path, server.endpoint).returncode == 0
+    refused = add_truth(path, server.endpoint)
+    assert refused.returncode == 1 and "--ground-truth" in refused.stderr
+    episode = datasets.Dataset(path)[0]
+    assert episode.infos["truth"]["puck"]["box"].shape == (len(episode) + 1, 4)
+
+
 def test_recorded_agent_episodes_replay_to_the_recorded_frames(agent_dataset, server):
     run = replay(agent_dataset, server.endpoint)
     assert run.returncode == 0, run.stdout + run.stderr
