@@ -116,7 +116,6 @@ p2p::Result<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::str
   if (info.gzip_level < 0 || info.gzip_level > 9) {
     return p2p::InvalidArgument(fmt::format("gzip level {} is not in 0..9", info.gzip_level));
   }
-  h5::Quiet();
   const fs::path directory = fs::path(root) / info.dataset_id;
   const fs::path data = directory / "data";
   const fs::path main = data / kMainDataFile;
@@ -127,11 +126,19 @@ p2p::Result<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::str
   std::error_code error;
   fs::create_directories(data, error);
   if (error) return Loss("cannot create " + data.string() + ": " + error.message());
-  auto file = std::make_unique<File>();
-  file->path = main.string();
-  file->file =
-      h5::Handle(H5Fcreate(file->path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (!file->file.valid()) return Loss("cannot create " + file->path);
+  std::unique_ptr<File> file;
+  {
+    const std::lock_guard lock(h5::LibraryMutex());
+    h5::Quiet();
+    file = std::make_unique<File>();
+    file->path = main.string();
+    file->file =
+        h5::Handle(H5Fcreate(file->path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file->file.valid()) {
+      file.reset();
+      return Loss("cannot create " + main.string());
+    }
+  }
   std::unique_ptr<DatasetWriter> writer(
       new DatasetWriter(directory.string(), info, std::move(file)));
   if (auto s = writer->WriteMetadata(); !s.ok()) return s;
@@ -148,6 +155,8 @@ DatasetWriter::~DatasetWriter() {
   // An episode still open is kept (cut short unless its last step ended it); an error here
   // has no one to go to, and the episodes before it are on disk already.
   if (open_) (void)Finish();
+  const std::lock_guard lock(h5::LibraryMutex());
+  file_.reset();
 }
 
 p2p::Status DatasetWriter::BeginEpisode(const EpisodeOrigin& origin,
@@ -210,6 +219,7 @@ template <typename T>
 p2p::Status DatasetWriter::SetWrittenAttribute(int64_t id, const std::string& name,
                                                const T& value) {
   const std::string group_name = fmt::format("episode_{}", id);
+  const std::lock_guard lock(h5::LibraryMutex());
   if (id < 0 || id >= total_episodes_) {
     return p2p::NotFound(fmt::format("{}: {} is not written", file_->path, group_name));
   }
@@ -254,6 +264,7 @@ p2p::Status DatasetWriter::EndEpisode(bool cut_short) {
 }
 
 p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
+  const std::lock_guard lock(h5::LibraryMutex());
   const int64_t id = total_episodes_;
   const std::string name = fmt::format("episode_{}", id);
   const auto fail = [&](const p2p::Status& s) {
@@ -345,6 +356,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
 p2p::Status WriteEpisodeInfos(
     const std::string& dataset_directory,
     const std::vector<std::pair<int64_t, std::vector<InfoColumn>>>& episodes, int gzip_level) {
+  const std::lock_guard lock(h5::LibraryMutex());
   h5::Quiet();
   const std::string path = (fs::path(dataset_directory) / "data" / kMainDataFile).string();
   h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);

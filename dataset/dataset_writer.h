@@ -9,7 +9,8 @@
 // Each episode is buffered in memory (packed frames) and written when it ends: its group,
 // chunked and gzip-compressed, then the file flushed and metadata.json replaced atomically. A
 // recording killed mid-episode therefore leaves every finished episode readable. No heap
-// allocation per step once the buffers have grown to an episode's length. Not thread-safe.
+// allocation per step once the buffers have grown to an episode's length. Not thread-safe; writers
+// on different threads may run at once (their HDF5 calls take h5::LibraryMutex()).
 
 #include <cstdint>
 #include <memory>

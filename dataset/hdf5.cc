@@ -58,6 +58,11 @@ void Handle::Reset() {
   id_ = -1;
 }
 
+std::mutex& LibraryMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 void Quiet() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 Handle BoolType() {

@@ -9,6 +9,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
@@ -38,6 +39,10 @@ class Handle {
   hid_t id_ = -1;
   Closer close_ = nullptr;
 };
+
+// Debian's libhdf5 is built without thread safety: the dataset writers of an experiment's
+// worker threads take this lock around every call into the library.
+std::mutex& LibraryMutex();
 
 // Switches off HDF5's automatic error printing for this process (idempotent).
 void Quiet();

@@ -19,5 +19,5 @@ add_executable(bootstrap-agent
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::server_pool CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json spdlog::spdlog p2p::warnings)
 target_link_libraries(bootstrap-agent PRIVATE bootstrap::experiment bootstrap::runtime
-                      bootstrap::telemetry pong::dataset pong::metrics)
+                      bootstrap::telemetry pong::dataset pong::dataset_tools pong::metrics)
 target_compile_definitions(bootstrap-agent PRIVATE P2P_VERSION="${PROJECT_VERSION}")

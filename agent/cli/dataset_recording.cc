@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <filesystem>
 #include <iterator>
 #include <limits>
 #include <span>
 #include <utility>
+
+#include "dataset/merge.h"
 
 namespace bootstrap::cli {
 
@@ -15,7 +18,8 @@ void AddDatasetFlags(CLI::App& command, DatasetFlags& flags) {
                      "Record every episode as a Minari-layout dataset under this root "
                      "directory (<root>/<dataset-id>/, docs/DATASETS.md)");
   command.add_option("--dataset-id", flags.dataset_id,
-                     "--record-dataset: the dataset id (default pong/bootstrap-<agent>-v0)");
+                     "--record-dataset: the dataset id (default pong/bootstrap-<agent>-v0, an "
+                     "experiment's pong/<experiment>-v0)");
   command
       .add_option("--dataset-observations", flags.observations,
                   "--record-dataset: observations stored as 200 x 300 uint8 pixels (0/1) or "
@@ -25,19 +29,138 @@ void AddDatasetFlags(CLI::App& command, DatasetFlags& flags) {
   command.add_option("--dataset-author", flags.author, "--record-dataset: the author named");
 }
 
-p2p::Result<std::unique_ptr<pong::dataset::DatasetWriter>> OpenDataset(
-    const DatasetFlags& flags, const std::string& agent_name, const std::string& program) {
-  if (flags.root.empty()) return std::unique_ptr<pong::dataset::DatasetWriter>();
+namespace {
+
+namespace fs = std::filesystem;
+
+p2p::Result<pong::dataset::DatasetInfo> FlagsInfo(const DatasetFlags& flags,
+                                                  const std::string& default_id,
+                                                  const std::string& algorithm,
+                                                  const std::string& program) {
   auto format = pong::dataset::ParseObservationFormat(flags.observations);
   if (!format.ok()) return format.status();
   pong::dataset::DatasetInfo info;
-  info.dataset_id =
-      flags.dataset_id.empty() ? fmt::format("pong/bootstrap-{}-v0", agent_name) : flags.dataset_id;
+  info.dataset_id = flags.dataset_id.empty() ? default_id : flags.dataset_id;
+  if (auto s = pong::dataset::ValidateDatasetId(info.dataset_id); !s.ok()) {
+    return p2p::InvalidArgument("--dataset-id: " + s.message());
+  }
   info.observations = *format;
-  info.algorithm_name = "bootstrap " + agent_name;
+  info.algorithm_name = algorithm;
   info.author = flags.author;
   info.recorded_by = program;
-  auto writer = pong::dataset::DatasetWriter::Create(flags.root, info);
+  return info;
+}
+
+// One unit's recording into its part (ExperimentRecording).
+class UnitRecorder final : public runtime::TrialRecorder {
+ public:
+  UnitRecorder(fs::path part, pong::dataset::DatasetInfo info, pong::dataset::EpisodeOrigin origin)
+      : part_(std::move(part)), info_(std::move(info)), origin_(std::move(origin)) {}
+
+  p2p::Result<runtime::StepChannel*> Begin(runtime::StepChannel& inner) override {
+    channel_.reset();
+    writer_.reset();
+    std::error_code error;
+    fs::remove_all(part_, error);  // an earlier start's episodes: this start records them again
+    if (error) {
+      return p2p::Status(p2p::StatusCode::kDataLoss, fmt::format("--record-dataset: cannot remove "
+                                                                 "{}: {}",
+                                                                 part_.string(), error.message()));
+    }
+    auto writer = pong::dataset::DatasetWriter::Create(part_.string(), info_);
+    if (!writer.ok()) {
+      return p2p::Status(writer.status().code(), "--record-dataset: " + writer.status().message());
+    }
+    writer_ = std::move(writer).value();
+    channel_ = std::make_unique<RecordingChannel>(inner, *writer_, origin_);
+    return channel_.get();
+  }
+  void Perceived(const telemetry::PerceivedFrame& frame) override {
+    if (channel_) channel_->Perceived(frame);
+  }
+  void EpisodeEnded(const EpisodeRecord& record) override {
+    if (channel_) channel_->Tag(record);
+  }
+  p2p::Status End(const p2p::Status& trial) override {
+    p2p::Status s = channel_ ? channel_->status() : p2p::Status::Ok();
+    if (writer_ && trial.ok() && s.ok()) s = writer_->Finish();
+    if (writer_ && !trial.ok()) writer_->DiscardEpisode();
+    channel_.reset();
+    writer_.reset();
+    return s;
+  }
+
+ private:
+  fs::path part_;
+  pong::dataset::DatasetInfo info_;
+  pong::dataset::EpisodeOrigin origin_;
+  std::unique_ptr<pong::dataset::DatasetWriter> writer_;
+  std::unique_ptr<RecordingChannel> channel_;
+};
+
+}  // namespace
+
+p2p::Result<std::unique_ptr<ExperimentRecording>> ExperimentRecording::Open(
+    const DatasetFlags& flags, const std::string& experiment, int arms) {
+  if (flags.root.empty()) return std::unique_ptr<ExperimentRecording>();
+  auto info = FlagsInfo(flags, fmt::format("pong/{}-v0", experiment),
+                        "bootstrap experiment " + experiment, "bootstrap-agent experiment");
+  if (!info.ok()) return info.status();
+  return std::unique_ptr<ExperimentRecording>(
+      new ExperimentRecording(flags.root, std::move(info).value(), arms));
+}
+
+std::shared_ptr<runtime::TrialRecorder> ExperimentRecording::Unit(int trial, int arm,
+                                                                  const runtime::TrialSpec& spec) {
+  const int64_t unit = static_cast<int64_t>(trial) * arms_ + arm;
+  return std::make_shared<UnitRecorder>(
+      fs::path(root_) / "parts" / fmt::format("trial-{:06}-agent-{:02}", trial, arm), info_,
+      TrialOrigin(spec, unit));
+}
+
+p2p::Result<std::string> ExperimentRecording::Finish(const experiment::ExperimentConfig& config,
+                                                     int units_run) {
+  const fs::path merged = fs::path(root_) / info_.dataset_id;
+  std::error_code error;
+  if (units_run == 0 && fs::exists(merged / pong::dataset::kMetadataFile, error)) {
+    return merged.string();
+  }
+  std::vector<std::string> sources;
+  std::string missing;
+  for (int trial = 0; trial < config.trials; ++trial) {
+    if (!config.shard.Owns(trial)) continue;
+    for (int arm = 0; arm < arms_; ++arm) {
+      const fs::path part = fs::path(root_) / "parts" /
+                            fmt::format("trial-{:06}-agent-{:02}", trial, arm) / info_.dataset_id;
+      if (fs::exists(part / pong::dataset::kMetadataFile, error)) {
+        sources.push_back(part.string());
+      } else {
+        missing += fmt::format("{}trial {} of agent '{}'", missing.empty() ? "" : ", ", trial,
+                               config.arms[static_cast<size_t>(arm)].name);
+      }
+    }
+  }
+  if (!missing.empty()) {
+    return p2p::FailedPrecondition(
+        fmt::format("--record-dataset: {} ran before without recording ({} has no part for "
+                    "them): delete their unit files to run them again, or record into a new --out",
+                    missing, root_));
+  }
+  fs::remove_all(merged, error);
+  auto report = pong::dataset::MergeDatasets(sources, root_, info_.dataset_id);
+  if (!report.ok()) {
+    return p2p::Status(report.status().code(), "--record-dataset: " + report.status().message());
+  }
+  return report->directory;
+}
+
+p2p::Result<std::unique_ptr<pong::dataset::DatasetWriter>> OpenDataset(
+    const DatasetFlags& flags, const std::string& agent_name, const std::string& program) {
+  if (flags.root.empty()) return std::unique_ptr<pong::dataset::DatasetWriter>();
+  auto info = FlagsInfo(flags, fmt::format("pong/bootstrap-{}-v0", agent_name),
+                        "bootstrap " + agent_name, program);
+  if (!info.ok()) return info.status();
+  auto writer = pong::dataset::DatasetWriter::Create(flags.root, *info);
   if (!writer.ok())
     return p2p::Status(writer.status().code(), "--record-dataset: " + writer.status().message());
   return std::move(writer).value();

@@ -26,8 +26,10 @@
 #include <vector>
 
 #include "agent/core/episode_record.h"
+#include "agent/experiment/experiment_config.h"
 #include "agent/runtime/step_channel.h"
 #include "agent/runtime/trial.h"
+#include "agent/runtime/trial_recorder.h"
 #include "agent/telemetry/perceived_frame.h"
 #include "dataset/dataset_writer.h"
 
@@ -92,6 +94,37 @@ class RecordingChannel final : public runtime::StepChannel, public telemetry::Fr
   std::vector<int32_t> box_row_;
   std::vector<double> centroid_row_;
   std::vector<uint8_t> tracked_row_;
+};
+
+// An experiment's --record-dataset: one dataset of the shard's trials, <root>/<dataset_id>.
+// Each unit (trial k of arm a) records into its own part, <root>/parts/trial-<k>-agent-<a>/,
+// begun afresh whenever the unit starts (a rerun after a lost server, a unit a killed run left
+// unfinished), so no episode is recorded twice; once every unit of the shard is done, Finish
+// merges the parts in unit order into the dataset (the parts stay: a later rerun of some units
+// merges again). An episode's `unit` is k * arms + a, so `pong-dataset merge` of the shards'
+// datasets orders them as one run.
+// Thread-safe: the experiment's workers start units at once.
+class ExperimentRecording {
+ public:
+  // nullptr without --record-dataset. `experiment` names the default id
+  // (pong/<experiment>-v0); `arms` is the experiment's arm count.
+  static p2p::Result<std::unique_ptr<ExperimentRecording>> Open(const DatasetFlags& flags,
+                                                                const std::string& experiment,
+                                                                int arms);
+  // The recorder of unit (trial, arm) (experiment::RunOptions::recorder).
+  std::shared_ptr<runtime::TrialRecorder> Unit(int trial, int arm, const runtime::TrialSpec& spec);
+  // After the run of `config`'s shard, which ran `units_run` units now: merges every unit's part
+  // into <root>/<dataset_id>, replacing the dataset merged before; when no unit ran and that
+  // dataset exists, it stands. kFailedPrecondition naming the units without a part (run
+  // before without --record-dataset). The dataset's directory.
+  p2p::Result<std::string> Finish(const experiment::ExperimentConfig& config, int units_run);
+
+ private:
+  ExperimentRecording(std::string root, pong::dataset::DatasetInfo info, int arms)
+      : root_(std::move(root)), info_(std::move(info)), arms_(arms) {}
+  std::string root_;
+  pong::dataset::DatasetInfo info_;
+  int arms_;
 };
 
 }  // namespace bootstrap::cli

@@ -21,6 +21,7 @@
 #include "agent/analysis/atomic_file.h"
 #include "agent/analysis/trial_table.h"
 #include "agent/cli/commands.h"
+#include "agent/cli/dataset_recording.h"
 #include "agent/cli/experiment_metrics.h"
 #include "agent/cli/failover.h"
 #include "agent/cli/server_pool.h"
@@ -63,6 +64,7 @@ struct ExperimentOptions {
   bool no_progress = false;
   std::string telemetry;  // --telemetry: the PUB endpoint of agent/telemetry, empty = none
   MetricsFlags metrics;
+  DatasetFlags dataset;  // --record-dataset
 };
 
 struct MergeOptions {
@@ -337,6 +339,14 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
     run.telemetry = publisher.get();
     fmt::print(stderr, "bootstrap-agent: telemetry on {}\n", publisher->endpoint());
   }
+  auto recording = ExperimentRecording::Open(opts.dataset, experiment::ExperimentKindName(*kind),
+                                             static_cast<int>(config.arms.size()));
+  if (!recording.ok()) return Fail(recording.status());
+  if (*recording) {
+    run.recorder = [&recording](int trial, int arm, const runtime::TrialSpec& spec) {
+      return (*recording)->Unit(trial, arm, spec);
+    };
+  }
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
   interleave.trials = opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs);
@@ -363,6 +373,11 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   std::fflush(stdout);
   auto report = experiment::RunExperiment(config, out, workers, run);
   if (!report.ok()) return Fail(report.status());
+  if (*recording) {
+    auto dataset = (*recording)->Finish(config, report->units_run);
+    if (!dataset.ok()) return Fail(dataset.status());
+    fmt::print("dataset {}\n", *dataset);
+  }
   const experiment::ConnectFunction connect = [&servers, server_wait, &log](int w) {
     return ConnectWithFailover(servers, static_cast<size_t>(w) % servers.size(),
                                fmt::format("bootstrap-agent experiment perception survey {}", w),
@@ -474,6 +489,7 @@ void AddExperimentCommand(CLI::App& app) {
                   "world/<id>/ and trial/<k>/agent/<a>/ (pong.telemetry.v1; pong-web "
                   "--telemetry shows it)");
   AddMetricsFlags(*cmd, opts->metrics);
+  AddDatasetFlags(*cmd, opts->dataset);
   cmd->callback([opts] { throw CLI::RuntimeError(RunExperimentCommand(*opts)); });
 }
 

@@ -341,6 +341,7 @@ p2p::Result<RunReport> RunExperiment(const ExperimentConfig& config, const fs::p
       if (options.telemetry != nullptr) {
         spec.telemetry_trial = fmt::format("trial/{}/agent/{}/", u.trial, u.arm);
       }
+      if (options.recorder) spec.recorder = options.recorder(u.trial, u.arm, spec);
       return runtime::TrialTask{std::move(spec),
                                 [&finish, index](p2p::Result<runtime::TrialResult> result) {
                                   finish(index, std::move(result));

@@ -60,6 +60,12 @@ struct RunOptions {
   // Where every trial publishes what it perceives (--telemetry), on its world's topic and on
   // "trial/<k>/agent/<a>/"; null = none. Borrowed; it changes no result.
   telemetry::TelemetryPublisher* telemetry = nullptr;
+  // Records the trials (--record-dataset): called as each unit starts, with its trial, its
+  // arm's index and its spec, for the unit's recorder (runtime::TrialRecorder), or empty. It
+  // changes no result.
+  std::function<std::shared_ptr<runtime::TrialRecorder>(int trial, int arm,
+                                                        const runtime::TrialSpec& spec)>
+      recorder;
 };
 
 // What a run did.

@@ -211,6 +211,22 @@ p2p::Result<TrialResult> RunTrial(pong::client::Client& client, const TrialSpec&
 
 p2p::Result<TrialResult> RunTrial(pong::client::Client& client, StepChannel& steps,
                                   const TrialSpec& spec, const EpisodeCallback& on_episode) {
+  if (spec.recorder != nullptr) {
+    TrialRecorder& recorder = *spec.recorder;
+    auto channel = recorder.Begin(steps);
+    if (!channel.ok()) return channel.status();
+    TrialSpec recorded = spec;
+    recorded.recorder.reset();
+    recorded.perceived = &recorder;
+    auto result = RunTrial(client, **channel, recorded,
+                           [&](const EpisodeRecord& r, const learning::RefinementReport* report) {
+                             recorder.EpisodeEnded(r);
+                             if (on_episode) on_episode(r, report);
+                           });
+    p2p::Status written = recorder.End(result.ok() ? p2p::Status::Ok() : result.status());
+    if (result.ok() && !written.ok()) return written;
+    return result;
+  }
   if (spec.episodes < 0) return p2p::InvalidArgument("a trial needs episodes >= 0");
   if (auto s = spec.refinement.Validate(); !s.ok()) return s;
   if ((!IsQualitative(spec.kind) || Iterates(spec.kind)) &&

@@ -20,6 +20,7 @@
 #include "agent/perception/change_detector.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
+#include "agent/runtime/trial_recorder.h"
 #include "agent/runtime/watching_perceiver.h"
 #include "agent/runtime/world_overrides.h"
 #include "pong/client/client.h"
@@ -124,6 +125,10 @@ struct TrialSpec {
   // Iterating kinds (kIterating, kScratch, kTruth) and kRandom have no telemetry and give it
   // nothing.
   telemetry::FrameSink* perceived = nullptr;
+  // Records the trial (an experiment's --record-dataset, trial_recorder.h), or null: RunTrial
+  // sends its calls through the recorder's channel and makes it the perceived frames' sink.
+  // Shared by the copies of the spec (a rerun begins it again); it does not change the result.
+  std::shared_ptr<TrialRecorder> recorder;
 };
 
 // One decision of representation iteration (kIterating, kScratch), for a person to see why
