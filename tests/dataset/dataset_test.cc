@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,89 @@ TEST(DatasetFiles, WhatIsWrittenReadsBackInBothObservationFormats) {
     ASSERT_EQ(second->int_attributes.size(), 1u);
     EXPECT_EQ(second->int_attributes[0], (std::pair<std::string, int64_t>("hits", 3)));
   }
+}
+
+TEST(DatasetFiles, InfoColumnsOfEveryTypeReadBackAndMergeAndGainColumnsInPlace) {
+  TempDir dir;
+  const std::string directory = dir.str() + "/pong/infos-v0";
+  {
+    auto writer = DatasetWriter::Create(dir.str(), Info("pong/infos-v0"));
+    ASSERT_TRUE(writer.ok()) << writer.status().message();
+    DatasetWriter& w = **writer;
+    ASSERT_TRUE(w.BeginEpisode(Origin(), std::nullopt, 1, Pattern(1)).ok());
+    const auto row = [&](int t) {
+      const int32_t box[] = {t, t + 1, t + 2, t + 3, -1, -1, -1, -1};
+      w.Info("objects/box", InfoColumn::Type::kInt32, {2, 4}).AddRow(std::span<const int32_t>(box));
+      const int8_t qualitative[] = {static_cast<int8_t>(t % 3 - 1), -128};
+      w.Info("qualitative", InfoColumn::Type::kInt8, {2})
+          .AddRow(std::span<const int8_t>(qualitative));
+      const uint8_t tracked[] = {1, 0};
+      w.Info("objects/tracked", InfoColumn::Type::kBool, {2})
+          .AddRow(std::span<const uint8_t>(tracked));
+      const double x[] = {t + 0.5};
+      w.Info("deep/a/b/x", InfoColumn::Type::kFloat64, {}).AddRow(std::span<const double>(x));
+    };
+    row(0);
+    for (int t = 1; t <= 4; ++t) {
+      w.AddStep(0, Pattern(1 + static_cast<uint64_t>(t)), 0, t == 4, false,
+                static_cast<uint32_t>(t));
+      row(t);
+    }
+    ASSERT_TRUE(w.EndEpisode().ok());
+  }
+  const auto check = [](const Episode& e) {
+    ASSERT_EQ(e.infos.size(), 4u);
+    for (const InfoColumn& c : e.infos) EXPECT_EQ(c.rows, 5u) << c.path;
+    const auto find = [&](const std::string& path) -> const InfoColumn& {
+      for (const InfoColumn& c : e.infos) {
+        if (c.path == path) return c;
+      }
+      ADD_FAILURE() << path << " missing";
+      return e.infos.front();
+    };
+    const InfoColumn& box = find("objects/box");
+    EXPECT_EQ(box.type, InfoColumn::Type::kInt32);
+    EXPECT_EQ(box.row_shape, (std::vector<size_t>{2, 4}));
+    EXPECT_EQ(box.At<int32_t>(3 * 8 + 1), 4);   // frame 3, object 0, top
+    EXPECT_EQ(box.At<int32_t>(3 * 8 + 4), -1);  // object 1, untracked
+    EXPECT_EQ(find("qualitative").At<int8_t>(2 * 2 + 1), -128);
+    EXPECT_EQ(find("qualitative").type, InfoColumn::Type::kInt8);
+    EXPECT_EQ(find("objects/tracked").type, InfoColumn::Type::kBool);
+    EXPECT_EQ(find("objects/tracked").At<uint8_t>(1), 0);
+    EXPECT_EQ(find("deep/a/b/x").At<double>(4), 4.5);
+  };
+  auto reader = DatasetReader::Open(directory);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  auto episode = reader->ReadEpisode(0);
+  ASSERT_TRUE(episode.ok()) << episode.status().message();
+  check(*episode);
+  // A merge carries them; a column added in place reads back beside them.
+  auto merged = MergeDatasets({directory}, dir.str() + "/merged", "");
+  ASSERT_TRUE(merged.ok()) << merged.status().message();
+  InfoColumn truth{.path = "truth/puck/box",
+                   .type = InfoColumn::Type::kFloat64,
+                   .row_shape = {4},
+                   .rows = 0,
+                   .bytes = {}};
+  for (int t = 0; t <= 4; ++t) {
+    const double b[] = {1.0 * t, 2, 3, 4};
+    truth.AddRow(std::span<const double>(b));
+  }
+  ASSERT_TRUE(WriteEpisodeInfos(merged->directory, {{0, {truth}}}, 4).ok());
+  InfoColumn short_column = truth;
+  short_column.rows = 2;
+  short_column.bytes.resize(2 * 4 * sizeof(double));
+  const p2p::Status refused = WriteEpisodeInfos(merged->directory, {{0, {short_column}}}, 4);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("episode_0"), std::string::npos) << refused.message();
+  auto again = DatasetReader::Open(merged->directory);
+  ASSERT_TRUE(again.ok());
+  auto with_truth = again->ReadEpisode(0);
+  ASSERT_TRUE(with_truth.ok()) << with_truth.status().message();
+  ASSERT_EQ(with_truth->infos.size(), 5u);
+  Episode without = *with_truth;
+  std::erase_if(without.infos, [](const InfoColumn& c) { return c.path.starts_with("truth/"); });
+  check(without);
 }
 
 TEST(DatasetFiles, AnExistingDatasetOrABadIdIsRefusedWithTheReason) {

@@ -13,7 +13,8 @@ set(P2P_PYTEST_ENVIRONMENT
     PONG_RECORD=$<TARGET_FILE:pong-record>
     PONG_DATASET=$<TARGET_FILE:pong-dataset>
     BOOTSTRAP_AGENT=$<TARGET_FILE:bootstrap-agent>)
-set(P2P_PYTEST_SUITES env frames vector_env cross_client conformance curve datasets)
+set(P2P_PYTEST_SUITES env frames vector_env cross_client conformance curve datasets
+                      dataset_experiments)
 # pong-view's suite where it is built (OpenCV found, client/view/CMakeLists.txt).
 if(TARGET pong-view)
   list(APPEND P2P_PYTEST_ENVIRONMENT PONG_VIEW=$<TARGET_FILE:pong-view>)
