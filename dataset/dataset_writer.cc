@@ -40,6 +40,60 @@ p2p::Status ReplaceFile(const fs::path& path, const std::string& text) {
   return p2p::Status::Ok();
 }
 
+// The HDF5 type of an info column's elements in memory and in the file.
+hid_t NativeType(InfoColumn::Type type, hid_t bool_type) {
+  switch (type) {
+    case InfoColumn::Type::kInt8:
+      return H5T_NATIVE_INT8;
+    case InfoColumn::Type::kUint8:
+      return H5T_NATIVE_UINT8;
+    case InfoColumn::Type::kInt32:
+      return H5T_NATIVE_INT32;
+    case InfoColumn::Type::kInt64:
+      return H5T_NATIVE_INT64;
+    case InfoColumn::Type::kFloat32:
+      return H5T_NATIVE_FLOAT;
+    case InfoColumn::Type::kFloat64:
+      return H5T_NATIVE_DOUBLE;
+    case InfoColumn::Type::kBool:
+      return bool_type;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+// Writes `columns` under `infos` (an episode's infos/ group, of an episode of `steps` steps),
+// replacing datasets of the same paths.
+p2p::Status WriteInfoColumns(hid_t infos, const std::vector<InfoColumn>& columns, size_t steps,
+                             int level, hid_t bool_type) {
+  for (const InfoColumn& column : columns) {
+    if (column.rows != steps + 1 && column.rows != steps) {
+      return p2p::Status(
+          p2p::StatusCode::kInternal,
+          fmt::format("infos/{} has {} rows; an episode of {} steps has {} frames and {} steps",
+                      column.path, column.rows, steps, steps + 1, steps));
+    }
+    P2P_CHECK(column.bytes.size() ==
+              column.rows * column.row_elements() * InfoColumn::ElementSize(column.type));
+    const size_t slash = column.path.rfind('/');
+    const std::string leaf =
+        slash == std::string::npos ? column.path : column.path.substr(slash + 1);
+    auto parent = h5::OpenOrCreateGroups(
+        infos, slash == std::string::npos ? "" : column.path.substr(0, slash));
+    if (!parent.ok()) return parent.status();
+    if (H5Lexists(parent->get(), leaf.c_str(), H5P_DEFAULT) > 0 &&
+        H5Ldelete(parent->get(), leaf.c_str(), H5P_DEFAULT) < 0) {
+      return Loss("cannot replace infos/" + column.path);
+    }
+    const std::vector<hsize_t> shape(column.row_shape.begin(), column.row_shape.end());
+    if (auto s = h5::WriteDataset(parent->get(), leaf, NativeType(column.type, bool_type),
+                                  column.rows, shape, kStepChunkRows, level, column.bytes.data());
+        !s.ok()) {
+      return s;
+    }
+  }
+  return p2p::Status::Ok();
+}
+
 void Unpack(std::span<const uint8_t> packed, size_t pixels, uint8_t* out) {
   for (size_t i = 0; i < pixels; ++i) out[i] = (packed[i >> 3] >> (7 - (i & 7))) & 1;
 }
@@ -62,7 +116,6 @@ p2p::Result<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::str
   if (info.gzip_level < 0 || info.gzip_level > 9) {
     return p2p::InvalidArgument(fmt::format("gzip level {} is not in 0..9", info.gzip_level));
   }
-  h5::Quiet();
   const fs::path directory = fs::path(root) / info.dataset_id;
   const fs::path data = directory / "data";
   const fs::path main = data / kMainDataFile;
@@ -73,11 +126,19 @@ p2p::Result<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::str
   std::error_code error;
   fs::create_directories(data, error);
   if (error) return Loss("cannot create " + data.string() + ": " + error.message());
-  auto file = std::make_unique<File>();
-  file->path = main.string();
-  file->file =
-      h5::Handle(H5Fcreate(file->path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (!file->file.valid()) return Loss("cannot create " + file->path);
+  std::unique_ptr<File> file;
+  {
+    const std::lock_guard lock(h5::LibraryMutex());
+    h5::Quiet();
+    file = std::make_unique<File>();
+    file->path = main.string();
+    file->file =
+        h5::Handle(H5Fcreate(file->path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (!file->file.valid()) {
+      file.reset();
+      return Loss("cannot create " + main.string());
+    }
+  }
   std::unique_ptr<DatasetWriter> writer(
       new DatasetWriter(directory.string(), info, std::move(file)));
   if (auto s = writer->WriteMetadata(); !s.ok()) return s;
@@ -94,6 +155,8 @@ DatasetWriter::~DatasetWriter() {
   // An episode still open is kept (cut short unless its last step ended it); an error here
   // has no one to go to, and the episodes before it are on disk already.
   if (open_) (void)Finish();
+  const std::lock_guard lock(h5::LibraryMutex());
+  file_.reset();
 }
 
 p2p::Status DatasetWriter::BeginEpisode(const EpisodeOrigin& origin,
@@ -118,6 +181,7 @@ p2p::Status DatasetWriter::BeginEpisode(const EpisodeOrigin& origin,
   e.terminations.clear();
   e.truncations.clear();
   e.world_steps.assign(1, 0);
+  e.infos.clear();
   e.int_attributes.clear();
   e.string_attributes.clear();
   open_ = true;
@@ -137,10 +201,25 @@ void DatasetWriter::AddStep(int action, p2p::BitFrameView frame, double reward, 
   e.world_steps.push_back(world_step);
 }
 
+InfoColumn& DatasetWriter::Info(const std::string& path, InfoColumn::Type type,
+                                std::vector<size_t> row_shape) {
+  P2P_CHECK_MSG(open_, "Info outside an episode");
+  for (InfoColumn& column : episode_.infos) {
+    if (column.path == path) {
+      P2P_CHECK(column.type == type && column.row_shape == row_shape);
+      return column;
+    }
+  }
+  episode_.infos.push_back(InfoColumn{
+      .path = path, .type = type, .row_shape = std::move(row_shape), .rows = 0, .bytes = {}});
+  return episode_.infos.back();
+}
+
 template <typename T>
 p2p::Status DatasetWriter::SetWrittenAttribute(int64_t id, const std::string& name,
                                                const T& value) {
   const std::string group_name = fmt::format("episode_{}", id);
+  const std::lock_guard lock(h5::LibraryMutex());
   if (id < 0 || id >= total_episodes_) {
     return p2p::NotFound(fmt::format("{}: {} is not written", file_->path, group_name));
   }
@@ -185,6 +264,7 @@ p2p::Status DatasetWriter::EndEpisode(bool cut_short) {
 }
 
 p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
+  const std::lock_guard lock(h5::LibraryMutex());
   const int64_t id = total_episodes_;
   const std::string name = fmt::format("episode_{}", id);
   const auto fail = [&](const p2p::Status& s) {
@@ -263,6 +343,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
                         level, e.world_steps.data()));
   also(h5::WriteDataset(infos.get(), "world_episode", H5T_NATIVE_INT64, steps + 1, {},
                         kStepChunkRows, level, world_episode.data()));
+  also(WriteInfoColumns(infos.get(), e.infos, steps, level, file_->bool_type.get()));
   if (!s.ok()) return fail(s);
   infos.Reset();
   group.Reset();
@@ -270,6 +351,36 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
   ++total_episodes_;
   total_steps_ += static_cast<int64_t>(steps);
   return WriteMetadata();
+}
+
+p2p::Status WriteEpisodeInfos(
+    const std::string& dataset_directory,
+    const std::vector<std::pair<int64_t, std::vector<InfoColumn>>>& episodes, int gzip_level) {
+  const std::lock_guard lock(h5::LibraryMutex());
+  h5::Quiet();
+  const std::string path = (fs::path(dataset_directory) / "data" / kMainDataFile).string();
+  h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) return Loss("cannot open " + path + " for writing");
+  const h5::Handle bool_type = h5::BoolType();
+  for (const auto& [id, columns] : episodes) {
+    const std::string name = fmt::format("episode_{}", id);
+    const auto fail = [&](const p2p::Status& s) {
+      return Loss(fmt::format("{}: {}: {}", path, name, s.message()));
+    };
+    h5::Handle group(H5Gopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!group.valid()) return fail(Loss("the group does not open"));
+    auto steps = h5::ReadIntAttribute(group.get(), "total_steps");
+    if (!steps.ok()) return fail(steps.status());
+    auto infos = h5::OpenOrCreateGroups(group.get(), "infos");
+    if (!infos.ok()) return fail(infos.status());
+    if (auto s = WriteInfoColumns(infos->get(), columns, static_cast<size_t>(*steps), gzip_level,
+                                  bool_type.get());
+        !s.ok()) {
+      return fail(s);
+    }
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return fail(Loss("flush failed"));
+  }
+  return p2p::Status::Ok();
 }
 
 p2p::Status DatasetWriter::WriteMetadata() {

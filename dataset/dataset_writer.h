@@ -9,12 +9,15 @@
 // Each episode is buffered in memory (packed frames) and written when it ends: its group,
 // chunked and gzip-compressed, then the file flushed and metadata.json replaced atomically. A
 // recording killed mid-episode therefore leaves every finished episode readable. No heap
-// allocation per step once the buffers have grown to an episode's length. Not thread-safe.
+// allocation per step once the buffers have grown to an episode's length. Not thread-safe; writers
+// on different threads may run at once (their HDF5 calls take h5::LibraryMutex()).
 
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "dataset/episode.h"
 #include "dataset/metadata.h"
@@ -41,6 +44,12 @@ class DatasetWriter {
   // Adds one step: its action (0..2) and the outcome. CHECKs that an episode is open.
   void AddStep(int action, p2p::BitFrameView frame, double reward, bool terminated, bool truncated,
                uint32_t world_step);
+  // The open episode's infos/ dataset at `path` ("objects/box" is infos/objects/box), created
+  // empty at its first use in the episode with `type` and `row_shape`; add its rows as the
+  // episode goes (InfoColumn::AddRow). The reference stays valid until the next Info call or
+  // the episode's end. CHECKs that an episode is open and that a column used again in the
+  // episode keeps its type and shape.
+  InfoColumn& Info(const std::string& path, InfoColumn::Type type, std::vector<size_t> row_shape);
   // An extra attribute of episode `id`'s group: the open episode's (its id is
   // total_episodes()) or one written already (then written at once).
   p2p::Status SetAttribute(int64_t id, const std::string& name, int64_t value);
@@ -78,5 +87,14 @@ class DatasetWriter {
   std::vector<uint8_t> pixels_;  // unpacked frames of the episode being written
   nlohmann::json metadata_;      // metadata.json but the totals (its spaces are large)
 };
+
+// Adds datasets under infos/ of episodes already written to the dataset at
+// `dataset_directory` (<root>/<dataset_id>), replacing those of the same paths: `episodes`
+// pairs an episode id with its columns (T + 1 or T rows each), gzip-compressed at
+// `gzip_level`. Each episode is flushed when written: an interrupted call leaves the episodes
+// before it complete. kDataLoss naming the file and the episode when one cannot be written.
+p2p::Status WriteEpisodeInfos(
+    const std::string& dataset_directory,
+    const std::vector<std::pair<int64_t, std::vector<InfoColumn>>>& episodes, int gzip_level);
 
 }  // namespace pong::dataset

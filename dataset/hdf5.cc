@@ -58,6 +58,11 @@ void Handle::Reset() {
   id_ = -1;
 }
 
+std::mutex& LibraryMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 void Quiet() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 Handle BoolType() {
@@ -150,6 +155,26 @@ p2p::Status WriteDataset(hid_t group, const std::string& name, hid_t type, size_
     return Loss("cannot write dataset '" + name + "'");
   }
   return p2p::Status::Ok();
+}
+
+p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path) {
+  Handle group(H5Oopen(parent, ".", H5P_DEFAULT), H5Oclose);
+  size_t begin = 0;
+  while (begin < path.size()) {
+    size_t end = path.find('/', begin);
+    if (end == std::string::npos) end = path.size();
+    const std::string name = path.substr(begin, end - begin);
+    begin = end + 1;
+    if (name.empty()) continue;
+    const hid_t at = group.get();
+    if (H5Lexists(at, name.c_str(), H5P_DEFAULT) > 0) {
+      group = Handle(H5Gopen2(at, name.c_str(), H5P_DEFAULT), H5Gclose);
+    } else {
+      group = Handle(H5Gcreate2(at, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    }
+    if (!group.valid()) return Loss("cannot open or create group '" + path + "'");
+  }
+  return group;
 }
 
 p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& name) {

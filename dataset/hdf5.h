@@ -9,6 +9,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
@@ -39,6 +40,10 @@ class Handle {
   Closer close_ = nullptr;
 };
 
+// Debian's libhdf5 is built without thread safety: the dataset writers of an experiment's
+// worker threads take this lock around every call into the library.
+std::mutex& LibraryMutex();
+
 // Switches off HDF5's automatic error printing for this process (idempotent).
 void Quiet();
 
@@ -61,6 +66,9 @@ p2p::Result<std::string> ReadStringAttribute(hid_t object, const std::string& na
 p2p::Status WriteDataset(hid_t group, const std::string& name, hid_t type, size_t rows,
                          std::span<const hsize_t> row_shape, size_t chunk_rows, int gzip_level,
                          const void* data);
+
+// The group at `path` ('/'-separated) under `parent`, opened, or created with its parents.
+p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path);
 
 // The shape of dataset `name` in `group`; kDataLoss when it is missing or unreadable.
 p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& name);

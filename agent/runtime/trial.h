@@ -20,6 +20,7 @@
 #include "agent/perception/change_detector.h"
 #include "agent/perception/perception_config.h"
 #include "agent/runtime/step_channel.h"
+#include "agent/runtime/trial_recorder.h"
 #include "agent/runtime/watching_perceiver.h"
 #include "agent/runtime/world_overrides.h"
 #include "pong/client/client.h"
@@ -27,7 +28,8 @@
 
 namespace bootstrap::telemetry {
 class TelemetryPublisher;
-}
+class FrameSink;
+}  // namespace bootstrap::telemetry
 
 namespace bootstrap::runtime {
 
@@ -117,6 +119,16 @@ struct TrialSpec {
   // The trial's second telemetry topic in an experiment, "trial/<k>/agent/<a>/"; empty = the
   // world's topic only.
   std::string telemetry_trial;
+  // What receives each frame the agent perceives in its episodes (the learning period's
+  // babbling is not perceived yet), from the stand-ins of --telemetry (agent/telemetry), e.g.
+  // --record-dataset's recorder; or null. Borrowed; it does not change the trial's result.
+  // Iterating kinds (kIterating, kScratch, kTruth) and kRandom have no telemetry and give it
+  // nothing.
+  telemetry::FrameSink* perceived = nullptr;
+  // Records the trial (an experiment's --record-dataset, trial_recorder.h), or null: RunTrial
+  // sends its calls through the recorder's channel and makes it the perceived frames' sink.
+  // Shared by the copies of the spec (a rerun begins it again); it does not change the result.
+  std::shared_ptr<TrialRecorder> recorder;
 };
 
 // One decision of representation iteration (kIterating, kScratch) or of the landmark learner

@@ -50,6 +50,17 @@ def agent_dataset(tmp_path_factory):
                         "--seed", "5")
 
 
+def info_rows(group, prefix=""):
+    """{path: rows} of every dataset under an infos/ group, sub-groups included."""
+    rows = {}
+    for key, value in group.items():
+        if isinstance(value, h5py.Group):
+            rows.update(info_rows(value, prefix + key + "/"))
+        else:
+            rows[prefix + key] = value.shape[0]
+    return rows
+
+
 def check_layout(path, frame_shape=(200, 300), packed=False):
     """Every documented name, type and shape of the standard, field by field."""
     metadata = json.loads((path / "metadata.json").read_text())
@@ -87,8 +98,8 @@ def check_layout(path, frame_shape=(200, 300), packed=False):
             for flag in ("terminations", "truncations"):
                 assert group[flag].dtype == np.bool_ and group[flag].shape == (steps,)
             assert group["terminations"][-1] or group["truncations"][-1]
-            for key in group["infos"]:
-                assert group["infos"][key].shape[0] == steps + 1
+            for key, rows in info_rows(group["infos"]).items():
+                assert rows in (steps + 1, steps), key
             if steps:
                 assert group.attrs["rewards_sum"] == pytest.approx(group["rewards"][()].sum())
             if not packed:
@@ -122,6 +133,103 @@ def test_the_python_reader_gives_minaris_episode_fields(agent_dataset):
             learning.append(episode.attrs["trial_episode"])
     assert learning == [1, 2, 3]
     assert dataset.observation_space.contains(dataset[0].observations[0])
+
+
+def test_the_agent_records_what_it_perceived_per_frame(agent_dataset):
+    """infos/objects/... and infos/qualitative (docs/DATASETS.md "Infos"), read with h5py: one
+    row per frame, one column per learned object and per variable in use."""
+    perceived = 0
+    with h5py.File(agent_dataset / "data" / "main_data.hdf5", "r") as f:
+        for name in f:
+            group = f[name]
+            infos = group["infos"]
+            steps = int(group.attrs["total_steps"])
+            if "objects" not in infos:
+                assert "trial_episode" not in group.attrs  # the learning period's babbling
+                continue
+            perceived += 1
+            objects = group.attrs["objects"].split(";")
+            assert objects == ["l", "r", "p"]
+            tracked, box, centroid = (infos["objects"][k] for k in ("tracked", "box",
+                                                                     "centroid"))
+            assert tracked.dtype == np.bool_ and tracked.shape == (steps + 1, 3)
+            assert box.dtype == np.int32 and box.shape == (steps + 1, 3, 4)
+            assert centroid.dtype == np.float64 and centroid.shape == (steps + 1, 3, 2)
+            tracked, box, centroid = tracked[()], box[()], centroid[()]
+            assert (box[~tracked] == -1).all() and np.isnan(centroid[~tracked]).all()
+            assert tracked[:, 2].mean() > 0.9  # the puck is tracked on nearly every frame
+            inside = tracked
+            assert (box[inside][:, 0] <= box[inside][:, 2]).all()
+            assert (box[inside][:, 1] <= box[inside][:, 3]).all()
+            # The centroid lies in its box.
+            for axis, (low, high) in ((0, (0, 2)), (1, (1, 3))):
+                c = centroid[inside][:, axis]
+                assert (box[inside][:, low] <= c + 1e-9).all()
+                assert (c <= box[inside][:, high] + 1e-9).all()
+            variables = group.attrs["qualitative_variables"].split(";")
+            assert variables == group.attrs["variables"].split(";")
+            qualitative = infos["qualitative"]
+            assert qualitative.dtype == np.int8
+            assert qualitative.shape == (steps + 1, len(variables))
+            values = set(np.unique(qualitative[()]))
+            assert values <= {-128, -1, 0, 1} and values & {-1, 1}
+    assert perceived == 3
+    episode = next(e for e in datasets.Dataset(agent_dataset).iterate_episodes()
+                   if "objects" in e.infos)
+    assert set(episode.infos["objects"]) == {"tracked", "box", "centroid"}
+    assert episode.infos["objects"]["box"].shape == (len(episode) + 1, 3, 4)
+
+
+def copy_dataset(source, tmp_path, dataset_id):
+    copy = tmp_path / dataset_id
+    copy.mkdir(parents=True)
+    subprocess.run(["cp", "-r", str(source / "data"), str(source / "metadata.json"), str(copy)],
+                   check=True)
+    return copy
+
+
+def add_truth(dataset_dir, endpoint):
+    return subprocess.run([binary("PONG_DATASET"), "add-truth", str(dataset_dir), "--server",
+                           endpoint], capture_output=True, text=True, timeout=240)
+
+
+def test_add_truth_puts_the_servers_ground_truth_beside_what_the_agent_tracked(
+        agent_dataset, gt_server, server, tmp_path):
+    """pong-dataset add-truth replays the agent's episodes on a --ground-truth server: every
+    episode gains infos/truth/<object>/{box,velocity}, and the true puck box is the box the
+    agent tracked (within 1 px, the rendering's rounding, on 95% of the frames it tracked)."""
+    path = copy_dataset(agent_dataset, tmp_path, "pong/truth-v0")
+    run = add_truth(path, gt_server.endpoint)
+    assert run.returncode == 0, run.stdout + run.stderr
+    total = json.loads((path / "metadata.json").read_text())["total_episodes"]
+    assert "ground truth added to %d episodes" % total in run.stdout
+    compared = close = 0
+    with h5py.File(path / "data" / "main_data.hdf5", "r") as f:
+        for name in f:
+            infos = f[name]["infos"]
+            steps = int(f[name].attrs["total_steps"])
+            assert set(infos["truth"]) == {"left_paddle", "right_paddle", "puck"}
+            for obj in infos["truth"].values():
+                assert obj["box"].dtype == np.float64 and obj["box"].shape == (steps + 1, 4)
+                assert obj["velocity"].dtype == np.float64
+                assert obj["velocity"].shape == (steps + 1, 2)
+            if "objects" not in infos:
+                continue
+            puck = f[name].attrs["objects"].split(";").index("p")
+            tracked = infos["objects"]["tracked"][:, puck]
+            seen = infos["objects"]["box"][:, puck][tracked]
+            true = infos["truth"]["puck"]["box"][()][tracked]
+            compared += len(seen)
+            close += int((np.abs(seen - true) <= 1.0).all(axis=1).sum())
+            paddle = infos["truth"]["left_paddle"]["velocity"][()]
+            assert (paddle[:, 0] == 0).all()  # paddles move in y only
+    assert compared > 100 and close >= 0.95 * compared
+    # The episodes still replay; a server without ground truth is refused by name.
+    assert replay(path, server.endpoint).returncode == 0
+    refused = add_truth(path, server.endpoint)
+    assert refused.returncode == 1 and "--ground-truth" in refused.stderr
+    episode = datasets.Dataset(path)[0]
+    assert episode.infos["truth"]["puck"]["box"].shape == (len(episode) + 1, 4)
 
 
 def test_recorded_agent_episodes_replay_to_the_recorded_frames(agent_dataset, server):
