@@ -820,6 +820,8 @@ ServiceStatus WorldService::OnGroundTruth(Shard& shard, Call& call,
   gt->set_paddle_y(s.paddle_y);
   gt->set_left_paddle_x(c.left_paddle_x());
   gt->set_right_paddle_x(c.right_paddle_x());
+  gt->set_episode(static_cast<uint32_t>(s.episode));
+  gt->set_step(static_cast<uint32_t>(s.step));
   p2p::BitFrame background;
   h->world.RenderBackground(background);
   EncodeFrame(background, pong::v1::FRAME_ENCODING_PACKED_BITS, *gt->mutable_background());

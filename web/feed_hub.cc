@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <zmq.hpp>
@@ -20,15 +21,24 @@ struct FeedHub::Feed {
   std::atomic<bool> stop{false};
   std::atomic<bool> done{false};
   std::atomic<bool> telemetry_done{true};
+  std::atomic<bool> truth_done{false};
   p2p::Mutex mutex;
   std::vector<std::weak_ptr<FrameSink>> sinks GUARDED_BY(mutex);
+  // Frames received so far, and `wake` notified at each: the ground truth is asked after them.
+  uint64_t frames GUARDED_BY(mutex) = 0;
+  std::condition_variable wake;
+  // Whether the server serves this world's ground truth, and why not ("truth_status" JSON);
+  // null until known.
+  std::shared_ptr<const std::string> truth_status GUARDED_BY(mutex);
   std::thread thread;
   std::thread telemetry;  // only with telemetry endpoints
+  std::thread truth;
 };
 
-FeedHub::FeedHub(std::vector<std::string> streams, std::vector<std::string> telemetry,
-                 pong::client::ClientOptions options)
-    : streams_(std::move(streams)),
+FeedHub::FeedHub(std::vector<std::string> servers, std::vector<std::string> streams,
+                 std::vector<std::string> telemetry, pong::client::ClientOptions options)
+    : servers_(std::move(servers)),
+      streams_(std::move(streams)),
       telemetry_(std::move(telemetry)),
       options_(std::move(options)) {}
 
@@ -52,10 +62,12 @@ FeedHub::~FeedHub() {
   for (auto& [world, feed] : feeds) {
     Join(feed->thread);
     Join(feed->telemetry);
+    Join(feed->truth);
   }
   for (auto& feed : stopping) {
     Join(feed->thread);
     Join(feed->telemetry);
+    Join(feed->truth);
   }
 }
 
@@ -71,9 +83,11 @@ void FeedHub::Watch(WorldRef world, const std::shared_ptr<FrameSink>& sink) {
       feed->telemetry_done.store(false);
       feed->telemetry = std::thread([this, raw = feed.get()] { RunTelemetry(*raw); });
     }
+    feed->truth = std::thread([this, raw = feed.get()] { RunTruth(*raw); });
   }
   p2p::MutexLock sinks_lock(feed->mutex);
   feed->sinks.push_back(sink);
+  if (feed->truth_status) sink->OfferText(feed->truth_status);
 }
 
 void FeedHub::Unwatch(WorldRef world, const FrameSink* sink) {
@@ -99,9 +113,12 @@ void FeedHub::Unwatch(WorldRef world, const FrameSink* sink) {
 
 void FeedHub::ReapStopped() {
   std::erase_if(stopping_, [](std::unique_ptr<Feed>& feed) {
-    if (!feed->done.load() || !feed->telemetry_done.load()) return false;
+    if (!feed->done.load() || !feed->telemetry_done.load() || !feed->truth_done.load()) {
+      return false;
+    }
     Join(feed->thread);
     Join(feed->telemetry);
+    Join(feed->truth);
     return true;
   });
 }
@@ -147,6 +164,11 @@ void FeedHub::Run(Feed& feed) {
         EncodeFrameMessage(static_cast<uint16_t>(feed.world.source), *message,
                            std::chrono::duration<double, std::milli>(received).count()));
     Offer(feed, bytes, /*text=*/false);
+    {
+      p2p::MutexLock lock(feed.mutex);
+      ++feed.frames;
+    }
+    feed.wake.notify_one();
   }
   feed.done.store(true);
 }
@@ -302,6 +324,121 @@ void FeedHub::RunTelemetry(Feed& feed) {
           /*text=*/true);
   }
   feed.telemetry_done.store(true);
+}
+
+namespace {
+
+// A GroundTruth as the page's JSON (docs/WEB.md, "The WebSocket").
+std::string TruthJson(uint16_t source, const pong::v1::GroundTruth& truth) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : truth.objects()) {
+    objects.push_back({{"name", o.name()},
+                       {"x", o.x()},
+                       {"y", o.y()},
+                       {"width", o.width()},
+                       {"height", o.height()},
+                       {"vx", o.vx()},
+                       {"vy", o.vy()}});
+  }
+  return nlohmann::json{{"type", "truth"},
+                        {"source", source},
+                        {"world", std::to_string(truth.world_id())},
+                        {"episode", truth.episode()},
+                        {"step", truth.step()},
+                        {"objects", objects}}
+      .dump();
+}
+
+}  // namespace
+
+void FeedHub::SetTruthStatus(Feed& feed, bool available, std::string_view reason,
+                             std::string_view message) {
+  auto status = std::make_shared<const std::string>(nlohmann::json{
+      {"type", "truth_status"},
+      {"source", feed.world.source},
+      {"world", std::to_string(feed.world.world_id)},
+      {"available", available},
+      {"reason", reason},
+      {"message", message}}.dump());
+  {
+    p2p::MutexLock lock(feed.mutex);
+    feed.truth_status = status;
+  }
+  Offer(feed, status, /*text=*/true);
+}
+
+void FeedHub::RunTruth(Feed& feed) {
+  const auto& server = servers_[static_cast<size_t>(feed.world.source)];
+  const uint64_t id = feed.world.world_id;
+  auto options = options_;
+  options.client_name = "pong-web ground truth";
+  options.timeout_ms = std::min(options.timeout_ms, 1000);  // a feed stops within it
+  auto client = pong::client::Client::Connect(server, options);
+  if (!client.ok()) {
+    SetTruthStatus(feed, false, "unreachable",
+                   fmt::format("no ground truth: {}", client.status().message()));
+    feed.truth_done.store(true);
+    return;
+  }
+  const auto& capabilities = client->server_info().capabilities();
+  if (std::find(capabilities.begin(), capabilities.end(), "ground_truth") == capabilities.end()) {
+    SetTruthStatus(feed, false, "not_served",
+                   fmt::format("no ground truth: the server at {} does not serve it (a server "
+                               "started with --ground-truth serves it to a world's owner)",
+                               server));
+    feed.truth_done.store(true);
+    return;
+  }
+  using Clock = std::chrono::steady_clock;
+  uint64_t asked_after = 0;  // frames received when the truth was last asked for
+  auto next = Clock::now();
+  bool available = false;
+  while (!feed.stop.load()) {
+    {
+      p2p::MutexLock lock(feed.mutex);
+      const auto deadline = Clock::now() + std::chrono::milliseconds(100);
+      while (feed.frames == asked_after && lock.WaitUntil(feed.wake, deadline)) {
+      }
+      if (feed.frames == asked_after) continue;
+      asked_after = feed.frames;
+    }
+    std::this_thread::sleep_until(next);
+    next = Clock::now() + std::chrono::microseconds(1'000'000 / kMaxTruthPerSecond);
+    auto truth = client->GetGroundTruth(id);
+    if (truth.ok()) {
+      if (!available) {
+        SetTruthStatus(feed, true, "served",
+                       fmt::format("ground truth from the server at {}", server));
+        available = true;
+      }
+      truth_received_.fetch_add(1);
+      Offer(feed,
+            std::make_shared<const std::string>(
+                TruthJson(static_cast<uint16_t>(feed.world.source), truth.value())),
+            /*text=*/true);
+      continue;
+    }
+    available = false;
+    const auto& status = truth.status();
+    if (status.code() == p2p::StatusCode::kFailedPrecondition) {
+      // PERMISSION_DENIED: the world is another client's (the capability says it is served).
+      SetTruthStatus(feed, false, "not_owner",
+                     fmt::format("no ground truth: the server at {} serves it to a world's "
+                                 "owner only, and world {} is another client's ({})",
+                                 server, id, status.message()));
+      break;
+    }
+    if (status.code() == p2p::StatusCode::kNotFound) {
+      SetTruthStatus(feed, false, "closed", fmt::format("no ground truth: {}", status.message()));
+      break;
+    }
+    SetTruthStatus(feed, false, "unreachable",
+                   fmt::format("no ground truth for now: {}", status.message()));
+    for (int i = 0; i < 10 && !feed.stop.load(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  feed.truth_done.store(true);
 }
 
 }  // namespace pong::web

@@ -7,7 +7,11 @@
 // checked (pong::client::DecodeFrame), encoded once (web/frame_message.h) and offered to every
 // viewer, which queues or drops it (web/viewer_queue.h): a slow viewer never slows a feed.
 // With telemetry endpoints (bootstrap-agent --telemetry), a feed also subscribes to the world's
-// topic there and offers each message, as JSON, beside the frames.
+// topic there and offers each message, as JSON, beside the frames. And each feed asks the
+// world's server for its ground truth after the frames it receives (GetGroundTruth, as an
+// ordinary client), where the server serves it: a server started with --ground-truth, to the
+// world's owner. Where it does not, the feed says why once (a "truth_status" message, given
+// again to every viewer that joins) and asks no more.
 
 #include <atomic>
 #include <cstdint>
@@ -15,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -37,10 +42,11 @@ class FrameSink {
 
 class FeedHub {
  public:
-  // `streams[i]` is source i's stream endpoint; `telemetry` the agents' telemetry endpoints
-  // (any number); `options` carries the CURVE keys (for the streams).
-  FeedHub(std::vector<std::string> streams, std::vector<std::string> telemetry,
-          pong::client::ClientOptions options);
+  // `servers[i]` and `streams[i]` are source i's request and stream endpoints; `telemetry`
+  // the agents' telemetry endpoints (any number); `options` carries the CURVE keys (for
+  // both).
+  FeedHub(std::vector<std::string> servers, std::vector<std::string> streams,
+          std::vector<std::string> telemetry, pong::client::ClientOptions options);
   ~FeedHub();  // stops every feed
   FeedHub(const FeedHub&) = delete;
   FeedHub& operator=(const FeedHub&) = delete;
@@ -57,14 +63,23 @@ class FeedHub {
   uint64_t frames_received() const { return frames_received_.load(); }
   uint64_t bad_frames() const { return bad_frames_.load(); }  // failed DecodeFrame: not sent
   uint64_t telemetry_received() const { return telemetry_received_.load(); }
+  uint64_t truth_received() const { return truth_received_.load(); }  // GroundTruth replies
+
+  // Ground-truth requests per second per watched world, at most: no more than a page paints.
+  static constexpr int kMaxTruthPerSecond = 120;
 
  private:
   struct Feed;
   void Run(Feed& feed);
   void RunTelemetry(Feed& feed);
+  void RunTruth(Feed& feed);
+  // Sets the feed's truth status (what every viewer, and each that joins, is told).
+  void SetTruthStatus(Feed& feed, bool available, std::string_view reason,
+                      std::string_view message);
   void Offer(Feed& feed, const std::shared_ptr<const std::string>& message, bool text);
   void ReapStopped() REQUIRES(mutex_);
 
+  const std::vector<std::string> servers_;
   const std::vector<std::string> streams_;
   const std::vector<std::string> telemetry_;
   const pong::client::ClientOptions options_;
@@ -77,6 +92,7 @@ class FeedHub {
   std::atomic<uint64_t> frames_received_{0};
   std::atomic<uint64_t> bad_frames_{0};
   std::atomic<uint64_t> telemetry_received_{0};
+  std::atomic<uint64_t> truth_received_{0};
 };
 
 }  // namespace pong::web

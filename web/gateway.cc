@@ -124,7 +124,7 @@ class Viewer : public FrameSink {
 struct Gateway::State {
   explicit State(GatewayOptions gateway_options)
       : options(std::move(gateway_options)),
-        hub(options.streams, options.telemetry, options.client),
+        hub(options.servers, options.streams, options.telemetry, options.client),
         directory(options.servers, options.streams, options.client, options.list_interval) {
     for (const auto& dir : options.experiments) experiments.emplace_back(dir);
     if (options.allow_control) control.emplace(options.servers, options.client);
@@ -660,6 +660,7 @@ std::string Gateway::State::StatsJson() const {
                         {"frames_received", hub.frames_received()},
                         {"bad_frames", hub.bad_frames()},
                         {"telemetry_received", hub.telemetry_received()},
+                        {"truth_received", hub.truth_received()},
                         {"feeds", hub.feeds()},
                         {"bad_commands", bad_commands},
                         {"bad_requests", bad_requests}}

@@ -894,6 +894,9 @@ void GroundTruthOrRefusal(Session& s) {
   const auto py = static_cast<int>(std::floor(after.puck_y() + 0.5));
   Expect(frame == ExpectedFrame(after.paddle_y(), px, py),
          "the frame does not show the objects where the ground truth puts them");
+  Expect(after.episode() == obs.episode() && after.step() == obs.step(),
+         fmt::format("ground truth of episode {} step {} after the frame of episode {} step {}",
+                     after.episode(), after.step(), obs.episode(), obs.step()));
 }
 
 // Subscribes to `topic` and steps `world` until the subscription is live (ZeroMQ

@@ -35,14 +35,14 @@ def python_run(endpoint, seed, actions, encoding, obs_type="pixels", config=None
     with pong_client.PongEnv(endpoint, seed=seed, encoding=encoding, config=config,
                              obs_type=obs_type) as env:
         obs, info = env.reset()
-        rows.append((info["episode"], info["step"], 0.0, False, False, packed(obs)))
+        rows.append((info["world_episode"], info["world_step"], 0.0, False, False, packed(obs)))
         over = False
         for action in actions:
             if over:
                 obs, info = env.reset()
-                rows.append((info["episode"], info["step"], 0.0, False, False, packed(obs)))
+                rows.append((info["world_episode"], info["world_step"], 0.0, False, False, packed(obs)))
             obs, reward, terminated, truncated, info = env.step(int(action))
-            rows.append((info["episode"], info["step"], reward, terminated, truncated,
+            rows.append((info["world_episode"], info["world_step"], reward, terminated, truncated,
                          packed(obs)))
             over = terminated or truncated
     return rows

@@ -34,7 +34,7 @@ def test_random_episode_runs_to_its_end(server):
         assert env.reward_range == (-1.0, 1.0)
         obs, info = env.reset()
         assert env.observation_space.contains(obs)
-        assert info["episode"] == 1 and info["step"] == 0
+        assert info["world_episode"] == 1 and info["world_step"] == 0
         assert obs[0:2].all() and obs[HEIGHT - 2:].all(), "walls are on"
         assert int(obs.sum()) == DEFAULT_ON_PIXELS
         rewards = []
@@ -43,7 +43,7 @@ def test_random_episode_runs_to_its_end(server):
             obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
             assert obs.shape == (HEIGHT, WIDTH) and obs.dtype == np.uint8
             assert set(np.unique(obs)) <= {0, 1}
-            assert info["step"] == len(rewards) + 1
+            assert info["world_step"] == len(rewards) + 1
             rewards.append(reward)
         assert set(rewards) <= {-1.0, 0.0, 1.0}
         assert len(rewards) <= env.spec_proto.max_steps == 1000
@@ -53,7 +53,7 @@ def test_random_episode_runs_to_its_end(server):
             assert len(rewards) == 1000
         # The next episode starts cleanly.
         obs, info = env.reset()
-        assert info["episode"] == 2 and info["step"] == 0
+        assert info["world_episode"] == 2 and info["world_step"] == 0
 
 
 def test_action_constants_move_both_paddles(server):
@@ -285,7 +285,7 @@ def test_stream_carries_the_stepped_frames(server):
         topic, frame = message
         assert topic == "world/%d/" % env.world_id == env.spec_proto.stream_topic
         assert frame.action == pong_pb2.ACTION_DOWN
-        assert frame.observation.step == info["step"]
+        assert frame.observation.step == info["world_step"]
         assert np.array_equal(pong_client.decode_frame(frame.observation.frame), obs)
 
 
@@ -368,7 +368,9 @@ def test_pong_env_has_gymnasiums_env_api_on_the_path_without_gymnasium(server):
             runs.append([env.step(env.action_space.sample()) for _ in range(20)])
         for (obs_a, *rest_a, info_a), (obs_b, *rest_b, info_b) in zip(*runs):
             assert np.array_equal(obs_a, obs_b) and rest_a == rest_b
-            assert info_a["step"] == info_b["step"]  # the episode count runs on
+            # The infos too: "world_episode" counts from the seeded reset.
+            assert info_a == info_b and info_a["world_episode"] == 1
+        assert env.episode > 1  # the world's own count
         obs, reward, terminated, truncated, info = runs[0][-1]
         assert env.observation_space.contains(obs)
         assert isinstance(reward, float) and isinstance(terminated, bool)
@@ -401,14 +403,51 @@ def test_gymnasium_check_env_and_wrappers_accept_pong_env(server, tmp_path):
             _, _, terminated, truncated, info = stats.step(pong_client.STEADY)
             done = terminated or truncated
         assert "episode" in info
-    pytest.importorskip("moviepy", reason="moviepy (RecordVideo's encoder) is not importable")
+
+
+def test_gymnasium_record_video_takes_pong_envs_frames(server, tmp_path):
+    """RecordVideo records an episode where moviepy (its encoder) is importable; where it is
+    not, RecordVideo refuses to start, and the frames it would take are checked instead:
+    Gymnasium's RenderCollection gathers render() after reset and each step, as RecordVideo's
+    capture does, and each is the observation as an RGB image."""
+    gymnasium = pytest.importorskip(
+        "gymnasium", reason="Gymnasium is not importable here (Debian does not package it): "
+        "RecordVideo was not run")
+    from gymnasium.wrappers import RecordVideo, RenderCollection
+
+    try:
+        import moviepy  # noqa: F401
+    except ImportError:
+        moviepy = None
     with pong_client.PongEnv(server.endpoint, seed=3, render_mode="rgb_array",
                              config={"max_steps": 60}) as env:
-        video = RecordVideo(env, str(tmp_path / "video"), episode_trigger=lambda e: e == 0)
-        video.reset(seed=3)
-        done = False
+        if moviepy is not None:
+            video = RecordVideo(env, str(tmp_path / "video"), episode_trigger=lambda e: e == 0)
+            video.reset(seed=3)
+            done = False
+            while not done:
+                _, _, terminated, truncated, _ = video.step(pong_client.UP)
+                done = terminated or truncated
+            video.close()
+            assert list((tmp_path / "video").glob("*.mp4")), "RecordVideo wrote the episode"
+            return
+        with pytest.raises(gymnasium.error.DependencyNotInstalled, match="(?i)moviepy"):
+            RecordVideo(env, str(tmp_path / "video"))
+        frames = RenderCollection(env)
+        assert frames.render_mode == "rgb_array_list"
+        obs, _ = frames.reset(seed=3)
+        observations, done = [obs], False
         while not done:
-            _, _, terminated, truncated, _ = video.step(pong_client.UP)
+            obs, _, terminated, truncated, _ = frames.step(pong_client.UP)
+            observations.append(obs)
             done = terminated or truncated
-        video.close()
-    assert list((tmp_path / "video").glob("*.mp4")), "RecordVideo wrote the episode"
+        rendered = frames.render()
+        assert len(rendered) == len(observations) <= 61
+        for image, obs in zip(rendered, observations):
+            assert isinstance(image, np.ndarray) and image.dtype == np.uint8
+            assert image.shape == (HEIGHT, WIDTH, 3)
+            for channel in range(3):
+                assert np.array_equal(image[:, :, channel], obs * 255)
+        assert env.metadata["render_fps"] > 0  # RecordVideo's frame rate
+    pytest.skip("moviepy (RecordVideo's encoder) is not importable: its %d frames were checked, "
+                "no video written" % len(rendered))

@@ -165,6 +165,39 @@ def test_the_vector_env_has_gymnasiums_vector_api(server):
         assert list(infos["world_step"]) == [1, 1, 1]
 
 
+def test_gymnasiums_vector_wrappers_accept_the_vector_env(server):
+    gymnasium = pytest.importorskip(
+        "gymnasium", reason="Gymnasium is not importable here (Debian does not package it): "
+        "its vector wrappers were not run")
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+
+    config = {"max_steps": 30}
+    with pong_client.PongVectorEnv(3, server.endpoint, seed=7, config=config) as envs:
+        assert isinstance(envs, gymnasium.vector.VectorEnv)
+        assert isinstance(envs.single_action_space, gymnasium.spaces.Discrete)
+        assert isinstance(envs.action_space, gymnasium.spaces.MultiDiscrete)
+        assert isinstance(envs.observation_space, gymnasium.spaces.Box)
+        stats = RecordEpisodeStatistics(envs)
+        runs = []
+        for _ in range(2):  # a reseeded run repeats its infos too
+            obs, infos = stats.reset(seed=7)
+            run = [infos["world_episode"].tolist()]
+            ended = np.zeros(3, dtype=bool)
+            for _ in range(40):
+                obs, rewards, terminations, truncations, infos = stats.step(
+                    np.full(3, pong_client.STEADY))
+                run.append((infos["world_episode"].tolist(), infos["world_step"].tolist()))
+                if "episode" in infos:
+                    done = infos["_episode"]
+                    assert (done == (terminations | truncations)).all()
+                    assert (infos["episode"]["l"][done] > 0).all()
+                    ended |= done
+            assert ended.all(), "every world's episode ended and was counted"
+            runs.append(run)
+        assert runs[0] == runs[1] and runs[0][0] == [1, 1, 1]
+        assert len(stats.length_queue) >= 3
+
+
 def test_each_sub_env_is_a_pong_env_with_next_step_autoreset(server):
     num_envs, seed, max_steps = 3, 20, 25
     config = {"max_steps": max_steps, "random_x_direction": True}
@@ -193,7 +226,7 @@ def test_each_sub_env_is_a_pong_env_with_next_step_autoreset(server):
                     done = want_terminated or want_truncated
                     ended += done
                 assert np.array_equal(got_obs, obs)
-                assert (episode, step) == (info["episode"], info["step"])
+                assert (episode, step) == (info["world_episode"], info["world_step"])
     assert ended >= num_envs * 3, "the episodes must end within the run"
 
 

@@ -11,6 +11,10 @@ const ACTIONS = ["-", "UP", "DOWN", "STEADY"];
 const HISTORY_FRAMES = 300;  // kept per world for pause and step back
 const LIST_INTERVAL_MS = 1000;
 const PERCEIVED_KEPT = 600;  // telemetry messages kept per world, matched to frames by step
+const TRUTH_KEPT = 600;      // ground-truth replies kept per world, matched to frames by step
+const TRUTH_COLOUR = "#00e5ff";
+const PAINTS_KEPT = 20000;   // paint stamps kept for the latency benchmark
+const LOCKSTEP_CLIP_FPS = 60;  // a lock-step world's clip plays at this rate
 const OBJECT_COLOURS = ["#ff3b30", "#34c759", "#0a84ff", "#ffcc00", "#bf5af2", "#ff9f0a"];
 
 const tiles = new Map();  // "source/world" -> tile
@@ -19,8 +23,10 @@ let maxWatched = 16;
 const pending = [];  // commands sent before the socket opened
 
 // Shared with the tests and the latency benchmark: the newest paint delays, in ms from the
-// gateway's receipt of a frame to the paint that shows it.
-window.pongWeb = { tiles, paintDelaysMs: [], framesReceived: 0 };
+// gateway's receipt of a frame to the paint that shows it, and the newest paints, each
+// [source, world, episode, step, ms since the Unix epoch] stamped once the frame is drawn.
+const worldsListed = new Map();  // "source/world" -> its /api/worlds entry
+window.pongWeb = { tiles, paintDelaysMs: [], paints: [], framesReceived: 0, bytesReceived: 0 };
 
 function key(source, world) { return source + "/" + world; }
 
@@ -102,13 +108,18 @@ function createTile(source, world) {
   const overlay = node.querySelector("canvas.overlay");
   const tile = { source, world, node, canvas, context: canvas.getContext("2d"), image: null,
                  overlay, overlayContext: overlay.getContext("2d"), perceived: new Map(),
-                 overlayShown: null, history: [], shown: -1, paused: false, dirty: false };
+                 overlayShown: null, history: [], shown: -1, paused: false, dirty: false,
+                 truthCanvas: node.querySelector("canvas.truth"), truth: new Map(),
+                 truthStatus: null, truthShown: null };
+  tile.truthContext = tile.truthCanvas.getContext("2d");
   node.querySelector(".close").onclick = () => unwatch(source, world);
   node.querySelector(".pause").onclick = () => setPaused(tile, !tile.paused);
   node.querySelector(".back").onclick = () => showAt(tile, tile.shown - 1);
   node.querySelector(".forward").onclick = () => showAt(tile, tile.shown + 1);
   node.querySelector(".history").oninput = (e) => showAt(tile, Number(e.target.value));
   node.querySelector(".save").onclick = () => savePng(tile);
+  node.querySelector(".show-truth").onchange = () => { tile.dirty = tile.history.length > 0; };
+  node.querySelector(".clip").onclick = () => saveClip(tile);
   document.getElementById("grid").appendChild(node);
   return tile;
 }
@@ -150,6 +161,7 @@ function draw(tile) {
       (frame.terminated ? " terminated" : "") + (frame.truncated ? " truncated" : "") +
       (back > 0 ? " (" + back + " back)" : "");
   drawPerceived(tile, frame);
+  drawTruth(tile, frame);
   const slider = tile.node.querySelector(".history");
   slider.max = tile.history.length - 1;
   slider.value = tile.shown;
@@ -268,16 +280,191 @@ function onPerceived(message) {
   }
 }
 
+// The server's ground truth of the frame shown (pong-server --ground-truth, asked by the
+// gateway): each object's true rectangle, as the world renders it (pucks rounded to the
+// pixel), outlined one pixel outside it, dashed; and a panel listing them. When the server
+// does not serve it, the panel says so and why.
+function drawTruth(tile, frame) {
+  const canvas = tile.truthCanvas;
+  if (canvas.width !== frame.width || canvas.height !== frame.height) {
+    canvas.width = frame.width;
+    canvas.height = frame.height;
+  }
+  const context = tile.truthContext;
+  context.clearRect(0, 0, canvas.width, canvas.height);
+  tile.truthShown = null;
+  const panel = tile.node.querySelector(".truth-panel");
+  const status = tile.truthStatus;
+  panel.hidden = status === null;
+  if (status === null) return;
+  panel.dataset.available = status.available;
+  if (!status.available) {
+    panel.textContent = "ground truth: " + status.message;
+    return;
+  }
+  const truth = tile.truth.get(frame.episode + "/" + frame.step);
+  if (!truth) {
+    panel.textContent = "ground truth: none for this frame";
+    return;
+  }
+  const boxes = truth.objects.map((o) => ({ name: o.name, x: Math.floor(o.x + 0.5),
+                                            y: Math.floor(o.y + 0.5), width: o.width,
+                                            height: o.height }));
+  const shown = tile.node.querySelector(".show-truth").checked;
+  if (shown) {
+    context.strokeStyle = TRUTH_COLOUR;
+    context.lineWidth = 1;
+    context.setLineDash([2, 2]);
+    for (const b of boxes) context.strokeRect(b.x - 0.5, b.y - 0.5, b.width + 1, b.height + 1);
+    tile.truthShown = { episode: frame.episode, step: frame.step, boxes };
+  }
+  panel.textContent = "ground truth" + (shown ? " (dashed)" : "") + ":\n" +
+      truth.objects.map((o) => o.name + " (" + o.x.toFixed(1) + ", " + o.y.toFixed(1) + ") " +
+                                o.width + "x" + o.height + " v (" + o.vx.toFixed(2) + ", " +
+                                o.vy.toFixed(2) + ")").join("\n");
+}
+
+function onTruth(message) {
+  const tile = tiles.get(key(message.source, message.world));
+  if (!tile) return;
+  if (message.type === "truth_status") {
+    tile.truthStatus = message;
+    tile.dirty = tile.history.length > 0;
+    return;
+  }
+  tile.truth.set(message.episode + "/" + message.step, message);
+  if (tile.truth.size > TRUTH_KEPT) tile.truth.delete(tile.truth.keys().next().value);
+  const frame = tile.history[tile.shown];
+  if (frame && frame.episode === message.episode && frame.step === message.step) {
+    tile.dirty = true;
+  }
+}
+
+function download(blob, name) {
+  const link = document.createElement("a");
+  link.href = URL.createObjectURL(blob);
+  link.download = name;
+  link.click();
+  setTimeout(() => URL.revokeObjectURL(link.href), 10000);
+}
+
+// A clip: the frames kept up to the one shown (at most the count chosen) as an animated PNG
+// (APNG: every browser plays it, and any PNG viewer shows its first frame), 1-bit grayscale,
+// one frame pixel per image pixel, each frame shown for one step of the world's tick rate
+// (LOCKSTEP_CLIP_FPS for a lock-step world). Made in the page: PNG chunks, CRC-32, and zlib
+// through the browser's CompressionStream.
+const CRC_TABLE = (() => {
+  const table = new Uint32Array(256);
+  for (let n = 0; n < 256; ++n) {
+    let c = n;
+    for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+    table[n] = c >>> 0;
+  }
+  return table;
+})();
+
+function crc32(bytes) {
+  let c = 0xffffffff;
+  for (let i = 0; i < bytes.length; ++i) c = CRC_TABLE[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
+}
+
+// One PNG chunk: length, type, data, CRC of type and data.
+function pngChunk(type, data) {
+  const chunk = new Uint8Array(12 + data.length);
+  const view = new DataView(chunk.buffer);
+  view.setUint32(0, data.length);
+  for (let i = 0; i < 4; ++i) chunk[4 + i] = type.charCodeAt(i);
+  chunk.set(data, 8);
+  view.setUint32(8 + data.length, crc32(chunk.subarray(4, 8 + data.length)));
+  return chunk;
+}
+
+function bigEndian(...fields) {  // [value, bytes] pairs
+  const out = new Uint8Array(fields.reduce((n, [, bytes]) => n + bytes, 0));
+  const view = new DataView(out.buffer);
+  let at = 0;
+  for (const [value, bytes] of fields) {
+    if (bytes === 4) view.setUint32(at, value);
+    else if (bytes === 2) view.setUint16(at, value);
+    else view.setUint8(at, value);
+    at += bytes;
+  }
+  return out;
+}
+
+async function deflate(bytes) {
+  const stream = new Blob([bytes]).stream().pipeThrough(new CompressionStream("deflate"));
+  return new Uint8Array(await new Response(stream).arrayBuffer());
+}
+
+// Scanlines of a 1-bit grayscale PNG (filter 0; 1 = white, as a frame's "on").
+function scanlines(frame) {
+  const rowBytes = Math.ceil(frame.width / 8);
+  const raw = new Uint8Array((rowBytes + 1) * frame.height);
+  for (let y = 0; y < frame.height; ++y) {
+    const row = y * (rowBytes + 1) + 1;
+    for (let x = 0; x < frame.width; ++x) {
+      if (frame.pixels[y * frame.width + x]) raw[row + (x >> 3)] |= 0x80 >> (x & 7);
+    }
+  }
+  return raw;
+}
+
+async function encodeApng(frames, fps) {
+  const { width, height } = frames[0];
+  const parts = [Uint8Array.of(0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a),
+                 pngChunk("IHDR", bigEndian([width, 4], [height, 4], [1, 1], [0, 1], [0, 1],
+                                            [0, 1], [0, 1])),
+                 pngChunk("acTL", bigEndian([frames.length, 4], [0, 4]))];
+  let sequence = 0;
+  for (let i = 0; i < frames.length; ++i) {
+    parts.push(pngChunk("fcTL", bigEndian([sequence++, 4], [width, 4], [height, 4], [0, 4],
+                                          [0, 4], [1, 2], [fps, 2], [0, 1], [0, 1])));
+    const data = await deflate(scanlines(frames[i]));
+    if (i === 0) {
+      parts.push(pngChunk("IDAT", data));
+    } else {
+      const fdat = new Uint8Array(4 + data.length);
+      new DataView(fdat.buffer).setUint32(0, sequence++);
+      fdat.set(data, 4);
+      parts.push(pngChunk("fdAT", fdat));
+    }
+  }
+  parts.push(pngChunk("IEND", new Uint8Array(0)));
+  return new Blob(parts, { type: "image/apng" });
+}
+
+async function saveClip(tile) {
+  const last = tile.history[tile.shown];
+  if (!last) return;
+  const wanted = Number(tile.node.querySelector(".clip-frames").value);
+  const frames = [];
+  for (let i = tile.shown; i >= 0 && frames.length < wanted; --i) {
+    const frame = tile.history[i];
+    if (frame.width !== last.width || frame.height !== last.height) break;
+    frames.unshift(frame);
+  }
+  const listed = worldsListed.get(key(tile.source, tile.world));
+  const rate = listed && listed.tick_rate_hz > 0 ? listed.tick_rate_hz : LOCKSTEP_CLIP_FPS;
+  const fps = Math.max(1, Math.min(65535, Math.round(rate)));
+  const state = tile.node.querySelector(".clip-state");
+  state.textContent = "making a clip of " + frames.length + " frames";
+  const blob = await encodeApng(frames, fps);
+  const first = frames[0];
+  const name = "world-" + tile.world + "-e" + first.episode + "-s" + first.step + "-to-e" +
+               last.episode + "-s" + last.step + ".png";
+  window.pongWeb.lastClip = { name, frames: frames.length, fps, bytes: blob.size };
+  state.textContent = frames.length + " frames at " + fps + " frames/s: " + name;
+  download(blob, name);
+}
+
 function savePng(tile) {
   const frame = tile.history[tile.shown];
   if (!frame) return;
-  tile.canvas.toBlob((blob) => {
-    const link = document.createElement("a");
-    link.href = URL.createObjectURL(blob);
-    link.download = "world-" + tile.world + "-e" + frame.episode + "-s" + frame.step + ".png";
-    link.click();
-    URL.revokeObjectURL(link.href);
-  }, "image/png");
+  tile.canvas.toBlob((blob) => download(
+      blob, "world-" + tile.world + "-e" + frame.episode + "-s" + frame.step + ".png"),
+      "image/png");
 }
 
 function onFrame(frame) {
@@ -296,15 +483,21 @@ function onFrame(frame) {
 }
 
 function paint() {
-  const now = Date.now();
+  const { paints, paintDelaysMs } = window.pongWeb;
   for (const tile of tiles.values()) {
     if (!tile.dirty) continue;
     tile.dirty = false;
     draw(tile);
-    const delays = window.pongWeb.paintDelaysMs;
-    if (!tile.paused) delays.push(now - tile.history[tile.shown].receivedMs);
-    if (delays.length > 10000) delays.splice(0, delays.length - 10000);
+    const frame = tile.history[tile.shown];
+    if (tile.paused || frame === tile.stamped) continue;  // each frame's first paint only
+    tile.stamped = frame;
+    // Stamped after drawing, on the same clock as the gateway's receipt (the machine's).
+    const now = performance.timeOrigin + performance.now();
+    paintDelaysMs.push(now - frame.receivedMs);
+    paints.push([tile.source, tile.world, frame.episode, frame.step, now]);
   }
+  if (paintDelaysMs.length > 10000) paintDelaysMs.splice(0, paintDelaysMs.length - 10000);
+  if (paints.length > PAINTS_KEPT) paints.splice(0, paints.length - PAINTS_KEPT);
   requestAnimationFrame(paint);
 }
 
@@ -354,6 +547,8 @@ function connect() {
         if (message.allow_control) showPlay(1);
       } else if (message.type === "perceived" || message.type === "learned") {
         onPerceived(message);
+      } else if (message.type === "truth" || message.type === "truth_status") {
+        onTruth(message);
       } else if (message.type === "created") {
         onCreated(message);
       } else if (message.type === "error") {
@@ -361,6 +556,7 @@ function connect() {
       }
       return;
     }
+    window.pongWeb.bytesReceived += event.data.byteLength;
     const frame = parseFrame(event.data);
     if (frame) onFrame(frame);
   };
@@ -385,7 +581,9 @@ async function refreshWorlds() {
         "source " + i + ": " + s.server + (s.error ? " (" + s.error + ")" : "")).join("; ");
     const body = document.querySelector("#worlds tbody");
     body.replaceChildren();
+    worldsListed.clear();
     for (const w of list.worlds) {
+      worldsListed.set(key(w.source, w.id), w);
       const row = document.createElement("tr");
       row.dataset.world = w.id;
       cell(row, w.source);

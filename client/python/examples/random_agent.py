@@ -29,7 +29,7 @@ def main():
                 steps += 1
                 done = terminated or truncated
             print("episode %d: %d steps, %d hits, %s" %
-                  (info["episode"], steps, hits, "terminated" if terminated else "truncated"))
+                  (info["world_episode"], steps, hits, "terminated" if terminated else "truncated"))
 
 
 if __name__ == "__main__":

@@ -463,8 +463,8 @@ class RecordEpisodes(_Recorder):
     def reset(self, seed=None, options=None):
         obs, info = self.env.reset(seed=seed, options=options)
         self._finish(0)
-        self._buffers[0] = _EpisodeBuffer(_pixels(self.env._obs_type, obs), info["episode"],
-                                          info["step"], seed)
+        self._buffers[0] = _EpisodeBuffer(_pixels(self.env._obs_type, obs), self.env.episode,
+                                          info["world_step"], seed)
         return obs, info
 
     def step(self, action):
@@ -472,7 +472,7 @@ class RecordEpisodes(_Recorder):
         buffer = self._buffers[0]
         if buffer is not None:
             buffer.add(action, _pixels(self.env._obs_type, obs), reward, terminated, truncated,
-                       info["step"])
+                       info["world_step"])
             if terminated or truncated:
                 self._finish(0)
         return obs, reward, terminated, truncated, info

@@ -86,6 +86,11 @@ class PongEnv(EnvBase, _Base):
             raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
         self.render_mode = render_mode
         self._frame = None  # the latest pong_pb2.Frame, for render()
+        # The world's own episode number of the latest frame (as pong-web lists it), and
+        # what info["world_episode"] counts from: the world's episode before the last seeded
+        # reset.
+        self.episode = None
+        self._episode_base = 0
         self.world_id = None
         self._open((seed,), endpoint, timeout_ms, client, config, encoding, obs_type)
         self.spec_proto = spec = self._worlds.specs[0]
@@ -98,8 +103,12 @@ class PongEnv(EnvBase, _Base):
     def reset(self, seed=None, options=None):
         """Starts a new episode, reseeding the world first when `seed` is not None.
 
-        Returns (obs, info) with info = {"world_id", "episode", "step"}. `options` is
-        accepted for Gymnasium compatibility and must be None or empty.
+        Returns (obs, info) with info = {"world_id", "world_episode", "world_step"}:
+        "world_episode" is 1 for the first episode after the last reset with a seed (or after
+        creation), so that a reseeded run repeats its infos as well as its observations
+        (Gymnasium's check_env compares them); the world's own count is `self.episode`. Not
+        "episode", which Gymnasium's RecordEpisodeStatistics adds. `options` is accepted for
+        Gymnasium compatibility and must be None or empty.
         """
         if options:
             raise ValueError("PongEnv.reset takes no options, got %r" % (options,))
@@ -109,7 +118,9 @@ class PongEnv(EnvBase, _Base):
             self.action_space.seed(int(seed))
         observation = self._worlds.live().reset(self.world_id, seed)
         self._frame = observation.frame
-        return self._obs_type.decode_frame(observation.frame), _info(observation)
+        if seed is not None:
+            self._episode_base = observation.episode - 1
+        return self._obs_type.decode_frame(observation.frame), self._info(observation)
 
     def step(self, action):
         """Takes one step; returns (obs, reward, terminated, truncated, info).
@@ -123,7 +134,7 @@ class PongEnv(EnvBase, _Base):
         observation = self._worlds.live().step(self.world_id, WIRE_ACTIONS[action])
         self._frame = observation.frame
         return (self._obs_type.decode_frame(observation.frame), observation.reward,
-                observation.terminated, observation.truncated, _info(observation))
+                observation.terminated, observation.truncated, self._info(observation))
 
     def render(self):
         """With render_mode="rgb_array", the latest frame as a new uint8 array (height, width,
@@ -136,7 +147,8 @@ class PongEnv(EnvBase, _Base):
     def _describe(self):
         return "world_id=%s" % self.world_id
 
-
-def _info(observation):
-    return {"world_id": observation.world_id, "episode": observation.episode,
-            "step": observation.step}
+    def _info(self, observation):
+        self.episode = observation.episode
+        return {"world_id": observation.world_id,
+                "world_episode": observation.episode - self._episode_base,
+                "world_step": observation.step}

@@ -96,8 +96,9 @@ class PongVectorEnv(EnvBase, _Base):
     Observations are uint8 arrays of shape (num_envs, height, width) holding 0/1, or
     (num_envs, ceil(height * width / 8)) packed bytes, or one RowRuns of num_envs frames;
     rewards float64, terminations and truncations bool arrays of shape (num_envs,). infos
-    holds "world_id", "world_episode" and "world_step" arrays (the world's episode number and
-    step in it; not "episode", which Gymnasium's RecordEpisodeStatistics adds), each with its
+    holds "world_id", "world_episode" and "world_step" arrays (the world's episode, 1 for the
+    first after its last reset with a seed or after creation, as PongEnv's info, and the step
+    in it; not "episode", which Gymnasium's RecordEpisodeStatistics adds), each with its
     Gymnasium "_key" mask (all true).
     step() raises ValueError for actions outside the action space, and PongError (or
     PongTimeout) for the first world the server reports an error for, e.g. a step before
@@ -135,6 +136,8 @@ class PongVectorEnv(EnvBase, _Base):
         # Sub-environments whose episode ended on the last step: the next step resets them.
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._masks = np.ones(self.num_envs, dtype=bool)
+        # Each world's episode before its last seeded reset: "world_episode" counts from it.
+        self._episode_base = np.zeros(self.num_envs, dtype=np.int64)
 
     def reset(self, *, seed=None, options=None):
         """Starts a new episode in every world; returns (observations, infos).
@@ -161,6 +164,8 @@ class PongVectorEnv(EnvBase, _Base):
             [reset_item(world_id, world_seed).SerializeToString()
              for world_id, world_seed in zip(self.world_ids, seeds)])
         self._autoreset[:] = False
+        seeded = np.array([s is not None for s in seeds], dtype=bool)
+        self._episode_base[seeded] = np.asarray(batch.episode, dtype=np.int64)[seeded] - 1
         obs, _, _, _, infos = self._unpack(batch)
         return obs, infos
 
@@ -198,7 +203,9 @@ class PongVectorEnv(EnvBase, _Base):
     def _unpack(self, batch):
         """(observations, rewards, terminations, truncations, infos) of an ObservationBatch."""
         # World ids are 64-bit and unguessable: uint64, never through a float.
-        infos = {"world_id": batch.world_id, "world_episode": batch.episode,
+        infos = {"world_id": batch.world_id,
+                 "world_episode": (np.asarray(batch.episode, dtype=np.int64)
+                                   - self._episode_base).astype(np.asarray(batch.episode).dtype),
                  "world_step": batch.step}
         for key in ("world_id", "world_episode", "world_step"):
             infos["_" + key] = self._masks.copy()
