@@ -101,10 +101,7 @@ def test_a_clip_is_an_animated_png_of_the_servers_frames(browser, tmp_path):
                     path = downloads / clip["name"]
                     wait_for(lambda: path.exists() and path.stat().st_size == clip["bytes"],
                              "the browser to save %s" % path)
-                    steps = browser.execute_script(
-                        "const t = window.pongWeb.tiles.get('0/' + arguments[0]);"
-                        "return t.history.slice(t.shown - 59, t.shown + 1)"
-                        ".map((f) => [f.episode, f.step]);", str(world))
+                    steps = clip["steps"]  # the episode and step of each frame, in order
                     # The stream's frames up to the clip's last, queued for the test meanwhile.
                     deadline = time.monotonic() + 20
                     while tuple(steps[-1]) not in served and time.monotonic() < deadline:

@@ -454,7 +454,8 @@ async function saveClip(tile) {
   const first = frames[0];
   const name = "world-" + tile.world + "-e" + first.episode + "-s" + first.step + "-to-e" +
                last.episode + "-s" + last.step + ".png";
-  window.pongWeb.lastClip = { name, frames: frames.length, fps, bytes: blob.size };
+  window.pongWeb.lastClip = { name, frames: frames.length, fps, bytes: blob.size,
+                              steps: frames.map((f) => [f.episode, f.step]) };
   state.textContent = frames.length + " frames at " + fps + " frames/s: " + name;
   download(blob, name);
 }
