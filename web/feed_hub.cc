@@ -373,10 +373,23 @@ void FeedHub::RunTruth(Feed& feed) {
   auto options = options_;
   options.client_name = "pong-web ground truth";
   options.timeout_ms = std::min(options.timeout_ms, 1000);  // a feed stops within it
-  auto client = pong::client::Client::Connect(server, options);
-  if (!client.ok()) {
-    SetTruthStatus(feed, false, "unreachable",
-                   fmt::format("no ground truth: {}", client.status().message()));
+  const auto pause = [&feed] {                              // a second, or until the feed stops
+    for (int i = 0; i < 10 && !feed.stop.load(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  };
+  std::optional<pong::client::Client> client;
+  while (!client && !feed.stop.load()) {
+    auto connected = pong::client::Client::Connect(server, options);
+    if (connected.ok()) {
+      client.emplace(std::move(connected).value());
+    } else {
+      SetTruthStatus(feed, false, "unreachable",
+                     fmt::format("no ground truth for now: {}", connected.status().message()));
+      pause();
+    }
+  }
+  if (!client) {
     feed.truth_done.store(true);
     return;
   }
@@ -434,9 +447,7 @@ void FeedHub::RunTruth(Feed& feed) {
     }
     SetTruthStatus(feed, false, "unreachable",
                    fmt::format("no ground truth for now: {}", status.message()));
-    for (int i = 0; i < 10 && !feed.stop.load(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
+    pause();
   }
   feed.truth_done.store(true);
 }

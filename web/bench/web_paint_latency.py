@@ -120,33 +120,35 @@ def run(args, server, drivers, encoding, viewers):
             published[(frame.observation.episode, frame.observation.step)] = now
         sub.close(linger=0)
 
-    subscriber = threading.Thread(target=subscribe)
+    subscriber = threading.Thread(target=subscribe, daemon=True)
     subscriber.start()
-    pages = open_pages(drivers, url + "?world=%d" % world, viewers)
-    time.sleep(args.warmup)
-    start_ms = time.time() * 1000
-    cpu_start, wall_start = cpu_seconds(web.pid), time.time()
-    time.sleep(args.seconds)
-    cpu, wall = cpu_seconds(web.pid) - cpu_start, time.time() - wall_start
-    end_ms = time.time() * 1000
-    collected = []
-    for driver, handle in pages:
-        driver.switch_to.window(handle)
-        collected.append(driver.execute_script(COLLECT, start_ms))
-    with urllib.request.urlopen(url + "api/stats", timeout=10) as answer:
-        stats = json.load(answer)
-    stop.set()
-    subscriber.join()
-    for driver, handle in pages[len(drivers):]:  # each browser keeps its first tab
-        driver.switch_to.window(handle)
-        driver.close()
-    for driver in drivers:
-        driver.switch_to.window(driver.window_handles[0])
-        driver.get("about:blank")
-    web.terminate()
-    web.wait()
-    client.close_world(world)
-    client.close()
+    try:
+        pages = open_pages(drivers, url + "?world=%d" % world, viewers)
+        time.sleep(args.warmup)
+        start_ms = time.time() * 1000
+        cpu_start, wall_start = cpu_seconds(web.pid), time.time()
+        time.sleep(args.seconds)
+        cpu, wall = cpu_seconds(web.pid) - cpu_start, time.time() - wall_start
+        end_ms = time.time() * 1000
+        collected = []
+        for driver, handle in pages:
+            driver.switch_to.window(handle)
+            collected.append(driver.execute_script(COLLECT, start_ms))
+        with urllib.request.urlopen(url + "api/stats", timeout=10) as answer:
+            stats = json.load(answer)
+        for driver, handle in pages[len(drivers):]:  # each browser keeps its first tab
+            driver.switch_to.window(handle)
+            driver.close()
+        for driver in drivers:
+            driver.switch_to.window(driver.window_handles[0])
+            driver.get("about:blank")
+        client.close_world(world)
+    finally:
+        stop.set()
+        subscriber.join()
+        web.terminate()
+        web.wait()
+        client.close()
 
     latencies, painted, total_bytes, total_frames = [], 0, 0, 0
     for page in collected:
