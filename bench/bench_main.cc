@@ -36,7 +36,7 @@ bool ParseAll(const std::vector<std::string>& names, const char* option, Parse p
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   BenchOptions options;
   options.pong_server = PONG_SERVER_BINARY;
   options.bare_echo = PONG_BENCH_ECHO_BINARY;
@@ -158,4 +158,7 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-bench: %s\n", e.what());
+  return 1;
 }

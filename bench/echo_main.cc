@@ -16,7 +16,7 @@
 #include "bench/echo_server.h"
 #include "server/ready_file.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::string bind = "tcp://127.0.0.1:*";
   std::string ready_file;
   int busy_poll_us = 0;
@@ -60,4 +60,7 @@ int main(int argc, char** argv) {
   int signal = 0;
   sigwait(&stop_signals, &signal);
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-bench-echo: %s\n", e.what());
+  return 1;
 }

@@ -295,7 +295,7 @@ class ServerWatch {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   LoadOptions options;
   std::vector<int> client_counts = {16, 64, 256};
   CLI::App app{
@@ -420,4 +420,7 @@ int main(int argc, char** argv) {
   }
   fmt::print("crossed={} errors={}\n", crossed, errors);
   return crossed == 0 && !failed ? 0 : 1;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-load: %s\n", e.what());
+  return 1;
 }

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <string>
 #include <vector>
@@ -21,7 +22,7 @@
 #include "pong/client/client.h"
 #include "pong/common/rng.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::string endpoint = "tcp://127.0.0.1:5555";
   int steps = 20000;
   int warmup = 500;
@@ -135,4 +136,7 @@ int main(int argc, char** argv) {
              steps, seconds, steps / seconds, 1e6 * cpu_seconds / steps);
   for (const uint64_t id : world_ids) (void)client->CloseWorld(id);
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-step-rate: %s\n", e.what());
+  return 1;
 }

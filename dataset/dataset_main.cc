@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -78,7 +79,7 @@ int RunInfo(const std::string& directory) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pong-dataset: replay check, merge and summary of Minari-layout datasets"};
   app.require_subcommand(1);
 
@@ -110,4 +111,7 @@ int main(int argc, char** argv) {
   if (replay->parsed()) return RunReplay(replay_dir, endpoint, key_files);
   if (merge->parsed()) return RunMerge(sources, out, dataset_id);
   return RunInfo(info_dir);
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-dataset: %s\n", e.what());
+  return 1;
 }

@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -131,7 +132,7 @@ int Record(const RecordOptions& opts) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   RecordOptions opts;
   CLI::App app{
       "pong-record: record a world's episodes from a pong-server's frame stream as a "
@@ -161,4 +162,7 @@ int main(int argc, char** argv) {
   pong::client::AddCurveKeyFlags(app, opts.key_files);
   CLI11_PARSE(app, argc, argv);
   return Record(opts);
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-record: %s\n", e.what());
+  return 1;
 }

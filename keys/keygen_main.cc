@@ -4,10 +4,12 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 
 #include "pong/keys/curve_key.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::string prefix;
   CLI::App app{
       "pong-keygen: writes a CURVE key pair, PREFIX.key (secret, mode 0600) and PREFIX.pub "
@@ -29,4 +31,7 @@ int main(int argc, char** argv) {
   fmt::print("{}.key (secret, keep it private) and {}.pub (public): {}\n", prefix, prefix,
              pair->public_key);
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-keygen: %s\n", e.what());
+  return 1;
 }

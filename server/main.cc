@@ -38,7 +38,7 @@ std::string ReadyJson(const pong::server::Server& server, const std::string& met
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   pong::server::ServerOptions options;
   std::string ready_file;
   std::string log_level = "info";
@@ -252,4 +252,7 @@ int main(int argc, char** argv) {
   }
   (*server)->Run(g_stop);
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-server: %s\n", e.what());
+  return 1;
 }

@@ -15,7 +15,7 @@
 #include "web/gateway.h"
 #include "web/listen_address.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::vector<std::string> servers;
   std::vector<std::string> streams;
   std::vector<std::string> telemetry;
@@ -141,4 +141,7 @@ int main(int argc, char** argv) {
   sigwait(&stop_signals, &signal_number);
   fmt::print(stderr, "pong-web: stopping\n");
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-web: %s\n", e.what());
+  return 1;
 }

@@ -2,6 +2,7 @@
 
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>  // environ
 
 #include <algorithm>
 #include <cerrno>
@@ -12,8 +13,6 @@
 
 #include "agent/analysis/atomic_file.h"
 #include "agent/analysis/plot_scripts.h"
-
-extern char** environ;
 
 namespace bootstrap::analysis {
 namespace {
@@ -221,7 +220,7 @@ p2p::Result<std::vector<fs::path>> WritePlots(const nlohmann::json& summary,
       }
       const std::string stem = "iteration_" + setting;
       const std::string title =
-          "Representation iteration: the world changes (" + setting + ") (" + counts + ")";
+          fmt::format("Representation iteration: the world changes ({}) ({})", setting, counts);
       figures.push_back(
           {stem, CurvesData(summary, arms, range),
            CurvesHeader(stem, arms, title, range) +

@@ -3,12 +3,14 @@
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 
 #include "agent/cli/commands.h"
 #include "client/flags/number_checks.h"
 #include "metrics/json_log.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{
       "bootstrap-agent: from pixels to policies. Connects to a pong-server (--server) "
       "or starts one embedded in this process"};
@@ -36,4 +38,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   return 0;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "bootstrap-agent: %s\n", e.what());
+  return 1;
 }

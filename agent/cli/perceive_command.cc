@@ -130,7 +130,9 @@ int RunPerceive(const PerceiveOptions& opts) {
     double sum = 0;
     for (double c : costs_us) sum += c;
     cost.mean_us = sum / static_cast<double>(costs_us.size());
-    std::nth_element(costs_us.begin(), costs_us.begin() + costs_us.size() / 2, costs_us.end());
+    std::nth_element(costs_us.begin(),
+                     costs_us.begin() + static_cast<std::ptrdiff_t>(costs_us.size() / 2),
+                     costs_us.end());
     cost.median_us = costs_us[costs_us.size() / 2];
   }
   if (opts.json) {

@@ -63,6 +63,9 @@ struct RunOptions {
 };
 
 // What a run did.
+// The implicit default constructor is noexcept, as nlohmann::json's is; that one delegates to a
+// constructor whose throw a null value never reaches, which clang-tidy 14 does not tell apart.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct RunReport {
   int units_total = 0;    // (trial, agent) units of this shard
   int units_skipped = 0;  // already finished by an earlier run

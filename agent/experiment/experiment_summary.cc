@@ -99,7 +99,8 @@ std::vector<analysis::Comparison> PaperComparisons(const ExperimentConfig& confi
     case ExperimentKind::kFig6Loi:
       for (const std::string best : {"y_r - y_p", "y_l - y_p"}) {
         for (const Arm& arm : config.arms) {
-          if (arm.name != "y_r - y_p" && arm.name != "y_l - y_p") pairs.push_back({best, arm.name});
+          if (arm.name != "y_r - y_p" && arm.name != "y_l - y_p")
+            pairs.emplace_back(best, arm.name);
         }
       }
       break;
@@ -124,8 +125,8 @@ std::vector<analysis::Comparison> PaperComparisons(const ExperimentConfig& confi
       // Both directions: learned must beat fixed on the centre band and not lose on the
       // default world.
       for (const Setting& s : Settings(config)) {
-        pairs.push_back({ArmOf(s, "learned"), ArmOf(s, "fixed")});
-        pairs.push_back({ArmOf(s, "fixed"), ArmOf(s, "learned")});
+        pairs.emplace_back(ArmOf(s, "learned"), ArmOf(s, "fixed"));
+        pairs.emplace_back(ArmOf(s, "fixed"), ArmOf(s, "learned"));
       }
       first = std::max(1, config.episodes - 9);
       break;

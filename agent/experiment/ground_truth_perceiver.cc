@@ -25,7 +25,7 @@ std::vector<std::string> NamedObjects(const pong::v1::GroundTruth& truth) {
   std::vector<std::string> objects;
   for (const Named& n : kNamed) {
     for (const auto& o : truth.objects()) {
-      if (o.name() == n.truth) objects.push_back(n.truth);
+      if (o.name() == n.truth) objects.emplace_back(n.truth);
     }
   }
   return objects;

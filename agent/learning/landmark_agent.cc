@@ -105,6 +105,7 @@ void LandmarkAgent::LearnLandmarks() {
 
 std::vector<std::string> LandmarkAgent::VariablesInUse() const {
   std::vector<std::string> names;
+  names.reserve(static_cast<size_t>(features_.num_variables()));
   for (int v = 0; v < features_.num_variables(); ++v) {
     names.push_back(
         LandmarkName(derived().names()[static_cast<size_t>(v)], features_.landmarks(v)));

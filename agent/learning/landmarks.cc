@@ -146,7 +146,7 @@ LandmarkFeatureSet::LandmarkFeatureSet(int num_variables, const LandmarkConfig& 
       landmarks_(static_cast<size_t>(num_variables), std::vector<double>{0.0}) {
   P2P_CHECK(num_variables >= 0);
   P2P_CHECK(config_.Validate().ok());
-  for (auto& l : landmarks_) l.reserve(static_cast<size_t>(1 + config_.max_learned));
+  for (auto& l : landmarks_) l.reserve(1 + static_cast<size_t>(config_.max_learned));
 }
 
 std::span<const double> LandmarkFeatureSet::landmarks(int variable) const {

@@ -10,7 +10,7 @@ int NumDerived(const std::vector<std::string>& surface_names) {
 
 }  // namespace
 
-QualitativeAgent::QualitativeAgent(std::vector<std::string> surface_names, uint64_t seed,
+QualitativeAgent::QualitativeAgent(const std::vector<std::string>& surface_names, uint64_t seed,
                                    QualitativeAgentConfig config)
     : LinearSarsaAgent(surface_names, kNumQuals * NumDerived(surface_names),
                        NumDerived(surface_names), config.sarsa, seed),

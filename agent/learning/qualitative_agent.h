@@ -30,7 +30,7 @@ class QualitativeAgent final : public LinearSarsaAgent {
  public:
   // `surface_names`: perception's surface variables (at least 1); `seed` seeds the
   // tie-breaking Rng. All derived variables start enabled. `config` must be valid (CHECKed).
-  QualitativeAgent(std::vector<std::string> surface_names, uint64_t seed,
+  QualitativeAgent(const std::vector<std::string>& surface_names, uint64_t seed,
                    QualitativeAgentConfig config = {});
 
   // Names of the enabled derived variables, in variable order.

@@ -28,7 +28,7 @@ Action Babbler::Next(std::span<const Action> actions, p2p::Rng& rng) {
   if (remaining_ <= 0) {
     current_ = actions[rng.UniformInt(actions.size())];
     remaining_ = min_hold_ +
-                 static_cast<int>(rng.UniformInt(static_cast<uint64_t>(max_hold_ - min_hold_ + 1)));
+                 static_cast<int>(rng.UniformInt(static_cast<uint64_t>(max_hold_ - min_hold_) + 1));
   }
   --remaining_;
   return current_;

@@ -19,7 +19,7 @@ TrackerSet::TrackerSet(const Params& params) : params_(params) {
 
 void TrackerSet::Clear() {
   if (params_.keep_retired) {
-    for (Tracker& t : trackers_) retired_.push_back(std::move(t));
+    for (Tracker& t : trackers_) retired_.push_back(t);
   }
   trackers_.clear();
 }

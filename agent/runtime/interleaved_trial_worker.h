@@ -38,7 +38,7 @@ struct InterleaveOptions {
   int trials = 16;  // K: trials run at once, >= 1 (1 = lock-step, one trial at a time)
   // The stack of each trial's fiber, bytes. The deepest trial path (perception's learning
   // period writing a unit file) uses well under a tenth of it.
-  size_t stack_bytes = 512 * 1024;
+  size_t stack_bytes = size_t{512} * 1024;
   // Send each tick as Batch requests when the server takes them (BatchExecutor); false, or a
   // server without the "batch" capability: item by item (ItemByItemExecutor).
   bool batches = true;

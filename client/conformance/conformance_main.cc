@@ -9,7 +9,7 @@
 #include "client/conformance/conformance_suite.h"
 #include "pong/keys/curve_key.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   pong::conformance::ConformanceOptions options;
   std::string stream;
   CLI::App app{
@@ -76,4 +76,7 @@ int main(int argc, char** argv) {
   fmt::print("{} passed, {} failed{}\n", passed, failed,
              skipped > 0 ? fmt::format(", {} skipped", skipped) : "");
   return failed == 0 ? 0 : 1;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-conformance: %s\n", e.what());
+  return 1;
 }

@@ -152,8 +152,8 @@ v1::Request StepRequest(uint64_t world, int action) {
   v1::Request r;
   auto* step = r.mutable_step();
   step->set_world_id(world);
-  step->GetReflection()->SetEnumValue(step, v1::Step::GetDescriptor()->FindFieldByName("action"),
-                                      action);
+  v1::Step::GetReflection()->SetEnumValue(
+      step, v1::Step::GetDescriptor()->FindFieldByName("action"), action);
   return r;
 }
 
@@ -190,8 +190,13 @@ class WorldGuard {
  public:
   WorldGuard(Session& s, uint64_t world) : s_(s), world_(world) {}
   ~WorldGuard() {
-    auto request = CloseRequest(world_);
-    s_.main().Call(request);
+    // Best effort: a close that fails (ZeroMQ throws on a broken socket) must not end the run
+    // from a destructor; the check's own outcome is already decided.
+    try {
+      auto request = CloseRequest(world_);
+      s_.main().Call(request);
+    } catch (const std::exception&) {
+    }
   }
   WorldGuard(const WorldGuard&) = delete;
   WorldGuard& operator=(const WorldGuard&) = delete;
@@ -343,10 +348,10 @@ void HandshakeAdvertisesLimits(Session& s) {
   Expect(h.max_pipelined_requests() > 0, "max_pipelined_requests is 0");
   Expect(h.max_queued_bytes() > 0, "max_queued_bytes is 0");
   // The default 300 x 200 world must fit both the frame limit and the memory budget.
-  Expect(h.max_frame_pixels() >= 300u * 200u,
+  Expect(h.max_frame_pixels() >= uint64_t{300} * 200,
          fmt::format("max_frame_pixels {} is below the default 300 x 200 frame",
                      h.max_frame_pixels()));
-  Expect(h.max_world_memory_bytes() >= 300u * 200u,
+  Expect(h.max_world_memory_bytes() >= uint64_t{300} * 200,
          fmt::format("max_world_memory_bytes {} cannot hold one default world",
                      h.max_world_memory_bytes()));
 }
@@ -381,7 +386,7 @@ void CreateWithDefaults(Session& s) {
   Expect(spec.stream_topic() == fmt::format("world/{}/", spec.world_id()),
          fmt::format("stream_topic \"{}\"", spec.stream_topic()));
   const auto& c = spec.config();
-  const auto* reflection = c.GetReflection();
+  const auto* reflection = v1::WorldConfig::GetReflection();
   const auto* descriptor = v1::WorldConfig::GetDescriptor();
   for (int i = 0; i < descriptor->field_count(); ++i) {
     if (descriptor->field(i)->is_repeated()) continue;  // changes: none by default
@@ -1034,7 +1039,7 @@ v1::Request BatchRequest(const std::vector<std::pair<uint64_t, int>>& items) {
     } else {
       auto* step = item->mutable_step();
       step->set_world_id(world);
-      step->GetReflection()->SetEnumValue(
+      v1::Step::GetReflection()->SetEnumValue(
           step, v1::Step::GetDescriptor()->FindFieldByName("action"), action);
     }
   }

@@ -31,7 +31,7 @@ void Print(std::FILE* out, const pong::client::Observation& obs) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::string endpoint = "tcp://127.0.0.1:5555";
   uint64_t seed = 0;
   std::vector<int> actions;
@@ -102,4 +102,7 @@ int main(int argc, char** argv) {
   if (out != stdout) std::fclose(out);
   (void)client->CloseWorld(world);
   return status;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-replay: %s\n", e.what());
+  return 1;
 }

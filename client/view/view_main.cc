@@ -108,7 +108,7 @@ bool HasDisplay() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::string server = "tcp://127.0.0.1:5555";
   std::string stream = "tcp://127.0.0.1:5556";
   std::optional<uint64_t> world;
@@ -263,4 +263,7 @@ int main(int argc, char** argv) {
                recorder->frames(), episode, first_step, last_step, record);
   }
   return status;
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "pong-view: %s\n", e.what());
+  return 1;
 }

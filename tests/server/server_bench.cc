@@ -147,7 +147,7 @@ void BM_ServiceBatchNoTransport(benchmark::State& state) {
   pong::v1::Request batch;
   for (int i = 0; i < k; ++i) {
     auto* create = request.mutable_create_world();
-    create->set_seed(static_cast<uint64_t>(1 + i));
+    create->set_seed(1 + static_cast<uint64_t>(i));
     create->set_encoding(static_cast<pong::v1::FrameEncoding>(state.range(1)));
     service.Handle(request, pong::server::Clock::now(), caller, response);
     batch.mutable_batch()->add_items()->mutable_reset()->set_world_id(

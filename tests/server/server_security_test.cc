@@ -314,7 +314,7 @@ void ExpectOthersDenied(Client& other, uint64_t world) {
 TEST(OwnershipTest, CurveKeysOwnTheirWorldsAcrossConnections) {
   const Keys keys;
   auto args = keys.ServerArgs();
-  args.push_back("--ground-truth");
+  args.emplace_back("--ground-truth");
   auto server = StartServer(args);
   auto alice = Connect(server, keys.Options("alice"));
   auto bob = Connect(server, keys.Options("bob"));

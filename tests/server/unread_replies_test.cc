@@ -177,7 +177,7 @@ TEST(UnreadReplies, AllClientsTogetherAreBoundedByTheServerWideLimit) {
   const uint64_t before = p2p::ResidentBytes(server.pid()).value_or(0);
   constexpr int kResets = 200;
   for (size_t i = 0; i < peers.size(); ++i) Pipeline(*peers[i], ids[i], kResets, false);
-  WaitHandled(server, 3 * (1 + kResets));
+  WaitHandled(server, uint64_t{3} * (1 + kResets));
   const uint64_t held = p2p::ResidentBytes(server.pid()).value_or(0);
   EXPECT_LT(held, before + 2 * kTotal + 3 * kMiB + 8 * kMiB)
       << "resident memory grew from " << before << " to " << held << " bytes";

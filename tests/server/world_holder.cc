@@ -10,7 +10,7 @@
 
 #include "pong/client/client.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   std::string endpoint;
   int worlds = 1;
   CLI::App app{"world_holder: creates worlds on a pong-server, prints their ids, then waits"};
@@ -33,4 +33,7 @@ int main(int argc, char** argv) {
   }
   std::fflush(stdout);
   while (true) pause();
+} catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
+  std::fprintf(stderr, "world_holder: %s\n", e.what());
+  return 1;
 }
