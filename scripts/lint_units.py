@@ -258,6 +258,7 @@ def main():
                 print(note, flush=True)
             for path, code, out in results:
                 log.write("==== %s (exit %d)\n%s" % (path, code, out))
+                log.flush()
                 lines = out.splitlines()
                 found = 0
                 for n, line in enumerate(lines):
