@@ -32,6 +32,7 @@ using WorkerResult = p2p::Result<std::unique_ptr<runtime::TrialWorker>>;
 // Variables from their text, as the command line reads them.
 std::vector<learning::Variable> Variables(const std::vector<std::string>& texts) {
   std::vector<learning::Variable> variables;
+  variables.reserve(texts.size());
   for (const auto& t : texts) variables.push_back(*learning::ParseVariable(t));
   return variables;
 }

@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 using runtime::AgentKind;
 
 fs::path TempRoot(const std::string& name) {
-  const fs::path root =
+  fs::path root =
       fs::temp_directory_path() / fmt::format("experiment_settings_{}_{}", name, ::getpid());
   fs::remove_all(root);
   return root;
@@ -167,7 +167,7 @@ TEST(WorldOverrides, EveryWorldConfigFieldIsOverriddenAndReachesTheWire) {
   ASSERT_NE(descriptor->FindFieldByName("changes"), nullptr);
   ASSERT_EQ(names.size() + 1, static_cast<size_t>(descriptor->field_count()));
   const pong::v1::WorldConfig wire = runtime::ToProto(all);
-  const auto* reflection = wire.GetReflection();
+  const auto* reflection = pong::v1::WorldConfig::GetReflection();
   for (int i = 0; i < descriptor->field_count(); ++i) {
     const auto* field = descriptor->field(i);
     if (field->name() == "changes") continue;

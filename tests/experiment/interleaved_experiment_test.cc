@@ -48,7 +48,7 @@ class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
     options.jobs = jobs;
     options.progress = false;
     options.plots = false;
-    const fs::path dir = root_ / name;
+    fs::path dir = root_ / name;
     auto report = RunExperiment(config_, dir, InterleavedWorkers(pool, batch), options);
     EXPECT_TRUE(report.ok()) << name << ": " << report.status().message();
     return dir;
