@@ -12,8 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-p2p::Status Loss(std::string message) { return {p2p::StatusCode::kDataLoss, std::move(message)}; }
-
 // Reads one-dimensional dataset `name` of `rows` elements.
 template <typename T>
 p2p::Status ReadColumn(hid_t group, const std::string& name, hid_t type, size_t rows,
@@ -21,8 +19,8 @@ p2p::Status ReadColumn(hid_t group, const std::string& name, hid_t type, size_t 
   auto shape = h5::DatasetShape(group, name);
   if (!shape.ok()) return shape.status();
   if (shape->size() != 1 || (*shape)[0] != rows) {
-    return Loss(fmt::format("dataset '{}' has {} dimension(s) and {} rows; expected ({},)", name,
-                            shape->size(), shape->empty() ? 0 : (*shape)[0], rows));
+    return p2p::DataLoss(fmt::format("dataset '{}' has {} dimension(s) and {} rows; expected ({},)",
+                                     name, shape->size(), shape->empty() ? 0 : (*shape)[0], rows));
   }
   out.resize(rows);
   if (rows == 0) return p2p::Status::Ok();
@@ -182,19 +180,19 @@ p2p::Result<DatasetReader> DatasetReader::Open(const std::string& dataset_direct
   try {
     in >> reader.metadata_;
   } catch (const nlohmann::json::exception& e) {
-    return Loss(metadata_path.string() + " is not JSON: " + e.what());
+    return p2p::DataLoss(metadata_path.string() + " is not JSON: " + e.what());
   }
   auto info = InfoFromMetadata(reader.metadata_);
-  if (!info.ok()) return Loss(metadata_path.string() + ": " + info.status().message());
+  if (!info.ok()) return p2p::DataLoss(metadata_path.string() + ": " + info.status().message());
   reader.info_ = *info;
   reader.path_ = (directory / "data" / kMainDataFile).string();
   if (!fs::exists(reader.path_)) return p2p::NotFound(reader.path_ + " does not exist");
   if (H5Fis_hdf5(reader.path_.c_str()) <= 0) {
-    return Loss(reader.path_ + " is not an HDF5 file (truncated or corrupt)");
+    return p2p::DataLoss(reader.path_ + " is not an HDF5 file (truncated or corrupt)");
   }
   reader.file_ = h5::Handle(H5Fopen(reader.path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!reader.file_.valid()) {
-    return Loss(reader.path_ + " does not open as HDF5 (truncated or corrupt)");
+    return p2p::DataLoss(reader.path_ + " does not open as HDF5 (truncated or corrupt)");
   }
   int64_t n = 0;
   while (H5Lexists(reader.file_.get(), fmt::format("episode_{}", n).c_str(), H5P_DEFAULT) > 0) {
@@ -207,21 +205,21 @@ p2p::Result<DatasetReader> DatasetReader::Open(const std::string& dataset_direct
 p2p::Result<Episode> DatasetReader::ReadEpisode(int64_t id) const {
   const std::string name = fmt::format("episode_{}", id);
   const auto fail = [&](const p2p::Status& s) {
-    return Loss(fmt::format("{}: {}: {}", path_, name, s.message()));
+    return p2p::DataLoss(fmt::format("{}: {}: {}", path_, name, s.message()));
   };
   if (id < 0 || id >= episodes_) {
     return p2p::NotFound(
         fmt::format("{}: {} does not exist ({} episodes)", path_, name, episodes_));
   }
   h5::Handle group(H5Gopen2(file_.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
-  if (!group.valid()) return fail(Loss("the group does not open"));
+  if (!group.valid()) return fail(p2p::DataLoss("the group does not open"));
   const hid_t g = group.get();
   Episode e;
   e.width = info_.width;
   e.height = info_.height;
   auto steps = h5::ReadIntAttribute(g, "total_steps");
   if (!steps.ok()) return fail(steps.status());
-  if (*steps < 0) return fail(Loss("total_steps is negative"));
+  if (*steps < 0) return fail(p2p::DataLoss("total_steps is negative"));
   const auto rows = static_cast<size_t>(*steps);
   if (h5::HasAttribute(g, "seed")) {
     auto seed = h5::ReadUintAttribute(g, "seed");
@@ -259,8 +257,8 @@ p2p::Result<Episode> DatasetReader::ReadEpisode(int64_t id) const {
                                     static_cast<hsize_t>(e.width)}
              : std::vector<hsize_t>{rows + 1, static_cast<hsize_t>(frame_bytes)};
   if (*shape != expected) {
-    return fail(Loss(fmt::format("dataset 'observations' has shape ({}); expected ({})",
-                                 fmt::join(*shape, ", "), fmt::join(expected, ", "))));
+    return fail(p2p::DataLoss(fmt::format("dataset 'observations' has shape ({}); expected ({})",
+                                          fmt::join(*shape, ", "), fmt::join(expected, ", "))));
   }
   e.frames.assign((rows + 1) * frame_bytes, 0);
   if (pixels) {
@@ -289,7 +287,7 @@ p2p::Result<Episode> DatasetReader::ReadEpisode(int64_t id) const {
   }
   if (!s.ok()) return fail(s);
   for (int64_t a : e.actions) {
-    if (a < 0 || a > 2) return fail(Loss(fmt::format("action {} is not 0, 1 or 2", a)));
+    if (a < 0 || a > 2) return fail(p2p::DataLoss(fmt::format("action {} is not 0, 1 or 2", a)));
   }
   return e;
 }

@@ -22,8 +22,6 @@ constexpr size_t kFrameChunkRows = 8;
 // Rows per chunk of the per-step columns.
 constexpr size_t kStepChunkRows = 1024;
 
-p2p::Status Loss(std::string message) { return {p2p::StatusCode::kDataLoss, std::move(message)}; }
-
 // Writes `text` to `path` through a temporary file renamed over it, so a reader (or a kill)
 // sees the old file or the new one, never half of one.
 p2p::Status ReplaceFile(const fs::path& path, const std::string& text) {
@@ -32,11 +30,11 @@ p2p::Status ReplaceFile(const fs::path& path, const std::string& text) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << text;
     out.flush();
-    if (!out) return Loss("cannot write " + temporary.string());
+    if (!out) return p2p::DataLoss("cannot write " + temporary.string());
   }
   std::error_code error;
   fs::rename(temporary, path, error);
-  if (error) return Loss("cannot replace " + path.string() + ": " + error.message());
+  if (error) return p2p::DataLoss("cannot replace " + path.string() + ": " + error.message());
   return p2p::Status::Ok();
 }
 
@@ -82,7 +80,7 @@ p2p::Status WriteInfoColumns(hid_t infos, const std::vector<InfoColumn>& columns
     if (!parent.ok()) return parent.status();
     if (H5Lexists(parent->get(), leaf.c_str(), H5P_DEFAULT) > 0 &&
         H5Ldelete(parent->get(), leaf.c_str(), H5P_DEFAULT) < 0) {
-      return Loss("cannot replace infos/" + column.path);
+      return p2p::DataLoss("cannot replace infos/" + column.path);
     }
     const std::vector<hsize_t> shape(column.row_shape.begin(), column.row_shape.end());
     if (auto s = h5::WriteDataset(parent->get(), leaf, NativeType(column.type, bool_type),
@@ -125,7 +123,7 @@ p2p::Result<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::str
   }
   std::error_code error;
   fs::create_directories(data, error);
-  if (error) return Loss("cannot create " + data.string() + ": " + error.message());
+  if (error) return p2p::DataLoss("cannot create " + data.string() + ": " + error.message());
   std::unique_ptr<File> file;
   {
     const std::lock_guard lock(h5::LibraryMutex());
@@ -136,7 +134,7 @@ p2p::Result<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::str
         h5::Handle(H5Fcreate(file->path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!file->file.valid()) {
       file.reset();
-      return Loss("cannot create " + main.string());
+      return p2p::DataLoss("cannot create " + main.string());
     }
   }
   std::unique_ptr<DatasetWriter> writer(
@@ -225,9 +223,11 @@ p2p::Status DatasetWriter::SetWrittenAttribute(int64_t id, const std::string& na
   }
   h5::Handle group(H5Gopen2(file_->file.get(), group_name.c_str(), H5P_DEFAULT), H5Gclose);
   p2p::Status s = group.valid() ? h5::WriteAttribute(group.get(), name, value)
-                                : Loss("the group does not open");
-  if (s.ok() && H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL) < 0) s = Loss("flush failed");
-  if (!s.ok()) return Loss(fmt::format("{}: {}: {}", file_->path, group_name, s.message()));
+                                : p2p::DataLoss("the group does not open");
+  if (s.ok() && H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL) < 0)
+    s = p2p::DataLoss("flush failed");
+  if (!s.ok())
+    return p2p::DataLoss(fmt::format("{}: {}: {}", file_->path, group_name, s.message()));
   return s;
 }
 
@@ -268,7 +268,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
   const int64_t id = total_episodes_;
   const std::string name = fmt::format("episode_{}", id);
   const auto fail = [&](const p2p::Status& s) {
-    return Loss(fmt::format("{}: {}: {}", file_->path, name, s.message()));
+    return p2p::DataLoss(fmt::format("{}: {}: {}", file_->path, name, s.message()));
   };
   const size_t steps = e.steps();
   const size_t frame_bytes = p2p::PackedSize(info_.width, info_.height);
@@ -277,7 +277,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
             e.world_steps.size() == steps + 1);
   h5::Handle group(
       H5Gcreate2(file_->file.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-  if (!group.valid()) return fail(Loss("cannot create the group"));
+  if (!group.valid()) return fail(p2p::DataLoss("cannot create the group"));
   const hid_t g = group.get();
 
   // Minari's episode attributes, then the project's (docs/DATASETS.md).
@@ -337,7 +337,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
                         e.truncations.data()));
   if (!s.ok()) return fail(s);
   h5::Handle infos(H5Gcreate2(g, "infos", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-  if (!infos.valid()) return fail(Loss("cannot create group 'infos'"));
+  if (!infos.valid()) return fail(p2p::DataLoss("cannot create group 'infos'"));
   std::vector<int64_t> world_episode(steps + 1, e.world_episode);
   also(h5::WriteDataset(infos.get(), "world_step", H5T_NATIVE_INT64, steps + 1, {}, kStepChunkRows,
                         level, e.world_steps.data()));
@@ -347,7 +347,7 @@ p2p::Status DatasetWriter::WriteEpisode(const Episode& e) {
   if (!s.ok()) return fail(s);
   infos.Reset();
   group.Reset();
-  if (H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL) < 0) return fail(Loss("flush failed"));
+  if (H5Fflush(file_->file.get(), H5F_SCOPE_GLOBAL) < 0) return fail(p2p::DataLoss("flush failed"));
   ++total_episodes_;
   total_steps_ += static_cast<int64_t>(steps);
   return WriteMetadata();
@@ -360,15 +360,15 @@ p2p::Status WriteEpisodeInfos(
   h5::Quiet();
   const std::string path = (fs::path(dataset_directory) / "data" / kMainDataFile).string();
   h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-  if (!file.valid()) return Loss("cannot open " + path + " for writing");
+  if (!file.valid()) return p2p::DataLoss("cannot open " + path + " for writing");
   const h5::Handle bool_type = h5::BoolType();
   for (const auto& [id, columns] : episodes) {
     const std::string name = fmt::format("episode_{}", id);
     const auto fail = [&](const p2p::Status& s) {
-      return Loss(fmt::format("{}: {}: {}", path, name, s.message()));
+      return p2p::DataLoss(fmt::format("{}: {}: {}", path, name, s.message()));
     };
     h5::Handle group(H5Gopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
-    if (!group.valid()) return fail(Loss("the group does not open"));
+    if (!group.valid()) return fail(p2p::DataLoss("the group does not open"));
     auto steps = h5::ReadIntAttribute(group.get(), "total_steps");
     if (!steps.ok()) return fail(steps.status());
     auto infos = h5::OpenOrCreateGroups(group.get(), "infos");
@@ -378,7 +378,7 @@ p2p::Status WriteEpisodeInfos(
         !s.ok()) {
       return fail(s);
     }
-    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return fail(Loss("flush failed"));
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return fail(p2p::DataLoss("flush failed"));
   }
   return p2p::Status::Ok();
 }

@@ -6,8 +6,6 @@
 namespace pong::dataset::h5 {
 namespace {
 
-p2p::Status Loss(const std::string& what) { return {p2p::StatusCode::kDataLoss, what}; }
-
 p2p::Status WriteScalarAttribute(hid_t object, const std::string& name, hid_t type,
                                  const void* value) {
   if (H5Aexists(object, name.c_str()) > 0) H5Adelete(object, name.c_str());
@@ -15,15 +13,16 @@ p2p::Status WriteScalarAttribute(hid_t object, const std::string& name, hid_t ty
   Handle attribute(H5Acreate2(object, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
                    H5Aclose);
   if (!attribute.valid() || H5Awrite(attribute.get(), type, value) < 0) {
-    return Loss("cannot write attribute '" + name + "'");
+    return p2p::DataLoss("cannot write attribute '" + name + "'");
   }
   return p2p::Status::Ok();
 }
 
 p2p::Result<Handle> OpenAttribute(hid_t object, const std::string& name) {
-  if (H5Aexists(object, name.c_str()) <= 0) return Loss("attribute '" + name + "' is missing");
+  if (H5Aexists(object, name.c_str()) <= 0)
+    return p2p::DataLoss("attribute '" + name + "' is missing");
   Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
-  if (!attribute.valid()) return Loss("attribute '" + name + "' is unreadable");
+  if (!attribute.valid()) return p2p::DataLoss("attribute '" + name + "' is unreadable");
   return attribute;
 }
 
@@ -33,11 +32,11 @@ p2p::Result<T> ReadScalarAttribute(hid_t object, const std::string& name, hid_t 
   if (!attribute.ok()) return attribute.status();
   Handle type(H5Aget_type(attribute->get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_INTEGER && H5Tget_class(type.get()) != H5T_FLOAT) {
-    return Loss("attribute '" + name + "' is not a number");
+    return p2p::DataLoss("attribute '" + name + "' is not a number");
   }
   T value{};
   if (H5Aread(attribute->get(), memory_type, &value) < 0) {
-    return Loss("attribute '" + name + "' is unreadable");
+    return p2p::DataLoss("attribute '" + name + "' is unreadable");
   }
   return value;
 }
@@ -110,7 +109,7 @@ p2p::Result<std::string> ReadStringAttribute(hid_t object, const std::string& na
   if (!attribute.ok()) return attribute.status();
   Handle file_type(H5Aget_type(attribute->get()), H5Tclose);
   if (H5Tget_class(file_type.get()) != H5T_STRING) {
-    return Loss("attribute '" + name + "' is not a string");
+    return p2p::DataLoss("attribute '" + name + "' is not a string");
   }
   if (H5Tis_variable_str(file_type.get()) > 0) {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -118,7 +117,7 @@ p2p::Result<std::string> ReadStringAttribute(hid_t object, const std::string& na
     H5Tset_cset(type.get(), H5Tget_cset(file_type.get()));
     char* text = nullptr;
     if (H5Aread(attribute->get(), type.get(), &text) < 0 || text == nullptr) {
-      return Loss("attribute '" + name + "' is unreadable");
+      return p2p::DataLoss("attribute '" + name + "' is unreadable");
     }
     std::string value(text);
     H5free_memory(text);
@@ -127,7 +126,7 @@ p2p::Result<std::string> ReadStringAttribute(hid_t object, const std::string& na
   const size_t size = H5Tget_size(file_type.get());
   std::string value(size, '\0');
   if (H5Aread(attribute->get(), file_type.get(), value.data()) < 0) {
-    return Loss("attribute '" + name + "' is unreadable");
+    return p2p::DataLoss("attribute '" + name + "' is unreadable");
   }
   value.resize(std::min(value.size(), value.find('\0')));
   return value;
@@ -150,9 +149,9 @@ p2p::Status WriteDataset(hid_t group, const std::string& name, hid_t type, size_
   Handle dataset(H5Dcreate2(group, name.c_str(), type, space.get(), H5P_DEFAULT, properties.get(),
                             H5P_DEFAULT),
                  H5Dclose);
-  if (!dataset.valid()) return Loss("cannot create dataset '" + name + "'");
+  if (!dataset.valid()) return p2p::DataLoss("cannot create dataset '" + name + "'");
   if (rows > 0 && H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-    return Loss("cannot write dataset '" + name + "'");
+    return p2p::DataLoss("cannot write dataset '" + name + "'");
   }
   return p2p::Status::Ok();
 }
@@ -179,13 +178,13 @@ p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path) {
 
 p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& name) {
   if (H5Lexists(group, name.c_str(), H5P_DEFAULT) <= 0) {
-    return Loss("dataset '" + name + "' is missing");
+    return p2p::DataLoss("dataset '" + name + "' is missing");
   }
   Handle dataset(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!dataset.valid()) return Loss("dataset '" + name + "' is unreadable");
+  if (!dataset.valid()) return p2p::DataLoss("dataset '" + name + "' is unreadable");
   Handle space(H5Dget_space(dataset.get()), H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(space.get());
-  if (rank < 0) return Loss("dataset '" + name + "' has no readable shape");
+  if (rank < 0) return p2p::DataLoss("dataset '" + name + "' has no readable shape");
   std::vector<hsize_t> dims(static_cast<size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
   return dims;
@@ -193,9 +192,9 @@ p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& n
 
 p2p::Status ReadDataset(hid_t group, const std::string& name, hid_t memory_type, void* out) {
   Handle dataset(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!dataset.valid()) return Loss("dataset '" + name + "' is unreadable");
+  if (!dataset.valid()) return p2p::DataLoss("dataset '" + name + "' is unreadable");
   if (H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
-    return Loss("dataset '" + name + "' does not read (truncated or corrupt data)");
+    return p2p::DataLoss("dataset '" + name + "' does not read (truncated or corrupt data)");
   }
   return p2p::Status::Ok();
 }

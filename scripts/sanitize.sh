@@ -12,6 +12,12 @@
 # build's CPU time under ASan+UBSan, 5.75x with the fuzzer's instrumentation too), while the
 # fuzz targets need only the libraries they exercise.
 #
+# Both are unity builds (CMake's UNITY_BUILD: each target's sources compiled a few at a time as
+# one translation unit), which halves their compile time (the server and client libraries:
+# 133 CPU-s one file at a time, 65 as unity files, 2026-12-24 at load ~30); it also keeps the
+# tree free of two files' internal names colliding. The release build (scripts/build.sh)
+# compiles one file at a time.
+#
 # Environment: FUZZ_SECONDS per target (default 30), JOBS (default nproc). Each build's output
 # goes to its build.log (its last lines are printed on failure).
 set -euo pipefail
@@ -43,7 +49,7 @@ EXCLUDE='^(downstream_package|debian_packages|web_gateway|ServerLimits\.ASubscri
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 
-# build DIR OPTION... -- TARGET...: configures DIR with clang-14 at -O1 and the options, builds
+# build DIR OPTION... -- TARGET...: configures DIR (clang-14, -O1, unity) with the options, builds
 # the targets (all when none), output to DIR/build.log.
 build() {
   local dir="$1" log="$1/build.log" options=() targets=()
@@ -53,7 +59,7 @@ build() {
   for target in "$@"; do targets+=(--target "$target"); done
   mkdir -p "$dir"
   if ! { cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
-           -DCMAKE_CXX_COMPILER=clang++-14 "${options[@]}" &&
+           -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_UNITY_BUILD=ON "${options[@]}" &&
          cmake --build "$dir" -j"$JOBS" "${targets[@]}"; } >"$log" 2>&1; then
     echo "build of $dir failed; the last lines of $log:"
     tail -n 40 "$log"

@@ -14,9 +14,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Failed handshakes of each kind are logged at most once per kLogEvery.
+// Failed handshakes of each kind are logged at most once per kHandshakeLogEvery.
 using Failure = HandshakeFailure;
-constexpr auto kLogEvery = std::chrono::seconds(1);
+constexpr auto kHandshakeLogEvery = std::chrono::seconds(1);
 
 Failure Classify(uint16_t event, int32_t value) {
   if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) return Failure::kAuth;
@@ -81,7 +81,7 @@ struct SocketMonitor::Impl {
       : pair(context, zmq::socket_type::pair), curve(curve_server) {}
 
   // Logs a failure of `kind` (not kAuth), or counts it as not logged when one of its kind
-  // was logged less than kLogEvery ago.
+  // was logged less than kHandshakeLogEvery ago.
   void Log(Failure kind, int32_t value, const std::string& endpoint, Clock::time_point now);
 
   zmq::socket_t pair;
@@ -96,7 +96,7 @@ struct SocketMonitor::Impl {
 void SocketMonitor::Impl::Log(Failure kind, int32_t value, const std::string& endpoint,
                               Clock::time_point now) {
   Logged& last = logged[static_cast<size_t>(kind)];
-  if (last.at != Clock::time_point() && now - last.at < kLogEvery) {
+  if (last.at != Clock::time_point() && now - last.at < kHandshakeLogEvery) {
     ++last.since;
     return;
   }

@@ -17,8 +17,8 @@ constexpr const char* kZapEndpoint = "inproc://zeromq.zap.01";
 // How often the thread looks at its stop flag between requests.
 constexpr int kPollMs = 100;
 // A refused client retries about every 100 ms until its timeout: refusals are logged at most
-// once per kLogEvery, the next line saying how many were not.
-constexpr auto kLogEvery = std::chrono::seconds(1);
+// once per kRefusalLogEvery, the next line saying how many were not.
+constexpr auto kRefusalLogEvery = std::chrono::seconds(1);
 
 }  // namespace
 
@@ -28,7 +28,7 @@ struct ZapHandler::Impl {
 
   // Answers ZAP requests until `stop`.
   void Run();
-  // Logs a refusal at warn, unless one was logged less than kLogEvery ago.
+  // Logs a refusal at warn, unless one was logged less than kRefusalLogEvery ago.
   void LogRefusal(const std::string& line);
   // Answers one request of `frames` (RFC 27: version, request id, domain, address, identity,
   // mechanism, credentials...).
@@ -44,7 +44,8 @@ struct ZapHandler::Impl {
 
 void ZapHandler::Impl::LogRefusal(const std::string& line) {
   const auto now = std::chrono::steady_clock::now();
-  if (last_logged != std::chrono::steady_clock::time_point() && now - last_logged < kLogEvery) {
+  if (last_logged != std::chrono::steady_clock::time_point() &&
+      now - last_logged < kRefusalLogEvery) {
     ++not_logged;
     return;
   }

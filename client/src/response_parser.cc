@@ -7,7 +7,6 @@ namespace pong::client {
 namespace {
 
 using pong::v1::BatchReply;
-using pong::v1::BatchResult;
 using pong::v1::Response;
 
 // Whether field `number` of a Response belongs to its `result` oneof.
@@ -90,7 +89,7 @@ bool ResponseParser::ParseResults(std::string_view bytes, BatchReply& reply, int
   WireReader::Field field;
   while (reader.Next(field)) {
     if (field.number != BatchReply::kResultsFieldNumber || !field.length_delimited) continue;
-    BatchResult* result =
+    v1::BatchResult* result =
         count < reply.results_size() ? reply.mutable_results(count) : reply.add_results();
     if (!ParseResult(field.bytes, *result)) return false;
     ++count;
@@ -98,17 +97,17 @@ bool ResponseParser::ParseResults(std::string_view bytes, BatchReply& reply, int
   return !reader.failed();
 }
 
-bool ResponseParser::ParseResult(std::string_view bytes, BatchResult& result) {
+bool ResponseParser::ParseResult(std::string_view bytes, v1::BatchResult& result) {
   if (result.has_observation()) spare_.emplace_back(result.release_observation());
   result.Clear();
   WireReader reader(bytes);
   WireReader::Field field;
   while (reader.Next(field)) {
     if (!field.length_delimited) continue;
-    if (field.number == BatchResult::kErrorFieldNumber) {
+    if (field.number == v1::BatchResult::kErrorFieldNumber) {
       if (result.has_observation()) spare_.emplace_back(result.release_observation());
       if (!MergeBytes(field.bytes, *result.mutable_error())) return false;
-    } else if (field.number == BatchResult::kObservationFieldNumber) {
+    } else if (field.number == v1::BatchResult::kObservationFieldNumber) {
       if (!result.has_observation()) result.set_allocated_observation(SpareObservation());
       if (!MergeBytes(field.bytes, *result.mutable_observation())) return false;
     }
@@ -118,7 +117,7 @@ bool ResponseParser::ParseResult(std::string_view bytes, BatchResult& result) {
 
 void ResponseParser::Trim(BatchReply& reply, int count) {
   while (reply.results_size() > count) {
-    BatchResult& last = *reply.mutable_results(reply.results_size() - 1);
+    v1::BatchResult& last = *reply.mutable_results(reply.results_size() - 1);
     if (last.has_observation()) spare_.emplace_back(last.release_observation());
     reply.mutable_results()->RemoveLast();
   }

@@ -132,7 +132,7 @@ TEST(ChangeDetectorTest, TheLearnedWorldRaisesNoNotice) {
   int longest_unclaimed = 0;
   int longest_drift = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
-    auto learned = testing::LearnLocally({}, seed);
+    auto learned = test_support::LearnLocally({}, seed);
     ASSERT_NE(learned.perceiver, nullptr);
     const Watch watch = Babble(learned.world, *learned.perceiver, 40, seed + 100);
     EXPECT_FALSE(watch.notice.has_value()) << "seed " << seed << ": " << watch.notice->what;
@@ -149,7 +149,7 @@ TEST(ChangeDetectorTest, TheLearnedWorldRaisesNoNotice) {
 
 // Learns on the default world, then babbles a world with `change` from its first episode.
 Watch WatchChange(const pong::world::ScheduledChange& change, uint64_t seed) {
-  auto learned = testing::LearnLocally({}, seed);
+  auto learned = test_support::LearnLocally({}, seed);
   P2P_CHECK(learned.perceiver != nullptr);
   pong::world::WorldConfig config;
   config.changes.push_back(change);
@@ -202,12 +202,12 @@ TEST(ChangeDetectorTest, RelearningCountsTwoPucks) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     PerceptionConfig counting;
     counting.count_instances = true;
-    auto learned = testing::LearnLocally(config, seed, counting);
+    auto learned = test_support::LearnLocally(config, seed, counting);
     ASSERT_NE(learned.perceiver, nullptr);
     std::vector<std::string> names = learned.perceiver->surface_variable_names();
     EXPECT_EQ(names, (std::vector<std::string>{"y_l", "y_r", "x_p", "y_p", "x_p2", "y_p2"}))
         << "seed " << seed;
-    auto one = testing::LearnLocally(config, seed);
+    auto one = test_support::LearnLocally(config, seed);
     ASSERT_NE(one.perceiver, nullptr);
     EXPECT_EQ(one.perceiver->surface_variable_names(),
               (std::vector<std::string>{"y_l", "y_r", "x_p", "y_p"}));
@@ -215,8 +215,8 @@ TEST(ChangeDetectorTest, RelearningCountsTwoPucks) {
   // On the default world counting changes nothing.
   PerceptionConfig counting;
   counting.count_instances = true;
-  EXPECT_EQ(testing::LearnLocally({}, 1, counting).perceiver->surface_variable_names(),
-            testing::LearnLocally({}, 1).perceiver->surface_variable_names());
+  EXPECT_EQ(test_support::LearnLocally({}, 1, counting).perceiver->surface_variable_names(),
+            test_support::LearnLocally({}, 1).perceiver->surface_variable_names());
 }
 
 }  // namespace

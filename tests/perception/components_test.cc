@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pong/common/rng.h"
+#include "tests/perception/hand_frames.h"
 
 #if P2P_WITH_OPENCV  // the comparison with OpenCV's labelling, where the viewer is built
 #include <opencv2/imgproc.hpp>
@@ -17,9 +18,7 @@
 namespace bootstrap::perception {
 namespace {
 
-void FillRect(p2p::BitFrame& f, int x, int y, int w, int h) {
-  for (int r = y; r < y + h; ++r) f.SetRowSpan(r, x, x + w - 1);
-}
+using test_support::FillRect;
 
 TEST(ComponentLabeler, EmptyFrameHasNoComponents) {
   p2p::BitFrame frame(300, 200);

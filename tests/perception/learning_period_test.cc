@@ -18,7 +18,7 @@
 namespace bootstrap::perception {
 namespace {
 
-using testing::LearnLocally;
+using test_support::LearnLocally;
 
 std::string Describe(const LearnedPerceiver& p) {
   std::string s;
@@ -65,8 +65,8 @@ void ExpectTableI(const LearnedPerceiver& p, const pong::world::WorldConfig& wc)
 // Plays `episodes` episodes of babbling and compares the surface values with the rendered
 // truth (the centroid of each object's pixels) whenever the puck is wholly inside the frame
 // and 2+ px from the paddle in question; checks the paddles' identities by their x.
-void ExpectTracking(testing::LocalLearning& l, const pong::world::WorldConfig& wc, int episodes,
-                    uint64_t seed) {
+void ExpectTracking(test_support::LocalLearning& l, const pong::world::WorldConfig& wc,
+                    int episodes, uint64_t seed) {
   LearnedPerceiver& p = *l.perceiver;
   p2p::Rng rng(seed);
   Babbler babbler(wc.height, 0.125, 0.5);
@@ -171,7 +171,7 @@ TEST_P(LearningPeriodWorlds, BackgroundTableIAndTracking) {
   const pong::world::WorldConfig& wc = GetParam().config;
   for (uint64_t seed = 1; seed <= 8; ++seed) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed);
-    testing::LocalLearning l = LearnLocally(wc, seed);
+    test_support::LocalLearning l = LearnLocally(wc, seed);
     ASSERT_NE(l.perceiver, nullptr);
     p2p::BitFrame truth;
     l.world.RenderBackground(truth);

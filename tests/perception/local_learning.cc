@@ -3,7 +3,7 @@
 #include "agent/perception/babbler.h"
 #include "agent/perception/learning_period.h"
 
-namespace bootstrap::perception::testing {
+namespace bootstrap::perception::test_support {
 
 namespace {
 
@@ -83,4 +83,4 @@ LocalPeriod RunLearningPeriodLocally(const pong::world::WorldConfig& world_confi
   return {std::move(world), std::move(period)};
 }
 
-}  // namespace bootstrap::perception::testing
+}  // namespace bootstrap::perception::test_support

@@ -11,7 +11,7 @@
 #include "agent/perception/perception_config.h"
 #include "server/world/world.h"
 
-namespace bootstrap::perception::testing {
+namespace bootstrap::perception::test_support {
 
 struct LocalLearning {
   pong::world::World world;                     // as the learning period left it
@@ -38,4 +38,4 @@ LocalPeriod RunLearningPeriodLocally(const pong::world::WorldConfig& world_confi
                                      uint64_t world_seed, uint64_t babble_seed,
                                      const PerceptionConfig& config);
 
-}  // namespace bootstrap::perception::testing
+}  // namespace bootstrap::perception::test_support

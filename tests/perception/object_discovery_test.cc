@@ -7,13 +7,12 @@
 
 #include "agent/perception/components.h"
 #include "agent/perception/tracker_set.h"
+#include "tests/perception/hand_frames.h"
 
 namespace bootstrap::perception {
 namespace {
 
-void FillRect(p2p::BitFrame& f, int x, int y, int w, int h) {
-  for (int r = y; r < y + h; ++r) f.SetRowSpan(r, x, x + w - 1);
-}
+using test_support::FillRect;
 
 // Trackers of hand-made episodes: `movers` blobs (3x3, 4x4, ...) moving diagonally and 2x10
 // bars moving vertically at the given columns.

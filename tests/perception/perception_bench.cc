@@ -15,7 +15,7 @@ namespace bootstrap::perception {
 namespace {
 
 struct Recording {
-  testing::LocalLearning learned;
+  test_support::LocalLearning learned;
   std::vector<p2p::BitFrame> frames;
   std::vector<bool> episode_start;
 };
@@ -24,7 +24,7 @@ struct Recording {
 Recording Record(double pixel_noise, int n) {
   pong::world::WorldConfig wc;
   wc.pixel_noise = pixel_noise;
-  Recording r{testing::LearnLocally(wc, 1), {}, {}};
+  Recording r{test_support::LearnLocally(wc, 1), {}, {}};
   pong::world::World& world = r.learned.world;
   p2p::Rng rng(2);
   Babbler babbler(wc.height, 0.125, 0.5);

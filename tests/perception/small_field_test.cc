@@ -20,7 +20,7 @@
 namespace bootstrap::perception {
 namespace {
 
-struct WorldCase {
+struct RobustnessCase {
   const char* name;
   pong::world::WorldConfig config;
   int plain_mode_wrong;  // trials whose plain per-pixel mode differs from the truth (measured)
@@ -29,8 +29,8 @@ struct WorldCase {
   int table_i = 50;
 };
 
-std::vector<WorldCase> Cases() {
-  std::vector<WorldCase> cases;
+std::vector<RobustnessCase> RobustnessCases() {
+  std::vector<RobustnessCase> cases;
   // The variants whose plain mode was right: the off-run rule must leave their background,
   // hence their whole run, as it was.
   cases.push_back({"clean", {}, 0});
@@ -72,7 +72,7 @@ std::vector<WorldCase> Cases() {
   return cases;
 }
 
-class RobustnessBackground : public ::testing::TestWithParam<WorldCase> {};
+class RobustnessBackground : public ::testing::TestWithParam<RobustnessCase> {};
 
 // The seeds of trial k of `experiment robustness` (docs/experiments.md, "Trials and seeds"):
 // the world's, and the learning period's babbling.
@@ -85,7 +85,7 @@ uint64_t BabbleSeed(uint64_t k) {
 // background with the off-run rule is the truth pixel for pixel in every trial, and Table I
 // (3 objects, surface variables y_l y_r x_p y_p) follows in the trials the case expects.
 TEST_P(RobustnessBackground, TruthInEveryTrial) {
-  const WorldCase& c = GetParam();
+  const RobustnessCase& c = GetParam();
   const PerceptionConfig config;
   int plain_wrong = 0;
   int table_i = 0;
@@ -93,8 +93,8 @@ TEST_P(RobustnessBackground, TruthInEveryTrial) {
   uint32_t shortest_mover_off = UINT32_MAX;  // over off-pixels the plain mode had on
   for (uint64_t k = 0; k < 50; ++k) {
     SCOPED_TRACE(::testing::Message() << "trial " << k);
-    testing::LocalPeriod lp =
-        testing::RunLearningPeriodLocally(c.config, WorldSeed(k), BabbleSeed(k), config);
+    test_support::LocalPeriod lp =
+        test_support::RunLearningPeriodLocally(c.config, WorldSeed(k), BabbleSeed(k), config);
     p2p::BitFrame truth;
     lp.world.RenderBackground(truth);
     const BackgroundModel& model = lp.period->background_model();
@@ -132,8 +132,8 @@ TEST_P(RobustnessBackground, TruthInEveryTrial) {
   EXPECT_EQ(table_i, c.table_i);
 }
 
-INSTANTIATE_TEST_SUITE_P(Worlds, RobustnessBackground, ::testing::ValuesIn(Cases()),
-                         [](const ::testing::TestParamInfo<WorldCase>& param) {
+INSTANTIATE_TEST_SUITE_P(Worlds, RobustnessBackground, ::testing::ValuesIn(RobustnessCases()),
+                         [](const ::testing::TestParamInfo<RobustnessCase>& param) {
                            return std::string(param.param.name);
                          });
 

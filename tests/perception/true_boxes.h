@@ -8,7 +8,7 @@
 
 #include "pong/v1/pong.pb.h"
 
-namespace bootstrap::perception::testing {
+namespace bootstrap::perception::test_support {
 
 // An object's rendered pixels: the true rectangle with the pucks rounded to the pixel.
 struct Box {
@@ -37,4 +37,4 @@ inline bool StandsApart(const pong::v1::GroundTruth& truth, const pong::v1::True
   return true;
 }
 
-}  // namespace bootstrap::perception::testing
+}  // namespace bootstrap::perception::test_support

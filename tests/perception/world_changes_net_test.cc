@@ -26,9 +26,9 @@ namespace {
 
 using pong::client::Client;
 using pong::testing::ServerProcess;
-using testing::Box;
-using testing::BoxOf;
-using testing::StandsApart;
+using test_support::Box;
+using test_support::BoxOf;
+using test_support::StandsApart;
 
 constexpr int kWithinSteps = 2;
 

@@ -10,6 +10,7 @@
 
 #include "pong/common/rng.h"
 #include "server/world/world.h"
+#include "tests/world/world_helpers.h"
 
 namespace pong::world {
 namespace {
@@ -40,13 +41,8 @@ ScheduledChange PaddleHeight(int episode, int height) {
   return c;
 }
 
-World MakeWorld(const WorldConfig& config, uint64_t seed = 7) {
-  auto world = World::Create(config, seed);
-  EXPECT_TRUE(world.ok()) << world.status().message();
-  return std::move(world).value();
-}
-
-int RoundPx(double v) { return static_cast<int>(std::floor(v + 0.5)); }
+using test_support::MakeWorld;
+using test_support::RoundPx;
 
 // Pixels where `frame` differs from the walls plus the rectangles of World::Objects() (the
 // pucks rounded to the nearest pixel).

@@ -19,23 +19,19 @@
 #include "pong/common/bit_frame.h"
 #include "pong/common/rng.h"
 #include "server/world/world_config.h"
+#include "tests/world/world_helpers.h"
 
 namespace pong::world {
 namespace {
 
-World MakeWorld(const WorldConfig& config = {}, uint64_t seed = 7) {
-  auto world = World::Create(config, seed);
-  EXPECT_TRUE(world.ok()) << world.status().message();
-  return std::move(world).value();
-}
+using test_support::MakeWorld;
+using test_support::RoundPx;
 
 World MakeResetWorld(const WorldConfig& config = {}, uint64_t seed = 7) {
   World world = MakeWorld(config, seed);
   world.Reset();
   return world;
 }
-
-int RoundPx(double v) { return static_cast<int>(std::floor(v + 0.5)); }
 
 // An independent per-pixel reference of what a noiseless frame must show for `state`.
 bool ExpectedPixel(const WorldConfig& c, const WorldState& s, int x, int y) {
