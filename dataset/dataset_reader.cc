@@ -114,34 +114,36 @@ p2p::Status ReadInfos(hid_t group, const std::string& prefix, hid_t bool_type,
             return 0;
           },
           &names) < 0) {
-    return Loss("group 'infos/" + prefix + "' does not list");
+    return p2p::DataLoss("group 'infos/" + prefix + "' does not list");
   }
   for (const std::string& name : names.names) {
     const std::string path = prefix.empty() ? name : prefix + "/" + name;
     if (prefix.empty() && (name == "world_step" || name == "world_episode")) continue;
     H5O_info_t object;
     if (H5Oget_info_by_name(group, name.c_str(), &object, H5P_DEFAULT) < 0) {
-      return Loss("'infos/" + path + "' is unreadable");
+      return p2p::DataLoss("'infos/" + path + "' is unreadable");
     }
     if (object.type == H5O_TYPE_GROUP) {
       h5::Handle child(H5Gopen2(group, name.c_str(), H5P_DEFAULT), H5Gclose);
-      if (!child.valid()) return Loss("group 'infos/" + path + "' does not open");
+      if (!child.valid()) return p2p::DataLoss("group 'infos/" + path + "' does not open");
       if (auto s = ReadInfos(child.get(), path, bool_type, out); !s.ok()) return s;
       continue;
     }
     if (object.type != H5O_TYPE_DATASET) continue;
     h5::Handle dataset(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
-    if (!dataset.valid()) return Loss("dataset 'infos/" + path + "' does not open");
+    if (!dataset.valid()) return p2p::DataLoss("dataset 'infos/" + path + "' does not open");
     h5::Handle file_type(H5Dget_type(dataset.get()), H5Tclose);
     const auto type = ColumnType(file_type.get());
     if (!type) {
-      return Loss("dataset 'infos/" + path +
-                  "' has an element type the reader does not take (int8, uint8, int32, int64, "
-                  "float32, float64 or bool)");
+      return p2p::DataLoss(
+          "dataset 'infos/" + path +
+          "' has an element type the reader does not take (int8, uint8, int32, int64, "
+          "float32, float64 or bool)");
     }
     auto shape = h5::DatasetShape(group, name);
     if (!shape.ok()) return shape.status();
-    if (shape->empty()) return Loss("dataset 'infos/" + path + "' is a scalar, not per step");
+    if (shape->empty())
+      return p2p::DataLoss("dataset 'infos/" + path + "' is a scalar, not per step");
     InfoColumn column{.path = path,
                       .type = *type,
                       .row_shape = std::vector<size_t>(shape->begin() + 1, shape->end()),
@@ -151,7 +153,7 @@ p2p::Status ReadInfos(hid_t group, const std::string& prefix, hid_t bool_type,
     if (!column.bytes.empty()) {
       if (auto s = h5::ReadDataset(group, name, MemoryType(*type, bool_type), column.bytes.data());
           !s.ok()) {
-        return Loss("infos/" + path + ": " + s.message());
+        return p2p::DataLoss("infos/" + path + ": " + s.message());
       }
     }
     out.push_back(std::move(column));
@@ -283,7 +285,7 @@ p2p::Result<Episode> DatasetReader::ReadEpisode(int64_t id) const {
   if (s.ok()) {
     h5::Handle infos(H5Gopen2(g, "infos", H5P_DEFAULT), H5Gclose);
     s = infos.valid() ? ReadInfos(infos.get(), "", bool_type.get(), e.infos)
-                      : Loss("group 'infos' does not open");
+                      : p2p::DataLoss("group 'infos' does not open");
   }
   if (!s.ok()) return fail(s);
   for (int64_t a : e.actions) {

@@ -171,7 +171,7 @@ p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path) {
     } else {
       group = Handle(H5Gcreate2(at, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     }
-    if (!group.valid()) return Loss("cannot open or create group '" + path + "'");
+    if (!group.valid()) return p2p::DataLoss("cannot open or create group '" + path + "'");
   }
   return group;
 }

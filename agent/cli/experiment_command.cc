@@ -82,11 +82,6 @@ int DefaultBatch(const experiment::ExperimentConfig& config, int jobs) {
   return std::clamp((units + jobs - 1) / jobs, 1, kBatch);
 }
 
-int Fail(const p2p::Status& status) {
-  fmt::print(stderr, "error: {}\n", status.message());
-  return 1;
-}
-
 // The effective world configuration of `overrides` on `servers`, from a world created and
 // closed at once, as JSON for the manifest and summary.
 p2p::Result<nlohmann::json> EffectiveWorldConfig(runtime::ServerFailover& servers,

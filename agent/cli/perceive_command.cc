@@ -42,11 +42,6 @@ struct Cost {
   double mean_us = 0;
 };
 
-int Fail(const std::string& message) {
-  fmt::print(stderr, "error: {}\n", message);
-  return 1;
-}
-
 std::string PerceptLabel(Percept p, const ObjectModel& o) {
   return fmt::format("{}_{}", perception::PerceptName(p), o.name);
 }

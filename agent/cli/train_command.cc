@@ -113,11 +113,6 @@ nlohmann::json EventJson(const runtime::TrialEvent& e) {
           {"added", e.added},     {"dropped", e.dropped}};
 }
 
-int Fail(const std::string& message) {
-  fmt::print(stderr, "error: {}\n", message);
-  return 1;
-}
-
 // Runs the training run of `spec` on `servers` through runtime::RunWithFailover: a lost server
 // reruns it from its seeds (`seed`, the root one, named in the log) on the server that answers.
 // `seen` counts the episodes of the current run and is reset at each start; `shown` holds the
