@@ -88,14 +88,6 @@ ExperimentConfig SmallFig5(int trials = 6, int episodes = 12) {
   return config;
 }
 
-RunOptions Quiet(int jobs = 1) {
-  RunOptions options;
-  options.jobs = jobs;
-  options.progress = false;
-  options.plots = false;
-  return options;
-}
-
 class Runner : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -49,8 +49,8 @@ const Arm& ArmNamed(const ExperimentConfig& config, const std::string& name) {
 
 // A stand-in for runtime::RunTrial, a pure function of the spec: hits grow with the
 // evaluation episodes of the reading, so each arm gives its own numbers.
-p2p::Result<runtime::TrialResult> FakeTrial(const runtime::TrialSpec& spec,
-                                            const runtime::EpisodeCallback&) {
+p2p::Result<runtime::TrialResult> ReadingTrial(const runtime::TrialSpec& spec,
+                                               const runtime::EpisodeCallback&) {
   runtime::TrialResult result;
   for (int e = 1; e <= spec.episodes; ++e) {
     EpisodeRecord r;
@@ -63,17 +63,10 @@ p2p::Result<runtime::TrialResult> FakeTrial(const runtime::TrialSpec& spec,
   return result;
 }
 
-WorkerFactory FakeWorkers() {
+WorkerFactory ReadingWorkers() {
   return [](int) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {
-    return runtime::MakeSequentialWorker(FakeTrial);
+    return runtime::MakeSequentialWorker(ReadingTrial);
   };
-}
-
-RunOptions Quiet() {
-  RunOptions options;
-  options.progress = false;
-  options.plots = false;
-  return options;
 }
 
 TEST(RefinementReadings, OneArmPerAgentAndReadingWithFullOnce) {
@@ -246,12 +239,12 @@ TEST(Settings, ResumingWithAnotherReadingIsRefused) {
   ExperimentConfig config = DefaultConfig(ExperimentKind::kRefinementReadings);
   config.trials = 2;
   config.episodes = 4;
-  ASSERT_TRUE(RunExperiment(config, root, FakeWorkers(), Quiet()).ok());
+  ASSERT_TRUE(RunExperiment(config, root, ReadingWorkers(), Quiet()).ok());
   ExperimentConfig other = config;
   for (Arm& arm : other.arms) {
     if (arm.name == "loi/redundant-0.95") arm.refinement.redundancy_share = 0.9;
   }
-  auto refused = RunExperiment(other, root, FakeWorkers(), Quiet());
+  auto refused = RunExperiment(other, root, ReadingWorkers(), Quiet());
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), p2p::StatusCode::kFailedPrecondition);
   EXPECT_NE(refused.status().message().find("agents"), std::string::npos);
@@ -259,9 +252,9 @@ TEST(Settings, ResumingWithAnotherReadingIsRefused) {
   other_world.trials = 1;
   other_world.episodes = 2;
   const fs::path world_root = root / "robustness";
-  ASSERT_TRUE(RunExperiment(other_world, world_root, FakeWorkers(), Quiet()).ok());
+  ASSERT_TRUE(RunExperiment(other_world, world_root, ReadingWorkers(), Quiet()).ok());
   other_world.arms.back().world_overrides.width = 460;
-  EXPECT_EQ(RunExperiment(other_world, world_root, FakeWorkers(), Quiet()).status().code(),
+  EXPECT_EQ(RunExperiment(other_world, world_root, ReadingWorkers(), Quiet()).status().code(),
             p2p::StatusCode::kFailedPrecondition);
   fs::remove_all(root);
 }
@@ -271,7 +264,7 @@ TEST(Settings, OneRowPerReadingWithItsComparisons) {
   ExperimentConfig config = DefaultConfig(ExperimentKind::kRefinementReadings);
   config.trials = 3;
   config.episodes = 12;
-  auto report = RunExperiment(config, root, FakeWorkers(), Quiet());
+  auto report = RunExperiment(config, root, ReadingWorkers(), Quiet());
   ASSERT_TRUE(report.ok()) << report.status().message();
   const nlohmann::json rows = SettingRows(config, report->summary);
   ASSERT_EQ(rows.size(), RefinementReadings().size());

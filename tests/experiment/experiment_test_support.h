@@ -25,6 +25,15 @@ inline std::string Slurp(const std::filesystem::path& path) {
   return s.str();
 }
 
+// Options of a run that prints nothing and draws no plot, with `jobs` workers.
+inline RunOptions Quiet(int jobs = 1) {
+  RunOptions options;
+  options.jobs = jobs;
+  options.progress = false;
+  options.plots = false;
+  return options;
+}
+
 // Each worker interleaves `batch` trials on its own client of server 0 of `pool`.
 inline WorkerFactory InterleavedWorkers(const cli::ServerPool& pool, int batch) {
   return [&pool, batch](int w) -> p2p::Result<std::unique_ptr<runtime::TrialWorker>> {

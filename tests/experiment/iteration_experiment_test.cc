@@ -24,14 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using runtime::AgentKind;
 
-RunOptions Quiet() {
-  RunOptions options;
-  options.jobs = 2;
-  options.progress = false;
-  options.plots = false;
-  return options;
-}
-
 TEST(Iteration, FourRolesPerChangeWithTheChangeInTheManifest) {
   const ExperimentConfig config = DefaultConfig(ExperimentKind::kIteration);
   EXPECT_EQ(config.trials, 50);
@@ -80,7 +72,7 @@ TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
   ExperimentConfig config = DefaultConfig(ExperimentKind::kIteration);
   config.trials = 2;
   config.episodes = 17;
-  auto report = RunExperiment(config, root / "whole", InterleavedWorkers(*pool, 6), Quiet());
+  auto report = RunExperiment(config, root / "whole", InterleavedWorkers(*pool, 6), Quiet(2));
   ASSERT_TRUE(report.ok()) << report.status().message();
 
   auto rows = analysis::ParseCsv(Slurp(root / "whole" / "trials.csv"));
@@ -178,14 +170,14 @@ TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
     ExperimentConfig part = config;
     part.shard = {i, 2};
     shards.push_back(root / fmt::format("shard{}", i));
-    ASSERT_TRUE(RunExperiment(part, shards.back(), InterleavedWorkers(*pool, 6), Quiet()).ok());
+    ASSERT_TRUE(RunExperiment(part, shards.back(), InterleavedWorkers(*pool, 6), Quiet(2)).ok());
   }
-  ASSERT_TRUE(MergeShards(shards, root / "merged", Quiet()).ok());
+  ASSERT_TRUE(MergeShards(shards, root / "merged", Quiet(2)).ok());
   for (const char* file : {"trials.csv", "summary.json", "events.jsonl"}) {
     EXPECT_EQ(Slurp(root / "merged" / file), Slurp(root / "whole" / file)) << file;
   }
   const std::string before = Slurp(root / "whole" / "events.jsonl");
-  auto again = RunExperiment(config, root / "whole", InterleavedWorkers(*pool, 6), Quiet());
+  auto again = RunExperiment(config, root / "whole", InterleavedWorkers(*pool, 6), Quiet(2));
   ASSERT_TRUE(again.ok()) << again.status().message();
   EXPECT_EQ(again->units_run, 0);
   EXPECT_EQ(Slurp(root / "whole" / "events.jsonl"), before);
