@@ -78,26 +78,6 @@ std::optional<InfoColumn::Type> ColumnType(hid_t type) {
   }
 }
 
-hid_t MemoryType(InfoColumn::Type type, hid_t bool_type) {
-  switch (type) {
-    case InfoColumn::Type::kInt8:
-      return H5T_NATIVE_INT8;
-    case InfoColumn::Type::kUint8:
-      return H5T_NATIVE_UINT8;
-    case InfoColumn::Type::kInt32:
-      return H5T_NATIVE_INT32;
-    case InfoColumn::Type::kInt64:
-      return H5T_NATIVE_INT64;
-    case InfoColumn::Type::kFloat32:
-      return H5T_NATIVE_FLOAT;
-    case InfoColumn::Type::kFloat64:
-      return H5T_NATIVE_DOUBLE;
-    case InfoColumn::Type::kBool:
-      return bool_type;
-  }
-  return H5T_NATIVE_DOUBLE;
-}
-
 // Reads every dataset under `group` (infos/ or a group in it) into `out`, depth first by name;
 // `prefix` is the group's path under infos/ ("" for infos/ itself, whose world_step and
 // world_episode are the episode's own fields).
@@ -151,7 +131,8 @@ p2p::Status ReadInfos(hid_t group, const std::string& prefix, hid_t bool_type,
                       .bytes = {}};
     column.bytes.resize(column.rows * column.row_elements() * InfoColumn::ElementSize(*type));
     if (!column.bytes.empty()) {
-      if (auto s = h5::ReadDataset(group, name, MemoryType(*type, bool_type), column.bytes.data());
+      if (auto s = h5::ReadDataset(group, name, h5::InfoColumnType(*type, bool_type),
+                                   column.bytes.data());
           !s.ok()) {
         return p2p::DataLoss("infos/" + path + ": " + s.message());
       }

@@ -38,27 +38,6 @@ p2p::Status ReplaceFile(const fs::path& path, const std::string& text) {
   return p2p::Status::Ok();
 }
 
-// The HDF5 type of an info column's elements in memory and in the file.
-hid_t NativeType(InfoColumn::Type type, hid_t bool_type) {
-  switch (type) {
-    case InfoColumn::Type::kInt8:
-      return H5T_NATIVE_INT8;
-    case InfoColumn::Type::kUint8:
-      return H5T_NATIVE_UINT8;
-    case InfoColumn::Type::kInt32:
-      return H5T_NATIVE_INT32;
-    case InfoColumn::Type::kInt64:
-      return H5T_NATIVE_INT64;
-    case InfoColumn::Type::kFloat32:
-      return H5T_NATIVE_FLOAT;
-    case InfoColumn::Type::kFloat64:
-      return H5T_NATIVE_DOUBLE;
-    case InfoColumn::Type::kBool:
-      return bool_type;
-  }
-  return H5T_NATIVE_DOUBLE;
-}
-
 // Writes `columns` under `infos` (an episode's infos/ group, of an episode of `steps` steps),
 // replacing datasets of the same paths.
 p2p::Status WriteInfoColumns(hid_t infos, const std::vector<InfoColumn>& columns, size_t steps,
@@ -83,7 +62,7 @@ p2p::Status WriteInfoColumns(hid_t infos, const std::vector<InfoColumn>& columns
       return p2p::DataLoss("cannot replace infos/" + column.path);
     }
     const std::vector<hsize_t> shape(column.row_shape.begin(), column.row_shape.end());
-    if (auto s = h5::WriteDataset(parent->get(), leaf, NativeType(column.type, bool_type),
+    if (auto s = h5::WriteDataset(parent->get(), leaf, h5::InfoColumnType(column.type, bool_type),
                                   column.rows, shape, kStepChunkRows, level, column.bytes.data());
         !s.ok()) {
       return s;

@@ -199,4 +199,24 @@ p2p::Status ReadDataset(hid_t group, const std::string& name, hid_t memory_type,
   return p2p::Status::Ok();
 }
 
+hid_t InfoColumnType(InfoColumn::Type type, hid_t bool_type) {
+  switch (type) {
+    case InfoColumn::Type::kInt8:
+      return H5T_NATIVE_INT8;
+    case InfoColumn::Type::kUint8:
+      return H5T_NATIVE_UINT8;
+    case InfoColumn::Type::kInt32:
+      return H5T_NATIVE_INT32;
+    case InfoColumn::Type::kInt64:
+      return H5T_NATIVE_INT64;
+    case InfoColumn::Type::kFloat32:
+      return H5T_NATIVE_FLOAT;
+    case InfoColumn::Type::kFloat64:
+      return H5T_NATIVE_DOUBLE;
+    case InfoColumn::Type::kBool:
+      return bool_type;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
 }  // namespace pong::dataset::h5

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "dataset/episode.h"
 #include "pong/common/status.h"
 
 namespace pong::dataset::h5 {
@@ -74,5 +75,9 @@ p2p::Result<Handle> OpenOrCreateGroups(hid_t parent, const std::string& path);
 p2p::Result<std::vector<hsize_t>> DatasetShape(hid_t group, const std::string& name);
 // Reads all of dataset `name` as `memory_type` into `out` (sized by the caller from its shape).
 p2p::Status ReadDataset(hid_t group, const std::string& name, hid_t memory_type, void* out);
+
+// The HDF5 type of an info column's elements, in memory and in the file (`bool_type`: the
+// enum that stores bool).
+hid_t InfoColumnType(InfoColumn::Type type, hid_t bool_type);
 
 }  // namespace pong::dataset::h5
