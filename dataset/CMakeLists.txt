@@ -20,5 +20,5 @@ target_link_libraries(pong-dataset PRIVATE pong::dataset_tools CLI11::CLI11 fmt:
                       p2p::warnings)
 
 add_executable(pong-record record_main.cc)
-target_link_libraries(pong-record PRIVATE pong::dataset pong::client CLI11::CLI11 fmt::fmt
-                      p2p::warnings)
+target_link_libraries(pong-record PRIVATE pong::dataset pong::client pong::metrics CLI11::CLI11
+                      fmt::fmt p2p::warnings)

@@ -13,19 +13,25 @@
 
 #include <chrono>
 #include <cstdint>
-#include <cstdio>
 #include <optional>
 #include <string>
 
 #include "client/flags/curve_key_flags.h"
 #include "dataset/dataset_writer.h"
+#include "metrics/json_log.h"
 #include "pong/client/observation.h"
 #include "pong/client/stream_subscriber.h"
 
 namespace {
 
+using pong::metrics::LineLevel;
+
+void Log(LineLevel level, const std::string& message) {
+  pong::metrics::LogLine(level, "pong-record", message);
+}
+
 int Fail(const std::string& message) {
-  fmt::print(stderr, "pong-record: {}\n", message);
+  Log(LineLevel::kError, message);
   return 1;
 }
 
@@ -40,6 +46,7 @@ struct RecordOptions {
   std::optional<uint64_t> world_seed;
   std::string world_config = "{}";
   double idle_seconds = 30;
+  std::string log_format = "text";
   pong::client::CurveKeyFiles key_files;
 };
 
@@ -76,7 +83,7 @@ int Record(const RecordOptions& opts) {
                               opts.world, opts.stream, opts.idle_seconds, recorded));
     }
     if (auto s = obs.Take(*frame->mutable_observation()); !s.ok()) {
-      fmt::print(stderr, "pong-record: skipped a frame: {}\n", s.message());
+      Log(LineLevel::kWarning, "skipped a frame: " + s.message());
       continue;
     }
     if (!writer) {
@@ -102,17 +109,17 @@ int Record(const RecordOptions& opts) {
     }
     if (!writer->in_episode()) continue;  // before the first reset frame, or after a gap
     if (obs.step != expected_step || obs.episode != writer->episode().world_episode) {
-      fmt::print(stderr,
-                 "pong-record: world {} episode {}: the stream dropped frames (step {} after "
-                 "{}); the episode is not recorded\n",
-                 opts.world, writer->episode().world_episode, obs.step, expected_step - 1);
+      Log(LineLevel::kWarning,
+          fmt::format("world {} episode {}: the stream dropped frames (step {} after {}); the "
+                      "episode is not recorded",
+                      opts.world, writer->episode().world_episode, obs.step, expected_step - 1));
       writer->DiscardEpisode();
       continue;
     }
     const int action = static_cast<int>(frame->action()) - 1;  // the wire's index + 1
     if (action < 0 || action > 2) {
-      fmt::print(stderr, "pong-record: step {} carries no action; the episode is not recorded\n",
-                 obs.step);
+      Log(LineLevel::kWarning,
+          fmt::format("step {} carries no action; the episode is not recorded", obs.step));
       writer->DiscardEpisode();
       continue;
     }
@@ -121,12 +128,11 @@ int Record(const RecordOptions& opts) {
     if (obs.episode_over()) {
       if (auto s = writer->EndEpisode(); !s.ok()) return Fail(s.message());
       ++recorded;
-      fmt::print("episode {}: {} steps recorded\n", obs.episode, obs.step);
-      std::fflush(stdout);
+      Log(LineLevel::kNote, fmt::format("episode {}: {} steps recorded", obs.episode, obs.step));
     }
   }
-  fmt::print("{}: {} episodes, {} steps\n", writer->directory(), writer->total_episodes(),
-             writer->total_steps());
+  Log(LineLevel::kNote, fmt::format("{}: {} episodes, {} steps", writer->directory(),
+                                    writer->total_episodes(), writer->total_steps()));
   return 0;
 }
 
@@ -159,10 +165,14 @@ int main(int argc, char** argv) try {
                  "Give up after this many seconds without a frame of the world")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--log-format", opts.log_format,
+                 "Log lines as text or as one JSON object per line (for log collectors)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
   pong::client::AddCurveKeyFlags(app, opts.key_files);
   CLI11_PARSE(app, argc, argv);
+  (void)pong::metrics::SetLogFormat(opts.log_format);  // the flag's check admits valid names only
   return Record(opts);
 } catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
-  std::fprintf(stderr, "pong-record: %s\n", e.what());
-  return 1;
+  return Fail(e.what());
 }

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cstdio>
 #include <memory>
 
 namespace pong::metrics {
@@ -73,5 +74,21 @@ p2p::Status SetLogFormat(const std::string& format) {
 }
 
 bool JsonLogFormat() { return json_format; }
+
+void LogLine(LineLevel level, std::string_view program, std::string_view message) {
+  if (json_format) {
+    const auto spd = level == LineLevel::kNote      ? spdlog::level::info
+                     : level == LineLevel::kWarning ? spdlog::level::warn
+                                                    : spdlog::level::err;
+    spdlog::log(spd, "{}", message);
+    return;
+  }
+  if (level == LineLevel::kNote) {
+    fmt::print("{}\n", message);
+    std::fflush(stdout);
+  } else {
+    fmt::print(stderr, "{}: {}\n", program, message);
+  }
+}
 
 }  // namespace pong::metrics

@@ -5,6 +5,7 @@
 // "message": "..."}, time in UTC, the message escaped, for log collectors.
 
 #include <string>
+#include <string_view>
 
 #include "pong/common/status.h"
 
@@ -17,6 +18,12 @@ p2p::Status SetLogFormat(const std::string& format);
 // Whether SetLogFormat("json") was applied: programs then send their own stderr lines through
 // spdlog too.
 bool JsonLogFormat();
+
+// A program's own lines besides its spdlog ones, in the chosen format. Text: a warning or an
+// error goes to stderr as "PROGRAM: MESSAGE", a note (progress, a result) to stdout as
+// MESSAGE. Json: one spdlog record at that level with MESSAGE.
+enum class LineLevel { kNote, kWarning, kError };
+void LogLine(LineLevel level, std::string_view program, std::string_view message);
 
 // `text` as the contents of a JSON string (quotes, backslashes and control characters
 // escaped).

@@ -71,7 +71,7 @@ RULES = {
     # pong-web is one more client of the servers, as pong-view is.
     "web": CLIENT | {"client-flags"},
     # Recorded episodes as Minari-layout HDF5 files, and the tools that record and replay them.
-    "dataset": CLIENT | {"client-flags"},
+    "dataset": CLIENT | {"client-flags", "metrics"},
     # The agent's own layers are held apart by check_agent_isolation.sh.
     "agent": CLIENT | {"client-flags", "embedded", "dataset", "metrics"},
     "bench": CLIENT | {"client-lib", "client-embedding", "client-flags", "client-conformance",

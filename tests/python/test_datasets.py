@@ -318,6 +318,35 @@ def test_pong_record_records_a_world_from_the_stream(server, tmp_path):
     assert run.returncode == 0, run.stdout + run.stderr
 
 
+def test_pong_record_logs_one_json_object_per_line(server, tmp_path):
+    client = pong_client.Client(server.endpoint)
+    spec = client.create_world(config={"max_steps": 20}, seed=32)
+    record = subprocess.Popen(
+        [binary("PONG_RECORD"), "--stream", server.stream_endpoint, "--world",
+         str(spec.world_id), "--record-dataset", str(tmp_path), "--episodes", "1",
+         "--idle-timeout", "20", "--log-format", "json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)  # the subscription reaches the server
+    obs = client.reset(spec.world_id)
+    while not (obs.terminated or obs.truncated):
+        obs = client.step(spec.world_id, pong_client.WIRE_ACTIONS[2])
+    out, err = record.communicate(timeout=60)
+    assert record.returncode == 0, err
+    records = [json.loads(line) for line in out.splitlines()]
+    assert [r["level"] for r in records] == ["info", "info"], out
+    assert records[0]["message"].endswith("steps recorded"), out
+    assert records[1]["message"].endswith("1 episodes, %d steps" % obs.step)
+    # An error is a JSON record too, and names what was wrong.
+    idle = subprocess.run(
+        [binary("PONG_RECORD"), "--stream", server.stream_endpoint, "--world",
+         str(spec.world_id), "--record-dataset", str(tmp_path / "idle"), "--idle-timeout",
+         "0.5", "--log-format", "json"], capture_output=True, text=True, timeout=30)
+    assert idle.returncode == 1
+    (error,) = [json.loads(line) for line in idle.stdout.splitlines()]
+    assert error["level"] == "error"
+    assert "no frame of world %d" % spec.world_id in error["message"]
+
+
 def test_shards_merge_into_one_dataset(server, tmp_path):
     sources = []
     for shard in range(2):
