@@ -5,6 +5,11 @@
 #   scripts/build.sh TARGET...       only these targets and what they need, e.g.
 #                                    `scripts/build.sh pong-server bootstrap-agent` (the main job)
 #
+# UNITY_BUILD=1 compiles each target's sources a few at a time as one file (CMake's
+# CMAKE_UNITY_BUILD): a first build takes about half the CPU time, a rebuild after an edit
+# recompiles the edited file's whole group; scripts/demo.sh and CI build that way. Without it
+# (or UNITY_BUILD=0) the build is file by file; a tree switches when the variable does.
+#
 # The compiler's output goes to build/build.log; the terminal shows one short progress line
 # (redrawn in place on a terminal; on a pipe, e.g. in CI, a line per 10%). On failure it prints
 # the log's first error with its context and the log's last lines, and exits with the build's
@@ -13,6 +18,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 JOBS="$(nproc)"
+UNITY=OFF
+[ "${UNITY_BUILD:-0}" = 1 ] && UNITY=ON
 LOG=build/build.log
 TARGETS=()
 for target in "$@"; do TARGETS+=(--target "$target"); done
@@ -21,7 +28,7 @@ for target in "$@"; do TARGETS+=(--target "$target"); done
 CORE_MINUTES=10
 
 if [ "${BUILD_VERBOSE:-0}" = 1 ]; then
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY"
   exec cmake --build build -j"$JOBS" "${TARGETS[@]}"
 fi
 
@@ -57,6 +64,8 @@ show_progress() {
     else
       percent=${BASH_REMATCH[1]}
     fi
+    # Make counts each target of `--target A --target B` from 0 to 100% in turn.
+    [ "$percent" -lt "$last" ] && last=-10
     elapsed=$((SECONDS - start))
     head="$(printf '  %3d%%  %dm%02ds' "$percent" $((elapsed / 60)) $((elapsed % 60)))"
     if [ "$tty" = 1 ]; then
@@ -78,7 +87,7 @@ else
   echo "building (about $(((CORE_MINUTES + JOBS - 1) / JOBS)) minutes on $JOBS cores; log: $LOG)"
 fi
 start=$SECONDS
-if ! cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >"$LOG" 2>&1; then
+if ! cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY" >"$LOG" 2>&1; then
   show_failure 1
   exit 1
 fi

@@ -6,8 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 echo "== Installing the Debian packages of the main job (scripts/install-deps.sh --main) =="
 scripts/install-deps.sh --main
-echo "== Building pong-server and bootstrap-agent (scripts/build.sh pong-server bootstrap-agent) =="
-scripts/build.sh pong-server bootstrap-agent
+echo "== Building pong-server and bootstrap-agent (UNITY_BUILD=1 scripts/build.sh pong-server bootstrap-agent) =="
+UNITY_BUILD=1 scripts/build.sh pong-server bootstrap-agent
 echo
 PORT="${PONG_PORT:-5555}"
 build/server/pong-server --bind "tcp://127.0.0.1:${PORT}" --stream "tcp://127.0.0.1:$((PORT + 1))" \
