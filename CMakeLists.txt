@@ -26,8 +26,13 @@ set(P2P_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-styl
     -Wcast-align -Woverloaded-virtual)
 set(P2P_CLANG_WARNINGS -Wthread-safety)
 add_library(p2p_warnings INTERFACE)
+# A unity build (UNITY_BUILD=1 scripts/build.sh) includes each source into a generated file,
+# where GCC takes a class of a source that holds a type of its anonymous namespace for one of a
+# header (-Wsubobject-linkage), though the source is still a translation unit of its own
+# in every other build: that warning is off for the targets built as unity files.
 target_compile_options(p2p_warnings INTERFACE ${P2P_WARNINGS}
                        "$<$<CXX_COMPILER_ID:Clang>:${P2P_CLANG_WARNINGS}>"
+                       "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<BOOL:$<TARGET_PROPERTY:UNITY_BUILD>>>:-Wno-subobject-linkage>"
                        $<$<BOOL:${P2P_WERROR}>:-Werror>)
 add_library(p2p::warnings ALIAS p2p_warnings)
 
