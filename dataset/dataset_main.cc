@@ -101,31 +101,35 @@ int main(int argc, char** argv) try {
   CLI::App app{"pong-dataset: replay check, merge and summary of Minari-layout datasets"};
   app.require_subcommand(1);
 
-  std::string replay_dir;
-  std::string endpoint = "tcp://127.0.0.1:5555";
-  pong::client::CurveKeyFiles key_files;
-  auto* replay = app.add_subcommand(
+  // A command that replays a dataset's episodes on a server.
+  struct ServerCommand {
+    std::string dataset;
+    std::string endpoint = "tcp://127.0.0.1:5555";
+    pong::client::CurveKeyFiles key_files;
+  };
+  const auto add_server_command = [&app](const std::string& name, const std::string& about,
+                                         ServerCommand& command) {
+    auto* sub = app.add_subcommand(name, about);
+    sub->add_option("dataset", command.dataset, "The dataset directory <root>/<dataset_id>")
+        ->required();
+    sub->add_option("--server", command.endpoint, "The server's request endpoint")
+        ->capture_default_str();
+    pong::client::AddCurveKeyFlags(*sub, command.key_files);
+    return sub;
+  };
+  ServerCommand replay_command;
+  auto* replay = add_server_command(
       "replay",
       "Replay every episode's actions on fresh worlds; exit 1 unless every frame, "
-      "reward and episode end is as recorded");
-  replay->add_option("dataset", replay_dir, "The dataset directory <root>/<dataset_id>")
-      ->required();
-  replay->add_option("--server", endpoint, "The server's request endpoint")->capture_default_str();
-  pong::client::AddCurveKeyFlags(*replay, key_files);
-
-  std::string truth_dir;
-  std::string truth_endpoint = "tcp://127.0.0.1:5555";
-  pong::client::CurveKeyFiles truth_key_files;
-  auto* add_truth = app.add_subcommand(
+      "reward and episode end is as recorded",
+      replay_command);
+  ServerCommand truth_command;
+  auto* add_truth = add_server_command(
       "add-truth",
       "Replay every episode on a server started with --ground-truth and add its ground truth "
       "per frame (infos/truth/<object>/box and velocity) to the episodes that replay as "
-      "recorded");
-  add_truth->add_option("dataset", truth_dir, "The dataset directory <root>/<dataset_id>")
-      ->required();
-  add_truth->add_option("--server", truth_endpoint, "The server's request endpoint")
-      ->capture_default_str();
-  pong::client::AddCurveKeyFlags(*add_truth, truth_key_files);
+      "recorded",
+      truth_command);
   std::vector<std::string> sources;
   std::string out;
   std::string dataset_id;
@@ -139,8 +143,12 @@ int main(int argc, char** argv) try {
   info->add_option("dataset", info_dir, "The dataset directory <root>/<dataset_id>")->required();
   CLI11_PARSE(app, argc, argv);
 
-  if (replay->parsed()) return RunReplay(replay_dir, endpoint, key_files);
-  if (add_truth->parsed()) return RunAddTruth(truth_dir, truth_endpoint, truth_key_files);
+  if (replay->parsed()) {
+    return RunReplay(replay_command.dataset, replay_command.endpoint, replay_command.key_files);
+  }
+  if (add_truth->parsed()) {
+    return RunAddTruth(truth_command.dataset, truth_command.endpoint, truth_command.key_files);
+  }
   if (merge->parsed()) return RunMerge(sources, out, dataset_id);
   return RunInfo(info_dir);
 } catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
