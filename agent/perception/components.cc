@@ -75,7 +75,7 @@ int ComponentLabeler::Find(int i) {
 template <bool kSubtract>
 void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) {
   // The whole scan keeps its state in locals (registers), not in members that every store
-  // to a label might alias.
+  // to a label might alias: the labels too, in a raw array grown by doubling.
   const size_t width = static_cast<size_t>(width_);
   const size_t pixel_count = pixel_count_;
   const int reach = reach_;
@@ -83,12 +83,23 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   const size_t max_row_runs = width / 2 + 1;
   if (above_.size() < max_row_runs) above_.resize(max_row_runs);
   if (row_runs_.size() < max_row_runs) row_runs_.resize(max_row_runs);
+  if (labels_.empty()) labels_.resize(64);
+  RunLabel* labels = labels_.data();
+  int n_labels = 0;
   Run* above = above_.data();   // runs of the row above cur_row (none if it had none)
   Run* cur = row_runs_.data();  // runs of cur_row so far
   size_t n_above = 0;
   size_t n_cur = 0;
   size_t cursor = 0;  // first run above that may still touch a run of cur_row
   int cur_row = -2;
+
+  const auto find = [&](int i) __attribute__((always_inline)) {
+    while (labels[i].parent != i) {
+      labels[i].parent = labels[labels[i].parent].parent;  // path halving
+      i = labels[i].parent;
+    }
+    return i;
+  };
 
   // Labels one run from the runs it touches in the row above and adds it to its label's sums.
   const auto emit = [&](int y, int x0, int x1) __attribute__((always_inline)) {
@@ -106,27 +117,40 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     }
     // Runs above that end left of this one cannot reach it or any later run of this row.
     while (cursor < n_above && above[cursor].x1 + reach < x0) ++cursor;
-    int label = -1;
-    int shared = 0;  // pixel edges shared with runs of the row above
-    for (size_t q = cursor; q < n_above && above[q].x0 <= x1 + reach; ++q) {
-      const int overlap = std::min(x1, above[q].x1) - std::max(x0, above[q].x0) + 1;
-      if (overlap > 0) shared += overlap;
-      const int other = Find(above[q].label);
-      if (label < 0) {
-        label = other;
-      } else if (other != label) {
+    const int len = x1 - x0 + 1;
+    size_t q = cursor;
+    if (q == n_above || above[q].x0 > x1 + reach) {
+      // Touches nothing above: a new label, its sums this run's.
+      if (n_labels == static_cast<int>(labels_.size())) {
+        labels_.resize(2 * labels_.size());
+        labels = labels_.data();
+      }
+      const int label = n_labels++;
+      labels[label] = RunLabel{label,
+                               len,
+                               2 * len + 2,
+                               x0,
+                               x1,
+                               y,
+                               y,
+                               static_cast<int64_t>(len) * (x0 + x1),
+                               static_cast<int64_t>(len) * y};
+      cur[n_cur++] = Run{x0, x1, label};
+      return;
+    }
+    int label = find(above[q].label);
+    int shared = std::max(0, std::min(x1, above[q].x1) - std::max(x0, above[q].x0) + 1);
+    for (++q; q < n_above && above[q].x0 <= x1 + reach; ++q) {
+      shared += std::max(0, std::min(x1, above[q].x1) - std::max(x0, above[q].x0) + 1);
+      const int other = find(above[q].label);
+      if (other != label) {
         // The root with the larger index goes under the smaller (see RunLabel).
-        labels_[static_cast<size_t>(std::max(label, other))].parent = std::min(label, other);
+        labels[std::max(label, other)].parent = std::min(label, other);
         label = std::min(label, other);
       }
     }
-    if (label < 0) {
-      label = static_cast<int>(labels_.size());
-      labels_.push_back(RunLabel{label, 0, 0, x0, x1, y, y, 0, 0});
-    }
     cur[n_cur++] = Run{x0, x1, label};
-    const int len = x1 - x0 + 1;
-    RunLabel& l = labels_[static_cast<size_t>(label)];
+    RunLabel& l = labels[label];
     l.area += len;
     l.perimeter += 2 * len + 2 - 2 * shared;
     l.left = std::min(l.left, x0);
@@ -136,29 +160,36 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     l.y += static_cast<int64_t>(len) * y;
   };
 
-  // Splits the consecutive active bits [start, end] (pixel indices) at row ends.
+  // Splits the consecutive active bits [start, end] (pixel indices) at row ends. `row` is the
+  // row of the last run flushed, starting at pixel row_start and ending before next_row.
   int row = 0;
   size_t row_start = 0;
+  size_t next_row = width;
   const auto flush = [&](size_t start, size_t end) __attribute__((always_inline)) {
     end = std::min(end, pixel_count - 1);
-    while (start <= end) {
-      if (start >= row_start + width) {
-        if (start < row_start + 2 * width) {
+    for (;;) {
+      if (start >= next_row) {
+        if (start < next_row + width) {
           ++row;  // the next row: no division
+          row_start = next_row;
         } else {
           // Active pixels are sparse: jump over the empty rows at once.
           row = static_cast<int>(start / width);
+          row_start = static_cast<size_t>(row) * width;
         }
-        row_start = static_cast<size_t>(row) * width;
+        next_row = row_start + width;
       }
-      const size_t seg_end = std::min(end, row_start + width - 1);
-      emit(row, static_cast<int>(start - row_start), static_cast<int>(seg_end - row_start));
-      start = seg_end + 1;
+      if (end < next_row) {
+        emit(row, static_cast<int>(start - row_start), static_cast<int>(end - row_start));
+        return;
+      }
+      emit(row, static_cast<int>(start - row_start), static_cast<int>(width - 1));
+      start = next_row;
     }
   };
 
-  // The linear run of consecutive active bits being extended across words.
-  bool open = false;
+  // The linear run of consecutive active bits being extended across words: [open_start,
+  // open_end), empty while open_end is 0 (a run ends past bit 0).
   size_t open_start = 0;
   size_t open_end = 0;
   const auto scan_word = [&](uint64_t v, size_t base) __attribute__((always_inline)) {
@@ -166,15 +197,12 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
       const int lz = std::countl_zero(v);
       const int ones = std::countl_one(v << lz);
       const size_t start = base + static_cast<size_t>(lz);
-      const size_t end = start + static_cast<size_t>(ones) - 1;
-      if (open && start == open_end + 1) {
-        open_end = end;
-      } else {
-        if (open) flush(open_start, open_end);
-        open = true;
+      const size_t end = start + static_cast<size_t>(ones);
+      if (start != open_end) {
+        if (open_end != 0) flush(open_start, open_end - 1);
         open_start = start;
-        open_end = end;
       }
+      open_end = end;
       const int used = lz + ones;
       v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
     }
@@ -218,13 +246,15 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     if (valid < 64) v &= ~(~uint64_t{0} >> valid);
     if (v != 0) scan_word(v, 64 * full_words);
   }
-  if (open) flush(open_start, open_end);
+  if (open_end != 0) flush(open_start, open_end - 1);
+  n_labels_ = n_labels;
 }
 
 void ComponentLabeler::Collect() {
   // Labels in index order: a label's root comes before it, so its sums are added to a root
   // that is final, and the roots, in order, are the components in raster order.
-  for (size_t i = 0; i < labels_.size(); ++i) {
+  const auto n_labels = static_cast<size_t>(n_labels_);
+  for (size_t i = 0; i < n_labels; ++i) {
     const int root = Find(static_cast<int>(i));
     if (root == static_cast<int>(i)) continue;
     const RunLabel& l = labels_[i];
@@ -237,7 +267,7 @@ void ComponentLabeler::Collect() {
     r.x2 += l.x2;
     r.y += l.y;
   }
-  for (size_t i = 0; i < labels_.size(); ++i) {
+  for (size_t i = 0; i < n_labels; ++i) {
     const RunLabel& l = labels_[i];
     if (l.parent != static_cast<int>(i)) continue;
     Component c;
@@ -254,7 +284,7 @@ void ComponentLabeler::Collect() {
 const std::vector<Component>& ComponentLabeler::LabelImpl(p2p::BitFrameView frame,
                                                           const p2p::BitFrameView* background,
                                                           Connectivity connectivity) {
-  labels_.clear();
+  n_labels_ = 0;
   components_.clear();
   width_ = frame.width();
   pixel_count_ = frame.pixel_count();

@@ -121,7 +121,9 @@ class ComponentLabeler {
   // for the most runs a row can hold.
   std::vector<Run> above_;
   std::vector<Run> row_runs_;
+  // The labels of the last frame are labels_[0, n_labels_); the rest is capacity kept.
   std::vector<RunLabel> labels_;
+  int n_labels_ = 0;
   std::vector<Component> components_;
   int width_ = 0;
   size_t pixel_count_ = 0;
