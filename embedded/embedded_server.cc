@@ -33,20 +33,21 @@ class SharedService final : public client::InProcessService {
     if (ticker_.joinable()) ticker_.join();
   }
 
-  void Handle(std::string_view request, std::string_view connection, size_t queued_replies,
+  void Handle(const pong::v1::Request& request, std::string_view connection, size_t queued_replies,
               uint64_t queued_bytes, pong::v1::Response& response) override EXCLUDES(mutex_) {
+    // Its serialized size, for the server's limit on a request's bytes.
+    const size_t size = request.ByteSizeLong();
     const p2p::MutexLock lock(mutex_);
     const auto& limits = service_.options();
     if (queued_replies >= limits.max_pipelined_requests ||
         queued_bytes >= limits.max_queued_bytes) {
       // An embedded server queues nothing beyond its connections' own replies.
-      service_.RefusePipelined(request.data(), request.size(), queued_replies, queued_bytes,
-                               queued_bytes, response);
+      service_.RefusePipelined(request, size, queued_replies, queued_bytes, queued_bytes, response);
       return;
     }
     // As the socket server names a plain caller by its connection (routing id).
     caller_.client.assign("connection:").append(connection);
-    service_.HandleBytes(request.data(), request.size(), Clock::now(), caller_, response);
+    service_.HandleMessage(request, size, Clock::now(), caller_, response);
     // While real-time worlds are open the ticker reschedules after every request, which may
     // have reset or closed one; lock-step worlds never wake it.
     const bool created_realtime =

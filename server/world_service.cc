@@ -172,14 +172,29 @@ void WorldService::Reject(ErrorCode code, const std::string& message,
 void WorldService::RefusePipelined(const void* data, size_t size, size_t queued_replies,
                                    uint64_t queued_bytes, uint64_t total_bytes,
                                    pong::v1::Response& response) {
+  pong::v1::Request& request = ParseBuffer();
+  const bool parsed =
+      size <= options_.max_message_bytes && request.ParseFromArray(data, static_cast<int>(size));
+  RefuseQueued(parsed ? &request : nullptr, queued_replies, queued_bytes, total_bytes, response);
+}
+
+void WorldService::RefusePipelined(const pong::v1::Request& request, size_t size,
+                                   size_t queued_replies, uint64_t queued_bytes,
+                                   uint64_t total_bytes, pong::v1::Response& response) {
+  RefuseQueued(size <= options_.max_message_bytes ? &request : nullptr, queued_replies,
+               queued_bytes, total_bytes, response);
+}
+
+void WorldService::RefuseQueued(const pong::v1::Request* request, size_t queued_replies,
+                                uint64_t queued_bytes, uint64_t total_bytes,
+                                pong::v1::Response& response) {
   response.Clear();
   Bump(global_counters_->requests);
   Bump(global_counters_->pipelining_rejected);
-  pong::v1::Request& request = ParseBuffer();
   RequestType type = RequestType::kUnparsed;
-  if (size <= options_.max_message_bytes && request.ParseFromArray(data, static_cast<int>(size))) {
-    response.set_request_id(request.request_id());
-    type = TypeOf(request);
+  if (request != nullptr) {
+    response.set_request_id(request->request_id());
+    type = TypeOf(*request);
   }
   const Caller nobody;
   Call call{nobody, *global_counters_};
@@ -232,21 +247,26 @@ void WorldService::CountRequest(pong::v1::Response& response) {
   Bump(global_counters_->requests);
 }
 
+bool WorldService::FitsMessageLimit(size_t size, pong::v1::Response& response) {
+  if (size <= options_.max_message_bytes) return true;
+  const Caller nobody;
+  Call call{nobody, *global_counters_};
+  Fail(call,
+       {pong::v1::ERROR_CODE_TOO_LARGE,
+        fmt::format("request of {} bytes is over this server's limit of {} bytes "
+                    "(HandshakeReply.max_message_bytes); send smaller requests",
+                    size, options_.max_message_bytes)},
+       response);
+  return false;
+}
+
 bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request& request,
                                 pong::v1::Response& response) {
   CountRequest(response);
-  const Caller nobody;
-  Call call{nobody, *global_counters_};
-  if (size > options_.max_message_bytes) {
-    Fail(call,
-         {pong::v1::ERROR_CODE_TOO_LARGE,
-          fmt::format("request of {} bytes is over this server's limit of {} bytes "
-                      "(HandshakeReply.max_message_bytes); send smaller requests",
-                      size, options_.max_message_bytes)},
-         response);
-    return false;
-  }
+  if (!FitsMessageLimit(size, response)) return false;
   if (!request.ParseFromArray(data, static_cast<int>(size))) {
+    const Caller nobody;
+    Call call{nobody, *global_counters_};
     Fail(call,
          {pong::v1::ERROR_CODE_MALFORMED,
           fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
@@ -258,14 +278,25 @@ bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request
   return true;
 }
 
+void WorldService::CountUnparsed(Clock::time_point now, const pong::v1::Response& response) {
+  if (metrics_ == nullptr) return;
+  metrics_->Started(0, RequestType::kUnparsed);
+  metrics_->Handled(0, RequestType::kUnparsed, ReplyCode(response), Clock::now() - now);
+}
+
 void WorldService::HandleBytes(const void* data, size_t size, Clock::time_point now,
                                const Caller& caller, pong::v1::Response& response) {
   pong::v1::Request& request = ParseBuffer();
   if (ParseRequest(data, size, request, response)) return Handle(request, now, caller, response);
-  if (metrics_ != nullptr) {
-    metrics_->Started(0, RequestType::kUnparsed);
-    metrics_->Handled(0, RequestType::kUnparsed, ReplyCode(response), Clock::now() - now);
-  }
+  CountUnparsed(now, response);
+}
+
+void WorldService::HandleMessage(const pong::v1::Request& request, size_t size,
+                                 Clock::time_point now, const Caller& caller,
+                                 pong::v1::Response& response) {
+  CountRequest(response);
+  if (FitsMessageLimit(size, response)) return Handle(request, now, caller, response);
+  CountUnparsed(now, response);
 }
 
 uint64_t WorldService::ShardMask(const pong::v1::Request& request) const {

@@ -160,6 +160,11 @@ class WorldService {
   // Counts a request that the caller parsed itself, as ParseRequest counts one, and clears
   // `response` for its answer.
   void CountRequest(pong::v1::Response& response);
+  // Answers `request` from `caller`, handed over as a message by a caller in this process
+  // (embedded/embedded_server.h), as HandleBytes answers it serialized in `size` bytes: counted,
+  // TOO_LARGE over max_message_bytes, else Handle. No serialization, no parse.
+  void HandleMessage(const pong::v1::Request& request, size_t size, Clock::time_point now,
+                     const Caller& caller, pong::v1::Response& response);
   // Answers one parsed request from `caller`. Never throws.
   void Handle(const pong::v1::Request& request, Clock::time_point now, const Caller& caller,
               pong::v1::Response& response);
@@ -214,6 +219,9 @@ class WorldService {
   // pipelining_rejected.
   void RefusePipelined(const void* data, size_t size, size_t queued_replies, uint64_t queued_bytes,
                        uint64_t total_bytes, pong::v1::Response& response);
+  // The same for a request handed over as a message of `size` bytes serialized (HandleMessage).
+  void RefusePipelined(const pong::v1::Request& request, size_t size, size_t queued_replies,
+                       uint64_t queued_bytes, uint64_t total_bytes, pong::v1::Response& response);
   // Answers a request whose routing id is bound to another CURVE key (server/connection_watch.h)
   // with PERMISSION_DENIED, counted in ListWorlds' permission_denied; nothing is executed.
   void RefuseRoutingId(pong::v1::Response& response);
@@ -237,6 +245,14 @@ class WorldService {
   size_t open_worlds() const;
 
  private:
+  // RefusePipelined's answer; `request` null when it did not parse or was over the size limit.
+  void RefuseQueued(const pong::v1::Request* request, size_t queued_replies, uint64_t queued_bytes,
+                    uint64_t total_bytes, pong::v1::Response& response);
+  // True when a request of `size` bytes is within max_message_bytes; else TOO_LARGE into
+  // `response`.
+  bool FitsMessageLimit(size_t size, pong::v1::Response& response);
+  // Counts in the metrics a request answered with an error before it was parsed.
+  void CountUnparsed(Clock::time_point now, const pong::v1::Response& response);
   struct Hosted;
   using WorldMap = std::map<uint64_t, std::unique_ptr<Hosted>>;
   // A world's frame as its replies carry it.

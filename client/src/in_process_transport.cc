@@ -42,8 +42,7 @@ p2p::Status InProcessTransport::Send(const pong::v1::Request& request) {
     queued_.back().bytes = queued_.back().response->ByteSizeLong();
     queued_bytes_ += *queued_.back().bytes;
   }
-  request.SerializeToString(&request_bytes_);
-  service->Handle(request_bytes_, name_, queued_.size(), queued_bytes_, *response);
+  service->Handle(request, name_, queued_.size(), queued_bytes_, *response);
   queued_.push_back(Queued{std::move(response), std::nullopt});
   return p2p::Status::Ok();
 }

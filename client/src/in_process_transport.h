@@ -2,9 +2,10 @@
 
 // InProcessTransport: a Connection's transport to a server of this process that offered itself
 // in the client's Context (client/embedding/in_process_service.h), internal to pong::client. Send
-// hands the serialized request to the service on the calling thread, which answers at once into a
+// hands the Request message to the service on the calling thread, which answers at once into a
 // Response message kept here; Receive hands that message over. No socket, no thread hop, no
-// serialization or copy of the reply: a frame is copied only where the server encodes it.
+// serialization of the request or the reply, no copy of the reply: a frame is copied only where
+// the server encodes it.
 //
 // Replies not yet received stay queued here in request order (pipelining works as over a
 // socket); the service refuses requests beyond its pipelining limits as the socket server
@@ -47,7 +48,6 @@ class InProcessTransport final : public Transport {
   std::string endpoint_;
   std::weak_ptr<InProcessService> service_;
   std::string name_;           // this connection, unique in the process: the server's caller
-  std::string request_bytes_;  // reused serialization buffer
   std::deque<Queued> queued_;  // replies not yet received, oldest first
   uint64_t queued_bytes_ = 0;  // the sum of their known sizes
   std::unique_ptr<pong::v1::Response> received_;  // the reply the latest Receive handed over

@@ -4,9 +4,9 @@
 // internal to pong::client. ZmqTransport (client/src/zmq_transport.h) sends serialized requests
 // over a DEALER socket (tcp://, ipc://, inproc://) and reads the serialized replies into a kept
 // Response (client/src/response_parser.h); InProcessTransport (client/src/in_process_transport.h)
-// calls a server of this process directly and receives the Response message itself, with no
-// socket and no copy of the reply. Either way a reply arrives in one shape, a Response message.
-// Not thread-safe, like the Connection that owns it.
+// calls a server of this process directly with the Request message and receives the Response
+// message itself, with no socket, no serialization and no copy of the reply. Either way a reply
+// arrives in one shape, a Response message. Not thread-safe, like the Connection that owns it.
 
 #include "pong/common/status.h"
 #include "pong/v1/pong.pb.h"
