@@ -166,7 +166,6 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   size_t row_start = 0;
   size_t next_row = width;
   const auto flush = [&](size_t start, size_t end) __attribute__((always_inline)) {
-    end = std::min(end, pixel_count - 1);
     for (;;) {
       if (start >= next_row) {
         if (start < next_row + width) {
@@ -208,43 +207,37 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     }
   };
 
-  const size_t full_words = n_bytes / 8;
-  const auto raw_diff = [&](size_t word) {
-    const uint64_t v = LoadRaw(f + 8 * word);
-    if constexpr (kSubtract) return v ^ LoadRaw(b + 8 * word);
-    return v;
-  };
+  // Words wholly of pixels; the rest, up to 8 bytes, is the tail, its padding bits masked.
+  const size_t full_words = pixel_count / 64;
   // Active pixels are sparse: most blocks of eight words differ from the background nowhere,
   // which one test of their OR finds, 16 bytes at a time (byte order matters only inside a
-  // nonzero word).
-  const auto block_differs = [&](size_t word) {
-    Bytes16 any{};
-    for (size_t k = 0; k < 64; k += 16) {
-      Bytes16 v = Load16(f + 8 * word + k);
-      if constexpr (kSubtract) v ^= Load16(b + 8 * word + k);
-      any |= v;
-    }
-    return (any[0] | any[1]) != 0;
-  };
+  // nonzero word); a block that differs is scanned from the same registers.
   size_t w = 0;
   for (; w + 8 <= full_words; w += 8) {
-    if (!block_differs(w)) continue;
+    Bytes16 v[4];
+    for (size_t k = 0; k < 4; ++k) {
+      v[k] = Load16(f + 8 * w + 16 * k);
+      if constexpr (kSubtract) v[k] ^= Load16(b + 8 * w + 16 * k);
+    }
+    const Bytes16 any = (v[0] | v[1]) | (v[2] | v[3]);
+    if ((any[0] | any[1]) == 0) continue;
     for (size_t k = 0; k < 8; ++k) {
-      if (const uint64_t v = raw_diff(w + k); v != 0) {
-        scan_word(MostSignificantFirst(v), 64 * (w + k));
+      if (const uint64_t d = v[k / 2][k % 2]; d != 0) {
+        scan_word(MostSignificantFirst(d), 64 * (w + k));
       }
     }
   }
   for (; w < full_words; ++w) {
-    if (const uint64_t v = raw_diff(w); v != 0) scan_word(MostSignificantFirst(v), 64 * w);
+    uint64_t d = LoadRaw(f + 8 * w);
+    if constexpr (kSubtract) d ^= LoadRaw(b + 8 * w);
+    if (d != 0) scan_word(MostSignificantFirst(d), 64 * w);
   }
   if (const size_t tail = n_bytes - 8 * full_words; tail > 0) {
-    uint64_t v = LoadTail(f + 8 * full_words, tail);
-    if constexpr (kSubtract) v ^= LoadTail(b + 8 * full_words, tail);
+    uint64_t d = LoadTail(f + 8 * full_words, tail);
+    if constexpr (kSubtract) d ^= LoadTail(b + 8 * full_words, tail);
     // Padding bits past the last pixel are not pixels.
-    const size_t valid = pixel_count - 64 * full_words;
-    if (valid < 64) v &= ~(~uint64_t{0} >> valid);
-    if (v != 0) scan_word(v, 64 * full_words);
+    d &= ~(~uint64_t{0} >> (pixel_count - 64 * full_words));
+    if (d != 0) scan_word(d, 64 * full_words);
   }
   if (open_end != 0) flush(open_start, open_end - 1);
   n_labels_ = n_labels;
