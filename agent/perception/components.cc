@@ -101,14 +101,34 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     return i;
   };
 
+  // Adds to their labels the deferred rows of the strips that end with `runs` (of row `y`):
+  // rows y - extra + 1 to y of each, every one a copy of the run shifted down, sharing all
+  // its columns with the row above (hence 2 perimeter edges a row).
+  const auto settle = [&](const Run* runs, size_t n, int y) __attribute__((always_inline)) {
+    for (size_t i = 0; i < n; ++i) {
+      const int e = runs[i].extra;
+      if (e <= 0) continue;
+      const int len = runs[i].x1 - runs[i].x0 + 1;
+      RunLabel& l = labels[runs[i].label];
+      l.area += len * e;
+      l.perimeter += 2 * e;
+      l.bottom = std::max(l.bottom, y);
+      l.x2 += static_cast<int64_t>(len) * (runs[i].x0 + runs[i].x1) * e;
+      l.y += static_cast<int64_t>(len) * e * (2 * y - e + 1) / 2;
+    }
+  };
+
   // Labels one run from the runs it touches in the row above and adds it to its label's sums.
   const auto emit = [&](int y, int x0, int x1) __attribute__((always_inline)) {
     if (y != cur_row) {
+      // The strips of the row above cur_row that did not go on into it end.
+      settle(above, n_above, cur_row - 1);
       // Runs of the row above are the only candidates for joining.
       if (y == cur_row + 1) {
         std::swap(above, cur);
         n_above = n_cur;
       } else {
+        settle(cur, n_cur, cur_row);
         n_above = 0;
       }
       n_cur = 0;
@@ -119,6 +139,13 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     while (cursor < n_above && above[cursor].x1 + reach < x0) ++cursor;
     const int len = x1 - x0 + 1;
     size_t q = cursor;
+    if (q < n_above && above[q].x0 == x0 && above[q].x1 == x1 &&
+        (q + 1 == n_above || above[q + 1].x0 > x1 + reach)) {
+      // The same columns as the only run it touches above: that run's strip goes on.
+      cur[n_cur++] = Run{x0, x1, above[q].label, std::max(above[q].extra, 0) + 1};
+      above[q].extra = -1;
+      return;
+    }
     if (q == n_above || above[q].x0 > x1 + reach) {
       // Touches nothing above: a new label, its sums this run's.
       if (n_labels == static_cast<int>(labels_.size())) {
@@ -135,7 +162,7 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
                                y,
                                static_cast<int64_t>(len) * (x0 + x1),
                                static_cast<int64_t>(len) * y};
-      cur[n_cur++] = Run{x0, x1, label};
+      cur[n_cur++] = Run{x0, x1, label, 0};
       return;
     }
     int label = find(above[q].label);
@@ -149,7 +176,7 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
         label = std::min(label, other);
       }
     }
-    cur[n_cur++] = Run{x0, x1, label};
+    cur[n_cur++] = Run{x0, x1, label, 0};
     RunLabel& l = labels[label];
     l.area += len;
     l.perimeter += 2 * len + 2 - 2 * shared;
@@ -240,6 +267,8 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     if (d != 0) scan_word(d, 64 * full_words);
   }
   if (open_end != 0) flush(open_start, open_end - 1);
+  settle(above, n_above, cur_row - 1);
+  settle(cur, n_cur, cur_row);
   n_labels_ = n_labels;
 }
 

@@ -86,11 +86,15 @@ class ComponentLabeler {
   int active_pixels() const { return active_pixels_; }
 
  private:
-  // A maximal horizontal run of active pixels in one row and its provisional label.
+  // A maximal horizontal run of active pixels in one row and its provisional label. A run
+  // with the same columns as the only run it touches in the row above continues that run's
+  // strip (a paddle is one strip of identical runs): its sums are deferred, and `extra` counts
+  // the rows of the strip not yet added to the label, -1 once the strip went on below.
   struct Run {
     int x0;
     int x1;  // inclusive
     int label;
+    int extra;
   };
 
   // A provisional label: a node of the union-find over labels, and the percepts' sums of the
