@@ -7,10 +7,12 @@
 // at a time where nothing differs. The labeler scans only set bits (active pixels are sparse),
 // groups them into horizontal runs and labels each run from the runs it touches in the row
 // above (the classic two-row run labeling): a run touching none starts a label, a run touching
-// several joins their labels in a union-find. Each label sums its runs' percepts as they come,
-// so no run is kept beyond the next row and no pass over pixels or runs follows the scan. It
-// finds exactly the components of cv::connectedComponentsWithStats with the same connectivity
-// (tests/perception compares them on random frames), without building a label image.
+// several joins their labels in a union-find. Each label sums its runs' percepts as they come
+// (a strip of runs with the same columns, such as a paddle's, once where the strip ends), so no
+// run is kept beyond the next row and no pass over pixels or runs follows the scan. It finds
+// exactly the components of cv::connectedComponentsWithStats with the same connectivity
+// (tests/perception compares them on random frames and on frames of play), without building a
+// label image.
 //
 // Percepts of a component (pixel (x, y) is column x, row y; all in pixel-index coordinates):
 // - centroid_x, centroid_y: the mean column and the mean row of its pixels (as OpenCV's

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <vector>
 
+#include "agent/perception/babbler.h"
 #include "pong/common/rng.h"
 #include "tests/perception/hand_frames.h"
+#include "tests/perception/local_learning.h"
 
 #if P2P_WITH_OPENCV  // the comparison with OpenCV's labelling, where the viewer is built
 #include <opencv2/imgproc.hpp>
@@ -332,6 +334,49 @@ TEST(ComponentLabeler, SameOrderAndPerceptsAsAFloodFillOnRandomFrames) {
         }
       }
     }
+  }
+}
+
+// The frames the agent labels: babbling play after a learning period, against the background
+// it learned, on the default world and with pixel noise. The labeler's shortcuts (blocks that
+// differ nowhere, strips of identical runs such as a paddle's) leave the components, their
+// order and their percepts those of the flood fill.
+TEST(ComponentLabeler, SameAsAFloodFillOnFramesOfPlay) {
+  for (const double noise : {0.0, 0.001}) {
+    pong::world::WorldConfig wc;
+    wc.pixel_noise = noise;
+    test_support::LocalLearning learned = test_support::LearnLocally(wc, 3);
+    ASSERT_NE(learned.perceiver, nullptr);
+    const p2p::BitFrame& background = learned.perceiver->background();
+    pong::world::World& world = learned.world;
+    p2p::Rng rng(4);
+    Babbler babbler(wc.height, 0.125, 0.5);
+    world.Reset();
+    ComponentLabeler labeler;
+    size_t components = 0;
+    for (int i = 0; i < 600; ++i) {
+      p2p::BitFrame frame;
+      world.Render(frame);
+      SCOPED_TRACE(testing::Message() << "pixel_noise " << noise << " frame " << i);
+      const std::vector<Component> want = FloodFill(frame, background, Connectivity::kEight);
+      const std::vector<Component>& got = labeler.Label(frame, background);
+      ASSERT_EQ(got.size(), want.size());
+      for (size_t c = 0; c < got.size(); ++c) {
+        EXPECT_EQ(got[c].box, want[c].box) << "component " << c;
+        EXPECT_EQ(got[c].area, want[c].area) << "component " << c;
+        EXPECT_EQ(got[c].perimeter, want[c].perimeter) << "component " << c;
+        EXPECT_EQ(got[c].centroid_x, want[c].centroid_x) << "component " << c;
+        EXPECT_EQ(got[c].centroid_y, want[c].centroid_y) << "component " << c;
+      }
+      components += got.size();
+      if (world.episode_over()) {
+        world.Reset();
+        babbler.BeginEpisode();
+      } else {
+        world.Step(babbler.Next(Babbler::TrackingActions(), rng));
+      }
+    }
+    EXPECT_GE(components, 600u);  // the paddles and the puck were there to label
   }
 }
 
