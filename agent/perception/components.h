@@ -7,10 +7,12 @@
 // at a time where nothing differs. The labeler scans only set bits (active pixels are sparse),
 // groups them into horizontal runs and labels each run from the runs it touches in the row
 // above (the classic two-row run labeling): a run touching none starts a label, a run touching
-// several joins their labels in a union-find. Each label sums its runs' percepts as they come,
-// so no run is kept beyond the next row and no pass over pixels or runs follows the scan. It
-// finds exactly the components of cv::connectedComponentsWithStats with the same connectivity
-// (tests/perception compares them on random frames), without building a label image.
+// several joins their labels in a union-find. Each label sums its runs' percepts as they come
+// (a strip of runs with the same columns, such as a paddle's, once where the strip ends), so no
+// run is kept beyond the next row and no pass over pixels or runs follows the scan. It finds
+// exactly the components of cv::connectedComponentsWithStats with the same connectivity
+// (tests/perception compares them on random frames and on frames of play), without building a
+// label image.
 //
 // Percepts of a component (pixel (x, y) is column x, row y; all in pixel-index coordinates):
 // - centroid_x, centroid_y: the mean column and the mean row of its pixels (as OpenCV's
@@ -86,11 +88,15 @@ class ComponentLabeler {
   int active_pixels() const { return active_pixels_; }
 
  private:
-  // A maximal horizontal run of active pixels in one row and its provisional label.
+  // A maximal horizontal run of active pixels in one row and its provisional label. A run
+  // with the same columns as the only run it touches in the row above continues that run's
+  // strip (a paddle is one strip of identical runs): its sums are deferred, and `extra` counts
+  // the rows of the strip not yet added to the label, -1 once the strip went on below.
   struct Run {
     int x0;
     int x1;  // inclusive
     int label;
+    int extra;
   };
 
   // A provisional label: a node of the union-find over labels, and the percepts' sums of the
@@ -121,7 +127,9 @@ class ComponentLabeler {
   // for the most runs a row can hold.
   std::vector<Run> above_;
   std::vector<Run> row_runs_;
+  // The labels of the last frame are labels_[0, n_labels_); the rest is capacity kept.
   std::vector<RunLabel> labels_;
+  int n_labels_ = 0;
   std::vector<Component> components_;
   int width_ = 0;
   size_t pixel_count_ = 0;
