@@ -93,8 +93,10 @@ start=$SECONDS
 pids=()
 for target in "${targets[@]}"; do
   mkdir -p "$FUZZ_DIR/fuzz-corpus/$target"
+  dict=()  # a target's dictionary, where it has one
+  [[ -f tests/fuzz/$target.dict ]] && dict=(-dict="tests/fuzz/$target.dict")
   "$FUZZ_DIR/tests/fuzz/${target}_fuzzer" -max_total_time="$FUZZ_SECONDS" -print_final_stats=1 \
-    -artifact_prefix="$FUZZ_DIR/fuzz-corpus/$target-" "$FUZZ_DIR/fuzz-corpus/$target" \
+    "${dict[@]}" -artifact_prefix="$FUZZ_DIR/fuzz-corpus/$target-" "$FUZZ_DIR/fuzz-corpus/$target" \
     "tests/fuzz/corpus/$target" >"$FUZZ_DIR/fuzz-corpus/$target.log" 2>&1 &
   pids+=($!)
 done

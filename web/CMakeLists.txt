@@ -1,5 +1,6 @@
 # web/: pong-web, the live web view (docs/WEB.md). A part above client/: it uses the client
-# library, client/flags, common, proto and keys, never server/ or agent/.
+# library, client/flags, common, proto, keys and metrics' JSON log lines, never server/ or
+# agent/.
 #
 #   gateway.*          the HTTP and WebSocket server (Boost.Beast)
 #   feed_hub.*         one stream subscription per watched world, fanned out to its viewers
@@ -11,6 +12,7 @@
 #   frame_message.*    the binary frame message the page draws
 #   listen_address.*   --listen and the loopback rule
 #   access_token.*     --token-file
+#   log.*              pong-web's stderr lines, as text or JSON (--log-format)
 #   page/              the page (HTML, JS, CSS), embedded into the binary at build time
 set(P2P_WEB_PAGE_FILES
     ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html
@@ -34,6 +36,7 @@ add_library(pong_web
   frame_message.cc
   gateway.cc
   listen_address.cc
+  log.cc
   viewer_command.cc
   viewer_queue.cc
   world_control.cc
@@ -42,8 +45,8 @@ add_library(pong_web
 add_library(pong::web ALIAS pong_web)
 target_link_libraries(pong_web
   PUBLIC pong::client p2p::common Boost::headers Threads::Threads OpenSSL::SSL
-  PRIVATE pong::telemetry_protocol cppzmq PkgConfig::ZMQ nlohmann_json::nlohmann_json fmt::fmt
-          p2p::warnings)
+  PRIVATE pong::telemetry_protocol pong::metrics cppzmq PkgConfig::ZMQ
+          nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog p2p::warnings)
 
 add_executable(pong-web web_main.cc)
 target_link_libraries(pong-web PRIVATE pong::web CLI11::CLI11 fmt::fmt p2p::warnings)

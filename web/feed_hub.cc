@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <zmq.hpp>
 
@@ -13,6 +12,7 @@
 #include "pong/client/stream_subscriber.h"
 #include "pong/telemetry/v1/telemetry.pb.h"
 #include "web/frame_message.h"
+#include "web/log.h"
 
 namespace pong::web {
 
@@ -139,8 +139,8 @@ void FeedHub::Run(Feed& feed) {
   const auto& stream = streams_[static_cast<size_t>(feed.world.source)];
   auto subscriber = pong::client::StreamSubscriber::Connect(stream, feed.world.world_id, options_);
   if (!subscriber.ok()) {
-    fmt::print(stderr, "pong-web: cannot watch world {} at {}: {}\n", feed.world.world_id, stream,
-               subscriber.status().message());
+    Log(LogLevel::kError, fmt::format("cannot watch world {} at {}: {}", feed.world.world_id,
+                                      stream, subscriber.status().message()));
     feed.done.store(true);
     return;
   }
@@ -185,7 +185,7 @@ void FeedHub::Offer(Feed& feed, const std::shared_ptr<const std::string>& messag
     if (text) {
       sink->OfferText(message);
     } else {
-      sink->Offer(message);
+      sink->Offer(feed.world, message);
     }
   }
 }
@@ -302,7 +302,7 @@ void FeedHub::RunTelemetry(Feed& feed) {
     socket.set(zmq::sockopt::subscribe, fmt::format("world/{}/", feed.world.world_id));
     for (const auto& endpoint : telemetry_) socket.connect(endpoint);
   } catch (const zmq::error_t& e) {
-    fmt::print(stderr, "pong-web: cannot subscribe to telemetry: {}\n", e.what());
+    Log(LogLevel::kError, fmt::format("cannot subscribe to telemetry: {}", e.what()));
     feed.telemetry_done.store(true);
     return;
   }

@@ -36,7 +36,7 @@ namespace pong::web {
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
-  virtual void Offer(std::shared_ptr<const std::string> frame_message) = 0;
+  virtual void Offer(WorldRef world, std::shared_ptr<const std::string> frame_message) = 0;
   virtual void OfferText(std::shared_ptr<const std::string> text) = 0;
 };
 

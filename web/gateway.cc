@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
@@ -177,8 +178,8 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
                      beast::bind_front_handler(&ViewerSession::OnAccept, shared_from_this()));
   }
 
-  void Offer(std::shared_ptr<const std::string> frame_message) override {
-    Queue({std::move(frame_message), false, true});
+  void Offer(WorldRef world, std::shared_ptr<const std::string> frame_message) override {
+    Queue({std::move(frame_message), false, true, world});
   }
 
   void OfferText(std::shared_ptr<const std::string> text) override {
@@ -196,10 +197,8 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
     for (const auto& world : watched_) {
       watching.push_back({{"source", world.source}, {"world", std::to_string(world.world_id)}});
     }
-    return {{"id", id_},
-            {"sent", queue_.popped()},
-            {"dropped", queue_.dropped()},
-            {"watching", watching}};
+    return {{"id", id_},       {"sent", queue_.popped()},         {"dropped", queue_.dropped()},
+            {"acks", acking_}, {"in_flight", queue_.in_flight()}, {"watching", watching}};
   }
 
  private:
@@ -211,6 +210,7 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
               {"viewer", id_},
               {"max_watched", state_.options.max_watched_per_viewer},
               {"queue_frames", state_.options.viewer_queue_frames},
+              {"ack_window", state_.options.ack_window_frames},
               {"allow_control", state_.options.allow_control},
               {"max_command_bytes", kMaxCommandBytes}});
     Read();
@@ -239,6 +239,10 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
       Refuse(command.status().message());
       return;
     }
+    if (command->kind == ViewerCommand::Kind::kAck) {
+      Ack(command->frames);
+      return;
+    }
     const WorldRef world = command->world;
     const std::string id = std::to_string(world.world_id);
     if (command->controls()) {
@@ -260,11 +264,35 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
     } else if (watched_.erase(world) > 0) {
       state_.hub.Unwatch(world, this);
     }
+    UpdateWindow();
     SendText({{"type", "ok"},
               {"cmd", CommandName(command->kind)},
               {"world", id},
               {"source", world.source}});
     Read();
+  }
+
+  // An ack (no reply): the first one puts the viewer under the window.
+  void Ack(uint64_t frames) {
+    auto start = queue_.Ack(frames);
+    if (!start.ok()) {
+      Refuse("bad command: " + start.status().message());
+      return;
+    }
+    if (!acking_) {
+      acking_ = true;
+      UpdateWindow();
+    } else if (*start) {
+      WriteNext();
+    }
+    Read();
+  }
+
+  // The window of a viewer that acks: ack_window_frames per watched world.
+  void UpdateWindow() {
+    if (!acking_ || state_.options.ack_window_frames == 0) return;
+    const size_t worlds = std::max<size_t>(1, watched_.size());
+    if (queue_.SetWindow(state_.options.ack_window_frames * worlds)) WriteNext();
   }
 
   // create and act (--allow-control): run by the WorldControl's thread, their outcome posted
@@ -333,6 +361,7 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
     if (!watched_.contains(world) && watched_.size() < state_.options.max_watched_per_viewer) {
       watched_.insert(world);
       state_.hub.Watch(world, shared_from_this());
+      UpdateWindow();
     }
     SendText({{"type", "created"},
               {"world", std::to_string(world.world_id)},
@@ -397,6 +426,7 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
   std::set<WorldRef> watched_;
   std::set<WorldRef> owned_;  // created by this page (--allow-control), closed when it goes
   size_t creating_ = 0;       // creates not answered yet
+  bool acking_ = false;       // sent an ack: frames to it are held by the window
   bool finished_ = false;
   uint64_t id_ = 0;
   bool closing_ = false;

@@ -44,6 +44,9 @@ struct GatewayOptions {
   size_t max_played_per_viewer = 4;
   // Frames queued for one viewer before the oldest is dropped (>= 1).
   size_t viewer_queue_frames = 8;
+  // Frames in flight (sent, not acknowledged) per watched world to a viewer that sends acks
+  // (web/viewer_queue.h); 0 = acks are accepted and change nothing.
+  size_t ack_window_frames = 2;
   // Worlds one viewer may watch at once (the page's grid).
   size_t max_watched_per_viewer = 16;
   // How often the world list is asked for.

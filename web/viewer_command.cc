@@ -11,7 +11,8 @@ namespace {
 
 constexpr std::string_view kUsage =
     R"(; send {"cmd": "watch", "world": "<id>", "source": 0} or "unwatch" with the same fields)"
-    R"( (and, with --allow-control, "create" and "act"))";
+    R"(, {"cmd": "ack", "frames": <n>} after drawing n frames (and, with --allow-control,)"
+    R"( "create" and "act"))";
 
 p2p::Status Refuse(std::string what) {
   return p2p::InvalidArgument(fmt::format("bad command: {}{}", what, kUsage));
@@ -43,6 +44,8 @@ std::string_view CommandName(ViewerCommand::Kind kind) {
       return "watch";
     case ViewerCommand::Kind::kUnwatch:
       return "unwatch";
+    case ViewerCommand::Kind::kAck:
+      return "ack";
     case ViewerCommand::Kind::kCreate:
       return "create";
     case ViewerCommand::Kind::kAct:
@@ -63,18 +66,26 @@ p2p::Result<ViewerCommand> ParseViewerCommand(std::string_view text, int sources
   if (cmd == json.end() || !cmd->is_string()) return Refuse("no \"cmd\" string");
   ViewerCommand command;
   bool known = false;
-  for (auto kind : {ViewerCommand::Kind::kWatch, ViewerCommand::Kind::kUnwatch,
-                    ViewerCommand::Kind::kCreate, ViewerCommand::Kind::kAct}) {
+  for (auto kind :
+       {ViewerCommand::Kind::kWatch, ViewerCommand::Kind::kUnwatch, ViewerCommand::Kind::kAck,
+        ViewerCommand::Kind::kCreate, ViewerCommand::Kind::kAct}) {
     if (*cmd == CommandName(kind)) {
       command.kind = kind;
       known = true;
     }
   }
   if (!known) {
-    return Refuse(fmt::format("unknown command \"{}\" (known: watch, unwatch, create, act)",
+    return Refuse(fmt::format("unknown command \"{}\" (known: watch, unwatch, ack, create, act)",
                               cmd->get_ref<const std::string&>().substr(0, 40)));
   }
-  if (command.kind == ViewerCommand::Kind::kCreate) {
+  if (command.kind == ViewerCommand::Kind::kAck) {
+    const auto frames = json.find("frames");
+    if (frames == json.end() || !frames->is_number_unsigned()) {
+      return Refuse(
+          R"("frames" of an ack must be an integer >= 0, the frames drawn since the last ack)");
+    }
+    command.frames = frames->get<uint64_t>();
+  } else if (command.kind == ViewerCommand::Kind::kCreate) {
     if (const auto rate = json.find("tick_rate_hz"); rate != json.end()) {
       if (!rate->is_number() || !(rate->get<double>() > 0) ||
           rate->get<double>() > kMaxPlayTickRateHz) {

@@ -4,6 +4,8 @@
 // (docs/WEB.md, "The WebSocket"):
 //   {"cmd": "watch",   "world": "<id>", "source": <n>}   start receiving a world's frames
 //   {"cmd": "unwatch", "world": "<id>", "source": <n>}   stop
+//   {"cmd": "ack", "frames": <n>}   n more of the frames sent have been drawn (a page that
+//                                   sends acks gets at most a window of frames in flight)
 // and, obeyed only by a gateway started with --allow-control:
 //   {"cmd": "create", "source": <n>, "tick_rate_hz": <hz>}   a real-time world to play
 //   {"cmd": "act", "world": "<id>", "source": <n>, "action": "up"|"down"|"steady"}
@@ -34,9 +36,10 @@ inline constexpr double kDefaultPlayTickRateHz = 60;
 inline constexpr double kMaxPlayTickRateHz = 240;
 
 struct ViewerCommand {
-  enum class Kind { kWatch, kUnwatch, kCreate, kAct };
+  enum class Kind { kWatch, kUnwatch, kAck, kCreate, kAct };
   Kind kind = Kind::kWatch;
-  WorldRef world;                                // kCreate: only its source
+  WorldRef world;                                // kCreate: only its source; kAck: none
+  uint64_t frames = 0;                           // kAck
   double tick_rate_hz = kDefaultPlayTickRateHz;  // kCreate, in (0, kMaxPlayTickRateHz]
   p2p::Action action = p2p::Action::kSteady;     // kAct
 
@@ -50,7 +53,7 @@ std::string_view CommandName(ViewerCommand::Kind kind);
 // Parses one command; `sources` is the number of --stream endpoints. kInvalidArgument naming
 // the fault: not JSON, not an object, over kMaxCommandBytes, an unknown "cmd", a missing or
 // malformed "world", a "source" out of range, a "tick_rate_hz" out of range, an unknown
-// "action".
+// "action", an ack whose "frames" is not an integer >= 0.
 p2p::Result<ViewerCommand> ParseViewerCommand(std::string_view text, int sources);
 
 }  // namespace pong::web

@@ -6,7 +6,6 @@
 #include <signal.h>
 #include <CLI/CLI.hpp>
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,7 @@
 #include "web/access_token.h"
 #include "web/gateway.h"
 #include "web/listen_address.h"
+#include "web/log.h"
 
 int main(int argc, char** argv) try {
   std::vector<std::string> servers;
@@ -27,6 +27,8 @@ int main(int argc, char** argv) try {
   std::string tls_key;
   std::string token_file;
   size_t queue_frames = 8;
+  size_t ack_window = 2;
+  std::string log_format = "text";
 
   CLI::App app{"pong-web: watch Pong worlds live in a browser"};
   app.add_option("--server", servers,
@@ -60,22 +62,34 @@ int main(int argc, char** argv) try {
                  "Frames queued per browser before the oldest is dropped")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
+  app.add_option("--ack-window", ack_window,
+                 "Frames in flight per watched world to a page that acknowledges what it drew "
+                 "(the page does); older waiting frames are dropped for newer ones (0 = no "
+                 "window)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  app.add_option("--log-format", log_format, "Log lines as text or one JSON object per line")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
   pong::client::CurveKeyFiles key_files;
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
+  (void)pong::web::UseLogFormat(log_format);  // the flag's check admits valid names only
+  using pong::web::Log;
+  using pong::web::LogLevel;
 
   if (servers.empty()) servers.push_back("tcp://127.0.0.1:5555");
   if (streams.empty() && servers.size() == 1) streams.push_back("tcp://127.0.0.1:5556");
   auto listen = pong::web::ParseListenAddress(listen_text);
   if (!listen.ok()) {
-    fmt::print(stderr, "pong-web: {}\n", listen.status().message());
+    Log(LogLevel::kError, listen.status().message());
     return 1;
   }
   std::string token;
   if (!token_file.empty()) {
     auto read = pong::web::ReadAccessToken(token_file);
     if (!read.ok()) {
-      fmt::print(stderr, "pong-web: {}\n", read.status().message());
+      Log(LogLevel::kError, read.status().message());
       return 1;
     }
     token = *read;
@@ -83,27 +97,25 @@ int main(int argc, char** argv) try {
   const bool tls = !tls_cert.empty() || !tls_key.empty();
   if (!listen->loopback && !(tls && !token.empty())) {
     if (!insecure) {
-      fmt::print(stderr,
-                 "pong-web: --listen {} is not a loopback address, so it needs TLS "
-                 "(--tls-cert and --tls-key) and an access token (--token-file){}: without "
-                 "them anyone who reaches it sees every world. Give both, or listen on "
-                 "127.0.0.1 and reach it through an SSH tunnel (docs/WEB.md), or pass "
-                 "--insecure\n",
-                 listen_text,
-                 tls ? " (TLS is given, the token is not)"
-                     : (token.empty() ? "" : " (the token is given, TLS is not)"));
+      Log(LogLevel::kError,
+          fmt::format("--listen {} is not a loopback address, so it needs TLS (--tls-cert and "
+                      "--tls-key) and an access token (--token-file){}: without them anyone "
+                      "who reaches it sees every world. Give both, or listen on 127.0.0.1 and "
+                      "reach it through an SSH tunnel (docs/WEB.md), or pass --insecure",
+                      listen_text,
+                      tls ? " (TLS is given, the token is not)"
+                          : (token.empty() ? "" : " (the token is given, TLS is not)")));
       return 1;
     }
-    fmt::print(
-        stderr,
-        "pong-web: WARNING: serving {} on {} (--insecure): anyone who reaches it "
-        "{}\n",
-        tls ? "HTTPS" : "plain HTTP", listen_text,
-        token.empty() ? "sees every world" : "and reads the token off the wire sees every world");
+    Log(LogLevel::kWarning,
+        fmt::format("WARNING: serving {} on {} (--insecure): anyone who reaches it {}",
+                    tls ? "HTTPS" : "plain HTTP", listen_text,
+                    token.empty() ? "sees every world"
+                                  : "and reads the token off the wire sees every world"));
   }
   pong::client::ClientOptions client_options{.client_name = "pong-web"};
   if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
-    fmt::print(stderr, "pong-web: {}\n", s.message());
+    Log(LogLevel::kError, s.message());
     return 1;
   }
   pong::web::GatewayOptions options;
@@ -114,6 +126,7 @@ int main(int argc, char** argv) try {
   options.client = client_options;
   options.listen = *listen;
   options.viewer_queue_frames = queue_frames;
+  options.ack_window_frames = ack_window;
   options.allow_control = allow_control;
   options.tls_cert_file = tls_cert;
   options.tls_key_file = tls_key;
@@ -128,20 +141,20 @@ int main(int argc, char** argv) try {
 
   auto gateway = pong::web::Gateway::Start(std::move(options));
   if (!gateway.ok()) {
-    fmt::print(stderr, "pong-web: {}\n", gateway.status().message());
+    Log(LogLevel::kError, gateway.status().message());
     return 1;
   }
   const std::string host =
       listen->host.find(':') == std::string::npos ? listen->host : "[" + listen->host + "]";
-  fmt::print(stderr, "pong-web: serving {}://{}:{}/ ({} server{}{})\n", tls ? "https" : "http",
-             host, (*gateway)->port(), servers.size(), servers.size() == 1 ? "" : "s",
-             token.empty() ? "" : ", access token required");
-  std::fflush(stderr);
+  Log(LogLevel::kInfo,
+      fmt::format("serving {}://{}:{}/ ({} server{}{})", tls ? "https" : "http", host,
+                  (*gateway)->port(), servers.size(), servers.size() == 1 ? "" : "s",
+                  token.empty() ? "" : ", access token required"));
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
-  fmt::print(stderr, "pong-web: stopping\n");
+  Log(LogLevel::kInfo, "stopping");
   return 0;
 } catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
-  std::fprintf(stderr, "pong-web: %s\n", e.what());
+  pong::web::Log(pong::web::LogLevel::kError, e.what());
   return 1;
 }

@@ -1,5 +1,6 @@
 # libFuzzer targets (-DPONG_FUZZ=ON, cmake/PongSanitize.cmake), each with its seed corpus in
-# corpus/<target without _fuzzer>; scripts/sanitize.sh runs each for a fixed time. Run one:
+# corpus/<target without _fuzzer> (and its dictionary, <target without _fuzzer>.dict, where it
+# has one); scripts/sanitize.sh runs each for a fixed time. Run one:
 #   build-fuzz/tests/fuzz/world_service_fuzzer -max_total_time=60 NEW_DIR tests/fuzz/corpus/world_service
 function(pong_fuzz_target name)
   add_executable(${name} ${name}.cc)

@@ -14,7 +14,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (int sources : {1, 3}) {
     auto command = pong::web::ParseViewerCommand(text, sources);
     if (command.ok()) {
-      P2P_CHECK(command->world.world_id != 0);
+      using Kind = pong::web::ViewerCommand::Kind;
+      // A command about a world names one; create names only a source, ack neither.
+      const bool names_world = command->kind != Kind::kCreate && command->kind != Kind::kAck;
+      P2P_CHECK(!names_world || command->world.world_id != 0);
+      P2P_CHECK(command->kind == Kind::kAck || command->frames == 0);
       P2P_CHECK(command->world.source >= 0 && command->world.source < sources);
     } else {
       P2P_CHECK(command.status().message().starts_with("bad command: "));

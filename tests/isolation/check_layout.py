@@ -68,8 +68,8 @@ RULES = {
     "world": {"common"},
     "server": BASE | {"keys", "world", "metrics"},
     "embedded": CLIENT | {"client-embedding", "server", "world"},
-    # pong-web is one more client of the servers, as pong-view is.
-    "web": CLIENT | {"client-flags"},
+    # pong-web is one more client of the servers, as pong-view is (its log lines: metrics').
+    "web": CLIENT | {"client-flags", "metrics"},
     # Recorded episodes as Minari-layout HDF5 files, and the tools that record and replay them.
     "dataset": CLIENT | {"client-flags"},
     # The agent's own layers are held apart by check_agent_isolation.sh.

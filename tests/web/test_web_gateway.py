@@ -1,7 +1,8 @@
 """pong-web without a browser, against the real pong-server: a viewer that never reads loses
 frames (the newest kept, the drops counted) while the gateway's memory stays bounded, the
-server's world keeps its pace and the gateway serves on; a request naming another site is
-refused."""
+server's world keeps its pace and the gateway serves on; a viewer that acknowledges what it
+drew has at most a window of frames in flight and a bounded lag; a request naming another site
+is refused."""
 
 import base64
 import json
@@ -51,8 +52,8 @@ def upgrade(web, receive_buffer=4096, origin=None):
     return sock, reply
 
 
-def open_websocket(web):
-    sock, reply = upgrade(web)
+def open_websocket(web, receive_buffer=4096):
+    sock, reply = upgrade(web, receive_buffer)
     assert reply.startswith(b"HTTP/1.1 101"), reply
     return sock
 
@@ -63,6 +64,75 @@ def send_text(sock, text):
     assert len(payload) < 126
     sock.sendall(bytes([0x81, 0x80 | len(payload)]) + mask +
                  bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
+
+
+def read_message(sock):
+    """One whole message from the gateway (RFC 6455; a server's frames are not masked):
+    (opcode, payload); opcode 8 is the close."""
+    def exactly(count):
+        data = b""
+        while len(data) < count:
+            chunk = sock.recv(count - len(data))
+            assert chunk, "the gateway closed the connection"
+            data += chunk
+        return data
+
+    opcode, payload = None, b""
+    while True:
+        first, second = exactly(2)
+        length = second & 0x7F
+        if length == 126:
+            length = struct.unpack(">H", exactly(2))[0]
+        elif length == 127:
+            length = struct.unpack(">Q", exactly(8))[0]
+        payload += exactly(length)
+        opcode = opcode or first & 0x0F
+        if first & 0x80:
+            return opcode, payload
+
+
+def test_a_viewer_that_acks_what_it_drew_gets_a_bounded_lag_frames_skipped_and_counted(
+        web, gt_server):
+    window = 2  # pong-web's default --ack-window, per watched world
+    with pong_client.Client(gt_server.endpoint) as client:
+        world = client.create_world({}, seed=5, tick_rate_hz=60.0).world_id
+        # Receive buffers large enough to hold seconds of frames: without acks, a slow reader
+        # would find its frames there, ever older.
+        viewer = open_websocket(web, receive_buffer=1 << 20)
+        opcode, hello = read_message(viewer)
+        assert opcode == 1 and json.loads(hello)["ack_window"] == window, hello
+        send_text(viewer, json.dumps({"cmd": "ack", "frames": 0}))
+        send_text(viewer, json.dumps({"cmd": "watch", "world": str(world)}))
+        lags_ms, steps, start = [], [], time.time()
+        while time.time() - start < 6:
+            time.sleep(0.25)  # drawing, slowly
+            viewer.settimeout(0.5)
+            received = 0
+            try:
+                while True:
+                    opcode, payload = read_message(viewer)
+                    if opcode != 2:
+                        continue
+                    received += 1
+                    steps.append(struct.unpack_from("<II", payload, 12))  # episode, step
+                    received_ms = struct.unpack_from("<d", payload, 40)[0]
+                    lags_ms.append(time.time() * 1000 - received_ms)
+            except socket.timeout:
+                pass
+            assert received <= window, "%d frames in flight, more than the window" % received
+            send_text(viewer, json.dumps({"cmd": "ack", "frames": received}))
+        viewer.settimeout(None)
+        stats = get_json(web, "api/stats")["viewers"][0]
+        viewer.close()
+    assert len(steps) >= 6, "the viewer got frames all along: %r" % steps
+    assert stats["acks"] and stats["in_flight"] <= window, stats
+    # Frames were skipped for it (the newest sent each time), and counted.
+    skips = sum(1 for (e0, s0), (e1, s1) in zip(steps, steps[1:]) if (e1, s1) != (e0, s0 + 1))
+    assert skips >= len(steps) // 3, steps
+    assert stats["dropped"] > 0, stats
+    # Its lag is about one read (0.25 s of drawing, 0.5 s of waiting for more), not the
+    # seconds of frames a slow reader's buffers would hold: bounded by the window.
+    assert max(lags_ms[2:]) < 2500, lags_ms
 
 
 def test_a_viewer_that_never_reads_loses_frames_not_the_gateway_memory(web, gt_server):

@@ -138,6 +138,8 @@ def test_bad_websocket_input_gets_a_clear_error_and_a_closed_socket_and_the_gate
         '{"cmd": "fly", "world": "1"}': 'unknown command "fly"',
         '{"cmd": "watch", "world": "12x"}': "decimal world id",
         '{"cmd": "watch", "world": "1", "source": 3}': '"source" must be an integer in [0, 1)',
+        '{"cmd": "ack", "frames": 5}': "an ack of 5 frames, but 0 were sent",
+        '{"cmd": "ack", "frames": -2}': '"frames" of an ack must be an integer >= 0',
         "x" * 5000: "more than the 4096",
         "y" * 500000: "more than the 4096",
     }

@@ -56,6 +56,71 @@ TEST(ViewerQueue, AcceptsNothingAfterCloseButDrainsWhatItHolds) {
   EXPECT_FALSE(queue.Pop().has_value());
 }
 
+OutgoingMessage FrameOf(uint64_t world, const std::string& name) {
+  return {std::make_shared<const std::string>(name), false, true, {0, world}};
+}
+
+TEST(ViewerQueue, AWindowHoldsFramesBackUntilTheyAreAcknowledged) {
+  ViewerQueue queue(8);
+  EXPECT_FALSE(queue.SetWindow(2)) << "nothing queued: the writer stays idle";
+  ASSERT_TRUE(queue.Push(FrameOf(1, "a")));
+  EXPECT_FALSE(queue.Push(FrameOf(2, "b")));
+  EXPECT_FALSE(queue.Push(FrameOf(3, "c")));
+  EXPECT_EQ(*queue.Pop()->bytes, "a");
+  EXPECT_EQ(*queue.Pop()->bytes, "b");
+  EXPECT_FALSE(queue.Pop().has_value()) << "two frames in flight: the third waits";
+  EXPECT_EQ(queue.in_flight(), 2u);
+  EXPECT_FALSE(queue.Push(FrameOf(4, "d"))) << "a held frame does not wake the writer";
+  ASSERT_TRUE(queue.Push({std::make_shared<const std::string>("ok"), true, false}))
+      << "a reply is not held";
+  EXPECT_EQ(*queue.Pop()->bytes, "ok");
+  EXPECT_FALSE(queue.Pop().has_value());
+  auto start = queue.Ack(1);
+  ASSERT_TRUE(start.ok());
+  EXPECT_TRUE(*start) << "an ack that opens the window wakes the writer";
+  EXPECT_EQ(*queue.Pop()->bytes, "c");
+  EXPECT_FALSE(queue.Pop().has_value());
+  EXPECT_EQ(queue.dropped(), 0u);
+}
+
+TEST(ViewerQueue, UnderAWindowAWaitingFrameIsReplacedByItsWorldsNewest) {
+  ViewerQueue queue(8);
+  queue.SetWindow(1);
+  ASSERT_TRUE(queue.Push(FrameOf(1, "1a")));
+  EXPECT_EQ(*queue.Pop()->bytes, "1a");
+  EXPECT_FALSE(queue.Pop().has_value());
+  for (const char* name : {"1b", "1c", "1d"}) queue.Push(FrameOf(1, name));
+  queue.Push(FrameOf(2, "2a"));
+  EXPECT_EQ(queue.dropped(), 2u) << "1b and 1c were replaced, each counted";
+  ASSERT_TRUE(*queue.Ack(1));
+  EXPECT_EQ(*queue.Pop()->bytes, "1d");
+  EXPECT_FALSE(queue.Pop().has_value());
+  ASSERT_TRUE(*queue.Ack(1));
+  EXPECT_EQ(*queue.Pop()->bytes, "2a");
+}
+
+TEST(ViewerQueue, RefusesAnAckOfMoreFramesThanAreInFlight) {
+  ViewerQueue queue(8);
+  ASSERT_TRUE(queue.Push(FrameOf(1, "a")));
+  queue.Pop();
+  EXPECT_TRUE(queue.Ack(0).ok());
+  auto ack = queue.Ack(2);
+  ASSERT_FALSE(ack.ok());
+  EXPECT_NE(ack.status().message().find("an ack of 2 frames, but 1 were sent"), std::string::npos)
+      << ack.status().message();
+  EXPECT_TRUE(queue.Ack(1).ok());
+  EXPECT_FALSE(queue.Ack(1).ok()) << "a frame is acknowledged once";
+}
+
+TEST(ViewerQueue, WithoutAWindowFramesOfOneWorldAreNotReplaced) {
+  ViewerQueue queue(8);
+  ASSERT_TRUE(queue.Push(FrameOf(1, "a")));
+  queue.Push(FrameOf(1, "b"));
+  EXPECT_EQ(*queue.Pop()->bytes, "a");
+  EXPECT_EQ(*queue.Pop()->bytes, "b");
+  EXPECT_EQ(queue.dropped(), 0u);
+}
+
 TEST(ViewerCommand, ParsesWatchAndUnwatchWithSixtyFourBitIds) {
   auto watch =
       ParseViewerCommand(R"({"cmd": "watch", "world": "18345102200158624616", "source": 1})", 2);
@@ -63,6 +128,10 @@ TEST(ViewerCommand, ParsesWatchAndUnwatchWithSixtyFourBitIds) {
   EXPECT_EQ(watch->kind, ViewerCommand::Kind::kWatch);
   EXPECT_EQ(watch->world.world_id, 18345102200158624616u);
   EXPECT_EQ(watch->world.source, 1);
+  auto ack = ParseViewerCommand(R"({"cmd": "ack", "frames": 3})", 1);
+  ASSERT_TRUE(ack.ok()) << ack.status().message();
+  EXPECT_EQ(ack->kind, ViewerCommand::Kind::kAck);
+  EXPECT_EQ(ack->frames, 3u);
   auto unwatch = ParseViewerCommand(R"({"cmd": "unwatch", "world": 7})", 1);
   ASSERT_TRUE(unwatch.ok()) << unwatch.status().message();
   EXPECT_EQ(unwatch->kind, ViewerCommand::Kind::kUnwatch);
@@ -84,6 +153,10 @@ TEST(ViewerCommand, RefusesBadInputNamingTheFault) {
       {R"({"cmd": "watch", "world": "1", "source": 1})", "[0, 1)"},
       {R"({"cmd": "watch", "world": "1", "source": "0"})", "[0, 1)"},
       {std::string(kMaxCommandBytes + 1, ' '), "more than the 4096"},
+      {R"({"cmd": "ack"})", "\"frames\" of an ack must be an integer >= 0"},
+      {R"({"cmd": "ack", "frames": -1})", "\"frames\" of an ack must be"},
+      {R"({"cmd": "ack", "frames": 1.5})", "\"frames\" of an ack must be"},
+      {R"({"cmd": "ack", "frames": "3"})", "\"frames\" of an ack must be"},
   };
   for (const auto& [text, fault] : cases) {
     auto parsed = ParseViewerCommand(text, 1);

@@ -21,6 +21,11 @@ const tiles = new Map();  // "source/world" -> tile
 let socket = null;
 let maxWatched = 16;
 const pending = [];  // commands sent before the socket opened
+// Flow control (the gateway's hello offers a window): every frame message received is
+// acknowledged once the paint after it has drawn, so frames a slow page cannot draw wait at
+// the gateway, where the newest replaces them, and not in the socket.
+let acking = false;
+let unacked = 0;  // frame messages received since the last ack
 
 // Shared with the tests and the latency benchmark: the newest paint delays, in ms from the
 // gateway's receipt of a frame to the paint that shows it, and the newest paints, each
@@ -497,6 +502,10 @@ function paint() {
     paintDelaysMs.push(now - frame.receivedMs);
     paints.push([tile.source, tile.world, frame.episode, frame.step, now]);
   }
+  if (acking && unacked > 0) {
+    send({ cmd: "ack", frames: unacked });
+    unacked = 0;
+  }
   if (paintDelaysMs.length > 10000) paintDelaysMs.splice(0, paintDelaysMs.length - 10000);
   if (paints.length > PAINTS_KEPT) paints.splice(0, paints.length - PAINTS_KEPT);
   requestAnimationFrame(paint);
@@ -546,6 +555,10 @@ function connect() {
         document.getElementById("watch-max").textContent = maxWatched;
         window.pongWeb.allowControl = message.allow_control;
         if (message.allow_control) showPlay(1);
+        if (message.ack_window > 0) {
+          acking = true;
+          send({ cmd: "ack", frames: 0 });  // announces the acks
+        }
       } else if (message.type === "perceived" || message.type === "learned") {
         onPerceived(message);
       } else if (message.type === "truth" || message.type === "truth_status") {
@@ -558,6 +571,7 @@ function connect() {
       return;
     }
     window.pongWeb.bytesReceived += event.data.byteLength;
+    ++unacked;
     const frame = parseFrame(event.data);
     if (frame) onFrame(frame);
   };
