@@ -9,6 +9,7 @@ import json
 import os
 import socket
 import struct
+import subprocess
 import time
 import urllib.error
 import urllib.parse
@@ -17,7 +18,7 @@ import urllib.request
 import pong_client
 from pong.v1 import pong_pb2
 
-from conftest import wait_for
+from conftest import WebProcess, binary, wait_for
 
 
 def get_json(web, path):
@@ -182,3 +183,25 @@ def test_a_request_with_another_sites_name_is_refused(web):
     sock, reply = upgrade(web, origin=web.url.rstrip("/"))
     sock.close()
     assert reply.startswith(b"HTTP/1.1 101"), "the page's own origin: %r" % reply
+
+
+def test_with_log_format_json_every_line_pong_web_writes_is_a_json_object(gt_server):
+    def parsed(text):
+        lines = [json.loads(line) for line in text.splitlines()]
+        for line in lines:
+            assert set(line) == {"time", "level", "logger", "message"}, line
+            assert line["logger"] == "pong-web" and line["time"].endswith("Z"), line
+        return lines
+
+    web = WebProcess(gt_server, ["--log-format", "json"])
+    web.close()
+    lines = parsed(web.startup + web.process.stderr.read())
+    assert lines[0]["level"] == "info" and lines[0]["message"].startswith("serving http://")
+    assert lines[-1]["message"] == "stopping"
+    refused = subprocess.run([binary("PONG_WEB"), "--server", gt_server.endpoint, "--stream",
+                              gt_server.stream_endpoint, "--listen", "0.0.0.0:0",
+                              "--log-format", "json"], stderr=subprocess.PIPE, text=True,
+                             timeout=30)
+    assert refused.returncode == 1
+    (line,) = parsed(refused.stderr)
+    assert line["level"] == "error" and "not a loopback address" in line["message"], line
