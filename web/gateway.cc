@@ -712,6 +712,10 @@ void Accept(Gateway::State& state) {
   state.acceptor.async_accept([&state](beast::error_code error, tcp::socket socket) {
     if (error == net::error::operation_aborted) return;
     if (!error) {
+      // Frames go out as they come: Nagle's algorithm would hold a frame's last segment back
+      // until the browser acknowledges the one before, which it may delay by 40 ms.
+      beast::error_code ignored;
+      socket.set_option(tcp::no_delay(true), ignored);
       if (state.tls) {
         std::make_shared<HttpSession<TlsStream>>(state, std::move(socket), *state.tls)->Start();
       } else {

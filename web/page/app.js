@@ -21,11 +21,21 @@ const tiles = new Map();  // "source/world" -> tile
 let socket = null;
 let maxWatched = 16;
 const pending = [];  // commands sent before the socket opened
-// Flow control (the gateway's hello offers a window): every frame message received is
-// acknowledged once the paint after it has drawn, so frames a slow page cannot draw wait at
-// the gateway, where the newest replaces them, and not in the socket.
+// Flow control (the gateway's hello offers a window): every frame message is acknowledged
+// once the page has taken it off the socket and decoded it, in one ack per burst of messages,
+// so frames a busy page cannot take wait at the gateway, where a newer frame of their world
+// replaces them, and not in the socket and the browser's receive queue. (The newest frame of a
+// world is drawn at the next paint; an ack after the paint instead would hold every frame for
+// one paint more, and cost frames whenever paints are late.)
 let acking = false;
 let unacked = 0;  // frame messages received since the last ack
+let ackDue = false;
+
+function sendAck() {
+  ackDue = false;
+  send({ cmd: "ack", frames: unacked });
+  unacked = 0;
+}
 
 // Shared with the tests and the latency benchmark: the newest paint delays, in ms from the
 // gateway's receipt of a frame to the paint that shows it, and the newest paints, each
@@ -502,10 +512,6 @@ function paint() {
     paintDelaysMs.push(now - frame.receivedMs);
     paints.push([tile.source, tile.world, frame.episode, frame.step, now]);
   }
-  if (acking && unacked > 0) {
-    send({ cmd: "ack", frames: unacked });
-    unacked = 0;
-  }
   if (paintDelaysMs.length > 10000) paintDelaysMs.splice(0, paintDelaysMs.length - 10000);
   if (paints.length > PAINTS_KEPT) paints.splice(0, paints.length - PAINTS_KEPT);
   requestAnimationFrame(paint);
@@ -574,6 +580,10 @@ function connect() {
     ++unacked;
     const frame = parseFrame(event.data);
     if (frame) onFrame(frame);
+    if (acking && !ackDue) {
+      ackDue = true;
+      setTimeout(sendAck, 0);  // after the messages already received
+    }
   };
   socket.onclose = (event) => {
     status.textContent = "disconnected (" + event.code + ")";
