@@ -19,23 +19,17 @@ p2p::Status UseLogFormat(const std::string& format) {
 }
 
 void Log(LogLevel level, std::string_view message) {
-  if (!pong::metrics::JsonLogFormat()) {
+  using pong::metrics::LineLevel;
+  if (level == LogLevel::kInfo && !pong::metrics::JsonLogFormat()) {
+    // pong-web's notes stay on stderr beside its warnings, where its "serving" line is read.
     fmt::print(stderr, "pong-web: {}\n", message);
     std::fflush(stderr);
     return;
   }
-  switch (level) {
-    case LogLevel::kInfo:
-      spdlog::info("{}", message);
-      break;
-    case LogLevel::kWarning:
-      spdlog::warn("{}", message);
-      break;
-    case LogLevel::kError:
-      spdlog::error("{}", message);
-      break;
-  }
-  spdlog::default_logger()->flush();
+  pong::metrics::LogLine(level == LogLevel::kInfo      ? LineLevel::kNote
+                         : level == LogLevel::kWarning ? LineLevel::kWarning
+                                                       : LineLevel::kError,
+                         "pong-web", message);
 }
 
 }  // namespace pong::web

@@ -1,8 +1,9 @@
 #pragma once
 
 // pong-web's own lines on stderr: "pong-web: MESSAGE" as text, or, after
-// UseLogFormat("json") (--log-format json), one JSON object per line as every long-running
-// program of the project writes them (metrics/json_log.h), logger "pong-web".
+// UseLogFormat("json") (--log-format json), one JSON object per line through
+// metrics/json_log.h's LogLine, as every long-running program of the project writes them,
+// logger "pong-web".
 
 #include <string>
 #include <string_view>
