@@ -30,23 +30,15 @@ import re
 import select
 import socket
 import struct
-import subprocess
-import threading
 import time
 import urllib.request
 
 import numpy as np
-import zmq
 
-import pong_client
-from pong.v1 import pong_pb2
 from pong_client.server_process import ServerProcess
+from web_bench_setup import PublishTimes, cpu_seconds, create_world, start_gateway
 
 HEADER = struct.Struct("<BBBBHHHxxIIxxxxQdd")  # docs/WEB.md, "The WebSocket"
-ENCODINGS = {"packed": pong_pb2.FRAME_ENCODING_PACKED_BITS,
-             "bytes": pong_pb2.FRAME_ENCODING_BYTES,
-             "row-runs": pong_pb2.FRAME_ENCODING_ROW_RUNS}
-
 
 def open_viewer(host, port, world):
     """A WebSocket to the gateway that watches `world` (the upgrade and command by hand)."""
@@ -121,45 +113,12 @@ def viewers_worker(host, port, world, count, seconds, queue):
         r.sock.close()
 
 
-def cpu_seconds(pid):
-    with open("/proc/%d/stat" % pid) as stat:
-        fields = stat.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
 def run(args, server, encoding, viewers):
-    web = subprocess.Popen([args.pong_web, "--server", server.endpoint, "--stream",
-                            server.stream_endpoint, "--listen", "127.0.0.1:0",
-                            "--viewer-queue", str(args.viewer_queue)],
-                           stderr=subprocess.PIPE, text=True)
-    line = web.stderr.readline()
-    port = int(re.search(r":(\d+)/", line).group(1))
-    client = pong_client.Client(server.endpoint)
-    world = client.create_world({}, seed=1, encoding=ENCODINGS[encoding],
-                                tick_rate_hz=args.rate).world_id
-    client.reset(world)
-    published = {}
-    stop = threading.Event()
-
-    def subscribe():
-        context = zmq.Context.instance()
-        sub = context.socket(zmq.SUB)
-        sub.setsockopt(zmq.RCVTIMEO, 100)
-        sub.setsockopt_string(zmq.SUBSCRIBE, "world/%d/" % world)
-        sub.connect(server.stream_endpoint)
-        frame = pong_pb2.StreamFrame()
-        while not stop.is_set():
-            try:
-                parts = sub.recv_multipart()
-            except zmq.Again:
-                continue
-            now = time.time()
-            frame.ParseFromString(parts[-1])
-            published[(frame.observation.episode, frame.observation.step)] = now
-        sub.close(linger=0)
-
-    subscriber = threading.Thread(target=subscribe)
-    subscriber.start()
+    web, url = start_gateway(args.pong_web, server, "--viewer-queue", str(args.viewer_queue))
+    port = int(re.search(r":(\d+)/", url).group(1))
+    client, world = create_world(server, encoding, args.rate)
+    publish = PublishTimes(server, world)
+    published = publish.times
     processes = min(args.processes, viewers)
     queue = multiprocessing.Queue()
     shares = [viewers // processes + (1 if i < viewers % processes else 0)
@@ -178,8 +137,7 @@ def run(args, server, encoding, viewers):
         w.join()
     with urllib.request.urlopen("http://127.0.0.1:%d/api/stats" % port, timeout=10) as answer:
         stats = json.load(answer)
-    stop.set()
-    subscriber.join()
+    publish.stop()
     web.terminate()
     web.wait()
     client.close_world(world)

@@ -36,25 +36,17 @@ is reported, not waited for.
 import argparse
 import json
 import os
-import re
 import shutil
-import subprocess
 import sys
 import tempfile
-import threading
 import time
 import urllib.request
 
 import numpy as np
-import zmq
 
-import pong_client
-from pong.v1 import pong_pb2
 from pong_client.server_process import ServerProcess
+from web_bench_setup import PublishTimes, cpu_seconds, create_world, start_gateway
 
-ENCODINGS = {"packed": pong_pb2.FRAME_ENCODING_PACKED_BITS,
-             "bytes": pong_pb2.FRAME_ENCODING_BYTES,
-             "row-runs": pong_pb2.FRAME_ENCODING_ROW_RUNS}
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
 
@@ -84,12 +76,6 @@ def browser(profile):
     # Navigation returns at once; the pages' start-up is waited for at the gateway.
     options.page_load_strategy = "none"
     return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
-
-
-def cpu_seconds(pid):
-    with open("/proc/%d/stat" % pid) as stat:
-        fields = stat.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def open_pages(drivers, url, viewers, budget_s):
@@ -154,37 +140,11 @@ def close_pages(drivers, pages):
 
 
 def run(args, server, drivers, encoding, viewers):
-    web = subprocess.Popen([args.pong_web, "--server", server.endpoint, "--stream",
-                            server.stream_endpoint, "--listen", "127.0.0.1:0",
-                            "--viewer-queue", str(args.viewer_queue),
-                            "--ack-window", str(args.ack_window)],
-                           stderr=subprocess.PIPE, text=True)
-    line = web.stderr.readline()
-    url = re.search(r"serving (http://\S+/)", line).group(1)
-    client = pong_client.Client(server.endpoint)
-    world = client.create_world({}, seed=1, encoding=ENCODINGS[encoding],
-                                tick_rate_hz=args.rate).world_id
-    published = {}
-    stop = threading.Event()
-
-    def subscribe():
-        sub = zmq.Context.instance().socket(zmq.SUB)
-        sub.setsockopt(zmq.RCVTIMEO, 100)
-        sub.setsockopt_string(zmq.SUBSCRIBE, "world/%d/" % world)
-        sub.connect(server.stream_endpoint)
-        frame = pong_pb2.StreamFrame()
-        while not stop.is_set():
-            try:
-                parts = sub.recv_multipart()
-            except zmq.Again:
-                continue
-            now = time.time()
-            frame.ParseFromString(parts[-1])
-            published[(frame.observation.episode, frame.observation.step)] = now
-        sub.close(linger=0)
-
-    subscriber = threading.Thread(target=subscribe, daemon=True)
-    subscriber.start()
+    web, url = start_gateway(args.pong_web, server, "--viewer-queue", str(args.viewer_queue),
+                             "--ack-window", str(args.ack_window))
+    client, world = create_world(server, encoding, args.rate)
+    publish = PublishTimes(server, world)
+    published = publish.times
     pages = []
     timings = {}
     try:
@@ -209,8 +169,7 @@ def run(args, server, drivers, encoding, viewers):
         timings["collect_s"] = time.time() - begun
         client.close_world(world)
     finally:
-        stop.set()
-        subscriber.join()
+        publish.stop()
         if web.poll() is None:
             web.terminate()
             web.wait()
