@@ -21,6 +21,21 @@ const tiles = new Map();  // "source/world" -> tile
 let socket = null;
 let maxWatched = 16;
 const pending = [];  // commands sent before the socket opened
+// Flow control (the gateway's hello offers a window): every frame message is acknowledged
+// once the page has taken it off the socket and decoded it, in one ack per burst of messages,
+// so frames a busy page cannot take wait at the gateway, where a newer frame of their world
+// replaces them, and not in the socket and the browser's receive queue. (The newest frame of a
+// world is drawn at the next paint; an ack after the paint instead would hold every frame for
+// one paint more, and cost frames whenever paints are late.)
+let acking = false;
+let unacked = 0;  // frame messages received since the last ack
+let ackDue = false;
+
+function sendAck() {
+  ackDue = false;
+  send({ cmd: "ack", frames: unacked });
+  unacked = 0;
+}
 
 // Shared with the tests and the latency benchmark: the newest paint delays, in ms from the
 // gateway's receipt of a frame to the paint that shows it, and the newest paints, each
@@ -546,6 +561,10 @@ function connect() {
         document.getElementById("watch-max").textContent = maxWatched;
         window.pongWeb.allowControl = message.allow_control;
         if (message.allow_control) showPlay(1);
+        if (message.ack_window > 0) {
+          acking = true;
+          send({ cmd: "ack", frames: 0 });  // announces the acks
+        }
       } else if (message.type === "perceived" || message.type === "learned") {
         onPerceived(message);
       } else if (message.type === "truth" || message.type === "truth_status") {
@@ -558,8 +577,13 @@ function connect() {
       return;
     }
     window.pongWeb.bytesReceived += event.data.byteLength;
+    ++unacked;
     const frame = parseFrame(event.data);
     if (frame) onFrame(frame);
+    if (acking && !ackDue) {
+      ackDue = true;
+      setTimeout(sendAck, 0);  // after the messages already received
+    }
   };
   socket.onclose = (event) => {
     status.textContent = "disconnected (" + event.code + ")";
