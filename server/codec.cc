@@ -101,7 +101,7 @@ class RowRunWriter {
 // Whether the 64 bytes at `p` are all 0 (a loop the compiler turns into vector ORs).
 bool AllOff(const uint8_t* p) {
   uint64_t any = 0;
-  for (int i = 0; i < 8; ++i) {
+  for (size_t i = 0; i < 8; ++i) {
     uint64_t v = 0;
     std::memcpy(&v, p + 8 * i, 8);
     any |= v;

@@ -3,6 +3,7 @@
 #include <pthread.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "pong/common/check.h"
 
@@ -73,7 +74,7 @@ RequestMetrics::RequestMetrics(int threads)
   const auto& bounds = HandlingBounds();
   P2P_CHECK(bounds.size() == bounds_ns_.size());
   for (size_t i = 0; i < bounds_ns_.size(); ++i) {
-    bounds_ns_[i] = static_cast<int64_t>(bounds[i] * 1e9 + 0.5);
+    bounds_ns_[i] = std::llround(bounds[i] * 1e9);
   }
 }
 

@@ -300,7 +300,7 @@ bool Server::Impl::ServeRequest(zmq::recv_flags flags) {
   zmq::message_t& payload = parts.back();
   const std::string_view identity(parts[0].data<char>(), parts[0].size());
   // Envelope = everything before the payload (identity, and a REQ client's empty delimiter).
-  const bool req_style = parts.size() == 3 && parts[1].size() == 0;
+  const bool req_style = parts.size() == 3 && parts[1].empty();
   if (parts.size() > 2 && !req_style) {
     // Several payload frames: answer the sender, the request is ambiguous.
     service.Reject(pong::v1::ERROR_CODE_MALFORMED,

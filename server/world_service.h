@@ -304,7 +304,7 @@ class WorldService {
   // same code alone or in a batch. Fail is the one place a failure becomes a wire error
   // (counted in the call's errors).
   template <typename Reply>
-  static void Fail(Call& call, const ServiceError& error, Reply& reply);
+  static void Fail(Call& call, const ServiceError& failure, Reply& reply);
   // The world `world_id` of `shard` when it is open and belongs to the caller; otherwise
   // NOT_FOUND or PERMISSION_DENIED. Every request that names a world, and every item of a
   // batch, looks it up here.
@@ -334,10 +334,10 @@ class WorldService {
                   Clock::time_point now, pong::v1::CreateWorldReply& reply);
   template <typename Reply>
   ServiceStatus OnReset(Shard& shard, Call& call, const pong::v1::Reset& req, Clock::time_point now,
-                        Reply& reply) REQUIRES(shard.mutex);
+                        Reply& response) REQUIRES(shard.mutex);
   template <typename Reply>
   ServiceStatus OnStep(Shard& shard, Call& call, const pong::v1::Step& req, Clock::time_point now,
-                       Reply& reply) REQUIRES(shard.mutex);
+                       Reply& response) REQUIRES(shard.mutex);
   // The most bytes the reply to `req` can take (kBatchItemOverheadBytes plus the largest
   // frame of each item's world).
   uint64_t BatchReplyBound(const pong::v1::Batch& req) const;

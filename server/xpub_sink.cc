@@ -30,7 +30,7 @@ void XpubSink::ReadSubscriptions() {
 }
 
 void XpubSink::OnSubscription(const zmq::message_t& msg) {
-  if (msg.size() == 0) return;
+  if (msg.empty()) return;
   const auto* data = static_cast<const char*>(msg.data());
   std::string topic(data + 1, msg.size() - 1);
   if (data[0] == 1) {
