@@ -44,7 +44,7 @@ void TelemetryPublisher::ReadSubscriptions() {
   // when it is dropped (the first subscription and the last unsubscription of a prefix).
   zmq::message_t event;
   while (socket_->socket.recv(event, zmq::recv_flags::dontwait)) {
-    if (event.size() == 0) continue;
+    if (event.empty()) continue;
     const auto* bytes = static_cast<const char*>(event.data());
     std::string prefix(bytes + 1, event.size() - 1);
     if (bytes[0] == 1) {
