@@ -1098,6 +1098,7 @@ void BatchRunsItemsAsSingleRequests(Session& s) {
     guards.push_back(std::make_unique<WorldGuard>(s, single.back()));
   }
   std::vector<std::pair<uint64_t, int>> items;
+  items.reserve(batched.size());
   for (uint64_t w : batched) items.emplace_back(w, kResetItem);
   p2p::Rng rng(8);
   for (int turn = 0; turn < 120; ++turn) {
