@@ -96,8 +96,9 @@ p2p::Status ReadInfos(hid_t group, const std::string& prefix, hid_t bool_type,
           &names) < 0) {
     return p2p::DataLoss("group 'infos/" + prefix + "' does not list");
   }
+  const std::string parent = prefix.empty() ? "" : prefix + "/";
   for (const std::string& name : names.names) {
-    const std::string path = prefix.empty() ? name : prefix + "/" + name;
+    const std::string path = parent + name;
     if (prefix.empty() && (name == "world_step" || name == "world_episode")) continue;
     H5O_info_t object;
     if (H5Oget_info_by_name(group, name.c_str(), &object, H5P_DEFAULT) < 0) {
