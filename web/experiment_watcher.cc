@@ -211,6 +211,7 @@ std::vector<CurvePoint> ExperimentWatcher::Curve(int arm) const {
     for (const auto& [episode, hits] : unit.hits) by_episode[episode].push_back(hits);
   }
   std::vector<CurvePoint> curve;
+  curve.reserve(by_episode.size());
   for (const auto& [episode, values] : by_episode) curve.push_back(Describe(episode, values));
   return curve;
 }

@@ -42,12 +42,12 @@ constexpr bool kTls = !std::is_same_v<Stream, beast::tcp_stream>;
 namespace {
 
 // Requests are small (a GET); anything larger is refused before it is buffered.
-constexpr size_t kMaxRequestHeaderBytes = 8 * 1024;
+constexpr size_t kMaxRequestHeaderBytes = size_t{8} * 1024;
 constexpr size_t kMaxRequestBodyBytes = 1024;
 // WebSocket messages above this are cut off by Beast itself (the connection is failed with
 // close code 1009, "message too big", without reading the rest); between kMaxCommandBytes and
 // this, pong-web reads the message and answers with an error message first.
-constexpr size_t kMaxWebSocketMessageBytes = 1024 * 1024;
+constexpr size_t kMaxWebSocketMessageBytes = size_t{1024} * 1024;
 
 // Beast's string views (boost::string_view in Boost 1.74) as std::string_view.
 template <typename View>
@@ -303,7 +303,7 @@ class ViewerSession : public Viewer, public std::enable_shared_from_this<ViewerS
         return;
       }
       state_.control->Act(
-          world, command.action, [self = shared_from_this(), world](p2p::Status status) {
+          world, command.action, [self = shared_from_this(), world](const p2p::Status& status) {
             if (status.ok()) return;
             net::post(self->ws_.get_executor(), [self, world, status] {
               self->SendText(

@@ -26,7 +26,8 @@ inline constexpr size_t kMaxCommandBytes = 4096;
 struct WorldRef {
   int source = 0;
   uint64_t world_id = 0;
-  auto operator<=>(const WorldRef&) const = default;
+  // clang-tidy 14 takes the 0 that a defaulted <=> is compared with for a null pointer.
+  auto operator<=>(const WorldRef&) const = default;  // NOLINT(modernize-use-nullptr)
 };
 
 // A created world's tick rate: the default and the largest a page may ask for.

@@ -64,8 +64,8 @@ int main(int argc, char** argv) try {
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
 
-  if (servers.empty()) servers.push_back("tcp://127.0.0.1:5555");
-  if (streams.empty() && servers.size() == 1) streams.push_back("tcp://127.0.0.1:5556");
+  if (servers.empty()) servers.emplace_back("tcp://127.0.0.1:5555");
+  if (streams.empty() && servers.size() == 1) streams.emplace_back("tcp://127.0.0.1:5556");
   auto listen = pong::web::ParseListenAddress(listen_text);
   if (!listen.ok()) {
     fmt::print(stderr, "pong-web: {}\n", listen.status().message());

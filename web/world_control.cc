@@ -40,7 +40,7 @@ pong::client::Client* WorldControl::ClientOf(int source, std::string& error) {
 void WorldControl::Create(int source, double tick_rate_hz, uint64_t seed,
                           std::function<void(p2p::Result<uint64_t>)> done) {
   p2p::MutexLock lock(mutex_);
-  jobs_.push_back([this, source, tick_rate_hz, seed, done = std::move(done)] {
+  jobs_.emplace_back([this, source, tick_rate_hz, seed, done = std::move(done)] {
     std::string error;
     auto* client = ClientOf(source, error);
     if (client == nullptr) {
@@ -65,7 +65,7 @@ void WorldControl::Create(int source, double tick_rate_hz, uint64_t seed,
 
 void WorldControl::Act(WorldRef world, p2p::Action action, std::function<void(p2p::Status)> done) {
   p2p::MutexLock lock(mutex_);
-  jobs_.push_back([this, world, action, done = std::move(done)] {
+  jobs_.emplace_back([this, world, action, done = std::move(done)] {
     std::string error;
     auto* client = ClientOf(world.source, error);
     if (client == nullptr) {
@@ -80,7 +80,7 @@ void WorldControl::Act(WorldRef world, p2p::Action action, std::function<void(p2
 
 void WorldControl::Close(WorldRef world) {
   p2p::MutexLock lock(mutex_);
-  jobs_.push_back([this, world] {
+  jobs_.emplace_back([this, world] {
     const auto it = std::find(open_.begin(), open_.end(), world);
     if (it == open_.end()) return;
     open_.erase(it);
