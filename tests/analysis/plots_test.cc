@@ -107,14 +107,12 @@ TEST(MostHitsPerEpisode, FollowsTheGeometryAndTheCap) {
 
 TEST_F(Plots, DrawnBandsStayWithinTheHitsAnEpisodeCanHold) {
   const nlohmann::json summary = Summary("fig5");
-  const nlohmann::json before = summary;
   // `true` stands in for gnuplot: the data and script are what is tested, not the PNG.
   ASSERT_TRUE(WritePlots(summary, dir_, "true").ok());
   const auto rows = Rows("fig5");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"1", "10.5", "8.6", "11"}));
   EXPECT_EQ(rows[1], (std::vector<std::string>{"2", "0.2", "0", "0.7"}));
-  EXPECT_EQ(summary, before);  // summary.json's intervals are the computed ones
   const std::string script = Script("fig5");
   EXPECT_NE(script.find("most_hits = 11"), std::string::npos);
   EXPECT_NE(script.find("95% CI, clipped to 0-11"), std::string::npos) << script;

@@ -109,7 +109,7 @@ class PongBenchRun : public ::testing::Test {
         {"lock-step", 1}, {"pipelined", 4}, {"batch", 1}, {"batch", 16}};
     for (const std::string transport : {"tcp", "ipc", "inproc", "embedded"}) {
       std::vector<std::string> threads = {"1"};
-      if (threads_flag) threads.push_back("2");
+      if (threads_flag) threads.emplace_back("2");
       if (transport == "inproc" || transport == "embedded") threads = {"-"};
       for (const auto& [mode, k] : shapes) {
         for (const std::string frames : {"packed", "row-runs"}) {

@@ -70,6 +70,7 @@ std::vector<TrialResult> RunAll(EmbeddedTransport transport, int interleave) {
         {}, {});
   }
   std::vector<TrialResult> out;
+  out.reserve(results.size());
   for (auto& result : results) out.push_back(result ? std::move(*result) : TrialResult{});
   return out;
 }

@@ -39,6 +39,7 @@ TEST(Mutex, ExcludesConcurrentIncrements) {
   Mutex mutex;
   long count = 0;
   std::vector<std::thread> threads;
+  threads.reserve(4);
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&] {
       for (int i = 0; i < 100000; ++i) {

@@ -20,6 +20,7 @@ namespace {
 std::vector<uint64_t> FirstValues(uint64_t seed, int n) {
   Rng rng(seed);
   std::vector<uint64_t> values;
+  values.reserve(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) values.push_back(rng.Next());
   return values;
 }
@@ -122,6 +123,7 @@ TEST(Rng, UniformIsPinnedAndInItsHalfOpenRange) {
 TEST(Rng, UniformIntIsPinned) {
   Rng dice(42);
   std::vector<uint64_t> rolls;
+  rolls.reserve(10);
   for (int i = 0; i < 10; ++i) rolls.push_back(dice.UniformInt(6));
   EXPECT_EQ(rolls, (std::vector<uint64_t>{0, 2, 4, 5, 5, 4, 4, 5, 4, 3}));
 
@@ -153,13 +155,14 @@ TEST(Rng, UniformIntCoversItsRangeEvenly) {
     ++counts[v];
   }
   // Fixed seed, so not flaky: each face within 3% of its expected 10,000.
-  for (int count : counts) EXPECT_NEAR(count, draws / 6, draws / 6 * 3 / 100);
+  for (int count : counts) EXPECT_NEAR(count, draws / 6.0, draws / 6.0 * 0.03);
   for (int i = 0; i < 100; ++i) EXPECT_EQ(rng.UniformInt(1), 0u);
 }
 
 TEST(Rng, BernoulliIsPinnedAndExactAtItsEnds) {
   Rng rng(7);
   std::vector<bool> coins;
+  coins.reserve(8);
   for (int i = 0; i < 8; ++i) coins.push_back(rng.Bernoulli(0.25));
   EXPECT_EQ(coins, (std::vector<bool>{false, false, false, false, false, false, true, true}));
   for (int i = 0; i < 1000; ++i) {

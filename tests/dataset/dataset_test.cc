@@ -187,7 +187,7 @@ TEST(DatasetFiles, InfoColumnsOfEveryTypeReadBackAndMergeAndGainColumnsInPlace) 
   ASSERT_TRUE(WriteEpisodeInfos(merged->directory, {{0, {truth}}}, 4).ok());
   InfoColumn short_column = truth;
   short_column.rows = 2;
-  short_column.bytes.resize(2 * 4 * sizeof(double));
+  short_column.bytes.resize(sizeof(double) * 2 * 4);
   const p2p::Status refused = WriteEpisodeInfos(merged->directory, {{0, {short_column}}}, 4);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.message().find("episode_0"), std::string::npos) << refused.message();

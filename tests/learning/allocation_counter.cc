@@ -42,24 +42,27 @@ void OnFree(const volatile void*) {}
 
 #else
 
+// glibc exports its allocator under these reserved names; interposing malloc needs them.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 extern "C" {
 void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
+void* __libc_calloc(std::size_t nmemb, std::size_t size);
+void* __libc_realloc(void* ptr, std::size_t size);
 }
+// NOLINTEND(bugprone-reserved-identifier)
 
 extern "C" {
 void* malloc(std::size_t size) noexcept {
   Count();
   return __libc_malloc(size);
 }
-void* calloc(std::size_t count, std::size_t size) noexcept {
+void* calloc(std::size_t nmemb, std::size_t size) noexcept {
   Count();
-  return __libc_calloc(count, size);
+  return __libc_calloc(nmemb, size);
 }
-void* realloc(void* p, std::size_t size) noexcept {
+void* realloc(void* ptr, std::size_t size) noexcept {
   Count();
-  return __libc_realloc(p, size);
+  return __libc_realloc(ptr, size);
 }
 }
 

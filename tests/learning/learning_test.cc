@@ -512,6 +512,7 @@ TEST(QualitativeAgent, EnableOnlyAndSameSeedSameRun) {
     TrackingEnvironment e(seed);
     QualitativeAgent a(e.surface_variable_names(), seed);
     std::vector<int> steps;
+    steps.reserve(10);
     for (int i = 0; i < 10; ++i) steps.push_back(RunEpisode(e, a)->steps);
     return steps;
   };

@@ -27,7 +27,7 @@ TrackerSet::Params Params() {
 // Hand-made frames of a puck (4 x 4) and a left paddle (4 x 30), labelled for the set.
 class Scene {
  public:
-  std::vector<Component> Frame(std::vector<std::array<int, 4>> rects) {
+  std::vector<Component> Frame(const std::vector<std::array<int, 4>>& rects) {
     p2p::BitFrame f(kW, kH);
     for (const auto& r : rects) FillRect(f, r[0], r[1], r[2], r[3]);
     return labeler_.Label(f);

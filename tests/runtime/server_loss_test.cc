@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -48,7 +49,7 @@ double SecondsSince(Clock::time_point start) {
 // Connects to endpoints[i] with the tests' timeout, or the probe's, counting the attempts in
 // `attempts` when set.
 ConnectToServer ConnectTo(std::vector<std::string> endpoints, int* attempts = nullptr) {
-  return [endpoints, attempts](size_t i, std::optional<int> timeout_ms) {
+  return [endpoints = std::move(endpoints), attempts](size_t i, std::optional<int> timeout_ms) {
     if (attempts != nullptr) ++*attempts;
     pong::client::ClientOptions options;
     options.timeout_ms = timeout_ms.value_or(kTimeoutMs);
