@@ -8,13 +8,15 @@
 # with the file, the line and the check; the last line says what the pass took (wall time,
 # CPU time, jobs, machine load). CI runs it after the tests (.ci/run).
 #
-# The sources are checked in units of up to LINT_UNIT_SIZE (default 8) sources of one folder
-# (scripts/lint_units.py): clang-tidy spends most of a lone source's time parsing and matching
-# the standard library, GoogleTest, Boost and the generated protobuf headers, which a unit
-# parses once for all its sources. A unit that does not compile as one (two sources defining
-# one name in anonymous namespaces) is split, the sources with the errors apart, until each
-# part compiles, and the output says so; no source is left out. LINT_UNIT_SIZE=1 checks each
-# source alone with the build's own command (about four times the CPU time).
+# The sources are checked in units of up to LINT_UNIT_SIZE (default 32) sources of one
+# top-level part of the tree (agent/, server/, tests/, ...; scripts/lint_units.py): clang-tidy
+# spends most of a lone source's time parsing and matching the standard library, GoogleTest,
+# Boost and the generated protobuf headers, which a unit parses and matches once for all its
+# sources. A unit that does not compile as one (two sources defining one name in anonymous
+# namespaces) is split, the sources with the errors apart, until each part compiles, and the
+# output says so; no source is left out. LINT_UNIT_SIZE=1 checks each source alone with the
+# build's own command. A unity build's database (CMAKE_UNITY_BUILD, as CI builds) names CMake's
+# generated batches: their sources are checked, with the batch's flags.
 #
 # Usage: scripts/lint.sh [BUILD_DIR] [FILE_REGEX]  (default build, every source of the tree;
 # e.g. scripts/lint.sh build 'agent/learning/' checks one folder). JOBS: default nproc.
@@ -31,4 +33,4 @@ if [ ! -f "$build/compile_commands.json" ]; then
   exit 1
 fi
 exec python3 scripts/lint_units.py --src . --build "$build" --files "${2:-}" \
-  --jobs "${JOBS:-$(nproc)}" --unit-size "${LINT_UNIT_SIZE:-8}" --log "$build/lint.log"
+  --jobs "${JOBS:-$(nproc)}" --unit-size "${LINT_UNIT_SIZE:-32}" --log "$build/lint.log"

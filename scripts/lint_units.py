@@ -5,7 +5,7 @@ A source checked alone makes clang-tidy parse and match the standard library, Go
 Boost and the generated protobuf headers once per source: that is most of its time, and none
 of their findings is shown. So the sources are checked in units: a unit is one generated file
 of the build folder (BUILD/lint/NAME/unit.cc, beside its compile_commands.json) that includes
-up to UNIT_SIZE sources of one folder, compiled with the union of their include folders and
+up to UNIT_SIZE sources of one top-level part of the tree, compiled with the union of their include folders and
 definitions (warning flags dropped: compiler warnings are the compilers' gate). clang-tidy
 reports what it finds in each source and in our headers (the header filter covers every
 top-level folder of the tree but build folders), each finding once.
@@ -15,12 +15,15 @@ anonymous namespace) is split: when the errors are all in some of its sources, t
 findings stand and those sources are checked again as a unit of their own; otherwise both
 halves are checked again. A single source is checked with the build's own command.
 Sources whose flags cannot be merged (the Python extension's, which includes our tree as
-system headers) are checked alone. Every source is checked either way.
+system headers) are checked alone. Every source is checked either way. A unity build's
+database names CMake's generated batches (BUILD/.../Unity/unity_N_cxx.cxx): the sources each
+includes are checked, with its flags.
 """
 
 import argparse
 import collections
 import concurrent.futures
+import copy
 import json
 import os
 import re
@@ -41,7 +44,7 @@ def parse_args():
     parser.add_argument("--build", required=True, help="the build folder")
     parser.add_argument("--files", default="", help="regex over sources' paths from the tree")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--unit-size", type=int, default=8)
+    parser.add_argument("--unit-size", type=int, default=32)
     parser.add_argument("--clang-tidy", default="clang-tidy-14")
     parser.add_argument("--log", required=True, help="the whole output goes here")
     return parser.parse_args()
@@ -55,6 +58,8 @@ class Source:
         self.file = os.path.normpath(os.path.join(directory, entry["file"]))
         args = entry["arguments"] if "arguments" in entry else shlex.split(entry["command"])
         self.compiler = args[0]
+        # Whether the database names a unity batch that includes the file, not the file.
+        self.in_unity = False
         self.includes, self.system_includes, self.defines, self.other = [], [], [], []
         i = 1
         while i < len(args):
@@ -84,7 +89,8 @@ class Source:
         return (self.compiler, tuple(self.other), self.file if own_system else "")
 
 
-MAIN = re.compile(r"^int main\(", re.MULTILINE)
+MAIN = re.compile(r"^(int main\(|BENCHMARK_MAIN\(\))", re.MULTILINE)
+SMALL_PART = 4
 
 
 def defines_main(source):
@@ -93,16 +99,19 @@ def defines_main(source):
 
 
 def make_units(sources, src, builds, unit_size):
-    """Units of at most unit_size sources of one folder and one merge key, evenly sized, each
-    with at most one main(): sources of one folder include much the same headers."""
-    per_folder = collections.Counter(os.path.dirname(s.file) for s in sources)
+    """Units of at most unit_size sources of one top-level part of the tree (agent/, server/,
+    tests/, ...) and one merge key, evenly sized, each with at most one main(): the parts'
+    sources include much the same headers, and each unit costs a parse and a match of the
+    standard library, GoogleTest, Boost and protobuf whatever its size. Parts of fewer than
+    SMALL_PART sources share one group."""
+    part_of = {s.file: os.path.relpath(s.file, src).split(os.sep)[0] for s in sources}
+    per_part = collections.Counter(part_of.values())
     groups = collections.defaultdict(list)
     for source in sorted(sources, key=lambda s: s.file):
-        # A folder of one or two sources joins its parent's group (tests/cli with tests/web).
-        folder = os.path.dirname(source.file)
-        if per_folder[folder] < 3 and folder != src:
-            folder = os.path.dirname(folder)
-        groups[(source.merge_key(src, builds), folder)].append(source)
+        part = part_of[source.file]
+        if per_part[part] < SMALL_PART:
+            part = ""
+        groups[(source.merge_key(src, builds), part)].append(source)
     units = []
     for members in groups.values():
         mains = [m for m in members if defines_main(m)]
@@ -158,14 +167,16 @@ class Linter:
 
     def check(self, members):
         """Returns [(checked file, exit code, output)] and notes on units that were split."""
-        if len(members) == 1:
+        if len(members) == 1 and not members[0].in_unity:
             code, out = self.tidy(self.args.build, members[0].file, [])
             return [(members[0].file, code, out)], []
         folder, path = self.new_unit(members)
         # bugprone-suspicious-include would name the unit's own #include of each source.
         code, out = self.tidy(folder, path, ["-checks=-bugprone-suspicious-include"])
         errors = [line for line in out.splitlines() if line.endswith(COMPILE_ERROR)]
-        if not errors:
+        # A source of a unity batch has no command of its own in the database: alone, it is
+        # checked as a unit of one, whose errors are its own.
+        if not errors or len(members) == 1:
             return [(path, code, out)], []
         at_fault = [m for m in members if any(e.startswith(m.file + ":") for e in errors)]
         results = []
@@ -197,6 +208,26 @@ class Linter:
         return results, notes
 
 
+UNITY_FILE = re.compile(r"/CMakeFiles/[^/]+\.dir/Unity/unity_\d+_cxx\.cxx$")
+UNITY_INCLUDE = re.compile(r'^#include "(/[^"]+)"$', re.MULTILINE)
+
+
+def unity_members(source):
+    """The sources a unity build's generated file (CMAKE_UNITY_BUILD) includes, each with that
+    file's flags; any other source as it is."""
+    if not UNITY_FILE.search(source.file):
+        return [source]
+    with open(source.file, encoding="utf-8") as text:
+        included = UNITY_INCLUDE.findall(text.read())
+    members = []
+    for path in included:
+        member = copy.copy(source)
+        member.file = os.path.normpath(path)
+        member.in_unity = True
+        members.append(member)
+    return members
+
+
 def inside(path, folder):
     return path == folder or path.startswith(folder + "/")
 
@@ -226,8 +257,7 @@ def main():
         entries = json.load(db)
     pattern = re.compile(args.files)
     sources, seen = [], set()
-    for entry in entries:
-        source = Source(entry)
+    for source in (s for entry in entries for s in unity_members(Source(entry))):
         relative = os.path.relpath(source.file, args.src)
         generated = source.file.startswith(args.build + "/") or relative.startswith("..")
         if generated or source.file in seen or not pattern.search(relative):
