@@ -25,6 +25,11 @@ include(cmake/PongSanitize.cmake)
 set(P2P_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
     -Wcast-align -Woverloaded-virtual)
 set(P2P_CLANG_WARNINGS -Wthread-safety)
+# GCC's -Wsubobject-linkage takes the sources a unity build's batch includes for headers: a
+# source's class holding a type of that source's anonymous namespace is right in a source.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND P2P_WARNINGS -Wno-subobject-linkage)
+endif()
 add_library(p2p_warnings INTERFACE)
 target_compile_options(p2p_warnings INTERFACE ${P2P_WARNINGS}
                        "$<$<CXX_COMPILER_ID:Clang>:${P2P_CLANG_WARNINGS}>"

@@ -9,11 +9,20 @@
 # (redrawn in place on a terminal; on a pipe, e.g. in CI, a line per 10%). On failure it prints
 # the log's first error with its context and the log's last lines, and exits with the build's
 # status. BUILD_VERBOSE=1 prints the whole output instead.
+#
+# UNITY_BUILD=1 (CI sets it) configures a unity build (CMake's UNITY_BUILD: each target's
+# sources compiled a few at a time as one translation unit), which takes less CPU time from
+# scratch but recompiles a whole batch for a change to one of its files; unset, the build
+# compiles one file at a time, as an incremental build wants (each run configures one or the
+# other).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 JOBS="$(nproc)"
 LOG=build/build.log
+UNITY=OFF
+if [ "${UNITY_BUILD:-0}" = 1 ]; then UNITY=ON; fi
+CONFIGURE=(cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY")
 TARGETS=()
 for target in "$@"; do TARGETS+=(--target "$target"); done
 # CPU time of a first build, in core-minutes: measured 9 (7m42s user + 1m15s system, GCC 12 on
@@ -21,7 +30,7 @@ for target in "$@"; do TARGETS+=(--target "$target"); done
 CORE_MINUTES=10
 
 if [ "${BUILD_VERBOSE:-0}" = 1 ]; then
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  "${CONFIGURE[@]}"
   exec cmake --build build -j"$JOBS" "${TARGETS[@]}"
 fi
 
@@ -78,7 +87,7 @@ else
   echo "building (about $(((CORE_MINUTES + JOBS - 1) / JOBS)) minutes on $JOBS cores; log: $LOG)"
 fi
 start=$SECONDS
-if ! cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >"$LOG" 2>&1; then
+if ! "${CONFIGURE[@]}" >"$LOG" 2>&1; then
   show_failure 1
   exit 1
 fi
