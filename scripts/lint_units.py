@@ -5,10 +5,10 @@ A source checked alone makes clang-tidy parse and match the standard library, Go
 Boost and the generated protobuf headers once per source: that is most of its time, and none
 of their findings is shown. So the sources are checked in units: a unit is one generated file
 of the build folder (BUILD/lint/NAME/unit.cc, beside its compile_commands.json) that includes
-up to UNIT_SIZE sources of one top-level part of the tree, compiled with the union of their include folders and
-definitions (warning flags dropped: compiler warnings are the compilers' gate). clang-tidy
-reports what it finds in each source and in our headers (the header filter covers every
-top-level folder of the tree but build folders), each finding once.
+up to UNIT_SIZE sources of one top-level part of the tree, compiled with the union of their
+include folders and definitions (warning flags dropped: compiler warnings are the compilers'
+gate). clang-tidy reports what it finds in each source and in our headers (the header filter
+covers every top-level folder of the tree but build folders), each finding once.
 
 A unit whose sources do not compile as one (two of them defining the same name in an
 anonymous namespace) is split: when the errors are all in some of its sources, the others'
