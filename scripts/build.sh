@@ -5,24 +5,22 @@
 #   scripts/build.sh TARGET...       only these targets and what they need, e.g.
 #                                    `scripts/build.sh pong-server bootstrap-agent` (the main job)
 #
+# UNITY_BUILD=1 compiles each target's sources a few at a time as one file (CMake's
+# CMAKE_UNITY_BUILD): a first build takes about half the CPU time, a rebuild after an edit
+# recompiles the edited file's whole group; scripts/demo.sh and CI build that way. Without it
+# (or UNITY_BUILD=0) the build is file by file; a tree switches when the variable does.
+#
 # The compiler's output goes to build/build.log; the terminal shows one short progress line
 # (redrawn in place on a terminal; on a pipe, e.g. in CI, a line per 10%). On failure it prints
 # the log's first error with its context and the log's last lines, and exits with the build's
 # status. BUILD_VERBOSE=1 prints the whole output instead.
-#
-# UNITY_BUILD=1 (CI sets it) configures a unity build (CMake's UNITY_BUILD: each target's
-# sources compiled a few at a time as one translation unit), which takes less CPU time from
-# scratch but recompiles a whole batch for a change to one of its files; unset, the build
-# compiles one file at a time, as an incremental build wants (each run configures one or the
-# other).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 JOBS="$(nproc)"
-LOG=build/build.log
 UNITY=OFF
-if [ "${UNITY_BUILD:-0}" = 1 ]; then UNITY=ON; fi
-CONFIGURE=(cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY")
+[ "${UNITY_BUILD:-0}" = 1 ] && UNITY=ON
+LOG=build/build.log
 TARGETS=()
 for target in "$@"; do TARGETS+=(--target "$target"); done
 # CPU time of a first build, in core-minutes: measured 9 (7m42s user + 1m15s system, GCC 12 on
@@ -30,7 +28,7 @@ for target in "$@"; do TARGETS+=(--target "$target"); done
 CORE_MINUTES=10
 
 if [ "${BUILD_VERBOSE:-0}" = 1 ]; then
-  "${CONFIGURE[@]}"
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY"
   exec cmake --build build -j"$JOBS" "${TARGETS[@]}"
 fi
 
@@ -66,6 +64,8 @@ show_progress() {
     else
       percent=${BASH_REMATCH[1]}
     fi
+    # Make counts each target of `--target A --target B` from 0 to 100% in turn.
+    [ "$percent" -lt "$last" ] && last=-10
     elapsed=$((SECONDS - start))
     head="$(printf '  %3d%%  %dm%02ds' "$percent" $((elapsed / 60)) $((elapsed % 60)))"
     if [ "$tty" = 1 ]; then
@@ -87,7 +87,7 @@ else
   echo "building (about $(((CORE_MINUTES + JOBS - 1) / JOBS)) minutes on $JOBS cores; log: $LOG)"
 fi
 start=$SECONDS
-if ! "${CONFIGURE[@]}" >"$LOG" 2>&1; then
+if ! cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY" >"$LOG" 2>&1; then
   show_failure 1
   exit 1
 fi
