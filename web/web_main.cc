@@ -78,8 +78,8 @@ int main(int argc, char** argv) try {
   using pong::web::Log;
   using pong::web::LogLevel;
 
-  if (servers.empty()) servers.push_back("tcp://127.0.0.1:5555");
-  if (streams.empty() && servers.size() == 1) streams.push_back("tcp://127.0.0.1:5556");
+  if (servers.empty()) servers.emplace_back("tcp://127.0.0.1:5555");
+  if (streams.empty() && servers.size() == 1) streams.emplace_back("tcp://127.0.0.1:5556");
   auto listen = pong::web::ParseListenAddress(listen_text);
   if (!listen.ok()) {
     Log(LogLevel::kError, listen.status().message());
