@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <spdlog/pattern_formatter.h>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -75,7 +76,12 @@ p2p::Status SetLogFormat(const std::string& format) {
 
 bool JsonLogFormat() { return json_format; }
 
-void LogLine(LineLevel level, std::string_view program, std::string_view message) {
+void LogToStderr(const std::string& program) {
+  spdlog::set_default_logger(spdlog::stderr_logger_mt(program));
+}
+
+void LogLine(LineLevel level, std::string_view program, std::string_view message,
+             NoteStream notes) {
   if (json_format) {
     const auto spd = level == LineLevel::kNote      ? spdlog::level::info
                      : level == LineLevel::kWarning ? spdlog::level::warn
@@ -83,11 +89,12 @@ void LogLine(LineLevel level, std::string_view program, std::string_view message
     spdlog::log(spd, "{}", message);
     return;
   }
-  if (level == LineLevel::kNote) {
+  if (level == LineLevel::kNote && notes == NoteStream::kStdout) {
     fmt::print("{}\n", message);
     std::fflush(stdout);
   } else {
     fmt::print(stderr, "{}: {}\n", program, message);
+    std::fflush(stderr);
   }
 }
 

@@ -15,5 +15,5 @@ target_link_libraries(pong_view
   PRIVATE opencv_imgcodecs opencv_imgproc fmt::fmt p2p::warnings)
 
 add_executable(pong-view view_main.cc)
-target_link_libraries(pong-view PRIVATE pong::view pong::client opencv_highgui opencv_imgproc
-                      CLI11::CLI11 fmt::fmt p2p::warnings)
+target_link_libraries(pong-view PRIVATE pong::view pong::client pong::metrics opencv_highgui
+                      opencv_imgproc CLI11::CLI11 fmt::fmt p2p::warnings)

@@ -27,11 +27,20 @@
 #include "client/view/ascii_frame.h"
 #include "client/view/frame_image.h"
 #include "client/view/frame_recorder.h"
+#include "metrics/json_log.h"
 #include "pong/client/client.h"
 #include "pong/client/frame_decoding.h"
 #include "pong/client/stream_subscriber.h"
 
 namespace {
+
+using pong::metrics::LineLevel;
+
+// pong-view's own lines, all on stderr (stdout carries the text frames): "pong-view: ..." as
+// text, or one JSON record each with --log-format json.
+void Log(LineLevel level, const std::string& message) {
+  pong::metrics::LogLine(level, "pong-view", message, pong::metrics::NoteStream::kStderr);
+}
 
 std::atomic<bool> g_stop{false};
 
@@ -58,24 +67,24 @@ std::optional<uint64_t> PickWorld(const std::string& server, std::optional<uint6
   if (requested) return requested;
   auto client = pong::client::Client::Connect(server, options);
   if (!client.ok()) {
-    fmt::print(stderr, "pong-view: {}\n", client.status().message());
+    Log(LineLevel::kError, client.status().message());
     return std::nullopt;
   }
   auto list = client->ListWorlds(/*all_clients=*/true);
   if (!list.ok()) {
-    fmt::print(stderr, "pong-view: {}; pass --world ID to watch a world you know\n",
-               list.status().message());
+    Log(LineLevel::kError, list.status().message() + "; pass --world ID to watch a world you know");
     return std::nullopt;
   }
   if (list->worlds().empty()) {
-    fmt::print(stderr, "pong-view: no world is open on {}; create one or pass --world\n", server);
+    Log(LineLevel::kError,
+        fmt::format("no world is open on {}; create one or pass --world", server));
     return std::nullopt;
   }
   uint64_t id = list->worlds(0).world_id();
   for (const auto& w : list->worlds()) id = std::min(id, w.world_id());
   if (list->worlds_size() > 1) {
-    fmt::print(stderr, "pong-view: {} worlds open, watching world {} (pass --world)\n",
-               list->worlds_size(), id);
+    Log(LineLevel::kNote,
+        fmt::format("{} worlds open, watching world {} (pass --world)", list->worlds_size(), id));
   }
   return id;
 }
@@ -144,26 +153,34 @@ int main(int argc, char** argv) try {
   app.add_option("--idle-timeout-ms", idle_timeout_ms,
                  "Exit with status 2 when no frame arrives for this long (0 = wait forever)")
       ->check(pong::client::WholeAtLeast(0));
+  std::string log_format = "text";
+  app.add_option("--log-format", log_format,
+                 "Its own lines on stderr as text or as one JSON object per line (for log "
+                 "collectors)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
   pong::client::CurveKeyFiles key_files;
   pong::client::AddCurveKeyFlags(app, key_files);
   CLI11_PARSE(app, argc, argv);
+  if (log_format == "json") pong::metrics::LogToStderr("pong-view");
+  (void)pong::metrics::SetLogFormat(log_format);  // the flag's check admits valid names only
   pong::client::ClientOptions client_options{.client_name = "pong-view"};
   if (auto s = pong::client::LoadCurveKeys(key_files, client_options); !s.ok()) {
-    fmt::print(stderr, "pong-view: {}\n", s.message());
+    Log(LineLevel::kError, s.message());
     return 1;
   }
 
   pong::view::AsciiCell cell;
   if (std::sscanf(cell_text.c_str(), "%dx%d", &cell.width, &cell.height) != 2 || cell.width < 1 ||
       cell.height < 1) {
-    fmt::print(stderr, "pong-view: --ascii-cell wants WxH, e.g. 4x8; got {}\n", cell_text);
+    Log(LineLevel::kError, "--ascii-cell wants WxH, e.g. 4x8; got " + cell_text);
     return 1;
   }
   const auto world_id = PickWorld(server, world, client_options);
   if (!world_id) return 1;
   auto subscriber = pong::client::StreamSubscriber::Connect(stream, *world_id, client_options);
   if (!subscriber.ok()) {
-    fmt::print(stderr, "pong-view: {}\n", subscriber.status().message());
+    Log(LineLevel::kError, subscriber.status().message());
     return 1;
   }
 
@@ -175,7 +192,7 @@ int main(int argc, char** argv) try {
     try {
       cv::namedWindow(kWindow, cv::WINDOW_AUTOSIZE);
     } catch (const cv::Exception& e) {
-      fmt::print(stderr, "pong-view: no window ({}); drawing text instead\n", e.what());
+      Log(LineLevel::kWarning, fmt::format("no window ({}); drawing text instead", e.what()));
       window = false;
     }
   }
@@ -184,8 +201,8 @@ int main(int argc, char** argv) try {
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  fmt::print(stderr, "pong-view: watching world {} (topic world/{}/) at {}\n", *world_id, *world_id,
-             stream);
+  Log(LineLevel::kNote,
+      fmt::format("watching world {} (topic world/{}/) at {}", *world_id, *world_id, stream));
 
   std::optional<pong::view::FrameRecorder> recorder;
   p2p::BitFrame frame;
@@ -203,8 +220,8 @@ int main(int argc, char** argv) try {
     if (!message) {
       if (idle_timeout_ms > 0 && std::chrono::steady_clock::now() - last_frame >
                                      std::chrono::milliseconds(idle_timeout_ms)) {
-        fmt::print(stderr, "pong-view: no frame from world {} for {} ms\n", *world_id,
-                   idle_timeout_ms);
+        Log(LineLevel::kError,
+            fmt::format("no frame from world {} for {} ms", *world_id, idle_timeout_ms));
         status = 2;
         break;
       }
@@ -214,7 +231,7 @@ int main(int argc, char** argv) try {
     last_frame = std::chrono::steady_clock::now();
     const auto& obs = message->observation();
     if (auto s = pong::client::DecodeFrame(obs.frame(), frame); !s.ok()) {
-      fmt::print(stderr, "pong-view: {}\n", s.message());
+      Log(LineLevel::kError, s.message());
       status = 1;
       break;
     }
@@ -242,14 +259,14 @@ int main(int argc, char** argv) try {
       if (!recorder) {
         auto opened = pong::view::FrameRecorder::Open(record, frame.width(), frame.height(), fps);
         if (!opened.ok()) {
-          fmt::print(stderr, "pong-view: {}\n", opened.status().message());
+          Log(LineLevel::kError, opened.status().message());
           status = 1;
           break;
         }
         recorder.emplace(std::move(*opened));
       }
       if (auto s = recorder->Add(frame); !s.ok()) {
-        fmt::print(stderr, "pong-view: {}\n", s.message());
+        Log(LineLevel::kError, s.message());
         status = 1;
         break;
       }
@@ -259,11 +276,11 @@ int main(int argc, char** argv) try {
   }
   if (recorder) {
     recorder->Close();
-    fmt::print(stderr, "pong-view: recorded {} frames (episode {}, steps {}..{}) to {}\n",
-               recorder->frames(), episode, first_step, last_step, record);
+    Log(LineLevel::kNote, fmt::format("recorded {} frames (episode {}, steps {}..{}) to {}",
+                                      recorder->frames(), episode, first_step, last_step, record));
   }
   return status;
 } catch (const std::exception& e) {  // the libraries' (ZeroMQ, CLI11, JSON), not ours
-  std::fprintf(stderr, "pong-view: %s\n", e.what());
+  Log(LineLevel::kError, e.what());
   return 1;
 }

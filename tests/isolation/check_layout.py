@@ -63,7 +63,7 @@ RULES = {
     "client-flags": BASE | {"client-api"},
     # Python's compiled part reads the wire alone: it links no C++ client.
     "client-python": BASE,
-    "client-view": CLIENT | {"client-flags"},
+    "client-view": CLIENT | {"client-flags", "metrics"},
     "client-conformance": CLIENT | {"client-flags"},
     "world": {"common"},
     "server": BASE | {"keys", "world", "metrics"},

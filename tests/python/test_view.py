@@ -1,6 +1,7 @@
 """pong-view against the real server: --record writes readable files with the expected frames,
 and --ascii draws the paddles and puck where the ground truth puts them."""
 
+import json
 import math
 import os
 import re
@@ -130,6 +131,28 @@ def parse_ascii(text, rows):
         frames.append((fields, lines[i + 1:i + 1 + rows]))
         i += 1 + rows
     return frames
+
+
+def test_log_format_json_gives_one_json_object_per_line(server, tmp_path):
+    with pong_client.Client(server.endpoint) as client:
+        world = client.create_world(seed=6).world_id
+        view = start_view(server, ["--world", str(world), "--record", str(tmp_path / "frames"),
+                                   "--frames", "5", "--log-format", "json"], subprocess.DEVNULL)
+        drive(client, world, view)
+    assert view.wait() == 0, view.stderr.read()
+    lines = (view.startup + view.stderr.read()).splitlines()
+    records = [json.loads(line) for line in lines]
+    assert all(set(r) == {"time", "level", "logger", "message"} for r in records), lines
+    assert {r["logger"] for r in records} == {"pong-view"}
+    assert records[0]["message"].startswith("watching world %d" % world)
+    assert recorded_range(records[-1]["message"])[0] == 5
+    # An error is a record too, and names what was wrong.
+    bad = subprocess.run([binary("PONG_VIEW"), "--server", server.endpoint, "--stream",
+                          server.stream_endpoint, "--ascii-cell", "4by8", "--log-format",
+                          "json"], capture_output=True, text=True, timeout=30)
+    assert bad.returncode == 1
+    (error,) = [json.loads(line) for line in bad.stderr.splitlines()]
+    assert error["level"] == "error" and "--ascii-cell wants WxH" in error["message"]
 
 
 def test_ascii_shows_objects_where_the_ground_truth_puts_them(gt_server, tmp_path):
