@@ -147,6 +147,7 @@ using Summary = std::tuple<int, int, int, int, int, int, double, double>;
 // Sorted (box, area, perimeter, centroid) of every component.
 std::vector<Summary> Summaries(const std::vector<Component>& cs) {
   std::vector<Summary> out;
+  out.reserve(cs.size());
   for (const Component& c : cs) {
     out.emplace_back(c.box.top, c.box.left, c.box.width, c.box.height, c.area, c.perimeter,
                      c.centroid_x, c.centroid_y);

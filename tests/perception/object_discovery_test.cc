@@ -38,6 +38,7 @@ std::vector<Tracker> Episodes(const std::vector<int>& bar_columns, int movers, i
 
 std::vector<std::string> Names(const std::vector<ObjectModel>& objects) {
   std::vector<std::string> names;
+  names.reserve(objects.size());
   for (const ObjectModel& o : objects) names.push_back(o.name);
   return names;
 }
