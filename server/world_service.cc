@@ -160,9 +160,7 @@ void WorldService::Reject(ErrorCode code, const std::string& message,
                           pong::v1::Response& response) {
   response.Clear();
   Bump(global_counters_->requests);
-  const Caller nobody;
-  Call call{nobody, *global_counters_};
-  Fail(call, {code, message}, response);
+  FailUnattributed({code, message}, response);
   if (metrics_ != nullptr) {
     metrics_->Started(0, RequestType::kUnparsed);
     metrics_->Handled(0, RequestType::kUnparsed, code, Clock::duration(-1));
@@ -196,18 +194,16 @@ void WorldService::RefuseQueued(const pong::v1::Request* request, size_t queued_
     response.set_request_id(request->request_id());
     type = TypeOf(*request);
   }
-  const Caller nobody;
-  Call call{nobody, *global_counters_};
-  Fail(call,
-       {pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
-        fmt::format("request not executed: this client already has {} replies ({} bytes) "
-                    "queued unread and all clients {} bytes; the server's limits are {} "
-                    "replies or {} bytes per client and {} bytes in all "
-                    "(HandshakeReply.max_pipelined_requests, max_queued_bytes, "
-                    "max_total_queued_bytes); read replies before sending more requests",
-                    queued_replies, queued_bytes, total_bytes, options_.max_pipelined_requests,
-                    options_.max_queued_bytes, options_.max_total_queued_bytes)},
-       response);
+  FailUnattributed(
+      {pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED,
+       fmt::format("request not executed: this client already has {} replies ({} bytes) "
+                   "queued unread and all clients {} bytes; the server's limits are {} "
+                   "replies or {} bytes per client and {} bytes in all "
+                   "(HandshakeReply.max_pipelined_requests, max_queued_bytes, "
+                   "max_total_queued_bytes); read replies before sending more requests",
+                   queued_replies, queued_bytes, total_bytes, options_.max_pipelined_requests,
+                   options_.max_queued_bytes, options_.max_total_queued_bytes)},
+      response);
   if (metrics_ != nullptr) {
     metrics_->Started(0, type);
     metrics_->Handled(0, type, pong::v1::ERROR_CODE_RESOURCE_EXHAUSTED, Clock::duration(-1));
@@ -218,13 +214,11 @@ void WorldService::RefuseRoutingId(pong::v1::Response& response) {
   response.Clear();
   Bump(global_counters_->requests);
   Bump(global_counters_->permission_denied);
-  const Caller nobody;
-  Call call{nobody, *global_counters_};
-  Fail(call,
-       {pong::v1::ERROR_CODE_PERMISSION_DENIED,
-        "request not executed: its routing id is in use by another client key on this CURVE "
-        "server; connect with a routing id of your own (or none: ZeroMQ then picks one)"},
-       response);
+  FailUnattributed(
+      {pong::v1::ERROR_CODE_PERMISSION_DENIED,
+       "request not executed: its routing id is in use by another client key on this CURVE "
+       "server; connect with a routing id of your own (or none: ZeroMQ then picks one)"},
+      response);
   if (metrics_ != nullptr) {
     metrics_->Started(0, RequestType::kUnparsed);
     metrics_->Handled(0, RequestType::kUnparsed, pong::v1::ERROR_CODE_PERMISSION_DENIED,
@@ -247,16 +241,19 @@ void WorldService::CountRequest(pong::v1::Response& response) {
   Bump(global_counters_->requests);
 }
 
-bool WorldService::FitsMessageLimit(size_t size, pong::v1::Response& response) {
-  if (size <= options_.max_message_bytes) return true;
+void WorldService::FailUnattributed(const ServiceError& failure, pong::v1::Response& response) {
   const Caller nobody;
   Call call{nobody, *global_counters_};
-  Fail(call,
-       {pong::v1::ERROR_CODE_TOO_LARGE,
-        fmt::format("request of {} bytes is over this server's limit of {} bytes "
-                    "(HandshakeReply.max_message_bytes); send smaller requests",
-                    size, options_.max_message_bytes)},
-       response);
+  Fail(call, failure, response);
+}
+
+bool WorldService::FitsMessageLimit(size_t size, pong::v1::Response& response) {
+  if (size <= options_.max_message_bytes) return true;
+  FailUnattributed({pong::v1::ERROR_CODE_TOO_LARGE,
+                    fmt::format("request of {} bytes is over this server's limit of {} bytes "
+                                "(HandshakeReply.max_message_bytes); send smaller requests",
+                                size, options_.max_message_bytes)},
+                   response);
   return false;
 }
 
@@ -265,14 +262,12 @@ bool WorldService::ParseRequest(const void* data, size_t size, pong::v1::Request
   CountRequest(response);
   if (!FitsMessageLimit(size, response)) return false;
   if (!request.ParseFromArray(data, static_cast<int>(size))) {
-    const Caller nobody;
-    Call call{nobody, *global_counters_};
-    Fail(call,
-         {pong::v1::ERROR_CODE_MALFORMED,
-          fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
-                      "message); send a serialized pong.v1.Request as a single frame",
-                      size)},
-         response);
+    FailUnattributed(
+        {pong::v1::ERROR_CODE_MALFORMED,
+         fmt::format("could not parse {} bytes as a pong.v1.Request (garbage or truncated "
+                     "message); send a serialized pong.v1.Request as a single frame",
+                     size)},
+        response);
     return false;
   }
   return true;

@@ -321,6 +321,9 @@ class WorldService {
   // (counted in the call's errors).
   template <typename Reply>
   static void Fail(Call& call, const ServiceError& failure, Reply& reply);
+  // Fail for a request refused before it has a caller (too large, malformed, refused while
+  // queued), counted in the server's errors alone.
+  void FailUnattributed(const ServiceError& failure, pong::v1::Response& response);
   // The world `world_id` of `shard` when it is open and belongs to the caller; otherwise
   // NOT_FOUND or PERMISSION_DENIED. Every request that names a world, and every item of a
   // batch, looks it up here.
