@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <utility>
 
 #include "pong/common/check.h"
 
@@ -39,6 +40,48 @@ inline uint64_t LoadTail(const uint8_t* p, size_t n) {
   uint8_t buf[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::memcpy(buf, p, n);
   return LoadWord(buf);
+}
+
+// What loading a row found: any active pixel, any pixel unlike the row before's.
+struct RowLoad {
+  bool any;
+  bool changed;
+};
+
+// Loads a row's active pixels into `now`: row_words words, the row's first pixel the most
+// significant bit of the first, from the kShift-th pixel of the bytes at f (XOR b); the
+// padding past the row's end cleared by last_mask. Reads row_words + 1 words at f and b.
+template <bool kSubtract, int kShift>
+__attribute__((always_inline)) inline RowLoad LoadRow(const uint8_t* f, const uint8_t* b,
+                                                      size_t row_words, uint64_t last_mask,
+                                                      uint64_t* now, const uint64_t* before) {
+  const auto word = [ f, b ](size_t k) __attribute__((always_inline)) {
+    uint64_t d = LoadRaw(f + 8 * k);
+    if constexpr (kSubtract) d ^= LoadRaw(b + 8 * k);
+    return MostSignificantFirst(d);
+  };
+  const auto aligned = [](uint64_t here, uint64_t next) __attribute__((always_inline)) {
+    if constexpr (kShift == 0) {
+      return here;
+    } else {
+      return (here << kShift) | (next >> (64 - kShift));
+    }
+  };
+  uint64_t set = 0;
+  uint64_t diff = 0;
+  uint64_t next = word(0);
+  const size_t last = row_words - 1;
+  for (size_t k = 0; k < last; ++k) {
+    const uint64_t here = next;
+    next = word(k + 1);
+    const uint64_t v = aligned(here, next);
+    now[k] = v;
+    set |= v;
+    diff |= v ^ before[k];
+  }
+  const uint64_t v = aligned(next, word(last + 1)) & last_mask;
+  now[last] = v;
+  return RowLoad{(set | v) != 0, (diff | (v ^ before[last])) != 0};
 }
 
 }  // namespace
@@ -78,12 +121,27 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   // to a label might alias: the labels too, in a raw array grown by doubling.
   const size_t width = static_cast<size_t>(width_);
   const size_t pixel_count = pixel_count_;
+  const size_t height = pixel_count / width;
   const int reach = reach_;
   // A row holds at most (width + 1) / 2 runs: the two row buffers never grow mid-scan.
   const size_t max_row_runs = width / 2 + 1;
   if (above_.size() < max_row_runs) above_.resize(max_row_runs);
   if (row_runs_.size() < max_row_runs) row_runs_.resize(max_row_runs);
   if (labels_.empty()) labels_.resize(64);
+  // A row's active pixels as row_words words, the first pixel the most significant bit of
+  // the first; the row before it in the other half of the buffer. Rows near the end of the
+  // frame are read from copies padded with zeros (pad_f_, pad_b_), so no load goes past it.
+  const size_t row_words = (width + 63) / 64;
+  const size_t row_bytes = 8 * row_words + 8;  // what one row's loads read
+  if (row_bits_.size() < 2 * row_words) row_bits_.resize(2 * row_words);
+  if (pad_f_.size() < row_bytes) {
+    pad_f_.resize(row_bytes);
+    pad_b_.resize(row_bytes);
+  }
+  uint64_t* row_now = row_bits_.data();
+  uint64_t* row_before = row_bits_.data() + row_words;
+  const int last_bits = static_cast<int>(width - 64 * (row_words - 1));  // 1 to 64
+  const uint64_t last_mask = ~uint64_t{0} << (64 - last_bits);
   RunLabel* labels = labels_.data();
   int n_labels = 0;
   Run* above = above_.data();   // runs of the row above cur_row (none if it had none)
@@ -92,6 +150,7 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   size_t n_cur = 0;
   size_t cursor = 0;  // first run above that may still touch a run of cur_row
   int cur_row = -2;
+  int repeats = 0;  // rows after cur_row's last emitted run that repeated it, not yet counted
 
   const auto find = [&](int i) __attribute__((always_inline)) {
     while (labels[i].parent != i) {
@@ -118,23 +177,43 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     }
   };
 
-  // Labels one run from the runs it touches in the row above and adds it to its label's sums.
-  const auto emit = [&](int y, int x0, int x1) __attribute__((always_inline)) {
-    if (y != cur_row) {
-      // The strips of the row above cur_row that did not go on into it end.
-      settle(above, n_above, cur_row - 1);
-      // Runs of the row above are the only candidates for joining.
-      if (y == cur_row + 1) {
-        std::swap(above, cur);
-        n_above = n_cur;
-      } else {
-        settle(cur, n_cur, cur_row);
-        n_above = 0;
-      }
-      n_cur = 0;
-      cursor = 0;
-      cur_row = y;
+  // Adds the rows that repeated cur_row's runs to their strips (see repeat_row).
+  const auto count_repeats = [&]() __attribute__((always_inline)) {
+    if (repeats == 0) return;
+    for (size_t i = 0; i < n_cur; ++i) cur[i].extra = std::max(cur[i].extra, 0) + repeats;
+    repeats = 0;
+  };
+
+  // Starts row y, which has active pixels: the strips of the row above cur_row that did not
+  // go on into it end, and the runs of cur_row become the row above if y follows it.
+  const auto begin_row = [&](int y) __attribute__((always_inline)) {
+    count_repeats();
+    settle(above, n_above, cur_row - 1);
+    if (y == cur_row + 1) {
+      std::swap(above, cur);
+      n_above = n_cur;
+    } else {
+      settle(cur, n_cur, cur_row);
+      n_above = 0;
     }
+    n_cur = 0;
+    cursor = 0;
+    cur_row = y;
+  };
+
+  // Row y holds the same active pixels as the row above, cur_row: each of its runs has the
+  // columns of one run above and touches no other, so every strip goes on one row (what
+  // emit would do run by run). The runs stay; the rows are counted once the repeats end.
+  const auto repeat_row = [&](int y) __attribute__((always_inline)) {
+    settle(above, n_above, cur_row - 1);
+    n_above = 0;
+    ++repeats;
+    cur_row = y;
+  };
+
+  // Labels one run of cur_row from the runs it touches in the row above and adds it to its
+  // label's sums.
+  const auto emit = [&](int y, int x0, int x1) __attribute__((always_inline)) {
     // Runs above that end left of this one cannot reach it or any later run of this row.
     while (cursor < n_above && above[cursor].x1 + reach < x0) ++cursor;
     const int len = x1 - x0 + 1;
@@ -187,86 +266,145 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     l.y += static_cast<int64_t>(len) * y;
   };
 
-  // Splits the consecutive active bits [start, end] (pixel indices) at row ends. `row` is the
-  // row of the last run flushed, starting at pixel row_start and ending before next_row.
-  int row = 0;
-  size_t row_start = 0;
-  size_t next_row = width;
-  const auto flush = [&](size_t start, size_t end) __attribute__((always_inline)) {
-    for (;;) {
-      if (start >= next_row) {
-        if (start < next_row + width) {
-          ++row;  // the next row: no division
-          row_start = next_row;
-        } else {
-          // Active pixels are sparse: jump over the empty rows at once.
-          row = static_cast<int>(start / width);
-          row_start = static_cast<size_t>(row) * width;
+  // Loads row y's active pixels into row_now; returns whether it has any and whether they
+  // differ from row_before's.
+  const auto load_row = [&](size_t y, bool& any, bool& changed) __attribute__((always_inline)) {
+    const size_t bit0 = y * width;
+    const size_t byte0 = bit0 / 8;
+    const int shift = static_cast<int>(bit0 % 8);  // the row's first pixel in its byte
+    const uint8_t* pf = f + byte0;
+    const uint8_t* pb = kSubtract ? b + byte0 : nullptr;
+    if (byte0 + row_bytes > n_bytes) {
+      // The last rows: their loads would pass the frame's end.
+      std::memset(pad_f_.data(), 0, row_bytes);
+      std::memcpy(pad_f_.data(), pf, n_bytes - byte0);
+      pf = pad_f_.data();
+      if constexpr (kSubtract) {
+        std::memset(pad_b_.data(), 0, row_bytes);
+        std::memcpy(pad_b_.data(), pb, n_bytes - byte0);
+        pb = pad_b_.data();
+      }
+    }
+    // One inlined loop for each of the 8 pixels a row can start at in its first byte.
+    RowLoad r{};
+    [&]<int... kShift>(std::integer_sequence<int, kShift...>) __attribute__((always_inline)) {
+      (void)((shift == kShift &&
+              (r = LoadRow<kSubtract, kShift>(pf, pb, row_words, last_mask, row_now, row_before),
+               true)) ||
+             ...);
+    }
+    (std::make_integer_sequence<int, 8>{});
+    any = r.any;
+    changed = r.changed;
+  };
+
+  // Emits the runs of row y (in row_now), a run joining across the row's words.
+  const auto emit_row = [&](int y) __attribute__((always_inline)) {
+    int open_start = 0;
+    int open_end = 0;  // [open_start, open_end): the run being extended; none while 0
+    for (size_t k = 0; k < row_words; ++k) {
+      uint64_t v = row_now[k];
+      const int base = static_cast<int>(64 * k);
+      while (v != 0) {
+        const int lz = std::countl_zero(v);
+        const int ones = std::countl_one(v << lz);
+        const int start = base + lz;
+        if (start != open_end) {
+          if (open_end != 0) emit(y, open_start, open_end - 1);
+          open_start = start;
         }
-        next_row = row_start + width;
+        open_end = start + ones;
+        const int used = lz + ones;
+        v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
       }
-      if (end < next_row) {
-        emit(row, static_cast<int>(start - row_start), static_cast<int>(end - row_start));
-        return;
-      }
-      emit(row, static_cast<int>(start - row_start), static_cast<int>(width - 1));
-      start = next_row;
     }
+    emit(y, open_start, open_end - 1);
   };
 
-  // The linear run of consecutive active bits being extended across words: [open_start,
-  // open_end), empty while open_end is 0 (a run ends past bit 0).
-  size_t open_start = 0;
-  size_t open_end = 0;
-  const auto scan_word = [&](uint64_t v, size_t base) __attribute__((always_inline)) {
-    while (v != 0) {
-      const int lz = std::countl_zero(v);
-      const int ones = std::countl_one(v << lz);
-      const size_t start = base + static_cast<size_t>(lz);
-      const size_t end = start + static_cast<size_t>(ones);
-      if (start != open_end) {
-        if (open_end != 0) flush(open_start, open_end - 1);
-        open_start = start;
-      }
-      open_end = end;
-      const int used = lz + ones;
-      v = used >= 64 ? 0 : v & (~uint64_t{0} >> used);
-    }
-  };
-
-  // Words wholly of pixels; the rest, up to 8 bytes, is the tail, its padding bits masked.
+  // The first active pixel at or after pixel `from`, or pixel_count if none. Active pixels
+  // are sparse: most blocks of eight words differ from the background nowhere, which one
+  // test of their OR finds, 16 bytes at a time (byte order matters only inside a nonzero
+  // word).
   const size_t full_words = pixel_count / 64;
-  // Active pixels are sparse: most blocks of eight words differ from the background nowhere,
-  // which one test of their OR finds, 16 bytes at a time (byte order matters only inside a
-  // nonzero word); a block that differs is scanned from the same registers.
-  size_t w = 0;
-  for (; w + 8 <= full_words; w += 8) {
-    Bytes16 v[4];
-    for (size_t k = 0; k < 4; ++k) {
-      v[k] = Load16(f + 8 * w + 16 * k);
-      if constexpr (kSubtract) v[k] ^= Load16(b + 8 * w + 16 * k);
+  const auto find_active = [&](size_t from) __attribute__((always_inline)) {
+    const auto first = [](uint64_t msb_first, size_t w) {
+      return 64 * w + static_cast<size_t>(std::countl_zero(msb_first));
+    };
+    size_t w = from / 64;
+    if (w < full_words && from % 64 != 0) {
+      // The rest of a word whose first pixels are done.
+      uint64_t d = LoadRaw(f + 8 * w);
+      if constexpr (kSubtract) d ^= LoadRaw(b + 8 * w);
+      if (const uint64_t m = MostSignificantFirst(d) & (~uint64_t{0} >> (from % 64)); m != 0) {
+        return first(m, w);
+      }
+      ++w;
     }
-    const Bytes16 any = (v[0] | v[1]) | (v[2] | v[3]);
-    if ((any[0] | any[1]) == 0) continue;
-    for (size_t k = 0; k < 8; ++k) {
-      if (const uint64_t d = v[k / 2][k % 2]; d != 0) {
-        scan_word(MostSignificantFirst(d), 64 * (w + k));
+    // Blocks of 16 words first, one test for both halves; the half that differs is found
+    // below.
+    for (; w + 16 <= full_words; w += 16) {
+      Bytes16 v[8];
+      for (size_t k = 0; k < 8; ++k) {
+        v[k] = Load16(f + 8 * w + 16 * k);
+        if constexpr (kSubtract) v[k] ^= Load16(b + 8 * w + 16 * k);
+      }
+      const Bytes16 any = ((v[0] | v[1]) | (v[2] | v[3])) | ((v[4] | v[5]) | (v[6] | v[7]));
+      if ((any[0] | any[1]) != 0) break;
+    }
+    for (; w + 8 <= full_words; w += 8) {
+      Bytes16 v[4];
+      for (size_t k = 0; k < 4; ++k) {
+        v[k] = Load16(f + 8 * w + 16 * k);
+        if constexpr (kSubtract) v[k] ^= Load16(b + 8 * w + 16 * k);
+      }
+      const Bytes16 any = (v[0] | v[1]) | (v[2] | v[3]);
+      if ((any[0] | any[1]) == 0) continue;
+      for (size_t k = 0; k < 8; ++k) {
+        if (const uint64_t d = v[k / 2][k % 2]; d != 0)
+          return first(MostSignificantFirst(d), w + k);
       }
     }
+    for (; w < full_words; ++w) {
+      uint64_t d = LoadRaw(f + 8 * w);
+      if constexpr (kSubtract) d ^= LoadRaw(b + 8 * w);
+      if (d != 0) return first(MostSignificantFirst(d), w);
+    }
+    if (const size_t tail = n_bytes - 8 * full_words; tail > 0) {
+      uint64_t d = LoadTail(f + 8 * full_words, tail);
+      if constexpr (kSubtract) d ^= LoadTail(b + 8 * full_words, tail);
+      // Padding bits past the last pixel are not pixels; pixels before `from` are done.
+      d &= ~(~uint64_t{0} >> (pixel_count - 64 * full_words));
+      if (from > 64 * full_words) d &= ~uint64_t{0} >> (from - 64 * full_words);
+      if (d != 0) return first(d, full_words);
+    }
+    return pixel_count;
+  };
+
+  // Between the blocks that differ nowhere, rows one after another from the first active
+  // pixel to the next row with none. A row that holds the same active pixels as the row
+  // before it (a paddle's or the puck's rows after their first) repeats its runs.
+  for (size_t from = 0; from < pixel_count;) {
+    const size_t p = find_active(from);
+    if (p >= pixel_count) break;
+    size_t y = p / width;
+    bool before = false;  // row_before holds row y - 1
+    for (; y < height; ++y) {
+      bool any = false;
+      bool changed = false;
+      load_row(y, any, changed);
+      if (!any) break;
+      if (before && !changed) {
+        repeat_row(static_cast<int>(y));
+      } else {
+        begin_row(static_cast<int>(y));
+        emit_row(static_cast<int>(y));
+      }
+      std::swap(row_now, row_before);
+      before = true;
+    }
+    from = (y + 1) * width;
   }
-  for (; w < full_words; ++w) {
-    uint64_t d = LoadRaw(f + 8 * w);
-    if constexpr (kSubtract) d ^= LoadRaw(b + 8 * w);
-    if (d != 0) scan_word(MostSignificantFirst(d), 64 * w);
-  }
-  if (const size_t tail = n_bytes - 8 * full_words; tail > 0) {
-    uint64_t d = LoadTail(f + 8 * full_words, tail);
-    if constexpr (kSubtract) d ^= LoadTail(b + 8 * full_words, tail);
-    // Padding bits past the last pixel are not pixels.
-    d &= ~(~uint64_t{0} >> (pixel_count - 64 * full_words));
-    if (d != 0) scan_word(d, 64 * full_words);
-  }
-  if (open_end != 0) flush(open_start, open_end - 1);
+  count_repeats();
   settle(above, n_above, cur_row - 1);
   settle(cur, n_cur, cur_row);
   n_labels_ = n_labels;

@@ -3,13 +3,16 @@
 // Connected components of active pixels and their percepts (paper section II.A).
 //
 // Active pixels are the pixels of a frame that differ from the static-world model
-// (background): frame XOR background, computed on the packed bits 64 pixels at a time, 512
-// at a time where nothing differs. The labeler scans only set bits (active pixels are sparse),
-// groups them into horizontal runs and labels each run from the runs it touches in the row
-// above (the classic two-row run labeling): a run touching none starts a label, a run touching
-// several joins their labels in a union-find. Each label sums its runs' percepts as they come
-// (a strip of runs with the same columns, such as a paddle's, once where the strip ends), so no
-// run is kept beyond the next row and no pass over pixels or runs follows the scan. It finds
+// (background): frame XOR background, computed on the packed bits, 1024 pixels at a time
+// where nothing differs. From the first active pixel such a test finds, the labeler takes
+// rows one after another (frame XOR background aligned to the row, 64 pixels a word) until a
+// row has none; it groups a row's set bits into horizontal runs and labels each run from the
+// runs it touches in the row above (the classic two-row run labeling): a run touching none
+// starts a label, a run touching several joins their labels in a union-find. A row whose
+// words equal the row above's (a paddle's rows after its first) repeats its runs with no run
+// visited. Each label sums its runs' percepts as they come (a strip of runs with the same
+// columns, such as a paddle's, once where the strip ends), so no run is kept beyond the next
+// row and no pass over pixels or runs follows the scan. It finds
 // exactly the components of cv::connectedComponentsWithStats with the same connectivity
 // (tests/perception compares them on random frames and on frames of play), without building a
 // label image.
@@ -127,6 +130,11 @@ class ComponentLabeler {
   // for the most runs a row can hold.
   std::vector<Run> above_;
   std::vector<Run> row_runs_;
+  // Scratch for the active pixels of two consecutive rows, and for the frame's and the
+  // background's last bytes padded with zeros.
+  std::vector<uint64_t> row_bits_;
+  std::vector<uint8_t> pad_f_;
+  std::vector<uint8_t> pad_b_;
   // The labels of the last frame are labels_[0, n_labels_); the rest is capacity kept.
   std::vector<RunLabel> labels_;
   int n_labels_ = 0;

@@ -338,9 +338,71 @@ TEST(ComponentLabeler, SameOrderAndPerceptsAsAFloodFillOnRandomFrames) {
   }
 }
 
+// Rows that repeat the row above (a paddle's strip) are taken whole; a repeat broken by one
+// pixel anywhere in the row, at either side of a word boundary, by a component touching the
+// strip, or by noise, must leave the components those of the flood fill.
+TEST(ComponentLabeler, RepeatedRowsBrokenAnywhereMatchAFloodFill) {
+  p2p::Rng rng(5);
+  const int widths[] = {300, 64, 65, 128, 129, 200, 7};
+  ComponentLabeler labeler;
+  for (const int w : widths) {
+    const int h = 48;
+    // Columns next to the words' boundaries, the row's ends and one inside.
+    std::vector<int> columns = {0, w - 1, w / 2};
+    for (int c = 63; c + 1 < w; c += 64) {
+      columns.push_back(c);
+      columns.push_back(c + 1);
+    }
+    for (const int column : columns) {
+      for (int variant = 0; variant < 4; ++variant) {
+        p2p::BitFrame background(w, h);
+        FillRect(background, 0, 0, w, 2);
+        FillRect(background, 0, h - 2, w, 2);
+        p2p::BitFrame frame = background;
+        // Strips of identical rows: bars across the frame's width and narrow ones.
+        FillRect(frame, 0, 4, w, 10);
+        FillRect(frame, std::max(0, column - 1), 16, std::min(3, w), 20);
+        if (w > 10) FillRect(frame, w - 4, 16, 4, 20);
+        const int row = 5 + static_cast<int>(rng.UniformInt(28));
+        switch (variant) {
+          case 0:  // one pixel flipped in a strip's row
+            frame.Flip(static_cast<size_t>(row) * w + column);
+            break;
+          case 1:  // one pixel beside the narrow strip, joining it
+            frame.Set(std::min(w - 1, column + 2), 20, true);
+            break;
+          case 2:  // a component touching the strip from below, off the strip's columns
+            FillRect(frame, column, 36, std::min(5, w - column), 3);
+            break;
+          default:  // noise over the strips
+            for (size_t i = 0; i < frame.pixel_count(); ++i) {
+              if (rng.Bernoulli(0.01)) frame.Flip(i);
+            }
+            break;
+        }
+        for (Connectivity connectivity : {Connectivity::kEight, Connectivity::kFour}) {
+          SCOPED_TRACE(testing::Message()
+                       << "width " << w << " column " << column << " variant " << variant
+                       << " connectivity " << static_cast<int>(connectivity));
+          const std::vector<Component> want = FloodFill(frame, background, connectivity);
+          const std::vector<Component>& got = labeler.Label(frame, background, connectivity);
+          ASSERT_EQ(got.size(), want.size());
+          for (size_t i = 0; i < got.size(); ++i) {
+            EXPECT_EQ(got[i].box, want[i].box) << "component " << i;
+            EXPECT_EQ(got[i].area, want[i].area) << "component " << i;
+            EXPECT_EQ(got[i].perimeter, want[i].perimeter) << "component " << i;
+            EXPECT_EQ(got[i].centroid_x, want[i].centroid_x) << "component " << i;
+            EXPECT_EQ(got[i].centroid_y, want[i].centroid_y) << "component " << i;
+          }
+        }
+      }
+    }
+  }
+}
+
 // The frames the agent labels: babbling play after a learning period, against the background
 // it learned, on the default world and with pixel noise. The labeler's shortcuts (blocks that
-// differ nowhere, strips of identical runs such as a paddle's) leave the components, their
+// differ nowhere, rows that repeat the row above such as a paddle's) leave the components, their
 // order and their percepts those of the flood fill.
 TEST(ComponentLabeler, SameAsAFloodFillOnFramesOfPlay) {
   for (const double noise : {0.0, 0.001}) {
