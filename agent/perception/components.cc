@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <utility>
 
 #include "pong/common/check.h"
 
@@ -287,13 +286,32 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
     }
     // One inlined loop for each of the 8 pixels a row can start at in its first byte.
     RowLoad r{};
-    [&]<int... kShift>(std::integer_sequence<int, kShift...>) __attribute__((always_inline)) {
-      (void)((shift == kShift &&
-              (r = LoadRow<kSubtract, kShift>(pf, pb, row_words, last_mask, row_now, row_before),
-               true)) ||
-             ...);
+    switch (shift) {
+      case 0:
+        r = LoadRow<kSubtract, 0>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      case 1:
+        r = LoadRow<kSubtract, 1>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      case 2:
+        r = LoadRow<kSubtract, 2>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      case 3:
+        r = LoadRow<kSubtract, 3>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      case 4:
+        r = LoadRow<kSubtract, 4>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      case 5:
+        r = LoadRow<kSubtract, 5>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      case 6:
+        r = LoadRow<kSubtract, 6>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
+      default:
+        r = LoadRow<kSubtract, 7>(pf, pb, row_words, last_mask, row_now, row_before);
+        break;
     }
-    (std::make_integer_sequence<int, 8>{});
     any = r.any;
     changed = r.changed;
   };
@@ -341,15 +359,35 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
       ++w;
     }
     // Blocks of 16 words first, one test for both halves; the half that differs is found
-    // below.
-    for (; w + 16 <= full_words; w += 16) {
-      Bytes16 v[8];
-      for (size_t k = 0; k < 8; ++k) {
-        v[k] = Load16(f + 8 * w + 16 * k);
-        if constexpr (kSubtract) v[k] ^= Load16(b + 8 * w + 16 * k);
+    // below. Loads at addresses known to be 16-byte aligned fold into the XOR.
+    const auto big_blocks = [&](auto load) __attribute__((always_inline)) {
+      for (; w + 16 <= full_words; w += 16) {
+        Bytes16 v[8];
+        for (size_t k = 0; k < 8; ++k) {
+          v[k] = load(f + 8 * w + 16 * k);
+          if constexpr (kSubtract) v[k] ^= load(b + 8 * w + 16 * k);
+        }
+        const Bytes16 any = ((v[0] | v[1]) | (v[2] | v[3])) | ((v[4] | v[5]) | (v[6] | v[7]));
+        if ((any[0] | any[1]) != 0) break;
       }
-      const Bytes16 any = ((v[0] | v[1]) | (v[2] | v[3])) | ((v[4] | v[5]) | (v[6] | v[7]));
-      if ((any[0] | any[1]) != 0) break;
+    };
+    if (w < full_words && ((reinterpret_cast<uintptr_t>(f + 8 * w) |
+                            (kSubtract ? reinterpret_cast<uintptr_t>(b + 8 * w) : 0)) &
+                           8) != 0) {
+      // Ahead of an aligned word: the next word alone.
+      uint64_t d = LoadRaw(f + 8 * w);
+      if constexpr (kSubtract) d ^= LoadRaw(b + 8 * w);
+      if (d != 0) return first(MostSignificantFirst(d), w);
+      ++w;
+    }
+    if (((reinterpret_cast<uintptr_t>(f + 8 * w) |
+          (kSubtract ? reinterpret_cast<uintptr_t>(b + 8 * w) : 0)) &
+         15) == 0) {
+      big_blocks([](const uint8_t* p) __attribute__((always_inline)) {
+        return Load16(static_cast<const uint8_t*>(__builtin_assume_aligned(p, 16)));
+      });
+    } else {
+      big_blocks([](const uint8_t* p) __attribute__((always_inline)) { return Load16(p); });
     }
     for (; w + 8 <= full_words; w += 8) {
       Bytes16 v[4];
