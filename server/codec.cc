@@ -30,20 +30,28 @@ char* WriteVarint(uint64_t value, char* out) {
   return out;
 }
 
-// Writes the runs of one frame row by row, in order, into a buffer of
+// Writes the runs of the rows [first_row, last_row) of a frame, in order, into a buffer of
 // MaxEncodedFrameBytes: each row's run count goes before its runs, so a byte is held for it
-// and widened in the rare case of 128 runs or more.
+// and widened in the rare case of 128 runs or more. With `row_ends`, row y's end is noted in
+// row_ends[y], as an offset from `origin`.
 class RowRunWriter {
  public:
-  RowRunWriter(uint64_t width, uint64_t height, char* buffer)
-      : width_(width), height_(height), begin_(buffer), out_(buffer) {
+  RowRunWriter(uint64_t width, uint64_t first_row, uint64_t last_row, char* buffer,
+               uint32_t* row_ends, const char* origin)
+      : width_(width),
+        last_row_(last_row),
+        out_(buffer),
+        row_(first_row),
+        row_begin_(first_row * width),
+        row_ends_(row_ends),
+        origin_(origin) {
     OpenRow();
   }
 
   // Adds the on pixels [begin, end) of the frame's bit index, splitting the run at row ends.
-  // Bits past the last pixel (the packed layout's padding) are ignored.
+  // Bits past the last row (the packed layout's padding) are ignored.
   void AddRun(uint64_t begin, uint64_t end) {
-    end = std::min(end, width_ * height_);
+    end = std::min(end, width_ * last_row_);
     while (begin < end) {
       while (begin >= row_begin_ + width_) NextRow();
       const uint64_t stop = std::min(end, row_begin_ + width_);
@@ -55,12 +63,12 @@ class RowRunWriter {
     }
   }
 
-  // Closes the last row with runs and writes 0 for every row after it; returns the bytes
-  // written.
-  size_t Finish() {
-    while (row_ + 1 < height_) NextRow();
+  // Closes the last row with runs and writes 0 for every row after it; returns the end of
+  // what was written.
+  char* Finish() {
+    while (row_ + 1 < last_row_) NextRow();
     CloseRow();
-    return static_cast<size_t>(out_ - begin_);
+    return out_;
   }
 
  private:
@@ -72,13 +80,14 @@ class RowRunWriter {
   void CloseRow() {
     if (runs_ < 0x80) {
       *count_at_ = static_cast<char>(runs_);
-      return;
+    } else {
+      char count[10];
+      const size_t extra = static_cast<size_t>(WriteVarint(runs_, count) - count) - 1;
+      std::memmove(count_at_ + 1 + extra, count_at_ + 1, static_cast<size_t>(out_ - count_at_ - 1));
+      std::memcpy(count_at_, count, extra + 1);
+      out_ += extra;
     }
-    char count[10];
-    const size_t extra = static_cast<size_t>(WriteVarint(runs_, count) - count) - 1;
-    std::memmove(count_at_ + 1 + extra, count_at_ + 1, static_cast<size_t>(out_ - count_at_ - 1));
-    std::memcpy(count_at_, count, extra + 1);
-    out_ += extra;
+    if (row_ends_ != nullptr) row_ends_[row_] = static_cast<uint32_t>(out_ - origin_);
   }
   void NextRow() {
     CloseRow();
@@ -88,11 +97,12 @@ class RowRunWriter {
   }
 
   uint64_t width_;
-  uint64_t height_;
-  char* begin_;
+  uint64_t last_row_;
   char* out_;
-  uint64_t row_ = 0;
-  uint64_t row_begin_ = 0;     // bit index of the current row's first pixel
+  uint64_t row_;
+  uint64_t row_begin_;         // bit index of the current row's first pixel
+  uint32_t* row_ends_;         // where each row's end is noted (nullptr: nowhere)
+  const char* origin_;         // what row_ends_ are offsets from
   uint64_t previous_end_ = 0;  // bit index where the row's previous run ended
   uint64_t runs_ = 0;          // in the current row so far
   char* count_at_ = nullptr;   // where the current row's run count is written
@@ -105,6 +115,19 @@ bool AllOff(const uint8_t* p) {
     uint64_t v = 0;
     std::memcpy(&v, p + 8 * i, 8);
     any |= v;
+  }
+  return any == 0;
+}
+
+// Whether the 64 bytes at `a` and `b` are the same (vector XORs and ORs, as AllOff).
+bool SameBlock(const uint8_t* a, const uint8_t* b) {
+  uint64_t any = 0;
+  for (size_t i = 0; i < 8; ++i) {
+    uint64_t x = 0;
+    uint64_t y = 0;
+    std::memcpy(&x, a + 8 * i, 8);
+    std::memcpy(&y, b + 8 * i, 8);
+    any |= x ^ y;
   }
   return any == 0;
 }
@@ -123,6 +146,63 @@ uint64_t LoadWord(std::span<const uint8_t> bytes, size_t word) {
   }
   if constexpr (std::endian::native == std::endian::little) v = __builtin_bswap64(v);
   return v;
+}
+
+// Writes the ROW_RUNS encoding of the rows [first_row, last_row) of `frame` at `out` and
+// returns its end (row_ends and origin as for RowRunWriter). Scans the packed frame 64 bits
+// at a time and skips all-off (or, inside a run, all-on) words, so the cost follows the number
+// of runs, not of pixels.
+char* EncodeRows(const p2p::BitFrame& frame, uint64_t first_row, uint64_t last_row, char* out,
+                 uint32_t* row_ends, const char* origin) {
+  const auto bytes = frame.bytes();
+  const auto width = static_cast<uint64_t>(frame.width());
+  const uint64_t begin = first_row * width;
+  const uint64_t end = last_row * width;
+  RowRunWriter writer(width, first_row, last_row, out, row_ends, origin);
+  // The words holding the bits [begin, end); bits outside it are masked off as they are read.
+  const size_t first_word = begin / 64;
+  const size_t words = std::min((end + 63) / 64, (bytes.size() + 7) / 8);
+  bool in_run = false;
+  uint64_t run_begin = 0;
+  for (size_t w = first_word; w < words; ++w) {
+    // Outside a run, skip 64 all-off bytes at a time: most of a frame is off.
+    if (!in_run) {
+      while ((w + 8) * 8 <= bytes.size() && w + 8 <= words && AllOff(bytes.data() + w * 8)) {
+        w += 8;
+      }
+      if (w >= words) break;
+    }
+    uint64_t v = LoadWord(bytes, w);
+    const uint64_t base = uint64_t{w} * 64;
+    if (base < begin) v &= ~uint64_t{0} >> (begin - base);
+    if (base + 64 > end) v &= ~(~uint64_t{0} >> (end - base));
+    // Nothing changes within this word: all off outside a run, all on inside one.
+    if (v == (in_run ? ~uint64_t{0} : 0)) continue;
+    int at = 0;  // bits of this word consumed so far
+    while (at < 64) {
+      // The bits from `at` on, shifted to the top, inverted inside a run so that the next
+      // transition is the first set bit (the zeros shifted in count as "no transition").
+      const uint64_t ahead = (in_run ? ~v : v) << at;
+      if (ahead == 0) break;
+      at += std::countl_zero(ahead);
+      if (in_run) {
+        writer.AddRun(run_begin, base + static_cast<uint64_t>(at));
+      } else {
+        run_begin = base + static_cast<uint64_t>(at);
+      }
+      in_run = !in_run;
+    }
+  }
+  if (in_run) writer.AddRun(run_begin, end);
+  return writer.Finish();
+}
+
+// A scratch buffer of this thread's of at least `bytes`, grown once: cheaper than growing an
+// output string byte by byte, or zero-filling it to the largest size.
+char* Scratch(uint64_t bytes) {
+  thread_local std::vector<char> scratch;
+  scratch.resize(std::max<size_t>(scratch.size(), bytes));
+  return scratch.data();
 }
 
 }  // namespace
@@ -254,47 +334,92 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
   }
 }
 
+void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
+                 RowRunEncoder& row_runs, pong::v1::Frame& wire) {
+  if (encoding != pong::v1::FRAME_ENCODING_ROW_RUNS) {
+    EncodeFrame(frame, encoding, wire);
+    return;
+  }
+  wire.set_width(static_cast<uint32_t>(frame.width()));
+  wire.set_height(static_cast<uint32_t>(frame.height()));
+  wire.set_encoding(encoding);
+  row_runs.Encode(frame, *wire.mutable_data());
+}
+
 void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
-  const auto bytes = frame.bytes();
-  const uint64_t pixels = frame.pixel_count();
   const auto width = static_cast<uint64_t>(frame.width());
   const auto height = static_cast<uint64_t>(frame.height());
-  // The runs are written to a scratch buffer of the largest size, grown once per thread, then
-  // copied out: cheaper than growing `out` byte by byte, or zero-filling it to that size.
-  thread_local std::vector<char> scratch;
-  scratch.resize(std::max<size_t>(
-      scratch.size(), MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS)));
-  RowRunWriter writer(width, height, scratch.data());
-  const size_t words = (bytes.size() + 7) / 8;
-  bool in_run = false;
-  uint64_t run_begin = 0;
-  for (size_t w = 0; w < words; ++w) {
-    // Outside a run, skip 64 all-off bytes at a time: most of a frame is off.
-    if (!in_run) {
-      while ((w + 8) * 8 <= bytes.size() && AllOff(bytes.data() + w * 8)) w += 8;
-      if (w >= words) break;
-    }
-    const uint64_t v = LoadWord(bytes, w);
-    // Nothing changes within this word: all off outside a run, all on inside one.
-    if (v == (in_run ? ~uint64_t{0} : 0)) continue;
-    const uint64_t base = uint64_t{w} * 64;
-    int at = 0;  // bits of this word consumed so far
-    while (at < 64) {
-      // The bits from `at` on, shifted to the top, inverted inside a run so that the next
-      // transition is the first set bit (the zeros shifted in count as "no transition").
-      const uint64_t ahead = (in_run ? ~v : v) << at;
-      if (ahead == 0) break;
-      at += std::countl_zero(ahead);
-      if (in_run) {
-        writer.AddRun(run_begin, base + static_cast<uint64_t>(at));
-      } else {
-        run_begin = base + static_cast<uint64_t>(at);
-      }
-      in_run = !in_run;
-    }
+  char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
+  const char* end = EncodeRows(frame, 0, height, scratch, nullptr, nullptr);
+  out.assign(scratch, static_cast<size_t>(end - scratch));
+}
+
+void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
+  const auto width = static_cast<uint64_t>(frame.width());
+  const auto height = static_cast<uint64_t>(frame.height());
+  const auto bytes = frame.bytes();
+  char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
+  if (frame.width() != width_ || frame.height() != height_) {
+    width_ = frame.width();
+    height_ = frame.height();
+    previous_.assign(bytes.begin(), bytes.end());
+    row_ends_.assign(height, 0);
+    const char* end = EncodeRows(frame, 0, height, scratch, row_ends_.data(), scratch);
+    encoded_.assign(scratch, static_cast<size_t>(end - scratch));
+    out.assign(encoded_);
+    return;
   }
-  if (in_run) writer.AddRun(run_begin, pixels);
-  out.assign(scratch.data(), writer.Finish());
+  // The rows that differ from the previous frame, found 64 bytes (512 pixels) at a time, are
+  // encoded again; the others' bytes are copied from the previous encoding.
+  char* at = scratch;
+  uint64_t clean_from = 0;  // the first row not yet written
+  uint64_t old_from = 0;    // where that row starts in the previous encoding
+  int64_t shift = 0;        // its offset in the new encoding minus that in the previous one
+  const auto copy_clean = [&](uint64_t upto) {  // rows [clean_from, upto) as they were
+    if (upto == clean_from) return;  // (row_ends_ before clean_from are the new ones)
+    const uint64_t old_to = upto == 0 ? 0 : row_ends_[upto - 1];
+    std::memcpy(at, encoded_.data() + old_from, old_to - old_from);
+    at += old_to - old_from;
+    for (uint64_t y = clean_from; y < upto; ++y) {
+      row_ends_[y] = static_cast<uint32_t>(static_cast<int64_t>(row_ends_[y]) + shift);
+    }
+    clean_from = upto;
+    old_from = old_to;
+  };
+  const auto encode = [&](uint64_t first, uint64_t last) {  // rows [first, last) again
+    copy_clean(first);
+    const uint64_t old_to = row_ends_[last - 1];
+    at = EncodeRows(frame, first, last, at, row_ends_.data(), scratch);
+    shift = static_cast<int64_t>(row_ends_[last - 1]) - static_cast<int64_t>(old_to);
+    clean_from = last;
+    old_from = old_to;
+  };
+  const size_t size = bytes.size();
+  uint64_t dirty_first = 0;
+  uint64_t dirty_last = 0;  // the pending rows to encode again: [dirty_first, dirty_last)
+  for (size_t b = 0; b < size; b += 64) {
+    const size_t n = std::min<size_t>(64, size - b);
+    if (n == 64 ? SameBlock(bytes.data() + b, previous_.data() + b)
+                : std::memcmp(bytes.data() + b, previous_.data() + b, n) == 0) {
+      continue;
+    }
+    std::memcpy(previous_.data() + b, bytes.data() + b, n);
+    const uint64_t first = std::min<uint64_t>(b * 8 / width, height - 1);
+    const uint64_t last = std::min<uint64_t>(((b + n) * 8 - 1) / width + 1, height);
+    if (dirty_last == 0 || first > dirty_last) {
+      if (dirty_last != 0) encode(dirty_first, dirty_last);
+      dirty_first = first;
+    }
+    dirty_last = std::max(dirty_last, last);
+  }
+  if (dirty_last == 0) {  // the same frame as before
+    out.assign(encoded_);
+    return;
+  }
+  encode(dirty_first, dirty_last);
+  copy_clean(height);
+  encoded_.assign(scratch, static_cast<size_t>(at - scratch));
+  out.assign(encoded_);
 }
 
 uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {

@@ -5,7 +5,9 @@
 // (pong/v1/action_codec.h) and status codes (pong/v1/error_codes.h) convert in the protocol
 // library, shared with the client.
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "pong/common/bit_frame.h"
 #include "pong/common/status.h"
@@ -35,6 +37,27 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
 // capacity. Scans the packed frame 64 bits at a time and skips all-off (or, inside a run,
 // all-on) words, so the cost follows the number of runs, not of pixels.
 void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
+
+// Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
+// EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded and that
+// encoding, compares the new frame with it 512 pixels at a time, encodes again only the rows
+// that differ and copies the others' bytes (a Pong frame changes in a few rows a step). Holds
+// one packed frame, one encoded frame and a row's offset per row.
+class RowRunEncoder {
+ public:
+  void Encode(const p2p::BitFrame& frame, std::string& out);
+
+ private:
+  int width_ = -1;
+  int height_ = -1;
+  std::vector<uint8_t> previous_;   // the packed bytes of the last frame encoded
+  std::string encoded_;             // its encoding
+  std::vector<uint32_t> row_ends_;  // where each of its rows ends in encoded_
+};
+
+// Encodes `frame` into `wire` as EncodeFrame does, ROW_RUNS with `row_runs` (the world's).
+void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
+                 RowRunEncoder& row_runs, pong::v1::Frame& wire);
 
 // The most bytes a width x height frame takes in `encoding` (PACKED_BITS, BYTES or ROW_RUNS):
 // for ROW_RUNS, height x (width + 6), since a row's run count takes at most 5 bytes and its

@@ -25,6 +25,7 @@ struct WorldService::Hosted {
   std::string topic;   // its stream topic, "world/<id>/"
   world::World world;  // holds its rendered frame
   pong::v1::FrameEncoding encoding;
+  RowRunEncoder row_runs;  // its frames' ROW_RUNS encoding, kept to encode what changed
   double tick_rate_hz;
   Clock::duration period;  // between two real-time ticks; zero for a lock-step world
   uint64_t memory_bytes;   // WorldMemoryBytes, counted against the server's budget
@@ -78,9 +79,10 @@ constexpr const char* kWorldHint =
 
 // Fills an Observation from the hosted world's current state and frame.
 void FillObservation(uint64_t id, const world::World& w, const p2p::BitFrame& frame,
-                     pong::v1::FrameEncoding encoding, double reward, pong::v1::Observation& o) {
+                     pong::v1::FrameEncoding encoding, RowRunEncoder& row_runs, double reward,
+                     pong::v1::Observation& o) {
   o.set_world_id(id);
-  EncodeFrame(frame, encoding, *o.mutable_frame());
+  EncodeFrame(frame, encoding, row_runs, *o.mutable_frame());
   o.set_reward(reward);
   o.set_terminated(w.state().terminated);
   o.set_truncated(w.state().truncated);
@@ -519,6 +521,7 @@ void WorldService::FillCreate(Call& call, NewWorld& w, const Placement& placemen
                                       Topic(id),
                                       std::move(world::World::Create(w.config, seed)).value(),
                                       w.encoding,
+                                      {},
                                       w.tick_rate_hz,
                                       w.period,
                                       w.memory_bytes,
@@ -529,7 +532,8 @@ void WorldService::FillCreate(Call& call, NewWorld& w, const Placement& placemen
   if (w.tick_rate_hz > 0) {
     // A real-time world runs from creation on: start its first episode now.
     hosted->world.Reset();
-    FillObservation(id, hosted->world, hosted->world.Render(), w.encoding, 0, hosted->observation);
+    FillObservation(id, hosted->world, hosted->world.Render(), w.encoding, hosted->row_runs, 0,
+                    hosted->observation);
   }
   Bump(call.counters.worlds_created);
   spdlog::debug("world {} created (seed {}, {}) in shard {}, {} open", id, seed,
@@ -607,7 +611,7 @@ ServiceStatus WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Re
     h->world.Reset();
   }
   if (h->tick_rate_hz > 0) h->next_tick = now;
-  FillObservation(h->id, h->world, h->world.Render(), h->encoding, 0, h->observation);
+  FillObservation(h->id, h->world, h->world.Render(), h->encoding, h->row_runs, 0, h->observation);
   *response.mutable_observation() = h->observation;
   Publish(call.counters, *h, h->observation, pong::v1::ACTION_UNSPECIFIED);
   return std::nullopt;
@@ -643,7 +647,7 @@ ServiceStatus WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Ste
   }
   const world::StepOutcome out = h->world.Step(*action);
   Bump(call.counters.steps);
-  FillObservation(h->id, h->world, h->world.Render(), h->encoding, out.reward,
+  FillObservation(h->id, h->world, h->world.Render(), h->encoding, h->row_runs, out.reward,
                   *response.mutable_observation());
   Publish(call.counters, *h, response.observation(), req.action());
   return std::nullopt;
@@ -800,7 +804,8 @@ Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now
       if (h->world.episode_over()) h->world.Reset();
       const world::StepOutcome out = h->world.Step(h->latest_action);
       Bump(shard.counters.steps);
-      FillObservation(id, h->world, h->world.Render(), h->encoding, out.reward, h->observation);
+      FillObservation(id, h->world, h->world.Render(), h->encoding, h->row_runs, out.reward,
+                      h->observation);
       Publish(shard.counters, *h, h->observation, ActionToProto(h->latest_action));
       h->next_tick += period;
     }

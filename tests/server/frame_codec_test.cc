@@ -1,15 +1,19 @@
 // The ROW_RUNS frame encoding end to end in one process: the server's encoder against the C++
 // client's decoder on frames with runs across rows and words, long rows and noise, the
-// encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals.
+// encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals; a world's
+// encoder of what changed (RowRunEncoder) and an observation's redrawing of what changed
+// (TakeFrame with DrawnRuns) against the stateless encoder and decoder over successive frames.
 
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "pong/client/frame_decoding.h"
 #include "pong/common/bit_frame.h"
 #include "pong/common/rng.h"
 #include "server/codec.h"
+#include "server/world/world.h"
 
 namespace {
 
@@ -124,6 +128,94 @@ TEST(RowRuns, TheByteBoundHoldsForTheWorstRows) {
   EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_PACKED_BITS),
             7500u);
   EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_BYTES), 60000u);
+}
+
+// Feeds `frames` in order to one RowRunEncoder and, through TakeFrame with DrawnRuns, to one
+// packed frame: each encoding must be EncodeRowRuns's bytes and each packed frame the frame.
+void ExpectSuccessiveFramesAgree(const std::vector<p2p::BitFrame>& frames) {
+  pong::server::RowRunEncoder encoder;
+  std::string packed;
+  pong::client::DrawnRuns drawn;
+  pong::v1::Frame wire;  // reused, as a client reuses its parsed reply
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const p2p::BitFrame& frame = frames[i];
+    pong::server::EncodeFrame(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, encoder, wire);
+    ASSERT_EQ(wire.data(), Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS).data())
+        << "frame " << i << ", " << frame.width() << " x " << frame.height();
+    ASSERT_TRUE(pong::client::TakeFrame(wire, packed, drawn).ok()) << "frame " << i;
+    p2p::BitFrame taken;
+    taken.Assign(frame.width(), frame.height(),
+                 std::span(reinterpret_cast<const uint8_t*>(packed.data()), packed.size()));
+    ASSERT_EQ(taken, frame) << "frame " << i;
+  }
+}
+
+TEST(RowRuns, EncodingAndDrawingWhatChangedAgreeOnAWorldsFrames) {
+  for (double noise : {0.0, 0.01}) {
+    pong::world::WorldConfig config;
+    config.pixel_noise = noise;
+    auto world = pong::world::World::Create(config, 7);
+    ASSERT_TRUE(world.ok());
+    p2p::Rng rng(11);
+    std::vector<p2p::BitFrame> frames;
+    world->Reset();
+    for (int t = 0; t < 600; ++t) {
+      frames.push_back(world->Render());
+      if (world->episode_over()) {
+        world->Reset();
+      } else {
+        world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
+      }
+    }
+    ExpectSuccessiveFramesAgree(frames);
+  }
+}
+
+TEST(RowRuns, EncodingAndDrawingWhatChangedAgreeOnRandomChanges) {
+  p2p::Rng rng(3);
+  std::vector<p2p::BitFrame> frames;
+  for (int width : {1, 7, 64, 65, 300, 1000}) {
+    p2p::BitFrame frame(width, 9);
+    for (int t = 0; t < 40; ++t) {
+      // A few pixels flipped, a row span set or cleared, now and then a row of many runs.
+      const uint64_t flips = rng.UniformInt(4);
+      for (uint64_t k = 0; k < flips; ++k) frame.Flip(rng.UniformInt(frame.pixel_count()));
+      const auto y = static_cast<int>(rng.UniformInt(9));
+      const auto from = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(width)));
+      const auto to = from + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(width - from)));
+      for (int x = from; x <= to; ++x) frame.Set(x, y, t % 2 == 0);
+      if (t % 13 == 0) {
+        const auto row = static_cast<int>(rng.UniformInt(9));
+        for (int x = 0; x < width; x += 2) frame.Set(x, row, true);
+      }
+      frames.push_back(frame);
+      if (t % 10 == 0) frames.push_back(frame);  // the same frame again
+    }
+  }
+  frames.emplace_back(300, 200);  // a size change, from a 1000 x 9 frame
+  ExpectSuccessiveFramesAgree(frames);
+}
+
+TEST(RowRuns, ARefusedFrameLeavesTheDrawnFrameAsItWas) {
+  p2p::BitFrame frame(10, 2);
+  frame.SetRowSpan(0, 1, 2);
+  std::string packed;
+  pong::client::DrawnRuns drawn;
+  auto wire = Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS);
+  ASSERT_TRUE(pong::client::TakeFrame(wire, packed, drawn).ok());
+  const std::string packed_before = packed;
+  const std::string drawn_before = drawn.data;
+  // Row 0 changed, row 1 malformed: row 0 must not be redrawn.
+  auto bad = RowRuns(10, 2, std::string("\x01\x05\x02\x01\x02\x00", 6));
+  const auto status = pong::client::TakeFrame(bad, packed, drawn);
+  EXPECT_EQ(status.code(), p2p::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("length 0"), std::string::npos) << status.message();
+  EXPECT_EQ(packed, packed_before);
+  EXPECT_EQ(drawn.data, drawn_before);
+  // A packed frame then forgets the runs it was drawn from.
+  auto packed_wire = Encode(frame, pong::v1::FRAME_ENCODING_PACKED_BITS);
+  ASSERT_TRUE(pong::client::TakeFrame(packed_wire, packed, drawn).ok());
+  EXPECT_TRUE(drawn.data.empty());
 }
 
 }  // namespace
