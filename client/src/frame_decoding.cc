@@ -2,11 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cstring>
 #include <span>
 #include <string_view>
-#include <vector>
 
 #include "client/src/wire_reader.h"
 
@@ -56,11 +54,10 @@ void PackBytes(const std::string& bytes, std::span<uint8_t> packed) {
 }
 
 // Calls `on_run(begin, end)` for each run of ROW_RUNS `data` of a w x h frame, as the bit
-// indices [begin, end) of its pixels, in order, and `on_row(y, begin, end)` after each row, with
-// the row's bytes [begin, end) of `data`; kInvalidArgument naming what is wrong (and where) when
-// `data` is not a valid encoding, after the runs and rows before the fault.
-template <typename OnRun, typename OnRow>
-p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_run, OnRow on_row) {
+// indices [begin, end) of its pixels, in order; kInvalidArgument naming what is wrong (and
+// where) when `data` is not a valid encoding, after the runs before the fault.
+template <typename OnRun>
+p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_run) {
   size_t at = 0;
   uint32_t y = 0;
   const auto bad = [&](std::string_view what) {
@@ -87,7 +84,6 @@ p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_r
   };
   const auto bad_varint = [&] { return bad(fmt::format(fmt::runtime(failure), field)); };
   for (; y < h; ++y) {
-    const size_t row_at = at;
     uint64_t runs = 0;
     if (!read(runs, "the row's run count")) return bad_varint();
     if (runs > w) return bad(fmt::format("{} runs do not fit a row of width {}", runs, w));
@@ -106,7 +102,6 @@ p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_r
       on_run(row + x, row + x + length);
       x += length;
     }
-    on_row(y, row_at, at);
   }
   if (at != data.size()) {
     return bad(fmt::format("{} bytes follow the last row", data.size() - at));
@@ -116,19 +111,16 @@ p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_r
 
 // Checks ROW_RUNS `wire` without drawing it.
 p2p::Status CheckRowRuns(const pong::v1::Frame& wire) {
-  return ForEachRun(
-      wire.data(), wire.width(), wire.height(), [](uint64_t, uint64_t) {},
-      [](uint32_t, size_t, size_t) {});
+  return ForEachRun(wire.data(), wire.width(), wire.height(), [](uint64_t, uint64_t) {});
 }
 
 // Draws ROW_RUNS `wire` into `packed` (PackedSize bytes, zeroed here), checking it on the way:
 // on an error `packed` holds the runs before the fault.
 p2p::Status DrawRowRuns(const pong::v1::Frame& wire, std::span<uint8_t> packed) {
   std::memset(packed.data(), 0, packed.size());
-  return ForEachRun(
-      wire.data(), wire.width(), wire.height(),
-      [&](uint64_t begin, uint64_t end) { p2p::SetPackedBits(packed.data(), begin, end); },
-      [](uint32_t, size_t, size_t) {});
+  return ForEachRun(wire.data(), wire.width(), wire.height(), [&](uint64_t begin, uint64_t end) {
+    p2p::SetPackedBits(packed.data(), begin, end);
+  });
 }
 
 // Draws ROW_RUNS `wire` into `packed` in one pass: into a buffer of this thread's, swapped with
@@ -142,80 +134,6 @@ p2p::Status TakeRowRuns(const pong::v1::Frame& wire, std::string& packed) {
     return s;
   }
   packed.swap(drawn);
-  return p2p::Status::Ok();
-}
-
-// Turns off the bits [begin, end) of `packed` (end > begin).
-void ClearPackedBits(uint8_t* packed, uint64_t begin, uint64_t end) {
-  const uint64_t first = begin >> 3;
-  const uint64_t last = (end - 1) >> 3;
-  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
-  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
-  if (first == last) {
-    packed[first] &= static_cast<uint8_t>(~(head & tail));
-    return;
-  }
-  packed[first] &= static_cast<uint8_t>(~head);
-  std::fill(packed + first + 1, packed + last, uint8_t{0});
-  packed[last] &= static_cast<uint8_t>(~tail);
-}
-
-// The varint at `data[at]` of valid ROW_RUNS data; advances `at` past it.
-uint64_t NextVarint(std::string_view data, size_t& at) {
-  uint64_t value = 0;
-  (void)ReadVarint(data, at, value, 5);
-  return value;
-}
-
-// Where the row that starts at byte `at` of valid ROW_RUNS data ends.
-size_t RowEnd(std::string_view data, size_t at) {
-  for (uint64_t n = 2 * NextVarint(data, at); n > 0; --n) {
-    while ((static_cast<uint8_t>(data[at]) & 0x80) != 0) ++at;
-    ++at;
-  }
-  return at;
-}
-
-// A row of ROW_RUNS data that differs from the drawn frame's: its number and bytes.
-struct ChangedRow {
-  uint32_t y;
-  size_t begin;
-  size_t end;
-};
-
-// Redraws in `packed`, drawn from the valid ROW_RUNS data `drawn` of the same size as `wire`, the
-// rows of `wire` whose bytes differ from those of `drawn`, once the whole of `wire` has decoded;
-// on an error `packed` is left as it was.
-p2p::Status RedrawRowRuns(const pong::v1::Frame& wire, std::string_view drawn,
-                          std::span<uint8_t> packed) {
-  thread_local std::vector<ChangedRow> changed;
-  changed.clear();
-  const std::string_view data = wire.data();
-  size_t drawn_at = 0;  // where row y starts in `drawn`
-  auto status = ForEachRun(
-      data, wire.width(), wire.height(), [](uint64_t, uint64_t) {},
-      [&](uint32_t y, size_t begin, size_t end) {
-        const size_t drawn_end = RowEnd(drawn, drawn_at);
-        if (drawn_end - drawn_at != end - begin ||
-            std::memcmp(drawn.data() + drawn_at, data.data() + begin, end - begin) != 0) {
-          changed.push_back({y, begin, end});
-        }
-        drawn_at = drawn_end;
-      });
-  if (!status.ok()) return status;
-  const uint64_t w = wire.width();
-  for (const ChangedRow& row : changed) {
-    const uint64_t row_begin = uint64_t{row.y} * w;
-    ClearPackedBits(packed.data(), row_begin, row_begin + w);
-    size_t at = row.begin;
-    uint64_t x = row_begin;
-    for (uint64_t n = NextVarint(data, at); n > 0; --n) {
-      x += NextVarint(data, at);
-      const uint64_t length = NextVarint(data, at);
-      p2p::SetPackedBits(packed.data(), x, x + length);
-      x += length;
-    }
-  }
   return p2p::Status::Ok();
 }
 
@@ -248,34 +166,6 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
   } else {
     packed.resize(p2p::PackedSize(static_cast<int>(wire.width()), static_cast<int>(wire.height())));
     PackBytes(wire.data(), std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));
-  }
-  return p2p::Status::Ok();
-}
-
-p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed, DrawnRuns& drawn) {
-  const bool redraw = wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS &&
-                      drawn.width == wire.width() && drawn.height == wire.height() &&
-                      !drawn.data.empty() &&
-                      packed.size() == p2p::PackedSize(static_cast<int>(wire.width()),
-                                                       static_cast<int>(wire.height()));
-  if (!redraw) {
-    if (auto s = TakeFrame(wire, packed); !s.ok()) return s;
-  } else {
-    if (auto s = CheckFrame(wire); !s.ok()) return s;
-    if (auto s = RedrawRowRuns(wire, drawn.data,
-                               std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));
-        !s.ok()) {
-      return s;
-    }
-  }
-  if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
-    drawn.width = wire.width();
-    drawn.height = wire.height();
-    drawn.data.swap(*wire.mutable_data());
-  } else {
-    drawn.width = 0;
-    drawn.height = 0;
-    drawn.data.clear();
   }
   return p2p::Status::Ok();
 }

@@ -5,7 +5,7 @@
 namespace pong::client {
 
 p2p::Status Observation::Take(pong::v1::Observation& wire) {
-  if (auto s = TakeFrame(*wire.mutable_frame(), frame_bytes_, drawn_); !s.ok()) return s;
+  if (auto s = TakeFrame(*wire.mutable_frame(), frame_bytes_); !s.ok()) return s;
   frame_width_ = static_cast<int>(wire.frame().width());
   frame_height_ = static_cast<int>(wire.frame().height());
   world_id = wire.world_id();

@@ -1,8 +1,7 @@
 // The ROW_RUNS frame encoding end to end in one process: the server's encoder against the C++
 // client's decoder on frames with runs across rows and words, long rows and noise, the
 // encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals; a world's
-// encoder of what changed (RowRunEncoder) and an observation's redrawing of what changed
-// (TakeFrame with DrawnRuns) against the stateless encoder and decoder over successive frames.
+// encoder of what changed (RowRunEncoder) against the stateless encoder over successive frames.
 
 #include <gtest/gtest.h>
 
@@ -130,27 +129,23 @@ TEST(RowRuns, TheByteBoundHoldsForTheWorstRows) {
   EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_BYTES), 60000u);
 }
 
-// Feeds `frames` in order to one RowRunEncoder and, through TakeFrame with DrawnRuns, to one
-// packed frame: each encoding must be EncodeRowRuns's bytes and each packed frame the frame.
+// Feeds `frames` in order to one RowRunEncoder: each encoding must be EncodeRowRuns's bytes,
+// and decode to the frame.
 void ExpectSuccessiveFramesAgree(const std::vector<p2p::BitFrame>& frames) {
   pong::server::RowRunEncoder encoder;
-  std::string packed;
-  pong::client::DrawnRuns drawn;
-  pong::v1::Frame wire;  // reused, as a client reuses its parsed reply
+  pong::v1::Frame wire;  // reused, as the server reuses a world's observation
+  p2p::BitFrame decoded;
   for (size_t i = 0; i < frames.size(); ++i) {
     const p2p::BitFrame& frame = frames[i];
     pong::server::EncodeFrame(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, encoder, wire);
     ASSERT_EQ(wire.data(), Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS).data())
         << "frame " << i << ", " << frame.width() << " x " << frame.height();
-    ASSERT_TRUE(pong::client::TakeFrame(wire, packed, drawn).ok()) << "frame " << i;
-    p2p::BitFrame taken;
-    taken.Assign(frame.width(), frame.height(),
-                 std::span(reinterpret_cast<const uint8_t*>(packed.data()), packed.size()));
-    ASSERT_EQ(taken, frame) << "frame " << i;
+    ASSERT_TRUE(pong::client::DecodeFrame(wire, decoded).ok()) << "frame " << i;
+    ASSERT_EQ(decoded, frame) << "frame " << i;
   }
 }
 
-TEST(RowRuns, EncodingAndDrawingWhatChangedAgreeOnAWorldsFrames) {
+TEST(RowRuns, EncodingWhatChangedAgreesOnAWorldsFrames) {
   for (double noise : {0.0, 0.01}) {
     pong::world::WorldConfig config;
     config.pixel_noise = noise;
@@ -171,7 +166,7 @@ TEST(RowRuns, EncodingAndDrawingWhatChangedAgreeOnAWorldsFrames) {
   }
 }
 
-TEST(RowRuns, EncodingAndDrawingWhatChangedAgreeOnRandomChanges) {
+TEST(RowRuns, EncodingWhatChangedAgreesOnRandomChanges) {
   p2p::Rng rng(3);
   std::vector<p2p::BitFrame> frames;
   for (int width : {1, 7, 64, 65, 300, 1000}) {
@@ -194,28 +189,6 @@ TEST(RowRuns, EncodingAndDrawingWhatChangedAgreeOnRandomChanges) {
   }
   frames.emplace_back(300, 200);  // a size change, from a 1000 x 9 frame
   ExpectSuccessiveFramesAgree(frames);
-}
-
-TEST(RowRuns, ARefusedFrameLeavesTheDrawnFrameAsItWas) {
-  p2p::BitFrame frame(10, 2);
-  frame.SetRowSpan(0, 1, 2);
-  std::string packed;
-  pong::client::DrawnRuns drawn;
-  auto wire = Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS);
-  ASSERT_TRUE(pong::client::TakeFrame(wire, packed, drawn).ok());
-  const std::string packed_before = packed;
-  const std::string drawn_before = drawn.data;
-  // Row 0 changed, row 1 malformed: row 0 must not be redrawn.
-  auto bad = RowRuns(10, 2, std::string("\x01\x05\x02\x01\x02\x00", 6));
-  const auto status = pong::client::TakeFrame(bad, packed, drawn);
-  EXPECT_EQ(status.code(), p2p::StatusCode::kInvalidArgument);
-  EXPECT_NE(status.message().find("length 0"), std::string::npos) << status.message();
-  EXPECT_EQ(packed, packed_before);
-  EXPECT_EQ(drawn.data, drawn_before);
-  // A packed frame then forgets the runs it was drawn from.
-  auto packed_wire = Encode(frame, pong::v1::FRAME_ENCODING_PACKED_BITS);
-  ASSERT_TRUE(pong::client::TakeFrame(packed_wire, packed, drawn).ok());
-  EXPECT_TRUE(drawn.data.empty());
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 // per pixel, packed here) or ROW_RUNS (runs of on pixels per row, proto/pong/v1/pong.proto,
 // drawn here).
 
-#include <cstdint>
 #include <string>
 
 #include "pong/common/bit_frame.h"
@@ -28,23 +27,6 @@ p2p::Status DecodeFrame(const pong::v1::Frame& wire, p2p::BitFrame& out);
 // ROW_RUNS frame is decoded into `packed`; `wire` is left as it was. Errors as DecodeFrame, with
 // both strings unchanged.
 p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed);
-
-// The ROW_RUNS data a packed frame was last drawn from (empty when it was not drawn from
-// ROW_RUNS data), so that the next frame of the same size redraws only the rows that changed.
-struct DrawnRuns {
-  uint32_t width = 0;
-  uint32_t height = 0;
-  std::string data;
-};
-
-// TakeFrame for the successive frames of one observation, `drawn` holding the ROW_RUNS data
-// `packed` was last drawn from. A ROW_RUNS frame of `drawn`'s size is checked whole, then only
-// its rows whose bytes differ from `drawn`'s are cleared and drawn again in `packed` (a Pong
-// frame changes in a few rows a step); any other frame is taken as by TakeFrame. On success a
-// ROW_RUNS frame's data is swapped into `drawn` (`wire` keeps `drawn`'s previous buffer), and
-// any other frame empties `drawn`. The same packed bytes and errors as TakeFrame, with `packed`
-// and `drawn` unchanged on an error.
-p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed, DrawnRuns& drawn);
 
 // Clears `wire` as Clear would, but keeps its frame message and the frame's buffer: proto3's
 // Clear deletes a message field, so a reply parsed into a cleared Observation would allocate

@@ -7,7 +7,6 @@
 #include <span>
 #include <string>
 
-#include "pong/client/frame_decoding.h"
 #include "pong/common/bit_frame.h"
 #include "pong/common/status.h"
 #include "pong/v1/pong.pb.h"
@@ -37,15 +36,14 @@ class Observation {
 
   // Replaces this observation with `wire`, taking its frame (pong/client/frame_decoding.h
   // TakeFrame: packed bytes are swapped in without a copy, and `wire` keeps this observation's
-  // previous buffer; ROW_RUNS frames redraw only the rows that changed since its last frame).
-  // kInvalidArgument, with this observation unchanged, when the frame does not decode.
+  // previous buffer). kInvalidArgument, with this observation unchanged, when the frame does not
+  // decode.
   p2p::Status Take(pong::v1::Observation& wire);
 
  private:
   int frame_width_ = 0;
   int frame_height_ = 0;
   std::string frame_bytes_;  // PackedSize(frame_width_, frame_height_) bytes
-  DrawnRuns drawn_;          // the ROW_RUNS data frame_bytes_ was drawn from, if it was
 };
 
 }  // namespace pong::client
