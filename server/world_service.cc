@@ -96,7 +96,12 @@ std::string Topic(uint64_t id) { return fmt::format("world/{}/", id); }
 
 uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {
   const uint64_t packed = p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
-  return 2 * packed + 2 * MaxEncodedFrameBytes(width, height, encoding) + 4096;
+  const uint64_t largest = MaxEncodedFrameBytes(width, height, encoding);
+  // A ROW_RUNS world's RowRunEncoder holds one more packed frame, its encoding and a row offset
+  // per row.
+  const uint64_t encoder =
+      encoding == pong::v1::FRAME_ENCODING_ROW_RUNS ? packed + largest + 4 * height : 0;
+  return 2 * packed + 2 * largest + encoder + 4096;
 }
 
 namespace {
