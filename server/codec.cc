@@ -369,14 +369,15 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
     out.assign(encoded_);
     return;
   }
-  // The rows that differ from the previous frame, found 64 bytes (512 pixels) at a time, are
-  // encoded again; the others' bytes are copied from the previous encoding.
+  // The rows that differ from the previous frame (compared 512 pixels at a time, then 64 at a
+  // time where they differ) are encoded again; the others' bytes are copied from the previous
+  // encoding.
   char* at = scratch;
   uint64_t clean_from = 0;  // the first row not yet written
   uint64_t old_from = 0;    // where that row starts in the previous encoding
   int64_t shift = 0;        // its offset in the new encoding minus that in the previous one
   const auto copy_clean = [&](uint64_t upto) {  // rows [clean_from, upto) as they were
-    if (upto == clean_from) return;  // (row_ends_ before clean_from are the new ones)
+    if (upto == clean_from) return;             // (row_ends_ before clean_from are the new ones)
     const uint64_t old_to = upto == 0 ? 0 : row_ends_[upto - 1];
     std::memcpy(at, encoded_.data() + old_from, old_to - old_from);
     at += old_to - old_from;
@@ -395,22 +396,27 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
     old_from = old_to;
   };
   const size_t size = bytes.size();
+  const std::span<const uint8_t> previous(previous_);
   uint64_t dirty_first = 0;
   uint64_t dirty_last = 0;  // the pending rows to encode again: [dirty_first, dirty_last)
   for (size_t b = 0; b < size; b += 64) {
     const size_t n = std::min<size_t>(64, size - b);
-    if (n == 64 ? SameBlock(bytes.data() + b, previous_.data() + b)
-                : std::memcmp(bytes.data() + b, previous_.data() + b, n) == 0) {
-      continue;
+    if (n == 64 && SameBlock(bytes.data() + b, previous_.data() + b)) continue;
+    // The rows of the pixels from the first to the last that differ, word by word.
+    for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
+      const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
+      if (differ == 0) continue;
+      const uint64_t first = std::min<uint64_t>(
+          (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
+      const uint64_t last = std::min<uint64_t>(
+          (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
+      if (dirty_last == 0 || first > dirty_last) {
+        if (dirty_last != 0) encode(dirty_first, dirty_last);
+        dirty_first = first;
+      }
+      dirty_last = std::max(dirty_last, last);
     }
     std::memcpy(previous_.data() + b, bytes.data() + b, n);
-    const uint64_t first = std::min<uint64_t>(b * 8 / width, height - 1);
-    const uint64_t last = std::min<uint64_t>(((b + n) * 8 - 1) / width + 1, height);
-    if (dirty_last == 0 || first > dirty_last) {
-      if (dirty_last != 0) encode(dirty_first, dirty_last);
-      dirty_first = first;
-    }
-    dirty_last = std::max(dirty_last, last);
   }
   if (dirty_last == 0) {  // the same frame as before
     out.assign(encoded_);

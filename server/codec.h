@@ -40,9 +40,9 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
 
 // Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
 // EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded and that
-// encoding, compares the new frame with it 512 pixels at a time, encodes again only the rows
-// that differ and copies the others' bytes (a Pong frame changes in a few rows a step). Holds
-// one packed frame, one encoded frame and a row's offset per row.
+// encoding, compares the new frame with it 512 pixels at a time (64 where they differ), encodes
+// again only the rows that differ and copies the others' bytes (a Pong frame changes in a few rows
+// a step). Holds one packed frame, one encoded frame and a row's offset per row.
 class RowRunEncoder {
  public:
   void Encode(const p2p::BitFrame& frame, std::string& out);
