@@ -1,15 +1,18 @@
 // The ROW_RUNS frame encoding end to end in one process: the server's encoder against the C++
 // client's decoder on frames with runs across rows and words, long rows and noise, the
-// encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals.
+// encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals; a world's
+// encoder of what changed (RowRunEncoder) against the stateless encoder over successive frames.
 
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "pong/client/frame_decoding.h"
 #include "pong/common/bit_frame.h"
 #include "pong/common/rng.h"
 #include "server/codec.h"
+#include "server/world/world.h"
 
 namespace {
 
@@ -124,6 +127,68 @@ TEST(RowRuns, TheByteBoundHoldsForTheWorstRows) {
   EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_PACKED_BITS),
             7500u);
   EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_BYTES), 60000u);
+}
+
+// Feeds `frames` in order to one RowRunEncoder: each encoding must be EncodeRowRuns's bytes,
+// and decode to the frame.
+void ExpectSuccessiveFramesAgree(const std::vector<p2p::BitFrame>& frames) {
+  pong::server::RowRunEncoder encoder;
+  pong::v1::Frame wire;  // reused, as the server reuses a world's observation
+  p2p::BitFrame decoded;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const p2p::BitFrame& frame = frames[i];
+    pong::server::EncodeFrame(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, encoder, wire);
+    ASSERT_EQ(wire.data(), Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS).data())
+        << "frame " << i << ", " << frame.width() << " x " << frame.height();
+    ASSERT_TRUE(pong::client::DecodeFrame(wire, decoded).ok()) << "frame " << i;
+    ASSERT_EQ(decoded, frame) << "frame " << i;
+  }
+}
+
+TEST(RowRuns, EncodingWhatChangedAgreesOnAWorldsFrames) {
+  for (double noise : {0.0, 0.01}) {
+    pong::world::WorldConfig config;
+    config.pixel_noise = noise;
+    auto world = pong::world::World::Create(config, 7);
+    ASSERT_TRUE(world.ok());
+    p2p::Rng rng(11);
+    std::vector<p2p::BitFrame> frames;
+    world->Reset();
+    for (int t = 0; t < 600; ++t) {
+      frames.push_back(world->Render());
+      if (world->episode_over()) {
+        world->Reset();
+      } else {
+        world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
+      }
+    }
+    ExpectSuccessiveFramesAgree(frames);
+  }
+}
+
+TEST(RowRuns, EncodingWhatChangedAgreesOnRandomChanges) {
+  p2p::Rng rng(3);
+  std::vector<p2p::BitFrame> frames;
+  for (int width : {1, 7, 64, 65, 300, 1000}) {
+    p2p::BitFrame frame(width, 9);
+    for (int t = 0; t < 40; ++t) {
+      // A few pixels flipped, a row span set or cleared, now and then a row of many runs.
+      const uint64_t flips = rng.UniformInt(4);
+      for (uint64_t k = 0; k < flips; ++k) frame.Flip(rng.UniformInt(frame.pixel_count()));
+      const auto y = static_cast<int>(rng.UniformInt(9));
+      const auto from = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(width)));
+      const auto to = from + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(width - from)));
+      for (int x = from; x <= to; ++x) frame.Set(x, y, t % 2 == 0);
+      if (t % 13 == 0) {
+        const auto row = static_cast<int>(rng.UniformInt(9));
+        for (int x = 0; x < width; x += 2) frame.Set(x, row, true);
+      }
+      frames.push_back(frame);
+      if (t % 10 == 0) frames.push_back(frame);  // the same frame again
+    }
+  }
+  frames.emplace_back(300, 200);  // a size change, from a 1000 x 9 frame
+  ExpectSuccessiveFramesAgree(frames);
 }
 
 }  // namespace
