@@ -7,67 +7,100 @@
 #include "pong/common/check.h"
 
 namespace bootstrap::perception {
+namespace {
+
+// A frame's 8 bytes as they lie in memory, as one number whose bit 63 is the first pixel (the
+// frame packs its pixels MSB first).
+uint64_t PixelOrder(uint64_t memory_word) {
+  if constexpr (std::endian::native == std::endian::little) {
+    return __builtin_bswap64(memory_word);
+  } else {
+    return memory_word;
+  }
+}
+
+}  // namespace
 
 BackgroundModel::BackgroundModel(int width, int height, int max_off_run)
     : width_(width),
       height_(height),
       max_off_run_(static_cast<uint32_t>(max_off_run)),
-      on_counts_(static_cast<size_t>(width) * height, 0),
-      last_on_end_(on_counts_.size(), 0),
-      longest_off_(on_counts_.size(), 0) {
+      previous_((static_cast<size_t>(width) * height + 63) / 64, 0),
+      ended_on_(static_cast<size_t>(width) * height, 0),
+      run_start_(ended_on_.size(), 0),
+      longest_off_(ended_on_.size(), 0) {
   P2P_CHECK(width > 0 && height > 0 && max_off_run >= 0);
+}
+
+void BackgroundModel::Update(size_t w, uint64_t now) {
+  const uint64_t before = previous_[w];
+  if (now == before) return;
+  previous_[w] = now;
+  const uint64_t on = PixelOrder(now);
+  uint64_t changed = PixelOrder(now ^ before);
+  const auto frame = static_cast<uint32_t>(frames_);
+  const size_t first = 64 * w;
+  // A pixel turned on ends a run of off-frames (the longest kept); one turned off ends a run
+  // of on-frames (its votes counted). Either way its new run begins with this frame.
+  while (changed != 0) {
+    const int bit = std::countl_zero(changed);
+    const size_t i = first + static_cast<size_t>(bit);
+    const uint64_t mask = uint64_t{1} << (63 - bit);
+    if ((on & mask) != 0) {
+      longest_off_[i] = std::max(longest_off_[i], frame - run_start_[i]);
+    } else {
+      ended_on_[i] += frame - run_start_[i];
+    }
+    run_start_[i] = frame;
+    changed &= ~mask;
+  }
 }
 
 void BackgroundModel::Observe(p2p::BitFrameView frame) {
   P2P_CHECK(frame.width() == width_ && frame.height() == height_);
   const std::span<const uint8_t> bytes = frame.bytes();
-  const size_t n = on_counts_.size();
-  uint32_t* counts = on_counts_.data();
-  uint32_t* last_end = last_on_end_.data();
-  uint32_t* longest = longest_off_.data();
-  const auto now = static_cast<uint32_t>(frames_);
-  // Pixel i is on in this frame: count it and close the run of off frames before.
-  auto on = [&](size_t i) {
-    ++counts[i];
-    longest[i] = std::max(longest[i], now - last_end[i]);
-    last_end[i] = now + 1;
-  };
-  // 64 pixels at a time: off words (most of a frame) cost one test, all-on words (the walls)
-  // one loop the compiler vectorizes, and the others one step per on pixel. The last word may
-  // hold padding bits past pixel n - 1, which are not pixels.
+  const size_t n = ended_on_.size();
   const size_t full_words = n / 64;
-  for (size_t w = 0; w < full_words; ++w) {
+  auto load = [&](size_t w) {
     uint64_t word;
     std::memcpy(&word, bytes.data() + 8 * w, sizeof(word));
-    if (word == 0) continue;
-    const size_t first = 64 * w;
-    if (word == ~uint64_t{0}) {
-      for (size_t i = first; i < first + 64; ++i) on(i);
-      continue;
-    }
-    if constexpr (std::endian::native == std::endian::little) word = __builtin_bswap64(word);
-    // Bit 63 is the first pixel of the word (MSB-first packing).
-    while (word != 0) {
-      const int bit = std::countl_zero(word);
-      on(first + static_cast<size_t>(bit));
-      word &= ~(uint64_t{1} << (63 - bit));
-    }
+    return word;
+  };
+  // Blocks of 8 words that equal the previous frame's (most of a frame: the walls, the empty
+  // field, a resting paddle) cost one test; a loop the compiler vectorizes.
+  constexpr size_t kBlock = 8;
+  size_t w = 0;
+  for (; w + kBlock <= full_words; w += kBlock) {
+    uint64_t differ = 0;
+    for (size_t k = 0; k < kBlock; ++k) differ |= load(w + k) ^ previous_[w + k];
+    if (differ == 0) continue;
+    for (size_t k = 0; k < kBlock; ++k) Update(w + k, load(w + k));
   }
-  for (size_t i = 8 * full_words; i < bytes.size(); ++i) {
-    unsigned byte = bytes[i];
-    while (byte != 0) {
-      const int bit = std::countl_zero(static_cast<uint8_t>(byte));
-      const size_t pixel = 8 * i + static_cast<size_t>(bit);
-      if (pixel < n) on(pixel);
-      byte &= ~(0x80u >> bit);
-    }
+  for (; w < full_words; ++w) Update(w, load(w));
+  if (full_words < previous_.size()) {
+    // The last pixels, in a word padded with 0 (the frame's padding bits are not pixels).
+    uint64_t tail = 0;
+    std::memcpy(&tail, bytes.data() + 8 * full_words, bytes.size() - 8 * full_words);
+    const uint64_t pixels = ~uint64_t{0} << (64 - n % 64);
+    Update(full_words, PixelOrder(PixelOrder(tail) & pixels));
   }
   ++frames_;
 }
 
+bool BackgroundModel::on_now(size_t i) const {
+  return (PixelOrder(previous_[i / 64]) >> (63 - i % 64) & 1) != 0;
+}
+
+uint32_t BackgroundModel::on_count(int x, int y) const {
+  const size_t i = static_cast<size_t>(y) * width_ + x;
+  // The current run of on-frames, if any, has not ended yet.
+  return ended_on_[i] + (on_now(i) ? static_cast<uint32_t>(frames_) - run_start_[i] : 0);
+}
+
 uint32_t BackgroundModel::longest_off_run(int x, int y) const {
   const size_t i = static_cast<size_t>(y) * width_ + x;
-  return std::max(longest_off_[i], static_cast<uint32_t>(frames_) - last_on_end_[i]);
+  if (on_now(i)) return longest_off_[i];
+  return std::max(longest_off_[i], static_cast<uint32_t>(frames_) - run_start_[i]);
 }
 
 p2p::BitFrame BackgroundModel::Mode() const {

@@ -25,14 +25,16 @@ class BackgroundModel {
   // `max_off_run` (>= 0) consecutive frames is not background-on (see the file comment).
   BackgroundModel(int width, int height, int max_off_run);
 
-  // One frame votes: each of its on-pixels counts once. Visits only the set bits. The frame
-  // must have the model's size (CHECK).
+  // One frame votes: each of its on-pixels counts once. Visits only the pixels that differ
+  // from the previous frame (a wall or a resting paddle costs nothing): a pixel's votes are
+  // kept per run of frames in which it stays on or off, and a run's length is known where it
+  // ends. The frame must have the model's size (CHECK).
   void Observe(p2p::BitFrameView frame);
 
   // Frames observed so far.
   int frames() const { return frames_; }
   // How many observed frames had pixel (x, y) on.
-  uint32_t on_count(int x, int y) const { return on_counts_[static_cast<size_t>(y) * width_ + x]; }
+  uint32_t on_count(int x, int y) const;
 
   // The longest run of consecutive observed frames with pixel (x, y) off, the runs before its
   // first and after its last on-frame included.
@@ -48,10 +50,22 @@ class BackgroundModel {
   int height_;
   uint32_t max_off_run_;
   int frames_ = 0;
-  std::vector<uint32_t> on_counts_;
-  // Per pixel: 1 + the index of the last frame with it on (0 before any), and the longest run
-  // of off frames that ended with an on-frame.
-  std::vector<uint32_t> last_on_end_;
+  // Whether pixel i was on in the last observed frame (all off before the first).
+  bool on_now(size_t i) const;
+  // Word w of a frame (as it lies in memory, w < words) has become `now`: the pixels that
+  // changed in it end their runs.
+  void Update(size_t w, uint64_t now);
+
+  // The last observed frame's bytes, 64 pixels a word as they lie in memory (the last word
+  // padded with 0 after the last pixel).
+  std::vector<uint64_t> previous_;
+  // Per pixel: the on-frames of its runs of on-frames that have ended (the current one not).
+  std::vector<uint32_t> ended_on_;
+  // Per pixel: the index of the frame that began its current run (of on-frames while it is
+  // on; of off-frames while it is off: 1 + the index of the last frame with it on, 0 before
+  // any).
+  std::vector<uint32_t> run_start_;
+  // Per pixel: the longest run of off-frames that ended with an on-frame.
   std::vector<uint32_t> longest_off_;
 };
 
