@@ -52,21 +52,26 @@ class BackgroundModel {
   int frames_ = 0;
   // Whether pixel i was on in the last observed frame (all off before the first).
   bool on_now(size_t i) const;
-  // Word w of a frame (as it lies in memory, w < words) has become `now`: the pixels that
-  // changed in it end their runs.
+  // Word w of the frame (as it lies in memory) has become `now`, which differs from
+  // previous_[w]: the pixels that changed in it end their runs.
   void Update(size_t w, uint64_t now);
 
   // The last observed frame's bytes, 64 pixels a word as they lie in memory (the last word
   // padded with 0 after the last pixel).
   std::vector<uint64_t> previous_;
-  // Per pixel: the on-frames of its runs of on-frames that have ended (the current one not).
-  std::vector<uint32_t> ended_on_;
-  // Per pixel: the index of the frame that began its current run (of on-frames while it is
-  // on; of off-frames while it is off: 1 + the index of the last frame with it on, 0 before
-  // any).
-  std::vector<uint32_t> run_start_;
-  // Per pixel: the longest run of off-frames that ended with an on-frame.
-  std::vector<uint32_t> longest_off_;
+  // Scratch of Observe: the indices of the words that changed.
+  std::vector<uint32_t> changed_words_;
+  // A pixel's votes, kept together (a pixel that changes touches one cache line).
+  struct PixelRuns {
+    // The on-frames of its runs of on-frames that have ended (the current one not).
+    uint32_t ended_on = 0;
+    // The index of the frame that began its current run (of on-frames while it is on; of
+    // off-frames while it is off: 1 + the index of the last frame with it on, 0 before any).
+    uint32_t run_start = 0;
+    // The longest run of off-frames that ended with an on-frame.
+    uint32_t longest_off = 0;
+  };
+  std::vector<PixelRuns> pixels_;
 };
 
 }  // namespace bootstrap::perception

@@ -1,13 +1,14 @@
 // Per-frame cost of perception: background subtraction + components + tracking (the whole
-// LearnedPerceiver::Observe), and the subtraction + components part alone, over frames of
-// babbling play rendered by pong::world after a learning period. The median over
-// repetitions is the figure to report:
+// LearnedPerceiver::Observe), the subtraction + components part alone, and the learning
+// period's background votes, over frames of babbling play rendered by pong::world after a
+// learning period. The median over repetitions is the figure to report:
 //   perception_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
 #include "agent/perception/babbler.h"
+#include "agent/perception/background_model.h"
 #include "agent/perception/components.h"
 #include "tests/perception/local_learning.h"
 
@@ -76,6 +77,24 @@ void BM_SubtractAndLabel(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SubtractAndLabel)->Arg(4000)->Arg(16);
+
+// The background votes of the learning period (BackgroundModel::Observe) over frames of
+// babbling play, clean (Arg 0) and with pixel noise (Arg 1).
+void BM_BackgroundVote(benchmark::State& state) {
+  static const Recording clean = Record(0.0, 4000);
+  static const Recording noisy = Record(0.001, 4000);
+  const Recording& r = state.range(0) == 0 ? clean : noisy;
+  const p2p::BitFrame& first = r.frames.front();
+  BackgroundModel model(first.width(), first.height(), 8);
+  size_t i = 0;
+  for (auto _ : state) {
+    model.Observe(r.frames[i]);
+    if (++i == r.frames.size()) i = 0;
+  }
+  benchmark::DoNotOptimize(model.frames());
+  state.SetLabel(state.range(0) == 0 ? "default world" : "pixel_noise 0.001");
+}
+BENCHMARK(BM_BackgroundVote)->Arg(0)->Arg(1);
 
 }  // namespace
 }  // namespace bootstrap::perception
