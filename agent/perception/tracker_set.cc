@@ -47,11 +47,21 @@ double TrackerSet::Distance(const Component& c, const Tracker& t) const {
     return std::numeric_limits<double>::infinity();
   }
   const double steps = t.missed_steps() + 1;
-  const double d_last = std::hypot(c.centroid_x - t.last_x(), c.centroid_y - t.last_y());
-  const double d_moved = std::hypot(c.centroid_x - (t.last_x() + steps * t.velocity_x()),
-                                    c.centroid_y - (t.last_y() + steps * t.velocity_y()));
-  const double d = std::min(d_last, d_moved);
-  return d <= params_.delta ? d : std::numeric_limits<double>::infinity();
+  const double delta = params_.delta;
+  // hypot(x, y) >= max(|x|, |y|), also as rounded (|x| is a double no greater than the exact
+  // value), so a distance with a coordinate beyond delta is beyond it too and needs no hypot:
+  // the pairs of a paddle and the other paddle's tracker, of the puck and a far paddle's.
+  auto within = [delta](double dx, double dy) {
+    return std::abs(dx) <= delta && std::abs(dy) <= delta;
+  };
+  const double dx_last = c.centroid_x - t.last_x();
+  const double dy_last = c.centroid_y - t.last_y();
+  const double dx_moved = c.centroid_x - (t.last_x() + steps * t.velocity_x());
+  const double dy_moved = c.centroid_y - (t.last_y() + steps * t.velocity_y());
+  double d = std::numeric_limits<double>::infinity();
+  if (within(dx_last, dy_last)) d = std::hypot(dx_last, dy_last);
+  if (within(dx_moved, dy_moved)) d = std::min(d, std::hypot(dx_moved, dy_moved));
+  return d <= delta ? d : std::numeric_limits<double>::infinity();
 }
 
 void TrackerSet::Update(std::span<const Component> components) {

@@ -79,6 +79,26 @@ TEST(TrackerSet, DoesNotReacquireBeyondDelta) {
   EXPECT_EQ(set.trackers()[0].missed_steps(), 2);
 }
 
+// The threshold is on the Euclidean distance: exactly delta (12 px) along an axis associates,
+// a px more does not, and a diagonal step within delta on each axis but beyond it in all
+// does not either.
+TEST(TrackerSet, DeltaIsTheEuclideanDistanceInclusive) {
+  struct Case {
+    int dx;
+    int dy;
+    bool same;
+  };
+  for (const Case& step : {Case{12, 0, true}, Case{0, -12, true}, Case{13, 0, false},
+                           Case{8, 8, true}, Case{9, 9, false}, Case{-7, 9, true}}) {
+    SCOPED_TRACE(testing::Message() << "step " << step.dx << "," << step.dy);
+    Scene scene;
+    TrackerSet set(Params());
+    set.Update(scene.Frame({{100, 50, 4, 4}}));
+    set.Update(scene.Frame({{100 + step.dx, 50 + step.dy, 4, 4}}));
+    EXPECT_EQ(set.trackers().size(), step.same ? 1u : 2u);
+  }
+}
+
 TEST(TrackerSet, MovingPuckGetsDynamicXAndYAndStaticShape) {
   Scene scene;
   TrackerSet set(Params());
