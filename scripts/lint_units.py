@@ -11,9 +11,10 @@ gate). clang-tidy reports what it finds in each source and in our headers (the h
 covers every top-level folder of the tree but build folders), each finding once.
 
 A unit whose sources do not compile as one (two of them defining the same name in an
-anonymous namespace) is split: when the errors are all in some of its sources, the others'
-findings stand and those sources are checked again as a unit of their own; otherwise both
-halves are checked again. A single source is checked with the build's own command.
+anonymous namespace) is split, and none of its findings is kept: a compile error makes
+clang-tidy drop findings of the sources that compiled as well. When the errors are all in some
+of its sources, the others are checked again as a unit without them and those apart; otherwise
+both halves are checked again. The tree's sources compile as units; a split costs a run. A single source is checked with the build's own command.
 Sources whose flags cannot be merged (the Python extension's, which includes our tree as
 system headers) are checked alone. Every source is checked either way. A unity build's
 database names CMake's generated batches (BUILD/.../Unity/unity_N_cxx.cxx): the sources each
@@ -178,22 +179,17 @@ class Linter:
         # checked as a unit of one, whose errors are its own.
         if not errors or len(members) == 1:
             return [(path, code, out)], []
+        # A unit with a compile error reports less than its sources hold: clang-tidy drops
+        # findings of the sources that compiled too. So no finding of it is kept: when the
+        # errors are all in some of the sources (the later definition of a name), the others
+        # are checked again as a unit without them and those apart; otherwise each half again.
         at_fault = [m for m in members if any(e.startswith(m.file + ":") for e in errors)]
         results = []
         if at_fault and len(at_fault) < len(members) and all(
                 any(e.startswith(m.file + ":") for m in at_fault) for e in errors):
-            # The errors are all in some of the sources (the later definition of a name):
-            # what the others hold was parsed as alone, and their findings stand.
-            lines, kept = out.splitlines(), []
-            for n, line in enumerate(lines):
-                match = FINDING.match(line)
-                if match and not any(match.group(1) == m.file for m in at_fault):
-                    kept += lines[n:n + 3]
-            results.append((path, 1 if kept else 0, "\n".join(kept) + "\n"))
-            again = [at_fault]
+            again = [[m for m in members if m not in at_fault], at_fault]
         else:
-            at_fault = members[len(members) // 2:]
-            again = [members[:len(members) // 2], at_fault]
+            again = [members[:len(members) // 2], members[len(members) // 2:]]
 
         def names(group):
             return ", ".join(os.path.relpath(m.file, self.args.src) for m in group)

@@ -12,7 +12,7 @@ namespace pong::server {
 namespace {
 
 // The longest a shard thread sleeps with nothing to do: it checks its reaping this often.
-constexpr auto kMaxWait = std::chrono::milliseconds(100);
+constexpr auto kLongestSleep = std::chrono::milliseconds(100);
 
 int MakeEventFd() {
   const int fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -70,7 +70,7 @@ void ShardThread::Run() {
   while (true) {
     {
       p2p::MutexLock lock(mutex_);
-      const auto deadline = std::min({next_tick, next_reap, Clock::now() + kMaxWait});
+      const auto deadline = std::min({next_tick, next_reap, Clock::now() + kLongestSleep});
       while (!stop_ && queue_.empty()) {
         if (!lock.WaitUntil(wake_, deadline)) break;
       }

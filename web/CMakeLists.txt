@@ -43,6 +43,13 @@ add_library(pong_web
   world_directory.cc
   ${P2P_WEB_ASSETS_CC})
 add_library(pong::web ALIAS pong_web)
+# Under the sanitizers the gateway, the Boost.Beast sessions of two streams (plain and TLS), is
+# compiled without optimization: with ASan+UBSan at -O1 this one source takes 135 CPU-s, the
+# longest step of a sanitizer build's critical path, and 37 at -O0 (clang-14, 2026-12-24). Its
+# tests do not depend on its speed, and the sanitizers check all the same.
+if(PONG_SANITIZE)
+  set_source_files_properties(gateway.cc PROPERTIES COMPILE_OPTIONS -O0)
+endif()
 target_link_libraries(pong_web
   PUBLIC pong::client p2p::common Boost::headers Threads::Threads OpenSSL::SSL
   PRIVATE pong::telemetry_protocol pong::metrics cppzmq PkgConfig::ZMQ

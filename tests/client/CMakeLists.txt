@@ -2,7 +2,7 @@
 # needed (and a scripted socket where it must misbehave).
 add_executable(client_test client_test.cc)
 target_link_libraries(client_test PRIVATE pong::client pong::test_support cppzmq PkgConfig::ZMQ
-                      GTest::gtest_main p2p::warnings)
+                      GTest::gmock GTest::gtest_main p2p::warnings)
 gtest_discover_tests(client_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
 # response_parser_test: the client's reader of serialized replies (an internal part).
@@ -14,7 +14,7 @@ gtest_discover_tests(response_parser_test)
 # transport_test: the client over both transports of the embedded server (direct calls in the
 # process, a ZeroMQ socket on inproc://); transport_trial_test: agent trials over both.
 add_executable(transport_test transport_test.cc)
-target_link_libraries(transport_test PRIVATE pong::client pong::embedded_server GTest::gtest_main
+target_link_libraries(transport_test PRIVATE pong::client pong::embedded_server GTest::gmock GTest::gtest_main
                       p2p::warnings)
 gtest_discover_tests(transport_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 add_executable(transport_trial_test transport_trial_test.cc)

@@ -4,6 +4,7 @@
 // late. The typed calls' errors, ownership, pipelining and batches over both of the client's
 // transports are in transport_test.cc.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -33,6 +34,7 @@ using pong::testing::Connect;
 using pong::testing::ServerProcess;
 using pong::testing::StartServer;
 using std::chrono::milliseconds;
+using ::testing::HasSubstr;
 using Clock = std::chrono::steady_clock;
 
 // A 37 x 9 frame with an irregular pattern: 333 pixels, 42 packed bytes (the last one padded),
@@ -71,10 +73,6 @@ pong::v1::Frame Bytes(const p2p::BitFrame& frame) {
   return wire;
 }
 
-bool Mentions(const p2p::Status& status, const std::string& needle) {
-  return status.message().find(needle) != std::string::npos;
-}
-
 TEST(DecodeFrame, PackedBits) {
   p2p::BitFrame out;
   ASSERT_TRUE(pong::client::DecodeFrame(Packed(Pattern()), out).ok());
@@ -103,13 +101,13 @@ TEST(DecodeFrame, DataOfTheWrongSize) {
   packed.mutable_data()->pop_back();
   auto s = pong::client::DecodeFrame(packed, out);
   EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
-  EXPECT_TRUE(Mentions(s, "41 bytes")) << s.message();
-  EXPECT_TRUE(Mentions(s, "37 x 9")) << s.message();
+  EXPECT_THAT(s.message(), HasSubstr("41 bytes"));
+  EXPECT_THAT(s.message(), HasSubstr("37 x 9"));
   pong::v1::Frame bytes = Bytes(Pattern());
   bytes.mutable_data()->push_back(0);
   s = pong::client::DecodeFrame(bytes, out);
   EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
-  EXPECT_TRUE(Mentions(s, "FRAME_ENCODING_BYTES")) << s.message();
+  EXPECT_THAT(s.message(), HasSubstr("FRAME_ENCODING_BYTES"));
   EXPECT_EQ(out, before);
 }
 
@@ -121,7 +119,7 @@ TEST(DecodeFrame, BadDimensions) {
     wire.set_height(h);
     const auto s = pong::client::DecodeFrame(wire, out);
     EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument) << w << " x " << h;
-    EXPECT_TRUE(Mentions(s, "bad size")) << s.message();
+    EXPECT_THAT(s.message(), HasSubstr("bad size"));
   }
 }
 
@@ -131,7 +129,7 @@ TEST(DecodeFrame, UnknownEncoding) {
   p2p::BitFrame out;
   const auto s = pong::client::DecodeFrame(wire, out);
   EXPECT_EQ(s.code(), p2p::StatusCode::kInvalidArgument);
-  EXPECT_TRUE(Mentions(s, "encoding 7")) << s.message();
+  EXPECT_THAT(s.message(), HasSubstr("encoding 7"));
 }
 
 TEST(TakeFrame, SwapsPackedBytesWithoutCopying) {
@@ -199,8 +197,8 @@ TEST(ServerError, KeepsTheCodeAndTheMessage) {
   error.set_message("world 5 is not open");
   const auto s = pong::client::StatusFromError(error);
   EXPECT_EQ(s.code(), p2p::StatusCode::kNotFound);
-  EXPECT_TRUE(Mentions(s, "ERROR_CODE_NOT_FOUND")) << s.message();
-  EXPECT_TRUE(Mentions(s, "world 5 is not open")) << s.message();
+  EXPECT_THAT(s.message(), HasSubstr("ERROR_CODE_NOT_FOUND"));
+  EXPECT_THAT(s.message(), HasSubstr("world 5 is not open"));
 }
 
 TEST(ServerError, UnknownCodeIsInternal) {
@@ -209,7 +207,7 @@ TEST(ServerError, UnknownCodeIsInternal) {
   error.set_message("from a newer server");
   const auto s = pong::client::StatusFromError(error);
   EXPECT_EQ(s.code(), p2p::StatusCode::kInternal);
-  EXPECT_TRUE(Mentions(s, "99")) << s.message();
+  EXPECT_THAT(s.message(), HasSubstr("99"));
 }
 
 uint64_t NewEpisode(Client& client) {
@@ -225,7 +223,7 @@ TEST(Client, DeadEndpointIsUnavailable) {
   const auto waited = Clock::now() - start;
   ASSERT_FALSE(client.ok());
   EXPECT_EQ(client.status().code(), p2p::StatusCode::kUnavailable);
-  EXPECT_TRUE(Mentions(client.status(), "tcp://127.0.0.1:9")) << client.status().message();
+  EXPECT_THAT(client.status().message(), HasSubstr("tcp://127.0.0.1:9"));
   EXPECT_GE(waited, milliseconds(300));
   EXPECT_LT(waited, milliseconds(1300));
 }
@@ -240,7 +238,7 @@ TEST(Client, HungServerIsUnavailableThenRecovers) {
   const auto waited = Clock::now() - start;
   ASSERT_EQ(kill(server.pid(), SIGCONT), 0);
   EXPECT_EQ(hung.status().code(), p2p::StatusCode::kUnavailable);
-  EXPECT_TRUE(Mentions(hung.status(), server.endpoint())) << hung.status().message();
+  EXPECT_THAT(hung.status().message(), HasSubstr(server.endpoint()));
   EXPECT_LT(waited, milliseconds(1300));
   auto next = client.Step(id, Action::kUp);
   ASSERT_TRUE(next.ok()) << next.status().message();

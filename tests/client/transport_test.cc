@@ -3,6 +3,7 @@
 // thread (ZmqTransport). Every typed call, raw pipelined requests and batches give the same
 // answers, errors and ownership rules over both, and the same frames bit for bit.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -27,6 +28,7 @@ using pong::client::Context;
 using pong::client::Observation;
 using pong::server::EmbeddedServer;
 using pong::server::EmbeddedTransport;
+using ::testing::HasSubstr;
 
 EmbeddedServer Start(EmbeddedTransport transport) {
   auto server = EmbeddedServer::Start(Context(), {.transport = transport});
@@ -41,10 +43,6 @@ Client Connect(const EmbeddedServer& server, const std::string& name = "transpor
                       {.timeout_ms = timeout_ms, .context = server.context(), .client_name = name});
   EXPECT_TRUE(client.ok()) << client.status().message();
   return std::move(client).value();
-}
-
-bool Mentions(const p2p::Status& status, const std::string& needle) {
-  return status.message().find(needle) != std::string::npos;
 }
 
 std::string Name(EmbeddedTransport transport) {
@@ -91,14 +89,14 @@ TEST_P(Transport, ServerErrorsKeepTheirCode) {
   Client client = Connect(server_);
   auto unknown = client.Reset(987654);
   EXPECT_EQ(unknown.status().code(), p2p::StatusCode::kNotFound);
-  EXPECT_TRUE(Mentions(unknown.status(), "987654")) << unknown.status().message();
+  EXPECT_THAT(unknown.status().message(), HasSubstr("987654"));
   const uint64_t id = client.CreateWorld({}, 1)->world_id();
   EXPECT_EQ(client.Step(id, Action::kUp).status().code(), p2p::StatusCode::kFailedPrecondition);
   pong::v1::WorldConfig bad;
   bad.set_width(1);
   EXPECT_EQ(client.CreateWorld(bad, 1).status().code(), p2p::StatusCode::kInvalidArgument);
   const auto truth = client.GetGroundTruth(id);
-  EXPECT_TRUE(Mentions(truth.status(), "ERROR_CODE_PERMISSION_DENIED")) << truth.status().message();
+  EXPECT_THAT(truth.status().message(), HasSubstr("ERROR_CODE_PERMISSION_DENIED"));
 }
 
 TEST_P(Transport, EachConnectionOwnsItsWorlds) {
@@ -106,7 +104,7 @@ TEST_P(Transport, EachConnectionOwnsItsWorlds) {
   Client bob = Connect(server_, "bob");
   const uint64_t id = NewEpisode(alice);
   const auto stolen = bob.Step(id, Action::kUp);
-  EXPECT_TRUE(Mentions(stolen.status(), "belongs to another client")) << stolen.status().message();
+  EXPECT_THAT(stolen.status().message(), HasSubstr("belongs to another client"));
   auto own = bob.ListWorlds();
   ASSERT_TRUE(own.ok()) << own.status().message();
   EXPECT_EQ(own->worlds_size(), 0);
@@ -233,7 +231,7 @@ TEST_P(Transport, ClientsOutlivingTheServerAreUnavailable) {
   server.reset();
   const auto listed = client.ListWorlds();
   EXPECT_EQ(listed.status().code(), p2p::StatusCode::kUnavailable);
-  EXPECT_TRUE(Mentions(listed.status(), "inproc://pong-embedded-")) << listed.status().message();
+  EXPECT_THAT(listed.status().message(), HasSubstr("inproc://pong-embedded-"));
 }
 
 // Plays one world by a fixed script, single steps and batches mixed, recording every frame
@@ -389,6 +387,7 @@ TEST(InProcessTransport, ClientThreadsShareTheServer) {
   // the frames a thread alone gets.
   std::vector<std::vector<p2p::BitFrame>> frames(kThreads);
   std::vector<std::thread> threads;
+  threads.reserve(kThreads);
   for (int t = 0; t < kThreads; ++t) {
     threads.emplace_back([&server, &frames, t] {
       Client client = Connect(server, "thread");

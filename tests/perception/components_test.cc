@@ -210,7 +210,7 @@ TEST(ComponentLabeler, SameComponentsAsOpenCvOnRandomFrames) {
                    1 + static_cast<int>(rng.UniformInt(8)),
                    1 + static_cast<int>(rng.UniformInt(8)));
         }
-        SCOPED_TRACE(testing::Message() << size[0] << "x" << size[1] << " p=" << density);
+        SCOPED_TRACE(::testing::Message() << size[0] << "x" << size[1] << " p=" << density);
         ExpectSameAsOpenCv(frame, Connectivity::kEight);
         ExpectSameAsOpenCv(frame, Connectivity::kFour);
       }
@@ -305,8 +305,8 @@ TEST(ComponentLabeler, SameOrderAndPerceptsAsAFloodFillOnRandomFrames) {
                    1 + static_cast<int>(rng.UniformInt(40)));
         }
         for (Connectivity connectivity : {Connectivity::kEight, Connectivity::kFour}) {
-          SCOPED_TRACE(testing::Message() << w << "x" << h << " p=" << density << " connectivity "
-                                          << static_cast<int>(connectivity));
+          SCOPED_TRACE(::testing::Message() << w << "x" << h << " p=" << density << " connectivity "
+                                            << static_cast<int>(connectivity));
           const std::vector<Component> want = FloodFill(frame, background, connectivity);
           const std::vector<Component>& got = labeler.Label(frame, background, connectivity);
           ASSERT_EQ(got.size(), want.size());
@@ -358,7 +358,7 @@ TEST(ComponentLabeler, SameAsAFloodFillOnFramesOfPlay) {
     for (int i = 0; i < 600; ++i) {
       p2p::BitFrame frame;
       world.Render(frame);
-      SCOPED_TRACE(testing::Message() << "pixel_noise " << noise << " frame " << i);
+      SCOPED_TRACE(::testing::Message() << "pixel_noise " << noise << " frame " << i);
       const std::vector<Component> want = FloodFill(frame, background, Connectivity::kEight);
       const std::vector<Component>& got = labeler.Label(frame, background);
       ASSERT_EQ(got.size(), want.size());

@@ -34,7 +34,7 @@ add_dependencies(load_test pong-load)
 pong_server_tests(load_test 60)
 
 add_executable(server_batch_test server_batch_test.cc)
-target_link_libraries(server_batch_test PRIVATE pong::client pong::test_support GTest::gtest_main
+target_link_libraries(server_batch_test PRIVATE pong::client pong::test_support GTest::gmock GTest::gtest_main
                       p2p::warnings)
 pong_server_tests(server_batch_test 60)
 

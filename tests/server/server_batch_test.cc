@@ -3,6 +3,7 @@
 // several batches can be in flight, stepped worlds still stream, and ROW_RUNS frames decode to
 // the same pixels as PACKED_BITS.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,16 +27,13 @@ using pong::client::Client;
 using pong::client::Observation;
 using pong::testing::Connect;
 using pong::testing::StartServer;
+using ::testing::HasSubstr;
 
 uint64_t CreateWorld(Client& client, uint64_t seed, const pong::v1::WorldConfig& config = {},
                      pong::v1::FrameEncoding encoding = pong::v1::FRAME_ENCODING_PACKED_BITS) {
   auto spec = client.CreateWorld(config, seed, encoding);
   EXPECT_TRUE(spec.ok()) << spec.status().message();
   return spec.ok() ? spec->world_id() : 0;
-}
-
-bool Mentions(const p2p::Status& status, const std::string& needle) {
-  return status.message().find(needle) != std::string::npos;
 }
 
 TEST(Batch, HandshakeAdvertisesTheCapabilityTheLimitAndRowRuns) {
@@ -125,10 +123,10 @@ TEST(Batch, EachItemFailsOnItsOwn) {
   EXPECT_TRUE(results[0].status.ok()) << results[0].status.message();
   EXPECT_EQ(results[0].observation.step, 1u);
   EXPECT_EQ(results[1].status.code(), p2p::StatusCode::kNotFound);
-  EXPECT_TRUE(Mentions(results[1].status, "987654")) << results[1].status.message();
+  EXPECT_THAT(results[1].status.message(), HasSubstr("987654"));
   EXPECT_EQ(results[2].status.code(), p2p::StatusCode::kNotFound);
   EXPECT_EQ(results[3].status.code(), p2p::StatusCode::kInvalidArgument);
-  EXPECT_TRUE(Mentions(results[3].status, "action 8")) << results[3].status.message();
+  EXPECT_THAT(results[3].status.message(), HasSubstr("action 8"));
   EXPECT_EQ(results[4].status.code(), p2p::StatusCode::kFailedPrecondition);
   EXPECT_EQ(results[5].status.code(), p2p::StatusCode::kNotFound);
   ASSERT_TRUE(results[6].status.ok()) << results[6].status.message();
@@ -156,7 +154,7 @@ TEST(Batch, OneItemOverTheLimitRefusesTheWholeBatch) {
   std::vector<BatchResult> results;
   const auto refused = client.RunBatch(items, results);
   EXPECT_EQ(refused.code(), p2p::StatusCode::kInvalidArgument);
-  EXPECT_TRUE(Mentions(refused, "max_batch_items")) << refused.message();
+  EXPECT_THAT(refused.message(), HasSubstr("max_batch_items"));
   items.pop_back();
   ASSERT_TRUE(client.RunBatch(items, results).ok());
   EXPECT_EQ(results.back().observation.step, 4u) << "the refused batch ran nothing";
@@ -172,7 +170,7 @@ TEST(Batch, AReplyThatCouldOutgrowTheQueueLimitIsRefusedWhole) {
   std::vector<BatchResult> results;
   const auto refused = client.RunBatch(items, results);
   EXPECT_EQ(refused.code(), p2p::StatusCode::kResourceExhausted);
-  EXPECT_TRUE(Mentions(refused, "max_queued_bytes")) << refused.message();
+  EXPECT_THAT(refused.message(), HasSubstr("max_queued_bytes"));
   items.pop_back();
   ASSERT_TRUE(client.RunBatch(items, results).ok());
   ASSERT_TRUE(results[0].status.ok()) << results[0].status.message();
