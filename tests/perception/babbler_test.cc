@@ -39,6 +39,7 @@ TEST(Babbler, BackgroundPeriodNeverRestsAndHoldsAtLeastTheMinimum) {
   Babbler b(200, 0.125, 0.5);
   p2p::Rng rng(3);
   std::vector<Action> seen;
+  seen.reserve(5000);
   for (int i = 0; i < 5000; ++i) seen.push_back(b.Next(Babbler::BackgroundActions(), rng));
   EXPECT_EQ(std::count(seen.begin(), seen.end(), Action::kSteady), 0);
   EXPECT_GT(std::count(seen.begin(), seen.end(), Action::kUp), 1500);
@@ -53,6 +54,7 @@ TEST(Babbler, TrackingPeriodUsesAllActions) {
   Babbler b(200, 0.125, 0.5);
   p2p::Rng rng(4);
   std::vector<Action> seen;
+  seen.reserve(6000);
   for (int i = 0; i < 6000; ++i) seen.push_back(b.Next(Babbler::TrackingActions(), rng));
   for (Action a : {Action::kUp, Action::kDown, Action::kSteady}) {
     EXPECT_GT(std::count(seen.begin(), seen.end(), a), 1000);
