@@ -21,7 +21,9 @@ from conftest import WebProcess, binary, wait_for
 TOLERANCE_PX = 1
 
 # The tile's frame and the telemetry drawn over it, when both are of the same step (then the
-# tile is paused there); and the overlay's alpha at the middle of each tracked object's left edge (where its box is stroked).
+# tile is paused there); and the overlay's alpha at the middle of each tracked object's left
+# edge, where its box is stroked two pixels out (its right edge when the left one would be
+# outside the frame: the puck at the left border).
 READ_OVERLAY = """
 const tile = window.pongWeb.tiles.get(arguments[0]);
 if (!tile || !tile.overlayShown) return null;
@@ -30,8 +32,9 @@ const perceived = tile.overlayShown;
 if (frame.episode !== perceived.episode || frame.step !== perceived.step) return null;
 setPaused(tile, true);  // the page's pause: the screenshot shows this frame and its overlay
 const alpha = perceived.objects.filter((o) => o.tracked).map((o) => {
+  const x = o.box[0] >= 2 ? o.box[0] - 2 : o.box[2] + 2;
   const y = Math.round((o.box[1] + o.box[3]) / 2);
-  return tile.overlayContext.getImageData(o.box[0] - 2, y, 1, 1).data[3];
+  return tile.overlayContext.getImageData(x, y, 1, 1).data[3];
 });
 return {perceived, alpha, width: frame.width, height: frame.height,
         bits: Array.from(frame.pixels).join('')};
@@ -78,7 +81,8 @@ def test_the_overlay_boxes_match_the_objects_within_one_pixel(gt_server, browser
     background = frame.all(axis=1)  # the walls: rows every pixel of which is on
     objects = {o["name"]: o for o in perceived["objects"] if o["tracked"]}
     assert {"l", "r"} <= set(objects), perceived["objects"]
-    assert all(a > 0 for a in shown["alpha"]), "every tracked box is drawn on the overlay"
+    assert all(a > 0 for a in shown["alpha"]), ("every tracked box is drawn on the overlay",
+                                                 shown["alpha"], perceived["objects"])
     assert abs(objects["l"]["box"][0] - truth.left_paddle_x) <= TOLERANCE_PX
     assert abs(objects["r"]["box"][0] - truth.right_paddle_x) <= TOLERANCE_PX
     for name, o in objects.items():
