@@ -6,15 +6,16 @@
 # the libFuzzer targets, which only the Clang build of scripts/sanitize.sh compiles, so a
 # release build's database does not hold them. Any finding fails,
 # with the file, the line and the check; the last line says what the pass took (wall time,
-# CPU time, jobs, machine load). CI runs it after the tests (.ci/run).
+# CPU time, jobs, machine load). CI runs it beside the tests (LINT_BESIDE=1 of scripts/test.sh).
 #
 # The sources are checked in units of up to LINT_UNIT_SIZE (default 32) sources of one
 # top-level part of the tree (agent/, server/, tests/, ...; scripts/lint_units.py): clang-tidy
 # spends most of a lone source's time parsing and matching the standard library, GoogleTest,
 # Boost and the generated protobuf headers, which a unit parses and matches once for all its
 # sources. A unit that does not compile as one (two sources defining one name in anonymous
-# namespaces) is split, the sources with the errors apart, until each part compiles, and the
-# output says so; no source is left out. LINT_UNIT_SIZE=1 checks each source alone with the
+# namespaces) is split and its parts checked again, the sources with the errors apart, until
+# each part compiles (its own findings are not kept: clang-tidy drops findings across a unit with
+# an error), and the output says so; no source is left out. LINT_UNIT_SIZE=1 checks each source alone with the
 # build's own command. A unity build's database (CMAKE_UNITY_BUILD, as CI builds) names CMake's
 # generated batches: their sources are checked, with the batch's flags.
 #
