@@ -149,7 +149,8 @@ TEST(BackgroundModel, SameVotesAsPixelByPixelOnRandomFrames) {
     const int width = size[0];
     const int height = size[1];
     for (const int max_off_run : {0, 2, 5}) {
-      SCOPED_TRACE(testing::Message() << width << "x" << height << " max_off_run " << max_off_run);
+      SCOPED_TRACE(::testing::Message()
+                   << width << "x" << height << " max_off_run " << max_off_run);
       std::vector<double> p(static_cast<size_t>(width) * height);
       for (double& pi : p) {
         const double choices[] = {0.0, 0.5, 0.7, 0.9, 1.0};
@@ -193,7 +194,7 @@ TEST(BackgroundModel, PaddingBitsDoNotVote) {
 // pixel noise (single-frame flips of static pixels), the paddles resting against the walls.
 TEST(BackgroundModel, SameVotesAsPixelByPixelOnFramesOfPlay) {
   for (const double noise : {0.0, 0.001}) {
-    SCOPED_TRACE(testing::Message() << "pixel_noise " << noise);
+    SCOPED_TRACE(::testing::Message() << "pixel_noise " << noise);
     pong::world::WorldConfig wc;
     wc.pixel_noise = noise;
     pong::world::World world = pong::world::World::Create(wc, 5).value();

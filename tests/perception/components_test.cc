@@ -381,7 +381,7 @@ TEST(ComponentLabeler, RepeatedRowsBrokenAnywhereMatchAFloodFill) {
             break;
         }
         for (Connectivity connectivity : {Connectivity::kEight, Connectivity::kFour}) {
-          SCOPED_TRACE(testing::Message()
+          SCOPED_TRACE(::testing::Message()
                        << "width " << w << " column " << column << " variant " << variant
                        << " connectivity " << static_cast<int>(connectivity));
           const std::vector<Component> want = FloodFill(frame, background, connectivity);

@@ -90,7 +90,7 @@ TEST(TrackerSet, DeltaIsTheEuclideanDistanceInclusive) {
   };
   for (const Case& step : {Case{12, 0, true}, Case{0, -12, true}, Case{13, 0, false},
                            Case{8, 8, true}, Case{9, 9, false}, Case{-7, 9, true}}) {
-    SCOPED_TRACE(testing::Message() << "step " << step.dx << "," << step.dy);
+    SCOPED_TRACE(::testing::Message() << "step " << step.dx << "," << step.dy);
     Scene scene;
     TrackerSet set(Params());
     set.Update(scene.Frame({{100, 50, 4, 4}}));
