@@ -54,7 +54,7 @@ template <bool kSubtract, int kShift>
 __attribute__((always_inline)) inline RowLoad LoadRow(const uint8_t* f, const uint8_t* b,
                                                       size_t row_words, uint64_t last_mask,
                                                       uint64_t* now, const uint64_t* before) {
-  const auto word = [ f, b ](size_t k) __attribute__((always_inline)) {
+  const auto word = [&](size_t k) __attribute__((always_inline)) {
     uint64_t d = LoadRaw(f + 8 * k);
     if constexpr (kSubtract) d ^= LoadRaw(b + 8 * k);
     return MostSignificantFirst(d);
