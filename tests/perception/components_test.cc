@@ -276,6 +276,18 @@ std::vector<Component> FloodFill(const p2p::BitFrame& frame, const p2p::BitFrame
   return out;
 }
 
+// The labeler's components are the flood fill's, in the same order, percept for percept.
+void ExpectSameComponents(const std::vector<Component>& got, const std::vector<Component>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].box, want[i].box) << "component " << i;
+    EXPECT_EQ(got[i].area, want[i].area) << "component " << i;
+    EXPECT_EQ(got[i].perimeter, want[i].perimeter) << "component " << i;
+    EXPECT_EQ(got[i].centroid_x, want[i].centroid_x) << "component " << i;
+    EXPECT_EQ(got[i].centroid_y, want[i].centroid_y) << "component " << i;
+  }
+}
+
 TEST(ComponentLabeler, SameOrderAndPerceptsAsAFloodFillOnRandomFrames) {
   p2p::Rng rng(11);
   // Widths around byte, word and 512-pixel block boundaries; a background of walls and
@@ -309,16 +321,9 @@ TEST(ComponentLabeler, SameOrderAndPerceptsAsAFloodFillOnRandomFrames) {
                                             << static_cast<int>(connectivity));
           const std::vector<Component> want = FloodFill(frame, background, connectivity);
           const std::vector<Component>& got = labeler.Label(frame, background, connectivity);
-          ASSERT_EQ(got.size(), want.size());
+          ASSERT_NO_FATAL_FAILURE(ExpectSameComponents(got, want));
           int active = 0;
-          for (size_t i = 0; i < got.size(); ++i) {
-            EXPECT_EQ(got[i].box, want[i].box) << "component " << i;
-            EXPECT_EQ(got[i].area, want[i].area) << "component " << i;
-            EXPECT_EQ(got[i].perimeter, want[i].perimeter) << "component " << i;
-            EXPECT_EQ(got[i].centroid_x, want[i].centroid_x) << "component " << i;
-            EXPECT_EQ(got[i].centroid_y, want[i].centroid_y) << "component " << i;
-            active += want[i].area;
-          }
+          for (const Component& c : want) active += c.area;
           EXPECT_EQ(labeler.active_pixels(), active);
           // The min_area filter keeps the others in the same order.
           std::vector<Component> large;
@@ -386,14 +391,7 @@ TEST(ComponentLabeler, RepeatedRowsBrokenAnywhereMatchAFloodFill) {
                        << " connectivity " << static_cast<int>(connectivity));
           const std::vector<Component> want = FloodFill(frame, background, connectivity);
           const std::vector<Component>& got = labeler.Label(frame, background, connectivity);
-          ASSERT_EQ(got.size(), want.size());
-          for (size_t i = 0; i < got.size(); ++i) {
-            EXPECT_EQ(got[i].box, want[i].box) << "component " << i;
-            EXPECT_EQ(got[i].area, want[i].area) << "component " << i;
-            EXPECT_EQ(got[i].perimeter, want[i].perimeter) << "component " << i;
-            EXPECT_EQ(got[i].centroid_x, want[i].centroid_x) << "component " << i;
-            EXPECT_EQ(got[i].centroid_y, want[i].centroid_y) << "component " << i;
-          }
+          ASSERT_NO_FATAL_FAILURE(ExpectSameComponents(got, want));
         }
       }
     }
@@ -423,14 +421,7 @@ TEST(ComponentLabeler, SameAsAFloodFillOnFramesOfPlay) {
       SCOPED_TRACE(::testing::Message() << "pixel_noise " << noise << " frame " << i);
       const std::vector<Component> want = FloodFill(frame, background, Connectivity::kEight);
       const std::vector<Component>& got = labeler.Label(frame, background);
-      ASSERT_EQ(got.size(), want.size());
-      for (size_t c = 0; c < got.size(); ++c) {
-        EXPECT_EQ(got[c].box, want[c].box) << "component " << c;
-        EXPECT_EQ(got[c].area, want[c].area) << "component " << c;
-        EXPECT_EQ(got[c].perimeter, want[c].perimeter) << "component " << c;
-        EXPECT_EQ(got[c].centroid_x, want[c].centroid_x) << "component " << c;
-        EXPECT_EQ(got[c].centroid_y, want[c].centroid_y) << "component " << c;
-      }
+      ASSERT_NO_FATAL_FAILURE(ExpectSameComponents(got, want));
       components += got.size();
       if (world.episode_over()) {
         world.Reset();
