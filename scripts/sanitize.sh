@@ -72,6 +72,16 @@ start=$SECONDS
 build "$DIR" -DPONG_SANITIZE=address,undefined
 echo "built in $((SECONDS - start)) s"
 
+targets=(world_service client_reply perception python_row_runs python_batch_reply viewer_command)
+# The fuzz tree builds beside the tests, at a lower priority: they leave about a fifth of the 2
+# cores idle (networked tests waiting on sockets and servers), about what the build needs.
+echo "== libFuzzer targets (clang-14, $FUZZ_DIR), built beside the tests at nice 10 =="
+fuzz_start=$SECONDS
+(renice -n 10 -p "$BASHPID" >/dev/null && build "$FUZZ_DIR" -DPONG_FUZZ=ON -DP2P_BUILD_TESTS=OFF \
+  -- "${targets[@]/%/_fuzzer}" && echo "fuzz targets built in $((SECONDS - fuzz_start)) s") &
+fuzz_build=$!
+trap 'kill "$fuzz_build" 2>/dev/null || true' EXIT
+
 echo "== Every test under ASan+UBSan (ctest in $DIR) =="
 start=$SECONDS
 # A leak fails the test too (but those of system libraries in scripts/lsan.supp); UBSan's
@@ -82,11 +92,10 @@ export UBSAN_OPTIONS="print_stacktrace=1"
 ctest --test-dir "$DIR" --output-on-failure -j"$JOBS" --timeout 900 -E "$EXCLUDE"
 echo "tests ran in $((SECONDS - start)) s"
 
-targets=(world_service client_reply perception python_row_runs python_batch_reply viewer_command)
-echo "== libFuzzer targets (clang-14, $FUZZ_DIR) =="
 start=$SECONDS
-build "$FUZZ_DIR" -DPONG_FUZZ=ON -DP2P_BUILD_TESTS=OFF -- "${targets[@]/%/_fuzzer}"
-echo "built in $((SECONDS - start)) s"
+wait "$fuzz_build" || exit 1  # the build printed the end of its log
+trap - EXIT
+echo "waited $((SECONDS - start)) s for the fuzz targets after the tests"
 
 echo "== Fuzzing: each target for ${FUZZ_SECONDS} s, side by side =="
 start=$SECONDS
