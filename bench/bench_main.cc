@@ -70,7 +70,8 @@ int main(int argc, char** argv) try {
   app.add_option("--depth", options.depth, "Requests in flight of the pipelined rows")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
-  app.add_option("--frames", frames, "Frame encodings: packed, row-runs")
+  app.add_option("--frames", frames,
+                 "Frame encodings: packed, row-runs, row-delta (lock-step and batch rows only)")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--threads", options.threads,

@@ -15,8 +15,10 @@ constexpr std::array<std::pair<Transport, std::string_view>, 4> kTransports = {
      {Transport::kEmbedded, "embedded"}}};
 constexpr std::array<std::pair<Mode, std::string_view>, 3> kModes = {
     {{Mode::kLockStep, "lock-step"}, {Mode::kPipelined, "pipelined"}, {Mode::kBatch, "batch"}}};
-constexpr std::array<std::pair<Frames, std::string_view>, 2> kFrames = {
-    {{Frames::kPacked, "packed"}, {Frames::kRowRuns, "row-runs"}}};
+constexpr std::array<std::pair<Frames, std::string_view>, 3> kFrames = {
+    {{Frames::kPacked, "packed"},
+     {Frames::kRowRuns, "row-runs"},
+     {Frames::kRowDelta, "row-delta"}}};
 constexpr std::array<std::pair<Security, std::string_view>, 2> kSecurity = {
     {{Security::kPlain, "plain"}, {Security::kCurve, "curve"}}};
 constexpr std::array<std::pair<MetricsMode, std::string_view>, 2> kMetricsModes = {
@@ -51,8 +53,15 @@ std::string_view Name(Security security) { return NameIn(kSecurity, security); }
 std::string_view Name(MetricsMode metrics) { return NameIn(kMetricsModes, metrics); }
 
 pong::v1::FrameEncoding WireEncoding(Frames frames) {
-  return frames == Frames::kPacked ? pong::v1::FRAME_ENCODING_PACKED_BITS
-                                   : pong::v1::FRAME_ENCODING_ROW_RUNS;
+  switch (frames) {
+    case Frames::kPacked:
+      return pong::v1::FRAME_ENCODING_PACKED_BITS;
+    case Frames::kRowRuns:
+      return pong::v1::FRAME_ENCODING_ROW_RUNS;
+    case Frames::kRowDelta:
+      return pong::v1::FRAME_ENCODING_ROW_DELTA;
+  }
+  return pong::v1::FRAME_ENCODING_PACKED_BITS;
 }
 
 p2p::Result<Transport> ParseTransport(std::string_view name, std::string_view option) {
@@ -96,6 +105,7 @@ std::vector<BenchRow> PlanRows(const std::vector<Transport>& transports,
       if (mode == Mode::kBatch) ks = batch_sizes;
       for (const int k : ks) {
         for (const Frames f : frames) {
+          if (mode == Mode::kPipelined && f == Frames::kRowDelta) continue;
           const RowShape shape{.transport = transport, .mode = mode, .k = k, .frames = f};
           rows.push_back({.shape = shape, .server_threads = std::nullopt, .curve = false});
           if (InProcess(transport)) {

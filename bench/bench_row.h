@@ -35,7 +35,10 @@ inline Transport BareTransport(Transport transport) {
 // `k` world-steps at a time (kBatch).
 enum class Mode { kLockStep, kPipelined, kBatch };
 
-enum class Frames { kPacked, kRowRuns };
+// kRowDelta: each Step frame is the rows changed since the world's previous frame, drawn by the
+// client onto the frame it keeps (lock-step and batch rows only: the pipelined rows read raw
+// replies, which hold no previous frame).
+enum class Frames { kPacked, kRowRuns, kRowDelta };
 
 // What a project row and its bare row have in common: the payload sizes follow from it.
 struct RowShape {

@@ -20,6 +20,7 @@ add_library(pong_client
   src/connection.cc
   src/context.cc
   src/curve_socket.cc
+  src/frame_cache.cc
   src/frame_decoding.cc
   src/in_process_transport.cc
   src/observation.cc

@@ -168,7 +168,7 @@ p2p::Result<experiment::ExperimentConfig> PrepareConfig(const ServerPool& pool,
   if (opts.episodes > 0) config.episodes = opts.episodes;
   config.seed = opts.seed;
   config.shard = *shard;
-  config.frames = pool.Encoding(opts.frames);
+  config.frames = pool.Encoding(opts.frames, &servers->client().server_info());
   auto world_config = EffectiveWorldConfig(*servers, runtime::ToProto(config.world_overrides),
                                            experiment::TrialWorldSeed(config.seed, 0), log);
   if (!world_config.ok()) return world_config.status();

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <map>
 #include <optional>
 
@@ -36,15 +37,17 @@ void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport
 void AddFramesFlag(CLI::App& command, FramesChoice& frames) {
   const std::map<std::string, FramesChoice> names = {{"auto", FramesChoice::kAuto},
                                                      {"packed", FramesChoice::kPacked},
-                                                     {"row-runs", FramesChoice::kRowRuns}};
+                                                     {"row-runs", FramesChoice::kRowRuns},
+                                                     {"row-delta", FramesChoice::kRowDelta}};
   command
       .add_option("--frames", frames,
                   "How the worlds send their frames: bit-packed, 7,500 B a frame (packed), as "
-                  "the runs of each row's lit pixels, about 400 B (row-runs), or packed for the "
-                  "embedded server and row-runs over a socket (auto, the default); results do "
-                  "not depend on it")
+                  "the runs of each row's lit pixels, about 400 B (row-runs), as the runs of the "
+                  "rows that changed since the world's previous frame (row-delta), or packed for "
+                  "the embedded server and over a socket row-delta where the server offers it, "
+                  "else row-runs (auto, the default); results do not depend on it")
       ->transform(CLI::CheckedTransformer(names))
-      ->option_text("auto|packed|row-runs")
+      ->option_text("auto|packed|row-runs|row-delta")
       ->default_str("auto");
 }
 
@@ -69,16 +72,24 @@ p2p::Result<ServerPool> ServerPool::Open(const std::vector<std::string>& servers
   return ServerPool(std::move(impl));
 }
 
-pong::v1::FrameEncoding ServerPool::Encoding(FramesChoice frames) const {
+pong::v1::FrameEncoding ServerPool::Encoding(FramesChoice frames,
+                                             const pong::v1::HandshakeReply* server) const {
   switch (frames) {
     case FramesChoice::kPacked:
       return pong::v1::FRAME_ENCODING_PACKED_BITS;
     case FramesChoice::kRowRuns:
       return pong::v1::FRAME_ENCODING_ROW_RUNS;
+    case FramesChoice::kRowDelta:
+      return pong::v1::FRAME_ENCODING_ROW_DELTA;
     case FramesChoice::kAuto:
       break;
   }
-  return impl_->embedded ? pong::v1::FRAME_ENCODING_PACKED_BITS : pong::v1::FRAME_ENCODING_ROW_RUNS;
+  if (impl_->embedded) return pong::v1::FRAME_ENCODING_PACKED_BITS;
+  const bool offers_delta =
+      server != nullptr &&
+      std::find(server->encodings().begin(), server->encodings().end(),
+                pong::v1::FRAME_ENCODING_ROW_DELTA) != server->encodings().end();
+  return offers_delta ? pong::v1::FRAME_ENCODING_ROW_DELTA : pong::v1::FRAME_ENCODING_ROW_RUNS;
 }
 
 size_t ServerPool::size() const { return impl_->endpoints.size(); }

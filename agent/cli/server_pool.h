@@ -28,11 +28,12 @@ void AddEmbeddedTransportFlag(CLI::App& command, pong::server::EmbeddedTransport
 // --frames: how a command's worlds send their frames (pong.v1.FrameEncoding). Results do not
 // depend on it.
 enum class FramesChoice {
-  kAuto,     // packed for the embedded server, row-runs for --server endpoints
-  kPacked,   // PACKED_BITS, 7,500 B a frame
-  kRowRuns,  // ROW_RUNS, about 400 B a frame
+  kAuto,      // packed for the embedded server; row-delta, else row-runs, for --server endpoints
+  kPacked,    // PACKED_BITS, 7,500 B a frame
+  kRowRuns,   // ROW_RUNS, about 400 B a frame
+  kRowDelta,  // ROW_DELTA, the rows that changed since the world's previous frame
 };
-// Adds --frames (auto, the default, packed or row-runs), filling `frames`.
+// Adds --frames (auto, the default, packed, row-runs or row-delta), filling `frames`.
 void AddFramesFlag(CLI::App& command, FramesChoice& frames);
 
 class ServerPool {
@@ -51,12 +52,15 @@ class ServerPool {
   ServerPool& operator=(ServerPool&&) noexcept;
   ~ServerPool();  // stops the embedded server, if any
 
-  // The encoding `frames` stands for on these servers. Auto is PACKED_BITS for the embedded
-  // server, whose frames are not copied over a socket (the direct calls hand a packed frame
-  // on without a copy; an inproc:// socket copies 7,500 B in memory, cheaper than encoding
-  // and decoding runs), and ROW_RUNS for endpoints, 18x fewer bytes through the kernel and
-  // the network (docs/PERFORMANCE.md).
-  pong::v1::FrameEncoding Encoding(FramesChoice frames) const;
+  // The encoding `frames` stands for on these servers, `server` the handshake of the one the
+  // worlds are created on (nullptr: not known). Auto is PACKED_BITS for the embedded server,
+  // whose frames are not copied over a socket (the direct calls hand a packed frame on without
+  // a copy; an inproc:// socket copies 7,500 B in memory, cheaper than encoding and decoding
+  // runs), and for endpoints ROW_DELTA where `server` lists it (a few rows a frame, drawn onto
+  // the world's previous frame), else ROW_RUNS, 18x fewer bytes than packed through the kernel
+  // and the network (docs/PERFORMANCE.md).
+  pong::v1::FrameEncoding Encoding(FramesChoice frames,
+                                   const pong::v1::HandshakeReply* server = nullptr) const;
   // Number of servers (1 for the embedded one).
   size_t size() const;
   // The endpoint of server i, for messages ("embedded" servers show their inproc address).

@@ -221,9 +221,9 @@ int RunTrain(const TrainOptions& opts) {
   if (!dataset.ok()) return Fail(dataset.status().message());
   auto pool = ServerPool::Open(opts.servers, opts.key_files);
   if (!pool.ok()) return Fail(pool.status().message());
-  spec.frames = pool->Encoding(opts.frames);
   auto servers = ConnectWithFailover(*pool, 0, "bootstrap-agent train", opts.server_wait);
   if (!servers.ok()) return Fail(servers.status().message());
+  spec.frames = pool->Encoding(opts.frames, &servers->client().server_info());
 
   fmt::print("{} agent on {}, {} episodes, seed {}\n", runtime::AgentKindName(spec.kind),
              pool->endpoint(0), spec.episodes, opts.seed);

@@ -14,7 +14,8 @@ p2p::Status Malformed(std::string what) {
 
 }  // namespace
 
-void EncodeBatch(std::span<const BatchItem> items, pong::v1::Request& request) {
+void EncodeBatch(std::span<const BatchItem> items, const FrameCache& frames,
+                 pong::v1::Request& request) {
   auto* wire = request.mutable_batch()->mutable_items();
   const int n = static_cast<int>(items.size());
   while (wire->size() > n) wire->RemoveLast();
@@ -26,6 +27,7 @@ void EncodeBatch(std::span<const BatchItem> items, pong::v1::Request& request) {
       auto* step = out.mutable_step();
       step->set_world_id(item.world_id);
       step->set_action(pong::v1::ActionToProto(item.action));
+      step->set_full_frame(frames.WantsFullFrame(item.world_id));
     } else {
       auto* reset = out.mutable_reset();
       reset->set_world_id(item.world_id);
@@ -38,8 +40,9 @@ void EncodeBatch(std::span<const BatchItem> items, pong::v1::Request& request) {
   }
 }
 
-p2p::Status TakeBatchReply(pong::v1::BatchReply& batch, size_t items,
-                           std::vector<BatchResult>& results) {
+p2p::Status TakeBatchReply(pong::v1::BatchReply& batch, std::span<const uint64_t> worlds,
+                           FrameCache& frames, std::vector<BatchResult>& results) {
+  const size_t items = worlds.size();
   if (static_cast<size_t>(batch.results_size()) != items) {
     return Malformed(fmt::format("{} results for {} items", batch.results_size(), items));
   }
@@ -50,11 +53,12 @@ p2p::Status TakeBatchReply(pong::v1::BatchReply& batch, size_t items,
     if (wire.has_error()) {
       result.status = StatusFromError(wire.error());
     } else if (wire.has_observation()) {
-      result.status = result.observation.Take(*wire.mutable_observation());
+      result.status = frames.Take(*wire.mutable_observation(), result.observation);
     } else {
       result.status =
           Malformed(fmt::format("result {} holds neither an error nor an observation", i));
     }
+    if (!result.status.ok()) frames.Forget(worlds[i]);
   }
   return p2p::Status::Ok();
 }

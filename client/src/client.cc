@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <cstddef>
+#include <span>
 #include <utility>
 
 #include "client/src/batch_codec.h"
 #include "client/src/connection.h"
+#include "client/src/frame_cache.h"
 #include "pong/client/server_error.h"
 #include "pong/keys/curve_key.h"
 #include "pong/v1/action_codec.h"
@@ -20,7 +23,22 @@ struct Client::Impl {
     if (!in_flight.empty()) return BatchesInFlight();
     auto id = connection.Send(request);
     if (!id.ok()) return id.status();
-    return connection.Await(*id, response);
+    p2p::Status status = connection.Await(*id, response);
+    // A timeout replaced the socket: whatever the server sent since is lost.
+    if (status.code() == p2p::StatusCode::kUnavailable) frames.ForgetAll();
+    return status;
+  }
+
+  // Reads an Observation reply of world `world_id` into `out` (through `frames`); on any
+  // failure the world's next Step asks a full frame.
+  p2p::Status TakeObservation(uint64_t world_id, p2p::Status call, pong::v1::Response& reply,
+                              Observation& out) {
+    if (call.ok() && !reply.has_observation()) {
+      call = {p2p::StatusCode::kInternal, "expected an Observation reply"};
+    }
+    if (call.ok()) call = frames.Take(*reply.mutable_observation(), out);
+    if (!call.ok()) frames.Forget(world_id);
+    return call;
   }
 
   Connection connection;
@@ -32,6 +50,10 @@ struct Client::Impl {
   // count), oldest first.
   pong::v1::Request batch_request;
   std::vector<std::pair<uint64_t, size_t>> in_flight;
+  // The worlds of the items of the batches in flight, in order (their results' worlds).
+  std::vector<uint64_t> in_flight_worlds;
+  // The last frame of each ROW_DELTA world.
+  FrameCache frames;
 
   p2p::Status BatchesInFlight() const {
     return p2p::FailedPrecondition(
@@ -42,13 +64,6 @@ struct Client::Impl {
 };
 
 namespace {
-
-p2p::Status TakeObservation(pong::v1::Response& reply, Observation& out) {
-  if (!reply.has_observation()) {
-    return {p2p::StatusCode::kInternal, "expected an Observation reply"};
-  }
-  return out.Take(*reply.mutable_observation());
-}
 
 p2p::Status UnexpectedReply(const char* call) {
   return {p2p::StatusCode::kInternal, std::string(call) + " got an unexpected reply kind"};
@@ -111,6 +126,8 @@ p2p::Result<pong::v1::WorldSpec> Client::CreateWorld(const pong::v1::WorldConfig
   pong::v1::Response reply;
   if (auto s = impl_->Call(request, reply); !s.ok()) return s;
   if (!reply.has_create_world()) return UnexpectedReply("CreateWorld");
+  const pong::v1::WorldSpec& spec = reply.create_world().spec();
+  if (spec.encoding() == pong::v1::FRAME_ENCODING_ROW_DELTA) impl_->frames.Track(spec.world_id());
   return std::move(*reply.mutable_create_world()->mutable_spec());
 }
 
@@ -119,8 +136,8 @@ p2p::Status Client::Reset(uint64_t world_id, std::optional<uint64_t> seed, Obser
   request.mutable_reset()->set_world_id(world_id);
   if (seed) request.mutable_reset()->set_seed(*seed);
   pong::v1::Response reply;
-  if (auto s = impl_->Call(request, reply); !s.ok()) return s;
-  return TakeObservation(reply, out);
+  const p2p::Status call = impl_->Call(request, reply);
+  return impl_->TakeObservation(world_id, call, reply, out);
 }
 
 p2p::Result<Observation> Client::Reset(uint64_t world_id, std::optional<uint64_t> seed) {
@@ -134,8 +151,9 @@ p2p::Status Client::Step(uint64_t world_id, Action action, Observation& out) {
   auto* step = s.step_request.mutable_step();
   step->set_world_id(world_id);
   step->set_action(pong::v1::ActionToProto(action));
-  if (auto status = s.Call(s.step_request, s.step_response); !status.ok()) return status;
-  return TakeObservation(s.step_response, out);
+  step->set_full_frame(s.frames.WantsFullFrame(world_id));
+  const p2p::Status call = s.Call(s.step_request, s.step_response);
+  return s.TakeObservation(world_id, call, s.step_response, out);
 }
 
 p2p::Result<Observation> Client::Step(uint64_t world_id, Action action) {
@@ -147,6 +165,7 @@ p2p::Result<Observation> Client::Step(uint64_t world_id, Action action) {
 p2p::Status Client::CloseWorld(uint64_t world_id) {
   pong::v1::Request request;
   request.mutable_close_world()->set_world_id(world_id);
+  impl_->frames.Drop(world_id);
   pong::v1::Response reply;
   return impl_->Call(request, reply);
 }
@@ -177,10 +196,11 @@ p2p::Status Client::RunBatch(std::span<const BatchItem> items, std::vector<Batch
 
 p2p::Status Client::SendBatch(std::span<const BatchItem> items) {
   Impl& s = *impl_;
-  EncodeBatch(items, s.batch_request);
+  EncodeBatch(items, s.frames, s.batch_request);
   auto id = s.connection.Send(s.batch_request);
   if (!id.ok()) return id.status();
   s.in_flight.emplace_back(*id, items.size());
+  for (const BatchItem& item : items) s.in_flight_worlds.push_back(item.world_id);
   return p2p::Status::Ok();
 }
 
@@ -189,25 +209,48 @@ p2p::Status Client::ReceiveBatch(std::vector<BatchResult>& results) {
   if (s.in_flight.empty()) {
     return p2p::FailedPrecondition("no batch in flight: SendBatch one before ReceiveBatch");
   }
-  const auto [id, items] = s.in_flight.front();
+  const uint64_t id = s.in_flight.front().first;
+  const size_t items = s.in_flight.front().second;
+  // The oldest batch's worlds; erased from the front once its reply is read (no allocation:
+  // the vector keeps its capacity).
+  const std::span<const uint64_t> worlds(s.in_flight_worlds.data(), items);
+  const auto done = [&s, items] {
+    s.in_flight.erase(s.in_flight.begin());
+    s.in_flight_worlds.erase(s.in_flight_worlds.begin(),
+                             s.in_flight_worlds.begin() + static_cast<std::ptrdiff_t>(items));
+  };
+  const auto lost = [&s, worlds] {
+    for (const uint64_t world : worlds) s.frames.Forget(world);
+  };
   pong::v1::Response* reply = nullptr;
   while (true) {
     if (auto status = s.connection.ReceiveReply(reply); !status.ok()) {
       if (status.code() == p2p::StatusCode::kUnavailable) {
-        s.in_flight.clear();  // a timeout replaced the socket: no reply in flight will come
-      } else {
-        s.in_flight.erase(s.in_flight.begin());  // the oldest batch's reply did not parse
+        // A timeout replaced the socket: no reply in flight will come.
+        s.frames.ForgetAll();
+        s.in_flight.clear();
+        s.in_flight_worlds.clear();
+        return status;
       }
+      lost();  // the oldest batch's reply did not parse
+      done();
       return status;
     }
     // Skip replies to earlier requests nobody collected; 0: the server could not parse the
     // request, so it could not echo the id.
     if (reply->request_id() == id || reply->request_id() == 0) break;
   }
-  s.in_flight.erase(s.in_flight.begin());
-  if (reply->has_error()) return StatusFromError(reply->error());
-  if (!reply->has_batch()) return UnexpectedReply("Batch");
-  return TakeBatchReply(*reply->mutable_batch(), items, results);
+  p2p::Status status;
+  if (reply->has_error()) {
+    status = StatusFromError(reply->error());
+  } else if (!reply->has_batch()) {
+    status = UnexpectedReply("Batch");
+  } else {
+    status = TakeBatchReply(*reply->mutable_batch(), worlds, s.frames, results);
+  }
+  if (!status.ok()) lost();
+  done();
+  return status;
 }
 
 size_t Client::batches_in_flight() const { return impl_->in_flight.size(); }

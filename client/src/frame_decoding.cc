@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
 #include <span>
 #include <string_view>
@@ -29,6 +30,12 @@ p2p::Status CheckFrame(const pong::v1::Frame& wire) {
   if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
     return p2p::Status::Ok();  // its data is checked as it is decoded (ForEachRun)
   }
+  if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_DELTA) {
+    return p2p::InvalidArgument(fmt::format(
+        "frame {} is FRAME_ENCODING_ROW_DELTA, the rows that changed since frame {}: it decodes "
+        "only onto that frame (ApplyRowDelta; a Client keeps each world's last frame)",
+        wire.number(), wire.number() == 0 ? 0 : wire.number() - 1));
+  }
   if (IsPacked(wire.encoding())) {
     expected = p2p::PackedSize(static_cast<int>(w), static_cast<int>(h));
   } else if (wire.encoding() == pong::v1::FRAME_ENCODING_BYTES) {
@@ -53,60 +60,135 @@ void PackBytes(const std::string& bytes, std::span<uint8_t> packed) {
   }
 }
 
-// Calls `on_run(begin, end)` for each run of ROW_RUNS `data` of a w x h frame, as the bit
-// indices [begin, end) of its pixels, in order; kInvalidArgument naming what is wrong (and
-// where) when `data` is not a valid encoding, after the runs before the fault.
-template <typename OnRun>
-p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_run) {
-  size_t at = 0;
-  uint32_t y = 0;
-  const auto bad = [&](std::string_view what) {
-    return p2p::InvalidArgument(fmt::format(
-        "FRAME_ENCODING_ROW_RUNS frame ({} x {}, {} bytes) is malformed at byte {}, row {}: {}", w,
-        h, data.size(), at, y, what));
-  };
-  // The varint `what` into `value`; on failure `failure` says why (no Status is built on the
-  // way: this runs for every byte of every frame).
-  const char* failure = nullptr;
-  const char* field = nullptr;
-  const auto read = [&](uint64_t& value, const char* what) {
+// Reads the varints of ROW_RUNS and ROW_DELTA data, one row at a time, and says what is wrong
+// (and where) when the data is not a valid encoding: the message names the encoding, the byte
+// and the row.
+class RowReader {
+ public:
+  RowReader(std::string_view data, uint32_t w, uint32_t h, const char* encoding)
+      : data_(data), w_(w), h_(h), encoding_(encoding) {}
+
+  bool done() const { return at_ == data_.size(); }
+  size_t left() const { return data_.size() - at_; }
+  uint32_t row() const { return y_; }
+  void set_row(uint32_t y) { y_ = y; }
+
+  p2p::Status Bad(std::string_view what) const {
+    return p2p::InvalidArgument(
+        fmt::format("{} frame ({} x {}, {} bytes) is malformed at byte "
+                    "{}, row {}: {}",
+                    encoding_, w_, h_, data_.size(), at_, y_, what));
+  }
+  // The error of the last failed Read.
+  p2p::Status BadVarint() const { return Bad(fmt::format(fmt::runtime(failure_), field_)); }
+
+  // The varint `what` into `value`; false on failure (no Status is built on the way: this runs
+  // for every byte of every frame), then BadVarint says why.
+  bool Read(uint64_t& value, const char* what) {
     // Almost every varint of a frame is one byte (counts, skips and lengths below 128).
-    if (at < data.size() && static_cast<uint8_t>(data[at]) < 0x80) {
-      value = static_cast<uint8_t>(data[at++]);
+    if (at_ < data_.size() && static_cast<uint8_t>(data_[at_]) < 0x80) {
+      value = static_cast<uint8_t>(data_[at_++]);
       return true;
     }
-    const VarintRead result = ReadVarint(data, at, value, 5);
+    const VarintRead result = ReadVarint(data_, at_, value, 5);
     if (result == VarintRead::kOk) return true;
-    failure = result == VarintRead::kTruncated ? "the data ends inside {} (truncated)"
-                                               : "{} is a varint longer than 5 bytes";
-    field = what;
+    failure_ = result == VarintRead::kTruncated ? "the data ends inside {} (truncated)"
+                                                : "{} is a varint longer than 5 bytes";
+    field_ = what;
     return false;
-  };
-  const auto bad_varint = [&] { return bad(fmt::format(fmt::runtime(failure), field)); };
-  for (; y < h; ++y) {
+  }
+
+  // Reads row row()'s runs (its run count, then its (skip, length) pairs), calling
+  // `on_run(begin, end)` with the bit indices [begin, end) of each run's pixels, in order.
+  template <typename OnRun>
+  p2p::Status Row(OnRun& on_run) {
     uint64_t runs = 0;
-    if (!read(runs, "the row's run count")) return bad_varint();
-    if (runs > w) return bad(fmt::format("{} runs do not fit a row of width {}", runs, w));
+    if (!Read(runs, "the row's run count")) return BadVarint();
+    if (runs > w_) return Bad(fmt::format("{} runs do not fit a row of width {}", runs, w_));
     uint64_t x = 0;  // where the previous run of this row ended
-    const uint64_t row = static_cast<uint64_t>(y) * w;
+    const uint64_t row = static_cast<uint64_t>(y_) * w_;
     for (uint64_t r = 0; r < runs; ++r) {
       uint64_t skip = 0;
       uint64_t length = 0;
-      if (!read(skip, "a run's skip") || !read(length, "a run's length")) return bad_varint();
-      if (length == 0) return bad(fmt::format("run {} has length 0", r));
-      if (skip > w || length > w || x + skip + length > w) {
-        return bad(
-            fmt::format("run {} (skip {}, length {}) ends past the width {}", r, skip, length, w));
+      if (!Read(skip, "a run's skip") || !Read(length, "a run's length")) return BadVarint();
+      if (length == 0) return Bad(fmt::format("run {} has length 0", r));
+      if (skip > w_ || length > w_ || x + skip + length > w_) {
+        return Bad(
+            fmt::format("run {} (skip {}, length {}) ends past the width {}", r, skip, length, w_));
       }
       x += skip;
       on_run(row + x, row + x + length);
       x += length;
     }
+    return p2p::Status::Ok();
   }
-  if (at != data.size()) {
-    return bad(fmt::format("{} bytes follow the last row", data.size() - at));
+
+ private:
+  std::string_view data_;
+  uint32_t w_;
+  uint32_t h_;
+  const char* encoding_;
+  size_t at_ = 0;
+  uint32_t y_ = 0;
+  const char* failure_ = nullptr;
+  const char* field_ = nullptr;
+};
+
+// Calls `on_run(begin, end)` for each run of ROW_RUNS `data` of a w x h frame, as the bit
+// indices [begin, end) of its pixels, in order; kInvalidArgument naming what is wrong (and
+// where) when `data` is not a valid encoding, after the runs before the fault.
+template <typename OnRun>
+p2p::Status ForEachRun(std::string_view data, uint32_t w, uint32_t h, OnRun on_run) {
+  RowReader reader(data, w, h, "FRAME_ENCODING_ROW_RUNS");
+  for (uint32_t y = 0; y < h; ++y) {
+    reader.set_row(y);
+    if (auto s = reader.Row(on_run); !s.ok()) return s;
+  }
+  if (!reader.done()) {
+    reader.set_row(h);
+    return reader.Bad(fmt::format("{} bytes follow the last row", reader.left()));
   }
   return p2p::Status::Ok();
+}
+
+// Calls `on_row(y)` for each row ROW_DELTA `data` of a w x h frame lists, then `on_run(begin,
+// end)` for each of that row's runs, as ForEachRun does; kInvalidArgument naming what is
+// wrong (and where) when `data` is not a valid encoding (a row past the height among the
+// faults of ForEachRun), after the rows before the fault.
+template <typename OnRow, typename OnRun>
+p2p::Status ForEachDeltaRow(std::string_view data, uint32_t w, uint32_t h, OnRow on_row,
+                            OnRun on_run) {
+  RowReader reader(data, w, h, "FRAME_ENCODING_ROW_DELTA");
+  uint64_t next = 0;  // the row a skip of 0 lists: the row after the previous listed one
+  while (!reader.done()) {
+    uint64_t skip = 0;
+    if (!reader.Read(skip, "a row's skip")) return reader.BadVarint();
+    if (skip >= h || next + skip >= h) {
+      return reader.Bad(
+          fmt::format("row skip {} lists row {}, past the height {}", skip, next + skip, h));
+    }
+    const auto y = static_cast<uint32_t>(next + skip);
+    reader.set_row(y);
+    on_row(y);
+    if (auto s = reader.Row(on_run); !s.ok()) return s;
+    next = static_cast<uint64_t>(y) + 1;
+  }
+  return p2p::Status::Ok();
+}
+
+// Clears the bits [begin, end) of `packed` (begin < end), the inverse of SetPackedBits.
+void ClearPackedBits(uint8_t* packed, uint64_t begin, uint64_t end) {
+  const uint64_t first = begin >> 3;
+  const uint64_t last = (end - 1) >> 3;
+  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
+  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
+  if (first == last) {
+    packed[first] &= static_cast<uint8_t>(~(head & tail));
+    return;
+  }
+  packed[first] &= static_cast<uint8_t>(~head);
+  std::fill(packed + first + 1, packed + last, uint8_t{0});
+  packed[last] &= static_cast<uint8_t>(~tail);
 }
 
 // Checks ROW_RUNS `wire` without drawing it.
@@ -168,6 +250,43 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
     PackBytes(wire.data(), std::span(reinterpret_cast<uint8_t*>(packed.data()), packed.size()));
   }
   return p2p::Status::Ok();
+}
+
+p2p::Status ApplyRowDelta(const pong::v1::Frame& wire, std::span<uint8_t> base) {
+  const uint32_t w = wire.width();
+  const uint32_t h = wire.height();
+  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide) {
+    return p2p::InvalidArgument(fmt::format("frame has a bad size {} x {}", w, h));
+  }
+  if (wire.encoding() != pong::v1::FRAME_ENCODING_ROW_DELTA) {
+    return p2p::InvalidArgument(
+        fmt::format("frame {} is {}, not FRAME_ENCODING_ROW_DELTA: decode it with DecodeFrame",
+                    wire.number(), pong::v1::FrameEncoding_Name(wire.encoding())));
+  }
+  const size_t size = p2p::PackedSize(static_cast<int>(w), static_cast<int>(h));
+  if (base.size() != size) {
+    return p2p::InvalidArgument(
+        fmt::format("FRAME_ENCODING_ROW_DELTA frame {} is {} x {} ({} bytes packed), but its base "
+                    "frame is {} bytes",
+                    wire.number(), w, h, size, base.size()));
+  }
+  // Checked whole first, so that a malformed delta leaves the base as it was; the data is a few
+  // bytes a changed row, so reading it twice costs little.
+  if (auto s = ForEachDeltaRow(
+          wire.data(), w, h, [](uint32_t) {}, [](uint64_t, uint64_t) {});
+      !s.ok()) {
+    return s;
+  }
+  uint8_t* packed = base.data();
+  // A row of a width that is not a multiple of 8 shares its first and last bytes with its
+  // neighbours: only its own bits are cleared.
+  return ForEachDeltaRow(
+      wire.data(), w, h,
+      [&](uint32_t y) {
+        const uint64_t begin = static_cast<uint64_t>(y) * w;
+        ClearPackedBits(packed, begin, begin + w);
+      },
+      [&](uint64_t begin, uint64_t end) { p2p::SetPackedBits(packed, begin, end); });
 }
 
 void ClearKeepingFrame(pong::v1::Observation& wire) {

@@ -8,13 +8,17 @@ p2p::Status Observation::Take(pong::v1::Observation& wire) {
   if (auto s = TakeFrame(*wire.mutable_frame(), frame_bytes_); !s.ok()) return s;
   frame_width_ = static_cast<int>(wire.frame().width());
   frame_height_ = static_cast<int>(wire.frame().height());
+  TakeOutcome(wire);
+  return p2p::Status::Ok();
+}
+
+void Observation::TakeOutcome(const pong::v1::Observation& wire) {
   world_id = wire.world_id();
   reward = wire.reward();
   terminated = wire.terminated();
   truncated = wire.truncated();
   episode = wire.episode();
   step = wire.step();
-  return p2p::Status::Ok();
 }
 
 }  // namespace pong::client

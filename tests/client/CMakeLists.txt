@@ -11,6 +11,12 @@ target_link_libraries(response_parser_test PRIVATE pong::client protobuf::libpro
                       GTest::gtest_main p2p::warnings)
 gtest_discover_tests(response_parser_test)
 
+# frame_delta_test: ROW_DELTA frames applied to their base, and the client's frame cache (an
+# internal part), without a server.
+add_executable(frame_delta_test frame_delta_test.cc)
+target_link_libraries(frame_delta_test PRIVATE pong::client GTest::gtest_main p2p::warnings)
+gtest_discover_tests(frame_delta_test)
+
 # transport_test: the client over both transports of the embedded server (direct calls in the
 # process, a ZeroMQ socket on inproc://); transport_trial_test: agent trials over both.
 add_executable(transport_test transport_test.cc)

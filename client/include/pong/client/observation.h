@@ -37,10 +37,15 @@ class Observation {
   // Replaces this observation with `wire`, taking its frame (pong/client/frame_decoding.h
   // TakeFrame: packed bytes are swapped in without a copy, and `wire` keeps this observation's
   // previous buffer). kInvalidArgument, with this observation unchanged, when the frame does not
-  // decode.
+  // decode. A FRAME_ENCODING_ROW_DELTA frame does not decode here: it needs the world's
+  // previous frame, which a Client keeps (Client::Step decodes it).
   p2p::Status Take(pong::v1::Observation& wire);
 
  private:
+  friend class FrameCache;  // writes a frame it decoded onto the world's previous one
+  // The outcome of `wire` (every field but the frame).
+  void TakeOutcome(const pong::v1::Observation& wire);
+
   int frame_width_ = 0;
   int frame_height_ = 0;
   std::string frame_bytes_;  // PackedSize(frame_width_, frame_height_) bytes
