@@ -128,7 +128,7 @@ TEST(ApplyRowDelta, TurnsTheBaseIntoTheFrameTheReferenceEncoderEncoded) {
 }
 
 TEST(ApplyRowDelta, ClearsOnlyTheListedRowsBitsWhereRowsShareAByte) {
-  // 12 x 3, all on: row 1 is bits 12..23, sharing byte 1 with row 0 and byte 2 with row 2.
+  // 12 x 3, all on: row 1 is bits 12..23, sharing byte 1 with row 0.
   const Pixels on(3, std::vector<bool>(12, true));
   Pixels cleared = on;
   cleared[1].assign(12, false);
