@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <limits>
 #include <vector>
+
+#include "pong/common/check.h"
 
 namespace pong::server {
 namespace {
@@ -355,10 +358,27 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
 }
 
 void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
+  EncodeAgainstBase(frame, nullptr);
+  out.assign(encoded_);
+}
+
+void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
+  P2P_CHECK_MSG(HoldsBase(frame.width(), frame.height()),
+                "a ROW_DELTA frame needs a base of its size: Encode a key frame first");
+  EncodeAgainstBase(frame, &out);
+}
+
+void RowRunEncoder::EncodeAgainstBase(const p2p::BitFrame& frame, std::string* delta) {
   const auto width = static_cast<uint64_t>(frame.width());
   const auto height = static_cast<uint64_t>(frame.height());
   const auto bytes = frame.bytes();
-  char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
+  const uint64_t runs_bytes =
+      MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS);
+  // The new encoding goes at the start of the scratch buffer, a delta after it.
+  char* scratch = Scratch(
+      runs_bytes + (delta == nullptr
+                        ? 0
+                        : MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_DELTA)));
   if (frame.width() != width_ || frame.height() != height_) {
     width_ = frame.width();
     height_ = frame.height();
@@ -366,9 +386,12 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
     row_ends_.assign(height, 0);
     const char* end = EncodeRows(frame, 0, height, scratch, row_ends_.data(), scratch);
     encoded_.assign(scratch, static_cast<size_t>(end - scratch));
-    out.assign(encoded_);
     return;
   }
+  if (delta != nullptr && old_ends_.size() != height) old_ends_.assign(height, 0);
+  char* const delta_begin = scratch + runs_bytes;
+  char* delta_at = delta_begin;
+  uint64_t delta_row = 0;  // the row after the last one the delta lists
   // The rows that differ from the previous frame (compared 512 pixels at a time, then 64 at a
   // time where they differ) are encoded again; the others' bytes are copied from the previous
   // encoding.
@@ -387,10 +410,36 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
     clean_from = upto;
     old_from = old_to;
   };
+  // Lists in the delta the rows of [first, last), just encoded again from `begin` on, whose
+  // bytes differ from their previous encoding (old_ends_ and `old_begin`): a row's encoding is
+  // canonical, so its bytes differ exactly when its pixels do.
+  const auto list_changed = [&](uint64_t first, uint64_t last, const char* begin,
+                                uint64_t old_begin) {
+    for (uint64_t y = first; y < last; ++y) {
+      const char* end = scratch + row_ends_[y];
+      const auto size = static_cast<size_t>(end - begin);
+      if (size != old_ends_[y] - old_begin ||
+          std::memcmp(begin, encoded_.data() + old_begin, size) != 0) {
+        delta_at = WriteVarint(y - delta_row, delta_at);
+        std::memcpy(delta_at, begin, size);
+        delta_at += size;
+        delta_row = y + 1;
+      }
+      begin = end;
+      old_begin = old_ends_[y];
+    }
+  };
   const auto encode = [&](uint64_t first, uint64_t last) {  // rows [first, last) again
     copy_clean(first);
     const uint64_t old_to = row_ends_[last - 1];
+    if (delta != nullptr) {
+      std::copy(row_ends_.begin() + static_cast<ptrdiff_t>(first),
+                row_ends_.begin() + static_cast<ptrdiff_t>(last),
+                old_ends_.begin() + static_cast<ptrdiff_t>(first));
+    }
+    const char* begin = at;
     at = EncodeRows(frame, first, last, at, row_ends_.data(), scratch);
+    if (delta != nullptr) list_changed(first, last, begin, old_from);
     shift = static_cast<int64_t>(row_ends_[last - 1]) - static_cast<int64_t>(old_to);
     clean_from = last;
     old_from = old_to;
@@ -418,14 +467,26 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
     }
     std::memcpy(previous_.data() + b, bytes.data() + b, n);
   }
-  if (dirty_last == 0) {  // the same frame as before
-    out.assign(encoded_);
-    return;
+  if (dirty_last != 0) {  // else the same frame as before
+    encode(dirty_first, dirty_last);
+    copy_clean(height);
+    encoded_.assign(scratch, static_cast<size_t>(at - scratch));
   }
-  encode(dirty_first, dirty_last);
-  copy_clean(height);
-  encoded_.assign(scratch, static_cast<size_t>(at - scratch));
-  out.assign(encoded_);
+  if (delta != nullptr) delta->assign(delta_begin, static_cast<size_t>(delta_at - delta_begin));
+}
+
+void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,
+                      RowRunEncoder& row_runs, pong::v1::Frame& wire) {
+  wire.set_width(static_cast<uint32_t>(frame.width()));
+  wire.set_height(static_cast<uint32_t>(frame.height()));
+  wire.set_number(number);
+  if (key || !row_runs.HoldsBase(frame.width(), frame.height())) {
+    wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
+    row_runs.Encode(frame, *wire.mutable_data());
+  } else {
+    wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_DELTA);
+    row_runs.EncodeDelta(frame, *wire.mutable_data());
+  }
 }
 
 uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding) {
@@ -434,6 +495,8 @@ uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEn
       return width * height;
     case pong::v1::FRAME_ENCODING_ROW_RUNS:
       return height * (width + 6);
+    case pong::v1::FRAME_ENCODING_ROW_DELTA:
+      return height * (width + 11);
     default:
       return p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
   }

@@ -42,26 +42,54 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
 // EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded and that
 // encoding, compares the new frame with it 512 pixels at a time (64 where they differ), encodes
 // again only the rows that differ and copies the others' bytes (a Pong frame changes in a few rows
-// a step). Holds one packed frame, one encoded frame and a row's offset per row.
+// a step). Holds one packed frame, one encoded frame and a row's offset per row (two with
+// EncodeDelta). Its base, the last frame it encoded, is whatever it was last given: a world's
+// replies alone go through it, so that the base of a reply's delta is the previous reply's frame.
+// Once warm (a frame of the same size encoded before), encoding allocates nothing but what `out`
+// lacks.
 class RowRunEncoder {
  public:
+  // Encodes `frame` as ROW_RUNS into `out` (reusing its capacity); `frame` becomes the base.
   void Encode(const p2p::BitFrame& frame, std::string& out);
+  // Encodes `frame` as FRAME_ENCODING_ROW_DELTA data (proto/pong/v1/pong.proto) against the base
+  // into `out`: each row whose pixels differ, in increasing order, as its varint skip then its
+  // ROW_RUNS bytes; empty when nothing changed. `frame` then becomes the base, its ROW_RUNS
+  // encoding encoded(). Requires a base of the same width and height (a bug otherwise: aborts).
+  void EncodeDelta(const p2p::BitFrame& frame, std::string& out);
+  // Whether there is a base of `width` x `height` for EncodeDelta.
+  bool HoldsBase(int width, int height) const { return width == width_ && height == height_; }
+  // The ROW_RUNS encoding of the base (empty before the first frame).
+  const std::string& encoded() const { return encoded_; }
 
  private:
+  // Encodes `frame` into encoded_ and, with `delta`, its rows that differ from the base there.
+  void EncodeAgainstBase(const p2p::BitFrame& frame, std::string* delta);
+
   int width_ = -1;
   int height_ = -1;
   std::vector<uint8_t> previous_;   // the packed bytes of the last frame encoded
   std::string encoded_;             // its encoding
   std::vector<uint32_t> row_ends_;  // where each of its rows ends in encoded_
+  std::vector<uint32_t> old_ends_;  // EncodeDelta's copy of the ends of the rows it encodes again
 };
 
 // Encodes `frame` into `wire` as EncodeFrame does, ROW_RUNS with `row_runs` (the world's).
+// `encoding` must be PACKED_BITS, BYTES or ROW_RUNS; a ROW_DELTA world's frames go through
+// EncodeDeltaFrame.
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  RowRunEncoder& row_runs, pong::v1::Frame& wire);
 
-// The most bytes a width x height frame takes in `encoding` (PACKED_BITS, BYTES or ROW_RUNS):
-// for ROW_RUNS, height x (width + 6), since a row's run count takes at most 5 bytes and its
-// (skip, length) varints at most one byte per pixel they cover plus one for a first skip of 0.
+// Encodes a ROW_DELTA world's frame `frame` numbered `number` into `wire`: a key frame (encoding
+// ROW_RUNS, `row_runs` restarting from it) when `key`, else ROW_DELTA data against the frame
+// `row_runs` encoded last, which must be the world's frame numbered `number` - 1.
+void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,
+                      RowRunEncoder& row_runs, pong::v1::Frame& wire);
+
+// The most bytes a width x height frame takes in `encoding` (PACKED_BITS, BYTES, ROW_RUNS or
+// ROW_DELTA): for ROW_RUNS, height x (width + 6), since a row's run count takes at most 5 bytes
+// and its (skip, length) varints at most one byte per pixel they cover plus one for a first skip
+// of 0; for ROW_DELTA, height x (width + 11), every row listed with a skip of at most 5 bytes
+// (a key frame, ROW_RUNS, is smaller).
 uint64_t MaxEncodedFrameBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding);
 
 }  // namespace pong::server

@@ -35,6 +35,9 @@ struct WorldService::Hosted {
   // The latest observation of a real-time world (it answers Step at any time); for a
   // lock-step world, the one after its last Reset.
   pong::v1::Observation observation;
+  // A ROW_DELTA world's reply frames so far: the number of the last one, the base of the next
+  // delta (row_runs holds that frame).
+  uint64_t frames_sent = 0;
 };
 
 namespace {
@@ -77,12 +80,20 @@ constexpr int kMaxCatchUpTicks = 4;
 constexpr const char* kWorldHint =
     "create one with CreateWorld, or ListWorlds to see the open ones";
 
-// Fills an Observation from the hosted world's current state and frame.
+// Fills an Observation from the hosted world's current state and frame. On a ROW_DELTA world the
+// frame is the next of `frames_sent`, a key frame when `key` (else a delta against the frame
+// row_runs last encoded); on any other world it has no number.
 void FillObservation(uint64_t id, const world::World& w, const p2p::BitFrame& frame,
-                     pong::v1::FrameEncoding encoding, RowRunEncoder& row_runs, double reward,
-                     pong::v1::Observation& o) {
+                     pong::v1::FrameEncoding encoding, RowRunEncoder& row_runs,
+                     uint64_t& frames_sent, bool key, double reward, pong::v1::Observation& o) {
   o.set_world_id(id);
-  EncodeFrame(frame, encoding, row_runs, *o.mutable_frame());
+  pong::v1::Frame& wire = *o.mutable_frame();
+  if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
+    EncodeDeltaFrame(frame, ++frames_sent, key, row_runs, wire);
+  } else {
+    EncodeFrame(frame, encoding, row_runs, wire);
+    wire.clear_number();  // a reused batch result may have held a ROW_DELTA world's frame
+  }
   o.set_reward(reward);
   o.set_terminated(w.state().terminated);
   o.set_truncated(w.state().truncated);
@@ -98,9 +109,11 @@ uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncodi
   const uint64_t packed = p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
   const uint64_t largest = MaxEncodedFrameBytes(width, height, encoding);
   // A ROW_RUNS world's RowRunEncoder holds one more packed frame, its encoding and a row offset
-  // per row.
-  const uint64_t encoder =
-      encoding == pong::v1::FRAME_ENCODING_ROW_RUNS ? packed + largest + 4 * height : 0;
+  // per row; a ROW_DELTA world's the same (its encoding ROW_RUNS) and one more offset per row.
+  const uint64_t runs = MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS);
+  uint64_t encoder = 0;
+  if (encoding == pong::v1::FRAME_ENCODING_ROW_RUNS) encoder = packed + runs + 4 * height;
+  if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) encoder = packed + runs + 8 * height;
   return 2 * packed + 2 * largest + encoder + 4096;
 }
 
@@ -432,6 +445,7 @@ ServiceStatus WorldService::OnHandshake(Call& call, const pong::v1::Handshake& r
   reply->add_encodings(pong::v1::FRAME_ENCODING_PACKED_BITS);
   reply->add_encodings(pong::v1::FRAME_ENCODING_BYTES);
   reply->add_encodings(pong::v1::FRAME_ENCODING_ROW_RUNS);
+  reply->add_encodings(pong::v1::FRAME_ENCODING_ROW_DELTA);
   reply->set_max_message_bytes(options_.max_message_bytes);
   reply->set_max_pipelined_requests(options_.max_pipelined_requests);
   reply->set_max_queued_bytes(options_.max_queued_bytes);
@@ -478,11 +492,12 @@ ServiceResult<WorldService::NewWorld> WorldService::ValidateCreate(
     encoding = pong::v1::FRAME_ENCODING_PACKED_BITS;
   }
   if (encoding != pong::v1::FRAME_ENCODING_PACKED_BITS &&
-      encoding != pong::v1::FRAME_ENCODING_BYTES && encoding != pong::v1::FRAME_ENCODING_ROW_RUNS) {
+      encoding != pong::v1::FRAME_ENCODING_BYTES && encoding != pong::v1::FRAME_ENCODING_ROW_RUNS &&
+      encoding != pong::v1::FRAME_ENCODING_ROW_DELTA) {
     return ServiceError{pong::v1::ERROR_CODE_INVALID_ARGUMENT,
                         fmt::format("frame encoding {} is not supported; use "
-                                    "FRAME_ENCODING_PACKED_BITS (1), FRAME_ENCODING_BYTES (2) or "
-                                    "FRAME_ENCODING_ROW_RUNS (3)",
+                                    "FRAME_ENCODING_PACKED_BITS (1), FRAME_ENCODING_BYTES (2), "
+                                    "FRAME_ENCODING_ROW_RUNS (3) or FRAME_ENCODING_ROW_DELTA (4)",
                                     static_cast<int>(encoding))};
   }
   const double rate = req.tick_rate_hz();
@@ -493,6 +508,13 @@ ServiceResult<WorldService::NewWorld> WorldService::ValidateCreate(
                     "in [{}, {}] steps per second (a tick period of {} s to {} s)",
                     rate, options_.min_tick_rate_hz, options_.max_tick_rate_hz,
                     1.0 / options_.max_tick_rate_hz, 1.0 / options_.min_tick_rate_hz)};
+  }
+  // A real-time world's Step answers with its latest frame, whichever frames its client saw:
+  // there is no previous reply frame to send a delta against.
+  if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA && rate > 0) {
+    return ServiceError{pong::v1::ERROR_CODE_INVALID_ARGUMENT,
+                        "FRAME_ENCODING_ROW_DELTA needs a lock-step world (tick_rate_hz 0); use "
+                        "FRAME_ENCODING_ROW_RUNS for a real-time one"};
   }
   // The range check above keeps the period within [1 ms, 1000 s] by default, far inside the
   // clock's range; the floor of one clock tick is a second guard against a zero period.
@@ -533,12 +555,13 @@ void WorldService::FillCreate(Call& call, NewWorld& w, const Placement& placemen
                                       now,
                                       now,
                                       world::Action::kSteady,
-                                      {}});
+                                      {},
+                                      0});
   if (w.tick_rate_hz > 0) {
     // A real-time world runs from creation on: start its first episode now.
     hosted->world.Reset();
-    FillObservation(id, hosted->world, hosted->world.Render(), w.encoding, hosted->row_runs, 0,
-                    hosted->observation);
+    FillObservation(id, hosted->world, hosted->world.Render(), w.encoding, hosted->row_runs,
+                    hosted->frames_sent, /*key=*/true, 0, hosted->observation);
   }
   Bump(call.counters.worlds_created);
   spdlog::debug("world {} created (seed {}, {}) in shard {}, {} open", id, seed,
@@ -616,7 +639,8 @@ ServiceStatus WorldService::OnReset(Shard& shard, Call& call, const pong::v1::Re
     h->world.Reset();
   }
   if (h->tick_rate_hz > 0) h->next_tick = now;
-  FillObservation(h->id, h->world, h->world.Render(), h->encoding, h->row_runs, 0, h->observation);
+  FillObservation(h->id, h->world, h->world.Render(), h->encoding, h->row_runs, h->frames_sent,
+                  /*key=*/true, 0, h->observation);
   *response.mutable_observation() = h->observation;
   Publish(call.counters, *h, h->observation, pong::v1::ACTION_UNSPECIFIED);
   return std::nullopt;
@@ -652,8 +676,8 @@ ServiceStatus WorldService::OnStep(Shard& shard, Call& call, const pong::v1::Ste
   }
   const world::StepOutcome out = h->world.Step(*action);
   Bump(call.counters.steps);
-  FillObservation(h->id, h->world, h->world.Render(), h->encoding, h->row_runs, out.reward,
-                  *response.mutable_observation());
+  FillObservation(h->id, h->world, h->world.Render(), h->encoding, h->row_runs, h->frames_sent,
+                  req.full_frame(), out.reward, *response.mutable_observation());
   Publish(call.counters, *h, response.observation(), req.action());
   return std::nullopt;
 }
@@ -809,8 +833,8 @@ Clock::time_point WorldService::TickShard(int shard_index, Clock::time_point now
       if (h->world.episode_over()) h->world.Reset();
       const world::StepOutcome out = h->world.Step(h->latest_action);
       Bump(shard.counters.steps);
-      FillObservation(id, h->world, h->world.Render(), h->encoding, h->row_runs, out.reward,
-                      h->observation);
+      FillObservation(id, h->world, h->world.Render(), h->encoding, h->row_runs, h->frames_sent,
+                      /*key=*/true, out.reward, h->observation);
       Publish(shard.counters, *h, h->observation, ActionToProto(h->latest_action));
       h->next_tick += period;
     }
@@ -825,6 +849,14 @@ void WorldService::Publish(Counters& counters, const Hosted& h,
   if (sink_ == nullptr || !sink_->Wants(h.topic)) return;
   thread_local pong::v1::StreamFrame frame;
   *frame.mutable_observation() = observation;
+  if (h.encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
+    // Spectators join at any time and hold no base: the stream carries the frame whole, the
+    // ROW_RUNS encoding the world's encoder made of it, with no number.
+    pong::v1::Frame& wire = *frame.mutable_observation()->mutable_frame();
+    wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
+    wire.set_data(h.row_runs.encoded());
+    wire.clear_number();
+  }
   frame.set_action(static_cast<pong::v1::Action>(wire_action));
   sink_->Publish(h.topic, frame);
   Bump(counters.frames_published);

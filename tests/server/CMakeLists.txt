@@ -38,6 +38,11 @@ target_link_libraries(server_batch_test PRIVATE pong::client pong::test_support 
                       p2p::warnings)
 pong_server_tests(server_batch_test 60)
 
+add_executable(row_delta_test row_delta_test.cc)
+target_link_libraries(row_delta_test PRIVATE pong::client pong::conformance pong::test_support
+                      cppzmq PkgConfig::ZMQ GTest::gmock GTest::gtest_main p2p::warnings)
+pong_server_tests(row_delta_test 60)
+
 add_executable(frame_codec_test frame_codec_test.cc)
 target_link_libraries(frame_codec_test PRIVATE pong::server pong::client GTest::gtest_main
                       p2p::warnings)

@@ -1,7 +1,9 @@
 // The ROW_RUNS frame encoding end to end in one process: the server's encoder against the C++
 // client's decoder on frames with runs across rows and words, long rows and noise, the
 // encoder's bytes on a hand-worked frame, the size bound, and the decoder's refusals; a world's
-// encoder of what changed (RowRunEncoder) against the stateless encoder over successive frames.
+// encoder of what changed (RowRunEncoder) against the stateless encoder over successive frames;
+// its ROW_DELTA data applied to the base by a per-pixel reference decoder written here, on random
+// frames and frames of play, a hand-worked delta and the delta's size bound.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +15,7 @@
 #include "pong/common/rng.h"
 #include "server/codec.h"
 #include "server/world/world.h"
+#include "tests/server/row_delta_reference.h"
 
 namespace {
 
@@ -189,6 +192,133 @@ TEST(RowRuns, EncodingWhatChangedAgreesOnRandomChanges) {
   }
   frames.emplace_back(300, 200);  // a size change, from a 1000 x 9 frame
   ExpectSuccessiveFramesAgree(frames);
+}
+
+// Feeds `frames` to one RowRunEncoder, the first as a key frame and every later one as a delta:
+// each delta applied to the previous frame gives the frame, is empty exactly when nothing
+// changed, fits the bound, and the encoder's ROW_RUNS encoding of the frame (the stream's) is
+// EncodeRowRuns's bytes. Every `key_every`-th frame is a key frame instead (Step.full_frame).
+void ExpectDeltasApply(const std::vector<p2p::BitFrame>& frames, size_t key_every = 0) {
+  pong::server::RowRunEncoder encoder;
+  pong::v1::Frame wire;  // reused, as the server reuses a world's observation
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const p2p::BitFrame& frame = frames[i];
+    const bool key = i == 0 || (key_every != 0 && i % key_every == 0);
+    pong::server::EncodeDeltaFrame(frame, i + 1, key, encoder, wire);
+    ASSERT_EQ(wire.number(), i + 1);
+    ASSERT_EQ(encoder.encoded(), Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS).data())
+        << "frame " << i << ", " << frame.width() << " x " << frame.height();
+    if (key) {
+      ASSERT_EQ(wire.encoding(), pong::v1::FRAME_ENCODING_ROW_RUNS) << "frame " << i;
+      ASSERT_EQ(wire.data(), encoder.encoded()) << "frame " << i;
+      continue;
+    }
+    ASSERT_EQ(wire.encoding(), pong::v1::FRAME_ENCODING_ROW_DELTA) << "frame " << i;
+    ASSERT_LE(wire.data().size(),
+              pong::server::MaxEncodedFrameBytes(frame.width(), frame.height(),
+                                                 pong::v1::FRAME_ENCODING_ROW_DELTA));
+    ASSERT_EQ(wire.data().empty(), frame == frames[i - 1]) << "frame " << i;
+    const auto applied = pong::testing::ApplyRowDelta(frames[i - 1], wire.data());
+    ASSERT_TRUE(applied.has_value()) << "frame " << i;
+    ASSERT_EQ(*applied, frame) << "frame " << i << ", " << frame.width() << " x " << frame.height();
+  }
+}
+
+TEST(RowDeltaEncoding, AHandWorkedDelta) {
+  // 10 x 3: row 0 on at x = 1, 2 and 6; row 1 empty; row 2 all on. Then row 0 loses x = 6
+  // and row 2 is cleared: rows 0 and 2 are listed, with skips 0 and 1.
+  p2p::BitFrame base(10, 3);
+  base.SetRowSpan(0, 1, 2);
+  base.Set(6, 0, true);
+  base.SetRowSpan(2, 0, 9);
+  p2p::BitFrame next(10, 3);
+  next.SetRowSpan(0, 1, 2);
+  pong::server::RowRunEncoder encoder;
+  std::string data;
+  encoder.Encode(base, data);
+  encoder.EncodeDelta(next, data);
+  EXPECT_EQ(data, std::string("\x00\x01\x01\x02\x01\x00", 6));
+  encoder.EncodeDelta(next, data);
+  EXPECT_EQ(data, "") << "nothing changed";
+  EXPECT_EQ(encoder.encoded(), std::string("\x01\x01\x02\x00\x00", 5));
+}
+
+TEST(RowDeltaEncoding, TheBoundHoldsWhenEveryRowChanges) {
+  // Every row of the base off, every row of the frame alternating: every row is listed with
+  // width / 2 runs.
+  for (int width : {1, 2, 255, 300, 1024}) {
+    p2p::BitFrame frame(width, 4);
+    for (int y = 0; y < 4; ++y) {
+      for (int x = y % 2; x < width; x += 2) frame.Set(x, y, true);
+    }
+    ExpectDeltasApply({p2p::BitFrame(width, 4), frame, p2p::BitFrame(width, 4)});
+  }
+  EXPECT_EQ(pong::server::MaxEncodedFrameBytes(300, 200, pong::v1::FRAME_ENCODING_ROW_DELTA),
+            200u * 311);
+}
+
+TEST(RowDeltaEncoding, DeltasApplyOnAWorldsFrames) {
+  for (double noise : {0.0, 0.01}) {
+    pong::world::WorldConfig config;
+    config.pixel_noise = noise;
+    auto world = pong::world::World::Create(config, 7);
+    ASSERT_TRUE(world.ok());
+    p2p::Rng rng(11);
+    std::vector<p2p::BitFrame> frames;
+    world->Reset();
+    for (int t = 0; t < 600; ++t) {
+      frames.push_back(world->Render());
+      if (world->episode_over()) {
+        world->Reset();
+      } else {
+        world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
+      }
+    }
+    ExpectDeltasApply(frames);
+    ExpectDeltasApply(frames, /*key_every=*/7);
+  }
+}
+
+TEST(RowDeltaEncoding, DeltasApplyOnRandomChanges) {
+  p2p::Rng rng(5);
+  for (int width : {1, 7, 20, 63, 64, 65, 300, 1000}) {
+    const int height = 1 + static_cast<int>(rng.UniformInt(12));
+    std::vector<p2p::BitFrame> frames;
+    p2p::BitFrame frame(width, height);
+    for (int t = 0; t < 60; ++t) {
+      // A few pixels flipped (rows changing inside one 64-bit word and across words), a row
+      // span set or cleared, now and then a row of many runs or a row back as it was.
+      const uint64_t flips = rng.UniformInt(5);
+      for (uint64_t k = 0; k < flips; ++k) frame.Flip(rng.UniformInt(frame.pixel_count()));
+      const auto y = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(height)));
+      const auto from = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(width)));
+      const auto to = from + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(width - from)));
+      for (int x = from; x <= to; ++x) frame.Set(x, y, t % 2 == 0);
+      if (t % 13 == 0) {
+        const auto row = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(height)));
+        for (int x = 0; x < width; x += 2) frame.Set(x, row, true);
+      }
+      if (t % 9 == 0 && !frames.empty()) frame = frames.back();
+      frames.push_back(frame);
+      if (t % 10 == 0) frames.push_back(frame);  // the same frame again
+    }
+    ExpectDeltasApply(frames);
+  }
+}
+
+// A frame whose pixels differ from the base's in two rows only, with an unchanged row between
+// them inside one 64-bit word (a 20-pixel-wide frame): only the two rows are listed.
+TEST(RowDeltaEncoding, ListsOnlyTheRowsThatDiffer) {
+  p2p::BitFrame base(20, 3);
+  p2p::BitFrame next = base;
+  next.Set(19, 0, true);
+  next.Set(0, 2, true);
+  pong::server::RowRunEncoder encoder;
+  std::string data;
+  encoder.Encode(base, data);
+  encoder.EncodeDelta(next, data);
+  // Row 0: skip 0, one run (19, 1); row 2: skip 1, one run (0, 1).
+  EXPECT_EQ(data, std::string("\x00\x01\x13\x01\x01\x01\x00\x01", 8));
 }
 
 }  // namespace
