@@ -17,6 +17,12 @@ add_executable(frame_delta_test frame_delta_test.cc)
 target_link_libraries(frame_delta_test PRIVATE pong::client GTest::gtest_main p2p::warnings)
 gtest_discover_tests(frame_delta_test)
 
+# row_delta_net_test: ROW_DELTA worlds of the real pong-server binary against packed ones.
+add_executable(row_delta_net_test row_delta_net_test.cc)
+target_link_libraries(row_delta_net_test PRIVATE pong::client pong::test_support GTest::gmock
+                      GTest::gtest_main p2p::warnings)
+gtest_discover_tests(row_delta_net_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+
 # transport_test: the client over both transports of the embedded server (direct calls in the
 # process, a ZeroMQ socket on inproc://); transport_trial_test: agent trials over both.
 add_executable(transport_test transport_test.cc)
