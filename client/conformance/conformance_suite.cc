@@ -1213,6 +1213,171 @@ void RowRunsEncoding(Session& s) {
   ExpectRowRunsMatchPacked(s, noisy, 65);
 }
 
+// --- FRAME_ENCODING_ROW_DELTA (a server that lists it in HandshakeReply.encodings) -----------
+
+bool OffersRowDelta(const Session& s) {
+  const auto& encodings = s.hello.encodings();
+  return std::find(encodings.begin(), encodings.end(), v1::FRAME_ENCODING_ROW_DELTA) !=
+         encodings.end();
+}
+
+// The frame a ROW_DELTA `frame` makes of `base` (proto/pong/v1/pong.proto), checking every rule
+// of the format: the listed rows in increasing order, within the height, each as ROW_RUNS
+// writes a row (maximal runs within the width), each one that differs from the base.
+p2p::BitFrame ApplyRowDelta(const v1::Frame& frame, const p2p::BitFrame& base) {
+  Expect(frame.width() == static_cast<uint32_t>(base.width()) &&
+             frame.height() == static_cast<uint32_t>(base.height()),
+         fmt::format("ROW_DELTA frame is {} x {}, its base {} x {}", frame.width(), frame.height(),
+                     base.width(), base.height()));
+  p2p::BitFrame out = base;
+  const std::string& data = frame.data();
+  size_t at = 0;
+  uint64_t next = 0;
+  while (at < data.size()) {
+    const uint64_t y = next + RowRunsVarint(data, at);
+    Expect(y < static_cast<uint64_t>(base.height()),
+           fmt::format("ROW_DELTA frame {} lists row {}, past the height", frame.number(), y));
+    const int row = static_cast<int>(y);
+    for (int x = 0; x < out.width(); ++x) out.Set(x, row, false);
+    const uint64_t runs = RowRunsVarint(data, at);
+    uint64_t x = 0;
+    for (uint64_t r = 0; r < runs; ++r) {
+      const uint64_t skip = RowRunsVarint(data, at);
+      const uint64_t length = RowRunsVarint(data, at);
+      Expect(length > 0, fmt::format("ROW_DELTA row {} run {} has length 0", y, r));
+      Expect(r == 0 || skip > 0,
+             fmt::format("ROW_DELTA row {} run {} has skip 0: runs are not maximal", y, r));
+      x += skip;
+      Expect(x + length <= static_cast<uint64_t>(out.width()),
+             fmt::format("ROW_DELTA row {} run {} ends at {}, past the width", y, r, x + length));
+      out.SetRowSpan(row, static_cast<int>(x), static_cast<int>(x + length) - 1);
+      x += length;
+    }
+    bool differs = false;
+    for (int px = 0; px < out.width() && !differs; ++px) {
+      differs = out.Get(px, row) != base.Get(px, row);
+    }
+    Expect(differs,
+           fmt::format("ROW_DELTA frame {} lists row {}, which did not change", frame.number(), y));
+    next = y + 1;
+  }
+  return out;
+}
+
+// Follows a ROW_DELTA world's frames: each reply frame numbered one more than the last, a key
+// frame (ROW_RUNS) where `key` says so, else a delta applied to the frame held.
+class DeltaFollower {
+ public:
+  const p2p::BitFrame& Take(const v1::Frame& frame, bool key) {
+    Expect(frame.number() == number_ + 1,
+           fmt::format("frame number {} after frame {}", frame.number(), number_));
+    number_ = frame.number();
+    if (key) {
+      Expect(frame.encoding() == v1::FRAME_ENCODING_ROW_RUNS,
+             fmt::format("key frame {} is {}, not ROW_RUNS", frame.number(),
+                         v1::FrameEncoding_Name(frame.encoding())));
+      held_ = Decode(frame);
+    } else {
+      Expect(frame.encoding() == v1::FRAME_ENCODING_ROW_DELTA,
+             fmt::format("step frame {} is {}, not ROW_DELTA", frame.number(),
+                         v1::FrameEncoding_Name(frame.encoding())));
+      held_ = ApplyRowDelta(frame, held_);
+    }
+    return held_;
+  }
+
+ private:
+  uint64_t number_ = 0;
+  p2p::BitFrame held_;
+};
+
+void RequireRowDelta(Session& s) {
+  if (!OffersRowDelta(s)) {
+    auto request = Create({}, 70, v1::FRAME_ENCODING_ROW_DELTA);
+    CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+    throw CheckSkipped{"server does not offer FRAME_ENCODING_ROW_DELTA (and refuses it)"};
+  }
+}
+
+v1::Observation FullFrameStep(Session& s, uint64_t world, v1::Action action) {
+  auto request = StepRequest(world, action);
+  request.mutable_step()->set_full_frame(true);
+  return CallOk(s.main(), request, v1::Response::kObservation).observation();
+}
+
+// A PACKED_BITS and a ROW_DELTA world of the same seed stepped alike show the same frames:
+// a Reset's is a key frame numbered 1, each Step's a delta against the previous reply frame, a
+// Step with full_frame a key frame, a failed request numbers nothing.
+void RowDeltaEncoding(Session& s) {
+  RequireRowDelta(s);
+  const auto packed = CreateWorld(s, {}, 71);
+  WorldGuard guard_packed(s, packed.world_id());
+  const auto delta = CreateWorld(s, {}, 71, v1::FRAME_ENCODING_ROW_DELTA);
+  WorldGuard guard_delta(s, delta.world_id());
+  Expect(delta.encoding() == v1::FRAME_ENCODING_ROW_DELTA, "spec does not state ROW_DELTA");
+  DeltaFollower follower;
+  auto a = Reset(s, packed.world_id());
+  Expect(Decode(a.frame()) == follower.Take(Reset(s, delta.world_id()).frame(), true),
+         "the first frames differ");
+  p2p::Rng rng(71);
+  for (int i = 0; i < 200; ++i) {
+    if (a.terminated() || a.truncated()) {
+      a = Reset(s, packed.world_id());
+      Expect(Decode(a.frame()) == follower.Take(Reset(s, delta.world_id()).frame(), true),
+             fmt::format("frames differ after the reset at step {}", i));
+      continue;
+    }
+    const auto action = static_cast<v1::Action>(1 + rng.UniformInt(3));
+    a = Step(s, packed.world_id(), action);
+    const bool key = i % 50 == 7;
+    const auto b =
+        key ? FullFrameStep(s, delta.world_id(), action) : Step(s, delta.world_id(), action);
+    Expect(Decode(a.frame()) == follower.Take(b.frame(), key),
+           fmt::format("frames differ at step {}", i));
+    if (i == 20) {  // a refused step sends no frame
+      auto bad = StepRequest(delta.world_id(), 99);
+      CallError(s.main(), bad, v1::ERROR_CODE_INVALID_ARGUMENT);
+    }
+  }
+}
+
+void RowDeltaNeedsLockStep(Session& s) {
+  RequireRowDelta(s);
+  auto request = Create({}, 72, v1::FRAME_ENCODING_ROW_DELTA, 30);
+  CallError(s.main(), request, v1::ERROR_CODE_INVALID_ARGUMENT);
+}
+
+// Batch Step items follow the rule of Step requests, each with its own full_frame.
+void RowDeltaInBatches(Session& s) {
+  RequireRowDelta(s);
+  RequireBatch(s);
+  const auto packed = CreateWorld(s, {}, 73);
+  WorldGuard guard_packed(s, packed.world_id());
+  std::vector<uint64_t> worlds;
+  std::vector<std::unique_ptr<WorldGuard>> guards;
+  for (int i = 0; i < 2; ++i) {
+    worlds.push_back(CreateWorld(s, {}, 73, v1::FRAME_ENCODING_ROW_DELTA).world_id());
+    guards.push_back(std::make_unique<WorldGuard>(s, worlds.back()));
+  }
+  std::vector<DeltaFollower> followers(worlds.size());
+  auto a = Reset(s, packed.world_id());
+  p2p::Rng rng(73);
+  for (int t = 0; t < 40 && !a.terminated() && !a.truncated(); ++t) {
+    const int action = t == 0 ? kResetItem : static_cast<int>(1 + rng.UniformInt(3));
+    if (t > 0) a = Step(s, packed.world_id(), static_cast<v1::Action>(action));
+    auto request = BatchRequest({{worlds[0], action}, {worlds[1], action}});
+    const bool full = t % 9 == 4;  // world 1 asks full frames now and then; world 0 never
+    if (full) request.mutable_batch()->mutable_items(1)->mutable_step()->set_full_frame(true);
+    const auto reply = CallOk(s.main(), request, v1::Response::kBatch).batch();
+    Expect(reply.results_size() == 2, "a batch of 2 items got another number of results");
+    for (int i = 0; i < 2; ++i) {
+      const bool key = t == 0 || (i == 1 && full);
+      Expect(Decode(a.frame()) == followers[i].Take(ResultObservation(reply, i).frame(), key),
+             fmt::format("world {}'s frame differs at tick {}", i, t));
+    }
+  }
+}
+
 struct Check {
   const char* name;
   void (*run)(Session&);
@@ -1244,6 +1409,9 @@ constexpr Check kChecks[] = {
     {"determinism.different_seeds", DifferentSeedsDiffer},
     {"encoding.bytes", BytesEncoding},
     {"encoding.row_runs", RowRunsEncoding},
+    {"encoding.row_delta", RowDeltaEncoding},
+    {"encoding.row_delta_lock_step", RowDeltaNeedsLockStep},
+    {"encoding.row_delta_batch", RowDeltaInBatches},
     {"close.forgets_world", CloseWorldForgetsIt},
     {"list.open_worlds", ListWorldsShowsOpenWorlds},
     {"protocol.pipelining", Pipelining},
