@@ -2,21 +2,32 @@
 // parses them: an Error through the server error mapping, an Observation through
 // Observation::Take, the ground truth's background through DecodeFrame, each result of a
 // batch), streamed frames (StreamFrame, as StreamSubscriber parses them) and bare frames of
-// every encoding. The first byte of an input says which (modulo 3):
+// every encoding, and ROW_DELTA frames against a base. The first byte of an input says which
+// (modulo 4):
 //   0  the rest is a serialized pong.v1.Response;
 //   1  the rest is a serialized pong.v1.StreamFrame;
 //   2  a Frame: width (2 bytes, little-endian), height (2 bytes), encoding (1 byte, any
-//      value), then its data; small sizes, so that the fuzzer reaches frames that decode.
+//      value), then its data; small sizes, so that the fuzzer reaches frames that decode;
+//   3  a ROW_DELTA frame and its base: width - 1 and height - 1 (1 byte each, modulo 64), the
+//      base's packed bytes (zeros where the input is shorter), then the delta's data.
 // Besides "never crashes": a frame that decodes has its stated size; DecodeFrame and
 // TakeFrame agree on every frame; a failed Take leaves the observation as it was; every
-// error maps to a status that is not Ok and names the server error.
+// error maps to a status that is not Ok and names the server error; ApplyRowDelta accepts
+// exactly the deltas a reference decoder written here accepts, gives its pixels, and leaves the
+// base as it was when it refuses one; the client's frame cache (client/src/frame_cache.h)
+// gives the same frame, and after a refused delta holds nothing and wants a full frame.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <google/protobuf/stubs/logging.h>
 
+#include "client/src/frame_cache.h"
 #include "pong/client/frame_decoding.h"
 #include "pong/client/observation.h"
 #include "pong/client/server_error.h"
@@ -109,6 +120,117 @@ void CheckBareFrame(const uint8_t* data, size_t size) {
   CheckTake(observation);
 }
 
+// The reference: the frame ROW_DELTA `data` makes of `pixels` (w x h, row-major), decoded pixel
+// by pixel with every rule of proto/pong/v1/pong.proto; false when the data breaks one.
+bool ReferenceDelta(std::string_view data, uint32_t w, uint32_t h, std::vector<bool>& pixels) {
+  size_t at = 0;
+  const auto varint = [&](uint64_t& value) {
+    value = 0;
+    for (int i = 0; i < 5; ++i) {
+      if (at >= data.size()) return false;
+      const auto byte = static_cast<uint8_t>(data[at++]);
+      value |= static_cast<uint64_t>(byte & 0x7f) << (7 * i);
+      if ((byte & 0x80) == 0) return true;
+    }
+    return false;
+  };
+  uint64_t next = 0;
+  while (at < data.size()) {
+    uint64_t skip = 0;
+    uint64_t runs = 0;
+    if (!varint(skip) || next + skip >= h || skip >= h || !varint(runs)) return false;
+    const uint64_t y = next + skip;
+    for (uint64_t x = 0; x < w; ++x) pixels[y * w + x] = false;
+    uint64_t x = 0;
+    for (uint64_t r = 0; r < runs; ++r) {
+      uint64_t gap = 0;
+      uint64_t length = 0;
+      if (!varint(gap) || !varint(length) || length == 0 || gap > w || length > w ||
+          x + gap + length > w) {
+        return false;
+      }
+      x += gap;
+      for (uint64_t i = 0; i < length; ++i) pixels[y * w + x + i] = true;
+      x += length;
+    }
+    next = y + 1;
+  }
+  return true;
+}
+
+void CheckDelta(const uint8_t* data, size_t size) {
+  if (size < 2) return;
+  const uint32_t w = 1 + data[0] % 64u;
+  const uint32_t h = 1 + data[1] % 64u;
+  const size_t packed_size = p2p::PackedSize(static_cast<int>(w), static_cast<int>(h));
+  std::string base(packed_size, '\0');
+  const size_t given = std::min(packed_size, size - 2);
+  base.replace(0, given, reinterpret_cast<const char*>(data + 2), given);
+  // Bits past the last pixel are 0 in a packed frame.
+  if (const uint64_t bits = static_cast<uint64_t>(w) * h; bits % 8 != 0) {
+    base.back() = static_cast<char>(static_cast<uint8_t>(base.back()) &
+                                    static_cast<uint8_t>(0xff00u >> (bits % 8)));
+  }
+  pong::v1::Frame delta;
+  delta.set_width(w);
+  delta.set_height(h);
+  delta.set_encoding(pong::v1::FRAME_ENCODING_ROW_DELTA);
+  delta.set_number(2);
+  delta.set_data(reinterpret_cast<const char*>(data + 2 + given), size - 2 - given);
+
+  const p2p::BitFrameView base_view(
+      static_cast<int>(w), static_cast<int>(h),
+      std::span(reinterpret_cast<const uint8_t*>(base.data()), base.size()));
+  std::vector<bool> expected(static_cast<size_t>(w) * h);
+  for (uint32_t y = 0; y < h; ++y) {
+    for (uint32_t x = 0; x < w; ++x) {
+      expected[y * w + x] = base_view.Get(static_cast<int>(x), static_cast<int>(y));
+    }
+  }
+  const bool valid = ReferenceDelta(delta.data(), w, h, expected);
+
+  std::string applied = base;
+  const bool applies =
+      pong::client::ApplyRowDelta(
+          delta, std::span(reinterpret_cast<uint8_t*>(applied.data()), applied.size()))
+          .ok();
+  P2P_CHECK(applies == valid);
+  if (!applies) P2P_CHECK(applied == base);
+  const p2p::BitFrameView got(
+      static_cast<int>(w), static_cast<int>(h),
+      std::span(reinterpret_cast<const uint8_t*>(applied.data()), applied.size()));
+  if (applies) {
+    for (uint32_t y = 0; y < h; ++y) {
+      for (uint32_t x = 0; x < w; ++x) {
+        P2P_CHECK(got.Get(static_cast<int>(x), static_cast<int>(y)) == expected[y * w + x]);
+      }
+    }
+  }
+
+  // Through the cache: the base as the world's key frame 1, then the delta as frame 2.
+  pong::client::FrameCache cache;
+  pong::client::Observation observation;
+  pong::v1::Observation key;
+  key.set_world_id(1);
+  key.mutable_frame()->set_width(w);
+  key.mutable_frame()->set_height(h);
+  key.mutable_frame()->set_encoding(pong::v1::FRAME_ENCODING_PACKED_BITS);
+  key.mutable_frame()->set_number(1);
+  key.mutable_frame()->set_data(base);
+  P2P_CHECK(cache.Take(key, observation).ok());
+  pong::v1::Observation step;
+  step.set_world_id(1);
+  step.set_step(1);
+  *step.mutable_frame() = delta;
+  const bool cached = cache.Take(step, observation).ok();
+  P2P_CHECK(cached == applies);
+  P2P_CHECK(cache.WantsFullFrame(1) == !cached);
+  const std::span<const uint8_t> held = observation.frame().bytes();
+  P2P_CHECK(std::string_view(reinterpret_cast<const char*>(held.data()), held.size()) ==
+            (cached ? applied : base));
+  P2P_CHECK(observation.step == (cached ? 1u : 0u));
+}
+
 }  // namespace
 
 // libprotobuf logs every string field that is not UTF-8 to stderr; the fuzzer makes many.
@@ -119,15 +241,18 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
-  switch (data[0] % 3) {
+  switch (data[0] % 4) {
     case 0:
       CheckResponse(data + 1, size - 1);
       break;
     case 1:
       CheckStreamFrame(data + 1, size - 1);
       break;
-    default:
+    case 2:
       CheckBareFrame(data + 1, size - 1);
+      break;
+    default:
+      CheckDelta(data + 1, size - 1);
       break;
   }
   return 0;
