@@ -110,17 +110,22 @@ TEST_F(Trial, TheSameSeedGivesTheSameRunBitForBit) {
   EXPECT_TRUE(a == b) << "the episodes or the refinement differ";
 }
 
-TEST_F(Trial, RowRunFramesGiveTheSameRunAsPackedFrames) {
+TEST_F(Trial, RowRunAndRowDeltaFramesGiveTheSameRunAsPackedFrames) {
   TrialSpec packed = RefiningSpec();
   packed.frames = pong::v1::FRAME_ENCODING_PACKED_BITS;
-  TrialSpec runs = packed;
-  runs.frames = pong::v1::FRAME_ENCODING_ROW_RUNS;
   const auto a = Run(packed);
-  const auto b = Run(runs);
   ASSERT_EQ(a.episodes.size(), 10u);
-  EXPECT_EQ(a.episodes, b.episodes);
-  ASSERT_TRUE(a.refinement.has_value() && b.refinement.has_value());
-  EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
+  ASSERT_TRUE(a.refinement.has_value());
+  for (const auto encoding :
+       {pong::v1::FRAME_ENCODING_ROW_RUNS, pong::v1::FRAME_ENCODING_ROW_DELTA}) {
+    SCOPED_TRACE(pong::v1::FrameEncoding_Name(encoding));
+    TrialSpec other = packed;
+    other.frames = encoding;
+    const auto b = Run(other);
+    EXPECT_EQ(a.episodes, b.episodes);
+    ASSERT_TRUE(b.refinement.has_value());
+    EXPECT_EQ(a.refinement->report.kept, b.refinement->report.kept);
+  }
 }
 
 TEST_F(Trial, AnEncodingTheServerDoesNotKnowIsItsErrorNamingTheEncodings) {
