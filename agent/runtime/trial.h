@@ -80,8 +80,9 @@ struct TrialSpec {
   // it from text).
   std::optional<learning::Variable> variable;
   WorldOverrides world_overrides;  // unset fields = server defaults
-  // How the world's frames travel (CreateWorld's encoding): PACKED_BITS or ROW_RUNS, the
-  // 18x smaller one for a server over a network. The client decodes either to the same
+  // How the world's frames travel (CreateWorld's encoding): PACKED_BITS, ROW_RUNS (18x
+  // smaller, for a server over a network) or ROW_DELTA (the rows that changed since the
+  // world's previous frame, drawn by the client onto it). The client decodes each to the same
   // frame, so the result does not depend on it.
   pong::v1::FrameEncoding frames = pong::v1::FRAME_ENCODING_PACKED_BITS;
   // kLeaveOneIn / kLeaveOneOut only: threshold (5 hits), evaluation episodes per variable and
