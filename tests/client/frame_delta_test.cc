@@ -87,8 +87,8 @@ Pixels Boxes(p2p::Rng& rng, int w, int h) {
   for (int box = 0; box < 4; ++box) {
     const int x0 = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(w)));
     const int y0 = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(h)));
-    const int bw = 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(w / 3 + 1)));
-    const int bh = 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(h / 3 + 1)));
+    const int bw = 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(w) / 3 + 1));
+    const int bh = 1 + static_cast<int>(rng.UniformInt(static_cast<uint64_t>(h) / 3 + 1));
     for (int y = y0; y < std::min(h, y0 + bh); ++y) {
       for (int x = x0; x < std::min(w, x0 + bw); ++x) pixels[y][x] = true;
     }

@@ -182,6 +182,7 @@ TEST(RowDelta, ABatchItemWithAnUnknownBaseFailsAloneThenAFullFrameRecovers) {
   Observation p;
   ASSERT_TRUE(client.Reset(packed, std::nullopt, p).ok());
   std::vector<BatchItem> items;
+  items.reserve(worlds.size());
   for (const uint64_t w : worlds) items.push_back(BatchItem::Reset(w));
   std::vector<BatchResult> results;
   ASSERT_TRUE(client.RunBatch(items, results).ok());
