@@ -105,7 +105,7 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
       o.bare_thread ? "on a thread of pong-bench (--bare-server thread)"
                     : "in a child process, as pong-server does");
   fmt::print(out,
-             "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:<7} {:>7} {:>8} {:>10} {:>8} {:>8} {:>7} "
+             "{:<9} {:<9} {:>4} {:<9} {:>7} {:<8} {:<7} {:>7} {:>8} {:>10} {:>8} {:>8} {:>7} "
              "{:>10} {:>12} {:>11} {:>11} {:>11} {:>15} {:>6} {:>10}\n",
              "transport", "mode", "K", "frames", "threads", "security", "metrics", "req_B",
              "reply_B", "steps/s", "p50_us", "p99_us", "cpu_us", "srv_cpu_us", "bare_steps/s",
@@ -117,7 +117,7 @@ void PrintTable(const BenchReport& report, std::FILE* out) {
     const RowShape& shape = result.row.shape;
     fmt::print(
         out,
-        "{:<9} {:<9} {:>4} {:<8} {:>7} {:<8} {:<7} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
+        "{:<9} {:<9} {:>4} {:<9} {:>7} {:<8} {:<7} {:>7} {:>8} {:>10.0f} {:>8.1f} {:>8.1f} "
         "{:>7.2f} {:>10} {:>12.0f} {:>11.1f} {:>11.1f} {:>11.2f} {:>15} {:>6.2f} {:>10.2f}\n",
         Name(shape.transport), Name(shape.mode), shape.k, Name(shape.frames),
         ThreadsName(result.row), SecurityName(result.row), MetricsName(result.row),

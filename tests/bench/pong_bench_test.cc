@@ -201,6 +201,26 @@ std::set<RowKey> JsonRows(const std::string& output) {
   return seen;
 }
 
+// ROW_DELTA rows: lock-step and batch rows run, with the CPU columns; the pipelined mode, whose
+// raw replies hold no previous frame to draw a delta onto, has no row-delta row.
+TEST(PongBench, RowDeltaRowsRunInLockStepAndBatchModes) {
+  const ToolRun run = RunBench(
+      "--transports tcp,embedded --modes lock-step,batch,pipelined --batch-sizes 8 --depth 2 "
+      "--frames row-delta --threads 1 --duration 0.02 --warmup 0.01 --rounds 1 --quiet --json -");
+  ASSERT_EQ(run.exit_status, 0) << run.output;
+  EXPECT_EQ(JsonRows(run.output),
+            (std::set<RowKey>{{"tcp", "lock-step", 1, "row-delta", "1", "plain"},
+                              {"tcp", "batch", 8, "row-delta", "1", "plain"},
+                              {"embedded", "lock-step", 1, "row-delta", "-", "plain"},
+                              {"embedded", "batch", 8, "row-delta", "-", "plain"}}))
+      << run.output;
+  const auto report = nlohmann::json::parse(run.output, nullptr, /*allow_exceptions=*/false);
+  ASSERT_FALSE(report.is_discarded());
+  for (const auto& row : report.at("rows")) {
+    EXPECT_GT(row.at("median").at("cpu_us").get<double>(), 0) << row.dump();
+  }
+}
+
 // CURVE rows: a pong-server with keys made for the run answers a client holding an authorized
 // key, beside the plain rows of the same shapes; and a busy-polling client and servers.
 TEST(PongBench, CurveRowsRunBesidePlainOnesAndBusyPollRuns) {
