@@ -1,7 +1,9 @@
 // fuzz-corpus-recorder DIR: records the seed corpus of the fuzz targets (tests/fuzz/corpus)
 // from a real session: it starts the real pong-server binary (with --ground-truth), sends it
 // scripted sessions of requests over a RequestChannel, and writes into DIR
-//   world_service/<session>   the session's serialized requests (records.h), as sent;
+//   world_service/<session>   the session's serialized requests (records.h), as sent but for
+//                             the world ids: the n-th world created is named n, as the fuzzer
+//                             expects (world_service_fuzzer.cc maps n to its n-th world);
 //   client_reply/<reply>      0 then one serialized Response per kind of reply received, 1
 //                             then a streamed StreamFrame, 2 then a bare frame;
 //   perception/<run>          a perception_fuzzer header and the frames of a small world;
@@ -119,7 +121,7 @@ v1::Request Batch(uint64_t world) {
     step->set_world_id(world);
     step->set_action(action);
   }
-  batch->add_items()->mutable_step()->set_world_id(world + 100);
+  batch->add_items()->mutable_step()->set_world_id(987654321);  // no such world
   return r;
 }
 
@@ -141,15 +143,20 @@ class Recorder {
   Recorder(pong::client::Client& client, std::map<std::string, std::string>& replies)
       : channel_(client), replies_(replies) {}
 
-  // Sends `request`, appends it to `session` and returns the reply.
+  // Sends `request`, appends it to `session` (its world ids by creation order) and returns the
+  // reply.
   v1::Response Send(v1::Request request, std::string& session) {
     auto id = channel_.Send(request);
     if (!id.ok()) Fail(id.status().message());
     std::string bytes;
-    request.SerializeToString(&bytes);
+    Numbered(request).SerializeToString(&bytes);
     pong::fuzz::AppendRecord(bytes, session);
     auto reply = channel_.Receive();
     if (!reply.ok()) Fail(reply.status().message());
+    if (reply->has_create_world()) {
+      const uint64_t created = reply->create_world().spec().world_id();
+      ordinals_.emplace(created, ordinals_.size() + 1);
+    }
     std::string name = v1::Response::descriptor()
                            ->FindFieldByNumber(static_cast<int>(reply->result_case()))
                            ->name();
@@ -175,6 +182,27 @@ class Recorder {
   }
 
  private:
+  // `request` with each world id this connection created replaced by its creation ordinal.
+  v1::Request Numbered(v1::Request request) const {
+    const auto map = [this](auto* message) {
+      if (const auto it = ordinals_.find(message->world_id()); it != ordinals_.end()) {
+        message->set_world_id(it->second);
+      }
+    };
+    if (request.has_reset()) map(request.mutable_reset());
+    if (request.has_step()) map(request.mutable_step());
+    if (request.has_close_world()) map(request.mutable_close_world());
+    if (request.has_get_ground_truth()) map(request.mutable_get_ground_truth());
+    if (request.has_batch()) {
+      for (auto& item : *request.mutable_batch()->mutable_items()) {
+        if (item.has_reset()) map(item.mutable_reset());
+        if (item.has_step()) map(item.mutable_step());
+      }
+    }
+    return request;
+  }
+
+  std::map<uint64_t, uint64_t> ordinals_;  // a created world's id -> 1, 2, ... in order
   pong::client::RequestChannel channel_;
   std::map<std::string, std::string>& replies_;
 };
@@ -261,6 +289,27 @@ int main(int argc, char** argv) {
                   recorder.Send(BatchOf(worlds, v1::ACTION_UNSPECIFIED), session);
                   recorder.Send(BatchOf(worlds, v1::ACTION_UP), session);
                   recorder.Send(BatchOf({worlds[0]}, v1::ACTION_DOWN), session);
+                });
+
+  // A ROW_DELTA world beside a packed one: numbered key frames and deltas by Step requests and
+  // batch items (twice the same world in one batch), a full frame, a failed step, and a
+  // real-time ROW_DELTA world refused.
+  RecordSession(dir / "world_service" / "row-delta", replies,
+                [&](const auto&, Recorder& recorder, std::string& session) {
+                  const uint64_t delta =
+                      WorldOf(recorder.Send(Create(v1::FRAME_ENCODING_ROW_DELTA), session));
+                  const uint64_t packed =
+                      WorldOf(recorder.Send(Create(v1::FRAME_ENCODING_PACKED_BITS), session));
+                  recorder.Send(Reset(delta), session);
+                  for (int i = 0; i < 6; ++i) recorder.Send(Step(delta, ActionAt(i)), session);
+                  v1::Request full = Step(delta, v1::ACTION_DOWN);
+                  full.mutable_step()->set_full_frame(true);
+                  recorder.Send(full, session);
+                  recorder.Send(Step(delta, v1::ACTION_UNSPECIFIED), session);
+                  recorder.Send(BatchOf({packed, delta}, v1::ACTION_UNSPECIFIED), session);
+                  recorder.Send(BatchOf({delta, packed, delta}, v1::ACTION_UP), session);
+                  recorder.Send(Create(v1::FRAME_ENCODING_ROW_DELTA, 50), session);
+                  recorder.Send(Close(delta), session);
                 });
 
   // Errors: unknown world, a step before a reset, no action, a closed world, a bad config, a

@@ -16,6 +16,11 @@ add_executable(server_bench server_bench.cc)
 target_link_libraries(server_bench PRIVATE pong::server pong::embedded_server pong::client cppzmq
                       PkgConfig::ZMQ benchmark::benchmark p2p::warnings)
 
+# Drives a pong-server in batches without reading the frames, for measuring the server alone.
+add_executable(batch_bench_client batch_bench_client.cc)
+target_link_libraries(batch_bench_client PRIVATE pong::conformance CLI11::CLI11 cppzmq
+                      PkgConfig::ZMQ p2p::warnings)
+
 add_executable(embedded_server_test embedded_server_test.cc)
 target_link_libraries(embedded_server_test PRIVATE pong::embedded_server pong::client
                       GTest::gtest_main p2p::warnings)

@@ -219,7 +219,7 @@ void ExpectDeltasApply(const std::vector<p2p::BitFrame>& frames, size_t key_ever
                                                  pong::v1::FRAME_ENCODING_ROW_DELTA));
     ASSERT_EQ(wire.data().empty(), frame == frames[i - 1]) << "frame " << i;
     const auto applied = pong::testing::ApplyRowDelta(frames[i - 1], wire.data());
-    ASSERT_TRUE(applied.has_value()) << "frame " << i;
+    ASSERT_TRUE(applied.ok()) << "frame " << i << ": " << applied.status().message();
     ASSERT_EQ(*applied, frame) << "frame " << i << ", " << frame.width() << " x " << frame.height();
   }
 }

@@ -1,29 +1,29 @@
 #pragma once
 
-// A reference FRAME_ENCODING_ROW_DELTA decoder for the server's tests, written pixel by pixel
-// from the contract (proto/pong/v1/pong.proto) and sharing no code with the client's decoder.
+// A reference FRAME_ENCODING_ROW_DELTA decoder for the server's tests and its fuzzer, written
+// pixel by pixel from the contract (proto/pong/v1/pong.proto) and sharing no code with the
+// client's decoder.
 
-#include <gtest/gtest.h>
+#include <fmt/format.h>
 
 #include <cstdint>
-#include <optional>
 #include <string>
 
 #include "pong/common/bit_frame.h"
+#include "pong/common/status.h"
 
 namespace pong::testing {
 
-// A reference ROW_DELTA decoder, pixel by pixel from the contract (proto/pong/v1/pong.proto):
-// `base` with the listed rows replaced. Beyond what a decoder must reject, it holds the encoder to
-// what it promises: every listed row differs from the base's, and its runs are maximal (no empty
-// gap between two runs). nullopt (with a test failure saying why) on anything else.
-inline std::optional<p2p::BitFrame> ApplyRowDelta(const p2p::BitFrame& base,
-                                                  const std::string& data) {
+// `base` with the rows ROW_DELTA `data` lists replaced. Beyond what a decoder must reject
+// (truncation, a varint over 5 bytes, an empty run or one past the width, a row past the height),
+// it holds the encoder to what it promises: every listed row differs from the base's and its runs
+// are maximal (no empty gap between two runs). An error names what was wrong and where.
+inline p2p::Result<p2p::BitFrame> ApplyRowDelta(const p2p::BitFrame& base,
+                                                const std::string& data) {
   size_t at = 0;
-  bool bad = false;
+  std::string error;
   const auto fail = [&](const char* why) {
-    ADD_FAILURE() << why << " at byte " << at;
-    bad = true;
+    if (error.empty()) error = fmt::format("{} at byte {}", why, at);
   };
   const auto varint = [&]() -> uint64_t {
     uint64_t value = 0;
@@ -42,34 +42,31 @@ inline std::optional<p2p::BitFrame> ApplyRowDelta(const p2p::BitFrame& base,
   p2p::BitFrame out = base;
   const auto width = static_cast<uint64_t>(base.width());
   uint64_t next_row = 0;  // the row a skip of 0 lists
-  while (!bad && at < data.size()) {
+  while (error.empty() && at < data.size()) {
     const uint64_t y = next_row + varint();
     if (y >= static_cast<uint64_t>(base.height())) fail("row past the height");
     const uint64_t runs = varint();
-    if (bad) break;
-    for (uint64_t x = 0; x < width; ++x) out.Set(static_cast<int>(x), static_cast<int>(y), false);
+    if (!error.empty()) break;
+    const auto row = static_cast<int>(y);
+    for (uint64_t x = 0; x < width; ++x) out.Set(static_cast<int>(x), row, false);
     uint64_t x = 0;
-    for (uint64_t r = 0; r < runs && !bad; ++r) {
+    for (uint64_t r = 0; r < runs && error.empty(); ++r) {
       const uint64_t skip = varint();
       const uint64_t length = varint();
       if (r > 0 && skip == 0) fail("runs not maximal");
       if (length == 0 || x + skip + length > width) fail("run empty or past the width");
-      if (bad) break;
+      if (!error.empty()) break;
       x += skip;
-      for (uint64_t i = 0; i < length; ++i, ++x) {
-        out.Set(static_cast<int>(x), static_cast<int>(y), true);
-      }
+      for (uint64_t i = 0; i < length; ++i, ++x) out.Set(static_cast<int>(x), row, true);
     }
     bool differs = false;
     for (uint64_t i = 0; i < width; ++i) {
-      const auto px = static_cast<int>(i);
-      const auto py = static_cast<int>(y);
-      differs = differs || out.Get(px, py) != base.Get(px, py);
+      differs = differs || out.Get(static_cast<int>(i), row) != base.Get(static_cast<int>(i), row);
     }
-    if (!bad && !differs) fail("a listed row is the base's");
+    if (!differs) fail("a listed row is the base's");
     next_row = y + 1;
   }
-  if (bad) return std::nullopt;
+  if (!error.empty()) return p2p::InvalidArgument("ROW_DELTA data: " + error);
   return out;
 }
 

@@ -85,7 +85,7 @@ struct Held {
     } else {
       ASSERT_EQ(wire.encoding(), kDelta);
       auto applied = pong::testing::ApplyRowDelta(frame, wire.data());
-      ASSERT_TRUE(applied.has_value());
+      ASSERT_TRUE(applied.ok()) << applied.status().message();
       frame = std::move(*applied);
     }
     number = wire.number();

@@ -2,8 +2,9 @@
 // -> world step + render -> encode -> ZeroMQ -> client decode. Over inproc (the embedded
 // server of bootstrap-agent) and TCP loopback (a server thread on a TCP port), plus the
 // service alone (no transport) to show what the sockets cost. Then batches: world-steps/s of
-// Client::RunBatch for K worlds per request, packed and row-run frames; and the frame
-// encodings alone: bytes per frame and the cost to encode and decode one.
+// Client::RunBatch for K worlds per request, packed and row-run frames (the service alone also
+// ROW_DELTA); and the frame encodings alone: bytes per frame and the cost to encode and decode
+// one, and a world's successive frames encoded whole (ROW_RUNS) or as what changed (ROW_DELTA).
 
 #include <benchmark/benchmark.h>
 
@@ -282,6 +283,44 @@ void BM_DecodeFrame(benchmark::State& state) {
   state.counters["bytes_per_frame"] = static_cast<double>(wire.data().size());
 }
 
+// A world's successive frames, encoded as its replies are: ROW_RUNS (state.range(0) = 3) by the
+// world's RowRunEncoder, or ROW_DELTA (4) against the previous frame; pixel noise state.range(1)
+// / 1000. 600 frames of play with random actions, cycled.
+void BM_EncodeWorldFrames(benchmark::State& state) {
+  const auto encoding = static_cast<pong::v1::FrameEncoding>(state.range(0));
+  pong::world::WorldConfig config;
+  config.pixel_noise = static_cast<double>(state.range(1)) / 1000;
+  auto world = std::move(pong::world::World::Create(config, 3)).value();
+  world.Reset();
+  std::vector<p2p::BitFrame> frames;
+  for (int t = 0; t < 600; ++t) {
+    frames.push_back(world.Render());
+    if (world.episode_over()) {
+      world.Reset();
+    } else {
+      world.Step(static_cast<pong::world::Action>(t % 3));
+    }
+  }
+  pong::server::RowRunEncoder encoder;
+  pong::v1::Frame wire;
+  pong::server::EncodeDeltaFrame(frames.back(), 1, /*key=*/true, encoder, wire);
+  size_t i = 0;
+  uint64_t bytes = 0;
+  for (auto _ : state) {
+    const p2p::BitFrame& frame = frames[i];
+    i = i + 1 == frames.size() ? 0 : i + 1;
+    if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
+      pong::server::EncodeDeltaFrame(frame, 2, /*key=*/false, encoder, wire);
+    } else {
+      pong::server::EncodeFrame(frame, encoding, encoder, wire);
+    }
+    bytes += wire.data().size();
+    benchmark::DoNotOptimize(wire);
+  }
+  state.counters["bytes_per_frame"] =
+      static_cast<double>(bytes) / static_cast<double>(std::max<int64_t>(1, state.iterations()));
+}
+
 // Takes a ROW_RUNS frame into a packed string as Observation::Take does: drawn in one pass
 // (DecodeFrame checks first, then draws), with pixel noise state.range(0) / 1000.
 void BM_TakeRowRunsFrame(benchmark::State& state) {
@@ -308,6 +347,13 @@ void BatchArgs(benchmark::internal::Benchmark* b) {
   }
 }
 
+// BatchArgs, and ROW_DELTA (which the service alone runs: the client library's batches are read
+// in its own encodings).
+void ServiceBatchArgs(benchmark::internal::Benchmark* b) {
+  BatchArgs(b);
+  for (int64_t k : {1, 16, 64, 256}) b->Args({k, pong::v1::FRAME_ENCODING_ROW_DELTA});
+}
+
 void ThreadBatchArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"K", "encoding", "threads"});
   for (int64_t threads : {1, 2}) {
@@ -327,16 +373,23 @@ BENCHMARK(BM_ServiceStepNoTransport)->ArgName("metrics")->Arg(0)->Arg(1);
 BENCHMARK(BM_ServiceStepReplyNoTransport)
     ->ArgName("encoding")
     ->Arg(pong::v1::FRAME_ENCODING_PACKED_BITS)
-    ->Arg(pong::v1::FRAME_ENCODING_ROW_RUNS);
+    ->Arg(pong::v1::FRAME_ENCODING_ROW_RUNS)
+    ->Arg(pong::v1::FRAME_ENCODING_ROW_DELTA);
 BENCHMARK(BM_StepInproc)->UseRealTime();
 BENCHMARK(BM_StepTcpLoopback)->UseRealTime();
-BENCHMARK(BM_ServiceBatchNoTransport)->Apply(BatchArgs);
+BENCHMARK(BM_ServiceBatchNoTransport)->Apply(ServiceBatchArgs);
 BENCHMARK(BM_RunBatchInproc)->Apply(BatchArgs)->UseRealTime();
 BENCHMARK(BM_RunBatchTcpLoopback)->Apply(BatchArgs)->UseRealTime();
 BENCHMARK(BM_StepTcpLoopbackThreads)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(BM_RunBatchTcpLoopbackThreads)->Apply(ThreadBatchArgs)->UseRealTime();
 BENCHMARK(BM_EncodeFrame)->Apply(EncodingArgs);
 BENCHMARK(BM_DecodeFrame)->Apply(EncodingArgs);
+BENCHMARK(BM_EncodeWorldFrames)
+    ->ArgNames({"encoding", "noise_per_mille"})
+    ->Args({pong::v1::FRAME_ENCODING_ROW_RUNS, 0})
+    ->Args({pong::v1::FRAME_ENCODING_ROW_DELTA, 0})
+    ->Args({pong::v1::FRAME_ENCODING_ROW_RUNS, 10})
+    ->Args({pong::v1::FRAME_ENCODING_ROW_DELTA, 10});
 BENCHMARK(BM_TakeRowRunsFrame)->ArgName("noise_per_mille")->Arg(0)->Arg(10);
 
 }  // namespace
