@@ -36,18 +36,20 @@ char* WriteVarint(uint64_t value, char* out) {
 // Writes the runs of the rows [first_row, last_row) of a frame, in order, into a buffer of
 // MaxEncodedFrameBytes: each row's run count goes before its runs, so a byte is held for it
 // and widened in the rare case of 128 runs or more. With `row_ends`, row y's end is noted in
-// row_ends[y], as an offset from `origin`.
+// row_ends[y], as an offset from `origin`. With `row_skips`, each row after the first is
+// preceded by a ROW_DELTA skip of 0 (the rows are listed one after the other).
 class RowRunWriter {
  public:
   RowRunWriter(uint64_t width, uint64_t first_row, uint64_t last_row, char* buffer,
-               uint32_t* row_ends, const char* origin)
+               uint32_t* row_ends, const char* origin, bool row_skips)
       : width_(width),
         last_row_(last_row),
         out_(buffer),
         row_(first_row),
         row_begin_(first_row * width),
         row_ends_(row_ends),
-        origin_(origin) {
+        origin_(origin),
+        row_skips_(row_skips) {
     OpenRow();
   }
 
@@ -96,6 +98,7 @@ class RowRunWriter {
     CloseRow();
     ++row_;
     row_begin_ += width_;
+    if (row_skips_) *out_++ = 0;
     OpenRow();
   }
 
@@ -106,33 +109,48 @@ class RowRunWriter {
   uint64_t row_begin_;         // bit index of the current row's first pixel
   uint32_t* row_ends_;         // where each row's end is noted (nullptr: nowhere)
   const char* origin_;         // what row_ends_ are offsets from
+  bool row_skips_;             // a skip of 0 before each row after the first
   uint64_t previous_end_ = 0;  // bit index where the row's previous run ended
   uint64_t runs_ = 0;          // in the current row so far
   char* count_at_ = nullptr;   // where the current row's run count is written
 };
 
-// Whether the 64 bytes at `p` are all 0 (a loop the compiler turns into vector ORs).
-bool AllOff(const uint8_t* p) {
-  uint64_t any = 0;
-  for (size_t i = 0; i < 8; ++i) {
-    uint64_t v = 0;
-    std::memcpy(&v, p + 8 * i, 8);
-    any |= v;
-  }
-  return any == 0;
+// 16 bytes as two 64-bit lanes, which GCC and Clang compile to one SSE2 (or NEON) register: the
+// scalar loops over 8-byte words are not vectorized, and a frame's comparison is most of the cost
+// of encoding what changed.
+using Lanes = uint64_t __attribute__((vector_size(16)));
+
+Lanes Load16(const uint8_t* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
 }
 
-// Whether the 64 bytes at `a` and `b` are the same (vector XORs and ORs, as AllOff).
+// Whether the 64 bytes at `p` are all 0.
+bool AllOff(const uint8_t* p) {
+  const Lanes any = Load16(p) | Load16(p + 16) | Load16(p + 32) | Load16(p + 48);
+  return (any[0] | any[1]) == 0;
+}
+
+// Whether the 64 bytes at `a` and `b` are the same.
 bool SameBlock(const uint8_t* a, const uint8_t* b) {
-  uint64_t any = 0;
-  for (size_t i = 0; i < 8; ++i) {
-    uint64_t x = 0;
-    uint64_t y = 0;
-    std::memcpy(&x, a + 8 * i, 8);
-    std::memcpy(&y, b + 8 * i, 8);
-    any |= x ^ y;
+  const Lanes any = (Load16(a) ^ Load16(b)) | (Load16(a + 16) ^ Load16(b + 16)) |
+                    (Load16(a + 32) ^ Load16(b + 32)) | (Load16(a + 48) ^ Load16(b + 48));
+  return (any[0] | any[1]) == 0;
+}
+
+// The offset of the first 64-byte block from `from` on (a multiple of 64) where the packed frames
+// `a` and `b` of `size` bytes differ, or of their last, partial block; `size` when there is none.
+// Skips 256 equal bytes at a time: most of a frame is as it was.
+size_t NextDifferingBlock(const uint8_t* a, const uint8_t* b, size_t from, size_t size) {
+  while (from + 256 <= size) {
+    Lanes any = Load16(a + from) ^ Load16(b + from);
+    for (size_t i = 16; i < 256; i += 16) any |= Load16(a + from + i) ^ Load16(b + from + i);
+    if ((any[0] | any[1]) != 0) break;
+    from += 256;
   }
-  return any == 0;
+  while (from + 64 <= size && SameBlock(a + from, b + from)) from += 64;
+  return from;
 }
 
 // The 64 pixels from bit index 64 * word on, the first in the most significant bit; bits past
@@ -152,16 +170,16 @@ uint64_t LoadWord(std::span<const uint8_t> bytes, size_t word) {
 }
 
 // Writes the ROW_RUNS encoding of the rows [first_row, last_row) of `frame` at `out` and
-// returns its end (row_ends and origin as for RowRunWriter). Scans the packed frame 64 bits
-// at a time and skips all-off (or, inside a run, all-on) words, so the cost follows the number
-// of runs, not of pixels.
+// returns its end (row_ends, origin and row_skips as for RowRunWriter). Scans the packed frame
+// 64 bits at a time and skips all-off (or, inside a run, all-on) words, so the cost follows the
+// number of runs, not of pixels.
 char* EncodeRows(const p2p::BitFrame& frame, uint64_t first_row, uint64_t last_row, char* out,
-                 uint32_t* row_ends, const char* origin) {
+                 uint32_t* row_ends, const char* origin, bool row_skips = false) {
   const auto bytes = frame.bytes();
   const auto width = static_cast<uint64_t>(frame.width());
   const uint64_t begin = first_row * width;
   const uint64_t end = last_row * width;
-  RowRunWriter writer(width, first_row, last_row, out, row_ends, origin);
+  RowRunWriter writer(width, first_row, last_row, out, row_ends, origin, row_skips);
   // The words holding the bits [begin, end); bits outside it are masked off as they are read.
   const size_t first_word = begin / 64;
   const size_t words = std::min((end + 63) / 64, (bytes.size() + 7) / 8);
@@ -198,6 +216,21 @@ char* EncodeRows(const p2p::BitFrame& frame, uint64_t first_row, uint64_t last_r
   }
   if (in_run) writer.AddRun(run_begin, end);
   return writer.Finish();
+}
+
+// Whether row `y` of width `width` differs between the packed frames `a` and `b` (of one size).
+bool RowDiffers(std::span<const uint8_t> a, std::span<const uint8_t> b, uint64_t y,
+                uint64_t width) {
+  const uint64_t begin = y * width;
+  const uint64_t end = begin + width;
+  for (uint64_t w = begin / 64; w * 64 < end; ++w) {
+    uint64_t differ = LoadWord(a, w) ^ LoadWord(b, w);
+    const uint64_t base = w * 64;
+    if (base < begin) differ &= ~uint64_t{0} >> (begin - base);
+    if (base + 64 > end) differ &= ~(~uint64_t{0} >> (end - base));
+    if (differ != 0) return true;
+  }
+  return false;
 }
 
 // A scratch buffer of this thread's of at least `bytes`, grown once: cheaper than growing an
@@ -358,42 +391,22 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
 }
 
 void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
-  EncodeAgainstBase(frame, nullptr);
-  out.assign(encoded_);
-}
-
-void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
-  P2P_CHECK_MSG(HoldsBase(frame.width(), frame.height()),
-                "a ROW_DELTA frame needs a base of its size: Encode a key frame first");
-  EncodeAgainstBase(frame, &out);
-}
-
-void RowRunEncoder::EncodeAgainstBase(const p2p::BitFrame& frame, std::string* delta) {
   const auto width = static_cast<uint64_t>(frame.width());
   const auto height = static_cast<uint64_t>(frame.height());
   const auto bytes = frame.bytes();
-  const uint64_t runs_bytes =
-      MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS);
-  // The new encoding goes at the start of the scratch buffer, a delta after it.
-  char* scratch = Scratch(
-      runs_bytes + (delta == nullptr
-                        ? 0
-                        : MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_DELTA)));
-  if (frame.width() != width_ || frame.height() != height_) {
-    width_ = frame.width();
-    height_ = frame.height();
-    previous_.assign(bytes.begin(), bytes.end());
-    row_ends_.assign(height, 0);
+  char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
+  if (!HoldsBase(frame.width(), frame.height()) || !encoded_current_) {
+    base_.Assign(frame);
+    row_ends_.resize(height);
     const char* end = EncodeRows(frame, 0, height, scratch, row_ends_.data(), scratch);
     encoded_.assign(scratch, static_cast<size_t>(end - scratch));
+    encoded_current_ = true;
+    changed_.reserve((bytes.size() + 63) / 64);  // so that EncodeDelta allocates nothing
+    out.assign(encoded_);
     return;
   }
-  if (delta != nullptr && old_ends_.size() != height) old_ends_.assign(height, 0);
-  char* const delta_begin = scratch + runs_bytes;
-  char* delta_at = delta_begin;
-  uint64_t delta_row = 0;  // the row after the last one the delta lists
-  // The rows that differ from the previous frame (compared 512 pixels at a time, then 64 at a
-  // time where they differ) are encoded again; the others' bytes are copied from the previous
+  // The rows that differ from the previous frame (compared 2048 pixels at a time, then 512,
+  // then 64 where they differ) are encoded again; the others' bytes are copied from the previous
   // encoding.
   char* at = scratch;
   uint64_t clean_from = 0;  // the first row not yet written
@@ -410,47 +423,21 @@ void RowRunEncoder::EncodeAgainstBase(const p2p::BitFrame& frame, std::string* d
     clean_from = upto;
     old_from = old_to;
   };
-  // Lists in the delta the rows of [first, last), just encoded again from `begin` on, whose
-  // bytes differ from their previous encoding (old_ends_ and `old_begin`): a row's encoding is
-  // canonical, so its bytes differ exactly when its pixels do.
-  const auto list_changed = [&](uint64_t first, uint64_t last, const char* begin,
-                                uint64_t old_begin) {
-    for (uint64_t y = first; y < last; ++y) {
-      const char* end = scratch + row_ends_[y];
-      const auto size = static_cast<size_t>(end - begin);
-      if (size != old_ends_[y] - old_begin ||
-          std::memcmp(begin, encoded_.data() + old_begin, size) != 0) {
-        delta_at = WriteVarint(y - delta_row, delta_at);
-        std::memcpy(delta_at, begin, size);
-        delta_at += size;
-        delta_row = y + 1;
-      }
-      begin = end;
-      old_begin = old_ends_[y];
-    }
-  };
   const auto encode = [&](uint64_t first, uint64_t last) {  // rows [first, last) again
     copy_clean(first);
     const uint64_t old_to = row_ends_[last - 1];
-    if (delta != nullptr) {
-      std::copy(row_ends_.begin() + static_cast<ptrdiff_t>(first),
-                row_ends_.begin() + static_cast<ptrdiff_t>(last),
-                old_ends_.begin() + static_cast<ptrdiff_t>(first));
-    }
-    const char* begin = at;
     at = EncodeRows(frame, first, last, at, row_ends_.data(), scratch);
-    if (delta != nullptr) list_changed(first, last, begin, old_from);
     shift = static_cast<int64_t>(row_ends_[last - 1]) - static_cast<int64_t>(old_to);
     clean_from = last;
     old_from = old_to;
   };
   const size_t size = bytes.size();
-  const std::span<const uint8_t> previous(previous_);
+  const std::span<uint8_t> previous = base_.mutable_bytes();
   uint64_t dirty_first = 0;
   uint64_t dirty_last = 0;  // the pending rows to encode again: [dirty_first, dirty_last)
-  for (size_t b = 0; b < size; b += 64) {
+  for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), 0, size); b < size;
+       b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, size)) {
     const size_t n = std::min<size_t>(64, size - b);
-    if (n == 64 && SameBlock(bytes.data() + b, previous_.data() + b)) continue;
     // The rows of the pixels from the first to the last that differ, word by word.
     for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
       const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
@@ -465,14 +452,79 @@ void RowRunEncoder::EncodeAgainstBase(const p2p::BitFrame& frame, std::string* d
       }
       dirty_last = std::max(dirty_last, last);
     }
-    std::memcpy(previous_.data() + b, bytes.data() + b, n);
+    std::memcpy(previous.data() + b, bytes.data() + b, n);
   }
-  if (dirty_last != 0) {  // else the same frame as before
-    encode(dirty_first, dirty_last);
-    copy_clean(height);
-    encoded_.assign(scratch, static_cast<size_t>(at - scratch));
+  if (dirty_last == 0) {  // the same frame as before
+    out.assign(encoded_);
+    return;
   }
-  if (delta != nullptr) delta->assign(delta_begin, static_cast<size_t>(delta_at - delta_begin));
+  encode(dirty_first, dirty_last);
+  copy_clean(height);
+  encoded_.assign(scratch, static_cast<size_t>(at - scratch));
+  out.assign(encoded_);
+}
+
+void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
+  P2P_CHECK_MSG(HoldsBase(frame.width(), frame.height()),
+                "a ROW_DELTA frame needs a base of its size: Encode a key frame first");
+  // The base's ROW_RUNS encoding is not kept up to date: the next key frame is encoded whole.
+  encoded_current_ = false;
+  const auto width = static_cast<uint64_t>(frame.width());
+  const auto height = static_cast<uint64_t>(frame.height());
+  const auto bytes = frame.bytes();
+  char* const begin =
+      Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_DELTA));
+  char* at = begin;
+  const std::span<uint8_t> previous = base_.mutable_bytes();
+  uint64_t listed_to = 0;  // the row after the last one listed
+  // Lists the rows of [first, last) that differ. 64 pixels or more a row, every row of a range
+  // holds a pixel that differs (a range is the rows of a 64-bit word's first and last differing
+  // pixels, two rows at most, or ranges that touch), so they are encoded at once; narrower
+  // rows are compared one by one, the base being still untouched.
+  const auto list = [&](uint64_t first, uint64_t last) {
+    if (width >= 64) {
+      at = WriteVarint(first - listed_to, at);
+      at = EncodeRows(frame, first, last, at, nullptr, nullptr, /*row_skips=*/true);
+      listed_to = last;
+      return;
+    }
+    for (uint64_t y = first; y < last; ++y) {
+      if (!RowDiffers(bytes, previous, y, width)) continue;
+      at = WriteVarint(y - listed_to, at);
+      at = EncodeRows(frame, y, y + 1, at, nullptr, nullptr);
+      listed_to = y + 1;
+    }
+  };
+  // The rows that differ (compared 2048 pixels at a time, then 512, then 64 where they differ),
+  // listed once the blocks past them are compared; the blocks that differ are copied into the
+  // base at the end.
+  changed_.clear();
+  const size_t size = bytes.size();
+  uint64_t dirty_first = 0;
+  uint64_t dirty_last = 0;  // the pending rows to list: [dirty_first, dirty_last)
+  for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), 0, size); b < size;
+       b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, size)) {
+    const size_t n = std::min<size_t>(64, size - b);
+    changed_.push_back(static_cast<uint32_t>(b));
+    for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
+      const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
+      if (differ == 0) continue;
+      const uint64_t first = std::min<uint64_t>(
+          (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
+      const uint64_t last = std::min<uint64_t>(
+          (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
+      if (dirty_last == 0 || first > dirty_last) {
+        if (dirty_last != 0) list(dirty_first, dirty_last);
+        dirty_first = first;
+      }
+      dirty_last = std::max(dirty_last, last);
+    }
+  }
+  if (dirty_last != 0) list(dirty_first, dirty_last);
+  for (const uint32_t b : changed_) {
+    std::memcpy(previous.data() + b, bytes.data() + b, std::min<size_t>(64, size - b));
+  }
+  out.assign(begin, static_cast<size_t>(at - begin));
 }
 
 void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,

@@ -39,38 +39,38 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
 void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
 
 // Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
-// EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded and that
-// encoding, compares the new frame with it 512 pixels at a time (64 where they differ), encodes
-// again only the rows that differ and copies the others' bytes (a Pong frame changes in a few rows
-// a step). Holds one packed frame, one encoded frame and a row's offset per row (two with
-// EncodeDelta). Its base, the last frame it encoded, is whatever it was last given: a world's
-// replies alone go through it, so that the base of a reply's delta is the previous reply's frame.
-// Once warm (a frame of the same size encoded before), encoding allocates nothing but what `out`
-// lacks.
+// EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded (its base) and
+// that encoding, compares the new frame with it 512 pixels at a time (64 where they differ),
+// encodes again only the rows that differ and copies the others' bytes (a Pong frame changes in a
+// few rows a step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows that differ,
+// encoded. The base is whatever it was last given: a world's replies alone go through it, so
+// that the base of a reply's delta is the previous reply's frame. Holds one packed frame, one
+// encoded frame, a row's offset per row and, for deltas, 4 bytes per 64 bytes of a packed frame.
+// Once warm (a frame of the same size encoded before), encoding allocates nothing but what
+// `out` lacks.
 class RowRunEncoder {
  public:
   // Encodes `frame` as ROW_RUNS into `out` (reusing its capacity); `frame` becomes the base.
+  // After an EncodeDelta the whole frame is encoded (the cost of EncodeRowRuns).
   void Encode(const p2p::BitFrame& frame, std::string& out);
   // Encodes `frame` as FRAME_ENCODING_ROW_DELTA data (proto/pong/v1/pong.proto) against the base
   // into `out`: each row whose pixels differ, in increasing order, as its varint skip then its
-  // ROW_RUNS bytes; empty when nothing changed. `frame` then becomes the base, its ROW_RUNS
-  // encoding encoded(). Requires a base of the same width and height (a bug otherwise: aborts).
+  // ROW_RUNS bytes; empty when nothing changed. `frame` then becomes the base. Requires a base of
+  // the same width and height (a bug otherwise: aborts).
   void EncodeDelta(const p2p::BitFrame& frame, std::string& out);
   // Whether there is a base of `width` x `height` for EncodeDelta.
-  bool HoldsBase(int width, int height) const { return width == width_ && height == height_; }
-  // The ROW_RUNS encoding of the base (empty before the first frame).
-  const std::string& encoded() const { return encoded_; }
+  bool HoldsBase(int width, int height) const {
+    return width == base_.width() && height == base_.height();
+  }
+  // The last frame encoded (an empty frame before the first).
+  const p2p::BitFrame& base() const { return base_; }
 
  private:
-  // Encodes `frame` into encoded_ and, with `delta`, its rows that differ from the base there.
-  void EncodeAgainstBase(const p2p::BitFrame& frame, std::string* delta);
-
-  int width_ = -1;
-  int height_ = -1;
-  std::vector<uint8_t> previous_;   // the packed bytes of the last frame encoded
-  std::string encoded_;             // its encoding
+  p2p::BitFrame base_;              // the last frame encoded
+  bool encoded_current_ = false;    // encoded_ and row_ends_ are base_'s (no EncodeDelta since)
+  std::string encoded_;             // the ROW_RUNS encoding of the last frame Encode encoded
   std::vector<uint32_t> row_ends_;  // where each of its rows ends in encoded_
-  std::vector<uint32_t> old_ends_;  // EncodeDelta's copy of the ends of the rows it encodes again
+  std::vector<uint32_t> changed_;   // EncodeDelta's: the offsets of the 64-byte blocks that differ
 };
 
 // Encodes `frame` into `wire` as EncodeFrame does, ROW_RUNS with `row_runs` (the world's).

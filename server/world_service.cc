@@ -109,11 +109,14 @@ uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncodi
   const uint64_t packed = p2p::PackedSize(static_cast<int>(width), static_cast<int>(height));
   const uint64_t largest = MaxEncodedFrameBytes(width, height, encoding);
   // A ROW_RUNS world's RowRunEncoder holds one more packed frame, its encoding and a row offset
-  // per row; a ROW_DELTA world's the same (its encoding ROW_RUNS) and one more offset per row.
+  // per row; a ROW_DELTA world's the same (its key frames' encoding ROW_RUNS) and 4 bytes per
+  // 64 of a packed frame.
   const uint64_t runs = MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS);
   uint64_t encoder = 0;
   if (encoding == pong::v1::FRAME_ENCODING_ROW_RUNS) encoder = packed + runs + 4 * height;
-  if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) encoder = packed + runs + 8 * height;
+  if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
+    encoder = packed + runs + 4 * height + 4 * ((packed + 63) / 64);
+  }
   return 2 * packed + 2 * largest + encoder + 4096;
 }
 
@@ -850,11 +853,11 @@ void WorldService::Publish(Counters& counters, const Hosted& h,
   thread_local pong::v1::StreamFrame frame;
   *frame.mutable_observation() = observation;
   if (h.encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
-    // Spectators join at any time and hold no base: the stream carries the frame whole, the
-    // ROW_RUNS encoding the world's encoder made of it, with no number.
+    // Spectators join at any time and hold no base: the stream carries the frame whole
+    // (the reply's, its encoder's base), in ROW_RUNS, with no number.
     pong::v1::Frame& wire = *frame.mutable_observation()->mutable_frame();
     wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
-    wire.set_data(h.row_runs.encoded());
+    EncodeRowRuns(h.row_runs.base(), *wire.mutable_data());
     wire.clear_number();
   }
   frame.set_action(static_cast<pong::v1::Action>(wire_action));

@@ -129,9 +129,8 @@ struct ServiceStats {
 // The memory a hosted world holds, as counted against ServiceOptions::max_world_memory_bytes:
 // its rendered and background frames (one bit per pixel), its latest observation and one
 // reply or stream frame in flight (each in the world's encoding), for ROW_RUNS its
-// RowRunEncoder's (one more packed frame, its encoding and 4 bytes a row; for ROW_DELTA, whose
-// encoder also keeps the frame's ROW_RUNS encoding, 8 bytes a row), and a fixed 4 KiB for the
-// rest.
+// RowRunEncoder's (one more packed frame, its encoding and 4 bytes a row; for ROW_DELTA also 4
+// bytes per 64 bytes of a packed frame), and a fixed 4 KiB for the rest.
 uint64_t WorldMemoryBytes(uint64_t width, uint64_t height, pong::v1::FrameEncoding encoding);
 
 // Bytes one item of a BatchReply may take at most, besides its frame's data: the result and

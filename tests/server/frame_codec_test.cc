@@ -196,8 +196,9 @@ TEST(RowRuns, EncodingWhatChangedAgreesOnRandomChanges) {
 
 // Feeds `frames` to one RowRunEncoder, the first as a key frame and every later one as a delta:
 // each delta applied to the previous frame gives the frame, is empty exactly when nothing
-// changed, fits the bound, and the encoder's ROW_RUNS encoding of the frame (the stream's) is
-// EncodeRowRuns's bytes. Every `key_every`-th frame is a key frame instead (Step.full_frame).
+// changed and fits the bound, and the encoder's base (the stream's frame) is the frame. Every
+// `key_every`-th frame is a key frame instead (Step.full_frame; 1: every frame), EncodeRowRuns's
+// bytes whether deltas or key frames came before it.
 void ExpectDeltasApply(const std::vector<p2p::BitFrame>& frames, size_t key_every = 0) {
   pong::server::RowRunEncoder encoder;
   pong::v1::Frame wire;  // reused, as the server reuses a world's observation
@@ -206,11 +207,11 @@ void ExpectDeltasApply(const std::vector<p2p::BitFrame>& frames, size_t key_ever
     const bool key = i == 0 || (key_every != 0 && i % key_every == 0);
     pong::server::EncodeDeltaFrame(frame, i + 1, key, encoder, wire);
     ASSERT_EQ(wire.number(), i + 1);
-    ASSERT_EQ(encoder.encoded(), Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS).data())
-        << "frame " << i << ", " << frame.width() << " x " << frame.height();
+    ASSERT_EQ(encoder.base(), frame) << "frame " << i;
     if (key) {
       ASSERT_EQ(wire.encoding(), pong::v1::FRAME_ENCODING_ROW_RUNS) << "frame " << i;
-      ASSERT_EQ(wire.data(), encoder.encoded()) << "frame " << i;
+      ASSERT_EQ(wire.data(), Encode(frame, pong::v1::FRAME_ENCODING_ROW_RUNS).data())
+          << "frame " << i << ", " << frame.width() << " x " << frame.height();
       continue;
     }
     ASSERT_EQ(wire.encoding(), pong::v1::FRAME_ENCODING_ROW_DELTA) << "frame " << i;
@@ -240,7 +241,9 @@ TEST(RowDeltaEncoding, AHandWorkedDelta) {
   EXPECT_EQ(data, std::string("\x00\x01\x01\x02\x01\x00", 6));
   encoder.EncodeDelta(next, data);
   EXPECT_EQ(data, "") << "nothing changed";
-  EXPECT_EQ(encoder.encoded(), std::string("\x01\x01\x02\x00\x00", 5));
+  EXPECT_EQ(encoder.base(), next);
+  encoder.Encode(next, data);  // a key frame after deltas: the whole frame
+  EXPECT_EQ(data, std::string("\x01\x01\x02\x00\x00", 5));
 }
 
 TEST(RowDeltaEncoding, TheBoundHoldsWhenEveryRowChanges) {
@@ -276,6 +279,7 @@ TEST(RowDeltaEncoding, DeltasApplyOnAWorldsFrames) {
     }
     ExpectDeltasApply(frames);
     ExpectDeltasApply(frames, /*key_every=*/7);
+    ExpectDeltasApply(frames, /*key_every=*/1);
   }
 }
 
