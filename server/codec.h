@@ -40,14 +40,14 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
 
 // Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
 // EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded (its base) and
-// that encoding, compares the new frame with it 512 pixels at a time (64 where they differ),
-// encodes again only the rows that differ and copies the others' bytes (a Pong frame changes in a
-// few rows a step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows that differ,
-// encoded. The base is whatever it was last given: a world's replies alone go through it, so
-// that the base of a reply's delta is the previous reply's frame. Holds one packed frame, one
-// encoded frame, a row's offset per row and, for deltas, 4 bytes per 64 bytes of a packed frame.
-// Once warm (a frame of the same size encoded before), encoding allocates nothing but what
-// `out` lacks.
+// that encoding, compares the new frame with it 2048 pixels at a time (then 512, then 64 where
+// they differ), encodes again only the rows that differ and copies the others' bytes (a Pong frame
+// changes in a few rows a step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows
+// that differ, encoded. The base is whatever it was last given: a ROW_DELTA world's replies alone
+// go through it, so that the base of a reply's delta is the previous reply's frame. Holds one
+// packed frame, one encoded frame, a row's offset per row and, for deltas, 4 bytes per 64 bytes of
+// a packed frame. Once warm (a frame of the same size encoded before), encoding allocates nothing
+// but what `out` lacks.
 class RowRunEncoder {
  public:
   // Encodes `frame` as ROW_RUNS into `out` (reusing its capacity); `frame` becomes the base.
@@ -80,8 +80,8 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  RowRunEncoder& row_runs, pong::v1::Frame& wire);
 
 // Encodes a ROW_DELTA world's frame `frame` numbered `number` into `wire`: a key frame (encoding
-// ROW_RUNS, `row_runs` restarting from it) when `key`, else ROW_DELTA data against the frame
-// `row_runs` encoded last, which must be the world's frame numbered `number` - 1.
+// ROW_RUNS) when `key` or when `row_runs` holds no base of its size, else ROW_DELTA data against
+// the frame `row_runs` encoded last, which must be the world's frame numbered `number` - 1.
 void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,
                       RowRunEncoder& row_runs, pong::v1::Frame& wire);
 

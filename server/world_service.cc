@@ -25,7 +25,7 @@ struct WorldService::Hosted {
   std::string topic;   // its stream topic, "world/<id>/"
   world::World world;  // holds its rendered frame
   pong::v1::FrameEncoding encoding;
-  RowRunEncoder row_runs;  // its frames' ROW_RUNS encoding, kept to encode what changed
+  RowRunEncoder row_runs;  // holds the world's last frame encoded, to encode what changed
   double tick_rate_hz;
   Clock::duration period;  // between two real-time ticks; zero for a lock-step world
   uint64_t memory_bytes;   // WorldMemoryBytes, counted against the server's budget
