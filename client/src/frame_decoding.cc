@@ -70,14 +70,12 @@ class RowReader {
 
   bool done() const { return at_ == data_.size(); }
   size_t left() const { return data_.size() - at_; }
-  uint32_t row() const { return y_; }
   void set_row(uint32_t y) { y_ = y; }
 
   p2p::Status Bad(std::string_view what) const {
     return p2p::InvalidArgument(
-        fmt::format("{} frame ({} x {}, {} bytes) is malformed at byte "
-                    "{}, row {}: {}",
-                    encoding_, w_, h_, data_.size(), at_, y_, what));
+        fmt::format("{} frame ({} x {}, {} bytes) is malformed at byte {}, row {}: {}", encoding_,
+                    w_, h_, data_.size(), at_, y_, what));
   }
   // The error of the last failed Read.
   p2p::Status BadVarint() const { return Bad(fmt::format(fmt::runtime(failure_), field_)); }
