@@ -11,6 +11,7 @@ import socket
 
 import pytest
 
+from pong.v1 import pong_pb2
 from pong_client.server_process import ServerProcess
 
 
@@ -21,6 +22,12 @@ def binary(variable):
         pytest.fail("%s must name an executable (got %r); run the tests through ctest"
                     % (variable, path))
     return path
+
+
+def python_encodings(client):
+    """The frame encodings `client`'s server offers that the Python client decodes: all but
+    FRAME_ENCODING_ROW_DELTA (stateful frames, which the C++ client takes)."""
+    return [e for e in client.server_info.encodings if e != pong_pb2.FRAME_ENCODING_ROW_DELTA]
 
 
 @pytest.fixture

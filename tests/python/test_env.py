@@ -13,7 +13,7 @@ import pong_client
 from pong.v1 import pong_pb2
 from pong_client.server_process import ServerProcess
 
-from conftest import binary
+from conftest import binary, python_encodings
 
 HEIGHT, WIDTH = 200, 300
 # Default world: walls (2 rows top and bottom), two 4 x 30 paddles, a 4 x 4 puck.
@@ -109,7 +109,7 @@ def test_same_seed_and_actions_give_the_same_frames(server):
 
 def test_every_encoding_gives_the_same_observations(server):
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     assert pong_pb2.FRAME_ENCODING_PACKED_BITS in encodings
     assert pong_pb2.FRAME_ENCODING_BYTES in encodings
     assert pong_pb2.FRAME_ENCODING_ROW_RUNS in encodings
@@ -128,7 +128,7 @@ def test_every_encoding_gives_the_same_observations(server):
 
 def test_packed_observations_are_the_pixels_packed_in_every_encoding(server):
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     actions = np.random.default_rng(8).integers(3, size=80).tolist()
     config = {"max_steps": 30}
     for encoding in encodings:
@@ -157,7 +157,7 @@ def test_packed_observations_are_the_pixels_packed_in_every_encoding(server):
 
 def test_runs_observations_are_the_pixels_runs_in_every_encoding(server):
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     actions = np.random.default_rng(9).integers(3, size=60).tolist()
     config = {"max_steps": 25}
     for encoding in encodings:

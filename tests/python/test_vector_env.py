@@ -10,7 +10,7 @@ from pong.v1 import pong_pb2
 from pong_client import _native, reset_item, step_item
 from pong_client.server_process import ServerProcess
 
-from conftest import binary
+from conftest import binary, python_encodings
 
 HEIGHT, WIDTH = 200, 300
 UP, DOWN, STEADY = pong_pb2.ACTION_UP, pong_pb2.ACTION_DOWN, pong_pb2.ACTION_STEADY
@@ -256,7 +256,7 @@ def test_encodings_and_batch_paths_give_the_same_observations(server):
     config = {"max_steps": 15}
     want = run_vector(server.endpoint, actions, 3, seed=6, config=config)
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     runs = [run_vector(server.endpoint, actions, 3, seed=6, config=config, encoding=encoding)
             for encoding in encodings]
     with pong_client.Client(server.endpoint) as client:
@@ -280,7 +280,7 @@ def test_the_compiled_reader_reads_every_reply_of_a_run_as_pong_pb2(native, serv
         return batch
 
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     for encoding in encodings:
         for obs_type in ("pixels", "packed", "runs"):
             with monkeypatch.context() as patch:
@@ -306,7 +306,7 @@ def test_packed_observations_are_the_pixels_packed_with_the_same_autoresets(serv
     actions = np.random.default_rng(12).integers(3, size=(70, num_envs))
     config = {"max_steps": 12, "random_x_direction": True}
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     for encoding in encodings:
         pixels = run_vector(server.endpoint, actions, num_envs, seed=30, config=config,
                             encoding=encoding)
@@ -336,7 +336,7 @@ def test_runs_observations_are_the_pixels_runs_with_the_same_autoresets(server):
     actions = np.random.default_rng(13).integers(3, size=(60, num_envs))
     config = {"max_steps": 12, "random_x_direction": True}
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     for encoding in encodings:
         pixels = run_vector(server.endpoint, actions, num_envs, seed=31, config=config,
                             encoding=encoding)
@@ -368,7 +368,7 @@ def test_without_copies_the_env_reuses_one_array_with_the_same_contents(server):
     actions = np.random.default_rng(2).integers(3, size=(40, 3))
     config = {"max_steps": 15}
     with pong_client.Client(server.endpoint) as client:
-        encodings = list(client.server_info.encodings)
+        encodings = python_encodings(client)
     for encoding in encodings:
         for obs_type in ("pixels", "packed"):
             want = run_vector(server.endpoint, actions, 3, seed=8, config=config,
