@@ -16,6 +16,11 @@ add_executable(server_bench server_bench.cc)
 target_link_libraries(server_bench PRIVATE pong::server pong::embedded_server pong::client cppzmq
                       PkgConfig::ZMQ benchmark::benchmark p2p::warnings)
 
+# Drives a pong-server in batches without reading the frames, for measuring the server alone.
+add_executable(batch_bench_client batch_bench_client.cc)
+target_link_libraries(batch_bench_client PRIVATE pong::conformance CLI11::CLI11 cppzmq
+                      PkgConfig::ZMQ p2p::warnings)
+
 add_executable(embedded_server_test embedded_server_test.cc)
 target_link_libraries(embedded_server_test PRIVATE pong::embedded_server pong::client
                       GTest::gtest_main p2p::warnings)
@@ -37,6 +42,11 @@ add_executable(server_batch_test server_batch_test.cc)
 target_link_libraries(server_batch_test PRIVATE pong::client pong::test_support GTest::gmock GTest::gtest_main
                       p2p::warnings)
 pong_server_tests(server_batch_test 60)
+
+add_executable(row_delta_test row_delta_test.cc)
+target_link_libraries(row_delta_test PRIVATE pong::client pong::conformance pong::test_support
+                      cppzmq PkgConfig::ZMQ GTest::gmock GTest::gtest_main p2p::warnings)
+pong_server_tests(row_delta_test 60)
 
 add_executable(frame_codec_test frame_codec_test.cc)
 target_link_libraries(frame_codec_test PRIVATE pong::server pong::client GTest::gtest_main
