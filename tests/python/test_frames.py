@@ -208,6 +208,18 @@ def test_malformed_row_runs_are_clear_value_errors(bad, message):
     assert "ROW_RUNS" in str(error.value) or "frame size" in str(error.value)
 
 
+def test_row_delta_frames_are_refused_naming_row_runs():
+    # ROW_DELTA is stateful (the rows changed since the world's previous frame): this
+    # decoder keeps no previous frame, so it says which encoding to ask instead.
+    frame = pong_pb2.Frame(width=10, height=3, encoding=pong_pb2.FRAME_ENCODING_ROW_DELTA,
+                           data=bytes([1, 1, 2, 3]), number=2)
+    for decode in (lambda: pong_client.decode_frame(frame),
+                   lambda: pong_client.decode_runs([frame])):
+        with pytest.raises(pong_client.FrameError, match="ROW_DELTA.*create the world with "
+                           "FRAME_ENCODING_ROW_RUNS"):
+            decode()
+
+
 def test_every_truncation_of_a_frame_is_rejected():
     pixels = pong_like(np.random.default_rng(2), 20, 150)
     data = row_runs(pixels)
