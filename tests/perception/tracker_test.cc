@@ -6,6 +6,7 @@
 
 #include "agent/perception/components.h"
 #include "agent/perception/tracker_set.h"
+#include "tests/perception/hand_frames.h"
 
 namespace bootstrap::perception {
 namespace {
@@ -13,9 +14,7 @@ namespace {
 constexpr int kW = 300;
 constexpr int kH = 200;
 
-void FillRect(p2p::BitFrame& f, int x, int y, int w, int h) {
-  for (int r = y; r < y + h; ++r) f.SetRowSpan(r, x, x + w - 1);
-}
+using test_support::FillRect;
 
 TrackerSet::Params Params() {
   TrackerSet::Params p;
