@@ -233,6 +233,39 @@ bool RowDiffers(std::span<const uint8_t> a, std::span<const uint8_t> b, uint64_t
   return false;
 }
 
+// Finds where the packed frames `bytes` and `previous` (of one size, width x height) differ,
+// comparing 2048 pixels at a time, then 512, then 64 where they differ: calls on_rows(first,
+// last) for each range of rows [first, last) that holds differing pixels (the rows of a 64-bit
+// word's first and last differing pixels, two at most, merged with the next word's where they
+// touch), once the words past the range are compared; and on_block(b, n) after the n bytes of
+// each differing 64-byte block from offset b on are compared.
+template <typename OnRows, typename OnBlock>
+void ForEachDifferingRows(std::span<const uint8_t> bytes, std::span<const uint8_t> previous,
+                          uint64_t width, uint64_t height, OnRows on_rows, OnBlock on_block) {
+  const size_t size = bytes.size();
+  uint64_t dirty_first = 0;
+  uint64_t dirty_last = 0;  // the pending range: [dirty_first, dirty_last)
+  for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), 0, size); b < size;
+       b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, size)) {
+    const size_t n = std::min<size_t>(64, size - b);
+    for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
+      const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
+      if (differ == 0) continue;
+      const uint64_t first = std::min<uint64_t>(
+          (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
+      const uint64_t last = std::min<uint64_t>(
+          (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
+      if (dirty_last == 0 || first > dirty_last) {
+        if (dirty_last != 0) on_rows(dirty_first, dirty_last);
+        dirty_first = first;
+      }
+      dirty_last = std::max(dirty_last, last);
+    }
+    on_block(b, n);
+  }
+  if (dirty_last != 0) on_rows(dirty_first, dirty_last);
+}
+
 // A scratch buffer of this thread's of at least `bytes`, grown once: cheaper than growing an
 // output string byte by byte, or zero-filling it to the largest size.
 char* Scratch(uint64_t bytes) {
@@ -431,34 +464,20 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
     clean_from = last;
     old_from = old_to;
   };
-  const size_t size = bytes.size();
   const std::span<uint8_t> previous = base_.mutable_bytes();
-  uint64_t dirty_first = 0;
-  uint64_t dirty_last = 0;  // the pending rows to encode again: [dirty_first, dirty_last)
-  for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), 0, size); b < size;
-       b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, size)) {
-    const size_t n = std::min<size_t>(64, size - b);
-    // The rows of the pixels from the first to the last that differ, word by word.
-    for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
-      const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
-      if (differ == 0) continue;
-      const uint64_t first = std::min<uint64_t>(
-          (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
-      const uint64_t last = std::min<uint64_t>(
-          (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
-      if (dirty_last == 0 || first > dirty_last) {
-        if (dirty_last != 0) encode(dirty_first, dirty_last);
-        dirty_first = first;
-      }
-      dirty_last = std::max(dirty_last, last);
-    }
-    std::memcpy(previous.data() + b, bytes.data() + b, n);
-  }
-  if (dirty_last == 0) {  // the same frame as before
+  bool changed = false;
+  ForEachDifferingRows(
+      bytes, previous, width, height,
+      [&](uint64_t first, uint64_t last) {
+        encode(first, last);
+        changed = true;
+      },
+      // The encoding reads only the new frame, so a block compared is copied into the base.
+      [&](size_t b, size_t n) { std::memcpy(previous.data() + b, bytes.data() + b, n); });
+  if (!changed) {  // the same frame as before
     out.assign(encoded_);
     return;
   }
-  encode(dirty_first, dirty_last);
   copy_clean(height);
   encoded_.assign(scratch, static_cast<size_t>(at - scratch));
   out.assign(encoded_);
@@ -499,28 +518,9 @@ void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
   // listed once the blocks past them are compared; the blocks that differ are copied into the
   // base at the end.
   changed_.clear();
+  ForEachDifferingRows(bytes, previous, width, height, list,
+                       [&](size_t b, size_t) { changed_.push_back(static_cast<uint32_t>(b)); });
   const size_t size = bytes.size();
-  uint64_t dirty_first = 0;
-  uint64_t dirty_last = 0;  // the pending rows to list: [dirty_first, dirty_last)
-  for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), 0, size); b < size;
-       b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, size)) {
-    const size_t n = std::min<size_t>(64, size - b);
-    changed_.push_back(static_cast<uint32_t>(b));
-    for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
-      const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
-      if (differ == 0) continue;
-      const uint64_t first = std::min<uint64_t>(
-          (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
-      const uint64_t last = std::min<uint64_t>(
-          (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
-      if (dirty_last == 0 || first > dirty_last) {
-        if (dirty_last != 0) list(dirty_first, dirty_last);
-        dirty_first = first;
-      }
-      dirty_last = std::max(dirty_last, last);
-    }
-  }
-  if (dirty_last != 0) list(dirty_first, dirty_last);
   for (const uint32_t b : changed_) {
     std::memcpy(previous.data() + b, bytes.data() + b, std::min<size_t>(64, size - b));
   }

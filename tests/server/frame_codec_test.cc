@@ -148,23 +148,29 @@ void ExpectSuccessiveFramesAgree(const std::vector<p2p::BitFrame>& frames) {
   }
 }
 
+// 600 successive frames of a default world with `pixel_noise` `noise` (seed 7), played with
+// random actions and reset when an episode ends.
+void PlayFrames(double noise, std::vector<p2p::BitFrame>& frames) {
+  pong::world::WorldConfig config;
+  config.pixel_noise = noise;
+  auto world = pong::world::World::Create(config, 7);
+  ASSERT_TRUE(world.ok());
+  p2p::Rng rng(11);
+  world->Reset();
+  for (int t = 0; t < 600; ++t) {
+    frames.push_back(world->Render());
+    if (world->episode_over()) {
+      world->Reset();
+    } else {
+      world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
+    }
+  }
+}
+
 TEST(RowRuns, EncodingWhatChangedAgreesOnAWorldsFrames) {
   for (double noise : {0.0, 0.01}) {
-    pong::world::WorldConfig config;
-    config.pixel_noise = noise;
-    auto world = pong::world::World::Create(config, 7);
-    ASSERT_TRUE(world.ok());
-    p2p::Rng rng(11);
     std::vector<p2p::BitFrame> frames;
-    world->Reset();
-    for (int t = 0; t < 600; ++t) {
-      frames.push_back(world->Render());
-      if (world->episode_over()) {
-        world->Reset();
-      } else {
-        world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE(PlayFrames(noise, frames));
     ExpectSuccessiveFramesAgree(frames);
   }
 }
@@ -262,21 +268,8 @@ TEST(RowDeltaEncoding, TheBoundHoldsWhenEveryRowChanges) {
 
 TEST(RowDeltaEncoding, DeltasApplyOnAWorldsFrames) {
   for (double noise : {0.0, 0.01}) {
-    pong::world::WorldConfig config;
-    config.pixel_noise = noise;
-    auto world = pong::world::World::Create(config, 7);
-    ASSERT_TRUE(world.ok());
-    p2p::Rng rng(11);
     std::vector<p2p::BitFrame> frames;
-    world->Reset();
-    for (int t = 0; t < 600; ++t) {
-      frames.push_back(world->Render());
-      if (world->episode_over()) {
-        world->Reset();
-      } else {
-        world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE(PlayFrames(noise, frames));
     ExpectDeltasApply(frames);
     ExpectDeltasApply(frames, /*key_every=*/7);
     ExpectDeltasApply(frames, /*key_every=*/1);
