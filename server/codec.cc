@@ -266,6 +266,16 @@ void ForEachDifferingRows(std::span<const uint8_t> bytes, std::span<const uint8_
   if (dirty_last != 0) on_rows(dirty_first, dirty_last);
 }
 
+// Sets `wire`'s size, encoding and number (0: a frame of a world that is not ROW_DELTA, whose
+// reused message may have held one that was).
+void SetHeader(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding, uint64_t number,
+               pong::v1::Frame& wire) {
+  wire.set_width(static_cast<uint32_t>(frame.width()));
+  wire.set_height(static_cast<uint32_t>(frame.height()));
+  wire.set_encoding(encoding);
+  wire.set_number(number);
+}
+
 // A scratch buffer of this thread's of at least `bytes`, grown once: cheaper than growing an
 // output string byte by byte, or zero-filling it to the largest size.
 char* Scratch(uint64_t bytes) {
@@ -386,9 +396,7 @@ pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& c) {
 
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  pong::v1::Frame& wire) {
-  wire.set_width(static_cast<uint32_t>(frame.width()));
-  wire.set_height(static_cast<uint32_t>(frame.height()));
-  wire.set_encoding(encoding);
+  SetHeader(frame, encoding, 0, wire);
   std::string* data = wire.mutable_data();
   const auto bytes = frame.bytes();
   if (encoding == pong::v1::FRAME_ENCODING_BYTES) {
@@ -409,9 +417,7 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
     EncodeFrame(frame, encoding, wire);
     return;
   }
-  wire.set_width(static_cast<uint32_t>(frame.width()));
-  wire.set_height(static_cast<uint32_t>(frame.height()));
-  wire.set_encoding(encoding);
+  SetHeader(frame, encoding, 0, wire);
   row_runs.Encode(frame, *wire.mutable_data());
 }
 
@@ -529,14 +535,11 @@ void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
 
 void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,
                       RowRunEncoder& row_runs, pong::v1::Frame& wire) {
-  wire.set_width(static_cast<uint32_t>(frame.width()));
-  wire.set_height(static_cast<uint32_t>(frame.height()));
-  wire.set_number(number);
   if (key || !row_runs.HoldsBase(frame.width(), frame.height())) {
-    wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
+    SetHeader(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, number, wire);
     row_runs.Encode(frame, *wire.mutable_data());
   } else {
-    wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_DELTA);
+    SetHeader(frame, pong::v1::FRAME_ENCODING_ROW_DELTA, number, wire);
     row_runs.EncodeDelta(frame, *wire.mutable_data());
   }
 }

@@ -28,8 +28,8 @@ pong::v1::WorldConfig ConfigToProto(const world::WorldConfig& config);
 using pong::v1::ActionFromProto;
 using pong::v1::ActionToProto;
 
-// Encodes `frame` into `wire` (reusing its buffers). `encoding` must be PACKED_BITS, BYTES or
-// ROW_RUNS.
+// Encodes `frame` into `wire` (reusing its buffers), with no number. `encoding` must be
+// PACKED_BITS, BYTES or ROW_RUNS.
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
                  pong::v1::Frame& wire);
 

@@ -92,7 +92,6 @@ void FillObservation(uint64_t id, const world::World& w, const p2p::BitFrame& fr
     EncodeDeltaFrame(frame, ++frames_sent, key, row_runs, wire);
   } else {
     EncodeFrame(frame, encoding, row_runs, wire);
-    wire.clear_number();  // a reused batch result may have held a ROW_DELTA world's frame
   }
   o.set_reward(reward);
   o.set_terminated(w.state().terminated);
@@ -855,10 +854,8 @@ void WorldService::Publish(Counters& counters, const Hosted& h,
   if (h.encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
     // Spectators join at any time and hold no base: the stream carries the frame whole
     // (the reply's, its encoder's base), in ROW_RUNS, with no number.
-    pong::v1::Frame& wire = *frame.mutable_observation()->mutable_frame();
-    wire.set_encoding(pong::v1::FRAME_ENCODING_ROW_RUNS);
-    EncodeRowRuns(h.row_runs.base(), *wire.mutable_data());
-    wire.clear_number();
+    EncodeFrame(h.row_runs.base(), pong::v1::FRAME_ENCODING_ROW_RUNS,
+                *frame.mutable_observation()->mutable_frame());
   }
   frame.set_action(static_cast<pong::v1::Action>(wire_action));
   sink_->Publish(h.topic, frame);

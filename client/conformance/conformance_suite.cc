@@ -218,27 +218,32 @@ uint64_t RowRunsVarint(const std::string& data, size_t& at) {
   throw CheckFailure{fmt::format("ROW_RUNS varint longer than 5 bytes before byte {}", at)};
 }
 
+// Draws row `y` of `encoding`'s (ROW_RUNS or ROW_DELTA) `data` at `at` into `out`, which holds
+// nothing on that row yet, checking every rule of a row: its run count, then maximal runs within
+// the width.
+void DrawRow(const std::string& data, size_t& at, const char* encoding, int y, p2p::BitFrame& out) {
+  const uint64_t runs = RowRunsVarint(data, at);
+  uint64_t x = 0;
+  for (uint64_t r = 0; r < runs; ++r) {
+    const uint64_t skip = RowRunsVarint(data, at);
+    const uint64_t length = RowRunsVarint(data, at);
+    Expect(length > 0, fmt::format("{} row {} run {} has length 0", encoding, y, r));
+    Expect(r == 0 || skip > 0,
+           fmt::format("{} row {} run {} has skip 0: runs are not maximal", encoding, y, r));
+    x += skip;
+    Expect(x + length <= static_cast<uint64_t>(out.width()),
+           fmt::format("{} row {} run {} ends at {}, past the width", encoding, y, r, x + length));
+    out.SetRowSpan(y, static_cast<int>(x), static_cast<int>(x + length) - 1);
+    x += length;
+  }
+}
+
 // A ROW_RUNS frame (proto/pong/v1/pong.proto) drawn into `out`, checking every rule of the
 // format.
 p2p::BitFrame DecodeRowRuns(const v1::Frame& frame, p2p::BitFrame& out) {
   const std::string& data = frame.data();
   size_t at = 0;
-  for (int y = 0; y < out.height(); ++y) {
-    const uint64_t runs = RowRunsVarint(data, at);
-    uint64_t x = 0;
-    for (uint64_t r = 0; r < runs; ++r) {
-      const uint64_t skip = RowRunsVarint(data, at);
-      const uint64_t length = RowRunsVarint(data, at);
-      Expect(length > 0, fmt::format("ROW_RUNS row {} run {} has length 0", y, r));
-      Expect(r == 0 || skip > 0,
-             fmt::format("ROW_RUNS row {} run {} has skip 0: runs are not maximal", y, r));
-      x += skip;
-      Expect(x + length <= static_cast<uint64_t>(out.width()),
-             fmt::format("ROW_RUNS row {} run {} ends at {}, past the width", y, r, x + length));
-      out.SetRowSpan(y, static_cast<int>(x), static_cast<int>(x + length) - 1);
-      x += length;
-    }
-  }
+  for (int y = 0; y < out.height(); ++y) DrawRow(data, at, "ROW_RUNS", y, out);
   Expect(at == data.size(),
          fmt::format("ROW_RUNS data has {} bytes after the last row", data.size() - at));
   return out;
@@ -1239,20 +1244,7 @@ p2p::BitFrame ApplyRowDelta(const v1::Frame& frame, const p2p::BitFrame& base) {
            fmt::format("ROW_DELTA frame {} lists row {}, past the height", frame.number(), y));
     const int row = static_cast<int>(y);
     for (int x = 0; x < out.width(); ++x) out.Set(x, row, false);
-    const uint64_t runs = RowRunsVarint(data, at);
-    uint64_t x = 0;
-    for (uint64_t r = 0; r < runs; ++r) {
-      const uint64_t skip = RowRunsVarint(data, at);
-      const uint64_t length = RowRunsVarint(data, at);
-      Expect(length > 0, fmt::format("ROW_DELTA row {} run {} has length 0", y, r));
-      Expect(r == 0 || skip > 0,
-             fmt::format("ROW_DELTA row {} run {} has skip 0: runs are not maximal", y, r));
-      x += skip;
-      Expect(x + length <= static_cast<uint64_t>(out.width()),
-             fmt::format("ROW_DELTA row {} run {} ends at {}, past the width", y, r, x + length));
-      out.SetRowSpan(row, static_cast<int>(x), static_cast<int>(x + length) - 1);
-      x += length;
-    }
+    DrawRow(data, at, "ROW_DELTA", row, out);
     bool differs = false;
     for (int px = 0; px < out.width() && !differs; ++px) {
       differs = out.Get(px, row) != base.Get(px, row);

@@ -29,6 +29,11 @@ p2p::Status FrameCache::Take(pong::v1::Observation& wire, Observation& out) {
   const pong::v1::Frame& frame = wire.frame();
   if (frame.number() == 0) return out.Take(wire);
   Entry& entry = worlds_[wire.world_id()];
+  // A frame that does not decode: its error, naming the world and what comes next.
+  const auto failed = [&wire](const p2p::Status& s) {
+    return p2p::Status(s.code(), fmt::format("world {}: {}; the next Step asks a full frame",
+                                             wire.world_id(), s.message()));
+  };
   const uint64_t held = entry.number;
   entry.number = 0;  // until the frame has decoded
   if (frame.encoding() == pong::v1::FRAME_ENCODING_ROW_DELTA) {
@@ -50,12 +55,10 @@ p2p::Status FrameCache::Take(pong::v1::Observation& wire, Observation& out) {
     if (auto s = ApplyRowDelta(
             frame, std::span(reinterpret_cast<uint8_t*>(entry.frame.data()), entry.frame.size()));
         !s.ok()) {
-      return p2p::Status(s.code(), fmt::format("world {}: {}; the next Step asks a full frame",
-                                               wire.world_id(), s.message()));
+      return failed(s);
     }
   } else if (auto s = TakeFrame(*wire.mutable_frame(), entry.frame); !s.ok()) {
-    return p2p::Status(s.code(), fmt::format("world {}: {}; the next Step asks a full frame",
-                                             wire.world_id(), s.message()));
+    return failed(s);
   } else {
     entry.width = static_cast<int>(frame.width());
     entry.height = static_cast<int>(frame.height());

@@ -19,13 +19,21 @@ bool IsPacked(pong::v1::FrameEncoding encoding) {
          encoding == pong::v1::FRAME_ENCODING_PACKED_BITS;
 }
 
-// Ok when `wire` can be decoded: a sane size, a known encoding, data of the size they imply.
-p2p::Status CheckFrame(const pong::v1::Frame& wire) {
+// Ok when `wire`'s size is sane: each side 1 .. kMaxSide.
+p2p::Status CheckSize(const pong::v1::Frame& wire) {
   const uint32_t w = wire.width();
   const uint32_t h = wire.height();
   if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide) {
     return p2p::InvalidArgument(fmt::format("frame has a bad size {} x {}", w, h));
   }
+  return p2p::Status::Ok();
+}
+
+// Ok when `wire` can be decoded: a sane size, a known encoding, data of the size they imply.
+p2p::Status CheckFrame(const pong::v1::Frame& wire) {
+  if (auto s = CheckSize(wire); !s.ok()) return s;
+  const uint32_t w = wire.width();
+  const uint32_t h = wire.height();
   size_t expected = 0;
   if (wire.encoding() == pong::v1::FRAME_ENCODING_ROW_RUNS) {
     return p2p::Status::Ok();  // its data is checked as it is decoded (ForEachRun)
@@ -251,11 +259,9 @@ p2p::Status TakeFrame(pong::v1::Frame& wire, std::string& packed) {
 }
 
 p2p::Status ApplyRowDelta(const pong::v1::Frame& wire, std::span<uint8_t> base) {
+  if (auto s = CheckSize(wire); !s.ok()) return s;
   const uint32_t w = wire.width();
   const uint32_t h = wire.height();
-  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide) {
-    return p2p::InvalidArgument(fmt::format("frame has a bad size {} x {}", w, h));
-  }
   if (wire.encoding() != pong::v1::FRAME_ENCODING_ROW_DELTA) {
     return p2p::InvalidArgument(
         fmt::format("frame {} is {}, not FRAME_ENCODING_ROW_DELTA: decode it with DecodeFrame",

@@ -13,9 +13,10 @@
 // Besides "never crashes": a frame that decodes has its stated size; DecodeFrame and
 // TakeFrame agree on every frame; a failed Take leaves the observation as it was; every
 // error maps to a status that is not Ok and names the server error; ApplyRowDelta accepts
-// exactly the deltas a reference decoder written here accepts, gives its pixels, and leaves the
-// base as it was when it refuses one; the client's frame cache (client/src/frame_cache.h)
-// gives the same frame, and after a refused delta holds nothing and wants a full frame.
+// exactly the deltas the reference decoder accepts (tests/server/row_delta_reference.h, with a
+// decoder's rules only), gives its pixels, and leaves the base as it was when it refuses one;
+// the client's frame cache (client/src/frame_cache.h) gives the same frame, and after a refused
+// delta holds nothing and wants a full frame.
 
 #include <algorithm>
 #include <cstddef>
@@ -23,7 +24,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include <google/protobuf/stubs/logging.h>
 
@@ -34,6 +34,7 @@
 #include "pong/common/bit_frame.h"
 #include "pong/common/check.h"
 #include "pong/v1/pong.pb.h"
+#include "tests/server/row_delta_reference.h"
 
 namespace {
 
@@ -120,44 +121,6 @@ void CheckBareFrame(const uint8_t* data, size_t size) {
   CheckTake(observation);
 }
 
-// The reference: the frame ROW_DELTA `data` makes of `pixels` (w x h, row-major), decoded pixel
-// by pixel with every rule of proto/pong/v1/pong.proto; false when the data breaks one.
-bool ReferenceDelta(std::string_view data, uint32_t w, uint32_t h, std::vector<bool>& pixels) {
-  size_t at = 0;
-  const auto varint = [&](uint64_t& value) {
-    value = 0;
-    for (int i = 0; i < 5; ++i) {
-      if (at >= data.size()) return false;
-      const auto byte = static_cast<uint8_t>(data[at++]);
-      value |= static_cast<uint64_t>(byte & 0x7f) << (7 * i);
-      if ((byte & 0x80) == 0) return true;
-    }
-    return false;
-  };
-  uint64_t next = 0;
-  while (at < data.size()) {
-    uint64_t skip = 0;
-    uint64_t runs = 0;
-    if (!varint(skip) || next + skip >= h || skip >= h || !varint(runs)) return false;
-    const uint64_t y = next + skip;
-    for (uint64_t x = 0; x < w; ++x) pixels[y * w + x] = false;
-    uint64_t x = 0;
-    for (uint64_t r = 0; r < runs; ++r) {
-      uint64_t gap = 0;
-      uint64_t length = 0;
-      if (!varint(gap) || !varint(length) || length == 0 || gap > w || length > w ||
-          x + gap + length > w) {
-        return false;
-      }
-      x += gap;
-      for (uint64_t i = 0; i < length; ++i) pixels[y * w + x + i] = true;
-      x += length;
-    }
-    next = y + 1;
-  }
-  return true;
-}
-
 void CheckDelta(const uint8_t* data, size_t size) {
   if (size < 2) return;
   const uint32_t w = 1 + data[0] % 64u;
@@ -178,16 +141,12 @@ void CheckDelta(const uint8_t* data, size_t size) {
   delta.set_number(2);
   delta.set_data(reinterpret_cast<const char*>(data + 2 + given), size - 2 - given);
 
-  const p2p::BitFrameView base_view(
-      static_cast<int>(w), static_cast<int>(h),
-      std::span(reinterpret_cast<const uint8_t*>(base.data()), base.size()));
-  std::vector<bool> expected(static_cast<size_t>(w) * h);
-  for (uint32_t y = 0; y < h; ++y) {
-    for (uint32_t x = 0; x < w; ++x) {
-      expected[y * w + x] = base_view.Get(static_cast<int>(x), static_cast<int>(y));
-    }
-  }
-  const bool valid = ReferenceDelta(delta.data(), w, h, expected);
+  const p2p::BitFrame base_frame(
+      p2p::BitFrameView(static_cast<int>(w), static_cast<int>(h),
+                        std::span(reinterpret_cast<const uint8_t*>(base.data()), base.size())));
+  const p2p::Result<p2p::BitFrame> expected = pong::testing::ApplyRowDelta(
+      base_frame, delta.data(), pong::testing::RowDeltaRules::kDecoder);
+  const bool valid = expected.ok();
 
   std::string applied = base;
   const bool applies =
@@ -199,13 +158,7 @@ void CheckDelta(const uint8_t* data, size_t size) {
   const p2p::BitFrameView got(
       static_cast<int>(w), static_cast<int>(h),
       std::span(reinterpret_cast<const uint8_t*>(applied.data()), applied.size()));
-  if (applies) {
-    for (uint32_t y = 0; y < h; ++y) {
-      for (uint32_t x = 0; x < w; ++x) {
-        P2P_CHECK(got.Get(static_cast<int>(x), static_cast<int>(y)) == expected[y * w + x]);
-      }
-    }
-  }
+  if (applies) P2P_CHECK(p2p::BitFrame(got) == *expected);
 
   // Through the cache: the base as the world's key frame 1, then the delta as frame 2.
   pong::client::FrameCache cache;

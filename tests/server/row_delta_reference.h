@@ -1,6 +1,6 @@
 #pragma once
 
-// A reference FRAME_ENCODING_ROW_DELTA decoder for the server's tests and its fuzzer, written
+// A reference FRAME_ENCODING_ROW_DELTA decoder for the server's tests and the fuzzers, written
 // pixel by pixel from the contract (proto/pong/v1/pong.proto) and sharing no code with the
 // client's decoder.
 
@@ -14,12 +14,17 @@
 
 namespace pong::testing {
 
-// `base` with the rows ROW_DELTA `data` lists replaced. Beyond what a decoder must reject
-// (truncation, a varint over 5 bytes, an empty run or one past the width, a row past the height),
-// it holds the encoder to what it promises: every listed row differs from the base's and its runs
-// are maximal (no empty gap between two runs). An error names what was wrong and where.
-inline p2p::Result<p2p::BitFrame> ApplyRowDelta(const p2p::BitFrame& base,
-                                                const std::string& data) {
+// What ApplyRowDelta holds the data to: what any decoder must reject (kDecoder), or that and
+// what the server's encoder promises besides (kEncoder).
+enum class RowDeltaRules { kDecoder, kEncoder };
+
+// `base` with the rows ROW_DELTA `data` lists replaced. A decoder must reject truncation, a
+// varint over 5 bytes, an empty run or one past the width and a row past the height; with
+// kEncoder every listed row must also differ from the base's and its runs be maximal (no empty
+// gap between two runs). An error names what was wrong and where.
+inline p2p::Result<p2p::BitFrame> ApplyRowDelta(const p2p::BitFrame& base, const std::string& data,
+                                                RowDeltaRules rules = RowDeltaRules::kEncoder) {
+  const bool encoder = rules == RowDeltaRules::kEncoder;
   size_t at = 0;
   std::string error;
   const auto fail = [&](const char* why) {
@@ -53,13 +58,13 @@ inline p2p::Result<p2p::BitFrame> ApplyRowDelta(const p2p::BitFrame& base,
     for (uint64_t r = 0; r < runs && error.empty(); ++r) {
       const uint64_t skip = varint();
       const uint64_t length = varint();
-      if (r > 0 && skip == 0) fail("runs not maximal");
+      if (encoder && r > 0 && skip == 0) fail("runs not maximal");
       if (length == 0 || x + skip + length > width) fail("run empty or past the width");
       if (!error.empty()) break;
       x += skip;
       for (uint64_t i = 0; i < length; ++i, ++x) out.Set(static_cast<int>(x), row, true);
     }
-    bool differs = false;
+    bool differs = !encoder;
     for (uint64_t i = 0; i < width; ++i) {
       differs = differs || out.Get(static_cast<int>(i), row) != base.Get(static_cast<int>(i), row);
     }
