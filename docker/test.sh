@@ -334,7 +334,10 @@ refused unknown-client-key "authentication failed or server unreachable at" \
 refused wrong-server-key "authentication failed or server unreachable at" \
   "--server-public-key /tmp/mallory.pub --client-secret-key /keys/clients/agent.key"
 refused plain-client "server unavailable at" ""
-podman logs "${project}_server_1" 2>&1 | grep -q "is not in --authorized-keys" ||
+# (The log is read whole into a file first: under pipefail, grep -q's early exit would kill
+# podman logs with SIGPIPE and fail the check on a log that holds the line.)
+podman logs "${project}_server_1" >"$work/server.log" 2>&1
+grep -q "is not in --authorized-keys" "$work/server.log" ||
   fail "the server did not log its refusal of the unknown client key"
 
 step "Prometheus: the refused keys fire PongAuthenticationFailures"

@@ -30,8 +30,11 @@ expect_files() {
   done
 }
 # reject_files PACKAGE PATTERN: no path of the package matches.
+# (The listing is read whole first: under pipefail, grep -q's early exit would fail dpkg-deb.)
 reject_files() {
-  if dpkg-deb -c "$(deb "$1")" | awk '{print $6}' | grep -qE "$2"; then
+  local contents
+  contents="$(dpkg-deb -c "$(deb "$1")" | awk '{print $6}')"
+  if grep -qE "$2" <<<"$contents"; then
     fail "$1 holds a path matching $2"
   fi
 }
