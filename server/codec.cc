@@ -139,17 +139,17 @@ bool SameBlock(const uint8_t* a, const uint8_t* b) {
   return (any[0] | any[1]) == 0;
 }
 
-// The offset of the first 64-byte block from `from` on (a multiple of 64) where the packed frames
-// `a` and `b` of `size` bytes differ, or of their last, partial block; `size` when there is none.
-// Skips 256 equal bytes at a time: most of a frame is as it was.
-size_t NextDifferingBlock(const uint8_t* a, const uint8_t* b, size_t from, size_t size) {
-  while (from + 256 <= size) {
+// The offset of the first 64-byte block in [from, limit) (`from` a multiple of 64, `limit` too or
+// the frames' size) where the packed frames `a` and `b` differ, or of their last, partial block;
+// `limit` when there is none. Skips 256 equal bytes at a time: most of a frame is as it was.
+size_t NextDifferingBlock(const uint8_t* a, const uint8_t* b, size_t from, size_t limit) {
+  while (from + 256 <= limit) {
     Lanes any = Load16(a + from) ^ Load16(b + from);
     for (size_t i = 16; i < 256; i += 16) any |= Load16(a + from + i) ^ Load16(b + from + i);
     if ((any[0] | any[1]) != 0) break;
     from += 256;
   }
-  while (from + 64 <= size && SameBlock(a + from, b + from)) from += 64;
+  while (from + 64 <= limit && SameBlock(a + from, b + from)) from += 64;
   return from;
 }
 
@@ -218,6 +218,18 @@ char* EncodeRows(const p2p::BitFrame& frame, uint64_t first_row, uint64_t last_r
   return writer.Finish();
 }
 
+// Whether the 8 bytes of word `word` are the same in `a` and `b` (of one size); false for a last,
+// partial word, which LoadWord compares.
+bool SameWord(std::span<const uint8_t> a, std::span<const uint8_t> b, size_t word) {
+  const size_t at = word * 8;
+  if (at + 8 > a.size()) return false;
+  uint64_t x = 0;
+  uint64_t y = 0;
+  std::memcpy(&x, a.data() + at, 8);
+  std::memcpy(&y, b.data() + at, 8);
+  return x == y;
+}
+
 // Whether row `y` of width `width` differs between the packed frames `a` and `b` (of one size).
 bool RowDiffers(std::span<const uint8_t> a, std::span<const uint8_t> b, uint64_t y,
                 uint64_t width) {
@@ -233,35 +245,55 @@ bool RowDiffers(std::span<const uint8_t> a, std::span<const uint8_t> b, uint64_t
   return false;
 }
 
+// The rows of a width x height frame outside which two frames are known to be equal.
+using RowRanges = std::span<const world::World::RowRange>;
+
 // Finds where the packed frames `bytes` and `previous` (of one size, width x height) differ,
+// within the rows `rows` (in increasing order and apart; outside them the frames are equal),
 // comparing 2048 pixels at a time, then 512, then 64 where they differ: calls on_rows(first,
 // last) for each range of rows [first, last) that holds differing pixels (the rows of a 64-bit
 // word's first and last differing pixels, two at most, merged with the next word's where they
 // touch), once the words past the range are compared; and on_block(b, n) after the n bytes of
-// each differing 64-byte block from offset b on are compared.
+// each differing 64-byte block from offset b on are compared. The calls are the same for any
+// `rows` that holds every differing pixel: only 64-byte blocks that are equal are left out.
 template <typename OnRows, typename OnBlock>
 void ForEachDifferingRows(std::span<const uint8_t> bytes, std::span<const uint8_t> previous,
-                          uint64_t width, uint64_t height, OnRows on_rows, OnBlock on_block) {
+                          uint64_t width, uint64_t height, RowRanges rows, OnRows on_rows,
+                          OnBlock on_block) {
   const size_t size = bytes.size();
   uint64_t dirty_first = 0;
   uint64_t dirty_last = 0;  // the pending range: [dirty_first, dirty_last)
-  for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), 0, size); b < size;
-       b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, size)) {
-    const size_t n = std::min<size_t>(64, size - b);
-    for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
-      const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
-      if (differ == 0) continue;
-      const uint64_t first = std::min<uint64_t>(
-          (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
-      const uint64_t last = std::min<uint64_t>(
-          (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
-      if (dirty_last == 0 || first > dirty_last) {
-        if (dirty_last != 0) on_rows(dirty_first, dirty_last);
-        dirty_first = first;
-      }
-      dirty_last = std::max(dirty_last, last);
+  // Each range of rows as the 64-byte blocks that hold it, merged with the next range's where
+  // they meet, so that every block is compared once, in order.
+  const auto block_of_row = [width](int row) {
+    return static_cast<size_t>(static_cast<uint64_t>(row) * width / 8) & ~size_t{63};
+  };
+  for (size_t r = 0; r < rows.size();) {
+    const size_t lo = block_of_row(rows[r].first);
+    size_t hi = lo;
+    for (; r < rows.size() && block_of_row(rows[r].first) <= hi; ++r) {
+      const uint64_t end = (static_cast<uint64_t>(rows[r].last) * width + 7) / 8;
+      hi = std::min<size_t>(size, static_cast<size_t>((end + 63) & ~uint64_t{63}));
     }
-    on_block(b, n);
+    for (size_t b = NextDifferingBlock(bytes.data(), previous.data(), lo, hi); b < hi;
+         b = NextDifferingBlock(bytes.data(), previous.data(), b + 64, hi)) {
+      const size_t n = std::min<size_t>(64, size - b);
+      for (size_t w = b / 8; w < (b + n + 7) / 8; ++w) {
+        if (SameWord(bytes, previous, w)) continue;  // most words of a block that differs
+        const uint64_t differ = LoadWord(bytes, w) ^ LoadWord(previous, w);
+        if (differ == 0) continue;
+        const uint64_t first = std::min<uint64_t>(
+            (w * 64 + static_cast<uint64_t>(std::countl_zero(differ))) / width, height - 1);
+        const uint64_t last = std::min<uint64_t>(
+            (w * 64 + 63 - static_cast<uint64_t>(std::countr_zero(differ))) / width + 1, height);
+        if (dirty_last == 0 || first > dirty_last) {
+          if (dirty_last != 0) on_rows(dirty_first, dirty_last);
+          dirty_first = first;
+        }
+        dirty_last = std::max(dirty_last, last);
+      }
+      on_block(b, n);
+    }
   }
   if (dirty_last != 0) on_rows(dirty_first, dirty_last);
 }
@@ -412,13 +444,13 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
 }
 
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
-                 RowRunEncoder& row_runs, pong::v1::Frame& wire) {
+                 RowRunEncoder& row_runs, pong::v1::Frame& wire, const FrameChanges& changes) {
   if (encoding != pong::v1::FRAME_ENCODING_ROW_RUNS) {
     EncodeFrame(frame, encoding, wire);
     return;
   }
   SetHeader(frame, encoding, 0, wire);
-  row_runs.Encode(frame, *wire.mutable_data());
+  row_runs.Encode(frame, *wire.mutable_data(), changes);
 }
 
 void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
@@ -429,11 +461,22 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
   out.assign(scratch, static_cast<size_t>(end - scratch));
 }
 
-void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
+std::span<const world::World::RowRange> RowRunEncoder::RowsToCompare(const p2p::BitFrame& frame,
+                                                                     const FrameChanges& changes) {
+  const bool follows = base_number_ != 0 && changes.number == base_number_ + 1;
+  base_number_ = changes.number;
+  if (follows) return changes.redrawn.rows();
+  all_rows_ = {0, frame.height()};
+  return {&all_rows_, 1};
+}
+
+void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out,
+                           const FrameChanges& changes) {
   const auto width = static_cast<uint64_t>(frame.width());
   const auto height = static_cast<uint64_t>(frame.height());
   const auto bytes = frame.bytes();
   char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
+  const RowRanges rows = RowsToCompare(frame, changes);
   if (!HoldsBase(frame.width(), frame.height()) || !encoded_current_) {
     base_.Assign(frame);
     row_ends_.resize(height);
@@ -473,7 +516,7 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
   const std::span<uint8_t> previous = base_.mutable_bytes();
   bool changed = false;
   ForEachDifferingRows(
-      bytes, previous, width, height,
+      bytes, previous, width, height, rows,
       [&](uint64_t first, uint64_t last) {
         encode(first, last);
         changed = true;
@@ -489,9 +532,11 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out) {
   out.assign(encoded_);
 }
 
-void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
+void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out,
+                                const FrameChanges& changes) {
   P2P_CHECK_MSG(HoldsBase(frame.width(), frame.height()),
                 "a ROW_DELTA frame needs a base of its size: Encode a key frame first");
+  const RowRanges rows = RowsToCompare(frame, changes);
   // The base's ROW_RUNS encoding is not kept up to date: the next key frame is encoded whole.
   encoded_current_ = false;
   const auto width = static_cast<uint64_t>(frame.width());
@@ -524,7 +569,7 @@ void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
   // listed once the blocks past them are compared; the blocks that differ are copied into the
   // base at the end.
   changed_.clear();
-  ForEachDifferingRows(bytes, previous, width, height, list,
+  ForEachDifferingRows(bytes, previous, width, height, rows, list,
                        [&](size_t b, size_t) { changed_.push_back(static_cast<uint32_t>(b)); });
   const size_t size = bytes.size();
   for (const uint32_t b : changed_) {
@@ -534,13 +579,13 @@ void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out) {
 }
 
 void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,
-                      RowRunEncoder& row_runs, pong::v1::Frame& wire) {
+                      RowRunEncoder& row_runs, pong::v1::Frame& wire, const FrameChanges& changes) {
   if (key || !row_runs.HoldsBase(frame.width(), frame.height())) {
     SetHeader(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, number, wire);
-    row_runs.Encode(frame, *wire.mutable_data());
+    row_runs.Encode(frame, *wire.mutable_data(), changes);
   } else {
     SetHeader(frame, pong::v1::FRAME_ENCODING_ROW_DELTA, number, wire);
-    row_runs.EncodeDelta(frame, *wire.mutable_data());
+    row_runs.EncodeDelta(frame, *wire.mutable_data(), changes);
   }
 }
 

@@ -6,6 +6,7 @@
 // library, shared with the client.
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -41,23 +42,39 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
 // Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
 // EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded (its base) and
 // that encoding, compares the new frame with it 2048 pixels at a time (then 512, then 64 where
-// they differ), encodes again only the rows that differ and copies the others' bytes (a Pong frame
-// changes in a few rows a step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows
+// they differ), only in the rows the world redrew when told them (FrameChanges), encodes again
+// only the rows that differ and copies the others' bytes (a Pong frame changes in a few rows a
+// step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows
 // that differ, encoded. The base is whatever it was last given: a ROW_DELTA world's replies alone
 // go through it, so that the base of a reply's delta is the previous reply's frame. Holds one
 // packed frame, one encoded frame, a row's offset per row and, for deltas, 4 bytes per 64 bytes of
 // a packed frame. Once warm (a frame of the same size encoded before), encoding allocates nothing
 // but what `out` lacks.
+// What a world knows of the frame it hands an encoder: the frame's number among the world's
+// rendered frames and the rows outside which it equals the frame numbered one less
+// (world::World::frames_rendered and RedrawnRows). An encoder whose base is that previous frame
+// compares only those rows; the bytes it writes are the same either way. The default, number 0,
+// says nothing: every row is compared.
+struct FrameChanges {
+  uint64_t number = 0;
+  world::World::RowRanges redrawn;
+
+  static FrameChanges Of(const world::World& world) {
+    return {world.frames_rendered(), world.RedrawnRows()};
+  }
+};
+
 class RowRunEncoder {
  public:
   // Encodes `frame` as ROW_RUNS into `out` (reusing its capacity); `frame` becomes the base.
-  // After an EncodeDelta the whole frame is encoded (the cost of EncodeRowRuns).
-  void Encode(const p2p::BitFrame& frame, std::string& out);
+  // After an EncodeDelta the whole frame is encoded (the cost of EncodeRowRuns). `changes`
+  // (above) may spare comparing most of the frame with the base.
+  void Encode(const p2p::BitFrame& frame, std::string& out, const FrameChanges& changes = {});
   // Encodes `frame` as FRAME_ENCODING_ROW_DELTA data (proto/pong/v1/pong.proto) against the base
   // into `out`: each row whose pixels differ, in increasing order, as its varint skip then its
   // ROW_RUNS bytes; empty when nothing changed. `frame` then becomes the base. Requires a base of
-  // the same width and height (a bug otherwise: aborts).
-  void EncodeDelta(const p2p::BitFrame& frame, std::string& out);
+  // the same width and height (a bug otherwise: aborts). `changes` as for Encode.
+  void EncodeDelta(const p2p::BitFrame& frame, std::string& out, const FrameChanges& changes = {});
   // Whether there is a base of `width` x `height` for EncodeDelta.
   bool HoldsBase(int width, int height) const {
     return width == base_.width() && height == base_.height();
@@ -71,19 +88,26 @@ class RowRunEncoder {
   std::string encoded_;             // the ROW_RUNS encoding of the last frame Encode encoded
   std::vector<uint32_t> row_ends_;  // where each of its rows ends in encoded_
   std::vector<uint32_t> changed_;   // EncodeDelta's: the offsets of the 64-byte blocks that differ
+  uint64_t base_number_ = 0;        // FrameChanges::number of the base; 0 = not known
+
+  // The rows to compare `frame` with the base in, given `changes`; then `changes` is the base's.
+  std::span<const world::World::RowRange> RowsToCompare(const p2p::BitFrame& frame,
+                                                        const FrameChanges& changes);
+  world::World::RowRange all_rows_;  // RowsToCompare's every row
 };
 
 // Encodes `frame` into `wire` as EncodeFrame does, ROW_RUNS with `row_runs` (the world's).
 // `encoding` must be PACKED_BITS, BYTES or ROW_RUNS; a ROW_DELTA world's frames go through
 // EncodeDeltaFrame.
 void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
-                 RowRunEncoder& row_runs, pong::v1::Frame& wire);
+                 RowRunEncoder& row_runs, pong::v1::Frame& wire, const FrameChanges& changes = {});
 
 // Encodes a ROW_DELTA world's frame `frame` numbered `number` into `wire`: a key frame (encoding
 // ROW_RUNS) when `key` or when `row_runs` holds no base of its size, else ROW_DELTA data against
 // the frame `row_runs` encoded last, which must be the world's frame numbered `number` - 1.
 void EncodeDeltaFrame(const p2p::BitFrame& frame, uint64_t number, bool key,
-                      RowRunEncoder& row_runs, pong::v1::Frame& wire);
+                      RowRunEncoder& row_runs, pong::v1::Frame& wire,
+                      const FrameChanges& changes = {});
 
 // The most bytes a width x height frame takes in `encoding` (PACKED_BITS, BYTES, ROW_RUNS or
 // ROW_DELTA): for ROW_RUNS, height x (width + 6), since a row's run count takes at most 5 bytes

@@ -80,7 +80,8 @@ constexpr int kMaxCatchUpTicks = 4;
 constexpr const char* kWorldHint =
     "create one with CreateWorld, or ListWorlds to see the open ones";
 
-// Fills an Observation from the hosted world's current state and frame. On a ROW_DELTA world the
+// Fills an Observation from the hosted world's current state and frame (`frame`, its last
+// Render, whose redrawn rows spare the encoder comparing the rest). On a ROW_DELTA world the
 // frame is the next of `frames_sent`, a key frame when `key` (else a delta against the frame
 // row_runs last encoded); on any other world it has no number.
 void FillObservation(uint64_t id, const world::World& w, const p2p::BitFrame& frame,
@@ -89,9 +90,11 @@ void FillObservation(uint64_t id, const world::World& w, const p2p::BitFrame& fr
   o.set_world_id(id);
   pong::v1::Frame& wire = *o.mutable_frame();
   if (encoding == pong::v1::FRAME_ENCODING_ROW_DELTA) {
-    EncodeDeltaFrame(frame, ++frames_sent, key, row_runs, wire);
+    EncodeDeltaFrame(frame, ++frames_sent, key, row_runs, wire, FrameChanges::Of(w));
+  } else if (encoding == pong::v1::FRAME_ENCODING_ROW_RUNS) {
+    EncodeFrame(frame, encoding, row_runs, wire, FrameChanges::Of(w));
   } else {
-    EncodeFrame(frame, encoding, row_runs, wire);
+    EncodeFrame(frame, encoding, wire);
   }
   o.set_reward(reward);
   o.set_terminated(w.state().terminated);

@@ -11,7 +11,9 @@
 // nearest pixel, covers it. Not thread-safe; one World per thread.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "pong/common/action.h"
@@ -102,6 +104,25 @@ class World {
   // frame is already right), unless objects' old and new places overlap, when the whole frame
   // is drawn again; the frame is the same either way. No heap allocation after the first call.
   const p2p::BitFrame& Render();
+  // Rows [first, last) of a frame.
+  struct RowRange {
+    int first = 0;
+    int last = 0;
+  };
+  // Row ranges in increasing order and apart (neither overlapping nor touching).
+  struct RowRanges {
+    std::array<RowRange, 20> ranges{};  // 4 a moved object at most
+    size_t count = 0;
+    std::span<const RowRange> rows() const { return {ranges.data(), count}; }
+  };
+  // The frames Render has drawn since the world was made (0 before the first): the number of
+  // the frame the last Render returned.
+  uint64_t frames_rendered() const { return frames_rendered_; }
+  // The rows outside which the last Render's frame equals the one Render drew before it: the
+  // rows an object left or entered; every row when the frame was drawn whole (the first one, a
+  // noisy one, or objects' old and new places overlapping). Worked out when asked, so a Render
+  // costs nothing more for it.
+  RowRanges RedrawnRows() const;
   // The same frame, copied into `frame` (resized if needed; its allocation is reused once it
   // has the world's size).
   void Render(p2p::BitFrame& frame);
@@ -134,6 +155,14 @@ class World {
   };
   static constexpr int kObjects = 5;  // left paddle, right paddle, puck, puck 2, obstacle
   using ObjectRects = std::array<PixelRect, kObjects>;
+  // What redrawing an object that moved from `was` to `is` touches: the pixels put back to the
+  // background (`left`) and those turned on (`entered`). An object whose columns did not change
+  // redraws only the rows it left or entered; any other, the whole of both rectangles.
+  struct Redraw {
+    std::array<PixelRect, 2> left;
+    std::array<PixelRect, 2> entered;
+  };
+  static Redraw RedrawOf(const PixelRect& was, const PixelRect& is);
 
   ObjectRects CurrentRects() const;
   // The obstacle change (nullptr without one).
@@ -151,6 +180,11 @@ class World {
   // What the last Render drew (empty before the first): the frame and where its objects are.
   p2p::BitFrame frame_;
   ObjectRects drawn_{};
+  // For RedrawnRows: where the objects were drawn before the last Render, and whether it drew
+  // the frame whole.
+  ObjectRects drawn_before_{};
+  bool drawn_whole_ = true;
+  uint64_t frames_rendered_ = 0;
 };
 
 }  // namespace pong::world

@@ -231,6 +231,62 @@ void ExpectDeltasApply(const std::vector<p2p::BitFrame>& frames, size_t key_ever
   }
 }
 
+TEST(FrameChanges, WhatTheWorldRedrewGivesTheSameBytes) {
+  // Encoders told each frame's redrawn rows (FrameChanges::Of the world) write what encoders
+  // comparing every row write: ROW_RUNS, and ROW_DELTA with a key frame at each Reset as the
+  // server sends them; with and without noise. Now and then a frame is rendered that no encoder
+  // sees, so the next one does not follow their base: they compare every row.
+  for (double noise : {0.0, 0.01}) {
+    pong::world::WorldConfig config;
+    config.pixel_noise = noise;
+    auto world = pong::world::World::Create(config, 7);
+    ASSERT_TRUE(world.ok());
+    p2p::Rng rng(11);
+    pong::server::RowRunEncoder told_runs, runs, told_deltas, deltas;
+    pong::v1::Frame told, plain;
+    world->Reset();
+    bool key = true;
+    for (uint64_t t = 1; t <= 600; ++t) {
+      if (t % 97 == 0) world->Render();
+      const p2p::BitFrame& frame = world->Render();
+      const auto changes = pong::server::FrameChanges::Of(*world);
+      pong::server::EncodeFrame(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, told_runs, told, changes);
+      pong::server::EncodeFrame(frame, pong::v1::FRAME_ENCODING_ROW_RUNS, runs, plain);
+      ASSERT_EQ(told.SerializeAsString(), plain.SerializeAsString()) << "ROW_RUNS frame " << t;
+      pong::server::EncodeDeltaFrame(frame, t, key, told_deltas, told, changes);
+      pong::server::EncodeDeltaFrame(frame, t, key, deltas, plain);
+      ASSERT_EQ(told.SerializeAsString(), plain.SerializeAsString()) << "ROW_DELTA frame " << t;
+      ASSERT_EQ(told_deltas.base(), frame) << "frame " << t;
+      key = world->episode_over();
+      if (key) {
+        world->Reset();
+      } else {
+        world->Step(static_cast<p2p::Action>(rng.UniformInt(3)));
+      }
+    }
+  }
+}
+
+TEST(FrameChanges, AreTrustedOnlyForTheFrameAfterTheBase) {
+  // The rows outside FrameChanges are not compared (in 64-byte blocks: rows of 1024 pixels are
+  // two blocks each): a changed row left out is not listed when the number follows the base's
+  // (the world's promise), and is when it does not.
+  p2p::BitFrame base(1024, 3);
+  p2p::BitFrame next(1024, 3);
+  next.Set(4, 1, true);
+  pong::world::World::RowRanges row_0;
+  row_0.ranges[row_0.count++] = {0, 1};
+  pong::server::RowRunEncoder encoder;
+  std::string data;
+  encoder.Encode(base, data, {5, row_0});
+  encoder.EncodeDelta(next, data, {6, row_0});
+  EXPECT_EQ(data, "") << "row 1 was not compared";
+  encoder.Encode(base, data, {7, row_0});
+  encoder.EncodeDelta(next, data, {9, row_0});
+  EXPECT_EQ(data, std::string("\x01\x01\x04\x01", 4)) << "frame 9 does not follow 7";
+  EXPECT_EQ(encoder.base(), next);
+}
+
 TEST(RowDeltaEncoding, AHandWorkedDelta) {
   // 10 x 3: row 0 on at x = 1, 2 and 6; row 1 empty; row 2 all on. Then row 0 loses x = 6
   // and row 2 is cleared: rows 0 and 2 are listed, with skips 0 and 1.

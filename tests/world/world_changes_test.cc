@@ -161,6 +161,18 @@ TEST(WorldChanges, PuckBouncesOffTheObstacleAndTheBackgroundHoldsIt) {
   EXPECT_EQ(s.puck_vy, -2);
 }
 
+TEST(WorldChanges, RedrawnRowsHoldEveryRowThatChanged) {
+  // A second puck, an obstacle coming into the field and the paddles' height changing, each
+  // from its episode on: what Render redraws still holds every row that changed.
+  WorldConfig c;
+  c.max_steps = 80;
+  c.changes = {SecondPuck(2), Obstacle(3, 60, 30, 10, 20), PaddleHeight(4, 50)};
+  World world = MakeWorld(c, 9);
+  world.Reset();
+  ASSERT_NO_FATAL_FAILURE(test_support::ExpectRedrawnRowsHoldTheChanges(world, 1200, 4));
+  EXPECT_GE(world.state().episode, 5) << "every change came";
+}
+
 TEST(WorldChanges, SameSeedSameRunAndNoChangeBeforeItsEpisode) {
   WorldConfig plain;
   WorldConfig changed;

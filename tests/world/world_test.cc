@@ -449,6 +449,36 @@ TEST(WorldRender, EveryFrameOfRandomPlayIsExactlyTheStatesPixels) {
   }
 }
 
+TEST(WorldRender, RedrawnRowsHoldEveryRowThatChanged) {
+  // What a frame encoder is told it need not compare: over random play and episode ends, in
+  // narrow worlds whose objects overlap (the frame drawn whole), and with noise.
+  WorldConfig narrow;
+  narrow.width = 43;
+  narrow.height = 41;
+  narrow.paddle_height = 7;
+  narrow.paddle_margin = 0;
+  narrow.paddle_width = 3;
+  narrow.puck_size = 3;
+  narrow.puck_speed_x = 2.5;
+  narrow.max_steps = 60;
+  WorldConfig noisy;
+  noisy.pixel_noise = 0.001;
+  for (const WorldConfig& c : {WorldConfig{}, narrow, noisy}) {
+    World world = MakeResetWorld(c, 3);
+    ASSERT_NO_FATAL_FAILURE(test_support::ExpectRedrawnRowsHoldTheChanges(world, 1500, 5))
+        << "width " << c.width << ", noise " << c.pixel_noise;
+  }
+  // The first frame is drawn whole.
+  World world = MakeResetWorld();
+  EXPECT_EQ(world.RedrawnRows().count, 0u) << "nothing rendered yet";
+  world.Render();
+  const World::RowRanges first = world.RedrawnRows();
+  ASSERT_EQ(first.count, 1u);
+  EXPECT_EQ(first.ranges[0].first, 0);
+  EXPECT_EQ(first.ranges[0].last, world.config().height);
+  EXPECT_EQ(world.frames_rendered(), 1u);
+}
+
 TEST(WorldRender, PuckPartlyOffTheFrameIsClipped) {
   World world = MakeResetWorld();
   p2p::BitFrame frame;
