@@ -73,13 +73,14 @@ struct MergeOptions {
   bool no_plots = false;
 };
 
-// --batch's default: 64 trials a connection, enough for a tick's round trip to be a small part
-// of its work (docs/PERFORMANCE.md), but at most an even share of the shard's units per job, so
-// that every job gets some of a small run.
-int DefaultBatch(const experiment::ExperimentConfig& config, int jobs) {
-  constexpr int kBatch = 64;
+// --batch's default: against --server endpoints 64 trials a connection, enough for a tick's round
+// trip to be a small part of its work; embedded, where a tick costs no system call, 16, so that
+// the trials' and their worlds' state a tick touches stays in the caches (docs/PERFORMANCE.md).
+// At most an even share of the shard's units per job, so that every job gets some of a small run.
+int DefaultBatch(const experiment::ExperimentConfig& config, int jobs, bool embedded) {
+  const int batch = embedded ? 16 : 64;
   const int units = config.shard.OwnedTrials(config.trials) * static_cast<int>(config.arms.size());
-  return std::clamp((units + jobs - 1) / jobs, 1, kBatch);
+  return std::clamp((units + jobs - 1) / jobs, 1, batch);
 }
 
 // The effective world configuration of `overrides` on `servers`, from a world created and
@@ -344,7 +345,8 @@ int RunExperimentCommand(const ExperimentOptions& opts) {
   }
   const ServerPool& servers = *pool;
   runtime::InterleaveOptions interleave;
-  interleave.trials = opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs);
+  interleave.trials =
+      opts.batch > 0 ? opts.batch : DefaultBatch(config, run.jobs, opts.servers.empty());
   const double server_wait = opts.server_wait;
   const experiment::WorkerFactory workers =
       [&servers, interleave, server_wait,
@@ -466,8 +468,8 @@ void AddExperimentCommand(CLI::App& app) {
   cmd->add_option("--batch", opts->batch,
                   "Trials each job interleaves on its connection: their Reset/Step calls go to "
                   "the server together, one batch per tick (1 = lock-step, one trial at a "
-                  "time; default: 64, or an even share of the trials per job when that is "
-                  "fewer). Results do not depend on it")
+                  "time; default: 64 with --server, 16 embedded, or an even share of the trials "
+                  "per job when that is fewer). Results do not depend on it")
       ->check(pong::client::WholeAtLeast(1));
   cmd->add_option("--out", opts->out, "Output directory (default: results/<experiment>)");
   cmd->add_option("--shard", opts->shard,
