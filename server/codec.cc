@@ -246,7 +246,7 @@ bool RowDiffers(std::span<const uint8_t> a, std::span<const uint8_t> b, uint64_t
 }
 
 // The rows of a width x height frame outside which two frames are known to be equal.
-using RowRanges = std::span<const world::World::RowRange>;
+using RowList = std::span<const world::World::RowRange>;
 
 // Finds where the packed frames `bytes` and `previous` (of one size, width x height) differ,
 // within the rows `rows` (in increasing order and apart; outside them the frames are equal),
@@ -258,7 +258,7 @@ using RowRanges = std::span<const world::World::RowRange>;
 // `rows` that holds every differing pixel: only 64-byte blocks that are equal are left out.
 template <typename OnRows, typename OnBlock>
 void ForEachDifferingRows(std::span<const uint8_t> bytes, std::span<const uint8_t> previous,
-                          uint64_t width, uint64_t height, RowRanges rows, OnRows on_rows,
+                          uint64_t width, uint64_t height, RowList rows, OnRows on_rows,
                           OnBlock on_block) {
   const size_t size = bytes.size();
   uint64_t dirty_first = 0;
@@ -476,7 +476,7 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out,
   const auto height = static_cast<uint64_t>(frame.height());
   const auto bytes = frame.bytes();
   char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
-  const RowRanges rows = RowsToCompare(frame, changes);
+  const RowList rows = RowsToCompare(frame, changes);
   if (!HoldsBase(frame.width(), frame.height()) || !encoded_current_) {
     base_.Assign(frame);
     row_ends_.resize(height);
@@ -536,7 +536,7 @@ void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out,
                                 const FrameChanges& changes) {
   P2P_CHECK_MSG(HoldsBase(frame.width(), frame.height()),
                 "a ROW_DELTA frame needs a base of its size: Encode a key frame first");
-  const RowRanges rows = RowsToCompare(frame, changes);
+  const RowList rows = RowsToCompare(frame, changes);
   // The base's ROW_RUNS encoding is not kept up to date: the next key frame is encoded whole.
   encoded_current_ = false;
   const auto width = static_cast<uint64_t>(frame.width());
