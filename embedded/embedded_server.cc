@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <thread>
@@ -15,14 +16,15 @@ namespace pong::server {
 namespace {
 
 // The service offered to the clients of a Context: one WorldService shared by every client
-// thread of the process, behind one lock. Real-time worlds are ticked
-// on the clock by a thread of its own, as the socket server's loop does, started with the
-// first such world; lock-step clients never have one.
+// thread of the process, each request served on its caller's thread. The service is
+// thread-safe, with a shard per core and each client's worlds in one shard
+// (ServiceOptions::place_by_client), so clients on different threads stepping their own worlds
+// rarely wait for each other. Real-time worlds are ticked on the clock by a thread of its own,
+// as the socket server's loop does, started with the first such world; lock-step clients
+// never have one.
 class SharedService final : public client::InProcessService {
  public:
-  explicit SharedService(const ServiceOptions& options) : service_(options, nullptr) {
-    caller_.may_list_all = true;  // a plain server: every client may list every world
-  }
+  explicit SharedService(const ServiceOptions& options) : service_(options, nullptr) {}
 
   ~SharedService() override {
     {
@@ -37,7 +39,6 @@ class SharedService final : public client::InProcessService {
               uint64_t queued_bytes, pong::v1::Response& response) override EXCLUDES(mutex_) {
     // Its serialized size, for the server's limit on a request's bytes.
     const size_t size = request.ByteSizeLong();
-    const p2p::MutexLock lock(mutex_);
     const auto& limits = service_.options();
     if (queued_replies >= limits.max_pipelined_requests ||
         queued_bytes >= limits.max_queued_bytes) {
@@ -45,16 +46,21 @@ class SharedService final : public client::InProcessService {
       service_.RefusePipelined(request, size, queued_replies, queued_bytes, queued_bytes, response);
       return;
     }
-    // As the socket server names a plain caller by its connection (routing id).
-    caller_.client.assign("connection:").append(connection);
-    service_.HandleMessage(request, size, Clock::now(), caller_, response);
+    // As the socket server names a plain caller by its connection (routing id); a plain
+    // server, so every client may list every world. Reused by the thread's calls.
+    thread_local Caller caller;
+    caller.may_list_all = true;
+    caller.client.assign("connection:").append(connection);
+    service_.HandleMessage(request, size, Clock::now(), caller, response);
     // While real-time worlds are open the ticker reschedules after every request, which may
     // have reset or closed one; lock-step worlds never wake it.
     const bool created_realtime =
         response.has_create_world() && response.create_world().spec().tick_rate_hz() > 0;
+    if (!created_realtime && !realtime_.load(std::memory_order_acquire)) return;
+    const p2p::MutexLock lock(mutex_);
     if (created_realtime && !ticker_.joinable()) {
       ticker_ = std::thread([this] { RunTicker(); });
-    } else if (realtime_ || created_realtime) {
+    } else {
       woken_ = true;
       wake_.notify_one();
     }
@@ -65,10 +71,11 @@ class SharedService final : public client::InProcessService {
     p2p::MutexLock lock(mutex_);
     while (!stop_) {
       const Clock::time_point next = service_.Tick(Clock::now());
-      realtime_ = next != Clock::time_point::max();
+      const bool realtime = next != Clock::time_point::max();
+      realtime_.store(realtime, std::memory_order_release);
       woken_ = false;
       while (!stop_ && !woken_) {
-        if (!realtime_) {
+        if (!realtime) {
           lock.Wait(wake_);
         } else if (!lock.WaitUntil(wake_, next)) {
           break;
@@ -77,15 +84,15 @@ class SharedService final : public client::InProcessService {
     }
   }
 
+  WorldService service_;  // thread-safe
+  // The ticker's state: its wake-ups and its stop, behind the lock.
   p2p::Mutex mutex_;
-  // The service is thread-safe; the lock makes a request and the ticker's decisions one step.
-  WorldService service_ GUARDED_BY(mutex_);
-  Caller caller_ GUARDED_BY(mutex_);  // reused: the caller of the request being handled
-  // Real-time worlds are open: the ticker waits for their next tick.
-  bool realtime_ GUARDED_BY(mutex_) = false;
   bool woken_ GUARDED_BY(mutex_) = false;
   bool stop_ GUARDED_BY(mutex_) = false;
   std::condition_variable wake_;
+  // Real-time worlds are open: the ticker waits for their next tick, and requests wake it.
+  // Set by the ticker; read by requests without the lock.
+  std::atomic<bool> realtime_{false};
   // Started with the first real-time world (under the lock), joined by the destructor.
   std::thread ticker_;
 };
@@ -95,6 +102,8 @@ ServiceOptions EmbeddedServiceOptions(std::string name, bool ground_truth) {
   options.server_name = std::move(name);
   options.ground_truth = ground_truth;
   options.idle_timeout = std::chrono::milliseconds(0);
+  options.shards = std::clamp(std::thread::hardware_concurrency(), 1u, kMaxShards);
+  options.place_by_client = true;
   return options;
 }
 

@@ -6,10 +6,12 @@
 // By default the server is offered in the Context (client/embedding/in_process_service.h): each
 // client call runs the server's protocol code (WorldService, the same replies, errors and limits as
 // pong-server) on the calling thread, with no socket, no hop to a server thread and no copy
-// of the reply. EmbeddedTransport::kSocket instead binds a ROUTER socket at the endpoint, served by
-// a thread of its own as a separate pong-server would be, to compare the two. Its worlds are never
-// reaped for idleness: the clients of this process own them. Each client connection is its own
-// caller (it owns the worlds it creates, within the per-client quotas).
+// of the reply; clients on different threads each step their worlds at once, a client's worlds
+// being in one shard of their own (ServiceOptions::place_by_client; a shard a core).
+// EmbeddedTransport::kSocket instead binds a ROUTER socket at the endpoint, served by a thread of
+// its own as a separate pong-server would be, to compare the two. Its worlds are never reaped for
+// idleness: the clients of this process own them. Each client connection is its own caller (it owns
+// the worlds it creates, within the per-client quotas).
 //
 // Move-only. The server serves any number of clients, from any threads, until it is destroyed.
 
@@ -23,7 +25,7 @@ namespace pong::server {
 
 // How an embedded server's clients reach it.
 enum class EmbeddedTransport {
-  kInProcess,  // direct calls on the client's thread, serialized by a lock on the service
+  kInProcess,  // direct calls on the client's thread: a shard per core, a client's worlds in one
   kSocket,     // a ZeroMQ ROUTER socket on inproc://, served by the server's own thread
 };
 

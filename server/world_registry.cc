@@ -97,6 +97,13 @@ int WorldRegistry::Place(const std::string& client) const {
   const std::vector<uint32_t>* own = usage == usage_.end() ? nullptr : &usage->second.shard_worlds;
   const auto mine = [own](size_t shard) { return own == nullptr ? 0u : (*own)[shard]; };
   size_t best = 0;
+  if (limits_.place_by_client) {
+    for (size_t i = 0; i < shard_worlds_.size(); ++i) {
+      if (mine(i) > 0) return static_cast<int>(i);
+      if (shard_worlds_[i] < shard_worlds_[best]) best = i;
+    }
+    return static_cast<int>(best);
+  }
   for (size_t i = 1; i < shard_worlds_.size(); ++i) {
     if (mine(i) < mine(best) || (mine(i) == mine(best) && shard_worlds_[i] < shard_worlds_[best])) {
       best = i;

@@ -5,7 +5,8 @@
 // (ServiceOptions::max_worlds, max_world_memory_bytes, max_client_worlds,
 // max_client_world_memory_bytes), and places a new world in a shard: the one where its client
 // has the fewest worlds, then the one with the fewest worlds, so one client's worlds spread
-// evenly and its first world lands in shard 0.
+// evenly and its first world lands in shard 0; or, placing by client, the shard where its
+// client has worlds, else the one with the fewest worlds.
 //
 // Thread-safe: every method takes the registry's own lock, so the limits and quotas hold
 // exactly whatever the threads. Lock order: a shard's lock, then the registry's.
@@ -27,6 +28,7 @@ struct RegistryLimits {
   uint64_t max_world_memory_bytes = 0;
   uint32_t max_client_worlds = 0;
   uint64_t max_client_world_memory_bytes = 0;
+  bool place_by_client = false;  // ServiceOptions::place_by_client
 };
 
 // Where an admitted world goes: its id (in `shard`, i.e. id % shards == shard) and the number

@@ -130,7 +130,7 @@ uint32_t ShardCount(const ServiceOptions& options) {
 
 RegistryLimits LimitsOf(const ServiceOptions& options) {
   return {options.max_worlds, options.max_world_memory_bytes, options.max_client_worlds,
-          options.max_client_world_memory_bytes};
+          options.max_client_world_memory_bytes, options.place_by_client};
 }
 
 }  // namespace

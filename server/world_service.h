@@ -70,6 +70,10 @@ struct ServiceOptions {
   // client has the fewest worlds (then the one with the fewest worlds), so one client's
   // worlds spread evenly and a client's first world lands in shard 0.
   uint32_t shards = 1;
+  // Instead, each client's worlds in one shard: its first world in the shard with the fewest
+  // worlds, the next ones beside it. For an embedded server, whose clients are threads each
+  // stepping its own worlds on its own thread: no two of them wait for one shard's lock.
+  bool place_by_client = false;
   // The transport's heartbeat interval and the time after which it closes the worlds of a
   // client whose connections are all gone (0 = off), told to clients in the handshake.
   std::chrono::milliseconds heartbeat_interval{0};
