@@ -1,13 +1,14 @@
 # client/python: the pong_client Python package. The build copies it next to the generated
 # pong.v1 messages in <build>/python, so PYTHONPATH=<build>/python makes `import pong_client`
-# work, and builds its compiled part (native/: the ROW_RUNS decoder and the Batch reply
-# reader) into it. Runs on
-# Debian's /usr/bin/python3 (python3-zmq, python3-protobuf, python3-numpy).
+# work, and builds its compiled part (native/: the ROW_RUNS and ROW_DELTA decoders and the
+# Batch reply reader) into it. Runs on Debian's /usr/bin/python3 (python3-zmq, python3-protobuf,
+# python3-numpy).
 set(P2P_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Debian's Python (python3-zmq, python3-protobuf, python3-numpy, python3-pytest)")
 set(P2P_PYTHON_SOURCES __init__.py _native.py batch_builder.py client.py datasets.py env.py
-                       env_base.py errors.py frames.py obs_type.py observation_batch.py row_runs.py
-                       server_process.py spaces.py vector_env.py world_group.py)
+                       env_base.py errors.py frame_cache.py frames.py obs_type.py
+                       observation_batch.py row_runs.py server_process.py spaces.py vector_env.py
+                       world_group.py)
 set(P2P_PYTHON_OUT ${PROJECT_BINARY_DIR}/python/pong_client)
 set(P2P_PYTHON_COPIES)
 foreach(source IN LISTS P2P_PYTHON_SOURCES)
@@ -22,12 +23,13 @@ endforeach()
 
 add_custom_target(pong_client_python ALL DEPENDS ${P2P_PYTHON_COPIES})
 
-# libpong_client_native.so: the ROW_RUNS decoder and the Batch reply reader with a C ABI,
-# which pong_client/_native.py loads with ctypes from the package's folder (numpy and pong_pb2
-# serve when it is absent). Python loads it into an uninstrumented interpreter, so it is built
+# libpong_client_native.so: the ROW_RUNS and ROW_DELTA decoders and the Batch reply reader with
+# a C ABI, which pong_client/_native.py loads with ctypes from the package's folder (numpy and
+# pong_pb2 serve when it is absent). Python loads it into an uninstrumented interpreter, so it is built
 # without the sanitizer and fuzzer flags that the sanitize and fuzz trees put on every target
 # (cmake/PongSanitize.cmake): an instrumented library would not load there.
-add_library(pong_client_native MODULE native/batch_reply.cc native/row_runs_decoder.cc)
+add_library(pong_client_native MODULE native/batch_reply.cc native/row_delta.cc
+                                      native/row_runs_decoder.cc)
 target_include_directories(pong_client_native PRIVATE ${PROJECT_SOURCE_DIR})
 # The Batch reply reader takes pong.v1's field numbers from the generated header, and links no
 # protobuf.

@@ -13,7 +13,7 @@ set(P2P_PYTEST_ENVIRONMENT
     PONG_RECORD=$<TARGET_FILE:pong-record>
     PONG_DATASET=$<TARGET_FILE:pong-dataset>
     BOOTSTRAP_AGENT=$<TARGET_FILE:bootstrap-agent>)
-set(P2P_PYTEST_SUITES env frames vector_env cross_client conformance curve datasets
+set(P2P_PYTEST_SUITES env frames vector_env row_delta cross_client conformance curve datasets
                       dataset_experiments)
 # pong-view's suite where it is built (OpenCV found, client/view/CMakeLists.txt).
 if(TARGET pong-view)
@@ -30,13 +30,14 @@ foreach(suite ${P2P_PYTEST_SUITES})
                        TIMEOUT 300)
 endforeach()
 
-# The frame and vector env suites once more without the compiled parts (PONG_CLIENT_NATIVE=0,
+# The frame, vector env and ROW_DELTA suites once more without the compiled parts (PONG_CLIENT_NATIVE=0,
 # client/python/pong_client/_native.py): the path where libpong_client_native.so is absent,
 # frames decoded by numpy and Batch replies read by pong_pb2.
 add_test(NAME python_frames_numpy
          COMMAND ${P2P_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_frames.py
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_vector_env.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_row_delta.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(python_frames_numpy PROPERTIES
                      ENVIRONMENT "${P2P_PYTEST_ENVIRONMENT};PONG_CLIENT_NATIVE=0" TIMEOUT 300)

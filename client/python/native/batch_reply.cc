@@ -43,6 +43,7 @@ constexpr uint64_t kWidth = v1::Frame::kWidthFieldNumber;
 constexpr uint64_t kHeight = v1::Frame::kHeightFieldNumber;
 constexpr uint64_t kEncoding = v1::Frame::kEncodingFieldNumber;
 constexpr uint64_t kData = v1::Frame::kDataFieldNumber;
+constexpr uint64_t kNumber = v1::Frame::kNumberFieldNumber;
 }  // namespace frame
 
 // A message's bytes, read front to back. Every read checks the bounds and returns false on
@@ -136,6 +137,7 @@ struct Items {
         height(width + count),
         encoding(height + count),
         data_size(encoding + count),
+        number(reinterpret_cast<uint64_t*>(data_size + count)),
         terminated(flags),
         truncated(flags + count),
         data(frame_data) {}
@@ -148,6 +150,7 @@ struct Items {
   int64_t* height;
   int64_t* encoding;
   int64_t* data_size;
+  uint64_t* number;
   uint8_t* terminated;
   uint8_t* truncated;
   uint8_t* data;
@@ -172,8 +175,11 @@ bool ReadFrame(Reader reader, Output& out, int64_t item, const uint8_t*& data,
       case frame::kWidth:
       case frame::kHeight:
       case frame::kEncoding:
+      case frame::kNumber:
         if (wire_type != kVarint || !reader.Varint(value)) return false;
-        if (number == frame::kWidth) {
+        if (number == frame::kNumber) {
+          out.items->number[item] = value;
+        } else if (number == frame::kWidth) {
           out.items->width[item] = static_cast<uint32_t>(value);
         } else if (number == frame::kHeight) {
           out.items->height[item] = static_cast<uint32_t>(value);
@@ -200,6 +206,7 @@ bool ReadObservation(Reader reader, Output& out) {
   items.terminated[item] = items.truncated[item] = 0;
   items.episode[item] = items.step[item] = 0;
   items.width[item] = items.height[item] = items.encoding[item] = 0;
+  items.number[item] = 0;
   const uint8_t* data = nullptr;
   const uint8_t* data_end = nullptr;
   bool has_frame = false;

@@ -25,10 +25,11 @@ extern "C" {
 // Reads `reply` (`size` bytes): when it is a Response with `request_id` holding a BatchReply
 // of `count` results, each an Observation, writes them and returns the bytes of frame data
 // written (>= 0); else returns -1, with the outputs partly written. Item i's values go to:
-// - values[k * count + i], 8 bytes each, for k = 0..7: world_id (uint64), reward (double),
+// - values[k * count + i], 8 bytes each, for k = 0..8: world_id (uint64), reward (double),
 //   episode, step, the frame's width and height, its encoding (the FrameEncoding value as
-//   sent; 0 is UNSPECIFIED) and data_size, the bytes of its data (int64 each); width, height,
-//   encoding and data_size are 0 for an item with no frame;
+//   sent; 0 is UNSPECIFIED) and data_size, the bytes of its data (int64 each), and its number
+//   (uint64; a ROW_DELTA world's frames are numbered); width, height, encoding, data_size and
+//   number are 0 for an item with no frame;
 // - flags[i] and flags[count + i]: terminated and truncated (0 or 1);
 // - data: the items' frame data back to back, in item order (at most `size` bytes).
 int64_t PongBatchReplyRead(const uint8_t* reply, int64_t size, uint64_t request_id, int64_t count,

@@ -1,6 +1,7 @@
 """The client's compiled parts (client/python/native/), loaded with ctypes when present: the
 ROW_RUNS decoder, which also unpacks PACKED_BITS frames and finds their runs
-(RowRuns.from_packed), and the Batch reply reader (ObservationBatch.from_reply).
+(RowRuns.from_packed), the ROW_DELTA decoder (FrameCache.take, frame_cache.py) and the Batch
+reply reader (ObservationBatch.from_reply).
 
 The build puts libpong_client_native.so in this package's folder. It is loaded at import
 unless the environment sets PONG_CLIENT_NATIVE=0; `library` is then the loaded library, else
@@ -27,9 +28,9 @@ class Error(ctypes.Structure):
                 ("row", ctypes.c_int64), ("run", ctypes.c_int64), ("x", ctypes.c_int64)]
 
 
-# PongRowRunsFault values.
+# PongRowRunsFault values, and ROW_DELTA's kPongRowDeltaPastHeight (native/row_delta.h).
 TOO_SHORT, VARINT_TRUNCATED, VARINT_TOO_LONG, ENDS_INSIDE_ROW, TRAILING_BYTES, ZERO_LENGTH, \
-    PAST_WIDTH = range(1, 8)
+    PAST_WIDTH, PAST_HEIGHT = range(1, 9)
 
 
 def _load():
@@ -51,6 +52,13 @@ def _load():
         writer.restype = None
     library.PongPackedRuns.argtypes = (pointer, i64, i32, i32, pointer, pointer, pointer)
     library.PongPackedRuns.restype = None
+    library.PongRowDeltaTake.argtypes = (pointer, pointer, pointer, i64, i32, i32, pointer,
+                                         pointer, ctypes.POINTER(Error))
+    library.PongRowDeltaTake.restype = i64
+    library.PongRowDeltaSplice.argtypes = (pointer, pointer, pointer, i64, i32, i32, pointer,
+                                           pointer, pointer, pointer, pointer,
+                                           ctypes.POINTER(Error))
+    library.PongRowDeltaSplice.restype = i64
     library.PongBatchReplyRead.argtypes = (pointer, i64, ctypes.c_uint64, i64, pointer, pointer,
                                            pointer)
     library.PongBatchReplyRead.restype = i64

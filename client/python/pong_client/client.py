@@ -78,12 +78,14 @@ _BATCHES_IN_FLIGHT = 2
 _BATCH_TAG = b"\x8a\x01"
 
 
-def step_item(world_id, action):
+def step_item(world_id, action, full_frame=False):
     """A pong_pb2.BatchItem that steps world `world_id` with `action`, a wire pong_pb2.Action
-    value (ACTION_UP = 1, ...), for Client.run_batch."""
+    value (ACTION_UP = 1, ...), for Client.run_batch; full_frame asks a ROW_DELTA world's frame
+    whole (Step.full_frame)."""
     item = pong_pb2.BatchItem()
     item.step.world_id = world_id
     item.step.action = action
+    item.step.full_frame = full_frame
     return item
 
 
@@ -291,12 +293,14 @@ class Client(_SocketOwner):
             request.reset.seed = seed
         return self._expect(self.call(request), "observation", "reset")
 
-    def step(self, world_id, action):
+    def step(self, world_id, action, full_frame=False):
         """Takes one step with `action`, a wire pong_pb2.Action value (ACTION_UP = 1, ...);
-        returns the pong_pb2.Observation."""
+        returns the pong_pb2.Observation. full_frame: on a ROW_DELTA world, the frame whole (a
+        ROW_RUNS key frame) instead of the rows that changed (Step.full_frame)."""
         request = self._step
         request.step.world_id = world_id
         request.step.action = action
+        request.step.full_frame = full_frame
         return self._expect(self.call(request), "observation", "step")
 
     @property

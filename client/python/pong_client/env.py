@@ -18,6 +18,7 @@ from pong.v1 import pong_pb2
 from .client import DEFAULT_ENDPOINT
 from .env_base import EnvBase
 from .frames import decode_frame
+from .observation_batch import ObservationBatch
 from . import spaces
 
 try:
@@ -52,8 +53,11 @@ class PongEnv(EnvBase, _Base):
         endpoint: the server's request endpoint.
         seed: the world's RNG seed (uint64); also seeds action_space.sample().
         config: None, a pong_pb2.WorldConfig or a dict of overrides, e.g. {"max_steps": 200}.
-        encoding: the wire frame encoding (pong_pb2.FRAME_ENCODING_PACKED_BITS, _BYTES or
-            _ROW_RUNS); observations are the same array whichever it is.
+        encoding: the wire frame encoding (pong_pb2.FRAME_ENCODING_PACKED_BITS, _BYTES,
+            _ROW_RUNS or _ROW_DELTA); observations are the same array whichever it is. With
+            ROW_DELTA (each step's frame the rows that changed) the env keeps the world's last
+            frame (frame_cache.py); after a lost reply or a frame that does not apply, step()
+            raises a PongError saying so and the next step asks the frame whole.
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
         obs_type: "pixels" (the default), "packed" or "runs" (obs_type.py).
@@ -85,7 +89,7 @@ class PongEnv(EnvBase, _Base):
         if render_mode not in (None, "rgb_array"):
             raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
         self.render_mode = render_mode
-        self._frame = None  # the latest pong_pb2.Frame, for render()
+        self._frame = None  # the latest pong_pb2.Frame, or packed frame (ROW_DELTA), for render()
         # The world's own episode number of the latest frame (as pong-web lists it), and
         # what info["world_episode"] counts from: the world's episode before the last seeded
         # reset.
@@ -116,11 +120,10 @@ class PongEnv(EnvBase, _Base):
             if gymnasium is not None:
                 gymnasium.Env.reset(self, seed=int(seed))  # seeds Gymnasium's np_random
             self.action_space.seed(int(seed))
-        observation = self._worlds.live().reset(self.world_id, seed)
-        self._frame = observation.frame
+        observation = self._run(self._worlds.live().reset, self.world_id, seed)
         if seed is not None:
             self._episode_base = observation.episode - 1
-        return self._obs_type.decode_frame(observation.frame), self._info(observation)
+        return self._observe(observation), self._info(observation)
 
     def step(self, action):
         """Takes one step; returns (obs, reward, terminated, truncated, info).
@@ -131,21 +134,38 @@ class PongEnv(EnvBase, _Base):
                 or not 0 <= action < 3):
             raise ValueError("action must be UP (0), DOWN (1) or STEADY (2), got %r"
                              % (action,))
-        observation = self._worlds.live().step(self.world_id, WIRE_ACTIONS[action])
-        self._frame = observation.frame
-        return (self._obs_type.decode_frame(observation.frame), observation.reward,
-                observation.terminated, observation.truncated, self._info(observation))
+        full_frame = self._frames is not None and bool(self._frames.wants_full_frame()[0])
+        observation = self._run(self._worlds.live().step, self.world_id, WIRE_ACTIONS[action],
+                                full_frame)
+        return (self._observe(observation), observation.reward, observation.terminated,
+                observation.truncated, self._info(observation))
 
     def render(self):
         """With render_mode="rgb_array", the latest frame as a new uint8 array (height, width,
         3), 255 on and 0 off; None before the first reset() or without a render_mode."""
         if self.render_mode is None or self._frame is None:
             return None
-        pixels = decode_frame(self._frame) * np.uint8(255)
+        if self._frames is None:
+            pixels = decode_frame(self._frame)
+        else:
+            pixels = np.unpackbits(self._frame, count=self._frames.height * self._frames.width
+                                   ).reshape(self._frames.height, self._frames.width)
+        pixels *= np.uint8(255)
         return np.repeat(pixels[:, :, np.newaxis], 3, axis=2)
 
     def _describe(self):
         return "world_id=%s" % self.world_id
+
+    def _observe(self, observation):
+        """The observation of a pong_pb2.Observation's frame, kept for render()."""
+        if self._frames is None:
+            self._frame = observation.frame
+            return self._obs_type.decode_frame(observation.frame)
+        self._frame = None
+        batch = self._take(ObservationBatch.from_observations((observation,)))
+        if self.render_mode is not None:
+            self._frame = self._frames.packed_frame(0)
+        return self._obs_type.decode_one(batch)
 
     def _info(self, observation):
         self.episode = observation.episode

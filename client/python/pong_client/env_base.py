@@ -1,6 +1,11 @@
 """EnvBase: what PongEnv and PongVectorEnv share: their worlds on one connection (a
-WorldGroup), the observation type, and client, close(), the context manager and repr()."""
+WorldGroup), the observation type, the last frame of each ROW_DELTA world (a FrameCache), and
+client, close(), the context manager and repr()."""
 
+from pong.v1 import pong_pb2
+
+from .errors import PongError
+from .frame_cache import FrameCache
 from .obs_type import ObsType, check_obs_type
 from .world_group import WorldGroup
 
@@ -17,6 +22,28 @@ class EnvBase:
         self._worlds = WorldGroup(seeds, endpoint, timeout_ms, "pong_client." + name, client,
                                   config, encoding, name)
         self._obs_type = ObsType(obs_type, self._worlds.height, self._worlds.width)
+        # ROW_DELTA frames are the rows changed since the world's previous frame: each world's
+        # is held here, and the batches of frames pass through it (_take) as PACKED_BITS.
+        self._frames = FrameCache(self._worlds.world_ids, self._worlds.height,
+                                  self._worlds.width, packed=self._obs_type.packed) \
+            if encoding == pong_pb2.FRAME_ENCODING_ROW_DELTA else None
+
+    def _run(self, request, *args):
+        """request(*args), a call of the connection's; with ROW_DELTA worlds, its PongError
+        forgets every world's frame (what the request brought is unknown) and is raised saying
+        so."""
+        try:
+            return request(*args)
+        except PongError as error:
+            if self._frames is None:
+                raise
+            raise self._frames.lost(error) from None
+
+    def _take(self, batch):
+        """An ObservationBatch of every world's frame, in order, for decoding: with ROW_DELTA
+        worlds, taken onto their frames (FrameCache.take; FrameError when one does not
+        apply)."""
+        return batch if self._frames is None else self._frames.take(batch)
 
     @property
     def client(self):

@@ -149,8 +149,9 @@ def _decode(data, sizes, width, height, encoding, out, packed):
     pixels = width * height
     if encoding == pong_pb2.FRAME_ENCODING_ROW_DELTA:
         raise FrameError("bad frame: FRAME_ENCODING_ROW_DELTA holds only the rows changed since "
-                         "the world's previous frame, which this decoder does not keep; create "
-                         "the world with FRAME_ENCODING_ROW_RUNS")
+                         "the world's previous frame, which this decoder does not keep: take "
+                         "the world's frames with PongEnv or PongVectorEnv, which keep it, or "
+                         "create the world with FRAME_ENCODING_ROW_RUNS")
     if encoding not in (_PACKED, _BYTES, _ROW_RUNS):
         raise FrameError("bad frame: unknown encoding %d" % encoding)
     shape = (count, packed_size(height, width)) if packed else (count, height, width)

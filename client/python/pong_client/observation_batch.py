@@ -17,17 +17,18 @@ from . import _native
 # dtypes.
 _VALUES = (("world_id", np.uint64), ("reward", np.float64), ("episode", np.int64),
            ("step", np.int64), ("width", np.int64), ("height", np.int64), ("encoding", np.int64),
-           ("data_size", np.int64))
+           ("data_size", np.int64), ("number", np.uint64))
 
 
 class ObservationBatch:
     """The pong_pb2.Observation fields of a batch's items, in item order: world_id (uint64),
     reward (float64), terminated and truncated (bool), episode and step (int64); their
     frames' width, height and encoding (int64); data, their data back to back (a uint8 array),
-    and data_size (int64) their sizes."""
+    and data_size (int64) their sizes; number (uint64), the frames' Frame.number (0 but on a
+    ROW_DELTA world)."""
 
     __slots__ = ("world_id", "reward", "terminated", "truncated", "episode", "step", "width",
-                 "height", "encoding", "data", "data_size")
+                 "height", "encoding", "data", "data_size", "number")
 
     def __init__(self, **fields):
         for name in self.__slots__:
@@ -45,8 +46,8 @@ class ObservationBatch:
         world_id, reward, terminated, truncated, episode, step = zip(
             *[(o.world_id, o.reward, o.terminated, o.truncated, o.episode, o.step)
               for o in observations]) if observations else ((),) * 6
-        width, height, encoding = zip(*[(f.width, f.height, f.encoding) for f in frames]) \
-            if frames else ((),) * 3
+        width, height, encoding, number = zip(
+            *[(f.width, f.height, f.encoding, f.number) for f in frames]) if frames else ((),) * 4
         return cls(world_id=np.array(world_id, dtype=np.uint64),
                    reward=np.array(reward, dtype=np.float64),
                    terminated=np.array(terminated, dtype=bool),
@@ -57,7 +58,8 @@ class ObservationBatch:
                    height=np.array(height, dtype=np.int64),
                    encoding=np.array(encoding, dtype=np.int64),
                    data=np.frombuffer(b"".join(datas), dtype=np.uint8),
-                   data_size=np.array([len(data) for data in datas], dtype=np.int64))
+                   data_size=np.array([len(data) for data in datas], dtype=np.int64),
+                   number=np.array(number, dtype=np.uint64))
 
     @classmethod
     def from_reply(cls, reply, request_id, count):

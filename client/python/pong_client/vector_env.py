@@ -74,8 +74,11 @@ class PongVectorEnv(EnvBase, _Base):
         endpoint: the server's request endpoint.
         seed: world i's RNG seed is seed + i; also seeds action_space.sample().
         config: None, a pong_pb2.WorldConfig or a dict of overrides for every world.
-        encoding: the wire frame encoding (PACKED_BITS, BYTES or ROW_RUNS); observations are
-            the same arrays whichever it is.
+        encoding: the wire frame encoding (PACKED_BITS, BYTES, ROW_RUNS or ROW_DELTA);
+            observations are the same arrays whichever it is. With ROW_DELTA (each step's
+            frames the rows that changed) the env keeps each world's last frame
+            (frame_cache.py); after a lost reply or a frame that does not apply, step() raises
+            a PongError saying which worlds lost theirs, and their next step asks it whole.
         timeout_ms: the longest any call waits for the server.
         client: a pong_client.Client to use instead of opening one (not closed by close()).
         obs_type: "pixels" (the default), "packed" or "runs" (obs_type.py).
@@ -129,8 +132,9 @@ class PongVectorEnv(EnvBase, _Base):
         # without batches gets one request per world, each world's items serialized once.
         limit = self._worlds.client.max_batch_items
         self._batches = BatchBuilder(self.world_ids, limit) if limit else None
-        self._step_items = [[step_item(world_id, wire).SerializeToString()
-                             for wire in WIRE_ACTIONS] for world_id in self.world_ids]
+        self._step_items = [[[step_item(world_id, wire, full).SerializeToString()
+                              for wire in WIRE_ACTIONS] for full in (False, True)]
+                            for world_id in self.world_ids]
         self._reset_items = [reset_item(world_id).SerializeToString()
                              for world_id in self.world_ids]
         # Sub-environments whose episode ended on the last step: the next step resets them.
@@ -160,14 +164,13 @@ class PongVectorEnv(EnvBase, _Base):
                 super().reset(seed=int(seed))
             self.action_space.seed(int(seed))
             self.single_action_space.seed(int(seed))
-        batch = self._worlds.live().run_observation_batch(
-            [reset_item(world_id, world_seed).SerializeToString()
-             for world_id, world_seed in zip(self.world_ids, seeds)])
+        batch = self._run(self._worlds.live().run_observation_batch,
+                          [reset_item(world_id, world_seed).SerializeToString()
+                           for world_id, world_seed in zip(self.world_ids, seeds)])
         self._autoreset[:] = False
         seeded = np.array([s is not None for s in seeds], dtype=bool)
         self._episode_base[seeded] = np.asarray(batch.episode, dtype=np.int64)[seeded] - 1
-        obs, _, _, _, infos = self._unpack(batch)
-        return obs, infos
+        return self._unpack(batch)
 
     def step(self, actions):
         """Steps every world with its action (0..2) and returns (observations, rewards,
@@ -179,19 +182,25 @@ class PongVectorEnv(EnvBase, _Base):
             raise ValueError("actions must be %d integers in 0..2 (UP, DOWN, STEADY), got %r"
                              % (self.num_envs, actions))
         resets = self._autoreset
+        full = None if self._frames is None else self._frames.wants_full_frame()
         client = self._worlds.live()
         if self._batches is not None:
-            batch = client.run_serialized_batches(
-                self._batches.build(_WIRE_ACTIONS[actions], resets))
+            batch = self._run(client.run_serialized_batches,
+                              self._batches.build(_WIRE_ACTIONS[actions], resets, full))
         else:
-            batch = client.run_observation_batch(
-                [reset if pending else steps[action] for steps, reset, pending, action
-                 in zip(self._step_items, self._reset_items, resets.tolist(),
-                        actions.tolist())])
-        obs, rewards, terminations, truncations, infos = self._unpack(batch)
+            fulls = [False] * self.num_envs if full is None else full.tolist()
+            batch = self._run(client.run_observation_batch,
+                              [reset if pending else steps[whole][action]
+                               for steps, reset, pending, whole, action
+                               in zip(self._step_items, self._reset_items, resets.tolist(),
+                                      fulls, actions.tolist())])
+        rewards, terminations, truncations = batch.reward, batch.terminated, batch.truncated
         rewards[resets] = 0.0
         terminations[resets] = truncations[resets] = False
+        # Set before the frames are decoded: after a FrameError the next step still resets
+        # the worlds whose episodes ended.
         self._autoreset = terminations | truncations
+        obs, infos = self._unpack(batch)
         return obs, rewards, terminations, truncations, infos
 
     def close(self, **kwargs):
@@ -201,7 +210,7 @@ class PongVectorEnv(EnvBase, _Base):
         self.closed = True
 
     def _unpack(self, batch):
-        """(observations, rewards, terminations, truncations, infos) of an ObservationBatch."""
+        """(observations, infos) of an ObservationBatch."""
         # World ids are 64-bit and unguessable: uint64, never through a float.
         infos = {"world_id": batch.world_id,
                  "world_episode": (np.asarray(batch.episode, dtype=np.int64)
@@ -209,8 +218,7 @@ class PongVectorEnv(EnvBase, _Base):
                  "world_step": batch.step}
         for key in ("world_id", "world_episode", "world_step"):
             infos["_" + key] = self._masks.copy()
-        return (self._obs_type.decode_batch(batch, self._obs), batch.reward, batch.terminated,
-                batch.truncated, infos)
+        return self._obs_type.decode_batch(self._take(batch), self._obs), infos
 
     def _describe(self):
         return "num_envs=%d" % self.num_envs

@@ -1,8 +1,6 @@
 """WorldGroup: the lock-step worlds an environment creates on one connection (PongEnv one,
 PongVectorEnv many), and the connection itself when the environment opened it."""
 
-from pong.v1 import pong_pb2
-
 from .client import Client
 from .errors import PongError
 
@@ -24,12 +22,6 @@ class WorldGroup:
 
     def __init__(self, seeds, endpoint, timeout_ms, client_name, client, config, encoding,
                  owner):
-        if encoding == pong_pb2.FRAME_ENCODING_ROW_DELTA:
-            # Refused before connecting: the step frames would not decode.
-            raise ValueError(
-                "%s: FRAME_ENCODING_ROW_DELTA frames are the rows changed since the world's "
-                "previous frame, which pong_client does not keep; use FRAME_ENCODING_ROW_RUNS "
-                "(stateless, about 400 B a frame) or PACKED_BITS" % owner)
         self._owner = owner
         self._own_client = client is None
         self._client = Client(endpoint, timeout_ms=timeout_ms, client_name=client_name) \
