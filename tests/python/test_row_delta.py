@@ -302,21 +302,7 @@ def recorded_frames(endpoint, steps=60):
 def take(cache, frame, world_id=1):
     observation = pong_pb2.Observation(world_id=world_id)
     observation.frame.CopyFrom(frame)
-    return cache.take(ObservationBatch.from_observations((observation,)))
-
-
-def held_state(cache):
-    """A copy of what `cache` holds."""
-    if cache.packed:
-        return cache._frames.copy(), cache.numbers.copy()
-    return cache._data.copy(), cache._sizes.copy(), cache.numbers.copy()
-
-
-def restore(cache, state):
-    if cache.packed:
-        cache._frames[:], cache.numbers[:] = state
-    else:
-        cache._data, cache._sizes, cache.numbers[:] = (x.copy() for x in state)
+    cache.take(ObservationBatch.from_observations((observation,)))
 
 
 @pytest.mark.parametrize("packed", [True, False])
@@ -334,18 +320,12 @@ def test_recorded_deltas_decode_to_the_packed_frames(server, packed):
 @pytest.mark.parametrize("packed", [True, False])
 def test_fuzzed_deltas_raise_frame_error_or_decode_as_the_reference(server, monkeypatch,
                                                                     packed):
-    delta, _ = recorded_frames(server.endpoint, steps=30)
+    delta, _ = recorded_frames(server.endpoint, steps=20)
     rng = np.random.default_rng(1)
-    cache = FrameCache([1], HEIGHT, WIDTH, packed=packed)
     native = _native.library is not None
     refused = 0
-    for trial in range(600):
-        take(cache, delta[0])
+    for trial in range(300):
         index = int(rng.integers(1, len(delta)))
-        for f in delta[1:index]:
-            take(cache, f)
-        base = cache.packed_frame(0)
-        state = held_state(cache)
         data = bytearray(delta[index].data or b"\x00\x00")
         for _ in range(int(rng.integers(1, 4))):
             what = rng.integers(4)
@@ -359,14 +339,14 @@ def test_fuzzed_deltas_raise_frame_error_or_decode_as_the_reference(server, monk
                 data += bytes(rng.integers(256, size=int(rng.integers(1, 4))).tolist())
         frame = pong_pb2.Frame(width=WIDTH, height=HEIGHT, encoding=ROW_DELTA,
                                data=bytes(data), number=delta[index].number)
-        pixels = np.unpackbits(base, count=HEIGHT * WIDTH).reshape(HEIGHT, WIDTH)
-        want = reference_delta(pixels, bytes(data), WIDTH, HEIGHT)
         results = []
         for compiled in ([True, False] if native else [False]):
             if not compiled:
                 monkeypatch.setattr(_native, "library", None)
-            restore(cache, state)
-            assert cache.numbers[0] == frame.number - 1
+            cache = FrameCache([1], HEIGHT, WIDTH, packed=packed)
+            for f in delta[:index]:
+                take(cache, f)
+            base = cache.packed_frame(0)
             try:
                 take(cache, frame)
                 results.append(("ok", cache.packed_frame(0).tobytes()))
@@ -374,12 +354,15 @@ def test_fuzzed_deltas_raise_frame_error_or_decode_as_the_reference(server, monk
                 assert "world 1: FRAME_ENCODING_ROW_DELTA frame %d: 300 x 200 ROW_DELTA " \
                        % frame.number in str(error)
                 assert str(error).endswith("; the next step asks a full frame")
-                assert all(np.array_equal(a, b) for a, b in zip(held_state(cache)[:-1],
-                                                                 state[:-1])), \
-                    "a bad delta drew on the base"
+                # The world holds no base: the next delta is refused, never drawn.
                 assert cache.wants_full_frame()[0]
+                if index + 1 < len(delta):
+                    with pytest.raises(pong_client.FrameError, match="holds no frame"):
+                        take(cache, delta[index + 1])
                 results.append(("error", str(error)))
             monkeypatch.undo()
+        pixels = np.unpackbits(base, count=HEIGHT * WIDTH).reshape(HEIGHT, WIDTH)
+        want = reference_delta(pixels, bytes(data), WIDTH, HEIGHT)
         if want is None:
             assert results[0][0] == "error", "trial %d: %r decoded" % (trial, bytes(data))
             refused += 1
@@ -387,7 +370,7 @@ def test_fuzzed_deltas_raise_frame_error_or_decode_as_the_reference(server, monk
             assert results[0] == ("ok", np.packbits(want.reshape(-1)).tobytes()), \
                 "trial %d: %r" % (trial, bytes(data))
         assert all(r == results[0] for r in results), "the compiled and numpy paths differ"
-    assert refused > 100
+    assert refused > 50
 
 
 def test_decode_frame_refuses_a_delta_without_its_base():

@@ -142,10 +142,11 @@ inline uint64_t ReadChecked(const uint8_t*& at) {
 }
 
 // Splices one frame into `out` as ROW_RUNS data: a key frame as it is, a delta's rows in
-// place of those of `held` (the world's checked ROW_RUNS frame, `held_size` bytes); returns
-// its fault (0 when taken, its size in `*out_size`), details in `*error`.
+// place of those of `held` (the world's checked ROW_RUNS frame); returns its fault (0 when
+// taken, its size in `*out_size` and its run count in `*out_runs`), details in `*error`.
 int32_t SpliceFrame(const uint8_t* data, int64_t size, int32_t kind, int32_t width, int32_t height,
-                    const uint8_t* held, uint8_t* out, int64_t* out_size, PongRowRunsError* error) {
+                    const uint8_t* held, uint8_t* out, int64_t* out_size, int64_t* out_runs,
+                    PongRowRunsError* error) {
   if (kind == kPongRowDeltaKeyFrame) {
     int64_t offsets[2];
     if (const int32_t fault = PongRowRunsCheck(data, &size, 1, width, height, offsets, error)) {
@@ -153,6 +154,7 @@ int32_t SpliceFrame(const uint8_t* data, int64_t size, int32_t kind, int32_t wid
     }
     std::memcpy(out, data, static_cast<size_t>(size));
     *out_size = size;
+    *out_runs = offsets[1];
     return kPongRowRunsOk;
   }
   const auto w = static_cast<uint64_t>(width);
@@ -163,82 +165,119 @@ int32_t SpliceFrame(const uint8_t* data, int64_t size, int32_t kind, int32_t wid
   const uint8_t* at = held;  // the start of held row `row`
   uint64_t row = 0;
   uint8_t* to = out;
-  const auto skip_rows = [&](uint64_t until) {
+  int64_t runs = 0;
+  // Reads held rows up to `until`, counting their runs into `counted`; returns where they
+  // began.
+  const auto read_rows = [&](uint64_t until, int64_t& counted) {
     const uint8_t* from = at;
     for (; row < until; ++row) {
-      for (uint64_t values = 2 * ReadChecked(at); values > 0; --values) ReadChecked(at);
+      const uint64_t row_runs = ReadChecked(at);
+      counted += static_cast<int64_t>(row_runs);
+      for (uint64_t values = 2 * row_runs; values > 0; --values) ReadChecked(at);
     }
     return from;
   };
+  const auto copy_rows = [&](uint64_t until) {
+    const uint8_t* from = read_rows(until, runs);
+    std::memcpy(to, from, static_cast<size_t>(at - from));
+    to += at - from;
+  };
+  int64_t replaced = 0;  // the runs of the held rows the delta replaces: not counted
   ForEachDeltaRow(
-      data, size, w, h, error, [](uint64_t) {}, [](uint64_t, uint64_t) {},
+      data, size, w, h, error, [](uint64_t) {}, [&](uint64_t, uint64_t) { ++runs; },
       [&](uint64_t y, const uint8_t* begin, const uint8_t* end) {
-        const uint8_t* from = skip_rows(y);
-        std::memcpy(to, from, static_cast<size_t>(at - from));
-        to += at - from;
-        skip_rows(y + 1);
+        copy_rows(y);
+        read_rows(y + 1, replaced);
         std::memcpy(to, begin, static_cast<size_t>(end - begin));
         to += end - begin;
       });
-  const uint8_t* from = skip_rows(h);
-  std::memcpy(to, from, static_cast<size_t>(at - from));
-  to += at - from;
+  copy_rows(h);
   *out_size = to - out;
+  *out_runs = runs;
   return kPongRowRunsOk;
+}
+
+// What keeps frame f of a batch from being taken before its data is read: neither a key frame
+// nor a delta, another size than the world's, or a delta against another frame than the held
+// one (numbered `held`; 0 = none).
+int32_t Precheck(int32_t kind, int64_t frame_width, int64_t frame_height, uint64_t number,
+                 uint64_t held, int32_t width, int32_t height) {
+  if (kind != kPongRowDeltaKeyFrame && kind != kPongRowDeltaDelta) return kPongRowDeltaNotAFrame;
+  if (frame_width != width || frame_height != height) return kPongRowDeltaOtherSize;
+  if (kind == kPongRowDeltaDelta && (held == 0 || held + 1 != number)) {
+    return kPongRowDeltaOtherBase;
+  }
+  return kPongRowRunsOk;
+}
+
+// Keeps the first bad frame's details.
+void Note(int32_t fault, const PongRowRunsError& fault_of, int64_t f, int64_t size, int64_t& bad,
+          PongRowRunsError& first) {
+  if (fault == kPongRowRunsOk || bad++ > 0) return;
+  first = fault_of;
+  first.fault = fault;
+  first.frame = f;
+  first.size = size;
 }
 
 }  // namespace
 
 extern "C" __attribute__((visibility("default"))) int64_t PongRowDeltaTake(
-    const uint8_t* data, const int64_t* sizes, const int32_t* kinds, int64_t count, int32_t width,
-    int32_t height, uint8_t* frames, int32_t* faults, PongRowRunsError* error) {
+    const PongRowDeltaBatch* batch, int32_t width, int32_t height, uint8_t* frames,
+    uint64_t* numbers, int32_t* faults, PongRowRunsError* error) {
   const size_t frame_size = p2p::PackedSize(width, height);
+  const uint8_t* data = batch->data;
   int64_t bad = 0;
   PongRowRunsError first{};
-  for (int64_t f = 0; f < count; ++f) {
+  for (int64_t f = 0; f < batch->count; ++f) {
     PongRowRunsError fault_of{};
-    faults[f] = kinds[f] == kPongRowDeltaSkip
-                    ? kPongRowRunsOk
-                    : TakeFrame(data, sizes[f], kinds[f], width, height,
-                                frames + static_cast<size_t>(f) * frame_size, &fault_of);
-    if (faults[f] != kPongRowRunsOk && bad++ == 0) {
-      first = fault_of;
-      first.fault = faults[f];
-      first.frame = f;
-      first.size = sizes[f];
+    const int64_t size = batch->sizes[f];
+    int32_t fault = Precheck(batch->kinds[f], batch->widths[f], batch->heights[f],
+                             batch->numbers[f], numbers[f], width, height);
+    if (fault == kPongRowRunsOk) {
+      fault = TakeFrame(data, size, batch->kinds[f], width, height,
+                        frames + static_cast<size_t>(f) * frame_size, &fault_of);
     }
-    data += sizes[f];
+    faults[f] = fault;
+    numbers[f] = fault == kPongRowRunsOk ? batch->numbers[f] : 0;
+    Note(fault, fault_of, f, size, bad, first);
+    data += size;
   }
   *error = first;
   return bad;
 }
 
 extern "C" __attribute__((visibility("default"))) int64_t PongRowDeltaSplice(
-    const uint8_t* data, const int64_t* sizes, const int32_t* kinds, int64_t count, int32_t width,
-    int32_t height, const uint8_t* held, const int64_t* held_sizes, uint8_t* out,
-    int64_t* out_sizes, int32_t* faults, PongRowRunsError* error) {
+    const PongRowDeltaBatch* batch, int32_t width, int32_t height, const PongRowDeltaHeld* held,
+    PongRowDeltaHeld* out, int32_t* faults, PongRowRunsError* error) {
+  const uint8_t* data = batch->data;
+  const uint8_t* from = held->data;
+  uint8_t* to = out->data;
   int64_t bad = 0;
   PongRowRunsError first{};
-  for (int64_t f = 0; f < count; ++f) {
+  for (int64_t f = 0; f < batch->count; ++f) {
     PongRowRunsError fault_of{};
-    faults[f] = kinds[f] == kPongRowDeltaSkip ? kPongRowRunsOk
-                                              : SpliceFrame(data, sizes[f], kinds[f], width, height,
-                                                            held, out, &out_sizes[f], &fault_of);
-    if (kinds[f] == kPongRowDeltaSkip || faults[f] != kPongRowRunsOk) {
-      // Not taken: the world's held frame goes on as it was.
-      std::memcpy(out, held, static_cast<size_t>(held_sizes[f]));
-      out_sizes[f] = held_sizes[f];
+    const int64_t size = batch->sizes[f];
+    int32_t fault = Precheck(batch->kinds[f], batch->widths[f], batch->heights[f],
+                             batch->numbers[f], held->numbers[f], width, height);
+    if (fault == kPongRowRunsOk) {
+      fault = SpliceFrame(data, size, batch->kinds[f], width, height, from, to, &out->sizes[f],
+                          &out->runs[f], &fault_of);
     }
-    if (faults[f] != kPongRowRunsOk && bad++ == 0) {
-      first = fault_of;
-      first.fault = faults[f];
-      first.frame = f;
-      first.size = sizes[f];
+    if (fault != kPongRowRunsOk) {
+      // Not taken: the world's held frame goes on as it was (its number not: it is no base).
+      std::memcpy(to, from, static_cast<size_t>(held->sizes[f]));
+      out->sizes[f] = held->sizes[f];
+      out->runs[f] = held->runs[f];
     }
-    data += sizes[f];
-    held += held_sizes[f];
-    out += out_sizes[f];
+    faults[f] = fault;
+    out->numbers[f] = fault == kPongRowRunsOk ? batch->numbers[f] : 0;
+    Note(fault, fault_of, f, size, bad, first);
+    data += size;
+    from += held->sizes[f];
+    to += out->sizes[f];
   }
+  out->bytes = to - out->data;
   *error = first;
   return bad;
 }

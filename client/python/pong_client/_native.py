@@ -28,6 +28,21 @@ class Error(ctypes.Structure):
                 ("row", ctypes.c_int64), ("run", ctypes.c_int64), ("x", ctypes.c_int64)]
 
 
+class RowDeltaBatch(ctypes.Structure):
+    """PongRowDeltaBatch (native/row_delta.h)."""
+
+    _fields_ = [("data", ctypes.c_void_p), ("sizes", ctypes.c_void_p), ("kinds", ctypes.c_void_p),
+                ("widths", ctypes.c_void_p), ("heights", ctypes.c_void_p),
+                ("numbers", ctypes.c_void_p), ("count", ctypes.c_int64)]
+
+
+class RowDeltaHeld(ctypes.Structure):
+    """PongRowDeltaHeld (native/row_delta.h)."""
+
+    _fields_ = [("data", ctypes.c_void_p), ("sizes", ctypes.c_void_p), ("runs", ctypes.c_void_p),
+                ("numbers", ctypes.c_void_p), ("bytes", ctypes.c_int64)]
+
+
 # PongRowRunsFault values, and ROW_DELTA's kPongRowDeltaPastHeight (native/row_delta.h).
 TOO_SHORT, VARINT_TRUNCATED, VARINT_TOO_LONG, ENDS_INSIDE_ROW, TRAILING_BYTES, ZERO_LENGTH, \
     PAST_WIDTH, PAST_HEIGHT = range(1, 9)
@@ -52,11 +67,12 @@ def _load():
         writer.restype = None
     library.PongPackedRuns.argtypes = (pointer, i64, i32, i32, pointer, pointer, pointer)
     library.PongPackedRuns.restype = None
-    library.PongRowDeltaTake.argtypes = (pointer, pointer, pointer, i64, i32, i32, pointer,
-                                         pointer, ctypes.POINTER(Error))
+    library.PongRowDeltaTake.argtypes = (ctypes.POINTER(RowDeltaBatch), i32, i32, pointer,
+                                         pointer, pointer, ctypes.POINTER(Error))
     library.PongRowDeltaTake.restype = i64
-    library.PongRowDeltaSplice.argtypes = (pointer, pointer, pointer, i64, i32, i32, pointer,
-                                           pointer, pointer, pointer, pointer,
+    library.PongRowDeltaSplice.argtypes = (ctypes.POINTER(RowDeltaBatch), i32, i32,
+                                           ctypes.POINTER(RowDeltaHeld),
+                                           ctypes.POINTER(RowDeltaHeld), pointer,
                                            ctypes.POINTER(Error))
     library.PongRowDeltaSplice.restype = i64
     library.PongBatchReplyRead.argtypes = (pointer, i64, ctypes.c_uint64, i64, pointer, pointer,

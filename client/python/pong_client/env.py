@@ -162,10 +162,10 @@ class PongEnv(EnvBase, _Base):
             self._frame = observation.frame
             return self._obs_type.decode_frame(observation.frame)
         self._frame = None
-        batch = self._take(ObservationBatch.from_observations((observation,)))
+        observations = self._decode(ObservationBatch.from_observations((observation,)))
         if self.render_mode is not None:
             self._frame = self._frames.packed_frame(0)
-        return self._obs_type.decode_one(batch)
+        return observations if self._obs_type.runs else observations[0]
 
     def _info(self, observation):
         self.episode = observation.episode

@@ -39,11 +39,14 @@ class EnvBase:
                 raise
             raise self._frames.lost(error) from None
 
-    def _take(self, batch):
-        """An ObservationBatch of every world's frame, in order, for decoding: with ROW_DELTA
-        worlds, taken onto their frames (FrameCache.take; FrameError when one does not
-        apply)."""
-        return batch if self._frames is None else self._frames.take(batch)
+    def _decode(self, batch, out=None):
+        """The observations of an ObservationBatch of every world's frame, in order (into
+        `out` as ObsType.decode_batch): with ROW_DELTA worlds, the frames are taken onto
+        theirs first (FrameCache.take; FrameError when one does not apply)."""
+        if self._frames is None:
+            return self._obs_type.decode_batch(batch, out)
+        self._frames.take(batch)
+        return self._frames.decode(self._obs_type, batch, out)
 
     @property
     def client(self):

@@ -19,6 +19,8 @@ as the server sent them (decode_frame and the low-level API see the wire), and t
 environment is where frames become observations and where a lost reply is known.
 """
 
+import ctypes
+
 import numpy as np
 
 from pong.v1 import pong_pb2
@@ -26,12 +28,18 @@ from pong.v1 import pong_pb2
 from . import _native
 from .errors import FrameError, PongError
 from .observation_batch import ObservationBatch
-from .row_runs import _native_error, packed_size, paint_row_runs
+from .row_runs import (RowRuns, _native_error, packed_size, paint_row_runs, parse_row_runs,
+                       target_array)
 
 _ROW_RUNS = pong_pb2.FRAME_ENCODING_ROW_RUNS
 _ROW_DELTA = pong_pb2.FRAME_ENCODING_ROW_DELTA
-# PongRowDeltaKind (native/row_delta.h).
-_SKIP, _KEY, _DELTA = 0, 1, 2
+# PongRowDeltaKind (native/row_delta.h), and each FrameEncoding value's (the last for every
+# value past it, the first for every negative one).
+_OTHER, _KEY, _DELTA = 0, 1, 2
+_KINDS = np.zeros(max(_ROW_RUNS, _ROW_DELTA) + 2, dtype=np.int32)
+_KINDS[_ROW_RUNS], _KINDS[_ROW_DELTA] = _KEY, _DELTA
+# PongRowDeltaFault values of a frame not taken before its data is read.
+_NOT_A_FRAME, _OTHER_SIZE, _OTHER_BASE = 9, 10, 11
 # The worlds an error names one by one; the rest are counted.
 _NAMED = 4
 _NEXT = "the next step asks a full frame"
@@ -49,17 +57,26 @@ class FrameCache:
         count = self.world_ids.size
         self.height, self.width = height, width
         self.packed = packed
-        self.numbers = np.zeros(count, dtype=np.uint64)  # 0: none held
         if packed:
             self._frames = np.zeros((count, packed_size(height, width)), dtype=np.uint8)
+            self._numbers = np.zeros(count, dtype=np.uint64)  # 0: none held
             self._view = self._frames.reshape(-1).view()
             self._view.flags.writeable = False  # decoders copy it, never hand it out
             self._sizes = np.full(count, self._frames.shape[1], dtype=np.int64)
         else:
-            self._data = np.zeros(0, dtype=np.uint8)  # each world's ROW_RUNS frame in turn
-            self._sizes = np.zeros(count, dtype=np.int64)
+            # Two sets of frames, the one held and the next, swapped by each take.
+            self._held, self._next = _Held(count), _Held(count)
         self._encoding = np.full(count, pong_pb2.FRAME_ENCODING_PACKED_BITS if packed
                                  else _ROW_RUNS, dtype=np.int64)
+        self._faults = np.zeros(count, dtype=np.int32)
+        self._faults_at = self._faults.ctypes.data
+        self._error = _native.Error()
+        self._batch = _native.RowDeltaBatch()
+
+    @property
+    def numbers(self):
+        """Each world's number of the frame held, 0 where none is."""
+        return self._numbers if self.packed else self._held.numbers
 
     def wants_full_frame(self):
         """A bool array: the worlds of which nothing is held, whose next Step asks
@@ -72,9 +89,10 @@ class FrameCache:
             return self._frames[index].copy()
         if not self.numbers[index]:
             return np.zeros(packed_size(self.height, self.width), dtype=np.uint8)
-        begin = int(self._sizes[:index].sum())
-        return paint_row_runs(self._data[begin:begin + self._sizes[index]],
-                              self._sizes[index:index + 1], self.width, self.height,
+        sizes = self._held.sizes
+        begin = int(sizes[:index].sum())
+        return paint_row_runs(self._held.data[begin:begin + sizes[index]],
+                              sizes[index:index + 1].copy(), self.width, self.height,
                               packed=True)[0]
 
     def lost(self, error):
@@ -94,156 +112,219 @@ class FrameCache:
 
     def take(self, batch):
         """Takes `batch` (an ObservationBatch holding one frame of each world, in order) onto
-        the frames held and returns the batch with those frames in place of the wire's,
-        PACKED_BITS or ROW_RUNS (its data a read-only view of the cache: decode it before the
-        next take).
+        the frames held; decode() then gives their observations.
 
         Raises FrameError naming the first world whose frame was not taken (a delta against
         another frame than the one held, or a frame that does not decode), its numbers and
         that its next step asks a full frame; the worlds whose frames were taken hold them,
         the others nothing."""
-        if len(batch) != self.world_ids.size or not np.array_equal(batch.world_id,
-                                                                   self.world_ids):
+        count = self.world_ids.size
+        if len(batch) != count or (batch.world_id != self.world_ids).any():
             raise PongError("a batch of worlds %s does not answer worlds %s"
                             % (batch.world_id.tolist(), self.world_ids.tolist()))
-        number = batch.number
-        held = self.numbers.copy()
-        self.numbers[:] = 0  # until each frame is taken
-        is_key = batch.encoding == _ROW_RUNS
-        is_delta = batch.encoding == _ROW_DELTA
-        good = ((is_key | (is_delta & (held == number - np.uint64(1)))) & (number != 0)
-                & (batch.width == self.width) & (batch.height == self.height))
-        kinds = (is_key * _KEY + is_delta * _DELTA).astype(np.int32)
-        problems = {} if good.all() else self._problems(batch, held, is_key | is_delta)
-        kinds[list(problems)] = _SKIP
+        kinds = _KINDS.take(batch.encoding, mode="clip")
         data = np.ascontiguousarray(batch.data, dtype=np.uint8)
         sizes = np.ascontiguousarray(batch.data_size, dtype=np.int64)
-        if self.packed:
-            faults = _take(data, sizes, kinds, self.width, self.height, self._frames)
+        widths = np.ascontiguousarray(batch.width, dtype=np.int64)
+        heights = np.ascontiguousarray(batch.height, dtype=np.int64)
+        numbers = np.ascontiguousarray(batch.number, dtype=np.uint64)
+        # The numbers held before, for the errors (the packed frames' are overwritten).
+        held = self._numbers.copy() if self.packed else self._held.numbers
+        if _native.library is not None:
+            b = self._batch
+            b.data, b.sizes, b.kinds = data.ctypes.data, sizes.ctypes.data, kinds.ctypes.data
+            b.widths, b.heights = widths.ctypes.data, heights.ctypes.data
+            b.numbers, b.count = numbers.ctypes.data, count
+            if self.packed:
+                bad = _native.library.PongRowDeltaTake(
+                    ctypes.byref(b), self.width, self.height, self._frames.ctypes.data,
+                    self._numbers.ctypes.data, self._faults_at, ctypes.byref(self._error))
+            else:
+                self._next.reserve(self._held.struct.bytes + data.size)
+                bad = _native.library.PongRowDeltaSplice(
+                    ctypes.byref(b), self.width, self.height, ctypes.byref(self._held.struct),
+                    ctypes.byref(self._next.struct), self._faults_at, ctypes.byref(self._error))
+                self._held, self._next = self._next, self._held
+            texts = {} if not bad else self._texts(data, sizes, kinds, widths, heights,
+                                                    numbers, held)
         else:
-            faults = self._splice(data, sizes, kinds)
-        for index, text in faults.items():
-            what = "key frame" if kinds[index] == _KEY else "FRAME_ENCODING_ROW_DELTA frame"
-            problems[index] = "%s %d: %s" % (what, number[index], text)
-        taken = kinds != _SKIP
-        taken[list(faults)] = False
-        self.numbers[taken] = number[taken]
-        if problems:
-            first = min(problems)
-            more = len(problems) - 1
+            texts = self._take_numpy(data, sizes, kinds, widths, heights, numbers, held)
+        if texts:
+            first = min(texts)
+            more = len(texts) - 1
             raise FrameError("world %d: %s; %s%s"
-                             % (self.world_ids[first], problems[first], _NEXT,
+                             % (self.world_ids[first], texts[first], _NEXT,
                                 "" if not more else " (and %d more world%s: %s)"
                                 % (more, "s" * (more > 1), _world_list(
-                                    self.world_ids[sorted(problems)[1:]]))))
-        return ObservationBatch(
-            world_id=batch.world_id, reward=batch.reward, terminated=batch.terminated,
-            truncated=batch.truncated, episode=batch.episode, step=batch.step,
-            width=batch.width, height=batch.height, encoding=self._encoding,
-            data=self._view if self.packed else self._data, data_size=self._sizes,
-            number=number)
+                                    self.world_ids[sorted(texts)[1:]]))))
 
-    def _problems(self, batch, held, known):
-        """{index: what is wrong} of the frames that are not to be taken."""
-        number = batch.number
-        base = number - np.uint64(1)
-        problems = {}
-        for index in np.flatnonzero(~known).tolist():
-            problems[index] = ("frame %d is %s, but a ROW_DELTA world sends ROW_RUNS key frames "
-                               "and ROW_DELTA frames"
-                               % (number[index], _encoding_name(batch.encoding[index])))
-        for index in np.flatnonzero((batch.width != self.width)
-                                    | (batch.height != self.height)).tolist():
-            problems[index] = ("frame %d is %d x %d, the world's frames %d x %d"
-                               % (number[index], batch.width[index], batch.height[index],
-                                  self.width, self.height))
-        for index in np.flatnonzero((batch.encoding == _ROW_DELTA) & (held != base)).tolist():
-            problems[index] = (
-                "frame %d is FRAME_ENCODING_ROW_DELTA against frame %d, but this environment "
-                "holds %s" % (number[index], base[index],
-                              "no frame of the world" if held[index] == 0
-                              else "frame %d" % held[index]))
-        for index in np.flatnonzero(number == 0).tolist():
-            problems[index] = "a %s frame with no number (Frame.number 0)" % _encoding_name(
-                batch.encoding[index])
-        return problems
+    def decode(self, obs_type, batch, out=None):
+        """The observations (ObsType `obs_type`, into `out` as ObsType.decode_batch) of the
+        frames held after take(batch): PACKED_BITS frames held are decoded as a PACKED_BITS
+        world's; ROW_RUNS frames held are checked data, which the compiled decoder's writers
+        read with no second check."""
+        if self.packed:
+            return obs_type.decode_batch(_replaced(batch, self._encoding, self._view,
+                                                   self._sizes), out)
+        if _native.library is None or obs_type.packed:
+            return obs_type.decode_batch(_replaced(batch, self._encoding, self._held.view(),
+                                                   self._held.sizes), out)
+        count = self.world_ids.size
+        data = self._held.data
+        if obs_type.runs:
+            offsets = np.zeros(count + 1, dtype=np.int64)
+            np.cumsum(self._held.runs, out=offsets[1:])
+            y, x, length = (np.empty(int(offsets[-1]), dtype=np.int64) for _ in range(3))
+            _native.library.PongRowRunsRuns(data.ctypes.data, count, self.height, y.ctypes.data,
+                                            x.ctypes.data, length.ctypes.data)
+            return RowRuns(self.height, self.width, offsets, y, x, length)
+        out = target_array(out, (count, self.height, self.width))
+        _native.library.PongRowRunsPixels(data.ctypes.data, count, self.width, self.height,
+                                          out.ctypes.data)
+        return out
 
-    def _splice(self, data, sizes, kinds):
-        """Takes the frames onto the ROW_RUNS frames held (a new buffer); returns {index:
-        what is wrong} of the frames not taken (their worlds' frames as they were)."""
-        out = np.empty(self._data.size + data.size, dtype=np.uint8)
-        out_sizes = np.empty_like(self._sizes)
-        if _native.library is not None:
-            faults = np.zeros(kinds.size, dtype=np.int32)
-            error = _native.Error()
-            bad = _native.library.PongRowDeltaSplice(
-                data.ctypes.data, sizes.ctypes.data, kinds.ctypes.data, kinds.size, self.width,
-                self.height, self._data.ctypes.data, self._sizes.ctypes.data, out.ctypes.data,
-                out_sizes.ctypes.data, faults.ctypes.data, error)
-            texts = {} if not bad else _texts(data, sizes, kinds, faults, error, self.width,
-                                               self.height)
+    def _precheck(self, kind, width, height, number, held):
+        """What keeps a frame from being taken before its data is read (a PongRowDeltaFault),
+        or 0, as native/row_delta.cc's Precheck."""
+        if kind == _OTHER:
+            return _NOT_A_FRAME
+        if width != self.width or height != self.height:
+            return _OTHER_SIZE
+        if kind == _DELTA and (held == 0 or held + 1 != number):
+            return _OTHER_BASE
+        return 0
+
+    def _precheck_text(self, fault, encoding, width, height, number, held):
+        if fault == _NOT_A_FRAME:
+            return ("frame %d is %s, but a ROW_DELTA world sends ROW_RUNS key frames and "
+                    "ROW_DELTA frames" % (number, _encoding_name(encoding)))
+        if fault == _OTHER_SIZE:
+            return "frame %d is %d x %d, the world's frames %d x %d" % (
+                number, width, height, self.width, self.height)
+        return ("frame %d is FRAME_ENCODING_ROW_DELTA against frame %d, but this environment "
+                "holds %s" % (number, number - 1, "no frame of the world" if held == 0
+                              else "frame %d" % held))
+
+    def _texts(self, data, sizes, kinds, widths, heights, numbers, held):
+        """{index: what is wrong} of the frames the compiled decoder did not take (faults),
+        the first from its error, the others found again by the numpy path."""
+        begins = np.cumsum(sizes) - sizes
+        scratch = np.zeros(packed_size(self.height, self.width), dtype=np.uint8)
+        texts = {}
+        for index in np.flatnonzero(self._faults).tolist():
+            fault = int(self._faults[index])
+            number = int(numbers[index])
+            if fault >= _NOT_A_FRAME:
+                texts[index] = self._precheck_text(fault, self._encoding_of(kinds[index]),
+                                                   widths[index], heights[index], number,
+                                                   int(held[index]))
+                continue
+            if index == self._error.frame:
+                text = _native_text(self._error, self.width, self.height, kinds[index])
+            else:
+                text = _take_one(data[begins[index]:begins[index] + sizes[index]],
+                                 kinds[index], self.width, self.height, scratch)
+            texts[index] = _decode_text(kinds[index], number, text)
+        return texts
+
+    @staticmethod
+    def _encoding_of(kind):
+        return {_KEY: _ROW_RUNS, _DELTA: _ROW_DELTA}.get(int(kind), -1)
+
+    def _take_numpy(self, data, sizes, kinds, widths, heights, numbers, held):
+        """take() without the compiled decoder, frame by frame: {index: what is wrong}."""
+        texts = {}
+        begins = (np.cumsum(sizes) - sizes).tolist()
+        if not self.packed:
+            held_begins = (np.cumsum(self._held.sizes) - self._held.sizes).tolist()
+            pieces, runs = [], []
+        for index, kind in enumerate(kinds.tolist()):
+            number = int(numbers[index])
+            frame = data[begins[index]:begins[index] + sizes[index]]
+            fault = self._precheck(kind, widths[index], heights[index], number,
+                                   int(held[index]))
+            text = piece = None
+            if fault:
+                text = self._precheck_text(fault, self._encoding_of(kind), widths[index],
+                                           heights[index], number, int(held[index]))
+            elif self.packed:
+                text = _take_one(frame, kind, self.width, self.height, self._frames[index])
+            else:
+                own = self._held.data[held_begins[index]:
+                                      held_begins[index] + self._held.sizes[index]]
+                piece, text = _splice_one(frame, kind, self.width, self.height, own)
+            if not self.packed:
+                if piece is None:  # not taken: the held frame goes on as it was
+                    pieces.append(self._held.data[held_begins[index]:
+                                                  held_begins[index] + self._held.sizes[index]])
+                    runs.append(self._held.runs[index])
+                else:
+                    pieces.append(piece)
+                    runs.append(parse_row_runs(piece, np.array([piece.size]), self.width,
+                                               self.height).offsets[-1])
+            if text is not None and not fault:
+                text = _decode_text(kind, number, text)
+            if text is not None:
+                texts[index] = text
+        taken = np.ones(kinds.size, dtype=bool)
+        taken[list(texts)] = False
+        if self.packed:
+            self._numbers[:] = np.where(taken, numbers, np.uint64(0))
         else:
-            texts = {}
-            pieces = []
-            begins = np.cumsum(sizes) - sizes
-            held_begins = np.cumsum(self._sizes) - self._sizes
-            for index, kind in enumerate(kinds.tolist()):
-                held = self._data[held_begins[index]:held_begins[index] + self._sizes[index]]
-                frame = data[begins[index]:begins[index] + sizes[index]]
-                piece, text = _splice_one(frame, kind, self.width, self.height, held)
-                if text is not None:
-                    texts[index] = text
-                pieces.append(held if piece is None else piece)
-            out_sizes[:] = [piece.size for piece in pieces]
-            out = np.concatenate(pieces) if pieces else out
-        self._data = out[:int(out_sizes.sum())]
-        self._data.flags.writeable = False
-        self._sizes = out_sizes
+            joined = np.concatenate(pieces) if pieces else np.zeros(0, dtype=np.uint8)
+            self._next.reserve(joined.size)
+            self._next.data[:joined.size] = joined
+            self._next.struct.bytes = joined.size
+            self._next.sizes[:] = [piece.size for piece in pieces]
+            self._next.runs[:] = runs
+            self._next.numbers[:] = np.where(taken, numbers, np.uint64(0))
+            self._held, self._next = self._next, self._held
         return texts
 
 
-def _take(data, sizes, kinds, width, height, frames):
-    """Takes frame i of `data` (sizes as ObservationBatch.data_size) of kind kinds[i] onto
-    frames[i]; returns {index: what is wrong} of the frames not taken (their frames
-    unchanged)."""
-    if _native.library is not None:
-        faults = np.zeros(kinds.size, dtype=np.int32)
-        error = _native.Error()
-        if not _native.library.PongRowDeltaTake(data.ctypes.data, sizes.ctypes.data,
-                                                kinds.ctypes.data, kinds.size, width, height,
-                                                frames.ctypes.data, faults.ctypes.data, error):
-            return {}
-        return _texts(data, sizes, kinds, faults, error, width, height)
-    texts = {}
-    begin = 0
-    for index, (size, kind) in enumerate(zip(sizes.tolist(), kinds.tolist())):
-        if kind != _SKIP:
-            text = _take_one(data[begin:begin + size], kind, width, height, frames[index])
-            if text is not None:
-                texts[index] = text
-        begin += size
-    return texts
+class _Held:
+    """One set of the worlds' ROW_RUNS frames (PongRowDeltaHeld, native/row_delta.h)."""
+
+    def __init__(self, count):
+        self.data = np.zeros(0, dtype=np.uint8)  # each world's frame in turn, then spare room
+        self.sizes = np.zeros(count, dtype=np.int64)
+        self.runs = np.zeros(count, dtype=np.int64)
+        self.numbers = np.zeros(count, dtype=np.uint64)
+        self.struct = _native.RowDeltaHeld()
+        s = self.struct
+        s.sizes, s.runs, s.numbers = (a.ctypes.data for a in (self.sizes, self.runs,
+                                                               self.numbers))
+        self.reserve(1)
+
+    def reserve(self, size):
+        """Room for `size` bytes of frames (what is held is kept only while none is needed)."""
+        if self.data.size < size:
+            self.data = np.zeros(max(size, 2 * self.data.size), dtype=np.uint8)
+            self.struct.data = self.data.ctypes.data
+
+    def view(self):
+        view = self.data[:self.struct.bytes]
+        view.flags.writeable = False
+        return view
 
 
-def _texts(data, sizes, kinds, faults, error, width, height):
-    """{index: what is wrong} of the frames the compiled decoder refused (faults), the first
-    from its `error`, the others found again by the numpy path (on a scratch frame)."""
-    bad = np.flatnonzero(faults).tolist()
-    texts = {bad[0]: _native_text(error, width, height, kinds[bad[0]])}
-    begins = np.cumsum(sizes) - sizes
-    scratch = np.zeros(packed_size(height, width), dtype=np.uint8)
-    for index in bad[1:]:
-        texts[index] = _take_one(data[begins[index]:begins[index] + sizes[index]],
-                                 kinds[index], width, height, scratch)
-    return texts
+def _replaced(batch, encoding, data, sizes):
+    """`batch` with the frames `data` (sizes `sizes`) of `encoding` in place of its own."""
+    return ObservationBatch(
+        world_id=batch.world_id, reward=batch.reward, terminated=batch.terminated,
+        truncated=batch.truncated, episode=batch.episode, step=batch.step, width=batch.width,
+        height=batch.height, encoding=encoding, data=data, data_size=sizes,
+        number=batch.number)
+
+
+def _decode_text(kind, number, text):
+    what = "key frame" if kind == _KEY else "FRAME_ENCODING_ROW_DELTA frame"
+    return "%s %d: %s" % (what, number, text)
 
 
 def _splice_one(data, kind, width, height, held):
     """(frame, what is wrong): ROW_RUNS `data` as it is, or ROW_DELTA `data`'s rows spliced
-    into `held` (a ROW_RUNS frame), as a uint8 array; (None, text) when it does not decode,
-    (None, None) for a skip."""
-    if kind == _SKIP:
-        return None, None
+    into `held` (a ROW_RUNS frame), as a uint8 array; (None, text) when it does not decode."""
     if kind == _KEY:
         try:
             paint_row_runs(data, np.array([data.size], dtype=np.int64), width, height,

@@ -59,11 +59,6 @@ class ObsType:
         """One world's observation of a pong_pb2.Frame (new arrays)."""
         return decode_runs((frame,)) if self.runs else decode_frame(frame, packed=self.packed)
 
-    def decode_one(self, batch):
-        """The observation of a one-frame ObservationBatch, as decode_frame gives it."""
-        return decode_batch_runs(batch) if self.runs else decode_batch(batch,
-                                                                       packed=self.packed)[0]
-
     def decode_batch(self, batch, out=None):
         """The observations of an ObservationBatch's frames, stacked: into `out` when given
         (not for "runs"), else new arrays."""

@@ -218,7 +218,7 @@ class PongVectorEnv(EnvBase, _Base):
                  "world_step": batch.step}
         for key in ("world_id", "world_episode", "world_step"):
             infos["_" + key] = self._masks.copy()
-        return self._obs_type.decode_batch(self._take(batch), self._obs), infos
+        return self._decode(batch, self._obs), infos
 
     def _describe(self):
         return "num_envs=%d" % self.num_envs
