@@ -11,7 +11,6 @@ import socket
 
 import pytest
 
-from pong.v1 import pong_pb2
 from pong_client.server_process import ServerProcess
 
 
@@ -25,9 +24,9 @@ def binary(variable):
 
 
 def python_encodings(client):
-    """The frame encodings `client`'s server offers that the Python client decodes: all but
-    FRAME_ENCODING_ROW_DELTA (stateful frames, which the C++ client takes)."""
-    return [e for e in client.server_info.encodings if e != pong_pb2.FRAME_ENCODING_ROW_DELTA]
+    """The frame encodings `client`'s server offers, which PongEnv and PongVectorEnv take
+    (FRAME_ENCODING_ROW_DELTA among them, through their frame cache)."""
+    return list(client.server_info.encodings)
 
 
 @pytest.fixture

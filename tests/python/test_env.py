@@ -56,17 +56,6 @@ def test_random_episode_runs_to_its_end(server):
         assert info["world_episode"] == 2 and info["world_step"] == 0
 
 
-def test_environments_refuse_row_delta_before_connecting():
-    # Nothing listens on the endpoint: the refusal comes before any connection or request.
-    endpoint = "tcp://127.0.0.1:9"
-    row_delta = pong_pb2.FRAME_ENCODING_ROW_DELTA
-    with pytest.raises(ValueError, match="PongEnv: FRAME_ENCODING_ROW_DELTA.*use "
-                       "FRAME_ENCODING_ROW_RUNS"):
-        pong_client.PongEnv(endpoint, encoding=row_delta, timeout_ms=200)
-    with pytest.raises(ValueError, match="PongVectorEnv: FRAME_ENCODING_ROW_DELTA"):
-        pong_client.PongVectorEnv(2, endpoint, encoding=row_delta, timeout_ms=200)
-
-
 def test_action_constants_move_both_paddles(server):
     assert (pong_client.UP, pong_client.DOWN, pong_client.STEADY) == (0, 1, 2)
     with pong_client.PongEnv(server.endpoint, seed=3) as env:
@@ -124,6 +113,7 @@ def test_every_encoding_gives_the_same_observations(server):
     assert pong_pb2.FRAME_ENCODING_PACKED_BITS in encodings
     assert pong_pb2.FRAME_ENCODING_BYTES in encodings
     assert pong_pb2.FRAME_ENCODING_ROW_RUNS in encodings
+    assert pong_pb2.FRAME_ENCODING_ROW_DELTA in encodings
     envs = [pong_client.PongEnv(server.endpoint, seed=9, encoding=e) for e in encodings]
     try:
         assert [env.spec_proto.encoding for env in envs] == encodings

@@ -12,7 +12,6 @@ import pytest
 import pong_client
 from pong.v1 import pong_pb2
 from pong_client import _native
-from pong_client import frame_cache
 from pong_client.frame_cache import FrameCache
 from pong_client.obs_type import OBS_TYPES
 from pong_client.observation_batch import ObservationBatch

@@ -410,11 +410,14 @@ def test_built_batches_are_the_serialized_items():
         for _ in range(20):
             actions = wire[rng.integers(3, size=len(world_ids))]
             resets = rng.random(len(world_ids)) < 0.3
-            items = [(reset_item(w) if r else step_item(w, int(a))).SerializeToString()
-                     for w, a, r in zip(world_ids, actions, resets)]
+            full = rng.random(len(world_ids)) < 0.3  # Step.full_frame, where no reset
+            items = [(reset_item(w) if r else step_item(w, int(a), bool(f))).SerializeToString()
+                     for w, a, r, f in zip(world_ids, actions, resets, full)]
             want = [(serialize_batch(items[i:i + limit]), len(items[i:i + limit]))
                     for i in range(0, len(items), limit)]
-            assert builder.build(actions, resets) == want
+            assert builder.build(actions, resets, full) == want
+            if not full.any():
+                assert builder.build(actions, resets) == want
 
 
 def test_the_vector_env_rejects_bad_actions_and_reports_server_errors(server):

@@ -42,8 +42,8 @@ class DeltaReader {
   const uint8_t* end_;
 };
 
-int32_t Fail(PongRowRunsError* error, int32_t fault, uint64_t row, uint64_t run = 0,
-             uint64_t x = 0) {
+int32_t FailAt(PongRowRunsError* error, int32_t fault, uint64_t row, uint64_t run = 0,
+               uint64_t x = 0) {
   error->fault = fault;
   error->row = static_cast<int64_t>(std::min(row, kDeltaValueCap));
   error->run = static_cast<int64_t>(run);
@@ -63,22 +63,22 @@ int32_t ForEachDeltaRow(const uint8_t* data, int64_t size, uint64_t width, uint6
   uint64_t next = 0;  // the row a skip of 0 lists: the one after the previous listed row
   while (!reader.Done()) {
     uint64_t skip = 0;
-    if (const int32_t fault = reader.Read(skip)) return Fail(error, fault, next);
+    if (const int32_t fault = reader.Read(skip)) return FailAt(error, fault, next);
     const uint64_t y = next + skip;
-    if (y >= height) return Fail(error, kPongRowDeltaPastHeight, y);
+    if (y >= height) return FailAt(error, kPongRowDeltaPastHeight, y);
     on_row(y);
     const uint8_t* row_begin = reader.At();
     uint64_t runs = 0;
-    if (const int32_t fault = reader.Read(runs)) return Fail(error, fault, y);
+    if (const int32_t fault = reader.Read(runs)) return FailAt(error, fault, y);
     uint64_t x = 0;  // where the row's previous run ended
     for (uint64_t r = 0; r < runs; ++r) {
       uint64_t run_skip = 0;
       uint64_t length = 0;
-      if (const int32_t fault = reader.Read(run_skip)) return Fail(error, fault, y, r);
-      if (const int32_t fault = reader.Read(length)) return Fail(error, fault, y, r);
-      if (length == 0) return Fail(error, kPongRowRunsZeroLength, y, r);
+      if (const int32_t fault = reader.Read(run_skip)) return FailAt(error, fault, y, r);
+      if (const int32_t fault = reader.Read(length)) return FailAt(error, fault, y, r);
+      if (length == 0) return FailAt(error, kPongRowRunsZeroLength, y, r);
       x += run_skip + length;
-      if (x > width) return Fail(error, kPongRowRunsPastWidth, y, r, x);
+      if (x > width) return FailAt(error, kPongRowRunsPastWidth, y, r, x);
       on_run(y * width + x - length, y * width + x);
     }
     on_row_bytes(y, row_begin, reader.At());

@@ -3,11 +3,13 @@
 A ROW_DELTA world's Step frame lists only the rows that changed since the world's previous
 reply frame (docs/protocol.md, "Frames and encodings"); its Reset's frame, and a Step's with
 Step.full_frame, is a ROW_RUNS key frame. Each frame carries a number, its base's being one
-less. The cache holds each world's frame in the PACKED_BITS layout with its number, takes a
-batch of the worlds' frames onto them (a key frame replaces a world's frame, a delta redraws
-the rows it lists) and hands the result on as PACKED_BITS frames, so an environment's
-observations are those of a PACKED_BITS world of the same seed and config, by the same
-decoding.
+less. The cache holds each world's frame with its number and takes a batch of the worlds'
+frames onto them (a key frame replaces a world's frame, a delta replaces the rows it lists),
+by the compiled decoder (native/row_delta.h) when it is loaded, else frame by frame in Python
+(the same frames and errors). For "packed" observations the frames are held as PACKED_BITS
+and decoded as a PACKED_BITS world's; for "pixels" and "runs" as ROW_RUNS data (a delta's rows
+spliced into the held frame's), decoded as a ROW_RUNS world's: an environment's observations
+are those of a PACKED_BITS world of the same seed and config.
 
 A world whose frame is lost (a failed or unanswered request, a delta against another frame
 than the one held, a frame that does not decode) holds nothing until a key frame comes: its
@@ -390,8 +392,9 @@ def _take_one(data, kind, width, height, frame):
 
 def _parse_delta(data, width, height, rows):
     """Appends (y, [(x, length), ...], begin, end) for each row the ROW_DELTA bytes `data` (a
-    list of ints) list to `rows`, [begin, end) the row's bytes as ROW_RUNS writes a row; returns what is wrong with them (the text of the compiled decoder's
-    fault, native/row_delta.cc, in the same byte order), or None."""
+    list of ints) list to `rows`, [begin, end) the row's bytes as ROW_RUNS writes a row;
+    returns what is wrong with them (the text of the compiled decoder's fault,
+    native/row_delta.cc, in the same byte order), or None."""
     at = 0
     size = len(data)
 
