@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """World-steps/s of PongVectorEnv against the C++ client at the same K, on one server.
 
-Starts a pong-server from the build (or uses --endpoint), then, for each frame encoding and K,
-alternates rounds of the C++ client (pong-step-rate --batch K: K worlds, one RunBatch per
+Starts a pong-server from the build (or uses --endpoint), then, for each K and frame encoding,
+alternates rounds (each round every encoding in turn) of the C++ client (pong-step-rate --batch K: K worlds, one RunBatch per
 step, every frame decoded into a BitFrame) and of the same loop through PongVectorEnv with
 each observation type ("pixels", the default (K, 200, 300) 0/1 array; "packed", the
 (K, 7500) PACKED_BITS bytes; "packed" with copy=False, one reused array; "runs", the frames'
@@ -87,18 +87,23 @@ def main():
             parser.error("unknown encoding %r (choose from %s)" % (encoding, ", ".join(wire)))
     rows = []
     with bench_server(args) as endpoint:
-        for encoding in encodings:
-            for k in ks:
-                cpp, python = [], {name: [] for name, _, _ in VARIANTS}
-                for _ in range(args.rounds):
+        for k in ks:
+            # Each round measures every encoding in turn, so that a change of the machine's
+            # load falls on all of them.
+            cpp = {encoding: [] for encoding in encodings}
+            python = {encoding: {name: [] for name, _, _ in VARIANTS} for encoding in encodings}
+            for _ in range(args.rounds):
+                for encoding in encodings:
                     if encoding != "row_delta":
-                        cpp.append(cpp_rate(args, endpoint, args.world_steps, args.warmup * k,
-                                            batch=k, encoding=wire[encoding]))
+                        cpp[encoding].append(cpp_rate(args, endpoint, args.world_steps,
+                                                      args.warmup * k, batch=k,
+                                                      encoding=wire[encoding]))
                     for name, obs_type, copy in VARIANTS:
-                        python[name].append(python_rate(
+                        python[encoding][name].append(python_rate(
                             endpoint, k, args.world_steps, args.warmup, args.seed,
                             wire[encoding], obs_type, copy))
-                rows.append((encoding, k, cpp, python,
+            for encoding in encodings:
+                rows.append((encoding, k, cpp[encoding], python[encoding],
                              reply_bytes(endpoint, k, max(1, 2000 // k), args.seed,
                                          wire[encoding])))
     from pong_client import _native

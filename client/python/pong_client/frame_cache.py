@@ -122,8 +122,8 @@ class FrameCache:
         the others nothing."""
         count = self.world_ids.size
         if len(batch) != count or (batch.world_id != self.world_ids).any():
-            raise PongError("a batch of worlds %s does not answer worlds %s"
-                            % (batch.world_id.tolist(), self.world_ids.tolist()))
+            raise self.lost(PongError("a batch of worlds %s does not answer worlds %s"
+                                      % (batch.world_id.tolist(), self.world_ids.tolist())))
         kinds = _KINDS.take(batch.encoding, mode="clip")
         data = np.ascontiguousarray(batch.data, dtype=np.uint8)
         sizes = np.ascontiguousarray(batch.data_size, dtype=np.int64)
