@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """World-steps/s of PongVectorEnv against the C++ client at the same K, on one server.
 
-Starts a pong-server from the build (or uses --endpoint), then, for each K and frame encoding,
-alternates rounds (each round every encoding in turn) of the C++ client (pong-step-rate --batch K: K worlds, one RunBatch per
-step, every frame decoded into a BitFrame) and of the same loop through PongVectorEnv with
+Starts a pong-server from the build (or uses --endpoint), then, for each K, alternates rounds
+(each round every frame encoding in turn) of the C++ client (pong-step-rate --batch K: K
+worlds, one RunBatch per step, every frame decoded into a BitFrame) and of the same loop
+through PongVectorEnv with
 each observation type ("pixels", the default (K, 200, 300) 0/1 array; "packed", the
 (K, 7500) PACKED_BITS bytes; "packed" with copy=False, one reused array; "runs", the frames'
 row runs as flat arrays): random actions, episodes restarted at their ends (the C++ loop by
