@@ -4,10 +4,9 @@
 Starts a pong-server from the build (or uses --endpoint), then, for each K, alternates rounds
 (each round every frame encoding in turn) of the C++ client (pong-step-rate --batch K: K
 worlds, one RunBatch per step, every frame decoded into a BitFrame) and of the same loop
-through PongVectorEnv with
-each observation type ("pixels", the default (K, 200, 300) 0/1 array; "packed", the
-(K, 7500) PACKED_BITS bytes; "packed" with copy=False, one reused array; "runs", the frames'
-row runs as flat arrays): random actions, episodes restarted at their ends (the C++ loop by
+through PongVectorEnv with each observation type ("pixels", the default (K, 200, 300) 0/1
+array; "packed", the (K, 7500) PACKED_BITS bytes; "packed" with copy=False, one reused array;
+"runs", the frames' row runs as flat arrays): random actions, episodes restarted at their ends (the C++ loop by
 its next batch, PongVectorEnv by its autoreset). Prints the median world-steps/s of each, the
 ratios Python / C++, the Python process's CPU time per world-step and the bytes of Batch
 replies per world-step. pong-step-rate takes no ROW_DELTA: its rows show "-" for C++.
