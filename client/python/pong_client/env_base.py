@@ -23,7 +23,7 @@ class EnvBase:
                                   config, encoding, name)
         self._obs_type = ObsType(obs_type, self._worlds.height, self._worlds.width)
         # ROW_DELTA frames are the rows changed since the world's previous frame: each world's
-        # is held here, and the batches of frames pass through it (_take) as PACKED_BITS.
+        # is held here, and every batch of frames is taken onto them (_decode).
         self._frames = FrameCache(self._worlds.world_ids, self._worlds.height,
                                   self._worlds.width, packed=self._obs_type.packed) \
             if encoding == pong_pb2.FRAME_ENCODING_ROW_DELTA else None
