@@ -27,7 +27,7 @@ namespace {
 // values in them (batch_reply.h).
 struct Arrays {
   Arrays(size_t count, size_t size)
-      : count(count), values(8 * count), flags(2 * count), data(size) {}
+      : count(count), values(9 * count), flags(2 * count), data(size) {}
 
   template <typename T>
   T Value(size_t k, size_t i) const {
@@ -43,6 +43,7 @@ struct Arrays {
   int64_t height(size_t i) const { return Value<int64_t>(5, i); }
   int64_t encoding(size_t i) const { return Value<int64_t>(6, i); }
   int64_t data_size(size_t i) const { return Value<int64_t>(7, i); }
+  uint64_t number(size_t i) const { return Value<uint64_t>(8, i); }
   uint8_t terminated(size_t i) const { return flags[i]; }
   uint8_t truncated(size_t i) const { return flags[count + i]; }
 
@@ -84,6 +85,7 @@ void CheckEqual(const pong::v1::Response& response, const Arrays& arrays, int64_
     P2P_CHECK(arrays.episode(k) == o.episode() && arrays.step(k) == o.step());
     P2P_CHECK(arrays.width(k) == o.frame().width() && arrays.height(k) == o.frame().height());
     P2P_CHECK(arrays.encoding(k) == static_cast<int64_t>(o.frame().encoding()));
+    P2P_CHECK(arrays.number(k) == o.frame().number());
     const std::string& data = o.frame().data();
     P2P_CHECK(arrays.data_size(k) == static_cast<int64_t>(data.size()));
     P2P_CHECK(data.empty() ||
