@@ -207,8 +207,10 @@ def test_a_timed_out_reply_names_the_frame_it_lost():
         try:
             with pytest.raises(pong_client.PongTimeout,
                                match=r"no reply to step within 300 ms; the frame of ROW_DELTA "
-                                     r"world %d \(holding frame 2\) is lost: the next step "
-                                     r"asks a full frame" % env.world_id):
+                                     r"world %d \(holding frame 2\) is lost: after a timeout "
+                                     r"the connection is new and the server no longer takes "
+                                     r"the world as this client's: create it again"
+                                     % env.world_id):
                 env.step(pong_client.UP)
         finally:
             os.kill(process.process.pid, signal.SIGCONT)

@@ -28,7 +28,7 @@ import numpy as np
 from pong.v1 import pong_pb2
 
 from . import _native
-from .errors import FrameError, PongError
+from .errors import FrameError, PongError, PongTimeout
 from .observation_batch import ObservationBatch
 from .row_runs import (RowRuns, _native_error, packed_size, paint_row_runs, parse_row_runs,
                        target_array)
@@ -104,10 +104,17 @@ class FrameCache:
         held = self.numbers.copy()
         self.numbers[:] = 0
         worlds = _name_worlds(self.world_ids, held)
-        lost = ("the frame of ROW_DELTA %s is lost: %s" % (worlds, _NEXT)
-                if self.world_ids.size == 1 else
-                "the frames of ROW_DELTA %s are lost: the next step asks each a full frame"
-                % worlds)
+        one = self.world_ids.size == 1
+        if isinstance(error, PongTimeout):
+            # The Client has replaced its socket: the server takes the new connection for
+            # another client, which may not step this one's worlds.
+            next_step = ("after a timeout the connection is new and the server no longer "
+                         "takes %s as this client's: create %s again"
+                         % ("the world" if one else "the worlds", "it" if one else "them"))
+        else:
+            next_step = _NEXT if one else "the next step asks each a full frame"
+        lost = "the %s of ROW_DELTA %s %s lost: %s" % (
+            "frame" if one else "frames", worlds, "is" if one else "are", next_step)
         return type(error)("%s; %s" % (error, lost),
                            code=error.code, server_message=error.server_message,
                            endpoint=error.endpoint)
