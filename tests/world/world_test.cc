@@ -402,12 +402,11 @@ TEST(WorldRender, PuckIsRoundedToTheNearestPixel) {
   }
 }
 
-TEST(WorldRender, EveryFrameOfRandomPlayIsExactlyTheStatesPixels) {
-  // Render redraws only what moved since the last frame: over random play, episode ends,
-  // clipped pucks, a puck teleported onto and behind the paddles (old and new places
-  // overlapping) and worlds copied mid-episode, every frame must still be the state's pixels.
+// A 43 x 41 world (rows that do not align with bytes) with a fast puck and short episodes, whose
+// objects' old and new places often overlap.
+WorldConfig Narrow() {
   WorldConfig narrow;
-  narrow.width = 43;  // rows that do not align with bytes
+  narrow.width = 43;
   narrow.height = 41;
   narrow.paddle_height = 7;
   narrow.paddle_margin = 0;
@@ -416,6 +415,14 @@ TEST(WorldRender, EveryFrameOfRandomPlayIsExactlyTheStatesPixels) {
   narrow.puck_speed_x = 2.5;
   narrow.puck_vy_max = 1.5;
   narrow.max_steps = 60;
+  return narrow;
+}
+
+TEST(WorldRender, EveryFrameOfRandomPlayIsExactlyTheStatesPixels) {
+  // Render redraws only what moved since the last frame: over random play, episode ends,
+  // clipped pucks, a puck teleported onto and behind the paddles (old and new places
+  // overlapping) and worlds copied mid-episode, every frame must still be the state's pixels.
+  const WorldConfig narrow = Narrow();
   WorldConfig fast;
   fast.puck_speed_x = 7.0;  // over a paddle width a step
   fast.english = 1.0;
@@ -452,15 +459,7 @@ TEST(WorldRender, EveryFrameOfRandomPlayIsExactlyTheStatesPixels) {
 TEST(WorldRender, RedrawnRowsHoldEveryRowThatChanged) {
   // What a frame encoder is told it need not compare: over random play and episode ends, in
   // narrow worlds whose objects overlap (the frame drawn whole), and with noise.
-  WorldConfig narrow;
-  narrow.width = 43;
-  narrow.height = 41;
-  narrow.paddle_height = 7;
-  narrow.paddle_margin = 0;
-  narrow.paddle_width = 3;
-  narrow.puck_size = 3;
-  narrow.puck_speed_x = 2.5;
-  narrow.max_steps = 60;
+  const WorldConfig narrow = Narrow();
   WorldConfig noisy;
   noisy.pixel_noise = 0.001;
   for (const WorldConfig& c : {WorldConfig{}, narrow, noisy}) {
