@@ -385,17 +385,29 @@ const p2p::BitFrame& World::Render() {
     frame_ = background_;
     for (const PixelRect& r : now) SetRows(frame_, r.x0, r.x1, r.y0, r.y1);
   } else {
-    // First every object's left pixels back to the background, then its new ones on.
+    // First every object's left pixels back to the background, then its new ones on: a
+    // paddle that moved with its columns unchanged only redraws the rows it left or entered
+    // (the rows RedrawnRows lists).
     for (int k = 0; k < kObjects; ++k) {
-      if (drawn_[k] == now[k]) continue;
-      for (const PixelRect& r : RedrawOf(drawn_[k], now[k]).left) {
-        RestoreRows(frame_, background_, r.x0, r.x1, r.y0, r.y1);
+      const PixelRect& was = drawn_[k];
+      const PixelRect& is = now[k];
+      if (was == is) continue;
+      if (was.x0 == is.x0 && was.x1 == is.x1) {
+        RestoreRows(frame_, background_, was.x0, was.x1, was.y0, std::min(was.y1, is.y0));
+        RestoreRows(frame_, background_, was.x0, was.x1, std::max(was.y0, is.y1), was.y1);
+      } else {
+        RestoreRows(frame_, background_, was.x0, was.x1, was.y0, was.y1);
       }
     }
     for (int k = 0; k < kObjects; ++k) {
-      if (drawn_[k] == now[k]) continue;
-      for (const PixelRect& r : RedrawOf(drawn_[k], now[k]).entered) {
-        SetRows(frame_, r.x0, r.x1, r.y0, r.y1);
+      const PixelRect& was = drawn_[k];
+      const PixelRect& is = now[k];
+      if (was == is) continue;
+      if (was.x0 == is.x0 && was.x1 == is.x1) {
+        SetRows(frame_, is.x0, is.x1, is.y0, std::min(is.y1, was.y0));
+        SetRows(frame_, is.x0, is.x1, std::max(is.y0, was.y1), is.y1);
+      } else {
+        SetRows(frame_, is.x0, is.x1, is.y0, is.y1);
       }
     }
   }
@@ -409,15 +421,6 @@ const p2p::BitFrame& World::Render() {
 
 void World::Render(p2p::BitFrame& frame) { frame = Render(); }
 
-World::Redraw World::RedrawOf(const PixelRect& was, const PixelRect& is) {
-  if (was.x0 != is.x0 || was.x1 != is.x1) return {{was, PixelRect{}}, {is, PixelRect{}}};
-  const auto rows = [](const PixelRect& r, int y0, int y1) {
-    return PixelRect{r.x0, r.x1, y0, y1};
-  };
-  return {{rows(was, was.y0, std::min(was.y1, is.y0)), rows(was, std::max(was.y0, is.y1), was.y1)},
-          {rows(is, is.y0, std::min(is.y1, was.y0)), rows(is, std::max(is.y0, was.y1), is.y1)}};
-}
-
 World::RowRanges World::RedrawnRows() const {
   RowRanges out;
   if (frames_rendered_ == 0) return out;
@@ -425,13 +428,23 @@ World::RowRanges World::RedrawnRows() const {
     out.ranges[out.count++] = {0, config_.height};
     return out;
   }
+  const auto mark = [&out](int first, int last) {
+    if (!Empty(first, last)) out.ranges[out.count++] = {first, last};
+  };
+  // The rows Render redrew for each object that moved: with its columns unchanged the rows it
+  // left or entered, else all of both its rectangles (an empty rectangle has no rows).
   for (int k = 0; k < kObjects; ++k) {
-    if (drawn_before_[k] == drawn_[k]) continue;
-    const Redraw redraw = RedrawOf(drawn_before_[k], drawn_[k]);
-    for (const auto& rects : {redraw.left, redraw.entered}) {
-      for (const PixelRect& r : rects) {
-        if (!Empty(r.x0, r.x1) && !Empty(r.y0, r.y1)) out.ranges[out.count++] = {r.y0, r.y1};
-      }
+    const PixelRect& was = drawn_before_[k];
+    const PixelRect& is = drawn_[k];
+    if (was == is) continue;
+    if (was.x0 == is.x0 && was.x1 == is.x1) {
+      mark(was.y0, std::min(was.y1, is.y0));
+      mark(std::max(was.y0, is.y1), was.y1);
+      mark(is.y0, std::min(is.y1, was.y0));
+      mark(std::max(is.y0, was.y1), is.y1);
+    } else {
+      mark(was.y0, was.y1);
+      mark(is.y0, is.y1);
     }
   }
   // Sorted by first row (insertion sort: 20 ranges at most), then those that overlap or touch

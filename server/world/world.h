@@ -155,14 +155,6 @@ class World {
   };
   static constexpr int kObjects = 5;  // left paddle, right paddle, puck, puck 2, obstacle
   using ObjectRects = std::array<PixelRect, kObjects>;
-  // What redrawing an object that moved from `was` to `is` touches: the pixels put back to the
-  // background (`left`) and those turned on (`entered`). An object whose columns did not change
-  // redraws only the rows it left or entered; any other, the whole of both rectangles.
-  struct Redraw {
-    std::array<PixelRect, 2> left;
-    std::array<PixelRect, 2> entered;
-  };
-  static Redraw RedrawOf(const PixelRect& was, const PixelRect& is);
 
   ObjectRects CurrentRects() const;
   // The obstacle change (nullptr without one).
