@@ -461,13 +461,10 @@ void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out) {
   out.assign(scratch, static_cast<size_t>(end - scratch));
 }
 
-std::span<const world::World::RowRange> RowRunEncoder::RowsToCompare(const p2p::BitFrame& frame,
-                                                                     const FrameChanges& changes) {
+bool RowRunEncoder::Follows(const FrameChanges& changes) {
   const bool follows = base_number_ != 0 && changes.number == base_number_ + 1;
   base_number_ = changes.number;
-  if (follows) return changes.redrawn.rows();
-  all_rows_ = {0, frame.height()};
-  return {&all_rows_, 1};
+  return follows;
 }
 
 void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out,
@@ -476,7 +473,8 @@ void RowRunEncoder::Encode(const p2p::BitFrame& frame, std::string& out,
   const auto height = static_cast<uint64_t>(frame.height());
   const auto bytes = frame.bytes();
   char* scratch = Scratch(MaxEncodedFrameBytes(width, height, pong::v1::FRAME_ENCODING_ROW_RUNS));
-  const RowList rows = RowsToCompare(frame, changes);
+  const world::World::RowRange all_rows{0, frame.height()};
+  const RowList rows = Follows(changes) ? changes.redrawn.rows() : RowList(&all_rows, 1);
   if (!HoldsBase(frame.width(), frame.height()) || !encoded_current_) {
     base_.Assign(frame);
     row_ends_.resize(height);
@@ -536,7 +534,8 @@ void RowRunEncoder::EncodeDelta(const p2p::BitFrame& frame, std::string& out,
                                 const FrameChanges& changes) {
   P2P_CHECK_MSG(HoldsBase(frame.width(), frame.height()),
                 "a ROW_DELTA frame needs a base of its size: Encode a key frame first");
-  const RowList rows = RowsToCompare(frame, changes);
+  const world::World::RowRange all_rows{0, frame.height()};
+  const RowList rows = Follows(changes) ? changes.redrawn.rows() : RowList(&all_rows, 1);
   // The base's ROW_RUNS encoding is not kept up to date: the next key frame is encoded whole.
   encoded_current_ = false;
   const auto width = static_cast<uint64_t>(frame.width());

@@ -6,7 +6,6 @@
 // library, shared with the client.
 
 #include <cstdint>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -39,17 +38,6 @@ void EncodeFrame(const p2p::BitFrame& frame, pong::v1::FrameEncoding encoding,
 // all-on) words, so the cost follows the number of runs, not of pixels.
 void EncodeRowRuns(const p2p::BitFrame& frame, std::string& out);
 
-// Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
-// EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded (its base) and
-// that encoding, compares the new frame with it 2048 pixels at a time (then 512, then 64 where
-// they differ), only in the rows the world redrew when told them (FrameChanges), encodes again
-// only the rows that differ and copies the others' bytes (a Pong frame changes in a few rows a
-// step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows
-// that differ, encoded. The base is whatever it was last given: a ROW_DELTA world's replies alone
-// go through it, so that the base of a reply's delta is the previous reply's frame. Holds one
-// packed frame, one encoded frame, a row's offset per row and, for deltas, 4 bytes per 64 bytes of
-// a packed frame. Once warm (a frame of the same size encoded before), encoding allocates nothing
-// but what `out` lacks.
 // What a world knows of the frame it hands an encoder: the frame's number among the world's
 // rendered frames and the rows outside which it equals the frame numbered one less
 // (world::World::frames_rendered and RedrawnRows). An encoder whose base is that previous frame
@@ -64,6 +52,17 @@ struct FrameChanges {
   }
 };
 
+// Encodes the successive frames of one world as FRAME_ENCODING_ROW_RUNS, byte for byte as
+// EncodeRowRuns, at the cost of what changed: it keeps the last frame it encoded (its base) and
+// that encoding, compares the new frame with it 2048 pixels at a time (then 512, then 64 where
+// they differ), only in the rows the world redrew when told them (FrameChanges), encodes again
+// only the rows that differ and copies the others' bytes (a Pong frame changes in a few rows a
+// step). Or as FRAME_ENCODING_ROW_DELTA against the base: only the rows
+// that differ, encoded. The base is whatever it was last given: a ROW_DELTA world's replies alone
+// go through it, so that the base of a reply's delta is the previous reply's frame. Holds one
+// packed frame, one encoded frame, a row's offset per row and, for deltas, 4 bytes per 64 bytes of
+// a packed frame. Once warm (a frame of the same size encoded before), encoding allocates nothing
+// but what `out` lacks.
 class RowRunEncoder {
  public:
   // Encodes `frame` as ROW_RUNS into `out` (reusing its capacity); `frame` becomes the base.
@@ -90,10 +89,8 @@ class RowRunEncoder {
   std::vector<uint32_t> changed_;   // EncodeDelta's: the offsets of the 64-byte blocks that differ
   uint64_t base_number_ = 0;        // FrameChanges::number of the base; 0 = not known
 
-  // The rows to compare `frame` with the base in, given `changes`; then `changes` is the base's.
-  std::span<const world::World::RowRange> RowsToCompare(const p2p::BitFrame& frame,
-                                                        const FrameChanges& changes);
-  world::World::RowRange all_rows_;  // RowsToCompare's every row
+  // Whether `changes` are of the frame right after the base; their frame is the base's next.
+  bool Follows(const FrameChanges& changes);
 };
 
 // Encodes `frame` into `wire` as EncodeFrame does, ROW_RUNS with `row_runs` (the world's).

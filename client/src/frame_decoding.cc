@@ -182,21 +182,6 @@ p2p::Status ForEachDeltaRow(std::string_view data, uint32_t w, uint32_t h, OnRow
   return p2p::Status::Ok();
 }
 
-// Clears the bits [begin, end) of `packed` (begin < end), the inverse of SetPackedBits.
-void ClearPackedBits(uint8_t* packed, uint64_t begin, uint64_t end) {
-  const uint64_t first = begin >> 3;
-  const uint64_t last = (end - 1) >> 3;
-  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
-  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
-  if (first == last) {
-    packed[first] &= static_cast<uint8_t>(~(head & tail));
-    return;
-  }
-  packed[first] &= static_cast<uint8_t>(~head);
-  std::fill(packed + first + 1, packed + last, uint8_t{0});
-  packed[last] &= static_cast<uint8_t>(~tail);
-}
-
 // Checks ROW_RUNS `wire` without drawing it.
 p2p::Status CheckRowRuns(const pong::v1::Frame& wire) {
   return ForEachRun(wire.data(), wire.width(), wire.height(), [](uint64_t, uint64_t) {});
@@ -288,7 +273,7 @@ p2p::Status ApplyRowDelta(const pong::v1::Frame& wire, std::span<uint8_t> base) 
       wire.data(), w, h,
       [&](uint32_t y) {
         const uint64_t begin = static_cast<uint64_t>(y) * w;
-        ClearPackedBits(packed, begin, begin + w);
+        p2p::ClearPackedBits(packed, begin, begin + w);
       },
       [&](uint64_t begin, uint64_t end) { p2p::SetPackedBits(packed, begin, end); });
 }

@@ -180,6 +180,20 @@ TEST(SetPackedBits, KeepsTheBitsAlreadySet) {
   EXPECT_EQ(packed, (std::vector<uint8_t>{0x01, 0x0c}));
 }
 
+// Every range [begin, end) over three bytes of set bits, beside clearing its bits one at a time.
+TEST(ClearPackedBits, ClearsExactlyTheRangeForEveryBeginAndEnd) {
+  for (uint64_t begin = 0; begin < 24; ++begin) {
+    for (uint64_t end = begin + 1; end <= 24; ++end) {
+      std::vector<uint8_t> packed(3, 0xff);
+      ClearPackedBits(packed.data(), begin, end);
+      BitFrame expected(24, 1);
+      for (uint64_t i = 0; i < 24; ++i) expected.Set(static_cast<int>(i), 0, i < begin || i >= end);
+      ASSERT_EQ(packed, std::vector<uint8_t>(expected.bytes().begin(), expected.bytes().end()))
+          << "[" << begin << ", " << end << ")";
+    }
+  }
+}
+
 TEST(BitFrameDeathTest, OutOfRangePixelsAreBugs) {
   BitFrame frame(4, 4);
   EXPECT_DEATH((void)frame.Get(4, 0), "CHECK failed");

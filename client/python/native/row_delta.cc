@@ -87,21 +87,6 @@ int32_t ForEachDeltaRow(const uint8_t* data, int64_t size, uint64_t width, uint6
   return kPongRowRunsOk;
 }
 
-// Clears the bits [begin, end) (begin < end) of a packed frame, the inverse of SetPackedBits.
-void ClearPackedBits(uint8_t* packed, uint64_t begin, uint64_t end) {
-  const uint64_t first = begin >> 3;
-  const uint64_t last = (end - 1) >> 3;
-  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
-  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
-  if (first == last) {
-    packed[first] &= static_cast<uint8_t>(~(head & tail));
-    return;
-  }
-  packed[first] &= static_cast<uint8_t>(~head);
-  std::fill(packed + first + 1, packed + last, uint8_t{0});
-  packed[last] &= static_cast<uint8_t>(~tail);
-}
-
 // Checks a ROW_DELTA frame whole; its fault, details in `*error`.
 int32_t CheckDelta(const uint8_t* data, int64_t size, uint64_t w, uint64_t h,
                    PongRowRunsError* error) {
@@ -129,7 +114,7 @@ int32_t TakeFrame(const uint8_t* data, int64_t size, int32_t kind, int32_t width
   // A row of a width that is not a multiple of 8 shares its first and last bytes with its
   // neighbours: only its own bits are cleared.
   return ForEachDeltaRow(
-      data, size, w, h, error, [&](uint64_t y) { ClearPackedBits(packed, y * w, y * w + w); },
+      data, size, w, h, error, [&](uint64_t y) { p2p::ClearPackedBits(packed, y * w, y * w + w); },
       [&](uint64_t begin, uint64_t end) { p2p::SetPackedBits(packed, begin, end); },
       [](uint64_t, const uint8_t*, const uint8_t*) {});
 }

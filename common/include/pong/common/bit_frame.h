@@ -39,6 +39,21 @@ inline void SetPackedBits(uint8_t* packed, uint64_t begin, uint64_t end) {
   packed[last] |= tail;
 }
 
+// Clears the bits [begin, end) (begin < end) of a packed frame, the inverse of SetPackedBits.
+inline void ClearPackedBits(uint8_t* packed, uint64_t begin, uint64_t end) {
+  const uint64_t first = begin >> 3;
+  const uint64_t last = (end - 1) >> 3;
+  const auto head = static_cast<uint8_t>(0xffu >> (begin & 7));
+  const auto tail = static_cast<uint8_t>(0xffu << (7 - ((end - 1) & 7)));
+  if (first == last) {
+    packed[first] &= static_cast<uint8_t>(~(head & tail));
+    return;
+  }
+  packed[first] &= static_cast<uint8_t>(~head);
+  std::fill(packed + first + 1, packed + last, uint8_t{0});
+  packed[last] &= static_cast<uint8_t>(~tail);
+}
+
 // BitFrameView: a read-only, non-owning view of a packed frame (BitFrame's layout), for code
 // that only reads frames (perception): a frame decoded by the client or rendered by a world is
 // read where it lies, without a copy. The viewed bytes must outlive the view.
