@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The sanitizer and fuzzing stage (CI runs it after the tests): a Clang build of the whole tree
 # with AddressSanitizer and UndefinedBehaviorSanitizer (any error aborts) in ./build-asan and
-# every ctest test there (the exclusions below say why each cannot run under ASan); then the
+# every ctest test there but those below (each says why it is left to the release build); then the
 # libFuzzer targets of tests/fuzz in ./build-fuzz, each run for a fixed time over its seed
 # corpus (tests/fuzz/corpus; new inputs go to build-fuzz/fuzz-corpus). Being Clang builds, both
 # compile our code with -Wthread-safety and -Werror (p2p::warnings in CMakeLists.txt): a
@@ -28,7 +28,7 @@ FUZZ_SECONDS="${FUZZ_SECONDS:-30}"
 DIR=build-asan
 FUZZ_DIR=build-fuzz
 
-# Tests that cannot run under ASan, as one ctest -E regular expression (a server test runs once
+# Tests left to the release build, as one ctest -E regular expression (a server test runs once
 # per server thread count, its name suffixed .threads1 and .threads2). (The tests that count
 # heap allocations run: under ASan their counter hooks the sanitizer's allocator instead of
 # interposing malloc, tests/learning/allocation_counter.cc.)
@@ -45,7 +45,16 @@ FUZZ_DIR=build-fuzz
 #   build's run checks it.
 # - UnreadReplies.*: bound the server's resident memory while clients never read their
 #   replies, for the same reason; the release build's run checks them.
-EXCLUDE='^(downstream_package|debian_packages|web_gateway|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?|UnreadReplies\..*)$'
+# - python_frames_numpy: test_frames.py, test_vector_env.py and test_row_delta.py once more with
+#   the Python client's compiled part off, decoding in numpy; the requests the sanitized
+#   pong-server gets are those of python_frames, python_vector_env and python_row_delta, which
+#   run here. The release build's run covers the numpy path.
+# - python_dataset_experiments: one fig5 experiment recording a dataset per unit and read back
+#   with h5py (51 s under ASan, a tenth of the stage's tests); the C++ it runs is checked here by
+#   python_datasets (the agent's recording, pong-record, the corrupt and truncated files),
+#   DatasetFiles.* and DatasetMerge.* (the writer, the reader and the merge of shards) and the
+#   experiment tests. The release build's run covers it whole.
+EXCLUDE='^(downstream_package|debian_packages|web_gateway|ServerLimits\.ASubscriberThatNeverReadsHoldsBoundedMemory(\.threads[12])?|UnreadReplies\..*|python_frames_numpy|python_dataset_experiments)$'
 
 stamp() { printf '%dm%02ds' $((SECONDS / 60)) $((SECONDS % 60)); }
 
@@ -82,7 +91,7 @@ fuzz_start=$SECONDS
 fuzz_build=$!
 trap 'kill "$fuzz_build" 2>/dev/null || true' EXIT
 
-echo "== Every test under ASan+UBSan (ctest in $DIR) =="
+echo "== The tests under ASan+UBSan (ctest in $DIR, but for the EXCLUDE of scripts/sanitize.sh) =="
 start=$SECONDS
 # A leak fails the test too (but those of system libraries in scripts/lsan.supp); UBSan's
 # reports carry a stack.
