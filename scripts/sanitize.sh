@@ -81,7 +81,8 @@ start=$SECONDS
 build "$DIR" -DPONG_SANITIZE=address,undefined
 echo "built in $((SECONDS - start)) s"
 
-targets=(world_service client_reply perception python_row_runs python_batch_reply viewer_command)
+targets=(world_service client_reply perception python_row_runs python_row_delta python_batch_reply
+  viewer_command)
 # The fuzz tree builds beside the tests, at a lower priority: they leave about a fifth of the 2
 # cores idle (networked tests waiting on sockets and servers), about what the build needs.
 echo "== libFuzzer targets (clang-14, $FUZZ_DIR), built beside the tests at nice 10 =="

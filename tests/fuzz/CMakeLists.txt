@@ -17,6 +17,10 @@ pong_fuzz_target(perception_fuzzer bootstrap::perception)
 pong_fuzz_target(python_row_runs_fuzzer pong::client)
 target_sources(python_row_runs_fuzzer
                PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/row_runs_decoder.cc)
+pong_fuzz_target(python_row_delta_fuzzer pong::client)
+target_sources(python_row_delta_fuzzer
+               PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/row_delta.cc
+                       ${PROJECT_SOURCE_DIR}/client/python/native/row_runs_decoder.cc)
 pong_fuzz_target(python_batch_reply_fuzzer pong::protocol)
 target_sources(python_batch_reply_fuzzer
                PRIVATE ${PROJECT_SOURCE_DIR}/client/python/native/batch_reply.cc)
