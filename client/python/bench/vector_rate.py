@@ -9,7 +9,7 @@ array; "packed", the (K, 7500) PACKED_BITS bytes; "packed" with copy=False, one 
 "runs", the frames' row runs as flat arrays): random actions, episodes restarted at their ends (the C++ loop by
 its next batch, PongVectorEnv by its autoreset). Prints the median world-steps/s of each, the
 ratios Python / C++, the Python process's CPU time per world-step and the bytes of Batch
-replies per world-step. pong-step-rate takes no ROW_DELTA: its rows show "-" for C++.
+replies per world-step.
 
     /usr/bin/python3 client/python/bench/vector_rate.py --build build [--k 1,16,64]
         [--encoding packed,row_runs,row_delta]
@@ -94,10 +94,9 @@ def main():
             python = {encoding: {name: [] for name, _, _ in VARIANTS} for encoding in encodings}
             for _ in range(args.rounds):
                 for encoding in encodings:
-                    if encoding != "row_delta":
-                        cpp[encoding].append(cpp_rate(args, endpoint, args.world_steps,
-                                                      args.warmup * k, batch=k,
-                                                      encoding=wire[encoding]))
+                    cpp[encoding].append(cpp_rate(args, endpoint, args.world_steps,
+                                                  args.warmup * k, batch=k,
+                                                  encoding=wire[encoding]))
                     for name, obs_type, copy in VARIANTS:
                         python[encoding][name].append(python_rate(
                             endpoint, k, args.world_steps, args.warmup, args.seed,
@@ -117,14 +116,12 @@ def main():
         "%15s" % name for name, _, _ in VARIANTS) + " | " + " ".join(
         "%7s" % name for name, _, _ in VARIANTS) + " | %7s" % "bytes")
     for encoding, k, cpp, python, size in rows:
-        cpp_median = statistics.median(r for r, _ in cpp) if cpp else None
+        cpp_median = statistics.median(r for r, _ in cpp)
         rates = [statistics.median(r for r, _ in python[name]) for name, _, _ in VARIANTS]
         cpus = [statistics.median(c for _, c in python[name]) for name, _, _ in VARIANTS]
-        print(("%-9s %4d %9.0f " % (encoding, k, cpp_median) if cpp else
-               "%-9s %4d %9s " % (encoding, k, "-")) + " ".join(
-            "%8.0f (%.2f)" % (rate, rate / cpp_median) if cpp else "%8.0f (   -)" % rate
-            for rate in rates) + " | " + " ".join("%7.1f" % cpu for cpu in cpus)
-            + " | %7.0f" % size)
+        print("%-9s %4d %9.0f " % (encoding, k, cpp_median) + " ".join(
+            "%8.0f (%.2f)" % (rate, rate / cpp_median) for rate in rates) + " | "
+            + " ".join("%7.1f" % cpu for cpu in cpus) + " | %7.0f" % size)
 
 
 if __name__ == "__main__":
