@@ -52,9 +52,9 @@ int main(int argc, char** argv) try {
                  "3 = ROW_RUNS, 4 = ROW_DELTA: the rows changed since the world's previous "
                  "frame, drawn onto it, from a server that lists it)")
       ->capture_default_str()
-      ->check(CLI::IsMember({pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_BYTES,
-                             pong::v1::FRAME_ENCODING_ROW_RUNS,
-                             pong::v1::FRAME_ENCODING_ROW_DELTA}));
+      ->check(
+          CLI::IsMember({pong::v1::FRAME_ENCODING_PACKED_BITS, pong::v1::FRAME_ENCODING_BYTES,
+                         pong::v1::FRAME_ENCODING_ROW_RUNS, pong::v1::FRAME_ENCODING_ROW_DELTA}));
   int busy_poll_us = 0;
   app.add_option("--busy-poll-us", busy_poll_us,
                  "Spin this many microseconds on non-blocking receives before each blocking "
