@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizer and fuzzing stage (CI runs it after the tests): a Clang build of the whole tree
 # with AddressSanitizer and UndefinedBehaviorSanitizer (any error aborts) in ./build-asan and
-# every ctest test there but those below (each says why it is left to the release build); then the
-# libFuzzer targets of tests/fuzz in ./build-fuzz, each run for a fixed time over its seed
+# every ctest test there but those below (each says why it is left to the release build); then
+# the libFuzzer targets of tests/fuzz in ./build-fuzz, each run for a fixed time over its seed
 # corpus (tests/fuzz/corpus; new inputs go to build-fuzz/fuzz-corpus). Being Clang builds, both
 # compile our code with -Wthread-safety and -Werror (p2p::warnings in CMakeLists.txt): a
 # GUARDED_BY field used without its mutex (common/mutex.h) fails the build.
