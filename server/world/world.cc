@@ -80,6 +80,20 @@ void RestoreRows(p2p::BitFrame& frame, const p2p::BitFrame& background, int x0, 
   }
 }
 
+// Calls part(x0, x1, y0, y1) for each part of `from` (a PixelRect) that redrawing an object
+// moved from `from` to `to` touches: with its columns unchanged, the rows of `from` outside
+// `to` (with the rectangles given the other way round, the rows it entered); else the whole of
+// `from`. A part may be empty.
+template <typename Rect, typename Part>
+void ForEachRedrawnPart(const Rect& from, const Rect& to, Part part) {
+  if (from.x0 != to.x0 || from.x1 != to.x1) {
+    part(from.x0, from.x1, from.y0, from.y1);
+    return;
+  }
+  part(from.x0, from.x1, from.y0, std::min(from.y1, to.y0));
+  part(from.x0, from.x1, std::max(from.y0, to.y1), from.y1);
+}
+
 // Turns on the w x h rectangle with top-left pixel (x, y), clipped to the frame.
 void FillRect(p2p::BitFrame& frame, int x, int y, int w, int h) {
   SetRows(frame, std::max(x, 0), std::min(x + w, frame.width()), std::max(y, 0),
@@ -389,26 +403,16 @@ const p2p::BitFrame& World::Render() {
     // paddle that moved with its columns unchanged only redraws the rows it left or entered
     // (the rows RedrawnRows lists).
     for (int k = 0; k < kObjects; ++k) {
-      const PixelRect& was = drawn_[k];
-      const PixelRect& is = now[k];
-      if (was == is) continue;
-      if (was.x0 == is.x0 && was.x1 == is.x1) {
-        RestoreRows(frame_, background_, was.x0, was.x1, was.y0, std::min(was.y1, is.y0));
-        RestoreRows(frame_, background_, was.x0, was.x1, std::max(was.y0, is.y1), was.y1);
-      } else {
-        RestoreRows(frame_, background_, was.x0, was.x1, was.y0, was.y1);
-      }
+      if (drawn_[k] == now[k]) continue;
+      ForEachRedrawnPart(drawn_[k], now[k], [this](int x0, int x1, int y0, int y1) {
+        RestoreRows(frame_, background_, x0, x1, y0, y1);
+      });
     }
     for (int k = 0; k < kObjects; ++k) {
-      const PixelRect& was = drawn_[k];
-      const PixelRect& is = now[k];
-      if (was == is) continue;
-      if (was.x0 == is.x0 && was.x1 == is.x1) {
-        SetRows(frame_, is.x0, is.x1, is.y0, std::min(is.y1, was.y0));
-        SetRows(frame_, is.x0, is.x1, std::max(is.y0, was.y1), is.y1);
-      } else {
-        SetRows(frame_, is.x0, is.x1, is.y0, is.y1);
-      }
+      if (drawn_[k] == now[k]) continue;
+      ForEachRedrawnPart(now[k], drawn_[k], [this](int x0, int x1, int y0, int y1) {
+        SetRows(frame_, x0, x1, y0, y1);
+      });
     }
   }
   drawn_before_ = drawn_;
@@ -428,24 +432,14 @@ World::RowRanges World::RedrawnRows() const {
     out.ranges[out.count++] = {0, config_.height};
     return out;
   }
-  const auto mark = [&out](int first, int last) {
-    if (!Empty(first, last)) out.ranges[out.count++] = {first, last};
+  // The rows Render redrew for each object that moved (ForEachRedrawnPart both ways).
+  const auto mark = [&out](int x0, int x1, int y0, int y1) {
+    if (!Empty(x0, x1) && !Empty(y0, y1)) out.ranges[out.count++] = {y0, y1};
   };
-  // The rows Render redrew for each object that moved: with its columns unchanged the rows it
-  // left or entered, else all of both its rectangles (an empty rectangle has no rows).
   for (int k = 0; k < kObjects; ++k) {
-    const PixelRect& was = drawn_before_[k];
-    const PixelRect& is = drawn_[k];
-    if (was == is) continue;
-    if (was.x0 == is.x0 && was.x1 == is.x1) {
-      mark(was.y0, std::min(was.y1, is.y0));
-      mark(std::max(was.y0, is.y1), was.y1);
-      mark(is.y0, std::min(is.y1, was.y0));
-      mark(std::max(is.y0, was.y1), is.y1);
-    } else {
-      mark(was.y0, was.y1);
-      mark(is.y0, is.y1);
-    }
+    if (drawn_before_[k] == drawn_[k]) continue;
+    ForEachRedrawnPart(drawn_before_[k], drawn_[k], mark);
+    ForEachRedrawnPart(drawn_[k], drawn_before_[k], mark);
   }
   // Sorted by first row (insertion sort: 20 ranges at most), then those that overlap or touch
   // merged.
