@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/temp_path.h"
 #include "tests/support/tool_run.h"
 
 namespace {
@@ -21,7 +22,7 @@ std::string Train(const std::string& args) {
 }
 
 TEST(Train, TheIteratingAgentPrintsAndWritesWhatItNoticedAndDid) {
-  const auto events = std::filesystem::path(::testing::TempDir()) / "train_events.jsonl";
+  const auto events = pong::testing::UniqueTempPath("train_events.jsonl");
   std::filesystem::remove(events);
   // The paddles grow from episode 2: the agent notices it then and bootstraps again after it.
   const auto run = RunTool(Train(

@@ -18,6 +18,7 @@
 #include "pong/client/client.h"
 #include "pong/common/rng.h"
 #include "tests/support/server_process.h"
+#include "tests/support/temp_path.h"
 
 namespace pong::dataset {
 namespace {
@@ -27,9 +28,7 @@ namespace fs = std::filesystem;
 class TempDir {
  public:
   TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            fmt::format("dataset_test_{}_{}_{}", info->name(), getpid(), counter_++);
+    path_ = pong::testing::UniqueTempPath(fmt::format("dataset_test_{}", counter_++));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }

@@ -30,6 +30,7 @@
 #include "pong/common/rng.h"
 #include "tests/learning/allocation_counter.h"
 #include "tests/learning/tracking_environment.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::learning {
 namespace {
@@ -255,7 +256,7 @@ TEST(SarsaLambda, ActionValuesAddTheActiveFeaturesInTheirOrder) {
 
 class WeightsFile : public ::testing::Test {
  protected:
-  std::string path_ = ::testing::TempDir() + "learning_test_weights.txt";
+  std::string path_ = pong::testing::UniqueTempPath("learning_test_weights.txt").string();
   void TearDown() override { std::remove(path_.c_str()); }
   void Write(const std::string& text) { std::ofstream(path_) << text; }
 };

@@ -13,6 +13,7 @@
 #include "agent/runtime/trial.h"
 #include "pong/client/client.h"
 #include "pong/common/rng.h"
+#include "tests/support/temp_path.h"
 #include "tests/support/test_client.h"
 
 namespace bootstrap::runtime {
@@ -201,7 +202,7 @@ TEST_F(Trial, AnUnknownVariableIsAnErrorAndTheWorldIsClosed) {
 }
 
 TEST_F(Trial, LearnedWeightsAreSavedAndLoadedIntoTheNextTrial) {
-  const std::string path = ::testing::TempDir() + "runtime_net_test_weights.txt";
+  const std::string path = pong::testing::UniqueTempPath("runtime_net_test_weights.txt").string();
   TrialSpec spec;
   spec.kind = AgentKind::kQualDerived;
   spec.episodes = 2;

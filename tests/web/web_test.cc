@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/temp_path.h"
 #include "web/experiment_watcher.h"
 #include "web/frame_message.h"
 #include "web/listen_address.h"
@@ -263,7 +264,7 @@ std::string Row(const std::string& agent, int trial, int episode, int hits) {
 }
 
 TEST(ExperimentWatcher, FollowsTheDirectoryAsUnitsAppearWithTheIntervalsOfSummaryJson) {
-  const auto dir = std::filesystem::path(::testing::TempDir()) / "watched-experiment";
+  const auto dir = pong::testing::UniqueTempPath("watched-experiment");
   std::filesystem::remove_all(dir);
   ExperimentWatcher watcher(dir);
   watcher.Refresh();
