@@ -5,6 +5,7 @@ add_library(bootstrap_perception
   babbler.cc
   change_detector.cc
   background_model.cc
+  clear_blocks.cc
   components.cc
   contact_split.cc
   learned_perceiver.cc

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cstring>
 
+#include "agent/perception/clear_blocks.h"
 #include "pong/common/check.h"
 
 namespace bootstrap::perception {
@@ -20,15 +21,6 @@ inline uint64_t LoadRaw(const uint8_t* p) {
 inline uint64_t MostSignificantFirst(uint64_t raw) {
   if constexpr (std::endian::native == std::endian::little) return __builtin_bswap64(raw);
   return raw;
-}
-
-// Two words, XORed and ORed 16 bytes at a time (one SSE2 register on x86-64).
-using Bytes16 = uint64_t __attribute__((vector_size(16)));
-
-inline Bytes16 Load16(const uint8_t* p) {
-  Bytes16 v;
-  std::memcpy(&v, p, sizeof(v));
-  return v;
 }
 
 // Loads 8 packed bytes as one word whose most significant bit is the first pixel.
@@ -340,9 +332,8 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
   };
 
   // The first active pixel at or after pixel `from`, or pixel_count if none. Active pixels
-  // are sparse: most blocks of eight words differ from the background nowhere, which one
-  // test of their OR finds, 16 bytes at a time (byte order matters only inside a nonzero
-  // word).
+  // are sparse: most blocks of words differ from the background nowhere, which one test of
+  // their OR finds (clear_blocks.h; byte order matters only inside a nonzero word).
   const size_t full_words = pixel_count / 64;
   const auto find_active = [&](size_t from) __attribute__((always_inline)) {
     const auto first = [](uint64_t msb_first, size_t w) {
@@ -358,37 +349,8 @@ void ComponentLabeler::Scan(const uint8_t* f, const uint8_t* b, size_t n_bytes) 
       }
       ++w;
     }
-    // Blocks of 16 words first, one test for both halves; the half that differs is found
-    // below. Loads at addresses known to be 16-byte aligned fold into the XOR.
-    const auto big_blocks = [&](auto load) __attribute__((always_inline)) {
-      for (; w + 16 <= full_words; w += 16) {
-        Bytes16 v[8];
-        for (size_t k = 0; k < 8; ++k) {
-          v[k] = load(f + 8 * w + 16 * k);
-          if constexpr (kSubtract) v[k] ^= load(b + 8 * w + 16 * k);
-        }
-        const Bytes16 any = ((v[0] | v[1]) | (v[2] | v[3])) | ((v[4] | v[5]) | (v[6] | v[7]));
-        if ((any[0] | any[1]) != 0) break;
-      }
-    };
-    if (w < full_words && ((reinterpret_cast<uintptr_t>(f + 8 * w) |
-                            (kSubtract ? reinterpret_cast<uintptr_t>(b + 8 * w) : 0)) &
-                           8) != 0) {
-      // Ahead of an aligned word: the next word alone.
-      uint64_t d = LoadRaw(f + 8 * w);
-      if constexpr (kSubtract) d ^= LoadRaw(b + 8 * w);
-      if (d != 0) return first(MostSignificantFirst(d), w);
-      ++w;
-    }
-    if (((reinterpret_cast<uintptr_t>(f + 8 * w) |
-          (kSubtract ? reinterpret_cast<uintptr_t>(b + 8 * w) : 0)) &
-         15) == 0) {
-      big_blocks([](const uint8_t* p) __attribute__((always_inline)) {
-        return Load16(static_cast<const uint8_t*>(__builtin_assume_aligned(p, 16)));
-      });
-    } else {
-      big_blocks([](const uint8_t* p) __attribute__((always_inline)) { return Load16(p); });
-    }
+    // Blocks of 16 words first, one test a block; the half that differs is found below.
+    w = SkipClearBlocks(f, kSubtract ? b : nullptr, w, full_words);
     for (; w + 8 <= full_words; w += 8) {
       Bytes16 v[4];
       for (size_t k = 0; k < 4; ++k) {

@@ -8,6 +8,7 @@ target_link_libraries(perception_test_support
 add_executable(perception_test
   babbler_test.cc
   change_detector_test.cc
+  clear_blocks_test.cc
   background_model_test.cc
   components_test.cc
   contact_split_test.cc
