@@ -1,4 +1,5 @@
 #include "agent/analysis/plots.h"
+#include "tests/support/temp_path.h"
 
 #include <unistd.h>
 
@@ -54,9 +55,7 @@ nlohmann::json Summary(const std::string& experiment) {
 class Plots : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("plots_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = pong::testing::UniqueTempPath("plots_test");
     fs::remove_all(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }

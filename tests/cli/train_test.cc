@@ -46,6 +46,8 @@ TEST(Train, TheIteratingAgentPrintsAndWritesWhatItNoticedAndDid) {
     }
   }
   EXPECT_EQ(kinds, (std::set<std::string>{"world-changed", "noticed", "bootstrapped"}));
+  in.close();
+  std::filesystem::remove(events);
 }
 
 TEST(Train, TheLandmarksAgentRuns) {

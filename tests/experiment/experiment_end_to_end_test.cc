@@ -15,6 +15,7 @@
 #include "agent/experiment/experiment_runner.h"
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "tests/experiment/experiment_test_support.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -24,8 +25,7 @@ namespace fs = std::filesystem;
 TEST(EndToEnd, RealTrialsIgnoreJobsAndShards) {
   auto pool = cli::ServerPool::Open({});
   ASSERT_TRUE(pool.ok()) << pool.status().message();
-  const fs::path root =
-      fs::temp_directory_path() / ("experiment_e2e_" + std::to_string(::getpid()));
+  const fs::path root = pong::testing::UniqueTempPath("experiment_e2e");
   fs::remove_all(root);
 
   ExperimentConfig config = DefaultConfig(ExperimentKind::kFig5);

@@ -19,6 +19,7 @@
 #include "agent/experiment/progress_bar.h"
 #include "pong/common/rng.h"
 #include "tests/experiment/experiment_test_support.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -91,9 +92,7 @@ ExperimentConfig SmallFig5(int trials = 6, int episodes = 12) {
 class Runner : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            (std::string("experiment_test_") + info->name() + "_" + std::to_string(::getpid()));
+    root_ = pong::testing::UniqueTempPath("experiment_test");
     fs::remove_all(root_);
     fs::create_directories(root_);
   }

@@ -26,6 +26,7 @@
 
 #include "tests/experiment/experiment_test_support.h"
 #include "tests/support/restartable_server.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -105,7 +106,7 @@ class Agent {
 class ServerLoss : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / fmt::format("experiment_server_loss_{}", ::getpid());
+    root_ = pong::testing::UniqueTempPath("experiment_server_loss");
     fs::create_directories(root_);
   }
   void TearDown() override { fs::remove_all(root_); }

@@ -25,6 +25,7 @@
 #include "agent/runtime/trial.h"
 #include "agent/runtime/trial_worker.h"
 #include "tests/experiment/experiment_test_support.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -33,8 +34,7 @@ namespace fs = std::filesystem;
 using runtime::AgentKind;
 
 fs::path TempRoot(const std::string& name) {
-  fs::path root =
-      fs::temp_directory_path() / fmt::format("experiment_settings_{}_{}", name, ::getpid());
+  fs::path root = pong::testing::UniqueTempPath("experiment_settings_" + name);
   fs::remove_all(root);
   return root;
 }

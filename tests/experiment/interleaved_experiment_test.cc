@@ -18,6 +18,7 @@
 #include "agent/runtime/interleaved_trial_worker.h"
 #include "tests/experiment/experiment_test_support.h"
 #include "tests/support/server_process.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -27,8 +28,7 @@ namespace fs = std::filesystem;
 class Interleaving : public ::testing::TestWithParam<ExperimentKind> {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            fmt::format("interleaved_{}_{}", ExperimentKindName(GetParam()), ::getpid());
+    root_ = pong::testing::UniqueTempPath("interleaved");
     fs::remove_all(root_);
     config_ = DefaultConfig(GetParam());
     // fig5: 8 units; trial 0 of loi and loo refines at episode 4 (9 hits), so refinement's

@@ -17,6 +17,7 @@
 #include "agent/experiment/experiment_runner.h"
 #include "agent/experiment/iteration_summary.h"
 #include "tests/experiment/experiment_test_support.h"
+#include "tests/support/temp_path.h"
 
 namespace bootstrap::experiment {
 namespace {
@@ -66,8 +67,7 @@ TEST(IterationEndToEnd, SameEpisodesUntilTheChangeThenEventsShardsAndResume) {
   auto pool = cli::ServerPool::Open({}, {}, 5000, pong::server::EmbeddedTransport::kInProcess,
                                     /*truth_served=*/true);
   ASSERT_TRUE(pool.ok()) << pool.status().message();
-  const fs::path root =
-      fs::temp_directory_path() / fmt::format("iteration_experiment_{}", ::getpid());
+  const fs::path root = pong::testing::UniqueTempPath("iteration_experiment");
   fs::remove_all(root);
   ExperimentConfig config = DefaultConfig(ExperimentKind::kIteration);
   config.trials = 2;

@@ -1,6 +1,8 @@
 #include "agent/perception/clear_blocks.h"
 
 #include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <functional>
@@ -59,8 +61,53 @@ void CheckContract(const SkipFunction& skip) {
   }
 }
 
-TEST(SkipClearBlocks, StopsAtABlockThatDiffersAndReadsNoBytePastTheFrame) {
-  CheckContract(SkipClearBlocks);
+// `bytes` bytes that end where a readable page does, the page after it unreadable: a read past
+// them is a segmentation fault in any build.
+class GuardedBytes {
+ public:
+  explicit GuardedBytes(size_t bytes) {
+    const auto page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+    span_ = (bytes + page - 1) / page * page + page;
+    void* base = mmap(nullptr, span_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    EXPECT_NE(base, MAP_FAILED);
+    base_ = static_cast<uint8_t*>(base);
+    EXPECT_EQ(mprotect(base_ + span_ - page, page, PROT_NONE), 0);
+    data_ = base_ + span_ - page - bytes;
+  }
+  GuardedBytes(const GuardedBytes&) = delete;
+  GuardedBytes& operator=(const GuardedBytes&) = delete;
+  ~GuardedBytes() { munmap(base_, span_); }
+  uint8_t* data() const { return data_; }
+
+ private:
+  size_t span_ = 0;
+  uint8_t* base_ = nullptr;
+  uint8_t* data_ = nullptr;
+};
+
+// From every start word of a frame and a background of 0 to 80 words that end at an unreadable
+// page, both all zero (every block passed up to the end) and with the last pixel set.
+void CheckReadsNoBytePastTheFrame(const SkipFunction& skip) {
+  for (size_t words = 0; words <= 80; ++words) {
+    GuardedBytes frame(8 * words);
+    GuardedBytes background(8 * words);
+    for (const bool last_set : {false, true}) {
+      if (last_set && words > 0) frame.data()[8 * words - 1] = 1;
+      for (size_t w = 0; w <= words; ++w) {
+        EXPECT_LE(skip(frame.data(), background.data(), w, words), words);
+        EXPECT_LE(skip(frame.data(), nullptr, w, words), words);
+      }
+    }
+  }
+}
+
+TEST(SkipClearBlocks, StopsAtABlockThatDiffers) { CheckContract(SkipClearBlocks); }
+
+TEST(SkipClearBlocks, ReadsNoBytePastTheFrame) {
+  CheckReadsNoBytePastTheFrame(SkipClearBlocksPortable);
+#if defined(__x86_64__)
+  if (CpuHasAvx2()) CheckReadsNoBytePastTheFrame(SkipClearBlocksAvx2);
+#endif
 }
 
 TEST(SkipClearBlocks, The16ByteWayKeepsTheContract) { CheckContract(SkipClearBlocksPortable); }

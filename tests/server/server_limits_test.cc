@@ -22,6 +22,7 @@
 #include "pong/client/client.h"
 #include "pong/client/observation.h"
 #include "tests/support/server_process.h"
+#include "tests/support/temp_path.h"
 #include "tests/support/test_client.h"
 #include "tests/support/wire_peer.h"
 
@@ -278,9 +279,7 @@ TEST(ServerLimits, ASubscriberThatNeverReadsHoldsBoundedMemory) {
 }
 
 TEST(ServerLimits, ProtobufDiagnosticsFollowTheLogLevel) {
-  const std::string log =
-      (std::filesystem::temp_directory_path() / fmt::format("pong-server-{}.stderr", getpid()))
-          .string();
+  const std::string log = pong::testing::UniqueTempPath("pong-server.stderr").string();
   {
     auto server = StartServer({"--log-level", "error"}, log);
     WirePeer peer(server.endpoint());

@@ -25,6 +25,7 @@
 #include "server/world_ids.h"
 #include "server/world_service.h"
 #include "tests/support/server_process.h"
+#include "tests/support/temp_path.h"
 #include "tests/support/test_client.h"
 
 namespace {
@@ -40,8 +41,7 @@ using Clock = std::chrono::steady_clock;
 // clients (alice, bob; bob is an operator) and one unknown to the server (mallory).
 class Keys {
  public:
-  Keys()
-      : dir_(std::filesystem::temp_directory_path() / ("pong-keys-" + std::to_string(getpid()))) {
+  Keys() : dir_(pong::testing::UniqueTempPath("pong-keys")) {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "clients");
     std::filesystem::create_directories(dir_ / "operators");

@@ -14,14 +14,16 @@
 
 namespace pong::testing {
 
-// temp_directory_path() / "STEM_SUITE_TEST_PID", with the running test's names (their '/' made
-// '_', as value-parameterized tests have them).
-inline std::filesystem::path UniqueTempPath(std::string_view stem) {
-  std::string name(stem);
+// temp_directory_path() / "NAME_SUITE_TEST_PID.EXT" for `file` "NAME.EXT" (the extension, if
+// any, kept last), with the running test's names (their '/' made '_', as value-parameterized
+// tests have them); outside a test, "NAME_PID.EXT".
+inline std::filesystem::path UniqueTempPath(std::string_view file) {
+  const std::filesystem::path given(file);
+  std::string name = given.stem().string();
   if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info()) {
     name.append("_").append(info->test_suite_name()).append("_").append(info->name());
   }
-  name.append("_").append(std::to_string(::getpid()));
+  name.append("_").append(std::to_string(::getpid())).append(given.extension().string());
   std::replace(name.begin(), name.end(), '/', '_');
   return std::filesystem::temp_directory_path() / name;
 }
